@@ -7,6 +7,7 @@ use control::{
 };
 use field::{Goal, Point2, Pose2};
 use proptest::prelude::*;
+use std::f64::consts::PI;
 
 fn arc() -> Law {
     Law::Arc(ArcLaw::new(ArcLawConfig::default()).unwrap())
@@ -29,7 +30,7 @@ proptest! {
     /// From anywhere within 0.5 m of the arc, any heading, any ball in front of the
     /// goal: |r − d| < 2 cm and |ψ − θ| < 1° within 10 s, never a NaN.
     #[test]
-    fn arc_converges(dr in -0.5f64..0.5, theta in 0.2f64..2.94, phi in -3.14f64..3.14,
+    fn arc_converges(dr in -0.5f64..0.5, theta in 0.2f64..2.94, phi in -PI..PI,
                      bx in -4.0f64..4.0, by in 0.5f64..5.0) {
         let r = 1.2 + dr;
         let start = Pose2::<Goal>::from_xy_heading(r * theta.cos(), r * theta.sin(), phi);
@@ -42,7 +43,7 @@ proptest! {
     /// From anywhere within 0.5 m of the line y = 0.5, any heading, any ball in front:
     /// |y − d| < 2 cm and |ψ − θ| < 1° within 10 s.
     #[test]
-    fn line_converges(x in -1.2f64..1.2, dy in -0.45f64..0.5, phi in -3.14f64..3.14,
+    fn line_converges(x in -1.2f64..1.2, dy in -0.45f64..0.5, phi in -PI..PI,
                       bx in -4.0f64..4.0, by in 1.0f64..5.0) {
         // Balls whose target lies past the clamp cannot satisfy the bearing criterion.
         prop_assume!((bx * 0.5 / by).abs() < 1.25);
