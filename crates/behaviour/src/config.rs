@@ -1,0 +1,317 @@
+//! The keeper's configuration: one typed, TOML-loadable struct with presets.
+//!
+//! `GoalkeeperConfig::default()` is our design ([`Preset::Ours`]). A TOML file may
+//! name a preset as its base (`preset = "report"`) and override any field;
+//! unknown fields are errors.
+
+use control::{
+    ArcLawConfig, FinalApproachConfig, InterceptionConfig, LineLawConfig, PostureLawConfig,
+    RadiusAdaptation,
+};
+use field::Field;
+use kinematics::AccelerationLimits;
+use serde::{Deserialize, Serialize};
+
+use crate::machine::MachineKind;
+use crate::predicates::PredicateConfig;
+use crate::tasks::TaskConfig;
+use crate::tracker::{TrackerConfig, TrackerKind};
+use crate::{BehaviourError, check_non_negative, check_positive};
+
+/// The improvements the report asked for, each switchable so a simulator can
+/// measure it alone.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Improvements {
+    /// InterceptBall defends the line through the keeper's position at entry
+    /// (report §7, Fig. 7.2) instead of the fixed line.
+    pub defending_line_at_entry: bool,
+    /// The entry line is clamped to [min, max] (goal frame y), m.
+    pub entry_line_min_m: f64,
+    /// Upper clamp of the entry line, m.
+    pub entry_line_max_m: f64,
+    /// Intercept at the nearest point of the ball's path (§6.5), not on a line.
+    pub shortest_path_interception: bool,
+    /// Position where the body hides most of the mouth from the ball
+    /// (angle bisector, depth from the keeper's width in its current orientation).
+    pub coverage_positioning: bool,
+    /// Predict ball and keeper forward by `latency_s`.
+    pub latency_compensation: bool,
+    /// Sensing plus actuation delay, s.
+    pub latency_s: f64,
+    /// Intercept at the first point of the predicted path the keeper can reach in
+    /// time under its speed and acceleration limits.
+    pub feasible_intercept: bool,
+}
+
+impl Improvements {
+    /// Everything off: the report's keeper.
+    pub const NONE: Self = Self {
+        defending_line_at_entry: false,
+        entry_line_min_m: 0.3,
+        entry_line_max_m: 1.5,
+        shortest_path_interception: false,
+        coverage_positioning: false,
+        latency_compensation: false,
+        latency_s: 0.1,
+        feasible_intercept: false,
+    };
+
+    /// Everything on.
+    pub const ALL: Self = Self {
+        defending_line_at_entry: true,
+        shortest_path_interception: true,
+        coverage_positioning: true,
+        latency_compensation: true,
+        feasible_intercept: true,
+        ..Self::NONE
+    };
+
+    fn validate(self) -> Result<Self, BehaviourError> {
+        check_positive("improvements.entry_line_min_m", self.entry_line_min_m)?;
+        check_positive("improvements.entry_line_max_m", self.entry_line_max_m)?;
+        if self.entry_line_max_m < self.entry_line_min_m {
+            return Err(BehaviourError::InvalidParameter {
+                name: "improvements.entry_line_max_m",
+                value: self.entry_line_max_m,
+                reason: "must be at least entry_line_min_m",
+            });
+        }
+        check_non_negative("improvements.latency_s", self.latency_s)?;
+        Ok(self)
+    }
+}
+
+impl Default for Improvements {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+/// The keeper's body and drive limits, for coverage and reachability.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BodyConfig {
+    /// Extent along the driving direction, bumpers included, m (ASSUMPTION: the
+    /// Scout's 0.41 m plus side bumpers, 0.6 m).
+    pub length_m: f64,
+    /// Extent across the driving direction, m (ASSUMPTION: 0.42 m).
+    pub width_m: f64,
+    /// Top linear speed, m/s (report §5.1.3: 1 m/s).
+    pub max_speed_mps: f64,
+    /// Top turn rate, rad/s (ASSUMPTION: 3 rad/s).
+    pub max_turn_radps: f64,
+    /// Acceleration limits (report: 1 m/s²).
+    pub acceleration: AccelerationLimits,
+}
+
+impl Default for BodyConfig {
+    fn default() -> Self {
+        Self {
+            length_m: 0.6,
+            width_m: 0.42,
+            max_speed_mps: 1.0,
+            max_turn_radps: 3.0,
+            acceleration: AccelerationLimits::default(),
+        }
+    }
+}
+
+impl BodyConfig {
+    fn validate(self) -> Result<Self, BehaviourError> {
+        check_positive("body.length_m", self.length_m)?;
+        check_positive("body.width_m", self.width_m)?;
+        check_positive("body.max_speed_mps", self.max_speed_mps)?;
+        check_positive("body.max_turn_radps", self.max_turn_radps)?;
+        check_positive(
+            "body.acceleration.linear_mps2",
+            self.acceleration.linear_mps2,
+        )?;
+        check_positive(
+            "body.acceleration.angular_radps2",
+            self.acceleration.angular_radps2,
+        )?;
+        Ok(self)
+    }
+}
+
+/// Named starting points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preset {
+    /// The report's keeper as implemented: Fig. 3.4, `checkBallMovement`, fixed
+    /// line y = 0.5 m, arc r = 1.2 m, no improvements.
+    Report,
+    /// The report's design (Fig. 3.1) with its own tracker and laws; the
+    /// behaviours it never built use our tasks.
+    ReportOriginal,
+    /// The report's chapter-6 model: FollowBall ⇄ InterceptBall on the danger
+    /// zone only, perfect ball knowledge, no self-localization, no BLOCK.
+    Chapter6,
+    /// Our design with every improvement on.
+    #[default]
+    Ours,
+}
+
+impl Preset {
+    /// Every preset.
+    pub const ALL: [Self; 4] = [
+        Self::Report,
+        Self::ReportOriginal,
+        Self::Chapter6,
+        Self::Ours,
+    ];
+
+    /// The configuration of this preset.
+    #[must_use]
+    pub fn config(self) -> GoalkeeperConfig {
+        let ours = GoalkeeperConfig::ours();
+        let report = GoalkeeperConfig {
+            machine: MachineKind::ReportImplemented,
+            tracker: TrackerConfig {
+                kind: TrackerKind::Report,
+                ..TrackerConfig::default()
+            },
+            predicates: PredicateConfig::report(),
+            tasks: TaskConfig::report(),
+            improvements: Improvements::NONE,
+            ..ours
+        };
+        match self {
+            Self::Ours => ours,
+            Self::Report => report,
+            Self::ReportOriginal => GoalkeeperConfig {
+                machine: MachineKind::ReportOriginal,
+                ..report
+            },
+            Self::Chapter6 => GoalkeeperConfig {
+                tracker: TrackerConfig {
+                    kind: TrackerKind::PassThrough,
+                    ..TrackerConfig::default()
+                },
+                predicates: PredicateConfig {
+                    go_localize: 0,
+                    danger_hysteresis_m: 0.0,
+                    ..PredicateConfig::report()
+                },
+                tasks: TaskConfig {
+                    block: false,
+                    ..TaskConfig::report()
+                },
+                ..report
+            },
+        }
+    }
+}
+
+/// Everything the keeper is configured by.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GoalkeeperConfig {
+    /// Which behaviour machine runs.
+    pub machine: MachineKind,
+    /// The field.
+    pub field: Field,
+    /// The ball tracker.
+    pub tracker: TrackerConfig,
+    /// Predicate parameters (danger zone, hysteresis, goLocalize, …).
+    pub predicates: PredicateConfig,
+    /// Primitive-task parameters.
+    pub tasks: TaskConfig,
+    /// The improvements.
+    pub improvements: Improvements,
+    /// FollowBall's arc law.
+    pub arc: ArcLawConfig,
+    /// InterceptBall's line law.
+    pub line: LineLawConfig,
+    /// Posture law for Go2Area, Wait4Ball and interception points.
+    pub posture: PostureLawConfig,
+    /// Posture-law finish of the path laws (when `tasks.final_approach`).
+    pub final_approach: FinalApproachConfig,
+    /// When a ball counts as a shot for the line prediction (report: 0.8 m/s).
+    pub interception: InterceptionConfig,
+    /// The report's `newRadius` (when `tasks.radius_adaptation`).
+    pub radius: RadiusAdaptation,
+    /// Body and drive limits.
+    pub body: BodyConfig,
+}
+
+impl Default for GoalkeeperConfig {
+    fn default() -> Self {
+        Self::ours()
+    }
+}
+
+impl GoalkeeperConfig {
+    /// Our design.
+    #[must_use]
+    pub fn ours() -> Self {
+        Self {
+            machine: MachineKind::Ours,
+            field: Field::default(),
+            tracker: TrackerConfig::default(),
+            predicates: PredicateConfig::default(),
+            tasks: TaskConfig::default(),
+            improvements: Improvements::ALL,
+            arc: ArcLawConfig::default(),
+            line: LineLawConfig::default(),
+            posture: PostureLawConfig::default(),
+            final_approach: FinalApproachConfig::default(),
+            interception: InterceptionConfig::default(),
+            radius: RadiusAdaptation::default(),
+            body: BodyConfig::default(),
+        }
+    }
+
+    /// A preset.
+    #[must_use]
+    pub fn preset(p: Preset) -> Self {
+        p.config()
+    }
+
+    /// Parses TOML: an optional `preset = "…"` names the base (default `ours`),
+    /// every other key overrides it. Validates the result.
+    pub fn from_toml_str(text: &str) -> Result<Self, BehaviourError> {
+        let mut table: toml::Table = toml::from_str(text)?;
+        let preset = match table.remove("preset") {
+            None => Preset::Ours,
+            Some(v) => Preset::deserialize(v)?,
+        };
+        let base = toml::Table::try_from(preset.config())
+            .map_err(|e| BehaviourError::Serialize(e.to_string()))?;
+        let merged = merge(base, table);
+        let config: Self = Self::deserialize(merged)?;
+        config.validate()
+    }
+
+    /// Checks every parameter, naming the first bad one.
+    pub fn validate(self) -> Result<Self, BehaviourError> {
+        self.predicates.validate()?;
+        self.tasks.validate()?;
+        self.improvements.validate()?;
+        self.body.validate()?;
+        control::ArcLaw::new(self.arc)?;
+        control::LineLaw::new(self.line)?;
+        control::PostureLaw::new(self.posture)?;
+        control::FinalApproach::new(self.final_approach)?;
+        control::Interception::new(self.interception)?;
+        self.radius.validate(&self.predicates.danger_zone)?;
+        crate::tracker::BallTracker::new(&self.tracker)?;
+        Ok(self)
+    }
+}
+
+/// Overrides `base` with `over`, recursing into tables.
+fn merge(mut base: toml::Table, over: toml::Table) -> toml::Table {
+    for (k, v) in over {
+        match (base.remove(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
+                base.insert(k, toml::Value::Table(merge(b, o)));
+            }
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+    base
+}

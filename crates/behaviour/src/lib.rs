@@ -1,0 +1,84 @@
+//! The goalkeeper's behaviour: from one cycle's raw input to a motion command.
+//!
+//! Pure library: no clock, file, socket or thread; the same code runs in the
+//! simulator, the replay tool and on the robot.
+//!
+//! One [`Goalkeeper::step`] runs, in this order and within the same cycle:
+//! 1. the ball [`tracker`] (the report's method, a gated Kalman filter, or perfect
+//!    knowledge);
+//! 2. the [`predicates`] with the report's names, with hysteresis;
+//! 3. one of three [`machine`]s as data (the report's original Fig. 3.1, the
+//!    report's implemented Fig. 3.4, ours) — a switch takes effect at once;
+//! 4. the behaviour's primitive task ([`tasks`]) and its control law, with the
+//!    [`improvements`] each switchable in [`GoalkeeperConfig`].
+//!
+//! [`scenarios`] holds scripted ball paths and a kinematic runner, shared with
+//! the shot simulator.
+
+pub mod config;
+pub mod goalkeeper;
+pub mod improvements;
+pub mod machine;
+pub mod predicates;
+pub mod scenarios;
+pub mod tasks;
+pub mod tracker;
+pub mod world;
+
+pub use config::{GoalkeeperConfig, Improvements, Preset};
+pub use goalkeeper::{
+    CycleOutput, Goalkeeper, InputFault, KickCommand, SwitchRecord, Trace, VisionMode,
+};
+pub use machine::{Behaviour, Event, MachineKind};
+pub use predicates::{Predicate, PredicateSet};
+pub use tasks::Task;
+pub use tracker::{BallEstimate, BallTracker, TrackStatus, TrackerKind, VelocityEstimate};
+pub use world::{BallDetection, CycleInput, LocalizationReport, PoseEstimate, PoseSource};
+
+/// A configuration that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BehaviourError {
+    /// A parameter is out of range.
+    #[error("{name} = {value}: {reason}")]
+    InvalidParameter {
+        /// Dotted name of the setting, as in the TOML file.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
+    /// A control-law parameter is out of range.
+    #[error("control law: {0}")]
+    Control(#[from] control::ControlError),
+    /// The configuration text does not parse.
+    #[error("behaviour configuration does not parse: {0}")]
+    Toml(#[from] toml::de::Error),
+    /// A preset could not be turned into TOML (a bug, reported rather than hidden).
+    #[error("preset does not serialize: {0}")]
+    Serialize(String),
+}
+
+pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<f64, BehaviourError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(BehaviourError::InvalidParameter {
+            name,
+            value,
+            reason: "must be a positive finite number",
+        })
+    }
+}
+
+pub(crate) fn check_non_negative(name: &'static str, value: f64) -> Result<f64, BehaviourError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(BehaviourError::InvalidParameter {
+            name,
+            value,
+            reason: "must be a finite number ≥ 0",
+        })
+    }
+}

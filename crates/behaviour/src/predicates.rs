@@ -1,0 +1,466 @@
+//! The report's predicates (§3.1.1), each a small pure function of the
+//! keeper's beliefs, with hysteresis where a boundary would make it chatter.
+//!
+//! The eight report names are kept exactly. Three more (`gk_still`,
+//! `localize_due`, `pose_doubtful`) are the conditions the report's Fig. 3.4 and
+//! our SelfLocalize need; they are marked as ours.
+//!
+//! Reading of the report's definitions: `gk_near_goal` is "inside the minimum
+//! defensive arc" (r < r_min) and `gk_far_goal` "outside" — taken as outside the
+//! region where the arc law still works (the report saw it fail beyond 0.75 m
+//! from the arc), else a keeper standing on its own arc would be "far". Between
+//! the two neither holds, which is the hysteresis of Go2Area.
+
+use std::fmt;
+
+use control::DangerZone;
+use field::{Goal, Point2, Pose2, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::tracker::BallEstimate;
+use crate::{BehaviourError, check_non_negative, check_positive};
+
+/// One predicate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Predicate {
+    /// The keeper does not know where the ball is.
+    BallLost,
+    /// The ball is inside the danger zone.
+    BallInDangerzone,
+    /// The ball is right in front of the kicker.
+    BallInFront,
+    /// The ball moves away from the own goal.
+    BallMovingAwayGoal,
+    /// The ball moves towards the own goal.
+    BallMovingTowardsGoal,
+    /// The keeper is too far out for the arc law.
+    GkFarGoal,
+    /// The keeper is inside the minimum defensive arc.
+    GkNearGoal,
+    /// The running behaviour reported success (a kick made, a localization done).
+    Success,
+    /// Ours: the keeper stands still.
+    GkStill,
+    /// Ours: enough cycles since the last self-localization (`countLocalize ≥ goLocalize`).
+    LocalizeDue,
+    /// Ours: the pose estimate is doubtful (suspect, or too old).
+    PoseDoubtful,
+}
+
+impl Predicate {
+    /// All predicates, report names first.
+    pub const ALL: [Self; 11] = [
+        Self::BallLost,
+        Self::BallInDangerzone,
+        Self::BallInFront,
+        Self::BallMovingAwayGoal,
+        Self::BallMovingTowardsGoal,
+        Self::GkFarGoal,
+        Self::GkNearGoal,
+        Self::Success,
+        Self::GkStill,
+        Self::LocalizeDue,
+        Self::PoseDoubtful,
+    ];
+
+    /// The name as the report writes it.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::BallLost => "ball_lost",
+            Self::BallInDangerzone => "ball_in_dangerzone",
+            Self::BallInFront => "ball_in_front",
+            Self::BallMovingAwayGoal => "ball_moving_away_goal",
+            Self::BallMovingTowardsGoal => "ball_moving_towards_goal",
+            Self::GkFarGoal => "gk_far_goal",
+            Self::GkNearGoal => "gk_near_goal",
+            Self::Success => "success",
+            Self::GkStill => "gk_still",
+            Self::LocalizeDue => "localize_due",
+            Self::PoseDoubtful => "pose_doubtful",
+        }
+    }
+
+    const fn bit(self) -> u16 {
+        1 << (self as u16)
+    }
+}
+
+/// A set of true predicates (a bit set: copyable, no allocation).
+#[derive(Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct PredicateSet(u16);
+
+impl PredicateSet {
+    /// No predicate true.
+    pub const EMPTY: Self = Self(0);
+
+    /// Whether `p` holds.
+    #[must_use]
+    pub const fn has(self, p: Predicate) -> bool {
+        self.0 & p.bit() != 0
+    }
+
+    /// With `p` set to `value`.
+    #[must_use]
+    pub const fn with(self, p: Predicate, value: bool) -> Self {
+        if value {
+            Self(self.0 | p.bit())
+        } else {
+            Self(self.0 & !p.bit())
+        }
+    }
+
+    /// Builds a set from the raw bits (bit i = `Predicate::ALL[i]`).
+    #[must_use]
+    pub const fn from_bits(bits: u16) -> Self {
+        Self(bits & ((1 << Predicate::ALL.len()) - 1))
+    }
+
+    /// The raw bits.
+    #[must_use]
+    pub const fn bits(self) -> u16 {
+        self.0
+    }
+
+    /// The true predicates, in [`Predicate::ALL`] order.
+    pub fn iter(self) -> impl Iterator<Item = Predicate> {
+        Predicate::ALL.into_iter().filter(move |p| self.has(*p))
+    }
+
+    /// True when the set could come from one world: a lost ball has no position
+    /// or motion, the ball cannot move both ways, the keeper cannot be both near
+    /// and far.
+    #[must_use]
+    pub fn is_consistent(self) -> bool {
+        use Predicate::*;
+        let ball = [
+            BallInDangerzone,
+            BallInFront,
+            BallMovingAwayGoal,
+            BallMovingTowardsGoal,
+        ];
+        let lost_with_ball = self.has(BallLost) && ball.iter().any(|p| self.has(*p));
+        let both_ways = self.has(BallMovingAwayGoal) && self.has(BallMovingTowardsGoal);
+        let near_and_far = self.has(GkFarGoal) && self.has(GkNearGoal);
+        !(lost_with_ball || both_ways || near_and_far)
+    }
+}
+
+impl fmt::Debug for PredicateSet {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_set()
+            .entries(self.iter().map(Predicate::name))
+            .finish()
+    }
+}
+
+impl fmt::Display for PredicateSet {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut first = true;
+        for p in self.iter() {
+            if !first {
+                f.write_str(" ")?;
+            }
+            f.write_str(p.name())?;
+            first = false;
+        }
+        Ok(())
+    }
+}
+
+/// Parameters of the predicates. Defaults are ours; [`PredicateConfig::report`]
+/// gives the report's.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PredicateConfig {
+    /// The danger zone (report chapter 6: w = 5 m, h = 4.5 m).
+    pub danger_zone: DangerZone,
+    /// Hysteresis of `ball_in_dangerzone`: enter 1× inside, leave 1× outside, m.
+    pub danger_hysteresis_m: f64,
+    /// `ball_in_front`: ball centre within this of the keeper centre, m.
+    pub front_distance_m: f64,
+    /// `ball_in_front`: and within this of the kicker's direction, rad.
+    pub front_half_angle_rad: f64,
+    /// `ball_in_front` stays true until the ball is this much further out, m.
+    pub front_hysteresis_m: f64,
+    /// Kicker mounting direction in the robot frame, rad (+π/2: left).
+    pub kicker_mount_rad: f64,
+    /// `ball_moving_towards_goal` turns on above this approach speed, m/s (report: 0.8).
+    pub towards_speed_mps: f64,
+    /// … and off below this one, m/s.
+    pub towards_release_mps: f64,
+    /// `ball_moving_away_goal` above this receding speed, m/s.
+    pub away_speed_mps: f64,
+    /// Approach speed counts only beyond this many velocity standard deviations
+    /// (0: ignore the uncertainty, as the report did).
+    pub velocity_sigmas: f64,
+    /// When set, `ball_moving_towards_goal` also needs the ball's path to cross
+    /// the goal line within the mouth widened by `aim_margin_m` (ours).
+    pub require_on_target: bool,
+    /// Widening of the mouth for `require_on_target`, m (each side).
+    pub aim_margin_m: f64,
+    /// Goal mouth width, m (set from the field).
+    pub mouth_width_m: f64,
+    /// `gk_far_goal` beyond this distance from the goal centre, m.
+    pub far_m: f64,
+    /// `gk_far_goal` stays until the keeper is this much closer, m.
+    pub far_hysteresis_m: f64,
+    /// `gk_near_goal` inside this distance (the minimum arc r_min), m.
+    pub near_m: f64,
+    /// `gk_still`: |u| below this, m/s.
+    pub still_speed_mps: f64,
+    /// `gk_still`: |ω| below this, rad/s.
+    pub still_turn_radps: f64,
+    /// `localize_due`: cycles between self-localizations (report `goLocalize` = 25);
+    /// 0 disables self-localization.
+    pub go_localize: u32,
+    /// `pose_doubtful`: an odometry pose older than this since its last fix, s.
+    pub max_pose_age_s: f64,
+}
+
+impl Default for PredicateConfig {
+    fn default() -> Self {
+        Self {
+            danger_zone: DangerZone::default(),
+            danger_hysteresis_m: 0.1,
+            front_distance_m: 0.45,
+            front_half_angle_rad: 0.5,
+            front_hysteresis_m: 0.1,
+            kicker_mount_rad: std::f64::consts::FRAC_PI_2,
+            towards_speed_mps: 0.8,
+            towards_release_mps: 0.5,
+            away_speed_mps: 0.3,
+            velocity_sigmas: 1.0,
+            require_on_target: true,
+            aim_margin_m: 0.5,
+            mouth_width_m: 2.0,
+            far_m: 2.0,
+            far_hysteresis_m: 0.3,
+            near_m: 0.8,
+            still_speed_mps: 0.03,
+            still_turn_radps: 0.1,
+            go_localize: 25,
+            max_pose_age_s: 30.0,
+        }
+    }
+}
+
+impl PredicateConfig {
+    /// The report's predicates: no uncertainty, no aim test, the danger zone
+    /// hysteresis kept small.
+    #[must_use]
+    pub fn report() -> Self {
+        Self {
+            velocity_sigmas: 0.0,
+            require_on_target: false,
+            towards_release_mps: 0.8,
+            ..Self::default()
+        }
+    }
+
+    /// Validates every parameter.
+    pub fn validate(self) -> Result<Self, BehaviourError> {
+        self.danger_zone.validate()?;
+        check_non_negative("predicates.danger_hysteresis_m", self.danger_hysteresis_m)?;
+        check_positive("predicates.front_distance_m", self.front_distance_m)?;
+        check_positive("predicates.front_half_angle_rad", self.front_half_angle_rad)?;
+        check_non_negative("predicates.front_hysteresis_m", self.front_hysteresis_m)?;
+        check_non_negative("predicates.kicker_mount_rad", self.kicker_mount_rad.abs())?;
+        check_positive("predicates.towards_speed_mps", self.towards_speed_mps)?;
+        check_positive("predicates.towards_release_mps", self.towards_release_mps)?;
+        if self.towards_release_mps > self.towards_speed_mps {
+            return Err(BehaviourError::InvalidParameter {
+                name: "predicates.towards_release_mps",
+                value: self.towards_release_mps,
+                reason: "must not exceed towards_speed_mps",
+            });
+        }
+        check_positive("predicates.away_speed_mps", self.away_speed_mps)?;
+        check_non_negative("predicates.velocity_sigmas", self.velocity_sigmas)?;
+        check_non_negative("predicates.aim_margin_m", self.aim_margin_m)?;
+        check_positive("predicates.mouth_width_m", self.mouth_width_m)?;
+        check_positive("predicates.near_m", self.near_m)?;
+        check_positive("predicates.far_m", self.far_m)?;
+        check_non_negative("predicates.far_hysteresis_m", self.far_hysteresis_m)?;
+        if self.far_m - self.far_hysteresis_m <= self.near_m {
+            return Err(BehaviourError::InvalidParameter {
+                name: "predicates.far_m",
+                value: self.far_m,
+                reason: "far_m − far_hysteresis_m must exceed near_m",
+            });
+        }
+        check_positive("predicates.still_speed_mps", self.still_speed_mps)?;
+        check_positive("predicates.still_turn_radps", self.still_turn_radps)?;
+        check_positive("predicates.max_pose_age_s", self.max_pose_age_s)?;
+        Ok(self)
+    }
+}
+
+/// The ball in the goal frame, as the predicates see it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BallView {
+    /// Position, m.
+    pub position: Point2<Goal>,
+    /// Velocity and its standard deviation (0 when unknown), if known.
+    pub velocity: Option<(Vector2<Goal>, f64)>,
+}
+
+/// What the predicates are computed from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PredicateInputs {
+    /// The ball, if the tracker has a valid one.
+    pub ball: Option<BallView>,
+    /// The tracker's raw estimate (for `ball_lost`).
+    pub estimate: BallEstimate,
+    /// The keeper's pose, goal frame.
+    pub keeper: Pose2<Goal>,
+    /// The keeper's body velocity (measured, or the last command).
+    pub keeper_twist: kinematics::Twist,
+    /// The behaviour's own success flag from the last cycle.
+    pub success: bool,
+    /// Cycles since the last self-localization (`countLocalize`).
+    pub localize_count: u32,
+    /// The pose is flagged suspect, or its fix is this old (s); `None` for truth.
+    pub pose_suspect: bool,
+    /// Age of the pose fix, s (`None`: ground truth, never doubtful).
+    pub pose_age_s: Option<f64>,
+}
+
+/// `ball_lost`: the tracker holds no valid ball.
+#[must_use]
+pub fn ball_lost(estimate: &BallEstimate) -> bool {
+    !estimate.is_valid()
+}
+
+/// `ball_in_dangerzone`, entering `margin` inside the zone and leaving `margin` outside.
+#[must_use]
+pub fn ball_in_dangerzone(
+    ball: Option<&BallView>,
+    zone: &DangerZone,
+    margin_m: f64,
+    was: bool,
+) -> bool {
+    let m = if was { margin_m } else { -margin_m };
+    ball.is_some_and(|b| zone.contains(b.position, m))
+}
+
+/// `ball_in_front`: within `distance` of the keeper and `half_angle` of the kicker's direction.
+#[must_use]
+pub fn ball_in_front(
+    ball: Option<&BallView>,
+    keeper: Pose2<Goal>,
+    c: &PredicateConfig,
+    was: bool,
+) -> bool {
+    let Some(b) = ball else { return false };
+    let rel = b.position - keeper.position;
+    let reach = c.front_distance_m + if was { c.front_hysteresis_m } else { 0.0 };
+    let off_axis = field::angle_difference(rel.angle(), keeper.heading() + c.kicker_mount_rad);
+    rel.norm() <= reach && off_axis.abs() <= c.front_half_angle_rad
+}
+
+/// Approach speed towards the goal line (−v_y in the goal frame) less `sigmas`
+/// standard deviations.
+fn approach_speed(v: Vector2<Goal>, std: f64, sigmas: f64) -> f64 {
+    -v.y - sigmas * std
+}
+
+/// `ball_moving_towards_goal`, on above `towards_speed_mps`, off below `towards_release_mps`.
+#[must_use]
+pub fn ball_moving_towards_goal(ball: Option<&BallView>, c: &PredicateConfig, was: bool) -> bool {
+    let Some(b) = ball else { return false };
+    let Some((v, std)) = b.velocity else {
+        return false;
+    };
+    let threshold = if was {
+        c.towards_release_mps
+    } else {
+        c.towards_speed_mps
+    };
+    if approach_speed(v, std, c.velocity_sigmas) <= threshold {
+        return false;
+    }
+    if !c.require_on_target {
+        return true;
+    }
+    // Where the straight path meets y = 0 (v.y < 0 here).
+    let x_cross = b.position.x + v.x * (-b.position.y / v.y);
+    x_cross.abs() <= c.mouth_width_m / 2.0 + c.aim_margin_m
+}
+
+/// `ball_moving_away_goal`: receding faster than `away_speed_mps` (beyond the uncertainty).
+#[must_use]
+pub fn ball_moving_away_goal(ball: Option<&BallView>, c: &PredicateConfig) -> bool {
+    ball.and_then(|b| b.velocity)
+        .is_some_and(|(v, std)| v.y - c.velocity_sigmas * std > c.away_speed_mps)
+}
+
+/// `gk_far_goal`: beyond `far_m` from the goal centre, until back within `far_m − hysteresis`.
+#[must_use]
+pub fn gk_far_goal(keeper: Pose2<Goal>, c: &PredicateConfig, was: bool) -> bool {
+    let limit = if was {
+        c.far_m - c.far_hysteresis_m
+    } else {
+        c.far_m
+    };
+    keeper.position.coords().norm() > limit
+}
+
+/// `gk_near_goal`: inside the minimum defensive arc.
+#[must_use]
+pub fn gk_near_goal(keeper: Pose2<Goal>, c: &PredicateConfig) -> bool {
+    keeper.position.coords().norm() < c.near_m
+}
+
+/// `gk_still` (ours): the body velocity is below both thresholds.
+#[must_use]
+pub fn gk_still(twist: kinematics::Twist, c: &PredicateConfig) -> bool {
+    twist.linear_mps.abs() < c.still_speed_mps && twist.angular_radps.abs() < c.still_turn_radps
+}
+
+/// `localize_due` (ours): `countLocalize` has reached `goLocalize` (never when 0).
+#[must_use]
+pub fn localize_due(count: u32, c: &PredicateConfig) -> bool {
+    c.go_localize > 0 && count >= c.go_localize
+}
+
+/// `pose_doubtful` (ours): flagged suspect, or the last fix is older than allowed.
+#[must_use]
+pub fn pose_doubtful(suspect: bool, age_s: Option<f64>, c: &PredicateConfig) -> bool {
+    age_s.is_some() && (suspect || age_s.is_some_and(|a| a > c.max_pose_age_s))
+}
+
+/// All predicates for this cycle; `previous` feeds the hysteresis.
+#[must_use]
+pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet) -> PredicateSet {
+    use Predicate::*;
+    let ball = i.ball.as_ref();
+    let towards = ball_moving_towards_goal(ball, c, previous.has(BallMovingTowardsGoal));
+    PredicateSet::EMPTY
+        .with(BallLost, ball_lost(&i.estimate))
+        .with(
+            BallInDangerzone,
+            ball_in_dangerzone(
+                ball,
+                &c.danger_zone,
+                c.danger_hysteresis_m,
+                previous.has(BallInDangerzone),
+            ),
+        )
+        .with(
+            BallInFront,
+            ball_in_front(ball, i.keeper, c, previous.has(BallInFront)),
+        )
+        .with(BallMovingTowardsGoal, towards)
+        .with(
+            BallMovingAwayGoal,
+            !towards && ball_moving_away_goal(ball, c),
+        )
+        .with(GkFarGoal, gk_far_goal(i.keeper, c, previous.has(GkFarGoal)))
+        .with(GkNearGoal, gk_near_goal(i.keeper, c))
+        .with(Success, i.success)
+        .with(GkStill, gk_still(i.keeper_twist, c))
+        .with(LocalizeDue, localize_due(i.localize_count, c))
+        .with(PoseDoubtful, pose_doubtful(i.pose_suspect, i.pose_age_s, c))
+}

@@ -1,0 +1,341 @@
+//! A gated constant-velocity Kalman filter for the ball.
+//!
+//! State (x, y, vₓ, v_y) in the world frame, white-acceleration process noise,
+//! position measurements with isotropic noise. A detection updates the track
+//! only when its Mahalanobis distance passes the gate (and it lies within
+//! `max_innovation_m`), so one ghost never moves the estimate.
+//!
+//! Starting a track: a detection with no track becomes a candidate; a second one
+//! that a ball could have reached (`max_ball_speed_mps`) starts a tentative track
+//! with the two-point velocity; a third that passes the gate confirms it. A 4 m/s
+//! shot entering the view is therefore confirmed on its third frame, where
+//! `checkBallMovement` never accepts it.
+//!
+//! While a confirmed track rejects detections, they feed a challenger track in
+//! the same way; a confirmed challenger replaces a track that got no update
+//! meanwhile (a deflection or a kick). A track with no update for `lost_after_s`
+//! is lost.
+
+use field::{Point2, Vector2, World};
+use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector4};
+use serde::{Deserialize, Serialize};
+
+use super::{BallEstimate, Stamped, TrackStatus, VelocityEstimate, rolled_displacement};
+use crate::world::BallDetection;
+use crate::{BehaviourError, check_non_negative, check_positive};
+
+/// Parameters of the Kalman tracker.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct KalmanConfig {
+    /// Standard deviation of a detection, m (omni-vision on the 2002 Scout: an
+    /// ASSUMPTION of 5 cm).
+    pub measurement_std_m: f64,
+    /// White-acceleration spectral density, m²/s³ (bounces, bumps).
+    pub process_noise_m2ps3: f64,
+    /// Mahalanobis gate on the innovation (χ², 2 dof; 11.8 ≈ 99.7 %).
+    pub gate_chi2: f64,
+    /// Hard cap on the innovation, m: a coasting track's growing covariance never
+    /// opens the gate wider than this.
+    pub max_innovation_m: f64,
+    /// Fastest ball believed when pairing two detections, m/s.
+    pub max_ball_speed_mps: f64,
+    /// Longest gap between two detections that may start a track, s.
+    pub max_pair_gap_s: f64,
+    /// A confirmed track with no update for this long is lost, s.
+    pub lost_after_s: f64,
+    /// Rolling deceleration in the prediction, m/s² (0: constant velocity).
+    pub rolling_friction_mps2: f64,
+}
+
+impl Default for KalmanConfig {
+    fn default() -> Self {
+        Self {
+            measurement_std_m: 0.05,
+            process_noise_m2ps3: 1.0,
+            gate_chi2: 11.8,
+            max_innovation_m: 1.0,
+            max_ball_speed_mps: 10.0,
+            max_pair_gap_s: 0.5,
+            lost_after_s: 1.0,
+            rolling_friction_mps2: 0.0,
+        }
+    }
+}
+
+/// Detections needed to confirm a track (two to start it, one more to confirm).
+const CONFIRM_HITS: u32 = 3;
+
+#[derive(Clone, Copy, Debug)]
+struct Track {
+    x: Vector4<f64>,
+    p: Matrix4<f64>,
+    time_s: f64,
+    last_update_s: f64,
+    started_s: f64,
+    hits: u32,
+}
+
+impl Track {
+    fn start(first: Stamped, second: Stamped, sigma: f64) -> Self {
+        let dt = second.time_s - first.time_s;
+        let v = (second.position - first.position) * (1.0 / dt);
+        let s2 = sigma * sigma;
+        let vel_var = 2.0 * s2 / (dt * dt);
+        let cov = s2 / dt;
+        #[rustfmt::skip]
+        let p = Matrix4::new(
+            s2, 0.0, cov, 0.0,
+            0.0, s2, 0.0, cov,
+            cov, 0.0, vel_var, 0.0,
+            0.0, cov, 0.0, vel_var,
+        );
+        Self {
+            x: Vector4::new(second.position.x, second.position.y, v.x, v.y),
+            p,
+            time_s: second.time_s,
+            last_update_s: second.time_s,
+            started_s: first.time_s,
+            hits: 2,
+        }
+    }
+
+    fn predict(&mut self, time_s: f64, c: &KalmanConfig) {
+        let dt = time_s - self.time_s;
+        if dt <= 0.0 {
+            return;
+        }
+        #[rustfmt::skip]
+        let f = Matrix4::new(
+            1.0, 0.0, dt, 0.0,
+            0.0, 1.0, 0.0, dt,
+            0.0, 0.0, 1.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+        );
+        let q = c.process_noise_m2ps3;
+        let (a, b, d) = (q * dt * dt * dt / 3.0, q * dt * dt / 2.0, q * dt);
+        #[rustfmt::skip]
+        let qm = Matrix4::new(
+            a, 0.0, b, 0.0,
+            0.0, a, 0.0, b,
+            b, 0.0, d, 0.0,
+            0.0, b, 0.0, d,
+        );
+        let v = Vector2::<World>::new(self.x[2], self.x[3]);
+        let disp = rolled_displacement(v, dt, c.rolling_friction_mps2);
+        let speed = v.norm();
+        let new_speed = (speed - c.rolling_friction_mps2 * dt).max(0.0);
+        let scale = if speed > 0.0 { new_speed / speed } else { 1.0 };
+        self.x = Vector4::new(
+            self.x[0] + disp.x,
+            self.x[1] + disp.y,
+            v.x * scale,
+            v.y * scale,
+        );
+        self.p = f * self.p * f.transpose() + qm;
+        self.time_s = time_s;
+    }
+
+    fn position(&self) -> Point2<World> {
+        Point2::new(self.x[0], self.x[1])
+    }
+
+    /// Gates and applies a measurement; true when it was accepted.
+    fn correct(&mut self, z: Point2<World>, c: &KalmanConfig) -> bool {
+        let h = Matrix2x4::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0);
+        let r = Matrix2::identity() * (c.measurement_std_m * c.measurement_std_m);
+        let innovation = nalgebra::Vector2::new(z.x - self.x[0], z.y - self.x[1]);
+        if innovation.norm() > c.max_innovation_m {
+            return false;
+        }
+        let s = h * self.p * h.transpose() + r;
+        let Some(s_inv) = s.try_inverse() else {
+            return false;
+        };
+        let d2 = (innovation.transpose() * s_inv * innovation)[(0, 0)];
+        if d2.is_nan() || d2 > c.gate_chi2 {
+            return false;
+        }
+        let k = self.p * h.transpose() * s_inv;
+        self.x += k * innovation;
+        // Joseph form: stays symmetric positive semi-definite.
+        let i_kh = Matrix4::identity() - k * h;
+        self.p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
+        self.last_update_s = self.time_s;
+        self.hits = self.hits.saturating_add(1);
+        true
+    }
+
+    fn confirmed(&self) -> bool {
+        self.hits >= CONFIRM_HITS
+    }
+}
+
+/// A pair-then-confirm track starter (one candidate detection, one track).
+#[derive(Clone, Copy, Debug, Default)]
+struct Starter {
+    candidate: Option<Stamped>,
+    track: Option<Track>,
+}
+
+impl Starter {
+    /// Offers a detection; the tentative track is predicted to `time_s` first.
+    fn offer(&mut self, det: Stamped, c: &KalmanConfig) {
+        if let Some(t) = self.track.as_mut() {
+            t.predict(det.time_s, c);
+            if t.correct(det.position, c) {
+                return;
+            }
+            self.track = None;
+        }
+        if let Some(prev) = self.candidate.replace(det) {
+            let dt = det.time_s - prev.time_s;
+            let reach = c.max_ball_speed_mps * dt + 3.0 * c.measurement_std_m;
+            if dt > 0.0 && dt <= c.max_pair_gap_s && prev.position.distance(det.position) <= reach {
+                self.track = Some(Track::start(prev, det, c.measurement_std_m));
+                self.candidate = None;
+            }
+        }
+    }
+
+    /// Forgets everything older than the pairing gap.
+    fn expire(&mut self, time_s: f64, c: &KalmanConfig) {
+        if self
+            .candidate
+            .is_some_and(|d| time_s - d.time_s > c.max_pair_gap_s)
+        {
+            self.candidate = None;
+        }
+        if self
+            .track
+            .is_some_and(|t| time_s - t.last_update_s > c.max_pair_gap_s)
+        {
+            self.track = None;
+        }
+    }
+
+    fn take_confirmed(&mut self) -> Option<Track> {
+        if self.track.is_some_and(|t| t.confirmed()) {
+            self.candidate = None;
+            self.track.take()
+        } else {
+            None
+        }
+    }
+}
+
+/// The gated constant-velocity Kalman tracker.
+#[derive(Clone, Debug)]
+pub struct KalmanTracker {
+    config: KalmanConfig,
+    main: Option<Track>,
+    starter: Starter,
+    last_position: Point2<World>,
+    last_accept_s: Option<f64>,
+}
+
+impl KalmanTracker {
+    /// Validates the parameters.
+    pub fn new(config: KalmanConfig) -> Result<Self, BehaviourError> {
+        let c = &config;
+        check_positive("tracker.kalman.measurement_std_m", c.measurement_std_m)?;
+        check_non_negative("tracker.kalman.process_noise_m2ps3", c.process_noise_m2ps3)?;
+        check_positive("tracker.kalman.gate_chi2", c.gate_chi2)?;
+        check_positive("tracker.kalman.max_innovation_m", c.max_innovation_m)?;
+        check_positive("tracker.kalman.max_ball_speed_mps", c.max_ball_speed_mps)?;
+        check_positive("tracker.kalman.max_pair_gap_s", c.max_pair_gap_s)?;
+        check_positive("tracker.kalman.lost_after_s", c.lost_after_s)?;
+        check_non_negative(
+            "tracker.kalman.rolling_friction_mps2",
+            c.rolling_friction_mps2,
+        )?;
+        Ok(Self {
+            config,
+            main: None,
+            starter: Starter::default(),
+            last_position: Point2::origin(),
+            last_accept_s: None,
+        })
+    }
+
+    /// The parameters.
+    #[must_use]
+    pub const fn config(&self) -> &KalmanConfig {
+        &self.config
+    }
+
+    /// Feeds one frame.
+    pub fn update(&mut self, time_s: f64, detection: Option<BallDetection>) -> BallEstimate {
+        let c = self.config;
+        let mut accepted = false;
+        if let Some(t) = self.main.as_mut() {
+            t.predict(time_s, &c);
+        }
+        self.starter.expire(time_s, &c);
+        if let Some(d) = detection {
+            let det = Stamped {
+                time_s,
+                position: d.position,
+            };
+            accepted = self
+                .main
+                .as_mut()
+                .is_some_and(|t| t.correct(d.position, &c));
+            if !accepted {
+                self.starter.offer(det, &c);
+                if let Some(new) = self.starter.take_confirmed() {
+                    // A confirmed challenger wins over a track it has outlived.
+                    let replace = self.main.is_none_or(|m| m.last_update_s < new.started_s);
+                    if replace {
+                        self.main = Some(new);
+                        accepted = true;
+                    }
+                }
+            }
+        }
+        if self
+            .main
+            .is_some_and(|t| time_s - t.last_update_s > c.lost_after_s)
+        {
+            self.main = None;
+        }
+        if accepted {
+            self.last_accept_s = Some(time_s);
+        }
+        let age_s = self.last_accept_s.map_or(0.0, |t0| (time_s - t0).max(0.0));
+        match self.main {
+            Some(t) => {
+                self.last_position = t.position();
+                let pos_var = t.p[(0, 0)].max(t.p[(1, 1)]);
+                let vel_var = t.p[(2, 2)].max(t.p[(3, 3)]);
+                BallEstimate {
+                    status: if accepted {
+                        TrackStatus::Tracking
+                    } else {
+                        TrackStatus::Coasting
+                    },
+                    position: t.position(),
+                    position_std_m: Some(pos_var.sqrt()),
+                    velocity: Some(VelocityEstimate {
+                        velocity_mps: Vector2::new(t.x[2], t.x[3]),
+                        std_mps: Some(vel_var.sqrt()),
+                    }),
+                    age_s,
+                    accepted_detection: accepted,
+                }
+            }
+            None => BallEstimate {
+                status: if self.starter.track.is_some() {
+                    TrackStatus::Tentative
+                } else {
+                    TrackStatus::Lost
+                },
+                position: self.last_position,
+                position_std_m: None,
+                velocity: None,
+                age_s,
+                accepted_detection: false,
+            },
+        }
+    }
+}
