@@ -629,12 +629,14 @@ impl Goalkeeper {
                 .map(|d| angle_difference(d.angle(), a).abs())
                 .fold(PI, f64::min)
         };
+        // Every direction with enough clearance is open; among the open ones (or
+        // the most open, if none is) take the one needing the least orbiting.
         const CANDIDATES: usize = 13;
         let mut best = (f64::NEG_INFINITY, f64::INFINITY, field_dir);
         for k in 0..CANDIDATES {
             let a =
                 field_dir + t.kick_max_angle_rad * (2.0 * k as f64 / (CANDIDATES - 1) as f64 - 1.0);
-            let score = clearance(a);
+            let score = clearance(a).min(t.kick_clearance_rad);
             let turn = angle_difference(a, current).abs();
             if score > best.0 + 1e-9 || ((score - best.0).abs() <= 1e-9 && turn < best.1) {
                 best = (score, turn, a);
@@ -642,12 +644,19 @@ impl Goalkeeper {
         }
         let direction_error = angle_difference(best.2, current);
         let side = mount.signum();
-        let u = (t.kick_turn_gain_per_s * direction_error * rho * side)
-            .clamp(-t.kick_orbit_speed_mps, t.kick_orbit_speed_mps);
+        // Turn the kicker onto the ball first; orbit only while facing it.
+        let facing = facing_error.abs() <= t.kick_facing_tolerance_rad;
+        let u = if facing {
+            (t.kick_turn_gain_per_s * direction_error * rho * side)
+                .clamp(-t.kick_orbit_speed_mps, t.kick_orbit_speed_mps)
+        } else {
+            0.0
+        };
         let omega = side * u / rho + t.kick_turn_gain_per_s * facing_error;
         let allowed = angle_difference(current, field_dir).abs() <= t.kick_max_angle_rad;
         let fire = allowed
-            && facing_error.abs() <= t.kick_facing_tolerance_rad
+            && facing
+            && rho <= self.config.predicates.front_distance_m
             && direction_error.abs() <= t.kick_direction_tolerance_rad;
         if fire {
             self.success = true;

@@ -270,7 +270,7 @@ impl MachineKind {
                 ) => Some(Go2Area),
                 (FollowBall | InterceptBall, E::BallInFront) => Some(KickBall),
                 (FollowBall | InterceptBall | KickBall, E::BallLost) => Some(Wait4Ball),
-                (FollowBall | SelfLocalize, E::Shot) => Some(InterceptBall),
+                (FollowBall | Wait4Ball | SelfLocalize, E::Shot) => Some(InterceptBall),
                 (FollowBall | Wait4Ball, E::PoseDoubtful) => Some(SelfLocalize),
                 (InterceptBall, E::MovingAway | E::NoDanger) => Some(FollowBall),
                 (Wait4Ball, E::BallFound) => Some(FollowBall),

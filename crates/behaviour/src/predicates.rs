@@ -345,6 +345,9 @@ pub fn ball_in_dangerzone(
     ball.is_some_and(|b| zone.contains(b.position, m))
 }
 
+/// Extra half-angle `ball_in_front` keeps once true, rad (the kicker turns onto the ball).
+const FRONT_ANGLE_HYSTERESIS_RAD: f64 = 0.4;
+
 /// `ball_in_front`: within `distance` of the keeper and `half_angle` of the kicker's direction.
 #[must_use]
 pub fn ball_in_front(
@@ -355,9 +358,16 @@ pub fn ball_in_front(
 ) -> bool {
     let Some(b) = ball else { return false };
     let rel = b.position - keeper.position;
-    let reach = c.front_distance_m + if was { c.front_hysteresis_m } else { 0.0 };
+    let (reach, cone) = if was {
+        (
+            c.front_distance_m + c.front_hysteresis_m,
+            c.front_half_angle_rad + FRONT_ANGLE_HYSTERESIS_RAD,
+        )
+    } else {
+        (c.front_distance_m, c.front_half_angle_rad)
+    };
     let off_axis = field::angle_difference(rel.angle(), keeper.heading() + c.kicker_mount_rad);
-    rel.norm() <= reach && off_axis.abs() <= c.front_half_angle_rad
+    rel.norm() <= reach && off_axis.abs() <= cone
 }
 
 /// Approach speed towards the goal line (−v_y in the goal frame) less `sigmas`

@@ -96,6 +96,8 @@ pub struct TaskConfig {
     pub kick_orbit_speed_mps: f64,
     /// KICK_BALL: turn gain to face the ball, 1/s.
     pub kick_turn_gain_per_s: f64,
+    /// KICK_BALL: a direction this far (angle seen from the ball) from every opponent is open, rad.
+    pub kick_clearance_rad: f64,
     /// KICK_BALL: opponents farther than this are ignored when choosing, m.
     pub kick_opponent_range_m: f64,
     /// SELF_LOCALIZE: give up waiting for a result after this long, s.
@@ -122,9 +124,10 @@ impl Default for TaskConfig {
             coverage_min_ball_gap_m: 0.5,
             block_reach_m: 0.4,
             kick_facing_tolerance_rad: 0.2,
-            kick_direction_tolerance_rad: 0.3,
+            kick_direction_tolerance_rad: 0.15,
             kick_max_angle_rad: 1.3,
-            kick_orbit_speed_mps: 0.3,
+            kick_orbit_speed_mps: 0.15,
+            kick_clearance_rad: 0.5,
             kick_turn_gain_per_s: 3.0,
             kick_opponent_range_m: 4.0,
             localize_timeout_s: 1.0,
@@ -172,6 +175,7 @@ impl TaskConfig {
         check_positive("tasks.kick_orbit_speed_mps", self.kick_orbit_speed_mps)?;
         check_positive("tasks.kick_turn_gain_per_s", self.kick_turn_gain_per_s)?;
         check_positive("tasks.kick_opponent_range_m", self.kick_opponent_range_m)?;
+        check_positive("tasks.kick_clearance_rad", self.kick_clearance_rad)?;
         check_positive("tasks.localize_timeout_s", self.localize_timeout_s)?;
         check_non_negative(
             "tasks.localize_field_margin_m",
