@@ -354,6 +354,19 @@ impl Run {
             .count()
     }
 
+    /// Frames where the keeper believes in a ball (valid estimate) more than
+    /// `threshold_m` from the true one: ghosts and stale beliefs acted upon.
+    #[must_use]
+    pub fn wrong_ball_frames(&self, threshold_m: f64) -> usize {
+        self.frames
+            .iter()
+            .filter(|f| {
+                f.output.trace.ball.is_valid()
+                    && f.output.trace.ball.position.distance(f.ball) > threshold_m
+            })
+            .count()
+    }
+
     /// Frames where a ghost was reported.
     #[must_use]
     pub fn ghosts(&self) -> usize {

@@ -14,7 +14,7 @@
 //! While a confirmed track rejects detections, they feed a challenger track in
 //! the same way; a confirmed challenger replaces a track that got no update
 //! meanwhile (a deflection or a kick). A track with no update for `lost_after_s`
-//! is lost.
+//! is lost; a young one (fewer than five detections) after `max_pair_gap_s`.
 
 use field::{Point2, Vector2, World};
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector4};
@@ -35,6 +35,8 @@ pub struct KalmanConfig {
     pub process_noise_m2ps3: f64,
     /// Mahalanobis gate on the innovation (χ², 2 dof; 11.8 ≈ 99.7 %).
     pub gate_chi2: f64,
+    /// Tighter gate for the detection that confirms a tentative track (χ², 2 dof; 9.21 ≈ 99 %).
+    pub confirm_gate_chi2: f64,
     /// Hard cap on the innovation, m: a coasting track's growing covariance never
     /// opens the gate wider than this.
     pub max_innovation_m: f64,
@@ -52,11 +54,12 @@ impl Default for KalmanConfig {
     fn default() -> Self {
         Self {
             measurement_std_m: 0.05,
-            process_noise_m2ps3: 1.0,
+            process_noise_m2ps3: 0.5,
             gate_chi2: 11.8,
-            max_innovation_m: 1.0,
-            max_ball_speed_mps: 10.0,
-            max_pair_gap_s: 0.5,
+            confirm_gate_chi2: 9.21,
+            max_innovation_m: 0.5,
+            max_ball_speed_mps: 8.0,
+            max_pair_gap_s: 0.25,
             lost_after_s: 1.0,
             rolling_friction_mps2: 0.0,
         }
@@ -65,6 +68,8 @@ impl Default for KalmanConfig {
 
 /// Detections needed to confirm a track (two to start it, one more to confirm).
 const CONFIRM_HITS: u32 = 3;
+/// Detections after which a track coasts for the full `lost_after_s`.
+const ESTABLISHED_HITS: u32 = 5;
 
 #[derive(Clone, Copy, Debug)]
 struct Track {
@@ -140,8 +145,14 @@ impl Track {
         Point2::new(self.x[0], self.x[1])
     }
 
-    /// Gates and applies a measurement; true when it was accepted.
+    /// Gates and applies a measurement; true when it was accepted. A tentative
+    /// track uses the tighter confirmation gate.
     fn correct(&mut self, z: Point2<World>, c: &KalmanConfig) -> bool {
+        let gate = if self.confirmed() {
+            c.gate_chi2
+        } else {
+            c.confirm_gate_chi2
+        };
         let h = Matrix2x4::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0);
         let r = Matrix2::identity() * (c.measurement_std_m * c.measurement_std_m);
         let innovation = nalgebra::Vector2::new(z.x - self.x[0], z.y - self.x[1]);
@@ -153,7 +164,7 @@ impl Track {
             return false;
         };
         let d2 = (innovation.transpose() * s_inv * innovation)[(0, 0)];
-        if d2.is_nan() || d2 > c.gate_chi2 {
+        if d2.is_nan() || d2 > gate {
             return false;
         }
         let k = self.p * h.transpose() * s_inv;
@@ -241,6 +252,7 @@ impl KalmanTracker {
         check_positive("tracker.kalman.measurement_std_m", c.measurement_std_m)?;
         check_non_negative("tracker.kalman.process_noise_m2ps3", c.process_noise_m2ps3)?;
         check_positive("tracker.kalman.gate_chi2", c.gate_chi2)?;
+        check_positive("tracker.kalman.confirm_gate_chi2", c.confirm_gate_chi2)?;
         check_positive("tracker.kalman.max_innovation_m", c.max_innovation_m)?;
         check_positive("tracker.kalman.max_ball_speed_mps", c.max_ball_speed_mps)?;
         check_positive("tracker.kalman.max_pair_gap_s", c.max_pair_gap_s)?;
@@ -293,10 +305,17 @@ impl KalmanTracker {
                 }
             }
         }
-        if self
-            .main
-            .is_some_and(|t| time_s - t.last_update_s > c.lost_after_s)
-        {
+        // A young track that stops getting detections was most likely a run of
+        // ghosts: it coasts only as long as a pairing gap, an established one
+        // for the full timeout.
+        if self.main.is_some_and(|t| {
+            let timeout = if t.hits < ESTABLISHED_HITS {
+                c.max_pair_gap_s
+            } else {
+                c.lost_after_s
+            };
+            time_s - t.last_update_s > timeout
+        }) {
             self.main = None;
         }
         if accepted {
