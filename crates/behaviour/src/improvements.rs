@@ -192,14 +192,15 @@ pub fn walk_path(
     }
 }
 
-/// The nearest point of the straight path (ball → goal line) to `keeper`.
+/// The nearest point of the straight path (ball → goal line) to `keeper`; `None`
+/// for a ball not approaching, or already behind the goal line.
 #[must_use]
 pub fn nearest_path_point(
     ball: Point2<Goal>,
     velocity: Vector2<Goal>,
     keeper: Point2<Goal>,
 ) -> Option<PathPoint> {
-    if velocity.y >= 0.0 {
+    if velocity.y >= 0.0 || ball.y <= 0.0 {
         return None;
     }
     let t_line = -ball.y / velocity.y;

@@ -1,0 +1,472 @@
+//! Unit-level checks of the tracker, predicates, configuration, geometry and faults.
+
+mod common;
+
+use approx::assert_abs_diff_eq;
+use behaviour::config::Improvements;
+use behaviour::improvements::{
+    coverage_point, exposed_fraction, feasible_intercept, nearest_path_point, reach_time_s,
+};
+use behaviour::predicates::{self, BallView, PredicateConfig};
+use behaviour::tracker::{
+    KalmanConfig, KalmanTracker, ReportTracker, ReportTrackerConfig, rolled_displacement,
+};
+use behaviour::{
+    BallDetection, Behaviour, CycleInput, Goalkeeper, GoalkeeperConfig, InputFault, PoseEstimate,
+    PoseSource, Predicate, PredicateSet, Preset, TrackStatus,
+};
+use field::{Goal, Point2, Pose2, Vector2, World};
+
+fn det(x: f64, y: f64) -> Option<BallDetection> {
+    Some(BallDetection::at(Point2::new(x, y)))
+}
+
+#[test]
+fn kalman_ignores_a_single_ghost_while_tracking() {
+    let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
+    let mut est = t.update(0.0, det(1.0, 1.0));
+    for k in 1..10 {
+        est = t.update(k as f64 * 0.1, det(1.0, 1.0));
+    }
+    assert_eq!(est.status, TrackStatus::Tracking);
+    let ghost = t.update(1.0, det(3.0, 0.0));
+    assert!(!ghost.accepted_detection);
+    assert_eq!(ghost.status, TrackStatus::Coasting);
+    assert!(
+        ghost.position.distance(Point2::new(1.0, 1.0)) < 0.01,
+        "{:?}",
+        ghost.position
+    );
+}
+
+#[test]
+fn kalman_declares_a_vanished_ball_lost_after_the_timeout() {
+    let c = KalmanConfig::default();
+    let mut t = KalmanTracker::new(c).unwrap();
+    for k in 0..10 {
+        t.update(k as f64 * 0.1, det(-1.0 + 0.1 * k as f64, 0.0));
+    }
+    let mut k = 10;
+    let mut last = t.update(1.0, None);
+    while last.status == TrackStatus::Coasting {
+        k += 1;
+        last = t.update(k as f64 * 0.1, None);
+    }
+    assert_eq!(last.status, TrackStatus::Lost);
+    let lost_after = (k - 9) as f64 * 0.1;
+    assert!(
+        (lost_after - c.lost_after_s).abs() <= 0.1 + 1e-9,
+        "lost after {lost_after} s"
+    );
+}
+
+#[test]
+fn kalman_velocity_converges_with_shrinking_uncertainty() {
+    let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
+    let mut stds = Vec::new();
+    let mut est = t.update(0.0, det(2.0, 1.0));
+    for k in 1..30 {
+        let s = k as f64 * 0.1;
+        est = t.update(s, det(2.0 - 3.0 * s, 1.0 - 0.5 * s));
+        if let Some(v) = est.velocity {
+            stds.push(v.std_mps.unwrap());
+        }
+    }
+    let v = est.velocity.unwrap().velocity_mps;
+    assert_abs_diff_eq!(v.x, -3.0, epsilon = 0.02);
+    assert_abs_diff_eq!(v.y, -0.5, epsilon = 0.02);
+    assert!(stds.first().unwrap() > stds.last().unwrap());
+}
+
+#[test]
+fn kalman_follows_a_deflection_through_the_challenger() {
+    let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
+    for k in 0..10 {
+        let s = k as f64 * 0.1;
+        t.update(s, det(-1.0 - 2.0 * s, 0.0));
+    }
+    // At t = 1.0 s the ball at (−3, 0) bounces off a robot and rolls sideways at 2 m/s.
+    let mut followed = None;
+    for k in 10..20 {
+        let s = k as f64 * 0.1;
+        let e = t.update(s, det(-3.0, 2.0 * (s - 0.95)));
+        if e.accepted_detection && e.position.distance(Point2::new(-3.0, 2.0 * (s - 0.95))) < 0.1 {
+            followed = Some(k - 10 + 1);
+            break;
+        }
+    }
+    let frames = followed.expect("the tracker follows the new motion");
+    assert!(frames <= 4, "{frames} frames");
+}
+
+#[test]
+fn rolling_friction_stops_the_ball() {
+    let d = rolled_displacement(Vector2::<World>::new(1.0, 0.0), 10.0, 0.5);
+    assert_abs_diff_eq!(d.x, 1.0, epsilon = 1e-12); // v²/2a
+    let d = rolled_displacement(Vector2::<World>::new(1.0, 0.0), 0.5, 0.0);
+    assert_abs_diff_eq!(d.x, 0.5);
+}
+
+#[test]
+fn report_tracker_behaves_as_the_report_describes() {
+    let mut t = ReportTracker::new(ReportTrackerConfig::default()).unwrap();
+    assert_eq!(t.update(0.0, det(1.0, 1.0)).status, TrackStatus::Lost);
+    let second = t.update(0.1, det(1.05, 1.0));
+    assert_eq!(
+        second.status,
+        TrackStatus::Tracking,
+        "two close detections are accepted"
+    );
+    assert!(
+        second.velocity.is_none(),
+        "no velocity before three measurements"
+    );
+    let third = t.update(0.2, det(1.1, 1.0));
+    let v = third.velocity.expect("velocity from the third measurement");
+    assert_abs_diff_eq!(v.velocity_mps.x, 0.5, epsilon = 1e-9);
+    assert!(
+        v.std_mps.is_none(),
+        "the report's method gives no uncertainty"
+    );
+    // While tracking, a ghost is believed (the report's second drawback).
+    let ghost = t.update(0.3, det(-3.0, 2.0));
+    assert!(ghost.accepted_detection);
+    assert_eq!(ghost.position, Point2::new(-3.0, 2.0));
+    // One missed frame loses the ball; a fast ball is then never accepted again.
+    assert_eq!(t.update(0.4, None).status, TrackStatus::Lost);
+    for k in 5..15 {
+        let s = k as f64 * 0.1;
+        assert_eq!(t.update(s, det(4.0 * s, 0.0)).status, TrackStatus::Lost);
+    }
+}
+
+#[test]
+fn nonfinite_detections_count_as_none() {
+    let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
+    let out = gk.step(&CycleInput {
+        ball: det(f64::NAN, 0.0),
+        keeper: PoseEstimate::default(),
+        ..CycleInput::default()
+    });
+    assert_eq!(out.trace.fault, Some(InputFault::NonFiniteDetection));
+    assert!(!out.trace.ball.accepted_detection);
+}
+
+fn view(x: f64, y: f64, v: Option<(f64, f64, f64)>) -> BallView {
+    BallView {
+        position: Point2::new(x, y),
+        velocity: v.map(|(vx, vy, s)| (Vector2::new(vx, vy), s)),
+    }
+}
+
+#[test]
+fn predicates_have_hysteresis_at_their_boundaries() {
+    let c = PredicateConfig::default();
+    let edge = view(0.0, c.danger_zone.depth_m + 0.05, None);
+    assert!(!predicates::ball_in_dangerzone(
+        Some(&edge),
+        &c.danger_zone,
+        c.danger_hysteresis_m,
+        false
+    ));
+    assert!(predicates::ball_in_dangerzone(
+        Some(&edge),
+        &c.danger_zone,
+        c.danger_hysteresis_m,
+        true
+    ));
+    let inner = view(0.0, c.danger_zone.depth_m - 0.05, None);
+    assert!(!predicates::ball_in_dangerzone(
+        Some(&inner),
+        &c.danger_zone,
+        c.danger_hysteresis_m,
+        false
+    ));
+    // Approach speed 0.7 m/s: below the 0.8 m/s start, above the 0.5 m/s release.
+    let slow = view(0.0, 3.0, Some((0.0, -0.7, 0.0)));
+    assert!(!predicates::ball_moving_towards_goal(
+        Some(&slow),
+        &c,
+        false
+    ));
+    assert!(predicates::ball_moving_towards_goal(Some(&slow), &c, true));
+    // Fast but uncertain: 0.9 − 1σ(0.2) = 0.7 does not start it.
+    let unsure = view(0.0, 3.0, Some((0.0, -0.9, 0.2)));
+    assert!(!predicates::ball_moving_towards_goal(
+        Some(&unsure),
+        &c,
+        false
+    ));
+    // The report ignores the uncertainty and the aim.
+    assert!(predicates::ball_moving_towards_goal(
+        Some(&unsure),
+        &PredicateConfig::report(),
+        false
+    ));
+    let wide = view(0.0, 3.0, Some((3.0, -1.5, 0.0)));
+    assert!(
+        !predicates::ball_moving_towards_goal(Some(&wide), &c, false),
+        "aimed 6 m wide"
+    );
+    assert!(predicates::ball_moving_towards_goal(
+        Some(&wide),
+        &PredicateConfig::report(),
+        false
+    ));
+    let at = |r: f64| Pose2::<Goal>::from_xy_heading(0.0, r, 0.0);
+    assert!(!predicates::gk_far_goal(at(c.far_m - 0.1), &c, false));
+    assert!(predicates::gk_far_goal(at(c.far_m - 0.1), &c, true));
+    assert!(!predicates::gk_far_goal(
+        at(c.far_m - c.far_hysteresis_m - 0.01),
+        &c,
+        true
+    ));
+    assert!(predicates::gk_near_goal(at(c.near_m - 0.01), &c));
+}
+
+#[test]
+fn predicate_names_are_the_reports() {
+    let s = PredicateSet::EMPTY
+        .with(Predicate::BallLost, true)
+        .with(Predicate::GkNearGoal, true);
+    assert_eq!(s.to_string(), "ball_lost gk_near_goal");
+    let names: Vec<_> = Predicate::ALL[..8].iter().map(|p| p.name()).collect();
+    assert_eq!(
+        names,
+        [
+            "ball_lost",
+            "ball_in_dangerzone",
+            "ball_in_front",
+            "ball_moving_away_goal",
+            "ball_moving_towards_goal",
+            "gk_far_goal",
+            "gk_near_goal",
+            "success"
+        ]
+    );
+}
+
+#[test]
+fn configuration_loads_from_toml_with_presets_and_clear_errors() {
+    for p in Preset::ALL {
+        let c = GoalkeeperConfig::preset(p).validate().unwrap();
+        let text = toml::to_string(&c).unwrap();
+        assert_eq!(
+            GoalkeeperConfig::from_toml_str(&text).unwrap(),
+            c,
+            "{p:?} round trip"
+        );
+    }
+    let c = GoalkeeperConfig::from_toml_str(
+        "preset = \"report\"\n[improvements]\nlatency_compensation = true\n",
+    )
+    .unwrap();
+    assert_eq!(c.machine, behaviour::MachineKind::ReportImplemented);
+    assert!(c.improvements.latency_compensation && !c.improvements.feasible_intercept);
+    let e = GoalkeeperConfig::from_toml_str("[tracker]\nknd = \"kalman\"")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("knd"), "{e}");
+    let e = GoalkeeperConfig::from_toml_str("[tasks]\nblock_distance_m = -1.0")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("tasks.block_distance_m"), "{e}");
+    let e = GoalkeeperConfig::from_toml_str("preset = \"best\"")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("best"), "{e}");
+    assert!(Goalkeeper::from_toml_str("machine = \"report_original\"").is_ok());
+}
+
+fn body() -> behaviour::config::BodyConfig {
+    GoalkeeperConfig::ours().body
+}
+
+#[test]
+fn coverage_positioning_hides_more_goal_than_the_arc() {
+    let b = body();
+    let limits = behaviour::improvements::CoverageLimits {
+        min_depth_m: 0.35,
+        max_radius_m: 1.5,
+        min_ball_gap_m: 0.5,
+    };
+    let (mut arc_sum, mut cov_sum, mut n) = (0.0, 0.0, 0.0);
+    for i in -4..=4 {
+        for j in 1..=8 {
+            let ball = Point2::<Goal>::new(i as f64 * 0.5, j as f64 * 0.5 + 0.5);
+            // Arc keeper: r = 1.2 at the ball's bearing, kicker radially out (heading θ − π/2).
+            let theta = ball.y.atan2(ball.x);
+            let arc = Pose2::from_xy_heading(
+                1.2 * theta.cos(),
+                1.2 * theta.sin(),
+                theta - std::f64::consts::FRAC_PI_2,
+            );
+            if ball.distance(arc.position) < 0.5 {
+                continue;
+            }
+            let p = coverage_point(ball, arc.heading(), &b, 2.0, &limits);
+            let cov = Pose2::new(p, arc.heading());
+            let (ea, ec) = (
+                exposed_fraction(ball, arc, &b, 2.0),
+                exposed_fraction(ball, cov, &b, 2.0),
+            );
+            assert!(
+                ec <= ea + 0.02,
+                "ball {ball:?}: coverage {ec:.3} vs arc {ea:.3}"
+            );
+            arc_sum += ea;
+            cov_sum += ec;
+            n += 1.0;
+        }
+    }
+    assert!(
+        cov_sum / n < arc_sum / n,
+        "mean exposed: coverage {} vs arc {}",
+        cov_sum / n,
+        arc_sum / n
+    );
+}
+
+#[test]
+fn reach_time_is_the_trapezoid() {
+    let b = body();
+    let pose = Pose2::<Goal>::from_xy_heading(0.0, 0.5, 0.0);
+    assert_eq!(reach_time_s(pose, 0.0, Point2::new(0.1, 0.5), 0.2, &b), 0.0);
+    // From rest, 1 m ahead, a = 1 m/s², v_max = 1 m/s: 1 s accelerating over 0.5 m, 0.5 s cruising.
+    assert_abs_diff_eq!(
+        reach_time_s(pose, 0.0, Point2::new(1.0, 0.5), 0.0, &b),
+        1.5,
+        epsilon = 1e-12
+    );
+    // Behind: drives backwards, same time.
+    assert_abs_diff_eq!(
+        reach_time_s(pose, 0.0, Point2::new(-1.0, 0.5), 0.0, &b),
+        1.5,
+        epsilon = 1e-12
+    );
+    // Sideways: a quarter turn first.
+    let side = reach_time_s(pose, 0.0, Point2::new(0.0, 1.5), 0.0, &b);
+    assert_abs_diff_eq!(
+        side,
+        1.5 + std::f64::consts::FRAC_PI_2 / b.max_turn_radps,
+        epsilon = 1e-12
+    );
+}
+
+#[test]
+fn interception_points_lie_on_the_path() {
+    let b = body();
+    let ball = Point2::<Goal>::new(1.0, 4.0);
+    let v = Vector2::<Goal>::new(-0.5, -3.0);
+    let keeper = Pose2::<Goal>::from_xy_heading(0.0, 0.8, 0.0);
+    let n = nearest_path_point(ball, v, keeper.position).unwrap();
+    assert_abs_diff_eq!((n.position - keeper.position).dot(v), 0.0, epsilon = 1e-9);
+    let f = feasible_intercept(ball, v, 0.0, keeper, 0.0, 0.4, &b).unwrap();
+    let on_path = ball + v * f.time_s;
+    assert!(on_path.distance(f.position) < 1e-9);
+    assert!(
+        reach_time_s(keeper, 0.0, f.position, 0.4, &b) <= f.time_s + 1e-9,
+        "reachable in time"
+    );
+    assert!(
+        nearest_path_point(ball, Vector2::new(0.0, 1.0), keeper.position).is_none(),
+        "receding ball"
+    );
+}
+
+fn input(t: f64, ball: Option<BallDetection>, pose: Pose2<World>) -> CycleInput<'static> {
+    CycleInput {
+        time_s: t,
+        ball,
+        keeper: PoseEstimate {
+            pose,
+            source: PoseSource::Truth,
+            age_s: 0.0,
+            suspect: false,
+        },
+        ..CycleInput::default()
+    }
+}
+
+#[test]
+fn bad_input_stops_the_keeper_safely() {
+    let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
+    let home = Pose2::from_xy_heading(-4.0, 0.0, -1.5);
+    gk.step(&input(0.0, det(-2.0, 0.0), home));
+    let out = gk.step(&input(
+        0.1,
+        det(-2.0, 0.0),
+        Pose2::from_xy_heading(f64::NAN, 0.0, 0.0),
+    ));
+    assert_eq!(out.trace.fault, Some(InputFault::NonFinitePose));
+    assert_eq!(out.twist, kinematics::Twist::ZERO);
+    let out = gk.step(&input(f64::INFINITY, None, home));
+    assert_eq!(out.trace.fault, Some(InputFault::NonFiniteTime));
+    let out = gk.step(&input(0.05, None, home));
+    assert_eq!(out.trace.fault, Some(InputFault::TimeWentBack));
+    assert!(out.twist.linear_mps.is_finite() && out.twist.angular_radps.is_finite());
+}
+
+#[test]
+fn chapter6_model_only_switches_between_follow_and_intercept() {
+    let mut gk = Goalkeeper::new(GoalkeeperConfig::preset(Preset::Chapter6)).unwrap();
+    let pose = Pose2::from_xy_heading(-3.8, 0.0, -std::f64::consts::FRAC_PI_2);
+    let mut seen = std::collections::BTreeSet::new();
+    // A shot from the halfway line, perfect knowledge of position and velocity.
+    for k in 0..40 {
+        let t = k as f64 * 0.1;
+        let p = Point2::new(1.0 - 2.0 * t, 1.0 - 0.2 * t);
+        let d = BallDetection {
+            position: p,
+            velocity_mps: Some(Vector2::new(-2.0, -0.2)),
+        };
+        let out = gk.step(&input(t, Some(d), pose));
+        assert!(out.trace.ball.is_valid());
+        seen.insert(out.trace.behaviour);
+        let in_zone = out.trace.predicates.has(Predicate::BallInDangerzone);
+        let expected = if in_zone {
+            Behaviour::InterceptBall
+        } else {
+            Behaviour::FollowBall
+        };
+        assert_eq!(out.trace.behaviour, expected, "t = {t}");
+    }
+    assert_eq!(
+        seen,
+        [Behaviour::FollowBall, Behaviour::InterceptBall].into()
+    );
+}
+
+#[test]
+fn each_improvement_switches_alone() {
+    // A shot seen by a keeper on its arc: every improvement, alone, changes where it goes.
+    let field = field::Field::default();
+    let s = behaviour::scenarios::fast_approach(&field);
+    let targets = |imp: Improvements| {
+        let mut c = GoalkeeperConfig::ours();
+        c.improvements = imp;
+        let mut gk = Goalkeeper::new(c).unwrap();
+        let r = behaviour::scenarios::run(&mut gk, &s, &mut behaviour::scenarios::NoNoise);
+        r.frames
+            .iter()
+            .map(|f| (f.output.trace.target, f.output.twist))
+            .collect::<Vec<_>>()
+    };
+    let none = targets(Improvements::NONE);
+    let flags: [(&str, fn(&mut Improvements)); 5] = [
+        ("defending_line_at_entry", |i| {
+            i.defending_line_at_entry = true
+        }),
+        ("shortest_path_interception", |i| {
+            i.shortest_path_interception = true
+        }),
+        ("coverage_positioning", |i| i.coverage_positioning = true),
+        ("latency_compensation", |i| i.latency_compensation = true),
+        ("feasible_intercept", |i| i.feasible_intercept = true),
+    ];
+    for (name, set) in flags {
+        let mut imp = Improvements::NONE;
+        set(&mut imp);
+        assert_ne!(targets(imp), none, "{name} changes nothing");
+    }
+}
