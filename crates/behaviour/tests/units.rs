@@ -453,7 +453,8 @@ fn each_improvement_switches_alone() {
             .collect::<Vec<_>>()
     };
     let none = targets(Improvements::NONE);
-    let flags: [(&str, fn(&mut Improvements)); 5] = [
+    type Flag = (&'static str, fn(&mut Improvements));
+    let flags: [Flag; 5] = [
         ("defending_line_at_entry", |i| {
             i.defending_line_at_entry = true
         }),
