@@ -7,12 +7,12 @@ use behaviour::{
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use field::{Point2, Pose2};
 
-/// Warms a keeper up on a ball rolling towards the goal, so the step measured is
-/// a tracking, intercepting one.
+/// Warms a keeper up on a 3 m/s shot, so the step measured tracks a shot and
+/// runs the interception (for `Ours`: the feasible-intercept search).
 fn warmed(preset: Preset) -> (Goalkeeper, f64) {
     let mut gk = Goalkeeper::new(GoalkeeperConfig::preset(preset)).expect("presets are valid");
     let mut t = 0.0;
-    for k in 0..20 {
+    for k in 0..8 {
         t = k as f64 * 0.1;
         let input = input(t);
         gk.step(&input);
@@ -23,7 +23,7 @@ fn warmed(preset: Preset) -> (Goalkeeper, f64) {
 fn input(t: f64) -> CycleInput<'static> {
     CycleInput {
         time_s: t,
-        ball: Some(BallDetection::at(Point2::new(-1.0 - 0.5 * t, 0.4))),
+        ball: Some(BallDetection::at(Point2::new(-3.0 * t, 0.4 - 0.1 * t))),
         keeper: PoseEstimate {
             pose: Pose2::from_xy_heading(-4.2, 0.0, -std::f64::consts::FRAC_PI_2),
             source: PoseSource::Odometry,
@@ -41,6 +41,13 @@ fn step(c: &mut Criterion) {
     for preset in [Preset::Ours, Preset::Report, Preset::Chapter6] {
         let (gk, t) = warmed(preset);
         let input = input(t + 0.1);
+        let probe = gk.clone().step(&input).trace;
+        eprintln!(
+            "{preset:?}: measured step runs {} / {} [{}]",
+            probe.behaviour.name(),
+            probe.task.name(),
+            probe.predicates
+        );
         c.bench_function(&format!("goalkeeper_step_{preset:?}"), |b| {
             b.iter_batched_ref(
                 || gk.clone(),
