@@ -16,7 +16,7 @@ use crate::machine::{Behaviour, Event};
 use crate::predicates::{self, BallView, Predicate, PredicateInputs, PredicateSet};
 use crate::tasks::{self, Task, TaskInputs};
 use crate::tracker::{BallEstimate, BallTracker};
-use crate::world::{CycleInput, LocalizationReport, PoseSource};
+use crate::world::{CycleInput, LocalizationReport, PoseSource, WorldSnapshot};
 
 /// Which camera mode vision should run (the report's vision agent modes).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -223,27 +223,48 @@ impl Goalkeeper {
         self.task
     }
 
-    /// One cycle.
+    /// One cycle from raw input: the tracker, then [`Self::step_world`]'s work.
     pub fn step(&mut self, input: &CycleInput<'_>) -> CycleOutput {
-        let mut fault = None;
-        let time_s = match (input.time_s.is_finite(), self.last_time_s) {
-            (false, last) => {
-                fault = Some(InputFault::NonFiniteTime);
-                last.unwrap_or(0.0)
-            }
-            (true, Some(last)) if input.time_s < last => {
-                fault = Some(InputFault::TimeWentBack);
-                last
-            }
-            (true, _) => input.time_s,
-        };
-        self.last_time_s = Some(time_s);
+        let (time_s, mut fault) = self.check_time(input.time_s);
         if input.ball.is_some_and(|d| {
             !d.position.is_finite() || d.velocity_mps.is_some_and(|v| !v.is_finite())
         }) {
             fault = Some(InputFault::NonFiniteDetection);
         }
-        let estimate = self.tracker.update(time_s, input.ball);
+        let ball = self.tracker.update(time_s, input.ball);
+        let world = WorldSnapshot {
+            time_s,
+            keeper: input.keeper,
+            keeper_twist: input.keeper_twist,
+            ball,
+            localization: input.localization,
+            teammates: input.teammates,
+            opponents: input.opponents,
+        };
+        self.behave(&world, fault)
+    }
+
+    /// One cycle from beliefs: predicates, machine, task and control law, with
+    /// the ball estimated elsewhere (the keeper's own tracker is not run).
+    pub fn step_world(&mut self, world: &WorldSnapshot<'_>) -> CycleOutput {
+        let (time_s, fault) = self.check_time(world.time_s);
+        self.behave(&WorldSnapshot { time_s, ..*world }, fault)
+    }
+
+    /// The cycle time to use: a non-finite or backwards time is replaced by the last one.
+    fn check_time(&mut self, time_s: f64) -> (f64, Option<InputFault>) {
+        let checked = match (time_s.is_finite(), self.last_time_s) {
+            (false, last) => (last.unwrap_or(0.0), Some(InputFault::NonFiniteTime)),
+            (true, Some(last)) if time_s < last => (last, Some(InputFault::TimeWentBack)),
+            (true, _) => (time_s, None),
+        };
+        self.last_time_s = Some(checked.0);
+        checked
+    }
+
+    fn behave(&mut self, input: &WorldSnapshot<'_>, mut fault: Option<InputFault>) -> CycleOutput {
+        let time_s = input.time_s;
+        let estimate = input.ball;
         if estimate.is_valid() {
             self.ball_seen_once = true;
         }
@@ -420,7 +441,7 @@ impl Goalkeeper {
         keeper_twist: Twist,
         ball: Option<BallView>,
         predicates: PredicateSet,
-        input: &CycleInput<'_>,
+        input: &WorldSnapshot<'_>,
         time_s: f64,
     ) -> Result<TaskOutput, control::ControlError> {
         let t = self.config.tasks;
@@ -610,7 +631,7 @@ impl Goalkeeper {
         &mut self,
         keeper: Pose2<Goal>,
         ball: Point2<Goal>,
-        input: &CycleInput<'_>,
+        input: &WorldSnapshot<'_>,
     ) -> TaskOutput {
         let t = self.config.tasks;
         let mount = self.config.predicates.kicker_mount_rad;
@@ -674,7 +695,7 @@ impl Goalkeeper {
     }
 
     /// Stands still until vision reports; accepts a posture on (or near) the field.
-    fn self_localize(&mut self, input: &CycleInput<'_>, time_s: f64) -> TaskOutput {
+    fn self_localize(&mut self, input: &WorldSnapshot<'_>, time_s: f64) -> TaskOutput {
         let margin = self.config.tasks.localize_field_margin_m;
         let mut out = TaskOutput::motion(Twist::ZERO, None);
         match input.localization {

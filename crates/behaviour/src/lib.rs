@@ -33,7 +33,9 @@ pub use machine::{Behaviour, Event, MachineKind};
 pub use predicates::{Predicate, PredicateSet};
 pub use tasks::Task;
 pub use tracker::{BallEstimate, BallTracker, TrackStatus, TrackerKind, VelocityEstimate};
-pub use world::{BallDetection, CycleInput, LocalizationReport, PoseEstimate, PoseSource};
+pub use world::{
+    BallDetection, CycleInput, LocalizationReport, PoseEstimate, PoseSource, WorldSnapshot,
+};
 
 /// A configuration that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -85,3 +85,25 @@ pub struct CycleInput<'a> {
     /// Opponent positions, world frame.
     pub opponents: &'a [Point2<World>],
 }
+
+/// The keeper's beliefs for one cycle: the pose estimate, the tracker's ball
+/// estimate and the rest of the input. [`crate::Goalkeeper::step`] builds it from a
+/// [`CycleInput`]; [`crate::Goalkeeper::step_world`] takes it directly (a replay of
+/// logged beliefs, or a ball estimated elsewhere).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WorldSnapshot<'a> {
+    /// Time of this cycle, s.
+    pub time_s: f64,
+    /// The keeper's pose estimate.
+    pub keeper: PoseEstimate,
+    /// Measured body velocity, if known.
+    pub keeper_twist: Option<kinematics::Twist>,
+    /// The ball estimate (world frame).
+    pub ball: crate::tracker::BallEstimate,
+    /// Result of a pending self-localization, if one arrived this cycle.
+    pub localization: Option<LocalizationReport>,
+    /// Teammate positions, world frame.
+    pub teammates: &'a [Point2<World>],
+    /// Opponent positions, world frame.
+    pub opponents: &'a [Point2<World>],
+}

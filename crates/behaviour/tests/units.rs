@@ -471,3 +471,42 @@ fn each_improvement_switches_alone() {
         assert_ne!(targets(imp), none, "{name} changes nothing");
     }
 }
+
+#[test]
+fn step_world_drives_the_behaviour_from_external_beliefs() {
+    use behaviour::tracker::{BallEstimate, VelocityEstimate};
+    let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
+    let ball = BallEstimate {
+        status: TrackStatus::Tracking,
+        position: Point2::new(-2.0, 0.3),
+        position_std_m: Some(0.02),
+        velocity: Some(VelocityEstimate {
+            velocity_mps: Vector2::new(-3.0, 0.0),
+            std_mps: Some(0.1),
+        }),
+        age_s: 0.0,
+        accepted_detection: true,
+    };
+    let out = gk.step_world(&behaviour::WorldSnapshot {
+        time_s: 0.0,
+        keeper: PoseEstimate {
+            pose: Pose2::from_xy_heading(-3.8, 0.0, -std::f64::consts::FRAC_PI_2),
+            source: PoseSource::Truth,
+            age_s: 0.0,
+            suspect: false,
+        },
+        ball,
+        ..behaviour::WorldSnapshot::default()
+    });
+    assert_eq!(
+        out.trace.behaviour,
+        Behaviour::InterceptBall,
+        "{}",
+        out.trace.predicates
+    );
+    assert_eq!(
+        out.trace.last_switch.map(|s| s.reason()),
+        Some("ball_in_dangerzone ∧ ball_moving_towards_goal")
+    );
+    assert_eq!(out.trace.ball, ball);
+}

@@ -1,0 +1,68 @@
+//! The step allocates nothing: counted with an instrumented global allocator
+//! (this test binary only).
+
+use std::alloc::System;
+
+use behaviour::{
+    BallDetection, CycleInput, Goalkeeper, GoalkeeperConfig, LocalizationReport, PoseEstimate,
+    PoseSource, Preset,
+};
+use field::{Point2, Pose2};
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+fn input<'a>(k: usize, opponents: &'a [Point2<field::World>]) -> CycleInput<'a> {
+    let t = k as f64 * 0.1;
+    // A shot from the halfway line, a ghost every 7th frame, a miss every 5th,
+    // and a localization answer now and then: every task gets its turn.
+    let ball = match k % 35 {
+        n if n % 7 == 6 => Some(BallDetection::at(Point2::new(-1.0, -2.0))),
+        n if n % 5 == 4 => None,
+        n => Some(BallDetection::at(Point2::new(-0.1 * n as f64, 0.3))),
+    };
+    CycleInput {
+        time_s: t,
+        ball,
+        keeper: PoseEstimate {
+            pose: Pose2::from_xy_heading(-4.0 + 0.01 * (k % 10) as f64, 0.1, -1.5),
+            source: PoseSource::Odometry,
+            age_s: 40.0,
+            suspect: k.is_multiple_of(50),
+        },
+        keeper_twist: None,
+        localization: k.is_multiple_of(13).then_some(LocalizationReport::Pose(
+            Pose2::from_xy_heading(-4.0, 0.1, -1.5),
+        )),
+        teammates: &[],
+        opponents,
+    }
+}
+
+#[test]
+fn step_does_not_allocate() {
+    let opponents = [Point2::new(-2.0, 0.5), Point2::new(-3.0, -1.0)];
+    for preset in Preset::ALL {
+        let mut gk = Goalkeeper::new(GoalkeeperConfig::preset(preset)).expect("valid preset");
+        for k in 0..40 {
+            gk.step(&input(k, &opponents));
+        }
+        let region = Region::new(GLOBAL);
+        let mut behaviours = 0u32;
+        for k in 40..400 {
+            let out = gk.step(&input(k, &opponents));
+            behaviours |= 1 << (out.trace.behaviour as u32);
+        }
+        let stats = region.change();
+        assert_eq!(
+            (stats.allocations, stats.reallocations),
+            (0, 0),
+            "{preset:?}: {stats:?}"
+        );
+        assert!(
+            behaviours.count_ones() >= 2,
+            "{preset:?} exercised only {behaviours:b}"
+        );
+    }
+}
