@@ -1,5 +1,5 @@
 //! The step allocates nothing: counted with an instrumented global allocator
-//! (this test binary only).
+//! (this test binary only, without the test harness: nothing else runs).
 
 use std::alloc::System;
 
@@ -40,8 +40,7 @@ fn input<'a>(k: usize, opponents: &'a [Point2<field::World>]) -> CycleInput<'a> 
     }
 }
 
-#[test]
-fn step_does_not_allocate() {
+fn main() {
     let opponents = [Point2::new(-2.0, 0.5), Point2::new(-3.0, -1.0)];
     for preset in Preset::ALL {
         let mut gk = Goalkeeper::new(GoalkeeperConfig::preset(preset)).expect("valid preset");
@@ -63,6 +62,10 @@ fn step_does_not_allocate() {
         assert!(
             behaviours.count_ones() >= 2,
             "{preset:?} exercised only {behaviours:b}"
+        );
+        println!(
+            "{preset:?}: 360 steps over {} behaviours, 0 allocations",
+            behaviours.count_ones()
         );
     }
 }
