@@ -140,7 +140,7 @@ impl BodyConfig {
 #[serde(rename_all = "snake_case")]
 pub enum Preset {
     /// The report's keeper as implemented: Fig. 3.4, `checkBallMovement`, fixed
-    /// line y = 0.5 m, arc r = 1.2 m, no improvements.
+    /// line y = 0.5 m, arc r = 1.2 m, switches two cycles late, no improvements.
     Report,
     /// The report's design (Fig. 3.1) with its own tracker and laws; the
     /// behaviours it never built use our tasks.
@@ -168,6 +168,7 @@ impl Preset {
         let ours = GoalkeeperConfig::ours();
         let report = GoalkeeperConfig {
             machine: MachineKind::ReportImplemented,
+            switch_delay_cycles: 2,
             tracker: TrackerConfig {
                 kind: TrackerKind::Report,
                 ..TrackerConfig::default()
@@ -185,6 +186,7 @@ impl Preset {
                 ..report
             },
             Self::Chapter6 => GoalkeeperConfig {
+                switch_delay_cycles: 0,
                 tracker: TrackerConfig {
                     kind: TrackerKind::PassThrough,
                     ..TrackerConfig::default()
@@ -210,6 +212,9 @@ impl Preset {
 pub struct GoalkeeperConfig {
     /// Which behaviour machine runs.
     pub machine: MachineKind,
+    /// Cycles a decided switch waits before it takes effect, the keeper standing
+    /// still meanwhile (the report's blackboard: 2 samples, 0.4 s at 5 Hz; ours: 0).
+    pub switch_delay_cycles: u32,
     /// The field.
     pub field: Field,
     /// The ball tracker.
@@ -248,6 +253,7 @@ impl GoalkeeperConfig {
     pub fn ours() -> Self {
         Self {
             machine: MachineKind::Ours,
+            switch_delay_cycles: 0,
             field: Field::default(),
             tracker: TrackerConfig::default(),
             predicates: PredicateConfig::default(),

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::BehaviourError;
 use crate::config::GoalkeeperConfig;
 use crate::improvements::{CoverageLimits, coverage_point, feasible_intercept, nearest_path_point};
-use crate::machine::{Behaviour, Event};
+use crate::machine::{Behaviour, Decision, Event};
 use crate::predicates::{self, BallView, Predicate, PredicateInputs, PredicateSet};
 use crate::tasks::{self, Task, TaskInputs};
 use crate::tracker::{BallEstimate, BallTracker};
@@ -94,6 +94,8 @@ pub struct Trace {
     pub last_switch: Option<SwitchRecord>,
     /// Switches made this cycle (0 when the behaviour stayed).
     pub switches_this_cycle: u8,
+    /// A switch the machine decided but `switch_delay_cycles` still holds back.
+    pub switch_pending: Option<Behaviour>,
     /// The tracker's estimate.
     pub ball: BallEstimate,
     /// Where the task is driving to, world frame, if it has a point.
@@ -140,6 +142,8 @@ pub struct Goalkeeper {
     localize_count: u32,
     entry_line_y_m: f64,
     localize_since_s: f64,
+    /// A decided switch held back by `switch_delay_cycles`: target and cycles waited.
+    pending_switch: Option<(Behaviour, u32)>,
 }
 
 /// What a task produced.
@@ -196,6 +200,7 @@ impl Goalkeeper {
             localize_count: 0,
             entry_line_y_m: config.line.line_y_m,
             localize_since_s: 0.0,
+            pending_switch: None,
             config,
         })
     }
@@ -310,7 +315,8 @@ impl Goalkeeper {
         };
         let evaluated = predicates::evaluate(&self.config.predicates, &inputs, self.predicates);
         self.predicates = evaluated;
-        let decision = self.config.machine.decide(self.behaviour, evaluated);
+        let mut decision = self.config.machine.decide(self.behaviour, evaluated);
+        let held = self.hold_switch(&mut decision);
         if let Some((from, event, to)) = decision.last_switch {
             let first_from = self.behaviour;
             if first_from == Behaviour::SelfLocalize || to == Behaviour::SelfLocalize {
@@ -349,6 +355,7 @@ impl Goalkeeper {
             input,
             time_s,
         ) {
+            Ok(_) if held => TaskOutput::motion(Twist::ZERO, None),
             Ok(o) => o,
             Err(_) => {
                 fault = Some(InputFault::ControlLaw);
@@ -375,11 +382,39 @@ impl Goalkeeper {
                 predicates: decision.predicates,
                 last_switch: self.last_switch,
                 switches_this_cycle: decision.switches,
+                switch_pending: self.pending_switch.map(|(to, _)| to),
                 ball: estimate,
                 target: out.target.map(|p| self.to_world.point(p)),
                 fault,
             },
         }
+    }
+
+    /// The report's blackboard delay: a switch takes effect only after the machine
+    /// has wanted it for `switch_delay_cycles` more cycles, the keeper standing
+    /// still meanwhile. Returns true while a switch is held back (0 cycles: never).
+    fn hold_switch(&mut self, decision: &mut Decision) -> bool {
+        let delay = self.config.switch_delay_cycles;
+        if decision.switches == 0 || delay == 0 {
+            self.pending_switch = None;
+            return false;
+        }
+        let waited = match self.pending_switch {
+            Some((to, n)) if to == decision.behaviour => n + 1,
+            _ => 1,
+        };
+        if waited > delay {
+            self.pending_switch = None;
+            return false;
+        }
+        self.pending_switch = Some((decision.behaviour, waited));
+        *decision = Decision {
+            behaviour: self.behaviour,
+            last_switch: None,
+            switches: 0,
+            predicates: decision.predicates,
+        };
+        true
     }
 
     fn stop(&mut self, time_s: f64, estimate: BallEstimate, fault: InputFault) -> CycleOutput {
@@ -396,6 +431,7 @@ impl Goalkeeper {
                 predicates: self.predicates,
                 last_switch: self.last_switch,
                 switches_this_cycle: 0,
+                switch_pending: self.pending_switch.map(|(to, _)| to),
                 ball: estimate,
                 target: None,
                 fault: Some(fault),
@@ -653,10 +689,12 @@ impl Goalkeeper {
         // Every direction with enough clearance is open; among the open ones (or
         // the most open, if none is) take the one needing the least orbiting.
         const CANDIDATES: usize = 13;
+        // Candidates stay a tolerance inside the allowed fan, so aiming at the
+        // outermost one ends inside it.
+        let span = (t.kick_max_angle_rad - t.kick_direction_tolerance_rad).max(0.0);
         let mut best = (f64::NEG_INFINITY, f64::INFINITY, field_dir);
         for k in 0..CANDIDATES {
-            let a =
-                field_dir + t.kick_max_angle_rad * (2.0 * k as f64 / (CANDIDATES - 1) as f64 - 1.0);
+            let a = field_dir + span * (2.0 * k as f64 / (CANDIDATES - 1) as f64 - 1.0);
             let score = clearance(a).min(t.kick_clearance_rad);
             let turn = angle_difference(a, current).abs();
             if score > best.0 + 1e-9 || ((score - best.0).abs() <= 1e-9 && turn < best.1) {

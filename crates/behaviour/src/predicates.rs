@@ -399,11 +399,17 @@ pub fn ball_moving_towards_goal(ball: Option<&BallView>, c: &PredicateConfig, wa
     x_cross.abs() <= c.mouth_width_m / 2.0 + c.aim_margin_m
 }
 
-/// `ball_moving_away_goal`: receding faster than `away_speed_mps` (beyond the uncertainty).
+/// `ball_moving_away_goal`: receding faster than `away_speed_mps` (beyond the
+/// uncertainty); once true, until below half of it.
 #[must_use]
-pub fn ball_moving_away_goal(ball: Option<&BallView>, c: &PredicateConfig) -> bool {
+pub fn ball_moving_away_goal(ball: Option<&BallView>, c: &PredicateConfig, was: bool) -> bool {
+    let threshold = if was {
+        0.5 * c.away_speed_mps
+    } else {
+        c.away_speed_mps
+    };
     ball.and_then(|b| b.velocity)
-        .is_some_and(|(v, std)| v.y - c.velocity_sigmas * std > c.away_speed_mps)
+        .is_some_and(|(v, std)| v.y - c.velocity_sigmas * std > threshold)
 }
 
 /// `gk_far_goal`: beyond `far_m` from the goal centre, until back within `far_m − hysteresis`.
@@ -465,7 +471,7 @@ pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet
         .with(BallMovingTowardsGoal, towards)
         .with(
             BallMovingAwayGoal,
-            !towards && ball_moving_away_goal(ball, c),
+            !towards && ball_moving_away_goal(ball, c, previous.has(BallMovingAwayGoal)),
         )
         .with(GkFarGoal, gk_far_goal(i.keeper, c, previous.has(GkFarGoal)))
         .with(GkNearGoal, gk_near_goal(i.keeper, c))

@@ -77,3 +77,32 @@ proptest! {
         prop_assert!(behaviours[10..].iter().all(|b| *b == settled), "{behaviours:?}");
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Whatever the keeper's heading and the opponents, a kick never points
+    /// towards the own goal (more than `kick_max_angle_rad` from world +x).
+    #[test]
+    fn kicks_never_go_towards_the_own_goal(
+        h in -3.1f64..3.1, ox in -4.0f64..0.0, oy in -2.0f64..2.0, kx in -4.6f64..-3.0, ky in -1.5f64..1.5,
+    ) {
+        let field = field::Field::default();
+        let keeper = Pose2::from_xy_heading(kx, ky, h);
+        let mount = GoalkeeperConfig::ours().predicates.kicker_mount_rad;
+        let ball = keeper.position + Vector2::from_angle(h + mount) * 0.33;
+        let s = behaviour::scenarios::Scenario {
+            keeper_start: keeper,
+            ball: behaviour::scenarios::BallPath::still(ball),
+            opponents: vec![Point2::new(ox, oy)],
+            ..behaviour::scenarios::ball_at_kicker(&field)
+        };
+        let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
+        let run = behaviour::scenarios::run(&mut gk, &s, &mut behaviour::scenarios::NoNoise);
+        let limit = GoalkeeperConfig::ours().tasks.kick_max_angle_rad;
+        for f in run.frames.iter().filter(|f| f.output.kick == behaviour::KickCommand::Kick) {
+            let dir = f.keeper.heading() + mount;
+            prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.25, "kick at {dir} rad");
+        }
+    }
+}

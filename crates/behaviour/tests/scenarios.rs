@@ -25,29 +25,47 @@ fn goal_frame(p: Point2<field::World>) -> Point2<field::Goal> {
 fn fast_ball_switches_to_intercept_in_the_same_cycle() {
     let field = Field::default();
     let s = scenarios::fast_approach(&field);
-    for preset in [Preset::Ours, Preset::ReportOriginal] {
-        let r = run(preset, &s);
-        let first = r
-            .frames
-            .iter()
-            .find(|f| {
-                let p = f.output.trace.predicates;
-                p.has(Predicate::BallInDangerzone) && p.has(Predicate::BallMovingTowardsGoal)
-            })
-            .unwrap_or_else(|| panic!("{preset:?}: the shot is never recognised"));
+    let shot = |f: &scenarios::RunFrame| {
+        let p = f.output.trace.predicates;
+        p.has(Predicate::BallInDangerzone) && p.has(Predicate::BallMovingTowardsGoal)
+    };
+    let r = run(Preset::Ours, &s);
+    let first = r
+        .frames
+        .iter()
+        .find(|f| shot(f))
+        .expect("the shot is recognised");
+    assert_eq!(
+        first.output.trace.behaviour,
+        Behaviour::InterceptBall,
+        "t = {}",
+        first.time_s
+    );
+    assert_eq!(first.output.trace.switches_this_cycle, 1);
+    assert!(
+        first.time_s <= 0.8,
+        "shot at 0.5 s recognised only at {}",
+        first.time_s
+    );
+    // The report's keeper waits two cycles for the blackboard, standing still.
+    let r = run(Preset::ReportOriginal, &s);
+    let k = r
+        .frames
+        .iter()
+        .position(shot)
+        .expect("the shot is recognised");
+    for f in &r.frames[k..k + 2] {
+        assert_eq!(f.output.trace.behaviour, Behaviour::FollowBall);
         assert_eq!(
-            first.output.trace.behaviour,
-            Behaviour::InterceptBall,
-            "{preset:?} at t = {}",
-            first.time_s
+            f.output.trace.switch_pending,
+            Some(Behaviour::InterceptBall)
         );
-        assert_eq!(first.output.trace.switches_this_cycle, 1);
-        assert!(
-            first.time_s <= 0.8,
-            "{preset:?}: shot at 0.5 s recognised only at {}",
-            first.time_s
-        );
+        assert_eq!(f.output.twist, kinematics::Twist::ZERO);
     }
+    assert_eq!(
+        r.frames[k + 2].output.trace.behaviour,
+        Behaviour::InterceptBall
+    );
     // The report's implementation switches on the danger zone alone.
     let r = run(Preset::Chapter6, &s);
     let first = r
@@ -85,10 +103,18 @@ fn lost_ball_means_find_ball_then_the_safe_spot() {
         end.distance(Point2::new(0.0, safe)) < 0.1,
         "keeper ends at {end:?}, safe spot (0, {safe})"
     );
-    // The report's implementation has no Wait4Ball: it stays in FIND_BALL, standing.
+    // The report's implementation has no Wait4Ball: it stands in FIND_BALL (or
+    // in SelfLocalize, every goLocalize cycles).
     let r = run(Preset::Report, &scenarios::ball_lost(&field));
-    let last = r.frames.last().expect("frames");
-    assert_eq!(last.output.trace.task, Task::FindBall);
+    for f in r.frames.iter().filter(|f| f.time_s > 1.3) {
+        let task = f.output.trace.task;
+        assert!(
+            matches!(task, Task::FindBall | Task::SelfLocalize),
+            "t = {}: {task:?}",
+            f.time_s
+        );
+        assert_eq!(f.output.twist, kinematics::Twist::ZERO);
+    }
 }
 
 #[test]
@@ -246,4 +272,41 @@ fn doubtful_pose_while_still_means_self_localize() {
         })
         .count();
     assert!(stops >= 2, "{stops}");
+}
+
+#[test]
+fn kicks_from_any_heading_stay_in_the_allowed_fan() {
+    // The ball at the kicker of a keeper facing anywhere: it orbits the ball to an
+    // open direction and kicks, within 3 s unless it must orbit more than ~1.4 rad.
+    let field = Field::default();
+    let c = GoalkeeperConfig::ours();
+    let mount = c.predicates.kicker_mount_rad;
+    let (mut kicked, mut total) = (0, 0);
+    for i in 0..24 {
+        let h = -3.1 + f64::from(i) * 0.26;
+        let keeper = field::Pose2::from_xy_heading(-4.0, 0.3, h);
+        let ball = keeper.position + field::Vector2::from_angle(h + mount) * 0.33;
+        let s = scenarios::Scenario {
+            keeper_start: keeper,
+            ball: scenarios::BallPath::still(ball),
+            opponents: vec![Point2::new(-2.0, 0.0)],
+            ..scenarios::ball_at_kicker(&field)
+        };
+        let r = run(Preset::Ours, &s);
+        total += 1;
+        let kicks: Vec<_> = r
+            .frames
+            .iter()
+            .filter(|f| f.output.kick == KickCommand::Kick)
+            .collect();
+        if let Some(k) = kicks.first() {
+            kicked += 1;
+            let dir = k.keeper.heading() + mount;
+            assert!(
+                field::angle_difference(dir, 0.0).abs() <= c.tasks.kick_max_angle_rad + 0.2,
+                "heading {h}: kick at {dir}"
+            );
+        }
+    }
+    assert!(kicked >= 18, "{kicked}/{total} kicked");
 }
