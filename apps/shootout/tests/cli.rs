@@ -1,0 +1,83 @@
+//! The `shootout` binary as a user meets it.
+
+use std::process::Command;
+
+fn shootout(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_shootout"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+#[test]
+fn trajectory_default_settles_and_writes_csv_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let svg = dir.path().join("run.svg");
+    let out = shootout(&[
+        "trajectory",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("settling time:"), "{stdout}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t,x,y,phi,u,omega,r,theta,psi,V,tracking")
+    );
+    assert_eq!(lines.count(), 101, "10 s at 10 Hz plus the final state");
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.contains("<svg") && svg_text.contains("settled after"));
+    let png = dir.path().join("run.png");
+    let out = shootout(&[
+        "trajectory",
+        "--law",
+        "line",
+        "--ball",
+        "2,1",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+}
+
+#[test]
+fn bad_arguments_give_one_line_and_exit_code_2() {
+    for args in [
+        &["trajectory", "--start", "1,2"][..],
+        &["trajectory", "--law", "spiral"],
+        &["trajectory", "--ball", "nan,1"],
+        &["trajectory", "--rate", "0"],
+        &["trajectory", "--bogus"],
+    ] {
+        let out = shootout(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn bad_config_or_plot_path_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("laws.toml");
+    std::fs::write(&cfg, "[arc]\nradius_m = -1.0\n").unwrap();
+    let out = shootout(&["trajectory", "--config", cfg.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("radius_m"));
+    std::fs::write(&cfg, "[arc]\nradius = 1.0\n").unwrap();
+    let out = shootout(&["trajectory", "--config", cfg.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown field"));
+    let out = shootout(&["trajectory", "--plot", "/tmp/x.jpg"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains(".svg or .png"));
+}
