@@ -1,0 +1,169 @@
+//! Continuous contact between the ball and the keeper's body (parry2d, f64 build).
+//!
+//! Over each step both bodies move rigidly (the ball in a straight line, the keeper
+//! translating and turning), and parry's nonlinear shape cast finds the first time
+//! of impact, so a fast ball cannot tunnel through the keeper at a coarse step.
+
+use field::{Goal, Point2, Pose2, Vector2};
+use parry2d_f64::math::{Isometry, Point, Vector};
+use parry2d_f64::query::{self, NonlinearRigidMotion};
+use parry2d_f64::shape::{Ball, ConvexPolygon};
+
+use crate::{BodyShape, SimError};
+
+/// A ball–keeper contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// Time into the step, s.
+    pub after_s: f64,
+    /// Ball centre at the contact, goal frame.
+    pub ball_centre: Point2<Goal>,
+    /// The touching point on the ball's surface, goal frame.
+    pub point: Point2<Goal>,
+}
+
+/// The keeper's body and the ball, ready for shape casts.
+pub struct ContactModel {
+    ball: Ball,
+    body: ConvexPolygon,
+    reach_m: f64,
+}
+
+impl std::fmt::Debug for ContactModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ContactModel")
+            .field("reach_m", &self.reach_m)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ContactModel {
+    /// Builds the shapes; the body must be convex.
+    pub fn new(body: &BodyShape, ball_radius_m: f64) -> Result<Self, SimError> {
+        body.validate()?;
+        let points: Vec<Point<f64>> = body
+            .vertices_m
+            .iter()
+            .map(|&[x, y]| Point::new(x, y))
+            .collect();
+        let polygon = ConvexPolygon::from_convex_hull(&points).ok_or(SimError::Config {
+            name: "body.vertices_m",
+            reason: "degenerate polygon",
+        })?;
+        Ok(Self {
+            ball: Ball::new(ball_radius_m),
+            body: polygon,
+            reach_m: body.circumscribed_radius_m() + ball_radius_m,
+        })
+    }
+
+    /// First contact within `dt_s`, if any. The ball starts at `ball` moving at
+    /// `ball_velocity`; the keeper starts at `keeper` with world-frame velocity
+    /// `keeper_velocity` and turn rate `keeper_omega_radps`.
+    pub fn first_contact(
+        &self,
+        ball: Point2<Goal>,
+        ball_velocity: Vector2<Goal>,
+        keeper: Pose2<Goal>,
+        keeper_velocity: Vector2<Goal>,
+        keeper_omega_radps: f64,
+        dt_s: f64,
+    ) -> Option<Contact> {
+        // Broad phase: skip when the circumscribed circles cannot meet in this step.
+        let gap = ball.distance(keeper.position) - self.reach_m;
+        if gap > (ball_velocity - keeper_velocity).norm() * dt_s + 1e-6 {
+            return None;
+        }
+        let ball_motion = NonlinearRigidMotion::new(
+            Isometry::translation(ball.x, ball.y),
+            Point::origin(),
+            Vector::new(ball_velocity.x, ball_velocity.y),
+            0.0,
+        );
+        let keeper_motion = NonlinearRigidMotion::new(
+            Isometry::new(
+                Vector::new(keeper.position.x, keeper.position.y),
+                keeper.heading(),
+            ),
+            Point::origin(),
+            Vector::new(keeper_velocity.x, keeper_velocity.y),
+            keeper_omega_radps,
+        );
+        let hit = query::cast_shapes_nonlinear(
+            &ball_motion,
+            &self.ball,
+            &keeper_motion,
+            &self.body,
+            0.0,
+            dt_s,
+            true,
+        )
+        .ok()??;
+        let t = hit.time_of_impact;
+        let centre = ball + ball_velocity * t;
+        Some(Contact {
+            after_s: t,
+            ball_centre: centre,
+            point: Point2::new(centre.x + hit.witness1.x, centre.y + hit.witness1.y),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// A 10 m/s ball crossing a standing keeper is caught even with a 0.1 s step
+        /// (1 m per step, more than the body is wide).
+        #[test]
+        fn no_tunnelling_at_ten_metres_per_second(offset in -0.25f64..0.25, heading in -3.1f64..3.1) {
+            let m = ContactModel::new(&BodyShape::scout(), 0.11).unwrap();
+            let keeper = Pose2::<Goal>::from_xy_heading(0.0, 1.0, heading);
+            // Starts 0.6 m beside the keeper, ends 0.4 m past it on the other side.
+            let ball = Point2::new(-0.6 - 0.3, 1.0 + offset * 0.5);
+            let c = m.first_contact(ball, Vector2::new(10.0, 0.0), keeper, Vector2::zeros(), 0.0, 0.1);
+            prop_assert!(c.is_some());
+            let c = c.unwrap();
+            prop_assert!(c.after_s > 0.0 && c.after_s < 0.1);
+        }
+    }
+
+    #[test]
+    fn misses_are_misses() {
+        let m = ContactModel::new(&BodyShape::scout(), 0.11).unwrap();
+        let keeper = Pose2::<Goal>::from_xy_heading(0.0, 1.0, 0.0);
+        // Passes 0.5 m in front of the keeper's centre: body half-width 0.205 + 0.11 < 0.5.
+        let c = m.first_contact(
+            Point2::new(-1.0, 1.5),
+            Vector2::new(10.0, 0.0),
+            keeper,
+            Vector2::zeros(),
+            0.0,
+            0.2,
+        );
+        assert!(c.is_none());
+        // Along the driving axis the body reaches 0.30 m: a ball 0.38 m ahead on that axis is hit.
+        let c = m.first_contact(
+            Point2::new(0.38, 2.0),
+            Vector2::new(0.0, -10.0),
+            keeper,
+            Vector2::zeros(),
+            0.0,
+            0.2,
+        );
+        assert!(c.is_some());
+        // The same ball misses once the keeper is turned 90°: its width across is 0.41 m.
+        let turned = Pose2::<Goal>::from_xy_heading(0.0, 1.0, std::f64::consts::FRAC_PI_2);
+        let c = m.first_contact(
+            Point2::new(0.38, 2.0),
+            Vector2::new(0.0, -10.0),
+            turned,
+            Vector2::zeros(),
+            0.0,
+            0.2,
+        );
+        assert!(c.is_none());
+    }
+}

@@ -1,0 +1,25 @@
+//! The shot simulator (report §6, made honest).
+//!
+//! The simulator only moves bodies and produces measurements; the keeper's
+//! decisions come from the behaviour crate.
+
+pub mod ball;
+pub mod body;
+pub mod contact;
+
+pub use ball::{BallEvent, BallModel, BallState};
+pub use body::BodyShape;
+pub use contact::{Contact, ContactModel};
+
+/// A simulation setting that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A configuration value is invalid.
+    #[error("{name}: {reason}")]
+    Config {
+        /// Which setting.
+        name: &'static str,
+        /// What is wrong.
+        reason: &'static str,
+    },
+}
