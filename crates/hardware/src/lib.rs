@@ -1,0 +1,38 @@
+//! Capability traits for the goalkeeper's hardware, one small trait per capability.
+//!
+//! Pure crates (behaviour, tracking, vision) never see a backend; the apps choose
+//! one (the Nomadic Scout over a serial link, the simulator, ...) and hand each
+//! consumer only the capability it needs.
+//!
+//! Why the traits are separate rather than one `Robot` trait:
+//! - [`DriveBase`] and [`RangeSensors`] share a serial link on the Scout, but the
+//!   [`Kicker`] valve is driven through another output (the Nomadic protocol has
+//!   no kicker command) and the [`Camera`]s are separate USB/frame-grabber devices.
+//!   Separate traits let each device be opened, fail and be replaced alone.
+//! - A consumer that only reads sonars cannot command the motors by accident.
+//! - Blocking devices (camera capture, serial link) can each live in their own
+//!   thread; every trait object is `Send`.
+//! - A backend that lacks a capability simply does not implement that trait.
+//!
+//! Besides the traits and their value types, the crate holds only
+//! [`MonotonicClock`], the std clock every real backend shares.
+//!
+//! Units are SI at this interface (metres, radians, seconds); conversion from a
+//! device's native units happens inside its backend and nowhere else. Every value
+//! handed in is checked for NaN and infinities ([`HardwareError::NonFinite`]).
+
+mod camera;
+mod clock;
+mod drive;
+mod error;
+mod kicker;
+mod range;
+
+pub use camera::{Camera, CameraFrame, CameraId};
+pub use clock::{Clock, MonotonicClock, Timestamp};
+pub use drive::{
+    AccelerationLimits, BodyVelocity, DiffDriveGeometry, DriveBase, OdometrySample, WheelSpeeds,
+};
+pub use error::HardwareError;
+pub use kicker::Kicker;
+pub use range::{Bumpers, RangeSample, RangeSensors, SONAR_COUNT, SonarRange, sonar_bearing_rad};
