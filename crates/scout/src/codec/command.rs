@@ -1,0 +1,444 @@
+//! The host's commands and their type codes.
+//!
+//! Motion commands carry three axes (translation, steering, turret in the
+//! synchro-drive heritage of the protocol). On the Scout, a differential drive,
+//! VM's first two axes are the two wheel speeds in 1/10 inch/s; which wheel comes
+//! first is a per-robot setting ([`crate::WheelOrder`]), applied by the link.
+
+use super::{CodecError, Packet, Sm16};
+
+/// The type byte of each packet the protocol defines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum CommandType {
+    /// Set accelerations (three axes).
+    Ac = 1,
+    /// Set speed limits (three axes).
+    Sp = 2,
+    /// Position-relative move (three axes).
+    Pr = 3,
+    /// Velocity mode (three axes; on the Scout the wheel speeds).
+    Vm = 5,
+    /// Get state.
+    Gs = 7,
+    /// Negative acknowledgement (robot to host).
+    Nak = 8,
+    /// Stop (brake to zero speed).
+    St = 9,
+    /// Limp (motors unpowered).
+    Lp = 10,
+    /// Define position (x, y) of the odometry.
+    Dp = 12,
+    /// Zero the robot (re-home steering and turret).
+    Zr = 13,
+    /// Configure the sonars (firing rate and order).
+    ConfSn = 15,
+    /// Configure the robot's own command timeout.
+    ConfTm = 18,
+    /// Get the sonar readings.
+    GetSn = 20,
+    /// Get the robot configuration (x, y, steering, turret).
+    GetRc = 21,
+    /// Get the robot velocities.
+    GetRv = 22,
+    /// Get the bumpers.
+    GetBp = 27,
+    /// Define the steering and turret angles of the odometry.
+    Da = 30,
+    /// Wait until the axes have stopped, with a timeout.
+    Ws = 31,
+}
+
+impl CommandType {
+    /// The type byte.
+    #[must_use]
+    pub const fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The type for a byte, if the protocol defines one.
+    #[must_use]
+    pub const fn from_code(code: u8) -> Option<Self> {
+        Some(match code {
+            1 => Self::Ac,
+            2 => Self::Sp,
+            3 => Self::Pr,
+            5 => Self::Vm,
+            7 => Self::Gs,
+            8 => Self::Nak,
+            9 => Self::St,
+            10 => Self::Lp,
+            12 => Self::Dp,
+            13 => Self::Zr,
+            15 => Self::ConfSn,
+            18 => Self::ConfTm,
+            20 => Self::GetSn,
+            21 => Self::GetRc,
+            22 => Self::GetRv,
+            27 => Self::GetBp,
+            30 => Self::Da,
+            31 => Self::Ws,
+            _ => return None,
+        })
+    }
+}
+
+/// Number of slots in a CONF_SN firing order.
+pub const SONAR_ORDER_SLOTS: usize = 16;
+/// Marks an unused slot in a CONF_SN firing order.
+pub const SONAR_ORDER_END: u8 = 0xFF;
+
+/// A host-to-robot command with its arguments in the robot's units.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Command {
+    /// Accelerations per axis (1/10 inch/s² or 1/10 degree/s²).
+    Ac([Sm16; 3]),
+    /// Speed limits per axis (1/10 inch/s or 1/10 degree/s).
+    Sp([Sm16; 3]),
+    /// Relative move per axis (1/10 inch or 1/10 degree).
+    Pr([Sm16; 3]),
+    /// Velocities per axis; on the Scout the wheel speeds, 1/10 inch/s.
+    Vm([Sm16; 3]),
+    /// Get state.
+    Gs,
+    /// Stop.
+    St,
+    /// Limp.
+    Lp,
+    /// Define the odometry position, 1/10 inch.
+    Dp {
+        /// x, 1/10 inch.
+        x: Sm16,
+        /// y, 1/10 inch.
+        y: Sm16,
+    },
+    /// Zero the robot.
+    Zr,
+    /// Configure the sonars.
+    ConfSn {
+        /// Time between firings, milliseconds.
+        interval_ms: Sm16,
+        /// Sonar indices in firing order; unused slots are [`SONAR_ORDER_END`].
+        order: [u8; SONAR_ORDER_SLOTS],
+    },
+    /// The robot stops by itself when no command arrived for this long.
+    ConfTm {
+        /// Timeout, whole seconds (1..=255).
+        timeout_s: Sm16,
+    },
+    /// Get sonars.
+    GetSn,
+    /// Get configuration.
+    GetRc,
+    /// Get velocities.
+    GetRv,
+    /// Get bumpers.
+    GetBp,
+    /// Define the odometry angles, 1/10 degree.
+    Da {
+        /// Steering angle (the Scout's heading), 1/10 degree.
+        steering: Sm16,
+        /// Turret angle, 1/10 degree.
+        turret: Sm16,
+    },
+    /// Wait for the flagged axes to stop, at most `timeout_s`.
+    Ws {
+        /// Per axis: 1 to wait for it, 0 not.
+        axes: [Sm16; 3],
+        /// Timeout, whole seconds.
+        timeout_s: Sm16,
+    },
+}
+
+fn words(values: &[Sm16]) -> Vec<u8> {
+    values.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+fn read_words<const N: usize>(kind: u8, payload: &[u8]) -> Result<[Sm16; N], CodecError> {
+    if payload.len() != 2 * N {
+        return Err(CodecError::PayloadLength {
+            kind,
+            got: payload.len(),
+            expected: 2 * N,
+        });
+    }
+    let mut out = [Sm16::ZERO; N];
+    for (slot, pair) in out.iter_mut().zip(payload.chunks_exact(2)) {
+        *slot = Sm16::from_le_bytes([pair[0], pair[1]]);
+    }
+    Ok(out)
+}
+
+impl Command {
+    /// The packet type.
+    #[must_use]
+    pub const fn kind(&self) -> CommandType {
+        match self {
+            Self::Ac(_) => CommandType::Ac,
+            Self::Sp(_) => CommandType::Sp,
+            Self::Pr(_) => CommandType::Pr,
+            Self::Vm(_) => CommandType::Vm,
+            Self::Gs => CommandType::Gs,
+            Self::St => CommandType::St,
+            Self::Lp => CommandType::Lp,
+            Self::Dp { .. } => CommandType::Dp,
+            Self::Zr => CommandType::Zr,
+            Self::ConfSn { .. } => CommandType::ConfSn,
+            Self::ConfTm { .. } => CommandType::ConfTm,
+            Self::GetSn => CommandType::GetSn,
+            Self::GetRc => CommandType::GetRc,
+            Self::GetRv => CommandType::GetRv,
+            Self::GetBp => CommandType::GetBp,
+            Self::Da { .. } => CommandType::Da,
+            Self::Ws { .. } => CommandType::Ws,
+        }
+    }
+
+    /// Whether sending it twice has the same effect as once, so a link may
+    /// resend it after a lost reply. Only PR (a relative move) is not.
+    #[must_use]
+    pub const fn is_idempotent(&self) -> bool {
+        !matches!(self, Self::Pr(_))
+    }
+
+    /// The command as a packet.
+    #[must_use]
+    pub fn to_packet(&self) -> Packet {
+        let payload = match self {
+            Self::Ac(a) | Self::Sp(a) | Self::Pr(a) | Self::Vm(a) => words(a),
+            Self::Gs
+            | Self::St
+            | Self::Lp
+            | Self::Zr
+            | Self::GetSn
+            | Self::GetRc
+            | Self::GetRv
+            | Self::GetBp => Vec::new(),
+            Self::Dp { x, y } => words(&[*x, *y]),
+            Self::ConfSn { interval_ms, order } => {
+                let mut p = words(&[*interval_ms]);
+                p.extend_from_slice(order);
+                p
+            }
+            Self::ConfTm { timeout_s } => words(&[*timeout_s]),
+            Self::Da { steering, turret } => words(&[*steering, *turret]),
+            Self::Ws { axes, timeout_s } => words(&[axes[0], axes[1], axes[2], *timeout_s]),
+        };
+        Packet::new(self.kind().code(), payload)
+    }
+
+    /// The command in a packet, checking the payload against its type.
+    ///
+    /// # Errors
+    /// [`CodecError::UnknownType`], [`CodecError::PayloadLength`] or
+    /// [`CodecError::InvalidField`] for a malformed command (the robot NAKs it).
+    pub fn from_packet(packet: &Packet) -> Result<Self, CodecError> {
+        let kind = packet.kind;
+        let p = packet.payload.as_slice();
+        let ty = CommandType::from_code(kind).ok_or(CodecError::UnknownType(kind))?;
+        let cmd = match ty {
+            CommandType::Ac => Self::Ac(read_words(kind, p)?),
+            CommandType::Sp => Self::Sp(read_words(kind, p)?),
+            CommandType::Pr => Self::Pr(read_words(kind, p)?),
+            CommandType::Vm => Self::Vm(read_words(kind, p)?),
+            CommandType::Gs => no_args(kind, p, Self::Gs)?,
+            CommandType::Nak => return Err(CodecError::UnknownType(kind)),
+            CommandType::St => no_args(kind, p, Self::St)?,
+            CommandType::Lp => no_args(kind, p, Self::Lp)?,
+            CommandType::Dp => {
+                let [x, y] = read_words(kind, p)?;
+                Self::Dp { x, y }
+            }
+            CommandType::Zr => no_args(kind, p, Self::Zr)?,
+            CommandType::ConfSn => {
+                let expected = 2 + SONAR_ORDER_SLOTS;
+                if p.len() != expected {
+                    return Err(CodecError::PayloadLength {
+                        kind,
+                        got: p.len(),
+                        expected,
+                    });
+                }
+                let [interval_ms] = read_words(kind, &p[..2])?;
+                let mut order = [SONAR_ORDER_END; SONAR_ORDER_SLOTS];
+                order.copy_from_slice(&p[2..]);
+                if let Some(&bad) = order
+                    .iter()
+                    .find(|&&i| i != SONAR_ORDER_END && usize::from(i) >= SONAR_ORDER_SLOTS)
+                {
+                    return Err(CodecError::InvalidField {
+                        kind,
+                        field: "sonar index",
+                        value: i64::from(bad),
+                    });
+                }
+                Self::ConfSn { interval_ms, order }
+            }
+            CommandType::ConfTm => {
+                let [timeout_s] = read_words(kind, p)?;
+                if !(1..=255).contains(&timeout_s.get()) {
+                    return Err(CodecError::InvalidField {
+                        kind,
+                        field: "timeout (s)",
+                        value: i64::from(timeout_s.get()),
+                    });
+                }
+                Self::ConfTm { timeout_s }
+            }
+            CommandType::GetSn => no_args(kind, p, Self::GetSn)?,
+            CommandType::GetRc => no_args(kind, p, Self::GetRc)?,
+            CommandType::GetRv => no_args(kind, p, Self::GetRv)?,
+            CommandType::GetBp => no_args(kind, p, Self::GetBp)?,
+            CommandType::Da => {
+                let [steering, turret] = read_words(kind, p)?;
+                Self::Da { steering, turret }
+            }
+            CommandType::Ws => {
+                let [a, b, c, timeout_s] = read_words(kind, p)?;
+                Self::Ws {
+                    axes: [a, b, c],
+                    timeout_s,
+                }
+            }
+        };
+        Ok(cmd)
+    }
+}
+
+fn no_args(kind: u8, payload: &[u8], cmd: Command) -> Result<Command, CodecError> {
+    read_words::<0>(kind, payload).map(|_| cmd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn sm() -> impl Strategy<Value = Sm16> {
+        (-32767i64..=32767).prop_map(|v| Sm16::new(v).unwrap())
+    }
+
+    fn command() -> impl Strategy<Value = Command> {
+        let axes = || proptest::array::uniform3(sm());
+        prop_oneof![
+            axes().prop_map(Command::Ac),
+            axes().prop_map(Command::Sp),
+            axes().prop_map(Command::Pr),
+            axes().prop_map(Command::Vm),
+            Just(Command::Gs),
+            Just(Command::St),
+            Just(Command::Lp),
+            (sm(), sm()).prop_map(|(x, y)| Command::Dp { x, y }),
+            Just(Command::Zr),
+            (
+                sm(),
+                proptest::array::uniform16(prop_oneof![0u8..16, Just(SONAR_ORDER_END)])
+            )
+                .prop_map(|(interval_ms, order)| Command::ConfSn { interval_ms, order }),
+            (1i64..=255).prop_map(|t| Command::ConfTm {
+                timeout_s: Sm16::new(t).unwrap()
+            }),
+            Just(Command::GetSn),
+            Just(Command::GetRc),
+            Just(Command::GetRv),
+            Just(Command::GetBp),
+            (sm(), sm()).prop_map(|(steering, turret)| Command::Da { steering, turret }),
+            (axes(), sm()).prop_map(|(axes, timeout_s)| Command::Ws { axes, timeout_s }),
+        ]
+    }
+
+    #[test]
+    fn type_codes_match_the_protocol() {
+        let codes: Vec<u8> = [
+            CommandType::Ac,
+            CommandType::Sp,
+            CommandType::Pr,
+            CommandType::Vm,
+            CommandType::Gs,
+            CommandType::Nak,
+            CommandType::St,
+            CommandType::Lp,
+            CommandType::Dp,
+            CommandType::Zr,
+            CommandType::ConfSn,
+            CommandType::ConfTm,
+            CommandType::GetSn,
+            CommandType::GetRc,
+            CommandType::GetRv,
+            CommandType::GetBp,
+            CommandType::Da,
+            CommandType::Ws,
+        ]
+        .iter()
+        .map(|t| t.code())
+        .collect();
+        assert_eq!(
+            codes,
+            [
+                1, 2, 3, 5, 7, 8, 9, 10, 12, 13, 15, 18, 20, 21, 22, 27, 30, 31
+            ]
+        );
+        for c in 0..=255u8 {
+            if let Some(t) = CommandType::from_code(c) {
+                assert_eq!(t.code(), c);
+            }
+        }
+    }
+
+    #[test]
+    fn vm_wire_bytes() {
+        let vm = Command::Vm([
+            Sm16::new(100).unwrap(),
+            Sm16::new(-100).unwrap(),
+            Sm16::ZERO,
+        ]);
+        let wire = vm.to_packet().encode().unwrap();
+        assert_eq!(
+            wire[..10],
+            [0x01, 0x08, 0x00, 0x05, 0x64, 0x00, 0x64, 0x80, 0x00, 0x00]
+        );
+    }
+
+    #[test]
+    fn malformed_commands_are_errors() {
+        assert_eq!(
+            Command::from_packet(&Packet::new(4, vec![])),
+            Err(CodecError::UnknownType(4))
+        );
+        assert!(matches!(
+            Command::from_packet(&Packet::new(5, vec![0; 5])),
+            Err(CodecError::PayloadLength {
+                kind: 5,
+                got: 5,
+                expected: 6
+            })
+        ));
+        assert!(Command::from_packet(&Packet::new(7, vec![1])).is_err());
+        assert!(
+            Command::from_packet(&Packet::new(18, vec![0, 0])).is_err(),
+            "zero timeout"
+        );
+        let mut sn = vec![0, 0];
+        sn.extend([16u8; 16]);
+        assert!(
+            Command::from_packet(&Packet::new(15, sn)).is_err(),
+            "sonar index 16"
+        );
+    }
+
+    proptest! {
+        #[test]
+        fn commands_round_trip(cmd in command()) {
+            let bytes = cmd.to_packet().encode().unwrap();
+            let mut d = crate::codec::Decoder::new();
+            d.push(&bytes);
+            let packet = d.next_packet().unwrap();
+            prop_assert_eq!(Command::from_packet(&packet).unwrap(), cmd);
+        }
+
+        #[test]
+        fn arbitrary_packets_never_panic(kind in any::<u8>(), payload in proptest::collection::vec(any::<u8>(), 0..40)) {
+            let _ = Command::from_packet(&Packet::new(kind, payload));
+        }
+    }
+}
