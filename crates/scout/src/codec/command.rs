@@ -56,6 +56,31 @@ impl CommandType {
         self as u8
     }
 
+    /// The protocol's short name, e.g. `"VM"`.
+    #[must_use]
+    pub const fn mnemonic(self) -> &'static str {
+        match self {
+            Self::Ac => "AC",
+            Self::Sp => "SP",
+            Self::Pr => "PR",
+            Self::Vm => "VM",
+            Self::Gs => "GS",
+            Self::Nak => "NAK",
+            Self::St => "ST",
+            Self::Lp => "LP",
+            Self::Dp => "DP",
+            Self::Zr => "ZR",
+            Self::ConfSn => "CONF_SN",
+            Self::ConfTm => "CONF_TM",
+            Self::GetSn => "GET_SN",
+            Self::GetRc => "GET_RC",
+            Self::GetRv => "GET_RV",
+            Self::GetBp => "GET_BP",
+            Self::Da => "DA",
+            Self::Ws => "WS",
+        }
+    }
+
     /// The type for a byte, if the protocol defines one.
     #[must_use]
     pub const fn from_code(code: u8) -> Option<Self> {

@@ -1,0 +1,412 @@
+//! The host side of the serial link: request/reply with timeouts, bounded
+//! resends, reconnection, and the robot's own timeout (CONF_TM) set at every
+//! connect so the Scout stops by itself if the link dies.
+
+use std::io::{ErrorKind, Read, Write};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use field::{Pose2, World};
+use hardware::{
+    AccelerationLimits, Clock, DiffDriveGeometry, DriveBase, HardwareError, OdometrySample,
+    RangeSample, RangeSensors, Timestamp, WheelSpeeds,
+};
+use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits};
+
+use crate::codec::{Command, Decoder, Reply, Sm16};
+use crate::units::{TENTH_DEGREE_RAD, TENTH_INCH_M, quantize_arg, vm_command};
+use crate::{ConfigError, ScoutConfig, ScoutState};
+
+/// The Scout's serial speed.
+pub const BAUD_RATE: u32 = 38_400;
+
+/// Opens the serial port, again after every loss of the link.
+pub trait Connector: Send {
+    /// A freshly opened port, configured for the Scout.
+    ///
+    /// # Errors
+    /// The OS error when the port cannot be opened.
+    fn connect(&mut self) -> Result<Box<dyn SerialPort>, serialport::Error>;
+}
+
+/// Opens a serial device by path at 38 400 baud, 8N1, no flow control.
+#[derive(Clone, Debug)]
+pub struct SerialConnector {
+    path: String,
+}
+
+impl SerialConnector {
+    /// A connector for the device (or a symlink to it) at `path`.
+    #[must_use]
+    pub fn new(path: impl Into<String>) -> Self {
+        Self { path: path.into() }
+    }
+}
+
+impl Connector for SerialConnector {
+    fn connect(&mut self) -> Result<Box<dyn SerialPort>, serialport::Error> {
+        serialport::new(self.path.as_str(), BAUD_RATE)
+            .data_bits(DataBits::Eight)
+            .parity(Parity::None)
+            .stop_bits(StopBits::One)
+            .flow_control(FlowControl::None)
+            .timeout(Duration::from_millis(10))
+            .open()
+    }
+}
+
+/// Counters for the log and for tests.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LinkStats {
+    /// Successful connects (the first one included).
+    pub connects: u64,
+    /// Links lost (I/O errors, hang-ups).
+    pub disconnects: u64,
+    /// Commands answered with a state packet.
+    pub replies: u64,
+    /// Resends after a timeout, NAK or lost link.
+    pub resends: u64,
+    /// NAKs received.
+    pub naks: u64,
+    /// Replies that did not arrive in time.
+    pub timeouts: u64,
+    /// Packets received that did not answer the command in flight.
+    pub stray_packets: u64,
+    /// Bytes skipped by the decoder as garbage.
+    pub skipped_bytes: u64,
+}
+
+/// Why one exchange failed.
+enum Failure {
+    Timeout,
+    Nak,
+    Io(std::io::Error),
+}
+
+/// A Scout on a serial link, implementing [`DriveBase`] and [`RangeSensors`].
+///
+/// Not thread-safe by itself: the app runs it in the one thread that may block
+/// on the serial port. Every call is bounded in time: at most
+/// `(1 + retries) × reply_timeout` plus the reconnection attempts.
+pub struct ScoutLink<C: Connector = SerialConnector> {
+    connector: C,
+    port: Option<Box<dyn SerialPort>>,
+    decoder: Decoder,
+    config: ScoutConfig,
+    geometry: DiffDriveGeometry,
+    clock: Arc<dyn Clock>,
+    last: Option<(ScoutState, Timestamp)>,
+    stats: LinkStats,
+}
+
+fn io_reason(e: &dyn std::fmt::Display) -> HardwareError {
+    HardwareError::Disconnected {
+        reason: e.to_string(),
+    }
+}
+
+impl<C: Connector> ScoutLink<C> {
+    /// A link that connects on first use (or on [`Self::connect`]).
+    ///
+    /// # Errors
+    /// A [`ConfigError`] for an invalid config.
+    pub fn new(
+        connector: C,
+        config: ScoutConfig,
+        clock: Arc<dyn Clock>,
+    ) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let geometry = config.geometry().map_err(|_| ConfigError {
+            field: "track_width_m",
+            value: config.track_width_m.to_string(),
+            why: "must be in (0, 10] m",
+        })?;
+        Ok(Self {
+            connector,
+            port: None,
+            decoder: Decoder::new(),
+            config,
+            geometry,
+            clock,
+            last: None,
+            stats: LinkStats::default(),
+        })
+    }
+
+    /// The settings in use.
+    #[must_use]
+    pub const fn config(&self) -> &ScoutConfig {
+        &self.config
+    }
+
+    /// Counters so far.
+    #[must_use]
+    pub fn stats(&self) -> LinkStats {
+        LinkStats {
+            skipped_bytes: self.decoder.skipped_bytes(),
+            ..self.stats
+        }
+    }
+
+    /// True while a port is open.
+    #[must_use]
+    pub fn is_connected(&self) -> bool {
+        self.port.is_some()
+    }
+
+    /// Connects now if not connected: opens the port and sets CONF_TM.
+    ///
+    /// # Errors
+    /// [`HardwareError::Disconnected`] when no attempt succeeded.
+    pub fn connect(&mut self) -> Result<(), HardwareError> {
+        if self.port.is_some() {
+            return Ok(());
+        }
+        let conf_tm = Command::ConfTm {
+            timeout_s: Sm16::new(i64::from(self.config.robot_timeout_s)).unwrap_or(Sm16::ZERO),
+        };
+        let mut last = HardwareError::Disconnected {
+            reason: "no connection attempt allowed".into(),
+        };
+        for _ in 0..self.config.reconnect_attempts.max(1) {
+            match self.connector.connect() {
+                Ok(port) => {
+                    self.port = Some(port);
+                    self.decoder.clear();
+                    // The robot must know its timeout before it gets any motion command.
+                    match self.exchange_with_resends(&conf_tm, false) {
+                        Ok(_) => {
+                            self.stats.connects += 1;
+                            return Ok(());
+                        }
+                        Err(e) => {
+                            self.port = None;
+                            last = e;
+                        }
+                    }
+                }
+                Err(e) => last = io_reason(&e),
+            }
+        }
+        Err(last)
+    }
+
+    /// Drops the port; the next call reconnects.
+    pub fn disconnect(&mut self) {
+        self.port = None;
+    }
+
+    /// Sends `cmd` and returns the state the robot answers with. Idempotent
+    /// commands are resent up to `retries` times; a lost link is reopened.
+    ///
+    /// # Errors
+    /// [`HardwareError::Disconnected`], [`HardwareError::Timeout`] or
+    /// [`HardwareError::Rejected`] (NAK) once the resends are used up.
+    pub fn send(&mut self, cmd: &Command) -> Result<ScoutState, HardwareError> {
+        self.connect()?;
+        self.exchange_with_resends(cmd, true)
+    }
+
+    /// The latest state: the last reply if younger than `state_max_age_ms`,
+    /// else a fresh GS.
+    ///
+    /// # Errors
+    /// As [`Self::send`].
+    pub fn state(&mut self) -> Result<(ScoutState, Timestamp), HardwareError> {
+        let max_age = Duration::from_millis(self.config.state_max_age_ms);
+        if let Some((s, at)) = self.last
+            && self.config.state_max_age_ms > 0
+            && self.clock.now().saturating_since(at) <= max_age
+        {
+            return Ok((s, at));
+        }
+        self.send(&Command::Gs)?;
+        self.last.ok_or(HardwareError::Disconnected {
+            reason: "no state received".into(),
+        })
+    }
+
+    /// `cmd` with resends; with `reconnect`, a link lost on the way is reopened.
+    fn exchange_with_resends(
+        &mut self,
+        cmd: &Command,
+        reconnect: bool,
+    ) -> Result<ScoutState, HardwareError> {
+        let kind = cmd.kind();
+        let attempts = if cmd.is_idempotent() {
+            1 + self.config.retries
+        } else {
+            1
+        };
+        let started = Instant::now();
+        let mut last = HardwareError::Timeout {
+            operation: kind.mnemonic(),
+            after: Duration::ZERO,
+        };
+        for attempt in 0..attempts {
+            if attempt > 0 {
+                self.stats.resends += 1;
+            }
+            if self.port.is_none() {
+                if !reconnect {
+                    return Err(last);
+                }
+                // Lost during this call: reopen (which sets CONF_TM again).
+                self.connect()?;
+            }
+            match self.exchange(cmd) {
+                Ok(state) => return Ok(state),
+                Err(Failure::Timeout) => {
+                    self.stats.timeouts += 1;
+                    last = HardwareError::Timeout {
+                        operation: kind.mnemonic(),
+                        after: started.elapsed(),
+                    };
+                }
+                Err(Failure::Nak) => {
+                    self.stats.naks += 1;
+                    last = HardwareError::Rejected {
+                        operation: kind.mnemonic(),
+                        reason: "the robot answered NAK".into(),
+                    };
+                }
+                Err(Failure::Io(e)) => {
+                    self.port = None;
+                    self.stats.disconnects += 1;
+                    last = io_reason(&e);
+                }
+            }
+        }
+        Err(last)
+    }
+
+    /// One request and its reply.
+    fn exchange(&mut self, cmd: &Command) -> Result<ScoutState, Failure> {
+        let kind = cmd.kind();
+        let bytes = cmd
+            .to_packet()
+            .encode()
+            .map_err(|e| Failure::Io(std::io::Error::other(e)))?;
+        let port = self
+            .port
+            .as_mut()
+            .ok_or_else(|| Failure::Io(std::io::Error::from(ErrorKind::NotConnected)))?;
+        // Replies to earlier, timed-out requests must not answer this one.
+        port.clear(serialport::ClearBuffer::Input)
+            .map_err(|e| Failure::Io(e.into()))?;
+        self.decoder.clear();
+        port.write_all(&bytes).map_err(Failure::Io)?;
+        port.flush().map_err(Failure::Io)?;
+
+        let deadline = Instant::now() + self.config.reply_timeout();
+        let mut buf = [0u8; 128];
+        loop {
+            let now = Instant::now();
+            if now >= deadline {
+                return Err(Failure::Timeout);
+            }
+            port.set_timeout(deadline - now)
+                .map_err(|e| Failure::Io(e.into()))?;
+            match port.read(&mut buf) {
+                Ok(0) => {
+                    return Err(Failure::Io(std::io::Error::new(
+                        ErrorKind::UnexpectedEof,
+                        "serial port closed",
+                    )));
+                }
+                Ok(n) => self.decoder.push(&buf[..n]),
+                Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::Interrupted) => {}
+                Err(e) => return Err(Failure::Io(e)),
+            }
+            while let Some(packet) = self.decoder.next_packet() {
+                match Reply::from_packet(&packet) {
+                    Ok(Reply::State { answers, state }) if answers == kind => {
+                        let s = ScoutState::from_raw(&state, self.geometry);
+                        self.last = Some((s, self.clock.now()));
+                        self.stats.replies += 1;
+                        return Ok(s);
+                    }
+                    Ok(Reply::Nak { rejected }) if rejected == kind.code() || rejected == 0 => {
+                        return Err(Failure::Nak);
+                    }
+                    _ => self.stats.stray_packets += 1,
+                }
+            }
+        }
+    }
+
+    fn odometry_sample(&mut self) -> Result<OdometrySample, HardwareError> {
+        let (s, at) = self.state()?;
+        Ok(OdometrySample {
+            pose: s.pose,
+            wheels: s.wheels,
+            measured_at: at,
+        })
+    }
+}
+
+impl<C: Connector> DriveBase for ScoutLink<C> {
+    fn geometry(&self) -> DiffDriveGeometry {
+        self.geometry
+    }
+
+    fn set_wheel_speeds(&mut self, wheels: WheelSpeeds) -> Result<(), HardwareError> {
+        let cmd = vm_command(
+            wheels,
+            self.config.wheel_order,
+            self.config.max_wheel_speed_mps,
+        )?;
+        self.send(&cmd).map(drop)
+    }
+
+    fn stop(&mut self) -> Result<(), HardwareError> {
+        self.send(&Command::St).map(drop)
+    }
+
+    fn limp(&mut self) -> Result<(), HardwareError> {
+        self.send(&Command::Lp).map(drop)
+    }
+
+    fn set_acceleration_limits(&mut self, limits: AccelerationLimits) -> Result<(), HardwareError> {
+        let a = limits.wheel_mps2;
+        HardwareError::check_finite("wheel acceleration (m/s²)", a)?;
+        if a <= 0.0 {
+            return Err(HardwareError::OutOfRange {
+                quantity: "wheel acceleration (m/s²)",
+                value: a,
+                min: f64::MIN_POSITIVE,
+                max: f64::from(Sm16::MAX) * TENTH_INCH_M,
+            });
+        }
+        let ticks = quantize_arg("wheel acceleration (m/s²)", a, TENTH_INCH_M)?;
+        self.send(&Command::Ac([ticks, ticks, Sm16::ZERO]))
+            .map(drop)
+    }
+
+    fn odometry(&mut self) -> Result<OdometrySample, HardwareError> {
+        self.odometry_sample()
+    }
+
+    fn set_odometry(&mut self, pose: Pose2<World>) -> Result<(), HardwareError> {
+        let x = quantize_arg("odometry x (m)", pose.position.x, TENTH_INCH_M)?;
+        let y = quantize_arg("odometry y (m)", pose.position.y, TENTH_INCH_M)?;
+        let heading = quantize_arg("odometry heading (rad)", pose.heading(), TENTH_DEGREE_RAD)?;
+        self.send(&Command::Dp { x, y })?;
+        self.send(&Command::Da {
+            steering: heading,
+            turret: Sm16::ZERO,
+        })
+        .map(drop)
+    }
+}
+
+impl<C: Connector> RangeSensors for ScoutLink<C> {
+    fn ranges(&mut self) -> Result<RangeSample, HardwareError> {
+        let (s, at) = self.state()?;
+        Ok(RangeSample {
+            sonars: s.sonars,
+            bumpers: s.bumpers,
+            measured_at: at,
+        })
+    }
+}
