@@ -105,6 +105,21 @@ fn io_reason(e: &dyn std::fmt::Display) -> HardwareError {
     }
 }
 
+impl ScoutLink<SerialConnector> {
+    /// A link to the serial device at `path` (38 400 baud 8N1), connecting on
+    /// first use.
+    ///
+    /// # Errors
+    /// A [`ConfigError`] for an invalid config.
+    pub fn serial(
+        path: impl Into<String>,
+        config: ScoutConfig,
+        clock: Arc<dyn Clock>,
+    ) -> Result<Self, ConfigError> {
+        Self::new(SerialConnector::new(path), config, clock)
+    }
+}
+
 impl<C: Connector> ScoutLink<C> {
     /// A link that connects on first use (or on [`Self::connect`]).
     ///

@@ -11,7 +11,7 @@ use hardware::{
 };
 use scout::codec::{Command, CommandType, Decoder, Reply, Sm16};
 use scout::emulator::{Emulator, EmulatorConfig, Fault};
-use scout::{ScoutConfig, ScoutLink, SerialConnector, WheelOrder};
+use scout::{ScoutConfig, ScoutLink, WheelOrder};
 
 /// Generous bound for every wait: only reached when something is broken.
 const WAIT: Duration = Duration::from_secs(3);
@@ -26,12 +26,8 @@ fn rig_with(emu_cfg: EmulatorConfig, cfg: ScoutConfig) -> Rig {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scout");
     let emu = Emulator::start(emu_cfg, &path).unwrap();
-    let link = ScoutLink::new(
-        SerialConnector::new(path.to_string_lossy()),
-        cfg,
-        Arc::new(MonotonicClock::new()),
-    )
-    .unwrap();
+    let link =
+        ScoutLink::serial(path.to_string_lossy(), cfg, Arc::new(MonotonicClock::new())).unwrap();
     Rig {
         _dir: dir,
         emu,
