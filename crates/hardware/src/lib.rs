@@ -18,8 +18,9 @@
 //! [`MonotonicClock`], the std clock every real backend shares.
 //!
 //! Units are SI at this interface (metres, radians, seconds); conversion from a
-//! device's native units happens inside its backend and nowhere else. Every value
-//! handed in is checked for NaN and infinities ([`HardwareError::NonFinite`]).
+//! device's native units happens inside its backend and nowhere else. Backends
+//! refuse NaN and infinities before sending anything ([`HardwareError::NonFinite`];
+//! the value types offer `checked()` for that).
 
 mod camera;
 mod clock;

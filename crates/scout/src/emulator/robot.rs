@@ -296,8 +296,8 @@ impl SimScout {
         self.bumpers = pressed & 0x00FF_FFFF;
     }
 
-    /// Moves the robot without it noticing (odometry keeps the old reading's
-    /// relation): for tests that need a known pose, e.g. the sonar geometry.
+    /// Puts the robot at `pose` (its odometry, being perfect, follows): for
+    /// tests that need a known pose, e.g. the sonar geometry.
     pub fn place(&mut self, pose: Pose2<World>) {
         self.pose = pose;
     }
