@@ -6,10 +6,22 @@
 pub mod ball;
 pub mod body;
 pub mod contact;
+pub mod oracle;
+pub mod plant;
+pub mod sensing;
+pub mod shots;
+pub mod simulate;
 
 pub use ball::{BallEvent, BallModel, BallState};
 pub use body::BodyShape;
 pub use contact::{Contact, ContactModel};
+pub use oracle::{OracleKeeper, reach_time_s};
+pub use plant::{KeeperPlant, PlantModel, ScoutDynamics};
+pub use sensing::{CameraConfig, Measurement, Sensing, Sensor};
+pub use shots::{GridConfig, MonteCarloConfig, Shot};
+pub use simulate::{
+    Brain, Observation, Outcome, ShotResult, SimSetup, simulate_shot, start_on_arc,
+};
 
 /// A simulation setting that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

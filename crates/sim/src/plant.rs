@@ -1,0 +1,185 @@
+//! The keeper's body dynamics: the report's kinematic model and the Scout's.
+
+use field::{Goal, Pose2, Vector2};
+use kinematics::{
+    AccelerationLimits, DiffDrive, DiffDriveConfig, Twist, integrate_exact, saturate_wheel_speeds,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+
+/// Actuator model of the Scout (all values configurable; assumptions marked).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScoutDynamics {
+    /// Wheel geometry.
+    pub drive: DiffDriveConfig,
+    /// Wheel rim speed limit, m/s (Scout: 1 m/s).
+    pub max_wheel_mps: f64,
+    /// Acceleration limits (Scout: 1 m/s²; angular 6 rad/s² ASSUMED).
+    pub acceleration: AccelerationLimits,
+    /// First-order motor lag time constant, s (0.1 s ASSUMED).
+    pub motor_lag_s: f64,
+}
+
+impl Default for ScoutDynamics {
+    fn default() -> Self {
+        Self {
+            drive: DiffDriveConfig::default(),
+            max_wheel_mps: 1.0,
+            acceleration: AccelerationLimits::default(),
+            motor_lag_s: 0.1,
+        }
+    }
+}
+
+/// Which body model moves the keeper.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PlantModel {
+    /// The report's CheckMate model: the commanded (u, ω) is the motion, at once.
+    Kinematic,
+    /// The Scout: wheel saturation keeping the curvature, motor lag, acceleration limits.
+    Scout {
+        /// Validated wheel geometry.
+        drive: DiffDrive,
+        /// The dynamics parameters.
+        dynamics: ScoutDynamics,
+    },
+}
+
+impl PlantModel {
+    /// Validates a Scout model.
+    pub fn scout(dynamics: ScoutDynamics) -> Result<Self, SimError> {
+        let drive = DiffDrive::try_from(dynamics.drive).map_err(|_| SimError::Config {
+            name: "dynamics.drive",
+            reason: "wheel radius and track must be positive",
+        })?;
+        if !(dynamics.max_wheel_mps.is_finite() && dynamics.max_wheel_mps > 0.0) {
+            return Err(SimError::Config {
+                name: "dynamics.max_wheel_mps",
+                reason: "must be positive",
+            });
+        }
+        if !(dynamics.motor_lag_s.is_finite() && dynamics.motor_lag_s >= 0.0) {
+            return Err(SimError::Config {
+                name: "dynamics.motor_lag_s",
+                reason: "must be ≥ 0",
+            });
+        }
+        let a = dynamics.acceleration;
+        if !(a.linear_mps2 > 0.0
+            && a.angular_radps2 > 0.0
+            && a.linear_mps2.is_finite()
+            && a.angular_radps2.is_finite())
+        {
+            return Err(SimError::Config {
+                name: "dynamics.acceleration",
+                reason: "limits must be positive",
+            });
+        }
+        Ok(Self::Scout { drive, dynamics })
+    }
+}
+
+/// The keeper's moving body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KeeperPlant {
+    /// Current pose.
+    pub pose: Pose2<Goal>,
+    /// Current actual twist.
+    pub twist: Twist,
+    model: PlantModel,
+}
+
+impl KeeperPlant {
+    /// A keeper at rest at `pose`.
+    #[must_use]
+    pub fn at_rest(pose: Pose2<Goal>, model: PlantModel) -> Self {
+        Self {
+            pose,
+            twist: Twist::ZERO,
+            model,
+        }
+    }
+
+    /// World-frame (goal-frame) velocity of the body centre.
+    #[must_use]
+    pub fn velocity(&self) -> Vector2<Goal> {
+        Vector2::from_angle(self.pose.heading()) * self.twist.linear_mps
+    }
+
+    /// Applies `command` for `dt_s`. Returns the twist the body actually moved with
+    /// over the step (used for contact over the same step).
+    pub fn step(&mut self, command: Twist, dt_s: f64) -> Twist {
+        let command = if command.validate().is_ok() {
+            command
+        } else {
+            Twist::ZERO
+        };
+        let next = match self.model {
+            PlantModel::Kinematic => command,
+            PlantModel::Scout { drive, dynamics } => {
+                let wanted = saturate_wheel_speeds(&drive, command, dynamics.max_wheel_mps)
+                    .unwrap_or(Twist::ZERO);
+                let k = if dynamics.motor_lag_s > 0.0 {
+                    1.0 - (-dt_s / dynamics.motor_lag_s).exp()
+                } else {
+                    1.0
+                };
+                let lagged = Twist::new(
+                    self.twist.linear_mps + k * (wanted.linear_mps - self.twist.linear_mps),
+                    self.twist.angular_radps
+                        + k * (wanted.angular_radps - self.twist.angular_radps),
+                );
+                dynamics
+                    .acceleration
+                    .limit(self.twist, lagged, dt_s)
+                    .unwrap_or(Twist::ZERO)
+            }
+        };
+        self.pose = integrate_exact(self.pose, next, dt_s);
+        self.twist = next;
+        next
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scout_accelerates_at_most_one_mps2_and_tops_at_one_mps() {
+        let model = PlantModel::scout(ScoutDynamics::default()).unwrap();
+        let mut p = KeeperPlant::at_rest(Pose2::default(), model);
+        let mut prev = 0.0;
+        for _ in 0..300 {
+            let t = p.step(Twist::new(5.0, 0.0), 0.01);
+            assert!(t.linear_mps - prev <= 0.01 + 1e-12);
+            assert!(t.linear_mps <= 1.0 + 1e-12);
+            prev = t.linear_mps;
+        }
+        assert!(prev > 0.95, "{prev}");
+    }
+
+    #[test]
+    fn kinematic_model_obeys_at_once_and_nan_stops() {
+        let mut p = KeeperPlant::at_rest(Pose2::default(), PlantModel::Kinematic);
+        assert_eq!(p.step(Twist::new(0.8, 0.0), 0.1).linear_mps, 0.8);
+        assert_eq!(p.step(Twist::new(f64::NAN, 0.0), 0.1), Twist::ZERO);
+    }
+
+    #[test]
+    fn invalid_dynamics_named() {
+        let bad = ScoutDynamics {
+            max_wheel_mps: -1.0,
+            ..ScoutDynamics::default()
+        };
+        assert!(matches!(
+            PlantModel::scout(bad),
+            Err(SimError::Config {
+                name: "dynamics.max_wheel_mps",
+                ..
+            })
+        ));
+    }
+}

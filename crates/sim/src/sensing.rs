@@ -1,0 +1,178 @@
+//! What the keeper's camera delivers: ball positions at the frame rate, late by the
+//! processing latency, with noise; or perfect knowledge (the report's model).
+
+use std::collections::VecDeque;
+
+use field::{Goal, Point2, Vector2};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+
+/// The camera as the robot has it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraConfig {
+    /// Frames per second (the report measured 5 Hz; 10 and 30 selectable).
+    pub rate_hz: f64,
+    /// From capture to the behaviour having the measurement, s (0.1 s ASSUMED).
+    pub latency_s: f64,
+    /// Position noise standard deviation at the robot, m.
+    pub noise_sd_m: f64,
+    /// Extra standard deviation per metre of ball distance (catadioptric resolution drops with range).
+    pub noise_sd_per_m: f64,
+    /// Probability that a frame misses the ball.
+    pub miss_probability: f64,
+}
+
+impl Default for CameraConfig {
+    fn default() -> Self {
+        Self {
+            rate_hz: 5.0,
+            latency_s: 0.1,
+            noise_sd_m: 0.02,
+            noise_sd_per_m: 0.01,
+            miss_probability: 0.0,
+        }
+    }
+}
+
+impl CameraConfig {
+    /// Validates the settings.
+    pub fn validate(self) -> Result<Self, SimError> {
+        let ok = |v: f64| v.is_finite() && v >= 0.0;
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
+            return Err(SimError::Config {
+                name: "camera.rate_hz",
+                reason: "must be positive",
+            });
+        }
+        if !ok(self.latency_s) || !ok(self.noise_sd_m) || !ok(self.noise_sd_per_m) {
+            return Err(SimError::Config {
+                name: "camera",
+                reason: "latency and noise must be finite and ≥ 0",
+            });
+        }
+        if !(0.0..=1.0).contains(&self.miss_probability) {
+            return Err(SimError::Config {
+                name: "camera.miss_probability",
+                reason: "must be in [0, 1]",
+            });
+        }
+        Ok(self)
+    }
+}
+
+/// How the keeper learns where the ball is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sensing {
+    /// The report's model: true position and velocity at every control cycle, no delay.
+    Perfect {
+        /// Control cycles per second.
+        control_rate_hz: f64,
+    },
+    /// A camera with rate, latency and noise; one control cycle per delivered frame.
+    Camera(CameraConfig),
+}
+
+/// A ball measurement handed to the keeper.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement {
+    /// When the keeper gets it, s.
+    pub delivered_s: f64,
+    /// When the frame was captured, s.
+    pub captured_s: f64,
+    /// Measured position, goal frame (`None` when the frame missed the ball).
+    pub position: Option<Point2<Goal>>,
+    /// True velocity, only under perfect sensing.
+    pub velocity: Option<Vector2<Goal>>,
+}
+
+/// Produces measurements as simulated time passes.
+#[derive(Debug)]
+pub struct Sensor {
+    sensing: Sensing,
+    rng: ChaCha8Rng,
+    next_capture_s: f64,
+    /// Frames captured but not yet delivered (more than one when latency > period).
+    pending: VecDeque<Measurement>,
+}
+
+impl Sensor {
+    /// A sensor whose frame phase and noise come from `seed`.
+    #[must_use]
+    pub fn new(sensing: Sensing, seed: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let next_capture_s = match sensing {
+            Sensing::Perfect { .. } => 0.0,
+            Sensing::Camera(c) => rng.random_range(0.0..1.0) / c.rate_hz,
+        };
+        Self {
+            sensing,
+            rng,
+            next_capture_s,
+            pending: VecDeque::with_capacity(8),
+        }
+    }
+
+    /// The earliest time a keeper can know a shot that starts at t = 0 (the sensor
+    /// limit of the oracle): the first frame after the kick plus `frames_needed − 1`
+    /// frames and the latency, assuming a frame right at the kick (best case).
+    #[must_use]
+    pub fn earliest_knowledge_s(sensing: Sensing, frames_needed: u32) -> f64 {
+        match sensing {
+            Sensing::Perfect { .. } => 0.0,
+            Sensing::Camera(c) => {
+                f64::from(frames_needed.saturating_sub(1)) / c.rate_hz + c.latency_s
+            }
+        }
+    }
+
+    /// Called once per physics step at time `now_s` with the true ball state; returns
+    /// a measurement when one is delivered in this step.
+    pub fn poll(
+        &mut self,
+        now_s: f64,
+        ball: Point2<Goal>,
+        velocity: Vector2<Goal>,
+        keeper: Point2<Goal>,
+    ) -> Option<Measurement> {
+        const EPS: f64 = 1e-9;
+        match self.sensing {
+            Sensing::Perfect { control_rate_hz } => {
+                if now_s + EPS < self.next_capture_s {
+                    return None;
+                }
+                self.next_capture_s += 1.0 / control_rate_hz;
+                Some(Measurement {
+                    delivered_s: now_s,
+                    captured_s: now_s,
+                    position: Some(ball),
+                    velocity: Some(velocity),
+                })
+            }
+            Sensing::Camera(c) => {
+                if now_s + EPS >= self.next_capture_s {
+                    let seen = self.rng.random_range(0.0..1.0) >= c.miss_probability;
+                    let sd = c.noise_sd_m + c.noise_sd_per_m * ball.distance(keeper);
+                    let noise = Normal::new(0.0, sd).ok();
+                    let mut draw = || noise.map_or(0.0, |n| n.sample(&mut self.rng));
+                    let position = seen.then(|| Point2::new(ball.x + draw(), ball.y + draw()));
+                    self.pending.push_back(Measurement {
+                        delivered_s: now_s + c.latency_s,
+                        captured_s: now_s,
+                        position,
+                        velocity: None,
+                    });
+                    self.next_capture_s += 1.0 / c.rate_hz;
+                }
+                match self.pending.front() {
+                    Some(m) if now_s + EPS >= m.delivered_s => self.pending.pop_front(),
+                    _ => None,
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,205 @@
+//! Shots with known answers, run through the whole simulator.
+
+use control::{PostureLaw, PostureLawConfig};
+use field::{Goal, Point2, Pose2};
+use kinematics::Twist;
+use proptest::prelude::*;
+use sim::{
+    BallModel, BodyShape, Brain, ContactModel, Observation, OracleKeeper, Outcome, PlantModel,
+    ScoutDynamics, Sensing, Shot, SimSetup, simulate_shot,
+};
+
+/// A keeper that never moves.
+struct Statue;
+impl Brain for Statue {
+    fn cycle(&mut self, _: &Observation) -> Twist {
+        Twist::ZERO
+    }
+}
+
+/// A test-only keeper that knows the shot and drives (posture law) to the point of
+/// the ball's path nearest to its start.
+struct Dash {
+    law: PostureLaw,
+    target: Pose2<Goal>,
+}
+impl Brain for Dash {
+    fn cycle(&mut self, o: &Observation) -> Twist {
+        self.law
+            .command(o.keeper_pose, self.target, 1.0)
+            .unwrap_or(Twist::ZERO)
+    }
+}
+
+fn setup(dt_s: f64, plant: PlantModel) -> SimSetup {
+    SimSetup {
+        ball: BallModel {
+            half_width_m: 2.5,
+            length_m: 10.0,
+            radius_m: 0.11,
+            friction_mps2: 0.0,
+        },
+        plant,
+        contact: ContactModel::new(&BodyShape::scout(), 0.11).unwrap(),
+        sensing: Sensing::Perfect {
+            control_rate_hz: 100.0,
+        },
+        half_mouth_m: 1.0,
+        dt_s,
+        max_time_s: 10.0,
+    }
+}
+
+#[test]
+fn ball_at_a_standing_keeper_is_saved() {
+    let s = setup(0.01, PlantModel::Kinematic);
+    let shot = Shot {
+        start: Point2::new(0.0, 4.0),
+        aim_x_m: 0.0,
+        speed_mps: 4.0,
+    };
+    let r = simulate_shot(
+        &s,
+        &mut Statue,
+        &shot,
+        Pose2::from_xy_heading(0.0, 1.0, 0.0),
+        1,
+    );
+    assert_eq!(r.outcome, Outcome::Save);
+    // The body's edge is 0.205 m in front of its centre: the ball's centre stops at
+    // y = 1.315 and touches at y = 1.205.
+    let c = r.contact.unwrap();
+    assert!((c.y - 1.205).abs() < 0.01, "{c:?}");
+    assert!(
+        (r.time_s - (4.0 - 1.315) / 4.0).abs() < 0.01,
+        "{}",
+        r.time_s
+    );
+}
+
+#[test]
+fn far_post_with_keeper_at_the_other_post_is_a_goal_and_wide_is_wide() {
+    let s = setup(0.01, PlantModel::Kinematic);
+    let shot = Shot {
+        start: Point2::new(1.0, 2.0),
+        aim_x_m: 0.85,
+        speed_mps: 4.0,
+    };
+    let r = simulate_shot(
+        &s,
+        &mut Statue,
+        &shot,
+        Pose2::from_xy_heading(-0.8, 0.3, 0.0),
+        1,
+    );
+    assert_eq!(r.outcome, Outcome::Goal);
+    assert!((r.crossing_x_m.unwrap() - 0.85).abs() < 1e-9);
+    let wide = Shot {
+        start: Point2::new(1.0, 2.0),
+        aim_x_m: 1.5,
+        speed_mps: 4.0,
+    };
+    assert_eq!(
+        simulate_shot(
+            &s,
+            &mut Statue,
+            &wide,
+            Pose2::from_xy_heading(-0.8, 0.3, 0.0),
+            1
+        )
+        .outcome,
+        Outcome::Wide
+    );
+}
+
+#[test]
+fn no_tunnelling_at_ten_metres_per_second_with_a_coarse_step() {
+    // 10 m/s, 0.1 s step: the ball moves 1 m per step, the body is 0.41 m across.
+    let s = setup(0.1, PlantModel::Kinematic);
+    for offset in [-0.25, -0.1, 0.0, 0.1, 0.25] {
+        let shot = Shot {
+            start: Point2::new(offset, 6.0),
+            aim_x_m: offset,
+            speed_mps: 10.0,
+        };
+        let r = simulate_shot(
+            &s,
+            &mut Statue,
+            &shot,
+            Pose2::from_xy_heading(0.0, 1.0, 0.0),
+            1,
+        );
+        assert_eq!(r.outcome, Outcome::Save, "offset {offset}");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// The oracle finds every save a straight dash achieves: put the keeper where a
+    /// dash of reach-time ≤ the ball's arrival reaches a point of the path.
+    #[test]
+    fn oracle_finds_every_straight_dash(
+        sx in -2.5f64..2.5, sy in 2.0f64..8.0, aim in -0.8f64..0.8, speed in 2.0f64..6.0,
+        frac in 0.2f64..0.95, side in -1.0f64..1.0, slack in 0.0f64..0.9,
+    ) {
+        let shot = Shot { start: Point2::new(sx, sy), aim_x_m: aim, speed_mps: speed };
+        let total = (Point2::new(aim, 0.0) - shot.start).norm();
+        let t_meet = frac * total / speed;
+        let meet = shot.start + shot.velocity() * t_meet;
+        // A dash distance the oracle covers in (1 − slack)·t_meet, beyond touching range.
+        let oracle = OracleKeeper { radius_m: 0.30, max_speed_mps: 1.0, max_accel_mps2: 1.0 };
+        let budget = (1.0 - slack) * t_meet;
+        let dist = if budget <= 1.0 { 0.5 * budget * budget } else { budget - 0.5 };
+        let normal = field::Vector2::<Goal>::new(-shot.velocity().y, shot.velocity().x) * (side.signum() / speed);
+        let start = meet + normal * (dist + 0.41);
+        prop_assert_eq!(oracle.can_save(&shot, 0.11, 0.0, start, 0.0), Some(true));
+    }
+}
+
+/// The oracle bounds the Scout: whenever a (test) keeper on the Scout plant with full
+/// knowledge saves a shot, the oracle says the shot was savable. 300 seeded shots;
+/// the test keeper must save a fair share, or the check would prove nothing.
+#[test]
+fn oracle_never_misses_a_save_the_scout_makes() {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let s = setup(0.01, PlantModel::scout(ScoutDynamics::default()).unwrap());
+    let oracle = OracleKeeper {
+        radius_m: 0.30,
+        max_speed_mps: 1.0,
+        max_accel_mps2: 1.0,
+    };
+    let mut saves = 0;
+    for _ in 0..300 {
+        let shot = Shot {
+            start: Point2::new(rng.random_range(-2.5..2.5), rng.random_range(2.0..8.0)),
+            aim_x_m: rng.random_range(-0.8..0.8),
+            speed_mps: rng.random_range(2.0..4.0),
+        };
+        let start = Pose2::<Goal>::from_xy_heading(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(0.3..1.5),
+            rng.random_range(-3.1..3.1),
+        );
+        // Nearest point of the ball's path to the keeper's start.
+        let v = shot.velocity() * (1.0 / shot.speed_mps);
+        let p = shot.start + v * (start.position - shot.start).dot(v).max(0.0);
+        let target = Pose2::new(p, v.angle() + std::f64::consts::FRAC_PI_2);
+        let mut brain = Dash {
+            law: PostureLaw::new(PostureLawConfig::default()).unwrap(),
+            target,
+        };
+        if simulate_shot(&s, &mut brain, &shot, start, 3).outcome == Outcome::Save {
+            saves += 1;
+            assert_eq!(
+                oracle.can_save(&shot, 0.11, 0.0, start.position, 0.0),
+                Some(true),
+                "{shot:?} from {start:?}"
+            );
+        }
+    }
+    assert!(
+        saves >= 30,
+        "only {saves} saves: the bound was barely exercised"
+    );
+}
