@@ -2,7 +2,12 @@
 //! the SocRob goalkeeper. Every command is a thin layer over the library crates.
 
 mod args;
+mod compare;
 mod plot;
+mod setup;
+mod shots;
+mod sweep;
+mod table;
 mod trajectory;
 
 use std::process::ExitCode;
@@ -25,6 +30,14 @@ enum Command {
     /// Run one control law in closed loop (goal frame, metres, radians) and report
     /// its settling time; optionally write a CSV and a plot (the report's Figs. 4.6/4.15).
     Trajectory(trajectory::TrajectoryArgs),
+    /// Run the report's three chapter-6 tests (18 configurations x 625 shots) with the
+    /// oracle bounds beside every save rate; bar charts like Figs. 6.7-6.9.
+    Sweep(sweep::SweepArgs),
+    /// Run one configuration over a shot set; per-shot CSV and a picture of every shot.
+    Shots(shots::ShotsArgs),
+    /// Put keeper designs side by side on the same shots: the report's keeper on both
+    /// models, ours, and ours with each improvement on and off.
+    Compare(compare::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +61,9 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Trajectory(a) => trajectory::run(&a),
+        Command::Sweep(a) => sweep::run(&a),
+        Command::Shots(a) => shots::run(&a),
+        Command::Compare(a) => compare::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -9,6 +9,7 @@ use anyhow::{Result, anyhow, bail};
 use control::closed_loop::{BallMotion, Law, Trajectory};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use sim::{Outcome, Row, ShotRecord, SweepPoint};
 
 /// Ball orange, as the renderer draws it.
 pub const ORANGE: RGBColor = RGBColor(255, 110, 0);
@@ -232,6 +233,257 @@ impl Figure for TrajectoryFigure<'_> {
             .position(SeriesLabelPosition::UpperLeft)
             .label_font(("sans-serif", 14))
             .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(err)?;
+        Ok(())
+    }
+}
+
+struct SweepFigure<'a> {
+    rows: &'a [Row<SweepPoint>],
+}
+
+/// Bar charts of a sweep, one panel per report test (Figs. 6.7–6.9): save rate with
+/// its 95 % Wilson interval, the two oracle bounds, and the report's figure.
+pub fn sweep(path: &Path, rows: &[Row<SweepPoint>]) -> Result<()> {
+    save(path, &SweepFigure { rows })
+}
+
+fn sweep_label(p: &SweepPoint) -> String {
+    match p.test {
+        1 => format!("h={}", p.depth_m),
+        2 => format!("h={} w={}", p.depth_m, p.width_m),
+        _ => format!("r={}", p.radius_m),
+    }
+}
+
+impl Figure for SweepFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1500, 520)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        let panels = root.split_evenly((1, 3));
+        let titles = [
+            "test 1: depth h (w = 5, r = 1.2)",
+            "test 2: h × width w (r = 1.2)",
+            "test 3: arc radius r (h = 4.5, w = 5)",
+        ];
+        for (test, (panel, title)) in (1u8..=3).zip(panels.iter().zip(titles)) {
+            let rows: Vec<&Row<SweepPoint>> =
+                self.rows.iter().filter(|r| r.label.test == test).collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let labels: Vec<String> = rows.iter().map(|r| sweep_label(&r.label)).collect();
+            let n = rows.len() as f64;
+            let mut chart = ChartBuilder::on(panel)
+                .caption(title, ("sans-serif", 18))
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(45)
+                .build_cartesian_2d(-0.6..n - 0.4, 0.0..105.0)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(rows.len())
+                .x_label_formatter(&|x| {
+                    let i = x.round();
+                    if (x - i).abs() < 0.05 && i >= 0.0 {
+                        labels.get(i as usize).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                })
+                .y_desc("saves (%)")
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(err)?;
+            let pct = |x: f64| 100.0 * x;
+            chart
+                .draw_series(rows.iter().enumerate().map(|(i, r)| {
+                    let x = i as f64;
+                    Rectangle::new(
+                        [(x - 0.35, 0.0), (x + 0.35, pct(r.summary.save_rate))],
+                        GOAL_BLUE.mix(0.7).filled(),
+                    )
+                }))
+                .map_err(err)?
+                .label("save rate (95 % Wilson)")
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 15, y + 5)], GOAL_BLUE.mix(0.7).filled())
+                });
+            chart
+                .draw_series(rows.iter().enumerate().map(|(i, r)| {
+                    let x = i as f64;
+                    PathElement::new(
+                        vec![
+                            (x, pct(r.summary.wilson_95[0])),
+                            (x, pct(r.summary.wilson_95[1])),
+                        ],
+                        BLACK.stroke_width(2),
+                    )
+                }))
+                .map_err(err)?;
+            for (value, colour, name) in [
+                (
+                    Box::new(|r: &Row<SweepPoint>| r.summary.oracle_body_rate)
+                        as Box<dyn Fn(&Row<SweepPoint>) -> f64>,
+                    BLACK,
+                    "oracle, knowing at the kick",
+                ),
+                (
+                    Box::new(|r: &Row<SweepPoint>| r.summary.oracle_sensor_rate),
+                    RGBColor(0, 150, 0),
+                    "oracle, after sensing delay",
+                ),
+            ] {
+                chart
+                    .draw_series(rows.iter().enumerate().map(|(i, r)| {
+                        let x = i as f64;
+                        PathElement::new(
+                            vec![(x - 0.4, pct(value(r))), (x + 0.4, pct(value(r)))],
+                            colour.stroke_width(3),
+                        )
+                    }))
+                    .map_err(err)?
+                    .label(name)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 15, y)], colour.stroke_width(3))
+                    });
+            }
+            chart
+                .draw_series(rows.iter().enumerate().filter_map(|(i, r)| {
+                    r.label
+                        .report_rate
+                        .map(|rate| Cross::new((i as f64, pct(rate)), 7, RED.stroke_width(3)))
+                }))
+                .map_err(err)?
+                .label("report (2003)")
+                .legend(|(x, y)| Cross::new((x + 7, y), 5, RED.stroke_width(2)));
+            if test == 1 {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::LowerRight)
+                    .label_font(("sans-serif", 12))
+                    .background_style(WHITE.mix(0.9))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+struct ShotsFigure<'a> {
+    records: &'a [ShotRecord],
+    half_mouth_m: f64,
+    depth_m: f64,
+}
+
+/// The field in front of the goal with every shot drawn from its start to where it
+/// ended, coloured by outcome.
+pub fn shots(path: &Path, records: &[ShotRecord], field: &field::Field) -> Result<()> {
+    let g = field.config().goal;
+    save(
+        path,
+        &ShotsFigure {
+            records,
+            half_mouth_m: g.width_m / 2.0,
+            depth_m: g.depth_m,
+        },
+    )
+}
+
+impl Figure for ShotsFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (800, 1000)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        let y_max = self
+            .records
+            .iter()
+            .map(|r| r.shot.start.y)
+            .fold(3.0, f64::max)
+            + 0.5;
+        let x_max = self
+            .records
+            .iter()
+            .map(|r| r.shot.start.x.abs())
+            .fold(2.0, f64::max)
+            + 0.5;
+        let mut chart = ChartBuilder::on(root)
+            .caption("shots by outcome", ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(-x_max..x_max, -0.8..y_max)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m, goal frame)")
+            .y_desc("y (m)")
+            .light_line_style(RGBColor(245, 245, 245))
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
+        let (h, d) = (self.half_mouth_m, self.depth_m);
+        chart
+            .draw_series(LineSeries::new(
+                [(-h, 0.0), (-h, -d), (h, -d), (h, 0.0)],
+                GOAL_BLUE.stroke_width(3),
+            ))
+            .map_err(err)?;
+        let colours = [
+            (Outcome::Save, RGBColor(0, 160, 0), "save"),
+            (Outcome::Goal, RED, "goal"),
+            (Outcome::Wide, RGBColor(130, 130, 130), "wide"),
+            (Outcome::Stopped, RGBColor(60, 60, 220), "stopped"),
+            (Outcome::Timeout, BLACK, "timeout"),
+        ];
+        for (outcome, colour, name) in colours {
+            let lines: Vec<PathElement<(f64, f64)>> = self
+                .records
+                .iter()
+                .filter(|r| r.result.outcome == outcome)
+                .map(|r| {
+                    let end = r.result.contact.map(|c| (c.x, c.y)).unwrap_or_else(|| {
+                        match r.result.crossing_x_m {
+                            Some(x) => (x, 0.0),
+                            None => {
+                                let p = r.shot.start + r.shot.velocity() * r.result.time_s;
+                                (p.x, p.y)
+                            }
+                        }
+                    });
+                    PathElement::new(
+                        vec![(r.shot.start.x, r.shot.start.y), end],
+                        colour.mix(0.35).stroke_width(1),
+                    )
+                })
+                .collect();
+            if lines.is_empty() {
+                continue;
+            }
+            chart
+                .draw_series(lines)
+                .map_err(err)?
+                .label(name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.9))
             .border_style(BLACK)
             .draw()
             .map_err(err)?;

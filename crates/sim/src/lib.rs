@@ -6,21 +6,29 @@
 pub mod ball;
 pub mod body;
 pub mod contact;
+pub mod experiment;
+pub mod keeper;
 pub mod oracle;
 pub mod plant;
 pub mod sensing;
 pub mod shots;
 pub mod simulate;
+pub mod sweep;
 
 pub use ball::{BallEvent, BallModel, BallState};
 pub use body::BodyShape;
 pub use contact::{Contact, ContactModel};
+pub use experiment::{Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, wilson_95};
+pub use keeper::BehaviourBrain;
 pub use oracle::{OracleKeeper, reach_time_s};
 pub use plant::{KeeperPlant, PlantModel, ScoutDynamics};
 pub use sensing::{CameraConfig, Measurement, Sensing, Sensor};
 pub use shots::{GridConfig, MonteCarloConfig, Shot};
 pub use simulate::{
     Brain, Observation, Outcome, ShotResult, SimSetup, simulate_shot, start_on_arc,
+};
+pub use sweep::{
+    Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,
 };
 
 /// A simulation setting that cannot be used.

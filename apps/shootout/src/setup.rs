@@ -1,0 +1,130 @@
+//! Options shared by the simulation commands, turned into an experiment.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use behaviour::{GoalkeeperConfig, Preset};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use sim::{ExperimentConfig, GridConfig, ModelKind, MonteCarloConfig, Shot};
+
+use crate::args;
+
+/// Which model moves the keeper and tells it about the ball.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModelChoice {
+    /// The report's: kinematics only, perfect knowledge, no delay.
+    Seed,
+    /// The Scout: dynamics, camera rate and latency, body shape, friction.
+    Scout,
+}
+
+/// Which keeper design.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum KeeperChoice {
+    /// The report's keeper (on the seed model: its chapter-6 form).
+    Report,
+    /// Our design with every improvement.
+    Ours,
+}
+
+/// Model and keeper options.
+#[derive(Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// The model.
+    #[arg(long, value_enum, default_value = "scout")]
+    pub model: ModelChoice,
+    /// The keeper design (the seed model always runs the report's chapter-6 keeper
+    /// unless --keeper-config says otherwise).
+    #[arg(long, value_enum, default_value = "report")]
+    pub keeper: KeeperChoice,
+    /// A behaviour TOML file (may name a `preset`) replacing --keeper.
+    #[arg(long)]
+    pub keeper_config: Option<PathBuf>,
+    /// Camera frame rate of the scout model, Hz (the report measured 5).
+    #[arg(long, value_parser = args::positive)]
+    pub camera_rate: Option<f64>,
+    /// Radius of the seed model's round keeper, m (default: half the body width).
+    #[arg(long, value_parser = args::positive)]
+    pub keeper_radius: Option<f64>,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 2003)]
+    pub seed: u64,
+}
+
+impl ModelArgs {
+    /// The experiment these options describe.
+    pub fn experiment(&self) -> Result<ExperimentConfig> {
+        let keeper = match &self.keeper_config {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("cannot read {}", path.display()))?;
+                GoalkeeperConfig::from_toml_str(&text)
+                    .with_context(|| format!("bad keeper configuration in {}", path.display()))?
+            }
+            None => GoalkeeperConfig::preset(match (self.model, self.keeper) {
+                (ModelChoice::Seed, KeeperChoice::Report) => Preset::Chapter6,
+                (_, KeeperChoice::Report) => Preset::Report,
+                (_, KeeperChoice::Ours) => Preset::Ours,
+            }),
+        };
+        let mut config = match self.model {
+            ModelChoice::Seed => ExperimentConfig {
+                keeper,
+                ..ExperimentConfig::seed_model()
+            },
+            ModelChoice::Scout => ExperimentConfig::scout_model(keeper),
+        };
+        if let Some(rate) = self.camera_rate {
+            config.camera.rate_hz = rate;
+        }
+        config.seed = self.seed;
+        config.seed_keeper_radius_m = self.keeper_radius;
+        debug_assert_eq!(
+            config.model == ModelKind::Seed,
+            self.model == ModelChoice::Seed
+        );
+        Ok(config)
+    }
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal).
+pub fn progress(total: usize, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(total as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} shots, {per_sec}, eta {eta}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}
+
+/// Which shots.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ShotSetChoice {
+    /// The report's 625 shots (reconstructed grid).
+    #[value(name = "seed-2003")]
+    Seed2003,
+    /// Seeded Monte Carlo over the attacking area.
+    Random,
+}
+
+/// Builds a shot set.
+pub fn shot_set(
+    set: ShotSetChoice,
+    count: usize,
+    seed: u64,
+    speed: Option<[f64; 2]>,
+) -> Result<Vec<Shot>> {
+    Ok(match set {
+        ShotSetChoice::Seed2003 => GridConfig::default().shots()?,
+        ShotSetChoice::Random => {
+            let mut mc = MonteCarloConfig::default();
+            if let Some(s) = speed {
+                mc.speed_mps = s;
+            }
+            mc.shots(count, seed)?
+        }
+    })
+}

@@ -1,0 +1,349 @@
+//! A configured experiment: one keeper design on one model, run over a shot set in
+//! parallel, with the two oracle bounds next to every result.
+
+use behaviour::{GoalkeeperConfig, Preset, TrackerKind};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    BallModel, BehaviourBrain, BodyShape, CameraConfig, ContactModel, OracleKeeper, Outcome,
+    PlantModel, ScoutDynamics, Sensing, Sensor, Shot, ShotResult, SimError, SimSetup,
+    simulate_shot, start_on_arc,
+};
+
+/// The keeper and world model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    /// The report's CheckMate model: kinematics only, perfect knowledge, no delay,
+    /// a round keeper, no friction.
+    Seed,
+    /// The real robot: Scout dynamics, the camera, the body's footprint, friction.
+    Scout,
+}
+
+/// Everything that defines an experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Which model.
+    pub model: ModelKind,
+    /// The keeper's behaviour configuration.
+    pub keeper: GoalkeeperConfig,
+    /// Scout actuator model (scout model only).
+    pub dynamics: ScoutDynamics,
+    /// Camera (scout model only).
+    pub camera: CameraConfig,
+    /// Control rate under perfect sensing (seed model), Hz.
+    pub perfect_rate_hz: f64,
+    /// Radius of the seed model's round keeper, m; `None`: half the body width
+    /// (0.21 m). The report does not say what counted as a save; a small radius
+    /// models a point keeper.
+    pub seed_keeper_radius_m: Option<f64>,
+    /// Ball rolling deceleration, m/s².
+    pub friction_mps2: f64,
+    /// Physics step, s.
+    pub dt_s: f64,
+    /// Seed of every random draw (frame phase, noise).
+    pub seed: u64,
+}
+
+impl ExperimentConfig {
+    /// The report's experiment: the chapter-6 keeper (FollowBall ⇄ InterceptBall on
+    /// the danger zone, perfect knowledge) on the kinematic model.
+    #[must_use]
+    pub fn seed_model() -> Self {
+        Self {
+            model: ModelKind::Seed,
+            keeper: GoalkeeperConfig::preset(Preset::Chapter6),
+            dynamics: ScoutDynamics::default(),
+            camera: CameraConfig::default(),
+            perfect_rate_hz: 50.0,
+            seed_keeper_radius_m: None,
+            friction_mps2: 0.0,
+            dt_s: 0.01,
+            seed: 2003,
+        }
+    }
+
+    /// The honest model with a given keeper.
+    #[must_use]
+    pub fn scout_model(keeper: GoalkeeperConfig) -> Self {
+        Self {
+            model: ModelKind::Scout,
+            keeper,
+            friction_mps2: 0.3,
+            ..Self::seed_model()
+        }
+    }
+}
+
+/// One shot's record: what happened and what the oracle says.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShotRecord {
+    /// The shot.
+    pub shot: Shot,
+    /// The simulated outcome.
+    pub result: ShotResult,
+    /// The oracle with knowledge at the kick: `None` if the shot is no threat.
+    pub oracle_body: Option<bool>,
+    /// The oracle with knowledge after the sensing delay.
+    pub oracle_sensor: Option<bool>,
+}
+
+/// A validated, ready experiment.
+#[derive(Debug)]
+pub struct Experiment {
+    config: ExperimentConfig,
+    setup: SimSetup,
+    oracle: OracleKeeper,
+    knowledge_s: f64,
+}
+
+impl Experiment {
+    /// Validates the configuration and builds the simulator.
+    pub fn new(config: ExperimentConfig) -> Result<Self, SimError> {
+        let keeper = config.keeper.validate().map_err(|_| SimError::Config {
+            name: "keeper",
+            reason: "invalid behaviour configuration",
+        })?;
+        let field = keeper.field;
+        let fc = field.config();
+        let (plant, sensing, body) = match config.model {
+            ModelKind::Seed => (
+                PlantModel::Kinematic,
+                Sensing::Perfect {
+                    control_rate_hz: positive("perfect_rate_hz", config.perfect_rate_hz)?,
+                },
+                // CheckMate's keeper had only a position: a round Scout (0.41 m).
+                BodyShape::disc(positive(
+                    "seed_keeper_radius_m",
+                    config
+                        .seed_keeper_radius_m
+                        .unwrap_or(keeper.body.width_m / 2.0),
+                )?),
+            ),
+            ModelKind::Scout => (
+                PlantModel::scout(config.dynamics)?,
+                Sensing::Camera(config.camera.validate()?),
+                BodyShape::stadium(keeper.body.length_m, keeper.body.width_m, 13),
+            ),
+        };
+        let dt_s = positive("dt_s", config.dt_s)?;
+        if !(config.friction_mps2.is_finite() && config.friction_mps2 >= 0.0) {
+            return Err(SimError::Config {
+                name: "friction_mps2",
+                reason: "must be finite and ≥ 0",
+            });
+        }
+        let contact = ContactModel::new(&body, fc.ball_radius_m)?;
+        let oracle = match config.model {
+            // No acceleration limit in the report's model: the speed limit alone binds.
+            ModelKind::Seed => OracleKeeper {
+                radius_m: body.circumscribed_radius_m(),
+                max_speed_mps: keeper.arc.u_max_mps.max(keeper.line.u_max_mps),
+                max_accel_mps2: 1e3,
+            },
+            ModelKind::Scout => OracleKeeper {
+                radius_m: body.circumscribed_radius_m(),
+                max_speed_mps: config.dynamics.max_wheel_mps,
+                max_accel_mps2: config.dynamics.acceleration.linear_mps2,
+            },
+        };
+        let frames_needed = match keeper.tracker.kind {
+            TrackerKind::Report => 3,
+            TrackerKind::Kalman => 2,
+            TrackerKind::PassThrough => 1,
+        };
+        let knowledge_s = Sensor::earliest_knowledge_s(sensing, frames_needed);
+        let setup = SimSetup {
+            ball: BallModel {
+                half_width_m: field.half_width_m(),
+                length_m: fc.length_m,
+                radius_m: fc.ball_radius_m,
+                friction_mps2: config.friction_mps2,
+            },
+            plant,
+            contact,
+            sensing,
+            half_mouth_m: fc.goal.width_m / 2.0,
+            dt_s,
+            max_time_s: 12.0,
+        };
+        Ok(Self {
+            config: ExperimentConfig { keeper, ..config },
+            setup,
+            oracle,
+            knowledge_s,
+        })
+    }
+
+    /// The configuration (validated).
+    #[must_use]
+    pub const fn config(&self) -> &ExperimentConfig {
+        &self.config
+    }
+
+    /// The earliest time the keeper's sensing can know a shot, s.
+    #[must_use]
+    pub const fn knowledge_s(&self) -> f64 {
+        self.knowledge_s
+    }
+
+    /// Runs shot number `index` of a set (its random stream depends on the index only).
+    pub fn run_shot(&self, shot: &Shot, index: u64) -> Result<ShotRecord, SimError> {
+        let k = &self.config.keeper;
+        let start = start_on_arc(shot, k.arc.radius_m, -k.arc.kicker.mount_rad());
+        let mut brain = BehaviourBrain::new(*k).map_err(|_| SimError::Config {
+            name: "keeper",
+            reason: "invalid behaviour configuration",
+        })?;
+        let result = simulate_shot(
+            &self.setup,
+            &mut brain,
+            shot,
+            start,
+            shot_seed(self.config.seed, index),
+        );
+        let (r, f) = (self.setup.ball.radius_m, self.setup.ball.friction_mps2);
+        Ok(ShotRecord {
+            shot: *shot,
+            result,
+            oracle_body: self.oracle.can_save(shot, r, f, start.position, 0.0),
+            oracle_sensor: self
+                .oracle
+                .can_save(shot, r, f, start.position, self.knowledge_s),
+        })
+    }
+
+    /// Runs every shot on all cores; `progress` is called once per finished shot.
+    /// The result is the same whatever the number of threads.
+    pub fn run_all(
+        &self,
+        shots: &[Shot],
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<Vec<ShotRecord>, SimError> {
+        shots
+            .par_iter()
+            .enumerate()
+            .map(|(i, shot)| {
+                let r = self.run_shot(shot, i as u64);
+                progress();
+                r
+            })
+            .collect()
+    }
+}
+
+fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SimError::Config {
+            name,
+            reason: "must be positive",
+        })
+    }
+}
+
+/// SplitMix64 of (seed, index): independent, reproducible per-shot streams.
+fn shot_seed(seed: u64, index: u64) -> u64 {
+    let mut z = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Counts and rates over a set of shot records.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Shots run.
+    pub shots: usize,
+    /// Saves.
+    pub saves: usize,
+    /// Goals.
+    pub goals: usize,
+    /// Wide of the goal.
+    pub wides: usize,
+    /// Stopped by friction before the goal line, or timed out.
+    pub stopped: usize,
+    /// Save rate over shots that reached the goal or the keeper: saves / (saves + goals).
+    pub save_rate: f64,
+    /// 95 % Wilson score interval of the save rate.
+    pub wilson_95: [f64; 2],
+    /// Share of threatening shots the oracle saves with knowledge at the kick.
+    pub oracle_body_rate: f64,
+    /// … and with knowledge only after the sensing delay.
+    pub oracle_sensor_rate: f64,
+}
+
+/// The 95 % Wilson score interval for `k` successes in `n` trials.
+#[must_use]
+pub fn wilson_95(k: usize, n: usize) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let z = 1.959_963_984_540_054_f64;
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let denom = 1.0 + z * z / n;
+    let centre = (p + z * z / (2.0 * n)) / denom;
+    let half = z * ((p * (1.0 - p) + z * z / (4.0 * n)) / n).sqrt() / denom;
+    [(centre - half).max(0.0), (centre + half).min(1.0)]
+}
+
+impl Summary {
+    /// Summarizes records.
+    #[must_use]
+    pub fn of(records: &[ShotRecord]) -> Self {
+        let count = |o: Outcome| records.iter().filter(|r| r.result.outcome == o).count();
+        let saves = count(Outcome::Save);
+        let goals = count(Outcome::Goal);
+        let wides = count(Outcome::Wide);
+        let on_target = saves + goals;
+        let rate = |f: fn(&ShotRecord) -> Option<bool>| {
+            let threats: Vec<bool> = records.iter().filter_map(f).collect();
+            if threats.is_empty() {
+                0.0
+            } else {
+                threats.iter().filter(|s| **s).count() as f64 / threats.len() as f64
+            }
+        };
+        Self {
+            shots: records.len(),
+            saves,
+            goals,
+            wides,
+            stopped: records.len() - saves - goals - wides,
+            save_rate: if on_target == 0 {
+                0.0
+            } else {
+                saves as f64 / on_target as f64
+            },
+            wilson_95: wilson_95(saves, on_target),
+            oracle_body_rate: rate(|r| r.oracle_body),
+            oracle_sensor_rate: rate(|r| r.oracle_sensor),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_matches_a_known_value() {
+        // 360 of 625: p = 0.576, Wilson 95 % ≈ [0.537, 0.614].
+        let [lo, hi] = wilson_95(360, 625);
+        assert!(
+            (lo - 0.5369).abs() < 1e-3 && (hi - 0.6141).abs() < 1e-3,
+            "{lo} {hi}"
+        );
+    }
+
+    #[test]
+    fn shot_seeds_differ() {
+        assert_ne!(shot_seed(1, 0), shot_seed(1, 1));
+        assert_ne!(shot_seed(1, 0), shot_seed(2, 0));
+    }
+}

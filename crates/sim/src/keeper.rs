@@ -1,0 +1,53 @@
+//! The behaviour crate as the simulator's [`Brain`]: frames converted at the
+//! boundary, nothing decided here.
+
+use behaviour::{
+    BallDetection, CycleInput, Goalkeeper, GoalkeeperConfig, PoseEstimate, PoseSource,
+};
+use field::{Goal, Transform, World};
+use kinematics::Twist;
+
+use crate::{Brain, Observation};
+
+/// A [`behaviour::Goalkeeper`] driven by simulated observations.
+#[derive(Debug)]
+pub struct BehaviourBrain {
+    keeper: Goalkeeper,
+    goal_to_world: Transform<Goal, World>,
+}
+
+impl BehaviourBrain {
+    /// A fresh keeper (new tracker, machine in its initial state).
+    pub fn new(config: GoalkeeperConfig) -> Result<Self, behaviour::BehaviourError> {
+        let goal_to_world = config.field.goal_to_world();
+        Ok(Self {
+            keeper: Goalkeeper::new(config)?,
+            goal_to_world,
+        })
+    }
+}
+
+impl Brain for BehaviourBrain {
+    fn cycle(&mut self, o: &Observation) -> Twist {
+        let t = &self.goal_to_world;
+        let ball = o.ball.position.map(|p| BallDetection {
+            position: t.point(p),
+            velocity_mps: o.ball.velocity.map(|v| t.vector(v)),
+        });
+        let input = CycleInput {
+            time_s: o.time_s,
+            ball,
+            keeper: PoseEstimate {
+                pose: t.pose(o.keeper_pose),
+                source: PoseSource::Truth,
+                age_s: 0.0,
+                suspect: false,
+            },
+            keeper_twist: Some(o.keeper_twist),
+            localization: None,
+            teammates: &[],
+            opponents: &[],
+        };
+        self.keeper.step(&input).twist
+    }
+}

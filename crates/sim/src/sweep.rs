@@ -1,0 +1,219 @@
+//! The report's three chapter-6 tests as data, and the comparison of keeper designs.
+
+use behaviour::{GoalkeeperConfig, Improvements, Preset};
+use serde::{Deserialize, Serialize};
+
+use crate::{Experiment, ExperimentConfig, Shot, ShotRecord, SimError, Summary};
+
+/// One configuration of the danger zone and arc radius.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepPoint {
+    /// The report's test number (1: depth h, 2: h × width w, 3: radius r).
+    pub test: u8,
+    /// Danger-zone depth h, m.
+    pub depth_m: f64,
+    /// Danger-zone width w, m.
+    pub width_m: f64,
+    /// Arc radius r, m.
+    pub radius_m: f64,
+    /// The report's save rate for it, where the report gives a number.
+    pub report_rate: Option<f64>,
+}
+
+/// The report's 18 configurations: test 1 (h ∈ {2, 3, 3.5, 4.5, 5, 6, 7}, r = 1.2,
+/// w = 5), test 2 (h ∈ {4, 4.5, 5} × w ∈ {3, 4}), test 3 (r ∈ {0.6, 1, 1.2, 1.5, 2},
+/// h = 4.5, w = 5), with the figures the report states: 57.6 % at h = 4.5 (= r = 1.2),
+/// 64.6 % at r = 0.6, 42.7 % at r = 2.
+#[must_use]
+pub fn report_sweep() -> Vec<SweepPoint> {
+    let mut v = Vec::with_capacity(18);
+    for h in [2.0, 3.0, 3.5, 4.5, 5.0, 6.0, 7.0] {
+        let report_rate = (h == 4.5).then_some(0.576);
+        v.push(SweepPoint {
+            test: 1,
+            depth_m: h,
+            width_m: 5.0,
+            radius_m: 1.2,
+            report_rate,
+        });
+    }
+    for h in [4.0, 4.5, 5.0] {
+        for w in [3.0, 4.0] {
+            v.push(SweepPoint {
+                test: 2,
+                depth_m: h,
+                width_m: w,
+                radius_m: 1.2,
+                report_rate: None,
+            });
+        }
+    }
+    for (r, rate) in [
+        (0.6, Some(0.646)),
+        (1.0, None),
+        (1.2, Some(0.576)),
+        (1.5, None),
+        (2.0, Some(0.427)),
+    ] {
+        v.push(SweepPoint {
+            test: 3,
+            depth_m: 4.5,
+            width_m: 5.0,
+            radius_m: r,
+            report_rate: rate,
+        });
+    }
+    v
+}
+
+impl SweepPoint {
+    /// `keeper` with this danger zone and arc radius (the rZone kept beyond the zone).
+    #[must_use]
+    pub fn apply(&self, mut keeper: GoalkeeperConfig) -> GoalkeeperConfig {
+        keeper.predicates.danger_zone.depth_m = self.depth_m;
+        keeper.predicates.danger_zone.width_m = self.width_m;
+        keeper.arc.radius_m = self.radius_m;
+        keeper.radius.rzone_depth_m = keeper.radius.rzone_depth_m.max(self.depth_m + 1.0);
+        keeper.radius.r_max_m = keeper.radius.r_max_m.max(self.radius_m);
+        keeper.radius.r_min_m = keeper.radius.r_min_m.min(self.radius_m);
+        keeper
+    }
+}
+
+/// The result of one labelled configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row<L> {
+    /// What was run.
+    pub label: L,
+    /// Counts, rates, bounds.
+    pub summary: Summary,
+    /// The earliest time the sensing allowed the keeper to know a shot, s.
+    pub knowledge_s: f64,
+}
+
+/// Runs every sweep point on `shots` from `base` (its keeper is modified per point).
+pub fn run_sweep(
+    base: &ExperimentConfig,
+    points: &[SweepPoint],
+    shots: &[Shot],
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Row<SweepPoint>>, SimError> {
+    points
+        .iter()
+        .map(|p| {
+            let e = Experiment::new(ExperimentConfig {
+                keeper: p.apply(base.keeper),
+                ..base.clone()
+            })?;
+            let records = e.run_all(shots, progress)?;
+            Ok(Row {
+                label: *p,
+                summary: Summary::of(&records),
+                knowledge_s: e.knowledge_s(),
+            })
+        })
+        .collect()
+}
+
+/// One design in the comparison table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variant {
+    /// Human-readable name.
+    pub label: String,
+    /// The experiment.
+    pub config: ExperimentConfig,
+}
+
+/// The comparison: the report's keeper in the report's model and on the Scout model,
+/// our design on the Scout model, our design with each improvement off, and the
+/// report's keeper with each improvement on.
+#[must_use]
+pub fn comparison_variants(seed: u64) -> Vec<Variant> {
+    let scout = |keeper: GoalkeeperConfig| ExperimentConfig {
+        seed,
+        ..ExperimentConfig::scout_model(keeper)
+    };
+    let mut v = vec![
+        Variant {
+            label: "report keeper, report model".into(),
+            config: ExperimentConfig {
+                seed,
+                ..ExperimentConfig::seed_model()
+            },
+        },
+        Variant {
+            label: "report keeper, scout model".into(),
+            config: scout(GoalkeeperConfig::preset(Preset::Report)),
+        },
+        Variant {
+            label: "ours (all improvements), scout model".into(),
+            config: scout(GoalkeeperConfig::preset(Preset::Ours)),
+        },
+    ];
+    type Toggle = fn(&mut Improvements, bool);
+    let toggles: [(&str, Toggle); 5] = [
+        ("defending line at entry", |i, on| {
+            i.defending_line_at_entry = on
+        }),
+        ("shortest-path interception", |i, on| {
+            i.shortest_path_interception = on
+        }),
+        ("coverage positioning", |i, on| i.coverage_positioning = on),
+        ("latency compensation", |i, on| i.latency_compensation = on),
+        ("feasible intercept", |i, on| i.feasible_intercept = on),
+    ];
+    for (name, set) in toggles {
+        let mut ours = GoalkeeperConfig::preset(Preset::Ours);
+        set(&mut ours.improvements, false);
+        v.push(Variant {
+            label: format!("ours without {name}"),
+            config: scout(ours),
+        });
+    }
+    for (name, set) in toggles {
+        let mut report = GoalkeeperConfig::preset(Preset::Report);
+        set(&mut report.improvements, true);
+        v.push(Variant {
+            label: format!("report keeper with {name}"),
+            config: scout(report),
+        });
+    }
+    v
+}
+
+/// Runs every variant on the same shots.
+pub fn run_comparison(
+    variants: &[Variant],
+    shots: &[Shot],
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Row<String>>, SimError> {
+    variants
+        .iter()
+        .map(|v| {
+            let e = Experiment::new(v.config.clone())?;
+            let records: Vec<ShotRecord> = e.run_all(shots, progress)?;
+            Ok(Row {
+                label: v.label.clone(),
+                summary: Summary::of(&records),
+                knowledge_s: e.knowledge_s(),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eighteen_points_and_valid_keepers() {
+        let pts = report_sweep();
+        assert_eq!(pts.len(), 18);
+        for p in &pts {
+            p.apply(GoalkeeperConfig::preset(Preset::Chapter6))
+                .validate()
+                .unwrap();
+        }
+        assert_eq!(comparison_variants(1).len(), 13);
+    }
+}
