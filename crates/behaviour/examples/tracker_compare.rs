@@ -6,7 +6,7 @@ use behaviour::scenarios::{self, Noise, Run, Scenario, Visibility};
 use behaviour::tracker::TrackerKind;
 use behaviour::{Goalkeeper, GoalkeeperConfig, KickCommand, Preset};
 use field::Field;
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 

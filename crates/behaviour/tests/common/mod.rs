@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use behaviour::scenarios::Noise;
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
