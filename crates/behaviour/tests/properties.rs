@@ -99,10 +99,13 @@ proptest! {
         };
         let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
         let run = behaviour::scenarios::run(&mut gk, &s, &mut behaviour::scenarios::NoNoise);
-        let limit = GoalkeeperConfig::ours().tasks.kick_max_angle_rad;
+        // The kick is decided on the pose predicted `latency_s` ahead, with the
+        // kicker within the facing tolerance of the ball.
+        let c = GoalkeeperConfig::ours();
+        let limit = c.tasks.kick_max_angle_rad + c.tasks.kick_facing_tolerance_rad;
         for f in run.frames.iter().filter(|f| f.output.kick == behaviour::KickCommand::Kick) {
-            let dir = f.keeper.heading() + mount;
-            prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.25, "kick at {dir} rad");
+            let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.latency_s;
+            prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.05, "kick at {dir} rad");
         }
     }
 }
