@@ -100,7 +100,8 @@ pub struct TaskConfig {
     pub kick_clearance_rad: f64,
     /// KICK_BALL: opponents farther than this are ignored when choosing, m.
     pub kick_opponent_range_m: f64,
-    /// SELF_LOCALIZE: give up waiting for a result after this long, s.
+    /// SELF_LOCALIZE: give up waiting for a result after this long, s (report §5.1.3: the
+    /// algorithm must finish within 0.5 s).
     pub localize_timeout_s: f64,
     /// SELF_LOCALIZE: reject a posture more than this outside the field, m (report: 0.5).
     pub localize_field_margin_m: f64,
@@ -130,7 +131,7 @@ impl Default for TaskConfig {
             kick_clearance_rad: 0.5,
             kick_turn_gain_per_s: 3.0,
             kick_opponent_range_m: 4.0,
-            localize_timeout_s: 1.0,
+            localize_timeout_s: 0.5,
             localize_field_margin_m: 0.5,
         }
     }
