@@ -302,6 +302,14 @@ impl GoalkeeperConfig {
         control::FinalApproach::new(self.final_approach)?;
         control::Interception::new(self.interception)?;
         self.radius.validate(&self.predicates.danger_zone)?;
+        let mount = self.arc.kicker.mount_rad();
+        if self.line.kicker != self.arc.kicker || self.predicates.kicker_mount_rad != mount {
+            return Err(BehaviourError::InvalidParameter {
+                name: "predicates.kicker_mount_rad",
+                value: self.predicates.kicker_mount_rad,
+                reason: "arc.kicker, line.kicker and predicates.kicker_mount_rad must name the same side",
+            });
+        }
         crate::tracker::BallTracker::new(&self.tracker)?;
         Ok(self)
     }

@@ -184,7 +184,8 @@ pub struct PredicateConfig {
     pub front_half_angle_rad: f64,
     /// `ball_in_front` stays true until the ball is this much further out, m.
     pub front_hysteresis_m: f64,
-    /// Kicker mounting direction in the robot frame, rad (+π/2: left).
+    /// Kicker mounting direction in the robot frame, rad (+π/2: left); must match
+    /// the control laws' `kicker`.
     pub kicker_mount_rad: f64,
     /// `ball_moving_towards_goal` turns on above this approach speed, m/s (report: 0.8).
     pub towards_speed_mps: f64,
@@ -200,7 +201,7 @@ pub struct PredicateConfig {
     pub require_on_target: bool,
     /// Widening of the mouth for `require_on_target`, m (each side).
     pub aim_margin_m: f64,
-    /// Goal mouth width, m (set from the field).
+    /// Goal mouth width, m (derived: [`crate::Goalkeeper::new`] sets it from the field).
     pub mouth_width_m: f64,
     /// `gk_far_goal` beyond this distance from the goal centre, m.
     pub far_m: f64,
@@ -266,7 +267,13 @@ impl PredicateConfig {
         check_positive("predicates.front_distance_m", self.front_distance_m)?;
         check_positive("predicates.front_half_angle_rad", self.front_half_angle_rad)?;
         check_non_negative("predicates.front_hysteresis_m", self.front_hysteresis_m)?;
-        check_non_negative("predicates.kicker_mount_rad", self.kicker_mount_rad.abs())?;
+        if !self.kicker_mount_rad.is_finite() {
+            return Err(BehaviourError::InvalidParameter {
+                name: "predicates.kicker_mount_rad",
+                value: self.kicker_mount_rad,
+                reason: "must be finite",
+            });
+        }
         check_positive("predicates.towards_speed_mps", self.towards_speed_mps)?;
         check_positive("predicates.towards_release_mps", self.towards_release_mps)?;
         if self.towards_release_mps > self.towards_speed_mps {
@@ -321,7 +328,7 @@ pub struct PredicateInputs {
     pub success: bool,
     /// Cycles since the last self-localization (`countLocalize`).
     pub localize_count: u32,
-    /// The pose is flagged suspect, or its fix is this old (s); `None` for truth.
+    /// The pose is flagged suspect by the caller.
     pub pose_suspect: bool,
     /// Age of the pose fix, s (`None`: ground truth, never doubtful).
     pub pose_age_s: Option<f64>,

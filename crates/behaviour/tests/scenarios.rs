@@ -310,3 +310,24 @@ fn kicks_from_any_heading_stay_in_the_allowed_fan() {
     }
     assert!(kicked >= 18, "{kicked}/{total} kicked");
 }
+
+#[test]
+fn report_keeper_starts_in_go_center_and_reaches_the_arc_centre() {
+    // The report's start: beside the goal on its left (Fig. 4.5), no ball in sight.
+    let field = Field::default();
+    let start = field::Pose2::from_xy_heading(-field.half_length_m() + 0.3, 1.3, 0.0);
+    let s = scenarios::Scenario {
+        duration_s: 10.0,
+        keeper_start: start,
+        visibility: scenarios::Visibility::Never,
+        ..scenarios::ball_lost(&field)
+    };
+    let r = run(Preset::Report, &s);
+    assert_eq!(r.frames[0].output.trace.task, Task::GoCenter);
+    let end = goal_frame(r.final_keeper.position);
+    let radius = GoalkeeperConfig::preset(Preset::Report).arc.radius_m;
+    assert!(
+        end.distance(Point2::new(0.0, radius)) < 0.15,
+        "ends at {end:?}"
+    );
+}
