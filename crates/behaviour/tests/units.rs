@@ -510,3 +510,40 @@ fn step_world_drives_the_behaviour_from_external_beliefs() {
     );
     assert_eq!(out.trace.ball, ball);
 }
+
+#[test]
+fn rolling_friction_in_the_filter_predicts_where_the_ball_stops() {
+    // A ball rolling out at 2 m/s, decelerating at 0.6 m/s², seen for 1 s, then hidden.
+    let a = 0.6;
+    let truth = |t: f64| {
+        let tt = t.min(2.0 / a);
+        Point2::<World>::new(2.0 * tt - 0.5 * a * tt * tt, 0.0)
+    };
+    let stop = truth(10.0);
+    let coast_error = |friction: f64| {
+        let mut t = KalmanTracker::new(KalmanConfig {
+            rolling_friction_mps2: friction,
+            ..KalmanConfig::default()
+        })
+        .unwrap();
+        let mut est = t.update(0.0, Some(BallDetection::at(truth(0.0))));
+        for k in 1..=10 {
+            est = t.update(
+                k as f64 * 0.1,
+                Some(BallDetection::at(truth(k as f64 * 0.1))),
+            );
+        }
+        assert!(est.is_valid());
+        est.predicted_position(5.0, friction).distance(stop)
+    };
+    let with = coast_error(a);
+    let without = coast_error(0.0);
+    assert!(
+        with < 0.3,
+        "with friction the predicted rest point is {with} m off"
+    );
+    assert!(
+        without > 2.0 * with,
+        "without friction {without} m, with {with} m"
+    );
+}
