@@ -7,23 +7,26 @@ use behaviour::{
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use field::{Point2, Pose2};
 
-/// Warms a keeper up on a 3 m/s shot, so the step measured tracks a shot and
-/// runs the interception (for `Ours`: the feasible-intercept search).
-fn warmed(preset: Preset) -> (Goalkeeper, f64) {
+/// Warms a keeper up on a shot at `speed_mps` from the halfway line, so the
+/// step measured tracks it and runs the interception (for `Ours`: the
+/// feasible-intercept search).
+fn warmed(preset: Preset, speed_mps: f64, cycles: usize) -> (Goalkeeper, f64) {
     let mut gk = Goalkeeper::new(GoalkeeperConfig::preset(preset)).expect("presets are valid");
     let mut t = 0.0;
-    for k in 0..8 {
+    for k in 0..cycles {
         t = k as f64 * 0.1;
-        let input = input(t);
-        gk.step(&input);
+        gk.step(&input(t, speed_mps));
     }
     (gk, t)
 }
 
-fn input(t: f64) -> CycleInput<'static> {
+fn input(t: f64, speed_mps: f64) -> CycleInput<'static> {
     CycleInput {
         time_s: t,
-        ball: Some(BallDetection::at(Point2::new(-3.0 * t, 0.4 - 0.1 * t))),
+        ball: Some(BallDetection::at(Point2::new(
+            -speed_mps * t,
+            0.4 - 0.1 * t,
+        ))),
         keeper: PoseEstimate {
             pose: Pose2::from_xy_heading(-4.2, 0.0, -std::f64::consts::FRAC_PI_2),
             source: PoseSource::Odometry,
@@ -38,17 +41,24 @@ fn input(t: f64) -> CycleInput<'static> {
 }
 
 fn step(c: &mut Criterion) {
-    for preset in [Preset::Ours, Preset::Report, Preset::Chapter6] {
-        let (gk, t) = warmed(preset);
-        let input = input(t + 0.1);
+    // The report's tracker never accepts a 3 m/s ball: it is also measured on a
+    // 1 m/s one it tracks.
+    for (name, preset, speed, cycles) in [
+        ("ours_3mps", Preset::Ours, 3.0, 8),
+        ("report_3mps", Preset::Report, 3.0, 8),
+        ("report_1mps", Preset::Report, 1.0, 30),
+        ("chapter6_3mps", Preset::Chapter6, 3.0, 8),
+    ] {
+        let (gk, t) = warmed(preset, speed, cycles);
+        let input = input(t + 0.1, speed);
         let probe = gk.clone().step(&input).trace;
         eprintln!(
-            "{preset:?}: measured step runs {} / {} [{}]",
+            "{name}: measured step runs {} / {} [{}]",
             probe.behaviour.name(),
             probe.task.name(),
             probe.predicates
         );
-        c.bench_function(&format!("goalkeeper_step_{preset:?}"), |b| {
+        c.bench_function(&format!("goalkeeper_step_{name}"), |b| {
             b.iter_batched_ref(
                 || gk.clone(),
                 |gk| black_box(gk.step(black_box(&input))),
