@@ -1,6 +1,6 @@
 //! The report's three chapter-6 tests as data, and the comparison of keeper designs.
 
-use behaviour::{GoalkeeperConfig, Improvements, Preset};
+use behaviour::{GoalkeeperConfig, Improvements, Preset, TrackerKind};
 use serde::{Deserialize, Serialize};
 
 use crate::{Experiment, ExperimentConfig, Shot, ShotRecord, SimError, Summary};
@@ -125,8 +125,8 @@ pub struct Variant {
 }
 
 /// The comparison: the report's keeper in the report's model and on the Scout model,
-/// our design on the Scout model, our design with each improvement off, and the
-/// report's keeper with each improvement on.
+/// our design on the Scout model, each with the other's ball tracker, our design with
+/// each improvement off, and the report's keeper with each improvement on.
 #[must_use]
 pub fn comparison_variants(seed: u64) -> Vec<Variant> {
     let scout = |keeper: GoalkeeperConfig| ExperimentConfig {
@@ -150,6 +150,12 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
             config: scout(GoalkeeperConfig::preset(Preset::Ours)),
         },
     ];
+    let mut report_kalman = GoalkeeperConfig::preset(Preset::Report);
+    report_kalman.tracker.kind = TrackerKind::Kalman;
+    v.push(Variant { label: "report keeper with our tracker".into(), config: scout(report_kalman) });
+    let mut ours_report_tracker = GoalkeeperConfig::preset(Preset::Ours);
+    ours_report_tracker.tracker.kind = TrackerKind::Report;
+    v.push(Variant { label: "ours with the report's tracker".into(), config: scout(ours_report_tracker) });
     type Toggle = fn(&mut Improvements, bool);
     let toggles: [(&str, Toggle); 5] = [
         ("defending line at entry", |i, on| {
@@ -214,6 +220,6 @@ mod tests {
                 .validate()
                 .unwrap();
         }
-        assert_eq!(comparison_variants(1).len(), 13);
+        assert_eq!(comparison_variants(1).len(), 15);
     }
 }
