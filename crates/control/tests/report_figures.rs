@@ -9,11 +9,9 @@ use control::{
 };
 use field::{Goal, Point2, Pose2};
 
-fn arc_run(start: (f64, f64, f64), final_approach: bool) -> Trajectory {
-    let law = Law::Arc(ArcLaw::new(ArcLawConfig::default()).unwrap());
+fn run_with(law: Law, start: Pose2<Goal>, ball: (f64, f64), final_approach: bool) -> Trajectory {
     let finish = FinalApproach::new(FinalApproachConfig::default()).unwrap();
-    let start = Pose2::<Goal>::from_xy_heading(start.0, start.1, start.2);
-    let ball = BallMotion::still(Point2::new(3.0, 1.0));
+    let ball = BallMotion::still(Point2::new(ball.0, ball.1));
     run(
         &law,
         final_approach.then_some(&finish),
@@ -26,24 +24,29 @@ fn arc_run(start: (f64, f64, f64), final_approach: bool) -> Trajectory {
     .unwrap()
 }
 
+/// The arc law with the ball of the report's Fig. 4.12, (3, 1).
+fn arc_run(start: (f64, f64, f64), final_approach: bool) -> Trajectory {
+    let law = Law::Arc(ArcLaw::new(ArcLawConfig::default()).unwrap());
+    run_with(
+        law,
+        Pose2::from_xy_heading(start.0, start.1, start.2),
+        (3.0, 1.0),
+        final_approach,
+    )
+}
+
+/// The line law with the ball of Fig. 4.15, (2, 1), starting along the line.
 fn line_run(start: (f64, f64), final_approach: bool) -> Trajectory {
     let law = Law::Line(
         LineLaw::new(LineLawConfig::default()).unwrap(),
         Interception::new(InterceptionConfig::default()).unwrap(),
     );
-    let finish = FinalApproach::new(FinalApproachConfig::default()).unwrap();
-    let start = Pose2::<Goal>::from_xy_heading(start.0, start.1, 0.0);
-    let ball = BallMotion::still(Point2::new(2.0, 1.0));
-    run(
-        &law,
-        final_approach.then_some(&finish),
-        start,
-        ball,
-        10.0,
-        10.0,
-        Tolerance::default(),
+    run_with(
+        law,
+        Pose2::from_xy_heading(start.0, start.1, 0.0),
+        (2.0, 1.0),
+        final_approach,
     )
-    .unwrap()
 }
 
 /// Fig. 4.6: from beside the left post the report's law reaches the arc and stops

@@ -152,10 +152,16 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
     ];
     let mut report_kalman = GoalkeeperConfig::preset(Preset::Report);
     report_kalman.tracker.kind = TrackerKind::Kalman;
-    v.push(Variant { label: "report keeper with our tracker".into(), config: scout(report_kalman) });
+    v.push(Variant {
+        label: "report keeper with our tracker".into(),
+        config: scout(report_kalman),
+    });
     let mut ours_report_tracker = GoalkeeperConfig::preset(Preset::Ours);
     ours_report_tracker.tracker.kind = TrackerKind::Report;
-    v.push(Variant { label: "ours with the report's tracker".into(), config: scout(ours_report_tracker) });
+    v.push(Variant {
+        label: "ours with the report's tracker".into(),
+        config: scout(ours_report_tracker),
+    });
     type Toggle = fn(&mut Improvements, bool);
     let toggles: [(&str, Toggle); 5] = [
         ("defending line at entry", |i, on| {
