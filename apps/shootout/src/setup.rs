@@ -44,6 +44,10 @@ pub struct ModelArgs {
     /// Camera frame rate of the scout model, Hz (the report measured 5).
     #[arg(long, value_parser = args::positive)]
     pub camera_rate: Option<f64>,
+    /// A TOML file with the scout model's footprint: `vertices_m = [[x, y], ...]`,
+    /// convex, counter-clockwise, robot frame (+x driving direction).
+    #[arg(long)]
+    pub body: Option<PathBuf>,
     /// Radius of the seed model's round keeper, m (default: half the body width).
     #[arg(long, value_parser = args::positive)]
     pub keeper_radius: Option<f64>,
@@ -80,6 +84,15 @@ impl ModelArgs {
         }
         config.seed = self.seed;
         config.seed_keeper_radius_m = self.keeper_radius;
+        if let Some(path) = &self.body {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            let body: sim::BodyShape =
+                toml::from_str(&text).with_context(|| format!("bad body in {}", path.display()))?;
+            body.validate()
+                .with_context(|| format!("bad body in {}", path.display()))?;
+            config.body = Some(body);
+        }
         debug_assert_eq!(
             config.model == ModelKind::Seed,
             self.model == ModelChoice::Seed

@@ -178,3 +178,42 @@ fn shots_and_compare_on_random_sets() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("speed_mps"));
 }
+
+#[test]
+fn a_custom_body_polygon_is_used_and_a_concave_one_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = dir.path().join("body.toml");
+    // A narrow 0.2 m square keeper saves less than the default 0.6 × 0.42 m stadium.
+    std::fs::write(
+        &body,
+        "vertices_m = [[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]]\n",
+    )
+    .unwrap();
+    let rate = |extra: &[&str]| {
+        let mut args = vec![
+            "shots", "--set", "random", "--count", "200", "--keeper", "ours",
+        ];
+        args.extend_from_slice(extra);
+        let out = shootout(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+        let line = stdout.lines().nth(2).unwrap().to_string();
+        line.split_whitespace()
+            .nth(4)
+            .unwrap()
+            .trim_end_matches('%')
+            .parse::<f64>()
+            .unwrap()
+    };
+    let small = rate(&["--body", body.to_str().unwrap()]);
+    let default = rate(&[]);
+    assert!(small < default, "small body {small}% vs default {default}%");
+    std::fs::write(&body, "vertices_m = [[0, 0], [1, 0], [0.2, 0.2], [0, 1]]\n").unwrap();
+    let out = shootout(&["shots", "--body", body.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("convex"));
+}

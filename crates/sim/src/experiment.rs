@@ -34,6 +34,9 @@ pub struct ExperimentConfig {
     pub dynamics: ScoutDynamics,
     /// Camera (scout model only).
     pub camera: CameraConfig,
+    /// The scout model's footprint, any convex polygon; `None`: a stadium of the
+    /// behaviour's body length and width.
+    pub body: Option<BodyShape>,
     /// Control rate under perfect sensing (seed model), Hz.
     pub perfect_rate_hz: f64,
     /// Radius of the seed model's round keeper, m; `None`: half the body width
@@ -58,6 +61,7 @@ impl ExperimentConfig {
             keeper: GoalkeeperConfig::preset(Preset::Chapter6),
             dynamics: ScoutDynamics::default(),
             camera: CameraConfig::default(),
+            body: None,
             perfect_rate_hz: 50.0,
             seed_keeper_radius_m: None,
             friction_mps2: 0.0,
@@ -126,7 +130,9 @@ impl Experiment {
             ModelKind::Scout => (
                 PlantModel::scout(config.dynamics)?,
                 Sensing::Camera(config.camera.validate()?),
-                BodyShape::stadium(keeper.body.length_m, keeper.body.width_m, 13),
+                config.body.clone().unwrap_or_else(|| {
+                    BodyShape::stadium(keeper.body.length_m, keeper.body.width_m, 13)
+                }),
             ),
         };
         let dt_s = positive("dt_s", config.dt_s)?;
