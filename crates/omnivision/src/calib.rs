@@ -1,0 +1,569 @@
+//! Camera calibration: the radial table and the pixel ↔ floor geometry.
+//!
+//! Image coordinates (u, v): u to the right, v down, pixel centres at integers.
+//! The robot's +x (driving direction) images upwards (−v); its +y images to the
+//! left (−u), or to the right (+u) when the image is mirrored left-right.
+//!
+//! The mirror has a single effective viewpoint at height h_v. A floor point at
+//! horizontal distance D images at radius ρ(D), given by the radial table. A point at
+//! height z < h_v images where its viewing ray meets the floor, at the equivalent
+//! distance D_eq = D·h_v/(h_v − z) (similar triangles between the viewpoint, the
+//! point and the floor); points at z ≥ h_v are never seen.
+
+use field::{Point2, Robot};
+use serde::{Deserialize, Serialize};
+
+/// A position in the image, pixels (u right, v down).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImagePoint {
+    /// Column coordinate, pixels.
+    pub u: f64,
+    /// Row coordinate, pixels.
+    pub v: f64,
+}
+
+/// Calibration as written in a TOML file (see docs/vision.md). Validate it with
+/// [`Calibration::new`] or parse with [`Calibration::from_toml_str`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationConfig {
+    /// Image width, pixels.
+    pub width_px: u32,
+    /// Image height, pixels.
+    pub height_px: u32,
+    /// Optical centre, column, pixels.
+    pub centre_u_px: f64,
+    /// Optical centre, row, pixels.
+    pub centre_v_px: f64,
+    /// True when the image is mirrored left-right (robot +y then images to the right).
+    pub mirrored: bool,
+    /// Height of the mirror's effective single viewpoint above the floor, metres.
+    pub viewpoint_height_m: f64,
+    /// Radius inside which the robot's own body is seen, pixels.
+    pub body_radius_px: f64,
+    /// Radius of the mirror rim; black outside, pixels.
+    pub rim_radius_px: f64,
+    /// (ρ px, D m) pairs, both strictly increasing, linearly interpolated.
+    pub radial_table: Vec<[f64; 2]>,
+}
+
+/// A calibration that is not physical, or a file that does not parse.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrationError {
+    /// The TOML text does not parse (the message names line and column).
+    #[error("calibration does not parse: {0}")]
+    Toml(#[from] toml::de::Error),
+    /// A scalar setting is out of range.
+    #[error("calibration {name} = {value}: {reason}")]
+    Invalid {
+        /// Setting name, as in the file.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// The radial table is too short.
+    #[error("radial_table has {0} entries, at least 2 are needed")]
+    TableTooShort(usize),
+    /// A radial table entry holds NaN or an infinity.
+    #[error("radial_table entry {index}{}: not a finite number", line_suffix(*.line))]
+    TableNotFinite {
+        /// Entry index, from 0.
+        index: usize,
+        /// Line in the file, from 1, when parsed from text.
+        line: Option<usize>,
+    },
+    /// A radial table entry does not increase strictly in both ρ and D.
+    #[error("radial_table entry {index}{}: ρ and D must both increase strictly", line_suffix(*.line))]
+    TableNotMonotonic {
+        /// Entry index, from 0.
+        index: usize,
+        /// Line in the file, from 1, when parsed from text.
+        line: Option<usize>,
+    },
+}
+
+fn line_suffix(line: Option<usize>) -> String {
+    line.map(|l| format!(" (line {l})")).unwrap_or_default()
+}
+
+/// The same fields as [`CalibrationConfig`], with spans on the table entries so a
+/// bad entry can be reported by its line.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpannedConfig {
+    width_px: u32,
+    height_px: u32,
+    centre_u_px: f64,
+    centre_v_px: f64,
+    mirrored: bool,
+    viewpoint_height_m: f64,
+    body_radius_px: f64,
+    rim_radius_px: f64,
+    radial_table: Vec<toml::Spanned<[f64; 2]>>,
+}
+
+/// A validated calibration. Construct with [`Calibration::new`] or
+/// [`Calibration::from_toml_str`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Calibration {
+    config: CalibrationConfig,
+}
+
+fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    reason: &'static str,
+) -> Result<(), CalibrationError> {
+    if !value.is_finite() {
+        return Err(CalibrationError::Invalid {
+            name,
+            value,
+            reason: "must be a finite number",
+        });
+    }
+    if ok {
+        Ok(())
+    } else {
+        Err(CalibrationError::Invalid {
+            name,
+            value,
+            reason,
+        })
+    }
+}
+
+fn validate_table(table: &[[f64; 2]], lines: Option<&[usize]>) -> Result<(), CalibrationError> {
+    if table.len() < 2 {
+        return Err(CalibrationError::TableTooShort(table.len()));
+    }
+    let line = |i: usize| lines.and_then(|l| l.get(i).copied());
+    for (index, e) in table.iter().enumerate() {
+        if !(e[0].is_finite() && e[1].is_finite()) {
+            return Err(CalibrationError::TableNotFinite {
+                index,
+                line: line(index),
+            });
+        }
+        if e[0] < 0.0 || e[1] < 0.0 {
+            return Err(CalibrationError::TableNotMonotonic {
+                index,
+                line: line(index),
+            });
+        }
+        if index > 0 {
+            let p = table[index - 1];
+            if e[0] <= p[0] || e[1] <= p[1] {
+                return Err(CalibrationError::TableNotMonotonic {
+                    index,
+                    line: line(index),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Calibration {
+    /// Validates a calibration: sizes positive, centre inside the image, viewpoint
+    /// above the floor, 0 ≤ ρ_body < ρ_max, and a radial table of at least two
+    /// finite, non-negative entries strictly increasing in both ρ and D.
+    pub fn new(config: CalibrationConfig) -> Result<Self, CalibrationError> {
+        Self::validate(config, None)
+    }
+
+    fn validate(
+        config: CalibrationConfig,
+        lines: Option<&[usize]>,
+    ) -> Result<Self, CalibrationError> {
+        let c = &config;
+        check(
+            "width_px",
+            f64::from(c.width_px),
+            c.width_px > 0,
+            "must be positive",
+        )?;
+        check(
+            "height_px",
+            f64::from(c.height_px),
+            c.height_px > 0,
+            "must be positive",
+        )?;
+        check(
+            "centre_u_px",
+            c.centre_u_px,
+            (0.0..=f64::from(c.width_px) - 1.0).contains(&c.centre_u_px),
+            "must lie inside the image",
+        )?;
+        check(
+            "centre_v_px",
+            c.centre_v_px,
+            (0.0..=f64::from(c.height_px) - 1.0).contains(&c.centre_v_px),
+            "must lie inside the image",
+        )?;
+        check(
+            "viewpoint_height_m",
+            c.viewpoint_height_m,
+            c.viewpoint_height_m > 0.0,
+            "must be positive",
+        )?;
+        check(
+            "body_radius_px",
+            c.body_radius_px,
+            c.body_radius_px >= 0.0,
+            "must not be negative",
+        )?;
+        check(
+            "rim_radius_px",
+            c.rim_radius_px,
+            c.rim_radius_px > c.body_radius_px,
+            "must exceed body_radius_px",
+        )?;
+        validate_table(&c.radial_table, lines)?;
+        Ok(Self { config })
+    }
+
+    /// Parses and validates a TOML calibration; errors name the line.
+    pub fn from_toml_str(text: &str) -> Result<Self, CalibrationError> {
+        let raw: SpannedConfig = toml::from_str(text)?;
+        let lines: Vec<usize> = raw
+            .radial_table
+            .iter()
+            .map(|s| {
+                1 + text
+                    .get(..s.span().start)
+                    .map_or(0, |t| t.matches('\n').count())
+            })
+            .collect();
+        let config = CalibrationConfig {
+            width_px: raw.width_px,
+            height_px: raw.height_px,
+            centre_u_px: raw.centre_u_px,
+            centre_v_px: raw.centre_v_px,
+            mirrored: raw.mirrored,
+            viewpoint_height_m: raw.viewpoint_height_m,
+            body_radius_px: raw.body_radius_px,
+            rim_radius_px: raw.rim_radius_px,
+            radial_table: raw
+                .radial_table
+                .into_iter()
+                .map(toml::Spanned::into_inner)
+                .collect(),
+        };
+        Self::validate(config, Some(&lines))
+    }
+
+    /// The calibration as a TOML document.
+    pub fn to_toml_string(&self) -> Result<String, toml::ser::Error> {
+        toml::to_string(&self.config)
+    }
+
+    /// The validated settings.
+    #[must_use]
+    pub const fn config(&self) -> &CalibrationConfig {
+        &self.config
+    }
+
+    /// Image width, pixels.
+    #[must_use]
+    pub const fn width_px(&self) -> u32 {
+        self.config.width_px
+    }
+
+    /// Image height, pixels.
+    #[must_use]
+    pub const fn height_px(&self) -> u32 {
+        self.config.height_px
+    }
+
+    /// The optical centre.
+    #[must_use]
+    pub const fn centre(&self) -> ImagePoint {
+        ImagePoint {
+            u: self.config.centre_u_px,
+            v: self.config.centre_v_px,
+        }
+    }
+
+    /// Viewpoint height h_v, metres.
+    #[must_use]
+    pub const fn viewpoint_height_m(&self) -> f64 {
+        self.config.viewpoint_height_m
+    }
+
+    /// Radius of the own body, pixels.
+    #[must_use]
+    pub const fn body_radius_px(&self) -> f64 {
+        self.config.body_radius_px
+    }
+
+    /// Radius of the mirror rim, pixels.
+    #[must_use]
+    pub const fn rim_radius_px(&self) -> f64 {
+        self.config.rim_radius_px
+    }
+
+    /// The largest floor distance the table reaches, metres.
+    #[must_use]
+    pub fn max_distance_m(&self) -> f64 {
+        self.config.radial_table.last().map_or(0.0, |e| e[1])
+    }
+
+    /// Floor distance D for image radius ρ, by linear interpolation; `None` outside
+    /// the table or not finite.
+    #[must_use]
+    pub fn distance_at_radius(&self, rho_px: f64) -> Option<f64> {
+        interpolate(&self.config.radial_table, rho_px, 0, 1)
+    }
+
+    /// Image radius ρ of a floor point at distance D; `None` outside the table.
+    #[must_use]
+    pub fn radius_at_distance(&self, distance_m: f64) -> Option<f64> {
+        interpolate(&self.config.radial_table, distance_m, 1, 0)
+    }
+
+    /// dD/dρ at radius ρ (metres per pixel), the table segment's slope.
+    #[must_use]
+    pub fn metres_per_pixel_at(&self, rho_px: f64) -> Option<f64> {
+        let t = &self.config.radial_table;
+        let i = segment(t, rho_px, 0)?;
+        Some((t[i + 1][1] - t[i][1]) / (t[i + 1][0] - t[i][0]))
+    }
+
+    /// D_eq = D·h_v/(h_v − z): where the ray to a point at height z and horizontal
+    /// distance D meets the floor. `None` for z ≥ h_v (never seen) or non-finite input.
+    #[must_use]
+    pub fn equivalent_floor_distance(&self, distance_m: f64, height_m: f64) -> Option<f64> {
+        let h = self.config.viewpoint_height_m;
+        if !(distance_m.is_finite() && height_m.is_finite()) || height_m >= h || distance_m < 0.0 {
+            return None;
+        }
+        Some(distance_m * h / (h - height_m))
+    }
+
+    /// The inverse of [`Self::equivalent_floor_distance`]: horizontal distance of a
+    /// point at height z whose ray meets the floor at `equivalent_m`.
+    #[must_use]
+    pub fn distance_from_equivalent(&self, equivalent_m: f64, height_m: f64) -> Option<f64> {
+        let h = self.config.viewpoint_height_m;
+        if !(equivalent_m.is_finite() && height_m.is_finite())
+            || height_m >= h
+            || equivalent_m < 0.0
+        {
+            return None;
+        }
+        Some(equivalent_m * (h - height_m) / h)
+    }
+
+    /// Polar form of a pixel: (ρ px, bearing in the robot frame, radians).
+    #[must_use]
+    pub fn pixel_polar(&self, p: ImagePoint) -> (f64, f64) {
+        let du = p.u - self.config.centre_u_px;
+        let dv = p.v - self.config.centre_v_px;
+        let x = -dv;
+        let y = if self.config.mirrored { du } else { -du };
+        (du.hypot(dv), y.atan2(x))
+    }
+
+    /// The pixel at radius ρ and robot-frame bearing.
+    #[must_use]
+    pub fn polar_pixel(&self, rho_px: f64, bearing_rad: f64) -> ImagePoint {
+        let (s, c) = bearing_rad.sin_cos();
+        let side = if self.config.mirrored { 1.0 } else { -1.0 };
+        ImagePoint {
+            u: self.config.centre_u_px + side * rho_px * s,
+            v: self.config.centre_v_px - rho_px * c,
+        }
+    }
+
+    /// True when radius ρ lies in the usable annulus [ρ_body, ρ_max].
+    #[must_use]
+    pub fn in_annulus(&self, rho_px: f64) -> bool {
+        rho_px >= self.config.body_radius_px && rho_px <= self.config.rim_radius_px
+    }
+
+    /// The floor point (z = 0) a pixel sees, in the robot frame; `None` for pixels on
+    /// the body, past the rim, or beyond the radial table.
+    #[must_use]
+    pub fn pixel_to_floor(&self, p: ImagePoint) -> Option<Point2<Robot>> {
+        let (rho, bearing) = self.pixel_polar(p);
+        if !self.in_annulus(rho) {
+            return None;
+        }
+        let d = self.distance_at_radius(rho)?;
+        Some(Point2::new(d * bearing.cos(), d * bearing.sin()))
+    }
+
+    /// The pixel that sees the robot-frame floor point; `None` if it images on the
+    /// body, past the rim, or beyond the table.
+    #[must_use]
+    pub fn floor_to_pixel(&self, p: Point2<Robot>) -> Option<ImagePoint> {
+        self.point_to_pixel(p, 0.0)
+    }
+
+    /// The pixel that sees a point at height `height_m` above robot-frame `p`
+    /// (through D_eq); `None` if it is not seen.
+    #[must_use]
+    pub fn point_to_pixel(&self, p: Point2<Robot>, height_m: f64) -> Option<ImagePoint> {
+        if !p.is_finite() {
+            return None;
+        }
+        let d = p.coords().norm();
+        let d_eq = self.equivalent_floor_distance(d, height_m)?;
+        let rho = self.radius_at_distance(d_eq)?;
+        if !self.in_annulus(rho) {
+            return None;
+        }
+        Some(self.polar_pixel(rho, p.y.atan2(p.x)))
+    }
+}
+
+/// Index i of the table segment [i, i+1] holding `x` in column `col`.
+fn segment(table: &[[f64; 2]], x: f64, col: usize) -> Option<usize> {
+    if !x.is_finite() || table.len() < 2 {
+        return None;
+    }
+    let first = table.first()?[col];
+    let last = table.last()?[col];
+    if x < first || x > last {
+        return None;
+    }
+    // Columns increase strictly, so the partition point is well defined.
+    let upper = table.partition_point(|e| e[col] <= x);
+    Some(upper.saturating_sub(1).min(table.len() - 2))
+}
+
+fn interpolate(table: &[[f64; 2]], x: f64, from: usize, to: usize) -> Option<f64> {
+    let i = segment(table, x, from)?;
+    let (a, b) = (table[i], table[i + 1]);
+    let t = (x - a[from]) / (b[from] - a[from]);
+    Some(a[to] + t * (b[to] - a[to]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+    use proptest::prelude::*;
+
+    /// The shipped frames' profile, ρ = 235·(1 − e^(−D/1.8)), sampled every 2 px.
+    fn test_config(mirrored: bool) -> CalibrationConfig {
+        let table = (0..117)
+            .map(|i| {
+                let rho = 2.0 * f64::from(i);
+                [rho, -1.8 * (1.0 - rho / 235.0).ln()]
+            })
+            .collect();
+        CalibrationConfig {
+            width_px: 640,
+            height_px: 480,
+            centre_u_px: 319.5,
+            centre_v_px: 239.5,
+            mirrored,
+            viewpoint_height_m: 0.7,
+            body_radius_px: 30.0,
+            rim_radius_px: 235.0,
+            radial_table: table,
+        }
+    }
+
+    #[test]
+    fn bearing_conventions() {
+        for mirrored in [false, true] {
+            let c = Calibration::new(test_config(mirrored)).unwrap();
+            let ahead = c.floor_to_pixel(Point2::new(1.0, 0.0)).unwrap();
+            assert!(ahead.v < 239.5 && (ahead.u - 319.5).abs() < 1e-9);
+            let left = c.floor_to_pixel(Point2::new(0.0, 1.0)).unwrap();
+            assert_eq!(left.u > 319.5, mirrored, "mirrored = {mirrored}");
+        }
+    }
+
+    #[test]
+    fn height_model() {
+        let c = Calibration::new(test_config(true)).unwrap();
+        assert_abs_diff_eq!(c.equivalent_floor_distance(2.0, 0.35).unwrap(), 4.0);
+        assert!(c.equivalent_floor_distance(2.0, 0.7).is_none());
+        assert_abs_diff_eq!(c.distance_from_equivalent(4.0, 0.35).unwrap(), 2.0);
+        // A point higher up images farther out on the same bearing.
+        let low = c.point_to_pixel(Point2::new(1.0, 1.0), 0.0).unwrap();
+        let high = c.point_to_pixel(Point2::new(1.0, 1.0), 0.3).unwrap();
+        assert!(c.pixel_polar(high).0 > c.pixel_polar(low).0);
+    }
+
+    #[test]
+    fn rejects_bad_tables_naming_the_line() {
+        let mut text = Calibration::new(test_config(true))
+            .unwrap()
+            .to_toml_string()
+            .unwrap();
+        assert!(Calibration::from_toml_str(&text).is_ok());
+        // Break the 4th entry: make it smaller than the 3rd.
+        let entry = "[6.0, ";
+        let pos = text.find(entry).unwrap();
+        text.replace_range(pos..pos + entry.len(), "[3.0, ");
+        let err = Calibration::from_toml_str(&text).unwrap_err();
+        let line = 1 + text[..pos].matches('\n').count();
+        match err {
+            CalibrationError::TableNotMonotonic {
+                index: 3,
+                line: Some(l),
+            } => assert_eq!(l, line),
+            other => panic!("{other}"),
+        }
+        let nan = text.replace("[3.0, ", "[nan, ");
+        assert!(matches!(
+            Calibration::from_toml_str(&nan),
+            Err(CalibrationError::TableNotFinite { index: 3, .. })
+        ));
+        let mut c = test_config(true);
+        c.radial_table.truncate(1);
+        assert!(matches!(
+            Calibration::new(c),
+            Err(CalibrationError::TableTooShort(1))
+        ));
+        let mut c = test_config(true);
+        c.rim_radius_px = 10.0;
+        assert!(
+            Calibration::new(c)
+                .unwrap_err()
+                .to_string()
+                .contains("rim_radius_px")
+        );
+        let unknown = Calibration::new(test_config(true))
+            .unwrap()
+            .to_toml_string()
+            .unwrap()
+            .replace("mirrored", "mirored");
+        let msg = Calibration::from_toml_str(&unknown)
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("line"), "{msg}");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        #[test]
+        fn pixel_floor_pixel_round_trip(rho in 31.0f64..232.0, bearing in -3.0f64..3.0, mirrored: bool) {
+            let c = Calibration::new(test_config(mirrored)).unwrap();
+            let px = c.polar_pixel(rho, bearing);
+            let floor = c.pixel_to_floor(px).unwrap();
+            let back = c.floor_to_pixel(floor).unwrap();
+            prop_assert!((back.u - px.u).abs() < 1e-6 && (back.v - px.v).abs() < 1e-6);
+        }
+
+        #[test]
+        fn floor_pixel_floor_round_trip(x in -6.0f64..6.0, y in -6.0f64..6.0, mirrored: bool) {
+            let c = Calibration::new(test_config(mirrored)).unwrap();
+            let p = Point2::<Robot>::new(x, y);
+            if let Some(px) = c.floor_to_pixel(p) {
+                let back = c.pixel_to_floor(px).unwrap();
+                prop_assert!(back.distance(p) < 1e-6);
+            } else {
+                let d = p.coords().norm();
+                prop_assert!(c.radius_at_distance(d).is_none_or(|r| !c.in_annulus(r)));
+            }
+        }
+    }
+}

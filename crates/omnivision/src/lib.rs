@@ -1,0 +1,22 @@
+//! The omni-directional (catadioptric) camera as the goalkeeper sees through it.
+//!
+//! - [`Calibration`]: image size, optical centre, mirroring, a monotonic radial table
+//!   (image radius ρ ↔ floor distance D), the single viewpoint height h_v, and the
+//!   annulus between the robot's own body and the mirror rim. Conversions pixel ↔
+//!   robot-frame floor point, and the height model D_eq = D·h_v/(h_v − z).
+//! - [`ColourTable`]: colour classes through a 32³ lookup table, built from thresholds
+//!   in HSV, which tolerate changes of brightness.
+//! - [`BallDetector`]: the largest orange blob's centroid as a floor position.
+//! - [`RgbView`]: a borrowed RGB frame (no copy).
+//!
+//! Pure: parsing takes strings handed in by the caller; no file or camera I/O here.
+
+mod ball;
+mod calib;
+mod colour;
+mod view;
+
+pub use ball::{BallDetector, BallObservation};
+pub use calib::{Calibration, CalibrationConfig, CalibrationError, ImagePoint};
+pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, ThresholdError};
+pub use view::{RgbView, ViewError};
