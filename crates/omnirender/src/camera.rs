@@ -1,0 +1,177 @@
+//! The simulated camera: mirror profile and image layout.
+
+use omnivision::{Calibration, CalibrationConfig, CalibrationError};
+use serde::{Deserialize, Serialize};
+
+/// The mirror's radial profile: image radius ρ of a floor point at distance D.
+/// Both forms rise from ρ(0) = 0 towards the rim radius as D → ∞.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MirrorProfile {
+    /// ρ = ρ_max·(1 − e^(−D/scale)).
+    Exponential {
+        /// Length scale, metres.
+        scale_m: f64,
+    },
+    /// ρ = ρ_max·D/(D + half), reaching half the rim radius at D = half.
+    Rational {
+        /// Distance imaged at half the rim radius, metres.
+        half_distance_m: f64,
+    },
+}
+
+/// A profile whose parameter is not positive and finite.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("mirror profile parameter {0} must be positive and finite")]
+pub struct ProfileError(pub f64);
+
+impl MirrorProfile {
+    fn parameter(&self) -> f64 {
+        match *self {
+            Self::Exponential { scale_m } => scale_m,
+            Self::Rational { half_distance_m } => half_distance_m,
+        }
+    }
+
+    /// ρ of a floor point at distance D, for a rim of `rim_px`.
+    #[must_use]
+    pub fn radius_at(&self, distance_m: f64, rim_px: f64) -> f64 {
+        match *self {
+            Self::Exponential { scale_m } => rim_px * (1.0 - (-distance_m / scale_m).exp()),
+            Self::Rational { half_distance_m } => {
+                rim_px * distance_m / (distance_m + half_distance_m)
+            }
+        }
+    }
+
+    /// D imaged at radius ρ; infinite at and beyond the rim.
+    #[must_use]
+    pub fn distance_at(&self, rho_px: f64, rim_px: f64) -> f64 {
+        if rho_px >= rim_px {
+            return f64::INFINITY;
+        }
+        let f = rho_px / rim_px;
+        match *self {
+            Self::Exponential { scale_m } => -scale_m * (1.0 - f).ln(),
+            Self::Rational { half_distance_m } => half_distance_m * f / (1.0 - f),
+        }
+    }
+}
+
+/// The simulated camera. Its [`CameraModel::calibration`] is what a localizer is
+/// given: a radial table sampled from the profile, so the localizer never sees the
+/// closed form.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraModel {
+    /// Image width, pixels.
+    pub width_px: u32,
+    /// Image height, pixels.
+    pub height_px: u32,
+    /// Optical centre, column.
+    pub centre_u_px: f64,
+    /// Optical centre, row.
+    pub centre_v_px: f64,
+    /// Mirrored left-right.
+    pub mirrored: bool,
+    /// Single viewpoint height, metres.
+    pub viewpoint_height_m: f64,
+    /// Mirror rim radius, pixels.
+    pub rim_radius_px: f64,
+    /// Radius of the own body, pixels.
+    pub body_radius_px: f64,
+    /// Radial profile.
+    pub profile: MirrorProfile,
+}
+
+impl CameraModel {
+    /// The camera of the shipped frames: 640 × 480, centre ((W−1)/2, (H−1)/2),
+    /// mirrored, h_v = 0.7 m, ρ_max = 235 px, ρ = 235·(1 − e^(−D/1.8)),
+    /// ρ_body = ρ(0.25 m).
+    #[must_use]
+    pub fn default_2002() -> Self {
+        Self::with_profile(MirrorProfile::Exponential { scale_m: 1.8 })
+    }
+
+    /// The default camera with another mirror profile (ρ_body = ρ(0.25 m) again).
+    #[must_use]
+    pub fn with_profile(profile: MirrorProfile) -> Self {
+        let rim = 235.0;
+        Self {
+            width_px: 640,
+            height_px: 480,
+            centre_u_px: 319.5,
+            centre_v_px: 239.5,
+            mirrored: true,
+            viewpoint_height_m: 0.7,
+            rim_radius_px: rim,
+            body_radius_px: profile.radius_at(0.25, rim),
+            profile,
+        }
+    }
+
+    /// The calibration of this camera: its geometry and a radial table sampled every
+    /// pixel of radius up to one pixel inside the rim.
+    pub fn calibration(&self) -> Result<Calibration, CalibrationError> {
+        if !(self.profile.parameter().is_finite() && self.profile.parameter() > 0.0) {
+            return Err(CalibrationError::Invalid {
+                name: "profile",
+                value: self.profile.parameter(),
+                reason: "must be positive and finite",
+            });
+        }
+        let last = (self.rim_radius_px - 1.0).floor().max(1.0) as u32;
+        let radial_table = (0..=last)
+            .map(|r| {
+                let rho = f64::from(r);
+                [rho, self.profile.distance_at(rho, self.rim_radius_px)]
+            })
+            .collect();
+        Calibration::new(CalibrationConfig {
+            width_px: self.width_px,
+            height_px: self.height_px,
+            centre_u_px: self.centre_u_px,
+            centre_v_px: self.centre_v_px,
+            mirrored: self.mirrored,
+            viewpoint_height_m: self.viewpoint_height_m,
+            body_radius_px: self.body_radius_px,
+            rim_radius_px: self.rim_radius_px,
+            radial_table,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn profiles_invert_and_calibration_follows_them() {
+        for p in [
+            MirrorProfile::Exponential { scale_m: 1.8 },
+            MirrorProfile::Rational {
+                half_distance_m: 1.5,
+            },
+        ] {
+            for d in [0.0, 0.3, 1.0, 4.0, 9.0] {
+                assert_abs_diff_eq!(
+                    p.distance_at(p.radius_at(d, 235.0), 235.0),
+                    d,
+                    epsilon = 1e-9
+                );
+            }
+            let cam = CameraModel::with_profile(p);
+            let cal = cam.calibration().unwrap();
+            // Interpolated table within 1 mm of the profile at 2 m.
+            let rho = p.radius_at(2.0, 235.0);
+            assert_abs_diff_eq!(cal.distance_at_radius(rho).unwrap(), 2.0, epsilon = 1e-3);
+        }
+        let cam = CameraModel::default_2002();
+        assert_abs_diff_eq!(cam.body_radius_px, 235.0 * (1.0 - (-0.25f64 / 1.8).exp()));
+        let bad = CameraModel::with_profile(MirrorProfile::Rational {
+            half_distance_m: -1.0,
+        });
+        assert!(bad.calibration().is_err());
+    }
+}

@@ -1,0 +1,606 @@
+//! Scene description and the ray caster.
+
+use std::f64::consts::TAU;
+
+use field::{Field, GoalSide, Point2, Pose2, Vector2, World};
+use image::{Rgb, RgbImage};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::camera::CameraModel;
+use crate::palette::Palette;
+
+/// Radius of another robot's cylinder, metres.
+pub const OBSTACLE_RADIUS_M: f64 = 0.25;
+/// Height of another robot's cylinder, metres.
+pub const OBSTACLE_HEIGHT_M: f64 = 0.6;
+
+/// What stands on the field when a frame is taken.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// Field and goals.
+    pub field: Field,
+    /// Pose of the camera's robot.
+    pub robot: Pose2<World>,
+    /// Centres of other robots.
+    pub obstacles: Vec<Point2<World>>,
+    /// Ball position on the floor, if on the field.
+    pub ball: Option<Point2<World>>,
+}
+
+/// A scene that cannot be rendered.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// A pose or position is NaN or infinite.
+    #[error("scene holds a non-finite {0}")]
+    NotFinite(&'static str),
+    /// The camera would sit inside another body.
+    #[error("the camera's robot overlaps obstacle {0}")]
+    CameraInsideObstacle(usize),
+    /// A lighting setting is out of range.
+    #[error("lighting {name} = {value}: {reason}")]
+    Lighting {
+        /// Setting.
+        name: &'static str,
+        /// Value.
+        value: f64,
+        /// What is wrong.
+        reason: &'static str,
+    },
+}
+
+/// Lighting and sensor effects, applied in this order: gain × tint × vignetting,
+/// blur, noise.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Lighting {
+    /// Global gain.
+    pub gain: f64,
+    /// Per-channel multipliers (R, G, B).
+    pub tint: [f64; 3],
+    /// Brightness loss at the rim: factor 1 − vignetting·(ρ/ρ_max)².
+    pub vignetting: f64,
+    /// Standard deviation of the Gaussian blur, pixels (0 = none).
+    pub blur_sigma_px: f64,
+    /// Standard deviation of additive Gaussian noise per channel, grey levels.
+    pub noise_sigma: f64,
+}
+
+impl Default for Lighting {
+    fn default() -> Self {
+        Self {
+            gain: 1.0,
+            tint: [1.0; 3],
+            vignetting: 0.0,
+            blur_sigma_px: 0.0,
+            noise_sigma: 0.0,
+        }
+    }
+}
+
+impl Lighting {
+    fn validate(&self) -> Result<(), SceneError> {
+        let check = |name, value: f64, ok: bool, reason| {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(SceneError::Lighting {
+                    name,
+                    value,
+                    reason,
+                })
+            }
+        };
+        check(
+            "gain",
+            self.gain,
+            self.gain >= 0.0,
+            "must be finite and non-negative",
+        )?;
+        for t in self.tint {
+            check("tint", t, t >= 0.0, "must be finite and non-negative")?;
+        }
+        check(
+            "vignetting",
+            self.vignetting,
+            (0.0..=1.0).contains(&self.vignetting),
+            "must lie in [0, 1]",
+        )?;
+        check(
+            "blur_sigma_px",
+            self.blur_sigma_px,
+            self.blur_sigma_px >= 0.0,
+            "must not be negative",
+        )?;
+        check(
+            "noise_sigma",
+            self.noise_sigma,
+            self.noise_sigma >= 0.0,
+            "must not be negative",
+        )
+    }
+}
+
+/// What a pixel sees.
+#[derive(Clone, Copy, Debug)]
+enum PixelRay {
+    Body,
+    OutsideMirror,
+    /// Robot-frame horizontal direction, the floor distance where the ray lands,
+    /// and ρ/ρ_max for vignetting.
+    Ray {
+        cos: f64,
+        sin: f64,
+        floor_m: f64,
+        rim_fraction: f64,
+    },
+}
+
+/// A vertical wall of zero thickness from `a` to `b`; `inner` is the colour seen
+/// from the side its `inner_normal` points to.
+#[derive(Clone, Copy, Debug)]
+struct Wall {
+    a: Point2<World>,
+    b: Point2<World>,
+    inner_normal: Vector2<World>,
+    height_m: f64,
+    inner: [u8; 3],
+    outer: [u8; 3],
+}
+
+/// A vertical cylinder standing on the floor.
+#[derive(Clone, Copy, Debug)]
+struct Cylinder {
+    centre: Point2<World>,
+    radius_m: f64,
+    height_m: f64,
+    /// Below this height the side is `low`, above it `high`.
+    split_m: f64,
+    low: [u8; 3],
+    high: [u8; 3],
+    top: [u8; 3],
+}
+
+/// A renderer for one camera: every pixel's ray precomputed.
+#[derive(Clone, Debug)]
+pub struct Renderer {
+    camera: CameraModel,
+    rays: Vec<PixelRay>,
+}
+
+/// Angular bins (world frame) for culling cylinders per pixel.
+const BINS: usize = 720;
+
+/// Per-frame scene geometry in the world frame.
+struct Prepared<'a> {
+    field: &'a Field,
+    origin: Point2<World>,
+    heading: (f64, f64),
+    heading_rad: f64,
+    walls: Vec<Wall>,
+    cylinders: Vec<Cylinder>,
+    bins: Vec<Vec<u16>>,
+    ball: Option<(Point2<World>, f64)>,
+    h: f64,
+}
+
+impl Renderer {
+    /// Precomputes the rays of `camera`.
+    #[must_use]
+    pub fn new(camera: CameraModel) -> Self {
+        let (w, h) = (camera.width_px, camera.height_px);
+        let mut rays = Vec::with_capacity(w as usize * h as usize);
+        for v in 0..h {
+            for u in 0..w {
+                let du = f64::from(u) - camera.centre_u_px;
+                let dv = f64::from(v) - camera.centre_v_px;
+                let rho = du.hypot(dv);
+                let ray = if rho > camera.rim_radius_px {
+                    PixelRay::OutsideMirror
+                } else if rho < camera.body_radius_px {
+                    PixelRay::Body
+                } else {
+                    // Robot +x is image up, +y image left (right when mirrored).
+                    let x = -dv / rho;
+                    let y = if camera.mirrored { du / rho } else { -du / rho };
+                    PixelRay::Ray {
+                        cos: x,
+                        sin: y,
+                        floor_m: camera.profile.distance_at(rho, camera.rim_radius_px),
+                        rim_fraction: rho / camera.rim_radius_px,
+                    }
+                };
+                rays.push(ray);
+            }
+        }
+        Self { camera, rays }
+    }
+
+    /// The camera rendered for.
+    #[must_use]
+    pub const fn camera(&self) -> &CameraModel {
+        &self.camera
+    }
+
+    /// Renders `scene` under `lighting`; `seed` drives the noise.
+    pub fn render(
+        &self,
+        scene: &Scene,
+        lighting: &Lighting,
+        seed: u64,
+    ) -> Result<RgbImage, SceneError> {
+        lighting.validate()?;
+        let prepared = self.prepare(scene)?;
+        let (w, h) = (self.camera.width_px, self.camera.height_px);
+        let mut lit = vec![[0.0f32; 3]; self.rays.len()];
+        lit.par_chunks_mut(w as usize)
+            .zip(self.rays.par_chunks(w as usize))
+            .for_each(|(out_row, ray_row)| {
+                for (out, ray) in out_row.iter_mut().zip(ray_row) {
+                    let (base, vignette) = match *ray {
+                        PixelRay::Body => (Palette::OWN_BODY, 1.0),
+                        PixelRay::OutsideMirror => (Palette::OUTSIDE_MIRROR, 1.0),
+                        PixelRay::Ray {
+                            cos,
+                            sin,
+                            floor_m,
+                            rim_fraction,
+                        } => (
+                            prepared.trace(cos, sin, floor_m),
+                            1.0 - lighting.vignetting * rim_fraction * rim_fraction,
+                        ),
+                    };
+                    for c in 0..3 {
+                        out[c] = (f64::from(base[c]) * lighting.gain * lighting.tint[c] * vignette)
+                            as f32;
+                    }
+                }
+            });
+        let mut img = RgbImage::from_fn(w, h, |u, v| {
+            let p = lit[(v * w + u) as usize];
+            Rgb([
+                p[0].clamp(0.0, 255.0) as u8,
+                p[1].clamp(0.0, 255.0) as u8,
+                p[2].clamp(0.0, 255.0) as u8,
+            ])
+        });
+        if lighting.blur_sigma_px > 0.0 {
+            img = imageproc::filter::gaussian_blur_f32(&img, lighting.blur_sigma_px as f32);
+        }
+        if lighting.noise_sigma > 0.0 {
+            let normal =
+                Normal::new(0.0, lighting.noise_sigma).map_err(|_| SceneError::Lighting {
+                    name: "noise_sigma",
+                    value: lighting.noise_sigma,
+                    reason: "not a valid standard deviation",
+                })?;
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            for px in img.pixels_mut() {
+                for c in &mut px.0 {
+                    let n: f64 = normal.sample(&mut rng);
+                    *c = (f64::from(*c) + n).round().clamp(0.0, 255.0) as u8;
+                }
+            }
+        }
+        Ok(img)
+    }
+
+    fn prepare<'a>(&self, scene: &'a Scene) -> Result<Prepared<'a>, SceneError> {
+        if !scene.robot.is_finite() {
+            return Err(SceneError::NotFinite("robot pose"));
+        }
+        if scene.obstacles.iter().any(|o| !o.is_finite()) {
+            return Err(SceneError::NotFinite("obstacle"));
+        }
+        if scene.ball.is_some_and(|b| !b.is_finite()) {
+            return Err(SceneError::NotFinite("ball"));
+        }
+        let field = &scene.field;
+        let cfg = field.config();
+        let origin = scene.robot.position;
+        let mut walls = Vec::with_capacity(6);
+        for side in [GoalSide::Own, GoalSide::Opponent] {
+            let colour = match side {
+                GoalSide::Own => cfg.own_goal_colour,
+                GoalSide::Opponent => cfg.own_goal_colour.other(),
+            };
+            let inward = match side {
+                GoalSide::Own => 1.0, // towards +x, into the field
+                GoalSide::Opponent => -1.0,
+            };
+            let [p0, p1] = field.posts(side);
+            let back = Vector2::new(-inward * cfg.goal.depth_m, 0.0);
+            let (b0, b1) = (p0 + back, p1 + back);
+            let inner = Palette::goal(colour);
+            let wall = |a, b, inner_normal| Wall {
+                a,
+                b,
+                inner_normal,
+                height_m: cfg.goal.height_m,
+                inner,
+                outer: Palette::WHITE,
+            };
+            walls.push(wall(b0, b1, Vector2::new(inward, 0.0)));
+            walls.push(wall(p0, b0, Vector2::new(0.0, 1.0)));
+            walls.push(wall(p1, b1, Vector2::new(0.0, -1.0)));
+        }
+        let pole = &cfg.poles;
+        let mut cylinders: Vec<Cylinder> = field
+            .boundary_poles()
+            .into_iter()
+            .map(|centre| Cylinder {
+                centre,
+                radius_m: pole.radius_m,
+                height_m: pole.height_m,
+                split_m: pole.black_height_m,
+                low: Palette::BLACK,
+                high: Palette::WHITE,
+                top: Palette::WHITE,
+            })
+            .collect();
+        for (i, &centre) in scene.obstacles.iter().enumerate() {
+            if centre.distance(origin) <= OBSTACLE_RADIUS_M {
+                return Err(SceneError::CameraInsideObstacle(i));
+            }
+            cylinders.push(Cylinder {
+                centre,
+                radius_m: OBSTACLE_RADIUS_M,
+                height_m: OBSTACLE_HEIGHT_M,
+                split_m: OBSTACLE_HEIGHT_M,
+                low: Palette::BLACK,
+                high: Palette::BLACK,
+                top: Palette::BLACK,
+            });
+        }
+        let mut bins = vec![Vec::new(); BINS];
+        for (i, c) in cylinders.iter().enumerate() {
+            let to = c.centre - origin;
+            let dist = to.norm();
+            if dist <= c.radius_m {
+                continue; // the camera stands inside a pole's footprint: it cannot see it
+            }
+            let half = (c.radius_m / dist).asin();
+            let centre_bin = to.angle() / TAU * BINS as f64;
+            let spread = half / TAU * BINS as f64 + 1.0;
+            let lo = (centre_bin - spread).floor() as i64;
+            let hi = (centre_bin + spread).ceil() as i64;
+            for b in lo..=hi {
+                bins[b.rem_euclid(BINS as i64) as usize].push(i as u16);
+            }
+        }
+        Ok(Prepared {
+            field,
+            origin,
+            heading: scene.robot.heading().sin_cos(),
+            heading_rad: scene.robot.heading(),
+            walls,
+            cylinders,
+            bins,
+            ball: scene.ball.map(|b| (b, cfg.ball_radius_m)),
+            h: self.camera.viewpoint_height_m,
+        })
+    }
+}
+
+impl Prepared<'_> {
+    /// Colour seen along the robot-frame direction (cos, sin) of a ray landing on the
+    /// floor at `floor_m`.
+    fn trace(&self, cos: f64, sin: f64, floor_m: f64) -> [u8; 3] {
+        let (hs, hc) = self.heading;
+        let d = Vector2::<World>::new(hc * cos - hs * sin, hs * cos + hc * sin);
+        let o = self.origin;
+        // Height of the ray after horizontal distance s: h·(1 − s/floor).
+        let slope = if floor_m.is_finite() {
+            self.h / floor_m
+        } else {
+            0.0
+        };
+        let z_at = |s: f64| self.h - slope * s;
+        let mut best = floor_m;
+        let mut colour = None;
+        for w in &self.walls {
+            let e = w.b - w.a;
+            let denom = d.perp_dot(e);
+            if denom.abs() < 1e-12 {
+                continue;
+            }
+            let ao = w.a - o;
+            let s = ao.perp_dot(e) / denom;
+            let t = ao.perp_dot(d) / denom;
+            if s > 1e-9 && s < best && (0.0..=1.0).contains(&t) && z_at(s) <= w.height_m {
+                best = s;
+                colour = Some(if (o - w.a).dot(w.inner_normal) > 0.0 {
+                    w.inner
+                } else {
+                    w.outer
+                });
+            }
+        }
+        let world_angle = self.heading_rad + sin.atan2(cos);
+        let bin =
+            ((world_angle / TAU * BINS as f64).floor() as i64).rem_euclid(BINS as i64) as usize;
+        for &i in &self.bins[bin] {
+            let c = &self.cylinders[i as usize];
+            let oc = c.centre - o;
+            let b = oc.dot(d);
+            let disc = b * b - (oc.dot(oc) - c.radius_m * c.radius_m);
+            if disc < 0.0 {
+                continue;
+            }
+            let root = disc.sqrt();
+            let (s1, s2) = (b - root, b + root);
+            if s1 <= 0.0 || s1 >= best {
+                continue;
+            }
+            let z1 = z_at(s1);
+            if z1 <= c.height_m {
+                best = s1;
+                colour = Some(if z1 < c.split_m { c.low } else { c.high });
+            } else if slope > 0.0 {
+                let s_top = (self.h - c.height_m) / slope;
+                if s_top >= s1 && s_top <= s2 && s_top < best {
+                    best = s_top;
+                    colour = Some(c.top);
+                }
+            }
+        }
+        if let Some((ball, r)) = self.ball {
+            // |o + s·d − ball|² + (h − r − slope·s)² = r², smallest positive root.
+            let oc = o - ball;
+            let a = 1.0 + slope * slope;
+            let bq = 2.0 * (oc.dot(d) - slope * (self.h - r));
+            let cq = oc.dot(oc) + (self.h - r) * (self.h - r) - r * r;
+            let disc = bq * bq - 4.0 * a * cq;
+            if disc >= 0.0 {
+                let s = (-bq - disc.sqrt()) / (2.0 * a);
+                if s > 0.0 && s < best {
+                    colour = Some(Palette::ORANGE);
+                }
+            }
+        }
+        colour.unwrap_or_else(|| {
+            if floor_m.is_finite() {
+                floor_colour(self.field, o + d * floor_m)
+            } else {
+                Palette::GREY_FLOOR
+            }
+        })
+    }
+}
+
+/// The floor's colour at `p`: lines, carpet, or the grey floor beyond the carpet.
+fn floor_colour(field: &Field, p: Point2<World>) -> [u8; 3] {
+    let c = field.config();
+    let (hx, hy) = (field.half_length_m(), field.half_width_m());
+    let (ax, ay) = (p.x.abs(), p.y.abs());
+    if ax > hx + c.carpet_margin_m || ay > hy + c.carpet_margin_m {
+        return Palette::GREY_FLOOR;
+    }
+    if ax > hx || ay > hy {
+        return Palette::GREEN;
+    }
+    let bw = c.border_line_width_m;
+    let iw = c.inner_line_width_m;
+    let border = hx - ax <= bw || hy - ay <= bw;
+    let halfway = ax <= iw / 2.0;
+    let circle = (p.coords().norm() - c.centre_circle_radius_m).abs() <= iw / 2.0;
+    let area_front = hx - c.goal_area.depth_m;
+    let half_area = c.goal_area.width_m / 2.0;
+    // The goal area's front line and its two side lines, drawn inside the area.
+    let in_area = ay <= half_area && ax >= area_front - iw;
+    let area = in_area && (ax <= area_front || ay >= half_area - iw);
+    if border || halfway || circle || area {
+        Palette::WHITE
+    } else {
+        Palette::GREEN
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small_camera() -> CameraModel {
+        // A quarter-size camera keeps debug-mode tests fast.
+        let mut cam = CameraModel::default_2002();
+        cam.width_px = 160;
+        cam.height_px = 120;
+        cam.centre_u_px = 79.5;
+        cam.centre_v_px = 59.5;
+        cam.rim_radius_px = 58.0;
+        cam.body_radius_px = cam.profile.radius_at(0.25, 58.0);
+        cam
+    }
+
+    fn scene_at(x: f64, y: f64, heading: f64) -> Scene {
+        Scene {
+            field: Field::default(),
+            robot: Pose2::from_xy_heading(x, y, heading),
+            obstacles: vec![],
+            ball: None,
+        }
+    }
+
+    fn pixel_towards(r: &Renderer, bearing: f64, rho: f64) -> (u32, u32) {
+        let cal = r.camera().calibration().unwrap();
+        let p = cal.polar_pixel(rho, bearing);
+        (p.u.round() as u32, p.v.round() as u32)
+    }
+
+    #[test]
+    fn goal_inner_faces_and_conventions() {
+        let r = Renderer::new(small_camera());
+        // Robot 1 m in front of the own (blue) goal, facing it (heading π).
+        let img = r
+            .render(
+                &scene_at(-4.0, 0.0, std::f64::consts::PI),
+                &Lighting::default(),
+                0,
+            )
+            .unwrap();
+        let (u, v) = pixel_towards(&r, 0.0, 56.0);
+        assert_eq!(
+            img.get_pixel(u, v).0,
+            Palette::BLUE,
+            "goal straight ahead, high up"
+        );
+        let (u, v) = pixel_towards(&r, std::f64::consts::PI, 56.0);
+        assert_ne!(img.get_pixel(u, v).0, Palette::BLUE);
+        assert_eq!(img.get_pixel(79, 59).0, Palette::OWN_BODY);
+        assert_eq!(img.get_pixel(0, 0).0, Palette::OUTSIDE_MIRROR);
+        // Just behind the robot, on the floor: carpet.
+        let (u, v) = pixel_towards(&r, std::f64::consts::PI, 20.0);
+        assert_eq!(img.get_pixel(u, v).0, Palette::GREEN);
+    }
+
+    #[test]
+    fn outer_face_is_white_and_obstacles_black() {
+        let r = Renderer::new(small_camera());
+        // Beside the goal, facing along the goal line (+y): the near side wall's
+        // outer face is seen ahead-left.
+        let img = r
+            .render(
+                &scene_at(-5.0 + 0.05, -1.6, std::f64::consts::FRAC_PI_2),
+                &Lighting::default(),
+                0,
+            )
+            .unwrap();
+        let (u, v) = pixel_towards(&r, 0.4, 50.0);
+        assert_eq!(img.get_pixel(u, v).0, Palette::WHITE);
+        let mut scene = scene_at(0.0, 0.0, 0.0);
+        scene.obstacles.push(Point2::new(1.0, 0.0));
+        let img = r.render(&scene, &Lighting::default(), 0).unwrap();
+        let rho = r.camera().profile.radius_at(0.9, r.camera().rim_radius_px);
+        let (u, v) = pixel_towards(&r, 0.0, rho);
+        assert_eq!(img.get_pixel(u, v).0, Palette::BLACK);
+        scene.obstacles[0] = Point2::new(0.1, 0.0);
+        assert!(matches!(
+            r.render(&scene, &Lighting::default(), 0),
+            Err(SceneError::CameraInsideObstacle(0))
+        ));
+    }
+
+    #[test]
+    fn noise_is_reproducible_from_the_seed() {
+        let r = Renderer::new(small_camera());
+        let l = Lighting {
+            gain: 0.9,
+            noise_sigma: 3.0,
+            vignetting: 0.2,
+            blur_sigma_px: 0.6,
+            ..Lighting::default()
+        };
+        let s = scene_at(-3.0, 0.5, 1.0);
+        let a = r.render(&s, &l, 7).unwrap();
+        assert_eq!(a, r.render(&s, &l, 7).unwrap());
+        assert_ne!(a, r.render(&s, &l, 8).unwrap());
+        let bad = Lighting {
+            gain: f64::NAN,
+            ..l
+        };
+        assert!(r.render(&s, &bad, 0).is_err());
+    }
+}
