@@ -1,0 +1,107 @@
+//! Localizer parameters.
+
+use serde::{Deserialize, Serialize};
+
+/// Tuning of the localizer. Defaults suit a 640 × 480 frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LocalizerConfig {
+    /// Polar columns around the centre (the Hough accumulator's angle bins).
+    pub angle_bins: usize,
+    /// Votes (contour cells) a histogram column needs to count as a line.
+    pub min_line_votes: u32,
+    /// Goal-colour cells a column needs to belong to the goal.
+    pub min_goal_cells: u32,
+    /// Black cells that make a column an occluder (a robot in front of the goal).
+    pub min_occluder_cells: u32,
+    /// Largest unexplained gap, in columns, joined inside one goal.
+    pub max_gap_columns: usize,
+    /// Post positions from the two columns next to a post may differ by this much, metres.
+    pub max_endpoint_spread_m: f64,
+    /// Bearing noise assumed for a post, radians.
+    pub bearing_sigma_rad: f64,
+    /// Radial noise assumed for a foot point, pixels.
+    pub foot_sigma_px: f64,
+    /// Foot points needed for a posture.
+    pub min_foot_points: usize,
+    /// Largest RMS of the inlying foot points' outline distances, each divided by
+    /// its radial uncertainty.
+    pub max_rms_normalized: f64,
+    /// Largest post bearing residual, radians.
+    pub max_bearing_residual_rad: f64,
+    /// A posture this far outside the field is rejected, metres.
+    pub max_outside_field_m: f64,
+    /// A posture this far from a trusted odometry pose is rejected, metres.
+    pub odometry_gate_m: f64,
+}
+
+impl Default for LocalizerConfig {
+    fn default() -> Self {
+        Self {
+            angle_bins: 720,
+            min_line_votes: 8,
+            min_goal_cells: 3,
+            min_occluder_cells: 6,
+            max_gap_columns: 2,
+            max_endpoint_spread_m: 0.5,
+            bearing_sigma_rad: 0.005,
+            foot_sigma_px: 0.6,
+            min_foot_points: 6,
+            max_rms_normalized: 2.5,
+            max_bearing_residual_rad: 0.03,
+            max_outside_field_m: 0.5,
+            odometry_gate_m: 1.0,
+        }
+    }
+}
+
+/// A configuration value out of range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("localizer {name} = {value}: {reason}")]
+pub struct ConfigError {
+    /// Setting.
+    pub name: &'static str,
+    /// Value.
+    pub value: f64,
+    /// What is wrong.
+    pub reason: &'static str,
+}
+
+impl LocalizerConfig {
+    /// Checks ranges: at least 36 bins, positive finite sigmas and limits.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(36..=4096).contains(&self.angle_bins) {
+            return Err(ConfigError {
+                name: "angle_bins",
+                value: self.angle_bins as f64,
+                reason: "must lie in [36, 4096]",
+            });
+        }
+        let positive = [
+            ("max_endpoint_spread_m", self.max_endpoint_spread_m),
+            ("bearing_sigma_rad", self.bearing_sigma_rad),
+            ("foot_sigma_px", self.foot_sigma_px),
+            ("max_rms_normalized", self.max_rms_normalized),
+            ("max_bearing_residual_rad", self.max_bearing_residual_rad),
+            ("max_outside_field_m", self.max_outside_field_m),
+            ("odometry_gate_m", self.odometry_gate_m),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ConfigError {
+                    name,
+                    value,
+                    reason: "must be positive and finite",
+                });
+            }
+        }
+        if self.min_line_votes == 0 || self.min_goal_cells == 0 {
+            return Err(ConfigError {
+                name: "min_line_votes/min_goal_cells",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        Ok(())
+    }
+}

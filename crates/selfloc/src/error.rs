@@ -1,0 +1,108 @@
+//! Typed failures, one per stage.
+
+use field::{Point2, World};
+
+/// The stages of the pipeline, in order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Stage {
+    /// The frame itself (size).
+    Frame,
+    /// Goal segmentation and contour extraction.
+    Contour,
+    /// Line detection (the centre-constrained Hough transform).
+    Lines,
+    /// Goal-post detection.
+    Posts,
+    /// Post position estimation.
+    PostPositions,
+    /// Posture determination.
+    Posture,
+    /// Posture validation.
+    Validation,
+}
+
+impl Stage {
+    /// A short lower-case name for reports.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Frame => "frame",
+            Self::Contour => "contour",
+            Self::Lines => "lines",
+            Self::Posts => "posts",
+            Self::PostPositions => "post-positions",
+            Self::Posture => "posture",
+            Self::Validation => "validation",
+        }
+    }
+}
+
+/// Why no posture was given for a frame.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LocalizeError {
+    /// The frame does not have the calibrated size.
+    #[error("frame is {got_w}x{got_h}, calibration says {want_w}x{want_h}")]
+    FrameSize {
+        /// Frame width.
+        got_w: u32,
+        /// Frame height.
+        got_h: u32,
+        /// Calibrated width.
+        want_w: u32,
+        /// Calibrated height.
+        want_h: u32,
+    },
+    /// No goal-colour contour in the frame.
+    #[error("no goal contour in the frame")]
+    NoContour,
+    /// The Hough transform found fewer than two lines.
+    #[error("{found} line(s) through the centre, two are needed")]
+    TooFewLines {
+        /// Lines found.
+        found: usize,
+    },
+    /// Fewer than two goal posts.
+    #[error("goal posts not found: {0}")]
+    TooFewPosts(&'static str),
+    /// The points used for a post position are too far apart.
+    #[error("post position points {spread_m:.2} m apart")]
+    PostEndpointsApart {
+        /// Spread, metres.
+        spread_m: f64,
+    },
+    /// No geometric solution fits the observations.
+    #[error("no posture fits: {0}")]
+    NoSolution(&'static str),
+    /// The posture lies too far outside the field.
+    #[error("posture ({:.2}, {:.2}) lies more than {margin_m} m outside the field", position.x, position.y)]
+    OutsideField {
+        /// The rejected position.
+        position: Point2<World>,
+        /// Allowed margin, metres.
+        margin_m: f64,
+    },
+    /// The posture disagrees with trusted odometry.
+    #[error("posture {distance_m:.2} m from trusted odometry (gate {gate_m} m)")]
+    OdometryDisagrees {
+        /// Distance, metres.
+        distance_m: f64,
+        /// Gate, metres.
+        gate_m: f64,
+    },
+}
+
+impl LocalizeError {
+    /// The stage that failed.
+    #[must_use]
+    pub const fn stage(&self) -> Stage {
+        match self {
+            Self::FrameSize { .. } => Stage::Frame,
+            Self::NoContour => Stage::Contour,
+            Self::TooFewLines { .. } => Stage::Lines,
+            Self::TooFewPosts(_) => Stage::Posts,
+            Self::PostEndpointsApart { .. } => Stage::PostPositions,
+            Self::NoSolution(_) => Stage::Posture,
+            Self::OutsideField { .. } | Self::OdometryDisagrees { .. } => Stage::Validation,
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! Self-localization of the goalkeeper from one omni-camera frame, by the goal posts.
+//!
+//! The report's pipeline (chapter 5), stage by stage, each with its own typed
+//! failure ("rather no posture than a wrong one", Table 5.1):
+//!
+//! 1. **Contour** ([`Stage::Contour`]): the frame is sampled on a polar grid around
+//!    the optical centre and classified through the colour table; the contour is
+//!    the set of goal-colour cells whose angular neighbour differs.
+//! 2. **Lines** ([`Stage::Lines`]): a Hough transform restricted to lines through
+//!    the image centre (the only ones the report keeps: vertical edges image as
+//!    radial lines). Its accumulator is one angle per polar column, so it is an
+//!    angular histogram of the contour. Columns with enough votes are lines.
+//! 3. **Posts** ([`Stage::Posts`]): the goal's angular extent (goal-colour columns,
+//!    joined across gaps that an occluding robot explains) bounded by two lines,
+//!    with at least one empty histogram bin between them; the counter-clockwise
+//!    order of the two fixes which post is which, and so 0° versus 180°.
+//! 4. **Post positions** ([`Stage::PostPositions`]): the goal's foot (first goal
+//!    cell above floor cells) next to each post, through the radial table.
+//! 5. **Posture** ([`Stage::Posture`]): candidate poses from two ranges (law of
+//!    cosines) and from each single range with both bearings, each refined by
+//!    Gauss–Newton on the post bearings and on every unoccluded foot point of the
+//!    goal against the goal's U-shaped outline. The foot points, not the near
+//!    post's range, decide; so the back corner is never taken for a post.
+//! 6. **Validation** ([`Stage::Validation`]): at most 0.5 m outside the field, and
+//!    within a gate of a trusted odometry pose.
+//!
+//! The [`Localizer`] owns every buffer; after construction a frame allocates
+//! nothing. Frames are borrowed ([`omnivision::RgbView`]).
+
+mod config;
+mod error;
+mod localizer;
+mod polar;
+mod posts;
+mod solve;
+
+pub use config::{ConfigError, LocalizerConfig};
+pub use error::{LocalizeError, Stage};
+pub use localizer::{Features, Localization, Localizer, Odometry, Trace};
+pub use posts::{Line, PostObservation};

@@ -1,0 +1,339 @@
+//! The [`Localizer`]: owns the buffers and runs the stages.
+
+use field::{Field, Point2, Pose2, World};
+use nalgebra::Matrix3;
+use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
+
+use crate::config::{ConfigError, LocalizerConfig};
+use crate::error::LocalizeError;
+use crate::polar::{PolarGrid, Segmentation};
+use crate::posts::{self, FootPoint, GoalExtent, Line, PostObservation};
+use crate::solve::{self, Fit, GoalModel, State};
+
+/// An odometry pose offered as a sanity gate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Odometry {
+    /// The odometry pose.
+    pub pose: Pose2<World>,
+    /// Whether it is trusted enough to reject a disagreeing posture.
+    pub trusted: bool,
+}
+
+/// Which features a posture rests on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Features {
+    /// Own-goal post bearings used (0–2).
+    pub own_post_bearings: u8,
+    /// Own-goal post ranges available to seed the solution (0–2).
+    pub own_post_ranges: u8,
+    /// Foot points of the own goal fitted to its outline.
+    pub own_goal_foot_points: u16,
+    /// The opponent goal seen at the rim (reported, not yet used in the fit).
+    pub opponent_goal_seen: bool,
+}
+
+/// A posture with its uncertainty.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Localization {
+    /// World-frame pose.
+    pub pose: Pose2<World>,
+    /// Covariance of (x m, y m, heading rad), from the fit's normal matrix scaled by
+    /// the residuals.
+    pub covariance: Matrix3<f64>,
+    /// RMS distance of the inlying foot points from the goal outline, metres.
+    pub rms_residual_m: f64,
+    /// Features used.
+    pub features: Features,
+}
+
+/// What the last frame produced at each stage, for debug images.
+#[derive(Clone, Copy, Debug)]
+pub struct Trace<'a> {
+    localizer: &'a Localizer,
+}
+
+impl Trace<'_> {
+    /// Polar columns and rows.
+    #[must_use]
+    pub fn grid_size(&self) -> (usize, usize) {
+        (self.localizer.grid.columns, self.localizer.grid.rows)
+    }
+    /// Robot-frame bearing of a column and radius (pixels) of a row.
+    #[must_use]
+    pub fn cell_polar(&self, column: usize, row: usize) -> (f64, f64) {
+        let g = &self.localizer.grid;
+        (
+            PolarGrid::bearing_of(g.columns, column),
+            g.rho0_px + row as f64,
+        )
+    }
+    /// The colour class of cell (column, row).
+    #[must_use]
+    pub fn class(&self, column: usize, row: usize) -> ColourClass {
+        let l = self.localizer;
+        l.seg.class(&l.grid, column, row)
+    }
+    /// True when cell (column, row) holds the own goal's colour.
+    #[must_use]
+    pub fn is_goal(&self, column: usize, row: usize) -> bool {
+        let l = self.localizer;
+        l.seg.class(&l.grid, column, row) == l.goal_class
+    }
+    /// True when cell (column, row) is on the contour (its counter-clockwise
+    /// neighbour differs in goal-ness).
+    #[must_use]
+    pub fn is_contour(&self, column: usize, row: usize) -> bool {
+        let n = self.localizer.grid.columns;
+        self.is_goal(column, row) != self.is_goal((column + 1) % n, row)
+    }
+    /// Hough votes per boundary (goal counter-clockwise, goal clockwise).
+    #[must_use]
+    pub fn votes(&self) -> (&[u32], &[u32]) {
+        (&self.localizer.seg.votes_ccw, &self.localizer.seg.votes_cw)
+    }
+    /// Lines found (post candidates).
+    #[must_use]
+    pub fn lines(&self) -> &[Line] {
+        &self.localizer.lines
+    }
+    /// The two posts chosen, if stage 3 got that far.
+    #[must_use]
+    pub fn posts(&self) -> Option<[PostObservation; 2]> {
+        self.localizer.posts
+    }
+    /// Foot points (robot frame, metres).
+    pub fn foot_points(&self) -> impl Iterator<Item = Point2<field::Robot>> + '_ {
+        self.localizer.feet.iter().map(|f| Point2::new(f.x, f.y))
+    }
+}
+
+/// The self-localizer. Build once; call [`Localizer::localize`] per frame.
+#[derive(Clone, Debug)]
+pub struct Localizer {
+    config: LocalizerConfig,
+    calibration: Calibration,
+    field: Field,
+    table: ColourTable,
+    goal_class: ColourClass,
+    far_goal_class: ColourClass,
+    goal: GoalModel,
+    grid: PolarGrid,
+    seg: Segmentation,
+    lines: Vec<Line>,
+    runs: Vec<(usize, usize, u32)>,
+    feet: Vec<FootPoint>,
+    posts: Option<[PostObservation; 2]>,
+}
+
+impl Localizer {
+    /// A localizer for one camera and field. Allocates every buffer it will use.
+    pub fn new(
+        calibration: Calibration,
+        field: Field,
+        table: ColourTable,
+        config: LocalizerConfig,
+    ) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let grid = PolarGrid::new(&calibration, config.angle_bins);
+        let seg = Segmentation::new(&grid);
+        let own = field.config().own_goal_colour;
+        Ok(Self {
+            goal_class: ColourClass::of_goal(own),
+            far_goal_class: ColourClass::of_goal(own.other()),
+            goal: GoalModel::own(&field),
+            lines: Vec::with_capacity(2 * grid.columns),
+            runs: Vec::with_capacity(grid.columns),
+            feet: Vec::with_capacity(grid.columns),
+            posts: None,
+            config,
+            calibration,
+            field,
+            table,
+            grid,
+            seg,
+        })
+    }
+
+    /// The calibration in use.
+    #[must_use]
+    pub const fn calibration(&self) -> &Calibration {
+        &self.calibration
+    }
+
+    /// The configuration in use.
+    #[must_use]
+    pub const fn config(&self) -> &LocalizerConfig {
+        &self.config
+    }
+
+    /// The last frame's intermediate results.
+    #[must_use]
+    pub const fn trace(&self) -> Trace<'_> {
+        Trace { localizer: self }
+    }
+
+    /// Localizes from one frame. `odometry`, when trusted, gates the result.
+    pub fn localize(
+        &mut self,
+        frame: RgbView<'_>,
+        odometry: Option<Odometry>,
+    ) -> Result<Localization, LocalizeError> {
+        self.lines.clear();
+        self.feet.clear();
+        self.posts = None;
+        let cal = &self.calibration;
+        if frame.width() != cal.width_px() || frame.height() != cal.height_px() {
+            return Err(LocalizeError::FrameSize {
+                got_w: frame.width(),
+                got_h: frame.height(),
+                want_w: cal.width_px(),
+                want_h: cal.height_px(),
+            });
+        }
+        // Stage 1: segmentation and contour.
+        let goal_cells = self.seg.segment(
+            &self.grid,
+            &self.table,
+            frame,
+            self.goal_class,
+            self.far_goal_class,
+        );
+        let contour = self.seg.vote(&self.grid, self.goal_class);
+        if goal_cells == 0 || contour == 0 {
+            return Err(LocalizeError::NoContour);
+        }
+        // Stage 2: lines through the centre.
+        posts::detect_lines(&self.seg, &self.config, &self.grid, &mut self.lines)?;
+        // Stage 3: posts.
+        let extent = posts::goal_extent(&self.seg, &self.config, &mut self.runs)?;
+        let (start_line, end_line) =
+            posts::pick_posts(&self.seg, &self.config, &self.lines, extent)?;
+        // Stage 4: post positions and foot points.
+        let n = self.grid.columns;
+        let last = (extent.start + extent.len - 1) % n;
+        let start = posts::post_observation(
+            &self.seg,
+            &self.grid,
+            &self.config,
+            &start_line,
+            extent.start,
+            1,
+        )?;
+        let end =
+            posts::post_observation(&self.seg, &self.grid, &self.config, &end_line, last, -1)?;
+        self.posts = Some([start, end]);
+        posts::foot_points(&self.seg, &self.grid, &self.config, extent, &mut self.feet);
+        // Stage 5: posture.
+        let fit = self.posture(&start, &end)?;
+        // Stage 6: validation.
+        let localization = self.validate(fit, &start, &end, extent, odometry)?;
+        Ok(localization)
+    }
+
+    fn posture(
+        &self,
+        start: &PostObservation,
+        end: &PostObservation,
+    ) -> Result<Fit, LocalizeError> {
+        let c = &self.config;
+        if self.feet.len() < c.min_foot_points {
+            return Err(LocalizeError::NoSolution("too few unoccluded foot points"));
+        }
+        let g = &self.goal;
+        let mut candidates = [State::zeros(); 5];
+        let mut count = 0;
+        if let Some(s) = solve::two_range_candidate(g, start, end) {
+            candidates[0] = s;
+            count = 1;
+        }
+        count += solve::one_range_candidates(
+            g.start_post,
+            start,
+            g.end_post,
+            end.bearing_rad,
+            &mut candidates[count..count + 2],
+        );
+        count += solve::one_range_candidates(
+            g.end_post,
+            end,
+            g.start_post,
+            start.bearing_rad,
+            &mut candidates[count..count + 2],
+        );
+        let posts = [
+            (g.start_post, start.bearing_rad),
+            (g.end_post, end.bearing_rad),
+        ];
+        let best = candidates[..count]
+            .iter()
+            .map(|&s| solve::refine(g, posts, c.bearing_sigma_rad, &self.feet, s))
+            .filter(|f| f.state.iter().all(|v| v.is_finite()))
+            .min_by(|a, b| a.cost.total_cmp(&b.cost))
+            .ok_or(LocalizeError::NoSolution("no candidate posture"))?;
+        if best.inliers < c.min_foot_points {
+            return Err(LocalizeError::NoSolution(
+                "too few foot points fit the goal outline",
+            ));
+        }
+        if best.rms_normalized > c.max_rms_normalized {
+            return Err(LocalizeError::NoSolution(
+                "foot points do not fit the goal outline",
+            ));
+        }
+        if best.max_bearing_residual_rad > c.max_bearing_residual_rad {
+            return Err(LocalizeError::NoSolution("post bearings do not fit"));
+        }
+        Ok(best)
+    }
+
+    fn validate(
+        &self,
+        fit: Fit,
+        start: &PostObservation,
+        end: &PostObservation,
+        _extent: GoalExtent,
+        odometry: Option<Odometry>,
+    ) -> Result<Localization, LocalizeError> {
+        let c = &self.config;
+        let pose = Pose2::from_xy_heading(fit.state.x, fit.state.y, fit.state.z);
+        if !self
+            .field
+            .within_margin(pose.position, c.max_outside_field_m)
+        {
+            return Err(LocalizeError::OutsideField {
+                position: pose.position,
+                margin_m: c.max_outside_field_m,
+            });
+        }
+        if let Some(o) = odometry.filter(|o| o.trusted) {
+            let d = o.pose.position.distance(pose.position);
+            if d > c.odometry_gate_m {
+                return Err(LocalizeError::OdometryDisagrees {
+                    distance_m: d,
+                    gate_m: c.odometry_gate_m,
+                });
+            }
+        }
+        let dof = (fit.inliers + 2).saturating_sub(3).max(1) as f64;
+        let scale = (fit.cost / dof).max(1.0);
+        let opponent_goal_seen = self
+            .seg
+            .stats
+            .iter()
+            .filter(|s| s.far_goal_rim_cells > 0)
+            .count()
+            >= 2;
+        Ok(Localization {
+            pose,
+            covariance: fit.information_inverse * scale,
+            rms_residual_m: fit.rms_foot_m,
+            features: Features {
+                own_post_bearings: 2,
+                own_post_ranges: u8::from(start.range_m.is_some())
+                    + u8::from(end.range_m.is_some()),
+                own_goal_foot_points: fit.inliers.min(usize::from(u16::MAX)) as u16,
+                opponent_goal_seen,
+            },
+        })
+    }
+}

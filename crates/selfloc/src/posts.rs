@@ -1,0 +1,307 @@
+//! Lines from the Hough accumulator, the goal's angular extent, the two posts and
+//! the goal's foot points (stages 2–4).
+
+use omnivision::ColourClass;
+
+use crate::config::LocalizerConfig;
+use crate::error::LocalizeError;
+use crate::polar::{PolarGrid, Segmentation};
+
+/// A line through the image centre: a peak group of the angular histogram.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Line {
+    /// Robot-frame bearing, radians (vote-weighted over the group).
+    pub bearing_rad: f64,
+    /// Contour cells voting for it.
+    pub votes: u32,
+    /// True when the goal colour lies on its counter-clockwise side.
+    pub goal_ccw: bool,
+    /// First and last boundary index of the group (boundary k lies between
+    /// columns k and k+1).
+    pub boundaries: (usize, usize),
+}
+
+/// One goal post as seen in the frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PostObservation {
+    /// Robot-frame bearing, radians.
+    pub bearing_rad: f64,
+    /// Floor distance of the goal's foot next to the post, metres, if unoccluded.
+    pub range_m: Option<f64>,
+}
+
+/// A floor point where the goal's inner face meets the floor, robot frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FootPoint {
+    pub x: f64,
+    pub y: f64,
+    /// Radial uncertainty, metres.
+    pub sigma_m: f64,
+}
+
+/// The goal's angular extent: columns `start ..= start + len − 1` (mod n).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct GoalExtent {
+    pub start: usize,
+    pub len: usize,
+}
+
+/// Stage 2: histogram peaks → lines. `lines` is cleared and refilled.
+pub(crate) fn detect_lines(
+    seg: &Segmentation,
+    config: &LocalizerConfig,
+    grid: &PolarGrid,
+    lines: &mut Vec<Line>,
+) -> Result<(), LocalizeError> {
+    lines.clear();
+    let n = grid.columns;
+    let step = grid.step_rad();
+    let half = (config.min_line_votes / 2).max(1);
+    for (goal_ccw, votes) in [(true, &seg.votes_ccw), (false, &seg.votes_cw)] {
+        // Start scanning just after a boundary below the group threshold, so no
+        // group straddles the wrap-around.
+        let Some(quiet) = votes.iter().position(|&v| v < half) else {
+            continue;
+        };
+        let mut group: Option<(usize, usize, u32, f64)> = None;
+        for i in 1..=n {
+            let k = (quiet + i) % n;
+            let v = votes[k];
+            let angle_index = (quiet + i) as f64 + 1.0; // boundary k at −π + (k+1)·step, unwrapped
+            if v >= half {
+                let g = group.get_or_insert((k, k, 0, 0.0));
+                g.1 = k;
+                g.2 += v;
+                g.3 += f64::from(v) * angle_index;
+            } else if let Some((first, last, total, weighted)) = group.take()
+                && total >= config.min_line_votes
+            {
+                let bearing = field::normalize_angle(
+                    -std::f64::consts::PI + weighted / f64::from(total) * step,
+                );
+                lines.push(Line {
+                    bearing_rad: bearing,
+                    votes: total,
+                    goal_ccw,
+                    boundaries: (first, last),
+                });
+            }
+        }
+    }
+    if lines.len() < 2 {
+        return Err(LocalizeError::TooFewLines { found: lines.len() });
+    }
+    Ok(())
+}
+
+fn is_goal(seg: &Segmentation, config: &LocalizerConfig, k: usize) -> bool {
+    seg.stats[k].goal_cells >= config.min_goal_cells
+}
+
+/// Column `k` holds a black body nearer than `row_limit` (in front of the goal, not
+/// a pole behind it).
+fn is_occluder(
+    seg: &Segmentation,
+    config: &LocalizerConfig,
+    k: usize,
+    row_limit: Option<u16>,
+) -> bool {
+    let s = &seg.stats[k];
+    s.black_cells >= config.min_occluder_cells
+        && s.first_black_row
+            .is_some_and(|b| row_limit.is_none_or(|limit| b + 3 < limit))
+}
+
+/// The nearest goal foot row among the three columns from `k` going `inward`
+/// (+1 counter-clockwise, −1 clockwise): a body hiding the goal starts nearer.
+fn foot_row(seg: &Segmentation, k: usize, inward: isize) -> Option<u16> {
+    let n = seg.stats.len() as isize;
+    (0..3)
+        .filter_map(|i| seg.stats[(k as isize + i * inward).rem_euclid(n) as usize].first_goal_row)
+        .min()
+}
+
+/// Stage 3a: the goal's angular extent — the goal-colour columns with the most
+/// goal cells, joined across short gaps and across gaps an occluder explains.
+pub(crate) fn goal_extent(
+    seg: &Segmentation,
+    config: &LocalizerConfig,
+    runs: &mut Vec<(usize, usize, u32)>,
+) -> Result<GoalExtent, LocalizeError> {
+    let n = seg.stats.len();
+    let Some(empty) = (0..n).position(|k| !is_goal(seg, config, k)) else {
+        return Err(LocalizeError::TooFewPosts("goal colour all around"));
+    };
+    // Runs of goal columns, scanning once around from an empty column.
+    runs.clear();
+    let mut current: Option<(usize, usize, u32)> = None;
+    for i in 1..=n {
+        let k = (empty + i) % n;
+        if is_goal(seg, config, k) {
+            let r = current.get_or_insert((k, 0, 0));
+            r.1 += 1;
+            r.2 += seg.stats[k].goal_cells;
+        } else if let Some(r) = current.take() {
+            runs.push(r);
+        }
+    }
+    if runs.is_empty() {
+        return Err(LocalizeError::TooFewPosts("no goal-colour columns"));
+    }
+    // Join neighbouring runs (in scan order) whose gap is short or occluded.
+    let joinable = |a: &(usize, usize, u32), b: &(usize, usize, u32)| {
+        let gap_start = a.0 + a.1;
+        let gap = (b.0 + n - gap_start % n) % n;
+        let limit = foot_row(seg, (gap_start + n - 1) % n, -1).max(foot_row(seg, b.0, 1));
+        gap <= config.max_gap_columns
+            || (0..gap).all(|g| is_occluder(seg, config, (gap_start + g) % n, limit))
+    };
+    let mut best: Option<(usize, usize, u32)> = None;
+    let mut i = 0;
+    while i < runs.len() {
+        let mut group = runs[i];
+        let mut j = i + 1;
+        while j < runs.len() && joinable(&runs[j - 1], &runs[j]) {
+            let r = runs[j];
+            group.1 = (r.0 + r.1 + n - group.0) % n;
+            group.2 += r.2;
+            j += 1;
+        }
+        if best.is_none_or(|b| group.2 > b.2) {
+            best = Some(group);
+        }
+        i = j;
+    }
+    let (start, len, _) = best.ok_or(LocalizeError::TooFewPosts("no goal-colour columns"))?;
+    if len + 2 >= n {
+        return Err(LocalizeError::TooFewPosts("goal colour all around"));
+    }
+    Ok(GoalExtent { start, len })
+}
+
+/// Stage 3b: the two post lines bounding `extent`: (start post, end post), the
+/// start being the clockwise end of the goal seen counter-clockwise.
+pub(crate) fn pick_posts(
+    seg: &Segmentation,
+    config: &LocalizerConfig,
+    lines: &[Line],
+    extent: GoalExtent,
+) -> Result<(Line, Line), LocalizeError> {
+    let n = seg.stats.len();
+    let start_boundary = (extent.start + n - 1) % n;
+    let end_column = (extent.start + extent.len - 1) % n;
+    let end_boundary = end_column;
+    // Circular distance from boundary b to a group of boundaries; 0 inside it.
+    let near = |b: usize, group: (usize, usize)| {
+        let span = (group.1 + n - group.0) % n;
+        let into = (b + n - group.0) % n;
+        let circ = |x: usize, y: usize| ((x + n - y) % n).min((y + n - x) % n);
+        into <= span || circ(b, group.0).min(circ(b, group.1)) <= 2
+    };
+    let pick = |b: usize, ccw: bool| {
+        lines
+            .iter()
+            .filter(|l| l.goal_ccw == ccw && near(b, l.boundaries))
+            .max_by_key(|l| l.votes)
+            .copied()
+    };
+    let outside_start = start_boundary;
+    let outside_end = (end_column + 1) % n;
+    if is_occluder(seg, config, outside_start, foot_row(seg, extent.start, 1))
+        || is_occluder(seg, config, outside_end, foot_row(seg, end_column, -1))
+    {
+        return Err(LocalizeError::TooFewPosts(
+            "a post is hidden by an occluder",
+        ));
+    }
+    let start = pick(start_boundary, true).ok_or(LocalizeError::TooFewPosts(
+        "no line at the goal's clockwise edge",
+    ))?;
+    let end = pick(end_boundary, false).ok_or(LocalizeError::TooFewPosts(
+        "no line at the goal's counter-clockwise edge",
+    ))?;
+    // The report's rule: at least one empty bin between the two chosen peaks.
+    let gap = (end.boundaries.0 + n - start.boundaries.1) % n;
+    if gap < 2 {
+        return Err(LocalizeError::TooFewPosts(
+            "the two peaks have no empty bin between them",
+        ));
+    }
+    Ok((start, end))
+}
+
+fn floor_class(c: ColourClass) -> bool {
+    matches!(c, ColourClass::Green | ColourClass::White)
+}
+
+/// Foot of column `k`: distance, if the goal there stands on visible floor.
+fn foot_distance(seg: &Segmentation, grid: &PolarGrid, k: usize) -> Option<(f64, f64)> {
+    let j0 = usize::from(seg.stats[k].first_goal_row?);
+    if j0 < 2
+        || !floor_class(seg.class(grid, k, j0 - 1))
+        || !floor_class(seg.class(grid, k, j0 - 2))
+    {
+        return None;
+    }
+    let row = j0 as f64 - 0.5;
+    let d = grid.distance_at_row(row);
+    let slope = grid.row_slope_m_per_px.get(j0).copied().unwrap_or(f64::NAN);
+    (d.is_finite() && slope.is_finite()).then_some((d, slope))
+}
+
+/// Stage 4a: every unoccluded foot point inside the goal's extent.
+pub(crate) fn foot_points(
+    seg: &Segmentation,
+    grid: &PolarGrid,
+    config: &LocalizerConfig,
+    extent: GoalExtent,
+    out: &mut Vec<FootPoint>,
+) {
+    out.clear();
+    let n = grid.columns;
+    for i in 0..extent.len {
+        let k = (extent.start + i) % n;
+        if let Some((d, slope)) = foot_distance(seg, grid, k) {
+            let b = PolarGrid::bearing_of(n, k);
+            out.push(FootPoint {
+                x: d * b.cos(),
+                y: d * b.sin(),
+                sigma_m: (config.foot_sigma_px * slope).max(0.005),
+            });
+        }
+    }
+}
+
+/// Stage 4b: a post's range: the nearest goal foot among the three columns just
+/// inside it (the edge column itself may be mixed); the two nearest must agree.
+pub(crate) fn post_observation(
+    seg: &Segmentation,
+    grid: &PolarGrid,
+    config: &LocalizerConfig,
+    line: &Line,
+    edge_column: usize,
+    inward: isize,
+) -> Result<PostObservation, LocalizeError> {
+    let n = grid.columns as isize;
+    let (mut nearest, mut second) = (f64::INFINITY, f64::INFINITY);
+    for i in 0..3 {
+        let k = (edge_column as isize + i * inward).rem_euclid(n) as usize;
+        if let Some((d, _)) = foot_distance(seg, grid, k) {
+            if d < nearest {
+                second = nearest;
+                nearest = d;
+            } else if d < second {
+                second = d;
+            }
+        }
+    }
+    if second.is_finite() && second - nearest > config.max_endpoint_spread_m {
+        return Err(LocalizeError::PostEndpointsApart {
+            spread_m: second - nearest,
+        });
+    }
+    Ok(PostObservation {
+        bearing_rad: line.bearing_rad,
+        range_m: nearest.is_finite().then_some(nearest),
+    })
+}

@@ -1,0 +1,249 @@
+//! Stage 5: posture from the two posts and the goal's foot points.
+//!
+//! Candidates come from closed forms (two ranges: intersecting circles, i.e. the
+//! law of cosines; one range and two bearings: a 1-D root search over the
+//! heading). Each is refined by Gauss–Newton (with Huber weights) on the post
+//! bearings and on the distances of the foot points from the goal's U outline;
+//! the candidate with the lowest cost wins.
+
+use field::{Point2, Vector2, World, angle_difference, normalize_angle};
+use nalgebra::{Matrix3, Vector3};
+
+use crate::posts::{FootPoint, PostObservation};
+
+/// The own goal's geometry in the world frame, posts in counter-clockwise order
+/// as seen from the field.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct GoalModel {
+    /// The post at the clockwise end of the goal seen from the field.
+    pub start_post: Point2<World>,
+    /// The post at the counter-clockwise end.
+    pub end_post: Point2<World>,
+    /// Inner faces: back wall and the two side walls, as segments.
+    pub segments: [(Point2<World>, Point2<World>); 3],
+}
+
+impl GoalModel {
+    pub fn own(field: &field::Field) -> Self {
+        let [p0, p1] = field.posts(field::GoalSide::Own);
+        let depth = field.config().goal.depth_m;
+        let back = Vector2::new(-depth, 0.0);
+        let (b0, b1) = (p0 + back, p1 + back);
+        // Seen from the field (+x), counter-clockwise runs from +y to −y.
+        Self {
+            start_post: p1,
+            end_post: p0,
+            segments: [(b0, b1), (p0, b0), (p1, b1)],
+        }
+    }
+}
+
+/// A pose as (x, y, heading).
+pub(crate) type State = Vector3<f64>;
+
+/// What the refinement returns.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Fit {
+    pub state: State,
+    pub cost: f64,
+    /// Inverse of the weighted normal matrix (before scaling).
+    pub information_inverse: Matrix3<f64>,
+    pub inliers: usize,
+    pub rms_foot_m: f64,
+    /// RMS of the inliers' residuals divided by their uncertainty.
+    pub rms_normalized: f64,
+    pub max_bearing_residual_rad: f64,
+}
+
+fn heading_from(pos: Point2<World>, post: Point2<World>, bearing: f64) -> f64 {
+    normalize_angle((post - pos).angle() - bearing)
+}
+
+/// Candidates from the two ranges (circle intersection on the field side).
+pub(crate) fn two_range_candidate(
+    goal: &GoalModel,
+    s: &PostObservation,
+    e: &PostObservation,
+) -> Option<State> {
+    let (rs, re) = (s.range_m?, e.range_m?);
+    let base = goal.end_post - goal.start_post;
+    let c = base.norm();
+    // Law of cosines: distance along the base from the start post, and off it.
+    let along = (rs * rs - re * re + c * c) / (2.0 * c);
+    let off = (rs * rs - along * along).max(0.0).sqrt();
+    let u = base * (1.0 / c);
+    // The end post lies counter-clockwise of the start post by less than π, so
+    // the robot stands left of the line start → end (for the own goal: +x).
+    let normal = Vector2::new(-u.y, u.x);
+    let pos = goal.start_post + u * along + normal * off;
+    let h1 = heading_from(pos, goal.start_post, s.bearing_rad);
+    let h2 = heading_from(pos, goal.end_post, e.bearing_rad);
+    let h = normalize_angle(h1 + angle_difference(h2, h1) / 2.0);
+    Some(State::new(pos.x, pos.y, h))
+}
+
+/// Candidates from one post's range and both bearings: headings where the other
+/// post appears at its measured bearing. Writes up to `out.len()` states.
+pub(crate) fn one_range_candidates(
+    anchor: Point2<World>,
+    anchor_obs: &PostObservation,
+    other: Point2<World>,
+    other_bearing: f64,
+    out: &mut [State],
+) -> usize {
+    let Some(r) = anchor_obs.range_m else {
+        return 0;
+    };
+    let position = |h: f64| anchor - Vector2::from_angle(h + anchor_obs.bearing_rad) * r;
+    let f = |h: f64| angle_difference((other - position(h)).angle() - h, other_bearing);
+    const STEPS: usize = 180;
+    let mut found = 0;
+    let step = std::f64::consts::TAU / STEPS as f64;
+    let mut prev = f(-std::f64::consts::PI);
+    for i in 1..=STEPS {
+        let h = -std::f64::consts::PI + i as f64 * step;
+        let cur = f(h);
+        // A sign change with small values is a root; large values are the ±π wrap.
+        if prev.signum() != cur.signum() && prev.abs() < 1.0 && cur.abs() < 1.0 && found < out.len()
+        {
+            let (mut lo, mut hi, mut flo) = (h - step, h, prev);
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                let fm = f(mid);
+                if fm.signum() == flo.signum() {
+                    lo = mid;
+                    flo = fm;
+                } else {
+                    hi = mid;
+                }
+            }
+            let hh = 0.5 * (lo + hi);
+            let p = position(hh);
+            out[found] = State::new(p.x, p.y, normalize_angle(hh));
+            found += 1;
+        }
+        prev = cur;
+    }
+    found
+}
+
+/// Residual and gradient (w.r.t. world point) of a point's distance to the outline.
+fn outline_residual(goal: &GoalModel, w: Point2<World>) -> (f64, Vector2<World>) {
+    let mut best = (f64::INFINITY, Vector2::zeros());
+    for &(a, b) in &goal.segments {
+        let e = b - a;
+        let len2 = e.dot(e);
+        let t = ((w - a).dot(e) / len2).clamp(0.0, 1.0);
+        let c = a + e * t;
+        let diff = w - c;
+        let d = diff.norm();
+        if d < best.0.abs() {
+            let n = Vector2::new(-e.y, e.x) * (1.0 / len2.sqrt());
+            best = if t > 0.0 && t < 1.0 {
+                let signed = diff.dot(n);
+                (signed, n)
+            } else if d > 1e-12 {
+                (d, diff * (1.0 / d))
+            } else {
+                (0.0, n)
+            };
+        }
+    }
+    best
+}
+
+/// Gauss–Newton with Huber weights from `start`.
+pub(crate) fn refine(
+    goal: &GoalModel,
+    posts: [(Point2<World>, f64); 2],
+    bearing_sigma: f64,
+    feet: &[FootPoint],
+    start: State,
+) -> Fit {
+    const HUBER: f64 = 2.5;
+    let mut x = start;
+    let mut info = Matrix3::identity();
+    let mut cost = f64::INFINITY;
+    for iteration in 0..12 {
+        let mut jtj = Matrix3::zeros();
+        let mut jtr = Vector3::zeros();
+        cost = 0.0;
+        let (s, c) = x.z.sin_cos();
+        let pos = Point2::<World>::new(x.x, x.y);
+        let mut add = |r: f64, j: Vector3<f64>, sigma: f64| {
+            let z = r / sigma;
+            let w = if z.abs() <= HUBER {
+                1.0
+            } else {
+                HUBER / z.abs()
+            };
+            let wj = j * (w / (sigma * sigma));
+            jtj += wj * j.transpose();
+            jtr += wj * r;
+            cost += if z.abs() <= HUBER {
+                z * z
+            } else {
+                2.0 * HUBER * z.abs() - HUBER * HUBER
+            };
+        };
+        for &(p, measured) in &posts {
+            let d = p - pos;
+            let q = d.dot(d);
+            let r = angle_difference(d.angle() - x.z, measured);
+            add(r, Vector3::new(d.y / q, -d.x / q, -1.0), bearing_sigma);
+        }
+        for f in feet {
+            let w = Point2::new(x.x + c * f.x - s * f.y, x.y + s * f.x + c * f.y);
+            let (r, g) = outline_residual(goal, w);
+            // ∂w/∂heading = perp(w − pos).
+            let dh = Vector2::<World>::new(-(w.y - x.y), w.x - x.x);
+            add(r, Vector3::new(g.x, g.y, g.dot(dh)), f.sigma_m);
+        }
+        let Some(inv) = jtj.try_inverse() else {
+            break;
+        };
+        info = inv;
+        let step = -(inv * jtr);
+        x += step;
+        x.z = normalize_angle(x.z);
+        if step.xy().norm() < 1e-6 && step.z.abs() < 1e-7 && iteration > 0 {
+            break;
+        }
+    }
+    // Final statistics at the solution.
+    let (s, c) = x.z.sin_cos();
+    let pos = Point2::<World>::new(x.x, x.y);
+    let mut sum2 = 0.0;
+    let mut sum2_normalized = 0.0;
+    let mut inliers = 0;
+    for f in feet {
+        let w = Point2::new(x.x + c * f.x - s * f.y, x.y + s * f.x + c * f.y);
+        let (r, _) = outline_residual(goal, w);
+        if (r / f.sigma_m).abs() <= 3.0 * HUBER {
+            sum2 += r * r;
+            sum2_normalized += (r / f.sigma_m).powi(2);
+            inliers += 1;
+        }
+    }
+    let max_bearing = posts
+        .iter()
+        .map(|&(p, m)| angle_difference((p - pos).angle() - x.z, m).abs())
+        .fold(0.0, f64::max);
+    Fit {
+        state: x,
+        cost,
+        information_inverse: info,
+        inliers,
+        rms_foot_m: if inliers > 0 {
+            (sum2 / inliers as f64).sqrt()
+        } else {
+            f64::INFINITY
+        },
+        rms_normalized: if inliers > 0 {
+            (sum2_normalized / inliers as f64).sqrt()
+        } else {
+            f64::INFINITY
+        },
+        max_bearing_residual_rad: max_bearing,
+    }
+}

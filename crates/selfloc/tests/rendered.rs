@@ -1,0 +1,169 @@
+//! The localizer on frames from the renderer: accuracy at chosen poses, the cases
+//! the report got wrong, typed failures and the gates.
+
+use field::{Field, Goal, Point2, Pose2, World, angle_difference};
+use omnirender::{CameraModel, Lighting, MirrorProfile, Renderer, Scene};
+use omnivision::{ColourTable, RgbView};
+use selfloc::{LocalizeError, Localizer, LocalizerConfig, Odometry, Stage};
+
+struct Rig {
+    renderer: Renderer,
+    localizer: Localizer,
+    field: Field,
+}
+
+impl Rig {
+    fn new(camera: CameraModel) -> Self {
+        let field = Field::default();
+        Self {
+            renderer: Renderer::new(camera),
+            localizer: Localizer::new(
+                camera.calibration().unwrap(),
+                field,
+                ColourTable::default(),
+                LocalizerConfig::default(),
+            )
+            .unwrap(),
+            field,
+        }
+    }
+
+    fn truth(&self, x: f64, y: f64, heading: f64) -> Pose2<World> {
+        self.field
+            .goal_to_world()
+            .pose(Pose2::<Goal>::from_xy_heading(x, y, heading))
+    }
+
+    fn run(
+        &mut self,
+        truth: Pose2<World>,
+        obstacles_goal: &[(f64, f64)],
+        odometry: Option<Odometry>,
+    ) -> Result<selfloc::Localization, LocalizeError> {
+        let g2w = self.field.goal_to_world();
+        let scene = Scene {
+            field: self.field,
+            robot: truth,
+            obstacles: obstacles_goal
+                .iter()
+                .map(|&(x, y)| g2w.point(Point2::new(x, y)))
+                .collect(),
+            ball: None,
+        };
+        let lighting = Lighting {
+            gain: 0.85,
+            tint: [1.05, 1.0, 0.95],
+            vignetting: 0.2,
+            blur_sigma_px: 0.5,
+            noise_sigma: 3.0,
+        };
+        let img = self.renderer.render(&scene, &lighting, 11).unwrap();
+        self.localizer.localize(RgbView::from(&img), odometry)
+    }
+
+    fn assert_close(&mut self, x: f64, y: f64, heading: f64, tol_m: f64, tol_rad: f64) {
+        let truth = self.truth(x, y, heading);
+        let got = self
+            .run(truth, &[], None)
+            .unwrap_or_else(|e| panic!("({x}, {y}, {heading}): {e}"));
+        let e = got.pose.position.distance(truth.position);
+        let h = angle_difference(got.pose.heading(), truth.heading()).abs();
+        assert!(
+            e < tol_m && h < tol_rad,
+            "({x}, {y}, {heading}): off by {e:.3} m, {h:.4} rad"
+        );
+        assert!(got.covariance[(0, 0)] > 0.0 && got.covariance[(2, 2)] > 0.0);
+        assert_eq!(got.features.own_post_bearings, 2);
+    }
+}
+
+#[test]
+fn accurate_in_front_of_the_goal_and_on_the_goal_line_both_ways() {
+    let mut rig = Rig::new(CameraModel::default_2002());
+    rig.assert_close(0.3, 1.2, 0.5, 0.03, 0.01);
+    rig.assert_close(-0.8, 2.5, -2.0, 0.06, 0.02);
+    // On the goal line the report could not tell 0° from 180°.
+    rig.assert_close(0.2, 0.05, 0.0, 0.03, 0.02);
+    rig.assert_close(0.2, 0.05, std::f64::consts::PI, 0.03, 0.02);
+}
+
+#[test]
+fn beside_the_post_the_back_corner_is_not_taken_for_the_post() {
+    let mut rig = Rig::new(CameraModel::default_2002());
+    rig.assert_close(1.6, 0.3, 1.0, 0.05, 0.02);
+    rig.assert_close(-2.2, 0.5, -0.5, 0.05, 0.02);
+}
+
+#[test]
+fn another_mirror_profile_works_through_its_calibration_alone() {
+    let mut rig = Rig::new(CameraModel::with_profile(MirrorProfile::Rational {
+        half_distance_m: 1.5,
+    }));
+    rig.assert_close(0.4, 1.5, 2.5, 0.05, 0.02);
+    rig.assert_close(2.0, 2.0, -0.3, 0.08, 0.02);
+}
+
+#[test]
+fn occluders_either_leave_a_correct_pose_or_a_typed_failure() {
+    let mut rig = Rig::new(CameraModel::default_2002());
+    let truth = rig.truth(0.0, 2.0, 1.0);
+    // One robot in the middle, one hiding the left post, one far to the side.
+    for obstacles in [
+        &[(0.0, 1.0)][..],
+        &[(-0.9, 1.2)][..],
+        &[(0.0, 1.0), (-0.9, 1.2), (1.5, 2.5)][..],
+    ] {
+        match rig.run(truth, obstacles, None) {
+            Ok(l) => assert!(
+                l.pose.position.distance(truth.position) < 0.2,
+                "{obstacles:?}"
+            ),
+            Err(e) => assert!(e.stage() >= Stage::Posts, "{obstacles:?}: {e}"),
+        }
+    }
+}
+
+#[test]
+fn typed_failures_and_gates() {
+    let mut rig = Rig::new(CameraModel::default_2002());
+    // Wrong size.
+    let small = image::RgbImage::new(320, 240);
+    assert!(matches!(
+        rig.localizer.localize(RgbView::from(&small), None),
+        Err(LocalizeError::FrameSize { got_w: 320, .. })
+    ));
+    // No goal in view: a plain green frame.
+    let green = image::RgbImage::from_pixel(640, 480, image::Rgb([40, 130, 40]));
+    assert_eq!(
+        rig.localizer.localize(RgbView::from(&green), None),
+        Err(LocalizeError::NoContour)
+    );
+    // On the goal line beside the goal no goal colour is visible either.
+    let beside = rig.truth(2.0, 0.0, 0.3);
+    assert_eq!(
+        rig.run(beside, &[], None).unwrap_err().stage(),
+        Stage::Contour
+    );
+    // Trusted odometry 2 m away rejects the pose; untrusted does not.
+    let truth = rig.truth(0.0, 1.0, 0.0);
+    let far = Pose2::new(truth.position + field::Vector2::new(2.0, 0.0), 0.0);
+    let trusted = Odometry {
+        pose: far,
+        trusted: true,
+    };
+    assert!(matches!(
+        rig.run(truth, &[], Some(trusted)),
+        Err(LocalizeError::OdometryDisagrees { .. })
+    ));
+    assert!(
+        rig.run(
+            truth,
+            &[],
+            Some(Odometry {
+                trusted: false,
+                ..trusted
+            })
+        )
+        .is_ok()
+    );
+}
