@@ -1,6 +1,6 @@
 //! The [`Localizer`]: owns the buffers and runs the stages.
 
-use field::{Field, Point2, Pose2, World};
+use field::{Field, Point2, Pose2, World, angle_difference};
 use nalgebra::Matrix3;
 use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
 
@@ -9,6 +9,9 @@ use crate::error::LocalizeError;
 use crate::polar::{PolarGrid, Segmentation};
 use crate::posts::{self, FootPoint, GoalExtent, Line, PostObservation};
 use crate::solve::{self, Fit, GoalModel, State};
+
+/// Foot points used to compare candidate postures.
+const COARSE_FEET: usize = 40;
 
 /// An odometry pose offered as a sanity gate.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,13 +74,13 @@ impl Trace<'_> {
     #[must_use]
     pub fn class(&self, column: usize, row: usize) -> ColourClass {
         let l = self.localizer;
-        l.seg.class(&l.grid, column, row)
+        l.seg.class(column, row)
     }
     /// True when cell (column, row) holds the own goal's colour.
     #[must_use]
     pub fn is_goal(&self, column: usize, row: usize) -> bool {
         let l = self.localizer;
-        l.seg.class(&l.grid, column, row) == l.goal_class
+        l.seg.class(column, row) == l.goal_class
     }
     /// True when cell (column, row) is on the contour (its counter-clockwise
     /// neighbour differs in goal-ness).
@@ -122,6 +125,7 @@ pub struct Localizer {
     lines: Vec<Line>,
     runs: Vec<(usize, usize, u32)>,
     feet: Vec<FootPoint>,
+    coarse_feet: Vec<FootPoint>,
     posts: Option<[PostObservation; 2]>,
 }
 
@@ -144,6 +148,7 @@ impl Localizer {
             lines: Vec::with_capacity(2 * grid.columns),
             runs: Vec::with_capacity(grid.columns),
             feet: Vec::with_capacity(grid.columns),
+            coarse_feet: Vec::with_capacity(COARSE_FEET + 1),
             posts: None,
             config,
             calibration,
@@ -191,13 +196,9 @@ impl Localizer {
             });
         }
         // Stage 1: segmentation and contour.
-        let goal_cells = self.seg.segment(
-            &self.grid,
-            &self.table,
-            frame,
-            self.goal_class,
-            self.far_goal_class,
-        );
+        let goal_cells = self
+            .seg
+            .segment(&self.grid, &self.table, frame, self.goal_class);
         let contour = self.seg.vote(&self.grid, self.goal_class);
         if goal_cells == 0 || contour == 0 {
             return Err(LocalizeError::NoContour);
@@ -231,7 +232,7 @@ impl Localizer {
     }
 
     fn posture(
-        &self,
+        &mut self,
         start: &PostObservation,
         end: &PostObservation,
     ) -> Result<Fit, LocalizeError> {
@@ -264,12 +265,29 @@ impl Localizer {
             (g.start_post, start.bearing_rad),
             (g.end_post, end.bearing_rad),
         ];
-        let best = candidates[..count]
-            .iter()
-            .map(|&s| solve::refine(g, posts, c.bearing_sigma_rad, &self.feet, s))
-            .filter(|f| f.state.iter().all(|v| v.is_finite()))
-            .min_by(|a, b| a.cost.total_cmp(&b.cost))
-            .ok_or(LocalizeError::NoSolution("no candidate posture"))?;
+        // Candidates are refined on an evenly thinned set of foot points (their
+        // costs compare on equal terms); the winner is polished on all of them.
+        let stride = self.feet.len().div_ceil(COARSE_FEET).max(1);
+        let coarse = &mut self.coarse_feet;
+        coarse.clear();
+        coarse.extend(self.feet.iter().step_by(stride).copied());
+        let mut best: Option<Fit> = None;
+        for (i, &candidate) in candidates[..count].iter().enumerate() {
+            // A candidate starting where an earlier one started adds nothing.
+            let repeat = candidates[..i].iter().any(|p| {
+                (p.xy() - candidate.xy()).norm() < 0.02
+                    && angle_difference(p.z, candidate.z).abs() < 0.005
+            });
+            if repeat {
+                continue;
+            }
+            let fit = solve::refine(g, posts, c.bearing_sigma_rad, coarse, candidate, 8);
+            if fit.state.iter().all(|v| v.is_finite()) && best.is_none_or(|b| fit.cost < b.cost) {
+                best = Some(fit);
+            }
+        }
+        let best = best.ok_or(LocalizeError::NoSolution("no candidate posture"))?;
+        let best = solve::refine(g, posts, c.bearing_sigma_rad, &self.feet, best.state, 4);
         if best.inliers < c.min_foot_points {
             return Err(LocalizeError::NoSolution(
                 "too few foot points fit the goal outline",
@@ -316,11 +334,8 @@ impl Localizer {
         }
         let dof = (fit.inliers + 2).saturating_sub(3).max(1) as f64;
         let scale = (fit.cost / dof).max(1.0);
-        let opponent_goal_seen = self
-            .seg
-            .stats
-            .iter()
-            .filter(|s| s.far_goal_rim_cells > 0)
+        let opponent_goal_seen = (0..self.grid.columns)
+            .filter(|&k| self.seg.rim_count(k, self.far_goal_class) > 0)
             .count()
             >= 2;
         Ok(Localization {

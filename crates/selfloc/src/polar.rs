@@ -24,6 +24,10 @@ pub(crate) struct PolarGrid {
     pub row_distance_m: Vec<f64>,
     /// dD/dρ at each row, metres per pixel.
     pub row_slope_m_per_px: Vec<f64>,
+    /// Leading rows of each column that repeat the previous column: near the
+    /// centre neighbouring columns are less than a pixel apart, so row j is sampled
+    /// only every s_j columns (s_j a power of two, at most 4).
+    repeated_rows: Vec<usize>,
 }
 
 impl PolarGrid {
@@ -52,11 +56,23 @@ impl PolarGrid {
         let row_slope_m_per_px = (0..rows)
             .map(|j| cal.metres_per_pixel_at(rho0 + j as f64).unwrap_or(f64::NAN))
             .collect();
+        let step = 2.0 * PI / columns as f64;
+        let stride = |j: usize| {
+            let arc = (rho0 + j as f64) * step;
+            [4usize, 2]
+                .into_iter()
+                .find(|&s| s as f64 * arc <= 1.0)
+                .unwrap_or(1)
+        };
+        let repeated_rows = (0..columns)
+            .map(|k| (0..rows).take_while(|&j| k % stride(j) != 0).count())
+            .collect();
         Self {
             columns,
             rows,
             rho0_px: rho0,
             offsets,
+            repeated_rows,
             row_distance_m,
             row_slope_m_per_px,
         }
@@ -91,19 +107,15 @@ impl PolarGrid {
 pub(crate) struct ColumnStats {
     /// Cells of the own goal's colour.
     pub goal_cells: u32,
-    /// First row of two consecutive goal cells (the goal's foot), if any.
-    pub first_goal_row: Option<u16>,
-    /// Black cells (robots, pole bases).
-    pub black_cells: u32,
-    /// First row of two consecutive black cells, if any.
-    pub first_black_row: Option<u16>,
-    /// Cells of the opponent goal's colour among the rim rows.
-    pub far_goal_rim_cells: u32,
 }
 
 /// Buffers of stages 1–2, reused across frames.
 #[derive(Clone, Debug)]
 pub(crate) struct Segmentation {
+    /// Rows per column.
+    rows: usize,
+    /// The goal colour of the last frame.
+    goal: ColourClass,
     /// Class of each cell, column-major.
     pub classes: Vec<ColourClass>,
     pub stats: Vec<ColumnStats>,
@@ -116,6 +128,8 @@ pub(crate) struct Segmentation {
 impl Segmentation {
     pub fn new(grid: &PolarGrid) -> Self {
         Self {
+            rows: grid.rows,
+            goal: ColourClass::Blue,
             classes: vec![ColourClass::Unknown; grid.columns * grid.rows],
             stats: vec![ColumnStats::default(); grid.columns],
             votes_ccw: vec![0; grid.columns],
@@ -131,47 +145,75 @@ impl Segmentation {
         table: &ColourTable,
         frame: RgbView<'_>,
         goal: ColourClass,
-        far_goal: ColourClass,
     ) -> u32 {
         let data = frame.data();
         let rows = grid.rows;
+        self.goal = goal;
+        // One tight pass: classify, and count goal cells per column. Everything
+        // else about a column is looked up on demand, for the few columns that
+        // need it.
         let mut total = 0;
-        for ((cells, offsets), stats) in self
-            .classes
-            .chunks_exact_mut(rows)
-            .zip(grid.offsets.chunks_exact(rows))
-            .zip(self.stats.iter_mut())
-        {
-            let mut s = ColumnStats::default();
-            let mut previous_goal = false;
-            let mut previous_black = false;
-            for (j, (cell, &off)) in cells.iter_mut().zip(offsets).enumerate() {
-                let class = match data.get(off as usize..off as usize + 3) {
+        for k in 0..grid.columns {
+            let col = k * rows;
+            let repeated = grid.repeated_rows[k];
+            if repeated > 0 {
+                self.classes
+                    .copy_within(col - rows..col - rows + repeated, col);
+            }
+            let mut goal_cells = self.classes[col..col + repeated]
+                .iter()
+                .filter(|&&c| c == goal)
+                .count() as u32;
+            let cells = &mut self.classes[col + repeated..col + rows];
+            for (cell, &off) in cells
+                .iter_mut()
+                .zip(&grid.offsets[col + repeated..col + rows])
+            {
+                let o = off as usize;
+                let class = match data.get(o..o + 3) {
                     Some(&[r, g, b]) => table.class(r, g, b),
                     _ => ColourClass::Unknown,
                 };
+                goal_cells += u32::from(class == goal);
                 *cell = class;
-                let is_goal = class == goal;
-                if is_goal {
-                    s.goal_cells += 1;
-                    if previous_goal && s.first_goal_row.is_none() {
-                        s.first_goal_row = Some((j - 1) as u16);
-                    }
-                } else if class == ColourClass::Black {
-                    s.black_cells += 1;
-                    if previous_black && s.first_black_row.is_none() {
-                        s.first_black_row = Some((j - 1) as u16);
-                    }
-                } else if class == far_goal && j + RIM_ROWS >= rows {
-                    s.far_goal_rim_cells += 1;
-                }
-                previous_goal = is_goal;
-                previous_black = class == ColourClass::Black;
             }
-            total += s.goal_cells;
-            *stats = s;
+            self.stats[k] = ColumnStats { goal_cells };
+            total += goal_cells;
         }
         total
+    }
+
+    fn column(&self, k: usize) -> &[ColourClass] {
+        self.classes
+            .get(k * self.rows..(k + 1) * self.rows)
+            .unwrap_or_default()
+    }
+
+    /// The goal's foot in column `k`: the first row of two goal cells.
+    pub fn first_goal_row(&self, k: usize) -> Option<u16> {
+        self.first_pair(k, self.goal)
+    }
+
+    /// First row of two consecutive cells of `class` in column `k`.
+    pub fn first_pair(&self, k: usize, class: ColourClass) -> Option<u16> {
+        self.column(k)
+            .windows(2)
+            .position(|w| w[0] == class && w[1] == class)
+            .map(|j| j as u16)
+    }
+
+    /// Cells of `class` in column `k`.
+    pub fn count(&self, k: usize, class: ColourClass) -> u32 {
+        self.column(k).iter().filter(|&&c| c == class).count() as u32
+    }
+
+    /// Cells of `class` among the rim rows of column `k`.
+    pub fn rim_count(&self, k: usize, class: ColourClass) -> u32 {
+        let col = self.column(k);
+        col[col.len().saturating_sub(RIM_ROWS)..]
+            .iter()
+            .filter(|&&c| c == class)
+            .count() as u32
     }
 
     /// Stage 1b + 2: the contour (goal cells whose angular neighbour is not goal)
@@ -201,9 +243,12 @@ impl Segmentation {
     }
 
     /// The class of cell (k, j).
-    pub fn class(&self, grid: &PolarGrid, k: usize, j: usize) -> ColourClass {
+    pub fn class(&self, k: usize, j: usize) -> ColourClass {
+        if j >= self.rows {
+            return ColourClass::Unknown;
+        }
         self.classes
-            .get(k * grid.rows + j)
+            .get(k * self.rows + j)
             .copied()
             .unwrap_or_default()
     }

@@ -106,9 +106,9 @@ fn is_occluder(
     k: usize,
     row_limit: Option<u16>,
 ) -> bool {
-    let s = &seg.stats[k];
-    s.black_cells >= config.min_occluder_cells
-        && s.first_black_row
+    seg.count(k, ColourClass::Black) >= config.min_occluder_cells
+        && seg
+            .first_pair(k, ColourClass::Black)
             .is_some_and(|b| row_limit.is_none_or(|limit| b + 3 < limit))
 }
 
@@ -117,7 +117,7 @@ fn is_occluder(
 fn foot_row(seg: &Segmentation, k: usize, inward: isize) -> Option<u16> {
     let n = seg.stats.len() as isize;
     (0..3)
-        .filter_map(|i| seg.stats[(k as isize + i * inward).rem_euclid(n) as usize].first_goal_row)
+        .filter_map(|i| seg.first_goal_row((k as isize + i * inward).rem_euclid(n) as usize))
         .min()
 }
 
@@ -236,11 +236,8 @@ fn floor_class(c: ColourClass) -> bool {
 
 /// Foot of column `k`: distance, if the goal there stands on visible floor.
 fn foot_distance(seg: &Segmentation, grid: &PolarGrid, k: usize) -> Option<(f64, f64)> {
-    let j0 = usize::from(seg.stats[k].first_goal_row?);
-    if j0 < 2
-        || !floor_class(seg.class(grid, k, j0 - 1))
-        || !floor_class(seg.class(grid, k, j0 - 2))
-    {
+    let j0 = usize::from(seg.first_goal_row(k)?);
+    if j0 < 2 || !floor_class(seg.class(k, j0 - 1)) || !floor_class(seg.class(k, j0 - 2)) {
         return None;
     }
     let row = j0 as f64 - 0.5;

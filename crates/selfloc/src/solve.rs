@@ -159,12 +159,13 @@ pub(crate) fn refine(
     bearing_sigma: f64,
     feet: &[FootPoint],
     start: State,
+    max_iterations: usize,
 ) -> Fit {
     const HUBER: f64 = 2.5;
     let mut x = start;
     let mut info = Matrix3::identity();
     let mut cost = f64::INFINITY;
-    for iteration in 0..12 {
+    for iteration in 0..max_iterations {
         let mut jtj = Matrix3::zeros();
         let mut jtr = Vector3::zeros();
         cost = 0.0;
