@@ -22,13 +22,20 @@ pub struct LocalizerConfig {
     pub bearing_sigma_rad: f64,
     /// Radial noise assumed for a foot point, pixels.
     pub foot_sigma_px: f64,
-    /// Foot points needed for a posture.
+    /// Foot points needed for a posture from two posts.
     pub min_foot_points: usize,
+    /// Foot points needed for a posture from one post (the other hidden).
+    pub min_foot_points_one_post: usize,
     /// Largest RMS of the inlying foot points' outline distances, each divided by
     /// its radial uncertainty.
     pub max_rms_normalized: f64,
+    /// The same limit when only one own post is visible.
+    pub max_rms_normalized_one_post: f64,
     /// Largest post bearing residual, radians.
     pub max_bearing_residual_rad: f64,
+    /// A posture whose position standard deviation (from its covariance) exceeds
+    /// this along either axis is rejected, metres.
+    pub max_position_sigma_m: f64,
     /// A posture this far outside the field is rejected, metres.
     pub max_outside_field_m: f64,
     /// A posture this far from a trusted odometry pose is rejected, metres.
@@ -47,8 +54,11 @@ impl Default for LocalizerConfig {
             bearing_sigma_rad: 0.005,
             foot_sigma_px: 0.6,
             min_foot_points: 6,
+            min_foot_points_one_post: 30,
             max_rms_normalized: 2.5,
+            max_rms_normalized_one_post: 2.0,
             max_bearing_residual_rad: 0.03,
+            max_position_sigma_m: 0.1,
             max_outside_field_m: 0.5,
             odometry_gate_m: 1.0,
         }
@@ -82,7 +92,12 @@ impl LocalizerConfig {
             ("bearing_sigma_rad", self.bearing_sigma_rad),
             ("foot_sigma_px", self.foot_sigma_px),
             ("max_rms_normalized", self.max_rms_normalized),
+            (
+                "max_rms_normalized_one_post",
+                self.max_rms_normalized_one_post,
+            ),
             ("max_bearing_residual_rad", self.max_bearing_residual_rad),
+            ("max_position_sigma_m", self.max_position_sigma_m),
             ("max_outside_field_m", self.max_outside_field_m),
             ("odometry_gate_m", self.odometry_gate_m),
         ];

@@ -81,6 +81,12 @@ pub enum LocalizeError {
         /// Allowed margin, metres.
         margin_m: f64,
     },
+    /// The posture's own uncertainty is too large to be of use.
+    #[error("posture too uncertain: position σ {sigma_m:.2} m")]
+    Uncertain {
+        /// Largest position standard deviation, metres.
+        sigma_m: f64,
+    },
     /// The posture disagrees with trusted odometry.
     #[error("posture {distance_m:.2} m from trusted odometry (gate {gate_m} m)")]
     OdometryDisagrees {
@@ -102,7 +108,9 @@ impl LocalizeError {
             Self::TooFewPosts(_) => Stage::Posts,
             Self::PostEndpointsApart { .. } => Stage::PostPositions,
             Self::NoSolution(_) => Stage::Posture,
-            Self::OutsideField { .. } | Self::OdometryDisagrees { .. } => Stage::Validation,
+            Self::OutsideField { .. } | Self::Uncertain { .. } | Self::OdometryDisagrees { .. } => {
+                Stage::Validation
+            }
         }
     }
 }

@@ -7,8 +7,8 @@ use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
 use crate::config::{ConfigError, LocalizerConfig};
 use crate::error::LocalizeError;
 use crate::polar::{PolarGrid, Segmentation};
-use crate::posts::{self, FootPoint, GoalExtent, Line, PostObservation};
-use crate::solve::{self, Fit, GoalModel, State};
+use crate::posts::{self, FootPoint, Line, PostObservation};
+use crate::solve::{self, Bearing, Fit, GoalModel, State};
 
 /// Foot points used to compare candidate postures.
 const COARSE_FEET: usize = 40;
@@ -31,8 +31,6 @@ pub struct Features {
     pub own_post_ranges: u8,
     /// Foot points of the own goal fitted to its outline.
     pub own_goal_foot_points: u16,
-    /// The opponent goal seen at the rim (reported, not yet used in the fit).
-    pub opponent_goal_seen: bool,
 }
 
 /// A posture with its uncertainty.
@@ -99,9 +97,9 @@ impl Trace<'_> {
     pub fn lines(&self) -> &[Line] {
         &self.localizer.lines
     }
-    /// The two posts chosen, if stage 3 got that far.
+    /// The posts chosen (clockwise end, counter-clockwise end), where found.
     #[must_use]
-    pub fn posts(&self) -> Option<[PostObservation; 2]> {
+    pub fn posts(&self) -> [Option<PostObservation>; 2] {
         self.localizer.posts
     }
     /// Foot points (robot frame, metres).
@@ -118,7 +116,6 @@ pub struct Localizer {
     field: Field,
     table: ColourTable,
     goal_class: ColourClass,
-    far_goal_class: ColourClass,
     goal: GoalModel,
     grid: PolarGrid,
     seg: Segmentation,
@@ -126,7 +123,7 @@ pub struct Localizer {
     runs: Vec<(usize, usize, u32)>,
     feet: Vec<FootPoint>,
     coarse_feet: Vec<FootPoint>,
-    posts: Option<[PostObservation; 2]>,
+    posts: [Option<PostObservation>; 2],
 }
 
 impl Localizer {
@@ -143,13 +140,12 @@ impl Localizer {
         let own = field.config().own_goal_colour;
         Ok(Self {
             goal_class: ColourClass::of_goal(own),
-            far_goal_class: ColourClass::of_goal(own.other()),
             goal: GoalModel::own(&field),
             lines: Vec::with_capacity(2 * grid.columns),
             runs: Vec::with_capacity(grid.columns),
             feet: Vec::with_capacity(grid.columns),
             coarse_feet: Vec::with_capacity(COARSE_FEET + 1),
-            posts: None,
+            posts: [None, None],
             config,
             calibration,
             field,
@@ -185,7 +181,7 @@ impl Localizer {
     ) -> Result<Localization, LocalizeError> {
         self.lines.clear();
         self.feet.clear();
-        self.posts = None;
+        self.posts = [None, None];
         let cal = &self.calibration;
         if frame.width() != cal.width_px() || frame.height() != cal.height_px() {
             return Err(LocalizeError::FrameSize {
@@ -212,65 +208,117 @@ impl Localizer {
         // Stage 4: post positions and foot points.
         let n = self.grid.columns;
         let last = (extent.start + extent.len - 1) % n;
-        let start = posts::post_observation(
-            &self.seg,
-            &self.grid,
-            &self.config,
-            &start_line,
-            extent.start,
-            1,
-        )?;
-        let end =
-            posts::post_observation(&self.seg, &self.grid, &self.config, &end_line, last, -1)?;
-        self.posts = Some([start, end]);
+        let start = start_line
+            .map(|l| {
+                posts::post_observation(&self.seg, &self.grid, &self.config, &l, extent.start, 1)
+            })
+            .transpose()?;
+        let end = end_line
+            .map(|l| posts::post_observation(&self.seg, &self.grid, &self.config, &l, last, -1))
+            .transpose()?;
+        self.posts = [start, end];
         posts::foot_points(&self.seg, &self.grid, &self.config, extent, &mut self.feet);
         // Stage 5: posture.
-        let fit = self.posture(&start, &end)?;
+        let (fit, used) = self.posture(start, end)?;
         // Stage 6: validation.
-        let localization = self.validate(fit, &start, &end, extent, odometry)?;
-        Ok(localization)
+        self.validate(fit, used, odometry)
+    }
+
+    /// Bearing observations of the own posts seen.
+    fn bearings(
+        &self,
+        start: Option<PostObservation>,
+        end: Option<PostObservation>,
+    ) -> ([Bearing; 2], usize) {
+        let mut out = [Bearing {
+            at: Point2::origin(),
+            bearing_rad: 0.0,
+            sigma_rad: 1.0,
+        }; 2];
+        let mut count = 0;
+        for (post, obs) in [(self.goal.start_post, start), (self.goal.end_post, end)] {
+            if let Some(o) = obs {
+                out[count] = Bearing {
+                    at: post,
+                    bearing_rad: o.bearing_rad,
+                    sigma_rad: self.config.bearing_sigma_rad,
+                };
+                count += 1;
+            }
+        }
+        (out, count)
     }
 
     fn posture(
         &mut self,
-        start: &PostObservation,
-        end: &PostObservation,
-    ) -> Result<Fit, LocalizeError> {
-        let c = &self.config;
-        if self.feet.len() < c.min_foot_points {
+        start: Option<PostObservation>,
+        end: Option<PostObservation>,
+    ) -> Result<(Fit, Features), LocalizeError> {
+        let c = self.config;
+        let one_post = start.is_none() || end.is_none();
+        let needed = if one_post {
+            c.min_foot_points_one_post
+        } else {
+            c.min_foot_points
+        };
+        if self.feet.len() < needed {
             return Err(LocalizeError::NoSolution("too few unoccluded foot points"));
         }
-        let g = &self.goal;
-        let mut candidates = [State::zeros(); 5];
-        let mut count = 0;
-        if let Some(s) = solve::two_range_candidate(g, start, end) {
-            candidates[0] = s;
-            count = 1;
-        }
-        count += solve::one_range_candidates(
-            g.start_post,
-            start,
-            g.end_post,
-            end.bearing_rad,
-            &mut candidates[count..count + 2],
-        );
-        count += solve::one_range_candidates(
-            g.end_post,
-            end,
-            g.start_post,
-            start.bearing_rad,
-            &mut candidates[count..count + 2],
-        );
-        let posts = [
-            (g.start_post, start.bearing_rad),
-            (g.end_post, end.bearing_rad),
-        ];
-        // Candidates are refined on an evenly thinned set of foot points (their
+        // Candidates are compared on an evenly thinned set of foot points (their
         // costs compare on equal terms); the winner is polished on all of them.
         let stride = self.feet.len().div_ceil(COARSE_FEET).max(1);
-        let coarse = &mut self.coarse_feet;
-        coarse.clear();
-        coarse.extend(self.feet.iter().step_by(stride).copied());
+        self.coarse_feet.clear();
+        self.coarse_feet
+            .extend(self.feet.iter().step_by(stride).copied());
+        let (bearings, nb) = self.bearings(start, end);
+        let bearings = &bearings[..nb];
+        let g = &self.goal;
+        let coarse = &self.coarse_feet;
+        let mut candidates = [State::zeros(); 5];
+        let mut count = 0;
+        match (start, end) {
+            (Some(s), Some(e)) => {
+                if let Some(x) = solve::two_range_candidate(g, &s, &e) {
+                    candidates[0] = x;
+                    count = 1;
+                }
+                count += solve::one_range_candidates(
+                    g.start_post,
+                    &s,
+                    g.end_post,
+                    e.bearing_rad,
+                    &mut candidates[count..count + 2],
+                );
+                count += solve::one_range_candidates(
+                    g.end_post,
+                    &e,
+                    g.start_post,
+                    s.bearing_rad,
+                    &mut candidates[count..count + 2],
+                );
+            }
+            (Some(s), None) => {
+                count = solve::one_post_candidates(
+                    g,
+                    g.start_post,
+                    &s,
+                    bearings,
+                    coarse,
+                    &mut candidates[..3],
+                );
+            }
+            (None, Some(e)) => {
+                count = solve::one_post_candidates(
+                    g,
+                    g.end_post,
+                    &e,
+                    bearings,
+                    coarse,
+                    &mut candidates[..3],
+                );
+            }
+            (None, None) => {}
+        }
         let mut best: Option<Fit> = None;
         for (i, &candidate) in candidates[..count].iter().enumerate() {
             // A candidate starting where an earlier one started adds nothing.
@@ -281,35 +329,44 @@ impl Localizer {
             if repeat {
                 continue;
             }
-            let fit = solve::refine(g, posts, c.bearing_sigma_rad, coarse, candidate, 8);
+            let fit = solve::refine(g, bearings, coarse, candidate, 8);
             if fit.state.iter().all(|v| v.is_finite()) && best.is_none_or(|b| fit.cost < b.cost) {
                 best = Some(fit);
             }
         }
         let best = best.ok_or(LocalizeError::NoSolution("no candidate posture"))?;
-        let best = solve::refine(g, posts, c.bearing_sigma_rad, &self.feet, best.state, 4);
-        if best.inliers < c.min_foot_points {
+        let best = solve::refine(g, bearings, &self.feet, best.state, 4);
+        if best.inliers < needed {
             return Err(LocalizeError::NoSolution(
                 "too few foot points fit the goal outline",
             ));
         }
-        if best.rms_normalized > c.max_rms_normalized {
+        let max_rms = if one_post {
+            c.max_rms_normalized_one_post
+        } else {
+            c.max_rms_normalized
+        };
+        if best.rms_normalized > max_rms {
             return Err(LocalizeError::NoSolution(
                 "foot points do not fit the goal outline",
             ));
         }
         if best.max_bearing_residual_rad > c.max_bearing_residual_rad {
-            return Err(LocalizeError::NoSolution("post bearings do not fit"));
+            return Err(LocalizeError::NoSolution("bearings do not fit"));
         }
-        Ok(best)
+        let features = Features {
+            own_post_bearings: u8::from(start.is_some()) + u8::from(end.is_some()),
+            own_post_ranges: u8::from(start.is_some_and(|p| p.range_m.is_some()))
+                + u8::from(end.is_some_and(|p| p.range_m.is_some())),
+            own_goal_foot_points: best.inliers.min(usize::from(u16::MAX)) as u16,
+        };
+        Ok((best, features))
     }
 
     fn validate(
         &self,
         fit: Fit,
-        start: &PostObservation,
-        end: &PostObservation,
-        _extent: GoalExtent,
+        features: Features,
         odometry: Option<Odometry>,
     ) -> Result<Localization, LocalizeError> {
         let c = &self.config;
@@ -333,22 +390,17 @@ impl Localizer {
             }
         }
         let dof = (fit.inliers + 2).saturating_sub(3).max(1) as f64;
-        let scale = (fit.cost / dof).max(1.0);
-        let opponent_goal_seen = (0..self.grid.columns)
-            .filter(|&k| self.seg.rim_count(k, self.far_goal_class) > 0)
-            .count()
-            >= 2;
+        let covariance = fit.information_inverse * (fit.cost / dof).max(1.0);
+        let sigma_m = covariance[(0, 0)].max(covariance[(1, 1)]).max(0.0).sqrt();
+        // NaN counts as too uncertain.
+        if sigma_m.is_nan() || sigma_m > c.max_position_sigma_m {
+            return Err(LocalizeError::Uncertain { sigma_m });
+        }
         Ok(Localization {
             pose,
-            covariance: fit.information_inverse * scale,
+            covariance,
             rms_residual_m: fit.rms_foot_m,
-            features: Features {
-                own_post_bearings: 2,
-                own_post_ranges: u8::from(start.range_m.is_some())
-                    + u8::from(end.range_m.is_some()),
-                own_goal_foot_points: fit.inliers.min(usize::from(u16::MAX)) as u16,
-                opponent_goal_seen,
-            },
+            features,
         })
     }
 }

@@ -8,9 +8,6 @@ use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
 /// Marks a grid cell that falls outside the image.
 const OUTSIDE: u32 = u32::MAX;
 
-/// Rows at the rim where the distant (opponent) goal is looked for.
-pub(crate) const RIM_ROWS: usize = 6;
-
 /// A polar grid of `columns` bearings × `rows` radii, one pixel apart radially.
 #[derive(Clone, Debug)]
 pub(crate) struct PolarGrid {
@@ -205,15 +202,6 @@ impl Segmentation {
     /// Cells of `class` in column `k`.
     pub fn count(&self, k: usize, class: ColourClass) -> u32 {
         self.column(k).iter().filter(|&&c| c == class).count() as u32
-    }
-
-    /// Cells of `class` among the rim rows of column `k`.
-    pub fn rim_count(&self, k: usize, class: ColourClass) -> u32 {
-        let col = self.column(k);
-        col[col.len().saturating_sub(RIM_ROWS)..]
-            .iter()
-            .filter(|&&c| c == class)
-            .count() as u32
     }
 
     /// Stage 1b + 2: the contour (goal cells whose angular neighbour is not goal)

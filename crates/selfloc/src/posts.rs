@@ -179,14 +179,15 @@ pub(crate) fn goal_extent(
     Ok(GoalExtent { start, len })
 }
 
-/// Stage 3b: the two post lines bounding `extent`: (start post, end post), the
-/// start being the clockwise end of the goal seen counter-clockwise.
+/// Stage 3b: the post lines bounding `extent`: (start post, end post), the start
+/// being the clockwise end of the goal seen counter-clockwise. A post hidden by an
+/// occluder, or without a line, is `None`; at least one must be found.
 pub(crate) fn pick_posts(
     seg: &Segmentation,
     config: &LocalizerConfig,
     lines: &[Line],
     extent: GoalExtent,
-) -> Result<(Line, Line), LocalizeError> {
+) -> Result<(Option<Line>, Option<Line>), LocalizeError> {
     let n = seg.stats.len();
     let start_boundary = (extent.start + n - 1) % n;
     let end_column = (extent.start + extent.len - 1) % n;
@@ -205,27 +206,38 @@ pub(crate) fn pick_posts(
             .max_by_key(|l| l.votes)
             .copied()
     };
-    let outside_start = start_boundary;
-    let outside_end = (end_column + 1) % n;
-    if is_occluder(seg, config, outside_start, foot_row(seg, extent.start, 1))
-        || is_occluder(seg, config, outside_end, foot_row(seg, end_column, -1))
-    {
-        return Err(LocalizeError::TooFewPosts(
-            "a post is hidden by an occluder",
-        ));
+    let start_hidden = is_occluder(seg, config, start_boundary, foot_row(seg, extent.start, 1));
+    let end_hidden = is_occluder(
+        seg,
+        config,
+        (end_column + 1) % n,
+        foot_row(seg, end_column, -1),
+    );
+    let start = if start_hidden {
+        None
+    } else {
+        pick(start_boundary, true)
+    };
+    let end = if end_hidden {
+        None
+    } else {
+        pick(end_boundary, false)
+    };
+    if let (Some(s), Some(e)) = (start, end) {
+        // The report's rule: at least one empty bin between the two chosen peaks.
+        let gap = (e.boundaries.0 + n - s.boundaries.1) % n;
+        if gap < 2 {
+            return Err(LocalizeError::TooFewPosts(
+                "the two peaks have no empty bin between them",
+            ));
+        }
     }
-    let start = pick(start_boundary, true).ok_or(LocalizeError::TooFewPosts(
-        "no line at the goal's clockwise edge",
-    ))?;
-    let end = pick(end_boundary, false).ok_or(LocalizeError::TooFewPosts(
-        "no line at the goal's counter-clockwise edge",
-    ))?;
-    // The report's rule: at least one empty bin between the two chosen peaks.
-    let gap = (end.boundaries.0 + n - start.boundaries.1) % n;
-    if gap < 2 {
-        return Err(LocalizeError::TooFewPosts(
-            "the two peaks have no empty bin between them",
-        ));
+    if start.is_none() && end.is_none() {
+        return Err(LocalizeError::TooFewPosts(if start_hidden || end_hidden {
+            "the posts are hidden by occluders"
+        } else {
+            "no line at either end of the goal"
+        }));
     }
     Ok((start, end))
 }

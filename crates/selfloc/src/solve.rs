@@ -153,10 +153,20 @@ fn outline_residual(goal: &GoalModel, w: Point2<World>) -> (f64, Vector2<World>)
 }
 
 /// Gauss–Newton with Huber weights from `start`.
+/// A landmark seen at a bearing.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Bearing {
+    /// Where it stands.
+    pub at: Point2<World>,
+    /// Robot-frame bearing measured, radians.
+    pub bearing_rad: f64,
+    /// Its uncertainty, radians.
+    pub sigma_rad: f64,
+}
+
 pub(crate) fn refine(
     goal: &GoalModel,
-    posts: [(Point2<World>, f64); 2],
-    bearing_sigma: f64,
+    bearings: &[Bearing],
     feet: &[FootPoint],
     start: State,
     max_iterations: usize,
@@ -187,11 +197,11 @@ pub(crate) fn refine(
                 2.0 * HUBER * z.abs() - HUBER * HUBER
             };
         };
-        for &(p, measured) in &posts {
-            let d = p - pos;
+        for b in bearings {
+            let d = b.at - pos;
             let q = d.dot(d);
-            let r = angle_difference(d.angle() - x.z, measured);
-            add(r, Vector3::new(d.y / q, -d.x / q, -1.0), bearing_sigma);
+            let r = angle_difference(d.angle() - x.z, b.bearing_rad);
+            add(r, Vector3::new(d.y / q, -d.x / q, -1.0), b.sigma_rad);
         }
         for f in feet {
             let w = Point2::new(x.x + c * f.x - s * f.y, x.y + s * f.x + c * f.y);
@@ -226,9 +236,9 @@ pub(crate) fn refine(
             inliers += 1;
         }
     }
-    let max_bearing = posts
+    let max_bearing = bearings
         .iter()
-        .map(|&(p, m)| angle_difference((p - pos).angle() - x.z, m).abs())
+        .map(|b| angle_difference((b.at - pos).angle() - x.z, b.bearing_rad).abs())
         .fold(0.0, f64::max);
     Fit {
         state: x,
@@ -247,4 +257,74 @@ pub(crate) fn refine(
         },
         max_bearing_residual_rad: max_bearing,
     }
+}
+
+/// Outline cost of a pose on `feet` (Huber, as in [`refine`]) plus bearings.
+pub(crate) fn cost(goal: &GoalModel, bearings: &[Bearing], feet: &[FootPoint], x: State) -> f64 {
+    const HUBER: f64 = 2.5;
+    let huber = |z: f64| {
+        if z.abs() <= HUBER {
+            z * z
+        } else {
+            2.0 * HUBER * z.abs() - HUBER * HUBER
+        }
+    };
+    let (s, c) = x.z.sin_cos();
+    let pos = Point2::<World>::new(x.x, x.y);
+    let mut total = 0.0;
+    for b in bearings {
+        total += huber(angle_difference((b.at - pos).angle() - x.z, b.bearing_rad) / b.sigma_rad);
+    }
+    for f in feet {
+        let w = Point2::new(x.x + c * f.x - s * f.y, x.y + s * f.x + c * f.y);
+        total += huber(outline_residual(goal, w).0 / f.sigma_m);
+    }
+    total
+}
+
+/// Candidates from one post's range and bearing alone: the robot lies on a circle
+/// around the post, one point per heading. The headings are scanned and the local
+/// minima of the cost kept (best first), up to `out.len()`.
+pub(crate) fn one_post_candidates(
+    goal: &GoalModel,
+    post: Point2<World>,
+    obs: &PostObservation,
+    bearings: &[Bearing],
+    feet: &[FootPoint],
+    out: &mut [State],
+) -> usize {
+    let Some(r) = obs.range_m else {
+        return 0;
+    };
+    const STEPS: usize = 90;
+    let state = |i: usize| {
+        let h = -std::f64::consts::PI + i as f64 * std::f64::consts::TAU / STEPS as f64;
+        let p = post - Vector2::from_angle(h + obs.bearing_rad) * r;
+        State::new(p.x, p.y, h)
+    };
+    let mut costs = [0.0; STEPS];
+    for (i, c) in costs.iter_mut().enumerate() {
+        *c = cost(goal, bearings, feet, state(i));
+    }
+    let mut found = 0;
+    // Local minima on the circle, best first (insertion into the small output).
+    let mut picked = [(f64::INFINITY, 0usize); 4];
+    for i in 0..STEPS {
+        let (prev, next) = (costs[(i + STEPS - 1) % STEPS], costs[(i + 1) % STEPS]);
+        if costs[i] <= prev
+            && costs[i] <= next
+            && let Some(slot) = picked.iter().position(|p| costs[i] < p.0)
+        {
+            let last = picked.len() - 1;
+            picked.copy_within(slot..last, slot + 1);
+            picked[slot] = (costs[i], i);
+        }
+    }
+    for &(c, i) in picked.iter().take(out.len()) {
+        if c.is_finite() {
+            out[found] = state(i);
+            found += 1;
+        }
+    }
+    found
 }

@@ -1,0 +1,83 @@
+//! `render-set OUT_DIR [--seed N] [--grid] [--random N] [--max-noise S] [--profile P]`:
+//! renders a test set (frames, manifest.csv, calibration.toml) reproducibly from a
+//! seed.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use omnirender::{CameraModel, MirrorProfile};
+use replay::testset::{SetSpec, generate};
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Profile {
+    /// ρ = 235·(1 − e^(−D/1.8)) px (the shipped frames).
+    Exponential,
+    /// ρ = 235·D/(D + 1.5) px.
+    Rational,
+}
+
+/// Render a test set for the self-localizer.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// Output directory.
+    out: PathBuf,
+    /// Seed of every random choice (poses, occluders, lighting, noise).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Include the report's grid plus goal-line and beside-the-post cases.
+    #[arg(long)]
+    grid: bool,
+    /// Random frames over the defensive area.
+    #[arg(long, default_value_t = 0)]
+    random: usize,
+    /// Most occluding robots per frame.
+    #[arg(long, default_value_t = 3)]
+    max_occluders: usize,
+    /// Largest Gaussian noise standard deviation, grey levels.
+    #[arg(long, default_value_t = 4.0)]
+    max_noise: f64,
+    /// Mirror profile.
+    #[arg(long, value_enum, default_value_t = Profile::Exponential)]
+    profile: Profile,
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let camera = match args.profile {
+        Profile::Exponential => CameraModel::default_2002(),
+        Profile::Rational => CameraModel::with_profile(MirrorProfile::Rational {
+            half_distance_m: 1.5,
+        }),
+    };
+    let spec = SetSpec {
+        seed: args.seed,
+        grid: args.grid,
+        random: args.random,
+        max_noise: args.max_noise,
+        max_occluders: args.max_occluders,
+        camera,
+    };
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let result = generate(&spec, &args.out, |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    });
+    bar.finish_and_clear();
+    match result {
+        Ok(n) => {
+            println!("{n} frames written to {}", args.out.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("render-set: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

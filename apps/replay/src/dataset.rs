@@ -1,0 +1,201 @@
+//! Loading a set: calibration, optional colours and field, manifest, frames.
+
+use std::path::{Path, PathBuf};
+
+use field::{Field, FieldConfig};
+use image::{DynamicImage, RgbImage};
+use omnivision::{Calibration, CalibrationError, ColourThresholds};
+
+use crate::manifest::{self, Entry, ManifestError};
+
+/// A loaded set.
+#[derive(Clone, Debug)]
+pub struct Dataset {
+    /// The directory.
+    pub dir: PathBuf,
+    /// Camera calibration.
+    pub calibration: Calibration,
+    /// Colour thresholds.
+    pub colours: ColourThresholds,
+    /// Field.
+    pub field: Field,
+    /// Frames.
+    pub entries: Vec<Entry>,
+}
+
+/// A set that cannot be used; each names its file and, where known, the line.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    /// A file cannot be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The calibration is invalid.
+    #[error("{path}{}: {source}", line.map(|l| format!(" line {l}")).unwrap_or_default())]
+    Calibration {
+        /// The file.
+        path: PathBuf,
+        /// The line of the offending setting, when it can be found.
+        line: Option<usize>,
+        /// Why (boxed: the TOML error is large).
+        source: Box<CalibrationError>,
+    },
+    /// The colour thresholds or field description are invalid.
+    #[error("{path}: {message}")]
+    Config {
+        /// The file.
+        path: PathBuf,
+        /// Why (the TOML parser names the line).
+        message: String,
+    },
+    /// The manifest is invalid.
+    #[error("{path}: {source}")]
+    Manifest {
+        /// The file.
+        path: PathBuf,
+        /// Why, with the line.
+        source: ManifestError,
+    },
+}
+
+/// A frame that cannot be localized; the run goes on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FrameError {
+    /// The file does not exist or cannot be read.
+    #[error("missing frame {0}")]
+    Missing(String),
+    /// The file does not decode.
+    #[error("corrupt frame {0}: {1}")]
+    Corrupt(String, String),
+    /// A grey-scale frame: no colours to classify.
+    #[error("grey-scale frame {0}")]
+    Greyscale(String),
+    /// Not 8-bit RGB.
+    #[error("frame {0} is not 8-bit RGB")]
+    NotRgb8(String),
+    /// Not the calibrated size.
+    #[error("frame {file} is {width}x{height}, calibration says {want_w}x{want_h}")]
+    WrongSize {
+        /// The file.
+        file: String,
+        /// Its width.
+        width: u32,
+        /// Its height.
+        height: u32,
+        /// Calibrated width.
+        want_w: u32,
+        /// Calibrated height.
+        want_h: u32,
+    },
+}
+
+fn read(path: &Path) -> Result<String, DatasetError> {
+    std::fs::read_to_string(path).map_err(|source| DatasetError::Io {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+/// The line of `text` that sets `name` (for errors that carry only the name).
+fn line_of(text: &str, name: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| l.trim_start().starts_with(name) && l.contains('='))
+        .map(|i| i + 1)
+}
+
+impl Dataset {
+    /// Loads the set in `dir`.
+    pub fn load(dir: &Path) -> Result<Self, DatasetError> {
+        let cal_path = dir.join("calibration.toml");
+        let cal_text = read(&cal_path)?;
+        let calibration = Calibration::from_toml_str(&cal_text).map_err(|source| {
+            let line = match &source {
+                CalibrationError::Invalid { name, .. } => line_of(&cal_text, name),
+                CalibrationError::TableNotFinite { line, .. }
+                | CalibrationError::TableNotMonotonic { line, .. } => *line,
+                CalibrationError::TableTooShort(_) => line_of(&cal_text, "radial_table"),
+                CalibrationError::Toml(_) => None, // the parser's message names it
+            };
+            DatasetError::Calibration {
+                path: cal_path.clone(),
+                line,
+                source: Box::new(source),
+            }
+        })?;
+        let colours_path = dir.join("colours.toml");
+        let colours = if colours_path.exists() {
+            let t: ColourThresholds =
+                toml::from_str(&read(&colours_path)?).map_err(|e| DatasetError::Config {
+                    path: colours_path.clone(),
+                    message: e.to_string(),
+                })?;
+            t.validate().map_err(|e| DatasetError::Config {
+                path: colours_path.clone(),
+                message: e.to_string(),
+            })?;
+            t
+        } else {
+            ColourThresholds::default()
+        };
+        let field_path = dir.join("field.toml");
+        let field = if field_path.exists() {
+            Field::from_toml_str(&read(&field_path)?).map_err(|e| DatasetError::Config {
+                path: field_path.clone(),
+                message: e.to_string(),
+            })?
+        } else {
+            Field::new(FieldConfig::msl_2002()).map_err(|e| DatasetError::Config {
+                path: field_path.clone(),
+                message: e.to_string(),
+            })?
+        };
+        let manifest_path = dir.join("manifest.csv");
+        let entries = manifest::read(read(&manifest_path)?.as_bytes()).map_err(|source| {
+            DatasetError::Manifest {
+                path: manifest_path.clone(),
+                source,
+            }
+        })?;
+        Ok(Self {
+            dir: dir.to_owned(),
+            calibration,
+            colours,
+            field,
+            entries,
+        })
+    }
+
+    /// Decodes one frame, checking it is 8-bit RGB of the calibrated size.
+    pub fn load_frame(&self, entry: &Entry) -> Result<RgbImage, FrameError> {
+        let path = self.dir.join(&entry.file);
+        let bytes = std::fs::read(&path).map_err(|_| FrameError::Missing(entry.file.clone()))?;
+        let decoded = image::load_from_memory(&bytes)
+            .map_err(|e| FrameError::Corrupt(entry.file.clone(), e.to_string()))?;
+        let rgb = match decoded {
+            DynamicImage::ImageRgb8(img) => img,
+            DynamicImage::ImageRgba8(_) => decoded.to_rgb8(),
+            DynamicImage::ImageLuma8(_)
+            | DynamicImage::ImageLumaA8(_)
+            | DynamicImage::ImageLuma16(_)
+            | DynamicImage::ImageLumaA16(_) => {
+                return Err(FrameError::Greyscale(entry.file.clone()));
+            }
+            _ => return Err(FrameError::NotRgb8(entry.file.clone())),
+        };
+        let (w, h) = (self.calibration.width_px(), self.calibration.height_px());
+        if rgb.width() != w || rgb.height() != h {
+            return Err(FrameError::WrongSize {
+                file: entry.file.clone(),
+                width: rgb.width(),
+                height: rgb.height(),
+                want_w: w,
+                want_h: h,
+            });
+        }
+        Ok(rgb)
+    }
+}

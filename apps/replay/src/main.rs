@@ -1,0 +1,151 @@
+//! `replay DIR [--out FILE.csv|.json] [--debug-images DIR] [--odometry-gate M]`:
+//! runs the self-localizer over a set of frames and prints a line per frame and a
+//! summary by region.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
+use replay::dataset::Dataset;
+use replay::report::{self, FrameRow, Status};
+use selfloc::LocalizerConfig;
+
+/// Replay the goal-post self-localizer over a directory of frames.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// Directory with calibration.toml, manifest.csv and the PNG frames.
+    dir: PathBuf,
+    /// Write every row to this file (.csv or .json).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the stage images of every frame into this directory.
+    #[arg(long)]
+    debug_images: Option<PathBuf>,
+    /// Reject a posture this far (metres) from trusted odometry.
+    #[arg(long)]
+    odometry_gate: Option<f64>,
+    /// Do not print a line per frame.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn write_rows(path: &PathBuf, rows: &[FrameRow]) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let file = std::fs::File::create(path).map_err(|e| err(&e))?;
+    if json {
+        serde_json::to_writer_pretty(file, rows).map_err(|e| err(&e))
+    } else {
+        let mut w = csv::Writer::from_writer(file);
+        for r in rows {
+            // Flatten the region enum to its name for CSV.
+            w.serialize(CsvRow::from(r)).map_err(|e| err(&e))?;
+        }
+        w.flush().map_err(|e| err(&e))
+    }
+}
+
+#[derive(serde::Serialize)]
+struct CsvRow<'a> {
+    frame: u64,
+    file: &'a str,
+    status: Status,
+    stage: Option<&'a str>,
+    message: Option<&'a str>,
+    region: Option<&'static str>,
+    x_m: Option<f64>,
+    y_m: Option<f64>,
+    heading_rad: Option<f64>,
+    sigma_x_m: Option<f64>,
+    sigma_y_m: Option<f64>,
+    sigma_heading_rad: Option<f64>,
+    foot_points: Option<u16>,
+    error_m: Option<f64>,
+    heading_error_rad: Option<f64>,
+    time_us: Option<f64>,
+}
+
+impl<'a> From<&'a FrameRow> for CsvRow<'a> {
+    fn from(r: &'a FrameRow) -> Self {
+        Self {
+            frame: r.frame,
+            file: &r.file,
+            status: r.status,
+            stage: r.stage.as_deref(),
+            message: r.message.as_deref(),
+            region: r.region.map(replay::region::Region::name),
+            x_m: r.x_m,
+            y_m: r.y_m,
+            heading_rad: r.heading_rad,
+            sigma_x_m: r.sigma_x_m,
+            sigma_y_m: r.sigma_y_m,
+            sigma_heading_rad: r.sigma_heading_rad,
+            foot_points: r.foot_points,
+            error_m: r.error_m,
+            heading_error_rad: r.heading_error_rad,
+            time_us: r.time_us,
+        }
+    }
+}
+
+fn run(args: &Args) -> Result<(), String> {
+    let set = Dataset::load(&args.dir).map_err(|e| e.to_string())?;
+    let mut config = LocalizerConfig::default();
+    if let Some(gate) = args.odometry_gate {
+        config.odometry_gate_m = gate;
+    }
+    if let Some(dir) = &args.debug_images {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    let bar = ProgressBar::new(set.entries.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut debug_error = None;
+    let rows = report::replay(&set, config, |row, frame| {
+        if !args.quiet {
+            // A hidden bar (output not a terminal) drops println; print directly.
+            if bar.is_hidden() {
+                println!("{}", row.line());
+            } else {
+                bar.println(row.line());
+            }
+        }
+        if let (Some(dir), Some((img, loc))) = (&args.debug_images, frame) {
+            let pose = match (row.x_m, row.y_m, row.heading_rad) {
+                (Some(x), Some(y), Some(h)) => Some(field::Pose2::from_xy_heading(x, y, h)),
+                _ => None,
+            };
+            if let Err(e) = replay::debug::write_stages(dir, row.frame, img, loc, &set.field, pose)
+            {
+                debug_error.get_or_insert(e.to_string());
+            }
+        }
+        bar.inc(1);
+    })?;
+    bar.finish_and_clear();
+    if let Some(e) = debug_error {
+        eprintln!("warning: some debug images were not written: {e}");
+    }
+    print!("{}", report::summary(&rows));
+    if let Some(out) = &args.out {
+        write_rows(out, &rows)?;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("replay: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

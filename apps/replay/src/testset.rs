@@ -1,0 +1,226 @@
+//! Rendered test sets: the report's grid in front of the goal, goal-line and
+//! beside-the-post cases, and random frames over the defensive area, all from a
+//! seed.
+
+use std::path::Path;
+
+use field::{Field, Goal, Point2, Pose2, World};
+use omnirender::{CameraModel, Lighting, OBSTACLE_RADIUS_M, Renderer, Scene};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::manifest::{self, ManifestRow};
+
+/// What to render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SetSpec {
+    /// Seed of everything random.
+    pub seed: u64,
+    /// Include the report's grid (goal-frame x −2.5…2.5, y 0…2.5, 0.5 m steps)
+    /// plus goal-line and beside-the-post cases.
+    pub grid: bool,
+    /// Random frames over goal-frame x ∈ [−2.5, 2.5], y ∈ [0, 3.5].
+    pub random: usize,
+    /// Most occluding robots per frame (0–3 drawn uniformly, capped here).
+    pub max_occluders: usize,
+    /// Largest noise standard deviation (grey levels); 0 renders noise-free.
+    pub max_noise: f64,
+    /// The camera.
+    pub camera: CameraModel,
+}
+
+/// A set that could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum TestsetError {
+    /// A file could not be written.
+    #[error("{0}: {1}")]
+    Io(String, String),
+    /// The renderer refused a scene.
+    #[error("scene {0}: {1}")]
+    Scene(usize, omnirender::SceneError),
+}
+
+/// One frame to render, goal frame.
+struct Shot {
+    robot: Pose2<Goal>,
+    obstacles: Vec<Point2<Goal>>,
+}
+
+fn robot_fits(p: Point2<Goal>, goal_half_width: f64) -> bool {
+    // The robot body (radius 0.25 m) must not cut a post or stand inside the goal.
+    let near_post = ((p.x.abs() - goal_half_width).abs() < 0.27) && p.y < 0.27;
+    p.y >= 0.0 && !near_post
+}
+
+fn occluders(
+    rng: &mut ChaCha8Rng,
+    robot: Point2<Goal>,
+    count: usize,
+    half_width: f64,
+) -> Vec<Point2<Goal>> {
+    let mut out: Vec<Point2<Goal>> = Vec::new();
+    for _ in 0..50 {
+        if out.len() == count {
+            break;
+        }
+        // Somewhere between the robot and the goal mouth, or beside the robot.
+        let target =
+            Point2::<Goal>::new(rng.random_range(-half_width - 0.5..half_width + 0.5), 0.0);
+        let t: f64 = rng.random_range(0.25..0.9);
+        let lateral: f64 = rng.random_range(-0.6..0.6);
+        let p = Point2::new(
+            robot.x + t * (target.x - robot.x) + lateral,
+            robot.y + t * (target.y - robot.y) + rng.random_range(-0.2..0.4),
+        );
+        let clear_of_robot = p.distance(robot) > 2.0 * OBSTACLE_RADIUS_M + 0.1;
+        let clear_of_others = out
+            .iter()
+            .all(|o| o.distance(p) > 2.0 * OBSTACLE_RADIUS_M + 0.05);
+        if p.y > OBSTACLE_RADIUS_M + 0.05 && clear_of_robot && clear_of_others {
+            out.push(p);
+        }
+    }
+    out
+}
+
+fn shots(spec: &SetSpec, rng: &mut ChaCha8Rng, half_width: f64) -> Vec<Shot> {
+    let mut shots = Vec::new();
+    let heading =
+        |rng: &mut ChaCha8Rng| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+    if spec.grid {
+        for yi in 0..=5 {
+            for xi in -5..=5 {
+                let p = Point2::new(f64::from(xi) * 0.5, f64::from(yi) * 0.5);
+                if !robot_fits(p, half_width) {
+                    continue;
+                }
+                // Every fourth frame clear, the rest with 1–3 robots (capped).
+                let n = (shots.len() % 4).min(spec.max_occluders);
+                let obstacles = occluders(rng, p, n, half_width);
+                shots.push(Shot {
+                    robot: Pose2::new(p, heading(rng)),
+                    obstacles,
+                });
+            }
+        }
+        // On the goal line facing the field and facing the goal (the 0/180° case).
+        for x in [-0.6, 0.0, 0.6] {
+            for h in [0.0, std::f64::consts::PI] {
+                shots.push(Shot {
+                    robot: Pose2::from_xy_heading(x, 0.05, h + rng.random_range(-0.2..0.2)),
+                    obstacles: vec![],
+                });
+            }
+        }
+        // Beside the posts, where the report took the back corner for the post.
+        for (x, y) in [
+            (1.4, 0.3),
+            (1.8, 0.5),
+            (-1.5, 0.35),
+            (-2.1, 0.6),
+            (2.4, 0.8),
+            (-2.4, 0.25),
+        ] {
+            shots.push(Shot {
+                robot: Pose2::new(Point2::new(x, y), heading(rng)),
+                obstacles: vec![],
+            });
+        }
+    }
+    let target = shots.len() + spec.random;
+    while shots.len() < target {
+        let p = Point2::new(rng.random_range(-2.5..2.5), rng.random_range(0.0..3.5));
+        if !robot_fits(p, half_width) {
+            continue;
+        }
+        let n = rng.random_range(0..=3usize).min(spec.max_occluders);
+        let obstacles = occluders(rng, p, n, half_width);
+        shots.push(Shot {
+            robot: Pose2::new(p, heading(rng)),
+            obstacles,
+        });
+    }
+    shots
+}
+
+fn lighting(rng: &mut ChaCha8Rng, max_noise: f64) -> Lighting {
+    Lighting {
+        gain: rng.random_range(0.7..1.3),
+        tint: [
+            rng.random_range(0.9..1.1),
+            rng.random_range(0.9..1.1),
+            rng.random_range(0.9..1.1),
+        ],
+        vignetting: rng.random_range(0.0..0.3),
+        blur_sigma_px: rng.random_range(0.0..0.8),
+        noise_sigma: if max_noise > 0.0 {
+            rng.random_range(0.0..max_noise)
+        } else {
+            0.0
+        },
+    }
+}
+
+fn io(path: &Path, e: impl std::fmt::Display) -> TestsetError {
+    TestsetError::Io(path.display().to_string(), e.to_string())
+}
+
+/// Renders the set into `dir` (created if needed): frames, `manifest.csv`,
+/// `calibration.toml`. `progress` is called after each frame with (done, total).
+pub fn generate(
+    spec: &SetSpec,
+    dir: &Path,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<usize, TestsetError> {
+    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+    let field = Field::default();
+    let g2w = field.goal_to_world();
+    let half_width = field.config().goal.width_m / 2.0;
+    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
+    let shots = shots(spec, &mut rng, half_width);
+    let renderer = Renderer::new(spec.camera);
+    let calibration = spec.camera.calibration().map_err(|e| io(dir, e))?;
+    let cal_path = dir.join("calibration.toml");
+    let text = calibration.to_toml_string().map_err(|e| io(&cal_path, e))?;
+    std::fs::write(&cal_path, text).map_err(|e| io(&cal_path, e))?;
+    let mut rows = Vec::with_capacity(shots.len());
+    for (i, shot) in shots.iter().enumerate() {
+        let truth: Pose2<World> = g2w.pose(shot.robot);
+        let scene = Scene {
+            field,
+            robot: truth,
+            obstacles: shot.obstacles.iter().map(|&p| g2w.point(p)).collect(),
+            ball: None,
+        };
+        let light = lighting(&mut rng, spec.max_noise);
+        let img = renderer
+            .render(&scene, &light, spec.seed.wrapping_add(i as u64))
+            .map_err(|e| TestsetError::Scene(i, e))?;
+        let file = format!("frame_{i:05}.png");
+        let path = dir.join(&file);
+        img.save(&path).map_err(|e| io(&path, e))?;
+        // Odometry a few centimetres and degrees off, trusted.
+        let odom = Pose2::<World>::from_xy_heading(
+            truth.position.x + rng.random_range(-0.05..0.05),
+            truth.position.y + rng.random_range(-0.05..0.05),
+            truth.heading() + rng.random_range(-0.03..0.03),
+        );
+        rows.push(ManifestRow {
+            frame: i as u64,
+            time_s: i as f64 * 0.04,
+            file,
+            odom_x_m: Some(odom.position.x),
+            odom_y_m: Some(odom.position.y),
+            odom_heading_rad: Some(odom.heading()),
+            odom_trusted: Some(true),
+            truth_x_m: Some(truth.position.x),
+            truth_y_m: Some(truth.position.y),
+            truth_heading_rad: Some(truth.heading()),
+        });
+        progress(i + 1, shots.len());
+    }
+    let manifest_path = dir.join("manifest.csv");
+    let file = std::fs::File::create(&manifest_path).map_err(|e| io(&manifest_path, e))?;
+    manifest::write(std::io::BufWriter::new(file), &rows).map_err(|e| io(&manifest_path, e))?;
+    Ok(rows.len())
+}
