@@ -1,0 +1,406 @@
+//! The [`Localizer`]: owns the buffers and runs the stages.
+
+use field::{Field, Point2, Pose2, World, angle_difference};
+use nalgebra::Matrix3;
+use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
+
+use crate::config::{ConfigError, LocalizerConfig};
+use crate::error::LocalizeError;
+use crate::polar::{PolarGrid, Segmentation};
+use crate::posts::{self, FootPoint, Line, PostObservation};
+use crate::solve::{self, Bearing, Fit, GoalModel, State};
+
+/// Foot points used to compare candidate postures.
+const COARSE_FEET: usize = 40;
+
+/// An odometry pose offered as a sanity gate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Odometry {
+    /// The odometry pose.
+    pub pose: Pose2<World>,
+    /// Whether it is trusted enough to reject a disagreeing posture.
+    pub trusted: bool,
+}
+
+/// Which features a posture rests on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Features {
+    /// Own-goal post bearings used (0–2).
+    pub own_post_bearings: u8,
+    /// Own-goal post ranges available to seed the solution (0–2).
+    pub own_post_ranges: u8,
+    /// Foot points of the own goal fitted to its outline.
+    pub own_goal_foot_points: u16,
+}
+
+/// A posture with its uncertainty.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Localization {
+    /// World-frame pose.
+    pub pose: Pose2<World>,
+    /// Covariance of (x m, y m, heading rad), from the fit's normal matrix scaled by
+    /// the residuals.
+    pub covariance: Matrix3<f64>,
+    /// RMS distance of the inlying foot points from the goal outline, metres.
+    pub rms_residual_m: f64,
+    /// Features used.
+    pub features: Features,
+}
+
+/// What the last frame produced at each stage, for debug images.
+#[derive(Clone, Copy, Debug)]
+pub struct Trace<'a> {
+    localizer: &'a Localizer,
+}
+
+impl Trace<'_> {
+    /// Polar columns and rows.
+    #[must_use]
+    pub fn grid_size(&self) -> (usize, usize) {
+        (self.localizer.grid.columns, self.localizer.grid.rows)
+    }
+    /// Robot-frame bearing of a column and radius (pixels) of a row.
+    #[must_use]
+    pub fn cell_polar(&self, column: usize, row: usize) -> (f64, f64) {
+        let g = &self.localizer.grid;
+        (
+            PolarGrid::bearing_of(g.columns, column),
+            g.rho0_px + row as f64,
+        )
+    }
+    /// The colour class of cell (column, row).
+    #[must_use]
+    pub fn class(&self, column: usize, row: usize) -> ColourClass {
+        let l = self.localizer;
+        l.seg.class(column, row)
+    }
+    /// True when cell (column, row) holds the own goal's colour.
+    #[must_use]
+    pub fn is_goal(&self, column: usize, row: usize) -> bool {
+        let l = self.localizer;
+        l.seg.class(column, row) == l.goal_class
+    }
+    /// True when cell (column, row) is on the contour (its counter-clockwise
+    /// neighbour differs in goal-ness).
+    #[must_use]
+    pub fn is_contour(&self, column: usize, row: usize) -> bool {
+        let n = self.localizer.grid.columns;
+        self.is_goal(column, row) != self.is_goal((column + 1) % n, row)
+    }
+    /// Hough votes per boundary (goal counter-clockwise, goal clockwise).
+    #[must_use]
+    pub fn votes(&self) -> (&[u32], &[u32]) {
+        (&self.localizer.seg.votes_ccw, &self.localizer.seg.votes_cw)
+    }
+    /// Lines found (post candidates).
+    #[must_use]
+    pub fn lines(&self) -> &[Line] {
+        &self.localizer.lines
+    }
+    /// The posts chosen (clockwise end, counter-clockwise end), where found.
+    #[must_use]
+    pub fn posts(&self) -> [Option<PostObservation>; 2] {
+        self.localizer.posts
+    }
+    /// Foot points (robot frame, metres).
+    pub fn foot_points(&self) -> impl Iterator<Item = Point2<field::Robot>> + '_ {
+        self.localizer.feet.iter().map(|f| Point2::new(f.x, f.y))
+    }
+}
+
+/// The self-localizer. Build once; call [`Localizer::localize`] per frame.
+#[derive(Clone, Debug)]
+pub struct Localizer {
+    config: LocalizerConfig,
+    calibration: Calibration,
+    field: Field,
+    table: ColourTable,
+    goal_class: ColourClass,
+    goal: GoalModel,
+    grid: PolarGrid,
+    seg: Segmentation,
+    lines: Vec<Line>,
+    runs: Vec<(usize, usize, u32)>,
+    feet: Vec<FootPoint>,
+    coarse_feet: Vec<FootPoint>,
+    posts: [Option<PostObservation>; 2],
+}
+
+impl Localizer {
+    /// A localizer for one camera and field. Allocates every buffer it will use.
+    pub fn new(
+        calibration: Calibration,
+        field: Field,
+        table: ColourTable,
+        config: LocalizerConfig,
+    ) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let grid = PolarGrid::new(&calibration, config.angle_bins);
+        let seg = Segmentation::new(&grid);
+        let own = field.config().own_goal_colour;
+        Ok(Self {
+            goal_class: ColourClass::of_goal(own),
+            goal: GoalModel::own(&field),
+            lines: Vec::with_capacity(2 * grid.columns),
+            runs: Vec::with_capacity(grid.columns),
+            feet: Vec::with_capacity(grid.columns),
+            coarse_feet: Vec::with_capacity(COARSE_FEET + 1),
+            posts: [None, None],
+            config,
+            calibration,
+            field,
+            table,
+            grid,
+            seg,
+        })
+    }
+
+    /// The calibration in use.
+    #[must_use]
+    pub const fn calibration(&self) -> &Calibration {
+        &self.calibration
+    }
+
+    /// The configuration in use.
+    #[must_use]
+    pub const fn config(&self) -> &LocalizerConfig {
+        &self.config
+    }
+
+    /// The last frame's intermediate results.
+    #[must_use]
+    pub const fn trace(&self) -> Trace<'_> {
+        Trace { localizer: self }
+    }
+
+    /// Localizes from one frame. `odometry`, when trusted, gates the result.
+    pub fn localize(
+        &mut self,
+        frame: RgbView<'_>,
+        odometry: Option<Odometry>,
+    ) -> Result<Localization, LocalizeError> {
+        self.lines.clear();
+        self.feet.clear();
+        self.posts = [None, None];
+        let cal = &self.calibration;
+        if frame.width() != cal.width_px() || frame.height() != cal.height_px() {
+            return Err(LocalizeError::FrameSize {
+                got_w: frame.width(),
+                got_h: frame.height(),
+                want_w: cal.width_px(),
+                want_h: cal.height_px(),
+            });
+        }
+        // Stage 1: segmentation and contour.
+        let goal_cells = self
+            .seg
+            .segment(&self.grid, &self.table, frame, self.goal_class);
+        let contour = self.seg.vote(&self.grid, self.goal_class);
+        if goal_cells == 0 || contour == 0 {
+            return Err(LocalizeError::NoContour);
+        }
+        // Stage 2: lines through the centre.
+        posts::detect_lines(&self.seg, &self.config, &self.grid, &mut self.lines)?;
+        // Stage 3: posts.
+        let extent = posts::goal_extent(&self.seg, &self.config, &mut self.runs)?;
+        let (start_line, end_line) =
+            posts::pick_posts(&self.seg, &self.config, &self.lines, extent)?;
+        // Stage 4: post positions and foot points.
+        let n = self.grid.columns;
+        let last = (extent.start + extent.len - 1) % n;
+        let start = start_line
+            .map(|l| {
+                posts::post_observation(&self.seg, &self.grid, &self.config, &l, extent.start, 1)
+            })
+            .transpose()?;
+        let end = end_line
+            .map(|l| posts::post_observation(&self.seg, &self.grid, &self.config, &l, last, -1))
+            .transpose()?;
+        self.posts = [start, end];
+        posts::foot_points(&self.seg, &self.grid, &self.config, extent, &mut self.feet);
+        // Stage 5: posture.
+        let (fit, used) = self.posture(start, end)?;
+        // Stage 6: validation.
+        self.validate(fit, used, odometry)
+    }
+
+    /// Bearing observations of the own posts seen.
+    fn bearings(
+        &self,
+        start: Option<PostObservation>,
+        end: Option<PostObservation>,
+    ) -> ([Bearing; 2], usize) {
+        let mut out = [Bearing {
+            at: Point2::origin(),
+            bearing_rad: 0.0,
+            sigma_rad: 1.0,
+        }; 2];
+        let mut count = 0;
+        for (post, obs) in [(self.goal.start_post, start), (self.goal.end_post, end)] {
+            if let Some(o) = obs {
+                out[count] = Bearing {
+                    at: post,
+                    bearing_rad: o.bearing_rad,
+                    sigma_rad: self.config.bearing_sigma_rad,
+                };
+                count += 1;
+            }
+        }
+        (out, count)
+    }
+
+    fn posture(
+        &mut self,
+        start: Option<PostObservation>,
+        end: Option<PostObservation>,
+    ) -> Result<(Fit, Features), LocalizeError> {
+        let c = self.config;
+        let one_post = start.is_none() || end.is_none();
+        let needed = if one_post {
+            c.min_foot_points_one_post
+        } else {
+            c.min_foot_points
+        };
+        if self.feet.len() < needed {
+            return Err(LocalizeError::NoSolution("too few unoccluded foot points"));
+        }
+        // Candidates are compared on an evenly thinned set of foot points (their
+        // costs compare on equal terms); the winner is polished on all of them.
+        let stride = self.feet.len().div_ceil(COARSE_FEET).max(1);
+        self.coarse_feet.clear();
+        self.coarse_feet
+            .extend(self.feet.iter().step_by(stride).copied());
+        let (bearings, nb) = self.bearings(start, end);
+        let bearings = &bearings[..nb];
+        let g = &self.goal;
+        let coarse = &self.coarse_feet;
+        let mut candidates = [State::zeros(); 5];
+        let mut count = 0;
+        match (start, end) {
+            (Some(s), Some(e)) => {
+                if let Some(x) = solve::two_range_candidate(g, &s, &e) {
+                    candidates[0] = x;
+                    count = 1;
+                }
+                count += solve::one_range_candidates(
+                    g.start_post,
+                    &s,
+                    g.end_post,
+                    e.bearing_rad,
+                    &mut candidates[count..count + 2],
+                );
+                count += solve::one_range_candidates(
+                    g.end_post,
+                    &e,
+                    g.start_post,
+                    s.bearing_rad,
+                    &mut candidates[count..count + 2],
+                );
+            }
+            (Some(s), None) => {
+                count = solve::one_post_candidates(
+                    g,
+                    g.start_post,
+                    &s,
+                    bearings,
+                    coarse,
+                    &mut candidates[..3],
+                );
+            }
+            (None, Some(e)) => {
+                count = solve::one_post_candidates(
+                    g,
+                    g.end_post,
+                    &e,
+                    bearings,
+                    coarse,
+                    &mut candidates[..3],
+                );
+            }
+            (None, None) => {}
+        }
+        let mut best: Option<Fit> = None;
+        for (i, &candidate) in candidates[..count].iter().enumerate() {
+            // A candidate starting where an earlier one started adds nothing.
+            let repeat = candidates[..i].iter().any(|p| {
+                (p.xy() - candidate.xy()).norm() < 0.02
+                    && angle_difference(p.z, candidate.z).abs() < 0.005
+            });
+            if repeat {
+                continue;
+            }
+            let fit = solve::refine(g, bearings, coarse, candidate, 8);
+            if fit.state.iter().all(|v| v.is_finite()) && best.is_none_or(|b| fit.cost < b.cost) {
+                best = Some(fit);
+            }
+        }
+        let best = best.ok_or(LocalizeError::NoSolution("no candidate posture"))?;
+        let best = solve::refine(g, bearings, &self.feet, best.state, 4);
+        if best.inliers < needed {
+            return Err(LocalizeError::NoSolution(
+                "too few foot points fit the goal outline",
+            ));
+        }
+        let max_rms = if one_post {
+            c.max_rms_normalized_one_post
+        } else {
+            c.max_rms_normalized
+        };
+        if best.rms_normalized > max_rms {
+            return Err(LocalizeError::NoSolution(
+                "foot points do not fit the goal outline",
+            ));
+        }
+        if best.max_bearing_residual_rad > c.max_bearing_residual_rad {
+            return Err(LocalizeError::NoSolution("bearings do not fit"));
+        }
+        let features = Features {
+            own_post_bearings: u8::from(start.is_some()) + u8::from(end.is_some()),
+            own_post_ranges: u8::from(start.is_some_and(|p| p.range_m.is_some()))
+                + u8::from(end.is_some_and(|p| p.range_m.is_some())),
+            own_goal_foot_points: best.inliers.min(usize::from(u16::MAX)) as u16,
+        };
+        Ok((best, features))
+    }
+
+    fn validate(
+        &self,
+        fit: Fit,
+        features: Features,
+        odometry: Option<Odometry>,
+    ) -> Result<Localization, LocalizeError> {
+        let c = &self.config;
+        let pose = Pose2::from_xy_heading(fit.state.x, fit.state.y, fit.state.z);
+        if !self
+            .field
+            .within_margin(pose.position, c.max_outside_field_m)
+        {
+            return Err(LocalizeError::OutsideField {
+                position: pose.position,
+                margin_m: c.max_outside_field_m,
+            });
+        }
+        if let Some(o) = odometry.filter(|o| o.trusted) {
+            let d = o.pose.position.distance(pose.position);
+            if d > c.odometry_gate_m {
+                return Err(LocalizeError::OdometryDisagrees {
+                    distance_m: d,
+                    gate_m: c.odometry_gate_m,
+                });
+            }
+        }
+        let dof = (fit.inliers + 2).saturating_sub(3).max(1) as f64;
+        let covariance = fit.information_inverse * (fit.cost / dof).max(1.0);
+        let sigma_m = covariance[(0, 0)].max(covariance[(1, 1)]).max(0.0).sqrt();
+        // NaN counts as too uncertain.
+        if sigma_m.is_nan() || sigma_m > c.max_position_sigma_m {
+            return Err(LocalizeError::Uncertain { sigma_m });
+        }
+        Ok(Localization {
+            pose,
+            covariance,
+            rms_residual_m: fit.rms_foot_m,
+            features,
+        })
+    }
+}
