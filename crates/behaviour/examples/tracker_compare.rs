@@ -4,7 +4,7 @@
 
 use behaviour::scenarios::{self, Noise, Run, Scenario, Visibility};
 use behaviour::tracker::TrackerKind;
-use behaviour::{Goalkeeper, GoalkeeperConfig, KickCommand, Preset};
+use behaviour::{Goalkeeper, GoalkeeperConfig, KickCommand, Predicate, Preset};
 use field::Field;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -135,6 +135,45 @@ fn main() {
         let vel = median(r.iter().filter_map(|x| velocity_rms(x, &s)).collect());
         let wrong: usize = r.iter().map(|x| wrong_sign(x, &s)).sum();
         println!("| {name} | {} | {} | {wrong} |", fmt(pos, 3), fmt(vel, 2));
+    }
+
+    println!("\n#### False shot alarms on a still ball 2.5 m out, σ = 5 cm, 10 % misses, 10 s\n");
+    println!(
+        "| tracker | frames with `ball_moving_towards_goal` (total) | frames with a valid ball (total) |\n| --- | --- | --- |"
+    );
+    let still = Scenario {
+        duration_s: 10.0,
+        detection_std_m: 0.05,
+        miss_probability: 0.1,
+        visibility: Visibility::Always,
+        ..scenarios::ball_lost(&field)
+    };
+    for (name, kind) in kinds {
+        let r = runs(kind, &still);
+        let alarms: usize = r
+            .iter()
+            .map(|x| {
+                x.frames
+                    .iter()
+                    .filter(|f| {
+                        f.output
+                            .trace
+                            .predicates
+                            .has(Predicate::BallMovingTowardsGoal)
+                    })
+                    .count()
+            })
+            .sum();
+        let valid: usize = r
+            .iter()
+            .map(|x| {
+                x.frames
+                    .iter()
+                    .filter(|f| f.output.trace.ball.is_valid())
+                    .count()
+            })
+            .sum();
+        println!("| {name} | {alarms} | {valid} |");
     }
 
     println!("\n#### Orange ghosts\n");
