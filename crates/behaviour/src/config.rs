@@ -42,6 +42,10 @@ pub struct Improvements {
     /// Intercept at the first point of the predicted path the keeper can reach in
     /// time under its speed and acceleration limits.
     pub feasible_intercept: bool,
+    /// The keeper must be there this long before the ball, s (0: the issue's
+    /// "reach in time"; the shot simulator measured no significant change for
+    /// 0.1–0.3 s).
+    pub feasible_margin_s: f64,
 }
 
 impl Improvements {
@@ -55,6 +59,7 @@ impl Improvements {
         latency_compensation: false,
         latency_s: 0.1,
         feasible_intercept: false,
+        feasible_margin_s: 0.0,
     };
 
     /// Everything on.
@@ -78,6 +83,7 @@ impl Improvements {
             });
         }
         check_non_negative("improvements.latency_s", self.latency_s)?;
+        check_non_negative("improvements.feasible_margin_s", self.feasible_margin_s)?;
         Ok(self)
     }
 }

@@ -631,6 +631,7 @@ impl Goalkeeper {
                     keeper,
                     keeper_twist.linear_mps,
                     self.config.tasks.block_reach_m,
+                    imp.feasible_margin_s,
                     &self.config.body,
                 )
             } else if imp.shortest_path_interception {

@@ -212,8 +212,9 @@ pub fn nearest_path_point(
     })
 }
 
-/// Among the path points before the goal line, the first the keeper reaches in
-/// time; if none, the one it misses by the least time.
+/// Among the path points before the goal line, the first the keeper reaches at
+/// least `margin_s` before the ball; if none, the one it misses by the least time.
+#[allow(clippy::too_many_arguments)]
 #[must_use]
 pub fn feasible_intercept(
     ball: Point2<Goal>,
@@ -222,12 +223,14 @@ pub fn feasible_intercept(
     keeper: Pose2<Goal>,
     keeper_speed_mps: f64,
     reach_m: f64,
+    margin_s: f64,
     body: &BodyConfig,
 ) -> Option<PathPoint> {
     let mut first: Option<PathPoint> = None;
     let mut best: Option<(f64, PathPoint)> = None;
     walk_path(ball, velocity, friction_mps2, 0.05, 3.0, |p| {
-        let slack = reach_time_s(keeper, keeper_speed_mps, p.position, reach_m, body) - p.time_s;
+        let slack =
+            reach_time_s(keeper, keeper_speed_mps, p.position, reach_m, body) + margin_s - p.time_s;
         if slack <= 0.0 {
             first = Some(p);
             return true;

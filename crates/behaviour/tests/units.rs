@@ -361,7 +361,7 @@ fn interception_points_lie_on_the_path() {
     let keeper = Pose2::<Goal>::from_xy_heading(0.0, 0.8, 0.0);
     let n = nearest_path_point(ball, v, keeper.position).unwrap();
     assert_abs_diff_eq!((n.position - keeper.position).dot(v), 0.0, epsilon = 1e-9);
-    let f = feasible_intercept(ball, v, 0.0, keeper, 0.0, 0.4, &b).unwrap();
+    let f = feasible_intercept(ball, v, 0.0, keeper, 0.0, 0.4, 0.0, &b).unwrap();
     let on_path = ball + v * f.time_s;
     assert!(on_path.distance(f.position) < 1e-9);
     assert!(
