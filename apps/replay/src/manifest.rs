@@ -30,6 +30,8 @@ pub struct ManifestRow {
     pub truth_y_m: Option<f64>,
     /// Ground-truth heading, radians.
     pub truth_heading_rad: Option<f64>,
+    /// Other robots in the scene, when known (rendered sets).
+    pub occluders: Option<u32>,
 }
 
 /// A frame entry, checked.
@@ -47,6 +49,8 @@ pub struct Entry {
     pub odometry: Option<(Pose2<World>, bool)>,
     /// Ground truth.
     pub truth: Option<Pose2<World>>,
+    /// Other robots in the scene, when known.
+    pub occluders: Option<u32>,
 }
 
 /// A manifest that cannot be read; every variant names the line.
@@ -146,6 +150,7 @@ pub fn read(input: impl Read) -> Result<Vec<Entry>, ManifestError> {
             file: row.file,
             odometry,
             truth,
+            occluders: row.occluders,
         });
     }
     Ok(entries)
@@ -165,7 +170,7 @@ pub fn write(output: impl Write, rows: &[ManifestRow]) -> Result<(), csv::Error>
 mod tests {
     use super::*;
 
-    const HEADER: &str = "frame,time_s,file,odom_x_m,odom_y_m,odom_heading_rad,odom_trusted,truth_x_m,truth_y_m,truth_heading_rad\n";
+    const HEADER: &str = "frame,time_s,file,odom_x_m,odom_y_m,odom_heading_rad,odom_trusted,truth_x_m,truth_y_m,truth_heading_rad,occluders\n";
 
     #[test]
     fn round_trip_and_optional_groups() {
@@ -181,6 +186,7 @@ mod tests {
                 truth_x_m: Some(-4.0),
                 truth_y_m: Some(0.4),
                 truth_heading_rad: Some(0.2),
+                occluders: Some(2),
             },
             ManifestRow {
                 frame: 1,
@@ -193,6 +199,7 @@ mod tests {
                 truth_x_m: None,
                 truth_y_m: None,
                 truth_heading_rad: None,
+                occluders: None,
             },
         ];
         let mut buf = Vec::new();
@@ -202,17 +209,18 @@ mod tests {
         assert_eq!(entries[0].line, 2);
         assert!(entries[0].odometry.unwrap().1);
         assert!(entries[1].truth.is_none());
+        assert_eq!(entries[0].occluders, Some(2));
     }
 
     #[test]
     fn errors_name_the_line() {
-        let text = format!("{HEADER}0,0.0,a.png,,,,,1,2,3\n1,0.1,b.png,1,,,,,,\n");
+        let text = format!("{HEADER}0,0.0,a.png,,,,,1,2,3,\n1,0.1,b.png,1,,,,,,,\n");
         let e = read(text.as_bytes()).unwrap_err().to_string();
         assert!(e.contains("line 3") && e.contains("odometry"), "{e}");
-        let text = format!("{HEADER}0,zero,a.png,,,,,,,\n");
+        let text = format!("{HEADER}0,zero,a.png,,,,,,,,\n");
         let e = read(text.as_bytes()).unwrap_err().to_string();
         assert!(e.contains("line 2"), "{e}");
-        let text = format!("{HEADER}0,0.0,a.png,,,,,nan,1,1\n");
+        let text = format!("{HEADER}0,0.0,a.png,,,,,nan,1,1,\n");
         assert!(
             read(text.as_bytes())
                 .unwrap_err()

@@ -39,6 +39,8 @@ pub struct FrameRow {
     pub message: Option<String>,
     /// Region of the ground truth.
     pub region: Option<Region>,
+    /// Other robots in the scene, when known.
+    pub occluders: Option<u32>,
     /// Estimated world x, metres.
     pub x_m: Option<f64>,
     /// Estimated world y, metres.
@@ -70,6 +72,7 @@ impl FrameRow {
             stage: None,
             message: None,
             region,
+            occluders: entry.occluders,
             x_m: None,
             y_m: None,
             heading_rad: None,
@@ -292,6 +295,12 @@ pub fn summary(rows: &[FrameRow]) -> String {
         let g = GroupStats::of(rows.iter().filter(|r| r.region == Some(region)));
         if g.frames > 0 {
             line(region.name(), &g);
+        }
+    }
+    for n in 0..=3 {
+        let g = GroupStats::of(rows.iter().filter(|r| r.occluders == Some(n)));
+        if g.frames > 0 {
+            line(&format!("{n} occluders"), &g);
         }
     }
     line("all", &all);

@@ -165,6 +165,25 @@ fn io(path: &Path, e: impl std::fmt::Display) -> TestsetError {
     TestsetError::Io(path.display().to_string(), e.to_string())
 }
 
+/// Writes a PNG with the strongest compression (the committed set is size-bound).
+fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), TestsetError> {
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    let file = std::fs::File::create(path).map_err(|e| io(path, e))?;
+    PngEncoder::new_with_quality(
+        std::io::BufWriter::new(file),
+        CompressionType::Best,
+        FilterType::Adaptive,
+    )
+    .write_image(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| io(path, e))
+}
+
 /// Renders the set into `dir` (created if needed): frames, `manifest.csv`,
 /// `calibration.toml`. `progress` is called after each frame with (done, total).
 pub fn generate(
@@ -198,7 +217,7 @@ pub fn generate(
             .map_err(|e| TestsetError::Scene(i, e))?;
         let file = format!("frame_{i:05}.png");
         let path = dir.join(&file);
-        img.save(&path).map_err(|e| io(&path, e))?;
+        save_png(&img, &path)?;
         // Odometry a few centimetres and degrees off, trusted.
         let odom = Pose2::<World>::from_xy_heading(
             truth.position.x + rng.random_range(-0.05..0.05),
@@ -216,6 +235,7 @@ pub fn generate(
             truth_x_m: Some(truth.position.x),
             truth_y_m: Some(truth.position.y),
             truth_heading_rad: Some(truth.heading()),
+            occluders: Some(shot.obstacles.len() as u32),
         });
         progress(i + 1, shots.len());
     }

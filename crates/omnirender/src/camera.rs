@@ -51,8 +51,9 @@ impl MirrorProfile {
             return f64::INFINITY;
         }
         let f = rho_px / rim_px;
+        // `+ 0.0` turns the −0.0 of ρ = 0 into 0.0.
         match *self {
-            Self::Exponential { scale_m } => -scale_m * (1.0 - f).ln(),
+            Self::Exponential { scale_m } => -scale_m * (1.0 - f).ln() + 0.0,
             Self::Rational { half_distance_m } => half_distance_m * f / (1.0 - f),
         }
     }

@@ -255,9 +255,30 @@ impl Calibration {
         Self::validate(config, Some(&lines))
     }
 
-    /// The calibration as a TOML document.
-    pub fn to_toml_string(&self) -> Result<String, toml::ser::Error> {
-        toml::to_string(&self.config)
+    /// The calibration as a TOML document, one radial table entry per line (so a
+    /// bad entry is named by its line). Floats print in their shortest exact form.
+    pub fn to_toml_string(&self) -> Result<String, std::fmt::Error> {
+        use std::fmt::Write as _;
+        let c = &self.config;
+        let mut s = String::new();
+        writeln!(s, "width_px = {}", c.width_px)?;
+        writeln!(s, "height_px = {}", c.height_px)?;
+        writeln!(s, "centre_u_px = {:?}", c.centre_u_px)?;
+        writeln!(s, "centre_v_px = {:?}", c.centre_v_px)?;
+        writeln!(s, "mirrored = {}", c.mirrored)?;
+        writeln!(s, "viewpoint_height_m = {:?}", c.viewpoint_height_m)?;
+        writeln!(s, "body_radius_px = {:?}", c.body_radius_px)?;
+        writeln!(s, "rim_radius_px = {:?}", c.rim_radius_px)?;
+        writeln!(
+            s,
+            "# [image radius px, floor distance m], both strictly increasing"
+        )?;
+        writeln!(s, "radial_table = [")?;
+        for [rho, d] in &c.radial_table {
+            writeln!(s, "    [{rho:?}, {d:?}],")?;
+        }
+        writeln!(s, "]")?;
+        Ok(s)
     }
 
     /// The validated settings.
@@ -490,6 +511,15 @@ mod tests {
         let low = c.point_to_pixel(Point2::new(1.0, 1.0), 0.0).unwrap();
         let high = c.point_to_pixel(Point2::new(1.0, 1.0), 0.3).unwrap();
         assert!(c.pixel_polar(high).0 > c.pixel_polar(low).0);
+    }
+
+    #[test]
+    fn toml_round_trip() {
+        let c = Calibration::new(test_config(true)).unwrap();
+        assert_eq!(
+            Calibration::from_toml_str(&c.to_toml_string().unwrap()).unwrap(),
+            c
+        );
     }
 
     #[test]

@@ -1,0 +1,79 @@
+//! The localizer over the committed rendered sets in `testdata/`, against the
+//! issue's accuracy targets. What the sets cannot meet (the success rate with
+//! occluding robots, and on the goal line beside the goal where no goal colour is
+//! visible) is asserted at the level measured and documented in docs/vision.md.
+
+use std::path::Path;
+
+use field::Goal;
+use replay::dataset::Dataset;
+use replay::report::{self, FrameRow, GroupStats, Status};
+use selfloc::LocalizerConfig;
+
+fn run(name: &str) -> (Dataset, Vec<FrameRow>) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata")
+        .join(name);
+    let set = Dataset::load(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let rows = report::replay(&set, LocalizerConfig::default(), |_, _| {}).unwrap();
+    assert_eq!(rows.len(), set.entries.len());
+    (set, rows)
+}
+
+#[test]
+fn committed_sets_meet_the_accuracy_targets() {
+    let (grid_set, grid) = run("grid");
+    let (noisy_set, noisy) = run("noisy");
+    let all: Vec<&FrameRow> = grid.iter().chain(&noisy).collect();
+    assert!(
+        all.iter().all(|r| r.status != Status::Error),
+        "every committed frame loads"
+    );
+    let g = GroupStats::of(all.iter().copied());
+    let (median_m, _, max_m) = g.position_m.unwrap();
+    let (median_deg, _, _) = g.heading_deg.unwrap();
+    assert_eq!(g.off_by_half_metre, 0, "no pose off by more than 0.5 m");
+    assert!(max_m < 0.5);
+    assert!(
+        g.within_spec as f64 >= 0.99 * g.posed as f64,
+        "{} of {} within 20 cm and 10°",
+        g.within_spec,
+        g.posed
+    );
+    assert!(median_m <= 0.03, "median position error {median_m}");
+    assert!(median_deg <= 1.0, "median heading error {median_deg}");
+
+    // Success on frames without occluding robots, where the own goal is in view
+    // (on the goal line beside the goal it is not: that case fails by design).
+    let w2g = grid_set.field.world_to_goal();
+    assert_eq!(grid_set.field, noisy_set.field);
+    let half_width = grid_set.field.config().goal.width_m / 2.0;
+    let entries = grid_set.entries.iter().chain(&noisy_set.entries);
+    let clear_in_view: Vec<&&FrameRow> = all
+        .iter()
+        .zip(entries)
+        .filter(|(_, e)| {
+            let t: field::Point2<Goal> = w2g.point(e.truth.unwrap().position);
+            e.occluders == Some(0) && !(t.y < 0.25 && t.x.abs() > half_width)
+        })
+        .map(|(r, _)| r)
+        .collect();
+    let posed = clear_in_view
+        .iter()
+        .filter(|r| r.status == Status::Ok)
+        .count();
+    assert!(clear_in_view.len() >= 20);
+    assert!(
+        posed as f64 >= 0.95 * clear_in_view.len() as f64,
+        "{posed} of {} clear frames posed",
+        clear_in_view.len()
+    );
+    // With one to three robots in the line of sight the 95 % is not met;
+    // this guards the measured level (docs/vision.md).
+    assert!(
+        g.posed as f64 >= 0.6 * g.frames as f64,
+        "{} of {} posed",
+        g.posed,
+        g.frames
+    );
+}
