@@ -25,6 +25,9 @@ pub struct SetSpec {
     pub max_occluders: usize,
     /// Largest noise standard deviation (grey levels); 0 renders noise-free.
     pub max_noise: f64,
+    /// Write a trusted odometry pose (truth a few centimetres and degrees off)
+    /// for every frame; without it the localizer is measured alone.
+    pub odometry: bool,
     /// The camera.
     pub camera: CameraModel,
 }
@@ -219,19 +222,21 @@ pub fn generate(
         let path = dir.join(&file);
         save_png(&img, &path)?;
         // Odometry a few centimetres and degrees off, trusted.
-        let odom = Pose2::<World>::from_xy_heading(
-            truth.position.x + rng.random_range(-0.05..0.05),
-            truth.position.y + rng.random_range(-0.05..0.05),
-            truth.heading() + rng.random_range(-0.03..0.03),
-        );
+        let odom = spec.odometry.then(|| {
+            Pose2::<World>::from_xy_heading(
+                truth.position.x + rng.random_range(-0.05..0.05),
+                truth.position.y + rng.random_range(-0.05..0.05),
+                truth.heading() + rng.random_range(-0.03..0.03),
+            )
+        });
         rows.push(ManifestRow {
             frame: i as u64,
             time_s: i as f64 * 0.04,
             file,
-            odom_x_m: Some(odom.position.x),
-            odom_y_m: Some(odom.position.y),
-            odom_heading_rad: Some(odom.heading()),
-            odom_trusted: Some(true),
+            odom_x_m: odom.map(|o| o.position.x),
+            odom_y_m: odom.map(|o| o.position.y),
+            odom_heading_rad: odom.map(|o| o.heading()),
+            odom_trusted: odom.map(|_| true),
             truth_x_m: Some(truth.position.x),
             truth_y_m: Some(truth.position.y),
             truth_heading_rad: Some(truth.heading()),

@@ -71,7 +71,7 @@ fn committed_sets_meet_the_accuracy_targets() {
     // With one to three robots in the line of sight the 95 % is not met;
     // this guards the measured level (docs/vision.md).
     assert!(
-        g.posed as f64 >= 0.6 * g.frames as f64,
+        g.posed as f64 >= 0.55 * g.frames as f64,
         "{} of {} posed",
         g.posed,
         g.frames

@@ -16,6 +16,8 @@ pub struct LocalizerConfig {
     pub min_occluder_cells: u32,
     /// Largest unexplained gap, in columns, joined inside one goal.
     pub max_gap_columns: usize,
+    /// White cells in a radial run that make a goal's outer wall (not a line).
+    pub min_outer_wall_cells: usize,
     /// Post positions from the two columns next to a post may differ by this much, metres.
     pub max_endpoint_spread_m: f64,
     /// Bearing noise assumed for a post, radians.
@@ -33,6 +35,9 @@ pub struct LocalizerConfig {
     pub max_rms_normalized_one_post: f64,
     /// Largest post bearing residual, radians.
     pub max_bearing_residual_rad: f64,
+    /// Smallest angle between the two posts' bearings, radians: a goal seen
+    /// edge-on gives no usable geometry.
+    pub min_post_separation_rad: f64,
     /// A posture whose position standard deviation (from its covariance) exceeds
     /// this along either axis is rejected, metres.
     pub max_position_sigma_m: f64,
@@ -50,15 +55,17 @@ impl Default for LocalizerConfig {
             min_goal_cells: 3,
             min_occluder_cells: 6,
             max_gap_columns: 2,
+            min_outer_wall_cells: 12,
             max_endpoint_spread_m: 0.5,
             bearing_sigma_rad: 0.005,
             foot_sigma_px: 0.6,
-            min_foot_points: 6,
-            min_foot_points_one_post: 30,
+            min_foot_points: 10,
+            min_foot_points_one_post: 40,
             max_rms_normalized: 2.5,
             max_rms_normalized_one_post: 2.0,
             max_bearing_residual_rad: 0.03,
             max_position_sigma_m: 0.1,
+            min_post_separation_rad: 0.14,
             max_outside_field_m: 0.5,
             odometry_gate_m: 1.0,
         }
@@ -98,6 +105,7 @@ impl LocalizerConfig {
             ),
             ("max_bearing_residual_rad", self.max_bearing_residual_rad),
             ("max_position_sigma_m", self.max_position_sigma_m),
+            ("min_post_separation_rad", self.min_post_separation_rad),
             ("max_outside_field_m", self.max_outside_field_m),
             ("odometry_gate_m", self.odometry_gate_m),
         ];

@@ -319,7 +319,7 @@ impl Localizer {
             }
             (None, None) => {}
         }
-        let mut best: Option<Fit> = None;
+        let mut fits = [None; 5];
         for (i, &candidate) in candidates[..count].iter().enumerate() {
             // A candidate starting where an earlier one started adds nothing.
             let repeat = candidates[..i].iter().any(|p| {
@@ -330,11 +330,16 @@ impl Localizer {
                 continue;
             }
             let fit = solve::refine(g, bearings, coarse, candidate, 8);
-            if fit.state.iter().all(|v| v.is_finite()) && best.is_none_or(|b| fit.cost < b.cost) {
-                best = Some(fit);
+            if fit.state.iter().all(|v| v.is_finite()) {
+                fits[i] = Some(fit);
             }
         }
-        let best = best.ok_or(LocalizeError::NoSolution("no candidate posture"))?;
+        let best = fits
+            .iter()
+            .flatten()
+            .min_by(|a, b| a.cost.total_cmp(&b.cost))
+            .copied()
+            .ok_or(LocalizeError::NoSolution("no candidate posture"))?;
         let best = solve::refine(g, bearings, &self.feet, best.state, 4);
         if best.inliers < needed {
             return Err(LocalizeError::NoSolution(

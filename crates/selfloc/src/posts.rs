@@ -281,8 +281,28 @@ pub(crate) fn foot_points(
     }
 }
 
+/// Foot of a tall white face (a goal's outer wall) in column `k`: a wall taller
+/// than the viewpoint images from its foot out to the horizon at the rim, so the
+/// white run must reach the last rows; a floor line seen lengthwise ends sooner.
+fn outer_wall_foot(seg: &Segmentation, grid: &PolarGrid, k: usize, min_run: usize) -> Option<f64> {
+    const RIM_SLACK: usize = 2; // blur with the black beyond the rim
+    let last = grid.rows.checked_sub(1 + RIM_SLACK)?;
+    let run = (0..=last)
+        .rev()
+        .take_while(|&j| seg.class(k, j) == ColourClass::White)
+        .count();
+    if run < min_run {
+        return None;
+    }
+    let d = grid.distance_at_row((last + 1 - run) as f64 - 0.5);
+    d.is_finite().then_some(d)
+}
+
 /// Stage 4b: a post's range: the nearest goal foot among the three columns just
 /// inside it (the edge column itself may be mixed); the two nearest must agree.
+/// Seen from beside the goal, the goal colour next to the near post is the back
+/// wall, farther than the post: there the post stands at the foot of the white
+/// outer side wall just outside the edge, and that foot is the range.
 pub(crate) fn post_observation(
     seg: &Segmentation,
     grid: &PolarGrid,
@@ -309,8 +329,13 @@ pub(crate) fn post_observation(
             spread_m: second - nearest,
         });
     }
+    let outside = (edge_column as isize - inward).rem_euclid(n) as usize;
+    let range = match outer_wall_foot(seg, grid, outside, config.min_outer_wall_cells) {
+        Some(wall) if wall < nearest => wall,
+        _ => nearest,
+    };
     Ok(PostObservation {
         bearing_rad: line.bearing_rad,
-        range_m: nearest.is_finite().then_some(nearest),
+        range_m: range.is_finite().then_some(range),
     })
 }

@@ -39,6 +39,9 @@ struct Args {
     /// Largest Gaussian noise standard deviation, grey levels.
     #[arg(long, default_value_t = 4.0)]
     max_noise: f64,
+    /// Write trusted odometry (truth ± 5 cm, ± 1.7°) for every frame.
+    #[arg(long)]
+    odometry: bool,
     /// Mirror profile.
     #[arg(long, value_enum, default_value_t = Profile::Exponential)]
     profile: Profile,
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         random: args.random,
         max_noise: args.max_noise,
         max_occluders: args.max_occluders,
+        odometry: args.odometry,
         camera,
     };
     let bar = ProgressBar::new(0);
