@@ -115,8 +115,9 @@ impl Dataset {
         let calibration = Calibration::from_toml_str(&cal_text).map_err(|source| {
             let line = match &source {
                 CalibrationError::Invalid { name, .. } => line_of(&cal_text, name),
-                CalibrationError::TableNotFinite { line, .. }
-                | CalibrationError::TableNotMonotonic { line, .. } => *line,
+                // These name their line themselves.
+                CalibrationError::TableNotFinite { .. }
+                | CalibrationError::TableNotMonotonic { .. } => None,
                 CalibrationError::TableTooShort(_) => line_of(&cal_text, "radial_table"),
                 CalibrationError::Toml(_) => None, // the parser's message names it
             };

@@ -144,6 +144,13 @@ fn typed_failures_and_gates() {
         rig.run(beside, &[], None).unwrap_err().stage(),
         Stage::Contour
     );
+    // 0.6 m beyond the side line: a pose is found but lies outside the field.
+    let outside = rig.truth(-3.1, 1.2, 0.5);
+    assert!(
+        matches!(rig.run(outside, &[], None), Err(LocalizeError::OutsideField { .. })),
+        "{:?}",
+        rig.run(outside, &[], None)
+    );
     // Trusted odometry 2 m away rejects the pose; untrusted does not.
     let truth = rig.truth(0.0, 1.0, 0.0);
     let far = Pose2::new(truth.position + field::Vector2::new(2.0, 0.0), 0.0);
