@@ -20,6 +20,9 @@ pub struct LocalizerConfig {
     pub min_outer_wall_cells: usize,
     /// Post positions from the two columns next to a post may differ by this much, metres.
     pub max_endpoint_spread_m: f64,
+    /// With one post, the first and last foot points must lie this far apart,
+    /// metres (more than the goal's depth).
+    pub min_foot_extent_one_post_m: f64,
     /// Bearing noise assumed for a post, radians.
     pub bearing_sigma_rad: f64,
     /// Radial noise assumed for a foot point, pixels.
@@ -60,7 +63,8 @@ impl Default for LocalizerConfig {
             bearing_sigma_rad: 0.005,
             foot_sigma_px: 0.6,
             min_foot_points: 10,
-            min_foot_points_one_post: 40,
+            min_foot_points_one_post: 20,
+            min_foot_extent_one_post_m: 0.6,
             max_rms_normalized: 2.5,
             max_rms_normalized_one_post: 2.0,
             max_bearing_residual_rad: 0.03,
@@ -96,6 +100,10 @@ impl LocalizerConfig {
         }
         let positive = [
             ("max_endpoint_spread_m", self.max_endpoint_spread_m),
+            (
+                "min_foot_extent_one_post_m",
+                self.min_foot_extent_one_post_m,
+            ),
             ("bearing_sigma_rad", self.bearing_sigma_rad),
             ("foot_sigma_px", self.foot_sigma_px),
             ("max_rms_normalized", self.max_rms_normalized),

@@ -264,6 +264,17 @@ impl Localizer {
         if self.feet.len() < needed {
             return Err(LocalizeError::NoSolution("too few unoccluded foot points"));
         }
+        // With one post, a short straight run of feet fits a side wall as well as
+        // the back wall; only a run longer than the goal's depth is unambiguous.
+        if one_post {
+            let (first, last) = (self.feet[0], self.feet[self.feet.len() - 1]);
+            let extent = (first.x - last.x).hypot(first.y - last.y);
+            if extent < c.min_foot_extent_one_post_m {
+                return Err(LocalizeError::NoSolution(
+                    "too little of the goal's foot seen beside one post",
+                ));
+            }
+        }
         // Candidates are compared on an evenly thinned set of foot points (their
         // costs compare on equal terms); the winner is polished on all of them.
         let stride = self.feet.len().div_ceil(COARSE_FEET).max(1);

@@ -147,7 +147,10 @@ fn typed_failures_and_gates() {
     // 0.6 m beyond the side line: a pose is found but lies outside the field.
     let outside = rig.truth(-3.1, 1.2, 0.5);
     assert!(
-        matches!(rig.run(outside, &[], None), Err(LocalizeError::OutsideField { .. })),
+        matches!(
+            rig.run(outside, &[], None),
+            Err(LocalizeError::OutsideField { .. })
+        ),
         "{:?}",
         rig.run(outside, &[], None)
     );
