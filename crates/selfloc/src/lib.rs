@@ -13,16 +13,19 @@
 //! 3. **Posts** ([`Stage::Posts`]): the goal's angular extent (goal-colour columns,
 //!    joined across gaps that an occluding robot explains) bounded by two lines,
 //!    with at least one empty histogram bin between them; the counter-clockwise
-//!    order of the two fixes which post is which, and so 0° versus 180°.
+//!    order of the two fixes which post is which, and so 0° versus 180°. A post
+//!    hidden by a robot is left out; one post is enough if enough of the goal's
+//!    foot is seen.
 //! 4. **Post positions** ([`Stage::PostPositions`]): the goal's foot (first goal
-//!    cell above floor cells) next to each post, through the radial table.
+//!    cell above floor cells) next to each post, through the radial table, or the
+//!    foot of the white outer wall just outside it when seen from beside the goal.
 //! 5. **Posture** ([`Stage::Posture`]): candidate poses from two ranges (law of
 //!    cosines) and from each single range with both bearings, each refined by
 //!    Gauss–Newton on the post bearings and on every unoccluded foot point of the
 //!    goal against the goal's U-shaped outline. The foot points, not the near
 //!    post's range, decide; so the back corner is never taken for a post.
-//! 6. **Validation** ([`Stage::Validation`]): at most 0.5 m outside the field, and
-//!    within a gate of a trusted odometry pose.
+//! 6. **Validation** ([`Stage::Validation`]): at most 0.5 m outside the field, a
+//!    small enough covariance, and within a gate of a trusted odometry pose.
 //!
 //! The [`Localizer`] owns every buffer; after construction a frame allocates
 //! nothing. Frames are borrowed ([`omnivision::RgbView`]).
