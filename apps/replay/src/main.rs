@@ -2,6 +2,7 @@
 //! runs the self-localizer over a set of frames and prints a line per frame and a
 //! summary by region.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -113,7 +114,8 @@ fn run(args: &Args) -> Result<(), String> {
         if !args.quiet {
             // A hidden bar (output not a terminal) drops println; print directly.
             if bar.is_hidden() {
-                println!("{}", row.line());
+                // A closed pipe (e.g. `| head`) is not an error worth a panic.
+                let _ = writeln!(std::io::stdout(), "{}", row.line());
             } else {
                 bar.println(row.line());
             }
@@ -134,7 +136,7 @@ fn run(args: &Args) -> Result<(), String> {
     if let Some(e) = debug_error {
         eprintln!("warning: some debug images were not written: {e}");
     }
-    print!("{}", report::summary(&rows));
+    let _ = write!(std::io::stdout(), "{}", report::summary(&rows));
     if let Some(out) = &args.out {
         write_rows(out, &rows)?;
     }

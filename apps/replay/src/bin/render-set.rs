@@ -2,6 +2,7 @@
 //! renders a test set (frames, manifest.csv, calibration.toml) reproducibly from a
 //! seed.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -76,7 +77,11 @@ fn main() -> ExitCode {
     bar.finish_and_clear();
     match result {
         Ok(n) => {
-            println!("{n} frames written to {}", args.out.display());
+            let _ = writeln!(
+                std::io::stdout(),
+                "{n} frames written to {}",
+                args.out.display()
+            );
             ExitCode::SUCCESS
         }
         Err(e) => {
