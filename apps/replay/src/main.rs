@@ -2,6 +2,7 @@
 //! runs the self-localizer over a set of frames and prints a line per frame and a
 //! summary by region.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -57,6 +58,7 @@ struct CsvRow<'a> {
     stage: Option<&'a str>,
     message: Option<&'a str>,
     region: Option<&'static str>,
+    occluders: Option<u32>,
     x_m: Option<f64>,
     y_m: Option<f64>,
     heading_rad: Option<f64>,
@@ -78,6 +80,7 @@ impl<'a> From<&'a FrameRow> for CsvRow<'a> {
             stage: r.stage.as_deref(),
             message: r.message.as_deref(),
             region: r.region.map(replay::region::Region::name),
+            occluders: r.occluders,
             x_m: r.x_m,
             y_m: r.y_m,
             heading_rad: r.heading_rad,
@@ -111,7 +114,8 @@ fn run(args: &Args) -> Result<(), String> {
         if !args.quiet {
             // A hidden bar (output not a terminal) drops println; print directly.
             if bar.is_hidden() {
-                println!("{}", row.line());
+                // A closed pipe (e.g. `| head`) is not an error worth a panic.
+                let _ = writeln!(std::io::stdout(), "{}", row.line());
             } else {
                 bar.println(row.line());
             }
@@ -132,7 +136,7 @@ fn run(args: &Args) -> Result<(), String> {
     if let Some(e) = debug_error {
         eprintln!("warning: some debug images were not written: {e}");
     }
-    print!("{}", report::summary(&rows));
+    let _ = write!(std::io::stdout(), "{}", report::summary(&rows));
     if let Some(out) = &args.out {
         write_rows(out, &rows)?;
     }

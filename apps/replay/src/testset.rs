@@ -25,6 +25,9 @@ pub struct SetSpec {
     pub max_occluders: usize,
     /// Largest noise standard deviation (grey levels); 0 renders noise-free.
     pub max_noise: f64,
+    /// Write a trusted odometry pose (truth a few centimetres and degrees off)
+    /// for every frame; without it the localizer is measured alone.
+    pub odometry: bool,
     /// The camera.
     pub camera: CameraModel,
 }
@@ -165,6 +168,25 @@ fn io(path: &Path, e: impl std::fmt::Display) -> TestsetError {
     TestsetError::Io(path.display().to_string(), e.to_string())
 }
 
+/// Writes a PNG with the strongest compression (the committed set is size-bound).
+fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), TestsetError> {
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    let file = std::fs::File::create(path).map_err(|e| io(path, e))?;
+    PngEncoder::new_with_quality(
+        std::io::BufWriter::new(file),
+        CompressionType::Best,
+        FilterType::Adaptive,
+    )
+    .write_image(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| io(path, e))
+}
+
 /// Renders the set into `dir` (created if needed): frames, `manifest.csv`,
 /// `calibration.toml`. `progress` is called after each frame with (done, total).
 pub fn generate(
@@ -198,24 +220,27 @@ pub fn generate(
             .map_err(|e| TestsetError::Scene(i, e))?;
         let file = format!("frame_{i:05}.png");
         let path = dir.join(&file);
-        img.save(&path).map_err(|e| io(&path, e))?;
+        save_png(&img, &path)?;
         // Odometry a few centimetres and degrees off, trusted.
-        let odom = Pose2::<World>::from_xy_heading(
-            truth.position.x + rng.random_range(-0.05..0.05),
-            truth.position.y + rng.random_range(-0.05..0.05),
-            truth.heading() + rng.random_range(-0.03..0.03),
-        );
+        let odom = spec.odometry.then(|| {
+            Pose2::<World>::from_xy_heading(
+                truth.position.x + rng.random_range(-0.05..0.05),
+                truth.position.y + rng.random_range(-0.05..0.05),
+                truth.heading() + rng.random_range(-0.03..0.03),
+            )
+        });
         rows.push(ManifestRow {
             frame: i as u64,
             time_s: i as f64 * 0.04,
             file,
-            odom_x_m: Some(odom.position.x),
-            odom_y_m: Some(odom.position.y),
-            odom_heading_rad: Some(odom.heading()),
-            odom_trusted: Some(true),
+            odom_x_m: odom.map(|o| o.position.x),
+            odom_y_m: odom.map(|o| o.position.y),
+            odom_heading_rad: odom.map(|o| o.heading()),
+            odom_trusted: odom.map(|_| true),
             truth_x_m: Some(truth.position.x),
             truth_y_m: Some(truth.position.y),
             truth_heading_rad: Some(truth.heading()),
+            occluders: Some(shot.obstacles.len() as u32),
         });
         progress(i + 1, shots.len());
     }

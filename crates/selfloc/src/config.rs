@@ -16,8 +16,13 @@ pub struct LocalizerConfig {
     pub min_occluder_cells: u32,
     /// Largest unexplained gap, in columns, joined inside one goal.
     pub max_gap_columns: usize,
+    /// White cells in a radial run that make a goal's outer wall (not a line).
+    pub min_outer_wall_cells: usize,
     /// Post positions from the two columns next to a post may differ by this much, metres.
     pub max_endpoint_spread_m: f64,
+    /// With one post, the first and last foot points must lie this far apart,
+    /// metres (more than the goal's depth).
+    pub min_foot_extent_one_post_m: f64,
     /// Bearing noise assumed for a post, radians.
     pub bearing_sigma_rad: f64,
     /// Radial noise assumed for a foot point, pixels.
@@ -33,6 +38,9 @@ pub struct LocalizerConfig {
     pub max_rms_normalized_one_post: f64,
     /// Largest post bearing residual, radians.
     pub max_bearing_residual_rad: f64,
+    /// Smallest angle between the two posts' bearings, radians: a goal seen
+    /// edge-on gives no usable geometry.
+    pub min_post_separation_rad: f64,
     /// A posture whose position standard deviation (from its covariance) exceeds
     /// this along either axis is rejected, metres.
     pub max_position_sigma_m: f64,
@@ -50,15 +58,18 @@ impl Default for LocalizerConfig {
             min_goal_cells: 3,
             min_occluder_cells: 6,
             max_gap_columns: 2,
+            min_outer_wall_cells: 12,
             max_endpoint_spread_m: 0.5,
             bearing_sigma_rad: 0.005,
             foot_sigma_px: 0.6,
-            min_foot_points: 6,
-            min_foot_points_one_post: 30,
+            min_foot_points: 10,
+            min_foot_points_one_post: 20,
+            min_foot_extent_one_post_m: 0.6,
             max_rms_normalized: 2.5,
             max_rms_normalized_one_post: 2.0,
             max_bearing_residual_rad: 0.03,
             max_position_sigma_m: 0.1,
+            min_post_separation_rad: 0.14,
             max_outside_field_m: 0.5,
             odometry_gate_m: 1.0,
         }
@@ -89,6 +100,10 @@ impl LocalizerConfig {
         }
         let positive = [
             ("max_endpoint_spread_m", self.max_endpoint_spread_m),
+            (
+                "min_foot_extent_one_post_m",
+                self.min_foot_extent_one_post_m,
+            ),
             ("bearing_sigma_rad", self.bearing_sigma_rad),
             ("foot_sigma_px", self.foot_sigma_px),
             ("max_rms_normalized", self.max_rms_normalized),
@@ -98,6 +113,7 @@ impl LocalizerConfig {
             ),
             ("max_bearing_residual_rad", self.max_bearing_residual_rad),
             ("max_position_sigma_m", self.max_position_sigma_m),
+            ("min_post_separation_rad", self.min_post_separation_rad),
             ("max_outside_field_m", self.max_outside_field_m),
             ("odometry_gate_m", self.odometry_gate_m),
         ];

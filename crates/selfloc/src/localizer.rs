@@ -264,6 +264,17 @@ impl Localizer {
         if self.feet.len() < needed {
             return Err(LocalizeError::NoSolution("too few unoccluded foot points"));
         }
+        // With one post, a short straight run of feet fits a side wall as well as
+        // the back wall; only a run longer than the goal's depth is unambiguous.
+        if one_post {
+            let (first, last) = (self.feet[0], self.feet[self.feet.len() - 1]);
+            let extent = (first.x - last.x).hypot(first.y - last.y);
+            if extent < c.min_foot_extent_one_post_m {
+                return Err(LocalizeError::NoSolution(
+                    "too little of the goal's foot seen beside one post",
+                ));
+            }
+        }
         // Candidates are compared on an evenly thinned set of foot points (their
         // costs compare on equal terms); the winner is polished on all of them.
         let stride = self.feet.len().div_ceil(COARSE_FEET).max(1);
@@ -319,7 +330,7 @@ impl Localizer {
             }
             (None, None) => {}
         }
-        let mut best: Option<Fit> = None;
+        let mut fits = [None; 5];
         for (i, &candidate) in candidates[..count].iter().enumerate() {
             // A candidate starting where an earlier one started adds nothing.
             let repeat = candidates[..i].iter().any(|p| {
@@ -330,11 +341,16 @@ impl Localizer {
                 continue;
             }
             let fit = solve::refine(g, bearings, coarse, candidate, 8);
-            if fit.state.iter().all(|v| v.is_finite()) && best.is_none_or(|b| fit.cost < b.cost) {
-                best = Some(fit);
+            if fit.state.iter().all(|v| v.is_finite()) {
+                fits[i] = Some(fit);
             }
         }
-        let best = best.ok_or(LocalizeError::NoSolution("no candidate posture"))?;
+        let best = fits
+            .iter()
+            .flatten()
+            .min_by(|a, b| a.cost.total_cmp(&b.cost))
+            .copied()
+            .ok_or(LocalizeError::NoSolution("no candidate posture"))?;
         let best = solve::refine(g, bearings, &self.feet, best.state, 4);
         if best.inliers < needed {
             return Err(LocalizeError::NoSolution(

@@ -2,6 +2,7 @@
 //! renders a test set (frames, manifest.csv, calibration.toml) reproducibly from a
 //! seed.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -39,6 +40,9 @@ struct Args {
     /// Largest Gaussian noise standard deviation, grey levels.
     #[arg(long, default_value_t = 4.0)]
     max_noise: f64,
+    /// Write trusted odometry (truth ± 5 cm, ± 1.7°) for every frame.
+    #[arg(long)]
+    odometry: bool,
     /// Mirror profile.
     #[arg(long, value_enum, default_value_t = Profile::Exponential)]
     profile: Profile,
@@ -58,6 +62,7 @@ fn main() -> ExitCode {
         random: args.random,
         max_noise: args.max_noise,
         max_occluders: args.max_occluders,
+        odometry: args.odometry,
         camera,
     };
     let bar = ProgressBar::new(0);
@@ -72,7 +77,11 @@ fn main() -> ExitCode {
     bar.finish_and_clear();
     match result {
         Ok(n) => {
-            println!("{n} frames written to {}", args.out.display());
+            let _ = writeln!(
+                std::io::stdout(),
+                "{n} frames written to {}",
+                args.out.display()
+            );
             ExitCode::SUCCESS
         }
         Err(e) => {
