@@ -107,10 +107,7 @@ pub struct Experiment {
 impl Experiment {
     /// Validates the configuration and builds the simulator.
     pub fn new(config: ExperimentConfig) -> Result<Self, SimError> {
-        let keeper = config.keeper.validate().map_err(|_| SimError::Config {
-            name: "keeper",
-            reason: "invalid behaviour configuration",
-        })?;
+        let keeper = config.keeper.validate()?;
         let field = keeper.field;
         let fc = field.config();
         let (plant, sensing, body) = match config.model {
@@ -200,10 +197,7 @@ impl Experiment {
     pub fn run_shot(&self, shot: &Shot, index: u64) -> Result<ShotRecord, SimError> {
         let k = &self.config.keeper;
         let start = start_on_arc(shot, k.arc.radius_m, -k.arc.kicker.mount_rad());
-        let mut brain = BehaviourBrain::new(*k).map_err(|_| SimError::Config {
-            name: "keeper",
-            reason: "invalid behaviour configuration",
-        })?;
+        let mut brain = BehaviourBrain::new(*k)?;
         let result = simulate_shot(
             &self.setup,
             &mut brain,

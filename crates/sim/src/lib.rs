@@ -42,4 +42,7 @@ pub enum SimError {
         /// What is wrong.
         reason: &'static str,
     },
+    /// The keeper's behaviour configuration is invalid.
+    #[error("keeper: {0}")]
+    Keeper(#[from] behaviour::BehaviourError),
 }

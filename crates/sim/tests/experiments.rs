@@ -100,3 +100,14 @@ fn deterministic_across_thread_counts() {
     assert_eq!(one, run(3));
     assert!(one.iter().any(|r| r.result.outcome == sim::Outcome::Save));
 }
+
+/// A bad keeper setting is reported with its name, not swallowed.
+#[test]
+fn bad_keeper_configuration_is_named() {
+    let mut keeper = GoalkeeperConfig::preset(Preset::Ours);
+    keeper.arc.radius_m = -1.0;
+    let err = Experiment::new(ExperimentConfig::scout_model(keeper))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("radius_m"), "{err}");
+}
