@@ -184,6 +184,21 @@ impl Experiment {
         &self.config
     }
 
+    /// The simulator built from the configuration: ball model, plant, contact,
+    /// sensing, step and time limit. Shared so another driver of the same shots
+    /// uses exactly the same physics.
+    #[must_use]
+    pub const fn setup(&self) -> &SimSetup {
+        &self.setup
+    }
+
+    /// The keeper's start for `shot` in [`Self::run_shot`]: on the arc, kicker outward.
+    #[must_use]
+    pub fn keeper_start(&self, shot: &Shot) -> field::Pose2<field::Goal> {
+        let k = &self.config.keeper;
+        start_on_arc(shot, k.arc.radius_m, -k.arc.kicker.mount_rad())
+    }
+
     /// The earliest time the keeper's sensing can know a shot, s.
     #[must_use]
     pub const fn knowledge_s(&self) -> f64 {
@@ -193,7 +208,7 @@ impl Experiment {
     /// Runs shot number `index` of a set (its random stream depends on the index only).
     pub fn run_shot(&self, shot: &Shot, index: u64) -> Result<ShotRecord, SimError> {
         let k = &self.config.keeper;
-        let start = start_on_arc(shot, k.arc.radius_m, -k.arc.kicker.mount_rad());
+        let start = self.keeper_start(shot);
         let mut brain = BehaviourBrain::new(*k).map_err(|_| SimError::Config {
             name: "keeper",
             reason: "invalid behaviour configuration",
@@ -246,8 +261,11 @@ fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
     }
 }
 
-/// SplitMix64 of (seed, index): independent, reproducible per-shot streams.
-fn shot_seed(seed: u64, index: u64) -> u64 {
+/// SplitMix64 of (seed, index): independent, reproducible per-shot streams. Public
+/// so that another driver of the same shots (the goalkeeper's simulated backend)
+/// draws the same frame phase and noise as [`Experiment::run_shot`].
+#[must_use]
+pub fn shot_seed(seed: u64, index: u64) -> u64 {
     let mut z = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);

@@ -18,14 +18,16 @@ pub mod sweep;
 pub use ball::{BallEvent, BallModel, BallState};
 pub use body::BodyShape;
 pub use contact::{Contact, ContactModel};
-pub use experiment::{Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, wilson_95};
+pub use experiment::{
+    Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, shot_seed, wilson_95,
+};
 pub use keeper::BehaviourBrain;
 pub use oracle::{OracleKeeper, reach_time_s};
 pub use plant::{KeeperPlant, PlantModel, ScoutDynamics};
 pub use sensing::{CameraConfig, Measurement, Sensing, Sensor};
 pub use shots::{GridConfig, MonteCarloConfig, Shot};
 pub use simulate::{
-    Brain, Observation, Outcome, ShotResult, SimSetup, simulate_shot, start_on_arc,
+    Brain, Observation, Outcome, ShotResult, ShotRun, SimSetup, simulate_shot, start_on_arc,
 };
 pub use sweep::{
     Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,

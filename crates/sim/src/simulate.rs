@@ -90,6 +90,180 @@ pub fn start_on_arc(shot: &Shot, radius_m: f64, alpha_star_rad: f64) -> Pose2<Go
     )
 }
 
+/// One shot in progress, stepped by its driver: [`simulate_shot`] here, or a robot
+/// backend that runs the same shots through the goalkeeper binary's control cycle.
+/// It holds the moving state only; every call takes the fixed [`SimSetup`].
+///
+/// Per physics step the driver calls [`Self::poll`] (a measurement delivered at
+/// this step's start, to run a control cycle on) and then [`Self::step`] with the
+/// command held over the step.
+#[derive(Debug)]
+pub struct ShotRun {
+    ball: BallState,
+    plant: KeeperPlant,
+    sensor: Sensor,
+    step: usize,
+    steps: usize,
+    placed_ball: bool,
+}
+
+impl ShotRun {
+    /// `shot` starting now, the keeper at rest at `keeper_start`, frame phase and
+    /// noise from `seed`.
+    #[must_use]
+    pub fn new(setup: &SimSetup, shot: &Shot, keeper_start: Pose2<Goal>, seed: u64) -> Self {
+        Self {
+            ball: BallState {
+                position: shot.start,
+                velocity: shot.velocity(),
+            },
+            plant: KeeperPlant::at_rest(keeper_start, setup.plant),
+            sensor: Sensor::new(setup.sensing, seed),
+            step: 0,
+            steps: (setup.max_time_s / setup.dt_s).ceil() as usize,
+            placed_ball: false,
+        }
+    }
+
+    /// A ball lying still at `ball` and no time limit: the keeper moves, is
+    /// seen and sees, but the run never ends (for tests of the keeper alone).
+    #[must_use]
+    pub fn placed_ball(
+        setup: &SimSetup,
+        ball: Point2<Goal>,
+        keeper_start: Pose2<Goal>,
+        seed: u64,
+    ) -> Self {
+        Self {
+            ball: BallState {
+                position: ball,
+                velocity: Vector2::zeros(),
+            },
+            plant: KeeperPlant::at_rest(keeper_start, setup.plant),
+            sensor: Sensor::new(setup.sensing, seed),
+            step: 0,
+            steps: usize::MAX,
+            placed_ball: true,
+        }
+    }
+
+    /// Time since the shot started, s.
+    #[must_use]
+    pub fn time_s(&self, setup: &SimSetup) -> f64 {
+        self.step as f64 * setup.dt_s
+    }
+
+    /// Physics steps done so far.
+    #[must_use]
+    pub const fn steps_done(&self) -> usize {
+        self.step
+    }
+
+    /// The ball.
+    #[must_use]
+    pub const fn ball(&self) -> &BallState {
+        &self.ball
+    }
+
+    /// The keeper's body.
+    #[must_use]
+    pub const fn plant(&self) -> &KeeperPlant {
+        &self.plant
+    }
+
+    /// Moves the keeper to `pose` at rest (a robot lifted and put down elsewhere).
+    pub fn teleport_keeper(&mut self, pose: Pose2<Goal>, setup: &SimSetup) {
+        self.plant = KeeperPlant::at_rest(pose, setup.plant);
+    }
+
+    /// The measurement delivered at the start of the current step, if any. Call
+    /// once per step, before [`Self::step`].
+    pub fn poll(&mut self, setup: &SimSetup) -> Option<Measurement> {
+        let t = self.time_s(setup);
+        self.sensor.poll(
+            t,
+            self.ball.position,
+            self.ball.velocity,
+            self.plant.pose.position,
+        )
+    }
+
+    /// What the keeper is told with measurement `m`.
+    #[must_use]
+    pub fn observation(&self, setup: &SimSetup, m: Measurement) -> Observation {
+        Observation {
+            time_s: self.time_s(setup),
+            ball: m,
+            keeper_pose: self.plant.pose,
+            keeper_twist: self.plant.twist,
+        }
+    }
+
+    /// One physics step with `command` held: the keeper moves, contact is checked
+    /// over the step, the ball rolls. Returns the result when the shot ends.
+    pub fn step(&mut self, setup: &SimSetup, command: Twist) -> Option<ShotResult> {
+        let t = self.time_s(setup);
+        self.step = self.step.saturating_add(1);
+        let pose_before = self.plant.pose;
+        let moved = self.plant.step(command, setup.dt_s);
+        if self.placed_ball {
+            return None;
+        }
+        let keeper_velocity = Vector2::from_angle(pose_before.heading()) * moved.linear_mps;
+        let contact = setup.contact.first_contact(
+            self.ball.position,
+            self.ball.velocity,
+            pose_before,
+            keeper_velocity,
+            moved.angular_radps,
+            setup.dt_s,
+        );
+        let event = setup.ball.advance(&mut self.ball, setup.dt_s);
+        let crossing_after = match event {
+            Some(BallEvent::CrossedGoalLine { after_s, .. }) => after_s,
+            _ => f64::INFINITY,
+        };
+        if let Some(c) = contact.filter(|c| c.after_s <= crossing_after) {
+            return Some(ShotResult {
+                outcome: Outcome::Save,
+                time_s: t + c.after_s,
+                contact: Some(c.point),
+                crossing_x_m: None,
+            });
+        }
+        match event {
+            Some(BallEvent::CrossedGoalLine { x_m, after_s }) => {
+                let outcome = if x_m.abs() < setup.half_mouth_m - setup.ball.radius_m {
+                    Outcome::Goal
+                } else {
+                    Outcome::Wide
+                };
+                return Some(ShotResult {
+                    outcome,
+                    time_s: t + after_s,
+                    contact: None,
+                    crossing_x_m: Some(x_m),
+                });
+            }
+            Some(BallEvent::Stopped) => {
+                return Some(ShotResult {
+                    outcome: Outcome::Stopped,
+                    time_s: t,
+                    contact: None,
+                    crossing_x_m: None,
+                });
+            }
+            None => {}
+        }
+        (self.step >= self.steps).then_some(ShotResult {
+            outcome: Outcome::Timeout,
+            time_s: setup.max_time_s,
+            contact: None,
+            crossing_x_m: None,
+        })
+    }
+}
+
 /// Simulates `shot` with `brain` deciding, from `keeper_start`, with frame phase and
 /// noise drawn from `seed`. Deterministic: the same arguments give the same result.
 pub fn simulate_shot(
@@ -99,78 +273,22 @@ pub fn simulate_shot(
     keeper_start: Pose2<Goal>,
     seed: u64,
 ) -> ShotResult {
-    let mut ball = BallState {
-        position: shot.start,
-        velocity: shot.velocity(),
-    };
-    let mut plant = KeeperPlant::at_rest(keeper_start, setup.plant);
-    let mut sensor = Sensor::new(setup.sensing, seed);
+    let mut run = ShotRun::new(setup, shot, keeper_start, seed);
     let mut command = Twist::ZERO;
-    let steps = (setup.max_time_s / setup.dt_s).ceil() as usize;
-    for k in 0..steps {
-        let t = k as f64 * setup.dt_s;
-        if let Some(m) = sensor.poll(t, ball.position, ball.velocity, plant.pose.position) {
-            let obs = Observation {
-                time_s: t,
-                ball: m,
-                keeper_pose: plant.pose,
-                keeper_twist: plant.twist,
-            };
-            command = brain.cycle(&obs);
-        }
-        let pose_before = plant.pose;
-        let moved = plant.step(command, setup.dt_s);
-        let keeper_velocity = Vector2::from_angle(pose_before.heading()) * moved.linear_mps;
-        let contact = setup.contact.first_contact(
-            ball.position,
-            ball.velocity,
-            pose_before,
-            keeper_velocity,
-            moved.angular_radps,
-            setup.dt_s,
-        );
-        let event = setup.ball.advance(&mut ball, setup.dt_s);
-        let crossing_after = match event {
-            Some(BallEvent::CrossedGoalLine { after_s, .. }) => after_s,
-            _ => f64::INFINITY,
+    if run.steps == 0 {
+        return ShotResult {
+            outcome: Outcome::Timeout,
+            time_s: setup.max_time_s,
+            contact: None,
+            crossing_x_m: None,
         };
-        if let Some(c) = contact.filter(|c| c.after_s <= crossing_after) {
-            return ShotResult {
-                outcome: Outcome::Save,
-                time_s: t + c.after_s,
-                contact: Some(c.point),
-                crossing_x_m: None,
-            };
-        }
-        match event {
-            Some(BallEvent::CrossedGoalLine { x_m, after_s }) => {
-                let outcome = if x_m.abs() < setup.half_mouth_m - setup.ball.radius_m {
-                    Outcome::Goal
-                } else {
-                    Outcome::Wide
-                };
-                return ShotResult {
-                    outcome,
-                    time_s: t + after_s,
-                    contact: None,
-                    crossing_x_m: Some(x_m),
-                };
-            }
-            Some(BallEvent::Stopped) => {
-                return ShotResult {
-                    outcome: Outcome::Stopped,
-                    time_s: t,
-                    contact: None,
-                    crossing_x_m: None,
-                };
-            }
-            None => {}
-        }
     }
-    ShotResult {
-        outcome: Outcome::Timeout,
-        time_s: setup.max_time_s,
-        contact: None,
-        crossing_x_m: None,
+    loop {
+        if let Some(m) = run.poll(setup) {
+            command = brain.cycle(&run.observation(setup, m));
+        }
+        if let Some(result) = run.step(setup, command) {
+            return result;
+        }
     }
 }

@@ -1,0 +1,84 @@
+//! Building a backend's devices and the matching cycle core.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use hardware::{Clock, MonotonicClock};
+use scout::ScoutLink;
+use simrobot::{Script, SimRobot};
+
+use crate::blind::Blind;
+use crate::config::Config;
+use crate::cycle::{CoreConfig, CycleCore};
+use crate::run::{Devices, LoopConfig};
+use crate::scout_base::ThreadedBase;
+
+/// The loop settings of a configuration.
+#[must_use]
+pub fn loop_config(c: &Config) -> LoopConfig {
+    LoopConfig {
+        watchdog: Duration::from_millis(c.robot.watchdog_ms),
+        frame_timeout: Duration::from_millis(c.robot.frame_timeout_ms),
+        kick: Duration::from_millis(c.robot.kick_ms),
+        max_cycles: c.robot.max_cycles,
+    }
+}
+
+/// A core for `c` on a base with `track_width_m`.
+///
+/// # Errors
+/// A bad keeper configuration.
+pub fn core(c: &Config, track_width_m: f64) -> Result<CycleCore> {
+    CycleCore::new(
+        c.keeper,
+        CoreConfig {
+            pose_source: c.robot.pose_source,
+            track_width_m,
+        },
+    )
+    .context("keeper configuration")
+}
+
+/// The simulated robot playing `script`, and its devices.
+///
+/// # Errors
+/// A bad simulation setting.
+pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
+    let robot = SimRobot::new(c.robot.sim, c.keeper, script).context("simulated robot")?;
+    let clock: Arc<dyn Clock> = robot.clock();
+    let devices = Devices {
+        base: Box::new(robot.base()),
+        vision: Box::new(robot.vision()),
+        kicker: Some(Box::new(robot.kicker())),
+        referee: Some(Box::new(robot.referee())),
+        clock,
+    };
+    Ok((robot, devices))
+}
+
+/// A Scout on `c.robot.port` (its link in its own thread), with blind vision.
+///
+/// # Errors
+/// A bad Scout setting, or the thread cannot start. The port itself is opened
+/// on first use, so a robot that is switched on later is picked up.
+pub fn scout(c: &Config) -> Result<(Devices, Arc<dyn Clock>)> {
+    let clock: Arc<dyn Clock> = Arc::new(MonotonicClock::new());
+    let link = ScoutLink::serial(c.robot.port.clone(), c.robot.scout.clone(), Arc::clone(&clock))
+        .map_err(|e| anyhow::anyhow!("scout.{} = {}: {}", e.field, e.value, e.why))?;
+    let base = ThreadedBase::spawn(
+        link,
+        Arc::clone(&clock),
+        Duration::from_millis(c.robot.watchdog_ms),
+        Duration::from_millis(c.robot.watchdog_ms),
+    )
+    .context("starting the base thread")?;
+    let devices = Devices {
+        base: Box::new(base),
+        vision: Box::new(Blind::new(Arc::clone(&clock), c.robot.scout_frame_rate_hz)),
+        kicker: None,
+        referee: None,
+        clock: Arc::clone(&clock),
+    };
+    Ok((devices, clock))
+}

@@ -1,0 +1,386 @@
+//! Configuration: built-in defaults, then a TOML file, then command-line
+//! overrides (`--set key.path=value` and the named flags). A bad value stops
+//! start-up with a message naming it.
+
+use std::path::{Path, PathBuf};
+
+use behaviour::GoalkeeperConfig;
+use scout::ScoutConfig;
+use serde::{Deserialize, Serialize};
+use sim::{GridConfig, MonteCarloConfig};
+use simrobot::SimRobotConfig;
+
+/// Which hardware the keeper runs on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum BackendKind {
+    /// The simulated robot playing a series of shots.
+    #[default]
+    Sim,
+    /// A Nomadic Scout on a serial port.
+    Scout,
+}
+
+/// Where the keeper's pose estimate comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PoseSourceKind {
+    /// Odometry, re-anchored by self-localization.
+    #[default]
+    Odometry,
+    /// The base's pose is ground truth (an external tracker; in simulation with
+    /// `sim.odometry_slip_sd = 0` it is exact). What `sim::Experiment` assumes.
+    Truth,
+}
+
+/// Which shots the simulated game plays.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShotSet {
+    /// The report's grid (625 shots by default).
+    #[default]
+    Grid,
+    /// Seeded Monte Carlo shots.
+    Random,
+}
+
+/// The simulated game's shots.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShotsConfig {
+    /// Grid or random.
+    pub set: ShotSet,
+    /// Play only the first `limit` shots of the set (all when absent).
+    pub limit: Option<usize>,
+    /// Number of random shots.
+    pub count: usize,
+    /// Seed of the random shots.
+    pub seed: u64,
+    /// The grid.
+    pub grid: GridConfig,
+    /// The random shots' ranges.
+    pub monte_carlo: MonteCarloConfig,
+}
+
+impl ShotsConfig {
+    /// The shots.
+    ///
+    /// # Errors
+    /// The simulator's message naming the bad setting.
+    pub fn shots(&self) -> Result<Vec<sim::Shot>, sim::SimError> {
+        let mut shots = match self.set {
+            ShotSet::Grid => self.grid.shots()?,
+            ShotSet::Random => self.monte_carlo.shots(self.count, self.seed)?,
+        };
+        if let Some(n) = self.limit {
+            shots.truncate(n);
+        }
+        Ok(shots)
+    }
+}
+
+/// Everything but the keeper's behaviour (which has its own `[keeper]` table,
+/// parsed by `behaviour::GoalkeeperConfig::from_toml_str`, `preset` included).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotConfig {
+    /// Hardware backend.
+    pub backend: BackendKind,
+    /// Serial device of the Scout.
+    pub port: String,
+    /// Motors stop when no valid command reached the base for this long, ms.
+    pub watchdog_ms: u64,
+    /// The loop gives up waiting for one frame after this long, ms.
+    pub frame_timeout_ms: u64,
+    /// Pose source.
+    pub pose_source: PoseSourceKind,
+    /// Kicker valve opening per kick, ms.
+    pub kick_ms: u64,
+    /// This robot on the team blackboard.
+    pub robot_id: u8,
+    /// Stop after this many control cycles (none: run until the game ends or Ctrl-C).
+    pub max_cycles: Option<u64>,
+    /// Record every cycle to this file.
+    pub record: Option<PathBuf>,
+    /// Frame rate of the camera on the real robot (no vision yet: see docs/robot.md), Hz.
+    pub scout_frame_rate_hz: f64,
+    /// The simulated robot.
+    pub sim: SimRobotConfig,
+    /// The simulated game's shots.
+    pub shots: ShotsConfig,
+    /// The Scout and its link.
+    pub scout: ScoutConfig,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        Self {
+            backend: BackendKind::Sim,
+            port: "/dev/ttyS0".into(),
+            watchdog_ms: 200,
+            frame_timeout_ms: 100,
+            pose_source: PoseSourceKind::Odometry,
+            kick_ms: 100,
+            robot_id: 1,
+            max_cycles: None,
+            record: None,
+            scout_frame_rate_hz: 30.0,
+            sim: SimRobotConfig::default(),
+            shots: ShotsConfig {
+                count: 1000,
+                seed: 2003,
+                ..ShotsConfig::default()
+            },
+            scout: ScoutConfig::default(),
+        }
+    }
+}
+
+/// The whole configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// Robot, backends, safety, recording.
+    pub robot: RobotConfig,
+    /// The keeper's behaviour.
+    pub keeper: GoalkeeperConfig,
+}
+
+/// A configuration that cannot be used; the message names the value.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file cannot be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// Which file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The TOML does not parse or has an unknown or mistyped key.
+    #[error("{context}: {message}")]
+    Parse {
+        /// File or override.
+        context: String,
+        /// The parser's message (names the key).
+        message: String,
+    },
+    /// A `--set` override is not `key.path=value`.
+    #[error("override `{0}` is not of the form key.path=value")]
+    Override(String),
+    /// A value is out of range.
+    #[error("{name} = {value}: {reason}")]
+    Invalid {
+        /// Dotted name.
+        name: String,
+        /// The value.
+        value: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+fn invalid(name: &str, value: impl ToString, reason: impl ToString) -> ConfigError {
+    ConfigError::Invalid {
+        name: name.into(),
+        value: value.to_string(),
+        reason: reason.to_string(),
+    }
+}
+
+/// Sets `path` (dotted) in `table` to `value` (TOML syntax; bare words are strings).
+fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), ConfigError> {
+    let (key, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| ConfigError::Override(assignment.into()))?;
+    let key = key.trim();
+    if key.is_empty() || key.split('.').any(str::is_empty) {
+        return Err(ConfigError::Override(assignment.into()));
+    }
+    let raw = raw.trim();
+    let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.into()));
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts.pop().ok_or_else(|| ConfigError::Override(assignment.into()))?;
+    let mut t = table;
+    for p in parts {
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry.as_table_mut().ok_or_else(|| ConfigError::Parse {
+            context: format!("override `{assignment}`"),
+            message: format!("`{p}` is not a table"),
+        })?;
+    }
+    t.insert(last.to_string(), value);
+    Ok(())
+}
+
+impl Config {
+    /// Defaults, then `file` (if any), then each `key.path=value` of `overrides`.
+    ///
+    /// # Errors
+    /// A [`ConfigError`] naming the file, key or value.
+    pub fn load(file: Option<&Path>, overrides: &[String]) -> Result<Self, ConfigError> {
+        let mut table = match file {
+            Some(path) => {
+                let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+                    path: path.into(),
+                    source,
+                })?;
+                toml::from_str::<toml::Table>(&text).map_err(|e| ConfigError::Parse {
+                    context: path.display().to_string(),
+                    message: e.to_string(),
+                })?
+            }
+            None => toml::Table::new(),
+        };
+        for o in overrides {
+            apply_override(&mut table, o)?;
+        }
+        Self::from_table(table)
+    }
+
+    /// From a parsed TOML table.
+    ///
+    /// # Errors
+    /// As [`Self::load`].
+    pub fn from_table(mut table: toml::Table) -> Result<Self, ConfigError> {
+        let keeper_text = match table.remove("keeper") {
+            None => String::new(),
+            Some(toml::Value::Table(t)) => toml::to_string(&t).map_err(|e| ConfigError::Parse {
+                context: "[keeper]".into(),
+                message: e.to_string(),
+            })?,
+            Some(_) => {
+                return Err(ConfigError::Parse {
+                    context: "keeper".into(),
+                    message: "must be a table".into(),
+                });
+            }
+        };
+        let keeper =
+            GoalkeeperConfig::from_toml_str(&keeper_text).map_err(|e| ConfigError::Parse {
+                context: "[keeper]".into(),
+                message: e.to_string(),
+            })?;
+        let robot =
+            RobotConfig::deserialize(toml::Value::Table(table)).map_err(|e| ConfigError::Parse {
+                context: "configuration".into(),
+                message: e.to_string(),
+            })?;
+        let config = Self { robot, keeper };
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks the values the component crates do not check at construction.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the first bad value.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let r = &self.robot;
+        if !(20..=5000).contains(&r.watchdog_ms) {
+            return Err(invalid("watchdog_ms", r.watchdog_ms, "must be in [20, 5000] ms"));
+        }
+        if !(1..=5000).contains(&r.frame_timeout_ms) {
+            return Err(invalid(
+                "frame_timeout_ms",
+                r.frame_timeout_ms,
+                "must be in [1, 5000] ms",
+            ));
+        }
+        if !(1..=1000).contains(&r.kick_ms) {
+            return Err(invalid("kick_ms", r.kick_ms, "must be in [1, 1000] ms"));
+        }
+        let rate = match r.backend {
+            BackendKind::Sim => ("sim.camera.rate_hz", r.sim.camera.rate_hz),
+            BackendKind::Scout => ("scout_frame_rate_hz", r.scout_frame_rate_hz),
+        };
+        if !(rate.1.is_finite() && rate.1 > 0.0) {
+            return Err(invalid(rate.0, rate.1, "must be positive"));
+        }
+        // A command per frame: the watchdog must outlast a frame period.
+        if 1000.0 / rate.1 >= r.watchdog_ms as f64 {
+            return Err(invalid(
+                rate.0,
+                rate.1,
+                format!(
+                    "a frame period of {:.0} ms is not shorter than watchdog_ms = {}",
+                    1000.0 / rate.1,
+                    r.watchdog_ms
+                ),
+            ));
+        }
+        r.sim
+            .validate()
+            .map_err(|e| invalid("sim", "", e.to_string()))?;
+        r.sim
+            .camera
+            .validate()
+            .map_err(|e| invalid("sim.camera", "", e.to_string()))?;
+        r.scout
+            .validate()
+            .map_err(|e| invalid(&format!("scout.{}", e.field), &e.value, e.why))?;
+        if r.backend == BackendKind::Sim {
+            let shots = r
+                .shots
+                .shots()
+                .map_err(|e| invalid("shots", "", e.to_string()))?;
+            if shots.is_empty() {
+                return Err(invalid("shots.limit", 0, "no shot to play"));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(text: &str, sets: &[&str]) -> Result<Config, ConfigError> {
+        let mut table: toml::Table = toml::from_str(text).unwrap();
+        for s in sets {
+            apply_override(&mut table, s)?;
+        }
+        Config::from_table(table)
+    }
+
+    #[test]
+    fn defaults_are_valid() {
+        let c = load("", &[]).unwrap();
+        assert_eq!(c.robot.watchdog_ms, 200);
+        assert_eq!(c.keeper, GoalkeeperConfig::default());
+    }
+
+    #[test]
+    fn file_then_overrides() {
+        let c = load(
+            "watchdog_ms = 300\n[sim.camera]\nrate_hz = 10.0\n[keeper]\npreset = \"report\"\n",
+            &["sim.camera.rate_hz=20", "shots.limit=5", "backend=sim"],
+        )
+        .unwrap();
+        assert_eq!(c.robot.watchdog_ms, 300);
+        assert_eq!(c.robot.sim.camera.rate_hz, 20.0);
+        assert_eq!(c.robot.shots.limit, Some(5));
+        assert_eq!(
+            c.keeper,
+            GoalkeeperConfig::preset(behaviour::Preset::Report)
+        );
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let msg = |r: Result<Config, ConfigError>| r.unwrap_err().to_string();
+        assert!(msg(load("watchdog_ms = 5", &[])).contains("watchdog_ms"));
+        assert!(msg(load("wachdog_ms = 200", &[])).contains("wachdog_ms"));
+        assert!(msg(load("", &["sim.camera.rate_hz=4"])).contains("sim.camera.rate_hz"));
+        assert!(msg(load("", &["sim.odometry_slip_sd=-1"])).contains("sim.odometry_slip_sd"));
+        assert!(msg(load("", &["scout.robot_timeout_s=0"])).contains("robot_timeout_s"));
+        assert!(msg(load("[keeper]\narc = 3", &[])).contains("keeper"));
+        assert!(msg(load("", &["nonsense"])).contains("nonsense"));
+        assert!(msg(load("", &["shots.limit=0"])).contains("shots.limit"));
+    }
+}

@@ -1,0 +1,164 @@
+//! The control cycle's pure core: one frame's readings in, the behaviour's
+//! commands out. No clock, device or thread: the loop (`run`) reads the
+//! devices into a [`Sensed`] and applies the [`behaviour::CycleOutput`]; replay
+//! feeds recorded [`Sensed`] values through the very same [`CycleCore::step`].
+
+use behaviour::{
+    BallDetection, BehaviourError, CycleInput, CycleOutput, Goalkeeper, GoalkeeperConfig,
+    PoseEstimate, PoseSource, VisionMode,
+};
+use field::{Point2, Pose2, World};
+use hardware::{DiffDriveGeometry, OdometrySample, RangeSample, Timestamp, WheelSpeeds};
+use kinematics::Twist;
+use perception::VisionFrame;
+use serde::{Deserialize, Serialize};
+
+use crate::config::PoseSourceKind;
+
+/// Everything one cycle reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sensed {
+    /// The clock when the frame had arrived.
+    pub now: Timestamp,
+    /// Play restarted before this frame (the keeper starts afresh, its time at 0).
+    pub restart: bool,
+    /// This cycle's frame.
+    pub frame: VisionFrame,
+    /// Odometry, or `None` when the base did not answer.
+    pub odometry: Option<OdometrySample>,
+    /// Sonars and bumpers, or `None` when they did not answer.
+    pub ranges: Option<RangeSample>,
+    /// Teammates' positions from the blackboard, world frame.
+    pub teammates: Vec<Point2<World>>,
+}
+
+/// The core's fixed parameters (recorded with a run, so replay rebuilds it).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CoreConfig {
+    /// Where the pose estimate comes from.
+    pub pose_source: PoseSourceKind,
+    /// Distance between the wheels, m: turns measured wheel speeds into (u, ω).
+    pub track_width_m: f64,
+}
+
+/// The cycle core: the goalkeeper plus the pose bookkeeping around it.
+#[derive(Debug, Clone)]
+pub struct CycleCore {
+    keeper_config: GoalkeeperConfig,
+    config: CoreConfig,
+    geometry: DiffDriveGeometry,
+    keeper: Goalkeeper,
+    /// Time origin of the keeper's clock: the last restart.
+    epoch: Timestamp,
+    /// The last odometry pose, used (flagged suspect) when the base does not answer.
+    last_pose: Option<Pose2<World>>,
+    /// When a self-localization fix last re-anchored the odometry.
+    last_fix: Option<Timestamp>,
+}
+
+impl CycleCore {
+    /// A core with a fresh keeper.
+    ///
+    /// # Errors
+    /// A bad behaviour configuration or track width.
+    pub fn new(keeper_config: GoalkeeperConfig, config: CoreConfig) -> Result<Self, CoreError> {
+        let geometry = DiffDriveGeometry::new(config.track_width_m)
+            .map_err(|e| CoreError::Geometry(e.to_string()))?;
+        Ok(Self {
+            keeper: Goalkeeper::new(keeper_config)?,
+            keeper_config,
+            config,
+            geometry,
+            epoch: Timestamp::ZERO,
+            last_pose: None,
+            last_fix: None,
+        })
+    }
+
+    /// The behaviour configuration.
+    #[must_use]
+    pub const fn keeper_config(&self) -> &GoalkeeperConfig {
+        &self.keeper_config
+    }
+
+    /// The core configuration.
+    #[must_use]
+    pub const fn config(&self) -> &CoreConfig {
+        &self.config
+    }
+
+    /// Starts the keeper afresh (a restart, or after a caught panic).
+    pub fn reset(&mut self, now: Timestamp) {
+        // The configuration was validated by `new`, so this cannot fail; keep the
+        // old keeper if it somehow does.
+        if let Ok(k) = Goalkeeper::new(self.keeper_config) {
+            self.keeper = k;
+        }
+        self.epoch = now;
+        self.last_fix = None;
+    }
+
+    /// One control cycle.
+    pub fn step(&mut self, s: &Sensed) -> CycleOutput {
+        if s.restart {
+            self.reset(s.now);
+        }
+        let bumped = s.ranges.is_some_and(|r| r.bumpers.any());
+        let (pose, wheels, fresh) = match s.odometry {
+            Some(o) => {
+                self.last_pose = Some(o.pose);
+                (o.pose, Some(o.wheels), true)
+            }
+            None => (self.last_pose.unwrap_or_default(), None, false),
+        };
+        let age_since = |t: Timestamp| s.now.saturating_since(t).as_secs_f64();
+        let keeper = PoseEstimate {
+            pose,
+            source: match (self.config.pose_source, self.last_fix) {
+                (PoseSourceKind::Truth, _) => PoseSource::Truth,
+                (PoseSourceKind::Odometry, Some(_)) => PoseSource::SelfLocalization,
+                (PoseSourceKind::Odometry, None) => PoseSource::Odometry,
+            },
+            age_s: age_since(self.last_fix.unwrap_or(self.epoch)),
+            suspect: !fresh || bumped,
+        };
+        let to_world = pose.robot_to_frame();
+        let ball = s.frame.ball.map(|b| BallDetection {
+            position: to_world.point(b.position),
+            velocity_mps: b.velocity_mps.map(|v| to_world.vector(v)),
+        });
+        let input = CycleInput {
+            time_s: age_since(self.epoch),
+            ball,
+            keeper,
+            keeper_twist: wheels.map(|w| self.twist_of(w)),
+            localization: s.frame.localization,
+            teammates: &s.teammates,
+            opponents: &[],
+        };
+        let out = self.keeper.step(&input);
+        if out.pose_correction.is_some() {
+            self.last_fix = Some(s.now);
+        }
+        out
+    }
+
+    fn twist_of(&self, w: WheelSpeeds) -> Twist {
+        let b = self.geometry.body_for(w);
+        Twist::new(b.forward_mps, b.turn_rate_radps)
+    }
+}
+
+/// The vision mode a fresh keeper starts in.
+pub const INITIAL_VISION_MODE: VisionMode = VisionMode::Up;
+
+/// A core that cannot be built.
+#[derive(Debug, thiserror::Error)]
+pub enum CoreError {
+    /// The behaviour configuration is invalid.
+    #[error("keeper: {0}")]
+    Behaviour(#[from] BehaviourError),
+    /// The track width is invalid.
+    #[error("track width: {0}")]
+    Geometry(String),
+}

@@ -1,0 +1,21 @@
+//! The goalkeeper program's library core (the binary is a thin `main`):
+//!
+//! - [`config`]: defaults → TOML file → command-line overrides, validated;
+//! - [`cycle`]: the pure control cycle (readings → `behaviour::Goalkeeper::step`);
+//! - [`run`]: the loop — one cycle per frame, commands applied in the same
+//!   cycle, the motor watchdog, degraded operation on sensor failures;
+//! - [`watchdog`], [`scout_base`] (the Scout's link in its own thread),
+//!   [`blind`] (frames without vision for the real robot, for now);
+//! - [`record`]: recording and bit-exact replay;
+//! - [`backend`]: building the devices of the simulated robot or a Scout.
+//!
+//! Architecture, formats and measured numbers: `docs/robot.md`.
+
+pub mod backend;
+pub mod blind;
+pub mod config;
+pub mod cycle;
+pub mod record;
+pub mod run;
+pub mod scout_base;
+pub mod watchdog;

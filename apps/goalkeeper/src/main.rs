@@ -1,0 +1,254 @@
+//! `goalkeeper`: the keeper on the simulated robot (default) or a real Scout;
+//! `goalkeeper replay FILE` reruns a recording and checks it bit for bit.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, Result, bail};
+use blackboard::InProcess;
+use clap::{Parser, Subcommand};
+use goalkeeper::backend;
+use goalkeeper::config::{BackendKind, Config};
+use goalkeeper::record::{Recorder, Recording, replay};
+use goalkeeper::run::{self, LoopEvent, RunStats, median_ns};
+use perception::GameEvent;
+use simrobot::{Pace, Script, SimRobot};
+use tracing::{error, info};
+
+/// The SocRob goalkeeper.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// Configuration file (TOML); defaults are built in.
+    #[arg(long, short)]
+    config: Option<PathBuf>,
+    /// Override any setting: `--set sim.camera.rate_hz=10 --set keeper.preset=report`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Hardware backend.
+    #[arg(long, value_enum)]
+    backend: Option<BackendKind>,
+    /// Serial device of the Scout.
+    #[arg(long)]
+    port: Option<String>,
+    /// Play only the first N shots (simulated backend).
+    #[arg(long)]
+    shots: Option<usize>,
+    /// Record every cycle to FILE.
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// Run simulated time at wall-clock pace.
+    #[arg(long)]
+    real_time: bool,
+    /// Log filter (tracing EnvFilter syntax), e.g. `debug`.
+    #[arg(long, default_value = "warn")]
+    log: String,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Rerun a recording's inputs and check the outputs are bit-for-bit the same.
+    Replay {
+        /// The recording.
+        file: PathBuf,
+    },
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let filter = tracing_subscriber::EnvFilter::try_new(&cli.log)
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .init();
+    let result = match &cli.command {
+        Some(Command::Replay { file }) => replay_file(file),
+        None => keep_goal(&cli),
+    };
+    if let Err(e) = result {
+        error!("{e:#}");
+        eprintln!("goalkeeper: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn config(cli: &Cli) -> Result<Config> {
+    let mut sets = cli.sets.clone();
+    if let Some(b) = cli.backend {
+        sets.push(format!(
+            "backend={}",
+            match b {
+                BackendKind::Sim => "sim",
+                BackendKind::Scout => "scout",
+            }
+        ));
+    }
+    if let Some(p) = &cli.port {
+        sets.push(format!("port={p:?}"));
+    }
+    if let Some(n) = cli.shots {
+        sets.push(format!("shots.limit={n}"));
+    }
+    if let Some(r) = &cli.record {
+        sets.push(format!("record={:?}", r.display().to_string()));
+    }
+    if cli.real_time {
+        sets.push("sim.pace=\"real_time\"".into());
+    }
+    Config::load(cli.config.as_deref(), &sets).context("configuration")
+}
+
+fn keep_goal(cli: &Cli) -> Result<()> {
+    let config = config(cli)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
+            .context("installing the Ctrl-C handler")?;
+    }
+    let mut board = InProcess::alone(config.robot.robot_id);
+    let loop_config = backend::loop_config(&config);
+    match config.robot.backend {
+        BackendKind::Sim => {
+            let shots = config.robot.shots.shots().context("shots")?;
+            let (robot, mut devices) = backend::simulated(&config, Script::Shots(shots))?;
+            let mut core = backend::core(&config, config.robot.sim.dynamics.drive.track_width_m)?;
+            let mut recorder = open_recorder(&config, &core)?;
+            let started = std::time::Instant::now();
+            let total = robot.shot_count();
+            let mut printed = 0;
+            let mut show = |robot: &SimRobot| {
+                for r in robot.results().iter().skip(printed) {
+                    printed += 1;
+                    let s = r.shot;
+                    println!(
+                        "shot {:>4}/{total}: from ({:+.2}, {:.2}) m at {:.1} m/s to x = {:+.2} m: {:?} at {:.2} s",
+                        r.index + 1,
+                        s.start.x,
+                        s.start.y,
+                        s.speed_mps,
+                        s.aim_x_m,
+                        r.result.outcome,
+                        r.result.time_s
+                    );
+                }
+            };
+            let mut on_event = |e: LoopEvent| {
+                let LoopEvent::Game(GameEvent::Restart { .. } | GameEvent::End) = e;
+                show(&robot);
+            };
+            let stats = run::run(
+                &mut devices,
+                &mut core,
+                &loop_config,
+                recorder.as_mut(),
+                &mut board,
+                &stop,
+                &mut on_event,
+            )?;
+            show(&robot);
+            let summary = summarize(&robot);
+            println!(
+                "{} shots: {} saves, {} goals, {} wide, {} stopped: save rate {:.1} % (saves / (saves + goals)) in {:.1} s{}",
+                summary.0 + summary.1 + summary.2 + summary.3,
+                summary.0,
+                summary.1,
+                summary.2,
+                summary.3,
+                100.0 * summary.0 as f64 / ((summary.0 + summary.1).max(1)) as f64,
+                started.elapsed().as_secs_f64(),
+                if config.robot.sim.pace == Pace::RealTime { " (real time)" } else { "" },
+            );
+            report(&stats);
+            finish_recorder(recorder)?;
+        }
+        BackendKind::Scout => {
+            let (mut devices, _clock) = backend::scout(&config)?;
+            let mut core = backend::core(&config, config.robot.scout.track_width_m)?;
+            let mut recorder = open_recorder(&config, &core)?;
+            info!(port = %config.robot.port, "driving a Scout");
+            let stats = run::run(
+                &mut devices,
+                &mut core,
+                &loop_config,
+                recorder.as_mut(),
+                &mut board,
+                &stop,
+                &mut |_| {},
+            )?;
+            report(&stats);
+            finish_recorder(recorder)?;
+        }
+    }
+    Ok(())
+}
+
+fn summarize(robot: &SimRobot) -> (usize, usize, usize, usize) {
+    use sim::Outcome;
+    let r = robot.results();
+    let n = |o: Outcome| r.iter().filter(|x| x.result.outcome == o).count();
+    (
+        n(Outcome::Save),
+        n(Outcome::Goal),
+        n(Outcome::Wide),
+        n(Outcome::Stopped) + n(Outcome::Timeout),
+    )
+}
+
+fn report(stats: &RunStats) {
+    println!(
+        "{} cycles, {} frames dropped, {} watchdog stops, {} kicks; compute per cycle median {:.1} µs; frame capture to command median {:.1} ms (backend clock)",
+        stats.cycles,
+        stats.dropped_frames,
+        stats.watchdog_stops,
+        stats.kicks,
+        median_ns(&stats.compute_ns).unwrap_or(0) as f64 / 1e3,
+        median_ns(&stats.frame_to_command_ns).unwrap_or(0) as f64 / 1e6,
+    );
+}
+
+fn open_recorder(config: &Config, core: &goalkeeper::cycle::CycleCore) -> Result<Option<Recorder>> {
+    config
+        .robot
+        .record
+        .as_deref()
+        .map(|p| Recorder::create(p, core).with_context(|| format!("recording to {}", p.display())))
+        .transpose()
+}
+
+fn finish_recorder(recorder: Option<Recorder>) -> Result<()> {
+    if let Some(r) = recorder {
+        let n = r.finish().context("closing the recording")?;
+        println!("recorded {n} cycles");
+    }
+    Ok(())
+}
+
+fn replay_file(file: &std::path::Path) -> Result<()> {
+    let rec = Recording::read(file).with_context(|| format!("reading {}", file.display()))?;
+    if rec.trailing_bytes > 0 {
+        println!(
+            "note: {} bytes after the last complete cycle (a run cut short) are ignored",
+            rec.trailing_bytes
+        );
+    }
+    match replay(&rec)? {
+        None => {
+            println!(
+                "replayed {} cycles: every output bit-for-bit equal to the recording",
+                rec.cycles.len()
+            );
+            Ok(())
+        }
+        Some(m) => bail!(
+            "cycle {} differs: recorded {:?}, replayed {:?}",
+            m.cycle,
+            m.recorded.twist,
+            m.replayed.twist
+        ),
+    }
+}

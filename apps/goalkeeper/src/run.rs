@@ -1,0 +1,346 @@
+//! The control loop: one cycle per frame, devices read and commanded in the
+//! loop's own thread (the only blocking call is waiting for the frame).
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use behaviour::{CycleOutput, KickCommand, VisionMode};
+use blackboard::{
+    BallBelief, Blackboard, GlobalEntry, Health, LocalEntry, PoseBelief, Role, SensorHealth,
+};
+use hardware::{BodyVelocity, Clock, DriveBase, HardwareError, Kicker, RangeSensors, Timestamp};
+use perception::{GameEvent, Referee, Vision};
+use tracing::{debug, error, info, warn};
+
+use crate::cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
+use crate::record::{RecordError, Recorder};
+use crate::watchdog::Watchdog;
+
+/// A drive base with its range sensors (one device on the Scout).
+pub trait Base: DriveBase + RangeSensors {}
+impl<T: DriveBase + RangeSensors> Base for T {}
+
+/// The devices of one backend.
+pub struct Devices {
+    /// Drive base, sonars, bumpers.
+    pub base: Box<dyn Base>,
+    /// Vision (ball, self-localization).
+    pub vision: Box<dyn Vision>,
+    /// The kicker, if the backend has one.
+    pub kicker: Option<Box<dyn Kicker>>,
+    /// Game events, if any.
+    pub referee: Option<Box<dyn Referee>>,
+    /// The backend's clock.
+    pub clock: Arc<dyn Clock>,
+}
+
+/// Loop settings.
+#[derive(Clone, Copy, Debug)]
+pub struct LoopConfig {
+    /// Motor watchdog timeout.
+    pub watchdog: Duration,
+    /// Longest wait for one frame.
+    pub frame_timeout: Duration,
+    /// Kicker valve opening.
+    pub kick: Duration,
+    /// Stop after this many cycles.
+    pub max_cycles: Option<u64>,
+}
+
+/// Counters and timings of a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunStats {
+    /// Control cycles run.
+    pub cycles: u64,
+    /// Frames lost (gaps in the frame sequence).
+    pub dropped_frames: u64,
+    /// Waits for a frame that failed or timed out.
+    pub vision_failures: u64,
+    /// Odometry reads that failed.
+    pub odometry_failures: u64,
+    /// Motion commands the base refused.
+    pub command_failures: u64,
+    /// Times the watchdog stopped the motors.
+    pub watchdog_stops: u64,
+    /// Caught panics of the behaviour.
+    pub panics: u64,
+    /// Restarts.
+    pub restarts: u64,
+    /// Kicks fired.
+    pub kicks: u64,
+    /// Wall-clock compute per cycle (frame in hand → command handed to the base), ns.
+    pub compute_ns: Vec<u64>,
+    /// Backend-clock time from a frame's capture to its command reaching the base, ns.
+    pub frame_to_command_ns: Vec<u64>,
+    /// Why the loop ended.
+    pub ended_by: Option<EndReason>,
+}
+
+/// Why the loop ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EndReason {
+    /// The referee ended the game.
+    GameOver,
+    /// `max_cycles` reached.
+    CycleLimit,
+    /// Ctrl-C or another stop request.
+    StopRequested,
+}
+
+/// Something the caller may want to show.
+#[derive(Clone, Copy, Debug)]
+pub enum LoopEvent {
+    /// A referee event was taken.
+    Game(GameEvent),
+}
+
+fn ts_ns(a: Timestamp, b: Timestamp) -> u64 {
+    u64::try_from(a.saturating_since(b).as_nanos()).unwrap_or(u64::MAX)
+}
+
+/// Runs the loop until the game ends, `max_cycles`, or `stop` is set; the
+/// motors are stopped before it returns, whatever the reason (also on an error).
+///
+/// # Errors
+/// A recording that cannot be written (the motors are stopped first).
+#[allow(clippy::too_many_lines)]
+pub fn run(
+    dev: &mut Devices,
+    core: &mut CycleCore,
+    config: &LoopConfig,
+    mut recorder: Option<&mut Recorder>,
+    board: &mut dyn Blackboard,
+    stop: &AtomicBool,
+    on_event: &mut dyn FnMut(LoopEvent),
+) -> Result<RunStats, RecordError> {
+    let result = run_inner(dev, core, config, &mut recorder, board, stop, on_event);
+    // Whatever happened: motors off before returning.
+    if let Err(e) = dev.base.stop() {
+        error!("final motor stop failed: {e}");
+    }
+    result
+}
+
+fn run_inner(
+    dev: &mut Devices,
+    core: &mut CycleCore,
+    config: &LoopConfig,
+    recorder: &mut Option<&mut Recorder>,
+    board: &mut dyn Blackboard,
+    stop: &AtomicBool,
+    on_event: &mut dyn FnMut(LoopEvent),
+) -> Result<RunStats, RecordError> {
+    let mut stats = RunStats::default();
+    let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
+    let mut mode = INITIAL_VISION_MODE;
+    let mut restart = false;
+    let mut last_sequence: Option<u64> = None;
+    let mut teammates = Vec::new();
+    let mut health = SensorHealth::default();
+    loop {
+        if stop.load(Ordering::Relaxed) {
+            stats.ended_by = Some(EndReason::StopRequested);
+            break;
+        }
+        if config.max_cycles.is_some_and(|m| stats.cycles >= m) {
+            stats.ended_by = Some(EndReason::CycleLimit);
+            break;
+        }
+        if let Some(referee) = dev.referee.as_mut() {
+            let mut over = false;
+            while let Some(ev) = referee.poll() {
+                on_event(LoopEvent::Game(ev));
+                match ev {
+                    GameEvent::Restart { number, .. } => {
+                        debug!(number, "restart");
+                        restart = true;
+                        mode = INITIAL_VISION_MODE;
+                        stats.restarts += 1;
+                    }
+                    GameEvent::End => over = true,
+                }
+            }
+            if over {
+                stats.ended_by = Some(EndReason::GameOver);
+                break;
+            }
+        }
+        let timeout = config
+            .frame_timeout
+            .min(dog.remaining(dev.clock.now()))
+            .max(Duration::from_millis(1));
+        match dev.vision.next_frame(mode, timeout) {
+            Ok(frame) => {
+                let t_frame = Instant::now();
+                if let Some(last) = last_sequence
+                    && frame.sequence > last + 1
+                {
+                    let lost = frame.sequence - last - 1;
+                    stats.dropped_frames += lost;
+                    warn!(lost, "frames dropped");
+                }
+                last_sequence = Some(frame.sequence);
+                health.vision = Health::Ok;
+                let odometry = match dev.base.odometry() {
+                    Ok(o) => {
+                        health.odometry = Health::Ok;
+                        board.put_local(LocalEntry::Odometry(o));
+                        Some(o)
+                    }
+                    Err(e) => {
+                        stats.odometry_failures += 1;
+                        health.odometry = Health::Failed;
+                        warn!("odometry failed, pose flagged suspect: {e}");
+                        None
+                    }
+                };
+                let ranges = match dev.base.ranges() {
+                    Ok(r) => {
+                        health.ranges = Health::Ok;
+                        board.put_local(LocalEntry::Ranges(r));
+                        Some(r)
+                    }
+                    Err(e) => {
+                        health.ranges = Health::Failed;
+                        debug!("ranges failed: {e}");
+                        None
+                    }
+                };
+                board.teammates(&mut teammates);
+                let sensed = Sensed {
+                    now: dev.clock.now(),
+                    restart: std::mem::take(&mut restart),
+                    frame,
+                    odometry,
+                    ranges,
+                    teammates: teammates
+                        .iter()
+                        .filter_map(|e| e.pose.map(|p| p.pose.position))
+                        .collect(),
+                };
+                let out = match catch_unwind(AssertUnwindSafe(|| core.step(&sensed))) {
+                    Ok(out) => out,
+                    Err(_) => {
+                        stats.panics += 1;
+                        error!("behaviour panicked: motors stopped, keeper restarted");
+                        let _ = dev.base.stop();
+                        core.reset(sensed.now);
+                        continue;
+                    }
+                };
+                apply(dev, &out, config, &mut dog, &mut stats);
+                stats.compute_ns.push(
+                    u64::try_from(t_frame.elapsed().as_nanos()).unwrap_or(u64::MAX),
+                );
+                stats
+                    .frame_to_command_ns
+                    .push(ts_ns(dev.clock.now(), sensed.frame.captured_at));
+                mode = out.vision;
+                board.put_local(LocalEntry::VisionMode(mode));
+                board.put_local(LocalEntry::Health(health));
+                board.put_local(LocalEntry::Trace(out.trace));
+                board.publish(global_entry(board.robot(), &sensed, &out));
+                if let Some(r) = recorder.as_deref_mut() {
+                    r.cycle(&sensed, &out)?;
+                }
+                stats.cycles += 1;
+            }
+            Err(e) => {
+                stats.vision_failures += 1;
+                if health.vision == Health::Ok && !matches!(e, HardwareError::Timeout { .. }) {
+                    warn!("vision failed, no cycle until frames come back: {e}");
+                }
+                if !matches!(e, HardwareError::Timeout { .. }) {
+                    health.vision = Health::Failed;
+                }
+            }
+        }
+        if dog.due(dev.clock.now()) {
+            match dev.base.stop() {
+                Ok(()) => {
+                    dog.stopped();
+                    stats.watchdog_stops += 1;
+                    warn!(
+                        since_s = dev.clock.now().saturating_since(dog.last_valid()).as_secs_f64(),
+                        "watchdog: no valid command, motors stopped"
+                    );
+                }
+                Err(e) => error!("watchdog could not stop the motors: {e}"),
+            }
+        }
+    }
+    info!(cycles = stats.cycles, "control loop ended");
+    Ok(stats)
+}
+
+/// Hands the cycle's commands to the hardware, in this cycle.
+fn apply(
+    dev: &mut Devices,
+    out: &CycleOutput,
+    config: &LoopConfig,
+    dog: &mut Watchdog,
+    stats: &mut RunStats,
+) {
+    let v = BodyVelocity {
+        forward_mps: out.twist.linear_mps,
+        turn_rate_radps: out.twist.angular_radps,
+    };
+    match dev.base.set_velocity(v) {
+        Ok(()) => dog.fed(dev.clock.now()),
+        Err(e) => {
+            stats.command_failures += 1;
+            debug!("motion command failed: {e}");
+        }
+    }
+    if let Some(p) = out.pose_correction
+        && let Err(e) = dev.base.set_odometry(p)
+    {
+        warn!("odometry reset to the self-localization fix failed: {e}");
+    }
+    if out.kick == KickCommand::Kick
+        && let Some(k) = dev.kicker.as_mut()
+    {
+        match k.fire(config.kick) {
+            Ok(()) => stats.kicks += 1,
+            Err(e) => debug!("kick not fired: {e}"),
+        }
+    }
+    if out.trace.switches_this_cycle > 0
+        && let Some(s) = out.trace.last_switch
+    {
+        debug!(from = ?s.from, to = ?s.to, reason = s.reason(), "behaviour switch");
+    }
+    if out.vision == VisionMode::SelfLocalization {
+        debug!("self-localization requested");
+    }
+}
+
+fn global_entry(robot: u8, s: &Sensed, out: &CycleOutput) -> GlobalEntry {
+    let b = out.trace.ball;
+    GlobalEntry {
+        robot,
+        stamp: s.now,
+        pose: s.odometry.map(|o| PoseBelief {
+            pose: o.pose,
+            source: behaviour::PoseSource::Odometry,
+            age_s: 0.0,
+        }),
+        ball: b.is_valid().then_some(BallBelief {
+            position: b.position,
+            velocity_mps: b.velocity.map(|v| v.velocity_mps),
+            age_s: b.age_s,
+        }),
+        role: Role::Goalkeeper,
+        behaviour: out.trace.behaviour,
+    }
+}
+
+/// Median of nanosecond samples (`None` when empty).
+#[must_use]
+pub fn median_ns(samples: &[u64]) -> Option<u64> {
+    let mut v = samples.to_vec();
+    v.sort_unstable();
+    v.get(v.len() / 2).copied()
+}

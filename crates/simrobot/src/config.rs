@@ -1,0 +1,159 @@
+//! Settings of the simulated robot and its world.
+
+use serde::{Deserialize, Serialize};
+use sim::{CameraConfig, ScoutDynamics};
+
+use crate::SimRobotError;
+
+/// How fast simulated time runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Pace {
+    /// As fast as the control loop can go (tests, sweeps, the README's first command).
+    #[default]
+    Fast,
+    /// A frame is not delivered before its simulated time has passed on the wall clock.
+    RealTime,
+}
+
+/// The stand-in for self-localization until the vision crate lands: in
+/// `self` vision mode a frame reports the **true pose plus seeded Gaussian
+/// noise** (or a failure). It says nothing about how well the real Hough
+/// self-localizer will do.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LocalizationStandIn {
+    /// Answer `self`-mode frames at all (off: no report ever arrives, like the
+    /// shot simulator's keeper, which has no vision).
+    pub enabled: bool,
+    /// Position noise standard deviation per axis, m.
+    pub position_sd_m: f64,
+    /// Heading noise standard deviation, rad.
+    pub heading_sd_rad: f64,
+    /// Probability that a `self` frame reports a failure instead of a pose.
+    pub failure_probability: f64,
+}
+
+impl Default for LocalizationStandIn {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            position_sd_m: 0.05,
+            heading_sd_rad: 0.03,
+            failure_probability: 0.0,
+        }
+    }
+}
+
+/// Everything the simulated robot is configured by.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimRobotConfig {
+    /// Scout actuator model (wheel saturation, motor lag, acceleration limits).
+    pub dynamics: ScoutDynamics,
+    /// The ball camera: rate, latency, noise, misses.
+    pub camera: CameraConfig,
+    /// Ball rolling deceleration, m/s².
+    pub friction_mps2: f64,
+    /// Physics step, s.
+    pub dt_s: f64,
+    /// Seed of the shot stream (frame phase, camera noise), as `sim::Experiment`'s.
+    pub seed: u64,
+    /// Odometry error: each wheel's measured travel is off by this fraction
+    /// (standard deviation, drawn per physics step, seeded). 0 = perfect odometry.
+    pub odometry_slip_sd: f64,
+    /// Seed of the odometry and localization noise (kept apart from the shot
+    /// stream so that turning them on does not change the shots' random draws).
+    pub noise_seed: u64,
+    /// The self-localization stand-in.
+    pub localization: LocalizationStandIn,
+    /// Sonar range limit, m (beyond it: no echo).
+    pub sonar_max_range_m: f64,
+    /// Distance of the sonar faces from the robot centre, m.
+    pub sonar_ring_radius_m: f64,
+    /// Time the kicker needs between kicks, s.
+    pub kicker_recharge_s: f64,
+    /// Simulated time pace.
+    pub pace: Pace,
+}
+
+impl Default for SimRobotConfig {
+    fn default() -> Self {
+        Self {
+            dynamics: ScoutDynamics::default(),
+            camera: CameraConfig {
+                rate_hz: 30.0,
+                ..CameraConfig::default()
+            },
+            friction_mps2: 0.3,
+            dt_s: 0.01,
+            seed: 2003,
+            odometry_slip_sd: 0.02,
+            noise_seed: 7,
+            localization: LocalizationStandIn::default(),
+            sonar_max_range_m: 6.5,
+            sonar_ring_radius_m: 0.2,
+            kicker_recharge_s: 1.0,
+            pace: Pace::Fast,
+        }
+    }
+}
+
+fn check(name: &'static str, ok: bool, reason: &'static str) -> Result<(), SimRobotError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SimRobotError::Config { name, reason })
+    }
+}
+
+impl SimRobotConfig {
+    /// Checks the values `sim::Experiment` does not check itself, naming the first bad one.
+    ///
+    /// # Errors
+    /// [`SimRobotError::Config`] naming the setting.
+    pub fn validate(&self) -> Result<(), SimRobotError> {
+        let nn = |v: f64| v.is_finite() && v >= 0.0;
+        check(
+            "sim.odometry_slip_sd",
+            nn(self.odometry_slip_sd) && self.odometry_slip_sd < 1.0,
+            "must be in [0, 1)",
+        )?;
+        let l = self.localization;
+        check(
+            "sim.localization.position_sd_m",
+            nn(l.position_sd_m),
+            "must be finite and ≥ 0",
+        )?;
+        check(
+            "sim.localization.heading_sd_rad",
+            nn(l.heading_sd_rad),
+            "must be finite and ≥ 0",
+        )?;
+        check(
+            "sim.localization.failure_probability",
+            (0.0..=1.0).contains(&l.failure_probability),
+            "must be in [0, 1]",
+        )?;
+        check(
+            "sim.sonar_max_range_m",
+            self.sonar_max_range_m.is_finite() && self.sonar_max_range_m > 0.0,
+            "must be positive",
+        )?;
+        check(
+            "sim.sonar_ring_radius_m",
+            nn(self.sonar_ring_radius_m),
+            "must be finite and ≥ 0",
+        )?;
+        check(
+            "sim.kicker_recharge_s",
+            nn(self.kicker_recharge_s),
+            "must be finite and ≥ 0",
+        )?;
+        check(
+            "sim.dt_s",
+            self.dt_s.is_finite() && self.dt_s >= 1e-5 && self.dt_s <= 0.1,
+            "must be in [1e-5, 0.1] s",
+        )
+    }
+}

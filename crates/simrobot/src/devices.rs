@@ -1,0 +1,218 @@
+//! One device per trait, each a handle on the shared world.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Duration;
+
+use behaviour::VisionMode;
+use field::{Pose2, World};
+use hardware::{
+    AccelerationLimits, BodyVelocity, Clock, DiffDriveGeometry, DriveBase, HardwareError, Kicker,
+    OdometrySample, RangeSample, RangeSensors, Timestamp, WheelSpeeds,
+};
+use kinematics::Twist;
+use perception::{GameEvent, Referee, Vision, VisionFrame};
+
+use crate::world::{Shared, lock};
+
+/// Simulated time: physics steps done × the step. Readable from any thread
+/// without locking the world.
+#[derive(Debug)]
+pub struct SimClock {
+    steps: AtomicU64,
+    dt_ns: u64,
+}
+
+impl SimClock {
+    pub(crate) const fn new(dt_ns: u64) -> Self {
+        Self {
+            steps: AtomicU64::new(0),
+            dt_ns,
+        }
+    }
+
+    pub(crate) fn advance(&self) {
+        self.steps.fetch_add(1, Ordering::AcqRel);
+    }
+
+    pub(crate) fn now_ts(&self) -> Timestamp {
+        let steps = self.steps.load(Ordering::Acquire);
+        Timestamp::from_duration(Duration::from_nanos(steps.saturating_mul(self.dt_ns)))
+    }
+}
+
+impl Clock for SimClock {
+    fn now(&self) -> Timestamp {
+        self.now_ts()
+    }
+}
+
+/// The Scout base in the simulated world: `DriveBase` and `RangeSensors`.
+pub struct SimBase {
+    world: Shared,
+    geometry: DiffDriveGeometry,
+}
+
+impl SimBase {
+    pub(crate) fn new(world: Shared) -> Self {
+        let geometry = lock(&world).geometry;
+        Self { world, geometry }
+    }
+
+    fn command(&mut self, twist: Twist) {
+        let mut w = lock(&self.world);
+        w.command = twist;
+        w.limp = false;
+        w.commands += 1;
+    }
+}
+
+impl DriveBase for SimBase {
+    fn geometry(&self) -> DiffDriveGeometry {
+        self.geometry
+    }
+
+    fn set_wheel_speeds(&mut self, wheels: WheelSpeeds) -> Result<(), HardwareError> {
+        let b = self.geometry.body_for(wheels.checked()?);
+        self.command(Twist::new(b.forward_mps, b.turn_rate_radps));
+        Ok(())
+    }
+
+    /// Hands (u, ω) to the plant as is (no round trip through wheel speeds), so
+    /// the plant sees exactly the behaviour's command; the plant saturates the
+    /// wheels itself, keeping the curvature.
+    fn set_velocity(&mut self, velocity: BodyVelocity) -> Result<(), HardwareError> {
+        let v = velocity.checked()?;
+        self.command(Twist::new(v.forward_mps, v.turn_rate_radps));
+        Ok(())
+    }
+
+    fn stop(&mut self) -> Result<(), HardwareError> {
+        self.command(Twist::ZERO);
+        Ok(())
+    }
+
+    fn limp(&mut self) -> Result<(), HardwareError> {
+        let mut w = lock(&self.world);
+        w.command = Twist::ZERO;
+        w.limp = true;
+        Ok(())
+    }
+
+    /// The plant's acceleration limits come from `sim.dynamics`; this backend
+    /// cannot change them at run time.
+    fn set_acceleration_limits(&mut self, _: AccelerationLimits) -> Result<(), HardwareError> {
+        Err(HardwareError::Unsupported(
+            "changing the simulated plant's acceleration limits",
+        ))
+    }
+
+    fn odometry(&mut self) -> Result<OdometrySample, HardwareError> {
+        let w = lock(&self.world);
+        let (pose, wheels) = w.odometry();
+        Ok(OdometrySample {
+            pose,
+            wheels,
+            measured_at: w.now(),
+        })
+    }
+
+    fn set_odometry(&mut self, pose: Pose2<World>) -> Result<(), HardwareError> {
+        if !pose.is_finite() {
+            return Err(HardwareError::NonFinite {
+                quantity: "odometry pose",
+                value: f64::NAN,
+            });
+        }
+        lock(&self.world).set_odometry(pose);
+        Ok(())
+    }
+}
+
+impl RangeSensors for SimBase {
+    fn ranges(&mut self) -> Result<RangeSample, HardwareError> {
+        Ok(lock(&self.world).ranges())
+    }
+}
+
+/// The ball camera and the stand-in self-localization.
+pub struct SimVision {
+    world: Shared,
+}
+
+impl SimVision {
+    pub(crate) const fn new(world: Shared) -> Self {
+        Self { world }
+    }
+}
+
+impl Vision for SimVision {
+    /// Steps the world's physics until the next frame is delivered (at most
+    /// `timeout` of simulated time): the camera paces the loop.
+    fn next_frame(
+        &mut self,
+        mode: VisionMode,
+        timeout: Duration,
+    ) -> Result<VisionFrame, HardwareError> {
+        lock(&self.world).next_frame(mode, timeout)
+    }
+}
+
+/// The kicker: fires, then needs `sim.kicker_recharge_s`.
+pub struct SimKicker {
+    world: Shared,
+}
+
+impl SimKicker {
+    pub(crate) const fn new(world: Shared) -> Self {
+        Self { world }
+    }
+}
+
+impl Kicker for SimKicker {
+    fn fire(&mut self, duration: Duration) -> Result<(), HardwareError> {
+        let s = duration.as_secs_f64();
+        if !(s > 0.0 && s <= 1.0) {
+            return Err(HardwareError::OutOfRange {
+                quantity: "kick duration (s)",
+                value: s,
+                min: 0.0,
+                max: 1.0,
+            });
+        }
+        if !self.ready() {
+            return Err(HardwareError::Rejected {
+                operation: "kick",
+                reason: "recharging".into(),
+            });
+        }
+        let mut w = lock(&self.world);
+        w.last_kick = Some(w.now());
+        w.kicks += 1;
+        Ok(())
+    }
+
+    fn ready(&self) -> bool {
+        let w = lock(&self.world);
+        let recharge = Duration::from_secs_f64(w.config.kicker_recharge_s);
+        w.last_kick
+            .is_none_or(|t| w.now().saturating_since(t) >= recharge)
+    }
+}
+
+/// The simulated game's referee.
+pub struct SimReferee {
+    world: Shared,
+}
+
+impl SimReferee {
+    pub(crate) const fn new(world: Shared) -> Self {
+        Self { world }
+    }
+}
+
+impl Referee for SimReferee {
+    fn poll(&mut self) -> Option<GameEvent> {
+        lock(&self.world).poll_event()
+    }
+}
+
