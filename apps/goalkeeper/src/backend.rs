@@ -22,6 +22,7 @@ pub fn loop_config(c: &Config) -> LoopConfig {
         frame_timeout: Duration::from_millis(c.robot.frame_timeout_ms),
         kick: Duration::from_millis(c.robot.kick_ms),
         max_cycles: c.robot.max_cycles,
+        max_time: c.robot.max_time_s.map(Duration::from_secs_f64),
     }
 }
 

@@ -100,6 +100,8 @@ pub struct RobotConfig {
     pub robot_id: u8,
     /// Stop after this many control cycles (none: run until the game ends or Ctrl-C).
     pub max_cycles: Option<u64>,
+    /// Stop after this long on the backend's clock, s.
+    pub max_time_s: Option<f64>,
     /// Record every cycle to this file.
     pub record: Option<PathBuf>,
     /// Frame rate of the camera on the real robot (no vision yet: see docs/robot.md), Hz.
@@ -123,6 +125,7 @@ impl Default for RobotConfig {
             kick_ms: 100,
             robot_id: 1,
             max_cycles: None,
+            max_time_s: None,
             record: None,
             scout_frame_rate_hz: 30.0,
             sim: SimRobotConfig::default(),
@@ -293,6 +296,11 @@ impl Config {
         }
         if !(1..=1000).contains(&r.kick_ms) {
             return Err(invalid("kick_ms", r.kick_ms, "must be in [1, 1000] ms"));
+        }
+        if let Some(t) = r.max_time_s
+            && !(t.is_finite() && t > 0.0 && t < 1e9)
+        {
+            return Err(invalid("max_time_s", t, "must be positive"));
         }
         let rate = match r.backend {
             BackendKind::Sim => ("sim.camera.rate_hz", r.sim.camera.rate_hz),

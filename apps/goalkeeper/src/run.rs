@@ -47,6 +47,8 @@ pub struct LoopConfig {
     pub kick: Duration,
     /// Stop after this many cycles.
     pub max_cycles: Option<u64>,
+    /// Stop after this much time on the backend's clock.
+    pub max_time: Option<Duration>,
 }
 
 /// Counters and timings of a run.
@@ -64,6 +66,8 @@ pub struct RunStats {
     pub command_failures: u64,
     /// Times the watchdog stopped the motors.
     pub watchdog_stops: u64,
+    /// For each watchdog stop: time since the last valid command, backend clock, ns.
+    pub watchdog_delays_ns: Vec<u64>,
     /// Caught panics of the behaviour.
     pub panics: u64,
     /// Restarts.
@@ -85,6 +89,8 @@ pub enum EndReason {
     GameOver,
     /// `max_cycles` reached.
     CycleLimit,
+    /// `max_time` reached.
+    TimeLimit,
     /// Ctrl-C or another stop request.
     StopRequested,
 }
@@ -139,7 +145,12 @@ fn run_inner(
     let mut last_sequence: Option<u64> = None;
     let mut teammates = Vec::new();
     let mut health = SensorHealth::default();
+    let deadline = config.max_time.map(|d| dev.clock.now().saturating_add(d));
     loop {
+        if deadline.is_some_and(|d| dev.clock.now() >= d) {
+            stats.ended_by = Some(EndReason::TimeLimit);
+            break;
+        }
         if stop.load(Ordering::Relaxed) {
             stats.ended_by = Some(EndReason::StopRequested);
             break;
@@ -262,6 +273,9 @@ fn run_inner(
                 Ok(()) => {
                     dog.stopped();
                     stats.watchdog_stops += 1;
+                    stats
+                        .watchdog_delays_ns
+                        .push(ts_ns(dev.clock.now(), dog.last_valid()));
                     warn!(
                         since_s = dev.clock.now().saturating_since(dog.last_valid()).as_secs_f64(),
                         "watchdog: no valid command, motors stopped"

@@ -72,8 +72,10 @@ pub(crate) struct State {
     noise: ChaCha8Rng,
     pub(crate) clock: Arc<SimClock>,
     sequence: u64,
-    pub(crate) drop_frames: u32,
+    drop_frames: u32,
+    drop_from: Timestamp,
     pub(crate) vision_failed: bool,
+    outage: Option<(Timestamp, Timestamp)>,
     results: Vec<ShotOutcome>,
     bumpers: Bumpers,
     pub(crate) last_kick: Option<Timestamp>,
@@ -149,7 +151,9 @@ impl SimRobot {
             clock: Arc::new(SimClock::new(dt_ns)),
             sequence: 0,
             drop_frames: 0,
+            drop_from: Timestamp::ZERO,
             vision_failed: false,
+            outage: None,
             results: Vec::new(),
             bumpers: Bumpers::default(),
             last_kick: None,
@@ -257,9 +261,16 @@ impl SimRobot {
         }
     }
 
-    /// The next `n` frames are lost (never delivered).
-    pub fn drop_frames(&self, n: u32) {
-        lock(&self.world).drop_frames += n;
+    /// The first `n` frames from simulated time `from` on are lost (never delivered).
+    pub fn drop_frames(&self, from: Timestamp, n: u32) {
+        let mut w = lock(&self.world);
+        w.drop_from = from;
+        w.drop_frames = n;
+    }
+
+    /// Schedules a camera outage over `[from, to)` of simulated time.
+    pub fn vision_outage(&self, from: Timestamp, to: Timestamp) {
+        lock(&self.world).outage = Some((from, to));
     }
 
     /// Breaks (or repairs) the camera: while broken, no frame is delivered and
@@ -276,6 +287,11 @@ fn gauss(rng: &mut ChaCha8Rng, sd: f64) -> f64 {
 impl State {
     pub(crate) fn now(&self) -> Timestamp {
         self.clock.now_ts()
+    }
+
+    fn camera_down(&self) -> bool {
+        let now = self.now();
+        self.vision_failed || self.outage.is_some_and(|(a, b)| now >= a && now < b)
     }
 
     /// Starts the next shot (or the placed ball), queueing its restart; or the end.
@@ -359,7 +375,7 @@ impl State {
                 }
             }
             if steps >= max_steps {
-                return Err(if self.vision_failed {
+                return Err(if self.camera_down() {
                     HardwareError::Disconnected {
                         reason: "simulated camera failure".into(),
                     }
@@ -377,13 +393,14 @@ impl State {
 
     /// The frame delivered at this step, if the camera works and does not drop it.
     fn poll_frame(&mut self, mode: VisionMode) -> Option<VisionFrame> {
+        let down = self.camera_down();
         let (_, run) = self.run.as_mut()?;
         let m = run.poll(self.experiment.setup())?;
         self.sequence += 1;
-        if self.vision_failed {
+        if down {
             return None;
         }
-        if self.drop_frames > 0 {
+        if self.drop_frames > 0 && self.clock.now_ts() >= self.drop_from {
             self.drop_frames -= 1;
             return None;
         }

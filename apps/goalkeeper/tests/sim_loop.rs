@@ -1,0 +1,195 @@
+//! The control loop on the simulated robot: recording and replay, the
+//! watchdog, a dropped frame, Ctrl-C, the kidnapping test.
+
+mod common;
+
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use blackboard::InProcess;
+use field::{Goal, Point2, Pose2};
+use goalkeeper::backend;
+use goalkeeper::config::Config;
+use goalkeeper::record::{Recorder, Recording, replay};
+use goalkeeper::run::{self, EndReason};
+use hardware::{BodyVelocity, Timestamp};
+use kinematics::Twist;
+use simrobot::Script;
+
+#[test]
+fn record_then_replay_reproduces_every_output_bit_for_bit() {
+    // Defaults: slipping odometry, camera noise, the stand-in localization on.
+    let c = common::config(&["shots.limit=40"]);
+    let (robot, mut dev, mut core) =
+        common::sim(&c, Script::Shots(c.robot.shots.shots().unwrap()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.gkrec");
+    let mut rec = Recorder::create(&path, &core).unwrap();
+    let stats = common::run(&c, &mut dev, &mut core, Some(&mut rec));
+    assert_eq!(rec.finish().unwrap(), stats.cycles);
+    assert_eq!(robot.results().len(), 40);
+
+    let recording = Recording::read(&path).unwrap();
+    assert_eq!(recording.cycles.len() as u64, stats.cycles);
+    assert_eq!(recording.trailing_bytes, 0);
+    assert_eq!(replay(&recording).unwrap(), None);
+
+    // The check can fail: one changed bit in one recorded output is found.
+    let mut tampered = Recording::read(&path).unwrap();
+    let k = tampered.cycles.len() / 2;
+    let t = tampered.cycles[k].output.twist;
+    tampered.cycles[k].output.twist = Twist::new(
+        f64::from_bits(t.linear_mps.to_bits() ^ 1),
+        t.angular_radps,
+    );
+    assert_eq!(replay(&tampered).unwrap().map(|m| m.cycle), Some(k));
+
+    // A run cut short leaves a readable prefix.
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = dir.path().join("cut.gkrec");
+    std::fs::write(&cut, &bytes[..bytes.len() - 10]).unwrap();
+    let prefix = Recording::read(&cut).unwrap();
+    assert_eq!(prefix.cycles.len(), recording.cycles.len() - 1);
+    assert!(prefix.trailing_bytes > 0);
+    assert_eq!(replay(&prefix).unwrap(), None);
+    // Garbage is refused, not a panic.
+    std::fs::write(&cut, b"not a recording at all").unwrap();
+    assert!(Recording::read(&cut).is_err());
+}
+
+/// A ball lying 5 m out in front of the goal, the keeper placed at `keeper`.
+fn placed(c: &Config, keeper: Pose2<Goal>) -> Script {
+    let to_world = c.keeper.field.goal_to_world();
+    Script::PlacedBall {
+        ball: to_world.point(Point2::new(0.6, 5.0)),
+        keeper: to_world.pose(keeper),
+    }
+}
+
+fn ms(t: f64) -> Timestamp {
+    Timestamp::from_duration(Duration::from_secs_f64(t))
+}
+
+#[test]
+fn a_camera_outage_stops_the_motors_after_the_watchdog_timeout_and_the_keeper_resumes() {
+    let c = common::config(&["max_time_s=3.0"]);
+    // Placed off its spot, so it is driving when the camera goes.
+    let (robot, mut dev, mut core) = common::sim(&c, placed(&c, Pose2::from_xy_heading(1.2, 0.6, 0.0)));
+    robot.vision_outage(ms(0.5), ms(1.5));
+    let stats = common::run(&c, &mut dev, &mut core, None);
+    assert_eq!(stats.watchdog_stops, 1, "{stats:?}");
+    let delay = Duration::from_nanos(stats.watchdog_delays_ns[0]);
+    // Stopped 200 ms after the last valid command, to the physics step (10 ms).
+    assert!(
+        delay >= Duration::from_millis(200) && delay <= Duration::from_millis(210),
+        "{delay:?}"
+    );
+    assert!(stats.vision_failures > 0);
+    // Frames came back: cycles resumed (30 Hz over ~2 s of 3 s).
+    assert!(stats.cycles > 50, "{}", stats.cycles);
+    assert_eq!(stats.ended_by, Some(EndReason::TimeLimit));
+}
+
+#[test]
+fn dropped_frames_are_counted_and_the_keeper_carries_on() {
+    let c = common::config(&["max_cycles=40"]);
+    let (robot, mut dev, mut core) =
+        common::sim(&c, placed(&c, Pose2::from_xy_heading(1.0, 0.8, 0.0)));
+    robot.drop_frames(ms(0.5), 3);
+    let stats = common::run(&c, &mut dev, &mut core, None);
+    assert_eq!(stats.dropped_frames, 3);
+    assert_eq!(stats.cycles, 40);
+    // 3 frames at 30 Hz is a 133 ms gap: shorter than the watchdog.
+    assert_eq!(stats.watchdog_stops, 0);
+}
+
+#[test]
+fn a_stop_request_stops_the_motors_before_the_loop_returns() {
+    let c = common::config(&[]);
+    let (robot, mut dev, mut core) = common::sim(&c, placed(&c, Pose2::from_xy_heading(0.0, 1.0, 0.0)));
+    dev.base
+        .set_velocity(BodyVelocity {
+            forward_mps: 0.5,
+            turn_rate_radps: 0.2,
+        })
+        .unwrap();
+    assert_ne!(robot.command(), Twist::ZERO);
+    let stop = AtomicBool::new(true);
+    let mut board = InProcess::alone(1);
+    let stats = run::run(
+        &mut dev,
+        &mut core,
+        &backend::loop_config(&c),
+        None,
+        &mut board,
+        &stop,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(stats.ended_by, Some(EndReason::StopRequested));
+    assert_eq!(robot.command(), Twist::ZERO);
+}
+
+/// The report's kidnapping test (§7): the keeper, lifted and put down away from
+/// its place, returns there after self-localizing — here with the stand-in
+/// localization (true pose + noise), since the vision crate is not in yet.
+fn kidnapping(localization: bool, record: Option<&std::path::Path>) -> (f64, f64) {
+    // Our machine self-localizes when the pose is doubtful and the keeper
+    // still; a fix older than 2 s counts as doubtful here (default 30 s).
+    let c = common::config(&[
+        "max_time_s=4.0",
+        "keeper.predicates.max_pose_age_s=2.0",
+        if localization {
+            "sim.localization.enabled=true"
+        } else {
+            "sim.localization.enabled=false"
+        },
+    ]);
+    let start = Pose2::from_xy_heading(0.0, 1.0, 0.0);
+    let (robot, mut dev, mut core) = common::sim(&c, placed(&c, start));
+    let mut rec = record.map(|p| Recorder::create(p, &core).unwrap());
+    common::run(&c, &mut dev, &mut core, rec.as_mut());
+    let home = robot.true_pose().unwrap();
+    let to_world = c.keeper.field.goal_to_world();
+    robot.kidnap(to_world.pose(Pose2::from_xy_heading(-1.2, 1.8, 1.0)));
+    let moved = robot.true_pose().unwrap().position.distance(home.position);
+    let c = Config {
+        robot: goalkeeper::config::RobotConfig {
+            max_time_s: Some(8.0),
+            ..c.robot
+        },
+        ..c
+    };
+    common::run(&c, &mut dev, &mut core, rec.as_mut());
+    if let Some(r) = rec {
+        r.finish().unwrap();
+    }
+    let back = robot.true_pose().unwrap().position.distance(home.position);
+    (moved, back)
+}
+
+#[test]
+fn kidnapped_keeper_returns_to_its_place_after_self_localization() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("kidnap.gkrec");
+    let (moved, back) = kidnapping(true, Some(&path));
+    assert!(moved > 1.0, "kidnapped only {moved} m");
+    assert!(back < 0.25, "still {back} m from its place");
+    eprintln!("kidnapped {moved:.2} m; back within {back:.3} m with the stand-in localization");
+    // The recording holds the fixes, and replays bit for bit across the two runs
+    // (the second run continues the same core).
+    let recording = Recording::read(&path).unwrap();
+    let fixes = recording
+        .cycles
+        .iter()
+        .filter(|c| c.output.pose_correction.is_some())
+        .count();
+    assert!(fixes >= 2, "{fixes} fixes");
+    assert_eq!(replay(&recording).unwrap(), None);
+    // Without a fix it believes its odometry: it follows the ball as seen
+    // through its wrong pose and ends up somewhere else.
+    let (moved, lost) = kidnapping(false, None);
+    eprintln!("without localization it ends {lost:.3} m from its place");
+    assert!(moved > 1.0);
+    assert!(lost > 2.0 * back.max(0.15), "returned without localization? {lost} m");
+}
