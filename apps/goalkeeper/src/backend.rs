@@ -65,8 +65,12 @@ pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
 /// on first use, so a robot that is switched on later is picked up.
 pub fn scout(c: &Config) -> Result<(Devices, Arc<dyn Clock>)> {
     let clock: Arc<dyn Clock> = Arc::new(MonotonicClock::new());
-    let link = ScoutLink::serial(c.robot.port.clone(), c.robot.scout.clone(), Arc::clone(&clock))
-        .map_err(|e| anyhow::anyhow!("scout.{} = {}: {}", e.field, e.value, e.why))?;
+    let link = ScoutLink::serial(
+        c.robot.port.clone(),
+        c.robot.scout.clone(),
+        Arc::clone(&clock),
+    )
+    .map_err(|e| anyhow::anyhow!("scout.{} = {}: {}", e.field, e.value, e.why))?;
     let base = ThreadedBase::spawn(
         link,
         Arc::clone(&clock),

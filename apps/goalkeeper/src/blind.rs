@@ -31,7 +31,11 @@ impl Blind {
 }
 
 impl Vision for Blind {
-    fn next_frame(&mut self, mode: VisionMode, timeout: Duration) -> Result<VisionFrame, HardwareError> {
+    fn next_frame(
+        &mut self,
+        mode: VisionMode,
+        timeout: Duration,
+    ) -> Result<VisionFrame, HardwareError> {
         let now = self.clock.now();
         let due = self.next.unwrap_or(now);
         let wait = due.saturating_since(now);

@@ -205,7 +205,9 @@ fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), Confi
         .and_then(|mut t| t.remove("v"))
         .unwrap_or_else(|| toml::Value::String(raw.into()));
     let mut parts: Vec<&str> = key.split('.').collect();
-    let last = parts.pop().ok_or_else(|| ConfigError::Override(assignment.into()))?;
+    let last = parts
+        .pop()
+        .ok_or_else(|| ConfigError::Override(assignment.into()))?;
     let mut t = table;
     for p in parts {
         let entry = t
@@ -268,11 +270,12 @@ impl Config {
                 context: "[keeper]".into(),
                 message: e.to_string(),
             })?;
-        let robot =
-            RobotConfig::deserialize(toml::Value::Table(table)).map_err(|e| ConfigError::Parse {
+        let robot = RobotConfig::deserialize(toml::Value::Table(table)).map_err(|e| {
+            ConfigError::Parse {
                 context: "configuration".into(),
                 message: e.to_string(),
-            })?;
+            }
+        })?;
         let config = Self { robot, keeper };
         config.validate()?;
         Ok(config)
@@ -285,7 +288,11 @@ impl Config {
     pub fn validate(&self) -> Result<(), ConfigError> {
         let r = &self.robot;
         if !(20..=5000).contains(&r.watchdog_ms) {
-            return Err(invalid("watchdog_ms", r.watchdog_ms, "must be in [20, 5000] ms"));
+            return Err(invalid(
+                "watchdog_ms",
+                r.watchdog_ms,
+                "must be in [20, 5000] ms",
+            ));
         }
         if !(1..=5000).contains(&r.frame_timeout_ms) {
             return Err(invalid(

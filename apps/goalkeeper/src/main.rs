@@ -161,7 +161,11 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                 summary.3,
                 100.0 * summary.0 as f64 / ((summary.0 + summary.1).max(1)) as f64,
                 started.elapsed().as_secs_f64(),
-                if config.robot.sim.pace == Pace::RealTime { " (real time)" } else { "" },
+                if config.robot.sim.pace == Pace::RealTime {
+                    " (real time)"
+                } else {
+                    ""
+                },
             );
             report(&stats);
             finish_recorder(recorder)?;

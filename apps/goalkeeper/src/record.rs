@@ -69,8 +69,8 @@ impl Recorder {
     /// # Errors
     /// I/O, or a configuration that does not serialize.
     pub fn create(path: &Path, core: &CycleCore) -> Result<Self, RecordError> {
-        let keeper_toml =
-            toml::to_string(core.keeper_config()).map_err(|e| RecordError::Config(e.to_string()))?;
+        let keeper_toml = toml::to_string(core.keeper_config())
+            .map_err(|e| RecordError::Config(e.to_string()))?;
         let header = Header {
             magic: MAGIC,
             keeper_toml,

@@ -242,9 +242,9 @@ fn run_inner(
                     }
                 };
                 apply(dev, &out, config, &mut dog, &mut stats);
-                stats.compute_ns.push(
-                    u64::try_from(t_frame.elapsed().as_nanos()).unwrap_or(u64::MAX),
-                );
+                stats
+                    .compute_ns
+                    .push(u64::try_from(t_frame.elapsed().as_nanos()).unwrap_or(u64::MAX));
                 stats
                     .frame_to_command_ns
                     .push(ts_ns(dev.clock.now(), sensed.frame.captured_at));
@@ -277,7 +277,11 @@ fn run_inner(
                         .watchdog_delays_ns
                         .push(ts_ns(dev.clock.now(), dog.last_valid()));
                     warn!(
-                        since_s = dev.clock.now().saturating_since(dog.last_valid()).as_secs_f64(),
+                        since_s = dev
+                            .clock
+                            .now()
+                            .saturating_since(dog.last_valid())
+                            .as_secs_f64(),
                         "watchdog: no valid command, motors stopped"
                     );
                 }

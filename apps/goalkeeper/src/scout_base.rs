@@ -135,7 +135,10 @@ impl ThreadedBase {
         }
     }
 
-    fn fresh<T: Copy>(&self, get: impl Fn(&Latest) -> Option<(T, hardware::Timestamp)>) -> Result<T, HardwareError> {
+    fn fresh<T: Copy>(
+        &self,
+        get: impl Fn(&Latest) -> Option<(T, hardware::Timestamp)>,
+    ) -> Result<T, HardwareError> {
         let now = self.clock.now();
         match get(&lock(&self.latest)) {
             Some((v, at)) if now.saturating_since(at) <= self.max_age => Ok(v),
@@ -223,6 +226,8 @@ fn serve<B: DriveBase + RangeSensors>(
                     Cmd::SetOdometry(p) => base.set_odometry(p),
                 };
                 if r.is_ok() && is_motion {
+                    // A newer valid command supersedes a stop still owed.
+                    stop_pending = false;
                     dog.fed(clock.now());
                     lock(latest).commands_sent += 1;
                 }

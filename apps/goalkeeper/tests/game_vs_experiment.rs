@@ -30,8 +30,7 @@ fn a_game_through_the_loop_matches_the_experiment_shot_for_shot() {
     assert_eq!(game.len(), shots.len());
     assert_eq!(stats.restarts, 625);
 
-    let experiment =
-        Experiment::new(SimRobot::experiment_config(&c.robot.sim, c.keeper)).unwrap();
+    let experiment = Experiment::new(SimRobot::experiment_config(&c.robot.sim, c.keeper)).unwrap();
     let records = experiment.run_all(&shots, &|| {}).unwrap();
     let mut max_dt = 0.0f64;
     for (g, r) in game.iter().zip(&records) {
@@ -46,8 +45,14 @@ fn a_game_through_the_loop_matches_the_experiment_shot_for_shot() {
     // Same outcome at (nearly) the same instant: any divergence is rounding.
     assert!(max_dt < 1e-6, "largest end-time difference {max_dt} s");
     let s = Summary::of(&records);
-    let saves = game.iter().filter(|g| g.result.outcome == Outcome::Save).count();
-    let goals = game.iter().filter(|g| g.result.outcome == Outcome::Goal).count();
+    let saves = game
+        .iter()
+        .filter(|g| g.result.outcome == Outcome::Save)
+        .count();
+    let goals = game
+        .iter()
+        .filter(|g| g.result.outcome == Outcome::Goal)
+        .count();
     assert_eq!((saves, goals), (s.saves, s.goals));
     assert!(s.saves > 0 && s.goals > 0, "a test that cannot fail: {s:?}");
 }

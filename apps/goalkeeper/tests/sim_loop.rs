@@ -20,8 +20,7 @@ use simrobot::Script;
 fn record_then_replay_reproduces_every_output_bit_for_bit() {
     // Defaults: slipping odometry, camera noise, the stand-in localization on.
     let c = common::config(&["shots.limit=40"]);
-    let (robot, mut dev, mut core) =
-        common::sim(&c, Script::Shots(c.robot.shots.shots().unwrap()));
+    let (robot, mut dev, mut core) = common::sim(&c, Script::Shots(c.robot.shots.shots().unwrap()));
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.gkrec");
     let mut rec = Recorder::create(&path, &core).unwrap();
@@ -38,10 +37,8 @@ fn record_then_replay_reproduces_every_output_bit_for_bit() {
     let mut tampered = Recording::read(&path).unwrap();
     let k = tampered.cycles.len() / 2;
     let t = tampered.cycles[k].output.twist;
-    tampered.cycles[k].output.twist = Twist::new(
-        f64::from_bits(t.linear_mps.to_bits() ^ 1),
-        t.angular_radps,
-    );
+    tampered.cycles[k].output.twist =
+        Twist::new(f64::from_bits(t.linear_mps.to_bits() ^ 1), t.angular_radps);
     assert_eq!(replay(&tampered).unwrap().map(|m| m.cycle), Some(k));
 
     // A run cut short leaves a readable prefix.
@@ -74,7 +71,8 @@ fn ms(t: f64) -> Timestamp {
 fn a_camera_outage_stops_the_motors_after_the_watchdog_timeout_and_the_keeper_resumes() {
     let c = common::config(&["max_time_s=3.0"]);
     // Placed off its spot, so it is driving when the camera goes.
-    let (robot, mut dev, mut core) = common::sim(&c, placed(&c, Pose2::from_xy_heading(1.2, 0.6, 0.0)));
+    let (robot, mut dev, mut core) =
+        common::sim(&c, placed(&c, Pose2::from_xy_heading(1.2, 0.6, 0.0)));
     robot.vision_outage(ms(0.5), ms(1.5));
     let stats = common::run(&c, &mut dev, &mut core, None);
     assert_eq!(stats.watchdog_stops, 1, "{stats:?}");
@@ -106,7 +104,8 @@ fn dropped_frames_are_counted_and_the_keeper_carries_on() {
 #[test]
 fn a_stop_request_stops_the_motors_before_the_loop_returns() {
     let c = common::config(&[]);
-    let (robot, mut dev, mut core) = common::sim(&c, placed(&c, Pose2::from_xy_heading(0.0, 1.0, 0.0)));
+    let (robot, mut dev, mut core) =
+        common::sim(&c, placed(&c, Pose2::from_xy_heading(0.0, 1.0, 0.0)));
     dev.base
         .set_velocity(BodyVelocity {
             forward_mps: 0.5,
@@ -191,5 +190,8 @@ fn kidnapped_keeper_returns_to_its_place_after_self_localization() {
     let (moved, lost) = kidnapping(false, None);
     eprintln!("without localization it ends {lost:.3} m from its place");
     assert!(moved > 1.0);
-    assert!(lost > 2.0 * back.max(0.15), "returned without localization? {lost} m");
+    assert!(
+        lost > 2.0 * back.max(0.15),
+        "returned without localization? {lost} m"
+    );
 }

@@ -87,9 +87,22 @@ fn sweep_writes_eighteen_rows_with_oracle_bounds() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("sweep.json");
     let plot = dir.path().join("sweep.svg");
-    let out = shootout(&["sweep", "--model", "scout", "--json", json.to_str().unwrap(), "--plot", plot.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let rows: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let out = shootout(&[
+        "sweep",
+        "--model",
+        "scout",
+        "--json",
+        json.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = rows.as_array().unwrap();
     assert_eq!(rows.len(), 18);
     for r in rows {
@@ -97,10 +110,16 @@ fn sweep_writes_eighteen_rows_with_oracle_bounds() {
         assert_eq!(s["shots"], 625);
         let rate = s["save_rate"].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&rate));
-        assert!(s["oracle_sensor_rate"].as_f64().unwrap() <= s["oracle_body_rate"].as_f64().unwrap() + 1e-12);
+        assert!(
+            s["oracle_sensor_rate"].as_f64().unwrap()
+                <= s["oracle_body_rate"].as_f64().unwrap() + 1e-12
+        );
     }
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("57.6%") && stdout.contains("64.6%") && stdout.contains("42.7%"), "{stdout}");
+    assert!(
+        stdout.contains("57.6%") && stdout.contains("64.6%") && stdout.contains("42.7%"),
+        "{stdout}"
+    );
     assert!(std::fs::read_to_string(&plot).unwrap().contains("test 3"));
 }
 
@@ -110,18 +129,52 @@ fn shots_and_compare_on_random_sets() {
     let csv = dir.path().join("shots.csv");
     let png = dir.path().join("shots.png");
     let out = shootout(&[
-        "shots", "--set", "random", "--count", "40", "--speed-range", "2,10", "--keeper", "ours", "--csv",
-        csv.to_str().unwrap(), "--plot", png.to_str().unwrap(),
+        "shots",
+        "--set",
+        "random",
+        "--count",
+        "40",
+        "--speed-range",
+        "2,10",
+        "--keeper",
+        "ours",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().count(), 41);
-    assert!(text.lines().skip(1).all(|l| ["save", "goal", "wide", "stopped", "timeout"].iter().any(|o| l.contains(o))));
+    assert!(text.lines().skip(1).all(|l| {
+        ["save", "goal", "wide", "stopped", "timeout"]
+            .iter()
+            .any(|o| l.contains(o))
+    }));
     let out = shootout(&["compare", "--set", "random", "--count", "20"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("ours without latency compensation") && stdout.contains("report keeper, report model"));
-    let out = shootout(&["shots", "--set", "random", "--count", "5", "--speed-range", "4,2"]);
+    assert!(
+        stdout.contains("ours without latency compensation")
+            && stdout.contains("report keeper, report model")
+    );
+    let out = shootout(&[
+        "shots",
+        "--set",
+        "random",
+        "--count",
+        "5",
+        "--speed-range",
+        "4,2",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("speed_mps"));
 }

@@ -215,4 +215,3 @@ impl Referee for SimReferee {
         lock(&self.world).poll_event()
     }
 }
-

@@ -117,12 +117,13 @@ impl SimRobot {
         config.validate()?;
         let experiment = Experiment::new(Self::experiment_config(&config, keeper))?;
         let field = experiment.config().keeper.field;
-        let geometry = DiffDriveGeometry::new(config.dynamics.drive.track_width_m).map_err(|_| {
-            SimRobotError::Config {
-                name: "sim.dynamics.drive.track_width_m",
-                reason: "must be in (0, 10] m",
-            }
-        })?;
+        let geometry =
+            DiffDriveGeometry::new(config.dynamics.drive.track_width_m).map_err(|_| {
+                SimRobotError::Config {
+                    name: "sim.dynamics.drive.track_width_m",
+                    reason: "must be in (0, 10] m",
+                }
+            })?;
         let dt_ns = (config.dt_s * 1e9).round() as u64;
         let (shots, placed) = match script {
             Script::Shots(s) => (s, None),
@@ -170,7 +171,10 @@ impl SimRobot {
     /// The `sim::Experiment` configuration whose physics this world runs: run
     /// that experiment over the same shots to compare.
     #[must_use]
-    pub fn experiment_config(config: &SimRobotConfig, keeper: GoalkeeperConfig) -> ExperimentConfig {
+    pub fn experiment_config(
+        config: &SimRobotConfig,
+        keeper: GoalkeeperConfig,
+    ) -> ExperimentConfig {
         ExperimentConfig {
             dynamics: config.dynamics,
             camera: config.camera,
@@ -555,11 +559,10 @@ impl State {
 fn bumper_for(keeper: Pose2<Goal>, contact: Point2<Goal>) -> Bumpers {
     let rel = contact - keeper.position;
     let bearing = field::normalize_angle(rel.angle() - keeper.heading());
-    let sector = (bearing.rem_euclid(std::f64::consts::TAU) / (std::f64::consts::TAU / 8.0))
-        .round() as u32
+    let sector = (bearing.rem_euclid(std::f64::consts::TAU) / (std::f64::consts::TAU / 8.0)).round()
+        as u32
         % 8;
     Bumpers {
         pressed: 1 << sector,
     }
 }
-

@@ -25,8 +25,22 @@ pub fn sim(c: &Config, script: Script) -> (SimRobot, Devices, CycleCore) {
 }
 
 /// Runs the loop to its end.
-pub fn run(c: &Config, dev: &mut Devices, core: &mut CycleCore, rec: Option<&mut Recorder>) -> RunStats {
+pub fn run(
+    c: &Config,
+    dev: &mut Devices,
+    core: &mut CycleCore,
+    rec: Option<&mut Recorder>,
+) -> RunStats {
     let mut board = InProcess::alone(1);
     let stop = AtomicBool::new(false);
-    run::run(dev, core, &backend::loop_config(c), rec, &mut board, &stop, &mut |_| {}).unwrap()
+    run::run(
+        dev,
+        core,
+        &backend::loop_config(c),
+        rec,
+        &mut board,
+        &stop,
+        &mut |_| {},
+    )
+    .unwrap()
 }

@@ -1,0 +1,70 @@
+//! The binary itself: a short game, a bad configuration, record and replay.
+
+use std::process::Command;
+
+fn goalkeeper() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_goalkeeper"))
+}
+
+#[test]
+fn a_short_game_prints_a_line_per_shot_and_the_save_rate() {
+    let out = goalkeeper().args(["--shots", "12"]).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        text.lines().filter(|l| l.starts_with("shot ")).count(),
+        12,
+        "{text}"
+    );
+    assert!(
+        text.contains("12 shots:") && text.contains("save rate"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_bad_value_stops_start_up_naming_it() {
+    for (args, name) in [
+        (vec!["--set", "watchdog_ms=5"], "watchdog_ms"),
+        (vec!["--set", "sim.camera.rate_hz=-3"], "sim.camera.rate_hz"),
+        (vec!["--set", "sim.camra.rate_hz=10"], "camra"),
+        (vec!["--set", "keeper.arc.radius_m=-1"], "radius_m"),
+    ] {
+        let out = goalkeeper().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(name), "{args:?}: {err}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.toml");
+    std::fs::write(&file, "watchdog_ms = 200\nbackend = \"warp\"\n").unwrap();
+    let out = goalkeeper().arg("--config").arg(&file).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("warp"));
+}
+
+#[test]
+fn a_recorded_run_replays_bit_for_bit_through_the_binary() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("game.gkrec");
+    let out = goalkeeper()
+        .args(["--shots", "8", "--record"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let out = goalkeeper().arg("replay").arg(&file).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("bit-for-bit equal"));
+    std::fs::write(&file, b"garbage").unwrap();
+    let out = goalkeeper().arg("replay").arg(&file).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+}
