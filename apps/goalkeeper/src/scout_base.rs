@@ -22,7 +22,8 @@ use hardware::{
 use crate::watchdog::Watchdog;
 
 enum Cmd {
-    Velocity(BodyVelocity),
+    /// With the time it was handed over, for the latency figures.
+    Velocity(BodyVelocity, hardware::Timestamp),
     Wheels(WheelSpeeds),
     Stop,
     Limp,
@@ -37,6 +38,7 @@ struct Latest {
     last_error: Option<String>,
     watchdog_stops: u64,
     commands_sent: u64,
+    ack_ns: Vec<u64>,
 }
 
 /// Counters of the base thread.
@@ -49,6 +51,24 @@ pub struct BaseStats {
     /// Commands dropped because the thread was behind.
     pub dropped: u64,
 }
+
+/// Reads the base thread's figures.
+#[derive(Clone)]
+pub struct BaseMonitor {
+    latest: Arc<Mutex<Latest>>,
+}
+
+impl BaseMonitor {
+    /// For each motion command the link accepted: time from its hand-over by
+    /// the loop to the robot's reply, ns (the first 100 000).
+    #[must_use]
+    pub fn ack_latencies_ns(&self) -> Vec<u64> {
+        lock(&self.latest).ack_ns.clone()
+    }
+}
+
+/// Most latency samples kept.
+const MAX_SAMPLES: usize = 100_000;
 
 /// The loop's handle on the base thread; implements `DriveBase` and
 /// `RangeSensors` without blocking.
@@ -149,6 +169,15 @@ impl ThreadedBase {
         }
     }
 
+    /// A handle that reads the thread's figures after the base has been handed
+    /// to the loop.
+    #[must_use]
+    pub fn monitor(&self) -> BaseMonitor {
+        BaseMonitor {
+            latest: Arc::clone(&self.latest),
+        }
+    }
+
     /// Stops the motors, then ends the thread and waits for it.
     pub fn shutdown(&mut self) {
         if let Some(tx) = self.tx.take() {
@@ -175,7 +204,8 @@ impl DriveBase for ThreadedBase {
         self.send(Cmd::Wheels(wheels.checked()?))
     }
     fn set_velocity(&mut self, velocity: BodyVelocity) -> Result<(), HardwareError> {
-        self.send(Cmd::Velocity(velocity.checked()?))
+        let now = self.clock.now();
+        self.send(Cmd::Velocity(velocity.checked()?, now))
     }
     fn stop(&mut self) -> Result<(), HardwareError> {
         self.send(Cmd::Stop)
@@ -216,9 +246,13 @@ fn serve<B: DriveBase + RangeSensors>(
         let wait = dog.remaining(clock.now()).min(IDLE_POLL);
         let result = match rx.recv_timeout(wait) {
             Ok(cmd) => {
-                let is_motion = matches!(cmd, Cmd::Velocity(_) | Cmd::Wheels(_));
+                let is_motion = matches!(cmd, Cmd::Velocity(..) | Cmd::Wheels(_));
+                let issued = match cmd {
+                    Cmd::Velocity(_, at) => Some(at),
+                    _ => None,
+                };
                 let r = match cmd {
-                    Cmd::Velocity(v) => base.set_velocity(v),
+                    Cmd::Velocity(v, _) => base.set_velocity(v),
                     Cmd::Wheels(w) => base.set_wheel_speeds(w),
                     Cmd::Stop => base.stop(),
                     Cmd::Limp => base.limp(),
@@ -228,8 +262,17 @@ fn serve<B: DriveBase + RangeSensors>(
                 if r.is_ok() && is_motion {
                     // A newer valid command supersedes a stop still owed.
                     stop_pending = false;
-                    dog.fed(clock.now());
-                    lock(latest).commands_sent += 1;
+                    let now = clock.now();
+                    dog.fed(now);
+                    let mut l = lock(latest);
+                    l.commands_sent += 1;
+                    if let Some(at) = issued
+                        && l.ack_ns.len() < MAX_SAMPLES
+                    {
+                        l.ack_ns.push(
+                            u64::try_from(now.saturating_since(at).as_nanos()).unwrap_or(u64::MAX),
+                        );
+                    }
                 }
                 r
             }

@@ -1,0 +1,142 @@
+//! The simulated robot's devices, each through its trait.
+
+use std::time::Duration;
+
+use behaviour::{GoalkeeperConfig, LocalizationReport, VisionMode};
+use field::{Point2, Pose2};
+use hardware::{BodyVelocity, Clock, DriveBase, Kicker, RangeSensors, SonarRange};
+use perception::{GameEvent, Referee, Vision};
+use simrobot::{Script, SimRobot, SimRobotConfig};
+
+fn robot(config: SimRobotConfig, keeper: Pose2<field::World>) -> SimRobot {
+    let k = GoalkeeperConfig::default();
+    let ball = k.field.goal_to_world().point(Point2::new(0.0, 4.0));
+    let r = SimRobot::new(config, k, Script::PlacedBall { ball, keeper }).unwrap();
+    // Play starts once the restart is taken.
+    assert!(matches!(
+        r.referee().poll(),
+        Some(GameEvent::Restart { .. })
+    ));
+    r
+}
+
+fn drive(r: &SimRobot, seconds: f64) {
+    let mut v = r.vision();
+    let clock = r.clock();
+    let end = clock.now().since_epoch() + Duration::from_secs_f64(seconds);
+    while clock.now().since_epoch() < end {
+        let _ = v.next_frame(VisionMode::Up, Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn frames_come_at_the_camera_rate_in_simulated_time_with_the_ball_in_the_robot_frame() {
+    let r = robot(
+        SimRobotConfig::default(),
+        Pose2::from_xy_heading(0.0, 0.0, 0.0),
+    );
+    assert_eq!(r.referee().poll(), None);
+    let mut v = r.vision();
+    let mut last = None;
+    let mut times = Vec::new();
+    for _ in 0..31 {
+        let f = v
+            .next_frame(VisionMode::Up, Duration::from_millis(250))
+            .unwrap();
+        if let Some(l) = last {
+            assert_eq!(f.sequence, l + 1);
+        }
+        last = Some(f.sequence);
+        times.push(r.clock().now().as_secs_f64());
+        // The ball lies at world (−half length + 4 m, 0); the robot at the origin faces +x.
+        let b = f.ball.unwrap().position;
+        let half = GoalkeeperConfig::default().field.half_length_m();
+        assert!((b.x - (4.0 - half)).abs() < 0.3 && b.y.abs() < 0.3, "{b:?}");
+    }
+    let rate = 30.0 / (times[30] - times[0]);
+    assert!((rate - 30.0).abs() < 1.5, "{rate} Hz");
+}
+
+#[test]
+fn odometry_is_exact_without_slip_drifts_with_it_and_ignores_a_kidnap() {
+    let start = Pose2::from_xy_heading(-3.0, 0.0, 0.0);
+    let exact = SimRobotConfig {
+        odometry_slip_sd: 0.0,
+        ..SimRobotConfig::default()
+    };
+    for (config, exact_expected) in [
+        (exact, true),
+        (
+            SimRobotConfig {
+                odometry_slip_sd: 0.1,
+                ..exact
+            },
+            false,
+        ),
+    ] {
+        let r = robot(config, start);
+        let mut base = r.base();
+        base.set_velocity(BodyVelocity {
+            forward_mps: 0.5,
+            turn_rate_radps: 0.8,
+        })
+        .unwrap();
+        drive(&r, 2.0);
+        let odo = base.odometry().unwrap().pose;
+        let truth = r.true_pose().unwrap();
+        let err = odo.position.distance(truth.position);
+        if exact_expected {
+            assert!(err < 1e-9, "{err}");
+        } else {
+            assert!(err > 1e-3, "slip should show: {err}");
+        }
+        r.kidnap(Pose2::from_xy_heading(0.0, 2.0, 0.0));
+        assert_eq!(base.odometry().unwrap().pose, odo);
+    }
+}
+
+#[test]
+fn sonars_see_the_field_boundary_and_the_kicker_recharges() {
+    let r = robot(
+        SimRobotConfig::default(),
+        Pose2::from_xy_heading(0.0, 0.0, 0.0),
+    );
+    let mut base = r.base();
+    let s = base.ranges().unwrap();
+    let half_w = GoalkeeperConfig::default().field.half_width_m();
+    // Sonar 4 looks along +y (left): the side line is half the width away, less the ring.
+    match s.sonars[4] {
+        SonarRange::Echo(d) => assert!((d - (half_w - 0.2)).abs() < 1e-9, "{d}"),
+        SonarRange::NoEcho => panic!("no echo from the side line"),
+    }
+    assert!(!s.bumpers.any());
+    let mut k = r.kicker();
+    assert!(k.ready());
+    k.fire(Duration::from_millis(250)).unwrap();
+    assert!(!k.ready() && k.fire(Duration::from_millis(100)).is_err());
+    assert!(k.fire(Duration::from_secs(5)).is_err());
+    drive(&r, 1.1);
+    assert!(k.ready());
+    assert_eq!(r.kicks(), 1);
+}
+
+#[test]
+fn the_stand_in_localization_answers_self_mode_frames_near_the_true_pose() {
+    let r = robot(
+        SimRobotConfig::default(),
+        Pose2::from_xy_heading(-3.0, 0.5, 0.3),
+    );
+    let mut v = r.vision();
+    let f = v
+        .next_frame(VisionMode::SelfLocalization, Duration::from_millis(250))
+        .unwrap();
+    let truth = r.true_pose().unwrap();
+    match f.localization {
+        Some(LocalizationReport::Pose(p)) => assert!(p.position.distance(truth.position) < 0.3),
+        other => panic!("{other:?}"),
+    }
+    let f = v
+        .next_frame(VisionMode::Up, Duration::from_millis(250))
+        .unwrap();
+    assert_eq!(f.localization, None);
+}
