@@ -54,5 +54,8 @@ fn a_game_through_the_loop_matches_the_experiment_shot_for_shot() {
         .filter(|g| g.result.outcome == Outcome::Goal)
         .count();
     assert_eq!((saves, goals), (s.saves, s.goals));
-    assert!(s.saves > 0 && s.goals > 0, "a test that cannot fail: {s:?}");
+    assert!(
+        s.saves > 0 && s.goals > 0,
+        "the shots should hold both saves and goals: {s:?}"
+    );
 }
