@@ -46,8 +46,8 @@ impl Watchdog {
         self.stopped = true;
     }
 
-    /// Time left before [`Self::due`] (zero when due or already stopped... then
-    /// `timeout`, since nothing is pending).
+    /// Time left before [`Self::due`]: zero once due; the full timeout after a
+    /// stop, when nothing is pending.
     #[must_use]
     pub fn remaining(&self, now: Timestamp) -> Duration {
         if self.stopped {

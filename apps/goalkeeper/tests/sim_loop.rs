@@ -195,3 +195,78 @@ fn kidnapped_keeper_returns_to_its_place_after_self_localization() {
         "returned without localization? {lost} m"
     );
 }
+
+/// A base whose odometry never answers (a failed encoder board).
+struct NoOdometry(Box<dyn goalkeeper::run::Base>);
+
+impl hardware::DriveBase for NoOdometry {
+    fn geometry(&self) -> hardware::DiffDriveGeometry {
+        self.0.geometry()
+    }
+    fn set_wheel_speeds(
+        &mut self,
+        w: hardware::WheelSpeeds,
+    ) -> Result<(), hardware::HardwareError> {
+        self.0.set_wheel_speeds(w)
+    }
+    fn set_velocity(&mut self, v: BodyVelocity) -> Result<(), hardware::HardwareError> {
+        self.0.set_velocity(v)
+    }
+    fn stop(&mut self) -> Result<(), hardware::HardwareError> {
+        self.0.stop()
+    }
+    fn limp(&mut self) -> Result<(), hardware::HardwareError> {
+        self.0.limp()
+    }
+    fn set_acceleration_limits(
+        &mut self,
+        l: hardware::AccelerationLimits,
+    ) -> Result<(), hardware::HardwareError> {
+        self.0.set_acceleration_limits(l)
+    }
+    fn odometry(&mut self) -> Result<hardware::OdometrySample, hardware::HardwareError> {
+        Err(hardware::HardwareError::Disconnected {
+            reason: "encoder board".into(),
+        })
+    }
+    fn set_odometry(&mut self, p: Pose2<field::World>) -> Result<(), hardware::HardwareError> {
+        self.0.set_odometry(p)
+    }
+}
+
+impl hardware::RangeSensors for NoOdometry {
+    fn ranges(&mut self) -> Result<hardware::RangeSample, hardware::HardwareError> {
+        self.0.ranges()
+    }
+}
+
+#[test]
+fn a_failed_odometry_degrades_the_pose_instead_of_stopping_the_keeper() {
+    let c = common::config(&["max_cycles=60"]);
+    let (robot, mut dev, mut core) =
+        common::sim(&c, placed(&c, Pose2::from_xy_heading(0.5, 1.0, 0.0)));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("noodo.gkrec");
+    // Twenty good cycles, then the odometry dies.
+    let first = common::config(&["max_cycles=20"]);
+    let mut rec = Recorder::create(&path, &core).unwrap();
+    common::run(&first, &mut dev, &mut core, Some(&mut rec));
+    dev.base = Box::new(NoOdometry(Box::new(robot.base())));
+    let stats = common::run(&c, &mut dev, &mut core, Some(&mut rec));
+    rec.finish().unwrap();
+    assert_eq!(stats.cycles, 60);
+    assert_eq!(stats.odometry_failures, 60);
+    assert_eq!(stats.watchdog_stops, 0);
+    let recording = Recording::read(&path).unwrap();
+    let last = recording.cycles.last().unwrap();
+    assert!(last.sensed.odometry.is_none());
+    assert_eq!(last.output.trace.fault, None);
+    // The keeper knows its pose is doubtful (and keeps running on the last one).
+    assert!(
+        last.output
+            .trace
+            .predicates
+            .has(behaviour::Predicate::PoseDoubtful)
+    );
+    assert_eq!(replay(&recording).unwrap(), None);
+}
