@@ -54,6 +54,8 @@ pub struct CycleCore {
     last_pose: Option<Pose2<World>>,
     /// When a self-localization fix last re-anchored the odometry.
     last_fix: Option<Timestamp>,
+    /// The pose estimate handed to the keeper in the last cycle.
+    estimate: Option<PoseEstimate>,
 }
 
 impl CycleCore {
@@ -72,6 +74,7 @@ impl CycleCore {
             epoch: Timestamp::ZERO,
             last_pose: None,
             last_fix: None,
+            estimate: None,
         })
     }
 
@@ -85,6 +88,12 @@ impl CycleCore {
     #[must_use]
     pub const fn config(&self) -> &CoreConfig {
         &self.config
+    }
+
+    /// The pose estimate the keeper was given in the last cycle.
+    #[must_use]
+    pub const fn pose_estimate(&self) -> Option<PoseEstimate> {
+        self.estimate
     }
 
     /// Starts the keeper afresh (a restart, or after a caught panic).
@@ -122,6 +131,7 @@ impl CycleCore {
             age_s: age_since(self.last_fix.unwrap_or(self.epoch)),
             suspect: !fresh || bumped,
         };
+        self.estimate = Some(keeper);
         let to_world = pose.robot_to_frame();
         let ball = s.frame.ball.map(|b| BallDetection {
             position: to_world.point(b.position),

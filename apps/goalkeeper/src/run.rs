@@ -252,7 +252,7 @@ fn run_inner(
                 board.put_local(LocalEntry::VisionMode(mode));
                 board.put_local(LocalEntry::Health(health));
                 board.put_local(LocalEntry::Trace(out.trace));
-                board.publish(global_entry(board.robot(), &sensed, &out));
+                board.publish(global_entry(board.robot(), &sensed, core, &out));
                 if let Some(r) = recorder.as_deref_mut() {
                     r.cycle(&sensed, &out)?;
                 }
@@ -335,15 +335,15 @@ fn apply(
     }
 }
 
-fn global_entry(robot: u8, s: &Sensed, out: &CycleOutput) -> GlobalEntry {
+fn global_entry(robot: u8, s: &Sensed, core: &CycleCore, out: &CycleOutput) -> GlobalEntry {
     let b = out.trace.ball;
     GlobalEntry {
         robot,
         stamp: s.now,
-        pose: s.odometry.map(|o| PoseBelief {
-            pose: o.pose,
-            source: behaviour::PoseSource::Odometry,
-            age_s: 0.0,
+        pose: core.pose_estimate().map(|e| PoseBelief {
+            pose: e.pose,
+            source: e.source,
+            age_s: e.age_s,
         }),
         ball: b.is_valid().then_some(BallBelief {
             position: b.position,

@@ -270,3 +270,40 @@ fn a_failed_odometry_degrades_the_pose_instead_of_stopping_the_keeper() {
     );
     assert_eq!(replay(&recording).unwrap(), None);
 }
+
+#[test]
+fn the_keeper_publishes_its_pose_ball_role_and_behaviour_to_the_team() {
+    use blackboard::{Blackboard, LocalEntry, LocalKey, Role, Team};
+    let c = common::config(&["max_cycles=30"]);
+    let (robot, mut dev, mut core) =
+        common::sim(&c, placed(&c, Pose2::from_xy_heading(0.0, 1.0, 0.0)));
+    let team = Team::new();
+    let mut keeper_board = team.join(1);
+    let striker = team.join(2);
+    let stop = AtomicBool::new(false);
+    run::run(
+        &mut dev,
+        &mut core,
+        &backend::loop_config(&c),
+        None,
+        &mut keeper_board,
+        &stop,
+        &mut |_| {},
+    )
+    .unwrap();
+    let mut mates = Vec::new();
+    striker.teammates(&mut mates);
+    assert_eq!(mates.len(), 1);
+    let e = mates[0];
+    assert_eq!((e.robot, e.role), (1, Role::Goalkeeper));
+    let pose = e.pose.unwrap().pose;
+    assert!(pose.position.distance(robot.true_pose().unwrap().position) < 0.2);
+    let ball = e.ball.unwrap().position;
+    let truth = c.keeper.field.goal_to_world().point(Point2::new(0.6, 5.0));
+    assert!(ball.distance(truth) < 0.3, "{ball:?}");
+    assert!(matches!(
+        keeper_board.local(LocalKey::Trace),
+        Some(LocalEntry::Trace(t)) if t.behaviour == e.behaviour
+    ));
+    assert_eq!(striker.local(LocalKey::Trace), None);
+}
