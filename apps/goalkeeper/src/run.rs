@@ -202,8 +202,10 @@ fn run_inner(
                     }
                     Err(e) => {
                         stats.odometry_failures += 1;
+                        if health.odometry == Health::Ok {
+                            warn!("odometry failed, pose flagged suspect until it answers: {e}");
+                        }
                         health.odometry = Health::Failed;
-                        warn!("odometry failed, pose flagged suspect: {e}");
                         None
                     }
                 };
