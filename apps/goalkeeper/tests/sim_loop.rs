@@ -130,9 +130,10 @@ fn a_stop_request_stops_the_motors_before_the_loop_returns() {
 }
 
 /// The report's kidnapping test (§7): the keeper, lifted and put down away from
-/// its place, returns there after self-localizing — here with the stand-in
-/// localization (true pose + noise), since the vision crate is not in yet.
-fn kidnapping(localization: bool, record: Option<&std::path::Path>) -> (f64, f64) {
+/// its place, returns there after self-localizing — with the stand-in
+/// localization (true pose + noise) or, `rendered`, the real goal-post localizer
+/// on omni frames rendered from the true scene.
+fn kidnapping(localization: bool, rendered: bool, record: Option<&std::path::Path>) -> (f64, f64) {
     // Our machine self-localizes when the pose is doubtful and the keeper
     // still; a fix older than 2 s counts as doubtful here (default 30 s).
     let c = common::config(&[
@@ -142,6 +143,11 @@ fn kidnapping(localization: bool, record: Option<&std::path::Path>) -> (f64, f64
             "sim.localization.enabled=true"
         } else {
             "sim.localization.enabled=false"
+        },
+        if rendered {
+            "sim.localization.rendered=true"
+        } else {
+            "sim.localization.rendered=false"
         },
     ]);
     let start = Pose2::from_xy_heading(0.0, 1.0, 0.0);
@@ -171,7 +177,7 @@ fn kidnapping(localization: bool, record: Option<&std::path::Path>) -> (f64, f64
 fn kidnapped_keeper_returns_to_its_place_after_self_localization() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("kidnap.gkrec");
-    let (moved, back) = kidnapping(true, Some(&path));
+    let (moved, back) = kidnapping(true, false, Some(&path));
     assert!(moved > 1.0, "kidnapped only {moved} m");
     assert!(back < 0.25, "still {back} m from its place");
     eprintln!("kidnapped {moved:.2} m; back within {back:.3} m with the stand-in localization");
@@ -187,13 +193,22 @@ fn kidnapped_keeper_returns_to_its_place_after_self_localization() {
     assert_eq!(replay(&recording).unwrap(), None);
     // Without a fix it believes its odometry: it follows the ball as seen
     // through its wrong pose and ends up somewhere else.
-    let (moved, lost) = kidnapping(false, None);
+    let (moved, lost) = kidnapping(false, false, None);
     eprintln!("without localization it ends {lost:.3} m from its place");
     assert!(moved > 1.0);
     assert!(
         lost > 2.0 * back.max(0.15),
         "returned without localization? {lost} m"
     );
+}
+
+/// The same with the real localizer: rendered omni frames, Hough goal posts.
+#[test]
+fn kidnapped_keeper_returns_after_real_self_localization_on_rendered_frames() {
+    let (moved, back) = kidnapping(true, true, None);
+    eprintln!("kidnapped {moved:.2} m; back within {back:.3} m with selfloc on rendered frames");
+    assert!(moved > 1.0, "kidnapped only {moved} m");
+    assert!(back < 0.25, "still {back} m from its place");
 }
 
 /// A base whose odometry never answers (a failed encoder board).

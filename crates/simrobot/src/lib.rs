@@ -21,6 +21,7 @@
 
 mod config;
 mod devices;
+mod rendered;
 mod world;
 
 pub use config::{LocalizationStandIn, Pace, SimRobotConfig};

@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use sim::{Experiment, ExperimentConfig, Shot, ShotResult, ShotRun};
 
 use crate::devices::{SimBase, SimClock, SimKicker, SimReferee, SimVision};
+use crate::rendered::RenderedLocalizer;
 use crate::{Pace, SimRobotConfig, SimRobotError};
 
 /// What the world plays.
@@ -81,6 +82,8 @@ pub(crate) struct State {
     pub(crate) last_kick: Option<Timestamp>,
     pub(crate) kicks: u32,
     wall_epoch: Instant,
+    /// The real localizer on rendered frames, when `sim.localization.rendered`.
+    rendered: Option<RenderedLocalizer>,
 }
 
 pub(crate) type Shared = Arc<Mutex<State>>;
@@ -160,6 +163,11 @@ impl SimRobot {
             last_kick: None,
             kicks: 0,
             wall_epoch: Instant::now(),
+            rendered: if config.localization.rendered {
+                Some(RenderedLocalizer::new(field, config.noise_seed)?)
+            } else {
+                None
+            },
             config,
         };
         world.start_next();
@@ -416,7 +424,10 @@ impl State {
         });
         let localization = (mode == VisionMode::SelfLocalization
             && self.config.localization.enabled)
-            .then(|| self.stand_in_fix(truth));
+            .then(|| match self.rendered.as_mut() {
+                Some(r) => r.fix(self.to_world.pose(truth), None),
+                None => self.stand_in_fix(truth),
+            });
         let now = self.now().since_epoch();
         let age = Duration::from_secs_f64((m.delivered_s - m.captured_s).max(0.0));
         Some(VisionFrame {
