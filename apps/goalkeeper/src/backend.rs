@@ -9,10 +9,15 @@ use scout::ScoutLink;
 use simrobot::{Script, SimRobot};
 
 use crate::blind::Blind;
-use crate::config::Config;
+use crate::config::{Config, SimVisionKind};
 use crate::cycle::{CoreConfig, CycleCore};
 use crate::run::{Devices, LoopConfig};
 use crate::scout_base::ThreadedBase;
+use omnipercept::{FrameVision, OmniVision};
+use omnirender::CameraModel;
+use omnivision::ColourThresholds;
+use perception::Vision;
+use selfloc::LocalizerConfig;
 
 /// The loop settings of a configuration.
 #[must_use]
@@ -48,9 +53,25 @@ pub fn core(c: &Config, track_width_m: f64) -> Result<CycleCore> {
 pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
     let robot = SimRobot::new(c.robot.sim, c.keeper, script).context("simulated robot")?;
     let clock: Arc<dyn Clock> = robot.clock();
+    let vision: Box<dyn Vision> = match c.robot.sim_vision {
+        SimVisionKind::Measured => Box::new(robot.vision()),
+        SimVisionKind::Rendered => {
+            let calibration = CameraModel::default_2002()
+                .calibration()
+                .context("the simulated omni camera's calibration")?;
+            let pipeline = FrameVision::new(
+                calibration,
+                c.keeper.field,
+                ColourThresholds::default(),
+                LocalizerConfig::default(),
+            )
+            .context("omni vision")?;
+            Box::new(OmniVision::new(robot.camera(), pipeline))
+        }
+    };
     let devices = Devices {
         base: Box::new(robot.base()),
-        vision: Box::new(robot.vision()),
+        vision,
         kicker: Some(Box::new(robot.kicker())),
         referee: Some(Box::new(robot.referee())),
         clock,

@@ -79,6 +79,18 @@ impl ShotsConfig {
     }
 }
 
+/// How the simulated robot's vision works.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SimVisionKind {
+    /// Direct noisy ball measurements and the stand-in localization (fast).
+    #[default]
+    Measured,
+    /// Omni frames rendered from the true scene, processed by the real vision:
+    /// ball blob detection and goal-post self-localization (`omnipercept`).
+    Rendered,
+}
+
 /// Everything but the keeper's behaviour (which has its own `[keeper]` table,
 /// parsed by `behaviour::GoalkeeperConfig::from_toml_str`, `preset` included).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -106,6 +118,8 @@ pub struct RobotConfig {
     pub record: Option<PathBuf>,
     /// Frame rate of the camera on the real robot (no vision yet: see docs/robot.md), Hz.
     pub scout_frame_rate_hz: f64,
+    /// The simulated robot's vision.
+    pub sim_vision: SimVisionKind,
     /// The simulated robot.
     pub sim: SimRobotConfig,
     /// The simulated game's shots.
@@ -128,6 +142,7 @@ impl Default for RobotConfig {
             max_time_s: None,
             record: None,
             scout_frame_rate_hz: 30.0,
+            sim_vision: SimVisionKind::Measured,
             sim: SimRobotConfig::default(),
             shots: ShotsConfig {
                 count: 1000,

@@ -145,9 +145,9 @@ fn kidnapping(localization: bool, rendered: bool, record: Option<&std::path::Pat
             "sim.localization.enabled=false"
         },
         if rendered {
-            "sim.localization.rendered=true"
+            "sim_vision=rendered"
         } else {
-            "sim.localization.rendered=false"
+            "sim_vision=measured"
         },
     ]);
     let start = Pose2::from_xy_heading(0.0, 1.0, 0.0);
@@ -202,11 +202,12 @@ fn kidnapped_keeper_returns_to_its_place_after_self_localization() {
     );
 }
 
-/// The same with the real localizer: rendered omni frames, Hough goal posts.
+/// The same with real vision: omni frames rendered from the true scene, the ball
+/// found by blob detection and the pose by the goal-post localizer.
 #[test]
 fn kidnapped_keeper_returns_after_real_self_localization_on_rendered_frames() {
     let (moved, back) = kidnapping(true, true, None);
-    eprintln!("kidnapped {moved:.2} m; back within {back:.3} m with selfloc on rendered frames");
+    eprintln!("kidnapped {moved:.2} m; back within {back:.3} m with vision on rendered frames");
     assert!(moved > 1.0, "kidnapped only {moved} m");
     assert!(back < 0.25, "still {back} m from its place");
 }

@@ -32,9 +32,6 @@ pub struct LocalizationStandIn {
     pub heading_sd_rad: f64,
     /// Probability that a `self` frame reports a failure instead of a pose.
     pub failure_probability: f64,
-    /// Answer `self` frames with the real localizer (`selfloc`) on an omni frame
-    /// rendered from the true scene instead of the noisy true pose above.
-    pub rendered: bool,
 }
 
 impl Default for LocalizationStandIn {
@@ -44,7 +41,6 @@ impl Default for LocalizationStandIn {
             position_sd_m: 0.05,
             heading_sd_rad: 0.03,
             failure_probability: 0.0,
-            rendered: false,
         }
     }
 }

@@ -6,8 +6,9 @@ use std::time::Duration;
 use behaviour::VisionMode;
 use field::{Pose2, World};
 use hardware::{
-    AccelerationLimits, BodyVelocity, Clock, DiffDriveGeometry, DriveBase, HardwareError, Kicker,
-    OdometrySample, RangeSample, RangeSensors, Timestamp, WheelSpeeds,
+    AccelerationLimits, BodyVelocity, Camera, CameraFrame, CameraId, Clock, DiffDriveGeometry,
+    DriveBase, HardwareError, Kicker, OdometrySample, RangeSample, RangeSensors, Timestamp,
+    WheelSpeeds,
 };
 use kinematics::Twist;
 use perception::{GameEvent, Referee, Vision, VisionFrame};
@@ -154,6 +155,28 @@ impl Vision for SimVision {
         timeout: Duration,
     ) -> Result<VisionFrame, HardwareError> {
         lock(&self.world).next_frame(mode, timeout)
+    }
+}
+
+/// The omni camera: frames rendered from the true scene at the camera's rate.
+pub struct SimCamera {
+    world: Shared,
+}
+
+impl SimCamera {
+    pub(crate) const fn new(world: Shared) -> Self {
+        Self { world }
+    }
+}
+
+impl Camera for SimCamera {
+    fn id(&self) -> CameraId {
+        CameraId::Omni
+    }
+
+    /// Steps the world until the next frame is captured and delivered, then renders it.
+    fn next_frame(&mut self, timeout: Duration) -> Result<CameraFrame, HardwareError> {
+        lock(&self.world).next_camera_frame(timeout)
     }
 }
 

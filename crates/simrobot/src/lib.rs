@@ -25,7 +25,7 @@ mod rendered;
 mod world;
 
 pub use config::{LocalizationStandIn, Pace, SimRobotConfig};
-pub use devices::{SimBase, SimClock, SimKicker, SimReferee, SimVision};
+pub use devices::{SimBase, SimCamera, SimClock, SimKicker, SimReferee, SimVision};
 pub use world::{Script, ShotOutcome, SimRobot};
 
 /// A simulated robot that cannot be built.

@@ -1,74 +1,50 @@
-//! Self-localization the way the robot does it: the omni frame the camera would
-//! see, rendered from the true scene (`omnirender`), handed to the real goal-post
-//! localizer (`selfloc`). Slower than the stand-in (one render per request), so
-//! it is chosen by `sim.localization.rendered`.
+//! Omni frames as the camera would take them: the true scene rendered by
+//! `omnirender` (the 2002 default camera), for the [`SimCamera`](crate::SimCamera)
+//! that real vision (`omnipercept`) runs on.
 
-use behaviour::LocalizationReport;
 use field::{Field, Point2, Pose2, World};
+use image::RgbImage;
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
-use omnivision::{ColourTable, ColourThresholds, RgbView};
-use selfloc::{Localizer, LocalizerConfig};
 
-use crate::SimRobotError;
-
-/// Renderer and localizer, built once per simulated robot.
-pub(crate) struct RenderedLocalizer {
+/// The renderer, built on the first frame (its per-pixel rays take a moment).
+pub(crate) struct FrameRenderer {
     field: Field,
-    renderer: Renderer,
-    localizer: Localizer,
+    renderer: Option<Renderer>,
     lighting: Lighting,
     seed: u64,
     frames: u64,
 }
 
-impl RenderedLocalizer {
-    /// The 2002 default camera, default colour thresholds and localizer settings.
-    pub(crate) fn new(field: Field, seed: u64) -> Result<Self, SimRobotError> {
-        let camera = CameraModel::default_2002();
-        let setup = |reason| SimRobotError::Config {
-            name: "sim.localization.rendered",
-            reason,
-        };
-        let calibration = camera
-            .calibration()
-            .map_err(|_| setup("the default camera has no valid calibration"))?;
-        let table = ColourTable::new(ColourThresholds::default())
-            .map_err(|_| setup("invalid colour thresholds"))?;
-        let localizer = Localizer::new(calibration, field, table, LocalizerConfig::default())
-            .map_err(|_| setup("invalid localizer configuration"))?;
-        Ok(Self {
+impl FrameRenderer {
+    pub(crate) fn new(field: Field, seed: u64) -> Self {
+        Self {
             field,
-            renderer: Renderer::new(camera),
-            localizer,
+            renderer: None,
             lighting: Lighting::default(),
             seed,
             frames: 0,
-        })
+        }
     }
 
-    /// Renders what the robot at `truth` sees (with the ball, if given) and
-    /// localizes from it; a refused frame is a failed localization.
-    pub(crate) fn fix(
+    /// What the robot at `robot` sees, with the ball at `ball`; `None` if the
+    /// scene cannot be rendered (the camera inside a body, a non-finite pose).
+    pub(crate) fn render(
         &mut self,
-        truth: Pose2<World>,
+        robot: Pose2<World>,
         ball: Option<Point2<World>>,
-    ) -> LocalizationReport {
+    ) -> Option<RgbImage> {
         self.frames += 1;
+        let renderer = self
+            .renderer
+            .get_or_insert_with(|| Renderer::new(CameraModel::default_2002()));
         let scene = Scene {
             field: self.field,
-            robot: truth,
+            robot,
             obstacles: Vec::new(),
             ball,
         };
-        let Ok(frame) = self
-            .renderer
+        renderer
             .render(&scene, &self.lighting, self.seed ^ self.frames)
-        else {
-            return LocalizationReport::Failed;
-        };
-        match self.localizer.localize(RgbView::from(&frame), None) {
-            Ok(fix) => LocalizationReport::Pose(fix.pose),
-            Err(_) => LocalizationReport::Failed,
-        }
+            .ok()
     }
 }

@@ -7,8 +7,8 @@ use std::time::{Duration, Instant};
 use behaviour::{GoalkeeperConfig, LocalizationReport, VisionMode};
 use field::{Field, Goal, Point2, Pose2, Robot, Transform, World};
 use hardware::{
-    BodyVelocity, Bumpers, DiffDriveGeometry, HardwareError, RangeSample, SONAR_COUNT, SonarRange,
-    Timestamp, WheelSpeeds, sonar_bearing_rad,
+    BodyVelocity, Bumpers, CameraFrame, CameraId, DiffDriveGeometry, HardwareError, RangeSample,
+    SONAR_COUNT, SonarRange, Timestamp, WheelSpeeds, sonar_bearing_rad,
 };
 use kinematics::{Twist, integrate_exact};
 use perception::{BallSeen, GameEvent, VisionFrame};
@@ -18,8 +18,8 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 use sim::{Experiment, ExperimentConfig, Shot, ShotResult, ShotRun};
 
-use crate::devices::{SimBase, SimClock, SimKicker, SimReferee, SimVision};
-use crate::rendered::RenderedLocalizer;
+use crate::devices::{SimBase, SimCamera, SimClock, SimKicker, SimReferee, SimVision};
+use crate::rendered::FrameRenderer;
 use crate::{Pace, SimRobotConfig, SimRobotError};
 
 /// What the world plays.
@@ -82,8 +82,8 @@ pub(crate) struct State {
     pub(crate) last_kick: Option<Timestamp>,
     pub(crate) kicks: u32,
     wall_epoch: Instant,
-    /// The real localizer on rendered frames, when `sim.localization.rendered`.
-    rendered: Option<RenderedLocalizer>,
+    /// Renders omni frames for the [`SimCamera`](crate::SimCamera).
+    renderer: FrameRenderer,
 }
 
 pub(crate) type Shared = Arc<Mutex<State>>;
@@ -163,11 +163,7 @@ impl SimRobot {
             last_kick: None,
             kicks: 0,
             wall_epoch: Instant::now(),
-            rendered: if config.localization.rendered {
-                Some(RenderedLocalizer::new(field, config.noise_seed)?)
-            } else {
-                None
-            },
+            renderer: FrameRenderer::new(field, config.noise_seed),
             config,
         };
         world.start_next();
@@ -203,6 +199,13 @@ impl SimRobot {
     #[must_use]
     pub fn vision(&self) -> SimVision {
         SimVision::new(Arc::clone(&self.world))
+    }
+
+    /// The omni camera: rendered frames of the true scene, for real vision
+    /// (`omnipercept::OmniVision`) instead of [`Self::vision`]'s direct measurements.
+    #[must_use]
+    pub fn camera(&self) -> SimCamera {
+        SimCamera::new(Arc::clone(&self.world))
     }
 
     /// The kicker.
@@ -403,6 +406,37 @@ impl State {
         }
     }
 
+    /// The next omni frame, rendered: the same frame times, drops and outages as
+    /// [`Self::next_frame`], the picture of the true scene at the capture time
+    /// (the keeper as it is now, the ball moved back along its velocity by the
+    /// frame's age: exact while the ball rolls without friction or bounce in between).
+    pub(crate) fn next_camera_frame(
+        &mut self,
+        timeout: Duration,
+    ) -> Result<CameraFrame, HardwareError> {
+        let frame = self.next_frame(VisionMode::Up, timeout)?;
+        let (_, run) = self.run.as_ref().ok_or(HardwareError::Timeout {
+            operation: "simulated frame (play stopped)",
+            after: Duration::ZERO,
+        })?;
+        let age = self.now().saturating_since(frame.captured_at).as_secs_f64();
+        let ball = run.ball();
+        let ball_then = self.to_world.point(ball.position - ball.velocity * age);
+        let robot = self.to_world.pose(run.plant().pose);
+        let image =
+            self.renderer
+                .render(robot, Some(ball_then))
+                .ok_or(HardwareError::Disconnected {
+                    reason: "simulated omni camera: the scene cannot be rendered".into(),
+                })?;
+        Ok(CameraFrame {
+            camera: CameraId::Omni,
+            image: Arc::new(image),
+            captured_at: frame.captured_at,
+            sequence: frame.sequence,
+        })
+    }
+
     /// The frame delivered at this step, if the camera works and does not drop it.
     fn poll_frame(&mut self, mode: VisionMode) -> Option<VisionFrame> {
         let down = self.camera_down();
@@ -424,10 +458,7 @@ impl State {
         });
         let localization = (mode == VisionMode::SelfLocalization
             && self.config.localization.enabled)
-            .then(|| match self.rendered.as_mut() {
-                Some(r) => r.fix(self.to_world.pose(truth), None),
-                None => self.stand_in_fix(truth),
-            });
+            .then(|| self.stand_in_fix(truth));
         let now = self.now().since_epoch();
         let age = Duration::from_secs_f64((m.delivered_s - m.captured_s).max(0.0));
         Some(VisionFrame {

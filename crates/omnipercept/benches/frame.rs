@@ -1,0 +1,49 @@
+//! One omni frame through the cycle's vision: ball only (`up` mode) and ball plus
+//! self-localization (`self` mode), on a rendered 640 × 480 frame.
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
+use behaviour::VisionMode;
+use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use field::{Field, Point2, Pose2};
+use omnipercept::FrameVision;
+use omnirender::{CameraModel, Lighting, Renderer, Scene};
+use omnivision::ColourThresholds;
+use selfloc::LocalizerConfig;
+
+fn frame(c: &mut Criterion) {
+    let field = Field::default();
+    let camera = CameraModel::default_2002();
+    let calibration = camera.calibration().expect("default camera calibrates");
+    let renderer = Renderer::new(camera);
+    // Keeper 1 m in front of its goal, ball 2.5 m out.
+    let scene = Scene {
+        field,
+        robot: Pose2::from_xy_heading(-4.0, 0.2, 1.2),
+        obstacles: Vec::new(),
+        ball: Some(Point2::new(-2.5, -0.5)),
+    };
+    let image = renderer
+        .render(&scene, &Lighting::default(), 1)
+        .expect("scene renders");
+    let mut vision = FrameVision::new(
+        calibration,
+        field,
+        ColourThresholds::default(),
+        LocalizerConfig::default(),
+    )
+    .expect("defaults are valid");
+    let (ball, fix) = vision.process(&image, VisionMode::SelfLocalization);
+    assert!(
+        ball.is_some() && fix.is_some(),
+        "the bench frame must exercise both stages"
+    );
+    c.bench_function("vision_up_ball_only_640x480", |b| {
+        b.iter(|| vision.process(black_box(&image), VisionMode::Up))
+    });
+    c.bench_function("vision_self_ball_and_localization_640x480", |b| {
+        b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization))
+    });
+}
+
+criterion_group!(benches, frame);
+criterion_main!(benches);
