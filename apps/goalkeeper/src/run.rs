@@ -68,7 +68,7 @@ pub struct RunStats {
     pub watchdog_stops: u64,
     /// For each watchdog stop: time since the last valid command, backend clock, ns.
     pub watchdog_delays_ns: Vec<u64>,
-    /// Caught panics of the behaviour.
+    /// Caught panics of the behaviour or the vision.
     pub panics: u64,
     /// Restarts.
     pub restarts: u64,
@@ -182,7 +182,16 @@ fn run_inner(
             .frame_timeout
             .min(dog.remaining(dev.clock.now()))
             .max(Duration::from_millis(1));
-        match dev.vision.next_frame(mode, timeout) {
+        // A panicking vision driver is caught like a panicking behaviour: motors
+        // stopped, the loop goes on with the next frame.
+        let Ok(next) = catch_unwind(AssertUnwindSafe(|| dev.vision.next_frame(mode, timeout)))
+        else {
+            stats.panics += 1;
+            error!("vision panicked: motors stopped");
+            let _ = dev.base.stop();
+            continue;
+        };
+        match next {
             Ok(frame) => {
                 let t_frame = Instant::now();
                 if let Some(last) = last_sequence

@@ -323,3 +323,64 @@ fn the_keeper_publishes_its_pose_ball_role_and_behaviour_to_the_team() {
     ));
     assert_eq!(striker.local(LocalKey::Trace), None);
 }
+
+/// Vision whose driver panics once, on its `at`-th frame; on the call after the
+/// panic it notes the command the robot holds.
+struct PanickyVision {
+    inner: Box<dyn perception::Vision>,
+    robot: simrobot::SimRobot,
+    calls: u32,
+    at: u32,
+    before_panic: Option<Twist>,
+    after_panic: std::sync::Arc<std::sync::Mutex<Option<(Option<Twist>, Twist)>>>,
+}
+
+impl perception::Vision for PanickyVision {
+    fn next_frame(
+        &mut self,
+        mode: behaviour::VisionMode,
+        timeout: Duration,
+    ) -> Result<perception::VisionFrame, hardware::HardwareError> {
+        self.calls += 1;
+        if self.calls == self.at {
+            panic!("simulated vision driver bug");
+        }
+        if self.calls == self.at - 1 {
+            self.before_panic = Some(self.robot.command());
+        }
+        if self.calls == self.at + 1 {
+            *self.after_panic.lock().unwrap() = Some((self.before_panic, self.robot.command()));
+        }
+        self.inner.next_frame(mode, timeout)
+    }
+}
+
+#[test]
+fn a_panicking_vision_driver_stops_the_motors_and_the_keeper_goes_on() {
+    let c = common::config(&["max_cycles=80"]);
+    // The ball lies off-centre, so the keeper is moving when the driver panics.
+    let (robot, mut dev, mut core) =
+        common::sim(&c, placed(&c, Pose2::from_xy_heading(-0.8, 0.6, 0.0)));
+    let after_panic = std::sync::Arc::new(std::sync::Mutex::new(None));
+    dev.vision = Box::new(PanickyVision {
+        inner: std::mem::replace(&mut dev.vision, Box::new(robot.vision())),
+        robot: robot.clone(),
+        calls: 0,
+        at: 40,
+        before_panic: None,
+        after_panic: std::sync::Arc::clone(&after_panic),
+    });
+    let stats = common::run(&c, &mut dev, &mut core, None);
+    assert_eq!(stats.panics, 1);
+    assert_eq!(stats.cycles, 80, "the loop went on after the panic");
+    let (before, after) = after_panic
+        .lock()
+        .unwrap()
+        .expect("the loop read a frame after the panic");
+    assert_ne!(
+        before,
+        Some(Twist::ZERO),
+        "the keeper was moving before the panic"
+    );
+    assert_eq!(after, Twist::ZERO, "motors stopped at once");
+}
