@@ -324,6 +324,9 @@ fn the_keeper_publishes_its_pose_ball_role_and_behaviour_to_the_team() {
     assert_eq!(striker.local(LocalKey::Trace), None);
 }
 
+/// The commands the robot held just before and just after the panic.
+type AroundPanic = std::sync::Arc<std::sync::Mutex<Option<(Option<Twist>, Twist)>>>;
+
 /// Vision whose driver panics once, on its `at`-th frame; on the call after the
 /// panic it notes the command the robot holds.
 struct PanickyVision {
@@ -332,7 +335,7 @@ struct PanickyVision {
     calls: u32,
     at: u32,
     before_panic: Option<Twist>,
-    after_panic: std::sync::Arc<std::sync::Mutex<Option<(Option<Twist>, Twist)>>>,
+    after_panic: AroundPanic,
 }
 
 impl perception::Vision for PanickyVision {
@@ -361,7 +364,7 @@ fn a_panicking_vision_driver_stops_the_motors_and_the_keeper_goes_on() {
     // The ball lies off-centre, so the keeper is moving when the driver panics.
     let (robot, mut dev, mut core) =
         common::sim(&c, placed(&c, Pose2::from_xy_heading(-0.8, 0.6, 0.0)));
-    let after_panic = std::sync::Arc::new(std::sync::Mutex::new(None));
+    let after_panic: AroundPanic = std::sync::Arc::new(std::sync::Mutex::new(None));
     dev.vision = Box::new(PanickyVision {
         inner: std::mem::replace(&mut dev.vision, Box::new(robot.vision())),
         robot: robot.clone(),
