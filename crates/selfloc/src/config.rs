@@ -48,6 +48,21 @@ pub struct LocalizerConfig {
     pub max_outside_field_m: f64,
     /// A posture this far from a trusted odometry pose is rejected, metres.
     pub odometry_gate_m: f64,
+    /// Fit white field-line points as well when the own goal alone gives no
+    /// posture (posts hidden, too few foot points, too uncertain).
+    pub use_field_lines: bool,
+    /// Line points farther than this are not extracted, metres.
+    pub max_line_distance_m: f64,
+    /// A white run longer than this along a column is not a line crossing, metres.
+    pub max_line_width_m: f64,
+    /// Radial noise assumed for a line point, pixels.
+    pub line_sigma_px: f64,
+    /// Line points that must fit the field's lines for a line-assisted posture.
+    pub min_line_points: usize,
+    /// Smallest share of the line points that must fit (the rest are outliers).
+    pub min_line_inlier_share: f64,
+    /// Largest normalized RMS of the inlying line points.
+    pub max_rms_normalized_lines: f64,
 }
 
 impl Default for LocalizerConfig {
@@ -72,6 +87,13 @@ impl Default for LocalizerConfig {
             min_post_separation_rad: 0.14,
             max_outside_field_m: 0.5,
             odometry_gate_m: 1.0,
+            use_field_lines: true,
+            max_line_distance_m: 4.0,
+            max_line_width_m: 0.5,
+            line_sigma_px: 1.0,
+            min_line_points: 30,
+            min_line_inlier_share: 0.6,
+            max_rms_normalized_lines: 2.5,
         }
     }
 }
@@ -116,6 +138,11 @@ impl LocalizerConfig {
             ("min_post_separation_rad", self.min_post_separation_rad),
             ("max_outside_field_m", self.max_outside_field_m),
             ("odometry_gate_m", self.odometry_gate_m),
+            ("max_line_distance_m", self.max_line_distance_m),
+            ("max_line_width_m", self.max_line_width_m),
+            ("line_sigma_px", self.line_sigma_px),
+            ("min_line_inlier_share", self.min_line_inlier_share),
+            ("max_rms_normalized_lines", self.max_rms_normalized_lines),
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {

@@ -32,6 +32,7 @@
 
 mod config;
 mod error;
+mod field_lines;
 mod localizer;
 mod polar;
 mod posts;

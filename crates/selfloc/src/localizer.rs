@@ -6,12 +6,16 @@ use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
 
 use crate::config::{ConfigError, LocalizerConfig};
 use crate::error::LocalizeError;
+use crate::field_lines::{self, FieldLines};
 use crate::polar::{PolarGrid, Segmentation};
 use crate::posts::{self, FootPoint, Line, PostObservation};
-use crate::solve::{self, Bearing, Fit, GoalModel, State};
+use crate::solve::{self, Bearing, Fit, GoalModel, LineObservations, State};
 
 /// Foot points used to compare candidate postures.
 const COARSE_FEET: usize = 40;
+/// Line points used to compare candidate postures, and to polish the winner.
+const COARSE_LINE_POINTS: usize = 60;
+const FINE_LINE_POINTS: usize = 200;
 
 /// An odometry pose offered as a sanity gate.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,6 +35,8 @@ pub struct Features {
     pub own_post_ranges: u8,
     /// Foot points of the own goal fitted to its outline.
     pub own_goal_foot_points: u16,
+    /// White field-line points fitted to the field's lines (0: lines unused).
+    pub field_line_points: u16,
 }
 
 /// A posture with its uncertainty.
@@ -106,6 +112,14 @@ impl Trace<'_> {
     pub fn foot_points(&self) -> impl Iterator<Item = Point2<field::Robot>> + '_ {
         self.localizer.feet.iter().map(|f| Point2::new(f.x, f.y))
     }
+    /// White field-line points extracted (robot frame, metres); empty when the
+    /// own goal sufficed.
+    pub fn line_points(&self) -> impl Iterator<Item = Point2<field::Robot>> + '_ {
+        self.localizer
+            .line_points
+            .iter()
+            .map(|f| Point2::new(f.x, f.y))
+    }
 }
 
 /// The self-localizer. Build once; call [`Localizer::localize`] per frame.
@@ -117,12 +131,16 @@ pub struct Localizer {
     table: ColourTable,
     goal_class: ColourClass,
     goal: GoalModel,
+    field_lines: FieldLines,
     grid: PolarGrid,
     seg: Segmentation,
     lines: Vec<Line>,
     runs: Vec<(usize, usize, u32)>,
     feet: Vec<FootPoint>,
     coarse_feet: Vec<FootPoint>,
+    line_points: Vec<FootPoint>,
+    coarse_lines: Vec<FootPoint>,
+    fine_lines: Vec<FootPoint>,
     posts: [Option<PostObservation>; 2],
 }
 
@@ -145,6 +163,10 @@ impl Localizer {
             runs: Vec::with_capacity(grid.columns),
             feet: Vec::with_capacity(grid.columns),
             coarse_feet: Vec::with_capacity(COARSE_FEET + 1),
+            line_points: Vec::with_capacity(2 * grid.columns),
+            coarse_lines: Vec::with_capacity(COARSE_LINE_POINTS + 1),
+            fine_lines: Vec::with_capacity(FINE_LINE_POINTS + 1),
+            field_lines: FieldLines::new(&field),
             posts: [None, None],
             config,
             calibration,
@@ -181,6 +203,9 @@ impl Localizer {
     ) -> Result<Localization, LocalizeError> {
         self.lines.clear();
         self.feet.clear();
+        self.line_points.clear();
+        self.coarse_lines.clear();
+        self.fine_lines.clear();
         self.posts = [None, None];
         let cal = &self.calibration;
         if frame.width() != cal.width_px() || frame.height() != cal.height_px() {
@@ -218,10 +243,48 @@ impl Localizer {
             .transpose()?;
         self.posts = [start, end];
         posts::foot_points(&self.seg, &self.grid, &self.config, extent, &mut self.feet);
-        // Stage 5: posture.
-        let (fit, used) = self.posture(start, end)?;
-        // Stage 6: validation.
-        self.validate(fit, used, odometry)
+        // Stages 5 and 6 on the own goal alone; when that gives no posture, once
+        // more with the field lines.
+        let goal_only = self
+            .posture(start, end, false)
+            .and_then(|(fit, used)| self.validate(fit, used, odometry));
+        match goal_only {
+            Err(e)
+                if self.config.use_field_lines
+                    && !matches!(
+                        e,
+                        LocalizeError::OutsideField { .. }
+                            | LocalizeError::OdometryDisagrees { .. }
+                    ) =>
+            {
+                self.extract_line_points();
+                self.posture(start, end, true)
+                    .and_then(|(fit, used)| self.validate(fit, used, odometry))
+                    .map_err(|_| e)
+            }
+            other => other,
+        }
+    }
+
+    /// White line points, and their thinned sets for the fit.
+    fn extract_line_points(&mut self) {
+        let c = &self.config;
+        field_lines::line_points(
+            &self.seg,
+            &self.grid,
+            c.max_line_distance_m,
+            c.max_line_width_m,
+            c.line_sigma_px,
+            &mut self.line_points,
+        );
+        for (out, cap) in [
+            (&mut self.coarse_lines, COARSE_LINE_POINTS),
+            (&mut self.fine_lines, FINE_LINE_POINTS),
+        ] {
+            let stride = self.line_points.len().div_ceil(cap).max(1);
+            out.clear();
+            out.extend(self.line_points.iter().step_by(stride).copied());
+        }
     }
 
     /// Bearing observations of the own posts seen.
@@ -249,24 +312,30 @@ impl Localizer {
         (out, count)
     }
 
+    /// Stage 5 from the own goal, and with `use_lines` also from the field lines
+    /// (which then stand in for the foot-point minimums).
     fn posture(
         &mut self,
         start: Option<PostObservation>,
         end: Option<PostObservation>,
+        use_lines: bool,
     ) -> Result<(Fit, Features), LocalizeError> {
         let c = self.config;
         let one_post = start.is_none() || end.is_none();
-        let needed = if one_post {
-            c.min_foot_points_one_post
-        } else {
-            c.min_foot_points
+        let needed = match (use_lines, one_post) {
+            (true, _) => 0,
+            (false, true) => c.min_foot_points_one_post,
+            (false, false) => c.min_foot_points,
         };
+        if use_lines && self.line_points.len() < c.min_line_points {
+            return Err(LocalizeError::NoSolution("too few field-line points"));
+        }
         if self.feet.len() < needed {
             return Err(LocalizeError::NoSolution("too few unoccluded foot points"));
         }
         // With one post, a short straight run of feet fits a side wall as well as
         // the back wall; only a run longer than the goal's depth is unambiguous.
-        if one_post {
+        if one_post && !use_lines && !self.feet.is_empty() {
             let (first, last) = (self.feet[0], self.feet[self.feet.len() - 1]);
             let extent = (first.x - last.x).hypot(first.y - last.y);
             if extent < c.min_foot_extent_one_post_m {
@@ -285,6 +354,14 @@ impl Localizer {
         let bearings = &bearings[..nb];
         let g = &self.goal;
         let coarse = &self.coarse_feet;
+        let coarse_lines = LineObservations {
+            model: &self.field_lines,
+            points: if use_lines { &self.coarse_lines } else { &[] },
+        };
+        let fine_lines = LineObservations {
+            model: &self.field_lines,
+            points: if use_lines { &self.fine_lines } else { &[] },
+        };
         let mut candidates = [State::zeros(); 5];
         let mut count = 0;
         match (start, end) {
@@ -315,6 +392,7 @@ impl Localizer {
                     &s,
                     bearings,
                     coarse,
+                    coarse_lines,
                     &mut candidates[..3],
                 );
             }
@@ -325,6 +403,7 @@ impl Localizer {
                     &e,
                     bearings,
                     coarse,
+                    coarse_lines,
                     &mut candidates[..3],
                 );
             }
@@ -340,7 +419,7 @@ impl Localizer {
             if repeat {
                 continue;
             }
-            let fit = solve::refine(g, bearings, coarse, candidate, 8);
+            let fit = solve::refine(g, bearings, coarse, coarse_lines, candidate, 8);
             if fit.state.iter().all(|v| v.is_finite()) {
                 fits[i] = Some(fit);
             }
@@ -351,7 +430,18 @@ impl Localizer {
             .min_by(|a, b| a.cost.total_cmp(&b.cost))
             .copied()
             .ok_or(LocalizeError::NoSolution("no candidate posture"))?;
-        let best = solve::refine(g, bearings, &self.feet, best.state, 4);
+        let best = solve::refine(g, bearings, &self.feet, fine_lines, best.state, 4);
+        if use_lines {
+            let share = best.line_inliers as f64 / fine_lines.points.len().max(1) as f64;
+            if best.line_inliers < c.min_line_points.min(fine_lines.points.len())
+                || share < c.min_line_inlier_share
+                || best.line_rms_normalized > c.max_rms_normalized_lines
+            {
+                return Err(LocalizeError::NoSolution(
+                    "field-line points do not fit the field's lines",
+                ));
+            }
+        }
         if best.inliers < needed {
             return Err(LocalizeError::NoSolution(
                 "too few foot points fit the goal outline",
@@ -362,7 +452,7 @@ impl Localizer {
         } else {
             c.max_rms_normalized
         };
-        if best.rms_normalized > max_rms {
+        if best.inliers > 0 && best.rms_normalized > max_rms {
             return Err(LocalizeError::NoSolution(
                 "foot points do not fit the goal outline",
             ));
@@ -375,6 +465,11 @@ impl Localizer {
             own_post_ranges: u8::from(start.is_some_and(|p| p.range_m.is_some()))
                 + u8::from(end.is_some_and(|p| p.range_m.is_some())),
             own_goal_foot_points: best.inliers.min(usize::from(u16::MAX)) as u16,
+            field_line_points: if use_lines {
+                best.line_inliers.min(usize::from(u16::MAX)) as u16
+            } else {
+                0
+            },
         };
         Ok((best, features))
     }

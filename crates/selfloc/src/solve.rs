@@ -9,7 +9,16 @@
 use field::{Point2, Vector2, World, angle_difference, normalize_angle};
 use nalgebra::{Matrix3, Vector3};
 
+use crate::field_lines::FieldLines;
 use crate::posts::{FootPoint, PostObservation};
+
+/// White line points and the field's line model they are fitted to.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LineObservations<'a> {
+    pub model: &'a FieldLines,
+    /// Robot-frame line points (empty: lines unused).
+    pub points: &'a [FootPoint],
+}
 
 /// The own goal's geometry in the world frame, posts in counter-clockwise order
 /// as seen from the field.
@@ -53,6 +62,9 @@ pub(crate) struct Fit {
     /// RMS of the inliers' residuals divided by their uncertainty.
     pub rms_normalized: f64,
     pub max_bearing_residual_rad: f64,
+    /// Line points within the inlier bound, and their normalized RMS.
+    pub line_inliers: usize,
+    pub line_rms_normalized: f64,
 }
 
 fn heading_from(pos: Point2<World>, post: Point2<World>, bearing: f64) -> f64 {
@@ -152,7 +164,6 @@ fn outline_residual(goal: &GoalModel, w: Point2<World>) -> (f64, Vector2<World>)
     best
 }
 
-/// Gauss–Newton with Huber weights from `start`.
 /// A landmark seen at a bearing.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Bearing {
@@ -164,10 +175,12 @@ pub(crate) struct Bearing {
     pub sigma_rad: f64,
 }
 
+/// Gauss–Newton with Huber weights from `start`.
 pub(crate) fn refine(
     goal: &GoalModel,
     bearings: &[Bearing],
     feet: &[FootPoint],
+    lines: LineObservations<'_>,
     start: State,
     max_iterations: usize,
 ) -> Fit {
@@ -210,6 +223,12 @@ pub(crate) fn refine(
             let dh = Vector2::<World>::new(-(w.y - x.y), w.x - x.x);
             add(r, Vector3::new(g.x, g.y, g.dot(dh)), f.sigma_m);
         }
+        for f in lines.points {
+            let w = Point2::new(x.x + c * f.x - s * f.y, x.y + s * f.x + c * f.y);
+            let (r, g) = lines.model.residual(w);
+            let dh = Vector2::<World>::new(-(w.y - x.y), w.x - x.x);
+            add(r, Vector3::new(g.x, g.y, g.dot(dh)), f.sigma_m);
+        }
         let Some(inv) = jtj.try_inverse() else {
             break;
         };
@@ -236,6 +255,15 @@ pub(crate) fn refine(
             inliers += 1;
         }
     }
+    let (mut line_inliers, mut line_sum2) = (0, 0.0);
+    for f in lines.points {
+        let w = Point2::new(x.x + c * f.x - s * f.y, x.y + s * f.x + c * f.y);
+        let z = lines.model.residual(w).0 / f.sigma_m;
+        if z.abs() <= 3.0 * HUBER {
+            line_sum2 += z * z;
+            line_inliers += 1;
+        }
+    }
     let max_bearing = bearings
         .iter()
         .map(|b| angle_difference((b.at - pos).angle() - x.z, b.bearing_rad).abs())
@@ -256,11 +284,23 @@ pub(crate) fn refine(
             f64::INFINITY
         },
         max_bearing_residual_rad: max_bearing,
+        line_inliers,
+        line_rms_normalized: if line_inliers > 0 {
+            (line_sum2 / line_inliers as f64).sqrt()
+        } else {
+            f64::INFINITY
+        },
     }
 }
 
 /// Outline cost of a pose on `feet` (Huber, as in [`refine`]) plus bearings.
-pub(crate) fn cost(goal: &GoalModel, bearings: &[Bearing], feet: &[FootPoint], x: State) -> f64 {
+pub(crate) fn cost(
+    goal: &GoalModel,
+    bearings: &[Bearing],
+    feet: &[FootPoint],
+    lines: LineObservations<'_>,
+    x: State,
+) -> f64 {
     const HUBER: f64 = 2.5;
     let huber = |z: f64| {
         if z.abs() <= HUBER {
@@ -279,6 +319,10 @@ pub(crate) fn cost(goal: &GoalModel, bearings: &[Bearing], feet: &[FootPoint], x
         let w = Point2::new(x.x + c * f.x - s * f.y, x.y + s * f.x + c * f.y);
         total += huber(outline_residual(goal, w).0 / f.sigma_m);
     }
+    for f in lines.points {
+        let w = Point2::new(x.x + c * f.x - s * f.y, x.y + s * f.x + c * f.y);
+        total += huber(lines.model.residual(w).0 / f.sigma_m);
+    }
     total
 }
 
@@ -291,6 +335,7 @@ pub(crate) fn one_post_candidates(
     obs: &PostObservation,
     bearings: &[Bearing],
     feet: &[FootPoint],
+    lines: LineObservations<'_>,
     out: &mut [State],
 ) -> usize {
     let Some(r) = obs.range_m else {
@@ -304,7 +349,7 @@ pub(crate) fn one_post_candidates(
     };
     let mut costs = [0.0; STEPS];
     for (i, c) in costs.iter_mut().enumerate() {
-        *c = cost(goal, bearings, feet, state(i));
+        *c = cost(goal, bearings, feet, lines, state(i));
     }
     let mut found = 0;
     // Local minima on the circle, best first (insertion into the small output).

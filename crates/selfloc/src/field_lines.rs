@@ -1,0 +1,156 @@
+//! White field lines: their floor points in the frame, and the field's line model
+//! (the report's "more features"), used when the own goal alone gives too little.
+//!
+//! A line point is the middle of a short white run between green cells along a
+//! polar column: a line on the floor crossing that bearing. The goal's white outer
+//! walls (taller than the viewpoint, so their white reaches the rim) and the
+//! poles' white tops (black below them) are not bounded by green on both sides and
+//! give no points.
+
+use field::{Field, Point2, Vector2, World};
+use omnivision::ColourClass;
+
+use crate::polar::{PolarGrid, Segmentation};
+use crate::posts::FootPoint;
+
+/// White runs taken per column, nearest first.
+const RUNS_PER_COLUMN: usize = 2;
+
+/// The centre lines of the field's markings, world frame, as the renderer draws
+/// them (border lines inside the field, goal-area lines inside the area).
+#[derive(Clone, Debug)]
+pub(crate) struct FieldLines {
+    segments: Vec<(Point2<World>, Point2<World>)>,
+    circle_radius_m: f64,
+}
+
+impl FieldLines {
+    pub fn new(field: &Field) -> Self {
+        let c = field.config();
+        let (hx, hy) = (field.half_length_m(), field.half_width_m());
+        let (bw, iw) = (c.border_line_width_m, c.inner_line_width_m);
+        let (bx, by) = (hx - bw / 2.0, hy - bw / 2.0);
+        let p = Point2::new;
+        let mut segments = vec![
+            (p(-bx, -by), p(bx, -by)),
+            (p(bx, -by), p(bx, by)),
+            (p(bx, by), p(-bx, by)),
+            (p(-bx, by), p(-bx, -by)),
+            (p(0.0, -hy), p(0.0, hy)),
+        ];
+        let front = hx - c.goal_area.depth_m - iw / 2.0;
+        let half_area = c.goal_area.width_m / 2.0;
+        let side = half_area - iw / 2.0;
+        for s in [-1.0, 1.0] {
+            segments.push((p(s * front, -half_area), p(s * front, half_area)));
+            segments.push((p(s * front, -side), p(s * bx, -side)));
+            segments.push((p(s * front, side), p(s * bx, side)));
+        }
+        Self {
+            segments,
+            circle_radius_m: c.centre_circle_radius_m,
+        }
+    }
+
+    /// Signed distance of `w` from the nearest line centre and its gradient with
+    /// respect to `w`.
+    pub fn residual(&self, w: Point2<World>) -> (f64, Vector2<World>) {
+        let mut best = (f64::INFINITY, Vector2::zeros());
+        for &(a, b) in &self.segments {
+            let e = b - a;
+            let len2 = e.dot(e);
+            let t = ((w - a).dot(e) / len2).clamp(0.0, 1.0);
+            let diff = w - (a + e * t);
+            let d = diff.norm();
+            if d < best.0.abs() {
+                let n = Vector2::new(-e.y, e.x) * (1.0 / len2.sqrt());
+                // Signed across the segment's interior (smooth through zero).
+                best = if t > 0.0 && t < 1.0 {
+                    (diff.dot(n), n)
+                } else if d > 1e-12 {
+                    (d, diff * (1.0 / d))
+                } else {
+                    (0.0, n)
+                };
+            }
+        }
+        let r = w.coords().norm();
+        let d = r - self.circle_radius_m;
+        if d.abs() < best.0.abs() && r > 1e-12 {
+            best = (d, w.coords() * (1.0 / r));
+        }
+        best
+    }
+}
+
+/// Line points of every column out to `max_distance_m`, robot frame; `out` is
+/// cleared and refilled (its capacity is never exceeded).
+pub(crate) fn line_points(
+    seg: &Segmentation,
+    grid: &PolarGrid,
+    max_distance_m: f64,
+    max_width_m: f64,
+    sigma_px: f64,
+    out: &mut Vec<FootPoint>,
+) {
+    out.clear();
+    let rows = grid
+        .row_distance_m
+        .iter()
+        .take_while(|d| d.is_finite() && **d <= max_distance_m)
+        .count();
+    let green = |k: usize, j: usize| seg.class(k, j) == ColourClass::Green;
+    for k in 0..grid.columns {
+        let bearing = PolarGrid::bearing_of(grid.columns, k);
+        let (sin, cos) = bearing.sin_cos();
+        let mut runs = 0;
+        let mut j = 2;
+        while j + 2 < rows && runs < RUNS_PER_COLUMN && out.len() < out.capacity() {
+            if seg.class(k, j) != ColourClass::White || !green(k, j - 1) || !green(k, j - 2) {
+                j += 1;
+                continue;
+            }
+            let first = j;
+            while j < rows && seg.class(k, j) == ColourClass::White {
+                j += 1;
+            }
+            if j + 1 >= rows || !green(k, j) || !green(k, j + 1) {
+                // Not bounded by green: a wall, a pole top or the rim.
+                break;
+            }
+            let near = grid.distance_at_row(first as f64 - 0.5);
+            let far = grid.distance_at_row(j as f64 - 0.5);
+            let slope = grid.row_slope_m_per_px.get(j).copied().unwrap_or(f64::NAN);
+            if far - near <= max_width_m && slope.is_finite() {
+                let d = 0.5 * (near + far);
+                out.push(FootPoint {
+                    x: d * cos,
+                    y: d * sin,
+                    sigma_m: (sigma_px * slope).max(0.01),
+                });
+                runs += 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn residual_is_distance_to_the_nearest_line_centre() {
+        let lines = FieldLines::new(&Field::default());
+        // The own goal line's centre is at x = −5 + 0.0625.
+        let (r, g) = lines.residual(Point2::new(-4.8, 0.2));
+        assert_abs_diff_eq!(r.abs(), 0.1375, epsilon = 1e-9);
+        assert_abs_diff_eq!(g.x * r.signum(), 1.0, epsilon = 1e-9);
+        // On the centre circle.
+        let (r, _) = lines.residual(Point2::new(0.6, 0.8));
+        assert_abs_diff_eq!(r, 0.0, epsilon = 1e-9);
+        // The goal area's front line, drawn inside the area (x = −4.5 + 0.025).
+        let (r, _) = lines.residual(Point2::new(-4.475, 1.0));
+        assert_abs_diff_eq!(r, 0.0, epsilon = 1e-9);
+    }
+}
