@@ -134,6 +134,95 @@ pub(crate) fn line_points(
     }
 }
 
+/// The field lines' orientation in the robot frame, modulo 90° (they all run
+/// along the world axes): the peak of the directions between line points of
+/// neighbouring columns, if at least `min_votes` agree.
+pub(crate) fn dominant_orientation(points: &[FootPoint], min_votes: u32) -> Option<f64> {
+    const BINS: usize = 90;
+    let quarter = std::f64::consts::FRAC_PI_2;
+    let mut votes = [0u32; BINS];
+    let mut sum = [0.0f64; BINS];
+    for w in points.windows(2) {
+        let (dx, dy) = (w[1].x - w[0].x, w[1].y - w[0].y);
+        let d = dx.hypot(dy);
+        if !(0.005..0.2).contains(&d) {
+            continue;
+        }
+        let a = dy.atan2(dx).rem_euclid(quarter);
+        let bin = ((a / quarter * BINS as f64) as usize).min(BINS - 1);
+        votes[bin] += 1;
+        sum[bin] += a;
+    }
+    let window = |b: usize| (0..5).map(move |i| (b + BINS + i - 2) % BINS);
+    let peak = (0..BINS).max_by_key(|&b| window(b).map(|i| votes[i]).sum::<u32>())?;
+    let total: u32 = window(peak).map(|i| votes[i]).sum();
+    if total < min_votes {
+        return None;
+    }
+    // Mean of the window, unwrapped around the peak bin.
+    let centre = (peak as f64 + 0.5) / BINS as f64 * quarter;
+    let mean = window(peak)
+        .filter(|&i| votes[i] > 0)
+        .map(|i| {
+            let m = sum[i] / f64::from(votes[i]);
+            let off = (m - centre + quarter / 2.0).rem_euclid(quarter) - quarter / 2.0;
+            f64::from(votes[i]) * (centre + off)
+        })
+        .sum::<f64>()
+        / f64::from(total);
+    Some(mean.rem_euclid(quarter))
+}
+
+/// World x of the lines across the field (goal lines, goal-area fronts, halfway)
+/// and world y of the lines along it (side lines, goal-area sides).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct AxisLines {
+    pub across_x: [f64; 5],
+    pub along_y: [f64; 4],
+}
+
+impl AxisLines {
+    pub fn new(field: &Field) -> Self {
+        let c = field.config();
+        let (hx, hy) = (field.half_length_m(), field.half_width_m());
+        let (bx, by) = (
+            hx - c.border_line_width_m / 2.0,
+            hy - c.border_line_width_m / 2.0,
+        );
+        let front = hx - c.goal_area.depth_m - c.inner_line_width_m / 2.0;
+        let side = c.goal_area.width_m / 2.0 - c.inner_line_width_m / 2.0;
+        Self {
+            across_x: [-bx, -front, 0.0, front, bx],
+            along_y: [-by, -side, side, by],
+        }
+    }
+}
+
+/// A 1-D vote over positions `lo + i·step`; returns the best two peaks (each the
+/// sum over three bins), strongest first, at least `step·3` apart.
+pub(crate) fn two_peaks<const N: usize>(votes: &[u32; N], lo: f64, step: f64) -> [(f64, u32); 2] {
+    let score = |i: usize| {
+        votes[i] + if i > 0 { votes[i - 1] } else { 0 } + votes.get(i + 1).copied().unwrap_or(0)
+    };
+    let mut best = [(0.0, 0u32); 2];
+    let mut best_i = [usize::MAX; 2];
+    for i in 0..N {
+        let s = score(i);
+        if s > best[0].1 {
+            if best_i[0] == usize::MAX || best_i[0].abs_diff(i) > 3 {
+                best[1] = best[0];
+                best_i[1] = best_i[0];
+            }
+            best[0] = (lo + i as f64 * step, s);
+            best_i[0] = i;
+        } else if s > best[1].1 && best_i[0].abs_diff(i) > 3 {
+            best[1] = (lo + i as f64 * step, s);
+            best_i[1] = i;
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,14 +1,14 @@
 //! The [`Localizer`]: owns the buffers and runs the stages.
 
-use field::{Field, Point2, Pose2, World, angle_difference};
+use field::{Field, Point2, Pose2, World, angle_difference, normalize_angle};
 use nalgebra::Matrix3;
 use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
 
 use crate::config::{ConfigError, LocalizerConfig};
 use crate::error::LocalizeError;
-use crate::field_lines::{self, FieldLines};
+use crate::field_lines::{self, AxisLines, FieldLines};
 use crate::polar::{PolarGrid, Segmentation};
-use crate::posts::{self, FootPoint, Line, PostObservation};
+use crate::posts::{self, FootPoint, GoalExtent, Line, PostObservation};
 use crate::solve::{self, Bearing, Fit, GoalModel, LineObservations, State};
 
 /// Foot points used to compare candidate postures.
@@ -142,6 +142,8 @@ pub struct Localizer {
     coarse_lines: Vec<FootPoint>,
     fine_lines: Vec<FootPoint>,
     posts: [Option<PostObservation>; 2],
+    extent: Option<GoalExtent>,
+    axis_lines: AxisLines,
 }
 
 impl Localizer {
@@ -168,6 +170,8 @@ impl Localizer {
             fine_lines: Vec::with_capacity(FINE_LINE_POINTS + 1),
             field_lines: FieldLines::new(&field),
             posts: [None, None],
+            extent: None,
+            axis_lines: AxisLines::new(&field),
             config,
             calibration,
             field,
@@ -207,6 +211,7 @@ impl Localizer {
         self.coarse_lines.clear();
         self.fine_lines.clear();
         self.posts = [None, None];
+        self.extent = None;
         let cal = &self.calibration;
         if frame.width() != cal.width_px() || frame.height() != cal.height_px() {
             return Err(LocalizeError::FrameSize {
@@ -224,13 +229,60 @@ impl Localizer {
         if goal_cells == 0 || contour == 0 {
             return Err(LocalizeError::NoContour);
         }
+        // Stages 2–4, then 5 and 6 on the own goal alone; when that gives no
+        // posture, once more with the field lines.
+        let (start, end, goal_only) = match self.goal_stages() {
+            Ok((s, e)) => (
+                s,
+                e,
+                self.posture(s, e, false)
+                    .and_then(|(fit, used)| self.validate(fit, used, odometry)),
+            ),
+            Err(e) => (None, None, Err(e)),
+        };
+        match goal_only {
+            Err(e)
+                if self.config.use_field_lines
+                    && !matches!(
+                        e,
+                        LocalizeError::OutsideField { .. }
+                            | LocalizeError::OdometryDisagrees { .. }
+                    ) =>
+            {
+                if self.extent.is_none() {
+                    self.extent = posts::goal_extent(&self.seg, &self.config, &mut self.runs).ok();
+                    if let Some(extent) = self.extent {
+                        posts::foot_points(
+                            &self.seg,
+                            &self.grid,
+                            &self.config,
+                            extent,
+                            &mut self.feet,
+                        );
+                    }
+                }
+                self.extract_line_points();
+                self.posture(start, end, true)
+                    .and_then(|(fit, used)| self.validate(fit, used, odometry))
+                    .map_err(|_| e)
+            }
+            other => other,
+        }
+    }
+
+    /// Stages 2–4: lines, posts, post positions and the goal's foot points.
+    fn goal_stages(
+        &mut self,
+    ) -> Result<(Option<PostObservation>, Option<PostObservation>), LocalizeError> {
         // Stage 2: lines through the centre.
         posts::detect_lines(&self.seg, &self.config, &self.grid, &mut self.lines)?;
         // Stage 3: posts.
         let extent = posts::goal_extent(&self.seg, &self.config, &mut self.runs)?;
+        self.extent = Some(extent);
+        posts::foot_points(&self.seg, &self.grid, &self.config, extent, &mut self.feet);
         let (start_line, end_line) =
             posts::pick_posts(&self.seg, &self.config, &self.lines, extent)?;
-        // Stage 4: post positions and foot points.
+        // Stage 4: post positions.
         let n = self.grid.columns;
         let last = (extent.start + extent.len - 1) % n;
         let start = start_line
@@ -242,28 +294,7 @@ impl Localizer {
             .map(|l| posts::post_observation(&self.seg, &self.grid, &self.config, &l, last, -1))
             .transpose()?;
         self.posts = [start, end];
-        posts::foot_points(&self.seg, &self.grid, &self.config, extent, &mut self.feet);
-        // Stages 5 and 6 on the own goal alone; when that gives no posture, once
-        // more with the field lines.
-        let goal_only = self
-            .posture(start, end, false)
-            .and_then(|(fit, used)| self.validate(fit, used, odometry));
-        match goal_only {
-            Err(e)
-                if self.config.use_field_lines
-                    && !matches!(
-                        e,
-                        LocalizeError::OutsideField { .. }
-                            | LocalizeError::OdometryDisagrees { .. }
-                    ) =>
-            {
-                self.extract_line_points();
-                self.posture(start, end, true)
-                    .and_then(|(fit, used)| self.validate(fit, used, odometry))
-                    .map_err(|_| e)
-            }
-            other => other,
-        }
+        Ok((start, end))
     }
 
     /// White line points, and their thinned sets for the fit.
@@ -363,6 +394,7 @@ impl Localizer {
             points: if use_lines { &self.fine_lines } else { &[] },
         };
         let mut candidates = [State::zeros(); 5];
+        let blind = start.is_none() && end.is_none();
         let mut count = 0;
         match (start, end) {
             (Some(s), Some(e)) => {
@@ -406,6 +438,9 @@ impl Localizer {
                     coarse_lines,
                     &mut candidates[..3],
                 );
+            }
+            (None, None) if use_lines => {
+                count = self.blind_candidates(&mut candidates[..3]);
             }
             (None, None) => {}
         }
@@ -460,6 +495,11 @@ impl Localizer {
         if best.max_bearing_residual_rad > c.max_bearing_residual_rad {
             return Err(LocalizeError::NoSolution("bearings do not fit"));
         }
+        if blind && !self.goal_in_view_from(best.state) {
+            return Err(LocalizeError::NoSolution(
+                "the goal colour is not where the posture puts the goal",
+            ));
+        }
         let features = Features {
             own_post_bearings: u8::from(start.is_some()) + u8::from(end.is_some()),
             own_post_ranges: u8::from(start.is_some_and(|p| p.range_m.is_some()))
@@ -472,6 +512,101 @@ impl Localizer {
             },
         };
         Ok((best, features))
+    }
+
+    /// With both posts hidden: headings from the field lines' orientation (four,
+    /// 90° apart), positions from 1-D votes of the line points (and the goal's
+    /// feet) for the lines across and along the field; the candidates with the
+    /// lowest cost are written to `out`.
+    fn blind_candidates(&self, out: &mut [State]) -> usize {
+        const STEP: f64 = 0.05;
+        const X_BINS: usize = 100;
+        const Y_BINS: usize = 140;
+        let (x_lo, y_lo) = (
+            -self.field.half_length_m() - 0.7,
+            -self.field.half_width_m() - 1.0,
+        );
+        let Some(alpha) = field_lines::dominant_orientation(&self.line_points, 15) else {
+            return 0;
+        };
+        let goal = self.field.config().goal;
+        let back_x = -self.field.half_length_m() - goal.depth_m;
+        let half_width = goal.width_m / 2.0;
+        let axes = self.axis_lines;
+        let lines = LineObservations {
+            model: &self.field_lines,
+            points: &self.coarse_lines,
+        };
+        let mut best = [(f64::INFINITY, State::zeros()); 3];
+        for k in 0..4 {
+            let h = normalize_angle(-alpha + f64::from(k) * std::f64::consts::FRAC_PI_2);
+            let (s, c) = h.sin_cos();
+            let (mut vx, mut vy) = ([0u32; X_BINS], [0u32; Y_BINS]);
+            let vote = |v: &mut [u32], at: f64, lo: f64| {
+                let i = ((at - lo) / STEP).round();
+                if i >= 0.0 && (i as usize) < v.len() {
+                    v[i as usize] += 1;
+                }
+            };
+            for p in &self.fine_lines {
+                let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
+                for x in axes.across_x {
+                    vote(&mut vx, x - qx, x_lo);
+                }
+                for y in axes.along_y {
+                    vote(&mut vy, y - qy, y_lo);
+                }
+            }
+            for p in &self.feet {
+                let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
+                vote(&mut vx, back_x - qx, x_lo);
+                vote(&mut vy, half_width - qy, y_lo);
+                vote(&mut vy, -half_width - qy, y_lo);
+            }
+            for (x, nx) in field_lines::two_peaks(&vx, x_lo, STEP) {
+                for (y, ny) in field_lines::two_peaks(&vy, y_lo, STEP) {
+                    if nx == 0 || ny == 0 {
+                        continue;
+                    }
+                    let state = State::new(x, y, h);
+                    let cost = solve::cost(&self.goal, &[], &self.coarse_feet, lines, state);
+                    if let Some(slot) = best.iter().position(|b| cost < b.0) {
+                        let last = best.len() - 1;
+                        best.copy_within(slot..last, slot + 1);
+                        best[slot] = (cost, state);
+                    }
+                }
+            }
+        }
+        let mut count = 0;
+        for (cost, state) in best.iter().take(out.len()) {
+            if cost.is_finite() {
+                out[count] = *state;
+                count += 1;
+            }
+        }
+        count
+    }
+
+    /// True when the middle of the goal-colour extent lies between the bearings
+    /// at which the posture sees the goal's corners.
+    fn goal_in_view_from(&self, x: State) -> bool {
+        let Some(extent) = self.extent else {
+            return false;
+        };
+        let n = self.grid.columns;
+        let mid = (extent.start + extent.len / 2) % n;
+        let seen = PolarGrid::bearing_of(n, mid);
+        let pos = Point2::<World>::new(x.x, x.y);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (a, b) in self.goal.segments {
+            for p in [a, b] {
+                let d = angle_difference((p - pos).angle() - x.z, seen);
+                lo = lo.min(d);
+                hi = hi.max(d);
+            }
+        }
+        lo < 0.0 && hi > 0.0 && hi - lo < std::f64::consts::PI
     }
 
     fn validate(
