@@ -55,6 +55,10 @@ pub struct FrameRow {
     pub sigma_heading_rad: Option<f64>,
     /// Foot points used.
     pub foot_points: Option<u16>,
+    /// Own posts whose bearing was used (0–2).
+    pub post_bearings: Option<u8>,
+    /// White field-line points fitted (0: the own goal sufficed).
+    pub line_points: Option<u16>,
     /// Position error against ground truth, metres.
     pub error_m: Option<f64>,
     /// Absolute heading error against ground truth, radians.
@@ -80,6 +84,8 @@ impl FrameRow {
             sigma_y_m: None,
             sigma_heading_rad: None,
             foot_points: None,
+            post_bearings: None,
+            line_points: None,
             error_m: None,
             heading_error_rad: None,
             time_us: None,
@@ -92,10 +98,12 @@ impl FrameRow {
         match (self.status, self.x_m, self.y_m, self.heading_rad) {
             (Status::Ok, Some(x), Some(y), Some(h)) => {
                 let mut s = format!(
-                    "frame {:>5}  pose x={x:+.3} m y={y:+.3} m heading={:+.1}°  feet={}",
+                    "frame {:>5}  pose x={x:+.3} m y={y:+.3} m heading={:+.1}°  posts={} feet={} line points={}",
                     self.frame,
                     h.to_degrees(),
-                    self.foot_points.unwrap_or(0)
+                    self.post_bearings.unwrap_or(0),
+                    self.foot_points.unwrap_or(0),
+                    self.line_points.unwrap_or(0)
                 );
                 if let (Some(e), Some(he)) = (self.error_m, self.heading_error_rad) {
                     let _ = write!(s, "  err={:.3} m {:.2}°", e, he.to_degrees());
@@ -174,6 +182,8 @@ fn fill_ok(row: &mut FrameRow, l: &selfloc::Localization, truth: Option<Pose2<Wo
     row.sigma_y_m = Some(l.covariance[(1, 1)].max(0.0).sqrt());
     row.sigma_heading_rad = Some(l.covariance[(2, 2)].max(0.0).sqrt());
     row.foot_points = Some(l.features.own_goal_foot_points);
+    row.post_bearings = Some(l.features.own_post_bearings);
+    row.line_points = Some(l.features.field_line_points);
     if let Some(t) = truth {
         row.error_m = Some(l.pose.position.distance(t.position));
         row.heading_error_rad = Some(angle_difference(l.pose.heading(), t.heading()).abs());

@@ -1,7 +1,8 @@
 //! The localizer over the committed rendered sets in `testdata/`, against the
 //! issue's accuracy targets. What the sets cannot meet (the success rate with
 //! occluding robots, and on the goal line beside the goal where no goal colour is
-//! visible) is asserted at the level measured and documented in docs/vision.md.
+//! visible) is asserted just below the level measured and documented in
+//! docs/vision.md.
 
 use std::path::Path;
 
@@ -68,12 +69,27 @@ fn committed_sets_meet_the_accuracy_targets() {
         "{posed} of {} clear frames posed",
         clear_in_view.len()
     );
-    // With one to three robots in the line of sight the 95 % is not met;
-    // this guards the measured level (docs/vision.md).
+    // With one to three robots in the line of sight the 95 % is not met on
+    // every set; these guard the measured levels (docs/vision.md: 90.9 % overall,
+    // 89.5 % of the frames with robots, on these sets).
     assert!(
-        g.posed as f64 >= 0.55 * g.frames as f64,
+        g.posed as f64 >= 0.85 * g.frames as f64,
         "{} of {} posed",
         g.posed,
         g.frames
+    );
+    let entries = grid_set.entries.iter().chain(&noisy_set.entries);
+    let occluded: Vec<&&FrameRow> = all
+        .iter()
+        .zip(entries)
+        .filter(|(_, e)| e.occluders.is_some_and(|n| n > 0))
+        .map(|(r, _)| r)
+        .collect();
+    let posed = occluded.iter().filter(|r| r.status == Status::Ok).count();
+    assert!(occluded.len() >= 40);
+    assert!(
+        posed as f64 >= 0.85 * occluded.len() as f64,
+        "{posed} of {} frames with robots posed",
+        occluded.len()
     );
 }

@@ -241,6 +241,15 @@ impl Localizer {
             Err(e) => (None, None, Err(e)),
         };
         match goal_only {
+            // One post pins the goal's part of the pose least; the lines, where
+            // they fit, tighten it.
+            Ok(goal) if self.config.use_field_lines && goal.features.own_post_bearings < 2 => {
+                self.extract_line_points();
+                Ok(self
+                    .posture(start, end, true)
+                    .and_then(|(fit, used)| self.validate(fit, used, odometry))
+                    .unwrap_or(goal))
+            }
             Err(e)
                 if self.config.use_field_lines
                     && !matches!(
