@@ -403,7 +403,6 @@ impl Localizer {
             points: if use_lines { &self.fine_lines } else { &[] },
         };
         let mut candidates = [State::zeros(); 5];
-        let blind = start.is_none() && end.is_none();
         let mut count = 0;
         match (start, end) {
             (Some(s), Some(e)) => {
@@ -448,10 +447,12 @@ impl Localizer {
                     &mut candidates[..3],
                 );
             }
-            (None, None) if use_lines => {
-                count = self.blind_candidates(&mut candidates[..3]);
-            }
             (None, None) => {}
+        }
+        // No post gave a range (or none is seen): candidates from the lines alone.
+        let blind = count == 0 && use_lines;
+        if blind {
+            count = self.blind_candidates(&mut candidates[..3]);
         }
         let mut fits = [None; 5];
         for (i, &candidate) in candidates[..count].iter().enumerate() {
