@@ -242,4 +242,23 @@ mod tests {
         let (r, _) = lines.residual(Point2::new(-4.475, 1.0));
         assert_abs_diff_eq!(r, 0.0, epsilon = 1e-9);
     }
+
+    #[test]
+    fn orientation_of_two_crossing_lines_modulo_a_right_angle() {
+        let a = 0.5_f64; // radians
+        let (c, s) = (a.cos(), a.sin());
+        let point = |x: f64, y: f64| FootPoint {
+            x: c * x - s * y,
+            y: s * x + c * y,
+            sigma_m: 0.01,
+        };
+        // One line along the rotated x axis, one along the rotated y axis.
+        let mut points: Vec<FootPoint> = (0..20)
+            .map(|i| point(1.0 + 0.05 * f64::from(i), 0.5))
+            .collect();
+        points.extend((0..20).map(|i| point(-0.8, 0.05 * f64::from(i))));
+        let got = dominant_orientation(&points, 15).unwrap();
+        assert_abs_diff_eq!(got, a, epsilon = 1e-6);
+        assert!(dominant_orientation(&points[..10], 15).is_none());
+    }
 }

@@ -1,5 +1,5 @@
 //! After one warm-up frame, localizing allocates nothing: not on success with two
-//! posts, with one post hidden, nor on failure.
+//! posts, with one post hidden, with both hidden (field lines), nor on failure.
 
 use field::{Field, Point2, Pose2};
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
@@ -29,6 +29,8 @@ fn no_allocation_per_frame_after_warm_up() {
         frame(1.8, 0.4, 2.0, &[]),
         frame(0.0, 2.0, 1.0, &[(-0.9, 1.2)]),
         frame(2.0, 0.0, 0.3, &[]),
+        // Both posts hidden: the field-line fallback.
+        frame(0.2, 2.0, 1.0, &[(-0.45, 1.0), (0.55, 1.0)]),
     ];
     let mut localizer = Localizer::new(
         camera.calibration().unwrap(),
@@ -48,7 +50,7 @@ fn no_allocation_per_frame_after_warm_up() {
     // The counter does see allocations.
     let boxed = allocation_counter::measure(|| drop(std::hint::black_box(Box::new(1u64))));
     assert!(boxed.count_total >= 1);
-    assert!(outcomes[0] && outcomes[1], "{outcomes:?}");
+    assert!(outcomes[0] && outcomes[1] && outcomes[4], "{outcomes:?}");
     assert!(
         !outcomes[3],
         "no goal in view on the goal line beside the goal"

@@ -177,3 +177,31 @@ fn typed_failures_and_gates() {
         .is_ok()
     );
 }
+
+#[test]
+fn field_lines_stand_in_when_robots_hide_both_posts() {
+    let mut rig = Rig::new(CameraModel::default_2002());
+    let truth = rig.truth(0.2, 2.0, 1.0);
+    let robots = [(-0.45, 1.0), (0.55, 1.0)];
+    let got = rig
+        .run(truth, &robots, None)
+        .unwrap_or_else(|e| panic!("with field lines: {e}"));
+    assert!(got.features.field_line_points >= 30, "{:?}", got.features);
+    assert!(got.features.own_post_bearings < 2, "{:?}", got.features);
+    let e = got.pose.position.distance(truth.position);
+    let h = angle_difference(got.pose.heading(), truth.heading()).abs();
+    assert!(e < 0.05 && h < 0.02, "off by {e:.3} m, {h:.4} rad");
+    // The own goal alone gives no posture here.
+    let config = LocalizerConfig {
+        use_field_lines: false,
+        ..LocalizerConfig::default()
+    };
+    rig.localizer = Localizer::new(
+        CameraModel::default_2002().calibration().unwrap(),
+        rig.field,
+        ColourTable::default(),
+        config,
+    )
+    .unwrap();
+    assert!(rig.run(truth, &robots, None).is_err());
+}
