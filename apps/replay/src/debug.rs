@@ -129,6 +129,12 @@ pub fn write_stages(
             draw_filled_circle_mut(&mut posts, (px.u as i32, px.v as i32), 1, CYAN);
         }
     }
+    // White field-line points, when the own goal alone did not suffice.
+    for f in trace.line_points() {
+        if let Some(px) = cal.floor_to_pixel(f) {
+            draw_filled_circle_mut(&mut posts, (px.u as i32, px.v as i32), 1, MAGENTA);
+        }
+    }
     posts.save(name(5, "posts"))?;
     let mut posed = dimmed(frame);
     if let Some(pose) = pose {
