@@ -1,5 +1,6 @@
 //! The whole localizer (all stages, from a decoded RGB frame) on 640 × 480 frames
-//! rendered in front of, beside and far from the goal, and the centre-constrained
+//! rendered in front of, beside and far from the goal and with both posts hidden
+//! (the field-line fallback), and the centre-constrained
 //! Hough accumulator against imageproc's general Hough on the same contour.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -11,12 +12,19 @@ use omnivision::{ColourClass, ColourTable, RgbView};
 use selfloc::{Localizer, LocalizerConfig};
 
 fn frame(goal_x: f64, goal_y: f64, heading: f64) -> image::RgbImage {
+    frame_with(goal_x, goal_y, heading, &[(goal_x + 1.0, goal_y + 0.8)])
+}
+
+fn frame_with(goal_x: f64, goal_y: f64, heading: f64, robots: &[(f64, f64)]) -> image::RgbImage {
     let field = Field::default();
     let g2w = field.goal_to_world();
     let scene = Scene {
         field,
         robot: g2w.pose(Pose2::from_xy_heading(goal_x, goal_y, heading)),
-        obstacles: vec![g2w.point(Point2::new(goal_x + 1.0, goal_y + 0.8))],
+        obstacles: robots
+            .iter()
+            .map(|&(x, y)| g2w.point(Point2::new(x, y)))
+            .collect(),
         ball: Some(g2w.point(Point2::new(goal_x - 0.5, goal_y + 0.5))),
     };
     let lighting = Lighting {
@@ -44,6 +52,11 @@ fn bench(c: &mut Criterion) {
         ("front_1m", frame(0.3, 1.0, 0.5)),
         ("beside_post", frame(1.8, 0.4, 2.0)),
         ("far_3.5m", frame(-2.0, 3.5, -1.0)),
+        // Both posts hidden by robots: the field-line fallback's candidate search.
+        (
+            "posts_hidden_lines",
+            frame_with(0.2, 2.0, 1.0, &[(-0.45, 1.0), (0.55, 1.0)]),
+        ),
     ];
     for (name, img) in &frames {
         assert!(

@@ -27,6 +27,14 @@
 //! 6. **Validation** ([`Stage::Validation`]): at most 0.5 m outside the field, a
 //!    small enough covariance, and within a gate of a trusted odometry pose.
 //!
+//! When the own goal alone gives no posture (posts hidden by robots, too few foot
+//! points, too uncertain), or only one post on few foot points, the white field
+//! lines are added (the report's "more features"): short white runs between green
+//! along each column are fitted to the field's line model together with the
+//! goal's feet and post bearings; with no post range, candidate poses come from
+//! the lines' orientation and 1-D position votes, and must put the own goal where
+//! its colour is seen ([`LocalizerConfig::use_field_lines`]).
+//!
 //! The [`Localizer`] owns every buffer; after construction a frame allocates
 //! nothing. Frames are borrowed ([`omnivision::RgbView`]).
 

@@ -16,6 +16,9 @@ const COARSE_FEET: usize = 40;
 /// Line points used to compare candidate postures, and to polish the winner.
 const COARSE_LINE_POINTS: usize = 60;
 const FINE_LINE_POINTS: usize = 200;
+/// A one-post posture on at least this many foot points is not re-fitted with the
+/// field lines.
+const ONE_POST_FEET_ALONE: usize = 50;
 
 /// An odometry pose offered as a sanity gate.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -235,18 +238,28 @@ impl Localizer {
             Ok((s, e)) => (
                 s,
                 e,
-                self.posture(s, e, false)
+                self.posture(s, e, false, None)
                     .and_then(|(fit, used)| self.validate(fit, used, odometry)),
             ),
             Err(e) => (None, None, Err(e)),
         };
         match goal_only {
-            // One post pins the goal's part of the pose least; the lines, where
-            // they fit, tighten it.
-            Ok(goal) if self.config.use_field_lines && goal.features.own_post_bearings < 2 => {
+            // One post with a short run of feet pins the pose least; the lines,
+            // where they fit, tighten it (refined from that posture, no new
+            // search). With a long run the goal alone is accurate enough.
+            Ok(goal)
+                if self.config.use_field_lines
+                    && goal.features.own_post_bearings < 2
+                    && usize::from(goal.features.own_goal_foot_points) < ONE_POST_FEET_ALONE =>
+            {
                 self.extract_line_points();
+                let seed = State::new(
+                    goal.pose.position.x,
+                    goal.pose.position.y,
+                    goal.pose.heading(),
+                );
                 Ok(self
-                    .posture(start, end, true)
+                    .posture(start, end, true, Some(seed))
                     .and_then(|(fit, used)| self.validate(fit, used, odometry))
                     .unwrap_or(goal))
             }
@@ -271,7 +284,7 @@ impl Localizer {
                     }
                 }
                 self.extract_line_points();
-                self.posture(start, end, true)
+                self.posture(start, end, true, None)
                     .and_then(|(fit, used)| self.validate(fit, used, odometry))
                     .map_err(|_| e)
             }
@@ -353,12 +366,14 @@ impl Localizer {
     }
 
     /// Stage 5 from the own goal, and with `use_lines` also from the field lines
-    /// (which then stand in for the foot-point minimums).
+    /// (which then stand in for the foot-point minimums). A `seed` replaces the
+    /// candidate search.
     fn posture(
         &mut self,
         start: Option<PostObservation>,
         end: Option<PostObservation>,
         use_lines: bool,
+        seed: Option<State>,
     ) -> Result<(Fit, Features), LocalizeError> {
         let c = self.config;
         let one_post = start.is_none() || end.is_none();
@@ -405,6 +420,12 @@ impl Localizer {
         let mut candidates = [State::zeros(); 5];
         let mut count = 0;
         match (start, end) {
+            _ if seed.is_some() => {
+                if let Some(x) = seed {
+                    candidates[0] = x;
+                    count = 1;
+                }
+            }
             (Some(s), Some(e)) => {
                 if let Some(x) = solve::two_range_candidate(g, &s, &e) {
                     candidates[0] = x;
