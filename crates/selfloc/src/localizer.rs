@@ -1,17 +1,24 @@
 //! The [`Localizer`]: owns the buffers and runs the stages.
 
-use field::{Field, Point2, Pose2, World, angle_difference};
+use field::{Field, Point2, Pose2, World, angle_difference, normalize_angle};
 use nalgebra::Matrix3;
 use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
 
 use crate::config::{ConfigError, LocalizerConfig};
 use crate::error::LocalizeError;
+use crate::field_lines::{self, AxisLines, FieldLines};
 use crate::polar::{PolarGrid, Segmentation};
-use crate::posts::{self, FootPoint, Line, PostObservation};
-use crate::solve::{self, Bearing, Fit, GoalModel, State};
+use crate::posts::{self, FootPoint, GoalExtent, Line, PostObservation};
+use crate::solve::{self, Bearing, Fit, GoalModel, LineObservations, State};
 
 /// Foot points used to compare candidate postures.
 const COARSE_FEET: usize = 40;
+/// Line points used to compare candidate postures, and to polish the winner.
+const COARSE_LINE_POINTS: usize = 60;
+const FINE_LINE_POINTS: usize = 200;
+/// A one-post posture on at least this many foot points is not re-fitted with the
+/// field lines.
+const ONE_POST_FEET_ALONE: usize = 50;
 
 /// An odometry pose offered as a sanity gate.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,6 +38,8 @@ pub struct Features {
     pub own_post_ranges: u8,
     /// Foot points of the own goal fitted to its outline.
     pub own_goal_foot_points: u16,
+    /// White field-line points fitted to the field's lines (0: lines unused).
+    pub field_line_points: u16,
 }
 
 /// A posture with its uncertainty.
@@ -106,6 +115,14 @@ impl Trace<'_> {
     pub fn foot_points(&self) -> impl Iterator<Item = Point2<field::Robot>> + '_ {
         self.localizer.feet.iter().map(|f| Point2::new(f.x, f.y))
     }
+    /// White field-line points extracted (robot frame, metres); empty when the
+    /// own goal sufficed.
+    pub fn line_points(&self) -> impl Iterator<Item = Point2<field::Robot>> + '_ {
+        self.localizer
+            .line_points
+            .iter()
+            .map(|f| Point2::new(f.x, f.y))
+    }
 }
 
 /// The self-localizer. Build once; call [`Localizer::localize`] per frame.
@@ -117,13 +134,19 @@ pub struct Localizer {
     table: ColourTable,
     goal_class: ColourClass,
     goal: GoalModel,
+    field_lines: FieldLines,
     grid: PolarGrid,
     seg: Segmentation,
     lines: Vec<Line>,
     runs: Vec<(usize, usize, u32)>,
     feet: Vec<FootPoint>,
     coarse_feet: Vec<FootPoint>,
+    line_points: Vec<FootPoint>,
+    coarse_lines: Vec<FootPoint>,
+    fine_lines: Vec<FootPoint>,
     posts: [Option<PostObservation>; 2],
+    extent: Option<GoalExtent>,
+    axis_lines: AxisLines,
 }
 
 impl Localizer {
@@ -145,7 +168,13 @@ impl Localizer {
             runs: Vec::with_capacity(grid.columns),
             feet: Vec::with_capacity(grid.columns),
             coarse_feet: Vec::with_capacity(COARSE_FEET + 1),
+            line_points: Vec::with_capacity(2 * grid.columns),
+            coarse_lines: Vec::with_capacity(COARSE_LINE_POINTS + 1),
+            fine_lines: Vec::with_capacity(FINE_LINE_POINTS + 1),
+            field_lines: FieldLines::new(&field),
             posts: [None, None],
+            extent: None,
+            axis_lines: AxisLines::new(&field),
             config,
             calibration,
             field,
@@ -181,7 +210,11 @@ impl Localizer {
     ) -> Result<Localization, LocalizeError> {
         self.lines.clear();
         self.feet.clear();
+        self.line_points.clear();
+        self.coarse_lines.clear();
+        self.fine_lines.clear();
         self.posts = [None, None];
+        self.extent = None;
         let cal = &self.calibration;
         if frame.width() != cal.width_px() || frame.height() != cal.height_px() {
             return Err(LocalizeError::FrameSize {
@@ -199,13 +232,79 @@ impl Localizer {
         if goal_cells == 0 || contour == 0 {
             return Err(LocalizeError::NoContour);
         }
+        // Stages 2–4, then 5 and 6 on the own goal alone; when that gives no
+        // posture, once more with the field lines.
+        let (start, end, goal_only) = match self.goal_stages() {
+            Ok((s, e)) => (
+                s,
+                e,
+                self.posture(s, e, false, None)
+                    .and_then(|(fit, used)| self.validate(fit, used, odometry)),
+            ),
+            Err(e) => (None, None, Err(e)),
+        };
+        match goal_only {
+            // One post with a short run of feet pins the pose least; the lines,
+            // where they fit, tighten it (refined from that posture, no new
+            // search). With a long run the goal alone is accurate enough.
+            Ok(goal)
+                if self.config.use_field_lines
+                    && goal.features.own_post_bearings < 2
+                    && usize::from(goal.features.own_goal_foot_points) < ONE_POST_FEET_ALONE =>
+            {
+                self.extract_line_points();
+                let seed = State::new(
+                    goal.pose.position.x,
+                    goal.pose.position.y,
+                    goal.pose.heading(),
+                );
+                Ok(self
+                    .posture(start, end, true, Some(seed))
+                    .and_then(|(fit, used)| self.validate(fit, used, odometry))
+                    .unwrap_or(goal))
+            }
+            Err(e)
+                if self.config.use_field_lines
+                    && !matches!(
+                        e,
+                        LocalizeError::OutsideField { .. }
+                            | LocalizeError::OdometryDisagrees { .. }
+                    ) =>
+            {
+                if self.extent.is_none() {
+                    self.extent = posts::goal_extent(&self.seg, &self.config, &mut self.runs).ok();
+                    if let Some(extent) = self.extent {
+                        posts::foot_points(
+                            &self.seg,
+                            &self.grid,
+                            &self.config,
+                            extent,
+                            &mut self.feet,
+                        );
+                    }
+                }
+                self.extract_line_points();
+                self.posture(start, end, true, None)
+                    .and_then(|(fit, used)| self.validate(fit, used, odometry))
+                    .map_err(|_| e)
+            }
+            other => other,
+        }
+    }
+
+    /// Stages 2–4: lines, posts, post positions and the goal's foot points.
+    fn goal_stages(
+        &mut self,
+    ) -> Result<(Option<PostObservation>, Option<PostObservation>), LocalizeError> {
         // Stage 2: lines through the centre.
         posts::detect_lines(&self.seg, &self.config, &self.grid, &mut self.lines)?;
         // Stage 3: posts.
         let extent = posts::goal_extent(&self.seg, &self.config, &mut self.runs)?;
+        self.extent = Some(extent);
+        posts::foot_points(&self.seg, &self.grid, &self.config, extent, &mut self.feet);
         let (start_line, end_line) =
             posts::pick_posts(&self.seg, &self.config, &self.lines, extent)?;
-        // Stage 4: post positions and foot points.
+        // Stage 4: post positions.
         let n = self.grid.columns;
         let last = (extent.start + extent.len - 1) % n;
         let start = start_line
@@ -217,11 +316,28 @@ impl Localizer {
             .map(|l| posts::post_observation(&self.seg, &self.grid, &self.config, &l, last, -1))
             .transpose()?;
         self.posts = [start, end];
-        posts::foot_points(&self.seg, &self.grid, &self.config, extent, &mut self.feet);
-        // Stage 5: posture.
-        let (fit, used) = self.posture(start, end)?;
-        // Stage 6: validation.
-        self.validate(fit, used, odometry)
+        Ok((start, end))
+    }
+
+    /// White line points, and their thinned sets for the fit.
+    fn extract_line_points(&mut self) {
+        let c = &self.config;
+        field_lines::line_points(
+            &self.seg,
+            &self.grid,
+            c.max_line_distance_m,
+            c.max_line_width_m,
+            c.line_sigma_px,
+            &mut self.line_points,
+        );
+        for (out, cap) in [
+            (&mut self.coarse_lines, COARSE_LINE_POINTS),
+            (&mut self.fine_lines, FINE_LINE_POINTS),
+        ] {
+            let stride = self.line_points.len().div_ceil(cap).max(1);
+            out.clear();
+            out.extend(self.line_points.iter().step_by(stride).copied());
+        }
     }
 
     /// Bearing observations of the own posts seen.
@@ -249,24 +365,32 @@ impl Localizer {
         (out, count)
     }
 
+    /// Stage 5 from the own goal, and with `use_lines` also from the field lines
+    /// (which then stand in for the foot-point minimums). A `seed` replaces the
+    /// candidate search.
     fn posture(
         &mut self,
         start: Option<PostObservation>,
         end: Option<PostObservation>,
+        use_lines: bool,
+        seed: Option<State>,
     ) -> Result<(Fit, Features), LocalizeError> {
         let c = self.config;
         let one_post = start.is_none() || end.is_none();
-        let needed = if one_post {
-            c.min_foot_points_one_post
-        } else {
-            c.min_foot_points
+        let needed = match (use_lines, one_post) {
+            (true, _) => 0,
+            (false, true) => c.min_foot_points_one_post,
+            (false, false) => c.min_foot_points,
         };
+        if use_lines && self.line_points.len() < c.min_line_points {
+            return Err(LocalizeError::NoSolution("too few field-line points"));
+        }
         if self.feet.len() < needed {
             return Err(LocalizeError::NoSolution("too few unoccluded foot points"));
         }
         // With one post, a short straight run of feet fits a side wall as well as
         // the back wall; only a run longer than the goal's depth is unambiguous.
-        if one_post {
+        if one_post && !use_lines && !self.feet.is_empty() {
             let (first, last) = (self.feet[0], self.feet[self.feet.len() - 1]);
             let extent = (first.x - last.x).hypot(first.y - last.y);
             if extent < c.min_foot_extent_one_post_m {
@@ -285,9 +409,23 @@ impl Localizer {
         let bearings = &bearings[..nb];
         let g = &self.goal;
         let coarse = &self.coarse_feet;
+        let coarse_lines = LineObservations {
+            model: &self.field_lines,
+            points: if use_lines { &self.coarse_lines } else { &[] },
+        };
+        let fine_lines = LineObservations {
+            model: &self.field_lines,
+            points: if use_lines { &self.fine_lines } else { &[] },
+        };
         let mut candidates = [State::zeros(); 5];
         let mut count = 0;
         match (start, end) {
+            _ if seed.is_some() => {
+                if let Some(x) = seed {
+                    candidates[0] = x;
+                    count = 1;
+                }
+            }
             (Some(s), Some(e)) => {
                 if let Some(x) = solve::two_range_candidate(g, &s, &e) {
                     candidates[0] = x;
@@ -315,6 +453,7 @@ impl Localizer {
                     &s,
                     bearings,
                     coarse,
+                    coarse_lines,
                     &mut candidates[..3],
                 );
             }
@@ -325,10 +464,16 @@ impl Localizer {
                     &e,
                     bearings,
                     coarse,
+                    coarse_lines,
                     &mut candidates[..3],
                 );
             }
             (None, None) => {}
+        }
+        // No post gave a range (or none is seen): candidates from the lines alone.
+        let blind = count == 0 && use_lines;
+        if blind {
+            count = self.blind_candidates(&mut candidates[..3]);
         }
         let mut fits = [None; 5];
         for (i, &candidate) in candidates[..count].iter().enumerate() {
@@ -340,7 +485,7 @@ impl Localizer {
             if repeat {
                 continue;
             }
-            let fit = solve::refine(g, bearings, coarse, candidate, 8);
+            let fit = solve::refine(g, bearings, coarse, coarse_lines, candidate, 8);
             if fit.state.iter().all(|v| v.is_finite()) {
                 fits[i] = Some(fit);
             }
@@ -351,7 +496,18 @@ impl Localizer {
             .min_by(|a, b| a.cost.total_cmp(&b.cost))
             .copied()
             .ok_or(LocalizeError::NoSolution("no candidate posture"))?;
-        let best = solve::refine(g, bearings, &self.feet, best.state, 4);
+        let best = solve::refine(g, bearings, &self.feet, fine_lines, best.state, 4);
+        if use_lines {
+            let share = best.line_inliers as f64 / fine_lines.points.len().max(1) as f64;
+            if best.line_inliers < c.min_line_points.min(fine_lines.points.len())
+                || share < c.min_line_inlier_share
+                || best.line_rms_normalized > c.max_rms_normalized_lines
+            {
+                return Err(LocalizeError::NoSolution(
+                    "field-line points do not fit the field's lines",
+                ));
+            }
+        }
         if best.inliers < needed {
             return Err(LocalizeError::NoSolution(
                 "too few foot points fit the goal outline",
@@ -362,7 +518,7 @@ impl Localizer {
         } else {
             c.max_rms_normalized
         };
-        if best.rms_normalized > max_rms {
+        if best.inliers > 0 && best.rms_normalized > max_rms {
             return Err(LocalizeError::NoSolution(
                 "foot points do not fit the goal outline",
             ));
@@ -370,13 +526,118 @@ impl Localizer {
         if best.max_bearing_residual_rad > c.max_bearing_residual_rad {
             return Err(LocalizeError::NoSolution("bearings do not fit"));
         }
+        if blind && !self.goal_in_view_from(best.state) {
+            return Err(LocalizeError::NoSolution(
+                "the goal colour is not where the posture puts the goal",
+            ));
+        }
         let features = Features {
             own_post_bearings: u8::from(start.is_some()) + u8::from(end.is_some()),
             own_post_ranges: u8::from(start.is_some_and(|p| p.range_m.is_some()))
                 + u8::from(end.is_some_and(|p| p.range_m.is_some())),
             own_goal_foot_points: best.inliers.min(usize::from(u16::MAX)) as u16,
+            field_line_points: if use_lines {
+                best.line_inliers.min(usize::from(u16::MAX)) as u16
+            } else {
+                0
+            },
         };
         Ok((best, features))
+    }
+
+    /// With both posts hidden: headings from the field lines' orientation (four,
+    /// 90° apart), positions from 1-D votes of the line points (and the goal's
+    /// feet) for the lines across and along the field; the candidates with the
+    /// lowest cost are written to `out`.
+    fn blind_candidates(&self, out: &mut [State]) -> usize {
+        const STEP: f64 = 0.05;
+        const X_BINS: usize = 100;
+        const Y_BINS: usize = 140;
+        let (x_lo, y_lo) = (
+            -self.field.half_length_m() - 0.7,
+            -self.field.half_width_m() - 1.0,
+        );
+        let Some(alpha) = field_lines::dominant_orientation(&self.line_points, 15) else {
+            return 0;
+        };
+        let goal = self.field.config().goal;
+        let back_x = -self.field.half_length_m() - goal.depth_m;
+        let half_width = goal.width_m / 2.0;
+        let axes = self.axis_lines;
+        let lines = LineObservations {
+            model: &self.field_lines,
+            points: &self.coarse_lines,
+        };
+        let mut best = [(f64::INFINITY, State::zeros()); 3];
+        for k in 0..4 {
+            let h = normalize_angle(-alpha + f64::from(k) * std::f64::consts::FRAC_PI_2);
+            let (s, c) = h.sin_cos();
+            let (mut vx, mut vy) = ([0u32; X_BINS], [0u32; Y_BINS]);
+            let vote = |v: &mut [u32], at: f64, lo: f64| {
+                let i = ((at - lo) / STEP).round();
+                if i >= 0.0 && (i as usize) < v.len() {
+                    v[i as usize] += 1;
+                }
+            };
+            for p in &self.fine_lines {
+                let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
+                for x in axes.across_x {
+                    vote(&mut vx, x - qx, x_lo);
+                }
+                for y in axes.along_y {
+                    vote(&mut vy, y - qy, y_lo);
+                }
+            }
+            for p in &self.feet {
+                let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
+                vote(&mut vx, back_x - qx, x_lo);
+                vote(&mut vy, half_width - qy, y_lo);
+                vote(&mut vy, -half_width - qy, y_lo);
+            }
+            for (x, nx) in field_lines::two_peaks(&vx, x_lo, STEP) {
+                for (y, ny) in field_lines::two_peaks(&vy, y_lo, STEP) {
+                    if nx == 0 || ny == 0 {
+                        continue;
+                    }
+                    let state = State::new(x, y, h);
+                    let cost = solve::cost(&self.goal, &[], &self.coarse_feet, lines, state);
+                    if let Some(slot) = best.iter().position(|b| cost < b.0) {
+                        let last = best.len() - 1;
+                        best.copy_within(slot..last, slot + 1);
+                        best[slot] = (cost, state);
+                    }
+                }
+            }
+        }
+        let mut count = 0;
+        for (cost, state) in best.iter().take(out.len()) {
+            if cost.is_finite() {
+                out[count] = *state;
+                count += 1;
+            }
+        }
+        count
+    }
+
+    /// True when the middle of the goal-colour extent lies between the bearings
+    /// at which the posture sees the goal's corners.
+    fn goal_in_view_from(&self, x: State) -> bool {
+        let Some(extent) = self.extent else {
+            return false;
+        };
+        let n = self.grid.columns;
+        let mid = (extent.start + extent.len / 2) % n;
+        let seen = PolarGrid::bearing_of(n, mid);
+        let pos = Point2::<World>::new(x.x, x.y);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (a, b) in self.goal.segments {
+            for p in [a, b] {
+                let d = angle_difference((p - pos).angle() - x.z, seen);
+                lo = lo.min(d);
+                hi = hi.max(d);
+            }
+        }
+        lo < 0.0 && hi > 0.0 && hi - lo < std::f64::consts::PI
     }
 
     fn validate(
