@@ -1,0 +1,148 @@
+//! Validated settings of the team transport: team name, endpoints, scouting,
+//! staleness. The key is not a setting: it is read from a file or the
+//! environment ([`crate::TeamKey`]), never from the repository.
+
+use std::time::Duration;
+
+use blackboard::RobotId;
+
+/// How a robot joins the team network.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TeamSettings {
+    /// The team's name: the first chunk of every key expression.
+    pub team: String,
+    /// This robot.
+    pub robot: RobotId,
+    /// Endpoints to connect to, e.g. `tcp/127.0.0.1:7447`.
+    pub connect: Vec<String>,
+    /// Endpoints to listen on.
+    pub listen: Vec<String>,
+    /// Find peers by UDP multicast (off: only the explicit endpoints).
+    pub multicast_scouting: bool,
+    /// Entries older than this are ignored.
+    pub stale: Duration,
+}
+
+/// A setting that cannot be used.
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SettingsError {
+    /// The team name is empty or not a single key-expression chunk.
+    #[error("team name {0:?} must be 1 to 32 of [A-Za-z0-9_-]")]
+    Team(String),
+    /// An endpoint is not `tcp/HOST:PORT` or `udp/HOST:PORT`.
+    #[error("endpoint {0:?} must be tcp/HOST:PORT or udp/HOST:PORT")]
+    Endpoint(String),
+    /// No endpoint and no scouting: the robot would hear nobody.
+    #[error("no connect or listen endpoint and multicast scouting off: no teammate can be reached")]
+    Unreachable,
+    /// The staleness limit is out of range.
+    #[error("stale limit {0} ms must be in [1, 60000]")]
+    Stale(u64),
+}
+
+impl TeamSettings {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// The first [`SettingsError`].
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        let t = &self.team;
+        if t.is_empty()
+            || t.len() > 32
+            || !t
+                .bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+        {
+            return Err(SettingsError::Team(t.clone()));
+        }
+        for e in self.connect.iter().chain(&self.listen) {
+            validate_endpoint(e)?;
+        }
+        if self.connect.is_empty() && self.listen.is_empty() && !self.multicast_scouting {
+            return Err(SettingsError::Unreachable);
+        }
+        let ms = u64::try_from(self.stale.as_millis()).unwrap_or(u64::MAX);
+        if !(1..=60_000).contains(&ms) {
+            return Err(SettingsError::Stale(ms));
+        }
+        Ok(())
+    }
+
+    /// Where robot `robot` publishes.
+    #[must_use]
+    pub fn key_expr(&self, robot: RobotId) -> String {
+        format!("{}{robot}/global", self.prefix())
+    }
+
+    /// What every robot key of the team starts with.
+    #[must_use]
+    pub fn prefix(&self) -> String {
+        format!("{}/robot/", self.team)
+    }
+
+    /// The key expression matching every robot's entry.
+    #[must_use]
+    pub fn subscription(&self) -> String {
+        format!("{}*/global", self.prefix())
+    }
+}
+
+fn validate_endpoint(e: &str) -> Result<(), SettingsError> {
+    let bad = || SettingsError::Endpoint(e.into());
+    let addr = e
+        .strip_prefix("tcp/")
+        .or_else(|| e.strip_prefix("udp/"))
+        .ok_or_else(bad)?;
+    let (host, port) = addr.rsplit_once(':').ok_or_else(bad)?;
+    if host.is_empty() || port.parse::<u16>().is_err() || addr.contains(['#', '?', ' ']) {
+        return Err(bad());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings() -> TeamSettings {
+        TeamSettings {
+            team: "socrob".into(),
+            robot: 1,
+            connect: vec!["tcp/127.0.0.1:7447".into()],
+            listen: vec!["udp/127.0.0.1:7448".into()],
+            multicast_scouting: false,
+            stale: Duration::from_millis(500),
+        }
+    }
+
+    #[test]
+    fn key_space_and_validation() {
+        let s = settings();
+        assert_eq!(s.validate(), Ok(()));
+        assert_eq!(s.key_expr(3), "socrob/robot/3/global");
+        assert_eq!(s.subscription(), "socrob/robot/*/global");
+        let with = |f: fn(&mut TeamSettings)| {
+            let mut s = settings();
+            f(&mut s);
+            s.validate()
+        };
+        assert!(matches!(with(|s| s.team = "a/b".into()), Err(SettingsError::Team(_))));
+        assert!(matches!(with(|s| s.team = "*".into()), Err(SettingsError::Team(_))));
+        assert!(matches!(
+            with(|s| s.connect = vec!["quic/127.0.0.1:1".into()]),
+            Err(SettingsError::Endpoint(_))
+        ));
+        assert!(matches!(
+            with(|s| s.listen = vec!["tcp/127.0.0.1:99999".into()]),
+            Err(SettingsError::Endpoint(_))
+        ));
+        assert_eq!(
+            with(|s| {
+                s.connect.clear();
+                s.listen.clear();
+            }),
+            Err(SettingsError::Unreachable)
+        );
+        assert_eq!(with(|s| s.stale = Duration::ZERO), Err(SettingsError::Stale(0)));
+    }
+}
