@@ -91,6 +91,70 @@ pub enum SimVisionKind {
     Rendered,
 }
 
+/// How the team blackboard reaches the teammates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransportKind {
+    /// Teammates in this process only (simulation needs no network).
+    #[default]
+    InProcess,
+    /// The team network: zenoh peer mode (`teamnet`; goalkeeper feature `team-zenoh`).
+    Zenoh,
+}
+
+/// The team blackboard (`[team]`, docs/team.md). The key is never a setting:
+/// it is read from `key_file`, else from the environment variable `key_env`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TeamConfig {
+    /// In-process or zenoh.
+    pub transport: TransportKind,
+    /// The team's name: first chunk of its key expressions.
+    pub name: String,
+    /// Endpoints to connect to, e.g. `tcp/192.168.1.12:7447`.
+    pub connect: Vec<String>,
+    /// Endpoints to listen on, e.g. `tcp/0.0.0.0:7447`.
+    pub listen: Vec<String>,
+    /// Find teammates by UDP multicast as well.
+    pub multicast_scouting: bool,
+    /// A teammate's entry older than this is ignored, ms.
+    pub stale_ms: u64,
+    /// File holding the team key.
+    pub key_file: Option<PathBuf>,
+    /// Environment variable holding the team key (when no `key_file`).
+    pub key_env: String,
+}
+
+impl Default for TeamConfig {
+    fn default() -> Self {
+        Self {
+            transport: TransportKind::InProcess,
+            name: "socrob".into(),
+            connect: Vec::new(),
+            listen: Vec::new(),
+            multicast_scouting: false,
+            stale_ms: 500,
+            key_file: None,
+            key_env: "SOCROB_TEAM_KEY".into(),
+        }
+    }
+}
+
+impl TeamConfig {
+    /// The transport settings for robot `robot`.
+    #[must_use]
+    pub fn settings(&self, robot: u8) -> teamnet::TeamSettings {
+        teamnet::TeamSettings {
+            team: self.name.clone(),
+            robot,
+            connect: self.connect.clone(),
+            listen: self.listen.clone(),
+            multicast_scouting: self.multicast_scouting,
+            stale: std::time::Duration::from_millis(self.stale_ms),
+        }
+    }
+}
+
 /// Everything but the keeper's behaviour (which has its own `[keeper]` table,
 /// parsed by `behaviour::GoalkeeperConfig::from_toml_str`, `preset` included).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -126,6 +190,8 @@ pub struct RobotConfig {
     pub shots: ShotsConfig,
     /// The Scout and its link.
     pub scout: ScoutConfig,
+    /// The team blackboard.
+    pub team: TeamConfig,
 }
 
 impl Default for RobotConfig {
@@ -150,6 +216,7 @@ impl Default for RobotConfig {
                 ..ShotsConfig::default()
             },
             scout: ScoutConfig::default(),
+            team: TeamConfig::default(),
         }
     }
 }
@@ -353,6 +420,19 @@ impl Config {
         r.scout
             .validate()
             .map_err(|e| invalid(&format!("scout.{}", e.field), &e.value, e.why))?;
+        if !(1..=60_000).contains(&r.team.stale_ms) {
+            return Err(invalid(
+                "team.stale_ms",
+                r.team.stale_ms,
+                "must be in [1, 60000] ms",
+            ));
+        }
+        if r.team.transport == TransportKind::Zenoh {
+            r.team
+                .settings(r.robot_id)
+                .validate()
+                .map_err(|e| invalid("team", &r.team.name, e.to_string()))?;
+        }
         if r.backend == BackendKind::Sim {
             let shots = r
                 .shots
@@ -412,5 +492,12 @@ mod tests {
         assert!(msg(load("[keeper]\narc = 3", &[])).contains("keeper"));
         assert!(msg(load("", &["nonsense"])).contains("nonsense"));
         assert!(msg(load("", &["shots.limit=0"])).contains("shots.limit"));
+        assert!(msg(load("", &["team.stale_ms=0"])).contains("team.stale_ms"));
+        let zenoh = ["team.transport=zenoh", "team.connect=[\"tcp/127.0.0.1:7447\"]"];
+        assert!(load("", &zenoh).is_ok());
+        assert!(msg(load("", &["team.transport=zenoh"])).contains("no teammate can be reached"));
+        let quic = ["team.transport=zenoh", "team.connect=[\"quic/127.0.0.1:1\"]"];
+        assert!(msg(load("", &quic)).contains("quic/127.0.0.1:1"));
+        assert!(msg(load("", &["team.key=abc"])).contains("key"));
     }
 }

@@ -7,7 +7,8 @@
 //! - [`watchdog`], [`scout_base`] (the Scout's link in its own thread),
 //!   [`blind`] (frames without vision for the real robot, for now);
 //! - [`record`]: recording and bit-exact replay;
-//! - [`backend`]: building the devices of the simulated robot or a Scout.
+//! - [`backend`]: building the devices of the simulated robot or a Scout;
+//! - [`team`]: the blackboard, in-process or on the team network.
 //!
 //! Architecture, formats and measured numbers: `docs/robot.md`.
 
@@ -18,4 +19,5 @@ pub mod cycle;
 pub mod record;
 pub mod run;
 pub mod scout_base;
+pub mod team;
 pub mod watchdog;

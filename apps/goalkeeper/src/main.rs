@@ -6,9 +6,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result, bail};
-use blackboard::InProcess;
 use clap::{Parser, Subcommand};
-use goalkeeper::backend;
+use goalkeeper::{backend, team};
 use goalkeeper::config::{BackendKind, Config};
 use goalkeeper::record::{Recorder, Recording, replay};
 use goalkeeper::run::{self, LoopEvent, RunStats, median_ns};
@@ -110,7 +109,7 @@ fn keep_goal(cli: &Cli) -> Result<()> {
         ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
             .context("installing the Ctrl-C handler")?;
     }
-    let mut board = InProcess::alone(config.robot.robot_id);
+    let mut board = team::board(&config)?;
     let loop_config = backend::loop_config(&config);
     match config.robot.backend {
         BackendKind::Sim => {
@@ -146,7 +145,7 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                 &mut core,
                 &loop_config,
                 recorder.as_mut(),
-                &mut board,
+                board.as_mut(),
                 &stop,
                 &mut on_event,
             )?;
@@ -180,7 +179,7 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                 &mut core,
                 &loop_config,
                 recorder.as_mut(),
-                &mut board,
+                board.as_mut(),
                 &stop,
                 &mut |_| {},
             )?;
