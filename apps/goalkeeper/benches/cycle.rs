@@ -14,7 +14,7 @@ use goalkeeper::backend;
 use goalkeeper::config::Config;
 use goalkeeper::cycle::Sensed;
 use goalkeeper::run::{self, median_ns};
-use hardware::BodyVelocity;
+use kinematics::Twist;
 use simrobot::Script;
 
 /// The inputs of a short game (with slip and the stand-in localization on).
@@ -103,10 +103,7 @@ fn main() {
             for s in &inputs {
                 let out = core.step(black_box(s));
                 dev.base
-                    .set_velocity(BodyVelocity {
-                        forward_mps: out.twist.linear_mps,
-                        turn_rate_radps: out.twist.angular_radps,
-                    })
+                    .set_velocity(Twist::new(out.twist.linear_mps, out.twist.angular_radps))
                     .unwrap();
             }
         });

@@ -4,9 +4,10 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
+use experiment::ExperimentConfig;
 use hardware::{Clock, MonotonicClock};
 use scout::ScoutLink;
-use simrobot::{Script, SimRobot};
+use simrobot::{Arena, Script, SimRobot};
 
 use crate::blind::Blind;
 use crate::config::{Config, SimVisionKind};
@@ -46,12 +47,38 @@ pub fn core(c: &Config, track_width_m: f64) -> Result<CycleCore> {
     .context("keeper configuration")
 }
 
+/// The simulated world for `c`'s keeper: its field, its footprint and its start
+/// on the arc, derived as an experiment derives them.
+#[must_use]
+pub fn arena(c: &Config) -> Arena {
+    Arena {
+        field: c.keeper.field,
+        footprint: experiment::scout_footprint(&c.keeper),
+        start: experiment::arc_start(&c.keeper),
+    }
+}
+
+/// The experiment whose physics the simulated robot of `c` runs: run it over
+/// the same shots to compare a game with it.
+#[must_use]
+pub fn experiment_config(c: &Config) -> ExperimentConfig {
+    let s = &c.robot.sim;
+    ExperimentConfig {
+        dynamics: s.dynamics,
+        camera: s.camera,
+        friction_mps2: s.friction_mps2,
+        dt_s: s.dt_s,
+        seed: s.seed,
+        ..ExperimentConfig::scout_model(c.keeper)
+    }
+}
+
 /// The simulated robot playing `script`, and its devices.
 ///
 /// # Errors
 /// A bad simulation setting.
 pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
-    let robot = SimRobot::new(c.robot.sim, c.keeper, script).context("simulated robot")?;
+    let robot = SimRobot::new(c.robot.sim, arena(c), script).context("simulated robot")?;
     let clock: Arc<dyn Clock> = robot.clock();
     let vision: Box<dyn Vision> = match c.robot.sim_vision {
         SimVisionKind::Measured => Box::new(robot.vision()),

@@ -5,9 +5,10 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use behaviour::VisionMode;
 use hardware::{Clock, HardwareError, Timestamp};
-use perception::{Vision, VisionFrame};
+use messages::VisionFrame;
+use messages::VisionMode;
+use perception::Vision;
 
 /// Empty frames at a fixed rate.
 pub struct Blind {

@@ -29,7 +29,7 @@ pub enum PoseSourceKind {
     #[default]
     Odometry,
     /// The base's pose is ground truth (an external tracker; in simulation with
-    /// `sim.odometry_slip_sd = 0` it is exact). What `sim::Experiment` assumes.
+    /// `sim.odometry_slip_sd = 0` it is exact). What `experiment::Experiment` assumes.
     Truth,
 }
 

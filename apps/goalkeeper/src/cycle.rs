@@ -1,16 +1,16 @@
 //! The control cycle's pure core: one frame's readings in, the behaviour's
 //! commands out. No clock, device or thread: the loop (`run`) reads the
-//! devices into a [`Sensed`] and applies the [`behaviour::CycleOutput`]; replay
+//! devices into a [`Sensed`] and applies the [`messages::CycleOutput`]; replay
 //! feeds recorded [`Sensed`] values through the very same [`CycleCore::step`].
 
-use behaviour::{
-    BallDetection, BehaviourError, CycleInput, CycleOutput, Goalkeeper, GoalkeeperConfig,
-    PoseEstimate, PoseSource, VisionMode,
-};
+use behaviour::{BehaviourError, Goalkeeper, GoalkeeperConfig};
 use field::{Point2, Pose2, World};
-use hardware::{DiffDriveGeometry, OdometrySample, RangeSample, Timestamp, WheelSpeeds};
-use kinematics::Twist;
-use perception::VisionFrame;
+use hardware::{OdometrySample, RangeSample, Timestamp};
+use kinematics::DiffDrive;
+use messages::{
+    BallDetection, CycleInput, CycleOutput, LocalizationFix, PoseEstimate, PoseSource, VisionFrame,
+    VisionMode,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::config::PoseSourceKind;
@@ -46,7 +46,7 @@ pub struct CoreConfig {
 pub struct CycleCore {
     keeper_config: GoalkeeperConfig,
     config: CoreConfig,
-    geometry: DiffDriveGeometry,
+    geometry: DiffDrive,
     keeper: Goalkeeper,
     /// Time origin of the keeper's clock: the last restart.
     epoch: Timestamp,
@@ -64,8 +64,8 @@ impl CycleCore {
     /// # Errors
     /// A bad behaviour configuration or track width.
     pub fn new(keeper_config: GoalkeeperConfig, config: CoreConfig) -> Result<Self, CoreError> {
-        let geometry = DiffDriveGeometry::new(config.track_width_m)
-            .map_err(|e| CoreError::Geometry(e.to_string()))?;
+        let geometry =
+            DiffDrive::new(config.track_width_m).map_err(|e| CoreError::Geometry(e.to_string()))?;
         Ok(Self {
             keeper: Goalkeeper::new(keeper_config)?,
             keeper_config,
@@ -133,16 +133,25 @@ impl CycleCore {
         };
         self.estimate = Some(keeper);
         let to_world = pose.robot_to_frame();
+        let captured_s = s
+            .frame
+            .captured_at
+            .saturating_since(self.epoch)
+            .as_secs_f64();
         let ball = s.frame.ball.map(|b| BallDetection {
             position: to_world.point(b.position),
             velocity_mps: b.velocity_mps.map(|v| to_world.vector(v)),
+            captured_s,
         });
         let input = CycleInput {
             time_s: age_since(self.epoch),
             ball,
             keeper,
-            keeper_twist: wheels.map(|w| self.twist_of(w)),
-            localization: s.frame.localization,
+            keeper_twist: wheels.and_then(|w| self.geometry.twist(w).ok()),
+            localization: s
+                .frame
+                .localization
+                .map(|report| LocalizationFix { captured_s, report }),
             teammates: &s.teammates,
             opponents: &[],
         };
@@ -151,11 +160,6 @@ impl CycleCore {
             self.last_fix = Some(s.now);
         }
         out
-    }
-
-    fn twist_of(&self, w: WheelSpeeds) -> Twist {
-        let b = self.geometry.body_for(w);
-        Twist::new(b.forward_mps, b.turn_rate_radps)
     }
 }
 

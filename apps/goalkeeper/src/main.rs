@@ -12,7 +12,7 @@ use goalkeeper::backend;
 use goalkeeper::config::{BackendKind, Config};
 use goalkeeper::record::{Recorder, Recording, replay};
 use goalkeeper::run::{self, LoopEvent, RunStats, median_ns};
-use perception::GameEvent;
+use messages::GameEvent;
 use simrobot::{Pace, Script, SimRobot};
 use tracing::{error, info};
 

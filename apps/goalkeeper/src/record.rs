@@ -9,7 +9,8 @@ use std::fs::File;
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
 
-use behaviour::{CycleOutput, GoalkeeperConfig};
+use behaviour::GoalkeeperConfig;
+use messages::CycleOutput;
 use serde::{Deserialize, Serialize};
 
 use crate::cycle::{CoreConfig, CoreError, CycleCore, Sensed};

@@ -1,17 +1,19 @@
 //! The control loop: one cycle per frame, devices read and commanded in the
 //! loop's own thread (the only blocking call is waiting for the frame).
 
+use kinematics::Twist;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use behaviour::{CycleOutput, KickCommand, VisionMode};
 use blackboard::{
     BallBelief, Blackboard, GlobalEntry, Health, LocalEntry, PoseBelief, Role, SensorHealth,
 };
-use hardware::{BodyVelocity, Clock, DriveBase, HardwareError, Kicker, RangeSensors, Timestamp};
-use perception::{GameEvent, Referee, Vision};
+use hardware::{Clock, DriveBase, HardwareError, Kicker, RangeSensors, Timestamp};
+use messages::GameEvent;
+use messages::{CycleOutput, KickCommand, VisionMode};
+use perception::{Referee, Vision};
 use tracing::{debug, error, info, warn};
 
 use crate::cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
@@ -312,10 +314,7 @@ fn apply(
     dog: &mut Watchdog,
     stats: &mut RunStats,
 ) {
-    let v = BodyVelocity {
-        forward_mps: out.twist.linear_mps,
-        turn_rate_radps: out.twist.angular_radps,
-    };
+    let v = Twist::new(out.twist.linear_mps, out.twist.angular_radps);
     match dev.base.set_velocity(v) {
         Ok(()) => dog.fed(dev.clock.now()),
         Err(e) => {

@@ -8,22 +8,20 @@
 //! the motors; if the link itself is dead, the Scout's CONF_TM timeout (set at
 //! every connect) stops the robot by itself.
 
+use kinematics::{AccelerationLimits, DiffDrive, Twist, WheelSpeeds};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
 use field::{Pose2, World};
-use hardware::{
-    AccelerationLimits, BodyVelocity, Clock, DiffDriveGeometry, DriveBase, HardwareError,
-    OdometrySample, RangeSample, RangeSensors, WheelSpeeds,
-};
+use hardware::{Clock, DriveBase, HardwareError, OdometrySample, RangeSample, RangeSensors};
 
 use crate::watchdog::Watchdog;
 
 enum Cmd {
     /// With the time it was handed over, for the latency figures.
-    Velocity(BodyVelocity, hardware::Timestamp),
+    Velocity(Twist, hardware::Timestamp),
     Wheels(WheelSpeeds),
     Stop,
     Limp,
@@ -75,7 +73,7 @@ const MAX_SAMPLES: usize = 100_000;
 pub struct ThreadedBase {
     tx: Option<SyncSender<Cmd>>,
     latest: Arc<Mutex<Latest>>,
-    geometry: DiffDriveGeometry,
+    geometry: DiffDrive,
     clock: Arc<dyn Clock>,
     max_age: Duration,
     dropped: u64,
@@ -197,15 +195,15 @@ impl Drop for ThreadedBase {
 }
 
 impl DriveBase for ThreadedBase {
-    fn geometry(&self) -> DiffDriveGeometry {
+    fn geometry(&self) -> DiffDrive {
         self.geometry
     }
     fn set_wheel_speeds(&mut self, wheels: WheelSpeeds) -> Result<(), HardwareError> {
-        self.send(Cmd::Wheels(wheels.checked()?))
+        self.send(Cmd::Wheels(wheels.validate()?))
     }
-    fn set_velocity(&mut self, velocity: BodyVelocity) -> Result<(), HardwareError> {
+    fn set_velocity(&mut self, velocity: Twist) -> Result<(), HardwareError> {
         let now = self.clock.now();
-        self.send(Cmd::Velocity(velocity.checked()?, now))
+        self.send(Cmd::Velocity(velocity.validate()?, now))
     }
     fn stop(&mut self) -> Result<(), HardwareError> {
         self.send(Cmd::Stop)

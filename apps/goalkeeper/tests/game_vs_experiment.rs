@@ -1,5 +1,5 @@
 //! A simulated game of shots through the goalkeeper's control loop gives the
-//! same outcomes as `sim::Experiment` over the same shots, configured alike.
+//! same outcomes as `experiment::Experiment` over the same shots, configured alike.
 //!
 //! Same code: both step `sim::ShotRun` with the same per-shot seeds, and both
 //! decide with `behaviour::Goalkeeper::step`. Configured alike: the loop's pose
@@ -12,8 +12,9 @@
 
 mod common;
 
-use sim::{Experiment, Outcome, Summary};
-use simrobot::{Script, SimRobot};
+use experiment::{Experiment, Summary};
+use sim::Outcome;
+use simrobot::Script;
 
 #[test]
 fn a_game_through_the_loop_matches_the_experiment_shot_for_shot() {
@@ -30,7 +31,7 @@ fn a_game_through_the_loop_matches_the_experiment_shot_for_shot() {
     assert_eq!(game.len(), shots.len());
     assert_eq!(stats.restarts, 625);
 
-    let experiment = Experiment::new(SimRobot::experiment_config(&c.robot.sim, c.keeper)).unwrap();
+    let experiment = Experiment::new(goalkeeper::backend::experiment_config(&c)).unwrap();
     let records = experiment.run_all(&shots, &|| {}).unwrap();
     let mut max_dt = 0.0f64;
     for (g, r) in game.iter().zip(&records) {

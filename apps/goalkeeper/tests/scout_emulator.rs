@@ -3,6 +3,7 @@
 
 mod common;
 
+use kinematics::{Twist, WheelSpeeds};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -13,7 +14,7 @@ use goalkeeper::config::Config;
 use goalkeeper::record::{Recorder, Recording};
 use goalkeeper::run::{self, RunStats};
 use goalkeeper::scout_base::ThreadedBase;
-use hardware::{BodyVelocity, DriveBase, MonotonicClock, WheelSpeeds};
+use hardware::{DriveBase, MonotonicClock};
 use scout::codec::{Command, CommandType};
 use scout::emulator::{Emulator, EmulatorConfig, Fault};
 use scout::{ScoutConfig, ScoutLink};
@@ -94,11 +95,8 @@ fn wheel_commands_are_the_behaviours_u_omega_in_tenth_inches() {
         last.linear_mps.abs() + last.angular_radps.abs() > 0.01,
         "{last:?}"
     );
-    let geometry = hardware::DiffDriveGeometry::new(r.config.robot.scout.track_width_m).unwrap();
-    let wheels = geometry.wheels_for(BodyVelocity {
-        forward_mps: last.linear_mps,
-        turn_rate_radps: last.angular_radps,
-    });
+    let geometry = kinematics::DiffDrive::new(r.config.robot.scout.track_width_m).unwrap();
+    let wheels = geometry.wheel_speeds(last).unwrap();
     let Command::Vm(expected) = scout::units::vm_command(
         wheels,
         r.config.robot.scout.wheel_order,
@@ -188,11 +186,7 @@ fn the_base_threads_watchdog_stops_the_motors_when_commands_cease() {
         Duration::from_millis(200),
     )
     .unwrap();
-    base.set_velocity(BodyVelocity {
-        forward_mps: 0.3,
-        turn_rate_radps: 0.0,
-    })
-    .unwrap();
+    base.set_velocity(Twist::new(0.3, 0.0)).unwrap();
     assert!(emu.wait_until(WAIT, moving));
     let started = Instant::now();
     // No further command: the host's watchdog sends ST. The robot's own 1 s

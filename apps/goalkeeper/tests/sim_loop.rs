@@ -12,7 +12,7 @@ use goalkeeper::backend;
 use goalkeeper::config::Config;
 use goalkeeper::record::{Recorder, Recording, replay};
 use goalkeeper::run::{self, EndReason};
-use hardware::{BodyVelocity, Timestamp};
+use hardware::Timestamp;
 use kinematics::Twist;
 use simrobot::Script;
 
@@ -106,12 +106,7 @@ fn a_stop_request_stops_the_motors_before_the_loop_returns() {
     let c = common::config(&[]);
     let (robot, mut dev, mut core) =
         common::sim(&c, placed(&c, Pose2::from_xy_heading(0.0, 1.0, 0.0)));
-    dev.base
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.5,
-            turn_rate_radps: 0.2,
-        })
-        .unwrap();
+    dev.base.set_velocity(Twist::new(0.5, 0.2)).unwrap();
     assert_ne!(robot.command(), Twist::ZERO);
     let stop = AtomicBool::new(true);
     let mut board = InProcess::alone(1);
@@ -216,16 +211,16 @@ fn kidnapped_keeper_returns_after_real_self_localization_on_rendered_frames() {
 struct NoOdometry(Box<dyn goalkeeper::run::Base>);
 
 impl hardware::DriveBase for NoOdometry {
-    fn geometry(&self) -> hardware::DiffDriveGeometry {
+    fn geometry(&self) -> kinematics::DiffDrive {
         self.0.geometry()
     }
     fn set_wheel_speeds(
         &mut self,
-        w: hardware::WheelSpeeds,
+        w: kinematics::WheelSpeeds,
     ) -> Result<(), hardware::HardwareError> {
         self.0.set_wheel_speeds(w)
     }
-    fn set_velocity(&mut self, v: BodyVelocity) -> Result<(), hardware::HardwareError> {
+    fn set_velocity(&mut self, v: Twist) -> Result<(), hardware::HardwareError> {
         self.0.set_velocity(v)
     }
     fn stop(&mut self) -> Result<(), hardware::HardwareError> {
@@ -236,7 +231,7 @@ impl hardware::DriveBase for NoOdometry {
     }
     fn set_acceleration_limits(
         &mut self,
-        l: hardware::AccelerationLimits,
+        l: kinematics::AccelerationLimits,
     ) -> Result<(), hardware::HardwareError> {
         self.0.set_acceleration_limits(l)
     }
@@ -282,7 +277,7 @@ fn a_failed_odometry_degrades_the_pose_instead_of_stopping_the_keeper() {
         last.output
             .trace
             .predicates
-            .has(behaviour::Predicate::PoseDoubtful)
+            .has(messages::Predicate::PoseDoubtful)
     );
     assert_eq!(replay(&recording).unwrap(), None);
 }
@@ -341,9 +336,9 @@ struct PanickyVision {
 impl perception::Vision for PanickyVision {
     fn next_frame(
         &mut self,
-        mode: behaviour::VisionMode,
+        mode: messages::VisionMode,
         timeout: Duration,
-    ) -> Result<perception::VisionFrame, hardware::HardwareError> {
+    ) -> Result<messages::VisionFrame, hardware::HardwareError> {
         self.calls += 1;
         if self.calls == self.at {
             panic!("simulated vision driver bug");

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use sim::{comparison_variants, run_comparison};
+use experiment::{comparison_variants, run_comparison};
 
 use crate::setup::{ShotSetChoice, progress, shot_set};
 use crate::{args, table};

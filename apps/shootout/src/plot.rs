@@ -7,9 +7,10 @@ use std::sync::Once;
 
 use anyhow::{Result, anyhow, bail};
 use control::closed_loop::{BallMotion, Law, Trajectory};
+use experiment::{Row, ShotRecord, SweepPoint};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use sim::{Outcome, Row, ShotRecord, SweepPoint};
+use sim::Outcome;
 
 /// Ball orange, as the renderer draws it.
 pub const ORANGE: RGBColor = RGBColor(255, 110, 0);

@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use behaviour::{GoalkeeperConfig, Preset};
 use clap::{Args, ValueEnum};
+use experiment::{ExperimentConfig, ModelKind};
 use indicatif::{ProgressBar, ProgressStyle};
-use sim::{ExperimentConfig, GridConfig, ModelKind, MonteCarloConfig, Shot};
+use sim::{GridConfig, MonteCarloConfig, Shot};
 
 use crate::args;
 

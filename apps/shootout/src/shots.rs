@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use sim::{Experiment, Row, ShotRecord, Summary};
+use experiment::{Experiment, Row, ShotRecord, Summary};
 
 use crate::setup::{ModelArgs, ShotSetChoice, progress, shot_set};
 use crate::{args, plot, table};

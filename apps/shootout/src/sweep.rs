@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use sim::{GridConfig, Row, SweepPoint, report_sweep, run_sweep};
+use experiment::{Row, SweepPoint, report_sweep, run_sweep};
+use sim::GridConfig;
 
 use crate::setup::{ModelArgs, progress};
 use crate::{plot, table};

@@ -1,6 +1,6 @@
 //! Text and CSV rows shared by the simulation commands.
 
-use sim::Row;
+use experiment::Row;
 
 /// The table header after a command-specific label column.
 pub fn header(label: &str) -> String {

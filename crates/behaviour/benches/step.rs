@@ -1,11 +1,10 @@
 //! One full behaviour step: tracker, predicates, state machine, task and control law.
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
-use behaviour::{
-    BallDetection, CycleInput, Goalkeeper, GoalkeeperConfig, PoseEstimate, PoseSource, Preset,
-};
+use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use field::{Point2, Pose2};
+use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
 
 /// Warms a keeper up on a shot at `speed_mps` from the halfway line, so the
 /// step measured tracks it and runs the interception (for `Ours`: the
@@ -23,10 +22,10 @@ fn warmed(preset: Preset, speed_mps: f64, cycles: usize) -> (Goalkeeper, f64) {
 fn input(t: f64, speed_mps: f64) -> CycleInput<'static> {
     CycleInput {
         time_s: t,
-        ball: Some(BallDetection::at(Point2::new(
-            -speed_mps * t,
-            0.4 - 0.1 * t,
-        ))),
+        ball: Some(BallDetection::at(
+            Point2::new(-speed_mps * t, 0.4 - 0.1 * t),
+            t,
+        )),
         keeper: PoseEstimate {
             pose: Pose2::from_xy_heading(-4.2, 0.0, -std::f64::consts::FRAC_PI_2),
             source: PoseSource::Odometry,

@@ -4,8 +4,9 @@
 
 use behaviour::scenarios::{self, Noise, Run, Scenario, Visibility};
 use behaviour::tracker::TrackerKind;
-use behaviour::{Goalkeeper, GoalkeeperConfig, KickCommand, Predicate, Preset};
+use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::Field;
+use messages::{KickCommand, Predicate};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;

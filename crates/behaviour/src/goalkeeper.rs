@@ -7,117 +7,19 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use field::{Goal, Point2, Pose2, Transform, Vector2, World, angle_difference};
 use kinematics::{Twist, integrate_exact};
-use serde::{Deserialize, Serialize};
+use messages::{
+    BallEstimate, Behaviour, CycleInput, CycleOutput, InputFault, KickCommand, LocalizationReport,
+    PoseSource, Predicate, PredicateSet, SwitchRecord, Task, Trace, VisionMode,
+};
 
 use crate::BehaviourError;
 use crate::config::GoalkeeperConfig;
 use crate::improvements::{CoverageLimits, coverage_point, feasible_intercept, nearest_path_point};
-use crate::machine::{Behaviour, Decision, Event};
-use crate::predicates::{self, BallView, Predicate, PredicateInputs, PredicateSet};
-use crate::tasks::{self, Task, TaskInputs};
-use crate::tracker::{BallEstimate, BallTracker};
-use crate::world::{CycleInput, LocalizationReport, PoseSource, WorldSnapshot};
-
-/// Which camera mode vision should run (the report's vision agent modes).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum VisionMode {
-    /// Omni-directional camera, ball detection.
-    #[default]
-    #[serde(rename = "up")]
-    Up,
-    /// Front camera, ball close in front.
-    #[serde(rename = "front")]
-    Front,
-    /// Omni-directional camera, self-localization from the goal posts.
-    #[serde(rename = "self")]
-    SelfLocalization,
-}
-
-/// The kicker command.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum KickCommand {
-    /// Keep the valve closed.
-    #[default]
-    Hold,
-    /// Fire the kicker this cycle.
-    Kick,
-}
-
-/// Something wrong with this cycle's input; the keeper keeps running safely.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum InputFault {
-    /// The time is NaN or infinite: the last time is used.
-    NonFiniteTime,
-    /// The time went backwards: the last time is used.
-    TimeWentBack,
-    /// The keeper pose is NaN or infinite: the keeper stops.
-    NonFinitePose,
-    /// The ball detection has a NaN or infinite coordinate: treated as none.
-    NonFiniteDetection,
-    /// A control law rejected its input: the keeper stops this cycle.
-    ControlLaw,
-}
-
-/// The last behaviour switch and why it happened.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SwitchRecord {
-    /// When, s.
-    pub time_s: f64,
-    /// From which behaviour.
-    pub from: Behaviour,
-    /// To which behaviour.
-    pub to: Behaviour,
-    /// The event that fired.
-    pub event: Event,
-}
-
-impl SwitchRecord {
-    /// The guard that held, as text.
-    #[must_use]
-    pub const fn reason(&self) -> &'static str {
-        self.event.guard()
-    }
-}
-
-/// What happened this cycle, for logs and pictures.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Trace {
-    /// Cycle time, s.
-    pub time_s: f64,
-    /// The behaviour that ran.
-    pub behaviour: Behaviour,
-    /// The primitive task that ran.
-    pub task: Task,
-    /// The predicates that were true (after a switch cleared the state-bound ones).
-    pub predicates: PredicateSet,
-    /// The last switch (this cycle or earlier).
-    pub last_switch: Option<SwitchRecord>,
-    /// Switches made this cycle (0 when the behaviour stayed).
-    pub switches_this_cycle: u8,
-    /// A switch the machine decided but `switch_delay_cycles` still holds back.
-    pub switch_pending: Option<Behaviour>,
-    /// The tracker's estimate.
-    pub ball: BallEstimate,
-    /// Where the task is driving to, world frame, if it has a point.
-    pub target: Option<Point2<World>>,
-    /// An input problem, if any.
-    pub fault: Option<InputFault>,
-}
-
-/// One cycle's commands.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CycleOutput {
-    /// Motion command (u, ω).
-    pub twist: Twist,
-    /// Kicker command.
-    pub kick: KickCommand,
-    /// Requested vision mode.
-    pub vision: VisionMode,
-    /// An accepted self-localization: reset odometry to this pose.
-    pub pose_correction: Option<Pose2<World>>,
-    /// The trace.
-    pub trace: Trace,
-}
+use crate::machine::Decision;
+use crate::predicates::{self, BallView, PredicateInputs};
+use crate::tasks::{self, TaskInputs};
+use crate::tracker::BallTracker;
+use crate::world::WorldSnapshot;
 
 /// The goalkeeper.
 #[derive(Clone, Debug)]
@@ -737,7 +639,7 @@ impl Goalkeeper {
     fn self_localize(&mut self, input: &WorldSnapshot<'_>, time_s: f64) -> TaskOutput {
         let margin = self.config.tasks.localize_field_margin_m;
         let mut out = TaskOutput::motion(Twist::ZERO, None);
-        match input.localization {
+        match input.localization.map(|f| f.report) {
             Some(LocalizationReport::Pose(p)) => {
                 if p.is_finite() && self.config.field.within_margin(p.position, margin) {
                     out.correction = Some(p);

@@ -1,7 +1,9 @@
 //! The goalkeeper's behaviour: from one cycle's raw input to a motion command.
 //!
 //! Pure library: no clock, file, socket or thread; the same code runs in the
-//! simulator, the replay tool and on the robot.
+//! simulator, the replay tool and on the robot. Its input and output messages
+//! (`CycleInput`, `CycleOutput`, the ball estimate, behaviour and task names)
+//! are the `messages` crate's, so the crates around it need not depend on it.
 //!
 //! One [`Goalkeeper::step`] runs, in this order and within the same cycle:
 //! 1. the ball [`tracker`] (the report's method, a gated Kalman filter, or perfect
@@ -26,16 +28,10 @@ pub mod tracker;
 pub mod world;
 
 pub use config::{GoalkeeperConfig, Improvements, Preset};
-pub use goalkeeper::{
-    CycleOutput, Goalkeeper, InputFault, KickCommand, SwitchRecord, Trace, VisionMode,
-};
-pub use machine::{Behaviour, Event, MachineKind};
-pub use predicates::{Predicate, PredicateSet};
-pub use tasks::Task;
-pub use tracker::{BallEstimate, BallTracker, TrackStatus, TrackerKind, VelocityEstimate};
-pub use world::{
-    BallDetection, CycleInput, LocalizationReport, PoseEstimate, PoseSource, WorldSnapshot,
-};
+pub use goalkeeper::Goalkeeper;
+pub use machine::MachineKind;
+pub use tracker::{BallTracker, TrackerKind};
+pub use world::WorldSnapshot;
 
 /// A configuration that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

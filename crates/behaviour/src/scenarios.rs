@@ -12,8 +12,12 @@
 use field::{Field, Point2, Pose2, Vector2, World};
 use kinematics::{Twist, integrate_exact};
 
-use crate::goalkeeper::{CycleOutput, Goalkeeper, KickCommand};
-use crate::world::{BallDetection, CycleInput, LocalizationReport, PoseEstimate, PoseSource};
+use messages::{
+    BallDetection, CycleInput, CycleOutput, KickCommand, LocalizationFix, LocalizationReport,
+    PoseEstimate, PoseSource, VisionMode,
+};
+
+use crate::goalkeeper::Goalkeeper;
 
 /// A source of random numbers, supplied (and seeded) by the caller.
 pub trait Noise {
@@ -446,16 +450,19 @@ pub fn run(keeper: &mut Goalkeeper, scenario: &Scenario, noise: &mut impl Noise)
                 ball.x + scenario.detection_std_m * noise.gaussian(),
                 ball.y + scenario.detection_std_m * noise.gaussian(),
             );
-            (Some(BallDetection::at(p)), DetectionKind::Ball)
+            (Some(BallDetection::at(p, t)), DetectionKind::Ball)
         } else if real || noise.uniform() < scenario.ghost_probability {
             (
-                Some(BallDetection::at(ghost(scenario, noise))),
+                Some(BallDetection::at(ghost(scenario, noise), t)),
                 DetectionKind::Ghost,
             )
         } else {
             (None, DetectionKind::None)
         };
-        let localization = pending_localization.then_some(LocalizationReport::Pose(pose));
+        let localization = pending_localization.then_some(LocalizationFix {
+            captured_s: t,
+            report: LocalizationReport::Pose(pose),
+        });
         let input = CycleInput {
             time_s: t,
             ball: detection,
@@ -471,7 +478,7 @@ pub fn run(keeper: &mut Goalkeeper, scenario: &Scenario, noise: &mut impl Noise)
             opponents: &scenario.opponents,
         };
         let output = keeper.step(&input);
-        pending_localization = output.vision == crate::goalkeeper::VisionMode::SelfLocalization;
+        pending_localization = output.vision == VisionMode::SelfLocalization;
         if let Some(fix) = output.pose_correction {
             estimate = fix;
             pose_source = PoseSource::SelfLocalization;

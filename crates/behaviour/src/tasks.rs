@@ -8,51 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::machine::Behaviour;
 use crate::{BehaviourError, check_non_negative, check_positive};
-
-/// A primitive task.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum Task {
-    /// Cover the goal from a virtual ball at the field centre.
-    #[default]
-    GoCenter,
-    /// Track the arc, stop on the ball's bearing (or the coverage point).
-    FollowArc,
-    /// The ball is not seen: stand still and look.
-    FindBall,
-    /// Go to the predicted interception point, or cover the goal on the line.
-    Intercept,
-    /// The ball is close in front: hold (report) or keep intercepting (ours),
-    /// with the front camera.
-    Block,
-    /// Drive to a safe spot in front of the goal while searching.
-    Wait4Ball,
-    /// Drive straight back to a point inside r_min.
-    Go2Area,
-    /// Face the ball with the kicker, orbit it to the open direction, kick.
-    KickBall,
-    /// Stand still, request a localization, accept or reject it.
-    SelfLocalize,
-}
-
-impl Task {
-    /// The report's name.
-    #[must_use]
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::GoCenter => "GO_CENTER",
-            Self::FollowArc => "FOLLOW_ARC",
-            Self::FindBall => "FIND_BALL",
-            Self::Intercept => "INTERCEPT",
-            Self::Block => "BLOCK",
-            Self::Wait4Ball => "WAIT4BALL",
-            Self::Go2Area => "GO2AREA",
-            Self::KickBall => "KICK_BALL",
-            Self::SelfLocalize => "SELF_LOCALIZE",
-        }
-    }
-}
+use messages::{Behaviour, Task};
 
 /// Parameters of the primitive tasks.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

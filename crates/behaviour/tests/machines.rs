@@ -3,8 +3,9 @@
 
 use std::collections::{BTreeSet, VecDeque};
 
-use behaviour::machine::{Behaviour, MAX_CHAIN, MachineKind};
-use behaviour::predicates::{Predicate, PredicateSet};
+use behaviour::machine::{MAX_CHAIN, MachineKind};
+use messages::Behaviour;
+use messages::{Predicate, PredicateSet};
 
 fn consistent_sets() -> Vec<PredicateSet> {
     (0..1u16 << Predicate::ALL.len())

@@ -3,11 +3,11 @@
 
 use std::alloc::System;
 
-use behaviour::{
-    BallDetection, CycleInput, Goalkeeper, GoalkeeperConfig, LocalizationReport, PoseEstimate,
-    PoseSource, Preset,
-};
+use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::{Point2, Pose2};
+use messages::{
+    BallDetection, CycleInput, LocalizationFix, LocalizationReport, PoseEstimate, PoseSource,
+};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]
@@ -18,9 +18,9 @@ fn input<'a>(k: usize, opponents: &'a [Point2<field::World>]) -> CycleInput<'a> 
     // A shot from the halfway line, a ghost every 7th frame, a miss every 5th,
     // and a localization answer now and then: every task gets its turn.
     let ball = match k % 35 {
-        n if n % 7 == 6 => Some(BallDetection::at(Point2::new(-1.0, -2.0))),
+        n if n % 7 == 6 => Some(BallDetection::at(Point2::new(-1.0, -2.0), t)),
         n if n % 5 == 4 => None,
-        n => Some(BallDetection::at(Point2::new(-0.1 * n as f64, 0.3))),
+        n => Some(BallDetection::at(Point2::new(-0.1 * n as f64, 0.3), t)),
     };
     CycleInput {
         time_s: t,
@@ -32,9 +32,10 @@ fn input<'a>(k: usize, opponents: &'a [Point2<field::World>]) -> CycleInput<'a> 
             suspect: k.is_multiple_of(50),
         },
         keeper_twist: None,
-        localization: k.is_multiple_of(13).then_some(LocalizationReport::Pose(
-            Pose2::from_xy_heading(-4.0, 0.1, -1.5),
-        )),
+        localization: k.is_multiple_of(13).then_some(LocalizationFix {
+            captured_s: t,
+            report: LocalizationReport::Pose(Pose2::from_xy_heading(-4.0, 0.1, -1.5)),
+        }),
         teammates: &[],
         opponents,
     }

@@ -1,9 +1,8 @@
 //! Properties of the whole step over random inputs.
 
-use behaviour::{
-    BallDetection, CycleInput, Goalkeeper, GoalkeeperConfig, PoseEstimate, PoseSource, Preset,
-};
+use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::{Point2, Pose2, Vector2};
+use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
 use proptest::prelude::*;
 
 fn preset(i: usize) -> Preset {
@@ -30,6 +29,7 @@ proptest! {
                 ball: ball.map(|(bx, by)| BallDetection {
                     position: Point2::new(bx, by),
                     velocity_mps: v.map(|(vx, vy)| Vector2::new(vx, vy)),
+                    captured_s: k as f64 * 0.1,
                 }),
                 keeper: PoseEstimate {
                     pose: Pose2::from_xy_heading(x, y, h),
@@ -64,7 +64,7 @@ proptest! {
         for k in 0..30 {
             let out = gk.step(&CycleInput {
                 time_s: k as f64 * 0.1,
-                ball: Some(BallDetection::at(Point2::new(bx, by))),
+                ball: Some(BallDetection::at(Point2::new(bx, by), k as f64 * 0.1)),
                 keeper: PoseEstimate { pose: keeper, source: PoseSource::Truth, age_s: 0.0, suspect: false },
                 keeper_twist: Some(kinematics::Twist::ZERO),
                 localization: None,
@@ -103,7 +103,7 @@ proptest! {
         // kicker within the facing tolerance of the ball.
         let c = GoalkeeperConfig::ours();
         let limit = c.tasks.kick_max_angle_rad + c.tasks.kick_facing_tolerance_rad;
-        for f in run.frames.iter().filter(|f| f.output.kick == behaviour::KickCommand::Kick) {
+        for f in run.frames.iter().filter(|f| f.output.kick == messages::KickCommand::Kick) {
             let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.latency_s;
             prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.05, "kick at {dir} rad");
         }

@@ -3,11 +3,10 @@
 mod common;
 
 use behaviour::scenarios::{self, NoNoise, Run};
-use behaviour::{
-    Behaviour, Goalkeeper, GoalkeeperConfig, KickCommand, Predicate, Preset, Task, VisionMode,
-};
+use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use common::Seeded;
 use field::{Field, Point2};
+use messages::{Behaviour, KickCommand, Predicate, Task, VisionMode};
 
 fn keeper(preset: Preset) -> Goalkeeper {
     Goalkeeper::new(GoalkeeperConfig::preset(preset)).expect("presets are valid")

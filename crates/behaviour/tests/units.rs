@@ -8,17 +8,19 @@ use behaviour::improvements::{
     coverage_point, exposed_fraction, feasible_intercept, nearest_path_point, reach_time_s,
 };
 use behaviour::predicates::{self, BallView, PredicateConfig};
-use behaviour::tracker::{
-    KalmanConfig, KalmanTracker, ReportTracker, ReportTrackerConfig, rolled_displacement,
-};
-use behaviour::{
-    BallDetection, Behaviour, CycleInput, Goalkeeper, GoalkeeperConfig, InputFault, PoseEstimate,
-    PoseSource, Predicate, PredicateSet, Preset, TrackStatus,
-};
+use behaviour::tracker::{KalmanConfig, KalmanTracker, ReportTracker, ReportTrackerConfig};
+use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::{Goal, Point2, Pose2, Vector2, World};
+use messages::rolled_displacement;
+use messages::{
+    BallDetection, Behaviour, CycleInput, InputFault, PoseEstimate, PoseSource, Predicate,
+    PredicateSet, TrackStatus,
+};
 
+/// A detection at (x, y). The trackers and the keeper take the cycle's time;
+/// none reads the capture time, so these tests leave it at 0.
 fn det(x: f64, y: f64) -> Option<BallDetection> {
-    Some(BallDetection::at(Point2::new(x, y)))
+    Some(BallDetection::at(Point2::new(x, y), 0.0))
 }
 
 #[test]
@@ -419,6 +421,7 @@ fn chapter6_model_only_switches_between_follow_and_intercept() {
         let d = BallDetection {
             position: p,
             velocity_mps: Some(Vector2::new(-2.0, -0.2)),
+            captured_s: t,
         };
         let out = gk.step(&input(t, Some(d), pose));
         assert!(out.trace.ball.is_valid());
@@ -474,7 +477,7 @@ fn each_improvement_switches_alone() {
 
 #[test]
 fn step_world_drives_the_behaviour_from_external_beliefs() {
-    use behaviour::tracker::{BallEstimate, VelocityEstimate};
+    use messages::{BallEstimate, VelocityEstimate};
     let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
     let ball = BallEstimate {
         status: TrackStatus::Tracking,
@@ -526,11 +529,11 @@ fn rolling_friction_in_the_filter_predicts_where_the_ball_stops() {
             ..KalmanConfig::default()
         })
         .unwrap();
-        let mut est = t.update(0.0, Some(BallDetection::at(truth(0.0))));
+        let mut est = t.update(0.0, Some(BallDetection::at(truth(0.0), 0.0)));
         for k in 1..=10 {
             est = t.update(
                 k as f64 * 0.1,
-                Some(BallDetection::at(truth(k as f64 * 0.1))),
+                Some(BallDetection::at(truth(k as f64 * 0.1), k as f64 * 0.1)),
             );
         }
         assert!(est.is_valid());

@@ -19,9 +19,9 @@
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, PoisonError};
 
-use behaviour::{Behaviour, PoseSource, VisionMode};
 use field::{Point2, Pose2, Vector2, World};
 use hardware::{OdometrySample, RangeSample, Timestamp};
+use messages::{Behaviour, PoseSource, VisionMode};
 use serde::{Deserialize, Serialize};
 
 /// A robot of the team.
@@ -172,7 +172,7 @@ pub enum LocalEntry {
     /// Which sensors answer.
     Health(SensorHealth),
     /// The behaviour's last trace.
-    Trace(behaviour::Trace),
+    Trace(messages::Trace),
 }
 
 impl LocalEntry {

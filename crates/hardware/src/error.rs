@@ -79,3 +79,30 @@ impl HardwareError {
         matches!(self, Self::Timeout { .. } | Self::Disconnected { .. })
     }
 }
+
+/// Kinematic checks at a device boundary (a non-finite command, a bad
+/// geometry) are hardware errors of the same kind.
+impl From<kinematics::KinematicsError> for HardwareError {
+    fn from(e: kinematics::KinematicsError) -> Self {
+        use kinematics::KinematicsError as K;
+        match e {
+            K::NonFinite { name, value } => Self::NonFinite {
+                quantity: name,
+                value,
+            },
+            K::NotPositive { name, value } => Self::OutOfRange {
+                quantity: name,
+                value,
+                min: f64::MIN_POSITIVE,
+                max: f64::INFINITY,
+            },
+            K::TooLarge { name, value, max } => Self::OutOfRange {
+                quantity: name,
+                value,
+                min: f64::MIN_POSITIVE,
+                max,
+            },
+            K::AtOrigin { .. } => Self::Backend(Box::new(e)),
+        }
+    }
+}

@@ -14,6 +14,10 @@
 //!   thread; every trait object is `Send`.
 //! - A backend that lacks a capability simply does not implement that trait.
 //!
+//! Motion values (`kinematics::Twist`, `WheelSpeeds`, `DiffDrive`,
+//! `AccelerationLimits`) are the kinematics crate's, the same types the brain
+//! and the simulator use; time stamps are `messages::Timestamp`.
+//!
 //! Besides the traits and their value types, the crate holds only
 //! [`MonotonicClock`], the std clock every real backend shares.
 //!
@@ -30,10 +34,10 @@ mod kicker;
 mod range;
 
 pub use camera::{Camera, CameraFrame, CameraId};
-pub use clock::{Clock, MonotonicClock, Timestamp};
-pub use drive::{
-    AccelerationLimits, BodyVelocity, DiffDriveGeometry, DriveBase, OdometrySample, WheelSpeeds,
-};
+pub use clock::{Clock, MonotonicClock};
+pub use drive::{DriveBase, OdometrySample};
 pub use error::HardwareError;
 pub use kicker::Kicker;
+/// Re-exported: every reading a device hands out carries one.
+pub use messages::Timestamp;
 pub use range::{Bumpers, RangeSample, RangeSensors, SONAR_COUNT, SonarRange, sonar_bearing_rad};

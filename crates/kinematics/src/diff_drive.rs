@@ -31,7 +31,8 @@ impl Default for DiffDriveConfig {
     }
 }
 
-/// Wheel speeds of a differential drive.
+/// Speeds of the two drive wheels' contact points (rim speeds), m/s, positive
+/// forwards: what a differential-drive base is commanded with and reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct WheelSpeeds {
     /// Left wheel rim speed, m/s.
@@ -40,44 +41,70 @@ pub struct WheelSpeeds {
     pub right_mps: f64,
 }
 
-/// Validated wheel geometry.
-#[derive(Clone, Copy, Debug, PartialEq)]
+impl WheelSpeeds {
+    /// Both wheels at rest.
+    pub const ZERO: Self = Self {
+        left_mps: 0.0,
+        right_mps: 0.0,
+    };
+
+    /// Rejects NaN and infinities, naming the wheel.
+    pub fn validate(self) -> Result<Self, KinematicsError> {
+        finite("left wheel speed (m/s)", self.left_mps)?;
+        finite("right wheel speed (m/s)", self.right_mps)?;
+        Ok(self)
+    }
+}
+
+/// Validated differential-drive geometry: two wheels on one axle through the
+/// robot's origin, `track_width_m` apart. Rim speeds and the body twist convert
+/// with the track width alone; the wheel radius matters only for wheel angular
+/// speeds and is passed where they are asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DiffDrive {
-    wheel_radius_m: f64,
     track_width_m: f64,
 }
+
+/// Largest track width taken for a real robot, m (a guard against unit mix-ups).
+pub const MAX_TRACK_WIDTH_M: f64 = 10.0;
 
 impl TryFrom<DiffDriveConfig> for DiffDrive {
     type Error = KinematicsError;
     fn try_from(c: DiffDriveConfig) -> Result<Self, KinematicsError> {
-        Ok(Self {
-            wheel_radius_m: positive("wheel_radius_m", c.wheel_radius_m)?,
-            track_width_m: positive("track_width_m", c.track_width_m)?,
-        })
+        positive("wheel_radius_m", c.wheel_radius_m)?;
+        Self::new(c.track_width_m)
     }
 }
 
 impl Default for DiffDrive {
     fn default() -> Self {
-        let c = DiffDriveConfig::default();
         Self {
-            wheel_radius_m: c.wheel_radius_m,
-            track_width_m: c.track_width_m,
+            track_width_m: DiffDriveConfig::default().track_width_m,
         }
     }
 }
 
 impl DiffDrive {
+    /// A geometry with the given distance between the wheels' contact points.
+    ///
+    /// # Errors
+    /// Unless `track_width_m` is finite and in (0, [`MAX_TRACK_WIDTH_M`]].
+    pub fn new(track_width_m: f64) -> Result<Self, KinematicsError> {
+        let track_width_m = positive("track_width_m", track_width_m)?;
+        if track_width_m > MAX_TRACK_WIDTH_M {
+            return Err(KinematicsError::TooLarge {
+                name: "track_width_m",
+                value: track_width_m,
+                max: MAX_TRACK_WIDTH_M,
+            });
+        }
+        Ok(Self { track_width_m })
+    }
+
     /// Track width, m.
     #[must_use]
     pub const fn track_width_m(&self) -> f64 {
         self.track_width_m
-    }
-
-    /// Wheel radius, m.
-    #[must_use]
-    pub const fn wheel_radius_m(&self) -> f64 {
-        self.wheel_radius_m
     }
 
     /// Rim speeds for a body twist.
@@ -97,13 +124,16 @@ impl DiffDrive {
         Ok(Twist::new(0.5 * (r + l), (r - l) / self.track_width_m))
     }
 
-    /// Wheel angular speeds (left, right), rad/s: ω_R = (2u + ωb)/(2 r_w), ω_L = (2u − ωb)/(2 r_w).
-    pub fn wheel_angular_speeds(&self, twist: Twist) -> Result<(f64, f64), KinematicsError> {
+    /// Wheel angular speeds (left, right) for wheels of radius `wheel_radius_m`,
+    /// rad/s: ω_R = (2u + ωb)/(2 r_w), ω_L = (2u − ωb)/(2 r_w).
+    pub fn wheel_angular_speeds(
+        &self,
+        twist: Twist,
+        wheel_radius_m: f64,
+    ) -> Result<(f64, f64), KinematicsError> {
+        let r = positive("wheel_radius_m", wheel_radius_m)?;
         let w = self.wheel_speeds(twist)?;
-        Ok((
-            w.left_mps / self.wheel_radius_m,
-            w.right_mps / self.wheel_radius_m,
-        ))
+        Ok((w.left_mps / r, w.right_mps / r))
     }
 
     /// Body twist from wheel angular speeds (left, right), rad/s:
@@ -112,10 +142,12 @@ impl DiffDrive {
         &self,
         left_radps: f64,
         right_radps: f64,
+        wheel_radius_m: f64,
     ) -> Result<Twist, KinematicsError> {
+        let r = positive("wheel_radius_m", wheel_radius_m)?;
         self.twist(WheelSpeeds {
-            left_mps: finite("left_radps", left_radps)? * self.wheel_radius_m,
-            right_mps: finite("right_radps", right_radps)? * self.wheel_radius_m,
+            left_mps: finite("left_radps", left_radps)? * r,
+            right_mps: finite("right_radps", right_radps)? * r,
         })
     }
 }
@@ -135,7 +167,7 @@ mod tests {
             track_width_m: 0.34,
         })
         .unwrap();
-        let (l, r) = d.wheel_angular_speeds(Twist::new(0.0, 1.0)).unwrap();
+        let (l, r) = d.wheel_angular_speeds(Twist::new(0.0, 1.0), 0.05).unwrap();
         assert_abs_diff_eq!(r, 3.4, epsilon = 1e-12);
         assert_abs_diff_eq!(l, -3.4, epsilon = 1e-12);
     }
@@ -158,14 +190,25 @@ mod tests {
                 .wheel_speeds(Twist::new(f64::NAN, 0.0))
                 .is_err()
         );
+        assert!(DiffDrive::new(0.0).is_err());
+        assert!(DiffDrive::new(f64::NAN).is_err());
+        assert!(DiffDrive::new(11.0).is_err());
+        assert!(
+            WheelSpeeds {
+                left_mps: 0.0,
+                right_mps: f64::NAN
+            }
+            .validate()
+            .is_err()
+        );
     }
 
     proptest! {
         #[test]
         fn round_trip(u in -2.0f64..2.0, w in -10.0f64..10.0, rw in 0.01f64..0.2, b in 0.1f64..1.0) {
             let d = DiffDrive::try_from(DiffDriveConfig { wheel_radius_m: rw, track_width_m: b }).unwrap();
-            let (l, r) = d.wheel_angular_speeds(Twist::new(u, w)).unwrap();
-            let back = d.twist_from_angular(l, r).unwrap();
+            let (l, r) = d.wheel_angular_speeds(Twist::new(u, w), rw).unwrap();
+            let back = d.twist_from_angular(l, r, rw).unwrap();
             prop_assert!((back.linear_mps - u).abs() < 1e-9);
             prop_assert!((back.angular_radps - w).abs() < 1e-9);
         }

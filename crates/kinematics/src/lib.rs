@@ -12,7 +12,7 @@ pub mod limits;
 pub mod polar;
 pub mod unicycle;
 
-pub use diff_drive::{DiffDrive, DiffDriveConfig, WheelSpeeds};
+pub use diff_drive::{DiffDrive, DiffDriveConfig, MAX_TRACK_WIDTH_M, WheelSpeeds};
 pub use limits::{AccelerationLimits, saturate_wheel_speeds};
 pub use polar::{PolarRates, PolarState};
 pub use unicycle::{Twist, integrate_exact, unicycle_rates};
@@ -35,6 +35,16 @@ pub enum KinematicsError {
         name: &'static str,
         /// Its value.
         value: f64,
+    },
+    /// A parameter is larger than any real robot's.
+    #[error("{name} = {value} is larger than {max}")]
+    TooLarge {
+        /// Which parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The largest accepted value.
+        max: f64,
     },
     /// The polar form is undefined at the origin.
     #[error("polar coordinates are undefined at the goal centre (r = {r_m} m)")]

@@ -2,9 +2,9 @@
 //! self-localization (`self` mode), on a rendered 640 × 480 frame.
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
-use behaviour::VisionMode;
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use field::{Field, Point2, Pose2};
+use messages::VisionMode;
 use omnipercept::FrameVision;
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
 use omnivision::ColourThresholds;

@@ -1,19 +1,20 @@
 //! Omni-camera perception for the control cycle.
 //!
 //! [`OmniVision`] turns each frame of a [`hardware::Camera`] into a
-//! [`perception::VisionFrame`]: the ball (largest orange blob, `omnivision`) in the
+//! [`messages::VisionFrame`]: the ball (largest orange blob, `omnivision`) in the
 //! robot frame, and — when the behaviour asked for `self` mode — a goal-post
 //! self-localization (`selfloc`). The frame is borrowed, never copied; the
 //! localizer's buffers are reused from frame to frame.
 
 use std::time::Duration;
 
-use behaviour::{LocalizationReport, VisionMode};
 use field::Field;
 use hardware::{Camera, HardwareError};
 use image::RgbImage;
+use messages::{BallSeen, VisionFrame};
+use messages::{LocalizationReport, VisionMode};
 use omnivision::{BallDetector, Calibration, ColourTable, ColourThresholds, RgbView};
-use perception::{BallSeen, Vision, VisionFrame};
+use perception::Vision;
 use selfloc::{Localizer, LocalizerConfig};
 
 /// The vision pipeline could not be set up.

@@ -1,7 +1,7 @@
 //! The cycle's vision on a rendered frame with known truth.
 
-use behaviour::{LocalizationReport, VisionMode};
 use field::{Field, Point2, Pose2, Robot, World};
+use messages::{LocalizationReport, VisionMode};
 use omnipercept::FrameVision;
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
 use omnivision::ColourThresholds;

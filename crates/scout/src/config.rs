@@ -1,8 +1,9 @@
 //! Per-robot settings of the Scout backend.
 
+use kinematics::DiffDrive;
 use std::time::Duration;
 
-use hardware::{DiffDriveGeometry, HardwareError};
+use hardware::HardwareError;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -79,9 +80,7 @@ impl ScoutConfig {
     /// A [`ConfigError`] naming the first bad field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |field, value: String, why| Err(ConfigError { field, value, why });
-        if let Err(HardwareError::NonFinite { .. } | HardwareError::OutOfRange { .. }) =
-            DiffDriveGeometry::new(self.track_width_m)
-        {
+        if DiffDrive::new(self.track_width_m).is_err() {
             return bad(
                 "track_width_m",
                 self.track_width_m.to_string(),
@@ -125,8 +124,8 @@ impl ScoutConfig {
     ///
     /// # Errors
     /// For an invalid track width (as [`Self::validate`]).
-    pub fn geometry(&self) -> Result<DiffDriveGeometry, HardwareError> {
-        DiffDriveGeometry::new(self.track_width_m)
+    pub fn geometry(&self) -> Result<DiffDrive, HardwareError> {
+        Ok(DiffDrive::new(self.track_width_m)?)
     }
 
     /// [`Self::reply_timeout_ms`] as a duration.

@@ -2,14 +2,14 @@
 //! resends, reconnection, and the robot's own timeout (CONF_TM) set at every
 //! connect so the Scout stops by itself if the link dies.
 
+use kinematics::{AccelerationLimits, DiffDrive, WheelSpeeds};
 use std::io::{ErrorKind, Read, Write};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use field::{Pose2, World};
 use hardware::{
-    AccelerationLimits, Clock, DiffDriveGeometry, DriveBase, HardwareError, OdometrySample,
-    RangeSample, RangeSensors, Timestamp, WheelSpeeds,
+    Clock, DriveBase, HardwareError, OdometrySample, RangeSample, RangeSensors, Timestamp,
 };
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits};
 
@@ -93,7 +93,7 @@ pub struct ScoutLink<C: Connector = SerialConnector> {
     port: Option<Box<dyn SerialPort>>,
     decoder: Decoder,
     config: ScoutConfig,
-    geometry: DiffDriveGeometry,
+    geometry: DiffDrive,
     clock: Arc<dyn Clock>,
     last: Option<(ScoutState, Timestamp)>,
     stats: LinkStats,
@@ -361,7 +361,7 @@ impl<C: Connector> ScoutLink<C> {
 }
 
 impl<C: Connector> DriveBase for ScoutLink<C> {
-    fn geometry(&self) -> DiffDriveGeometry {
+    fn geometry(&self) -> DiffDrive {
         self.geometry
     }
 
@@ -383,8 +383,12 @@ impl<C: Connector> DriveBase for ScoutLink<C> {
     }
 
     fn set_acceleration_limits(&mut self, limits: AccelerationLimits) -> Result<(), HardwareError> {
-        let a = limits.wheel_mps2;
-        HardwareError::check_finite("wheel acceleration (m/s²)", a)?;
+        // The Scout ramps each wheel alone: the largest wheel acceleration that
+        // keeps both the linear and the angular limit.
+        let linear = HardwareError::check_finite("linear acceleration (m/s²)", limits.linear_mps2)?;
+        let angular =
+            HardwareError::check_finite("angular acceleration (rad/s²)", limits.angular_radps2)?;
+        let a = linear.min(angular * self.geometry.track_width_m() / 2.0);
         if a <= 0.0 {
             return Err(HardwareError::OutOfRange {
                 quantity: "wheel acceleration (m/s²)",

@@ -1,10 +1,11 @@
 //! The one place where the robot's units meet SI: 1/10 inch, 1/10 degree,
 //! whole-inch sonar bytes, and the order of the wheels in VM.
 
+use kinematics::{DiffDrive, Twist, WheelSpeeds};
 use std::f64::consts::PI;
 
 use field::{Pose2, World};
-use hardware::{BodyVelocity, Bumpers, DiffDriveGeometry, HardwareError, SonarRange, WheelSpeeds};
+use hardware::{Bumpers, HardwareError, SonarRange};
 use serde::{Deserialize, Serialize};
 
 use crate::codec::state::SONAR_NO_ECHO;
@@ -96,7 +97,7 @@ pub fn vm_command(
     order: WheelOrder,
     max_wheel_speed_mps: f64,
 ) -> Result<Command, HardwareError> {
-    let w = wheels.checked()?;
+    let w = wheels.validate()?;
     let peak = w.left_mps.abs().max(w.right_mps.abs());
     let scale = if peak > max_wheel_speed_mps {
         max_wheel_speed_mps / peak
@@ -133,7 +134,7 @@ pub struct ScoutState {
     /// Odometry pose (see [`hardware::OdometrySample`] for the frame).
     pub pose: Pose2<World>,
     /// Body velocity (u, ω).
-    pub velocity: BodyVelocity,
+    pub velocity: Twist,
     /// Wheel speeds derived from (u, ω) and the geometry.
     pub wheels: WheelSpeeds,
     /// Sonar ranges, sonar 0 first.
@@ -153,11 +154,11 @@ pub struct ScoutState {
 impl ScoutState {
     /// Converts a state packet.
     #[must_use]
-    pub fn from_raw(raw: &RawState, geometry: DiffDriveGeometry) -> Self {
-        let velocity = BodyVelocity {
-            forward_mps: si(raw.translational_velocity, TENTH_INCH_M),
-            turn_rate_radps: si(raw.steering_velocity, TENTH_DEGREE_RAD),
-        };
+    pub fn from_raw(raw: &RawState, geometry: DiffDrive) -> Self {
+        let velocity = Twist::new(
+            si(raw.translational_velocity, TENTH_INCH_M),
+            si(raw.steering_velocity, TENTH_DEGREE_RAD),
+        );
         Self {
             pose: Pose2::from_xy_heading(
                 si(raw.x, TENTH_INCH_M),
@@ -165,7 +166,7 @@ impl ScoutState {
                 si(raw.steering, TENTH_DEGREE_RAD),
             ),
             velocity,
-            wheels: geometry.wheels_for(velocity),
+            wheels: geometry.wheel_speeds(velocity).unwrap_or(WheelSpeeds::ZERO),
             sonars: raw.sonars_in.map(sonar_range),
             bumpers: Bumpers {
                 pressed: u32::from_le_bytes([raw.bumpers[0], raw.bumpers[1], raw.bumpers[2], 0]),
@@ -247,11 +248,11 @@ mod tests {
             bumpers: [0, 1, 0],
             ..RawState::default()
         };
-        let s = ScoutState::from_raw(&raw, DiffDriveGeometry::new(0.34).unwrap());
+        let s = ScoutState::from_raw(&raw, DiffDrive::new(0.34).unwrap());
         assert_abs_diff_eq!(s.pose.position.x, 2.54, epsilon = 1e-12);
         assert_abs_diff_eq!(s.pose.position.y, -1.27, epsilon = 1e-12);
         assert_abs_diff_eq!(s.pose.heading(), -PI / 2.0, epsilon = 1e-12);
-        assert_abs_diff_eq!(s.velocity.turn_rate_radps, -PI / 2.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(s.velocity.angular_radps, -PI / 2.0, epsilon = 1e-12);
         assert_abs_diff_eq!(s.wheels.right_mps, 0.254 - 0.17 * PI / 2.0, epsilon = 1e-12);
         assert!(s.bumpers.is_pressed(8));
     }

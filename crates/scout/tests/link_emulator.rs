@@ -1,14 +1,12 @@
 //! The real serial link against the emulated Scout on a pseudo-terminal.
 
+use kinematics::{AccelerationLimits, Twist};
 use std::io::{Read, Write};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use field::Pose2;
-use hardware::{
-    AccelerationLimits, BodyVelocity, DriveBase, HardwareError, MonotonicClock, RangeSensors,
-    SonarRange,
-};
+use hardware::{DriveBase, HardwareError, MonotonicClock, RangeSensors, SonarRange};
 use scout::codec::{Command, CommandType, Decoder, Reply, Sm16};
 use scout::emulator::{Emulator, EmulatorConfig, Fault};
 use scout::{ScoutConfig, ScoutLink, WheelOrder};
@@ -63,29 +61,16 @@ fn connect_sets_the_robot_timeout() {
 #[test]
 fn wheel_command_in_tenth_inches_matches_u_omega() {
     let mut r = rig();
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.254,
-            turn_rate_radps: 0.5,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(0.254, 0.5)).unwrap();
     // v_r = 0.254 + 0.5·0.34/2 = 0.339 m/s = 133.46 → 133; v_l = 0.169 m/s = 66.54 → 67.
     let vm = r.emu.with_robot(|s| s.last_vm()).unwrap();
     assert_eq!(vm.map(Sm16::get), [133, 67, 0]);
     // Faster than the 1 m/s limit: scaled together, curvature kept.
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 2.0,
-            turn_rate_radps: 0.0,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(2.0, 0.0)).unwrap();
     let vm = r.emu.with_robot(|s| s.last_vm()).unwrap();
     assert_eq!(vm.map(Sm16::get), [394, 394, 0], "1 m/s = 393.7 → 394");
     // NaN never reaches the wire.
-    let e = r.link.set_velocity(BodyVelocity {
-        forward_mps: f64::NAN,
-        turn_rate_radps: 0.0,
-    });
+    let e = r.link.set_velocity(Twist::new(f64::NAN, 0.0));
     assert!(matches!(e, Err(HardwareError::NonFinite { .. })));
     assert_eq!(r.emu.with_robot(|s| s.received(CommandType::Vm)), 2);
 }
@@ -93,12 +78,7 @@ fn wheel_command_in_tenth_inches_matches_u_omega() {
 #[test]
 fn odometry_follows_the_robot_and_can_be_redefined() {
     let mut r = rig();
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.3,
-            turn_rate_radps: 0.4,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(0.3, 0.4)).unwrap();
     assert!(r.emu.wait_until(WAIT, |s| s.pose().position.x > 0.15));
     r.link.stop().unwrap();
     assert!(r.emu.wait_until(WAIT, |s| s.is_stopped()));
@@ -126,10 +106,7 @@ fn odometry_follows_the_robot_and_can_be_redefined() {
 #[test]
 fn wheel_speeds_are_reported_while_driving() {
     let mut r = rig();
-    let v = BodyVelocity {
-        forward_mps: 0.2,
-        turn_rate_radps: -0.5,
-    };
+    let v = Twist::new(0.2, -0.5);
     r.link.set_velocity(v).unwrap();
     // Commanded 0.115 / 0.285 m/s, sent as 45 / 112 tenths of an inch per second.
     assert!(r.emu.wait_until(WAIT, |s| s.wheels() == s.commanded()));
@@ -141,10 +118,7 @@ fn wheel_speeds_are_reported_while_driving() {
 
 #[test]
 fn swapped_wheel_order_setting_decides_the_turn_direction() {
-    let left_turn = BodyVelocity {
-        forward_mps: 0.0,
-        turn_rate_radps: 1.0,
-    };
+    let left_turn = Twist::new(0.0, 1.0);
     let both_swapped = EmulatorConfig {
         wheel_order: WheelOrder::LeftRight,
         ..EmulatorConfig::default()
@@ -220,18 +194,25 @@ fn a_nak_is_resent_and_a_persistent_nak_is_an_error() {
 fn acceleration_limit_reaches_the_robot() {
     let mut r = rig();
     r.link
-        .set_acceleration_limits(AccelerationLimits { wheel_mps2: 0.508 })
+        .set_acceleration_limits(AccelerationLimits {
+            linear_mps2: 0.508,
+            angular_radps2: 100.0,
+        })
         .unwrap();
     assert!((r.emu.with_robot(|s| s.wheel_accel_mps2()) - 0.508).abs() < 1e-12);
     assert!(
         r.link
-            .set_acceleration_limits(AccelerationLimits { wheel_mps2: 0.0 })
+            .set_acceleration_limits(AccelerationLimits {
+                linear_mps2: 0.0,
+                angular_radps2: 100.0,
+            })
             .is_err()
     );
     assert!(
         r.link
             .set_acceleration_limits(AccelerationLimits {
-                wheel_mps2: f64::INFINITY
+                linear_mps2: f64::INFINITY,
+                angular_radps2: f64::INFINITY,
             })
             .is_err()
     );
@@ -309,12 +290,7 @@ fn robot_side_naks_malformed_commands_and_survives_host_garbage() {
 #[test]
 fn cable_pulled_mid_packet_stops_the_robot_and_the_link_recovers() {
     let mut r = rig();
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.2,
-            turn_rate_radps: 0.0,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(0.2, 0.0)).unwrap();
     assert!(r.emu.wait_until(WAIT, |s| s.wheels().left_mps > 0.19));
 
     r.emu.inject(Fault::PullCableMidReply);
@@ -336,12 +312,7 @@ fn cable_pulled_mid_packet_stops_the_robot_and_the_link_recovers() {
     assert_eq!(r.emu.with_robot(|s| s.watchdog_stops()), 1);
 
     r.emu.plug_cable().unwrap();
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.2,
-            turn_rate_radps: 0.0,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(0.2, 0.0)).unwrap();
     assert!(r.emu.wait_until(WAIT, |s| s.wheels().left_mps > 0.19));
     let st = r.link.stats();
     assert_eq!(st.connects, 2, "{st:?}");

@@ -1,36 +1,28 @@
-//! The shot simulator (report §6, made honest).
+//! The shot simulator's physics and sensing (report §6, made honest).
 //!
-//! The simulator only moves bodies and produces measurements; the keeper's
-//! decisions come from the behaviour crate.
+//! Bodies move and sensors measure; nothing here decides. A shot is stepped by
+//! its driver one physics step at a time ([`ShotRun`]), with the keeper's
+//! command handed in through the [`Brain`] trait ([`simulate_shot`]) or by a
+//! robot backend (`simrobot`). The keeper's logic, the experiments over shot
+//! sets and the oracle bound are in the `experiment` crate.
 
 pub mod ball;
 pub mod body;
 pub mod contact;
-pub mod experiment;
-pub mod keeper;
-pub mod oracle;
 pub mod plant;
 pub mod sensing;
 pub mod shots;
 pub mod simulate;
-pub mod sweep;
 
 pub use ball::{BallEvent, BallModel, BallState};
 pub use body::BodyShape;
 pub use contact::{Contact, ContactModel};
-pub use experiment::{
-    Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, shot_seed, wilson_95,
-};
-pub use keeper::BehaviourBrain;
-pub use oracle::{OracleKeeper, reach_time_s};
 pub use plant::{KeeperPlant, PlantModel, ScoutDynamics};
 pub use sensing::{CameraConfig, Measurement, Sensing, Sensor};
 pub use shots::{GridConfig, MonteCarloConfig, Shot};
 pub use simulate::{
-    Brain, Observation, Outcome, ShotResult, ShotRun, SimSetup, simulate_shot, start_on_arc,
-};
-pub use sweep::{
-    Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,
+    ArcStart, Brain, MAX_SHOT_TIME_S, Observation, Outcome, ShotResult, ShotRun, SimSetup,
+    shot_seed, simulate_shot, start_on_arc,
 };
 
 /// A simulation setting that cannot be used.
@@ -44,7 +36,16 @@ pub enum SimError {
         /// What is wrong.
         reason: &'static str,
     },
-    /// The keeper's behaviour configuration is invalid.
-    #[error("keeper: {0}")]
-    Keeper(#[from] behaviour::BehaviourError),
+}
+
+/// `v` when it is finite and positive, else a [`SimError::Config`] naming it.
+pub(crate) fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SimError::Config {
+            name,
+            reason: "must be positive",
+        })
+    }
 }

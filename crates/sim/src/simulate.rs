@@ -1,12 +1,12 @@
 //! One shot, start to end: a plain function call shared by tests and tools.
 
-use field::{Goal, Point2, Pose2, Vector2};
+use field::{Field, Goal, Point2, Pose2, Vector2};
 use kinematics::Twist;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    BallEvent, BallModel, BallState, ContactModel, KeeperPlant, Measurement, PlantModel, Sensing,
-    Sensor, Shot,
+    BallEvent, BallModel, BallState, BodyShape, ContactModel, KeeperPlant, Measurement, PlantModel,
+    Sensing, Sensor, Shot, SimError, positive,
 };
 
 /// What the keeper's decision-maker is told at a control cycle.
@@ -22,8 +22,8 @@ pub struct Observation {
     pub keeper_twist: Twist,
 }
 
-/// The keeper's decisions: in the simulator always the behaviour crate behind an
-/// adapter; the simulator has no keeper logic of its own.
+/// The keeper's decisions, handed in by the driver (the `experiment` crate runs
+/// the goalkeeper's brain behind it); the simulator has no keeper logic of its own.
 pub trait Brain {
     /// One control cycle; the command is held until the next cycle.
     fn cycle(&mut self, observation: &Observation) -> Twist;
@@ -46,6 +46,62 @@ pub struct SimSetup {
     pub dt_s: f64,
     /// A shot still running after this long ends as `Timeout`, s.
     pub max_time_s: f64,
+}
+
+/// A shot still running after this long ends as `Timeout`, s.
+pub const MAX_SHOT_TIME_S: f64 = 12.0;
+
+impl SimSetup {
+    /// The physics of shots on `field` against a keeper with footprint `body`,
+    /// moved by `plant` and seeing by `sensing`; the ball rolls with deceleration
+    /// `friction_mps2`, the physics steps by `dt_s`, a shot lasts at most
+    /// [`MAX_SHOT_TIME_S`]. Every driver of shots builds its physics here.
+    ///
+    /// # Errors
+    /// A non-positive step, a negative or non-finite friction, a body the
+    /// contact model cannot use.
+    pub fn new(
+        field: &Field,
+        body: &BodyShape,
+        plant: PlantModel,
+        sensing: Sensing,
+        friction_mps2: f64,
+        dt_s: f64,
+    ) -> Result<Self, SimError> {
+        let fc = field.config();
+        let dt_s = positive("dt_s", dt_s)?;
+        if !(friction_mps2.is_finite() && friction_mps2 >= 0.0) {
+            return Err(SimError::Config {
+                name: "friction_mps2",
+                reason: "must be finite and ≥ 0",
+            });
+        }
+        Ok(Self {
+            ball: BallModel {
+                half_width_m: field.half_width_m(),
+                length_m: fc.length_m,
+                radius_m: fc.ball_radius_m,
+                friction_mps2,
+            },
+            plant,
+            contact: ContactModel::new(body, fc.ball_radius_m)?,
+            sensing,
+            half_mouth_m: fc.goal.width_m / 2.0,
+            dt_s,
+            max_time_s: MAX_SHOT_TIME_S,
+        })
+    }
+}
+
+/// SplitMix64 of (seed, index): independent, reproducible per-shot streams
+/// (frame phase, noise). Every driver of a shot set seeds shot `index` with
+/// it, so they all draw the same.
+#[must_use]
+pub fn shot_seed(seed: u64, index: u64) -> u64 {
+    let mut z = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
 }
 
 /// How a shot ended.
@@ -88,6 +144,24 @@ pub fn start_on_arc(shot: &Shot, radius_m: f64, alpha_star_rad: f64) -> Pose2<Go
         radius_m * bearing.sin(),
         bearing + alpha_star_rad,
     )
+}
+
+/// Where every shot finds the keeper: on the arc of `radius_m` about the goal
+/// centre, heading `alpha_star_rad` off the radial direction ([`start_on_arc`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ArcStart {
+    /// Arc radius, m.
+    pub radius_m: f64,
+    /// Heading relative to the radial direction, rad.
+    pub alpha_star_rad: f64,
+}
+
+impl ArcStart {
+    /// The keeper's start for `shot`.
+    #[must_use]
+    pub fn for_shot(&self, shot: &Shot) -> Pose2<Goal> {
+        start_on_arc(shot, self.radius_m, self.alpha_star_rad)
+    }
 }
 
 /// One shot in progress, stepped by its driver: [`simulate_shot`] here, or a robot
@@ -290,5 +364,16 @@ pub fn simulate_shot(
         if let Some(result) = run.step(setup, command) {
             return result;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shot_seeds_differ() {
+        assert_ne!(shot_seed(1, 0), shot_seed(1, 1));
+        assert_ne!(shot_seed(1, 0), shot_seed(2, 0));
     }
 }

@@ -57,7 +57,7 @@ pub struct SimRobotConfig {
     pub friction_mps2: f64,
     /// Physics step, s.
     pub dt_s: f64,
-    /// Seed of the shot stream (frame phase, camera noise), as `sim::Experiment`'s.
+    /// Seed of the shot stream (frame phase, camera noise), as an experiment's (`sim::shot_seed`).
     pub seed: u64,
     /// Odometry error: each wheel's measured travel is off by this fraction
     /// (standard deviation, drawn per physics step, seeded). 0 = perfect odometry.
@@ -108,7 +108,7 @@ fn check(name: &'static str, ok: bool, reason: &'static str) -> Result<(), SimRo
 }
 
 impl SimRobotConfig {
-    /// Checks the values `sim::Experiment` does not check itself, naming the first bad one.
+    /// Checks the values `sim::SimSetup::new` does not check itself, naming the first bad one.
     ///
     /// # Errors
     /// [`SimRobotError::Config`] naming the setting.

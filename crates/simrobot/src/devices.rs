@@ -3,15 +3,14 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
-use behaviour::VisionMode;
 use field::{Pose2, World};
 use hardware::{
-    AccelerationLimits, BodyVelocity, Camera, CameraFrame, CameraId, Clock, DiffDriveGeometry,
-    DriveBase, HardwareError, Kicker, OdometrySample, RangeSample, RangeSensors, Timestamp,
-    WheelSpeeds,
+    Camera, CameraFrame, CameraId, Clock, DriveBase, HardwareError, Kicker, OdometrySample,
+    RangeSample, RangeSensors, Timestamp,
 };
-use kinematics::Twist;
-use perception::{GameEvent, Referee, Vision, VisionFrame};
+use kinematics::{AccelerationLimits, DiffDrive, Twist, WheelSpeeds};
+use messages::{GameEvent, VisionFrame, VisionMode};
+use perception::{Referee, Vision};
 
 use crate::world::{Shared, lock};
 
@@ -50,7 +49,7 @@ impl Clock for SimClock {
 /// The Scout base in the simulated world: `DriveBase` and `RangeSensors`.
 pub struct SimBase {
     world: Shared,
-    geometry: DiffDriveGeometry,
+    geometry: DiffDrive,
 }
 
 impl SimBase {
@@ -68,22 +67,22 @@ impl SimBase {
 }
 
 impl DriveBase for SimBase {
-    fn geometry(&self) -> DiffDriveGeometry {
+    fn geometry(&self) -> DiffDrive {
         self.geometry
     }
 
     fn set_wheel_speeds(&mut self, wheels: WheelSpeeds) -> Result<(), HardwareError> {
-        let b = self.geometry.body_for(wheels.checked()?);
-        self.command(Twist::new(b.forward_mps, b.turn_rate_radps));
+        let twist = self.geometry.twist(wheels)?;
+        self.command(twist);
         Ok(())
     }
 
     /// Hands (u, ω) to the plant as is (no round trip through wheel speeds), so
     /// the plant sees exactly the behaviour's command; the plant saturates the
     /// wheels itself, keeping the curvature.
-    fn set_velocity(&mut self, velocity: BodyVelocity) -> Result<(), HardwareError> {
-        let v = velocity.checked()?;
-        self.command(Twist::new(v.forward_mps, v.turn_rate_radps));
+    fn set_velocity(&mut self, velocity: Twist) -> Result<(), HardwareError> {
+        let v = velocity.validate()?;
+        self.command(v);
         Ok(())
     }
 

@@ -15,7 +15,7 @@
 //! Time advances only inside [`SimVision::next_frame`], which steps the physics
 //! until the next frame is delivered: the camera paces the control loop, as on
 //! the robot. The per-shot physics is `sim::ShotRun`, the same code
-//! `sim::simulate_shot` (and so `sim::Experiment`) runs, with the same per-shot
+//! `sim::simulate_shot` (and so `experiment::Experiment`) runs, with the same per-shot
 //! seeds, so a game through this backend and an experiment over the same shots
 //! see the same physics and the same camera draws.
 
@@ -26,7 +26,7 @@ mod world;
 
 pub use config::{LocalizationStandIn, Pace, SimRobotConfig};
 pub use devices::{SimBase, SimCamera, SimClock, SimKicker, SimReferee, SimVision};
-pub use world::{Script, ShotOutcome, SimRobot};
+pub use world::{Arena, Script, ShotOutcome, SimRobot};
 
 /// A simulated robot that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

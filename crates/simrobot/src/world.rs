@@ -4,19 +4,18 @@ use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
-use behaviour::{GoalkeeperConfig, LocalizationReport, VisionMode};
 use field::{Field, Goal, Point2, Pose2, Robot, Transform, World};
 use hardware::{
-    BodyVelocity, Bumpers, CameraFrame, CameraId, DiffDriveGeometry, HardwareError, RangeSample,
-    SONAR_COUNT, SonarRange, Timestamp, WheelSpeeds, sonar_bearing_rad,
+    Bumpers, CameraFrame, CameraId, HardwareError, RangeSample, SONAR_COUNT, SonarRange, Timestamp,
+    sonar_bearing_rad,
 };
-use kinematics::{Twist, integrate_exact};
-use perception::{BallSeen, GameEvent, VisionFrame};
+use kinematics::{DiffDrive, Twist, WheelSpeeds, integrate_exact};
+use messages::{BallSeen, GameEvent, LocalizationReport, VisionFrame, VisionMode};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
-use sim::{Experiment, ExperimentConfig, Shot, ShotResult, ShotRun};
+use sim::{ArcStart, BodyShape, PlantModel, Sensing, Shot, ShotResult, ShotRun, SimSetup};
 
 use crate::devices::{SimBase, SimCamera, SimClock, SimKicker, SimReferee, SimVision};
 use crate::rendered::FrameRenderer;
@@ -25,8 +24,8 @@ use crate::{Pace, SimRobotConfig, SimRobotError};
 /// What the world plays.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Script {
-    /// These shots, one after the other; each starts with the keeper placed on
-    /// the arc facing the ball, as in `sim::Experiment::run_shot`.
+    /// These shots, one after the other; each starts with the keeper placed at
+    /// the arena's start for it, as an experiment's shot does.
     Shots(Vec<Shot>),
     /// A ball lying still at `ball`, the keeper placed at `keeper`; never ends.
     PlacedBall {
@@ -48,13 +47,28 @@ pub struct ShotOutcome {
     pub result: ShotResult,
 }
 
+/// The keeper as the simulated world needs it: the field it plays on, its
+/// footprint, and where each shot finds it. The goalkeeper program derives it
+/// from the keeper's configuration (`experiment::scout_footprint`,
+/// `experiment::arc_start`), as an experiment over the same shots does.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Arena {
+    /// The field.
+    pub field: Field,
+    /// The keeper's footprint, for contact.
+    pub footprint: BodyShape,
+    /// Where each shot finds the keeper.
+    pub start: ArcStart,
+}
+
 pub(crate) struct State {
     pub(crate) config: SimRobotConfig,
-    experiment: Experiment,
+    setup: SimSetup,
+    start: ArcStart,
     pub(crate) field: Field,
     to_goal: Transform<World, Goal>,
     to_world: Transform<Goal, World>,
-    pub(crate) geometry: DiffDriveGeometry,
+    pub(crate) geometry: DiffDrive,
     shots: Vec<Shot>,
     placed: Option<(Point2<World>, Pose2<World>)>,
     next_shot: usize,
@@ -105,35 +119,44 @@ impl std::fmt::Debug for SimRobot {
 }
 
 impl SimRobot {
-    /// A world playing `script`, with the keeper's body and field from `keeper`.
+    /// A world playing `script` in `arena`.
     ///
-    /// The physics is `sim::Experiment`'s for the Scout model with the same
-    /// dynamics, camera, friction, step and seed.
+    /// The physics is `sim::SimSetup::new`'s for the Scout plant with the
+    /// configured dynamics, camera, friction and step, and the per-shot seeds
+    /// are `sim::shot_seed`'s: an experiment over the same shots with the same
+    /// settings sees the same physics.
     ///
     /// # Errors
     /// A bad setting, named.
     pub fn new(
         config: SimRobotConfig,
-        keeper: GoalkeeperConfig,
+        arena: Arena,
         script: Script,
     ) -> Result<Self, SimRobotError> {
         config.validate()?;
-        let experiment = Experiment::new(Self::experiment_config(&config, keeper))?;
-        let field = experiment.config().keeper.field;
-        let geometry =
-            DiffDriveGeometry::new(config.dynamics.drive.track_width_m).map_err(|_| {
-                SimRobotError::Config {
-                    name: "sim.dynamics.drive.track_width_m",
-                    reason: "must be in (0, 10] m",
-                }
-            })?;
+        let field = arena.field;
+        let setup = SimSetup::new(
+            &field,
+            &arena.footprint,
+            PlantModel::scout(config.dynamics)?,
+            Sensing::Camera(config.camera.validate()?),
+            config.friction_mps2,
+            config.dt_s,
+        )?;
+        let geometry = DiffDrive::new(config.dynamics.drive.track_width_m).map_err(|_| {
+            SimRobotError::Config {
+                name: "sim.dynamics.drive.track_width_m",
+                reason: "must be in (0, 10] m",
+            }
+        })?;
         let dt_ns = (config.dt_s * 1e9).round() as u64;
         let (shots, placed) = match script {
             Script::Shots(s) => (s, None),
             Script::PlacedBall { ball, keeper } => (Vec::new(), Some((ball, keeper))),
         };
         let mut world = State {
-            experiment,
+            setup,
+            start: arena.start,
             to_goal: field.world_to_goal(),
             to_world: field.goal_to_world(),
             field,
@@ -170,23 +193,6 @@ impl SimRobot {
         Ok(Self {
             world: Arc::new(Mutex::new(world)),
         })
-    }
-
-    /// The `sim::Experiment` configuration whose physics this world runs: run
-    /// that experiment over the same shots to compare.
-    #[must_use]
-    pub fn experiment_config(
-        config: &SimRobotConfig,
-        keeper: GoalkeeperConfig,
-    ) -> ExperimentConfig {
-        ExperimentConfig {
-            dynamics: config.dynamics,
-            camera: config.camera,
-            friction_mps2: config.friction_mps2,
-            dt_s: config.dt_s,
-            seed: config.seed,
-            ..ExperimentConfig::scout_model(keeper)
-        }
     }
 
     /// The drive base and range sensors.
@@ -268,11 +274,9 @@ impl SimRobot {
     pub fn kidnap(&self, pose: Pose2<World>) {
         let mut w = lock(&self.world);
         let goal_pose = w.to_goal.pose(pose);
-        let State {
-            run, experiment, ..
-        } = &mut *w;
+        let State { run, setup, .. } = &mut *w;
         if let Some((_, r)) = run {
-            r.teleport_keeper(goal_pose, experiment.setup());
+            r.teleport_keeper(goal_pose, setup);
         }
     }
 
@@ -316,7 +320,7 @@ impl State {
         if let Some((ball, keeper)) = self.placed.take() {
             let start = self.to_goal.pose(keeper);
             let run = ShotRun::placed_ball(
-                self.experiment.setup(),
+                &self.setup,
                 self.to_goal.point(ball),
                 start,
                 sim::shot_seed(self.config.seed, 0),
@@ -333,9 +337,9 @@ impl State {
         };
         let index = self.next_shot;
         self.next_shot += 1;
-        let start = self.experiment.keeper_start(&shot);
+        let start = self.start.for_shot(&shot);
         let run = ShotRun::new(
-            self.experiment.setup(),
+            &self.setup,
             &shot,
             start,
             sim::shot_seed(self.config.seed, index as u64),
@@ -441,7 +445,7 @@ impl State {
     fn poll_frame(&mut self, mode: VisionMode) -> Option<VisionFrame> {
         let down = self.camera_down();
         let (_, run) = self.run.as_mut()?;
-        let m = run.poll(self.experiment.setup())?;
+        let m = run.poll(&self.setup)?;
         self.sequence += 1;
         if down {
             return None;
@@ -507,30 +511,29 @@ impl State {
         let Some((index, run)) = self.run.as_mut() else {
             return;
         };
-        let setup = self.experiment.setup();
+        let setup = &self.setup;
         let command = if self.limp { Twist::ZERO } else { self.command };
         let before = run.plant().pose;
         let result = run.step(setup, command);
         let moved = run.plant().twist;
         let slip = self.config.odometry_slip_sd;
         let measured = if slip > 0.0 {
-            let w = self.geometry.wheels_for(BodyVelocity {
-                forward_mps: moved.linear_mps,
-                turn_rate_radps: moved.angular_radps,
-            });
+            let w = self
+                .geometry
+                .wheel_speeds(moved)
+                .unwrap_or(WheelSpeeds::ZERO);
             let noisy = WheelSpeeds {
                 left_mps: w.left_mps * (1.0 + gauss(&mut self.noise, slip)),
                 right_mps: w.right_mps * (1.0 + gauss(&mut self.noise, slip)),
             };
-            let b = self.geometry.body_for(noisy);
-            Twist::new(b.forward_mps, b.turn_rate_radps)
+            self.geometry.twist(noisy).unwrap_or(Twist::ZERO)
         } else {
             moved
         };
-        self.odom_wheels = self.geometry.wheels_for(BodyVelocity {
-            forward_mps: measured.linear_mps,
-            turn_rate_radps: measured.angular_radps,
-        });
+        self.odom_wheels = self
+            .geometry
+            .wheel_speeds(measured)
+            .unwrap_or(WheelSpeeds::ZERO);
         self.odom = integrate_exact(self.odom, measured, setup.dt_s);
         self.clock.advance();
         self.polled = false;

@@ -2,16 +2,30 @@
 
 use std::time::Duration;
 
-use behaviour::{GoalkeeperConfig, LocalizationReport, VisionMode};
-use field::{Point2, Pose2};
-use hardware::{BodyVelocity, Clock, DriveBase, Kicker, RangeSensors, SonarRange};
-use perception::{GameEvent, Referee, Vision};
-use simrobot::{Script, SimRobot, SimRobotConfig};
+use field::{Field, Point2, Pose2};
+use hardware::{Clock, DriveBase, Kicker, RangeSensors, SonarRange};
+use kinematics::Twist;
+use messages::{GameEvent, LocalizationReport, VisionMode};
+use perception::{Referee, Vision};
+use sim::{ArcStart, BodyShape};
+use simrobot::{Arena, Script, SimRobot, SimRobotConfig};
+
+/// A Scout-sized keeper on the default field (a placed ball: the arc start is unused).
+fn arena() -> Arena {
+    Arena {
+        field: Field::default(),
+        footprint: BodyShape::stadium(0.6, 0.42, 13),
+        start: ArcStart {
+            radius_m: 1.2,
+            alpha_star_rad: 0.0,
+        },
+    }
+}
 
 fn robot(config: SimRobotConfig, keeper: Pose2<field::World>) -> SimRobot {
-    let k = GoalkeeperConfig::default();
-    let ball = k.field.goal_to_world().point(Point2::new(0.0, 4.0));
-    let r = SimRobot::new(config, k, Script::PlacedBall { ball, keeper }).unwrap();
+    let a = arena();
+    let ball = a.field.goal_to_world().point(Point2::new(0.0, 4.0));
+    let r = SimRobot::new(config, a, Script::PlacedBall { ball, keeper }).unwrap();
     // Play starts once the restart is taken.
     assert!(matches!(
         r.referee().poll(),
@@ -50,7 +64,7 @@ fn frames_come_at_the_camera_rate_in_simulated_time_with_the_ball_in_the_robot_f
         times.push(r.clock().now().as_secs_f64());
         // The ball lies at world (−half length + 4 m, 0); the robot at the origin faces +x.
         let b = f.ball.unwrap().position;
-        let half = GoalkeeperConfig::default().field.half_length_m();
+        let half = Field::default().half_length_m();
         assert!((b.x - (4.0 - half)).abs() < 0.3 && b.y.abs() < 0.3, "{b:?}");
     }
     let rate = 30.0 / (times[30] - times[0]);
@@ -76,11 +90,7 @@ fn odometry_is_exact_without_slip_drifts_with_it_and_ignores_a_kidnap() {
     ] {
         let r = robot(config, start);
         let mut base = r.base();
-        base.set_velocity(BodyVelocity {
-            forward_mps: 0.5,
-            turn_rate_radps: 0.8,
-        })
-        .unwrap();
+        base.set_velocity(Twist::new(0.5, 0.8)).unwrap();
         drive(&r, 2.0);
         let odo = base.odometry().unwrap().pose;
         let truth = r.true_pose().unwrap();
@@ -103,7 +113,7 @@ fn sonars_see_the_field_boundary_and_the_kicker_recharges() {
     );
     let mut base = r.base();
     let s = base.ranges().unwrap();
-    let half_w = GoalkeeperConfig::default().field.half_width_m();
+    let half_w = Field::default().half_width_m();
     // Sonar 4 looks along +y (left): the side line is half the width away, less the ring.
     match s.sonars[4] {
         SonarRange::Echo(d) => assert!((d - (half_w - 0.2)).abs() < 1e-9, "{d}"),

@@ -20,9 +20,10 @@ use field::{Point2, Vector2, World};
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
 
-use super::{BallEstimate, Stamped, TrackStatus, VelocityEstimate, rolled_displacement};
-use crate::world::BallDetection;
+use super::Stamped;
 use crate::{BehaviourError, check_non_negative, check_positive};
+use messages::BallDetection;
+use messages::{BallEstimate, TrackStatus, VelocityEstimate, rolled_displacement};
 
 /// Parameters of the Kalman tracker.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

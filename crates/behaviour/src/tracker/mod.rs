@@ -18,90 +18,11 @@ pub use kalman::{KalmanConfig, KalmanTracker};
 pub use pass_through::PassThrough;
 pub use report::{ReportTracker, ReportTrackerConfig};
 
-use field::{Point2, Vector2, World};
+use field::{Point2, World};
+use messages::{BallDetection, BallEstimate};
 use serde::{Deserialize, Serialize};
 
 use crate::BehaviourError;
-use crate::world::BallDetection;
-
-/// How much the tracker believes in its ball.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TrackStatus {
-    /// No ball (never seen, or not confirmed for longer than the timeout).
-    #[default]
-    Lost,
-    /// Detections that may be a ball, not yet confirmed: not to be acted on.
-    Tentative,
-    /// Confirmed and measured this cycle.
-    Tracking,
-    /// Confirmed, not measured this cycle: the position is a prediction.
-    Coasting,
-}
-
-/// A velocity estimate with its standard deviation when the tracker knows it.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct VelocityEstimate {
-    /// Velocity, world frame, m/s.
-    pub velocity_mps: Vector2<World>,
-    /// Standard deviation of each component (the larger axis), m/s; `None` when
-    /// the method gives no uncertainty (the report's three-sample difference).
-    pub std_mps: Option<f64>,
-}
-
-/// The tracker's belief about the ball after one cycle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct BallEstimate {
-    /// Confidence.
-    pub status: TrackStatus,
-    /// Best position, world frame (the last one known when lost), m.
-    pub position: Point2<World>,
-    /// Position standard deviation (the larger axis), m; `None` if unknown.
-    pub position_std_m: Option<f64>,
-    /// Velocity, only when the tracker can give one.
-    pub velocity: Option<VelocityEstimate>,
-    /// Time since the last accepted detection, s.
-    pub age_s: f64,
-    /// A detection was accepted this cycle (moved the estimate).
-    pub accepted_detection: bool,
-}
-
-impl BallEstimate {
-    /// The estimate may be acted on (confirmed, tracked or coasting).
-    #[must_use]
-    pub fn is_valid(&self) -> bool {
-        matches!(self.status, TrackStatus::Tracking | TrackStatus::Coasting)
-    }
-
-    /// The velocity, or zero when unknown.
-    #[must_use]
-    pub fn velocity_or_zero(&self) -> Vector2<World> {
-        self.velocity.map_or(Vector2::zeros(), |v| v.velocity_mps)
-    }
-
-    /// Where the ball will be after `dt_s`, rolling with deceleration
-    /// `friction_mps2` along its velocity (0: constant velocity). A ball without a
-    /// velocity stays put.
-    #[must_use]
-    pub fn predicted_position(&self, dt_s: f64, friction_mps2: f64) -> Point2<World> {
-        let v = self.velocity_or_zero();
-        self.position + rolled_displacement(v, dt_s, friction_mps2)
-    }
-}
-
-/// Displacement of a ball rolling from velocity `v` for `dt_s` under a constant
-/// deceleration `friction_mps2` along its motion, which stops it and keeps it still.
-#[must_use]
-pub fn rolled_displacement(v: Vector2<World>, dt_s: f64, friction_mps2: f64) -> Vector2<World> {
-    let speed = v.norm();
-    if friction_mps2 <= 0.0 || speed <= 0.0 {
-        return v * dt_s;
-    }
-    let stop_s = speed / friction_mps2;
-    let t = dt_s.min(stop_s);
-    let travelled = speed * t - 0.5 * friction_mps2 * t * t;
-    v * (travelled / speed)
-}
 
 /// Which tracker the keeper runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -114,6 +35,20 @@ pub enum TrackerKind {
     Kalman,
     /// Every detection believed, with the detection's own velocity when given.
     PassThrough,
+}
+
+impl TrackerKind {
+    /// Frames with the ball the tracker needs before it gives a velocity: the
+    /// report's three-sample difference 3, the Kalman filter's two-point start
+    /// 2, perfect knowledge 1. Bounds how early any keeper using it can react.
+    #[must_use]
+    pub const fn frames_to_velocity(self) -> u32 {
+        match self {
+            Self::Report => 3,
+            Self::Kalman => 2,
+            Self::PassThrough => 1,
+        }
+    }
 }
 
 /// Tracker choice and the parameters of each kind.

@@ -2,8 +2,9 @@
 
 use field::Vector2;
 
-use super::{BallEstimate, Stamped, TrackStatus, VelocityEstimate};
-use crate::world::BallDetection;
+use super::Stamped;
+use messages::BallDetection;
+use messages::{BallEstimate, TrackStatus, VelocityEstimate};
 
 /// Believes every detection; the velocity is the detection's own when given,
 /// else the difference of the last two detections.

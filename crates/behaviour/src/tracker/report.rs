@@ -9,9 +9,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{BallEstimate, Stamped, TrackStatus, VelocityEstimate};
-use crate::world::BallDetection;
+use super::Stamped;
 use crate::{BehaviourError, check_positive};
+use messages::BallDetection;
+use messages::{BallEstimate, TrackStatus, VelocityEstimate};
 
 /// Parameters of the report's method.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

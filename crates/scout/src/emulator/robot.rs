@@ -1,10 +1,11 @@
 //! The simulated Scout behind the emulator: what the robot does with each
 //! command, pure and stepped by the caller.
 
+use kinematics::{DiffDrive, Twist, WheelSpeeds};
 use std::time::Duration;
 
 use field::{Pose2, World};
-use hardware::{DiffDriveGeometry, HardwareError, SonarRange, WheelSpeeds, sonar_bearing_rad};
+use hardware::{HardwareError, SonarRange, sonar_bearing_rad};
 
 use crate::WheelOrder;
 use crate::codec::{Command, CommandType, Packet, RawState, Reply, Sm16};
@@ -51,7 +52,7 @@ pub const MOVING: u8 = 0x02;
 #[derive(Clone, Debug)]
 pub struct SimScout {
     config: EmulatorConfig,
-    geometry: DiffDriveGeometry,
+    geometry: DiffDrive,
     pose: Pose2<World>,
     commanded: WheelSpeeds,
     wheels: WheelSpeeds,
@@ -74,7 +75,7 @@ impl SimScout {
     /// # Errors
     /// For a bad track width or a non-positive acceleration.
     pub fn new(config: EmulatorConfig) -> Result<Self, HardwareError> {
-        let geometry = DiffDriveGeometry::new(config.track_width_m)?;
+        let geometry = DiffDrive::new(config.track_width_m)?;
         let accel =
             HardwareError::check_finite("wheel acceleration (m/s²)", config.wheel_accel_mps2)?;
         if accel <= 0.0 {
@@ -211,8 +212,8 @@ impl SimScout {
                 right_mps: ramp(self.wheels.right_mps, self.commanded.right_mps),
             };
         }
-        let v = self.geometry.body_for(self.wheels);
-        let (u, w) = (v.forward_mps, v.turn_rate_radps);
+        let v = self.geometry.twist(self.wheels).unwrap_or(Twist::ZERO);
+        let (u, w) = (v.linear_mps, v.angular_radps);
         let th = self.pose.heading();
         let (dx, dy) = if w.abs() < 1e-9 {
             (u * h * th.cos(), u * h * th.sin())
@@ -262,7 +263,7 @@ impl SimScout {
                 Sm16::new(if v < 0.0 { -limit } else { limit }).unwrap_or(Sm16::ZERO)
             })
         };
-        let v = self.geometry.body_for(self.wheels);
+        let v = self.geometry.twist(self.wheels).unwrap_or(Twist::ZERO);
         let heading = q(self.pose.heading(), TENTH_DEGREE_RAD);
         let mut status = 0;
         if !self.limp {
@@ -279,8 +280,8 @@ impl SimScout {
             y: q(self.pose.position.y, TENTH_INCH_M),
             steering: heading,
             turret: Sm16::ZERO,
-            translational_velocity: q(v.forward_mps, TENTH_INCH_M),
-            steering_velocity: q(v.turn_rate_radps, TENTH_DEGREE_RAD),
+            translational_velocity: q(v.linear_mps, TENTH_INCH_M),
+            steering_velocity: q(v.angular_radps, TENTH_DEGREE_RAD),
             turret_velocity: Sm16::ZERO,
             compass: heading,
             motor_status: status,

@@ -1,10 +1,8 @@
 //! The report's experiment and the honest model, end to end.
 
 use behaviour::{GoalkeeperConfig, Preset};
-use sim::{
-    Experiment, ExperimentConfig, GridConfig, MonteCarloConfig, Summary, SweepPoint, report_sweep,
-    run_sweep,
-};
+use experiment::{Experiment, ExperimentConfig, Summary, SweepPoint, report_sweep, run_sweep};
+use sim::{GridConfig, MonteCarloConfig};
 
 fn point(test: u8, h: f64, r: f64) -> SweepPoint {
     *report_sweep()

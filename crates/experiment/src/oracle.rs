@@ -11,7 +11,7 @@
 use field::{Goal, Point2};
 use serde::{Deserialize, Serialize};
 
-use crate::Shot;
+use sim::Shot;
 
 /// The oracle's limits.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

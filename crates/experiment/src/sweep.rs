@@ -3,7 +3,9 @@
 use behaviour::{GoalkeeperConfig, Improvements, Preset, TrackerKind};
 use serde::{Deserialize, Serialize};
 
-use crate::{Experiment, ExperimentConfig, Shot, ShotRecord, SimError, Summary};
+use sim::Shot;
+
+use crate::{Experiment, ExperimentConfig, ExperimentError, ShotRecord, Summary};
 
 /// One configuration of the danger zone and arc radius.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -97,7 +99,7 @@ pub fn run_sweep(
     points: &[SweepPoint],
     shots: &[Shot],
     progress: &(dyn Fn() + Sync),
-) -> Result<Vec<Row<SweepPoint>>, SimError> {
+) -> Result<Vec<Row<SweepPoint>>, ExperimentError> {
     points
         .iter()
         .map(|p| {
@@ -198,7 +200,7 @@ pub fn run_comparison(
     variants: &[Variant],
     shots: &[Shot],
     progress: &(dyn Fn() + Sync),
-) -> Result<Vec<Row<String>>, SimError> {
+) -> Result<Vec<Row<String>>, ExperimentError> {
     variants
         .iter()
         .map(|v| {

@@ -1,12 +1,13 @@
 //! Shots with known answers, run through the whole simulator.
 
 use control::{PostureLaw, PostureLawConfig};
+use experiment::OracleKeeper;
 use field::{Goal, Point2, Pose2};
 use kinematics::Twist;
 use proptest::prelude::*;
 use sim::{
-    BallModel, BodyShape, Brain, ContactModel, Observation, OracleKeeper, Outcome, PlantModel,
-    ScoutDynamics, Sensing, Shot, SimSetup, simulate_shot,
+    BallModel, BodyShape, Brain, ContactModel, Observation, Outcome, PlantModel, ScoutDynamics,
+    Sensing, Shot, SimSetup, simulate_shot,
 };
 
 /// A keeper that never moves.

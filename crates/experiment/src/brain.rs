@@ -1,13 +1,12 @@
 //! The behaviour crate as the simulator's [`Brain`]: frames converted at the
 //! boundary, nothing decided here.
 
-use behaviour::{
-    BallDetection, CycleInput, Goalkeeper, GoalkeeperConfig, PoseEstimate, PoseSource,
-};
+use behaviour::{Goalkeeper, GoalkeeperConfig};
 use field::{Goal, Transform, World};
 use kinematics::Twist;
+use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
 
-use crate::{Brain, Observation};
+use sim::{Brain, Observation};
 
 /// A [`behaviour::Goalkeeper`] driven by simulated observations.
 #[derive(Debug)]
@@ -33,6 +32,7 @@ impl Brain for BehaviourBrain {
         let ball = o.ball.position.map(|p| BallDetection {
             position: t.point(p),
             velocity_mps: o.ball.velocity.map(|v| t.vector(v)),
+            captured_s: o.ball.captured_s,
         });
         let input = CycleInput {
             time_s: o.time_s,

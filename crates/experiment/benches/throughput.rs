@@ -7,7 +7,8 @@
 use std::time::Instant;
 
 use behaviour::{GoalkeeperConfig, Preset};
-use sim::{Experiment, ExperimentConfig, GridConfig, MonteCarloConfig, report_sweep, run_sweep};
+use experiment::{Experiment, ExperimentConfig, report_sweep, run_sweep};
+use sim::{GridConfig, MonteCarloConfig};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

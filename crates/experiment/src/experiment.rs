@@ -1,15 +1,15 @@
 //! A configured experiment: one keeper design on one model, run over a shot set in
 //! parallel, with the two oracle bounds next to every result.
 
-use behaviour::{GoalkeeperConfig, Preset, TrackerKind};
+use behaviour::{GoalkeeperConfig, Preset};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-
-use crate::{
-    BallModel, BehaviourBrain, BodyShape, CameraConfig, ContactModel, OracleKeeper, Outcome,
-    PlantModel, ScoutDynamics, Sensing, Sensor, Shot, ShotResult, SimError, SimSetup,
-    simulate_shot, start_on_arc,
+use sim::{
+    ArcStart, BodyShape, CameraConfig, Outcome, PlantModel, ScoutDynamics, Sensing, Sensor, Shot,
+    ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
 };
+
+use crate::{BehaviourBrain, ExperimentError, OracleKeeper};
 
 /// The keeper and world model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -106,10 +106,9 @@ pub struct Experiment {
 
 impl Experiment {
     /// Validates the configuration and builds the simulator.
-    pub fn new(config: ExperimentConfig) -> Result<Self, SimError> {
+    pub fn new(config: ExperimentConfig) -> Result<Self, ExperimentError> {
         let keeper = config.keeper.validate()?;
         let field = keeper.field;
-        let fc = field.config();
         let (plant, sensing, body) = match config.model {
             ModelKind::Seed => (
                 PlantModel::Kinematic,
@@ -127,19 +126,20 @@ impl Experiment {
             ModelKind::Scout => (
                 PlantModel::scout(config.dynamics)?,
                 Sensing::Camera(config.camera.validate()?),
-                config.body.clone().unwrap_or_else(|| {
-                    BodyShape::stadium(keeper.body.length_m, keeper.body.width_m, 13)
-                }),
+                config
+                    .body
+                    .clone()
+                    .unwrap_or_else(|| scout_footprint(&keeper)),
             ),
         };
-        let dt_s = positive("dt_s", config.dt_s)?;
-        if !(config.friction_mps2.is_finite() && config.friction_mps2 >= 0.0) {
-            return Err(SimError::Config {
-                name: "friction_mps2",
-                reason: "must be finite and ≥ 0",
-            });
-        }
-        let contact = ContactModel::new(&body, fc.ball_radius_m)?;
+        let setup = SimSetup::new(
+            &field,
+            &body,
+            plant,
+            sensing,
+            config.friction_mps2,
+            config.dt_s,
+        )?;
         let oracle = match config.model {
             // No acceleration limit in the report's model: the speed limit alone binds.
             ModelKind::Seed => OracleKeeper {
@@ -153,26 +153,8 @@ impl Experiment {
                 max_accel_mps2: config.dynamics.acceleration.linear_mps2,
             },
         };
-        let frames_needed = match keeper.tracker.kind {
-            TrackerKind::Report => 3,
-            TrackerKind::Kalman => 2,
-            TrackerKind::PassThrough => 1,
-        };
-        let knowledge_s = Sensor::earliest_knowledge_s(sensing, frames_needed);
-        let setup = SimSetup {
-            ball: BallModel {
-                half_width_m: field.half_width_m(),
-                length_m: fc.length_m,
-                radius_m: fc.ball_radius_m,
-                friction_mps2: config.friction_mps2,
-            },
-            plant,
-            contact,
-            sensing,
-            half_mouth_m: fc.goal.width_m / 2.0,
-            dt_s,
-            max_time_s: 12.0,
-        };
+        let knowledge_s =
+            Sensor::earliest_knowledge_s(sensing, keeper.tracker.kind.frames_to_velocity());
         Ok(Self {
             config: ExperimentConfig { keeper, ..config },
             setup,
@@ -198,8 +180,7 @@ impl Experiment {
     /// The keeper's start for `shot` in [`Self::run_shot`]: on the arc, kicker outward.
     #[must_use]
     pub fn keeper_start(&self, shot: &Shot) -> field::Pose2<field::Goal> {
-        let k = &self.config.keeper;
-        start_on_arc(shot, k.arc.radius_m, -k.arc.kicker.mount_rad())
+        arc_start(&self.config.keeper).for_shot(shot)
     }
 
     /// The earliest time the keeper's sensing can know a shot, s.
@@ -209,7 +190,7 @@ impl Experiment {
     }
 
     /// Runs shot number `index` of a set (its random stream depends on the index only).
-    pub fn run_shot(&self, shot: &Shot, index: u64) -> Result<ShotRecord, SimError> {
+    pub fn run_shot(&self, shot: &Shot, index: u64) -> Result<ShotRecord, ExperimentError> {
         let k = &self.config.keeper;
         let start = self.keeper_start(shot);
         let mut brain = BehaviourBrain::new(*k)?;
@@ -237,7 +218,7 @@ impl Experiment {
         &self,
         shots: &[Shot],
         progress: &(dyn Fn() + Sync),
-    ) -> Result<Vec<ShotRecord>, SimError> {
+    ) -> Result<Vec<ShotRecord>, ExperimentError> {
         shots
             .par_iter()
             .enumerate()
@@ -261,15 +242,19 @@ fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
     }
 }
 
-/// SplitMix64 of (seed, index): independent, reproducible per-shot streams. Public
-/// so that another driver of the same shots (the goalkeeper's simulated backend)
-/// draws the same frame phase and noise as [`Experiment::run_shot`].
+/// Where `keeper` starts each shot: on its arc, kicker outward.
 #[must_use]
-pub fn shot_seed(seed: u64, index: u64) -> u64 {
-    let mut z = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+pub fn arc_start(keeper: &GoalkeeperConfig) -> ArcStart {
+    ArcStart {
+        radius_m: keeper.arc.radius_m,
+        alpha_star_rad: -keeper.arc.kicker.mount_rad(),
+    }
+}
+
+/// The Scout model's footprint for `keeper`: a stadium of its body length and width.
+#[must_use]
+pub fn scout_footprint(keeper: &GoalkeeperConfig) -> BodyShape {
+    BodyShape::stadium(keeper.body.length_m, keeper.body.width_m, 13)
 }
 
 /// Counts and rates over a set of shot records.
@@ -357,11 +342,5 @@ mod tests {
             (lo - 0.5369).abs() < 1e-3 && (hi - 0.6141).abs() < 1e-3,
             "{lo} {hi}"
         );
-    }
-
-    #[test]
-    fn shot_seeds_differ() {
-        assert_ne!(shot_seed(1, 0), shot_seed(1, 1));
-        assert_ne!(shot_seed(1, 0), shot_seed(2, 0));
     }
 }

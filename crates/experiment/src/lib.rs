@@ -1,0 +1,38 @@
+//! Shot experiments: the goalkeeper's brain over `sim`'s shot physics.
+//!
+//! - [`Experiment`]: one keeper design on one model (the report's kinematic
+//!   model or the Scout's), run over a shot set in parallel, with the two
+//!   [`oracle`] bounds next to every result;
+//! - [`sweep`]: the report's chapter-6 tests as data and the comparison of
+//!   keeper designs;
+//! - [`BehaviourBrain`]: the brain behind `sim::Brain`, frames converted at the
+//!   boundary, nothing decided here.
+//!
+//! `sim` only moves bodies and measures; everything that needs the keeper's
+//! configuration or logic is here.
+
+pub mod brain;
+pub mod experiment;
+pub mod oracle;
+pub mod sweep;
+
+pub use brain::BehaviourBrain;
+pub use experiment::{
+    Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
+    wilson_95,
+};
+pub use oracle::{OracleKeeper, reach_time_s};
+pub use sweep::{
+    Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,
+};
+
+/// An experiment that cannot be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExperimentError {
+    /// The simulator refused a setting.
+    #[error("simulator: {0}")]
+    Sim(#[from] sim::SimError),
+    /// The keeper's behaviour configuration is invalid.
+    #[error("keeper: {0}")]
+    Keeper(#[from] behaviour::BehaviourError),
+}

@@ -1,0 +1,41 @@
+//! The messages the goalkeeper's crates exchange, below everything that
+//! exchanges them (hardware, perception, the brain, the blackboard, the
+//! simulated robot, the control loop, the tools).
+//!
+//! Value types only: no logic beyond what defines a value (a predicate set's
+//! bits, an event's guard, a ball estimate's rolled prediction). Every message
+//! that crosses a crate boundary says when it is valid: a [`Timestamp`] on the
+//! backend's clock ([`VisionFrame::captured_at`]), or seconds on the keeper's
+//! clock ([`CycleInput::time_s`], [`BallDetection::captured_s`],
+//! [`LocalizationFix::captured_s`], [`Trace::time_s`]).
+//!
+//! Motion values (`kinematics::Twist`, wheel speeds, drive geometry) stay in
+//! `kinematics`, the one place the motion model lives.
+//!
+//! | module | holds |
+//! |---|---|
+//! | [`time`] | [`Timestamp`] |
+//! | [`ball`] | [`BallSeen`] (robot frame), [`BallDetection`] (world frame), the tracker's [`BallEstimate`] |
+//! | [`pose`] | [`PoseEstimate`], [`PoseSource`], [`LocalizationReport`], [`LocalizationFix`] |
+//! | [`vision`] | [`VisionMode`], [`VisionFrame`] |
+//! | [`game`] | [`GameEvent`] |
+//! | [`names`] | [`Behaviour`], [`Event`], [`Predicate`], [`PredicateSet`], [`Task`] |
+//! | [`cycle`] | [`CycleInput`], [`CycleOutput`], [`KickCommand`], [`Trace`], [`SwitchRecord`], [`InputFault`] |
+
+pub mod ball;
+pub mod cycle;
+pub mod game;
+pub mod names;
+pub mod pose;
+pub mod time;
+pub mod vision;
+
+pub use ball::{
+    BallDetection, BallEstimate, BallSeen, TrackStatus, VelocityEstimate, rolled_displacement,
+};
+pub use cycle::{CycleInput, CycleOutput, InputFault, KickCommand, SwitchRecord, Trace};
+pub use game::GameEvent;
+pub use names::{Behaviour, Event, Predicate, PredicateSet, Task};
+pub use pose::{LocalizationFix, LocalizationReport, PoseEstimate, PoseSource};
+pub use time::Timestamp;
+pub use vision::{VisionFrame, VisionMode};
