@@ -359,9 +359,10 @@ fn global_entry(robot: u8, s: &Sensed, core: &CycleCore, out: &CycleOutput) -> G
             position: b.position,
             velocity_mps: b.velocity.map(|v| v.velocity_mps),
             age_s: b.age_s,
+            spread_m: b.position_std_m,
         }),
         role: Role::Goalkeeper,
-        behaviour: out.trace.behaviour,
+        behaviour: Some(out.trace.behaviour),
     }
 }
 

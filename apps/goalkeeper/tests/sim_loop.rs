@@ -314,7 +314,7 @@ fn the_keeper_publishes_its_pose_ball_role_and_behaviour_to_the_team() {
     assert!(ball.distance(truth) < 0.3, "{ball:?}");
     assert!(matches!(
         keeper_board.local(LocalKey::Trace),
-        Some(LocalEntry::Trace(t)) if t.behaviour == e.behaviour
+        Some(LocalEntry::Trace(t)) if Some(t.behaviour) == e.behaviour
     ));
     assert_eq!(striker.local(LocalKey::Trace), None);
 }

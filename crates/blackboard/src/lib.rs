@@ -18,9 +18,10 @@
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, PoisonError};
+use std::time::Duration;
 
 use field::{Point2, Pose2, Vector2, World};
-use hardware::{OdometrySample, RangeSample, Timestamp};
+use hardware::{Clock, OdometrySample, RangeSample, Timestamp};
 use messages::{Behaviour, PoseSource, VisionMode};
 use serde::{Deserialize, Serialize};
 
@@ -57,8 +58,11 @@ pub struct BallBelief {
     pub position: Point2<World>,
     /// Velocity, world frame, m/s, when known.
     pub velocity_mps: Option<Vector2<World>>,
-    /// Time since the ball was last seen, s.
+    /// Time since the ball was last seen, s: at publication in the entry as
+    /// published; brought up to the time of reading by a board that knows it.
     pub age_s: f64,
+    /// Position standard deviation (the larger axis), m, when known.
+    pub spread_m: Option<f64>,
 }
 
 /// What one robot tells its teammates.
@@ -74,8 +78,8 @@ pub struct GlobalEntry {
     pub ball: Option<BallBelief>,
     /// Its role.
     pub role: Role,
-    /// The behaviour it runs.
-    pub behaviour: Behaviour,
+    /// The keeper behaviour it runs (a goalkeeper; `None` for other roles).
+    pub behaviour: Option<Behaviour>,
 }
 
 /// Encoding or decoding an entry failed.
@@ -93,6 +97,19 @@ pub enum BlackboardError {
 }
 
 impl GlobalEntry {
+    /// This entry `age` later: pose and ball ages grown by it.
+    #[must_use]
+    pub fn aged(mut self, age: std::time::Duration) -> Self {
+        let s = age.as_secs_f64();
+        if let Some(p) = &mut self.pose {
+            p.age_s += s;
+        }
+        if let Some(b) = &mut self.ball {
+            b.age_s += s;
+        }
+        self
+    }
+
     /// Compact bytes (postcard) for a network transport.
     ///
     /// # Errors
@@ -113,6 +130,7 @@ impl GlobalEntry {
         let ball_ok = e.ball.is_none_or(|b| {
             b.position.is_finite()
                 && b.age_s.is_finite()
+                && b.spread_m.is_none_or(f64::is_finite)
                 && b.velocity_mps.is_none_or(Vector2::is_finite)
         });
         if pose_ok && ball_ok {
@@ -204,27 +222,57 @@ pub trait Blackboard: Send {
     /// one already held for that robot is ignored (out-of-order delivery).
     fn publish(&mut self, entry: GlobalEntry);
 
-    /// The latest global entry of `robot`.
+    /// The latest global entry of `robot`, unless it is stale. A board that
+    /// knows the time of reading brings the entry's ages up to it.
     fn global(&self, robot: RobotId) -> Option<GlobalEntry>;
 
     /// The teammates' latest global entries (every robot but this one), in
-    /// robot order, into `out` (cleared first; reuse it to avoid allocating).
+    /// robot order, into `out` (cleared first; reuse it to avoid allocating);
+    /// stale ones left out and ages brought up to date as for [`Self::global`].
     fn teammates(&self, out: &mut Vec<GlobalEntry>);
 }
 
 type GlobalTable = Arc<Mutex<BTreeMap<RobotId, GlobalEntry>>>;
 
+/// The team's common clock and staleness limit, when its robots share one
+/// (a simulated team on the simulator's clock).
+#[derive(Clone)]
+struct Freshness {
+    clock: Arc<dyn Clock>,
+    stale: Duration,
+}
+
+impl std::fmt::Debug for Freshness {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Freshness")
+            .field("stale", &self.stale)
+            .finish_non_exhaustive()
+    }
+}
+
 /// A team's shared global entries, in one process.
 #[derive(Clone, Debug, Default)]
 pub struct Team {
     global: GlobalTable,
+    freshness: Option<Freshness>,
 }
 
 impl Team {
-    /// An empty team.
+    /// An empty team whose entries never go stale and keep their published ages.
     #[must_use]
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// An empty team on a common `clock`: entries are read with their ages
+    /// brought up to the clock's time (entry stamps are on the same clock), and
+    /// left out once older than `stale`.
+    #[must_use]
+    pub fn with_clock(clock: Arc<dyn Clock>, stale: Duration) -> Self {
+        Self {
+            global: GlobalTable::default(),
+            freshness: Some(Freshness { clock, stale }),
+        }
     }
 
     /// A blackboard for robot `robot` of this team.
@@ -234,6 +282,7 @@ impl Team {
             robot,
             local: BTreeMap::new(),
             global: Arc::clone(&self.global),
+            freshness: self.freshness.clone(),
         }
     }
 }
@@ -245,6 +294,7 @@ pub struct InProcess {
     robot: RobotId,
     local: BTreeMap<LocalKey, LocalEntry>,
     global: GlobalTable,
+    freshness: Option<Freshness>,
 }
 
 impl InProcess {
@@ -252,6 +302,15 @@ impl InProcess {
     #[must_use]
     pub fn alone(robot: RobotId) -> Self {
         Team::new().join(robot)
+    }
+
+    /// `e` as of now, or `None` when stale.
+    fn fresh(&self, e: GlobalEntry) -> Option<GlobalEntry> {
+        let Some(f) = &self.freshness else {
+            return Some(e);
+        };
+        let age = f.clock.now().saturating_since(e.stamp);
+        (age <= f.stale).then(|| e.aged(age))
     }
 }
 
@@ -279,21 +338,61 @@ impl Blackboard for InProcess {
     }
 
     fn global(&self, robot: RobotId) -> Option<GlobalEntry> {
-        let g = self.global.lock().unwrap_or_else(PoisonError::into_inner);
-        g.get(&robot).copied()
+        let e = {
+            let g = self.global.lock().unwrap_or_else(PoisonError::into_inner);
+            g.get(&robot).copied()?
+        };
+        if robot == self.robot {
+            Some(e)
+        } else {
+            self.fresh(e)
+        }
     }
 
     fn teammates(&self, out: &mut Vec<GlobalEntry>) {
         out.clear();
         let g = self.global.lock().unwrap_or_else(PoisonError::into_inner);
-        out.extend(g.values().filter(|e| e.robot != self.robot).copied());
+        out.extend(
+            g.values()
+                .filter(|e| e.robot != self.robot)
+                .filter_map(|e| self.fresh(*e)),
+        );
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::time::Duration;
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    /// A clock the test sets, ms.
+    struct Manual(AtomicU64);
+    impl Clock for Manual {
+        fn now(&self) -> Timestamp {
+            Timestamp::from_duration(Duration::from_millis(self.0.load(Ordering::Relaxed)))
+        }
+    }
+
+    #[test]
+    fn on_a_common_clock_entries_age_and_go_stale() {
+        let clock = Arc::new(Manual(AtomicU64::new(10)));
+        let team = Team::with_clock(clock.clone(), Duration::from_millis(500));
+        let mut keeper = team.join(1);
+        let mut defender = team.join(2);
+        defender.publish(entry(2, 10, 1.0));
+        keeper.publish(entry(1, 10, 1.0));
+        clock.0.store(310, Ordering::Relaxed);
+        let seen = keeper.global(2).unwrap();
+        assert!((seen.ball.unwrap().age_s - 0.4).abs() < 1e-12);
+        assert!((seen.pose.unwrap().age_s - 1.3).abs() < 1e-12);
+        clock.0.store(511, Ordering::Relaxed);
+        assert_eq!(keeper.global(2), None);
+        let mut mates = Vec::new();
+        keeper.teammates(&mut mates);
+        assert!(mates.is_empty());
+        // Its own entry is not a teammate's: never stale, as published.
+        assert_eq!(keeper.global(1), Some(entry(1, 10, 1.0)));
+    }
 
     fn entry(robot: RobotId, ms: u64, x: f64) -> GlobalEntry {
         GlobalEntry {
@@ -308,9 +407,10 @@ mod tests {
                 position: Point2::new(1.0, -2.0),
                 velocity_mps: Some(Vector2::new(-3.0, 0.0)),
                 age_s: 0.1,
+                spread_m: Some(0.05),
             }),
             role: Role::Goalkeeper,
-            behaviour: Behaviour::FollowBall,
+            behaviour: Some(Behaviour::FollowBall),
         }
     }
 

@@ -204,7 +204,7 @@ impl Defender {
             stamp,
             pose: Some(PoseBelief {
                 pose: self.config.pose(),
-                source: blackboard::PoseSource::Truth,
+                source: messages::PoseSource::Truth,
                 age_s: 0.0,
             }),
             ball,

@@ -275,9 +275,10 @@ mod tests {
                 position: Point2::new(1.0, 2.0),
                 velocity_mps: None,
                 age_s: 0.0,
+                spread_m: None,
             }),
             role: Role::Defender,
-            behaviour: behaviour::Behaviour::FollowBall,
+            behaviour: None,
         }
     }
 

@@ -202,15 +202,7 @@ impl ZenohBoard {
         if age > self.settings.stale {
             return None;
         }
-        let mut e = h.entry;
-        let s = age.as_secs_f64();
-        if let Some(p) = &mut e.pose {
-            p.age_s += s;
-        }
-        if let Some(b) = &mut e.ball {
-            b.age_s += s;
-        }
-        Some(e)
+        Some(h.entry.aged(age))
     }
 
     fn put(&mut self, bytes: Vec<u8>) {

@@ -138,9 +138,10 @@ fn run(a: &Args) -> Result<(), String> {
                     position: Point2::new(f64::from(id), sent as f64 * 1e-3),
                     velocity_mps: None,
                     age_s: 0.0,
+                    spread_m: None,
                 }),
                 role: Role::Defender,
-                behaviour: behaviour::Behaviour::FollowBall,
+                behaviour: None,
             });
             sent += 1;
             next_pub += p;
