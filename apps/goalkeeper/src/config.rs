@@ -192,6 +192,8 @@ pub struct RobotConfig {
     pub scout: ScoutConfig,
     /// The team blackboard.
     pub team: TeamConfig,
+    /// A simulated defender on the same team (simulated backend; none by default).
+    pub defender: Option<defender::DefenderConfig>,
 }
 
 impl Default for RobotConfig {
@@ -217,6 +219,7 @@ impl Default for RobotConfig {
             },
             scout: ScoutConfig::default(),
             team: TeamConfig::default(),
+            defender: None,
         }
     }
 }
@@ -426,6 +429,12 @@ impl Config {
                 r.team.stale_ms,
                 "must be in [1, 60000] ms",
             ));
+        }
+        if let Some(d) = &r.defender {
+            d.validate().map_err(|e| invalid("defender", "", e.to_string()))?;
+            if d.robot_id == r.robot_id {
+                return Err(invalid("defender.robot_id", d.robot_id, "must differ from robot_id"));
+            }
         }
         if r.team.transport == TransportKind::Zenoh {
             r.team

@@ -8,6 +8,7 @@ use field::{Point2, Pose2, World};
 use hardware::{OdometrySample, RangeSample, Timestamp};
 use kinematics::DiffDrive;
 use messages::{
+    TeamBall,
     BallDetection, CycleInput, CycleOutput, LocalizationFix, PoseEstimate, PoseSource, VisionFrame,
     VisionMode,
 };
@@ -30,6 +31,8 @@ pub struct Sensed {
     pub ranges: Option<RangeSample>,
     /// Teammates' positions from the blackboard, world frame.
     pub teammates: Vec<Point2<World>>,
+    /// Teammates' ball beliefs from the blackboard (ages as of reading).
+    pub team_balls: Vec<TeamBall>,
 }
 
 /// The core's fixed parameters (recorded with a run, so replay rebuilds it).
@@ -153,6 +156,7 @@ impl CycleCore {
                 .localization
                 .map(|report| LocalizationFix { captured_s, report }),
             teammates: &s.teammates,
+            team_balls: &s.team_balls,
             opponents: &[],
         };
         let out = self.keeper.step(&input);

@@ -8,7 +8,8 @@
 //!   [`blind`] (frames without vision for the real robot, for now);
 //! - [`record`]: recording and bit-exact replay;
 //! - [`backend`]: building the devices of the simulated robot or a Scout;
-//! - [`team`]: the blackboard, in-process or on the team network.
+//! - [`team`]: the blackboard, in-process or on the team network, and the
+//!   simulated defender; [`team_ball`]: the occluder comparison.
 //!
 //! Architecture, formats and measured numbers: `docs/robot.md`.
 
@@ -20,4 +21,5 @@ pub mod record;
 pub mod run;
 pub mod scout_base;
 pub mod team;
+pub mod team_ball;
 pub mod watchdog;

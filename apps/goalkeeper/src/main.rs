@@ -54,6 +54,9 @@ enum Command {
         /// The recording.
         file: PathBuf,
     },
+    /// The same shots with an occluder hiding part of each from the keeper:
+    /// without it, with it (own view only), with it and the defender's team ball.
+    TeamBall,
 }
 
 fn main() {
@@ -66,6 +69,13 @@ fn main() {
         .init();
     let result = match &cli.command {
         Some(Command::Replay { file }) => replay_file(file),
+        Some(Command::TeamBall) => config(&cli).and_then(|c| {
+            let started = std::time::Instant::now();
+            let cols = goalkeeper::team_ball::compare(&c)?;
+            print!("{}", goalkeeper::team_ball::table(&cols));
+            println!("({:.1} s)", started.elapsed().as_secs_f64());
+            Ok(())
+        }),
         None => keep_goal(&cli),
     };
     if let Err(e) = result {
@@ -109,12 +119,12 @@ fn keep_goal(cli: &Cli) -> Result<()> {
         ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
             .context("installing the Ctrl-C handler")?;
     }
-    let mut board = team::board(&config)?;
     let loop_config = backend::loop_config(&config);
     match config.robot.backend {
         BackendKind::Sim => {
             let shots = config.robot.shots.shots().context("shots")?;
             let (robot, mut devices) = backend::simulated(&config, Script::Shots(shots))?;
+            let mut board = team::sim_board(&config, &robot)?;
             let mut core = backend::core(&config, config.robot.sim.dynamics.drive.track_width_m)?;
             let mut recorder = open_recorder(&config, &core)?;
             let started = std::time::Instant::now();
@@ -171,6 +181,7 @@ fn keep_goal(cli: &Cli) -> Result<()> {
         }
         BackendKind::Scout => {
             let (mut devices, _clock) = backend::scout(&config)?;
+            let mut board = team::board(&config)?;
             let mut core = backend::core(&config, config.robot.scout.track_width_m)?;
             let mut recorder = open_recorder(&config, &core)?;
             info!(port = %config.robot.port, "driving a Scout");

@@ -12,7 +12,7 @@ use blackboard::{
 };
 use hardware::{Clock, DriveBase, HardwareError, Kicker, RangeSensors, Timestamp};
 use messages::GameEvent;
-use messages::{CycleOutput, KickCommand, VisionMode};
+use messages::{CycleOutput, KickCommand, TeamBall, VisionMode};
 use perception::{Referee, Vision};
 use tracing::{debug, error, info, warn};
 
@@ -76,6 +76,8 @@ pub struct RunStats {
     pub restarts: u64,
     /// Kicks fired.
     pub kicks: u64,
+    /// Cycles whose ball detection was a teammate's (the keeper had none).
+    pub team_ball_cycles: u64,
     /// Wall-clock compute per cycle (frame in hand → command handed to the base), ns.
     pub compute_ns: Vec<u64>,
     /// Backend-clock time from a frame's capture to its command reaching the base, ns.
@@ -243,6 +245,7 @@ fn run_inner(
                         .iter()
                         .filter_map(|e| e.pose.map(|p| p.pose.position))
                         .collect(),
+                    team_balls: teammates.iter().filter_map(team_ball).collect(),
                 };
                 let out = match catch_unwind(AssertUnwindSafe(|| core.step(&sensed))) {
                     Ok(out) => out,
@@ -254,6 +257,12 @@ fn run_inner(
                         continue;
                     }
                 };
+                if let messages::BallSource::Team { robot } = out.trace.ball_source {
+                    if stats.team_ball_cycles == 0 {
+                        info!(robot, "using a teammate's ball (the keeper sees none)");
+                    }
+                    stats.team_ball_cycles += 1;
+                }
                 apply(dev, &out, config, &mut dog, &mut stats);
                 stats
                     .compute_ns
@@ -343,6 +352,17 @@ fn apply(
     if out.vision == VisionMode::SelfLocalization {
         debug!("self-localization requested");
     }
+}
+
+/// A teammate's ball belief as the cycle takes it.
+fn team_ball(e: &GlobalEntry) -> Option<TeamBall> {
+    e.ball.map(|b| TeamBall {
+        robot: e.robot,
+        position: b.position,
+        velocity_mps: b.velocity_mps,
+        age_s: b.age_s,
+        spread_m: b.spread_m,
+    })
 }
 
 fn global_entry(robot: u8, s: &Sensed, core: &CycleCore, out: &CycleOutput) -> GlobalEntry {

@@ -35,6 +35,7 @@ fn input(t: f64, speed_mps: f64) -> CycleInput<'static> {
         keeper_twist: None,
         localization: None,
         teammates: &[],
+        team_balls: &[],
         opponents: &[],
     }
 }

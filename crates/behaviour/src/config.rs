@@ -46,6 +46,13 @@ pub struct Improvements {
     /// "reach in time"; the shot simulator measured no significant change for
     /// 0.1–0.3 s).
     pub feasible_margin_s: f64,
+    /// With no ball of its own this cycle, use the freshest teammate ball that
+    /// passes the two gates below (docs/team.md).
+    pub team_ball: bool,
+    /// A teammate ball older than this is not used, s.
+    pub team_ball_max_age_s: f64,
+    /// A teammate ball with a larger (or unknown) spread is not used, m.
+    pub team_ball_max_spread_m: f64,
 }
 
 impl Improvements {
@@ -60,6 +67,9 @@ impl Improvements {
         latency_s: 0.1,
         feasible_intercept: false,
         feasible_margin_s: 0.0,
+        team_ball: false,
+        team_ball_max_age_s: 0.3,
+        team_ball_max_spread_m: 0.15,
     };
 
     /// Everything on.
@@ -69,6 +79,7 @@ impl Improvements {
         coverage_positioning: true,
         latency_compensation: true,
         feasible_intercept: true,
+        team_ball: true,
         ..Self::NONE
     };
 
@@ -84,6 +95,11 @@ impl Improvements {
         }
         check_non_negative("improvements.latency_s", self.latency_s)?;
         check_non_negative("improvements.feasible_margin_s", self.feasible_margin_s)?;
+        check_positive("improvements.team_ball_max_age_s", self.team_ball_max_age_s)?;
+        check_positive(
+            "improvements.team_ball_max_spread_m",
+            self.team_ball_max_spread_m,
+        )?;
         Ok(self)
     }
 }

@@ -8,8 +8,8 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use field::{Goal, Point2, Pose2, Transform, Vector2, World, angle_difference};
 use kinematics::{Twist, integrate_exact};
 use messages::{
-    BallEstimate, Behaviour, CycleInput, CycleOutput, InputFault, KickCommand, LocalizationReport,
-    PoseSource, Predicate, PredicateSet, SwitchRecord, Task, Trace, VisionMode,
+    BallDetection, BallEstimate, BallSource, Behaviour, CycleInput, CycleOutput, InputFault, KickCommand, LocalizationReport,
+    PoseSource, Predicate, PredicateSet, SwitchRecord, Task, TeamBall, Trace, VisionMode,
 };
 
 use crate::BehaviourError;
@@ -46,6 +46,8 @@ pub struct Goalkeeper {
     localize_since_s: f64,
     /// A decided switch held back by `switch_delay_cycles`: target and cycles waited.
     pending_switch: Option<(Behaviour, u32)>,
+    /// Capture time of the last team ball fed to the tracker, s.
+    team_ball_used_s: Option<f64>,
 }
 
 /// What a task produced.
@@ -103,6 +105,7 @@ impl Goalkeeper {
             entry_line_y_m: config.line.line_y_m,
             localize_since_s: 0.0,
             pending_switch: None,
+            team_ball_used_s: None,
             config,
         })
     }
@@ -138,7 +141,14 @@ impl Goalkeeper {
         }) {
             fault = Some(InputFault::NonFiniteDetection);
         }
-        let ball = self.tracker.update(time_s, input.ball);
+        let (detection, source) = match input.ball {
+            Some(d) => (Some(d), BallSource::Own),
+            None => match self.team_detection(time_s, input.team_balls) {
+                Some((d, robot)) => (Some(d), BallSource::Team { robot }),
+                None => (None, BallSource::None),
+            },
+        };
+        let ball = self.tracker.update(time_s, detection);
         let world = WorldSnapshot {
             time_s,
             keeper: input.keeper,
@@ -148,7 +158,43 @@ impl Goalkeeper {
             teammates: input.teammates,
             opponents: input.opponents,
         };
-        self.behave(&world, fault)
+        let mut out = self.behave(&world, fault);
+        out.trace.ball_source = source;
+        out
+    }
+
+    /// The team ball, when the keeper has no detection of its own: the
+    /// freshest teammate ball whose age and spread pass the gates, as a
+    /// detection captured `age_s` ago — only if newer than the last one used
+    /// (a teammate's sighting is fed to the tracker once).
+    fn team_detection(&mut self, time_s: f64, team: &[TeamBall]) -> Option<(BallDetection, u8)> {
+        let imp = self.config.improvements;
+        if !imp.team_ball {
+            return None;
+        }
+        let best = team
+            .iter()
+            .filter(|b| {
+                b.position.is_finite()
+                    && b.age_s.is_finite()
+                    && (0.0..=imp.team_ball_max_age_s).contains(&b.age_s)
+                    && b.spread_m
+                        .is_some_and(|s| s.is_finite() && s <= imp.team_ball_max_spread_m)
+            })
+            .min_by(|a, b| a.age_s.total_cmp(&b.age_s))?;
+        let captured_s = time_s - best.age_s;
+        if self.team_ball_used_s.is_some_and(|t| captured_s <= t + 1e-9) {
+            return None;
+        }
+        self.team_ball_used_s = Some(captured_s);
+        Some((
+            BallDetection {
+                position: best.position,
+                velocity_mps: None,
+                captured_s,
+            },
+            best.robot,
+        ))
     }
 
     /// One cycle from beliefs: predicates, machine, task and control law, with
@@ -288,6 +334,7 @@ impl Goalkeeper {
                 ball: estimate,
                 target: out.target.map(|p| self.to_world.point(p)),
                 fault,
+                ball_source: BallSource::None,
             },
         }
     }
@@ -337,6 +384,7 @@ impl Goalkeeper {
                 ball: estimate,
                 target: None,
                 fault: Some(fault),
+                ball_source: BallSource::None,
             },
         }
     }

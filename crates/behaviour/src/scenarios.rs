@@ -475,6 +475,7 @@ pub fn run(keeper: &mut Goalkeeper, scenario: &Scenario, noise: &mut impl Noise)
             keeper_twist: Some(twist),
             localization,
             teammates: &[],
+            team_balls: &[],
             opponents: &scenario.opponents,
         };
         let output = keeper.step(&input);

@@ -37,6 +37,7 @@ fn input<'a>(k: usize, opponents: &'a [Point2<field::World>]) -> CycleInput<'a> 
             report: LocalizationReport::Pose(Pose2::from_xy_heading(-4.0, 0.1, -1.5)),
         }),
         teammates: &[],
+        team_balls: &[],
         opponents,
     }
 }

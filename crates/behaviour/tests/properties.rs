@@ -40,6 +40,7 @@ proptest! {
                 keeper_twist: None,
                 localization: None,
                 teammates: &[],
+                team_balls: &[],
                 opponents: &opponents,
             });
             prop_assert!(out.twist.linear_mps.is_finite() && out.twist.angular_radps.is_finite(), "{out:?}");
@@ -69,6 +70,7 @@ proptest! {
                 keeper_twist: Some(kinematics::Twist::ZERO),
                 localization: None,
                 teammates: &[],
+                team_balls: &[],
                 opponents: &[],
             });
             behaviours.push((out.trace.behaviour, out.trace.task));

@@ -20,11 +20,11 @@ use sim::{CameraConfig, Sensing, Sensor};
 pub struct DefenderConfig {
     /// Its robot id on the team blackboard.
     pub robot_id: u8,
-    /// Position, world frame, m.
+    /// Position, goal frame (origin at the own goal's centre, +y into the field), m.
     pub x_m: f64,
-    /// Position, world frame, m.
+    /// Position, goal frame, m.
     pub y_m: f64,
-    /// Heading, world frame, rad (its camera's axis).
+    /// Heading, goal frame, rad (its camera's axis; π/2 faces the field).
     pub heading_rad: f64,
     /// Full field of view, rad (a front camera, not an omni one).
     pub fov_rad: f64,
@@ -42,10 +42,10 @@ impl Default for DefenderConfig {
     fn default() -> Self {
         Self {
             robot_id: 2,
-            // In front of the own goal (x = −9 m on today's field), to the left, facing the field.
-            x_m: -6.0,
+            // 2 m in front of the own goal, 1.5 m to one side, facing the field.
+            x_m: 1.5,
             y_m: 2.0,
-            heading_rad: 0.0,
+            heading_rad: std::f64::consts::FRAC_PI_2,
             fov_rad: 120_f64.to_radians(),
             range_m: 8.0,
             camera: CameraConfig {
@@ -97,15 +97,15 @@ impl DefenderConfig {
         Ok(())
     }
 
-    /// Its pose, world frame.
+    /// Its pose, goal frame.
     #[must_use]
-    pub fn pose(&self) -> Pose2<World> {
+    pub fn pose(&self) -> Pose2<Goal> {
         Pose2::from_xy_heading(self.x_m, self.y_m, self.heading_rad)
     }
 
-    /// Whether a ball at `p` is inside its field of view and range.
+    /// Whether a ball at `p` (goal frame) is inside its field of view and range.
     #[must_use]
-    pub fn sees(&self, p: Point2<World>) -> bool {
+    pub fn sees(&self, p: Point2<Goal>) -> bool {
         let d = p - Point2::new(self.x_m, self.y_m);
         let dist = d.norm();
         dist <= self.range_m
@@ -116,7 +116,7 @@ impl DefenderConfig {
 #[derive(Clone, Copy, Debug)]
 struct Sighting {
     captured_s: f64,
-    position: Point2<World>,
+    position: Point2<Goal>,
 }
 
 /// The defender's state.
@@ -131,7 +131,8 @@ pub struct Defender {
 }
 
 impl Defender {
-    /// A defender on the field whose goal frame `to_goal` maps into.
+    /// A defender on the field whose goal frame `to_goal` maps into (the
+    /// simulated world hands it the ball in world coordinates).
     ///
     /// # Errors
     /// A bad configuration.
@@ -169,7 +170,7 @@ impl Defender {
             self.to_goal.vector(velocity),
             me,
         )?;
-        if let Some(p) = m.position.map(|p| self.to_world.point(p))
+        if let Some(p) = m.position
             && self.config.sees(p)
         {
             self.previous = self.last;
@@ -188,13 +189,13 @@ impl Defender {
             .map(|s| {
                 let velocity_mps = self.previous.and_then(|p| {
                     let dt = s.captured_s - p.captured_s;
-                    (dt > 1e-6 && dt <= 0.5).then(|| (s.position - p.position) / dt)
+                    (dt > 1e-6 && dt <= 0.5).then(|| (s.position - p.position) * (1.0 / dt))
                 });
                 let c = self.config.camera;
                 let dist = s.position.distance(Point2::new(self.config.x_m, self.config.y_m));
                 BallBelief {
-                    position: s.position,
-                    velocity_mps,
+                    position: self.to_world.point(s.position),
+                    velocity_mps: velocity_mps.map(|v| self.to_world.vector(v)),
                     age_s: (now_s - s.captured_s).max(0.0),
                     spread_m: Some(c.noise_sd_m + c.noise_sd_per_m * dist),
                 }
@@ -203,7 +204,7 @@ impl Defender {
             robot: self.config.robot_id,
             stamp,
             pose: Some(PoseBelief {
-                pose: self.config.pose(),
+                pose: self.to_world.pose(self.config.pose()),
                 source: messages::PoseSource::Truth,
                 age_s: 0.0,
             }),
@@ -211,5 +212,72 @@ impl Defender {
             role: Role::Defender,
             behaviour: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    fn defender(c: DefenderConfig) -> Defender {
+        // World = goal frame: the identity.
+        Defender::new(c, Transform::new(Vector2::zeros(), 0.0)).unwrap()
+    }
+
+    /// Steps 1 s at 100 Hz with the ball rolling from `from` at `v`; the entries made.
+    fn watch(d: &mut Defender, from: Point2<World>, v: Vector2<World>) -> Vec<GlobalEntry> {
+        (1..=100)
+            .filter_map(|i| {
+                let t = f64::from(i) * 0.01;
+                let stamp = Timestamp::from_duration(Duration::from_secs_f64(t));
+                d.step(t, stamp, from + v * t, v)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn it_tells_a_delayed_noisy_ball_with_its_spread_and_velocity() {
+        let c = DefenderConfig::default();
+        let mut d = defender(c);
+        let v = Vector2::new(0.0, -2.0);
+        let out = watch(&mut d, Point2::new(0.0, 5.0), v);
+        // 30 Hz for 1 s, first frame at a seeded phase.
+        assert!((29..=31).contains(&out.len()), "{}", out.len());
+        let last = out.last().unwrap();
+        assert_eq!((last.robot, last.role, last.behaviour), (2, Role::Defender, None));
+        let b = last.ball.unwrap();
+        // At most one frame period plus the delay old.
+        assert!(b.age_s >= c.camera.latency_s - 1e-9 && b.age_s <= c.camera.latency_s + 1.0 / 30.0 + 0.011);
+        let seen_at = 1.0 - b.age_s;
+        let truth = Point2::new(0.0, 5.0 - 2.0 * seen_at);
+        assert!(b.position.distance(truth) < 0.3, "{:?} vs {truth:?}", b.position);
+        let spread = b.spread_m.unwrap();
+        assert!((spread - (0.03 + 0.01 * truth.distance(Point2::new(1.5, 2.0)))).abs() < 0.01);
+        let vel = b.velocity_mps.unwrap();
+        assert!((vel - v).norm() < 5.0, "{vel:?}");
+    }
+
+    #[test]
+    fn a_ball_outside_its_view_is_not_told() {
+        let mut d = defender(DefenderConfig::default());
+        // Behind it (y < 2 m, it faces +y) and rolling away from its view.
+        let out = watch(&mut d, Point2::new(1.5, 0.5), Vector2::new(0.3, 0.0));
+        assert!(!out.is_empty() && out.iter().all(|e| e.ball.is_none()));
+        // Too far.
+        let far = DefenderConfig {
+            range_m: 1.0,
+            ..DefenderConfig::default()
+        };
+        let mut d = defender(far);
+        assert!(watch(&mut d, Point2::new(1.5, 5.0), Vector2::zeros()).iter().all(|e| e.ball.is_none()));
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        let bad = |c: DefenderConfig| c.validate().unwrap_err().to_string();
+        assert!(bad(DefenderConfig { fov_rad: 0.0, ..DefenderConfig::default() }).contains("fov_rad"));
+        assert!(bad(DefenderConfig { x_m: f64::NAN, ..DefenderConfig::default() }).contains("x_m"));
+        assert!(bad(DefenderConfig { range_m: 1e9, ..DefenderConfig::default() }).contains("range_m"));
     }
 }

@@ -46,6 +46,7 @@ impl Brain for BehaviourBrain {
             keeper_twist: Some(o.keeper_twist),
             localization: None,
             teammates: &[],
+            team_balls: &[],
             opponents: &[],
         };
         self.keeper.step(&input).twist

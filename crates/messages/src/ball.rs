@@ -119,3 +119,35 @@ pub fn rolled_displacement(v: Vector2<World>, dt_s: f64, friction_mps2: f64) -> 
     let travelled = speed * t - 0.5 * friction_mps2 * t * t;
     v * (travelled / speed)
 }
+
+/// A teammate's ball belief as the keeper's cycle gets it from the team
+/// blackboard, its age brought up to the time of reading.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TeamBall {
+    /// The teammate.
+    pub robot: u8,
+    /// Position, world frame, m.
+    pub position: Point2<World>,
+    /// Velocity, world frame, m/s, when the teammate gives one.
+    pub velocity_mps: Option<Vector2<World>>,
+    /// Time since the teammate saw the ball, s.
+    pub age_s: f64,
+    /// Position standard deviation, m, when the teammate gives one.
+    pub spread_m: Option<f64>,
+}
+
+/// Where the detection the tracker got this cycle came from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BallSource {
+    /// No detection this cycle.
+    #[default]
+    None,
+    /// The keeper's own vision.
+    Own,
+    /// A teammate's ball (the keeper had none of its own).
+    Team {
+        /// The teammate.
+        robot: u8,
+    },
+}

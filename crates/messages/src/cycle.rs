@@ -5,7 +5,7 @@ use kinematics::Twist;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    BallDetection, BallEstimate, Behaviour, Event, LocalizationFix, PoseEstimate, PredicateSet,
+    BallDetection, BallSource, TeamBall, BallEstimate, Behaviour, Event, LocalizationFix, PoseEstimate, PredicateSet,
     Task, VisionMode,
 };
 
@@ -26,6 +26,8 @@ pub struct CycleInput<'a> {
     pub localization: Option<LocalizationFix>,
     /// Teammate positions, world frame.
     pub teammates: &'a [Point2<World>],
+    /// Teammates' ball beliefs (used when the keeper has no detection of its own).
+    pub team_balls: &'a [TeamBall],
     /// Opponent positions, world frame.
     pub opponents: &'a [Point2<World>],
 }
@@ -99,6 +101,8 @@ pub struct Trace {
     pub target: Option<Point2<World>>,
     /// An input problem, if any.
     pub fault: Option<InputFault>,
+    /// Where this cycle's ball detection came from.
+    pub ball_source: BallSource,
 }
 
 /// One cycle's commands.

@@ -15,7 +15,7 @@
 //! | module | holds |
 //! |---|---|
 //! | [`time`] | [`Timestamp`] |
-//! | [`ball`] | [`BallSeen`] (robot frame), [`BallDetection`] (world frame), the tracker's [`BallEstimate`] |
+//! | [`ball`] | [`BallSeen`] (robot frame), [`BallDetection`] (world frame), the tracker's [`BallEstimate`], a teammate's [`TeamBall`], [`BallSource`] |
 //! | [`pose`] | [`PoseEstimate`], [`PoseSource`], [`LocalizationReport`], [`LocalizationFix`] |
 //! | [`vision`] | [`VisionMode`], [`VisionFrame`] |
 //! | [`game`] | [`GameEvent`] |
@@ -31,7 +31,8 @@ pub mod time;
 pub mod vision;
 
 pub use ball::{
-    BallDetection, BallEstimate, BallSeen, TrackStatus, VelocityEstimate, rolled_displacement,
+    BallDetection, BallEstimate, BallSeen, BallSource, TeamBall, TrackStatus, VelocityEstimate,
+    rolled_displacement,
 };
 pub use cycle::{CycleInput, CycleOutput, InputFault, KickCommand, SwitchRecord, Trace};
 pub use game::GameEvent;

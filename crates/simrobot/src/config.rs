@@ -45,6 +45,28 @@ impl Default for LocalizationStandIn {
     }
 }
 
+/// Something between the keeper and every shot's kick-off point that hides
+/// the ball from the keeper's camera (an opponent's body; view only: the
+/// contact model has no opponents, the ball rolls through it). Its centre is
+/// `fraction` of the way from the kick-off point to the goal centre.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Occluder {
+    /// Where along kick-off → goal centre, in (0, 1).
+    pub fraction: f64,
+    /// Radius, m (an MSL robot: 0.25 m).
+    pub radius_m: f64,
+}
+
+impl Default for Occluder {
+    fn default() -> Self {
+        Self {
+            fraction: 0.3,
+            radius_m: 0.25,
+        }
+    }
+}
+
 /// Everything the simulated robot is configured by.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -75,6 +97,8 @@ pub struct SimRobotConfig {
     pub kicker_recharge_s: f64,
     /// Simulated time pace.
     pub pace: Pace,
+    /// An occluder hiding part of every shot from the keeper (none by default).
+    pub occluder: Option<Occluder>,
 }
 
 impl Default for SimRobotConfig {
@@ -95,6 +119,7 @@ impl Default for SimRobotConfig {
             sonar_ring_radius_m: 0.2,
             kicker_recharge_s: 1.0,
             pace: Pace::Fast,
+            occluder: None,
         }
     }
 }
@@ -150,6 +175,18 @@ impl SimRobotConfig {
             nn(self.kicker_recharge_s),
             "must be finite and ≥ 0",
         )?;
+        if let Some(o) = self.occluder {
+            check(
+                "sim.occluder.fraction",
+                o.fraction > 0.0 && o.fraction < 1.0,
+                "must be in (0, 1)",
+            )?;
+            check(
+                "sim.occluder.radius_m",
+                o.radius_m.is_finite() && o.radius_m > 0.0 && o.radius_m < 5.0,
+                "must be in (0, 5) m",
+            )?;
+        }
         check(
             "sim.dt_s",
             self.dt_s.is_finite() && self.dt_s >= 1e-5 && self.dt_s <= 0.1,

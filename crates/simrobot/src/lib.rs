@@ -24,9 +24,9 @@ mod devices;
 mod rendered;
 mod world;
 
-pub use config::{LocalizationStandIn, Pace, SimRobotConfig};
+pub use config::{LocalizationStandIn, Occluder, Pace, SimRobotConfig};
 pub use devices::{SimBase, SimCamera, SimClock, SimKicker, SimReferee, SimVision};
-pub use world::{Arena, Script, ShotOutcome, SimRobot};
+pub use world::{Arena, Script, ShotOutcome, SimRobot, Spectator};
 
 /// A simulated robot that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

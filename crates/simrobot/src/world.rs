@@ -4,7 +4,7 @@ use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
-use field::{Field, Goal, Point2, Pose2, Robot, Transform, World};
+use field::{Field, Goal, Point2, Pose2, Robot, Transform, Vector2, World};
 use hardware::{
     Bumpers, CameraFrame, CameraId, HardwareError, RangeSample, SONAR_COUNT, SonarRange, Timestamp,
     sonar_bearing_rad,
@@ -61,6 +61,18 @@ pub struct Arena {
     pub start: ArcStart,
 }
 
+/// Something else in the simulated world that watches the true ball every
+/// physics step (a simulated teammate with its own camera).
+pub trait Spectator: Send {
+    /// At `now`, during shot `shot` (none between shots), the true ball (world frame).
+    fn watch(
+        &mut self,
+        now: Timestamp,
+        shot: Option<usize>,
+        ball: Option<(Point2<World>, Vector2<World>)>,
+    );
+}
+
 pub(crate) struct State {
     pub(crate) config: SimRobotConfig,
     setup: SimSetup,
@@ -98,6 +110,9 @@ pub(crate) struct State {
     wall_epoch: Instant,
     /// Renders omni frames for the [`SimCamera`](crate::SimCamera).
     renderer: FrameRenderer,
+    /// The current shot's occluder centre, goal frame.
+    occluder_at: Option<Point2<Goal>>,
+    spectators: Vec<Box<dyn Spectator>>,
 }
 
 pub(crate) type Shared = Arc<Mutex<State>>;
@@ -187,6 +202,8 @@ impl SimRobot {
             kicks: 0,
             wall_epoch: Instant::now(),
             renderer: FrameRenderer::new(field, config.noise_seed),
+            occluder_at: None,
+            spectators: Vec::new(),
             config,
         };
         world.start_next();
@@ -292,6 +309,11 @@ impl SimRobot {
         lock(&self.world).outage = Some((from, to));
     }
 
+    /// Adds a spectator, called every physics step from now on.
+    pub fn add_spectator(&self, s: Box<dyn Spectator>) {
+        lock(&self.world).spectators.push(s);
+    }
+
     /// Breaks (or repairs) the camera: while broken, no frame is delivered and
     /// `next_frame` fails after its timeout.
     pub fn set_vision_failed(&self, failed: bool) {
@@ -338,6 +360,11 @@ impl State {
         let index = self.next_shot;
         self.next_shot += 1;
         let start = self.start.for_shot(&shot);
+        // The goal centre is the goal frame's origin.
+        self.occluder_at = self
+            .config
+            .occluder
+            .map(|o| Point2::new(shot.start.x * (1.0 - o.fraction), shot.start.y * (1.0 - o.fraction)));
         let run = ShotRun::new(
             &self.setup,
             &shot,
@@ -456,7 +483,12 @@ impl State {
         }
         let truth = run.plant().pose;
         let to_robot: Transform<Goal, Robot> = truth.robot_to_frame().inverse();
-        let ball = m.position.map(|p| BallSeen {
+        let hidden = |p: Point2<Goal>| {
+            self.occluder_at.zip(self.config.occluder).is_some_and(|(c, o)| {
+                segment_distance(truth.position, p, c) < o.radius_m
+            })
+        };
+        let ball = m.position.filter(|p| !hidden(*p)).map(|p| BallSeen {
             position: to_robot.point(p),
             velocity_mps: m.velocity.map(|v| to_robot.vector(v)),
         });
@@ -537,6 +569,15 @@ impl State {
         self.odom = integrate_exact(self.odom, measured, setup.dt_s);
         self.clock.advance();
         self.polled = false;
+        if !self.spectators.is_empty() {
+            let now = self.clock.now_ts();
+            let b = run.ball();
+            let ball = (self.to_world.point(b.position), self.to_world.vector(b.velocity));
+            let shot = Some(*index);
+            for s in &mut self.spectators {
+                s.watch(now, shot, Some(ball));
+            }
+        }
         if let Some(result) = result {
             if let Some(c) = result.contact {
                 self.bumpers = bumper_for(before, c);
@@ -610,4 +651,16 @@ fn bumper_for(keeper: Pose2<Goal>, contact: Point2<Goal>) -> Bumpers {
     Bumpers {
         pressed: 1 << sector,
     }
+}
+
+/// Distance from `c` to the segment `a`–`b`.
+fn segment_distance(a: Point2<Goal>, b: Point2<Goal>, c: Point2<Goal>) -> f64 {
+    let ab = b - a;
+    let len2 = ab.dot(ab);
+    let t = if len2 > 0.0 {
+        ((c - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    c.distance(a + ab * t)
 }
