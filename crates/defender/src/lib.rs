@@ -242,8 +242,8 @@ mod tests {
         let mut d = defender(c);
         let v = Vector2::new(0.0, -2.0);
         let out = watch(&mut d, Point2::new(0.0, 5.0), v);
-        // 30 Hz for 1 s, first frame at a seeded phase.
-        assert!((29..=31).contains(&out.len()), "{}", out.len());
+        // Captured at 30 Hz from a seeded phase, delivered 50 ms later: 28 or 29 in 1 s.
+        assert!((28..=29).contains(&out.len()), "{}", out.len());
         let last = out.last().unwrap();
         assert_eq!((last.robot, last.role, last.behaviour), (2, Role::Defender, None));
         let b = last.ball.unwrap();
