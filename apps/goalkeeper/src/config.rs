@@ -431,9 +431,14 @@ impl Config {
             ));
         }
         if let Some(d) = &r.defender {
-            d.validate().map_err(|e| invalid("defender", "", e.to_string()))?;
+            d.validate()
+                .map_err(|e| invalid("defender", "", e.to_string()))?;
             if d.robot_id == r.robot_id {
-                return Err(invalid("defender.robot_id", d.robot_id, "must differ from robot_id"));
+                return Err(invalid(
+                    "defender.robot_id",
+                    d.robot_id,
+                    "must differ from robot_id",
+                ));
             }
         }
         if r.team.transport == TransportKind::Zenoh {
@@ -502,10 +507,16 @@ mod tests {
         assert!(msg(load("", &["nonsense"])).contains("nonsense"));
         assert!(msg(load("", &["shots.limit=0"])).contains("shots.limit"));
         assert!(msg(load("", &["team.stale_ms=0"])).contains("team.stale_ms"));
-        let zenoh = ["team.transport=zenoh", "team.connect=[\"tcp/127.0.0.1:7447\"]"];
+        let zenoh = [
+            "team.transport=zenoh",
+            "team.connect=[\"tcp/127.0.0.1:7447\"]",
+        ];
         assert!(load("", &zenoh).is_ok());
         assert!(msg(load("", &["team.transport=zenoh"])).contains("no teammate can be reached"));
-        let quic = ["team.transport=zenoh", "team.connect=[\"quic/127.0.0.1:1\"]"];
+        let quic = [
+            "team.transport=zenoh",
+            "team.connect=[\"quic/127.0.0.1:1\"]",
+        ];
         assert!(msg(load("", &quic)).contains("quic/127.0.0.1:1"));
         assert!(msg(load("", &["team.key=abc"])).contains("key"));
     }

@@ -8,9 +8,8 @@ use field::{Point2, Pose2, World};
 use hardware::{OdometrySample, RangeSample, Timestamp};
 use kinematics::DiffDrive;
 use messages::{
-    TeamBall,
-    BallDetection, CycleInput, CycleOutput, LocalizationFix, PoseEstimate, PoseSource, VisionFrame,
-    VisionMode,
+    BallDetection, CycleInput, CycleOutput, LocalizationFix, PoseEstimate, PoseSource, TeamBall,
+    VisionFrame, VisionMode,
 };
 use serde::{Deserialize, Serialize};
 

@@ -7,10 +7,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
-use goalkeeper::{backend, team};
 use goalkeeper::config::{BackendKind, Config};
 use goalkeeper::record::{Recorder, Recording, replay};
 use goalkeeper::run::{self, LoopEvent, RunStats, median_ns};
+use goalkeeper::{backend, team};
 use messages::GameEvent;
 use simrobot::{Pace, Script, SimRobot};
 use tracing::{error, info};

@@ -100,7 +100,13 @@ pub fn table(cols: &[Played; 3]) -> String {
         cols[0].name, cols[1].name, cols[2].name
     );
     let row = |t: &mut String, label: &str, f: &dyn Fn(&Played) -> String| {
-        let _ = writeln!(t, "| {label} | {} | {} | {} |", f(&cols[0]), f(&cols[1]), f(&cols[2]));
+        let _ = writeln!(
+            t,
+            "| {label} | {} | {} | {} |",
+            f(&cols[0]),
+            f(&cols[1]),
+            f(&cols[2])
+        );
     };
     row(&mut t, "shots", &|p| p.shots.len().to_string());
     for (label, o) in [
@@ -110,14 +116,24 @@ pub fn table(cols: &[Played; 3]) -> String {
     ] {
         row(&mut t, label, &|p| p.count(o).to_string());
     }
-    row(&mut t, "save rate", &|p| format!("{:.1} %", 100.0 * p.save_rate()));
+    row(&mut t, "save rate", &|p| {
+        format!("{:.1} %", 100.0 * p.save_rate())
+    });
     row(&mut t, "cycles on the team ball", &|p| {
         format!("{} of {}", p.team_ball_cycles, p.cycles)
     });
-    let saved = |p: &Played, i: usize| p.shots.get(i).is_some_and(|s| s.result.outcome == Outcome::Save);
+    let saved = |p: &Played, i: usize| {
+        p.shots
+            .get(i)
+            .is_some_and(|s| s.result.outcome == Outcome::Save)
+    };
     let n = cols[1].shots.len().min(cols[2].shots.len());
-    let gained = (0..n).filter(|&i| !saved(&cols[1], i) && saved(&cols[2], i)).count();
-    let lost = (0..n).filter(|&i| saved(&cols[1], i) && !saved(&cols[2], i)).count();
+    let gained = (0..n)
+        .filter(|&i| !saved(&cols[1], i) && saved(&cols[2], i))
+        .count();
+    let lost = (0..n)
+        .filter(|&i| saved(&cols[1], i) && !saved(&cols[2], i))
+        .count();
     let _ = writeln!(
         t,
         "\nwith the team ball: {gained} shots saved that the own view alone let in, {lost} the other way"

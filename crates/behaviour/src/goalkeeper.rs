@@ -8,8 +8,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use field::{Goal, Point2, Pose2, Transform, Vector2, World, angle_difference};
 use kinematics::{Twist, integrate_exact};
 use messages::{
-    BallDetection, BallEstimate, BallSource, Behaviour, CycleInput, CycleOutput, InputFault, KickCommand, LocalizationReport,
-    PoseSource, Predicate, PredicateSet, SwitchRecord, Task, TeamBall, Trace, VisionMode,
+    BallDetection, BallEstimate, BallSource, Behaviour, CycleInput, CycleOutput, InputFault,
+    KickCommand, LocalizationReport, PoseSource, Predicate, PredicateSet, SwitchRecord, Task,
+    TeamBall, Trace, VisionMode,
 };
 
 use crate::BehaviourError;
@@ -183,7 +184,10 @@ impl Goalkeeper {
             })
             .min_by(|a, b| a.age_s.total_cmp(&b.age_s))?;
         let captured_s = time_s - best.age_s;
-        if self.team_ball_used_s.is_some_and(|t| captured_s <= t + 1e-9) {
+        if self
+            .team_ball_used_s
+            .is_some_and(|t| captured_s <= t + 1e-9)
+        {
             return None;
         }
         self.team_ball_used_s = Some(captured_s);

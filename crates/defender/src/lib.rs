@@ -8,8 +8,8 @@
 //! simulated world calls [`Defender::step`] with the true ball; who carries the
 //! entry (in-process or zenoh) is the blackboard's business.
 
-use field::{Goal, Point2, Pose2, Transform, Vector2, World, normalize_angle};
 use blackboard::{BallBelief, GlobalEntry, PoseBelief, Role};
+use field::{Goal, Point2, Pose2, Transform, Vector2, World, normalize_angle};
 use hardware::Timestamp;
 use serde::{Deserialize, Serialize};
 use sim::{CameraConfig, Sensing, Sensor};
@@ -82,7 +82,10 @@ impl DefenderConfig {
             .iter()
             .all(|v| v.is_finite() && v.abs() < 1e3);
         if !finite {
-            return Err(DefenderError::Config("x_m/y_m/heading_rad", "must be finite and < 1000"));
+            return Err(DefenderError::Config(
+                "x_m/y_m/heading_rad",
+                "must be finite and < 1000",
+            ));
         }
         if !(self.fov_rad > 0.0 && self.fov_rad <= std::f64::consts::TAU) {
             return Err(DefenderError::Config("fov_rad", "must be in (0, 2π]"));
@@ -136,7 +139,10 @@ impl Defender {
     ///
     /// # Errors
     /// A bad configuration.
-    pub fn new(config: DefenderConfig, to_goal: Transform<World, Goal>) -> Result<Self, DefenderError> {
+    pub fn new(
+        config: DefenderConfig,
+        to_goal: Transform<World, Goal>,
+    ) -> Result<Self, DefenderError> {
         config.validate()?;
         Ok(Self {
             sensor: Sensor::new(Sensing::Camera(config.camera), config.seed),
@@ -163,7 +169,9 @@ impl Defender {
         ball: Point2<World>,
         velocity: Vector2<World>,
     ) -> Option<GlobalEntry> {
-        let me = self.to_goal.point(Point2::new(self.config.x_m, self.config.y_m));
+        let me = self
+            .to_goal
+            .point(Point2::new(self.config.x_m, self.config.y_m));
         let m = self.sensor.poll(
             now_s,
             self.to_goal.point(ball),
@@ -192,7 +200,9 @@ impl Defender {
                     (dt > 1e-6 && dt <= 0.5).then(|| (s.position - p.position) * (1.0 / dt))
                 });
                 let c = self.config.camera;
-                let dist = s.position.distance(Point2::new(self.config.x_m, self.config.y_m));
+                let dist = s
+                    .position
+                    .distance(Point2::new(self.config.x_m, self.config.y_m));
                 BallBelief {
                     position: self.to_world.point(s.position),
                     velocity_mps: velocity_mps.map(|v| self.to_world.vector(v)),
@@ -245,13 +255,23 @@ mod tests {
         // Captured at 30 Hz from a seeded phase, delivered 50 ms later: 28 or 29 in 1 s.
         assert!((28..=29).contains(&out.len()), "{}", out.len());
         let last = out.last().unwrap();
-        assert_eq!((last.robot, last.role, last.behaviour), (2, Role::Defender, None));
+        assert_eq!(
+            (last.robot, last.role, last.behaviour),
+            (2, Role::Defender, None)
+        );
         let b = last.ball.unwrap();
         // At most one frame period plus the delay old.
-        assert!(b.age_s >= c.camera.latency_s - 1e-9 && b.age_s <= c.camera.latency_s + 1.0 / 30.0 + 0.011);
+        assert!(
+            b.age_s >= c.camera.latency_s - 1e-9
+                && b.age_s <= c.camera.latency_s + 1.0 / 30.0 + 0.011
+        );
         let seen_at = 1.0 - b.age_s;
         let truth = Point2::new(0.0, 5.0 - 2.0 * seen_at);
-        assert!(b.position.distance(truth) < 0.3, "{:?} vs {truth:?}", b.position);
+        assert!(
+            b.position.distance(truth) < 0.3,
+            "{:?} vs {truth:?}",
+            b.position
+        );
         let spread = b.spread_m.unwrap();
         assert!((spread - (0.03 + 0.01 * truth.distance(Point2::new(1.5, 2.0)))).abs() < 0.01);
         let vel = b.velocity_mps.unwrap();
@@ -270,14 +290,36 @@ mod tests {
             ..DefenderConfig::default()
         };
         let mut d = defender(far);
-        assert!(watch(&mut d, Point2::new(1.5, 5.0), Vector2::zeros()).iter().all(|e| e.ball.is_none()));
+        assert!(
+            watch(&mut d, Point2::new(1.5, 5.0), Vector2::zeros())
+                .iter()
+                .all(|e| e.ball.is_none())
+        );
     }
 
     #[test]
     fn bad_settings_are_named() {
         let bad = |c: DefenderConfig| c.validate().unwrap_err().to_string();
-        assert!(bad(DefenderConfig { fov_rad: 0.0, ..DefenderConfig::default() }).contains("fov_rad"));
-        assert!(bad(DefenderConfig { x_m: f64::NAN, ..DefenderConfig::default() }).contains("x_m"));
-        assert!(bad(DefenderConfig { range_m: 1e9, ..DefenderConfig::default() }).contains("range_m"));
+        assert!(
+            bad(DefenderConfig {
+                fov_rad: 0.0,
+                ..DefenderConfig::default()
+            })
+            .contains("fov_rad")
+        );
+        assert!(
+            bad(DefenderConfig {
+                x_m: f64::NAN,
+                ..DefenderConfig::default()
+            })
+            .contains("x_m")
+        );
+        assert!(
+            bad(DefenderConfig {
+                range_m: 1e9,
+                ..DefenderConfig::default()
+            })
+            .contains("range_m")
+        );
     }
 }

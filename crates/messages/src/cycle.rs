@@ -5,8 +5,8 @@ use kinematics::Twist;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    BallDetection, BallSource, TeamBall, BallEstimate, Behaviour, Event, LocalizationFix, PoseEstimate, PredicateSet,
-    Task, VisionMode,
+    BallDetection, BallEstimate, BallSource, Behaviour, Event, LocalizationFix, PoseEstimate,
+    PredicateSet, Task, TeamBall, VisionMode,
 };
 
 /// Everything the keeper receives in one cycle. Borrowed slices keep the step

@@ -361,10 +361,12 @@ impl State {
         self.next_shot += 1;
         let start = self.start.for_shot(&shot);
         // The goal centre is the goal frame's origin.
-        self.occluder_at = self
-            .config
-            .occluder
-            .map(|o| Point2::new(shot.start.x * (1.0 - o.fraction), shot.start.y * (1.0 - o.fraction)));
+        self.occluder_at = self.config.occluder.map(|o| {
+            Point2::new(
+                shot.start.x * (1.0 - o.fraction),
+                shot.start.y * (1.0 - o.fraction),
+            )
+        });
         let run = ShotRun::new(
             &self.setup,
             &shot,
@@ -484,9 +486,9 @@ impl State {
         let truth = run.plant().pose;
         let to_robot: Transform<Goal, Robot> = truth.robot_to_frame().inverse();
         let hidden = |p: Point2<Goal>| {
-            self.occluder_at.zip(self.config.occluder).is_some_and(|(c, o)| {
-                segment_distance(truth.position, p, c) < o.radius_m
-            })
+            self.occluder_at
+                .zip(self.config.occluder)
+                .is_some_and(|(c, o)| segment_distance(truth.position, p, c) < o.radius_m)
         };
         let ball = m.position.filter(|p| !hidden(*p)).map(|p| BallSeen {
             position: to_robot.point(p),
@@ -572,7 +574,10 @@ impl State {
         if !self.spectators.is_empty() {
             let now = self.clock.now_ts();
             let b = run.ball();
-            let ball = (self.to_world.point(b.position), self.to_world.vector(b.velocity));
+            let ball = (
+                self.to_world.point(b.position),
+                self.to_world.vector(b.velocity),
+            );
             let shot = Some(*index);
             for s in &mut self.spectators {
                 s.watch(now, shot, Some(ball));

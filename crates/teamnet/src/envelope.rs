@@ -307,10 +307,7 @@ mod tests {
             open(&key("another-key-0123456"), "t/robot/2/global", &env),
             Err(Rejection::Forged)
         );
-        assert_eq!(
-            open(&k, "t/robot/3/global", &env),
-            Err(Rejection::Forged)
-        );
+        assert_eq!(open(&k, "t/robot/3/global", &env), Err(Rejection::Forged));
     }
 
     #[test]

@@ -88,7 +88,9 @@ impl SeqWindow {
             0
         } else {
             // The old newest becomes bit shift − 1.
-            (self.seen << 1 | 1).checked_shl((shift - 1) as u32).unwrap_or(0)
+            (self.seen << 1 | 1)
+                .checked_shl((shift - 1) as u32)
+                .unwrap_or(0)
         };
         self.newest = seq;
     }
@@ -265,10 +267,22 @@ mod tests {
             assert_eq!(a.seq, 1000 + i as u64);
             assert_eq!(a.age_on_arrival, Duration::from_millis(1));
         }
-        assert_eq!(inbox.accept(ke, &m[2], T0 + 32 * MS), Err(Rejection::OutOfOrder));
-        assert_eq!(inbox.accept(ke, &m[1], T0 + 33 * MS), Err(Rejection::Replayed));
-        assert_eq!(inbox.accept(ke, &m[3], T0 + 34 * MS), Err(Rejection::Replayed));
-        assert_eq!(inbox.accept(ke, &m[4], T0 + 641 * MS), Err(Rejection::Stale));
+        assert_eq!(
+            inbox.accept(ke, &m[2], T0 + 32 * MS),
+            Err(Rejection::OutOfOrder)
+        );
+        assert_eq!(
+            inbox.accept(ke, &m[1], T0 + 33 * MS),
+            Err(Rejection::Replayed)
+        );
+        assert_eq!(
+            inbox.accept(ke, &m[3], T0 + 34 * MS),
+            Err(Rejection::Replayed)
+        );
+        assert_eq!(
+            inbox.accept(ke, &m[4], T0 + 641 * MS),
+            Err(Rejection::Stale)
+        );
         assert_eq!(
             inbox.counters(),
             Counters {
@@ -283,7 +297,10 @@ mod tests {
 
     #[test]
     fn the_window_remembers_sixty_four_numbers() {
-        let mut w = SeqWindow { newest: 10, seen: 0 };
+        let mut w = SeqWindow {
+            newest: 10,
+            seen: 0,
+        };
         w.advance(12);
         assert_eq!(w.check(10), Err(Rejection::Replayed));
         assert_eq!(w.check(11), Err(Rejection::OutOfOrder));
@@ -303,7 +320,10 @@ mod tests {
         let mut s = sealer(2);
         let good = s.seal(&entry(2), T0).unwrap();
         // Re-published under robot 3's key: the tag covers the key expression.
-        assert_eq!(inbox.accept("t/robot/3/global", &good, T0), Err(Rejection::Forged));
+        assert_eq!(
+            inbox.accept("t/robot/3/global", &good, T0),
+            Err(Rejection::Forged)
+        );
         // Another team key.
         let mut other = Sealer::new(
             TeamKey::from_bytes(b"the opponent's key 0123").unwrap(),
@@ -312,31 +332,56 @@ mod tests {
             5000,
         );
         let forged = other.seal(&entry(2), T0).unwrap();
-        assert_eq!(inbox.accept("t/robot/2/global", &forged, T0), Err(Rejection::Forged));
+        assert_eq!(
+            inbox.accept("t/robot/2/global", &forged, T0),
+            Err(Rejection::Forged)
+        );
         // A key expression not of this team, a sealer on a key naming another robot.
         let mut liar = Sealer::new(key(), "t/robot/4/global".into(), 4, 1);
         let e = liar.seal(&entry(4), T0).unwrap();
-        assert_eq!(inbox.accept("t/robot/4/global", &e, T0).map(|a| a.is_some()), Ok(true));
+        assert_eq!(
+            inbox
+                .accept("t/robot/4/global", &e, T0)
+                .map(|a| a.is_some()),
+            Ok(true)
+        );
         let mut liar = Sealer::new(key(), "t/robot/5/global".into(), 4, 1);
         let e = liar.seal(&entry(4), T0).unwrap();
-        assert_eq!(inbox.accept("t/robot/5/global", &e, T0), Err(Rejection::Forged));
+        assert_eq!(
+            inbox.accept("t/robot/5/global", &e, T0),
+            Err(Rejection::Forged)
+        );
         assert_eq!(
             inbox.accept("t/robot/2/global", &vec![7; MAX_ENVELOPE + 1], T0),
             Err(Rejection::Oversized)
         );
-        assert_eq!(inbox.accept("t/robot/2/global", b"hello", T0), Err(Rejection::Undecodable));
+        assert_eq!(
+            inbox.accept("t/robot/2/global", b"hello", T0),
+            Err(Rejection::Undecodable)
+        );
         // Authentic but from far in the future.
         let ahead = s.seal(&entry(2), T0 + 10_000 * MS).unwrap();
-        assert_eq!(inbox.accept("t/robot/2/global", &ahead, T0), Err(Rejection::Future));
+        assert_eq!(
+            inbox.accept("t/robot/2/global", &ahead, T0),
+            Err(Rejection::Future)
+        );
         // Own messages are skipped, not counted.
         let mut me = sealer(1);
         let mine = me.seal(&entry(1), T0).unwrap();
         assert_eq!(inbox.accept("t/robot/1/global", &mine, T0), Ok(None));
         let c = inbox.counters();
-        assert_eq!((c.accepted, c.forged, c.oversized, c.undecodable, c.future), (1, 3, 1, 1, 1));
+        assert_eq!(
+            (c.accepted, c.forged, c.oversized, c.undecodable, c.future),
+            (1, 3, 1, 1, 1)
+        );
         assert_eq!(c.rejected(), 6);
         // The genuine message of robot 2 still gets in.
-        assert!(inbox.accept("t/robot/2/global", &good, T0 + MS).unwrap().is_some());
+        assert!(
+            inbox
+                .accept("t/robot/2/global", &good, T0 + MS)
+                .unwrap()
+                .is_some()
+        );
     }
 
     #[test]
@@ -352,7 +397,10 @@ mod tests {
         body.extend_from_slice(&hmac::Mac::finalize(mac).into_bytes());
         assert_eq!(body.len(), HEADER_LEN + 9 + TAG_LEN);
         let mut inbox = inbox();
-        assert_eq!(inbox.accept("t/robot/2/global", &body, T0), Err(Rejection::Undecodable));
+        assert_eq!(
+            inbox.accept("t/robot/2/global", &body, T0),
+            Err(Rejection::Undecodable)
+        );
     }
 
     proptest::proptest! {

@@ -126,8 +126,14 @@ mod tests {
             f(&mut s);
             s.validate()
         };
-        assert!(matches!(with(|s| s.team = "a/b".into()), Err(SettingsError::Team(_))));
-        assert!(matches!(with(|s| s.team = "*".into()), Err(SettingsError::Team(_))));
+        assert!(matches!(
+            with(|s| s.team = "a/b".into()),
+            Err(SettingsError::Team(_))
+        ));
+        assert!(matches!(
+            with(|s| s.team = "*".into()),
+            Err(SettingsError::Team(_))
+        ));
         assert!(matches!(
             with(|s| s.connect = vec!["quic/127.0.0.1:1".into()]),
             Err(SettingsError::Endpoint(_))
@@ -143,6 +149,9 @@ mod tests {
             }),
             Err(SettingsError::Unreachable)
         );
-        assert_eq!(with(|s| s.stale = Duration::ZERO), Err(SettingsError::Stale(0)));
+        assert_eq!(
+            with(|s| s.stale = Duration::ZERO),
+            Err(SettingsError::Stale(0))
+        );
     }
 }

@@ -117,9 +117,7 @@ impl ZenohBoard {
         observer: Option<Observer>,
     ) -> Result<Self, TeamNetError> {
         settings.validate()?;
-        let session = zenoh::open(zenoh_config(&settings)?)
-            .wait()
-            .map_err(zerr)?;
+        let session = zenoh::open(zenoh_config(&settings)?).wait().map_err(zerr)?;
         let own_key = settings.key_expr(settings.robot);
         let publisher = session
             .declare_publisher(own_key.clone())
@@ -128,7 +126,12 @@ impl ZenohBoard {
             .wait()
             .map_err(zerr)?;
         let shared = Arc::new(Mutex::new(Shared {
-            inbox: Inbox::new(key.clone(), settings.prefix(), settings.robot, settings.stale),
+            inbox: Inbox::new(
+                key.clone(),
+                settings.prefix(),
+                settings.robot,
+                settings.stale,
+            ),
             heard: BTreeMap::new(),
         }));
         let sink = Arc::clone(&shared);
@@ -232,7 +235,10 @@ fn zenoh_config(s: &TeamSettings) -> Result<zenoh::Config, TeamNetError> {
         ("mode", "\"peer\"".to_string()),
         ("connect/endpoints", list(&s.connect)),
         ("listen/endpoints", list(&s.listen)),
-        ("scouting/multicast/enabled", s.multicast_scouting.to_string()),
+        (
+            "scouting/multicast/enabled",
+            s.multicast_scouting.to_string(),
+        ),
         (
             "transport/link/rx/max_message_size",
             MAX_MESSAGE_BYTES.to_string(),

@@ -92,7 +92,15 @@ fn two_robots_exchange_entries_and_a_vanished_one_goes_stale() {
     // Nothing else was on the network: nothing rejected.
     let c = &a["counters"][0];
     assert_eq!(num(c, "accepted"), num(from_b, "accepted"));
-    for k in ["forged", "replayed", "out_of_order", "stale", "future", "oversized", "undecodable"] {
+    for k in [
+        "forged",
+        "replayed",
+        "out_of_order",
+        "stale",
+        "future",
+        "oversized",
+        "undecodable",
+    ] {
         assert_eq!(c[k], "0", "{k}: {c:?}");
     }
 }
@@ -100,16 +108,49 @@ fn two_robots_exchange_entries_and_a_vanished_one_goes_stale() {
 #[test]
 fn a_wrong_key_a_replayer_and_garbage_are_counted_and_ignored() {
     let [p1, p2, p3, p4, p5] = [(); 5].map(|()| free_port());
-    let a = peer("run", p1, &[p2, p3, p4, p5], KEY, &["--id", "1", "--seconds", "4"]);
-    let b = peer("run", p2, &[p1, p3, p4, p5], KEY, &["--id", "2", "--seconds", "4"]);
+    let a = peer(
+        "run",
+        p1,
+        &[p2, p3, p4, p5],
+        KEY,
+        &["--id", "1", "--seconds", "4"],
+    );
+    let b = peer(
+        "run",
+        p2,
+        &[p1, p3, p4, p5],
+        KEY,
+        &["--id", "2", "--seconds", "4"],
+    );
     // Robot 3 with another team's key, and one posing as robot 2.
     let wrong = "the key of a team that is not ours";
-    let c = peer("run", p3, &[p1, p2], wrong, &["--id", "3", "--seconds", "3.5"]);
-    let c2 = peer("run", p5, &[p1, p2], wrong, &["--id", "2", "--seconds", "3.5"]);
-    let r = peer("replay", p4, &[p1, p2], "", &["--seconds", "3.5", "--delay-ms", "150"]);
+    let c = peer(
+        "run",
+        p3,
+        &[p1, p2],
+        wrong,
+        &["--id", "3", "--seconds", "3.5"],
+    );
+    let c2 = peer(
+        "run",
+        p5,
+        &[p1, p2],
+        wrong,
+        &["--id", "2", "--seconds", "3.5"],
+    );
+    let r = peer(
+        "replay",
+        p4,
+        &[p1, p2],
+        "",
+        &["--seconds", "3.5", "--delay-ms", "150"],
+    );
     let (a, b, c, c2, r) = (finish(a), finish(b), finish(c), finish(c2), finish(r));
     let sent_by_b = num(&b["sent"][0], "count");
-    assert!(num(&r["replayed"][0], "count") > 0.0, "the replayer heard nothing");
+    assert!(
+        num(&r["replayed"][0], "count") > 0.0,
+        "the replayer heard nothing"
+    );
     let counters = &a["counters"][0];
     // Only robot 2 was heard, at most once per message it sent.
     let from_b = heard(&a, 2).expect("robot 1 heard robot 2");
@@ -120,8 +161,11 @@ fn a_wrong_key_a_replayer_and_garbage_are_counted_and_ignored() {
     assert!(num(counters, "forged") >= 15.0, "{counters:?}");
     // Every replayed copy arrived later than the original: a replay, never accepted.
     assert!(num(counters, "replayed") >= 15.0, "{counters:?}");
-    // The outsiders heard nothing from the team either.
-    assert!(c.get("heard").is_none() && c2.get("heard").is_none());
+    // The outsiders share a key, so they hear each other; robot 1 they refuse.
+    for o in [&c, &c2] {
+        assert!(heard(o, 1).is_none());
+        assert!(num(&o["counters"][0], "forged") >= 15.0);
+    }
 }
 
 #[test]

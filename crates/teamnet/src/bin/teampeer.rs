@@ -295,7 +295,13 @@ fn bench(a: &Args) -> Result<(), String> {
     let key = format!("bench-{}", teamnet::unix_now_ns());
     let spawn = |id: u8, listen: u16, connect: u16| {
         Command::new(&exe)
-            .args(["run", "--id", &id.to_string(), "--rate-hz", &rate.to_string()])
+            .args([
+                "run",
+                "--id",
+                &id.to_string(),
+                "--rate-hz",
+                &rate.to_string(),
+            ])
             .args(["--seconds", &(secs + 1.0).to_string()])
             .args(["--listen", &format!("tcp/127.0.0.1:{listen}")])
             .args(["--connect", &format!("tcp/127.0.0.1:{connect}")])
