@@ -382,3 +382,30 @@ fn a_panicking_vision_driver_stops_the_motors_and_the_keeper_goes_on() {
     );
     assert_eq!(after, Twist::ZERO, "motors stopped at once");
 }
+
+/// With the keeper's view of every shot partly blocked, the defender's ball
+/// reaches the keeper (and only when the keeper has none: the trace says so),
+/// and it saves more of the same shots than with its own view alone.
+#[test]
+fn the_team_ball_fills_in_when_an_occluder_hides_the_ball() {
+    use goalkeeper::team_ball::play;
+    let on = common::config(&[
+        "shots.limit=200",
+        "sim.occluder.fraction=0.3",
+        "defender.robot_id=2",
+    ]);
+    let mut off = on.clone();
+    off.keeper.improvements.team_ball = false;
+    let with = play("team ball", &on).unwrap();
+    let without = play("own view", &off).unwrap();
+    assert_eq!(without.team_ball_cycles, 0);
+    assert!(with.team_ball_cycles > 100, "{}", with.team_ball_cycles);
+    assert!(with.team_ball_cycles < with.cycles / 2);
+    let saves = |p: &goalkeeper::team_ball::Played| p.count(sim::Outcome::Save);
+    assert!(
+        saves(&with) > saves(&without),
+        "{} vs {}",
+        saves(&with),
+        saves(&without)
+    );
+}
