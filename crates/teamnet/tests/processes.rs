@@ -62,10 +62,10 @@ fn num(fields: &BTreeMap<String, String>, k: &str) -> f64 {
     fields[k].parse().unwrap()
 }
 
-fn heard<'a>(
-    out: &'a BTreeMap<String, Vec<BTreeMap<String, String>>>,
+fn heard(
+    out: &BTreeMap<String, Vec<BTreeMap<String, String>>>,
     robot: u8,
-) -> Option<&'a BTreeMap<String, String>> {
+) -> Option<&BTreeMap<String, String>> {
     out.get("heard")?
         .iter()
         .find(|f| f["robot"] == robot.to_string())
@@ -88,7 +88,7 @@ fn two_robots_exchange_entries_and_a_vanished_one_goes_stale() {
     // its last entry was stale_ms old, and not before half of that.
     assert_eq!(from_b["fresh_at_end"], "0");
     let after = num(from_b, "fresh_after_last_receipt_ms");
-    assert!(after <= STALE_MS && after >= STALE_MS / 2.0, "{after} ms");
+    assert!((STALE_MS / 2.0..=STALE_MS).contains(&after), "{after} ms");
     // Nothing else was on the network: nothing rejected.
     let c = &a["counters"][0];
     assert_eq!(num(c, "accepted"), num(from_b, "accepted"));
@@ -179,5 +179,5 @@ fn garbage_and_oversized_messages_are_counted() {
     assert!(num(c, "undecodable") >= 3.0, "{c:?}");
     assert!(num(c, "oversized") >= 1.0, "{c:?}");
     assert_eq!(c["accepted"], "0");
-    assert!(a.get("heard").is_none());
+    assert!(!a.contains_key("heard"));
 }
