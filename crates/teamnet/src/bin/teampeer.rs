@@ -206,12 +206,15 @@ fn raw_session(a: &Args) -> Result<zenoh::Session, String> {
     zenoh::open(c).wait().map_err(|e| e.to_string())
 }
 
+/// A recorded message: when, on which key, the bytes.
+type Captured = (Instant, String, Vec<u8>);
+
 /// Records every team message and sends it again at once and `delay-ms` later.
 fn replay(a: &Args) -> Result<(), String> {
     let session = raw_session(a)?;
     let delay = Duration::from_millis(one(a, "delay-ms", 100)?);
     let team: String = one(a, "team", "socrob".to_string())?;
-    let captured: Arc<Mutex<Vec<(Instant, String, Vec<u8>)>>> = Arc::default();
+    let captured: Arc<Mutex<Vec<Captured>>> = Arc::default();
     let sink = Arc::clone(&captured);
     let _sub = session
         .declare_subscriber(format!("{team}/robot/*/global"))
