@@ -142,6 +142,8 @@ fn run_inner(
     let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
     let mut mode = INITIAL_VISION_MODE;
     let mut restart = false;
+    // The referee stopped play: the keeper holds still until START.
+    let mut held = false;
     let mut last_sequence: Option<u64> = None;
     let mut teammates = Vec::new();
     let mut health = SensorHealth::default();
@@ -171,6 +173,11 @@ fn run_inner(
                         stats.restarts += 1;
                     }
                     GameEvent::End => over = true,
+                    GameEvent::Start => held = false,
+                    GameEvent::Stop(cause) => {
+                        debug!(?cause, "play stopped: holding still");
+                        held = true;
+                    }
                 }
             }
             if over {
@@ -243,6 +250,7 @@ fn run_inner(
                         .collect(),
                 };
                 let out = match catch_unwind(AssertUnwindSafe(|| core.step(&sensed))) {
+                    Ok(out) if held => hold_still(out),
                     Ok(out) => out,
                     Err(_) => {
                         stats.panics += 1;
@@ -302,6 +310,14 @@ fn run_inner(
     }
     info!(cycles = stats.cycles, "control loop ended");
     Ok(stats)
+}
+
+/// The cycle's output while the referee has stopped play: no motion, no kick
+/// (vision and the pose bookkeeping go on).
+fn hold_still(mut out: CycleOutput) -> CycleOutput {
+    out.twist = kinematics::Twist::new(0.0, 0.0);
+    out.kick = KickCommand::Hold;
+    out
 }
 
 /// Hands the cycle's commands to the hardware, in this cycle.

@@ -7,7 +7,9 @@
 //!   measurements (`simrobot`); the omni-frame renderer and the real vision
 //!   (ball blob detection, Hough self-localization) will implement the same
 //!   trait over [`hardware::Camera`] frames.
-//! - [`Referee`]: game events (a restart with the robot placed, the end).
+//! - [`Referee`]: game events — a simulated restart with the robot placed, the
+//!   end, and a referee box's START and STOP (a set piece, a dropped ball, the
+//!   end of a half: every command but START stops play).
 //!
 //! Detections are in the **robot frame**: that is what a camera on the robot
 //! measures. The control cycle turns them into the world frame with its own pose
@@ -74,6 +76,52 @@ pub enum GameEvent {
     },
     /// The game is over: the program may stop.
     End,
+    /// The referee's START: play (again).
+    Start,
+    /// Play is stopped until the next [`GameEvent::Start`]; the keeper holds
+    /// still.
+    Stop(StopCause),
+}
+
+/// Why play stopped: what the referee box said.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StopCause {
+    /// STOP.
+    Stop,
+    /// A set piece is being prepared; `ours` when our team takes it.
+    SetPiece {
+        /// Which set piece.
+        kind: SetPiece,
+        /// Our team takes it.
+        ours: bool,
+    },
+    /// A dropped ball is being prepared.
+    DroppedBall,
+    /// Robots are to park (leave the field).
+    Park,
+    /// A half or the regular time ended.
+    EndOfPart,
+    /// The game is over (the program keeps running: the next game may follow).
+    GameOver,
+    /// The referee box reset the game.
+    Reset,
+}
+
+/// The set pieces of the MSL rules.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SetPiece {
+    /// Kick-off.
+    KickOff,
+    /// Free kick.
+    FreeKick,
+    /// Goal kick.
+    GoalKick,
+    /// Throw-in.
+    ThrowIn,
+    /// Corner kick.
+    Corner,
+    /// Penalty kick.
+    Penalty,
 }
 
 /// Game events, polled once per cycle.

@@ -1,0 +1,218 @@
+//! The client against a scripted RefBox on 127.0.0.1: commands in, worldstates
+//! out, garbage, reconnection.
+
+use std::io::{Read, Write};
+use std::net::{TcpListener, TcpStream};
+use std::time::{Duration, Instant};
+
+use perception::{GameEvent, Referee, SetPiece, StopCause};
+use refbox::{RefboxConfig, RefboxReferee, TeamColour, connect};
+
+fn listener() -> (TcpListener, String) {
+    let l = TcpListener::bind("127.0.0.1:0").unwrap();
+    let a = l.local_addr().unwrap().to_string();
+    (l, a)
+}
+
+fn config(address: &str, team: TeamColour) -> RefboxConfig {
+    RefboxConfig {
+        team,
+        reconnect_period_ms: 50,
+        ..RefboxConfig::new(address)
+    }
+}
+
+/// Polls until `n` events arrived or 3 s passed.
+fn events(r: &mut RefboxReferee, n: usize) -> Vec<GameEvent> {
+    let mut out = Vec::new();
+    let until = Instant::now() + Duration::from_secs(3);
+    while out.len() < n && Instant::now() < until {
+        match r.poll() {
+            Some(e) => out.push(e),
+            None => std::thread::sleep(Duration::from_millis(5)),
+        }
+    }
+    out
+}
+
+/// Reads NUL-terminated messages for `d`.
+fn messages(s: &mut TcpStream, d: Duration) -> Vec<(Instant, serde_json::Value)> {
+    s.set_read_timeout(Some(Duration::from_millis(20))).unwrap();
+    let until = Instant::now() + d;
+    let mut buf = Vec::new();
+    let mut out = Vec::new();
+    let mut chunk = [0_u8; 4096];
+    while Instant::now() < until {
+        if let Ok(n) = s.read(&mut chunk) {
+            buf.extend_from_slice(&chunk[..n]);
+        }
+        while let Some(i) = buf.iter().position(|&b| b == 0) {
+            let msg: Vec<u8> = buf.drain(..=i).collect();
+            out.push((
+                Instant::now(),
+                serde_json::from_slice(&msg[..msg.len() - 1]).unwrap(),
+            ));
+        }
+    }
+    out
+}
+
+#[test]
+fn commands_for_our_colour_garbage_ignored_and_worldstates_at_ten_hertz() {
+    let (l, a) = listener();
+    let (mut referee, sink) = connect(config(&a, TeamColour::Magenta)).unwrap();
+    let (mut s, _) = l.accept().unwrap();
+    // Welcome and first half change nothing; a cyan free kick is against us
+    // (we are magenta), a magenta corner is ours; garbage between.
+    s.write_all(b"W1F?#x\x01c").unwrap();
+    assert_eq!(
+        events(&mut referee, 2),
+        vec![
+            GameEvent::Stop(StopCause::SetPiece {
+                kind: SetPiece::FreeKick,
+                ours: false
+            }),
+            GameEvent::Stop(StopCause::SetPiece {
+                kind: SetPiece::Corner,
+                ours: true
+            }),
+        ]
+    );
+    s.write_all(b"s").unwrap();
+    assert_eq!(events(&mut referee, 1), vec![GameEvent::Start]);
+    s.write_all(b"S").unwrap();
+    assert_eq!(
+        events(&mut referee, 1),
+        vec![GameEvent::Stop(StopCause::Stop)]
+    );
+    assert_eq!(referee.poll(), None);
+    let stats = referee.stats();
+    assert_eq!(stats.unknown_bytes, 4, "{stats:?}");
+    assert_eq!(stats.commands, 6, "{stats:?}");
+
+    sink.publish(
+        refbox::Worldstate {
+            team_name: "SocRob".into(),
+            intention: "keep goal".into(),
+            robots: vec![refbox::RobotState {
+                id: 1,
+                pose: [-5.6, 0.1, 1.57],
+                velocity: None,
+                intention: "FollowBall".into(),
+            }],
+            ..Default::default()
+        },
+        Instant::now(),
+    );
+    let got = messages(&mut s, Duration::from_millis(1100));
+    // 10 Hz for 1.1 s: about 11 messages (loose bounds: a loaded machine).
+    assert!((6..=14).contains(&got.len()), "{} messages", got.len());
+    for (_, m) in &got {
+        assert_eq!(m["type"], "worldstate");
+        for key in ["ageMs", "teamName", "intention"] {
+            assert!(m.get(key).is_some(), "{key} missing in {m}");
+        }
+        for key in ["robots", "balls", "obstacles"] {
+            assert!(m[key].is_array(), "{key} not an array in {m}");
+        }
+    }
+    let last = &got.last().unwrap().1;
+    assert_eq!(last["robots"][0]["id"], 1);
+    assert_eq!(last["teamName"], "SocRob");
+    // The data was published once, so its age grows from message to message.
+    assert!(last["ageMs"].as_u64().unwrap() >= 500, "{last}");
+}
+
+#[test]
+fn reconnects_after_the_refbox_drops_the_connection() {
+    let (l, a) = listener();
+    let (mut referee, _sink) = connect(config(&a, TeamColour::Cyan)).unwrap();
+    let (mut s, _) = l.accept().unwrap();
+    s.write_all(b"s").unwrap();
+    assert_eq!(events(&mut referee, 1), vec![GameEvent::Start]);
+    drop(s);
+    let (mut s, _) = l.accept().unwrap();
+    s.write_all(b"S").unwrap();
+    assert_eq!(
+        events(&mut referee, 1),
+        vec![GameEvent::Stop(StopCause::Stop)]
+    );
+    let stats = referee.stats();
+    assert_eq!(stats.connects, 2, "{stats:?}");
+    assert_eq!(stats.disconnects, 1, "{stats:?}");
+}
+
+#[test]
+fn a_refbox_that_is_not_up_yet_is_retried_at_a_bounded_rate() {
+    // A port nothing listens on (bound, then released).
+    let a = {
+        let (l, a) = listener();
+        drop(l);
+        a
+    };
+    let (referee, _sink) = connect(config(&a, TeamColour::Cyan)).unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    let failed = referee.stats().failed_connects;
+    // Every 50 ms: about 10 attempts in 0.5 s, never a spin.
+    assert!((3..=12).contains(&failed), "{failed} attempts");
+    // Now the RefBox comes up on that port and is picked up.
+    let l = TcpListener::bind(&a).unwrap();
+    let (mut s, _) = l.accept().unwrap();
+    s.write_all(b"N").unwrap();
+    let mut referee = referee;
+    assert_eq!(
+        events(&mut referee, 1),
+        vec![GameEvent::Stop(StopCause::DroppedBall)]
+    );
+}
+
+#[test]
+fn newer_json_commands_are_understood() {
+    let (l, a) = listener();
+    let cfg = RefboxConfig {
+        team_address: Some("224.16.32.44".into()),
+        ..config(&a, TeamColour::Cyan)
+    };
+    let (mut referee, _sink) = connect(cfg).unwrap();
+    let (mut s, _) = l.accept().unwrap();
+    s.write_all(b"{\"command\":\"WELCOME\",\"targetTeam\":\"\"}\0").unwrap();
+    s.write_all(b"{\"command\":\"PENALTY\",\"targetTeam\":\"224.16.32.44\"}\0")
+        .unwrap();
+    s.write_all(b"{\"command\":\"START\",\"targetTeam\":\"\"}\0").unwrap();
+    assert_eq!(
+        events(&mut referee, 2),
+        vec![
+            GameEvent::Stop(StopCause::SetPiece {
+                kind: SetPiece::Penalty,
+                ours: true
+            }),
+            GameEvent::Start
+        ]
+    );
+    assert_eq!(referee.stats().unknown_bytes, 0);
+}
+
+#[test]
+fn bad_settings_are_refused() {
+    for (cfg, field) in [
+        (RefboxConfig::new("no-port"), "address"),
+        (RefboxConfig::new("host:99999"), "address"),
+        (
+            RefboxConfig {
+                worldstate_period_ms: 0,
+                ..RefboxConfig::new("127.0.0.1:28097")
+            },
+            "worldstate_period_ms",
+        ),
+        (
+            RefboxConfig {
+                reconnect_period_ms: 1,
+                ..RefboxConfig::new("127.0.0.1:28097")
+            },
+            "reconnect_period_ms",
+        ),
+    ] {
+        let e = connect(cfg).err().unwrap().to_string();
+        assert!(e.contains(field), "{e}");
+    }
+}
