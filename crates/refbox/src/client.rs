@@ -16,7 +16,8 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use perception::{GameEvent, Referee};
+use messages::GameEvent;
+use perception::Referee;
 use serde::{Deserialize, Serialize};
 use tracing::{info, warn};
 

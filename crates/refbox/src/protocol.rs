@@ -8,7 +8,7 @@
 //! runs to the next NUL, any other byte is one command. Unknown bytes and
 //! unreadable JSON are counted and skipped; they never stop the decoder.
 
-use perception::{GameEvent, SetPiece, StopCause};
+use messages::{GameEvent, SetPiece, StopCause};
 use serde::{Deserialize, Serialize};
 
 /// A team colour as the RefBox assigns it.

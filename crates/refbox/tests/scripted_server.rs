@@ -5,7 +5,8 @@ use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::time::{Duration, Instant};
 
-use perception::{GameEvent, Referee, SetPiece, StopCause};
+use messages::{GameEvent, SetPiece, StopCause};
+use perception::Referee;
 use refbox::{RefboxConfig, RefboxReferee, TeamColour, connect};
 
 fn listener() -> (TcpListener, String) {
