@@ -10,14 +10,18 @@ use scout::ScoutLink;
 use simrobot::{Arena, Script, SimRobot};
 
 use crate::blind::Blind;
-use crate::config::{Config, SimVisionKind};
+use crate::camera;
+use crate::config::{CameraSpec, Config, SimVisionKind};
 use crate::cycle::{CoreConfig, CycleCore};
+use crate::refbox_board::RefboxBoard;
 use crate::run::{Devices, LoopConfig};
 use crate::scout_base::ThreadedBase;
+use blackboard::Blackboard;
 use omnipercept::{FrameVision, OmniVision};
 use omnirender::CameraModel;
 use omnivision::ColourThresholds;
-use perception::Vision;
+use perception::{Referee, Vision};
+use refbox::WorldstateSink;
 use selfloc::LocalizerConfig;
 
 /// The loop settings of a configuration.
@@ -106,12 +110,14 @@ pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
     Ok((robot, devices))
 }
 
-/// A Scout on `c.robot.port` (its link in its own thread), with blind vision.
+/// A Scout on `c.robot.port` (its link in its own thread), with vision over
+/// `c.robot.camera` (blind without one) and the referee box of `c.robot.refbox`
+/// (its worldstate sink returned alongside).
 ///
 /// # Errors
 /// A bad Scout setting, or the thread cannot start. The port itself is opened
 /// on first use, so a robot that is switched on later is picked up.
-pub fn scout(c: &Config) -> Result<(Devices, Arc<dyn Clock>)> {
+pub fn scout(c: &Config) -> Result<(Devices, Arc<dyn Clock>, Option<WorldstateSink>)> {
     let clock: Arc<dyn Clock> = Arc::new(MonotonicClock::new());
     let link = ScoutLink::serial(
         c.robot.port.clone(),
@@ -126,12 +132,40 @@ pub fn scout(c: &Config) -> Result<(Devices, Arc<dyn Clock>)> {
         Duration::from_millis(c.robot.watchdog_ms),
     )
     .context("starting the base thread")?;
+    let vision: Box<dyn Vision> = match &c.robot.camera {
+        Some(spec) => camera::omni_vision(c, &CameraSpec::parse(spec)?, Arc::clone(&clock))?,
+        None => Box::new(Blind::new(Arc::clone(&clock), c.robot.scout_frame_rate_hz)),
+    };
+    let (referee, sink) = match &c.robot.refbox {
+        Some(rb) => {
+            let (referee, sink) = refbox::connect(rb.clone()).context("referee box")?;
+            (Some(Box::new(referee) as Box<dyn Referee>), Some(sink))
+        }
+        None => (None, None),
+    };
     let devices = Devices {
         base: Box::new(base),
-        vision: Box::new(Blind::new(Arc::clone(&clock), c.robot.scout_frame_rate_hz)),
+        vision,
         kicker: None,
-        referee: None,
+        referee,
         clock: Arc::clone(&clock),
     };
-    Ok((devices, clock))
+    Ok((devices, clock, sink))
+}
+
+/// The team blackboard of a run: `board` itself, or — with a referee box —
+/// `board` also feeding the RefBox's worldstate (entries stamped on `clock`).
+#[must_use]
+pub fn team_board<B: Blackboard + 'static>(
+    c: &Config,
+    board: B,
+    clock: Arc<dyn Clock>,
+    sink: Option<WorldstateSink>,
+) -> Box<dyn Blackboard> {
+    match (sink, &c.robot.refbox) {
+        (Some(sink), Some(rb)) => {
+            Box::new(RefboxBoard::new(board, sink, rb.team_name.clone(), clock))
+        }
+        _ => Box::new(board),
+    }
 }

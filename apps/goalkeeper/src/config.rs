@@ -116,8 +116,17 @@ pub struct RobotConfig {
     pub max_time_s: Option<f64>,
     /// Record every cycle to this file.
     pub record: Option<PathBuf>,
-    /// Frame rate of the camera on the real robot (no vision yet: see docs/robot.md), Hz.
+    /// Frame rate of the blind stand-in vision when no camera is given, Hz.
     pub scout_frame_rate_hz: f64,
+    /// The omni camera on the real robot: `v4l:/dev/video0` (a V4L2 device;
+    /// needs the `v4l2` build feature) or `frames:DIR` (a recorded or rendered
+    /// set played at its pace); none: blind (no ball, no fix).
+    pub camera: Option<String>,
+    /// Calibration of a `v4l:` camera (TOML, as a set's `calibration.toml`);
+    /// a `frames:` set brings its own.
+    pub camera_calibration: Option<PathBuf>,
+    /// The referee box; none: play starts at once.
+    pub refbox: Option<refbox::RefboxConfig>,
     /// The simulated robot's vision.
     pub sim_vision: SimVisionKind,
     /// The simulated robot.
@@ -142,6 +151,9 @@ impl Default for RobotConfig {
             max_time_s: None,
             record: None,
             scout_frame_rate_hz: 30.0,
+            camera: None,
+            camera_calibration: None,
+            refbox: None,
             sim_vision: SimVisionKind::Measured,
             sim: SimRobotConfig::default(),
             shots: ShotsConfig {
@@ -150,6 +162,29 @@ impl Default for RobotConfig {
                 ..ShotsConfig::default()
             },
             scout: ScoutConfig::default(),
+        }
+    }
+}
+
+/// Which camera the real robot uses.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CameraSpec {
+    /// A V4L2 device.
+    V4l2(PathBuf),
+    /// A set of frames played at its pace.
+    Frames(PathBuf),
+}
+
+impl CameraSpec {
+    /// Parses `v4l:PATH` or `frames:DIR`.
+    ///
+    /// # Errors
+    /// Any other text.
+    pub fn parse(s: &str) -> Result<Self, ConfigError> {
+        match s.split_once(':') {
+            Some(("v4l", p)) if !p.is_empty() => Ok(Self::V4l2(p.into())),
+            Some(("frames", p)) if !p.is_empty() => Ok(Self::Frames(p.into())),
+            _ => Err(invalid("camera", s, "must be v4l:DEVICE or frames:DIR")),
         }
     }
 }
@@ -302,6 +337,20 @@ impl Config {
     /// [`ConfigError::Invalid`] naming the first bad value.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let r = &self.robot;
+        if let Some(c) = &r.camera {
+            CameraSpec::parse(c)?;
+            if r.backend == BackendKind::Sim {
+                return Err(invalid(
+                    "camera",
+                    c,
+                    "the simulated robot has its own camera (sim_vision = \"rendered\"); use --backend scout",
+                ));
+            }
+        }
+        if let Some(rb) = &r.refbox {
+            rb.validate()
+                .map_err(|e| invalid("refbox", &rb.address, e))?;
+        }
         if !(20..=5000).contains(&r.watchdog_ms) {
             return Err(invalid(
                 "watchdog_ms",

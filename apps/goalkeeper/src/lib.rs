@@ -5,7 +5,9 @@
 //! - [`run`]: the loop — one cycle per frame, commands applied in the same
 //!   cycle, the motor watchdog, degraded operation on sensor failures;
 //! - [`watchdog`], [`scout_base`] (the Scout's link in its own thread),
-//!   [`blind`] (frames without vision for the real robot, for now);
+//!   [`blind`] (frames without vision, for a robot without a camera),
+//!   [`camera`] (the real robot's omni camera: V4L2 or a set of frames),
+//!   [`refbox_board`] (the blackboard feeding the referee box's worldstate);
 //! - [`record`]: recording and bit-exact replay;
 //! - [`backend`]: building the devices of the simulated robot or a Scout.
 //!
@@ -13,9 +15,11 @@
 
 pub mod backend;
 pub mod blind;
+pub mod camera;
 pub mod config;
 pub mod cycle;
 pub mod record;
+pub mod refbox_board;
 pub mod run;
 pub mod scout_base;
 pub mod watchdog;

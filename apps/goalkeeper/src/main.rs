@@ -34,6 +34,12 @@ struct Cli {
     /// Serial device of the Scout.
     #[arg(long)]
     port: Option<String>,
+    /// The omni camera of a real robot: `v4l:/dev/video0` or `frames:DIR`.
+    #[arg(long, value_name = "SPEC")]
+    camera: Option<String>,
+    /// The referee box's base-station server, `HOST:PORT`.
+    #[arg(long, value_name = "HOST:PORT")]
+    refbox: Option<String>,
     /// Play only the first N shots (simulated backend).
     #[arg(long)]
     shots: Option<usize>,
@@ -89,6 +95,12 @@ fn config(cli: &Cli) -> Result<Config> {
     }
     if let Some(p) = &cli.port {
         sets.push(format!("port={p:?}"));
+    }
+    if let Some(c) = &cli.camera {
+        sets.push(format!("camera={c:?}"));
+    }
+    if let Some(r) = &cli.refbox {
+        sets.push(format!("refbox.address={r:?}"));
     }
     if let Some(n) = cli.shots {
         sets.push(format!("shots.limit={n}"));
@@ -172,16 +184,17 @@ fn keep_goal(cli: &Cli) -> Result<()> {
             finish_recorder(recorder)?;
         }
         BackendKind::Scout => {
-            let (mut devices, _clock) = backend::scout(&config)?;
+            let (mut devices, clock, sink) = backend::scout(&config)?;
             let mut core = backend::core(&config, config.robot.scout.track_width_m)?;
             let mut recorder = open_recorder(&config, &core)?;
             info!(port = %config.robot.port, "driving a Scout");
+            let mut board = backend::team_board(&config, board, clock, sink);
             let stats = run::run(
                 &mut devices,
                 &mut core,
                 &loop_config,
                 recorder.as_mut(),
-                &mut board,
+                board.as_mut(),
                 &stop,
                 &mut |_| {},
             )?;

@@ -144,8 +144,9 @@ fn run_inner(
     let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
     let mut mode = INITIAL_VISION_MODE;
     let mut restart = false;
-    // The referee stopped play: the keeper holds still until START.
-    let mut held = false;
+    // Play is stopped (by a referee box, also before its first START): the
+    // keeper holds still from the cycle the event arrives in.
+    let mut held = dev.referee.as_ref().is_some_and(|r| r.awaits_start());
     let mut last_sequence: Option<u64> = None;
     let mut teammates = Vec::new();
     let mut health = SensorHealth::default();

@@ -52,7 +52,7 @@ fn spawn_loop(
     let c = c.clone();
     let stop = Arc::clone(stop);
     std::thread::spawn(move || {
-        let (mut dev, _clock) = backend::scout(&c).unwrap();
+        let (mut dev, _clock, _sink) = backend::scout(&c).unwrap();
         let mut core = backend::core(&c, c.robot.scout.track_width_m).unwrap();
         let mut rec = record.map(|p| Recorder::create(&p, &core).unwrap());
         let mut board = InProcess::alone(1);

@@ -15,7 +15,11 @@ fn grid() -> PathBuf {
 /// `missing` names a frame file that is not copied.
 fn small_set(times: &[f64], missing: Option<usize>) -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(grid().join("calibration.toml"), dir.path().join("calibration.toml")).unwrap();
+    std::fs::copy(
+        grid().join("calibration.toml"),
+        dir.path().join("calibration.toml"),
+    )
+    .unwrap();
     let mut manifest = String::from("frame,time_s,file\n");
     for (i, t) in times.iter().enumerate() {
         let file = format!("frame_{i:05}.png");
@@ -41,12 +45,21 @@ fn frames_come_at_the_recorded_pace_stamped_with_their_recorded_times() {
     let frames: Vec<_> = (0..3)
         .map(|_| cam.next_frame(Duration::from_secs(1)).unwrap())
         .collect();
-    assert!(t0.elapsed() >= Duration::from_millis(100), "{:?}", t0.elapsed());
+    assert!(
+        t0.elapsed() >= Duration::from_millis(100),
+        "{:?}",
+        t0.elapsed()
+    );
     let seq: Vec<u64> = frames.iter().map(|f| f.sequence).collect();
     assert_eq!(seq, vec![1, 2, 3]);
-    let dt = frames[2].captured_at.saturating_since(frames[0].captured_at);
+    let dt = frames[2]
+        .captured_at
+        .saturating_since(frames[0].captured_at);
     assert_eq!(dt, Duration::from_millis(100));
-    assert_eq!((frames[0].image.width(), frames[0].image.height()), (640, 480));
+    assert_eq!(
+        (frames[0].image.width(), frames[0].image.height()),
+        (640, 480)
+    );
     // The set has ended: a timeout, not a frame.
     assert!(matches!(
         cam.next_frame(Duration::from_millis(10)),
@@ -77,7 +90,10 @@ fn a_frame_that_cannot_be_read_is_a_named_error_and_play_goes_on() {
     let set = small_set(&[0.0, 0.01, 0.02], Some(1));
     let mut cam = camera(set.path(), Ending::Stop);
     assert!(cam.next_frame(Duration::from_secs(1)).is_ok());
-    let e = cam.next_frame(Duration::from_secs(1)).unwrap_err().to_string();
+    let e = cam
+        .next_frame(Duration::from_secs(1))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("frame_00001.png"), "{e}");
     assert_eq!(cam.next_frame(Duration::from_secs(1)).unwrap().sequence, 3);
 }

@@ -43,4 +43,11 @@ pub trait Vision: Send {
 pub trait Referee: Send {
     /// The next pending event, if any (never blocks).
     fn poll(&mut self) -> Option<GameEvent>;
+
+    /// Whether play starts only on this referee's [`GameEvent::Start`] (a
+    /// referee box: the keeper holds still until then). A simulated game,
+    /// which never says START, keeps the default `false`.
+    fn awaits_start(&self) -> bool {
+        false
+    }
 }

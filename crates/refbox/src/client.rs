@@ -86,9 +86,11 @@ impl RefboxConfig {
                 why: why.into(),
             })
         };
-        if self.address.rsplit_once(':').is_none_or(|(h, p)| {
-            h.is_empty() || p.parse::<u16>().is_err()
-        }) {
+        if self
+            .address
+            .rsplit_once(':')
+            .is_none_or(|(h, p)| h.is_empty() || p.parse::<u16>().is_err())
+        {
             return bad("address", "must be HOST:PORT");
         }
         if !(10..=10_000).contains(&self.worldstate_period_ms) {
@@ -183,6 +185,10 @@ impl RefboxReferee {
 impl Referee for RefboxReferee {
     fn poll(&mut self) -> Option<GameEvent> {
         self.events.try_recv().ok()
+    }
+
+    fn awaits_start(&self) -> bool {
+        true
     }
 }
 

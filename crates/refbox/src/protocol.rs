@@ -348,7 +348,11 @@ mod tests {
     fn every_documented_character_is_a_command_and_case_picks_the_team() {
         let commands = b"sSNLhezZWUu1234KFGTCPADORYBkfgtcpadoryb";
         for &b in commands {
-            assert!(Command::from_byte(b, TeamColour::Cyan).is_some(), "{}", b as char);
+            assert!(
+                Command::from_byte(b, TeamColour::Cyan).is_some(),
+                "{}",
+                b as char
+            );
         }
         let f = |b, our| Command::from_byte(b, our);
         let free_kick = |ours| Command::Team {

@@ -176,10 +176,12 @@ fn newer_json_commands_are_understood() {
     };
     let (mut referee, _sink) = connect(cfg).unwrap();
     let (mut s, _) = l.accept().unwrap();
-    s.write_all(b"{\"command\":\"WELCOME\",\"targetTeam\":\"\"}\0").unwrap();
+    s.write_all(b"{\"command\":\"WELCOME\",\"targetTeam\":\"\"}\0")
+        .unwrap();
     s.write_all(b"{\"command\":\"PENALTY\",\"targetTeam\":\"224.16.32.44\"}\0")
         .unwrap();
-    s.write_all(b"{\"command\":\"START\",\"targetTeam\":\"\"}\0").unwrap();
+    s.write_all(b"{\"command\":\"START\",\"targetTeam\":\"\"}\0")
+        .unwrap();
     assert_eq!(
         events(&mut referee, 2),
         vec![

@@ -271,8 +271,14 @@ fn capture_loop(
                 // control loop's hands (frames are shared, never copied).
                 let mut rgb = RgbImage::new(format.width, format.height);
                 converted = Some(
-                    to_rgb(format.format, raw.data, format.width, format.height, &mut rgb)
-                        .map(|()| (stamp, rgb)),
+                    to_rgb(
+                        format.format,
+                        raw.data,
+                        format.width,
+                        format.height,
+                        &mut rgb,
+                    )
+                    .map(|()| (stamp, rgb)),
                 );
             });
             match (result, converted) {

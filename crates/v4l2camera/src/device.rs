@@ -12,7 +12,6 @@ use v4l::video::Capture;
 use v4l::{Device as V4lDevice, Format, FourCC};
 
 use crate::capture::{Device, DeviceError, RawFrame, StreamFormat};
-use crate::convert::PixelFormat;
 
 /// Buffers the driver fills in turn: enough to never wait on us, few enough
 /// that the newest frame is at most this many frames old.
@@ -47,7 +46,8 @@ impl V4l2Device {
 }
 
 fn fourcc_text(f: FourCC) -> String {
-    f.str().map_or_else(|_| format!("{:?}", f.repr), str::to_owned)
+    f.str()
+        .map_or_else(|_| format!("{:?}", f.repr), str::to_owned)
 }
 
 impl Device for V4l2Device {

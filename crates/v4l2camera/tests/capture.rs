@@ -1,8 +1,8 @@
 //! The capture thread over a scripted device: newest frame wins, driver
 //! timestamps, device gone and back.
 
-use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 
 use hardware::{Camera, CameraId, Clock, HardwareError, MonotonicClock};
@@ -79,8 +79,13 @@ impl Device for Scripted {
 
 fn spawn(d: Scripted) -> (CaptureCamera, Arc<dyn Clock>) {
     let clock: Arc<dyn Clock> = Arc::new(MonotonicClock::new());
-    let cam = CaptureCamera::spawn(d, CameraId::Omni, Arc::clone(&clock), Duration::from_millis(50))
-        .unwrap();
+    let cam = CaptureCamera::spawn(
+        d,
+        CameraId::Omni,
+        Arc::clone(&clock),
+        Duration::from_millis(50),
+    )
+    .unwrap();
     (cam, clock)
 }
 
@@ -91,7 +96,12 @@ fn a_slow_reader_gets_the_newest_frame_never_a_queue() {
     std::thread::sleep(Duration::from_millis(100));
     let next = cam.next_frame(Duration::from_secs(1)).unwrap();
     // ~20 frames were captured meanwhile; only the newest is handed over.
-    assert!(next.sequence >= first.sequence + 10, "{} then {}", first.sequence, next.sequence);
+    assert!(
+        next.sequence >= first.sequence + 10,
+        "{} then {}",
+        first.sequence,
+        next.sequence
+    );
     let after = cam.next_frame(Duration::from_secs(1)).unwrap();
     assert!(after.sequence > next.sequence);
     assert_eq!(after.image.dimensions(), (4, 2));

@@ -54,7 +54,11 @@ fn yuyv_errors_are_named_and_padding_is_ignored() {
 /// A 32x16 frame with a red left half and a blue right half, as JPEG.
 fn jpeg_sample() -> Vec<u8> {
     let img = RgbImage::from_fn(32, 16, |x, _| {
-        if x < 16 { Rgb([250, 10, 10]) } else { Rgb([10, 10, 250]) }
+        if x < 16 {
+            Rgb([250, 10, 10])
+        } else {
+            Rgb([10, 10, 250])
+        }
     });
     let mut bytes = Vec::new();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, 95)
@@ -67,11 +71,23 @@ fn jpeg_sample() -> Vec<u8> {
 fn mjpeg_frames_decode_and_bad_ones_are_named() {
     let bytes = jpeg_sample();
     let img = mjpeg_to_rgb(&bytes, 32, 16).unwrap();
-    assert!(close(*img.get_pixel(4, 8), [250, 10, 10], 12), "{:?}", img.get_pixel(4, 8));
-    assert!(close(*img.get_pixel(28, 8), [10, 10, 250], 12), "{:?}", img.get_pixel(28, 8));
+    assert!(
+        close(*img.get_pixel(4, 8), [250, 10, 10], 12),
+        "{:?}",
+        img.get_pixel(4, 8)
+    );
+    assert!(
+        close(*img.get_pixel(28, 8), [10, 10, 250], 12),
+        "{:?}",
+        img.get_pixel(28, 8)
+    );
     assert!(matches!(
         mjpeg_to_rgb(&bytes, 64, 48),
-        Err(ConvertError::WrongSize { got_w: 32, got_h: 16, .. })
+        Err(ConvertError::WrongSize {
+            got_w: 32,
+            got_h: 16,
+            ..
+        })
     ));
     assert!(matches!(
         mjpeg_to_rgb(&bytes[..bytes.len() / 3], 32, 16),

@@ -1,0 +1,88 @@
+//! The real robot's omni camera, from `robot.camera`: a V4L2 device or a set
+//! of frames, with the real vision (`omnipercept`) over it.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::{Context, Result, bail};
+use frameset::{Dataset, Ending, SetCamera};
+use hardware::{CameraId, Clock};
+use omnipercept::{FrameVision, OmniVision};
+use perception::Vision;
+use selfloc::LocalizerConfig;
+
+use crate::config::{CameraSpec, Config};
+
+/// Vision over the configured camera on `clock`.
+///
+/// # Errors
+/// A set or calibration that cannot be loaded, a camera that cannot start, or a
+/// `v4l:` camera in a build without the `v4l2` feature.
+pub fn omni_vision(
+    c: &Config,
+    spec: &CameraSpec,
+    clock: Arc<dyn Clock>,
+) -> Result<Box<dyn Vision>> {
+    match spec {
+        CameraSpec::Frames(dir) => {
+            let set =
+                Dataset::load(dir).with_context(|| format!("camera frames:{}", dir.display()))?;
+            let pipeline = FrameVision::new(
+                set.calibration.clone(),
+                c.keeper.field,
+                set.colours,
+                LocalizerConfig::default(),
+            )
+            .context("omni vision")?;
+            let camera = SetCamera::new(set, CameraId::Omni, clock, Ending::Loop)?;
+            Ok(Box::new(OmniVision::new(camera, pipeline)))
+        }
+        CameraSpec::V4l2(path) => v4l2(c, path, clock),
+    }
+}
+
+#[cfg(feature = "v4l2")]
+fn v4l2(c: &Config, path: &Path, clock: Arc<dyn Clock>) -> Result<Box<dyn Vision>> {
+    use std::time::Duration;
+
+    use omnivision::{Calibration, ColourThresholds};
+    use v4l2camera::{CaptureCamera, PixelFormat, StreamFormat, V4l2Device};
+    let Some(cal_path) = &c.robot.camera_calibration else {
+        bail!(
+            "camera v4l:{}: set camera_calibration to the camera's calibration.toml",
+            path.display()
+        );
+    };
+    let text = std::fs::read_to_string(cal_path)
+        .with_context(|| format!("camera_calibration {}", cal_path.display()))?;
+    let calibration = Calibration::from_toml_str(&text)
+        .with_context(|| format!("camera_calibration {}", cal_path.display()))?;
+    let want = StreamFormat {
+        format: PixelFormat::Yuyv,
+        width: calibration.width_px(),
+        height: calibration.height_px(),
+    };
+    let device = V4l2Device::new(
+        path.display().to_string(),
+        want,
+        Duration::from_millis(c.robot.frame_timeout_ms),
+    );
+    let camera = CaptureCamera::spawn(device, CameraId::Omni, clock, Duration::from_secs(1))
+        .context("starting the camera thread")?;
+    let pipeline = FrameVision::new(
+        calibration,
+        c.keeper.field,
+        ColourThresholds::default(),
+        LocalizerConfig::default(),
+    )
+    .context("omni vision")?;
+    Ok(Box::new(OmniVision::new(camera, pipeline)))
+}
+
+#[cfg(not(feature = "v4l2"))]
+fn v4l2(_: &Config, path: &Path, _: Arc<dyn Clock>) -> Result<Box<dyn Vision>> {
+    bail!(
+        "camera v4l:{}: this build has no V4L2 support; build with `cargo build --release -p goalkeeper --features v4l2` (needs libclang, see docs/robot.md)",
+        path.display()
+    )
+}

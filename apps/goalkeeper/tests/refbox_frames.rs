@@ -1,0 +1,139 @@
+//! The whole robot program on recorded frames: the Scout backend against the
+//! emulated robot, the omni camera playing the committed set rendered by
+//! `render-set` (testdata/grid), and a scripted referee box on 127.0.0.1.
+//! Still before START, moving after, still again within about one cycle of
+//! STOP; the worldstate messages arrive.
+
+use std::io::{Read, Write};
+use std::net::TcpListener;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use blackboard::InProcess;
+use goalkeeper::backend;
+use goalkeeper::config::Config;
+use goalkeeper::run;
+use kinematics::WheelSpeeds;
+use scout::codec::CommandType;
+use scout::emulator::{Emulator, EmulatorConfig, SimScout};
+
+const WAIT: Duration = Duration::from_secs(5);
+
+fn moving(s: &SimScout) -> bool {
+    s.commanded() != WheelSpeeds::ZERO
+}
+
+#[test]
+fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sent() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scout");
+    let emu = Emulator::start(EmulatorConfig::default(), &path).unwrap();
+    let refbox = TcpListener::bind("127.0.0.1:0").unwrap();
+    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/grid");
+    let sets = [
+        "backend=scout".to_string(),
+        format!("port={:?}", path.display().to_string()),
+        "scout.reply_timeout_ms=200".into(),
+        format!("camera={:?}", format!("frames:{}", set.display())),
+        format!(
+            "refbox.address={:?}",
+            refbox.local_addr().unwrap().to_string()
+        ),
+        "refbox.reconnect_period_ms=50".into(),
+    ];
+    let c = Config::load(None, &sets).unwrap();
+    let stop = Arc::new(AtomicBool::new(false));
+    let handle = {
+        let (c, stop) = (c.clone(), Arc::clone(&stop));
+        std::thread::spawn(move || {
+            let (mut dev, clock, sink) = backend::scout(&c).unwrap();
+            let mut core = backend::core(&c, c.robot.scout.track_width_m).unwrap();
+            let mut board = backend::team_board(&c, InProcess::alone(1), clock, sink);
+            run::run(
+                &mut dev,
+                &mut core,
+                &backend::loop_config(&c),
+                None,
+                board.as_mut(),
+                &stop,
+                &mut |_| {},
+            )
+            .unwrap()
+        })
+    };
+    let (mut to_keeper, _) = refbox.accept().unwrap();
+    let messages = Arc::new(Mutex::new(Vec::<serde_json::Value>::new()));
+    {
+        let mut from_keeper = to_keeper.try_clone().unwrap();
+        let messages = Arc::clone(&messages);
+        std::thread::spawn(move || {
+            let mut buf = Vec::new();
+            let mut chunk = [0_u8; 4096];
+            while let Ok(n) = from_keeper.read(&mut chunk) {
+                if n == 0 {
+                    break;
+                }
+                buf.extend_from_slice(&chunk[..n]);
+                while let Some(i) = buf.iter().position(|&b| b == 0) {
+                    let m: Vec<u8> = buf.drain(..=i).collect();
+                    if let Ok(v) = serde_json::from_slice(&m[..m.len() - 1]) {
+                        messages.lock().unwrap().push(v);
+                    }
+                }
+            }
+        });
+    }
+    to_keeper.write_all(b"W1").unwrap();
+
+    // Before START: the loop runs (motion commands reach the robot) and every
+    // one of them is zero.
+    assert!(
+        emu.wait_until(WAIT, |s| s.received(CommandType::Vm) >= 10),
+        "no commands"
+    );
+    let until = Instant::now() + Duration::from_millis(800);
+    while Instant::now() < until {
+        assert!(!emu.with_robot(|s| moving(s)), "moved before START");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+
+    // START: the keeper, at the odometry origin (the field centre), drives
+    // towards its goal.
+    to_keeper.write_all(b"s").unwrap();
+    assert!(emu.wait_until(WAIT, moving), "did not move after START");
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(emu.with_robot(|s| moving(s)), "stopped by itself");
+
+    // STOP: wheels at zero within about one cycle (a frame is 40 ms; the
+    // RefBox thread reads every 20 ms; the serial link adds its round trip).
+    to_keeper.write_all(b"S").unwrap();
+    let sent = Instant::now();
+    assert!(emu.wait_until(WAIT, |s| !moving(s)), "did not stop");
+    let stopped_after = sent.elapsed();
+    eprintln!("STOP to zero wheel speed: {stopped_after:?}");
+    assert!(
+        stopped_after < Duration::from_millis(300),
+        "{stopped_after:?}"
+    );
+    let until = Instant::now() + Duration::from_millis(500);
+    while Instant::now() < until {
+        assert!(!emu.with_robot(|s| moving(s)), "moved after STOP");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+
+    stop.store(true, Ordering::Relaxed);
+    let stats = handle.join().unwrap();
+    assert!(stats.cycles > 40, "{stats:?}");
+    let got = messages.lock().unwrap().clone();
+    // About 2.5 s connected at 10 Hz.
+    assert!(got.len() >= 15, "{} worldstates", got.len());
+    for m in &got {
+        assert_eq!(m["type"], "worldstate", "{m}");
+        assert_eq!(m["teamName"], "SocRob", "{m}");
+    }
+    let last = got.last().unwrap();
+    assert_eq!(last["robots"][0]["id"], 1, "{last}");
+    assert!(last["robots"][0]["pose"][0].is_number(), "{last}");
+}
