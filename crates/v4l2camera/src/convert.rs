@@ -94,7 +94,7 @@ pub fn yuyv_to_rgb(
     height: u32,
     out: &mut RgbImage,
 ) -> Result<(), ConvertError> {
-    if width % 2 != 0 {
+    if !width.is_multiple_of(2) {
         return Err(ConvertError::OddWidth(width));
     }
     let needed = width as usize * height as usize * 2;
