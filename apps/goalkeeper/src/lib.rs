@@ -7,6 +7,7 @@
 //! - [`watchdog`], [`scout_base`] (the Scout's link in its own thread),
 //!   [`blind`] (frames without vision for the real robot, for now);
 //! - [`record`]: recording and bit-exact replay;
+//! - [`telemetry`]: per-cycle frames for a viewer, live or from a recording;
 //! - [`backend`]: building the devices of the simulated robot or a Scout.
 //!
 //! Architecture, formats and measured numbers: `docs/robot.md`.
@@ -18,4 +19,5 @@ pub mod cycle;
 pub mod record;
 pub mod run;
 pub mod scout_base;
+pub mod telemetry;
 pub mod watchdog;

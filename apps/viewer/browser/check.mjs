@@ -1,0 +1,137 @@
+// Drives the system Chromium against the viewer page (run by tests/browser.rs).
+// Usage: node check.mjs CONFIG.json. Talks only to the 127.0.0.1 URLs in CONFIG.
+// Exit status 0 when every check passed; prints one line per check.
+import { readFileSync } from "node:fs";
+import { chromium } from "playwright-core";
+
+const cfg = JSON.parse(readFileSync(process.argv[2], "utf8"));
+const expected = cfg.expected; // per cycle: { keeper: [x, y, heading] | null, ball: [x, y] | null, behaviour }
+let passed = 0, failed = 0;
+const check = (name, ok, detail = "") => {
+  if (ok) passed++; else failed++;
+  console.log(`${ok ? "ok  " : "FAIL"} ${name}${detail ? ": " + detail : ""}`);
+  return ok;
+};
+
+for (const u of [cfg.url, cfg.bad_url]) {
+  if (!/^http:\/\/127\.0\.0\.1:\d+\/$/.test(u)) throw new Error(`refusing a non-local URL ${u}`);
+}
+
+// A fresh profile directory (playwright passes it as --user-data-dir).
+const browser = await chromium.launchPersistentContext(cfg.profile_dir, {
+  executablePath: cfg.chromium,
+  headless: true,
+  args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+  viewport: { width: 1400, height: 820 },
+  timeout: 60000,
+});
+try {
+  const page = await browser.newPage();
+  page.on("pageerror", (e) => check("no script error on the page", false, String(e)));
+  await page.goto(cfg.url);
+  await page.waitForSelector("body[data-loaded=true]", { timeout: 60000 });
+
+  // What the page draws, read in one go so cycle and drawing belong together.
+  const read = () => page.evaluate(() => {
+    const $ = (id) => document.getElementById(id);
+    const visible = (el) => el.getAttribute("visibility") === "visible";
+    const m = /translate\(([^ ]+) ([^)]+)\) rotate\(([^)]+)\)/.exec($("keeper").getAttribute("transform") || "");
+    return {
+      cycle: Number($("field").getAttribute("data-cycle")),
+      cycleText: $("cycle").textContent,
+      keeper: visible($("keeper")) && m ? [Number(m[1]), Number(m[2]), Number(m[3]) * Math.PI / 180] : null,
+      ball: visible($("ball")) ? [Number($("ball").getAttribute("cx")), Number($("ball").getAttribute("cy"))] : null,
+      behaviour: $("behaviour").textContent,
+    };
+  });
+  const near = (a, b, tol) => Math.abs(a - b) <= tol;
+  const angleNear = (a, b) => near(Math.atan2(Math.sin(a - b), Math.cos(a - b)), 0, 1e-9);
+  const matches = (s) => {
+    const e = expected[s.cycle];
+    if (!e) return `cycle ${s.cycle} is not in the recording`;
+    if (String(s.cycle) !== s.cycleText) return `cycle label ${s.cycleText} ≠ drawn cycle ${s.cycle}`;
+    if ((e.keeper === null) !== (s.keeper === null)) return `keeper shown ${s.keeper !== null}, expected ${e.keeper !== null}`;
+    if (e.keeper && !(near(s.keeper[0], e.keeper[0], 1e-9) && near(s.keeper[1], e.keeper[1], 1e-9) && angleNear(s.keeper[2], e.keeper[2])))
+      return `keeper drawn at ${s.keeper}, recorded ${e.keeper}`;
+    if ((e.ball === null) !== (s.ball === null)) return `ball shown ${s.ball !== null}, expected ${e.ball !== null}`;
+    if (e.ball && !(near(s.ball[0], e.ball[0], 1e-9) && near(s.ball[1], e.ball[1], 1e-9)))
+      return `ball drawn at ${s.ball}, recorded ${e.ball}`;
+    if (s.behaviour !== e.behaviour) return `behaviour label ${s.behaviour}, recorded ${e.behaviour}`;
+    return "";
+  };
+
+  let s = await read();
+  check("first cycle shown after loading", s.cycle === 0 && matches(s) === "", matches(s));
+
+  // Stepping: one cycle per click, each drawn as recorded.
+  let bad = "";
+  for (let i = 1; i <= cfg.steps; i++) {
+    await page.click("#step");
+    s = await read();
+    if (s.cycle !== i) { bad = `after ${i} steps the page shows cycle ${s.cycle}`; break; }
+    const why = matches(s);
+    if (why) { bad = why; break; }
+  }
+  check(`${cfg.steps} steps forward, each cycle as recorded`, bad === "", bad);
+  await page.click("#step-back");
+  s = await read();
+  check("a step back", s.cycle === cfg.steps - 1 && matches(s) === "", `cycle ${s.cycle} ${matches(s)}`);
+
+  // Scrubbing the timeline.
+  const scrub = (i) => page.evaluate((i) => {
+    const t = document.getElementById("timeline");
+    t.value = String(i);
+    t.dispatchEvent(new Event("input", { bubbles: true }));
+  }, i);
+  bad = "";
+  for (const i of cfg.scrub_to) {
+    await scrub(i);
+    s = await read();
+    if (s.cycle !== i) { bad = `scrubbed to ${i}, page shows ${s.cycle}`; break; }
+    const why = matches(s);
+    if (why) { bad = `at ${i}: ${why}`; break; }
+  }
+  check(`timeline scrubbed to ${cfg.scrub_to.length} places`, bad === "", bad);
+
+  // Playing: the drawn cycle advances and each sampled one is drawn as recorded.
+  await scrub(0);
+  await page.selectOption("#speed", "4");
+  await page.click("#play");
+  const seen = [];
+  bad = "";
+  for (let k = 0; k < 20; k++) {
+    await page.waitForTimeout(100);
+    s = await read();
+    seen.push(s.cycle);
+    const why = matches(s);
+    if (why) { bad = why; break; }
+  }
+  const rising = seen.every((c, i) => i === 0 || c >= seen[i - 1]);
+  const distinct = new Set(seen).size;
+  check("playing advances the cycles, each drawn as recorded", bad === "" && rising && distinct >= 5,
+        `${bad} sampled ${seen.join(",")}`);
+  await page.click("#play"); // pause
+  const a = (await read()).cycle;
+  await page.waitForTimeout(400);
+  const b = (await read()).cycle;
+  check("pause stops the playhead", a === b, `${a} then ${b}`);
+
+  // A picture of an interesting cycle.
+  await scrub(cfg.screenshot_cycle);
+  s = await read();
+  check("screenshot cycle drawn as recorded", s.cycle === cfg.screenshot_cycle && matches(s) === "", matches(s));
+  await page.screenshot({ path: cfg.screenshot, fullPage: true });
+
+  // A bad recording gives a readable error on the page.
+  await page.goto(cfg.bad_url);
+  await page.waitForSelector("#error:not([hidden])", { timeout: 30000 });
+  const text = await page.textContent("#error");
+  check("a bad recording shows a readable error", text.includes(cfg.bad_message), JSON.stringify(text));
+} catch (e) {
+  check("browser run", false, String(e && e.stack || e));
+} finally {
+  await browser.close();
+}
+console.log(`browser: ${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);

@@ -1,0 +1,13 @@
+//! The game interface in the browser (the report's outside-computer game
+//! interface, fed there by the Relay agent).
+//!
+//! - [`source`]: where frames come from — a recording read whole, or live
+//!   telemetry datagrams from one or more robots;
+//! - [`server`]: the page and its websocket, on plain threads;
+//! - the page itself (`src/page/`: HTML, SVG, JS, no build step) is embedded
+//!   with `include_str!`.
+//!
+//! Use on a real field and the wire protocol: `docs/viewer.md`.
+
+pub mod server;
+pub mod source;

@@ -1,0 +1,183 @@
+//! The viewer in a real browser: headless Chromium (Debian's `chromium`)
+//! driven by `playwright-core` (pinned in `browser/package-lock.json`, launched
+//! with the system binary, never a browser download).
+//!
+//! A short simulated game is recorded here; the page must draw each cycle's
+//! keeper and ball where the recording has them and name its behaviour, while
+//! stepping, scrubbing and playing; a bad file must give a readable error.
+//!
+//! Without Chromium, node or `npm ci` having been run, this prints a loud SKIPPED
+//! banner and passes — unless `VIEWER_BROWSER_TEST=required` (set by `.ci/run`),
+//! when it fails. Screenshot: `viewer.png` in cargo's test temporary directory, or the path in
+//! `VIEWER_SCREENSHOT` (the README's is `docs/viewer.png`).
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::AtomicBool;
+
+use blackboard::InProcess;
+use goalkeeper::config::Config;
+use goalkeeper::record::{Recorder, Recording};
+use goalkeeper::{backend, run};
+use serde_json::json;
+use simrobot::Script;
+
+/// Kills the viewer when the test ends, however it ends.
+struct Viewer(Child);
+impl Drop for Viewer {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn start_viewer(recording: &Path) -> (Viewer, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_viewer"))
+        .arg(recording)
+        .args(["--addr", "127.0.0.1:0"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("viewer starts");
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().expect("stdout"))
+        .read_line(&mut line)
+        .expect("viewer prints its address");
+    let url = line
+        .split_whitespace()
+        .find(|w| w.starts_with("http://127.0.0.1:"))
+        .unwrap_or_else(|| panic!("no local URL in {line:?}"))
+        .to_owned();
+    (Viewer(child), url)
+}
+
+fn record_game(path: &Path) {
+    let sets: Vec<String> = ["shots.limit=12", "keeper.preset=\"ours\""]
+        .iter()
+        .map(|s| (*s).to_owned())
+        .collect();
+    let config = Config::load(None, &sets).expect("config");
+    let shots = config.robot.shots.shots().expect("shots");
+    let (_robot, mut devices) = backend::simulated(&config, Script::Shots(shots)).expect("robot");
+    let mut core = backend::core(&config, config.robot.sim.dynamics.drive.track_width_m).expect("core");
+    let mut rec = Recorder::create(path, &core).expect("recorder");
+    let stop = AtomicBool::new(false);
+    run::run(
+        &mut devices,
+        &mut core,
+        &backend::loop_config(&config),
+        Some(&mut rec),
+        &mut InProcess::alone(1),
+        &stop,
+        &mut |_| {},
+    )
+    .expect("game runs");
+    rec.finish().expect("recording written");
+}
+
+/// Each cycle as the recording has it, read straight from the records (not
+/// through the telemetry code the page is fed by).
+fn expected(rec: &Recording) -> Vec<serde_json::Value> {
+    let mut pose = None;
+    rec.cycles
+        .iter()
+        .map(|c| {
+            if let Some(o) = c.sensed.odometry {
+                pose = Some(o.pose);
+            }
+            let b = c.output.trace.ball;
+            json!({
+                "keeper": pose.map(|p| [p.position.x, p.position.y, p.heading()]),
+                "ball": (b.status != behaviour::TrackStatus::Lost).then_some([b.position.x, b.position.y]),
+                "behaviour": c.output.trace.behaviour.name(),
+            })
+        })
+        .collect()
+}
+
+fn main() {
+    let required = std::env::var("VIEWER_BROWSER_TEST").is_ok_and(|v| v == "required");
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let chromium = std::env::var("VIEWER_CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into());
+    let client = here.join("browser/node_modules/playwright-core");
+    let node_ok = Command::new("node")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let missing: Vec<String> = [
+        (!Path::new(&chromium).exists()).then(|| format!("{chromium} (apt-get install chromium)")),
+        (!node_ok).then(|| "node (apt-get install nodejs npm)".to_owned()),
+        (!client.exists()).then(|| format!("{} (npm ci in apps/viewer/browser)", client.display())),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if !missing.is_empty() {
+        let banner = "!".repeat(78);
+        println!("{banner}\n!! BROWSER TEST SKIPPED: missing {}", missing.join(", "));
+        println!("!! `bash .ci/run` installs them; VIEWER_BROWSER_TEST=required makes this a failure.\n{banner}");
+        if required {
+            println!("browser: 0 passed, 1 failed");
+            std::process::exit(1);
+        }
+        println!("browser: 0 passed, 0 failed, 1 skipped");
+        return;
+    }
+
+    let dir = tempfile::tempdir().expect("tempdir");
+    let good = dir.path().join("game.gkrec");
+    record_game(&good);
+    let rec = Recording::read(&good).expect("recording reads back");
+    let expected = expected(&rec);
+    let n = expected.len();
+    let behaviours: std::collections::BTreeSet<&str> =
+        expected.iter().filter_map(|e| e["behaviour"].as_str()).collect();
+    assert!(n > 150, "the game is long enough to play ({n} cycles)");
+    assert!(behaviours.len() >= 2, "the game shows more than one behaviour: {behaviours:?}");
+    // The picture: a cycle with the ball moving and the keeper intercepting, if any.
+    let screenshot_cycle = rec
+        .cycles
+        .iter()
+        .position(|c| {
+            c.output.trace.behaviour == behaviour::Behaviour::InterceptBall
+                && c.output.trace.ball.velocity.is_some()
+        })
+        .map_or(n / 2, |i| (i + 8).min(n - 1));
+    let bad = dir.path().join("bad.gkrec");
+    std::fs::write(&bad, b"GKREC but not really a recording").expect("bad file");
+
+    let (_good_viewer, url) = start_viewer(&good);
+    let (_bad_viewer, bad_url) = start_viewer(&bad);
+    let shot: PathBuf = std::env::var_os("VIEWER_SCREENSHOT").map_or_else(
+        || {
+Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer.png")
+        },
+        PathBuf::from,
+    );
+    let cfg = dir.path().join("check.json");
+    std::fs::write(
+        &cfg,
+        serde_json::to_vec(&json!({
+            "url": url,
+            "bad_url": bad_url,
+            "bad_message": "not a goalkeeper recording",
+            "chromium": chromium,
+            "profile_dir": dir.path().join("profile"),
+            "expected": expected,
+            "steps": 30,
+            "scrub_to": [n - 1, n / 3, 2 * n / 3, 5],
+            "screenshot_cycle": screenshot_cycle,
+            "screenshot": shot,
+        }))
+        .expect("json"),
+    )
+    .expect("config written");
+    let status = Command::new("node")
+        .arg(here.join("browser/check.mjs"))
+        .arg(&cfg)
+        .current_dir(here.join("browser"))
+        .status()
+        .expect("node runs");
+    println!("screenshot: {}", shot.display());
+    assert!(status.success(), "the browser checks failed (see above)");
+}
