@@ -116,6 +116,8 @@ pub struct RobotConfig {
     pub max_time_s: Option<f64>,
     /// Record every cycle to this file.
     pub record: Option<PathBuf>,
+    /// Send each cycle's telemetry to a viewer at this UDP address (`viewer --live`).
+    pub view: Option<std::net::SocketAddr>,
     /// Frame rate of the camera on the real robot (no vision yet: see docs/robot.md), Hz.
     pub scout_frame_rate_hz: f64,
     /// The simulated robot's vision.
@@ -141,6 +143,7 @@ impl Default for RobotConfig {
             max_cycles: None,
             max_time_s: None,
             record: None,
+            view: None,
             scout_frame_rate_hz: 30.0,
             sim_vision: SimVisionKind::Measured,
             sim: SimRobotConfig::default(),

@@ -8,6 +8,7 @@
 //!   [`blind`] (frames without vision for the real robot, for now);
 //! - [`record`]: recording and bit-exact replay;
 //! - [`telemetry`]: per-cycle frames for a viewer, live or from a recording;
+//!   [`view`]: sending them live without slowing the loop;
 //! - [`backend`]: building the devices of the simulated robot or a Scout.
 //!
 //! Architecture, formats and measured numbers: `docs/robot.md`.
@@ -20,4 +21,5 @@ pub mod record;
 pub mod run;
 pub mod scout_base;
 pub mod telemetry;
+pub mod view;
 pub mod watchdog;

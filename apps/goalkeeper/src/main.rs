@@ -12,8 +12,11 @@ use goalkeeper::backend;
 use goalkeeper::config::{BackendKind, Config};
 use goalkeeper::record::{Recorder, Recording, replay};
 use goalkeeper::run::{self, LoopEvent, RunStats, median_ns};
+use goalkeeper::telemetry::Scene;
+use goalkeeper::view::Publisher;
 use perception::GameEvent;
 use simrobot::{Pace, Script, SimRobot};
+use telemetry::Score;
 use tracing::{error, info};
 
 /// The SocRob goalkeeper.
@@ -43,6 +46,9 @@ struct Cli {
     /// Run simulated time at wall-clock pace.
     #[arg(long)]
     real_time: bool,
+    /// Send each cycle's telemetry to a viewer (`viewer --live`) at ADDR.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:5140")]
+    view: Option<String>,
     /// Log filter (tracing EnvFilter syntax), e.g. `debug`.
     #[arg(long, default_value = "warn")]
     log: String,
@@ -99,6 +105,9 @@ fn config(cli: &Cli) -> Result<Config> {
     if cli.real_time {
         sets.push("sim.pace=\"real_time\"".into());
     }
+    if let Some(v) = &cli.view {
+        sets.push(format!("view={v:?}"));
+    }
     Config::load(cli.config.as_deref(), &sets).context("configuration")
 }
 
@@ -137,9 +146,18 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                     );
                 }
             };
-            let mut on_event = |e: LoopEvent| {
-                let LoopEvent::Game(GameEvent::Restart { .. } | GameEvent::End) = e;
-                show(&robot);
+            let mut view = open_view(&config, &core)?;
+            let mut score = summarize(&robot);
+            let mut on_event = |e: LoopEvent<'_>| match e {
+                LoopEvent::Game(GameEvent::Restart { .. } | GameEvent::End) => {
+                    show(&robot);
+                    score = summarize(&robot);
+                }
+                LoopEvent::Cycle(c) => {
+                    if let Some(v) = view.as_mut() {
+                        v.offer(&c, Some(score));
+                    }
+                }
             };
             let stats = run::run(
                 &mut devices,
@@ -151,15 +169,15 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                 &mut on_event,
             )?;
             show(&robot);
-            let summary = summarize(&robot);
+            let s = summarize(&robot);
             println!(
                 "{} shots: {} saves, {} goals, {} wide, {} stopped: save rate {:.1} % (saves / (saves + goals)) in {:.1} s{}",
-                summary.0 + summary.1 + summary.2 + summary.3,
-                summary.0,
-                summary.1,
-                summary.2,
-                summary.3,
-                100.0 * summary.0 as f64 / ((summary.0 + summary.1).max(1)) as f64,
+                s.saves + s.goals + s.wide + s.stopped,
+                s.saves,
+                s.goals,
+                s.wide,
+                s.stopped,
+                100.0 * f64::from(s.saves) / f64::from((s.saves + s.goals).max(1)),
                 started.elapsed().as_secs_f64(),
                 if config.robot.sim.pace == Pace::RealTime {
                     " (real time)"
@@ -168,12 +186,14 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                 },
             );
             report(&stats);
+            finish_view(view);
             finish_recorder(recorder)?;
         }
         BackendKind::Scout => {
             let (mut devices, _clock) = backend::scout(&config)?;
             let mut core = backend::core(&config, config.robot.scout.track_width_m)?;
             let mut recorder = open_recorder(&config, &core)?;
+            let mut view = open_view(&config, &core)?;
             info!(port = %config.robot.port, "driving a Scout");
             let stats = run::run(
                 &mut devices,
@@ -182,25 +202,52 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                 recorder.as_mut(),
                 &mut board,
                 &stop,
-                &mut |_| {},
+                &mut |e| {
+                    if let (LoopEvent::Cycle(c), Some(v)) = (e, view.as_mut()) {
+                        v.offer(&c, None);
+                    }
+                },
             )?;
             report(&stats);
+            finish_view(view);
             finish_recorder(recorder)?;
         }
     }
     Ok(())
 }
 
-fn summarize(robot: &SimRobot) -> (usize, usize, usize, usize) {
+fn summarize(robot: &SimRobot) -> Score {
     use sim::Outcome;
     let r = robot.results();
-    let n = |o: Outcome| r.iter().filter(|x| x.result.outcome == o).count();
-    (
-        n(Outcome::Save),
-        n(Outcome::Goal),
-        n(Outcome::Wide),
-        n(Outcome::Stopped) + n(Outcome::Timeout),
-    )
+    let n = |o: Outcome| {
+        u32::try_from(r.iter().filter(|x| x.result.outcome == o).count()).unwrap_or(u32::MAX)
+    };
+    Score {
+        saves: n(Outcome::Save),
+        goals: n(Outcome::Goal),
+        wide: n(Outcome::Wide),
+        stopped: n(Outcome::Stopped) + n(Outcome::Timeout),
+    }
+}
+
+fn open_view(config: &Config, core: &goalkeeper::cycle::CycleCore) -> Result<Option<Publisher>> {
+    let Some(dest) = config.robot.view else {
+        return Ok(None);
+    };
+    let scene = Scene::new(core.keeper_config()).context("telemetry scene")?;
+    let p = Publisher::start(dest, scene).with_context(|| format!("telemetry to {dest}"))?;
+    println!("telemetry to udp://{dest} (watch with `viewer --live {dest}`)");
+    Ok(Some(p))
+}
+
+fn finish_view(view: Option<Publisher>) {
+    if let Some(v) = view {
+        let s = v.finish();
+        println!(
+            "telemetry: {} cycles offered, {} sent, {} not delivered, {} replaced before sending, {} dropped while the sender held the slot",
+            s.offered, s.sent, s.send_failures, s.replaced, s.busy
+        );
+    }
 }
 
 fn report(stats: &RunStats) {

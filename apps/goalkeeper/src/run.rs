@@ -97,9 +97,31 @@ pub enum EndReason {
 
 /// Something the caller may want to show.
 #[derive(Clone, Copy, Debug)]
-pub enum LoopEvent {
+pub enum LoopEvent<'a> {
     /// A referee event was taken.
     Game(GameEvent),
+    /// A cycle ran (after its commands were applied and recorded).
+    Cycle(CycleEvent<'a>),
+}
+
+/// One finished cycle, borrowed from the loop: a caller that shows it copies
+/// what it needs (see `telemetry::Snapshot`), one that does not pays nothing.
+#[derive(Clone, Copy, Debug)]
+pub struct CycleEvent<'a> {
+    /// Blackboard id of this robot.
+    pub robot: u8,
+    /// What the cycle read.
+    pub sensed: &'a Sensed,
+    /// What it produced.
+    pub output: &'a CycleOutput,
+    /// The pose estimate the keeper was given.
+    pub estimate: Option<behaviour::PoseEstimate>,
+    /// Device health this cycle.
+    pub health: SensorHealth,
+    /// Counters so far (this cycle not yet counted in `cycles`).
+    pub stats: &'a RunStats,
+    /// The backend has a referee.
+    pub has_referee: bool,
 }
 
 fn ts_ns(a: Timestamp, b: Timestamp) -> u64 {
@@ -119,7 +141,7 @@ pub fn run(
     mut recorder: Option<&mut Recorder>,
     board: &mut dyn Blackboard,
     stop: &AtomicBool,
-    on_event: &mut dyn FnMut(LoopEvent),
+    on_event: &mut dyn FnMut(LoopEvent<'_>),
 ) -> Result<RunStats, RecordError> {
     let result = run_inner(dev, core, config, &mut recorder, board, stop, on_event);
     // Whatever happened: motors off before returning.
@@ -136,7 +158,7 @@ fn run_inner(
     recorder: &mut Option<&mut Recorder>,
     board: &mut dyn Blackboard,
     stop: &AtomicBool,
-    on_event: &mut dyn FnMut(LoopEvent),
+    on_event: &mut dyn FnMut(LoopEvent<'_>),
 ) -> Result<RunStats, RecordError> {
     let mut stats = RunStats::default();
     let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
@@ -267,6 +289,15 @@ fn run_inner(
                 if let Some(r) = recorder.as_deref_mut() {
                     r.cycle(&sensed, &out)?;
                 }
+                on_event(LoopEvent::Cycle(CycleEvent {
+                    robot: board.robot(),
+                    sensed: &sensed,
+                    output: &out,
+                    estimate: core.pose_estimate(),
+                    health,
+                    stats: &stats,
+                    has_referee: dev.referee.is_some(),
+                }));
                 stats.cycles += 1;
             }
             Err(e) => {

@@ -16,6 +16,7 @@ use telemetry::{
 };
 
 use crate::record::{RecordError, Recording};
+use crate::run::CycleEvent;
 
 /// Horizon of the drawn ball path, s.
 const PATH_HORIZON_S: f64 = 2.0;
@@ -51,6 +52,51 @@ pub struct Snapshot {
     pub referee: Option<RefereeView>,
     /// Shot outcomes so far, when known.
     pub score: Option<Score>,
+}
+
+impl Snapshot {
+    /// The snapshot of a loop cycle (`score` is the caller's: the loop does not know it).
+    #[must_use]
+    pub fn of(e: &CycleEvent<'_>, score: Option<Score>) -> Self {
+        let mut s = Self {
+            robot: 0,
+            cycle: 0,
+            stamp: Timestamp::ZERO,
+            estimate: None,
+            teammates: Vec::new(),
+            output: *e.output,
+            odometry_ok: false,
+            ranges_ok: false,
+            dropped_frames: 0,
+            watchdog_stops: None,
+            command_failures: None,
+            referee: None,
+            score,
+        };
+        s.update(e, score);
+        s
+    }
+
+    /// Overwrites this snapshot with cycle `e`, reusing its storage (no
+    /// allocation once the teammate list has grown).
+    pub fn update(&mut self, e: &CycleEvent<'_>, score: Option<Score>) {
+        self.robot = e.robot;
+        self.cycle = e.stats.cycles;
+        self.stamp = e.sensed.now;
+        self.estimate = e.estimate;
+        self.teammates.clone_from(&e.sensed.teammates);
+        self.output = *e.output;
+        self.odometry_ok = e.sensed.odometry.is_some();
+        self.ranges_ok = e.sensed.ranges.is_some();
+        self.dropped_frames = e.stats.dropped_frames;
+        self.watchdog_stops = Some(e.stats.watchdog_stops);
+        self.command_failures = Some(e.stats.command_failures);
+        self.referee = e.has_referee.then_some(RefereeView {
+            restarts: e.stats.restarts,
+            restart_now: e.sensed.restart,
+        });
+        self.score = score;
+    }
 }
 
 /// What is fixed for a game: field, zone, lines, laws' parameters.
@@ -97,7 +143,12 @@ impl Scene {
                 keeper_size_m: [config.body.length_m, config.body.width_m],
                 own_goal_centre: g(0.0, 0.0),
             },
-            danger_zone: vec![g(-half, 0.0), g(half, 0.0), g(half, depth_m), g(-half, depth_m)],
+            danger_zone: vec![
+                g(-half, 0.0),
+                g(half, 0.0),
+                g(half, depth_m),
+                g(-half, depth_m),
+            ],
             defending_line: [
                 g(-line.target_x_limit_m, line.line_y_m),
                 g(line.target_x_limit_m, line.line_y_m),
@@ -243,8 +294,7 @@ fn pose_view(e: PoseEstimate) -> PoseView {
 /// A recording whose core or configuration no longer loads.
 pub fn recording_frames(rec: &Recording) -> Result<Vec<Frame>, RecordError> {
     let mut core = rec.core()?;
-    let scene =
-        Scene::new(core.keeper_config()).map_err(|e| RecordError::Config(e.to_string()))?;
+    let scene = Scene::new(core.keeper_config()).map_err(|e| RecordError::Config(e.to_string()))?;
     let mut restarts = 0;
     let mut dropped = 0;
     let mut last_seq: Option<u64> = None;

@@ -52,7 +52,10 @@ fn run(cli: &Cli) -> Result<()> {
                 let e = rx.receive(&socket);
                 eprintln!("viewer: telemetry socket failed, no more live frames: {e}");
             });
-            (Source::Live(live), format!("live telemetry on udp://{addr}"))
+            (
+                Source::Live(live),
+                format!("live telemetry on udp://{addr}"),
+            )
         }
         (Some(_), Some(_)) => bail!("give a recording or --live, not both"),
         (None, None) => bail!("give a recording to play, or --live for running keepers"),

@@ -27,15 +27,19 @@ impl RecordedGame {
     /// Reads `path`; a bad file is not an error here but a game with a message.
     #[must_use]
     pub fn load(path: &Path) -> Self {
-        let name = path
-            .file_name()
-            .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into());
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into(),
+        );
         let (frames, trailing_bytes) = match Recording::read(path) {
             Err(e) => (Err(format!("{}: {e}", path.display())), 0),
             Ok(rec) => match recording_frames(&rec) {
                 Err(e) => (Err(format!("{}: {e}", path.display())), rec.trailing_bytes),
                 Ok(f) if f.is_empty() => (
-                    Err(format!("{}: the recording holds no complete cycle", path.display())),
+                    Err(format!(
+                        "{}: the recording holds no complete cycle",
+                        path.display()
+                    )),
                     rec.trailing_bytes,
                 ),
                 Ok(f) => (Ok(f), rec.trailing_bytes),
@@ -102,7 +106,9 @@ impl LiveFrames {
                     Err(e) => {
                         let count = self.bad_datagrams.fetch_add(1, Ordering::Relaxed) + 1;
                         if !bad_run {
-                            eprintln!("viewer: datagram from {from} is not a telemetry frame ({e}); {count} so far");
+                            eprintln!(
+                                "viewer: datagram from {from} is not a telemetry frame ({e}); {count} so far"
+                            );
                         }
                         bad_run = true;
                     }

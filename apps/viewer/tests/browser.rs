@@ -59,7 +59,8 @@ fn record_game(path: &Path) {
     let config = Config::load(None, &sets).expect("config");
     let shots = config.robot.shots.shots().expect("shots");
     let (_robot, mut devices) = backend::simulated(&config, Script::Shots(shots)).expect("robot");
-    let mut core = backend::core(&config, config.robot.sim.dynamics.drive.track_width_m).expect("core");
+    let mut core =
+        backend::core(&config, config.robot.sim.dynamics.drive.track_width_m).expect("core");
     let mut rec = Recorder::create(path, &core).expect("recorder");
     let stop = AtomicBool::new(false);
     run::run(
@@ -114,8 +115,13 @@ fn main() {
     .collect();
     if !missing.is_empty() {
         let banner = "!".repeat(78);
-        println!("{banner}\n!! BROWSER TEST SKIPPED: missing {}", missing.join(", "));
-        println!("!! `bash .ci/run` installs them; VIEWER_BROWSER_TEST=required makes this a failure.\n{banner}");
+        println!(
+            "{banner}\n!! BROWSER TEST SKIPPED: missing {}",
+            missing.join(", ")
+        );
+        println!(
+            "!! `bash .ci/run` installs them; VIEWER_BROWSER_TEST=required makes this a failure.\n{banner}"
+        );
         if required {
             println!("browser: 0 passed, 1 failed");
             std::process::exit(1);
@@ -130,10 +136,15 @@ fn main() {
     let rec = Recording::read(&good).expect("recording reads back");
     let expected = expected(&rec);
     let n = expected.len();
-    let behaviours: std::collections::BTreeSet<&str> =
-        expected.iter().filter_map(|e| e["behaviour"].as_str()).collect();
+    let behaviours: std::collections::BTreeSet<&str> = expected
+        .iter()
+        .filter_map(|e| e["behaviour"].as_str())
+        .collect();
     assert!(n > 150, "the game is long enough to play ({n} cycles)");
-    assert!(behaviours.len() >= 2, "the game shows more than one behaviour: {behaviours:?}");
+    assert!(
+        behaviours.len() >= 2,
+        "the game shows more than one behaviour: {behaviours:?}"
+    );
     // The picture: a cycle with the ball moving and the keeper intercepting, if any.
     let screenshot_cycle = rec
         .cycles
@@ -149,9 +160,7 @@ fn main() {
     let (_good_viewer, url) = start_viewer(&good);
     let (_bad_viewer, bad_url) = start_viewer(&bad);
     let shot: PathBuf = std::env::var_os("VIEWER_SCREENSHOT").map_or_else(
-        || {
-Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer.png")
-        },
+        || Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer.png"),
         PathBuf::from,
     );
     let cfg = dir.path().join("check.json");
