@@ -14,7 +14,7 @@ use goalkeeper::record::{Recorder, Recording, replay};
 use goalkeeper::run::{self, LoopEvent, RunStats, median_ns};
 use goalkeeper::telemetry::Scene;
 use goalkeeper::view::Publisher;
-use perception::GameEvent;
+use messages::GameEvent;
 use simrobot::{Pace, Script, SimRobot};
 use telemetry::Score;
 use tracing::{error, info};

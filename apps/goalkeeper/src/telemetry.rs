@@ -4,13 +4,13 @@
 //! predicted path). Recordings go through the same [`Scene`], so a replayed
 //! game and a live one are drawn from the same code.
 
-use behaviour::{
-    BallTracker, CycleOutput, GoalkeeperConfig, KickCommand, PoseEstimate, PoseSource, Predicate,
-    TrackStatus, VisionMode,
-};
+use behaviour::{BallTracker, GoalkeeperConfig};
 use control::{DangerZone, Interception, RadiusAdaptation};
 use field::{Goal, Point2, Transform, World};
-use hardware::Timestamp;
+use messages::{
+    CycleOutput, KickCommand, PoseEstimate, PoseSource, Predicate, Timestamp, TrackStatus,
+    VisionMode,
+};
 use telemetry::{
     ArcView, BallView, CommandView, FieldView, Frame, HealthView, PoseView, RefereeView, Score, Xy,
 };

@@ -95,8 +95,10 @@ try {
   check(`timeline scrubbed to ${cfg.scrub_to.length} places`, bad === "", bad);
 
   // Playing: the drawn cycle advances and each sampled one is drawn as recorded.
+  // At 1× a 30 Hz recording advances ~30 cycles a second: 2 s of samples stay
+  // well inside it, so the pause below is checked away from the end.
   await scrub(0);
-  await page.selectOption("#speed", "4");
+  await page.selectOption("#speed", "1");
   await page.click("#play");
   const seen = [];
   bad = "";
@@ -115,7 +117,8 @@ try {
   const a = (await read()).cycle;
   await page.waitForTimeout(400);
   const b = (await read()).cycle;
-  check("pause stops the playhead", a === b, `${a} then ${b}`);
+  check("pause stops the playhead (before the end)", a === b && b < expected.length - 1,
+        `${a} then ${b} of ${expected.length}`);
 
   // A picture of an interesting cycle.
   await scrub(cfg.screenshot_cycle);

@@ -89,7 +89,7 @@ fn expected(rec: &Recording) -> Vec<serde_json::Value> {
             let b = c.output.trace.ball;
             json!({
                 "keeper": pose.map(|p| [p.position.x, p.position.y, p.heading()]),
-                "ball": (b.status != behaviour::TrackStatus::Lost).then_some([b.position.x, b.position.y]),
+                "ball": (b.status != messages::TrackStatus::Lost).then_some([b.position.x, b.position.y]),
                 "behaviour": c.output.trace.behaviour.name(),
             })
         })
@@ -150,7 +150,7 @@ fn main() {
         .cycles
         .iter()
         .position(|c| {
-            c.output.trace.behaviour == behaviour::Behaviour::InterceptBall
+            c.output.trace.behaviour == messages::Behaviour::InterceptBall
                 && c.output.trace.ball.velocity.is_some()
         })
         .map_or(n / 2, |i| (i + 8).min(n - 1));
