@@ -2,8 +2,10 @@
 //! (the report's Relay agent fed an outside game interface the same way).
 //!
 //! A frame is plain data in the world frame (metres, radians, seconds), with
-//! names as text, so a viewer needs none of the keeper's crates to draw it and
-//! an old viewer can still show a newer keeper's frame. It carries its own
+//! names as text, so a viewer needs none of the keeper's crates to draw it. The
+//! wire form is postcard, which is not self-describing: it starts with
+//! [`WIRE_MAGIC`], and a keeper and a viewer must share this crate's version
+//! (a frame of another version is refused, not misread). It carries its own
 //! geometry (arc, danger zone, defending line) because those move with the
 //! keeper's configuration and, for the arc, with the ball.
 //!
@@ -21,6 +23,10 @@ pub type Xy = [f64; 2];
 
 /// Largest encoded frame, bytes: fits one UDP datagram with room to spare.
 pub const MAX_FRAME_BYTES: usize = 16 * 1024;
+
+/// First bytes of every encoded frame: format name and version. Bump the last
+/// byte whenever [`Frame`] changes shape.
+pub const WIRE_MAGIC: [u8; 4] = *b"GKT\x01";
 
 /// One control cycle as a viewer draws it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -196,9 +202,12 @@ pub struct RefereeView {
 /// A frame that does not decode.
 #[derive(Debug, thiserror::Error)]
 pub enum WireError {
-    /// Not a frame of this version, or cut short.
+    /// Cut short or corrupt.
     #[error("telemetry frame: {0}")]
     Decode(#[from] postcard::Error),
+    /// Not a telemetry frame, or one of another version.
+    #[error("not a telemetry frame of this version (expected it to start with {WIRE_MAGIC:?})")]
+    Magic,
     /// Too large for one datagram.
     #[error("telemetry frame of {0} bytes is over the {MAX_FRAME_BYTES}-byte limit")]
     TooLarge(usize),
@@ -211,6 +220,7 @@ impl Frame {
     /// A frame over [`MAX_FRAME_BYTES`] (a teammate list gone wild).
     pub fn to_bytes(&self, buf: &mut Vec<u8>) -> Result<(), WireError> {
         buf.clear();
+        buf.extend_from_slice(&WIRE_MAGIC);
         let bytes = postcard::to_extend(self, std::mem::take(buf))?;
         *buf = bytes;
         if buf.len() > MAX_FRAME_BYTES {
@@ -227,7 +237,8 @@ impl Frame {
         if bytes.len() > MAX_FRAME_BYTES {
             return Err(WireError::TooLarge(bytes.len()));
         }
-        Ok(postcard::from_bytes(bytes)?)
+        let body = bytes.strip_prefix(&WIRE_MAGIC).ok_or(WireError::Magic)?;
+        Ok(postcard::from_bytes(body)?)
     }
 }
 
@@ -272,9 +283,16 @@ mod tests {
         let mut buf = Vec::new();
         sample().to_bytes(&mut buf).unwrap();
         assert!(Frame::from_bytes(&buf[..buf.len() / 2]).is_err());
-        assert!(Frame::from_bytes(&[0xff; 7]).is_err());
         assert!(matches!(
-            Frame::from_bytes(&vec![0; MAX_FRAME_BYTES + 1]),
+            Frame::from_bytes(&[0xff; 7]),
+            Err(WireError::Magic)
+        ));
+        // Another version's frame is refused, not misread.
+        let mut other = buf.clone();
+        other[3] = WIRE_MAGIC[3].wrapping_add(1);
+        assert!(matches!(Frame::from_bytes(&other), Err(WireError::Magic)));
+        assert!(matches!(
+            Frame::from_bytes(&[0; MAX_FRAME_BYTES + 1]),
             Err(WireError::TooLarge(_))
         ));
     }
