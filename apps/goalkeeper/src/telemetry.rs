@@ -5,10 +5,10 @@
 //! game and a live one are drawn from the same code.
 
 use behaviour::{BallTracker, GoalkeeperConfig};
-use control::{DangerZone, Interception, RadiusAdaptation};
+use control::DangerZone;
 use field::{Goal, Point2, Transform, World};
 use messages::{
-    CycleOutput, KickCommand, PoseEstimate, PoseSource, Predicate, Timestamp, TrackStatus,
+    CycleOutput, KickCommand, PoseEstimate, PoseSource, Predicate, Task, Timestamp, TrackStatus,
     VisionMode,
 };
 use telemetry::{
@@ -107,9 +107,8 @@ pub struct Scene {
     to_goal: Transform<World, Goal>,
     field: FieldView,
     danger_zone: Vec<Xy>,
-    defending_line: [Xy; 2],
+    defending_line: Option<[Xy; 2]>,
     friction_mps2: f64,
-    interception: Interception,
 }
 
 fn xy(p: Point2<World>) -> Xy {
@@ -149,26 +148,41 @@ impl Scene {
                 g(half, depth_m),
                 g(-half, depth_m),
             ],
-            defending_line: [
-                g(-line.target_x_limit_m, line.line_y_m),
-                g(line.target_x_limit_m, line.line_y_m),
-            ],
+            // With the line at the keeper's entry depth it moves at every switch
+            // into InterceptBall, and the trace does not say where: not drawn.
+            defending_line: (!config.improvements.defending_line_at_entry).then(|| {
+                [
+                    g(-line.target_x_limit_m, line.line_y_m),
+                    g(line.target_x_limit_m, line.line_y_m),
+                ]
+            }),
             friction_mps2: BallTracker::new(&config.tracker)?.friction_mps2(),
-            interception: Interception::new(config.interception)?,
             to_world,
             config,
         })
     }
 
-    /// The arc the keeper tracks this cycle (the radius adapts to the ball
-    /// when `tasks.radius_adaptation` is on).
-    fn arc(&self, ball: Option<Point2<Goal>>) -> ArcView {
+    /// The arc the keeper tracks this cycle: with coverage positioning the
+    /// keeper's FollowArc target sets the radius, with radius adaptation the
+    /// ball does, otherwise it is the configured one.
+    fn arc(
+        &self,
+        ball: Option<Point2<Goal>>,
+        task: Task,
+        target: Option<Point2<World>>,
+    ) -> ArcView {
         let arc = self.config.arc;
-        let radius: RadiusAdaptation = self.config.radius;
-        let radius_m = match ball {
-            Some(b) if self.config.tasks.radius_adaptation => {
-                radius.radius_for(b, &self.config.predicates.danger_zone)
+        let centre = self.to_world.point(Point2::new(0.0, 0.0));
+        let radius_m = match (ball, target) {
+            (_, Some(t))
+                if self.config.improvements.coverage_positioning && task == Task::FollowArc =>
+            {
+                t.distance(centre)
             }
+            (Some(b), _) if self.config.tasks.radius_adaptation => self
+                .config
+                .radius
+                .radius_for(b, &self.config.predicates.danger_zone),
             _ => arc.radius_m,
         };
         let r = self.to_world.rotation();
@@ -199,12 +213,14 @@ impl Scene {
                 .collect(),
             None => Vec::new(),
         };
-        let intercept = ball_goal.zip(velocity).and_then(|(p, v)| {
-            let v = self.to_goal.vector(v.velocity_mps);
-            let y = self.config.line.line_y_m;
-            let c = self.interception.crossing(p, v, y).ok()??;
-            Some(xy(self.to_world.point(Point2::new(c.x_m, y))))
-        });
+        // Where the keeper means to meet a shot: its own Intercept target, whichever
+        // of the interception improvements chose it.
+        let intercept = t
+            .target
+            .filter(|_| {
+                t.task == Task::Intercept && t.predicates.has(Predicate::BallMovingTowardsGoal)
+            })
+            .map(xy);
         Frame {
             robot: s.robot,
             cycle: s.cycle,
@@ -222,7 +238,7 @@ impl Scene {
                 age_s: b.age_s,
             }),
             predicted_path,
-            arc: self.arc(ball_goal),
+            arc: self.arc(ball_goal, t.task, t.target),
             danger_zone: self.danger_zone.clone(),
             defending_line: self.defending_line,
             intercept,

@@ -9,8 +9,9 @@ use goalkeeper::telemetry::recording_frames;
 use simrobot::Script;
 use telemetry::{Frame, MAX_FRAME_BYTES};
 
-fn frames() -> (Recording, Vec<Frame>) {
-    let c = common::config(&["shots.limit=12"]);
+fn frames(preset: &str) -> (Recording, Vec<Frame>) {
+    let preset = format!("keeper.preset=\"{preset}\"");
+    let c = common::config(&["shots.limit=12", &preset]);
     let (_robot, mut dev, mut core) =
         common::sim(&c, Script::Shots(c.robot.shots.shots().unwrap()));
     let dir = tempfile::tempdir().unwrap();
@@ -24,8 +25,17 @@ fn frames() -> (Recording, Vec<Frame>) {
 }
 
 #[test]
-fn frames_follow_the_recording_and_the_configuration() {
-    let (rec, frames) = frames();
+fn frames_follow_the_recording_and_our_configuration() {
+    check("ours");
+}
+
+#[test]
+fn frames_follow_the_recording_and_the_reports_configuration() {
+    check("report");
+}
+
+fn check(preset: &str) {
+    let (rec, frames) = frames(preset);
     assert_eq!(frames.len(), rec.cycles.len());
     let keeper = rec.core().unwrap().keeper_config().validate().unwrap();
     let half_l = keeper.field.config().length_m / 2.0;
@@ -47,17 +57,30 @@ fn frames_follow_the_recording_and_the_configuration() {
         let max_y = ys.iter().copied().fold(f64::MIN, f64::max);
         assert!((min_x + half_l).abs() < 1e-9 && (max_x - (zone.depth_m - half_l)).abs() < 1e-9);
         assert!((max_y - zone.width_m / 2.0).abs() < 1e-9);
-        assert!(
-            f.defending_line
-                .iter()
-                .all(|p| (p[0] - (line_y - half_l)).abs() < 1e-9)
-        );
-        assert_eq!(
-            f.arc.radius_m, keeper.arc.radius_m,
-            "no radius adaptation by default"
-        );
-        // The recorded output, as recorded.
+        // The line is drawn only where it is fixed.
+        let moving = keeper.improvements.defending_line_at_entry;
+        assert_eq!(f.defending_line.is_none(), moving);
+        if let Some(l) = f.defending_line {
+            assert!(l.iter().all(|p| (p[0] - (line_y - half_l)).abs() < 1e-9));
+        }
         let t = c.output.trace;
+        let target = t.target.map(|p| [p.x, p.y]);
+        // Coverage positioning: the FollowArc target is on the drawn arc.
+        match (t.task, target) {
+            (messages::Task::FollowArc, Some(p)) if keeper.improvements.coverage_positioning => {
+                let r = (p[0] - g[0]).hypot(p[1] - g[1]);
+                assert!(
+                    (f.arc.radius_m - r).abs() < 1e-9,
+                    "{} vs {r}",
+                    f.arc.radius_m
+                );
+            }
+            _ if !keeper.tasks.radius_adaptation && !keeper.improvements.coverage_positioning => {
+                assert_eq!(f.arc.radius_m, keeper.arc.radius_m);
+            }
+            _ => {}
+        }
+        // The recorded output, as recorded.
         assert_eq!(f.behaviour, t.behaviour.name());
         assert_eq!(f.task, t.task.name());
         assert_eq!(f.command.linear_mps, c.output.twist.linear_mps);
@@ -67,26 +90,22 @@ fn frames_follow_the_recording_and_the_configuration() {
             .map(|p| p.name())
             .collect();
         assert_eq!(f.predicates, named);
-        // The path starts at the ball; the intercept is on the line and on the path's line.
+        // The path starts at the ball.
         if let (Some(b), Some(first)) = (&f.ball, f.predicted_path.first()) {
             assert_eq!(b.position, *first);
         }
-        if let (Some(i), Some(b)) = (f.intercept, &f.ball) {
+        // The intercept is the keeper's own target against a shot.
+        if let Some(i) = f.intercept {
             intercepts += 1;
-            assert!(
-                (i[0] - (line_y - half_l)).abs() < 1e-9,
-                "on the defending line: {i:?}"
-            );
-            let v = b.velocity_mps.unwrap();
-            let cross = (i[0] - b.position[0]) * v[1] - (i[1] - b.position[1]) * v[0];
-            assert!(
-                cross.abs() < 1e-6 * (1.0 + v[0].hypot(v[1])),
-                "on the ball's line"
-            );
-            assert!(
-                v[0] < 0.0,
-                "only a ball coming towards the own goal is a shot"
-            );
+            assert_eq!(Some(i), target);
+            assert_eq!(t.task, messages::Task::Intercept);
+            assert!(f.predicates.iter().any(|p| p == "ball_moving_towards_goal"));
+            if !moving {
+                assert!(
+                    (i[0] - (line_y - half_l)).abs() < 1e-6,
+                    "on the line: {i:?}"
+                );
+            }
         }
         f.to_bytes(&mut buf).unwrap();
         largest = largest.max(buf.len());
@@ -96,5 +115,5 @@ fn frames_follow_the_recording_and_the_configuration() {
         "shots were predicted ({intercepts} cycles)"
     );
     assert!(largest < MAX_FRAME_BYTES);
-    println!("largest encoded frame: {largest} bytes");
+    println!("{preset}: largest encoded frame {largest} bytes");
 }

@@ -26,7 +26,7 @@ pub const MAX_FRAME_BYTES: usize = 16 * 1024;
 
 /// First bytes of every encoded frame: format name and version. Bump the last
 /// byte whenever [`Frame`] changes shape.
-pub const WIRE_MAGIC: [u8; 4] = *b"GKT\x01";
+pub const WIRE_MAGIC: [u8; 4] = *b"GKT\x02";
 
 /// One control cycle as a viewer draws it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -53,9 +53,9 @@ pub struct Frame {
     pub arc: ArcView,
     /// The danger zone, as a closed polygon.
     pub danger_zone: Vec<Xy>,
-    /// The defending line of InterceptBall: its two ends.
-    pub defending_line: [Xy; 2],
-    /// Where the ball crosses the defending line, when it is a shot.
+    /// The defending line of InterceptBall, its two ends, when it is fixed.
+    pub defending_line: Option<[Xy; 2]>,
+    /// Where the keeper means to meet a shot (its Intercept target).
     pub intercept: Option<Xy>,
     /// Where the running task drives to, when it has a point.
     pub target: Option<Xy>,

@@ -83,8 +83,11 @@
       arc.push([a.centre[0] + a.radius_m * Math.cos(t), a.centre[1] + a.radius_m * Math.sin(t)]);
     }
     set($("arc"), { points: pts(arc), "data-radius": a.radius_m });
-    const [d0, d1] = f.defending_line;
-    set($("defending-line"), { x1: d0[0], y1: d0[1], x2: d1[0], y2: d1[1] });
+    show($("defending-line"), !!f.defending_line);
+    if (f.defending_line) {
+      const [d0, d1] = f.defending_line;
+      set($("defending-line"), { x1: d0[0], y1: d0[1], x2: d1[0], y2: d1[1] });
+    }
 
     const tm = $("teammates");
     tm.replaceChildren();
