@@ -13,7 +13,7 @@ const check = (name, ok, detail = "") => {
   return ok;
 };
 
-for (const u of [cfg.url, cfg.bad_url]) {
+for (const u of [cfg.url, cfg.bad_url, cfg.live_url]) {
   if (!/^http:\/\/127\.0\.0\.1:\d+\/$/.test(u)) throw new Error(`refusing a non-local URL ${u}`);
 }
 
@@ -131,6 +131,24 @@ try {
   await page.waitForSelector("#error:not([hidden])", { timeout: 30000 });
   const text = await page.textContent("#error");
   check("a bad recording shows a readable error", text.includes(cfg.bad_message), JSON.stringify(text));
+
+  // Live, two robots: the first is drawn in full, the other as a grey body; the
+  // robot selector switches.
+  await page.goto(cfg.live_url);
+  await page.waitForSelector("#field[data-robot]", { timeout: 30000 });
+  const [r1, r2] = cfg.live;
+  const liveMatch = (s, e) => s.cycle === e.cycle && s.keeper &&
+    near(s.keeper[0], e.keeper[0], 1e-9) && near(s.keeper[1], e.keeper[1], 1e-9) &&
+    angleNear(s.keeper[2], e.keeper[2]) && s.behaviour === e.behaviour;
+  s = await read();
+  const others = await page.$$eval("#others rect", (els) => els.map((e) => e.getAttribute("data-robot")));
+  const options = await page.$$eval("#robot option", (els) => els.length);
+  check("live: robot 1 drawn as sent, robot 2 as another body", liveMatch(s, r1) &&
+        others.length === 1 && others[0] === String(r2.robot) && options === 2,
+        `${JSON.stringify(s)} others ${others} options ${options}`);
+  await page.selectOption("#robot", String(r2.robot));
+  s = await read();
+  check("live: selecting robot 2 draws it", liveMatch(s, r2), JSON.stringify(s));
 } catch (e) {
   check("browser run", false, String(e && e.stack || e));
 } finally {

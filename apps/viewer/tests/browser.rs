@@ -4,7 +4,8 @@
 //!
 //! A short simulated game is recorded here; the page must draw each cycle's
 //! keeper and ball where the recording has them and name its behaviour, while
-//! stepping, scrubbing and playing; a bad file must give a readable error.
+//! stepping, scrubbing and playing; a bad file must give a readable error; a
+//! live viewer fed frames of two robots must draw both and switch between them.
 //!
 //! Without Chromium, node or `npm ci` having been run, this prints a loud SKIPPED
 //! banner and passes — unless `VIEWER_BROWSER_TEST=required` (set by `.ci/run`),
@@ -12,6 +13,7 @@
 //! `VIEWER_SCREENSHOT` (the README's is `docs/viewer.png`).
 
 use std::io::{BufRead, BufReader};
+use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::AtomicBool;
@@ -19,6 +21,7 @@ use std::sync::atomic::AtomicBool;
 use blackboard::InProcess;
 use goalkeeper::config::Config;
 use goalkeeper::record::{Recorder, Recording};
+use goalkeeper::telemetry::recording_frames;
 use goalkeeper::{backend, run};
 use serde_json::json;
 use simrobot::Script;
@@ -32,9 +35,9 @@ impl Drop for Viewer {
     }
 }
 
-fn start_viewer(recording: &Path) -> (Viewer, String) {
+fn start_viewer(source: &[&std::ffi::OsStr]) -> (Viewer, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_viewer"))
-        .arg(recording)
+        .args(source)
         .args(["--addr", "127.0.0.1:0"])
         .stdout(Stdio::piped())
         .spawn()
@@ -157,8 +160,43 @@ fn main() {
     let bad = dir.path().join("bad.gkrec");
     std::fs::write(&bad, b"GKREC but not really a recording").expect("bad file");
 
-    let (_good_viewer, url) = start_viewer(&good);
-    let (_bad_viewer, bad_url) = start_viewer(&bad);
+    let (_good_viewer, url) = start_viewer(&[good.as_os_str()]);
+    let (_bad_viewer, bad_url) = start_viewer(&[bad.as_os_str()]);
+    // Live, two robots: frames of the recording sent as robots 1 and 2 would send them.
+    let udp = UdpSocket::bind("127.0.0.1:0")
+        .expect("udp")
+        .local_addr()
+        .expect("addr");
+    let udp_arg = udp.to_string();
+    let (_live_viewer, live_url) =
+        start_viewer(&["--live".as_ref(), std::ffi::OsStr::new(&udp_arg)]);
+    let frames = recording_frames(&rec).expect("frames");
+    let live: Vec<telemetry::Frame> = [(1u8, screenshot_cycle), (2, n / 2)]
+        .iter()
+        .map(|&(robot, i)| telemetry::Frame {
+            robot,
+            ..frames[i].clone()
+        })
+        .collect();
+    let tx = UdpSocket::bind("127.0.0.1:0").expect("udp");
+    let mut buf = Vec::new();
+    // Keep-latest on the viewer's side: sending twice changes nothing but covers a lost datagram.
+    for f in live.iter().chain(&live) {
+        f.to_bytes(&mut buf).expect("encodes");
+        tx.send_to(&buf, udp).expect("sent");
+    }
+    let live_expect: Vec<_> = live
+        .iter()
+        .map(|f| {
+            let k = f.keeper.as_ref().expect("a pose");
+            json!({
+                "robot": f.robot,
+                "cycle": f.cycle,
+                "keeper": [k.position[0], k.position[1], k.heading_rad],
+                "behaviour": f.behaviour,
+            })
+        })
+        .collect();
     let shot: PathBuf = std::env::var_os("VIEWER_SCREENSHOT").map_or_else(
         || Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer.png"),
         PathBuf::from,
@@ -169,6 +207,8 @@ fn main() {
         serde_json::to_vec(&json!({
             "url": url,
             "bad_url": bad_url,
+            "live_url": live_url,
+            "live": live_expect,
             "bad_message": "not a goalkeeper recording",
             "chromium": chromium,
             "profile_dir": dir.path().join("profile"),
