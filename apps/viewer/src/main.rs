@@ -48,10 +48,13 @@ fn run(cli: &Cli) -> Result<()> {
                 .with_context(|| format!("listening for telemetry on {addr}"))?;
             let live = Arc::new(LiveFrames::default());
             let rx = Arc::clone(&live);
-            std::thread::spawn(move || {
-                let e = rx.receive(&socket);
-                eprintln!("viewer: telemetry socket failed, no more live frames: {e}");
-            });
+            std::thread::Builder::new()
+                .name("telemetry".into())
+                .spawn(move || {
+                    let e = rx.receive(&socket);
+                    eprintln!("viewer: telemetry socket failed, no more live frames: {e}");
+                })
+                .context("starting the telemetry receiver")?;
             (
                 Source::Live(live),
                 format!("live telemetry on udp://{addr}"),

@@ -81,12 +81,22 @@ impl Server {
         self.http.server_addr().to_ip()
     }
 
-    /// Serves until the process ends.
+    /// Serves until the process ends. Each request is answered on its own
+    /// thread, so a slow browser holds up only itself.
     pub fn run(self) {
         for req in self.http.incoming_requests() {
             let source = self.source.clone();
-            if let Err(e) = handle(req, source) {
-                eprintln!("viewer: request failed: {e}");
+            // When no thread can be made (the system's limit) the request is
+            // dropped, and tiny_http answers a dropped request with a 500.
+            let spawned = std::thread::Builder::new()
+                .name("http".into())
+                .spawn(move || {
+                    if let Err(e) = handle(req, source) {
+                        eprintln!("viewer: request failed: {e}");
+                    }
+                });
+            if let Err(e) = spawned {
+                eprintln!("viewer: no thread for a request: {e}");
             }
         }
     }
@@ -133,25 +143,28 @@ fn upgrade(req: Request, source: Source) -> std::io::Result<()> {
         &accept,
     );
     let stream = req.upgrade("websocket", resp);
-    std::thread::spawn(move || {
-        let ws = WebSocket::from_raw_socket(stream, Role::Server, None);
-        let result = match source {
-            Source::Recorded(game) => send_recording(ws, &game),
-            Source::Live(live) => send_live(ws, &live),
-        };
-        // A browser that went away is the normal end of a connection.
-        if let Err(e) = result
-            && !matches!(
-                e,
-                tungstenite::Error::ConnectionClosed
-                    | tungstenite::Error::AlreadyClosed
-                    | tungstenite::Error::Io(_)
-            )
-        {
-            eprintln!("viewer: websocket: {e}");
-        }
-    });
-    Ok(())
+    let spawned = std::thread::Builder::new()
+        .name("websocket".into())
+        .spawn(move || {
+            let ws = WebSocket::from_raw_socket(stream, Role::Server, None);
+            let result = match source {
+                Source::Recorded(game) => send_recording(ws, &game),
+                Source::Live(live) => send_live(ws, &live),
+            };
+            // A browser that went away is the normal end of a connection.
+            if let Err(e) = result
+                && !matches!(
+                    e,
+                    tungstenite::Error::ConnectionClosed
+                        | tungstenite::Error::AlreadyClosed
+                        | tungstenite::Error::Io(_)
+                )
+            {
+                eprintln!("viewer: websocket: {e}");
+            }
+        });
+    // No thread: the connection is dropped, the page says it closed.
+    spawned.map(drop)
 }
 
 fn send<S: Read + Write>(ws: &mut WebSocket<S>, msg: &Msg<'_>) -> Result<(), tungstenite::Error> {
