@@ -152,6 +152,9 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                 LoopEvent::Game(GameEvent::Restart { .. } | GameEvent::End) => {
                     show(&robot);
                     score = summarize(&robot);
+                    if let Some(v) = view.as_mut() {
+                        v.rescore(score);
+                    }
                 }
                 LoopEvent::Cycle(c) => {
                     if let Some(v) = view.as_mut() {

@@ -97,6 +97,14 @@ impl Publisher {
         self.shared.slot.offer(&self.local)
     }
 
+    /// Re-sends the last cycle with a new score: the outcome of a game's last
+    /// shot is known only after its last cycle (at the referee's end).
+    pub fn rescore(&mut self, score: Score) -> Option<Offer> {
+        let s = self.local.as_mut()?;
+        s.score = Some(score);
+        Some(self.shared.slot.offer(&self.local))
+    }
+
     /// Counters so far.
     #[must_use]
     pub fn stats(&self) -> ViewStats {

@@ -1,4 +1,5 @@
-//! The binary itself: a short game, a bad configuration, record and replay.
+//! The binary itself: a short game, a bad configuration, record and replay,
+//! telemetry to a viewer.
 
 use std::process::Command;
 
@@ -67,4 +68,38 @@ fn a_recorded_run_replays_bit_for_bit_through_the_binary() {
     std::fs::write(&file, b"garbage").unwrap();
     let out = goalkeeper().arg("replay").arg(&file).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
+}
+
+#[test]
+fn view_sends_the_games_telemetry_as_datagrams_with_the_score() {
+    let rx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    rx.set_read_timeout(Some(std::time::Duration::from_secs(10)))
+        .unwrap();
+    let addr = rx.local_addr().unwrap().to_string();
+    let out = goalkeeper()
+        .args(["--shots", "5", "--view", &addr])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("telemetry: ") && text.contains(" sent"),
+        "{text}"
+    );
+    // The last datagram is the game's last cycle, with every shot scored.
+    let mut buf = vec![0u8; telemetry::MAX_FRAME_BYTES];
+    let n = rx.recv(&mut buf).unwrap();
+    let mut f = telemetry::Frame::from_bytes(&buf[..n]).unwrap();
+    rx.set_nonblocking(true).unwrap();
+    while let Ok(n) = rx.recv(&mut buf) {
+        f = telemetry::Frame::from_bytes(&buf[..n]).unwrap();
+    }
+    assert_eq!(f.robot, 1);
+    let s = f.score.expect("a simulated game is scored");
+    assert_eq!(s.saves + s.goals + s.wide + s.stopped, 5, "{s:?}");
+    assert!(f.referee.is_some_and(|r| r.restarts == 5));
 }
