@@ -247,7 +247,7 @@ fn finish_view(view: Option<Publisher>) {
     if let Some(v) = view {
         let s = v.finish();
         println!(
-            "telemetry: {} cycles offered, {} sent, {} not delivered, {} replaced before sending, {} dropped while the sender held the slot",
+            "telemetry: {} snapshots offered, {} sent, {} not delivered, {} replaced before sending, {} dropped while the sender held the slot",
             s.offered, s.sent, s.send_failures, s.replaced, s.busy
         );
     }

@@ -24,7 +24,7 @@ const LOG_EVERY: Duration = Duration::from_secs(10);
 /// Counters of a publisher.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ViewStats {
-    /// Snapshots offered by the loop.
+    /// Snapshots offered by the loop (cycles, and cycles re-sent with a new score).
     pub offered: u64,
     /// Dropped because the publisher was copying the slot at that moment.
     pub busy: u64,
@@ -102,6 +102,7 @@ impl Publisher {
     pub fn rescore(&mut self, score: Score) -> Option<Offer> {
         let s = self.local.as_mut()?;
         s.score = Some(score);
+        self.shared.offered.fetch_add(1, Ordering::Relaxed);
         Some(self.shared.slot.offer(&self.local))
     }
 
