@@ -1,8 +1,12 @@
 //! Prints the trace of one scenario: `cargo run -p behaviour --example trace -- NAME [PRESET]`.
 
-use behaviour::scenarios::{self, NoNoise};
+#[path = "../tests/common/scenarios.rs"]
+#[allow(dead_code)]
+mod scenarios;
+
 use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::Field;
+use scenarios::NoNoise;
 
 fn main() {
     let mut args = std::env::args().skip(1);

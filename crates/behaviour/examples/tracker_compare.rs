@@ -2,7 +2,10 @@
 //! scenarios, over many seeds: `cargo run --release -p behaviour --example tracker_compare`.
 //! Prints Markdown tables (medians and totals) for docs/behaviour.md.
 
-use behaviour::scenarios::{self, Noise, Run, Scenario, Visibility};
+#[path = "../tests/common/scenarios.rs"]
+#[allow(dead_code)]
+mod scenarios;
+
 use behaviour::tracker::TrackerKind;
 use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::Field;
@@ -10,6 +13,7 @@ use messages::{KickCommand, Predicate};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use scenarios::{Noise, Run, Scenario, Visibility};
 
 struct Seeded(ChaCha8Rng);
 

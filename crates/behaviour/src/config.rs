@@ -296,17 +296,23 @@ impl GoalkeeperConfig {
         config.validate()
     }
 
-    /// Checks every parameter, naming the first bad one.
+    /// Checks every parameter, naming the first bad one: the plain parameters,
+    /// then every control law and the tracker, built once here and dropped.
     pub fn validate(self) -> Result<Self, BehaviourError> {
+        let config = self.check_parameters()?;
+        crate::laws::Laws::new(&config)?;
+        crate::tracker::BallTracker::new(&config.tracker)?;
+        Ok(config)
+    }
+
+    /// Checks the parameters that are not a control law's or the tracker's
+    /// (those validate themselves when built: [`crate::Goalkeeper::new`] builds
+    /// them once).
+    pub(crate) fn check_parameters(self) -> Result<Self, BehaviourError> {
         self.predicates.validate()?;
         self.tasks.validate()?;
         self.improvements.validate()?;
         self.body.validate()?;
-        control::ArcLaw::new(self.arc)?;
-        control::LineLaw::new(self.line)?;
-        control::PostureLaw::new(self.posture)?;
-        control::FinalApproach::new(self.final_approach)?;
-        control::Interception::new(self.interception)?;
         self.radius.validate(&self.predicates.danger_zone)?;
         let mount = self.arc.kicker.mount_rad();
         if self.line.kicker != self.arc.kicker || self.predicates.kicker_mount_rad != mount {
@@ -316,7 +322,6 @@ impl GoalkeeperConfig {
                 reason: "arc.kicker, line.kicker and predicates.kicker_mount_rad must name the same side",
             });
         }
-        crate::tracker::BallTracker::new(&self.tracker)?;
         Ok(self)
     }
 }

@@ -14,15 +14,16 @@
 //! 4. the behaviour's primitive task ([`tasks`]) and its control law, with the
 //!    [`improvements`] each switchable in [`GoalkeeperConfig`].
 //!
-//! [`scenarios`] holds scripted ball paths and a kinematic runner, shared with
-//! the shot simulator.
+//! Scripted ball paths and a kinematic runner for the tests are test support
+//! (`tests/common/scenarios.rs`), not part of the library.
 
 pub mod config;
 pub mod goalkeeper;
 pub mod improvements;
+pub mod laws;
 pub mod machine;
 pub mod predicates;
-pub mod scenarios;
+pub mod switching;
 pub mod tasks;
 pub mod tracker;
 pub mod world;

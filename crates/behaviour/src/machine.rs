@@ -7,9 +7,9 @@
 //! at most [`MAX_CHAIN`] switches), so a switch takes effect in the same cycle and
 //! the machine ends every cycle where the same inputs would keep it.
 //!
-//! State-bound predicates are cleared by a switch ([`after_switch`]): `success`
-//! belongs to the behaviour that raised it, and `countLocalize` restarts around
-//! SelfLocalize.
+//! State-bound predicates are cleared by a switch ([`after_switch`], from the
+//! one definition of what a switch [`resets`]): `success` belongs to the
+//! behaviour that raised it, and `countLocalize` restarts around SelfLocalize.
 //!
 //! - [`MachineKind::ReportOriginal`]: the report's design, Fig. 3.1. The figure is
 //!   not in our copy of the report; the transitions are reconstructed from the
@@ -55,12 +55,38 @@ pub struct Decision {
     pub predicates: PredicateSet,
 }
 
-/// Predicates after a switch from `from` to `to`: `success` is cleared; entering
-/// or leaving SelfLocalize restarts `countLocalize`.
+/// What a switch from `from` to `to` resets. Defined here once: the machine
+/// clears the matching predicates along a cycle's chain of switches
+/// ([`after_switch`]), and the keeper clears its own flag and counter for the
+/// cycle's switch as a whole (`switching`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Resets {
+    /// `success` belongs to the behaviour that raised it: always cleared.
+    pub success: bool,
+    /// `countLocalize` restarts when SelfLocalize is entered or left.
+    pub localize_count: bool,
+}
+
+/// What a switch from `from` to `to` resets.
+#[must_use]
+pub fn resets(from: Behaviour, to: Behaviour) -> Resets {
+    Resets {
+        success: true,
+        localize_count: from == Behaviour::SelfLocalize || to == Behaviour::SelfLocalize,
+    }
+}
+
+/// Predicates after a switch from `from` to `to`: those bound to what the
+/// switch [`resets`] are cleared (`success`, `localize_due`).
 #[must_use]
 pub fn after_switch(p: PredicateSet, from: Behaviour, to: Behaviour) -> PredicateSet {
-    let p = p.with(Predicate::Success, false);
-    if from == Behaviour::SelfLocalize || to == Behaviour::SelfLocalize {
+    let r = resets(from, to);
+    let p = if r.success {
+        p.with(Predicate::Success, false)
+    } else {
+        p
+    };
+    if r.localize_count {
         p.with(Predicate::LocalizeDue, false)
     } else {
         p

@@ -50,8 +50,6 @@ pub struct PredicateConfig {
     pub require_on_target: bool,
     /// Widening of the mouth for `require_on_target`, m (each side).
     pub aim_margin_m: f64,
-    /// Goal mouth width, m (derived: [`crate::Goalkeeper::new`] sets it from the field).
-    pub mouth_width_m: f64,
     /// `gk_far_goal` beyond this distance from the goal centre, m.
     pub far_m: f64,
     /// `gk_far_goal` stays until the keeper is this much closer, m.
@@ -84,7 +82,6 @@ impl Default for PredicateConfig {
             velocity_sigmas: 1.0,
             require_on_target: true,
             aim_margin_m: 0.5,
-            mouth_width_m: 2.0,
             far_m: 2.0,
             far_hysteresis_m: 0.3,
             near_m: 0.8,
@@ -135,7 +132,6 @@ impl PredicateConfig {
         check_positive("predicates.away_speed_mps", self.away_speed_mps)?;
         check_non_negative("predicates.velocity_sigmas", self.velocity_sigmas)?;
         check_non_negative("predicates.aim_margin_m", self.aim_margin_m)?;
-        check_positive("predicates.mouth_width_m", self.mouth_width_m)?;
         check_positive("predicates.near_m", self.near_m)?;
         check_positive("predicates.far_m", self.far_m)?;
         check_non_negative("predicates.far_hysteresis_m", self.far_hysteresis_m)?;
@@ -181,6 +177,8 @@ pub struct PredicateInputs {
     pub pose_suspect: bool,
     /// Age of the pose fix, s (`None`: ground truth, never doubtful).
     pub pose_age_s: Option<f64>,
+    /// The goal mouth's width (the field's), m.
+    pub mouth_width_m: f64,
 }
 
 /// `ball_lost`: the tracker holds no valid ball.
@@ -234,7 +232,12 @@ fn approach_speed(v: Vector2<Goal>, std: f64, sigmas: f64) -> f64 {
 
 /// `ball_moving_towards_goal`, on above `towards_speed_mps`, off below `towards_release_mps`.
 #[must_use]
-pub fn ball_moving_towards_goal(ball: Option<&BallView>, c: &PredicateConfig, was: bool) -> bool {
+pub fn ball_moving_towards_goal(
+    ball: Option<&BallView>,
+    c: &PredicateConfig,
+    mouth_width_m: f64,
+    was: bool,
+) -> bool {
     let Some(b) = ball else { return false };
     let Some((v, std)) = b.velocity else {
         return false;
@@ -252,7 +255,7 @@ pub fn ball_moving_towards_goal(ball: Option<&BallView>, c: &PredicateConfig, wa
     }
     // Where the straight path meets y = 0 (v.y < 0 here).
     let x_cross = b.position.x + v.x * (-b.position.y / v.y);
-    x_cross.abs() <= c.mouth_width_m / 2.0 + c.aim_margin_m
+    x_cross.abs() <= mouth_width_m / 2.0 + c.aim_margin_m
 }
 
 /// `ball_moving_away_goal`: receding faster than `away_speed_mps` (beyond the
@@ -308,7 +311,12 @@ pub fn pose_doubtful(suspect: bool, age_s: Option<f64>, c: &PredicateConfig) -> 
 pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet) -> PredicateSet {
     use Predicate::*;
     let ball = i.ball.as_ref();
-    let towards = ball_moving_towards_goal(ball, c, previous.has(BallMovingTowardsGoal));
+    let towards = ball_moving_towards_goal(
+        ball,
+        c,
+        i.mouth_width_m,
+        previous.has(BallMovingTowardsGoal),
+    );
     PredicateSet::EMPTY
         .with(BallLost, ball_lost(&i.estimate))
         .with(

@@ -1,5 +1,7 @@
 //! Properties of the whole step over random inputs.
 
+mod common;
+
 use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::{Point2, Pose2, Vector2};
 use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
@@ -91,14 +93,14 @@ proptest! {
         let keeper = Pose2::from_xy_heading(kx, ky, h);
         let mount = GoalkeeperConfig::ours().predicates.kicker_mount_rad;
         let ball = keeper.position + Vector2::from_angle(h + mount) * 0.33;
-        let s = behaviour::scenarios::Scenario {
+        let s = common::scenarios::Scenario {
             keeper_start: keeper,
-            ball: behaviour::scenarios::BallPath::still(ball),
+            ball: common::scenarios::BallPath::still(ball),
             opponents: vec![Point2::new(ox, oy)],
-            ..behaviour::scenarios::ball_at_kicker(&field)
+            ..common::scenarios::ball_at_kicker(&field)
         };
         let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
-        let run = behaviour::scenarios::run(&mut gk, &s, &mut behaviour::scenarios::NoNoise);
+        let run = common::scenarios::run(&mut gk, &s, &mut common::scenarios::NoNoise);
         // The kick is decided on the pose predicted `latency_s` ahead, with the
         // kicker within the facing tolerance of the ball.
         let c = GoalkeeperConfig::ours();

@@ -2,9 +2,9 @@
 
 mod common;
 
-use behaviour::scenarios::{self, NoNoise, Run};
 use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use common::Seeded;
+use common::scenarios::{self, NoNoise, Run};
 use field::{Field, Point2};
 use messages::{Behaviour, KickCommand, Predicate, Task, VisionMode};
 

@@ -189,30 +189,39 @@ fn predicates_have_hysteresis_at_their_boundaries() {
     assert!(!predicates::ball_moving_towards_goal(
         Some(&slow),
         &c,
+        2.0,
         false
     ));
-    assert!(predicates::ball_moving_towards_goal(Some(&slow), &c, true));
+    assert!(predicates::ball_moving_towards_goal(
+        Some(&slow),
+        &c,
+        2.0,
+        true
+    ));
     // Fast but uncertain: 0.9 − 1σ(0.2) = 0.7 does not start it.
     let unsure = view(0.0, 3.0, Some((0.0, -0.9, 0.2)));
     assert!(!predicates::ball_moving_towards_goal(
         Some(&unsure),
         &c,
+        2.0,
         false
     ));
     // The report ignores the uncertainty and the aim.
     assert!(predicates::ball_moving_towards_goal(
         Some(&unsure),
         &PredicateConfig::report(),
+        2.0,
         false
     ));
     let wide = view(0.0, 3.0, Some((3.0, -1.5, 0.0)));
     assert!(
-        !predicates::ball_moving_towards_goal(Some(&wide), &c, false),
+        !predicates::ball_moving_towards_goal(Some(&wide), &c, 2.0, false),
         "aimed 6 m wide"
     );
     assert!(predicates::ball_moving_towards_goal(
         Some(&wide),
         &PredicateConfig::report(),
+        2.0,
         false
     ));
     let at = |r: f64| Pose2::<Goal>::from_xy_heading(0.0, r, 0.0);
@@ -444,12 +453,12 @@ fn chapter6_model_only_switches_between_follow_and_intercept() {
 fn each_improvement_switches_alone() {
     // A shot seen by a keeper on its arc: every improvement, alone, changes where it goes.
     let field = field::Field::default();
-    let s = behaviour::scenarios::fast_approach(&field);
+    let s = common::scenarios::fast_approach(&field);
     let targets = |imp: Improvements| {
         let mut c = GoalkeeperConfig::ours();
         c.improvements = imp;
         let mut gk = Goalkeeper::new(c).unwrap();
-        let r = behaviour::scenarios::run(&mut gk, &s, &mut behaviour::scenarios::NoNoise);
+        let r = common::scenarios::run(&mut gk, &s, &mut common::scenarios::NoNoise);
         r.frames
             .iter()
             .map(|f| (f.output.trace.target, f.output.twist))

@@ -1,10 +1,12 @@
-//! Seeded noise for the scenario tests.
+//! Test support: the scripted scenarios and seeded noise for them.
 #![allow(dead_code)]
 
-use behaviour::scenarios::Noise;
+pub mod scenarios;
+
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use scenarios::Noise;
 
 /// ChaCha8 noise from a seed.
 pub struct Seeded(pub ChaCha8Rng);

@@ -4,12 +4,26 @@
 //! FOLLOW_ARC, FIND_BALL. InterceptBall = FIND_BALL, INTERCEPT, BLOCK. The other
 //! behaviours have one task each: WAIT4BALL (safe spot while searching),
 //! GO2AREA (posture law back inside r_min), KICK_BALL, SELF_LOCALIZE.
-//! Their control is in [`crate::goalkeeper`]; the choice is [`select`].
+//! The choice is [`select`]; each task's control is its own module, a function
+//! of a borrowed [`TaskContext`] returning a [`TaskOutput`] ([`run`]).
 
+mod follow_arc;
+mod go_home;
+mod intercept;
+mod kick_ball;
+mod self_localize;
+
+use field::{Goal, Point2, Pose2, Transform, World};
+use kinematics::Twist;
+use messages::{Behaviour, KickCommand, PredicateSet, Task};
 use serde::{Deserialize, Serialize};
 
+use crate::config::GoalkeeperConfig;
+use crate::improvements::CoverageLimits;
+use crate::laws::Laws;
+use crate::predicates::BallView;
+use crate::world::WorldSnapshot;
 use crate::{BehaviourError, check_non_negative, check_positive};
-use messages::{Behaviour, Task};
 
 /// Parameters of the primitive tasks.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -169,5 +183,101 @@ pub const fn select(behaviour: Behaviour, i: TaskInputs) -> Task {
         (Behaviour::KickBall, ..) => Task::KickBall,
         (Behaviour::Go2Area, ..) => Task::Go2Area,
         (Behaviour::SelfLocalize, ..) => Task::SelfLocalize,
+    }
+}
+
+/// Everything a task reads this cycle, borrowed from the keeper.
+#[derive(Clone, Copy, Debug)]
+pub struct TaskContext<'a> {
+    /// The configuration.
+    pub config: &'a GoalkeeperConfig,
+    /// The control laws.
+    pub laws: &'a Laws,
+    /// World to goal frame.
+    pub to_goal: &'a Transform<World, Goal>,
+    /// The beliefs of this cycle (opponents, a localization result).
+    pub world: &'a WorldSnapshot<'a>,
+    /// The keeper's pose, goal frame, predicted over the latency.
+    pub keeper: Pose2<Goal>,
+    /// The keeper's body velocity (measured, or the last command).
+    pub keeper_twist: Twist,
+    /// The ball, goal frame, predicted over the latency, if valid.
+    pub ball: Option<BallView>,
+    /// This cycle's predicates (after the switch cleared the state-bound ones).
+    pub predicates: PredicateSet,
+    /// The tracker's rolling deceleration, m/s².
+    pub friction_mps2: f64,
+    /// InterceptBall's defending line fixed on entry (goal frame y), m.
+    pub entry_line_y_m: f64,
+    /// When SelfLocalize was entered, s.
+    pub localize_since_s: f64,
+}
+
+impl TaskContext<'_> {
+    /// The goal mouth's width, m.
+    fn mouth_width_m(&self) -> f64 {
+        self.config.field.config().goal.width_m
+    }
+
+    /// The coverage positioning's limits.
+    fn coverage_limits(&self) -> CoverageLimits {
+        let t = &self.config.tasks;
+        CoverageLimits {
+            min_depth_m: t.coverage_min_depth_m,
+            max_radius_m: t.coverage_max_radius_m,
+            min_ball_gap_m: t.coverage_min_ball_gap_m,
+        }
+    }
+}
+
+/// What a task produced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskOutput {
+    /// Motion command.
+    pub twist: Twist,
+    /// Kicker command.
+    pub kick: KickCommand,
+    /// Where the task drives to, goal frame.
+    pub target: Option<Point2<Goal>>,
+    /// An accepted self-localization.
+    pub correction: Option<Pose2<World>>,
+    /// The behaviour succeeded (a kick fired, a localization finished).
+    pub success: bool,
+}
+
+impl TaskOutput {
+    /// A motion towards `target`, nothing else.
+    #[must_use]
+    pub const fn motion(twist: Twist, target: Option<Point2<Goal>>) -> Self {
+        Self {
+            twist,
+            kick: KickCommand::Hold,
+            target,
+            correction: None,
+            success: false,
+        }
+    }
+
+    /// Standing still.
+    pub const STILL: Self = Self::motion(Twist::ZERO, None);
+}
+
+/// Runs `task`. A task that needs the ball and has none stands still.
+///
+/// # Errors
+/// A control law that rejects its input.
+pub fn run(task: Task, c: &TaskContext<'_>) -> Result<TaskOutput, control::ControlError> {
+    match (task, c.ball) {
+        (Task::GoCenter, _) => follow_arc::go_center(c),
+        (Task::FollowArc, Some(b)) => follow_arc::follow_arc(c, b.position),
+        (Task::Intercept, Some(b)) => intercept::intercept(c, b),
+        (Task::Block, Some(b)) => intercept::block(c, b),
+        (Task::Wait4Ball, _) => go_home::wait4ball(c),
+        (Task::Go2Area, _) => go_home::go2area(c),
+        (Task::KickBall, Some(b)) => Ok(kick_ball::kick_ball(c, b.position)),
+        (Task::SelfLocalize, _) => Ok(self_localize::self_localize(c)),
+        (Task::FindBall | Task::FollowArc | Task::Intercept | Task::Block | Task::KickBall, _) => {
+            Ok(TaskOutput::STILL)
+        }
     }
 }

@@ -1,5 +1,7 @@
-//! Scripted ball paths and a kinematic runner, shared by the tests, the tracker
-//! comparison and the shot simulator.
+//! Test support: scripted ball paths and a kinematic runner, shared by the
+//! behaviour's tests and its examples (`tracker_compare`, `trace`; included by
+//! path). The shot simulator does not use it: shots run through `sim` and
+//! `experiment`.
 //!
 //! A [`Scenario`] scripts the true ball (a still or constant-velocity ball that a
 //! kick can redirect), when vision sees it, how often it misses it and how often
@@ -17,7 +19,7 @@ use messages::{
     PoseEstimate, PoseSource, VisionMode,
 };
 
-use crate::goalkeeper::Goalkeeper;
+use behaviour::Goalkeeper;
 
 /// A source of random numbers, supplied (and seeded) by the caller.
 pub trait Noise {

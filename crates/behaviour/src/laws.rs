@@ -1,0 +1,88 @@
+//! The control laws the tasks drive with, built once from the configuration.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use control::{ArcLaw, ControlError, FinalApproach, Interception, LineLaw, PostureLaw};
+use field::{Goal, Point2, Pose2, angle_difference};
+use kinematics::Twist;
+
+use crate::BehaviourError;
+use crate::config::GoalkeeperConfig;
+
+/// Every control law of the keeper, validated.
+#[derive(Clone, Debug)]
+pub struct Laws {
+    /// FollowBall's arc law.
+    pub arc: ArcLaw,
+    /// InterceptBall's line law.
+    pub line: LineLaw,
+    /// The posture law (Wait4Ball, Go2Area, interception points).
+    pub posture: PostureLaw,
+    /// The posture-law finish of the path laws, when `tasks.final_approach`.
+    pub finish: Option<FinalApproach>,
+    /// The line crossing prediction.
+    pub interception: Interception,
+}
+
+impl Laws {
+    /// Builds (and so validates) every law of `config`; the final approach is
+    /// validated even when `tasks.final_approach` leaves it unused.
+    pub fn new(config: &GoalkeeperConfig) -> Result<Self, BehaviourError> {
+        let finish = FinalApproach::new(config.final_approach)?;
+        Ok(Self {
+            arc: ArcLaw::new(config.arc)?,
+            line: LineLaw::new(config.line)?,
+            posture: PostureLaw::new(config.posture)?,
+            finish: config.tasks.final_approach.then_some(finish),
+            interception: Interception::new(config.interception)?,
+        })
+    }
+
+    /// The arc law towards bearing `psi` on an arc of `radius_m` (finished with the
+    /// posture law when configured); the twist and the law's own target.
+    pub fn arc_to(
+        &self,
+        keeper: Pose2<Goal>,
+        psi: f64,
+        radius_m: f64,
+    ) -> Result<(Twist, Point2<Goal>), ControlError> {
+        Ok(match &self.finish {
+            Some(f) => {
+                let (twist, _, out) = f.arc(&self.arc, keeper, psi, radius_m)?;
+                (twist, out.target.position)
+            }
+            None => {
+                let out = self.arc.command(keeper, psi, radius_m)?;
+                (out.twist, out.target.position)
+            }
+        })
+    }
+
+    /// The line law to (x, y) (finished with the posture law when configured).
+    pub fn line_to(&self, keeper: Pose2<Goal>, x: f64, y: f64) -> Result<Twist, ControlError> {
+        Ok(match &self.finish {
+            Some(f) => f.line(&self.line, keeper, x, y)?.0,
+            None => self.line.command(keeper, x, y)?.twist,
+        })
+    }
+
+    /// The posture law, driving backwards when the target lies behind the keeper:
+    /// a unicycle flipped by π with u negated moves identically, so the law runs
+    /// on the flipped pose and target and its u is negated.
+    pub fn posture_to(
+        &self,
+        keeper: Pose2<Goal>,
+        target: Pose2<Goal>,
+        u_max: f64,
+    ) -> Result<Twist, ControlError> {
+        let d = target.position - keeper.position;
+        let behind =
+            d.norm() > 0.1 && angle_difference(d.angle(), keeper.heading()).abs() > FRAC_PI_2;
+        if !behind {
+            return self.posture.command(keeper, target, u_max);
+        }
+        let flip = |p: Pose2<Goal>| Pose2::new(p.position, p.heading() + PI);
+        let t = self.posture.command(flip(keeper), flip(target), u_max)?;
+        Ok(Twist::new(-t.linear_mps, t.angular_radps))
+    }
+}

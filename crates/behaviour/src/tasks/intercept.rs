@@ -1,0 +1,95 @@
+//! INTERCEPT and BLOCK: meet a shot where the keeper can reach its path, or
+//! cover the goal on the defending line.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use control::ControlError;
+use field::{Goal, Point2, angle_difference};
+use messages::Predicate;
+
+use super::{TaskContext, TaskOutput};
+use crate::improvements::{coverage_point, feasible_intercept, nearest_path_point};
+use crate::predicates::BallView;
+
+/// BLOCK (the ball close in front): stand still as the report did, or keep intercepting.
+pub fn block(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, ControlError> {
+    if c.config.tasks.block_stands_still {
+        return Ok(TaskOutput::STILL);
+    }
+    intercept(c, ball)
+}
+
+/// INTERCEPT: on a shot, drive to the chosen point of the ball's path (feasible
+/// or nearest), else to where it crosses the defending line; without a shot,
+/// hold the coverage point or the line position facing the ball.
+pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, ControlError> {
+    let imp = c.config.improvements;
+    let line_y = if imp.defending_line_at_entry {
+        c.entry_line_y_m
+    } else {
+        c.laws.line.config().line_y_m
+    };
+    let shot = c.predicates.has(Predicate::BallMovingTowardsGoal);
+    if let (true, Some((v, _))) = (shot, ball.velocity) {
+        let point = if imp.feasible_intercept {
+            feasible_intercept(
+                ball.position,
+                v,
+                c.friction_mps2,
+                c.keeper,
+                c.keeper_twist.linear_mps,
+                c.config.tasks.block_reach_m,
+                imp.feasible_margin_s,
+                &c.config.body,
+            )
+        } else if imp.shortest_path_interception {
+            nearest_path_point(ball.position, v, c.keeper.position)
+        } else {
+            None
+        };
+        if let Some(p) = point {
+            return drive_to(c, p.position);
+        }
+        let x = match c.laws.interception.crossing(ball.position, v, line_y)? {
+            Some(crossing) => crossing.x_m,
+            None => c.laws.line.target_for_ball(ball.position, line_y)?,
+        };
+        return line_to(c, x, line_y);
+    }
+    if imp.coverage_positioning {
+        let p = coverage_point(
+            ball.position,
+            c.keeper.heading(),
+            &c.config.body,
+            c.mouth_width_m(),
+            &c.coverage_limits(),
+        );
+        return line_to(c, p.x, p.y);
+    }
+    let x = c.laws.line.target_for_ball(ball.position, line_y)?;
+    line_to(c, x, line_y)
+}
+
+fn line_to(c: &TaskContext<'_>, x: f64, y: f64) -> Result<TaskOutput, ControlError> {
+    let twist = c.laws.line_to(c.keeper, x, y)?;
+    Ok(TaskOutput::motion(twist, Some(Point2::new(x, y))))
+}
+
+/// Drives straight at `target`, forwards or backwards, arriving in line with the run.
+fn drive_to(c: &TaskContext<'_>, target: Point2<Goal>) -> Result<TaskOutput, ControlError> {
+    let keeper = c.keeper;
+    let d = target - keeper.position;
+    let heading = if d.norm() < 0.1 {
+        keeper.heading()
+    } else if angle_difference(d.angle(), keeper.heading()).abs() > FRAC_PI_2 {
+        d.angle() + PI
+    } else {
+        d.angle()
+    };
+    let twist = c.laws.posture_to(
+        keeper,
+        field::Pose2::new(target, heading),
+        c.config.tasks.intercept_speed_mps,
+    )?;
+    Ok(TaskOutput::motion(twist, Some(target)))
+}
