@@ -19,14 +19,22 @@
 //! seeds, so a game through this backend and an experiment over the same shots
 //! see the same physics and the same camera draws.
 
+mod clock;
 mod config;
 mod devices;
+mod game;
+mod noise;
+mod odometry;
+mod ranges;
 mod rendered;
-mod world;
+mod robot;
+mod script;
 
+pub use clock::SimClock;
 pub use config::{LocalizationStandIn, Pace, SimRobotConfig};
-pub use devices::{SimBase, SimCamera, SimClock, SimKicker, SimReferee, SimVision};
-pub use world::{Arena, Script, ShotOutcome, SimRobot};
+pub use devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
+pub use robot::SimRobot;
+pub use script::{Arena, Script, ShotOutcome};
 
 /// A simulated robot that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

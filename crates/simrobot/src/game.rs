@@ -1,0 +1,385 @@
+//! The simulated game, shared by the devices: the shot in play and its
+//! scheduling (a restart per shot, the end), the camera's frame times with
+//! drops and outages, pacing, and the physics step with the held command.
+
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
+use std::time::{Duration, Instant};
+
+use field::{Field, Goal, Point2, Pose2, Robot, Transform, World};
+use hardware::{
+    Bumpers, CameraFrame, CameraId, HardwareError, RangeSample, SONAR_COUNT, SonarRange, Timestamp,
+};
+use kinematics::{DiffDrive, Twist, WheelSpeeds};
+use messages::{BallSeen, GameEvent, VisionFrame, VisionMode};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sim::{ArcStart, PlantModel, Sensing, Shot, ShotRun, SimSetup};
+
+use crate::clock::SimClock;
+use crate::noise::stand_in_fix;
+use crate::odometry::Odometry;
+use crate::ranges::{bumper_for, sonar_ranges};
+use crate::rendered::FrameRenderer;
+use crate::script::{Arena, Script, ShotOutcome};
+use crate::{Pace, SimRobotConfig, SimRobotError};
+
+/// The simulated game: the shot in play, the keeper's odometry, the devices' state.
+pub(crate) struct Game {
+    pub(crate) config: SimRobotConfig,
+    pub(crate) setup: SimSetup,
+    pub(crate) start: ArcStart,
+    pub(crate) field: Field,
+    pub(crate) to_goal: Transform<World, Goal>,
+    pub(crate) to_world: Transform<Goal, World>,
+    pub(crate) geometry: DiffDrive,
+    pub(crate) shots: Vec<Shot>,
+    pub(crate) placed: Option<(Point2<World>, Pose2<World>)>,
+    pub(crate) next_shot: usize,
+    pub(crate) run: Option<(usize, ShotRun)>,
+    /// The current step's sensor poll is done (a frame was delivered at it).
+    pub(crate) polled: bool,
+    pub(crate) events: VecDeque<GameEvent>,
+    pub(crate) restarts: u64,
+    pub(crate) ended: bool,
+    pub(crate) command: Twist,
+    pub(crate) commands: u64,
+    pub(crate) limp: bool,
+    /// The odometry, goal frame (see [`Odometry`]).
+    pub(crate) odom: Odometry,
+    pub(crate) noise: ChaCha8Rng,
+    pub(crate) clock: Arc<SimClock>,
+    pub(crate) sequence: u64,
+    pub(crate) drop_frames: u32,
+    pub(crate) drop_from: Timestamp,
+    pub(crate) vision_failed: bool,
+    pub(crate) outage: Option<(Timestamp, Timestamp)>,
+    pub(crate) results: Vec<ShotOutcome>,
+    pub(crate) bumpers: Bumpers,
+    pub(crate) last_kick: Option<Timestamp>,
+    pub(crate) kicks: u32,
+    pub(crate) wall_epoch: Instant,
+    /// Renders omni frames for the [`SimCamera`](crate::SimCamera).
+    pub(crate) renderer: FrameRenderer,
+}
+
+pub(crate) type Shared = Arc<Mutex<Game>>;
+
+pub(crate) fn lock(w: &Shared) -> MutexGuard<'_, Game> {
+    w.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+impl Game {
+    /// A game playing `script` in `arena` (see [`crate::SimRobot::new`]).
+    pub(crate) fn new(
+        config: SimRobotConfig,
+        arena: Arena,
+        script: Script,
+    ) -> Result<Self, SimRobotError> {
+        config.validate()?;
+        let field = arena.field;
+        let setup = SimSetup::new(
+            &field,
+            &arena.footprint,
+            PlantModel::scout(config.dynamics)?,
+            Sensing::Camera(config.camera.validate()?),
+            config.friction_mps2,
+            config.dt_s,
+        )?;
+        let geometry = DiffDrive::new(config.dynamics.drive.track_width_m).map_err(|_| {
+            SimRobotError::Config {
+                name: "sim.dynamics.drive.track_width_m",
+                reason: "must be in (0, 10] m",
+            }
+        })?;
+        let dt_ns = (config.dt_s * 1e9).round() as u64;
+        let (shots, placed) = match script {
+            Script::Shots(s) => (s, None),
+            Script::PlacedBall { ball, keeper } => (Vec::new(), Some((ball, keeper))),
+        };
+        let mut game = Self {
+            setup,
+            start: arena.start,
+            to_goal: field.world_to_goal(),
+            to_world: field.goal_to_world(),
+            field,
+            geometry,
+            shots,
+            placed,
+            next_shot: 0,
+            run: None,
+            polled: false,
+            events: VecDeque::new(),
+            restarts: 0,
+            ended: false,
+            command: Twist::ZERO,
+            commands: 0,
+            limp: false,
+            odom: Odometry::default(),
+            noise: ChaCha8Rng::seed_from_u64(config.noise_seed),
+            clock: Arc::new(SimClock::new(dt_ns)),
+            sequence: 0,
+            drop_frames: 0,
+            drop_from: Timestamp::ZERO,
+            vision_failed: false,
+            outage: None,
+            results: Vec::new(),
+            bumpers: Bumpers::default(),
+            last_kick: None,
+            kicks: 0,
+            wall_epoch: Instant::now(),
+            renderer: FrameRenderer::new(field, config.noise_seed),
+            config,
+        };
+        game.start_next();
+        Ok(game)
+    }
+
+    pub(crate) fn now(&self) -> Timestamp {
+        self.clock.now_ts()
+    }
+
+    fn camera_down(&self) -> bool {
+        let now = self.now();
+        self.vision_failed || self.outage.is_some_and(|(a, b)| now >= a && now < b)
+    }
+
+    /// Starts the next shot (or the placed ball), queueing its restart; or the end.
+    fn start_next(&mut self) {
+        self.polled = false;
+        self.command = Twist::ZERO;
+        if let Some((ball, keeper)) = self.placed.take() {
+            let start = self.to_goal.pose(keeper);
+            let run = ShotRun::placed_ball(
+                &self.setup,
+                self.to_goal.point(ball),
+                start,
+                sim::shot_seed(self.config.seed, 0),
+            );
+            self.begin(0, run, start);
+            return;
+        }
+        let Some(shot) = self.shots.get(self.next_shot).copied() else {
+            if !self.ended {
+                self.ended = true;
+                self.events.push_back(GameEvent::End);
+            }
+            return;
+        };
+        let index = self.next_shot;
+        self.next_shot += 1;
+        let start = self.start.for_shot(&shot);
+        let run = ShotRun::new(
+            &self.setup,
+            &shot,
+            start,
+            sim::shot_seed(self.config.seed, index as u64),
+        );
+        self.begin(index, run, start);
+    }
+
+    fn begin(&mut self, index: usize, run: ShotRun, start: Pose2<Goal>) {
+        // The robot is placed and its odometry defined at its placement.
+        self.odom = Odometry::placed(start);
+        self.bumpers = Bumpers::default();
+        self.run = Some((index, run));
+        self.restarts += 1;
+        self.events.push_back(GameEvent::Restart {
+            placed_at: self.to_world.pose(start),
+            number: self.restarts,
+        });
+    }
+
+    /// The next game event; starts the next shot once the last one is over.
+    pub(crate) fn poll_event(&mut self) -> Option<GameEvent> {
+        if self.events.is_empty() && self.run.is_none() {
+            self.start_next();
+        }
+        self.events.pop_front()
+    }
+
+    /// Steps the physics until a frame is delivered, at most `timeout` of
+    /// simulated time.
+    pub(crate) fn next_frame(
+        &mut self,
+        mode: VisionMode,
+        timeout: Duration,
+    ) -> Result<VisionFrame, HardwareError> {
+        let dt = self.config.dt_s;
+        let max_steps = (timeout.as_secs_f64() / dt).ceil() as u64;
+        let mut steps = 0u64;
+        loop {
+            if self.run.is_none() || !self.events.is_empty() {
+                // Between shots (or a restart not yet taken): the game is stopped.
+                return Err(HardwareError::Timeout {
+                    operation: "simulated frame (play stopped)",
+                    after: Duration::ZERO,
+                });
+            }
+            if !self.polled {
+                self.polled = true;
+                if let Some(frame) = self.poll_frame(mode) {
+                    self.pace();
+                    return Ok(frame);
+                }
+            }
+            if steps >= max_steps {
+                return Err(if self.camera_down() {
+                    HardwareError::Disconnected {
+                        reason: "simulated camera failure".into(),
+                    }
+                } else {
+                    HardwareError::Timeout {
+                        operation: "simulated frame",
+                        after: timeout,
+                    }
+                });
+            }
+            self.step_physics();
+            steps += 1;
+        }
+    }
+
+    /// The next omni frame, rendered: the same frame times, drops and outages as
+    /// [`Self::next_frame`], the picture of the true scene at the capture time
+    /// (the keeper as it is now, the ball moved back along its velocity by the
+    /// frame's age: exact while the ball rolls without friction or bounce in between).
+    pub(crate) fn next_camera_frame(
+        &mut self,
+        timeout: Duration,
+    ) -> Result<CameraFrame, HardwareError> {
+        let frame = self.next_frame(VisionMode::Up, timeout)?;
+        let (_, run) = self.run.as_ref().ok_or(HardwareError::Timeout {
+            operation: "simulated frame (play stopped)",
+            after: Duration::ZERO,
+        })?;
+        let age = self.now().saturating_since(frame.captured_at).as_secs_f64();
+        let ball = run.ball();
+        let ball_then = self.to_world.point(ball.position - ball.velocity * age);
+        let robot = self.to_world.pose(run.plant().pose);
+        let image =
+            self.renderer
+                .render(robot, Some(ball_then))
+                .ok_or(HardwareError::Disconnected {
+                    reason: "simulated omni camera: the scene cannot be rendered".into(),
+                })?;
+        Ok(CameraFrame {
+            camera: CameraId::Omni,
+            image: Arc::new(image),
+            captured_at: frame.captured_at,
+            sequence: frame.sequence,
+        })
+    }
+
+    /// The frame delivered at this step, if the camera works and does not drop it.
+    fn poll_frame(&mut self, mode: VisionMode) -> Option<VisionFrame> {
+        let down = self.camera_down();
+        let (_, run) = self.run.as_mut()?;
+        let m = run.poll(&self.setup)?;
+        self.sequence += 1;
+        if down {
+            return None;
+        }
+        if self.drop_frames > 0 && self.clock.now_ts() >= self.drop_from {
+            self.drop_frames -= 1;
+            return None;
+        }
+        let truth = run.plant().pose;
+        let to_robot: Transform<Goal, Robot> = truth.robot_to_frame().inverse();
+        let ball = m.position.map(|p| BallSeen {
+            position: to_robot.point(p),
+            velocity_mps: m.velocity.map(|v| to_robot.vector(v)),
+        });
+        let localization =
+            (mode == VisionMode::SelfLocalization && self.config.localization.enabled).then(|| {
+                stand_in_fix(
+                    &self.config.localization,
+                    self.to_world.pose(truth),
+                    &mut self.noise,
+                )
+            });
+        let now = self.now().since_epoch();
+        let age = Duration::from_secs_f64((m.delivered_s - m.captured_s).max(0.0));
+        Some(VisionFrame {
+            sequence: self.sequence,
+            captured_at: Timestamp::from_duration(now.saturating_sub(age)),
+            mode,
+            ball,
+            localization,
+        })
+    }
+
+    /// In real time, waits until the wall clock has caught up with simulated time.
+    fn pace(&self) {
+        if self.config.pace == Pace::RealTime {
+            let due = self.wall_epoch + self.now().since_epoch();
+            let now = Instant::now();
+            if due > now {
+                std::thread::sleep(due - now);
+            }
+        }
+    }
+
+    /// One physics step with the held command; the odometry follows the body
+    /// ([`Odometry::advance`]).
+    fn step_physics(&mut self) {
+        let Some((index, run)) = self.run.as_mut() else {
+            return;
+        };
+        let setup = &self.setup;
+        let command = if self.limp { Twist::ZERO } else { self.command };
+        let before = run.plant().pose;
+        let result = run.step(setup, command);
+        self.odom.advance(
+            &self.geometry,
+            run.plant().twist,
+            self.config.odometry_slip_sd,
+            &mut self.noise,
+            setup.dt_s,
+        );
+        self.clock.advance();
+        self.polled = false;
+        if let Some(result) = result {
+            if let Some(c) = result.contact {
+                self.bumpers = bumper_for(before, c);
+            }
+            let index = *index;
+            if let Some(shot) = self.shots.get(index).copied() {
+                self.results.push(ShotOutcome {
+                    index,
+                    shot,
+                    result,
+                });
+            }
+            self.run = None;
+        }
+    }
+
+    pub(crate) fn odometry(&self) -> (Pose2<World>, WheelSpeeds) {
+        (self.to_world.pose(self.odom.pose), self.odom.wheels)
+    }
+
+    pub(crate) fn set_odometry(&mut self, pose: Pose2<World>) {
+        self.odom.pose = self.to_goal.pose(pose);
+    }
+
+    /// Sonars to the field boundary and the bumpers of the last contact.
+    pub(crate) fn ranges(&self) -> RangeSample {
+        let sonars = self
+            .run
+            .as_ref()
+            .map_or([SonarRange::NoEcho; SONAR_COUNT], |(_, run)| {
+                sonar_ranges(
+                    self.to_world.pose(run.plant().pose),
+                    &self.field,
+                    self.config.sonar_ring_radius_m,
+                    self.config.sonar_max_range_m,
+                )
+            });
+        RangeSample {
+            sonars,
+            bumpers: self.bumpers,
+            measured_at: self.now(),
+        }
+    }
+}

@@ -1,0 +1,35 @@
+//! The seeded noise of the simulated devices: one stream per robot, drawn in
+//! step order (odometry slip and the stand-in localization share it).
+
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use field::{Pose2, World};
+use messages::LocalizationReport;
+
+use crate::LocalizationStandIn;
+
+/// A Gaussian sample of standard deviation `sd` (0 when `sd` is not a valid one).
+pub(crate) fn gauss(rng: &mut ChaCha8Rng, sd: f64) -> f64 {
+    Normal::new(0.0, sd).map_or(0.0, |n| n.sample(rng))
+}
+
+/// The stand-in self-localization: the true pose `truth` with seeded noise, or a failure.
+pub(crate) fn stand_in_fix(
+    l: &LocalizationStandIn,
+    truth: Pose2<World>,
+    rng: &mut ChaCha8Rng,
+) -> LocalizationReport {
+    let u: f64 = rand::RngExt::random_range(rng, 0.0..1.0);
+    if u < l.failure_probability {
+        return LocalizationReport::Failed;
+    }
+    let dx = gauss(rng, l.position_sd_m);
+    let dy = gauss(rng, l.position_sd_m);
+    let dh = gauss(rng, l.heading_sd_rad);
+    LocalizationReport::Pose(Pose2::from_xy_heading(
+        truth.position.x + dx,
+        truth.position.y + dy,
+        truth.heading() + dh,
+    ))
+}
