@@ -11,9 +11,9 @@ use simrobot::{Arena, Script, SimRobot};
 
 use crate::blind::Blind;
 use crate::config::{Config, SimVisionKind};
-use crate::cycle::{CoreConfig, CycleCore};
 use crate::run::{Devices, LoopConfig};
 use crate::scout_base::ThreadedBase;
+use cycle::{CoreConfig, CycleCore};
 use omnipercept::{FrameVision, OmniVision};
 use omnirender::CameraModel;
 use omnivision::ColourThresholds;

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use behaviour::GoalkeeperConfig;
+pub use cycle::PoseSourceKind;
 use scout::ScoutConfig;
 use serde::{Deserialize, Serialize};
 use sim::{GridConfig, MonteCarloConfig};
@@ -19,18 +20,6 @@ pub enum BackendKind {
     Sim,
     /// A Nomadic Scout on a serial port.
     Scout,
-}
-
-/// Where the keeper's pose estimate comes from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PoseSourceKind {
-    /// Odometry, re-anchored by self-localization.
-    #[default]
-    Odometry,
-    /// The base's pose is ground truth (an external tracker; in simulation with
-    /// `sim.odometry_slip_sd = 0` it is exact). What `experiment::Experiment` assumes.
-    Truth,
 }
 
 /// Which shots the simulated game plays.

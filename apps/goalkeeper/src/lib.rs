@@ -1,7 +1,8 @@
 //! The goalkeeper program's library core (the binary is a thin `main`):
 //!
 //! - [`config`]: defaults → TOML file → command-line overrides, validated;
-//! - [`cycle`]: the pure control cycle (readings → `behaviour::Goalkeeper::step`);
+//! - [`cycle`] (its own crate, re-exported): the pure control cycle (readings →
+//!   `behaviour::Goalkeeper::step`), the one the shot experiments drive too;
 //! - [`run`]: the loop — one cycle per frame, commands applied in the same
 //!   cycle, the motor watchdog, degraded operation on sensor failures;
 //! - [`watchdog`], [`scout_base`] (the Scout's link in its own thread),
@@ -14,8 +15,10 @@
 pub mod backend;
 pub mod blind;
 pub mod config;
-pub mod cycle;
 pub mod record;
 pub mod run;
 pub mod scout_base;
 pub mod watchdog;
+
+/// The control cycle's core (crate `cycle`), shared with the shot experiments.
+pub use ::cycle;

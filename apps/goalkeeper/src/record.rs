@@ -13,7 +13,7 @@ use behaviour::GoalkeeperConfig;
 use messages::CycleOutput;
 use serde::{Deserialize, Serialize};
 
-use crate::cycle::{CoreConfig, CoreError, CycleCore, Sensed};
+use cycle::{CoreConfig, CoreError, CycleCore, Sensed};
 
 const MAGIC: [u8; 8] = *b"GKREC\0\0\x01";
 

@@ -16,9 +16,9 @@ use messages::{CycleOutput, KickCommand, VisionMode};
 use perception::{Referee, Vision};
 use tracing::{debug, error, info, warn};
 
-use crate::cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 use crate::record::{RecordError, Recorder};
 use crate::watchdog::Watchdog;
+use cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 
 /// A drive base with its range sensors (one device on the Scout).
 pub trait Base: DriveBase + RangeSensors {}

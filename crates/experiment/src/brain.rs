@@ -1,53 +1,96 @@
-//! The behaviour crate as the simulator's [`Brain`]: frames converted at the
-//! boundary, nothing decided here.
+//! The control cycle's core as the simulator's [`Brain`].
+//!
+//! Each observation reaches [`CycleCore::step`] as the simulated robot's
+//! devices hand it to the goalkeeper program's loop: the ball in the robot
+//! frame, the pose as a ground-truth odometry reading with the wheel speeds,
+//! time on an integer-nanosecond [`Timestamp`]. So an experiment runs the very
+//! cycle a game runs; only the devices and the loop around it are missing.
 
-use behaviour::{Goalkeeper, GoalkeeperConfig};
-use field::{Goal, Transform, World};
-use kinematics::Twist;
-use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
+use std::time::Duration;
 
+use behaviour::GoalkeeperConfig;
+use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
+use field::{Goal, Robot, Transform, World};
+use hardware::{OdometrySample, Timestamp};
+use kinematics::{DiffDrive, Twist, WheelSpeeds};
+use messages::{BallSeen, VisionFrame, VisionMode};
 use sim::{Brain, Observation};
 
-/// A [`behaviour::Goalkeeper`] driven by simulated observations.
+use crate::ExperimentError;
+
+/// A fresh [`CycleCore`] per shot, fed by simulated observations.
 #[derive(Debug)]
-pub struct BehaviourBrain {
-    keeper: Goalkeeper,
+pub struct CycleBrain {
+    core: CycleCore,
+    geometry: DiffDrive,
     goal_to_world: Transform<Goal, World>,
+    mode: VisionMode,
+    sequence: u64,
 }
 
-impl BehaviourBrain {
-    /// A fresh keeper (new tracker, machine in its initial state).
-    pub fn new(config: GoalkeeperConfig) -> Result<Self, behaviour::BehaviourError> {
-        let goal_to_world = config.field.goal_to_world();
+impl CycleBrain {
+    /// A core with a fresh keeper on a base of `track_width_m`, its pose ground truth.
+    ///
+    /// # Errors
+    /// A bad keeper configuration or track width.
+    pub fn new(config: GoalkeeperConfig, track_width_m: f64) -> Result<Self, ExperimentError> {
+        let core = CycleCore::new(
+            config,
+            CoreConfig {
+                pose_source: PoseSourceKind::Truth,
+                track_width_m,
+            },
+        )?;
         Ok(Self {
-            keeper: Goalkeeper::new(config)?,
-            goal_to_world,
+            core,
+            geometry: DiffDrive::new(track_width_m)
+                .map_err(|e| ExperimentError::Core(format!("track width: {e}")))?,
+            goal_to_world: config.field.goal_to_world(),
+            mode: VisionMode::Up,
+            sequence: 0,
         })
     }
 }
 
-impl Brain for BehaviourBrain {
+/// The simulation time `t_s` on an integer-nanosecond clock (as the simulated
+/// robot's clock counts it: steps × the step in ns).
+fn stamp(t_s: f64) -> Duration {
+    Duration::from_secs_f64(t_s.max(0.0))
+}
+
+impl Brain for CycleBrain {
     fn cycle(&mut self, o: &Observation) -> Twist {
-        let t = &self.goal_to_world;
-        let ball = o.ball.position.map(|p| BallDetection {
-            position: t.point(p),
-            velocity_mps: o.ball.velocity.map(|v| t.vector(v)),
-            captured_s: o.ball.captured_s,
-        });
-        let input = CycleInput {
-            time_s: o.time_s,
-            ball,
-            keeper: PoseEstimate {
-                pose: t.pose(o.keeper_pose),
-                source: PoseSource::Truth,
-                age_s: 0.0,
-                suspect: false,
+        let truth = o.keeper_pose;
+        let to_robot: Transform<Goal, Robot> = truth.robot_to_frame().inverse();
+        let now = stamp(o.time_s);
+        let age = stamp(o.ball.delivered_s - o.ball.captured_s);
+        self.sequence += 1;
+        let sensed = Sensed {
+            now: Timestamp::from_duration(now),
+            restart: false,
+            frame: VisionFrame {
+                sequence: self.sequence,
+                captured_at: Timestamp::from_duration(now.saturating_sub(age)),
+                mode: self.mode,
+                ball: o.ball.position.map(|p| BallSeen {
+                    position: to_robot.point(p),
+                    velocity_mps: o.ball.velocity.map(|v| to_robot.vector(v)),
+                }),
+                localization: None,
             },
-            keeper_twist: Some(o.keeper_twist),
-            localization: None,
-            teammates: &[],
-            opponents: &[],
+            odometry: Some(OdometrySample {
+                pose: self.goal_to_world.pose(truth),
+                wheels: self
+                    .geometry
+                    .wheel_speeds(o.keeper_twist)
+                    .unwrap_or(WheelSpeeds::ZERO),
+                measured_at: Timestamp::from_duration(now),
+            }),
+            ranges: None,
+            teammates: Vec::new(),
         };
-        self.keeper.step(&input).twist
+        let out = self.core.step(&sensed);
+        self.mode = out.vision;
+        out.twist
     }
 }

@@ -9,7 +9,7 @@ use sim::{
     ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
 };
 
-use crate::{BehaviourBrain, ExperimentError, OracleKeeper};
+use crate::{CycleBrain, ExperimentError, OracleKeeper};
 
 /// The keeper and world model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -193,7 +193,7 @@ impl Experiment {
     pub fn run_shot(&self, shot: &Shot, index: u64) -> Result<ShotRecord, ExperimentError> {
         let k = &self.config.keeper;
         let start = self.keeper_start(shot);
-        let mut brain = BehaviourBrain::new(*k)?;
+        let mut brain = CycleBrain::new(*k, self.config.dynamics.drive.track_width_m)?;
         let result = simulate_shot(
             &self.setup,
             &mut brain,

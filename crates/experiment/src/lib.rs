@@ -5,8 +5,9 @@
 //!   [`oracle`] bounds next to every result;
 //! - [`sweep`]: the report's chapter-6 tests as data and the comparison of
 //!   keeper designs;
-//! - [`BehaviourBrain`]: the brain behind `sim::Brain`, frames converted at the
-//!   boundary, nothing decided here.
+//! - [`CycleBrain`]: the goalkeeper program's control cycle (`cycle::CycleCore`,
+//!   the same the robot binary runs) behind `sim::Brain`; each observation is
+//!   handed over as the simulated robot's devices would hand it.
 //!
 //! `sim` only moves bodies and measures; everything that needs the keeper's
 //! configuration or logic is here.
@@ -16,7 +17,7 @@ pub mod experiment;
 pub mod oracle;
 pub mod sweep;
 
-pub use brain::BehaviourBrain;
+pub use brain::CycleBrain;
 pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
     wilson_95,
@@ -35,4 +36,16 @@ pub enum ExperimentError {
     /// The keeper's behaviour configuration is invalid.
     #[error("keeper: {0}")]
     Keeper(#[from] behaviour::BehaviourError),
+    /// The control cycle's core refused its setting.
+    #[error("control cycle: {0}")]
+    Core(String),
+}
+
+impl From<cycle::CoreError> for ExperimentError {
+    fn from(e: cycle::CoreError) -> Self {
+        match e {
+            cycle::CoreError::Behaviour(b) => Self::Keeper(b),
+            cycle::CoreError::Geometry(g) => Self::Core(g),
+        }
+    }
 }

@@ -1,7 +1,11 @@
 //! The control cycle's pure core: one frame's readings in, the behaviour's
-//! commands out. No clock, device or thread: the loop (`run`) reads the
-//! devices into a [`Sensed`] and applies the [`messages::CycleOutput`]; replay
-//! feeds recorded [`Sensed`] values through the very same [`CycleCore::step`].
+//! commands out. No clock, device or thread.
+//!
+//! One core, every driver: the goalkeeper program's loop reads the devices of
+//! its backend (a Scout, the simulated robot) into a [`Sensed`] and applies the
+//! [`messages::CycleOutput`]; its replay feeds recorded [`Sensed`] values; the
+//! shot experiments (`experiment::CycleBrain`) build a [`Sensed`] from each
+//! simulated observation. All of them run the very same [`CycleCore::step`].
 
 use behaviour::{BehaviourError, Goalkeeper, GoalkeeperConfig};
 use field::{Point2, Pose2, World};
@@ -13,7 +17,17 @@ use messages::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::config::PoseSourceKind;
+/// Where the keeper's pose estimate comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PoseSourceKind {
+    /// Odometry, re-anchored by self-localization.
+    #[default]
+    Odometry,
+    /// The base's pose is ground truth (an external tracker; in simulation with
+    /// `sim.odometry_slip_sd = 0` it is exact). What the shot experiments use.
+    Truth,
+}
 
 /// Everything one cycle reads.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
