@@ -6,9 +6,7 @@
 //! `cargo bench -p goalkeeper --bench cycle`
 
 use std::hint::black_box;
-use std::sync::atomic::AtomicBool;
 
-use blackboard::InProcess;
 use criterion::{Criterion, Throughput};
 use goalkeeper::backend;
 use goalkeeper::config::Config;
@@ -22,16 +20,11 @@ fn recorded_inputs(c: &Config) -> Vec<Sensed> {
     let (_robot, mut dev, mut core) = sim(c);
     let dir = std::env::temp_dir().join(format!("gk-bench-{}.gkrec", std::process::id()));
     let mut rec = goalkeeper::record::Recorder::create(&dir, &core).unwrap();
-    let mut board = InProcess::alone(1);
-    let stop = AtomicBool::new(false);
-    run::run(
+    run::run_alone(
         &mut dev,
         &mut core,
         &backend::loop_config(c),
         Some(&mut rec),
-        &mut board,
-        &stop,
-        &mut |_| {},
     )
     .unwrap();
     rec.finish().unwrap();
@@ -47,10 +40,7 @@ fn sim(
     run::Devices,
     goalkeeper::cycle::CycleCore,
 ) {
-    let (robot, dev) =
-        backend::simulated(c, Script::Shots(c.robot.shots.shots().unwrap())).unwrap();
-    let core = backend::core(c, c.robot.sim.dynamics.drive.track_width_m).unwrap();
-    (robot, dev, core)
+    backend::simulated_game(c, Script::Shots(c.robot.shots.shots().unwrap())).unwrap()
 }
 
 fn main() {
@@ -58,18 +48,7 @@ fn main() {
 
     // The loop's own measurement over a whole game.
     let (robot, mut dev, mut core) = sim(&c);
-    let mut board = InProcess::alone(1);
-    let stop = AtomicBool::new(false);
-    let stats = run::run(
-        &mut dev,
-        &mut core,
-        &backend::loop_config(&c),
-        None,
-        &mut board,
-        &stop,
-        &mut |_| {},
-    )
-    .unwrap();
+    let stats = run::run_alone(&mut dev, &mut core, &backend::loop_config(&c), None).unwrap();
     let mut sorted = stats.compute_ns.clone();
     sorted.sort_unstable();
     let p99 = sorted[sorted.len() * 99 / 100];

@@ -106,6 +106,17 @@ pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
     Ok((robot, devices))
 }
 
+/// The simulated robot playing `script`, its devices and a core on its base:
+/// what the program, its tests and its benches all start a simulated game from.
+///
+/// # Errors
+/// A bad simulation or keeper setting.
+pub fn simulated_game(c: &Config, script: Script) -> Result<(SimRobot, Devices, CycleCore)> {
+    let (robot, devices) = simulated(c, script)?;
+    let core = core(c, c.robot.sim.dynamics.drive.track_width_m)?;
+    Ok((robot, devices, core))
+}
+
 /// A Scout on `c.robot.port` (its link in its own thread), with blind vision.
 ///
 /// # Errors

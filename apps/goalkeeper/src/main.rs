@@ -115,8 +115,8 @@ fn keep_goal(cli: &Cli) -> Result<()> {
     match config.robot.backend {
         BackendKind::Sim => {
             let shots = config.robot.shots.shots().context("shots")?;
-            let (robot, mut devices) = backend::simulated(&config, Script::Shots(shots))?;
-            let mut core = backend::core(&config, config.robot.sim.dynamics.drive.track_width_m)?;
+            let (robot, mut devices, mut core) =
+                backend::simulated_game(&config, Script::Shots(shots))?;
             let mut recorder = open_recorder(&config, &core)?;
             let started = std::time::Instant::now();
             let total = robot.shot_count();

@@ -131,6 +131,22 @@ pub fn run(
     result
 }
 
+/// [`run`] for a robot alone (its own blackboard, no teammates) that nobody
+/// stops: the loop ends with the game, `max_cycles` or `max_time`.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_alone(
+    dev: &mut Devices,
+    core: &mut CycleCore,
+    config: &LoopConfig,
+    recorder: Option<&mut Recorder>,
+) -> Result<RunStats, RecordError> {
+    let mut board = blackboard::InProcess::alone(1);
+    let stop = AtomicBool::new(false);
+    run(dev, core, config, recorder, &mut board, &stop, &mut |_| {})
+}
+
 fn run_inner(
     dev: &mut Devices,
     core: &mut CycleCore,

@@ -1,9 +1,6 @@
 //! Shared helpers of the goalkeeper's end-to-end tests.
 #![allow(dead_code)]
 
-use std::sync::atomic::AtomicBool;
-
-use blackboard::InProcess;
 use goalkeeper::backend;
 use goalkeeper::config::Config;
 use goalkeeper::cycle::CycleCore;
@@ -19,9 +16,7 @@ pub fn config(sets: &[&str]) -> Config {
 
 /// The simulated robot, its devices and a core for `c`.
 pub fn sim(c: &Config, script: Script) -> (SimRobot, Devices, CycleCore) {
-    let (robot, devices) = backend::simulated(c, script).unwrap();
-    let core = backend::core(c, c.robot.sim.dynamics.drive.track_width_m).unwrap();
-    (robot, devices, core)
+    backend::simulated_game(c, script).unwrap()
 }
 
 /// Runs the loop to its end.
@@ -31,16 +26,5 @@ pub fn run(
     core: &mut CycleCore,
     rec: Option<&mut Recorder>,
 ) -> RunStats {
-    let mut board = InProcess::alone(1);
-    let stop = AtomicBool::new(false);
-    run::run(
-        dev,
-        core,
-        &backend::loop_config(c),
-        rec,
-        &mut board,
-        &stop,
-        &mut |_| {},
-    )
-    .unwrap()
+    run::run_alone(dev, core, &backend::loop_config(c), rec).unwrap()
 }
