@@ -38,9 +38,8 @@ struct Sample {
 }
 
 fn game(c: &Config, dest: Option<SocketAddr>) -> Sample {
-    let (_robot, mut dev) =
-        backend::simulated(c, Script::Shots(c.robot.shots.shots().unwrap())).unwrap();
-    let mut core = backend::core(c, c.robot.sim.dynamics.drive.track_width_m).unwrap();
+    let (_robot, mut dev, mut core) =
+        backend::simulated_game(c, Script::Shots(c.robot.shots.shots().unwrap())).unwrap();
     let mut view =
         dest.map(|d| Publisher::start(d, Scene::new(core.keeper_config()).unwrap()).unwrap());
     let mut calls = Vec::with_capacity(8000);

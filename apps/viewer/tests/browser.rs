@@ -16,9 +16,7 @@ use std::io::{BufRead, BufReader};
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::atomic::AtomicBool;
 
-use blackboard::InProcess;
 use goalkeeper::config::Config;
 use goalkeeper::record::{Recorder, Recording};
 use goalkeeper::telemetry::recording_frames;
@@ -61,19 +59,14 @@ fn record_game(path: &Path) {
         .collect();
     let config = Config::load(None, &sets).expect("config");
     let shots = config.robot.shots.shots().expect("shots");
-    let (_robot, mut devices) = backend::simulated(&config, Script::Shots(shots)).expect("robot");
-    let mut core =
-        backend::core(&config, config.robot.sim.dynamics.drive.track_width_m).expect("core");
+    let (_robot, mut devices, mut core) =
+        backend::simulated_game(&config, Script::Shots(shots)).expect("robot");
     let mut rec = Recorder::create(path, &core).expect("recorder");
-    let stop = AtomicBool::new(false);
-    run::run(
+    run::run_alone(
         &mut devices,
         &mut core,
         &backend::loop_config(&config),
         Some(&mut rec),
-        &mut InProcess::alone(1),
-        &stop,
-        &mut |_| {},
     )
     .expect("game runs");
     rec.finish().expect("recording written");

@@ -56,9 +56,8 @@ fn a_running_keepers_newest_cycle_reaches_the_page_socket() {
 
     // A short game, its telemetry published as `goalkeeper --view` does.
     let c = Config::load(None, &["shots.limit=3".to_owned(), "robot_id=7".to_owned()]).unwrap();
-    let (_robot, mut dev) =
-        backend::simulated(&c, Script::Shots(c.robot.shots.shots().unwrap())).unwrap();
-    let mut core = backend::core(&c, c.robot.sim.dynamics.drive.track_width_m).unwrap();
+    let (_robot, mut dev, mut core) =
+        backend::simulated_game(&c, Script::Shots(c.robot.shots.shots().unwrap())).unwrap();
     let mut view = Publisher::start(udp, Scene::new(core.keeper_config()).unwrap()).unwrap();
     let mut last_behaviour = String::new();
     let stats = run::run(
