@@ -9,7 +9,7 @@ use clap::{Args, ValueEnum};
 use control::closed_loop::{self, BallMotion, Law, Tolerance, Trajectory};
 use control::{
     ArcLaw, ArcLawConfig, FinalApproach, FinalApproachConfig, Interception, InterceptionConfig,
-    LineLaw, LineLawConfig,
+    KickerSide, LineLaw, LineLawConfig,
 };
 use field::{Goal, Point2, Pose2, Vector2};
 use serde::Deserialize;
@@ -65,6 +65,8 @@ pub struct TrajectoryArgs {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct LawsConfig {
+    /// The side the kicker faces (default `left`), for both laws.
+    kicker: KickerSide,
     arc: ArcLawConfig,
     line: LineLawConfig,
     interception: InterceptionConfig,
@@ -84,9 +86,9 @@ fn load_config(path: Option<&Path>) -> Result<LawsConfig> {
 pub fn run(a: &TrajectoryArgs) -> Result<()> {
     let cfg = load_config(a.config.as_deref())?;
     let law = match a.law {
-        LawChoice::Arc => Law::Arc(ArcLaw::new(cfg.arc).context("[arc]")?),
+        LawChoice::Arc => Law::Arc(ArcLaw::new(cfg.arc, cfg.kicker).context("[arc]")?),
         LawChoice::Line => Law::Line(
-            LineLaw::new(cfg.line).context("[line]")?,
+            LineLaw::new(cfg.line, cfg.kicker).context("[line]")?,
             Interception::new(cfg.interception).context("[interception]")?,
         ),
     };

@@ -5,8 +5,8 @@
 //! unknown fields are errors.
 
 use control::{
-    ArcLawConfig, FinalApproachConfig, InterceptionConfig, LineLawConfig, PostureLawConfig,
-    RadiusAdaptation,
+    ArcLawConfig, FinalApproachConfig, InterceptionConfig, KickerSide, LineLawConfig,
+    PostureLawConfig, RadiusAdaptation,
 };
 use field::Field;
 use kinematics::AccelerationLimits;
@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::machine::MachineKind;
 use crate::predicates::PredicateConfig;
-use crate::tasks::TaskConfig;
+use crate::tasks::config::TaskConfig;
 use crate::tracker::{TrackerConfig, TrackerKind};
 use crate::{BehaviourError, check_non_negative, check_positive};
 
@@ -99,13 +99,13 @@ impl Default for Improvements {
 #[serde(deny_unknown_fields, default)]
 pub struct BodyConfig {
     /// Extent along the driving direction, bumpers included, m (ASSUMPTION: the
-    /// Scout's 0.41 m plus side bumpers, 0.6 m).
+    /// Scout's 0.41 m plus side bumpers, 0.6 m). Default: 0.6.
     pub length_m: f64,
-    /// Extent across the driving direction, m (ASSUMPTION: 0.42 m).
+    /// Extent across the driving direction, m (ASSUMPTION: 0.42 m). Default: 0.42.
     pub width_m: f64,
-    /// Top linear speed, m/s (report §5.1.3: 1 m/s).
+    /// Top linear speed, m/s (report §5.1.3: 1 m/s). Default: 1.0.
     pub max_speed_mps: f64,
-    /// Top turn rate, rad/s (ASSUMPTION: 3 rad/s).
+    /// Top turn rate, rad/s (ASSUMPTION: 3 rad/s). Default: 3.0.
     pub max_turn_radps: f64,
     /// Acceleration limits (report: 1 m/s²).
     pub acceleration: AccelerationLimits,
@@ -216,8 +216,11 @@ impl Preset {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GoalkeeperConfig {
-    /// Which behaviour machine runs.
+    /// Which behaviour machine runs (default `ours`).
     pub machine: MachineKind,
+    /// The side the kicker (and front camera) faces (default `left`): one
+    /// setting for the arc and line laws, `ball_in_front` and KICK_BALL.
+    pub kicker: KickerSide,
     /// Cycles a decided switch waits before it takes effect, the keeper standing
     /// still meanwhile (the report's blackboard: 2 samples, 0.4 s at 5 Hz; ours: 0).
     pub switch_delay_cycles: u32,
@@ -259,6 +262,7 @@ impl GoalkeeperConfig {
     pub fn ours() -> Self {
         Self {
             machine: MachineKind::Ours,
+            kicker: KickerSide::Left,
             switch_delay_cycles: 0,
             field: Field::default(),
             tracker: TrackerConfig::default(),
@@ -296,32 +300,15 @@ impl GoalkeeperConfig {
         config.validate()
     }
 
-    /// Checks every parameter, naming the first bad one: the plain parameters,
-    /// then every control law and the tracker, built once here and dropped.
-    pub fn validate(self) -> Result<Self, BehaviourError> {
-        let config = self.check_parameters()?;
-        crate::laws::Laws::new(&config)?;
-        crate::tracker::BallTracker::new(&config.tracker)?;
-        Ok(config)
-    }
-
     /// Checks the parameters that are not a control law's or the tracker's
     /// (those validate themselves when built: [`crate::Goalkeeper::new`] builds
-    /// them once).
+    /// them once; [`Self::validate`], defined with the keeper, checks all).
     pub(crate) fn check_parameters(self) -> Result<Self, BehaviourError> {
         self.predicates.validate()?;
         self.tasks.validate()?;
         self.improvements.validate()?;
         self.body.validate()?;
         self.radius.validate(&self.predicates.danger_zone)?;
-        let mount = self.arc.kicker.mount_rad();
-        if self.line.kicker != self.arc.kicker || self.predicates.kicker_mount_rad != mount {
-            return Err(BehaviourError::InvalidParameter {
-                name: "predicates.kicker_mount_rad",
-                value: self.predicates.kicker_mount_rad,
-                reason: "arc.kicker, line.kicker and predicates.kicker_mount_rad must name the same side",
-            });
-        }
         Ok(self)
     }
 }

@@ -16,13 +16,13 @@ use messages::{
 };
 
 use crate::BehaviourError;
+use crate::beliefs::WorldSnapshot;
 use crate::config::GoalkeeperConfig;
 use crate::laws::Laws;
 use crate::predicates::{self, BallView, PredicateInputs};
 use crate::switching::Switching;
 use crate::tasks::{self, TaskContext, TaskInputs, TaskOutput};
 use crate::tracker::BallTracker;
-use crate::world::WorldSnapshot;
 
 /// The goalkeeper.
 #[derive(Clone, Debug)]
@@ -45,6 +45,19 @@ struct View {
     keeper: Pose2<Goal>,
     keeper_twist: Twist,
     ball: Option<BallView>,
+}
+
+impl GoalkeeperConfig {
+    /// Checks every parameter, naming the first bad one: the plain parameters,
+    /// then every control law and the tracker, built once here and dropped.
+    /// (Defined here, with what it builds, so the configuration does not depend
+    /// on the laws built from it.)
+    pub fn validate(self) -> Result<Self, BehaviourError> {
+        let config = self.check_parameters()?;
+        Laws::new(&config)?;
+        BallTracker::new(&config.tracker)?;
+        Ok(config)
+    }
 }
 
 impl Goalkeeper {
@@ -191,6 +204,7 @@ impl Goalkeeper {
             pose_suspect: input.keeper.suspect,
             pose_age_s: (input.keeper.source != PoseSource::Truth).then_some(input.keeper.age_s),
             mouth_width_m: self.config.field.config().goal.width_m,
+            kicker_mount_rad: self.config.kicker.mount_rad(),
         };
         self.predicates = predicates::evaluate(&self.config.predicates, &inputs, self.predicates);
         let (decision, held) = self

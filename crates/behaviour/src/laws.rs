@@ -30,8 +30,8 @@ impl Laws {
     pub fn new(config: &GoalkeeperConfig) -> Result<Self, BehaviourError> {
         let finish = FinalApproach::new(config.final_approach)?;
         Ok(Self {
-            arc: ArcLaw::new(config.arc)?,
-            line: LineLaw::new(config.line)?,
+            arc: ArcLaw::new(config.arc, config.kicker)?,
+            line: LineLaw::new(config.line, config.kicker)?,
             posture: PostureLaw::new(config.posture)?,
             finish: config.tasks.final_approach.then_some(finish),
             interception: Interception::new(config.interception)?,

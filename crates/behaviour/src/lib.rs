@@ -17,6 +17,7 @@
 //! Scripted ball paths and a kinematic runner for the tests are test support
 //! (`tests/common/scenarios.rs`), not part of the library.
 
+pub mod beliefs;
 pub mod config;
 pub mod goalkeeper;
 pub mod improvements;
@@ -26,13 +27,12 @@ pub mod predicates;
 pub mod switching;
 pub mod tasks;
 pub mod tracker;
-pub mod world;
 
+pub use beliefs::WorldSnapshot;
 pub use config::{GoalkeeperConfig, Improvements, Preset};
 pub use goalkeeper::Goalkeeper;
 pub use machine::MachineKind;
 pub use tracker::{BallTracker, TrackerKind};
-pub use world::WorldSnapshot;
 
 /// A configuration that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -25,45 +25,42 @@ use messages::{BallEstimate, Predicate, PredicateSet};
 pub struct PredicateConfig {
     /// The danger zone (report chapter 6: w = 5 m, h = 4.5 m).
     pub danger_zone: DangerZone,
-    /// Hysteresis of `ball_in_dangerzone`: enter 1× inside, leave 1× outside, m.
+    /// Hysteresis of `ball_in_dangerzone`: enter 1× inside, leave 1× outside, m. Default: 0.1.
     pub danger_hysteresis_m: f64,
-    /// `ball_in_front`: ball centre within this of the keeper centre, m.
+    /// `ball_in_front`: ball centre within this of the keeper centre, m. Default: 0.45.
     pub front_distance_m: f64,
-    /// `ball_in_front`: and within this of the kicker's direction, rad.
+    /// `ball_in_front`: and within this of the kicker's direction, rad. Default: 0.5.
     pub front_half_angle_rad: f64,
-    /// `ball_in_front` stays true until the ball is this much further out, m.
+    /// `ball_in_front` stays true until the ball is this much further out, m. Default: 0.1.
     pub front_hysteresis_m: f64,
-    /// Kicker mounting direction in the robot frame, rad (+π/2: left); must match
-    /// the control laws' `kicker`.
-    pub kicker_mount_rad: f64,
-    /// `ball_moving_towards_goal` turns on above this approach speed, m/s (report: 0.8).
+    /// `ball_moving_towards_goal` turns on above this approach speed, m/s (report: 0.8). Default: 0.8.
     pub towards_speed_mps: f64,
-    /// … and off below this one, m/s.
+    /// … and off below this one, m/s. Default: 0.5.
     pub towards_release_mps: f64,
-    /// `ball_moving_away_goal` above this receding speed, m/s.
+    /// `ball_moving_away_goal` above this receding speed, m/s. Default: 0.3.
     pub away_speed_mps: f64,
     /// Approach speed counts only beyond this many velocity standard deviations
-    /// (0: ignore the uncertainty, as the report did).
+    /// (0: ignore the uncertainty, as the report did). Default: 1.0.
     pub velocity_sigmas: f64,
     /// When set, `ball_moving_towards_goal` also needs the ball's path to cross
-    /// the goal line within the mouth widened by `aim_margin_m` (ours).
+    /// the goal line within the mouth widened by `aim_margin_m` (ours). Default: `true`.
     pub require_on_target: bool,
-    /// Widening of the mouth for `require_on_target`, m (each side).
+    /// Widening of the mouth for `require_on_target`, m (each side). Default: 0.5.
     pub aim_margin_m: f64,
-    /// `gk_far_goal` beyond this distance from the goal centre, m.
+    /// `gk_far_goal` beyond this distance from the goal centre, m. Default: 2.0.
     pub far_m: f64,
-    /// `gk_far_goal` stays until the keeper is this much closer, m.
+    /// `gk_far_goal` stays until the keeper is this much closer, m. Default: 0.3.
     pub far_hysteresis_m: f64,
-    /// `gk_near_goal` inside this distance (the minimum arc r_min), m.
+    /// `gk_near_goal` inside this distance (the minimum arc r_min), m. Default: 0.8.
     pub near_m: f64,
-    /// `gk_still`: |u| below this, m/s.
+    /// `gk_still`: |u| below this, m/s. Default: 0.03.
     pub still_speed_mps: f64,
-    /// `gk_still`: |ω| below this, rad/s.
+    /// `gk_still`: |ω| below this, rad/s. Default: 0.1.
     pub still_turn_radps: f64,
     /// `localize_due`: cycles between self-localizations (report `goLocalize` = 25);
-    /// 0 disables self-localization.
+    /// 0 disables self-localization. Default: 25.
     pub go_localize: u32,
-    /// `pose_doubtful`: an odometry pose older than this since its last fix, s.
+    /// `pose_doubtful`: an odometry pose older than this since its last fix, s. Default: 30.0.
     pub max_pose_age_s: f64,
 }
 
@@ -75,7 +72,6 @@ impl Default for PredicateConfig {
             front_distance_m: 0.45,
             front_half_angle_rad: 0.5,
             front_hysteresis_m: 0.1,
-            kicker_mount_rad: std::f64::consts::FRAC_PI_2,
             towards_speed_mps: 0.8,
             towards_release_mps: 0.5,
             away_speed_mps: 0.3,
@@ -113,13 +109,6 @@ impl PredicateConfig {
         check_positive("predicates.front_distance_m", self.front_distance_m)?;
         check_positive("predicates.front_half_angle_rad", self.front_half_angle_rad)?;
         check_non_negative("predicates.front_hysteresis_m", self.front_hysteresis_m)?;
-        if !self.kicker_mount_rad.is_finite() {
-            return Err(BehaviourError::InvalidParameter {
-                name: "predicates.kicker_mount_rad",
-                value: self.kicker_mount_rad,
-                reason: "must be finite",
-            });
-        }
         check_positive("predicates.towards_speed_mps", self.towards_speed_mps)?;
         check_positive("predicates.towards_release_mps", self.towards_release_mps)?;
         if self.towards_release_mps > self.towards_speed_mps {
@@ -179,6 +168,8 @@ pub struct PredicateInputs {
     pub pose_age_s: Option<f64>,
     /// The goal mouth's width (the field's), m.
     pub mouth_width_m: f64,
+    /// The kicker's mounting direction in the robot frame (the configured side), rad.
+    pub kicker_mount_rad: f64,
 }
 
 /// `ball_lost`: the tracker holds no valid ball.
@@ -202,11 +193,13 @@ pub fn ball_in_dangerzone(
 /// Extra half-angle `ball_in_front` keeps once true, rad (the kicker turns onto the ball).
 const FRONT_ANGLE_HYSTERESIS_RAD: f64 = 0.4;
 
-/// `ball_in_front`: within `distance` of the keeper and `half_angle` of the kicker's direction.
+/// `ball_in_front`: within `distance` of the keeper and `half_angle` of the
+/// kicker's direction (mounted at `kicker_mount_rad` in the robot frame).
 #[must_use]
 pub fn ball_in_front(
     ball: Option<&BallView>,
     keeper: Pose2<Goal>,
+    kicker_mount_rad: f64,
     c: &PredicateConfig,
     was: bool,
 ) -> bool {
@@ -220,7 +213,7 @@ pub fn ball_in_front(
     } else {
         (c.front_distance_m, c.front_half_angle_rad)
     };
-    let off_axis = field::angle_difference(rel.angle(), keeper.heading() + c.kicker_mount_rad);
+    let off_axis = field::angle_difference(rel.angle(), keeper.heading() + kicker_mount_rad);
     rel.norm() <= reach && off_axis.abs() <= cone
 }
 
@@ -330,7 +323,13 @@ pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet
         )
         .with(
             BallInFront,
-            ball_in_front(ball, i.keeper, c, previous.has(BallInFront)),
+            ball_in_front(
+                ball,
+                i.keeper,
+                i.kicker_mount_rad,
+                c,
+                previous.has(BallInFront),
+            ),
         )
         .with(BallMovingTowardsGoal, towards)
         .with(

@@ -91,7 +91,7 @@ proptest! {
     ) {
         let field = field::Field::default();
         let keeper = Pose2::from_xy_heading(kx, ky, h);
-        let mount = GoalkeeperConfig::ours().predicates.kicker_mount_rad;
+        let mount = GoalkeeperConfig::ours().kicker.mount_rad();
         let ball = keeper.position + Vector2::from_angle(h + mount) * 0.33;
         let s = common::scenarios::Scenario {
             keeper_start: keeper,

@@ -182,7 +182,7 @@ fn ball_at_the_kicker_is_kicked_away_from_the_goal() {
         .expect("a kick");
     assert_eq!(kick.output.trace.behaviour, Behaviour::KickBall);
     assert_eq!(kick.output.vision, VisionMode::Front);
-    let mount = GoalkeeperConfig::ours().predicates.kicker_mount_rad;
+    let mount = GoalkeeperConfig::ours().kicker.mount_rad();
     let dir = kick.keeper.heading() + mount;
     assert!(
         dir.cos() > 0.3,
@@ -279,7 +279,7 @@ fn kicks_from_any_heading_stay_in_the_allowed_fan() {
     // open direction and kicks, within 3 s unless it must orbit more than ~1.4 rad.
     let field = Field::default();
     let c = GoalkeeperConfig::ours();
-    let mount = c.predicates.kicker_mount_rad;
+    let mount = c.kicker.mount_rad();
     let (mut kicked, mut total) = (0, 0);
     for i in 0..24 {
         let h = -3.1 + f64::from(i) * 0.26;

@@ -559,3 +559,43 @@ fn rolling_friction_in_the_filter_predicts_where_the_ball_stops() {
         "without friction {without} m, with {with} m"
     );
 }
+
+#[test]
+fn the_kicker_side_is_one_setting() {
+    let c = GoalkeeperConfig::from_toml_str("kicker = \"right\"").unwrap();
+    assert_eq!(c.kicker, control::KickerSide::Right);
+    // The laws and the predicates take it from there; the old per-part keys are gone.
+    for old in [
+        "[arc]\nkicker = \"right\"",
+        "[line]\nkicker = \"right\"",
+        "[predicates]\nkicker_mount_rad = 1.0",
+        "[predicates]\nmouth_width_m = 2.0",
+    ] {
+        assert!(GoalkeeperConfig::from_toml_str(old).is_err(), "{old}");
+    }
+    // A keeper with the kicker on the right sees a ball on its right as in front.
+    let mut gk = Goalkeeper::new(c).unwrap();
+    let pose = Pose2::from_xy_heading(-4.0, 0.0, 0.0);
+    let right_of_keeper = Point2::new(-4.0, -0.3);
+    let mut front = false;
+    for k in 0..5 {
+        let t = f64::from(k) * 0.1;
+        let out = gk.step(&CycleInput {
+            time_s: t,
+            ball: Some(BallDetection::at(right_of_keeper, t)),
+            keeper: PoseEstimate {
+                pose,
+                source: PoseSource::Truth,
+                age_s: 0.0,
+                suspect: false,
+            },
+            keeper_twist: Some(kinematics::Twist::ZERO),
+            ..CycleInput::default()
+        });
+        front |= out.trace.predicates.has(Predicate::BallInFront);
+    }
+    assert!(
+        front,
+        "a ball 0.3 m to the right is in front of a right-hand kicker"
+    );
+}

@@ -32,24 +32,22 @@ use kinematics::Twist;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ArcLawConfig {
-    /// Weight h of the radial error in V, rad²/m² (report: 4).
+    /// Weight h of the radial error in V, rad²/m² (report: 4). Default: 4.0.
     pub h: f64,
-    /// Convergence rate γ of the heading error, 1/s (report: 2).
+    /// Convergence rate γ of the heading error, 1/s (report: 2). Default: 2.0.
     pub gamma_per_s: f64,
-    /// Gain K_p of the bearing P-law, (m/s)/rad (report: 1.5).
+    /// Gain K_p of the bearing P-law, (m/s)/rad (report: 1.5). Default: 1.5.
     pub kp_mps_per_rad: f64,
-    /// Linear speed limit, m/s (report: 0.8).
+    /// Linear speed limit, m/s (report: 0.8). Default: 0.8.
     pub u_max_mps: f64,
-    /// Arc radius d, m (report: 1.2).
+    /// Arc radius d, m (report: 1.2). Default: 1.2.
     pub radius_m: f64,
     /// ψ is clamped to [margin, π − margin] so the keeper is never sent behind the
-    /// goal line, rad (ours: 0.15).
+    /// goal line, rad (ours: 0.15). Default: 0.15.
     pub psi_margin_rad: f64,
     /// Radius below which u/r is evaluated at this radius instead, m (ours: 0.05).
-    /// Keeps ω finite at the goal centre, where θ is undefined.
+    /// Keeps ω finite at the goal centre, where θ is undefined. Default: 0.05.
     pub min_turn_radius_m: f64,
-    /// Side the kicker faces.
-    pub kicker: KickerSide,
 }
 
 impl Default for ArcLawConfig {
@@ -62,7 +60,6 @@ impl Default for ArcLawConfig {
             radius_m: 1.2,
             psi_margin_rad: 0.15,
             min_turn_radius_m: 0.05,
-            kicker: KickerSide::Left,
         }
     }
 }
@@ -92,6 +89,7 @@ pub struct ArcOutput {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArcLaw {
     config: ArcLawConfig,
+    kicker: KickerSide,
 }
 
 /// Bearing of a goal-frame point, mapped to (−π/2, 3π/2] so that it is continuous
@@ -107,8 +105,8 @@ pub fn front_bearing(p: Point2<Goal>) -> f64 {
 }
 
 impl ArcLaw {
-    /// Validates the parameters.
-    pub fn new(config: ArcLawConfig) -> Result<Self, ControlError> {
+    /// Validates the parameters; the kicker faces `kicker`.
+    pub fn new(config: ArcLawConfig, kicker: KickerSide) -> Result<Self, ControlError> {
         positive("h", config.h)?;
         positive("gamma_per_s", config.gamma_per_s)?;
         positive("kp_mps_per_rad", config.kp_mps_per_rad)?;
@@ -123,12 +121,18 @@ impl ArcLaw {
                 reason: "must be below π/2",
             });
         }
-        Ok(Self { config })
+        Ok(Self { config, kicker })
     }
 
-    /// Parses and validates a TOML table of [`ArcLawConfig`] fields.
-    pub fn from_toml_str(text: &str) -> Result<Self, ControlError> {
-        Self::new(toml::from_str(text)?)
+    /// Parses and validates a TOML table of [`ArcLawConfig`] fields, for a kicker on `kicker`.
+    pub fn from_toml_str(text: &str, kicker: KickerSide) -> Result<Self, ControlError> {
+        Self::new(toml::from_str(text)?, kicker)
+    }
+
+    /// The side the kicker faces.
+    #[must_use]
+    pub const fn kicker(&self) -> KickerSide {
+        self.kicker
     }
 
     /// The parameters.
@@ -140,7 +144,7 @@ impl ArcLaw {
     /// Equilibrium heading relative to the radial direction, α*.
     #[must_use]
     pub fn alpha_star(&self) -> f64 {
-        -self.config.kicker.mount_rad()
+        -self.kicker.mount_rad()
     }
 
     /// The target bearing for a ball: its bearing from the goal centre, clamped to
@@ -210,12 +214,14 @@ mod tests {
     use proptest::prelude::*;
 
     fn law(h: f64, gamma: f64, kicker: KickerSide) -> ArcLaw {
-        ArcLaw::new(ArcLawConfig {
-            h,
-            gamma_per_s: gamma,
+        ArcLaw::new(
+            ArcLawConfig {
+                h,
+                gamma_per_s: gamma,
+                ..ArcLawConfig::default()
+            },
             kicker,
-            ..ArcLawConfig::default()
-        })
+        )
         .unwrap()
     }
 
@@ -296,15 +302,18 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters_by_name() {
-        let e = ArcLaw::new(ArcLawConfig {
-            gamma_per_s: -1.0,
-            ..ArcLawConfig::default()
-        })
+        let e = ArcLaw::new(
+            ArcLawConfig {
+                gamma_per_s: -1.0,
+                ..ArcLawConfig::default()
+            },
+            KickerSide::Left,
+        )
         .unwrap_err();
         assert!(e.to_string().contains("gamma_per_s"));
-        assert!(ArcLaw::from_toml_str("radius_m = 1.0\nbogus = 2").is_err());
-        let l = ArcLaw::from_toml_str("radius_m = 0.6\nkicker = \"right\"").unwrap();
+        assert!(ArcLaw::from_toml_str("radius_m = 1.0\nbogus = 2", KickerSide::Left).is_err());
+        let l = ArcLaw::from_toml_str("radius_m = 0.6", KickerSide::Right).unwrap();
         assert_eq!(l.config().radius_m, 0.6);
-        assert_eq!(l.config().kicker, KickerSide::Right);
+        assert_eq!(l.kicker(), KickerSide::Right);
     }
 }

@@ -20,9 +20,9 @@ use crate::{
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FinalApproachConfig {
-    /// Path error above which the posture law takes over near the target, m.
+    /// Path error above which the posture law takes over near the target, m. Default: 0.012.
     pub path_error_m: f64,
-    /// "Near the target": the along-path distance to it below this, m.
+    /// "Near the target": the along-path distance to it below this, m. Default: 0.3.
     pub along_window_m: f64,
     /// The posture law's parameters.
     pub posture: PostureLawConfig,

@@ -13,7 +13,7 @@ use crate::{ControlError, finite, positive};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InterceptionConfig {
-    /// A ball approaches the goal when v_y < −this, m/s (report: 0.8).
+    /// A ball approaches the goal when v_y < −this, m/s (report: 0.8). Default: 0.8.
     pub min_approach_speed_mps: f64,
 }
 

@@ -26,21 +26,19 @@ use kinematics::Twist;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LineLawConfig {
-    /// Weight h of the line error in V, rad²/m² (report: 5).
+    /// Weight h of the line error in V, rad²/m² (report: 5). Default: 5.0.
     pub h: f64,
-    /// Convergence rate γ of the heading error, 1/s (report: 2).
+    /// Convergence rate γ of the heading error, 1/s (report: 2). Default: 2.0.
     pub gamma_per_s: f64,
     /// Gain K_p of the position P-law, 1/s (ours: 3, the report's 1.5 (m/s)/rad
-    /// expressed along a line 0.5 m from the goal centre at θ = π/2).
+    /// expressed along a line 0.5 m from the goal centre at θ = π/2). Default: 3.0.
     pub kp_per_s: f64,
-    /// Linear speed limit, m/s (report: 0.6).
+    /// Linear speed limit, m/s (report: 0.6). Default: 0.6.
     pub u_max_mps: f64,
-    /// y of the defending line, m (report: 0.5).
+    /// y of the defending line, m (report: 0.5). Default: 0.5.
     pub line_y_m: f64,
-    /// Targets on the line are clamped to |x| ≤ this, m (ours: 1.3, just past the posts).
+    /// Targets on the line are clamped to |x| ≤ this, m (ours: 1.3, just past the posts). Default: 1.3.
     pub target_x_limit_m: f64,
-    /// Side the kicker faces.
-    pub kicker: KickerSide,
 }
 
 impl Default for LineLawConfig {
@@ -52,7 +50,6 @@ impl Default for LineLawConfig {
             u_max_mps: 0.6,
             line_y_m: 0.5,
             target_x_limit_m: 1.3,
-            kicker: KickerSide::Left,
         }
     }
 }
@@ -78,23 +75,30 @@ pub struct LineOutput {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LineLaw {
     config: LineLawConfig,
+    kicker: KickerSide,
 }
 
 impl LineLaw {
-    /// Validates the parameters.
-    pub fn new(config: LineLawConfig) -> Result<Self, ControlError> {
+    /// Validates the parameters; the kicker faces `kicker`.
+    pub fn new(config: LineLawConfig, kicker: KickerSide) -> Result<Self, ControlError> {
         positive("h", config.h)?;
         positive("gamma_per_s", config.gamma_per_s)?;
         positive("kp_per_s", config.kp_per_s)?;
         positive("u_max_mps", config.u_max_mps)?;
         positive("line_y_m", config.line_y_m)?;
         positive("target_x_limit_m", config.target_x_limit_m)?;
-        Ok(Self { config })
+        Ok(Self { config, kicker })
     }
 
-    /// Parses and validates a TOML table of [`LineLawConfig`] fields.
-    pub fn from_toml_str(text: &str) -> Result<Self, ControlError> {
-        Self::new(toml::from_str(text)?)
+    /// Parses and validates a TOML table of [`LineLawConfig`] fields, for a kicker on `kicker`.
+    pub fn from_toml_str(text: &str, kicker: KickerSide) -> Result<Self, ControlError> {
+        Self::new(toml::from_str(text)?, kicker)
+    }
+
+    /// The side the kicker faces.
+    #[must_use]
+    pub const fn kicker(&self) -> KickerSide {
+        self.kicker
     }
 
     /// The parameters.
@@ -106,7 +110,7 @@ impl LineLaw {
     /// Equilibrium heading along the line, φ*.
     #[must_use]
     pub fn phi_star(&self) -> f64 {
-        normalize_angle(FRAC_PI_2 - self.config.kicker.mount_rad())
+        normalize_angle(FRAC_PI_2 - self.kicker.mount_rad())
     }
 
     /// Where the segment from `ball` to the goal centre crosses the line y = `line_y_m`,
@@ -175,7 +179,7 @@ mod tests {
             d in 0.2f64..2.0, hh in 0.1f64..10.0, gamma in 0.1f64..5.0, right in any::<bool>(),
         ) {
             let kicker = if right { KickerSide::Right } else { KickerSide::Left };
-            let law = LineLaw::new(LineLawConfig { h: hh, gamma_per_s: gamma, kicker, ..LineLawConfig::default() }).unwrap();
+            let law = LineLaw::new(LineLawConfig { h: hh, gamma_per_s: gamma, ..LineLawConfig::default() }, kicker).unwrap();
             let pose = Pose2::<Goal>::from_xy_heading(x, y, h_rad);
             let out = law.command(pose, target, d).unwrap();
             let (_, y_dot, phi_dot) = unicycle_rates(pose, out.twist);
@@ -186,7 +190,7 @@ mod tests {
 
         #[test]
         fn finite_in_finite_out(x in -1e3f64..1e3, y in -1e3f64..1e3, h_rad in -10.0f64..10.0, t in -1e3f64..1e3) {
-            let out = LineLaw::new(LineLawConfig::default()).unwrap()
+            let out = LineLaw::new(LineLawConfig::default(), KickerSide::Left).unwrap()
                 .command(Pose2::from_xy_heading(x, y, h_rad), t, 0.5).unwrap();
             prop_assert!(out.twist.linear_mps.is_finite() && out.twist.angular_radps.is_finite());
             prop_assert!(out.twist.linear_mps.abs() <= 0.6 + 1e-12);
@@ -196,7 +200,7 @@ mod tests {
     #[test]
     fn moves_towards_the_ball_side() {
         // On the line, facing +x: a ball to the right (+x) gives u > 0 (towards it).
-        let law = LineLaw::new(LineLawConfig::default()).unwrap();
+        let law = LineLaw::new(LineLawConfig::default(), KickerSide::Left).unwrap();
         let pose = Pose2::<Goal>::from_xy_heading(0.0, 0.5, 0.0);
         assert!(
             law.command_for_ball(pose, Point2::new(2.0, 3.0))
@@ -213,10 +217,12 @@ mod tests {
                 < 0.0
         );
         // Kicker on the right: the keeper faces −x on the line and still moves to the ball.
-        let right = LineLaw::new(LineLawConfig {
-            kicker: KickerSide::Right,
-            ..LineLawConfig::default()
-        })
+        let right = LineLaw::new(
+            LineLawConfig {
+                ..LineLawConfig::default()
+            },
+            KickerSide::Right,
+        )
         .unwrap();
         let pose = Pose2::<Goal>::from_xy_heading(0.0, 0.5, std::f64::consts::PI);
         assert!(
@@ -231,7 +237,7 @@ mod tests {
 
     #[test]
     fn target_is_on_the_ball_to_goal_line() {
-        let law = LineLaw::new(LineLawConfig::default()).unwrap();
+        let law = LineLaw::new(LineLawConfig::default(), KickerSide::Left).unwrap();
         let x = law.target_for_ball(Point2::new(2.0, 4.0), 0.5).unwrap();
         assert!((x - 0.25).abs() < 1e-12);
         assert!(

@@ -23,15 +23,15 @@ use crate::{ControlError, finite, positive, sinc};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PostureLawConfig {
-    /// Speed gain c, 1/s.
+    /// Speed gain c, 1/s. Default: 1.5.
     pub speed_gain_per_s: f64,
-    /// Heading gain k, 1/s.
+    /// Heading gain k, 1/s. Default: 4.0.
     pub turn_gain_per_s: f64,
-    /// Weight h of the final-heading error θ.
+    /// Weight h of the final-heading error θ. Default: 1.5.
     pub h: f64,
-    /// Speed limit, m/s.
+    /// Speed limit, m/s. Default: 0.8.
     pub u_max_mps: f64,
-    /// Closer than this the target counts as reached and only the heading is turned, m.
+    /// Closer than this the target counts as reached and only the heading is turned, m. Default: 1e-3.
     pub arrival_m: f64,
 }
 

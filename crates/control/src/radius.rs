@@ -13,9 +13,9 @@ use crate::{ControlError, positive};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DangerZone {
-    /// Width w across the field, m (report: 5).
+    /// Width w across the field, m (report: 5). Default: 5.0.
     pub width_m: f64,
-    /// Depth h from the goal line, m (report: 4.5).
+    /// Depth h from the goal line, m (report: 4.5). Default: 4.5.
     pub depth_m: f64,
 }
 
@@ -48,11 +48,11 @@ impl DangerZone {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RadiusAdaptation {
-    /// Radius while the ball is in the danger zone, m.
+    /// Radius while the ball is in the danger zone, m. Default: 0.8.
     pub r_min_m: f64,
-    /// Radius once the ball is beyond the rZone, m.
+    /// Radius once the ball is beyond the rZone, m. Default: 1.5.
     pub r_max_m: f64,
-    /// Depth of the rZone's outer edge from the goal line, m (beyond the danger zone).
+    /// Depth of the rZone's outer edge from the goal line, m (beyond the danger zone). Default: 7.0.
     pub rzone_depth_m: f64,
 }
 

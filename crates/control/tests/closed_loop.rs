@@ -10,7 +10,7 @@ use proptest::prelude::*;
 use std::f64::consts::PI;
 
 fn arc() -> Law {
-    Law::Arc(ArcLaw::new(ArcLawConfig::default()).unwrap())
+    Law::Arc(ArcLaw::new(ArcLawConfig::default(), control::KickerSide::Left).unwrap())
 }
 
 fn finish() -> FinalApproach {
@@ -19,7 +19,7 @@ fn finish() -> FinalApproach {
 
 fn line() -> Law {
     Law::Line(
-        LineLaw::new(LineLawConfig::default()).unwrap(),
+        LineLaw::new(LineLawConfig::default(), control::KickerSide::Left).unwrap(),
         Interception::new(InterceptionConfig::default()).unwrap(),
     )
 }

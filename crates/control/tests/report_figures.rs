@@ -26,7 +26,7 @@ fn run_with(law: Law, start: Pose2<Goal>, ball: (f64, f64), final_approach: bool
 
 /// The arc law with the ball of the report's Fig. 4.12, (3, 1).
 fn arc_run(start: (f64, f64, f64), final_approach: bool) -> Trajectory {
-    let law = Law::Arc(ArcLaw::new(ArcLawConfig::default()).unwrap());
+    let law = Law::Arc(ArcLaw::new(ArcLawConfig::default(), control::KickerSide::Left).unwrap());
     run_with(
         law,
         Pose2::from_xy_heading(start.0, start.1, start.2),
@@ -38,7 +38,7 @@ fn arc_run(start: (f64, f64, f64), final_approach: bool) -> Trajectory {
 /// The line law with the ball of Fig. 4.15, (2, 1), starting along the line.
 fn line_run(start: (f64, f64), final_approach: bool) -> Trajectory {
     let law = Law::Line(
-        LineLaw::new(LineLawConfig::default()).unwrap(),
+        LineLaw::new(LineLawConfig::default(), control::KickerSide::Left).unwrap(),
         Interception::new(InterceptionConfig::default()).unwrap(),
     );
     run_with(

@@ -247,7 +247,7 @@ fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
 pub fn arc_start(keeper: &GoalkeeperConfig) -> ArcStart {
     ArcStart {
         radius_m: keeper.arc.radius_m,
-        alpha_star_rad: -keeper.arc.kicker.mount_rad(),
+        alpha_star_rad: -keeper.kicker.mount_rad(),
     }
 }
 

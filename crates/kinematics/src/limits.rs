@@ -25,7 +25,7 @@ pub fn saturate_wheel_speeds(
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AccelerationLimits {
-    /// |u̇| bound, m/s². Scout: about 1 m/s².
+    /// |u̇| bound, m/s². Scout: about 1 m/s². Default: 1.0.
     pub linear_mps2: f64,
     /// |ω̇| bound, rad/s². Scout default 6 rad/s² is an ASSUMPTION (1 m/s² at each
     /// wheel over a 0.34 m track gives at most 2/0.34 ≈ 5.9 rad/s²).

@@ -14,11 +14,11 @@ use crate::SimError;
 pub struct ScoutDynamics {
     /// Wheel geometry.
     pub drive: DiffDriveConfig,
-    /// Wheel rim speed limit, m/s (Scout: 1 m/s).
+    /// Wheel rim speed limit, m/s (Scout: 1 m/s). Default: 1.0.
     pub max_wheel_mps: f64,
     /// Acceleration limits (Scout: 1 m/s²; angular 6 rad/s² ASSUMED).
     pub acceleration: AccelerationLimits,
-    /// First-order motor lag time constant, s (0.1 s ASSUMED).
+    /// First-order motor lag time constant, s (0.1 s ASSUMED). Default: 0.1.
     pub motor_lag_s: f64,
 }
 

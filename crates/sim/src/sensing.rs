@@ -15,15 +15,15 @@ use crate::SimError;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraConfig {
-    /// Frames per second (the report measured 5 Hz; 10 and 30 selectable).
+    /// Frames per second (the report measured 5 Hz; 10 and 30 selectable). Default: 5.0.
     pub rate_hz: f64,
-    /// From capture to the behaviour having the measurement, s (0.1 s ASSUMED).
+    /// From capture to the behaviour having the measurement, s (0.1 s ASSUMED). Default: 0.1.
     pub latency_s: f64,
-    /// Position noise standard deviation at the robot, m.
+    /// Position noise standard deviation at the robot, m. Default: 0.02.
     pub noise_sd_m: f64,
-    /// Extra standard deviation per metre of ball distance (catadioptric resolution drops with range).
+    /// Extra standard deviation per metre of ball distance (catadioptric resolution drops with range). Default: 0.01.
     pub noise_sd_per_m: f64,
-    /// Probability that a frame misses the ball.
+    /// Probability that a frame misses the ball. Default: 0.0.
     pub miss_probability: f64,
 }
 

@@ -24,13 +24,13 @@ pub enum Pace {
 #[serde(deny_unknown_fields, default)]
 pub struct LocalizationStandIn {
     /// Answer `self`-mode frames at all (off: no report ever arrives, like the
-    /// shot simulator's keeper, which has no vision).
+    /// shot simulator's keeper, which has no vision). Default: `true`.
     pub enabled: bool,
-    /// Position noise standard deviation per axis, m.
+    /// Position noise standard deviation per axis, m. Default: 0.05.
     pub position_sd_m: f64,
-    /// Heading noise standard deviation, rad.
+    /// Heading noise standard deviation, rad. Default: 0.03.
     pub heading_sd_rad: f64,
-    /// Probability that a `self` frame reports a failure instead of a pose.
+    /// Probability that a `self` frame reports a failure instead of a pose. Default: 0.0.
     pub failure_probability: f64,
 }
 
@@ -53,27 +53,27 @@ pub struct SimRobotConfig {
     pub dynamics: ScoutDynamics,
     /// The ball camera: rate, latency, noise, misses.
     pub camera: CameraConfig,
-    /// Ball rolling deceleration, m/s².
+    /// Ball rolling deceleration, m/s². Default: 0.3.
     pub friction_mps2: f64,
-    /// Physics step, s.
+    /// Physics step, s. Default: 0.01.
     pub dt_s: f64,
-    /// Seed of the shot stream (frame phase, camera noise), as an experiment's (`sim::shot_seed`).
+    /// Seed of the shot stream (frame phase, camera noise), as an experiment's (`sim::shot_seed`). Default: 2003.
     pub seed: u64,
     /// Odometry error: each wheel's measured travel is off by this fraction
-    /// (standard deviation, drawn per physics step, seeded). 0 = perfect odometry.
+    /// (standard deviation, drawn per physics step, seeded). 0 = perfect odometry. Default: 0.02.
     pub odometry_slip_sd: f64,
     /// Seed of the odometry and localization noise (kept apart from the shot
-    /// stream so that turning them on does not change the shots' random draws).
+    /// stream so that turning them on does not change the shots' random draws). Default: 7.
     pub noise_seed: u64,
     /// The self-localization stand-in.
     pub localization: LocalizationStandIn,
-    /// Sonar range limit, m (beyond it: no echo).
+    /// Sonar range limit, m (beyond it: no echo). Default: 6.5.
     pub sonar_max_range_m: f64,
-    /// Distance of the sonar faces from the robot centre, m.
+    /// Distance of the sonar faces from the robot centre, m. Default: 0.2.
     pub sonar_ring_radius_m: f64,
-    /// Time the kicker needs between kicks, s.
+    /// Time the kicker needs between kicks, s. Default: 1.0.
     pub kicker_recharge_s: f64,
-    /// Simulated time pace.
+    /// Simulated time pace. Default: `fast`.
     pub pace: Pace,
 }
 

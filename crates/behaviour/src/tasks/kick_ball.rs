@@ -7,7 +7,8 @@ use field::{Goal, Point2, Vector2, angle_difference};
 use kinematics::Twist;
 use messages::KickCommand;
 
-use super::{TaskConfig, TaskContext, TaskOutput};
+use super::config::TaskConfig;
+use super::{TaskContext, TaskOutput};
 
 /// Kick directions tried across the allowed fan.
 const CANDIDATES: usize = 13;
@@ -19,7 +20,7 @@ const FIELD_DIR: f64 = FRAC_PI_2;
 pub fn kick_ball(c: &TaskContext<'_>, ball: Point2<Goal>) -> TaskOutput {
     let t = &c.config.tasks;
     let keeper = c.keeper;
-    let mount = c.config.predicates.kicker_mount_rad;
+    let mount = c.config.kicker.mount_rad();
     let rel = ball - keeper.position;
     let rho = rel.norm().max(0.05);
     let current = rel.angle();

@@ -30,24 +30,24 @@ use messages::{BallEstimate, TrackStatus, VelocityEstimate, rolled_displacement}
 #[serde(deny_unknown_fields, default)]
 pub struct KalmanConfig {
     /// Standard deviation of a detection, m (omni-vision on the 2002 Scout: an
-    /// ASSUMPTION of 5 cm).
+    /// ASSUMPTION of 5 cm). Default: 0.05.
     pub measurement_std_m: f64,
-    /// White-acceleration spectral density, m²/s³ (bounces, bumps).
+    /// White-acceleration spectral density, m²/s³ (bounces, bumps). Default: 0.5.
     pub process_noise_m2ps3: f64,
-    /// Mahalanobis gate on the innovation (χ², 2 dof; 11.8 ≈ 99.7 %).
+    /// Mahalanobis gate on the innovation (χ², 2 dof; 11.8 ≈ 99.7 %). Default: 11.8.
     pub gate_chi2: f64,
-    /// Tighter gate for the detection that confirms a tentative track (χ², 2 dof; 9.21 ≈ 99 %).
+    /// Tighter gate for the detection that confirms a tentative track (χ², 2 dof; 9.21 ≈ 99 %). Default: 9.21.
     pub confirm_gate_chi2: f64,
     /// Hard cap on the innovation, m: a coasting track's growing covariance never
-    /// opens the gate wider than this.
+    /// opens the gate wider than this. Default: 0.5.
     pub max_innovation_m: f64,
-    /// Fastest ball believed when pairing two detections, m/s.
+    /// Fastest ball believed when pairing two detections, m/s. Default: 8.0.
     pub max_ball_speed_mps: f64,
-    /// Longest gap between two detections that may start a track, s.
+    /// Longest gap between two detections that may start a track, s. Default: 0.25.
     pub max_pair_gap_s: f64,
-    /// A confirmed track with no update for this long is lost, s.
+    /// A confirmed track with no update for this long is lost, s. Default: 1.0.
     pub lost_after_s: f64,
-    /// Rolling deceleration in the prediction, m/s² (0: constant velocity).
+    /// Rolling deceleration in the prediction, m/s² (0: constant velocity). Default: 0.0.
     pub rolling_friction_mps2: f64,
 }
 

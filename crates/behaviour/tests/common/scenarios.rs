@@ -495,7 +495,7 @@ pub fn run(keeper: &mut Goalkeeper, scenario: &Scenario, noise: &mut impl Noise)
             output,
         });
         if output.kick == KickCommand::Kick && !kicked {
-            let kicker = pose.heading() + keeper.config().predicates.kicker_mount_rad;
+            let kicker = pose.heading() + keeper.config().kicker.mount_rad();
             ball_v = Vector2::from_angle(kicker) * scenario.kick_speed_mps;
             kicked = true;
         }

@@ -1,4 +1,5 @@
-//! The beliefs the keeper forms from a cycle's input (`messages::CycleInput`).
+//! The beliefs the keeper forms from a cycle's input (`messages::CycleInput`): the
+//! keeper's view of the world (named beliefs, not "world", which is the frame).
 
 use field::{Point2, World};
 use messages::{BallEstimate, LocalizationFix, PoseEstimate};
