@@ -1,8 +1,9 @@
 //! The simulated robot: the [`hardware`] and [`perception`] traits over the
 //! shot simulator's physics, in simulated time.
 //!
-//! One [`SimRobot`] owns a world (a series of shots, or a ball lying still) and
-//! hands out one device per trait, all sharing that world:
+//! One [`SimRobot`] owns a game (a [`Script`]: a series of shots, or a ball
+//! lying still, in an [`Arena`]) and hands out one device per trait, all
+//! sharing that game:
 //!
 //! | device | trait | model |
 //! |---|---|---|
@@ -10,14 +11,19 @@
 //! | [`SimVision`] | `perception::Vision` | `sim::Sensor` (rate, latency, noise, misses) in the robot frame; in `self` mode the **stand-in** localization: true pose + noise |
 //! | [`SimKicker`] | `Kicker` | fires and recharges; the ball model has no kick, so a kick does not move the ball |
 //! | [`SimReferee`] | `perception::Referee` | a restart per shot, the end after the last |
-//! | [`SimClock`] | `Clock` | simulated time: physics steps × step |
+//! | [`SimClock`] | `hardware::Clock` | simulated time: physics steps × step |
 //!
-//! Time advances only inside [`SimVision::next_frame`], which steps the physics
+//! Time advances only inside [`SimVision`]'s `next_frame`, which steps the physics
 //! until the next frame is delivered: the camera paces the control loop, as on
 //! the robot. The per-shot physics is `sim::ShotRun`, the same code
 //! `sim::simulate_shot` (and so `experiment::Experiment`) runs, with the same per-shot
 //! seeds, so a game through this backend and an experiment over the same shots
 //! see the same physics and the same camera draws.
+//!
+//! Modules, imports pointing down: `robot` (the handle) → `devices` → `game`
+//! (scheduling, frame delivery, pacing, the physics step) → `odometry`,
+//! `ranges`, `noise` (the seeded stream, the stand-in localization), `clock`;
+//! `script` and `config` are plain values.
 
 mod clock;
 mod config;
