@@ -12,11 +12,11 @@ use simrobot::{Arena, Script, SimRobot};
 use crate::blind::Blind;
 use crate::camera;
 use crate::config::{CameraSpec, Config, SimVisionKind};
-use crate::cycle::{CoreConfig, CycleCore};
 use crate::refbox_board::RefboxBoard;
 use crate::run::{Devices, LoopConfig};
 use crate::scout_base::ThreadedBase;
 use blackboard::Blackboard;
+use cycle::{CoreConfig, CycleCore};
 use omnipercept::{FrameVision, OmniVision};
 use omnirender::CameraModel;
 use omnivision::ColourThresholds;
@@ -108,6 +108,17 @@ pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
         clock,
     };
     Ok((robot, devices))
+}
+
+/// The simulated robot playing `script`, its devices and a core on its base:
+/// what the program, its tests and its benches all start a simulated game from.
+///
+/// # Errors
+/// A bad simulation or keeper setting.
+pub fn simulated_game(c: &Config, script: Script) -> Result<(SimRobot, Devices, CycleCore)> {
+    let (robot, devices) = simulated(c, script)?;
+    let core = core(c, c.robot.sim.dynamics.drive.track_width_m)?;
+    Ok((robot, devices, core))
 }
 
 /// A Scout on `c.robot.port` (its link in its own thread), with vision over

@@ -189,30 +189,39 @@ fn predicates_have_hysteresis_at_their_boundaries() {
     assert!(!predicates::ball_moving_towards_goal(
         Some(&slow),
         &c,
+        2.0,
         false
     ));
-    assert!(predicates::ball_moving_towards_goal(Some(&slow), &c, true));
+    assert!(predicates::ball_moving_towards_goal(
+        Some(&slow),
+        &c,
+        2.0,
+        true
+    ));
     // Fast but uncertain: 0.9 − 1σ(0.2) = 0.7 does not start it.
     let unsure = view(0.0, 3.0, Some((0.0, -0.9, 0.2)));
     assert!(!predicates::ball_moving_towards_goal(
         Some(&unsure),
         &c,
+        2.0,
         false
     ));
     // The report ignores the uncertainty and the aim.
     assert!(predicates::ball_moving_towards_goal(
         Some(&unsure),
         &PredicateConfig::report(),
+        2.0,
         false
     ));
     let wide = view(0.0, 3.0, Some((3.0, -1.5, 0.0)));
     assert!(
-        !predicates::ball_moving_towards_goal(Some(&wide), &c, false),
+        !predicates::ball_moving_towards_goal(Some(&wide), &c, 2.0, false),
         "aimed 6 m wide"
     );
     assert!(predicates::ball_moving_towards_goal(
         Some(&wide),
         &PredicateConfig::report(),
+        2.0,
         false
     ));
     let at = |r: f64| Pose2::<Goal>::from_xy_heading(0.0, r, 0.0);
@@ -444,12 +453,12 @@ fn chapter6_model_only_switches_between_follow_and_intercept() {
 fn each_improvement_switches_alone() {
     // A shot seen by a keeper on its arc: every improvement, alone, changes where it goes.
     let field = field::Field::default();
-    let s = behaviour::scenarios::fast_approach(&field);
+    let s = common::scenarios::fast_approach(&field);
     let targets = |imp: Improvements| {
         let mut c = GoalkeeperConfig::ours();
         c.improvements = imp;
         let mut gk = Goalkeeper::new(c).unwrap();
-        let r = behaviour::scenarios::run(&mut gk, &s, &mut behaviour::scenarios::NoNoise);
+        let r = common::scenarios::run(&mut gk, &s, &mut common::scenarios::NoNoise);
         r.frames
             .iter()
             .map(|f| (f.output.trace.target, f.output.twist))
@@ -548,5 +557,45 @@ fn rolling_friction_in_the_filter_predicts_where_the_ball_stops() {
     assert!(
         without > 2.0 * with,
         "without friction {without} m, with {with} m"
+    );
+}
+
+#[test]
+fn the_kicker_side_is_one_setting() {
+    let c = GoalkeeperConfig::from_toml_str("kicker = \"right\"").unwrap();
+    assert_eq!(c.kicker, control::KickerSide::Right);
+    // The laws and the predicates take it from there; the old per-part keys are gone.
+    for old in [
+        "[arc]\nkicker = \"right\"",
+        "[line]\nkicker = \"right\"",
+        "[predicates]\nkicker_mount_rad = 1.0",
+        "[predicates]\nmouth_width_m = 2.0",
+    ] {
+        assert!(GoalkeeperConfig::from_toml_str(old).is_err(), "{old}");
+    }
+    // A keeper with the kicker on the right sees a ball on its right as in front.
+    let mut gk = Goalkeeper::new(c).unwrap();
+    let pose = Pose2::from_xy_heading(-4.0, 0.0, 0.0);
+    let right_of_keeper = Point2::new(-4.0, -0.3);
+    let mut front = false;
+    for k in 0..5 {
+        let t = f64::from(k) * 0.1;
+        let out = gk.step(&CycleInput {
+            time_s: t,
+            ball: Some(BallDetection::at(right_of_keeper, t)),
+            keeper: PoseEstimate {
+                pose,
+                source: PoseSource::Truth,
+                age_s: 0.0,
+                suspect: false,
+            },
+            keeper_twist: Some(kinematics::Twist::ZERO),
+            ..CycleInput::default()
+        });
+        front |= out.trace.predicates.has(Predicate::BallInFront);
+    }
+    assert!(
+        front,
+        "a ball 0.3 m to the right is in front of a right-hand kicker"
     );
 }

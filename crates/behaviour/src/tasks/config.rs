@@ -1,66 +1,60 @@
-//! Primitive tasks: the states inside each behaviour (report §3.3.2, Figs. 3.5–3.6).
-//!
-//! FollowBall = GO_CENTER (a virtual ball at the field centre; the initial task),
-//! FOLLOW_ARC, FIND_BALL. InterceptBall = FIND_BALL, INTERCEPT, BLOCK. The other
-//! behaviours have one task each: WAIT4BALL (safe spot while searching),
-//! GO2AREA (posture law back inside r_min), KICK_BALL, SELF_LOCALIZE.
-//! Their control is in [`crate::goalkeeper`]; the choice is [`select`].
+//! Parameters of the primitive tasks (a leaf: the keeper's configuration holds
+//! them, the tasks read them through it).
 
 use serde::{Deserialize, Serialize};
 
 use crate::{BehaviourError, check_non_negative, check_positive};
-use messages::{Behaviour, Task};
 
 /// Parameters of the primitive tasks.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TaskConfig {
-    /// Finish the arc and line laws with the posture law (control::FinalApproach).
+    /// Finish the arc and line laws with the posture law (control::FinalApproach). Default: `true`.
     pub final_approach: bool,
-    /// Use the report's `newRadius` for the arc (the report built it and left it off).
+    /// Use the report's `newRadius` for the arc (the report built it and left it off). Default: `false`.
     pub radius_adaptation: bool,
-    /// Use BLOCK at all (the chapter-6 model has none).
+    /// Use BLOCK at all (the chapter-6 model has none). Default: `true`.
     pub block: bool,
-    /// BLOCK when the ball is this close to the keeper, m (report: 0.7).
+    /// BLOCK when the ball is this close to the keeper, m (report: 0.7). Default: 0.7.
     pub block_distance_m: f64,
-    /// In BLOCK stand still, as the report did (its front-camera angle was broken).
+    /// In BLOCK stand still, as the report did (its front-camera angle was broken). Default: `false`.
     pub block_stands_still: bool,
-    /// FIND_BALL once a confirmed ball has gone unseen this long, s (0: at once).
+    /// FIND_BALL once a confirmed ball has gone unseen this long, s (0: at once). Default: 0.3.
     pub find_ball_after_s: f64,
-    /// Wait4Ball's safe spot: goal-frame y on the centre line, m.
+    /// Wait4Ball's safe spot: goal-frame y on the centre line, m. Default: 0.6.
     pub safe_spot_y_m: f64,
-    /// Go2Area's target: goal-frame y on the centre line (inside r_min), m.
+    /// Go2Area's target: goal-frame y on the centre line (inside r_min), m. Default: 0.5.
     pub go2area_y_m: f64,
-    /// Speed limit of Wait4Ball and Go2Area, m/s.
+    /// Speed limit of Wait4Ball and Go2Area, m/s. Default: 0.8.
     pub return_speed_mps: f64,
-    /// Speed limit when driving to an interception point, m/s.
+    /// Speed limit when driving to an interception point, m/s. Default: 1.0.
     pub intercept_speed_mps: f64,
-    /// Coverage positioning: closest to the goal line, m.
+    /// Coverage positioning: closest to the goal line, m. Default: 0.35.
     pub coverage_min_depth_m: f64,
-    /// Coverage positioning: farthest from the goal centre, m.
+    /// Coverage positioning: farthest from the goal centre, m. Default: 1.5.
     pub coverage_max_radius_m: f64,
-    /// Coverage positioning: closest to the ball, m.
+    /// Coverage positioning: closest to the ball, m. Default: 0.5.
     pub coverage_min_ball_gap_m: f64,
-    /// A ball within this of the body centre is blocked, m (body half-length plus ball radius).
+    /// A ball within this of the body centre is blocked, m (body half-length plus ball radius). Default: 0.4.
     pub block_reach_m: f64,
-    /// KICK_BALL: kick only when the kicker faces the ball within this, rad.
+    /// KICK_BALL: kick only when the kicker faces the ball within this, rad. Default: 0.2.
     pub kick_facing_tolerance_rad: f64,
-    /// KICK_BALL: and the kick direction is within this of the chosen one, rad.
+    /// KICK_BALL: and the kick direction is within this of the chosen one, rad. Default: 0.15.
     pub kick_direction_tolerance_rad: f64,
-    /// KICK_BALL: never kick more than this from the field direction (world +x), rad.
+    /// KICK_BALL: never kick more than this from the field direction (world +x), rad. Default: 1.3.
     pub kick_max_angle_rad: f64,
-    /// KICK_BALL: orbit speed limit, m/s.
+    /// KICK_BALL: orbit speed limit, m/s. Default: 0.15.
     pub kick_orbit_speed_mps: f64,
-    /// KICK_BALL: turn gain to face the ball, 1/s.
+    /// KICK_BALL: turn gain to face the ball, 1/s. Default: 3.0.
     pub kick_turn_gain_per_s: f64,
-    /// KICK_BALL: a direction this far (angle seen from the ball) from every opponent is open, rad.
+    /// KICK_BALL: a direction this far (angle seen from the ball) from every opponent is open, rad. Default: 0.5.
     pub kick_clearance_rad: f64,
-    /// KICK_BALL: opponents farther than this are ignored when choosing, m.
+    /// KICK_BALL: opponents farther than this are ignored when choosing, m. Default: 4.0.
     pub kick_opponent_range_m: f64,
     /// SELF_LOCALIZE: give up waiting for a result after this long, s (report §5.1.3: the
-    /// algorithm must finish within 0.5 s).
+    /// algorithm must finish within 0.5 s). Default: 0.5.
     pub localize_timeout_s: f64,
-    /// SELF_LOCALIZE: reject a posture more than this outside the field, m (report: 0.5).
+    /// SELF_LOCALIZE: reject a posture more than this outside the field, m (report: 0.5). Default: 0.5.
     pub localize_field_margin_m: f64,
 }
 
@@ -140,34 +134,5 @@ impl TaskConfig {
             self.localize_field_margin_m,
         )?;
         Ok(self)
-    }
-}
-
-/// What the task choice looks at.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct TaskInputs {
-    /// A confirmed ball has been seen since the start.
-    pub ball_seen_once: bool,
-    /// The ball is usable now (confirmed and not unseen for too long).
-    pub ball_usable: bool,
-    /// The ball is within the BLOCK distance (and BLOCK is enabled).
-    pub ball_close: bool,
-}
-
-/// The primitive task for `behaviour` (explicit `match`): FollowBall starts in
-/// GO_CENTER until a ball is seen, and both defending behaviours fall back to
-/// FIND_BALL while the ball is not usable.
-#[must_use]
-pub const fn select(behaviour: Behaviour, i: TaskInputs) -> Task {
-    match (behaviour, i.ball_seen_once, i.ball_usable, i.ball_close) {
-        (Behaviour::FollowBall, false, false, _) => Task::GoCenter,
-        (Behaviour::FollowBall | Behaviour::InterceptBall, _, false, _) => Task::FindBall,
-        (Behaviour::FollowBall, _, true, _) => Task::FollowArc,
-        (Behaviour::InterceptBall, _, true, true) => Task::Block,
-        (Behaviour::InterceptBall, _, true, false) => Task::Intercept,
-        (Behaviour::Wait4Ball, ..) => Task::Wait4Ball,
-        (Behaviour::KickBall, ..) => Task::KickBall,
-        (Behaviour::Go2Area, ..) => Task::Go2Area,
-        (Behaviour::SelfLocalize, ..) => Task::SelfLocalize,
     }
 }
