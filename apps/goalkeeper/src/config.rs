@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use behaviour::GoalkeeperConfig;
+pub use cycle::PoseSourceKind;
 use scout::ScoutConfig;
 use serde::{Deserialize, Serialize};
 use sim::{GridConfig, MonteCarloConfig};
@@ -19,18 +20,6 @@ pub enum BackendKind {
     Sim,
     /// A Nomadic Scout on a serial port.
     Scout,
-}
-
-/// Where the keeper's pose estimate comes from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PoseSourceKind {
-    /// Odometry, re-anchored by self-localization.
-    #[default]
-    Odometry,
-    /// The base's pose is ground truth (an external tracker; in simulation with
-    /// `sim.odometry_slip_sd = 0` it is exact). What `experiment::Experiment` assumes.
-    Truth,
 }
 
 /// Which shots the simulated game plays.
@@ -180,8 +169,19 @@ pub struct RobotConfig {
     pub max_time_s: Option<f64>,
     /// Record every cycle to this file.
     pub record: Option<PathBuf>,
-    /// Frame rate of the camera on the real robot (no vision yet: see docs/robot.md), Hz.
+    /// Send each cycle's telemetry to a viewer at this UDP address (`viewer --live`).
+    pub view: Option<std::net::SocketAddr>,
+    /// Frame rate of the blind stand-in vision when no camera is given, Hz.
     pub scout_frame_rate_hz: f64,
+    /// The omni camera on the real robot: `v4l:/dev/video0` (a V4L2 device;
+    /// needs the `v4l2` build feature) or `frames:DIR` (a recorded or rendered
+    /// set played at its pace); none: blind (no ball, no fix).
+    pub camera: Option<String>,
+    /// Calibration of a `v4l:` camera (TOML, as a set's `calibration.toml`);
+    /// a `frames:` set brings its own.
+    pub camera_calibration: Option<PathBuf>,
+    /// The referee box; none: play starts at once.
+    pub refbox: Option<refbox::RefboxConfig>,
     /// The simulated robot's vision.
     pub sim_vision: SimVisionKind,
     /// The simulated robot.
@@ -209,7 +209,11 @@ impl Default for RobotConfig {
             max_cycles: None,
             max_time_s: None,
             record: None,
+            view: None,
             scout_frame_rate_hz: 30.0,
+            camera: None,
+            camera_calibration: None,
+            refbox: None,
             sim_vision: SimVisionKind::Measured,
             sim: SimRobotConfig::default(),
             shots: ShotsConfig {
@@ -220,6 +224,29 @@ impl Default for RobotConfig {
             scout: ScoutConfig::default(),
             team: TeamConfig::default(),
             defender: None,
+        }
+    }
+}
+
+/// Which camera the real robot uses.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CameraSpec {
+    /// A V4L2 device.
+    V4l2(PathBuf),
+    /// A set of frames played at its pace.
+    Frames(PathBuf),
+}
+
+impl CameraSpec {
+    /// Parses `v4l:PATH` or `frames:DIR`.
+    ///
+    /// # Errors
+    /// Any other text.
+    pub fn parse(s: &str) -> Result<Self, ConfigError> {
+        match s.split_once(':') {
+            Some(("v4l", p)) if !p.is_empty() => Ok(Self::V4l2(p.into())),
+            Some(("frames", p)) if !p.is_empty() => Ok(Self::Frames(p.into())),
+            _ => Err(invalid("camera", s, "must be v4l:DEVICE or frames:DIR")),
         }
     }
 }
@@ -372,6 +399,20 @@ impl Config {
     /// [`ConfigError::Invalid`] naming the first bad value.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let r = &self.robot;
+        if let Some(c) = &r.camera {
+            CameraSpec::parse(c)?;
+            if r.backend == BackendKind::Sim {
+                return Err(invalid(
+                    "camera",
+                    c,
+                    "the simulated robot has its own camera (sim_vision = \"rendered\"); use --backend scout",
+                ));
+            }
+        }
+        if let Some(rb) = &r.refbox {
+            rb.validate()
+                .map_err(|e| invalid("refbox", &rb.address, e))?;
+        }
         if !(20..=5000).contains(&r.watchdog_ms) {
             return Err(invalid(
                 "watchdog_ms",

@@ -16,9 +16,9 @@ use messages::{CycleOutput, KickCommand, TeamBall, VisionMode};
 use perception::{Referee, Vision};
 use tracing::{debug, error, info, warn};
 
-use crate::cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 use crate::record::{RecordError, Recorder};
 use crate::watchdog::Watchdog;
+use cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 
 /// A drive base with its range sensors (one device on the Scout).
 pub trait Base: DriveBase + RangeSensors {}
@@ -101,9 +101,31 @@ pub enum EndReason {
 
 /// Something the caller may want to show.
 #[derive(Clone, Copy, Debug)]
-pub enum LoopEvent {
+pub enum LoopEvent<'a> {
     /// A referee event was taken.
     Game(GameEvent),
+    /// A cycle ran (after its commands were applied and recorded).
+    Cycle(CycleEvent<'a>),
+}
+
+/// One finished cycle, borrowed from the loop: a caller that shows it copies
+/// what it needs (see `telemetry::Snapshot`), one that does not pays nothing.
+#[derive(Clone, Copy, Debug)]
+pub struct CycleEvent<'a> {
+    /// Blackboard id of this robot.
+    pub robot: u8,
+    /// What the cycle read.
+    pub sensed: &'a Sensed,
+    /// What it produced.
+    pub output: &'a CycleOutput,
+    /// The pose estimate the keeper was given.
+    pub estimate: Option<messages::PoseEstimate>,
+    /// Device health this cycle.
+    pub health: SensorHealth,
+    /// Counters so far (this cycle not yet counted in `cycles`).
+    pub stats: &'a RunStats,
+    /// The backend has a referee.
+    pub has_referee: bool,
 }
 
 fn ts_ns(a: Timestamp, b: Timestamp) -> u64 {
@@ -123,7 +145,7 @@ pub fn run(
     mut recorder: Option<&mut Recorder>,
     board: &mut dyn Blackboard,
     stop: &AtomicBool,
-    on_event: &mut dyn FnMut(LoopEvent),
+    on_event: &mut dyn FnMut(LoopEvent<'_>),
 ) -> Result<RunStats, RecordError> {
     let result = run_inner(dev, core, config, &mut recorder, board, stop, on_event);
     // Whatever happened: motors off before returning.
@@ -133,6 +155,22 @@ pub fn run(
     result
 }
 
+/// [`run`] for a robot alone (its own blackboard, no teammates) that nobody
+/// stops: the loop ends with the game, `max_cycles` or `max_time`.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_alone(
+    dev: &mut Devices,
+    core: &mut CycleCore,
+    config: &LoopConfig,
+    recorder: Option<&mut Recorder>,
+) -> Result<RunStats, RecordError> {
+    let mut board = blackboard::InProcess::alone(1);
+    let stop = AtomicBool::new(false);
+    run(dev, core, config, recorder, &mut board, &stop, &mut |_| {})
+}
+
 fn run_inner(
     dev: &mut Devices,
     core: &mut CycleCore,
@@ -140,12 +178,15 @@ fn run_inner(
     recorder: &mut Option<&mut Recorder>,
     board: &mut dyn Blackboard,
     stop: &AtomicBool,
-    on_event: &mut dyn FnMut(LoopEvent),
+    on_event: &mut dyn FnMut(LoopEvent<'_>),
 ) -> Result<RunStats, RecordError> {
     let mut stats = RunStats::default();
     let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
     let mut mode = INITIAL_VISION_MODE;
     let mut restart = false;
+    // Play is stopped (by a referee box, also before its first START): the
+    // keeper holds still from the cycle the event arrives in.
+    let mut held = dev.referee.as_ref().is_some_and(|r| r.awaits_start());
     let mut last_sequence: Option<u64> = None;
     let mut teammates = Vec::new();
     let mut health = SensorHealth::default();
@@ -175,6 +216,11 @@ fn run_inner(
                         stats.restarts += 1;
                     }
                     GameEvent::End => over = true,
+                    GameEvent::Start => held = false,
+                    GameEvent::Stop(cause) => {
+                        debug!(?cause, "play stopped: holding still");
+                        held = true;
+                    }
                 }
             }
             if over {
@@ -248,6 +294,7 @@ fn run_inner(
                     team_balls: teammates.iter().filter_map(team_ball).collect(),
                 };
                 let out = match catch_unwind(AssertUnwindSafe(|| core.step(&sensed))) {
+                    Ok(out) if held => hold_still(out),
                     Ok(out) => out,
                     Err(_) => {
                         stats.panics += 1;
@@ -278,6 +325,15 @@ fn run_inner(
                 if let Some(r) = recorder.as_deref_mut() {
                     r.cycle(&sensed, &out)?;
                 }
+                on_event(LoopEvent::Cycle(CycleEvent {
+                    robot: board.robot(),
+                    sensed: &sensed,
+                    output: &out,
+                    estimate: core.pose_estimate(),
+                    health,
+                    stats: &stats,
+                    has_referee: dev.referee.is_some(),
+                }));
                 stats.cycles += 1;
             }
             Err(e) => {
@@ -313,6 +369,14 @@ fn run_inner(
     }
     info!(cycles = stats.cycles, "control loop ended");
     Ok(stats)
+}
+
+/// The cycle's output while the referee has stopped play: no motion, no kick
+/// (vision and the pose bookkeeping go on).
+fn hold_still(mut out: CycleOutput) -> CycleOutput {
+    out.twist = kinematics::Twist::new(0.0, 0.0);
+    out.kick = KickCommand::Hold;
+    out
 }
 
 /// Hands the cycle's commands to the hardware, in this cycle.

@@ -232,6 +232,28 @@ pub trait Blackboard: Send {
     fn teammates(&self, out: &mut Vec<GlobalEntry>);
 }
 
+/// A boxed board is a board (a board chosen at run time can be wrapped).
+impl<B: Blackboard + ?Sized> Blackboard for Box<B> {
+    fn robot(&self) -> RobotId {
+        (**self).robot()
+    }
+    fn put_local(&mut self, entry: LocalEntry) {
+        (**self).put_local(entry);
+    }
+    fn local(&self, key: LocalKey) -> Option<LocalEntry> {
+        (**self).local(key)
+    }
+    fn publish(&mut self, entry: GlobalEntry) {
+        (**self).publish(entry);
+    }
+    fn global(&self, robot: RobotId) -> Option<GlobalEntry> {
+        (**self).global(robot)
+    }
+    fn teammates(&self, out: &mut Vec<GlobalEntry>) {
+        (**self).teammates(out);
+    }
+}
+
 type GlobalTable = Arc<Mutex<BTreeMap<RobotId, GlobalEntry>>>;
 
 /// The team's common clock and staleness limit, when its robots share one

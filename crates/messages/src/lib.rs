@@ -18,7 +18,7 @@
 //! | [`ball`] | [`BallSeen`] (robot frame), [`BallDetection`] (world frame), the tracker's [`BallEstimate`], a teammate's [`TeamBall`], [`BallSource`] |
 //! | [`pose`] | [`PoseEstimate`], [`PoseSource`], [`LocalizationReport`], [`LocalizationFix`] |
 //! | [`vision`] | [`VisionMode`], [`VisionFrame`] |
-//! | [`game`] | [`GameEvent`] |
+//! | [`game`] | [`GameEvent`], [`StopCause`], [`SetPiece`] |
 //! | [`names`] | [`Behaviour`], [`Event`], [`Predicate`], [`PredicateSet`], [`Task`] |
 //! | [`cycle`] | [`CycleInput`], [`CycleOutput`], [`KickCommand`], [`Trace`], [`SwitchRecord`], [`InputFault`] |
 
@@ -35,7 +35,7 @@ pub use ball::{
     rolled_displacement,
 };
 pub use cycle::{CycleInput, CycleOutput, InputFault, KickCommand, SwitchRecord, Trace};
-pub use game::GameEvent;
+pub use game::{GameEvent, SetPiece, StopCause};
 pub use names::{Behaviour, Event, Predicate, PredicateSet, Task};
 pub use pose::{LocalizationFix, LocalizationReport, PoseEstimate, PoseSource};
 pub use time::Timestamp;

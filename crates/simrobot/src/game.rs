@@ -1,4 +1,6 @@
-//! The shared world: the current shot, the keeper's odometry, the devices' state.
+//! The simulated game, shared by the devices: the shot in play and its
+//! scheduling (a restart per shot, the end), the camera's frame times with
+//! drops and outages, pacing, and the physics step with the held command.
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
@@ -7,58 +9,61 @@ use std::time::{Duration, Instant};
 use field::{Field, Goal, Point2, Pose2, Robot, Transform, Vector2, World};
 use hardware::{
     Bumpers, CameraFrame, CameraId, HardwareError, RangeSample, SONAR_COUNT, SonarRange, Timestamp,
-    sonar_bearing_rad,
 };
-use kinematics::{DiffDrive, Twist, WheelSpeeds, integrate_exact};
-use messages::{BallSeen, GameEvent, LocalizationReport, VisionFrame, VisionMode};
+use kinematics::{DiffDrive, Twist, WheelSpeeds};
+use messages::{BallSeen, GameEvent, VisionFrame, VisionMode};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
-use serde::{Deserialize, Serialize};
-use sim::{ArcStart, BodyShape, PlantModel, Sensing, Shot, ShotResult, ShotRun, SimSetup};
+use sim::{ArcStart, PlantModel, Sensing, Shot, ShotRun, SimSetup};
 
-use crate::devices::{SimBase, SimCamera, SimClock, SimKicker, SimReferee, SimVision};
+use crate::clock::SimClock;
+use crate::noise::stand_in_fix;
+use crate::odometry::Odometry;
+use crate::ranges::{bumper_for, sonar_ranges};
 use crate::rendered::FrameRenderer;
+use crate::script::{Arena, Script, ShotOutcome};
 use crate::{Pace, SimRobotConfig, SimRobotError};
 
-/// What the world plays.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Script {
-    /// These shots, one after the other; each starts with the keeper placed at
-    /// the arena's start for it, as an experiment's shot does.
-    Shots(Vec<Shot>),
-    /// A ball lying still at `ball`, the keeper placed at `keeper`; never ends.
-    PlacedBall {
-        /// Ball centre, world frame.
-        ball: Point2<World>,
-        /// The keeper's start, world frame.
-        keeper: Pose2<World>,
-    },
-}
-
-/// One finished shot.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ShotOutcome {
-    /// Index of the shot in the script.
-    pub index: usize,
-    /// The shot.
-    pub shot: Shot,
-    /// How it ended.
-    pub result: ShotResult,
-}
-
-/// The keeper as the simulated world needs it: the field it plays on, its
-/// footprint, and where each shot finds it. The goalkeeper program derives it
-/// from the keeper's configuration (`experiment::scout_footprint`,
-/// `experiment::arc_start`), as an experiment over the same shots does.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Arena {
-    /// The field.
-    pub field: Field,
-    /// The keeper's footprint, for contact.
-    pub footprint: BodyShape,
-    /// Where each shot finds the keeper.
-    pub start: ArcStart,
+/// The simulated game: the shot in play, the keeper's odometry, the devices' state.
+pub(crate) struct Game {
+    pub(crate) config: SimRobotConfig,
+    pub(crate) setup: SimSetup,
+    pub(crate) start: ArcStart,
+    pub(crate) field: Field,
+    pub(crate) to_goal: Transform<World, Goal>,
+    pub(crate) to_world: Transform<Goal, World>,
+    pub(crate) geometry: DiffDrive,
+    pub(crate) shots: Vec<Shot>,
+    pub(crate) placed: Option<(Point2<World>, Pose2<World>)>,
+    pub(crate) next_shot: usize,
+    pub(crate) run: Option<(usize, ShotRun)>,
+    /// The current step's sensor poll is done (a frame was delivered at it).
+    pub(crate) polled: bool,
+    pub(crate) events: VecDeque<GameEvent>,
+    pub(crate) restarts: u64,
+    pub(crate) ended: bool,
+    pub(crate) command: Twist,
+    pub(crate) commands: u64,
+    pub(crate) limp: bool,
+    /// The odometry, goal frame (see [`Odometry`]).
+    pub(crate) odom: Odometry,
+    pub(crate) noise: ChaCha8Rng,
+    pub(crate) clock: Arc<SimClock>,
+    pub(crate) sequence: u64,
+    pub(crate) drop_frames: u32,
+    pub(crate) drop_from: Timestamp,
+    pub(crate) vision_failed: bool,
+    pub(crate) outage: Option<(Timestamp, Timestamp)>,
+    pub(crate) results: Vec<ShotOutcome>,
+    pub(crate) bumpers: Bumpers,
+    pub(crate) last_kick: Option<Timestamp>,
+    pub(crate) kicks: u32,
+    pub(crate) wall_epoch: Instant,
+    /// Renders omni frames for the [`SimCamera`](crate::SimCamera).
+    pub(crate) renderer: FrameRenderer,
+    /// The current shot's occluder centre, goal frame.
+    pub(crate) occluder_at: Option<Point2<Goal>>,
+    pub(crate) spectators: Vec<Box<dyn Spectator>>,
 }
 
 /// Something else in the simulated world that watches the true ball every
@@ -73,77 +78,15 @@ pub trait Spectator: Send {
     );
 }
 
-pub(crate) struct State {
-    pub(crate) config: SimRobotConfig,
-    setup: SimSetup,
-    start: ArcStart,
-    pub(crate) field: Field,
-    to_goal: Transform<World, Goal>,
-    to_world: Transform<Goal, World>,
-    pub(crate) geometry: DiffDrive,
-    shots: Vec<Shot>,
-    placed: Option<(Point2<World>, Pose2<World>)>,
-    next_shot: usize,
-    run: Option<(usize, ShotRun)>,
-    /// The current step's sensor poll is done (a frame was delivered at it).
-    polled: bool,
-    events: VecDeque<GameEvent>,
-    restarts: u64,
-    ended: bool,
-    pub(crate) command: Twist,
-    pub(crate) commands: u64,
-    pub(crate) limp: bool,
-    /// Odometry pose, goal frame (see [`State::step_physics`]).
-    odom: Pose2<Goal>,
-    odom_wheels: WheelSpeeds,
-    noise: ChaCha8Rng,
-    pub(crate) clock: Arc<SimClock>,
-    sequence: u64,
-    drop_frames: u32,
-    drop_from: Timestamp,
-    pub(crate) vision_failed: bool,
-    outage: Option<(Timestamp, Timestamp)>,
-    results: Vec<ShotOutcome>,
-    bumpers: Bumpers,
-    pub(crate) last_kick: Option<Timestamp>,
-    pub(crate) kicks: u32,
-    wall_epoch: Instant,
-    /// Renders omni frames for the [`SimCamera`](crate::SimCamera).
-    renderer: FrameRenderer,
-    /// The current shot's occluder centre, goal frame.
-    occluder_at: Option<Point2<Goal>>,
-    spectators: Vec<Box<dyn Spectator>>,
-}
+pub(crate) type Shared = Arc<Mutex<Game>>;
 
-pub(crate) type Shared = Arc<Mutex<State>>;
-
-pub(crate) fn lock(w: &Shared) -> MutexGuard<'_, State> {
+pub(crate) fn lock(w: &Shared) -> MutexGuard<'_, Game> {
     w.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
-/// The simulated robot and its world; hands out the devices.
-#[derive(Clone)]
-pub struct SimRobot {
-    world: Shared,
-}
-
-impl std::fmt::Debug for SimRobot {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SimRobot").finish_non_exhaustive()
-    }
-}
-
-impl SimRobot {
-    /// A world playing `script` in `arena`.
-    ///
-    /// The physics is `sim::SimSetup::new`'s for the Scout plant with the
-    /// configured dynamics, camera, friction and step, and the per-shot seeds
-    /// are `sim::shot_seed`'s: an experiment over the same shots with the same
-    /// settings sees the same physics.
-    ///
-    /// # Errors
-    /// A bad setting, named.
-    pub fn new(
+impl Game {
+    /// A game playing `script` in `arena` (see [`crate::SimRobot::new`]).
+    pub(crate) fn new(
         config: SimRobotConfig,
         arena: Arena,
         script: Script,
@@ -169,7 +112,7 @@ impl SimRobot {
             Script::Shots(s) => (s, None),
             Script::PlacedBall { ball, keeper } => (Vec::new(), Some((ball, keeper))),
         };
-        let mut world = State {
+        let mut game = Self {
             setup,
             start: arena.start,
             to_goal: field.world_to_goal(),
@@ -187,8 +130,7 @@ impl SimRobot {
             command: Twist::ZERO,
             commands: 0,
             limp: false,
-            odom: Pose2::default(),
-            odom_wheels: WheelSpeeds::ZERO,
+            odom: Odometry::default(),
             noise: ChaCha8Rng::seed_from_u64(config.noise_seed),
             clock: Arc::new(SimClock::new(dt_ns)),
             sequence: 0,
@@ -206,126 +148,10 @@ impl SimRobot {
             spectators: Vec::new(),
             config,
         };
-        world.start_next();
-        Ok(Self {
-            world: Arc::new(Mutex::new(world)),
-        })
+        game.start_next();
+        Ok(game)
     }
 
-    /// The drive base and range sensors.
-    #[must_use]
-    pub fn base(&self) -> SimBase {
-        SimBase::new(Arc::clone(&self.world))
-    }
-
-    /// The ball camera with the stand-in localization.
-    #[must_use]
-    pub fn vision(&self) -> SimVision {
-        SimVision::new(Arc::clone(&self.world))
-    }
-
-    /// The omni camera: rendered frames of the true scene, for real vision
-    /// (`omnipercept::OmniVision`) instead of [`Self::vision`]'s direct measurements.
-    #[must_use]
-    pub fn camera(&self) -> SimCamera {
-        SimCamera::new(Arc::clone(&self.world))
-    }
-
-    /// The kicker.
-    #[must_use]
-    pub fn kicker(&self) -> SimKicker {
-        SimKicker::new(Arc::clone(&self.world))
-    }
-
-    /// The game's events.
-    #[must_use]
-    pub fn referee(&self) -> SimReferee {
-        SimReferee::new(Arc::clone(&self.world))
-    }
-
-    /// Simulated time.
-    #[must_use]
-    pub fn clock(&self) -> Arc<SimClock> {
-        Arc::clone(&lock(&self.world).clock)
-    }
-
-    /// Finished shots so far, in order.
-    #[must_use]
-    pub fn results(&self) -> Vec<ShotOutcome> {
-        lock(&self.world).results.clone()
-    }
-
-    /// Number of shots in the script.
-    #[must_use]
-    pub fn shot_count(&self) -> usize {
-        lock(&self.world).shots.len()
-    }
-
-    /// The keeper's true pose, world frame (`None` between shots).
-    #[must_use]
-    pub fn true_pose(&self) -> Option<Pose2<World>> {
-        let w = lock(&self.world);
-        w.run.as_ref().map(|(_, r)| w.to_world.pose(r.plant().pose))
-    }
-
-    /// The motion command the base holds now.
-    #[must_use]
-    pub fn command(&self) -> Twist {
-        lock(&self.world).command
-    }
-
-    /// Motion commands received so far.
-    #[must_use]
-    pub fn commands_received(&self) -> u64 {
-        lock(&self.world).commands
-    }
-
-    /// Kicks fired so far.
-    #[must_use]
-    pub fn kicks(&self) -> u32 {
-        lock(&self.world).kicks
-    }
-
-    /// Lifts the keeper and puts it down at `pose` (world frame) without telling
-    /// its odometry: the report's kidnapping.
-    pub fn kidnap(&self, pose: Pose2<World>) {
-        let mut w = lock(&self.world);
-        let goal_pose = w.to_goal.pose(pose);
-        let State { run, setup, .. } = &mut *w;
-        if let Some((_, r)) = run {
-            r.teleport_keeper(goal_pose, setup);
-        }
-    }
-
-    /// The first `n` frames from simulated time `from` on are lost (never delivered).
-    pub fn drop_frames(&self, from: Timestamp, n: u32) {
-        let mut w = lock(&self.world);
-        w.drop_from = from;
-        w.drop_frames = n;
-    }
-
-    /// Schedules a camera outage over `[from, to)` of simulated time.
-    pub fn vision_outage(&self, from: Timestamp, to: Timestamp) {
-        lock(&self.world).outage = Some((from, to));
-    }
-
-    /// Adds a spectator, called every physics step from now on.
-    pub fn add_spectator(&self, s: Box<dyn Spectator>) {
-        lock(&self.world).spectators.push(s);
-    }
-
-    /// Breaks (or repairs) the camera: while broken, no frame is delivered and
-    /// `next_frame` fails after its timeout.
-    pub fn set_vision_failed(&self, failed: bool) {
-        lock(&self.world).vision_failed = failed;
-    }
-}
-
-fn gauss(rng: &mut ChaCha8Rng, sd: f64) -> f64 {
-    Normal::new(0.0, sd).map_or(0.0, |n| n.sample(rng))
-}
-
-impl State {
     pub(crate) fn now(&self) -> Timestamp {
         self.clock.now_ts()
     }
@@ -378,8 +204,7 @@ impl State {
 
     fn begin(&mut self, index: usize, run: ShotRun, start: Pose2<Goal>) {
         // The robot is placed and its odometry defined at its placement.
-        self.odom = start;
-        self.odom_wheels = WheelSpeeds::ZERO;
+        self.odom = Odometry::placed(start);
         self.bumpers = Bumpers::default();
         self.run = Some((index, run));
         self.restarts += 1;
@@ -494,9 +319,14 @@ impl State {
             position: to_robot.point(p),
             velocity_mps: m.velocity.map(|v| to_robot.vector(v)),
         });
-        let localization = (mode == VisionMode::SelfLocalization
-            && self.config.localization.enabled)
-            .then(|| self.stand_in_fix(truth));
+        let localization =
+            (mode == VisionMode::SelfLocalization && self.config.localization.enabled).then(|| {
+                stand_in_fix(
+                    &self.config.localization,
+                    self.to_world.pose(truth),
+                    &mut self.noise,
+                )
+            });
         let now = self.now().since_epoch();
         let age = Duration::from_secs_f64((m.delivered_s - m.captured_s).max(0.0));
         Some(VisionFrame {
@@ -506,24 +336,6 @@ impl State {
             ball,
             localization,
         })
-    }
-
-    /// The stand-in self-localization: the true pose with seeded noise, or a failure.
-    fn stand_in_fix(&mut self, truth: Pose2<Goal>) -> LocalizationReport {
-        let l = self.config.localization;
-        let u: f64 = rand::RngExt::random_range(&mut self.noise, 0.0..1.0);
-        if u < l.failure_probability {
-            return LocalizationReport::Failed;
-        }
-        let p = self.to_world.pose(truth);
-        let dx = gauss(&mut self.noise, l.position_sd_m);
-        let dy = gauss(&mut self.noise, l.position_sd_m);
-        let dh = gauss(&mut self.noise, l.heading_sd_rad);
-        LocalizationReport::Pose(Pose2::from_xy_heading(
-            p.position.x + dx,
-            p.position.y + dy,
-            p.heading() + dh,
-        ))
     }
 
     /// In real time, waits until the wall clock has caught up with simulated time.
@@ -537,10 +349,8 @@ impl State {
         }
     }
 
-    /// One physics step with the held command. The odometry integrates the
-    /// body's actual motion with each wheel's travel off by a seeded slip
-    /// fraction; with no slip it is integrated exactly like the body itself, so
-    /// it stays bit-equal to the true pose.
+    /// One physics step with the held command; the odometry follows the body
+    /// ([`Odometry::advance`]).
     fn step_physics(&mut self) {
         let Some((index, run)) = self.run.as_mut() else {
             return;
@@ -549,26 +359,13 @@ impl State {
         let command = if self.limp { Twist::ZERO } else { self.command };
         let before = run.plant().pose;
         let result = run.step(setup, command);
-        let moved = run.plant().twist;
-        let slip = self.config.odometry_slip_sd;
-        let measured = if slip > 0.0 {
-            let w = self
-                .geometry
-                .wheel_speeds(moved)
-                .unwrap_or(WheelSpeeds::ZERO);
-            let noisy = WheelSpeeds {
-                left_mps: w.left_mps * (1.0 + gauss(&mut self.noise, slip)),
-                right_mps: w.right_mps * (1.0 + gauss(&mut self.noise, slip)),
-            };
-            self.geometry.twist(noisy).unwrap_or(Twist::ZERO)
-        } else {
-            moved
-        };
-        self.odom_wheels = self
-            .geometry
-            .wheel_speeds(measured)
-            .unwrap_or(WheelSpeeds::ZERO);
-        self.odom = integrate_exact(self.odom, measured, setup.dt_s);
+        self.odom.advance(
+            &self.geometry,
+            run.plant().twist,
+            self.config.odometry_slip_sd,
+            &mut self.noise,
+            setup.dt_s,
+        );
         self.clock.advance();
         self.polled = false;
         if !self.spectators.is_empty() {
@@ -600,61 +397,31 @@ impl State {
     }
 
     pub(crate) fn odometry(&self) -> (Pose2<World>, WheelSpeeds) {
-        (self.to_world.pose(self.odom), self.odom_wheels)
+        (self.to_world.pose(self.odom.pose), self.odom.wheels)
     }
 
     pub(crate) fn set_odometry(&mut self, pose: Pose2<World>) {
-        self.odom = self.to_goal.pose(pose);
+        self.odom.pose = self.to_goal.pose(pose);
     }
 
-    /// Sonars: range from each sonar face along its axis to the field boundary.
+    /// Sonars to the field boundary and the bumpers of the last contact.
     pub(crate) fn ranges(&self) -> RangeSample {
-        let mut sonars = [SonarRange::NoEcho; SONAR_COUNT];
-        if let Some((_, run)) = &self.run {
-            let pose = self.to_world.pose(run.plant().pose);
-            let (hx, hy) = (self.field.half_length_m(), self.field.half_width_m());
-            let r0 = self.config.sonar_ring_radius_m;
-            for (i, s) in sonars.iter_mut().enumerate() {
-                let a = pose.heading() + sonar_bearing_rad(i);
-                let (c, d) = (a.cos(), a.sin());
-                let (x, y) = (pose.position.x, pose.position.y);
-                let tx = if c > 1e-12 {
-                    (hx - x) / c
-                } else if c < -1e-12 {
-                    (-hx - x) / c
-                } else {
-                    f64::INFINITY
-                };
-                let ty = if d > 1e-12 {
-                    (hy - y) / d
-                } else if d < -1e-12 {
-                    (-hy - y) / d
-                } else {
-                    f64::INFINITY
-                };
-                let range = tx.min(ty) - r0;
-                if range.is_finite() && range <= self.config.sonar_max_range_m {
-                    *s = SonarRange::Echo(range.max(0.0));
-                }
-            }
-        }
+        let sonars = self
+            .run
+            .as_ref()
+            .map_or([SonarRange::NoEcho; SONAR_COUNT], |(_, run)| {
+                sonar_ranges(
+                    self.to_world.pose(run.plant().pose),
+                    &self.field,
+                    self.config.sonar_ring_radius_m,
+                    self.config.sonar_max_range_m,
+                )
+            });
         RangeSample {
             sonars,
             bumpers: self.bumpers,
             measured_at: self.now(),
         }
-    }
-}
-
-/// Eight bumper switches around the body, switch 0 at the front, counter-clockwise.
-fn bumper_for(keeper: Pose2<Goal>, contact: Point2<Goal>) -> Bumpers {
-    let rel = contact - keeper.position;
-    let bearing = field::normalize_angle(rel.angle() - keeper.heading());
-    let sector = (bearing.rem_euclid(std::f64::consts::TAU) / (std::f64::consts::TAU / 8.0)).round()
-        as u32
-        % 8;
-    Bumpers {
-        pressed: 1 << sector,
     }
 }
 
