@@ -1,6 +1,6 @@
-//! `replay DIR [--out FILE.csv|.json] [--debug-images DIR] [--odometry-gate M]`:
-//! runs the self-localizer over a set of frames and prints a line per frame and a
-//! summary by region.
+//! `replay DIR [--out FILE.csv|.json] [--debug-images DIR] [--odometry-gate M] [--track]`:
+//! runs the self-localizer (or with `--track` the pose tracker) over a set of
+//! frames and prints a line per frame and a summary by region.
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -10,7 +10,7 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use replay::dataset::Dataset;
 use replay::report::{self, FrameRow, Status};
-use selfloc::LocalizerConfig;
+use selfloc::{LocalizerConfig, TrackerConfig};
 
 /// Replay the goal-post self-localizer over a directory of frames.
 #[derive(Parser, Debug)]
@@ -27,6 +27,10 @@ struct Args {
     /// Reject a posture this far (metres) from trusted odometry.
     #[arg(long)]
     odometry_gate: Option<f64>,
+    /// Run the pose tracker through the set in manifest order (odometry columns
+    /// predict) instead of the single-frame localizer on each frame.
+    #[arg(long)]
+    track: bool,
     /// Do not print a line per frame.
     #[arg(long)]
     quiet: bool,
@@ -114,7 +118,7 @@ fn run(args: &Args) -> Result<(), String> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let mut debug_error = None;
-    let rows = report::replay(&set, config, |row, frame| {
+    let print = |row: &FrameRow| {
         if !args.quiet {
             // A hidden bar (output not a terminal) drops println; print directly.
             if bar.is_hidden() {
@@ -124,6 +128,9 @@ fn run(args: &Args) -> Result<(), String> {
                 bar.println(row.line());
             }
         }
+        bar.inc(1);
+    };
+    let mut debug = |row: &FrameRow, frame: Option<(&image::RgbImage, &selfloc::Localizer)>| {
         if let (Some(dir), Some((img, loc))) = (&args.debug_images, frame) {
             let pose = match (row.x_m, row.y_m, row.heading_rad) {
                 (Some(x), Some(y), Some(h)) => Some(field::Pose2::from_xy_heading(x, y, h)),
@@ -134,13 +141,26 @@ fn run(args: &Args) -> Result<(), String> {
                 debug_error.get_or_insert(e.to_string());
             }
         }
-        bar.inc(1);
-    })?;
+    };
+    let rows = if args.track {
+        report::track(&set, config, TrackerConfig::default(), |row, frame| {
+            print(row);
+            debug(row, frame.map(|(img, t)| (img, t.localizer())));
+        })?
+    } else {
+        report::replay(&set, config, |row, frame| {
+            print(row);
+            debug(row, frame);
+        })?
+    };
     bar.finish_and_clear();
     if let Some(e) = debug_error {
         eprintln!("warning: some debug images were not written: {e}");
     }
     let _ = write!(std::io::stdout(), "{}", report::summary(&rows));
+    if args.track {
+        let _ = write!(std::io::stdout(), "{}", report::track_summary(&set, &rows));
+    }
     if let Some(out) = &args.out {
         write_rows(out, &rows)?;
     }

@@ -5,7 +5,10 @@ use std::time::Instant;
 
 use field::{Pose2, World, angle_difference};
 use omnivision::{ColourTable, RgbView};
-use selfloc::{Localizer, LocalizerConfig, Odometry};
+use selfloc::{
+    Localizer, LocalizerConfig, Odometry, OdometryStep, TrackEstimate, TrackEvent, TrackStatus,
+    Tracker, TrackerConfig,
+};
 use serde::Serialize;
 
 use crate::dataset::Dataset;
@@ -125,16 +128,15 @@ impl FrameRow {
     }
 }
 
-/// Runs the localizer over every frame of `set`, calling `each` with every row and
-/// the decoded frame with the localizer (for debug images).
-pub fn replay(
+/// Loads every frame of `set` in manifest order and hands it to `frame` with its
+/// row (region and occluders filled); an unloadable frame becomes an error row.
+/// `each` sees every finished row.
+fn over_frames<T>(
     set: &Dataset,
-    config: LocalizerConfig,
-    mut each: impl FnMut(&FrameRow, Option<(&image::RgbImage, &Localizer)>),
-) -> Result<Vec<FrameRow>, String> {
-    let table = ColourTable::new(set.colours).map_err(|e| e.to_string())?;
-    let mut localizer = Localizer::new(set.calibration.clone(), set.field, table, config)
-        .map_err(|e| e.to_string())?;
+    context: &mut T,
+    mut frame: impl FnMut(&mut T, &Entry, &image::RgbImage, &mut FrameRow),
+    mut each: impl FnMut(&FrameRow, Option<(&image::RgbImage, &T)>),
+) -> Vec<FrameRow> {
     let w2g = set.field.world_to_goal();
     let goal_width = set.field.config().goal.width_m;
     let mut rows = Vec::with_capacity(set.entries.len());
@@ -143,34 +145,164 @@ pub fn replay(
             .truth
             .map(|t| Region::of(w2g.point(t.position), goal_width));
         let mut row = FrameRow::new(entry, region);
-        let frame = match set.load_frame(entry) {
-            Ok(f) => f,
+        match set.load_frame(entry) {
+            Ok(img) => {
+                frame(context, entry, &img, &mut row);
+                each(&row, Some((&img, context)));
+            }
             Err(e) => {
                 row.stage = Some("frame".into());
                 row.message = Some(e.to_string());
                 each(&row, None);
-                rows.push(row);
-                continue;
-            }
-        };
-        let odometry = entry
-            .odometry
-            .map(|(pose, trusted)| Odometry { pose, trusted });
-        let started = Instant::now();
-        let result = localizer.localize(RgbView::from(&frame), odometry);
-        row.time_us = Some(started.elapsed().as_secs_f64() * 1e6);
-        match result {
-            Ok(l) => fill_ok(&mut row, &l, entry.truth),
-            Err(e) => {
-                row.status = Status::Failed;
-                row.stage = Some(e.stage().name().into());
-                row.message = Some(e.to_string());
             }
         }
-        each(&row, Some((&frame, &localizer)));
         rows.push(row);
     }
+    rows
+}
+
+/// Runs the localizer over every frame of `set`, calling `each` with every row and
+/// the decoded frame with the localizer (for debug images).
+pub fn replay(
+    set: &Dataset,
+    config: LocalizerConfig,
+    each: impl FnMut(&FrameRow, Option<(&image::RgbImage, &Localizer)>),
+) -> Result<Vec<FrameRow>, String> {
+    let mut localizer = localizer(set, config)?;
+    Ok(over_frames(
+        set,
+        &mut localizer,
+        |localizer, entry, img, row| {
+            let odometry = entry
+                .odometry
+                .map(|(pose, trusted)| Odometry { pose, trusted });
+            let started = Instant::now();
+            let result = localizer.localize(RgbView::from(img), odometry);
+            row.time_us = Some(started.elapsed().as_secs_f64() * 1e6);
+            match result {
+                Ok(l) => fill_ok(row, &l, entry.truth),
+                Err(e) => {
+                    row.status = Status::Failed;
+                    row.stage = Some(e.stage().name().into());
+                    row.message = Some(e.to_string());
+                }
+            }
+        },
+        each,
+    ))
+}
+
+fn localizer(set: &Dataset, config: LocalizerConfig) -> Result<Localizer, String> {
+    let table = ColourTable::new(set.colours).map_err(|e| e.to_string())?;
+    Localizer::new(set.calibration.clone(), set.field, table, config).map_err(|e| e.to_string())
+}
+
+/// Runs the tracker through `set` in manifest order, predicting with the odometry
+/// columns (the step between consecutive rows, trusted when both are) and the
+/// time column. A frame is posed while the tracker is tracking; the row's time is
+/// the whole frame (image stages and tracker).
+pub fn track(
+    set: &Dataset,
+    config: LocalizerConfig,
+    tracker_config: TrackerConfig,
+    mut each: impl FnMut(&FrameRow, Option<(&image::RgbImage, &Tracker)>),
+) -> Result<Vec<FrameRow>, String> {
+    let tracker = Tracker::new(localizer(set, config)?, tracker_config).map_err(|e| e.to_string())?;
+    let mut context = (tracker, None::<(f64, Option<(Pose2<World>, bool)>)>);
+    let rows = over_frames(
+        set,
+        &mut context,
+        |(tracker, last), entry, img, row| {
+            let (dt, step) = match *last {
+                Some((t, odo)) => (
+                    entry.time_s - t,
+                    odo.zip(entry.odometry).map(|((a, ta), (b, tb))| {
+                        OdometryStep::between(a, b, ta && tb)
+                    }),
+                ),
+                None => (0.0, None),
+            };
+            *last = Some((entry.time_s, entry.odometry));
+            let started = Instant::now();
+            let estimate = tracker.track(RgbView::from(img), step, dt);
+            row.time_us = Some(started.elapsed().as_secs_f64() * 1e6);
+            fill_track(row, &estimate, entry.truth);
+        },
+        |row, frame| each(row, frame.map(|(img, c)| (img, &c.0))),
+    );
     Ok(rows)
+}
+
+fn fill_track(row: &mut FrameRow, e: &TrackEstimate, truth: Option<Pose2<World>>) {
+    let event = match e.event {
+        TrackEvent::Corrected => "corrected",
+        TrackEvent::Predicted => "predicted",
+        TrackEvent::Contradicted => "contradicted",
+        TrackEvent::Initialized => "initialized",
+        TrackEvent::Searching => "searching",
+    };
+    row.message = Some(event.into());
+    if e.status == TrackStatus::Lost {
+        row.status = Status::Failed;
+        row.stage = Some("tracker".into());
+        row.message = Some(format!("lost ({event})"));
+        return;
+    }
+    row.status = Status::Ok;
+    row.x_m = Some(e.pose.position.x);
+    row.y_m = Some(e.pose.position.y);
+    row.heading_rad = Some(e.pose.heading());
+    row.sigma_x_m = Some(e.covariance[(0, 0)].max(0.0).sqrt());
+    row.sigma_y_m = Some(e.covariance[(1, 1)].max(0.0).sqrt());
+    row.sigma_heading_rad = Some(e.covariance[(2, 2)].max(0.0).sqrt());
+    row.line_points = Some(e.inlying_points);
+    if let Some(t) = truth {
+        row.error_m = Some(e.pose.position.distance(t.position));
+        row.heading_error_rad = Some(angle_difference(e.pose.heading(), t.heading()).abs());
+    }
+}
+
+/// What `replay --track` adds to the summary: frames lost, and for every kidnap
+/// (the ground truth jumping more than 0.5 m between consecutive rows) the time
+/// until the track is back within 20 cm.
+#[must_use]
+pub fn track_summary(set: &Dataset, rows: &[FrameRow]) -> String {
+    let mut s = String::new();
+    let lost = rows.iter().filter(|r| r.status != Status::Ok).count();
+    let _ = writeln!(s, "frames lost (no tracked pose) {lost} of {}", rows.len());
+    for (k, w) in set.entries.windows(2).enumerate() {
+        let (Some(a), Some(b)) = (w[0].truth, w[1].truth) else {
+            continue;
+        };
+        if a.position.distance(b.position) <= 0.5 {
+            continue;
+        }
+        let at = w[1].time_s;
+        let back = rows
+            .iter()
+            .zip(&set.entries)
+            .skip(k + 1)
+            .find(|(r, _)| r.status == Status::Ok && r.error_m.is_some_and(|e| e <= 0.2))
+            .map(|(_, e)| e.time_s - at);
+        let wrong = rows
+            .iter()
+            .skip(k + 1)
+            .filter(|r| r.status == Status::Ok && r.error_m.is_some_and(|e| e > 0.5))
+            .count();
+        match back {
+            Some(t) => {
+                let _ = writeln!(
+                    s,
+                    "kidnap at {at:.2} s ({:.2} m): back within 20 cm after {t:.2} s; tracked frames > 0.5 m off after it {wrong}",
+                    a.position.distance(b.position)
+                );
+            }
+            None => {
+                let _ = writeln!(s, "kidnap at {at:.2} s: never back within 20 cm");
+            }
+        }
+    }
+    s
 }
 
 fn fill_ok(row: &mut FrameRow, l: &selfloc::Localization, truth: Option<Pose2<World>>) {

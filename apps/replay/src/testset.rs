@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use field::{Field, Goal, Point2, Pose2, World};
-use omnirender::{CameraModel, Lighting, OBSTACLE_RADIUS_M, Renderer, Scene};
+use omnirender::{CameraModel, Lighting, OBSTACLE_RADIUS_M, Renderer, Scene, SequenceSpec};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -30,6 +30,10 @@ pub struct SetSpec {
     pub odometry: bool,
     /// The camera.
     pub camera: CameraModel,
+    /// Instead of still shots, a driven path at 30 Hz of this many seconds
+    /// (`omnirender::sequence`: arc patrol, dashes, a 1.4 m kidnap, moving
+    /// robots, slipping odometry); 0: still shots.
+    pub sequence_s: f64,
 }
 
 /// A set that could not be written.
@@ -168,14 +172,19 @@ fn io(path: &Path, e: impl std::fmt::Display) -> TestsetError {
     TestsetError::Io(path.display().to_string(), e.to_string())
 }
 
-/// Writes a PNG with the strongest compression (the committed set is size-bound).
-fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), TestsetError> {
+/// Writes a PNG, with the strongest compression when `best` (the committed sets
+/// are size-bound; sequences are long and rendered on the fly).
+fn save_png(img: &image::RgbImage, path: &Path, best: bool) -> Result<(), TestsetError> {
     use image::ImageEncoder;
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     let file = std::fs::File::create(path).map_err(|e| io(path, e))?;
     PngEncoder::new_with_quality(
         std::io::BufWriter::new(file),
-        CompressionType::Best,
+        if best {
+            CompressionType::Best
+        } else {
+            CompressionType::Fast
+        },
         FilterType::Adaptive,
     )
     .write_image(
@@ -199,12 +208,15 @@ pub fn generate(
     let g2w = field.goal_to_world();
     let half_width = field.config().goal.width_m / 2.0;
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-    let shots = shots(spec, &mut rng, half_width);
-    let renderer = Renderer::new(spec.camera);
     let calibration = spec.camera.calibration().map_err(|e| io(dir, e))?;
     let cal_path = dir.join("calibration.toml");
     let text = calibration.to_toml_string().map_err(|e| io(&cal_path, e))?;
     std::fs::write(&cal_path, text).map_err(|e| io(&cal_path, e))?;
+    let renderer = Renderer::new(spec.camera);
+    if spec.sequence_s > 0.0 {
+        return generate_sequence(spec, dir, &renderer, &mut rng, progress);
+    }
+    let shots = shots(spec, &mut rng, half_width);
     let mut rows = Vec::with_capacity(shots.len());
     for (i, shot) in shots.iter().enumerate() {
         let truth: Pose2<World> = g2w.pose(shot.robot);
@@ -220,7 +232,7 @@ pub fn generate(
             .map_err(|e| TestsetError::Scene(i, e))?;
         let file = format!("frame_{i:05}.png");
         let path = dir.join(&file);
-        save_png(&img, &path)?;
+        save_png(&img, &path, true)?;
         // Odometry a few centimetres and degrees off, trusted.
         let odom = spec.odometry.then(|| {
             Pose2::<World>::from_xy_heading(
@@ -244,8 +256,63 @@ pub fn generate(
         });
         progress(i + 1, shots.len());
     }
+    write_manifest(dir, &rows)
+}
+
+fn write_manifest(dir: &Path, rows: &[ManifestRow]) -> Result<usize, TestsetError> {
     let manifest_path = dir.join("manifest.csv");
     let file = std::fs::File::create(&manifest_path).map_err(|e| io(&manifest_path, e))?;
-    manifest::write(std::io::BufWriter::new(file), &rows).map_err(|e| io(&manifest_path, e))?;
+    manifest::write(std::io::BufWriter::new(file), rows).map_err(|e| io(&manifest_path, e))?;
     Ok(rows.len())
+}
+
+/// A driven path: one lighting for the run (drawn like a still shot's), noise
+/// seeded per frame; the odometry columns carry the slipping odometry.
+fn generate_sequence(
+    spec: &SetSpec,
+    dir: &Path,
+    renderer: &Renderer,
+    rng: &mut ChaCha8Rng,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<usize, TestsetError> {
+    let field = Field::default();
+    let frames = omnirender::sequence(
+        &field,
+        &SequenceSpec {
+            seed: spec.seed,
+            duration_s: spec.sequence_s,
+            max_occluders: spec.max_occluders,
+            ..SequenceSpec::default()
+        },
+    );
+    let light = lighting(rng, spec.max_noise);
+    let mut rows = Vec::with_capacity(frames.len());
+    for (i, f) in frames.iter().enumerate() {
+        let scene = Scene {
+            field,
+            robot: f.truth,
+            obstacles: f.obstacles.clone(),
+            ball: None,
+        };
+        let img = renderer
+            .render(&scene, &light, spec.seed.wrapping_add(i as u64))
+            .map_err(|e| TestsetError::Scene(i, e))?;
+        let file = format!("frame_{i:05}.png");
+        save_png(&img, &dir.join(&file), false)?;
+        rows.push(ManifestRow {
+            frame: i as u64,
+            time_s: f.time_s,
+            file,
+            odom_x_m: Some(f.odometry.position.x),
+            odom_y_m: Some(f.odometry.position.y),
+            odom_heading_rad: Some(f.odometry.heading()),
+            odom_trusted: Some(f.odometry_trusted),
+            truth_x_m: Some(f.truth.position.x),
+            truth_y_m: Some(f.truth.position.y),
+            truth_heading_rad: Some(f.truth.heading()),
+            occluders: Some(f.obstacles.len() as u32),
+        });
+        progress(i + 1, frames.len());
+    }
+    write_manifest(dir, &rows)
 }

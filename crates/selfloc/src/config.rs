@@ -63,6 +63,10 @@ pub struct LocalizerConfig {
     pub min_line_inlier_share: f64,
     /// Largest normalized RMS of the inlying line points.
     pub max_rms_normalized_lines: f64,
+    /// The posture's mirror image across the long axis, refined from the same
+    /// observations, must cost at least this much more (in units of the winner's
+    /// residual variance: a log-likelihood-ratio margin), or the frame is refused.
+    pub min_mirror_margin: f64,
 }
 
 impl Default for LocalizerConfig {
@@ -94,6 +98,7 @@ impl Default for LocalizerConfig {
             min_line_points: 30,
             min_line_inlier_share: 0.6,
             max_rms_normalized_lines: 2.5,
+            min_mirror_margin: 25.0,
         }
     }
 }
@@ -144,6 +149,13 @@ impl LocalizerConfig {
             ("min_line_inlier_share", self.min_line_inlier_share),
             ("max_rms_normalized_lines", self.max_rms_normalized_lines),
         ];
+        if !(self.min_mirror_margin.is_finite() && self.min_mirror_margin >= 0.0) {
+            return Err(ConfigError {
+                name: "min_mirror_margin",
+                value: self.min_mirror_margin,
+                reason: "must be non-negative and finite",
+            });
+        }
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
                 return Err(ConfigError {

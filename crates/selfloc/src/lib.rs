@@ -35,18 +35,25 @@
 //! the lines' orientation and 1-D position votes, and must put the own goal where
 //! its colour is seen ([`LocalizerConfig::use_field_lines`]).
 //!
+//! The [`Tracker`] follows the pose from frame to frame (odometry prediction,
+//! correction by the posts, the goal's feet and the field lines' distance map),
+//! and uses the localizer to start, to check and to recover.
+//!
 //! The [`Localizer`] owns every buffer; after construction a frame allocates
 //! nothing. Frames are borrowed ([`omnivision::RgbView`]).
 
 mod config;
+mod distance_map;
 mod error;
 mod field_lines;
 mod localizer;
 mod polar;
 mod posts;
 mod solve;
+mod track;
 
 pub use config::{ConfigError, LocalizerConfig};
 pub use error::{LocalizeError, Stage};
 pub use localizer::{Features, Localization, Localizer, Odometry, Trace};
 pub use posts::{Line, PostObservation};
+pub use track::{OdometryStep, TrackEstimate, TrackEvent, TrackStatus, Tracker, TrackerConfig};

@@ -63,6 +63,12 @@ pub struct Trace<'a> {
 }
 
 impl Trace<'_> {
+    /// The last posture's margin over its mirror image across the long axis
+    /// (infinite when the mirror converged back to it or no posture was fitted).
+    #[must_use]
+    pub fn mirror_margin(&self) -> f64 {
+        self.localizer.last_mirror_margin
+    }
     /// Polar columns and rows.
     #[must_use]
     pub fn grid_size(&self) -> (usize, usize) {
@@ -147,6 +153,29 @@ pub struct Localizer {
     posts: [Option<PostObservation>; 2],
     extent: Option<GoalExtent>,
     axis_lines: AxisLines,
+    /// Margin of the last posture over its mirror image (see `solve::rival_margin`).
+    last_mirror_margin: f64,
+    /// Whether `seg` holds a frame, and its goal and contour cell counts.
+    segmented: bool,
+    goal_cells: u32,
+    contour_cells: u32,
+}
+
+/// The observations of one frame, robot frame, as the tracker fits them.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Observations<'a> {
+    pub bearings: [Bearing; 2],
+    pub bearing_count: usize,
+    pub feet: &'a [FootPoint],
+    pub line_points: &'a [FootPoint],
+    pub goal: &'a GoalModel,
+}
+
+impl Observations<'_> {
+    /// The own posts' bearings seen.
+    pub fn bearings(&self) -> &[Bearing] {
+        &self.bearings[..self.bearing_count]
+    }
 }
 
 impl Localizer {
@@ -175,6 +204,10 @@ impl Localizer {
             posts: [None, None],
             extent: None,
             axis_lines: AxisLines::new(&field),
+            last_mirror_margin: f64::INFINITY,
+            segmented: false,
+            goal_cells: 0,
+            contour_cells: 0,
             config,
             calibration,
             field,
@@ -188,6 +221,12 @@ impl Localizer {
     #[must_use]
     pub const fn calibration(&self) -> &Calibration {
         &self.calibration
+    }
+
+    /// The field in use.
+    #[must_use]
+    pub const fn field(&self) -> &Field {
+        &self.field
     }
 
     /// The configuration in use.
@@ -208,13 +247,15 @@ impl Localizer {
         frame: RgbView<'_>,
         odometry: Option<Odometry>,
     ) -> Result<Localization, LocalizeError> {
-        self.lines.clear();
-        self.feet.clear();
-        self.line_points.clear();
-        self.coarse_lines.clear();
-        self.fine_lines.clear();
-        self.posts = [None, None];
-        self.extent = None;
+        self.segment(frame)?;
+        self.localize_segmented(odometry)
+    }
+
+    /// Stage 1 on a new frame: checks its size, classifies the polar grid and
+    /// votes the contour; the later stages (here or in the tracker) work on it.
+    pub(crate) fn segment(&mut self, frame: RgbView<'_>) -> Result<(), LocalizeError> {
+        self.clear();
+        self.segmented = false;
         let cal = &self.calibration;
         if frame.width() != cal.width_px() || frame.height() != cal.height_px() {
             return Err(LocalizeError::FrameSize {
@@ -224,12 +265,65 @@ impl Localizer {
                 want_h: cal.height_px(),
             });
         }
-        // Stage 1: segmentation and contour.
-        let goal_cells = self
+        self.goal_cells = self
             .seg
             .segment(&self.grid, &self.table, frame, self.goal_class);
-        let contour = self.seg.vote(&self.grid, self.goal_class);
-        if goal_cells == 0 || contour == 0 {
+        self.contour_cells = self.seg.vote(&self.grid, self.goal_class);
+        self.segmented = true;
+        Ok(())
+    }
+
+    fn clear(&mut self) {
+        self.lines.clear();
+        self.feet.clear();
+        self.line_points.clear();
+        self.coarse_lines.clear();
+        self.fine_lines.clear();
+        self.posts = [None, None];
+        self.extent = None;
+        self.last_mirror_margin = f64::INFINITY;
+    }
+
+    /// What the segmented frame shows, for the tracker: the own posts found
+    /// (bearings, ranges), the goal's foot points and the field-line points,
+    /// without solving for a posture. Nothing is allocated.
+    pub(crate) fn observe(&mut self) -> Observations<'_> {
+        self.clear();
+        if self.segmented && self.goal_cells > 0 && self.contour_cells > 0 {
+            // A frame without posts still has the goal's feet and the lines.
+            if self.goal_stages().is_err() {
+                self.posts = [None, None];
+            }
+            if self.extent.is_none() {
+                self.extent = posts::goal_extent(&self.seg, &self.config, &mut self.runs).ok();
+                if let Some(extent) = self.extent {
+                    posts::foot_points(&self.seg, &self.grid, &self.config, extent, &mut self.feet);
+                }
+            }
+        }
+        if self.segmented {
+            self.extract_line_points();
+        }
+        let (bearings, count) = self.bearings(self.posts[0], self.posts[1]);
+        Observations {
+            bearings,
+            bearing_count: count,
+            feet: &self.feet,
+            line_points: &self.fine_lines,
+            goal: &self.goal,
+        }
+    }
+
+    /// Stages 2–6 on the frame last segmented.
+    pub(crate) fn localize_segmented(
+        &mut self,
+        odometry: Option<Odometry>,
+    ) -> Result<Localization, LocalizeError> {
+        self.clear();
+        if !self.segmented {
+            return Err(LocalizeError::NoContour);
+        }
+        if self.goal_cells == 0 || self.contour_cells == 0 {
             return Err(LocalizeError::NoContour);
         }
         // Stages 2–4, then 5 and 6 on the own goal alone; when that gives no
@@ -497,6 +591,28 @@ impl Localizer {
             .copied()
             .ok_or(LocalizeError::NoSolution("no candidate posture"))?;
         let best = solve::refine(g, bearings, &self.feet, fine_lines, best.state, 4);
+        // The field and the goal are symmetric across the long axis: a posture's
+        // mirror image (y ↦ −y, heading ↦ −heading) is refined from the same
+        // observations and must fit clearly worse, or the frame is ambiguous.
+        // Two starts: the heading mirrored too, and the heading that keeps the
+        // goal at the bearing it is seen at (beside the goal, where the goal is
+        // seen nearly edge-on, that twin is the one that fits).
+        let centre = g.start_post + (g.end_post - g.start_post) * 0.5;
+        let at = |x: f64, y: f64| (centre - Point2::<World>::new(x, y)).angle();
+        let seen = at(best.state.x, best.state.y) - best.state.z;
+        let (mx, my) = (best.state.x, -best.state.y);
+        self.last_mirror_margin = [-best.state.z, normalize_angle(at(mx, my) - seen)]
+            .into_iter()
+            .map(|h| {
+                let rival = solve::refine(g, bearings, &self.feet, fine_lines, State::new(mx, my, h), 8);
+                solve::rival_margin(&best, &rival, bearings.len())
+            })
+            .fold(f64::INFINITY, f64::min);
+        if self.last_mirror_margin < c.min_mirror_margin {
+            return Err(LocalizeError::NoSolution(
+                "its mirror image across the long axis fits nearly as well",
+            ));
+        }
         if use_lines {
             let share = best.line_inliers as f64 / fine_lines.points.len().max(1) as f64;
             if best.line_inliers < c.min_line_points.min(fine_lines.points.len())

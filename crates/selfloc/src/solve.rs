@@ -140,7 +140,7 @@ pub(crate) fn one_range_candidates(
 }
 
 /// Residual and gradient (w.r.t. world point) of a point's distance to the outline.
-fn outline_residual(goal: &GoalModel, w: Point2<World>) -> (f64, Vector2<World>) {
+pub(crate) fn outline_residual(goal: &GoalModel, w: Point2<World>) -> (f64, Vector2<World>) {
     let mut best = (f64::INFINITY, Vector2::zeros());
     for &(a, b) in &goal.segments {
         let e = b - a;
@@ -372,4 +372,18 @@ pub(crate) fn one_post_candidates(
         }
     }
     found
+}
+
+/// How much worse a rival posture fits than `best`: the cost difference divided
+/// by `best`'s cost per degree of freedom (its residual variance, at least 1, so
+/// a fit whose σ's are too small is not over-trusted). A rival that converged to
+/// `best` itself (within 0.25 m and 15°) is no rival: infinite margin.
+pub(crate) fn rival_margin(best: &Fit, rival: &Fit, bearings: usize) -> f64 {
+    let apart = (best.state.xy() - rival.state.xy()).norm() > 0.25
+        || angle_difference(best.state.z, rival.state.z).abs() > 15f64.to_radians();
+    if !apart || !rival.cost.is_finite() || !rival.state.iter().all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
+    let dof = (best.inliers + best.line_inliers + bearings).saturating_sub(3).max(1) as f64;
+    (rival.cost - best.cost) / (best.cost / dof).max(1.0)
 }

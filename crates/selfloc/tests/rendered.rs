@@ -14,6 +14,10 @@ struct Rig {
 
 impl Rig {
     fn new(camera: CameraModel) -> Self {
+        Self::with_config(camera, LocalizerConfig::default())
+    }
+
+    fn with_config(camera: CameraModel, config: LocalizerConfig) -> Self {
         let field = Field::default();
         Self {
             renderer: Renderer::new(camera),
@@ -21,7 +25,7 @@ impl Rig {
                 camera.calibration().unwrap(),
                 field,
                 ColourTable::default(),
-                LocalizerConfig::default(),
+                config,
             )
             .unwrap(),
             field,
@@ -204,4 +208,43 @@ fn field_lines_stand_in_when_robots_hide_both_posts() {
     )
     .unwrap();
     assert!(rig.run(truth, &robots, None).is_err());
+}
+
+/// The mirror-image case: beside the goal, close to the goal line, both posts seen
+/// nearly in line and only a few foot points. The posture mirrored across the
+/// field's long axis (heading off by ~170°) fits these observations as well as
+/// the true one; with the other mirror profile the search even prefers it. With
+/// the mirror test switched off the localizer gives it (so the case is real);
+/// with the default margin it declines or is right, never wrong.
+#[test]
+fn a_posture_whose_mirror_image_fits_as_well_is_refused() {
+    let rational = CameraModel::with_profile(MirrorProfile::Rational {
+        half_distance_m: 1.5,
+    });
+    let cases = [(2.06, 0.15, 0.0), (2.0, 0.15, 2.0), (-2.0, 0.15, -2.0)];
+    let off = LocalizerConfig {
+        min_mirror_margin: 0.0,
+        ..LocalizerConfig::default()
+    };
+    let mut unchecked = Rig::with_config(rational, off);
+    let mut checked = Rig::new(rational);
+    for (x, y, h) in cases {
+        let truth = unchecked.truth(x, y, h);
+        let wrong = unchecked.run(truth, &[], None).unwrap();
+        let mirrored = Point2::<World>::new(truth.position.x, -truth.position.y);
+        assert!(
+            wrong.pose.position.distance(truth.position) > 3.0
+                && wrong.pose.position.distance(mirrored) < 0.3,
+            "({x}, {y}, {h}): without the mirror test the mirror image is given"
+        );
+        match checked.run(truth, &[], None) {
+            Ok(l) => assert!(
+                l.pose.position.distance(truth.position) < 0.2
+                    && angle_difference(l.pose.heading(), truth.heading()).abs() < 0.17,
+                "({x}, {y}, {h}): {:?}",
+                l.pose
+            ),
+            Err(e) => assert_eq!(e.stage(), Stage::Posture, "({x}, {y}, {h}): {e}"),
+        }
+    }
 }

@@ -1,4 +1,4 @@
-//! `render-set OUT_DIR [--seed N] [--grid] [--random N] [--max-noise S] [--profile P]`:
+//! `render-set OUT_DIR [--seed N] [--grid] [--random N] [--sequence [S]] [--max-noise S] [--profile P]`:
 //! renders a test set (frames, manifest.csv, calibration.toml) reproducibly from a
 //! seed.
 
@@ -43,6 +43,10 @@ struct Args {
     /// Write trusted odometry (truth ± 5 cm, ± 1.7°) for every frame.
     #[arg(long)]
     odometry: bool,
+    /// Render a driven path at 30 Hz of this many seconds instead of still shots
+    /// (arc patrol, dashes, a 1.4 m kidnap, moving robots, slipping odometry).
+    #[arg(long, num_args = 0..=1, default_missing_value = "20")]
+    sequence: Option<f64>,
     /// Mirror profile.
     #[arg(long, value_enum, default_value_t = Profile::Exponential)]
     profile: Profile,
@@ -64,7 +68,12 @@ fn main() -> ExitCode {
         max_occluders: args.max_occluders,
         odometry: args.odometry,
         camera,
+        sequence_s: args.sequence.unwrap_or(0.0),
     };
+    if !(spec.sequence_s.is_finite() && (0.0..=600.0).contains(&spec.sequence_s)) {
+        eprintln!("render-set: --sequence must be 0–600 s");
+        return ExitCode::from(2);
+    }
     let bar = ProgressBar::new(0);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {elapsed} (eta {eta})")
