@@ -242,11 +242,19 @@ fn fill_track(row: &mut FrameRow, e: &TrackEstimate, truth: Option<Pose2<World>>
         TrackEvent::Searching => "searching",
     };
     row.message = Some(event.into());
-    if e.status == TrackStatus::Lost {
-        row.status = Status::Failed;
-        row.stage = Some("tracker".into());
-        row.message = Some(format!("lost ({event})"));
-        return;
+    match e.status {
+        TrackStatus::Tracking => {}
+        TrackStatus::Doubtful | TrackStatus::Lost => {
+            row.status = Status::Failed;
+            row.stage = Some("tracker".into());
+            let status = if e.status == TrackStatus::Lost {
+                "lost"
+            } else {
+                "doubtful"
+            };
+            row.message = Some(format!("{status} ({event})"));
+            return;
+        }
     }
     row.status = Status::Ok;
     row.x_m = Some(e.pose.position.x);
@@ -255,7 +263,9 @@ fn fill_track(row: &mut FrameRow, e: &TrackEstimate, truth: Option<Pose2<World>>
     row.sigma_x_m = Some(e.covariance[(0, 0)].max(0.0).sqrt());
     row.sigma_y_m = Some(e.covariance[(1, 1)].max(0.0).sqrt());
     row.sigma_heading_rad = Some(e.covariance[(2, 2)].max(0.0).sqrt());
-    row.line_points = Some(e.inlying_points);
+    row.post_bearings = Some(e.post_bearings);
+    row.foot_points = Some(e.foot_points);
+    row.line_points = Some(e.line_points);
     if let Some(t) = truth {
         row.error_m = Some(e.pose.position.distance(t.position));
         row.heading_error_rad = Some(angle_difference(e.pose.heading(), t.heading()).abs());

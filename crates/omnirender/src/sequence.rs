@@ -1,5 +1,5 @@
 //! A driven path for tracking tests: the keeper patrols the arc in front of its
-//! goal, dashes to the side now and then, is kidnapped once (carried 1.4 m
+//! goal, dashes out now and then, is kidnapped once (carried 1.4 m
 //! without its odometry noticing) and walks back; other robots cross the
 //! defensive area. The odometry slips: a scale error, a heading drift per metre,
 //! per-step noise, under-reporting during dashes (wheels spinning) and one short
@@ -56,8 +56,6 @@ pub struct SequenceFrame {
     pub kidnapped: bool,
 }
 
-/// Patrol radius around the goal centre, metres.
-const ARC_M: f64 = 1.0;
 /// How long the walk back after the kidnap takes, seconds.
 const RETURN_S: f64 = 3.0;
 
@@ -69,20 +67,36 @@ struct Crosser {
 }
 
 /// The keeper's patrol pose at `t` (goal frame) before any kidnap offset: along
-/// the arc, facing the field with a slow sway, with dashes to the side.
-fn patrol(t: f64, dashes: &[(f64, f64)]) -> Pose2<Goal> {
-    // ±60° along the arc, a full sweep every 8 s.
-    let phi = 1.05 * (std::f64::consts::TAU * t / 8.0).sin();
-    let mut p = Point2::<Goal>::new(ARC_M * phi.sin(), ARC_M * phi.cos());
-    for &(start, side) in dashes {
-        // 0.6 s out, 0.6 s back: a 0.7 m dash at up to ~2.3 m/s.
+/// an arc of `radius_m` around the goal centre, facing the field with a sway of
+/// `sway_rad`, with dashes out towards the field.
+/// A dash is (start s, length m).
+fn patrol(t: f64, radius_m: f64, sway_rad: f64, dashes: &[(f64, f64)]) -> Pose2<Goal> {
+    // ±75° along the arc (at 1.6 m that is beside the post, 0.4 m from the goal
+    // line), a full sweep every 8 s.
+    let phi = 1.3 * (std::f64::consts::TAU * t / 8.0).sin();
+    let mut p = Point2::<Goal>::new(radius_m * phi.sin(), radius_m * phi.cos());
+    let out = Vector2::new(phi.sin(), phi.cos());
+    for &(start, length) in dashes {
+        // 0.6 s out towards the field, 0.6 s back: up to ~2 m/s.
         let u = (t - start) / 1.2;
         if (0.0..1.0).contains(&u) {
-            p = p + Vector2::new(side * 0.7 * (std::f64::consts::PI * u).sin(), 0.0);
+            p = p + out * (length * (std::f64::consts::PI * u).sin());
         }
     }
-    let heading = std::f64::consts::FRAC_PI_2 + 0.6 * (std::f64::consts::TAU * t / 5.0).sin();
+    let heading = std::f64::consts::FRAC_PI_2 + sway_rad * (std::f64::consts::TAU * t / 5.0).sin();
     Pose2::new(p, heading)
+}
+
+/// `p` moved out to 0.35 m from a post it is closer to (the body would cut it),
+/// and out of the goal.
+fn clear_of_posts(mut p: Point2<Goal>, half_width_m: f64) -> Point2<Goal> {
+    for post in [Point2::<Goal>::new(-half_width_m, 0.0), Point2::new(half_width_m, 0.0)] {
+        let d = p - post;
+        if d.norm() < 0.35 {
+            p = post + d * (0.35 / d.norm().max(1e-9));
+        }
+    }
+    Point2::new(p.x, p.y.max(0.05))
 }
 
 /// The frames of the path.
@@ -90,6 +104,7 @@ fn patrol(t: f64, dashes: &[(f64, f64)]) -> Pose2<Goal> {
 pub fn sequence(field: &Field, spec: &SequenceSpec) -> Vec<SequenceFrame> {
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let g2w = field.goal_to_world();
+    let half_width = field.config().goal.width_m / 2.0;
     let rate = if spec.rate_hz.is_finite() && spec.rate_hz > 0.0 {
         spec.rate_hz
     } else {
@@ -104,8 +119,7 @@ pub fn sequence(field: &Field, spec: &SequenceSpec) -> Vec<SequenceFrame> {
     let dt = 1.0 / rate;
     let dashes: Vec<(f64, f64)> = (0..(duration / 6.0).ceil() as usize)
         .map(|k| {
-            let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
-            (k as f64 * 6.0 + rng.random_range(1.0..4.0), side)
+            (k as f64 * 6.0 + rng.random_range(1.0..4.0), rng.random_range(0.4..0.8))
         })
         .collect();
     // The kidnap: at 55–65 % of the run, carried `kidnap_m` along the goal line
@@ -120,9 +134,11 @@ pub fn sequence(field: &Field, spec: &SequenceSpec) -> Vec<SequenceFrame> {
             kidnap * (1.0 - ((t - kidnap_t) / RETURN_S).min(1.0))
         }
     };
+    let radius_m = rng.random_range(0.7..1.6);
+    let sway_rad = rng.random_range(0.3..1.2);
     let truth_at = |t: f64| {
-        let p = patrol(t, &dashes);
-        Pose2::new(p.position + offset(t), p.heading())
+        let p = patrol(t, radius_m, sway_rad, &dashes);
+        Pose2::new(clear_of_posts(p.position + offset(t), half_width), p.heading())
     };
     let mut crossers: Vec<Crosser> = (0..rng.random_range(0..=spec.max_occluders))
         .map(|_| Crosser {

@@ -185,6 +185,9 @@ impl OdometryStep {
 pub enum TrackStatus {
     /// The pose is tracked; use it.
     Tracking,
+    /// Tracked, but this frame contradicted the prediction: the pose is not
+    /// vouched for (after a kidnap, a collision); do not act on it.
+    Doubtful,
     /// No pose (not yet initialized, or lost): the keeper has to stop and look.
     Lost,
 }
@@ -216,8 +219,12 @@ pub struct TrackEstimate {
     pub status: TrackStatus,
     /// What this frame did.
     pub event: TrackEvent,
-    /// Foot and line points that fitted the corrected pose.
-    pub inlying_points: u16,
+    /// Own posts whose bearing was fitted (0–2).
+    pub post_bearings: u8,
+    /// Foot points of the own goal that fitted the corrected pose.
+    pub foot_points: u16,
+    /// Field-line points that fitted the corrected pose.
+    pub line_points: u16,
     /// Whether the single-frame localizer ran on this frame.
     pub localizer_ran: bool,
 }
@@ -299,7 +306,9 @@ impl Tracker {
             covariance: self.covariance,
             status: self.status,
             event: TrackEvent::Searching,
-            inlying_points: 0,
+            post_bearings: 0,
+            foot_points: 0,
+            line_points: 0,
             localizer_ran: false,
         };
         if !segmented {
@@ -313,9 +322,11 @@ impl Tracker {
             }
             return self.finish(estimate);
         }
-        let (event, inliers) = self.correct();
+        let (event, fitted) = self.correct();
         estimate.event = event;
-        estimate.inlying_points = inliers.min(usize::from(u16::MAX)) as u16;
+        estimate.post_bearings = fitted.0;
+        estimate.foot_points = fitted.1;
+        estimate.line_points = fitted.2;
         self.since_check += 1;
         if event == TrackEvent::Contradicted {
             self.contradicted += 1;
@@ -361,7 +372,10 @@ impl Tracker {
         }
         estimate.pose = self.pose();
         estimate.covariance = self.covariance;
-        estimate.status = self.status;
+        estimate.status = match (self.status, estimate.event) {
+            (TrackStatus::Tracking, TrackEvent::Contradicted) => TrackStatus::Doubtful,
+            (status, _) => status,
+        };
         estimate
     }
 
@@ -448,12 +462,12 @@ impl Tracker {
     }
 
     /// The iterated EKF update on this frame's features. Returns what happened
-    /// and the inlying points.
-    fn correct(&mut self) -> (TrackEvent, usize) {
+    /// and the features that fitted: (post bearings, foot points, line points).
+    fn correct(&mut self) -> (TrackEvent, (u8, u16, u16)) {
         let c = self.config;
         let Some(prior_inv) = self.covariance.try_inverse() else {
             self.status = TrackStatus::Lost;
-            return (TrackEvent::Predicted, 0);
+            return (TrackEvent::Predicted, (0, 0, 0));
         };
         let prior = self.state;
         let map = &self.map;
@@ -543,8 +557,10 @@ impl Tracker {
         let inliers = inlying_feet + inlying_lines;
         let points = obs.feet.len() + obs.line_points.len();
         let bearings = obs.bearing_count;
+        let short = |n: usize| n.min(usize::from(u16::MAX)) as u16;
+        let fitted = (bearings as u8, short(inlying_feet), short(inlying_lines));
         if inliers < c.min_evidence_points && bearings == 0 {
-            return (TrackEvent::Predicted, inliers);
+            return (TrackEvent::Predicted, fitted);
         }
         let dx = Vector3::new(x.x - prior.x, x.y - prior.y, angle_difference(x.z, prior.z));
         let innovation = (dx.transpose() * prior_inv * dx)[0];
@@ -552,13 +568,13 @@ impl Tracker {
         if innovation > c.innovation_gate
             || (points >= c.min_evidence_points && share < c.min_inlier_share)
         {
-            return (TrackEvent::Contradicted, inliers);
+            return (TrackEvent::Contradicted, fitted);
         }
         let Some(covariance) = information.try_inverse() else {
-            return (TrackEvent::Predicted, inliers);
+            return (TrackEvent::Predicted, fitted);
         };
         self.state = x;
         self.covariance = (covariance + covariance.transpose()) * 0.5;
-        (TrackEvent::Corrected, inliers)
+        (TrackEvent::Corrected, fitted)
     }
 }

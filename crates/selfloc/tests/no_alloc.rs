@@ -56,3 +56,54 @@ fn no_allocation_per_frame_after_warm_up() {
         "no goal in view on the goal line beside the goal"
     );
 }
+
+#[test]
+fn the_tracker_allocates_nothing_per_frame() {
+    let camera = CameraModel::default_2002();
+    let field = Field::default();
+    let g2w = field.goal_to_world();
+    let renderer = Renderer::new(camera);
+    let frames: Vec<_> = (0..6)
+        .map(|i| {
+            let x = 0.1 * f64::from(i);
+            let scene = Scene {
+                field,
+                robot: g2w.pose(Pose2::from_xy_heading(x, 1.0, 1.5)),
+                obstacles: vec![g2w.point(Point2::new(-0.8, 2.0))],
+                ball: None,
+            };
+            renderer.render(&scene, &Lighting::default(), 0).unwrap()
+        })
+        .collect();
+    let localizer = Localizer::new(
+        camera.calibration().unwrap(),
+        field,
+        ColourTable::default(),
+        LocalizerConfig::default(),
+    )
+    .unwrap();
+    let mut tracker = selfloc::Tracker::new(localizer, selfloc::TrackerConfig::default()).unwrap();
+    let step = selfloc::OdometryStep {
+        dx_m: 0.0,
+        dy_m: -0.1,
+        dheading_rad: 0.0,
+        trusted: true,
+    };
+    // Two frames to initialize (two agreeing single-frame postures).
+    tracker.track(RgbView::from(&frames[0]), None, 0.0);
+    tracker.track(RgbView::from(&frames[0]), None, 0.03);
+    let mut tracked = 0;
+    let info = allocation_counter::measure(|| {
+        for _ in 0..3 {
+            for f in &frames[1..] {
+                let e = tracker.track(RgbView::from(f), Some(step), 0.03);
+                tracked += usize::from(e.status == selfloc::TrackStatus::Tracking);
+            }
+            tracker.reset();
+            tracker.track(RgbView::from(&frames[0]), None, 0.0);
+            tracker.track(RgbView::from(&frames[0]), None, 0.03);
+        }
+    });
+    assert_eq!(info.count_total, 0, "{info:?}");
+    assert!(tracked >= 12, "{tracked} of 15 tracked");
+}

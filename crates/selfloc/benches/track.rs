@@ -1,0 +1,108 @@
+//! The tracker per frame (image stages — polar segmentation, posts, feet, line
+//! points — plus prediction and correction, and the single-frame check every
+//! `check_every_frames`) on a rendered 640 × 480 driven path with robots crossing,
+//! run forwards and back so the track never jumps when the bench wraps around.
+//! Criterion gives the mean per frame; the per-frame median and p95 over three
+//! passes are printed after it.
+
+use std::time::Instant;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use field::Field;
+use omnirender::{CameraModel, Lighting, Renderer, Scene, SequenceSpec, sequence};
+use omnivision::{ColourTable, RgbView};
+use selfloc::{Localizer, LocalizerConfig, OdometryStep, TrackStatus, Tracker, TrackerConfig};
+
+fn bench(c: &mut Criterion) {
+    let camera = CameraModel::default_2002();
+    let field = Field::default();
+    let path = sequence(
+        &field,
+        &SequenceSpec {
+            seed: 5,
+            duration_s: 3.0,
+            max_occluders: 3,
+            kidnap_m: 0.0,
+            ..SequenceSpec::default()
+        },
+    );
+    let renderer = Renderer::new(camera);
+    let lighting = Lighting {
+        gain: 0.9,
+        vignetting: 0.2,
+        blur_sigma_px: 0.5,
+        noise_sigma: 3.0,
+        ..Lighting::default()
+    };
+    let mut frames: Vec<_> = path
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let scene = Scene {
+                field,
+                robot: f.truth,
+                obstacles: f.obstacles.clone(),
+                ball: None,
+            };
+            let img = renderer
+                .render(&scene, &lighting, i as u64)
+                .expect("bench scene renders");
+            (f.odometry, img)
+        })
+        .collect();
+    let back: Vec<_> = frames.iter().rev().cloned().collect();
+    frames.extend(back);
+    let steps: Vec<OdometryStep> = (0..frames.len())
+        .map(|i| {
+            let prev = &frames[(i + frames.len() - 1) % frames.len()].0;
+            OdometryStep::between(*prev, frames[i].0, true)
+        })
+        .collect();
+    let localizer = Localizer::new(
+        camera.calibration().expect("default camera calibrates"),
+        field,
+        ColourTable::default(),
+        LocalizerConfig::default(),
+    )
+    .expect("default config is valid");
+    let mut tracker = Tracker::new(localizer, TrackerConfig::default()).expect("valid config");
+    let dt = 1.0 / 30.0;
+    for _ in 0..2 {
+        tracker.track(RgbView::from(&frames[0].1), None, dt);
+    }
+    let mut i = 0;
+    c.bench_function("track/frame_640x480_driven_path", |b| {
+        b.iter(|| {
+            i = (i + 1) % frames.len();
+            tracker.track(RgbView::from(&frames[i].1), Some(steps[i]), dt)
+        })
+    });
+    let mut times = Vec::with_capacity(3 * frames.len());
+    let mut lost = 0;
+    for _ in 0..3 {
+        for _ in 0..frames.len() {
+            i = (i + 1) % frames.len();
+            let started = Instant::now();
+            let e = tracker.track(RgbView::from(&frames[i].1), Some(steps[i]), dt);
+            times.push(started.elapsed().as_secs_f64() * 1e6);
+            lost += usize::from(e.status != TrackStatus::Tracking);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let at = |q: f64| times[((q * times.len() as f64) as usize).min(times.len() - 1)];
+    println!(
+        "track per frame over {} frames: median {:.0} µs, p95 {:.0} µs, max {:.0} µs; frames not tracked {lost}",
+        times.len(),
+        at(0.5),
+        at(0.95),
+        at(1.0)
+    );
+}
+
+// criterion's macros generate undocumented items.
+#[allow(missing_docs)]
+mod harness {
+    use super::{bench, criterion_group};
+    criterion_group!(benches, bench);
+}
+criterion_main!(harness::benches);
