@@ -359,6 +359,8 @@ pub struct GroupStats {
     pub within_spec: usize,
     /// Posed frames more than 0.5 m off.
     pub off_by_half_metre: usize,
+    /// Posed frames more than 0.5 m or more than 30° off: wrong poses.
+    pub wrong: usize,
 }
 
 impl GroupStats {
@@ -368,7 +370,7 @@ impl GroupStats {
         let mut frames = 0;
         let mut posed = 0;
         let (mut pos, mut head) = (Vec::new(), Vec::new());
-        let (mut within, mut off) = (0, 0);
+        let (mut within, mut off, mut wrong) = (0, 0, 0);
         for r in rows {
             frames += 1;
             if r.status != Status::Ok {
@@ -380,6 +382,7 @@ impl GroupStats {
                 head.push(h.to_degrees());
                 within += usize::from(e <= 0.2 && h.to_degrees() <= 10.0);
                 off += usize::from(e > 0.5);
+                wrong += usize::from(e > 0.5 || h.to_degrees() > 30.0);
             }
         }
         Self {
@@ -389,6 +392,7 @@ impl GroupStats {
             heading_deg: quantiles(&mut head),
             within_spec: within,
             off_by_half_metre: off,
+            wrong,
         }
     }
 }
@@ -416,14 +420,15 @@ pub fn summary(rows: &[FrameRow]) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<13} {:>6} {:>7}  {:>23}  {:>20}  {:>8} {:>6}",
+        "{:<13} {:>6} {:>7}  {:>23}  {:>20}  {:>8} {:>6} {:>6}",
         "region",
         "frames",
         "posed%",
         "pos err m med/p95/max",
         "heading ° med/p95/max",
         "in spec%",
-        ">0.5m"
+        ">0.5m",
+        "wrong"
     );
     let mut line = |name: &str, g: &GroupStats| {
         let q = |v: Option<(f64, f64, f64)>, p: usize| {
@@ -433,14 +438,15 @@ pub fn summary(rows: &[FrameRow]) -> String {
         };
         let _ = writeln!(
             s,
-            "{:<13} {:>6} {:>7.1}  {:>23}  {:>20}  {:>8.1} {:>6}",
+            "{:<13} {:>6} {:>7.1}  {:>23}  {:>20}  {:>8.1} {:>6} {:>6}",
             name,
             g.frames,
             pct(g.posed, g.frames),
             q(g.position_m, 3),
             q(g.heading_deg, 2),
             pct(g.within_spec, g.posed),
-            g.off_by_half_metre
+            g.off_by_half_metre,
+            g.wrong
         );
     };
     for region in Region::ALL {

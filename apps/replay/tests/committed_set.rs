@@ -34,6 +34,10 @@ fn committed_sets_meet_the_accuracy_targets() {
     let (median_m, _, max_m) = g.position_m.unwrap();
     let (median_deg, _, _) = g.heading_deg.unwrap();
     assert_eq!(g.off_by_half_metre, 0, "no pose off by more than 0.5 m");
+    // The rule, on each set: no pose more than 0.5 m or 30° off.
+    for (name, rows) in [("grid", &grid), ("noisy", &noisy)] {
+        assert_eq!(GroupStats::of(rows.iter()).wrong, 0, "{name}: a wrong pose");
+    }
     assert!(max_m < 0.5);
     assert!(
         g.within_spec as f64 >= 0.99 * g.posed as f64,
