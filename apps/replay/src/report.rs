@@ -207,7 +207,8 @@ pub fn track(
     tracker_config: TrackerConfig,
     mut each: impl FnMut(&FrameRow, Option<(&image::RgbImage, &Tracker)>),
 ) -> Result<Vec<FrameRow>, String> {
-    let tracker = Tracker::new(localizer(set, config)?, tracker_config).map_err(|e| e.to_string())?;
+    let tracker =
+        Tracker::new(localizer(set, config)?, tracker_config).map_err(|e| e.to_string())?;
     let mut context = (tracker, None::<(f64, Option<(Pose2<World>, bool)>)>);
     let rows = over_frames(
         set,
@@ -216,9 +217,8 @@ pub fn track(
             let (dt, step) = match *last {
                 Some((t, odo)) => (
                     entry.time_s - t,
-                    odo.zip(entry.odometry).map(|((a, ta), (b, tb))| {
-                        OdometryStep::between(a, b, ta && tb)
-                    }),
+                    odo.zip(entry.odometry)
+                        .map(|((a, ta), (b, tb))| OdometryStep::between(a, b, ta && tb)),
                 ),
                 None => (0.0, None),
             };

@@ -97,3 +97,27 @@ fn committed_sets_meet_the_accuracy_targets() {
         occluded.len()
     );
 }
+
+/// The committed sets are still shots: each frame jumps (a kidnap per frame) and
+/// there is no odometry. The tracker must then refuse to track rather than give a
+/// wrong pose: two single-frame postures agreeing through odometry are needed to
+/// start it, and a frame that contradicts it makes it doubtful.
+#[test]
+fn the_tracker_gives_no_wrong_pose_on_the_committed_sets() {
+    for name in ["grid", "noisy"] {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../testdata")
+            .join(name);
+        let set = Dataset::load(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let rows = report::track(
+            &set,
+            LocalizerConfig::default(),
+            selfloc::TrackerConfig::default(),
+            |_, _| {},
+        )
+        .unwrap();
+        assert_eq!(rows.len(), set.entries.len());
+        let g = GroupStats::of(rows.iter());
+        assert_eq!(g.wrong, 0, "{name}: a wrong tracked pose");
+    }
+}

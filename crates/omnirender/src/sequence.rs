@@ -90,7 +90,10 @@ fn patrol(t: f64, radius_m: f64, sway_rad: f64, dashes: &[(f64, f64)]) -> Pose2<
 /// `p` moved out to 0.35 m from a post it is closer to (the body would cut it),
 /// and out of the goal.
 fn clear_of_posts(mut p: Point2<Goal>, half_width_m: f64) -> Point2<Goal> {
-    for post in [Point2::<Goal>::new(-half_width_m, 0.0), Point2::new(half_width_m, 0.0)] {
+    for post in [
+        Point2::<Goal>::new(-half_width_m, 0.0),
+        Point2::new(half_width_m, 0.0),
+    ] {
         let d = p - post;
         if d.norm() < 0.35 {
             p = post + d * (0.35 / d.norm().max(1e-9));
@@ -119,7 +122,10 @@ pub fn sequence(field: &Field, spec: &SequenceSpec) -> Vec<SequenceFrame> {
     let dt = 1.0 / rate;
     let dashes: Vec<(f64, f64)> = (0..(duration / 6.0).ceil() as usize)
         .map(|k| {
-            (k as f64 * 6.0 + rng.random_range(1.0..4.0), rng.random_range(0.4..0.8))
+            (
+                k as f64 * 6.0 + rng.random_range(1.0..4.0),
+                rng.random_range(0.4..0.8),
+            )
         })
         .collect();
     // The kidnap: at 55–65 % of the run, carried `kidnap_m` along the goal line
@@ -138,7 +144,10 @@ pub fn sequence(field: &Field, spec: &SequenceSpec) -> Vec<SequenceFrame> {
     let sway_rad = rng.random_range(0.3..1.2);
     let truth_at = |t: f64| {
         let p = patrol(t, radius_m, sway_rad, &dashes);
-        Pose2::new(clear_of_posts(p.position + offset(t), half_width), p.heading())
+        Pose2::new(
+            clear_of_posts(p.position + offset(t), half_width),
+            p.heading(),
+        )
     };
     let mut crossers: Vec<Crosser> = (0..rng.random_range(0..=spec.max_occluders))
         .map(|_| Crosser {
@@ -168,7 +177,9 @@ pub fn sequence(field: &Field, spec: &SequenceSpec) -> Vec<SequenceFrame> {
         let (s, c) = previous.heading().sin_cos();
         let (fx, fy) = (c * step.x + s * step.y, -s * step.x + c * step.y);
         let d = fx.hypot(fy);
-        let dashing = dashes.iter().any(|&(start, _)| (start..start + 1.2).contains(&t));
+        let dashing = dashes
+            .iter()
+            .any(|&(start, _)| (start..start + 1.2).contains(&t));
         let spin = if dashing { 0.8 } else { 1.0 };
         let k = scale * spin * (1.0 + 0.05 * noise.sample(&mut rng));
         let (ox, oy) = (fx * k, fy * k);
@@ -217,8 +228,14 @@ mod tests {
         let frames = sequence(&field, &SequenceSpec::default());
         assert_eq!(frames.len(), 600);
         let k = frames.iter().position(|f| f.kidnapped).unwrap();
-        let jump = frames[k].truth.position.distance(frames[k - 1].truth.position);
-        let odo = frames[k].odometry.position.distance(frames[k - 1].odometry.position);
+        let jump = frames[k]
+            .truth
+            .position
+            .distance(frames[k - 1].truth.position);
+        let odo = frames[k]
+            .odometry
+            .position
+            .distance(frames[k - 1].odometry.position);
         assert!(jump > 1.3, "truth jumps {jump}");
         assert!(odo < 0.15, "odometry moves {odo}");
         // Elsewhere the odometry follows each step to within its slip.

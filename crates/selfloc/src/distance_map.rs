@@ -79,7 +79,13 @@ mod tests {
         let field = Field::default();
         let lines = FieldLines::new(&field);
         let map = DistanceMap::new(&lines, 6.5, 4.0);
-        for (x, y) in [(-4.8, 0.2), (-3.3, 1.7), (0.3, 0.4), (2.2, -2.9), (-4.7, -1.3)] {
+        for (x, y) in [
+            (-4.8, 0.2),
+            (-3.3, 1.7),
+            (0.3, 0.4),
+            (2.2, -2.9),
+            (-4.7, -1.3),
+        ] {
             let w = Point2::new(x, y);
             let exact = lines.residual(w).0.abs();
             let (d, g) = map.distance(w).unwrap();

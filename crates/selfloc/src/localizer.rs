@@ -604,7 +604,14 @@ impl Localizer {
         self.last_mirror_margin = [-best.state.z, normalize_angle(at(mx, my) - seen)]
             .into_iter()
             .map(|h| {
-                let rival = solve::refine(g, bearings, &self.feet, fine_lines, State::new(mx, my, h), 8);
+                let rival = solve::refine(
+                    g,
+                    bearings,
+                    &self.feet,
+                    fine_lines,
+                    State::new(mx, my, h),
+                    8,
+                );
                 solve::rival_margin(&best, &rival, bearings.len())
             })
             .fold(f64::INFINITY, f64::min);

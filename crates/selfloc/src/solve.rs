@@ -384,6 +384,8 @@ pub(crate) fn rival_margin(best: &Fit, rival: &Fit, bearings: usize) -> f64 {
     if !apart || !rival.cost.is_finite() || !rival.state.iter().all(|v| v.is_finite()) {
         return f64::INFINITY;
     }
-    let dof = (best.inliers + best.line_inliers + bearings).saturating_sub(3).max(1) as f64;
+    let dof = (best.inliers + best.line_inliers + bearings)
+        .saturating_sub(3)
+        .max(1) as f64;
     (rival.cost - best.cost) / (best.cost / dof).max(1.0)
 }

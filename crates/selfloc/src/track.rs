@@ -335,8 +335,7 @@ impl Tracker {
         }
         // The single-frame localizer checks the track: gated by it while the
         // frames agree, free when they contradict it.
-        if event == TrackEvent::Contradicted || self.since_check >= self.config.check_every_frames
-        {
+        if event == TrackEvent::Contradicted || self.since_check >= self.config.check_every_frames {
             self.since_check = 0;
             estimate.localizer_ran = true;
             let gate = (event != TrackEvent::Contradicted).then(|| Odometry {
@@ -365,9 +364,10 @@ impl Tracker {
 
     fn finish(&mut self, mut estimate: TrackEstimate) -> TrackEstimate {
         let sigma = self.covariance[(0, 0)].max(self.covariance[(1, 1)]);
-        if !(sigma.is_finite() && sigma.sqrt() <= self.config.max_position_sigma_m)
-            || !self.state.iter().all(|v| v.is_finite())
-        {
+        let usable = sigma.is_finite()
+            && sigma.sqrt() <= self.config.max_position_sigma_m
+            && self.state.iter().all(|v| v.is_finite());
+        if !usable {
             self.status = TrackStatus::Lost;
         }
         estimate.pose = self.pose();
@@ -497,7 +497,12 @@ impl Tracker {
                 let d = b.at - pos;
                 let q = d.dot(d);
                 let r = angle_difference(d.angle() - x.z, b.bearing_rad);
-                add(r, Vector3::new(d.y / q, -d.x / q, -1.0), c.bearing_sigma_rad, 1.0);
+                add(
+                    r,
+                    Vector3::new(d.y / q, -d.x / q, -1.0),
+                    c.bearing_sigma_rad,
+                    1.0,
+                );
             }
             let to_world = |f: &crate::posts::FootPoint| {
                 Point2::<World>::new(x.x + co * f.x - s * f.y, x.y + s * f.x + co * f.y)
