@@ -65,6 +65,7 @@ fn bench(c: &mut Criterion) {
         LocalizerConfig::default(),
     )
     .expect("default config is valid");
+    let mut single = localizer.clone();
     let mut tracker = Tracker::new(localizer, TrackerConfig::default()).expect("valid config");
     let dt = 1.0 / 30.0;
     for _ in 0..2 {
@@ -88,14 +89,28 @@ fn bench(c: &mut Criterion) {
             lost += usize::from(e.status != TrackStatus::Tracking);
         }
     }
-    times.sort_by(f64::total_cmp);
-    let at = |q: f64| times[((q * times.len() as f64) as usize).min(times.len() - 1)];
+    // The single-frame localizer on the same frames in the same run, for the ratio.
+    let mut single_times = Vec::with_capacity(times.len());
+    for _ in 0..3 {
+        for (_, img) in &frames {
+            let started = Instant::now();
+            let _ = std::hint::black_box(single.localize(RgbView::from(img), None));
+            single_times.push(started.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    let quantiles = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let at = |q: f64| v[((q * v.len() as f64) as usize).min(v.len() - 1)];
+        (at(0.5), at(0.95), at(1.0))
+    };
+    let (n, (med, p95, max)) = (times.len(), quantiles(times));
+    let (smed, sp95, _) = quantiles(single_times);
     println!(
-        "track per frame over {} frames: median {:.0} µs, p95 {:.0} µs, max {:.0} µs; frames not tracked {lost}",
-        times.len(),
-        at(0.5),
-        at(0.95),
-        at(1.0)
+        "track per frame over {n} frames: median {med:.0} µs, p95 {p95:.0} µs, max {max:.0} µs; frames not tracked {lost}"
+    );
+    println!(
+        "single-frame localize on the same frames: median {smed:.0} µs, p95 {sp95:.0} µs; tracker / localizer medians {:.2}",
+        med / smed
     );
 }
 
