@@ -16,9 +16,9 @@ use messages::{CycleOutput, KickCommand, VisionMode};
 use perception::{Referee, Vision};
 use tracing::{debug, error, info, warn};
 
-use crate::cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 use crate::record::{RecordError, Recorder};
 use crate::watchdog::Watchdog;
+use cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 
 /// A drive base with its range sensors (one device on the Scout).
 pub trait Base: DriveBase + RangeSensors {}
@@ -129,6 +129,22 @@ pub fn run(
         error!("final motor stop failed: {e}");
     }
     result
+}
+
+/// [`run`] for a robot alone (its own blackboard, no teammates) that nobody
+/// stops: the loop ends with the game, `max_cycles` or `max_time`.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_alone(
+    dev: &mut Devices,
+    core: &mut CycleCore,
+    config: &LoopConfig,
+    recorder: Option<&mut Recorder>,
+) -> Result<RunStats, RecordError> {
+    let mut board = blackboard::InProcess::alone(1);
+    let stop = AtomicBool::new(false);
+    run(dev, core, config, recorder, &mut board, &stop, &mut |_| {})
 }
 
 fn run_inner(
