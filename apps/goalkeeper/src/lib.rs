@@ -8,6 +8,8 @@
 //! - [`watchdog`], [`scout_base`] (the Scout's link in its own thread),
 //!   [`blind`] (frames without vision for the real robot, for now);
 //! - [`record`]: recording and bit-exact replay;
+//! - [`telemetry`]: per-cycle frames for a viewer, live or from a recording;
+//!   [`view`]: sending them live without slowing the loop;
 //! - [`backend`]: building the devices of the simulated robot or a Scout.
 //!
 //! Architecture, formats and measured numbers: `docs/robot.md`.
@@ -18,6 +20,8 @@ pub mod config;
 pub mod record;
 pub mod run;
 pub mod scout_base;
+pub mod telemetry;
+pub mod view;
 pub mod watchdog;
 
 /// The control cycle's core (crate `cycle`), shared with the shot experiments.
