@@ -34,6 +34,10 @@ fn committed_sets_meet_the_accuracy_targets() {
     let (median_m, _, max_m) = g.position_m.unwrap();
     let (median_deg, _, _) = g.heading_deg.unwrap();
     assert_eq!(g.off_by_half_metre, 0, "no pose off by more than 0.5 m");
+    // The rule, on each set: no pose more than 0.5 m or 30° off.
+    for (name, rows) in [("grid", &grid), ("noisy", &noisy)] {
+        assert_eq!(GroupStats::of(rows.iter()).wrong, 0, "{name}: a wrong pose");
+    }
     assert!(max_m < 0.5);
     assert!(
         g.within_spec as f64 >= 0.99 * g.posed as f64,
@@ -92,4 +96,28 @@ fn committed_sets_meet_the_accuracy_targets() {
         "{posed} of {} frames with robots posed",
         occluded.len()
     );
+}
+
+/// The committed sets are still shots: each frame jumps (a kidnap per frame) and
+/// there is no odometry. The tracker must then refuse to track rather than give a
+/// wrong pose: two single-frame postures agreeing through odometry are needed to
+/// start it, and a frame that contradicts it makes it doubtful.
+#[test]
+fn the_tracker_gives_no_wrong_pose_on_the_committed_sets() {
+    for name in ["grid", "noisy"] {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../testdata")
+            .join(name);
+        let set = Dataset::load(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let rows = report::track(
+            &set,
+            LocalizerConfig::default(),
+            selfloc::TrackerConfig::default(),
+            |_, _| {},
+        )
+        .unwrap();
+        assert_eq!(rows.len(), set.entries.len());
+        let g = GroupStats::of(rows.iter());
+        assert_eq!(g.wrong, 0, "{name}: a wrong tracked pose");
+    }
 }
