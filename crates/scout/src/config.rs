@@ -7,6 +7,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::WheelOrder;
+use crate::codec::Command;
+use crate::codec::command::{SONAR_ORDER_END, SONAR_ORDER_SLOTS};
+use crate::units::NCLIENT_TRACK_WIDTH_M;
 
 /// A setting that cannot work; names the field.
 #[derive(Debug, Error)]
@@ -24,36 +27,49 @@ pub struct ConfigError {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScoutConfig {
-    /// Distance between the wheels' contact points, metres.
+    /// Distance between the wheels' contact points, metres (default: the
+    /// value `Nclient.h`'s `ROTATION_CONSTANT` implies).
     pub track_width_m: f64,
-    /// Which wheel VM's first argument drives.
+    /// Which wheel VM's first argument (and the state's first velocity word) is.
     pub wheel_order: WheelOrder,
     /// Wheel speed limit; faster commands are scaled down keeping the curvature.
     pub max_wheel_speed_mps: f64,
     /// The robot's own command timeout (CONF_TM), whole seconds: with no command
     /// for this long the Scout stops by itself.
     pub robot_timeout_s: u8,
-    /// How long to wait for one reply before resending.
+    /// How long to wait for one reply (Ndirect: 1 s).
     pub reply_timeout_ms: u64,
-    /// Resends of an idempotent command after a timeout, a garbled reply or a NAK.
-    pub retries: u32,
-    /// Reconnection attempts within one call once the link is lost.
-    pub reconnect_attempts: u32,
+    /// Resends of a query (GS, GET_*) after a timeout, a garbled reply or a
+    /// NAK. Motion and configuration commands are never resent.
+    pub query_retries: u32,
+    /// Least time between two attempts to open the port and configure the
+    /// robot, so a dead or refusing robot is tried a few times a second at most.
+    pub reconnect_interval_ms: u64,
     /// A state packet younger than this answers sensor reads without a new GS.
     pub state_max_age_ms: u64,
+    /// Sonar firing interval sent with CONF_SN at every connect, in 4 ms units.
+    pub sonar_rate_4ms: u8,
+    /// Sonar firing order sent with CONF_SN (indices 0–15, each at most once).
+    pub sonar_order: Vec<u8>,
 }
+
+/// The default firing order: each sonar is followed by the one opposite, so
+/// consecutive pings point away from each other (less cross-talk).
+const SONAR_ORDER: [u8; 16] = [0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15];
 
 impl Default for ScoutConfig {
     fn default() -> Self {
         Self {
-            track_width_m: 0.34,
+            track_width_m: NCLIENT_TRACK_WIDTH_M,
             wheel_order: WheelOrder::RightLeft,
             max_wheel_speed_mps: 1.0,
             robot_timeout_s: 1,
-            reply_timeout_ms: 60,
-            retries: 2,
-            reconnect_attempts: 1,
+            reply_timeout_ms: 1000,
+            query_retries: 0,
+            reconnect_interval_ms: 500,
             state_max_age_ms: 20,
+            sonar_rate_4ms: 15,
+            sonar_order: SONAR_ORDER.to_vec(),
         }
     }
 }
@@ -99,7 +115,11 @@ impl ScoutConfig {
             );
         }
         if self.robot_timeout_s == 0 {
-            return bad("robot_timeout_s", "0".into(), "must be at least 1 s");
+            return bad(
+                "robot_timeout_s",
+                "0".into(),
+                "must be at least 1 s (0 would switch the robot's own stop off)",
+            );
         }
         if !(1..=10_000).contains(&self.reply_timeout_ms) {
             return bad(
@@ -108,17 +128,59 @@ impl ScoutConfig {
                 "must be in 1..=10000",
             );
         }
-        if self.retries > 10 {
-            return bad("retries", self.retries.to_string(), "at most 10");
+        if self.query_retries > 10 {
+            return bad("query_retries", self.query_retries.to_string(), "at most 10");
         }
-        if self.reconnect_attempts > 10 {
+        if !(200..=60_000).contains(&self.reconnect_interval_ms) {
             return bad(
-                "reconnect_attempts",
-                self.reconnect_attempts.to_string(),
-                "at most 10",
+                "reconnect_interval_ms",
+                self.reconnect_interval_ms.to_string(),
+                "must be in 200..=60000 (at most 5 attempts a second)",
             );
         }
+        if self.state_max_age_ms > 10_000 {
+            return bad(
+                "state_max_age_ms",
+                self.state_max_age_ms.to_string(),
+                "at most 10000",
+            );
+        }
+        if self.sonar_rate_4ms == 0 {
+            return bad("sonar_rate_4ms", "0".into(), "must be at least 1 (4 ms)");
+        }
+        let mut seen = [false; SONAR_ORDER_SLOTS];
+        for &i in &self.sonar_order {
+            match seen.get_mut(usize::from(i)) {
+                Some(s) if !*s => *s = true,
+                _ => {
+                    return bad(
+                        "sonar_order",
+                        format!("{:?}", self.sonar_order),
+                        "sonar indices 0..=15, each at most once",
+                    );
+                }
+            }
+        }
         Ok(())
+    }
+
+    /// The CONF_SN command for the sonar settings.
+    #[must_use]
+    pub fn conf_sn(&self) -> Command {
+        let mut order = [SONAR_ORDER_END; SONAR_ORDER_SLOTS];
+        for (slot, &i) in order.iter_mut().zip(&self.sonar_order) {
+            *slot = i;
+        }
+        Command::ConfSn {
+            rate_4ms: self.sonar_rate_4ms,
+            order,
+        }
+    }
+
+    /// [`Self::reconnect_interval_ms`] as a duration.
+    #[must_use]
+    pub const fn reconnect_interval(&self) -> Duration {
+        Duration::from_millis(self.reconnect_interval_ms)
     }
 
     /// The wheel geometry.
@@ -147,7 +209,21 @@ mod tests {
             ScoutConfig::from_toml("wheel_order = \"left_right\"\ntrack_width_m = 0.36").unwrap();
         assert_eq!(c.wheel_order, WheelOrder::LeftRight);
         assert!((c.track_width_m - 0.36).abs() < 1e-12);
-        assert_eq!(c.retries, 2);
+        assert_eq!(c.query_retries, 0);
+        assert_eq!(c.reply_timeout_ms, 1000, "Ndirect's NORMAL_TIMEOUT");
+    }
+
+    #[test]
+    fn conf_sn_ends_the_order_list() {
+        let c = ScoutConfig {
+            sonar_order: vec![3, 4],
+            ..ScoutConfig::default()
+        };
+        let Command::ConfSn { rate_4ms, order } = c.conf_sn() else {
+            panic!("not CONF_SN")
+        };
+        assert_eq!(rate_4ms, 15);
+        assert_eq!(order[..3], [3, 4, SONAR_ORDER_END]);
     }
 
     #[test]
@@ -156,6 +232,12 @@ mod tests {
         assert_eq!(e.field, "track_width_m");
         let e = ScoutConfig::from_toml("robot_timeout_s = 0").unwrap_err();
         assert_eq!(e.field, "robot_timeout_s");
+        let e = ScoutConfig::from_toml("sonar_order = [1, 1]").unwrap_err();
+        assert_eq!(e.field, "sonar_order");
+        let e = ScoutConfig::from_toml("sonar_order = [16]").unwrap_err();
+        assert_eq!(e.field, "sonar_order");
+        let e = ScoutConfig::from_toml("reconnect_interval_ms = 10").unwrap_err();
+        assert_eq!(e.field, "reconnect_interval_ms");
         let e = ScoutConfig::from_toml("wheel_base = 0.3").unwrap_err();
         assert_eq!(e.field, "toml");
         assert!(e.value.contains("wheel_base"));

@@ -1,6 +1,9 @@
-//! The host side of the serial link: request/reply with timeouts, bounded
-//! resends, reconnection, and the robot's own timeout (CONF_TM) set at every
-//! connect so the Scout stops by itself if the link dies.
+//! The host side of the serial link, as Nomadic's `Ndirect.c` runs it: one
+//! request, one reply (waited for up to `reply_timeout_ms`, 1 s), never a
+//! resent motion command; at every connect the sonars are switched on
+//! (CONF_SN) and the robot's own timeout set (CONF_TM), so the Scout stops by
+//! itself if the link dies. Failed connects are retried no faster than
+//! `reconnect_interval_ms`.
 
 use std::io::{ErrorKind, Read, Write};
 use std::sync::Arc;
@@ -14,7 +17,7 @@ use hardware::{
 use serialport::{DataBits, FlowControl, Parity, SerialPort, StopBits};
 
 use crate::codec::{Command, Decoder, Reply, Sm16};
-use crate::units::{TENTH_DEGREE_RAD, TENTH_INCH_M, quantize_arg, vm_command};
+use crate::units::{TENTH_INCH_M, heading_ticks, quantize_arg, vm_command};
 use crate::{ConfigError, ScoutConfig, ScoutState};
 
 /// The Scout's serial speed.
@@ -58,13 +61,15 @@ impl Connector for SerialConnector {
 /// Counters for the log and for tests.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LinkStats {
+    /// Attempts to open the port and configure the robot.
+    pub connect_attempts: u64,
     /// Successful connects (the first one included).
     pub connects: u64,
     /// Links lost (I/O errors, hang-ups).
     pub disconnects: u64,
     /// Commands answered with a state packet.
     pub replies: u64,
-    /// Resends after a timeout, NAK or lost link.
+    /// Query resends after a timeout, NAK or lost link.
     pub resends: u64,
     /// NAKs received.
     pub naks: u64,
@@ -86,8 +91,9 @@ enum Failure {
 /// A Scout on a serial link, implementing [`DriveBase`] and [`RangeSensors`].
 ///
 /// Not thread-safe by itself: the app runs it in the one thread that may block
-/// on the serial port. Every call is bounded in time: at most
-/// `(1 + retries) × reply_timeout` plus the reconnection attempts.
+/// on the serial port. Every call is bounded in time: one reply wait for a
+/// motion or configuration command, `1 + query_retries` for a query, plus at
+/// most one connect (two reply waits) when the link is down.
 pub struct ScoutLink<C: Connector = SerialConnector> {
     connector: C,
     port: Option<Box<dyn SerialPort>>,
@@ -96,6 +102,8 @@ pub struct ScoutLink<C: Connector = SerialConnector> {
     geometry: DiffDriveGeometry,
     clock: Arc<dyn Clock>,
     last: Option<(ScoutState, Timestamp)>,
+    last_attempt: Option<Instant>,
+    last_failure: String,
     stats: LinkStats,
 }
 
@@ -144,6 +152,8 @@ impl<C: Connector> ScoutLink<C> {
             geometry,
             clock,
             last: None,
+            last_attempt: None,
+            last_failure: String::new(),
             stats: LinkStats::default(),
         })
     }
@@ -169,41 +179,58 @@ impl<C: Connector> ScoutLink<C> {
         self.port.is_some()
     }
 
-    /// Connects now if not connected: opens the port and sets CONF_TM.
+    /// Connects now if not connected: opens the port, switches the sonars on
+    /// (CONF_SN) and sets the robot's timeout (CONF_TM). At most one attempt
+    /// per `reconnect_interval_ms`; in between it fails at once with the last
+    /// attempt's reason.
     ///
     /// # Errors
-    /// [`HardwareError::Disconnected`] when no attempt succeeded.
+    /// [`HardwareError::Disconnected`] when the port cannot be opened, the
+    /// robot refuses or does not answer its configuration, or the last attempt
+    /// was too recent.
     pub fn connect(&mut self) -> Result<(), HardwareError> {
         if self.port.is_some() {
             return Ok(());
         }
+        let now = Instant::now();
+        if let Some(at) = self.last_attempt
+            && now.duration_since(at) < self.config.reconnect_interval()
+        {
+            return Err(HardwareError::Disconnected {
+                reason: format!(
+                    "{} (next attempt within {} ms)",
+                    self.last_failure, self.config.reconnect_interval_ms
+                ),
+            });
+        }
+        self.last_attempt = Some(now);
+        self.stats.connect_attempts += 1;
+        let port = match self.connector.connect() {
+            Ok(port) => port,
+            Err(e) => return Err(self.connect_failed(io_reason(&e))),
+        };
+        self.port = Some(port);
+        self.decoder.clear();
+        // The robot must know its timeout before it gets any motion command.
         let conf_tm = Command::ConfTm {
-            timeout_s: Sm16::new(i64::from(self.config.robot_timeout_s)).unwrap_or(Sm16::ZERO),
+            timeout_s: self.config.robot_timeout_s,
         };
-        let mut last = HardwareError::Disconnected {
-            reason: "no connection attempt allowed".into(),
-        };
-        for _ in 0..self.config.reconnect_attempts.max(1) {
-            match self.connector.connect() {
-                Ok(port) => {
-                    self.port = Some(port);
-                    self.decoder.clear();
-                    // The robot must know its timeout before it gets any motion command.
-                    match self.exchange_with_resends(&conf_tm, false) {
-                        Ok(_) => {
-                            self.stats.connects += 1;
-                            return Ok(());
-                        }
-                        Err(e) => {
-                            self.port = None;
-                            last = e;
-                        }
-                    }
-                }
-                Err(e) => last = io_reason(&e),
+        for cmd in [self.config.conf_sn(), conf_tm] {
+            if let Err(e) = self.exchange_once(&cmd) {
+                self.port = None;
+                let why = HardwareError::Disconnected {
+                    reason: format!("connecting: {} failed: {e}", cmd.kind().mnemonic()),
+                };
+                return Err(self.connect_failed(why));
             }
         }
-        Err(last)
+        self.stats.connects += 1;
+        Ok(())
+    }
+
+    fn connect_failed(&mut self, e: HardwareError) -> HardwareError {
+        self.last_failure = e.to_string();
+        e
     }
 
     /// Drops the port; the next call reconnects.
@@ -211,19 +238,38 @@ impl<C: Connector> ScoutLink<C> {
         self.port = None;
     }
 
-    /// Sends `cmd` and returns the state the robot answers with. Idempotent
-    /// commands are resent up to `retries` times; a lost link is reopened.
+    /// Sends `cmd` and returns the robot's reply. A query is resent up to
+    /// `query_retries` times; any other command is sent once. A lost link is
+    /// reopened (rate-limited) before the command is sent.
     ///
     /// # Errors
     /// [`HardwareError::Disconnected`], [`HardwareError::Timeout`] or
-    /// [`HardwareError::Rejected`] (NAK) once the resends are used up.
-    pub fn send(&mut self, cmd: &Command) -> Result<ScoutState, HardwareError> {
-        self.connect()?;
-        self.exchange_with_resends(cmd, true)
+    /// [`HardwareError::Rejected`] (NAK).
+    pub fn send(&mut self, cmd: &Command) -> Result<Reply, HardwareError> {
+        let attempts = if cmd.is_query() {
+            1 + self.config.query_retries
+        } else {
+            1
+        };
+        let mut last = None;
+        for attempt in 0..attempts {
+            if attempt > 0 {
+                self.stats.resends += 1;
+            }
+            self.connect()?;
+            match self.exchange_once(cmd) {
+                Ok(reply) => return Ok(reply),
+                Err(e) => last = Some(e),
+            }
+        }
+        Err(last.unwrap_or(HardwareError::Timeout {
+            operation: cmd.kind().mnemonic(),
+            after: Duration::ZERO,
+        }))
     }
 
-    /// The latest state: the last reply if younger than `state_max_age_ms`,
-    /// else a fresh GS.
+    /// The latest state: the last state packet if younger than
+    /// `state_max_age_ms`, else a fresh GS.
     ///
     /// # Errors
     /// As [`Self::send`].
@@ -241,67 +287,54 @@ impl<C: Connector> ScoutLink<C> {
         })
     }
 
-    /// `cmd` with resends; with `reconnect`, a link lost on the way is reopened.
-    fn exchange_with_resends(
-        &mut self,
-        cmd: &Command,
-        reconnect: bool,
-    ) -> Result<ScoutState, HardwareError> {
-        let kind = cmd.kind();
-        let attempts = if cmd.is_idempotent() {
-            1 + self.config.retries
-        } else {
-            1
-        };
+    /// How long Ndirect waits for the reply to `cmd`: the normal wait, WS's own
+    /// timeout on top, two minutes for ZR.
+    fn reply_wait(&self, cmd: &Command) -> Duration {
+        match cmd {
+            Command::Ws { timeout_s, .. } => {
+                self.config.reply_timeout() + Duration::from_secs(u64::from(*timeout_s))
+            }
+            Command::Zr => Duration::from_secs(120),
+            _ => self.config.reply_timeout(),
+        }
+    }
+
+    /// One exchange, its failure counted and typed.
+    fn exchange_once(&mut self, cmd: &Command) -> Result<Reply, HardwareError> {
+        let operation = cmd.kind().mnemonic();
         let started = Instant::now();
-        let mut last = HardwareError::Timeout {
-            operation: kind.mnemonic(),
-            after: Duration::ZERO,
-        };
-        for attempt in 0..attempts {
-            if attempt > 0 {
-                self.stats.resends += 1;
+        match self.exchange(cmd) {
+            Ok(reply) => Ok(reply),
+            Err(Failure::Timeout) => {
+                self.stats.timeouts += 1;
+                Err(HardwareError::Timeout {
+                    operation,
+                    after: started.elapsed(),
+                })
             }
-            if self.port.is_none() {
-                if !reconnect {
-                    return Err(last);
-                }
-                // Lost during this call: reopen (which sets CONF_TM again).
-                self.connect()?;
+            Err(Failure::Nak) => {
+                self.stats.naks += 1;
+                Err(HardwareError::Rejected {
+                    operation,
+                    reason: "the robot answered NAK".into(),
+                })
             }
-            match self.exchange(cmd) {
-                Ok(state) => return Ok(state),
-                Err(Failure::Timeout) => {
-                    self.stats.timeouts += 1;
-                    last = HardwareError::Timeout {
-                        operation: kind.mnemonic(),
-                        after: started.elapsed(),
-                    };
-                }
-                Err(Failure::Nak) => {
-                    self.stats.naks += 1;
-                    last = HardwareError::Rejected {
-                        operation: kind.mnemonic(),
-                        reason: "the robot answered NAK".into(),
-                    };
-                }
-                Err(Failure::Io(e)) => {
-                    self.port = None;
-                    self.stats.disconnects += 1;
-                    last = io_reason(&e);
-                }
+            Err(Failure::Io(e)) => {
+                self.port = None;
+                self.stats.disconnects += 1;
+                Err(io_reason(&e))
             }
         }
-        Err(last)
     }
 
     /// One request and its reply.
-    fn exchange(&mut self, cmd: &Command) -> Result<ScoutState, Failure> {
+    fn exchange(&mut self, cmd: &Command) -> Result<Reply, Failure> {
         let kind = cmd.kind();
         let bytes = cmd
             .to_packet()
             .encode()
             .map_err(|e| Failure::Io(std::io::Error::other(e)))?;
+        let wait = self.reply_wait(cmd);
         let port = self
             .port
             .as_mut()
@@ -313,7 +346,7 @@ impl<C: Connector> ScoutLink<C> {
         port.write_all(&bytes).map_err(Failure::Io)?;
         port.flush().map_err(Failure::Io)?;
 
-        let deadline = Instant::now() + self.config.reply_timeout();
+        let deadline = Instant::now() + wait;
         let mut buf = [0u8; 128];
         loop {
             let now = Instant::now();
@@ -335,14 +368,20 @@ impl<C: Connector> ScoutLink<C> {
             }
             while let Some(packet) = self.decoder.next_packet() {
                 match Reply::from_packet(&packet) {
-                    Ok(Reply::State { answers, state }) if answers == kind => {
-                        let s = ScoutState::from_raw(&state, self.geometry);
-                        self.last = Some((s, self.clock.now()));
+                    // One command is in flight and the input was flushed: a NAK
+                    // is this command's (Ndirect reads nothing of its payload).
+                    Ok(Reply::Nak { .. }) => return Err(Failure::Nak),
+                    Ok(reply) if reply.answers() == Some(kind) => {
+                        if let Reply::State { state, .. } = reply {
+                            let s = ScoutState::from_raw(
+                                &state,
+                                self.geometry,
+                                self.config.wheel_order,
+                            );
+                            self.last = Some((s, self.clock.now()));
+                        }
                         self.stats.replies += 1;
-                        return Ok(s);
-                    }
-                    Ok(Reply::Nak { rejected }) if rejected == kind.code() || rejected == 0 => {
-                        return Err(Failure::Nak);
+                        return Ok(reply);
                     }
                     _ => self.stats.stray_packets += 1,
                 }
@@ -405,7 +444,7 @@ impl<C: Connector> DriveBase for ScoutLink<C> {
     fn set_odometry(&mut self, pose: Pose2<World>) -> Result<(), HardwareError> {
         let x = quantize_arg("odometry x (m)", pose.position.x, TENTH_INCH_M)?;
         let y = quantize_arg("odometry y (m)", pose.position.y, TENTH_INCH_M)?;
-        let heading = quantize_arg("odometry heading (rad)", pose.heading(), TENTH_DEGREE_RAD)?;
+        let heading = heading_ticks(pose.heading())?;
         self.send(&Command::Dp { x, y })?;
         self.send(&Command::Da {
             steering: heading,

@@ -7,6 +7,7 @@ use field::{Pose2, World};
 use hardware::{BodyVelocity, Bumpers, DiffDriveGeometry, HardwareError, SonarRange, WheelSpeeds};
 use serde::{Deserialize, Serialize};
 
+use crate::codec::command::HEADING_TICKS;
 use crate::codec::state::SONAR_NO_ECHO;
 use crate::codec::{Command, RawState, Sm16};
 
@@ -17,8 +18,19 @@ pub const INCH_M: f64 = 0.0254;
 /// One tenth of a degree, radians.
 pub const TENTH_DEGREE_RAD: f64 = PI / 1800.0;
 
-/// Which wheel VM's first argument drives. Sources disagree, so it is a
-/// per-robot setting; [`WheelOrder::RightLeft`] is the documented default.
+/// Nclient.h's `ROTATION_CONSTANT` for the Scout and Super Scout: inches of
+/// wheel travel per degree of turn, i.e. half the track width per radian × π/180.
+pub const ROTATION_CONSTANT_IN_PER_DEG: f64 = 0.118_597;
+
+/// The track width that `ROTATION_CONSTANT` implies, 2 × 0.118597 in/° ×
+/// 180/π × 0.0254 m/in = 0.34519 m, rounded to 0.1 mm.
+pub const NCLIENT_TRACK_WIDTH_M: f64 = 0.3452;
+
+/// Which wheel VM's first argument drives, and which of the state packet's
+/// two velocity words is which. Nomadic's `Nclient.h` (`scout_vm`, and
+/// `STATE_VEL_RIGHT`/`STATE_VEL_LEFT`) says right first; CARMEN's Scout
+/// driver sends left first. A per-robot setting, [`WheelOrder::RightLeft`] by
+/// default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WheelOrder {
@@ -111,7 +123,26 @@ pub fn vm_command(
     }))
 }
 
-/// The wheel speeds VM arguments ask for (the robot's reading of them).
+/// A heading as DA's steering argument: 1/10 degree in `0..3600`, the range
+/// the Scout reports and the Scout programs send.
+///
+/// # Errors
+/// [`HardwareError::NonFinite`] for a NaN or infinite heading.
+pub fn heading_ticks(heading_rad: f64) -> Result<Sm16, HardwareError> {
+    HardwareError::check_finite("odometry heading (rad)", heading_rad)?;
+    let ticks = heading_rad.rem_euclid(2.0 * PI) / TENTH_DEGREE_RAD;
+    // In [0, 3600] after rem_euclid; 3600 (a rounding up) is 0.
+    let t = (ticks.round() as i64).rem_euclid(i64::from(HEADING_TICKS));
+    Sm16::new(t).map_err(|_| HardwareError::OutOfRange {
+        quantity: "odometry heading (rad)",
+        value: heading_rad,
+        min: 0.0,
+        max: 2.0 * PI,
+    })
+}
+
+/// Two wheel-ordered words (VM's first two arguments, or the state packet's
+/// velocity words) as wheel speeds.
 #[must_use]
 pub fn vm_wheels(args: [Sm16; 3], order: WheelOrder) -> WheelSpeeds {
     let (a, b) = (si(args[0], TENTH_INCH_M), si(args[1], TENTH_INCH_M));
@@ -132,9 +163,9 @@ pub fn vm_wheels(args: [Sm16; 3], order: WheelOrder) -> WheelSpeeds {
 pub struct ScoutState {
     /// Odometry pose (see [`hardware::OdometrySample`] for the frame).
     pub pose: Pose2<World>,
-    /// Body velocity (u, ω).
+    /// Body velocity (u, ω) derived from the wheel speeds and the geometry.
     pub velocity: BodyVelocity,
-    /// Wheel speeds derived from (u, ω) and the geometry.
+    /// Wheel speeds, as the robot reports them.
     pub wheels: WheelSpeeds,
     /// Sonar ranges, sonar 0 first.
     pub sonars: [SonarRange; 16],
@@ -151,21 +182,19 @@ pub struct ScoutState {
 }
 
 impl ScoutState {
-    /// Converts a state packet.
+    /// Converts a state packet; its velocity words are the wheel speeds in
+    /// `order`.
     #[must_use]
-    pub fn from_raw(raw: &RawState, geometry: DiffDriveGeometry) -> Self {
-        let velocity = BodyVelocity {
-            forward_mps: si(raw.translational_velocity, TENTH_INCH_M),
-            turn_rate_radps: si(raw.steering_velocity, TENTH_DEGREE_RAD),
-        };
+    pub fn from_raw(raw: &RawState, geometry: DiffDriveGeometry, order: WheelOrder) -> Self {
+        let wheels = vm_wheels([raw.vel_right, raw.vel_left, Sm16::ZERO], order);
         Self {
             pose: Pose2::from_xy_heading(
                 si(raw.x, TENTH_INCH_M),
                 si(raw.y, TENTH_INCH_M),
                 si(raw.steering, TENTH_DEGREE_RAD),
             ),
-            velocity,
-            wheels: geometry.wheels_for(velocity),
+            velocity: geometry.body_for(wheels),
+            wheels,
             sonars: raw.sonars_in.map(sonar_range),
             bumpers: Bumpers {
                 pressed: u32::from_le_bytes([raw.bumpers[0], raw.bumpers[1], raw.bumpers[2], 0]),
@@ -242,17 +271,42 @@ mod tests {
             x: Sm16::new(1000).unwrap(),
             y: Sm16::new(-500).unwrap(),
             steering: Sm16::new(2700).unwrap(),
-            translational_velocity: Sm16::new(100).unwrap(),
-            steering_velocity: Sm16::new(-900).unwrap(),
+            vel_right: Sm16::new(100).unwrap(),
+            vel_left: Sm16::new(-50).unwrap(),
             bumpers: [0, 1, 0],
             ..RawState::default()
         };
-        let s = ScoutState::from_raw(&raw, DiffDriveGeometry::new(0.34).unwrap());
+        let g = DiffDriveGeometry::new(0.34).unwrap();
+        let s = ScoutState::from_raw(&raw, g, WheelOrder::RightLeft);
         assert_abs_diff_eq!(s.pose.position.x, 2.54, epsilon = 1e-12);
         assert_abs_diff_eq!(s.pose.position.y, -1.27, epsilon = 1e-12);
         assert_abs_diff_eq!(s.pose.heading(), -PI / 2.0, epsilon = 1e-12);
-        assert_abs_diff_eq!(s.velocity.turn_rate_radps, -PI / 2.0, epsilon = 1e-12);
-        assert_abs_diff_eq!(s.wheels.right_mps, 0.254 - 0.17 * PI / 2.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(s.wheels.right_mps, 0.254, epsilon = 1e-12);
+        assert_abs_diff_eq!(s.wheels.left_mps, -0.127, epsilon = 1e-12);
+        assert_abs_diff_eq!(s.velocity.forward_mps, 0.0635, epsilon = 1e-12);
+        assert_abs_diff_eq!(s.velocity.turn_rate_radps, 0.381 / 0.34, epsilon = 1e-12);
         assert!(s.bumpers.is_pressed(8));
+        let swapped = ScoutState::from_raw(&raw, g, WheelOrder::LeftRight);
+        assert_abs_diff_eq!(swapped.wheels.left_mps, 0.254, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn track_width_is_nclients_rotation_constant() {
+        let derived = 2.0 * ROTATION_CONSTANT_IN_PER_DEG * (180.0 / PI) * INCH_M;
+        assert_abs_diff_eq!(derived, NCLIENT_TRACK_WIDTH_M, epsilon = 5e-5);
+    }
+
+    #[test]
+    fn da_headings_are_in_0_to_3599() {
+        assert_eq!(heading_ticks(0.0).unwrap().get(), 0);
+        assert_eq!(heading_ticks(-PI / 2.0).unwrap().get(), 2700);
+        assert_eq!(heading_ticks(PI).unwrap().get(), 1800);
+        assert_eq!(heading_ticks(-1e-9).unwrap().get(), 0, "rounds to 3600 = 0");
+        assert_eq!(heading_ticks(7.0 * PI).unwrap().get(), 1800);
+        assert!(heading_ticks(f64::NAN).is_err());
+        for i in -2000..2000 {
+            let t = heading_ticks(f64::from(i) * 0.01).unwrap().get();
+            assert!((0..3600).contains(&t), "{i}: {t}");
+        }
     }
 }

@@ -37,8 +37,10 @@ fn rig_with(emu_cfg: EmulatorConfig, cfg: ScoutConfig) -> Rig {
 
 fn test_config() -> ScoutConfig {
     ScoutConfig {
-        // Loaded CI machines: a lost reply costs 200 ms, not a flaky failure.
+        // Shorter than Ndirect's 1 s so fault tests run quickly, long enough for
+        // a loaded CI machine (a reply takes ~12 ms at 38 400 baud).
         reply_timeout_ms: 200,
+        reconnect_interval_ms: 200,
         state_max_age_ms: 0,
         ..ScoutConfig::default()
     }
@@ -49,7 +51,7 @@ fn rig() -> Rig {
 }
 
 #[test]
-fn connect_sets_the_robot_timeout() {
+fn connect_switches_the_sonars_on_and_sets_the_robot_timeout() {
     let mut r = rig();
     r.link.connect().unwrap();
     assert!(r.link.is_connected());
@@ -57,7 +59,57 @@ fn connect_sets_the_robot_timeout() {
         r.emu.with_robot(|s| s.command_timeout()),
         Some(Duration::from_secs(1))
     );
+    assert_eq!(r.emu.with_robot(|s| s.sonars_on()), [true; 16]);
+    assert_eq!(r.emu.with_robot(|s| s.received(CommandType::ConfSn)), 1);
+    assert_eq!(r.emu.with_robot(|s| s.naks_sent()), 0);
     assert_eq!(r.link.stats().connects, 1);
+}
+
+#[test]
+fn a_refused_connect_is_retried_a_few_times_a_second_at_most() {
+    let mut r = rig_with(
+        EmulatorConfig::default(),
+        ScoutConfig {
+            reconnect_interval_ms: 500,
+            ..test_config()
+        },
+    );
+    // The robot refuses everything for a while.
+    r.emu.inject(Fault::Nak(1_000_000));
+    let started = Instant::now();
+    let mut calls = 0u32;
+    while started.elapsed() < Duration::from_millis(1200) {
+        assert!(r.link.connect().is_err());
+        calls += 1;
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let attempts = r.emu.with_robot(|s| s.received(CommandType::ConfSn));
+    // Attempts at 0, 0.5 and 1.0 s (one more on a slow machine is impossible:
+    // they are 500 ms apart by construction).
+    assert!((2..=3).contains(&attempts), "{attempts} attempts");
+    assert_eq!(u64::from(attempts), r.link.stats().connect_attempts);
+    assert!(calls > 100, "calls fail fast in between: {calls}");
+    assert_eq!(
+        r.emu.with_robot(|s| s.received(CommandType::ConfTm)),
+        0,
+        "CONF_SN refused: no CONF_TM"
+    );
+}
+
+#[test]
+fn the_reply_is_waited_for_up_to_the_reply_timeout() {
+    let mut r = rig_with(
+        EmulatorConfig::default(),
+        ScoutConfig {
+            reply_timeout_ms: 1000,
+            ..test_config()
+        },
+    );
+    r.link.connect().unwrap();
+    // A slow robot: 300 ms per reply is within Ndirect's one second.
+    r.emu.set_reply_delay(Duration::from_millis(300));
+    r.link.stop().unwrap();
+    assert_eq!(r.link.stats().timeouts, 0);
 }
 
 #[test]
@@ -69,9 +121,10 @@ fn wheel_command_in_tenth_inches_matches_u_omega() {
             turn_rate_radps: 0.5,
         })
         .unwrap();
-    // v_r = 0.254 + 0.5·0.34/2 = 0.339 m/s = 133.46 → 133; v_l = 0.169 m/s = 66.54 → 67.
+    // Track 0.3452 m: v_r = 0.254 + 0.5·0.1726 = 0.3403 m/s = 133.98 → 134;
+    // v_l = 0.1677 m/s = 66.02 → 66 (1/10 inch/s, right wheel first).
     let vm = r.emu.with_robot(|s| s.last_vm()).unwrap();
-    assert_eq!(vm.map(Sm16::get), [133, 67, 0]);
+    assert_eq!(vm.map(Sm16::get), [134, 66, 0]);
     // Faster than the 1 m/s limit: scaled together, curvature kept.
     r.link
         .set_velocity(BodyVelocity {
@@ -119,6 +172,13 @@ fn odometry_follows_the_robot_and_can_be_redefined() {
     assert!((odo.pose.position.x + 1.0).abs() <= 0.00128);
     assert!((odo.pose.position.y - 0.5).abs() <= 0.00128);
     assert!((odo.pose.heading() - 3.0).abs() <= 0.0009);
+    // A negative heading goes out as DA in 0–3599 (the emulator NAKs the rest)
+    // and comes back normalized.
+    r.link
+        .set_odometry(Pose2::from_xy_heading(0.0, 0.0, -1.0))
+        .unwrap();
+    assert_eq!(r.emu.with_robot(|s| s.naks_sent()), 0);
+    assert!((r.link.odometry().unwrap().pose.heading() + 1.0).abs() <= 0.0009);
     r.link.zero_odometry().unwrap();
     assert!(r.link.odometry().unwrap().pose.position.x.abs() < 1e-12);
 }
@@ -131,12 +191,13 @@ fn wheel_speeds_are_reported_while_driving() {
         turn_rate_radps: -0.5,
     };
     r.link.set_velocity(v).unwrap();
-    // Commanded 0.115 / 0.285 m/s, sent as 45 / 112 tenths of an inch per second.
+    // Commanded 0.1137 / 0.2863 m/s, sent as 45 / 113 tenths of an inch per second.
     assert!(r.emu.wait_until(WAIT, |s| s.wheels() == s.commanded()));
     let odo = r.link.odometry().unwrap();
-    // (u, ω) travel in 1/10 inch/s and 1/10 °/s, so a few mm/s of rounding.
-    assert!((odo.wheels.right_mps - 0.115).abs() < 0.003, "{odo:?}");
-    assert!((odo.wheels.left_mps - 0.285).abs() < 0.003, "{odo:?}");
+    // The state's velocity words are the wheel speeds in 1/10 inch/s: the
+    // commanded ticks come back exactly.
+    assert!((odo.wheels.right_mps - 45.0 * 0.00254).abs() < 1e-9, "{odo:?}");
+    assert!((odo.wheels.left_mps - 113.0 * 0.00254).abs() < 1e-9, "{odo:?}");
 }
 
 #[test]
@@ -191,15 +252,16 @@ fn sonars_and_bumpers() {
 }
 
 #[test]
-fn a_nak_is_resent_and_a_persistent_nak_is_an_error() {
-    let mut r = rig();
+fn a_nak_is_an_error_and_only_queries_are_resent() {
+    let mut r = rig_with(
+        EmulatorConfig::default(),
+        ScoutConfig {
+            query_retries: 1,
+            ..test_config()
+        },
+    );
     r.link.connect().unwrap();
     r.emu.inject(Fault::Nak(1));
-    r.link.stop().unwrap();
-    assert_eq!(r.link.stats().naks, 1);
-    assert_eq!(r.link.stats().resends, 1);
-
-    r.emu.inject(Fault::Nak(3));
     let e = r.link.stop().unwrap_err();
     assert!(
         matches!(
@@ -211,9 +273,48 @@ fn a_nak_is_resent_and_a_persistent_nak_is_an_error() {
         ),
         "{e}"
     );
-    assert_eq!(r.link.stats().naks, 4);
+    assert_eq!(r.link.stats().resends, 0, "a stop is never resent");
+    // A query may be: the robot state does not change by asking.
+    r.emu.inject(Fault::Nak(1));
+    r.link.send(&Command::Gs).unwrap();
+    assert_eq!((r.link.stats().naks, r.link.stats().resends), (2, 1));
     // The link keeps working afterwards.
     r.link.stop().unwrap();
+}
+
+#[test]
+fn query_replies_have_their_short_layouts_end_to_end() {
+    let mut r = rig();
+    r.emu.with_robot(|s| {
+        s.place(Pose2::from_xy_heading(0.254, -0.127, -std::f64::consts::FRAC_PI_2));
+        s.set_bumpers(0b10);
+    });
+    let rc = r.link.send(&Command::GetRc).unwrap();
+    assert_eq!(
+        rc,
+        Reply::Configuration {
+            x: Sm16::new(100).unwrap(),
+            y: Sm16::new(-50).unwrap(),
+            steering: Sm16::new(2700).unwrap(),
+            turret: Sm16::ZERO,
+        }
+    );
+    assert!(matches!(
+        r.link.send(&Command::GetBp).unwrap(),
+        Reply::Bumpers {
+            bumpers: [2, 0, 0],
+            ..
+        }
+    ));
+    assert!(matches!(
+        r.link.send(&Command::GetRv).unwrap(),
+        Reply::Velocities(_)
+    ));
+    let Reply::Sonars { sonars_in, .. } = r.link.send(&Command::GetSn).unwrap() else {
+        panic!("not a sonar reply")
+    };
+    assert!(sonars_in.iter().all(|&b| b < 255), "{sonars_in:?}");
+    assert_eq!(r.emu.with_robot(|s| s.naks_sent()), 0);
 }
 
 #[test]
@@ -251,20 +352,33 @@ fn garbage_on_the_line_is_skipped() {
 }
 
 #[test]
-fn a_lost_reply_is_resent() {
+fn a_motion_command_whose_reply_is_lost_is_not_resent() {
     let mut r = rig_with(
         EmulatorConfig::default(),
         ScoutConfig {
             reply_timeout_ms: 50,
+            query_retries: 1,
             ..test_config()
         },
     );
     r.link.connect().unwrap();
     r.emu.inject(Fault::DropReply(1));
-    r.link.stop().unwrap();
+    let e = r
+        .link
+        .set_velocity(BodyVelocity {
+            forward_mps: 0.1,
+            turn_rate_radps: 0.0,
+        })
+        .unwrap_err();
+    assert!(matches!(e, HardwareError::Timeout { .. }), "{e}");
     let st = r.link.stats();
-    assert_eq!((st.timeouts, st.resends), (1, 1));
-    assert_eq!(r.emu.with_robot(|s| s.received(CommandType::St)), 2);
+    assert_eq!((st.timeouts, st.resends), (1, 0));
+    assert_eq!(r.emu.with_robot(|s| s.received(CommandType::Vm)), 1);
+    // A lost query reply is asked again.
+    r.emu.inject(Fault::DropReply(1));
+    r.link.send(&Command::Gs).unwrap();
+    assert_eq!(r.link.stats().resends, 1);
+    assert_eq!(r.emu.with_robot(|s| s.received(CommandType::Gs)), 2);
 }
 
 #[test]
@@ -296,7 +410,7 @@ fn robot_side_naks_malformed_commands_and_survives_host_garbage() {
         }
     }
     assert_eq!(replies.len(), 2, "{replies:?}");
-    assert_eq!(replies[0], Reply::Nak { rejected: 5 });
+    assert_eq!(replies[0], Reply::Nak { rejected: Some(5) });
     assert!(matches!(
         replies[1],
         Reply::State {
@@ -358,6 +472,8 @@ fn limp_powers_the_motors_down() {
     let mut r = rig();
     r.link.limp().unwrap();
     assert!(r.emu.with_robot(|s| s.is_limp()));
-    let st = r.link.send(&Command::Gs).unwrap();
-    assert_eq!(st.motor_status & scout::emulator::MOTORS_ON, 0);
+    let Reply::State { state, .. } = r.link.send(&Command::Gs).unwrap() else {
+        panic!("GS answered without a state")
+    };
+    assert_eq!(state.motor_status & scout::emulator::MOTORS_ON, 0);
 }

@@ -110,15 +110,21 @@ impl CommandType {
 
 /// Number of slots in a CONF_SN firing order.
 pub const SONAR_ORDER_SLOTS: usize = 16;
-/// Marks an unused slot in a CONF_SN firing order.
+/// Ends a CONF_SN firing order (Ndirect's `conf_sn`: "terminate the order list by a 255").
 pub const SONAR_ORDER_END: u8 = 0xFF;
+/// Headings (DA's steering argument, the state packet's steering word) run
+/// over `0..HEADING_TICKS` tenths of a degree.
+pub const HEADING_TICKS: i16 = 3600;
 
 /// A host-to-robot command with its arguments in the robot's units.
+///
+/// Payload layouts follow Nomadic's `Ndirect.c` (see docs/scout-protocol.md).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Command {
-    /// Accelerations per axis (1/10 inch/s² or 1/10 degree/s²).
+    /// Accelerations per axis (1/10 inch/s² or 1/10 degree/s²); Ndirect sends
+    /// magnitudes only.
     Ac([Sm16; 3]),
-    /// Speed limits per axis (1/10 inch/s or 1/10 degree/s).
+    /// Speed limits per axis (1/10 inch/s or 1/10 degree/s), magnitudes.
     Sp([Sm16; 3]),
     /// Relative move per axis (1/10 inch or 1/10 degree).
     Pr([Sm16; 3]),
@@ -139,17 +145,19 @@ pub enum Command {
     },
     /// Zero the robot.
     Zr,
-    /// Configure the sonars.
+    /// Configure the sonars: one byte of firing rate, sixteen of order.
     ConfSn {
-        /// Time between firings, milliseconds.
-        interval_ms: Sm16,
-        /// Sonar indices in firing order; unused slots are [`SONAR_ORDER_END`].
+        /// Time between firings, in units of 4 ms (0 switches the sonars off).
+        rate_4ms: u8,
+        /// Sonar indices in firing order; the list ends at the first
+        /// [`SONAR_ORDER_END`].
         order: [u8; SONAR_ORDER_SLOTS],
     },
-    /// The robot stops by itself when no command arrived for this long.
+    /// The robot stops by itself when no command arrived for this long: one
+    /// unsigned byte.
     ConfTm {
-        /// Timeout, whole seconds (1..=255).
-        timeout_s: Sm16,
+        /// Timeout, whole seconds; 0 disables the robot's timeout.
+        timeout_s: u8,
     },
     /// Get sonars.
     GetSn,
@@ -161,17 +169,17 @@ pub enum Command {
     GetBp,
     /// Define the odometry angles, 1/10 degree.
     Da {
-        /// Steering angle (the Scout's heading), 1/10 degree.
+        /// Steering angle (the Scout's heading), 1/10 degree, `0..3600`.
         steering: Sm16,
         /// Turret angle, 1/10 degree.
         turret: Sm16,
     },
-    /// Wait for the flagged axes to stop, at most `timeout_s`.
+    /// Wait for the flagged axes to stop, at most `timeout_s`: four single bytes.
     Ws {
-        /// Per axis: 1 to wait for it, 0 not.
-        axes: [Sm16; 3],
+        /// Per axis (translation, steering, turret): wait for it.
+        axes: [bool; 3],
         /// Timeout, whole seconds.
-        timeout_s: Sm16,
+        timeout_s: u8,
     },
 }
 
@@ -179,19 +187,37 @@ fn words(values: &[Sm16]) -> Vec<u8> {
     values.iter().flat_map(|v| v.to_le_bytes()).collect()
 }
 
-fn read_words<const N: usize>(kind: u8, payload: &[u8]) -> Result<[Sm16; N], CodecError> {
-    if payload.len() != 2 * N {
-        return Err(CodecError::PayloadLength {
+fn exact<'a>(kind: u8, payload: &'a [u8], expected: usize) -> Result<&'a [u8], CodecError> {
+    if payload.len() == expected {
+        Ok(payload)
+    } else {
+        Err(CodecError::PayloadLength {
             kind,
             got: payload.len(),
-            expected: 2 * N,
-        });
+            expected,
+        })
     }
+}
+
+fn read_words<const N: usize>(kind: u8, payload: &[u8]) -> Result<[Sm16; N], CodecError> {
+    let p = exact(kind, payload, 2 * N)?;
     let mut out = [Sm16::ZERO; N];
-    for (slot, pair) in out.iter_mut().zip(payload.chunks_exact(2)) {
+    for (slot, pair) in out.iter_mut().zip(p.chunks_exact(2)) {
         *slot = Sm16::from_le_bytes([pair[0], pair[1]]);
     }
     Ok(out)
+}
+
+fn flag(kind: u8, byte: u8) -> Result<bool, CodecError> {
+    match byte {
+        0 => Ok(false),
+        1 => Ok(true),
+        other => Err(CodecError::InvalidField {
+            kind,
+            field: "WS axis flag",
+            value: i64::from(other),
+        }),
+    }
 }
 
 impl Command {
@@ -219,11 +245,15 @@ impl Command {
         }
     }
 
-    /// Whether sending it twice has the same effect as once, so a link may
-    /// resend it after a lost reply. Only PR (a relative move) is not.
+    /// Whether a link may resend it after a lost reply: only the queries, which
+    /// change nothing on the robot. Ndirect resends nothing (`RE_XMIT` 0); a
+    /// motion command is never resent, since a newer one may already be due.
     #[must_use]
-    pub const fn is_idempotent(&self) -> bool {
-        !matches!(self, Self::Pr(_))
+    pub const fn is_query(&self) -> bool {
+        matches!(
+            self,
+            Self::Gs | Self::GetSn | Self::GetRc | Self::GetRv | Self::GetBp
+        )
     }
 
     /// The command as a packet.
@@ -240,19 +270,25 @@ impl Command {
             | Self::GetRv
             | Self::GetBp => Vec::new(),
             Self::Dp { x, y } => words(&[*x, *y]),
-            Self::ConfSn { interval_ms, order } => {
-                let mut p = words(&[*interval_ms]);
+            Self::ConfSn { rate_4ms, order } => {
+                let mut p = vec![*rate_4ms];
                 p.extend_from_slice(order);
                 p
             }
-            Self::ConfTm { timeout_s } => words(&[*timeout_s]),
+            Self::ConfTm { timeout_s } => vec![*timeout_s],
             Self::Da { steering, turret } => words(&[*steering, *turret]),
-            Self::Ws { axes, timeout_s } => words(&[axes[0], axes[1], axes[2], *timeout_s]),
+            Self::Ws { axes, timeout_s } => vec![
+                u8::from(axes[0]),
+                u8::from(axes[1]),
+                u8::from(axes[2]),
+                *timeout_s,
+            ],
         };
         Packet::new(self.kind().code(), payload)
     }
 
-    /// The command in a packet, checking the payload against its type.
+    /// The command in a packet, checking the payload against its type. Sizes
+    /// are Ndirect's, so anything else is refused, as a Scout would.
     ///
     /// # Errors
     /// [`CodecError::UnknownType`], [`CodecError::PayloadLength`] or
@@ -276,20 +312,13 @@ impl Command {
             }
             CommandType::Zr => no_args(kind, p, Self::Zr)?,
             CommandType::ConfSn => {
-                let expected = 2 + SONAR_ORDER_SLOTS;
-                if p.len() != expected {
-                    return Err(CodecError::PayloadLength {
-                        kind,
-                        got: p.len(),
-                        expected,
-                    });
-                }
-                let [interval_ms] = read_words(kind, &p[..2])?;
+                let p = exact(kind, p, 1 + SONAR_ORDER_SLOTS)?;
                 let mut order = [SONAR_ORDER_END; SONAR_ORDER_SLOTS];
-                order.copy_from_slice(&p[2..]);
-                if let Some(&bad) = order
-                    .iter()
-                    .find(|&&i| i != SONAR_ORDER_END && usize::from(i) >= SONAR_ORDER_SLOTS)
+                order.copy_from_slice(&p[1..]);
+                let listed = order.iter().take_while(|&&i| i != SONAR_ORDER_END);
+                if let Some(&bad) = listed
+                    .clone()
+                    .find(|&&i| usize::from(i) >= SONAR_ORDER_SLOTS)
                 {
                     return Err(CodecError::InvalidField {
                         kind,
@@ -297,18 +326,14 @@ impl Command {
                         value: i64::from(bad),
                     });
                 }
-                Self::ConfSn { interval_ms, order }
+                Self::ConfSn {
+                    rate_4ms: p[0],
+                    order,
+                }
             }
             CommandType::ConfTm => {
-                let [timeout_s] = read_words(kind, p)?;
-                if !(1..=255).contains(&timeout_s.get()) {
-                    return Err(CodecError::InvalidField {
-                        kind,
-                        field: "timeout (s)",
-                        value: i64::from(timeout_s.get()),
-                    });
-                }
-                Self::ConfTm { timeout_s }
+                let p = exact(kind, p, 1)?;
+                Self::ConfTm { timeout_s: p[0] }
             }
             CommandType::GetSn => no_args(kind, p, Self::GetSn)?,
             CommandType::GetRc => no_args(kind, p, Self::GetRc)?,
@@ -319,10 +344,10 @@ impl Command {
                 Self::Da { steering, turret }
             }
             CommandType::Ws => {
-                let [a, b, c, timeout_s] = read_words(kind, p)?;
+                let p = exact(kind, p, 4)?;
                 Self::Ws {
-                    axes: [a, b, c],
-                    timeout_s,
+                    axes: [flag(kind, p[0])?, flag(kind, p[1])?, flag(kind, p[2])?],
+                    timeout_s: p[3],
                 }
             }
         };
@@ -331,7 +356,7 @@ impl Command {
 }
 
 fn no_args(kind: u8, payload: &[u8], cmd: Command) -> Result<Command, CodecError> {
-    read_words::<0>(kind, payload).map(|_| cmd)
+    exact(kind, payload, 0).map(|_| cmd)
 }
 
 #[cfg(test)]
@@ -356,19 +381,18 @@ mod tests {
             (sm(), sm()).prop_map(|(x, y)| Command::Dp { x, y }),
             Just(Command::Zr),
             (
-                sm(),
+                any::<u8>(),
                 proptest::array::uniform16(prop_oneof![0u8..16, Just(SONAR_ORDER_END)])
             )
-                .prop_map(|(interval_ms, order)| Command::ConfSn { interval_ms, order }),
-            (1i64..=255).prop_map(|t| Command::ConfTm {
-                timeout_s: Sm16::new(t).unwrap()
-            }),
+                .prop_map(|(rate_4ms, order)| Command::ConfSn { rate_4ms, order }),
+            any::<u8>().prop_map(|timeout_s| Command::ConfTm { timeout_s }),
             Just(Command::GetSn),
             Just(Command::GetRc),
             Just(Command::GetRv),
             Just(Command::GetBp),
             (sm(), sm()).prop_map(|(steering, turret)| Command::Da { steering, turret }),
-            (axes(), sm()).prop_map(|(axes, timeout_s)| Command::Ws { axes, timeout_s }),
+            (proptest::array::uniform3(any::<bool>()), any::<u8>())
+                .prop_map(|(axes, timeout_s)| Command::Ws { axes, timeout_s }),
         ]
     }
 
@@ -440,15 +464,88 @@ mod tests {
         ));
         assert!(Command::from_packet(&Packet::new(7, vec![1])).is_err());
         assert!(
-            Command::from_packet(&Packet::new(18, vec![0, 0])).is_err(),
-            "zero timeout"
+            Command::from_packet(&Packet::new(18, vec![1, 0])).is_err(),
+            "CONF_TM as a 16-bit word"
         );
-        let mut sn = vec![0, 0];
+        let mut sn = vec![15];
         sn.extend([16u8; 16]);
         assert!(
             Command::from_packet(&Packet::new(15, sn)).is_err(),
             "sonar index 16"
         );
+        let mut sn = vec![15, 0];
+        sn.extend([16u8; 16]);
+        assert!(
+            Command::from_packet(&Packet::new(15, sn)).is_err(),
+            "CONF_SN with a 16-bit rate"
+        );
+        assert!(
+            Command::from_packet(&Packet::new(31, vec![2, 0, 0, 1])).is_err(),
+            "WS flag 2"
+        );
+        assert!(
+            Command::from_packet(&Packet::new(31, vec![1, 0, 0, 0, 0, 0, 5, 0])).is_err(),
+            "WS as 16-bit words"
+        );
+    }
+
+    /// The length field of every command is the one `Ndirect.c` writes
+    /// (`stuff_length_type`/`stuff_*_int` calls: type + payload + checksum).
+    #[test]
+    fn length_fields_are_ndirects() {
+        let z = Sm16::ZERO;
+        let order = [SONAR_ORDER_END; SONAR_ORDER_SLOTS];
+        let cases = [
+            (Command::Ac([z; 3]), 8),
+            (Command::Sp([z; 3]), 8),
+            (Command::Pr([z; 3]), 8),
+            (Command::Vm([z; 3]), 8),
+            (Command::Gs, 2),
+            (Command::St, 2),
+            (Command::Lp, 2),
+            (Command::Dp { x: z, y: z }, 6),
+            (Command::Zr, 2),
+            (Command::ConfSn { rate_4ms: 15, order }, 19),
+            (Command::ConfTm { timeout_s: 1 }, 3),
+            (Command::GetSn, 2),
+            (Command::GetRc, 2),
+            (Command::GetRv, 2),
+            (Command::GetBp, 2),
+            (Command::Da { steering: z, turret: z }, 6),
+            (
+                Command::Ws {
+                    axes: [true, true, false],
+                    timeout_s: 5,
+                },
+                6,
+            ),
+        ];
+        for (cmd, length) in cases {
+            let wire = cmd.to_packet().encode().unwrap();
+            assert_eq!(
+                u16::from_le_bytes([wire[1], wire[2]]),
+                length,
+                "{}",
+                cmd.kind().mnemonic()
+            );
+        }
+    }
+
+    #[test]
+    fn single_byte_arguments_on_the_wire() {
+        let wire = Command::ConfTm { timeout_s: 1 }.to_packet().encode().unwrap();
+        // 0x01 + 0x03 + 0x00 + 0x12 + 0x01 = 0x17
+        assert_eq!(wire, [0x01, 0x03, 0x00, 0x12, 0x01, 0x17, 0x5C]);
+        let ws = Command::Ws {
+            axes: [true, false, true],
+            timeout_s: 9,
+        };
+        assert_eq!(ws.to_packet().payload, [1, 0, 1, 9]);
+        let mut order = [SONAR_ORDER_END; SONAR_ORDER_SLOTS];
+        order[0] = 3;
+        let sn = Command::ConfSn { rate_4ms: 15, order }.to_packet().payload;
+        assert_eq!(sn.len(), 17);
+        assert_eq!(sn[..3], [15, 3, 0xFF]);
     }
 
     proptest! {

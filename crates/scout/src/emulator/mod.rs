@@ -43,6 +43,8 @@ pub enum Fault {
 struct Shared {
     robot: SimScout,
     faults: VecDeque<Fault>,
+    reply_delay: Duration,
+    answering: bool,
     want_plugged: Option<bool>,
     plugged: bool,
     stop: bool,
@@ -73,6 +75,8 @@ impl Emulator {
             Mutex::new(Shared {
                 robot,
                 faults: VecDeque::new(),
+                reply_delay: Duration::ZERO,
+                answering: true,
                 want_plugged: None,
                 plugged: false,
                 stop: false,
@@ -106,6 +110,19 @@ impl Emulator {
     /// Queues a fault for the next replies.
     pub fn inject(&self, fault: Fault) {
         lock(&self.sync).faults.push_back(fault);
+    }
+
+    /// Delays every reply by `delay` (a slow robot or a slow line); the robot
+    /// executes each command when it arrives.
+    pub fn set_reply_delay(&self, delay: Duration) {
+        lock(&self.sync).reply_delay = delay;
+    }
+
+    /// With `false` the robot stops answering: bytes on the line are read and
+    /// ignored, no command is executed, nothing is sent (a hung controller with
+    /// the cable still in).
+    pub fn set_answering(&self, answering: bool) {
+        lock(&self.sync).answering = answering;
     }
 
     /// Closes the pty and removes the symlink; returns once done.
@@ -233,7 +250,7 @@ fn answer(shared: &mut Shared, packet: &Packet) -> Answer {
     let fault = shared.faults.pop_front();
     let (reply, requeue) = match fault {
         Some(Fault::Nak(n)) => (
-            shared.robot.nak(packet.kind),
+            shared.robot.refuse(packet),
             (n > 1).then(|| Fault::Nak(n - 1)),
         ),
         other => (shared.robot.handle(packet), other),
@@ -306,7 +323,16 @@ fn serve(sync: &Sync, link_path: &Path) {
             }
         }
         while let Some(packet) = decoder.next_packet() {
-            let todo = answer(&mut lock(sync), &packet);
+            let (todo, delay) = {
+                let mut g = lock(sync);
+                if !g.answering {
+                    continue;
+                }
+                (answer(&mut g, &packet), g.reply_delay)
+            };
+            if !delay.is_zero() {
+                std::thread::sleep(delay);
+            }
             match todo {
                 Answer::Send(bytes) => {
                     let _ = c.master.write_all(&bytes);

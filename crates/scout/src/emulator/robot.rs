@@ -1,5 +1,8 @@
 //! The simulated Scout behind the emulator: what the robot does with each
-//! command, pure and stepped by the caller.
+//! command, pure and stepped by the caller. It follows Nomadic's `Ndirect.c`
+//! and `Nclient.h` (see docs/scout-protocol.md): payload sizes other than
+//! Ndirect's are NAKed, the GET_* queries get their short replies, the state's
+//! velocity words are the wheel speeds, headings are reported in 0–3599.
 
 use std::time::Duration;
 
@@ -7,8 +10,12 @@ use field::{Pose2, World};
 use hardware::{DiffDriveGeometry, HardwareError, SonarRange, WheelSpeeds, sonar_bearing_rad};
 
 use crate::WheelOrder;
+use crate::codec::command::{HEADING_TICKS, SONAR_ORDER_END, SONAR_ORDER_SLOTS};
+use crate::codec::state::SONAR_NO_ECHO;
 use crate::codec::{Command, CommandType, Packet, RawState, Reply, Sm16};
-use crate::units::{TENTH_DEGREE_RAD, TENTH_INCH_M, quantize, sonar_byte, vm_wheels};
+use crate::units::{
+    NCLIENT_TRACK_WIDTH_M, TENTH_DEGREE_RAD, TENTH_INCH_M, quantize, sonar_byte, vm_wheels,
+};
 
 /// The simulated robot and its surroundings.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,7 +38,7 @@ pub struct EmulatorConfig {
 impl Default for EmulatorConfig {
     fn default() -> Self {
         Self {
-            track_width_m: 0.34,
+            track_width_m: NCLIENT_TRACK_WIDTH_M,
             wheel_order: WheelOrder::RightLeft,
             arena_half_extent_m: [2.0, 1.5],
             sonar_ring_radius_m: 0.2,
@@ -64,9 +71,14 @@ pub struct SimScout {
     clock: Duration,
     bumpers: u32,
     last_vm: Option<[Sm16; 3]>,
+    vm_log: Vec<[Sm16; 3]>,
+    sonars_on: [bool; SONAR_ORDER_SLOTS],
     received: [u32; 256],
     naks_sent: u32,
 }
+
+/// Most VM arguments kept in [`SimScout::vm_log`].
+const VM_LOG_MAX: usize = 100_000;
 
 impl SimScout {
     /// A robot at rest at its initial pose.
@@ -99,6 +111,8 @@ impl SimScout {
             clock: Duration::ZERO,
             bumpers: 0,
             last_vm: None,
+            vm_log: Vec::new(),
+            sonars_on: [false; SONAR_ORDER_SLOTS],
             received: [0; 256],
             naks_sent: 0,
             config,
@@ -106,27 +120,55 @@ impl SimScout {
     }
 
     /// Handles one well-framed packet and returns the robot's reply: a state
-    /// packet, or a NAK for a malformed or unsupported command.
+    /// packet, a query's short reply, or a NAK for a malformed or unsupported
+    /// command.
     pub fn handle(&mut self, packet: &Packet) -> Reply {
         self.received[usize::from(packet.kind)] += 1;
-        match Command::from_packet(packet).map(|c| self.apply(&c)) {
-            Ok(true) => {
-                self.since_command = Duration::ZERO;
-                self.watchdog_tripped = false;
-                let answers = CommandType::from_code(packet.kind).unwrap_or(CommandType::Gs);
-                Reply::State {
-                    answers,
-                    state: self.raw_state(),
-                }
+        let cmd = match Command::from_packet(packet) {
+            Ok(cmd) if self.apply(&cmd) => cmd,
+            Ok(_) | Err(_) => return self.nak(packet.kind),
+        };
+        self.since_command = Duration::ZERO;
+        self.watchdog_tripped = false;
+        let state = self.raw_state();
+        match cmd {
+            Command::GetSn => Reply::Sonars {
+                sonars_in: state.sonars_in,
+                clock: state.clock,
+            },
+            Command::GetRc => Reply::Configuration {
+                x: state.x,
+                y: state.y,
+                steering: state.steering,
+                turret: state.turret,
+            },
+            Command::GetRv => {
+                Reply::Velocities([state.vel_right, state.vel_left, state.turret_velocity])
             }
-            Ok(false) | Err(_) => self.nak(packet.kind),
+            Command::GetBp => Reply::Bumpers {
+                bumpers: state.bumpers,
+                clock: state.clock,
+            },
+            other => Reply::State {
+                answers: other.kind(),
+                state,
+            },
         }
     }
 
-    /// A NAK for packet type `kind` (counted).
-    pub fn nak(&mut self, kind: u8) -> Reply {
+    /// Receives `packet` and refuses it unseen (an injected fault).
+    pub fn refuse(&mut self, packet: &Packet) -> Reply {
+        self.received[usize::from(packet.kind)] += 1;
+        self.nak(packet.kind)
+    }
+
+    /// A NAK for packet type `kind` (counted); its one payload byte is the
+    /// refused type (a guess: Ndirect reads no NAK payload).
+    fn nak(&mut self, kind: u8) -> Reply {
         self.naks_sent += 1;
-        Reply::Nak { rejected: kind }
+        Reply::Nak {
+            rejected: Some(kind),
+        }
     }
 
     /// Executes a decoded command; false when the robot refuses it.
@@ -136,6 +178,9 @@ impl SimScout {
                 self.commanded = vm_wheels(*args, self.config.wheel_order);
                 self.limp = false;
                 self.last_vm = Some(*args);
+                if self.vm_log.len() < VM_LOG_MAX {
+                    self.vm_log.push(*args);
+                }
             }
             Command::Ac([a, b, _]) => {
                 let ticks = a.get().unsigned_abs().max(b.get().unsigned_abs());
@@ -160,6 +205,11 @@ impl SimScout {
                 );
             }
             Command::Da { steering, .. } => {
+                // The Scout reports 0–3599 and the Scout programs send only
+                // that; a strict robot refuses the rest (a guess).
+                if !(0..HEADING_TICKS).contains(&steering.get()) {
+                    return false;
+                }
                 self.pose = Pose2::new(
                     self.pose.position,
                     f64::from(steering.get()) * TENTH_DEGREE_RAD,
@@ -167,14 +217,20 @@ impl SimScout {
             }
             Command::Zr => self.pose = Pose2::default(),
             Command::ConfTm { timeout_s } => {
-                self.timeout = Some(Duration::from_secs(u64::from(
-                    timeout_s.get().unsigned_abs(),
-                )));
+                self.timeout =
+                    (*timeout_s > 0).then(|| Duration::from_secs(u64::from(*timeout_s)));
+            }
+            Command::ConfSn { rate_4ms, order } => {
+                self.sonars_on = [false; SONAR_ORDER_SLOTS];
+                if *rate_4ms > 0 {
+                    for &i in order.iter().take_while(|&&i| i != SONAR_ORDER_END) {
+                        self.sonars_on[usize::from(i)] = true;
+                    }
+                }
             }
             // Position moves are not modelled: refuse rather than pretend.
             Command::Pr(_) => return false,
             Command::Sp(_)
-            | Command::ConfSn { .. }
             | Command::Ws { .. }
             | Command::Gs
             | Command::GetSn
@@ -262,8 +318,15 @@ impl SimScout {
                 Sm16::new(if v < 0.0 { -limit } else { limit }).unwrap_or(Sm16::ZERO)
             })
         };
-        let v = self.geometry.body_for(self.wheels);
-        let heading = q(self.pose.heading(), TENTH_DEGREE_RAD);
+        let heading = Sm16::new(
+            ((self.pose.heading() / TENTH_DEGREE_RAD).round() as i64)
+                .rem_euclid(i64::from(HEADING_TICKS)),
+        )
+        .unwrap_or(Sm16::ZERO);
+        let (first, second) = match self.config.wheel_order {
+            WheelOrder::RightLeft => (self.wheels.right_mps, self.wheels.left_mps),
+            WheelOrder::LeftRight => (self.wheels.left_mps, self.wheels.right_mps),
+        };
         let mut status = 0;
         if !self.limp {
             status |= MOTORS_ON;
@@ -273,14 +336,21 @@ impl SimScout {
         }
         let b = self.bumpers.to_le_bytes();
         RawState {
-            sonars_in: std::array::from_fn(|i| sonar_byte(self.sonar(i))),
+            // Sonars not switched on by CONF_SN report no echo.
+            sonars_in: std::array::from_fn(|i| {
+                if self.sonars_on[i] {
+                    sonar_byte(self.sonar(i))
+                } else {
+                    SONAR_NO_ECHO
+                }
+            }),
             bumpers: [b[0], b[1], b[2]],
             x: q(self.pose.position.x, TENTH_INCH_M),
             y: q(self.pose.position.y, TENTH_INCH_M),
             steering: heading,
             turret: Sm16::ZERO,
-            translational_velocity: q(v.forward_mps, TENTH_INCH_M),
-            steering_velocity: q(v.turn_rate_radps, TENTH_DEGREE_RAD),
+            vel_right: q(first, TENTH_INCH_M),
+            vel_left: q(second, TENTH_INCH_M),
             turret_velocity: Sm16::ZERO,
             compass: heading,
             motor_status: status,
@@ -336,6 +406,18 @@ impl SimScout {
     #[must_use]
     pub const fn last_vm(&self) -> Option<[Sm16; 3]> {
         self.last_vm
+    }
+
+    /// The arguments of every VM received, in order (the first 100 000).
+    #[must_use]
+    pub fn vm_log(&self) -> &[[Sm16; 3]] {
+        &self.vm_log
+    }
+
+    /// Sonars switched on by the last CONF_SN.
+    #[must_use]
+    pub const fn sonars_on(&self) -> [bool; SONAR_ORDER_SLOTS] {
+        self.sonars_on
     }
 
     /// Packets of type `kind` received (valid or not).
@@ -398,25 +480,27 @@ mod tests {
             ..EmulatorConfig::default()
         })
         .unwrap();
-        // Right 0.254 m/s, left 0: ω = 0.254/0.34, radius b/2 = 0.17 m.
+        // Right 0.254 m/s, left 0: ω = 0.254/b, radius b/2.
         assert!(matches!(r.handle(&vm(100, 0)), Reply::State { .. }));
-        let w = 0.254 / 0.34;
+        let b = NCLIENT_TRACK_WIDTH_M;
+        let w = 0.254 / b;
         run(&mut r, (PI / 2.0) / w);
         let p = r.pose();
         assert_abs_diff_eq!(p.heading(), PI / 2.0, epsilon = 2e-3);
-        assert_abs_diff_eq!(p.position.x, 0.17, epsilon = 1e-3);
-        assert_abs_diff_eq!(p.position.y, 0.17, epsilon = 1e-3);
+        assert_abs_diff_eq!(p.position.x, b / 2.0, epsilon = 1e-3);
+        assert_abs_diff_eq!(p.position.y, b / 2.0, epsilon = 1e-3);
+        let Reply::State { state, .. } = r.handle(&Command::Gs.to_packet()) else {
+            panic!("no state")
+        };
+        assert_eq!(state.vel_right.get(), 100, "the right wheel's speed");
+        assert_eq!(state.vel_left.get(), 0);
+        assert_eq!(state.steering.get(), 900);
     }
 
     #[test]
     fn watchdog_stops_the_wheels_after_the_timeout() {
         let mut r = SimScout::new(EmulatorConfig::default()).unwrap();
-        r.handle(
-            &Command::ConfTm {
-                timeout_s: Sm16::new(1).unwrap(),
-            }
-            .to_packet(),
-        );
+        r.handle(&Command::ConfTm { timeout_s: 1 }.to_packet());
         r.handle(&vm(100, 100));
         run(&mut r, 0.99);
         assert!(
@@ -433,20 +517,52 @@ mod tests {
     #[test]
     fn malformed_and_unsupported_commands_get_a_nak() {
         let mut r = SimScout::new(EmulatorConfig::default()).unwrap();
-        assert_eq!(
-            r.handle(&Packet::new(5, vec![1, 2, 3])),
-            Reply::Nak { rejected: 5 }
-        );
-        assert_eq!(
-            r.handle(&Packet::new(99, vec![])),
-            Reply::Nak { rejected: 99 }
-        );
-        assert_eq!(
-            r.handle(&Command::Pr([Sm16::ZERO; 3]).to_packet()),
-            Reply::Nak { rejected: 3 }
-        );
-        assert_eq!(r.naks_sent(), 3);
+        let nak = |k| Reply::Nak { rejected: Some(k) };
+        assert_eq!(r.handle(&Packet::new(5, vec![1, 2, 3])), nak(5));
+        assert_eq!(r.handle(&Packet::new(99, vec![])), nak(99));
+        assert_eq!(r.handle(&Command::Pr([Sm16::ZERO; 3]).to_packet()), nak(3));
+        // CONF_TM as a 16-bit word, the mistake this crate once made.
+        assert_eq!(r.handle(&Packet::new(18, vec![1, 0])), nak(18));
+        let da = Command::Da {
+            steering: Sm16::new(-900).unwrap(),
+            turret: Sm16::ZERO,
+        };
+        assert_eq!(r.handle(&da.to_packet()), nak(30));
+        assert_eq!(r.naks_sent(), 5);
         assert!(r.last_vm().is_none());
+        assert_eq!(r.command_timeout(), None);
+    }
+
+    #[test]
+    fn queries_get_short_replies_and_conf_tm_zero_disables() {
+        let mut r = SimScout::new(EmulatorConfig::default()).unwrap();
+        r.handle(&Command::ConfTm { timeout_s: 3 }.to_packet());
+        assert_eq!(r.command_timeout(), Some(Duration::from_secs(3)));
+        r.handle(&Command::ConfTm { timeout_s: 0 }.to_packet());
+        assert_eq!(r.command_timeout(), None);
+        for (cmd, len) in [
+            (Command::GetSn, 20),
+            (Command::GetRc, 8),
+            (Command::GetRv, 6),
+            (Command::GetBp, 7),
+            (Command::Gs, 42),
+        ] {
+            let reply = r.handle(&cmd.to_packet());
+            assert_eq!(reply.answers(), Some(cmd.kind()));
+            assert_eq!(reply.to_packet().payload.len(), len);
+        }
+    }
+
+    #[test]
+    fn sonars_report_no_echo_until_switched_on() {
+        let mut r = SimScout::new(EmulatorConfig::default()).unwrap();
+        assert!(r.raw_state().sonars_in.iter().all(|&b| b == SONAR_NO_ECHO));
+        let mut order = [SONAR_ORDER_END; SONAR_ORDER_SLOTS];
+        order[0] = 4;
+        r.handle(&Command::ConfSn { rate_4ms: 15, order }.to_packet());
+        let s = r.raw_state().sonars_in;
+        assert_ne!(s[4], SONAR_NO_ECHO);
+        assert_eq!(s[0], SONAR_NO_ECHO);
     }
 
     #[test]
