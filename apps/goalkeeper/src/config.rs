@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use behaviour::GoalkeeperConfig;
+use field::{Pose2, World};
 use scout::ScoutConfig;
 use serde::{Deserialize, Serialize};
 use sim::{GridConfig, MonteCarloConfig};
@@ -91,6 +92,26 @@ pub enum SimVisionKind {
     Rendered,
 }
 
+/// Where the robot stands at start-up, world frame (the operator's word).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartPose {
+    /// x, m.
+    pub x_m: f64,
+    /// y, m.
+    pub y_m: f64,
+    /// Heading, rad.
+    pub heading_rad: f64,
+}
+
+impl StartPose {
+    /// As a pose.
+    #[must_use]
+    pub fn pose(&self) -> Pose2<World> {
+        Pose2::from_xy_heading(self.x_m, self.y_m, self.heading_rad)
+    }
+}
+
 /// Everything but the keeper's behaviour (which has its own `[keeper]` table,
 /// parsed by `behaviour::GoalkeeperConfig::from_toml_str`, `preset` included).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -106,6 +127,9 @@ pub struct RobotConfig {
     pub frame_timeout_ms: u64,
     /// Pose source.
     pub pose_source: PoseSourceKind,
+    /// Where the robot stands at start-up; without it (and without a
+    /// self-localization fix) the keeper holds still.
+    pub start_pose: Option<StartPose>,
     /// Kicker valve opening per kick, ms.
     pub kick_ms: u64,
     /// This robot on the team blackboard.
@@ -136,6 +160,7 @@ impl Default for RobotConfig {
             watchdog_ms: 200,
             frame_timeout_ms: 100,
             pose_source: PoseSourceKind::Odometry,
+            start_pose: None,
             kick_ms: 100,
             robot_id: 1,
             max_cycles: None,
@@ -322,7 +347,18 @@ impl Config {
         if let Some(t) = r.max_time_s
             && !(t.is_finite() && t > 0.0 && t < 1e9)
         {
-            return Err(invalid("max_time_s", t, "must be positive"));
+            return Err(invalid("max_time_s", t, "must be in (0, 1e9) s"));
+        }
+        if let Some(p) = r.start_pose {
+            for (name, v, bound) in [
+                ("start_pose.x_m", p.x_m, 100.0),
+                ("start_pose.y_m", p.y_m, 100.0),
+                ("start_pose.heading_rad", p.heading_rad, 100.0),
+            ] {
+                if !(v.is_finite() && v.abs() <= bound) {
+                    return Err(invalid(name, v, "must be finite and within ±100"));
+                }
+            }
         }
         let rate = match r.backend {
             BackendKind::Sim => ("sim.camera.rate_hz", r.sim.camera.rate_hz),
@@ -412,5 +448,15 @@ mod tests {
         assert!(msg(load("[keeper]\narc = 3", &[])).contains("keeper"));
         assert!(msg(load("", &["nonsense"])).contains("nonsense"));
         assert!(msg(load("", &["shots.limit=0"])).contains("shots.limit"));
+        assert!(msg(load("", &["max_time_s=1e300"])).contains("max_time_s"));
+        assert!(msg(load("", &["sim.kicker_recharge_s=1e300"])).contains("kicker_recharge_s"));
+        assert!(msg(load("", &["sim.kicker_recharge_s=-1"])).contains("kicker_recharge_s"));
+        assert!(msg(load("", &["sim.dt_s=1e300"])).contains("sim.dt_s"));
+        assert!(
+            msg(load("[start_pose]\nx_m = 1e300\ny_m = 0.0\nheading_rad = 0.0", &[]))
+                .contains("start_pose.x_m")
+        );
+        let c = load("[start_pose]\nx_m = -4.0\ny_m = 0.5\nheading_rad = 1.0", &[]).unwrap();
+        assert!((c.robot.start_pose.unwrap().pose().position.x + 4.0).abs() < 1e-12);
     }
 }

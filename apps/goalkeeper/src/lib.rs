@@ -4,6 +4,7 @@
 //! - [`cycle`]: the pure control cycle (readings → `behaviour::Goalkeeper::step`);
 //! - [`run`]: the loop — one cycle per frame, commands applied in the same
 //!   cycle, the motor watchdog, degraded operation on sensor failures;
+//! - [`safe_start`]: no wheel moves before a pose and the referee's START;
 //! - [`watchdog`], [`scout_base`] (the Scout's link in its own thread),
 //!   [`blind`] (frames without vision for the real robot, for now);
 //! - [`record`]: recording and bit-exact replay;
@@ -17,5 +18,6 @@ pub mod config;
 pub mod cycle;
 pub mod record;
 pub mod run;
+pub mod safe_start;
 pub mod scout_base;
 pub mod watchdog;

@@ -138,8 +138,9 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                 }
             };
             let mut on_event = |e: LoopEvent| {
-                let LoopEvent::Game(GameEvent::Restart { .. } | GameEvent::End) = e;
-                show(&robot);
+                if let LoopEvent::Game(GameEvent::Restart { .. } | GameEvent::End) = e {
+                    show(&robot);
+                }
             };
             let stats = run::run(
                 &mut devices,

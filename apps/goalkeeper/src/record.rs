@@ -48,12 +48,23 @@ pub enum RecordError {
     /// Not a recording of this version.
     #[error("not a goalkeeper recording (or another version)")]
     Magic,
+    /// One record does not fit the format's 32-bit length prefix.
+    #[error("a record of {len} bytes exceeds the format's limit of 4 GiB")]
+    TooLarge {
+        /// The record's encoded size.
+        len: usize,
+    },
     /// The recorded keeper configuration does not load.
     #[error("recorded configuration: {0}")]
     Config(String),
     /// The core cannot be rebuilt.
     #[error("recorded core: {0}")]
     Core(#[from] CoreError),
+}
+
+/// The length prefix of a record of `len` bytes.
+fn record_len(len: usize) -> Result<u32, RecordError> {
+    u32::try_from(len).map_err(|_| RecordError::TooLarge { len })
 }
 
 /// Writes a recording.
@@ -88,7 +99,7 @@ impl Recorder {
     fn write<T: Serialize>(&mut self, value: &T) -> Result<(), RecordError> {
         self.buf.clear();
         let bytes = postcard::to_extend(value, std::mem::take(&mut self.buf))?;
-        let len = u32::try_from(bytes.len()).map_err(|_| RecordError::Magic)?;
+        let len = record_len(bytes.len())?;
         self.out.write_all(&len.to_le_bytes())?;
         self.out.write_all(&bytes)?;
         self.buf = bytes;
@@ -211,4 +222,19 @@ pub fn replay(rec: &Recording) -> Result<Option<Mismatch>, RecordError> {
         }
     }
     Ok(None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_oversized_record_is_named_as_such() {
+        assert_eq!(record_len(12).unwrap(), 12);
+        let Err(e) = record_len(usize::MAX) else {
+            panic!("usize::MAX bytes fit a u32")
+        };
+        assert!(matches!(e, RecordError::TooLarge { len: usize::MAX }));
+        assert!(e.to_string().contains("exceeds"), "{e}");
+    }
 }

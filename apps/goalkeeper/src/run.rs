@@ -7,6 +7,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use behaviour::{CycleOutput, KickCommand, VisionMode};
+use field::{Pose2, World};
+use kinematics::Twist;
 use blackboard::{
     BallBelief, Blackboard, GlobalEntry, Health, LocalEntry, PoseBelief, Role, SensorHealth,
 };
@@ -14,9 +16,11 @@ use hardware::{BodyVelocity, Clock, DriveBase, HardwareError, Kicker, RangeSenso
 use perception::{GameEvent, Referee, Vision};
 use tracing::{debug, error, info, warn};
 
+use crate::config::PoseSourceKind;
 use crate::cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 use crate::record::{RecordError, Recorder};
-use crate::watchdog::Watchdog;
+use crate::safe_start::{Hold, StartGate};
+use crate::watchdog::{Outage, STOP_RETRY, Watchdog};
 
 /// A drive base with its range sensors (one device on the Scout).
 pub trait Base: DriveBase + RangeSensors {}
@@ -49,6 +53,9 @@ pub struct LoopConfig {
     pub max_cycles: Option<u64>,
     /// Stop after this much time on the backend's clock.
     pub max_time: Option<Duration>,
+    /// The operator's word for where the robot stands at start-up (odometry
+    /// is defined there): the safe start's pose without a fix.
+    pub start_pose: Option<Pose2<World>>,
 }
 
 /// Counters and timings of a run.
@@ -66,6 +73,10 @@ pub struct RunStats {
     pub command_failures: u64,
     /// Times the watchdog stopped the motors.
     pub watchdog_stops: u64,
+    /// Watchdog stops the base refused (retried every `STOP_RETRY`).
+    pub stop_failures: u64,
+    /// Cycles the safe start held the wheels still (no pose, no START, STOP).
+    pub held_cycles: u64,
     /// For each watchdog stop: time since the last valid command, backend clock, ns.
     pub watchdog_delays_ns: Vec<u64>,
     /// Caught panics of the behaviour or the vision.
@@ -140,6 +151,18 @@ fn run_inner(
 ) -> Result<RunStats, RecordError> {
     let mut stats = RunStats::default();
     let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
+    let mut stop_fail = Outage::default();
+    let mut gate = StartGate::new(
+        dev.referee.is_some(),
+        core.config().pose_source == PoseSourceKind::Truth,
+    );
+    if let Some(p) = config.start_pose {
+        match dev.base.set_odometry(p) {
+            Ok(()) => gate.on_fix(),
+            Err(e) => warn!("robot.start_pose not set, the pose stays unknown: {e}"),
+        }
+    }
+    let mut shown_hold: Option<Option<Hold>> = None;
     let mut mode = INITIAL_VISION_MODE;
     let mut restart = false;
     let mut last_sequence: Option<u64> = None;
@@ -163,13 +186,21 @@ fn run_inner(
             let mut over = false;
             while let Some(ev) = referee.poll() {
                 on_event(LoopEvent::Game(ev));
+                gate.on_event(&ev);
                 match ev {
                     GameEvent::Restart { number, .. } => {
                         debug!(number, "restart");
                         restart = true;
                         mode = INITIAL_VISION_MODE;
                         stats.restarts += 1;
+                        // A placed robot stands: stopped on purpose, nothing
+                        // for the watchdog to stop until the next command.
+                        if dev.base.stop().is_ok() {
+                            dog.stopped();
+                        }
                     }
+                    GameEvent::Start => debug!("referee: START"),
+                    GameEvent::Stop => debug!("referee: STOP"),
                     GameEvent::End => over = true,
                 }
             }
@@ -178,9 +209,16 @@ fn run_inner(
                 break;
             }
         }
+        // Wake for the watchdog, or for the next stop attempt while one fails.
+        let now = dev.clock.now();
+        let until = if dog.due(now) {
+            stop_fail.until_next_try(now)
+        } else {
+            dog.remaining(now)
+        };
         let timeout = config
             .frame_timeout
-            .min(dog.remaining(dev.clock.now()))
+            .min(until)
             .max(Duration::from_millis(1));
         // A panicking vision driver is caught like a panicking behaviour: motors
         // stopped, the loop goes on with the next frame.
@@ -252,14 +290,33 @@ fn run_inner(
                         continue;
                     }
                 };
-                apply(dev, &out, config, &mut dog, &mut stats);
+                if out.pose_correction.is_some() {
+                    gate.on_fix();
+                }
+                let hold = gate.hold();
+                if shown_hold != Some(hold) {
+                    match hold {
+                        Some(h) => warn!("safe start: holding still, {}", h.reason()),
+                        None if shown_hold.is_some() => info!("safe start: the keeper plays"),
+                        None => {}
+                    }
+                    shown_hold = Some(hold);
+                }
+                let applied = match hold {
+                    None => out.clone(),
+                    Some(h) => {
+                        stats.held_cycles += 1;
+                        held(&out, h)
+                    }
+                };
+                apply(dev, &applied, config, &mut dog, &mut stop_fail, &mut stats);
                 stats
                     .compute_ns
                     .push(u64::try_from(t_frame.elapsed().as_nanos()).unwrap_or(u64::MAX));
                 stats
                     .frame_to_command_ns
                     .push(ts_ns(dev.clock.now(), sensed.frame.captured_at));
-                mode = out.vision;
+                mode = applied.vision;
                 board.put_local(LocalEntry::VisionMode(mode));
                 board.put_local(LocalEntry::Health(health));
                 board.put_local(LocalEntry::Trace(out.trace));
@@ -279,29 +336,60 @@ fn run_inner(
                 }
             }
         }
-        if dog.due(dev.clock.now()) {
+        let now = dev.clock.now();
+        if dog.due(now) && stop_fail.may_try(now) {
             match dev.base.stop() {
                 Ok(()) => {
                     dog.stopped();
                     stats.watchdog_stops += 1;
                     stats
                         .watchdog_delays_ns
-                        .push(ts_ns(dev.clock.now(), dog.last_valid()));
+                        .push(ts_ns(now, dog.last_valid()));
                     warn!(
-                        since_s = dev
-                            .clock
-                            .now()
-                            .saturating_since(dog.last_valid())
-                            .as_secs_f64(),
+                        since_s = now.saturating_since(dog.last_valid()).as_secs_f64(),
                         "watchdog: no valid command, motors stopped"
                     );
+                    log_recovery(&mut stop_fail, now);
                 }
-                Err(e) => error!("watchdog could not stop the motors: {e}"),
+                Err(e) => {
+                    stats.stop_failures += 1;
+                    if stop_fail.failed(now, STOP_RETRY) {
+                        error!(
+                            "watchdog could not stop the motors: {e} (retrying every {} ms; logged once per outage)",
+                            STOP_RETRY.as_millis()
+                        );
+                    }
+                }
             }
         }
     }
     info!(cycles = stats.cycles, "control loop ended");
     Ok(stats)
+}
+
+/// The cycle's output with the wheels held still (and no kick); without a pose
+/// the camera is asked for self-localization.
+fn held(out: &CycleOutput, hold: Hold) -> CycleOutput {
+    CycleOutput {
+        twist: Twist::ZERO,
+        kick: KickCommand::Hold,
+        vision: match hold {
+            Hold::NoPose => VisionMode::SelfLocalization,
+            Hold::AwaitingStart => out.vision,
+        },
+        ..out.clone()
+    }
+}
+
+/// Logs the end of a run of failed stops, once, with its count.
+fn log_recovery(stop_fail: &mut Outage, now: Timestamp) {
+    if let Some((failures, lasted)) = stop_fail.recovered(now) {
+        warn!(
+            failures,
+            lasted_s = lasted.as_secs_f64(),
+            "watchdog: the base answers again after failed stops"
+        );
+    }
 }
 
 /// Hands the cycle's commands to the hardware, in this cycle.
@@ -310,6 +398,7 @@ fn apply(
     out: &CycleOutput,
     config: &LoopConfig,
     dog: &mut Watchdog,
+    stop_fail: &mut Outage,
     stats: &mut RunStats,
 ) {
     let v = BodyVelocity {
@@ -317,7 +406,11 @@ fn apply(
         turn_rate_radps: out.twist.angular_radps,
     };
     match dev.base.set_velocity(v) {
-        Ok(()) => dog.fed(dev.clock.now()),
+        Ok(()) => {
+            let now = dev.clock.now();
+            dog.fed(now);
+            log_recovery(stop_fail, now);
+        }
         Err(e) => {
             stats.command_failures += 1;
             debug!("motion command failed: {e}");

@@ -1,40 +1,72 @@
 //! The Scout's base in its own thread: the serial link blocks (a reply takes
-//! ~12 ms at 38 400 baud, a lost one up to the resend bound), so the control
-//! loop never talks to it directly. The loop hands commands over a bounded
-//! channel and reads the latest odometry and ranges from a shared slot.
+//! ~12 ms at 38 400 baud, a missing one the full reply wait of 1 s), so the
+//! control loop never talks to it directly. The loop leaves its commands in
+//! slots where the newest replaces an older one not yet sent (the freshest
+//! command wins; nothing stale is replayed), and reads the latest odometry and
+//! ranges from a shared slot.
 //!
-//! The thread runs its own [`Watchdog`] in real time: if no valid motion command
-//! arrives for the timeout (the loop stalled, vision hung, a panic), it stops
-//! the motors; if the link itself is dead, the Scout's CONF_TM timeout (set at
-//! every connect) stops the robot by itself.
+//! A motion command counts as delivered only when the robot answered it: the
+//! thread's own [`Watchdog`] is fed by those replies, and the loop's calls
+//! return `Ok` only while the base answers (its last reply to a motion command
+//! is younger than `max_age`), so the loop's watchdog is fed by replies too.
+//! If no motion command is answered for the timeout (the loop stalled, vision
+//! hung, the link died), the thread stops the motors, retrying a failed stop
+//! every [`STOP_RETRY`] and logging once per outage; if the link itself is dead,
+//! the Scout's CONF_TM timeout (set at every connect) stops the robot by itself.
 
-use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
 use field::{Pose2, World};
 use hardware::{
     AccelerationLimits, BodyVelocity, Clock, DiffDriveGeometry, DriveBase, HardwareError,
-    OdometrySample, RangeSample, RangeSensors, WheelSpeeds,
+    OdometrySample, RangeSample, RangeSensors, Timestamp, WheelSpeeds,
 };
+use tracing::{info, warn};
 
-use crate::watchdog::Watchdog;
+use crate::watchdog::{Outage, STOP_RETRY, Watchdog};
 
-enum Cmd {
+/// What the wheels should do; the newest one is sent.
+#[derive(Clone, Copy, Debug)]
+enum Drive {
     /// With the time it was handed over, for the latency figures.
-    Velocity(BodyVelocity, hardware::Timestamp),
+    Velocity(BodyVelocity, Timestamp),
     Wheels(WheelSpeeds),
     Stop,
     Limp,
-    Accel(AccelerationLimits),
-    SetOdometry(Pose2<World>),
+}
+
+impl Drive {
+    const fn is_motion(self) -> bool {
+        matches!(self, Self::Velocity(..) | Self::Wheels(_))
+    }
+}
+
+/// Commands waiting for the thread: one slot each, newest wins.
+#[derive(Default)]
+struct Slots {
+    drive: Option<Drive>,
+    accel: Option<AccelerationLimits>,
+    odometry: Option<Pose2<World>>,
+    closed: bool,
+    /// Drive commands replaced by a newer one before they were sent.
+    superseded: u64,
+}
+
+impl Slots {
+    const fn is_empty(&self) -> bool {
+        self.drive.is_none() && self.accel.is_none() && self.odometry.is_none()
+    }
 }
 
 #[derive(Default)]
 struct Latest {
     odometry: Option<OdometrySample>,
     ranges: Option<RangeSample>,
+    /// When the robot last answered a motion or stop command.
+    last_ack: Option<Timestamp>,
+    /// The current failure, while the link fails.
     last_error: Option<String>,
     watchdog_stops: u64,
     commands_sent: u64,
@@ -46,24 +78,34 @@ struct Latest {
 pub struct BaseStats {
     /// Times the thread's watchdog stopped the motors.
     pub watchdog_stops: u64,
-    /// Motion commands the link accepted.
+    /// Motion commands the robot answered.
     pub commands_sent: u64,
-    /// Commands dropped because the thread was behind.
-    pub dropped: u64,
+    /// Commands replaced by a newer one before they were sent.
+    pub superseded: u64,
+}
+
+struct Shared {
+    slots: Mutex<Slots>,
+    wake: Condvar,
+    latest: Mutex<Latest>,
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 /// Reads the base thread's figures.
 #[derive(Clone)]
 pub struct BaseMonitor {
-    latest: Arc<Mutex<Latest>>,
+    shared: Arc<Shared>,
 }
 
 impl BaseMonitor {
-    /// For each motion command the link accepted: time from its hand-over by
+    /// For each motion command the robot answered: time from its hand-over by
     /// the loop to the robot's reply, ns (the first 100 000).
     #[must_use]
     pub fn ack_latencies_ns(&self) -> Vec<u64> {
-        lock(&self.latest).ack_ns.clone()
+        lock(&self.shared.latest).ack_ns.clone()
     }
 }
 
@@ -73,22 +115,17 @@ const MAX_SAMPLES: usize = 100_000;
 /// The loop's handle on the base thread; implements `DriveBase` and
 /// `RangeSensors` without blocking.
 pub struct ThreadedBase {
-    tx: Option<SyncSender<Cmd>>,
-    latest: Arc<Mutex<Latest>>,
+    shared: Arc<Shared>,
     geometry: DiffDriveGeometry,
     clock: Arc<dyn Clock>,
     max_age: Duration,
-    dropped: u64,
     thread: Option<JoinHandle<()>>,
 }
 
-fn lock(l: &Mutex<Latest>) -> std::sync::MutexGuard<'_, Latest> {
-    l.lock().unwrap_or_else(PoisonError::into_inner)
-}
-
 impl ThreadedBase {
-    /// Starts the thread owning `base`. Readings older than `max_age` count as
-    /// failed.
+    /// Starts the thread owning `base`. Readings (and replies) older than
+    /// `max_age` count as failed. The thread logs to the caller's tracing
+    /// subscriber.
     ///
     /// # Errors
     /// When the thread cannot be spawned.
@@ -98,23 +135,29 @@ impl ThreadedBase {
         watchdog: Duration,
         max_age: Duration,
     ) -> std::io::Result<Self> {
-        let (tx, rx) = sync_channel(8);
-        let latest = Arc::new(Mutex::new(Latest::default()));
+        let shared = Arc::new(Shared {
+            slots: Mutex::new(Slots::default()),
+            wake: Condvar::new(),
+            latest: Mutex::new(Latest::default()),
+        });
         let geometry = base.geometry();
+        let dispatch = tracing::dispatcher::get_default(Clone::clone);
         let thread = {
-            let latest = Arc::clone(&latest);
+            let shared = Arc::clone(&shared);
             let clock = Arc::clone(&clock);
             std::thread::Builder::new()
                 .name("scout-base".into())
-                .spawn(move || serve(base, &rx, &latest, clock.as_ref(), watchdog))?
+                .spawn(move || {
+                    tracing::dispatcher::with_default(&dispatch, || {
+                        serve(base, &shared, clock.as_ref(), watchdog);
+                    });
+                })?
         };
         Ok(Self {
-            tx: Some(tx),
-            latest,
+            shared,
             geometry,
             clock,
             max_age,
-            dropped: 0,
             thread: Some(thread),
         })
     }
@@ -122,45 +165,61 @@ impl ThreadedBase {
     /// Counters.
     #[must_use]
     pub fn stats(&self) -> BaseStats {
-        let l = lock(&self.latest);
+        let superseded = lock(&self.shared.slots).superseded;
+        let l = lock(&self.shared.latest);
         BaseStats {
             watchdog_stops: l.watchdog_stops,
             commands_sent: l.commands_sent,
-            dropped: self.dropped,
+            superseded,
         }
     }
 
-    fn send(&mut self, cmd: Cmd) -> Result<(), HardwareError> {
-        let tx = self.tx.as_ref().ok_or(HardwareError::Disconnected {
-            reason: "base thread stopped".into(),
-        })?;
-        match tx.try_send(cmd) {
-            Ok(()) => {}
-            Err(TrySendError::Full(_)) => {
-                self.dropped += 1;
-                return Err(HardwareError::Timeout {
-                    operation: "base thread queue",
-                    after: Duration::ZERO,
-                });
-            }
-            Err(TrySendError::Disconnected(_)) => {
-                return Err(HardwareError::Disconnected {
-                    reason: "base thread stopped".into(),
-                });
-            }
+    fn post(&self, f: impl FnOnce(&mut Slots)) -> Result<(), HardwareError> {
+        let mut s = lock(&self.shared.slots);
+        if s.closed {
+            return Err(HardwareError::Disconnected {
+                reason: "base thread stopped".into(),
+            });
         }
-        match lock(&self.latest).last_error.take() {
-            Some(reason) => Err(HardwareError::Disconnected { reason }),
-            None => Ok(()),
+        f(&mut s);
+        drop(s);
+        self.shared.wake.notify_one();
+        Ok(())
+    }
+
+    /// Leaves `drive` for the thread; `Ok` while the robot answers.
+    fn drive(&self, drive: Drive) -> Result<(), HardwareError> {
+        self.post(|s| {
+            if s.drive.replace(drive).is_some() {
+                s.superseded += 1;
+            }
+        })?;
+        self.answering()
+    }
+
+    /// `Ok` if the robot answered a motion or stop command within `max_age`.
+    fn answering(&self) -> Result<(), HardwareError> {
+        let now = self.clock.now();
+        let l = lock(&self.shared.latest);
+        match l.last_ack {
+            Some(at) if now.saturating_since(at) <= self.max_age => Ok(()),
+            _ => Err(HardwareError::Disconnected {
+                reason: l.last_error.clone().unwrap_or_else(|| {
+                    format!(
+                        "the base has not answered a command for {} ms",
+                        self.max_age.as_millis()
+                    )
+                }),
+            }),
         }
     }
 
     fn fresh<T: Copy>(
         &self,
-        get: impl Fn(&Latest) -> Option<(T, hardware::Timestamp)>,
+        get: impl Fn(&Latest) -> Option<(T, Timestamp)>,
     ) -> Result<T, HardwareError> {
         let now = self.clock.now();
-        match get(&lock(&self.latest)) {
+        match get(&lock(&self.shared.latest)) {
             Some((v, at)) if now.saturating_since(at) <= self.max_age => Ok(v),
             _ => Err(HardwareError::Timeout {
                 operation: "base reading",
@@ -174,16 +233,18 @@ impl ThreadedBase {
     #[must_use]
     pub fn monitor(&self) -> BaseMonitor {
         BaseMonitor {
-            latest: Arc::clone(&self.latest),
+            shared: Arc::clone(&self.shared),
         }
     }
 
     /// Stops the motors, then ends the thread and waits for it.
     pub fn shutdown(&mut self) {
-        if let Some(tx) = self.tx.take() {
-            // Blocking send: the stop must not be dropped on a full queue.
-            let _ = tx.send(Cmd::Stop);
+        {
+            let mut s = lock(&self.shared.slots);
+            s.drive = Some(Drive::Stop);
+            s.closed = true;
         }
+        self.shared.wake.notify_one();
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
@@ -201,26 +262,28 @@ impl DriveBase for ThreadedBase {
         self.geometry
     }
     fn set_wheel_speeds(&mut self, wheels: WheelSpeeds) -> Result<(), HardwareError> {
-        self.send(Cmd::Wheels(wheels.checked()?))
+        self.drive(Drive::Wheels(wheels.checked()?))
     }
     fn set_velocity(&mut self, velocity: BodyVelocity) -> Result<(), HardwareError> {
         let now = self.clock.now();
-        self.send(Cmd::Velocity(velocity.checked()?, now))
+        self.drive(Drive::Velocity(velocity.checked()?, now))
     }
     fn stop(&mut self) -> Result<(), HardwareError> {
-        self.send(Cmd::Stop)
+        self.drive(Drive::Stop)
     }
     fn limp(&mut self) -> Result<(), HardwareError> {
-        self.send(Cmd::Limp)
+        self.drive(Drive::Limp)
     }
+    /// Queued; sent before the next drive command.
     fn set_acceleration_limits(&mut self, limits: AccelerationLimits) -> Result<(), HardwareError> {
-        self.send(Cmd::Accel(limits))
+        self.post(|s| s.accel = Some(limits))
     }
     fn odometry(&mut self) -> Result<OdometrySample, HardwareError> {
         self.fresh(|l| l.odometry.map(|o| (o, o.measured_at)))
     }
+    /// Queued; sent before the next drive command.
     fn set_odometry(&mut self, pose: Pose2<World>) -> Result<(), HardwareError> {
-        self.send(Cmd::SetOdometry(pose))
+        self.post(|s| s.odometry = Some(pose))
     }
 }
 
@@ -233,73 +296,151 @@ impl RangeSensors for ThreadedBase {
 /// How often the thread reads the sensors when no command comes.
 const IDLE_POLL: Duration = Duration::from_millis(20);
 
+/// The thread's view of the link: one outage log for every exchange.
+struct LinkLog {
+    outage: Outage,
+}
+
+impl LinkLog {
+    fn note<T>(&mut self, latest: &Mutex<Latest>, now: Timestamp, r: &Result<T, HardwareError>) {
+        match r {
+            Ok(_) => {
+                if let Some((failures, lasted)) = self.outage.recovered(now) {
+                    info!(
+                        failures,
+                        lasted_s = lasted.as_secs_f64(),
+                        "scout base answering again"
+                    );
+                }
+                lock(latest).last_error = None;
+            }
+            Err(e) => {
+                if self.outage.failed(now, STOP_RETRY) {
+                    warn!("scout base: {e} (logged once per outage; the robot's CONF_TM stops it)");
+                }
+                lock(latest).last_error = Some(e.to_string());
+            }
+        }
+    }
+}
+
+fn ns_since(now: Timestamp, at: Timestamp) -> u64 {
+    u64::try_from(now.saturating_since(at).as_nanos()).unwrap_or(u64::MAX)
+}
+
+#[allow(clippy::too_many_lines)]
 fn serve<B: DriveBase + RangeSensors>(
     mut base: B,
-    rx: &Receiver<Cmd>,
-    latest: &Mutex<Latest>,
+    shared: &Shared,
     clock: &dyn Clock,
     timeout: Duration,
 ) {
     let mut dog = Watchdog::new(timeout, clock.now());
-    let mut stop_pending = false;
+    // A stop owed (by the watchdog or a failed stop command), retried at a
+    // bounded rate until the robot answers it.
+    let mut stop_owed: Option<bool> = None; // Some(by_watchdog)
+    let mut stop_tries = Outage::default();
+    let mut log = LinkLog {
+        outage: Outage::default(),
+    };
     loop {
-        let wait = dog.remaining(clock.now()).min(IDLE_POLL);
-        let result = match rx.recv_timeout(wait) {
-            Ok(cmd) => {
-                let is_motion = matches!(cmd, Cmd::Velocity(..) | Cmd::Wheels(_));
-                let issued = match cmd {
-                    Cmd::Velocity(_, at) => Some(at),
-                    _ => None,
-                };
-                let r = match cmd {
-                    Cmd::Velocity(v, _) => base.set_velocity(v),
-                    Cmd::Wheels(w) => base.set_wheel_speeds(w),
-                    Cmd::Stop => base.stop(),
-                    Cmd::Limp => base.limp(),
-                    Cmd::Accel(a) => base.set_acceleration_limits(a),
-                    Cmd::SetOdometry(p) => base.set_odometry(p),
-                };
-                if r.is_ok() && is_motion {
-                    // A newer valid command supersedes a stop still owed.
-                    stop_pending = false;
-                    let now = clock.now();
+        let now = clock.now();
+        let wait = dog
+            .remaining(now)
+            .min(IDLE_POLL)
+            .min(if stop_owed.is_some() {
+                stop_tries.until_next_try(now)
+            } else {
+                IDLE_POLL
+            });
+        let (drive, accel, odometry, closed) = {
+            let mut s = lock(&shared.slots);
+            if s.is_empty() && !s.closed && !wait.is_zero() {
+                s = shared
+                    .wake
+                    .wait_timeout(s, wait)
+                    .unwrap_or_else(PoisonError::into_inner)
+                    .0;
+            }
+            (s.drive.take(), s.accel.take(), s.odometry.take(), s.closed)
+        };
+        if let Some(p) = odometry {
+            let r = base.set_odometry(p);
+            log.note(&shared.latest, clock.now(), &r);
+        }
+        if let Some(a) = accel {
+            let r = base.set_acceleration_limits(a);
+            log.note(&shared.latest, clock.now(), &r);
+        }
+        if let Some(d) = drive {
+            let r = match d {
+                Drive::Velocity(v, _) => base.set_velocity(v),
+                Drive::Wheels(w) => base.set_wheel_speeds(w),
+                Drive::Stop => base.stop(),
+                Drive::Limp => base.limp(),
+            };
+            let now = clock.now();
+            log.note(&shared.latest, now, &r);
+            if r.is_ok() {
+                let mut l = lock(&shared.latest);
+                l.last_ack = Some(now);
+                if d.is_motion() {
                     dog.fed(now);
-                    let mut l = lock(latest);
+                    // A newer answered command supersedes a stop still owed.
+                    stop_owed = None;
                     l.commands_sent += 1;
-                    if let Some(at) = issued
+                    if let Drive::Velocity(_, at) = d
                         && l.ack_ns.len() < MAX_SAMPLES
                     {
-                        l.ack_ns.push(
-                            u64::try_from(now.saturating_since(at).as_nanos()).unwrap_or(u64::MAX),
-                        );
+                        l.ack_ns.push(ns_since(now, at));
                     }
+                } else {
+                    // Stopped (or limp) on purpose: nothing for the watchdog to stop.
+                    dog.stopped();
+                    stop_owed = None;
                 }
-                r
+            } else if matches!(d, Drive::Stop) {
+                stop_owed.get_or_insert(false);
             }
-            Err(RecvTimeoutError::Timeout) => Ok(()),
-            Err(RecvTimeoutError::Disconnected) => {
+        }
+        if closed {
+            // The shutdown's stop was sent above; once more if it failed.
+            if stop_owed.is_some() {
                 let _ = base.stop();
-                return;
             }
-        };
-        if dog.due(clock.now()) || stop_pending {
-            stop_pending = base.stop().is_err();
-            if !stop_pending {
-                dog.stopped();
-                lock(latest).watchdog_stops += 1;
+            return;
+        }
+        let now = clock.now();
+        if dog.due(now) {
+            dog.stopped();
+            stop_owed = Some(true);
+        }
+        if let Some(by_watchdog) = stop_owed
+            && stop_tries.may_try(now)
+        {
+            let r = base.stop();
+            let now = clock.now();
+            log.note(&shared.latest, now, &r);
+            if r.is_ok() {
+                stop_tries.recovered(now);
+                stop_owed = None;
+                let mut l = lock(&shared.latest);
+                l.last_ack = Some(now);
+                if by_watchdog {
+                    l.watchdog_stops += 1;
+                }
+            } else {
+                stop_tries.failed(now, STOP_RETRY);
             }
         }
-        let odometry = base.odometry().ok();
-        let ranges = base.ranges().ok();
-        let mut l = lock(latest);
-        if let Err(e) = result {
-            l.last_error = Some(e.to_string());
+        let odometry = base.odometry();
+        let ranges = base.ranges();
+        let mut l = lock(&shared.latest);
+        if let Ok(o) = odometry {
+            l.odometry = Some(o);
         }
-        if odometry.is_some() {
-            l.odometry = odometry;
-        }
-        if ranges.is_some() {
-            l.ranges = ranges;
+        if let Ok(r) = ranges {
+            l.ranges = Some(r);
         }
     }
 }

@@ -1,7 +1,8 @@
 //! The motor watchdog: stop the motors when no valid command has reached the
-//! base for the timeout. Pure (times are handed in), so the single-threaded
-//! simulated loop checks it in simulated time and the Scout's base thread in
-//! real time.
+//! base for the timeout; and the bookkeeping of an outage, so a stop that
+//! fails is retried at a bounded rate and logged once per outage. Pure (times
+//! are handed in), so the single-threaded simulated loop checks it in
+//! simulated time and the Scout's base thread in real time.
 
 use std::time::Duration;
 
@@ -65,9 +66,84 @@ impl Watchdog {
     }
 }
 
+/// Least time between two attempts to stop the motors while they fail.
+pub const STOP_RETRY: Duration = Duration::from_millis(100);
+
+/// A run of failures of one device operation, from the first failure to the
+/// next success: tells the caller when to log (the first failure; the end,
+/// with the count) and when it may try again.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Outage {
+    since: Option<Timestamp>,
+    failures: u64,
+    next_try: Option<Timestamp>,
+}
+
+impl Outage {
+    /// A failure at `now`; the next attempt is allowed `retry` later. True for
+    /// the first failure of an outage: the one to log.
+    pub fn failed(&mut self, now: Timestamp, retry: Duration) -> bool {
+        let first = self.since.is_none();
+        if first {
+            self.since = Some(now);
+        }
+        self.failures += 1;
+        self.next_try = Some(now.saturating_add(retry));
+        first
+    }
+
+    /// A success at `now`. For an outage that just ended: its failure count
+    /// and length (to log once).
+    pub fn recovered(&mut self, now: Timestamp) -> Option<(u64, Duration)> {
+        let ended = self
+            .since
+            .take()
+            .map(|since| (self.failures, now.saturating_since(since)));
+        self.failures = 0;
+        self.next_try = None;
+        ended
+    }
+
+    /// True while an outage lasts.
+    #[must_use]
+    pub const fn is_on(&self) -> bool {
+        self.since.is_some()
+    }
+
+    /// Whether another attempt is allowed at `now`.
+    #[must_use]
+    pub fn may_try(&self, now: Timestamp) -> bool {
+        self.next_try.is_none_or(|t| now >= t)
+    }
+
+    /// Time until the next attempt is allowed (zero when it is).
+    #[must_use]
+    pub fn until_next_try(&self, now: Timestamp) -> Duration {
+        self.next_try
+            .map_or(Duration::ZERO, |t| t.saturating_since(now))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_outage_logs_once_and_retries_at_a_bounded_rate() {
+        let mut o = Outage::default();
+        assert!(o.may_try(ms(0)));
+        assert!(o.failed(ms(0), STOP_RETRY), "first failure is logged");
+        assert!(!o.may_try(ms(50)));
+        assert_eq!(o.until_next_try(ms(50)), Duration::from_millis(50));
+        assert!(o.may_try(ms(100)));
+        assert!(!o.failed(ms(100), STOP_RETRY), "later failures are counted");
+        assert!(!o.failed(ms(200), STOP_RETRY));
+        assert!(o.is_on());
+        assert_eq!(o.recovered(ms(450)), Some((3, Duration::from_millis(450))));
+        assert!(!o.is_on());
+        assert_eq!(o.recovered(ms(500)), None, "no outage, nothing to log");
+        assert!(o.failed(ms(600), STOP_RETRY), "a new outage is logged again");
+    }
 
     fn ms(m: u64) -> Timestamp {
         Timestamp::from_duration(Duration::from_millis(m))

@@ -3,8 +3,10 @@
 
 mod common;
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::collections::VecDeque;
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use blackboard::InProcess;
@@ -14,7 +16,8 @@ use goalkeeper::record::{Recorder, Recording};
 use goalkeeper::run::{self, RunStats};
 use goalkeeper::scout_base::ThreadedBase;
 use hardware::{BodyVelocity, DriveBase, MonotonicClock, WheelSpeeds};
-use scout::codec::{Command, CommandType};
+use perception::{GameEvent, Referee};
+use scout::codec::{Command, CommandType, Sm16};
 use scout::emulator::{Emulator, EmulatorConfig, Fault};
 use scout::{ScoutConfig, ScoutLink};
 
@@ -23,22 +26,83 @@ const WAIT: Duration = Duration::from_secs(5);
 
 struct Rig {
     _dir: tempfile::TempDir,
-    emu: Emulator,
+    emu: Arc<Emulator>,
     config: Config,
 }
+
+/// The operator's start pose (the field centre): the safe start lets the
+/// keeper drive without a camera.
+const AT_CENTRE: [&str; 3] = [
+    "start_pose.x_m=0.0",
+    "start_pose.y_m=0.0",
+    "start_pose.heading_rad=0.0",
+];
 
 fn rig(extra: &[&str]) -> Rig {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scout");
-    let emu = Emulator::start(EmulatorConfig::default(), &path).unwrap();
+    let emu = Arc::new(Emulator::start(EmulatorConfig::default(), &path).unwrap());
     let port = format!("port={:?}", path.display().to_string());
     // A loaded CI machine: a lost reply costs 200 ms rather than a failure.
-    let mut sets = vec!["backend=scout", port.as_str(), "scout.reply_timeout_ms=200"];
+    let mut sets = vec![
+        "backend=scout",
+        port.as_str(),
+        "scout.reply_timeout_ms=200",
+        "scout.reconnect_interval_ms=200",
+    ];
     sets.extend_from_slice(extra);
     Rig {
         _dir: dir,
         emu,
         config: common::config(&sets),
+    }
+}
+
+/// A referee handing out `script` events, each after its number of polls
+/// that returned nothing (about one per loop iteration); `on_emit` sees each.
+struct Scripted {
+    script: VecDeque<(u64, GameEvent)>,
+    idle_polls: u64,
+    on_emit: Box<dyn FnMut(GameEvent) + Send>,
+}
+
+impl Referee for Scripted {
+    fn poll(&mut self) -> Option<GameEvent> {
+        match self.script.front() {
+            Some(&(at, ev)) if self.idle_polls >= at => {
+                self.script.pop_front();
+                (self.on_emit)(ev);
+                Some(ev)
+            }
+            _ => {
+                self.idle_polls += 1;
+                None
+            }
+        }
+    }
+}
+
+/// Log lines written by the loop's thread and the base thread it starts.
+#[derive(Clone, Default)]
+struct Captured(Arc<Mutex<Vec<u8>>>);
+
+impl Write for Captured {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.lock().unwrap().extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Captured {
+    fn lines_with(&self, needle: &str) -> usize {
+        let text = String::from_utf8_lossy(&self.0.lock().unwrap()).into_owned();
+        text.lines().filter(|l| l.contains(needle)).count()
+    }
+    fn text(&self) -> String {
+        String::from_utf8_lossy(&self.0.lock().unwrap()).into_owned()
     }
 }
 
@@ -48,10 +112,29 @@ fn spawn_loop(
     stop: &Arc<AtomicBool>,
     record: Option<std::path::PathBuf>,
 ) -> std::thread::JoinHandle<RunStats> {
+    spawn_loop_with(c, stop, record, None, None)
+}
+
+fn spawn_loop_with(
+    c: &Config,
+    stop: &Arc<AtomicBool>,
+    record: Option<std::path::PathBuf>,
+    referee: Option<Box<dyn Referee>>,
+    log: Option<Captured>,
+) -> std::thread::JoinHandle<RunStats> {
     let c = c.clone();
     let stop = Arc::clone(stop);
     std::thread::spawn(move || {
+        let _log = log.map(|w| {
+            let subscriber = tracing_subscriber::fmt()
+                .with_writer(move || w.clone())
+                .with_ansi(false)
+                .with_max_level(tracing::Level::INFO)
+                .finish();
+            tracing::subscriber::set_default(subscriber)
+        });
         let (mut dev, _clock) = backend::scout(&c).unwrap();
+        dev.referee = referee;
         let mut core = backend::core(&c, c.robot.scout.track_width_m).unwrap();
         let mut rec = record.map(|p| Recorder::create(&p, &core).unwrap());
         let mut board = InProcess::alone(1);
@@ -77,9 +160,28 @@ fn moving(s: &scout::emulator::SimScout) -> bool {
     s.commanded() != WheelSpeeds::ZERO
 }
 
+fn vm_of(r: &Rig, twist: kinematics::Twist) -> [Sm16; 3] {
+    let geometry = hardware::DiffDriveGeometry::new(r.config.robot.scout.track_width_m).unwrap();
+    let wheels = geometry.wheels_for(BodyVelocity {
+        forward_mps: twist.linear_mps,
+        turn_rate_radps: twist.angular_radps,
+    });
+    let Command::Vm(args) = scout::units::vm_command(
+        wheels,
+        r.config.robot.scout.wheel_order,
+        r.config.robot.scout.max_wheel_speed_mps,
+    )
+    .unwrap() else {
+        panic!("not a VM command");
+    };
+    args
+}
+
 #[test]
 fn wheel_commands_are_the_behaviours_u_omega_in_tenth_inches() {
-    let r = rig(&["max_cycles=15"]);
+    let mut sets = vec!["max_cycles=15"];
+    sets.extend(AT_CENTRE);
+    let r = rig(&sets);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scout.gkrec");
     let stop = Arc::new(AtomicBool::new(false));
@@ -94,22 +196,20 @@ fn wheel_commands_are_the_behaviours_u_omega_in_tenth_inches() {
         last.linear_mps.abs() + last.angular_radps.abs() > 0.01,
         "{last:?}"
     );
-    let geometry = hardware::DiffDriveGeometry::new(r.config.robot.scout.track_width_m).unwrap();
-    let wheels = geometry.wheels_for(BodyVelocity {
-        forward_mps: last.linear_mps,
-        turn_rate_radps: last.angular_radps,
-    });
-    let Command::Vm(expected) = scout::units::vm_command(
-        wheels,
-        r.config.robot.scout.wheel_order,
-        r.config.robot.scout.max_wheel_speed_mps,
-    )
-    .unwrap() else {
-        panic!("not a VM command");
-    };
-    assert_eq!(r.emu.with_robot(|s| s.last_vm()), Some(expected));
-    // One VM per cycle, then the loop's final stop.
-    assert_eq!(r.emu.with_robot(|s| s.received(CommandType::Vm)), 15);
+    // The freshest command wins: the robot got the cycles' commands in their
+    // order, none twice, none stale, possibly not all (a newer one replaced an
+    // unsent one); the loop's last command or its final stop ends it.
+    let sent: Vec<[Sm16; 3]> = rec.cycles.iter().map(|c| vm_of(&r, c.output.twist)).collect();
+    let got = r.emu.with_robot(|s| s.vm_log().to_vec());
+    assert!(!got.is_empty() && got.len() <= 15, "{} VMs", got.len());
+    let mut next = 0;
+    for vm in &got {
+        let at = sent[next..]
+            .iter()
+            .position(|s| s == vm)
+            .unwrap_or_else(|| panic!("VM {vm:?} is no cycle's command after cycle {next}"));
+        next += at + 1;
+    }
     assert!(
         r.emu
             .wait_until(WAIT, |s| s.commanded() == WheelSpeeds::ZERO)
@@ -117,8 +217,178 @@ fn wheel_commands_are_the_behaviours_u_omega_in_tenth_inches() {
 }
 
 #[test]
+fn safe_start_without_a_pose_every_vm_is_zero_and_says_why_once() {
+    let r = rig(&["max_cycles=20"]);
+    let log = Captured::default();
+    let stop = Arc::new(AtomicBool::new(false));
+    let stats = spawn_loop_with(&r.config, &stop, None, None, Some(log.clone()))
+        .join()
+        .unwrap();
+    assert_eq!(stats.cycles, 20);
+    assert_eq!(stats.held_cycles, 20);
+    let got = r.emu.with_robot(|s| s.vm_log().to_vec());
+    assert!(!got.is_empty(), "the keeper holds by commanding zero");
+    assert!(got.iter().all(|v| *v == [Sm16::ZERO; 3]), "{got:?}");
+    assert_eq!(log.lines_with("holding still"), 1, "{}", log.text());
+    assert_eq!(log.lines_with("no pose yet"), 1);
+}
+
+#[test]
+fn safe_start_with_a_referee_still_before_start_moving_after_still_within_a_cycle_of_stop() {
+    let r = rig(&AT_CENTRE);
+    let vm_at_start = Arc::new(AtomicUsize::new(usize::MAX));
+    let vm_at_stop = Arc::new(AtomicUsize::new(usize::MAX));
+    let referee = {
+        let (emu, at_start, at_stop) = (
+            Arc::clone(&r.emu),
+            Arc::clone(&vm_at_start),
+            Arc::clone(&vm_at_stop),
+        );
+        Scripted {
+            script: VecDeque::from([(15, GameEvent::Start), (45, GameEvent::Stop)]),
+            idle_polls: 0,
+            on_emit: Box::new(move |ev| {
+                let n = emu.with_robot(|s| s.vm_log().len());
+                match ev {
+                    GameEvent::Start => at_start.store(n, Ordering::SeqCst),
+                    _ => at_stop.store(n, Ordering::SeqCst),
+                }
+            }),
+        }
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let handle = spawn_loop_with(&r.config, &stop, None, Some(Box::new(referee)), None);
+    assert!(
+        r.emu.wait_until(WAIT, |s| s.vm_log().len() > 60),
+        "the loop stopped commanding"
+    );
+    stop.store(true, Ordering::Relaxed);
+    let stats = handle.join().unwrap();
+    let got = r.emu.with_robot(|s| s.vm_log().to_vec());
+    let (start, stop_at) = (
+        vm_at_start.load(Ordering::SeqCst),
+        vm_at_stop.load(Ordering::SeqCst),
+    );
+    assert!(start > 5 && start < stop_at && stop_at < got.len(), "{start} {stop_at}");
+    let zero = [Sm16::ZERO; 3];
+    assert!(got[..start].iter().all(|v| *v == zero), "moved before START");
+    assert!(
+        got[start..stop_at].iter().any(|v| *v != zero),
+        "never moved between START and STOP"
+    );
+    // The command handed over before STOP may still be in flight; every later
+    // one is zero.
+    assert!(
+        got[stop_at + 1..].iter().all(|v| *v == zero),
+        "moved after STOP: {:?}",
+        &got[stop_at..]
+    );
+    assert!(stats.held_cycles > 0);
+}
+
+#[test]
+fn the_freshest_command_wins_against_a_slow_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scout");
+    let emu = Emulator::start(EmulatorConfig::default(), &path).unwrap();
+    let clock = Arc::new(MonotonicClock::new());
+    let link = ScoutLink::serial(
+        path.display().to_string(),
+        ScoutConfig::default(),
+        clock.clone(),
+    )
+    .unwrap();
+    let mut base = ThreadedBase::spawn(
+        link,
+        clock,
+        Duration::from_millis(500),
+        Duration::from_millis(500),
+    )
+    .unwrap();
+    // 100 ms per reply; commands every 5 ms, each 1/10 inch/s faster.
+    emu.set_reply_delay(Duration::from_millis(100));
+    let tick = 0.00254;
+    let n = 200u32;
+    for k in 1..=n {
+        let v = f64::from(k) * tick;
+        let _ = base.set_wheel_speeds(WheelSpeeds {
+            left_mps: v,
+            right_mps: v,
+        });
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let last = Sm16::new(i64::from(n)).unwrap();
+    assert!(
+        emu.wait_until(WAIT, |s| s.last_vm().is_some_and(|v| v[0] == last)),
+        "the newest command never arrived"
+    );
+    let got: Vec<i16> = emu.with_robot(|s| s.vm_log().iter().map(|v| v[0].get()).collect());
+    // Never an older command after a newer one, never one twice.
+    assert!(got.windows(2).all(|w| w[0] < w[1]), "{got:?}");
+    // ~1 s of commands at 100 ms per reply: about ten reach the robot (a
+    // queue would have delivered them all, 100 ms apart, for 20 s).
+    assert!(got.len() <= 40, "{} VMs: {got:?}", got.len());
+    // The thread counts the last one once its (slow) reply is in.
+    let deadline = Instant::now() + WAIT;
+    let mut st = base.stats();
+    while st.superseded + st.commands_sent < u64::from(n) && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(5));
+        st = base.stats();
+    }
+    assert_eq!(
+        st.superseded + st.commands_sent,
+        u64::from(n),
+        "every command sent or superseded: {st:?}"
+    );
+}
+
+#[test]
+fn when_the_robot_stops_answering_the_loop_keeps_its_pace_and_logs_once_per_outage() {
+    let r = rig(&AT_CENTRE);
+    let log = Captured::default();
+    let stop = Arc::new(AtomicBool::new(false));
+    let started = Instant::now();
+    let handle = spawn_loop_with(&r.config, &stop, None, None, Some(log.clone()));
+    assert!(r.emu.wait_until(WAIT, moving), "never drove");
+    r.emu.set_answering(false);
+    std::thread::sleep(Duration::from_secs(3));
+    // Its own CONF_TM (1 s) has stopped the silent robot.
+    assert!(r.emu.with_robot(|s| s.is_stopped()));
+    r.emu.set_answering(true);
+    let vm = r.emu.with_robot(|s| s.received(CommandType::Vm));
+    assert!(
+        r.emu
+            .wait_until(WAIT, |s| s.received(CommandType::Vm) > vm + 5 && moving(s)),
+        "did not resume"
+    );
+    stop.store(true, Ordering::Relaxed);
+    let stats = handle.join().unwrap();
+    let ran = started.elapsed().as_secs_f64();
+    // Blind frames at 30 Hz: the loop kept most of its pace through the outage.
+    let expected = ran * r.config.robot.scout_frame_rate_hz;
+    assert!(
+        stats.cycles as f64 > 0.6 * expected,
+        "{} cycles in {ran:.1} s",
+        stats.cycles
+    );
+    // The failed stops were retried at a bounded rate, and logged once.
+    assert!(stats.stop_failures >= 5, "{stats:?}");
+    assert!(
+        (stats.stop_failures as f64) < 12.0 * ran,
+        "{} stop attempts in {ran:.1} s",
+        stats.stop_failures
+    );
+    let text = log.text();
+    assert_eq!(log.lines_with("could not stop the motors"), 1, "{text}");
+    assert_eq!(log.lines_with("scout base: "), 1, "{text}");
+    assert_eq!(log.lines_with("answering again"), 1, "{text}");
+    assert_eq!(log.lines_with("answers again after failed stops"), 1, "{text}");
+    assert!(text.lines().count() < 20, "{text}");
+}
+
+#[test]
 fn link_loss_stops_the_robot_within_its_timeout_then_the_loop_reconnects_and_resumes() {
-    let r = rig(&[]);
+    let r = rig(&AT_CENTRE);
     let stop = Arc::new(AtomicBool::new(false));
     let handle = spawn_loop(&r.config, &stop, None);
     assert!(r.emu.wait_until(WAIT, moving), "never drove");
@@ -151,7 +421,7 @@ fn link_loss_stops_the_robot_within_its_timeout_then_the_loop_reconnects_and_res
 
 #[test]
 fn garbage_on_the_line_does_not_stop_the_keeper() {
-    let r = rig(&[]);
+    let r = rig(&AT_CENTRE);
     let stop = Arc::new(AtomicBool::new(false));
     let handle = spawn_loop(&r.config, &stop, None);
     assert!(r.emu.wait_until(WAIT, moving));
@@ -188,11 +458,11 @@ fn the_base_threads_watchdog_stops_the_motors_when_commands_cease() {
         Duration::from_millis(200),
     )
     .unwrap();
-    base.set_velocity(BodyVelocity {
+    // Not yet answered when it returns: `Ok` would need a reply already.
+    let _ = base.set_velocity(BodyVelocity {
         forward_mps: 0.3,
         turn_rate_radps: 0.0,
-    })
-    .unwrap();
+    });
     assert!(emu.wait_until(WAIT, moving));
     let started = Instant::now();
     // No further command: the host's watchdog sends ST. The robot's own 1 s

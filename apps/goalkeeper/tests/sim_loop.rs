@@ -387,3 +387,29 @@ fn a_panicking_vision_driver_stops_the_motors_and_the_keeper_goes_on() {
     );
     assert_eq!(after, Twist::ZERO, "motors stopped at once");
 }
+
+/// The default game once logged one watchdog stop, after shot 513 of 625:
+/// shots 512–514 come straight at the keeper from 2 m at 4 m/s and end (a
+/// save) 0.12 s after they start, so shot 513 ends before its first frame is
+/// delivered (100 ms camera latency) and runs no cycle; the motors went
+/// uncommanded across it for the 200 ms watchdog timeout. A placed robot is
+/// stopped on purpose at every restart, so no stale command is left to stop.
+#[test]
+fn the_default_game_has_no_watchdog_stop_though_a_shot_runs_no_cycle() {
+    let c = common::config(&[]);
+    let shots = c.robot.shots.shots().unwrap();
+    assert_eq!(shots.len(), 625);
+    let (robot, mut dev, mut core) = common::sim(&c, Script::Shots(shots));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("game.gkrec");
+    let mut rec = Recorder::create(&path, &core).unwrap();
+    let stats = common::run(&c, &mut dev, &mut core, Some(&mut rec));
+    rec.finish().unwrap();
+    assert_eq!(robot.results().len(), 625);
+    assert_eq!(stats.restarts, 625);
+    // A shot without a cycle: fewer first-cycles-after-a-restart than shots.
+    let recording = Recording::read(&path).unwrap();
+    let firsts = recording.cycles.iter().filter(|c| c.sensed.restart).count();
+    assert!(firsts < 625, "every shot ran a cycle: the cause is elsewhere");
+    assert_eq!(stats.watchdog_stops, 0, "{:?}", stats.watchdog_delays_ns);
+}

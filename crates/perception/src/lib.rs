@@ -72,6 +72,10 @@ pub enum GameEvent {
         /// Counter of restarts (the shot number in a simulated game).
         number: u64,
     },
+    /// The referee's START: play (the keeper may move).
+    Start,
+    /// The referee's STOP: hold still until the next START.
+    Stop,
     /// The game is over: the program may stop.
     End,
 }

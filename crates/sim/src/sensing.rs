@@ -49,10 +49,16 @@ impl CameraConfig {
                 reason: "must be positive",
             });
         }
-        if !ok(self.latency_s) || !ok(self.noise_sd_m) || !ok(self.noise_sd_per_m) {
+        if !(ok(self.latency_s) && self.latency_s <= 10.0) {
+            return Err(SimError::Config {
+                name: "camera.latency_s",
+                reason: "must be in [0, 10] s",
+            });
+        }
+        if !ok(self.noise_sd_m) || !ok(self.noise_sd_per_m) {
             return Err(SimError::Config {
                 name: "camera",
-                reason: "latency and noise must be finite and ≥ 0",
+                reason: "noise must be finite and ≥ 0",
             });
         }
         if !(0.0..=1.0).contains(&self.miss_probability) {

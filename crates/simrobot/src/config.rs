@@ -147,8 +147,8 @@ impl SimRobotConfig {
         )?;
         check(
             "sim.kicker_recharge_s",
-            nn(self.kicker_recharge_s),
-            "must be finite and ≥ 0",
+            nn(self.kicker_recharge_s) && self.kicker_recharge_s <= 3600.0,
+            "must be in [0, 3600] s",
         )?;
         check(
             "sim.dt_s",

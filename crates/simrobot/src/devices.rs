@@ -216,7 +216,9 @@ impl Kicker for SimKicker {
 
     fn ready(&self) -> bool {
         let w = lock(&self.world);
-        let recharge = Duration::from_secs_f64(w.config.kicker_recharge_s);
+        // Validated to [0, 3600] s; saturate rather than panic all the same.
+        let recharge =
+            Duration::try_from_secs_f64(w.config.kicker_recharge_s).unwrap_or(Duration::MAX);
         w.last_kick
             .is_none_or(|t| w.now().saturating_since(t) >= recharge)
     }

@@ -9,7 +9,7 @@
 //! | [`SimBase`] | `DriveBase`, `RangeSensors` | `sim`'s Scout plant; odometry with seeded wheel slip; sonars to the field boundary; bumpers from ball contact |
 //! | [`SimVision`] | `perception::Vision` | `sim::Sensor` (rate, latency, noise, misses) in the robot frame; in `self` mode the **stand-in** localization: true pose + noise |
 //! | [`SimKicker`] | `Kicker` | fires and recharges; the ball model has no kick, so a kick does not move the ball |
-//! | [`SimReferee`] | `perception::Referee` | a restart per shot, the end after the last |
+//! | [`SimReferee`] | `perception::Referee` | a restart and a START per shot, the end after the last |
 //! | [`SimClock`] | `Clock` | simulated time: physics steps × step |
 //!
 //! Time advances only inside [`SimVision::next_frame`], which steps the physics

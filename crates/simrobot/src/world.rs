@@ -354,6 +354,8 @@ impl State {
             placed_at: self.to_world.pose(start),
             number: self.restarts,
         });
+        // The shot is in play at once: the simulated referee says START.
+        self.events.push_back(GameEvent::Start);
     }
 
     /// The next game event; starts the next shot once the last one is over.
@@ -460,7 +462,9 @@ impl State {
             && self.config.localization.enabled)
             .then(|| self.stand_in_fix(truth));
         let now = self.now().since_epoch();
-        let age = Duration::from_secs_f64((m.delivered_s - m.captured_s).max(0.0));
+        // The latency is validated to [0, 10] s; saturate rather than panic.
+        let age = Duration::try_from_secs_f64((m.delivered_s - m.captured_s).max(0.0))
+            .unwrap_or(Duration::MAX);
         Some(VisionFrame {
             sequence: self.sequence,
             captured_at: Timestamp::from_duration(now.saturating_sub(age)),

@@ -12,11 +12,10 @@ fn robot(config: SimRobotConfig, keeper: Pose2<field::World>) -> SimRobot {
     let k = GoalkeeperConfig::default();
     let ball = k.field.goal_to_world().point(Point2::new(0.0, 4.0));
     let r = SimRobot::new(config, k, Script::PlacedBall { ball, keeper }).unwrap();
-    // Play starts once the restart is taken.
-    assert!(matches!(
-        r.referee().poll(),
-        Some(GameEvent::Restart { .. })
-    ));
+    // Play starts once the restart and its START are taken.
+    let mut referee = r.referee();
+    assert!(matches!(referee.poll(), Some(GameEvent::Restart { .. })));
+    assert_eq!(referee.poll(), Some(GameEvent::Start));
     r
 }
 
