@@ -4,15 +4,16 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
+use experiment::ExperimentConfig;
 use hardware::{Clock, MonotonicClock};
 use scout::ScoutLink;
-use simrobot::{Script, SimRobot};
+use simrobot::{Arena, Script, SimRobot};
 
 use crate::blind::Blind;
 use crate::config::{Config, SimVisionKind};
-use crate::cycle::{CoreConfig, CycleCore};
 use crate::run::{Devices, LoopConfig};
 use crate::scout_base::ThreadedBase;
+use cycle::{CoreConfig, CycleCore};
 use omnipercept::{FrameVision, OmniVision};
 use omnirender::CameraModel;
 use omnivision::ColourThresholds;
@@ -47,12 +48,38 @@ pub fn core(c: &Config, track_width_m: f64) -> Result<CycleCore> {
     .context("keeper configuration")
 }
 
+/// The simulated world for `c`'s keeper: its field, its footprint and its start
+/// on the arc, derived as an experiment derives them.
+#[must_use]
+pub fn arena(c: &Config) -> Arena {
+    Arena {
+        field: c.keeper.field,
+        footprint: experiment::scout_footprint(&c.keeper),
+        start: experiment::arc_start(&c.keeper),
+    }
+}
+
+/// The experiment whose physics the simulated robot of `c` runs: run it over
+/// the same shots to compare a game with it.
+#[must_use]
+pub fn experiment_config(c: &Config) -> ExperimentConfig {
+    let s = &c.robot.sim;
+    ExperimentConfig {
+        dynamics: s.dynamics,
+        camera: s.camera,
+        friction_mps2: s.friction_mps2,
+        dt_s: s.dt_s,
+        seed: s.seed,
+        ..ExperimentConfig::scout_model(c.keeper)
+    }
+}
+
 /// The simulated robot playing `script`, and its devices.
 ///
 /// # Errors
 /// A bad simulation setting.
 pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
-    let robot = SimRobot::new(c.robot.sim, c.keeper, script).context("simulated robot")?;
+    let robot = SimRobot::new(c.robot.sim, arena(c), script).context("simulated robot")?;
     let clock: Arc<dyn Clock> = robot.clock();
     let vision: Box<dyn Vision> = match c.robot.sim_vision {
         SimVisionKind::Measured => Box::new(robot.vision()),
@@ -78,6 +105,17 @@ pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
         clock,
     };
     Ok((robot, devices))
+}
+
+/// The simulated robot playing `script`, its devices and a core on its base:
+/// what the program, its tests and its benches all start a simulated game from.
+///
+/// # Errors
+/// A bad simulation or keeper setting.
+pub fn simulated_game(c: &Config, script: Script) -> Result<(SimRobot, Devices, CycleCore)> {
+    let (robot, devices) = simulated(c, script)?;
+    let core = core(c, c.robot.sim.dynamics.drive.track_width_m)?;
+    Ok((robot, devices, core))
 }
 
 /// A Scout on `c.robot.port` (its link in its own thread), with blind vision.

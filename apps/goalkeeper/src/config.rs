@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use behaviour::GoalkeeperConfig;
+pub use cycle::PoseSourceKind;
 use field::{Pose2, World};
 use scout::ScoutConfig;
 use serde::{Deserialize, Serialize};
@@ -20,18 +21,6 @@ pub enum BackendKind {
     Sim,
     /// A Nomadic Scout on a serial port.
     Scout,
-}
-
-/// Where the keeper's pose estimate comes from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PoseSourceKind {
-    /// Odometry, re-anchored by self-localization.
-    #[default]
-    Odometry,
-    /// The base's pose is ground truth (an external tracker; in simulation with
-    /// `sim.odometry_slip_sd = 0` it is exact). What `sim::Experiment` assumes.
-    Truth,
 }
 
 /// Which shots the simulated game plays.
@@ -453,10 +442,17 @@ mod tests {
         assert!(msg(load("", &["sim.kicker_recharge_s=-1"])).contains("kicker_recharge_s"));
         assert!(msg(load("", &["sim.dt_s=1e300"])).contains("sim.dt_s"));
         assert!(
-            msg(load("[start_pose]\nx_m = 1e300\ny_m = 0.0\nheading_rad = 0.0", &[]))
-                .contains("start_pose.x_m")
+            msg(load(
+                "[start_pose]\nx_m = 1e300\ny_m = 0.0\nheading_rad = 0.0",
+                &[]
+            ))
+            .contains("start_pose.x_m")
         );
-        let c = load("[start_pose]\nx_m = -4.0\ny_m = 0.5\nheading_rad = 1.0", &[]).unwrap();
+        let c = load(
+            "[start_pose]\nx_m = -4.0\ny_m = 0.5\nheading_rad = 1.0",
+            &[],
+        )
+        .unwrap();
         assert!((c.robot.start_pose.unwrap().pose().position.x + 4.0).abs() < 1e-12);
     }
 }

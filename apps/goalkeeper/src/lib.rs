@@ -1,7 +1,8 @@
 //! The goalkeeper program's library core (the binary is a thin `main`):
 //!
 //! - [`config`]: defaults → TOML file → command-line overrides, validated;
-//! - [`cycle`]: the pure control cycle (readings → `behaviour::Goalkeeper::step`);
+//! - [`cycle`] (its own crate, re-exported): the pure control cycle (readings →
+//!   `behaviour::Goalkeeper::step`), the one the shot experiments drive too;
 //! - [`run`]: the loop — one cycle per frame, commands applied in the same
 //!   cycle, the motor watchdog, degraded operation on sensor failures;
 //! - [`safe_start`]: no wheel moves before a pose and the referee's START;
@@ -15,9 +16,11 @@
 pub mod backend;
 pub mod blind;
 pub mod config;
-pub mod cycle;
 pub mod record;
 pub mod run;
 pub mod safe_start;
 pub mod scout_base;
 pub mod watchdog;
+
+/// The control cycle's core (crate `cycle`), shared with the shot experiments.
+pub use ::cycle;

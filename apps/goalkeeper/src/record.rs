@@ -9,10 +9,11 @@ use std::fs::File;
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
 
-use behaviour::{CycleOutput, GoalkeeperConfig};
+use behaviour::GoalkeeperConfig;
+use messages::CycleOutput;
 use serde::{Deserialize, Serialize};
 
-use crate::cycle::{CoreConfig, CoreError, CycleCore, Sensed};
+use cycle::{CoreConfig, CoreError, CycleCore, Sensed};
 
 const MAGIC: [u8; 8] = *b"GKREC\0\0\x01";
 

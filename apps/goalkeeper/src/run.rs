@@ -1,26 +1,26 @@
 //! The control loop: one cycle per frame, devices read and commanded in the
 //! loop's own thread (the only blocking call is waiting for the frame).
 
+use kinematics::Twist;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use behaviour::{CycleOutput, KickCommand, VisionMode};
-use field::{Pose2, World};
-use kinematics::Twist;
 use blackboard::{
     BallBelief, Blackboard, GlobalEntry, Health, LocalEntry, PoseBelief, Role, SensorHealth,
 };
-use hardware::{BodyVelocity, Clock, DriveBase, HardwareError, Kicker, RangeSensors, Timestamp};
-use perception::{GameEvent, Referee, Vision};
+use field::{Pose2, World};
+use hardware::{Clock, DriveBase, HardwareError, Kicker, RangeSensors, Timestamp};
+use messages::GameEvent;
+use messages::{CycleOutput, KickCommand, VisionMode};
+use perception::{Referee, Vision};
 use tracing::{debug, error, info, warn};
 
-use crate::config::PoseSourceKind;
-use crate::cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 use crate::record::{RecordError, Recorder};
 use crate::safe_start::{Hold, StartGate};
 use crate::watchdog::{Outage, STOP_RETRY, Watchdog};
+use cycle::{CycleCore, INITIAL_VISION_MODE, PoseSourceKind, Sensed};
 
 /// A drive base with its range sensors (one device on the Scout).
 pub trait Base: DriveBase + RangeSensors {}
@@ -138,6 +138,22 @@ pub fn run(
         error!("final motor stop failed: {e}");
     }
     result
+}
+
+/// [`run`] for a robot alone (its own blackboard, no teammates) that nobody
+/// stops: the loop ends with the game, `max_cycles` or `max_time`.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_alone(
+    dev: &mut Devices,
+    core: &mut CycleCore,
+    config: &LoopConfig,
+    recorder: Option<&mut Recorder>,
+) -> Result<RunStats, RecordError> {
+    let mut board = blackboard::InProcess::alone(1);
+    let stop = AtomicBool::new(false);
+    run(dev, core, config, recorder, &mut board, &stop, &mut |_| {})
 }
 
 fn run_inner(
@@ -342,9 +358,7 @@ fn run_inner(
                 Ok(()) => {
                     dog.stopped();
                     stats.watchdog_stops += 1;
-                    stats
-                        .watchdog_delays_ns
-                        .push(ts_ns(now, dog.last_valid()));
+                    stats.watchdog_delays_ns.push(ts_ns(now, dog.last_valid()));
                     warn!(
                         since_s = now.saturating_since(dog.last_valid()).as_secs_f64(),
                         "watchdog: no valid command, motors stopped"
@@ -401,10 +415,7 @@ fn apply(
     stop_fail: &mut Outage,
     stats: &mut RunStats,
 ) {
-    let v = BodyVelocity {
-        forward_mps: out.twist.linear_mps,
-        turn_rate_radps: out.twist.angular_radps,
-    };
+    let v = Twist::new(out.twist.linear_mps, out.twist.angular_radps);
     match dev.base.set_velocity(v) {
         Ok(()) => {
             let now = dev.clock.now();

@@ -4,7 +4,7 @@
 //! STOP holds the keeper still again from the cycle it arrives in. Pure: the
 //! loop hands in what happened and applies [`StartGate::hold`].
 
-use perception::GameEvent;
+use messages::GameEvent;
 
 /// Why the keeper holds still.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -107,9 +107,6 @@ mod tests {
         });
         assert_eq!(g.hold(), None);
         assert_eq!(StartGate::new(false, true).hold(), None);
-        assert_eq!(
-            StartGate::new(true, true).hold(),
-            Some(Hold::AwaitingStart)
-        );
+        assert_eq!(StartGate::new(true, true).hold(), Some(Hold::AwaitingStart));
     }
 }

@@ -20,9 +20,9 @@ use std::time::Duration;
 
 use field::{Pose2, World};
 use hardware::{
-    AccelerationLimits, BodyVelocity, Clock, DiffDriveGeometry, DriveBase, HardwareError,
-    OdometrySample, RangeSample, RangeSensors, Timestamp, WheelSpeeds,
+    Clock, DriveBase, HardwareError, OdometrySample, RangeSample, RangeSensors, Timestamp,
 };
+use kinematics::{AccelerationLimits, DiffDrive, Twist, WheelSpeeds};
 use tracing::{info, warn};
 
 use crate::watchdog::{Outage, STOP_RETRY, Watchdog};
@@ -31,7 +31,7 @@ use crate::watchdog::{Outage, STOP_RETRY, Watchdog};
 #[derive(Clone, Copy, Debug)]
 enum Drive {
     /// With the time it was handed over, for the latency figures.
-    Velocity(BodyVelocity, Timestamp),
+    Velocity(Twist, Timestamp),
     Wheels(WheelSpeeds),
     Stop,
     Limp,
@@ -116,7 +116,7 @@ const MAX_SAMPLES: usize = 100_000;
 /// `RangeSensors` without blocking.
 pub struct ThreadedBase {
     shared: Arc<Shared>,
-    geometry: DiffDriveGeometry,
+    geometry: DiffDrive,
     clock: Arc<dyn Clock>,
     max_age: Duration,
     thread: Option<JoinHandle<()>>,
@@ -258,15 +258,15 @@ impl Drop for ThreadedBase {
 }
 
 impl DriveBase for ThreadedBase {
-    fn geometry(&self) -> DiffDriveGeometry {
+    fn geometry(&self) -> DiffDrive {
         self.geometry
     }
     fn set_wheel_speeds(&mut self, wheels: WheelSpeeds) -> Result<(), HardwareError> {
-        self.drive(Drive::Wheels(wheels.checked()?))
+        self.drive(Drive::Wheels(wheels.validate()?))
     }
-    fn set_velocity(&mut self, velocity: BodyVelocity) -> Result<(), HardwareError> {
+    fn set_velocity(&mut self, velocity: Twist) -> Result<(), HardwareError> {
         let now = self.clock.now();
-        self.drive(Drive::Velocity(velocity.checked()?, now))
+        self.drive(Drive::Velocity(velocity.validate()?, now))
     }
     fn stop(&mut self) -> Result<(), HardwareError> {
         self.drive(Drive::Stop)

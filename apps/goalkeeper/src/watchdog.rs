@@ -142,7 +142,10 @@ mod tests {
         assert_eq!(o.recovered(ms(450)), Some((3, Duration::from_millis(450))));
         assert!(!o.is_on());
         assert_eq!(o.recovered(ms(500)), None, "no outage, nothing to log");
-        assert!(o.failed(ms(600), STOP_RETRY), "a new outage is logged again");
+        assert!(
+            o.failed(ms(600), STOP_RETRY),
+            "a new outage is logged again"
+        );
     }
 
     fn ms(m: u64) -> Timestamp {

@@ -15,8 +15,10 @@ use goalkeeper::config::Config;
 use goalkeeper::record::{Recorder, Recording};
 use goalkeeper::run::{self, RunStats};
 use goalkeeper::scout_base::ThreadedBase;
-use hardware::{BodyVelocity, DriveBase, MonotonicClock, WheelSpeeds};
-use perception::{GameEvent, Referee};
+use hardware::{DriveBase, MonotonicClock};
+use kinematics::{Twist, WheelSpeeds};
+use messages::GameEvent;
+use perception::Referee;
 use scout::codec::{Command, CommandType, Sm16};
 use scout::emulator::{Emulator, EmulatorConfig, Fault};
 use scout::{ScoutConfig, ScoutLink};
@@ -160,12 +162,9 @@ fn moving(s: &scout::emulator::SimScout) -> bool {
     s.commanded() != WheelSpeeds::ZERO
 }
 
-fn vm_of(r: &Rig, twist: kinematics::Twist) -> [Sm16; 3] {
-    let geometry = hardware::DiffDriveGeometry::new(r.config.robot.scout.track_width_m).unwrap();
-    let wheels = geometry.wheels_for(BodyVelocity {
-        forward_mps: twist.linear_mps,
-        turn_rate_radps: twist.angular_radps,
-    });
+fn vm_of(r: &Rig, twist: Twist) -> [Sm16; 3] {
+    let geometry = kinematics::DiffDrive::new(r.config.robot.scout.track_width_m).unwrap();
+    let wheels = geometry.wheel_speeds(twist).unwrap();
     let Command::Vm(args) = scout::units::vm_command(
         wheels,
         r.config.robot.scout.wheel_order,
@@ -199,7 +198,11 @@ fn wheel_commands_are_the_behaviours_u_omega_in_tenth_inches() {
     // The freshest command wins: the robot got the cycles' commands in their
     // order, none twice, none stale, possibly not all (a newer one replaced an
     // unsent one); the loop's last command or its final stop ends it.
-    let sent: Vec<[Sm16; 3]> = rec.cycles.iter().map(|c| vm_of(&r, c.output.twist)).collect();
+    let sent: Vec<[Sm16; 3]> = rec
+        .cycles
+        .iter()
+        .map(|c| vm_of(&r, c.output.twist))
+        .collect();
     let got = r.emu.with_robot(|s| s.vm_log().to_vec());
     assert!(!got.is_empty() && got.len() <= 15, "{} VMs", got.len());
     let mut next = 0;
@@ -269,9 +272,15 @@ fn safe_start_with_a_referee_still_before_start_moving_after_still_within_a_cycl
         vm_at_start.load(Ordering::SeqCst),
         vm_at_stop.load(Ordering::SeqCst),
     );
-    assert!(start > 5 && start < stop_at && stop_at < got.len(), "{start} {stop_at}");
+    assert!(
+        start > 5 && start < stop_at && stop_at < got.len(),
+        "{start} {stop_at}"
+    );
     let zero = [Sm16::ZERO; 3];
-    assert!(got[..start].iter().all(|v| *v == zero), "moved before START");
+    assert!(
+        got[..start].iter().all(|v| *v == zero),
+        "moved before START"
+    );
     assert!(
         got[start..stop_at].iter().any(|v| *v != zero),
         "never moved between START and STOP"
@@ -382,7 +391,11 @@ fn when_the_robot_stops_answering_the_loop_keeps_its_pace_and_logs_once_per_outa
     assert_eq!(log.lines_with("could not stop the motors"), 1, "{text}");
     assert_eq!(log.lines_with("scout base: "), 1, "{text}");
     assert_eq!(log.lines_with("answering again"), 1, "{text}");
-    assert_eq!(log.lines_with("answers again after failed stops"), 1, "{text}");
+    assert_eq!(
+        log.lines_with("answers again after failed stops"),
+        1,
+        "{text}"
+    );
     assert!(text.lines().count() < 20, "{text}");
 }
 
@@ -459,10 +472,7 @@ fn the_base_threads_watchdog_stops_the_motors_when_commands_cease() {
     )
     .unwrap();
     // Not yet answered when it returns: `Ok` would need a reply already.
-    let _ = base.set_velocity(BodyVelocity {
-        forward_mps: 0.3,
-        turn_rate_radps: 0.0,
-    });
+    let _ = base.set_velocity(Twist::new(0.3, 0.0));
     assert!(emu.wait_until(WAIT, moving));
     let started = Instant::now();
     // No further command: the host's watchdog sends ST. The robot's own 1 s

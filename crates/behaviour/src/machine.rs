@@ -7,9 +7,9 @@
 //! at most [`MAX_CHAIN`] switches), so a switch takes effect in the same cycle and
 //! the machine ends every cycle where the same inputs would keep it.
 //!
-//! State-bound predicates are cleared by a switch ([`after_switch`]): `success`
-//! belongs to the behaviour that raised it, and `countLocalize` restarts around
-//! SelfLocalize.
+//! State-bound predicates are cleared by a switch ([`after_switch`], from the
+//! one definition of what a switch [`resets`]): `success` belongs to the
+//! behaviour that raised it, and `countLocalize` restarts around SelfLocalize.
 //!
 //! - [`MachineKind::ReportOriginal`]: the report's design, Fig. 3.1. The figure is
 //!   not in our copy of the report; the transitions are reconstructed from the
@@ -24,148 +24,7 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use crate::predicates::{Predicate, PredicateSet};
-
-/// A behaviour (a state of the top-level machine).
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
-)]
-pub enum Behaviour {
-    /// Cover the goal from an arc; the initial behaviour.
-    #[default]
-    FollowBall,
-    /// Defend on a line; intercept shots.
-    InterceptBall,
-    /// The ball is lost: go to a safe spot and search.
-    Wait4Ball,
-    /// The ball is at the kicker: kick it away.
-    KickBall,
-    /// Too far out: drive straight back inside r_min.
-    Go2Area,
-    /// Stand still and let vision fix the pose.
-    SelfLocalize,
-}
-
-impl Behaviour {
-    /// Every behaviour.
-    pub const ALL: [Self; 6] = [
-        Self::FollowBall,
-        Self::InterceptBall,
-        Self::Wait4Ball,
-        Self::KickBall,
-        Self::Go2Area,
-        Self::SelfLocalize,
-    ];
-
-    /// The report's name.
-    #[must_use]
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::FollowBall => "FollowBall",
-            Self::InterceptBall => "InterceptBall",
-            Self::Wait4Ball => "Wait4Ball",
-            Self::KickBall => "KickBall",
-            Self::Go2Area => "Go2Area",
-            Self::SelfLocalize => "SelfLocalize",
-        }
-    }
-}
-
-/// A named condition on the predicates that may switch the behaviour.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum Event {
-    /// `gk_far_goal`.
-    GkFarGoal,
-    /// `success`.
-    Success,
-    /// `ball_in_front`.
-    BallInFront,
-    /// `ball_lost`.
-    BallLost,
-    /// `ball_in_dangerzone ∧ ball_moving_towards_goal`.
-    Shot,
-    /// `ball_in_dangerzone`.
-    Danger,
-    /// `gk_still ∧ localize_due` (the report's SelfLocalize condition).
-    LocalizeDue,
-    /// `pose_doubtful ∧ gk_still ∧ localize_due ∧ ¬ball_in_dangerzone` (ours).
-    PoseDoubtful,
-    /// `ball_moving_away_goal`.
-    MovingAway,
-    /// `¬ball_in_dangerzone ∧ ¬ball_lost`.
-    NoDanger,
-    /// `¬ball_in_front`.
-    BallGone,
-    /// `¬ball_lost`.
-    BallFound,
-    /// `gk_near_goal`.
-    GkNearGoal,
-}
-
-impl Event {
-    /// Evaluation order: the first event that holds and leaves the state wins.
-    pub const PRIORITY: [Self; 13] = [
-        Self::GkFarGoal,
-        Self::Success,
-        Self::BallInFront,
-        Self::BallLost,
-        Self::Shot,
-        Self::Danger,
-        Self::LocalizeDue,
-        Self::PoseDoubtful,
-        Self::MovingAway,
-        Self::NoDanger,
-        Self::BallGone,
-        Self::BallFound,
-        Self::GkNearGoal,
-    ];
-
-    /// Whether the event holds for these predicates.
-    #[must_use]
-    pub const fn holds(self, p: PredicateSet) -> bool {
-        use Predicate::*;
-        match self {
-            Self::GkFarGoal => p.has(GkFarGoal),
-            Self::Success => p.has(Success),
-            Self::BallInFront => p.has(BallInFront),
-            Self::BallLost => p.has(BallLost),
-            Self::Shot => p.has(BallInDangerzone) && p.has(BallMovingTowardsGoal),
-            Self::Danger => p.has(BallInDangerzone),
-            Self::LocalizeDue => p.has(GkStill) && p.has(LocalizeDue),
-            Self::PoseDoubtful => {
-                p.has(PoseDoubtful)
-                    && p.has(GkStill)
-                    && p.has(LocalizeDue)
-                    && !p.has(BallInDangerzone)
-            }
-            Self::MovingAway => p.has(BallMovingAwayGoal),
-            Self::NoDanger => !p.has(BallInDangerzone) && !p.has(BallLost),
-            Self::BallGone => !p.has(BallInFront),
-            Self::BallFound => !p.has(BallLost),
-            Self::GkNearGoal => p.has(GkNearGoal),
-        }
-    }
-
-    /// The guard as written in the diagrams.
-    #[must_use]
-    pub const fn guard(self) -> &'static str {
-        match self {
-            Self::GkFarGoal => "gk_far_goal",
-            Self::Success => "success",
-            Self::BallInFront => "ball_in_front",
-            Self::BallLost => "ball_lost",
-            Self::Shot => "ball_in_dangerzone ∧ ball_moving_towards_goal",
-            Self::Danger => "ball_in_dangerzone",
-            Self::LocalizeDue => "gk_still ∧ countLocalize ≥ goLocalize",
-            Self::PoseDoubtful => "pose_doubtful ∧ gk_still ∧ localize_due ∧ ¬ball_in_dangerzone",
-            Self::MovingAway => "ball_moving_away_goal",
-            Self::NoDanger => "¬ball_in_dangerzone ∧ ¬ball_lost",
-            Self::BallGone => "¬ball_in_front",
-            Self::BallFound => "¬ball_lost",
-            Self::GkNearGoal => "gk_near_goal",
-        }
-    }
-}
+use messages::{Behaviour, Event, Predicate, PredicateSet};
 
 /// Which machine runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -196,12 +55,38 @@ pub struct Decision {
     pub predicates: PredicateSet,
 }
 
-/// Predicates after a switch from `from` to `to`: `success` is cleared; entering
-/// or leaving SelfLocalize restarts `countLocalize`.
+/// What a switch from `from` to `to` resets. Defined here once: the machine
+/// clears the matching predicates along a cycle's chain of switches
+/// ([`after_switch`]), and the keeper clears its own flag and counter for the
+/// cycle's switch as a whole (`switching`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Resets {
+    /// `success` belongs to the behaviour that raised it: always cleared.
+    pub success: bool,
+    /// `countLocalize` restarts when SelfLocalize is entered or left.
+    pub localize_count: bool,
+}
+
+/// What a switch from `from` to `to` resets.
+#[must_use]
+pub fn resets(from: Behaviour, to: Behaviour) -> Resets {
+    Resets {
+        success: true,
+        localize_count: from == Behaviour::SelfLocalize || to == Behaviour::SelfLocalize,
+    }
+}
+
+/// Predicates after a switch from `from` to `to`: those bound to what the
+/// switch [`resets`] are cleared (`success`, `localize_due`).
 #[must_use]
 pub fn after_switch(p: PredicateSet, from: Behaviour, to: Behaviour) -> PredicateSet {
-    let p = p.with(Predicate::Success, false);
-    if from == Behaviour::SelfLocalize || to == Behaviour::SelfLocalize {
+    let r = resets(from, to);
+    let p = if r.success {
+        p.with(Predicate::Success, false)
+    } else {
+        p
+    };
+    if r.localize_count {
         p.with(Predicate::LocalizeDue, false)
     } else {
         p

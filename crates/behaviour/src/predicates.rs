@@ -11,163 +11,12 @@
 //! from the arc), else a keeper standing on its own arc would be "far". Between
 //! the two neither holds, which is the hysteresis of Go2Area.
 
-use std::fmt;
-
 use control::DangerZone;
 use field::{Goal, Point2, Pose2, Vector2};
 use serde::{Deserialize, Serialize};
 
-use crate::tracker::BallEstimate;
 use crate::{BehaviourError, check_non_negative, check_positive};
-
-/// One predicate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Predicate {
-    /// The keeper does not know where the ball is.
-    BallLost,
-    /// The ball is inside the danger zone.
-    BallInDangerzone,
-    /// The ball is right in front of the kicker.
-    BallInFront,
-    /// The ball moves away from the own goal.
-    BallMovingAwayGoal,
-    /// The ball moves towards the own goal.
-    BallMovingTowardsGoal,
-    /// The keeper is too far out for the arc law.
-    GkFarGoal,
-    /// The keeper is inside the minimum defensive arc.
-    GkNearGoal,
-    /// The running behaviour reported success (a kick made, a localization done).
-    Success,
-    /// Ours: the keeper stands still.
-    GkStill,
-    /// Ours: enough cycles since the last self-localization (`countLocalize ≥ goLocalize`).
-    LocalizeDue,
-    /// Ours: the pose estimate is doubtful (suspect, or too old).
-    PoseDoubtful,
-}
-
-impl Predicate {
-    /// All predicates, report names first.
-    pub const ALL: [Self; 11] = [
-        Self::BallLost,
-        Self::BallInDangerzone,
-        Self::BallInFront,
-        Self::BallMovingAwayGoal,
-        Self::BallMovingTowardsGoal,
-        Self::GkFarGoal,
-        Self::GkNearGoal,
-        Self::Success,
-        Self::GkStill,
-        Self::LocalizeDue,
-        Self::PoseDoubtful,
-    ];
-
-    /// The name as the report writes it.
-    #[must_use]
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::BallLost => "ball_lost",
-            Self::BallInDangerzone => "ball_in_dangerzone",
-            Self::BallInFront => "ball_in_front",
-            Self::BallMovingAwayGoal => "ball_moving_away_goal",
-            Self::BallMovingTowardsGoal => "ball_moving_towards_goal",
-            Self::GkFarGoal => "gk_far_goal",
-            Self::GkNearGoal => "gk_near_goal",
-            Self::Success => "success",
-            Self::GkStill => "gk_still",
-            Self::LocalizeDue => "localize_due",
-            Self::PoseDoubtful => "pose_doubtful",
-        }
-    }
-
-    const fn bit(self) -> u16 {
-        1 << (self as u16)
-    }
-}
-
-/// A set of true predicates (a bit set: copyable, no allocation).
-#[derive(Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub struct PredicateSet(u16);
-
-impl PredicateSet {
-    /// No predicate true.
-    pub const EMPTY: Self = Self(0);
-
-    /// Whether `p` holds.
-    #[must_use]
-    pub const fn has(self, p: Predicate) -> bool {
-        self.0 & p.bit() != 0
-    }
-
-    /// With `p` set to `value`.
-    #[must_use]
-    pub const fn with(self, p: Predicate, value: bool) -> Self {
-        if value {
-            Self(self.0 | p.bit())
-        } else {
-            Self(self.0 & !p.bit())
-        }
-    }
-
-    /// Builds a set from the raw bits (bit i = `Predicate::ALL[i]`).
-    #[must_use]
-    pub const fn from_bits(bits: u16) -> Self {
-        Self(bits & ((1 << Predicate::ALL.len()) - 1))
-    }
-
-    /// The raw bits.
-    #[must_use]
-    pub const fn bits(self) -> u16 {
-        self.0
-    }
-
-    /// The true predicates, in [`Predicate::ALL`] order.
-    pub fn iter(self) -> impl Iterator<Item = Predicate> {
-        Predicate::ALL.into_iter().filter(move |p| self.has(*p))
-    }
-
-    /// True when the set could come from one world: a lost ball has no position
-    /// or motion, the ball cannot move both ways, the keeper cannot be both near
-    /// and far.
-    #[must_use]
-    pub fn is_consistent(self) -> bool {
-        use Predicate::*;
-        let ball = [
-            BallInDangerzone,
-            BallInFront,
-            BallMovingAwayGoal,
-            BallMovingTowardsGoal,
-        ];
-        let lost_with_ball = self.has(BallLost) && ball.iter().any(|p| self.has(*p));
-        let both_ways = self.has(BallMovingAwayGoal) && self.has(BallMovingTowardsGoal);
-        let near_and_far = self.has(GkFarGoal) && self.has(GkNearGoal);
-        !(lost_with_ball || both_ways || near_and_far)
-    }
-}
-
-impl fmt::Debug for PredicateSet {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_set()
-            .entries(self.iter().map(Predicate::name))
-            .finish()
-    }
-}
-
-impl fmt::Display for PredicateSet {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let mut first = true;
-        for p in self.iter() {
-            if !first {
-                f.write_str(" ")?;
-            }
-            f.write_str(p.name())?;
-            first = false;
-        }
-        Ok(())
-    }
-}
+use messages::{BallEstimate, Predicate, PredicateSet};
 
 /// Parameters of the predicates. Defaults are ours; [`PredicateConfig::report`]
 /// gives the report's.
@@ -201,8 +50,6 @@ pub struct PredicateConfig {
     pub require_on_target: bool,
     /// Widening of the mouth for `require_on_target`, m (each side).
     pub aim_margin_m: f64,
-    /// Goal mouth width, m (derived: [`crate::Goalkeeper::new`] sets it from the field).
-    pub mouth_width_m: f64,
     /// `gk_far_goal` beyond this distance from the goal centre, m.
     pub far_m: f64,
     /// `gk_far_goal` stays until the keeper is this much closer, m.
@@ -235,7 +82,6 @@ impl Default for PredicateConfig {
             velocity_sigmas: 1.0,
             require_on_target: true,
             aim_margin_m: 0.5,
-            mouth_width_m: 2.0,
             far_m: 2.0,
             far_hysteresis_m: 0.3,
             near_m: 0.8,
@@ -286,7 +132,6 @@ impl PredicateConfig {
         check_positive("predicates.away_speed_mps", self.away_speed_mps)?;
         check_non_negative("predicates.velocity_sigmas", self.velocity_sigmas)?;
         check_non_negative("predicates.aim_margin_m", self.aim_margin_m)?;
-        check_positive("predicates.mouth_width_m", self.mouth_width_m)?;
         check_positive("predicates.near_m", self.near_m)?;
         check_positive("predicates.far_m", self.far_m)?;
         check_non_negative("predicates.far_hysteresis_m", self.far_hysteresis_m)?;
@@ -332,6 +177,8 @@ pub struct PredicateInputs {
     pub pose_suspect: bool,
     /// Age of the pose fix, s (`None`: ground truth, never doubtful).
     pub pose_age_s: Option<f64>,
+    /// The goal mouth's width (the field's), m.
+    pub mouth_width_m: f64,
 }
 
 /// `ball_lost`: the tracker holds no valid ball.
@@ -385,7 +232,12 @@ fn approach_speed(v: Vector2<Goal>, std: f64, sigmas: f64) -> f64 {
 
 /// `ball_moving_towards_goal`, on above `towards_speed_mps`, off below `towards_release_mps`.
 #[must_use]
-pub fn ball_moving_towards_goal(ball: Option<&BallView>, c: &PredicateConfig, was: bool) -> bool {
+pub fn ball_moving_towards_goal(
+    ball: Option<&BallView>,
+    c: &PredicateConfig,
+    mouth_width_m: f64,
+    was: bool,
+) -> bool {
     let Some(b) = ball else { return false };
     let Some((v, std)) = b.velocity else {
         return false;
@@ -403,7 +255,7 @@ pub fn ball_moving_towards_goal(ball: Option<&BallView>, c: &PredicateConfig, wa
     }
     // Where the straight path meets y = 0 (v.y < 0 here).
     let x_cross = b.position.x + v.x * (-b.position.y / v.y);
-    x_cross.abs() <= c.mouth_width_m / 2.0 + c.aim_margin_m
+    x_cross.abs() <= mouth_width_m / 2.0 + c.aim_margin_m
 }
 
 /// `ball_moving_away_goal`: receding faster than `away_speed_mps` (beyond the
@@ -459,7 +311,12 @@ pub fn pose_doubtful(suspect: bool, age_s: Option<f64>, c: &PredicateConfig) -> 
 pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet) -> PredicateSet {
     use Predicate::*;
     let ball = i.ball.as_ref();
-    let towards = ball_moving_towards_goal(ball, c, previous.has(BallMovingTowardsGoal));
+    let towards = ball_moving_towards_goal(
+        ball,
+        c,
+        i.mouth_width_m,
+        previous.has(BallMovingTowardsGoal),
+    );
     PredicateSet::EMPTY
         .with(BallLost, ball_lost(&i.estimate))
         .with(

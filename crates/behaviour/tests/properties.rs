@@ -1,9 +1,10 @@
 //! Properties of the whole step over random inputs.
 
-use behaviour::{
-    BallDetection, CycleInput, Goalkeeper, GoalkeeperConfig, PoseEstimate, PoseSource, Preset,
-};
+mod common;
+
+use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::{Point2, Pose2, Vector2};
+use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
 use proptest::prelude::*;
 
 fn preset(i: usize) -> Preset {
@@ -30,6 +31,7 @@ proptest! {
                 ball: ball.map(|(bx, by)| BallDetection {
                     position: Point2::new(bx, by),
                     velocity_mps: v.map(|(vx, vy)| Vector2::new(vx, vy)),
+                    captured_s: k as f64 * 0.1,
                 }),
                 keeper: PoseEstimate {
                     pose: Pose2::from_xy_heading(x, y, h),
@@ -64,7 +66,7 @@ proptest! {
         for k in 0..30 {
             let out = gk.step(&CycleInput {
                 time_s: k as f64 * 0.1,
-                ball: Some(BallDetection::at(Point2::new(bx, by))),
+                ball: Some(BallDetection::at(Point2::new(bx, by), k as f64 * 0.1)),
                 keeper: PoseEstimate { pose: keeper, source: PoseSource::Truth, age_s: 0.0, suspect: false },
                 keeper_twist: Some(kinematics::Twist::ZERO),
                 localization: None,
@@ -91,19 +93,19 @@ proptest! {
         let keeper = Pose2::from_xy_heading(kx, ky, h);
         let mount = GoalkeeperConfig::ours().predicates.kicker_mount_rad;
         let ball = keeper.position + Vector2::from_angle(h + mount) * 0.33;
-        let s = behaviour::scenarios::Scenario {
+        let s = common::scenarios::Scenario {
             keeper_start: keeper,
-            ball: behaviour::scenarios::BallPath::still(ball),
+            ball: common::scenarios::BallPath::still(ball),
             opponents: vec![Point2::new(ox, oy)],
-            ..behaviour::scenarios::ball_at_kicker(&field)
+            ..common::scenarios::ball_at_kicker(&field)
         };
         let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
-        let run = behaviour::scenarios::run(&mut gk, &s, &mut behaviour::scenarios::NoNoise);
+        let run = common::scenarios::run(&mut gk, &s, &mut common::scenarios::NoNoise);
         // The kick is decided on the pose predicted `latency_s` ahead, with the
         // kicker within the facing tolerance of the ball.
         let c = GoalkeeperConfig::ours();
         let limit = c.tasks.kick_max_angle_rad + c.tasks.kick_facing_tolerance_rad;
-        for f in run.frames.iter().filter(|f| f.output.kick == behaviour::KickCommand::Kick) {
+        for f in run.frames.iter().filter(|f| f.output.kick == messages::KickCommand::Kick) {
             let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.latency_s;
             prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.05, "kick at {dir} rad");
         }

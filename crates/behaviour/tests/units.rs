@@ -8,17 +8,19 @@ use behaviour::improvements::{
     coverage_point, exposed_fraction, feasible_intercept, nearest_path_point, reach_time_s,
 };
 use behaviour::predicates::{self, BallView, PredicateConfig};
-use behaviour::tracker::{
-    KalmanConfig, KalmanTracker, ReportTracker, ReportTrackerConfig, rolled_displacement,
-};
-use behaviour::{
-    BallDetection, Behaviour, CycleInput, Goalkeeper, GoalkeeperConfig, InputFault, PoseEstimate,
-    PoseSource, Predicate, PredicateSet, Preset, TrackStatus,
-};
+use behaviour::tracker::{KalmanConfig, KalmanTracker, ReportTracker, ReportTrackerConfig};
+use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::{Goal, Point2, Pose2, Vector2, World};
+use messages::rolled_displacement;
+use messages::{
+    BallDetection, Behaviour, CycleInput, InputFault, PoseEstimate, PoseSource, Predicate,
+    PredicateSet, TrackStatus,
+};
 
+/// A detection at (x, y). The trackers and the keeper take the cycle's time;
+/// none reads the capture time, so these tests leave it at 0.
 fn det(x: f64, y: f64) -> Option<BallDetection> {
-    Some(BallDetection::at(Point2::new(x, y)))
+    Some(BallDetection::at(Point2::new(x, y), 0.0))
 }
 
 #[test]
@@ -187,30 +189,39 @@ fn predicates_have_hysteresis_at_their_boundaries() {
     assert!(!predicates::ball_moving_towards_goal(
         Some(&slow),
         &c,
+        2.0,
         false
     ));
-    assert!(predicates::ball_moving_towards_goal(Some(&slow), &c, true));
+    assert!(predicates::ball_moving_towards_goal(
+        Some(&slow),
+        &c,
+        2.0,
+        true
+    ));
     // Fast but uncertain: 0.9 − 1σ(0.2) = 0.7 does not start it.
     let unsure = view(0.0, 3.0, Some((0.0, -0.9, 0.2)));
     assert!(!predicates::ball_moving_towards_goal(
         Some(&unsure),
         &c,
+        2.0,
         false
     ));
     // The report ignores the uncertainty and the aim.
     assert!(predicates::ball_moving_towards_goal(
         Some(&unsure),
         &PredicateConfig::report(),
+        2.0,
         false
     ));
     let wide = view(0.0, 3.0, Some((3.0, -1.5, 0.0)));
     assert!(
-        !predicates::ball_moving_towards_goal(Some(&wide), &c, false),
+        !predicates::ball_moving_towards_goal(Some(&wide), &c, 2.0, false),
         "aimed 6 m wide"
     );
     assert!(predicates::ball_moving_towards_goal(
         Some(&wide),
         &PredicateConfig::report(),
+        2.0,
         false
     ));
     let at = |r: f64| Pose2::<Goal>::from_xy_heading(0.0, r, 0.0);
@@ -419,6 +430,7 @@ fn chapter6_model_only_switches_between_follow_and_intercept() {
         let d = BallDetection {
             position: p,
             velocity_mps: Some(Vector2::new(-2.0, -0.2)),
+            captured_s: t,
         };
         let out = gk.step(&input(t, Some(d), pose));
         assert!(out.trace.ball.is_valid());
@@ -441,12 +453,12 @@ fn chapter6_model_only_switches_between_follow_and_intercept() {
 fn each_improvement_switches_alone() {
     // A shot seen by a keeper on its arc: every improvement, alone, changes where it goes.
     let field = field::Field::default();
-    let s = behaviour::scenarios::fast_approach(&field);
+    let s = common::scenarios::fast_approach(&field);
     let targets = |imp: Improvements| {
         let mut c = GoalkeeperConfig::ours();
         c.improvements = imp;
         let mut gk = Goalkeeper::new(c).unwrap();
-        let r = behaviour::scenarios::run(&mut gk, &s, &mut behaviour::scenarios::NoNoise);
+        let r = common::scenarios::run(&mut gk, &s, &mut common::scenarios::NoNoise);
         r.frames
             .iter()
             .map(|f| (f.output.trace.target, f.output.twist))
@@ -474,7 +486,7 @@ fn each_improvement_switches_alone() {
 
 #[test]
 fn step_world_drives_the_behaviour_from_external_beliefs() {
-    use behaviour::tracker::{BallEstimate, VelocityEstimate};
+    use messages::{BallEstimate, VelocityEstimate};
     let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
     let ball = BallEstimate {
         status: TrackStatus::Tracking,
@@ -526,11 +538,11 @@ fn rolling_friction_in_the_filter_predicts_where_the_ball_stops() {
             ..KalmanConfig::default()
         })
         .unwrap();
-        let mut est = t.update(0.0, Some(BallDetection::at(truth(0.0))));
+        let mut est = t.update(0.0, Some(BallDetection::at(truth(0.0), 0.0)));
         for k in 1..=10 {
             est = t.update(
                 k as f64 * 0.1,
-                Some(BallDetection::at(truth(k as f64 * 0.1))),
+                Some(BallDetection::at(truth(k as f64 * 0.1), k as f64 * 0.1)),
             );
         }
         assert!(est.is_valid());

@@ -1,10 +1,11 @@
 //! The one place where the robot's units meet SI: 1/10 inch, 1/10 degree,
 //! whole-inch sonar bytes, and the order of the wheels in VM.
 
+use kinematics::{DiffDrive, Twist, WheelSpeeds};
 use std::f64::consts::PI;
 
 use field::{Pose2, World};
-use hardware::{BodyVelocity, Bumpers, DiffDriveGeometry, HardwareError, SonarRange, WheelSpeeds};
+use hardware::{Bumpers, HardwareError, SonarRange};
 use serde::{Deserialize, Serialize};
 
 use crate::codec::command::HEADING_TICKS;
@@ -108,7 +109,7 @@ pub fn vm_command(
     order: WheelOrder,
     max_wheel_speed_mps: f64,
 ) -> Result<Command, HardwareError> {
-    let w = wheels.checked()?;
+    let w = wheels.validate()?;
     let peak = w.left_mps.abs().max(w.right_mps.abs());
     let scale = if peak > max_wheel_speed_mps {
         max_wheel_speed_mps / peak
@@ -164,7 +165,7 @@ pub struct ScoutState {
     /// Odometry pose (see [`hardware::OdometrySample`] for the frame).
     pub pose: Pose2<World>,
     /// Body velocity (u, ω) derived from the wheel speeds and the geometry.
-    pub velocity: BodyVelocity,
+    pub velocity: Twist,
     /// Wheel speeds, as the robot reports them.
     pub wheels: WheelSpeeds,
     /// Sonar ranges, sonar 0 first.
@@ -185,7 +186,7 @@ impl ScoutState {
     /// Converts a state packet; its velocity words are the wheel speeds in
     /// `order`.
     #[must_use]
-    pub fn from_raw(raw: &RawState, geometry: DiffDriveGeometry, order: WheelOrder) -> Self {
+    pub fn from_raw(raw: &RawState, geometry: DiffDrive, order: WheelOrder) -> Self {
         let wheels = vm_wheels([raw.vel_right, raw.vel_left, Sm16::ZERO], order);
         Self {
             pose: Pose2::from_xy_heading(
@@ -193,7 +194,7 @@ impl ScoutState {
                 si(raw.y, TENTH_INCH_M),
                 si(raw.steering, TENTH_DEGREE_RAD),
             ),
-            velocity: geometry.body_for(wheels),
+            velocity: geometry.twist(wheels).unwrap_or(Twist::ZERO),
             wheels,
             sonars: raw.sonars_in.map(sonar_range),
             bumpers: Bumpers {
@@ -276,15 +277,15 @@ mod tests {
             bumpers: [0, 1, 0],
             ..RawState::default()
         };
-        let g = DiffDriveGeometry::new(0.34).unwrap();
+        let g = DiffDrive::new(0.34).unwrap();
         let s = ScoutState::from_raw(&raw, g, WheelOrder::RightLeft);
         assert_abs_diff_eq!(s.pose.position.x, 2.54, epsilon = 1e-12);
         assert_abs_diff_eq!(s.pose.position.y, -1.27, epsilon = 1e-12);
         assert_abs_diff_eq!(s.pose.heading(), -PI / 2.0, epsilon = 1e-12);
         assert_abs_diff_eq!(s.wheels.right_mps, 0.254, epsilon = 1e-12);
         assert_abs_diff_eq!(s.wheels.left_mps, -0.127, epsilon = 1e-12);
-        assert_abs_diff_eq!(s.velocity.forward_mps, 0.0635, epsilon = 1e-12);
-        assert_abs_diff_eq!(s.velocity.turn_rate_radps, 0.381 / 0.34, epsilon = 1e-12);
+        assert_abs_diff_eq!(s.velocity.linear_mps, 0.0635, epsilon = 1e-12);
+        assert_abs_diff_eq!(s.velocity.angular_radps, 0.381 / 0.34, epsilon = 1e-12);
         assert!(s.bumpers.is_pressed(8));
         let swapped = ScoutState::from_raw(&raw, g, WheelOrder::LeftRight);
         assert_abs_diff_eq!(swapped.wheels.left_mps, 0.254, epsilon = 1e-12);

@@ -1,14 +1,12 @@
 //! The real serial link against the emulated Scout on a pseudo-terminal.
 
+use kinematics::{AccelerationLimits, Twist};
 use std::io::{Read, Write};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use field::Pose2;
-use hardware::{
-    AccelerationLimits, BodyVelocity, DriveBase, HardwareError, MonotonicClock, RangeSensors,
-    SonarRange,
-};
+use hardware::{DriveBase, HardwareError, MonotonicClock, RangeSensors, SonarRange};
 use scout::codec::{Command, CommandType, Decoder, Reply, Sm16};
 use scout::emulator::{Emulator, EmulatorConfig, Fault};
 use scout::{ScoutConfig, ScoutLink, WheelOrder};
@@ -115,30 +113,17 @@ fn the_reply_is_waited_for_up_to_the_reply_timeout() {
 #[test]
 fn wheel_command_in_tenth_inches_matches_u_omega() {
     let mut r = rig();
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.254,
-            turn_rate_radps: 0.5,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(0.254, 0.5)).unwrap();
     // Track 0.3452 m: v_r = 0.254 + 0.5·0.1726 = 0.3403 m/s = 133.98 → 134;
     // v_l = 0.1677 m/s = 66.02 → 66 (1/10 inch/s, right wheel first).
     let vm = r.emu.with_robot(|s| s.last_vm()).unwrap();
     assert_eq!(vm.map(Sm16::get), [134, 66, 0]);
     // Faster than the 1 m/s limit: scaled together, curvature kept.
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 2.0,
-            turn_rate_radps: 0.0,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(2.0, 0.0)).unwrap();
     let vm = r.emu.with_robot(|s| s.last_vm()).unwrap();
     assert_eq!(vm.map(Sm16::get), [394, 394, 0], "1 m/s = 393.7 → 394");
     // NaN never reaches the wire.
-    let e = r.link.set_velocity(BodyVelocity {
-        forward_mps: f64::NAN,
-        turn_rate_radps: 0.0,
-    });
+    let e = r.link.set_velocity(Twist::new(f64::NAN, 0.0));
     assert!(matches!(e, Err(HardwareError::NonFinite { .. })));
     assert_eq!(r.emu.with_robot(|s| s.received(CommandType::Vm)), 2);
 }
@@ -146,12 +131,7 @@ fn wheel_command_in_tenth_inches_matches_u_omega() {
 #[test]
 fn odometry_follows_the_robot_and_can_be_redefined() {
     let mut r = rig();
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.3,
-            turn_rate_radps: 0.4,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(0.3, 0.4)).unwrap();
     assert!(r.emu.wait_until(WAIT, |s| s.pose().position.x > 0.15));
     r.link.stop().unwrap();
     assert!(r.emu.wait_until(WAIT, |s| s.is_stopped()));
@@ -186,26 +166,26 @@ fn odometry_follows_the_robot_and_can_be_redefined() {
 #[test]
 fn wheel_speeds_are_reported_while_driving() {
     let mut r = rig();
-    let v = BodyVelocity {
-        forward_mps: 0.2,
-        turn_rate_radps: -0.5,
-    };
+    let v = Twist::new(0.2, -0.5);
     r.link.set_velocity(v).unwrap();
     // Commanded 0.1137 / 0.2863 m/s, sent as 45 / 113 tenths of an inch per second.
     assert!(r.emu.wait_until(WAIT, |s| s.wheels() == s.commanded()));
     let odo = r.link.odometry().unwrap();
     // The state's velocity words are the wheel speeds in 1/10 inch/s: the
     // commanded ticks come back exactly.
-    assert!((odo.wheels.right_mps - 45.0 * 0.00254).abs() < 1e-9, "{odo:?}");
-    assert!((odo.wheels.left_mps - 113.0 * 0.00254).abs() < 1e-9, "{odo:?}");
+    assert!(
+        (odo.wheels.right_mps - 45.0 * 0.00254).abs() < 1e-9,
+        "{odo:?}"
+    );
+    assert!(
+        (odo.wheels.left_mps - 113.0 * 0.00254).abs() < 1e-9,
+        "{odo:?}"
+    );
 }
 
 #[test]
 fn swapped_wheel_order_setting_decides_the_turn_direction() {
-    let left_turn = BodyVelocity {
-        forward_mps: 0.0,
-        turn_rate_radps: 1.0,
-    };
+    let left_turn = Twist::new(0.0, 1.0);
     let both_swapped = EmulatorConfig {
         wheel_order: WheelOrder::LeftRight,
         ..EmulatorConfig::default()
@@ -286,7 +266,11 @@ fn a_nak_is_an_error_and_only_queries_are_resent() {
 fn query_replies_have_their_short_layouts_end_to_end() {
     let mut r = rig();
     r.emu.with_robot(|s| {
-        s.place(Pose2::from_xy_heading(0.254, -0.127, -std::f64::consts::FRAC_PI_2));
+        s.place(Pose2::from_xy_heading(
+            0.254,
+            -0.127,
+            -std::f64::consts::FRAC_PI_2,
+        ));
         s.set_bumpers(0b10);
     });
     let rc = r.link.send(&Command::GetRc).unwrap();
@@ -321,18 +305,25 @@ fn query_replies_have_their_short_layouts_end_to_end() {
 fn acceleration_limit_reaches_the_robot() {
     let mut r = rig();
     r.link
-        .set_acceleration_limits(AccelerationLimits { wheel_mps2: 0.508 })
+        .set_acceleration_limits(AccelerationLimits {
+            linear_mps2: 0.508,
+            angular_radps2: 100.0,
+        })
         .unwrap();
     assert!((r.emu.with_robot(|s| s.wheel_accel_mps2()) - 0.508).abs() < 1e-12);
     assert!(
         r.link
-            .set_acceleration_limits(AccelerationLimits { wheel_mps2: 0.0 })
+            .set_acceleration_limits(AccelerationLimits {
+                linear_mps2: 0.0,
+                angular_radps2: 100.0,
+            })
             .is_err()
     );
     assert!(
         r.link
             .set_acceleration_limits(AccelerationLimits {
-                wheel_mps2: f64::INFINITY
+                linear_mps2: f64::INFINITY,
+                angular_radps2: f64::INFINITY,
             })
             .is_err()
     );
@@ -363,13 +354,7 @@ fn a_motion_command_whose_reply_is_lost_is_not_resent() {
     );
     r.link.connect().unwrap();
     r.emu.inject(Fault::DropReply(1));
-    let e = r
-        .link
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.1,
-            turn_rate_radps: 0.0,
-        })
-        .unwrap_err();
+    let e = r.link.set_velocity(Twist::new(0.1, 0.0)).unwrap_err();
     assert!(matches!(e, HardwareError::Timeout { .. }), "{e}");
     let st = r.link.stats();
     assert_eq!((st.timeouts, st.resends), (1, 0));
@@ -423,12 +408,7 @@ fn robot_side_naks_malformed_commands_and_survives_host_garbage() {
 #[test]
 fn cable_pulled_mid_packet_stops_the_robot_and_the_link_recovers() {
     let mut r = rig();
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.2,
-            turn_rate_radps: 0.0,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(0.2, 0.0)).unwrap();
     assert!(r.emu.wait_until(WAIT, |s| s.wheels().left_mps > 0.19));
 
     r.emu.inject(Fault::PullCableMidReply);
@@ -450,12 +430,7 @@ fn cable_pulled_mid_packet_stops_the_robot_and_the_link_recovers() {
     assert_eq!(r.emu.with_robot(|s| s.watchdog_stops()), 1);
 
     r.emu.plug_cable().unwrap();
-    r.link
-        .set_velocity(BodyVelocity {
-            forward_mps: 0.2,
-            turn_rate_radps: 0.0,
-        })
-        .unwrap();
+    r.link.set_velocity(Twist::new(0.2, 0.0)).unwrap();
     assert!(r.emu.wait_until(WAIT, |s| s.wheels().left_mps > 0.19));
     let st = r.link.stats();
     assert_eq!(st.connects, 2, "{st:?}");

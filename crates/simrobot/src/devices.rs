@@ -1,56 +1,22 @@
-//! One device per trait, each a handle on the shared world.
+//! One device per trait, each a handle on the shared [`Game`](crate::game::Game).
 
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
-use behaviour::VisionMode;
 use field::{Pose2, World};
 use hardware::{
-    AccelerationLimits, BodyVelocity, Camera, CameraFrame, CameraId, Clock, DiffDriveGeometry,
-    DriveBase, HardwareError, Kicker, OdometrySample, RangeSample, RangeSensors, Timestamp,
-    WheelSpeeds,
+    Camera, CameraFrame, CameraId, DriveBase, HardwareError, Kicker, OdometrySample, RangeSample,
+    RangeSensors,
 };
-use kinematics::Twist;
-use perception::{GameEvent, Referee, Vision, VisionFrame};
+use kinematics::{AccelerationLimits, DiffDrive, Twist, WheelSpeeds};
+use messages::{GameEvent, VisionFrame, VisionMode};
+use perception::{Referee, Vision};
 
-use crate::world::{Shared, lock};
-
-/// Simulated time: physics steps done × the step. Readable from any thread
-/// without locking the world.
-#[derive(Debug)]
-pub struct SimClock {
-    steps: AtomicU64,
-    dt_ns: u64,
-}
-
-impl SimClock {
-    pub(crate) const fn new(dt_ns: u64) -> Self {
-        Self {
-            steps: AtomicU64::new(0),
-            dt_ns,
-        }
-    }
-
-    pub(crate) fn advance(&self) {
-        self.steps.fetch_add(1, Ordering::AcqRel);
-    }
-
-    pub(crate) fn now_ts(&self) -> Timestamp {
-        let steps = self.steps.load(Ordering::Acquire);
-        Timestamp::from_duration(Duration::from_nanos(steps.saturating_mul(self.dt_ns)))
-    }
-}
-
-impl Clock for SimClock {
-    fn now(&self) -> Timestamp {
-        self.now_ts()
-    }
-}
+use crate::game::{Shared, lock};
 
 /// The Scout base in the simulated world: `DriveBase` and `RangeSensors`.
 pub struct SimBase {
     world: Shared,
-    geometry: DiffDriveGeometry,
+    geometry: DiffDrive,
 }
 
 impl SimBase {
@@ -68,22 +34,22 @@ impl SimBase {
 }
 
 impl DriveBase for SimBase {
-    fn geometry(&self) -> DiffDriveGeometry {
+    fn geometry(&self) -> DiffDrive {
         self.geometry
     }
 
     fn set_wheel_speeds(&mut self, wheels: WheelSpeeds) -> Result<(), HardwareError> {
-        let b = self.geometry.body_for(wheels.checked()?);
-        self.command(Twist::new(b.forward_mps, b.turn_rate_radps));
+        let twist = self.geometry.twist(wheels)?;
+        self.command(twist);
         Ok(())
     }
 
     /// Hands (u, ω) to the plant as is (no round trip through wheel speeds), so
     /// the plant sees exactly the behaviour's command; the plant saturates the
     /// wheels itself, keeping the curvature.
-    fn set_velocity(&mut self, velocity: BodyVelocity) -> Result<(), HardwareError> {
-        let v = velocity.checked()?;
-        self.command(Twist::new(v.forward_mps, v.turn_rate_radps));
+    fn set_velocity(&mut self, velocity: Twist) -> Result<(), HardwareError> {
+        let v = velocity.validate()?;
+        self.command(v);
         Ok(())
     }
 

@@ -505,13 +505,25 @@ mod tests {
             (Command::Lp, 2),
             (Command::Dp { x: z, y: z }, 6),
             (Command::Zr, 2),
-            (Command::ConfSn { rate_4ms: 15, order }, 19),
+            (
+                Command::ConfSn {
+                    rate_4ms: 15,
+                    order,
+                },
+                19,
+            ),
             (Command::ConfTm { timeout_s: 1 }, 3),
             (Command::GetSn, 2),
             (Command::GetRc, 2),
             (Command::GetRv, 2),
             (Command::GetBp, 2),
-            (Command::Da { steering: z, turret: z }, 6),
+            (
+                Command::Da {
+                    steering: z,
+                    turret: z,
+                },
+                6,
+            ),
             (
                 Command::Ws {
                     axes: [true, true, false],
@@ -533,7 +545,10 @@ mod tests {
 
     #[test]
     fn single_byte_arguments_on_the_wire() {
-        let wire = Command::ConfTm { timeout_s: 1 }.to_packet().encode().unwrap();
+        let wire = Command::ConfTm { timeout_s: 1 }
+            .to_packet()
+            .encode()
+            .unwrap();
         // 0x01 + 0x03 + 0x00 + 0x12 + 0x01 = 0x17
         assert_eq!(wire, [0x01, 0x03, 0x00, 0x12, 0x01, 0x17, 0x5C]);
         let ws = Command::Ws {
@@ -543,7 +558,12 @@ mod tests {
         assert_eq!(ws.to_packet().payload, [1, 0, 1, 9]);
         let mut order = [SONAR_ORDER_END; SONAR_ORDER_SLOTS];
         order[0] = 3;
-        let sn = Command::ConfSn { rate_4ms: 15, order }.to_packet().payload;
+        let sn = Command::ConfSn {
+            rate_4ms: 15,
+            order,
+        }
+        .to_packet()
+        .payload;
         assert_eq!(sn.len(), 17);
         assert_eq!(sn[..3], [15, 3, 0xFF]);
     }

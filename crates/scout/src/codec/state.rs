@@ -357,7 +357,8 @@ mod tests {
                 clock: 0x0102_0304,
             })
         );
-        let rc = Reply::from_packet(&Packet::new(21, vec![1, 0, 2, 0x80, 0x10, 0x0E, 0, 0])).unwrap();
+        let rc =
+            Reply::from_packet(&Packet::new(21, vec![1, 0, 2, 0x80, 0x10, 0x0E, 0, 0])).unwrap();
         assert_eq!(
             rc,
             Reply::Configuration {

@@ -4,10 +4,11 @@
 //! Ndirect's are NAKed, the GET_* queries get their short replies, the state's
 //! velocity words are the wheel speeds, headings are reported in 0–3599.
 
+use kinematics::{DiffDrive, Twist, WheelSpeeds};
 use std::time::Duration;
 
 use field::{Pose2, World};
-use hardware::{DiffDriveGeometry, HardwareError, SonarRange, WheelSpeeds, sonar_bearing_rad};
+use hardware::{HardwareError, SonarRange, sonar_bearing_rad};
 
 use crate::WheelOrder;
 use crate::codec::command::{HEADING_TICKS, SONAR_ORDER_END, SONAR_ORDER_SLOTS};
@@ -58,7 +59,7 @@ pub const MOVING: u8 = 0x02;
 #[derive(Clone, Debug)]
 pub struct SimScout {
     config: EmulatorConfig,
-    geometry: DiffDriveGeometry,
+    geometry: DiffDrive,
     pose: Pose2<World>,
     commanded: WheelSpeeds,
     wheels: WheelSpeeds,
@@ -86,7 +87,7 @@ impl SimScout {
     /// # Errors
     /// For a bad track width or a non-positive acceleration.
     pub fn new(config: EmulatorConfig) -> Result<Self, HardwareError> {
-        let geometry = DiffDriveGeometry::new(config.track_width_m)?;
+        let geometry = DiffDrive::new(config.track_width_m)?;
         let accel =
             HardwareError::check_finite("wheel acceleration (m/s²)", config.wheel_accel_mps2)?;
         if accel <= 0.0 {
@@ -217,8 +218,7 @@ impl SimScout {
             }
             Command::Zr => self.pose = Pose2::default(),
             Command::ConfTm { timeout_s } => {
-                self.timeout =
-                    (*timeout_s > 0).then(|| Duration::from_secs(u64::from(*timeout_s)));
+                self.timeout = (*timeout_s > 0).then(|| Duration::from_secs(u64::from(*timeout_s)));
             }
             Command::ConfSn { rate_4ms, order } => {
                 self.sonars_on = [false; SONAR_ORDER_SLOTS];
@@ -267,8 +267,8 @@ impl SimScout {
                 right_mps: ramp(self.wheels.right_mps, self.commanded.right_mps),
             };
         }
-        let v = self.geometry.body_for(self.wheels);
-        let (u, w) = (v.forward_mps, v.turn_rate_radps);
+        let v = self.geometry.twist(self.wheels).unwrap_or(Twist::ZERO);
+        let (u, w) = (v.linear_mps, v.angular_radps);
         let th = self.pose.heading();
         let (dx, dy) = if w.abs() < 1e-9 {
             (u * h * th.cos(), u * h * th.sin())
@@ -559,7 +559,13 @@ mod tests {
         assert!(r.raw_state().sonars_in.iter().all(|&b| b == SONAR_NO_ECHO));
         let mut order = [SONAR_ORDER_END; SONAR_ORDER_SLOTS];
         order[0] = 4;
-        r.handle(&Command::ConfSn { rate_4ms: 15, order }.to_packet());
+        r.handle(
+            &Command::ConfSn {
+                rate_4ms: 15,
+                order,
+            }
+            .to_packet(),
+        );
         let s = r.raw_state().sonars_in;
         assert_ne!(s[4], SONAR_NO_ECHO);
         assert_eq!(s[0], SONAR_NO_ECHO);
