@@ -319,7 +319,7 @@ fn run_inner(
                     shown_hold = Some(hold);
                 }
                 let applied = match hold {
-                    None => out.clone(),
+                    None => out,
                     Some(h) => {
                         stats.held_cycles += 1;
                         held(&out, h)
@@ -391,7 +391,7 @@ fn held(out: &CycleOutput, hold: Hold) -> CycleOutput {
             Hold::NoPose => VisionMode::SelfLocalization,
             Hold::AwaitingStart => out.vision,
         },
-        ..out.clone()
+        ..*out
     }
 }
 

@@ -5,7 +5,7 @@
 //! VM's first two axes are the two wheel speeds in 1/10 inch/s; which wheel comes
 //! first is a per-robot setting ([`crate::WheelOrder`]), applied by the link.
 
-use super::{CodecError, Packet, Sm16};
+use super::{CodecError, Packet, Sm16, exact};
 
 /// The type byte of each packet the protocol defines.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -185,18 +185,6 @@ pub enum Command {
 
 fn words(values: &[Sm16]) -> Vec<u8> {
     values.iter().flat_map(|v| v.to_le_bytes()).collect()
-}
-
-fn exact<'a>(kind: u8, payload: &'a [u8], expected: usize) -> Result<&'a [u8], CodecError> {
-    if payload.len() == expected {
-        Ok(payload)
-    } else {
-        Err(CodecError::PayloadLength {
-            kind,
-            got: payload.len(),
-            expected,
-        })
-    }
 }
 
 fn read_words<const N: usize>(kind: u8, payload: &[u8]) -> Result<[Sm16; N], CodecError> {

@@ -59,6 +59,23 @@ pub enum CodecError {
     },
 }
 
+/// `payload` if it has exactly `expected` bytes (the size Ndirect uses for
+/// packet type `kind`).
+///
+/// # Errors
+/// [`CodecError::PayloadLength`] otherwise.
+pub(crate) fn exact(kind: u8, payload: &[u8], expected: usize) -> Result<&[u8], CodecError> {
+    if payload.len() == expected {
+        Ok(payload)
+    } else {
+        Err(CodecError::PayloadLength {
+            kind,
+            got: payload.len(),
+            expected,
+        })
+    }
+}
+
 /// A 16-bit sign-magnitude integer: bit 15 is the sign, bits 0–14 the magnitude,
 /// sent little-endian. Holds −32767..=32767 (both encodings of zero decode to 0).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]

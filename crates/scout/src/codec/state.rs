@@ -22,7 +22,7 @@
 //! | 40 | 1 | CPU battery voltage | raw ADC |
 //! | 41 | 1 | motor battery voltage | raw ADC |
 
-use super::{CodecError, CommandType, Packet, Sm16};
+use super::{CodecError, CommandType, Packet, Sm16, exact};
 
 /// Payload length of a state packet under the Scout's default sensor mask.
 pub const STATE_LEN: usize = 42;
@@ -180,18 +180,6 @@ pub enum Reply {
 
 fn clock_at(p: &[u8], at: usize) -> u32 {
     u32::from_le_bytes([p[at], p[at + 1], p[at + 2], p[at + 3]])
-}
-
-fn exact<'a>(kind: u8, p: &'a [u8], expected: usize) -> Result<&'a [u8], CodecError> {
-    if p.len() == expected {
-        Ok(p)
-    } else {
-        Err(CodecError::PayloadLength {
-            kind,
-            got: p.len(),
-            expected,
-        })
-    }
 }
 
 impl Reply {
