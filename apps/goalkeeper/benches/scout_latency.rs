@@ -45,6 +45,7 @@ fn main() {
         kicker: None,
         referee: None,
         clock,
+        start_gate: None,
     };
     let mut core = backend::core(&c, c.robot.scout.track_width_m).unwrap();
     let mut board = InProcess::alone(1);

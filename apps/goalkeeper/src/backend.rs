@@ -103,6 +103,7 @@ pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
         kicker: Some(Box::new(robot.kicker())),
         referee: Some(Box::new(robot.referee())),
         clock,
+        start_gate: None,
     };
     Ok((robot, devices))
 }
@@ -144,6 +145,7 @@ pub fn scout(c: &Config) -> Result<(Devices, Arc<dyn Clock>)> {
         kicker: None,
         referee: None,
         clock: Arc::clone(&clock),
+        start_gate: None,
     };
     Ok((devices, clock))
 }

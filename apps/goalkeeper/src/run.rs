@@ -38,6 +38,9 @@ pub struct Devices {
     pub referee: Option<Box<dyn Referee>>,
     /// The backend's clock.
     pub clock: Arc<dyn Clock>,
+    /// The safe start's state, kept across runs on these devices (`None`
+    /// before the first run builds it).
+    pub start_gate: Option<StartGate>,
 }
 
 /// Loop settings.
@@ -168,16 +171,22 @@ fn run_inner(
     let mut stats = RunStats::default();
     let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
     let mut stop_fail = Outage::default();
-    let mut gate = StartGate::new(
-        dev.referee.is_some(),
-        core.config().pose_source == PoseSourceKind::Truth,
-    );
-    if let Some(p) = config.start_pose {
-        match dev.base.set_odometry(p) {
-            Ok(()) => gate.on_fix(),
-            Err(e) => warn!("robot.start_pose not set, the pose stays unknown: {e}"),
+    let mut gate = match dev.start_gate {
+        Some(g) => g,
+        None => {
+            let mut g = StartGate::new(
+                dev.referee.is_some(),
+                core.config().pose_source == PoseSourceKind::Truth,
+            );
+            if let Some(p) = config.start_pose {
+                match dev.base.set_odometry(p) {
+                    Ok(()) => g.on_fix(),
+                    Err(e) => warn!("robot.start_pose not set, the pose stays unknown: {e}"),
+                }
+            }
+            g
         }
-    }
+    };
     let mut shown_hold: Option<Option<Hold>> = None;
     let mut mode = INITIAL_VISION_MODE;
     let mut restart = false;
@@ -377,6 +386,7 @@ fn run_inner(
             }
         }
     }
+    dev.start_gate = Some(gate);
     info!(cycles = stats.cycles, "control loop ended");
     Ok(stats)
 }
