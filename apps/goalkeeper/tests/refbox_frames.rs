@@ -42,6 +42,11 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
             refbox.local_addr().unwrap().to_string()
         ),
         "refbox.reconnect_period_ms=50".into(),
+        // The safe start also wants a pose: the operator's, at the odometry
+        // origin (the recorded frames are not taken from there).
+        "start_pose.x_m=0.0".into(),
+        "start_pose.y_m=0.0".into(),
+        "start_pose.heading_rad=0.0".into(),
     ];
     let c = Config::load(None, &sets).unwrap();
     let stop = Arc::new(AtomicBool::new(false));
