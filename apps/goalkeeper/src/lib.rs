@@ -5,6 +5,7 @@
 //!   `behaviour::Goalkeeper::step`), the one the shot experiments drive too;
 //! - [`run`]: the loop — one cycle per frame, commands applied in the same
 //!   cycle, the motor watchdog, degraded operation on sensor failures;
+//! - [`safe_start`]: no wheel moves before a pose and the referee's START;
 //! - [`watchdog`], [`scout_base`] (the Scout's link in its own thread),
 //!   [`blind`] (frames without vision, for a robot without a camera),
 //!   [`camera`] (the real robot's omni camera: V4L2 or a set of frames),
@@ -25,6 +26,7 @@ pub mod config;
 pub mod record;
 pub mod refbox_board;
 pub mod run;
+pub mod safe_start;
 pub mod scout_base;
 pub mod team;
 pub mod team_ball;

@@ -186,10 +186,6 @@ impl Referee for RefboxReferee {
     fn poll(&mut self) -> Option<GameEvent> {
         self.events.try_recv().ok()
     }
-
-    fn awaits_start(&self) -> bool {
-        true
-    }
 }
 
 impl Drop for RefboxReferee {
