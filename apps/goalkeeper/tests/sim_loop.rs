@@ -387,3 +387,44 @@ fn a_panicking_vision_driver_stops_the_motors_and_the_keeper_goes_on() {
     );
     assert_eq!(after, Twist::ZERO, "motors stopped at once");
 }
+
+#[test]
+fn a_ball_hitting_the_keeper_presses_a_bumper_and_the_keeper_doubts_its_pose() {
+    // The first 25 grid shots: 2 m/s from 2 m out, most of them into the keeper.
+    let c = common::config(&["shots.limit=25"]);
+    let (robot, mut dev, mut core) = common::sim(&c, Script::Shots(c.robot.shots.shots().unwrap()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bumps.gkrec");
+    let mut rec = Recorder::create(&path, &core).unwrap();
+    common::run(&c, &mut dev, &mut core, Some(&mut rec));
+    rec.finish().unwrap();
+    let touched = robot
+        .results()
+        .iter()
+        .filter(|r| r.result.contact.is_some())
+        .count();
+    let recording = Recording::read(&path).unwrap();
+    let bumped: Vec<_> = recording
+        .cycles
+        .iter()
+        .filter(|k| k.sensed.ranges.is_some_and(|r| r.bumpers.any()))
+        .collect();
+    assert!(touched >= 5, "only {touched} shots touched the keeper");
+    // A bump is felt in the cycle after it (latched until read), one per contact
+    // at most: the ball may touch twice, the cycle sees it once.
+    assert!(
+        bumped.len() >= touched / 2 && bumped.len() <= 3 * touched,
+        "{} bumped cycles for {touched} touches",
+        bumped.len()
+    );
+    for k in &bumped {
+        assert!(
+            k.output
+                .trace
+                .predicates
+                .has(behaviour::Predicate::PoseDoubtful),
+            "a bump must make the pose doubtful"
+        );
+    }
+    assert_eq!(replay(&recording).unwrap(), None);
+}

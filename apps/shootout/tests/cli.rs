@@ -104,22 +104,39 @@ fn sweep_writes_eighteen_rows_with_oracle_bounds() {
     let rows: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = rows.as_array().unwrap();
-    assert_eq!(rows.len(), 18);
-    for r in rows {
+    // The same sweep computed here through the library: every count must agree.
+    let base = sim::ExperimentConfig::scout_model(behaviour::GoalkeeperConfig::preset(
+        behaviour::Preset::Report,
+    ));
+    let shots = sim::GridConfig::default().shots().unwrap();
+    let expected = sim::run_sweep(&base, &sim::report_sweep(), &shots, &|| {}).unwrap();
+    assert_eq!(rows.len(), expected.len());
+    for (r, e) in rows.iter().zip(&expected) {
         let s = &r["summary"];
-        assert_eq!(s["shots"], 625);
-        let rate = s["save_rate"].as_f64().unwrap();
-        assert!((0.0..=1.0).contains(&rate));
-        assert!(
-            s["oracle_sensor_rate"].as_f64().unwrap()
-                <= s["oracle_body_rate"].as_f64().unwrap() + 1e-12
+        for (key, want) in [
+            ("shots", e.summary.shots),
+            ("saves", e.summary.saves),
+            ("goals", e.summary.goals),
+            ("wides", e.summary.wides),
+        ] {
+            assert_eq!(s[key].as_u64(), Some(want as u64), "{key} of {:?}", e.label);
+        }
+        assert_eq!(s["save_rate"].as_f64(), Some(e.summary.save_rate));
+        assert_eq!(
+            s["oracle_sensor_rate"].as_f64(),
+            Some(e.summary.oracle_sensor_rate)
         );
     }
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    // The keepers differ between configurations (a sweep that ignored its
+    // parameters would give one rate).
+    let rates: Vec<f64> = expected.iter().map(|e| e.summary.save_rate).collect();
     assert!(
-        stdout.contains("57.6%") && stdout.contains("64.6%") && stdout.contains("42.7%"),
-        "{stdout}"
+        rates.iter().any(|r| (r - rates[0]).abs() > 0.01),
+        "{rates:?}"
     );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let first = format!("{:.1}%", 100.0 * expected[0].summary.save_rate);
+    assert!(stdout.contains(&first), "{first} not in {stdout}");
     assert!(std::fs::read_to_string(&plot).unwrap().contains("test 3"));
 }
 

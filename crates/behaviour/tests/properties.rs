@@ -103,7 +103,10 @@ proptest! {
         // kicker within the facing tolerance of the ball.
         let c = GoalkeeperConfig::ours();
         let limit = c.tasks.kick_max_angle_rad + c.tasks.kick_facing_tolerance_rad;
-        for f in run.frames.iter().filter(|f| f.output.kick == behaviour::KickCommand::Kick) {
+        let kicks: Vec<_> = run.frames.iter().filter(|f| f.output.kick == behaviour::KickCommand::Kick).collect();
+        // The property must be exercised: the ball lies at the kicker, the keeper kicks.
+        prop_assert!(!kicks.is_empty(), "no kick in {} frames", run.frames.len());
+        for f in kicks {
             let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.latency_s;
             prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.05, "kick at {dir} rad");
         }

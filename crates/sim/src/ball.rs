@@ -29,6 +29,12 @@ pub enum BallEvent {
     },
     /// The ball came to rest.
     Stopped,
+    /// The ball's edge reached a field boundary with the walls off
+    /// ([`BallModel::advance_open`]), `after_s` into the step.
+    LeftField {
+        /// Time into the step, s.
+        after_s: f64,
+    },
 }
 
 /// The ball's dynamics on a field (goal frame: x ∈ [−w/2, w/2], y ∈ [0, l]).
@@ -50,6 +56,16 @@ impl BallModel {
     /// Advances `state` by `dt_s`, handling every bounce inside the step. Returns the
     /// event that ends the flight, if one happens in this step.
     pub fn advance(&self, state: &mut BallState, dt_s: f64) -> Option<BallEvent> {
+        self.advance_with(state, dt_s, true)
+    }
+
+    /// As [`Self::advance`], but the field boundary ends the flight instead of
+    /// reflecting the ball (a deflected ball that leaves the field is out of play).
+    pub fn advance_open(&self, state: &mut BallState, dt_s: f64) -> Option<BallEvent> {
+        self.advance_with(state, dt_s, false)
+    }
+
+    fn advance_with(&self, state: &mut BallState, dt_s: f64, walls: bool) -> Option<BallEvent> {
         let mut left = dt_s;
         // A step holds at most a few bounces; the bound only guards degenerate input.
         for _ in 0..16 {
@@ -101,6 +117,11 @@ impl BallModel {
             if t_event == stop_time {
                 state.velocity = Vector2::zeros();
                 return Some(BallEvent::Stopped);
+            }
+            if !walls {
+                return Some(BallEvent::LeftField {
+                    after_s: dt_s - left,
+                });
             }
             if t_event == t_side {
                 state.velocity = Vector2::new(-state.velocity.x, state.velocity.y);
@@ -173,7 +194,7 @@ mod tests {
                 assert_abs_diff_eq!(x_m, 0.0, epsilon = 1e-12);
                 assert_abs_diff_eq!(t + after_s, 4.0, epsilon = 1e-9);
             }
-            BallEvent::Stopped => panic!("stopped"),
+            other => panic!("{other:?}"),
         }
     }
 
@@ -187,6 +208,18 @@ mod tests {
         // Edge hit the line after 0.09 s, then 0.11 s back: x = 2.39 − 0.11.
         assert_abs_diff_eq!(s.position.x, 2.28, epsilon = 1e-12);
         assert_abs_diff_eq!(s.velocity.x, -1.0);
+    }
+
+    #[test]
+    fn open_field_ends_at_the_boundary() {
+        let mut s = BallState {
+            position: Point2::new(2.3, 5.0),
+            velocity: Vector2::new(1.0, 0.0),
+        };
+        match model(0.0).advance_open(&mut s, 0.2) {
+            Some(BallEvent::LeftField { after_s }) => assert_abs_diff_eq!(after_s, 0.09, epsilon = 1e-12),
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

@@ -20,6 +20,8 @@ pub struct Contact {
     pub ball_centre: Point2<Goal>,
     /// The touching point on the ball's surface, goal frame.
     pub point: Point2<Goal>,
+    /// Unit contact normal from the body into the ball, goal frame (parry's).
+    pub normal: Vector2<Goal>,
 }
 
 /// The keeper's body and the ball, ready for shape casts.
@@ -101,11 +103,60 @@ impl ContactModel {
         .ok()??;
         let t = hit.time_of_impact;
         let centre = ball + ball_velocity * t;
+        // The ball does not turn, so its local normal is the goal-frame one; it
+        // points out of the ball towards the body.
         Some(Contact {
             after_s: t,
             ball_centre: centre,
             point: Point2::new(centre.x + hit.witness1.x, centre.y + hit.witness1.y),
+            normal: Vector2::new(-hit.normal1.x, -hit.normal1.y),
         })
+    }
+}
+
+impl ContactModel {
+    /// The body's deepest overlap with a disc of `radius_m` at `centre` (a goal
+    /// post): the contact point and the unit normal from the disc into the body.
+    #[must_use]
+    pub fn overlap_disc(
+        &self,
+        keeper: Pose2<Goal>,
+        centre: Point2<Goal>,
+        radius_m: f64,
+    ) -> Option<(Point2<Goal>, Vector2<Goal>, f64)> {
+        if keeper.position.distance(centre) > self.reach_m - self.ball.radius + radius_m {
+            return None;
+        }
+        let body = Isometry::new(
+            Vector::new(keeper.position.x, keeper.position.y),
+            keeper.heading(),
+        );
+        let post = Isometry::translation(centre.x, centre.y);
+        let c = query::contact(&post, &Ball::new(radius_m), &body, &self.body, 0.0).ok()??;
+        (c.dist < 0.0).then(|| {
+            (
+                Point2::new(c.point1.x, c.point1.y),
+                Vector2::new(c.normal1.x, c.normal1.y),
+                -c.dist,
+            )
+        })
+    }
+
+    /// The body's vertices at `keeper`, goal frame, visited without allocating.
+    pub fn for_each_vertex(&self, keeper: Pose2<Goal>, mut visit: impl FnMut(Point2<Goal>)) {
+        let (s, c) = keeper.heading().sin_cos();
+        for p in self.body.points() {
+            visit(Point2::new(
+                keeper.position.x + c * p.x - s * p.y,
+                keeper.position.y + s * p.x + c * p.y,
+            ));
+        }
+    }
+
+    /// Radius of the body's circumscribed circle, m.
+    #[must_use]
+    pub fn body_radius_m(&self) -> f64 {
+        self.reach_m - self.ball.radius
     }
 }
 

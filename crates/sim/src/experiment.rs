@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    BallModel, BehaviourBrain, BodyShape, CameraConfig, ContactModel, OracleKeeper, Outcome,
+    BallModel, BehaviourBrain, BodyShape, CameraConfig, ContactConfig, ContactModel, OracleKeeper, Outcome,
     PlantModel, ScoutDynamics, Sensing, Sensor, Shot, ShotResult, SimError, SimSetup,
     simulate_shot, start_on_arc,
 };
@@ -45,6 +45,9 @@ pub struct ExperimentConfig {
     pub seed_keeper_radius_m: Option<f64>,
     /// Ball rolling deceleration, m/s².
     pub friction_mps2: f64,
+    /// Bounces off the keeper and the posts.
+    #[serde(default)]
+    pub contact: ContactConfig,
     /// Physics step, s.
     pub dt_s: f64,
     /// Seed of every random draw (frame phase, noise).
@@ -65,6 +68,7 @@ impl ExperimentConfig {
             perfect_rate_hz: 50.0,
             seed_keeper_radius_m: None,
             friction_mps2: 0.0,
+            contact: ContactConfig::default(),
             dt_s: 0.01,
             seed: 2003,
         }
@@ -168,6 +172,7 @@ impl Experiment {
             },
             plant,
             contact,
+            response: config.contact.validate()?,
             sensing,
             half_mouth_m: fc.goal.width_m / 2.0,
             dt_s,

@@ -5,6 +5,7 @@
 
 pub mod ball;
 pub mod body;
+pub mod bounce;
 pub mod contact;
 pub mod experiment;
 pub mod keeper;
@@ -17,6 +18,7 @@ pub mod sweep;
 
 pub use ball::{BallEvent, BallModel, BallState};
 pub use body::BodyShape;
+pub use bounce::ContactConfig;
 pub use contact::{Contact, ContactModel};
 pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, shot_seed, wilson_95,

@@ -1,12 +1,13 @@
 //! One shot, start to end: a plain function call shared by tests and tools.
 
 use field::{Goal, Point2, Pose2, Vector2};
-use kinematics::Twist;
+use kinematics::{Twist, integrate_exact};
 use serde::{Deserialize, Serialize};
 
+use crate::bounce::{post_hit, reflect};
 use crate::{
-    BallEvent, BallModel, BallState, ContactModel, KeeperPlant, Measurement, PlantModel, Sensing,
-    Sensor, Shot,
+    BallEvent, BallModel, BallState, ContactConfig, ContactModel, KeeperPlant, Measurement,
+    PlantModel, Sensing, Sensor, Shot,
 };
 
 /// What the keeper's decision-maker is told at a control cycle.
@@ -38,6 +39,8 @@ pub struct SimSetup {
     pub plant: PlantModel,
     /// Ball–body contact.
     pub contact: ContactModel,
+    /// What a contact does (restitution, posts, clearing).
+    pub response: ContactConfig,
     /// How the keeper senses the ball.
     pub sensing: Sensing,
     /// Half the goal mouth width, m.
@@ -52,13 +55,16 @@ pub struct SimSetup {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Outcome {
-    /// The ball touched the keeper before its centre crossed the goal line.
+    /// The ball touched the keeper and the shot did not end in the goal (it
+    /// stopped, left the field, was cleared, or crossed the line outside the posts).
     Save,
-    /// The ball's centre crossed the goal line between the posts (|x| < w/2 − r_ball).
+    /// The ball's centre crossed the goal line between the posts (|x| < w/2),
+    /// touched or not.
     Goal,
-    /// It crossed the goal line outside the posts.
+    /// It crossed the goal line outside the posts, or a post deflected it out of
+    /// play, without the keeper touching it.
     Wide,
-    /// It stopped rolling on the field (friction).
+    /// It stopped rolling on the field (friction) without the keeper touching it.
     Stopped,
     /// Nothing happened within the time limit.
     Timeout,
@@ -71,7 +77,7 @@ pub struct ShotResult {
     pub outcome: Outcome,
     /// When, s after the kick.
     pub time_s: f64,
-    /// Where the ball touched the keeper (saves only), goal frame.
+    /// Where the ball first touched the keeper, if it did, goal frame.
     pub contact: Option<Point2<Goal>>,
     /// Where the ball's centre crossed the goal line (goals and wides), m.
     pub crossing_x_m: Option<f64>,
@@ -105,6 +111,26 @@ pub struct ShotRun {
     step: usize,
     steps: usize,
     placed_ball: bool,
+    /// The first keeper touch.
+    touched: Option<Point2<Goal>>,
+    /// The keeper or a post has changed the ball's course.
+    deflected: bool,
+    /// Where the body touched the ball, a post or the boundary in the last step.
+    bump: Option<Point2<Goal>>,
+}
+
+/// Contacts resolved within one physics step at most (more: the rest of the step
+/// runs without contact; only a ball wedged against a moving body gets there).
+const MAX_CONTACTS_PER_STEP: usize = 8;
+/// A bounced ball is set this far off the surface so the next cast starts apart, m.
+const SEPARATION_M: f64 = 1e-6;
+
+/// What ends a step's ball flight.
+enum BallEnd {
+    Crossed(f64),
+    Stopped,
+    LeftField,
+    Cleared,
 }
 
 impl ShotRun {
@@ -122,6 +148,9 @@ impl ShotRun {
             step: 0,
             steps: (setup.max_time_s / setup.dt_s).ceil() as usize,
             placed_ball: false,
+            touched: None,
+            deflected: false,
+            bump: None,
         }
     }
 
@@ -144,6 +173,9 @@ impl ShotRun {
             step: 0,
             steps: usize::MAX,
             placed_ball: true,
+            touched: None,
+            deflected: false,
+            bump: None,
         }
     }
 
@@ -199,68 +231,219 @@ impl ShotRun {
         }
     }
 
-    /// One physics step with `command` held: the keeper moves, contact is checked
-    /// over the step, the ball rolls. Returns the result when the shot ends.
+    /// Where the keeper's body touched the ball, a post or the field boundary in
+    /// the last step (goal frame): what its bumpers feel.
+    #[must_use]
+    pub const fn bump(&self) -> Option<Point2<Goal>> {
+        self.bump
+    }
+
+    /// One physics step with `command` held: the keeper moves (stopped by posts
+    /// and the boundary), the ball rolls and bounces off the body and the posts.
+    /// Returns the result when the shot ends.
     pub fn step(&mut self, setup: &SimSetup, command: Twist) -> Option<ShotResult> {
         let t = self.time_s(setup);
         self.step = self.step.saturating_add(1);
         let pose_before = self.plant.pose;
         let moved = self.plant.step(command, setup.dt_s);
+        self.bump = self.stop_at_obstacles(setup);
         if self.placed_ball {
             return None;
         }
-        let keeper_velocity = Vector2::from_angle(pose_before.heading()) * moved.linear_mps;
-        let contact = setup.contact.first_contact(
-            self.ball.position,
-            self.ball.velocity,
-            pose_before,
-            keeper_velocity,
-            moved.angular_radps,
-            setup.dt_s,
-        );
-        let event = setup.ball.advance(&mut self.ball, setup.dt_s);
-        let crossing_after = match event {
-            Some(BallEvent::CrossedGoalLine { after_s, .. }) => after_s,
-            _ => f64::INFINITY,
-        };
-        if let Some(c) = contact.filter(|c| c.after_s <= crossing_after) {
-            return Some(ShotResult {
-                outcome: Outcome::Save,
-                time_s: t + c.after_s,
-                contact: Some(c.point),
-                crossing_x_m: None,
-            });
-        }
-        match event {
-            Some(BallEvent::CrossedGoalLine { x_m, after_s }) => {
-                let outcome = if x_m.abs() < setup.half_mouth_m - setup.ball.radius_m {
-                    Outcome::Goal
-                } else {
-                    Outcome::Wide
+        let mut elapsed = 0.0;
+        let mut contacts = 0;
+        let end = loop {
+            let left = setup.dt_s - elapsed;
+            let mut rolled = self.ball;
+            let event = if self.deflected {
+                setup.ball.advance_open(&mut rolled, left)
+            } else {
+                setup.ball.advance(&mut rolled, left)
+            };
+            let event_s = match event {
+                Some(
+                    BallEvent::CrossedGoalLine { after_s, .. } | BallEvent::LeftField { after_s },
+                ) => after_s,
+                Some(BallEvent::Stopped) | None => left,
+            };
+            let hit = if contacts < MAX_CONTACTS_PER_STEP {
+                self.first_hit(setup, pose_before, moved, elapsed, left)
+                    .filter(|h| h.after_s() <= event_s)
+            } else {
+                None
+            };
+            let Some(hit) = hit else {
+                self.ball = rolled;
+                break match event {
+                    Some(BallEvent::CrossedGoalLine { x_m, after_s }) => {
+                        Some((BallEnd::Crossed(x_m), elapsed + after_s))
+                    }
+                    Some(BallEvent::LeftField { after_s }) => {
+                        Some((BallEnd::LeftField, elapsed + after_s))
+                    }
+                    Some(BallEvent::Stopped) => Some((BallEnd::Stopped, setup.dt_s)),
+                    None => None,
                 };
-                return Some(ShotResult {
-                    outcome,
-                    time_s: t + after_s,
-                    contact: None,
-                    crossing_x_m: Some(x_m),
-                });
-            }
-            Some(BallEvent::Stopped) => {
-                return Some(ShotResult {
-                    outcome: Outcome::Stopped,
-                    time_s: t,
-                    contact: None,
-                    crossing_x_m: None,
-                });
-            }
-            None => {}
+            };
+            contacts += 1;
+            let dt = hit.after_s();
+            // No event can come before the hit (it was filtered on the event time).
+            let _ = setup.ball.advance(&mut self.ball, dt);
+            elapsed += dt;
+            self.deflected = true;
+            let (normal, surface, restitution) = match hit {
+                Hit::Keeper(c) => {
+                    let keeper = integrate_exact(pose_before, moved, elapsed);
+                    let r = c.point - keeper.position;
+                    let w = moved.angular_radps;
+                    let surface = Vector2::from_angle(keeper.heading()) * moved.linear_mps
+                        + Vector2::new(-w * r.y, w * r.x);
+                    self.touched.get_or_insert(c.point);
+                    self.bump = Some(c.point);
+                    (c.normal, surface, setup.response.keeper_restitution)
+                }
+                Hit::Post(_, centre) => {
+                    let d = self.ball.position - centre;
+                    let n = d * (1.0 / d.norm().max(1e-12));
+                    (n, Vector2::zeros(), setup.response.post_restitution)
+                }
+            };
+            self.ball.velocity = reflect(self.ball.velocity, surface, normal, restitution);
+            self.ball.position = self.ball.position + normal * SEPARATION_M;
+        };
+        let end = end.or_else(|| {
+            (self.deflected
+                && self.ball.velocity.y > 0.0
+                && self.ball.position.coords().norm() > setup.response.clear_distance_m)
+                .then_some((BallEnd::Cleared, setup.dt_s))
+        });
+        if let Some((end, after_s)) = end {
+            return Some(self.result(setup, end, t + after_s));
         }
-        (self.step >= self.steps).then_some(ShotResult {
-            outcome: Outcome::Timeout,
+        (self.step >= self.steps).then(|| ShotResult {
+            outcome: if self.touched.is_some() {
+                Outcome::Save
+            } else {
+                Outcome::Timeout
+            },
             time_s: setup.max_time_s,
-            contact: None,
+            contact: self.touched,
             crossing_x_m: None,
         })
+    }
+
+    /// The first ball contact with the body or a post within `left_s` from
+    /// `elapsed_s` into the step.
+    fn first_hit(
+        &self,
+        setup: &SimSetup,
+        pose_before: Pose2<Goal>,
+        moved: Twist,
+        elapsed_s: f64,
+        left_s: f64,
+    ) -> Option<Hit> {
+        let keeper = integrate_exact(pose_before, moved, elapsed_s);
+        let body = setup
+            .contact
+            .first_contact(
+                self.ball.position,
+                self.ball.velocity,
+                keeper,
+                Vector2::from_angle(keeper.heading()) * moved.linear_mps,
+                moved.angular_radps,
+                left_s,
+            )
+            .map(Hit::Keeper);
+        let r = setup.response;
+        let post = r
+            .posts(setup.half_mouth_m)
+            .into_iter()
+            .filter_map(|c| {
+                post_hit(&self.ball, setup.ball.radius_m, c, r.post_radius_m, left_s)
+                    .map(|t| Hit::Post(t, c))
+            })
+            .min_by(|a, b| a.after_s().total_cmp(&b.after_s()));
+        match (body, post) {
+            (Some(b), Some(p)) => Some(if p.after_s() < b.after_s() { p } else { b }),
+            (b, p) => b.or(p),
+        }
+    }
+
+    /// A body overlapping a post or the field boundary is pushed back out and
+    /// stopped (a bump); returns where it touched.
+    fn stop_at_obstacles(&mut self, setup: &SimSetup) -> Option<Point2<Goal>> {
+        let pose = self.plant.pose;
+        let mut push = Vector2::<Goal>::zeros();
+        let mut at = None;
+        let r = setup.response;
+        for c in r.posts(setup.half_mouth_m) {
+            if let Some((p, n, depth)) = setup.contact.overlap_disc(pose, c, r.post_radius_m) {
+                push = push + n * depth;
+                at = Some(p);
+            }
+        }
+        let (hw, len) = (setup.ball.half_width_m, setup.ball.length_m);
+        let reach = setup.contact.body_radius_m();
+        let p = pose.position;
+        if p.y < reach || p.y > len - reach || p.x.abs() > hw - reach {
+            let mut out = [0.0f64; 4];
+            let mut touch: [Option<Point2<Goal>>; 4] = [None; 4];
+            setup.contact.for_each_vertex(pose, |v| {
+                for (k, depth) in [-v.y, v.y - len, v.x - hw, -hw - v.x].into_iter().enumerate() {
+                    if depth > out[k] {
+                        out[k] = depth;
+                        touch[k] = Some(v);
+                    }
+                }
+            });
+            push = push + Vector2::new(out[3] - out[2], out[0] - out[1]);
+            at = touch.into_iter().flatten().last().or(at);
+        }
+        if at.is_some() {
+            self.plant.pose = Pose2::new(pose.position + push, pose.heading());
+            self.plant.twist = Twist::ZERO;
+        }
+        at
+    }
+
+    fn result(&self, setup: &SimSetup, end: BallEnd, time_s: f64) -> ShotResult {
+        let touched = self.touched.is_some();
+        let (outcome, crossing_x_m) = match end {
+            BallEnd::Crossed(x) if x.abs() < setup.half_mouth_m => (Outcome::Goal, Some(x)),
+            BallEnd::Crossed(x) => (
+                if touched {
+                    Outcome::Save
+                } else {
+                    Outcome::Wide
+                },
+                Some(x),
+            ),
+            _ if touched => (Outcome::Save, None),
+            BallEnd::Stopped => (Outcome::Stopped, None),
+            BallEnd::LeftField | BallEnd::Cleared => (Outcome::Wide, None),
+        };
+        ShotResult {
+            outcome,
+            time_s,
+            contact: self.touched,
+            crossing_x_m,
+        }
+    }
+}
+
+/// A ball contact inside a step.
+#[derive(Clone, Copy)]
+enum Hit {
+    Keeper(crate::Contact),
+    Post(f64, Point2<Goal>),
+}
+
+impl Hit {
+    fn after_s(&self) -> f64 {
+        match self {
+            Self::Keeper(c) => c.after_s,
+            Self::Post(t, _) => *t,
+        }
     }
 }
 

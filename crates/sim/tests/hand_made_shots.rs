@@ -5,8 +5,8 @@ use field::{Goal, Point2, Pose2};
 use kinematics::Twist;
 use proptest::prelude::*;
 use sim::{
-    BallModel, BodyShape, Brain, ContactModel, Observation, OracleKeeper, Outcome, PlantModel,
-    ScoutDynamics, Sensing, Shot, SimSetup, simulate_shot,
+    BallModel, BodyShape, Brain, ContactConfig, ContactModel, Observation, OracleKeeper, Outcome, PlantModel,
+    ScoutDynamics, Sensing, Shot, ShotRun, SimSetup, simulate_shot,
 };
 
 /// A keeper that never moves.
@@ -41,6 +41,7 @@ fn setup(dt_s: f64, plant: PlantModel) -> SimSetup {
         },
         plant,
         contact: ContactModel::new(&BodyShape::scout(), 0.11).unwrap(),
+        response: ContactConfig::default(),
         sensing: Sensing::Perfect {
             control_rate_hz: 100.0,
         },
@@ -67,14 +68,73 @@ fn ball_at_a_standing_keeper_is_saved() {
     );
     assert_eq!(r.outcome, Outcome::Save);
     // The body's edge is 0.205 m in front of its centre: the ball's centre stops at
-    // y = 1.315 and touches at y = 1.205.
+    // y = 1.315 and touches at y = 1.205, after 0.671 s. It bounces back at half
+    // its speed (restitution 0.5) and is cleared 3 m from the goal centre, after
+    // (3 − 1.315) / 2 s more.
     let c = r.contact.unwrap();
     assert!((c.y - 1.205).abs() < 0.01, "{c:?}");
-    assert!(
-        (r.time_s - (4.0 - 1.315) / 4.0).abs() < 0.01,
-        "{}",
-        r.time_s
-    );
+    let cleared = (4.0 - 1.315) / 4.0 + (3.0 - 1.315) / 2.0;
+    assert!((r.time_s - cleared).abs() < 0.02, "{}", r.time_s);
+}
+
+#[test]
+fn a_graze_that_still_rolls_in_is_a_goal() {
+    let s = setup(0.01, PlantModel::Kinematic);
+    // The ball's edge catches the end of the stadium (cap centre at x = 0.09, radius
+    // 0.21): deflected to about (1.4, −3.6) m/s it still crosses at x ≈ 0.8.
+    let shot = Shot {
+        start: Point2::new(0.40, 4.0),
+        aim_x_m: 0.40,
+        speed_mps: 4.0,
+    };
+    let keeper = Pose2::from_xy_heading(0.0, 1.0, 0.0);
+    let r = simulate_shot(&s, &mut Statue, &shot, keeper, 1);
+    assert_eq!(r.outcome, Outcome::Goal, "{r:?}");
+    assert!(r.contact.is_some(), "the keeper touched it");
+    let x = r.crossing_x_m.unwrap();
+    assert!((0.6..0.95).contains(&x), "crossed at {x}");
+    // With a perfectly dead bumper (restitution 0) the ball keeps more of its
+    // course: it still goes in.
+    let dead = SimSetup {
+        response: ContactConfig {
+            keeper_restitution: 0.0,
+            ..ContactConfig::default()
+        },
+        ..setup(0.01, PlantModel::Kinematic)
+    };
+    assert_eq!(simulate_shot(&dead, &mut Statue, &shot, keeper, 1).outcome, Outcome::Goal);
+}
+
+#[test]
+fn a_ball_on_the_post_bounces_out_and_is_not_a_goal() {
+    let s = setup(0.01, PlantModel::Kinematic);
+    // Straight at the post's centre (x = 1.05).
+    let shot = Shot {
+        start: Point2::new(1.05, 2.0),
+        aim_x_m: 1.05,
+        speed_mps: 4.0,
+    };
+    let r = simulate_shot(&s, &mut Statue, &shot, Pose2::from_xy_heading(-0.8, 0.3, 0.0), 1);
+    assert_eq!(r.outcome, Outcome::Wide, "{r:?}");
+    assert_eq!(r.crossing_x_m, None, "it never crossed the line");
+}
+
+#[test]
+fn the_body_is_stopped_by_the_goal_line_and_its_bumpers_feel_it() {
+    let s = setup(0.01, PlantModel::Kinematic);
+    let setup_keeper = Pose2::from_xy_heading(0.0, 0.5, -std::f64::consts::FRAC_PI_2);
+    let mut run = ShotRun::placed_ball(&s, Point2::new(0.0, 5.0), setup_keeper, 1);
+    let mut bumped = 0;
+    for _ in 0..100 {
+        run.step(&s, Twist::new(1.0, 0.0));
+        if let Some(p) = run.bump() {
+            bumped += 1;
+            assert!(p.y.abs() < 1e-9, "{p:?}");
+        }
+    }
+    // Front 0.30 m ahead of the centre: it stops with the centre at y = 0.30.
+    assert!((run.plant().pose.position.y - 0.30).abs() < 1e-6, "{:?}", run.plant().pose);
+    assert!(bumped > 50, "{bumped}");
 }
 
 #[test]

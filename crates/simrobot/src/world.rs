@@ -511,6 +511,10 @@ impl State {
         let command = if self.limp { Twist::ZERO } else { self.command };
         let before = run.plant().pose;
         let result = run.step(setup, command);
+        if let Some(p) = run.bump() {
+            // Latched until the next read: a 10 ms touch between two frames is felt.
+            self.bumpers.pressed |= bumper_for(before, p).pressed;
+        }
         let moved = run.plant().twist;
         let slip = self.config.odometry_slip_sd;
         let measured = if slip > 0.0 {
@@ -535,9 +539,6 @@ impl State {
         self.clock.advance();
         self.polled = false;
         if let Some(result) = result {
-            if let Some(c) = result.contact {
-                self.bumpers = bumper_for(before, c);
-            }
             let index = *index;
             if let Some(shot) = self.shots.get(index).copied() {
                 self.results.push(ShotOutcome {
@@ -558,8 +559,9 @@ impl State {
         self.odom = self.to_goal.pose(pose);
     }
 
-    /// Sonars: range from each sonar face along its axis to the field boundary.
-    pub(crate) fn ranges(&self) -> RangeSample {
+    /// Sonars: range from each sonar face along its axis to the field boundary;
+    /// bumpers: every switch pressed since the last read (then released).
+    pub(crate) fn ranges(&mut self) -> RangeSample {
         let mut sonars = [SonarRange::NoEcho; SONAR_COUNT];
         if let Some((_, run)) = &self.run {
             let pose = self.to_world.pose(run.plant().pose);
@@ -591,7 +593,7 @@ impl State {
         }
         RangeSample {
             sonars,
-            bumpers: self.bumpers,
+            bumpers: std::mem::take(&mut self.bumpers),
             measured_at: self.now(),
         }
     }

@@ -40,7 +40,9 @@ pub struct KalmanConfig {
     /// Hard cap on the innovation, m: a coasting track's growing covariance never
     /// opens the gate wider than this.
     pub max_innovation_m: f64,
-    /// Fastest ball believed when pairing two detections, m/s.
+    /// Fastest ball believed, m/s: two detections Δt apart pair into a track when
+    /// at most `max_ball_speed_mps`·Δt + 3σ apart (12 m/s: a hard MSL kick; at
+    /// 5 Hz the gate is 2.55 m, so shots up to ~12.7 m/s can start a track).
     pub max_ball_speed_mps: f64,
     /// Longest gap between two detections that may start a track, s.
     pub max_pair_gap_s: f64,
@@ -58,7 +60,7 @@ impl Default for KalmanConfig {
             gate_chi2: 11.8,
             confirm_gate_chi2: 9.21,
             max_innovation_m: 0.5,
-            max_ball_speed_mps: 8.0,
+            max_ball_speed_mps: 12.0,
             max_pair_gap_s: 0.25,
             lost_after_s: 1.0,
             rolling_friction_mps2: 0.0,
