@@ -105,11 +105,11 @@ fn sweep_writes_eighteen_rows_with_oracle_bounds() {
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = rows.as_array().unwrap();
     // The same sweep computed here through the library: every count must agree.
-    let base = sim::ExperimentConfig::scout_model(behaviour::GoalkeeperConfig::preset(
+    let base = experiment::ExperimentConfig::scout_model(behaviour::GoalkeeperConfig::preset(
         behaviour::Preset::Report,
     ));
     let shots = sim::GridConfig::default().shots().unwrap();
-    let expected = sim::run_sweep(&base, &sim::report_sweep(), &shots, &|| {}).unwrap();
+    let expected = experiment::run_sweep(&base, &experiment::report_sweep(), &shots, &|| {}).unwrap();
     assert_eq!(rows.len(), expected.len());
     for (r, e) in rows.iter().zip(&expected) {
         let s = &r["summary"];

@@ -1,8 +1,9 @@
 //! Fast shots start a track: the Kalman tracker's pairing gate follows its
 //! maximum ball speed, so 10 and 12 m/s shots lock at 5 Hz and at 30 Hz.
 
-use behaviour::tracker::{BallTracker, KalmanConfig, TrackStatus, TrackerConfig, TrackerKind};
-use behaviour::BallDetection;
+use behaviour::tracker::{BallTracker, KalmanConfig, TrackerConfig};
+use behaviour::TrackerKind;
+use messages::{BallDetection, TrackStatus};
 use field::{Point2, Vector2};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -26,7 +27,7 @@ fn lock(speed_mps: f64, rate_hz: f64, kalman: KalmanConfig) -> Option<(usize, f6
         let t = k as f64 / rate_hz;
         let p = Point2::new(4.0, 1.0) + v * t;
         let seen = Point2::new(p.x + noise.sample(&mut rng), p.y + noise.sample(&mut rng));
-        let e = tracker.update(t, Some(BallDetection::at(seen)));
+        let e = tracker.update(t, Some(BallDetection::at(seen, t)));
         if e.status == TrackStatus::Tracking {
             return Some((k, (e.velocity_or_zero() - v).norm()));
         }

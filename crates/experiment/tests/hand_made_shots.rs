@@ -1,11 +1,12 @@
 //! Shots with known answers, run through the whole simulator.
 
 use control::{PostureLaw, PostureLawConfig};
+use experiment::OracleKeeper;
 use field::{Goal, Point2, Pose2};
 use kinematics::Twist;
 use proptest::prelude::*;
 use sim::{
-    BallModel, BodyShape, Brain, ContactConfig, ContactModel, Observation, OracleKeeper, Outcome, PlantModel,
+    BallModel, BodyShape, Brain, ContactConfig, ContactModel, Observation, Outcome, PlantModel,
     ScoutDynamics, Sensing, Shot, ShotRun, SimSetup, simulate_shot,
 };
 
