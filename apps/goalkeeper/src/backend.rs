@@ -41,6 +41,7 @@ pub fn core(c: &Config, track_width_m: f64) -> Result<CycleCore> {
         c.keeper,
         CoreConfig {
             pose_source: c.robot.pose_source,
+            pose_history: c.robot.pose_history,
             track_width_m,
         },
     )

@@ -106,6 +106,9 @@ pub struct RobotConfig {
     pub frame_timeout_ms: u64,
     /// Pose source.
     pub pose_source: PoseSourceKind,
+    /// Convert each frame with the pose at its capture time from the odometry
+    /// history (false: with the pose at delivery, the old shortcut; for measuring).
+    pub pose_history: bool,
     /// Kicker valve opening per kick, ms.
     pub kick_ms: u64,
     /// This robot on the team blackboard.
@@ -136,6 +139,7 @@ impl Default for RobotConfig {
             watchdog_ms: 200,
             frame_timeout_ms: 100,
             pose_source: PoseSourceKind::Odometry,
+            pose_history: true,
             kick_ms: 100,
             robot_id: 1,
             max_cycles: None,

@@ -14,6 +14,7 @@ use messages::{
 use serde::{Deserialize, Serialize};
 
 use crate::config::PoseSourceKind;
+use crate::pose_history::PoseHistory;
 
 /// Everything one cycle reads.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -37,9 +38,14 @@ pub struct Sensed {
 pub struct CoreConfig {
     /// Where the pose estimate comes from.
     pub pose_source: PoseSourceKind,
+    /// Convert each frame with the pose at its capture time ([`PoseHistory`]).
+    pub pose_history: bool,
     /// Distance between the wheels, m: turns measured wheel speeds into (u, ω).
     pub track_width_m: f64,
 }
+
+/// How long odometry readings are kept for capture-time poses.
+const POSE_HISTORY: std::time::Duration = std::time::Duration::from_millis(1500);
 
 /// The cycle core: the goalkeeper plus the pose bookkeeping around it.
 #[derive(Debug, Clone)]
@@ -56,6 +62,10 @@ pub struct CycleCore {
     last_fix: Option<Timestamp>,
     /// The pose estimate handed to the keeper in the last cycle.
     estimate: Option<PoseEstimate>,
+    /// Odometry readings of the last 1.5 s.
+    history: PoseHistory,
+    /// The last ball detection in the world frame, as converted.
+    last_ball: Option<Point2<World>>,
 }
 
 impl CycleCore {
@@ -75,6 +85,8 @@ impl CycleCore {
             last_pose: None,
             last_fix: None,
             estimate: None,
+            history: PoseHistory::new(POSE_HISTORY),
+            last_ball: None,
         })
     }
 
@@ -96,6 +108,12 @@ impl CycleCore {
         self.estimate
     }
 
+    /// The last ball detection as the cycle converted it to the world frame.
+    #[must_use]
+    pub const fn last_ball(&self) -> Option<Point2<World>> {
+        self.last_ball
+    }
+
     /// Starts the keeper afresh (a restart, or after a caught panic).
     pub fn reset(&mut self, now: Timestamp) {
         // The configuration was validated by `new`, so this cannot fail; keep the
@@ -105,6 +123,8 @@ impl CycleCore {
         }
         self.epoch = now;
         self.last_fix = None;
+        // The odometry is redefined at a placement.
+        self.history.clear();
     }
 
     /// One control cycle.
@@ -116,6 +136,7 @@ impl CycleCore {
         let (pose, wheels, fresh) = match s.odometry {
             Some(o) => {
                 self.last_pose = Some(o.pose);
+                self.history.push(o.measured_at, o.pose);
                 (o.pose, Some(o.wheels), true)
             }
             None => (self.last_pose.unwrap_or_default(), None, false),
@@ -132,7 +153,14 @@ impl CycleCore {
             suspect: !fresh || bumped,
         };
         self.estimate = Some(keeper);
-        let to_world = pose.robot_to_frame();
+        // What the frame saw is relative to the pose at its capture.
+        let captured_at = s.frame.captured_at;
+        let seen_from = if self.config.pose_history {
+            self.history.at(captured_at).unwrap_or(pose)
+        } else {
+            pose
+        };
+        let to_world = seen_from.robot_to_frame();
         let captured_s = s
             .frame
             .captured_at
@@ -155,9 +183,19 @@ impl CycleCore {
             teammates: &s.teammates,
             opponents: &[],
         };
-        let out = self.keeper.step(&input);
-        if out.pose_correction.is_some() {
+        self.last_ball = ball.map(|b| b.position);
+        let mut out = self.keeper.step(&input);
+        if let Some(fix) = out.pose_correction {
             self.last_fix = Some(s.now);
+            // The fix is the pose at capture: correct the history there and carry
+            // the correction to the present pose the odometry is reset to.
+            if self.config.pose_history
+                && let Some(delta) = self.history.correct(captured_at, fix)
+            {
+                let present = delta.pose(pose);
+                self.last_pose = Some(present);
+                out.pose_correction = Some(present);
+            }
         }
         out
     }

@@ -15,6 +15,7 @@ pub mod backend;
 pub mod blind;
 pub mod config;
 pub mod cycle;
+pub mod pose_history;
 pub mod record;
 pub mod run;
 pub mod scout_base;

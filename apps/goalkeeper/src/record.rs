@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cycle::{CoreConfig, CoreError, CycleCore, Sensed};
 
-const MAGIC: [u8; 8] = *b"GKREC\0\0\x01";
+const MAGIC: [u8; 8] = *b"GKREC\0\0\x02";
 
 /// What replay needs to rebuild the core.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

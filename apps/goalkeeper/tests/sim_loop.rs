@@ -417,7 +417,7 @@ fn a_ball_hitting_the_keeper_presses_a_bumper_and_the_keeper_doubts_its_pose() {
             k.output
                 .trace
                 .predicates
-                .has(behaviour::Predicate::PoseDoubtful),
+                .has(messages::Predicate::PoseDoubtful),
             "a bump must make the pose doubtful"
         );
     }

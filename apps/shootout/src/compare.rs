@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use experiment::{comparison_variants, run_comparison};
+use experiment::{ModelKind, Row, comparison_variants, run_comparison};
+use serde::Serialize;
 
 use crate::setup::{ShotSetChoice, progress, shot_set};
 use crate::{args, table};
@@ -24,15 +25,32 @@ pub struct CompareArgs {
     /// Seed of every random draw.
     #[arg(long, default_value_t = 2003)]
     pub seed: u64,
+    /// Camera frame rate of the scout-model designs, Hz (default: the report's 5).
+    #[arg(long, value_parser = args::positive)]
+    pub rate_hz: Option<f64>,
     /// Write the table as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
 }
 
+/// One JSON entry: the row, with the design's stable key where it has one.
+#[derive(Serialize)]
+struct Entry<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    key: Option<&'static str>,
+    #[serde(flatten)]
+    row: &'a Row<String>,
+}
+
 /// Runs the command.
 pub fn run(a: &CompareArgs) -> Result<()> {
     let shots = shot_set(a.set, a.count, a.seed, a.speed_range)?;
-    let variants = comparison_variants(a.seed);
+    let mut variants = comparison_variants(a.seed);
+    if let Some(rate) = a.rate_hz {
+        for v in variants.iter_mut().filter(|v| v.config.model == ModelKind::Scout) {
+            v.config.camera.rate_hz = rate;
+        }
+    }
     let bar = progress(shots.len() * variants.len(), "compare");
     let rows = run_comparison(&variants, &shots, &|| bar.inc(1))?;
     bar.finish_and_clear();
@@ -43,7 +61,12 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         println!("{}", table::line(&format!("{:width$}", r.label), r, None));
     }
     if let Some(path) = &a.json {
-        std::fs::write(path, serde_json::to_string_pretty(&rows)?)
+        let entries: Vec<Entry<'_>> = variants
+            .iter()
+            .zip(&rows)
+            .map(|(v, row)| Entry { key: v.key, row })
+            .collect();
+        std::fs::write(path, serde_json::to_string_pretty(&entries)?)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())

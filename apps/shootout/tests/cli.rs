@@ -172,7 +172,34 @@ fn shots_and_compare_on_random_sets() {
             .iter()
             .any(|o| l.contains(o))
     }));
-    let out = shootout(&["compare", "--set", "random", "--count", "20"]);
+    let json = dir.path().join("compare.json");
+    let out = shootout(&[
+        "compare",
+        "--set",
+        "random",
+        "--count",
+        "20",
+        "--rate-hz",
+        "30",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let keyed = |k: &str| {
+        let found: Vec<_> = rows
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|r| r["key"] == k)
+            .collect();
+        assert_eq!(found.len(), 1, "one entry keyed {k}");
+        found[0].clone()
+    };
+    assert_eq!(keyed("report")["summary"]["shots"], 20);
+    // At 30 Hz our tracker knows a shot after one frame period plus the latency.
+    let knowledge = keyed("ours")["knowledge_s"].as_f64().unwrap();
+    assert!((knowledge - (1.0 / 30.0 + 0.1)).abs() < 1e-9, "{knowledge}");
     assert!(
         out.status.success(),
         "{}",

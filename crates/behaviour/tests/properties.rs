@@ -85,16 +85,18 @@ proptest! {
     /// towards the own goal (more than `kick_max_angle_rad` from world +x).
     #[test]
     fn kicks_never_go_towards_the_own_goal(
-        h in -3.1f64..3.1, ox in -4.0f64..0.0, oy in -2.0f64..2.0, kx in -4.6f64..-3.0, ky in -1.5f64..1.5,
+        h in -3.1f64..3.1, ox in -4.0f64..0.0, oy in -2.0f64..2.0, kx in 0.6f64..1.4, ky in -1.0f64..1.0,
     ) {
         let field = field::Field::default();
-        let keeper = Pose2::from_xy_heading(kx, ky, h);
+        // In front of its goal, where the keeper plays the ball (kx m out).
+        let keeper = Pose2::from_xy_heading(-field.half_length_m() + kx, ky, h);
         let mount = GoalkeeperConfig::ours().predicates.kicker_mount_rad;
         let ball = keeper.position + Vector2::from_angle(h + mount) * 0.33;
         let s = behaviour::scenarios::Scenario {
             keeper_start: keeper,
             ball: behaviour::scenarios::BallPath::still(ball),
             opponents: vec![Point2::new(ox, oy)],
+            duration_s: 6.0,
             ..behaviour::scenarios::ball_at_kicker(&field)
         };
         let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();

@@ -122,6 +122,9 @@ pub fn run_sweep(
 pub struct Variant {
     /// Human-readable name.
     pub label: String,
+    /// A stable name for tools (`report`: the report's keeper on the Scout model;
+    /// `ours`: ours with its default improvements), where there is one.
+    pub key: Option<&'static str>,
     /// The experiment.
     pub config: ExperimentConfig,
 }
@@ -138,6 +141,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
     let mut v = vec![
         Variant {
             label: "report keeper, report model".into(),
+            key: None,
             config: ExperimentConfig {
                 seed,
                 ..ExperimentConfig::seed_model()
@@ -145,10 +149,12 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         },
         Variant {
             label: "report keeper, scout model".into(),
+            key: Some("report"),
             config: scout(GoalkeeperConfig::preset(Preset::Report)),
         },
         Variant {
             label: "ours (all improvements), scout model".into(),
+            key: Some("ours"),
             config: scout(GoalkeeperConfig::preset(Preset::Ours)),
         },
     ];
@@ -156,12 +162,14 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
     report_kalman.tracker.kind = TrackerKind::Kalman;
     v.push(Variant {
         label: "report keeper with our tracker".into(),
+        key: None,
         config: scout(report_kalman),
     });
     let mut ours_report_tracker = GoalkeeperConfig::preset(Preset::Ours);
     ours_report_tracker.tracker.kind = TrackerKind::Report;
     v.push(Variant {
         label: "ours with the report's tracker".into(),
+        key: None,
         config: scout(ours_report_tracker),
     });
     type Toggle = fn(&mut Improvements, bool);
@@ -181,6 +189,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         set(&mut ours.improvements, false);
         v.push(Variant {
             label: format!("ours without {name}"),
+            key: None,
             config: scout(ours),
         });
     }
@@ -189,6 +198,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         set(&mut report.improvements, true);
         v.push(Variant {
             label: format!("report keeper with {name}"),
+            key: None,
             config: scout(report),
         });
     }

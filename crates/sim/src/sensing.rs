@@ -3,7 +3,7 @@
 
 use std::collections::VecDeque;
 
-use field::{Goal, Point2, Vector2};
+use field::{Goal, Point2, Pose2, Vector2};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -88,6 +88,11 @@ pub struct Measurement {
     pub position: Option<Point2<Goal>>,
     /// True velocity, only under perfect sensing.
     pub velocity: Option<Vector2<Goal>>,
+    /// The scene at the capture: the keeper's true pose, from which the frame
+    /// was taken (a robot-frame measurement is relative to it) …
+    pub keeper_at_capture: Pose2<Goal>,
+    /// … and the ball's true centre.
+    pub ball_at_capture: Point2<Goal>,
 }
 
 /// Produces measurements as simulated time passes.
@@ -137,7 +142,7 @@ impl Sensor {
         now_s: f64,
         ball: Point2<Goal>,
         velocity: Vector2<Goal>,
-        keeper: Point2<Goal>,
+        keeper: Pose2<Goal>,
     ) -> Option<Measurement> {
         const EPS: f64 = 1e-9;
         match self.sensing {
@@ -151,12 +156,14 @@ impl Sensor {
                     captured_s: now_s,
                     position: Some(ball),
                     velocity: Some(velocity),
+                    keeper_at_capture: keeper,
+                    ball_at_capture: ball,
                 })
             }
             Sensing::Camera(c) => {
                 if now_s + EPS >= self.next_capture_s {
                     let seen = self.rng.random_range(0.0..1.0) >= c.miss_probability;
-                    let sd = c.noise_sd_m + c.noise_sd_per_m * ball.distance(keeper);
+                    let sd = c.noise_sd_m + c.noise_sd_per_m * ball.distance(keeper.position);
                     let noise = Normal::new(0.0, sd).ok();
                     let mut draw = || noise.map_or(0.0, |n| n.sample(&mut self.rng));
                     let position = seen.then(|| Point2::new(ball.x + draw(), ball.y + draw()));
@@ -165,6 +172,8 @@ impl Sensor {
                         captured_s: now_s,
                         position,
                         velocity: None,
+                        keeper_at_capture: keeper,
+                        ball_at_capture: ball,
                     });
                     self.next_capture_s += 1.0 / c.rate_hz;
                 }

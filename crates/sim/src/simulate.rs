@@ -302,7 +302,7 @@ impl ShotRun {
             t,
             self.ball.position,
             self.ball.velocity,
-            self.plant.pose.position,
+            self.plant.pose,
         )
     }
 
@@ -482,8 +482,10 @@ impl ShotRun {
                     }
                 }
             });
-            push = push + Vector2::new(out[3] - out[2], out[0] - out[1]);
-            at = touch.into_iter().flatten().last().or(at);
+            let wall = Vector2::new(out[3] - out[2], out[0] - out[1]);
+            push = push + wall;
+            // The touching vertex, once pushed back onto the boundary.
+            at = touch.into_iter().flatten().last().map(|v| v + wall).or(at);
         }
         if at.is_some() {
             self.plant.pose = Pose2::new(pose.position + push, pose.heading());

@@ -98,6 +98,8 @@ pub(crate) struct State {
     wall_epoch: Instant,
     /// Renders omni frames for the [`SimCamera`](crate::SimCamera).
     renderer: FrameRenderer,
+    /// Keeper pose and ball centre when the last delivered frame was captured.
+    captured_scene: Option<(Pose2<Goal>, Point2<Goal>)>,
 }
 
 pub(crate) type Shared = Arc<Mutex<State>>;
@@ -186,6 +188,7 @@ impl SimRobot {
             last_kick: None,
             kicks: 0,
             wall_epoch: Instant::now(),
+            captured_scene: None,
             renderer: FrameRenderer::new(field, config.noise_seed),
             config,
         };
@@ -412,8 +415,7 @@ impl State {
 
     /// The next omni frame, rendered: the same frame times, drops and outages as
     /// [`Self::next_frame`], the picture of the true scene at the capture time
-    /// (the keeper as it is now, the ball moved back along its velocity by the
-    /// frame's age: exact while the ball rolls without friction or bounce in between).
+    /// (keeper pose and ball as they were then, delivered after the latency).
     pub(crate) fn next_camera_frame(
         &mut self,
         timeout: Duration,
@@ -423,10 +425,10 @@ impl State {
             operation: "simulated frame (play stopped)",
             after: Duration::ZERO,
         })?;
-        let age = self.now().saturating_since(frame.captured_at).as_secs_f64();
-        let ball = run.ball();
-        let ball_then = self.to_world.point(ball.position - ball.velocity * age);
-        let robot = self.to_world.pose(run.plant().pose);
+        // The scene as it was at the capture: the keeper's pose and the ball then.
+        let (keeper, ball) = self.captured_scene.unwrap_or((run.plant().pose, run.ball().position));
+        let ball_then = self.to_world.point(ball);
+        let robot = self.to_world.pose(keeper);
         let image =
             self.renderer
                 .render(robot, Some(ball_then))
@@ -454,7 +456,9 @@ impl State {
             self.drop_frames -= 1;
             return None;
         }
-        let truth = run.plant().pose;
+        // Measured relative to the pose the keeper had at the capture.
+        let truth = m.keeper_at_capture;
+        self.captured_scene = Some((truth, m.ball_at_capture));
         let to_robot: Transform<Goal, Robot> = truth.robot_to_frame().inverse();
         let ball = m.position.map(|p| BallSeen {
             position: to_robot.point(p),

@@ -45,6 +45,10 @@ pub struct KalmanConfig {
     /// at most `max_ball_speed_mps`·Δt + 3σ apart (12 m/s: a hard MSL kick; at
     /// 5 Hz the gate is 2.55 m, so shots up to ~12.7 m/s can start a track).
     pub max_ball_speed_mps: f64,
+    /// A pair farther apart than this speed allows (`…`·Δt + 3σ) needs one more
+    /// detection to confirm: the wide fast-ball gate pairs orange ghosts often
+    /// enough that a third lucky ghost would confirm some, m/s.
+    pub fast_pair_speed_mps: f64,
     /// Longest gap between two detections that may start a track, s.
     pub max_pair_gap_s: f64,
     /// A confirmed track with no update for this long is lost, s.
@@ -62,6 +66,7 @@ impl Default for KalmanConfig {
             confirm_gate_chi2: 9.21,
             max_innovation_m: 0.5,
             max_ball_speed_mps: 12.0,
+            fast_pair_speed_mps: 8.0,
             max_pair_gap_s: 0.25,
             lost_after_s: 1.0,
             rolling_friction_mps2: 0.0,
@@ -82,10 +87,12 @@ struct Track {
     last_update_s: f64,
     started_s: f64,
     hits: u32,
+    /// Detections needed to confirm it.
+    confirm_hits: u32,
 }
 
 impl Track {
-    fn start(first: Stamped, second: Stamped, sigma: f64) -> Self {
+    fn start(first: Stamped, second: Stamped, sigma: f64, confirm_hits: u32) -> Self {
         let dt = second.time_s - first.time_s;
         let v = (second.position - first.position) * (1.0 / dt);
         let s2 = sigma * sigma;
@@ -105,6 +112,7 @@ impl Track {
             last_update_s: second.time_s,
             started_s: first.time_s,
             hits: 2,
+            confirm_hits,
         }
     }
 
@@ -181,7 +189,7 @@ impl Track {
     }
 
     fn confirmed(&self) -> bool {
-        self.hits >= CONFIRM_HITS
+        self.hits >= self.confirm_hits
     }
 }
 
@@ -204,9 +212,12 @@ impl Starter {
         }
         if let Some(prev) = self.candidate.replace(det) {
             let dt = det.time_s - prev.time_s;
-            let reach = c.max_ball_speed_mps * dt + 3.0 * c.measurement_std_m;
-            if dt > 0.0 && dt <= c.max_pair_gap_s && prev.position.distance(det.position) <= reach {
-                self.track = Some(Track::start(prev, det, c.measurement_std_m));
+            let slack = 3.0 * c.measurement_std_m;
+            let gap = prev.position.distance(det.position);
+            if dt > 0.0 && dt <= c.max_pair_gap_s && gap <= c.max_ball_speed_mps * dt + slack {
+                let fast = gap > c.fast_pair_speed_mps * dt + slack;
+                let hits = CONFIRM_HITS + u32::from(fast);
+                self.track = Some(Track::start(prev, det, c.measurement_std_m, hits));
                 self.candidate = None;
             }
         }
@@ -258,6 +269,7 @@ impl KalmanTracker {
         check_positive("tracker.kalman.confirm_gate_chi2", c.confirm_gate_chi2)?;
         check_positive("tracker.kalman.max_innovation_m", c.max_innovation_m)?;
         check_positive("tracker.kalman.max_ball_speed_mps", c.max_ball_speed_mps)?;
+        check_positive("tracker.kalman.fast_pair_speed_mps", c.fast_pair_speed_mps)?;
         check_positive("tracker.kalman.max_pair_gap_s", c.max_pair_gap_s)?;
         check_positive("tracker.kalman.lost_after_s", c.lost_after_s)?;
         check_non_negative(

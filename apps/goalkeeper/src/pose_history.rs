@@ -1,0 +1,149 @@
+//! The keeper's recent odometry poses, so that what a frame saw is converted with
+//! the pose the robot had when the frame was *captured* — a frame reaches the
+//! cycle about 0.1 s late, and turning at 3 rad/s the pose at delivery is 0.3 rad
+//! off (0.9 m at 3 m range). A self-localization fix, itself valid at its frame's
+//! capture time, corrects the whole history, not just the present.
+
+use std::collections::VecDeque;
+use std::time::Duration;
+
+use field::{Pose2, Transform, World, angle_difference};
+use hardware::Timestamp;
+
+/// Readings kept at most (30 Hz for 4 s; no allocation after construction).
+const CAPACITY: usize = 128;
+
+/// Odometry poses over the last `horizon`, oldest first.
+#[derive(Clone, Debug)]
+pub struct PoseHistory {
+    samples: VecDeque<(Timestamp, Pose2<World>)>,
+    horizon: Duration,
+}
+
+impl PoseHistory {
+    /// An empty history keeping readings for `horizon` (at least 1 s is meant:
+    /// longer than any frame latency).
+    #[must_use]
+    pub fn new(horizon: Duration) -> Self {
+        Self {
+            samples: VecDeque::with_capacity(CAPACITY),
+            horizon,
+        }
+    }
+
+    /// Forgets everything (the odometry was redefined).
+    pub fn clear(&mut self) {
+        self.samples.clear();
+    }
+
+    /// Adds a reading; one older than the newest (a clock step back) restarts the history.
+    pub fn push(&mut self, at: Timestamp, pose: Pose2<World>) {
+        if self.samples.back().is_some_and(|(t, _)| *t > at) {
+            self.samples.clear();
+        }
+        while self.samples.len() >= CAPACITY
+            || self
+                .samples
+                .front()
+                .is_some_and(|(t, _)| at.saturating_since(*t) > self.horizon)
+        {
+            self.samples.pop_front();
+        }
+        self.samples.push_back((at, pose));
+    }
+
+    /// The pose at `at`, interpolated between the readings around it (linear in
+    /// position and heading: exact for a steady turn on the spot, within a few mm
+    /// for an arc between 30 Hz readings); clamped to the oldest or newest reading
+    /// outside the history. `None` when empty.
+    #[must_use]
+    pub fn at(&self, at: Timestamp) -> Option<Pose2<World>> {
+        let i = self.samples.partition_point(|(t, _)| *t <= at);
+        if i == 0 {
+            return self.samples.front().map(|(_, p)| *p);
+        }
+        let Some(&(t1, p1)) = self.samples.get(i) else {
+            return self.samples.back().map(|(_, p)| *p);
+        };
+        let (t0, p0) = self.samples[i - 1];
+        let span = t1.saturating_since(t0).as_secs_f64();
+        if span <= 0.0 {
+            return Some(p0);
+        }
+        let a = at.saturating_since(t0).as_secs_f64() / span;
+        Some(Pose2::from_xy_heading(
+            p0.position.x + a * (p1.position.x - p0.position.x),
+            p0.position.y + a * (p1.position.y - p0.position.y),
+            p0.heading() + a * angle_difference(p1.heading(), p0.heading()),
+        ))
+    }
+
+    /// A fix says the robot was at `fix` at `at`: every reading is moved by the
+    /// rigid correction that takes the history's pose at `at` onto the fix, and
+    /// the correction is returned (to move the present pose too). `None` when empty.
+    pub fn correct(&mut self, at: Timestamp, fix: Pose2<World>) -> Option<Transform<World, World>> {
+        let then = self.at(at)?;
+        let delta = then
+            .robot_to_frame()
+            .inverse()
+            .then(&fix.robot_to_frame());
+        for (_, p) in &mut self.samples {
+            *p = delta.pose(*p);
+        }
+        Some(delta)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    fn ms(t: u64) -> Timestamp {
+        Timestamp::from_duration(Duration::from_millis(t))
+    }
+
+    #[test]
+    fn interpolates_a_spin_and_clamps_outside() {
+        let mut h = PoseHistory::new(Duration::from_secs(1));
+        assert!(h.at(ms(0)).is_none());
+        // Spinning at 3 rad/s, read at 30 Hz (33 ms), across the ±π seam.
+        for k in 0..60u64 {
+            let t = k * 33;
+            h.push(ms(t), Pose2::from_xy_heading(1.0, 2.0, 2.5 + 3.0 * t as f64 / 1000.0));
+        }
+        let p = h.at(ms(1900)).unwrap();
+        let want = field::normalize_angle(2.5 + 3.0 * 1.9);
+        assert_abs_diff_eq!(angle_difference(p.heading(), want), 0.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(p.position.x, 1.0, epsilon = 1e-12);
+        // Older than the horizon: forgotten, the oldest kept answers.
+        let oldest = h.at(ms(0)).unwrap();
+        assert!(angle_difference(oldest.heading(), field::normalize_angle(2.5)).abs() > 1.0);
+        let newest = h.at(ms(5000)).unwrap();
+        assert_abs_diff_eq!(
+            angle_difference(newest.heading(), field::normalize_angle(2.5 + 3.0 * 1.947)),
+            0.0,
+            epsilon = 1e-9
+        );
+    }
+
+    #[test]
+    fn a_late_fix_moves_the_whole_history() {
+        let mut h = PoseHistory::new(Duration::from_secs(1));
+        // Driving +x at 1 m/s, odometry 0.5 m off in y.
+        for k in 0..=10u64 {
+            h.push(ms(k * 100), Pose2::from_xy_heading(k as f64 * 0.1, 0.5, 0.0));
+        }
+        // Truth at 0.6 s: (0.6, 0); the fix arrives after 0.4 s more.
+        let delta = h.correct(ms(600), Pose2::from_xy_heading(0.6, 0.0, 0.0)).unwrap();
+        let now = delta.pose(Pose2::from_xy_heading(1.0, 0.5, 0.0));
+        assert_abs_diff_eq!(now.position.x, 1.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(now.position.y, 0.0, epsilon = 1e-12);
+        let past = h.at(ms(300)).unwrap();
+        assert_abs_diff_eq!(past.position.y, 0.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(past.position.x, 0.3, epsilon = 1e-12);
+        // A clock step back restarts it.
+        h.push(ms(50), Pose2::default());
+        assert_abs_diff_eq!(h.at(ms(900)).unwrap().position.x, 0.0);
+    }
+}
