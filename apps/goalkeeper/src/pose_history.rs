@@ -83,10 +83,7 @@ impl PoseHistory {
     /// the correction is returned (to move the present pose too). `None` when empty.
     pub fn correct(&mut self, at: Timestamp, fix: Pose2<World>) -> Option<Transform<World, World>> {
         let then = self.at(at)?;
-        let delta = then
-            .robot_to_frame()
-            .inverse()
-            .then(&fix.robot_to_frame());
+        let delta = then.robot_to_frame().inverse().then(&fix.robot_to_frame());
         for (_, p) in &mut self.samples {
             *p = delta.pose(*p);
         }
@@ -110,7 +107,10 @@ mod tests {
         // Spinning at 3 rad/s, read at 30 Hz (33 ms), across the ±π seam.
         for k in 0..60u64 {
             let t = k * 33;
-            h.push(ms(t), Pose2::from_xy_heading(1.0, 2.0, 2.5 + 3.0 * t as f64 / 1000.0));
+            h.push(
+                ms(t),
+                Pose2::from_xy_heading(1.0, 2.0, 2.5 + 3.0 * t as f64 / 1000.0),
+            );
         }
         let p = h.at(ms(1900)).unwrap();
         let want = field::normalize_angle(2.5 + 3.0 * 1.9);
@@ -132,10 +132,15 @@ mod tests {
         let mut h = PoseHistory::new(Duration::from_secs(1));
         // Driving +x at 1 m/s, odometry 0.5 m off in y.
         for k in 0..=10u64 {
-            h.push(ms(k * 100), Pose2::from_xy_heading(k as f64 * 0.1, 0.5, 0.0));
+            h.push(
+                ms(k * 100),
+                Pose2::from_xy_heading(k as f64 * 0.1, 0.5, 0.0),
+            );
         }
         // Truth at 0.6 s: (0.6, 0); the fix arrives after 0.4 s more.
-        let delta = h.correct(ms(600), Pose2::from_xy_heading(0.6, 0.0, 0.0)).unwrap();
+        let delta = h
+            .correct(ms(600), Pose2::from_xy_heading(0.6, 0.0, 0.0))
+            .unwrap();
         let now = delta.pose(Pose2::from_xy_heading(1.0, 0.5, 0.0));
         assert_abs_diff_eq!(now.position.x, 1.0, epsilon = 1e-12);
         assert_abs_diff_eq!(now.position.y, 0.0, epsilon = 1e-12);

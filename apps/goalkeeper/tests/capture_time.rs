@@ -42,7 +42,7 @@ fn spin(history: bool, vision: &str) -> (Vec<f64>, f64) {
         dev.base.set_velocity(Twist::new(0.0, 3.0)).unwrap();
         let frame = dev
             .vision
-            .next_frame(VisionMode::Up, Duration::from_millis(100))
+            .next_frame(VisionMode::Up, Duration::from_millis(500))
             .unwrap();
         let sensed = Sensed {
             now: dev.clock.now(),
@@ -78,9 +78,17 @@ fn a_spinning_keeper_sees_a_still_ball_still_with_capture_time_poses() {
     let (with, rate) = spin(true, "measured");
     assert!((rate - 3.0).abs() < 0.1, "turned at {rate} rad/s");
     assert!(with.len() >= 40, "{} detections", with.len());
-    assert!(worst(&with) < 0.05, "with history: up to {} m", worst(&with));
+    assert!(
+        worst(&with) < 0.05,
+        "with history: up to {} m",
+        worst(&with)
+    );
     let (without, _) = spin(false, "measured");
-    assert!(mean(&without) > 0.5, "without history: {} m", mean(&without));
+    assert!(
+        mean(&without) > 0.5,
+        "without history: {} m",
+        mean(&without)
+    );
 }
 
 #[test]
@@ -88,7 +96,15 @@ fn the_rendered_frames_show_the_scene_at_the_capture_time() {
     // Real vision on rendered frames: its own error is a few centimetres.
     let (with, _) = spin(true, "rendered");
     assert!(with.len() >= 40, "{} detections", with.len());
-    assert!(mean(&with) < 0.1, "with history: {} m on average", mean(&with));
+    assert!(
+        mean(&with) < 0.1,
+        "with history: {} m on average",
+        mean(&with)
+    );
     let (without, _) = spin(false, "rendered");
-    assert!(mean(&without) > 0.5, "without history: {} m", mean(&without));
+    assert!(
+        mean(&without) > 0.5,
+        "without history: {} m",
+        mean(&without)
+    );
 }

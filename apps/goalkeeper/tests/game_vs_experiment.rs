@@ -41,7 +41,14 @@ fn a_game_through_the_loop_matches_the_experiment_shot_for_shot() {
             "shot {} differs: game {:?}, experiment {:?}",
             g.index, g.result, r.result
         );
-        max_dt = max_dt.max((g.result.time_s - r.result.time_s).abs());
+        // A touched ball bounces on until it stops or is cleared, and a second
+        // touch may come from last-bit differences in the keeper's motion: the
+        // first touch must agree, the end time only for untouched shots.
+        match (g.result.contact, r.result.contact) {
+            (Some(a), Some(b)) => assert!(a.distance(b) < 1e-6, "shot {}: {a:?} {b:?}", g.index),
+            (None, None) => max_dt = max_dt.max((g.result.time_s - r.result.time_s).abs()),
+            _ => panic!("shot {}: touched in one run only", g.index),
+        }
     }
     // Same outcome at (nearly) the same instant: any divergence is rounding.
     assert!(max_dt < 1e-6, "largest end-time difference {max_dt} s");

@@ -47,7 +47,10 @@ pub fn run(a: &CompareArgs) -> Result<()> {
     let shots = shot_set(a.set, a.count, a.seed, a.speed_range)?;
     let mut variants = comparison_variants(a.seed);
     if let Some(rate) = a.rate_hz {
-        for v in variants.iter_mut().filter(|v| v.config.model == ModelKind::Scout) {
+        for v in variants
+            .iter_mut()
+            .filter(|v| v.config.model == ModelKind::Scout)
+        {
             v.config.camera.rate_hz = rate;
         }
     }

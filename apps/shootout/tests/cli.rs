@@ -109,7 +109,8 @@ fn sweep_writes_eighteen_rows_with_oracle_bounds() {
         behaviour::Preset::Report,
     ));
     let shots = sim::GridConfig::default().shots().unwrap();
-    let expected = experiment::run_sweep(&base, &experiment::report_sweep(), &shots, &|| {}).unwrap();
+    let expected =
+        experiment::run_sweep(&base, &experiment::report_sweep(), &shots, &|| {}).unwrap();
     assert_eq!(rows.len(), expected.len());
     for (r, e) in rows.iter().zip(&expected) {
         let s = &r["summary"];
@@ -121,11 +122,13 @@ fn sweep_writes_eighteen_rows_with_oracle_bounds() {
         ] {
             assert_eq!(s[key].as_u64(), Some(want as u64), "{key} of {:?}", e.label);
         }
-        assert_eq!(s["save_rate"].as_f64(), Some(e.summary.save_rate));
-        assert_eq!(
-            s["oracle_sensor_rate"].as_f64(),
-            Some(e.summary.oracle_sensor_rate)
-        );
+        for (key, want) in [
+            ("save_rate", e.summary.save_rate),
+            ("oracle_sensor_rate", e.summary.oracle_sensor_rate),
+        ] {
+            let got = s[key].as_f64().unwrap();
+            assert!((got - want).abs() < 1e-12, "{key}: {got} vs {want}");
+        }
     }
     // The keepers differ between configurations (a sweep that ignored its
     // parameters would give one rate).

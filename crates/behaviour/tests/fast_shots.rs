@@ -1,10 +1,10 @@
 //! Fast shots start a track: the Kalman tracker's pairing gate follows its
 //! maximum ball speed, so 10 and 12 m/s shots lock at 5 Hz and at 30 Hz.
 
-use behaviour::tracker::{BallTracker, KalmanConfig, TrackerConfig};
 use behaviour::TrackerKind;
-use messages::{BallDetection, TrackStatus};
+use behaviour::tracker::{BallTracker, KalmanConfig, TrackerConfig};
 use field::{Point2, Vector2};
+use messages::{BallDetection, TrackStatus};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
@@ -39,14 +39,22 @@ fn lock(speed_mps: f64, rate_hz: f64, kalman: KalmanConfig) -> Option<(usize, f6
 fn ten_and_twelve_metre_per_second_shots_lock_at_5_and_30_hz() {
     // At 5 Hz the frames are farther apart than `fast_pair_speed_mps` (8 m/s)·Δt
     // + 3σ allows: one more frame to confirm; at 30 Hz they are not.
-    for (speed, rate, confirm_frame) in [(10.0, 5.0, 3), (12.0, 5.0, 3), (10.0, 30.0, 2), (12.0, 30.0, 2)] {
+    for (speed, rate, confirm_frame) in [
+        (10.0, 5.0, 3),
+        (12.0, 5.0, 3),
+        (10.0, 30.0, 2),
+        (12.0, 30.0, 2),
+    ] {
         {
             let (frame, dv) = lock(speed, rate, KalmanConfig::default())
                 .unwrap_or_else(|| panic!("{speed} m/s at {rate} Hz never tracked"));
             // Velocity within 20 % (frames 33 ms apart with 3 cm noise give
             // about ±1 m/s at 30 Hz).
             assert_eq!(frame, confirm_frame, "{speed} m/s at {rate} Hz");
-            assert!(dv < 0.2 * speed, "{speed} m/s at {rate} Hz: velocity off by {dv} m/s");
+            assert!(
+                dv < 0.2 * speed,
+                "{speed} m/s at {rate} Hz: velocity off by {dv} m/s"
+            );
         }
     }
 }
@@ -62,5 +70,8 @@ fn the_gate_follows_the_configured_maximum_speed() {
     assert_eq!(lock(10.0, 5.0, old), None);
     assert!(lock(10.0, 30.0, old).is_some());
     // A 6 m/s shot needs no extra frame.
-    assert_eq!(lock(6.0, 5.0, KalmanConfig::default()).map(|(k, _)| k), Some(2));
+    assert_eq!(
+        lock(6.0, 5.0, KalmanConfig::default()).map(|(k, _)| k),
+        Some(2)
+    );
 }

@@ -41,7 +41,8 @@ impl Brain for BehaviourBrain {
                 pose: t.pose(o.keeper_pose),
                 source: PoseSource::Truth,
                 age_s: 0.0,
-                suspect: false,
+                // A bump makes the pose doubtful, as the robot's cycle does.
+                suspect: o.bumped,
             },
             keeper_twist: Some(o.keeper_twist),
             localization: None,

@@ -5,8 +5,8 @@ use behaviour::{GoalkeeperConfig, Preset};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{
-    ArcStart, BodyShape, CameraConfig, ContactConfig, Outcome, PlantModel, ScoutDynamics, Sensing, Sensor, Shot,
-    ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
+    ArcStart, BodyShape, CameraConfig, ContactConfig, Outcome, PlantModel, ScoutDynamics, Sensing,
+    Sensor, Shot, ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
 };
 
 use crate::{BehaviourBrain, ExperimentError, OracleKeeper};

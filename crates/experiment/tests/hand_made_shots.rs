@@ -103,7 +103,10 @@ fn a_graze_that_still_rolls_in_is_a_goal() {
         },
         ..setup(0.01, PlantModel::Kinematic)
     };
-    assert_eq!(simulate_shot(&dead, &mut Statue, &shot, keeper, 1).outcome, Outcome::Goal);
+    assert_eq!(
+        simulate_shot(&dead, &mut Statue, &shot, keeper, 1).outcome,
+        Outcome::Goal
+    );
 }
 
 #[test]
@@ -115,7 +118,13 @@ fn a_ball_on_the_post_bounces_out_and_is_not_a_goal() {
         aim_x_m: 1.05,
         speed_mps: 4.0,
     };
-    let r = simulate_shot(&s, &mut Statue, &shot, Pose2::from_xy_heading(-0.8, 0.3, 0.0), 1);
+    let r = simulate_shot(
+        &s,
+        &mut Statue,
+        &shot,
+        Pose2::from_xy_heading(-0.8, 0.3, 0.0),
+        1,
+    );
     assert_eq!(r.outcome, Outcome::Wide, "{r:?}");
     assert_eq!(r.crossing_x_m, None, "it never crossed the line");
 }
@@ -134,7 +143,11 @@ fn the_body_is_stopped_by_the_goal_line_and_its_bumpers_feel_it() {
         }
     }
     // Front 0.30 m ahead of the centre: it stops with the centre at y = 0.30.
-    assert!((run.plant().pose.position.y - 0.30).abs() < 1e-6, "{:?}", run.plant().pose);
+    assert!(
+        (run.plant().pose.position.y - 0.30).abs() < 1e-6,
+        "{:?}",
+        run.plant().pose
+    );
     assert!(bumped > 50, "{bumped}");
 }
 

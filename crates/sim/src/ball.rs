@@ -217,7 +217,9 @@ mod tests {
             velocity: Vector2::new(1.0, 0.0),
         };
         match model(0.0).advance_open(&mut s, 0.2) {
-            Some(BallEvent::LeftField { after_s }) => assert_abs_diff_eq!(after_s, 0.09, epsilon = 1e-12),
+            Some(BallEvent::LeftField { after_s }) => {
+                assert_abs_diff_eq!(after_s, 0.09, epsilon = 1e-12)
+            }
             other => panic!("{other:?}"),
         }
     }

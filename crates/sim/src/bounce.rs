@@ -149,8 +149,21 @@ mod tests {
         // Centre line through the post: contact when 0.16 m apart, after 0.42 s.
         let t = post_hit(&ball, 0.11, Point2::new(1.05, 0.0), 0.05, 1.0).unwrap();
         assert_abs_diff_eq!(t, 0.42, epsilon = 1e-12);
-        assert_eq!(post_hit(&ball, 0.11, Point2::new(1.05, 0.0), 0.05, 0.4), None);
-        assert_eq!(post_hit(&ball, 0.11, Point2::new(1.3, 0.0), 0.05, 1.0), None);
-        assert!(ContactConfig { keeper_restitution: 1.5, ..ContactConfig::default() }.validate().is_err());
+        assert_eq!(
+            post_hit(&ball, 0.11, Point2::new(1.05, 0.0), 0.05, 0.4),
+            None
+        );
+        assert_eq!(
+            post_hit(&ball, 0.11, Point2::new(1.3, 0.0), 0.05, 1.0),
+            None
+        );
+        assert!(
+            ContactConfig {
+                keeper_restitution: 1.5,
+                ..ContactConfig::default()
+            }
+            .validate()
+            .is_err()
+        );
     }
 }

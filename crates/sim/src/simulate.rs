@@ -21,6 +21,9 @@ pub struct Observation {
     pub keeper_pose: Pose2<Goal>,
     /// The keeper's actual twist.
     pub keeper_twist: Twist,
+    /// The body touched the ball, a post or the boundary since the last
+    /// observation (what the bumpers felt).
+    pub bumped: bool,
 }
 
 /// The keeper's decisions, handed in by the driver (the `experiment` crate runs
@@ -203,6 +206,8 @@ pub struct ShotRun {
     deflected: bool,
     /// Where the body touched the ball, a post or the boundary in the last step.
     bump: Option<Point2<Goal>>,
+    /// A bump since the last observation.
+    felt_bump: bool,
 }
 
 /// Contacts resolved within one physics step at most (more: the rest of the step
@@ -237,6 +242,7 @@ impl ShotRun {
             touched: None,
             deflected: false,
             bump: None,
+            felt_bump: false,
         }
     }
 
@@ -262,6 +268,7 @@ impl ShotRun {
             touched: None,
             deflected: false,
             bump: None,
+            felt_bump: false,
         }
     }
 
@@ -298,18 +305,15 @@ impl ShotRun {
     /// once per step, before [`Self::step`].
     pub fn poll(&mut self, setup: &SimSetup) -> Option<Measurement> {
         let t = self.time_s(setup);
-        self.sensor.poll(
-            t,
-            self.ball.position,
-            self.ball.velocity,
-            self.plant.pose,
-        )
+        self.sensor
+            .poll(t, self.ball.position, self.ball.velocity, self.plant.pose)
     }
 
-    /// What the keeper is told with measurement `m`.
-    #[must_use]
-    pub fn observation(&self, setup: &SimSetup, m: Measurement) -> Observation {
+    /// What the keeper is told with measurement `m` (clears the bump latch).
+    pub fn observation(&mut self, setup: &SimSetup, m: Measurement) -> Observation {
+        let bumped = std::mem::take(&mut self.felt_bump);
         Observation {
+            bumped,
             time_s: self.time_s(setup),
             ball: m,
             keeper_pose: self.plant.pose,
@@ -333,6 +337,7 @@ impl ShotRun {
         let pose_before = self.plant.pose;
         let moved = self.plant.step(command, setup.dt_s);
         self.bump = self.stop_at_obstacles(setup);
+        self.felt_bump |= self.bump.is_some();
         if self.placed_ball {
             return None;
         }
@@ -394,6 +399,7 @@ impl ShotRun {
                     (n, Vector2::zeros(), setup.response.post_restitution)
                 }
             };
+            self.felt_bump |= self.bump.is_some();
             self.ball.velocity = reflect(self.ball.velocity, surface, normal, restitution);
             self.ball.position = self.ball.position + normal * SEPARATION_M;
         };
@@ -475,7 +481,10 @@ impl ShotRun {
             let mut out = [0.0f64; 4];
             let mut touch: [Option<Point2<Goal>>; 4] = [None; 4];
             setup.contact.for_each_vertex(pose, |v| {
-                for (k, depth) in [-v.y, v.y - len, v.x - hw, -hw - v.x].into_iter().enumerate() {
+                for (k, depth) in [-v.y, v.y - len, v.x - hw, -hw - v.x]
+                    .into_iter()
+                    .enumerate()
+                {
                     if depth > out[k] {
                         out[k] = depth;
                         touch[k] = Some(v);

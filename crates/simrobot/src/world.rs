@@ -426,7 +426,9 @@ impl State {
             after: Duration::ZERO,
         })?;
         // The scene as it was at the capture: the keeper's pose and the ball then.
-        let (keeper, ball) = self.captured_scene.unwrap_or((run.plant().pose, run.ball().position));
+        let (keeper, ball) = self
+            .captured_scene
+            .unwrap_or((run.plant().pose, run.ball().position));
         let ball_then = self.to_world.point(ball);
         let robot = self.to_world.pose(keeper);
         let image =
