@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use behaviour::GoalkeeperConfig;
+pub use cycle::PoseSourceKind;
 use scout::ScoutConfig;
 use serde::{Deserialize, Serialize};
 use sim::{GridConfig, MonteCarloConfig};
@@ -19,18 +20,6 @@ pub enum BackendKind {
     Sim,
     /// A Nomadic Scout on a serial port.
     Scout,
-}
-
-/// Where the keeper's pose estimate comes from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PoseSourceKind {
-    /// Odometry, re-anchored by self-localization.
-    #[default]
-    Odometry,
-    /// The base's pose is ground truth (an external tracker; in simulation with
-    /// `sim.odometry_slip_sd = 0` it is exact). What `experiment::Experiment` assumes.
-    Truth,
 }
 
 /// Which shots the simulated game plays.
@@ -119,6 +108,8 @@ pub struct RobotConfig {
     pub max_time_s: Option<f64>,
     /// Record every cycle to this file.
     pub record: Option<PathBuf>,
+    /// Send each cycle's telemetry to a viewer at this UDP address (`viewer --live`).
+    pub view: Option<std::net::SocketAddr>,
     /// Frame rate of the camera on the real robot (no vision yet: see docs/robot.md), Hz.
     pub scout_frame_rate_hz: f64,
     /// The simulated robot's vision.
@@ -145,6 +136,7 @@ impl Default for RobotConfig {
             max_cycles: None,
             max_time_s: None,
             record: None,
+            view: None,
             scout_frame_rate_hz: 30.0,
             sim_vision: SimVisionKind::Measured,
             sim: SimRobotConfig::default(),

@@ -1,12 +1,15 @@
 //! The goalkeeper program's library core (the binary is a thin `main`):
 //!
 //! - [`config`]: defaults → TOML file → command-line overrides, validated;
-//! - [`cycle`]: the pure control cycle (readings → `behaviour::Goalkeeper::step`);
+//! - [`cycle`] (its own crate, re-exported): the pure control cycle (readings →
+//!   `behaviour::Goalkeeper::step`), the one the shot experiments drive too;
 //! - [`run`]: the loop — one cycle per frame, commands applied in the same
 //!   cycle, the motor watchdog, degraded operation on sensor failures;
 //! - [`watchdog`], [`scout_base`] (the Scout's link in its own thread),
 //!   [`blind`] (frames without vision for the real robot, for now);
 //! - [`record`]: recording and bit-exact replay;
+//! - [`telemetry`]: per-cycle frames for a viewer, live or from a recording;
+//!   [`view`]: sending them live without slowing the loop;
 //! - [`backend`]: building the devices of the simulated robot or a Scout.
 //!
 //! Architecture, formats and measured numbers: `docs/robot.md`.
@@ -14,9 +17,12 @@
 pub mod backend;
 pub mod blind;
 pub mod config;
-pub mod cycle;
-pub mod pose_history;
 pub mod record;
 pub mod run;
 pub mod scout_base;
+pub mod telemetry;
+pub mod view;
 pub mod watchdog;
+
+/// The control cycle's core (crate `cycle`), shared with the shot experiments.
+pub use ::cycle;
