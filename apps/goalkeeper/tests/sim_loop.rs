@@ -153,9 +153,15 @@ fn kidnapping(localization: bool, rendered: bool, record: Option<&std::path::Pat
     let to_world = c.keeper.field.goal_to_world();
     robot.kidnap(to_world.pose(Pose2::from_xy_heading(-1.2, 1.8, 1.0)));
     let moved = robot.true_pose().unwrap().position.distance(home.position);
+    // 10 s after the kidnap. The keeper decides to self-localize just as it is
+    // lifted, so its first fix comes from a frame captured *before* the kidnap
+    // (0.1 s latency): it re-anchors at its old place, and believes that for ~6 s
+    // until it is still again; the second fix (~6 s after the kidnap) brings it
+    // home. Before frames were measured at capture time the first fix already
+    // showed the new place, and 4 s sufficed.
     let c = Config {
         robot: goalkeeper::config::RobotConfig {
-            max_time_s: Some(8.0),
+            max_time_s: Some(14.0),
             ..c.robot
         },
         ..c
