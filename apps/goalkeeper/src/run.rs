@@ -182,6 +182,9 @@ fn run_inner(
     let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
     let mut mode = INITIAL_VISION_MODE;
     let mut restart = false;
+    // Play is stopped (by a referee box, also before its first START): the
+    // keeper holds still from the cycle the event arrives in.
+    let mut held = dev.referee.as_ref().is_some_and(|r| r.awaits_start());
     let mut last_sequence: Option<u64> = None;
     let mut teammates = Vec::new();
     let mut health = SensorHealth::default();
@@ -211,6 +214,11 @@ fn run_inner(
                         stats.restarts += 1;
                     }
                     GameEvent::End => over = true,
+                    GameEvent::Start => held = false,
+                    GameEvent::Stop(cause) => {
+                        debug!(?cause, "play stopped: holding still");
+                        held = true;
+                    }
                 }
             }
             if over {
@@ -283,6 +291,7 @@ fn run_inner(
                         .collect(),
                 };
                 let out = match catch_unwind(AssertUnwindSafe(|| core.step(&sensed))) {
+                    Ok(out) if held => hold_still(out),
                     Ok(out) => out,
                     Err(_) => {
                         stats.panics += 1;
@@ -351,6 +360,14 @@ fn run_inner(
     }
     info!(cycles = stats.cycles, "control loop ended");
     Ok(stats)
+}
+
+/// The cycle's output while the referee has stopped play: no motion, no kick
+/// (vision and the pose bookkeeping go on).
+fn hold_still(mut out: CycleOutput) -> CycleOutput {
+    out.twist = kinematics::Twist::new(0.0, 0.0);
+    out.kick = KickCommand::Hold;
+    out
 }
 
 /// Hands the cycle's commands to the hardware, in this cycle.

@@ -6,8 +6,10 @@
 //!   self-localization fix. The simulated backend implements it with direct
 //!   noisy measurements (`simrobot::SimVision`); `omnipercept::OmniVision`
 //!   implements it with real vision over [`hardware::Camera`] frames.
-//! - [`Referee`]: game events (`messages::GameEvent`: a restart with the robot
-//!   placed, the end).
+//! - [`Referee`]: game events (`messages::GameEvent`: a simulated restart with
+//!   the robot placed, the end, and a referee box's START and STOP — a set
+//!   piece, a dropped ball, the end of a half: every command but START stops
+//!   play).
 //!
 //! The frames and events themselves are messages (crate `messages`); this crate
 //! holds only the traits that deliver them.
@@ -41,4 +43,11 @@ pub trait Vision: Send {
 pub trait Referee: Send {
     /// The next pending event, if any (never blocks).
     fn poll(&mut self) -> Option<GameEvent>;
+
+    /// Whether play starts only on this referee's [`GameEvent::Start`] (a
+    /// referee box: the keeper holds still until then). A simulated game,
+    /// which never says START, keeps the default `false`.
+    fn awaits_start(&self) -> bool {
+        false
+    }
 }
