@@ -33,6 +33,7 @@ pub fn loop_config(c: &Config) -> LoopConfig {
         kick: Duration::from_millis(c.robot.kick_ms),
         max_cycles: c.robot.max_cycles,
         max_time: c.robot.max_time_s.map(Duration::from_secs_f64),
+        start_pose: c.robot.start_pose.map(|p| p.pose()),
     }
 }
 
@@ -107,6 +108,7 @@ pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
         kicker: Some(Box::new(robot.kicker())),
         referee: Some(Box::new(robot.referee())),
         clock,
+        start_gate: None,
     };
     Ok((robot, devices))
 }
@@ -161,6 +163,7 @@ pub fn scout(c: &Config) -> Result<(Devices, Arc<dyn Clock>, Option<WorldstateSi
         kicker: None,
         referee,
         clock: Arc::clone(&clock),
+        start_gate: None,
     };
     Ok((devices, clock, sink))
 }
