@@ -439,21 +439,32 @@ fn a_ball_hitting_the_keeper_presses_a_bumper_and_the_keeper_doubts_its_pose() {
 #[test]
 fn the_default_game_has_no_watchdog_stop_though_a_shot_runs_no_cycle() {
     let c = common::config(&[]);
-    let shots = c.robot.shots.shots().unwrap();
+    let mut shots = c.robot.shots.shots().unwrap();
     assert_eq!(shots.len(), 625);
+    // Since the ball bounces off the keeper (issue 9) shots 512–514 no longer end
+    // at the touch, so every grid shot runs a cycle; one shot from 0.25 m out at
+    // 8 m/s crosses the line in ~0.03 s, before its first frame, and keeps the case.
+    shots.insert(
+        513,
+        sim::Shot {
+            start: field::Point2::new(0.6, 0.25),
+            aim_x_m: 0.6,
+            speed_mps: 8.0,
+        },
+    );
     let (robot, mut dev, mut core) = common::sim(&c, Script::Shots(shots));
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("game.gkrec");
     let mut rec = Recorder::create(&path, &core).unwrap();
     let stats = common::run(&c, &mut dev, &mut core, Some(&mut rec));
     rec.finish().unwrap();
-    assert_eq!(robot.results().len(), 625);
-    assert_eq!(stats.restarts, 625);
+    assert_eq!(robot.results().len(), 626);
+    assert_eq!(stats.restarts, 626);
     // A shot without a cycle: fewer first-cycles-after-a-restart than shots.
     let recording = Recording::read(&path).unwrap();
     let firsts = recording.cycles.iter().filter(|c| c.sensed.restart).count();
     assert!(
-        firsts < 625,
+        firsts < 626,
         "every shot ran a cycle: the cause is elsewhere"
     );
     assert_eq!(stats.watchdog_stops, 0, "{:?}", stats.watchdog_delays_ns);
