@@ -180,6 +180,9 @@ pub struct RobotConfig {
     pub frame_timeout_ms: u64,
     /// Pose source.
     pub pose_source: PoseSourceKind,
+    /// Convert each frame with the pose at its capture time from the odometry
+    /// history (false: with the pose at delivery, the old shortcut; for measuring).
+    pub pose_history: bool,
     /// Where the robot stands at start-up; without it (and without a
     /// self-localization fix) the keeper holds still.
     pub start_pose: Option<StartPose>,
@@ -228,6 +231,7 @@ impl Default for RobotConfig {
             watchdog_ms: 200,
             frame_timeout_ms: 100,
             pose_source: PoseSourceKind::Odometry,
+            pose_history: true,
             start_pose: None,
             kick_ms: 100,
             robot_id: 1,

@@ -153,9 +153,15 @@ fn kidnapping(localization: bool, rendered: bool, record: Option<&std::path::Pat
     let to_world = c.keeper.field.goal_to_world();
     robot.kidnap(to_world.pose(Pose2::from_xy_heading(-1.2, 1.8, 1.0)));
     let moved = robot.true_pose().unwrap().position.distance(home.position);
+    // 10 s after the kidnap. The keeper decides to self-localize just as it is
+    // lifted, so its first fix comes from a frame captured *before* the kidnap
+    // (0.1 s latency): it re-anchors at its old place, and believes that for ~6 s
+    // until it is still again; the second fix (~6 s after the kidnap) brings it
+    // home. Before frames were measured at capture time the first fix already
+    // showed the new place, and 4 s sufficed.
     let c = Config {
         robot: goalkeeper::config::RobotConfig {
-            max_time_s: Some(8.0),
+            max_time_s: Some(14.0),
             ..c.robot
         },
         ..c
@@ -410,6 +416,47 @@ fn the_team_ball_fills_in_when_an_occluder_hides_the_ball() {
     );
 }
 
+#[test]
+fn a_ball_hitting_the_keeper_presses_a_bumper_and_the_keeper_doubts_its_pose() {
+    // The first 25 grid shots: 2 m/s from 2 m out, most of them into the keeper.
+    let c = common::config(&["shots.limit=25"]);
+    let (robot, mut dev, mut core) = common::sim(&c, Script::Shots(c.robot.shots.shots().unwrap()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bumps.gkrec");
+    let mut rec = Recorder::create(&path, &core).unwrap();
+    common::run(&c, &mut dev, &mut core, Some(&mut rec));
+    rec.finish().unwrap();
+    let touched = robot
+        .results()
+        .iter()
+        .filter(|r| r.result.contact.is_some())
+        .count();
+    let recording = Recording::read(&path).unwrap();
+    let bumped: Vec<_> = recording
+        .cycles
+        .iter()
+        .filter(|k| k.sensed.ranges.is_some_and(|r| r.bumpers.any()))
+        .collect();
+    assert!(touched >= 5, "only {touched} shots touched the keeper");
+    // A bump is felt in the cycle after it (latched until read), one per contact
+    // at most: the ball may touch twice, the cycle sees it once.
+    assert!(
+        bumped.len() >= touched / 2 && bumped.len() <= 3 * touched,
+        "{} bumped cycles for {touched} touches",
+        bumped.len()
+    );
+    for k in &bumped {
+        assert!(
+            k.output
+                .trace
+                .predicates
+                .has(messages::Predicate::PoseDoubtful),
+            "a bump must make the pose doubtful"
+        );
+    }
+    assert_eq!(replay(&recording).unwrap(), None);
+}
+
 /// The default game once logged one watchdog stop, after shot 513 of 625:
 /// shots 512–514 come straight at the keeper from 2 m at 4 m/s and end (a
 /// save) 0.12 s after they start, so shot 513 ends before its first frame is
@@ -419,21 +466,32 @@ fn the_team_ball_fills_in_when_an_occluder_hides_the_ball() {
 #[test]
 fn the_default_game_has_no_watchdog_stop_though_a_shot_runs_no_cycle() {
     let c = common::config(&[]);
-    let shots = c.robot.shots.shots().unwrap();
+    let mut shots = c.robot.shots.shots().unwrap();
     assert_eq!(shots.len(), 625);
+    // Since the ball bounces off the keeper (issue 9) shots 512–514 no longer end
+    // at the touch, so every grid shot runs a cycle; one shot from 0.25 m out at
+    // 8 m/s crosses the line in ~0.03 s, before its first frame, and keeps the case.
+    shots.insert(
+        513,
+        sim::Shot {
+            start: field::Point2::new(0.6, 0.25),
+            aim_x_m: 0.6,
+            speed_mps: 8.0,
+        },
+    );
     let (robot, mut dev, mut core) = common::sim(&c, Script::Shots(shots));
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("game.gkrec");
     let mut rec = Recorder::create(&path, &core).unwrap();
     let stats = common::run(&c, &mut dev, &mut core, Some(&mut rec));
     rec.finish().unwrap();
-    assert_eq!(robot.results().len(), 625);
-    assert_eq!(stats.restarts, 625);
+    assert_eq!(robot.results().len(), 626);
+    assert_eq!(stats.restarts, 626);
     // A shot without a cycle: fewer first-cycles-after-a-restart than shots.
     let recording = Recording::read(&path).unwrap();
     let firsts = recording.cycles.iter().filter(|c| c.sensed.restart).count();
     assert!(
-        firsts < 625,
+        firsts < 626,
         "every shot ran a cycle: the cause is elsewhere"
     );
     assert_eq!(stats.watchdog_stops, 0, "{:?}", stats.watchdog_delays_ns);

@@ -169,9 +169,11 @@ impl Defender {
         ball: Point2<World>,
         velocity: Vector2<World>,
     ) -> Option<GlobalEntry> {
-        let me = self
-            .to_goal
-            .point(Point2::new(self.config.x_m, self.config.y_m));
+        let me = self.to_goal.pose(Pose2::from_xy_heading(
+            self.config.x_m,
+            self.config.y_m,
+            self.config.heading_rad,
+        ));
         let m = self.sensor.poll(
             now_s,
             self.to_goal.point(ball),

@@ -11,7 +11,7 @@ use std::time::Duration;
 use behaviour::GoalkeeperConfig;
 use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
 use field::{Goal, Robot, Transform, World};
-use hardware::{OdometrySample, Timestamp};
+use hardware::{Bumpers, OdometrySample, RangeSample, SONAR_COUNT, SonarRange, Timestamp};
 use kinematics::{DiffDrive, Twist, WheelSpeeds};
 use messages::{BallSeen, VisionFrame, VisionMode};
 use sim::{Brain, Observation};
@@ -38,6 +38,8 @@ impl CycleBrain {
             config,
             CoreConfig {
                 pose_source: PoseSourceKind::Truth,
+                // Each frame with the pose at its capture, as the robot does.
+                pose_history: true,
                 track_width_m,
             },
         )?;
@@ -61,7 +63,8 @@ fn stamp(t_s: f64) -> Duration {
 impl Brain for CycleBrain {
     fn cycle(&mut self, o: &Observation) -> Twist {
         let truth = o.keeper_pose;
-        let to_robot: Transform<Goal, Robot> = truth.robot_to_frame().inverse();
+        // The camera saw the ball from where the keeper was at the capture.
+        let to_robot: Transform<Goal, Robot> = o.ball.keeper_at_capture.robot_to_frame().inverse();
         let now = stamp(o.time_s);
         let age = stamp(o.ball.delivered_s - o.ball.captured_s);
         self.sequence += 1;
@@ -86,7 +89,12 @@ impl Brain for CycleBrain {
                     .unwrap_or(WheelSpeeds::ZERO),
                 measured_at: Timestamp::from_duration(now),
             }),
-            ranges: None,
+            // The bumpers, so a bump makes the pose suspect as on the robot; no sonars.
+            ranges: o.bumped.then(|| RangeSample {
+                sonars: [SonarRange::NoEcho; SONAR_COUNT],
+                bumpers: Bumpers { pressed: 1 },
+                measured_at: Timestamp::from_duration(now),
+            }),
             teammates: Vec::new(),
             team_balls: Vec::new(),
         };

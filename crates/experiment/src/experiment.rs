@@ -5,8 +5,8 @@ use behaviour::{GoalkeeperConfig, Preset};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{
-    ArcStart, BodyShape, CameraConfig, Outcome, PlantModel, ScoutDynamics, Sensing, Sensor, Shot,
-    ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
+    ArcStart, BodyShape, CameraConfig, ContactConfig, Outcome, PlantModel, ScoutDynamics, Sensing,
+    Sensor, Shot, ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
 };
 
 use crate::{CycleBrain, ExperimentError, OracleKeeper};
@@ -45,6 +45,9 @@ pub struct ExperimentConfig {
     pub seed_keeper_radius_m: Option<f64>,
     /// Ball rolling deceleration, m/s².
     pub friction_mps2: f64,
+    /// Bounces off the keeper and the posts.
+    #[serde(default)]
+    pub contact: ContactConfig,
     /// Physics step, s.
     pub dt_s: f64,
     /// Seed of every random draw (frame phase, noise).
@@ -65,6 +68,7 @@ impl ExperimentConfig {
             perfect_rate_hz: 50.0,
             seed_keeper_radius_m: None,
             friction_mps2: 0.0,
+            contact: ContactConfig::default(),
             dt_s: 0.01,
             seed: 2003,
         }
@@ -139,7 +143,8 @@ impl Experiment {
             sensing,
             config.friction_mps2,
             config.dt_s,
-        )?;
+        )?
+        .with_contact(config.contact)?;
         let oracle = match config.model {
             // No acceleration limit in the report's model: the speed limit alone binds.
             ModelKind::Seed => OracleKeeper {

@@ -8,6 +8,7 @@
 
 pub mod ball;
 pub mod body;
+pub mod bounce;
 pub mod contact;
 pub mod plant;
 pub mod sensing;
@@ -16,6 +17,7 @@ pub mod simulate;
 
 pub use ball::{BallEvent, BallModel, BallState};
 pub use body::BodyShape;
+pub use bounce::ContactConfig;
 pub use contact::{Contact, ContactModel};
 pub use plant::{KeeperPlant, PlantModel, ScoutDynamics};
 pub use sensing::{CameraConfig, Measurement, Sensing, Sensor};

@@ -61,6 +61,8 @@ pub(crate) struct Game {
     pub(crate) wall_epoch: Instant,
     /// Renders omni frames for the [`SimCamera`](crate::SimCamera).
     pub(crate) renderer: FrameRenderer,
+    /// Keeper pose and ball centre when the last delivered frame was captured.
+    pub(crate) captured_scene: Option<(Pose2<Goal>, Point2<Goal>)>,
     /// The current shot's occluder centre, goal frame.
     pub(crate) occluder_at: Option<Point2<Goal>>,
     pub(crate) spectators: Vec<Box<dyn Spectator>>,
@@ -144,6 +146,7 @@ impl Game {
             kicks: 0,
             wall_epoch: Instant::now(),
             renderer: FrameRenderer::new(field, config.noise_seed),
+            captured_scene: None,
             occluder_at: None,
             spectators: Vec::new(),
             config,
@@ -268,8 +271,7 @@ impl Game {
 
     /// The next omni frame, rendered: the same frame times, drops and outages as
     /// [`Self::next_frame`], the picture of the true scene at the capture time
-    /// (the keeper as it is now, the ball moved back along its velocity by the
-    /// frame's age: exact while the ball rolls without friction or bounce in between).
+    /// (keeper pose and ball as they were then, delivered after the latency).
     pub(crate) fn next_camera_frame(
         &mut self,
         timeout: Duration,
@@ -279,10 +281,12 @@ impl Game {
             operation: "simulated frame (play stopped)",
             after: Duration::ZERO,
         })?;
-        let age = self.now().saturating_since(frame.captured_at).as_secs_f64();
-        let ball = run.ball();
-        let ball_then = self.to_world.point(ball.position - ball.velocity * age);
-        let robot = self.to_world.pose(run.plant().pose);
+        // The scene as it was at the capture: the keeper's pose and the ball then.
+        let (keeper, ball) = self
+            .captured_scene
+            .unwrap_or((run.plant().pose, run.ball().position));
+        let ball_then = self.to_world.point(ball);
+        let robot = self.to_world.pose(keeper);
         let image =
             self.renderer
                 .render(robot, Some(ball_then))
@@ -310,7 +314,9 @@ impl Game {
             self.drop_frames -= 1;
             return None;
         }
-        let truth = run.plant().pose;
+        // Measured relative to the pose the keeper had at the capture.
+        let truth = m.keeper_at_capture;
+        self.captured_scene = Some((truth, m.ball_at_capture));
         let to_robot: Transform<Goal, Robot> = truth.robot_to_frame().inverse();
         let hidden = |p: Point2<Goal>| {
             self.occluder_at
@@ -363,6 +369,10 @@ impl Game {
         let command = if self.limp { Twist::ZERO } else { self.command };
         let before = run.plant().pose;
         let result = run.step(setup, command);
+        if let Some(p) = run.bump() {
+            // Latched until the next read: a 10 ms touch between two frames is felt.
+            self.bumpers.pressed |= bumper_for(before, p).pressed;
+        }
         self.odom.advance(
             &self.geometry,
             run.plant().twist,
@@ -385,9 +395,6 @@ impl Game {
             }
         }
         if let Some(result) = result {
-            if let Some(c) = result.contact {
-                self.bumpers = bumper_for(before, c);
-            }
             let index = *index;
             if let Some(shot) = self.shots.get(index).copied() {
                 self.results.push(ShotOutcome {
@@ -408,8 +415,9 @@ impl Game {
         self.odom.pose = self.to_goal.pose(pose);
     }
 
-    /// Sonars to the field boundary and the bumpers of the last contact.
-    pub(crate) fn ranges(&self) -> RangeSample {
+    /// Sonars to the field boundary; bumpers: every switch pressed since the
+    /// last read (then released).
+    pub(crate) fn ranges(&mut self) -> RangeSample {
         let sonars = self
             .run
             .as_ref()
@@ -423,7 +431,7 @@ impl Game {
             });
         RangeSample {
             sonars,
-            bumpers: self.bumpers,
+            bumpers: std::mem::take(&mut self.bumpers),
             measured_at: self.now(),
         }
     }

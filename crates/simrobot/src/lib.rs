@@ -7,7 +7,7 @@
 //!
 //! | device | trait | model |
 //! |---|---|---|
-//! | [`SimBase`] | `DriveBase`, `RangeSensors` | `sim`'s Scout plant; odometry with seeded wheel slip; sonars to the field boundary; bumpers from ball contact |
+//! | [`SimBase`] | `DriveBase`, `RangeSensors` | `sim`'s Scout plant; odometry with seeded wheel slip; sonars to the field boundary; bumpers from contact with ball, posts and boundary (latched until read) |
 //! | [`SimVision`] | `perception::Vision` | `sim::Sensor` (rate, latency, noise, misses) in the robot frame; in `self` mode the **stand-in** localization: true pose + noise |
 //! | [`SimKicker`] | `Kicker` | fires and recharges; the ball model has no kick, so a kick does not move the ball |
 //! | [`SimReferee`] | `perception::Referee` | a restart and a START per shot, the end after the last |
