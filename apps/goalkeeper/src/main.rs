@@ -146,7 +146,7 @@ fn keep_goal(cli: &Cli) -> Result<()> {
             let shots = config.robot.shots.shots().context("shots")?;
             let (robot, mut devices, mut core) =
                 backend::simulated_game(&config, Script::Shots(shots))?;
-            let mut board = team::sim_board(&config, &robot)?;
+            let team::TeamBoard { mut board, network } = team::sim_board(&config, &robot)?;
             let mut recorder = open_recorder(&config, &core)?;
             let started = std::time::Instant::now();
             let total = robot.shot_count();
@@ -211,13 +211,13 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                     ""
                 },
             );
-            report(&stats);
+            report(&stats, network.as_ref());
             finish_view(view);
             finish_recorder(recorder)?;
         }
         BackendKind::Scout => {
             let (mut devices, clock, sink) = backend::scout(&config)?;
-            let board = team::board(&config)?;
+            let team::TeamBoard { board, network } = team::board(&config)?;
             let mut core = backend::core(&config, config.robot.scout.track_width_m)?;
             let mut recorder = open_recorder(&config, &core)?;
             let mut view = open_view(&config, &core)?;
@@ -236,7 +236,7 @@ fn keep_goal(cli: &Cli) -> Result<()> {
                     }
                 },
             )?;
-            report(&stats);
+            report(&stats, network.as_ref());
             finish_view(view);
             finish_recorder(recorder)?;
         }
@@ -278,16 +278,20 @@ fn finish_view(view: Option<Publisher>) {
     }
 }
 
-fn report(stats: &RunStats) {
+fn report(stats: &RunStats, network: Option<&team::NetworkCounters>) {
     println!(
-        "{} cycles, {} frames dropped, {} watchdog stops, {} kicks; compute per cycle median {:.1} µs; frame capture to command median {:.1} ms (backend clock)",
+        "{} cycles, {} frames dropped, {} watchdog stops, {} kicks, {} cycles on a teammate's ball; compute per cycle median {:.1} µs; frame capture to command median {:.1} ms (backend clock)",
         stats.cycles,
         stats.dropped_frames,
         stats.watchdog_stops,
         stats.kicks,
+        stats.team_ball_cycles,
         median_ns(&stats.compute_ns).unwrap_or(0) as f64 / 1e3,
         median_ns(&stats.frame_to_command_ns).unwrap_or(0) as f64 / 1e6,
     );
+    if let Some(n) = network {
+        println!("team network: {}", n());
+    }
 }
 
 fn open_recorder(config: &Config, core: &goalkeeper::cycle::CycleCore) -> Result<Option<Recorder>> {

@@ -45,9 +45,8 @@ impl Played {
 /// A bad configuration or a failing recording.
 pub fn play(name: &'static str, c: &Config) -> Result<Played> {
     let shots = c.robot.shots.shots().context("shots")?;
-    let (robot, mut devices) = backend::simulated(c, Script::Shots(shots))?;
-    let mut core = backend::core(c, c.robot.sim.dynamics.drive.track_width_m)?;
-    let mut board = team::sim_board(c, &robot)?;
+    let (robot, mut devices, mut core) = backend::simulated_game(c, Script::Shots(shots))?;
+    let mut board = team::sim_board(c, &robot)?.board;
     let stop = AtomicBool::new(false);
     let stats = run::run(
         &mut devices,

@@ -262,25 +262,7 @@ pub fn open<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use blackboard::{BallBelief, Role};
-    use field::Point2;
-    use hardware::Timestamp;
-
-    fn entry(robot: RobotId) -> GlobalEntry {
-        GlobalEntry {
-            robot,
-            stamp: Timestamp::ZERO,
-            pose: None,
-            ball: Some(BallBelief {
-                position: Point2::new(1.0, 2.0),
-                velocity_mps: None,
-                age_s: 0.0,
-                spread_m: None,
-            }),
-            role: Role::Defender,
-            behaviour: None,
-        }
-    }
+    use crate::test_support::entry;
 
     fn key(s: &str) -> TeamKey {
         TeamKey::from_bytes(s.as_bytes()).unwrap()

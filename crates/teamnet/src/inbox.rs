@@ -61,6 +61,24 @@ impl Counters {
     }
 }
 
+/// `accepted=N forged=N …`: the form the tools print and the tests parse.
+impl std::fmt::Display for Counters {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "accepted={} forged={} replayed={} out_of_order={} stale={} future={} oversized={} undecodable={}",
+            self.accepted,
+            self.forged,
+            self.replayed,
+            self.out_of_order,
+            self.stale,
+            self.future,
+            self.oversized,
+            self.undecodable
+        )
+    }
+}
+
 /// The sequence numbers accepted from one sender: the newest and a bitmap of
 /// the [`WINDOW`] before it (bit i: newest − 1 − i).
 #[derive(Clone, Copy, Debug)]
@@ -218,28 +236,10 @@ impl Inbox {
 mod tests {
     use super::*;
     use crate::envelope::{HEADER_LEN, MAX_ENVELOPE, Sealer, TAG_LEN};
-    use blackboard::{BallBelief, Role};
-    use field::Point2;
-    use hardware::Timestamp;
+    use crate::test_support::entry;
 
     const MS: u64 = 1_000_000;
     const T0: u64 = 1_700_000_000_000 * MS;
-
-    fn entry(robot: RobotId) -> GlobalEntry {
-        GlobalEntry {
-            robot,
-            stamp: Timestamp::ZERO,
-            pose: None,
-            ball: Some(BallBelief {
-                position: Point2::new(1.0, 2.0),
-                velocity_mps: None,
-                age_s: 0.0,
-                spread_m: None,
-            }),
-            role: Role::Defender,
-            behaviour: None,
-        }
-    }
 
     fn key() -> TeamKey {
         TeamKey::from_bytes(b"a test key, not a team's key").unwrap()

@@ -15,6 +15,8 @@
 pub mod envelope;
 pub mod inbox;
 pub mod settings;
+#[cfg(test)]
+mod test_support;
 #[cfg(feature = "zenoh")]
 mod zenoh_board;
 

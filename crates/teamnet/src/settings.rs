@@ -35,6 +35,12 @@ pub enum SettingsError {
     /// No endpoint and no scouting: the robot would hear nobody.
     #[error("no connect or listen endpoint and multicast scouting off: no teammate can be reached")]
     Unreachable,
+    /// A teammate on this machine was asked for, but this robot listens on no
+    /// fixed port it could connect to.
+    #[error(
+        "a teammate on this machine connects to this robot's listen endpoints: none with a fixed port"
+    )]
+    NoListener,
     /// The staleness limit is out of range.
     #[error("stale limit {0} ms must be in [1, 60000]")]
     Stale(u64),
@@ -80,6 +86,32 @@ impl TeamSettings {
         format!("{}/robot/", self.team)
     }
 
+    /// Robot `robot` on this machine (e.g. a simulated teammate): it connects
+    /// to this robot's listen endpoints, with unspecified hosts (`0.0.0.0`,
+    /// `[::]`) made loopback, listens on none and does not scout; team name
+    /// and staleness as here.
+    ///
+    /// # Errors
+    /// A bad listen endpoint, or none with a fixed port (port 0 is chosen by
+    /// the system when listening: nobody knows it to connect to).
+    pub fn local_teammate(&self, robot: RobotId) -> Result<Self, SettingsError> {
+        let connect = self
+            .listen
+            .iter()
+            .map(|e| loopback(e))
+            .collect::<Result<Vec<_>, _>>()?;
+        if connect.is_empty() {
+            return Err(SettingsError::NoListener);
+        }
+        Ok(Self {
+            robot,
+            connect,
+            listen: Vec::new(),
+            multicast_scouting: false,
+            ..self.clone()
+        })
+    }
+
     /// The key expression matching every robot's entry.
     #[must_use]
     pub fn subscription(&self) -> String {
@@ -98,6 +130,24 @@ fn validate_endpoint(e: &str) -> Result<(), SettingsError> {
         return Err(bad());
     }
     Ok(())
+}
+
+/// Listen endpoint `e` as somebody on this machine connects to it.
+fn loopback(e: &str) -> Result<String, SettingsError> {
+    validate_endpoint(e)?;
+    let (proto, addr) = e.split_at(4);
+    let (host, port) = addr
+        .rsplit_once(':')
+        .ok_or_else(|| SettingsError::Endpoint(e.into()))?;
+    if port.parse::<u16>() == Ok(0) {
+        return Err(SettingsError::NoListener);
+    }
+    let host = match host {
+        "0.0.0.0" => "127.0.0.1",
+        "[::]" => "[::1]",
+        h => h,
+    };
+    Ok(format!("{proto}{host}:{port}"))
 }
 
 #[cfg(test)]
@@ -153,5 +203,30 @@ mod tests {
             with(|s| s.stale = Duration::ZERO),
             Err(SettingsError::Stale(0))
         );
+    }
+
+    #[test]
+    fn a_local_teammate_connects_to_the_listen_endpoints() {
+        let mut s = settings();
+        s.listen = vec!["tcp/0.0.0.0:7447".into(), "udp/[::]:7448".into()];
+        s.listen.push("tcp/127.0.0.1:7449".into());
+        let t = s.local_teammate(2).unwrap();
+        assert_eq!(t.robot, 2);
+        assert_eq!(
+            t.connect,
+            ["tcp/127.0.0.1:7447", "udp/[::1]:7448", "tcp/127.0.0.1:7449"]
+        );
+        assert!(t.listen.is_empty() && !t.multicast_scouting);
+        assert_eq!((t.team.as_str(), t.stale), ("socrob", s.stale));
+        assert_eq!(t.validate(), Ok(()));
+        s.listen = vec!["tcp/127.0.0.1:0".into()];
+        assert_eq!(s.local_teammate(2), Err(SettingsError::NoListener));
+        s.listen.clear();
+        assert_eq!(s.local_teammate(2), Err(SettingsError::NoListener));
+        s.listen = vec!["quic/127.0.0.1:7447".into()];
+        assert!(matches!(
+            s.local_teammate(2),
+            Err(SettingsError::Endpoint(_))
+        ));
     }
 }

@@ -189,6 +189,20 @@ impl ZenohBoard {
         self.lock().inbox.counters()
     }
 
+    /// Reads this board's counters from elsewhere (e.g. after the board has
+    /// gone into a loop that owns it); the counts stay readable after the
+    /// board is dropped.
+    pub fn counters_probe(&self) -> impl Fn() -> Counters + Send + Sync + 'static {
+        let shared = Arc::clone(&self.shared);
+        move || {
+            shared
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .inbox
+                .counters()
+        }
+    }
+
     /// The settings it runs with.
     #[must_use]
     pub const fn settings(&self) -> &TeamSettings {

@@ -174,18 +174,7 @@ fn run(a: &Args) -> Result<(), String> {
             u8::from(mates.iter().any(|m| m.robot == *robot)),
         );
     }
-    let c = board.counters();
-    println!(
-        "counters accepted={} forged={} replayed={} out_of_order={} stale={} future={} oversized={} undecodable={}",
-        c.accepted,
-        c.forged,
-        c.replayed,
-        c.out_of_order,
-        c.stale,
-        c.future,
-        c.oversized,
-        c.undecodable
-    );
+    println!("counters {}", board.counters());
     Ok(())
 }
 
