@@ -17,12 +17,10 @@ use crate::run::{Devices, LoopConfig};
 use crate::scout_base::ThreadedBase;
 use blackboard::Blackboard;
 use cycle::{CoreConfig, CycleCore};
-use omnipercept::{FrameVision, OmniVision};
 use omnirender::CameraModel;
 use omnivision::ColourThresholds;
 use perception::{Referee, Vision};
 use refbox::WorldstateSink;
-use selfloc::LocalizerConfig;
 
 /// The loop settings of a configuration.
 #[must_use]
@@ -92,14 +90,7 @@ pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
             let calibration = CameraModel::default_2002()
                 .calibration()
                 .context("the simulated omni camera's calibration")?;
-            let pipeline = FrameVision::new(
-                calibration,
-                c.keeper.field,
-                ColourThresholds::default(),
-                LocalizerConfig::default(),
-            )
-            .context("omni vision")?;
-            Box::new(OmniVision::new(robot.camera(), pipeline))
+            camera::vision_over(c, robot.camera(), calibration, ColourThresholds::default())?
         }
     };
     let devices = Devices {

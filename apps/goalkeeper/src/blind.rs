@@ -56,6 +56,7 @@ impl Vision for Blind {
             mode,
             ball: None,
             localization: None,
+            tracked: None,
         })
     }
 }

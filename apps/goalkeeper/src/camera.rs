@@ -6,12 +6,29 @@ use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
 use frameset::{Dataset, Ending, SetCamera};
-use hardware::{CameraId, Clock};
+use hardware::{Camera, CameraId, Clock};
 use omnipercept::{FrameVision, OmniVision};
+use omnivision::{Calibration, ColourThresholds};
 use perception::Vision;
-use selfloc::LocalizerConfig;
 
 use crate::config::{CameraSpec, Config};
+
+/// The robot's omni vision (ball, tracked pose, self-localization) over
+/// `camera`'s frames: what the simulated camera, a frame set and a V4L2 device
+/// all run.
+///
+/// # Errors
+/// Invalid colour thresholds.
+pub fn vision_over<C: Camera + 'static>(
+    c: &Config,
+    camera: C,
+    calibration: Calibration,
+    colours: ColourThresholds,
+) -> Result<Box<dyn Vision>> {
+    let pipeline =
+        FrameVision::with_defaults(calibration, c.keeper.field, colours).context("omni vision")?;
+    Ok(Box::new(OmniVision::new(camera, pipeline)))
+}
 
 /// Vision over the configured camera on `clock`.
 ///
@@ -27,15 +44,9 @@ pub fn omni_vision(
         CameraSpec::Frames(dir) => {
             let set =
                 Dataset::load(dir).with_context(|| format!("camera frames:{}", dir.display()))?;
-            let pipeline = FrameVision::new(
-                set.calibration.clone(),
-                c.keeper.field,
-                set.colours,
-                LocalizerConfig::default(),
-            )
-            .context("omni vision")?;
+            let (calibration, colours) = (set.calibration.clone(), set.colours);
             let camera = SetCamera::new(set, CameraId::Omni, clock, Ending::Loop)?;
-            Ok(Box::new(OmniVision::new(camera, pipeline)))
+            vision_over(c, camera, calibration, colours)
         }
         CameraSpec::V4l2(path) => v4l2(c, path, clock),
     }
@@ -45,7 +56,6 @@ pub fn omni_vision(
 fn v4l2(c: &Config, path: &Path, clock: Arc<dyn Clock>) -> Result<Box<dyn Vision>> {
     use std::time::Duration;
 
-    use omnivision::{Calibration, ColourThresholds};
     use v4l2camera::{CaptureCamera, PixelFormat, StreamFormat, V4l2Device};
     let Some(cal_path) = &c.robot.camera_calibration else {
         bail!(
@@ -69,14 +79,7 @@ fn v4l2(c: &Config, path: &Path, clock: Arc<dyn Clock>) -> Result<Box<dyn Vision
     );
     let camera = CaptureCamera::spawn(device, CameraId::Omni, clock, Duration::from_secs(1))
         .context("starting the camera thread")?;
-    let pipeline = FrameVision::new(
-        calibration,
-        c.keeper.field,
-        ColourThresholds::default(),
-        LocalizerConfig::default(),
-    )
-    .context("omni vision")?;
-    Ok(Box::new(OmniVision::new(camera, pipeline)))
+    vision_over(c, camera, calibration, ColourThresholds::default())
 }
 
 #[cfg(not(feature = "v4l2"))]

@@ -14,7 +14,7 @@ use field::{Pose2, World};
 use hardware::{Clock, DriveBase, HardwareError, Kicker, RangeSensors, Timestamp};
 use messages::GameEvent;
 use messages::{CycleOutput, KickCommand, TeamBall, VisionMode};
-use perception::{Referee, Vision};
+use perception::{OdometryNews, Referee, Vision};
 use tracing::{debug, error, info, warn};
 
 use crate::record::{RecordError, Recorder};
@@ -204,7 +204,13 @@ fn run_inner(
             );
             if let Some(p) = config.start_pose {
                 match dev.base.set_odometry(p) {
-                    Ok(()) => g.on_fix(),
+                    Ok(()) => {
+                        dev.vision.odometry(OdometryNews::Placed {
+                            at: dev.clock.now(),
+                            pose: p,
+                        });
+                        g.on_fix();
+                    }
                     Err(e) => warn!("robot.start_pose not set, the pose stays unknown: {e}"),
                 }
             }
@@ -237,8 +243,12 @@ fn run_inner(
                 on_event(LoopEvent::Game(ev));
                 gate.on_event(&ev);
                 match ev {
-                    GameEvent::Restart { number, .. } => {
+                    GameEvent::Restart { number, placed_at } => {
                         debug!(number, "restart");
+                        dev.vision.odometry(OdometryNews::Placed {
+                            at: dev.clock.now(),
+                            pose: placed_at,
+                        });
                         restart = true;
                         mode = INITIAL_VISION_MODE;
                         stats.restarts += 1;
@@ -293,6 +303,7 @@ fn run_inner(
                 let odometry = match dev.base.odometry() {
                     Ok(o) => {
                         health.odometry = Health::Ok;
+                        dev.vision.odometry(OdometryNews::Reading(o));
                         board.put_local(LocalEntry::Odometry(o));
                         Some(o)
                     }
@@ -365,7 +376,15 @@ fn run_inner(
                         held(&out, h)
                     }
                 };
-                apply(dev, &applied, config, &mut dog, &mut stop_fail, &mut stats);
+                apply(
+                    dev,
+                    &applied,
+                    sensed.odometry.map(|o| o.measured_at),
+                    config,
+                    &mut dog,
+                    &mut stop_fail,
+                    &mut stats,
+                );
                 stats
                     .compute_ns
                     .push(u64::try_from(t_frame.elapsed().as_nanos()).unwrap_or(u64::MAX));
@@ -460,6 +479,7 @@ fn log_recovery(stop_fail: &mut Outage, now: Timestamp) {
 fn apply(
     dev: &mut Devices,
     out: &CycleOutput,
+    odometry_at: Option<Timestamp>,
     config: &LoopConfig,
     dog: &mut Watchdog,
     stop_fail: &mut Outage,
@@ -477,10 +497,15 @@ fn apply(
             debug!("motion command failed: {e}");
         }
     }
-    if let Some(p) = out.pose_correction
-        && let Err(e) = dev.base.set_odometry(p)
-    {
-        warn!("odometry reset to the self-localization fix failed: {e}");
+    if let Some(p) = out.pose_correction {
+        match dev.base.set_odometry(p) {
+            // The reset pose is the present of the odometry reading it came from.
+            Ok(()) => dev.vision.odometry(OdometryNews::Redefined {
+                at: odometry_at.unwrap_or_else(|| dev.clock.now()),
+                pose: p,
+            }),
+            Err(e) => warn!("odometry reset to the self-localization fix failed: {e}"),
+        }
     }
     if out.kick == KickCommand::Kick
         && let Some(k) = dev.kicker.as_mut()

@@ -295,6 +295,7 @@ fn pose_view(e: PoseEstimate) -> PoseView {
             PoseSource::Odometry => "odometry",
             PoseSource::SelfLocalization => "self_localization",
             PoseSource::Truth => "truth",
+            PoseSource::Tracking => "tracking",
         }
         .into(),
         age_s: e.age_s,

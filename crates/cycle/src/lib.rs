@@ -8,18 +8,16 @@
 //! simulated observation. All of them run the very same [`CycleCore::step`].
 
 use behaviour::{BehaviourError, Goalkeeper, GoalkeeperConfig};
-use field::{Point2, Pose2, World};
+use field::{Point2, Pose2, Transform, Vector2, World};
 use hardware::{OdometrySample, RangeSample, Timestamp};
 use kinematics::DiffDrive;
 use messages::{
-    BallDetection, CycleInput, CycleOutput, LocalizationFix, PoseEstimate, PoseSource, TeamBall,
-    VisionFrame, VisionMode,
+    BallDetection, CycleInput, CycleOutput, LocalizationFix, PoseEstimate, PoseSource,
+    PoseTrackStatus, TeamBall, TrackedPose, VisionFrame, VisionMode,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::pose_history::PoseHistory;
-
-pub mod pose_history;
+use perception::pose_history::PoseHistory;
 
 /// Where the keeper's pose estimate comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -77,6 +75,14 @@ pub struct CycleCore {
     epoch: Timestamp,
     /// The last odometry pose, used (flagged suspect) when the base does not answer.
     last_pose: Option<Pose2<World>>,
+    /// Odometry frame → world, from vision's last tracked pose (identity until
+    /// one arrives, and after an odometry reset): the base's odometry is not
+    /// reset on every frame, the cycle re-anchors it here.
+    odometry_to_world: Transform<World, World>,
+    /// The last frame's tracker status (`None`: the vision has no tracker).
+    track: Option<PoseTrackStatus>,
+    /// When a tracked pose last re-anchored the odometry.
+    last_track: Option<Timestamp>,
     /// When a self-localization fix last re-anchored the odometry.
     last_fix: Option<Timestamp>,
     /// The pose estimate handed to the keeper in the last cycle.
@@ -102,6 +108,9 @@ impl CycleCore {
             geometry,
             epoch: Timestamp::ZERO,
             last_pose: None,
+            odometry_to_world: identity(),
+            track: None,
+            last_track: None,
             last_fix: None,
             estimate: None,
             history: PoseHistory::new(POSE_HISTORY),
@@ -142,8 +151,10 @@ impl CycleCore {
         }
         self.epoch = now;
         self.last_fix = None;
+        self.last_track = None;
         // The odometry is redefined at a placement.
         self.history.clear();
+        self.odometry_to_world = identity();
     }
 
     /// One control cycle.
@@ -152,7 +163,7 @@ impl CycleCore {
             self.reset(s.now);
         }
         let bumped = s.ranges.is_some_and(|r| r.bumpers.any());
-        let (pose, wheels, fresh) = match s.odometry {
+        let (raw, wheels, fresh) = match s.odometry {
             Some(o) => {
                 self.last_pose = Some(o.pose);
                 self.history.push(o.measured_at, o.pose);
@@ -160,25 +171,47 @@ impl CycleCore {
             }
             None => (self.last_pose.unwrap_or_default(), None, false),
         };
+        let captured_at = s.frame.captured_at;
+        // The odometry pose at the frame's capture (or at delivery without history).
+        let raw_then = if self.config.pose_history {
+            self.history.at(captured_at).unwrap_or(raw)
+        } else {
+            raw
+        };
+        self.track = s.frame.tracked.map(|t| t.status);
+        if self.config.pose_source == PoseSourceKind::Odometry
+            && let Some(t) = s.frame.tracked.filter(usable)
+        {
+            // The tracked pose is where the robot was at the capture.
+            self.odometry_to_world = raw_then
+                .robot_to_frame()
+                .inverse()
+                .then(&t.pose.robot_to_frame());
+            self.last_track = Some(s.now);
+        }
+        let pose = self.odometry_to_world.pose(raw);
         let age_since = |t: Timestamp| s.now.saturating_since(t).as_secs_f64();
+        let anchored = self.last_fix.max(self.last_track);
         let keeper = PoseEstimate {
             pose,
-            source: match (self.config.pose_source, self.last_fix) {
-                (PoseSourceKind::Truth, _) => PoseSource::Truth,
-                (PoseSourceKind::Odometry, Some(_)) => PoseSource::SelfLocalization,
-                (PoseSourceKind::Odometry, None) => PoseSource::Odometry,
+            source: match (self.config.pose_source, self.track, self.last_fix) {
+                (PoseSourceKind::Truth, ..) => PoseSource::Truth,
+                (PoseSourceKind::Odometry, Some(_), _) => PoseSource::Tracking,
+                (PoseSourceKind::Odometry, None, Some(_)) => PoseSource::SelfLocalization,
+                (PoseSourceKind::Odometry, None, None) => PoseSource::Odometry,
             },
-            age_s: age_since(self.last_fix.unwrap_or(self.epoch)),
-            suspect: !fresh || bumped,
+            age_s: age_since(anchored.unwrap_or(self.epoch)),
+            // With a tracker, its status says whether the pose holds (it sees a
+            // bump's or a stale odometry's consequences); without one, the
+            // sensors' flags do.
+            suspect: match self.track {
+                Some(status) => status == PoseTrackStatus::Lost,
+                None => !fresh || bumped,
+            },
         };
         self.estimate = Some(keeper);
         // What the frame saw is relative to the pose at its capture.
-        let captured_at = s.frame.captured_at;
-        let seen_from = if self.config.pose_history {
-            self.history.at(captured_at).unwrap_or(pose)
-        } else {
-            pose
-        };
+        let seen_from = self.odometry_to_world.pose(raw_then);
         let to_world = seen_from.robot_to_frame();
         let captured_s = s
             .frame
@@ -207,18 +240,32 @@ impl CycleCore {
         let mut out = self.keeper.step(&input);
         if let Some(fix) = out.pose_correction {
             self.last_fix = Some(s.now);
+            // The odometry is reset to the fix: it reads world poses again.
+            self.odometry_to_world = identity();
             // The fix is the pose at capture: correct the history there and carry
             // the correction to the present pose the odometry is reset to.
             if self.config.pose_history
                 && let Some(delta) = self.history.correct(captured_at, fix)
             {
-                let present = delta.pose(pose);
+                let present = delta.pose(raw);
                 self.last_pose = Some(present);
                 out.pose_correction = Some(present);
+            } else {
+                self.last_pose = Some(fix);
             }
         }
         out
     }
+}
+
+/// A tracked pose the cycle re-anchors on: tracked (not doubtful or lost) and finite.
+fn usable(t: &TrackedPose) -> bool {
+    t.status == PoseTrackStatus::Tracking && t.pose.is_finite()
+}
+
+/// The identity transform (odometry frame = world frame).
+fn identity() -> Transform<World, World> {
+    Transform::new(Vector2::zeros(), 0.0)
 }
 
 /// The vision mode a fresh keeper starts in.

@@ -80,6 +80,7 @@ impl Brain for CycleBrain {
                     velocity_mps: o.ball.velocity.map(|v| to_robot.vector(v)),
                 }),
                 localization: None,
+                tracked: None,
             },
             odometry: Some(OdometrySample {
                 pose: self.goal_to_world.pose(truth),

@@ -16,7 +16,7 @@
 //! |---|---|
 //! | [`time`] | [`Timestamp`] |
 //! | [`ball`] | [`BallSeen`] (robot frame), [`BallDetection`] (world frame), the tracker's [`BallEstimate`], a teammate's [`TeamBall`], [`BallSource`] |
-//! | [`pose`] | [`PoseEstimate`], [`PoseSource`], [`LocalizationReport`], [`LocalizationFix`] |
+//! | [`pose`] | [`PoseEstimate`], [`PoseSource`], [`LocalizationReport`], [`LocalizationFix`], vision's [`TrackedPose`] and its [`PoseTrackStatus`] |
 //! | [`vision`] | [`VisionMode`], [`VisionFrame`] |
 //! | [`game`] | [`GameEvent`], [`StopCause`], [`SetPiece`] |
 //! | [`names`] | [`Behaviour`], [`Event`], [`Predicate`], [`PredicateSet`], [`Task`] |
@@ -37,6 +37,8 @@ pub use ball::{
 pub use cycle::{CycleInput, CycleOutput, InputFault, KickCommand, SwitchRecord, Trace};
 pub use game::{GameEvent, SetPiece, StopCause};
 pub use names::{Behaviour, Event, Predicate, PredicateSet, Task};
-pub use pose::{LocalizationFix, LocalizationReport, PoseEstimate, PoseSource};
+pub use pose::{
+    LocalizationFix, LocalizationReport, PoseEstimate, PoseSource, PoseTrackStatus, TrackedPose,
+};
 pub use time::Timestamp;
 pub use vision::{VisionFrame, VisionMode};

@@ -14,6 +14,9 @@ pub enum PoseSource {
     SelfLocalization,
     /// Known exactly (simulation, or an external tracking system).
     Truth,
+    /// Odometry re-anchored on every frame by vision's pose tracker
+    /// ([`TrackedPose`]), `age_s` since the last tracked frame.
+    Tracking,
 }
 
 /// The keeper's pose estimate.
@@ -49,4 +52,38 @@ pub struct LocalizationFix {
     pub captured_s: f64,
     /// The result.
     pub report: LocalizationReport,
+}
+
+/// Whether vision's pose tracker vouches for its pose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PoseTrackStatus {
+    /// Tracked and confirmed by this frame (or predicted over a frame that
+    /// showed too little): use it.
+    Tracking,
+    /// Tracked, but this frame contradicted the prediction (a kidnap, a
+    /// collision): do not act on it; the tracker decides within a few frames.
+    Doubtful,
+    /// No pose: not yet initialized, or lost. The keeper has to stop and look.
+    Lost,
+}
+
+/// Vision's tracked pose for one frame: where the robot was at the frame's
+/// capture, with its uncertainty.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackedPose {
+    /// The pose at capture, world frame (while lost: dead-reckoned, not to be used).
+    pub pose: Pose2<World>,
+    /// Covariance of (x m, y m, heading rad), row-major.
+    pub covariance: [[f64; 3]; 3],
+    /// Whether to use it.
+    pub status: PoseTrackStatus,
+}
+
+impl TrackedPose {
+    /// The larger standard deviation of x and y, m (NaN when the covariance is).
+    #[must_use]
+    pub fn position_sigma_m(&self) -> f64 {
+        self.covariance[0][0].max(self.covariance[1][1]).sqrt()
+    }
 }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{BallSeen, LocalizationReport, Timestamp};
+use crate::{BallSeen, LocalizationReport, Timestamp, TrackedPose};
 
 /// Which camera mode vision should run (the report's vision agent modes).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -32,4 +32,7 @@ pub struct VisionFrame {
     pub ball: Option<BallSeen>,
     /// In [`VisionMode::SelfLocalization`]: the fix, or why there is none.
     pub localization: Option<LocalizationReport>,
+    /// The pose tracker's answer on this frame (every frame, in every mode),
+    /// or `None` from a vision without a tracker (the stand-in, a blind camera).
+    pub tracked: Option<TrackedPose>,
 }

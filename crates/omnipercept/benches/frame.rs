@@ -1,5 +1,6 @@
-//! One omni frame through the cycle's vision: ball only (`up` mode) and ball plus
-//! self-localization (`self` mode), on a rendered 640 × 480 frame.
+//! One omni frame through the cycle's vision: ball and tracked pose (`up` mode),
+//! and ball, tracked pose plus single-frame self-localization (`self` mode), on a
+//! rendered 640 × 480 frame, the keeper standing still (tracked).
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
@@ -8,7 +9,7 @@ use messages::VisionMode;
 use omnipercept::FrameVision;
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
 use omnivision::ColourThresholds;
-use selfloc::LocalizerConfig;
+use selfloc::OdometryStep;
 
 fn frame(c: &mut Criterion) {
     let field = Field::default();
@@ -25,23 +26,28 @@ fn frame(c: &mut Criterion) {
     let image = renderer
         .render(&scene, &Lighting::default(), 1)
         .expect("scene renders");
-    let mut vision = FrameVision::new(
-        calibration,
-        field,
-        ColourThresholds::default(),
-        LocalizerConfig::default(),
-    )
-    .expect("defaults are valid");
-    let (ball, fix) = vision.process(&image, VisionMode::SelfLocalization);
-    assert!(
-        ball.is_some() && fix.is_some(),
-        "the bench frame must exercise both stages"
-    );
-    c.bench_function("vision_up_ball_only_640x480", |b| {
-        b.iter(|| vision.process(black_box(&image), VisionMode::Up))
+    let mut vision = FrameVision::with_defaults(calibration, field, ColourThresholds::default())
+        .expect("defaults are valid");
+    let still = Some(OdometryStep {
+        dx_m: 0.0,
+        dy_m: 0.0,
+        dheading_rad: 0.0,
+        trusted: true,
     });
-    c.bench_function("vision_self_ball_and_localization_640x480", |b| {
-        b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization))
+    let dt_s = 1.0 / 30.0;
+    vision.place(scene.robot);
+    let r = vision.process(&image, VisionMode::SelfLocalization, still, dt_s);
+    assert!(
+        r.ball.is_some()
+            && matches!(r.localization, Some(messages::LocalizationReport::Pose(_)))
+            && r.tracked.status == messages::PoseTrackStatus::Tracking,
+        "the bench frame must exercise every stage"
+    );
+    c.bench_function("vision_up_ball_and_track_640x480", |b| {
+        b.iter(|| vision.process(black_box(&image), VisionMode::Up, still, dt_s))
+    });
+    c.bench_function("vision_self_ball_track_and_localization_640x480", |b| {
+        b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization, still, dt_s))
     });
 }
 

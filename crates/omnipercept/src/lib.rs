@@ -2,20 +2,31 @@
 //!
 //! [`OmniVision`] turns each frame of a [`hardware::Camera`] into a
 //! [`messages::VisionFrame`]: the ball (largest orange blob, `omnivision`) in the
-//! robot frame, and — when the behaviour asked for `self` mode — a goal-post
-//! self-localization (`selfloc`). The frame is borrowed, never copied; the
-//! localizer's buffers are reused from frame to frame.
+//! robot frame, the pose tracked on **every** frame (`selfloc::Tracker`,
+//! predicted with the odometry between the frames' captures), and — when the
+//! behaviour asked for `self` mode — a single-frame self-localization gated by
+//! the tracker's dead-reckoned pose. The frame is borrowed, never copied; the
+//! buffers are reused from frame to frame.
+//!
+//! The odometry reaches it as [`perception::OdometryNews`] from the loop: each
+//! reading goes into an odometry trail ([`PoseHistory`]), an odometry reset moves
+//! the trail rigidly (so the motion between two captures is unchanged by it),
+//! and a placement places the tracker.
 
 use std::time::Duration;
 
 use field::Field;
-use hardware::{Camera, HardwareError};
+use hardware::{Camera, HardwareError, Timestamp};
 use image::RgbImage;
-use messages::{BallSeen, VisionFrame};
+use messages::{BallSeen, PoseTrackStatus, TrackedPose, VisionFrame};
 use messages::{LocalizationReport, VisionMode};
 use omnivision::{BallDetector, Calibration, ColourTable, ColourThresholds, RgbView};
-use perception::Vision;
-use selfloc::{Localizer, LocalizerConfig};
+use perception::pose_history::PoseHistory;
+use perception::{OdometryNews, Vision};
+use selfloc::{
+    Localizer, LocalizerConfig, Odometry, OdometryStep, TrackEstimate, TrackStatus, Tracker,
+    TrackerConfig,
+};
 
 /// The vision pipeline could not be set up.
 #[derive(Debug, thiserror::Error)]
@@ -23,7 +34,7 @@ pub enum SetupError {
     /// The colour thresholds are invalid.
     #[error("colour thresholds: {0}")]
     Colours(#[from] omnivision::ThresholdError),
-    /// The localizer's settings are invalid.
+    /// The localizer's or the tracker's settings are invalid.
     #[error("self-localizer: {0}")]
     Localizer(#[from] selfloc::ConfigError),
 }
@@ -31,19 +42,43 @@ pub enum SetupError {
 /// Smallest orange blob taken for the ball, pixels.
 const MIN_BALL_PIXELS: u32 = 6;
 
-/// Ball detection and self-localization on one omni frame.
+/// Odometry readings kept for the frames' capture times (a frame is ~0.1 s late).
+const TRAIL: Duration = Duration::from_millis(1500);
+
+/// The odometry step between two captures is trusted only when the trail has a
+/// reading this close to the later capture (else the base stopped answering).
+const MAX_ODOMETRY_GAP: Duration = Duration::from_millis(250);
+
+/// What one frame gave.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameResult {
+    /// The ball, robot frame.
+    pub ball: Option<BallSeen>,
+    /// The tracked pose at the frame's capture.
+    pub tracked: TrackedPose,
+    /// In `self` mode: the single-frame localizer's answer.
+    pub localization: Option<LocalizationReport>,
+    /// The tracker's own account of the frame (events, features), for tools.
+    pub estimate: TrackEstimate,
+}
+
+/// Ball detection, pose tracking and self-localization on one omni frame.
 pub struct FrameVision {
     ball: BallDetector,
-    localizer: Localizer,
+    tracker: Tracker,
 }
 
 impl FrameVision {
     /// The pipeline for a calibrated camera on `field`.
+    ///
+    /// # Errors
+    /// Invalid colours, localizer or tracker settings.
     pub fn new(
         calibration: Calibration,
         field: Field,
         colours: ColourThresholds,
         config: LocalizerConfig,
+        tracking: TrackerConfig,
     ) -> Result<Self, SetupError> {
         let table = ColourTable::new(colours)?;
         let ball = BallDetector::new(
@@ -53,40 +88,120 @@ impl FrameVision {
             MIN_BALL_PIXELS,
         );
         let localizer = Localizer::new(calibration, field, table, config)?;
-        Ok(Self { ball, localizer })
+        let tracker = Tracker::new(localizer, tracking)?;
+        Ok(Self { ball, tracker })
     }
 
-    /// The ball, and in `self` mode a localization (a refused frame is `Failed`).
+    /// The pipeline with the default localizer and tracker settings: what the
+    /// simulated camera and the real one both run.
+    ///
+    /// # Errors
+    /// Invalid colours.
+    pub fn with_defaults(
+        calibration: Calibration,
+        field: Field,
+        colours: ColourThresholds,
+    ) -> Result<Self, SetupError> {
+        Self::new(
+            calibration,
+            field,
+            colours,
+            LocalizerConfig::default(),
+            TrackerConfig::default(),
+        )
+    }
+
+    /// The robot was put down at `pose`: the tracker starts from there.
+    pub fn place(&mut self, pose: field::Pose2<field::World>) {
+        self.tracker.place(pose);
+    }
+
+    /// The ball, the tracked pose (predicted with `step` over `dt_s`), and in
+    /// `self` mode a single-frame localization gated by the tracker's pose when
+    /// the odometry is trusted (a refused frame is `Failed`).
     pub fn process(
         &mut self,
         frame: &RgbImage,
         mode: VisionMode,
-    ) -> (Option<BallSeen>, Option<LocalizationReport>) {
+        step: Option<OdometryStep>,
+        dt_s: f64,
+    ) -> FrameResult {
         let view = RgbView::from(frame);
         let ball = self.ball.detect(view).map(|b| BallSeen {
             position: b.position,
             velocity_mps: None,
         });
+        let estimate = self.tracker.track(view, step, dt_s);
         let localization = (mode == VisionMode::SelfLocalization).then(|| {
-            match self.localizer.localize(view, None) {
+            let gate = self.tracker.dead_reckoned().map(|pose| Odometry {
+                pose,
+                trusted: step.is_some_and(|s| s.trusted),
+            });
+            match self.tracker.localize_last(gate) {
                 Ok(fix) => LocalizationReport::Pose(fix.pose),
                 Err(_) => LocalizationReport::Failed,
             }
         });
-        (ball, localization)
+        FrameResult {
+            ball,
+            tracked: tracked_pose(&estimate),
+            localization,
+            estimate,
+        }
     }
 }
 
-/// [`perception::Vision`] over a camera.
+/// The tracker's estimate as the cycle's message.
+#[must_use]
+pub fn tracked_pose(e: &TrackEstimate) -> TrackedPose {
+    let c = &e.covariance;
+    TrackedPose {
+        pose: e.pose,
+        covariance: [
+            [c[(0, 0)], c[(0, 1)], c[(0, 2)]],
+            [c[(1, 0)], c[(1, 1)], c[(1, 2)]],
+            [c[(2, 0)], c[(2, 1)], c[(2, 2)]],
+        ],
+        status: match e.status {
+            TrackStatus::Tracking => PoseTrackStatus::Tracking,
+            TrackStatus::Doubtful => PoseTrackStatus::Doubtful,
+            TrackStatus::Lost => PoseTrackStatus::Lost,
+        },
+    }
+}
+
+/// [`perception::Vision`] over a camera, with the odometry trail the tracker
+/// predicts from.
 pub struct OmniVision<C: Camera> {
     camera: C,
     vision: FrameVision,
+    trail: PoseHistory,
+    /// Capture time of the last frame processed.
+    last_capture: Option<Timestamp>,
 }
 
 impl<C: Camera> OmniVision<C> {
     /// Vision on `camera`'s frames.
     pub fn new(camera: C, vision: FrameVision) -> Self {
-        Self { camera, vision }
+        Self {
+            camera,
+            vision,
+            trail: PoseHistory::new(TRAIL),
+            last_capture: None,
+        }
+    }
+
+    /// The odometry step from the last capture to `captured` (in the earlier
+    /// pose's frame), from the trail as it is now; untrusted when the trail has
+    /// no reading near `captured`. `None` for the first frame or without readings.
+    fn step_to(&self, captured: Timestamp) -> Option<OdometryStep> {
+        let last = self.last_capture?;
+        let (from, to) = (self.trail.at(last)?, self.trail.at(captured)?);
+        let near = self
+            .trail
+            .newest()
+            .is_some_and(|t| captured.saturating_since(t) <= MAX_ODOMETRY_GAP);
+        Some(OdometryStep::between(from, to, near))
     }
 }
 
@@ -97,13 +212,36 @@ impl<C: Camera> Vision for OmniVision<C> {
         timeout: Duration,
     ) -> Result<VisionFrame, HardwareError> {
         let frame = self.camera.next_frame(timeout)?;
-        let (ball, localization) = self.vision.process(&frame.image, mode);
+        let captured = frame.captured_at;
+        let step = self.step_to(captured);
+        let dt_s = self
+            .last_capture
+            .map_or(1.0, |t| captured.saturating_since(t).as_secs_f64());
+        self.last_capture = Some(captured);
+        let r = self.vision.process(&frame.image, mode, step, dt_s);
         Ok(VisionFrame {
             sequence: frame.sequence,
-            captured_at: frame.captured_at,
+            captured_at: captured,
             mode,
-            ball,
-            localization,
+            ball: r.ball,
+            localization: r.localization,
+            tracked: Some(r.tracked),
         })
+    }
+
+    fn odometry(&mut self, news: OdometryNews) {
+        match news {
+            OdometryNews::Reading(o) => self.trail.push(o.measured_at, o.pose),
+            OdometryNews::Redefined { at, pose } => {
+                // The trail keeps its shape; only its frame changes.
+                let _ = self.trail.correct(at, pose);
+            }
+            OdometryNews::Placed { at, pose } => {
+                self.trail.clear();
+                self.trail.push(at, pose);
+                self.last_capture = Some(at);
+                self.vision.place(pose);
+            }
+        }
     }
 }

@@ -12,7 +12,9 @@
 //!   play).
 //!
 //! The frames and events themselves are messages (crate `messages`); this crate
-//! holds only the traits that deliver them.
+//! holds the traits that deliver them, the odometry news the loop hands a
+//! vision that tracks the pose ([`OdometryNews`]), and the odometry trail both
+//! that vision and the control cycle keep ([`pose_history::PoseHistory`]).
 //!
 //! Detections are in the **robot frame**: that is what a camera on the robot
 //! measures. The control cycle turns them into the world frame with its own pose
@@ -21,8 +23,35 @@
 
 use std::time::Duration;
 
-use hardware::HardwareError;
+use field::{Pose2, World};
+use hardware::{HardwareError, OdometrySample, Timestamp};
 use messages::{GameEvent, VisionFrame, VisionMode};
+
+pub mod pose_history;
+
+/// What the loop tells vision about the odometry: a vision that tracks the pose
+/// predicts it from frame to frame with the odometry between the captures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OdometryNews {
+    /// A reading of the base.
+    Reading(OdometrySample),
+    /// The odometry was reset to `pose` at `at` (a self-localization fix): the
+    /// readings after `at` continue from there. The robot did not move.
+    Redefined {
+        /// When, on the backend's clock.
+        at: Timestamp,
+        /// What the odometry reads from then on.
+        pose: Pose2<World>,
+    },
+    /// The robot was put down at `pose` and its odometry defined there (a
+    /// simulated restart, the operator's start pose): the robot moved.
+    Placed {
+        /// When, on the backend's clock.
+        at: Timestamp,
+        /// Where it stands, world frame.
+        pose: Pose2<World>,
+    },
+}
 
 /// A source of vision frames: blocks until the next frame is processed.
 pub trait Vision: Send {
@@ -37,6 +66,12 @@ pub trait Vision: Send {
         mode: VisionMode,
         timeout: Duration,
     ) -> Result<VisionFrame, HardwareError>;
+
+    /// Odometry news from the loop (after each reading, reset, placement). A
+    /// vision without a pose tracker ignores it.
+    fn odometry(&mut self, news: OdometryNews) {
+        let _ = news;
+    }
 }
 
 /// Game events, polled once per cycle.

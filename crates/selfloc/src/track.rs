@@ -76,6 +76,11 @@ pub struct TrackerConfig {
     pub agree_m: f64,
     /// … and this, radians.
     pub agree_rad: f64,
+    /// Standard deviation of a placement ([`Tracker::place`]: where the robot
+    /// was put down), metres …
+    pub placed_sigma_m: f64,
+    /// … and radians.
+    pub placed_sigma_rad: f64,
 }
 
 impl Default for TrackerConfig {
@@ -98,6 +103,8 @@ impl Default for TrackerConfig {
             max_position_sigma_m: 0.3,
             agree_m: 0.2,
             agree_rad: 0.15,
+            placed_sigma_m: 0.1,
+            placed_sigma_rad: 0.05,
         }
     }
 }
@@ -119,6 +126,8 @@ impl TrackerConfig {
             ("max_position_sigma_m", self.max_position_sigma_m),
             ("agree_m", self.agree_m),
             ("agree_rad", self.agree_rad),
+            ("placed_sigma_m", self.placed_sigma_m),
+            ("placed_sigma_rad", self.placed_sigma_rad),
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
@@ -243,6 +252,9 @@ pub struct Tracker {
     pending: Option<State>,
     contradicted: u32,
     since_check: u32,
+    /// The state is a pose (initialized or placed, dead-reckoned since), not
+    /// the zeros of a fresh tracker.
+    anchored: bool,
 }
 
 impl Tracker {
@@ -268,6 +280,7 @@ impl Tracker {
             pending: None,
             contradicted: 0,
             since_check: 0,
+            anchored: false,
         })
     }
 
@@ -277,11 +290,54 @@ impl Tracker {
         &self.localizer
     }
 
-    /// Forgets the track (e.g. the robot was put down somewhere else).
+    /// Forgets the track (e.g. the robot was put down somewhere unknown).
     pub fn reset(&mut self) {
         self.status = TrackStatus::Lost;
         self.pending = None;
         self.contradicted = 0;
+        self.anchored = false;
+    }
+
+    /// The robot was put down at `pose` (a placement, the operator's start
+    /// pose): tracked from there with the placement's uncertainty
+    /// (`placed_sigma_*`). Frames that contradict it lose it as usual. A
+    /// non-finite pose resets the track instead.
+    pub fn place(&mut self, pose: Pose2<World>) {
+        if !pose.is_finite() {
+            self.reset();
+            return;
+        }
+        let c = &self.config;
+        self.state = State::new(pose.position.x, pose.position.y, pose.heading());
+        self.covariance = Matrix3::from_diagonal(&Vector3::new(
+            c.placed_sigma_m * c.placed_sigma_m,
+            c.placed_sigma_m * c.placed_sigma_m,
+            c.placed_sigma_rad * c.placed_sigma_rad,
+        ));
+        self.status = TrackStatus::Tracking;
+        self.pending = None;
+        self.contradicted = 0;
+        self.since_check = 0;
+        self.anchored = true;
+    }
+
+    /// The tracker's pose: tracked, or dead-reckoned since it was last tracked
+    /// or placed; `None` before it ever had one (or after [`Self::reset`]).
+    #[must_use]
+    pub fn dead_reckoned(&self) -> Option<Pose2<World>> {
+        self.anchored.then(|| self.pose())
+    }
+
+    /// The single-frame localizer on the frame [`Self::track`] last segmented
+    /// (no second segmentation), gated by `odometry` when trusted.
+    ///
+    /// # Errors
+    /// Why no posture was found (also when the last frame could not be segmented).
+    pub fn localize_last(
+        &mut self,
+        odometry: Option<Odometry>,
+    ) -> Result<Localization, crate::LocalizeError> {
+        self.localizer.localize_segmented(odometry)
     }
 
     /// One frame: predicts with `step` over `dt_s` seconds, then corrects with the
@@ -435,6 +491,7 @@ impl Tracker {
             self.state = x;
             self.covariance = l.covariance;
             self.status = TrackStatus::Tracking;
+            self.anchored = true;
             self.pending = None;
             self.contradicted = 0;
             self.since_check = 0;

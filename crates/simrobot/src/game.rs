@@ -345,6 +345,7 @@ impl Game {
             mode,
             ball,
             localization,
+            tracked: None,
         })
     }
 

@@ -3,6 +3,9 @@
 //! cycle about 0.1 s late, and turning at 3 rad/s the pose at delivery is 0.3 rad
 //! off (0.9 m at 3 m range). A self-localization fix, itself valid at its frame's
 //! capture time, corrects the whole history, not just the present.
+//!
+//! The control cycle keeps one (to convert what a frame saw), and so does a
+//! vision that tracks the pose (to predict from one capture to the next).
 
 use std::collections::VecDeque;
 use std::time::Duration;
@@ -29,6 +32,12 @@ impl PoseHistory {
             samples: VecDeque::with_capacity(CAPACITY),
             horizon,
         }
+    }
+
+    /// When the newest reading was measured, if any.
+    #[must_use]
+    pub fn newest(&self) -> Option<Timestamp> {
+        self.samples.back().map(|(t, _)| *t)
     }
 
     /// Forgets everything (the odometry was redefined).
