@@ -288,6 +288,11 @@ fn report(stats: &RunStats) {
         median_ns(&stats.compute_ns).unwrap_or(0) as f64 / 1e3,
         median_ns(&stats.frame_to_command_ns).unwrap_or(0) as f64 / 1e6,
     );
+    let t = stats.track_frames;
+    println!(
+        "SelfLocalize entered {} times; tracked pose on {} frames, doubtful {}, lost {}",
+        stats.self_localize_entries, t.tracking, t.doubtful, t.lost
+    );
 }
 
 fn open_recorder(config: &Config, core: &goalkeeper::cycle::CycleCore) -> Result<Option<Recorder>> {

@@ -12,7 +12,7 @@ use blackboard::{
 };
 use field::{Pose2, World};
 use hardware::{Clock, DriveBase, HardwareError, Kicker, RangeSensors, Timestamp};
-use messages::GameEvent;
+use messages::{Behaviour, GameEvent, PoseTrackStatus};
 use messages::{CycleOutput, KickCommand, TeamBall, VisionMode};
 use perception::{OdometryNews, Referee, Vision};
 use tracing::{debug, error, info, warn};
@@ -61,6 +61,17 @@ pub struct LoopConfig {
     pub start_pose: Option<Pose2<World>>,
 }
 
+/// Frames by the pose tracker's status.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TrackFrames {
+    /// Tracked.
+    pub tracking: u64,
+    /// Contradicted by the frame.
+    pub doubtful: u64,
+    /// No pose.
+    pub lost: u64,
+}
+
 /// Counters and timings of a run.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunStats {
@@ -90,6 +101,11 @@ pub struct RunStats {
     pub kicks: u64,
     /// Cycles whose ball detection was a teammate's (the keeper had none).
     pub team_ball_cycles: u64,
+    /// Times the keeper entered SelfLocalize (stopped to look).
+    pub self_localize_entries: u64,
+    /// Frames whose tracked pose was tracking / doubtful / lost (all 0 from a
+    /// vision without a pose tracker).
+    pub track_frames: TrackFrames,
     /// Wall-clock compute per cycle (frame in hand → command handed to the base), ns.
     pub compute_ns: Vec<u64>,
     /// Backend-clock time from a frame's capture to its command reaching the base, ns.
@@ -221,6 +237,7 @@ fn run_inner(
     let mut mode = INITIAL_VISION_MODE;
     let mut restart = false;
     let mut last_sequence: Option<u64> = None;
+    let mut behaviour: Option<Behaviour> = None;
     let mut teammates = Vec::new();
     let mut health = SensorHealth::default();
     let deadline = config.max_time.map(|d| dev.clock.now().saturating_add(d));
@@ -359,6 +376,18 @@ fn run_inner(
                 }
                 if out.pose_correction.is_some() {
                     gate.on_fix();
+                }
+                if out.trace.behaviour == Behaviour::SelfLocalize
+                    && behaviour != Some(Behaviour::SelfLocalize)
+                {
+                    stats.self_localize_entries += 1;
+                }
+                behaviour = Some(out.trace.behaviour);
+                match sensed.frame.tracked.map(|t| t.status) {
+                    Some(PoseTrackStatus::Tracking) => stats.track_frames.tracking += 1,
+                    Some(PoseTrackStatus::Doubtful) => stats.track_frames.doubtful += 1,
+                    Some(PoseTrackStatus::Lost) => stats.track_frames.lost += 1,
+                    None => {}
                 }
                 let hold = gate.hold();
                 if shown_hold != Some(hold) {

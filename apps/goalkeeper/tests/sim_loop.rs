@@ -213,6 +213,48 @@ fn kidnapped_keeper_returns_after_real_self_localization_on_rendered_frames() {
     assert!(back < 0.25, "still {back} m from its place");
 }
 
+/// Real vision in the loop, moving: on rendered frames the pose tracker hands
+/// the cycle a tracked pose on every frame, so the keeper plays its shots
+/// without once stopping to look — though a pose 2 s old counts as doubtful here,
+/// and odometry slips (the defaults).
+#[test]
+fn rendered_frames_give_a_tracked_pose_every_frame_and_the_keeper_never_stops_to_look() {
+    let c = common::config(&[
+        "shots.limit=6",
+        "sim_vision=rendered",
+        "keeper.predicates.max_pose_age_s=2.0",
+    ]);
+    let (robot, mut dev, mut core) = common::sim(&c, Script::Shots(c.robot.shots.shots().unwrap()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tracked.gkrec");
+    let mut rec = Recorder::create(&path, &core).unwrap();
+    let stats = common::run(&c, &mut dev, &mut core, Some(&mut rec));
+    rec.finish().unwrap();
+    assert_eq!(robot.results().len(), 6);
+    assert_eq!(stats.self_localize_entries, 0);
+    assert_eq!(
+        stats.track_frames.tracking, stats.cycles,
+        "{:?}",
+        stats.track_frames
+    );
+    let recording = Recording::read(&path).unwrap();
+    // The keeper moved: odometry path over the run.
+    let path_m: f64 = recording
+        .cycles
+        .windows(2)
+        .filter_map(|w| Some((w[0].sensed.odometry?, w[1].sensed.odometry?)))
+        .map(|(a, b)| a.pose.position.distance(b.pose.position).min(0.5))
+        .sum();
+    assert!(path_m > 1.0, "moved only {path_m} m");
+    for k in &recording.cycles {
+        assert_eq!(
+            k.output.trace.behaviour == messages::Behaviour::SelfLocalize,
+            false
+        );
+    }
+    assert_eq!(replay(&recording).unwrap(), None);
+}
+
 /// A base whose odometry never answers (a failed encoder board).
 struct NoOdometry(Box<dyn goalkeeper::run::Base>);
 
