@@ -246,12 +246,12 @@ fn rendered_frames_give_a_tracked_pose_every_frame_and_the_keeper_never_stops_to
         .map(|(a, b)| a.pose.position.distance(b.pose.position).min(0.5))
         .sum();
     assert!(path_m > 1.0, "moved only {path_m} m");
-    for k in &recording.cycles {
-        assert_eq!(
-            k.output.trace.behaviour == messages::Behaviour::SelfLocalize,
-            false
-        );
-    }
+    assert!(
+        recording
+            .cycles
+            .iter()
+            .all(|k| k.output.trace.behaviour != messages::Behaviour::SelfLocalize)
+    );
     assert_eq!(replay(&recording).unwrap(), None);
 }
 
