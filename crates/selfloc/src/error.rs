@@ -73,6 +73,15 @@ pub enum LocalizeError {
     /// No geometric solution fits the observations.
     #[error("no posture fits: {0}")]
     NoSolution(&'static str),
+    /// A posture fits, but its mirror image across the field's long axis fits
+    /// nearly as well: the frame is ambiguous (refused, never guessed).
+    #[error("refused: the posture's mirror image across the long axis fits nearly as well (margin {margin:.1} < {min_margin})")]
+    MirrorAmbiguous {
+        /// The winner's margin over its twin (see `min_mirror_margin`).
+        margin: f64,
+        /// The margin required.
+        min_margin: f64,
+    },
     /// The posture lies too far outside the field.
     #[error("posture ({:.2}, {:.2}) lies more than {margin_m} m outside the field", position.x, position.y)]
     OutsideField {
@@ -107,7 +116,7 @@ impl LocalizeError {
             Self::TooFewLines { .. } => Stage::Lines,
             Self::TooFewPosts(_) => Stage::Posts,
             Self::PostEndpointsApart { .. } => Stage::PostPositions,
-            Self::NoSolution(_) => Stage::Posture,
+            Self::NoSolution(_) | Self::MirrorAmbiguous { .. } => Stage::Posture,
             Self::OutsideField { .. } | Self::Uncertain { .. } | Self::OdometryDisagrees { .. } => {
                 Stage::Validation
             }

@@ -378,9 +378,15 @@ impl Localizer {
                     }
                 }
                 self.extract_line_points();
+                // The goal-only failure says why the goal alone gave nothing;
+                // a fallback posture refused as ambiguous says more (a posture
+                // was found and declined), so that one is reported.
                 self.posture(start, end, true, None)
                     .and_then(|(fit, used)| self.validate(fit, used, odometry))
-                    .map_err(|_| e)
+                    .map_err(|lines| match lines {
+                        LocalizeError::MirrorAmbiguous { .. } => lines,
+                        _ => e,
+                    })
             }
             other => other,
         }
@@ -616,9 +622,10 @@ impl Localizer {
             })
             .fold(f64::INFINITY, f64::min);
         if self.last_mirror_margin < c.min_mirror_margin {
-            return Err(LocalizeError::NoSolution(
-                "its mirror image across the long axis fits nearly as well",
-            ));
+            return Err(LocalizeError::MirrorAmbiguous {
+                margin: self.last_mirror_margin,
+                min_margin: c.min_mirror_margin,
+            });
         }
         if use_lines {
             let share = best.line_inliers as f64 / fine_lines.points.len().max(1) as f64;
