@@ -75,7 +75,9 @@ pub enum LocalizeError {
     NoSolution(&'static str),
     /// A posture fits, but its mirror image across the field's long axis fits
     /// nearly as well: the frame is ambiguous (refused, never guessed).
-    #[error("refused: the posture's mirror image across the long axis fits nearly as well (margin {margin:.1} < {min_margin})")]
+    #[error(
+        "refused: the posture's mirror image across the long axis fits nearly as well (margin {margin:.1} < {min_margin})"
+    )]
     MirrorAmbiguous {
         /// The winner's margin over its twin (see `min_mirror_margin`).
         margin: f64,
