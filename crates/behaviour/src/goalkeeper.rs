@@ -304,8 +304,9 @@ impl Goalkeeper {
         CycleOutput {
             twist: out.twist,
             kick: out.kick,
+            // The report's BLOCK/KICK_BALL front camera is not used: the omni
+            // camera sees the ball in front (docs/robot.md, "Vision modes").
             vision: match task {
-                Task::Block | Task::KickBall => VisionMode::Front,
                 Task::SelfLocalize => VisionMode::SelfLocalization,
                 _ => VisionMode::Up,
             },

@@ -181,7 +181,7 @@ fn ball_at_the_kicker_is_kicked_away_from_the_goal() {
         .find(|f| f.output.kick == KickCommand::Kick)
         .expect("a kick");
     assert_eq!(kick.output.trace.behaviour, Behaviour::KickBall);
-    assert_eq!(kick.output.vision, VisionMode::Front);
+    assert_eq!(kick.output.vision, VisionMode::Up);
     let mount = GoalkeeperConfig::ours().kicker.mount_rad();
     let dir = kick.keeper.heading() + mount;
     assert!(

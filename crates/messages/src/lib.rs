@@ -17,7 +17,7 @@
 //! | [`time`] | [`Timestamp`] |
 //! | [`ball`] | [`BallSeen`] (robot frame), [`BallDetection`] (world frame), the tracker's [`BallEstimate`], a teammate's [`TeamBall`], [`BallSource`] |
 //! | [`pose`] | [`PoseEstimate`], [`PoseSource`], [`LocalizationReport`], [`LocalizationFix`] |
-//! | [`vision`] | [`VisionMode`], [`VisionFrame`] |
+//! | [`vision`] | [`VisionMode`], [`VisionFrame`], [`OpponentsSeen`] |
 //! | [`game`] | [`GameEvent`], [`StopCause`], [`SetPiece`] |
 //! | [`names`] | [`Behaviour`], [`Event`], [`Predicate`], [`PredicateSet`], [`Task`] |
 //! | [`cycle`] | [`CycleInput`], [`CycleOutput`], [`KickCommand`], [`Trace`], [`SwitchRecord`], [`InputFault`] |
@@ -39,4 +39,4 @@ pub use game::{GameEvent, SetPiece, StopCause};
 pub use names::{Behaviour, Event, Predicate, PredicateSet, Task};
 pub use pose::{LocalizationFix, LocalizationReport, PoseEstimate, PoseSource};
 pub use time::Timestamp;
-pub use vision::{VisionFrame, VisionMode};
+pub use vision::{MAX_OPPONENTS, OpponentsSeen, VisionFrame, VisionMode};

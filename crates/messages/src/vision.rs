@@ -2,18 +2,18 @@
 
 use serde::{Deserialize, Serialize};
 
+use field::{Point2, Robot};
+
 use crate::{BallSeen, LocalizationReport, Timestamp};
 
-/// Which camera mode vision should run (the report's vision agent modes).
+/// Which camera mode vision should run (the report's vision agent modes, less its
+/// front camera: the omni camera serves BLOCK and KICK_BALL, see docs/robot.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum VisionMode {
     /// Omni-directional camera, ball detection.
     #[default]
     #[serde(rename = "up")]
     Up,
-    /// Front camera, ball close in front.
-    #[serde(rename = "front")]
-    Front,
     /// Omni-directional camera, self-localization from the goal posts.
     #[serde(rename = "self")]
     SelfLocalization,
@@ -32,4 +32,68 @@ pub struct VisionFrame {
     pub ball: Option<BallSeen>,
     /// In [`VisionMode::SelfLocalization`]: the fix, or why there is none.
     pub localization: Option<LocalizationReport>,
+    /// Other robots seen in this frame (black blobs), robot frame.
+    pub opponents: OpponentsSeen,
+}
+
+/// At most this many robots are reported per frame (an MSL field holds ten;
+/// a keeper sees at most the other nine).
+pub const MAX_OPPONENTS: usize = 9;
+
+/// The other robots one frame saw, robot frame: a fixed-capacity list, so a
+/// frame stays `Copy` and the cycle never allocates for it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OpponentsSeen {
+    len: u8,
+    centres: [Point2<Robot>; MAX_OPPONENTS],
+}
+
+impl OpponentsSeen {
+    /// Adds a robot centre; `false` (and nothing added) when the list is full.
+    pub fn push(&mut self, centre: Point2<Robot>) -> bool {
+        let Some(slot) = self.centres.get_mut(usize::from(self.len)) else {
+            return false;
+        };
+        *slot = centre;
+        self.len += 1;
+        true
+    }
+
+    /// The robots' centres, in the order they were added.
+    #[must_use]
+    pub fn as_slice(&self) -> &[Point2<Robot>] {
+        self.centres
+            .get(..usize::from(self.len))
+            .unwrap_or_default()
+    }
+
+    /// How many robots were seen.
+    #[must_use]
+    pub const fn len(&self) -> usize {
+        self.len as usize
+    }
+
+    /// No robot was seen.
+    #[must_use]
+    pub const fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_list_refuses_more_and_keeps_what_it_has() {
+        let mut seen = OpponentsSeen::default();
+        assert!(seen.is_empty());
+        for k in 0..MAX_OPPONENTS {
+            assert!(seen.push(Point2::new(k as f64, 0.0)));
+        }
+        assert!(!seen.push(Point2::new(99.0, 0.0)));
+        assert_eq!(seen.len(), MAX_OPPONENTS);
+        assert_eq!(seen.as_slice()[3], Point2::new(3.0, 0.0));
+        assert!(seen.as_slice().iter().all(|p| p.x < 99.0));
+    }
 }

@@ -1,5 +1,6 @@
-//! One omni frame through the cycle's vision: ball only (`up` mode) and ball plus
-//! self-localization (`self` mode), on a rendered 640 × 480 frame.
+//! One omni frame through the cycle's vision: ball and robots (`up` mode) and
+//! those plus self-localization (`self` mode), on a rendered 640 × 480 frame
+//! with two other robots.
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
@@ -19,7 +20,7 @@ fn frame(c: &mut Criterion) {
     let scene = Scene {
         field,
         robot: Pose2::from_xy_heading(-4.0, 0.2, 1.2),
-        obstacles: Vec::new(),
+        obstacles: vec![Point2::new(-2.0, 1.0), Point2::new(-1.5, -1.5)],
         ball: Some(Point2::new(-2.5, -0.5)),
     };
     let image = renderer
@@ -32,15 +33,15 @@ fn frame(c: &mut Criterion) {
         LocalizerConfig::default(),
     )
     .expect("defaults are valid");
-    let (ball, fix) = vision.process(&image, VisionMode::SelfLocalization);
+    let seen = vision.process(&image, VisionMode::SelfLocalization);
     assert!(
-        ball.is_some() && fix.is_some(),
-        "the bench frame must exercise both stages"
+        seen.ball.is_some() && seen.localization.is_some() && seen.opponents.len() == 2,
+        "the bench frame must exercise every stage"
     );
-    c.bench_function("vision_up_ball_only_640x480", |b| {
+    c.bench_function("vision_up_ball_and_robots_640x480", |b| {
         b.iter(|| vision.process(black_box(&image), VisionMode::Up))
     });
-    c.bench_function("vision_self_ball_and_localization_640x480", |b| {
+    c.bench_function("vision_self_ball_robots_and_localization_640x480", |b| {
         b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization))
     });
 }

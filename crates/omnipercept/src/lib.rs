@@ -1,9 +1,10 @@
 //! Omni-camera perception for the control cycle.
 //!
 //! [`OmniVision`] turns each frame of a [`hardware::Camera`] into a
-//! [`messages::VisionFrame`]: the ball (largest orange blob, `omnivision`) in the
-//! robot frame, and — when the behaviour asked for `self` mode — a goal-post
-//! self-localization (`selfloc`). The frame is borrowed, never copied; the
+//! [`messages::VisionFrame`]: the ball (largest orange blob, `omnivision`) and
+//! the other robots (black blobs of a robot's size) in the robot frame, and —
+//! when the behaviour asked for `self` mode — a goal-post self-localization
+//! (`selfloc`). The frame is borrowed, never copied; the
 //! localizer's buffers are reused from frame to frame.
 
 use std::time::Duration;
@@ -11,9 +12,11 @@ use std::time::Duration;
 use field::Field;
 use hardware::{Camera, HardwareError};
 use image::RgbImage;
-use messages::{BallSeen, VisionFrame};
-use messages::{LocalizationReport, VisionMode};
-use omnivision::{BallDetector, Calibration, ColourTable, ColourThresholds, RgbView};
+use messages::{BallSeen, LocalizationReport, OpponentsSeen, VisionFrame, VisionMode};
+use omnivision::{
+    BallDetector, Calibration, ColourTable, ColourThresholds, RgbView, RobotDetector,
+    RobotDetectorConfig,
+};
 use perception::Vision;
 use selfloc::{Localizer, LocalizerConfig};
 
@@ -26,14 +29,29 @@ pub enum SetupError {
     /// The localizer's settings are invalid.
     #[error("self-localizer: {0}")]
     Localizer(#[from] selfloc::ConfigError),
+    /// The robot detector's settings are invalid.
+    #[error("{0}")]
+    Robots(#[from] omnivision::RobotConfigError),
+}
+
+/// What one frame showed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameResult {
+    /// The ball, robot frame.
+    pub ball: Option<BallSeen>,
+    /// Other robots' centres, robot frame, nearest first.
+    pub opponents: OpponentsSeen,
+    /// In `self` mode: the fix, or `Failed`.
+    pub localization: Option<LocalizationReport>,
 }
 
 /// Smallest orange blob taken for the ball, pixels.
 const MIN_BALL_PIXELS: u32 = 6;
 
-/// Ball detection and self-localization on one omni frame.
+/// Ball and robot detection and self-localization on one omni frame.
 pub struct FrameVision {
     ball: BallDetector,
+    robots: RobotDetector,
     localizer: Localizer,
 }
 
@@ -52,28 +70,44 @@ impl FrameVision {
             field.config().ball_radius_m,
             MIN_BALL_PIXELS,
         );
+        let robots = RobotDetector::new(
+            calibration.clone(),
+            table.clone(),
+            RobotDetectorConfig::default(),
+        )?;
         let localizer = Localizer::new(calibration, field, table, config)?;
-        Ok(Self { ball, localizer })
+        Ok(Self {
+            ball,
+            robots,
+            localizer,
+        })
     }
 
-    /// The ball, and in `self` mode a localization (a refused frame is `Failed`).
-    pub fn process(
-        &mut self,
-        frame: &RgbImage,
-        mode: VisionMode,
-    ) -> (Option<BallSeen>, Option<LocalizationReport>) {
+    /// The ball, the robots, and in `self` mode a localization (a refused frame
+    /// is `Failed`).
+    pub fn process(&mut self, frame: &RgbImage, mode: VisionMode) -> FrameResult {
         let view = RgbView::from(frame);
         let ball = self.ball.detect(view).map(|b| BallSeen {
             position: b.position,
             velocity_mps: None,
         });
+        let mut opponents = OpponentsSeen::default();
+        for r in self.robots.detect(view) {
+            if !opponents.push(r.centre) {
+                break;
+            }
+        }
         let localization = (mode == VisionMode::SelfLocalization).then(|| {
             match self.localizer.localize(view, None) {
                 Ok(fix) => LocalizationReport::Pose(fix.pose),
                 Err(_) => LocalizationReport::Failed,
             }
         });
-        (ball, localization)
+        FrameResult {
+            ball,
+            opponents,
+            localization,
+        }
     }
 }
 
@@ -97,13 +131,14 @@ impl<C: Camera> Vision for OmniVision<C> {
         timeout: Duration,
     ) -> Result<VisionFrame, HardwareError> {
         let frame = self.camera.next_frame(timeout)?;
-        let (ball, localization) = self.vision.process(&frame.image, mode);
+        let seen = self.vision.process(&frame.image, mode);
         Ok(VisionFrame {
             sequence: frame.sequence,
             captured_at: frame.captured_at,
             mode,
-            ball,
-            localization,
+            ball: seen.ball,
+            localization: seen.localization,
+            opponents: seen.opponents,
         })
     }
 }

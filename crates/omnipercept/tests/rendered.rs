@@ -29,7 +29,8 @@ fn ball_and_pose_from_one_rendered_frame() {
     };
     let image = renderer.render(&scene, &Lighting::default(), 3).unwrap();
     let truth: Point2<Robot> = robot.robot_to_frame().inverse().point(ball);
-    let (seen, fix) = vision.process(&image, VisionMode::Up);
+    let r = vision.process(&image, VisionMode::Up);
+    let (seen, fix) = (r.ball, r.localization);
     let seen = seen.expect("ball found");
     assert!(
         seen.position.distance(truth) < 0.05,
@@ -37,7 +38,7 @@ fn ball_and_pose_from_one_rendered_frame() {
         seen.position
     );
     assert!(fix.is_none(), "no localization unless asked");
-    let (_, fix) = vision.process(&image, VisionMode::SelfLocalization);
+    let fix = vision.process(&image, VisionMode::SelfLocalization).localization;
     match fix {
         Some(LocalizationReport::Pose(p)) => {
             assert!(p.position.distance(robot.position) < 0.1, "{p:?}");
@@ -47,7 +48,7 @@ fn ball_and_pose_from_one_rendered_frame() {
     }
     // A frame of the wrong size gives no ball and a failed localization, not a panic.
     let small = image::RgbImage::new(64, 48);
-    let (seen, fix) = vision.process(&small, VisionMode::SelfLocalization);
-    assert!(seen.is_none());
-    assert_eq!(fix, Some(LocalizationReport::Failed));
+    let r = vision.process(&small, VisionMode::SelfLocalization);
+    assert!(r.ball.is_none() && r.opponents.is_empty());
+    assert_eq!(r.localization, Some(LocalizationReport::Failed));
 }

@@ -7,16 +7,20 @@
 //! - [`ColourTable`]: colour classes through a 32³ lookup table, built from thresholds
 //!   in HSV, which tolerate changes of brightness.
 //! - [`BallDetector`]: the largest orange blob's centroid as a floor position.
+//! - [`RobotDetector`]: black blobs with a robot's width and height, their centres.
 //! - [`RgbView`]: a borrowed RGB frame (no copy).
 //!
 //! Pure: parsing takes strings handed in by the caller; no file or camera I/O here.
 
 mod ball;
+mod blob;
 mod calib;
 mod colour;
+mod robots;
 mod view;
 
 pub use ball::{BallDetector, BallObservation};
 pub use calib::{Calibration, CalibrationConfig, CalibrationError, ImagePoint};
 pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, ThresholdError};
+pub use robots::{RobotConfigError, RobotDetector, RobotDetectorConfig, RobotObservation};
 pub use view::{RgbView, ViewError};
