@@ -6,8 +6,8 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use hardware::{Clock, HardwareError, Timestamp};
-use messages::VisionFrame;
 use messages::VisionMode;
+use messages::{OpponentsSeen, VisionFrame};
 use perception::Vision;
 
 /// Empty frames at a fixed rate.
@@ -56,6 +56,7 @@ impl Vision for Blind {
             mode,
             ball: None,
             localization: None,
+            opponents: OpponentsSeen::default(),
         })
     }
 }

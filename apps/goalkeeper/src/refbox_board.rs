@@ -5,13 +5,17 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use blackboard::{Blackboard, GlobalEntry, LocalEntry, LocalKey, RobotId};
+use field::{Point2, World};
 use hardware::Clock;
-use refbox::{BallState, RobotState, Worldstate, WorldstateSink};
+use messages::Opponents;
+use refbox::{BallState, ObstacleState, RobotState, Worldstate, WorldstateSink};
 
 /// A blackboard that also feeds a [`WorldstateSink`].
 pub struct RefboxBoard<B: Blackboard> {
     inner: B,
     sink: WorldstateSink,
+    /// The opponents of the last local entry, sent with the next worldstate.
+    obstacles: Opponents<World>,
     team_name: String,
     clock: Arc<dyn Clock>,
 }
@@ -22,15 +26,20 @@ impl<B: Blackboard> RefboxBoard<B> {
         Self {
             inner,
             sink,
+            obstacles: Opponents::default(),
             team_name,
             clock,
         }
     }
 }
 
-/// Our robot's entry as the RefBox's worldstate.
+/// The radius sent for every obstacle, m: an MSL robot's (vision reports centres
+/// only; the RefBox does not read it — the entry layout is a guess, docs/robot.md).
+const OBSTACLE_RADIUS_M: f64 = 0.25;
+
+/// Our robot's entry and the opponents it sees as the RefBox's worldstate.
 #[must_use]
-pub fn worldstate(team_name: &str, e: &GlobalEntry) -> Worldstate {
+pub fn worldstate(team_name: &str, e: &GlobalEntry, obstacles: &[Point2<World>]) -> Worldstate {
     let intention = format!("{:?}", e.behaviour);
     Worldstate {
         team_name: team_name.into(),
@@ -54,7 +63,14 @@ pub fn worldstate(team_name: &str, e: &GlobalEntry) -> Worldstate {
             })
             .into_iter()
             .collect(),
-        obstacles: Vec::new(),
+        obstacles: obstacles
+            .iter()
+            .map(|p| ObstacleState {
+                position: [p.x, p.y],
+                radius: OBSTACLE_RADIUS_M,
+                confidence: 1.0,
+            })
+            .collect(),
     }
 }
 
@@ -64,6 +80,9 @@ impl<B: Blackboard> Blackboard for RefboxBoard<B> {
     }
 
     fn put_local(&mut self, entry: LocalEntry) {
+        if let LocalEntry::Opponents(o) = entry {
+            self.obstacles = o;
+        }
         self.inner.put_local(entry);
     }
 
@@ -74,8 +93,10 @@ impl<B: Blackboard> Blackboard for RefboxBoard<B> {
     fn publish(&mut self, entry: GlobalEntry) {
         let age = self.clock.now().saturating_since(entry.stamp);
         let measured_at = Instant::now().checked_sub(age).unwrap_or_else(Instant::now);
-        self.sink
-            .publish(worldstate(&self.team_name, &entry), measured_at);
+        self.sink.publish(
+            worldstate(&self.team_name, &entry, self.obstacles.as_slice()),
+            measured_at,
+        );
         self.inner.publish(entry);
     }
 
@@ -85,5 +106,29 @@ impl<B: Blackboard> Blackboard for RefboxBoard<B> {
 
     fn teammates(&self, out: &mut Vec<GlobalEntry>) {
         self.inner.teammates(out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use blackboard::Role;
+    use hardware::Timestamp;
+
+    #[test]
+    fn the_opponents_seen_become_the_worldstates_obstacles() {
+        let entry = GlobalEntry {
+            robot: 1,
+            stamp: Timestamp::ZERO,
+            pose: None,
+            ball: None,
+            role: Role::Goalkeeper,
+            behaviour: None,
+        };
+        let seen = [Point2::new(-2.0, 1.0), Point2::new(0.5, -1.5)];
+        let w = worldstate("t", &entry, &seen);
+        let at: Vec<[f64; 2]> = w.obstacles.iter().map(|o| o.position).collect();
+        assert_eq!(at, vec![[-2.0, 1.0], [0.5, -1.5]]);
+        assert!(worldstate("t", &entry, &[]).obstacles.is_empty());
     }
 }

@@ -376,6 +376,7 @@ fn run_inner(
                 board.put_local(LocalEntry::VisionMode(mode));
                 board.put_local(LocalEntry::Health(health));
                 board.put_local(LocalEntry::Trace(out.trace));
+                board.put_local(LocalEntry::Opponents(core.opponents()));
                 board.publish(global_entry(board.robot(), &sensed, core, &out));
                 if let Some(r) = recorder.as_deref_mut() {
                     r.cycle(&sensed, &out)?;

@@ -249,7 +249,6 @@ impl Scene {
                 kick: s.output.kick == KickCommand::Kick,
                 vision: match s.output.vision {
                     VisionMode::Up => "up",
-                    VisionMode::Front => "front",
                     VisionMode::SelfLocalization => "self",
                 }
                 .into(),

@@ -176,6 +176,8 @@ pub enum LocalKey {
     Health,
     /// [`LocalEntry::Trace`].
     Trace,
+    /// [`LocalEntry::Opponents`].
+    Opponents,
 }
 
 /// What the robot's own components leave on the blackboard.
@@ -191,6 +193,8 @@ pub enum LocalEntry {
     Health(SensorHealth),
     /// The behaviour's last trace.
     Trace(messages::Trace),
+    /// Other robots the last frame saw, world frame.
+    Opponents(messages::Opponents<World>),
 }
 
 impl LocalEntry {
@@ -203,6 +207,7 @@ impl LocalEntry {
             Self::VisionMode(_) => LocalKey::VisionMode,
             Self::Health(_) => LocalKey::Health,
             Self::Trace(_) => LocalKey::Trace,
+            Self::Opponents(_) => LocalKey::Opponents,
         }
     }
 }

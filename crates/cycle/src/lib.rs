@@ -85,6 +85,8 @@ pub struct CycleCore {
     history: PoseHistory,
     /// The last ball detection in the world frame, as converted.
     last_ball: Option<Point2<World>>,
+    /// This cycle's opponents in the world frame (a reused buffer).
+    opponents: Vec<Point2<World>>,
 }
 
 impl CycleCore {
@@ -106,6 +108,7 @@ impl CycleCore {
             estimate: None,
             history: PoseHistory::new(POSE_HISTORY),
             last_ball: None,
+            opponents: Vec::with_capacity(messages::MAX_OPPONENTS),
         })
     }
 
@@ -131,6 +134,16 @@ impl CycleCore {
     #[must_use]
     pub const fn last_ball(&self) -> Option<Point2<World>> {
         self.last_ball
+    }
+
+    /// The opponents of the last cycle as converted to the world frame.
+    #[must_use]
+    pub fn opponents(&self) -> messages::Opponents<World> {
+        let mut out = messages::Opponents::default();
+        for &p in &self.opponents {
+            out.push(p);
+        }
+        out
     }
 
     /// Starts the keeper afresh (a restart, or after a caught panic).
@@ -190,6 +203,14 @@ impl CycleCore {
             velocity_mps: b.velocity_mps.map(|v| to_world.vector(v)),
             captured_s,
         });
+        self.opponents.clear();
+        self.opponents.extend(
+            s.frame
+                .opponents
+                .as_slice()
+                .iter()
+                .map(|&p| to_world.point(p)),
+        );
         let input = CycleInput {
             time_s: age_since(self.epoch),
             ball,
@@ -201,7 +222,7 @@ impl CycleCore {
                 .map(|report| LocalizationFix { captured_s, report }),
             teammates: &s.teammates,
             team_balls: &s.team_balls,
-            opponents: &[],
+            opponents: &self.opponents,
         };
         self.last_ball = ball.map(|b| b.position);
         let mut out = self.keeper.step(&input);

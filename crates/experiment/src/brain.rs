@@ -13,7 +13,7 @@ use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
 use field::{Goal, Robot, Transform, World};
 use hardware::{Bumpers, OdometrySample, RangeSample, SONAR_COUNT, SonarRange, Timestamp};
 use kinematics::{DiffDrive, Twist, WheelSpeeds};
-use messages::{BallSeen, VisionFrame, VisionMode};
+use messages::{BallSeen, OpponentsSeen, VisionFrame, VisionMode};
 use sim::{Brain, Observation};
 
 use crate::ExperimentError;
@@ -80,6 +80,8 @@ impl Brain for CycleBrain {
                     velocity_mps: o.ball.velocity.map(|v| to_robot.vector(v)),
                 }),
                 localization: None,
+                // The shot simulator has no other robots.
+                opponents: OpponentsSeen::default(),
             },
             odometry: Some(OdometrySample {
                 pose: self.goal_to_world.pose(truth),

@@ -39,4 +39,4 @@ pub use game::{GameEvent, SetPiece, StopCause};
 pub use names::{Behaviour, Event, Predicate, PredicateSet, Task};
 pub use pose::{LocalizationFix, LocalizationReport, PoseEstimate, PoseSource};
 pub use time::Timestamp;
-pub use vision::{MAX_OPPONENTS, OpponentsSeen, VisionFrame, VisionMode};
+pub use vision::{MAX_OPPONENTS, Opponents, OpponentsSeen, VisionFrame, VisionMode};

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use field::{Point2, Robot};
+use field::{Frame, Point2, Robot};
 
 use crate::{BallSeen, LocalizationReport, Timestamp};
 
@@ -40,17 +40,21 @@ pub struct VisionFrame {
 /// a keeper sees at most the other nine).
 pub const MAX_OPPONENTS: usize = 9;
 
-/// The other robots one frame saw, robot frame: a fixed-capacity list, so a
-/// frame stays `Copy` and the cycle never allocates for it.
+/// Other robots' centres in frame `F`: a fixed-capacity list, so a frame stays
+/// `Copy` and the cycle never allocates for it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct OpponentsSeen {
+#[serde(bound = "")]
+pub struct Opponents<F: Frame> {
     len: u8,
-    centres: [Point2<Robot>; MAX_OPPONENTS],
+    centres: [Point2<F>; MAX_OPPONENTS],
 }
 
-impl OpponentsSeen {
+/// The other robots one frame saw, robot frame.
+pub type OpponentsSeen = Opponents<Robot>;
+
+impl<F: Frame> Opponents<F> {
     /// Adds a robot centre; `false` (and nothing added) when the list is full.
-    pub fn push(&mut self, centre: Point2<Robot>) -> bool {
+    pub fn push(&mut self, centre: Point2<F>) -> bool {
         let Some(slot) = self.centres.get_mut(usize::from(self.len)) else {
             return false;
         };
@@ -61,7 +65,7 @@ impl OpponentsSeen {
 
     /// The robots' centres, in the order they were added.
     #[must_use]
-    pub fn as_slice(&self) -> &[Point2<Robot>] {
+    pub fn as_slice(&self) -> &[Point2<F>] {
         self.centres
             .get(..usize::from(self.len))
             .unwrap_or_default()

@@ -38,7 +38,9 @@ fn ball_and_pose_from_one_rendered_frame() {
         seen.position
     );
     assert!(fix.is_none(), "no localization unless asked");
-    let fix = vision.process(&image, VisionMode::SelfLocalization).localization;
+    let fix = vision
+        .process(&image, VisionMode::SelfLocalization)
+        .localization;
     match fix {
         Some(LocalizationReport::Pose(p)) => {
             assert!(p.position.distance(robot.position) < 0.1, "{p:?}");

@@ -109,7 +109,9 @@ fn score(camera: CameraModel, seed: u64, frames: usize) -> Tally {
                 keeper.position.y + d * a.sin(),
             );
             let on_field = p.x.abs() < hl - 0.3 && p.y.abs() < hw - 0.3;
-            let apart = robots.iter().all(|q| q.distance(p) > 2.0 * OBSTACLE_RADIUS_M + 0.1);
+            let apart = robots
+                .iter()
+                .all(|q| q.distance(p) > 2.0 * OBSTACLE_RADIUS_M + 0.1);
             if on_field && apart {
                 robots.push(p);
             }
@@ -120,8 +122,7 @@ fn score(camera: CameraModel, seed: u64, frames: usize) -> Tally {
             obstacles: robots.clone(),
             ball: None,
         };
-        let Ok(image) = renderer.render(&scene, &lighting(&mut rng), seed ^ t.frames as u64)
-        else {
+        let Ok(image) = renderer.render(&scene, &lighting(&mut rng), seed ^ t.frames as u64) else {
             continue;
         };
         t.frames += 1;
@@ -214,7 +215,11 @@ fn committed_sets_show_no_robot_that_is_not_there() {
             let image = data.load_frame(e).unwrap();
             let seen = vision.process(&image, VisionMode::Up).opponents.len();
             let there = e.occluders.unwrap() as usize;
-            assert!(seen <= there, "{set} frame {}: {seen} robots, {there} there", e.frame);
+            assert!(
+                seen <= there,
+                "{set} frame {}: {seen} robots, {there} there",
+                e.frame
+            );
             empty_frames += usize::from(there == 0);
             (seen_total, there_total) = (seen_total + seen, there_total + there);
         }

@@ -67,7 +67,13 @@ pub struct RobotConfigError {
 impl RobotDetectorConfig {
     /// Checks every value is finite and consistent.
     pub fn validate(&self) -> Result<(), RobotConfigError> {
-        let err = |name, value, reason| Err(RobotConfigError { name, value, reason });
+        let err = |name, value, reason| {
+            Err(RobotConfigError {
+                name,
+                value,
+                reason,
+            })
+        };
         for (name, v) in [
             ("min_width_m", self.min_width_m),
             ("max_width_m", self.max_width_m),
@@ -257,8 +263,12 @@ fn judge(
     // middle bins' heights counts.
     let h = cal.viewpoint_height_m();
     let bin_height = |&(foot, top): &(f64, f64)| {
-        let d = cal.distance_at_radius(foot).unwrap_or_else(|| cal.max_distance_m());
-        let d_top = cal.distance_at_radius(top).unwrap_or_else(|| cal.max_distance_m());
+        let d = cal
+            .distance_at_radius(foot)
+            .unwrap_or_else(|| cal.max_distance_m());
+        let d_top = cal
+            .distance_at_radius(top)
+            .unwrap_or_else(|| cal.max_distance_m());
         h * (1.0 - d / d_top.max(d))
     };
     let (mut tall, mut min_height_m) = (0, f64::INFINITY);

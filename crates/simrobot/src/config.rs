@@ -45,10 +45,12 @@ impl Default for LocalizationStandIn {
     }
 }
 
-/// Something between the keeper and every shot's kick-off point that hides
-/// the ball from the keeper's camera (an opponent's body; view only: the
-/// contact model has no opponents, the ball rolls through it). Its centre is
-/// `fraction` of the way from the kick-off point to the goal centre.
+/// Something between the keeper and every shot's kick-off point (or the placed
+/// ball) that hides the ball from the keeper's camera: an opponent, reported as
+/// one in every frame (with the camera's noise and misses) and drawn in
+/// rendered frames (as a 0.25 m robot). View only: the contact model has no
+/// opponents, the ball rolls through it. Its centre is `fraction` of the way
+/// from the kick-off point to the goal centre.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Occluder {

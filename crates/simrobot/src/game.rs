@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use sim::{ArcStart, PlantModel, Sensing, Shot, ShotRun, SimSetup};
 
 use crate::clock::SimClock;
-use crate::noise::stand_in_fix;
+use crate::noise::{opponents_seen, stand_in_fix};
 use crate::odometry::Odometry;
 use crate::ranges::{bumper_for, sonar_ranges};
 use crate::rendered::FrameRenderer;
@@ -159,6 +159,14 @@ impl Game {
         self.clock.now_ts()
     }
 
+    /// The occluder's centre for a shot kicked off (or a ball placed) at `start`.
+    fn occluder_for(&self, start: Point2<Goal>) -> Option<Point2<Goal>> {
+        // The goal centre is the goal frame's origin.
+        self.config
+            .occluder
+            .map(|o| Point2::new(start.x * (1.0 - o.fraction), start.y * (1.0 - o.fraction)))
+    }
+
     fn camera_down(&self) -> bool {
         let now = self.now();
         self.vision_failed || self.outage.is_some_and(|(a, b)| now >= a && now < b)
@@ -170,9 +178,11 @@ impl Game {
         self.command = Twist::ZERO;
         if let Some((ball, keeper)) = self.placed.take() {
             let start = self.to_goal.pose(keeper);
+            let ball = self.to_goal.point(ball);
+            self.occluder_at = self.occluder_for(ball);
             let run = ShotRun::placed_ball(
                 &self.setup,
-                self.to_goal.point(ball),
+                ball,
                 start,
                 sim::shot_seed(self.config.seed, 0),
             );
@@ -189,13 +199,7 @@ impl Game {
         let index = self.next_shot;
         self.next_shot += 1;
         let start = self.start.for_shot(&shot);
-        // The goal centre is the goal frame's origin.
-        self.occluder_at = self.config.occluder.map(|o| {
-            Point2::new(
-                shot.start.x * (1.0 - o.fraction),
-                shot.start.y * (1.0 - o.fraction),
-            )
-        });
+        self.occluder_at = self.occluder_for(shot.start);
         let run = ShotRun::new(
             &self.setup,
             &shot,
@@ -287,12 +291,19 @@ impl Game {
             .unwrap_or((run.plant().pose, run.ball().position));
         let ball_then = self.to_world.point(ball);
         let robot = self.to_world.pose(keeper);
-        let image =
-            self.renderer
-                .render(robot, Some(ball_then))
-                .ok_or(HardwareError::Disconnected {
-                    reason: "simulated omni camera: the scene cannot be rendered".into(),
-                })?;
+        // The view-only occluder drawn as a robot, unless the keeper drove into
+        // it (no contact model stops it; a camera inside a body sees nothing).
+        let robots: Vec<Point2<World>> = self
+            .occluder_at
+            .map(|c| self.to_world.point(c))
+            .filter(|c| c.distance(robot.position) > omnirender::OBSTACLE_RADIUS_M)
+            .into_iter()
+            .collect();
+        let image = self.renderer.render(robot, robots, Some(ball_then)).ok_or(
+            HardwareError::Disconnected {
+                reason: "simulated omni camera: the scene cannot be rendered".into(),
+            },
+        )?;
         Ok(CameraFrame {
             camera: CameraId::Omni,
             image: Arc::new(image),
@@ -335,6 +346,14 @@ impl Game {
                     &mut self.noise,
                 )
             });
+        // The occluder is a robot: seen as one, like the ball (drawn from the
+        // noise stream only when there is one, so runs without stay as they were).
+        let opponents = opponents_seen(
+            &self.config.camera,
+            self.occluder_at,
+            truth,
+            &mut self.noise,
+        );
         let now = self.now().since_epoch();
         // The latency is validated to [0, 10] s; saturate rather than panic.
         let age = Duration::try_from_secs_f64((m.delivered_s - m.captured_s).max(0.0))
@@ -345,6 +364,7 @@ impl Game {
             mode,
             ball,
             localization,
+            opponents,
         })
     }
 

@@ -4,8 +4,9 @@
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use field::{Pose2, World};
-use messages::LocalizationReport;
+use field::{Goal, Point2, Pose2, Robot, Transform, World};
+use messages::{LocalizationReport, OpponentsSeen};
+use sim::CameraConfig;
 
 use crate::LocalizationStandIn;
 
@@ -32,4 +33,27 @@ pub(crate) fn stand_in_fix(
         truth.position.y + dy,
         truth.heading() + dh,
     ))
+}
+
+/// Other robots (centres, goal frame) as the camera reports them to a keeper at
+/// `keeper`: like the ball, each missed with the camera's miss probability and
+/// displaced by its distance-dependent noise; robot frame.
+pub(crate) fn opponents_seen(
+    camera: &CameraConfig,
+    robots: impl IntoIterator<Item = Point2<Goal>>,
+    keeper: Pose2<Goal>,
+    rng: &mut ChaCha8Rng,
+) -> OpponentsSeen {
+    let to_robot: Transform<Goal, Robot> = keeper.robot_to_frame().inverse();
+    let mut seen = OpponentsSeen::default();
+    for c in robots {
+        let u: f64 = rand::RngExt::random_range(rng, 0.0..1.0);
+        if u < camera.miss_probability {
+            continue;
+        }
+        let sd = camera.noise_sd_m + camera.noise_sd_per_m * c.distance(keeper.position);
+        let (dx, dy) = (gauss(rng, sd), gauss(rng, sd));
+        seen.push(to_robot.point(Point2::new(c.x + dx, c.y + dy)));
+    }
+    seen
 }

@@ -26,11 +26,13 @@ impl FrameRenderer {
         }
     }
 
-    /// What the robot at `robot` sees, with the ball at `ball`; `None` if the
-    /// scene cannot be rendered (the camera inside a body, a non-finite pose).
+    /// What the robot at `robot` sees, with other robots at `obstacles` and the
+    /// ball at `ball`; `None` if the scene cannot be rendered (the camera inside
+    /// a body, a non-finite pose).
     pub(crate) fn render(
         &mut self,
         robot: Pose2<World>,
+        obstacles: Vec<Point2<World>>,
         ball: Option<Point2<World>>,
     ) -> Option<RgbImage> {
         self.frames += 1;
@@ -40,7 +42,7 @@ impl FrameRenderer {
         let scene = Scene {
             field: self.field,
             robot,
-            obstacles: Vec::new(),
+            obstacles,
             ball,
         };
         renderer

@@ -149,3 +149,38 @@ fn the_stand_in_localization_answers_self_mode_frames_near_the_true_pose() {
         .unwrap();
     assert_eq!(f.localization, None);
 }
+
+#[test]
+fn the_occluder_is_reported_as_an_opponent_with_the_cameras_noise() {
+    let config = SimRobotConfig {
+        occluder: Some(simrobot::Occluder::default()),
+        ..SimRobotConfig::default()
+    };
+    let keeper = Pose2::from_xy_heading(-3.0, 0.6, 0.4);
+    let r = robot(config, keeper);
+    // The ball is placed at goal frame (0, 4); the occluder 30 % of the way to
+    // the goal centre.
+    let field = Field::default();
+    let occluder = field.goal_to_world().point(Point2::new(0.0, 2.8));
+    let mut v = r.vision();
+    let mut errors = Vec::new();
+    for _ in 0..20 {
+        let f = v
+            .next_frame(VisionMode::Up, Duration::from_millis(250))
+            .unwrap();
+        assert_eq!(f.opponents.len(), 1, "{f:?}");
+        let truth = r.true_pose().unwrap();
+        let seen = truth.robot_to_frame().point(f.opponents.as_slice()[0]);
+        errors.push(seen.distance(occluder));
+    }
+    // Noise 0.02 m + 0.01 m per metre at ~1.3 m: a few centimetres, never exact.
+    assert!(errors.iter().all(|&e| e < 0.15), "{errors:?}");
+    assert!(errors.iter().any(|&e| e > 1e-4), "{errors:?}");
+    // Without an occluder there is nobody to see.
+    let r = robot(SimRobotConfig::default(), keeper);
+    let f = r
+        .vision()
+        .next_frame(VisionMode::Up, Duration::from_millis(250))
+        .unwrap();
+    assert!(f.opponents.is_empty());
+}

@@ -158,7 +158,7 @@ pub struct CommandView {
     pub angular_radps: f64,
     /// The kicker fires.
     pub kick: bool,
-    /// Vision mode for the next frame (`up`, `front`, `self`).
+    /// Vision mode for the next frame (`up`, `self`).
     pub vision: String,
 }
 
