@@ -193,7 +193,7 @@ fn run_inner(
     on_event: &mut dyn FnMut(LoopEvent<'_>),
 ) -> Result<RunStats, RecordError> {
     let mut stats = RunStats::default();
-    let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
+    let mut dog = Watchdog::new(config.watchdog);
     let mut stop_fail = Outage::default();
     let mut gate = match dev.start_gate {
         Some(g) => g,

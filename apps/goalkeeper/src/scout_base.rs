@@ -335,7 +335,7 @@ fn serve<B: DriveBase + RangeSensors>(
     clock: &dyn Clock,
     timeout: Duration,
 ) {
-    let mut dog = Watchdog::new(timeout, clock.now());
+    let mut dog = Watchdog::new(timeout);
     // A stop owed (by the watchdog or a failed stop command), retried at a
     // bounded rate until the robot answers it.
     let mut stop_owed: Option<bool> = None; // Some(by_watchdog)

@@ -17,14 +17,15 @@ pub struct Watchdog {
 }
 
 impl Watchdog {
-    /// A watchdog armed at `now`: the motors must get a valid command by
-    /// `now + timeout`.
+    /// A watchdog armed by the first valid command: before one reached the
+    /// base, nothing moves that it could stop (a slow connect is no starvation;
+    /// the safe start holds the wheels meanwhile).
     #[must_use]
-    pub const fn new(timeout: Duration, now: Timestamp) -> Self {
+    pub const fn new(timeout: Duration) -> Self {
         Self {
             timeout,
-            last_valid: now,
-            stopped: false,
+            last_valid: Timestamp::ZERO,
+            stopped: true,
         }
     }
 
@@ -154,7 +155,9 @@ mod tests {
 
     #[test]
     fn fires_once_per_starvation_at_the_timeout() {
-        let mut w = Watchdog::new(Duration::from_millis(200), ms(0));
+        let mut w = Watchdog::new(Duration::from_millis(200));
+        assert!(!w.due(ms(5000)), "nothing to stop before the first command");
+        w.fed(ms(0));
         assert!(!w.due(ms(199)));
         assert_eq!(w.remaining(ms(150)), Duration::from_millis(50));
         assert!(w.due(ms(200)));

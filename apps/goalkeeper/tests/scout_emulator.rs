@@ -435,6 +435,29 @@ fn link_loss_stops_the_robot_within_its_timeout_then_the_loop_reconnects_and_res
     );
 }
 
+/// A robot that answers only after a while (a slow connect, as on a loaded
+/// machine): until a command was delivered there is nothing for the loop's
+/// watchdog to stop, so it neither stops nor tries to.
+#[test]
+fn a_slow_connect_is_no_watchdog_stop() {
+    let r = rig(&AT_CENTRE);
+    r.emu.set_answering(false);
+    let stop = Arc::new(AtomicBool::new(false));
+    let handle = spawn_loop(&r.config, &stop, None);
+    std::thread::sleep(Duration::from_millis(700));
+    r.emu.set_answering(true);
+    assert!(r.emu.wait_until(WAIT, moving), "never drove");
+    let vm = r.emu.with_robot(|s| s.received(CommandType::Vm));
+    assert!(
+        r.emu
+            .wait_until(WAIT, |s| s.received(CommandType::Vm) > vm + 10)
+    );
+    stop.store(true, Ordering::Relaxed);
+    let stats = handle.join().unwrap();
+    assert_eq!(stats.watchdog_stops, 0, "{stats:?}");
+    assert_eq!(stats.stop_failures, 0, "{stats:?}");
+}
+
 #[test]
 fn garbage_on_the_line_does_not_stop_the_keeper() {
     let r = rig(&AT_CENTRE);
