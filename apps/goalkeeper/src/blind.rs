@@ -6,8 +6,8 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use hardware::{Clock, HardwareError, Timestamp};
-use messages::VisionFrame;
 use messages::VisionMode;
+use messages::{OpponentsSeen, VisionFrame};
 use perception::Vision;
 
 /// Empty frames at a fixed rate.
@@ -57,6 +57,7 @@ impl Vision for Blind {
             ball: None,
             localization: None,
             tracked: None,
+            opponents: OpponentsSeen::default(),
         })
     }
 }

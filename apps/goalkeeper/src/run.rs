@@ -209,7 +209,7 @@ fn run_inner(
     on_event: &mut dyn FnMut(LoopEvent<'_>),
 ) -> Result<RunStats, RecordError> {
     let mut stats = RunStats::default();
-    let mut dog = Watchdog::new(config.watchdog, dev.clock.now());
+    let mut dog = Watchdog::new(config.watchdog);
     let mut stop_fail = Outage::default();
     let mut gate = match dev.start_gate {
         Some(g) => g,
@@ -424,6 +424,7 @@ fn run_inner(
                 board.put_local(LocalEntry::VisionMode(mode));
                 board.put_local(LocalEntry::Health(health));
                 board.put_local(LocalEntry::Trace(out.trace));
+                board.put_local(LocalEntry::Opponents(core.opponents()));
                 board.publish(global_entry(board.robot(), &sensed, core, &out));
                 if let Some(r) = recorder.as_deref_mut() {
                     r.cycle(&sensed, &out)?;

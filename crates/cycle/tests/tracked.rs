@@ -72,6 +72,7 @@ fn sensed(field: &Field, k: u64, ball: Point2<World>, status: Option<PoseTrackSt
                 velocity_mps: None,
             }),
             localization: None,
+            opponents: messages::OpponentsSeen::default(),
             tracked: status.map(|status| TrackedPose {
                 pose: seen_from,
                 covariance: [[1e-4, 0.0, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, 1e-4]],

@@ -1,6 +1,7 @@
-//! One omni frame through the cycle's vision: ball and tracked pose (`up` mode),
-//! and ball, tracked pose plus single-frame self-localization (`self` mode), on a
-//! rendered 640 × 480 frame, the keeper standing still (tracked).
+//! One omni frame through the cycle's vision: ball, robots and tracked pose
+//! (`up` mode), and those plus single-frame self-localization (`self` mode), on
+//! a rendered 640 × 480 frame with two other robots, the keeper standing still
+//! (tracked).
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
@@ -20,7 +21,7 @@ fn frame(c: &mut Criterion) {
     let scene = Scene {
         field,
         robot: Pose2::from_xy_heading(-4.0, 0.2, 1.2),
-        obstacles: Vec::new(),
+        obstacles: vec![Point2::new(-2.0, 1.0), Point2::new(-1.5, -1.5)],
         ball: Some(Point2::new(-2.5, -0.5)),
     };
     let image = renderer
@@ -39,16 +40,18 @@ fn frame(c: &mut Criterion) {
     let r = vision.process(&image, VisionMode::SelfLocalization, still, dt_s);
     assert!(
         r.ball.is_some()
+            && r.opponents.len() == 2
             && matches!(r.localization, Some(messages::LocalizationReport::Pose(_)))
             && r.tracked.status == messages::PoseTrackStatus::Tracking,
         "the bench frame must exercise every stage"
     );
-    c.bench_function("vision_up_ball_and_track_640x480", |b| {
+    c.bench_function("vision_up_ball_robots_and_track_640x480", |b| {
         b.iter(|| vision.process(black_box(&image), VisionMode::Up, still, dt_s))
     });
-    c.bench_function("vision_self_ball_track_and_localization_640x480", |b| {
-        b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization, still, dt_s))
-    });
+    c.bench_function(
+        "vision_self_ball_robots_track_and_localization_640x480",
+        |b| b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization, still, dt_s)),
+    );
 }
 
 criterion_group!(benches, frame);

@@ -1,8 +1,8 @@
 //! Omni-camera perception for the control cycle.
 //!
 //! [`OmniVision`] turns each frame of a [`hardware::Camera`] into a
-//! [`messages::VisionFrame`]: the ball (largest orange blob, `omnivision`) in the
-//! robot frame, the pose tracked on **every** frame (`selfloc::Tracker`,
+//! [`messages::VisionFrame`]: the ball (largest orange blob, `omnivision`) and
+//! the other robots (black blobs of a robot's size) in the robot frame, the pose tracked on **every** frame (`selfloc::Tracker`,
 //! predicted with the odometry between the frames' captures), and — when the
 //! behaviour asked for `self` mode — a single-frame self-localization gated by
 //! the tracker's dead-reckoned pose. The frame is borrowed, never copied; the
@@ -18,9 +18,12 @@ use std::time::Duration;
 use field::Field;
 use hardware::{Camera, HardwareError, Timestamp};
 use image::RgbImage;
-use messages::{BallSeen, PoseTrackStatus, TrackedPose, VisionFrame};
+use messages::{BallSeen, OpponentsSeen, PoseTrackStatus, TrackedPose, VisionFrame};
 use messages::{LocalizationReport, VisionMode};
-use omnivision::{BallDetector, Calibration, ColourTable, ColourThresholds, RgbView};
+use omnivision::{
+    BallDetector, Calibration, ColourTable, ColourThresholds, RgbView, RobotDetector,
+    RobotDetectorConfig,
+};
 use perception::pose_history::PoseHistory;
 use perception::{OdometryNews, Vision};
 use selfloc::{
@@ -37,6 +40,9 @@ pub enum SetupError {
     /// The localizer's or the tracker's settings are invalid.
     #[error("self-localizer: {0}")]
     Localizer(#[from] selfloc::ConfigError),
+    /// The robot detector's settings are invalid.
+    #[error("{0}")]
+    Robots(#[from] omnivision::RobotConfigError),
 }
 
 /// Smallest orange blob taken for the ball, pixels.
@@ -54,6 +60,8 @@ const MAX_ODOMETRY_GAP: Duration = Duration::from_millis(250);
 pub struct FrameResult {
     /// The ball, robot frame.
     pub ball: Option<BallSeen>,
+    /// Other robots' centres, robot frame, nearest first.
+    pub opponents: OpponentsSeen,
     /// The tracked pose at the frame's capture.
     pub tracked: TrackedPose,
     /// In `self` mode: the single-frame localizer's answer.
@@ -62,9 +70,10 @@ pub struct FrameResult {
     pub estimate: TrackEstimate,
 }
 
-/// Ball detection, pose tracking and self-localization on one omni frame.
+/// Ball and robot detection, pose tracking and self-localization on one omni frame.
 pub struct FrameVision {
     ball: BallDetector,
+    robots: RobotDetector,
     tracker: Tracker,
 }
 
@@ -72,7 +81,7 @@ impl FrameVision {
     /// The pipeline for a calibrated camera on `field`.
     ///
     /// # Errors
-    /// Invalid colours, localizer or tracker settings.
+    /// Invalid colours, robot detector, localizer or tracker settings.
     pub fn new(
         calibration: Calibration,
         field: Field,
@@ -87,9 +96,18 @@ impl FrameVision {
             field.config().ball_radius_m,
             MIN_BALL_PIXELS,
         );
+        let robots = RobotDetector::new(
+            calibration.clone(),
+            table.clone(),
+            RobotDetectorConfig::default(),
+        )?;
         let localizer = Localizer::new(calibration, field, table, config)?;
         let tracker = Tracker::new(localizer, tracking)?;
-        Ok(Self { ball, tracker })
+        Ok(Self {
+            ball,
+            robots,
+            tracker,
+        })
     }
 
     /// The pipeline with the default localizer and tracker settings: what the
@@ -116,7 +134,7 @@ impl FrameVision {
         self.tracker.place(pose);
     }
 
-    /// The ball, the tracked pose (predicted with `step` over `dt_s`), and in
+    /// The ball, the robots, the tracked pose (predicted with `step` over `dt_s`), and in
     /// `self` mode a single-frame localization gated by the tracker's pose when
     /// the odometry is trusted (a refused frame is `Failed`).
     pub fn process(
@@ -131,6 +149,12 @@ impl FrameVision {
             position: b.position,
             velocity_mps: None,
         });
+        let mut opponents = OpponentsSeen::default();
+        for r in self.robots.detect(view) {
+            if !opponents.push(r.centre) {
+                break;
+            }
+        }
         let estimate = self.tracker.track(view, step, dt_s);
         let localization = (mode == VisionMode::SelfLocalization).then(|| {
             let gate = self.tracker.dead_reckoned().map(|pose| Odometry {
@@ -144,6 +168,7 @@ impl FrameVision {
         });
         FrameResult {
             ball,
+            opponents,
             tracked: tracked_pose(&estimate),
             localization,
             estimate,
@@ -225,6 +250,7 @@ impl<C: Camera> Vision for OmniVision<C> {
             mode,
             ball: r.ball,
             localization: r.localization,
+            opponents: r.opponents,
             tracked: Some(r.tracked),
         })
     }

@@ -65,7 +65,7 @@ fn ball_and_pose_from_one_rendered_frame() {
     // A frame of the wrong size gives no ball and a failed localization, not a panic.
     let small = RgbImage::new(64, 48);
     let r = vision.process(&small, VisionMode::SelfLocalization, STILL, 1.0 / 30.0);
-    assert!(r.ball.is_none());
+    assert!(r.ball.is_none() && r.opponents.is_empty());
     assert_eq!(r.localization, Some(LocalizationReport::Failed));
 }
 
