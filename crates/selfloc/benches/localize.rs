@@ -3,13 +3,15 @@
 //! (the field-line fallback), and the centre-constrained
 //! Hough accumulator against imageproc's general Hough on the same contour.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use field::{Field, Point2, Pose2};
 use image::{GrayImage, Luma};
 use imageproc::hough::{LineDetectionOptions, detect_lines};
-use omnirender::{CameraModel, Lighting, Renderer, Scene};
+use omnirender::{CameraModel, Renderer, Scene};
 use omnivision::{ColourClass, ColourTable, RgbView};
-use selfloc::{Localizer, LocalizerConfig};
 
 fn frame(goal_x: f64, goal_y: f64, heading: f64) -> image::RgbImage {
     frame_with(goal_x, goal_y, heading, &[(goal_x + 1.0, goal_y + 0.8)])
@@ -27,13 +29,7 @@ fn frame_with(goal_x: f64, goal_y: f64, heading: f64, robots: &[(f64, f64)]) -> 
             .collect(),
         ball: Some(g2w.point(Point2::new(goal_x - 0.5, goal_y + 0.5))),
     };
-    let lighting = Lighting {
-        gain: 0.9,
-        vignetting: 0.2,
-        blur_sigma_px: 0.5,
-        noise_sigma: 3.0,
-        ..Lighting::default()
-    };
+    let lighting = common::dim_lighting();
     Renderer::new(CameraModel::default_2002())
         .render(&scene, &lighting, 1)
         .expect("bench scene renders")
@@ -41,13 +37,7 @@ fn frame_with(goal_x: f64, goal_y: f64, heading: f64, robots: &[(f64, f64)]) -> 
 
 fn bench(c: &mut Criterion) {
     let camera = CameraModel::default_2002();
-    let mut localizer = Localizer::new(
-        camera.calibration().expect("default camera calibrates"),
-        Field::default(),
-        ColourTable::default(),
-        LocalizerConfig::default(),
-    )
-    .expect("default config is valid");
+    let mut localizer = common::localizer(&camera, Field::default());
     let frames = [
         ("front_1m", frame(0.3, 1.0, 0.5)),
         ("beside_post", frame(1.8, 0.4, 2.0)),

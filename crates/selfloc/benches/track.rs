@@ -5,13 +5,16 @@
 //! Criterion gives the mean per frame; the per-frame median and p95 over three
 //! passes are printed after it.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use field::Field;
-use omnirender::{CameraModel, Lighting, Renderer, Scene, SequenceSpec, sequence};
-use omnivision::{ColourTable, RgbView};
-use selfloc::{Localizer, LocalizerConfig, OdometryStep, TrackStatus, Tracker, TrackerConfig};
+use omnirender::{CameraModel, Renderer, Scene, SequenceSpec, sequence};
+use omnivision::RgbView;
+use selfloc::{OdometryStep, TrackStatus, Tracker, TrackerConfig};
 
 fn bench(c: &mut Criterion) {
     let camera = CameraModel::default_2002();
@@ -27,13 +30,7 @@ fn bench(c: &mut Criterion) {
         },
     );
     let renderer = Renderer::new(camera);
-    let lighting = Lighting {
-        gain: 0.9,
-        vignetting: 0.2,
-        blur_sigma_px: 0.5,
-        noise_sigma: 3.0,
-        ..Lighting::default()
-    };
+    let lighting = common::dim_lighting();
     let mut frames: Vec<_> = path
         .iter()
         .enumerate()
@@ -58,13 +55,7 @@ fn bench(c: &mut Criterion) {
             OdometryStep::between(*prev, frames[i].0, true)
         })
         .collect();
-    let localizer = Localizer::new(
-        camera.calibration().expect("default camera calibrates"),
-        field,
-        ColourTable::default(),
-        LocalizerConfig::default(),
-    )
-    .expect("default config is valid");
+    let localizer = common::localizer(&camera, field);
     let mut single = localizer.clone();
     let mut tracker = Tracker::new(localizer, TrackerConfig::default()).expect("valid config");
     let dt = 1.0 / 30.0;

@@ -1,10 +1,11 @@
 //! After one warm-up frame, localizing allocates nothing: not on success with two
 //! posts, with one post hidden, with both hidden (field lines), nor on failure.
 
+mod common;
+
 use field::{Field, Point2, Pose2};
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
-use omnivision::{ColourTable, RgbView};
-use selfloc::{Localizer, LocalizerConfig};
+use omnivision::RgbView;
 
 #[test]
 fn no_allocation_per_frame_after_warm_up() {
@@ -32,13 +33,7 @@ fn no_allocation_per_frame_after_warm_up() {
         // Both posts hidden: the field-line fallback.
         frame(0.2, 2.0, 1.0, &[(-0.45, 1.0), (0.55, 1.0)]),
     ];
-    let mut localizer = Localizer::new(
-        camera.calibration().unwrap(),
-        field,
-        ColourTable::default(),
-        LocalizerConfig::default(),
-    )
-    .unwrap();
+    let mut localizer = common::localizer(&camera, field);
     let _ = localizer.localize(RgbView::from(&frames[0]), None);
     let mut outcomes = Vec::with_capacity(frames.len());
     let info = allocation_counter::measure(|| {
@@ -75,14 +70,7 @@ fn the_tracker_allocates_nothing_per_frame() {
             renderer.render(&scene, &Lighting::default(), 0).unwrap()
         })
         .collect();
-    let localizer = Localizer::new(
-        camera.calibration().unwrap(),
-        field,
-        ColourTable::default(),
-        LocalizerConfig::default(),
-    )
-    .unwrap();
-    let mut tracker = selfloc::Tracker::new(localizer, selfloc::TrackerConfig::default()).unwrap();
+    let mut tracker = common::tracker(&camera, field);
     let step = selfloc::OdometryStep {
         dx_m: 0.0,
         dy_m: -0.1,

@@ -2,12 +2,12 @@
 //! patrol, dashes, a 1.4 m kidnap its odometry misses, robots crossing, slipping
 //! odometry; on both mirror profiles. And no allocation per frame.
 
+mod common;
+
 use field::{Field, angle_difference};
 use omnirender::{CameraModel, Lighting, MirrorProfile, Renderer, Scene, SequenceSpec, sequence};
-use omnivision::{ColourTable, RgbView};
-use selfloc::{
-    Localizer, LocalizerConfig, OdometryStep, TrackEvent, TrackStatus, Tracker, TrackerConfig,
-};
+use omnivision::RgbView;
+use selfloc::{OdometryStep, TrackEvent, TrackStatus};
 
 struct Run {
     frames: usize,
@@ -27,14 +27,7 @@ fn drive(camera: CameraModel, seed: u64) -> Run {
         },
     );
     let renderer = Renderer::new(camera);
-    let localizer = Localizer::new(
-        camera.calibration().unwrap(),
-        field,
-        ColourTable::default(),
-        LocalizerConfig::default(),
-    )
-    .unwrap();
-    let mut tracker = Tracker::new(localizer, TrackerConfig::default()).unwrap();
+    let mut tracker = common::tracker(&camera, field);
     let lighting = Lighting {
         gain: 0.9,
         tint: [1.04, 1.0, 0.96],
@@ -131,14 +124,7 @@ fn bad_numbers_at_the_boundary_do_not_break_the_track() {
         ball: None,
     };
     let img = renderer.render(&scene, &Lighting::default(), 0).unwrap();
-    let localizer = Localizer::new(
-        camera.calibration().unwrap(),
-        field,
-        ColourTable::default(),
-        LocalizerConfig::default(),
-    )
-    .unwrap();
-    let mut tracker = Tracker::new(localizer, TrackerConfig::default()).unwrap();
+    let mut tracker = common::tracker(&camera, field);
     for _ in 0..3 {
         tracker.track(RgbView::from(&img), None, 1.0 / 30.0);
     }
