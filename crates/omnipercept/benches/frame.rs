@@ -8,7 +8,9 @@ use field::{Field, Point2, Pose2};
 use messages::VisionMode;
 use omnipercept::FrameVision;
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
-use omnivision::ColourThresholds;
+use omnivision::{
+    BallDetector, ColourTable, ColourThresholds, RgbView, RobotDetector, RobotDetectorConfig,
+};
 use selfloc::LocalizerConfig;
 
 fn frame(c: &mut Criterion) {
@@ -27,7 +29,7 @@ fn frame(c: &mut Criterion) {
         .render(&scene, &Lighting::default(), 1)
         .expect("scene renders");
     let mut vision = FrameVision::new(
-        calibration,
+        calibration.clone(),
         field,
         ColourThresholds::default(),
         LocalizerConfig::default(),
@@ -38,6 +40,17 @@ fn frame(c: &mut Criterion) {
         seen.ball.is_some() && seen.localization.is_some() && seen.opponents.len() == 2,
         "the bench frame must exercise every stage"
     );
+    // Each detector alone, for the split of the `up` figure.
+    let table = ColourTable::new(ColourThresholds::default()).expect("defaults are valid");
+    let mut ball = BallDetector::new(calibration.clone(), table.clone(), 0.11, 6);
+    let mut robots = RobotDetector::new(calibration, table, RobotDetectorConfig::default())
+        .expect("defaults are valid");
+    c.bench_function("ball_detector_640x480", |b| {
+        b.iter(|| ball.detect(RgbView::from(black_box(&image))).is_some())
+    });
+    c.bench_function("robot_detector_640x480", |b| {
+        b.iter(|| robots.detect(RgbView::from(black_box(&image))).len())
+    });
     c.bench_function("vision_up_ball_and_robots_640x480", |b| {
         b.iter(|| vision.process(black_box(&image), VisionMode::Up))
     });

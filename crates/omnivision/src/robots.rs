@@ -122,6 +122,8 @@ pub struct RobotDetector {
     table: ColourTable,
     config: RobotDetectorConfig,
     blobs: BlobFinder,
+    /// (ρ px, bearing rad) of every pixel, computed once: no trigonometry per frame.
+    polar: Vec<(f32, f32)>,
     /// Per bearing bin of the blob in hand: (foot ρ, top ρ), px; foot = ∞ when empty.
     bins: Vec<(f64, f64)>,
     found: Vec<RobotObservation>,
@@ -135,8 +137,20 @@ impl RobotDetector {
         config: RobotDetectorConfig,
     ) -> Result<Self, RobotConfigError> {
         config.validate()?;
+        let w = calibration.width_px();
+        let polar = (0..calibration.height_px())
+            .flat_map(|v| (0..w).map(move |u| (u, v)))
+            .map(|(u, v)| {
+                let (rho, bearing) = calibration.pixel_polar(crate::calib::ImagePoint {
+                    u: f64::from(u),
+                    v: f64::from(v),
+                });
+                (rho as f32, bearing as f32)
+            })
+            .collect();
         Ok(Self {
             blobs: BlobFinder::new(&calibration),
+            polar,
             calibration,
             table,
             config,
@@ -149,11 +163,15 @@ impl RobotDetector {
     /// the frame has the wrong size.
     pub fn detect(&mut self, frame: RgbView<'_>) -> &[RobotObservation] {
         self.found.clear();
-        let (cal, config) = (&self.calibration, &self.config);
+        let (cal, config, lut) = (&self.calibration, &self.config, &self.polar);
         let (bins, found) = (&mut self.bins, &mut self.found);
+        let polar = |i: u32| {
+            lut.get(i as usize)
+                .map_or((f64::INFINITY, 0.0), |&(r, b)| (f64::from(r), f64::from(b)))
+        };
         self.blobs
             .for_each(frame, cal, &self.table, ColourClass::Black, |members| {
-                split(cal, config, members, bins, found);
+                split(cal, config, members, &polar, bins, found);
             });
         self.found.sort_by(|a, b| a.near_m.total_cmp(&b.near_m));
         &self.found
@@ -169,19 +187,13 @@ fn split(
     cal: &Calibration,
     config: &RobotDetectorConfig,
     members: &[u32],
+    polar: &impl Fn(u32) -> (f64, f64),
     bins: &mut Vec<(f64, f64)>,
     found: &mut Vec<RobotObservation>,
 ) {
     if members.len() < config.min_pixels.max(1) as usize {
         return;
     }
-    let w = cal.width_px();
-    let polar = |i: u32| {
-        cal.pixel_polar(crate::calib::ImagePoint {
-            u: f64::from(i % w),
-            v: f64::from(i / w),
-        })
-    };
     // Bearings relative to the first pixel's, so a blob across ±π does not wrap.
     let Some(&first) = members.first() else {
         return;
