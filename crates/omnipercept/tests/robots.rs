@@ -227,3 +227,75 @@ fn committed_sets_show_no_robot_that_is_not_there() {
     eprintln!("committed sets: {seen_total} robots seen of {there_total} in the scenes");
     assert!(empty_frames >= 20, "{empty_frames} empty scenes checked");
 }
+
+/// Another renderer may shade what ours draws in colour: the goals' insides
+/// and the field lines' shadows black. Renders frames near the own goal without
+/// robots, paints every goal pixel black (`dark_goal`) and a black shadow strip
+/// 3 px beside every line pixel, and counts the frames where robots are seen.
+fn false_robots_in_shaded_frames(dark_goal: bool) -> (usize, usize) {
+    let field = Field::default();
+    let camera = CameraModel::default_2002();
+    let renderer = Renderer::new(camera);
+    let mut vision = vision(&camera, field);
+    let classes = omnivision::ColourTable::new(ColourThresholds::default()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let (hl, hw) = (field.config().length_m / 2.0, field.config().width_m / 2.0);
+    let (mut frames, mut with_false) = (0, 0);
+    while frames < 60 {
+        // Near the own goal, facing anywhere: the goal fills much of the frame.
+        let keeper = Pose2::<World>::from_xy_heading(
+            rng.random_range(-hl + 0.4..-hl + 3.0),
+            rng.random_range(-hw + 0.4..hw - 0.4),
+            rng.random_range(-3.1..3.1),
+        );
+        let scene = Scene {
+            field,
+            robot: keeper,
+            obstacles: Vec::new(),
+            ball: None,
+        };
+        let Ok(mut image) = renderer.render(&scene, &lighting(&mut rng), frames as u64) else {
+            continue;
+        };
+        frames += 1;
+        let original = image.clone();
+        let class = |u: u32, v: u32| {
+            let [r, g, b] = original.get_pixel(u, v).0;
+            classes.class(r, g, b)
+        };
+        for (u, v) in
+            (0..original.height()).flat_map(|v| (0..original.width()).map(move |u| (u, v)))
+        {
+            match class(u, v) {
+                omnivision::ColourClass::Blue | omnivision::ColourClass::Yellow if dark_goal => {
+                    image.put_pixel(u, v, image::Rgb([15, 15, 15]));
+                }
+                omnivision::ColourClass::White
+                    if u + 3 < original.width()
+                        && class(u + 3, v) == omnivision::ColourClass::Green =>
+                {
+                    image.put_pixel(u + 3, v, image::Rgb([15, 15, 15]));
+                }
+                _ => {}
+            }
+        }
+        let seen = vision.process(&image, VisionMode::Up).opponents;
+        if !seen.is_empty() {
+            with_false += 1;
+            eprintln!("keeper {keeper:?}: {:?} taken for robots", seen.as_slice());
+        }
+    }
+    eprintln!("{with_false} of {frames} shaded frames (dark goal: {dark_goal}) show robots");
+    (with_false, frames)
+}
+
+#[test]
+fn line_shadows_are_no_robots() {
+    assert_eq!(false_robots_in_shaded_frames(false).0, 0);
+}
+
+#[test]
+#[ignore = "known weakness (docs/vision.md): a goal painted black splits at its walls' feet into robot-sized parts"]
+fn dark_goals_are_no_robots() {
+    assert_eq!(false_robots_in_shaded_frames(true).0, 0);
+}
