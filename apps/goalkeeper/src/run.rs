@@ -12,9 +12,9 @@ use blackboard::{
 };
 use field::{Pose2, World};
 use hardware::{Clock, DriveBase, HardwareError, Kicker, RangeSensors, Timestamp};
-use messages::GameEvent;
+use messages::{Behaviour, GameEvent, PoseTrackStatus};
 use messages::{CycleOutput, KickCommand, TeamBall, VisionMode};
-use perception::{Referee, Vision};
+use perception::{OdometryNews, Referee, Vision};
 use tracing::{debug, error, info, warn};
 
 use crate::record::{RecordError, Recorder};
@@ -61,6 +61,17 @@ pub struct LoopConfig {
     pub start_pose: Option<Pose2<World>>,
 }
 
+/// Frames by the pose tracker's status.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TrackFrames {
+    /// Tracked.
+    pub tracking: u64,
+    /// Contradicted by the frame.
+    pub doubtful: u64,
+    /// No pose.
+    pub lost: u64,
+}
+
 /// Counters and timings of a run.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunStats {
@@ -90,6 +101,11 @@ pub struct RunStats {
     pub kicks: u64,
     /// Cycles whose ball detection was a teammate's (the keeper had none).
     pub team_ball_cycles: u64,
+    /// Times the keeper entered SelfLocalize (stopped to look).
+    pub self_localize_entries: u64,
+    /// Frames whose tracked pose was tracking / doubtful / lost (all 0 from a
+    /// vision without a pose tracker).
+    pub track_frames: TrackFrames,
     /// Wall-clock compute per cycle (frame in hand → command handed to the base), ns.
     pub compute_ns: Vec<u64>,
     /// Backend-clock time from a frame's capture to its command reaching the base, ns.
@@ -204,7 +220,13 @@ fn run_inner(
             );
             if let Some(p) = config.start_pose {
                 match dev.base.set_odometry(p) {
-                    Ok(()) => g.on_fix(),
+                    Ok(()) => {
+                        dev.vision.odometry(OdometryNews::Placed {
+                            at: dev.clock.now(),
+                            pose: p,
+                        });
+                        g.on_fix();
+                    }
                     Err(e) => warn!("robot.start_pose not set, the pose stays unknown: {e}"),
                 }
             }
@@ -215,6 +237,7 @@ fn run_inner(
     let mut mode = INITIAL_VISION_MODE;
     let mut restart = false;
     let mut last_sequence: Option<u64> = None;
+    let mut behaviour: Option<Behaviour> = None;
     let mut teammates = Vec::new();
     let mut health = SensorHealth::default();
     let deadline = config.max_time.map(|d| dev.clock.now().saturating_add(d));
@@ -237,8 +260,12 @@ fn run_inner(
                 on_event(LoopEvent::Game(ev));
                 gate.on_event(&ev);
                 match ev {
-                    GameEvent::Restart { number, .. } => {
+                    GameEvent::Restart { number, placed_at } => {
                         debug!(number, "restart");
+                        dev.vision.odometry(OdometryNews::Placed {
+                            at: dev.clock.now(),
+                            pose: placed_at,
+                        });
                         restart = true;
                         mode = INITIAL_VISION_MODE;
                         stats.restarts += 1;
@@ -293,6 +320,7 @@ fn run_inner(
                 let odometry = match dev.base.odometry() {
                     Ok(o) => {
                         health.odometry = Health::Ok;
+                        dev.vision.odometry(OdometryNews::Reading(o));
                         board.put_local(LocalEntry::Odometry(o));
                         Some(o)
                     }
@@ -349,6 +377,18 @@ fn run_inner(
                 if out.pose_correction.is_some() {
                     gate.on_fix();
                 }
+                if out.trace.behaviour == Behaviour::SelfLocalize
+                    && behaviour != Some(Behaviour::SelfLocalize)
+                {
+                    stats.self_localize_entries += 1;
+                }
+                behaviour = Some(out.trace.behaviour);
+                match sensed.frame.tracked.map(|t| t.status) {
+                    Some(PoseTrackStatus::Tracking) => stats.track_frames.tracking += 1,
+                    Some(PoseTrackStatus::Doubtful) => stats.track_frames.doubtful += 1,
+                    Some(PoseTrackStatus::Lost) => stats.track_frames.lost += 1,
+                    None => {}
+                }
                 let hold = gate.hold();
                 if shown_hold != Some(hold) {
                     match hold {
@@ -365,7 +405,15 @@ fn run_inner(
                         held(&out, h)
                     }
                 };
-                apply(dev, &applied, config, &mut dog, &mut stop_fail, &mut stats);
+                apply(
+                    dev,
+                    &applied,
+                    sensed.odometry.map(|o| o.measured_at),
+                    config,
+                    &mut dog,
+                    &mut stop_fail,
+                    &mut stats,
+                );
                 stats
                     .compute_ns
                     .push(u64::try_from(t_frame.elapsed().as_nanos()).unwrap_or(u64::MAX));
@@ -461,6 +509,7 @@ fn log_recovery(stop_fail: &mut Outage, now: Timestamp) {
 fn apply(
     dev: &mut Devices,
     out: &CycleOutput,
+    odometry_at: Option<Timestamp>,
     config: &LoopConfig,
     dog: &mut Watchdog,
     stop_fail: &mut Outage,
@@ -478,10 +527,15 @@ fn apply(
             debug!("motion command failed: {e}");
         }
     }
-    if let Some(p) = out.pose_correction
-        && let Err(e) = dev.base.set_odometry(p)
-    {
-        warn!("odometry reset to the self-localization fix failed: {e}");
+    if let Some(p) = out.pose_correction {
+        match dev.base.set_odometry(p) {
+            // The reset pose is the present of the odometry reading it came from.
+            Ok(()) => dev.vision.odometry(OdometryNews::Redefined {
+                at: odometry_at.unwrap_or_else(|| dev.clock.now()),
+                pose: p,
+            }),
+            Err(e) => warn!("odometry reset to the self-localization fix failed: {e}"),
+        }
     }
     if out.kick == KickCommand::Kick
         && let Some(k) = dev.kicker.as_mut()

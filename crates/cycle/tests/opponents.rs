@@ -32,6 +32,7 @@ fn opponents_seen_in_the_robot_frame_are_handed_on_in_the_world_frame() {
             ball: None,
             localization: None,
             opponents,
+            tracked: None,
         },
         odometry: Some(OdometrySample {
             pose: Pose2::from_xy_heading(-4.0, 0.5, std::f64::consts::FRAC_PI_2),

@@ -80,6 +80,7 @@ impl Brain for CycleBrain {
                     velocity_mps: o.ball.velocity.map(|v| to_robot.vector(v)),
                 }),
                 localization: None,
+                tracked: None,
                 // The shot simulator has no other robots.
                 opponents: OpponentsSeen::default(),
             },

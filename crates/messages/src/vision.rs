@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use field::{Frame, Point2, Robot};
 
-use crate::{BallSeen, LocalizationReport, Timestamp};
+use crate::{BallSeen, LocalizationReport, Timestamp, TrackedPose};
 
 /// Which camera mode vision should run (the report's vision agent modes, less its
 /// front camera: the omni camera serves BLOCK and KICK_BALL, see docs/robot.md).
@@ -32,6 +32,9 @@ pub struct VisionFrame {
     pub ball: Option<BallSeen>,
     /// In [`VisionMode::SelfLocalization`]: the fix, or why there is none.
     pub localization: Option<LocalizationReport>,
+    /// The pose tracker's answer on this frame (every frame, in every mode),
+    /// or `None` from a vision without a tracker (the stand-in, a blind camera).
+    pub tracked: Option<TrackedPose>,
     /// Other robots seen in this frame (black blobs), robot frame.
     pub opponents: OpponentsSeen,
 }

@@ -1,6 +1,7 @@
-//! One omni frame through the cycle's vision: ball and robots (`up` mode) and
-//! those plus self-localization (`self` mode), on a rendered 640 × 480 frame
-//! with two other robots.
+//! One omni frame through the cycle's vision: ball, robots and tracked pose
+//! (`up` mode), and those plus single-frame self-localization (`self` mode), on
+//! a rendered 640 × 480 frame with two other robots, the keeper standing still
+//! (tracked).
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
@@ -11,7 +12,7 @@ use omnirender::{CameraModel, Lighting, Renderer, Scene};
 use omnivision::{
     BallDetector, ColourTable, ColourThresholds, RgbView, RobotDetector, RobotDetectorConfig,
 };
-use selfloc::LocalizerConfig;
+use selfloc::OdometryStep;
 
 fn frame(c: &mut Criterion) {
     let field = Field::default();
@@ -28,16 +29,23 @@ fn frame(c: &mut Criterion) {
     let image = renderer
         .render(&scene, &Lighting::default(), 1)
         .expect("scene renders");
-    let mut vision = FrameVision::new(
-        calibration.clone(),
-        field,
-        ColourThresholds::default(),
-        LocalizerConfig::default(),
-    )
-    .expect("defaults are valid");
-    let seen = vision.process(&image, VisionMode::SelfLocalization);
+    let mut vision =
+        FrameVision::with_defaults(calibration.clone(), field, ColourThresholds::default())
+            .expect("defaults are valid");
+    let still = Some(OdometryStep {
+        dx_m: 0.0,
+        dy_m: 0.0,
+        dheading_rad: 0.0,
+        trusted: true,
+    });
+    let dt_s = 1.0 / 30.0;
+    vision.place(scene.robot);
+    let r = vision.process(&image, VisionMode::SelfLocalization, still, dt_s);
     assert!(
-        seen.ball.is_some() && seen.localization.is_some() && seen.opponents.len() == 2,
+        r.ball.is_some()
+            && r.opponents.len() == 2
+            && matches!(r.localization, Some(messages::LocalizationReport::Pose(_)))
+            && r.tracked.status == messages::PoseTrackStatus::Tracking,
         "the bench frame must exercise every stage"
     );
     // Each detector alone, for the split of the `up` figure.
@@ -51,12 +59,13 @@ fn frame(c: &mut Criterion) {
     c.bench_function("robot_detector_640x480", |b| {
         b.iter(|| robots.detect(RgbView::from(black_box(&image))).len())
     });
-    c.bench_function("vision_up_ball_and_robots_640x480", |b| {
-        b.iter(|| vision.process(black_box(&image), VisionMode::Up))
+    c.bench_function("vision_up_ball_robots_and_track_640x480", |b| {
+        b.iter(|| vision.process(black_box(&image), VisionMode::Up, still, dt_s))
     });
-    c.bench_function("vision_self_ball_robots_and_localization_640x480", |b| {
-        b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization))
-    });
+    c.bench_function(
+        "vision_self_ball_robots_track_and_localization_640x480",
+        |b| b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization, still, dt_s)),
+    );
 }
 
 criterion_group!(benches, frame);

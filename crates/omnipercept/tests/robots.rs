@@ -8,7 +8,6 @@ use omnirender::{CameraModel, Lighting, MirrorProfile, OBSTACLE_RADIUS_M, Render
 use omnivision::ColourThresholds;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use selfloc::LocalizerConfig;
 
 /// Robots whose centre is farther than this are not required to be found, m.
 const REACH_M: f64 = 4.0;
@@ -22,11 +21,10 @@ fn allowed_m(distance_m: f64) -> f64 {
 }
 
 fn vision(camera: &CameraModel, field: Field) -> FrameVision {
-    FrameVision::new(
+    FrameVision::with_defaults(
         camera.calibration().unwrap(),
         field,
         ColourThresholds::default(),
-        LocalizerConfig::default(),
     )
     .unwrap()
 }
@@ -131,7 +129,7 @@ fn score(camera: CameraModel, seed: u64, frames: usize) -> Tally {
         let truth: Vec<Point2<Robot>> = robots.iter().map(|&p| to_robot.point(p)).collect();
         let expected = visible(&truth);
         t.expected += expected.len();
-        let seen = vision.process(&image, VisionMode::Up).opponents;
+        let seen = vision.process(&image, VisionMode::Up, None, 1.0).opponents;
         for s in seen.as_slice() {
             // A detection is true when it lies near any robot in the scene.
             let best = truth
@@ -204,16 +202,14 @@ fn committed_sets_show_no_robot_that_is_not_there() {
     let (mut empty_frames, mut seen_total, mut there_total) = (0, 0, 0);
     for set in ["grid", "noisy"] {
         let data = frameset::Dataset::load(&root.join(set)).unwrap();
-        let mut vision = FrameVision::new(
-            data.calibration.clone(),
-            data.field,
-            data.colours,
-            LocalizerConfig::default(),
-        )
-        .unwrap();
+        let mut vision =
+            FrameVision::with_defaults(data.calibration.clone(), data.field, data.colours).unwrap();
         for e in &data.entries {
             let image = data.load_frame(e).unwrap();
-            let seen = vision.process(&image, VisionMode::Up).opponents.len();
+            let seen = vision
+                .process(&image, VisionMode::Up, None, 1.0)
+                .opponents
+                .len();
             let there = e.occluders.unwrap() as usize;
             assert!(
                 seen <= there,
@@ -279,7 +275,7 @@ fn false_robots_in_shaded_frames(dark_goal: bool) -> (usize, usize) {
                 _ => {}
             }
         }
-        let seen = vision.process(&image, VisionMode::Up).opponents;
+        let seen = vision.process(&image, VisionMode::Up, None, 1.0).opponents;
         if !seen.is_empty() {
             with_false += 1;
             eprintln!("keeper {keeper:?}: {:?} taken for robots", seen.as_slice());

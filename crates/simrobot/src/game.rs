@@ -364,6 +364,7 @@ impl Game {
             mode,
             ball,
             localization,
+            tracked: None,
             opponents,
         })
     }
