@@ -249,7 +249,6 @@ impl Scene {
                 kick: s.output.kick == KickCommand::Kick,
                 vision: match s.output.vision {
                     VisionMode::Up => "up",
-                    VisionMode::Front => "front",
                     VisionMode::SelfLocalization => "self",
                 }
                 .into(),
@@ -295,6 +294,7 @@ fn pose_view(e: PoseEstimate) -> PoseView {
             PoseSource::Odometry => "odometry",
             PoseSource::SelfLocalization => "self_localization",
             PoseSource::Truth => "truth",
+            PoseSource::Tracking => "tracking",
         }
         .into(),
         age_s: e.age_s,

@@ -1,5 +1,7 @@
-//! One omni frame through the cycle's vision: ball only (`up` mode) and ball plus
-//! self-localization (`self` mode), on a rendered 640 × 480 frame.
+//! One omni frame through the cycle's vision: ball, robots and tracked pose
+//! (`up` mode), and those plus single-frame self-localization (`self` mode), on
+//! a rendered 640 × 480 frame with two other robots, the keeper standing still
+//! (tracked).
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
@@ -7,8 +9,10 @@ use field::{Field, Point2, Pose2};
 use messages::VisionMode;
 use omnipercept::FrameVision;
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
-use omnivision::ColourThresholds;
-use selfloc::LocalizerConfig;
+use omnivision::{
+    BallDetector, ColourTable, ColourThresholds, RgbView, RobotDetector, RobotDetectorConfig,
+};
+use selfloc::OdometryStep;
 
 fn frame(c: &mut Criterion) {
     let field = Field::default();
@@ -19,30 +23,49 @@ fn frame(c: &mut Criterion) {
     let scene = Scene {
         field,
         robot: Pose2::from_xy_heading(-4.0, 0.2, 1.2),
-        obstacles: Vec::new(),
+        obstacles: vec![Point2::new(-2.0, 1.0), Point2::new(-1.5, -1.5)],
         ball: Some(Point2::new(-2.5, -0.5)),
     };
     let image = renderer
         .render(&scene, &Lighting::default(), 1)
         .expect("scene renders");
-    let mut vision = FrameVision::new(
-        calibration,
-        field,
-        ColourThresholds::default(),
-        LocalizerConfig::default(),
-    )
-    .expect("defaults are valid");
-    let (ball, fix) = vision.process(&image, VisionMode::SelfLocalization);
+    let mut vision =
+        FrameVision::with_defaults(calibration.clone(), field, ColourThresholds::default())
+            .expect("defaults are valid");
+    let still = Some(OdometryStep {
+        dx_m: 0.0,
+        dy_m: 0.0,
+        dheading_rad: 0.0,
+        trusted: true,
+    });
+    let dt_s = 1.0 / 30.0;
+    vision.place(scene.robot);
+    let r = vision.process(&image, VisionMode::SelfLocalization, still, dt_s);
     assert!(
-        ball.is_some() && fix.is_some(),
-        "the bench frame must exercise both stages"
+        r.ball.is_some()
+            && r.opponents.len() == 2
+            && matches!(r.localization, Some(messages::LocalizationReport::Pose(_)))
+            && r.tracked.status == messages::PoseTrackStatus::Tracking,
+        "the bench frame must exercise every stage"
     );
-    c.bench_function("vision_up_ball_only_640x480", |b| {
-        b.iter(|| vision.process(black_box(&image), VisionMode::Up))
+    // Each detector alone, for the split of the `up` figure.
+    let table = ColourTable::new(ColourThresholds::default()).expect("defaults are valid");
+    let mut ball = BallDetector::new(calibration.clone(), table.clone(), 0.11, 6);
+    let mut robots = RobotDetector::new(calibration, table, RobotDetectorConfig::default())
+        .expect("defaults are valid");
+    c.bench_function("ball_detector_640x480", |b| {
+        b.iter(|| ball.detect(RgbView::from(black_box(&image))).is_some())
     });
-    c.bench_function("vision_self_ball_and_localization_640x480", |b| {
-        b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization))
+    c.bench_function("robot_detector_640x480", |b| {
+        b.iter(|| robots.detect(RgbView::from(black_box(&image))).len())
     });
+    c.bench_function("vision_up_ball_robots_and_track_640x480", |b| {
+        b.iter(|| vision.process(black_box(&image), VisionMode::Up, still, dt_s))
+    });
+    c.bench_function(
+        "vision_self_ball_robots_track_and_localization_640x480",
+        |b| b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization, still, dt_s)),
+    );
 }
 
 criterion_group!(benches, frame);
