@@ -255,6 +255,43 @@ fn rendered_frames_give_a_tracked_pose_every_frame_and_the_keeper_never_stops_to
     assert_eq!(replay(&recording).unwrap(), None);
 }
 
+/// Real vision in the loop, lost: carried into the opponent half, where the own
+/// goal is 7 m away and the localizer searches its line postures in the own
+/// half only, the tracker is contradicted until it declares the track lost; only
+/// then does the keeper stop to look (SelfLocalize).
+///
+/// Fails today: the track is lost (288 of 300 frames in 10 s) but the keeper
+/// never enters SelfLocalize — our machine's `PoseDoubtful` event also needs
+/// `gk_still ∧ localize_due ∧ ¬ball_in_dangerzone`, and a keeper that sees the
+/// ball through its wrong pose keeps moving. The cycle-level test
+/// (`cycle/tests/tracked.rs`) shows a lost track makes a still keeper look.
+#[test]
+#[ignore = "known gap (issue 10): a lost track does not stop a moving keeper; see the doc comment"]
+fn a_keeper_carried_where_it_cannot_see_its_goal_loses_the_track_and_stops_to_look() {
+    let c = common::config(&["max_time_s=3.0", "sim_vision=rendered"]);
+    let (robot, mut dev, mut core) =
+        common::sim(&c, placed(&c, Pose2::from_xy_heading(0.0, 1.0, 0.0)));
+    let before = common::run(&c, &mut dev, &mut core, None);
+    assert_eq!(before.self_localize_entries, 0);
+    assert_eq!(before.track_frames.lost, 0, "{:?}", before.track_frames);
+    let to_world = c.keeper.field.goal_to_world();
+    robot.kidnap(to_world.pose(Pose2::from_xy_heading(0.5, 7.0, 2.0)));
+    let c = Config {
+        robot: goalkeeper::config::RobotConfig {
+            max_time_s: Some(10.0),
+            ..c.robot
+        },
+        ..c
+    };
+    let after = common::run(&c, &mut dev, &mut core, None);
+    eprintln!(
+        "after the kidnap: {:?}, SelfLocalize entered {} times",
+        after.track_frames, after.self_localize_entries
+    );
+    assert!(after.track_frames.lost > 0, "{:?}", after.track_frames);
+    assert!(after.self_localize_entries > 0);
+}
+
 /// A base whose odometry never answers (a failed encoder board).
 struct NoOdometry(Box<dyn goalkeeper::run::Base>);
 
