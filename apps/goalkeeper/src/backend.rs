@@ -47,6 +47,7 @@ pub fn core(c: &Config, track_width_m: f64) -> Result<CycleCore> {
         CoreConfig {
             pose_source: c.robot.pose_source,
             pose_history: c.robot.pose_history,
+            pose_rates: c.robot.pose_rates,
             track_width_m,
         },
     )

@@ -183,6 +183,9 @@ pub struct RobotConfig {
     /// Convert each frame with the pose at its capture time from the odometry
     /// history (false: with the pose at delivery, the old shortcut; for measuring).
     pub pose_history: bool,
+    /// Interpolate that pose with the wheel speeds measured with each reading
+    /// (false: linearly between the poses, 5 points of saves lost at 5 Hz).
+    pub pose_rates: bool,
     /// Where the robot stands at start-up; without it (and without a
     /// self-localization fix) the keeper holds still.
     pub start_pose: Option<StartPose>,
@@ -232,6 +235,7 @@ impl Default for RobotConfig {
             frame_timeout_ms: 100,
             pose_source: PoseSourceKind::Odometry,
             pose_history: true,
+            pose_rates: true,
             start_pose: None,
             kick_ms: 100,
             robot_id: 1,

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use cycle::{CoreConfig, CoreError, CycleCore, Sensed};
 
-const MAGIC: [u8; 8] = *b"GKREC\0\0\x02";
+const MAGIC: [u8; 8] = *b"GKREC\0\0\x03";
 
 /// What replay needs to rebuild the core.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

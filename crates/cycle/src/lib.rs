@@ -59,6 +59,10 @@ pub struct CoreConfig {
     pub pose_source: PoseSourceKind,
     /// Convert each frame with the pose at its capture time ([`PoseHistory`]).
     pub pose_history: bool,
+    /// Interpolate that pose with the measured wheel speeds of the readings
+    /// around the capture, not just their poses (matters when odometry is read
+    /// once per 5 Hz cycle).
+    pub pose_rates: bool,
     /// Distance between the wheels, m: turns measured wheel speeds into (u, ω).
     pub track_width_m: f64,
 }
@@ -155,7 +159,11 @@ impl CycleCore {
         let (pose, wheels, fresh) = match s.odometry {
             Some(o) => {
                 self.last_pose = Some(o.pose);
-                self.history.push(o.measured_at, o.pose);
+                let twist = self
+                    .config
+                    .pose_rates
+                    .then(|| self.geometry.twist(o.wheels).ok());
+                self.history.push(o.measured_at, o.pose, twist.flatten());
                 (o.pose, Some(o.wheels), true)
             }
             None => (self.last_pose.unwrap_or_default(), None, false),

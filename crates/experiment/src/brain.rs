@@ -40,6 +40,7 @@ impl CycleBrain {
                 pose_source: PoseSourceKind::Truth,
                 // Each frame with the pose at its capture, as the robot does.
                 pose_history: true,
+                pose_rates: true,
                 track_width_m,
             },
         )?;
