@@ -76,6 +76,8 @@ pub fn experiment_config(c: &Config) -> ExperimentConfig {
         friction_mps2: s.friction_mps2,
         dt_s: s.dt_s,
         seed: s.seed,
+        // The game restarts the keeper at each kick: it starts blind.
+        pre_kick_s: 0.0,
         ..ExperimentConfig::scout_model(c.keeper)
     }
 }

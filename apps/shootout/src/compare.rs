@@ -28,6 +28,10 @@ pub struct CompareArgs {
     /// Camera frame rate of the scout-model designs, Hz (default: the report's 5).
     #[arg(long, value_parser = args::positive)]
     pub rate_hz: Option<f64>,
+    /// The keepers watch the ball lying at the kick point this long before each
+    /// kick, s (0: they start blind at the kick).
+    #[arg(long, default_value_t = 1.0)]
+    pub pre_kick_s: f64,
     /// Write the table as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -46,6 +50,9 @@ struct Entry<'a> {
 pub fn run(a: &CompareArgs) -> Result<()> {
     let shots = shot_set(a.set, a.count, a.seed, a.speed_range)?;
     let mut variants = comparison_variants(a.seed);
+    for v in &mut variants {
+        v.config.pre_kick_s = a.pre_kick_s;
+    }
     if let Some(rate) = a.rate_hz {
         for v in variants
             .iter_mut()

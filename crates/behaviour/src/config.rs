@@ -46,6 +46,11 @@ pub struct Improvements {
     /// "reach in time"; the shot simulator measured no significant change for
     /// 0.1–0.3 s).
     pub feasible_margin_s: f64,
+    /// On a shot, first try to meet the ball where its path crosses the keeper's
+    /// driving axis, driving straight there without turning
+    /// ([`crate::improvements::axis_intercept`]); the other choices apply when
+    /// that point cannot be reached in time.
+    pub axis_intercept: bool,
     /// With no ball of its own this cycle, use the freshest teammate ball that
     /// passes the two gates below (docs/team.md).
     pub team_ball: bool,
@@ -67,6 +72,7 @@ impl Improvements {
         latency_s: 0.1,
         feasible_intercept: false,
         feasible_margin_s: 0.0,
+        axis_intercept: false,
         team_ball: false,
         team_ball_max_age_s: 0.3,
         team_ball_max_spread_m: 0.15,
@@ -284,7 +290,13 @@ impl GoalkeeperConfig {
             tracker: TrackerConfig::default(),
             predicates: PredicateConfig::default(),
             tasks: TaskConfig::default(),
-            improvements: Improvements::ALL,
+            // Coverage positioning off: with a keeper that has watched the ball
+            // before the kick it cost 1.4–4.4 points of saves on every shot set
+            // (docs/simulation.md); its geometry stays for measuring.
+            improvements: Improvements {
+                coverage_positioning: false,
+                ..Improvements::ALL
+            },
             arc: ArcLawConfig::default(),
             line: LineLawConfig::default(),
             posture: PostureLawConfig::default(),

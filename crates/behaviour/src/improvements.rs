@@ -242,3 +242,45 @@ pub fn feasible_intercept(
     });
     first.or(best.map(|(_, p)| p))
 }
+
+/// Where the ball's predicted path crosses the keeper's driving axis (the line
+/// through it along its heading), if the keeper gets within `reach_m` of that
+/// point in time by driving straight along the axis, forwards or backwards —
+/// no turn, so a differential-drive keeper facing across the shot loses none of
+/// its 0.2–0.5 s to turning on the spot. `None` if the path does not cross the
+/// axis before the goal line or the keeper is too late there.
+#[allow(clippy::too_many_arguments)]
+#[must_use]
+pub fn axis_intercept(
+    ball: Point2<Goal>,
+    velocity: Vector2<Goal>,
+    friction_mps2: f64,
+    keeper: Pose2<Goal>,
+    keeper_speed_mps: f64,
+    reach_m: f64,
+    body: &BodyConfig,
+) -> Option<PathPoint> {
+    let (s, c) = keeper.heading().sin_cos();
+    let side = |p: Point2<Goal>| (p.y - keeper.position.y) * c - (p.x - keeper.position.x) * s;
+    let mut last: Option<(f64, PathPoint)> = None;
+    let mut crossing = None;
+    walk_path(ball, velocity, friction_mps2, 0.02, 3.0, |p| {
+        let l = side(p.position);
+        if let Some((l0, p0)) = last
+            && (l0 > 0.0) != (l > 0.0)
+        {
+            // Linear between the two samples around the sign change.
+            let f = l0 / (l0 - l);
+            crossing = Some(PathPoint {
+                position: p0.position + (p.position - p0.position) * f,
+                time_s: p0.time_s + f * (p.time_s - p0.time_s),
+            });
+            return true;
+        }
+        last = Some((l, p));
+        false
+    });
+    let point = crossing?;
+    (reach_time_s(keeper, keeper_speed_mps, point.position, reach_m, body) <= point.time_s)
+        .then_some(point)
+}

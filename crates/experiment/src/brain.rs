@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use behaviour::GoalkeeperConfig;
 use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
-use field::{Goal, Robot, Transform, World};
+use field::{Goal, Point2, Pose2, Robot, Transform, Vector2, World};
 use hardware::{Bumpers, OdometrySample, RangeSample, SONAR_COUNT, SonarRange, Timestamp};
 use kinematics::{DiffDrive, Twist, WheelSpeeds};
 use messages::{BallSeen, VisionFrame, VisionMode};
@@ -26,6 +26,8 @@ pub struct CycleBrain {
     goal_to_world: Transform<Goal, World>,
     mode: VisionMode,
     sequence: u64,
+    /// The core's clock at the kick (after a [`Self::warm_up`]), s.
+    kick_s: f64,
 }
 
 impl CycleBrain {
@@ -51,42 +53,63 @@ impl CycleBrain {
             goal_to_world: config.field.goal_to_world(),
             mode: VisionMode::Up,
             sequence: 0,
+            kick_s: 0.0,
         })
     }
-}
 
-/// The simulation time `t_s` on an integer-nanosecond clock (as the simulated
-/// robot's clock counts it: steps × the step in ns).
-fn stamp(t_s: f64) -> Duration {
-    Duration::from_secs_f64(t_s.max(0.0))
-}
+    /// The keeper watches the ball lying at `ball` for `duration_s` before the
+    /// kick, one frame per `period_s`, each `latency_s` old, standing at `keeper`
+    /// (its commands are dropped: the experiment starts it at rest there). So at
+    /// the kick it has a confirmed track of a still ball, as in a game, instead of
+    /// starting blind and heading for the field centre (GO_CENTER).
+    pub fn warm_up(
+        &mut self,
+        ball: Point2<Goal>,
+        keeper: Pose2<Goal>,
+        duration_s: f64,
+        period_s: f64,
+        latency_s: f64,
+    ) {
+        let frames = (duration_s / period_s).floor().clamp(0.0, 1e4) as u32;
+        for k in 1..=frames {
+            let now = f64::from(k) * period_s;
+            let seen = Seen {
+                now_s: now,
+                captured_s: (now - latency_s).max(0.0),
+                ball: Some((ball, None)),
+                keeper_at_capture: keeper,
+                keeper,
+                twist: Twist::ZERO,
+                bumped: false,
+            };
+            self.step(&seen);
+        }
+        self.kick_s = f64::from(frames) * period_s;
+    }
 
-impl Brain for CycleBrain {
-    fn cycle(&mut self, o: &Observation) -> Twist {
-        let truth = o.keeper_pose;
+    fn step(&mut self, o: &Seen) -> Twist {
         // The camera saw the ball from where the keeper was at the capture.
-        let to_robot: Transform<Goal, Robot> = o.ball.keeper_at_capture.robot_to_frame().inverse();
-        let now = stamp(o.time_s);
-        let age = stamp(o.ball.delivered_s - o.ball.captured_s);
+        let to_robot: Transform<Goal, Robot> = o.keeper_at_capture.robot_to_frame().inverse();
+        let now = stamp(o.now_s);
         self.sequence += 1;
         let sensed = Sensed {
             now: Timestamp::from_duration(now),
             restart: false,
             frame: VisionFrame {
                 sequence: self.sequence,
-                captured_at: Timestamp::from_duration(now.saturating_sub(age)),
+                captured_at: Timestamp::from_duration(stamp(o.captured_s)),
                 mode: self.mode,
-                ball: o.ball.position.map(|p| BallSeen {
+                ball: o.ball.map(|(p, v)| BallSeen {
                     position: to_robot.point(p),
-                    velocity_mps: o.ball.velocity.map(|v| to_robot.vector(v)),
+                    velocity_mps: v.map(|v| to_robot.vector(v)),
                 }),
                 localization: None,
             },
             odometry: Some(OdometrySample {
-                pose: self.goal_to_world.pose(truth),
+                pose: self.goal_to_world.pose(o.keeper),
                 wheels: self
                     .geometry
-                    .wheel_speeds(o.keeper_twist)
+                    .wheel_speeds(o.twist)
                     .unwrap_or(WheelSpeeds::ZERO),
                 measured_at: Timestamp::from_duration(now),
             }),
@@ -102,5 +125,37 @@ impl Brain for CycleBrain {
         let out = self.core.step(&sensed);
         self.mode = out.vision;
         out.twist
+    }
+}
+
+/// One observation on the core's clock (s since the core started).
+struct Seen {
+    now_s: f64,
+    captured_s: f64,
+    ball: Option<(Point2<Goal>, Option<Vector2<Goal>>)>,
+    keeper_at_capture: Pose2<Goal>,
+    keeper: Pose2<Goal>,
+    twist: Twist,
+    bumped: bool,
+}
+
+/// The simulation time `t_s` on an integer-nanosecond clock (as the simulated
+/// robot's clock counts it: steps × the step in ns).
+fn stamp(t_s: f64) -> Duration {
+    Duration::from_secs_f64(t_s.max(0.0))
+}
+
+impl Brain for CycleBrain {
+    fn cycle(&mut self, o: &Observation) -> Twist {
+        let seen = Seen {
+            now_s: self.kick_s + o.time_s,
+            captured_s: self.kick_s + o.time_s - (o.ball.delivered_s - o.ball.captured_s),
+            ball: o.ball.position.map(|p| (p, o.ball.velocity)),
+            keeper_at_capture: o.ball.keeper_at_capture,
+            keeper: o.keeper_pose,
+            twist: o.keeper_twist,
+            bumped: o.bumped,
+        };
+        self.step(&seen)
     }
 }

@@ -48,6 +48,10 @@ pub struct ExperimentConfig {
     /// Bounces off the keeper and the posts.
     #[serde(default)]
     pub contact: ContactConfig,
+    /// The keeper watches the ball lying at the kick point this long before the
+    /// kick ([`CycleBrain::warm_up`]); 0: it starts blind at the kick, s.
+    #[serde(default)]
+    pub pre_kick_s: f64,
     /// Physics step, s.
     pub dt_s: f64,
     /// Seed of every random draw (frame phase, noise).
@@ -69,6 +73,8 @@ impl ExperimentConfig {
             seed_keeper_radius_m: None,
             friction_mps2: 0.0,
             contact: ContactConfig::default(),
+            // One second of the ball lying at the kick point (docs/simulation.md).
+            pre_kick_s: 1.0,
             dt_s: 0.01,
             seed: 2003,
         }
@@ -112,6 +118,13 @@ impl Experiment {
     /// Validates the configuration and builds the simulator.
     pub fn new(config: ExperimentConfig) -> Result<Self, ExperimentError> {
         let keeper = config.keeper.validate()?;
+        if !(config.pre_kick_s.is_finite() && (0.0..=60.0).contains(&config.pre_kick_s)) {
+            return Err(SimError::Config {
+                name: "pre_kick_s",
+                reason: "must be in [0, 60] s",
+            }
+            .into());
+        }
         let field = keeper.field;
         let (plant, sensing, body) = match config.model {
             ModelKind::Seed => (
@@ -158,8 +171,17 @@ impl Experiment {
                 max_accel_mps2: config.dynamics.acceleration.linear_mps2,
             },
         };
-        let knowledge_s =
-            Sensor::earliest_knowledge_s(sensing, keeper.tracker.kind.frames_to_velocity());
+        // A keeper that watched the ball lie still has its rest position: the
+        // first frame after the kick may be enough for a velocity, so the bound
+        // counts at most that frame and the one at the kick (measured: the
+        // report's tracker beat its blind 3-frame bound after a warm-up).
+        let frames = keeper.tracker.kind.frames_to_velocity();
+        let frames = if config.pre_kick_s > 0.0 {
+            frames.min(2)
+        } else {
+            frames
+        };
+        let knowledge_s = Sensor::earliest_knowledge_s(sensing, frames);
         Ok(Self {
             config: ExperimentConfig { keeper, ..config },
             setup,
@@ -199,6 +221,22 @@ impl Experiment {
         let k = &self.config.keeper;
         let start = self.keeper_start(shot);
         let mut brain = CycleBrain::new(*k, self.config.dynamics.drive.track_width_m)?;
+        if self.config.pre_kick_s > 0.0 {
+            let (period_s, latency_s) = match self.config.model {
+                ModelKind::Seed => (1.0 / self.config.perfect_rate_hz, 0.0),
+                ModelKind::Scout => (
+                    1.0 / self.config.camera.rate_hz,
+                    self.config.camera.latency_s,
+                ),
+            };
+            brain.warm_up(
+                shot.start,
+                start,
+                self.config.pre_kick_s,
+                period_s,
+                latency_s,
+            );
+        }
         let result = simulate_shot(
             &self.setup,
             &mut brain,

@@ -153,7 +153,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
             config: scout(GoalkeeperConfig::preset(Preset::Report)),
         },
         Variant {
-            label: "ours (all improvements), scout model".into(),
+            label: "ours (default improvements), scout model".into(),
             key: Some("ours"),
             config: scout(GoalkeeperConfig::preset(Preset::Ours)),
         },
@@ -173,7 +173,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         config: scout(ours_report_tracker),
     });
     type Toggle = fn(&mut Improvements, bool);
-    let toggles: [(&str, Toggle); 5] = [
+    let toggles: [(&str, Toggle); 6] = [
         ("defending line at entry", |i, on| {
             i.defending_line_at_entry = on
         }),
@@ -183,12 +183,19 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         ("coverage positioning", |i, on| i.coverage_positioning = on),
         ("latency compensation", |i, on| i.latency_compensation = on),
         ("feasible intercept", |i, on| i.feasible_intercept = on),
+        ("axis intercept", |i, on| i.axis_intercept = on),
     ];
     for (name, set) in toggles {
         let mut ours = GoalkeeperConfig::preset(Preset::Ours);
+        // Each improvement the other way round from our default.
+        let default = ours.improvements;
         set(&mut ours.improvements, false);
+        let on = ours.improvements != default;
+        if !on {
+            set(&mut ours.improvements, true);
+        }
         v.push(Variant {
-            label: format!("ours without {name}"),
+            label: format!("ours {} {name}", if on { "without" } else { "with" }),
             key: None,
             config: scout(ours),
         });
@@ -238,6 +245,14 @@ mod tests {
                 .validate()
                 .unwrap();
         }
-        assert_eq!(comparison_variants(1).len(), 15);
+        assert_eq!(comparison_variants(1).len(), 17);
+        let labels: Vec<String> = comparison_variants(1)
+            .into_iter()
+            .map(|v| v.label)
+            .collect();
+        // Our default has coverage positioning and axis intercept off.
+        assert!(labels.contains(&"ours with coverage positioning".to_string()));
+        assert!(labels.contains(&"ours with axis intercept".to_string()));
+        assert!(labels.contains(&"ours without feasible intercept".to_string()));
     }
 }

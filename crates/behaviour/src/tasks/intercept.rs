@@ -8,7 +8,7 @@ use field::{Goal, Point2, angle_difference};
 use messages::Predicate;
 
 use super::{TaskContext, TaskOutput};
-use crate::improvements::{coverage_point, feasible_intercept, nearest_path_point};
+use crate::improvements::{axis_intercept, coverage_point, feasible_intercept, nearest_path_point};
 use crate::predicates::BallView;
 
 /// BLOCK (the ball close in front): stand still as the report did, or keep intercepting.
@@ -31,6 +31,22 @@ pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, Cont
     };
     let shot = c.predicates.has(Predicate::BallMovingTowardsGoal);
     if let (true, Some((v, _))) = (shot, ball.velocity) {
+        let on_axis = if imp.axis_intercept {
+            axis_intercept(
+                ball.position,
+                v,
+                c.friction_mps2,
+                c.keeper,
+                c.keeper_twist.linear_mps,
+                0.5 * c.config.body.length_m,
+                &c.config.body,
+            )
+        } else {
+            None
+        };
+        if let Some(p) = on_axis {
+            return Ok(along_axis(c, p.position));
+        }
         let point = if imp.feasible_intercept {
             feasible_intercept(
                 ball.position,
@@ -68,6 +84,20 @@ pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, Cont
     }
     let x = c.laws.line.target_for_ball(ball.position, line_y)?;
     line_to(c, x, line_y)
+}
+
+/// Drives straight along the keeper's axis to `target` (on that axis), as fast
+/// as it can still stop there; no turn.
+fn along_axis(c: &TaskContext<'_>, target: Point2<Goal>) -> TaskOutput {
+    let keeper = c.keeper;
+    let ahead = (target - keeper.position).dot(field::Vector2::new(
+        keeper.heading().cos(),
+        keeper.heading().sin(),
+    ));
+    let body = &c.config.body;
+    let stop_speed = (2.0 * body.acceleration.linear_mps2 * ahead.abs()).sqrt();
+    let u = stop_speed.min(body.max_speed_mps).copysign(ahead);
+    TaskOutput::motion(kinematics::Twist::new(u, 0.0), Some(target))
 }
 
 fn line_to(c: &TaskContext<'_>, x: f64, y: f64) -> Result<TaskOutput, ControlError> {
