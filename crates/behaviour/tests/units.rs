@@ -5,7 +5,8 @@ mod common;
 use approx::assert_abs_diff_eq;
 use behaviour::config::Improvements;
 use behaviour::improvements::{
-    coverage_point, exposed_fraction, feasible_intercept, nearest_path_point, reach_time_s,
+    axis_intercept, coverage_point, exposed_fraction, feasible_intercept, nearest_path_point,
+    reach_time_s,
 };
 use behaviour::predicates::{self, BallView, PredicateConfig};
 use behaviour::tracker::{KalmanConfig, KalmanTracker, ReportTracker, ReportTrackerConfig};
@@ -362,6 +363,37 @@ fn reach_time_is_the_trapezoid() {
         1.5 + std::f64::consts::FRAC_PI_2 / b.max_turn_radps,
         epsilon = 1e-12
     );
+}
+
+/// The axis intercept is where the path crosses the keeper's driving axis,
+/// forwards or backwards, and only when the keeper can drive there in time.
+#[test]
+fn axis_intercept_meets_the_path_on_the_driving_axis_or_not_at_all() {
+    let b = body();
+    let ball = Point2::<Goal>::new(2.0, 3.0);
+    // Towards (-0.5, 0) at 3 m/s: crosses y = 1 at x = 1/3 after 0.87 s.
+    let v = Vector2::<Goal>::new(-2.5, -3.0) * (3.0 / 3.905_124_837_953_327);
+    let across = Pose2::<Goal>::from_xy_heading(0.0, 1.0, 0.0);
+    let p = axis_intercept(ball, v, 0.0, across, 0.0, 0.3, &b).unwrap();
+    assert_abs_diff_eq!(p.position.y, 1.0, epsilon = 1e-9);
+    assert_abs_diff_eq!(p.position.x, 1.0 / 3.0, epsilon = 1e-9);
+    assert_abs_diff_eq!(
+        p.time_s,
+        2.0 / 3.0 * 3.905_124_837_953_327 / 3.0,
+        epsilon = 1e-9
+    );
+    // Facing the goal line, the axis is x = 0: the path crosses it at y = 0.6,
+    // 0.4 m behind the keeper.
+    let facing = Pose2::<Goal>::from_xy_heading(0.0, 1.0, std::f64::consts::FRAC_PI_2);
+    let q = axis_intercept(ball, v, 0.0, facing, 0.0, 0.3, &b).unwrap();
+    assert_abs_diff_eq!(q.position.x, 0.0, epsilon = 1e-9);
+    assert_abs_diff_eq!(q.position.y, 0.6, epsilon = 1e-9);
+    // 3.3 m along the axis in 0.87 s is out of reach at 1 m/s.
+    let far = Pose2::<Goal>::from_xy_heading(-3.0, 1.0, 0.0);
+    assert!(axis_intercept(ball, v, 0.0, far, 0.0, 0.3, &b).is_none());
+    // A path that never crosses the axis before the goal line.
+    let low = Pose2::<Goal>::from_xy_heading(0.0, -0.5, 0.0);
+    assert!(axis_intercept(ball, v, 0.0, low, 0.0, 0.3, &b).is_none());
 }
 
 #[test]
