@@ -24,7 +24,8 @@ use field::{Goal, Point2, Pose2, normalize_angle};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use crate::{ControlError, KickerSide, check_pose, finite, lyapunov, non_negative, positive, sinc};
+use crate::kicker_law::{KickerLaw, LawConfig};
+use crate::{ControlError, check_pose, finite, lyapunov, non_negative, positive, sinc};
 use kinematics::Twist;
 
 /// Parameters of the arc law. Defaults are the report's (§4.2.2, Fig. 4.6) except
@@ -86,10 +87,26 @@ pub struct ArcOutput {
 }
 
 /// The validated arc law.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ArcLaw {
-    config: ArcLawConfig,
-    kicker: KickerSide,
+pub type ArcLaw = KickerLaw<ArcLawConfig>;
+
+impl LawConfig for ArcLawConfig {
+    fn validated(self) -> Result<Self, ControlError> {
+        positive("h", self.h)?;
+        positive("gamma_per_s", self.gamma_per_s)?;
+        positive("kp_mps_per_rad", self.kp_mps_per_rad)?;
+        positive("u_max_mps", self.u_max_mps)?;
+        positive("radius_m", self.radius_m)?;
+        positive("min_turn_radius_m", self.min_turn_radius_m)?;
+        let margin = non_negative("psi_margin_rad", self.psi_margin_rad)?;
+        if margin >= FRAC_PI_2 {
+            return Err(ControlError::InvalidParameter {
+                name: "psi_margin_rad",
+                value: margin,
+                reason: "must be below π/2",
+            });
+        }
+        Ok(self)
+    }
 }
 
 /// Bearing of a goal-frame point, mapped to (−π/2, 3π/2] so that it is continuous
@@ -105,42 +122,6 @@ pub fn front_bearing(p: Point2<Goal>) -> f64 {
 }
 
 impl ArcLaw {
-    /// Validates the parameters; the kicker faces `kicker`.
-    pub fn new(config: ArcLawConfig, kicker: KickerSide) -> Result<Self, ControlError> {
-        positive("h", config.h)?;
-        positive("gamma_per_s", config.gamma_per_s)?;
-        positive("kp_mps_per_rad", config.kp_mps_per_rad)?;
-        positive("u_max_mps", config.u_max_mps)?;
-        positive("radius_m", config.radius_m)?;
-        positive("min_turn_radius_m", config.min_turn_radius_m)?;
-        let margin = non_negative("psi_margin_rad", config.psi_margin_rad)?;
-        if margin >= FRAC_PI_2 {
-            return Err(ControlError::InvalidParameter {
-                name: "psi_margin_rad",
-                value: margin,
-                reason: "must be below π/2",
-            });
-        }
-        Ok(Self { config, kicker })
-    }
-
-    /// Parses and validates a TOML table of [`ArcLawConfig`] fields, for a kicker on `kicker`.
-    pub fn from_toml_str(text: &str, kicker: KickerSide) -> Result<Self, ControlError> {
-        Self::new(toml::from_str(text)?, kicker)
-    }
-
-    /// The side the kicker faces.
-    #[must_use]
-    pub const fn kicker(&self) -> KickerSide {
-        self.kicker
-    }
-
-    /// The parameters.
-    #[must_use]
-    pub const fn config(&self) -> &ArcLawConfig {
-        &self.config
-    }
-
     /// Equilibrium heading relative to the radial direction, α*.
     #[must_use]
     pub fn alpha_star(&self) -> f64 {
@@ -210,6 +191,7 @@ impl ArcLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::KickerSide;
     use kinematics::PolarState;
     use proptest::prelude::*;
 

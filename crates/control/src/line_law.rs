@@ -19,7 +19,8 @@ use field::{Goal, Point2, Pose2, normalize_angle};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
-use crate::{ControlError, KickerSide, check_pose, finite, lyapunov, positive, sinc};
+use crate::kicker_law::{KickerLaw, LawConfig};
+use crate::{ControlError, check_pose, finite, lyapunov, positive, sinc};
 use kinematics::Twist;
 
 /// Parameters of the line law. Defaults are the report's (§4.3.2) except where marked.
@@ -72,41 +73,21 @@ pub struct LineOutput {
 }
 
 /// The validated line law.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LineLaw {
-    config: LineLawConfig,
-    kicker: KickerSide,
+pub type LineLaw = KickerLaw<LineLawConfig>;
+
+impl LawConfig for LineLawConfig {
+    fn validated(self) -> Result<Self, ControlError> {
+        positive("h", self.h)?;
+        positive("gamma_per_s", self.gamma_per_s)?;
+        positive("kp_per_s", self.kp_per_s)?;
+        positive("u_max_mps", self.u_max_mps)?;
+        positive("line_y_m", self.line_y_m)?;
+        positive("target_x_limit_m", self.target_x_limit_m)?;
+        Ok(self)
+    }
 }
 
 impl LineLaw {
-    /// Validates the parameters; the kicker faces `kicker`.
-    pub fn new(config: LineLawConfig, kicker: KickerSide) -> Result<Self, ControlError> {
-        positive("h", config.h)?;
-        positive("gamma_per_s", config.gamma_per_s)?;
-        positive("kp_per_s", config.kp_per_s)?;
-        positive("u_max_mps", config.u_max_mps)?;
-        positive("line_y_m", config.line_y_m)?;
-        positive("target_x_limit_m", config.target_x_limit_m)?;
-        Ok(Self { config, kicker })
-    }
-
-    /// Parses and validates a TOML table of [`LineLawConfig`] fields, for a kicker on `kicker`.
-    pub fn from_toml_str(text: &str, kicker: KickerSide) -> Result<Self, ControlError> {
-        Self::new(toml::from_str(text)?, kicker)
-    }
-
-    /// The side the kicker faces.
-    #[must_use]
-    pub const fn kicker(&self) -> KickerSide {
-        self.kicker
-    }
-
-    /// The parameters.
-    #[must_use]
-    pub const fn config(&self) -> &LineLawConfig {
-        &self.config
-    }
-
     /// Equilibrium heading along the line, φ*.
     #[must_use]
     pub fn phi_star(&self) -> f64 {
@@ -168,6 +149,7 @@ impl LineLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::KickerSide;
     use kinematics::unicycle_rates;
     use proptest::prelude::*;
 

@@ -1,8 +1,9 @@
 //! Throughput of the shot simulator (a bench binary printing figures).
 //!
-//! `cargo bench -p sim --bench throughput`: the whole seed-2003 sweep (18
-//! configurations × 625 shots) on the scout model, and 100 000 Monte Carlo shots,
-//! each repeated; medians, shots per second and per core.
+//! `cargo bench -p experiment --bench throughput`: the whole seed-2003 sweep (18
+//! configurations × 625 shots) on the scout model (our keeper also with
+//! restitution 0, so bounces barely carry the ball on), and 100 000 Monte Carlo
+//! shots, each repeated; medians, shots per second and per core.
 
 use std::time::Instant;
 
@@ -20,11 +21,24 @@ fn main() {
     let grid = GridConfig::default()
         .shots()
         .expect("default grid is valid");
-    for (name, preset) in [
-        ("report keeper", Preset::Report),
-        ("our keeper", Preset::Ours),
+    let dead = sim::ContactConfig {
+        keeper_restitution: 0.0,
+        post_restitution: 0.0,
+        ..sim::ContactConfig::default()
+    };
+    for (name, preset, contact) in [
+        (
+            "report keeper",
+            Preset::Report,
+            sim::ContactConfig::default(),
+        ),
+        ("our keeper", Preset::Ours, sim::ContactConfig::default()),
+        ("our keeper, restitution 0", Preset::Ours, dead),
     ] {
-        let base = ExperimentConfig::scout_model(GoalkeeperConfig::preset(preset));
+        let base = ExperimentConfig {
+            contact,
+            ..ExperimentConfig::scout_model(GoalkeeperConfig::preset(preset))
+        };
         let points = report_sweep();
         let times: Vec<f64> = (0..5)
             .map(|_| {

@@ -32,6 +32,23 @@ impl Brain for Dash {
     }
 }
 
+/// A straight shot from `start` to `aim_x` on the goal line at `speed` against a
+/// keeper standing still at `keeper`.
+fn at_statue(
+    s: &SimSetup,
+    start: (f64, f64),
+    aim_x: f64,
+    speed: f64,
+    keeper: Pose2<Goal>,
+) -> sim::ShotResult {
+    let shot = Shot {
+        start: Point2::new(start.0, start.1),
+        aim_x_m: aim_x,
+        speed_mps: speed,
+    };
+    simulate_shot(s, &mut Statue, &shot, keeper, 1)
+}
+
 fn setup(dt_s: f64, plant: PlantModel) -> SimSetup {
     SimSetup {
         ball: BallModel {
@@ -55,17 +72,12 @@ fn setup(dt_s: f64, plant: PlantModel) -> SimSetup {
 #[test]
 fn ball_at_a_standing_keeper_is_saved() {
     let s = setup(0.01, PlantModel::Kinematic);
-    let shot = Shot {
-        start: Point2::new(0.0, 4.0),
-        aim_x_m: 0.0,
-        speed_mps: 4.0,
-    };
-    let r = simulate_shot(
+    let r = at_statue(
         &s,
-        &mut Statue,
-        &shot,
+        (0.0, 4.0),
+        0.0,
+        4.0,
         Pose2::from_xy_heading(0.0, 1.0, 0.0),
-        1,
     );
     assert_eq!(r.outcome, Outcome::Save);
     // The body's edge is 0.205 m in front of its centre: the ball's centre stops at
@@ -113,17 +125,12 @@ fn a_graze_that_still_rolls_in_is_a_goal() {
 fn a_ball_on_the_post_bounces_out_and_is_not_a_goal() {
     let s = setup(0.01, PlantModel::Kinematic);
     // Straight at the post's centre (x = 1.05).
-    let shot = Shot {
-        start: Point2::new(1.05, 2.0),
-        aim_x_m: 1.05,
-        speed_mps: 4.0,
-    };
-    let r = simulate_shot(
+    let r = at_statue(
         &s,
-        &mut Statue,
-        &shot,
+        (1.05, 2.0),
+        1.05,
+        4.0,
         Pose2::from_xy_heading(-0.8, 0.3, 0.0),
-        1,
     );
     assert_eq!(r.outcome, Outcome::Wide, "{r:?}");
     assert_eq!(r.crossing_x_m, None, "it never crossed the line");
@@ -154,36 +161,18 @@ fn the_body_is_stopped_by_the_goal_line_and_its_bumpers_feel_it() {
 #[test]
 fn far_post_with_keeper_at_the_other_post_is_a_goal_and_wide_is_wide() {
     let s = setup(0.01, PlantModel::Kinematic);
-    let shot = Shot {
-        start: Point2::new(1.0, 2.0),
-        aim_x_m: 0.85,
-        speed_mps: 4.0,
-    };
-    let r = simulate_shot(
+    let r = at_statue(
         &s,
-        &mut Statue,
-        &shot,
+        (1.0, 2.0),
+        0.85,
+        4.0,
         Pose2::from_xy_heading(-0.8, 0.3, 0.0),
-        1,
     );
     assert_eq!(r.outcome, Outcome::Goal);
     assert!((r.crossing_x_m.unwrap() - 0.85).abs() < 1e-9);
-    let wide = Shot {
-        start: Point2::new(1.0, 2.0),
-        aim_x_m: 1.5,
-        speed_mps: 4.0,
-    };
-    assert_eq!(
-        simulate_shot(
-            &s,
-            &mut Statue,
-            &wide,
-            Pose2::from_xy_heading(-0.8, 0.3, 0.0),
-            1
-        )
-        .outcome,
-        Outcome::Wide
-    );
+    let keeper = Pose2::from_xy_heading(-0.8, 0.3, 0.0);
+    let wide = at_statue(&s, (1.0, 2.0), 1.5, 4.0, keeper);
+    assert_eq!(wide.outcome, Outcome::Wide);
 }
 
 #[test]
@@ -191,17 +180,12 @@ fn no_tunnelling_at_ten_metres_per_second_with_a_coarse_step() {
     // 10 m/s, 0.1 s step: the ball moves 1 m per step, the body is 0.41 m across.
     let s = setup(0.1, PlantModel::Kinematic);
     for offset in [-0.25, -0.1, 0.0, 0.1, 0.25] {
-        let shot = Shot {
-            start: Point2::new(offset, 6.0),
-            aim_x_m: offset,
-            speed_mps: 10.0,
-        };
-        let r = simulate_shot(
+        let r = at_statue(
             &s,
-            &mut Statue,
-            &shot,
+            (offset, 6.0),
+            offset,
+            10.0,
             Pose2::from_xy_heading(0.0, 1.0, 0.0),
-            1,
         );
         assert_eq!(r.outcome, Outcome::Save, "offset {offset}");
     }
