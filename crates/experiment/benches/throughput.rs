@@ -1,9 +1,9 @@
 //! Throughput of the shot simulator (a bench binary printing figures).
 //!
 //! `cargo bench -p experiment --bench throughput`: the whole seed-2003 sweep (18
-//! configurations × 625 shots) on the scout model (our keeper also with
-//! restitution 0, so bounces barely carry the ball on), and 100 000 Monte Carlo
-//! shots, each repeated; medians, shots per second and per core.
+//! configurations × 625 shots) on the scout model (our keeper also blind at the
+//! kick, `pre_kick_s = 0`, to show what the warm-up costs), and 100 000 Monte
+//! Carlo shots, each repeated; medians, shots per second and per core.
 
 use std::time::Instant;
 
@@ -21,22 +21,13 @@ fn main() {
     let grid = GridConfig::default()
         .shots()
         .expect("default grid is valid");
-    let dead = sim::ContactConfig {
-        keeper_restitution: 0.0,
-        post_restitution: 0.0,
-        ..sim::ContactConfig::default()
-    };
-    for (name, preset, contact) in [
-        (
-            "report keeper",
-            Preset::Report,
-            sim::ContactConfig::default(),
-        ),
-        ("our keeper", Preset::Ours, sim::ContactConfig::default()),
-        ("our keeper, restitution 0", Preset::Ours, dead),
+    for (name, preset, pre_kick_s) in [
+        ("report keeper", Preset::Report, 1.0),
+        ("our keeper", Preset::Ours, 1.0),
+        ("our keeper blind at the kick", Preset::Ours, 0.0),
     ] {
         let base = ExperimentConfig {
-            contact,
+            pre_kick_s,
             ..ExperimentConfig::scout_model(GoalkeeperConfig::preset(preset))
         };
         let points = report_sweep();
