@@ -14,6 +14,7 @@ fn opponents_seen_in_the_robot_frame_are_handed_on_in_the_world_frame() {
         CoreConfig {
             pose_source: PoseSourceKind::Truth,
             pose_history: false,
+            pose_rates: true,
             track_width_m: 0.35,
         },
     )

@@ -42,6 +42,7 @@ fn core() -> CycleCore {
         CoreConfig {
             pose_source: PoseSourceKind::Odometry,
             pose_history: true,
+            pose_rates: true,
             track_width_m: 0.4,
         },
     )

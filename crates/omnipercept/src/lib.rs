@@ -257,14 +257,14 @@ impl<C: Camera> Vision for OmniVision<C> {
 
     fn odometry(&mut self, news: OdometryNews) {
         match news {
-            OdometryNews::Reading(o) => self.trail.push(o.measured_at, o.pose),
+            OdometryNews::Reading(o) => self.trail.push(o.measured_at, o.pose, None),
             OdometryNews::Redefined { at, pose } => {
                 // The trail keeps its shape; only its frame changes.
                 let _ = self.trail.correct(at, pose);
             }
             OdometryNews::Placed { at, pose } => {
                 self.trail.clear();
-                self.trail.push(at, pose);
+                self.trail.push(at, pose, None);
                 self.last_capture = Some(at);
                 self.vision.place(pose);
             }

@@ -41,7 +41,7 @@ impl PoseHistory {
     /// When the newest reading was measured, if any.
     #[must_use]
     pub fn newest(&self) -> Option<Timestamp> {
-        self.samples.back().map(|(t, _)| *t)
+        self.samples.back().map(|(t, _, _)| *t)
     }
 
     /// Forgets everything (the odometry was redefined).
