@@ -45,6 +45,7 @@ pub fn core(c: &Config, track_width_m: f64) -> Result<CycleCore> {
         CoreConfig {
             pose_source: c.robot.pose_source,
             pose_history: c.robot.pose_history,
+            pose_rates: c.robot.pose_rates,
             track_width_m,
         },
     )
@@ -73,6 +74,8 @@ pub fn experiment_config(c: &Config) -> ExperimentConfig {
         friction_mps2: s.friction_mps2,
         dt_s: s.dt_s,
         seed: s.seed,
+        // The game restarts the keeper at each kick: it starts blind.
+        pre_kick_s: 0.0,
         ..ExperimentConfig::scout_model(c.keeper)
     }
 }
