@@ -1,8 +1,9 @@
 //! Throughput of the shot simulator (a bench binary printing figures).
 //!
-//! `cargo bench -p sim --bench throughput`: the whole seed-2003 sweep (18
-//! configurations × 625 shots) on the scout model, and 100 000 Monte Carlo shots,
-//! each repeated; medians, shots per second and per core.
+//! `cargo bench -p experiment --bench throughput`: the whole seed-2003 sweep (18
+//! configurations × 625 shots) on the scout model (our keeper also blind at the
+//! kick, `pre_kick_s = 0`, to show what the warm-up costs), and 100 000 Monte
+//! Carlo shots, each repeated; medians, shots per second and per core.
 
 use std::time::Instant;
 
@@ -20,11 +21,15 @@ fn main() {
     let grid = GridConfig::default()
         .shots()
         .expect("default grid is valid");
-    for (name, preset) in [
-        ("report keeper", Preset::Report),
-        ("our keeper", Preset::Ours),
+    for (name, preset, pre_kick_s) in [
+        ("report keeper", Preset::Report, 1.0),
+        ("our keeper", Preset::Ours, 1.0),
+        ("our keeper blind at the kick", Preset::Ours, 0.0),
     ] {
-        let base = ExperimentConfig::scout_model(GoalkeeperConfig::preset(preset));
+        let base = ExperimentConfig {
+            pre_kick_s,
+            ..ExperimentConfig::scout_model(GoalkeeperConfig::preset(preset))
+        };
         let points = report_sweep();
         let times: Vec<f64> = (0..5)
             .map(|_| {
