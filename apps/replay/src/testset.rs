@@ -287,16 +287,9 @@ fn generate_sequence(
     );
     let light = lighting(rng, spec.max_noise);
     let mut rows = Vec::with_capacity(frames.len());
-    for (i, f) in frames.iter().enumerate() {
-        let scene = Scene {
-            field,
-            robot: f.truth,
-            obstacles: f.obstacles.clone(),
-            ball: None,
-        };
-        let img = renderer
-            .render(&scene, &light, spec.seed.wrapping_add(i as u64))
-            .map_err(|e| TestsetError::Scene(i, e))?;
+    let images = omnirender::render_sequence(renderer, field, &frames, &light, spec.seed);
+    for (i, (f, img)) in frames.iter().zip(images).enumerate() {
+        let img = img.map_err(|e| TestsetError::Scene(i, e))?;
         let file = format!("frame_{i:05}.png");
         save_png(&img, &dir.join(&file), false)?;
         rows.push(ManifestRow {

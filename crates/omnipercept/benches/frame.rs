@@ -10,7 +10,8 @@ use messages::VisionMode;
 use omnipercept::FrameVision;
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
 use omnivision::{
-    BallDetector, ColourTable, ColourThresholds, RgbView, RobotDetector, RobotDetectorConfig,
+    BallDetector, ClassMap, ColourTable, ColourThresholds, RgbView, RobotDetector,
+    RobotDetectorConfig,
 };
 use selfloc::OdometryStep;
 
@@ -48,16 +49,21 @@ fn frame(c: &mut Criterion) {
             && r.tracked.status == messages::PoseTrackStatus::Tracking,
         "the bench frame must exercise every stage"
     );
-    // Each detector alone, for the split of the `up` figure.
+    // The shared classification and each detector alone, for the split of the
+    // `up` figure.
     let table = ColourTable::new(ColourThresholds::default()).expect("defaults are valid");
-    let mut ball = BallDetector::new(calibration.clone(), table.clone(), 0.11, 6);
-    let mut robots = RobotDetector::new(calibration, table, RobotDetectorConfig::default())
+    let mut classes = ClassMap::new(&calibration);
+    let mut ball = BallDetector::new(calibration.clone(), 0.11, 6);
+    let mut robots = RobotDetector::new(calibration, RobotDetectorConfig::default())
         .expect("defaults are valid");
-    c.bench_function("ball_detector_640x480", |b| {
-        b.iter(|| ball.detect(RgbView::from(black_box(&image))).is_some())
+    c.bench_function("classify_annulus_640x480", |b| {
+        b.iter(|| classes.classify(RgbView::from(black_box(&image)), &table))
     });
-    c.bench_function("robot_detector_640x480", |b| {
-        b.iter(|| robots.detect(RgbView::from(black_box(&image))).len())
+    c.bench_function("ball_detector_on_classes_640x480", |b| {
+        b.iter(|| ball.detect(black_box(&classes)).is_some())
+    });
+    c.bench_function("robot_detector_on_classes_640x480", |b| {
+        b.iter(|| robots.detect(black_box(&classes)).len())
     });
     c.bench_function("vision_up_ball_robots_and_track_640x480", |b| {
         b.iter(|| vision.process(black_box(&image), VisionMode::Up, still, dt_s))

@@ -21,7 +21,7 @@ use image::RgbImage;
 use messages::{BallSeen, OpponentsSeen, PoseTrackStatus, TrackedPose, VisionFrame};
 use messages::{LocalizationReport, VisionMode};
 use omnivision::{
-    BallDetector, Calibration, ColourTable, ColourThresholds, RgbView, RobotDetector,
+    BallDetector, Calibration, ClassMap, ColourTable, ColourThresholds, RgbView, RobotDetector,
     RobotDetectorConfig,
 };
 use perception::pose_history::PoseHistory;
@@ -70,8 +70,11 @@ pub struct FrameResult {
     pub estimate: TrackEstimate,
 }
 
-/// Ball and robot detection, pose tracking and self-localization on one omni frame.
+/// Ball and robot detection, pose tracking and self-localization on one omni
+/// frame, all reading one classification of it.
 pub struct FrameVision {
+    table: ColourTable,
+    classes: ClassMap,
     ball: BallDetector,
     robots: RobotDetector,
     tracker: Tracker,
@@ -92,18 +95,16 @@ impl FrameVision {
         let table = ColourTable::new(colours)?;
         let ball = BallDetector::new(
             calibration.clone(),
-            table.clone(),
             field.config().ball_radius_m,
             MIN_BALL_PIXELS,
         );
-        let robots = RobotDetector::new(
-            calibration.clone(),
-            table.clone(),
-            RobotDetectorConfig::default(),
-        )?;
-        let localizer = Localizer::new(calibration, field, table, config)?;
+        let robots = RobotDetector::new(calibration.clone(), RobotDetectorConfig::default())?;
+        let classes = ClassMap::new(&calibration);
+        let localizer = Localizer::new(calibration, field, table.clone(), config)?;
         let tracker = Tracker::new(localizer, tracking)?;
         Ok(Self {
+            table,
+            classes,
             ball,
             robots,
             tracker,
@@ -144,18 +145,19 @@ impl FrameVision {
         step: Option<OdometryStep>,
         dt_s: f64,
     ) -> FrameResult {
-        let view = RgbView::from(frame);
-        let ball = self.ball.detect(view).map(|b| BallSeen {
+        // One classification of the frame; every stage reads it.
+        self.classes.classify(RgbView::from(frame), &self.table);
+        let ball = self.ball.detect(&self.classes).map(|b| BallSeen {
             position: b.position,
             velocity_mps: None,
         });
         let mut opponents = OpponentsSeen::default();
-        for r in self.robots.detect(view) {
+        for r in self.robots.detect(&self.classes) {
             if !opponents.push(r.centre) {
                 break;
             }
         }
-        let estimate = self.tracker.track(view, step, dt_s);
+        let estimate = self.tracker.track_classes(&self.classes, step, dt_s);
         let localization = (mode == VisionMode::SelfLocalization).then(|| {
             let gate = self.tracker.dead_reckoned().map(|pose| Odometry {
                 pose,

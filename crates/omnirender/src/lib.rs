@@ -25,4 +25,4 @@ mod sequence;
 pub use camera::{CameraModel, MirrorProfile, ProfileError};
 pub use palette::Palette;
 pub use scene::{Lighting, OBSTACLE_HEIGHT_M, OBSTACLE_RADIUS_M, Renderer, Scene, SceneError};
-pub use sequence::{SequenceFrame, SequenceSpec, sequence};
+pub use sequence::{SequenceFrame, SequenceSpec, render_sequence, sequence};

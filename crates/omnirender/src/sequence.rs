@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::OBSTACLE_RADIUS_M;
+use crate::scene::{Lighting, Renderer, Scene, SceneError};
 
 /// What to drive.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -216,6 +217,27 @@ pub fn sequence(field: &Field, spec: &SequenceSpec) -> Vec<SequenceFrame> {
         previous = truth;
     }
     frames
+}
+
+/// The frames of a path rendered in order under one `lighting` (no ball), the
+/// noise of frame i seeded with `seed + i`: what a frame set and a bench both
+/// render. Lazy, so a caller can save each frame before the next is drawn.
+pub fn render_sequence<'a>(
+    renderer: &'a Renderer,
+    field: Field,
+    frames: &'a [SequenceFrame],
+    lighting: &'a Lighting,
+    seed: u64,
+) -> impl Iterator<Item = Result<image::RgbImage, SceneError>> + 'a {
+    frames.iter().enumerate().map(move |(i, f)| {
+        let scene = Scene {
+            field,
+            robot: f.truth,
+            obstacles: f.obstacles.clone(),
+            ball: None,
+        };
+        renderer.render(&scene, lighting, seed.wrapping_add(i as u64))
+    })
 }
 
 #[cfg(test)]

@@ -3,19 +3,16 @@
 
 use field::{Field, Point2, Pose2, Robot};
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
-use omnivision::{BallDetector, ColourTable, RgbView};
+use omnivision::{BallDetector, ClassMap, ColourTable, RgbView};
 
 #[test]
 fn ball_floor_position_from_the_blob_centroid() {
     let camera = CameraModel::default_2002();
     let field = Field::default();
     let renderer = Renderer::new(camera);
-    let mut detector = BallDetector::new(
-        camera.calibration().unwrap(),
-        ColourTable::default(),
-        field.config().ball_radius_m,
-        10,
-    );
+    let calibration = camera.calibration().unwrap();
+    let mut detector = BallDetector::new(calibration.clone(), field.config().ball_radius_m, 10);
+    let (table, mut classes) = (ColourTable::default(), ClassMap::new(&calibration));
     let robot = Pose2::from_xy_heading(-3.0, 0.5, 0.4);
     let lighting = Lighting {
         gain: 0.9,
@@ -34,7 +31,8 @@ fn ball_floor_position_from_the_blob_centroid() {
             ball: Some(ball),
         };
         let img = renderer.render(&scene, &lighting, 3).unwrap();
-        let seen = detector.detect(RgbView::from(&img)).expect("ball in view");
+        classes.classify(RgbView::from(&img), &table);
+        let seen = detector.detect(&classes).expect("ball in view");
         let err = seen.position.distance(rel);
         eprintln!("ball at {d} m: error {err:.3} m");
         worst = worst.max(err / d);
@@ -48,5 +46,6 @@ fn ball_floor_position_from_the_blob_centroid() {
         ball: None,
     };
     let img = renderer.render(&empty, &lighting, 3).unwrap();
-    assert!(detector.detect(RgbView::from(&img)).is_none());
+    classes.classify(RgbView::from(&img), &table);
+    assert!(detector.detect(&classes).is_none());
 }

@@ -4,8 +4,8 @@ use field::{Point2, Robot};
 
 use crate::blob::BlobFinder;
 use crate::calib::{Calibration, ImagePoint};
-use crate::colour::{ColourClass, ColourTable};
-use crate::view::RgbView;
+use crate::classes::ClassMap;
+use crate::colour::ColourClass;
 
 /// A detected ball.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,7 +22,6 @@ pub struct BallObservation {
 #[derive(Clone, Debug)]
 pub struct BallDetector {
     calibration: Calibration,
-    table: ColourTable,
     ball_radius_m: f64,
     min_pixels: u32,
     blobs: BlobFinder,
@@ -32,31 +31,25 @@ impl BallDetector {
     /// A detector for a ball of radius `ball_radius_m` (its centre is that high),
     /// needing at least `min_pixels` orange pixels.
     #[must_use]
-    pub fn new(
-        calibration: Calibration,
-        table: ColourTable,
-        ball_radius_m: f64,
-        min_pixels: u32,
-    ) -> Self {
+    pub fn new(calibration: Calibration, ball_radius_m: f64, min_pixels: u32) -> Self {
         Self {
             blobs: BlobFinder::new(&calibration),
             calibration,
-            table,
             ball_radius_m,
             min_pixels,
         }
     }
 
     /// The largest orange blob's centroid, mapped to the floor below the ball centre;
-    /// `None` when no blob is large enough, the frame has the wrong size, or the
+    /// `None` when no blob is large enough, the map has the wrong size, or the
     /// centroid lies beyond the radial table.
-    pub fn detect(&mut self, frame: RgbView<'_>) -> Option<BallObservation> {
+    pub fn detect(&mut self, classes: &ClassMap) -> Option<BallObservation> {
         let cal = &self.calibration;
         let w = cal.width_px();
         // Largest 8-connected component: (count, Σu, Σv).
         let mut best = (0u32, 0.0f64, 0.0f64);
         self.blobs
-            .for_each(frame, cal, &self.table, ColourClass::Orange, |members| {
+            .for_each(classes, ColourClass::Orange, |members| {
                 if members.len() as u32 > best.0 {
                     let (su, sv) = members.iter().fold((0.0, 0.0), |(su, sv), &i| {
                         (su + f64::from(i % w), sv + f64::from(i / w))

@@ -1,15 +1,17 @@
 //! 8-connected blobs of one colour class inside the mirror annulus, found in
-//! reused buffers (no allocation after the first frames): one pass classifies
-//! the annulus through the colour table, then a flood fill runs over the
-//! class's pixels only (few in any frame).
+//! reused buffers (no allocation after the first frames): one pass over the
+//! classified annulus ([`ClassMap`]) finds the class's pixels, then a flood fill
+//! runs over those only (few in any frame).
 
 use crate::calib::Calibration;
-use crate::colour::{ColourClass, ColourTable};
-use crate::view::RgbView;
+use crate::classes::ClassMap;
+use crate::colour::ColourClass;
 
 /// Reused buffers of the blob search.
 #[derive(Clone, Debug)]
 pub(crate) struct BlobFinder {
+    width: u32,
+    height: u32,
     /// 1 = of the class and unvisited, 2 = visited, 0 = anything else; reset after each frame.
     mask: Vec<u8>,
     seeds: Vec<u32>,
@@ -20,9 +22,11 @@ pub(crate) struct BlobFinder {
 impl BlobFinder {
     /// Buffers for frames of `calibration`'s size.
     pub(crate) fn new(calibration: &Calibration) -> Self {
-        let n = calibration.width_px() as usize * calibration.height_px() as usize;
+        let (width, height) = (calibration.width_px(), calibration.height_px());
         Self {
-            mask: vec![0; n],
+            width,
+            height,
+            mask: vec![0; width as usize * height as usize],
             seeds: Vec::new(),
             stack: Vec::new(),
             members: Vec::new(),
@@ -30,38 +34,22 @@ impl BlobFinder {
     }
 
     /// Calls `blob` with the pixel indices (v·width + u) of every 8-connected
-    /// blob of `class` in the annulus [ρ_body, ρ_rim]. `false` (no call) when
-    /// the frame does not have the calibration's size.
+    /// blob of `class` in the classified annulus. `false` (no call) when the map
+    /// does not have the finder's size.
     pub(crate) fn for_each(
         &mut self,
-        frame: RgbView<'_>,
-        cal: &Calibration,
-        table: &ColourTable,
+        classes: &ClassMap,
         class: ColourClass,
         mut blob: impl FnMut(&[u32]),
     ) -> bool {
-        let (w, h) = (cal.width_px(), cal.height_px());
-        if frame.width() != w || frame.height() != h || self.mask.len() != (w * h) as usize {
+        let (w, h) = (classes.width(), classes.height());
+        if (w, h) != (self.width, self.height) {
             return false;
         }
-        let c = cal.centre();
-        let (body2, rim2) = (cal.body_radius_px().powi(2), cal.rim_radius_px().powi(2));
         self.seeds.clear();
-        for v in 0..h {
-            let dv2 = (f64::from(v) - c.v).powi(2);
-            if dv2 > rim2 {
-                continue;
-            }
-            for u in 0..w {
-                let rho2 = (f64::from(u) - c.u).powi(2) + dv2;
-                if rho2 < body2 || rho2 > rim2 {
-                    continue;
-                }
-                if frame
-                    .pixel(u, v)
-                    .is_some_and(|[r, g, b]| table.class(r, g, b) == class)
-                {
-                    let i = v * w + u;
+        for &(start, end) in classes.spans() {
+            for (i, &c) in (start..end).zip(classes.run(start, end)) {
+                if c == class {
                     self.mask[i as usize] = 1;
                     self.seeds.push(i);
                 }

@@ -326,6 +326,15 @@ impl Calibration {
         self.config.rim_radius_px
     }
 
+    /// True when pixel (u, v)'s centre lies in the annulus between the own body
+    /// and the mirror rim (both radii included): the pixels worth classifying.
+    #[must_use]
+    pub fn pixel_in_annulus(&self, u: u32, v: u32) -> bool {
+        let c = self.centre();
+        let rho2 = (f64::from(u) - c.u).powi(2) + (f64::from(v) - c.v).powi(2);
+        (self.body_radius_px().powi(2)..=self.rim_radius_px().powi(2)).contains(&rho2)
+    }
+
     /// The largest floor distance the table reaches, metres.
     #[must_use]
     pub fn max_distance_m(&self) -> f64 {

@@ -214,11 +214,13 @@ fn hsv([r, g, b]: [u8; 3]) -> (f64, f64, f64) {
 
 const BITS: u32 = 5;
 const LEVELS: usize = 1 << BITS;
+const CELLS: usize = LEVELS * LEVELS * LEVELS;
 
 /// A 32³ lookup table from quantized RGB to [`ColourClass`].
 #[derive(Clone, Debug)]
 pub struct ColourTable {
-    classes: Vec<ColourClass>,
+    /// A fixed-size array: the masked index needs no bounds check per pixel.
+    classes: Box<[ColourClass; CELLS]>,
     thresholds: ColourThresholds,
 }
 
@@ -232,15 +234,14 @@ impl ColourTable {
     fn build(thresholds: ColourThresholds) -> Self {
         let step = 256 / LEVELS;
         let centre = |i: usize| (i * step + step / 2) as u8;
-        let classes = (0..LEVELS * LEVELS * LEVELS)
-            .map(|i| {
-                thresholds.classify([
-                    centre(i >> (2 * BITS)),
-                    centre((i >> BITS) % LEVELS),
-                    centre(i % LEVELS),
-                ])
-            })
-            .collect();
+        let mut classes = Box::new([ColourClass::Unknown; CELLS]);
+        for (i, class) in classes.iter_mut().enumerate() {
+            *class = thresholds.classify([
+                centre(i >> (2 * BITS)),
+                centre((i >> BITS) % LEVELS),
+                centre(i % LEVELS),
+            ]);
+        }
         Self {
             classes,
             thresholds,
@@ -261,8 +262,8 @@ impl ColourTable {
         let i = (usize::from(r >> shift) << (2 * BITS))
             | (usize::from(g >> shift) << BITS)
             | usize::from(b >> shift);
-        // The index is below 2^15 = len by construction.
-        self.classes.get(i).copied().unwrap_or_default()
+        // The index is below 2^15 = CELLS by construction; the mask says so.
+        self.classes[i & (CELLS - 1)]
     }
 }
 

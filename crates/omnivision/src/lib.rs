@@ -6,6 +6,8 @@
 //!   robot-frame floor point, and the height model D_eq = D·h_v/(h_v − z).
 //! - [`ColourTable`]: colour classes through a 32³ lookup table, built from thresholds
 //!   in HSV, which tolerate changes of brightness.
+//! - [`ClassMap`]: the class of every annulus pixel of a frame, classified once in
+//!   one row-major pass and read by the detectors and the self-localizer.
 //! - [`BallDetector`]: the largest orange blob's centroid as a floor position.
 //! - [`RobotDetector`]: black blobs with a robot's width and height, their centres.
 //! - [`RgbView`]: a borrowed RGB frame (no copy).
@@ -15,12 +17,14 @@
 mod ball;
 mod blob;
 mod calib;
+mod classes;
 mod colour;
 mod robots;
 mod view;
 
 pub use ball::{BallDetector, BallObservation};
 pub use calib::{Calibration, CalibrationConfig, CalibrationError, ImagePoint};
+pub use classes::ClassMap;
 pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, ThresholdError};
 pub use robots::{RobotConfigError, RobotDetector, RobotDetectorConfig, RobotObservation};
 pub use view::{RgbView, ViewError};

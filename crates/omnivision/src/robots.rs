@@ -20,8 +20,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::blob::BlobFinder;
 use crate::calib::Calibration;
-use crate::colour::{ColourClass, ColourTable};
-use crate::view::RgbView;
+use crate::classes::ClassMap;
+use crate::colour::ColourClass;
 
 /// What makes a black blob a robot.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -119,7 +119,6 @@ const MAX_BLOB_RAD: f64 = 3.0;
 #[derive(Clone, Debug)]
 pub struct RobotDetector {
     calibration: Calibration,
-    table: ColourTable,
     config: RobotDetectorConfig,
     blobs: BlobFinder,
     /// (ρ px, bearing rad) of every pixel, computed once: no trigonometry per frame.
@@ -133,7 +132,6 @@ impl RobotDetector {
     /// A detector for `calibration`'s camera.
     pub fn new(
         calibration: Calibration,
-        table: ColourTable,
         config: RobotDetectorConfig,
     ) -> Result<Self, RobotConfigError> {
         config.validate()?;
@@ -152,7 +150,6 @@ impl RobotDetector {
             blobs: BlobFinder::new(&calibration),
             polar,
             calibration,
-            table,
             config,
             bins: Vec::new(),
             found: Vec::new(),
@@ -160,8 +157,8 @@ impl RobotDetector {
     }
 
     /// Every black blob part that passes as a robot, nearest first; none when
-    /// the frame has the wrong size.
-    pub fn detect(&mut self, frame: RgbView<'_>) -> &[RobotObservation] {
+    /// the map has the wrong size.
+    pub fn detect(&mut self, classes: &ClassMap) -> &[RobotObservation] {
         self.found.clear();
         let (cal, config, lut) = (&self.calibration, &self.config, &self.polar);
         let (bins, found) = (&mut self.bins, &mut self.found);
@@ -169,10 +166,9 @@ impl RobotDetector {
             lut.get(i as usize)
                 .map_or((f64::INFINITY, 0.0), |&(r, b)| (f64::from(r), f64::from(b)))
         };
-        self.blobs
-            .for_each(frame, cal, &self.table, ColourClass::Black, |members| {
-                split(cal, config, members, &polar, bins, found);
-            });
+        self.blobs.for_each(classes, ColourClass::Black, |members| {
+            split(cal, config, members, &polar, bins, found);
+        });
         self.found.sort_by(|a, b| a.near_m.total_cmp(&b.near_m));
         &self.found
     }

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use field::Field;
-use omnirender::{CameraModel, Renderer, Scene, SequenceSpec, sequence};
+use omnirender::{CameraModel, Renderer, SequenceSpec, render_sequence, sequence};
 use omnivision::RgbView;
 use selfloc::{OdometryStep, TrackStatus, Tracker, TrackerConfig};
 
@@ -31,21 +31,11 @@ fn bench(c: &mut Criterion) {
     );
     let renderer = Renderer::new(camera);
     let lighting = common::dim_lighting();
+    let images = render_sequence(&renderer, field, &path, &lighting, 0);
     let mut frames: Vec<_> = path
         .iter()
-        .enumerate()
-        .map(|(i, f)| {
-            let scene = Scene {
-                field,
-                robot: f.truth,
-                obstacles: f.obstacles.clone(),
-                ball: None,
-            };
-            let img = renderer
-                .render(&scene, &lighting, i as u64)
-                .expect("bench scene renders");
-            (f.odometry, img)
-        })
+        .zip(images)
+        .map(|(f, img)| (f.odometry, img.expect("bench scene renders")))
         .collect();
     let back: Vec<_> = frames.iter().rev().cloned().collect();
     frames.extend(back);

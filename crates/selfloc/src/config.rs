@@ -156,22 +156,34 @@ impl LocalizerConfig {
                 reason: "must be non-negative and finite",
             });
         }
-        for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(ConfigError {
-                    name,
-                    value,
-                    reason: "must be positive and finite",
-                });
-            }
-        }
-        if self.min_line_votes == 0 || self.min_goal_cells == 0 {
-            return Err(ConfigError {
-                name: "min_line_votes/min_goal_cells",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
-        }
-        Ok(())
+        positive_finite(&positive)?;
+        at_least_one(&[
+            ("min_line_votes", self.min_line_votes),
+            ("min_goal_cells", self.min_goal_cells),
+        ])
+    }
+}
+
+/// The first of `values` that is not positive and finite, as an error.
+pub(crate) fn positive_finite(values: &[(&'static str, f64)]) -> Result<(), ConfigError> {
+    match values.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+        Some(&(name, value)) => Err(ConfigError {
+            name,
+            value,
+            reason: "must be positive and finite",
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The first of the `counts` that is 0, as an error.
+pub(crate) fn at_least_one(counts: &[(&'static str, u32)]) -> Result<(), ConfigError> {
+    match counts.iter().find(|(_, n)| *n == 0) {
+        Some(&(name, _)) => Err(ConfigError {
+            name,
+            value: 0.0,
+            reason: "must be at least 1",
+        }),
+        None => Ok(()),
     }
 }

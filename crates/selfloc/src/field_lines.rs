@@ -106,22 +106,29 @@ pub(crate) fn line_points(
         .iter()
         .take_while(|d| d.is_finite() && **d <= max_distance_m)
         .count();
-    let green = |k: usize, j: usize| seg.class(k, j) == ColourClass::Green;
+    let (white, green) = (ColourClass::White, ColourClass::Green);
     for k in 0..grid.columns {
-        let bearing = PolarGrid::bearing_of(grid.columns, k);
-        let (sin, cos) = bearing.sin_cos();
+        let column = seg.column(k);
+        let column = column.get(..rows).unwrap_or(column);
+        let rows = column.len();
+        let (sin, cos) = grid.column_sin_cos(k);
         let mut runs = 0;
         let mut j = 2;
         while j + 2 < rows && runs < RUNS_PER_COLUMN && out.len() < out.capacity() {
-            if seg.class(k, j) != ColourClass::White || !green(k, j - 1) || !green(k, j - 2) {
+            // The next white cell with two green cells before it.
+            let Some(off) = column[j..rows - 2].iter().position(|&c| c == white) else {
+                break;
+            };
+            j += off;
+            if column[j - 1] != green || column[j - 2] != green {
                 j += 1;
                 continue;
             }
             let first = j;
-            while j < rows && seg.class(k, j) == ColourClass::White {
+            while j < rows && column[j] == white {
                 j += 1;
             }
-            if j + 1 >= rows || !green(k, j) || !green(k, j + 1) {
+            if j + 1 >= rows || column[j] != green || column[j + 1] != green {
                 // Not bounded by green: a wall, a pole top or the rim.
                 break;
             }

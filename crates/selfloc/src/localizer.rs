@@ -2,7 +2,7 @@
 
 use field::{Field, Point2, Pose2, World, angle_difference, normalize_angle};
 use nalgebra::Matrix3;
-use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
+use omnivision::{Calibration, ClassMap, ColourClass, ColourTable, RgbView};
 
 use crate::config::{ConfigError, LocalizerConfig};
 use crate::error::LocalizeError;
@@ -138,6 +138,8 @@ pub struct Localizer {
     calibration: Calibration,
     field: Field,
     table: ColourTable,
+    /// The classes of a frame handed in as RGB (see [`Self::segment`]).
+    own_classes: ClassMap,
     goal_class: ColourClass,
     goal: GoalModel,
     field_lines: FieldLines,
@@ -208,6 +210,7 @@ impl Localizer {
             segmented: false,
             goal_cells: 0,
             contour_cells: 0,
+            own_classes: ClassMap::new(&calibration),
             config,
             calibration,
             field,
@@ -251,26 +254,59 @@ impl Localizer {
         self.localize_segmented(odometry)
     }
 
-    /// Stage 1 on a new frame: checks its size, classifies the polar grid and
-    /// votes the contour; the later stages (here or in the tracker) work on it.
+    /// Stage 1 on a new frame: checks its size, classifies it (into the
+    /// localizer's own class map), reads the polar grid and votes the contour;
+    /// the later stages (here or in the tracker) work on it.
     pub(crate) fn segment(&mut self, frame: RgbView<'_>) -> Result<(), LocalizeError> {
+        self.check_size(frame.width(), frame.height())?;
+        self.own_classes.classify(frame, &self.table);
+        let (goal_cells, contour_cells) = Self::polar(
+            &self.grid,
+            &mut self.seg,
+            &self.own_classes,
+            self.goal_class,
+        );
+        (self.goal_cells, self.contour_cells, self.segmented) = (goal_cells, contour_cells, true);
+        Ok(())
+    }
+
+    /// Stage 1 on a frame classified by the caller (one class map shared with
+    /// other detectors; it must have been classified with this localizer's
+    /// colours to give the same answers as [`Self::segment`]).
+    pub(crate) fn segment_classes(&mut self, classes: &ClassMap) -> Result<(), LocalizeError> {
+        self.check_size(classes.width(), classes.height())?;
+        let (goal_cells, contour_cells) =
+            Self::polar(&self.grid, &mut self.seg, classes, self.goal_class);
+        (self.goal_cells, self.contour_cells, self.segmented) = (goal_cells, contour_cells, true);
+        Ok(())
+    }
+
+    /// Clears the last frame's results; an error when a frame of `width` ×
+    /// `height` is not the calibration's size.
+    fn check_size(&mut self, width: u32, height: u32) -> Result<(), LocalizeError> {
         self.clear();
         self.segmented = false;
         let cal = &self.calibration;
-        if frame.width() != cal.width_px() || frame.height() != cal.height_px() {
+        if width != cal.width_px() || height != cal.height_px() {
             return Err(LocalizeError::FrameSize {
-                got_w: frame.width(),
-                got_h: frame.height(),
+                got_w: width,
+                got_h: height,
                 want_w: cal.width_px(),
                 want_h: cal.height_px(),
             });
         }
-        self.goal_cells = self
-            .seg
-            .segment(&self.grid, &self.table, frame, self.goal_class);
-        self.contour_cells = self.seg.vote(&self.grid, self.goal_class);
-        self.segmented = true;
         Ok(())
+    }
+
+    /// The polar grid's classes and the contour's votes: (goal cells, contour cells).
+    fn polar(
+        grid: &PolarGrid,
+        seg: &mut Segmentation,
+        classes: &ClassMap,
+        goal: ColourClass,
+    ) -> (u32, u32) {
+        let goal_cells = seg.segment(grid, classes, goal);
+        (goal_cells, seg.vote(grid, goal))
     }
 
     fn clear(&mut self) {

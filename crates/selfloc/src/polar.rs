@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use omnivision::{Calibration, ColourClass, ColourTable, RgbView};
+use omnivision::{Calibration, ClassMap, ColourClass};
 
 /// Marks a grid cell that falls outside the image.
 const OUTSIDE: u32 = u32::MAX;
@@ -15,8 +15,11 @@ pub(crate) struct PolarGrid {
     pub rows: usize,
     /// Radius of row 0, pixels.
     pub rho0_px: f64,
-    /// Byte offset of each cell's pixel, column-major (a column is contiguous).
+    /// Pixel index (v·width + u) of each cell, column-major (a column is
+    /// contiguous); `OUTSIDE` beyond the frame or the classified annulus.
     offsets: Vec<u32>,
+    /// (sin, cos) of each column's bearing.
+    column_sin_cos: Vec<(f64, f64)>,
     /// Floor distance of each row's radius (NaN beyond the table).
     pub row_distance_m: Vec<f64>,
     /// dD/dρ at each row, metres per pixel.
@@ -40,8 +43,8 @@ impl PolarGrid {
                 let p = cal.polar_pixel(rho0 + j as f64, bearing);
                 let (u, v) = (p.u.round(), p.v.round());
                 let inside = u >= 0.0 && v >= 0.0 && u < f64::from(w) && v < f64::from(h);
-                offsets.push(if inside {
-                    3 * (v as u32 * w + u as u32)
+                offsets.push(if inside && cal.pixel_in_annulus(u as u32, v as u32) {
+                    v as u32 * w + u as u32
                 } else {
                     OUTSIDE
                 });
@@ -64,10 +67,14 @@ impl PolarGrid {
         let repeated_rows = (0..columns)
             .map(|k| (0..rows).take_while(|&j| k % stride(j) != 0).count())
             .collect();
+        let column_sin_cos = (0..columns)
+            .map(|k| Self::bearing_of(columns, k).sin_cos())
+            .collect();
         Self {
             columns,
             rows,
             rho0_px: rho0,
+            column_sin_cos,
             offsets,
             repeated_rows,
             row_distance_m,
@@ -78,6 +85,11 @@ impl PolarGrid {
     /// Robot-frame bearing of column `k`'s centre.
     pub fn bearing_of(columns: usize, k: usize) -> f64 {
         -PI + (k as f64 + 0.5) * (2.0 * PI / columns as f64)
+    }
+
+    /// (sin, cos) of column `k`'s bearing ((0, 1) beyond the grid).
+    pub fn column_sin_cos(&self, k: usize) -> (f64, f64) {
+        self.column_sin_cos.get(k).copied().unwrap_or((0.0, 1.0))
     }
 
     /// Column width, radians.
@@ -134,21 +146,14 @@ impl Segmentation {
         }
     }
 
-    /// Stage 1a: classify every cell and summarize each column. Returns the number
-    /// of goal cells.
-    pub fn segment(
-        &mut self,
-        grid: &PolarGrid,
-        table: &ColourTable,
-        frame: RgbView<'_>,
-        goal: ColourClass,
-    ) -> u32 {
-        let data = frame.data();
+    /// Stage 1a: read every cell's class from the classified frame and summarize
+    /// each column. Returns the number of goal cells.
+    pub fn segment(&mut self, grid: &PolarGrid, classes: &ClassMap, goal: ColourClass) -> u32 {
         let rows = grid.rows;
         self.goal = goal;
-        // One tight pass: classify, and count goal cells per column. Everything
-        // else about a column is looked up on demand, for the few columns that
-        // need it.
+        // One tight pass: gather the classes, and count goal cells per column.
+        // Everything else about a column is looked up on demand, for the few
+        // columns that need it.
         let mut total = 0;
         for k in 0..grid.columns {
             let col = k * rows;
@@ -166,11 +171,7 @@ impl Segmentation {
                 .iter_mut()
                 .zip(&grid.offsets[col + repeated..col + rows])
             {
-                let o = off as usize;
-                let class = match data.get(o..o + 3) {
-                    Some(&[r, g, b]) => table.class(r, g, b),
-                    _ => ColourClass::Unknown,
-                };
+                let class = classes.at(off as usize);
                 goal_cells += u32::from(class == goal);
                 *cell = class;
             }
@@ -180,7 +181,8 @@ impl Segmentation {
         total
     }
 
-    fn column(&self, k: usize) -> &[ColourClass] {
+    /// The classes of column `k`, row 0 first (empty beyond the grid).
+    pub fn column(&self, k: usize) -> &[ColourClass] {
         self.classes
             .get(k * self.rows..(k + 1) * self.rows)
             .unwrap_or_default()

@@ -19,10 +19,10 @@
 
 use field::{Point2, Pose2, Vector2, World, angle_difference, normalize_angle};
 use nalgebra::{Matrix3, Vector3};
-use omnivision::RgbView;
+use omnivision::{ClassMap, RgbView};
 use serde::{Deserialize, Serialize};
 
-use crate::config::ConfigError;
+use crate::config::{ConfigError, at_least_one, positive_finite};
 use crate::distance_map::DistanceMap;
 use crate::field_lines::FieldLines;
 use crate::localizer::{Localization, Localizer, Odometry};
@@ -129,15 +129,7 @@ impl TrackerConfig {
             ("placed_sigma_m", self.placed_sigma_m),
             ("placed_sigma_rad", self.placed_sigma_rad),
         ];
-        for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(ConfigError {
-                    name,
-                    value,
-                    reason: "must be positive and finite",
-                });
-            }
-        }
+        positive_finite(&positive)?;
         if !(self.min_inlier_share > 0.0 && self.min_inlier_share <= 1.0) {
             return Err(ConfigError {
                 name: "min_inlier_share",
@@ -145,14 +137,10 @@ impl TrackerConfig {
                 reason: "must lie in (0, 1]",
             });
         }
-        if self.check_every_frames == 0 || self.lost_after_frames == 0 {
-            return Err(ConfigError {
-                name: "check_every_frames/lost_after_frames",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
-        }
-        Ok(())
+        at_least_one(&[
+            ("check_every_frames", self.check_every_frames),
+            ("lost_after_frames", self.lost_after_frames),
+        ])
     }
 }
 
@@ -349,6 +337,27 @@ impl Tracker {
         step: Option<OdometryStep>,
         dt_s: f64,
     ) -> TrackEstimate {
+        self.track_with(step, dt_s, |l| l.segment(frame).is_ok())
+    }
+
+    /// [`Self::track`] on a frame the caller classified (one [`ClassMap`]
+    /// shared with the ball and robot detectors), with the localizer's colours.
+    pub fn track_classes(
+        &mut self,
+        classes: &ClassMap,
+        step: Option<OdometryStep>,
+        dt_s: f64,
+    ) -> TrackEstimate {
+        self.track_with(step, dt_s, |l| l.segment_classes(classes).is_ok())
+    }
+
+    /// One frame, segmented by `segment` (false: the frame was unusable).
+    fn track_with(
+        &mut self,
+        step: Option<OdometryStep>,
+        dt_s: f64,
+        segment: impl FnOnce(&mut Localizer) -> bool,
+    ) -> TrackEstimate {
         let dt_s = if dt_s.is_finite() && dt_s >= 0.0 {
             dt_s.min(1.0)
         } else {
@@ -356,7 +365,7 @@ impl Tracker {
         };
         let step = step.filter(|s| s.trusted && s.is_finite());
         self.predict(step, dt_s);
-        let segmented = self.localizer.segment(frame).is_ok();
+        let segmented = segment(&mut self.localizer);
         let mut estimate = TrackEstimate {
             pose: self.pose(),
             covariance: self.covariance,
