@@ -60,13 +60,18 @@ fn bench(c: &mut Criterion) {
         })
     });
     let mut times = Vec::with_capacity(3 * frames.len());
+    let mut checked = Vec::with_capacity(frames.len());
     let mut lost = 0;
     for _ in 0..3 {
         for _ in 0..frames.len() {
             i = (i + 1) % frames.len();
             let started = Instant::now();
             let e = tracker.track(RgbView::from(&frames[i].1), Some(steps[i]), dt);
-            times.push(started.elapsed().as_secs_f64() * 1e6);
+            let us = started.elapsed().as_secs_f64() * 1e6;
+            times.push(us);
+            if e.localizer_ran {
+                checked.push(us);
+            }
             lost += usize::from(e.status != TrackStatus::Tracking);
         }
     }
@@ -80,14 +85,22 @@ fn bench(c: &mut Criterion) {
         }
     }
     let quantiles = |mut v: Vec<f64>| {
+        if v.is_empty() {
+            return (f64::NAN, f64::NAN, f64::NAN);
+        }
         v.sort_by(f64::total_cmp);
         let at = |q: f64| v[((q * v.len() as f64) as usize).min(v.len() - 1)];
         (at(0.5), at(0.95), at(1.0))
     };
     let (n, (med, p95, max)) = (times.len(), quantiles(times));
     let (smed, sp95, _) = quantiles(single_times);
+    let checks = checked.len();
+    let (cmed, cp95, _) = quantiles(checked);
     println!(
         "track per frame over {n} frames: median {med:.0} µs, p95 {p95:.0} µs, max {max:.0} µs; frames not tracked {lost}"
+    );
+    println!(
+        "of which {checks} frames with the single-frame check: median {cmed:.0} µs, p95 {cp95:.0} µs"
     );
     println!(
         "single-frame localize on the same frames: median {smed:.0} µs, p95 {sp95:.0} µs; tracker / localizer medians {:.2}",

@@ -219,12 +219,18 @@ impl Segmentation {
                 &self.classes[k * rows..(k + 1) * rows],
                 &self.classes[next * rows..(next + 1) * rows],
             );
-            let (mut ccw, mut cw) = (0, 0);
-            for (&x, &y) in a.iter().zip(b) {
-                let (gx, gy) = (x == goal, y == goal);
-                ccw += u32::from(!gx && gy);
-                cw += u32::from(gx && !gy);
-            }
+            // Byte compares summed in separate passes: both vectorize.
+            let g = goal as u8;
+            let ccw: u32 = a
+                .iter()
+                .zip(b)
+                .map(|(&x, &y)| u32::from((x as u8 != g) & (y as u8 == g)))
+                .sum();
+            let cw: u32 = a
+                .iter()
+                .zip(b)
+                .map(|(&x, &y)| u32::from((x as u8 == g) & (y as u8 != g)))
+                .sum();
             self.votes_ccw[k] = ccw;
             self.votes_cw[k] = cw;
             total += ccw + cw;
