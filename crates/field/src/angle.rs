@@ -9,7 +9,17 @@ pub fn normalize_angle(angle_rad: f64) -> f64 {
     if !angle_rad.is_finite() {
         return angle_rad;
     }
-    let wrapped = angle_rad.rem_euclid(TAU); // [0, 2π)
+    // [0, 2π): rem_euclid, without its division (a libm fmod call) in the
+    // common case |angle| < 2π, where x % 2π = x and the result is the same.
+    let wrapped = if angle_rad.abs() < TAU {
+        if angle_rad < 0.0 {
+            angle_rad + TAU
+        } else {
+            angle_rad
+        }
+    } else {
+        angle_rad.rem_euclid(TAU)
+    };
     if wrapped > PI { wrapped - TAU } else { wrapped }
 }
 
@@ -42,6 +52,13 @@ mod tests {
             // Same direction: sine and cosine agree.
             prop_assert!((n.sin() - a.sin()).abs() < 1e-9);
             prop_assert!((n.cos() - a.cos()).abs() < 1e-9);
+        }
+
+        #[test]
+        fn the_fast_path_gives_rem_euclid_s_value(a in -20.0f64..20.0) {
+            let r = a.rem_euclid(TAU);
+            let reference = if r > PI { r - TAU } else { r };
+            prop_assert_eq!(normalize_angle(a).to_bits(), reference.to_bits());
         }
 
         #[test]

@@ -56,6 +56,8 @@ fn frame(c: &mut Criterion) {
     let mut ball = BallDetector::new(calibration.clone(), 0.11, 6);
     let mut robots = RobotDetector::new(calibration, RobotDetectorConfig::default())
         .expect("defaults are valid");
+    // The detectors' benches read the bench frame's classes whatever runs first.
+    classes.classify(RgbView::from(&image), &table);
     c.bench_function("classify_annulus_640x480", |b| {
         b.iter(|| classes.classify(RgbView::from(black_box(&image)), &table))
     });

@@ -14,8 +14,8 @@ pub(crate) struct BlobFinder {
     height: u32,
     /// 1 = of the class and unvisited, 2 = visited, 0 = anything else; reset after each frame.
     mask: Vec<u8>,
-    seeds: Vec<u32>,
-    stack: Vec<u32>,
+    /// Pixels (u, v) waiting to be visited.
+    stack: Vec<(u32, u32)>,
     members: Vec<u32>,
 }
 
@@ -27,7 +27,6 @@ impl BlobFinder {
             width,
             height,
             mask: vec![0; width as usize * height as usize],
-            seeds: Vec::new(),
             stack: Vec::new(),
             members: Vec::new(),
         }
@@ -46,45 +45,48 @@ impl BlobFinder {
         if (w, h) != (self.width, self.height) {
             return false;
         }
-        self.seeds.clear();
+        // Mark the class's pixels without a branch per pixel (how many there
+        // are, and how scattered, then costs nothing), then start a fill at
+        // every marked pixel not yet visited, in row-major order.
         for &(start, end) in classes.spans() {
-            for (i, &c) in (start..end).zip(classes.run(start, end)) {
-                if c == class {
-                    self.mask[i as usize] = 1;
-                    self.seeds.push(i);
+            if let Some(mask) = self.mask.get_mut(start as usize..end as usize) {
+                for (m, &c) in mask.iter_mut().zip(classes.run(start, end)) {
+                    *m = u8::from(c == class);
                 }
             }
         }
-        for k in 0..self.seeds.len() {
-            let seed = self.seeds[k];
-            if self.mask[seed as usize] != 1 {
-                continue;
-            }
-            self.mask[seed as usize] = 2;
-            self.stack.clear();
-            self.members.clear();
-            self.stack.push(seed);
-            while let Some(i) = self.stack.pop() {
-                self.members.push(i);
-                let (u, v) = (i % w, i / w);
-                for dv in -1i64..=1 {
-                    for du in -1i64..=1 {
-                        let (nu, nv) = (i64::from(u) + du, i64::from(v) + dv);
-                        if nu < 0 || nv < 0 || nu >= i64::from(w) || nv >= i64::from(h) {
-                            continue;
-                        }
-                        let j = (nv * i64::from(w) + nu) as usize;
-                        if self.mask[j] == 1 {
-                            self.mask[j] = 2;
-                            self.stack.push(j as u32);
+        for &(start, end) in classes.spans() {
+            for seed in start..end {
+                if self.mask.get(seed as usize) != Some(&1) {
+                    continue;
+                }
+                self.mask[seed as usize] = 2;
+                self.stack.clear();
+                self.members.clear();
+                // The stack holds (u, v): no division per pixel, one per blob.
+                self.stack.push((seed % w, seed / w));
+                while let Some((u, v)) = self.stack.pop() {
+                    self.members.push(v * w + u);
+                    let (u0, u1) = (u.saturating_sub(1), (u + 1).min(w - 1));
+                    for nv in v.saturating_sub(1)..=(v + 1).min(h - 1) {
+                        let row = nv as usize * w as usize;
+                        for nu in u0..=u1 {
+                            if let Some(m) = self.mask.get_mut(row + nu as usize)
+                                && *m == 1
+                            {
+                                *m = 2;
+                                self.stack.push((nu, nv));
+                            }
                         }
                     }
                 }
+                blob(&self.members);
             }
-            blob(&self.members);
         }
-        for &i in &self.seeds {
-            self.mask[i as usize] = 0;
+        for &(start, end) in classes.spans() {
+            if let Some(mask) = self.mask.get_mut(start as usize..end as usize) {
+                mask.fill(0);
+            }
         }
         true
     }
