@@ -295,6 +295,7 @@ fn pose_view(e: PoseEstimate) -> PoseView {
             PoseSource::SelfLocalization => "self_localization",
             PoseSource::Truth => "truth",
             PoseSource::Tracking => "tracking",
+            PoseSource::Lost => "lost",
         }
         .into(),
         age_s: e.age_s,

@@ -257,16 +257,10 @@ fn rendered_frames_give_a_tracked_pose_every_frame_and_the_keeper_never_stops_to
 
 /// Real vision in the loop, lost: carried into the opponent half, where the own
 /// goal is 7 m away and the localizer searches its line postures in the own
-/// half only, the tracker is contradicted until it declares the track lost; only
-/// then does the keeper stop to look (SelfLocalize).
-///
-/// Fails today: the track is lost (288 of 300 frames in 10 s) but the keeper
-/// never enters SelfLocalize — our machine's `PoseDoubtful` event also needs
-/// `gk_still ∧ localize_due ∧ ¬ball_in_dangerzone`, and a keeper that sees the
-/// ball through its wrong pose keeps moving. The cycle-level test
-/// (`cycle/tests/tracked.rs`) shows a lost track makes a still keeper look.
+/// half only, the tracker is contradicted until it declares the track lost; then
+/// the keeper stops to look (SelfLocalize) although it sees the ball through its
+/// wrong pose and was moving: `pose_lost` needs no `gk_still`.
 #[test]
-#[ignore = "known gap (issue 10): a lost track does not stop a moving keeper; see the doc comment"]
 fn a_keeper_carried_where_it_cannot_see_its_goal_loses_the_track_and_stops_to_look() {
     let c = common::config(&["max_time_s=3.0", "sim_vision=rendered"]);
     let (robot, mut dev, mut core) =

@@ -252,6 +252,7 @@ impl Goalkeeper {
             localize_count: self.switching.localize_count,
             pose_suspect: input.keeper.suspect,
             pose_age_s: (input.keeper.source != PoseSource::Truth).then_some(input.keeper.age_s),
+            pose_lost: input.keeper.source == PoseSource::Lost,
             mouth_width_m: self.config.field.config().goal.width_m,
             kicker_mount_rad: self.config.kicker.mount_rad(),
         };

@@ -149,6 +149,9 @@ impl MachineKind {
                 _ => None,
             },
             Self::Ours => match (state, event) {
+                (FollowBall | InterceptBall | Wait4Ball | KickBall | Go2Area, E::PoseLost) => {
+                    Some(SelfLocalize)
+                }
                 (
                     FollowBall | InterceptBall | Wait4Ball | KickBall | SelfLocalize,
                     E::GkFarGoal,

@@ -1,9 +1,9 @@
 //! The report's predicates (§3.1.1), each a small pure function of the
 //! keeper's beliefs, with hysteresis where a boundary would make it chatter.
 //!
-//! The eight report names are kept exactly. Three more (`gk_still`,
-//! `localize_due`, `pose_doubtful`) are the conditions the report's Fig. 3.4 and
-//! our SelfLocalize need; they are marked as ours.
+//! The eight report names are kept exactly. Four more (`gk_still`,
+//! `localize_due`, `pose_doubtful`, `pose_lost`) are the conditions the report's
+//! Fig. 3.4 and our SelfLocalize need; they are marked as ours.
 //!
 //! Reading of the report's definitions: `gk_near_goal` is "inside the minimum
 //! defensive arc" (r < r_min) and `gk_far_goal` "outside" — taken as outside the
@@ -166,6 +166,8 @@ pub struct PredicateInputs {
     pub pose_suspect: bool,
     /// Age of the pose fix, s (`None`: ground truth, never doubtful).
     pub pose_age_s: Option<f64>,
+    /// Vision's pose tracker lost its track: the goal frame is unknown.
+    pub pose_lost: bool,
     /// The goal mouth's width (the field's), m.
     pub mouth_width_m: f64,
     /// The kicker's mounting direction in the robot frame (the configured side), rad.
@@ -303,7 +305,10 @@ pub fn pose_doubtful(suspect: bool, age_s: Option<f64>, c: &PredicateConfig) -> 
 #[must_use]
 pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet) -> PredicateSet {
     use Predicate::*;
-    let ball = i.ball.as_ref();
+    // A lost pose puts ball and keeper anywhere in the goal frame: every
+    // goal-frame predicate is false (`ball_in_front` is relative, it stays).
+    let known = !i.pose_lost;
+    let ball = i.ball.as_ref().filter(|_| known);
     let towards = ball_moving_towards_goal(
         ball,
         c,
@@ -324,7 +329,7 @@ pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet
         .with(
             BallInFront,
             ball_in_front(
-                ball,
+                i.ball.as_ref(),
                 i.keeper,
                 i.kicker_mount_rad,
                 c,
@@ -336,10 +341,14 @@ pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet
             BallMovingAwayGoal,
             !towards && ball_moving_away_goal(ball, c, previous.has(BallMovingAwayGoal)),
         )
-        .with(GkFarGoal, gk_far_goal(i.keeper, c, previous.has(GkFarGoal)))
-        .with(GkNearGoal, gk_near_goal(i.keeper, c))
+        .with(
+            GkFarGoal,
+            known && gk_far_goal(i.keeper, c, previous.has(GkFarGoal)),
+        )
+        .with(GkNearGoal, known && gk_near_goal(i.keeper, c))
         .with(Success, i.success)
         .with(GkStill, gk_still(i.keeper_twist, c))
         .with(LocalizeDue, localize_due(i.localize_count, c))
         .with(PoseDoubtful, pose_doubtful(i.pose_suspect, i.pose_age_s, c))
+        .with(PoseLost, i.pose_lost)
 }

@@ -188,3 +188,28 @@ fn docs_hold_the_current_diagrams_and_tables() {
         );
     }
 }
+
+/// A lost pose takes every behaviour of ours to SelfLocalize in one switch, and
+/// SelfLocalize then leaves only on `success` (the goal-frame events are false
+/// while lost, see `predicates::evaluate`): no chain, no oscillation.
+#[test]
+fn a_lost_pose_stops_every_behaviour_to_look() {
+    let lost = PredicateSet::EMPTY.with(Predicate::PoseLost, true);
+    for from in Behaviour::ALL {
+        let with_ball = lost.with(Predicate::BallInFront, from == Behaviour::KickBall);
+        let d = MachineKind::Ours.decide(from, with_ball);
+        assert_eq!(d.behaviour, Behaviour::SelfLocalize, "from {from:?}");
+        assert_eq!(
+            d.switches,
+            u8::from(from != Behaviour::SelfLocalize),
+            "from {from:?}"
+        );
+    }
+    // The report's machines have no such transition: they stay where they are.
+    for m in [MachineKind::ReportOriginal, MachineKind::ReportImplemented] {
+        assert_eq!(
+            m.decide(Behaviour::FollowBall, lost).behaviour,
+            Behaviour::FollowBall
+        );
+    }
+}

@@ -273,6 +273,61 @@ fn doubtful_pose_while_still_means_self_localize() {
     assert!(stops >= 2, "{stops}");
 }
 
+/// A lost track (the pose may be anywhere) stops a keeper that is moving, with
+/// a shot coming: no goal-frame event can be trusted, so it looks first and
+/// defends once the fix is in. The same shot with a tracked pose is intercepted
+/// at once and the keeper never stops to look.
+#[test]
+fn lost_track_stops_a_moving_keeper_to_look_before_anything_else() {
+    let field = Field::default();
+    let lost = scenarios::Scenario {
+        pose_source: messages::PoseSource::Lost,
+        ..scenarios::fast_approach(&field)
+    };
+    let r = run(Preset::Ours, &lost);
+    let first = &r.frames[0].output;
+    assert_eq!(first.trace.behaviour, Behaviour::SelfLocalize);
+    assert!(first.trace.predicates.has(Predicate::PoseLost));
+    let fixed = r
+        .frames
+        .iter()
+        .position(|f| f.output.pose_correction.is_some())
+        .expect("the fix is accepted");
+    for f in &r.frames[..=fixed] {
+        assert_eq!(
+            f.output.trace.behaviour,
+            Behaviour::SelfLocalize,
+            "t = {}",
+            f.time_s
+        );
+        assert_eq!(f.output.twist, kinematics::Twist::ZERO, "t = {}", f.time_s);
+        let p = f.output.trace.predicates;
+        assert!(p.is_consistent(), "{p:?}");
+        assert!(!p.has(Predicate::BallInDangerzone) && !p.has(Predicate::BallMovingTowardsGoal));
+    }
+    assert!(
+        r.frames[fixed..]
+            .iter()
+            .any(|f| f.output.trace.behaviour == Behaviour::InterceptBall),
+        "after the fix the shot is defended"
+    );
+    let tracked = scenarios::Scenario {
+        pose_source: messages::PoseSource::Tracking,
+        ..lost
+    };
+    let r = run(Preset::Ours, &tracked);
+    assert!(
+        r.frames
+            .iter()
+            .all(|f| f.output.trace.behaviour != Behaviour::SelfLocalize)
+    );
+    assert!(
+        r.frames
+            .iter()
+            .any(|f| f.output.trace.behaviour == Behaviour::InterceptBall)
+    );
+}
+
 #[test]
 fn kicks_from_any_heading_stay_in_the_allowed_fan() {
     // The ball at the kicker of a keeper facing anywhere: it orbits the ball to an

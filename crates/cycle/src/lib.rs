@@ -217,6 +217,7 @@ impl CycleCore {
             pose,
             source: match (self.config.pose_source, self.track, self.last_fix) {
                 (PoseSourceKind::Truth, ..) => PoseSource::Truth,
+                (PoseSourceKind::Odometry, Some(PoseTrackStatus::Lost), _) => PoseSource::Lost,
                 (PoseSourceKind::Odometry, Some(_), _) => PoseSource::Tracking,
                 (PoseSourceKind::Odometry, None, Some(_)) => PoseSource::SelfLocalization,
                 (PoseSourceKind::Odometry, None, None) => PoseSource::Odometry,

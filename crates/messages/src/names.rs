@@ -54,6 +54,9 @@ impl Behaviour {
 /// A named condition on the predicates that may switch the behaviour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Event {
+    /// `pose_lost` (ours): first, because every other guard but `ball_in_front`
+    /// is judged in the goal frame, which a lost pose does not know.
+    PoseLost,
     /// `gk_far_goal`.
     GkFarGoal,
     /// `success`.
@@ -84,7 +87,8 @@ pub enum Event {
 
 impl Event {
     /// Evaluation order: the first event that holds and leaves the state wins.
-    pub const PRIORITY: [Self; 13] = [
+    pub const PRIORITY: [Self; 14] = [
+        Self::PoseLost,
         Self::GkFarGoal,
         Self::Success,
         Self::BallInFront,
@@ -105,6 +109,7 @@ impl Event {
     pub const fn holds(self, p: PredicateSet) -> bool {
         use Predicate::*;
         match self {
+            Self::PoseLost => p.has(PoseLost),
             Self::GkFarGoal => p.has(GkFarGoal),
             Self::Success => p.has(Success),
             Self::BallInFront => p.has(BallInFront),
@@ -130,6 +135,7 @@ impl Event {
     #[must_use]
     pub const fn guard(self) -> &'static str {
         match self {
+            Self::PoseLost => "pose_lost",
             Self::GkFarGoal => "gk_far_goal",
             Self::Success => "success",
             Self::BallInFront => "ball_in_front",
@@ -173,11 +179,13 @@ pub enum Predicate {
     LocalizeDue,
     /// Ours: the pose estimate is doubtful (suspect, or too old).
     PoseDoubtful,
+    /// Ours: vision's pose tracker lost its track; the pose may be anywhere.
+    PoseLost,
 }
 
 impl Predicate {
     /// All predicates, report names first.
-    pub const ALL: [Self; 11] = [
+    pub const ALL: [Self; 12] = [
         Self::BallLost,
         Self::BallInDangerzone,
         Self::BallInFront,
@@ -189,6 +197,7 @@ impl Predicate {
         Self::GkStill,
         Self::LocalizeDue,
         Self::PoseDoubtful,
+        Self::PoseLost,
     ];
 
     /// The name as the report writes it.
@@ -206,6 +215,7 @@ impl Predicate {
             Self::GkStill => "gk_still",
             Self::LocalizeDue => "localize_due",
             Self::PoseDoubtful => "pose_doubtful",
+            Self::PoseLost => "pose_lost",
         }
     }
 
@@ -257,7 +267,7 @@ impl PredicateSet {
 
     /// True when the set could come from one world: a lost ball has no position
     /// or motion, the ball cannot move both ways, the keeper cannot be both near
-    /// and far.
+    /// and far, and a lost pose knows nothing in the goal frame.
     #[must_use]
     pub fn is_consistent(self) -> bool {
         use Predicate::*;
@@ -270,7 +280,15 @@ impl PredicateSet {
         let lost_with_ball = self.has(BallLost) && ball.iter().any(|p| self.has(*p));
         let both_ways = self.has(BallMovingAwayGoal) && self.has(BallMovingTowardsGoal);
         let near_and_far = self.has(GkFarGoal) && self.has(GkNearGoal);
-        !(lost_with_ball || both_ways || near_and_far)
+        let goal_frame = [
+            BallInDangerzone,
+            BallMovingAwayGoal,
+            BallMovingTowardsGoal,
+            GkFarGoal,
+            GkNearGoal,
+        ];
+        let lost_pose_in_goal_frame = self.has(PoseLost) && goal_frame.iter().any(|p| self.has(*p));
+        !(lost_with_ball || both_ways || near_and_far || lost_pose_in_goal_frame)
     }
 }
 

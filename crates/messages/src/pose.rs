@@ -17,6 +17,9 @@ pub enum PoseSource {
     /// Odometry re-anchored on every frame by vision's pose tracker
     /// ([`TrackedPose`]), `age_s` since the last tracked frame.
     Tracking,
+    /// Odometry since vision's pose tracker declared its track lost: the pose
+    /// may be anywhere, and only a self-localization fix ends it.
+    Lost,
 }
 
 /// The keeper's pose estimate.

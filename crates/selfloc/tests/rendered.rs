@@ -215,7 +215,8 @@ fn field_lines_stand_in_when_robots_hide_both_posts() {
 /// field's long axis (heading off by ~170°) fits these observations as well as
 /// the true one; with the other mirror profile the search even prefers it. With
 /// the mirror test switched off the localizer gives it (so the case is real);
-/// with the default margin it declines or is right, never wrong.
+/// with the default margin it is right, and two nearby postures are declined as
+/// ambiguous — never wrong.
 #[test]
 fn a_posture_whose_mirror_image_fits_as_well_is_refused() {
     let rational = CameraModel::with_profile(MirrorProfile::Rational {
@@ -228,6 +229,7 @@ fn a_posture_whose_mirror_image_fits_as_well_is_refused() {
     };
     let mut unchecked = Rig::with_config(rational, off);
     let mut checked = Rig::new(rational);
+    let mut declined = 0;
     for (x, y, h) in cases {
         let truth = unchecked.truth(x, y, h);
         let wrong = unchecked.run(truth, &[], None).unwrap();
@@ -237,14 +239,38 @@ fn a_posture_whose_mirror_image_fits_as_well_is_refused() {
                 && wrong.pose.position.distance(mirrored) < 0.3,
             "({x}, {y}, {h}): without the mirror test the mirror image is given"
         );
-        match checked.run(truth, &[], None) {
+        let outcome = checked.run(truth, &[], None);
+        declined += usize::from(outcome.is_err());
+        match outcome {
             Ok(l) => assert!(
                 l.pose.position.distance(truth.position) < 0.2
                     && angle_difference(l.pose.heading(), truth.heading()).abs() < 0.17,
                 "({x}, {y}, {h}): {:?}",
                 l.pose
             ),
-            Err(e) => assert_eq!(e.stage(), Stage::Posture, "({x}, {y}, {h}): {e}"),
+            // Declined as ambiguous, and said so — also when the field-line
+            // fallback ran after the goal-only stages and failed too.
+            Err(e) => assert!(
+                matches!(e, LocalizeError::MirrorAmbiguous { .. }),
+                "({x}, {y}, {h}): {e}"
+            ),
         }
+    }
+    assert_eq!(
+        declined, 0,
+        "these three are solved since the tracker's work"
+    );
+    // Two postures the same rig declines (found by scanning the goal-line
+    // strip): the refusal must say it was the mirror test, although the
+    // field-line fallback runs after the goal-only stages and fails too; without
+    // the test a posture is given.
+    for (x, y, h) in [(-1.75, 0.1, -3.0), (2.65, 0.4, 0.2)] {
+        let truth = checked.truth(x, y, h);
+        let e = checked.run(truth, &[], None).unwrap_err();
+        assert!(
+            matches!(e, LocalizeError::MirrorAmbiguous { .. }),
+            "({x}, {y}, {h}): {e}"
+        );
+        assert!(unchecked.run(truth, &[], None).is_ok(), "({x}, {y}, {h})");
     }
 }

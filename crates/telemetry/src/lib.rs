@@ -113,7 +113,7 @@ pub struct PoseView {
     pub heading_rad: f64,
     /// Position standard deviation, m, when the source gives one.
     pub position_std_m: Option<f64>,
-    /// Where the pose comes from (`odometry`, `self_localization`, `truth`).
+    /// Where the pose comes from (`odometry`, `self_localization`, `truth`, `tracking`, `lost`).
     pub source: String,
     /// Time since the source last fixed it, s.
     pub age_s: f64,
