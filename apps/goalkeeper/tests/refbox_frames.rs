@@ -1,8 +1,14 @@
 //! The whole robot program on recorded frames: the Scout backend against the
-//! emulated robot, the omni camera playing the committed set rendered by
-//! `render-set` (testdata/grid), and a scripted referee box on 127.0.0.1.
-//! Still before START, moving after, still again within about one cycle of
-//! STOP; the worldstate messages arrive.
+//! emulated robot, the omni camera playing one frame of the committed set
+//! rendered by `render-set` (testdata/grid) over and over, and a scripted
+//! referee box on 127.0.0.1. Still before START, moving after, still again
+//! within about one cycle of STOP; the worldstate messages arrive.
+//!
+//! One frame, with the operator's start pose where it was taken: the keeper
+//! then sees a scene that agrees with its pose (it moves only centimetres
+//! before STOP). The whole still set, a different pose every frame, is a camera
+//! that contradicts the odometry: the tracker loses its track and the keeper
+//! rightly stops to look instead of playing.
 
 use std::io::{Read, Write};
 use std::net::TcpListener;
@@ -31,7 +37,19 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
     let path = dir.path().join("scout");
     let emu = Emulator::start(EmulatorConfig::default(), &path).unwrap();
     let refbox = TcpListener::bind("127.0.0.1:0").unwrap();
-    let set = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/grid");
+    let grid = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/grid");
+    // Frame 24 of the grid: 1 m in front of the own goal, nothing in view.
+    let set = dir.path().join("still");
+    std::fs::create_dir(&set).unwrap();
+    for file in ["frame_00024.png", "calibration.toml"] {
+        std::fs::copy(grid.join(file), set.join(file)).unwrap();
+    }
+    std::fs::write(
+        set.join("manifest.csv"),
+        "frame,time_s,file,odom_x_m,odom_y_m,odom_heading_rad,odom_trusted,truth_x_m,truth_y_m,truth_heading_rad,occluders\n\
+         0,0.0,frame_00024.png,,,,,-4.0,0.5,-1.321832853785775,0\n",
+    )
+    .unwrap();
     let sets = [
         "backend=scout".to_string(),
         format!("port={:?}", path.display().to_string()),
@@ -42,11 +60,11 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
             refbox.local_addr().unwrap().to_string()
         ),
         "refbox.reconnect_period_ms=50".into(),
-        // The safe start also wants a pose: the operator's, at the odometry
-        // origin (the recorded frames are not taken from there).
-        "start_pose.x_m=0.0".into(),
-        "start_pose.y_m=0.0".into(),
-        "start_pose.heading_rad=0.0".into(),
+        // The safe start also wants a pose: the operator's, where the frame
+        // was taken.
+        "start_pose.x_m=-4.0".into(),
+        "start_pose.y_m=0.5".into(),
+        "start_pose.heading_rad=-1.321832853785775".into(),
     ];
     let c = Config::load(None, &sets).unwrap();
     let stop = Arc::new(AtomicBool::new(false));
@@ -104,8 +122,7 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
         std::thread::sleep(Duration::from_millis(10));
     }
 
-    // START: the keeper, at the odometry origin (the field centre), drives
-    // towards its goal.
+    // START: the keeper, seeing no ball, drives to its safe spot.
     to_keeper.write_all(b"s").unwrap();
     assert!(emu.wait_until(WAIT, moving), "did not move after START");
     std::thread::sleep(Duration::from_millis(500));
