@@ -42,6 +42,16 @@ pub fn positive(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A single finite number ≥ 0.
+pub fn non_negative(text: &str) -> Result<f64, String> {
+    let [v] = numbers::<1>(text)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("'{text}' must be at least 0"))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -53,5 +63,7 @@ mod tests {
         assert!(triple("1,2,nan").unwrap_err().contains("finite"));
         assert!(pair("a,2").unwrap_err().contains("not a number"));
         assert!(positive("0").is_err());
+        assert_eq!(non_negative("0"), Ok(0.0));
+        assert!(non_negative("-0.1").is_err());
     }
 }

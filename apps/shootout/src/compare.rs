@@ -3,8 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
+use behaviour::GoalkeeperConfig;
 use clap::Args;
-use experiment::{ModelKind, Row, comparison_variants, run_comparison};
+use experiment::{ExperimentConfig, ModelKind, Row, Variant, comparison_variants, run_comparison};
 use serde::Serialize;
 
 use crate::setup::{ShotSetChoice, progress, shot_set};
@@ -28,10 +29,18 @@ pub struct CompareArgs {
     /// Camera frame rate of the scout-model designs, Hz (default: the report's 5).
     #[arg(long, value_parser = args::positive)]
     pub rate_hz: Option<f64>,
+    /// Extra latency of each frame of the scout-model designs, drawn uniformly
+    /// in [0, this] (seeded), s (default 0: a constant 0.1 s).
+    #[arg(long, value_parser = args::non_negative)]
+    pub latency_jitter_s: Option<f64>,
     /// The keepers watch the ball lying at the kick point this long before each
     /// kick, s (0: they start blind at the kick).
     #[arg(long, default_value_t = 1.0)]
     pub pre_kick_s: f64,
+    /// Also run the keeper of this behaviour TOML file (may name a `preset`) on
+    /// the Scout model, labelled with the file name; repeatable.
+    #[arg(long)]
+    pub keeper_config: Vec<PathBuf>,
     /// Write the table as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -50,15 +59,32 @@ struct Entry<'a> {
 pub fn run(a: &CompareArgs) -> Result<()> {
     let shots = shot_set(a.set, a.count, a.seed, a.speed_range)?;
     let mut variants = comparison_variants(a.seed);
+    for path in &a.keeper_config {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let keeper = GoalkeeperConfig::from_toml_str(&text)
+            .with_context(|| format!("bad keeper configuration in {}", path.display()))?;
+        variants.push(Variant {
+            label: format!("{}", path.display()),
+            key: None,
+            config: ExperimentConfig {
+                seed: a.seed,
+                ..ExperimentConfig::scout_model(keeper)
+            },
+        });
+    }
     for v in &mut variants {
         v.config.pre_kick_s = a.pre_kick_s;
     }
-    if let Some(rate) = a.rate_hz {
-        for v in variants
-            .iter_mut()
-            .filter(|v| v.config.model == ModelKind::Scout)
-        {
+    for v in variants
+        .iter_mut()
+        .filter(|v| v.config.model == ModelKind::Scout)
+    {
+        if let Some(rate) = a.rate_hz {
             v.config.camera.rate_hz = rate;
+        }
+        if let Some(jitter) = a.latency_jitter_s {
+            v.config.camera.latency_jitter_s = jitter;
         }
     }
     let bar = progress(shots.len() * variants.len(), "compare");

@@ -35,10 +35,20 @@ pub struct Improvements {
     /// Position where the body hides most of the mouth from the ball
     /// (angle bisector, depth from the keeper's width in its current orientation).
     pub coverage_positioning: bool,
-    /// Predict ball and keeper forward by `latency_s`.
+    /// Track the ball on its frames' capture times and predict it to now, then
+    /// ball and keeper both forward by `lookahead_s`; off, every frame is taken
+    /// as seen now (the report's keeper).
     pub latency_compensation: bool,
-    /// Sensing plus actuation delay, s.
-    pub latency_s: f64,
+    /// With latency compensation, track on the frames' capture times; off, each
+    /// frame is stamped with its cycle's time and the look-ahead alone stands
+    /// for its age (the loop before capture times: right only while the latency
+    /// is constant and equal to `lookahead_s`).
+    pub capture_times: bool,
+    /// Look-ahead past now, s: the command acts from now until the next cycle's
+    /// (0.2 s at 5 Hz) and the wheels follow late, so the keeper acts on where
+    /// it and the ball will be this long from now. The frame's own age is not
+    /// in it (the tracker compensates each frame's age).
+    pub lookahead_s: f64,
     /// Intercept at the first point of the predicted path the keeper can reach in
     /// time under its speed and acceleration limits.
     pub feasible_intercept: bool,
@@ -51,6 +61,13 @@ pub struct Improvements {
     /// ([`crate::improvements::axis_intercept`]); the other choices apply when
     /// that point cannot be reached in time.
     pub axis_intercept: bool,
+    /// A keeper that has never had a confirmed ball stands still while its
+    /// tracker holds an unconfirmed one (a candidate detection or a tentative
+    /// track) instead of running GO_CENTER or Wait4Ball's walk to the safe spot
+    /// (our machine's start): the ball it is about to confirm is
+    /// most likely where it already looks, and a turn started now has to be
+    /// undone when the track confirms (0.3–0.5 s lost at 5 Hz).
+    pub hold_for_tentative: bool,
     /// With no ball of its own this cycle, use the freshest teammate ball that
     /// passes the two gates below (docs/team.md).
     pub team_ball: bool,
@@ -69,10 +86,12 @@ impl Improvements {
         shortest_path_interception: false,
         coverage_positioning: false,
         latency_compensation: false,
-        latency_s: 0.1,
+        capture_times: true,
+        lookahead_s: 0.1,
         feasible_intercept: false,
         feasible_margin_s: 0.0,
         axis_intercept: false,
+        hold_for_tentative: false,
         team_ball: false,
         team_ball_max_age_s: 0.3,
         team_ball_max_spread_m: 0.15,
@@ -85,6 +104,7 @@ impl Improvements {
         coverage_positioning: true,
         latency_compensation: true,
         feasible_intercept: true,
+        hold_for_tentative: true,
         team_ball: true,
         ..Self::NONE
     };
@@ -99,7 +119,7 @@ impl Improvements {
                 reason: "must be at least entry_line_min_m",
             });
         }
-        check_non_negative("improvements.latency_s", self.latency_s)?;
+        check_non_negative("improvements.lookahead_s", self.lookahead_s)?;
         check_non_negative("improvements.feasible_margin_s", self.feasible_margin_s)?;
         check_positive("improvements.team_ball_max_age_s", self.team_ball_max_age_s)?;
         check_positive(

@@ -3,7 +3,7 @@
 //!
 //! A cycle runs in stages, each in its own module:
 //! 1. the ball [`crate::tracker`] (skipped by [`Goalkeeper::step_world`]);
-//! 2. the view: keeper and ball in the goal frame, predicted over the latency;
+//! 2. the view: keeper and ball in the goal frame, predicted over the look-ahead;
 //! 3. the [`crate::predicates`];
 //! 4. the machine's decision and what a switch resets ([`crate::switching`]);
 //! 5. the primitive task's choice and control ([`crate::tasks`]).
@@ -12,7 +12,7 @@ use field::{Goal, Pose2, Transform, World};
 use kinematics::{Twist, integrate_exact};
 use messages::{
     BallDetection, BallEstimate, BallSource, CycleInput, CycleOutput, InputFault, KickCommand,
-    PoseSource, PredicateSet, Task, TeamBall, Trace, VisionMode,
+    PoseSource, PredicateSet, Task, TeamBall, Trace, TrackStatus, VisionMode,
 };
 
 use crate::BehaviourError;
@@ -22,7 +22,7 @@ use crate::laws::Laws;
 use crate::predicates::{self, BallView, PredicateInputs};
 use crate::switching::Switching;
 use crate::tasks::{self, TaskContext, TaskInputs, TaskOutput};
-use crate::tracker::BallTracker;
+use crate::tracker::{BallTracker, FUTURE_TOLERANCE_S, MAX_DETECTION_AGE_S};
 
 /// The goalkeeper.
 #[derive(Clone, Debug)]
@@ -121,6 +121,28 @@ impl Goalkeeper {
                 None => (None, BallSource::None),
             },
         };
+        // Without latency compensation (or capture times) every frame is taken
+        // as seen now (the report's keeper); with it, the tracker works on the
+        // capture times.
+        let imp = self.config.improvements;
+        let detection = detection.map(|d| {
+            if imp.latency_compensation && imp.capture_times {
+                d
+            } else {
+                BallDetection {
+                    captured_s: time_s,
+                    ..d
+                }
+            }
+        });
+        if fault.is_none()
+            && detection.is_some_and(|d| {
+                let age_s = time_s - d.captured_s;
+                !(age_s.is_finite() && (-FUTURE_TOLERANCE_S..=MAX_DETECTION_AGE_S).contains(&age_s))
+            })
+        {
+            fault = Some(InputFault::DetectionTime);
+        }
         let ball = self.tracker.update(time_s, detection);
         let world = WorldSnapshot {
             time_s,
@@ -191,8 +213,9 @@ impl Goalkeeper {
         checked
     }
 
-    /// Stage 2: keeper and ball in the goal frame, predicted over the latency
-    /// when latency compensation is on.
+    /// Stage 2: keeper and ball in the goal frame, both predicted `lookahead_s`
+    /// past now when latency compensation is on (the tracker has already
+    /// brought the ball from its capture time to now).
     fn view(&self, input: &WorldSnapshot<'_>) -> View {
         let keeper_twist = input
             .keeper_twist
@@ -200,7 +223,7 @@ impl Goalkeeper {
             .unwrap_or(self.last_twist);
         let imp = self.config.improvements;
         let lookahead_s = if imp.latency_compensation {
-            imp.latency_s
+            imp.lookahead_s
         } else {
             0.0
         };
@@ -284,9 +307,14 @@ impl Goalkeeper {
             entry_line_y_m: self.switching.entry_line_y_m,
             localize_since_s: self.switching.localize_since_s,
         };
+        // Not turning away from a ball about to be confirmed (improvement).
+        let hold = self.config.improvements.hold_for_tentative
+            && !self.ball_seen_once
+            && matches!(task, Task::GoCenter | Task::Wait4Ball)
+            && estimate.status == TrackStatus::Tentative;
         let out = match tasks::run(task, &context) {
             // A held switch stands still, but what the task achieved counts.
-            Ok(o) if held => TaskOutput {
+            Ok(o) if held || hold => TaskOutput {
                 success: o.success,
                 ..TaskOutput::STILL
             },

@@ -212,25 +212,57 @@ pub fn nearest_path_point(
     })
 }
 
-/// Among the path points before the goal line, the first the keeper reaches at
-/// least `margin_s` before the ball; if none, the one it misses by the least time.
-#[allow(clippy::too_many_arguments)]
+/// A shot and the keeper that is to meet it: what the intercept choices share.
+#[derive(Clone, Copy, Debug)]
+pub struct Meeting<'a> {
+    /// The ball now, goal frame.
+    pub ball: Point2<Goal>,
+    /// Its velocity, m/s.
+    pub velocity: Vector2<Goal>,
+    /// The rolling deceleration the tracker assumes, m/s².
+    pub friction_mps2: f64,
+    /// The keeper now.
+    pub keeper: Pose2<Goal>,
+    /// Its signed forward speed, m/s.
+    pub keeper_speed_mps: f64,
+    /// Its body and drive limits.
+    pub body: &'a BodyConfig,
+}
+
+impl Meeting<'_> {
+    /// Walks the predicted path every `step_s` for at most 3 s (see [`walk_path`]).
+    fn walk(&self, step_s: f64, visit: impl FnMut(PathPoint) -> bool) {
+        walk_path(
+            self.ball,
+            self.velocity,
+            self.friction_mps2,
+            step_s,
+            3.0,
+            visit,
+        );
+    }
+
+    /// How long the keeper needs to get within `reach_m` of `point`, s.
+    fn reach_time_s(&self, point: Point2<Goal>, reach_m: f64) -> f64 {
+        reach_time_s(
+            self.keeper,
+            self.keeper_speed_mps,
+            point,
+            reach_m,
+            self.body,
+        )
+    }
+}
+
+/// Among the path points before the goal line, the first the keeper reaches
+/// (within `reach_m`) at least `margin_s` before the ball; if none, the one it
+/// misses by the least time.
 #[must_use]
-pub fn feasible_intercept(
-    ball: Point2<Goal>,
-    velocity: Vector2<Goal>,
-    friction_mps2: f64,
-    keeper: Pose2<Goal>,
-    keeper_speed_mps: f64,
-    reach_m: f64,
-    margin_s: f64,
-    body: &BodyConfig,
-) -> Option<PathPoint> {
+pub fn feasible_intercept(m: &Meeting<'_>, reach_m: f64, margin_s: f64) -> Option<PathPoint> {
     let mut first: Option<PathPoint> = None;
     let mut best: Option<(f64, PathPoint)> = None;
-    walk_path(ball, velocity, friction_mps2, 0.05, 3.0, |p| {
-        let slack =
-            reach_time_s(keeper, keeper_speed_mps, p.position, reach_m, body) + margin_s - p.time_s;
+    m.walk(0.05, |p| {
+        let slack = m.reach_time_s(p.position, reach_m) + margin_s - p.time_s;
         if slack <= 0.0 {
             first = Some(p);
             return true;
@@ -249,22 +281,14 @@ pub fn feasible_intercept(
 /// no turn, so a differential-drive keeper facing across the shot loses none of
 /// its 0.2–0.5 s to turning on the spot. `None` if the path does not cross the
 /// axis before the goal line or the keeper is too late there.
-#[allow(clippy::too_many_arguments)]
 #[must_use]
-pub fn axis_intercept(
-    ball: Point2<Goal>,
-    velocity: Vector2<Goal>,
-    friction_mps2: f64,
-    keeper: Pose2<Goal>,
-    keeper_speed_mps: f64,
-    reach_m: f64,
-    body: &BodyConfig,
-) -> Option<PathPoint> {
+pub fn axis_intercept(m: &Meeting<'_>, reach_m: f64) -> Option<PathPoint> {
+    let keeper = m.keeper;
     let (s, c) = keeper.heading().sin_cos();
     let side = |p: Point2<Goal>| (p.y - keeper.position.y) * c - (p.x - keeper.position.x) * s;
     let mut last: Option<(f64, PathPoint)> = None;
     let mut crossing = None;
-    walk_path(ball, velocity, friction_mps2, 0.02, 3.0, |p| {
+    m.walk(0.02, |p| {
         let l = side(p.position);
         if let Some((l0, p0)) = last
             && (l0 > 0.0) != (l > 0.0)
@@ -281,6 +305,5 @@ pub fn axis_intercept(
         false
     });
     let point = crossing?;
-    (reach_time_s(keeper, keeper_speed_mps, point.position, reach_m, body) <= point.time_s)
-        .then_some(point)
+    (m.reach_time_s(point.position, reach_m) <= point.time_s).then_some(point)
 }

@@ -105,7 +105,7 @@ proptest! {
         };
         let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
         let run = common::scenarios::run(&mut gk, &s, &mut common::scenarios::NoNoise);
-        // The kick is decided on the pose predicted `latency_s` ahead, with the
+        // The kick is decided on the pose predicted `lookahead_s` ahead, with the
         // kicker within the facing tolerance of the ball.
         let c = GoalkeeperConfig::ours();
         let limit = c.tasks.kick_max_angle_rad + c.tasks.kick_facing_tolerance_rad;
@@ -113,7 +113,7 @@ proptest! {
         // The property must be exercised: the ball lies at the kicker, the keeper kicks.
         prop_assert!(!kicks.is_empty(), "no kick in {} frames", run.frames.len());
         for f in kicks {
-            let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.latency_s;
+            let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.lookahead_s;
             prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.05, "kick at {dir} rad");
         }
     }

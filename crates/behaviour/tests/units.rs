@@ -5,8 +5,8 @@ mod common;
 use approx::assert_abs_diff_eq;
 use behaviour::config::Improvements;
 use behaviour::improvements::{
-    axis_intercept, coverage_point, exposed_fraction, feasible_intercept, nearest_path_point,
-    reach_time_s,
+    Meeting, axis_intercept, coverage_point, exposed_fraction, feasible_intercept,
+    nearest_path_point, reach_time_s,
 };
 use behaviour::predicates::{self, BallView, PredicateConfig};
 use behaviour::tracker::{KalmanConfig, KalmanTracker, ReportTracker, ReportTrackerConfig};
@@ -18,21 +18,20 @@ use messages::{
     PredicateSet, TrackStatus,
 };
 
-/// A detection at (x, y). The trackers and the keeper take the cycle's time;
-/// none reads the capture time, so these tests leave it at 0.
-fn det(x: f64, y: f64) -> Option<BallDetection> {
-    Some(BallDetection::at(Point2::new(x, y), 0.0))
+/// A detection at (x, y) captured at `t` (these tests feed it the same cycle).
+fn det(t: f64, x: f64, y: f64) -> Option<BallDetection> {
+    Some(BallDetection::at(Point2::new(x, y), t))
 }
 
 #[test]
 fn kalman_ignores_a_single_ghost_while_tracking() {
     let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
-    let mut est = t.update(0.0, det(1.0, 1.0));
+    let mut est = t.update(0.0, det(0.0, 1.0, 1.0));
     for k in 1..10 {
-        est = t.update(k as f64 * 0.1, det(1.0, 1.0));
+        est = t.update(k as f64 * 0.1, det(k as f64 * 0.1, 1.0, 1.0));
     }
     assert_eq!(est.status, TrackStatus::Tracking);
-    let ghost = t.update(1.0, det(3.0, 0.0));
+    let ghost = t.update(1.0, det(1.0, 3.0, 0.0));
     assert!(!ghost.accepted_detection);
     assert_eq!(ghost.status, TrackStatus::Coasting);
     assert!(
@@ -47,7 +46,10 @@ fn kalman_declares_a_vanished_ball_lost_after_the_timeout() {
     let c = KalmanConfig::default();
     let mut t = KalmanTracker::new(c).unwrap();
     for k in 0..10 {
-        t.update(k as f64 * 0.1, det(-1.0 + 0.1 * k as f64, 0.0));
+        t.update(
+            k as f64 * 0.1,
+            det(k as f64 * 0.1, -1.0 + 0.1 * k as f64, 0.0),
+        );
     }
     let mut k = 10;
     let mut last = t.update(1.0, None);
@@ -67,10 +69,10 @@ fn kalman_declares_a_vanished_ball_lost_after_the_timeout() {
 fn kalman_velocity_converges_with_shrinking_uncertainty() {
     let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
     let mut stds = Vec::new();
-    let mut est = t.update(0.0, det(2.0, 1.0));
+    let mut est = t.update(0.0, det(0.0, 2.0, 1.0));
     for k in 1..30 {
         let s = k as f64 * 0.1;
-        est = t.update(s, det(2.0 - 3.0 * s, 1.0 - 0.5 * s));
+        est = t.update(s, det(s, 2.0 - 3.0 * s, 1.0 - 0.5 * s));
         if let Some(v) = est.velocity {
             stds.push(v.std_mps.unwrap());
         }
@@ -86,13 +88,13 @@ fn kalman_follows_a_deflection_through_the_challenger() {
     let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
     for k in 0..10 {
         let s = k as f64 * 0.1;
-        t.update(s, det(-1.0 - 2.0 * s, 0.0));
+        t.update(s, det(s, -1.0 - 2.0 * s, 0.0));
     }
     // At t = 1.0 s the ball at (−3, 0) bounces off a robot and rolls sideways at 2 m/s.
     let mut followed = None;
     for k in 10..20 {
         let s = k as f64 * 0.1;
-        let e = t.update(s, det(-3.0, 2.0 * (s - 0.95)));
+        let e = t.update(s, det(s, -3.0, 2.0 * (s - 0.95)));
         if e.accepted_detection && e.position.distance(Point2::new(-3.0, 2.0 * (s - 0.95))) < 0.1 {
             followed = Some(k - 10 + 1);
             break;
@@ -113,8 +115,8 @@ fn rolling_friction_stops_the_ball() {
 #[test]
 fn report_tracker_behaves_as_the_report_describes() {
     let mut t = ReportTracker::new(ReportTrackerConfig::default()).unwrap();
-    assert_eq!(t.update(0.0, det(1.0, 1.0)).status, TrackStatus::Lost);
-    let second = t.update(0.1, det(1.05, 1.0));
+    assert_eq!(t.update(0.0, det(0.0, 1.0, 1.0)).status, TrackStatus::Lost);
+    let second = t.update(0.1, det(0.1, 1.05, 1.0));
     assert_eq!(
         second.status,
         TrackStatus::Tracking,
@@ -124,7 +126,7 @@ fn report_tracker_behaves_as_the_report_describes() {
         second.velocity.is_none(),
         "no velocity before three measurements"
     );
-    let third = t.update(0.2, det(1.1, 1.0));
+    let third = t.update(0.2, det(0.2, 1.1, 1.0));
     let v = third.velocity.expect("velocity from the third measurement");
     assert_abs_diff_eq!(v.velocity_mps.x, 0.5, epsilon = 1e-9);
     assert!(
@@ -132,14 +134,14 @@ fn report_tracker_behaves_as_the_report_describes() {
         "the report's method gives no uncertainty"
     );
     // While tracking, a ghost is believed (the report's second drawback).
-    let ghost = t.update(0.3, det(-3.0, 2.0));
+    let ghost = t.update(0.3, det(0.3, -3.0, 2.0));
     assert!(ghost.accepted_detection);
     assert_eq!(ghost.position, Point2::new(-3.0, 2.0));
     // One missed frame loses the ball; a fast ball is then never accepted again.
     assert_eq!(t.update(0.4, None).status, TrackStatus::Lost);
     for k in 5..15 {
         let s = k as f64 * 0.1;
-        assert_eq!(t.update(s, det(4.0 * s, 0.0)).status, TrackStatus::Lost);
+        assert_eq!(t.update(s, det(s, 4.0 * s, 0.0)).status, TrackStatus::Lost);
     }
 }
 
@@ -147,7 +149,7 @@ fn report_tracker_behaves_as_the_report_describes() {
 fn nonfinite_detections_count_as_none() {
     let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
     let out = gk.step(&CycleInput {
-        ball: det(f64::NAN, 0.0),
+        ball: det(0.0, f64::NAN, 0.0),
         keeper: PoseEstimate::default(),
         ..CycleInput::default()
     });
@@ -365,6 +367,23 @@ fn reach_time_is_the_trapezoid() {
     );
 }
 
+/// A shot without friction met by a keeper at rest.
+fn meet<'a>(
+    ball: Point2<Goal>,
+    velocity: Vector2<Goal>,
+    keeper: Pose2<Goal>,
+    body: &'a behaviour::config::BodyConfig,
+) -> Meeting<'a> {
+    Meeting {
+        ball,
+        velocity,
+        friction_mps2: 0.0,
+        keeper,
+        keeper_speed_mps: 0.0,
+        body,
+    }
+}
+
 /// The axis intercept is where the path crosses the keeper's driving axis,
 /// forwards or backwards, and only when the keeper can drive there in time.
 #[test]
@@ -374,7 +393,7 @@ fn axis_intercept_meets_the_path_on_the_driving_axis_or_not_at_all() {
     // Towards (-0.5, 0) at 3 m/s: crosses y = 1 at x = 1/3 after 0.87 s.
     let v = Vector2::<Goal>::new(-2.5, -3.0) * (3.0 / 3.905_124_837_953_327);
     let across = Pose2::<Goal>::from_xy_heading(0.0, 1.0, 0.0);
-    let p = axis_intercept(ball, v, 0.0, across, 0.0, 0.3, &b).unwrap();
+    let p = axis_intercept(&meet(ball, v, across, &b), 0.3).unwrap();
     assert_abs_diff_eq!(p.position.y, 1.0, epsilon = 1e-9);
     assert_abs_diff_eq!(p.position.x, 1.0 / 3.0, epsilon = 1e-9);
     assert_abs_diff_eq!(
@@ -385,15 +404,15 @@ fn axis_intercept_meets_the_path_on_the_driving_axis_or_not_at_all() {
     // Facing the goal line, the axis is x = 0: the path crosses it at y = 0.6,
     // 0.4 m behind the keeper.
     let facing = Pose2::<Goal>::from_xy_heading(0.0, 1.0, std::f64::consts::FRAC_PI_2);
-    let q = axis_intercept(ball, v, 0.0, facing, 0.0, 0.3, &b).unwrap();
+    let q = axis_intercept(&meet(ball, v, facing, &b), 0.3).unwrap();
     assert_abs_diff_eq!(q.position.x, 0.0, epsilon = 1e-9);
     assert_abs_diff_eq!(q.position.y, 0.6, epsilon = 1e-9);
     // 3.3 m along the axis in 0.87 s is out of reach at 1 m/s.
     let far = Pose2::<Goal>::from_xy_heading(-3.0, 1.0, 0.0);
-    assert!(axis_intercept(ball, v, 0.0, far, 0.0, 0.3, &b).is_none());
+    assert!(axis_intercept(&meet(ball, v, far, &b), 0.3).is_none());
     // A path that never crosses the axis before the goal line.
     let low = Pose2::<Goal>::from_xy_heading(0.0, -0.5, 0.0);
-    assert!(axis_intercept(ball, v, 0.0, low, 0.0, 0.3, &b).is_none());
+    assert!(axis_intercept(&meet(ball, v, low, &b), 0.3).is_none());
 }
 
 #[test]
@@ -404,7 +423,7 @@ fn interception_points_lie_on_the_path() {
     let keeper = Pose2::<Goal>::from_xy_heading(0.0, 0.8, 0.0);
     let n = nearest_path_point(ball, v, keeper.position).unwrap();
     assert_abs_diff_eq!((n.position - keeper.position).dot(v), 0.0, epsilon = 1e-9);
-    let f = feasible_intercept(ball, v, 0.0, keeper, 0.0, 0.4, 0.0, &b).unwrap();
+    let f = feasible_intercept(&meet(ball, v, keeper, &b), 0.4, 0.0).unwrap();
     let on_path = ball + v * f.time_s;
     assert!(on_path.distance(f.position) < 1e-9);
     assert!(
@@ -435,10 +454,10 @@ fn input(t: f64, ball: Option<BallDetection>, pose: Pose2<World>) -> CycleInput<
 fn bad_input_stops_the_keeper_safely() {
     let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
     let home = Pose2::from_xy_heading(-4.0, 0.0, -1.5);
-    gk.step(&input(0.0, det(-2.0, 0.0), home));
+    gk.step(&input(0.0, det(0.0, -2.0, 0.0), home));
     let out = gk.step(&input(
         0.1,
-        det(-2.0, 0.0),
+        det(0.1, -2.0, 0.0),
         Pose2::from_xy_heading(f64::NAN, 0.0, 0.0),
     ));
     assert_eq!(out.trace.fault, Some(InputFault::NonFinitePose));

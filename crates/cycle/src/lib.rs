@@ -234,11 +234,18 @@ impl CycleCore {
         // What the frame saw is relative to the pose at its capture.
         let seen_from = self.odometry_to_world.pose(raw_then);
         let to_world = seen_from.robot_to_frame();
+        // Signed: a frame captured between the restart and the cycle that took
+        // it (the clock's origin) is a few ms before 0, not at 0 — the tracker
+        // orders frames by these times.
         let captured_s = s
             .frame
             .captured_at
             .saturating_since(self.epoch)
-            .as_secs_f64();
+            .as_secs_f64()
+            - self
+                .epoch
+                .saturating_since(s.frame.captured_at)
+                .as_secs_f64();
         let ball = s.frame.ball.map(|b| BallDetection {
             position: to_world.point(b.position),
             velocity_mps: b.velocity_mps.map(|v| to_world.vector(v)),

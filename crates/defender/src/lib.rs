@@ -51,6 +51,7 @@ impl Default for DefenderConfig {
             camera: CameraConfig {
                 rate_hz: 30.0,
                 latency_s: 0.05,
+                latency_jitter_s: 0.0,
                 noise_sd_m: 0.03,
                 noise_sd_per_m: 0.01,
                 miss_probability: 0.05,

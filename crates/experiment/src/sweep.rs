@@ -173,7 +173,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         config: scout(ours_report_tracker),
     });
     type Toggle = fn(&mut Improvements, bool);
-    let toggles: [(&str, Toggle); 6] = [
+    let toggles: [(&str, Toggle); 8] = [
         ("defending line at entry", |i, on| {
             i.defending_line_at_entry = on
         }),
@@ -182,8 +182,12 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         }),
         ("coverage positioning", |i, on| i.coverage_positioning = on),
         ("latency compensation", |i, on| i.latency_compensation = on),
+        ("capture times", |i, on| i.capture_times = on),
         ("feasible intercept", |i, on| i.feasible_intercept = on),
         ("axis intercept", |i, on| i.axis_intercept = on),
+        ("hold for a tentative ball", |i, on| {
+            i.hold_for_tentative = on
+        }),
     ];
     for (name, set) in toggles {
         let mut ours = GoalkeeperConfig::preset(Preset::Ours);
@@ -200,7 +204,8 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
             config: scout(ours),
         });
     }
-    for (name, set) in toggles {
+    // Capture times need latency compensation, which the report's keeper lacks.
+    for (name, set) in toggles.into_iter().filter(|(n, _)| *n != "capture times") {
         let mut report = GoalkeeperConfig::preset(Preset::Report);
         set(&mut report.improvements, true);
         v.push(Variant {
@@ -245,7 +250,9 @@ mod tests {
                 .validate()
                 .unwrap();
         }
-        assert_eq!(comparison_variants(1).len(), 17);
+        // Five designs, eight toggles of ours, seven of the report keeper's
+        // (capture times need its missing latency compensation).
+        assert_eq!(comparison_variants(1).len(), 20);
         let labels: Vec<String> = comparison_variants(1)
             .into_iter()
             .map(|v| v.label)
@@ -254,5 +261,8 @@ mod tests {
         assert!(labels.contains(&"ours with coverage positioning".to_string()));
         assert!(labels.contains(&"ours with axis intercept".to_string()));
         assert!(labels.contains(&"ours without feasible intercept".to_string()));
+        assert!(labels.contains(&"ours without capture times".to_string()));
+        assert!(labels.contains(&"ours without hold for a tentative ball".to_string()));
+        assert!(!labels.contains(&"report keeper with capture times".to_string()));
     }
 }

@@ -8,9 +8,11 @@ use kinematics::Twist;
 use sim::{Brain, Measurement, Observation, Shot};
 
 /// The first cycle after a kick from (2.5, 2) m, the keeper at rest at its arc
-/// start: its command with and without having watched the ball lie there.
-fn first_command(warm: bool) -> Twist {
-    let keeper = GoalkeeperConfig::preset(Preset::Ours);
+/// start: its command with and without having watched the ball lie there, and
+/// with and without the hold for a ball it has not confirmed yet.
+fn first_command(warm: bool, hold: bool) -> Twist {
+    let mut keeper = GoalkeeperConfig::preset(Preset::Ours);
+    keeper.improvements.hold_for_tentative = hold;
     let shot = Shot {
         start: Point2::new(2.5, 2.0),
         aim_x_m: 0.8,
@@ -39,13 +41,18 @@ fn first_command(warm: bool) -> Twist {
 
 #[test]
 fn a_keeper_that_watched_the_ball_stays_at_its_bearing_a_blind_one_turns_away() {
-    let blind = first_command(false);
-    let warm = first_command(true);
-    // Blind, it has no confirmed ball and heads for the field centre's bearing.
+    let blind = first_command(false, false);
+    // Blind, it has no confirmed ball and heads for the field centre's bearing …
     assert!(blind.angular_radps.abs() > 1.0, "{blind:?}");
-    // Having watched it, it is at its equilibrium on the ball's bearing.
-    assert!(warm.angular_radps.abs() < 0.3, "{warm:?}");
-    assert!(warm.linear_mps.abs() < 0.1, "{warm:?}");
+    // … unless it holds still while the detection is not confirmed (our default).
+    let holding = first_command(false, true);
+    assert_eq!(holding, Twist::ZERO);
+    // Having watched it, it is at its equilibrium on the ball's bearing, hold or not.
+    for hold in [false, true] {
+        let warm = first_command(true, hold);
+        assert!(warm.angular_radps.abs() < 0.3, "{warm:?}");
+        assert!(warm.linear_mps.abs() < 0.1, "{warm:?}");
+    }
 }
 
 #[test]

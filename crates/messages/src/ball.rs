@@ -77,7 +77,8 @@ pub struct BallEstimate {
     pub position_std_m: Option<f64>,
     /// Velocity, only when the tracker can give one.
     pub velocity: Option<VelocityEstimate>,
-    /// Time since the last accepted detection, s.
+    /// Time since the cycle that accepted the last detection, s (0 in that
+    /// cycle: the frame's own age is in the prediction to now, not here).
     pub age_s: f64,
     /// A detection was accepted this cycle (moved the estimate).
     pub accepted_detection: bool,

@@ -53,6 +53,9 @@ pub enum InputFault {
     NonFinitePose,
     /// The ball detection has a NaN or infinite coordinate: treated as none.
     NonFiniteDetection,
+    /// The ball detection's capture time is non-finite, later than now or older
+    /// than the tracker admits (`behaviour::tracker::CaptureClock`): treated as none.
+    DetectionTime,
     /// A control law rejected its input: the keeper stops this cycle.
     ControlLaw,
 }

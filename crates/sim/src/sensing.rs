@@ -19,6 +19,10 @@ pub struct CameraConfig {
     pub rate_hz: f64,
     /// From capture to the behaviour having the measurement, s (0.1 s ASSUMED). Default: 0.1.
     pub latency_s: f64,
+    /// Each frame's latency is `latency_s` plus a seeded uniform draw in
+    /// [0, `latency_jitter_s`] (a loaded vision computer); frames still arrive
+    /// in capture order, one waiting for the one before it. Default: 0.0.
+    pub latency_jitter_s: f64,
     /// Position noise standard deviation at the robot, m. Default: 0.02.
     pub noise_sd_m: f64,
     /// Extra standard deviation per metre of ball distance (catadioptric resolution drops with range). Default: 0.01.
@@ -32,6 +36,7 @@ impl Default for CameraConfig {
         Self {
             rate_hz: 5.0,
             latency_s: 0.1,
+            latency_jitter_s: 0.0,
             noise_sd_m: 0.02,
             noise_sd_per_m: 0.01,
             miss_probability: 0.0,
@@ -52,6 +57,12 @@ impl CameraConfig {
         if !(ok(self.latency_s) && self.latency_s <= 10.0) {
             return Err(SimError::Config {
                 name: "camera.latency_s",
+                reason: "must be in [0, 10] s",
+            });
+        }
+        if !(ok(self.latency_jitter_s) && self.latency_jitter_s <= 10.0) {
+            return Err(SimError::Config {
+                name: "camera.latency_jitter_s",
                 reason: "must be in [0, 10] s",
             });
         }
@@ -173,8 +184,15 @@ impl Sensor {
                     let noise = Normal::new(0.0, sd).ok();
                     let mut draw = || noise.map_or(0.0, |n| n.sample(&mut self.rng));
                     let position = seen.then(|| Point2::new(ball.x + draw(), ball.y + draw()));
+                    // Drawn only with a jitter, so runs without keep their streams.
+                    let jitter_s = if c.latency_jitter_s > 0.0 {
+                        self.rng.random_range(0.0..=c.latency_jitter_s)
+                    } else {
+                        0.0
+                    };
+                    let behind_s = self.pending.back().map_or(0.0, |m| m.delivered_s);
                     self.pending.push_back(Measurement {
-                        delivered_s: now_s + c.latency_s,
+                        delivered_s: (now_s + c.latency_s + jitter_s).max(behind_s),
                         captured_s: now_s,
                         position,
                         velocity: None,
@@ -189,5 +207,60 @@ impl Sensor {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// (captured, delivered) of every frame over 5 s at 30 Hz.
+    fn frames(jitter_s: f64) -> Vec<(f64, f64)> {
+        let camera = CameraConfig {
+            rate_hz: 30.0,
+            latency_jitter_s: jitter_s,
+            ..CameraConfig::default()
+        };
+        let mut sensor = Sensor::new(Sensing::Camera(camera.validate().unwrap()), 4);
+        let keeper = Pose2::from_xy_heading(0.0, 0.5, 0.0);
+        (0..500)
+            .filter_map(|k| {
+                let now = f64::from(k) * 0.01;
+                sensor
+                    .poll(now, Point2::new(0.0, 3.0), Vector2::zeros(), keeper)
+                    .map(|m| (m.captured_s, m.delivered_s))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_jittered_latency_varies_per_frame_and_keeps_the_order() {
+        let steady = frames(0.0);
+        assert!(steady.iter().all(|(c, d)| (d - c - 0.1).abs() < 1e-9));
+        let jittered = frames(0.1);
+        let ages: Vec<f64> = jittered.iter().map(|(c, d)| d - c).collect();
+        let (lo, hi) = ages.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), a| {
+            (lo.min(*a), hi.max(*a))
+        });
+        assert!(
+            lo >= 0.1 - 1e-9 && hi <= 0.2 + 1.0 / 30.0 + 1e-9,
+            "{lo}..{hi}"
+        );
+        assert!(hi - lo > 0.07, "ages {lo}..{hi}: hardly jittered");
+        assert!(
+            jittered
+                .windows(2)
+                .all(|w| w[1].0 > w[0].0 && w[1].1 >= w[0].1)
+        );
+        assert!(camera_rejects(f64::NAN) && camera_rejects(-0.1) && camera_rejects(1e300));
+    }
+
+    fn camera_rejects(jitter_s: f64) -> bool {
+        CameraConfig {
+            latency_jitter_s: jitter_s,
+            ..CameraConfig::default()
+        }
+        .validate()
+        .is_err()
     }
 }

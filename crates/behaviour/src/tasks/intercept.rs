@@ -8,7 +8,9 @@ use field::{Goal, Point2, angle_difference};
 use messages::Predicate;
 
 use super::{TaskContext, TaskOutput};
-use crate::improvements::{axis_intercept, coverage_point, feasible_intercept, nearest_path_point};
+use crate::improvements::{
+    Meeting, axis_intercept, coverage_point, feasible_intercept, nearest_path_point,
+};
 use crate::predicates::BallView;
 
 /// BLOCK (the ball close in front): stand still as the report did, or keep intercepting.
@@ -31,16 +33,16 @@ pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, Cont
     };
     let shot = c.predicates.has(Predicate::BallMovingTowardsGoal);
     if let (true, Some((v, _))) = (shot, ball.velocity) {
+        let meeting = Meeting {
+            ball: ball.position,
+            velocity: v,
+            friction_mps2: c.friction_mps2,
+            keeper: c.keeper,
+            keeper_speed_mps: c.keeper_twist.linear_mps,
+            body: &c.config.body,
+        };
         let on_axis = if imp.axis_intercept {
-            axis_intercept(
-                ball.position,
-                v,
-                c.friction_mps2,
-                c.keeper,
-                c.keeper_twist.linear_mps,
-                0.5 * c.config.body.length_m,
-                &c.config.body,
-            )
+            axis_intercept(&meeting, 0.5 * c.config.body.length_m)
         } else {
             None
         };
@@ -49,14 +51,9 @@ pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, Cont
         }
         let point = if imp.feasible_intercept {
             feasible_intercept(
-                ball.position,
-                v,
-                c.friction_mps2,
-                c.keeper,
-                c.keeper_twist.linear_mps,
+                &meeting,
                 c.config.tasks.block_reach_m,
                 imp.feasible_margin_s,
-                &c.config.body,
             )
         } else if imp.shortest_path_interception {
             nearest_path_point(ball.position, v, c.keeper.position)

@@ -15,12 +15,16 @@
 //! the same way; a confirmed challenger replaces a track that got no update
 //! meanwhile (a deflection or a kick). A track with no update for `lost_after_s`
 //! is lost; a young one (fewer than five detections) after `max_pair_gap_s`.
+//!
+//! All of it runs on capture times (see [`super::CaptureClock`]): the track
+//! stays at its last detection's capture, and each estimate is a copy of it
+//! predicted to now.
 
 use field::{Point2, Vector2, World};
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
 
-use super::Stamped;
+use super::{CaptureClock, Stamped};
 use crate::{BehaviourError, check_non_negative, check_positive};
 use messages::BallDetection;
 use messages::{BallEstimate, TrackStatus, VelocityEstimate, rolled_displacement};
@@ -119,7 +123,7 @@ impl Track {
 
     fn predict(&mut self, time_s: f64, c: &KalmanConfig) {
         let dt = time_s - self.time_s;
-        if dt <= 0.0 {
+        if dt.is_nan() || dt <= 0.0 {
             return;
         }
         #[rustfmt::skip]
@@ -257,7 +261,9 @@ pub struct KalmanTracker {
     main: Option<Track>,
     starter: Starter,
     last_position: Point2<World>,
+    /// Cycle time at which the last detection was accepted, s.
     last_accept_s: Option<f64>,
+    clock: CaptureClock,
 }
 
 impl KalmanTracker {
@@ -283,6 +289,7 @@ impl KalmanTracker {
             starter: Starter::default(),
             last_position: Point2::origin(),
             last_accept_s: None,
+            clock: CaptureClock::default(),
         })
     }
 
@@ -292,23 +299,23 @@ impl KalmanTracker {
         &self.config
     }
 
-    /// Feeds one frame.
-    pub fn update(&mut self, time_s: f64, detection: Option<BallDetection>) -> BallEstimate {
+    /// Feeds one frame at `now_s`: the track is updated at the detection's
+    /// capture time, the estimate predicted to now.
+    pub fn update(&mut self, now_s: f64, detection: Option<BallDetection>) -> BallEstimate {
         let c = self.config;
+        let frame = self.clock.admit(now_s, detection);
+        let frame_s = frame.captured_s;
         let mut accepted = false;
-        if let Some(t) = self.main.as_mut() {
-            t.predict(time_s, &c);
-        }
-        self.starter.expire(time_s, &c);
-        if let Some(d) = detection {
+        self.starter.expire(frame_s, &c);
+        if let Some(d) = frame.detection {
             let det = Stamped {
-                time_s,
+                time_s: d.captured_s,
                 position: d.position,
             };
-            accepted = self
-                .main
-                .as_mut()
-                .is_some_and(|t| t.correct(d.position, &c));
+            accepted = self.main.as_mut().is_some_and(|t| {
+                t.predict(d.captured_s, &c);
+                t.correct(d.position, &c)
+            });
             if !accepted {
                 self.starter.offer(det, &c);
                 if let Some(new) = self.starter.take_confirmed() {
@@ -323,23 +330,25 @@ impl KalmanTracker {
         }
         // A young track that stops getting detections was most likely a run of
         // ghosts: it coasts only as long as a pairing gap, an established one
-        // for the full timeout.
+        // for the full timeout (both on capture times).
         if self.main.is_some_and(|t| {
             let timeout = if t.hits < ESTABLISHED_HITS {
                 c.max_pair_gap_s
             } else {
                 c.lost_after_s
             };
-            time_s - t.last_update_s > timeout
+            frame_s - t.last_update_s > timeout
         }) {
             self.main = None;
         }
         if accepted {
-            self.last_accept_s = Some(time_s);
+            self.last_accept_s = Some(now_s);
         }
-        let age_s = self.last_accept_s.map_or(0.0, |t0| (time_s - t0).max(0.0));
+        let age_s = self.last_accept_s.map_or(0.0, |t0| (now_s - t0).max(0.0));
         match self.main {
-            Some(t) => {
+            Some(mut t) => {
+                // Predicted on a copy: the track itself stays at its last capture.
+                t.predict(now_s, &c);
                 self.last_position = t.position();
                 let pos_var = t.p[(0, 0)].max(t.p[(1, 1)]);
                 let vel_var = t.p[(2, 2)].max(t.p[(3, 3)]);
@@ -360,7 +369,7 @@ impl KalmanTracker {
                 }
             }
             None => BallEstimate {
-                status: if self.starter.track.is_some() {
+                status: if self.starter.track.is_some() || self.starter.candidate.is_some() {
                     TrackStatus::Tentative
                 } else {
                     TrackStatus::Lost

@@ -9,6 +9,15 @@
 //!   frame, a challenger track that takes over after a deflection, a coast
 //!   timeout, optional rolling friction and a velocity with its uncertainty.
 //! - [`PassThrough`]: perfect ball knowledge (the report's chapter-6 model).
+//!
+//! Every tracker runs on capture times: a detection updates the track at its
+//! frame's `captured_s` and the estimate handed on is predicted to the cycle's
+//! time (now), so a frame's varying age is compensated, not a fixed latency.
+//! [`CaptureClock`] decides which detections are admitted: a capture time that
+//! is non-finite, later than now (beyond [`FUTURE_TOLERANCE_S`]), older than
+//! [`MAX_DETECTION_AGE_S`], or not newer than the newest one already taken
+//! (out of sequence, or a duplicate) is refused — the track never rewinds, and
+//! a refused detection counts as no detection.
 
 mod kalman;
 mod pass_through;
@@ -18,7 +27,17 @@ pub use kalman::{KalmanConfig, KalmanTracker};
 pub use pass_through::PassThrough;
 pub use report::{ReportTracker, ReportTrackerConfig};
 
-use field::{Point2, World};
+/// Position of a ball seen at `from` moving at `velocity` (constant), at `to_s`:
+/// the last detection predicted to now by the trackers without a motion model.
+fn predicted(from: Stamped, velocity: Option<Vector2<World>>, to_s: f64) -> Point2<World> {
+    let dt = to_s - from.time_s;
+    match velocity {
+        Some(v) if dt.is_finite() && dt > 0.0 => from.position + v * dt,
+        _ => from.position,
+    }
+}
+
+use field::{Point2, Vector2, World};
 use messages::{BallDetection, BallEstimate};
 use serde::{Deserialize, Serialize};
 
@@ -86,8 +105,9 @@ impl BallTracker {
         })
     }
 
-    /// Feeds one frame (a detection or none) at `time_s`; returns the new estimate.
-    /// A detection with a non-finite coordinate counts as no detection.
+    /// Feeds one frame (a detection or none) in the cycle at `time_s` (now);
+    /// returns the estimate at now. A detection with a non-finite coordinate
+    /// counts as no detection, as does one [`CaptureClock`] refuses.
     pub fn update(&mut self, time_s: f64, detection: Option<BallDetection>) -> BallEstimate {
         let detection = detection
             .filter(|d| d.position.is_finite() && d.velocity_mps.is_none_or(|v| v.is_finite()));
@@ -104,6 +124,62 @@ impl BallTracker {
         match self {
             Self::Kalman(t) => t.config().rolling_friction_mps2,
             Self::Report(_) | Self::PassThrough(_) => 0.0,
+        }
+    }
+}
+
+/// A capture time may lie this far after the cycle's time (the camera's and the
+/// cycle's clocks read apart), s; it is then taken as now.
+pub const FUTURE_TOLERANCE_S: f64 = 0.01;
+
+/// A detection captured longer ago than this is refused, s: no pipeline of ours
+/// delivers a frame a second late, and a track predicted over more would be a guess.
+pub const MAX_DETECTION_AGE_S: f64 = 1.0;
+
+/// Which detections a tracker admits, and the capture time of each frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CaptureClock {
+    /// Capture time of the newest detection admitted, s.
+    newest_s: Option<f64>,
+    /// Age of that detection when it arrived, s.
+    lag_s: f64,
+}
+
+/// One cycle's frame as a tracker sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// The cycle's time, s.
+    pub now_s: f64,
+    /// The frame's capture time: the detection's, or — with none — now less the
+    /// last detection's age (the frame that found nothing was as old), s.
+    pub captured_s: f64,
+    /// The detection admitted, with its capture time at most now.
+    pub detection: Option<BallDetection>,
+}
+
+impl CaptureClock {
+    /// Admits this cycle's detection or refuses it (see the module notes).
+    pub fn admit(&mut self, now_s: f64, detection: Option<BallDetection>) -> Frame {
+        let detection = detection
+            .filter(|d| {
+                let age_s = now_s - d.captured_s;
+                age_s.is_finite()
+                    && (-FUTURE_TOLERANCE_S..=MAX_DETECTION_AGE_S).contains(&age_s)
+                    && self.newest_s.is_none_or(|t| d.captured_s.min(now_s) > t)
+            })
+            .map(|d| BallDetection {
+                captured_s: d.captured_s.min(now_s),
+                ..d
+            });
+        if let Some(d) = detection {
+            self.newest_s = Some(d.captured_s);
+            self.lag_s = now_s - d.captured_s;
+        }
+        let captured_s = detection.map_or(now_s - self.lag_s, |d| d.captured_s);
+        Frame {
+            now_s,
+            captured_s,
+            detection,
         }
     }
 }

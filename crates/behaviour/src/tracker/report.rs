@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Stamped;
+use super::{CaptureClock, Stamped, predicted};
 use crate::{BehaviourError, check_positive};
 use messages::BallDetection;
 use messages::{BallEstimate, TrackStatus, VelocityEstimate};
@@ -38,8 +38,10 @@ pub struct ReportTracker {
     history: [Option<Stamped>; 3],
     /// A detection seen while lost, waiting for a second one close to it.
     candidate: Option<Stamped>,
+    /// Cycle time at which the last measurement was accepted, s.
     last_accept_s: Option<f64>,
     estimate: BallEstimate,
+    clock: CaptureClock,
 }
 
 impl ReportTracker {
@@ -52,6 +54,7 @@ impl ReportTracker {
             candidate: None,
             last_accept_s: None,
             estimate: BallEstimate::default(),
+            clock: CaptureClock::default(),
         })
     }
 
@@ -59,56 +62,64 @@ impl ReportTracker {
         self.history = [self.history[1], self.history[2], Some(s)];
     }
 
-    /// Feeds one frame.
-    pub fn update(&mut self, time_s: f64, detection: Option<BallDetection>) -> BallEstimate {
+    /// Feeds one frame at `now_s`. The measurements keep their capture times
+    /// (the velocity is over them); the estimate is the last one moved to now
+    /// with that velocity, when there is one. A refused detection (out of
+    /// sequence: [`super::CaptureClock`]) changes nothing; no detection loses the ball.
+    pub fn update(&mut self, now_s: f64, detection: Option<BallDetection>) -> BallEstimate {
+        let offered = detection.is_some();
+        let frame = self.clock.admit(now_s, detection);
         let tracking = self.history[2].is_some();
-        let accepted = match (tracking, detection) {
+        let accepted = match (tracking, frame.detection) {
+            (_, None) if offered => None,
             (_, None) => {
                 self.history = [None; 3];
                 None
             }
-            (true, Some(d)) => Some(d.position),
+            (true, Some(d)) => Some(d),
             (false, Some(d)) => {
                 let now = Stamped {
-                    time_s,
+                    time_s: d.captured_s,
                     position: d.position,
                 };
                 match self.candidate.replace(now) {
                     Some(c) if c.position.distance(d.position) <= self.config.threshold_m => {
                         self.candidate = None;
                         self.push(c);
-                        Some(d.position)
+                        Some(d)
                     }
                     _ => None,
                 }
             }
         };
         self.estimate.accepted_detection = accepted.is_some();
-        match accepted {
-            Some(p) => {
-                self.push(Stamped {
-                    time_s,
-                    position: p,
-                });
-                self.last_accept_s = Some(time_s);
+        if let Some(d) = accepted {
+            self.push(Stamped {
+                time_s: d.captured_s,
+                position: d.position,
+            });
+            self.last_accept_s = Some(now_s);
+            self.estimate.velocity = match self.history {
+                [Some(a), Some(_), Some(c)] if c.time_s > a.time_s => Some(VelocityEstimate {
+                    velocity_mps: (c.position - a.position) * (1.0 / (c.time_s - a.time_s)),
+                    std_mps: None,
+                }),
+                _ => None,
+            };
+        }
+        match self.history[2] {
+            Some(last) => {
                 self.estimate.status = TrackStatus::Tracking;
-                self.estimate.position = p;
-                self.estimate.age_s = 0.0;
-                self.estimate.velocity = match self.history {
-                    [Some(a), Some(_), Some(c)] if c.time_s > a.time_s => Some(VelocityEstimate {
-                        velocity_mps: (c.position - a.position) * (1.0 / (c.time_s - a.time_s)),
-                        std_mps: None,
-                    }),
-                    _ => None,
-                };
+                let v = self.estimate.velocity.map(|v| v.velocity_mps);
+                self.estimate.position = predicted(last, v, now_s);
             }
             None => {
                 self.estimate.status = TrackStatus::Lost;
                 self.estimate.velocity = None;
-                if let Some(t0) = self.last_accept_s {
-                    self.estimate.age_s = (time_s - t0).max(0.0);
-                }
             }
+        }
+        if let Some(t0) = self.last_accept_s {
+            self.estimate.age_s = (now_s - t0).max(0.0);
         }
         self.estimate
     }
