@@ -517,11 +517,23 @@ fn a_ball_hitting_the_keeper_presses_a_bumper_and_the_keeper_doubts_its_pose() {
         .filter(|k| k.sensed.ranges.is_some_and(|r| r.bumpers.any()))
         .collect();
     assert!(touched >= 5, "only {touched} shots touched the keeper");
-    // A bump is felt in the cycle after it (latched until read), one per contact
-    // at most: the ball may touch twice, the cycle sees it once.
+    // A bump is felt in the cycle after it (latched until read): one run of
+    // bumped cycles per contact — a single cycle for a touch, every cycle while
+    // the keeper keeps pushing a ball that rests against it — and at most a few
+    // per touched shot (the ball may touch twice).
+    let is_bumped: Vec<bool> = recording
+        .cycles
+        .iter()
+        .map(|k| k.sensed.ranges.is_some_and(|r| r.bumpers.any()))
+        .collect();
+    let runs = is_bumped
+        .iter()
+        .enumerate()
+        .filter(|&(i, &b)| b && (i == 0 || !is_bumped[i - 1]))
+        .count();
     assert!(
-        bumped.len() >= touched / 2 && bumped.len() <= 3 * touched,
-        "{} bumped cycles for {touched} touches",
+        runs >= touched / 2 && runs <= 3 * touched,
+        "{runs} runs of bumped cycles ({} cycles) for {touched} touches",
         bumped.len()
     );
     for k in &bumped {
