@@ -219,18 +219,20 @@ impl Segmentation {
                 &self.classes[k * rows..(k + 1) * rows],
                 &self.classes[next * rows..(next + 1) * rows],
             );
-            // Byte compares summed in separate passes: both vectorize.
+            // One pass counts the cell pairs that differ in goal-ness; which
+            // way each differs needs no second look: ccw − cw is the columns'
+            // difference in goal cells (every goal cell of `next` beside a
+            // non-goal one adds one, and the other way round takes one).
             let g = goal as u8;
-            let ccw: u32 = a
+            let differ: u32 = a
                 .iter()
                 .zip(b)
-                .map(|(&x, &y)| u32::from((x as u8 != g) & (y as u8 == g)))
+                .map(|(&x, &y)| u32::from((x as u8 == g) != (y as u8 == g)))
                 .sum();
-            let cw: u32 = a
-                .iter()
-                .zip(b)
-                .map(|(&x, &y)| u32::from((x as u8 == g) & (y as u8 != g)))
-                .sum();
+            let (here, there) = (self.stats[k].goal_cells, self.stats[next].goal_cells);
+            // differ + there − here = 2·ccw ≥ 0 exactly.
+            let ccw = (differ + there).saturating_sub(here) / 2;
+            let cw = differ - ccw.min(differ);
             self.votes_ccw[k] = ccw;
             self.votes_cw[k] = cw;
             total += ccw + cw;
