@@ -68,6 +68,10 @@ pub struct Improvements {
     /// most likely where it already looks, and a turn started now has to be
     /// undone when the track confirms (0.3–0.5 s lost at 5 Hz).
     pub hold_for_tentative: bool,
+    /// The hold lasts at most this long per unconfirmed run, s: a stream of
+    /// ghosts that never confirms cannot keep the keeper standing (a shot
+    /// faster than 8 m/s confirms on its fourth frame, 0.6 s at 5 Hz).
+    pub hold_max_s: f64,
     /// With no ball of its own this cycle, use the freshest teammate ball that
     /// passes the two gates below (docs/team.md).
     pub team_ball: bool,
@@ -92,6 +96,7 @@ impl Improvements {
         feasible_margin_s: 0.0,
         axis_intercept: false,
         hold_for_tentative: false,
+        hold_max_s: 0.8,
         team_ball: false,
         team_ball_max_age_s: 0.3,
         team_ball_max_spread_m: 0.15,
@@ -121,6 +126,7 @@ impl Improvements {
         }
         check_non_negative("improvements.lookahead_s", self.lookahead_s)?;
         check_non_negative("improvements.feasible_margin_s", self.feasible_margin_s)?;
+        check_non_negative("improvements.hold_max_s", self.hold_max_s)?;
         check_positive("improvements.team_ball_max_age_s", self.team_ball_max_age_s)?;
         check_positive(
             "improvements.team_ball_max_spread_m",

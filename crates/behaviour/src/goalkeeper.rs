@@ -38,6 +38,8 @@ pub struct Goalkeeper {
     last_twist: Twist,
     last_time_s: Option<f64>,
     ball_seen_once: bool,
+    /// Since when the tracker has held an unconfirmed ball without a break, s.
+    tentative_since_s: Option<f64>,
     /// Capture time of the last team ball fed to the tracker, s.
     team_ball_used_s: Option<f64>,
 }
@@ -78,6 +80,7 @@ impl Goalkeeper {
             last_twist: Twist::ZERO,
             last_time_s: None,
             ball_seen_once: false,
+            tentative_since_s: None,
             team_ball_used_s: None,
             config,
         })
@@ -309,10 +312,15 @@ impl Goalkeeper {
             localize_since_s: self.switching.localize_since_s,
         };
         // Not turning away from a ball about to be confirmed (improvement).
-        let hold = self.config.improvements.hold_for_tentative
+        self.tentative_since_s = (estimate.status == TrackStatus::Tentative)
+            .then(|| self.tentative_since_s.unwrap_or(time_s));
+        let imp = self.config.improvements;
+        let hold = imp.hold_for_tentative
             && !self.ball_seen_once
             && matches!(task, Task::GoCenter | Task::Wait4Ball)
-            && estimate.status == TrackStatus::Tentative;
+            && self
+                .tentative_since_s
+                .is_some_and(|t0| time_s - t0 <= imp.hold_max_s);
         let out = match tasks::run(task, &context) {
             // A held switch stands still, but what the task achieved counts.
             Ok(o) if held || hold => TaskOutput {
