@@ -16,7 +16,7 @@ use crate::machine::MachineKind;
 use crate::predicates::PredicateConfig;
 use crate::tasks::config::TaskConfig;
 use crate::tracker::{TrackerConfig, TrackerKind};
-use crate::{BehaviourError, check_non_negative, check_positive};
+use crate::{BehaviourError, check_duration_s, check_positive};
 
 /// The improvements the report asked for, each switchable so a simulator can
 /// measure it alone.
@@ -124,10 +124,18 @@ impl Improvements {
                 reason: "must be at least entry_line_min_m",
             });
         }
-        check_non_negative("improvements.lookahead_s", self.lookahead_s)?;
-        check_non_negative("improvements.feasible_margin_s", self.feasible_margin_s)?;
-        check_non_negative("improvements.hold_max_s", self.hold_max_s)?;
-        check_positive("improvements.team_ball_max_age_s", self.team_ball_max_age_s)?;
+        check_duration_s("improvements.lookahead_s", self.lookahead_s, false)?;
+        check_duration_s(
+            "improvements.feasible_margin_s",
+            self.feasible_margin_s,
+            false,
+        )?;
+        check_duration_s("improvements.hold_max_s", self.hold_max_s, false)?;
+        check_duration_s(
+            "improvements.team_ball_max_age_s",
+            self.team_ball_max_age_s,
+            true,
+        )?;
         check_positive(
             "improvements.team_ball_max_spread_m",
             self.team_ball_max_spread_m,

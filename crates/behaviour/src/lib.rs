@@ -70,6 +70,33 @@ pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<f64, Beha
     }
 }
 
+/// The longest duration any behaviour parameter may name, s: an hour, longer
+/// than a match (a time beyond it is a typo or garbage, not a setting).
+pub(crate) const MAX_DURATION_S: f64 = 3600.0;
+
+/// A duration parameter: finite, ≥ 0 (or > 0 when `positive`), at most
+/// [`MAX_DURATION_S`].
+pub(crate) fn check_duration_s(
+    name: &'static str,
+    value: f64,
+    positive: bool,
+) -> Result<f64, BehaviourError> {
+    let low_ok = if positive { value > 0.0 } else { value >= 0.0 };
+    if value.is_finite() && low_ok && value <= MAX_DURATION_S {
+        Ok(value)
+    } else {
+        Err(BehaviourError::InvalidParameter {
+            name,
+            value,
+            reason: if positive {
+                "must be a duration in (0, 3600] s"
+            } else {
+                "must be a duration in [0, 3600] s"
+            },
+        })
+    }
+}
+
 pub(crate) fn check_non_negative(name: &'static str, value: f64) -> Result<f64, BehaviourError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)

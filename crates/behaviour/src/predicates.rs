@@ -15,7 +15,7 @@ use control::DangerZone;
 use field::{Goal, Point2, Pose2, Vector2};
 use serde::{Deserialize, Serialize};
 
-use crate::{BehaviourError, check_non_negative, check_positive};
+use crate::{BehaviourError, check_duration_s, check_non_negative, check_positive};
 use messages::{BallEstimate, Predicate, PredicateSet};
 
 /// Parameters of the predicates. Defaults are ours; [`PredicateConfig::report`]
@@ -133,7 +133,7 @@ impl PredicateConfig {
         }
         check_positive("predicates.still_speed_mps", self.still_speed_mps)?;
         check_positive("predicates.still_turn_radps", self.still_turn_radps)?;
-        check_positive("predicates.max_pose_age_s", self.max_pose_age_s)?;
+        check_duration_s("predicates.max_pose_age_s", self.max_pose_age_s, true)?;
         Ok(self)
     }
 }

@@ -285,6 +285,22 @@ fn configuration_loads_from_toml_with_presets_and_clear_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("tasks.block_distance_m"), "{e}");
+    // A duration is bounded, not only finite: 1e300 s is an error, not a setting.
+    for key in [
+        "[improvements]\nlookahead_s",
+        "[improvements]\nhold_max_s",
+        "[predicates]\nmax_pose_age_s",
+        "[tracker.kalman]\nlost_after_s",
+    ] {
+        let e = GoalkeeperConfig::from_toml_str(&format!("{key} = 1e300"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("3600"), "{key}: {e}");
+        assert!(
+            GoalkeeperConfig::from_toml_str(&format!("{key} = 0.5")).is_ok(),
+            "{key}"
+        );
+    }
     let e = GoalkeeperConfig::from_toml_str("preset = \"best\"")
         .unwrap_err()
         .to_string();

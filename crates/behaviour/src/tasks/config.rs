@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{BehaviourError, check_non_negative, check_positive};
+use crate::{BehaviourError, check_duration_s, check_non_negative, check_positive};
 
 /// Parameters of the primitive tasks.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -103,7 +103,7 @@ impl TaskConfig {
     /// Validates every parameter.
     pub fn validate(self) -> Result<Self, BehaviourError> {
         check_positive("tasks.block_distance_m", self.block_distance_m)?;
-        check_non_negative("tasks.find_ball_after_s", self.find_ball_after_s)?;
+        check_duration_s("tasks.find_ball_after_s", self.find_ball_after_s, false)?;
         check_positive("tasks.safe_spot_y_m", self.safe_spot_y_m)?;
         check_positive("tasks.go2area_y_m", self.go2area_y_m)?;
         check_positive("tasks.return_speed_mps", self.return_speed_mps)?;
@@ -128,7 +128,7 @@ impl TaskConfig {
         check_positive("tasks.kick_turn_gain_per_s", self.kick_turn_gain_per_s)?;
         check_positive("tasks.kick_opponent_range_m", self.kick_opponent_range_m)?;
         check_positive("tasks.kick_clearance_rad", self.kick_clearance_rad)?;
-        check_positive("tasks.localize_timeout_s", self.localize_timeout_s)?;
+        check_duration_s("tasks.localize_timeout_s", self.localize_timeout_s, true)?;
         check_non_negative(
             "tasks.localize_field_margin_m",
             self.localize_field_margin_m,

@@ -25,7 +25,7 @@ use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
 
 use super::{CaptureClock, Stamped};
-use crate::{BehaviourError, check_non_negative, check_positive};
+use crate::{BehaviourError, check_duration_s, check_non_negative, check_positive};
 use messages::BallDetection;
 use messages::{BallEstimate, TrackStatus, VelocityEstimate, rolled_displacement};
 
@@ -277,8 +277,8 @@ impl KalmanTracker {
         check_positive("tracker.kalman.max_innovation_m", c.max_innovation_m)?;
         check_positive("tracker.kalman.max_ball_speed_mps", c.max_ball_speed_mps)?;
         check_positive("tracker.kalman.fast_pair_speed_mps", c.fast_pair_speed_mps)?;
-        check_positive("tracker.kalman.max_pair_gap_s", c.max_pair_gap_s)?;
-        check_positive("tracker.kalman.lost_after_s", c.lost_after_s)?;
+        check_duration_s("tracker.kalman.max_pair_gap_s", c.max_pair_gap_s, true)?;
+        check_duration_s("tracker.kalman.lost_after_s", c.lost_after_s, true)?;
         check_non_negative(
             "tracker.kalman.rolling_friction_mps2",
             c.rolling_friction_mps2,
