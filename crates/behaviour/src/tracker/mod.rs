@@ -27,6 +27,12 @@ pub use kalman::{KalmanConfig, KalmanTracker};
 pub use pass_through::PassThrough;
 pub use report::{ReportTracker, ReportTrackerConfig};
 
+use field::{Point2, Vector2, World};
+use messages::{BallDetection, BallEstimate};
+use serde::{Deserialize, Serialize};
+
+use crate::BehaviourError;
+
 /// Position of a ball seen at `from` moving at `velocity` (constant), at `to_s`:
 /// the last detection predicted to now by the trackers without a motion model.
 fn predicted(from: Stamped, velocity: Option<Vector2<World>>, to_s: f64) -> Point2<World> {
@@ -36,12 +42,6 @@ fn predicted(from: Stamped, velocity: Option<Vector2<World>>, to_s: f64) -> Poin
         _ => from.position,
     }
 }
-
-use field::{Point2, Vector2, World};
-use messages::{BallDetection, BallEstimate};
-use serde::{Deserialize, Serialize};
-
-use crate::BehaviourError;
 
 /// Which tracker the keeper runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
