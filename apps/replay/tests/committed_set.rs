@@ -104,7 +104,7 @@ fn committed_sets_meet_the_accuracy_targets() {
 /// start it, and a frame that contradicts it makes it doubtful.
 #[test]
 fn the_tracker_gives_no_wrong_pose_on_the_committed_sets() {
-    for name in ["grid", "noisy"] {
+    for name in ["grid", "noisy", "hard"] {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../testdata")
             .join(name);
@@ -120,4 +120,33 @@ fn the_tracker_gives_no_wrong_pose_on_the_committed_sets() {
         let g = GroupStats::of(rows.iter());
         assert_eq!(g.wrong, 0, "{name}: a wrong tracked pose");
     }
+}
+
+/// `testdata/hard`: six frames of fresh seeds on the rational mirror (their origin
+/// is in docs/vision.md). Two are ambiguous and must be refused: a wrong range
+/// beside the goal that once gave a posture 4.7 m off, and a robot at the corner
+/// seeing one line whose points can slide along it. Four must be posed: both
+/// posts hidden with only the centre circle's arc and a side line, both posts
+/// seen without a range, two feet beside a post that disagree (the range is
+/// dropped, the bearing kept), and the own goal hidden with the opponent goal in
+/// view.
+#[test]
+fn the_hard_frames_are_refused_when_ambiguous_and_posed_when_not() {
+    let (_, rows) = run("hard");
+    let g = GroupStats::of(rows.iter());
+    assert_eq!(g.wrong, 0, "a wrong pose");
+    let status: Vec<bool> = rows.iter().map(|r| r.status == Status::Ok).collect();
+    assert_eq!(status, [false, false, true, true, true, true], "{rows:#?}");
+    let refused: Vec<&str> = rows[..2]
+        .iter()
+        .map(|r| r.message.as_deref().unwrap_or(""))
+        .collect();
+    assert!(
+        refused.iter().all(|m| m.starts_with("refused")),
+        "{refused:?}"
+    );
+    assert!(
+        rows.iter().filter_map(|r| r.error_m).all(|e| e < 0.1),
+        "{rows:#?}"
+    );
 }

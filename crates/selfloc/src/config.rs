@@ -18,7 +18,8 @@ pub struct LocalizerConfig {
     pub max_gap_columns: usize,
     /// White cells in a radial run that make a goal's outer wall (not a line).
     pub min_outer_wall_cells: usize,
-    /// Post positions from the two columns next to a post may differ by this much, metres.
+    /// Post positions from the two columns next to a post may differ by this much,
+    /// metres; beyond it the post has no range (its bearing still counts).
     pub max_endpoint_spread_m: f64,
     /// With one post, the first and last foot points must lie this far apart,
     /// metres (more than the goal's depth).
@@ -95,7 +96,7 @@ impl Default for LocalizerConfig {
             max_line_distance_m: 4.0,
             max_line_width_m: 0.5,
             line_sigma_px: 1.0,
-            min_line_points: 30,
+            min_line_points: 20,
             min_line_inlier_share: 0.6,
             max_rms_normalized_lines: 2.5,
             min_mirror_margin: 25.0,

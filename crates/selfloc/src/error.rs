@@ -13,8 +13,6 @@ pub enum Stage {
     Lines,
     /// Goal-post detection.
     Posts,
-    /// Post position estimation.
-    PostPositions,
     /// Posture determination.
     Posture,
     /// Posture validation.
@@ -30,7 +28,6 @@ impl Stage {
             Self::Contour => "contour",
             Self::Lines => "lines",
             Self::Posts => "posts",
-            Self::PostPositions => "post-positions",
             Self::Posture => "posture",
             Self::Validation => "validation",
         }
@@ -64,12 +61,6 @@ pub enum LocalizeError {
     /// Fewer than two goal posts.
     #[error("goal posts not found: {0}")]
     TooFewPosts(&'static str),
-    /// The points used for a post position are too far apart.
-    #[error("post position points {spread_m:.2} m apart")]
-    PostEndpointsApart {
-        /// Spread, metres.
-        spread_m: f64,
-    },
     /// No geometric solution fits the observations.
     #[error("no posture fits: {0}")]
     NoSolution(&'static str),
@@ -82,6 +73,16 @@ pub enum LocalizeError {
         /// The winner's margin over its twin (see `min_mirror_margin`).
         margin: f64,
         /// The margin required.
+        min_margin: f64,
+    },
+    /// A posture fits, but another candidate converged to a distinct posture
+    /// that fits nearly as well (e.g. the goal's foot taken for a side wall or
+    /// for the back wall): the frame is ambiguous.
+    #[error("refused: another posture fits nearly as well (margin {margin:.1} < {min_margin})")]
+    RivalAmbiguous {
+        /// The winner's margin over the best distinct rival.
+        margin: f64,
+        /// The margin required (`min_mirror_margin`).
         min_margin: f64,
     },
     /// The posture lies too far outside the field.
@@ -117,8 +118,9 @@ impl LocalizeError {
             Self::NoContour => Stage::Contour,
             Self::TooFewLines { .. } => Stage::Lines,
             Self::TooFewPosts(_) => Stage::Posts,
-            Self::PostEndpointsApart { .. } => Stage::PostPositions,
-            Self::NoSolution(_) | Self::MirrorAmbiguous { .. } => Stage::Posture,
+            Self::NoSolution(_) | Self::MirrorAmbiguous { .. } | Self::RivalAmbiguous { .. } => {
+                Stage::Posture
+            }
             Self::OutsideField { .. } | Self::Uncertain { .. } | Self::OdometryDisagrees { .. } => {
                 Stage::Validation
             }

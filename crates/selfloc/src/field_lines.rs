@@ -153,19 +153,22 @@ pub(crate) fn line_points(
 /// neighbouring columns, if at least `min_votes` agree.
 pub(crate) fn dominant_orientation(points: &[FootPoint], min_votes: u32) -> Option<f64> {
     const BINS: usize = 90;
+    const SPAN: usize = 6;
     let quarter = std::f64::consts::FRAC_PI_2;
     let mut votes = [0u32; BINS];
     let mut sum = [0.0f64; BINS];
-    for w in points.windows(2) {
-        let (dx, dy) = (w[1].x - w[0].x, w[1].y - w[0].y);
-        let d = dx.hypot(dy);
-        if !(0.005..0.2).contains(&d) {
-            continue;
+    for (i, p) in points.iter().enumerate() {
+        for q in points.iter().skip(i + 1).take(SPAN) {
+            let (dx, dy) = (q.x - p.x, q.y - p.y);
+            let d = dx.hypot(dy);
+            if !(0.005..0.6).contains(&d) {
+                continue;
+            }
+            let a = dy.atan2(dx).rem_euclid(quarter);
+            let bin = ((a / quarter * BINS as f64) as usize).min(BINS - 1);
+            votes[bin] += 1;
+            sum[bin] += a;
         }
-        let a = dy.atan2(dx).rem_euclid(quarter);
-        let bin = ((a / quarter * BINS as f64) as usize).min(BINS - 1);
-        votes[bin] += 1;
-        sum[bin] += a;
     }
     let window = |b: usize| (0..5).map(move |i| (b + BINS + i - 2) % BINS);
     let peak = (0..BINS).max_by_key(|&b| window(b).map(|i| votes[i]).sum::<u32>())?;
@@ -273,6 +276,37 @@ mod tests {
         points.extend((0..20).map(|i| point(-0.8, 0.05 * f64::from(i))));
         let got = dominant_orientation(&points, 15).unwrap();
         assert_abs_diff_eq!(got, a, epsilon = 1e-6);
-        assert!(dominant_orientation(&points[..10], 15).is_none());
+        // Five points give ten pairs, fewer than the votes asked for.
+        assert!(dominant_orientation(&points[..5], 15).is_none());
+    }
+
+    #[test]
+    fn orientation_of_a_far_line_whose_points_are_noisier_than_their_spacing() {
+        // A line 3 m out seen through a compressing mirror: neighbouring points
+        // 2.6 cm apart, each off the line by up to ±2.5 cm (a row's
+        // quantization; seeded xorshift). Pairs of neighbours alone point
+        // anywhere; pairs up to six apart agree.
+        let a = 0.3_f64;
+        let (c, s) = (a.cos(), a.sin());
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let points: Vec<FootPoint> = (0..40)
+            .map(|i| {
+                let along = 0.026 * f64::from(i);
+                let off = 3.0 + 0.025 * uniform();
+                FootPoint {
+                    x: c * along - s * off,
+                    y: s * along + c * off,
+                    sigma_m: 0.02,
+                }
+            })
+            .collect();
+        let got = dominant_orientation(&points, 15).unwrap();
+        assert!((got - a).abs() < 6f64.to_radians(), "{got}");
     }
 }

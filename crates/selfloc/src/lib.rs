@@ -16,24 +16,32 @@
 //!    order of the two fixes which post is which, and so 0° versus 180°. A post
 //!    hidden by a robot is left out; one post is enough if enough of the goal's
 //!    foot is seen.
-//! 4. **Post positions** ([`Stage::PostPositions`]): the goal's foot (first goal
+//! 4. **Post positions** (no failure of its own): the goal's foot (first goal
 //!    cell above floor cells) next to each post, through the radial table, or the
-//!    foot of the white outer wall just outside it when seen from beside the goal.
+//!    foot of the white outer wall just outside it when seen from beside the goal;
+//!    two feet beside a post that disagree leave it without a range.
 //! 5. **Posture** ([`Stage::Posture`]): candidate poses from two ranges (law of
-//!    cosines) and from each single range with both bearings, each refined by
+//!    cosines), from each single range with both bearings, and from the arc on
+//!    which both bearings are seen; each refined by
 //!    Gauss–Newton on the post bearings and on every unoccluded foot point of the
 //!    goal against the goal's U-shaped outline. The foot points, not the near
 //!    post's range, decide; so the back corner is never taken for a post.
 //! 6. **Validation** ([`Stage::Validation`]): at most 0.5 m outside the field, a
 //!    small enough covariance, and within a gate of a trusted odometry pose.
 //!
+//! Every posture must beat, by `min_mirror_margin`, its mirror image across the
+//! long axis and every other candidate that converged elsewhere, or the frame is
+//! refused as ambiguous.
+//!
 //! When the own goal alone gives no posture (posts hidden by robots, too few foot
-//! points, too uncertain), or only one post on few foot points, the white field
-//! lines are added (the report's "more features"): short white runs between green
-//! along each column are fitted to the field's line model together with the
-//! goal's feet and post bearings; with no post range, candidate poses come from
-//! the lines' orientation and 1-D position votes, and must put the own goal where
-//! its colour is seen ([`LocalizerConfig::use_field_lines`]).
+//! points, too uncertain, no goal colour at all), or only one post on few foot
+//! points, the white field lines are added (the report's "more features"): short
+//! white runs between green along each column are fitted to the field's line
+//! model together with the goal's feet and post bearings; with no post range,
+//! candidate poses come from the lines' orientation and 1-D position votes and
+//! scans, and must put the own goal where its colour is seen, or with the own
+//! goal hidden the opponent goal where its colour is seen
+//! ([`LocalizerConfig::use_field_lines`]).
 //!
 //! The [`Tracker`] follows the pose from frame to frame (odometry prediction,
 //! correction by the posts, the goal's feet and the field lines' distance map),

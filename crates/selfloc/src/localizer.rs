@@ -16,6 +16,15 @@ const COARSE_FEET: usize = 40;
 /// Line points used to compare candidate postures, and to polish the winner.
 const COARSE_LINE_POINTS: usize = 60;
 const FINE_LINE_POINTS: usize = 200;
+/// Polar columns of the opponent goal's colour that must be seen, where the
+/// posture puts that goal, to accept a posture from the lines alone with the own
+/// goal hidden.
+const MIN_OPPONENT_GOAL_COLUMNS: u32 = 4;
+/// Line points used to scan one coordinate in the search with both posts hidden.
+const SCAN_LINE_POINTS: usize = 20;
+/// Candidate postures refined per frame at most (two ranges 1, one range 2 + 2,
+/// the bearings' arc 3).
+const CANDIDATES: usize = 8;
 /// A one-post posture on at least this many foot points is not re-fitted with the
 /// field lines.
 const ONE_POST_FEET_ALONE: usize = 50;
@@ -151,6 +160,7 @@ pub struct Localizer {
     coarse_feet: Vec<FootPoint>,
     line_points: Vec<FootPoint>,
     coarse_lines: Vec<FootPoint>,
+    scan_lines: Vec<FootPoint>,
     fine_lines: Vec<FootPoint>,
     posts: [Option<PostObservation>; 2],
     extent: Option<GoalExtent>,
@@ -201,6 +211,7 @@ impl Localizer {
             coarse_feet: Vec::with_capacity(COARSE_FEET + 1),
             line_points: Vec::with_capacity(2 * grid.columns),
             coarse_lines: Vec::with_capacity(COARSE_LINE_POINTS + 1),
+            scan_lines: Vec::with_capacity(SCAN_LINE_POINTS + 1),
             fine_lines: Vec::with_capacity(FINE_LINE_POINTS + 1),
             field_lines: FieldLines::new(&field),
             posts: [None, None],
@@ -314,6 +325,7 @@ impl Localizer {
         self.feet.clear();
         self.line_points.clear();
         self.coarse_lines.clear();
+        self.scan_lines.clear();
         self.fine_lines.clear();
         self.posts = [None, None];
         self.extent = None;
@@ -359,12 +371,14 @@ impl Localizer {
         if !self.segmented {
             return Err(LocalizeError::NoContour);
         }
-        if self.goal_cells == 0 || self.contour_cells == 0 {
-            return Err(LocalizeError::NoContour);
-        }
         // Stages 2–4, then 5 and 6 on the own goal alone; when that gives no
-        // posture, once more with the field lines.
-        let (start, end, goal_only) = match self.goal_stages() {
+        // posture (or the own goal is hidden), once more with the field lines.
+        let stages = if self.goal_cells == 0 || self.contour_cells == 0 {
+            Err(LocalizeError::NoContour)
+        } else {
+            self.goal_stages()
+        };
+        let (start, end, goal_only) = match stages {
             Ok((s, e)) => (
                 s,
                 e,
@@ -420,7 +434,8 @@ impl Localizer {
                 self.posture(start, end, true, None)
                     .and_then(|(fit, used)| self.validate(fit, used, odometry))
                     .map_err(|lines| match lines {
-                        LocalizeError::MirrorAmbiguous { .. } => lines,
+                        LocalizeError::MirrorAmbiguous { .. }
+                        | LocalizeError::RivalAmbiguous { .. } => lines,
                         _ => e,
                     })
             }
@@ -443,14 +458,11 @@ impl Localizer {
         // Stage 4: post positions.
         let n = self.grid.columns;
         let last = (extent.start + extent.len - 1) % n;
-        let start = start_line
-            .map(|l| {
-                posts::post_observation(&self.seg, &self.grid, &self.config, &l, extent.start, 1)
-            })
-            .transpose()?;
+        let start = start_line.map(|l| {
+            posts::post_observation(&self.seg, &self.grid, &self.config, &l, extent.start, 1)
+        });
         let end = end_line
-            .map(|l| posts::post_observation(&self.seg, &self.grid, &self.config, &l, last, -1))
-            .transpose()?;
+            .map(|l| posts::post_observation(&self.seg, &self.grid, &self.config, &l, last, -1));
         self.posts = [start, end];
         Ok((start, end))
     }
@@ -468,6 +480,7 @@ impl Localizer {
         );
         for (out, cap) in [
             (&mut self.coarse_lines, COARSE_LINE_POINTS),
+            (&mut self.scan_lines, SCAN_LINE_POINTS),
             (&mut self.fine_lines, FINE_LINE_POINTS),
         ] {
             let stride = self.line_points.len().div_ceil(cap).max(1);
@@ -553,8 +566,11 @@ impl Localizer {
             model: &self.field_lines,
             points: if use_lines { &self.fine_lines } else { &[] },
         };
-        let mut candidates = [State::zeros(); 5];
+        let mut candidates = [State::zeros(); CANDIDATES];
         let mut count = 0;
+        // Candidates from this index on are the arc's: refined only when no
+        // earlier candidate's fit already lies near them.
+        let mut arc_from = CANDIDATES;
         match (start, end) {
             _ if seed.is_some() => {
                 if let Some(x) = seed {
@@ -580,6 +596,17 @@ impl Localizer {
                     g.start_post,
                     s.bearing_rad,
                     &mut candidates[count..count + 2],
+                );
+                // The bearings alone put the robot on an arc; its minima are
+                // candidates too (a wrong range, e.g. the back wall's foot taken
+                // for the post's beside the goal, misleads the ones above).
+                arc_from = count;
+                count += solve::two_bearing_candidates(
+                    g,
+                    bearings,
+                    coarse,
+                    coarse_lines,
+                    &mut candidates[count..count + 3],
                 );
             }
             (Some(s), None) => {
@@ -611,13 +638,19 @@ impl Localizer {
         if blind {
             count = self.blind_candidates(&mut candidates[..3]);
         }
-        let mut fits = [None; 5];
+        let mut fits = [None; CANDIDATES];
         for (i, &candidate) in candidates[..count].iter().enumerate() {
             // A candidate starting where an earlier one started adds nothing.
-            let repeat = candidates[..i].iter().any(|p| {
-                (p.xy() - candidate.xy()).norm() < 0.02
-                    && angle_difference(p.z, candidate.z).abs() < 0.005
-            });
+            let near = |p: &State, m: f64, rad: f64| {
+                (p.xy() - candidate.xy()).norm() < m
+                    && angle_difference(p.z, candidate.z).abs() < rad
+            };
+            let repeat = candidates[..i].iter().any(|p| near(p, 0.02, 0.005))
+                || (i >= arc_from
+                    && fits[..i]
+                        .iter()
+                        .flatten()
+                        .any(|f: &Fit| near(&f.state, 0.3, 0.2)));
             if repeat {
                 continue;
             }
@@ -632,6 +665,14 @@ impl Localizer {
             .min_by(|a, b| a.cost.total_cmp(&b.cost))
             .copied()
             .ok_or(LocalizeError::NoSolution("no candidate posture"))?;
+        // Another candidate that converged elsewhere and fits nearly as well
+        // makes the frame ambiguous (compared on the same thinned points; the
+        // mirror test below, more specific, is reported first).
+        let rival = fits
+            .iter()
+            .flatten()
+            .map(|f| solve::rival_margin(&best, f, bearings.len()))
+            .fold(f64::INFINITY, f64::min);
         let best = solve::refine(g, bearings, &self.feet, fine_lines, best.state, 4);
         // The field and the goal are symmetric across the long axis: a posture's
         // mirror image (y ↦ −y, heading ↦ −heading) is refined from the same
@@ -660,6 +701,12 @@ impl Localizer {
         if self.last_mirror_margin < c.min_mirror_margin {
             return Err(LocalizeError::MirrorAmbiguous {
                 margin: self.last_mirror_margin,
+                min_margin: c.min_mirror_margin,
+            });
+        }
+        if rival < c.min_mirror_margin {
+            return Err(LocalizeError::RivalAmbiguous {
+                margin: rival,
                 min_margin: c.min_mirror_margin,
             });
         }
@@ -692,7 +739,7 @@ impl Localizer {
         if best.max_bearing_residual_rad > c.max_bearing_residual_rad {
             return Err(LocalizeError::NoSolution("bearings do not fit"));
         }
-        if blind && !self.goal_in_view_from(best.state) {
+        if blind && !self.goals_in_view_from(best.state) {
             return Err(LocalizeError::NoSolution(
                 "the goal colour is not where the posture puts the goal",
             ));
@@ -726,6 +773,7 @@ impl Localizer {
         let Some(alpha) = field_lines::dominant_orientation(&self.line_points, 15) else {
             return 0;
         };
+
         let goal = self.field.config().goal;
         let back_x = -self.field.half_length_m() - goal.depth_m;
         let half_width = goal.width_m / 2.0;
@@ -760,19 +808,52 @@ impl Localizer {
                 vote(&mut vy, half_width - qy, y_lo);
                 vote(&mut vy, -half_width - qy, y_lo);
             }
-            for (x, nx) in field_lines::two_peaks(&vx, x_lo, STEP) {
-                for (y, ny) in field_lines::two_peaks(&vy, y_lo, STEP) {
-                    if nx == 0 || ny == 0 {
-                        continue;
-                    }
-                    let state = State::new(x, y, h);
-                    let cost = solve::cost(&self.goal, &[], &self.coarse_feet, lines, state);
-                    if let Some(slot) = best.iter().position(|b| cost < b.0) {
-                        let last = best.len() - 1;
-                        best.copy_within(slot..last, slot + 1);
-                        best[slot] = (cost, state);
+            let (xs, ys) = (
+                field_lines::two_peaks(&vx, x_lo, STEP),
+                field_lines::two_peaks(&vy, y_lo, STEP),
+            );
+            let mut keep = |state: State| {
+                let cost = solve::cost(&self.goal, &[], &self.coarse_feet, lines, state);
+                if let Some(slot) = best.iter().position(|b| cost < b.0) {
+                    let last = best.len() - 1;
+                    best.copy_within(slot..last, slot + 1);
+                    best[slot] = (cost, state);
+                }
+            };
+            for &(x, nx) in &xs {
+                for &(y, ny) in &ys {
+                    if nx > 0 && ny > 0 {
+                        keep(State::new(x, y, h));
                     }
                 }
+            }
+            // One coordinate from its peak, the other scanned: lines of the
+            // other direction may be too few to vote (or only the centre
+            // circle's arc is seen).
+            let scan_lines = LineObservations {
+                model: &self.field_lines,
+                points: &self.scan_lines,
+            };
+            let scan = |n: usize, lo: f64, at: &dyn Fn(f64) -> State| {
+                (0..n / 2)
+                    .map(|i| at(lo + (2 * i) as f64 * STEP))
+                    .map(|state| {
+                        let cost =
+                            solve::cost(&self.goal, &[], &self.coarse_feet, scan_lines, state);
+                        (cost, state)
+                    })
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+            };
+            // The strongest peak of each coordinate, the other scanned.
+            if ys[0].1 > 0
+                && let Some((_, state)) = scan(X_BINS, x_lo, &|x| State::new(x, ys[0].0, h))
+            {
+                keep(state);
+            }
+            if xs[0].1 > 0
+                && let Some((_, state)) = scan(Y_BINS, y_lo, &|y| State::new(xs[0].0, y, h))
+            {
+                keep(state);
             }
         }
         let mut count = 0;
@@ -785,12 +866,51 @@ impl Localizer {
         count
     }
 
+    /// The lines alone repeat under a half turn; the goals' colours break it.
+    /// With the own goal seen, its colour must lie where the posture puts it;
+    /// with the own goal hidden, the opponent goal's colour must be seen, and
+    /// only between the bearings of its posts from the posture.
+    fn goals_in_view_from(&self, x: State) -> bool {
+        match self.extent {
+            Some(extent) => self.goal_in_view_from(x, extent),
+            None => self.opponent_goal_in_view_from(x),
+        }
+    }
+
+    fn opponent_goal_in_view_from(&self, x: State) -> bool {
+        let pos = Point2::<World>::new(x.x, x.y);
+        let [a, b] = self.field.posts(field::GoalSide::Opponent);
+        let (ba, bb) = ((a - pos).angle() - x.z, (b - pos).angle() - x.z);
+        // The goal subtends less than a half turn; a column's offset from one post
+        // along the arc to the other decides (3° of slack for the posts' edges).
+        let span = angle_difference(bb, ba);
+        let slack = 3f64.to_radians();
+        let opponent = ColourClass::of_goal(self.field.config().own_goal_colour.other());
+        let n = self.grid.columns;
+        let (mut inside, mut outside) = (0u32, 0u32);
+        for k in 0..n {
+            let cells = self
+                .seg
+                .column(k)
+                .iter()
+                .filter(|&&c| c == opponent)
+                .count();
+            if cells < self.config.min_goal_cells as usize {
+                continue;
+            }
+            let off = angle_difference(PolarGrid::bearing_of(n, k), ba) * span.signum();
+            if off >= -slack && off <= span.abs() + slack {
+                inside += 1;
+            } else {
+                outside += 1;
+            }
+        }
+        inside >= MIN_OPPONENT_GOAL_COLUMNS && outside * 4 <= inside
+    }
+
     /// True when the middle of the goal-colour extent lies between the bearings
     /// at which the posture sees the goal's corners.
-    fn goal_in_view_from(&self, x: State) -> bool {
-        let Some(extent) = self.extent else {
-            return false;
-        };
+    fn goal_in_view_from(&self, x: State, extent: GoalExtent) -> bool {
         let n = self.grid.columns;
         let mid = (extent.start + extent.len / 2) % n;
         let seen = PolarGrid::bearing_of(n, mid);

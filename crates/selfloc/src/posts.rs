@@ -299,7 +299,8 @@ fn outer_wall_foot(seg: &Segmentation, grid: &PolarGrid, k: usize, min_run: usiz
 }
 
 /// Stage 4b: a post's range: the nearest goal foot among the three columns just
-/// inside it (the edge column itself may be mixed); the two nearest must agree.
+/// inside it (the edge column itself may be mixed); when the two nearest disagree
+/// the range is unknown.
 /// Seen from beside the goal, the goal colour next to the near post is the back
 /// wall, farther than the post: there the post stands at the foot of the white
 /// outer side wall just outside the edge, and that foot is the range.
@@ -310,7 +311,7 @@ pub(crate) fn post_observation(
     line: &Line,
     edge_column: usize,
     inward: isize,
-) -> Result<PostObservation, LocalizeError> {
+) -> PostObservation {
     let n = grid.columns as isize;
     let (mut nearest, mut second) = (f64::INFINITY, f64::INFINITY);
     for i in 0..3 {
@@ -324,18 +325,21 @@ pub(crate) fn post_observation(
             }
         }
     }
+    // Two feet that disagree give no range (a robot's shadow, a mixed column);
+    // the post's bearing still counts.
     if second.is_finite() && second - nearest > config.max_endpoint_spread_m {
-        return Err(LocalizeError::PostEndpointsApart {
-            spread_m: second - nearest,
-        });
+        return PostObservation {
+            bearing_rad: line.bearing_rad,
+            range_m: None,
+        };
     }
     let outside = (edge_column as isize - inward).rem_euclid(n) as usize;
     let range = match outer_wall_foot(seg, grid, outside, config.min_outer_wall_cells) {
         Some(wall) if wall < nearest => wall,
         _ => nearest,
     };
-    Ok(PostObservation {
+    PostObservation {
         bearing_rad: line.bearing_rad,
         range_m: range.is_finite().then_some(range),
-    })
+    }
 }

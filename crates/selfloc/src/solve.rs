@@ -139,29 +139,105 @@ pub(crate) fn one_range_candidates(
     found
 }
 
-/// Residual and gradient (w.r.t. world point) of a point's distance to the outline.
-pub(crate) fn outline_residual(goal: &GoalModel, w: Point2<World>) -> (f64, Vector2<World>) {
-    let mut best = (f64::INFINITY, Vector2::zeros());
-    for &(a, b) in &goal.segments {
-        let e = b - a;
-        let len2 = e.dot(e);
-        let t = ((w - a).dot(e) / len2).clamp(0.0, 1.0);
-        let c = a + e * t;
-        let diff = w - c;
-        let d = diff.norm();
-        if d < best.0.abs() {
-            let n = Vector2::new(-e.y, e.x) * (1.0 / len2.sqrt());
-            best = if t > 0.0 && t < 1.0 {
-                let signed = diff.dot(n);
-                (signed, n)
-            } else if d > 1e-12 {
-                (d, diff * (1.0 / d))
-            } else {
-                (0.0, n)
-            };
+/// Candidates from the two posts' bearings alone (both ranges unknown): the robot
+/// stands on the arc from which the goal's mouth subtends the angle between the
+/// bearings (the inscribed-angle circle through both posts), on the field side.
+/// The arc is scanned and the local minima of the cost kept (best first), up to
+/// `out.len()`.
+pub(crate) fn two_bearing_candidates(
+    goal: &GoalModel,
+    bearings: &[Bearing],
+    feet: &[FootPoint],
+    lines: LineObservations<'_>,
+    out: &mut [State],
+) -> usize {
+    let [s, e] = bearings else {
+        return 0;
+    };
+    // The angle the mouth subtends, counter-clockwise from the start post.
+    let gamma = normalize_angle(e.bearing_rad - s.bearing_rad);
+    if !(gamma > 0.0 && gamma < std::f64::consts::PI) {
+        return 0;
+    }
+    let base = goal.end_post - goal.start_post;
+    let c = base.norm();
+    let u = base * (1.0 / c);
+    let normal = Vector2::new(-u.y, u.x);
+    // Centre on the bisector, on the field side when the angle is acute.
+    let radius = c / (2.0 * gamma.sin());
+    let centre = goal.start_post + u * (c / 2.0) + normal * (c / (2.0 * gamma.tan()));
+    // Points of the arc on the field side: angles from the centre between the
+    // directions to the two posts, going round through the field side.
+    let to = |p: Point2<World>| (p - centre).angle();
+    let (a0, a1) = (to(goal.end_post), to(goal.start_post));
+    let sweep = (a1 - a0).rem_euclid(std::f64::consts::TAU);
+    const STEPS: usize = 96;
+    let state = |i: usize| {
+        let t = a0 + sweep * (i as f64 + 0.5) / STEPS as f64;
+        let p = centre + Vector2::from_angle(t) * radius;
+        let h1 = heading_from(p, s.at, s.bearing_rad);
+        let h2 = heading_from(p, e.at, e.bearing_rad);
+        State::new(
+            p.x,
+            p.y,
+            normalize_angle(h1 + angle_difference(h2, h1) / 2.0),
+        )
+    };
+    let mut costs = [0.0; STEPS];
+    for (i, c) in costs.iter_mut().enumerate() {
+        *c = cost(goal, bearings, feet, lines, state(i));
+    }
+    let mut picked = [(f64::INFINITY, 0usize); 3];
+    for i in 0..STEPS {
+        let prev = if i == 0 { f64::INFINITY } else { costs[i - 1] };
+        let next = costs.get(i + 1).copied().unwrap_or(f64::INFINITY);
+        if costs[i] <= prev
+            && costs[i] <= next
+            && let Some(slot) = picked.iter().position(|p| costs[i] < p.0)
+        {
+            let last = picked.len() - 1;
+            picked.copy_within(slot..last, slot + 1);
+            picked[slot] = (costs[i], i);
         }
     }
-    best
+    let mut found = 0;
+    for &(c, i) in picked.iter().take(out.len()) {
+        if c.is_finite() {
+            out[found] = state(i);
+            found += 1;
+        }
+    }
+    found
+}
+
+/// Residual and gradient (w.r.t. world point) of a point's distance to the outline.
+pub(crate) fn outline_residual(goal: &GoalModel, w: Point2<World>) -> (f64, Vector2<World>) {
+    // The nearest segment by squared distance; square roots for the winner only
+    // (this runs for every foot point of every cost evaluation).
+    let mut best = (f64::INFINITY, 0.0, 0usize);
+    for (i, &(a, b)) in goal.segments.iter().enumerate() {
+        let e = b - a;
+        let t = ((w - a).dot(e) / e.dot(e)).clamp(0.0, 1.0);
+        let diff = w - (a + e * t);
+        let d2 = diff.dot(diff);
+        if d2 < best.0 {
+            best = (d2, t, i);
+        }
+    }
+    let Some(&(a, b)) = goal.segments.get(best.2) else {
+        return (f64::INFINITY, Vector2::zeros());
+    };
+    let e = b - a;
+    let n = Vector2::new(-e.y, e.x) * (1.0 / e.dot(e).sqrt());
+    let diff = w - (a + e * best.1);
+    let d = best.0.sqrt();
+    if best.1 > 0.0 && best.1 < 1.0 {
+        (diff.dot(n), n)
+    } else if d > 1e-12 {
+        (d, diff * (1.0 / d))
+    } else {
+        (0.0, n)
+    }
 }
 
 /// A landmark seen at a bearing.
@@ -388,4 +464,76 @@ pub(crate) fn rival_margin(best: &Fit, rival: &Fit, bearings: usize) -> f64 {
         .saturating_sub(3)
         .max(1) as f64;
     (rival.cost - best.cost) / (best.cost / dof).max(1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use field::Field;
+
+    /// Both posts' bearings and feet along the back wall, as seen from `truth`.
+    fn seen_from(goal: &GoalModel, truth: State) -> ([Bearing; 2], Vec<FootPoint>) {
+        let pos = Point2::<World>::new(truth.x, truth.y);
+        let bearing = |at: Point2<World>| Bearing {
+            at,
+            bearing_rad: normalize_angle((at - pos).angle() - truth.z),
+            sigma_rad: 0.005,
+        };
+        let (s, c) = truth.z.sin_cos();
+        let (a, b) = goal.segments[0];
+        let feet = (0..20)
+            .map(|i| {
+                let d = a + (b - a) * (f64::from(i) / 19.0) - pos;
+                FootPoint {
+                    x: c * d.x + s * d.y,
+                    y: -s * d.x + c * d.y,
+                    sigma_m: 0.01,
+                }
+            })
+            .collect();
+        ([bearing(goal.start_post), bearing(goal.end_post)], feet)
+    }
+
+    #[test]
+    fn the_arc_of_the_two_bearings_holds_the_pose_when_no_post_range_is_known() {
+        let field = Field::default();
+        let goal = GoalModel::own(&field);
+        let model = FieldLines::new(&field);
+        let lines = LineObservations {
+            model: &model,
+            points: &[],
+        };
+        for truth in [
+            State::new(-3.5, 0.4, 2.9),
+            State::new(-4.2, -1.6, 0.8),
+            State::new(-2.0, 2.0, -2.5),
+        ] {
+            let (bearings, feet) = seen_from(&goal, truth);
+            let mut out = [State::zeros(); 3];
+            let n = two_bearing_candidates(&goal, &bearings, &feet, lines, &mut out);
+            assert!(n >= 1, "{truth:?}");
+            let best = out[..n]
+                .iter()
+                .map(|&c| refine(&goal, &bearings, &feet, lines, c, 8))
+                .min_by(|a, b| a.cost.total_cmp(&b.cost))
+                .unwrap();
+            assert!(
+                (best.state - truth).norm() < 1e-3,
+                "{truth:?}: {:?}",
+                best.state
+            );
+        }
+        // One bearing, or posts seen in the wrong order, give no arc.
+        let (bearings, feet) = seen_from(&goal, State::new(-3.0, 0.0, 3.0));
+        let mut out = [State::zeros(); 3];
+        assert_eq!(
+            two_bearing_candidates(&goal, &bearings[..1], &feet, lines, &mut out),
+            0
+        );
+        let swapped = [bearings[1], bearings[0]];
+        assert_eq!(
+            two_bearing_candidates(&goal, &swapped, &feet, lines, &mut out),
+            0
+        );
+    }
 }
