@@ -86,7 +86,24 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
             .unwrap()
         })
     };
-    let (mut to_keeper, _) = refbox.accept().unwrap();
+    // The keeper connects within WAIT, or the test fails saying why (a loop that
+    // ended at setup would otherwise leave a blocking accept waiting forever).
+    refbox.set_nonblocking(true).unwrap();
+    let until = Instant::now() + WAIT;
+    let mut to_keeper = loop {
+        match refbox.accept() {
+            Ok((stream, _)) => break stream,
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                if handle.is_finished() {
+                    panic!("the loop ended before connecting: {:?}", handle.join());
+                }
+                assert!(Instant::now() < until, "no connection to the referee box");
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            Err(e) => panic!("accept: {e}"),
+        }
+    };
+    to_keeper.set_nonblocking(false).unwrap();
     let messages = Arc::new(Mutex::new(Vec::<serde_json::Value>::new()));
     {
         let mut from_keeper = to_keeper.try_clone().unwrap();
