@@ -65,7 +65,8 @@ pub struct LocalizerConfig {
     /// Largest normalized RMS of the inlying line points.
     pub max_rms_normalized_lines: f64,
     /// The posture's mirror image across the long axis, refined from the same
-    /// observations, must cost at least this much more (in units of the winner's
+    /// observations, and every other candidate that converged to a distinct
+    /// posture must cost at least this much more (in units of the winner's
     /// residual variance: a log-likelihood-ratio margin), or the frame is refused.
     pub min_mirror_margin: f64,
 }
