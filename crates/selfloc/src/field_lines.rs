@@ -12,6 +12,7 @@ use omnivision::ColourClass;
 
 use crate::polar::{PolarGrid, Segmentation};
 use crate::posts::FootPoint;
+use crate::segments;
 
 /// White runs taken per column, nearest first.
 const RUNS_PER_COLUMN: usize = 2;
@@ -55,38 +56,15 @@ impl FieldLines {
     /// Signed distance of `w` from the nearest line centre and its gradient with
     /// respect to `w`.
     pub fn residual(&self, w: Point2<World>) -> (f64, Vector2<World>) {
-        // The nearest segment by squared distance; one square root at the end.
-        let mut best = (f64::INFINITY, 0.0, 0usize);
-        for (i, &(a, b)) in self.segments.iter().enumerate() {
-            let e = b - a;
-            let t = ((w - a).dot(e) / e.dot(e)).clamp(0.0, 1.0);
-            let diff = w - (a + e * t);
-            let d2 = diff.dot(diff);
-            if d2 < best.0 {
-                best = (d2, t, i);
-            }
-        }
-        let r = w.coords().norm();
-        let on_circle = r - self.circle_radius_m;
-        if on_circle * on_circle < best.0 && r > 1e-12 {
-            return (on_circle, w.coords() * (1.0 / r));
-        }
-        let Some(&(a, b)) = self.segments.get(best.2) else {
+        let Some((r, g, d2)) = segments::nearest(&self.segments, w) else {
             return (f64::INFINITY, Vector2::zeros());
         };
-        let e = b - a;
-        let n = e * (1.0 / e.norm());
-        let n = Vector2::new(-n.y, n.x);
-        let diff = w - (a + e * best.1);
-        let d = best.0.sqrt();
-        // Signed across the segment's interior (smooth through zero).
-        if best.1 > 0.0 && best.1 < 1.0 {
-            (diff.dot(n), n)
-        } else if d > 1e-12 {
-            (d, diff * (1.0 / d))
-        } else {
-            (0.0, n)
+        let c = w.coords().norm();
+        let on_circle = c - self.circle_radius_m;
+        if on_circle * on_circle < d2 && c > 1e-12 {
+            return (on_circle, w.coords() * (1.0 / c));
         }
+        (r, g)
     }
 }
 

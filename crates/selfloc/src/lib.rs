@@ -57,6 +57,7 @@ mod field_lines;
 mod localizer;
 mod polar;
 mod posts;
+mod segments;
 mod solve;
 mod track;
 

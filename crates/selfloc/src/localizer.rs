@@ -814,11 +814,7 @@ impl Localizer {
             );
             let mut keep = |state: State| {
                 let cost = solve::cost(&self.goal, &[], &self.coarse_feet, lines, state);
-                if let Some(slot) = best.iter().position(|b| cost < b.0) {
-                    let last = best.len() - 1;
-                    best.copy_within(slot..last, slot + 1);
-                    best[slot] = (cost, state);
-                }
+                solve::keep_lowest(&mut best, cost, state);
             };
             for &(x, nx) in &xs {
                 for &(y, ny) in &ys {

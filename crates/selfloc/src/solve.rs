@@ -11,6 +11,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::field_lines::FieldLines;
 use crate::posts::{FootPoint, PostObservation};
+use crate::segments;
 
 /// White line points and the field's line model they are fitted to.
 #[derive(Clone, Copy, Debug)]
@@ -187,57 +188,13 @@ pub(crate) fn two_bearing_candidates(
     for (i, c) in costs.iter_mut().enumerate() {
         *c = cost(goal, bearings, feet, lines, state(i));
     }
-    let mut picked = [(f64::INFINITY, 0usize); 3];
-    for i in 0..STEPS {
-        let prev = if i == 0 { f64::INFINITY } else { costs[i - 1] };
-        let next = costs.get(i + 1).copied().unwrap_or(f64::INFINITY);
-        if costs[i] <= prev
-            && costs[i] <= next
-            && let Some(slot) = picked.iter().position(|p| costs[i] < p.0)
-        {
-            let last = picked.len() - 1;
-            picked.copy_within(slot..last, slot + 1);
-            picked[slot] = (costs[i], i);
-        }
-    }
-    let mut found = 0;
-    for &(c, i) in picked.iter().take(out.len()) {
-        if c.is_finite() {
-            out[found] = state(i);
-            found += 1;
-        }
-    }
-    found
+    local_minima(&costs, false, state, out)
 }
 
 /// Residual and gradient (w.r.t. world point) of a point's distance to the outline.
 pub(crate) fn outline_residual(goal: &GoalModel, w: Point2<World>) -> (f64, Vector2<World>) {
-    // The nearest segment by squared distance; square roots for the winner only
-    // (this runs for every foot point of every cost evaluation).
-    let mut best = (f64::INFINITY, 0.0, 0usize);
-    for (i, &(a, b)) in goal.segments.iter().enumerate() {
-        let e = b - a;
-        let t = ((w - a).dot(e) / e.dot(e)).clamp(0.0, 1.0);
-        let diff = w - (a + e * t);
-        let d2 = diff.dot(diff);
-        if d2 < best.0 {
-            best = (d2, t, i);
-        }
-    }
-    let Some(&(a, b)) = goal.segments.get(best.2) else {
-        return (f64::INFINITY, Vector2::zeros());
-    };
-    let e = b - a;
-    let n = Vector2::new(-e.y, e.x) * (1.0 / e.dot(e).sqrt());
-    let diff = w - (a + e * best.1);
-    let d = best.0.sqrt();
-    if best.1 > 0.0 && best.1 < 1.0 {
-        (diff.dot(n), n)
-    } else if d > 1e-12 {
-        (d, diff * (1.0 / d))
-    } else {
-        (0.0, n)
-    }
+    segments::nearest(&goal.segments, w)
+        .map_or((f64::INFINITY, Vector2::zeros()), |(r, g, _)| (r, g))
 }
 
 /// A landmark seen at a bearing.
@@ -427,20 +384,36 @@ pub(crate) fn one_post_candidates(
     for (i, c) in costs.iter_mut().enumerate() {
         *c = cost(goal, bearings, feet, lines, state(i));
     }
-    let mut found = 0;
-    // Local minima on the circle, best first (insertion into the small output).
+    local_minima(&costs, true, state, out)
+}
+
+/// The local minima of a scan's `costs` (the scan closes on itself when
+/// `circular`), best first: the states of up to `out.len()` (at most 4) of them
+/// are written to `out`; returns how many.
+fn local_minima(
+    costs: &[f64],
+    circular: bool,
+    state: impl Fn(usize) -> State,
+    out: &mut [State],
+) -> usize {
+    let n = costs.len();
+    let at = |i: Option<usize>| {
+        i.and_then(|i| costs.get(i))
+            .copied()
+            .unwrap_or(f64::INFINITY)
+    };
     let mut picked = [(f64::INFINITY, 0usize); 4];
-    for i in 0..STEPS {
-        let (prev, next) = (costs[(i + STEPS - 1) % STEPS], costs[(i + 1) % STEPS]);
-        if costs[i] <= prev
-            && costs[i] <= next
-            && let Some(slot) = picked.iter().position(|p| costs[i] < p.0)
-        {
-            let last = picked.len() - 1;
-            picked.copy_within(slot..last, slot + 1);
-            picked[slot] = (costs[i], i);
+    for (i, &c) in costs.iter().enumerate() {
+        let (prev, next) = if circular {
+            (at(Some((i + n - 1) % n)), at(Some((i + 1) % n)))
+        } else {
+            (at(i.checked_sub(1)), at(Some(i + 1)))
+        };
+        if c <= prev && c <= next {
+            keep_lowest(&mut picked, c, i);
         }
     }
+    let mut found = 0;
     for &(c, i) in picked.iter().take(out.len()) {
         if c.is_finite() {
             out[found] = state(i);
@@ -448,6 +421,16 @@ pub(crate) fn one_post_candidates(
         }
     }
     found
+}
+
+/// Inserts `item` into `best` (sorted by ascending cost) when `cost` beats one of
+/// its entries; the last entry drops out.
+pub(crate) fn keep_lowest<T: Copy>(best: &mut [(f64, T)], cost: f64, item: T) {
+    if let Some(slot) = best.iter().position(|b| cost < b.0) {
+        let last = best.len() - 1;
+        best.copy_within(slot..last, slot + 1);
+        best[slot] = (cost, item);
+    }
 }
 
 /// How much worse a rival posture fits than `best`: the cost difference divided
