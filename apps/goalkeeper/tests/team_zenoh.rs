@@ -12,14 +12,7 @@ use std::process::{Child, Command, Stdio};
 
 use goalkeeper::record::{Recording, replay};
 use messages::BallSource;
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
+use testsupport::free_port;
 
 /// A goalkeeper on the team network with `key`, at wall-clock pace, stdout
 /// and stderr captured.

@@ -10,7 +10,7 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use replay::dataset::Dataset;
 use replay::report::{self, FrameRow, Status};
-use selfloc::{LocalizerConfig, TrackerConfig};
+use selfloc::{LocalizerConfig, PoseTrackerConfig};
 
 /// Replay the goal-post self-localizer over a directory of frames.
 #[derive(Parser, Debug)]
@@ -143,7 +143,7 @@ fn run(args: &Args) -> Result<(), String> {
         }
     };
     let rows = if args.track {
-        report::track(&set, config, TrackerConfig::default(), |row, frame| {
+        report::track(&set, config, PoseTrackerConfig::default(), |row, frame| {
             print(row);
             debug(row, frame.map(|(img, t)| (img, t.localizer())));
         })?

@@ -6,9 +6,9 @@ use std::time::Instant;
 use field::{Pose2, World, angle_difference};
 use omnivision::{ColourTable, RgbView};
 use selfloc::{
-    Localizer, LocalizerConfig, Odometry, OdometryStep, TrackEstimate, TrackEvent, TrackStatus,
-    Tracker, TrackerConfig,
+    Localizer, LocalizerConfig, OdometryPose, OdometryStep, TrackEstimate, TrackEvent, Tracker, PoseTrackerConfig,
 };
+use messages::PoseTrackStatus;
 use serde::Serialize;
 
 use crate::dataset::Dataset;
@@ -175,7 +175,7 @@ pub fn replay(
         |localizer, entry, img, row| {
             let odometry = entry
                 .odometry
-                .map(|(pose, trusted)| Odometry { pose, trusted });
+                .map(|(pose, trusted)| OdometryPose { pose, trusted });
             let started = Instant::now();
             let result = localizer.localize(RgbView::from(img), odometry);
             row.time_us = Some(started.elapsed().as_secs_f64() * 1e6);
@@ -204,7 +204,7 @@ fn localizer(set: &Dataset, config: LocalizerConfig) -> Result<Localizer, String
 pub fn track(
     set: &Dataset,
     config: LocalizerConfig,
-    tracker_config: TrackerConfig,
+    tracker_config: PoseTrackerConfig,
     mut each: impl FnMut(&FrameRow, Option<(&image::RgbImage, &Tracker)>),
 ) -> Result<Vec<FrameRow>, String> {
     let tracker =
@@ -243,11 +243,11 @@ fn fill_track(row: &mut FrameRow, e: &TrackEstimate, truth: Option<Pose2<World>>
     };
     row.message = Some(event.into());
     match e.status {
-        TrackStatus::Tracking => {}
-        TrackStatus::Doubtful | TrackStatus::Lost => {
+        PoseTrackStatus::Tracking => {}
+        PoseTrackStatus::Doubtful | PoseTrackStatus::Lost => {
             row.status = Status::Failed;
             row.stage = Some("tracker".into());
-            let status = if e.status == TrackStatus::Lost {
+            let status = if e.status == PoseTrackStatus::Lost {
                 "lost"
             } else {
                 "doubtful"

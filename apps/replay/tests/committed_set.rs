@@ -112,7 +112,7 @@ fn the_tracker_gives_no_wrong_pose_on_the_committed_sets() {
         let rows = report::track(
             &set,
             LocalizerConfig::default(),
-            selfloc::TrackerConfig::default(),
+            selfloc::PoseTrackerConfig::default(),
             |_, _| {},
         )
         .unwrap();

@@ -16,7 +16,7 @@ use crate::machine::MachineKind;
 use crate::predicates::PredicateConfig;
 use crate::tasks::config::TaskConfig;
 use crate::tracker::{TrackerConfig, TrackerKind};
-use crate::{BehaviourError, check_duration_s, check_positive};
+use crate::{BehaviourError, MAX_DURATION_S};
 
 /// The improvements the report asked for, each switchable so a simulator can
 /// measure it alone.
@@ -115,31 +115,18 @@ impl Improvements {
     };
 
     fn validate(self) -> Result<Self, BehaviourError> {
-        check_positive("improvements.entry_line_min_m", self.entry_line_min_m)?;
-        check_positive("improvements.entry_line_max_m", self.entry_line_max_m)?;
-        if self.entry_line_max_m < self.entry_line_min_m {
-            return Err(BehaviourError::InvalidParameter {
-                name: "improvements.entry_line_max_m",
-                value: self.entry_line_max_m,
-                reason: "must be at least entry_line_min_m",
-            });
-        }
-        check_duration_s("improvements.lookahead_s", self.lookahead_s, false)?;
-        check_duration_s(
-            "improvements.feasible_margin_s",
-            self.feasible_margin_s,
-            false,
+        bounds::fields!(self, "improvements.", positive: entry_line_min_m, entry_line_max_m,
+            team_ball_max_spread_m)?;
+        bounds::require(
+            "improvements.entry_line_max_m",
+            self.entry_line_max_m,
+            self.entry_line_max_m >= self.entry_line_min_m,
+            "must be at least entry_line_min_m",
         )?;
-        check_duration_s("improvements.hold_max_s", self.hold_max_s, false)?;
-        check_duration_s(
-            "improvements.team_ball_max_age_s",
-            self.team_ball_max_age_s,
-            true,
-        )?;
-        check_positive(
-            "improvements.team_ball_max_spread_m",
-            self.team_ball_max_spread_m,
-        )?;
+        bounds::fields!(self, "improvements.", finite_in(0.0..=MAX_DURATION_S): lookahead_s,
+            feasible_margin_s, hold_max_s)?;
+        bounds::fields!(self, "improvements.", positive_at_most(MAX_DURATION_S):
+            team_ball_max_age_s)?;
         Ok(self)
     }
 }
@@ -181,18 +168,9 @@ impl Default for BodyConfig {
 
 impl BodyConfig {
     fn validate(self) -> Result<Self, BehaviourError> {
-        check_positive("body.length_m", self.length_m)?;
-        check_positive("body.width_m", self.width_m)?;
-        check_positive("body.max_speed_mps", self.max_speed_mps)?;
-        check_positive("body.max_turn_radps", self.max_turn_radps)?;
-        check_positive(
-            "body.acceleration.linear_mps2",
-            self.acceleration.linear_mps2,
-        )?;
-        check_positive(
-            "body.acceleration.angular_radps2",
-            self.acceleration.angular_radps2,
-        )?;
+        bounds::fields!(self, "body.", positive: length_m, width_m, max_speed_mps, max_turn_radps)?;
+        bounds::fields!(self.acceleration, "body.acceleration.", positive: linear_mps2,
+            angular_radps2)?;
         Ok(self)
     }
 }

@@ -170,12 +170,7 @@ pub fn walk_path(
     let steps = (horizon_s / step_s).ceil() as usize;
     for k in 0..=steps {
         let t = k as f64 * step_s;
-        let travelled = if friction_mps2 > 0.0 {
-            let tt = t.min(speed / friction_mps2);
-            speed * tt - 0.5 * friction_mps2 * tt * tt
-        } else {
-            speed * t
-        };
+        let travelled = kinematics::Rolling::new(friction_mps2).distance_m(speed, t);
         let p = if speed > 0.0 {
             ball + velocity * (travelled / speed)
         } else {

@@ -37,16 +37,9 @@ pub use tracker::{BallTracker, TrackerKind};
 /// A configuration that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BehaviourError {
-    /// A parameter is out of range.
-    #[error("{name} = {value}: {reason}")]
-    InvalidParameter {
-        /// Dotted name of the setting, as in the TOML file.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-        /// What is wrong with it.
-        reason: &'static str,
-    },
+    /// A parameter is out of its bound (named as in the TOML file).
+    #[error(transparent)]
+    Bound(#[from] bounds::BoundError),
     /// A control-law parameter is out of range.
     #[error("control law: {0}")]
     Control(#[from] control::ControlError),
@@ -58,53 +51,7 @@ pub enum BehaviourError {
     Serialize(String),
 }
 
-pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<f64, BehaviourError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(BehaviourError::InvalidParameter {
-            name,
-            value,
-            reason: "must be a positive finite number",
-        })
-    }
-}
-
 /// The longest duration any behaviour parameter may name, s: an hour, longer
 /// than a match (a time beyond it is a typo or garbage, not a setting).
 pub(crate) const MAX_DURATION_S: f64 = 3600.0;
 
-/// A duration parameter: finite, ≥ 0 (or > 0 when `positive`), at most
-/// [`MAX_DURATION_S`].
-pub(crate) fn check_duration_s(
-    name: &'static str,
-    value: f64,
-    positive: bool,
-) -> Result<f64, BehaviourError> {
-    let low_ok = if positive { value > 0.0 } else { value >= 0.0 };
-    if value.is_finite() && low_ok && value <= MAX_DURATION_S {
-        Ok(value)
-    } else {
-        Err(BehaviourError::InvalidParameter {
-            name,
-            value,
-            reason: if positive {
-                "must be a duration in (0, 3600] s"
-            } else {
-                "must be a duration in [0, 3600] s"
-            },
-        })
-    }
-}
-
-pub(crate) fn check_non_negative(name: &'static str, value: f64) -> Result<f64, BehaviourError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(BehaviourError::InvalidParameter {
-            name,
-            value,
-            reason: "must be a finite number ≥ 0",
-        })
-    }
-}

@@ -15,7 +15,7 @@ use control::DangerZone;
 use field::{Goal, Point2, Pose2, Vector2};
 use serde::{Deserialize, Serialize};
 
-use crate::{BehaviourError, check_duration_s, check_non_negative, check_positive};
+use crate::{BehaviourError, MAX_DURATION_S};
 use messages::{BallEstimate, Predicate, PredicateSet};
 
 /// Parameters of the predicates. Defaults are ours; [`PredicateConfig::report`]
@@ -105,35 +105,24 @@ impl PredicateConfig {
     /// Validates every parameter.
     pub fn validate(self) -> Result<Self, BehaviourError> {
         self.danger_zone.validate()?;
-        check_non_negative("predicates.danger_hysteresis_m", self.danger_hysteresis_m)?;
-        check_positive("predicates.front_distance_m", self.front_distance_m)?;
-        check_positive("predicates.front_half_angle_rad", self.front_half_angle_rad)?;
-        check_non_negative("predicates.front_hysteresis_m", self.front_hysteresis_m)?;
-        check_positive("predicates.towards_speed_mps", self.towards_speed_mps)?;
-        check_positive("predicates.towards_release_mps", self.towards_release_mps)?;
-        if self.towards_release_mps > self.towards_speed_mps {
-            return Err(BehaviourError::InvalidParameter {
-                name: "predicates.towards_release_mps",
-                value: self.towards_release_mps,
-                reason: "must not exceed towards_speed_mps",
-            });
-        }
-        check_positive("predicates.away_speed_mps", self.away_speed_mps)?;
-        check_non_negative("predicates.velocity_sigmas", self.velocity_sigmas)?;
-        check_non_negative("predicates.aim_margin_m", self.aim_margin_m)?;
-        check_positive("predicates.near_m", self.near_m)?;
-        check_positive("predicates.far_m", self.far_m)?;
-        check_non_negative("predicates.far_hysteresis_m", self.far_hysteresis_m)?;
-        if self.far_m - self.far_hysteresis_m <= self.near_m {
-            return Err(BehaviourError::InvalidParameter {
-                name: "predicates.far_m",
-                value: self.far_m,
-                reason: "far_m − far_hysteresis_m must exceed near_m",
-            });
-        }
-        check_positive("predicates.still_speed_mps", self.still_speed_mps)?;
-        check_positive("predicates.still_turn_radps", self.still_turn_radps)?;
-        check_duration_s("predicates.max_pose_age_s", self.max_pose_age_s, true)?;
+        bounds::fields!(self, "predicates.", positive: front_distance_m, front_half_angle_rad,
+            towards_speed_mps, towards_release_mps, away_speed_mps, near_m, far_m,
+            still_speed_mps, still_turn_radps)?;
+        bounds::fields!(self, "predicates.", non_negative: danger_hysteresis_m,
+            front_hysteresis_m, velocity_sigmas, aim_margin_m, far_hysteresis_m)?;
+        bounds::fields!(self, "predicates.", positive_at_most(MAX_DURATION_S): max_pose_age_s)?;
+        bounds::require(
+            "predicates.towards_release_mps",
+            self.towards_release_mps,
+            self.towards_release_mps <= self.towards_speed_mps,
+            "must not exceed towards_speed_mps",
+        )?;
+        bounds::require(
+            "predicates.far_m",
+            self.far_m,
+            self.far_m - self.far_hysteresis_m > self.near_m,
+            "far_m − far_hysteresis_m must exceed near_m",
+        )?;
         Ok(self)
     }
 }

@@ -12,7 +12,6 @@ use behaviour::predicates::{self, BallView, PredicateConfig};
 use behaviour::tracker::{KalmanConfig, KalmanTracker, ReportTracker, ReportTrackerConfig};
 use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::{Goal, Point2, Pose2, Vector2, World};
-use messages::rolled_displacement;
 use messages::{
     BallDetection, Behaviour, CycleInput, InputFault, PoseEstimate, PoseSource, Predicate,
     PredicateSet, TrackStatus,
@@ -102,14 +101,6 @@ fn kalman_follows_a_deflection_through_the_challenger() {
     }
     let frames = followed.expect("the tracker follows the new motion");
     assert!(frames <= 4, "{frames} frames");
-}
-
-#[test]
-fn rolling_friction_stops_the_ball() {
-    let d = rolled_displacement(Vector2::<World>::new(1.0, 0.0), 10.0, 0.5);
-    assert_abs_diff_eq!(d.x, 1.0, epsilon = 1e-12); // v²/2a
-    let d = rolled_displacement(Vector2::<World>::new(1.0, 0.0), 0.5, 0.0);
-    assert_abs_diff_eq!(d.x, 0.5);
 }
 
 #[test]

@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use crate::kicker_law::{KickerLaw, LawConfig};
-use crate::{ControlError, check_pose, finite, lyapunov, non_negative, positive, sinc};
+use crate::{ControlError, check_pose, lyapunov, sinc};
 use kinematics::Twist;
 
 /// Parameters of the arc law. Defaults are the report's (§4.2.2, Fig. 4.6) except
@@ -91,20 +91,9 @@ pub type ArcLaw = KickerLaw<ArcLawConfig>;
 
 impl LawConfig for ArcLawConfig {
     fn validated(self) -> Result<Self, ControlError> {
-        positive("h", self.h)?;
-        positive("gamma_per_s", self.gamma_per_s)?;
-        positive("kp_mps_per_rad", self.kp_mps_per_rad)?;
-        positive("u_max_mps", self.u_max_mps)?;
-        positive("radius_m", self.radius_m)?;
-        positive("min_turn_radius_m", self.min_turn_radius_m)?;
-        let margin = non_negative("psi_margin_rad", self.psi_margin_rad)?;
-        if margin >= FRAC_PI_2 {
-            return Err(ControlError::InvalidParameter {
-                name: "psi_margin_rad",
-                value: margin,
-                reason: "must be below π/2",
-            });
-        }
+        bounds::fields!(self, "", positive: h, gamma_per_s, kp_mps_per_rad, u_max_mps, radius_m,
+            min_turn_radius_m)?;
+        bounds::finite_in("psi_margin_rad", self.psi_margin_rad, 0.0..FRAC_PI_2)?;
         Ok(self)
     }
 }
@@ -131,8 +120,8 @@ impl ArcLaw {
     /// The target bearing for a ball: its bearing from the goal centre, clamped to
     /// [margin, π − margin]. A ball behind the goal line maps to the nearer end.
     pub fn psi_for_ball(&self, ball: Point2<Goal>) -> Result<f64, ControlError> {
-        finite("ball x_m", ball.x)?;
-        finite("ball y_m", ball.y)?;
+        bounds::finite("ball x_m", ball.x)?;
+        bounds::finite("ball y_m", ball.y)?;
         let m = self.config.psi_margin_rad;
         Ok(front_bearing(ball).clamp(m, PI - m))
     }
@@ -156,8 +145,8 @@ impl ArcLaw {
         check_pose(pose)?;
         let c = &self.config;
         let m = c.psi_margin_rad;
-        let psi = finite("psi_rad", psi_rad)?.clamp(m, PI - m);
-        let d = positive("radius_m", radius_m)?;
+        let psi = bounds::finite("psi_rad", psi_rad)?.clamp(m, PI - m);
+        let d = bounds::positive("radius_m", radius_m)?;
         let r = pose.position.x.hypot(pose.position.y);
         // At the goal centre θ is undefined: take the bearing that puts the keeper
         // at its equilibrium heading, so only the radial error acts.
@@ -245,14 +234,17 @@ mod tests {
         assert!(out.twist.angular_radps.is_finite() && out.twist.linear_mps.is_finite());
         assert!(matches!(
             l.command(Pose2::from_xy_heading(f64::NAN, 1.0, 0.0), 1.0, 1.2),
-            Err(ControlError::NonFinite {
+            Err(ControlError::Bound(bounds::BoundError {
                 name: "keeper x_m",
                 ..
-            })
+            }))
         ));
         assert!(matches!(
             l.command(Pose2::default(), f64::INFINITY, 1.2),
-            Err(ControlError::NonFinite { .. })
+            Err(ControlError::Bound(bounds::BoundError {
+                bound: bounds::Bound::Finite,
+                ..
+            }))
         ));
     }
 

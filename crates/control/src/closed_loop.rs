@@ -7,9 +7,7 @@ use kinematics::integrate_exact;
 use serde::Serialize;
 
 use crate::arc_law::front_bearing;
-use crate::{
-    ArcLaw, ControlError, FinalApproach, Interception, LineLaw, Tracking, finite, positive,
-};
+use crate::{ArcLaw, ControlError, FinalApproach, Interception, LineLaw, Tracking};
 
 /// Which path law closes the loop.
 #[derive(Clone, Copy, Debug)]
@@ -123,17 +121,10 @@ pub fn run(
     duration_s: f64,
     tolerance: Tolerance,
 ) -> Result<Trajectory, ControlError> {
-    let rate = positive("rate_hz", rate_hz)?;
-    let duration = finite("duration_s", duration_s)?;
-    if !(0.0..=3600.0).contains(&duration) {
-        return Err(ControlError::InvalidParameter {
-            name: "duration_s",
-            value: duration,
-            reason: "must be within [0, 3600] s",
-        });
-    }
-    finite("ball vx_mps", ball.velocity_mps.x)?;
-    finite("ball vy_mps", ball.velocity_mps.y)?;
+    let rate = bounds::positive("rate_hz", rate_hz)?;
+    let duration = bounds::finite_in("duration_s", duration_s, 0.0..=3600.0)?;
+    bounds::finite("ball vx_mps", ball.velocity_mps.x)?;
+    bounds::finite("ball vy_mps", ball.velocity_mps.y)?;
     let dt = 1.0 / rate;
     let steps = (duration * rate).round() as usize;
     let mut pose = start;

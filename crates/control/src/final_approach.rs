@@ -12,9 +12,7 @@ use field::{Goal, Pose2};
 use kinematics::Twist;
 use serde::{Deserialize, Serialize};
 
-use crate::{
-    ArcLaw, ArcOutput, ControlError, LineLaw, LineOutput, PostureLaw, PostureLawConfig, positive,
-};
+use crate::{ArcLaw, ArcOutput, ControlError, LineLaw, LineOutput, PostureLaw, PostureLawConfig};
 
 /// When the posture law takes over.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -57,8 +55,7 @@ pub struct FinalApproach {
 impl FinalApproach {
     /// Validates the parameters.
     pub fn new(config: FinalApproachConfig) -> Result<Self, ControlError> {
-        positive("path_error_m", config.path_error_m)?;
-        positive("along_window_m", config.along_window_m)?;
+        bounds::fields!(config, "", positive: path_error_m, along_window_m)?;
         Ok(Self {
             config,
             posture: PostureLaw::new(config.posture)?,

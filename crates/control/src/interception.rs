@@ -7,7 +7,7 @@
 use field::{Goal, Point2, Vector2};
 use serde::{Deserialize, Serialize};
 
-use crate::{ControlError, finite, positive};
+use crate::ControlError;
 
 /// When a ball counts as a shot.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -43,7 +43,7 @@ pub struct Interception {
 impl Interception {
     /// Validates the threshold.
     pub fn new(config: InterceptionConfig) -> Result<Self, ControlError> {
-        positive("min_approach_speed_mps", config.min_approach_speed_mps)?;
+        bounds::positive("min_approach_speed_mps", config.min_approach_speed_mps)?;
         Ok(Self { config })
     }
 
@@ -55,12 +55,12 @@ impl Interception {
         velocity_mps: Vector2<Goal>,
         line_y_m: f64,
     ) -> Result<Option<ShotCrossing>, ControlError> {
-        let (bx, by) = (finite("ball x_m", ball.x)?, finite("ball y_m", ball.y)?);
+        let (bx, by) = (bounds::finite("ball x_m", ball.x)?, bounds::finite("ball y_m", ball.y)?);
         let (vx, vy) = (
-            finite("ball vx_mps", velocity_mps.x)?,
-            finite("ball vy_mps", velocity_mps.y)?,
+            bounds::finite("ball vx_mps", velocity_mps.x)?,
+            bounds::finite("ball vy_mps", velocity_mps.y)?,
         );
-        let d = finite("line_y_m", line_y_m)?;
+        let d = bounds::finite("line_y_m", line_y_m)?;
         if vy >= -self.config.min_approach_speed_mps || by < d {
             return Ok(None);
         }

@@ -67,61 +67,12 @@ impl KickerSide {
 /// A control input or parameter that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControlError {
-    /// An input is NaN or infinite.
-    #[error("{name} is not finite ({value})")]
-    NonFinite {
-        /// Which input.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A parameter is outside its valid range.
-    #[error("{name} = {value}: {reason}")]
-    InvalidParameter {
-        /// Which parameter.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// The valid range.
-        reason: &'static str,
-    },
+    /// An input or a parameter is NaN, infinite or out of its bound.
+    #[error(transparent)]
+    Bound(#[from] bounds::BoundError),
     /// A configuration file does not parse.
     #[error("control configuration does not parse: {0}")]
     Toml(#[from] toml::de::Error),
-}
-
-pub(crate) fn finite(name: &'static str, value: f64) -> Result<f64, ControlError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(ControlError::NonFinite { name, value })
-    }
-}
-
-pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, ControlError> {
-    let value = finite(name, value)?;
-    if value > 0.0 {
-        Ok(value)
-    } else {
-        Err(ControlError::InvalidParameter {
-            name,
-            value,
-            reason: "must be positive",
-        })
-    }
-}
-
-pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<f64, ControlError> {
-    let value = finite(name, value)?;
-    if value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(ControlError::InvalidParameter {
-            name,
-            value,
-            reason: "must not be negative",
-        })
-    }
 }
 
 /// The Lyapunov function both laws use: V(e) = ½(h e₁² + e₂²).
@@ -132,8 +83,8 @@ pub fn lyapunov(h: f64, e1: f64, e2: f64) -> f64 {
 
 /// Validates every coordinate of a goal-frame pose.
 pub(crate) fn check_pose(pose: field::Pose2<field::Goal>) -> Result<(), ControlError> {
-    finite("keeper x_m", pose.position.x)?;
-    finite("keeper y_m", pose.position.y)?;
-    finite("keeper heading_rad", pose.heading())?;
+    bounds::finite("keeper x_m", pose.position.x)?;
+    bounds::finite("keeper y_m", pose.position.y)?;
+    bounds::finite("keeper heading_rad", pose.heading())?;
     Ok(())
 }

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
 use crate::kicker_law::{KickerLaw, LawConfig};
-use crate::{ControlError, check_pose, finite, lyapunov, positive, sinc};
+use crate::{ControlError, check_pose, lyapunov, sinc};
 use kinematics::Twist;
 
 /// Parameters of the line law. Defaults are the report's (§4.3.2) except where marked.
@@ -77,12 +77,8 @@ pub type LineLaw = KickerLaw<LineLawConfig>;
 
 impl LawConfig for LineLawConfig {
     fn validated(self) -> Result<Self, ControlError> {
-        positive("h", self.h)?;
-        positive("gamma_per_s", self.gamma_per_s)?;
-        positive("kp_per_s", self.kp_per_s)?;
-        positive("u_max_mps", self.u_max_mps)?;
-        positive("line_y_m", self.line_y_m)?;
-        positive("target_x_limit_m", self.target_x_limit_m)?;
+        bounds::fields!(self, "", positive: h, gamma_per_s, kp_per_s, u_max_mps, line_y_m,
+            target_x_limit_m)?;
         Ok(self)
     }
 }
@@ -98,9 +94,9 @@ impl LineLaw {
     /// clamped to the target limit: standing there minimizes the exposed goal. A ball
     /// at or below the line gives its own x.
     pub fn target_for_ball(&self, ball: Point2<Goal>, line_y_m: f64) -> Result<f64, ControlError> {
-        let bx = finite("ball x_m", ball.x)?;
-        let by = finite("ball y_m", ball.y)?;
-        let d = positive("line_y_m", line_y_m)?;
+        let bx = bounds::finite("ball x_m", ball.x)?;
+        let by = bounds::finite("ball y_m", ball.y)?;
+        let d = bounds::positive("line_y_m", line_y_m)?;
         let x = if by > d { bx * d / by } else { bx };
         let lim = self.config.target_x_limit_m;
         Ok(x.clamp(-lim, lim))
@@ -126,8 +122,8 @@ impl LineLaw {
         check_pose(pose)?;
         let c = &self.config;
         let lim = c.target_x_limit_m;
-        let target = finite("target_x_m", target_x_m)?.clamp(-lim, lim);
-        let d = finite("line_y_m", line_y_m)?;
+        let target = bounds::finite("target_x_m", target_x_m)?.clamp(-lim, lim);
+        let d = bounds::finite("line_y_m", line_y_m)?;
         let phi_star = self.phi_star();
         let cos_star = phi_star.cos().round(); // exactly ±1
         let e1 = d - pose.position.y;

@@ -17,7 +17,7 @@ use field::{Frame, Pose2, normalize_angle};
 use kinematics::Twist;
 use serde::{Deserialize, Serialize};
 
-use crate::{ControlError, finite, positive, sinc};
+use crate::{ControlError, sinc};
 
 /// Parameters of the posture law.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -88,11 +88,8 @@ pub struct PostureLaw {
 impl PostureLaw {
     /// Validates the parameters.
     pub fn new(config: PostureLawConfig) -> Result<Self, ControlError> {
-        positive("speed_gain_per_s", config.speed_gain_per_s)?;
-        positive("turn_gain_per_s", config.turn_gain_per_s)?;
-        positive("h", config.h)?;
-        positive("u_max_mps", config.u_max_mps)?;
-        positive("arrival_m", config.arrival_m)?;
+        bounds::fields!(config, "", positive: speed_gain_per_s, turn_gain_per_s, h, u_max_mps,
+            arrival_m)?;
         Ok(Self { config })
     }
 
@@ -118,9 +115,9 @@ impl PostureLaw {
             ("target y_m", target.position.y),
             ("target heading_rad", target.heading()),
         ] {
-            finite(name, v)?;
+            bounds::finite(name, v)?;
         }
-        let u_max = positive("u_max_mps", u_max_mps)?.min(self.config.u_max_mps);
+        let u_max = bounds::positive("u_max_mps", u_max_mps)?.min(self.config.u_max_mps);
         let c = &self.config;
         let err = PostureError::new(pose, target);
         if err.distance_m < c.arrival_m {

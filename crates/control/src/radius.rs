@@ -6,7 +6,7 @@
 use field::{Goal, Point2};
 use serde::{Deserialize, Serialize};
 
-use crate::{ControlError, positive};
+use crate::ControlError;
 
 /// The rectangle in front of the own goal where a ball is dangerous (goal frame:
 /// |x| ≤ width/2, y ≤ depth). Defaults are the report's chapter-6 choice.
@@ -31,8 +31,7 @@ impl Default for DangerZone {
 impl DangerZone {
     /// Validates the sizes.
     pub fn validate(self) -> Result<Self, ControlError> {
-        positive("danger_zone.width_m", self.width_m)?;
-        positive("danger_zone.depth_m", self.depth_m)?;
+        bounds::fields!(self, "danger_zone.", positive: width_m, depth_m)?;
         Ok(self)
     }
 
@@ -69,23 +68,19 @@ impl Default for RadiusAdaptation {
 impl RadiusAdaptation {
     /// Validates: 0 < r_min ≤ r_max, rZone deeper than the danger zone.
     pub fn validate(self, zone: &DangerZone) -> Result<Self, ControlError> {
-        positive("r_min_m", self.r_min_m)?;
-        positive("r_max_m", self.r_max_m)?;
-        positive("rzone_depth_m", self.rzone_depth_m)?;
-        if self.r_max_m < self.r_min_m {
-            return Err(ControlError::InvalidParameter {
-                name: "r_max_m",
-                value: self.r_max_m,
-                reason: "must be at least r_min_m",
-            });
-        }
-        if self.rzone_depth_m <= zone.depth_m {
-            return Err(ControlError::InvalidParameter {
-                name: "rzone_depth_m",
-                value: self.rzone_depth_m,
-                reason: "must be deeper than the danger zone",
-            });
-        }
+        bounds::fields!(self, "", positive: r_min_m, r_max_m, rzone_depth_m)?;
+        bounds::require(
+            "r_max_m",
+            self.r_max_m,
+            self.r_max_m >= self.r_min_m,
+            "must be at least r_min_m",
+        )?;
+        bounds::require(
+            "rzone_depth_m",
+            self.rzone_depth_m,
+            self.rzone_depth_m > zone.depth_m,
+            "must be deeper than the danger zone",
+        )?;
         Ok(self)
     }
 

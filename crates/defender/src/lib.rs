@@ -65,9 +65,9 @@ impl Default for DefenderConfig {
 /// A defender setting that cannot be used.
 #[derive(Debug, PartialEq, thiserror::Error)]
 pub enum DefenderError {
-    /// A value out of range.
-    #[error("defender.{0}: {1}")]
-    Config(&'static str, &'static str),
+    /// A value out of its bound.
+    #[error(transparent)]
+    Bound(#[from] bounds::BoundError),
     /// The camera settings.
     #[error("defender.camera: {0}")]
     Camera(#[from] sim::SimError),
@@ -79,24 +79,11 @@ impl DefenderConfig {
     /// # Errors
     /// [`DefenderError`] naming the value.
     pub fn validate(&self) -> Result<(), DefenderError> {
-        let finite = [self.x_m, self.y_m, self.heading_rad]
-            .iter()
-            .all(|v| v.is_finite() && v.abs() < 1e3);
-        if !finite {
-            return Err(DefenderError::Config(
-                "x_m/y_m/heading_rad",
-                "must be finite and < 1000",
-            ));
-        }
-        if !(self.fov_rad > 0.0 && self.fov_rad <= std::f64::consts::TAU) {
-            return Err(DefenderError::Config("fov_rad", "must be in (0, 2π]"));
-        }
-        if !(self.range_m > 0.0 && self.range_m < 100.0) {
-            return Err(DefenderError::Config("range_m", "must be in (0, 100) m"));
-        }
-        if !(self.forget_s > 0.0 && self.forget_s < 60.0) {
-            return Err(DefenderError::Config("forget_s", "must be in (0, 60) s"));
-        }
+        bounds::fields!(self, "defender.", finite_in(bounds::Interval::open(-1e3, 1e3)): x_m, y_m,
+            heading_rad)?;
+        bounds::fields!(self, "defender.", positive_at_most(std::f64::consts::TAU): fov_rad)?;
+        bounds::fields!(self, "defender.", finite_in(bounds::Interval::open(0.0, 100.0)): range_m)?;
+        bounds::fields!(self, "defender.", finite_in(bounds::Interval::open(0.0, 60.0)): forget_s)?;
         self.camera.validate()?;
         Ok(())
     }

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{
     ArcStart, BodyShape, CameraConfig, ContactConfig, Outcome, PlantModel, ScoutDynamics, Sensing,
-    Sensor, Shot, ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
+    Sensor, Shot, ShotResult, SimSetup, shot_seed, simulate_shot,
 };
 
 use crate::{CycleBrain, ExperimentError, OracleKeeper};
@@ -118,27 +118,25 @@ impl Experiment {
     /// Validates the configuration and builds the simulator.
     pub fn new(config: ExperimentConfig) -> Result<Self, ExperimentError> {
         let keeper = config.keeper.validate()?;
-        if !(config.pre_kick_s.is_finite() && (0.0..=60.0).contains(&config.pre_kick_s)) {
-            return Err(SimError::Config {
-                name: "pre_kick_s",
-                reason: "must be in [0, 60] s",
-            }
-            .into());
-        }
+        bounds::finite_in("pre_kick_s", config.pre_kick_s, 0.0..=60.0)?;
         let field = keeper.field;
         let (plant, sensing, body) = match config.model {
             ModelKind::Seed => (
                 PlantModel::Kinematic,
                 Sensing::Perfect {
-                    control_rate_hz: positive("perfect_rate_hz", config.perfect_rate_hz)?,
+                    control_rate_hz: bounds::positive("perfect_rate_hz", config.perfect_rate_hz)
+                        ?,
                 },
                 // CheckMate's keeper had only a position: a round Scout (0.41 m).
-                BodyShape::disc(positive(
-                    "seed_keeper_radius_m",
-                    config
-                        .seed_keeper_radius_m
-                        .unwrap_or(keeper.body.width_m / 2.0),
-                )?),
+                BodyShape::disc(
+                    bounds::positive(
+                        "seed_keeper_radius_m",
+                        config
+                            .seed_keeper_radius_m
+                            .unwrap_or(keeper.body.width_m / 2.0),
+                    )
+                    ?,
+                ),
             ),
             ModelKind::Scout => (
                 PlantModel::scout(config.dynamics)?,
@@ -271,17 +269,6 @@ impl Experiment {
                 r
             })
             .collect()
-    }
-}
-
-fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(SimError::Config {
-            name,
-            reason: "must be positive",
-        })
     }
 }
 

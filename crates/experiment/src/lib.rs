@@ -30,6 +30,9 @@ pub use sweep::{
 /// An experiment that cannot be set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExperimentError {
+    /// An experiment setting out of its bound.
+    #[error(transparent)]
+    Bound(#[from] bounds::BoundError),
     /// The simulator refused a setting.
     #[error("simulator: {0}")]
     Sim(#[from] sim::SimError),

@@ -9,6 +9,7 @@
 //! proof that this bounds the `scout` plant is in docs/simulation.md.
 
 use field::{Goal, Point2};
+use kinematics::Rolling;
 use serde::{Deserialize, Serialize};
 
 use sim::Shot;
@@ -40,12 +41,7 @@ pub fn reach_time_s(distance_m: f64, max_speed_mps: f64, max_accel_mps2: f64) ->
 /// Where the ball's centre is `t_s` after the kick (straight line, rolling friction).
 fn ball_at(shot: &Shot, friction_mps2: f64, t_s: f64) -> Point2<Goal> {
     let v = shot.speed_mps;
-    let travelled = if friction_mps2 > 0.0 {
-        let t = t_s.min(v / friction_mps2);
-        v * t - 0.5 * friction_mps2 * t * t
-    } else {
-        v * t_s
-    };
+    let travelled = Rolling::new(friction_mps2).distance_m(v, t_s);
     let dir = shot.velocity() * (1.0 / v);
     shot.start + dir * travelled
 }
@@ -54,12 +50,7 @@ fn ball_at(shot: &Shot, friction_mps2: f64, t_s: f64) -> Point2<Goal> {
 #[must_use]
 pub fn goal_line_time_s(shot: &Shot, friction_mps2: f64) -> Option<f64> {
     let d = (Point2::new(shot.aim_x_m, 0.0) - shot.start).norm();
-    let v = shot.speed_mps;
-    if friction_mps2 <= 0.0 {
-        return Some(d / v);
-    }
-    let disc = v * v - 2.0 * friction_mps2 * d;
-    (disc >= 0.0).then(|| (v - disc.sqrt()) / friction_mps2)
+    Rolling::new(friction_mps2).time_to_cover_s(shot.speed_mps, d)
 }
 
 /// Samples per shot of the gap function; the gap changes by at most

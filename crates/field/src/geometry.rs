@@ -104,6 +104,15 @@ pub struct FieldConfig {
     pub ball_radius_m: f64,
 }
 
+/// The 2002 boundary poles (1 m outside, every 0.4 m); today's preset keeps them.
+const POLES_2002: PoleConfig = PoleConfig {
+    distance_outside_m: 1.0,
+    spacing_m: 0.4,
+    radius_m: 0.05,
+    height_m: 0.5,
+    black_height_m: 0.2,
+};
+
 impl FieldConfig {
     /// The 2002 RoboCup Middle Size League field the report played on.
     #[must_use]
@@ -124,13 +133,7 @@ impl FieldConfig {
                 depth_m: 0.5,
                 width_m: 3.0,
             },
-            poles: PoleConfig {
-                distance_outside_m: 1.0,
-                spacing_m: 0.4,
-                radius_m: 0.05,
-                height_m: 0.5,
-                black_height_m: 0.2,
-            },
+            poles: POLES_2002,
             carpet_margin_m: 1.2,
             ball_radius_m: 0.11,
         }
@@ -158,13 +161,7 @@ impl FieldConfig {
                 depth_m: 0.75,
                 width_m: 3.9,
             },
-            poles: PoleConfig {
-                distance_outside_m: 1.0,
-                spacing_m: 0.4,
-                radius_m: 0.05,
-                height_m: 0.5,
-                black_height_m: 0.2,
-            },
+            poles: POLES_2002,
             carpet_margin_m: 1.5,
             ball_radius_m: 0.11,
         }
@@ -180,16 +177,9 @@ impl Default for FieldConfig {
 /// A field description that is not physical, or a file that does not parse.
 #[derive(Debug, thiserror::Error)]
 pub enum FieldError {
-    /// A size that must be positive and finite is not.
-    #[error("field.{name} = {value}: {reason}")]
-    Invalid {
-        /// Dotted name of the offending setting, as in the TOML file.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-        /// What is wrong with it.
-        reason: &'static str,
-    },
+    /// A size out of its bound (named `field.…`, as in the TOML file).
+    #[error(transparent)]
+    Bound(#[from] bounds::BoundError),
     /// The TOML text does not parse into a field description.
     #[error("field description does not parse: {0}")]
     Toml(#[from] toml::de::Error),
@@ -225,39 +215,14 @@ impl From<Field> for FieldConfig {
     }
 }
 
-fn positive(name: &'static str, value: f64) -> Result<(), FieldError> {
-    if !value.is_finite() {
-        return Err(FieldError::Invalid {
-            name,
-            value,
-            reason: "must be a finite number",
-        });
-    }
-    if value <= 0.0 {
-        return Err(FieldError::Invalid {
-            name,
-            value,
-            reason: "must be positive",
-        });
-    }
-    Ok(())
-}
-
+/// `value` at most `limit`, else `rule` about `name`.
 fn at_most(
     name: &'static str,
     value: f64,
     limit: f64,
-    reason: &'static str,
-) -> Result<(), FieldError> {
-    if value > limit {
-        Err(FieldError::Invalid {
-            name,
-            value,
-            reason,
-        })
-    } else {
-        Ok(())
-    }
+    rule: &'static str,
+) -> Result<(), bounds::BoundError> {
+    bounds::require(name, value, value <= limit, rule)
 }
 
 impl Field {
@@ -265,61 +230,61 @@ impl Field {
     /// the field, goal area inside the field, poles' black part within their height.
     pub fn new(config: FieldConfig) -> Result<Self, FieldError> {
         let c = &config;
-        positive("length_m", c.length_m)?;
-        positive("width_m", c.width_m)?;
-        positive("goal.width_m", c.goal.width_m)?;
-        positive("goal.depth_m", c.goal.depth_m)?;
-        positive("goal.height_m", c.goal.height_m)?;
-        positive("border_line_width_m", c.border_line_width_m)?;
-        positive("inner_line_width_m", c.inner_line_width_m)?;
-        positive("centre_circle_radius_m", c.centre_circle_radius_m)?;
-        positive("goal_area.depth_m", c.goal_area.depth_m)?;
-        positive("goal_area.width_m", c.goal_area.width_m)?;
-        positive("poles.distance_outside_m", c.poles.distance_outside_m)?;
-        positive("poles.spacing_m", c.poles.spacing_m)?;
-        positive("poles.radius_m", c.poles.radius_m)?;
-        positive("poles.height_m", c.poles.height_m)?;
-        positive("poles.black_height_m", c.poles.black_height_m)?;
-        positive("carpet_margin_m", c.carpet_margin_m)?;
-        positive("ball_radius_m", c.ball_radius_m)?;
+        bounds::positive("field.length_m", c.length_m)?;
+        bounds::positive("field.width_m", c.width_m)?;
+        bounds::positive("field.goal.width_m", c.goal.width_m)?;
+        bounds::positive("field.goal.depth_m", c.goal.depth_m)?;
+        bounds::positive("field.goal.height_m", c.goal.height_m)?;
+        bounds::positive("field.border_line_width_m", c.border_line_width_m)?;
+        bounds::positive("field.inner_line_width_m", c.inner_line_width_m)?;
+        bounds::positive("field.centre_circle_radius_m", c.centre_circle_radius_m)?;
+        bounds::positive("field.goal_area.depth_m", c.goal_area.depth_m)?;
+        bounds::positive("field.goal_area.width_m", c.goal_area.width_m)?;
+        bounds::positive("field.poles.distance_outside_m", c.poles.distance_outside_m)?;
+        bounds::positive("field.poles.spacing_m", c.poles.spacing_m)?;
+        bounds::positive("field.poles.radius_m", c.poles.radius_m)?;
+        bounds::positive("field.poles.height_m", c.poles.height_m)?;
+        bounds::positive("field.poles.black_height_m", c.poles.black_height_m)?;
+        bounds::positive("field.carpet_margin_m", c.carpet_margin_m)?;
+        bounds::positive("field.ball_radius_m", c.ball_radius_m)?;
         at_most(
-            "goal.width_m",
+            "field.goal.width_m",
             c.goal.width_m,
             c.width_m,
             "goal is wider than the field",
         )?;
         at_most(
-            "goal_area.width_m",
+            "field.goal_area.width_m",
             c.goal_area.width_m,
             c.width_m,
             "goal area is wider than the field",
         )?;
         at_most(
-            "goal.width_m",
+            "field.goal.width_m",
             c.goal.width_m,
             c.goal_area.width_m,
             "goal is wider than its goal area",
         )?;
         at_most(
-            "goal_area.depth_m",
+            "field.goal_area.depth_m",
             c.goal_area.depth_m,
             c.length_m / 2.0,
             "goal area reaches past the halfway line",
         )?;
         at_most(
-            "centre_circle_radius_m",
+            "field.centre_circle_radius_m",
             c.centre_circle_radius_m,
             c.width_m.min(c.length_m) / 2.0,
             "centre circle leaves the field",
         )?;
         at_most(
-            "poles.black_height_m",
+            "field.poles.black_height_m",
             c.poles.black_height_m,
             c.poles.height_m,
             "black part is taller than the pole",
         )?;
         at_most(
-            "ball_radius_m",
+            "field.ball_radius_m",
             c.ball_radius_m,
             c.goal.height_m / 2.0,
             "ball does not fit under the crossbar",
@@ -493,10 +458,10 @@ mod tests {
         let nonphysical = text.replace("width_m = 14.0", "width_m = -14.0");
         assert!(matches!(
             Field::from_toml_str(&nonphysical),
-            Err(FieldError::Invalid {
-                name: "width_m",
+            Err(FieldError::Bound(bounds::BoundError {
+                name: "field.width_m",
                 ..
-            })
+            }))
         ));
     }
 

@@ -114,7 +114,7 @@ impl Dataset {
         let cal_text = read(&cal_path)?;
         let calibration = Calibration::from_toml_str(&cal_text).map_err(|source| {
             let line = match &source {
-                CalibrationError::Invalid { name, .. } => line_of(&cal_text, name),
+                CalibrationError::Bound(b) => line_of(&cal_text, b.name),
                 // These name their line themselves.
                 CalibrationError::TableNotFinite { .. }
                 | CalibrationError::TableNotMonotonic { .. } => None,

@@ -86,21 +86,36 @@ impl From<kinematics::KinematicsError> for HardwareError {
     fn from(e: kinematics::KinematicsError) -> Self {
         use kinematics::KinematicsError as K;
         match e {
-            K::NonFinite { name, value } => Self::NonFinite {
-                quantity: name,
-                value,
-            },
-            K::NotPositive { name, value } => Self::OutOfRange {
-                quantity: name,
-                value,
-                min: f64::MIN_POSITIVE,
-                max: f64::INFINITY,
-            },
-            K::TooLarge { name, value, max } => Self::OutOfRange {
-                quantity: name,
-                value,
-                min: f64::MIN_POSITIVE,
-                max,
+            K::Bound(b) => match b.bound {
+                bounds::Bound::Finite => Self::NonFinite {
+                    quantity: b.name,
+                    value: b.value,
+                },
+                bounds::Bound::Within(i) => Self::OutOfRange {
+                    quantity: b.name,
+                    value: b.value,
+                    min: i.lo,
+                    max: i.hi,
+                },
+                bounds::Bound::Positive => Self::OutOfRange {
+                    quantity: b.name,
+                    value: b.value,
+                    min: f64::MIN_POSITIVE,
+                    max: f64::INFINITY,
+                },
+                bounds::Bound::NonNegative => Self::OutOfRange {
+                    quantity: b.name,
+                    value: b.value,
+                    min: 0.0,
+                    max: f64::INFINITY,
+                },
+                bounds::Bound::AtLeast(min) => Self::OutOfRange {
+                    quantity: b.name,
+                    value: b.value,
+                    min,
+                    max: f64::INFINITY,
+                },
+                bounds::Bound::Rule(_) => Self::Backend(Box::new(b)),
             },
             K::AtOrigin { .. } => Self::Backend(Box::new(e)),
         }

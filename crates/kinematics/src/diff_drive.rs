@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{KinematicsError, Twist, finite, positive};
+use crate::{KinematicsError, Twist};
 
 /// Wheel geometry as written in a configuration file.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -50,8 +50,8 @@ impl WheelSpeeds {
 
     /// Rejects NaN and infinities, naming the wheel.
     pub fn validate(self) -> Result<Self, KinematicsError> {
-        finite("left wheel speed (m/s)", self.left_mps)?;
-        finite("right wheel speed (m/s)", self.right_mps)?;
+        bounds::finite("left wheel speed (m/s)", self.left_mps)?;
+        bounds::finite("right wheel speed (m/s)", self.right_mps)?;
         Ok(self)
     }
 }
@@ -71,7 +71,7 @@ pub const MAX_TRACK_WIDTH_M: f64 = 10.0;
 impl TryFrom<DiffDriveConfig> for DiffDrive {
     type Error = KinematicsError;
     fn try_from(c: DiffDriveConfig) -> Result<Self, KinematicsError> {
-        positive("wheel_radius_m", c.wheel_radius_m)?;
+        bounds::positive("wheel_radius_m", c.wheel_radius_m)?;
         Self::new(c.track_width_m)
     }
 }
@@ -90,14 +90,8 @@ impl DiffDrive {
     /// # Errors
     /// Unless `track_width_m` is finite and in (0, [`MAX_TRACK_WIDTH_M`]].
     pub fn new(track_width_m: f64) -> Result<Self, KinematicsError> {
-        let track_width_m = positive("track_width_m", track_width_m)?;
-        if track_width_m > MAX_TRACK_WIDTH_M {
-            return Err(KinematicsError::TooLarge {
-                name: "track_width_m",
-                value: track_width_m,
-                max: MAX_TRACK_WIDTH_M,
-            });
-        }
+        let track_width_m =
+            bounds::positive_at_most("track_width_m", track_width_m, MAX_TRACK_WIDTH_M)?;
         Ok(Self { track_width_m })
     }
 
@@ -119,8 +113,8 @@ impl DiffDrive {
 
     /// Body twist for rim speeds.
     pub fn twist(&self, wheels: WheelSpeeds) -> Result<Twist, KinematicsError> {
-        let l = finite("left_mps", wheels.left_mps)?;
-        let r = finite("right_mps", wheels.right_mps)?;
+        let l = bounds::finite("left_mps", wheels.left_mps)?;
+        let r = bounds::finite("right_mps", wheels.right_mps)?;
         Ok(Twist::new(0.5 * (r + l), (r - l) / self.track_width_m))
     }
 
@@ -131,7 +125,7 @@ impl DiffDrive {
         twist: Twist,
         wheel_radius_m: f64,
     ) -> Result<(f64, f64), KinematicsError> {
-        let r = positive("wheel_radius_m", wheel_radius_m)?;
+        let r = bounds::positive("wheel_radius_m", wheel_radius_m)?;
         let w = self.wheel_speeds(twist)?;
         Ok((w.left_mps / r, w.right_mps / r))
     }
@@ -144,10 +138,10 @@ impl DiffDrive {
         right_radps: f64,
         wheel_radius_m: f64,
     ) -> Result<Twist, KinematicsError> {
-        let r = positive("wheel_radius_m", wheel_radius_m)?;
+        let r = bounds::positive("wheel_radius_m", wheel_radius_m)?;
         self.twist(WheelSpeeds {
-            left_mps: finite("left_radps", left_radps)? * r,
-            right_mps: finite("right_radps", right_radps)? * r,
+            left_mps: bounds::finite("left_radps", left_radps)? * r,
+            right_mps: bounds::finite("right_radps", right_radps)? * r,
         })
     }
 }
@@ -180,10 +174,11 @@ mod tests {
         };
         assert_eq!(
             DiffDrive::try_from(bad).unwrap_err(),
-            KinematicsError::NotPositive {
+            KinematicsError::Bound(bounds::BoundError {
                 name: "track_width_m",
-                value: -1.0
-            }
+                value: -1.0,
+                bound: bounds::Bound::Within(bounds::Interval::above(0.0, MAX_TRACK_WIDTH_M)),
+            })
         );
         assert!(
             DiffDrive::default()

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{DiffDrive, KinematicsError, Twist, positive};
+use crate::{DiffDrive, KinematicsError, Twist};
 
 /// Scales a twist so neither wheel exceeds `max_wheel_mps`, keeping the curvature
 /// ω/u (and so the path) unchanged: both components shrink by the same factor.
@@ -11,7 +11,7 @@ pub fn saturate_wheel_speeds(
     twist: Twist,
     max_wheel_mps: f64,
 ) -> Result<Twist, KinematicsError> {
-    let max = positive("max_wheel_mps", max_wheel_mps)?;
+    let max = bounds::positive("max_wheel_mps", max_wheel_mps)?;
     let w = drive.wheel_speeds(twist)?;
     let peak = w.left_mps.abs().max(w.right_mps.abs());
     if peak <= max {
@@ -50,11 +50,11 @@ impl AccelerationLimits {
         desired: Twist,
         dt_s: f64,
     ) -> Result<Twist, KinematicsError> {
-        let a = positive("linear_mps2", self.linear_mps2)?;
-        let alpha = positive("angular_radps2", self.angular_radps2)?;
+        let a = bounds::positive("linear_mps2", self.linear_mps2)?;
+        let alpha = bounds::positive("angular_radps2", self.angular_radps2)?;
         let current = current.validate()?;
         let desired = desired.validate()?;
-        let dt = crate::finite("dt_s", dt_s)?.max(0.0);
+        let dt = bounds::finite("dt_s", dt_s)?.max(0.0);
         let step = |from: f64, to: f64, rate: f64| from + (to - from).clamp(-rate * dt, rate * dt);
         Ok(Twist::new(
             step(current.linear_mps, desired.linear_mps, a),

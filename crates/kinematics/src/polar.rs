@@ -7,7 +7,7 @@
 
 use field::{Goal, Pose2, normalize_angle};
 
-use crate::{KinematicsError, Twist, finite};
+use crate::{KinematicsError, Twist};
 
 /// Polar state of the keeper about the goal centre.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,9 +35,9 @@ impl PolarState {
     /// Converts a goal-frame pose. Fails at the goal centre, where θ is undefined,
     /// and on non-finite input.
     pub fn from_pose(pose: Pose2<Goal>) -> Result<Self, KinematicsError> {
-        let x = finite("x_m", pose.position.x)?;
-        let y = finite("y_m", pose.position.y)?;
-        let phi = finite("heading_rad", pose.heading())?;
+        let x = bounds::finite("x_m", pose.position.x)?;
+        let y = bounds::finite("y_m", pose.position.y)?;
+        let phi = bounds::finite("heading_rad", pose.heading())?;
         let r_m = x.hypot(y);
         if r_m < f64::EPSILON {
             return Err(KinematicsError::AtOrigin { r_m });
@@ -95,7 +95,7 @@ mod tests {
         ));
         assert!(matches!(
             PolarState::from_pose(Pose2::from_xy_heading(f64::NAN, 1.0, 0.0)),
-            Err(KinematicsError::NonFinite { name: "x_m", .. })
+            Err(KinematicsError::Bound(bounds::BoundError { name: "x_m", .. }))
         ));
     }
 }

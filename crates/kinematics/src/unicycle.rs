@@ -3,7 +3,7 @@
 use field::{Frame, Point2, Pose2};
 use serde::{Deserialize, Serialize};
 
-use crate::{KinematicsError, finite};
+use crate::KinematicsError;
 
 /// A velocity command: linear speed along the heading and turn rate.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -28,8 +28,8 @@ impl Twist {
 
     /// Both components finite, else the name of the bad one.
     pub fn validate(self) -> Result<Self, KinematicsError> {
-        finite("linear_mps", self.linear_mps)?;
-        finite("angular_radps", self.angular_radps)?;
+        bounds::finite("linear_mps", self.linear_mps)?;
+        bounds::finite("angular_radps", self.angular_radps)?;
         Ok(self)
     }
 }

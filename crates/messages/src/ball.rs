@@ -103,22 +103,8 @@ impl BallEstimate {
     #[must_use]
     pub fn predicted_position(&self, dt_s: f64, friction_mps2: f64) -> Point2<World> {
         let v = self.velocity_or_zero();
-        self.position + rolled_displacement(v, dt_s, friction_mps2)
+        self.position + kinematics::Rolling::new(friction_mps2).displacement(v, dt_s)
     }
-}
-
-/// Displacement of a ball rolling from velocity `v` for `dt_s` under a constant
-/// deceleration `friction_mps2` along its motion, which stops it and keeps it still.
-#[must_use]
-pub fn rolled_displacement(v: Vector2<World>, dt_s: f64, friction_mps2: f64) -> Vector2<World> {
-    let speed = v.norm();
-    if friction_mps2 <= 0.0 || speed <= 0.0 {
-        return v * dt_s;
-    }
-    let stop_s = speed / friction_mps2;
-    let t = dt_s.min(stop_s);
-    let travelled = speed * t - 0.5 * friction_mps2 * t * t;
-    v * (travelled / speed)
 }
 
 /// A teammate's ball belief as the keeper's cycle gets it from the team

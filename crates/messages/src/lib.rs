@@ -32,7 +32,6 @@ pub mod vision;
 
 pub use ball::{
     BallDetection, BallEstimate, BallSeen, BallSource, TeamBall, TrackStatus, VelocityEstimate,
-    rolled_displacement,
 };
 pub use cycle::{CycleInput, CycleOutput, InputFault, KickCommand, SwitchRecord, Trace};
 pub use game::{GameEvent, SetPiece, StopCause};

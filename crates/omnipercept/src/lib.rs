@@ -18,7 +18,7 @@ use std::time::Duration;
 use field::Field;
 use hardware::{Camera, HardwareError, Timestamp};
 use image::RgbImage;
-use messages::{BallSeen, OpponentsSeen, PoseTrackStatus, TrackedPose, VisionFrame};
+use messages::{BallSeen, OpponentsSeen, TrackedPose, VisionFrame};
 use messages::{LocalizationReport, VisionMode};
 use omnivision::{
     BallDetector, Calibration, ClassMap, ColourTable, ColourThresholds, RgbView, RobotDetector,
@@ -27,22 +27,18 @@ use omnivision::{
 use perception::pose_history::PoseHistory;
 use perception::{OdometryNews, Vision};
 use selfloc::{
-    Localizer, LocalizerConfig, Odometry, OdometryStep, TrackEstimate, TrackStatus, Tracker,
-    TrackerConfig,
+    Localizer, LocalizerConfig, OdometryPose, OdometryStep, TrackEstimate, Tracker,
+    PoseTrackerConfig,
 };
 
 /// The vision pipeline could not be set up.
 #[derive(Debug, thiserror::Error)]
 pub enum SetupError {
-    /// The colour thresholds are invalid.
-    #[error("colour thresholds: {0}")]
-    Colours(#[from] omnivision::ThresholdError),
-    /// The localizer's or the tracker's settings are invalid.
-    #[error("self-localizer: {0}")]
-    Localizer(#[from] selfloc::ConfigError),
-    /// The robot detector's settings are invalid.
-    #[error("{0}")]
-    Robots(#[from] omnivision::RobotConfigError),
+    /// A setting of the colour thresholds, the robot detector, the localizer
+    /// or the tracker is out of its bound (named `colours.…`, `robots.…`,
+    /// `localizer.…`, `tracker.…`).
+    #[error(transparent)]
+    Setting(#[from] bounds::BoundError),
 }
 
 /// Smallest orange blob taken for the ball, pixels.
@@ -90,7 +86,7 @@ impl FrameVision {
         field: Field,
         colours: ColourThresholds,
         config: LocalizerConfig,
-        tracking: TrackerConfig,
+        tracking: PoseTrackerConfig,
     ) -> Result<Self, SetupError> {
         let table = ColourTable::new(colours)?;
         let ball = BallDetector::new(
@@ -126,7 +122,7 @@ impl FrameVision {
             field,
             colours,
             LocalizerConfig::default(),
-            TrackerConfig::default(),
+            PoseTrackerConfig::default(),
         )
     }
 
@@ -159,7 +155,7 @@ impl FrameVision {
         }
         let estimate = self.tracker.track_classes(&self.classes, step, dt_s);
         let localization = (mode == VisionMode::SelfLocalization).then(|| {
-            let gate = self.tracker.dead_reckoned().map(|pose| Odometry {
+            let gate = self.tracker.dead_reckoned().map(|pose| OdometryPose {
                 pose,
                 trusted: step.is_some_and(|s| s.trusted),
             });
@@ -189,11 +185,7 @@ pub fn tracked_pose(e: &TrackEstimate) -> TrackedPose {
             [c[(1, 0)], c[(1, 1)], c[(1, 2)]],
             [c[(2, 0)], c[(2, 1)], c[(2, 2)]],
         ],
-        status: match e.status {
-            TrackStatus::Tracking => PoseTrackStatus::Tracking,
-            TrackStatus::Doubtful => PoseTrackStatus::Doubtful,
-            TrackStatus::Lost => PoseTrackStatus::Lost,
-        },
+        status: e.status,
     }
 }
 

@@ -114,13 +114,7 @@ impl CameraModel {
     /// The calibration of this camera: its geometry and a radial table sampled every
     /// pixel of radius up to one pixel inside the rim.
     pub fn calibration(&self) -> Result<Calibration, CalibrationError> {
-        if !(self.profile.parameter().is_finite() && self.profile.parameter() > 0.0) {
-            return Err(CalibrationError::Invalid {
-                name: "profile",
-                value: self.profile.parameter(),
-                reason: "must be positive and finite",
-            });
-        }
+        bounds::positive("profile", self.profile.parameter())?;
         let last = (self.rim_radius_px - 1.0).floor().max(1.0) as u32;
         let radial_table = (0..=last)
             .map(|r| {

@@ -40,16 +40,9 @@ pub enum SceneError {
     /// The camera would sit inside another body.
     #[error("the camera's robot overlaps obstacle {0}")]
     CameraInsideObstacle(usize),
-    /// A lighting setting is out of range.
-    #[error("lighting {name} = {value}: {reason}")]
-    Lighting {
-        /// Setting.
-        name: &'static str,
-        /// Value.
-        value: f64,
-        /// What is wrong.
-        reason: &'static str,
-    },
+    /// A lighting setting is out of its bound (named `lighting.…`).
+    #[error(transparent)]
+    Lighting(#[from] bounds::BoundError),
 }
 
 /// Lighting and sensor effects, applied in this order: gain × tint × vignetting,
@@ -83,44 +76,12 @@ impl Default for Lighting {
 
 impl Lighting {
     fn validate(&self) -> Result<(), SceneError> {
-        let check = |name, value: f64, ok: bool, reason| {
-            if value.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(SceneError::Lighting {
-                    name,
-                    value,
-                    reason,
-                })
-            }
-        };
-        check(
-            "gain",
-            self.gain,
-            self.gain >= 0.0,
-            "must be finite and non-negative",
-        )?;
+        bounds::fields!(self, "lighting.", non_negative: gain, blur_sigma_px, noise_sigma)?;
         for t in self.tint {
-            check("tint", t, t >= 0.0, "must be finite and non-negative")?;
+            bounds::non_negative("lighting.tint", t)?;
         }
-        check(
-            "vignetting",
-            self.vignetting,
-            (0.0..=1.0).contains(&self.vignetting),
-            "must lie in [0, 1]",
-        )?;
-        check(
-            "blur_sigma_px",
-            self.blur_sigma_px,
-            self.blur_sigma_px >= 0.0,
-            "must not be negative",
-        )?;
-        check(
-            "noise_sigma",
-            self.noise_sigma,
-            self.noise_sigma >= 0.0,
-            "must not be negative",
-        )
+        bounds::fields!(self, "lighting.", probability: vignetting)?;
+        Ok(())
     }
 }
 
@@ -272,10 +233,12 @@ impl Renderer {
         }
         if lighting.noise_sigma > 0.0 {
             let normal =
-                Normal::new(0.0, lighting.noise_sigma).map_err(|_| SceneError::Lighting {
-                    name: "noise_sigma",
-                    value: lighting.noise_sigma,
-                    reason: "not a valid standard deviation",
+                Normal::new(0.0, lighting.noise_sigma).map_err(|_| {
+                    bounds::BoundError {
+                        name: "lighting.noise_sigma",
+                        value: lighting.noise_sigma,
+                        bound: bounds::Bound::Rule("is not a valid standard deviation"),
+                    }
                 })?;
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             for px in img.pixels_mut() {

@@ -53,16 +53,9 @@ pub enum CalibrationError {
     /// The TOML text does not parse (the message names line and column).
     #[error("calibration does not parse: {0}")]
     Toml(#[from] toml::de::Error),
-    /// A scalar setting is out of range.
-    #[error("calibration {name} = {value}: {reason}")]
-    Invalid {
-        /// Setting name, as in the file.
-        name: &'static str,
-        /// Value given.
-        value: f64,
-        /// What is wrong.
-        reason: &'static str,
-    },
+    /// A scalar setting is out of its bound (named as in the file).
+    #[error("calibration {0}")]
+    Bound(#[from] bounds::BoundError),
     /// The radial table is too short.
     #[error("radial_table has {0} entries, at least 2 are needed")]
     TableTooShort(usize),
@@ -111,30 +104,6 @@ pub struct Calibration {
     config: CalibrationConfig,
 }
 
-fn check(
-    name: &'static str,
-    value: f64,
-    ok: bool,
-    reason: &'static str,
-) -> Result<(), CalibrationError> {
-    if !value.is_finite() {
-        return Err(CalibrationError::Invalid {
-            name,
-            value,
-            reason: "must be a finite number",
-        });
-    }
-    if ok {
-        Ok(())
-    } else {
-        Err(CalibrationError::Invalid {
-            name,
-            value,
-            reason,
-        })
-    }
-}
-
 fn validate_table(table: &[[f64; 2]], lines: Option<&[usize]>) -> Result<(), CalibrationError> {
     if table.len() < 2 {
         return Err(CalibrationError::TableTooShort(table.len()));
@@ -179,43 +148,22 @@ impl Calibration {
         lines: Option<&[usize]>,
     ) -> Result<Self, CalibrationError> {
         let c = &config;
-        check(
-            "width_px",
-            f64::from(c.width_px),
-            c.width_px > 0,
-            "must be positive",
-        )?;
-        check(
-            "height_px",
-            f64::from(c.height_px),
-            c.height_px > 0,
-            "must be positive",
-        )?;
-        check(
+        bounds::count_at_least("width_px", c.width_px.into(), 1)?;
+        bounds::count_at_least("height_px", c.height_px.into(), 1)?;
+        bounds::finite_in(
             "centre_u_px",
             c.centre_u_px,
-            (0.0..=f64::from(c.width_px) - 1.0).contains(&c.centre_u_px),
-            "must lie inside the image",
+            0.0..=f64::from(c.width_px) - 1.0,
         )?;
-        check(
+        bounds::finite_in(
             "centre_v_px",
             c.centre_v_px,
-            (0.0..=f64::from(c.height_px) - 1.0).contains(&c.centre_v_px),
-            "must lie inside the image",
+            0.0..=f64::from(c.height_px) - 1.0,
         )?;
-        check(
-            "viewpoint_height_m",
-            c.viewpoint_height_m,
-            c.viewpoint_height_m > 0.0,
-            "must be positive",
-        )?;
-        check(
-            "body_radius_px",
-            c.body_radius_px,
-            c.body_radius_px >= 0.0,
-            "must not be negative",
-        )?;
-        check(
+        bounds::fields!(c, "", positive: viewpoint_height_m)?;
+        bounds::fields!(c, "", non_negative: body_radius_px)?;
+        bounds::fields!(c, "", finite: rim_radius_px)?;
+        bounds::require(
             "rim_radius_px",
             c.rim_radius_px,
             c.rim_radius_px > c.body_radius_px,

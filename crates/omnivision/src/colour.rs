@@ -110,53 +110,15 @@ impl Default for ColourThresholds {
     }
 }
 
-/// Threshold settings that cannot classify.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("colour threshold {name} = {value}: {reason}")]
-pub struct ThresholdError {
-    /// Setting name.
-    pub name: &'static str,
-    /// Value given.
-    pub value: f64,
-    /// What is wrong.
-    pub reason: &'static str,
-}
-
 impl ColourThresholds {
     /// Checks every value is finite and in range.
-    pub fn validate(&self) -> Result<(), ThresholdError> {
-        let unit = [
-            ("black_max_value", self.black_max_value),
-            ("achromatic_max_saturation", self.achromatic_max_saturation),
-            ("white_min_value", self.white_min_value),
-            ("min_saturation", self.min_saturation),
-        ];
-        for (name, value) in unit {
-            if !(0.0..=1.0).contains(&value) {
-                return Err(ThresholdError {
-                    name,
-                    value,
-                    reason: "must lie in [0, 1]",
-                });
-            }
-        }
-        let hues = [
-            ("green", self.green),
-            ("blue", self.blue),
-            ("yellow", self.yellow),
-            ("orange", self.orange),
-        ];
-        for (name, h) in hues {
-            for value in [h.from_deg, h.to_deg] {
-                if !(0.0..360.0).contains(&value) {
-                    return Err(ThresholdError {
-                        name,
-                        value,
-                        reason: "hue must lie in [0, 360)",
-                    });
-                }
-            }
-        }
+    pub fn validate(&self) -> Result<(), bounds::BoundError> {
+        bounds::fields!(self, "colours.", probability: black_max_value, achromatic_max_saturation,
+            white_min_value, min_saturation)?;
+        bounds::fields!(self.green, "colours.green.", finite_in(0.0..360.0): from_deg, to_deg)?;
+        bounds::fields!(self.blue, "colours.blue.", finite_in(0.0..360.0): from_deg, to_deg)?;
+        bounds::fields!(self.yellow, "colours.yellow.", finite_in(0.0..360.0): from_deg, to_deg)?;
+        bounds::fields!(self.orange, "colours.orange.", finite_in(0.0..360.0): from_deg, to_deg)?;
         Ok(())
     }
 
@@ -226,7 +188,7 @@ pub struct ColourTable {
 
 impl ColourTable {
     /// Builds the table from validated thresholds.
-    pub fn new(thresholds: ColourThresholds) -> Result<Self, ThresholdError> {
+    pub fn new(thresholds: ColourThresholds) -> Result<Self, bounds::BoundError> {
         thresholds.validate()?;
         Ok(Self::build(thresholds))
     }
@@ -328,7 +290,7 @@ mod tests {
             min_saturation: f64::NAN,
             ..ColourThresholds::default()
         };
-        assert_eq!(ColourTable::new(t).unwrap_err().name, "min_saturation");
+        assert_eq!(ColourTable::new(t).unwrap_err().name, "colours.min_saturation");
         let t = ColourThresholds {
             blue: HueRange {
                 from_deg: 190.0,

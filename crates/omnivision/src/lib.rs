@@ -25,6 +25,6 @@ mod view;
 pub use ball::{BallDetector, BallObservation};
 pub use calib::{Calibration, CalibrationConfig, CalibrationError, ImagePoint};
 pub use classes::ClassMap;
-pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, ThresholdError};
-pub use robots::{RobotConfigError, RobotDetector, RobotDetectorConfig, RobotObservation};
+pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange};
+pub use robots::{RobotDetector, RobotDetectorConfig, RobotObservation};
 pub use view::{RgbView, ViewError};

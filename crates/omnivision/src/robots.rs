@@ -52,41 +52,17 @@ impl Default for RobotDetectorConfig {
     }
 }
 
-/// A setting that cannot detect anything.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("robot detector: {name} = {value}: {reason}")]
-pub struct RobotConfigError {
-    /// Setting name.
-    pub name: &'static str,
-    /// Value given.
-    pub value: f64,
-    /// What is wrong.
-    pub reason: &'static str,
-}
-
 impl RobotDetectorConfig {
     /// Checks every value is finite and consistent.
-    pub fn validate(&self) -> Result<(), RobotConfigError> {
-        let err = |name, value, reason| {
-            Err(RobotConfigError {
-                name,
-                value,
-                reason,
-            })
-        };
-        for (name, v) in [
-            ("min_width_m", self.min_width_m),
-            ("max_width_m", self.max_width_m),
-            ("min_height_m", self.min_height_m),
-            ("edge_margin_px", self.edge_margin_px),
-        ] {
-            if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
-                return err(name, v, "must be in [0, 100]");
-            }
-        }
-        if self.max_width_m <= self.min_width_m {
-            return err("max_width_m", self.max_width_m, "must exceed min_width_m");
-        }
+    pub fn validate(&self) -> Result<(), bounds::BoundError> {
+        bounds::fields!(self, "robots.", finite_in(0.0..=100.0): min_width_m, max_width_m,
+            min_height_m, edge_margin_px)?;
+        bounds::require(
+            "robots.max_width_m",
+            self.max_width_m,
+            self.max_width_m > self.min_width_m,
+            "must exceed min_width_m",
+        )?;
         Ok(())
     }
 }
@@ -133,7 +109,7 @@ impl RobotDetector {
     pub fn new(
         calibration: Calibration,
         config: RobotDetectorConfig,
-    ) -> Result<Self, RobotConfigError> {
+    ) -> Result<Self, bounds::BoundError> {
         config.validate()?;
         let w = calibration.width_px();
         let polar = (0..calibration.height_px())

@@ -93,12 +93,16 @@ impl RefboxConfig {
         {
             return bad("address", "must be HOST:PORT");
         }
-        if !(10..=10_000).contains(&self.worldstate_period_ms) {
-            return bad("worldstate_period_ms", "must be in [10, 10000]");
-        }
-        if !(10..=60_000).contains(&self.reconnect_period_ms) {
-            return bad("reconnect_period_ms", "must be in [10, 60000]");
-        }
+        bounds::count_in(
+            "refbox.worldstate_period_ms",
+            self.worldstate_period_ms,
+            10..=10_000,
+        )?;
+        bounds::count_in(
+            "refbox.reconnect_period_ms",
+            self.reconnect_period_ms,
+            10..=60_000,
+        )?;
         if self.team_name.is_empty() || self.team_name.len() > 64 {
             return bad("team_name", "must have 1 to 64 characters");
         }
@@ -117,6 +121,9 @@ pub enum RefboxError {
         /// What is wrong.
         why: String,
     },
+    /// A number out of its bound.
+    #[error(transparent)]
+    Bound(#[from] bounds::BoundError),
     /// The thread could not be started.
     #[error("starting the refbox thread: {0}")]
     Thread(#[from] std::io::Error),

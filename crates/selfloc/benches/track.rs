@@ -14,7 +14,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use field::Field;
 use omnirender::{CameraModel, Renderer, SequenceSpec, render_sequence, sequence};
 use omnivision::RgbView;
-use selfloc::{OdometryStep, TrackStatus, Tracker, TrackerConfig};
+use selfloc::{OdometryStep, Tracker, PoseTrackerConfig};
+use messages::PoseTrackStatus;
 
 fn bench(c: &mut Criterion) {
     let camera = CameraModel::default_2002();
@@ -47,7 +48,7 @@ fn bench(c: &mut Criterion) {
         .collect();
     let localizer = common::localizer(&camera, field);
     let mut single = localizer.clone();
-    let mut tracker = Tracker::new(localizer, TrackerConfig::default()).expect("valid config");
+    let mut tracker = Tracker::new(localizer, PoseTrackerConfig::default()).expect("valid config");
     let dt = 1.0 / 30.0;
     for _ in 0..2 {
         tracker.track(RgbView::from(&frames[0].1), None, dt);
@@ -72,7 +73,7 @@ fn bench(c: &mut Criterion) {
             if e.localizer_ran {
                 checked.push(us);
             }
-            lost += usize::from(e.status != TrackStatus::Tracking);
+            lost += usize::from(e.status != PoseTrackStatus::Tracking);
         }
     }
     // The single-frame localizer on the same frames in the same run, for the ratio.

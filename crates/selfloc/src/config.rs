@@ -105,87 +105,18 @@ impl Default for LocalizerConfig {
     }
 }
 
-/// A configuration value out of range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("localizer {name} = {value}: {reason}")]
-pub struct ConfigError {
-    /// Setting.
-    pub name: &'static str,
-    /// Value.
-    pub value: f64,
-    /// What is wrong.
-    pub reason: &'static str,
-}
-
 impl LocalizerConfig {
     /// Checks ranges: at least 36 bins, positive finite sigmas and limits.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(36..=4096).contains(&self.angle_bins) {
-            return Err(ConfigError {
-                name: "angle_bins",
-                value: self.angle_bins as f64,
-                reason: "must lie in [36, 4096]",
-            });
-        }
-        let positive = [
-            ("max_endpoint_spread_m", self.max_endpoint_spread_m),
-            (
-                "min_foot_extent_one_post_m",
-                self.min_foot_extent_one_post_m,
-            ),
-            ("bearing_sigma_rad", self.bearing_sigma_rad),
-            ("foot_sigma_px", self.foot_sigma_px),
-            ("max_rms_normalized", self.max_rms_normalized),
-            (
-                "max_rms_normalized_one_post",
-                self.max_rms_normalized_one_post,
-            ),
-            ("max_bearing_residual_rad", self.max_bearing_residual_rad),
-            ("max_position_sigma_m", self.max_position_sigma_m),
-            ("min_post_separation_rad", self.min_post_separation_rad),
-            ("max_outside_field_m", self.max_outside_field_m),
-            ("odometry_gate_m", self.odometry_gate_m),
-            ("max_line_distance_m", self.max_line_distance_m),
-            ("max_line_width_m", self.max_line_width_m),
-            ("line_sigma_px", self.line_sigma_px),
-            ("min_line_inlier_share", self.min_line_inlier_share),
-            ("max_rms_normalized_lines", self.max_rms_normalized_lines),
-        ];
-        if !(self.min_mirror_margin.is_finite() && self.min_mirror_margin >= 0.0) {
-            return Err(ConfigError {
-                name: "min_mirror_margin",
-                value: self.min_mirror_margin,
-                reason: "must be non-negative and finite",
-            });
-        }
-        positive_finite(&positive)?;
-        at_least_one(&[
-            ("min_line_votes", self.min_line_votes),
-            ("min_goal_cells", self.min_goal_cells),
-        ])
-    }
-}
-
-/// The first of `values` that is not positive and finite, as an error.
-pub(crate) fn positive_finite(values: &[(&'static str, f64)]) -> Result<(), ConfigError> {
-    match values.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
-        Some(&(name, value)) => Err(ConfigError {
-            name,
-            value,
-            reason: "must be positive and finite",
-        }),
-        None => Ok(()),
-    }
-}
-
-/// The first of the `counts` that is 0, as an error.
-pub(crate) fn at_least_one(counts: &[(&'static str, u32)]) -> Result<(), ConfigError> {
-    match counts.iter().find(|(_, n)| *n == 0) {
-        Some(&(name, _)) => Err(ConfigError {
-            name,
-            value: 0.0,
-            reason: "must be at least 1",
-        }),
-        None => Ok(()),
+    pub fn validate(&self) -> Result<(), bounds::BoundError> {
+        bounds::count_in("localizer.angle_bins", self.angle_bins as u64, 36..=4096)?;
+        bounds::fields!(self, "localizer.", positive: max_endpoint_spread_m,
+            min_foot_extent_one_post_m, bearing_sigma_rad, foot_sigma_px, max_rms_normalized,
+            max_rms_normalized_one_post, max_bearing_residual_rad, max_position_sigma_m,
+            min_post_separation_rad, max_outside_field_m, odometry_gate_m, max_line_distance_m,
+            max_line_width_m, line_sigma_px, min_line_inlier_share, max_rms_normalized_lines)?;
+        bounds::fields!(self, "localizer.", non_negative: min_mirror_margin)?;
+        bounds::count_at_least("localizer.min_line_votes", self.min_line_votes.into(), 1)?;
+        bounds::count_at_least("localizer.min_goal_cells", self.min_goal_cells.into(), 1)?;
+        Ok(())
     }
 }

@@ -61,8 +61,8 @@ mod segments;
 mod solve;
 mod track;
 
-pub use config::{ConfigError, LocalizerConfig};
+pub use config::LocalizerConfig;
 pub use error::{LocalizeError, Stage};
-pub use localizer::{Features, Localization, Localizer, Odometry, Trace};
+pub use localizer::{Features, Localization, Localizer, OdometryPose, LocalizerTrace};
 pub use posts::{Line, PostObservation};
-pub use track::{OdometryStep, TrackEstimate, TrackEvent, TrackStatus, Tracker, TrackerConfig};
+pub use track::{OdometryStep, PoseTrackerConfig, TrackEstimate, TrackEvent, Tracker};

@@ -4,12 +4,12 @@ use field::{Field, Point2, Pose2, World, angle_difference, normalize_angle};
 use nalgebra::Matrix3;
 use omnivision::{Calibration, ClassMap, ColourClass, ColourTable, RgbView};
 
-use crate::config::{ConfigError, LocalizerConfig};
+use crate::config::LocalizerConfig;
 use crate::error::LocalizeError;
 use crate::field_lines::{self, AxisLines, FieldLines};
 use crate::polar::{PolarGrid, Segmentation};
 use crate::posts::{self, FootPoint, GoalExtent, Line, PostObservation};
-use crate::solve::{self, Bearing, Fit, GoalModel, LineObservations, State};
+use crate::solve::{self, Bearing, Evidence, Fit, GoalModel, LineObservations, State};
 
 /// Foot points used to compare candidate postures.
 const COARSE_FEET: usize = 40;
@@ -31,7 +31,7 @@ const ONE_POST_FEET_ALONE: usize = 50;
 
 /// An odometry pose offered as a sanity gate.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Odometry {
+pub struct OdometryPose {
     /// The odometry pose.
     pub pose: Pose2<World>,
     /// Whether it is trusted enough to reject a disagreeing posture.
@@ -67,11 +67,11 @@ pub struct Localization {
 
 /// What the last frame produced at each stage, for debug images.
 #[derive(Clone, Copy, Debug)]
-pub struct Trace<'a> {
+pub struct LocalizerTrace<'a> {
     localizer: &'a Localizer,
 }
 
-impl Trace<'_> {
+impl LocalizerTrace<'_> {
     /// The last posture's margin over its mirror image across the long axis
     /// (infinite when the mirror converged back to it or no posture was fitted).
     #[must_use]
@@ -197,7 +197,7 @@ impl Localizer {
         field: Field,
         table: ColourTable,
         config: LocalizerConfig,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, bounds::BoundError> {
         config.validate()?;
         let grid = PolarGrid::new(&calibration, config.angle_bins);
         let seg = Segmentation::new(&grid);
@@ -251,15 +251,15 @@ impl Localizer {
 
     /// The last frame's intermediate results.
     #[must_use]
-    pub const fn trace(&self) -> Trace<'_> {
-        Trace { localizer: self }
+    pub const fn trace(&self) -> LocalizerTrace<'_> {
+        LocalizerTrace { localizer: self }
     }
 
     /// Localizes from one frame. `odometry`, when trusted, gates the result.
     pub fn localize(
         &mut self,
         frame: RgbView<'_>,
-        odometry: Option<Odometry>,
+        odometry: Option<OdometryPose>,
     ) -> Result<Localization, LocalizeError> {
         self.segment(frame)?;
         self.localize_segmented(odometry)
@@ -365,7 +365,7 @@ impl Localizer {
     /// Stages 2–6 on the frame last segmented.
     pub(crate) fn localize_segmented(
         &mut self,
-        odometry: Option<Odometry>,
+        odometry: Option<OdometryPose>,
     ) -> Result<Localization, LocalizeError> {
         self.clear();
         if !self.segmented {
@@ -566,6 +566,17 @@ impl Localizer {
             model: &self.field_lines,
             points: if use_lines { &self.fine_lines } else { &[] },
         };
+        let coarse_ev = Evidence {
+            goal: g,
+            bearings,
+            feet: coarse,
+            lines: coarse_lines,
+        };
+        let fine_ev = Evidence {
+            feet: &self.feet,
+            lines: fine_lines,
+            ..coarse_ev
+        };
         let mut candidates = [State::zeros(); CANDIDATES];
         let mut count = 0;
         // Candidates from this index on are the arc's: refined only when no
@@ -583,53 +594,33 @@ impl Localizer {
                     candidates[0] = x;
                     count = 1;
                 }
-                count += solve::one_range_candidates(
-                    g.start_post,
-                    &s,
-                    g.end_post,
-                    e.bearing_rad,
-                    &mut candidates[count..count + 2],
-                );
-                count += solve::one_range_candidates(
-                    g.end_post,
-                    &e,
-                    g.start_post,
-                    s.bearing_rad,
-                    &mut candidates[count..count + 2],
-                );
+                // Each post's range with the other's bearing.
+                for (post, obs, other, other_bearing) in [
+                    (g.start_post, &s, g.end_post, e.bearing_rad),
+                    (g.end_post, &e, g.start_post, s.bearing_rad),
+                ] {
+                    count += solve::one_range_candidates(
+                        post,
+                        obs,
+                        other,
+                        other_bearing,
+                        &mut candidates[count..count + 2],
+                    );
+                }
                 // The bearings alone put the robot on an arc; its minima are
                 // candidates too (a wrong range, e.g. the back wall's foot taken
                 // for the post's beside the goal, misleads the ones above).
                 arc_from = count;
-                count += solve::two_bearing_candidates(
-                    g,
-                    bearings,
-                    coarse,
-                    coarse_lines,
-                    &mut candidates[count..count + 3],
-                );
+                count +=
+                    solve::two_bearing_candidates(&coarse_ev, &mut candidates[count..count + 3]);
             }
             (Some(s), None) => {
-                count = solve::one_post_candidates(
-                    g,
-                    g.start_post,
-                    &s,
-                    bearings,
-                    coarse,
-                    coarse_lines,
-                    &mut candidates[..3],
-                );
+                count =
+                    solve::one_post_candidates(&coarse_ev, g.start_post, &s, &mut candidates[..3]);
             }
             (None, Some(e)) => {
-                count = solve::one_post_candidates(
-                    g,
-                    g.end_post,
-                    &e,
-                    bearings,
-                    coarse,
-                    coarse_lines,
-                    &mut candidates[..3],
-                );
+                count =
+                    solve::one_post_candidates(&coarse_ev, g.end_post, &e, &mut candidates[..3]);
             }
             (None, None) => {}
         }
@@ -654,7 +645,7 @@ impl Localizer {
             if repeat {
                 continue;
             }
-            let fit = solve::refine(g, bearings, coarse, coarse_lines, candidate, 8);
+            let fit = solve::refine(&coarse_ev, candidate, 8);
             if fit.state.iter().all(|v| v.is_finite()) {
                 fits[i] = Some(fit);
             }
@@ -673,7 +664,7 @@ impl Localizer {
             .flatten()
             .map(|f| solve::rival_margin(&best, f, bearings.len()))
             .fold(f64::INFINITY, f64::min);
-        let best = solve::refine(g, bearings, &self.feet, fine_lines, best.state, 4);
+        let best = solve::refine(&fine_ev, best.state, 4);
         // The field and the goal are symmetric across the long axis: a posture's
         // mirror image (y ↦ −y, heading ↦ −heading) is refined from the same
         // observations and must fit clearly worse, or the frame is ambiguous.
@@ -687,14 +678,7 @@ impl Localizer {
         self.last_mirror_margin = [-best.state.z, normalize_angle(at(mx, my) - seen)]
             .into_iter()
             .map(|h| {
-                let rival = solve::refine(
-                    g,
-                    bearings,
-                    &self.feet,
-                    fine_lines,
-                    State::new(mx, my, h),
-                    8,
-                );
+                let rival = solve::refine(&fine_ev, State::new(mx, my, h), 8);
                 solve::rival_margin(&best, &rival, bearings.len())
             })
             .fold(f64::INFINITY, f64::min);
@@ -778,9 +762,23 @@ impl Localizer {
         let back_x = -self.field.half_length_m() - goal.depth_m;
         let half_width = goal.width_m / 2.0;
         let axes = self.axis_lines;
-        let lines = LineObservations {
-            model: &self.field_lines,
-            points: &self.coarse_lines,
+        let voted = Evidence {
+            goal: &self.goal,
+            bearings: &[],
+            feet: &self.coarse_feet,
+            lines: LineObservations {
+                model: &self.field_lines,
+                points: &self.coarse_lines,
+            },
+        };
+        // One coordinate from its peak, the other scanned: lines of the other
+        // direction may be too few to vote (or only the centre circle's arc is seen).
+        let scanned = Evidence {
+            lines: LineObservations {
+                model: &self.field_lines,
+                points: &self.scan_lines,
+            },
+            ..voted
         };
         let mut best = [(f64::INFINITY, State::zeros()); 3];
         for k in 0..4 {
@@ -813,7 +811,7 @@ impl Localizer {
                 field_lines::two_peaks(&vy, y_lo, STEP),
             );
             let mut keep = |state: State| {
-                let cost = solve::cost(&self.goal, &[], &self.coarse_feet, lines, state);
+                let cost = solve::cost(&voted, state);
                 solve::keep_lowest(&mut best, cost, state);
             };
             for &(x, nx) in &xs {
@@ -823,20 +821,11 @@ impl Localizer {
                     }
                 }
             }
-            // One coordinate from its peak, the other scanned: lines of the
-            // other direction may be too few to vote (or only the centre
-            // circle's arc is seen).
-            let scan_lines = LineObservations {
-                model: &self.field_lines,
-                points: &self.scan_lines,
-            };
             let scan = |n: usize, lo: f64, at: &dyn Fn(f64) -> State| {
                 (0..n / 2)
                     .map(|i| at(lo + (2 * i) as f64 * STEP))
                     .map(|state| {
-                        let cost =
-                            solve::cost(&self.goal, &[], &self.coarse_feet, scan_lines, state);
-                        (cost, state)
+                        (solve::cost(&scanned, state), state)
                     })
                     .min_by(|a, b| a.0.total_cmp(&b.0))
             };
@@ -926,7 +915,7 @@ impl Localizer {
         &self,
         fit: Fit,
         features: Features,
-        odometry: Option<Odometry>,
+        odometry: Option<OdometryPose>,
     ) -> Result<Localization, LocalizeError> {
         let c = &self.config;
         let pose = Pose2::from_xy_heading(fit.state.x, fit.state.y, fit.state.z);

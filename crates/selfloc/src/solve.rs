@@ -21,6 +21,16 @@ pub(crate) struct LineObservations<'a> {
     pub points: &'a [FootPoint],
 }
 
+/// What a posture is scored on: the own goal's geometry, the posts' bearings,
+/// the goal's foot points and the white line points.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Evidence<'a> {
+    pub goal: &'a GoalModel,
+    pub bearings: &'a [Bearing],
+    pub feet: &'a [FootPoint],
+    pub lines: LineObservations<'a>,
+}
+
 /// The own goal's geometry in the world frame, posts in counter-clockwise order
 /// as seen from the field.
 #[derive(Clone, Copy, Debug)]
@@ -145,14 +155,9 @@ pub(crate) fn one_range_candidates(
 /// bearings (the inscribed-angle circle through both posts), on the field side.
 /// The arc is scanned and the local minima of the cost kept (best first), up to
 /// `out.len()`.
-pub(crate) fn two_bearing_candidates(
-    goal: &GoalModel,
-    bearings: &[Bearing],
-    feet: &[FootPoint],
-    lines: LineObservations<'_>,
-    out: &mut [State],
-) -> usize {
-    let [s, e] = bearings else {
+pub(crate) fn two_bearing_candidates(ev: &Evidence<'_>, out: &mut [State]) -> usize {
+    let goal = ev.goal;
+    let [s, e] = ev.bearings else {
         return 0;
     };
     // The angle the mouth subtends, counter-clockwise from the start post.
@@ -184,11 +189,7 @@ pub(crate) fn two_bearing_candidates(
             normalize_angle(h1 + angle_difference(h2, h1) / 2.0),
         )
     };
-    let mut costs = [0.0; STEPS];
-    for (i, c) in costs.iter_mut().enumerate() {
-        *c = cost(goal, bearings, feet, lines, state(i));
-    }
-    local_minima(&costs, false, state, out)
+    scan_minima::<STEPS>(ev, false, state, out)
 }
 
 /// Residual and gradient (w.r.t. world point) of a point's distance to the outline.
@@ -209,14 +210,13 @@ pub(crate) struct Bearing {
 }
 
 /// Gauss–Newton with Huber weights from `start`.
-pub(crate) fn refine(
-    goal: &GoalModel,
-    bearings: &[Bearing],
-    feet: &[FootPoint],
-    lines: LineObservations<'_>,
-    start: State,
-    max_iterations: usize,
-) -> Fit {
+pub(crate) fn refine(ev: &Evidence<'_>, start: State, max_iterations: usize) -> Fit {
+    let Evidence {
+        goal,
+        bearings,
+        feet,
+        lines,
+    } = *ev;
     const HUBER: f64 = 2.5;
     let mut x = start;
     let mut info = Matrix3::identity();
@@ -327,13 +327,13 @@ pub(crate) fn refine(
 }
 
 /// Outline cost of a pose on `feet` (Huber, as in [`refine`]) plus bearings.
-pub(crate) fn cost(
-    goal: &GoalModel,
-    bearings: &[Bearing],
-    feet: &[FootPoint],
-    lines: LineObservations<'_>,
-    x: State,
-) -> f64 {
+pub(crate) fn cost(ev: &Evidence<'_>, x: State) -> f64 {
+    let Evidence {
+        goal,
+        bearings,
+        feet,
+        lines,
+    } = *ev;
     const HUBER: f64 = 2.5;
     let huber = |z: f64| {
         if z.abs() <= HUBER {
@@ -363,12 +363,9 @@ pub(crate) fn cost(
 /// around the post, one point per heading. The headings are scanned and the local
 /// minima of the cost kept (best first), up to `out.len()`.
 pub(crate) fn one_post_candidates(
-    goal: &GoalModel,
+    ev: &Evidence<'_>,
     post: Point2<World>,
     obs: &PostObservation,
-    bearings: &[Bearing],
-    feet: &[FootPoint],
-    lines: LineObservations<'_>,
     out: &mut [State],
 ) -> usize {
     let Some(r) = obs.range_m else {
@@ -380,11 +377,22 @@ pub(crate) fn one_post_candidates(
         let p = post - Vector2::from_angle(h + obs.bearing_rad) * r;
         State::new(p.x, p.y, h)
     };
-    let mut costs = [0.0; STEPS];
+    scan_minima::<STEPS>(ev, true, state, out)
+}
+
+/// The cost of the `N` states of a scan (`state(i)`), and its local minima
+/// (see [`local_minima`]).
+fn scan_minima<const N: usize>(
+    ev: &Evidence<'_>,
+    circular: bool,
+    state: impl Fn(usize) -> State,
+    out: &mut [State],
+) -> usize {
+    let mut costs = [0.0; N];
     for (i, c) in costs.iter_mut().enumerate() {
-        *c = cost(goal, bearings, feet, lines, state(i));
+        *c = cost(ev, state(i));
     }
-    local_minima(&costs, true, state, out)
+    local_minima(&costs, circular, state, out)
 }
 
 /// The local minima of a scan's `costs` (the scan closes on itself when
@@ -492,12 +500,18 @@ mod tests {
             State::new(-2.0, 2.0, -2.5),
         ] {
             let (bearings, feet) = seen_from(&goal, truth);
+            let ev = Evidence {
+                goal: &goal,
+                bearings: &bearings,
+                feet: &feet,
+                lines,
+            };
             let mut out = [State::zeros(); 3];
-            let n = two_bearing_candidates(&goal, &bearings, &feet, lines, &mut out);
+            let n = two_bearing_candidates(&ev, &mut out);
             assert!(n >= 1, "{truth:?}");
             let best = out[..n]
                 .iter()
-                .map(|&c| refine(&goal, &bearings, &feet, lines, c, 8))
+                .map(|&c| refine(&ev, c, 8))
                 .min_by(|a, b| a.cost.total_cmp(&b.cost))
                 .unwrap();
             assert!(
@@ -509,14 +523,15 @@ mod tests {
         // One bearing, or posts seen in the wrong order, give no arc.
         let (bearings, feet) = seen_from(&goal, State::new(-3.0, 0.0, 3.0));
         let mut out = [State::zeros(); 3];
-        assert_eq!(
-            two_bearing_candidates(&goal, &bearings[..1], &feet, lines, &mut out),
-            0
-        );
         let swapped = [bearings[1], bearings[0]];
-        assert_eq!(
-            two_bearing_candidates(&goal, &swapped, &feet, lines, &mut out),
-            0
-        );
+        for seen in [&bearings[..1], &swapped[..]] {
+            let ev = Evidence {
+                goal: &goal,
+                bearings: seen,
+                feet: &feet,
+                lines,
+            };
+            assert_eq!(two_bearing_candidates(&ev, &mut out), 0);
+        }
     }
 }

@@ -22,10 +22,10 @@ use nalgebra::{Matrix3, Vector3};
 use omnivision::{ClassMap, RgbView};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ConfigError, at_least_one, positive_finite};
 use crate::distance_map::DistanceMap;
 use crate::field_lines::FieldLines;
-use crate::localizer::{Localization, Localizer, Odometry};
+use crate::localizer::{Localization, Localizer, OdometryPose};
+use messages::PoseTrackStatus;
 use crate::solve::{self, State};
 
 /// Huber threshold, in standard deviations.
@@ -38,7 +38,7 @@ const ITERATIONS: usize = 4;
 /// Tuning of the tracker.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct TrackerConfig {
+pub struct PoseTrackerConfig {
     /// Translation slip, standard deviation per metre driven (along and across).
     pub slip_per_metre: f64,
     /// Heading slip, standard deviation (radians) per radian turned.
@@ -83,7 +83,7 @@ pub struct TrackerConfig {
     pub placed_sigma_rad: f64,
 }
 
-impl Default for TrackerConfig {
+impl Default for PoseTrackerConfig {
     fn default() -> Self {
         Self {
             slip_per_metre: 0.1,
@@ -109,38 +109,18 @@ impl Default for TrackerConfig {
     }
 }
 
-impl TrackerConfig {
+impl PoseTrackerConfig {
     /// Checks ranges: positive finite noises and gates, a share in (0, 1].
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        let positive = [
-            ("slip_per_metre", self.slip_per_metre),
-            ("turn_slip_per_rad", self.turn_slip_per_rad),
-            ("heading_slip_per_metre", self.heading_slip_per_metre),
-            ("floor_sigma_m", self.floor_sigma_m),
-            ("floor_sigma_rad", self.floor_sigma_rad),
-            ("max_speed_m_s", self.max_speed_m_s),
-            ("max_turn_rate_rad_s", self.max_turn_rate_rad_s),
-            ("bearing_sigma_rad", self.bearing_sigma_rad),
-            ("point_weight", self.point_weight),
-            ("innovation_gate", self.innovation_gate),
-            ("max_position_sigma_m", self.max_position_sigma_m),
-            ("agree_m", self.agree_m),
-            ("agree_rad", self.agree_rad),
-            ("placed_sigma_m", self.placed_sigma_m),
-            ("placed_sigma_rad", self.placed_sigma_rad),
-        ];
-        positive_finite(&positive)?;
-        if !(self.min_inlier_share > 0.0 && self.min_inlier_share <= 1.0) {
-            return Err(ConfigError {
-                name: "min_inlier_share",
-                value: self.min_inlier_share,
-                reason: "must lie in (0, 1]",
-            });
-        }
-        at_least_one(&[
-            ("check_every_frames", self.check_every_frames),
-            ("lost_after_frames", self.lost_after_frames),
-        ])
+    pub fn validate(&self) -> Result<(), bounds::BoundError> {
+        bounds::fields!(self, "tracker.", positive: slip_per_metre, turn_slip_per_rad,
+            heading_slip_per_metre, floor_sigma_m, floor_sigma_rad, max_speed_m_s,
+            max_turn_rate_rad_s, bearing_sigma_rad, point_weight, innovation_gate,
+            max_position_sigma_m, agree_m, agree_rad, placed_sigma_m, placed_sigma_rad)?;
+        bounds::fields!(self, "tracker.", finite_in(bounds::Interval::above(0.0, 1.0)):
+            min_inlier_share)?;
+        bounds::count_at_least("tracker.check_every_frames", self.check_every_frames.into(), 1)?;
+        bounds::count_at_least("tracker.lost_after_frames", self.lost_after_frames.into(), 1)?;
+        Ok(())
     }
 }
 
@@ -176,19 +156,6 @@ impl OdometryStep {
     }
 }
 
-/// Whether the tracker has a pose.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TrackStatus {
-    /// The pose is tracked; use it.
-    Tracking,
-    /// Tracked, but this frame contradicted the prediction: the pose is not
-    /// vouched for (after a kidnap, a collision); do not act on it.
-    Doubtful,
-    /// No pose (not yet initialized, or lost): the keeper has to stop and look.
-    Lost,
-}
-
 /// What a frame did to the track.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -213,7 +180,7 @@ pub struct TrackEstimate {
     /// Covariance of (x m, y m, heading rad).
     pub covariance: Matrix3<f64>,
     /// Tracking or lost.
-    pub status: TrackStatus,
+    pub status: PoseTrackStatus,
     /// What this frame did.
     pub event: TrackEvent,
     /// Own posts whose bearing was fitted (0–2).
@@ -231,11 +198,11 @@ pub struct TrackEstimate {
 #[derive(Debug)]
 pub struct Tracker {
     localizer: Localizer,
-    config: TrackerConfig,
+    config: PoseTrackerConfig,
     map: DistanceMap,
     state: State,
     covariance: Matrix3<f64>,
-    status: TrackStatus,
+    status: PoseTrackStatus,
     /// A single-frame posture waiting for a second one to agree (dead-reckoned).
     pending: Option<State>,
     contradicted: u32,
@@ -248,7 +215,7 @@ pub struct Tracker {
 impl Tracker {
     /// A tracker over `localizer` (its camera, field and colours). Precomputes the
     /// line distance map.
-    pub fn new(localizer: Localizer, config: TrackerConfig) -> Result<Self, ConfigError> {
+    pub fn new(localizer: Localizer, config: PoseTrackerConfig) -> Result<Self, bounds::BoundError> {
         config.validate()?;
         let field = *localizer.field();
         let lines = FieldLines::new(&field);
@@ -264,7 +231,7 @@ impl Tracker {
             map,
             state: State::zeros(),
             covariance: Matrix3::identity(),
-            status: TrackStatus::Lost,
+            status: PoseTrackStatus::Lost,
             pending: None,
             contradicted: 0,
             since_check: 0,
@@ -280,7 +247,7 @@ impl Tracker {
 
     /// Forgets the track (e.g. the robot was put down somewhere unknown).
     pub fn reset(&mut self) {
-        self.status = TrackStatus::Lost;
+        self.status = PoseTrackStatus::Lost;
         self.pending = None;
         self.contradicted = 0;
         self.anchored = false;
@@ -302,7 +269,7 @@ impl Tracker {
             c.placed_sigma_m * c.placed_sigma_m,
             c.placed_sigma_rad * c.placed_sigma_rad,
         ));
-        self.status = TrackStatus::Tracking;
+        self.status = PoseTrackStatus::Tracking;
         self.pending = None;
         self.contradicted = 0;
         self.since_check = 0;
@@ -323,7 +290,7 @@ impl Tracker {
     /// Why no posture was found (also when the last frame could not be segmented).
     pub fn localize_last(
         &mut self,
-        odometry: Option<Odometry>,
+        odometry: Option<OdometryPose>,
     ) -> Result<Localization, crate::LocalizeError> {
         self.localizer.localize_segmented(odometry)
     }
@@ -380,7 +347,7 @@ impl Tracker {
             estimate.event = TrackEvent::Predicted;
             return self.finish(estimate);
         }
-        if self.status == TrackStatus::Lost {
+        if self.status == PoseTrackStatus::Lost {
             estimate.localizer_ran = true;
             if let Ok(l) = self.localizer.localize_segmented(None) {
                 estimate.event = self.offer(&l);
@@ -403,7 +370,7 @@ impl Tracker {
         if event == TrackEvent::Contradicted || self.since_check >= self.config.check_every_frames {
             self.since_check = 0;
             estimate.localizer_ran = true;
-            let gate = (event != TrackEvent::Contradicted).then(|| Odometry {
+            let gate = (event != TrackEvent::Contradicted).then(|| OdometryPose {
                 pose: self.pose(),
                 trusted: true,
             });
@@ -418,7 +385,7 @@ impl Tracker {
             }
         }
         if self.contradicted >= self.config.lost_after_frames {
-            self.status = TrackStatus::Lost;
+            self.status = PoseTrackStatus::Lost;
         }
         self.finish(estimate)
     }
@@ -433,12 +400,12 @@ impl Tracker {
             && sigma.sqrt() <= self.config.max_position_sigma_m
             && self.state.iter().all(|v| v.is_finite());
         if !usable {
-            self.status = TrackStatus::Lost;
+            self.status = PoseTrackStatus::Lost;
         }
         estimate.pose = self.pose();
         estimate.covariance = self.covariance;
         estimate.status = match (self.status, estimate.event) {
-            (TrackStatus::Tracking, TrackEvent::Contradicted) => TrackStatus::Doubtful,
+            (PoseTrackStatus::Tracking, TrackEvent::Contradicted) => PoseTrackStatus::Doubtful,
             (status, _) => status,
         };
         estimate
@@ -499,7 +466,7 @@ impl Tracker {
         if agrees {
             self.state = x;
             self.covariance = l.covariance;
-            self.status = TrackStatus::Tracking;
+            self.status = PoseTrackStatus::Tracking;
             self.anchored = true;
             self.pending = None;
             self.contradicted = 0;
@@ -532,7 +499,7 @@ impl Tracker {
     fn correct(&mut self) -> (TrackEvent, (u8, u16, u16)) {
         let c = self.config;
         let Some(prior_inv) = self.covariance.try_inverse() else {
-            self.status = TrackStatus::Lost;
+            self.status = PoseTrackStatus::Lost;
             return (TrackEvent::Predicted, (0, 0, 0));
         };
         let prior = self.state;

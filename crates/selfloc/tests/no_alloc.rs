@@ -85,7 +85,7 @@ fn the_tracker_allocates_nothing_per_frame() {
         for _ in 0..3 {
             for f in &frames[1..] {
                 let e = tracker.track(RgbView::from(f), Some(step), 0.03);
-                tracked += usize::from(e.status == selfloc::TrackStatus::Tracking);
+                tracked += usize::from(e.status == messages::PoseTrackStatus::Tracking);
             }
             tracker.reset();
             tracker.track(RgbView::from(&frames[0]), None, 0.0);

@@ -4,7 +4,7 @@
 use field::{Field, Goal, Point2, Pose2, World, angle_difference};
 use omnirender::{CameraModel, Lighting, MirrorProfile, Renderer, Scene};
 use omnivision::{ColourTable, RgbView};
-use selfloc::{LocalizeError, Localizer, LocalizerConfig, Odometry, Stage};
+use selfloc::{LocalizeError, Localizer, LocalizerConfig, OdometryPose, Stage};
 
 struct Rig {
     renderer: Renderer,
@@ -42,7 +42,7 @@ impl Rig {
         &mut self,
         truth: Pose2<World>,
         obstacles_goal: &[(f64, f64)],
-        odometry: Option<Odometry>,
+        odometry: Option<OdometryPose>,
     ) -> Result<selfloc::Localization, LocalizeError> {
         let g2w = self.field.goal_to_world();
         let scene = Scene {
@@ -161,7 +161,7 @@ fn typed_failures_and_gates() {
     // Trusted odometry 2 m away rejects the pose; untrusted does not.
     let truth = rig.truth(0.0, 1.0, 0.0);
     let far = Pose2::new(truth.position + field::Vector2::new(2.0, 0.0), 0.0);
-    let trusted = Odometry {
+    let trusted = OdometryPose {
         pose: far,
         trusted: true,
     };
@@ -173,7 +173,7 @@ fn typed_failures_and_gates() {
         rig.run(
             truth,
             &[],
-            Some(Odometry {
+            Some(OdometryPose {
                 trusted: false,
                 ..trusted
             })

@@ -7,7 +7,8 @@ mod common;
 use field::{Field, angle_difference};
 use omnirender::{CameraModel, Lighting, MirrorProfile, Renderer, Scene, SequenceSpec, sequence};
 use omnivision::RgbView;
-use selfloc::{OdometryStep, TrackEvent, TrackStatus};
+use selfloc::{OdometryStep, TrackEvent};
+use messages::PoseTrackStatus;
 
 struct Run {
     frames: usize,
@@ -65,7 +66,7 @@ fn drive(camera: CameraModel, seed: u64) -> Run {
         if f.kidnapped {
             kidnap_at = Some(f.time_s);
         }
-        if e.status != TrackStatus::Tracking {
+        if e.status != PoseTrackStatus::Tracking {
             continue;
         }
         let err = e.pose.position.distance(f.truth.position);
@@ -137,7 +138,7 @@ fn bad_numbers_at_the_boundary_do_not_break_the_track() {
     for dt in [f64::NAN, -1.0, 1e300, 1.0 / 30.0] {
         let e = tracker.track(RgbView::from(&img), Some(bad), dt);
         assert!(e.pose.is_finite());
-        assert_eq!(e.status, TrackStatus::Tracking, "{:?}", e.event);
+        assert_eq!(e.status, PoseTrackStatus::Tracking, "{:?}", e.event);
         assert!(e.pose.position.distance(truth.position) < 0.05);
     }
     // A frame of the wrong size is a frame without features, not a panic.

@@ -6,6 +6,7 @@
 //! centre crosses the own goal line (the shot ends), or it stops.
 
 use field::{Goal, Point2, Vector2};
+use kinematics::Rolling;
 use serde::{Deserialize, Serialize};
 
 /// Ball position and velocity.
@@ -75,8 +76,7 @@ impl BallModel {
                 return Some(BallEvent::Stopped);
             }
             let dir = state.velocity * (1.0 / speed);
-            let a = self.friction_mps2;
-            let stop_time = if a > 0.0 { speed / a } else { f64::INFINITY };
+            let stop_time = self.rolling().stop_time_s(speed);
             // Times to reach each boundary along the current straight segment.
             let wall = |coord: f64, d: f64, limit: f64| -> f64 {
                 if d.abs() < 1e-15 {
@@ -132,33 +132,23 @@ impl BallModel {
         None
     }
 
+    /// The ball's rolling friction.
+    #[must_use]
+    pub const fn rolling(&self) -> Rolling {
+        Rolling::new(self.friction_mps2)
+    }
+
     /// Time to roll `distance` from `speed` (∞ if never, or if the distance is negative).
     fn time_to_travel(&self, speed: f64, distance: f64) -> f64 {
-        if distance < 0.0 {
-            return f64::INFINITY;
-        }
-        let a = self.friction_mps2;
-        if a <= 0.0 {
-            return distance / speed;
-        }
-        let disc = speed * speed - 2.0 * a * distance;
-        if disc < 0.0 {
-            f64::INFINITY
-        } else {
-            (speed - disc.sqrt()) / a
-        }
+        self.rolling()
+            .time_to_cover_s(speed, distance)
+            .unwrap_or(f64::INFINITY)
     }
 
     fn roll(&self, state: &mut BallState, speed: f64, dir: Vector2<Goal>, t: f64) {
-        let a = self.friction_mps2;
-        let new_speed = (speed - a * t).max(0.0);
-        let travelled = if a > 0.0 {
-            (speed * speed - new_speed * new_speed) / (2.0 * a)
-        } else {
-            speed * t
-        };
-        state.position = state.position + dir * travelled;
-        state.velocity = dir * new_speed;
+        let r = self.rolling();
+        state.position = state.position + dir * r.distance_m(speed, t);
+        state.velocity = dir * r.speed_mps(speed, t);
     }
 }
 

@@ -39,26 +39,9 @@ impl Default for ContactConfig {
 impl ContactConfig {
     /// Checks every value.
     pub fn validate(self) -> Result<Self, SimError> {
-        let unit = |v: f64| (0.0..=1.0).contains(&v);
-        if !unit(self.keeper_restitution) || !unit(self.post_restitution) {
-            return Err(SimError::Config {
-                name: "contact.restitution",
-                reason: "must be in [0, 1]",
-            });
-        }
-        if !(self.post_radius_m.is_finite() && self.post_radius_m > 0.0 && self.post_radius_m < 1.0)
-        {
-            return Err(SimError::Config {
-                name: "contact.post_radius_m",
-                reason: "must be in (0, 1) m",
-            });
-        }
-        if !(self.clear_distance_m.is_finite() && self.clear_distance_m > 0.0) {
-            return Err(SimError::Config {
-                name: "contact.clear_distance_m",
-                reason: "must be positive",
-            });
-        }
+        bounds::fields!(self, "contact.", probability: keeper_restitution, post_restitution)?;
+        bounds::fields!(self, "contact.", finite_in(bounds::Interval::open(0.0, 1.0)): post_radius_m)?;
+        bounds::fields!(self, "contact.", positive: clear_distance_m)?;
         Ok(self)
     }
 

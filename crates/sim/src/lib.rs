@@ -30,7 +30,10 @@ pub use simulate::{
 /// A simulation setting that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
-    /// A configuration value is invalid.
+    /// A number out of its bound.
+    #[error(transparent)]
+    Bound(#[from] bounds::BoundError),
+    /// A configuration value is invalid (not a number out of bounds: a shape, a list).
     #[error("{name}: {reason}")]
     Config {
         /// Which setting.
@@ -38,16 +41,4 @@ pub enum SimError {
         /// What is wrong.
         reason: &'static str,
     },
-}
-
-/// `v` when it is finite and positive, else a [`SimError::Config`] naming it.
-pub(crate) fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(SimError::Config {
-            name,
-            reason: "must be positive",
-        })
-    }
 }

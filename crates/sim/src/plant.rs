@@ -54,29 +54,10 @@ impl PlantModel {
             name: "dynamics.drive",
             reason: "wheel radius and track must be positive",
         })?;
-        if !(dynamics.max_wheel_mps.is_finite() && dynamics.max_wheel_mps > 0.0) {
-            return Err(SimError::Config {
-                name: "dynamics.max_wheel_mps",
-                reason: "must be positive",
-            });
-        }
-        if !(dynamics.motor_lag_s.is_finite() && dynamics.motor_lag_s >= 0.0) {
-            return Err(SimError::Config {
-                name: "dynamics.motor_lag_s",
-                reason: "must be ≥ 0",
-            });
-        }
-        let a = dynamics.acceleration;
-        if !(a.linear_mps2 > 0.0
-            && a.angular_radps2 > 0.0
-            && a.linear_mps2.is_finite()
-            && a.angular_radps2.is_finite())
-        {
-            return Err(SimError::Config {
-                name: "dynamics.acceleration",
-                reason: "limits must be positive",
-            });
-        }
+        bounds::fields!(dynamics, "dynamics.", positive: max_wheel_mps)?;
+        bounds::fields!(dynamics, "dynamics.", non_negative: motor_lag_s)?;
+        bounds::fields!(dynamics.acceleration, "dynamics.acceleration.", positive: linear_mps2,
+            angular_radps2)?;
         Ok(Self::Scout { drive, dynamics })
     }
 }
@@ -176,10 +157,10 @@ mod tests {
         };
         assert!(matches!(
             PlantModel::scout(bad),
-            Err(SimError::Config {
+            Err(SimError::Bound(bounds::BoundError {
                 name: "dynamics.max_wheel_mps",
                 ..
-            })
+            }))
         ));
     }
 }

@@ -47,37 +47,10 @@ impl Default for CameraConfig {
 impl CameraConfig {
     /// Validates the settings.
     pub fn validate(self) -> Result<Self, SimError> {
-        let ok = |v: f64| v.is_finite() && v >= 0.0;
-        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
-            return Err(SimError::Config {
-                name: "camera.rate_hz",
-                reason: "must be positive",
-            });
-        }
-        if !(ok(self.latency_s) && self.latency_s <= 10.0) {
-            return Err(SimError::Config {
-                name: "camera.latency_s",
-                reason: "must be in [0, 10] s",
-            });
-        }
-        if !(ok(self.latency_jitter_s) && self.latency_jitter_s <= 10.0) {
-            return Err(SimError::Config {
-                name: "camera.latency_jitter_s",
-                reason: "must be in [0, 10] s",
-            });
-        }
-        if !ok(self.noise_sd_m) || !ok(self.noise_sd_per_m) {
-            return Err(SimError::Config {
-                name: "camera",
-                reason: "noise must be finite and ≥ 0",
-            });
-        }
-        if !(0.0..=1.0).contains(&self.miss_probability) {
-            return Err(SimError::Config {
-                name: "camera.miss_probability",
-                reason: "must be in [0, 1]",
-            });
-        }
+        bounds::fields!(self, "camera.", positive: rate_hz)?;
+        bounds::fields!(self, "camera.", finite_in(0.0..=10.0): latency_s, latency_jitter_s)?;
+        bounds::fields!(self, "camera.", non_negative: noise_sd_m, noise_sd_per_m)?;
+        bounds::fields!(self, "camera.", probability: miss_probability)?;
         Ok(self)
     }
 }

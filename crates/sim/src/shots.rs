@@ -60,18 +60,12 @@ fn check_values(name: &'static str, values: &[f64], positive: bool) -> Result<()
             reason: "must not be empty",
         });
     }
-    if values
-        .iter()
-        .any(|v| !v.is_finite() || (positive && *v <= 0.0))
-    {
-        return Err(SimError::Config {
-            name,
-            reason: if positive {
-                "values must be positive and finite"
-            } else {
-                "values must be finite"
-            },
-        });
+    for &v in values {
+        if positive {
+            bounds::positive(name, v)?;
+        } else {
+            bounds::finite(name, v)?;
+        }
     }
     Ok(())
 }
@@ -140,19 +134,11 @@ impl MonteCarloConfig {
             ("monte_carlo.aim_x_m", self.aim_x_m),
             ("monte_carlo.speed_mps", self.speed_mps),
         ] {
-            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                return Err(SimError::Config {
-                    name,
-                    reason: "must be a finite range [low, high]",
-                });
-            }
+            bounds::finite(name, lo)?;
+            bounds::require(name, hi, hi.is_finite() && lo <= hi, "must be a finite range [low, high]")?;
         }
-        if self.start_y_m[0] <= 0.0 || self.speed_mps[0] <= 0.0 {
-            return Err(SimError::Config {
-                name: "monte_carlo",
-                reason: "starts must be in front of the goal, speeds positive",
-            });
-        }
+        bounds::positive("monte_carlo.start_y_m", self.start_y_m[0])?;
+        bounds::positive("monte_carlo.speed_mps", self.speed_mps[0])?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut draw = |[lo, hi]: [f64; 2]| {
             if hi > lo {

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::bounce::{post_hit, reflect};
 use crate::{
     BallEvent, BallModel, BallState, BodyShape, ContactConfig, ContactModel, KeeperPlant,
-    Measurement, PlantModel, Sensing, Sensor, Shot, SimError, positive,
+    Measurement, PlantModel, Sensing, Sensor, Shot, SimError,
 };
 
 /// What the keeper's decision-maker is told at a control cycle.
@@ -75,13 +75,8 @@ impl SimSetup {
         dt_s: f64,
     ) -> Result<Self, SimError> {
         let fc = field.config();
-        let dt_s = positive("dt_s", dt_s)?;
-        if !(friction_mps2.is_finite() && friction_mps2 >= 0.0) {
-            return Err(SimError::Config {
-                name: "friction_mps2",
-                reason: "must be finite and ≥ 0",
-            });
-        }
+        let dt_s = bounds::positive("dt_s", dt_s)?;
+        let friction_mps2 = bounds::non_negative("friction_mps2", friction_mps2)?;
         Ok(Self {
             ball: BallModel {
                 half_width_m: field.half_width_m(),

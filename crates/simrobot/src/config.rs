@@ -126,73 +126,24 @@ impl Default for SimRobotConfig {
     }
 }
 
-fn check(name: &'static str, ok: bool, reason: &'static str) -> Result<(), SimRobotError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(SimRobotError::Config { name, reason })
-    }
-}
-
 impl SimRobotConfig {
     /// Checks the values `sim::SimSetup::new` does not check itself, naming the first bad one.
     ///
     /// # Errors
-    /// [`SimRobotError::Config`] naming the setting.
+    /// [`SimRobotError::Bound`] naming the setting.
     pub fn validate(&self) -> Result<(), SimRobotError> {
-        let nn = |v: f64| v.is_finite() && v >= 0.0;
-        check(
-            "sim.odometry_slip_sd",
-            nn(self.odometry_slip_sd) && self.odometry_slip_sd < 1.0,
-            "must be in [0, 1)",
-        )?;
-        let l = self.localization;
-        check(
-            "sim.localization.position_sd_m",
-            nn(l.position_sd_m),
-            "must be finite and ≥ 0",
-        )?;
-        check(
-            "sim.localization.heading_sd_rad",
-            nn(l.heading_sd_rad),
-            "must be finite and ≥ 0",
-        )?;
-        check(
-            "sim.localization.failure_probability",
-            (0.0..=1.0).contains(&l.failure_probability),
-            "must be in [0, 1]",
-        )?;
-        check(
-            "sim.sonar_max_range_m",
-            self.sonar_max_range_m.is_finite() && self.sonar_max_range_m > 0.0,
-            "must be positive",
-        )?;
-        check(
-            "sim.sonar_ring_radius_m",
-            nn(self.sonar_ring_radius_m),
-            "must be finite and ≥ 0",
-        )?;
-        check(
-            "sim.kicker_recharge_s",
-            nn(self.kicker_recharge_s) && self.kicker_recharge_s <= 3600.0,
-            "must be in [0, 3600] s",
-        )?;
+        bounds::fields!(self, "sim.", finite_in(0.0..1.0): odometry_slip_sd)?;
+        bounds::fields!(self.localization, "sim.localization.", non_negative: position_sd_m,
+            heading_sd_rad)?;
+        bounds::fields!(self.localization, "sim.localization.", probability: failure_probability)?;
+        bounds::fields!(self, "sim.", positive: sonar_max_range_m)?;
+        bounds::fields!(self, "sim.", non_negative: sonar_ring_radius_m)?;
+        bounds::fields!(self, "sim.", finite_in(0.0..=3600.0): kicker_recharge_s)?;
         if let Some(o) = self.occluder {
-            check(
-                "sim.occluder.fraction",
-                o.fraction > 0.0 && o.fraction < 1.0,
-                "must be in (0, 1)",
-            )?;
-            check(
-                "sim.occluder.radius_m",
-                o.radius_m.is_finite() && o.radius_m > 0.0 && o.radius_m < 5.0,
-                "must be in (0, 5) m",
-            )?;
+            bounds::fields!(o, "sim.occluder.", finite_in(bounds::Interval::open(0.0, 1.0)): fraction)?;
+            bounds::fields!(o, "sim.occluder.", finite_in(bounds::Interval::open(0.0, 5.0)): radius_m)?;
         }
-        check(
-            "sim.dt_s",
-            self.dt_s.is_finite() && self.dt_s >= 1e-5 && self.dt_s <= 0.1,
-            "must be in [1e-5, 0.1] s",
-        )
+        bounds::fields!(self, "sim.", finite_in(1e-5..=0.1): dt_s)?;
+        Ok(())
     }
 }

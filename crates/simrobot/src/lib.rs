@@ -46,6 +46,9 @@ pub use script::{Arena, Script, ShotOutcome};
 /// A simulated robot that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimRobotError {
+    /// A number out of its bound.
+    #[error(transparent)]
+    Bound(#[from] bounds::BoundError),
     /// A setting is invalid.
     #[error("{name}: {reason}")]
     Config {

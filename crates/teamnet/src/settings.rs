@@ -24,7 +24,7 @@ pub struct TeamSettings {
 }
 
 /// A setting that cannot be used.
-#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, PartialEq, thiserror::Error)]
 pub enum SettingsError {
     /// The team name is empty or not a single key-expression chunk.
     #[error("team name {0:?} must be 1 to 32 of [A-Za-z0-9_-]")]
@@ -41,9 +41,9 @@ pub enum SettingsError {
         "a teammate on this machine connects to this robot's listen endpoints: none with a fixed port"
     )]
     NoListener,
-    /// The staleness limit is out of range.
-    #[error("stale limit {0} ms must be in [1, 60000]")]
-    Stale(u64),
+    /// The staleness limit (`team.stale_ms`) is out of its bound.
+    #[error(transparent)]
+    Stale(#[from] bounds::BoundError),
 }
 
 impl TeamSettings {
@@ -68,9 +68,7 @@ impl TeamSettings {
             return Err(SettingsError::Unreachable);
         }
         let ms = u64::try_from(self.stale.as_millis()).unwrap_or(u64::MAX);
-        if !(1..=60_000).contains(&ms) {
-            return Err(SettingsError::Stale(ms));
-        }
+        bounds::count_in("team.stale_ms", ms, 1..=60_000)?;
         Ok(())
     }
 
@@ -201,7 +199,11 @@ mod tests {
         );
         assert_eq!(
             with(|s| s.stale = Duration::ZERO),
-            Err(SettingsError::Stale(0))
+            Err(SettingsError::Stale(bounds::BoundError {
+                name: "team.stale_ms",
+                value: 0.0,
+                bound: bounds::Bound::Within(bounds::Interval::closed(1.0, 60_000.0)),
+            }))
         );
     }
 

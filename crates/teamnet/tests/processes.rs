@@ -6,16 +6,10 @@
 use std::collections::BTreeMap;
 use std::process::{Child, Command, Stdio};
 
+use testsupport::free_port;
+
 const KEY: &str = "a test key for the process tests only";
 const STALE_MS: f64 = 500.0;
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
 
 fn ep(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{BehaviourError, check_duration_s, check_non_negative, check_positive};
+use crate::{BehaviourError, MAX_DURATION_S};
 
 /// Parameters of the primitive tasks.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -102,37 +102,15 @@ impl TaskConfig {
 
     /// Validates every parameter.
     pub fn validate(self) -> Result<Self, BehaviourError> {
-        check_positive("tasks.block_distance_m", self.block_distance_m)?;
-        check_duration_s("tasks.find_ball_after_s", self.find_ball_after_s, false)?;
-        check_positive("tasks.safe_spot_y_m", self.safe_spot_y_m)?;
-        check_positive("tasks.go2area_y_m", self.go2area_y_m)?;
-        check_positive("tasks.return_speed_mps", self.return_speed_mps)?;
-        check_positive("tasks.intercept_speed_mps", self.intercept_speed_mps)?;
-        check_positive("tasks.coverage_min_depth_m", self.coverage_min_depth_m)?;
-        check_positive("tasks.coverage_max_radius_m", self.coverage_max_radius_m)?;
-        check_non_negative(
-            "tasks.coverage_min_ball_gap_m",
-            self.coverage_min_ball_gap_m,
-        )?;
-        check_positive("tasks.block_reach_m", self.block_reach_m)?;
-        check_positive(
-            "tasks.kick_facing_tolerance_rad",
-            self.kick_facing_tolerance_rad,
-        )?;
-        check_positive(
-            "tasks.kick_direction_tolerance_rad",
-            self.kick_direction_tolerance_rad,
-        )?;
-        check_positive("tasks.kick_max_angle_rad", self.kick_max_angle_rad)?;
-        check_positive("tasks.kick_orbit_speed_mps", self.kick_orbit_speed_mps)?;
-        check_positive("tasks.kick_turn_gain_per_s", self.kick_turn_gain_per_s)?;
-        check_positive("tasks.kick_opponent_range_m", self.kick_opponent_range_m)?;
-        check_positive("tasks.kick_clearance_rad", self.kick_clearance_rad)?;
-        check_duration_s("tasks.localize_timeout_s", self.localize_timeout_s, true)?;
-        check_non_negative(
-            "tasks.localize_field_margin_m",
-            self.localize_field_margin_m,
-        )?;
+        bounds::fields!(self, "tasks.", positive: block_distance_m, safe_spot_y_m, go2area_y_m,
+            return_speed_mps, intercept_speed_mps, coverage_min_depth_m, coverage_max_radius_m,
+            block_reach_m, kick_facing_tolerance_rad, kick_direction_tolerance_rad,
+            kick_max_angle_rad, kick_orbit_speed_mps, kick_turn_gain_per_s,
+            kick_opponent_range_m, kick_clearance_rad)?;
+        bounds::fields!(self, "tasks.", non_negative: coverage_min_ball_gap_m,
+            localize_field_margin_m)?;
+        bounds::fields!(self, "tasks.", finite_in(0.0..=MAX_DURATION_S): find_ball_after_s)?;
+        bounds::fields!(self, "tasks.", positive_at_most(MAX_DURATION_S): localize_timeout_s)?;
         Ok(self)
     }
 }

@@ -25,9 +25,10 @@ use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
 
 use super::{CaptureClock, Stamped};
-use crate::{BehaviourError, check_duration_s, check_non_negative, check_positive};
+use crate::{BehaviourError, MAX_DURATION_S};
 use messages::BallDetection;
-use messages::{BallEstimate, TrackStatus, VelocityEstimate, rolled_displacement};
+use kinematics::Rolling;
+use messages::{BallEstimate, TrackStatus, VelocityEstimate};
 
 /// Parameters of the Kalman tracker.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -96,6 +97,18 @@ struct Track {
     confirm_hits: u32,
 }
 
+/// A covariance of the state (x, y, vₓ, v_y) with the same 2 × 2 block
+/// [[pos, cross], [cross, vel]] on each axis and no coupling between the axes.
+#[rustfmt::skip]
+fn per_axis(pos: f64, cross: f64, vel: f64) -> Matrix4<f64> {
+    Matrix4::new(
+        pos, 0.0, cross, 0.0,
+        0.0, pos, 0.0, cross,
+        cross, 0.0, vel, 0.0,
+        0.0, cross, 0.0, vel,
+    )
+}
+
 impl Track {
     fn start(first: Stamped, second: Stamped, sigma: f64, confirm_hits: u32) -> Self {
         let dt = second.time_s - first.time_s;
@@ -103,13 +116,7 @@ impl Track {
         let s2 = sigma * sigma;
         let vel_var = 2.0 * s2 / (dt * dt);
         let cov = s2 / dt;
-        #[rustfmt::skip]
-        let p = Matrix4::new(
-            s2, 0.0, cov, 0.0,
-            0.0, s2, 0.0, cov,
-            cov, 0.0, vel_var, 0.0,
-            0.0, cov, 0.0, vel_var,
-        );
+        let p = per_axis(s2, cov, vel_var);
         Self {
             x: Vector4::new(second.position.x, second.position.y, v.x, v.y),
             p,
@@ -135,17 +142,12 @@ impl Track {
         );
         let q = c.process_noise_m2ps3;
         let (a, b, d) = (q * dt * dt * dt / 3.0, q * dt * dt / 2.0, q * dt);
-        #[rustfmt::skip]
-        let qm = Matrix4::new(
-            a, 0.0, b, 0.0,
-            0.0, a, 0.0, b,
-            b, 0.0, d, 0.0,
-            0.0, b, 0.0, d,
-        );
+        let qm = per_axis(a, b, d);
         let v = Vector2::<World>::new(self.x[2], self.x[3]);
-        let disp = rolled_displacement(v, dt, c.rolling_friction_mps2);
+        let rolling = Rolling::new(c.rolling_friction_mps2);
+        let disp = rolling.displacement(v, dt);
         let speed = v.norm();
-        let new_speed = (speed - c.rolling_friction_mps2 * dt).max(0.0);
+        let new_speed = rolling.speed_mps(speed, dt);
         let scale = if speed > 0.0 { new_speed / speed } else { 1.0 };
         self.x = Vector4::new(
             self.x[0] + disp.x,
@@ -270,19 +272,12 @@ impl KalmanTracker {
     /// Validates the parameters.
     pub fn new(config: KalmanConfig) -> Result<Self, BehaviourError> {
         let c = &config;
-        check_positive("tracker.kalman.measurement_std_m", c.measurement_std_m)?;
-        check_non_negative("tracker.kalman.process_noise_m2ps3", c.process_noise_m2ps3)?;
-        check_positive("tracker.kalman.gate_chi2", c.gate_chi2)?;
-        check_positive("tracker.kalman.confirm_gate_chi2", c.confirm_gate_chi2)?;
-        check_positive("tracker.kalman.max_innovation_m", c.max_innovation_m)?;
-        check_positive("tracker.kalman.max_ball_speed_mps", c.max_ball_speed_mps)?;
-        check_positive("tracker.kalman.fast_pair_speed_mps", c.fast_pair_speed_mps)?;
-        check_duration_s("tracker.kalman.max_pair_gap_s", c.max_pair_gap_s, true)?;
-        check_duration_s("tracker.kalman.lost_after_s", c.lost_after_s, true)?;
-        check_non_negative(
-            "tracker.kalman.rolling_friction_mps2",
-            c.rolling_friction_mps2,
-        )?;
+        bounds::fields!(c, "tracker.kalman.", positive: measurement_std_m, gate_chi2,
+            confirm_gate_chi2, max_innovation_m, max_ball_speed_mps, fast_pair_speed_mps)?;
+        bounds::fields!(c, "tracker.kalman.", non_negative: process_noise_m2ps3,
+            rolling_friction_mps2)?;
+        bounds::fields!(c, "tracker.kalman.", positive_at_most(MAX_DURATION_S): max_pair_gap_s,
+            lost_after_s)?;
         Ok(Self {
             config,
             main: None,

@@ -145,9 +145,9 @@ pub struct CaptureClock {
     lag_s: f64,
 }
 
-/// One cycle's frame as a tracker sees it.
+/// One cycle's detection as a tracker takes it, from [`CaptureClock::admit`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Frame {
+pub struct TrackerInput {
     /// The cycle's time, s.
     pub now_s: f64,
     /// The frame's capture time: the detection's, or — with none — now less the
@@ -159,7 +159,7 @@ pub struct Frame {
 
 impl CaptureClock {
     /// Admits this cycle's detection or refuses it (see the module notes).
-    pub fn admit(&mut self, now_s: f64, detection: Option<BallDetection>) -> Frame {
+    pub fn admit(&mut self, now_s: f64, detection: Option<BallDetection>) -> TrackerInput {
         let detection = detection
             .filter(|d| {
                 let age_s = now_s - d.captured_s;
@@ -176,7 +176,7 @@ impl CaptureClock {
             self.lag_s = now_s - d.captured_s;
         }
         let captured_s = detection.map_or(now_s - self.lag_s, |d| d.captured_s);
-        Frame {
+        TrackerInput {
             now_s,
             captured_s,
             detection,

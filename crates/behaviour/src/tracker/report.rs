@@ -10,7 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{CaptureClock, Stamped, predicted};
-use crate::{BehaviourError, check_positive};
+use crate::BehaviourError;
 use messages::BallDetection;
 use messages::{BallEstimate, TrackStatus, VelocityEstimate};
 
@@ -47,7 +47,7 @@ pub struct ReportTracker {
 impl ReportTracker {
     /// Validates the threshold.
     pub fn new(config: ReportTrackerConfig) -> Result<Self, BehaviourError> {
-        check_positive("tracker.report.threshold_m", config.threshold_m)?;
+        bounds::positive("tracker.report.threshold_m", config.threshold_m)?;
         Ok(Self {
             config,
             history: [None; 3],

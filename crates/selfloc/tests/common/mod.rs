@@ -6,7 +6,7 @@
 use field::Field;
 use omnirender::{CameraModel, Lighting};
 use omnivision::ColourTable;
-use selfloc::{Localizer, LocalizerConfig, Tracker, TrackerConfig};
+use selfloc::{Localizer, LocalizerConfig, Tracker, PoseTrackerConfig};
 
 /// The localizer with the default colours and settings for `camera` on `field`.
 pub fn localizer(camera: &CameraModel, field: Field) -> Localizer {
@@ -21,7 +21,7 @@ pub fn localizer(camera: &CameraModel, field: Field) -> Localizer {
 
 /// The tracker over [`localizer`], default settings.
 pub fn tracker(camera: &CameraModel, field: Field) -> Tracker {
-    Tracker::new(localizer(camera, field), TrackerConfig::default())
+    Tracker::new(localizer(camera, field), PoseTrackerConfig::default())
         .expect("the default settings are valid")
 }
 

@@ -271,10 +271,7 @@ fn inject(a: &Args) -> Result<(), String> {
 }
 
 fn free_port() -> Result<u16, String> {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .and_then(|l| l.local_addr())
-        .map(|a| a.port())
-        .map_err(|e| e.to_string())
+    testsupport::try_free_port().map_err(|e| format!("no free port on 127.0.0.1: {e}"))
 }
 
 /// Two robots on 127.0.0.1 at `rate-hz` for `seconds`; prints their figures.

@@ -1,0 +1,42 @@
+//! Helpers shared by the workspace's tests and test tools. Dev-only: no library
+//! depends on it (teamnet's `teampeer`, the multi-process tests' peer, is the
+//! one tool that does, behind the `zenoh` feature that builds it).
+//!
+//! Tests talk only to 127.0.0.1: every address handed out here is on it.
+
+use std::net::{Ipv4Addr, TcpListener};
+
+/// A TCP port on 127.0.0.1 that was free a moment ago: the system's pick for a
+/// listener bound to port 0, released again. Hand it to a process that listens
+/// on it; another process may take it in between (rare: the system hands out
+/// ports in turn), which a test sees as a failed bind.
+///
+/// # Errors
+/// No port can be bound on 127.0.0.1.
+pub fn try_free_port() -> std::io::Result<u16> {
+    let listener = TcpListener::bind((Ipv4Addr::LOCALHOST, 0))?;
+    Ok(listener.local_addr()?.port())
+}
+
+/// [`try_free_port`] for a test, which fails outright without one.
+///
+/// # Panics
+/// No port can be bound on 127.0.0.1.
+#[must_use]
+pub fn free_port() -> u16 {
+    try_free_port().expect("a free TCP port on 127.0.0.1")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_port_can_be_bound_on_loopback() {
+        let port = free_port();
+        assert_ne!(port, 0);
+        // Free again: a listener gets it (unless another process raced for it).
+        let l = TcpListener::bind((Ipv4Addr::LOCALHOST, port)).expect("bind the free port");
+        assert!(l.local_addr().expect("address").ip().is_loopback());
+    }
+}
