@@ -7,13 +7,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
-use goalkeeper::config::{BackendKind, Config};
-use goalkeeper::record::{Recorder, Recording, replay};
-use goalkeeper::run::{self, LoopEvent, RunStats, median_ns};
-use goalkeeper::telemetry::Scene;
-use goalkeeper::view::Publisher;
-use goalkeeper::{backend, team};
 use messages::GameEvent;
+use runtime::config::{BackendKind, Config};
+use runtime::recording::Scene;
+use runtime::recording::{Recorder, Recording, replay};
+use runtime::run::{self, LoopEvent, RunStats, median_ns};
+use runtime::view::Publisher;
+use runtime::{backend, team};
 use simrobot::{Pace, Script, SimRobot};
 use telemetry::Score;
 use tracing::{error, info};
@@ -32,7 +32,7 @@ struct Cli {
     sets: Vec<String>,
     /// Hardware backend.
     #[arg(long, value_enum)]
-    backend: Option<BackendKind>,
+    backend: Option<Backend>,
     /// Serial device of the Scout.
     #[arg(long)]
     port: Option<String>,
@@ -59,6 +59,15 @@ struct Cli {
     log: String,
 }
 
+/// The `--backend` choices (the configuration's `backend` key).
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Backend {
+    /// The simulated robot playing a series of shots.
+    Sim,
+    /// A Nomadic Scout on a serial port.
+    Scout,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Rerun a recording's inputs and check the outputs are bit-for-bit the same.
@@ -83,8 +92,8 @@ fn main() {
         Some(Command::Replay { file }) => replay_file(file),
         Some(Command::TeamBall) => config(&cli).and_then(|c| {
             let started = std::time::Instant::now();
-            let cols = goalkeeper::team_ball::compare(&c)?;
-            print!("{}", goalkeeper::team_ball::table(&cols));
+            let cols = runtime::team_ball::compare(&c)?;
+            print!("{}", runtime::team_ball::table(&cols));
             println!("({:.1} s)", started.elapsed().as_secs_f64());
             Ok(())
         }),
@@ -103,8 +112,8 @@ fn config(cli: &Cli) -> Result<Config> {
         sets.push(format!(
             "backend={}",
             match b {
-                BackendKind::Sim => "sim",
-                BackendKind::Scout => "scout",
+                Backend::Sim => "sim",
+                Backend::Scout => "scout",
             }
         ));
     }
@@ -258,7 +267,7 @@ fn summarize(robot: &SimRobot) -> Score {
     }
 }
 
-fn open_view(config: &Config, core: &goalkeeper::cycle::CycleCore) -> Result<Option<Publisher>> {
+fn open_view(config: &Config, core: &runtime::cycle::CycleCore) -> Result<Option<Publisher>> {
     let Some(dest) = config.robot.view else {
         return Ok(None);
     };
@@ -299,7 +308,7 @@ fn report(stats: &RunStats, network: Option<&team::NetworkCounters>) {
     }
 }
 
-fn open_recorder(config: &Config, core: &goalkeeper::cycle::CycleCore) -> Result<Option<Recorder>> {
+fn open_recorder(config: &Config, core: &runtime::cycle::CycleCore) -> Result<Option<Recorder>> {
     config
         .robot
         .record

@@ -10,8 +10,8 @@
 use std::collections::BTreeMap;
 use std::process::{Child, Command, Stdio};
 
-use goalkeeper::record::{Recording, replay};
 use messages::BallSource;
+use runtime::recording::{Recording, replay};
 
 fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0")

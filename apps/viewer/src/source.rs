@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
-use goalkeeper::record::Recording;
-use goalkeeper::telemetry::recording_frames;
+use recording::Recording;
+use recording::recording_frames;
 use telemetry::{Frame, MAX_FRAME_BYTES};
 
 /// A recording, or why it cannot be shown (the page shows the message).

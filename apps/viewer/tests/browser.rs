@@ -17,10 +17,10 @@ use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
-use goalkeeper::config::Config;
-use goalkeeper::record::{Recorder, Recording};
-use goalkeeper::telemetry::recording_frames;
-use goalkeeper::{backend, run};
+use runtime::config::Config;
+use runtime::recording::recording_frames;
+use runtime::recording::{Recorder, Recording};
+use runtime::{backend, run};
 use serde_json::json;
 use simrobot::Script;
 

@@ -1,5 +1,5 @@
 //! Live telemetry end to end without a browser: a simulated game publishes
-//! with `goalkeeper::view::Publisher` (what `goalkeeper --view` runs), the
+//! with `runtime::view::Publisher` (what `goalkeeper --view` runs), the
 //! `viewer --live` binary receives the datagrams and pushes them over its
 //! websocket, read here by a websocket client. Only 127.0.0.1 is used.
 
@@ -10,11 +10,11 @@ use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use blackboard::InProcess;
-use goalkeeper::backend;
-use goalkeeper::config::Config;
-use goalkeeper::run::{self, LoopEvent};
-use goalkeeper::telemetry::Scene;
-use goalkeeper::view::Publisher;
+use runtime::backend;
+use runtime::config::Config;
+use runtime::recording::Scene;
+use runtime::run::{self, LoopEvent};
+use runtime::view::Publisher;
 use simrobot::Script;
 
 struct Viewer(Child);

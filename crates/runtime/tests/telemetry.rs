@@ -4,8 +4,8 @@
 
 mod common;
 
-use goalkeeper::record::{Recorder, Recording};
-use goalkeeper::telemetry::recording_frames;
+use runtime::recording::recording_frames;
+use runtime::recording::{Recorder, Recording};
 use simrobot::Script;
 use telemetry::{Frame, MAX_FRAME_BYTES};
 

@@ -17,10 +17,10 @@ use messages::{CycleOutput, KickCommand, TeamBall, VisionMode};
 use perception::{OdometryNews, Referee, Vision};
 use tracing::{debug, error, info, warn};
 
-use crate::record::{RecordError, Recorder};
 use crate::safe_start::{Hold, StartGate};
 use crate::watchdog::{Outage, STOP_RETRY, Watchdog};
 use cycle::{CycleCore, INITIAL_VISION_MODE, PoseSourceKind, Sensed};
+use recording::{RecordError, Recorder};
 
 /// A drive base with its range sensors (one device on the Scout).
 pub trait Base: DriveBase + RangeSensors {}
@@ -137,7 +137,7 @@ pub enum LoopEvent<'a> {
 }
 
 /// One finished cycle, borrowed from the loop: a caller that shows it copies
-/// what it needs (see `telemetry::Snapshot`), one that does not pays nothing.
+/// what it needs (see `recording::Snapshot`), one that does not pays nothing.
 #[derive(Clone, Copy, Debug)]
 pub struct CycleEvent<'a> {
     /// Blackboard id of this robot.

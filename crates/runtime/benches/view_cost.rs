@@ -6,7 +6,7 @@
 //! repeats; the figures are medians over the repeats. Then the hand-off alone
 //! under the worst contention: a consumer taking the slot in a tight loop.
 //!
-//! `cargo bench -p goalkeeper --bench view_cost`
+//! `cargo bench -p runtime --bench view_cost`
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::Arc;
@@ -14,11 +14,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use blackboard::InProcess;
-use goalkeeper::backend;
-use goalkeeper::config::Config;
-use goalkeeper::run::{self, LoopEvent, median_ns};
-use goalkeeper::telemetry::Scene;
-use goalkeeper::view::{Publisher, ViewStats};
+use runtime::backend;
+use runtime::config::Config;
+use runtime::recording::Scene;
+use runtime::run::{self, LoopEvent, median_ns};
+use runtime::view::{Publisher, ViewStats};
 use simrobot::Script;
 use telemetry::{Latest, Offer};
 

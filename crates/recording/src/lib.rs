@@ -1,4 +1,7 @@
-//! Recording every cycle's inputs and outputs, and replaying them.
+//! The keeper's cycles kept for afterwards: recording every cycle's inputs and
+//! outputs, replaying them bit for bit, and drawing a cycle (recorded or live)
+//! as the telemetry frame a viewer shows ([`scene`]). Below the runtime, so a
+//! viewer reads recordings without building the robot program.
 //!
 //! File format (all postcard): a [`Header`], then one [`CycleRecord`] per
 //! cycle, each as a little-endian `u32` byte length followed by the postcard
@@ -14,6 +17,9 @@ use messages::CycleOutput;
 use serde::{Deserialize, Serialize};
 
 use cycle::{CoreConfig, CoreError, CycleCore, Sensed};
+
+pub mod scene;
+pub use scene::{Scene, Snapshot, recording_frames};
 
 const MAGIC: [u8; 8] = *b"GKREC\0\0\x03";
 

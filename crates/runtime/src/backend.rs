@@ -14,7 +14,7 @@ use crate::camera;
 use crate::config::{CameraSpec, Config, SimVisionKind};
 use crate::refbox_board::RefboxBoard;
 use crate::run::{Devices, LoopConfig};
-use crate::scout_base::ThreadedBase;
+use crate::threaded_base::ThreadedBase;
 use blackboard::Blackboard;
 use cycle::{CoreConfig, CycleCore};
 use omnirender::CameraModel;

@@ -1,5 +1,6 @@
 //! Telemetry frames from the keeper's cycles: a [`Snapshot`] is what the loop
-//! hands over (cheap to copy, no formatting), a [`Scene`] turns it into a
+//! hands over (cheap to copy, no formatting; the runtime fills it from its cycle
+//! event), a [`Scene`] turns it into a
 //! [`telemetry::Frame`] on the consumer's side (names, geometry, the ball's
 //! predicted path). Recordings go through the same [`Scene`], so a replayed
 //! game and a live one are drawn from the same code.
@@ -15,8 +16,7 @@ use telemetry::{
     ArcView, BallView, CommandView, FieldView, Frame, HealthView, PoseView, RefereeView, Score, Xy,
 };
 
-use crate::record::{RecordError, Recording};
-use crate::run::CycleEvent;
+use crate::{RecordError, Recording};
 
 /// Horizon of the drawn ball path, s.
 const PATH_HORIZON_S: f64 = 2.0;
@@ -52,51 +52,6 @@ pub struct Snapshot {
     pub referee: Option<RefereeView>,
     /// Shot outcomes so far, when known.
     pub score: Option<Score>,
-}
-
-impl Snapshot {
-    /// The snapshot of a loop cycle (`score` is the caller's: the loop does not know it).
-    #[must_use]
-    pub fn of(e: &CycleEvent<'_>, score: Option<Score>) -> Self {
-        let mut s = Self {
-            robot: 0,
-            cycle: 0,
-            stamp: Timestamp::ZERO,
-            estimate: None,
-            teammates: Vec::new(),
-            output: *e.output,
-            odometry_ok: false,
-            ranges_ok: false,
-            dropped_frames: 0,
-            watchdog_stops: None,
-            command_failures: None,
-            referee: None,
-            score,
-        };
-        s.update(e, score);
-        s
-    }
-
-    /// Overwrites this snapshot with cycle `e`, reusing its storage (no
-    /// allocation once the teammate list has grown).
-    pub fn update(&mut self, e: &CycleEvent<'_>, score: Option<Score>) {
-        self.robot = e.robot;
-        self.cycle = e.stats.cycles;
-        self.stamp = e.sensed.now;
-        self.estimate = e.estimate;
-        self.teammates.clone_from(&e.sensed.teammates);
-        self.output = *e.output;
-        self.odometry_ok = e.sensed.odometry.is_some();
-        self.ranges_ok = e.sensed.ranges.is_some();
-        self.dropped_frames = e.stats.dropped_frames;
-        self.watchdog_stops = Some(e.stats.watchdog_stops);
-        self.command_failures = Some(e.stats.command_failures);
-        self.referee = e.has_referee.then_some(RefereeView {
-            restarts: e.stats.restarts,
-            restart_now: e.sensed.restart,
-        });
-        self.score = score;
-    }
 }
 
 /// What is fixed for a game: field, zone, lines, laws' parameters.

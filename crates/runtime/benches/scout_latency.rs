@@ -3,18 +3,18 @@
 //! seconds; prints the medians of frame capture → command handed to the base
 //! thread, and of hand-over → the robot's reply to the VM (the serial round trip).
 //!
-//! `cargo bench -p goalkeeper --bench scout_latency`
+//! `cargo bench -p runtime --bench scout_latency`
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use blackboard::InProcess;
-use goalkeeper::config::Config;
-use goalkeeper::run::{self, Devices, median_ns};
-use goalkeeper::scout_base::ThreadedBase;
-use goalkeeper::{backend, blind::Blind};
 use hardware::{Clock, MonotonicClock};
+use runtime::config::Config;
+use runtime::run::{self, Devices, median_ns};
+use runtime::threaded_base::ThreadedBase;
+use runtime::{backend, blind::Blind};
 use scout::ScoutLink;
 use scout::emulator::{Emulator, EmulatorConfig};
 

@@ -13,7 +13,7 @@ use sim::{GridConfig, MonteCarloConfig};
 use simrobot::SimRobotConfig;
 
 /// Which hardware the keeper runs on.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BackendKind {
     /// The simulated robot playing a series of shots.

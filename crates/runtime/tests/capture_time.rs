@@ -10,9 +10,9 @@ mod common;
 use std::time::Duration;
 
 use field::{Point2, Pose2};
-use goalkeeper::cycle::Sensed;
 use kinematics::Twist;
 use messages::{GameEvent, VisionMode};
+use runtime::cycle::Sensed;
 use simrobot::Script;
 
 /// World-frame ball errors the cycle makes over the last 1.5 s of a 3 s spin,

@@ -3,23 +3,23 @@
 //! base, with the stand-in ball detection; then the loop's own figures over a
 //! simulated game (compute from frame in hand to command handed to the base).
 //!
-//! `cargo bench -p goalkeeper --bench cycle`
+//! `cargo bench -p runtime --bench cycle`
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput};
-use goalkeeper::backend;
-use goalkeeper::config::Config;
-use goalkeeper::cycle::Sensed;
-use goalkeeper::run::{self, median_ns};
 use kinematics::Twist;
+use runtime::backend;
+use runtime::config::Config;
+use runtime::cycle::Sensed;
+use runtime::run::{self, median_ns};
 use simrobot::Script;
 
 /// The inputs of a short game (with slip and the stand-in localization on).
 fn recorded_inputs(c: &Config) -> Vec<Sensed> {
     let (_robot, mut dev, mut core) = sim(c);
     let dir = std::env::temp_dir().join(format!("gk-bench-{}.gkrec", std::process::id()));
-    let mut rec = goalkeeper::record::Recorder::create(&dir, &core).unwrap();
+    let mut rec = runtime::recording::Recorder::create(&dir, &core).unwrap();
     run::run_alone(
         &mut dev,
         &mut core,
@@ -28,18 +28,12 @@ fn recorded_inputs(c: &Config) -> Vec<Sensed> {
     )
     .unwrap();
     rec.finish().unwrap();
-    let r = goalkeeper::record::Recording::read(&dir).unwrap();
+    let r = runtime::recording::Recording::read(&dir).unwrap();
     let _ = std::fs::remove_file(&dir);
     r.cycles.into_iter().map(|c| c.sensed).collect()
 }
 
-fn sim(
-    c: &Config,
-) -> (
-    simrobot::SimRobot,
-    run::Devices,
-    goalkeeper::cycle::CycleCore,
-) {
+fn sim(c: &Config) -> (simrobot::SimRobot, run::Devices, runtime::cycle::CycleCore) {
     backend::simulated_game(c, Script::Shots(c.robot.shots.shots().unwrap())).unwrap()
 }
 

@@ -31,7 +31,7 @@ fn a_game_through_the_loop_matches_the_experiment_shot_for_shot() {
     assert_eq!(game.len(), shots.len());
     assert_eq!(stats.restarts, 625);
 
-    let experiment = Experiment::new(goalkeeper::backend::experiment_config(&c)).unwrap();
+    let experiment = Experiment::new(runtime::backend::experiment_config(&c)).unwrap();
     let records = experiment.run_all(&shots, &|| {}).unwrap();
     let mut max_dt = 0.0f64;
     for (g, r) in game.iter().zip(&records) {

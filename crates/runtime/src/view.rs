@@ -14,7 +14,7 @@ use telemetry::{Latest, Offer, Score};
 use tracing::warn;
 
 use crate::run::CycleEvent;
-use crate::telemetry::{Scene, Snapshot};
+use recording::{Scene, Snapshot};
 
 /// How often the publisher looks for a new snapshot (faster than any camera).
 const POLL: Duration = Duration::from_millis(2);
@@ -90,8 +90,8 @@ impl Publisher {
     /// so far, when the caller knows them.
     pub fn offer(&mut self, e: &CycleEvent<'_>, score: Option<Score>) -> Offer {
         match &mut self.local {
-            Some(s) => s.update(e, score),
-            None => self.local = Some(Snapshot::of(e, score)),
+            Some(s) => e.update_snapshot(s, score),
+            None => self.local = Some(e.snapshot(score)),
         }
         self.shared.offered.fetch_add(1, Ordering::Relaxed);
         self.shared.slot.offer(&self.local)
@@ -136,6 +136,51 @@ impl Publisher {
 impl Drop for Publisher {
     fn drop(&mut self) {
         self.shutdown();
+    }
+}
+
+impl CycleEvent<'_> {
+    /// The snapshot of this cycle (`score` is the caller's: the loop does not know it).
+    #[must_use]
+    pub fn snapshot(&self, score: Option<Score>) -> Snapshot {
+        let mut s = Snapshot {
+            robot: 0,
+            cycle: 0,
+            stamp: hardware::Timestamp::ZERO,
+            estimate: None,
+            teammates: Vec::new(),
+            output: *self.output,
+            odometry_ok: false,
+            ranges_ok: false,
+            dropped_frames: 0,
+            watchdog_stops: None,
+            command_failures: None,
+            referee: None,
+            score,
+        };
+        self.update_snapshot(&mut s, score);
+        s
+    }
+
+    /// Overwrites `s` with this cycle, reusing its storage (no allocation once
+    /// the teammate list has grown).
+    pub fn update_snapshot(&self, s: &mut Snapshot, score: Option<Score>) {
+        s.robot = self.robot;
+        s.cycle = self.stats.cycles;
+        s.stamp = self.sensed.now;
+        s.estimate = self.estimate;
+        s.teammates.clone_from(&self.sensed.teammates);
+        s.output = *self.output;
+        s.odometry_ok = self.sensed.odometry.is_some();
+        s.ranges_ok = self.sensed.ranges.is_some();
+        s.dropped_frames = self.stats.dropped_frames;
+        s.watchdog_stops = Some(self.stats.watchdog_stops);
+        s.command_failures = Some(self.stats.command_failures);
+        s.referee = self.has_referee.then_some(telemetry::RefereeView {
+            restarts: self.stats.restarts,
+            restart_now: self.sensed.restart,
+        });
+        s.score = score;
     }
 }
 

@@ -8,12 +8,12 @@ use std::time::Duration;
 
 use blackboard::InProcess;
 use field::{Goal, Point2, Pose2};
-use goalkeeper::backend;
-use goalkeeper::config::Config;
-use goalkeeper::record::{Recorder, Recording, replay};
-use goalkeeper::run::{self, EndReason};
 use hardware::Timestamp;
 use kinematics::Twist;
+use runtime::backend;
+use runtime::config::Config;
+use runtime::recording::{Recorder, Recording, replay};
+use runtime::run::{self, EndReason};
 use simrobot::Script;
 
 #[test]
@@ -160,7 +160,7 @@ fn kidnapping(localization: bool, rendered: bool, record: Option<&std::path::Pat
     // home. Before frames were measured at capture time the first fix already
     // showed the new place, and 4 s sufficed.
     let c = Config {
-        robot: goalkeeper::config::RobotConfig {
+        robot: runtime::config::RobotConfig {
             max_time_s: Some(14.0),
             ..c.robot
         },
@@ -271,7 +271,7 @@ fn a_keeper_carried_where_it_cannot_see_its_goal_loses_the_track_and_stops_to_lo
     let to_world = c.keeper.field.goal_to_world();
     robot.kidnap(to_world.pose(Pose2::from_xy_heading(0.5, 7.0, 2.0)));
     let c = Config {
-        robot: goalkeeper::config::RobotConfig {
+        robot: runtime::config::RobotConfig {
             max_time_s: Some(10.0),
             ..c.robot
         },
@@ -287,7 +287,7 @@ fn a_keeper_carried_where_it_cannot_see_its_goal_loses_the_track_and_stops_to_lo
 }
 
 /// A base whose odometry never answers (a failed encoder board).
-struct NoOdometry(Box<dyn goalkeeper::run::Base>);
+struct NoOdometry(Box<dyn runtime::run::Base>);
 
 impl hardware::DriveBase for NoOdometry {
     fn geometry(&self) -> kinematics::DiffDrive {
@@ -467,7 +467,7 @@ fn a_panicking_vision_driver_stops_the_motors_and_the_keeper_goes_on() {
 /// and it saves more of the same shots than with its own view alone.
 #[test]
 fn the_team_ball_fills_in_when_an_occluder_hides_the_ball() {
-    use goalkeeper::team_ball::play;
+    use runtime::team_ball::play;
     let on = common::config(&[
         "shots.limit=200",
         "sim.occluder.fraction=0.3",
@@ -480,7 +480,7 @@ fn the_team_ball_fills_in_when_an_occluder_hides_the_ball() {
     assert_eq!(without.team_ball_cycles, 0);
     assert!(with.team_ball_cycles > 100, "{}", with.team_ball_cycles);
     assert!(with.team_ball_cycles < with.cycles / 2);
-    let saves = |p: &goalkeeper::team_ball::Played| p.count(sim::Outcome::Save);
+    let saves = |p: &runtime::team_ball::Played| p.count(sim::Outcome::Save);
     assert!(
         saves(&with) > saves(&without),
         "{} vs {}",

@@ -18,10 +18,10 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use blackboard::InProcess;
-use goalkeeper::backend;
-use goalkeeper::config::Config;
-use goalkeeper::run;
 use kinematics::WheelSpeeds;
+use runtime::backend;
+use runtime::config::Config;
+use runtime::run;
 use scout::codec::CommandType;
 use scout::emulator::{Emulator, EmulatorConfig, SimScout};
 

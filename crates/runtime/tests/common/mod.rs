@@ -1,11 +1,11 @@
 //! Shared helpers of the goalkeeper's end-to-end tests.
 #![allow(dead_code)]
 
-use goalkeeper::backend;
-use goalkeeper::config::Config;
-use goalkeeper::cycle::CycleCore;
-use goalkeeper::record::Recorder;
-use goalkeeper::run::{self, Devices, RunStats};
+use runtime::backend;
+use runtime::config::Config;
+use runtime::cycle::CycleCore;
+use runtime::recording::Recorder;
+use runtime::run::{self, Devices, RunStats};
 use simrobot::{Script, SimRobot};
 
 /// Configuration from `key=value` overrides of the defaults.
