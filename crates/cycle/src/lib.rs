@@ -19,6 +19,9 @@ use serde::{Deserialize, Serialize};
 
 use perception::pose_history::PoseHistory;
 
+mod brain;
+pub use brain::RoleBrain;
+
 /// Where the keeper's pose estimate comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -432,9 +432,18 @@ impl Config {
     /// [`ConfigError::Invalid`] naming the first bad value.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let r = &self.robot;
-        if let Some(c) = &r.camera {
+        r.validate_devices()?;
+        r.validate_loop()?;
+        r.validate_parts()
+    }
+}
+
+impl RobotConfig {
+    /// The camera and the referee box.
+    fn validate_devices(&self) -> Result<(), ConfigError> {
+        if let Some(c) = &self.camera {
             CameraSpec::parse(c)?;
-            if r.backend == BackendKind::Sim {
+            if self.backend == BackendKind::Sim {
                 return Err(invalid(
                     "camera",
                     c,
@@ -442,33 +451,38 @@ impl Config {
                 ));
             }
         }
-        if let Some(rb) = &r.refbox {
+        if let Some(rb) = &self.refbox {
             rb.validate()
                 .map_err(|e| invalid("refbox", &rb.address, e))?;
         }
-        if !(20..=5000).contains(&r.watchdog_ms) {
+        Ok(())
+    }
+
+    /// The loop's timing and the start pose.
+    fn validate_loop(&self) -> Result<(), ConfigError> {
+        if !(20..=5000).contains(&self.watchdog_ms) {
             return Err(invalid(
                 "watchdog_ms",
-                r.watchdog_ms,
+                self.watchdog_ms,
                 "must be in [20, 5000] ms",
             ));
         }
-        if !(1..=5000).contains(&r.frame_timeout_ms) {
+        if !(1..=5000).contains(&self.frame_timeout_ms) {
             return Err(invalid(
                 "frame_timeout_ms",
-                r.frame_timeout_ms,
+                self.frame_timeout_ms,
                 "must be in [1, 5000] ms",
             ));
         }
-        if !(1..=1000).contains(&r.kick_ms) {
-            return Err(invalid("kick_ms", r.kick_ms, "must be in [1, 1000] ms"));
+        if !(1..=1000).contains(&self.kick_ms) {
+            return Err(invalid("kick_ms", self.kick_ms, "must be in [1, 1000] ms"));
         }
-        if let Some(t) = r.max_time_s
+        if let Some(t) = self.max_time_s
             && !(t.is_finite() && t > 0.0 && t < 1e9)
         {
             return Err(invalid("max_time_s", t, "must be in (0, 1e9) s"));
         }
-        if let Some(p) = r.start_pose {
+        if let Some(p) = self.start_pose {
             for (name, v, bound) in [
                 ("start_pose.x_m", p.x_m, 100.0),
                 ("start_pose.y_m", p.y_m, 100.0),
@@ -479,46 +493,70 @@ impl Config {
                 }
             }
         }
-        let rate = match r.backend {
-            BackendKind::Sim => ("sim.camera.rate_hz", r.sim.camera.rate_hz),
-            BackendKind::Scout => ("scout_frame_rate_hz", r.scout_frame_rate_hz),
+        self.validate_frame_rate()
+    }
+
+    /// A command per frame: the watchdog must outlast a frame period.
+    fn validate_frame_rate(&self) -> Result<(), ConfigError> {
+        let (name, rate) = match self.backend {
+            BackendKind::Sim => ("sim.camera.rate_hz", self.sim.camera.rate_hz),
+            BackendKind::Scout => ("scout_frame_rate_hz", self.scout_frame_rate_hz),
         };
-        if !(rate.1.is_finite() && rate.1 > 0.0) {
-            return Err(invalid(rate.0, rate.1, "must be positive"));
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(invalid(name, rate, "must be positive"));
         }
-        // A command per frame: the watchdog must outlast a frame period.
-        if 1000.0 / rate.1 >= r.watchdog_ms as f64 {
+        if 1000.0 / rate >= self.watchdog_ms as f64 {
             return Err(invalid(
-                rate.0,
-                rate.1,
+                name,
+                rate,
                 format!(
                     "a frame period of {:.0} ms is not shorter than watchdog_ms = {}",
-                    1000.0 / rate.1,
-                    r.watchdog_ms
+                    1000.0 / rate,
+                    self.watchdog_ms
                 ),
             ));
         }
-        r.sim
+        Ok(())
+    }
+
+    /// The simulated robot, the Scout, the team, the defender, the shots.
+    fn validate_parts(&self) -> Result<(), ConfigError> {
+        self.sim
             .validate()
             .map_err(|e| invalid("sim", "", e.to_string()))?;
-        r.sim
+        self.sim
             .camera
             .validate()
             .map_err(|e| invalid("sim.camera", "", e.to_string()))?;
-        r.scout
+        self.scout
             .validate()
             .map_err(|e| invalid(&format!("scout.{}", e.field), &e.value, e.why))?;
-        if !(1..=60_000).contains(&r.team.stale_ms) {
+        self.validate_team()?;
+        if self.backend == BackendKind::Sim {
+            let shots = self
+                .shots
+                .shots()
+                .map_err(|e| invalid("shots", "", e.to_string()))?;
+            if shots.is_empty() {
+                return Err(invalid("shots.limit", 0, "no shot to play"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The team blackboard and the simulated defender.
+    fn validate_team(&self) -> Result<(), ConfigError> {
+        if !(1..=60_000).contains(&self.team.stale_ms) {
             return Err(invalid(
                 "team.stale_ms",
-                r.team.stale_ms,
+                self.team.stale_ms,
                 "must be in [1, 60000] ms",
             ));
         }
-        if let Some(d) = &r.defender {
+        if let Some(d) = &self.defender {
             d.validate()
                 .map_err(|e| invalid("defender", "", e.to_string()))?;
-            if d.robot_id == r.robot_id {
+            if d.robot_id == self.robot_id {
                 return Err(invalid(
                     "defender.robot_id",
                     d.robot_id,
@@ -526,20 +564,11 @@ impl Config {
                 ));
             }
         }
-        if r.team.transport == TransportKind::Zenoh {
-            r.team
-                .settings(r.robot_id)
+        if self.team.transport == TransportKind::Zenoh {
+            self.team
+                .settings(self.robot_id)
                 .validate()
-                .map_err(|e| invalid("team", &r.team.name, e.to_string()))?;
-        }
-        if r.backend == BackendKind::Sim {
-            let shots = r
-                .shots
-                .shots()
-                .map_err(|e| invalid("shots", "", e.to_string()))?;
-            if shots.is_empty() {
-                return Err(invalid("shots.limit", 0, "no shot to play"));
-            }
+                .map_err(|e| invalid("team", &self.team.name, e.to_string()))?;
         }
         Ok(())
     }

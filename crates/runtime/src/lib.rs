@@ -22,6 +22,8 @@
 //!
 //! Architecture, formats and measured numbers: `docs/robot.md`.
 
+#![warn(clippy::too_many_lines)]
+
 pub mod backend;
 pub mod blind;
 pub mod camera;

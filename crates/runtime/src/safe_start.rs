@@ -1,5 +1,5 @@
 //! The safe start: no wheel moves until the keeper knows where it is (a
-//! self-localization fix, an operator-given `robot.start_pose`, or a referee
+//! self-localization fix, an operator-given `start_pose`, or a referee
 //! placement) and, when a referee is configured, the referee has said START.
 //! STOP holds the keeper still again from the cycle it arrives in. Pure: the
 //! loop hands in what happened and applies [`StartGate::hold`].
@@ -21,7 +21,7 @@ impl Hold {
     pub const fn reason(self) -> &'static str {
         match self {
             Self::NoPose => {
-                "no pose yet: waiting for a self-localization fix (set robot.start_pose to give one)"
+                "no pose yet: waiting for a self-localization fix (set start_pose to give one)"
             }
             Self::AwaitingStart => "waiting for the referee's START",
         }

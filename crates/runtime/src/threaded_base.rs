@@ -328,114 +328,172 @@ fn ns_since(now: Timestamp, at: Timestamp) -> u64 {
     u64::try_from(now.saturating_since(at).as_nanos()).unwrap_or(u64::MAX)
 }
 
-#[allow(clippy::too_many_lines)]
+/// The thread's own state: its watchdog and the stop it owes.
+struct Server<'a, B> {
+    base: B,
+    shared: &'a Shared,
+    clock: &'a dyn Clock,
+    dog: Watchdog,
+    /// A stop owed (by the watchdog or a failed stop command), retried at a
+    /// bounded rate until the robot answers it: `Some(by_watchdog)`.
+    stop_owed: Option<bool>,
+    stop_tries: Outage,
+    log: LinkLog,
+}
+
+/// What the loop left in the slots.
+struct Taken {
+    drive: Option<Drive>,
+    accel: Option<AccelerationLimits>,
+    odometry: Option<Pose2<World>>,
+    closed: bool,
+}
+
 fn serve<B: DriveBase + RangeSensors>(
-    mut base: B,
+    base: B,
     shared: &Shared,
     clock: &dyn Clock,
     timeout: Duration,
 ) {
-    let mut dog = Watchdog::new(timeout);
-    // A stop owed (by the watchdog or a failed stop command), retried at a
-    // bounded rate until the robot answers it.
-    let mut stop_owed: Option<bool> = None; // Some(by_watchdog)
-    let mut stop_tries = Outage::default();
-    let mut log = LinkLog {
-        outage: Outage::default(),
+    let mut server = Server {
+        base,
+        shared,
+        clock,
+        dog: Watchdog::new(timeout),
+        stop_owed: None,
+        stop_tries: Outage::default(),
+        log: LinkLog {
+            outage: Outage::default(),
+        },
     };
     loop {
-        let now = clock.now();
-        let wait = dog
-            .remaining(now)
-            .min(IDLE_POLL)
-            .min(if stop_owed.is_some() {
-                stop_tries.until_next_try(now)
-            } else {
-                IDLE_POLL
-            });
-        let (drive, accel, odometry, closed) = {
-            let mut s = lock(&shared.slots);
-            if s.is_empty() && !s.closed && !wait.is_zero() {
-                s = shared
-                    .wake
-                    .wait_timeout(s, wait)
-                    .unwrap_or_else(PoisonError::into_inner)
-                    .0;
-            }
-            (s.drive.take(), s.accel.take(), s.odometry.take(), s.closed)
-        };
-        if let Some(p) = odometry {
-            let r = base.set_odometry(p);
-            log.note(&shared.latest, clock.now(), &r);
+        let taken = server.wait();
+        server.send_settings(&taken);
+        if let Some(d) = taken.drive {
+            server.drive(d);
         }
-        if let Some(a) = accel {
-            let r = base.set_acceleration_limits(a);
-            log.note(&shared.latest, clock.now(), &r);
-        }
-        if let Some(d) = drive {
-            let r = match d {
-                Drive::Velocity(v, _) => base.set_velocity(v),
-                Drive::Wheels(w) => base.set_wheel_speeds(w),
-                Drive::Stop => base.stop(),
-                Drive::Limp => base.limp(),
-            };
-            let now = clock.now();
-            log.note(&shared.latest, now, &r);
-            if r.is_ok() {
-                let mut l = lock(&shared.latest);
-                l.last_ack = Some(now);
-                if d.is_motion() {
-                    dog.fed(now);
-                    // A newer answered command supersedes a stop still owed.
-                    stop_owed = None;
-                    l.commands_sent += 1;
-                    if let Drive::Velocity(_, at) = d
-                        && l.ack_ns.len() < MAX_SAMPLES
-                    {
-                        l.ack_ns.push(ns_since(now, at));
-                    }
-                } else {
-                    // Stopped (or limp) on purpose: nothing for the watchdog to stop.
-                    dog.stopped();
-                    stop_owed = None;
-                }
-            } else if matches!(d, Drive::Stop) {
-                stop_owed.get_or_insert(false);
-            }
-        }
-        if closed {
+        if taken.closed {
             // The shutdown's stop was sent above; once more if it failed.
-            if stop_owed.is_some() {
-                let _ = base.stop();
+            if server.stop_owed.is_some() {
+                let _ = server.base.stop();
             }
             return;
         }
-        let now = clock.now();
-        if dog.due(now) {
-            dog.stopped();
-            stop_owed = Some(true);
-        }
-        if let Some(by_watchdog) = stop_owed
-            && stop_tries.may_try(now)
-        {
-            let r = base.stop();
-            let now = clock.now();
-            log.note(&shared.latest, now, &r);
-            if r.is_ok() {
-                stop_tries.recovered(now);
-                stop_owed = None;
-                let mut l = lock(&shared.latest);
-                l.last_ack = Some(now);
-                if by_watchdog {
-                    l.watchdog_stops += 1;
-                }
+        server.pay_stop();
+        server.read_sensors();
+    }
+}
+
+impl<B: DriveBase + RangeSensors> Server<'_, B> {
+    /// Waits for a command, the watchdog, the next stop retry or the idle poll.
+    fn wait(&self) -> Taken {
+        let now = self.clock.now();
+        let wait = self
+            .dog
+            .remaining(now)
+            .min(IDLE_POLL)
+            .min(if self.stop_owed.is_some() {
+                self.stop_tries.until_next_try(now)
             } else {
-                stop_tries.failed(now, STOP_RETRY);
-            }
+                IDLE_POLL
+            });
+        let mut s = lock(&self.shared.slots);
+        if s.is_empty() && !s.closed && !wait.is_zero() {
+            s = self
+                .shared
+                .wake
+                .wait_timeout(s, wait)
+                .unwrap_or_else(PoisonError::into_inner)
+                .0;
         }
-        let odometry = base.odometry();
-        let ranges = base.ranges();
-        let mut l = lock(&shared.latest);
+        Taken {
+            drive: s.drive.take(),
+            accel: s.accel.take(),
+            odometry: s.odometry.take(),
+            closed: s.closed,
+        }
+    }
+
+    /// An odometry reset and acceleration limits, before the drive command.
+    fn send_settings(&mut self, taken: &Taken) {
+        if let Some(p) = taken.odometry {
+            let r = self.base.set_odometry(p);
+            self.log.note(&self.shared.latest, self.clock.now(), &r);
+        }
+        if let Some(a) = taken.accel {
+            let r = self.base.set_acceleration_limits(a);
+            self.log.note(&self.shared.latest, self.clock.now(), &r);
+        }
+    }
+
+    /// Sends the newest drive command; an answered one feeds the watchdog.
+    fn drive(&mut self, d: Drive) {
+        let r = match d {
+            Drive::Velocity(v, _) => self.base.set_velocity(v),
+            Drive::Wheels(w) => self.base.set_wheel_speeds(w),
+            Drive::Stop => self.base.stop(),
+            Drive::Limp => self.base.limp(),
+        };
+        let now = self.clock.now();
+        self.log.note(&self.shared.latest, now, &r);
+        if r.is_err() {
+            if matches!(d, Drive::Stop) {
+                self.stop_owed.get_or_insert(false);
+            }
+            return;
+        }
+        let mut l = lock(&self.shared.latest);
+        l.last_ack = Some(now);
+        // A newer answered command supersedes a stop still owed.
+        self.stop_owed = None;
+        if d.is_motion() {
+            self.dog.fed(now);
+            l.commands_sent += 1;
+            if let Drive::Velocity(_, at) = d
+                && l.ack_ns.len() < MAX_SAMPLES
+            {
+                l.ack_ns.push(ns_since(now, at));
+            }
+        } else {
+            // Stopped (or limp) on purpose: nothing for the watchdog to stop.
+            self.dog.stopped();
+        }
+    }
+
+    /// The watchdog's stop, and any stop still owed, at a bounded rate.
+    fn pay_stop(&mut self) {
+        let now = self.clock.now();
+        if self.dog.due(now) {
+            self.dog.stopped();
+            self.stop_owed = Some(true);
+        }
+        let Some(by_watchdog) = self.stop_owed else {
+            return;
+        };
+        if !self.stop_tries.may_try(now) {
+            return;
+        }
+        let r = self.base.stop();
+        let now = self.clock.now();
+        self.log.note(&self.shared.latest, now, &r);
+        if r.is_ok() {
+            self.stop_tries.recovered(now);
+            self.stop_owed = None;
+            let mut l = lock(&self.shared.latest);
+            l.last_ack = Some(now);
+            if by_watchdog {
+                l.watchdog_stops += 1;
+            }
+        } else {
+            self.stop_tries.failed(now, STOP_RETRY);
+        }
+    }
+
+    /// The latest odometry and ranges into the shared slot.
+    fn read_sensors(&mut self) {
+        let odometry = self.base.odometry();
+        let ranges = self.base.ranges();
+        let mut l = lock(&self.shared.latest);
         if let Ok(o) = odometry {
             l.odometry = Some(o);
         }
