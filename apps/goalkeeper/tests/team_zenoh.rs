@@ -10,8 +10,8 @@
 use std::collections::BTreeMap;
 use std::process::{Child, Command, Stdio};
 
-use goalkeeper::record::{Recording, replay};
 use messages::BallSource;
+use runtime::recording::{Recording, replay};
 use testsupport::free_port;
 
 /// A goalkeeper on the team network with `key`, at wall-clock pace, stdout
