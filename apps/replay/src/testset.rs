@@ -228,7 +228,7 @@ pub fn generate(
         };
         let light = lighting(&mut rng, spec.max_noise);
         let img = renderer
-            .render(&scene, &light, spec.seed.wrapping_add(i as u64))
+            .render_frame(&scene, &light, spec.seed, i as u64)
             .map_err(|e| TestsetError::Scene(i, e))?;
         let file = format!("frame_{i:05}.png");
         let path = dir.join(&file);

@@ -1,15 +1,20 @@
 //! A configured experiment: one keeper design on one model, run over a shot set in
 //! parallel, with the two oracle bounds next to every result.
 
+use std::sync::Arc;
+
 use behaviour::{GoalkeeperConfig, Preset};
+use cycle::{CoreConfig, CycleCore, PoseSourceKind};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{
     ArcStart, BodyShape, CameraConfig, ContactConfig, Outcome, PlantModel, ScoutDynamics, Sensing,
-    Sensor, Shot, ShotResult, SimSetup, shot_seed, simulate_shot,
+    Sensor, Shot, ShotResult, SimSetup,
 };
+use simrobot::{LocalizationStandIn, Script, SimRobotConfig, SimWorld};
 
-use crate::{CycleBrain, ExperimentError, OracleKeeper};
+use crate::play::{WarmUp, play, warm_up};
+use crate::{ExperimentError, OracleKeeper};
 
 /// The keeper and world model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -54,8 +59,42 @@ pub struct ExperimentConfig {
     pub pre_kick_s: f64,
     /// Physics step, s.
     pub dt_s: f64,
-    /// Seed of every random draw (frame phase, noise).
+    /// Seed of the shots' random draws (frame phase, camera noise).
     pub seed: u64,
+    /// Where the keeper's pose comes from: `truth` (default) trusts the
+    /// simulated odometry as ground truth, exact without slip until a post or
+    /// the boundary pushes the body; `odometry` re-anchors it on the stand-in
+    /// localization's fixes, as the robot does.
+    #[serde(default = "ground_truth")]
+    pub pose_source: PoseSourceKind,
+    /// Odometry slip: each wheel's travel off by this fraction (standard
+    /// deviation per physics step), as the simulated robot's
+    /// `sim.odometry_slip_sd`; 0 (default): perfect odometry.
+    #[serde(default)]
+    pub odometry_slip_sd: f64,
+    /// The stand-in self-localization answering the keeper's `self` frames (off
+    /// by default: the experiments' keeper has no vision).
+    #[serde(default = "no_stand_in")]
+    pub localization: LocalizationStandIn,
+    /// Seed of the odometry and localization noise (per shot, as the simulated
+    /// robot's `sim.noise_seed`).
+    #[serde(default = "default_noise_seed")]
+    pub noise_seed: u64,
+}
+
+const fn ground_truth() -> PoseSourceKind {
+    PoseSourceKind::Truth
+}
+
+fn no_stand_in() -> LocalizationStandIn {
+    LocalizationStandIn {
+        enabled: false,
+        ..LocalizationStandIn::default()
+    }
+}
+
+fn default_noise_seed() -> u64 {
+    SimRobotConfig::default().noise_seed
 }
 
 impl ExperimentConfig {
@@ -77,6 +116,10 @@ impl ExperimentConfig {
             pre_kick_s: 1.0,
             dt_s: 0.01,
             seed: 2003,
+            pose_source: ground_truth(),
+            odometry_slip_sd: 0.0,
+            localization: no_stand_in(),
+            noise_seed: default_noise_seed(),
         }
     }
 
@@ -103,13 +146,17 @@ pub struct ShotRecord {
     pub oracle_body: Option<bool>,
     /// The oracle with knowledge after the sensing delay.
     pub oracle_sensor: Option<bool>,
+    /// Control cycles the keeper ran in the shot (after the kick).
+    pub cycles: u32,
 }
 
 /// A validated, ready experiment.
 #[derive(Debug)]
 pub struct Experiment {
     config: ExperimentConfig,
-    setup: SimSetup,
+    setup: Arc<SimSetup>,
+    /// The simulated robot's device models (odometry, localization stand-in).
+    robot: SimRobotConfig,
     oracle: OracleKeeper,
     knowledge_s: f64,
 }
@@ -180,9 +227,24 @@ impl Experiment {
             frames
         };
         let knowledge_s = Sensor::earliest_knowledge_s(sensing, frames);
+        let robot = SimRobotConfig {
+            dynamics: config.dynamics,
+            camera: config.camera,
+            friction_mps2: config.friction_mps2,
+            dt_s: config.dt_s,
+            seed: config.seed,
+            odometry_slip_sd: config.odometry_slip_sd,
+            noise_seed: config.noise_seed,
+            localization: config.localization,
+            ..SimRobotConfig::default()
+        };
+        robot.validate()?;
+        // The keeper's core must build too (its track width is the robot's).
+        CycleCore::new(keeper, core_config(&config))?;
         Ok(Self {
             config: ExperimentConfig { keeper, ..config },
-            setup,
+            setup: Arc::new(setup),
+            robot,
             oracle,
             knowledge_s,
         })
@@ -195,10 +257,9 @@ impl Experiment {
     }
 
     /// The simulator built from the configuration: ball model, plant, contact,
-    /// sensing, step and time limit. Shared so another driver of the same shots
-    /// uses exactly the same physics.
+    /// sensing, step and time limit.
     #[must_use]
-    pub const fn setup(&self) -> &SimSetup {
+    pub fn setup(&self) -> &SimSetup {
         &self.setup
     }
 
@@ -214,34 +275,47 @@ impl Experiment {
         self.knowledge_s
     }
 
-    /// Runs shot number `index` of a set (its random stream depends on the index only).
+    /// Runs shot number `index` of a set (its random streams depend on the
+    /// index only): the goalkeeper program's control cycle in the simulated
+    /// robot's world, the one driver of the physics ([`crate::play`]).
+    ///
+    /// # Errors
+    /// None in practice: the settings were validated by [`Self::new`].
     pub fn run_shot(&self, shot: &Shot, index: u64) -> Result<ShotRecord, ExperimentError> {
-        let k = &self.config.keeper;
+        let c = &self.config;
         let start = self.keeper_start(shot);
-        let mut brain = CycleBrain::new(*k, self.config.dynamics.drive.track_width_m)?;
-        if self.config.pre_kick_s > 0.0 {
-            let (period_s, latency_s) = match self.config.model {
-                ModelKind::Seed => (1.0 / self.config.perfect_rate_hz, 0.0),
-                ModelKind::Scout => (
-                    1.0 / self.config.camera.rate_hz,
-                    self.config.camera.latency_s,
-                ),
+        let mut core = CycleCore::new(c.keeper, core_config(c))?;
+        let script = Script::OneShot {
+            shot: *shot,
+            index: usize::try_from(index).unwrap_or(usize::MAX),
+        };
+        let mut world = SimWorld::with_physics(
+            Arc::clone(&self.setup),
+            self.robot,
+            c.keeper.field,
+            arc_start(&c.keeper),
+            script,
+        )?;
+        let warm = c.pre_kick_s > 0.0;
+        if warm {
+            let (period_s, latency_s) = match c.model {
+                ModelKind::Seed => (1.0 / c.perfect_rate_hz, 0.0),
+                ModelKind::Scout => (1.0 / c.camera.rate_hz, c.camera.latency_s),
             };
-            brain.warm_up(
-                shot.start,
-                start,
-                self.config.pre_kick_s,
+            let clip = WarmUp {
+                duration_s: c.pre_kick_s,
                 period_s,
                 latency_s,
-            );
+            };
+            let kick = warm_up(&mut core, shot.start, start, clip);
+            world = world.starting_at(kick);
         }
-        let result = simulate_shot(
-            &self.setup,
-            &mut brain,
-            shot,
-            start,
-            shot_seed(self.config.seed, index),
-        );
+        let cycles = play(&mut world, &mut core, warm);
+        let result = world
+            .results()
+            .first()
+            .map(|o| o.result)
+            .ok_or(ExperimentError::Core("the shot did not end".into()))?;
         let (r, f) = (self.setup.ball.radius_m, self.setup.ball.friction_mps2);
         Ok(ShotRecord {
             shot: *shot,
@@ -250,6 +324,7 @@ impl Experiment {
             oracle_sensor: self
                 .oracle
                 .can_save(shot, r, f, start.position, self.knowledge_s),
+            cycles,
         })
     }
 
@@ -269,6 +344,17 @@ impl Experiment {
                 r
             })
             .collect()
+    }
+}
+
+/// The keeper's core in an experiment: each frame with the pose at its
+/// capture, interpolated with the wheel speeds, as the robot does.
+fn core_config(c: &ExperimentConfig) -> CoreConfig {
+    CoreConfig {
+        pose_source: c.pose_source,
+        pose_history: true,
+        pose_rates: true,
+        track_width_m: c.dynamics.drive.track_width_m,
     }
 }
 

@@ -5,19 +5,21 @@
 //!   [`oracle`] bounds next to every result;
 //! - [`sweep`]: the report's chapter-6 tests as data and the comparison of
 //!   keeper designs;
-//! - [`CycleBrain`]: the goalkeeper program's control cycle (`cycle::CycleCore`,
-//!   the same the robot binary runs) behind `sim::Brain`; each observation is
-//!   handed over as the simulated robot's devices would hand it.
+//! - [`play`]: a shot played by the goalkeeper program's control cycle
+//!   (`cycle::CycleCore`, the same the robot binary runs) in the simulated
+//!   robot's world (`simrobot::SimWorld`), read as the robot loop reads the
+//!   simulated robot's devices: one driver of the shot physics for the
+//!   experiments and the simulated game.
 //!
 //! `sim` only moves bodies and measures; everything that needs the keeper's
 //! configuration or logic is here.
 
-pub mod brain;
 pub mod experiment;
 pub mod oracle;
+pub mod play;
 pub mod sweep;
 
-pub use brain::CycleBrain;
+pub use play::{WarmUp, play, warm_up};
 pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
     wilson_95,
@@ -42,6 +44,9 @@ pub enum ExperimentError {
     /// The control cycle's core refused its setting.
     #[error("control cycle: {0}")]
     Core(String),
+    /// The simulated robot refused a setting.
+    #[error("simulated robot: {0}")]
+    Robot(#[from] simrobot::SimRobotError),
 }
 
 impl From<cycle::CoreError> for ExperimentError {

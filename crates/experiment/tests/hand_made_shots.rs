@@ -1,4 +1,5 @@
-//! Shots with known answers, run through the whole simulator.
+//! Shots with known answers, run through the simulator's physics (`ShotRun`)
+//! with test keepers that see the true state.
 
 use control::{PostureLaw, PostureLawConfig};
 use experiment::OracleKeeper;
@@ -6,30 +7,33 @@ use field::{Goal, Point2, Pose2};
 use kinematics::Twist;
 use proptest::prelude::*;
 use sim::{
-    BallModel, BodyShape, Brain, ContactConfig, ContactModel, Observation, Outcome, PlantModel,
-    ScoutDynamics, Sensing, Shot, ShotRun, SimSetup, simulate_shot,
+    BallModel, BodyShape, ContactConfig, ContactModel, Outcome, PlantModel, ScoutDynamics,
+    Sensing, Shot, ShotResult, ShotRun, SimSetup,
 };
 
-/// A keeper that never moves.
-struct Statue;
-impl Brain for Statue {
-    fn cycle(&mut self, _: &Observation) -> Twist {
-        Twist::ZERO
+/// `shot` from `keeper` to its end, `command` (given the body's true pose)
+/// held from one control cycle of the perfect sensor to the next.
+fn play(
+    s: &SimSetup,
+    shot: &Shot,
+    keeper: Pose2<Goal>,
+    mut command: impl FnMut(Pose2<Goal>) -> Twist,
+) -> ShotResult {
+    let mut run = ShotRun::new(s, shot, keeper, 1);
+    let mut twist = Twist::ZERO;
+    loop {
+        if run.poll(s).is_some() {
+            twist = command(run.plant().pose);
+        }
+        if let Some(result) = run.step(s, twist) {
+            return result;
+        }
     }
 }
 
-/// A test-only keeper that knows the shot and drives (posture law) to the point of
-/// the ball's path nearest to its start.
-struct Dash {
-    law: PostureLaw,
-    target: Pose2<Goal>,
-}
-impl Brain for Dash {
-    fn cycle(&mut self, o: &Observation) -> Twist {
-        self.law
-            .command(o.keeper_pose, self.target, 1.0)
-            .unwrap_or(Twist::ZERO)
-    }
+/// A keeper that never moves.
+fn statue(_: Pose2<Goal>) -> Twist {
+    Twist::ZERO
 }
 
 /// A straight shot from `start` to `aim_x` on the goal line at `speed` against a
@@ -46,7 +50,7 @@ fn at_statue(
         aim_x_m: aim_x,
         speed_mps: speed,
     };
-    simulate_shot(s, &mut Statue, &shot, keeper, 1)
+    play(s, &shot, keeper, statue)
 }
 
 fn setup(dt_s: f64, plant: PlantModel) -> SimSetup {
@@ -101,7 +105,7 @@ fn a_graze_that_still_rolls_in_is_a_goal() {
         speed_mps: 4.0,
     };
     let keeper = Pose2::from_xy_heading(0.0, 1.0, 0.0);
-    let r = simulate_shot(&s, &mut Statue, &shot, keeper, 1);
+    let r = play(&s, &shot, keeper, statue);
     assert_eq!(r.outcome, Outcome::Goal, "{r:?}");
     assert!(r.contact.is_some(), "the keeper touched it");
     let x = r.crossing_x_m.unwrap();
@@ -116,7 +120,7 @@ fn a_graze_that_still_rolls_in_is_a_goal() {
         ..setup(0.01, PlantModel::Kinematic)
     };
     assert_eq!(
-        simulate_shot(&dead, &mut Statue, &shot, keeper, 1).outcome,
+        play(&dead, &shot, keeper, statue).outcome,
         Outcome::Goal
     );
 }
@@ -243,11 +247,11 @@ fn oracle_never_misses_a_save_the_scout_makes() {
         let v = shot.velocity() * (1.0 / shot.speed_mps);
         let p = shot.start + v * (start.position - shot.start).dot(v).max(0.0);
         let target = Pose2::new(p, v.angle() + std::f64::consts::FRAC_PI_2);
-        let mut brain = Dash {
-            law: PostureLaw::new(PostureLawConfig::default()).unwrap(),
-            target,
-        };
-        if simulate_shot(&s, &mut brain, &shot, start, 3).outcome == Outcome::Save {
+        // A test-only keeper that knows the shot and drives (posture law) to the
+        // point of the ball's path nearest to its start.
+        let law = PostureLaw::new(PostureLawConfig::default()).unwrap();
+        let dash = |pose| law.command(pose, target, 1.0).unwrap_or(Twist::ZERO);
+        if play(&s, &shot, start, dash).outcome == Outcome::Save {
             saves += 1;
             assert_eq!(
                 oracle.can_save(&shot, 0.11, 0.0, start.position, 0.0),

@@ -1,15 +1,22 @@
 //! The pre-kick warm-up (`ExperimentConfig::pre_kick_s`): what it changes in the
 //! keeper at the kick, in the sensor bound, and which values are refused.
 
+use std::time::Duration;
+
 use behaviour::{GoalkeeperConfig, Preset, TrackerKind};
-use experiment::{CycleBrain, Experiment, ExperimentConfig, arc_start};
-use field::Point2;
-use kinematics::Twist;
-use sim::{Brain, Measurement, Observation, Shot};
+use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
+use experiment::{Experiment, ExperimentConfig, WarmUp, arc_start, warm_up};
+use field::{Goal, Point2, Robot, Transform};
+use hardware::{OdometrySample, Timestamp};
+use kinematics::{Twist, WheelSpeeds};
+use messages::{BallSeen, OpponentsSeen, VisionFrame, VisionMode};
+use sim::Shot;
 
 /// The first cycle after a kick from (2.5, 2) m, the keeper at rest at its arc
-/// start: its command with and without having watched the ball lie there, and
-/// with and without the hold for a ball it has not confirmed yet.
+/// start: its command with and without having watched the ball lie there (1 s
+/// at 5 Hz, 0.1 s old), and with and without the hold for a ball it has not
+/// confirmed yet. The frame arrives 0.11 s after the kick, captured at 0.01 s;
+/// blind, it is the first frame since the restart, as in `experiment::play`.
 fn first_command(warm: bool, hold: bool) -> Twist {
     let mut keeper = GoalkeeperConfig::preset(Preset::Ours);
     keeper.improvements.hold_for_tentative = hold;
@@ -19,24 +26,51 @@ fn first_command(warm: bool, hold: bool) -> Twist {
         speed_mps: 2.0,
     };
     let start = arc_start(&keeper).for_shot(&shot);
-    let mut brain = CycleBrain::new(keeper, 0.33).unwrap();
-    if warm {
-        brain.warm_up(shot.start, start, 1.0, 0.2, 0.1);
-    }
-    brain.cycle(&Observation {
-        time_s: 0.11,
-        ball: Measurement {
-            delivered_s: 0.11,
-            captured_s: 0.01,
-            position: Some(Point2::new(2.49, 1.99)),
-            velocity: None,
-            keeper_at_capture: start,
-            ball_at_capture: Point2::new(2.49, 1.99),
+    let config = CoreConfig {
+        pose_source: PoseSourceKind::Truth,
+        pose_history: true,
+        pose_rates: true,
+        track_width_m: 0.33,
+    };
+    let mut core = CycleCore::new(keeper, config).unwrap();
+    let kick = if warm {
+        let clip = WarmUp {
+            duration_s: 1.0,
+            period_s: 0.2,
+            latency_s: 0.1,
+        };
+        warm_up(&mut core, shot.start, start, clip)
+    } else {
+        Timestamp::ZERO
+    };
+    let at = |s: f64| kick.saturating_add(Duration::from_secs_f64(s));
+    let to_robot: Transform<Goal, Robot> = start.robot_to_frame().inverse();
+    let now = at(0.11);
+    core.step(&Sensed {
+        now,
+        restart: !warm,
+        frame: VisionFrame {
+            sequence: 1,
+            captured_at: at(0.01),
+            mode: VisionMode::Up,
+            ball: Some(BallSeen {
+                position: to_robot.point(Point2::new(2.49, 1.99)),
+                velocity_mps: None,
+            }),
+            localization: None,
+            tracked: None,
+            opponents: OpponentsSeen::default(),
         },
-        keeper_pose: start,
-        keeper_twist: Twist::ZERO,
-        bumped: false,
+        odometry: Some(OdometrySample {
+            pose: keeper.field.goal_to_world().pose(start),
+            wheels: WheelSpeeds::ZERO,
+            measured_at: now,
+        }),
+        ranges: None,
+        teammates: Vec::new(),
+        team_balls: Vec::new(),
     })
+    .twist
 }
 
 #[test]

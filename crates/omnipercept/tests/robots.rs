@@ -120,7 +120,8 @@ fn score(camera: CameraModel, seed: u64, frames: usize) -> Tally {
             obstacles: robots.clone(),
             ball: None,
         };
-        let Ok(image) = renderer.render(&scene, &lighting(&mut rng), seed ^ t.frames as u64) else {
+        let Ok(image) = renderer.render_frame(&scene, &lighting(&mut rng), seed, t.frames as u64)
+        else {
             continue;
         };
         t.frames += 1;
@@ -170,12 +171,7 @@ fn check(t: &Tally) {
         t.frames, t.robots, t.expected, t.found, t.false_ones, t.worst_error_ratio
     );
     assert_eq!(t.false_ones, 0, "no false robots");
-    assert!(
-        t.found as f64 >= 0.95 * t.expected as f64,
-        "found {} of {} visible robots",
-        t.found,
-        t.expected
-    );
+    testsupport::assert_share_at_least(t.found, t.expected, 0.95, "visible robots found");
     assert!(t.expected > 50, "the scenes must hold robots to find");
 }
 
@@ -250,7 +246,8 @@ fn false_robots_in_shaded_frames(dark_goal: bool) -> (usize, usize) {
             obstacles: Vec::new(),
             ball: None,
         };
-        let Ok(mut image) = renderer.render(&scene, &lighting(&mut rng), frames as u64) else {
+        let Ok(mut image) = renderer.render_frame(&scene, &lighting(&mut rng), 0, frames as u64)
+        else {
             continue;
         };
         frames += 1;

@@ -24,5 +24,7 @@ mod sequence;
 
 pub use camera::{CameraModel, MirrorProfile, ProfileError};
 pub use palette::Palette;
-pub use scene::{Lighting, OBSTACLE_HEIGHT_M, OBSTACLE_RADIUS_M, Renderer, Scene, SceneError};
+pub use scene::{
+    Lighting, OBSTACLE_HEIGHT_M, OBSTACLE_RADIUS_M, Renderer, Scene, SceneError, frame_seed,
+};
 pub use sequence::{SequenceFrame, SequenceSpec, render_sequence, sequence};

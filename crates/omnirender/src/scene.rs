@@ -85,6 +85,13 @@ impl Lighting {
     }
 }
 
+/// The noise seed of frame `index` of a series seeded `seed` (the rendered
+/// sets on disk were made with it: it cannot change without re-rendering them).
+#[must_use]
+pub const fn frame_seed(seed: u64, index: u64) -> u64 {
+    seed.wrapping_add(index)
+}
+
 /// What a pixel sees.
 #[derive(Clone, Copy, Debug)]
 enum PixelRay {
@@ -184,6 +191,24 @@ impl Renderer {
     #[must_use]
     pub const fn camera(&self) -> &CameraModel {
         &self.camera
+    }
+
+    /// Renders frame `index` of a series seeded `seed`: `scene` under
+    /// `lighting`, the noise seeded with [`frame_seed`]. Every series of
+    /// frames (a rendered set, a driven sequence, the simulated camera, the
+    /// tests' scenes) renders through it, so a frame's noise depends only on
+    /// its series' seed and its index.
+    ///
+    /// # Errors
+    /// As [`Self::render`].
+    pub fn render_frame(
+        &self,
+        scene: &Scene,
+        lighting: &Lighting,
+        seed: u64,
+        index: u64,
+    ) -> Result<RgbImage, SceneError> {
+        self.render(scene, lighting, frame_seed(seed, index))
     }
 
     /// Renders `scene` under `lighting`; `seed` drives the noise.

@@ -219,9 +219,10 @@ pub fn sequence(field: &Field, spec: &SequenceSpec) -> Vec<SequenceFrame> {
     frames
 }
 
-/// The frames of a path rendered in order under one `lighting` (no ball), the
-/// noise of frame i seeded with `seed + i`: what a frame set and a bench both
-/// render. Lazy, so a caller can save each frame before the next is drawn.
+/// The frames of a path rendered in order under one `lighting` (no ball),
+/// frame i as [`Renderer::render_frame`] renders frame i of a series seeded
+/// `seed`: what a frame set, a bench and the tracking tests render. Lazy, so a
+/// caller can save each frame before the next is drawn.
 pub fn render_sequence<'a>(
     renderer: &'a Renderer,
     field: Field,
@@ -236,7 +237,7 @@ pub fn render_sequence<'a>(
             obstacles: f.obstacles.clone(),
             ball: None,
         };
-        renderer.render(&scene, lighting, seed.wrapping_add(i as u64))
+        renderer.render_frame(&scene, lighting, seed, i as u64)
     })
 }
 

@@ -63,8 +63,10 @@ pub fn arena(c: &Config) -> Arena {
     }
 }
 
-/// The experiment whose physics the simulated robot of `c` runs: run it over
-/// the same shots to compare a game with it.
+/// The experiment that plays the simulated game of `c` shot by shot: the same
+/// physics, camera, seeds, odometry slip, stand-in localization and pose
+/// source (the occluder and a defender it does not model). Over the same shots
+/// it gives the game's bits (`tests/game_vs_experiment.rs`).
 #[must_use]
 pub fn experiment_config(c: &Config) -> ExperimentConfig {
     let s = &c.robot.sim;
@@ -74,6 +76,10 @@ pub fn experiment_config(c: &Config) -> ExperimentConfig {
         friction_mps2: s.friction_mps2,
         dt_s: s.dt_s,
         seed: s.seed,
+        pose_source: c.robot.pose_source,
+        odometry_slip_sd: s.odometry_slip_sd,
+        localization: s.localization,
+        noise_seed: s.noise_seed,
         // The game restarts the keeper at each kick: it starts blind.
         pre_kick_s: 0.0,
         ..ExperimentConfig::scout_model(c.keeper)

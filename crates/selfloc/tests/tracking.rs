@@ -5,7 +5,9 @@
 mod common;
 
 use field::{Field, angle_difference};
-use omnirender::{CameraModel, Lighting, MirrorProfile, Renderer, Scene, SequenceSpec, sequence};
+use omnirender::{
+    CameraModel, Lighting, MirrorProfile, Renderer, Scene, SequenceSpec, render_sequence, sequence,
+};
 use omnivision::RgbView;
 use selfloc::{OdometryStep, TrackEvent};
 use messages::PoseTrackStatus;
@@ -43,14 +45,9 @@ fn drive(camera: CameraModel, seed: u64) -> Run {
         recovery_s: None,
     };
     let mut kidnap_at = None;
-    for (i, f) in path.iter().enumerate() {
-        let scene = Scene {
-            field,
-            robot: f.truth,
-            obstacles: f.obstacles.clone(),
-            ball: None,
-        };
-        let img = renderer.render(&scene, &lighting, seed + i as u64).unwrap();
+    let images = render_sequence(&renderer, field, &path, &lighting, seed);
+    for ((i, f), img) in path.iter().enumerate().zip(images) {
+        let img = img.unwrap();
         let (step, dt) = match i.checked_sub(1).map(|j| &path[j]) {
             Some(p) => (
                 Some(OdometryStep::between(
@@ -85,11 +82,11 @@ fn drive(camera: CameraModel, seed: u64) -> Run {
 
 fn check(run: &Run) {
     assert_eq!(run.tracked_off, 0, "no tracked pose > 0.5 m or > 30° off");
-    assert!(
-        run.tracked_within_spec as f64 >= 0.95 * run.frames as f64,
-        "{} of {} frames tracked within 20 cm / 10°",
+    testsupport::assert_share_at_least(
         run.tracked_within_spec,
-        run.frames
+        run.frames,
+        0.95,
+        "frames tracked within 20 cm / 10°",
     );
     let back = run.recovery_s.expect("back within 20 cm after the kidnap");
     assert!(back <= 1.0, "back within 20 cm after {back} s");

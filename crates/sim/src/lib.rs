@@ -1,10 +1,10 @@
 //! The shot simulator's physics and sensing (report §6, made honest).
 //!
-//! Bodies move and sensors measure; nothing here decides. A shot is stepped by
-//! its driver one physics step at a time ([`ShotRun`]), with the keeper's
-//! command handed in through the [`Brain`] trait ([`simulate_shot`]) or by a
-//! robot backend (`simrobot`). The keeper's logic, the experiments over shot
-//! sets and the oracle bound are in the `experiment` crate.
+//! Bodies move and sensors measure; nothing here decides. A shot is stepped one
+//! physics step at a time ([`ShotRun`]) by its one driver, the simulated
+//! robot's world (`simrobot::SimWorld`), with the keeper's command held over
+//! each step. The keeper's logic, the experiments over shot sets and the oracle
+//! bound are in the `experiment` crate.
 
 pub mod ball;
 pub mod body;
@@ -23,8 +23,7 @@ pub use plant::{KeeperPlant, PlantModel, ScoutDynamics};
 pub use sensing::{CameraConfig, Measurement, Sensing, Sensor};
 pub use shots::{GridConfig, MonteCarloConfig, Shot};
 pub use simulate::{
-    ArcStart, Brain, MAX_SHOT_TIME_S, Observation, Outcome, ShotResult, ShotRun, SimSetup,
-    shot_seed, simulate_shot, start_on_arc,
+    ArcStart, MAX_SHOT_TIME_S, Outcome, ShotResult, ShotRun, SimSetup, shot_seed, start_on_arc,
 };
 
 /// A simulation setting that cannot be used.

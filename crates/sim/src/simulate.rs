@@ -1,4 +1,5 @@
-//! One shot, start to end: a plain function call shared by tests and tools.
+//! One shot stepped at a time ([`ShotRun`]): the physics every driver of shots
+//! builds on (the simulated robot's world, `simrobot::SimWorld`, is the one).
 
 use field::{Field, Goal, Point2, Pose2, Vector2};
 use kinematics::{Twist, integrate_exact};
@@ -9,29 +10,6 @@ use crate::{
     BallEvent, BallModel, BallState, BodyShape, ContactConfig, ContactModel, KeeperPlant,
     Measurement, PlantModel, Sensing, Sensor, Shot, SimError,
 };
-
-/// What the keeper's decision-maker is told at a control cycle.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Observation {
-    /// Simulated time, s.
-    pub time_s: f64,
-    /// The ball measurement delivered at this cycle.
-    pub ball: Measurement,
-    /// The keeper's true pose (odometry is perfect over a single shot).
-    pub keeper_pose: Pose2<Goal>,
-    /// The keeper's actual twist.
-    pub keeper_twist: Twist,
-    /// The body touched the ball, a post or the boundary since the last
-    /// observation (what the bumpers felt).
-    pub bumped: bool,
-}
-
-/// The keeper's decisions, handed in by the driver (the `experiment` crate runs
-/// the goalkeeper's brain behind it); the simulator has no keeper logic of its own.
-pub trait Brain {
-    /// One control cycle; the command is held until the next cycle.
-    fn cycle(&mut self, observation: &Observation) -> Twist;
-}
 
 /// Everything that stays fixed over a set of shots.
 #[derive(Debug)]
@@ -180,9 +158,9 @@ impl ArcStart {
     }
 }
 
-/// One shot in progress, stepped by its driver: [`simulate_shot`] here, or a robot
-/// backend that runs the same shots through the goalkeeper binary's control cycle.
-/// It holds the moving state only; every call takes the fixed [`SimSetup`].
+/// One shot in progress, stepped by its driver (`simrobot::SimWorld`, which
+/// both the simulated game and the shot experiments run). It holds the moving
+/// state only; every call takes the fixed [`SimSetup`].
 ///
 /// Per physics step the driver calls [`Self::poll`] (a measurement delivered at
 /// this step's start, to run a control cycle on) and then [`Self::step`] with the
@@ -201,8 +179,6 @@ pub struct ShotRun {
     deflected: bool,
     /// Where the body touched the ball, a post or the boundary in the last step.
     bump: Option<Point2<Goal>>,
-    /// A bump since the last observation.
-    felt_bump: bool,
 }
 
 /// Contacts resolved within one physics step at most (more: the rest of the step
@@ -237,7 +213,6 @@ impl ShotRun {
             touched: None,
             deflected: false,
             bump: None,
-            felt_bump: false,
         }
     }
 
@@ -263,7 +238,6 @@ impl ShotRun {
             touched: None,
             deflected: false,
             bump: None,
-            felt_bump: false,
         }
     }
 
@@ -304,18 +278,6 @@ impl ShotRun {
             .poll(t, self.ball.position, self.ball.velocity, self.plant.pose)
     }
 
-    /// What the keeper is told with measurement `m` (clears the bump latch).
-    pub fn observation(&mut self, setup: &SimSetup, m: Measurement) -> Observation {
-        let bumped = std::mem::take(&mut self.felt_bump);
-        Observation {
-            bumped,
-            time_s: self.time_s(setup),
-            ball: m,
-            keeper_pose: self.plant.pose,
-            keeper_twist: self.plant.twist,
-        }
-    }
-
     /// Where the keeper's body touched the ball, a post or the field boundary in
     /// the last step (goal frame): what its bumpers feel.
     #[must_use]
@@ -332,7 +294,6 @@ impl ShotRun {
         let pose_before = self.plant.pose;
         let moved = self.plant.step(command, setup.dt_s);
         self.bump = self.stop_at_obstacles(setup);
-        self.felt_bump |= self.bump.is_some();
         if self.placed_ball {
             return None;
         }
@@ -394,7 +355,6 @@ impl ShotRun {
                     (n, Vector2::zeros(), setup.response.post_restitution)
                 }
             };
-            self.felt_bump |= self.bump.is_some();
             self.ball.velocity = reflect(self.ball.velocity, surface, normal, restitution);
             self.ball.position = self.ball.position + normal * SEPARATION_M;
         };
@@ -535,35 +495,6 @@ impl Hit {
         match self {
             Self::Keeper(c) => c.after_s,
             Self::Post(t, _) => *t,
-        }
-    }
-}
-
-/// Simulates `shot` with `brain` deciding, from `keeper_start`, with frame phase and
-/// noise drawn from `seed`. Deterministic: the same arguments give the same result.
-pub fn simulate_shot(
-    setup: &SimSetup,
-    brain: &mut dyn Brain,
-    shot: &Shot,
-    keeper_start: Pose2<Goal>,
-    seed: u64,
-) -> ShotResult {
-    let mut run = ShotRun::new(setup, shot, keeper_start, seed);
-    let mut command = Twist::ZERO;
-    if run.steps == 0 {
-        return ShotResult {
-            outcome: Outcome::Timeout,
-            time_s: setup.max_time_s,
-            contact: None,
-            crossing_x_m: None,
-        };
-    }
-    loop {
-        if let Some(m) = run.poll(setup) {
-            command = brain.cycle(&run.observation(setup, m));
-        }
-        if let Some(result) = run.step(setup, command) {
-            return result;
         }
     }
 }

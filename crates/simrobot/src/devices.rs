@@ -1,4 +1,4 @@
-//! One device per trait, each a handle on the shared [`Game`](crate::game::Game).
+//! One device per trait, each a handle on the shared [`SimWorld`](crate::SimWorld).
 
 use std::time::Duration;
 
@@ -11,7 +11,7 @@ use kinematics::{AccelerationLimits, DiffDrive, Twist, WheelSpeeds};
 use messages::{GameEvent, VisionFrame, VisionMode};
 use perception::{Referee, Vision};
 
-use crate::game::{Shared, lock};
+use crate::world::{Shared, lock};
 
 /// The Scout base in the simulated world: `DriveBase` and `RangeSensors`.
 pub struct SimBase {
@@ -25,11 +25,8 @@ impl SimBase {
         Self { world, geometry }
     }
 
-    fn command(&mut self, twist: Twist) {
-        let mut w = lock(&self.world);
-        w.command = twist;
-        w.limp = false;
-        w.commands += 1;
+    fn command(&mut self, twist: Twist) -> Result<(), HardwareError> {
+        lock(&self.world).command(twist)
     }
 }
 
@@ -40,22 +37,18 @@ impl DriveBase for SimBase {
 
     fn set_wheel_speeds(&mut self, wheels: WheelSpeeds) -> Result<(), HardwareError> {
         let twist = self.geometry.twist(wheels)?;
-        self.command(twist);
-        Ok(())
+        self.command(twist)
     }
 
     /// Hands (u, ω) to the plant as is (no round trip through wheel speeds), so
     /// the plant sees exactly the behaviour's command; the plant saturates the
     /// wheels itself, keeping the curvature.
     fn set_velocity(&mut self, velocity: Twist) -> Result<(), HardwareError> {
-        let v = velocity.validate()?;
-        self.command(v);
-        Ok(())
+        self.command(velocity)
     }
 
     fn stop(&mut self) -> Result<(), HardwareError> {
-        self.command(Twist::ZERO);
-        Ok(())
+        self.command(Twist::ZERO)
     }
 
     fn limp(&mut self) -> Result<(), HardwareError> {
@@ -74,24 +67,11 @@ impl DriveBase for SimBase {
     }
 
     fn odometry(&mut self) -> Result<OdometrySample, HardwareError> {
-        let w = lock(&self.world);
-        let (pose, wheels) = w.odometry();
-        Ok(OdometrySample {
-            pose,
-            wheels,
-            measured_at: w.now(),
-        })
+        Ok(lock(&self.world).odometry())
     }
 
     fn set_odometry(&mut self, pose: Pose2<World>) -> Result<(), HardwareError> {
-        if !pose.is_finite() {
-            return Err(HardwareError::NonFinite {
-                quantity: "odometry pose",
-                value: f64::NAN,
-            });
-        }
-        lock(&self.world).set_odometry(pose);
-        Ok(())
+        lock(&self.world).set_odometry(pose)
     }
 }
 

@@ -28,18 +28,18 @@
 mod clock;
 mod config;
 mod devices;
-mod game;
 mod noise;
 mod odometry;
 mod ranges;
 mod rendered;
 mod robot;
 mod script;
+mod world;
 
 pub use clock::SimClock;
 pub use config::{LocalizationStandIn, Occluder, Pace, SimRobotConfig};
 pub use devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
-pub use game::Spectator;
+pub use world::{SimWorld, Spectator};
 pub use robot::SimRobot;
 pub use script::{Arena, Script, ShotOutcome};
 

@@ -46,7 +46,7 @@ impl FrameRenderer {
             ball,
         };
         renderer
-            .render(&scene, &self.lighting, self.seed ^ self.frames)
+            .render_frame(&scene, &self.lighting, self.seed, self.frames)
             .ok()
     }
 }

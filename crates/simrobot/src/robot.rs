@@ -8,7 +8,7 @@ use kinematics::Twist;
 
 use crate::clock::SimClock;
 use crate::devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
-use crate::game::{Game, Shared, Spectator, lock};
+use crate::world::{Shared, SimWorld, Spectator, lock};
 use crate::script::{Arena, Script, ShotOutcome};
 use crate::{SimRobotConfig, SimRobotError};
 
@@ -39,7 +39,7 @@ impl SimRobot {
         arena: Arena,
         script: Script,
     ) -> Result<Self, SimRobotError> {
-        let game = Game::new(config, arena, script)?;
+        let game = SimWorld::new(config, arena, script)?;
         Ok(Self {
             world: Arc::new(Mutex::new(game)),
         })
@@ -124,7 +124,7 @@ impl SimRobot {
     pub fn kidnap(&self, pose: Pose2<World>) {
         let mut w = lock(&self.world);
         let goal_pose = w.to_goal.pose(pose);
-        let Game { run, setup, .. } = &mut *w;
+        let SimWorld { run, setup, .. } = &mut *w;
         if let Some((_, r)) = run {
             r.teleport_keeper(goal_pose, setup);
         }

@@ -10,6 +10,15 @@ pub enum Script {
     /// These shots, one after the other; each starts with the keeper placed at
     /// the arena's start for it, as an experiment's shot does.
     Shots(Vec<Shot>),
+    /// Shot number `index` of a set, alone: seeded as that shot of the set (its
+    /// frame phase, camera noise and device noise), so it plays as it does in
+    /// the set (a shot experiment runs each shot of a set in its own world).
+    OneShot {
+        /// The shot.
+        shot: Shot,
+        /// Its index in the set.
+        index: usize,
+    },
     /// A ball lying still at `ball`, the keeper placed at `keeper`; never ends.
     PlacedBall {
         /// Ball centre, world frame.

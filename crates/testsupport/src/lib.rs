@@ -1,6 +1,7 @@
-//! Helpers shared by the workspace's tests and test tools. Dev-only: no library
-//! depends on it (teamnet's `teampeer`, the multi-process tests' peer, is the
-//! one tool that does, behind the `zenoh` feature that builds it).
+//! Helpers shared by the workspace's tests and test tools: a free port, a
+//! share assertion. Dev-only: no library depends on it (teamnet's `teampeer`,
+//! the multi-process tests' peer, is the one tool that does, behind the
+//! `zenoh` feature that builds it).
 //!
 //! Tests talk only to 127.0.0.1: every address handed out here is on it.
 
@@ -25,6 +26,19 @@ pub fn try_free_port() -> std::io::Result<u16> {
 #[must_use]
 pub fn free_port() -> u16 {
     try_free_port().expect("a free TCP port on 127.0.0.1")
+}
+
+/// Fails the test unless `count` is at least `share` of `total`, saying what
+/// was counted (`"frames tracked within 20 cm"`).
+///
+/// # Panics
+/// `count` < `share` × `total`.
+pub fn assert_share_at_least(count: usize, total: usize, share: f64, what: &str) {
+    assert!(
+        count as f64 >= share * total as f64,
+        "{count} of {total} {what}: fewer than {:.0} %",
+        share * 100.0
+    );
 }
 
 #[cfg(test)]

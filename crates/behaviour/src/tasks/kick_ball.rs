@@ -7,7 +7,7 @@ use field::{Goal, Point2, Vector2, angle_difference};
 use kinematics::Twist;
 use messages::KickCommand;
 
-use super::config::TaskConfig;
+use crate::config::tasks::TaskConfig;
 use super::{TaskContext, TaskOutput};
 
 /// Kick directions tried across the allowed fan.

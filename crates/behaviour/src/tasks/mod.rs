@@ -7,7 +7,6 @@
 //! The choice is [`select`]; each task's control is its own module, a function
 //! of a borrowed [`TaskContext`] returning a [`TaskOutput`] ([`run`]).
 
-pub mod config;
 mod follow_arc;
 mod go_home;
 mod intercept;

@@ -1,6 +1,11 @@
-//! The simulated game, shared by the devices: the shot in play and its
-//! scheduling (a restart per shot, the end), the camera's frame times with
-//! drops and outages, pacing, and the physics step with the held command.
+//! The simulated world: the one driver of `sim`'s shot physics. It plays a
+//! script (a restart and a START per shot, the end), steps the physics with the
+//! held command, and answers as the robot's devices do: the camera's frames
+//! (rate, latency, drops, outages, the stand-in localization), the odometry
+//! (with seeded wheel slip), sonars and bumpers, on a clock of physics steps.
+//! The simulated robot's devices share one world behind a lock; the shot
+//! experiments (`experiment`) own one per shot and read it directly, in the
+//! order the robot loop reads the devices, so both give the same bits.
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
@@ -8,13 +13,14 @@ use std::time::{Duration, Instant};
 
 use field::{Field, Goal, Point2, Pose2, Robot, Transform, Vector2, World};
 use hardware::{
-    Bumpers, CameraFrame, CameraId, HardwareError, RangeSample, SONAR_COUNT, SonarRange, Timestamp,
+    Bumpers, CameraFrame, CameraId, HardwareError, OdometrySample, RangeSample, SONAR_COUNT,
+    SonarRange, Timestamp,
 };
-use kinematics::{DiffDrive, Twist, WheelSpeeds};
+use kinematics::{DiffDrive, Twist};
 use messages::{BallSeen, GameEvent, VisionFrame, VisionMode};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use sim::{ArcStart, PlantModel, Sensing, Shot, ShotRun, SimSetup};
+use sim::{ArcStart, PlantModel, Sensing, Shot, ShotRun, SimSetup, shot_seed};
 
 use crate::clock::SimClock;
 use crate::noise::{opponents_seen, stand_in_fix};
@@ -24,16 +30,20 @@ use crate::rendered::FrameRenderer;
 use crate::script::{Arena, Script, ShotOutcome};
 use crate::{Pace, SimRobotConfig, SimRobotError};
 
-/// The simulated game: the shot in play, the keeper's odometry, the devices' state.
-pub(crate) struct Game {
+/// The simulated world of one script: the shot in play, the keeper's odometry,
+/// the devices' state. Single-threaded; [`crate::SimRobot`] shares one among its
+/// devices.
+pub struct SimWorld {
     pub(crate) config: SimRobotConfig,
-    pub(crate) setup: SimSetup,
+    pub(crate) setup: Arc<SimSetup>,
     pub(crate) start: ArcStart,
     pub(crate) field: Field,
     pub(crate) to_goal: Transform<World, Goal>,
     pub(crate) to_world: Transform<Goal, World>,
     pub(crate) geometry: DiffDrive,
     pub(crate) shots: Vec<Shot>,
+    /// The set index of `shots[0]` (its seeds are that shot's of the set).
+    pub(crate) first_index: usize,
     pub(crate) placed: Option<(Point2<World>, Pose2<World>)>,
     pub(crate) next_shot: usize,
     pub(crate) run: Option<(usize, ShotRun)>,
@@ -80,48 +90,79 @@ pub trait Spectator: Send {
     );
 }
 
-pub(crate) type Shared = Arc<Mutex<Game>>;
+pub(crate) type Shared = Arc<Mutex<SimWorld>>;
 
-pub(crate) fn lock(w: &Shared) -> MutexGuard<'_, Game> {
+pub(crate) fn lock(w: &Shared) -> MutexGuard<'_, SimWorld> {
     w.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
-impl Game {
-    /// A game playing `script` in `arena` (see [`crate::SimRobot::new`]).
-    pub(crate) fn new(
-        config: SimRobotConfig,
-        arena: Arena,
-        script: Script,
-    ) -> Result<Self, SimRobotError> {
+impl std::fmt::Debug for SimWorld {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimWorld")
+            .field("next_shot", &self.next_shot)
+            .field("results", &self.results.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl SimWorld {
+    /// A world playing `script` in `arena` on the Scout plant with the
+    /// configured dynamics, camera, friction and step (see [`crate::SimRobot::new`]).
+    ///
+    /// # Errors
+    /// A bad setting, named.
+    pub fn new(config: SimRobotConfig, arena: Arena, script: Script) -> Result<Self, SimRobotError> {
         config.validate()?;
-        let field = arena.field;
         let setup = SimSetup::new(
-            &field,
+            &arena.field,
             &arena.footprint,
             PlantModel::scout(config.dynamics)?,
             Sensing::Camera(config.camera.validate()?),
             config.friction_mps2,
             config.dt_s,
         )?;
+        Self::with_physics(Arc::new(setup), config, arena.field, arena.start, script)
+    }
+
+    /// A world playing `script` on `physics` (any plant and sensing, the
+    /// report's kinematic model with perfect sensing too), the keeper starting
+    /// each shot at `start`, with `config`'s device models: odometry slip, the
+    /// stand-in localization, sonars, kicker, pace, occluder, seeds. The
+    /// physics' step is the clock's; `config`'s dynamics, camera, friction and
+    /// step are not read (the physics has its own), except the track width of
+    /// the odometry's wheels.
+    ///
+    /// # Errors
+    /// A bad setting, named.
+    pub fn with_physics(
+        physics: Arc<SimSetup>,
+        config: SimRobotConfig,
+        field: Field,
+        start: ArcStart,
+        script: Script,
+    ) -> Result<Self, SimRobotError> {
+        config.validate()?;
         let geometry = DiffDrive::new(config.dynamics.drive.track_width_m).map_err(|_| {
             SimRobotError::Config {
                 name: "sim.dynamics.drive.track_width_m",
                 reason: "must be in (0, 10] m",
             }
         })?;
-        let dt_ns = (config.dt_s * 1e9).round() as u64;
-        let (shots, placed) = match script {
-            Script::Shots(s) => (s, None),
-            Script::PlacedBall { ball, keeper } => (Vec::new(), Some((ball, keeper))),
+        let dt_ns = (physics.dt_s * 1e9).round() as u64;
+        let (shots, first_index, placed) = match script {
+            Script::Shots(s) => (s, 0, None),
+            Script::OneShot { shot, index } => (vec![shot], index, None),
+            Script::PlacedBall { ball, keeper } => (Vec::new(), 0, Some((ball, keeper))),
         };
-        let mut game = Self {
-            setup,
-            start: arena.start,
+        let mut world = Self {
+            setup: physics,
+            start,
             to_goal: field.world_to_goal(),
             to_world: field.goal_to_world(),
             field,
             geometry,
             shots,
+            first_index,
             placed,
             next_shot: 0,
             run: None,
@@ -151,12 +192,28 @@ impl Game {
             spectators: Vec::new(),
             config,
         };
-        game.start_next();
-        Ok(game)
+        world.start_next();
+        Ok(world)
     }
 
-    pub(crate) fn now(&self) -> Timestamp {
+    /// The same world with its clock starting at `origin` instead of 0 (a
+    /// shot that follows frames its keeper saw before, on the keeper's clock).
+    #[must_use]
+    pub fn starting_at(mut self, origin: Timestamp) -> Self {
+        self.clock = Arc::new(SimClock::starting_at(origin, self.clock.dt_ns()));
+        self
+    }
+
+    /// Simulated time: the clock's origin plus physics steps × the step.
+    #[must_use]
+    pub fn now(&self) -> Timestamp {
         self.clock.now_ts()
+    }
+
+    /// Finished shots so far, in order.
+    #[must_use]
+    pub fn results(&self) -> &[ShotOutcome] {
+        &self.results
     }
 
     /// The occluder's centre for a shot kicked off (or a ball placed) at `start`.
@@ -180,12 +237,7 @@ impl Game {
             let start = self.to_goal.pose(keeper);
             let ball = self.to_goal.point(ball);
             self.occluder_at = self.occluder_for(ball);
-            let run = ShotRun::placed_ball(
-                &self.setup,
-                ball,
-                start,
-                sim::shot_seed(self.config.seed, 0),
-            );
+            let run = ShotRun::placed_ball(&self.setup, ball, start, shot_seed(self.config.seed, 0));
             self.begin(0, run, start);
             return;
         }
@@ -196,7 +248,7 @@ impl Game {
             }
             return;
         };
-        let index = self.next_shot;
+        let index = self.first_index + self.next_shot;
         self.next_shot += 1;
         let start = self.start.for_shot(&shot);
         self.occluder_at = self.occluder_for(shot.start);
@@ -204,12 +256,16 @@ impl Game {
             &self.setup,
             &shot,
             start,
-            sim::shot_seed(self.config.seed, index as u64),
+            shot_seed(self.config.seed, index as u64),
         );
         self.begin(index, run, start);
     }
 
+    /// Shot `index` of the set (or the placed ball, 0) begins with the keeper
+    /// at `start`: its own noise stream (odometry slip, stand-in localization,
+    /// opponents), so a shot gives the same draws alone as in its set.
     fn begin(&mut self, index: usize, run: ShotRun, start: Pose2<Goal>) {
+        self.noise = ChaCha8Rng::seed_from_u64(shot_seed(self.config.noise_seed, index as u64));
         // The robot is placed and its odometry defined at its placement.
         self.odom = Odometry::placed(start);
         self.bumpers = Bumpers::default();
@@ -223,8 +279,9 @@ impl Game {
         self.events.push_back(GameEvent::Start);
     }
 
-    /// The next game event; starts the next shot once the last one is over.
-    pub(crate) fn poll_event(&mut self) -> Option<GameEvent> {
+    /// The next game event (the referee's); starts the next shot once the last
+    /// one is over.
+    pub fn poll_event(&mut self) -> Option<GameEvent> {
         if self.events.is_empty() && self.run.is_none() {
             self.start_next();
         }
@@ -232,13 +289,17 @@ impl Game {
     }
 
     /// Steps the physics until a frame is delivered, at most `timeout` of
-    /// simulated time.
-    pub(crate) fn next_frame(
+    /// simulated time: the camera paces the loop.
+    ///
+    /// # Errors
+    /// [`HardwareError::Timeout`] between shots (play stopped) or when no frame
+    /// came in time; [`HardwareError::Disconnected`] while the camera is down.
+    pub fn next_frame(
         &mut self,
         mode: VisionMode,
         timeout: Duration,
     ) -> Result<VisionFrame, HardwareError> {
-        let dt = self.config.dt_s;
+        let dt = self.setup.dt_s;
         let max_steps = (timeout.as_secs_f64() / dt).ceil() as u64;
         let mut steps = 0u64;
         loop {
@@ -417,7 +478,11 @@ impl Game {
         }
         if let Some(result) = result {
             let index = *index;
-            if let Some(shot) = self.shots.get(index).copied() {
+            if let Some(shot) = index
+                .checked_sub(self.first_index)
+                .and_then(|i| self.shots.get(i))
+                .copied()
+            {
                 self.results.push(ShotOutcome {
                     index,
                     shot,
@@ -428,17 +493,48 @@ impl Game {
         }
     }
 
-    pub(crate) fn odometry(&self) -> (Pose2<World>, WheelSpeeds) {
-        (self.to_world.pose(self.odom.pose), self.odom.wheels)
+    /// The odometry reading now: its pose (world frame) and wheel speeds.
+    #[must_use]
+    pub fn odometry(&self) -> OdometrySample {
+        OdometrySample {
+            pose: self.to_world.pose(self.odom.pose),
+            wheels: self.odom.wheels,
+            measured_at: self.now(),
+        }
     }
 
-    pub(crate) fn set_odometry(&mut self, pose: Pose2<World>) {
+    /// Redefines the odometry at `pose` (world frame).
+    ///
+    /// # Errors
+    /// A non-finite pose.
+    pub fn set_odometry(&mut self, pose: Pose2<World>) -> Result<(), HardwareError> {
+        if !pose.is_finite() {
+            return Err(HardwareError::NonFinite {
+                quantity: "odometry pose",
+                value: f64::NAN,
+            });
+        }
         self.odom.pose = self.to_goal.pose(pose);
+        Ok(())
+    }
+
+    /// Holds `velocity` (u, ω) from the next physics step on, as the base
+    /// does: the plant sees exactly this command (it saturates the wheels
+    /// itself).
+    ///
+    /// # Errors
+    /// A non-finite command (not applied).
+    pub fn command(&mut self, velocity: Twist) -> Result<(), HardwareError> {
+        let v = velocity.validate()?;
+        self.command = v;
+        self.limp = false;
+        self.commands += 1;
+        Ok(())
     }
 
     /// Sonars to the field boundary; bumpers: every switch pressed since the
     /// last read (then released).
-    pub(crate) fn ranges(&mut self) -> RangeSample {
+    pub fn ranges(&mut self) -> RangeSample {
         let sonars = self
             .run
             .as_ref()

@@ -1,5 +1,5 @@
-//! Parameters of the primitive tasks (a leaf: the keeper's configuration holds
-//! them, the tasks read them through it).
+//! Parameters of the primitive tasks: part of the keeper's configuration, below
+//! the tasks that read them (`crate::tasks`).
 
 use serde::{Deserialize, Serialize};
 

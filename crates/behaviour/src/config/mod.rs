@@ -2,7 +2,10 @@
 //!
 //! `GoalkeeperConfig::default()` is our design ([`Preset::Ours`]). A TOML file may
 //! name a preset as its base (`preset = "report"`) and override any field;
-//! unknown fields are errors.
+//! unknown fields are errors. Below everything it configures: the tasks, the
+//! laws and the improvements import it, it imports none of them.
+
+pub mod tasks;
 
 use control::{
     ArcLawConfig, FinalApproachConfig, InterceptionConfig, KickerSide, LineLawConfig,
@@ -14,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::machine::MachineKind;
 use crate::predicates::PredicateConfig;
-use crate::tasks::config::TaskConfig;
+use tasks::TaskConfig;
 use crate::tracker::{TrackerConfig, TrackerKind};
 use crate::{BehaviourError, MAX_DURATION_S};
 

@@ -1,0 +1,129 @@
+//! One shot played by the goalkeeper program's control cycle in the simulated
+//! robot's world: the same driver of `sim`'s physics as the simulated game.
+//!
+//! [`play`] reads the world as the robot loop reads a simulated robot's
+//! devices — the referee's events, then per frame the odometry and the ranges
+//! after it — hands them to [`CycleCore::step`] and applies its commands. So an
+//! experiment over a set of shots and a game of the same shots through the
+//! robot loop give the same bits (`runtime`'s `game_vs_experiment` test);
+//! only the loop's own duties (watchdog, safe start, recording, team) are
+//! missing, and in a simulated game none of them changes a command.
+
+use std::time::Duration;
+
+use cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
+use field::{Goal, Point2, Pose2, Robot, Transform, World};
+use hardware::{OdometrySample, Timestamp};
+use kinematics::WheelSpeeds;
+use messages::{BallSeen, GameEvent, OpponentsSeen, VisionFrame, VisionMode};
+use simrobot::SimWorld;
+
+/// Longest wait for a frame: longer than any shot (each ends within
+/// `sim::MAX_SHOT_TIME_S`, and then play stops).
+const FRAME_WAIT: Duration = Duration::from_secs(60);
+
+/// Plays `world`'s script with `core` deciding until the referee ends it;
+/// returns the control cycles run. A restart starts the keeper afresh, as the
+/// robot loop does, unless `keep_on_restart` (a keeper that watched the ball
+/// before the kick keeps what it saw).
+pub fn play(world: &mut SimWorld, core: &mut CycleCore, keep_on_restart: bool) -> u32 {
+    let mut mode = INITIAL_VISION_MODE;
+    let mut restart = false;
+    let mut cycles = 0;
+    loop {
+        while let Some(event) = world.poll_event() {
+            match event {
+                GameEvent::Restart { .. } => {
+                    restart = !keep_on_restart;
+                    mode = INITIAL_VISION_MODE;
+                    // A placed robot stands (the loop stops the base).
+                    let _ = world.command(kinematics::Twist::ZERO);
+                }
+                GameEvent::End => return cycles,
+                GameEvent::Start | GameEvent::Stop(_) => {}
+            }
+        }
+        // Between shots the world answers at once that play is stopped.
+        let Ok(frame) = world.next_frame(mode, FRAME_WAIT) else {
+            continue;
+        };
+        let odometry = world.odometry();
+        let ranges = world.ranges();
+        let sensed = Sensed {
+            now: world.now(),
+            restart: std::mem::take(&mut restart),
+            frame,
+            odometry: Some(odometry),
+            ranges: Some(ranges),
+            teammates: Vec::new(),
+            team_balls: Vec::new(),
+        };
+        let out = core.step(&sensed);
+        // As the base: a non-finite command or pose is refused, not applied.
+        let _ = world.command(out.twist);
+        if let Some(pose) = out.pose_correction {
+            let _ = world.set_odometry(pose);
+        }
+        mode = out.vision;
+        cycles += 1;
+    }
+}
+
+/// The keeper watches the ball lying at `ball` before the kick, standing at
+/// `keeper`: one frame per `period_s` for `duration_s`, each `latency_s` old
+/// (no noise), its commands dropped (the experiment starts the shot with it at
+/// rest there). So at the kick it has a confirmed track of a still ball, as in
+/// a game, instead of starting blind and heading for the field centre
+/// (GO_CENTER). Returns the core's clock at the kick: the shot's world starts
+/// there ([`SimWorld::starting_at`]).
+pub fn warm_up(core: &mut CycleCore, ball: Point2<Goal>, keeper: Pose2<Goal>, clip: WarmUp) -> Timestamp {
+    let goal_to_world = core.keeper_config().field.goal_to_world();
+    let to_robot: Transform<Goal, Robot> = keeper.robot_to_frame().inverse();
+    let pose: Pose2<World> = goal_to_world.pose(keeper);
+    let frames = (clip.duration_s / clip.period_s).floor().clamp(0.0, 1e4) as u32;
+    for k in 1..=frames {
+        let now = stamp(f64::from(k) * clip.period_s);
+        let sensed = Sensed {
+            now,
+            restart: false,
+            frame: VisionFrame {
+                sequence: u64::from(k),
+                captured_at: stamp((f64::from(k) * clip.period_s - clip.latency_s).max(0.0)),
+                mode: VisionMode::Up,
+                ball: Some(BallSeen {
+                    position: to_robot.point(ball),
+                    velocity_mps: None,
+                }),
+                localization: None,
+                tracked: None,
+                opponents: OpponentsSeen::default(),
+            },
+            odometry: Some(OdometrySample {
+                pose,
+                wheels: WheelSpeeds::ZERO,
+                measured_at: now,
+            }),
+            ranges: None,
+            teammates: Vec::new(),
+            team_balls: Vec::new(),
+        };
+        core.step(&sensed);
+    }
+    stamp(f64::from(frames) * clip.period_s)
+}
+
+/// How long the keeper watches the ball before the kick, and its frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WarmUp {
+    /// How long, s.
+    pub duration_s: f64,
+    /// Frame period, s.
+    pub period_s: f64,
+    /// Age of each frame, s.
+    pub latency_s: f64,
+}
+
+/// `t_s` (≥ 0) on the integer-nanosecond clock.
+fn stamp(t_s: f64) -> Timestamp {
+    Timestamp::from_duration(Duration::try_from_secs_f64(t_s.max(0.0)).unwrap_or(Duration::MAX))
+}
