@@ -14,8 +14,9 @@
 //! 4. the behaviour's primitive task ([`tasks`]) and its control law, with the
 //!    [`improvements`] each switchable in [`GoalkeeperConfig`].
 //!
-//! Scripted ball paths and a kinematic runner for the tests are test support
-//! (`tests/common/scenarios.rs`), not part of the library.
+//! Scripted ball paths and situations for tests run the keeper through the
+//! control cycle's core: they are the `cycle` crate's test support
+//! (`crates/cycle/tests/common/scenarios.rs`), not part of this library.
 
 pub mod beliefs;
 pub mod config;

@@ -1,7 +1,5 @@
 //! Properties of the whole step over random inputs.
 
-mod common;
-
 use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::{Point2, Pose2, Vector2};
 use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
@@ -82,39 +80,3 @@ proptest! {
     }
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
-
-    /// Whatever the keeper's heading and the opponents, a kick never points
-    /// towards the own goal (more than `kick_max_angle_rad` from world +x).
-    #[test]
-    fn kicks_never_go_towards_the_own_goal(
-        h in -3.1f64..3.1, ox in -4.0f64..0.0, oy in -2.0f64..2.0, kx in 0.6f64..1.4, ky in -1.0f64..1.0,
-    ) {
-        let field = field::Field::default();
-        // In front of its goal, where the keeper plays the ball (kx m out).
-        let keeper = Pose2::from_xy_heading(-field.half_length_m() + kx, ky, h);
-        let mount = GoalkeeperConfig::ours().kicker.mount_rad();
-        let ball = keeper.position + Vector2::from_angle(h + mount) * 0.33;
-        let s = common::scenarios::Scenario {
-            keeper_start: keeper,
-            ball: common::scenarios::BallPath::still(ball),
-            opponents: vec![Point2::new(ox, oy)],
-            duration_s: 6.0,
-            ..common::scenarios::ball_at_kicker(&field)
-        };
-        let mut gk = Goalkeeper::new(GoalkeeperConfig::ours()).unwrap();
-        let run = common::scenarios::run(&mut gk, &s, &mut common::scenarios::NoNoise);
-        // The kick is decided on the pose predicted `lookahead_s` ahead, with the
-        // kicker within the facing tolerance of the ball.
-        let c = GoalkeeperConfig::ours();
-        let limit = c.tasks.kick_max_angle_rad + c.tasks.kick_facing_tolerance_rad;
-        let kicks: Vec<_> = run.frames.iter().filter(|f| f.output.kick == messages::KickCommand::Kick).collect();
-        // The property must be exercised: the ball lies at the kicker, the keeper kicks.
-        prop_assert!(!kicks.is_empty(), "no kick in {} frames", run.frames.len());
-        for f in kicks {
-            let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.lookahead_s;
-            prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.05, "kick at {dir} rad");
-        }
-    }
-}

@@ -1,25 +1,35 @@
-//! Test support: scripted ball paths and a kinematic runner, shared by the
-//! behaviour's tests and its examples (`tracker_compare`, `trace`; included by
-//! path). The shot simulator does not use it: shots run through `sim` and
-//! `experiment`.
+//! Test support: scripted ball paths and situations, run by the control
+//! cycle's core ([`CycleCore`], the one every driver of the keeper runs),
+//! shared by the cycle's tests and its examples (`tracker_compare`, `trace`;
+//! included by path). Shots with physics run through the one shot driver
+//! (`simrobot::SimWorld`, `experiment`); these scripts test what physics
+//! cannot stage: ghosts, a ball that leaves the view, a push, an old pose.
 //!
 //! A [`Scenario`] scripts the true ball (a still or constant-velocity ball that a
 //! kick can redirect), when vision sees it, how often it misses it and how often
 //! it reports an orange ghost instead, the keeper's start and an optional push,
-//! the pose estimate's source and what self-localization would answer. [`run`]
-//! closes the loop kinematically: the keeper's command passes the body's
-//! acceleration limits and is integrated exactly. Randomness comes only from the
-//! caller's [`Noise`] (seed it).
+//! the pose's source and age and what self-localization would answer. [`run`]
+//! hands the core each frame as the robot loop does — the detections in the
+//! robot frame of the true pose, the odometry (the scripted estimate) with its
+//! wheel speeds, on an integer-nanosecond clock — and closes the loop
+//! kinematically: the command passes the body's acceleration limits and is
+//! integrated exactly. Randomness comes only from the caller's [`Noise`] (seed it).
 
-use field::{Field, Point2, Pose2, Vector2, World};
-use kinematics::{Twist, integrate_exact};
+use std::time::Duration;
 
+use behaviour::GoalkeeperConfig;
+use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
+use field::{Field, Point2, Pose2, Robot, Transform, Vector2, World};
+use hardware::{OdometrySample, Timestamp};
+use kinematics::{DiffDrive, Twist, WheelSpeeds, integrate_exact};
 use messages::{
-    BallDetection, CycleInput, CycleOutput, KickCommand, LocalizationFix, LocalizationReport,
-    PoseEstimate, PoseSource, VisionMode,
+    BallSeen, CycleOutput, KickCommand, LocalizationReport, OpponentsSeen, PoseSource,
+    PoseTrackStatus, TrackedPose, VisionFrame, VisionMode,
 };
 
-use behaviour::Goalkeeper;
+/// The scripted keeper's wheel track, m (the Scout's): its odometry reports
+/// wheel speeds, and the core turns them back into (u, ω).
+const TRACK_WIDTH_M: f64 = 0.34;
 
 /// A source of random numbers, supplied (and seeded) by the caller.
 pub trait Noise {
@@ -115,11 +125,16 @@ pub struct Scenario {
     pub ghost_region: (Point2<World>, Point2<World>),
     /// Keeper's true start pose.
     pub keeper_start: Pose2<World>,
-    /// At this time the keeper is moved to this pose (a push); odometry does not see it.
+    /// At this time the keeper is moved to this pose (a push); the pose
+    /// estimate follows it (ground truth, or a fresh fix).
     pub push: Option<(f64, Pose2<World>)>,
-    /// The pose estimate's source at the start.
+    /// Where the pose comes from: [`PoseSource::Truth`] (the core trusts the
+    /// odometry as ground truth), [`PoseSource::Tracking`] / [`PoseSource::Lost`]
+    /// (vision's pose tracker vouches for the odometry's pose / has lost it
+    /// until the first self-localization fix), else the odometry alone.
     pub pose_source: PoseSource,
-    /// The pose estimate's age at the start, s.
+    /// The pose estimate's age at the start, s: the core's clock starts that
+    /// long after its epoch (the robot has run that long without a fix).
     pub pose_age_s: f64,
     /// Opponents, world frame.
     pub opponents: Vec<Point2<World>>,
@@ -413,25 +428,48 @@ fn ghost(s: &Scenario, noise: &mut impl Noise) -> Point2<World> {
     )
 }
 
-/// Runs `keeper` through `scenario`. The keeper's pose estimate starts at the
-/// true pose and integrates the same commands (perfect odometry); an accepted
-/// self-localization resets it and its age.
-pub fn run(keeper: &mut Goalkeeper, scenario: &Scenario, noise: &mut impl Noise) -> Run {
-    let limits = keeper.config().body.acceleration;
+/// Runs a keeper of configuration `keeper` through `scenario`, by the control
+/// cycle's core. The odometry starts at the true pose and integrates the same
+/// commands (perfect odometry); an accepted self-localization redefines it.
+///
+/// # Panics
+/// A bad keeper configuration (test support).
+pub fn run(keeper: GoalkeeperConfig, scenario: &Scenario, noise: &mut impl Noise) -> Run {
+    let pose_source = match scenario.pose_source {
+        PoseSource::Truth => PoseSourceKind::Truth,
+        _ => PoseSourceKind::Odometry,
+    };
+    let core_config = CoreConfig {
+        pose_source,
+        pose_history: true,
+        pose_rates: true,
+        track_width_m: TRACK_WIDTH_M,
+    };
+    let mut core = CycleCore::new(keeper, core_config)
+        .unwrap_or_else(|e| panic!("scenario keeper: {e}"));
+    let geometry = DiffDrive::new(TRACK_WIDTH_M).unwrap_or_else(|e| panic!("track: {e}"));
+    let limits = keeper.body.acceleration;
     let dt = 1.0 / scenario.rate_hz;
     let steps = (scenario.duration_s * scenario.rate_hz).round() as usize;
+    let clock_at = |t: f64| {
+        Timestamp::from_duration(Duration::from_secs_f64(scenario.pose_age_s + t))
+    };
     let mut pose = scenario.keeper_start;
     let mut estimate = scenario.keeper_start;
     let mut twist = Twist::ZERO;
     let mut pushed = false;
     let (mut ball, mut ball_v) = (scenario.ball.start, Vector2::<World>::zeros());
     let mut kicked = false;
-    let mut pose_source = scenario.pose_source;
-    let mut pose_age = scenario.pose_age_s;
-    let mut pending_localization = false;
+    let mut mode = cycle::INITIAL_VISION_MODE;
+    let mut track = match scenario.pose_source {
+        PoseSource::Tracking => Some(PoseTrackStatus::Tracking),
+        PoseSource::Lost => Some(PoseTrackStatus::Lost),
+        _ => None,
+    };
     let mut frames = Vec::with_capacity(steps + 1);
     for k in 0..=steps {
         let t = k as f64 * dt;
+        let now = clock_at(t);
         if !kicked && t >= scenario.ball.start_s {
             ball_v = scenario.ball.velocity_mps;
         }
@@ -452,40 +490,54 @@ pub fn run(keeper: &mut Goalkeeper, scenario: &Scenario, noise: &mut impl Noise)
                 ball.x + scenario.detection_std_m * noise.gaussian(),
                 ball.y + scenario.detection_std_m * noise.gaussian(),
             );
-            (Some(BallDetection::at(p, t)), DetectionKind::Ball)
+            (Some(p), DetectionKind::Ball)
         } else if real || noise.uniform() < scenario.ghost_probability {
-            (
-                Some(BallDetection::at(ghost(scenario, noise), t)),
-                DetectionKind::Ghost,
-            )
+            (Some(ghost(scenario, noise)), DetectionKind::Ghost)
         } else {
             (None, DetectionKind::None)
         };
-        let localization = pending_localization.then_some(LocalizationFix {
-            captured_s: t,
-            report: LocalizationReport::Pose(pose),
-        });
-        let input = CycleInput {
-            time_s: t,
-            ball: detection,
-            keeper: PoseEstimate {
-                pose: estimate,
-                source: pose_source,
-                age_s: pose_age,
-                suspect: false,
+        // The camera sees from the true pose; the core places it with the odometry.
+        let to_robot: Transform<World, Robot> = pose.robot_to_frame().inverse();
+        let mut opponents = OpponentsSeen::default();
+        for &o in &scenario.opponents {
+            opponents.push(to_robot.point(o));
+        }
+        let sensed = Sensed {
+            now,
+            restart: false,
+            frame: VisionFrame {
+                sequence: k as u64 + 1,
+                captured_at: now,
+                mode,
+                ball: detection.map(|p| BallSeen {
+                    position: to_robot.point(p),
+                    velocity_mps: None,
+                }),
+                // Asked for in the last cycle: the true pose.
+                localization: (mode == VisionMode::SelfLocalization)
+                    .then_some(LocalizationReport::Pose(pose)),
+                tracked: track.map(|status| TrackedPose {
+                    pose: estimate,
+                    covariance: [[1e-4, 0.0, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, 1e-4]],
+                    status,
+                }),
+                opponents,
             },
-            keeper_twist: Some(twist),
-            localization,
-            teammates: &[],
-            team_balls: &[],
-            opponents: &scenario.opponents,
+            odometry: Some(OdometrySample {
+                pose: estimate,
+                wheels: geometry.wheel_speeds(twist).unwrap_or(WheelSpeeds::ZERO),
+                measured_at: now,
+            }),
+            ranges: None,
+            teammates: Vec::new(),
+            team_balls: Vec::new(),
         };
-        let output = keeper.step(&input);
-        pending_localization = output.vision == VisionMode::SelfLocalization;
+        let output = core.step(&sensed);
+        mode = output.vision;
         if let Some(fix) = output.pose_correction {
             estimate = fix;
-            pose_source = PoseSource::SelfLocalization;
-            pose_age = 0.0;
+            // A tracker takes the fix and tracks from it.
+            track = track.map(|_| PoseTrackStatus::Tracking);
         }
         frames.push(RunFrame {
             time_s: t,
@@ -496,14 +548,13 @@ pub fn run(keeper: &mut Goalkeeper, scenario: &Scenario, noise: &mut impl Noise)
             output,
         });
         if output.kick == KickCommand::Kick && !kicked {
-            let kicker = pose.heading() + keeper.config().kicker.mount_rad();
+            let kicker = pose.heading() + keeper.kicker.mount_rad();
             ball_v = Vector2::from_angle(kicker) * scenario.kick_speed_mps;
             kicked = true;
         }
         twist = limits.limit(twist, output.twist, dt).unwrap_or(Twist::ZERO);
         pose = integrate_exact(pose, twist, dt);
         estimate = integrate_exact(estimate, twist, dt);
-        pose_age += dt;
         ball = ball + ball_v * dt;
     }
     Run {

@@ -1,5 +1,6 @@
 //! The report's ball handling against the Kalman tracker on the scripted
-//! scenarios, over many seeds: `cargo run --release -p behaviour --example tracker_compare`.
+//! scenarios (run by the cycle's core), over many seeds:
+//! `cargo run --release -p cycle --example tracker_compare`.
 //! Prints Markdown tables (medians and totals) for docs/behaviour.md.
 
 #[path = "../tests/common/scenarios.rs"]
@@ -7,7 +8,7 @@
 mod scenarios;
 
 use behaviour::tracker::TrackerKind;
-use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
+use behaviour::{GoalkeeperConfig, Preset};
 use field::Field;
 use messages::{KickCommand, Predicate};
 use rand::{RngExt, SeedableRng};
@@ -29,17 +30,17 @@ impl Noise for Seeded {
 const SEEDS: u64 = 100;
 
 /// Our keeper with the given tracker, so only the tracker differs.
-fn keeper(kind: TrackerKind) -> Goalkeeper {
+fn keeper(kind: TrackerKind) -> GoalkeeperConfig {
     let mut c = GoalkeeperConfig::preset(Preset::Ours);
     c.tracker.kind = kind;
-    Goalkeeper::new(c).unwrap_or_else(|e| panic!("configuration: {e}"))
+    c
 }
 
 fn runs(kind: TrackerKind, s: &Scenario) -> Vec<Run> {
     (0..SEEDS)
         .map(|seed| {
             scenarios::run(
-                &mut keeper(kind),
+                keeper(kind),
                 s,
                 &mut Seeded(ChaCha8Rng::seed_from_u64(seed)),
             )

@@ -1,10 +1,10 @@
-//! Prints the trace of one scenario: `cargo run -p behaviour --example trace -- NAME [PRESET]`.
+//! Prints the trace of one scenario: `cargo run -p cycle --example trace -- NAME [PRESET]`.
 
 #[path = "../tests/common/scenarios.rs"]
 #[allow(dead_code)]
 mod scenarios;
 
-use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
+use behaviour::{GoalkeeperConfig, Preset};
 use field::Field;
 use scenarios::NoNoise;
 
@@ -27,14 +27,7 @@ fn main() {
         "doubtful_pose" => scenarios::doubtful_pose(&field),
         _ => scenarios::fast_approach(&field),
     };
-    let mut gk = match Goalkeeper::new(GoalkeeperConfig::preset(preset)) {
-        Ok(gk) => gk,
-        Err(e) => {
-            eprintln!("bad configuration: {e}");
-            std::process::exit(1);
-        }
-    };
-    let run = scenarios::run(&mut gk, &s, &mut NoNoise);
+    let run = scenarios::run(GoalkeeperConfig::preset(preset), &s, &mut NoNoise);
     for f in &run.frames {
         let o = &f.output;
         println!(

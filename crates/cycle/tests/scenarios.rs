@@ -1,19 +1,23 @@
-//! The scripted scenarios, run through the kinematic loop.
+//! The scripted scenarios, run by the cycle's core in the kinematic
+//! loop of the test support.
 
 mod common;
 
-use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
+use behaviour::config::Improvements;
+use behaviour::{GoalkeeperConfig, Preset};
+use field::{Pose2, Vector2};
+use proptest::prelude::*;
 use common::Seeded;
 use common::scenarios::{self, NoNoise, Run};
 use field::{Field, Point2};
 use messages::{Behaviour, KickCommand, Predicate, Task, VisionMode};
 
-fn keeper(preset: Preset) -> Goalkeeper {
-    Goalkeeper::new(GoalkeeperConfig::preset(preset)).expect("presets are valid")
+fn keeper(preset: Preset) -> GoalkeeperConfig {
+    GoalkeeperConfig::preset(preset)
 }
 
 fn run(preset: Preset, s: &scenarios::Scenario) -> Run {
-    scenarios::run(&mut keeper(preset), s, &mut NoNoise)
+    scenarios::run(keeper(preset), s, &mut NoNoise)
 }
 
 fn goal_frame(p: Point2<field::World>) -> Point2<field::Goal> {
@@ -121,7 +125,7 @@ fn ghost_blobs_do_not_move_a_keeper_with_a_lost_ball() {
     let field = Field::default();
     let s = scenarios::ghosts_while_lost(&field);
     for seed in 0..5 {
-        let r = scenarios::run(&mut keeper(Preset::Ours), &s, &mut Seeded::new(seed));
+        let r = scenarios::run(keeper(Preset::Ours), &s, &mut Seeded::new(seed));
         assert!(
             r.ghosts() > 20,
             "seed {seed}: the scenario must produce ghosts"
@@ -144,7 +148,7 @@ fn a_four_metre_per_second_shot_is_locked_within_three_frames() {
     let field = Field::default();
     let s = scenarios::shot_entering_view(&field, 4.0);
     for seed in 0..10 {
-        let r = scenarios::run(&mut keeper(Preset::Ours), &s, &mut Seeded::new(seed));
+        let r = scenarios::run(keeper(Preset::Ours), &s, &mut Seeded::new(seed));
         let lock = r.frames_to_lock().expect("locked");
         assert!(lock <= 3, "seed {seed}: {lock} frames");
         // The velocity is known with its uncertainty once locked.
@@ -166,7 +170,7 @@ fn a_four_metre_per_second_shot_is_locked_within_three_frames() {
         );
     }
     // checkBallMovement never accepts it (0.4 m between frames > 0.15 m).
-    let r = scenarios::run(&mut keeper(Preset::Report), &s, &mut NoNoise);
+    let r = scenarios::run(keeper(Preset::Report), &s, &mut NoNoise);
     assert_eq!(r.frames_to_lock(), None);
 }
 
@@ -384,4 +388,74 @@ fn report_keeper_starts_in_go_center_and_reaches_the_arc_centre() {
         end.distance(Point2::new(0.0, radius)) < 0.15,
         "ends at {end:?}"
     );
+}
+
+#[test]
+fn each_improvement_switches_alone() {
+    // A shot seen by a keeper on its arc: every improvement, alone, changes where it goes.
+    let field = field::Field::default();
+    let s = scenarios::fast_approach(&field);
+    let targets = |imp: Improvements| {
+        let mut c = GoalkeeperConfig::ours();
+        c.improvements = imp;
+        let r = scenarios::run(c, &s, &mut NoNoise);
+        r.frames
+            .iter()
+            .map(|f| (f.output.trace.target, f.output.twist))
+            .collect::<Vec<_>>()
+    };
+    let none = targets(Improvements::NONE);
+    type Flag = (&'static str, fn(&mut Improvements));
+    let flags: [Flag; 5] = [
+        ("defending_line_at_entry", |i| {
+            i.defending_line_at_entry = true
+        }),
+        ("shortest_path_interception", |i| {
+            i.shortest_path_interception = true
+        }),
+        ("coverage_positioning", |i| i.coverage_positioning = true),
+        ("latency_compensation", |i| i.latency_compensation = true),
+        ("feasible_intercept", |i| i.feasible_intercept = true),
+    ];
+    for (name, set) in flags {
+        let mut imp = Improvements::NONE;
+        set(&mut imp);
+        assert_ne!(targets(imp), none, "{name} changes nothing");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Whatever the keeper's heading and the opponents, a kick never points
+    /// towards the own goal (more than `kick_max_angle_rad` from world +x).
+    #[test]
+    fn kicks_never_go_towards_the_own_goal(
+        h in -3.1f64..3.1, ox in -4.0f64..0.0, oy in -2.0f64..2.0, kx in 0.6f64..1.4, ky in -1.0f64..1.0,
+    ) {
+        let field = field::Field::default();
+        // In front of its goal, where the keeper plays the ball (kx m out).
+        let keeper = Pose2::from_xy_heading(-field.half_length_m() + kx, ky, h);
+        let mount = GoalkeeperConfig::ours().kicker.mount_rad();
+        let ball = keeper.position + Vector2::from_angle(h + mount) * 0.33;
+        let s = scenarios::Scenario {
+            keeper_start: keeper,
+            ball: scenarios::BallPath::still(ball),
+            opponents: vec![Point2::new(ox, oy)],
+            duration_s: 6.0,
+            ..scenarios::ball_at_kicker(&field)
+        };
+        let run = scenarios::run(GoalkeeperConfig::ours(), &s, &mut NoNoise);
+        // The kick is decided on the pose predicted `lookahead_s` ahead, with the
+        // kicker within the facing tolerance of the ball.
+        let c = GoalkeeperConfig::ours();
+        let limit = c.tasks.kick_max_angle_rad + c.tasks.kick_facing_tolerance_rad;
+        let kicks: Vec<_> = run.frames.iter().filter(|f| f.output.kick == messages::KickCommand::Kick).collect();
+        // The property must be exercised: the ball lies at the kicker, the keeper kicks.
+        prop_assert!(!kicks.is_empty(), "no kick in {} frames", run.frames.len());
+        for f in kicks {
+            let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.lookahead_s;
+            prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.05, "kick at {dir} rad");
+        }
+    }
 }
