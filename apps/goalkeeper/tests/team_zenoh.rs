@@ -8,11 +8,11 @@
 #![cfg(feature = "team-zenoh")]
 
 use std::collections::BTreeMap;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command};
 
 use messages::BallSource;
 use runtime::recording::{Recording, replay};
-use testsupport::free_port;
+use testsupport::{free_port, spawn_captured};
 
 /// A goalkeeper on the team network with `key`, at wall-clock pace, stdout
 /// and stderr captured.
@@ -24,12 +24,8 @@ fn keeper(key: &str, sets: &[String], extra: &[&str]) -> Child {
     for s in sets {
         c.args(["--set", s]);
     }
-    c.args(extra)
-        .env("SOCROB_TEAM_KEY", key)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
+    c.args(extra).env("SOCROB_TEAM_KEY", key);
+    spawn_captured(&mut c)
 }
 
 /// Its stdout, after checking it ended well.

@@ -4,13 +4,15 @@
 //! One core, every driver: the goalkeeper program's loop reads the devices of
 //! its backend (a Scout, the simulated robot) into a [`Sensed`] and applies the
 //! [`messages::CycleOutput`]; its replay feeds recorded [`Sensed`] values; the
-//! shot experiments (`experiment::CycleBrain`) build a [`Sensed`] from each
-//! simulated observation. All of them run the very same [`CycleCore::step`].
+//! shot experiments (`experiment::play`) read the simulated robot's world into
+//! a [`Sensed`] as the loop reads its devices; the scripted scenarios of the
+//! tests (`tests/common/scenarios.rs`) build one per scripted frame. All of
+//! them run the very same [`CycleCore::step`].
 
 use behaviour::{BehaviourError, Goalkeeper, GoalkeeperConfig};
 use field::{Point2, Pose2, Transform, Vector2, World};
 use hardware::{OdometrySample, RangeSample, Timestamp};
-use kinematics::DiffDrive;
+use kinematics::{DiffDrive, WheelSpeeds};
 use messages::{
     BallDetection, CycleInput, CycleOutput, LocalizationFix, PoseEstimate, PoseSource,
     PoseTrackStatus, TeamBall, TrackedPose, VisionFrame, VisionMode,
@@ -51,6 +53,28 @@ pub struct Sensed {
     pub teammates: Vec<Point2<World>>,
     /// Teammates' ball beliefs from the blackboard (ages as of reading).
     pub team_balls: Vec<TeamBall>,
+}
+
+impl Sensed {
+    /// `frame`, read at `now` with the odometry of a robot standing at `pose`
+    /// (wheels still, measured now); no ranges, no teammates, no restart: what
+    /// a warm-up or a scripted test frame reads.
+    #[must_use]
+    pub const fn standing(now: Timestamp, frame: VisionFrame, pose: Pose2<World>) -> Self {
+        Self {
+            now,
+            restart: false,
+            frame,
+            odometry: Some(OdometrySample {
+                pose,
+                wheels: WheelSpeeds::ZERO,
+                measured_at: now,
+            }),
+            ranges: None,
+            teammates: Vec::new(),
+            team_balls: Vec::new(),
+        }
+    }
 }
 
 /// The core's fixed parameters (recorded with a run, so replay rebuilds it).

@@ -3,8 +3,7 @@
 use behaviour::GoalkeeperConfig;
 use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
 use field::{Point2, Pose2};
-use hardware::{OdometrySample, Timestamp};
-use kinematics::WheelSpeeds;
+use hardware::Timestamp;
 use messages::{OpponentsSeen, VisionFrame, VisionMode};
 
 #[test]
@@ -23,27 +22,17 @@ fn opponents_seen_in_the_robot_frame_are_handed_on_in_the_world_frame() {
     // 2 m ahead and 1 m to the left of a keeper at (−4, 0.5) facing +y.
     assert!(opponents.push(Point2::new(2.0, 1.0)));
     let now = Timestamp::from_duration(std::time::Duration::from_millis(100));
-    let sensed = Sensed {
-        now,
-        restart: false,
-        frame: VisionFrame {
-            sequence: 1,
-            captured_at: now,
-            mode: VisionMode::Up,
-            ball: None,
-            localization: None,
-            opponents,
-            tracked: None,
-        },
-        odometry: Some(OdometrySample {
-            pose: Pose2::from_xy_heading(-4.0, 0.5, std::f64::consts::FRAC_PI_2),
-            wheels: WheelSpeeds::ZERO,
-            measured_at: now,
-        }),
-        ranges: None,
-        teammates: Vec::new(),
-        team_balls: Vec::new(),
+    let frame = VisionFrame {
+        sequence: 1,
+        captured_at: now,
+        mode: VisionMode::Up,
+        ball: None,
+        localization: None,
+        opponents,
+        tracked: None,
     };
+    let keeper = Pose2::from_xy_heading(-4.0, 0.5, std::f64::consts::FRAC_PI_2);
+    let sensed = Sensed::standing(now, frame, keeper);
     core.step(&sensed);
     let world = core.opponents();
     assert_eq!(world.len(), 1);

@@ -7,8 +7,7 @@ use std::time::Duration;
 use behaviour::GoalkeeperConfig;
 use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
 use field::{Point2, Pose2};
-use hardware::{OdometrySample, Timestamp};
-use kinematics::WheelSpeeds;
+use hardware::Timestamp;
 use messages::{BallSeen, OpponentsSeen, TrackStatus, VisionFrame, VisionMode};
 
 fn at_ms(ms: u64) -> Timestamp {
@@ -18,30 +17,21 @@ fn at_ms(ms: u64) -> Timestamp {
 /// A 30 Hz frame captured at `captured_ms`, delivered at `now_ms`, the ball
 /// lying 2 m ahead of a keeper standing at (−4, 0) facing +x.
 fn frame(sequence: u64, captured_ms: u64, now_ms: u64, restart: bool) -> Sensed {
-    let now = at_ms(now_ms);
-    Sensed {
-        now,
-        restart,
-        frame: VisionFrame {
-            sequence,
-            captured_at: at_ms(captured_ms),
-            mode: VisionMode::Up,
-            ball: Some(BallSeen {
-                position: Point2::new(2.0, 0.0),
-                velocity_mps: None,
-            }),
-            localization: None,
-            opponents: OpponentsSeen::default(),
-            tracked: None,
-        },
-        odometry: Some(OdometrySample {
-            pose: Pose2::from_xy_heading(-4.0, 0.0, 0.0),
-            wheels: WheelSpeeds::ZERO,
-            measured_at: now,
+    let frame = VisionFrame {
+        sequence,
+        captured_at: at_ms(captured_ms),
+        mode: VisionMode::Up,
+        ball: Some(BallSeen {
+            position: Point2::new(2.0, 0.0),
+            velocity_mps: None,
         }),
-        ranges: None,
-        teammates: Vec::new(),
-        team_balls: Vec::new(),
+        localization: None,
+        opponents: OpponentsSeen::default(),
+        tracked: None,
+    };
+    Sensed {
+        restart,
+        ..Sensed::standing(at_ms(now_ms), frame, Pose2::from_xy_heading(-4.0, 0.0, 0.0))
     }
 }
 

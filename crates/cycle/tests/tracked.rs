@@ -7,8 +7,7 @@ use std::time::Duration;
 use behaviour::GoalkeeperConfig;
 use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
 use field::{Field, Goal, Point2, Pose2, Transform, Vector2, World};
-use hardware::{OdometrySample, Timestamp};
-use kinematics::WheelSpeeds;
+use hardware::Timestamp;
 use messages::{
     BallSeen, Behaviour, PoseSource, PoseTrackStatus, TrackedPose, VisionFrame, VisionMode,
 };
@@ -61,33 +60,25 @@ fn sensed(field: &Field, k: u64, ball: Point2<World>, status: Option<PoseTrackSt
     };
     let captured = k.saturating_sub(LATENCY);
     let seen_from = truth(field, captured);
-    Sensed {
-        now: at(k),
-        restart: k == 0,
-        frame: VisionFrame {
-            sequence: k,
-            captured_at: at(captured),
-            mode: VisionMode::Up,
-            ball: Some(BallSeen {
-                position: seen_from.robot_to_frame().inverse().point(ball),
-                velocity_mps: None,
-            }),
-            localization: None,
-            opponents: messages::OpponentsSeen::default(),
-            tracked: status.map(|status| TrackedPose {
-                pose: seen_from,
-                covariance: [[1e-4, 0.0, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, 1e-4]],
-                status,
-            }),
-        },
-        odometry: Some(OdometrySample {
-            pose: drift.pose(truth(field, k)),
-            wheels: WheelSpeeds::ZERO,
-            measured_at: at(k),
+    let frame = VisionFrame {
+        sequence: k,
+        captured_at: at(captured),
+        mode: VisionMode::Up,
+        ball: Some(BallSeen {
+            position: seen_from.robot_to_frame().inverse().point(ball),
+            velocity_mps: None,
         }),
-        ranges: None,
-        teammates: Vec::new(),
-        team_balls: Vec::new(),
+        localization: None,
+        opponents: messages::OpponentsSeen::default(),
+        tracked: status.map(|status| TrackedPose {
+            pose: seen_from,
+            covariance: [[1e-4, 0.0, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, 1e-4]],
+            status,
+        }),
+    };
+    Sensed {
+        restart: k == 0,
+        ..Sensed::standing(at(k), frame, drift.pose(truth(field, k)))
     }
 }
 

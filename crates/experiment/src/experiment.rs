@@ -54,7 +54,7 @@ pub struct ExperimentConfig {
     #[serde(default)]
     pub contact: ContactConfig,
     /// The keeper watches the ball lying at the kick point this long before the
-    /// kick ([`CycleBrain::warm_up`]); 0: it starts blind at the kick, s.
+    /// kick ([`crate::warm_up`]); 0: it starts blind at the kick, s.
     #[serde(default)]
     pub pre_kick_s: f64,
     /// Physics step, s.

@@ -13,8 +13,7 @@ use std::time::Duration;
 
 use cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 use field::{Goal, Point2, Pose2, Robot, Transform, World};
-use hardware::{OdometrySample, Timestamp};
-use kinematics::WheelSpeeds;
+use hardware::Timestamp;
 use messages::{BallSeen, GameEvent, OpponentsSeen, VisionFrame, VisionMode};
 use simrobot::SimWorld;
 
@@ -82,32 +81,19 @@ pub fn warm_up(core: &mut CycleCore, ball: Point2<Goal>, keeper: Pose2<Goal>, cl
     let pose: Pose2<World> = goal_to_world.pose(keeper);
     let frames = (clip.duration_s / clip.period_s).floor().clamp(0.0, 1e4) as u32;
     for k in 1..=frames {
-        let now = stamp(f64::from(k) * clip.period_s);
-        let sensed = Sensed {
-            now,
-            restart: false,
-            frame: VisionFrame {
-                sequence: u64::from(k),
-                captured_at: stamp((f64::from(k) * clip.period_s - clip.latency_s).max(0.0)),
-                mode: VisionMode::Up,
-                ball: Some(BallSeen {
-                    position: to_robot.point(ball),
-                    velocity_mps: None,
-                }),
-                localization: None,
-                tracked: None,
-                opponents: OpponentsSeen::default(),
-            },
-            odometry: Some(OdometrySample {
-                pose,
-                wheels: WheelSpeeds::ZERO,
-                measured_at: now,
+        let frame = VisionFrame {
+            sequence: u64::from(k),
+            captured_at: stamp((f64::from(k) * clip.period_s - clip.latency_s).max(0.0)),
+            mode: VisionMode::Up,
+            ball: Some(BallSeen {
+                position: to_robot.point(ball),
+                velocity_mps: None,
             }),
-            ranges: None,
-            teammates: Vec::new(),
-            team_balls: Vec::new(),
+            localization: None,
+            tracked: None,
+            opponents: OpponentsSeen::default(),
         };
-        core.step(&sensed);
+        core.step(&Sensed::standing(stamp(f64::from(k) * clip.period_s), frame, pose));
     }
     stamp(f64::from(frames) * clip.period_s)
 }

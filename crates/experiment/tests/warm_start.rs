@@ -7,8 +7,8 @@ use behaviour::{GoalkeeperConfig, Preset, TrackerKind};
 use cycle::{CoreConfig, CycleCore, PoseSourceKind, Sensed};
 use experiment::{Experiment, ExperimentConfig, WarmUp, arc_start, warm_up};
 use field::{Goal, Point2, Robot, Transform};
-use hardware::{OdometrySample, Timestamp};
-use kinematics::{Twist, WheelSpeeds};
+use hardware::Timestamp;
+use kinematics::Twist;
 use messages::{BallSeen, OpponentsSeen, VisionFrame, VisionMode};
 use sim::Shot;
 
@@ -45,30 +45,22 @@ fn first_command(warm: bool, hold: bool) -> Twist {
     };
     let at = |s: f64| kick.saturating_add(Duration::from_secs_f64(s));
     let to_robot: Transform<Goal, Robot> = start.robot_to_frame().inverse();
-    let now = at(0.11);
-    core.step(&Sensed {
-        now,
-        restart: !warm,
-        frame: VisionFrame {
-            sequence: 1,
-            captured_at: at(0.01),
-            mode: VisionMode::Up,
-            ball: Some(BallSeen {
-                position: to_robot.point(Point2::new(2.49, 1.99)),
-                velocity_mps: None,
-            }),
-            localization: None,
-            tracked: None,
-            opponents: OpponentsSeen::default(),
-        },
-        odometry: Some(OdometrySample {
-            pose: keeper.field.goal_to_world().pose(start),
-            wheels: WheelSpeeds::ZERO,
-            measured_at: now,
+    let frame = VisionFrame {
+        sequence: 1,
+        captured_at: at(0.01),
+        mode: VisionMode::Up,
+        ball: Some(BallSeen {
+            position: to_robot.point(Point2::new(2.49, 1.99)),
+            velocity_mps: None,
         }),
-        ranges: None,
-        teammates: Vec::new(),
-        team_balls: Vec::new(),
+        localization: None,
+        tracked: None,
+        opponents: OpponentsSeen::default(),
+    };
+    let pose = keeper.field.goal_to_world().pose(start);
+    core.step(&Sensed {
+        restart: !warm,
+        ..Sensed::standing(at(0.11), frame, pose)
     })
     .twist
 }

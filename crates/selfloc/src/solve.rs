@@ -211,12 +211,7 @@ pub(crate) struct Bearing {
 
 /// Gauss–Newton with Huber weights from `start`.
 pub(crate) fn refine(ev: &Evidence<'_>, start: State, max_iterations: usize) -> Fit {
-    let Evidence {
-        goal,
-        bearings,
-        feet,
-        lines,
-    } = *ev;
+    let (goal, bearings, feet, lines) = (ev.goal, ev.bearings, ev.feet, ev.lines);
     const HUBER: f64 = 2.5;
     let mut x = start;
     let mut info = Matrix3::identity();
@@ -328,12 +323,7 @@ pub(crate) fn refine(ev: &Evidence<'_>, start: State, max_iterations: usize) -> 
 
 /// Outline cost of a pose on `feet` (Huber, as in [`refine`]) plus bearings.
 pub(crate) fn cost(ev: &Evidence<'_>, x: State) -> f64 {
-    let Evidence {
-        goal,
-        bearings,
-        feet,
-        lines,
-    } = *ev;
+    let (goal, bearings, feet, lines) = (ev.goal, ev.bearings, ev.feet, ev.lines);
     const HUBER: f64 = 2.5;
     let huber = |z: f64| {
         if z.abs() <= HUBER {

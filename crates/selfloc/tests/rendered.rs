@@ -1,8 +1,10 @@
 //! The localizer on frames from the renderer: accuracy at chosen poses, the cases
 //! the report got wrong, typed failures and the gates.
 
+mod common;
+
 use field::{Field, Goal, Point2, Pose2, World, angle_difference};
-use omnirender::{CameraModel, Lighting, MirrorProfile, Renderer, Scene};
+use omnirender::{CameraModel, MirrorProfile, Renderer, Scene};
 use omnivision::{ColourTable, RgbView};
 use selfloc::{LocalizeError, Localizer, LocalizerConfig, OdometryPose, Stage};
 
@@ -54,14 +56,10 @@ impl Rig {
                 .collect(),
             ball: None,
         };
-        let lighting = Lighting {
-            gain: 0.85,
-            tint: [1.05, 1.0, 0.95],
-            vignetting: 0.2,
-            blur_sigma_px: 0.5,
-            noise_sigma: 3.0,
-        };
-        let img = self.renderer.render(&scene, &lighting, 11).unwrap();
+        let img = self
+            .renderer
+            .render(&scene, &common::warm_lighting(), 11)
+            .unwrap();
         self.localizer.localize(RgbView::from(&img), odometry)
     }
 

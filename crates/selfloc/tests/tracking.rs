@@ -31,13 +31,7 @@ fn drive(camera: CameraModel, seed: u64) -> Run {
     );
     let renderer = Renderer::new(camera);
     let mut tracker = common::tracker(&camera, field);
-    let lighting = Lighting {
-        gain: 0.9,
-        tint: [1.04, 1.0, 0.96],
-        vignetting: 0.15,
-        blur_sigma_px: 0.4,
-        noise_sigma: 3.0,
-    };
+    let lighting = common::warm_lighting();
     let mut run = Run {
         frames: path.len(),
         tracked_within_spec: 0,

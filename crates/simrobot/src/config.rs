@@ -86,8 +86,9 @@ pub struct SimRobotConfig {
     /// Odometry error: each wheel's measured travel is off by this fraction
     /// (standard deviation, drawn per physics step, seeded). 0 = perfect odometry. Default: 0.02.
     pub odometry_slip_sd: f64,
-    /// Seed of the odometry and localization noise (kept apart from the shot
-    /// stream so that turning them on does not change the shots' random draws). Default: 7.
+    /// Seed of the odometry and localization noise, per shot as `seed`
+    /// (`sim::shot_seed`; kept apart from the shot stream so that turning them
+    /// on does not change the shots' random draws). Default: 7.
     pub noise_seed: u64,
     /// The self-localization stand-in.
     pub localization: LocalizationStandIn,

@@ -1,9 +1,11 @@
 //! The simulated robot: the [`hardware`] and [`perception`] traits over the
 //! shot simulator's physics, in simulated time.
 //!
-//! One [`SimRobot`] owns a game (a [`Script`]: a series of shots, or a ball
-//! lying still, in an [`Arena`]) and hands out one device per trait, all
-//! sharing that game:
+//! A [`SimWorld`] plays a [`Script`] (a series of shots, one shot of a set, or
+//! a ball lying still) in an [`Arena`]: it is the one driver of `sim`'s shot
+//! physics. One [`SimRobot`] owns a world and hands out one device per trait,
+//! all sharing it; the shot experiments (`experiment::play`) own one world per
+//! shot and read it directly, in the order the robot loop reads the devices:
 //!
 //! | device | trait | model |
 //! |---|---|---|
@@ -13,17 +15,19 @@
 //! | [`SimReferee`] | `perception::Referee` | a restart and a START per shot, the end after the last |
 //! | [`SimClock`] | `hardware::Clock` | simulated time: physics steps × step |
 //!
-//! Time advances only inside [`SimVision`]'s `next_frame`, which steps the physics
-//! until the next frame is delivered: the camera paces the control loop, as on
-//! the robot. The per-shot physics is `sim::ShotRun`, the same code
-//! `sim::simulate_shot` (and so `experiment::Experiment`) runs, with the same per-shot
-//! seeds, so a game through this backend and an experiment over the same shots
-//! see the same physics and the same camera draws.
+//! Time advances only inside the world's `next_frame` (the devices'
+//! [`SimVision`] and [`SimCamera`]), which steps the physics until the next
+//! frame is delivered: the camera paces the control loop, as on the robot.
+//! Every shot has its own seeds (`sim::shot_seed` of its index in the set: the
+//! frame phase and camera noise from `sim.seed`, the odometry slip, the stand-in
+//! localization and the seen opponents from `sim.noise_seed`), so a shot plays
+//! the same alone as in its set, and a game and an experiment over the same
+//! shots give the same bits.
 //!
-//! Modules, imports pointing down: `robot` (the handle) → `devices` → `game`
-//! (scheduling, frame delivery, pacing, the physics step) → `odometry`,
-//! `ranges`, `noise` (the seeded stream, the stand-in localization), `clock`;
-//! `script` and `config` are plain values.
+//! Modules, imports pointing down: `robot` (the handle) → `devices` → `world`
+//! (scheduling, frame delivery, pacing, the physics step, the device
+//! readings) → `odometry`, `ranges`, `noise` (the stand-in localization, the
+//! opponents seen), `rendered`, `clock`; `script` and `config` are plain values.
 
 mod clock;
 mod config;
@@ -49,14 +53,9 @@ pub enum SimRobotError {
     /// A number out of its bound.
     #[error(transparent)]
     Bound(#[from] bounds::BoundError),
-    /// A setting is invalid.
-    #[error("{name}: {reason}")]
-    Config {
-        /// Dotted name of the setting.
-        name: &'static str,
-        /// What is wrong.
-        reason: &'static str,
-    },
+    /// The odometry's wheel geometry is refused.
+    #[error("sim.dynamics.drive: {0}")]
+    Drive(#[from] kinematics::KinematicsError),
     /// The shot simulator refused the setup.
     #[error("simulator: {0}")]
     Sim(#[from] sim::SimError),

@@ -1,5 +1,6 @@
-//! The seeded noise of the simulated devices: one stream per robot, drawn in
-//! step order (odometry slip and the stand-in localization share it).
+//! The seeded noise of the simulated devices: one stream per shot (seeded from
+//! `sim.noise_seed` and the shot's index), drawn in step order (odometry slip,
+//! the stand-in localization and the opponents seen share it).
 
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};

@@ -142,12 +142,7 @@ impl SimWorld {
         script: Script,
     ) -> Result<Self, SimRobotError> {
         config.validate()?;
-        let geometry = DiffDrive::new(config.dynamics.drive.track_width_m).map_err(|_| {
-            SimRobotError::Config {
-                name: "sim.dynamics.drive.track_width_m",
-                reason: "must be in (0, 10] m",
-            }
-        })?;
+        let geometry = DiffDrive::new(config.dynamics.drive.track_width_m)?;
         let dt_ns = (physics.dt_s * 1e9).round() as u64;
         let (shots, first_index, placed) = match script {
             Script::Shots(s) => (s, 0, None),

@@ -4,9 +4,9 @@
 #![cfg(feature = "zenoh")]
 
 use std::collections::BTreeMap;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command};
 
-use testsupport::free_port;
+use testsupport::{free_port, spawn_captured};
 
 const KEY: &str = "a test key for the process tests only";
 const STALE_MS: f64 = 500.0;
@@ -22,12 +22,8 @@ fn peer(cmd: &str, own: u16, others: &[u16], key: &str, extra: &[&str]) -> Child
     for o in others {
         c.args(["--connect", &ep(*o)]);
     }
-    c.args(extra)
-        .env("SOCROB_TEAM_KEY", key)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
+    c.args(extra).env("SOCROB_TEAM_KEY", key);
+    spawn_captured(&mut c)
 }
 
 /// The output lines as `kind → [fields]`, e.g. `heard` → `[{robot: 2, …}]`.

@@ -1,11 +1,12 @@
 //! Helpers shared by the workspace's tests and test tools: a free port, a
-//! share assertion. Dev-only: no library depends on it (teamnet's `teampeer`,
+//! captured child process, a share assertion. Dev-only: no library depends on it (teamnet's `teampeer`,
 //! the multi-process tests' peer, is the one tool that does, behind the
 //! `zenoh` feature that builds it).
 //!
 //! Tests talk only to 127.0.0.1: every address handed out here is on it.
 
 use std::net::{Ipv4Addr, TcpListener};
+use std::process::{Child, Command, Stdio};
 
 /// A TCP port on 127.0.0.1 that was free a moment ago: the system's pick for a
 /// listener bound to port 0, released again. Hand it to a process that listens
@@ -26,6 +27,19 @@ pub fn try_free_port() -> std::io::Result<u16> {
 #[must_use]
 pub fn free_port() -> u16 {
     try_free_port().expect("a free TCP port on 127.0.0.1")
+}
+
+/// Starts `command` with its stdout and stderr captured (read them with
+/// `wait_with_output`).
+///
+/// # Panics
+/// The program cannot be started.
+pub fn spawn_captured(command: &mut Command) -> Child {
+    command
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start the program under test")
 }
 
 /// Fails the test unless `count` is at least `share` of `total`, saying what

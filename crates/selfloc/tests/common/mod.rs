@@ -25,6 +25,16 @@ pub fn tracker(camera: &CameraModel, field: Field) -> Tracker {
         .expect("the default settings are valid")
 }
 
+/// A camera a little off the renderer's defaults, warm: gain 0.85, tint
+/// (1.05, 1, 0.95), vignetting 0.2, blur σ 0.5 px, noise σ 3.
+pub fn warm_lighting() -> Lighting {
+    Lighting {
+        gain: 0.85,
+        tint: [1.05, 1.0, 0.95],
+        ..dim_lighting()
+    }
+}
+
 /// Gain 0.9, vignetting 0.2, blur σ 0.5 px, noise σ 3.
 pub fn dim_lighting() -> Lighting {
     Lighting {
