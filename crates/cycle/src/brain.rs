@@ -6,7 +6,7 @@
 use blackboard::{BallBelief, GlobalEntry, PoseBelief, RobotId, Role};
 use field::World;
 use hardware::Timestamp;
-use messages::{CycleOutput, Opponents, PoseEstimate};
+use messages::{BallEstimate, CycleOutput, Opponents, PoseEstimate};
 
 use crate::{CycleCore, PoseSourceKind, Sensed};
 
@@ -64,23 +64,37 @@ impl RoleBrain for CycleCore {
 
     /// The keeper's pose estimate, its tracked ball (when valid) and its behaviour.
     fn team_entry(&self, robot: RobotId, sensed: &Sensed, out: &CycleOutput) -> GlobalEntry {
-        let b = out.trace.ball;
-        GlobalEntry {
-            robot,
-            stamp: sensed.now,
-            pose: self.pose_estimate().map(|e| PoseBelief {
-                pose: e.pose,
-                source: e.source,
-                age_s: e.age_s,
-            }),
-            ball: b.is_valid().then_some(BallBelief {
-                position: b.position,
-                velocity_mps: b.velocity.map(|v| v.velocity_mps),
-                age_s: b.age_s,
-                spread_m: b.position_std_m,
-            }),
-            role: Role::Goalkeeper,
-            behaviour: Some(out.trace.behaviour),
-        }
+        let mut e = team_entry(robot, sensed, self.pose_estimate(), &out.trace.ball);
+        e.behaviour = Some(out.trace.behaviour);
+        e
+    }
+}
+
+/// A team entry of `robot` after the step that read `sensed`: its pose
+/// estimate, and its ball when the estimate is valid; role goalkeeper, no
+/// behaviour (another role sets its own).
+#[must_use]
+pub fn team_entry(
+    robot: RobotId,
+    sensed: &Sensed,
+    pose: Option<PoseEstimate>,
+    ball: &BallEstimate,
+) -> GlobalEntry {
+    GlobalEntry {
+        robot,
+        stamp: sensed.now,
+        pose: pose.map(|e| PoseBelief {
+            pose: e.pose,
+            source: e.source,
+            age_s: e.age_s,
+        }),
+        ball: ball.is_valid().then_some(BallBelief {
+            position: ball.position,
+            velocity_mps: ball.velocity.map(|v| v.velocity_mps),
+            age_s: ball.age_s,
+            spread_m: ball.position_std_m,
+        }),
+        role: Role::Goalkeeper,
+        behaviour: None,
     }
 }

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use perception::pose_history::PoseHistory;
 
 mod brain;
-pub use brain::RoleBrain;
+pub use brain::{RoleBrain, team_entry};
 
 /// Where the keeper's pose estimate comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -1,4 +1,8 @@
-//! A minimal defender: the team's second role, built on the keeper's crates.
+//! A minimal defender: the team's second role, built on the keeper's crates,
+//! in two forms. [`DefenderBrain`] is the role on a robot: a `cycle::RoleBrain`
+//! the runtime's loop runs as it runs the keeper (its own simulated robot, or
+//! a real one). [`Defender`] is the teammate inside the keeper's simulated
+//! world, for the team-ball experiments:
 //!
 //! It stands at a configured pose and watches the ball with its own camera
 //! (`sim::Sensor`: rate, delay, noise, misses) limited to a field of view and
@@ -7,6 +11,10 @@
 //! two, and a spread from its camera's noise at that distance. Pure: the
 //! simulated world calls [`Defender::step`] with the true ball; who carries the
 //! entry (in-process or zenoh) is the blackboard's business.
+
+mod brain;
+
+pub use brain::DefenderBrain;
 
 use blackboard::{BallBelief, GlobalEntry, PoseBelief, Role};
 use field::{Goal, Point2, Pose2, Transform, Vector2, World, normalize_angle};
@@ -107,13 +115,20 @@ impl DefenderConfig {
         Pose2::from_xy_heading(self.x_m, self.y_m, self.heading_rad)
     }
 
-    /// Whether a ball at `p` (goal frame) is inside its field of view and range.
+    /// Whether a ball at `p` (goal frame) is inside its field of view and range
+    /// from where it stands.
     #[must_use]
     pub fn sees(&self, p: Point2<Goal>) -> bool {
-        let d = p - Point2::new(self.x_m, self.y_m);
-        let dist = d.norm();
-        dist <= self.range_m
-            && normalize_angle(d.y.atan2(d.x) - self.heading_rad).abs() <= self.fov_rad / 2.0
+        self.sees_from(self.pose(), p)
+    }
+
+    /// Whether a ball at `p` is inside its field of view and range from `pose`
+    /// (both goal frame).
+    #[must_use]
+    pub fn sees_from(&self, pose: Pose2<Goal>, p: Point2<Goal>) -> bool {
+        let d = p - pose.position;
+        d.norm() <= self.range_m
+            && normalize_angle(d.y.atan2(d.x) - pose.heading()).abs() <= self.fov_rad / 2.0
     }
 }
 
@@ -123,6 +138,49 @@ struct Sighting {
     position: Point2<Goal>,
 }
 
+/// What the defender makes of its sightings: the last one, a velocity from the
+/// last two, a spread from its camera's noise at that distance.
+#[derive(Clone, Copy, Debug, Default)]
+struct Belief {
+    last: Option<Sighting>,
+    previous: Option<Sighting>,
+}
+
+impl Belief {
+    fn see(&mut self, captured_s: f64, position: Point2<Goal>) {
+        self.previous = self.last;
+        self.last = Some(Sighting {
+            captured_s,
+            position,
+        });
+    }
+
+    /// The ball to tell the team at `now_s`, seen from `from` (goal frame);
+    /// `None` when the last sighting is older than `forget_s`.
+    fn ball(
+        &self,
+        config: &DefenderConfig,
+        now_s: f64,
+        from: Point2<Goal>,
+        to_world: &Transform<Goal, World>,
+    ) -> Option<BallBelief> {
+        let s = self
+            .last
+            .filter(|s| now_s - s.captured_s <= config.forget_s)?;
+        let velocity_mps = self.previous.and_then(|p| {
+            let dt = s.captured_s - p.captured_s;
+            (dt > 1e-6 && dt <= 0.5).then(|| (s.position - p.position) * (1.0 / dt))
+        });
+        let c = config.camera;
+        Some(BallBelief {
+            position: to_world.point(s.position),
+            velocity_mps: velocity_mps.map(|v| to_world.vector(v)),
+            age_s: (now_s - s.captured_s).max(0.0),
+            spread_m: Some(c.noise_sd_m + c.noise_sd_per_m * s.position.distance(from)),
+        })
+    }
+}
+
 /// The defender's state.
 #[derive(Debug)]
 pub struct Defender {
@@ -130,8 +188,7 @@ pub struct Defender {
     to_goal: Transform<World, Goal>,
     to_world: Transform<Goal, World>,
     sensor: Sensor,
-    last: Option<Sighting>,
-    previous: Option<Sighting>,
+    belief: Belief,
 }
 
 impl Defender {
@@ -150,15 +207,13 @@ impl Defender {
             to_world: to_goal.inverse(),
             to_goal,
             config,
-            last: None,
-            previous: None,
+            belief: Belief::default(),
         })
     }
 
     /// Forgets the ball (a new shot).
     pub fn reset(&mut self) {
-        self.last = None;
-        self.previous = None;
+        self.belief = Belief::default();
     }
 
     /// One physics step at `now_s` (stamped `stamp`) with the true ball:
@@ -184,44 +239,24 @@ impl Defender {
         if let Some(p) = m.position
             && self.config.sees(p)
         {
-            self.previous = self.last;
-            self.last = Some(Sighting {
-                captured_s: m.captured_s,
-                position: p,
-            });
+            self.belief.see(m.captured_s, p);
         }
         Some(self.entry(now_s, stamp))
     }
 
     fn entry(&self, now_s: f64, stamp: Timestamp) -> GlobalEntry {
-        let ball = self
-            .last
-            .filter(|s| now_s - s.captured_s <= self.config.forget_s)
-            .map(|s| {
-                let velocity_mps = self.previous.and_then(|p| {
-                    let dt = s.captured_s - p.captured_s;
-                    (dt > 1e-6 && dt <= 0.5).then(|| (s.position - p.position) * (1.0 / dt))
-                });
-                let c = self.config.camera;
-                let dist = s
-                    .position
-                    .distance(Point2::new(self.config.x_m, self.config.y_m));
-                BallBelief {
-                    position: self.to_world.point(s.position),
-                    velocity_mps: velocity_mps.map(|v| self.to_world.vector(v)),
-                    age_s: (now_s - s.captured_s).max(0.0),
-                    spread_m: Some(c.noise_sd_m + c.noise_sd_per_m * dist),
-                }
-            });
+        let c = &self.config;
         GlobalEntry {
-            robot: self.config.robot_id,
+            robot: c.robot_id,
             stamp,
             pose: Some(PoseBelief {
-                pose: self.to_world.pose(self.config.pose()),
+                pose: self.to_world.pose(c.pose()),
                 source: messages::PoseSource::Truth,
                 age_s: 0.0,
             }),
-            ball,
+            ball: self
+                .belief
+                .ball(c, now_s, c.pose().position, &self.to_world),
             role: Role::Defender,
             behaviour: None,
         }

@@ -85,7 +85,16 @@ pub fn experiment_config(c: &Config) -> ExperimentConfig {
 /// # Errors
 /// A bad simulation setting.
 pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
-    let robot = SimRobot::new(c.robot.sim, arena(c), script).context("simulated robot")?;
+    simulated_in(c, arena(c), script)
+}
+
+/// The simulated robot of `c` in `arena` (any role's: its field, footprint and
+/// where each shot places it) playing `script`, and its devices.
+///
+/// # Errors
+/// A bad simulation setting.
+pub fn simulated_in(c: &Config, arena: Arena, script: Script) -> Result<(SimRobot, Devices)> {
+    let robot = SimRobot::new(c.robot.sim, arena, script).context("simulated robot")?;
     let clock: Arc<dyn Clock> = robot.clock();
     let vision: Box<dyn Vision> = match c.robot.sim_vision {
         SimVisionKind::Measured => Box::new(robot.vision()),
