@@ -16,7 +16,7 @@ use messages::{
     TrackStatus, VelocityEstimate, VisionMode,
 };
 
-use crate::{Belief, DefenderConfig, DefenderError};
+use crate::{DefenderConfig, DefenderError, Lookout};
 
 /// Speed limit on the way to its post, m/s.
 const POST_SPEED_MPS: f64 = 0.5;
@@ -26,11 +26,8 @@ const AT_POST_M: f64 = 0.05;
 /// The defender's brain: its post, what it has seen, where it believes it is.
 #[derive(Debug)]
 pub struct DefenderBrain {
-    config: DefenderConfig,
-    to_goal: Transform<World, Goal>,
-    to_world: Transform<Goal, World>,
+    lookout: Lookout,
     law: PostureLaw,
-    belief: Belief,
     estimate: Option<PoseEstimate>,
     /// When odometry last answered (the estimate's age counts from there).
     odometry_at: Option<Timestamp>,
@@ -46,18 +43,15 @@ impl DefenderBrain {
         config: DefenderConfig,
         to_goal: Transform<World, Goal>,
     ) -> Result<Self, DefenderError> {
-        config.validate()?;
+        let lookout = Lookout::new(config, to_goal)?;
         let law = PostureLaw::new(PostureLawConfig {
             arrival_m: AT_POST_M,
             ..PostureLawConfig::default()
         })
         .map_err(|_| DefenderError::Config("posture law", "invalid built-in gains"))?;
         Ok(Self {
-            config,
-            to_world: to_goal.inverse(),
-            to_goal,
+            lookout,
             law,
-            belief: Belief::default(),
             estimate: None,
             odometry_at: None,
         })
@@ -66,7 +60,7 @@ impl DefenderBrain {
     /// Its post, world frame.
     #[must_use]
     pub fn post(&self) -> Pose2<World> {
-        self.to_world.pose(self.config.pose())
+        self.lookout.to_world.pose(self.lookout.config.pose())
     }
 
     /// The pose from this cycle's odometry, or the last one, suspect, when the
@@ -98,11 +92,12 @@ impl DefenderBrain {
             return false;
         };
         let world = pose.robot_to_frame().point(seen.position);
-        let me = self.to_goal.pose(pose);
-        let p = self.to_goal.point(world);
-        let kept = p.is_finite() && self.config.sees_from(me, p);
+        let l = &mut self.lookout;
+        let me = l.to_goal.pose(pose);
+        let p = l.to_goal.point(world);
+        let kept = p.is_finite() && l.config.sees_from(me, p);
         if kept {
-            self.belief.see(s.frame.captured_at.as_secs_f64(), p);
+            l.see(s.frame.captured_at.as_secs_f64(), p);
         }
         kept
     }
@@ -121,7 +116,7 @@ impl DefenderBrain {
     /// The ball it would tell the team now, as the trace's estimate
     /// (`accepted`: a sighting was kept this cycle).
     fn estimate(&self, now_s: f64, from: Point2<Goal>, accepted: bool) -> BallEstimate {
-        match self.belief.ball(&self.config, now_s, from, &self.to_world) {
+        match self.lookout.ball(now_s, from) {
             Some(b) => BallEstimate {
                 status: TrackStatus::Tracking,
                 position: b.position,
@@ -143,15 +138,14 @@ impl RoleBrain for DefenderBrain {
     /// trace's keeper names keep their defaults: a defender has none of them).
     fn step(&mut self, s: &Sensed) -> CycleOutput {
         if s.restart {
-            self.belief = Belief::default();
+            self.lookout.forget();
         }
         self.update_pose(s);
         let pose = self.estimate.map(|e| e.pose);
         let accepted = pose.is_some_and(|p| self.look(s, p));
         let now_s = s.now.as_secs_f64();
-        let from = pose.map_or(self.config.pose().position, |p| {
-            self.to_goal.point(p.position)
-        });
+        let l = &self.lookout;
+        let from = pose.map_or(l.config.pose().position, |p| l.to_goal.point(p.position));
         CycleOutput {
             twist: pose.map_or(Twist::ZERO, |p| self.drive(p)),
             kick: KickCommand::Hold,
@@ -178,7 +172,7 @@ impl RoleBrain for DefenderBrain {
     }
 
     fn reset(&mut self, _now: Timestamp) {
-        self.belief = Belief::default();
+        self.lookout.forget();
     }
 
     fn pose_estimate(&self) -> Option<PoseEstimate> {

@@ -138,15 +138,36 @@ struct Sighting {
     position: Point2<Goal>,
 }
 
-/// What the defender makes of its sightings: the last one, a velocity from the
-/// last two, a spread from its camera's noise at that distance.
-#[derive(Clone, Copy, Debug, Default)]
-struct Belief {
+/// What both forms share: the defender's settings, its field's frames, and
+/// what it makes of its sightings — the last one, a velocity from the last
+/// two, a spread from its camera's noise at that distance.
+#[derive(Clone, Copy, Debug)]
+struct Lookout {
+    config: DefenderConfig,
+    to_goal: Transform<World, Goal>,
+    to_world: Transform<Goal, World>,
     last: Option<Sighting>,
     previous: Option<Sighting>,
 }
 
-impl Belief {
+impl Lookout {
+    fn new(config: DefenderConfig, to_goal: Transform<World, Goal>) -> Result<Self, DefenderError> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            to_world: to_goal.inverse(),
+            to_goal,
+            last: None,
+            previous: None,
+        })
+    }
+
+    /// Forgets the ball.
+    fn forget(&mut self) {
+        self.last = None;
+        self.previous = None;
+    }
+
     fn see(&mut self, captured_s: f64, position: Point2<Goal>) {
         self.previous = self.last;
         self.last = Some(Sighting {
@@ -157,38 +178,30 @@ impl Belief {
 
     /// The ball to tell the team at `now_s`, seen from `from` (goal frame);
     /// `None` when the last sighting is older than `forget_s`.
-    fn ball(
-        &self,
-        config: &DefenderConfig,
-        now_s: f64,
-        from: Point2<Goal>,
-        to_world: &Transform<Goal, World>,
-    ) -> Option<BallBelief> {
+    fn ball(&self, now_s: f64, from: Point2<Goal>) -> Option<BallBelief> {
         let s = self
             .last
-            .filter(|s| now_s - s.captured_s <= config.forget_s)?;
+            .filter(|s| now_s - s.captured_s <= self.config.forget_s)?;
         let velocity_mps = self.previous.and_then(|p| {
             let dt = s.captured_s - p.captured_s;
             (dt > 1e-6 && dt <= 0.5).then(|| (s.position - p.position) * (1.0 / dt))
         });
-        let c = config.camera;
+        let c = self.config.camera;
         Some(BallBelief {
-            position: to_world.point(s.position),
-            velocity_mps: velocity_mps.map(|v| to_world.vector(v)),
+            position: self.to_world.point(s.position),
+            velocity_mps: velocity_mps.map(|v| self.to_world.vector(v)),
             age_s: (now_s - s.captured_s).max(0.0),
             spread_m: Some(c.noise_sd_m + c.noise_sd_per_m * s.position.distance(from)),
         })
     }
 }
 
-/// The defender's state.
+/// The defender inside the keeper's simulated world: it sees the true ball
+/// through its own camera model.
 #[derive(Debug)]
 pub struct Defender {
-    config: DefenderConfig,
-    to_goal: Transform<World, Goal>,
-    to_world: Transform<Goal, World>,
+    lookout: Lookout,
     sensor: Sensor,
-    belief: Belief,
 }
 
 impl Defender {
@@ -201,19 +214,15 @@ impl Defender {
         config: DefenderConfig,
         to_goal: Transform<World, Goal>,
     ) -> Result<Self, DefenderError> {
-        config.validate()?;
         Ok(Self {
+            lookout: Lookout::new(config, to_goal)?,
             sensor: Sensor::new(Sensing::Camera(config.camera), config.seed),
-            to_world: to_goal.inverse(),
-            to_goal,
-            config,
-            belief: Belief::default(),
         })
     }
 
     /// Forgets the ball (a new shot).
     pub fn reset(&mut self) {
-        self.belief = Belief::default();
+        self.lookout.forget();
     }
 
     /// One physics step at `now_s` (stamped `stamp`) with the true ball:
@@ -225,38 +234,34 @@ impl Defender {
         ball: Point2<World>,
         velocity: Vector2<World>,
     ) -> Option<GlobalEntry> {
-        let me = self.to_goal.pose(Pose2::from_xy_heading(
-            self.config.x_m,
-            self.config.y_m,
-            self.config.heading_rad,
-        ));
-        let m = self.sensor.poll(
-            now_s,
-            self.to_goal.point(ball),
-            self.to_goal.vector(velocity),
-            me,
-        )?;
+        let l = &mut self.lookout;
+        let c = l.config;
+        let me = l
+            .to_goal
+            .pose(Pose2::from_xy_heading(c.x_m, c.y_m, c.heading_rad));
+        let m = self
+            .sensor
+            .poll(now_s, l.to_goal.point(ball), l.to_goal.vector(velocity), me)?;
         if let Some(p) = m.position
-            && self.config.sees(p)
+            && c.sees(p)
         {
-            self.belief.see(m.captured_s, p);
+            l.see(m.captured_s, p);
         }
         Some(self.entry(now_s, stamp))
     }
 
     fn entry(&self, now_s: f64, stamp: Timestamp) -> GlobalEntry {
-        let c = &self.config;
+        let l = &self.lookout;
+        let c = &l.config;
         GlobalEntry {
             robot: c.robot_id,
             stamp,
             pose: Some(PoseBelief {
-                pose: self.to_world.pose(c.pose()),
+                pose: l.to_world.pose(c.pose()),
                 source: messages::PoseSource::Truth,
                 age_s: 0.0,
             }),
-            ball: self
-                .belief
-                .ball(c, now_s, c.pose().position, &self.to_world),
+            ball: l.ball(now_s, c.pose().position),
             role: Role::Defender,
             behaviour: None,
         }
