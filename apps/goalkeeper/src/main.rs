@@ -7,16 +7,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
-use messages::GameEvent;
-use runtime::config::{BackendKind, Config};
-use runtime::recording::Scene;
-use runtime::recording::{Recorder, Recording, replay};
-use runtime::run::{self, LoopEvent, RunStats, median_ns};
-use runtime::view::Publisher;
-use runtime::{backend, team};
-use simrobot::{Pace, Script, SimRobot};
-use telemetry::Score;
-use tracing::{error, info};
+use runtime::config::Config;
+use runtime::program::{self, Finished, Progress};
+use runtime::recording::{Recording, replay};
+use runtime::run::median_ns;
+use simrobot::Pace;
+use tracing::error;
 
 /// The SocRob goalkeeper.
 #[derive(Parser, Debug)]
@@ -149,145 +145,48 @@ fn keep_goal(cli: &Cli) -> Result<()> {
         ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
             .context("installing the Ctrl-C handler")?;
     }
-    let loop_config = backend::loop_config(&config);
-    match config.robot.backend {
-        BackendKind::Sim => {
-            let shots = config.robot.shots.shots().context("shots")?;
-            let (robot, mut devices, mut core) =
-                backend::simulated_game(&config, Script::Shots(shots))?;
-            let team::TeamBoard { mut board, network } = team::sim_board(&config, &robot)?;
-            let mut recorder = open_recorder(&config, &core)?;
-            let started = std::time::Instant::now();
-            let total = robot.shot_count();
-            let mut printed = 0;
-            let mut show = |robot: &SimRobot| {
-                for r in robot.results().iter().skip(printed) {
-                    printed += 1;
-                    let s = r.shot;
-                    println!(
-                        "shot {:>4}/{total}: from ({:+.2}, {:.2}) m at {:.1} m/s to x = {:+.2} m: {:?} at {:.2} s",
-                        r.index + 1,
-                        s.start.x,
-                        s.start.y,
-                        s.speed_mps,
-                        s.aim_x_m,
-                        r.result.outcome,
-                        r.result.time_s
-                    );
-                }
-            };
-            let mut view = open_view(&config, &core)?;
-            let mut score = summarize(&robot);
-            let mut on_event = |e: LoopEvent<'_>| match e {
-                LoopEvent::Game(GameEvent::Restart { .. } | GameEvent::End) => {
-                    show(&robot);
-                    score = summarize(&robot);
-                    if let Some(v) = view.as_mut() {
-                        v.rescore(score);
-                    }
-                }
-                LoopEvent::Cycle(c) => {
-                    if let Some(v) = view.as_mut() {
-                        v.offer(&c, Some(score));
-                    }
-                }
-                // The simulated game has no referee box.
-                LoopEvent::Game(GameEvent::Start | GameEvent::Stop(_)) => {}
-            };
-            let stats = run::run(
-                &mut devices,
-                &mut core,
-                &loop_config,
-                recorder.as_mut(),
-                board.as_mut(),
-                &stop,
-                &mut on_event,
-            )?;
-            show(&robot);
-            let s = summarize(&robot);
+    let started = std::time::Instant::now();
+    let done = program::keep_goal(&config, &stop, &mut |p| match p {
+        Progress::Viewing(dest) => {
+            println!("telemetry to udp://{dest} (watch with `viewer --live {dest}`)");
+        }
+        Progress::Shot { outcome: r, total } => {
+            let s = r.shot;
             println!(
-                "{} shots: {} saves, {} goals, {} wide, {} stopped: save rate {:.1} % (saves / (saves + goals)) in {:.1} s{}",
-                s.saves + s.goals + s.wide + s.stopped,
-                s.saves,
-                s.goals,
-                s.wide,
-                s.stopped,
-                100.0 * f64::from(s.saves) / f64::from((s.saves + s.goals).max(1)),
-                started.elapsed().as_secs_f64(),
-                if config.robot.sim.pace == Pace::RealTime {
-                    " (real time)"
-                } else {
-                    ""
-                },
+                "shot {:>4}/{total}: from ({:+.2}, {:.2}) m at {:.1} m/s to x = {:+.2} m: {:?} at {:.2} s",
+                r.index + 1,
+                s.start.x,
+                s.start.y,
+                s.speed_mps,
+                s.aim_x_m,
+                r.result.outcome,
+                r.result.time_s
             );
-            report(&stats, network.as_ref());
-            finish_view(view);
-            finish_recorder(recorder)?;
         }
-        BackendKind::Scout => {
-            let (mut devices, clock, sink) = backend::scout(&config)?;
-            let team::TeamBoard { board, network } = team::board(&config)?;
-            let mut core = backend::core(&config, config.robot.scout.track_width_m)?;
-            let mut recorder = open_recorder(&config, &core)?;
-            let mut view = open_view(&config, &core)?;
-            info!(port = %config.robot.port, "driving a Scout");
-            let mut board = backend::team_board(&config, board, clock, sink);
-            let stats = run::run(
-                &mut devices,
-                &mut core,
-                &loop_config,
-                recorder.as_mut(),
-                board.as_mut(),
-                &stop,
-                &mut |e| {
-                    if let (LoopEvent::Cycle(c), Some(v)) = (e, view.as_mut()) {
-                        v.offer(&c, None);
-                    }
-                },
-            )?;
-            report(&stats, network.as_ref());
-            finish_view(view);
-            finish_recorder(recorder)?;
-        }
+    })?;
+    if let Some(s) = done.score {
+        println!(
+            "{} shots: {} saves, {} goals, {} wide, {} stopped: save rate {:.1} % (saves / (saves + goals)) in {:.1} s{}",
+            s.saves + s.goals + s.wide + s.stopped,
+            s.saves,
+            s.goals,
+            s.wide,
+            s.stopped,
+            100.0 * f64::from(s.saves) / f64::from((s.saves + s.goals).max(1)),
+            started.elapsed().as_secs_f64(),
+            if config.robot.sim.pace == Pace::RealTime {
+                " (real time)"
+            } else {
+                ""
+            },
+        );
     }
+    report(&done);
     Ok(())
 }
 
-fn summarize(robot: &SimRobot) -> Score {
-    use sim::Outcome;
-    let r = robot.results();
-    let n = |o: Outcome| {
-        u32::try_from(r.iter().filter(|x| x.result.outcome == o).count()).unwrap_or(u32::MAX)
-    };
-    Score {
-        saves: n(Outcome::Save),
-        goals: n(Outcome::Goal),
-        wide: n(Outcome::Wide),
-        stopped: n(Outcome::Stopped) + n(Outcome::Timeout),
-    }
-}
-
-fn open_view(config: &Config, core: &runtime::cycle::CycleCore) -> Result<Option<Publisher>> {
-    let Some(dest) = config.robot.view else {
-        return Ok(None);
-    };
-    let scene = Scene::new(core.keeper_config()).context("telemetry scene")?;
-    let p = Publisher::start(dest, scene).with_context(|| format!("telemetry to {dest}"))?;
-    println!("telemetry to udp://{dest} (watch with `viewer --live {dest}`)");
-    Ok(Some(p))
-}
-
-fn finish_view(view: Option<Publisher>) {
-    if let Some(v) = view {
-        let s = v.finish();
-        println!(
-            "telemetry: {} snapshots offered, {} sent, {} not delivered, {} replaced before sending, {} dropped while the sender held the slot",
-            s.offered, s.sent, s.send_failures, s.replaced, s.busy
-        );
-    }
-}
-
-fn report(stats: &RunStats, network: Option<&team::NetworkCounters>) {
+fn report(done: &Finished) {
+    let stats = &done.stats;
     println!(
         "{} cycles, {} frames dropped, {} watchdog stops, {} kicks, {} cycles on a teammate's ball; compute per cycle median {:.1} µs; frame capture to command median {:.1} ms (backend clock)",
         stats.cycles,
@@ -303,26 +202,18 @@ fn report(stats: &RunStats, network: Option<&team::NetworkCounters>) {
         "SelfLocalize entered {} times; tracked pose on {} frames, doubtful {}, lost {}",
         stats.self_localize_entries, t.tracking, t.doubtful, t.lost
     );
-    if let Some(n) = network {
-        println!("team network: {}", n());
+    if let Some(n) = done.network {
+        println!("team network: {n}");
     }
-}
-
-fn open_recorder(config: &Config, core: &runtime::cycle::CycleCore) -> Result<Option<Recorder>> {
-    config
-        .robot
-        .record
-        .as_deref()
-        .map(|p| Recorder::create(p, core).with_context(|| format!("recording to {}", p.display())))
-        .transpose()
-}
-
-fn finish_recorder(recorder: Option<Recorder>) -> Result<()> {
-    if let Some(r) = recorder {
-        let n = r.finish().context("closing the recording")?;
+    if let Some(s) = done.view {
+        println!(
+            "telemetry: {} snapshots offered, {} sent, {} not delivered, {} replaced before sending, {} dropped while the sender held the slot",
+            s.offered, s.sent, s.send_failures, s.replaced, s.busy
+        );
+    }
+    if let Some(n) = done.recorded {
         println!("recorded {n} cycles");
     }
-    Ok(())
 }
 
 fn replay_file(file: &std::path::Path) -> Result<()> {

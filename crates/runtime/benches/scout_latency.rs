@@ -6,10 +6,8 @@
 //! `cargo bench -p runtime --bench scout_latency`
 
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use blackboard::InProcess;
 use hardware::{Clock, MonotonicClock};
 use runtime::config::Config;
 use runtime::run::{self, Devices, median_ns};
@@ -48,18 +46,7 @@ fn main() {
         start_gate: None,
     };
     let mut core = backend::core(&c, c.robot.scout.track_width_m).unwrap();
-    let mut board = InProcess::alone(1);
-    let stop = AtomicBool::new(false);
-    let stats = run::run(
-        &mut dev,
-        &mut core,
-        &backend::loop_config(&c),
-        None,
-        &mut board,
-        &stop,
-        &mut |_| {},
-    )
-    .unwrap();
+    let stats = run::run_alone(&mut dev, &mut core, &backend::loop_config(&c), None).unwrap();
     drop(dev); // joins the base thread
     let ack = monitor.ack_latencies_ns();
     let _ = std::fs::remove_dir_all(&dir);

@@ -200,9 +200,22 @@ pub fn run_alone(
     config: &LoopConfig,
     recorder: Option<&mut Recorder>,
 ) -> Result<RunStats, RecordError> {
+    run_alone_until(dev, brain, config, recorder, &AtomicBool::new(false))
+}
+
+/// [`run_alone`] that `stop` also ends.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_alone_until(
+    dev: &mut Devices,
+    brain: &mut dyn RoleBrain,
+    config: &LoopConfig,
+    recorder: Option<&mut Recorder>,
+    stop: &AtomicBool,
+) -> Result<RunStats, RecordError> {
     let mut board = blackboard::InProcess::alone(1);
-    let stop = AtomicBool::new(false);
-    run(dev, brain, config, recorder, &mut board, &stop, &mut |_| {})
+    run(dev, brain, config, recorder, &mut board, stop, &mut |_| {})
 }
 
 /// Median of nanosecond samples (`None` when empty).

@@ -6,7 +6,6 @@ mod common;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use blackboard::InProcess;
 use field::{Goal, Point2, Pose2};
 use hardware::Timestamp;
 use kinematics::Twist;
@@ -109,17 +108,8 @@ fn a_stop_request_stops_the_motors_before_the_loop_returns() {
     dev.base.set_velocity(Twist::new(0.5, 0.2)).unwrap();
     assert_ne!(robot.command(), Twist::ZERO);
     let stop = AtomicBool::new(true);
-    let mut board = InProcess::alone(1);
-    let stats = run::run(
-        &mut dev,
-        &mut core,
-        &backend::loop_config(&c),
-        None,
-        &mut board,
-        &stop,
-        &mut |_| {},
-    )
-    .unwrap();
+    let stats =
+        run::run_alone_until(&mut dev, &mut core, &backend::loop_config(&c), None, &stop).unwrap();
     assert_eq!(stats.ended_by, Some(EndReason::StopRequested));
     assert_eq!(robot.command(), Twist::ZERO);
 }
