@@ -236,12 +236,12 @@ impl Defender {
     ) -> Option<GlobalEntry> {
         let l = &mut self.lookout;
         let c = l.config;
-        let me = l
-            .to_goal
-            .pose(Pose2::from_xy_heading(c.x_m, c.y_m, c.heading_rad));
-        let m = self
-            .sensor
-            .poll(now_s, l.to_goal.point(ball), l.to_goal.vector(velocity), me)?;
+        let m = self.sensor.poll(
+            now_s,
+            l.to_goal.point(ball),
+            l.to_goal.vector(velocity),
+            c.pose(),
+        )?;
         if let Some(p) = m.position
             && c.sees(p)
         {
@@ -337,6 +337,37 @@ mod tests {
             watch(&mut d, Point2::new(1.5, 5.0), Vector2::zeros())
                 .iter()
                 .all(|e| e.ball.is_none())
+        );
+    }
+
+    #[test]
+    fn its_camera_noise_grows_from_where_it_stands_on_the_real_field() {
+        // The field's own transform (not the identity): a ball 1 m in front of
+        // its post has noise 0.03 + 0.01 m per axis, not that of a ball seen
+        // from its goal-frame coordinates taken as world ones (5 m away).
+        let field = field::Field::new(field::FieldConfig::default()).unwrap();
+        let c = DefenderConfig::default();
+        let mut d = Defender::new(c, field.world_to_goal()).unwrap();
+        let to_world = field.goal_to_world();
+        let ball = to_world.point(Point2::new(c.x_m, c.y_m + 1.0));
+        let mut errors = Vec::new();
+        for i in 1..=600 {
+            let t = f64::from(i) * 0.01;
+            let stamp = Timestamp::from_duration(Duration::from_secs_f64(t));
+            if let Some(b) = d
+                .step(t, stamp, ball, Vector2::zeros())
+                .and_then(|e| e.ball)
+                && b.age_s < 0.06
+            {
+                errors.push(b.position.distance(ball).powi(2));
+            }
+        }
+        let rms = (errors.iter().sum::<f64>() / errors.len() as f64).sqrt();
+        // Per axis 0.04 m: 0.057 m radial; from 5 m away it would be 0.11 m.
+        assert!(
+            errors.len() > 100 && rms < 0.08,
+            "{} sightings, rms {rms}",
+            errors.len()
         );
     }
 
