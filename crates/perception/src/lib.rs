@@ -78,4 +78,11 @@ pub trait Vision: Send {
 pub trait Referee: Send {
     /// The next pending event, if any (never blocks).
     fn poll(&mut self) -> Option<GameEvent>;
+
+    /// How long the link to the referee has been lost (since start-up when it
+    /// never came up), so the loop can hold the keeper still; `None` while it
+    /// is up, and always for a referee without a link (the simulated one).
+    fn link_lost_for(&self) -> Option<Duration> {
+        None
+    }
 }

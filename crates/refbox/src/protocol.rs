@@ -1,12 +1,10 @@
-//! What the referee box sends, byte by byte.
+//! What the referee box's commands mean.
 //!
 //! The 2015 base-station protocol sends one ASCII character per command; team
 //! commands are upper case for the cyan team and lower case for magenta. The
 //! RefBox of later years sends `{"command": "START", "targetTeam": "..."}`
 //! followed by a NUL byte instead, naming the team by its multicast address.
-//! [`Decoder`] accepts both on the same stream: a `{` opens a JSON message that
-//! runs to the next NUL, any other byte is one command. Unknown bytes and
-//! unreadable JSON are counted and skipped; they never stop the decoder.
+//! [`crate::Decoder`] reads both from the byte stream.
 
 use messages::{GameEvent, SetPiece, StopCause};
 use serde::{Deserialize, Serialize};
@@ -211,138 +209,9 @@ const fn team_command(upper: u8) -> Option<TeamCommand> {
     })
 }
 
-/// The longest JSON message kept (the RefBox drops its own buffer at 100 000
-/// characters); a longer one is dropped and counted, and its rest up to the
-/// NUL is skipped (never read as commands).
-pub const MAX_JSON_BYTES: usize = 100_000;
-
-/// What a [`Decoder`] has seen.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct DecodeCounts {
-    /// Commands decoded.
-    pub commands: u64,
-    /// Bytes that are no command (NUL, CR, LF and spaces between commands are
-    /// not counted).
-    pub unknown_bytes: u64,
-    /// JSON messages that are not a command we know (bad JSON, no `command`,
-    /// an unknown name, too long).
-    pub bad_messages: u64,
-}
-
-/// The newer RefBox's command message.
-#[derive(Deserialize)]
-struct JsonCommand {
-    command: String,
-    #[serde(default, rename = "targetTeam")]
-    target_team: String,
-}
-
-/// Decodes the RefBox's byte stream, in pieces as they arrive.
-#[derive(Clone, Debug)]
-pub struct Decoder {
-    our: TeamColour,
-    our_address: Option<String>,
-    json: Option<Vec<u8>>,
-    /// Skipping the rest of an oversized JSON message, up to its NUL.
-    skipping: bool,
-    counts: DecodeCounts,
-}
-
-impl Decoder {
-    /// A decoder for the team of colour `our` whose multicast address (how the
-    /// newer RefBox names a team) is `our_address`, when known. Without it, a
-    /// JSON team command is taken as not ours.
-    #[must_use]
-    pub const fn new(our: TeamColour, our_address: Option<String>) -> Self {
-        Self {
-            our,
-            our_address,
-            json: None,
-            skipping: false,
-            counts: DecodeCounts {
-                commands: 0,
-                unknown_bytes: 0,
-                bad_messages: 0,
-            },
-        }
-    }
-
-    /// What was decoded so far.
-    #[must_use]
-    pub const fn counts(&self) -> DecodeCounts {
-        self.counts
-    }
-
-    /// Forgets a half-received JSON message (the connection was lost).
-    pub fn reset(&mut self) {
-        self.json = None;
-        self.skipping = false;
-    }
-
-    /// Decodes `bytes`, appending the commands to `out`.
-    pub fn feed(&mut self, bytes: &[u8], out: &mut Vec<Command>) {
-        for &b in bytes {
-            if self.skipping {
-                self.skipping = b != 0;
-                continue;
-            }
-            if let Some(buf) = self.json.as_mut() {
-                if b == 0 {
-                    let message = std::mem::take(buf);
-                    self.json = None;
-                    self.json_message(&message, out);
-                } else if buf.len() >= MAX_JSON_BYTES {
-                    self.json = None;
-                    self.skipping = true;
-                    self.counts.bad_messages += 1;
-                } else {
-                    buf.push(b);
-                }
-                continue;
-            }
-            match b {
-                b'{' => self.json = Some(vec![b]),
-                0 | b'\r' | b'\n' | b' ' => {}
-                _ => match Command::from_byte(b, self.our) {
-                    Some(c) => {
-                        self.counts.commands += 1;
-                        out.push(c);
-                    }
-                    None => self.counts.unknown_bytes += 1,
-                },
-            }
-        }
-    }
-
-    fn json_message(&mut self, message: &[u8], out: &mut Vec<Command>) {
-        let command = serde_json::from_slice::<JsonCommand>(message)
-            .ok()
-            .and_then(|m| {
-                let ours = self
-                    .our_address
-                    .as_deref()
-                    .is_some_and(|a| a == m.target_team);
-                Command::from_name(&m.command, ours)
-            });
-        match command {
-            Some(c) => {
-                self.counts.commands += 1;
-                out.push(c);
-            }
-            None => self.counts.bad_messages += 1,
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn decode(d: &mut Decoder, bytes: &[u8]) -> Vec<Command> {
-        let mut out = Vec::new();
-        d.feed(bytes, &mut out);
-        out
-    }
 
     #[test]
     fn every_documented_character_is_a_command_and_case_picks_the_team() {
@@ -396,72 +265,5 @@ mod tests {
             let e = Command::from_byte(b, TeamColour::Cyan).unwrap().event();
             assert_eq!(e, None, "{}", b as char);
         }
-    }
-
-    #[test]
-    fn garbage_is_counted_and_skipped() {
-        let mut d = Decoder::new(TeamColour::Cyan, None);
-        let out = decode(&mut d, b"W\n1 x?s\0\xffS");
-        assert_eq!(
-            out,
-            vec![
-                Command::Welcome,
-                Command::Half(Half::First),
-                Command::Start,
-                Command::Stop
-            ]
-        );
-        assert_eq!(d.counts().unknown_bytes, 3);
-        assert_eq!(d.counts().commands, 4);
-    }
-
-    #[test]
-    fn json_commands_split_across_reads_and_their_letters_are_not_commands() {
-        let mut d = Decoder::new(TeamColour::Cyan, Some("224.16.32.201".into()));
-        let mut out = Vec::new();
-        let msg = b"{\"command\": \"FREEKICK\", \"targetTeam\": \"224.16.32.201\"}\0";
-        let (a, b) = msg.split_at(17);
-        d.feed(a, &mut out);
-        assert!(out.is_empty());
-        d.feed(b, &mut out);
-        d.feed(b"{\"command\":\"START\",\"targetTeam\":\"\"}\0", &mut out);
-        d.feed(
-            b"{\"command\":\"CORNER\",\"targetTeam\":\"224.16.32.7\"}\0",
-            &mut out,
-        );
-        assert_eq!(
-            out,
-            vec![
-                Command::Team {
-                    ours: true,
-                    command: TeamCommand::SetPiece(SetPiece::FreeKick)
-                },
-                Command::Start,
-                Command::Team {
-                    ours: false,
-                    command: TeamCommand::SetPiece(SetPiece::Corner)
-                },
-            ]
-        );
-        assert_eq!(d.counts().unknown_bytes, 0);
-        // Bad JSON and unknown names are one bad message each, not a burst of
-        // single-letter commands.
-        let out = decode(&mut d, b"{\"command\":\"DANCE\"}\0{not json}\0{\"x\":1}\0");
-        assert!(out.is_empty(), "{out:?}");
-        assert_eq!(d.counts().bad_messages, 3);
-    }
-
-    #[test]
-    fn an_endless_json_message_is_dropped_and_decoding_goes_on() {
-        let mut d = Decoder::new(TeamColour::Cyan, None);
-        let mut long = b"{\"command\":\"".to_vec();
-        // Letters that are commands: none of them may leak out.
-        long.extend(std::iter::repeat_n(b's', MAX_JSON_BYTES + 10));
-        assert!(decode(&mut d, &long).is_empty());
-        assert_eq!(d.counts().bad_messages, 1);
-        assert!(decode(&mut d, b"sSsS\"}").is_empty());
-        // After its NUL the stream is decoded normally.
-        assert_eq!(decode(&mut d, b"\0s"), vec![Command::Start]);
-        assert_eq!(d.counts().unknown_bytes, 0);
     }
 }

@@ -219,3 +219,117 @@ fn bad_settings_are_refused() {
         assert!(e.contains(field), "{e}");
     }
 }
+
+/// Polls until a STOP arrives or `within` passed; the time it took.
+fn stop_within(r: &mut RefboxReferee, within: Duration) -> Option<Duration> {
+    let t0 = Instant::now();
+    while t0.elapsed() < within {
+        match r.poll() {
+            Some(GameEvent::Stop(StopCause::Stop)) => return Some(t0.elapsed()),
+            Some(_) => {}
+            None => std::thread::sleep(Duration::from_millis(1)),
+        }
+    }
+    None
+}
+
+#[test]
+fn a_stop_behind_garbage_reaches_the_loop() {
+    let (l, a) = listener();
+    let (mut referee, _sink) = connect(config(&a, TeamColour::Cyan)).unwrap();
+    let (mut s, _) = l.accept().unwrap();
+    // Each write its own segment (no Nagle delay on the `S`).
+    s.set_nodelay(true).unwrap();
+    // The issue's case first: W, s, a stray `{`, and S 0.3 s later.
+    s.write_all(b"Ws{").unwrap();
+    assert_eq!(events(&mut referee, 1), vec![GameEvent::Start]);
+    std::thread::sleep(Duration::from_millis(300));
+    s.write_all(b"S").unwrap();
+    let mut late = Vec::new();
+    let mut megabyte = b"{\"x\":\"".to_vec();
+    megabyte.resize(1 << 20, b'x');
+    // No `S` in the garbage: each case gives one STOP.
+    let cases: [&[u8]; 5] = [
+        b"{",
+        b"{\"command\":\"GO",
+        b"\0\0{\0\x01\xff{{[",
+        &megabyte,
+        b"{\"a\":[{\"b\":\"}\\\"",
+    ];
+    late.push(stop_within(&mut referee, Duration::from_secs(2)).expect("the issue's STOP"));
+    for garbage in cases {
+        s.write_all(garbage).unwrap();
+        s.write_all(b"S").unwrap();
+        late.push(stop_within(&mut referee, Duration::from_secs(2)).expect("STOP behind garbage"));
+    }
+    // Half a message then silence breaks at FRAME_TIMEOUT (40 ms); allow a
+    // loaded machine its scheduling.
+    assert_eq!(referee.poll(), None, "one STOP each");
+    assert!(
+        late.iter().all(|d| *d < Duration::from_millis(500)),
+        "{late:?}"
+    );
+    println!("STOP reached the loop after {late:?}");
+    assert!(referee.stats().broken_frames >= 5, "{:?}", referee.stats());
+}
+
+#[test]
+fn a_lost_link_is_known_at_once_and_a_reconnect_clears_it() {
+    let (l, a) = listener();
+    let (referee, _sink) = connect(config(&a, TeamColour::Cyan)).unwrap();
+    assert!(referee.link_lost_for().is_some(), "not connected yet");
+    let (s, _) = l.accept().unwrap();
+    let until = Instant::now() + Duration::from_secs(2);
+    while referee.link_lost_for().is_some() && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert_eq!(referee.link_lost_for(), None, "connected");
+    drop(s);
+    let t0 = Instant::now();
+    while referee.link_lost_for().is_none() && t0.elapsed() < Duration::from_secs(2) {
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let noticed = t0.elapsed();
+    assert!(referee.link_lost_for().is_some(), "the loss is seen");
+    // The client reads every 20 ms.
+    assert!(noticed < Duration::from_millis(300), "{noticed:?}");
+    let (_s, _) = l.accept().unwrap();
+    let until = Instant::now() + Duration::from_secs(2);
+    while referee.link_lost_for().is_some() && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert_eq!(referee.link_lost_for(), None, "reconnected");
+}
+
+#[test]
+fn a_flood_of_commands_keeps_the_newest_and_few_log_lines() {
+    let (l, a) = listener();
+    let (mut referee, _sink) = connect(config(&a, TeamColour::Cyan)).unwrap();
+    let (mut s, _) = l.accept().unwrap();
+    let mut flood = b"sS".repeat(5000);
+    flood.push(b'S');
+    s.write_all(&flood).unwrap();
+    // Nobody polls while the flood arrives.
+    let until = Instant::now() + Duration::from_secs(3);
+    while referee.stats().commands < 10_001 && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let stats = referee.stats();
+    assert_eq!(stats.commands, 10_001, "{stats:?}");
+    let mut got = Vec::new();
+    while let Some(e) = referee.poll() {
+        got.push(e);
+    }
+    assert_eq!(got.len(), refbox::client::EVENT_QUEUE, "bounded");
+    assert_eq!(
+        got.last(),
+        Some(&GameEvent::Stop(StopCause::Stop)),
+        "newest kept"
+    );
+    assert_eq!(
+        stats.dropped_events,
+        10_001 - refbox::client::EVENT_QUEUE as u64
+    );
+    // At most LOG_LINES_PER_S lines a second were logged.
+    assert!(stats.unlogged_lines >= 10_001 - 10 * 4, "{stats:?}");
+}
