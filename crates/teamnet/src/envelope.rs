@@ -2,8 +2,13 @@
 //! team's key. Pure: no clock, no socket — times come in as arguments.
 //!
 //! ```text
-//! magic "SRTB" | version u8 | sender u8 | seq u64 LE | sent_unix_ns u64 LE | payload | tag[32]
+//! magic "SRTB" | version u8 | sender u8 | epoch u64 LE | seq u64 LE | sent_unix_ns u64 LE | payload | tag[32]
 //! ```
+//!
+//! `epoch` is the sender's boot id, drawn at random when it starts: its
+//! sequence numbers count from 0 within one epoch, so a receiver tells a
+//! restarted teammate (a new epoch) from a replay (an epoch or a number it
+//! has seen) without trusting anybody's clock to order runs.
 //!
 //! `payload` is the entry's postcard bytes ([`GlobalEntry::to_bytes`]), at most
 //! [`MAX_PAYLOAD`] bytes. `tag` is HMAC-SHA256 over the key expression the
@@ -17,10 +22,11 @@ use sha2::Sha256;
 
 /// First bytes of every envelope.
 pub const MAGIC: [u8; 4] = *b"SRTB";
-/// Bumped on any change of the layout or of [`GlobalEntry`]'s encoding.
-pub const VERSION: u8 = 1;
+/// Bumped on any change of the layout or of [`GlobalEntry`]'s encoding
+/// (2: the epoch).
+pub const VERSION: u8 = 2;
 /// Bytes before the payload.
-pub const HEADER_LEN: usize = 4 + 1 + 1 + 8 + 8;
+pub const HEADER_LEN: usize = 4 + 1 + 1 + 8 + 8 + 8;
 /// Bytes of the tag.
 pub const TAG_LEN: usize = 32;
 /// Largest payload accepted (an entry is under 100 bytes).
@@ -29,6 +35,8 @@ pub const MAX_PAYLOAD: usize = 256;
 pub const MAX_ENVELOPE: usize = HEADER_LEN + MAX_PAYLOAD + TAG_LEN;
 /// Shortest key accepted, bytes.
 pub const MIN_KEY_LEN: usize = 16;
+/// Largest key file read, bytes (a key is a few dozen).
+pub const MAX_KEY_FILE: u64 = 4096;
 
 type HmacSha256 = Hmac<Sha256>;
 
@@ -63,6 +71,28 @@ pub enum KeyError {
     /// The environment variable is not set or not text.
     #[error("team key variable {0} is not set (or not UTF-8)")]
     Env(String),
+    /// The key file is not a regular file (a device, a pipe, a directory).
+    #[error("team key file {0} is not a regular file")]
+    NotAFile(std::path::PathBuf),
+    /// The key file is longer than [`MAX_KEY_FILE`].
+    #[error("team key file {path} has {len} bytes; a key file has at most {MAX_KEY_FILE}")]
+    TooLarge {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Its length.
+        len: u64,
+    },
+    /// Others than its owner may read the key file (as ssh refuses a private
+    /// key file).
+    #[error(
+        "team key file {path} has mode {mode:03o}: others than its owner may read it (chmod 600 {path})"
+    )]
+    Readable {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Its permission bits.
+        mode: u32,
+    },
 }
 
 impl TeamKey {
@@ -80,15 +110,52 @@ impl TeamKey {
         Ok(Self { mac, len: k.len() })
     }
 
-    /// The key in file `path`.
+    /// The key in file `path`: a regular file of at most [`MAX_KEY_FILE`]
+    /// bytes that only its owner may read (on Unix; the checks are made on
+    /// the opened file, so the file cannot be swapped between check and read).
     ///
     /// # Errors
-    /// [`KeyError::Read`] or [`KeyError::TooShort`].
+    /// [`KeyError::Read`], [`KeyError::NotAFile`], [`KeyError::TooLarge`],
+    /// [`KeyError::Readable`] or [`KeyError::TooShort`].
     pub fn from_file(path: &std::path::Path) -> Result<Self, KeyError> {
-        let bytes = std::fs::read(path).map_err(|source| KeyError::Read {
+        use std::io::Read;
+        let read_err = |source| KeyError::Read {
             path: path.into(),
             source,
-        })?;
+        };
+        let file = std::fs::File::open(path).map_err(read_err)?;
+        let meta = file.metadata().map_err(read_err)?;
+        if !meta.is_file() {
+            return Err(KeyError::NotAFile(path.into()));
+        }
+        if meta.len() > MAX_KEY_FILE {
+            return Err(KeyError::TooLarge {
+                path: path.into(),
+                len: meta.len(),
+            });
+        }
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = meta.permissions().mode() & 0o777;
+            if mode & 0o077 != 0 {
+                return Err(KeyError::Readable {
+                    path: path.into(),
+                    mode,
+                });
+            }
+        }
+        // Bounded even if the file grows after the check.
+        let mut bytes = Vec::new();
+        file.take(MAX_KEY_FILE + 1)
+            .read_to_end(&mut bytes)
+            .map_err(read_err)?;
+        if bytes.len() as u64 > MAX_KEY_FILE {
+            return Err(KeyError::TooLarge {
+                path: path.into(),
+                len: bytes.len() as u64,
+            });
+        }
         Self::from_bytes(&bytes)
     }
 
@@ -136,6 +203,10 @@ pub enum Rejection {
     /// message prepared for a later replay).
     #[error("from the future")]
     Future,
+    /// From a run of the sender that a newer run has replaced (a replay, or a
+    /// message that was still on its way when the sender restarted).
+    #[error("from an old epoch")]
+    OldEpoch,
 }
 
 /// The header fields of an authentic envelope.
@@ -143,7 +214,9 @@ pub enum Rejection {
 pub struct Header {
     /// The sending robot.
     pub sender: RobotId,
-    /// Its sequence number (increasing per sender, across its restarts).
+    /// The sender's run (boot id).
+    pub epoch: u64,
+    /// Its sequence number (increasing within the epoch).
     pub seq: u64,
     /// Its wall-clock time at sending, ns since the UNIX epoch.
     pub sent_unix_ns: u64,
@@ -155,6 +228,7 @@ pub struct Sealer {
     key: TeamKey,
     key_expr: String,
     robot: RobotId,
+    epoch: u64,
     next_seq: u64,
 }
 
@@ -175,16 +249,16 @@ pub enum SealError {
 }
 
 impl Sealer {
-    /// A sealer for `robot` publishing on `key_expr`; its first sequence number
-    /// is `first_seq` (the wall clock in µs at start, so that numbers keep
-    /// increasing across restarts without stored state).
+    /// A sealer for `robot` publishing on `key_expr` in run `epoch` (a boot
+    /// id: [`random_epoch`] on a robot); sequence numbers count from 0.
     #[must_use]
-    pub fn new(key: TeamKey, key_expr: String, robot: RobotId, first_seq: u64) -> Self {
+    pub const fn new(key: TeamKey, key_expr: String, robot: RobotId, epoch: u64) -> Self {
         Self {
             key,
             key_expr,
             robot,
-            next_seq: first_seq,
+            epoch,
+            next_seq: 0,
         }
     }
 
@@ -215,6 +289,7 @@ impl Sealer {
         out.extend_from_slice(&MAGIC);
         out.push(VERSION);
         out.push(self.robot);
+        out.extend_from_slice(&self.epoch.to_le_bytes());
         out.extend_from_slice(&seq.to_le_bytes());
         out.extend_from_slice(&now_unix_ns.to_le_bytes());
         out.extend_from_slice(&payload);
@@ -223,6 +298,14 @@ impl Sealer {
         out.extend_from_slice(&mac.finalize().into_bytes());
         Ok(out)
     }
+}
+
+/// A boot id for this run, from the operating system's random source.
+///
+/// # Errors
+/// The system has no random source to give (`getrandom`'s error).
+pub fn random_epoch() -> Result<u64, getrandom::Error> {
+    getrandom::u64()
 }
 
 /// Checks an envelope's size, layout and tag; returns the header and the
@@ -253,8 +336,9 @@ pub fn open<'a>(
     };
     let header = Header {
         sender: body[5],
-        seq: u64_at(6),
-        sent_unix_ns: u64_at(14),
+        epoch: u64_at(6),
+        seq: u64_at(14),
+        sent_unix_ns: u64_at(22),
     };
     Ok((header, &body[HEADER_LEN..]))
 }
@@ -271,20 +355,21 @@ mod tests {
     #[test]
     fn a_sealed_entry_opens_with_the_same_key_and_expression_only() {
         let k = key("0123456789abcdef-team");
-        let mut s = Sealer::new(k.clone(), "t/robot/2/global".into(), 2, 7);
+        let mut s = Sealer::new(k.clone(), "t/robot/2/global".into(), 2, 0xE90C);
         let env = s.seal(&entry(2), 99).unwrap();
         let (h, payload) = open(&k, "t/robot/2/global", &env).unwrap();
         assert_eq!(
             h,
             Header {
                 sender: 2,
-                seq: 7,
+                epoch: 0xE90C,
+                seq: 0,
                 sent_unix_ns: 99
             }
         );
         assert_eq!(GlobalEntry::from_bytes(payload).unwrap(), entry(2));
         let env2 = s.seal(&entry(2), 100).unwrap();
-        assert_eq!(open(&k, "t/robot/2/global", &env2).unwrap().0.seq, 8);
+        assert_eq!(open(&k, "t/robot/2/global", &env2).unwrap().0.seq, 1);
         assert_eq!(
             open(&key("another-key-0123456"), "t/robot/2/global", &env),
             Err(Rejection::Forged)
@@ -332,5 +417,48 @@ mod tests {
         ));
         let k = key("0123456789abcdef-secret\n");
         assert_eq!(format!("{k:?}"), "TeamKey(23 bytes)");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn key_files_are_bounded_regular_and_private() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, bytes: &[u8], mode: u32| {
+            let p = dir.path().join(name);
+            std::fs::write(&p, bytes).unwrap();
+            std::fs::set_permissions(&p, std::fs::Permissions::from_mode(mode)).unwrap();
+            p
+        };
+        let good = write("good", b"0123456789abcdef-team\n", 0o600);
+        assert!(TeamKey::from_file(&good).is_ok());
+        assert!(TeamKey::from_file(&write("ro", b"0123456789abcdef-team", 0o400)).is_ok());
+        for mode in [0o640, 0o604, 0o644, 0o660, 0o666] {
+            let p = write(&format!("m{mode:o}"), b"0123456789abcdef-team", mode);
+            let e = TeamKey::from_file(&p).unwrap_err();
+            assert!(matches!(e, KeyError::Readable { .. }), "{mode:o}: {e}");
+            assert!(e.to_string().contains("chmod 600"), "{e}");
+        }
+        let big = write("big", &[b'k'; MAX_KEY_FILE as usize + 1], 0o600);
+        assert!(matches!(
+            TeamKey::from_file(&big),
+            Err(KeyError::TooLarge { len: 4097, .. })
+        ));
+        // Exactly at the bound is read (and is a long key).
+        let at = write("at", &[b'k'; MAX_KEY_FILE as usize], 0o600);
+        assert!(TeamKey::from_file(&at).is_ok());
+        // A device that never ends, and a directory.
+        assert!(matches!(
+            TeamKey::from_file(std::path::Path::new("/dev/zero")),
+            Err(KeyError::NotAFile(_))
+        ));
+        assert!(matches!(
+            TeamKey::from_file(dir.path()),
+            Err(KeyError::NotAFile(_))
+        ));
+        assert!(matches!(
+            TeamKey::from_file(&dir.path().join("missing")),
+            Err(KeyError::Read { .. })
+        ));
     }
 }

@@ -1,17 +1,23 @@
 //! What a robot accepts from the team: every envelope checked (size, layout,
-//! tag, sender, sequence, age, payload), each rejection counted. Pure: the
-//! caller passes the wall-clock time of arrival.
+//! tag, sender, epoch, sequence, age, payload), each rejection counted. Pure:
+//! the caller passes the wall-clock time of arrival.
+//!
+//! The checks come in two parts so a transport can run the costly one (the
+//! HMAC) outside any lock: [`Checker::verify`] needs no state; the
+//! [`Inbox`] holds each sender's epoch and sequence window, and the counters.
 
 use std::collections::BTreeMap;
 use std::time::Duration;
 
 use blackboard::{GlobalEntry, RobotId};
 
-use crate::envelope::{Rejection, TeamKey, open};
+use crate::envelope::{Header, Rejection, TeamKey, open};
 
 /// How many sequence numbers behind the newest are remembered, to tell a
 /// replay from a late message.
 const WINDOW: u64 = 64;
+/// How many of a sender's replaced epochs are remembered (and refused).
+const RETIRED: usize = 4;
 
 /// Counts of accepted and rejected envelopes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -32,6 +38,8 @@ pub struct Counters {
     pub stale: u64,
     /// From further in the future than the staleness limit.
     pub future: u64,
+    /// From a run of the sender that a newer one replaced.
+    pub old_epoch: u64,
 }
 
 impl Counters {
@@ -44,8 +52,24 @@ impl Counters {
             Rejection::OutOfOrder => &mut self.out_of_order,
             Rejection::Stale => &mut self.stale,
             Rejection::Future => &mut self.future,
+            Rejection::OldEpoch => &mut self.old_epoch,
         };
         *c = c.saturating_add(1);
+    }
+
+    /// How many envelopes were refused for `r`.
+    #[must_use]
+    pub const fn of(&self, r: Rejection) -> u64 {
+        match r {
+            Rejection::Oversized => self.oversized,
+            Rejection::Undecodable => self.undecodable,
+            Rejection::Forged => self.forged,
+            Rejection::Replayed => self.replayed,
+            Rejection::OutOfOrder => self.out_of_order,
+            Rejection::Stale => self.stale,
+            Rejection::Future => self.future,
+            Rejection::OldEpoch => self.old_epoch,
+        }
     }
 
     /// All rejections.
@@ -58,6 +82,7 @@ impl Counters {
             + self.out_of_order
             + self.stale
             + self.future
+            + self.old_epoch
     }
 }
 
@@ -66,13 +91,14 @@ impl std::fmt::Display for Counters {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "accepted={} forged={} replayed={} out_of_order={} stale={} future={} oversized={} undecodable={}",
+            "accepted={} forged={} replayed={} out_of_order={} stale={} future={} old_epoch={} oversized={} undecodable={}",
             self.accepted,
             self.forged,
             self.replayed,
             self.out_of_order,
             self.stale,
             self.future,
+            self.old_epoch,
             self.oversized,
             self.undecodable
         )
@@ -88,6 +114,13 @@ struct SeqWindow {
 }
 
 impl SeqWindow {
+    const fn starting_at(seq: u64) -> Self {
+        Self {
+            newest: seq,
+            seen: 0,
+        }
+    }
+
     fn check(&self, seq: u64) -> Result<(), Rejection> {
         if seq > self.newest {
             return Ok(());
@@ -114,6 +147,49 @@ impl SeqWindow {
     }
 }
 
+/// What is known of one sender: its current run and the runs it replaced.
+#[derive(Clone, Copy, Debug)]
+struct Sender {
+    epoch: u64,
+    window: SeqWindow,
+    retired: [Option<u64>; RETIRED],
+    next_retired: usize,
+}
+
+impl Sender {
+    const fn new(h: &Header) -> Self {
+        Self {
+            epoch: h.epoch,
+            window: SeqWindow::starting_at(h.seq),
+            retired: [None; RETIRED],
+            next_retired: 0,
+        }
+    }
+
+    fn check(&self, h: &Header) -> Result<(), Rejection> {
+        if h.epoch == self.epoch {
+            self.window.check(h.seq)
+        } else if self.retired.contains(&Some(h.epoch)) {
+            Err(Rejection::OldEpoch)
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Takes `h`, which passed [`Self::check`] and the age check.
+    fn take(&mut self, h: &Header) {
+        if h.epoch == self.epoch {
+            self.window.advance(h.seq);
+        } else {
+            // A new run: the old one is over, its window forgotten.
+            self.retired[self.next_retired] = Some(self.epoch);
+            self.next_retired = (self.next_retired + 1) % RETIRED;
+            self.epoch = h.epoch;
+            self.window = SeqWindow::starting_at(h.seq);
+        }
+    }
+}
+
 /// An accepted entry with what the transport knows about it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Accepted {
@@ -125,64 +201,40 @@ pub struct Accepted {
     pub age_on_arrival: Duration,
 }
 
-/// The checks and the per-sender sequence state of one receiving robot.
-#[derive(Debug)]
-pub struct Inbox {
+/// An authentic envelope of a teammate holding a valid entry, not yet
+/// checked against the sender's history or the clock.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Verified {
+    /// Its header.
+    pub header: Header,
+    /// Its entry (of the sender).
+    pub entry: GlobalEntry,
+}
+
+/// The checks that need no state: size, layout, tag, sender, payload. Cheap
+/// to clone; run it outside any lock.
+#[derive(Clone, Debug)]
+pub struct Checker {
     key: TeamKey,
     prefix: String,
     own: RobotId,
-    stale: Duration,
-    windows: BTreeMap<RobotId, SeqWindow>,
-    counters: Counters,
 }
 
-impl Inbox {
-    /// An inbox for robot `own` of the team whose key expressions start with
-    /// `prefix` (`<team>/robot/`); entries older than `stale` are refused.
+impl Checker {
+    /// A checker for robot `own` of the team whose key expressions start with
+    /// `prefix` (`<team>/robot/`).
     #[must_use]
-    pub fn new(key: TeamKey, prefix: String, own: RobotId, stale: Duration) -> Self {
-        Self {
-            key,
-            prefix,
-            own,
-            stale,
-            windows: BTreeMap::new(),
-            counters: Counters::default(),
-        }
+    pub const fn new(key: TeamKey, prefix: String, own: RobotId) -> Self {
+        Self { key, prefix, own }
     }
 
-    /// The counts so far.
-    #[must_use]
-    pub const fn counters(&self) -> Counters {
-        self.counters
-    }
-
-    /// Checks the envelope `bytes` received on `key_expr` at `now_unix_ns`.
-    /// `Ok(None)`: this robot's own message (not counted).
+    /// Checks the envelope `bytes` received on `key_expr`. `Ok(None)`: this
+    /// robot's own message.
     ///
     /// # Errors
-    /// Why it was refused (also counted).
-    pub fn accept(
-        &mut self,
-        key_expr: &str,
-        bytes: &[u8],
-        now_unix_ns: u64,
-    ) -> Result<Option<Accepted>, Rejection> {
-        let r = self.check(key_expr, bytes, now_unix_ns);
-        match r {
-            Ok(Some(_)) => self.counters.accepted = self.counters.accepted.saturating_add(1),
-            Ok(None) => {}
-            Err(e) => self.counters.count(e),
-        }
-        r
-    }
-
-    fn check(
-        &mut self,
-        key_expr: &str,
-        bytes: &[u8],
-        now_unix_ns: u64,
-    ) -> Result<Option<Accepted>, Rejection> {
+    /// [`Rejection::Oversized`], [`Rejection::Undecodable`] or
+    /// [`Rejection::Forged`] (not counted: see [`Inbox::refuse`]).
+    pub fn verify(&self, key_expr: &str, bytes: &[u8]) -> Result<Option<Verified>, Rejection> {
         let (header, payload) = open(&self.key, key_expr, bytes)?;
         // The tag covers the key expression: it must name the sender.
         let named = key_expr
@@ -195,40 +247,127 @@ impl Inbox {
         if header.sender == self.own {
             return Ok(None);
         }
-        if let Some(w) = self.windows.get(&header.sender) {
-            w.check(header.seq)?;
+        let entry = GlobalEntry::from_bytes(payload).map_err(|_| Rejection::Undecodable)?;
+        if entry.robot != header.sender {
+            return Err(Rejection::Forged);
+        }
+        Ok(Some(Verified { header, entry }))
+    }
+}
+
+/// The per-sender state of one receiving robot (epoch, sequence window) and
+/// the counters.
+#[derive(Debug)]
+pub struct Inbox {
+    checker: Checker,
+    stale: Duration,
+    senders: BTreeMap<RobotId, Sender>,
+    counters: Counters,
+}
+
+impl Inbox {
+    /// An inbox for robot `own` of the team whose key expressions start with
+    /// `prefix` (`<team>/robot/`); entries older than `stale` are refused.
+    #[must_use]
+    pub const fn new(key: TeamKey, prefix: String, own: RobotId, stale: Duration) -> Self {
+        Self {
+            checker: Checker::new(key, prefix, own),
+            stale,
+            senders: BTreeMap::new(),
+            counters: Counters {
+                accepted: 0,
+                oversized: 0,
+                undecodable: 0,
+                forged: 0,
+                replayed: 0,
+                out_of_order: 0,
+                stale: 0,
+                future: 0,
+                old_epoch: 0,
+            },
+        }
+    }
+
+    /// Its stateless checks, to run elsewhere (outside the lock).
+    #[must_use]
+    pub const fn checker(&self) -> &Checker {
+        &self.checker
+    }
+
+    /// The counts so far.
+    #[must_use]
+    pub const fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// Counts an envelope the [`Checker`] refused.
+    pub fn refuse(&mut self, r: Rejection) {
+        self.counters.count(r);
+    }
+
+    /// Checks the envelope `bytes` received on `key_expr` at `now_unix_ns`:
+    /// [`Checker::verify`] then [`Self::admit`]. `Ok(None)`: this robot's own
+    /// message (not counted).
+    ///
+    /// # Errors
+    /// Why it was refused (also counted).
+    pub fn accept(
+        &mut self,
+        key_expr: &str,
+        bytes: &[u8],
+        now_unix_ns: u64,
+    ) -> Result<Option<Accepted>, Rejection> {
+        match self.checker.verify(key_expr, bytes) {
+            Ok(Some(v)) => self.admit(&v, now_unix_ns).map(Some),
+            Ok(None) => Ok(None),
+            Err(r) => {
+                self.refuse(r);
+                Err(r)
+            }
+        }
+    }
+
+    /// Checks a verified envelope against its sender's history and the clock
+    /// at `now_unix_ns`, and takes it. A new epoch of a known sender (it
+    /// restarted) replaces the old one, whose entries are refused from then on;
+    /// an epoch never heard of is taken only if fresh, so an old run's
+    /// recorded entries are refused by their age.
+    ///
+    /// # Errors
+    /// Why it was refused (also counted).
+    pub fn admit(&mut self, v: &Verified, now_unix_ns: u64) -> Result<Accepted, Rejection> {
+        let r = self.admit_inner(v, now_unix_ns);
+        match r {
+            Ok(_) => self.counters.accepted = self.counters.accepted.saturating_add(1),
+            Err(e) => self.counters.count(e),
+        }
+        r
+    }
+
+    fn admit_inner(&mut self, v: &Verified, now_unix_ns: u64) -> Result<Accepted, Rejection> {
+        let h = &v.header;
+        if let Some(s) = self.senders.get(&h.sender) {
+            s.check(h)?;
         }
         let stale_ns = u64::try_from(self.stale.as_nanos()).unwrap_or(u64::MAX);
-        let age_ns = match now_unix_ns.checked_sub(header.sent_unix_ns) {
+        let age_ns = match now_unix_ns.checked_sub(h.sent_unix_ns) {
             Some(age) if age > stale_ns => return Err(Rejection::Stale),
             Some(age) => age,
-            None if header.sent_unix_ns - now_unix_ns > stale_ns => {
+            None if h.sent_unix_ns - now_unix_ns > stale_ns => {
                 return Err(Rejection::Future);
             }
             // A little ahead: clocks a few ms apart.
             None => 0,
         };
-        let entry = GlobalEntry::from_bytes(payload).map_err(|_| Rejection::Undecodable)?;
-        if entry.robot != header.sender {
-            return Err(Rejection::Forged);
-        }
-        match self.windows.get_mut(&header.sender) {
-            Some(w) => w.advance(header.seq),
-            None => {
-                self.windows.insert(
-                    header.sender,
-                    SeqWindow {
-                        newest: header.seq,
-                        seen: 0,
-                    },
-                );
-            }
-        }
-        Ok(Some(Accepted {
-            entry,
-            seq: header.seq,
+        self.senders
+            .entry(h.sender)
+            .and_modify(|s| s.take(h))
+            .or_insert_with(|| Sender::new(h));
+        Ok(Accepted {
+            entry: v.entry,
+            seq: h.seq,
             age_on_arrival: Duration::from_nanos(age_ns),
-        }))
+        })
     }
 }
 
@@ -264,7 +403,7 @@ mod tests {
         // 0, 1, 3 arrive in order; 2 is late; 1 is replayed; 4 arrives 600 ms late.
         for (i, at) in [(0, 1), (1, 11), (3, 31)] {
             let a = inbox.accept(ke, &m[i], T0 + at * MS).unwrap().unwrap();
-            assert_eq!(a.seq, 1000 + i as u64);
+            assert_eq!(a.seq, i as u64);
             assert_eq!(a.age_on_arrival, Duration::from_millis(1));
         }
         assert_eq!(
@@ -292,6 +431,82 @@ mod tests {
                 stale: 1,
                 ..Counters::default()
             }
+        );
+    }
+
+    #[test]
+    fn a_restarted_teammate_is_accepted_at_its_first_entry_and_its_old_run_never_again() {
+        let mut inbox = inbox();
+        let ke = "t/robot/2/global";
+        let mut run1 = Sealer::new(key(), ke.into(), 2, 0xA);
+        let old: Vec<Vec<u8>> = (0..5)
+            .map(|i| run1.seal(&entry(2), T0 + i * 10 * MS).unwrap())
+            .collect();
+        for (i, m) in old.iter().enumerate() {
+            assert!(inbox.accept(ke, m, T0 + i as u64 * 10 * MS).is_ok());
+        }
+        // It restarts with its clock 30 ms behind and counts from 0 again:
+        // its first entry is taken (the keeper refused it for hours).
+        let mut run2 = Sealer::new(key(), ke.into(), 2, 0xB);
+        let new0 = run2.seal(&entry(2), T0 + 20 * MS).unwrap();
+        let a = inbox.accept(ke, &new0, T0 + 50 * MS).unwrap().unwrap();
+        assert_eq!(a.seq, 0);
+        // The old run's entries, replayed while still fresh: refused.
+        for m in &old {
+            assert_eq!(inbox.accept(ke, m, T0 + 60 * MS), Err(Rejection::OldEpoch));
+        }
+        // The new run's, replayed: refused by its window.
+        assert_eq!(
+            inbox.accept(ke, &new0, T0 + 61 * MS),
+            Err(Rejection::Replayed)
+        );
+        let new1 = run2.seal(&entry(2), T0 + 62 * MS).unwrap();
+        assert!(inbox.accept(ke, &new1, T0 + 62 * MS).unwrap().is_some());
+        let c = inbox.counters();
+        assert_eq!((c.accepted, c.old_epoch, c.replayed), (7, 5, 1), "{c}");
+    }
+
+    #[test]
+    fn a_teammate_whose_clock_was_wrong_is_taken_as_soon_as_it_is_right() {
+        // Booted without NTP an hour behind: refused as stale (clocks must
+        // agree), then the clock is set and the very next entry is taken.
+        let mut inbox = inbox();
+        let ke = "t/robot/2/global";
+        let mut s = Sealer::new(key(), ke.into(), 2, 0xC);
+        let hour = 3_600_000 * MS;
+        for i in 0..3 {
+            let m = s.seal(&entry(2), T0 - hour + i * MS).unwrap();
+            assert_eq!(inbox.accept(ke, &m, T0 + i * MS), Err(Rejection::Stale));
+        }
+        let m = s.seal(&entry(2), T0 + 3 * MS).unwrap();
+        assert!(inbox.accept(ke, &m, T0 + 4 * MS).unwrap().is_some());
+    }
+
+    #[test]
+    fn an_old_runs_recorded_entries_are_refused_by_age() {
+        // Recorded from a run this robot never heard, replayed 10 s later.
+        let mut inbox = inbox();
+        let ke = "t/robot/2/global";
+        let mut old = Sealer::new(key(), ke.into(), 2, 0xD);
+        let m = old.seal(&entry(2), T0).unwrap();
+        assert_eq!(
+            inbox.accept(ke, &m, T0 + 10_000 * MS),
+            Err(Rejection::Stale)
+        );
+        // And a run replaced long ago stays refused even within its age.
+        let mut run = |epoch, t| {
+            let mut s = Sealer::new(key(), ke.into(), 2, epoch);
+            let m = s.seal(&entry(2), t).unwrap();
+            (inbox.accept(ke, &m, t).map(|a| a.is_some()), m)
+        };
+        let (first, m1) = run(1, T0);
+        assert_eq!(first, Ok(true));
+        for e in 2..=RETIRED as u64 + 1 {
+            assert_eq!(run(e, T0 + e * MS).0, Ok(true));
+        }
+        assert_eq!(
+            inbox.accept(ke, &m1, T0 + 100 * MS),
+            Err(Rejection::OldEpoch)
         );
     }
 

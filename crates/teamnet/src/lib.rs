@@ -1,8 +1,8 @@
 //! The team's global blackboard across robots (report §2.2, the Proxy agent).
 //!
 //! Each robot puts its [`blackboard::GlobalEntry`] on `<team>/robot/<id>/global`
-//! sealed in an [`envelope`] (sender, sequence number, wall-clock time,
-//! HMAC-SHA256 with the team's key) and keeps its teammates' newest entries in
+//! sealed in an [`envelope`] (sender, the run's random epoch, sequence number,
+//! wall-clock time, HMAC-SHA256 with the team's key) and keeps its teammates' newest entries in
 //! an [`inbox::Inbox`] that rejects and counts forged, replayed, late, stale,
 //! oversized and undecodable messages.
 //!
@@ -21,7 +21,7 @@ mod test_support;
 mod zenoh_board;
 
 pub use envelope::{KeyError, Rejection, TeamKey};
-pub use inbox::{Counters, Inbox};
+pub use inbox::{Checker, Counters, Inbox, Verified};
 pub use settings::{SettingsError, TeamSettings};
 #[cfg(feature = "zenoh")]
 pub use zenoh_board::{TeamNetError, ZenohBoard};

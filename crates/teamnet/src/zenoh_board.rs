@@ -2,8 +2,11 @@
 //!
 //! Publishing seals the entry and hands it to zenoh with congestion control
 //! `Drop` (the control loop never waits for the network). zenoh delivers
-//! teammates' envelopes on its own threads; each goes through the [`Inbox`]
-//! under a lock held only for the check and one copy.
+//! teammates' envelopes on its own threads; each is measured before it is
+//! copied (an oversized sample is counted, never copied), its tag checked by
+//! the [`Checker`] outside any lock, and only then taken into the [`Inbox`]
+//! under the lock the control loop also takes — held for the sequence check
+//! and one copy, never for the HMAC.
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, PoisonError};
@@ -14,8 +17,8 @@ use tracing::{debug, info, warn};
 use zenoh::Wait;
 use zenoh::qos::CongestionControl;
 
-use crate::envelope::{Rejection, Sealer, TeamKey};
-use crate::inbox::{Accepted, Counters, Inbox};
+use crate::envelope::{MAX_ENVELOPE, Rejection, Sealer, TeamKey, random_epoch};
+use crate::inbox::{Accepted, Checker, Counters, Inbox};
 use crate::settings::{SettingsError, TeamSettings};
 use crate::unix_now_ns;
 
@@ -31,6 +34,9 @@ pub enum TeamNetError {
     /// zenoh refused the configuration or the session.
     #[error("zenoh: {0}")]
     Zenoh(String),
+    /// No boot id: the system's random source failed.
+    #[error("no random boot id for the team envelopes: {0}")]
+    Random(getrandom::Error),
 }
 
 fn zerr(e: impl std::fmt::Display) -> TeamNetError {
@@ -55,15 +61,7 @@ struct Shared {
 /// Rejections are logged at the 1st, 2nd, 4th, 8th … of each kind: a flood
 /// of forged messages costs a few log lines, each with the count.
 fn log_rejection(r: Rejection, counters: &Counters, key_expr: &str) {
-    let n = match r {
-        Rejection::Oversized => counters.oversized,
-        Rejection::Undecodable => counters.undecodable,
-        Rejection::Forged => counters.forged,
-        Rejection::Replayed => counters.replayed,
-        Rejection::OutOfOrder => counters.out_of_order,
-        Rejection::Stale => counters.stale,
-        Rejection::Future => counters.future,
-    };
+    let n = counters.of(r);
     if n.is_power_of_two() {
         warn!(%key_expr, count = n, "team message rejected: {r}");
     } else {
@@ -135,14 +133,28 @@ impl ZenohBoard {
             heard: BTreeMap::new(),
         }));
         let sink = Arc::clone(&shared);
+        let checker = key_checker(&shared);
         let subscriber = session
             .declare_subscriber(settings.subscription())
             .callback(move |sample| {
                 let key_expr = sample.key_expr().as_str();
-                let bytes = sample.payload().to_bytes();
+                // Measured before any copy: `to_bytes` copies a fragmented payload.
+                let verified = if sample.payload().len() > MAX_ENVELOPE {
+                    Err(Rejection::Oversized)
+                } else {
+                    checker.verify(key_expr, &sample.payload().to_bytes())
+                };
                 let now = unix_now_ns();
                 let mut s = sink.lock().unwrap_or_else(PoisonError::into_inner);
-                match s.inbox.accept(key_expr, &bytes, now) {
+                let admitted = match verified {
+                    Ok(Some(v)) => s.inbox.admit(&v, now).map(Some),
+                    Ok(None) => Ok(None),
+                    Err(r) => {
+                        s.inbox.refuse(r);
+                        Err(r)
+                    }
+                };
+                match admitted {
                     Ok(Some(a)) => {
                         s.heard.insert(
                             a.entry.robot,
@@ -167,13 +179,13 @@ impl ZenohBoard {
             })
             .wait()
             .map_err(zerr)?;
-        // Sequence numbers start at the wall clock in µs: they keep rising
-        // across restarts, so teammates never take a fresh start for a replay.
-        let first_seq = unix_now_ns() / 1000;
+        // A random boot id: teammates take this run's entries from its first
+        // one, and refuse the last run's from then on.
+        let epoch = random_epoch().map_err(TeamNetError::Random)?;
         Ok(Self {
             local: InProcess::alone(settings.robot),
             own: None,
-            sealer: Sealer::new(key, own_key, settings.robot, first_seq),
+            sealer: Sealer::new(key, own_key, settings.robot, epoch),
             shared,
             publisher,
             _subscriber: subscriber,
@@ -237,6 +249,16 @@ impl ZenohBoard {
             }
         }
     }
+}
+
+/// The inbox's stateless checks, for the subscriber's thread.
+fn key_checker(shared: &Mutex<Shared>) -> Checker {
+    shared
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+        .inbox
+        .checker()
+        .clone()
 }
 
 fn zenoh_config(s: &TeamSettings) -> Result<zenoh::Config, TeamNetError> {
