@@ -1,232 +1,233 @@
-//! The page and its websocket. One thread accepts HTTP requests; each
-//! websocket gets its own thread, so a slow browser holds up only itself.
+//! The page and its websocket, on plain threads: one accepts connections,
+//! each connection gets its own thread, so a slow browser holds up only
+//! itself — and no more than [`Limits::max_connections`] are open at once
+//! (one more is answered 503 and closed). Every request's Host and Origin are
+//! checked ([`crate::http`]); a request head must arrive within
+//! [`Limits::request_timeout`]; a websocket that answers no ping for
+//! [`Limits::idle_timeout`] is closed, and takes messages of at most
+//! [`Limits::max_message_bytes`].
 //!
 //! Messages (JSON text, server to page): `{"kind":"recording", name, total,
 //! trailing_bytes}` then `{"kind":"frames", start, frames}` in chunks and
 //! `{"kind":"done"}`; or `{"kind":"live"}` then `{"kind":"frames", frames}`
 //! with the newest frame of each robot that changed; or `{"kind":"error", message}`.
+//!
+//! Why not `tiny_http` (which served here before): it hands each connection
+//! to a thread pool that grows without bound and reads requests without a
+//! timeout, so a client that opens connections and sends nothing holds a
+//! thread each, for ever; its two jobs here (read one request head, write
+//! one response) are a few lines over `httparse`, which tungstenite links
+//! anyway.
 
-use std::io::{Read, Write};
-use std::net::SocketAddr;
+use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::Duration;
 
-use serde::Serialize;
-use telemetry::Frame;
-use tiny_http::{Header, Request, Response, StatusCode};
-use tungstenite::protocol::Role;
-use tungstenite::{Message, WebSocket};
-
-use crate::source::{LiveFrames, RecordedGame, Source};
+use crate::http::{self, Refusal, Served};
+use crate::source::Source;
+use crate::websocket;
 
 const INDEX_HTML: &str = include_str!("page/index.html");
 const VIEWER_JS: &str = include_str!("page/viewer.js");
 const VIEWER_CSS: &str = include_str!("page/viewer.css");
 
-/// Frames per websocket message when sending a recording.
-const CHUNK_FRAMES: usize = 1000;
-/// How often a live client looks for new frames (≈ 50 Hz: faster than any camera).
-const LIVE_POLL: Duration = Duration::from_millis(20);
+/// How much the server takes from its clients.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Connections open at once, page requests and websockets together
+    /// (default 32: a browser opens up to 6 to one host).
+    pub max_connections: usize,
+    /// A request head must arrive within this (default 10 s).
+    pub request_timeout: Duration,
+    /// A websocket is pinged this often (default 10 s).
+    pub ping_interval: Duration,
+    /// A websocket from which nothing (no pong) arrived for this long is
+    /// closed (default 30 s).
+    pub idle_timeout: Duration,
+    /// Largest websocket message or frame taken from a client, bytes
+    /// (default 64 KiB; the page sends none, browsers answer pings).
+    pub max_message_bytes: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_connections: 32,
+            request_timeout: Duration::from_secs(10),
+            ping_interval: Duration::from_secs(10),
+            idle_timeout: Duration::from_secs(30),
+            max_message_bytes: 64 * 1024,
+        }
+    }
+}
 
 /// The server could not start.
 #[derive(Debug, thiserror::Error)]
-#[error("cannot serve on {addr}: {message}")]
+#[error("cannot serve on {addr}: {source}")]
 pub struct ServeError {
     addr: String,
-    message: String,
+    source: std::io::Error,
 }
 
 /// A bound server.
 pub struct Server {
-    http: tiny_http::Server,
+    listener: TcpListener,
+    served: Served,
     source: Source,
+    limits: Limits,
+    open: Arc<AtomicUsize>,
+    busy: AtomicU64,
 }
 
-#[derive(Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-enum Msg<'a> {
-    Recording {
-        name: &'a str,
-        total: usize,
-        trailing_bytes: usize,
-    },
-    Frames {
-        #[serde(skip_serializing_if = "Option::is_none")]
-        start: Option<usize>,
-        frames: &'a [Frame],
-    },
-    Done,
-    Live,
-    Error {
-        message: &'a str,
-    },
+/// One of the [`Limits::max_connections`] places; given back when dropped.
+struct Slot(Arc<AtomicUsize>);
+
+impl Slot {
+    fn take(open: &Arc<AtomicUsize>, max: usize) -> Option<Self> {
+        open.fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| {
+            (n < max).then_some(n + 1)
+        })
+        .ok()
+        .map(|_| Self(Arc::clone(open)))
+    }
+}
+
+impl Drop for Slot {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, Ordering::AcqRel);
+    }
 }
 
 impl Server {
-    /// Binds `addr` (port 0: any free port; see [`Self::addr`]).
+    /// Binds `addr` (port 0: any free port; see [`Self::addr`]) with the
+    /// default [`Limits`].
     ///
     /// # Errors
     /// The address cannot be bound.
     pub fn bind(addr: &str, source: Source) -> Result<Self, ServeError> {
-        let http = tiny_http::Server::http(addr).map_err(|e| ServeError {
+        let err = |source| ServeError {
             addr: addr.into(),
-            message: e.to_string(),
-        })?;
-        Ok(Self { http, source })
+            source,
+        };
+        let listener = TcpListener::bind(addr).map_err(err)?;
+        let local = listener.local_addr().map_err(err)?;
+        Ok(Self {
+            listener,
+            served: Served::new(local),
+            source,
+            limits: Limits::default(),
+            open: Arc::default(),
+            busy: AtomicU64::new(0),
+        })
+    }
+
+    /// The same server with other limits.
+    #[must_use]
+    pub fn with_limits(mut self, limits: Limits) -> Self {
+        self.limits = limits;
+        self
     }
 
     /// The bound address.
     #[must_use]
     pub fn addr(&self) -> Option<SocketAddr> {
-        self.http.server_addr().to_ip()
+        self.listener.local_addr().ok()
     }
 
-    /// Serves until the process ends. Each request is answered on its own
-    /// thread, so a slow browser holds up only itself.
+    /// Reads the number of open connections from elsewhere.
+    pub fn open_connections(&self) -> impl Fn() -> usize + Send + Sync + use<> {
+        let open = Arc::clone(&self.open);
+        move || open.load(Ordering::Acquire)
+    }
+
+    /// Serves until the process ends.
     pub fn run(self) {
-        for req in self.http.incoming_requests() {
+        for conn in self.listener.incoming() {
+            let stream = match conn {
+                Ok(s) => s,
+                Err(e) => {
+                    // Out of descriptors, say: wait rather than spin.
+                    eprintln!("viewer: accept failed: {e}");
+                    std::thread::sleep(Duration::from_millis(100));
+                    continue;
+                }
+            };
+            let Some(slot) = Slot::take(&self.open, self.limits.max_connections) else {
+                self.turn_away(stream);
+                continue;
+            };
             let source = self.source.clone();
-            // When no thread can be made (the system's limit) the request is
-            // dropped, and tiny_http answers a dropped request with a 500.
+            let served = self.served.clone();
+            let limits = self.limits;
+            // Without a thread the closure is dropped: the connection closes
+            // and its slot comes back.
             let spawned = std::thread::Builder::new()
-                .name("http".into())
+                .name("viewer-conn".into())
                 .spawn(move || {
-                    if let Err(e) = handle(req, source) {
-                        eprintln!("viewer: request failed: {e}");
-                    }
+                    let _slot = slot;
+                    serve(stream, &served, &source, &limits);
                 });
             if let Err(e) = spawned {
-                eprintln!("viewer: no thread for a request: {e}");
+                eprintln!("viewer: no thread for a connection: {e}");
             }
         }
     }
-}
 
-/// `resp` with a header added (names and values are built here, ASCII; one
-/// that would not parse is left out rather than failing the request).
-fn with_header<R: Read>(resp: Response<R>, name: &str, value: &str) -> Response<R> {
-    match Header::from_bytes(name.as_bytes(), value.as_bytes()) {
-        Ok(h) => resp.with_header(h),
-        Err(()) => resp,
-    }
-}
-
-fn handle(req: Request, source: Source) -> std::io::Result<()> {
-    let path = req.url().split('?').next().unwrap_or("/").to_owned();
-    let page = |body: &'static str, mime: &str| {
-        with_header(Response::from_string(body), "Content-Type", mime)
-    };
-    match path.as_str() {
-        "/" | "/index.html" => req.respond(page(INDEX_HTML, "text/html; charset=utf-8")),
-        "/viewer.js" => req.respond(page(VIEWER_JS, "text/javascript; charset=utf-8")),
-        "/viewer.css" => req.respond(page(VIEWER_CSS, "text/css; charset=utf-8")),
-        "/ws" => upgrade(req, source),
-        _ => req.respond(Response::from_string("not found").with_status_code(StatusCode(404))),
-    }
-}
-
-fn upgrade(req: Request, source: Source) -> std::io::Result<()> {
-    let key = req
-        .headers()
-        .iter()
-        .find(|h| h.field.equiv("Sec-WebSocket-Key"))
-        .map(|h| h.value.as_str().to_owned());
-    let Some(key) = key else {
-        return req.respond(
-            Response::from_string("websocket upgrade expected").with_status_code(StatusCode(400)),
+    /// Answers 503 at once, without a thread, and closes.
+    fn turn_away(&self, mut stream: TcpStream) {
+        let n = self.busy.fetch_add(1, Ordering::Relaxed) + 1;
+        if n.is_power_of_two() {
+            eprintln!(
+                "viewer: {} connections open, turning more away ({n} so far)",
+                self.limits.max_connections
+            );
+        }
+        let _ = stream.set_write_timeout(Some(Duration::from_millis(100)));
+        let _ = http::respond(
+            &mut stream,
+            (503, "Service Unavailable"),
+            "text/plain; charset=utf-8",
+            b"too many connections to the viewer",
         );
+    }
+}
+
+/// One connection: one request, answered; a websocket lives on.
+fn serve(mut stream: TcpStream, served: &Served, source: &Source, limits: &Limits) {
+    let _ = stream.set_nodelay(true);
+    let _ = stream.set_write_timeout(Some(limits.request_timeout));
+    let head = match http::read_head(&mut stream, limits.request_timeout)
+        .and_then(|h| served.check(&h).map(|()| h))
+    {
+        Ok(h) => h,
+        Err(r) => {
+            if matches!(r, Refusal::Forbidden(_)) {
+                eprintln!("viewer: refused: {r}");
+            }
+            let _ = http::refuse(&mut stream, &r);
+            return;
+        }
     };
-    let accept = tungstenite::handshake::derive_accept_key(key.as_bytes());
-    let resp = with_header(
-        Response::empty(StatusCode(101)),
-        "Sec-WebSocket-Accept",
-        &accept,
-    );
-    let stream = req.upgrade("websocket", resp);
-    let spawned = std::thread::Builder::new()
-        .name("websocket".into())
-        .spawn(move || {
-            let ws = WebSocket::from_raw_socket(stream, Role::Server, None);
-            let result = match source {
-                Source::Recorded(game) => send_recording(ws, &game),
-                Source::Live(live) => send_live(ws, &live),
-            };
-            // A browser that went away is the normal end of a connection.
-            if let Err(e) = result
-                && !matches!(
-                    e,
-                    tungstenite::Error::ConnectionClosed
-                        | tungstenite::Error::AlreadyClosed
-                        | tungstenite::Error::Io(_)
-                )
-            {
+    let (body, mime) = match head.path.as_str() {
+        "/" | "/index.html" => (INDEX_HTML, "text/html; charset=utf-8"),
+        "/viewer.js" => (VIEWER_JS, "text/javascript; charset=utf-8"),
+        "/viewer.css" => (VIEWER_CSS, "text/css; charset=utf-8"),
+        "/ws" => {
+            if let Err(e) = websocket::serve(stream, head, source, limits) {
                 eprintln!("viewer: websocket: {e}");
             }
-        });
-    // No thread: the connection is dropped, the page says it closed.
-    spawned.map(drop)
-}
-
-fn send<S: Read + Write>(ws: &mut WebSocket<S>, msg: &Msg<'_>) -> Result<(), tungstenite::Error> {
-    let text = serde_json::to_string(msg).map_err(|e| {
-        tungstenite::Error::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e))
-    })?;
-    ws.send(Message::text(text))
-}
-
-fn send_recording<S: Read + Write>(
-    mut ws: WebSocket<S>,
-    game: &RecordedGame,
-) -> Result<(), tungstenite::Error> {
-    match &game.frames {
-        Err(message) => send(&mut ws, &Msg::Error { message })?,
-        Ok(frames) => {
-            send(
-                &mut ws,
-                &Msg::Recording {
-                    name: &game.name,
-                    total: frames.len(),
-                    trailing_bytes: game.trailing_bytes,
-                },
-            )?;
-            for (i, chunk) in frames.chunks(CHUNK_FRAMES).enumerate() {
-                send(
-                    &mut ws,
-                    &Msg::Frames {
-                        start: Some(i * CHUNK_FRAMES),
-                        frames: chunk,
-                    },
-                )?;
-            }
-            send(&mut ws, &Msg::Done)?;
+            return;
         }
-    }
-    // Answer pings and the close handshake until the page goes.
-    loop {
-        ws.read()?;
-    }
-}
-
-fn send_live<S: Read + Write>(
-    mut ws: WebSocket<S>,
-    live: &Arc<LiveFrames>,
-) -> Result<(), tungstenite::Error> {
-    send(&mut ws, &Msg::Live)?;
-    let mut seen = 0;
-    loop {
-        if live.generation() != seen {
-            let (g, frames) = live.newer_than(seen);
-            seen = g;
-            if !frames.is_empty() {
-                send(
-                    &mut ws,
-                    &Msg::Frames {
-                        start: None,
-                        frames: &frames,
-                    },
-                )?;
-            }
+        _ => {
+            let _ = http::respond(
+                &mut stream,
+                (404, "Not Found"),
+                "text/plain; charset=utf-8",
+                b"not found",
+            );
+            return;
         }
-        std::thread::sleep(LIVE_POLL);
-    }
+    };
+    let _ = http::respond(&mut stream, (200, "OK"), mime, body.as_bytes());
 }
