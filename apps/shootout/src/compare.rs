@@ -41,6 +41,10 @@ pub struct CompareArgs {
     /// the Scout model, labelled with the file name; repeatable.
     #[arg(long)]
     pub keeper_config: Vec<PathBuf>,
+    /// The scout-model designs' omni camera does not see a ball close in front
+    /// of the kicker (`field::BlindSector`'s defaults, on each keeper's kicker side).
+    #[arg(long)]
+    pub blind_sector: bool,
     /// Write the table as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -85,6 +89,9 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         }
         if let Some(jitter) = a.latency_jitter_s {
             v.config.camera.latency_jitter_s = jitter;
+        }
+        if a.blind_sector {
+            v.config.camera.blind_sector = Some(crate::setup::blind_sector(&v.config.keeper));
         }
     }
     let bar = progress(shots.len() * variants.len(), "compare");

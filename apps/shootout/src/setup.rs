@@ -55,6 +55,10 @@ pub struct ModelArgs {
     /// Seed of every random draw.
     #[arg(long, default_value_t = 2003)]
     pub seed: u64,
+    /// The scout model's omni camera does not see a ball close in front of the
+    /// kicker (`field::BlindSector`'s defaults, on the keeper's kicker side).
+    #[arg(long)]
+    pub blind_sector: bool,
 }
 
 impl ModelArgs {
@@ -83,6 +87,9 @@ impl ModelArgs {
         if let Some(rate) = self.camera_rate {
             config.camera.rate_hz = rate;
         }
+        if self.blind_sector {
+            config.camera.blind_sector = Some(blind_sector(&config.keeper));
+        }
         config.seed = self.seed;
         config.seed_keeper_radius_m = self.keeper_radius;
         if let Some(path) = &self.body {
@@ -99,6 +106,14 @@ impl ModelArgs {
             self.model == ModelChoice::Seed
         );
         Ok(config)
+    }
+}
+
+/// The default blind sector on `keeper`'s kicker side.
+pub fn blind_sector(keeper: &GoalkeeperConfig) -> field::BlindSector {
+    field::BlindSector {
+        bearing_rad: keeper.kicker.mount_rad(),
+        ..field::BlindSector::default()
     }
 }
 

@@ -32,6 +32,7 @@ fn first_command(warm: bool, hold: bool) -> Twist {
             velocity: None,
             keeper_at_capture: start,
             ball_at_capture: Point2::new(2.49, 1.99),
+            front: None,
         },
         keeper_pose: start,
         keeper_twist: Twist::ZERO,

@@ -9,11 +9,13 @@
 //! only way across is a [`Transform`], e.g. [`Field::world_to_goal`].
 
 mod angle;
+mod blind;
 mod exposure;
 mod frames;
 mod geometry;
 
 pub use angle::{angle_difference, normalize_angle};
+pub use blind::{BlindSector, BlindSectorError};
 pub use exposure::{ExposedGoal, MouthInterval, Obstacle};
 pub use frames::{Frame, Goal, Point2, Pose2, Robot, Transform, Vector2, World};
 pub use geometry::{

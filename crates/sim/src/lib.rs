@@ -20,7 +20,7 @@ pub use body::BodyShape;
 pub use bounce::ContactConfig;
 pub use contact::{Contact, ContactModel};
 pub use plant::{KeeperPlant, PlantModel, ScoutDynamics};
-pub use sensing::{CameraConfig, Measurement, Sensing, Sensor};
+pub use sensing::{CameraConfig, FrontCameraConfig, Measurement, Sensing, Sensor};
 pub use shots::{GridConfig, MonteCarloConfig, Shot};
 pub use simulate::{
     ArcStart, Brain, MAX_SHOT_TIME_S, Observation, Outcome, ShotResult, ShotRun, SimSetup,

@@ -3,13 +3,37 @@
 
 use std::collections::VecDeque;
 
-use field::{Goal, Point2, Pose2, Vector2};
+use field::{BlindSector, Goal, Point2, Pose2, Robot, Transform, Vector2};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use pinhole::{Pinhole, PinholeConfig, Pixel};
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
+
+/// The front camera as the simulator sees through it: the pinhole and how
+/// well a ball's blob centroid is found. Its frames are taken with the omni
+/// camera's (same instants, same latency: ASSUMPTION, one trigger for both).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrontCameraConfig {
+    /// The camera's calibration (default: the Philips 740K as mounted in
+    /// `pinhole::PinholeConfig::philips_740k`).
+    pub calibration: PinholeConfig,
+    /// Standard deviation of the ball blob's centroid, pixels per axis
+    /// (ASSUMPTION: one pixel). Default: 1.0.
+    pub centroid_sd_px: f64,
+}
+
+impl Default for FrontCameraConfig {
+    fn default() -> Self {
+        Self {
+            calibration: PinholeConfig::philips_740k(),
+            centroid_sd_px: 1.0,
+        }
+    }
+}
 
 /// The camera as the robot has it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -29,6 +53,13 @@ pub struct CameraConfig {
     pub noise_sd_per_m: f64,
     /// Probability that a frame misses the ball. Default: 0.0.
     pub miss_probability: f64,
+    /// The kicker's blind sector: a ball whose centre lies in it is not seen
+    /// (`None`: the camera sees all around, as the shot experiments have always
+    /// assumed). Default: `None`.
+    pub blind_sector: Option<BlindSector>,
+    /// A second camera looking where the kicker faces (`None`: none, as the
+    /// shot experiments have always had). Default: `None`.
+    pub front: Option<FrontCameraConfig>,
 }
 
 impl Default for CameraConfig {
@@ -40,6 +71,8 @@ impl Default for CameraConfig {
             noise_sd_m: 0.02,
             noise_sd_per_m: 0.01,
             miss_probability: 0.0,
+            blind_sector: None,
+            front: None,
         }
     }
 }
@@ -78,7 +111,38 @@ impl CameraConfig {
                 reason: "must be in [0, 1]",
             });
         }
-        Ok(self)
+        let blind_sector = match self.blind_sector.map(BlindSector::validate) {
+            Some(Err(e)) => {
+                return Err(SimError::Config {
+                    name: match e.name {
+                        "range_m" => "camera.blind_sector.range_m",
+                        "half_width_m" => "camera.blind_sector.half_width_m",
+                        _ => "camera.blind_sector.bearing_rad",
+                    },
+                    reason: e.reason,
+                });
+            }
+            Some(Ok(b)) => Some(b),
+            None => None,
+        };
+        if let Some(f) = self.front {
+            if Pinhole::new(f.calibration).is_err() {
+                return Err(SimError::Config {
+                    name: "camera.front.calibration",
+                    reason: "not a valid pinhole calibration (pinhole::Pinhole::new names the setting)",
+                });
+            }
+            if !(f.centroid_sd_px.is_finite() && (0.0..=100.0).contains(&f.centroid_sd_px)) {
+                return Err(SimError::Config {
+                    name: "camera.front.centroid_sd_px",
+                    reason: "must be in [0, 100] px",
+                });
+            }
+        }
+        Ok(Self {
+            blind_sector,
+            ..self
+        })
     }
 }
 
@@ -110,6 +174,9 @@ pub struct Measurement {
     pub keeper_at_capture: Pose2<Goal>,
     /// … and the ball's true centre.
     pub ball_at_capture: Point2<Goal>,
+    /// The front camera's measurement of the same capture, goal frame (`None`
+    /// without a front camera, when the ball is out of its view, or missed).
+    pub front: Option<Point2<Goal>>,
 }
 
 /// Produces measurements as simulated time passes.
@@ -120,7 +187,15 @@ pub struct Sensor {
     next_capture_s: f64,
     /// Frames captured but not yet delivered (more than one when latency > period).
     pending: VecDeque<Measurement>,
+    /// The front camera and its own noise stream (the omni camera's draws stay
+    /// the same with or without it).
+    front: Option<(Pinhole, f64, ChaCha8Rng)>,
+    /// Height of the ball's centre above the floor, m.
+    ball_radius_m: f64,
 }
+
+/// Salt of the front camera's noise stream.
+const FRONT_STREAM: u64 = 0x0F40_7CA3;
 
 impl Sensor {
     /// A sensor whose frame phase and noise come from `seed`.
@@ -131,12 +206,52 @@ impl Sensor {
             Sensing::Perfect { .. } => 0.0,
             Sensing::Camera(c) => rng.random_range(0.0..1.0) / c.rate_hz,
         };
+        let front = match sensing {
+            Sensing::Camera(CameraConfig { front: Some(f), .. }) => Pinhole::new(f.calibration)
+                .ok()
+                .map(|p| (p, f.centroid_sd_px, ChaCha8Rng::seed_from_u64(seed ^ FRONT_STREAM))),
+            _ => None,
+        };
         Self {
             sensing,
             rng,
             next_capture_s,
             pending: VecDeque::with_capacity(8),
+            front,
+            ball_radius_m: field::FieldConfig::default().ball_radius_m,
         }
+    }
+
+    /// The same sensor for a ball of `radius_m` (its centre's height, which the
+    /// front camera's geometry depends on; default: the field's default ball).
+    #[must_use]
+    pub fn with_ball_radius(self, radius_m: f64) -> Self {
+        Self {
+            ball_radius_m: radius_m,
+            ..self
+        }
+    }
+
+    /// What the front camera measures of a ball at `ball` (goal frame) seen
+    /// from `keeper`: its centre projected, a noisy centroid, back onto the
+    /// plane of the ball's centre. `None` without a front camera or when the
+    /// centre is out of the image.
+    fn front_measurement(
+        &mut self,
+        ball: Point2<Goal>,
+        keeper: Pose2<Goal>,
+    ) -> Option<Point2<Goal>> {
+        let r = self.ball_radius_m;
+        let (camera, sd, rng) = self.front.as_mut()?;
+        let pixel = camera.project(robot_frame(keeper, ball), r)?;
+        let noise = Normal::new(0.0, *sd).ok();
+        let mut draw = || noise.map_or(0.0, |n| n.sample(&mut *rng));
+        let seen = Pixel {
+            u: pixel.u + draw(),
+            v: pixel.v + draw(),
+        };
+        let p = camera.on_plane(seen, r)?;
+        Some(keeper.robot_to_frame().point(p))
     }
 
     /// The earliest time a keeper can know a shot that starts at t = 0 (the sensor
@@ -175,6 +290,7 @@ impl Sensor {
                     velocity: Some(velocity),
                     keeper_at_capture: keeper,
                     ball_at_capture: ball,
+                    front: None,
                 })
             }
             Sensing::Camera(c) => {
@@ -183,13 +299,20 @@ impl Sensor {
                     let sd = c.noise_sd_m + c.noise_sd_per_m * ball.distance(keeper.position);
                     let noise = Normal::new(0.0, sd).ok();
                     let mut draw = || noise.map_or(0.0, |n| n.sample(&mut self.rng));
-                    let position = seen.then(|| Point2::new(ball.x + draw(), ball.y + draw()));
+                    // Drawn before the kicker hides it, so the streams do not
+                    // depend on the blind sector.
+                    let position = seen
+                        .then(|| Point2::new(ball.x + draw(), ball.y + draw()))
+                        .filter(|_| !c.blind_sector.is_some_and(|b| b.hides(robot_frame(keeper, ball))));
                     // Drawn only with a jitter, so runs without keep their streams.
                     let jitter_s = if c.latency_jitter_s > 0.0 {
                         self.rng.random_range(0.0..=c.latency_jitter_s)
                     } else {
                         0.0
                     };
+                    let front = self
+                        .front_measurement(ball, keeper)
+                        .filter(|_| seen);
                     let behind_s = self.pending.back().map_or(0.0, |m| m.delivered_s);
                     self.pending.push_back(Measurement {
                         delivered_s: (now_s + c.latency_s + jitter_s).max(behind_s),
@@ -198,6 +321,7 @@ impl Sensor {
                         velocity: None,
                         keeper_at_capture: keeper,
                         ball_at_capture: ball,
+                        front,
                     });
                     self.next_capture_s += 1.0 / c.rate_hz;
                 }
@@ -208,6 +332,12 @@ impl Sensor {
             }
         }
     }
+}
+
+/// `p` in the robot frame of a keeper at `keeper`.
+fn robot_frame(keeper: Pose2<Goal>, p: Point2<Goal>) -> Point2<Robot> {
+    let to_robot: Transform<Goal, Robot> = keeper.robot_to_frame().inverse();
+    to_robot.point(p)
 }
 
 #[cfg(test)]
@@ -253,6 +383,92 @@ mod tests {
                 .all(|w| w[1].0 > w[0].0 && w[1].1 >= w[0].1)
         );
         assert!(camera_rejects(f64::NAN) && camera_rejects(-0.1) && camera_rejects(1e300));
+    }
+
+    /// Which of 300 frames at 30 Hz see a ball lying at `ball`, the keeper at
+    /// (0, 0.5) facing along the goal line (its kicker, on its left, faces the field).
+    fn seen(blind_sector: Option<BlindSector>, ball: Point2<Goal>) -> Vec<Option<Point2<Goal>>> {
+        let camera = CameraConfig {
+            rate_hz: 30.0,
+            blind_sector,
+            ..CameraConfig::default()
+        };
+        let mut sensor = Sensor::new(Sensing::Camera(camera.validate().unwrap()), 9);
+        let keeper = Pose2::from_xy_heading(0.0, 0.5, 0.0);
+        (0..1000)
+            .filter_map(|k| sensor.poll(f64::from(k) * 0.01, ball, Vector2::zeros(), keeper))
+            .map(|m| m.position)
+            .collect()
+    }
+
+    #[test]
+    fn the_kicker_hides_a_ball_close_in_front_of_it_and_nothing_else() {
+        let sector = Some(BlindSector::default());
+        let in_front = Point2::new(0.05, 1.0);
+        assert!(seen(None, in_front).iter().all(Option::is_some));
+        let hidden = seen(sector, in_front);
+        assert!(hidden.len() > 250 && hidden.iter().all(Option::is_none));
+        // Farther out, beside the kicker, or behind the keeper: seen, with the
+        // same noise as without a blind sector (the streams do not change).
+        for ball in [
+            Point2::new(0.0, 1.4),
+            Point2::new(0.4, 0.9),
+            Point2::new(0.0, 0.1),
+        ] {
+            assert_eq!(seen(sector, ball), seen(None, ball), "{ball:?}");
+        }
+        let bad = CameraConfig {
+            blind_sector: Some(BlindSector {
+                half_width_m: -1.0,
+                ..BlindSector::default()
+            }),
+            ..CameraConfig::default()
+        };
+        assert!(matches!(
+            bad.validate(),
+            Err(SimError::Config {
+                name: "camera.blind_sector.half_width_m",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn the_front_camera_measures_the_ball_in_front_of_the_kicker_where_the_omni_camera_is_blind() {
+        let camera = CameraConfig {
+            rate_hz: 30.0,
+            blind_sector: Some(BlindSector::default()),
+            front: Some(FrontCameraConfig::default()),
+            ..CameraConfig::default()
+        };
+        let frames = |ball: Point2<Goal>| {
+            let mut sensor = Sensor::new(Sensing::Camera(camera.validate().unwrap()), 9);
+            let keeper = Pose2::from_xy_heading(0.0, 0.5, 0.0);
+            (0..1000)
+                .filter_map(|k| sensor.poll(f64::from(k) * 0.01, ball, Vector2::zeros(), keeper))
+                .collect::<Vec<_>>()
+        };
+        // 0.5 m in front of the kicker: the omni camera is blind, the front
+        // camera sees it within a few cm (one pixel of noise at 0.35 m).
+        let close = Point2::new(0.05, 1.0);
+        let f = frames(close);
+        assert!(f.iter().all(|m| m.position.is_none()));
+        assert!(f.iter().all(|m| m.front.is_some_and(|p| p.distance(close) < 0.02)));
+        // Behind the keeper, or 2 m out (above the tilted view): no front measurement.
+        assert!(frames(Point2::new(0.0, 0.1)).iter().all(|m| m.front.is_none()));
+        assert!(frames(Point2::new(0.0, 2.5)).iter().all(|m| m.front.is_none()));
+        // The omni camera's draws do not change with the front camera.
+        let far = Point2::new(1.0, 2.0);
+        let with: Vec<_> = frames(far).iter().map(|m| m.position).collect();
+        assert_eq!(with, seen(Some(BlindSector::default()), far));
+        let bad = CameraConfig {
+            front: Some(FrontCameraConfig {
+                centroid_sd_px: f64::NAN,
+                ..FrontCameraConfig::default()
+            }),
+            ..CameraConfig::default()
+        };
+        assert!(bad.validate().is_err());
     }
 
     fn camera_rejects(jitter_s: f64) -> bool {
