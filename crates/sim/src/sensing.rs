@@ -4,10 +4,10 @@
 use std::collections::VecDeque;
 
 use field::{BlindSector, Goal, Point2, Pose2, Robot, Transform, Vector2};
+use pinhole::{Pinhole, PinholeConfig, Pixel};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use pinhole::{Pinhole, PinholeConfig, Pixel};
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
@@ -207,9 +207,15 @@ impl Sensor {
             Sensing::Camera(c) => rng.random_range(0.0..1.0) / c.rate_hz,
         };
         let front = match sensing {
-            Sensing::Camera(CameraConfig { front: Some(f), .. }) => Pinhole::new(f.calibration)
-                .ok()
-                .map(|p| (p, f.centroid_sd_px, ChaCha8Rng::seed_from_u64(seed ^ FRONT_STREAM))),
+            Sensing::Camera(CameraConfig { front: Some(f), .. }) => {
+                Pinhole::new(f.calibration).ok().map(|p| {
+                    (
+                        p,
+                        f.centroid_sd_px,
+                        ChaCha8Rng::seed_from_u64(seed ^ FRONT_STREAM),
+                    )
+                })
+            }
             _ => None,
         };
         Self {
@@ -303,16 +309,17 @@ impl Sensor {
                     // depend on the blind sector.
                     let position = seen
                         .then(|| Point2::new(ball.x + draw(), ball.y + draw()))
-                        .filter(|_| !c.blind_sector.is_some_and(|b| b.hides(robot_frame(keeper, ball))));
+                        .filter(|_| {
+                            !c.blind_sector
+                                .is_some_and(|b| b.hides(robot_frame(keeper, ball)))
+                        });
                     // Drawn only with a jitter, so runs without keep their streams.
                     let jitter_s = if c.latency_jitter_s > 0.0 {
                         self.rng.random_range(0.0..=c.latency_jitter_s)
                     } else {
                         0.0
                     };
-                    let front = self
-                        .front_measurement(ball, keeper)
-                        .filter(|_| seen);
+                    let front = self.front_measurement(ball, keeper).filter(|_| seen);
                     let behind_s = self.pending.back().map_or(0.0, |m| m.delivered_s);
                     self.pending.push_back(Measurement {
                         delivered_s: (now_s + c.latency_s + jitter_s).max(behind_s),
@@ -453,10 +460,21 @@ mod tests {
         let close = Point2::new(0.05, 1.0);
         let f = frames(close);
         assert!(f.iter().all(|m| m.position.is_none()));
-        assert!(f.iter().all(|m| m.front.is_some_and(|p| p.distance(close) < 0.02)));
+        assert!(
+            f.iter()
+                .all(|m| m.front.is_some_and(|p| p.distance(close) < 0.02))
+        );
         // Behind the keeper, or 2 m out (above the tilted view): no front measurement.
-        assert!(frames(Point2::new(0.0, 0.1)).iter().all(|m| m.front.is_none()));
-        assert!(frames(Point2::new(0.0, 2.5)).iter().all(|m| m.front.is_none()));
+        assert!(
+            frames(Point2::new(0.0, 0.1))
+                .iter()
+                .all(|m| m.front.is_none())
+        );
+        assert!(
+            frames(Point2::new(0.0, 2.5))
+                .iter()
+                .all(|m| m.front.is_none())
+        );
         // The omni camera's draws do not change with the front camera.
         let far = Point2::new(1.0, 2.0);
         let with: Vec<_> = frames(far).iter().map(|m| m.position).collect();
