@@ -55,6 +55,7 @@ impl Default for DefenderConfig {
                 noise_sd_m: 0.03,
                 noise_sd_per_m: 0.01,
                 miss_probability: 0.05,
+                ..CameraConfig::default()
             },
             forget_s: 1.0,
             seed: 22,
