@@ -19,4 +19,11 @@ pub trait Kicker: Send {
     /// True when a new kick can be fired now (the valve is closed and any
     /// recharge time has passed).
     fn ready(&self) -> bool;
+
+    /// Closes the valve now, a pulse under way or not: the loop calls it on
+    /// STOP, on the watchdog and before it exits. Returns without waiting.
+    ///
+    /// # Errors
+    /// Any device failure (the backend keeps trying to close).
+    fn close(&mut self) -> Result<(), HardwareError>;
 }

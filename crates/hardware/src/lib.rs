@@ -1,4 +1,5 @@
-//! Capability traits for the goalkeeper's hardware, one small trait per capability.
+//! Capability traits for the goalkeeper's hardware, one small trait per capability
+//! (drive base, range sensors, kicker, cameras, the floor-motion mouse, clock).
 //!
 //! Pure crates (behaviour, tracking, vision) never see a backend; the apps choose
 //! one (the Nomadic Scout over a serial link, the simulator, ...) and hand each
@@ -31,6 +32,7 @@ mod clock;
 mod drive;
 mod error;
 mod kicker;
+mod motion;
 mod range;
 
 pub use camera::{Camera, CameraFrame, CameraId};
@@ -40,4 +42,5 @@ pub use error::HardwareError;
 pub use kicker::Kicker;
 /// Re-exported: every reading a device hands out carries one.
 pub use messages::Timestamp;
+pub use motion::{FloorMotion, MotionSensor};
 pub use range::{Bumpers, RangeSample, RangeSensors, SONAR_COUNT, SonarRange, sonar_bearing_rad};

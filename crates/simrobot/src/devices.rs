@@ -188,6 +188,11 @@ impl Kicker for SimKicker {
         w.last_kick
             .is_none_or(|t| w.now().saturating_since(t) >= recharge)
     }
+
+    /// The simulated kick has no valve left open: nothing to close.
+    fn close(&mut self) -> Result<(), HardwareError> {
+        Ok(())
+    }
 }
 
 /// The simulated game's referee.
