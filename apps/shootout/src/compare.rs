@@ -45,6 +45,9 @@ pub struct CompareArgs {
     /// of the kicker (`field::BlindSector`'s defaults, on each keeper's kicker side).
     #[arg(long)]
     pub blind_sector: bool,
+    /// The scout-model designs have the front camera (see `shootout shots --front-camera`).
+    #[arg(long)]
+    pub front_camera: bool,
     /// Write the table as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -92,6 +95,9 @@ pub fn run(a: &CompareArgs) -> Result<()> {
         }
         if a.blind_sector {
             v.config.camera.blind_sector = Some(crate::setup::blind_sector(&v.config.keeper));
+        }
+        if a.front_camera {
+            crate::setup::with_front_camera(&mut v.config);
         }
     }
     let bar = progress(shots.len() * variants.len(), "compare");

@@ -59,6 +59,11 @@ pub struct ModelArgs {
     /// kicker (`field::BlindSector`'s defaults, on the keeper's kicker side).
     #[arg(long)]
     pub blind_sector: bool,
+    /// The scout model's keeper has the report's front camera (the 740K as in
+    /// `pinhole::PinholeConfig::philips_740k`, on its kicker side) and BLOCK and
+    /// KICK_BALL ask for it.
+    #[arg(long)]
+    pub front_camera: bool,
 }
 
 impl ModelArgs {
@@ -90,6 +95,9 @@ impl ModelArgs {
         if self.blind_sector {
             config.camera.blind_sector = Some(blind_sector(&config.keeper));
         }
+        if self.front_camera {
+            with_front_camera(&mut config);
+        }
         config.seed = self.seed;
         config.seed_keeper_radius_m = self.keeper_radius;
         if let Some(path) = &self.body {
@@ -115,6 +123,22 @@ pub fn blind_sector(keeper: &GoalkeeperConfig) -> field::BlindSector {
         bearing_rad: keeper.kicker.mount_rad(),
         ..field::BlindSector::default()
     }
+}
+
+/// Gives the scout model's keeper the front camera, mounted on its kicker side.
+pub fn with_front_camera(config: &mut ExperimentConfig) {
+    let mut front = sim::FrontCameraConfig::default();
+    front.calibration.mounting.yaw_rad = config.keeper.kicker.mount_rad();
+    let (s, c) = front.calibration.mounting.yaw_rad.sin_cos();
+    let out = front
+        .calibration
+        .mounting
+        .y_m
+        .hypot(front.calibration.mounting.x_m);
+    front.calibration.mounting.x_m = out * c;
+    front.calibration.mounting.y_m = out * s;
+    config.camera.front = Some(front);
+    config.keeper.tasks.front_camera = true;
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).

@@ -42,6 +42,8 @@ pub struct Goalkeeper {
     tentative_since_s: Option<f64>,
     /// Capture time of the last team ball fed to the tracker, s.
     team_ball_used_s: Option<f64>,
+    /// The vision mode asked for in the last cycle.
+    last_vision: VisionMode,
 }
 
 /// Stage 2: what the keeper acts on this cycle, goal frame.
@@ -82,6 +84,7 @@ impl Goalkeeper {
             ball_seen_once: false,
             tentative_since_s: None,
             team_ball_used_s: None,
+            last_vision: VisionMode::Up,
             config,
         })
     }
@@ -338,15 +341,12 @@ impl Goalkeeper {
         }
         self.switching.end_cycle();
         self.last_twist = out.twist;
+        let vision = self.vision_mode(task, ball, keeper, estimate.accepted_detection);
+        self.last_vision = vision;
         CycleOutput {
             twist: out.twist,
             kick: out.kick,
-            // The report's BLOCK/KICK_BALL front camera is not used: the omni
-            // camera sees the ball in front (docs/robot.md, "Vision modes").
-            vision: match task {
-                Task::SelfLocalize => VisionMode::SelfLocalization,
-                _ => VisionMode::Up,
-            },
+            vision,
             pose_correction: out.correction,
             trace: Trace {
                 time_s,
@@ -364,8 +364,40 @@ impl Goalkeeper {
         }
     }
 
+    /// The camera for the next frame: the front camera in BLOCK and KICK_BALL
+    /// while the ball is in its view (where the kicker hides it from the omni
+    /// camera), but the omni camera again for one frame after a front frame
+    /// that found no ball (it left the front camera's view); self-localization
+    /// in SELF_LOCALIZE; the omni camera otherwise.
+    fn vision_mode(
+        &self,
+        task: Task,
+        ball: Option<BallView>,
+        keeper: Pose2<Goal>,
+        measured: bool,
+    ) -> VisionMode {
+        let t = &self.config.tasks;
+        let in_view = ball.is_some_and(|b| {
+            let rel = b.position - keeper.position;
+            let off = field::angle_difference(
+                rel.angle(),
+                keeper.heading() + self.config.kicker.mount_rad(),
+            );
+            rel.norm() <= t.front_view_m && off.abs() <= t.front_view_half_angle_rad
+        });
+        let lost_in_front = self.last_vision == VisionMode::Front && !measured;
+        match task {
+            Task::SelfLocalize => VisionMode::SelfLocalization,
+            Task::Block | Task::KickBall if t.front_camera && in_view && !lost_in_front => {
+                VisionMode::Front
+            }
+            _ => VisionMode::Up,
+        }
+    }
+
     fn stop(&mut self, time_s: f64, estimate: BallEstimate, fault: InputFault) -> CycleOutput {
         self.last_twist = Twist::ZERO;
+        self.last_vision = VisionMode::Up;
         CycleOutput {
             twist: Twist::ZERO,
             kick: KickCommand::Hold,

@@ -150,10 +150,17 @@ fn stamp(t_s: f64) -> Duration {
 
 impl Brain for CycleBrain {
     fn cycle(&mut self, o: &Observation) -> Twist {
+        // The frame of the camera the cycle before asked for.
+        let ball = match self.mode {
+            VisionMode::Front => o.ball.front.map(|p| (p, None)),
+            VisionMode::Up | VisionMode::SelfLocalization => {
+                o.ball.position.map(|p| (p, o.ball.velocity))
+            }
+        };
         let seen = Seen {
             now_s: self.kick_s + o.time_s,
             captured_s: self.kick_s + o.time_s - (o.ball.delivered_s - o.ball.captured_s),
-            ball: o.ball.position.map(|p| (p, o.ball.velocity)),
+            ball,
             keeper_at_capture: o.ball.keeper_at_capture,
             keeper: o.keeper_pose,
             twist: o.keeper_twist,

@@ -6,8 +6,7 @@ use field::{Frame, Point2, Robot};
 
 use crate::{BallSeen, LocalizationReport, Timestamp, TrackedPose};
 
-/// Which camera mode vision should run (the report's vision agent modes, less its
-/// front camera: the omni camera serves BLOCK and KICK_BALL, see docs/robot.md).
+/// Which camera mode vision should run (the report's vision agent modes).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum VisionMode {
     /// Omni-directional camera, ball detection.
@@ -17,6 +16,10 @@ pub enum VisionMode {
     /// Omni-directional camera, self-localization from the goal posts.
     #[serde(rename = "self")]
     SelfLocalization,
+    /// Front camera, ball detection: where the kicker hides the ball from the
+    /// omni camera (BLOCK, KICK_BALL; docs/robot.md "The front camera").
+    #[serde(rename = "front")]
+    Front,
 }
 
 /// What vision made of one camera frame.

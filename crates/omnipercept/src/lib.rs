@@ -15,14 +15,14 @@
 
 use std::time::Duration;
 
-use field::Field;
+use field::{BlindSector, Field};
 use hardware::{Camera, HardwareError, Timestamp};
 use image::RgbImage;
 use messages::{BallSeen, OpponentsSeen, PoseTrackStatus, TrackedPose, VisionFrame};
 use messages::{LocalizationReport, VisionMode};
 use omnivision::{
-    BallDetector, Calibration, ClassMap, ColourTable, ColourThresholds, RgbView, RobotDetector,
-    RobotDetectorConfig,
+    BallDetector, Calibration, ClassMap, ColourTable, ColourThresholds, EmptySpot, EmptySpotConfig,
+    EmptySpotFinder, ImagePoint, RgbView, RobotDetector, RobotDetectorConfig,
 };
 use perception::pose_history::PoseHistory;
 use perception::{OdometryNews, Vision};
@@ -43,6 +43,9 @@ pub enum SetupError {
     /// The robot detector's settings are invalid.
     #[error("{0}")]
     Robots(#[from] omnivision::RobotConfigError),
+    /// The empty-spot search's settings are invalid.
+    #[error("{0}")]
+    EmptySpot(#[from] omnivision::EmptySpotError),
 }
 
 /// Smallest orange blob taken for the ball, pixels.
@@ -73,11 +76,14 @@ pub struct FrameResult {
 /// Ball and robot detection, pose tracking and self-localization on one omni
 /// frame, all reading one classification of it.
 pub struct FrameVision {
+    calibration: Calibration,
+    ball_radius_m: f64,
     table: ColourTable,
     classes: ClassMap,
     ball: BallDetector,
     robots: RobotDetector,
     tracker: Tracker,
+    empty: EmptySpotFinder,
 }
 
 impl FrameVision {
@@ -100,14 +106,18 @@ impl FrameVision {
         );
         let robots = RobotDetector::new(calibration.clone(), RobotDetectorConfig::default())?;
         let classes = ClassMap::new(&calibration);
-        let localizer = Localizer::new(calibration, field, table.clone(), config)?;
+        let empty = EmptySpotFinder::new(&calibration, EmptySpotConfig::default(), |_, _| false)?;
+        let localizer = Localizer::new(calibration.clone(), field, table.clone(), config)?;
         let tracker = Tracker::new(localizer, tracking)?;
         Ok(Self {
+            calibration,
+            ball_radius_m: field.config().ball_radius_m,
             table,
             classes,
             ball,
             robots,
             tracker,
+            empty,
         })
     }
 
@@ -128,6 +138,26 @@ impl FrameVision {
             LocalizerConfig::default(),
             TrackerConfig::default(),
         )
+    }
+
+    /// The kicker hides `sector` from the camera (report §4.3.3): the pixels that
+    /// look at it at a ball centre's height are never classified, so no ball,
+    /// robot or goal post is found behind the kicker.
+    #[must_use]
+    pub fn with_blind_sector(mut self, sector: BlindSector) -> Self {
+        let (cal, r) = (&self.calibration, self.ball_radius_m);
+        let hidden = |u, v| kicker_hides(cal, sector, r, u, v);
+        self.classes = ClassMap::masked(cal, hidden);
+        if let Ok(empty) = EmptySpotFinder::new(cal, self.empty.config(), hidden) {
+            self.empty = empty;
+        }
+        self
+    }
+
+    /// The emptiest sector around the robot in the last frame processed (the
+    /// report's `emptyspot` mode), robot frame; `None` before the first frame.
+    pub fn empty_spot(&mut self) -> Option<EmptySpot> {
+        self.empty.find(&self.classes)
     }
 
     /// The robot was put down at `pose`: the tracker starts from there.
@@ -176,6 +206,26 @@ impl FrameVision {
             estimate,
         }
     }
+}
+
+/// True when pixel (u, v) looks at `sector` at the height of a ball's centre
+/// (`ball_radius_m`): a blob's centroid there would be a ball in the sector.
+#[must_use]
+pub fn kicker_hides(
+    calibration: &Calibration,
+    sector: BlindSector,
+    ball_radius_m: f64,
+    u: u32,
+    v: u32,
+) -> bool {
+    let (rho, bearing) = calibration.pixel_polar(ImagePoint {
+        u: f64::from(u),
+        v: f64::from(v),
+    });
+    calibration
+        .distance_at_radius(rho)
+        .and_then(|d_eq| calibration.distance_from_equivalent(d_eq, ball_radius_m))
+        .is_some_and(|d| sector.hides(field::Point2::new(d * bearing.cos(), d * bearing.sin())))
 }
 
 /// The tracker's estimate as the cycle's message.

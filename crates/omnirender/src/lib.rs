@@ -10,7 +10,9 @@
 //!   as in the field crate (black below `black_height_m`, white above and on top);
 //!   the ball an orange sphere;
 //! - the camera: a single viewpoint at h_v over the robot centre, a radial
-//!   [`MirrorProfile`], the own body inside ρ_body, black outside ρ_max;
+//!   [`MirrorProfile`], the own body inside ρ_body, black outside ρ_max; with
+//!   [`Renderer::with_kicker`] the own kicker (bare aluminium) over the
+//!   pixels that look at its `field::BlindSector`;
 //! - [`Lighting`]: gain, per-channel tint, radial vignetting, slight Gaussian blur,
 //!   then seeded Gaussian noise (ChaCha8).
 //!

@@ -19,6 +19,8 @@ impl Palette {
     pub const BLACK: [u8; 3] = [20, 20, 20];
     /// The camera's own robot body.
     pub const OWN_BODY: [u8; 3] = [50, 50, 50];
+    /// The own kicker in front of the mirror (bare aluminium: no colour class).
+    pub const KICKER: [u8; 3] = [160, 160, 165];
     /// Outside the mirror.
     pub const OUTSIDE_MIRROR: [u8; 3] = [0, 0, 0];
     /// Floor beyond the carpet.

@@ -2,7 +2,7 @@
 
 use std::f64::consts::TAU;
 
-use field::{Field, GoalSide, Point2, Pose2, Vector2, World};
+use field::{BlindSector, Field, GoalSide, Point2, Pose2, Vector2, World};
 use image::{Rgb, RgbImage};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -128,6 +128,8 @@ impl Lighting {
 #[derive(Clone, Copy, Debug)]
 enum PixelRay {
     Body,
+    /// The own kicker covers the ray.
+    Kicker,
     OutsideMirror,
     /// Robot-frame horizontal direction, the floor distance where the ray lands,
     /// and ρ/ρ_max for vignetting.
@@ -219,6 +221,28 @@ impl Renderer {
         Self { camera, rays }
     }
 
+    /// The same camera with the robot's kicker in front of the mirror: every
+    /// pixel whose ray passes over `sector` at the height of a ball's centre
+    /// (`ball_radius_m`) sees the kicker instead of what lies behind
+    /// (`field::BlindSector`: a ball whose centre is in the sector is hidden).
+    #[must_use]
+    pub fn with_kicker(mut self, sector: BlindSector, ball_radius_m: f64) -> Self {
+        let h = self.camera.viewpoint_height_m;
+        for ray in &mut self.rays {
+            if let PixelRay::Ray {
+                cos, sin, floor_m, ..
+            } = *ray
+            {
+                // Where the ray is at the ball centre's height.
+                let s = floor_m * (h - ball_radius_m) / h;
+                if s.is_finite() && sector.hides(Point2::new(s * cos, s * sin)) {
+                    *ray = PixelRay::Kicker;
+                }
+            }
+        }
+        self
+    }
+
     /// The camera rendered for.
     #[must_use]
     pub const fn camera(&self) -> &CameraModel {
@@ -242,6 +266,7 @@ impl Renderer {
                 for (out, ray) in out_row.iter_mut().zip(ray_row) {
                     let (base, vignette) = match *ray {
                         PixelRay::Body => (Palette::OWN_BODY, 1.0),
+                        PixelRay::Kicker => (Palette::KICKER, 1.0),
                         PixelRay::OutsideMirror => (Palette::OUTSIDE_MIRROR, 1.0),
                         PixelRay::Ray {
                             cos,

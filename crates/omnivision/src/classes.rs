@@ -25,12 +25,20 @@ impl ClassMap {
     /// An empty map (every pixel `Unknown`) for frames of `calibration`'s size.
     #[must_use]
     pub fn new(calibration: &Calibration) -> Self {
+        Self::masked(calibration, |_, _| false)
+    }
+
+    /// The same, never classifying the pixels (u, v) that `hidden` says are
+    /// covered (the kicker in front of the mirror): to every reader they are
+    /// `Unknown`, as if outside the annulus, so nothing is found behind them.
+    #[must_use]
+    pub fn masked(calibration: &Calibration, hidden: impl Fn(u32, u32) -> bool) -> Self {
         let (w, h) = (calibration.width_px(), calibration.height_px());
         let mut spans = Vec::new();
         for v in 0..h {
             let mut open: Option<u32> = None;
             for u in 0..=w {
-                let inside = u < w && calibration.pixel_in_annulus(u, v);
+                let inside = u < w && calibration.pixel_in_annulus(u, v) && !hidden(u, v);
                 match (open, inside) {
                     (None, true) => open = Some(v * w + u),
                     (Some(start), false) => {

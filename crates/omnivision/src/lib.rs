@@ -10,6 +10,8 @@
 //!   one row-major pass and read by the detectors and the self-localizer.
 //! - [`BallDetector`]: the largest orange blob's centroid as a floor position.
 //! - [`RobotDetector`]: black blobs with a robot's width and height, their centres.
+//! - [`EmptySpotFinder`]: the report's `emptyspot` mode, the widest sector of free
+//!   field around the robot, its width and the nearest obstacle in it.
 //! - [`RgbView`]: a borrowed RGB frame (no copy).
 //!
 //! Pure: parsing takes strings handed in by the caller; no file or camera I/O here.
@@ -19,6 +21,7 @@ mod blob;
 mod calib;
 mod classes;
 mod colour;
+mod emptyspot;
 mod robots;
 mod view;
 
@@ -26,5 +29,6 @@ pub use ball::{BallDetector, BallObservation};
 pub use calib::{Calibration, CalibrationConfig, CalibrationError, ImagePoint};
 pub use classes::ClassMap;
 pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, ThresholdError};
+pub use emptyspot::{EmptySpot, EmptySpotConfig, EmptySpotError, EmptySpotFinder};
 pub use robots::{RobotConfigError, RobotDetector, RobotDetectorConfig, RobotObservation};
 pub use view::{RgbView, ViewError};

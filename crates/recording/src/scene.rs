@@ -205,6 +205,7 @@ impl Scene {
                 vision: match s.output.vision {
                     VisionMode::Up => "up",
                     VisionMode::SelfLocalization => "self",
+                    VisionMode::Front => "front",
                 }
                 .into(),
             },

@@ -51,6 +51,16 @@ pub struct TaskConfig {
     pub kick_clearance_rad: f64,
     /// KICK_BALL: opponents farther than this are ignored when choosing, m. Default: 4.0.
     pub kick_opponent_range_m: f64,
+    /// The robot has a front camera looking where the kicker faces: BLOCK and
+    /// KICK_BALL ask for it (`VisionMode::Front`) while the ball is in its view.
+    /// Default: `false`.
+    pub front_camera: bool,
+    /// The front camera's view for that choice: ball centres at most this far
+    /// from the keeper's centre, m (the 740K as mounted sees to 1.13 m). Default: 1.0.
+    pub front_view_m: f64,
+    /// … and at most this far off the kicker's direction, rad (the 740K's half
+    /// field of view is 0.54 rad). Default: 0.45.
+    pub front_view_half_angle_rad: f64,
     /// SELF_LOCALIZE: give up waiting for a result after this long, s (report §5.1.3: the
     /// algorithm must finish within 0.5 s). Default: 0.5.
     pub localize_timeout_s: f64,
@@ -84,6 +94,9 @@ impl Default for TaskConfig {
             kick_opponent_range_m: 4.0,
             localize_timeout_s: 0.5,
             localize_field_margin_m: 0.5,
+            front_camera: false,
+            front_view_m: 1.0,
+            front_view_half_angle_rad: 0.45,
         }
     }
 }
@@ -129,6 +142,11 @@ impl TaskConfig {
         check_positive("tasks.kick_opponent_range_m", self.kick_opponent_range_m)?;
         check_positive("tasks.kick_clearance_rad", self.kick_clearance_rad)?;
         check_duration_s("tasks.localize_timeout_s", self.localize_timeout_s, true)?;
+        check_positive("tasks.front_view_m", self.front_view_m)?;
+        check_positive(
+            "tasks.front_view_half_angle_rad",
+            self.front_view_half_angle_rad,
+        )?;
         check_non_negative(
             "tasks.localize_field_margin_m",
             self.localize_field_margin_m,

@@ -1,0 +1,71 @@
+//! The front camera's vision mode: BLOCK and KICK_BALL ask for it while the ball
+//! is in its view (where the kicker hides the ball from the omni camera), and
+//! go back to the omni camera for a frame when a front frame found no ball.
+
+use behaviour::{Goalkeeper, GoalkeeperConfig};
+use field::{Point2, Pose2};
+use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource, Task, VisionMode};
+
+/// The keeper 0.5 m in front of its goal, kicker (on its left) facing the field;
+/// the ball rolling at it at 1.5 m/s from 1.3 m out. Per cycle at 30 Hz: whether
+/// the frame had the ball; the modes and tasks the keeper chose.
+fn modes(front_camera: bool, seen: &[bool]) -> Vec<(VisionMode, Task)> {
+    let mut config = GoalkeeperConfig::ours();
+    config.tasks.front_camera = front_camera;
+    let mut gk = Goalkeeper::new(config).unwrap();
+    let keeper = PoseEstimate {
+        pose: Pose2::from_xy_heading(-4.5, 0.0, -std::f64::consts::FRAC_PI_2),
+        source: PoseSource::Truth,
+        age_s: 0.0,
+        suspect: false,
+    };
+    seen.iter()
+        .enumerate()
+        .map(|(k, &seen)| {
+            let now = k as f64 / 30.0;
+            let out = gk.step(&CycleInput {
+                time_s: now,
+                ball: seen.then(|| BallDetection::at(Point2::new(-3.2 - 1.5 * now, 0.0), now)),
+                keeper,
+                ..CycleInput::default()
+            });
+            (out.vision, out.trace.task)
+        })
+        .collect()
+}
+
+#[test]
+fn block_and_kick_ball_look_with_the_front_camera_at_a_ball_in_its_view() {
+    let seen = [true; 20];
+    let with = modes(true, &seen);
+    // Close in front (BLOCK, then KICK_BALL once the kicker faces it): the front
+    // camera; everywhere else, and in BLOCK while the keeper turns its kicker
+    // away from the ball (the view is predicted over the latency), the omni camera.
+    assert!(
+        with.iter().filter(|(m, _)| *m == VisionMode::Front).count() >= 4,
+        "{with:?}"
+    );
+    assert!(
+        with.iter()
+            .all(|(m, t)| *m == VisionMode::Up || matches!(t, Task::Block | Task::KickBall)),
+        "{with:?}"
+    );
+    // Without a front camera the keeper keeps the omni camera.
+    assert!(
+        modes(false, &seen)
+            .iter()
+            .all(|(m, _)| *m == VisionMode::Up)
+    );
+    // A front frame without the ball: the next frame is the omni camera's,
+    // then the front camera's again once the ball is measured.
+    let mut gaps = [true; 20];
+    let first_front = with
+        .iter()
+        .position(|(m, _)| *m == VisionMode::Front)
+        .unwrap();
+    gaps[first_front + 1] = false;
+    let m = modes(true, &gaps);
+    assert_eq!(m[first_front].0, VisionMode::Front);
+    assert_eq!(m[first_front + 1].0, VisionMode::Up, "{m:?}");
+    assert_eq!(m[first_front + 3].0, VisionMode::Front, "{m:?}");
+}
