@@ -390,9 +390,15 @@ impl SimWorld {
                 .zip(self.config.occluder)
                 .is_some_and(|(c, o)| segment_distance(truth.position, p, c) < o.radius_m)
         };
-        let ball = m.position.filter(|p| !hidden(*p)).map(|p| BallSeen {
+        // The camera the last cycle asked for: the front camera's measurement
+        // (no velocity) in `front` mode, else the omni camera's.
+        let seen = match mode {
+            VisionMode::Front => m.front.map(|p| (p, None)),
+            VisionMode::Up | VisionMode::SelfLocalization => m.position.map(|p| (p, m.velocity)),
+        };
+        let ball = seen.filter(|(p, _)| !hidden(*p)).map(|(p, v)| BallSeen {
             position: to_robot.point(p),
-            velocity_mps: m.velocity.map(|v| to_robot.vector(v)),
+            velocity_mps: v.map(|v| to_robot.vector(v)),
         });
         let localization =
             (mode == VisionMode::SelfLocalization && self.config.localization.enabled).then(|| {

@@ -51,6 +51,16 @@ pub struct TaskConfig {
     pub kick_clearance_rad: f64,
     /// KICK_BALL: opponents farther than this are ignored when choosing, m. Default: 4.0.
     pub kick_opponent_range_m: f64,
+    /// The robot has a front camera looking where the kicker faces: BLOCK and
+    /// KICK_BALL ask for it (`VisionMode::Front`) while the ball is in its view.
+    /// Default: `false`.
+    pub front_camera: bool,
+    /// The front camera's view for that choice: ball centres at most this far
+    /// from the keeper's centre, m (the 740K as mounted sees to 1.13 m). Default: 1.0.
+    pub front_view_m: f64,
+    /// … and at most this far off the kicker's direction, rad (the 740K's half
+    /// field of view is 0.54 rad). Default: 0.45.
+    pub front_view_half_angle_rad: f64,
     /// SELF_LOCALIZE: give up waiting for a result after this long, s (report §5.1.3: the
     /// algorithm must finish within 0.5 s). Default: 0.5.
     pub localize_timeout_s: f64,
@@ -84,6 +94,9 @@ impl Default for TaskConfig {
             kick_opponent_range_m: 4.0,
             localize_timeout_s: 0.5,
             localize_field_margin_m: 0.5,
+            front_camera: false,
+            front_view_m: 1.0,
+            front_view_half_angle_rad: 0.45,
         }
     }
 }
@@ -106,7 +119,7 @@ impl TaskConfig {
             return_speed_mps, intercept_speed_mps, coverage_min_depth_m, coverage_max_radius_m,
             block_reach_m, kick_facing_tolerance_rad, kick_direction_tolerance_rad,
             kick_max_angle_rad, kick_orbit_speed_mps, kick_turn_gain_per_s,
-            kick_opponent_range_m, kick_clearance_rad)?;
+            kick_opponent_range_m, kick_clearance_rad, front_view_m, front_view_half_angle_rad)?;
         bounds::fields!(self, "tasks.", non_negative: coverage_min_ball_gap_m,
             localize_field_margin_m)?;
         bounds::fields!(self, "tasks.", finite_in(0.0..=MAX_DURATION_S): find_ball_after_s)?;
