@@ -3,7 +3,6 @@
 mod common;
 
 use approx::assert_abs_diff_eq;
-use behaviour::config::Improvements;
 use behaviour::improvements::{
     Meeting, axis_intercept, coverage_point, exposed_fraction, feasible_intercept,
     nearest_path_point, reach_time_s,
@@ -516,40 +515,7 @@ fn chapter6_model_only_switches_between_follow_and_intercept() {
     );
 }
 
-#[test]
-fn each_improvement_switches_alone() {
-    // A shot seen by a keeper on its arc: every improvement, alone, changes where it goes.
-    let field = field::Field::default();
-    let s = common::scenarios::fast_approach(&field);
-    let targets = |imp: Improvements| {
-        let mut c = GoalkeeperConfig::ours();
-        c.improvements = imp;
-        let mut gk = Goalkeeper::new(c).unwrap();
-        let r = common::scenarios::run(&mut gk, &s, &mut common::scenarios::NoNoise);
-        r.frames
-            .iter()
-            .map(|f| (f.output.trace.target, f.output.twist))
-            .collect::<Vec<_>>()
-    };
-    let none = targets(Improvements::NONE);
-    type Flag = (&'static str, fn(&mut Improvements));
-    let flags: [Flag; 5] = [
-        ("defending_line_at_entry", |i| {
-            i.defending_line_at_entry = true
-        }),
-        ("shortest_path_interception", |i| {
-            i.shortest_path_interception = true
-        }),
-        ("coverage_positioning", |i| i.coverage_positioning = true),
-        ("latency_compensation", |i| i.latency_compensation = true),
-        ("feasible_intercept", |i| i.feasible_intercept = true),
-    ];
-    for (name, set) in flags {
-        let mut imp = Improvements::NONE;
-        set(&mut imp);
-        assert_ne!(targets(imp), none, "{name} changes nothing");
-    }
-}
+// Each improvement flag's effect, and its direction: tests/improvement_directions.rs.
 
 #[test]
 fn step_world_drives_the_behaviour_from_external_beliefs() {
