@@ -87,9 +87,15 @@ proptest! {
 
     /// Whatever the keeper's heading and the opponents, a kick never points
     /// towards the own goal (more than `kick_max_angle_rad` from world +x).
+    /// The keeper stands 0.6–1.4 m out and up to 1.5 m to either side of the
+    /// goal centre, past the posts (1133b88 had narrowed this to ±1.0 m: a
+    /// keeper that starts further than `predicates.far_m` (2 m) from the goal centre
+    /// — the domain's corners — first goes back to its area (Go2Area) and
+    /// never kicks; that is the machine's rule, not a wrong kick, so such
+    /// starts are exempt from having to kick, not from the property).
     #[test]
     fn kicks_never_go_towards_the_own_goal(
-        h in -3.1f64..3.1, ox in -4.0f64..0.0, oy in -2.0f64..2.0, kx in 0.6f64..1.4, ky in -1.0f64..1.0,
+        h in -3.1f64..3.1, ox in -4.0f64..0.0, oy in -2.0f64..2.0, kx in 0.6f64..1.4, ky in -1.5f64..1.5,
     ) {
         let field = field::Field::default();
         // In front of its goal, where the keeper plays the ball (kx m out).
@@ -110,8 +116,12 @@ proptest! {
         let c = GoalkeeperConfig::ours();
         let limit = c.tasks.kick_max_angle_rad + c.tasks.kick_facing_tolerance_rad;
         let kicks: Vec<_> = run.frames.iter().filter(|f| f.output.kick == messages::KickCommand::Kick).collect();
-        // The property must be exercised: the ball lies at the kicker, the keeper kicks.
-        prop_assert!(!kicks.is_empty(), "no kick in {} frames", run.frames.len());
+        // The property must be exercised: the ball lies at the kicker, the keeper
+        // kicks — wherever it starts inside its area.
+        let from_goal = kx.hypot(ky);
+        if from_goal < c.predicates.far_m - 0.05 {
+            prop_assert!(!kicks.is_empty(), "no kick in {} frames", run.frames.len());
+        }
         for f in kicks {
             let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.lookahead_s;
             prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.05, "kick at {dir} rad");
