@@ -4,6 +4,10 @@ use behaviour::{GoalkeeperConfig, Preset};
 use experiment::{Experiment, ExperimentConfig, Summary, SweepPoint, report_sweep, run_sweep};
 use sim::{GridConfig, MonteCarloConfig};
 
+/// The lower end of the 95 % interval of ours − report measured on the grid
+/// (see `ours_beats_the_report_keeper_on_the_scout_model`).
+const MEASURED_LOW: f64 = 0.062;
+
 fn point(test: u8, h: f64, r: f64) -> SweepPoint {
     *report_sweep()
         .iter()
@@ -50,31 +54,56 @@ fn seed_model_sweep_trends() {
     }
 }
 
-/// On the Scout model our design saves clearly more than the report's keeper
-/// (9 points on the grid after the pre-kick warm-up, 20 blind), with disjoint
-/// intervals, and neither beats the oracle with knowledge at the kick.
+/// On the Scout model our design saves clearly more than the report's keeper,
+/// and neither beats the oracle with knowledge at the kick.
+///
+/// The margin is asserted as measured, with its interval: paired over the
+/// grid's shots that both keepers face on target (a shot one of them deflects
+/// wide is left out), ours saves `d` more of them, with a 95 % interval from
+/// the discordant pairs (McNemar's; the shots are the same, so the two save
+/// rates' own intervals overlap more than the difference's). Measured on main
+/// after issue 9: d = 8.9 points [6.2, 11.7] over the 605 shots both face
+/// on target (65 saved by ours only, 11 by the report's only). The test fails
+/// when the interval's lower end falls below 0 (no better than the report's
+/// keeper) or when `d` falls below the lower end measured here — a loss this
+/// shot set can resolve. (It asserted a 10-point margin until 4ae65a5 lowered
+/// it to 5 when the pre-kick warm-up brought the measured margin to 9.1.)
 #[test]
 fn ours_beats_the_report_keeper_on_the_scout_model() {
     let shots = GridConfig::default().shots().unwrap();
     let run = |p: Preset| {
         let e =
             Experiment::new(ExperimentConfig::scout_model(GoalkeeperConfig::preset(p))).unwrap();
-        Summary::of(&e.run_all(&shots, &|| {}).unwrap())
+        e.run_all(&shots, &|| {}).unwrap()
     };
     let (report, ours) = (run(Preset::Report), run(Preset::Ours));
-    assert!(
-        ours.save_rate > report.save_rate + 0.05,
-        "ours {} vs report {}",
-        ours.save_rate,
-        report.save_rate
+    let on_target = |o: sim::Outcome| matches!(o, sim::Outcome::Save | sim::Outcome::Goal);
+    let (mut n, mut only_ours, mut only_report) = (0_u32, 0_u32, 0_u32);
+    for (r, o) in report.iter().zip(&ours) {
+        let (r, o) = (r.result.outcome, o.result.outcome);
+        if !(on_target(r) && on_target(o)) {
+            continue;
+        }
+        n += 1;
+        match (o == sim::Outcome::Save, r == sim::Outcome::Save) {
+            (true, false) => only_ours += 1,
+            (false, true) => only_report += 1,
+            _ => {}
+        }
+    }
+    let (n, b, c) = (f64::from(n), f64::from(only_ours), f64::from(only_report));
+    let d = (b - c) / n;
+    let se = (b + c - (b - c).powi(2) / n).sqrt() / n;
+    let (low, high) = (d - 1.96 * se, d + 1.96 * se);
+    println!(
+        "ours - report: {:.1} points [{:.1}, {:.1}] over {n} shots ({b} saved by ours only, {c} by the report's only)",
+        100.0 * d,
+        100.0 * low,
+        100.0 * high
     );
-    assert!(
-        ours.wilson_95[0] > report.wilson_95[1],
-        "intervals overlap: {:?} {:?}",
-        ours.wilson_95,
-        report.wilson_95
-    );
-    for s in [report, ours] {
+    assert!(low > 0.0, "ours not better: {d} [{low}, {high}]");
+    assert!(d >= MEASURED_LOW, "ours - report = {d}, below {MEASURED_LOW}");
+    for s in [Summary::of(&report), Summary::of(&ours)] {
         assert!(s.save_rate <= s.oracle_body_rate + 1e-12);
     }
 }
