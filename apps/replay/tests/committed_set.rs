@@ -150,3 +150,59 @@ fn the_hard_frames_are_refused_when_ambiguous_and_posed_when_not() {
         "{rows:#?}"
     );
 }
+
+/// Each committed frame held still: shown four times at 30 Hz to a fresh
+/// tracker, the odometry standing (the robot does not move). The tracker must
+/// start on each frame the single-frame localizer poses, by its last showing,
+/// and still never be wrong. (On the stills above it never tracks at all: each
+/// frame jumps, and there is no odometry. So that test alone passes with a
+/// tracker that never tracks.)
+#[test]
+fn the_tracker_tracks_each_frame_held_still() {
+    const SHOWINGS: usize = 4;
+    for name in ["grid", "noisy"] {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../testdata")
+            .join(name);
+        let set = Dataset::load(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let posed: Vec<bool> = report::replay(&set, LocalizerConfig::default(), |_, _| {})
+            .unwrap()
+            .iter()
+            .map(|r| r.status == Status::Ok)
+            .collect();
+        let (mut tracked, mut wrong) = (0, 0);
+        for (i, e) in set.entries.iter().enumerate() {
+            let still = Dataset {
+                entries: (0..SHOWINGS)
+                    .map(|k| frameset::manifest::Entry {
+                        frame: k as u64,
+                        time_s: k as f64 / 30.0,
+                        odometry: Some((field::Pose2::default(), true)),
+                        ..e.clone()
+                    })
+                    .collect(),
+                ..set.clone()
+            };
+            let rows = report::track(
+                &still,
+                LocalizerConfig::default(),
+                selfloc::TrackerConfig::default(),
+                |_, _| {},
+            )
+            .unwrap();
+            wrong += GroupStats::of(rows.iter()).wrong;
+            let last = &rows[SHOWINGS - 1];
+            if last.status == Status::Ok {
+                assert!(posed[i], "{name} frame {i}: tracked but not posed alone");
+                tracked += 1;
+            }
+        }
+        let stills = posed.iter().filter(|p| **p).count();
+        println!("{name}: {tracked} of {stills} posed frames tracked by their last showing");
+        assert_eq!(wrong, 0, "{name}: a wrong tracked pose");
+        assert_eq!(
+            tracked, stills,
+            "{name}: {tracked} of {stills} posed frames tracked"
+        );
+    }
+}
