@@ -111,20 +111,37 @@ fn another_mirror_profile_works_through_its_calibration_alone() {
 fn occluders_either_leave_a_correct_pose_or_a_typed_failure() {
     let mut rig = Rig::new(CameraModel::default_2002());
     let truth = rig.truth(0.0, 2.0, 1.0);
-    // One robot in the middle, one hiding the left post, one far to the side.
-    for obstacles in [
-        &[(0.0, 1.0)][..],
-        &[(-0.9, 1.2)][..],
-        &[(0.0, 1.0), (-0.9, 1.2), (1.5, 2.5)][..],
-    ] {
+    // One robot in the middle, one hiding the left post, one far to the side;
+    // then one robot at each of 16 places around the keeper (goal frame, 0.9
+    // and 1.6 m away at every 45°).
+    let mut cases: Vec<Vec<(f64, f64)>> = vec![
+        vec![(0.0, 1.0)],
+        vec![(-0.9, 1.2)],
+        vec![(0.0, 1.0), (-0.9, 1.2), (1.5, 2.5)],
+    ];
+    for d in [0.9, 1.6] {
+        for k in 0..8 {
+            let a = f64::from(k) * std::f64::consts::FRAC_PI_4;
+            cases.push(vec![(d * a.cos(), 2.0 + d * a.sin())]);
+        }
+    }
+    let mut posed = 0;
+    for obstacles in &cases {
         match rig.run(truth, obstacles, None) {
-            Ok(l) => assert!(
-                l.pose.position.distance(truth.position) < 0.2,
-                "{obstacles:?}"
-            ),
+            Ok(l) => {
+                assert!(
+                    l.pose.position.distance(truth.position) < 0.2,
+                    "{obstacles:?}"
+                );
+                posed += 1;
+            }
             Err(e) => assert!(e.stage() >= Stage::Posts, "{obstacles:?}: {e}"),
         }
     }
+    // A refusal would be typed, but none is measured here: all 19 are posed
+    // (a localizer that refused every occluded frame at the posts passed this
+    // test before it counted them).
+    assert_eq!(posed, cases.len(), "occluded frames posed");
 }
 
 #[test]
