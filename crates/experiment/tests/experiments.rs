@@ -102,7 +102,10 @@ fn ours_beats_the_report_keeper_on_the_scout_model() {
         100.0 * high
     );
     assert!(low > 0.0, "ours not better: {d} [{low}, {high}]");
-    assert!(d >= MEASURED_LOW, "ours - report = {d}, below {MEASURED_LOW}");
+    assert!(
+        d >= MEASURED_LOW,
+        "ours - report = {d}, below {MEASURED_LOW}"
+    );
     for s in [Summary::of(&report), Summary::of(&ours)] {
         assert!(s.save_rate <= s.oracle_body_rate + 1e-12);
     }
