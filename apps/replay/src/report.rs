@@ -4,11 +4,12 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 use field::{Pose2, World, angle_difference};
+use messages::PoseTrackStatus;
 use omnivision::{ColourTable, RgbView};
 use selfloc::{
-    Localizer, LocalizerConfig, OdometryPose, OdometryStep, TrackEstimate, TrackEvent, Tracker, PoseTrackerConfig,
+    Localizer, LocalizerConfig, OdometryPose, OdometryStep, PoseTrackerConfig, TrackEstimate,
+    TrackEvent, Tracker,
 };
-use messages::PoseTrackStatus;
 use serde::Serialize;
 
 use crate::dataset::Dataset;

@@ -55,4 +55,3 @@ pub enum BehaviourError {
 /// The longest duration any behaviour parameter may name, s: an hour, longer
 /// than a match (a time beyond it is a typo or garbage, not a setting).
 pub(crate) const MAX_DURATION_S: f64 = 3600.0;
-

@@ -79,4 +79,3 @@ proptest! {
         prop_assert!(behaviours[10..].iter().all(|b| *b == settled), "{behaviours:?}");
     }
 }
-

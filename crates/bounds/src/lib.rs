@@ -70,8 +70,16 @@ impl Interval {
     /// True when `v` is finite and inside.
     #[must_use]
     pub fn contains(&self, v: f64) -> bool {
-        let lo = if self.lo_open { v > self.lo } else { v >= self.lo };
-        let hi = if self.hi_open { v < self.hi } else { v <= self.hi };
+        let lo = if self.lo_open {
+            v > self.lo
+        } else {
+            v >= self.lo
+        };
+        let hi = if self.hi_open {
+            v < self.hi
+        } else {
+            v <= self.hi
+        };
         v.is_finite() && lo && hi
     }
 }
@@ -185,7 +193,12 @@ pub fn finite(name: &'static str, value: f64) -> Result<f64, BoundError> {
 /// # Errors
 /// 0, a negative number, NaN or an infinity.
 pub fn positive(name: &'static str, value: f64) -> Result<f64, BoundError> {
-    keep(name, value, value.is_finite() && value > 0.0, Bound::Positive)
+    keep(
+        name,
+        value,
+        value.is_finite() && value > 0.0,
+        Bound::Positive,
+    )
 }
 
 /// `value` when it is finite and at least 0.
@@ -365,16 +378,27 @@ mod tests {
             msg(finite_in("p", 2.0, 0.0..=1.0)),
             "p = 2: must be in [0, 1]"
         );
-        assert_eq!(msg(finite_in("p", 1e-9, 1e-5..0.1)), "p = 1e-9: must be in [1e-5, 0.1)");
-        assert_eq!(msg(non_negative("q", f64::NAN)), "q = NaN: must be a finite number ≥ 0");
+        assert_eq!(
+            msg(finite_in("p", 1e-9, 1e-5..0.1)),
+            "p = 1e-9: must be in [1e-5, 0.1)"
+        );
+        assert_eq!(
+            msg(non_negative("q", f64::NAN)),
+            "q = NaN: must be a finite number ≥ 0"
+        );
         assert_eq!(
             count_at_least("n", 0, 1).unwrap_err().to_string(),
             "n = 0: must be at least 1"
         );
         assert_eq!(
-            require("far_m", 1.0, false, "far_m − far_hysteresis_m must exceed near_m")
-                .unwrap_err()
-                .to_string(),
+            require(
+                "far_m",
+                1.0,
+                false,
+                "far_m − far_hysteresis_m must exceed near_m"
+            )
+            .unwrap_err()
+            .to_string(),
             "far_m = 1: far_m − far_hysteresis_m must exceed near_m"
         );
     }

@@ -55,7 +55,10 @@ impl Interception {
         velocity_mps: Vector2<Goal>,
         line_y_m: f64,
     ) -> Result<Option<ShotCrossing>, ControlError> {
-        let (bx, by) = (bounds::finite("ball x_m", ball.x)?, bounds::finite("ball y_m", ball.y)?);
+        let (bx, by) = (
+            bounds::finite("ball x_m", ball.x)?,
+            bounds::finite("ball y_m", ball.y)?,
+        );
         let (vx, vy) = (
             bounds::finite("ball vx_mps", velocity_mps.x)?,
             bounds::finite("ball vy_mps", velocity_mps.y)?,

@@ -3,14 +3,13 @@
 
 mod common;
 
-use behaviour::config::Improvements;
 use behaviour::{GoalkeeperConfig, Preset};
-use field::{Pose2, Vector2};
-use proptest::prelude::*;
 use common::Seeded;
 use common::scenarios::{self, NoNoise, Run};
 use field::{Field, Point2};
+use field::{Pose2, Vector2};
 use messages::{Behaviour, KickCommand, Predicate, Task, VisionMode};
+use proptest::prelude::*;
 
 fn keeper(preset: Preset) -> GoalkeeperConfig {
     GoalkeeperConfig::preset(preset)
@@ -390,48 +389,22 @@ fn report_keeper_starts_in_go_center_and_reaches_the_arc_centre() {
     );
 }
 
-#[test]
-fn each_improvement_switches_alone() {
-    // A shot seen by a keeper on its arc: every improvement, alone, changes where it goes.
-    let field = field::Field::default();
-    let s = scenarios::fast_approach(&field);
-    let targets = |imp: Improvements| {
-        let mut c = GoalkeeperConfig::ours();
-        c.improvements = imp;
-        let r = scenarios::run(c, &s, &mut NoNoise);
-        r.frames
-            .iter()
-            .map(|f| (f.output.trace.target, f.output.twist))
-            .collect::<Vec<_>>()
-    };
-    let none = targets(Improvements::NONE);
-    type Flag = (&'static str, fn(&mut Improvements));
-    let flags: [Flag; 5] = [
-        ("defending_line_at_entry", |i| {
-            i.defending_line_at_entry = true
-        }),
-        ("shortest_path_interception", |i| {
-            i.shortest_path_interception = true
-        }),
-        ("coverage_positioning", |i| i.coverage_positioning = true),
-        ("latency_compensation", |i| i.latency_compensation = true),
-        ("feasible_intercept", |i| i.feasible_intercept = true),
-    ];
-    for (name, set) in flags {
-        let mut imp = Improvements::NONE;
-        set(&mut imp);
-        assert_ne!(targets(imp), none, "{name} changes nothing");
-    }
-}
+// Each improvement flag's effect, and its direction: tests/improvement_directions.rs.
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     /// Whatever the keeper's heading and the opponents, a kick never points
     /// towards the own goal (more than `kick_max_angle_rad` from world +x).
+    /// The keeper stands 0.6–1.4 m out and up to 1.5 m to either side of the
+    /// goal centre, past the posts (1133b88 had narrowed this to ±1.0 m: a
+    /// keeper that starts further than `predicates.far_m` (2 m) from the goal centre
+    /// — the domain's corners — first goes back to its area (Go2Area) and
+    /// never kicks; that is the machine's rule, not a wrong kick, so such
+    /// starts are exempt from having to kick, not from the property).
     #[test]
     fn kicks_never_go_towards_the_own_goal(
-        h in -3.1f64..3.1, ox in -4.0f64..0.0, oy in -2.0f64..2.0, kx in 0.6f64..1.4, ky in -1.0f64..1.0,
+        h in -3.1f64..3.1, ox in -4.0f64..0.0, oy in -2.0f64..2.0, kx in 0.6f64..1.4, ky in -1.5f64..1.5,
     ) {
         let field = field::Field::default();
         // In front of its goal, where the keeper plays the ball (kx m out).
@@ -451,8 +424,12 @@ proptest! {
         let c = GoalkeeperConfig::ours();
         let limit = c.tasks.kick_max_angle_rad + c.tasks.kick_facing_tolerance_rad;
         let kicks: Vec<_> = run.frames.iter().filter(|f| f.output.kick == messages::KickCommand::Kick).collect();
-        // The property must be exercised: the ball lies at the kicker, the keeper kicks.
-        prop_assert!(!kicks.is_empty(), "no kick in {} frames", run.frames.len());
+        // The property must be exercised: the ball lies at the kicker, the keeper
+        // kicks — wherever it starts inside its area.
+        let from_goal = kx.hypot(ky);
+        if from_goal < c.predicates.far_m - 0.05 {
+            prop_assert!(!kicks.is_empty(), "no kick in {} frames", run.frames.len());
+        }
         for f in kicks {
             let dir = f.keeper.heading() + mount + f.output.twist.angular_radps * c.improvements.lookahead_s;
             prop_assert!(field::angle_difference(dir, 0.0).abs() <= limit + 0.05, "kick at {dir} rad");

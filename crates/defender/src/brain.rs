@@ -47,8 +47,7 @@ impl DefenderBrain {
         let law = PostureLaw::new(PostureLawConfig {
             arrival_m: AT_POST_M,
             ..PostureLawConfig::default()
-        })
-        ?;
+        })?;
         Ok(Self {
             lookout,
             law,

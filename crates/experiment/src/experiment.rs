@@ -171,19 +171,15 @@ impl Experiment {
             ModelKind::Seed => (
                 PlantModel::Kinematic,
                 Sensing::Perfect {
-                    control_rate_hz: bounds::positive("perfect_rate_hz", config.perfect_rate_hz)
-                        ?,
+                    control_rate_hz: bounds::positive("perfect_rate_hz", config.perfect_rate_hz)?,
                 },
                 // CheckMate's keeper had only a position: a round Scout (0.41 m).
-                BodyShape::disc(
-                    bounds::positive(
-                        "seed_keeper_radius_m",
-                        config
-                            .seed_keeper_radius_m
-                            .unwrap_or(keeper.body.width_m / 2.0),
-                    )
-                    ?,
-                ),
+                BodyShape::disc(bounds::positive(
+                    "seed_keeper_radius_m",
+                    config
+                        .seed_keeper_radius_m
+                        .unwrap_or(keeper.body.width_m / 2.0),
+                )?),
             ),
             ModelKind::Scout => (
                 PlantModel::scout(config.dynamics)?,

@@ -19,12 +19,12 @@ pub mod oracle;
 pub mod play;
 pub mod sweep;
 
-pub use play::{WarmUp, play, warm_up};
 pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
     wilson_95,
 };
 pub use oracle::{OracleKeeper, reach_time_s};
+pub use play::{WarmUp, play, warm_up};
 pub use sweep::{
     Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,
 };

@@ -75,7 +75,12 @@ pub fn play(world: &mut SimWorld, core: &mut CycleCore, keep_on_restart: bool) -
 /// a game, instead of starting blind and heading for the field centre
 /// (GO_CENTER). Returns the core's clock at the kick: the shot's world starts
 /// there ([`SimWorld::starting_at`]).
-pub fn warm_up(core: &mut CycleCore, ball: Point2<Goal>, keeper: Pose2<Goal>, clip: WarmUp) -> Timestamp {
+pub fn warm_up(
+    core: &mut CycleCore,
+    ball: Point2<Goal>,
+    keeper: Pose2<Goal>,
+    clip: WarmUp,
+) -> Timestamp {
     let goal_to_world = core.keeper_config().field.goal_to_world();
     let to_robot: Transform<Goal, Robot> = keeper.robot_to_frame().inverse();
     let pose: Pose2<World> = goal_to_world.pose(keeper);
@@ -93,7 +98,11 @@ pub fn warm_up(core: &mut CycleCore, ball: Point2<Goal>, keeper: Pose2<Goal>, cl
             tracked: None,
             opponents: OpponentsSeen::default(),
         };
-        core.step(&Sensed::standing(stamp(f64::from(k) * clip.period_s), frame, pose));
+        core.step(&Sensed::standing(
+            stamp(f64::from(k) * clip.period_s),
+            frame,
+            pose,
+        ));
     }
     stamp(f64::from(frames) * clip.period_s)
 }

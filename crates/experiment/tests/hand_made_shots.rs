@@ -7,8 +7,8 @@ use field::{Goal, Point2, Pose2};
 use kinematics::Twist;
 use proptest::prelude::*;
 use sim::{
-    BallModel, BodyShape, ContactConfig, ContactModel, Outcome, PlantModel, ScoutDynamics,
-    Sensing, Shot, ShotResult, ShotRun, SimSetup,
+    BallModel, BodyShape, ContactConfig, ContactModel, Outcome, PlantModel, ScoutDynamics, Sensing,
+    Shot, ShotResult, ShotRun, SimSetup,
 };
 
 /// `shot` from `keeper` to its end, `command` (given the body's true pose)
@@ -119,10 +119,7 @@ fn a_graze_that_still_rolls_in_is_a_goal() {
         },
         ..setup(0.01, PlantModel::Kinematic)
     };
-    assert_eq!(
-        play(&dead, &shot, keeper, statue).outcome,
-        Outcome::Goal
-    );
+    assert_eq!(play(&dead, &shot, keeper, statue).outcome, Outcome::Goal);
 }
 
 #[test]

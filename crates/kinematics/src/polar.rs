@@ -95,7 +95,10 @@ mod tests {
         ));
         assert!(matches!(
             PolarState::from_pose(Pose2::from_xy_heading(f64::NAN, 1.0, 0.0)),
-            Err(KinematicsError::Bound(bounds::BoundError { name: "x_m", .. }))
+            Err(KinematicsError::Bound(bounds::BoundError {
+                name: "x_m",
+                ..
+            }))
         ));
     }
 }

@@ -27,8 +27,8 @@ use omnivision::{
 use perception::pose_history::PoseHistory;
 use perception::{OdometryNews, Vision};
 use selfloc::{
-    Localizer, LocalizerConfig, OdometryPose, OdometryStep, TrackEstimate, Tracker,
-    PoseTrackerConfig,
+    Localizer, LocalizerConfig, OdometryPose, OdometryStep, PoseTrackerConfig, TrackEstimate,
+    Tracker,
 };
 
 /// The vision pipeline could not be set up.

@@ -283,12 +283,10 @@ impl Renderer {
         }
         if lighting.noise_sigma > 0.0 {
             let normal =
-                Normal::new(0.0, lighting.noise_sigma).map_err(|_| {
-                    bounds::BoundError {
-                        name: "lighting.noise_sigma",
-                        value: lighting.noise_sigma,
-                        bound: bounds::Bound::Rule("is not a valid standard deviation"),
-                    }
+                Normal::new(0.0, lighting.noise_sigma).map_err(|_| bounds::BoundError {
+                    name: "lighting.noise_sigma",
+                    value: lighting.noise_sigma,
+                    bound: bounds::Bound::Rule("is not a valid standard deviation"),
                 })?;
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             for px in img.pixels_mut() {

@@ -290,7 +290,10 @@ mod tests {
             min_saturation: f64::NAN,
             ..ColourThresholds::default()
         };
-        assert_eq!(ColourTable::new(t).unwrap_err().name, "colours.min_saturation");
+        assert_eq!(
+            ColourTable::new(t).unwrap_err().name,
+            "colours.min_saturation"
+        );
         let t = ColourThresholds {
             blue: HueRange {
                 from_deg: 190.0,

@@ -38,7 +38,10 @@ fn both(sets: &[&str]) -> Both {
     let stats = common::run(&c, &mut dev, &mut core, Some(&mut rec));
     rec.finish().unwrap();
     assert_eq!(stats.restarts, 625);
-    assert_eq!(stats.watchdog_stops, 0, "a watchdog stop is a command the experiment lacks");
+    assert_eq!(
+        stats.watchdog_stops, 0,
+        "a watchdog stop is a command the experiment lacks"
+    );
     assert_eq!(stats.held_cycles, 0, "so is a hold of the safe start");
     let recording = Recording::read(&path).unwrap();
     let mut game_cycles: Vec<u32> = Vec::new();
@@ -46,7 +49,9 @@ fn both(sets: &[&str]) -> Both {
         if r.sensed.restart {
             game_cycles.push(0);
         }
-        *game_cycles.last_mut().expect("the first cycle follows a restart") += 1;
+        *game_cycles
+            .last_mut()
+            .expect("the first cycle follows a restart") += 1;
     }
     let experiment = Experiment::new(backend::experiment_config(&c)).unwrap();
     let records = experiment.run_all(&shots, &|| {}).unwrap();
@@ -70,7 +75,11 @@ fn assert_same(b: &Both) {
         );
         assert_eq!(*n, r.cycles, "shot {}: cycles", g.index);
     }
-    let saves = b.experiment.iter().filter(|r| r.result.contact.is_some()).count();
+    let saves = b
+        .experiment
+        .iter()
+        .filter(|r| r.result.contact.is_some())
+        .count();
     assert!(
         saves > 100 && saves < 625,
         "the shots should hold touched and untouched ones: {saves} touched"

@@ -12,10 +12,10 @@ use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use field::Field;
+use messages::PoseTrackStatus;
 use omnirender::{CameraModel, Renderer, SequenceSpec, render_sequence, sequence};
 use omnivision::RgbView;
-use selfloc::{OdometryStep, Tracker, PoseTrackerConfig};
-use messages::PoseTrackStatus;
+use selfloc::{OdometryStep, PoseTrackerConfig, Tracker};
 
 fn bench(c: &mut Criterion) {
     let camera = CameraModel::default_2002();

@@ -63,6 +63,6 @@ mod track;
 
 pub use config::LocalizerConfig;
 pub use error::{LocalizeError, Stage};
-pub use localizer::{Features, Localization, Localizer, OdometryPose, LocalizerTrace};
+pub use localizer::{Features, Localization, Localizer, LocalizerTrace, OdometryPose};
 pub use posts::{Line, PostObservation};
 pub use track::{OdometryStep, PoseTrackerConfig, TrackEstimate, TrackEvent, Tracker};

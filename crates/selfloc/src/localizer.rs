@@ -824,9 +824,7 @@ impl Localizer {
             let scan = |n: usize, lo: f64, at: &dyn Fn(f64) -> State| {
                 (0..n / 2)
                     .map(|i| at(lo + (2 * i) as f64 * STEP))
-                    .map(|state| {
-                        (solve::cost(&scanned, state), state)
-                    })
+                    .map(|state| (solve::cost(&scanned, state), state))
                     .min_by(|a, b| a.0.total_cmp(&b.0))
             };
             // The strongest peak of each coordinate, the other scanned.

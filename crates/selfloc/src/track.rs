@@ -25,8 +25,8 @@ use serde::{Deserialize, Serialize};
 use crate::distance_map::DistanceMap;
 use crate::field_lines::FieldLines;
 use crate::localizer::{Localization, Localizer, OdometryPose};
-use messages::PoseTrackStatus;
 use crate::solve::{self, State};
+use messages::PoseTrackStatus;
 
 /// Huber threshold, in standard deviations.
 const HUBER: f64 = 2.5;
@@ -118,8 +118,16 @@ impl PoseTrackerConfig {
             max_position_sigma_m, agree_m, agree_rad, placed_sigma_m, placed_sigma_rad)?;
         bounds::fields!(self, "tracker.", finite_in(bounds::Interval::above(0.0, 1.0)):
             min_inlier_share)?;
-        bounds::count_at_least("tracker.check_every_frames", self.check_every_frames.into(), 1)?;
-        bounds::count_at_least("tracker.lost_after_frames", self.lost_after_frames.into(), 1)?;
+        bounds::count_at_least(
+            "tracker.check_every_frames",
+            self.check_every_frames.into(),
+            1,
+        )?;
+        bounds::count_at_least(
+            "tracker.lost_after_frames",
+            self.lost_after_frames.into(),
+            1,
+        )?;
         Ok(())
     }
 }
@@ -215,7 +223,10 @@ pub struct Tracker {
 impl Tracker {
     /// A tracker over `localizer` (its camera, field and colours). Precomputes the
     /// line distance map.
-    pub fn new(localizer: Localizer, config: PoseTrackerConfig) -> Result<Self, bounds::BoundError> {
+    pub fn new(
+        localizer: Localizer,
+        config: PoseTrackerConfig,
+    ) -> Result<Self, bounds::BoundError> {
         config.validate()?;
         let field = *localizer.field();
         let lines = FieldLines::new(&field);

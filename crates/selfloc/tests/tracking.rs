@@ -5,12 +5,12 @@
 mod common;
 
 use field::{Field, angle_difference};
+use messages::PoseTrackStatus;
 use omnirender::{
     CameraModel, Lighting, MirrorProfile, Renderer, Scene, SequenceSpec, render_sequence, sequence,
 };
 use omnivision::RgbView;
 use selfloc::{OdometryStep, TrackEvent};
-use messages::PoseTrackStatus;
 
 struct Run {
     frames: usize,

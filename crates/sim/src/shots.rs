@@ -135,7 +135,12 @@ impl MonteCarloConfig {
             ("monte_carlo.speed_mps", self.speed_mps),
         ] {
             bounds::finite(name, lo)?;
-            bounds::require(name, hi, hi.is_finite() && lo <= hi, "must be a finite range [low, high]")?;
+            bounds::require(
+                name,
+                hi,
+                hi.is_finite() && lo <= hi,
+                "must be a finite range [low, high]",
+            )?;
         }
         bounds::positive("monte_carlo.start_y_m", self.start_y_m[0])?;
         bounds::positive("monte_carlo.speed_mps", self.speed_mps[0])?;

@@ -43,9 +43,9 @@ mod world;
 pub use clock::SimClock;
 pub use config::{LocalizationStandIn, Occluder, Pace, SimRobotConfig};
 pub use devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
-pub use world::{SimWorld, Spectator};
 pub use robot::SimRobot;
 pub use script::{Arena, Script, ShotOutcome};
+pub use world::{SimWorld, Spectator};
 
 /// A simulated robot that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -8,8 +8,8 @@ use kinematics::Twist;
 
 use crate::clock::SimClock;
 use crate::devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
-use crate::world::{Shared, SimWorld, Spectator, lock};
 use crate::script::{Arena, Script, ShotOutcome};
+use crate::world::{Shared, SimWorld, Spectator, lock};
 use crate::{SimRobotConfig, SimRobotError};
 
 /// The simulated robot and its game; hands out the devices.

@@ -111,7 +111,11 @@ impl SimWorld {
     ///
     /// # Errors
     /// A bad setting, named.
-    pub fn new(config: SimRobotConfig, arena: Arena, script: Script) -> Result<Self, SimRobotError> {
+    pub fn new(
+        config: SimRobotConfig,
+        arena: Arena,
+        script: Script,
+    ) -> Result<Self, SimRobotError> {
         config.validate()?;
         let setup = SimSetup::new(
             &arena.field,
@@ -232,7 +236,8 @@ impl SimWorld {
             let start = self.to_goal.pose(keeper);
             let ball = self.to_goal.point(ball);
             self.occluder_at = self.occluder_for(ball);
-            let run = ShotRun::placed_ball(&self.setup, ball, start, shot_seed(self.config.seed, 0));
+            let run =
+                ShotRun::placed_ball(&self.setup, ball, start, shot_seed(self.config.seed, 0));
             self.begin(0, run, start);
             return;
         }

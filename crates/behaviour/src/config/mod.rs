@@ -17,9 +17,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::machine::MachineKind;
 use crate::predicates::PredicateConfig;
-use tasks::TaskConfig;
 use crate::tracker::{TrackerConfig, TrackerKind};
 use crate::{BehaviourError, MAX_DURATION_S};
+use tasks::TaskConfig;
 
 /// The improvements the report asked for, each switchable so a simulator can
 /// measure it alone.

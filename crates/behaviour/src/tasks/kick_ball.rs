@@ -7,8 +7,8 @@ use field::{Goal, Point2, Vector2, angle_difference};
 use kinematics::Twist;
 use messages::KickCommand;
 
-use crate::config::tasks::TaskConfig;
 use super::{TaskContext, TaskOutput};
+use crate::config::tasks::TaskConfig;
 
 /// Kick directions tried across the allowed fan.
 const CANDIDATES: usize = 13;

@@ -26,8 +26,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{CaptureClock, Stamped};
 use crate::{BehaviourError, MAX_DURATION_S};
-use messages::BallDetection;
 use kinematics::Rolling;
+use messages::BallDetection;
 use messages::{BallEstimate, TrackStatus, VelocityEstimate};
 
 /// Parameters of the Kalman tracker.

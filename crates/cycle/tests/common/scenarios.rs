@@ -445,15 +445,14 @@ pub fn run(keeper: GoalkeeperConfig, scenario: &Scenario, noise: &mut impl Noise
         pose_rates: true,
         track_width_m: TRACK_WIDTH_M,
     };
-    let mut core = CycleCore::new(keeper, core_config)
-        .unwrap_or_else(|e| panic!("scenario keeper: {e}"));
+    let mut core =
+        CycleCore::new(keeper, core_config).unwrap_or_else(|e| panic!("scenario keeper: {e}"));
     let geometry = DiffDrive::new(TRACK_WIDTH_M).unwrap_or_else(|e| panic!("track: {e}"));
     let limits = keeper.body.acceleration;
     let dt = 1.0 / scenario.rate_hz;
     let steps = (scenario.duration_s * scenario.rate_hz).round() as usize;
-    let clock_at = |t: f64| {
-        Timestamp::from_duration(Duration::from_secs_f64(scenario.pose_age_s + t))
-    };
+    let clock_at =
+        |t: f64| Timestamp::from_duration(Duration::from_secs_f64(scenario.pose_age_s + t));
     let mut pose = scenario.keeper_start;
     let mut estimate = scenario.keeper_start;
     let mut twist = Twist::ZERO;

@@ -6,7 +6,7 @@
 use field::Field;
 use omnirender::{CameraModel, Lighting};
 use omnivision::ColourTable;
-use selfloc::{Localizer, LocalizerConfig, Tracker, PoseTrackerConfig};
+use selfloc::{Localizer, LocalizerConfig, PoseTrackerConfig, Tracker};
 
 /// The localizer with the default colours and settings for `camera` on `field`.
 pub fn localizer(camera: &CameraModel, field: Field) -> Localizer {
