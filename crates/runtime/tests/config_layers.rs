@@ -55,7 +55,10 @@ fn a_key_set_to_its_default_changes_nothing() {
     for (key, value) in &all {
         let c = load(&format!("{key}={value}"))
             .unwrap_or_else(|e| panic!("--set {key}={value} (its default) refused: {e}"));
-        assert_eq!(c, defaults, "--set {key}={value} (its default) moved another key");
+        assert_eq!(
+            c, defaults,
+            "--set {key}={value} (its default) moved another key"
+        );
     }
 }
 
@@ -81,11 +84,18 @@ fn a_key_set_alone_changes_that_key_only() {
             .filter(|(a, b)| a != b)
             .map(|(a, _)| a.0.as_str())
             .collect();
-        assert_eq!(after.len(), base.len(), "--set {key}={new} added or removed keys");
+        assert_eq!(
+            after.len(),
+            base.len(),
+            "--set {key}={new} added or removed keys"
+        );
         assert_eq!(moved, [key.as_str()], "--set {key}={new}");
     }
     // Nearly every number and flag has a valid neighbour.
-    assert!(changed * 10 >= tried * 8, "{changed} of {tried} keys changed");
+    assert!(
+        changed * 10 >= tried * 8,
+        "{changed} of {tried} keys changed"
+    );
 }
 
 /// The two cases of the issue, spelled out.
@@ -93,7 +103,10 @@ fn a_key_set_alone_changes_that_key_only() {
 fn camera_jitter_and_random_shots_keep_their_table() {
     let defaults = Config::load(None, &[]).unwrap();
     let c = load("sim.camera.latency_jitter_s=0.1").unwrap();
-    assert_eq!(c.robot.sim.camera.rate_hz, defaults.robot.sim.camera.rate_hz);
+    assert_eq!(
+        c.robot.sim.camera.rate_hz,
+        defaults.robot.sim.camera.rate_hz
+    );
     assert_eq!(c.robot.sim.camera.latency_jitter_s, 0.1);
     let c = load("shots.set=\"random\"").unwrap();
     assert_eq!(c.robot.shots.count, defaults.robot.shots.count);
