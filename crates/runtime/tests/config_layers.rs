@@ -11,7 +11,7 @@ fn leaves(config: &Config) -> Vec<(String, toml::Value)> {
     let mut table = toml::Table::try_from(&config.robot).unwrap();
     table.insert(
         "keeper".into(),
-        toml::Value::Table(toml::Table::try_from(&config.keeper).unwrap()),
+        toml::Value::Table(toml::Table::try_from(config.keeper).unwrap()),
     );
     let mut out = Vec::new();
     walk("", &table, &mut out);
