@@ -91,12 +91,12 @@ fn view_sends_the_games_telemetry_as_datagrams_with_the_score() {
         "{text}"
     );
     // The last datagram is the game's last cycle, with every shot scored.
-    let mut buf = vec![0u8; telemetry::MAX_FRAME_BYTES];
+    let mut buf = vec![0u8; telemetry::MAX_VIEW_BYTES];
     let n = rx.recv(&mut buf).unwrap();
-    let mut f = telemetry::Frame::from_bytes(&buf[..n]).unwrap();
+    let mut f = telemetry::CycleView::from_bytes(&buf[..n]).unwrap();
     rx.set_nonblocking(true).unwrap();
     while let Ok(n) = rx.recv(&mut buf) {
-        f = telemetry::Frame::from_bytes(&buf[..n]).unwrap();
+        f = telemetry::CycleView::from_bytes(&buf[..n]).unwrap();
     }
     assert_eq!(f.robot, 1);
     let s = f.score.expect("a simulated game is scored");

@@ -9,8 +9,8 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
 use recording::Recording;
-use recording::recording_frames;
-use telemetry::{Frame, MAX_FRAME_BYTES};
+use recording::recording_views;
+use telemetry::{CycleView, MAX_VIEW_BYTES};
 
 /// A recording, or why it cannot be shown (the page shows the message).
 #[derive(Debug)]
@@ -18,7 +18,7 @@ pub struct RecordedGame {
     /// File name, for the page's title.
     pub name: String,
     /// The frames, or a readable error.
-    pub frames: Result<Vec<Frame>, String>,
+    pub frames: Result<Vec<CycleView>, String>,
     /// Bytes after the last complete cycle (a run cut short).
     pub trailing_bytes: usize,
 }
@@ -33,7 +33,7 @@ impl RecordedGame {
         );
         let (frames, trailing_bytes) = match Recording::read(path) {
             Err(e) => (Err(format!("{}: {e}", path.display())), 0),
-            Ok(rec) => match recording_frames(&rec) {
+            Ok(rec) => match recording_views(&rec) {
                 Err(e) => (Err(format!("{}: {e}", path.display())), rec.trailing_bytes),
                 Ok(f) if f.is_empty() => (
                     Err(format!(
@@ -57,14 +57,14 @@ impl RecordedGame {
 /// every accepted datagram (so a client sends only what is new to it).
 #[derive(Debug, Default)]
 pub struct LiveFrames {
-    latest: Mutex<BTreeMap<u8, (u64, Frame)>>,
+    latest: Mutex<BTreeMap<u8, (u64, CycleView)>>,
     generation: AtomicU64,
     bad_datagrams: AtomicU64,
 }
 
 impl LiveFrames {
     /// Stores `f` as its robot's newest frame.
-    pub fn put(&self, f: Frame) {
+    pub fn put(&self, f: CycleView) {
         let g = self.generation.fetch_add(1, Ordering::Relaxed) + 1;
         let mut m = self.latest.lock().unwrap_or_else(PoisonError::into_inner);
         m.insert(f.robot, (g, f));
@@ -76,7 +76,7 @@ impl LiveFrames {
     }
 
     /// Frames newer than generation `since`, with the generation they bring the caller to.
-    pub fn newer_than(&self, since: u64) -> (u64, Vec<Frame>) {
+    pub fn newer_than(&self, since: u64) -> (u64, Vec<CycleView>) {
         let m = self.latest.lock().unwrap_or_else(PoisonError::into_inner);
         let frames = m
             .values()
@@ -94,11 +94,11 @@ impl LiveFrames {
     /// Receives datagrams on `socket` until it fails; one bad datagram is
     /// counted and logged (the first of a run of them), never fatal.
     pub fn receive(&self, socket: &UdpSocket) -> std::io::Error {
-        let mut buf = vec![0u8; MAX_FRAME_BYTES + 1];
+        let mut buf = vec![0u8; MAX_VIEW_BYTES + 1];
         let mut bad_run = false;
         loop {
             match socket.recv_from(&mut buf) {
-                Ok((n, from)) => match Frame::from_bytes(&buf[..n]) {
+                Ok((n, from)) => match CycleView::from_bytes(&buf[..n]) {
                     Ok(f) => {
                         bad_run = false;
                         self.put(f);
@@ -107,7 +107,7 @@ impl LiveFrames {
                         let count = self.bad_datagrams.fetch_add(1, Ordering::Relaxed) + 1;
                         if !bad_run {
                             eprintln!(
-                                "viewer: datagram from {from} is not a telemetry frame ({e}); {count} so far"
+                                "viewer: datagram from {from} is not a telemetry view ({e}); {count} so far"
                             );
                         }
                         bad_run = true;
@@ -148,10 +148,10 @@ mod tests {
         let l = LiveFrames::default();
         assert_eq!(l.newer_than(0).1.len(), 0);
         for (robot, cycle) in [(1, 1), (2, 1), (1, 2)] {
-            l.put(Frame {
+            l.put(CycleView {
                 robot,
                 cycle,
-                ..Frame::default()
+                ..CycleView::default()
             });
         }
         let (g, f) = l.newer_than(0);
@@ -173,10 +173,10 @@ mod tests {
         let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
         tx.send_to(&[0xff, 0xff, 0xff], addr).unwrap();
         let mut buf = Vec::new();
-        Frame {
+        CycleView {
             robot: 4,
             cycle: 9,
-            ..Frame::default()
+            ..CycleView::default()
         }
         .to_bytes(&mut buf)
         .unwrap();

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
-use telemetry::Frame;
+use telemetry::CycleView;
 use tungstenite::protocol::frame::CloseFrame;
 use tungstenite::protocol::frame::coding::CloseCode;
 use tungstenite::protocol::{Role, WebSocketConfig};
@@ -36,7 +36,7 @@ enum Msg<'a> {
     Frames {
         #[serde(skip_serializing_if = "Option::is_none")]
         start: Option<usize>,
-        frames: &'a [Frame],
+        frames: &'a [CycleView],
     },
     Done,
     Live,

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
 use runtime::config::Config;
-use runtime::recording::recording_frames;
+use runtime::recording::recording_views;
 use runtime::recording::{Recorder, Recording};
 use runtime::{backend, run};
 use serde_json::json;
@@ -163,10 +163,10 @@ fn main() {
     let udp_arg = udp.to_string();
     let (_live_viewer, live_url) =
         start_viewer(&["--live".as_ref(), std::ffi::OsStr::new(&udp_arg)]);
-    let frames = recording_frames(&rec).expect("frames");
-    let live: Vec<telemetry::Frame> = [(1u8, screenshot_cycle), (2, n / 2)]
+    let frames = recording_views(&rec).expect("frames");
+    let live: Vec<telemetry::CycleView> = [(1u8, screenshot_cycle), (2, n / 2)]
         .iter()
-        .map(|&(robot, i)| telemetry::Frame {
+        .map(|&(robot, i)| telemetry::CycleView {
             robot,
             ..frames[i].clone()
         })

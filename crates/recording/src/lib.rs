@@ -1,6 +1,6 @@
 //! The keeper's cycles kept for afterwards: recording every cycle's inputs and
 //! outputs, replaying them bit for bit, and drawing a cycle (recorded or live)
-//! as the telemetry frame a viewer shows ([`scene`]). Below the runtime, so a
+//! as the telemetry view a viewer shows ([`scene`]). Below the runtime, so a
 //! viewer reads recordings without building the robot program.
 //!
 //! File format (all postcard): a [`Header`], then one [`CycleRecord`] per
@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use cycle::{CoreConfig, CoreError, CycleCore, Sensed};
 
 pub mod scene;
-pub use scene::{Scene, Snapshot, recording_frames};
+pub use scene::{Scene, Snapshot, recording_views};
 
 const MAGIC: [u8; 8] = *b"GKREC\0\0\x03";
 

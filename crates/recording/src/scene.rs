@@ -1,7 +1,7 @@
 //! Telemetry frames from the keeper's cycles: a [`Snapshot`] is what the loop
 //! hands over (cheap to copy, no formatting; the runtime fills it from its cycle
 //! event), a [`Scene`] turns it into a
-//! [`telemetry::Frame`] on the consumer's side (names, geometry, the ball's
+//! [`telemetry::CycleView`] on the consumer's side (names, geometry, the ball's
 //! predicted path). Recordings go through the same [`Scene`], so a replayed
 //! game and a live one are drawn from the same code.
 
@@ -13,7 +13,8 @@ use messages::{
     VisionMode,
 };
 use telemetry::{
-    ArcView, BallView, CommandView, FieldView, Frame, HealthView, PoseView, RefereeView, Score, Xy,
+    ArcView, BallView, CommandView, CycleView, FieldView, HealthView, PoseView, RefereeView, Score,
+    Xy,
 };
 
 use crate::{RecordError, Recording};
@@ -153,7 +154,7 @@ impl Scene {
 
     /// A frame for `s`.
     #[must_use]
-    pub fn frame(&self, s: &Snapshot) -> Frame {
+    pub fn view(&self, s: &Snapshot) -> CycleView {
         let t = &s.output.trace;
         let b = t.ball;
         let seen = b.status != TrackStatus::Lost;
@@ -176,7 +177,7 @@ impl Scene {
                 t.task == Task::Intercept && t.predicates.has(Predicate::BallMovingTowardsGoal)
             })
             .map(xy);
-        Frame {
+        CycleView {
             robot: s.robot,
             cycle: s.cycle,
             time_s: t.time_s,
@@ -265,7 +266,7 @@ fn pose_view(e: PoseEstimate) -> PoseView {
 ///
 /// # Errors
 /// A recording whose core or configuration no longer loads.
-pub fn recording_frames(rec: &Recording) -> Result<Vec<Frame>, RecordError> {
+pub fn recording_views(rec: &Recording) -> Result<Vec<CycleView>, RecordError> {
     let mut core = rec.core()?;
     let scene = Scene::new(core.keeper_config()).map_err(|e| RecordError::Config(e.to_string()))?;
     let mut restarts = 0;
@@ -280,7 +281,7 @@ pub fn recording_frames(rec: &Recording) -> Result<Vec<Frame>, RecordError> {
         }
         last_seq = Some(seq);
         restarts += u64::from(c.sensed.restart);
-        frames.push(scene.frame(&Snapshot {
+        frames.push(scene.view(&Snapshot {
             robot: 0,
             cycle: i as u64,
             stamp: c.sensed.now,

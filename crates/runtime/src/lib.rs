@@ -16,7 +16,7 @@
 //!   frames), [`refbox_board`] (the blackboard feeding the referee box's
 //!   worldstate);
 //! - [`recording`] (its own crate, re-exported): recording, bit-exact replay,
-//!   and the telemetry frames of a cycle; [`view`]: sending them live without
+//!   and a cycle's telemetry view; [`view`]: sending them live without
 //!   slowing the loop;
 //! - [`backend`]: building the devices of the simulated robot or a Scout;
 //! - [`team`]: the blackboard, in-process or on the team network, and the
@@ -119,5 +119,5 @@ pub mod watchdog;
 
 /// The control cycle's core (crate `cycle`), shared with the shot experiments.
 pub use ::cycle;
-/// Recordings, replay and telemetry frames (crate `recording`).
+/// Recordings, replay and telemetry views (crate `recording`).
 pub use ::recording;

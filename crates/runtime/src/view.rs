@@ -195,7 +195,7 @@ fn publish(s: &Shared, socket: &UdpSocket, scene: &Scene, dest: SocketAddr) {
         if s.slot.take(&mut snap)
             && let Some(snapshot) = &snap
         {
-            let frame = scene.frame(snapshot);
+            let frame = scene.view(snapshot);
             let result = frame
                 .to_bytes(&mut buf)
                 .map_err(|e| std::io::Error::other(e.to_string()))

@@ -4,12 +4,12 @@
 
 mod common;
 
-use runtime::recording::recording_frames;
+use runtime::recording::recording_views;
 use runtime::recording::{Recorder, Recording};
 use simrobot::Script;
-use telemetry::{Frame, MAX_FRAME_BYTES};
+use telemetry::{CycleView, MAX_VIEW_BYTES};
 
-fn frames(preset: &str) -> (Recording, Vec<Frame>) {
+fn frames(preset: &str) -> (Recording, Vec<CycleView>) {
     let preset = format!("keeper.preset=\"{preset}\"");
     let c = common::config(&["shots.limit=12", &preset]);
     let (_robot, mut dev, mut core) =
@@ -20,7 +20,7 @@ fn frames(preset: &str) -> (Recording, Vec<Frame>) {
     common::run(&c, &mut dev, &mut core, Some(&mut rec));
     rec.finish().unwrap();
     let r = Recording::read(&path).unwrap();
-    let f = recording_frames(&r).unwrap();
+    let f = recording_views(&r).unwrap();
     (r, f)
 }
 
@@ -114,6 +114,6 @@ fn check(preset: &str) {
         intercepts > 10,
         "shots were predicted ({intercepts} cycles)"
     );
-    assert!(largest < MAX_FRAME_BYTES);
+    assert!(largest < MAX_VIEW_BYTES);
     println!("{preset}: largest encoded frame {largest} bytes");
 }

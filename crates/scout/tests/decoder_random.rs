@@ -4,7 +4,7 @@
 
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
-use scout::codec::frame::{MAX_PAYLOAD, OVERHEAD, START};
+use scout::codec::packet::{MAX_PAYLOAD, OVERHEAD, START};
 use scout::codec::{Command, Decoder, Packet, Reply};
 
 /// Bytes that steer the decoder into its framing paths far more often than

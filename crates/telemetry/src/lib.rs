@@ -1,16 +1,16 @@
-//! Telemetry: one [`Frame`] per control cycle, for a viewer on another machine
+//! Telemetry: one [`CycleView`] per control cycle, for a viewer on another machine
 //! (the report's Relay agent fed an outside game interface the same way).
 //!
-//! A frame is plain data in the world frame (metres, radians, seconds), with
+//! A view is plain data in the world frame (metres, radians, seconds), with
 //! names as text, so a viewer needs none of the keeper's crates to draw it. The
 //! wire form is postcard, which is not self-describing: it starts with
 //! [`WIRE_MAGIC`], and a keeper and a viewer must share this crate's version
-//! (a frame of another version is refused, not misread). It carries its own
+//! (a view of another version is refused, not misread). It carries its own
 //! geometry (arc, danger zone, defending line) because those move with the
 //! keeper's configuration and, for the arc, with the ball.
 //!
-//! - [`Frame::to_bytes`]/[`Frame::from_bytes`]: the wire form (postcard, one
-//!   frame per UDP datagram: a lost datagram is a dropped frame, nothing queues);
+//! - [`CycleView::to_bytes`]/[`CycleView::from_bytes`]: the wire form (postcard, one
+//!   view per UDP datagram: a lost datagram is a dropped view, nothing queues);
 //! - [`Latest`]: the hand-off from the control loop to a publisher thread.
 
 mod latest;
@@ -21,16 +21,16 @@ use serde::{Deserialize, Serialize};
 /// A point in the world frame, m.
 pub type Xy = [f64; 2];
 
-/// Largest encoded frame, bytes: fits one UDP datagram with room to spare.
-pub const MAX_FRAME_BYTES: usize = 16 * 1024;
+/// Largest encoded view, bytes: fits one UDP datagram with room to spare.
+pub const MAX_VIEW_BYTES: usize = 16 * 1024;
 
-/// First bytes of every encoded frame: format name and version. Bump the last
-/// byte whenever [`Frame`] changes shape.
+/// First bytes of every encoded view: format name and version. Bump the last
+/// byte whenever [`CycleView`] changes shape.
 pub const WIRE_MAGIC: [u8; 4] = *b"GKT\x02";
 
 /// One control cycle as a viewer draws it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Frame {
+pub struct CycleView {
     /// The robot on the team (blackboard id).
     pub robot: u8,
     /// Cycle index since the program started (or in the recording).
@@ -203,27 +203,27 @@ pub struct RefereeView {
 #[derive(Debug, thiserror::Error)]
 pub enum WireError {
     /// Cut short or corrupt.
-    #[error("telemetry frame: {0}")]
+    #[error("telemetry view: {0}")]
     Decode(#[from] postcard::Error),
-    /// Not a telemetry frame, or one of another version.
-    #[error("not a telemetry frame of this version (expected it to start with {WIRE_MAGIC:?})")]
+    /// Not a telemetry view, or one of another version.
+    #[error("not a telemetry view of this version (expected it to start with {WIRE_MAGIC:?})")]
     Magic,
     /// Too large for one datagram.
-    #[error("telemetry frame of {0} bytes is over the {MAX_FRAME_BYTES}-byte limit")]
+    #[error("telemetry view of {0} bytes is over the {MAX_VIEW_BYTES}-byte limit")]
     TooLarge(usize),
 }
 
-impl Frame {
-    /// The wire form, appended to `buf` (cleared first; reuse it across frames).
+impl CycleView {
+    /// The wire form, appended to `buf` (cleared first; reuse it across views).
     ///
     /// # Errors
-    /// A frame over [`MAX_FRAME_BYTES`] (a teammate list gone wild).
+    /// A view over [`MAX_VIEW_BYTES`] (a teammate list gone wild).
     pub fn to_bytes(&self, buf: &mut Vec<u8>) -> Result<(), WireError> {
         buf.clear();
         buf.extend_from_slice(&WIRE_MAGIC);
         let bytes = postcard::to_extend(self, std::mem::take(buf))?;
         *buf = bytes;
-        if buf.len() > MAX_FRAME_BYTES {
+        if buf.len() > MAX_VIEW_BYTES {
             return Err(WireError::TooLarge(buf.len()));
         }
         Ok(())
@@ -232,9 +232,9 @@ impl Frame {
     /// Decodes one datagram.
     ///
     /// # Errors
-    /// Bytes that are not one frame.
+    /// Bytes that are not one view.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, WireError> {
-        if bytes.len() > MAX_FRAME_BYTES {
+        if bytes.len() > MAX_VIEW_BYTES {
             return Err(WireError::TooLarge(bytes.len()));
         }
         let body = bytes.strip_prefix(&WIRE_MAGIC).ok_or(WireError::Magic)?;
@@ -246,8 +246,8 @@ impl Frame {
 mod tests {
     use super::*;
 
-    fn sample() -> Frame {
-        Frame {
+    fn sample() -> CycleView {
+        CycleView {
             robot: 3,
             cycle: 42,
             time_s: 1.5,
@@ -266,7 +266,7 @@ mod tests {
             predicted_path: vec![[-5.0, 1.0], [-6.0, 1.1]],
             behaviour: "InterceptBall".into(),
             predicates: vec!["ball_in_dangerzone".into()],
-            ..Frame::default()
+            ..CycleView::default()
         }
     }
 
@@ -275,33 +275,36 @@ mod tests {
         let f = sample();
         let mut buf = Vec::new();
         f.to_bytes(&mut buf).unwrap();
-        assert_eq!(Frame::from_bytes(&buf).unwrap(), f);
+        assert_eq!(CycleView::from_bytes(&buf).unwrap(), f);
     }
 
     #[test]
     fn garbage_and_truncation_are_errors_not_panics() {
         let mut buf = Vec::new();
         sample().to_bytes(&mut buf).unwrap();
-        assert!(Frame::from_bytes(&buf[..buf.len() / 2]).is_err());
+        assert!(CycleView::from_bytes(&buf[..buf.len() / 2]).is_err());
         assert!(matches!(
-            Frame::from_bytes(&[0xff; 7]),
+            CycleView::from_bytes(&[0xff; 7]),
             Err(WireError::Magic)
         ));
         // Another version's frame is refused, not misread.
         let mut other = buf.clone();
         other[3] = WIRE_MAGIC[3].wrapping_add(1);
-        assert!(matches!(Frame::from_bytes(&other), Err(WireError::Magic)));
         assert!(matches!(
-            Frame::from_bytes(&[0; MAX_FRAME_BYTES + 1]),
+            CycleView::from_bytes(&other),
+            Err(WireError::Magic)
+        ));
+        assert!(matches!(
+            CycleView::from_bytes(&[0; MAX_VIEW_BYTES + 1]),
             Err(WireError::TooLarge(_))
         ));
     }
 
     #[test]
     fn an_oversized_frame_is_refused_on_encoding() {
-        let f = Frame {
+        let f = CycleView {
             teammates: vec![[1.0, 2.0]; 2000],
-            ..Frame::default()
+            ..CycleView::default()
         };
         assert!(matches!(
             f.to_bytes(&mut Vec::new()),

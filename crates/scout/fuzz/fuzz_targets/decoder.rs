@@ -7,7 +7,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use scout::codec::frame::{MAX_PAYLOAD, OVERHEAD};
+use scout::codec::packet::{MAX_PAYLOAD, OVERHEAD};
 use scout::codec::{Command, Decoder, Reply};
 
 fuzz_target!(|data: &[u8]| {

@@ -1,18 +1,18 @@
 //! The Nomadic direct serial protocol as bytes, in the robot's own units.
 //!
 //! Pure: no I/O, no clock, no SI. Three layers:
-//! - [`frame`]: packet framing, checksums and a resynchronizing stream [`Decoder`];
+//! - [`packet`]: packet framing, checksums and a resynchronizing stream [`Decoder`];
 //! - [`command`]: the host's commands and their type codes;
 //! - [`state`]: the robot's replies (state packets, NAK).
 //!
 //! Integers on the wire are [`Sm16`]: 16-bit little-endian sign-magnitude.
 
 pub mod command;
-pub mod frame;
+pub mod packet;
 pub mod state;
 
 pub use command::{Command, CommandType};
-pub use frame::{Decoder, Packet};
+pub use packet::{Decoder, Packet};
 pub use state::{RawState, Reply};
 
 use thiserror::Error;

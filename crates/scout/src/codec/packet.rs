@@ -83,14 +83,14 @@ fn candidate(bytes: &[u8]) -> Candidate {
         return Candidate::Invalid;
     }
     let total = length + 4;
-    let Some(frame) = bytes.get(..total) else {
+    let Some(packet) = bytes.get(..total) else {
         return Candidate::Incomplete;
     };
     let sum_at = total - 2;
-    if frame[sum_at] != checksum(&frame[..sum_at]) || frame[total - 1] != END {
+    if packet[sum_at] != checksum(&packet[..sum_at]) || packet[total - 1] != END {
         return Candidate::Invalid;
     }
-    Candidate::Valid(total, Packet::new(frame[3], frame[4..sum_at].to_vec()))
+    Candidate::Valid(total, Packet::new(packet[3], packet[4..sum_at].to_vec()))
 }
 
 /// A streaming packet decoder that never fails: bytes that are not part of a
