@@ -1,0 +1,5 @@
+//! No code: the workspace's rules live in this crate's tests.
+//!
+//! - `tests/layering.rs`: each crate in the root `Cargo.toml`'s internal list
+//!   depends (normal, build or dev) only on crates listed before it; apps
+//!   depend on any listed crate and on no app.
