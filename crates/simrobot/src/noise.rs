@@ -1,5 +1,6 @@
 //! The seeded noise of the simulated devices: one stream per shot (seeded from
-//! `sim.noise_seed` and the shot's index), drawn in step order (odometry slip,
+//! `sim.noise_seed` and the shot's index; a placed ball's from `sim.noise_seed`
+//! itself), drawn in step order (odometry slip,
 //! the stand-in localization and the opponents seen share it).
 
 use rand_chacha::ChaCha8Rng;

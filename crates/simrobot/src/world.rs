@@ -238,6 +238,8 @@ impl SimWorld {
             self.occluder_at = self.occluder_for(ball);
             let run =
                 ShotRun::placed_ball(&self.setup, ball, start, shot_seed(self.config.seed, 0));
+            // No shot of a set: the robot's own stream, `noise_seed` itself.
+            self.noise = ChaCha8Rng::seed_from_u64(self.config.noise_seed);
             self.begin(0, run, start);
             return;
         }
@@ -258,14 +260,15 @@ impl SimWorld {
             start,
             shot_seed(self.config.seed, index as u64),
         );
+        // Its own noise stream (odometry slip, stand-in localization,
+        // opponents), so a shot gives the same draws alone as in its set.
+        self.noise = ChaCha8Rng::seed_from_u64(shot_seed(self.config.noise_seed, index as u64));
         self.begin(index, run, start);
     }
 
     /// Shot `index` of the set (or the placed ball, 0) begins with the keeper
-    /// at `start`: its own noise stream (odometry slip, stand-in localization,
-    /// opponents), so a shot gives the same draws alone as in its set.
+    /// at `start`.
     fn begin(&mut self, index: usize, run: ShotRun, start: Pose2<Goal>) {
-        self.noise = ChaCha8Rng::seed_from_u64(shot_seed(self.config.noise_seed, index as u64));
         // The robot is placed and its odometry defined at its placement.
         self.odom = Odometry::placed(start);
         self.bumpers = Bumpers::default();
