@@ -57,6 +57,9 @@ struct Cli {
     /// Log filter (tracing EnvFilter syntax), e.g. `debug`.
     #[arg(long, default_value = "warn")]
     log: String,
+    /// Log lines as `text` (coloured only on a terminal) or `json` (one object a line).
+    #[arg(long, value_name = "FORMAT", default_value = "text")]
+    log_format: runtime::logging::LogFormat,
 }
 
 /// The `--backend` choices (the configuration's `backend` key).
@@ -82,12 +85,10 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
-    let filter = tracing_subscriber::EnvFilter::try_new(&cli.log)
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
-    tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .init();
+    if let Err(e) = runtime::logging::init(&cli.log, cli.log_format) {
+        eprintln!("goalkeeper: {e}");
+        std::process::exit(1);
+    }
     let result = match &cli.command {
         Some(Command::Replay { file }) => replay_file(file),
         Some(Command::TeamBall) => config(&cli).and_then(|c| {

@@ -27,6 +27,41 @@ fn a_short_game_prints_a_line_per_shot_and_the_save_rate() {
     );
 }
 
+/// The README's first command: the report's 625 grid shots on the simulated
+/// robot. docs/robot.md quotes `625 shots: 614 saves, 4 goals, 0 wide, 7
+/// stopped: save rate 99.4 %`; the test holds the save rate (saves over saves
+/// and goals) at 99 % or more — two more goals than measured.
+#[test]
+fn the_default_game_saves_at_least_ninety_nine_percent() {
+    let out = goalkeeper().output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let summary = text
+        .lines()
+        .find(|l| l.starts_with("625 shots:"))
+        .unwrap_or_else(|| panic!("no summary line in {text}"));
+    let words: Vec<&str> = summary.split_whitespace().collect();
+    let count = |what: &str| -> u32 {
+        words
+            .windows(2)
+            .find(|w| w[1].trim_end_matches(',') == what)
+            .and_then(|w| w[0].parse().ok())
+            .unwrap_or_else(|| panic!("no {what} in {summary:?}"))
+    };
+    let (saves, goals) = (count("saves"), count("goals"));
+    let rate = f64::from(saves) / f64::from(saves + goals);
+    assert!(rate >= 0.99, "{summary}: save rate {rate}");
+    assert_eq!(
+        text.lines().filter(|l| l.starts_with("shot ")).count(),
+        625,
+        "a line per shot"
+    );
+}
+
 #[test]
 fn a_bad_value_stops_start_up_naming_it() {
     for (args, name) in [
@@ -102,4 +137,43 @@ fn view_sends_the_games_telemetry_as_datagrams_with_the_score() {
     let s = f.score.expect("a simulated game is scored");
     assert_eq!(s.saves + s.goals + s.wide + s.stopped, 5, "{s:?}");
     assert!(f.referee.is_some_and(|r| r.restarts == 5));
+}
+
+#[test]
+fn logs_to_a_pipe_are_plain_text_or_json_lines() {
+    let run = |extra: &[&str]| {
+        let out = goalkeeper()
+            .args(["--shots", "2", "--log", "info"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{extra:?}");
+        String::from_utf8(out.stderr).unwrap()
+    };
+    // stderr is a pipe here, not a terminal: no colour codes.
+    let text = run(&[]);
+    assert!(text.contains("control loop ended"), "{text}");
+    assert!(!text.contains('\u{1b}'), "escape codes in {text:?}");
+    let json = run(&["--log-format", "json"]);
+    let lines: Vec<&str> = json.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert!(!lines.is_empty());
+    for l in &lines {
+        let v: serde_json::Value =
+            serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}"));
+        assert!(v["level"].is_string() && v["fields"].is_object(), "{l}");
+    }
+    assert!(
+        lines.iter().any(|l| l.contains("control loop ended")),
+        "{json}"
+    );
+    // A filter that does not parse, or an unknown format, is named.
+    for (args, name) in [
+        (vec!["--log", "info,=x=y"], "--log"),
+        (vec!["--log-format", "xml"], "xml"),
+    ] {
+        let out = goalkeeper().args(&args).output().unwrap();
+        assert_ne!(out.status.code(), Some(0), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(name), "{args:?}: {err}");
+    }
 }

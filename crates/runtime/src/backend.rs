@@ -32,6 +32,7 @@ pub fn loop_config(c: &Config) -> LoopConfig {
         max_cycles: c.robot.max_cycles,
         max_time: c.robot.max_time_s.map(Duration::from_secs_f64),
         start_pose: c.robot.start_pose.map(|p| p.pose()),
+        referee_loss: c.robot.referee.policy(),
     }
 }
 

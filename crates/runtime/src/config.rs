@@ -145,6 +145,39 @@ impl TeamConfig {
     }
 }
 
+/// What the keeper does when its referee fails (`[referee]`; the connection
+/// itself is `[refbox]`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RefereeConfig {
+    /// `stop`: hold still once the link has been lost for `loss_grace_s`, and
+    /// play again only on the next START; `play_on`: keep playing. Default: `stop`.
+    pub on_loss: crate::safe_start::OnLoss,
+    /// How long a lost link is tolerated before the keeper stops, s (a RefBox
+    /// restarting, a Wi-Fi hiccup), in [0, 10]. Default: 1.
+    pub loss_grace_s: f64,
+}
+
+impl Default for RefereeConfig {
+    fn default() -> Self {
+        Self {
+            on_loss: crate::safe_start::OnLoss::Stop,
+            loss_grace_s: 1.0,
+        }
+    }
+}
+
+impl RefereeConfig {
+    /// The safe start's rule (the grace checked by [`Config::validate`]).
+    #[must_use]
+    pub fn policy(&self) -> crate::safe_start::LossPolicy {
+        crate::safe_start::LossPolicy {
+            on_loss: self.on_loss,
+            grace: std::time::Duration::try_from_secs_f64(self.loss_grace_s).unwrap_or_default(),
+        }
+    }
+}
+
 /// Where the robot stands at start-up, world frame (the operator's word).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -212,6 +245,8 @@ pub struct RobotConfig {
     pub camera_calibration: Option<PathBuf>,
     /// The referee box; none: play starts at once.
     pub refbox: Option<refbox::RefboxConfig>,
+    /// What the keeper does when the referee box's link is lost.
+    pub referee: RefereeConfig,
     /// The simulated robot's vision.
     pub sim_vision: SimVisionKind,
     /// The simulated robot.
@@ -247,6 +282,7 @@ impl Default for RobotConfig {
             camera: None,
             camera_calibration: None,
             refbox: None,
+            referee: RefereeConfig::default(),
             sim_vision: SimVisionKind::Measured,
             sim: SimRobotConfig::default(),
             shots: ShotsConfig {
@@ -454,6 +490,14 @@ impl RobotConfig {
         if let Some(rb) = &self.refbox {
             rb.validate()
                 .map_err(|e| invalid("refbox", &rb.address, e))?;
+        }
+        let grace = self.referee.loss_grace_s;
+        if !(grace.is_finite() && (0.0..=10.0).contains(&grace)) {
+            return Err(invalid(
+                "referee.loss_grace_s",
+                grace,
+                "must be in [0, 10] s (longer is playing on blind: say on_loss = \"play_on\")",
+            ));
         }
         Ok(())
     }

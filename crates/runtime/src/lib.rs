@@ -8,6 +8,7 @@
 //! - [`run`]: the loop — one cycle per frame, commands applied in the same
 //!   cycle, the motor watchdog, degraded operation on sensor failures;
 //! - [`safe_start`]: no wheel moves before a pose and the referee's START;
+//! - [`logging`]: the log on stderr, text (colour on a terminal only) or JSON;
 //! - [`watchdog`], [`threaded_base`] (a blocking base such as the Scout's link
 //!   in its own thread), [`blind`] (frames without vision, for a robot without
 //!   a camera), [`camera`] (the real robot's omni camera: V4L2 or a set of
@@ -28,6 +29,7 @@ pub mod backend;
 pub mod blind;
 pub mod camera;
 pub mod config;
+pub mod logging;
 pub mod refbox_board;
 pub mod run;
 pub mod safe_start;

@@ -60,6 +60,8 @@ pub struct LoopConfig {
     /// The operator's word for where the robot stands at start-up (odometry
     /// is defined there): the safe start's pose without a fix.
     pub start_pose: Option<Pose2<World>>,
+    /// What a lost referee link does to the safe start.
+    pub referee_loss: crate::safe_start::LossPolicy,
 }
 
 /// Frames by the pose tracker's status.

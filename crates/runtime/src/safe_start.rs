@@ -1,10 +1,45 @@
 //! The safe start: no wheel moves until the keeper knows where it is (a
 //! self-localization fix, an operator-given `start_pose`, or a referee
 //! placement) and, when a referee is configured, the referee has said START.
-//! STOP holds the keeper still again from the cycle it arrives in. Pure: the
-//! loop hands in what happened and applies [`StartGate::hold`].
+//! STOP holds the keeper still again from the cycle it arrives in, and so
+//! does a referee link lost for longer than the grace of its [`LossPolicy`]:
+//! play resumes only on the next START. Pure: the loop hands in what happened
+//! and applies [`StartGate::hold`].
+
+use std::time::Duration;
 
 use messages::GameEvent;
+use serde::{Deserialize, Serialize};
+
+/// What the keeper does when the referee's link is lost.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OnLoss {
+    /// Hold still once the link has been lost for the grace, until the next START.
+    #[default]
+    Stop,
+    /// Play on as the last command said (the link is only logged).
+    PlayOn,
+}
+
+/// The referee-loss rule of the safe start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LossPolicy {
+    /// Stop or play on.
+    pub on_loss: OnLoss,
+    /// How long a lost link is tolerated before the keeper stops (a RefBox
+    /// restarting, a Wi-Fi hiccup).
+    pub grace: Duration,
+}
+
+impl Default for LossPolicy {
+    fn default() -> Self {
+        Self {
+            on_loss: OnLoss::Stop,
+            grace: Duration::from_secs(1),
+        }
+    }
+}
 
 /// Why the keeper holds still.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -13,6 +48,8 @@ pub enum Hold {
     NoPose,
     /// The referee has not said START (or said STOP since).
     AwaitingStart,
+    /// The referee's link has been lost for longer than the grace.
+    RefereeLost,
 }
 
 impl Hold {
@@ -24,6 +61,9 @@ impl Hold {
                 "no pose yet: waiting for a self-localization fix (set start_pose to give one)"
             }
             Self::AwaitingStart => "waiting for the referee's START",
+            Self::RefereeLost => {
+                "the referee's link is lost: holding still until it is back and says START"
+            }
         }
     }
 }
@@ -34,6 +74,9 @@ pub struct StartGate {
     referee: bool,
     posed: bool,
     started: bool,
+    /// The link is lost beyond the grace (under `OnLoss::Stop`).
+    lost: bool,
+    policy: LossPolicy,
 }
 
 impl StartGate {
@@ -46,6 +89,36 @@ impl StartGate {
             referee,
             posed,
             started: false,
+            lost: false,
+            policy: LossPolicy {
+                on_loss: OnLoss::Stop,
+                grace: Duration::from_secs(1),
+            },
+        }
+    }
+
+    /// The same gate with another referee-loss rule.
+    #[must_use]
+    pub const fn with_loss_policy(mut self, policy: LossPolicy) -> Self {
+        self.policy = policy;
+        self
+    }
+
+    /// The referee's link: lost for `lost_for`, or up (`None`). True when this
+    /// stopped play (the keeper was playing and the grace has run out).
+    pub fn on_link(&mut self, lost_for: Option<Duration>) -> bool {
+        match (self.policy.on_loss, lost_for) {
+            (OnLoss::Stop, Some(d)) if d >= self.policy.grace => {
+                let stopped = self.started;
+                self.started = false;
+                self.lost = true;
+                stopped
+            }
+            (_, None) => {
+                self.lost = false;
+                false
+            }
+            _ => false,
         }
     }
 
@@ -71,7 +144,11 @@ impl StartGate {
         if !self.posed {
             Some(Hold::NoPose)
         } else if self.referee && !self.started {
-            Some(Hold::AwaitingStart)
+            Some(if self.lost {
+                Hold::RefereeLost
+            } else {
+                Hold::AwaitingStart
+            })
         } else {
             None
         }
@@ -108,5 +185,34 @@ mod tests {
         assert_eq!(g.hold(), None);
         assert_eq!(StartGate::new(false, true).hold(), None);
         assert_eq!(StartGate::new(true, true).hold(), Some(Hold::AwaitingStart));
+    }
+
+    #[test]
+    fn a_lost_referee_stops_play_after_the_grace_until_the_next_start() {
+        let ms = Duration::from_millis;
+        let mut g = StartGate::new(true, true);
+        g.on_event(&GameEvent::Start);
+        assert_eq!(g.hold(), None);
+        // A hiccup shorter than the grace changes nothing.
+        assert!(!g.on_link(Some(ms(999))));
+        assert_eq!(g.hold(), None);
+        assert!(!g.on_link(None));
+        assert_eq!(g.hold(), None);
+        // Lost for the grace: held, and still held when the link is back.
+        assert!(g.on_link(Some(ms(1000))));
+        assert_eq!(g.hold(), Some(Hold::RefereeLost));
+        assert!(!g.on_link(Some(ms(5000))), "stopped once");
+        g.on_link(None);
+        assert_eq!(g.hold(), Some(Hold::AwaitingStart));
+        g.on_event(&GameEvent::Start);
+        assert_eq!(g.hold(), None);
+        // Playing on: the link is not the gate's business.
+        let mut p = StartGate::new(true, true).with_loss_policy(LossPolicy {
+            on_loss: OnLoss::PlayOn,
+            grace: ms(1000),
+        });
+        p.on_event(&GameEvent::Start);
+        assert!(!p.on_link(Some(ms(60_000))));
+        assert_eq!(p.hold(), None);
     }
 }

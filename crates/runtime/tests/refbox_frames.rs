@@ -2,7 +2,10 @@
 //! emulated robot, the omni camera playing one frame of the committed set
 //! rendered by `render-set` (testdata/grid) over and over, and a scripted
 //! referee box on 127.0.0.1. Still before START, moving after, still again
-//! within about one cycle of STOP; the worldstate messages arrive.
+//! within about one cycle of STOP — while a control run without STOP is still
+//! moving then; the worldstate messages arrive; a referee that goes away
+//! stops the keeper after the grace (or not, with `play_on`), and only the
+//! next START lets it play again.
 //!
 //! One frame, with the operator's start pose where it was taken: the keeper
 //! then sees a scene that agrees with its pose (it moves only centimetres
@@ -11,17 +14,18 @@
 //! rightly stops to look instead of playing.
 
 use std::io::{Read, Write};
-use std::net::TcpListener;
+use std::net::{TcpListener, TcpStream};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use blackboard::InProcess;
 use kinematics::WheelSpeeds;
 use runtime::backend;
 use runtime::config::Config;
-use runtime::run;
+use runtime::run::{self, RunStats};
 use scout::codec::CommandType;
 use scout::emulator::{Emulator, EmulatorConfig, SimScout};
 
@@ -31,139 +35,217 @@ fn moving(s: &SimScout) -> bool {
     s.commanded() != WheelSpeeds::ZERO
 }
 
+/// The program on the emulated Scout, its camera on one committed frame, its
+/// referee box a listener here.
+struct Rig {
+    emu: Emulator,
+    refbox: Option<TcpListener>,
+    address: String,
+    stop: Arc<AtomicBool>,
+    handle: Option<JoinHandle<RunStats>>,
+    _dir: tempfile::TempDir,
+}
+
+impl Rig {
+    fn start(extra: &[&str]) -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("scout");
+        let emu = Emulator::start(EmulatorConfig::default(), &path).unwrap();
+        let refbox = TcpListener::bind("127.0.0.1:0").unwrap();
+        let address = refbox.local_addr().unwrap().to_string();
+        let grid = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/grid");
+        // Frame 24 of the grid: 1 m in front of the own goal, nothing in view.
+        let set = dir.path().join("still");
+        std::fs::create_dir(&set).unwrap();
+        for file in ["frame_00024.png", "calibration.toml"] {
+            std::fs::copy(grid.join(file), set.join(file)).unwrap();
+        }
+        std::fs::write(
+            set.join("manifest.csv"),
+            "frame,time_s,file,odom_x_m,odom_y_m,odom_heading_rad,odom_trusted,truth_x_m,truth_y_m,truth_heading_rad,occluders\n\
+             0,0.0,frame_00024.png,,,,,-4.0,0.5,-1.321832853785775,0\n",
+        )
+        .unwrap();
+        let mut sets = vec![
+            "backend=scout".to_string(),
+            format!("port={:?}", path.display().to_string()),
+            "scout.reply_timeout_ms=200".into(),
+            format!("camera={:?}", format!("frames:{}", set.display())),
+            format!("refbox.address={address:?}"),
+            "refbox.reconnect_period_ms=50".into(),
+            // The safe start also wants a pose: the operator's, where the frame
+            // was taken.
+            "start_pose.x_m=-4.0".into(),
+            "start_pose.y_m=0.5".into(),
+            "start_pose.heading_rad=-1.321832853785775".into(),
+        ];
+        sets.extend(extra.iter().map(|s| (*s).to_string()));
+        let c = Config::load(None, &sets).unwrap();
+        let stop = Arc::new(AtomicBool::new(false));
+        let handle = {
+            let stop = Arc::clone(&stop);
+            std::thread::spawn(move || {
+                let (mut dev, clock, sink) = backend::scout(&c).unwrap();
+                let mut core = backend::core(&c, c.robot.scout.track_width_m).unwrap();
+                let mut board = backend::team_board(&c, InProcess::alone(1), clock, sink);
+                run::run(
+                    &mut dev,
+                    &mut core,
+                    &backend::loop_config(&c),
+                    None,
+                    board.as_mut(),
+                    &stop,
+                    &mut |_| {},
+                )
+                .unwrap()
+            })
+        };
+        Self {
+            emu,
+            refbox: Some(refbox),
+            address,
+            stop,
+            handle: Some(handle),
+            _dir: dir,
+        }
+    }
+
+    /// The keeper's connection, within WAIT, or the test fails saying why (a
+    /// loop that ended at setup would otherwise leave a blocking accept
+    /// waiting forever).
+    fn accept(&mut self) -> TcpStream {
+        let refbox = self
+            .refbox
+            .get_or_insert_with(|| TcpListener::bind(&self.address).unwrap());
+        refbox.set_nonblocking(true).unwrap();
+        let until = Instant::now() + WAIT;
+        let stream = loop {
+            match refbox.accept() {
+                Ok((stream, _)) => break stream,
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                    let h = self.handle.as_ref().unwrap();
+                    assert!(!h.is_finished(), "the loop ended before connecting");
+                    assert!(Instant::now() < until, "no connection to the referee box");
+                    std::thread::sleep(Duration::from_millis(10));
+                }
+                Err(e) => panic!("accept: {e}"),
+            }
+        };
+        stream.set_nonblocking(false).unwrap();
+        stream.set_nodelay(true).unwrap();
+        stream
+    }
+
+    /// The referee box goes away: its connection and its listener closed.
+    fn vanish(&mut self, to_keeper: TcpStream) {
+        drop(to_keeper);
+        self.refbox = None;
+    }
+
+    fn moving(&self) -> bool {
+        self.emu.with_robot(|s| moving(s))
+    }
+
+    fn vms(&self) -> usize {
+        self.emu.with_robot(|s| s.vm_log().len())
+    }
+
+    /// The VM commands from index `from` on that move the wheels, of how many.
+    fn moving_vms_since(&self, from: usize) -> (usize, usize) {
+        self.emu.with_robot(|s| {
+            let log = &s.vm_log()[from..];
+            let zero = scout::codec::Sm16::ZERO;
+            let moving = log.iter().filter(|vm| vm[..2] != [zero, zero]).count();
+            (moving, log.len())
+        })
+    }
+
+    /// The fraction of samples every 10 ms for `d` in which the wheels turn.
+    fn moving_fraction(&self, d: Duration) -> f64 {
+        let until = Instant::now() + d;
+        let (mut n, mut m) = (0_u32, 0_u32);
+        while Instant::now() < until {
+            n += 1;
+            m += u32::from(self.moving());
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        f64::from(m) / f64::from(n.max(1))
+    }
+
+    fn finish(mut self) -> RunStats {
+        self.stop.store(true, Ordering::Relaxed);
+        self.handle.take().unwrap().join().unwrap()
+    }
+}
+
+/// Collects the worldstate messages the keeper sends on `stream`.
+fn collect_worldstates(stream: &TcpStream) -> Arc<Mutex<Vec<serde_json::Value>>> {
+    let messages = Arc::new(Mutex::new(Vec::<serde_json::Value>::new()));
+    let mut from_keeper = stream.try_clone().unwrap();
+    let sink = Arc::clone(&messages);
+    std::thread::spawn(move || {
+        let mut buf = Vec::new();
+        let mut chunk = [0_u8; 4096];
+        while let Ok(n) = from_keeper.read(&mut chunk) {
+            if n == 0 {
+                break;
+            }
+            buf.extend_from_slice(&chunk[..n]);
+            while let Some(i) = buf.iter().position(|&b| b == 0) {
+                let m: Vec<u8> = buf.drain(..=i).collect();
+                if let Ok(v) = serde_json::from_slice(&m[..m.len() - 1]) {
+                    sink.lock().unwrap().push(v);
+                }
+            }
+        }
+    });
+    messages
+}
+
+/// START, and moving 500 ms later (the keeper, seeing no ball, drives to its
+/// safe spot); returns when START was sent.
+fn start_and_move(rig: &Rig, to_keeper: &mut TcpStream) -> Instant {
+    to_keeper.write_all(b"s").unwrap();
+    let started = Instant::now();
+    assert!(rig.emu.wait_until(WAIT, moving), "did not move after START");
+    std::thread::sleep(Duration::from_millis(500).saturating_sub(started.elapsed()));
+    assert!(rig.moving(), "stopped by itself");
+    started
+}
+
 #[test]
 fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sent() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("scout");
-    let emu = Emulator::start(EmulatorConfig::default(), &path).unwrap();
-    let refbox = TcpListener::bind("127.0.0.1:0").unwrap();
-    let grid = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/grid");
-    // Frame 24 of the grid: 1 m in front of the own goal, nothing in view.
-    let set = dir.path().join("still");
-    std::fs::create_dir(&set).unwrap();
-    for file in ["frame_00024.png", "calibration.toml"] {
-        std::fs::copy(grid.join(file), set.join(file)).unwrap();
-    }
-    std::fs::write(
-        set.join("manifest.csv"),
-        "frame,time_s,file,odom_x_m,odom_y_m,odom_heading_rad,odom_trusted,truth_x_m,truth_y_m,truth_heading_rad,occluders\n\
-         0,0.0,frame_00024.png,,,,,-4.0,0.5,-1.321832853785775,0\n",
-    )
-    .unwrap();
-    let sets = [
-        "backend=scout".to_string(),
-        format!("port={:?}", path.display().to_string()),
-        "scout.reply_timeout_ms=200".into(),
-        format!("camera={:?}", format!("frames:{}", set.display())),
-        format!(
-            "refbox.address={:?}",
-            refbox.local_addr().unwrap().to_string()
-        ),
-        "refbox.reconnect_period_ms=50".into(),
-        // The safe start also wants a pose: the operator's, where the frame
-        // was taken.
-        "start_pose.x_m=-4.0".into(),
-        "start_pose.y_m=0.5".into(),
-        "start_pose.heading_rad=-1.321832853785775".into(),
-    ];
-    let c = Config::load(None, &sets).unwrap();
-    let stop = Arc::new(AtomicBool::new(false));
-    let handle = {
-        let (c, stop) = (c.clone(), Arc::clone(&stop));
-        std::thread::spawn(move || {
-            let (mut dev, clock, sink) = backend::scout(&c).unwrap();
-            let mut core = backend::core(&c, c.robot.scout.track_width_m).unwrap();
-            let mut board = backend::team_board(&c, InProcess::alone(1), clock, sink);
-            run::run(
-                &mut dev,
-                &mut core,
-                &backend::loop_config(&c),
-                None,
-                board.as_mut(),
-                &stop,
-                &mut |_| {},
-            )
-            .unwrap()
-        })
-    };
-    // The keeper connects within WAIT, or the test fails saying why (a loop that
-    // ended at setup would otherwise leave a blocking accept waiting forever).
-    refbox.set_nonblocking(true).unwrap();
-    let until = Instant::now() + WAIT;
-    let mut to_keeper = loop {
-        match refbox.accept() {
-            Ok((stream, _)) => break stream,
-            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
-                if handle.is_finished() {
-                    panic!("the loop ended before connecting: {:?}", handle.join());
-                }
-                assert!(Instant::now() < until, "no connection to the referee box");
-                std::thread::sleep(Duration::from_millis(10));
-            }
-            Err(e) => panic!("accept: {e}"),
-        }
-    };
-    to_keeper.set_nonblocking(false).unwrap();
-    let messages = Arc::new(Mutex::new(Vec::<serde_json::Value>::new()));
-    {
-        let mut from_keeper = to_keeper.try_clone().unwrap();
-        let messages = Arc::clone(&messages);
-        std::thread::spawn(move || {
-            let mut buf = Vec::new();
-            let mut chunk = [0_u8; 4096];
-            while let Ok(n) = from_keeper.read(&mut chunk) {
-                if n == 0 {
-                    break;
-                }
-                buf.extend_from_slice(&chunk[..n]);
-                while let Some(i) = buf.iter().position(|&b| b == 0) {
-                    let m: Vec<u8> = buf.drain(..=i).collect();
-                    if let Ok(v) = serde_json::from_slice(&m[..m.len() - 1]) {
-                        messages.lock().unwrap().push(v);
-                    }
-                }
-            }
-        });
-    }
+    let mut rig = Rig::start(&[]);
+    let mut to_keeper = rig.accept();
+    let messages = collect_worldstates(&to_keeper);
     to_keeper.write_all(b"W1").unwrap();
 
     // Before START: the loop runs (motion commands reach the robot) and every
     // one of them is zero.
     assert!(
-        emu.wait_until(WAIT, |s| s.received(CommandType::Vm) >= 10),
+        rig.emu
+            .wait_until(WAIT, |s| s.received(CommandType::Vm) >= 10),
         "no commands"
     );
-    let until = Instant::now() + Duration::from_millis(800);
-    while Instant::now() < until {
-        assert!(!emu.with_robot(|s| moving(s)), "moved before START");
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    assert_eq!(rig.moving_fraction(Duration::from_millis(800)), 0.0, "moved before START");
 
-    // START: the keeper, seeing no ball, drives to its safe spot.
-    to_keeper.write_all(b"s").unwrap();
-    assert!(emu.wait_until(WAIT, moving), "did not move after START");
-    std::thread::sleep(Duration::from_millis(500));
-    assert!(emu.with_robot(|s| moving(s)), "stopped by itself");
+    let started = start_and_move(&rig, &mut to_keeper);
 
     // STOP: wheels at zero within about one cycle (a frame is 40 ms; the
     // RefBox thread reads every 20 ms; the serial link adds its round trip).
     to_keeper.write_all(b"S").unwrap();
     let sent = Instant::now();
-    assert!(emu.wait_until(WAIT, |s| !moving(s)), "did not stop");
+    let stop_at = sent - started;
+    assert!(rig.emu.wait_until(WAIT, |s| !moving(s)), "did not stop");
     let stopped_after = sent.elapsed();
     eprintln!("STOP to zero wheel speed: {stopped_after:?}");
     assert!(
         stopped_after < Duration::from_millis(300),
         "{stopped_after:?}"
     );
-    let until = Instant::now() + Duration::from_millis(500);
-    while Instant::now() < until {
-        assert!(!emu.with_robot(|s| moving(s)), "moved after STOP");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-
-    stop.store(true, Ordering::Relaxed);
-    let stats = handle.join().unwrap();
+    let still_from = sent.elapsed();
+    assert_eq!(rig.moving_fraction(Duration::from_millis(500)), 0.0, "moved after STOP");
+    let stats = rig.finish();
     assert!(stats.cycles > 40, "{stats:?}");
     let got = messages.lock().unwrap().clone();
     // About 2.5 s connected at 10 Hz.
@@ -175,4 +257,61 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
     let last = got.last().unwrap();
     assert_eq!(last["robots"][0]["id"], 1, "{last}");
     assert!(last["robots"][0]["pose"][0].is_number(), "{last}");
+
+    // The control: the same run without STOP is still moving over the same
+    // stretch after START, so the STOP (not the keeper reaching its spot)
+    // stopped it.
+    let mut control = Rig::start(&[]);
+    let mut to_keeper = control.accept();
+    to_keeper.write_all(b"W1").unwrap();
+    let started = start_and_move(&control, &mut to_keeper);
+    std::thread::sleep((stop_at + still_from).saturating_sub(started.elapsed()));
+    let fraction = control.moving_fraction(Duration::from_millis(500));
+    assert!(fraction >= 0.9, "the control run moved in {fraction} of the samples");
+    control.finish();
+}
+
+/// START, then the referee box goes away 1.5 s later: the keeper plays on for
+/// the grace and then holds still (the issue's keeper went on driving: 81 of
+/// 85 wheel commands more than 0.5 s after the loss moved); back, the referee
+/// must say START again.
+#[test]
+fn a_lost_referee_stops_the_keeper_after_the_grace_until_the_next_start() {
+    let mut rig = Rig::start(&["referee.loss_grace_s=0.5"]);
+    let mut to_keeper = rig.accept();
+    to_keeper.write_all(b"W1").unwrap();
+    let started = start_and_move(&rig, &mut to_keeper);
+    std::thread::sleep(Duration::from_millis(1500).saturating_sub(started.elapsed()));
+    rig.vanish(to_keeper);
+    let lost = Instant::now();
+    // Within the grace it plays on.
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(rig.moving(), "stopped within the grace");
+    // 0.5 s grace, then one cycle (40 ms) and the link's round trip.
+    std::thread::sleep(Duration::from_millis(700).saturating_sub(lost.elapsed()));
+    let from = rig.vms();
+    std::thread::sleep(Duration::from_millis(1000));
+    let (moving_vms, vms) = rig.moving_vms_since(from);
+    assert!(vms >= 15, "{vms} commands in 1 s");
+    assert_eq!(moving_vms, 0, "of {vms} commands after the grace");
+    // The referee box comes back: still held until it says START.
+    let mut to_keeper = rig.accept();
+    to_keeper.write_all(b"W").unwrap();
+    assert_eq!(rig.moving_fraction(Duration::from_millis(500)), 0.0, "played without START");
+    start_and_move(&rig, &mut to_keeper);
+    rig.finish();
+}
+
+#[test]
+fn with_play_on_a_lost_referee_changes_nothing() {
+    let mut rig = Rig::start(&["referee.on_loss=\"play_on\"", "referee.loss_grace_s=0.5"]);
+    let mut to_keeper = rig.accept();
+    to_keeper.write_all(b"W1").unwrap();
+    let started = start_and_move(&rig, &mut to_keeper);
+    std::thread::sleep(Duration::from_millis(1500).saturating_sub(started.elapsed()));
+    rig.vanish(to_keeper);
+    std::thread::sleep(Duration::from_millis(700));
+    let fraction = rig.moving_fraction(Duration::from_millis(500));
+    assert!(fraction >= 0.9, "moved in {fraction} of the samples after the loss");
+    rig.finish();
 }

@@ -138,7 +138,8 @@ impl Loop<'_> {
 
     fn first_gate(&mut self) -> StartGate {
         let dev = &mut *self.dev;
-        let mut g = StartGate::new(dev.referee.is_some(), self.brain.posed_at_start());
+        let mut g = StartGate::new(dev.referee.is_some(), self.brain.posed_at_start())
+            .with_loss_policy(self.config.referee_loss);
         if let Some(p) = self.config.start_pose {
             match dev.base.set_odometry(p) {
                 Ok(()) => {
@@ -197,6 +198,13 @@ impl Loop<'_> {
                 GameEvent::Stop(cause) => debug!(?cause, "referee: play stopped"),
                 GameEvent::End => over = true,
             }
+        }
+        let lost_for = referee.link_lost_for();
+        if s.gate.on_link(lost_for) {
+            warn!(
+                lost_s = lost_for.map_or(0.0, |d| d.as_secs_f64()),
+                "referee link lost: play stopped until the next START"
+            );
         }
         over
     }
