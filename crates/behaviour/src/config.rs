@@ -375,8 +375,11 @@ impl GoalkeeperConfig {
     }
 }
 
-/// Overrides `base` with `over`, recursing into tables.
-fn merge(mut base: toml::Table, over: toml::Table) -> toml::Table {
+/// Overrides `base` with `over`, recursing into tables: a key of `over`
+/// replaces that key only, the rest of its table stays `base`'s (the
+/// robot's configuration layers its file and `--set` the same way).
+#[must_use]
+pub fn merge(mut base: toml::Table, over: toml::Table) -> toml::Table {
     for (k, v) in over {
         match (base.remove(&k), v) {
             (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {

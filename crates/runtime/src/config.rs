@@ -451,6 +451,15 @@ impl Config {
                 context: "[keeper]".into(),
                 message: e.to_string(),
             })?;
+        // Over the program's full defaults, so that a key changes that key
+        // only (a table's own `Default` is not the program's: the simulated
+        // camera's rate, the random shots' count and seed).
+        let defaults =
+            toml::Table::try_from(RobotConfig::default()).map_err(|e| ConfigError::Parse {
+                context: "the default configuration".into(),
+                message: e.to_string(),
+            })?;
+        let table = behaviour::config::merge(defaults, table);
         let robot = RobotConfig::deserialize(toml::Value::Table(table)).map_err(|e| {
             ConfigError::Parse {
                 context: "configuration".into(),
