@@ -346,6 +346,15 @@ fn run(cli: &Cli) -> Result<bool> {
         rss_end.unwrap_or(0),
         100.0 * growth
     );
+    let mut reactions = report.reactions_s.clone();
+    reactions.sort_by(f64::total_cmp);
+    if let (Some(median), Some(max)) = (reactions.get(reactions.len() / 2), reactions.last()) {
+        println!(
+            "STOP to the last turning command: median {:.0} ms, max {:.0} ms",
+            1e3 * median,
+            1e3 * max
+        );
+    }
     for l in out.iter().filter(|l| l.starts_with("team network:")) {
         println!("keeper's {l}");
     }
@@ -374,6 +383,9 @@ struct StopReport {
     acted: usize,
     while_moving: usize,
     excluded: usize,
+    /// For each counted STOP, how long after it the wheels were last
+    /// commanded to turn before the next START (0: never), s.
+    reactions_s: Vec<f64>,
 }
 
 /// Every STOP is acted on when no sample from 100 ms after it until the next
@@ -384,30 +396,40 @@ fn evaluate(
     samples: &[(Instant, bool)],
 ) -> StopReport {
     let mut r = StopReport::default();
-    let grace = Duration::from_millis(100);
+    let second = Duration::from_secs(1);
     for (i, s) in sent.iter().enumerate().filter(|(_, s)| !s.start) {
         let until = sent.get(i + 1).map(|n| n.at);
-        let near_outage = outages
+        if outages
             .iter()
-            .any(|(a, b)| s.at + Duration::from_secs(1) >= *a && s.at <= *b + Duration::from_secs(1));
-        if near_outage {
+            .any(|(a, b)| s.at + second >= *a && s.at <= *b + second)
+        {
             r.excluded += 1;
             continue;
         }
-        let window = samples
+        let window: Vec<&(Instant, bool)> = samples
             .iter()
-            .filter(|(t, _)| *t >= s.at + grace && until.is_none_or(|u| *t < u));
-        let mut any = false;
-        let mut moved = false;
-        for (_, m) in window {
-            any = true;
-            moved |= *m;
-        }
-        if !any {
+            .filter(|(t, _)| *t >= s.at && until.is_none_or(|u| *t < u))
+            .collect();
+        if window.last().is_none_or(|(t, _)| *t < s.at + Duration::from_millis(100)) {
             continue;
         }
+        let reaction = window
+            .iter()
+            .filter(|(_, m)| *m)
+            .map(|(t, _)| t.duration_since(s.at).as_secs_f64())
+            .fold(0.0, f64::max);
         r.counted += 1;
-        r.acted += usize::from(!moved);
+        r.acted += usize::from(reaction < 0.1);
+        if reaction >= 0.1 {
+            let g = &s.garbage;
+            println!(
+                "STOP not acted on in 100 ms: the wheels turned {:.0} ms after it; {} bytes of garbage before it, starting {:?}",
+                1e3 * reaction,
+                g.len(),
+                String::from_utf8_lossy(&g[..g.len().min(40)])
+            );
+        }
+        r.reactions_s.push(reaction);
         r.while_moving += usize::from(
             samples
                 .iter()

@@ -16,14 +16,14 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A command the referee sent, and when.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Sent {
     /// START (`true`) or STOP.
     pub start: bool,
     /// When its byte was written.
     pub at: Instant,
-    /// Bytes of garbage right before it.
-    pub garbage: usize,
+    /// The garbage right before it.
+    pub garbage: Vec<u8>,
 }
 
 /// The referee's log, shared with its thread.
@@ -78,7 +78,7 @@ pub fn serve(listener: &TcpListener, seed: u64, log: &Log, stop: &AtomicBool) {
             l.push(Sent {
                 start,
                 at: Instant::now(),
-                garbage: g.len(),
+                garbage: g,
             });
         }
         start = !start;

@@ -477,7 +477,7 @@ fn held(out: &CycleOutput, hold: Hold) -> CycleOutput {
         kick: KickCommand::Hold,
         vision: match hold {
             Hold::NoPose => VisionMode::SelfLocalization,
-            Hold::AwaitingStart => out.vision,
+            Hold::AwaitingStart | Hold::RefereeLost => out.vision,
         },
         ..*out
     }
