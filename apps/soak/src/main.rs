@@ -176,8 +176,14 @@ fn run(cli: &Cli) -> Result<bool> {
     if !(cli.seconds.is_finite() && (5.0..=3600.0).contains(&cli.seconds)) {
         bail!("--seconds {} must be in [5, 3600]", cli.seconds);
     }
-    let goalkeeper = cli.goalkeeper.clone().map_or_else(|| beside_me("goalkeeper"), Ok)?;
-    let teampeer = cli.teampeer.clone().map_or_else(|| beside_me("teampeer"), Ok)?;
+    let goalkeeper = cli
+        .goalkeeper
+        .clone()
+        .map_or_else(|| beside_me("goalkeeper"), Ok)?;
+    let teampeer = cli
+        .teampeer
+        .clone()
+        .map_or_else(|| beside_me("teampeer"), Ok)?;
     for (bin, wanted) in [(&goalkeeper, true), (&teampeer, !cli.no_teammate)] {
         if wanted && !bin.exists() {
             bail!(
@@ -195,7 +201,9 @@ fn run(cli: &Cli) -> Result<bool> {
     let (keeper_port, forger_port) = (free_port()?, free_port()?);
     let mut rng = ChaCha8Rng::seed_from_u64(cli.seed);
     let key = |rng: &mut ChaCha8Rng| -> String {
-        (0..32).map(|_| char::from(b'a' + rng.random_range(0..26_u8))).collect()
+        (0..32)
+            .map(|_| char::from(b'a' + rng.random_range(0..26_u8)))
+            .collect()
     };
     let (right_key, wrong_key) = (key(&mut rng), key(&mut rng));
 
@@ -267,8 +275,12 @@ fn run(cli: &Cli) -> Result<bool> {
             std::thread::spawn(move || referee::serve(&refbox, seed, &sent, &stop))
         },
         {
-            let (stop, outages, emu, seed) =
-                (Arc::clone(&stop), Arc::clone(&outages), Arc::clone(&emu), cli.seed);
+            let (stop, outages, emu, seed) = (
+                Arc::clone(&stop),
+                Arc::clone(&outages),
+                Arc::clone(&emu),
+                cli.seed,
+            );
             std::thread::spawn(move || faults(&emu, seed, &outages, &stop))
         },
     ];
@@ -307,7 +319,13 @@ fn run(cli: &Cli) -> Result<bool> {
     if !status.success() {
         bail!(
             "the keeper failed ({status}):\n{}",
-            err.iter().rev().take(10).rev().cloned().collect::<Vec<_>>().join("\n")
+            err.iter()
+                .rev()
+                .take(10)
+                .rev()
+                .cloned()
+                .collect::<Vec<_>>()
+                .join("\n")
         );
     }
 
@@ -359,7 +377,10 @@ fn run(cli: &Cli) -> Result<bool> {
         println!("keeper's {l}");
     }
     let missed: Vec<&str> = [
-        (report.acted < report.counted || report.counted == 0, "STOPs"),
+        (
+            report.acted < report.counted || report.counted == 0,
+            "STOPs",
+        ),
         (pace < 0.9, "pace"),
         (per_min > MAX_LOG_LINES_PER_MIN, "log lines"),
         (growth > 0.10, "memory"),
@@ -410,7 +431,10 @@ fn evaluate(
             .iter()
             .filter(|(t, _)| *t >= s.at && until.is_none_or(|u| *t < u))
             .collect();
-        if window.last().is_none_or(|(t, _)| *t < s.at + Duration::from_millis(100)) {
+        if window
+            .last()
+            .is_none_or(|(t, _)| *t < s.at + Duration::from_millis(100))
+        {
             continue;
         }
         let reaction = window

@@ -71,7 +71,11 @@ pub fn serve(listener: &TcpListener, seed: u64, log: &Log, stop: &AtomicBool) {
         std::thread::sleep(Duration::from_millis(rng.random_range(500..1500)));
         let g = garbage(&mut rng);
         let command: &[u8] = if start { b"s" } else { b"S" };
-        if stream.write_all(&g).and_then(|()| stream.write_all(command)).is_err() {
+        if stream
+            .write_all(&g)
+            .and_then(|()| stream.write_all(command))
+            .is_err()
+        {
             return;
         }
         if let Ok(mut l) = log.lock() {

@@ -32,12 +32,17 @@ pub struct LossPolicy {
     pub grace: Duration,
 }
 
+impl LossPolicy {
+    /// Stop after 1 s (`[referee]`'s defaults).
+    pub const DEFAULT: Self = Self {
+        on_loss: OnLoss::Stop,
+        grace: Duration::from_secs(1),
+    };
+}
+
 impl Default for LossPolicy {
     fn default() -> Self {
-        Self {
-            on_loss: OnLoss::Stop,
-            grace: Duration::from_secs(1),
-        }
+        Self::DEFAULT
     }
 }
 
@@ -90,10 +95,7 @@ impl StartGate {
             posed,
             started: false,
             lost: false,
-            policy: LossPolicy {
-                on_loss: OnLoss::Stop,
-                grace: Duration::from_secs(1),
-            },
+            policy: LossPolicy::DEFAULT,
         }
     }
 

@@ -227,7 +227,11 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
             .wait_until(WAIT, |s| s.received(CommandType::Vm) >= 10),
         "no commands"
     );
-    assert_eq!(rig.moving_fraction(Duration::from_millis(800)), 0.0, "moved before START");
+    assert_eq!(
+        rig.moving_fraction(Duration::from_millis(800)),
+        0.0,
+        "moved before START"
+    );
 
     let started = start_and_move(&rig, &mut to_keeper);
 
@@ -244,7 +248,11 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
         "{stopped_after:?}"
     );
     let still_from = sent.elapsed();
-    assert_eq!(rig.moving_fraction(Duration::from_millis(500)), 0.0, "moved after STOP");
+    assert_eq!(
+        rig.moving_fraction(Duration::from_millis(500)),
+        0.0,
+        "moved after STOP"
+    );
     let stats = rig.finish();
     assert!(stats.cycles > 40, "{stats:?}");
     let got = messages.lock().unwrap().clone();
@@ -267,7 +275,10 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
     let started = start_and_move(&control, &mut to_keeper);
     std::thread::sleep((stop_at + still_from).saturating_sub(started.elapsed()));
     let fraction = control.moving_fraction(Duration::from_millis(500));
-    assert!(fraction >= 0.9, "the control run moved in {fraction} of the samples");
+    assert!(
+        fraction >= 0.9,
+        "the control run moved in {fraction} of the samples"
+    );
     control.finish();
 }
 
@@ -297,7 +308,11 @@ fn a_lost_referee_stops_the_keeper_after_the_grace_until_the_next_start() {
     // The referee box comes back: still held until it says START.
     let mut to_keeper = rig.accept();
     to_keeper.write_all(b"W").unwrap();
-    assert_eq!(rig.moving_fraction(Duration::from_millis(500)), 0.0, "played without START");
+    assert_eq!(
+        rig.moving_fraction(Duration::from_millis(500)),
+        0.0,
+        "played without START"
+    );
     start_and_move(&rig, &mut to_keeper);
     rig.finish();
 }
@@ -312,6 +327,9 @@ fn with_play_on_a_lost_referee_changes_nothing() {
     rig.vanish(to_keeper);
     std::thread::sleep(Duration::from_millis(700));
     let fraction = rig.moving_fraction(Duration::from_millis(500));
-    assert!(fraction >= 0.9, "moved in {fraction} of the samples after the loss");
+    assert!(
+        fraction >= 0.9,
+        "moved in {fraction} of the samples after the loss"
+    );
     rig.finish();
 }
