@@ -3,15 +3,16 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use experiment::ExperimentConfig;
-use hardware::{Clock, MonotonicClock};
+use hardware::{Clock, Kicker, MonotonicClock};
 use scout::ScoutLink;
 use simrobot::{Arena, Script, SimRobot};
 
 use crate::blind::Blind;
 use crate::camera;
 use crate::config::{CameraSpec, Config, SimVisionKind};
+use crate::kicker::KickerBackend;
 use crate::refbox_board::RefboxBoard;
 use crate::run::{Devices, LoopConfig};
 use crate::threaded_base::ThreadedBase;
@@ -28,7 +29,7 @@ pub fn loop_config(c: &Config) -> LoopConfig {
     LoopConfig {
         watchdog: Duration::from_millis(c.robot.watchdog_ms),
         frame_timeout: Duration::from_millis(c.robot.frame_timeout_ms),
-        kick: Duration::from_millis(c.robot.kick_ms),
+        kick: c.robot.kicker.pulse(),
         max_cycles: c.robot.max_cycles,
         max_time: c.robot.max_time_s.map(Duration::from_secs_f64),
         start_pose: c.robot.start_pose.map(|p| p.pose()),
@@ -99,12 +100,25 @@ pub fn simulated(c: &Config, script: Script) -> Result<(SimRobot, Devices)> {
     let devices = Devices {
         base: Box::new(robot.base()),
         vision,
-        kicker: Some(Box::new(robot.kicker())),
+        kicker: kicker(c, Some(&robot))?,
         referee: Some(Box::new(robot.referee())),
         clock,
         start_gate: None,
     };
     Ok((robot, devices))
+}
+
+/// The kicker of `[kicker]` on the simulated robot `sim` (a Scout without one).
+///
+/// # Errors
+/// A GPIO line that cannot be opened (named), or a build without `gpio`.
+pub fn kicker(c: &Config, sim: Option<&SimRobot>) -> Result<Option<Box<dyn Kicker>>> {
+    Ok(match (c.robot.kicker.resolved(sim.is_some()), sim) {
+        (KickerBackend::Sim, Some(robot)) => Some(Box::new(robot.kicker())),
+        (KickerBackend::Sim, None) => bail!("kicker.backend = \"sim\" needs the simulated robot"),
+        (KickerBackend::Gpio, _) => Some(crate::kicker::gpio_kicker(&c.robot.kicker)?),
+        (KickerBackend::None, _) => None,
+    })
 }
 
 /// The simulated robot playing `script`, its devices and a core on its base:
@@ -154,7 +168,7 @@ pub fn scout(c: &Config) -> Result<(Devices, Arc<dyn Clock>, Option<WorldstateSi
     let devices = Devices {
         base: Box::new(base),
         vision,
-        kicker: None,
+        kicker: kicker(c, None)?,
         referee,
         clock: Arc::clone(&clock),
         start_gate: None,

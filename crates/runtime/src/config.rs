@@ -189,8 +189,8 @@ pub struct RobotConfig {
     /// Where the robot stands at start-up; without it (and without a
     /// self-localization fix) the keeper holds still.
     pub start_pose: Option<StartPose>,
-    /// Kicker valve opening per kick, ms.
-    pub kick_ms: u64,
+    /// The kicker (`[kicker]`: which one, its pulse, the GPIO valve's line).
+    pub kicker: crate::kicker::KickerConfig,
     /// This robot on the team blackboard.
     pub robot_id: u8,
     /// Stop after this many control cycles (none: run until the game ends or Ctrl-C).
@@ -237,7 +237,7 @@ impl Default for RobotConfig {
             pose_history: true,
             pose_rates: true,
             start_pose: None,
-            kick_ms: 100,
+            kicker: crate::kicker::KickerConfig::default(),
             robot_id: 1,
             max_cycles: None,
             max_time_s: None,
@@ -451,6 +451,7 @@ impl RobotConfig {
                 ));
             }
         }
+        self.kicker.validate(self.backend == BackendKind::Sim)?;
         if let Some(rb) = &self.refbox {
             rb.validate()
                 .map_err(|e| invalid("refbox", &rb.address, e))?;
@@ -473,9 +474,6 @@ impl RobotConfig {
                 self.frame_timeout_ms,
                 "must be in [1, 5000] ms",
             ));
-        }
-        if !(1..=1000).contains(&self.kick_ms) {
-            return Err(invalid("kick_ms", self.kick_ms, "must be in [1, 1000] ms"));
         }
         if let Some(t) = self.max_time_s
             && !(t.is_finite() && t > 0.0 && t < 1e9)
@@ -621,6 +619,10 @@ mod tests {
         assert!(msg(load("", &["nonsense"])).contains("nonsense"));
         assert!(msg(load("", &["shots.limit=0"])).contains("shots.limit"));
         assert!(msg(load("", &["team.stale_ms=0"])).contains("team.stale_ms"));
+        assert!(msg(load("", &["kicker.pulse_ms=0"])).contains("kicker.pulse_ms"));
+        assert!(msg(load("", &["kicker.lin=3"])).contains("lin"));
+        let scout = ["backend=scout", "kicker.backend=sim"];
+        assert!(msg(load("", &scout)).contains("kicker.backend"));
         let zenoh = [
             "team.transport=zenoh",
             "team.connect=[\"tcp/127.0.0.1:7447\"]",

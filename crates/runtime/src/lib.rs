@@ -28,6 +28,7 @@ pub mod backend;
 pub mod blind;
 pub mod camera;
 pub mod config;
+pub mod kicker;
 pub mod refbox_board;
 pub mod run;
 pub mod safe_start;

@@ -100,6 +100,9 @@ pub struct RunStats {
     pub restarts: u64,
     /// Kicks fired.
     pub kicks: u64,
+    /// Times the loop closed the kicker's valve (referee stops, watchdog
+    /// stops, caught panics; the close at the loop's end is not counted).
+    pub valve_closes: u64,
     /// Cycles whose ball detection was a teammate's (the keeper had none).
     pub team_ball_cycles: u64,
     /// Times the keeper entered SelfLocalize (stopped to look).
@@ -158,7 +161,8 @@ pub struct CycleEvent<'a> {
 }
 
 /// Runs the loop until the game ends, `max_cycles`, or `stop` is set; the
-/// motors are stopped before it returns, whatever the reason (also on an error).
+/// motors are stopped and the kicker's valve closed before it returns,
+/// whatever the reason (also on an error).
 /// `brain` is the role's: the keeper's [`CycleCore`] or another role's
 /// [`RoleBrain`].
 ///
@@ -182,9 +186,14 @@ pub fn run(
         on_event,
     }
     .run(stop);
-    // Whatever happened: motors off before returning.
+    // Whatever happened: motors off and the kicker's valve closed before returning.
     if let Err(e) = dev.base.stop() {
         error!("final motor stop failed: {e}");
+    }
+    if let Some(k) = dev.kicker.as_mut()
+        && let Err(e) = k.close()
+    {
+        error!("closing the kicker's valve at the loop's end failed: {e}");
     }
     result
 }

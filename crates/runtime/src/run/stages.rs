@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use blackboard::{Blackboard, GlobalEntry, Health, LocalEntry, SensorHealth};
-use hardware::{HardwareError, Timestamp};
+use hardware::{HardwareError, Kicker, Timestamp};
 use kinematics::Twist;
 use messages::{
     Behaviour, CycleOutput, GameEvent, KickCommand, PoseTrackStatus, TeamBall, VisionFrame,
@@ -19,6 +19,7 @@ use perception::OdometryNews;
 use tracing::{debug, error, info, warn};
 
 use super::{CycleEvent, Devices, EndReason, LoopConfig, LoopEvent, RunStats};
+use crate::kicker::{CloseReason, ValveGuard};
 use crate::safe_start::{Hold, StartGate};
 use crate::watchdog::{Outage, STOP_RETRY, Watchdog};
 use cycle::{INITIAL_VISION_MODE, RoleBrain, Sensed};
@@ -40,6 +41,8 @@ struct LoopState {
     dog: Watchdog,
     /// Failed watchdog stops, retried at a bounded rate.
     stop_fail: Outage,
+    /// The kicker's valve, closed on every stop.
+    valve: ValveGuard,
     gate: StartGate,
     /// The safe start's hold last logged (`None`: nothing logged yet).
     shown_hold: Option<Option<Hold>>,
@@ -55,6 +58,15 @@ struct LoopState {
     health: SensorHealth,
     /// The end of `max_time` on the backend's clock.
     deadline: Option<Timestamp>,
+}
+
+impl LoopState {
+    /// Closes the kicker's valve (if there is a kicker) for `why`, counted.
+    fn close_valve(&mut self, kicker: Option<&mut Box<dyn Kicker>>, why: CloseReason) {
+        if self.valve.close(kicker, why) {
+            self.stats.valve_closes += 1;
+        }
+    }
 }
 
 /// How waiting for a frame ended.
@@ -121,6 +133,7 @@ impl Loop<'_> {
             stats: RunStats::default(),
             dog: Watchdog::new(self.config.watchdog),
             stop_fail: Outage::default(),
+            valve: ValveGuard::default(),
             gate,
             shown_hold: None,
             mode: INITIAL_VISION_MODE,
@@ -177,6 +190,10 @@ impl Loop<'_> {
         while let Some(ev) = referee.poll() {
             (self.on_event)(LoopEvent::Game(ev));
             s.gate.on_event(&ev);
+            // Every stop of play closes the valve (a pulse under way is cut).
+            if !matches!(ev, GameEvent::Start) {
+                s.close_valve(dev.kicker.as_mut(), CloseReason::Referee);
+            }
             match ev {
                 GameEvent::Restart { number, placed_at } => {
                     debug!(number, "restart");
@@ -223,6 +240,7 @@ impl Loop<'_> {
             s.stats.panics += 1;
             error!("vision panicked: motors stopped");
             let _ = self.dev.base.stop();
+            s.close_valve(self.dev.kicker.as_mut(), CloseReason::Panic);
             return Wait::Panicked;
         };
         match next {
@@ -306,6 +324,7 @@ impl Loop<'_> {
             s.stats.panics += 1;
             error!("brain panicked: motors stopped, brain restarted");
             let _ = self.dev.base.stop();
+            s.close_valve(self.dev.kicker.as_mut(), CloseReason::Panic);
             self.brain.reset(sensed.now);
             return None;
         };
@@ -435,6 +454,7 @@ impl Loop<'_> {
         if !(s.dog.due(now) && s.stop_fail.may_try(now)) {
             return;
         }
+        s.close_valve(self.dev.kicker.as_mut(), CloseReason::Watchdog);
         match self.dev.base.stop() {
             Ok(()) => {
                 s.dog.stopped();
