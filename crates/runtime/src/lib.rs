@@ -108,6 +108,7 @@ pub mod backend;
 pub mod blind;
 pub mod camera;
 pub mod config;
+pub mod kicker;
 pub mod logging;
 pub mod program;
 pub mod refbox_board;
