@@ -145,6 +145,39 @@ impl TeamConfig {
     }
 }
 
+/// What the keeper does when its referee fails (`[referee]`; the connection
+/// itself is `[refbox]`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RefereeConfig {
+    /// `stop`: hold still once the link has been lost for `loss_grace_s`, and
+    /// play again only on the next START; `play_on`: keep playing. Default: `stop`.
+    pub on_loss: crate::safe_start::OnLoss,
+    /// How long a lost link is tolerated before the keeper stops, s (a RefBox
+    /// restarting, a Wi-Fi hiccup), in [0, 10]. Default: 1.
+    pub loss_grace_s: f64,
+}
+
+impl Default for RefereeConfig {
+    fn default() -> Self {
+        Self {
+            on_loss: crate::safe_start::OnLoss::Stop,
+            loss_grace_s: 1.0,
+        }
+    }
+}
+
+impl RefereeConfig {
+    /// The safe start's rule (the grace checked by [`Config::validate`]).
+    #[must_use]
+    pub fn policy(&self) -> crate::safe_start::LossPolicy {
+        crate::safe_start::LossPolicy {
+            on_loss: self.on_loss,
+            grace: std::time::Duration::try_from_secs_f64(self.loss_grace_s).unwrap_or_default(),
+        }
+    }
+}
+
 /// Where the robot stands at start-up, world frame (the operator's word).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -189,8 +222,8 @@ pub struct RobotConfig {
     /// Where the robot stands at start-up; without it (and without a
     /// self-localization fix) the keeper holds still.
     pub start_pose: Option<StartPose>,
-    /// Kicker valve opening per kick, ms.
-    pub kick_ms: u64,
+    /// The kicker (`[kicker]`: which one, its pulse, the GPIO valve's line).
+    pub kicker: crate::kicker::KickerConfig,
     /// This robot on the team blackboard.
     pub robot_id: u8,
     /// Stop after this many control cycles (none: run until the game ends or Ctrl-C).
@@ -212,6 +245,8 @@ pub struct RobotConfig {
     pub camera_calibration: Option<PathBuf>,
     /// The referee box; none: play starts at once.
     pub refbox: Option<refbox::RefboxConfig>,
+    /// What the keeper does when the referee box's link is lost.
+    pub referee: RefereeConfig,
     /// The simulated robot's vision.
     pub sim_vision: SimVisionKind,
     /// The simulated robot.
@@ -237,7 +272,7 @@ impl Default for RobotConfig {
             pose_history: true,
             pose_rates: true,
             start_pose: None,
-            kick_ms: 100,
+            kicker: crate::kicker::KickerConfig::default(),
             robot_id: 1,
             max_cycles: None,
             max_time_s: None,
@@ -247,6 +282,7 @@ impl Default for RobotConfig {
             camera: None,
             camera_calibration: None,
             refbox: None,
+            referee: RefereeConfig::default(),
             sim_vision: SimVisionKind::Measured,
             sim: SimRobotConfig::default(),
             shots: ShotsConfig {
@@ -460,9 +496,18 @@ impl RobotConfig {
                 ));
             }
         }
+        self.kicker.validate(self.backend == BackendKind::Sim)?;
         if let Some(rb) = &self.refbox {
             rb.validate()
                 .map_err(|e| invalid("refbox", &rb.address, e))?;
+        }
+        let grace = self.referee.loss_grace_s;
+        if !(grace.is_finite() && (0.0..=10.0).contains(&grace)) {
+            return Err(invalid(
+                "referee.loss_grace_s",
+                grace,
+                "must be in [0, 10] s (longer is playing on blind: say on_loss = \"play_on\")",
+            ));
         }
         Ok(())
     }
@@ -482,9 +527,6 @@ impl RobotConfig {
                 self.frame_timeout_ms,
                 "must be in [1, 5000] ms",
             ));
-        }
-        if !(1..=1000).contains(&self.kick_ms) {
-            return Err(invalid("kick_ms", self.kick_ms, "must be in [1, 1000] ms"));
         }
         if let Some(t) = self.max_time_s
             && !(t.is_finite() && t > 0.0 && t < 1e9)
@@ -630,6 +672,10 @@ mod tests {
         assert!(msg(load("", &["nonsense"])).contains("nonsense"));
         assert!(msg(load("", &["shots.limit=0"])).contains("shots.limit"));
         assert!(msg(load("", &["team.stale_ms=0"])).contains("team.stale_ms"));
+        assert!(msg(load("", &["kicker.pulse_ms=0"])).contains("kicker.pulse_ms"));
+        assert!(msg(load("", &["kicker.lin=3"])).contains("lin"));
+        let scout = ["backend=scout", "kicker.backend=sim"];
+        assert!(msg(load("", &scout)).contains("kicker.backend"));
         let zenoh = [
             "team.transport=zenoh",
             "team.connect=[\"tcp/127.0.0.1:7447\"]",
