@@ -97,8 +97,8 @@ fn with_the_true_pose_a_game_is_the_experiment_shot_for_shot() {
 }
 
 /// Odometry with slip, re-anchored on the stand-in localization's fixes: with
-/// a pose doubtful after 1 s the keeper stops to look now and then (49 fixes
-/// in the 625 shots when this was written).
+/// a pose doubtful after 1 s the keeper stops to look now and then (the count
+/// is printed: `cargo test -p runtime --test game_vs_experiment -- --nocapture`).
 #[test]
 fn with_slip_and_the_stand_in_localization_a_game_is_the_experiment_shot_for_shot() {
     let b = both(&["keeper.predicates.max_pose_age_s=1"]);
@@ -110,5 +110,6 @@ fn with_slip_and_the_stand_in_localization_a_game_is_the_experiment_shot_for_sho
         .iter()
         .filter(|r| r.output.pose_correction.is_some())
         .count();
+    println!("{fixes} pose corrections in the 625 shots");
     assert!(fixes >= 20, "{fixes} pose corrections");
 }
