@@ -1,0 +1,283 @@
+//! Quoted commands re-run: `docs/checks.toml` lists, for a doc, a command it
+//! quotes and the figures it quotes from that command's output. Each check
+//! asserts the doc still quotes the command word for word, runs it (from the
+//! repository's root, under a time limit), and compares every figure: a
+//! pattern with one group over the output, another over the doc (which must
+//! match exactly once), equal as text or, for numbers, to the doc's digits.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use regex::Regex;
+use serde::Deserialize;
+
+use crate::Finding;
+use crate::markdown::Doc;
+
+/// The manifest.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// The checks, in order.
+    #[serde(default, rename = "check")]
+    pub checks: Vec<Check>,
+}
+
+/// One quoted command and its figures.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Check {
+    /// The doc, relative to the docs folder (`README.md` is `../README.md`).
+    pub doc: PathBuf,
+    /// The command as the doc quotes it (white space folded).
+    pub command: String,
+    /// What is run instead, when the quoted command writes into the tree or
+    /// needs a placeholder filled (default: the command).
+    #[serde(default)]
+    pub run: Option<String>,
+    /// Time limit, s (default 60: only commands under a minute are re-run).
+    #[serde(default = "default_timeout_s")]
+    pub timeout_s: f64,
+    /// The figures.
+    #[serde(default, rename = "figure")]
+    pub figures: Vec<Figure>,
+}
+
+/// One figure: where it stands in the output and in the doc.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Figure {
+    /// Pattern over the output (stdout then stderr); group 1 is the figure.
+    pub output: String,
+    /// Pattern over the doc, matching once; group 1 is the quoted figure.
+    pub doc: String,
+}
+
+const fn default_timeout_s() -> f64 {
+    60.0
+}
+
+/// Longest time limit a check may ask for, s.
+pub const MAX_TIMEOUT_S: f64 = 600.0;
+
+/// Reads the manifest.
+///
+/// # Errors
+/// The file cannot be read or parsed, or a limit is out of (0, 600] s.
+pub fn read_manifest(path: &Path) -> Result<Manifest, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let m: Manifest = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    for c in &m.checks {
+        if !(c.timeout_s > 0.0 && c.timeout_s <= MAX_TIMEOUT_S) {
+            return Err(format!(
+                "{}: `{}`: timeout_s = {} must be in (0, {MAX_TIMEOUT_S}] s",
+                path.display(),
+                c.command,
+                c.timeout_s
+            ));
+        }
+    }
+    Ok(m)
+}
+
+fn fold(s: &str) -> String {
+    s.replace("\\\n", " ")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A figure of the doc against the output's: numbers to the doc's digits.
+fn agrees(doc: &str, output: &str) -> bool {
+    let clean = |s: &str| s.replace([',', '\u{202f}', ' '], "");
+    let (d, o) = (clean(doc), clean(output));
+    match (d.parse::<f64>(), o.parse::<f64>()) {
+        (Ok(dv), Ok(ov)) => {
+            let digits = d.split_once('.').map_or(0, |(_, f)| f.len());
+            let scale = 10f64.powi(i32::try_from(digits).unwrap_or(0));
+            ((ov * scale).round() - dv * scale).abs() < 1e-6
+        }
+        _ => d == o,
+    }
+}
+
+/// The doc side of a check: the command is quoted and every figure's doc
+/// pattern matches once (no run needed).
+#[must_use]
+pub fn check_quotes(check: &Check, doc: &Doc) -> Vec<Finding> {
+    let mut out = Vec::new();
+    if !fold(&doc.text).contains(&fold(&check.command)) {
+        out.push(Finding::at(
+            doc,
+            0,
+            format!("no longer quotes `{}` (docs/checks.toml)", check.command),
+        ));
+    }
+    for f in &check.figures {
+        match Regex::new(&f.doc) {
+            Err(e) => out.push(Finding::at(doc, 0, format!("bad pattern {:?}: {e}", f.doc))),
+            Ok(re) => {
+                let n = re.find_iter(&doc.text).count();
+                if n != 1 {
+                    out.push(Finding::at(
+                        doc,
+                        0,
+                        format!(
+                            "the pattern {:?} of `{}` matches {n} times, not once",
+                            f.doc, check.command
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Compares the figures of one run's output with the doc's.
+#[must_use]
+pub fn compare(check: &Check, doc: &Doc, output: &str) -> Vec<Finding> {
+    let mut out = Vec::new();
+    for f in &check.figures {
+        let (Ok(o), Ok(d)) = (Regex::new(&f.output), Regex::new(&f.doc)) else {
+            out.push(Finding::at(
+                doc,
+                0,
+                format!("bad pattern in `{}`", check.command),
+            ));
+            continue;
+        };
+        let Some(dc) = d.captures(&doc.text) else {
+            continue; // reported by check_quotes
+        };
+        let line = dc.get(0).map_or(0, |m| doc.line_of(m.start()));
+        let quoted = dc.get(1).map_or("", |m| m.as_str());
+        match o.captures(output).and_then(|c| c.get(1)) {
+            None => out.push(Finding::at(
+                doc,
+                line,
+                format!(
+                    "`{}` printed nothing matching {:?}",
+                    check.command, f.output
+                ),
+            )),
+            Some(m) if !agrees(quoted, m.as_str()) => out.push(Finding::at(
+                doc,
+                line,
+                format!(
+                    "quotes {quoted} from `{}`, which now gives {}",
+                    check.command,
+                    m.as_str()
+                ),
+            )),
+            Some(_) => {}
+        }
+    }
+    out
+}
+
+/// Runs a check's command from `root` through `sh -c`, stdout then stderr.
+///
+/// # Errors
+/// It cannot start, fails, or runs past its limit (then it is killed).
+pub fn run(check: &Check, root: &Path) -> Result<String, String> {
+    let cmd = check.run.as_deref().unwrap_or(&check.command);
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(cmd)
+        .current_dir(root)
+        .env("CARGO_TERM_COLOR", "never")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("`{cmd}` does not start: {e}"))?;
+    let limit = Duration::from_secs_f64(check.timeout_s);
+    let started = Instant::now();
+    // Read both pipes on threads so a chatty command never blocks on a full pipe.
+    let mut stdout = child.stdout.take();
+    let mut stderr = child.stderr.take();
+    let out = std::thread::spawn(move || read_all(stdout.as_mut()));
+    let err = std::thread::spawn(move || read_all(stderr.as_mut()));
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(s)) => break s,
+            Ok(None) if started.elapsed() > limit => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!("`{cmd}` ran past its {} s limit", check.timeout_s));
+            }
+            Ok(None) => std::thread::sleep(Duration::from_millis(50)),
+            Err(e) => return Err(format!("`{cmd}`: {e}")),
+        }
+    };
+    let text = format!(
+        "{}\n{}",
+        out.join().unwrap_or_default(),
+        err.join().unwrap_or_default()
+    );
+    if status.success() {
+        Ok(text)
+    } else {
+        let tail: Vec<&str> = text.lines().rev().take(5).collect();
+        Err(format!("`{cmd}` failed ({status}): {}", tail.join(" | ")))
+    }
+}
+
+fn read_all(pipe: Option<&mut impl std::io::Read>) -> String {
+    let mut s = String::new();
+    if let Some(p) = pipe {
+        let _ = p.read_to_string(&mut s);
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(figure_doc: &str) -> Check {
+        Check {
+            doc: "x.md".into(),
+            command: "echo saves 614 rate 99.36".into(),
+            run: None,
+            timeout_s: 10.0,
+            figures: vec![Figure {
+                output: r"rate ([0-9.]+)".into(),
+                doc: figure_doc.into(),
+            }],
+        }
+    }
+
+    #[test]
+    fn a_figure_agrees_to_the_docs_digits_and_a_drifted_one_is_found() {
+        let doc = Doc::from_text(
+            "x.md",
+            "Run `echo saves 614 rate 99.36`:\nthe rate is 99.4 %.\nOld: 98.1 %.\n",
+        );
+        let root = std::env::temp_dir();
+        let good = check(r"the rate is ([0-9.]+) %");
+        assert!(check_quotes(&good, &doc).is_empty());
+        let out = run(&good, &root).expect("echo runs");
+        assert!(compare(&good, &doc, &out).is_empty());
+        let stale = check(r"Old: ([0-9.]+) %");
+        let found = compare(&stale, &doc, &out);
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0].line, 3);
+        assert!(found[0].message.contains("quotes 98.1"), "{}", found[0]);
+    }
+
+    #[test]
+    fn an_unquoted_command_an_ambiguous_pattern_and_a_slow_command_are_found() {
+        let doc = Doc::from_text("x.md", "rate 1 %, rate 2 %\n");
+        let c = check(r"rate ([0-9]) %");
+        assert_eq!(check_quotes(&c, &doc).len(), 2);
+        let slow = Check {
+            command: "sleep 5".into(),
+            timeout_s: 0.2,
+            ..check("x")
+        };
+        assert!(run(&slow, &std::env::temp_dir()).is_err_and(|e| e.contains("limit")));
+    }
+}
