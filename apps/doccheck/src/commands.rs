@@ -33,7 +33,8 @@ pub struct Check {
     /// The command as the doc quotes it (white space folded).
     pub command: String,
     /// What is run instead, when the quoted command writes into the tree or
-    /// needs a placeholder filled (default: the command).
+    /// needs a placeholder filled (default: the command); `$DOCCHECK_TMP` is a
+    /// scratch folder for its files.
     #[serde(default)]
     pub run: Option<String>,
     /// Time limit, s (default 60: only commands under a minute are re-run).
@@ -42,6 +43,21 @@ pub struct Check {
     /// The figures.
     #[serde(default, rename = "figure")]
     pub figures: Vec<Figure>,
+    /// Stretches of the doc quoted whole (tables of an example's output).
+    #[serde(default, rename = "section")]
+    pub sections: Vec<Section>,
+}
+
+/// A stretch of the doc that the output must hold line for line: the
+/// non-blank lines after the line matching `from` and before the next line
+/// matching `to`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Section {
+    /// Pattern of the line before the stretch (matching once in the doc).
+    pub from: String,
+    /// Pattern of the line after it.
+    pub to: String,
 }
 
 /// One figure: where it stands in the output and in the doc.
@@ -132,7 +148,41 @@ pub fn check_quotes(check: &Check, doc: &Doc) -> Vec<Finding> {
             }
         }
     }
+    for sec in &check.sections {
+        if let Err(e) = section_lines(sec, doc) {
+            out.push(Finding::at(doc, 0, format!("`{}`: {e}", check.command)));
+        }
+    }
     out
+}
+
+/// The quoted lines of a section, with their line numbers.
+fn section_lines<'d>(sec: &Section, doc: &'d Doc) -> Result<Vec<(usize, &'d str)>, String> {
+    let (from, to) = Regex::new(&sec.from)
+        .and_then(|f| Regex::new(&sec.to).map(|t| (f, t)))
+        .map_err(|e| format!("bad section pattern: {e}"))?;
+    let lines: Vec<&str> = doc.text.lines().collect();
+    let starts: Vec<usize> = (0..lines.len())
+        .filter(|&i| from.is_match(lines[i]))
+        .collect();
+    let [start] = starts[..] else {
+        return Err(format!(
+            "the section start {:?} matches {} lines, not one",
+            sec.from,
+            starts.len()
+        ));
+    };
+    let quoted: Vec<(usize, &str)> = lines[start + 1..]
+        .iter()
+        .enumerate()
+        .take_while(|(_, l)| !to.is_match(l))
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| (start + i + 2, l.trim()))
+        .collect();
+    if quoted.is_empty() {
+        return Err(format!("the section after {:?} is empty", sec.from));
+    }
+    Ok(quoted)
 }
 
 /// Compares the figures of one run's output with the doc's.
@@ -174,20 +224,39 @@ pub fn compare(check: &Check, doc: &Doc, output: &str) -> Vec<Finding> {
             Some(_) => {}
         }
     }
+    let printed: std::collections::HashSet<&str> = output.lines().map(str::trim).collect();
+    for sec in &check.sections {
+        for (line, quoted) in section_lines(sec, doc).unwrap_or_default() {
+            if !printed.contains(quoted) {
+                out.push(Finding::at(
+                    doc,
+                    line,
+                    format!(
+                        "`{}` no longer prints this line of the doc: {quoted}",
+                        check.command
+                    ),
+                ));
+            }
+        }
+    }
     out
 }
 
-/// Runs a check's command from `root` through `sh -c`, stdout then stderr.
+/// Runs a check's command from `root` through `sh -c`, stdout then stderr;
+/// `$DOCCHECK_TMP` names a scratch folder removed afterwards.
 ///
 /// # Errors
 /// It cannot start, fails, or runs past its limit (then it is killed).
 pub fn run(check: &Check, root: &Path) -> Result<String, String> {
     let cmd = check.run.as_deref().unwrap_or(&check.command);
+    // A scratch folder for what a command writes (`$DOCCHECK_TMP/fig.png`).
+    let scratch = tempfile::tempdir().map_err(|e| format!("no scratch folder: {e}"))?;
     let mut child = Command::new("sh")
         .arg("-c")
         .arg(cmd)
         .current_dir(root)
         .env("CARGO_TERM_COLOR", "never")
+        .env("DOCCHECK_TMP", scratch.path())
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -247,6 +316,7 @@ mod tests {
                 output: r"rate ([0-9.]+)".into(),
                 doc: figure_doc.into(),
             }],
+            sections: Vec::new(),
         }
     }
 
@@ -266,6 +336,27 @@ mod tests {
         assert_eq!(found.len(), 1);
         assert_eq!(found[0].line, 3);
         assert!(found[0].message.contains("quotes 98.1"), "{}", found[0]);
+    }
+
+    #[test]
+    fn a_quoted_table_must_be_printed_line_for_line() {
+        let doc = Doc::from_text("x.md", "Output:\n\n| a | 1 |\n| b | 2 |\n\nAfter.\n");
+        let c = Check {
+            figures: Vec::new(),
+            sections: vec![Section {
+                from: "^Output:".into(),
+                to: "^After".into(),
+            }],
+            ..check("x")
+        };
+        assert!(
+            check_quotes(&c, &doc).len() == 1,
+            "the command is not quoted, the section is fine"
+        );
+        assert!(compare(&c, &doc, "| a | 1 |\n| b | 2 |\n").is_empty());
+        let found = compare(&c, &doc, "| a | 1 |\n| b | 3 |\n");
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0].line, 4);
     }
 
     #[test]

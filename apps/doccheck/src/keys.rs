@@ -427,7 +427,7 @@ mod tests {
             "x.md",
             "Set `robot.start_pose` or `watchdog_ms.nothing`.\n\
              The watchdog `watchdog_ms` (150) stops it; `frame_timeout_ms` (100) waits.\n\
-             Try `sim.camera.rate_hz = 4`.\n\
+             Try `sim.camera.rate_hz = fast`; `sim.camera.rate_hz = 4` is refused.\n\
              Held for `tracker.kalman.max_ball_speed_mps`, default 12 m/s.\n",
         );
         let t = tree();
@@ -441,7 +441,11 @@ mod tests {
         assert!(found[0].contains("x.md:1: `robot.start_pose` is no configuration key"));
         assert!(found[1].contains("x.md:1: `watchdog_ms.nothing` is no configuration key"));
         assert!(found[2].contains("x.md:2: `watchdog_ms`: the doc says the default is 150"));
-        assert!(found[3].contains("x.md:3: `sim.camera.rate_hz=4` is refused"));
+        assert!(
+            found[3].contains("x.md:3: `sim.camera.rate_hz = fast` is refused"),
+            "{}",
+            found[3]
+        );
     }
 
     #[test]
