@@ -25,7 +25,7 @@ use crate::markdown::{Doc, Span};
 pub fn load_config(
     file: Option<&Path>,
     overrides: &[String],
-) -> Result<goalkeeper::config::Config, String> {
+) -> Result<runtime::config::Config, String> {
     try_config(file, overrides).map_err(|(_, e)| e)
 }
 
@@ -35,10 +35,10 @@ pub fn load_config(
 fn try_config(
     file: Option<&Path>,
     overrides: &[String],
-) -> Result<goalkeeper::config::Config, (bool, String)> {
-    goalkeeper::config::Config::load(file, overrides).map_err(|e| {
+) -> Result<runtime::config::Config, (bool, String)> {
+    runtime::config::Config::load(file, overrides).map_err(|e| {
         (
-            matches!(e, goalkeeper::config::ConfigError::Invalid { .. }),
+            matches!(e, runtime::config::ConfigError::Invalid { .. }),
             e.to_string(),
         )
     })
