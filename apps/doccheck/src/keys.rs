@@ -188,8 +188,9 @@ fn set_literal(stated: Option<&str>, default: &toml::Value) -> String {
 }
 
 /// A span `key = value`: the loader reads it (another setting may still
-/// refuse it in context). Quoted as refused — `` `key = value: reason` ``, or
-/// followed by "is refused" — it must be refused, for that reason.
+/// refuse it in context). Quoted with its error — `` `key = value: reason` `` —
+/// it must be refused for that reason; followed by "is refused" it may be
+/// refused (or only later, at start-up: a key file is read then).
 fn check_assignment(
     doc: &Doc,
     span: &Span,
@@ -219,8 +220,8 @@ fn check_assignment(
     };
     let at = |m: String| Some(Finding::at(doc, span.line, m));
     match (try_config(None, &[format!("{full}={value}")]), said_refused) {
-        (Ok(_), true) => at(format!(
-            "`{key} = {value}` is said to be refused, but it is accepted"
+        (Ok(_), true) if reason.is_some() => at(format!(
+            "`{key} = {value}` is quoted with an error, but it is accepted"
         )),
         (Err((_, e)), true) if reason.is_some_and(|r| !e.contains(r)) => at(format!(
             "`{key} = {value}` is refused with another message: {e}"
