@@ -242,6 +242,39 @@ pub fn compare(check: &Check, doc: &Doc, output: &str) -> Vec<Finding> {
     out
 }
 
+/// The builds the checks' commands need, as `cargo build …` commands: each
+/// `cargo run OPTIONS -- …` of a command becomes `cargo build OPTIONS`, once.
+/// Run before the timed checks, so a limit times the command, not a build.
+#[must_use]
+pub fn builds(checks: &[Check]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for c in checks {
+        let cmd = c.run.as_deref().unwrap_or(&c.command);
+        for part in cmd.split("cargo run ").skip(1) {
+            let options = part.split(" -- ").next().unwrap_or("");
+            let options = options.split(['&', ';', '|']).next().unwrap_or("").trim();
+            let build = format!("cargo build {options}");
+            if !out.contains(&build) {
+                out.push(build);
+            }
+        }
+    }
+    out
+}
+
+/// A check that only runs `command` (a build), under the longest limit.
+#[must_use]
+pub fn build_check(command: &str) -> Check {
+    Check {
+        doc: PathBuf::new(),
+        command: command.to_string(),
+        run: None,
+        timeout_s: MAX_TIMEOUT_S,
+        figures: Vec::new(),
+        sections: Vec::new(),
+    }
+}
+
 /// Runs a check's command from `root` through `sh -c`, stdout then stderr;
 /// `$DOCCHECK_TMP` names a scratch folder removed afterwards.
 ///
@@ -357,6 +390,29 @@ mod tests {
         let found = compare(&c, &doc, "| a | 1 |\n| b | 3 |\n");
         assert_eq!(found.len(), 1);
         assert_eq!(found[0].line, 4);
+    }
+
+    #[test]
+    fn each_cargo_run_is_built_once_before_the_timed_runs() {
+        let a = Check {
+            run: Some("cargo run --release -p goalkeeper -- --record $X && stat $X".into()),
+            ..check("x")
+        };
+        let b = Check {
+            command: "cargo run --release -p goalkeeper -- team-ball".into(),
+            ..check("x")
+        };
+        let c = Check {
+            command: "cargo run --release -p behaviour --example coverage".into(),
+            ..check("x")
+        };
+        assert_eq!(
+            builds(&[a, b, c]),
+            vec![
+                "cargo build --release -p goalkeeper".to_string(),
+                "cargo build --release -p behaviour --example coverage".to_string()
+            ]
+        );
     }
 
     #[test]

@@ -16,6 +16,10 @@ pub enum Loader {
     Calibration,
     /// Colour thresholds (`colours.toml`).
     Colours,
+    /// The GPIO kicker valve's `[kicker]` table.
+    GpioKicker,
+    /// The floor mouse's `[mouse]` table.
+    Mouse,
 }
 
 impl Loader {
@@ -27,6 +31,8 @@ impl Loader {
             "keeper" => Some(Self::Keeper),
             "calibration" => Some(Self::Calibration),
             "colours" => Some(Self::Colours),
+            "gpiokicker" => Some(Self::GpioKicker),
+            "mouse" => Some(Self::Mouse),
             _ => None,
         }
     }
@@ -51,8 +57,22 @@ impl Loader {
             Self::Colours => toml::from_str::<omnivision::ColourThresholds>(text)
                 .map_err(|e| e.to_string())
                 .and_then(|t| t.validate().map_err(|e| e.to_string())),
+            Self::GpioKicker => table::<gpiokicker::GpioKickerConfig>(text, "kicker")
+                .and_then(|c| c.validate().map(|_| ()).map_err(|e| e.to_string())),
+            Self::Mouse => table::<evdevmouse::MouseConfig>(text, "mouse")
+                .and_then(|c| c.validate().map(|_| ()).map_err(|e| e.to_string())),
         }
     }
+}
+
+/// The one table `name` of an example (`[kicker]` …), read as `T`.
+fn table<T: serde::de::DeserializeOwned>(text: &str, name: &str) -> Result<T, String> {
+    let mut t: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let inner = t.remove(name).ok_or_else(|| format!("no [{name}] table"))?;
+    if let Some(k) = t.keys().next() {
+        return Err(format!("`{k}` beside [{name}]"));
+    }
+    inner.try_into().map_err(|e: toml::de::Error| e.to_string())
 }
 
 /// Loads every TOML example of `doc`.
@@ -68,7 +88,7 @@ pub fn check(doc: &Doc) -> Vec<Finding> {
             out.push(Finding::at(
                 doc,
                 block.line,
-                "a TOML example names no loader: write ```toml goalkeeper, keeper, calibration or colours",
+                "a TOML example names no loader: write ```toml goalkeeper, keeper, calibration, colours, gpiokicker or mouse",
             ));
             continue;
         };

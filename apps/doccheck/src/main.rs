@@ -49,6 +49,14 @@ fn check(cli: &Cli) -> Result<usize> {
     }
     let manifest =
         commands::read_manifest(&docs_dir.join("checks.toml")).map_err(anyhow::Error::msg)?;
+    if cli.run {
+        for b in commands::builds(&manifest.checks) {
+            eprintln!("building: {b}");
+            if let Err(e) = commands::run(&commands::build_check(&b), &cli.root) {
+                anyhow::bail!("{e}");
+            }
+        }
+    }
     let total = manifest.checks.len();
     for (i, c) in manifest.checks.iter().enumerate() {
         let doc = markdown::Doc::read(&docs_dir.join(&c.doc))

@@ -1,4 +1,8 @@
-//! A minimal defender: the team's second role, built on the keeper's crates.
+//! A minimal defender: the team's second role, built on the keeper's crates,
+//! in two forms. [`DefenderBrain`] is the role on a robot: a `cycle::RoleBrain`
+//! the runtime's loop runs as it runs the keeper (its own simulated robot, or
+//! a real one). [`Defender`] is the teammate inside the keeper's simulated
+//! world, for the team-ball experiments:
 //!
 //! It stands at a configured pose and watches the ball with its own camera
 //! (`sim::Sensor`: rate, delay, noise, misses) limited to a field of view and
@@ -7,6 +11,10 @@
 //! two, and a spread from its camera's noise at that distance. Pure: the
 //! simulated world calls [`Defender::step`] with the true ball; who carries the
 //! entry (in-process or zenoh) is the blackboard's business.
+
+mod brain;
+
+pub use brain::DefenderBrain;
 
 use blackboard::{BallBelief, GlobalEntry, PoseBelief, Role};
 use field::{Goal, Point2, Pose2, Transform, Vector2, World, normalize_angle};
@@ -55,6 +63,7 @@ impl Default for DefenderConfig {
                 noise_sd_m: 0.03,
                 noise_sd_per_m: 0.01,
                 miss_probability: 0.05,
+                ..CameraConfig::default()
             },
             forget_s: 1.0,
             seed: 22,
@@ -107,13 +116,20 @@ impl DefenderConfig {
         Pose2::from_xy_heading(self.x_m, self.y_m, self.heading_rad)
     }
 
-    /// Whether a ball at `p` (goal frame) is inside its field of view and range.
+    /// Whether a ball at `p` (goal frame) is inside its field of view and range
+    /// from where it stands.
     #[must_use]
     pub fn sees(&self, p: Point2<Goal>) -> bool {
-        let d = p - Point2::new(self.x_m, self.y_m);
-        let dist = d.norm();
-        dist <= self.range_m
-            && normalize_angle(d.y.atan2(d.x) - self.heading_rad).abs() <= self.fov_rad / 2.0
+        self.sees_from(self.pose(), p)
+    }
+
+    /// Whether a ball at `p` is inside its field of view and range from `pose`
+    /// (both goal frame).
+    #[must_use]
+    pub fn sees_from(&self, pose: Pose2<Goal>, p: Point2<Goal>) -> bool {
+        let d = p - pose.position;
+        d.norm() <= self.range_m
+            && normalize_angle(d.y.atan2(d.x) - pose.heading()).abs() <= self.fov_rad / 2.0
     }
 }
 
@@ -123,15 +139,70 @@ struct Sighting {
     position: Point2<Goal>,
 }
 
-/// The defender's state.
-#[derive(Debug)]
-pub struct Defender {
+/// What both forms share: the defender's settings, its field's frames, and
+/// what it makes of its sightings — the last one, a velocity from the last
+/// two, a spread from its camera's noise at that distance.
+#[derive(Clone, Copy, Debug)]
+struct Lookout {
     config: DefenderConfig,
     to_goal: Transform<World, Goal>,
     to_world: Transform<Goal, World>,
-    sensor: Sensor,
     last: Option<Sighting>,
     previous: Option<Sighting>,
+}
+
+impl Lookout {
+    fn new(config: DefenderConfig, to_goal: Transform<World, Goal>) -> Result<Self, DefenderError> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            to_world: to_goal.inverse(),
+            to_goal,
+            last: None,
+            previous: None,
+        })
+    }
+
+    /// Forgets the ball.
+    fn forget(&mut self) {
+        self.last = None;
+        self.previous = None;
+    }
+
+    fn see(&mut self, captured_s: f64, position: Point2<Goal>) {
+        self.previous = self.last;
+        self.last = Some(Sighting {
+            captured_s,
+            position,
+        });
+    }
+
+    /// The ball to tell the team at `now_s`, seen from `from` (goal frame);
+    /// `None` when the last sighting is older than `forget_s`.
+    fn ball(&self, now_s: f64, from: Point2<Goal>) -> Option<BallBelief> {
+        let s = self
+            .last
+            .filter(|s| now_s - s.captured_s <= self.config.forget_s)?;
+        let velocity_mps = self.previous.and_then(|p| {
+            let dt = s.captured_s - p.captured_s;
+            (dt > 1e-6 && dt <= 0.5).then(|| (s.position - p.position) * (1.0 / dt))
+        });
+        let c = self.config.camera;
+        Some(BallBelief {
+            position: self.to_world.point(s.position),
+            velocity_mps: velocity_mps.map(|v| self.to_world.vector(v)),
+            age_s: (now_s - s.captured_s).max(0.0),
+            spread_m: Some(c.noise_sd_m + c.noise_sd_per_m * s.position.distance(from)),
+        })
+    }
+}
+
+/// The defender inside the keeper's simulated world: it sees the true ball
+/// through its own camera model.
+#[derive(Debug)]
+pub struct Defender {
+    lookout: Lookout,
+    sensor: Sensor,
 }
 
 impl Defender {
@@ -144,21 +215,15 @@ impl Defender {
         config: DefenderConfig,
         to_goal: Transform<World, Goal>,
     ) -> Result<Self, DefenderError> {
-        config.validate()?;
         Ok(Self {
+            lookout: Lookout::new(config, to_goal)?,
             sensor: Sensor::new(Sensing::Camera(config.camera), config.seed),
-            to_world: to_goal.inverse(),
-            to_goal,
-            config,
-            last: None,
-            previous: None,
         })
     }
 
     /// Forgets the ball (a new shot).
     pub fn reset(&mut self) {
-        self.last = None;
-        self.previous = None;
+        self.lookout.forget();
     }
 
     /// One physics step at `now_s` (stamped `stamp`) with the true ball:
@@ -170,58 +235,34 @@ impl Defender {
         ball: Point2<World>,
         velocity: Vector2<World>,
     ) -> Option<GlobalEntry> {
-        let me = self.to_goal.pose(Pose2::from_xy_heading(
-            self.config.x_m,
-            self.config.y_m,
-            self.config.heading_rad,
-        ));
+        let l = &mut self.lookout;
+        let c = l.config;
         let m = self.sensor.poll(
             now_s,
-            self.to_goal.point(ball),
-            self.to_goal.vector(velocity),
-            me,
+            l.to_goal.point(ball),
+            l.to_goal.vector(velocity),
+            c.pose(),
         )?;
         if let Some(p) = m.position
-            && self.config.sees(p)
+            && c.sees(p)
         {
-            self.previous = self.last;
-            self.last = Some(Sighting {
-                captured_s: m.captured_s,
-                position: p,
-            });
+            l.see(m.captured_s, p);
         }
         Some(self.entry(now_s, stamp))
     }
 
     fn entry(&self, now_s: f64, stamp: Timestamp) -> GlobalEntry {
-        let ball = self
-            .last
-            .filter(|s| now_s - s.captured_s <= self.config.forget_s)
-            .map(|s| {
-                let velocity_mps = self.previous.and_then(|p| {
-                    let dt = s.captured_s - p.captured_s;
-                    (dt > 1e-6 && dt <= 0.5).then(|| (s.position - p.position) * (1.0 / dt))
-                });
-                let c = self.config.camera;
-                let dist = s
-                    .position
-                    .distance(Point2::new(self.config.x_m, self.config.y_m));
-                BallBelief {
-                    position: self.to_world.point(s.position),
-                    velocity_mps: velocity_mps.map(|v| self.to_world.vector(v)),
-                    age_s: (now_s - s.captured_s).max(0.0),
-                    spread_m: Some(c.noise_sd_m + c.noise_sd_per_m * dist),
-                }
-            });
+        let l = &self.lookout;
+        let c = &l.config;
         GlobalEntry {
-            robot: self.config.robot_id,
+            robot: c.robot_id,
             stamp,
             pose: Some(PoseBelief {
-                pose: self.to_world.pose(self.config.pose()),
+                pose: l.to_world.pose(c.pose()),
                 source: messages::PoseSource::Truth,
                 age_s: 0.0,
             }),
-            ball,
+            ball: l.ball(now_s, c.pose().position),
             role: Role::Defender,
             behaviour: None,
         }
@@ -297,6 +338,37 @@ mod tests {
             watch(&mut d, Point2::new(1.5, 5.0), Vector2::zeros())
                 .iter()
                 .all(|e| e.ball.is_none())
+        );
+    }
+
+    #[test]
+    fn its_camera_noise_grows_from_where_it_stands_on_the_real_field() {
+        // The field's own transform (not the identity): a ball 1 m in front of
+        // its post has noise 0.03 + 0.01 m per axis, not that of a ball seen
+        // from its goal-frame coordinates taken as world ones (5 m away).
+        let field = field::Field::new(field::FieldConfig::default()).unwrap();
+        let c = DefenderConfig::default();
+        let mut d = Defender::new(c, field.world_to_goal()).unwrap();
+        let to_world = field.goal_to_world();
+        let ball = to_world.point(Point2::new(c.x_m, c.y_m + 1.0));
+        let mut errors = Vec::new();
+        for i in 1..=600 {
+            let t = f64::from(i) * 0.01;
+            let stamp = Timestamp::from_duration(Duration::from_secs_f64(t));
+            if let Some(b) = d
+                .step(t, stamp, ball, Vector2::zeros())
+                .and_then(|e| e.ball)
+                && b.age_s < 0.06
+            {
+                errors.push(b.position.distance(ball).powi(2));
+            }
+        }
+        let rms = (errors.iter().sum::<f64>() / errors.len() as f64).sqrt();
+        // Per axis 0.04 m: 0.057 m radial; from 5 m away it would be 0.11 m.
+        assert!(
+            errors.len() > 100 && rms < 0.08,
+            "{} sightings, rms {rms}",
+            errors.len()
         );
     }
 
