@@ -10,6 +10,7 @@
 //! - [`run`]: the loop — one cycle per frame, commands applied in the same
 //!   cycle, the motor watchdog, degraded operation on sensor failures;
 //! - [`safe_start`]: no wheel moves before a pose and the referee's START;
+//! - [`logging`]: the log on stderr, text (colour on a terminal only) or JSON;
 //! - [`watchdog`], [`threaded_base`] (a blocking base such as the Scout's link
 //!   in its own thread), [`blind`] (frames without vision, for a robot without
 //!   a camera), [`camera`] (the real robot's omni camera: V4L2 or a set of
@@ -108,6 +109,7 @@ pub mod blind;
 pub mod camera;
 pub mod config;
 pub mod kicker;
+pub mod logging;
 pub mod program;
 pub mod refbox_board;
 pub mod run;
