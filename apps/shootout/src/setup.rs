@@ -55,6 +55,10 @@ pub struct ModelArgs {
     /// Seed of every random draw.
     #[arg(long, default_value_t = 2003)]
     pub seed: u64,
+    /// The keeper watches the ball lying at the kick point this long before each
+    /// kick, s (0: it starts blind at the kick).
+    #[arg(long, default_value_t = 1.0, value_parser = args::non_negative)]
+    pub pre_kick_s: f64,
 }
 
 impl ModelArgs {
@@ -84,6 +88,7 @@ impl ModelArgs {
             config.camera.rate_hz = rate;
         }
         config.seed = self.seed;
+        config.pre_kick_s = self.pre_kick_s;
         config.seed_keeper_radius_m = self.keeper_radius;
         if let Some(path) = &self.body {
             let text = std::fs::read_to_string(path)

@@ -96,6 +96,7 @@ fn write_csv(path: &Path, records: &[ShotRecord]) -> Result<()> {
         "crossing_x",
         "oracle_body",
         "oracle_sensor",
+        "oracle_drive",
     ])?;
     for (i, r) in records.iter().enumerate() {
         let outcome = serde_json::to_value(r.result.outcome)?
@@ -115,6 +116,7 @@ fn write_csv(path: &Path, records: &[ShotRecord]) -> Result<()> {
             opt(r.result.crossing_x_m),
             verdict(r.oracle_body).to_string(),
             verdict(r.oracle_sensor).to_string(),
+            verdict(r.oracle_drive).to_string(),
         ])?;
     }
     w.flush()?;

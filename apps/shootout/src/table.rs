@@ -5,7 +5,7 @@ use experiment::Row;
 /// The table header after a command-specific label column.
 pub fn header(label: &str) -> String {
     format!(
-        "{label}  saves goals wides stop  save rate [95% CI]    oracle body  oracle sensor  report"
+        "{label}  saves goals wides stop  save rate [95% CI]    oracle body  oracle sensor  oracle drive  report"
     )
 }
 
@@ -13,7 +13,7 @@ pub fn header(label: &str) -> String {
 pub fn line<L>(label: &str, r: &Row<L>, report: Option<f64>) -> String {
     let s = &r.summary;
     format!(
-        "{label}  {:>5} {:>5} {:>5} {:>4}  {:>5.1}% [{:>4.1}, {:>4.1}]  {:>10.1}%  {:>12.1}%  {}",
+        "{label}  {:>5} {:>5} {:>5} {:>4}  {:>5.1}% [{:>4.1}, {:>4.1}]  {:>10.1}%  {:>12.1}%  {:>11.1}%  {}",
         s.saves,
         s.goals,
         s.wides,
@@ -23,12 +23,13 @@ pub fn line<L>(label: &str, r: &Row<L>, report: Option<f64>) -> String {
         100.0 * s.wilson_95[1],
         100.0 * s.oracle_body_rate,
         100.0 * s.oracle_sensor_rate,
+        100.0 * s.oracle_drive_rate,
         report.map_or_else(|| "-".to_string(), |x| format!("{:.1}%", 100.0 * x)),
     )
 }
 
 /// CSV columns of a summary.
-pub const CSV_HEADER: [&str; 10] = [
+pub const CSV_HEADER: [&str; 11] = [
     "shots",
     "saves",
     "goals",
@@ -39,6 +40,7 @@ pub const CSV_HEADER: [&str; 10] = [
     "wilson_high",
     "oracle_body_rate",
     "oracle_sensor_rate",
+    "oracle_drive_rate",
 ];
 
 /// CSV fields of a summary, in [`CSV_HEADER`] order.
@@ -55,5 +57,6 @@ pub fn csv_fields<L>(r: &Row<L>) -> Vec<String> {
         format!("{:.4}", s.wilson_95[1]),
         format!("{:.4}", s.oracle_body_rate),
         format!("{:.4}", s.oracle_sensor_rate),
+        format!("{:.4}", s.oracle_drive_rate),
     ]
 }

@@ -65,7 +65,8 @@ fn velocity_rms(run: &Run, s: &Scenario) -> Option<f64> {
         .frames
         .iter()
         .take_while(|f| f.output.kick != KickCommand::Kick)
-        .filter(|f| f.visible && f.time_s >= s.ball.start_s)
+        // Confirmed estimates only (a tentative pair has an unconfirmed velocity).
+        .filter(|f| f.visible && f.time_s >= s.ball.start_s && f.output.trace.ball.is_valid())
         .filter_map(|f| {
             f.output
                 .trace

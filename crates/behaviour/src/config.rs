@@ -16,7 +16,7 @@ use crate::machine::MachineKind;
 use crate::predicates::PredicateConfig;
 use crate::tasks::config::TaskConfig;
 use crate::tracker::{TrackerConfig, TrackerKind};
-use crate::{BehaviourError, check_duration_s, check_positive};
+use crate::{BehaviourError, check_duration_s, check_non_negative, check_positive};
 
 /// The improvements the report asked for, each switchable so a simulator can
 /// measure it alone.
@@ -56,6 +56,18 @@ pub struct Improvements {
     /// "reach in time"; the shot simulator measured no significant change for
     /// 0.1–0.3 s).
     pub feasible_margin_s: f64,
+    /// On a shot, meet the ball where a time-optimal manoeuvre of the
+    /// differential drive — a dash along the axis it has, or a turn then a dash
+    /// forwards or backwards — first gets its body onto the ball with
+    /// `plan_margin_s` to spare (`control::meeting`), driven with bang-bang
+    /// set-points; takes precedence over the axis, feasible and shortest-path
+    /// choices.
+    pub planned_intercept: bool,
+    /// The planned meeting must be reached this long before the ball, s.
+    pub plan_margin_s: f64,
+    /// The planned meeting shrinks the body's reach by this many standard
+    /// deviations of the ball's predicted position across its path.
+    pub plan_sigmas: f64,
     /// On a shot, first try to meet the ball where its path crosses the keeper's
     /// driving axis, driving straight there without turning
     /// ([`crate::improvements::axis_intercept`]); the other choices apply when
@@ -68,6 +80,13 @@ pub struct Improvements {
     /// most likely where it already looks, and a turn started now has to be
     /// undone when the track confirms (0.3–0.5 s lost at 5 Hz).
     pub hold_for_tentative: bool,
+    /// With `hold_for_tentative` and `planned_intercept`: a tentative pair that
+    /// is already a shot on target (the predicate `ball_moving_towards_goal` on
+    /// its unconfirmed velocity) is met with the planned intercept instead of
+    /// held — blind at a restart, a shot is met from its second frame, not its
+    /// third; a ghost pair that happens to look like a shot moves the keeper
+    /// for a cycle, until the pair fails to confirm.
+    pub tentative_shots: bool,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
     /// faster than 8 m/s confirms on its fourth frame, 0.6 s at 5 Hz).
@@ -95,7 +114,11 @@ impl Improvements {
         feasible_intercept: false,
         feasible_margin_s: 0.0,
         axis_intercept: false,
+        planned_intercept: false,
+        plan_margin_s: 0.2,
+        plan_sigmas: 1.0,
         hold_for_tentative: false,
+        tentative_shots: false,
         hold_max_s: 0.8,
         team_ball: false,
         team_ball_max_age_s: 0.3,
@@ -109,7 +132,9 @@ impl Improvements {
         coverage_positioning: true,
         latency_compensation: true,
         feasible_intercept: true,
+        planned_intercept: true,
         hold_for_tentative: true,
+        tentative_shots: true,
         team_ball: true,
         ..Self::NONE
     };
@@ -131,6 +156,15 @@ impl Improvements {
             false,
         )?;
         check_duration_s("improvements.hold_max_s", self.hold_max_s, false)?;
+        check_duration_s("improvements.plan_margin_s", self.plan_margin_s, false)?;
+        check_non_negative("improvements.plan_sigmas", self.plan_sigmas)?;
+        if self.plan_sigmas > 10.0 {
+            return Err(BehaviourError::InvalidParameter {
+                name: "improvements.plan_sigmas",
+                value: self.plan_sigmas,
+                reason: "must be at most 10",
+            });
+        }
         check_duration_s(
             "improvements.team_ball_max_age_s",
             self.team_ball_max_age_s,
@@ -165,6 +199,9 @@ pub struct BodyConfig {
     pub max_turn_radps: f64,
     /// Acceleration limits (report: 1 m/s²).
     pub acceleration: AccelerationLimits,
+    /// Motor lag time constant, s (ASSUMPTION: 0.1 s, the simulator's): a planned
+    /// turn comes to rest this much later than its bang-bang profile. Default: 0.1.
+    pub motor_lag_s: f64,
 }
 
 impl Default for BodyConfig {
@@ -175,6 +212,7 @@ impl Default for BodyConfig {
             max_speed_mps: 1.0,
             max_turn_radps: 3.0,
             acceleration: AccelerationLimits::default(),
+            motor_lag_s: 0.1,
         }
     }
 }
@@ -193,6 +231,7 @@ impl BodyConfig {
             "body.acceleration.angular_radps2",
             self.acceleration.angular_radps2,
         )?;
+        check_duration_s("body.motor_lag_s", self.motor_lag_s, false)?;
         Ok(self)
     }
 }
@@ -371,6 +410,20 @@ impl GoalkeeperConfig {
         self.improvements.validate()?;
         self.body.validate()?;
         self.radius.validate(&self.predicates.danger_zone)?;
+        // A keeper standing on its own arc must not be "far from the goal", or
+        // Go2Area would pull it off the arc at the first outward centimetre.
+        let widest_arc = if self.tasks.radius_adaptation {
+            self.arc.radius_m.max(self.radius.r_max_m)
+        } else {
+            self.arc.radius_m
+        };
+        if self.predicates.far_m <= widest_arc {
+            return Err(BehaviourError::InvalidParameter {
+                name: "predicates.far_m",
+                value: self.predicates.far_m,
+                reason: "must exceed the arc radius (arc.radius_m, and radius.r_max_m with tasks.radius_adaptation)",
+            });
+        }
         Ok(self)
     }
 }

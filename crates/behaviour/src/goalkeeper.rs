@@ -24,6 +24,12 @@ use crate::switching::Switching;
 use crate::tasks::{self, TaskContext, TaskInputs, TaskOutput};
 use crate::tracker::{BallTracker, FUTURE_TOLERANCE_S, MAX_DETECTION_AGE_S};
 
+/// The cycle period assumed until two cycles have been seen, s (5 Hz, the report's camera).
+const INITIAL_CYCLE_S: f64 = 0.2;
+/// Bounds on the measured cycle period, s (a stall is not a period).
+const MIN_CYCLE_S: f64 = 0.005;
+const MAX_CYCLE_S: f64 = 0.5;
+
 /// The goalkeeper.
 #[derive(Clone, Debug)]
 pub struct Goalkeeper {
@@ -42,6 +48,8 @@ pub struct Goalkeeper {
     tentative_since_s: Option<f64>,
     /// Capture time of the last team ball fed to the tracker, s.
     team_ball_used_s: Option<f64>,
+    /// The time between the last two cycles, s: how long a command is held.
+    cycle_s: f64,
 }
 
 /// Stage 2: what the keeper acts on this cycle, goal frame.
@@ -82,6 +90,7 @@ impl Goalkeeper {
             ball_seen_once: false,
             tentative_since_s: None,
             team_ball_used_s: None,
+            cycle_s: INITIAL_CYCLE_S,
             config,
         })
     }
@@ -212,6 +221,11 @@ impl Goalkeeper {
             (true, Some(last)) if time_s < last => (last, Some(InputFault::TimeWentBack)),
             (true, _) => (time_s, None),
         };
+        if let Some(last) = self.last_time_s
+            && checked.0 > last
+        {
+            self.cycle_s = (checked.0 - last).clamp(MIN_CYCLE_S, MAX_CYCLE_S);
+        }
         self.last_time_s = Some(checked.0);
         checked
     }
@@ -236,8 +250,20 @@ impl Goalkeeper {
             lookahead_s,
         );
         let estimate = input.ball;
+        let ball = estimate
+            .is_valid()
+            .then(|| self.ball_view(&estimate, lookahead_s));
+        View {
+            keeper,
+            keeper_twist,
+            ball,
+        }
+    }
+
+    /// `estimate` in the goal frame, predicted `lookahead_s` past now.
+    fn ball_view(&self, estimate: &BallEstimate, lookahead_s: f64) -> BallView {
         let friction = self.tracker.friction_mps2();
-        let ball = estimate.is_valid().then(|| BallView {
+        BallView {
             position: self
                 .to_goal
                 .point(estimate.predicted_position(lookahead_s, friction)),
@@ -247,12 +273,28 @@ impl Goalkeeper {
                     v.std_mps.unwrap_or(0.0),
                 )
             }),
-        });
-        View {
-            keeper,
-            keeper_twist,
-            ball,
+            position_std_m: estimate.position_std_m.unwrap_or(0.0),
         }
+    }
+
+    /// A tentative pair that is already a shot on target, for `tentative_shots`.
+    fn tentative_shot(&self, estimate: &BallEstimate) -> Option<BallView> {
+        let imp = self.config.improvements;
+        if !(imp.tentative_shots && imp.planned_intercept)
+            || estimate.status != TrackStatus::Tentative
+            || estimate.velocity.is_none()
+        {
+            return None;
+        }
+        let lookahead_s = if imp.latency_compensation {
+            imp.lookahead_s
+        } else {
+            0.0
+        };
+        let view = self.ball_view(estimate, lookahead_s);
+        let mouth = self.config.field.config().goal.width_m;
+        predicates::ball_moving_towards_goal(Some(&view), &self.config.predicates, mouth, false)
+            .then_some(view)
     }
 
     fn behave(&mut self, input: &WorldSnapshot<'_>, mut fault: Option<InputFault>) -> CycleOutput {
@@ -310,6 +352,7 @@ impl Goalkeeper {
             friction_mps2: self.tracker.friction_mps2(),
             entry_line_y_m: self.switching.entry_line_y_m,
             localize_since_s: self.switching.localize_since_s,
+            cycle_s: self.cycle_s,
         };
         // Not turning away from a ball about to be confirmed (improvement).
         self.tentative_since_s = (estimate.status == TrackStatus::Tentative)
@@ -321,7 +364,16 @@ impl Goalkeeper {
             && self
                 .tentative_since_s
                 .is_some_and(|t0| time_s - t0 <= imp.hold_max_s);
+        // Held for a tentative ball that is already a shot: meet it (improvement).
+        let tentative_shot = if hold && !held {
+            self.tentative_shot(&estimate)
+        } else {
+            None
+        };
         let out = match tasks::run(task, &context) {
+            Ok(_) if tentative_shot.is_some() => tentative_shot
+                .and_then(|b| tasks::planned_meeting_output(&context, b))
+                .unwrap_or(TaskOutput::STILL),
             // A held switch stands still, but what the task achieved counts.
             Ok(o) if held || hold => TaskOutput {
                 success: o.success,

@@ -3,7 +3,9 @@
 //! Everything is in the own-goal frame and allocation-free except
 //! [`exposed_fraction`], which is for evaluation (tests, the simulator).
 
+use control::{BodyReach, DriveModel, MeetingPlanner, PathSample, Plan};
 use field::{ExposedGoal, Goal, Obstacle, Point2, Pose2, Vector2, angle_difference};
+use kinematics::Twist;
 
 use crate::config::BodyConfig;
 
@@ -212,6 +214,9 @@ pub fn nearest_path_point(
     })
 }
 
+/// How far ahead the intercept choices look along the ball's path, s.
+const PATH_HORIZON_S: f64 = 3.0;
+
 /// A shot and the keeper that is to meet it: what the intercept choices share.
 #[derive(Clone, Copy, Debug)]
 pub struct Meeting<'a> {
@@ -230,14 +235,14 @@ pub struct Meeting<'a> {
 }
 
 impl Meeting<'_> {
-    /// Walks the predicted path every `step_s` for at most 3 s (see [`walk_path`]).
+    /// Walks the predicted path every `step_s` for at most [`PATH_HORIZON_S`] (see [`walk_path`]).
     fn walk(&self, step_s: f64, visit: impl FnMut(PathPoint) -> bool) {
         walk_path(
             self.ball,
             self.velocity,
             self.friction_mps2,
             step_s,
-            3.0,
+            PATH_HORIZON_S,
             visit,
         );
     }
@@ -307,3 +312,86 @@ pub fn axis_intercept(m: &Meeting<'_>, reach_m: f64) -> Option<PathPoint> {
     let point = crossing?;
     (m.reach_time_s(point.position, reach_m) <= point.time_s).then_some(point)
 }
+
+/// The drive the keeper plans with: its configured limits.
+#[must_use]
+pub fn drive_model(body: &BodyConfig) -> DriveModel {
+    DriveModel {
+        max_speed_mps: body.max_speed_mps,
+        accel_mps2: body.acceleration.linear_mps2,
+        max_turn_radps: body.max_turn_radps,
+        turn_accel_radps2: body.acceleration.angular_radps2,
+        lag_s: body.motor_lag_s,
+    }
+}
+
+/// What the planned meeting needs beyond the [`Meeting`].
+#[derive(Clone, Copy, Debug)]
+pub struct PlanInputs {
+    /// The keeper's turn rate now, rad/s.
+    pub keeper_turn_radps: f64,
+    /// The ball's position standard deviation now, m.
+    pub position_std_m: f64,
+    /// Its velocity standard deviation, m/s.
+    pub velocity_std_mps: f64,
+    /// The ball's radius, m.
+    pub ball_radius_m: f64,
+    /// Reached this long before the ball, s.
+    pub margin_s: f64,
+    /// Reach shrunk by this many lateral standard deviations.
+    pub sigmas: f64,
+}
+
+/// The time-optimal meeting (`control::meeting`) on the ball's predicted path,
+/// sampled every 40 ms for at most 3 s, with the position uncertainty growing
+/// as σ(t) = √(σ_p² + (σ_v t)²) along the path.
+/// `None` when the ball does not reach the goal line within the horizon.
+#[must_use]
+pub fn planned_meeting(m: &Meeting<'_>, p: &PlanInputs) -> Option<Plan> {
+    if goal_line_time_s(m.ball, m.velocity, m.friction_mps2)? > PATH_HORIZON_S {
+        return None;
+    }
+    let drive = drive_model(m.body);
+    let reach = BodyReach {
+        half_length_m: 0.5 * m.body.length_m,
+        half_width_m: 0.5 * m.body.width_m,
+        ball_radius_m: p.ball_radius_m,
+        // The body may not be planned into the goal line (it is a wall).
+        min_depth_m: 0.5 * m.body.width_m + PLAN_DEPTH_CLEARANCE_M,
+    };
+    let mut planner = MeetingPlanner::new(
+        m.keeper,
+        Twist::new(m.keeper_speed_mps, p.keeper_turn_radps),
+        &drive,
+        &reach,
+        p.sigmas,
+        p.margin_s,
+    );
+    m.walk(0.04, |q| {
+        let spread = p.velocity_std_mps * q.time_s;
+        planner.offer(PathSample {
+            position: q.position,
+            time_s: q.time_s,
+            lateral_std_m: p.position_std_m.hypot(spread),
+        })
+    });
+    planner.finish()
+}
+
+/// When a ball at `ball` rolling at `velocity` (decelerating at `friction_mps2`)
+/// reaches the goal line; `None` if it moves away or stops first.
+fn goal_line_time_s(ball: Point2<Goal>, velocity: Vector2<Goal>, friction_mps2: f64) -> Option<f64> {
+    let speed = velocity.norm();
+    if velocity.y >= 0.0 || speed <= 0.0 {
+        return None;
+    }
+    let distance = ball.y.max(0.0) * speed / -velocity.y;
+    if friction_mps2 <= 0.0 {
+        return Some(distance / speed);
+    }
+    let disc = speed * speed - 2.0 * friction_mps2 * distance;
+    (disc >= 0.0).then(|| (speed - disc.sqrt()) / friction_mps2)
+}
+
+/// How far the planned body side stays off the goal line, m.
+const PLAN_DEPTH_CLEARANCE_M: f64 = 0.04;

@@ -145,6 +145,8 @@ pub struct BallView {
     pub position: Point2<Goal>,
     /// Velocity and its standard deviation (0 when unknown), if known.
     pub velocity: Option<(Vector2<Goal>, f64)>,
+    /// Position standard deviation (the larger axis; 0 when unknown), m.
+    pub position_std_m: f64,
 }
 
 /// What the predicates are computed from.

@@ -159,6 +159,7 @@ fn nonfinite_detections_count_as_none() {
 
 fn view(x: f64, y: f64, v: Option<(f64, f64, f64)>) -> BallView {
     BallView {
+        position_std_m: 0.0,
         position: Point2::new(x, y),
         velocity: v.map(|(vx, vy, s)| (Vector2::new(vx, vy), s)),
     }
@@ -301,6 +302,16 @@ fn configuration_loads_from_toml_with_presets_and_clear_errors() {
             "{key}"
         );
     }
+    // A keeper on its own arc must not count as far from the goal.
+    let e = GoalkeeperConfig::from_toml_str("[arc]\nradius_m = 2.0")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("predicates.far_m"), "{e}");
+    assert!(GoalkeeperConfig::from_toml_str("[arc]\nradius_m = 2.0\n[predicates]\nfar_m = 2.8").is_ok());
+    let e = GoalkeeperConfig::from_toml_str("[tasks]\nradius_adaptation = true\n[radius]\nr_max_m = 2.1")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("predicates.far_m"), "{e}");
     let e = GoalkeeperConfig::from_toml_str("preset = \"best\"")
         .unwrap_err()
         .to_string();
@@ -533,7 +544,7 @@ fn each_improvement_switches_alone() {
     };
     let none = targets(Improvements::NONE);
     type Flag = (&'static str, fn(&mut Improvements));
-    let flags: [Flag; 5] = [
+    let flags: [Flag; 6] = [
         ("defending_line_at_entry", |i| {
             i.defending_line_at_entry = true
         }),
@@ -543,6 +554,7 @@ fn each_improvement_switches_alone() {
         ("coverage_positioning", |i| i.coverage_positioning = true),
         ("latency_compensation", |i| i.latency_compensation = true),
         ("feasible_intercept", |i| i.feasible_intercept = true),
+        ("planned_intercept", |i| i.planned_intercept = true),
     ];
     for (name, set) in flags {
         let mut imp = Improvements::NONE;

@@ -8,6 +8,8 @@
 //!   last centimetres onto the arc or line, which a path law cannot do at rest.
 //! - [`final_approach`]: a path law with the posture law for the final approach.
 //! - [`interception`]: where a shot crosses the defending line and the goal line.
+//! - [`meeting`]: time-optimal meeting of a rolling ball by the differential
+//!   drive: turn then dash, or dash along the axis, bang-bang, body-shaped.
 //! - [`closed_loop`]: the report's kinematic control simulation (law at a fixed rate,
 //!   exact integration), shared by tests and the `shootout trajectory` command.
 //! - [`radius`]: the danger zone and the arc-radius adaptation (`newRadius`).
@@ -27,6 +29,7 @@ pub mod final_approach;
 pub mod interception;
 pub mod kicker_law;
 pub mod line_law;
+pub mod meeting;
 pub mod posture_law;
 pub mod radius;
 mod sinc;
@@ -36,6 +39,7 @@ pub use final_approach::{FinalApproach, FinalApproachConfig, Tracking};
 pub use interception::{Interception, InterceptionConfig, ShotCrossing};
 pub use kicker_law::{KickerLaw, LawConfig};
 pub use line_law::{LineLaw, LineLawConfig, LineOutput};
+pub use meeting::{BodyReach, DriveModel, Manoeuvre, MeetingPlanner, PathSample, Plan, steer};
 pub use posture_law::{PostureLaw, PostureLawConfig};
 pub use radius::{DangerZone, RadiusAdaptation};
 pub use sinc::sinc;

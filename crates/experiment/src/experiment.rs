@@ -1,5 +1,5 @@
 //! A configured experiment: one keeper design on one model, run over a shot set in
-//! parallel, with the two oracle bounds next to every result.
+//! parallel, with the three oracle bounds next to every result.
 
 use behaviour::{GoalkeeperConfig, Preset};
 use rayon::prelude::*;
@@ -9,7 +9,8 @@ use sim::{
     Sensor, Shot, ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
 };
 
-use crate::{CycleBrain, ExperimentError, OracleKeeper};
+use crate::oracle::frame_knowledge_s;
+use crate::{CycleBrain, DriveLimits, DriveOracle, ExperimentError, OracleKeeper};
 
 /// The keeper and world model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -103,6 +104,10 @@ pub struct ShotRecord {
     pub oracle_body: Option<bool>,
     /// The oracle with knowledge after the sensing delay.
     pub oracle_sensor: Option<bool>,
+    /// The body-shaped, drive-limited oracle with knowledge from this shot's
+    /// own frames ([`crate::oracle::frame_knowledge_s`]).
+    #[serde(default)]
+    pub oracle_drive: Option<bool>,
 }
 
 /// A validated, ready experiment.
@@ -111,7 +116,10 @@ pub struct Experiment {
     config: ExperimentConfig,
     setup: SimSetup,
     oracle: OracleKeeper,
+    drive: DriveOracle,
     knowledge_s: f64,
+    /// Frames the keeper's tracker needs before it can know a shot.
+    frames: u32,
 }
 
 impl Experiment {
@@ -171,6 +179,7 @@ impl Experiment {
                 max_accel_mps2: config.dynamics.acceleration.linear_mps2,
             },
         };
+        let drive = DriveOracle::new(&body, drive_limits(&config), setup.max_time_s)?;
         // A keeper that watched the ball lie still has its rest position: the
         // first frame after the kick may be enough for a velocity, so the bound
         // counts at most that frame and the one at the kick (measured: the
@@ -186,7 +195,9 @@ impl Experiment {
             config: ExperimentConfig { keeper, ..config },
             setup,
             oracle,
+            drive,
             knowledge_s,
+            frames,
         })
     }
 
@@ -237,14 +248,10 @@ impl Experiment {
                 latency_s,
             );
         }
-        let result = simulate_shot(
-            &self.setup,
-            &mut brain,
-            shot,
-            start,
-            shot_seed(self.config.seed, index),
-        );
+        let seed = shot_seed(self.config.seed, index);
+        let result = simulate_shot(&self.setup, &mut brain, shot, start, seed);
         let (r, f) = (self.setup.ball.radius_m, self.setup.ball.friction_mps2);
+        let frames_s = frame_knowledge_s(self.setup.sensing, seed, self.frames, self.setup.dt_s);
         Ok(ShotRecord {
             shot: *shot,
             result,
@@ -252,6 +259,7 @@ impl Experiment {
             oracle_sensor: self
                 .oracle
                 .can_save(shot, r, f, start.position, self.knowledge_s),
+            oracle_drive: self.drive.can_save(shot, r, f, start, frames_s),
         })
     }
 
@@ -285,14 +293,45 @@ fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
     }
 }
 
-/// Where `keeper` starts each shot: on its arc, kicker outward.
+/// The drive limits of the model's plant: the Scout's wheels and acceleration
+/// limits, or the report's kinematic keeper, which turns at once.
+fn drive_limits(config: &ExperimentConfig) -> DriveLimits {
+    match config.model {
+        ModelKind::Seed => DriveLimits {
+            max_speed_mps: config.keeper.arc.u_max_mps.max(config.keeper.line.u_max_mps),
+            max_accel_mps2: 1e3,
+            max_turn_radps: 1e3,
+            max_turn_accel_radps2: 1e6,
+            step_s: config.dt_s,
+        },
+        ModelKind::Scout => {
+            let d = &config.dynamics;
+            DriveLimits {
+                max_speed_mps: d.max_wheel_mps,
+                max_accel_mps2: d.acceleration.linear_mps2,
+                max_turn_radps: 2.0 * d.max_wheel_mps / d.drive.track_width_m,
+                max_turn_accel_radps2: d.acceleration.angular_radps2,
+                step_s: config.dt_s,
+            }
+        }
+    }
+}
+
+/// Where `keeper` starts each shot: on its arc, kicker outward, and clear of the
+/// ball by its body's half-length, the ball's radius and 5 cm.
 #[must_use]
 pub fn arc_start(keeper: &GoalkeeperConfig) -> ArcStart {
     ArcStart {
         radius_m: keeper.arc.radius_m,
         alpha_star_rad: -keeper.kicker.mount_rad(),
+        ball_gap_m: 0.5 * keeper.body.length_m.max(keeper.body.width_m)
+            + keeper.field.config().ball_radius_m
+            + START_CLEARANCE_M,
     }
 }
+
+/// Air between the keeper's body and a ball lying on its arc at the start, m.
+const START_CLEARANCE_M: f64 = 0.05;
 
 /// The Scout model's footprint for `keeper`: a stadium of its body length and width.
 #[must_use]
@@ -321,6 +360,9 @@ pub struct Summary {
     pub oracle_body_rate: f64,
     /// … and with knowledge only after the sensing delay.
     pub oracle_sensor_rate: f64,
+    /// Share the body-shaped, drive-limited oracle saves after the sensing delay.
+    #[serde(default)]
+    pub oracle_drive_rate: f64,
 }
 
 /// The 95 % Wilson score interval for `k` successes in `n` trials.
@@ -369,6 +411,7 @@ impl Summary {
             wilson_95: wilson_95(saves, on_target),
             oracle_body_rate: rate(|r| r.oracle_body),
             oracle_sensor_rate: rate(|r| r.oracle_sensor),
+            oracle_drive_rate: rate(|r| r.oracle_drive),
         }
     }
 }

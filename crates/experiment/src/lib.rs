@@ -1,7 +1,7 @@
 //! Shot experiments: the goalkeeper's brain over `sim`'s shot physics.
 //!
 //! - [`Experiment`]: one keeper design on one model (the report's kinematic
-//!   model or the Scout's), run over a shot set in parallel, with the two
+//!   model or the Scout's), run over a shot set in parallel, with the three
 //!   [`oracle`] bounds next to every result;
 //! - [`sweep`]: the report's chapter-6 tests as data and the comparison of
 //!   keeper designs;
@@ -22,7 +22,7 @@ pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
     wilson_95,
 };
-pub use oracle::{OracleKeeper, reach_time_s};
+pub use oracle::{DriveLimits, DriveOracle, OracleKeeper, reach_time_s};
 pub use sweep::{
     Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,
 };

@@ -1,17 +1,19 @@
-//! The upper bound no keeper of the same speed and acceleration can beat.
+//! Upper bounds no keeper of the same plant can beat.
 //!
-//! The oracle is a holonomic disc with the radius of the keeper body's
+//! [`OracleKeeper`] is a holonomic disc with the radius of the keeper body's
 //! circumscribed circle, at rest at the keeper's start, that knows the whole shot
 //! from `knowledge_s` on and dashes in a straight line with the best 1-D profile
 //! (full acceleration, then full speed). It saves a shot when at some time t before
 //! the ball's centre crosses the goal line it can have its disc touch the ball:
-//! reach(dist(t)) ≤ t − knowledge_s, with dist the gap between the discs. The
-//! proof that this bounds the `scout` plant is in docs/simulation.md.
-
-use field::{Goal, Point2};
+//! reach(dist(t)) ≤ t − knowledge_s, with dist the gap between the discs.
+//!
+//! [`DriveOracle`] is tighter: the body's own footprint, which can only turn at the
+//! differential drive's limits, and a centre that moves only along the heading.
+//! Both proofs are in docs/simulation.md ("The oracles").
+use field::{Goal, Point2, Pose2, angle_difference};
 use serde::{Deserialize, Serialize};
 
-use sim::Shot;
+use sim::{BodyShape, Sensing, Sensor, Shot};
 
 /// The oracle's limits.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -34,6 +36,16 @@ pub fn reach_time_s(distance_m: f64, max_speed_mps: f64, max_accel_mps2: f64) ->
         (2.0 * s / a).sqrt()
     } else {
         s / v + v / (2.0 * a)
+    }
+}
+
+/// How far the 1-D profile of [`reach_time_s`] gets in `time_s` from rest, m.
+fn reach_m(time_s: f64, max_speed_mps: f64, max_accel_mps2: f64) -> f64 {
+    let (v, a) = (max_speed_mps, max_accel_mps2);
+    if time_s <= v / a {
+        0.5 * a * time_s * time_s
+    } else {
+        v * time_s - 0.5 * v * v / a
     }
 }
 
@@ -82,15 +94,282 @@ impl OracleKeeper {
     ) -> Option<bool> {
         let t_end = goal_line_time_s(shot, friction_mps2)?;
         let touch = self.radius_m + ball_radius_m;
-        let saved = (0..=SAMPLES).any(|i| {
+        // Samples that cannot pass are skipped: the gap shrinks by at most the
+        // ball's travel and the reach grows by at most the top speed per sample,
+        // so a sample short by m is followed by m / ((ball + keeper speed) Δt)
+        // that fail too (same verdicts as testing every sample, faster).
+        let dt = t_end / SAMPLES as f64;
+        let closing = (shot.speed_mps + self.max_speed_mps) * dt;
+        let mut i = 0;
+        while i <= SAMPLES {
             let t = t_end * i as f64 / SAMPLES as f64;
             let gap = ball_at(shot, friction_mps2, t).distance(start) - touch;
-            gap <= 0.0
+            if gap <= 0.0
                 || (t > knowledge_s
                     && reach_time_s(gap, self.max_speed_mps, self.max_accel_mps2)
                         <= t - knowledge_s)
-        });
-        Some(saved)
+            {
+                return Some(true);
+            }
+            let reach = reach_m(
+                (t - knowledge_s).max(0.0),
+                self.max_speed_mps,
+                self.max_accel_mps2,
+            );
+            let short = gap - reach - 1e-9;
+            i += 1 + (short.max(0.0) / closing) as usize;
+        }
+        Some(false)
+    }
+}
+
+/// When a keeper sensing through `sensing`, with the frame phase and misses of
+/// `seed` (the shot's own), can know a shot that starts at t = 0 at the
+/// earliest: the delivery of the `frames`-th frame showing the ball captured at
+/// or after the kick (a frame right at the kick counts, as in
+/// [`Sensor::earliest_knowledge_s`], which assumes one). Never earlier than that
+/// best case; infinite when no such frame comes within 10 s.
+#[must_use]
+pub fn frame_knowledge_s(sensing: Sensing, seed: u64, frames: u32, step_s: f64) -> f64 {
+    let best = Sensor::earliest_knowledge_s(sensing, frames);
+    if matches!(sensing, Sensing::Perfect { .. }) || frames == 0 {
+        return best;
+    }
+    let mut sensor = Sensor::new(sensing, seed);
+    let (ball, keeper) = (Point2::new(0.0, 1.0), Pose2::default());
+    let mut seen = 0;
+    let steps = (10.0 / step_s.max(1e-3)).ceil() as u32;
+    for k in 0..steps {
+        let now = f64::from(k) * step_s;
+        if let Some(m) = sensor.poll(now, ball, field::Vector2::zeros(), keeper)
+            && m.position.is_some()
+        {
+            seen += 1;
+            if seen == frames {
+                return m.delivered_s.max(best);
+            }
+        }
+    }
+    f64::INFINITY
+}
+
+/// The differential drive's limits a [`DriveOracle`] reaches with. Each is a
+/// bound the plant provably keeps (docs/simulation.md): the curvature-keeping
+/// wheel saturation, the motor lag and the acceleration limiter only ever move a
+/// speed between its last value and a saturated command, at most at the rate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DriveLimits {
+    /// |u| bound, m/s (a wheel speed limit v bounds |u| = |v_R + v_L|/2 by v).
+    pub max_speed_mps: f64,
+    /// |u̇| bound, m/s².
+    pub max_accel_mps2: f64,
+    /// |ω| bound, rad/s (|ω| = |v_R − v_L|/b ≤ 2v/b on a track b).
+    pub max_turn_radps: f64,
+    /// |ω̇| bound, rad/s².
+    pub max_turn_accel_radps2: f64,
+    /// The plant's step, s: its twist is constant over a step and changes by at
+    /// most rate × step between steps, so in the k-th step after it starts moving
+    /// a speed is at most k × rate × step.
+    pub step_s: f64,
+}
+
+/// Directions (relative to the keeper's heading at the start) in which the
+/// reachable set is bounded; each one alone is a valid necessary condition.
+const DIRECTIONS: usize = 32;
+/// Time step of the reach table, s.
+const TABLE_STEP_S: f64 = 0.01;
+/// Right-Riemann sub-steps per table step (the integrands only grow, so the
+/// sums overestimate the integrals: the bound stays a bound).
+const SUB_STEPS: usize = 10;
+
+/// The largest speed in the plant step that contains `s` (time since it may first
+/// move): k × rate × step in the k-th step, at most `max`.
+fn step_speed(max: f64, rate: f64, step_s: f64, s: f64) -> f64 {
+    max.min(rate * step_s * (s / step_s - 1e-9).ceil().max(1.0))
+}
+
+/// The tighter bound: the keeper's own convex footprint at rest at its start
+/// pose, knowing the shot from `knowledge_s` on, with a centre that moves only
+/// along the heading (|u| ≤ v, |u̇| ≤ a) and a heading that turns at most at the
+/// drive's limits (|ω| ≤ Ω, |ω̇| ≤ α). The set of everything the body can cover
+/// τ after it may first move is bounded by its support function in
+/// [`DIRECTIONS`] directions, tabulated once; a shot is savable only if at some
+/// time before the goal line the ball lies inside that bound.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DriveOracle {
+    /// `reach[k · DIRECTIONS + j]`: the support, in direction j, of what the body
+    /// can cover τ = k · [`TABLE_STEP_S`] after it may first move, m.
+    reach: Vec<f64>,
+    /// The largest support of each row, m.
+    widest: Vec<f64>,
+    /// (cos, sin) of each direction.
+    directions: [(f64, f64); DIRECTIONS],
+    /// Beyond the table the support grows at most at the top speed, from the
+    /// last row's widest plus the circumscribed radius.
+    max_speed_mps: f64,
+    circumscribed_m: f64,
+    /// The fastest the body's outline sweeps by turning: circumscribed radius ×
+    /// top turn rate, m/s.
+    turn_sweep_mps: f64,
+}
+
+impl DriveOracle {
+    /// Tabulates the reach of `body` (robot frame, +x the driving direction)
+    /// under `limits` for `horizon_s` (at most 60 s; later times use a disc).
+    ///
+    /// # Errors
+    /// A limit that is not finite and positive, a body that is not a valid
+    /// convex polygon.
+    pub fn new(
+        body: &BodyShape,
+        limits: DriveLimits,
+        horizon_s: f64,
+    ) -> Result<Self, sim::SimError> {
+        body.validate()?;
+        for (name, v) in [
+            ("oracle.max_speed_mps", limits.max_speed_mps),
+            ("oracle.max_accel_mps2", limits.max_accel_mps2),
+            ("oracle.max_turn_radps", limits.max_turn_radps),
+            ("oracle.max_turn_accel_radps2", limits.max_turn_accel_radps2),
+            ("oracle.step_s", limits.step_s),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(sim::SimError::Config {
+                    name,
+                    reason: "must be finite and positive",
+                });
+            }
+        }
+        let rows = (horizon_s.clamp(0.0, 60.0) / TABLE_STEP_S).ceil() as usize + 1;
+        let mut directions = [(1.0, 0.0); DIRECTIONS];
+        let mut off_axis = [0.0; DIRECTIONS];
+        for (j, d) in directions.iter_mut().enumerate() {
+            let psi = std::f64::consts::TAU * j as f64 / DIRECTIONS as f64;
+            *d = (psi.cos(), psi.sin());
+            // Distance to the driving axis (either way): a reversing centre moves along ψ + π.
+            let m = psi.rem_euclid(std::f64::consts::PI);
+            off_axis[j] = m.min(std::f64::consts::PI - m);
+        }
+        let vertices: Vec<(f64, f64)> = body
+            .vertices_m
+            .iter()
+            .map(|&[x, y]| (x.hypot(y), y.atan2(x)))
+            .collect();
+        let body_support = |psi: f64, turned: f64| {
+            vertices
+                .iter()
+                .map(|&(rho, gamma)| {
+                    rho * (angle_difference(psi, gamma).abs() - turned).max(0.0).cos()
+                })
+                .fold(0.0, f64::max)
+        };
+        let (v, a, dt) = (limits.max_speed_mps, limits.max_accel_mps2, limits.step_s);
+        let (w, alpha) = (limits.max_turn_radps, limits.max_turn_accel_radps2);
+        let h = TABLE_STEP_S / SUB_STEPS as f64;
+        let mut travelled = [0.0; DIRECTIONS];
+        // How far the heading can have turned by the end of the current sub-step.
+        let mut turned = 0.0;
+        let mut reach = Vec::with_capacity(rows * DIRECTIONS);
+        let mut widest = Vec::with_capacity(rows);
+        for k in 0..rows {
+            if k > 0 {
+                for i in 1..=SUB_STEPS {
+                    // The right end of each sub-step: speed and heading spread only grow.
+                    let s = ((k - 1) * SUB_STEPS + i) as f64 * h;
+                    let speed = step_speed(v, a, dt, s);
+                    turned += step_speed(w, alpha, dt, s) * h;
+                    for (d, off) in travelled.iter_mut().zip(off_axis) {
+                        *d += speed * (off - turned).max(0.0).cos() * h;
+                    }
+                }
+            }
+            let mut row_max: f64 = 0.0;
+            for (j, d) in travelled.iter().enumerate() {
+                let psi = std::f64::consts::TAU * j as f64 / DIRECTIONS as f64;
+                let r = d + body_support(psi, turned);
+                row_max = row_max.max(r);
+                reach.push(r);
+            }
+            widest.push(row_max);
+        }
+        Ok(Self {
+            reach,
+            widest,
+            directions,
+            max_speed_mps: v,
+            circumscribed_m: body.circumscribed_radius_m(),
+            turn_sweep_mps: body.circumscribed_radius_m() * w,
+        })
+    }
+
+    /// Could the body, at rest at `start` and knowing the shot from `knowledge_s`
+    /// on, touch the ball before it crosses the goal line? `None`: no threat.
+    /// Each sample is tested with the reach of the next sample's time and the
+    /// ball's travel over one sample added, so a touch between samples is not
+    /// missed either.
+    #[must_use]
+    pub fn can_save(
+        &self,
+        shot: &Shot,
+        ball_radius_m: f64,
+        friction_mps2: f64,
+        start: Pose2<Goal>,
+        knowledge_s: f64,
+    ) -> Option<bool> {
+        let t_end = goal_line_time_s(shot, friction_mps2)?;
+        let dt = t_end / SAMPLES as f64;
+        let slack = ball_radius_m + shot.speed_mps * dt;
+        let (sin, cos) = start.heading().sin_cos();
+        let cos_half_step = (std::f64::consts::PI / DIRECTIONS as f64).cos();
+        let rows = self.widest.len();
+        // How much the prefilter's margin can shrink per sample: the ball's
+        // travel plus the reach's growth (the centre at the top speed, the body
+        // turning at the top rate), less one table step of growth for the rows'
+        // rounding up.
+        let growth_mps = self.max_speed_mps + self.turn_sweep_mps;
+        let closing = (shot.speed_mps + growth_mps) * dt;
+        let rounding = growth_mps * TABLE_STEP_S;
+        let mut i = 0;
+        while i <= SAMPLES {
+            let t = t_end * i as f64 / SAMPLES as f64;
+            let q = ball_at(shot, friction_mps2, t) - start.position;
+            let (qx, qy) = (q.x * cos + q.y * sin, -q.x * sin + q.y * cos);
+            let tau = (t + dt - knowledge_s).max(0.0);
+            let k = (tau / TABLE_STEP_S).ceil() as usize;
+            let norm = qx.hypot(qy);
+            if k >= rows {
+                // Past the table: a disc growing at the top speed.
+                let last = (rows - 1) as f64 * TABLE_STEP_S;
+                if norm
+                    <= self.widest[rows - 1]
+                        + self.circumscribed_m
+                        + self.max_speed_mps * (tau - last)
+                        + slack
+                {
+                    return Some(true);
+                }
+                i += 1;
+                continue;
+            }
+            let excess = norm * cos_half_step - (self.widest[k] + slack);
+            if excess > 0.0 {
+                // The direction nearest the ball's already fails, and keeps
+                // failing for as many samples as the excess lasts.
+                i += 1 + ((excess - rounding).max(0.0) / closing) as usize;
+                continue;
+            }
+            let row = &self.reach[k * DIRECTIONS..(k + 1) * DIRECTIONS];
+            if self
+                .directions
+                .iter()
+                .zip(row)
+                .all(|(&(c, s), r)| qx * c + qy * s <= r + slack)
+            {
+                return Some(true);
+            }
+            i += 1;
+        }
+        Some(false)
     }
 }
 
@@ -168,5 +447,101 @@ mod tests {
             oracle().can_save(&slow, 0.11, 0.3, Point2::new(0.0, 1.0), 0.0),
             None
         );
+    }
+
+    fn scout_drive() -> DriveOracle {
+        let limits = DriveLimits {
+            max_speed_mps: 1.0,
+            max_accel_mps2: 1.0,
+            max_turn_radps: 2.0 / 0.34,
+            max_turn_accel_radps2: 6.0,
+            step_s: 0.01,
+        };
+        DriveOracle::new(&BodyShape::stadium(0.6, 0.42, 13), limits, 12.0).unwrap()
+    }
+
+    /// A shot straight down x = `x` at 4 m/s from y = 4, against a keeper at
+    /// (0, 1) with its axis along `heading`.
+    fn straight_down(x: f64) -> Shot {
+        Shot {
+            start: Point2::new(x, 4.0),
+            aim_x_m: x,
+            speed_mps: 4.0,
+        }
+    }
+
+    #[test]
+    fn abeam_the_body_reaches_less_than_its_circumscribed_disc() {
+        // 0.40 m beside the centre, across the axis: inside the disc's 0.30 + 0.11,
+        // outside the body's 0.21 + 0.11; the ball passes 0.2 s after the keeper may
+        // first move, too soon to turn the long axis across.
+        let shot = straight_down(0.40);
+        let keeper = Pose2::<Goal>::from_xy_heading(0.0, 1.0, std::f64::consts::FRAC_PI_2);
+        let knowledge = 0.75 - 0.2;
+        assert_eq!(
+            oracle().can_save(&shot, 0.11, 0.0, keeper.position, knowledge),
+            Some(true)
+        );
+        assert_eq!(
+            scout_drive().can_save(&shot, 0.11, 0.0, keeper, knowledge),
+            Some(false)
+        );
+        // Given a second more it can turn and step across.
+        assert_eq!(
+            scout_drive().can_save(&shot, 0.11, 0.0, keeper, knowledge - 1.0),
+            Some(true)
+        );
+    }
+
+    #[test]
+    fn along_the_axis_the_body_reaches_as_far_as_the_disc() {
+        // 0.38 m ahead on the driving axis: touched standing still.
+        let keeper = Pose2::<Goal>::from_xy_heading(0.0, 1.0, 0.0);
+        assert_eq!(
+            scout_drive().can_save(&straight_down(0.38), 0.11, 0.0, keeper, 10.0),
+            Some(true)
+        );
+        assert_eq!(
+            scout_drive().can_save(&straight_down(0.45), 0.11, 0.0, keeper, 10.0),
+            Some(false)
+        );
+    }
+
+    proptest::proptest! {
+        /// A dash along the axis from rest that puts the body's tip on the ball's
+        /// path in time is always found: the reach table is never short of the
+        /// 1-D profile along the axis.
+        #[test]
+        fn finds_every_dash_along_the_axis(
+            x in 0.5f64..2.5, heading_sign in proptest::bool::ANY, knowledge in 0.0f64..0.8,
+            speed in 2.0f64..8.0,
+        ) {
+            let shot = Shot { start: Point2::new(x, 4.0), aim_x_m: x, speed_mps: speed };
+            // The ball passes the keeper's line y = 1 at t = 3 / speed.
+            let budget = 3.0 / speed - knowledge;
+            proptest::prop_assume!(budget > 0.05);
+            // Distance the 1-D profile covers in the budget, less a 1 cm margin.
+            let dash = if budget <= 1.0 { 0.5 * budget * budget } else { budget - 0.5 };
+            let start_x = x - (0.30 + 0.11) - dash + 0.01;
+            let heading = if heading_sign { 0.0 } else { std::f64::consts::PI };
+            let keeper = Pose2::<Goal>::from_xy_heading(start_x, 1.0, heading);
+            proptest::prop_assert_eq!(
+                scout_drive().can_save(&shot, 0.11, 0.0, keeper, knowledge),
+                Some(true)
+            );
+        }
+    }
+
+    #[test]
+    fn bad_limits_are_named() {
+        let limits = DriveLimits {
+            max_speed_mps: 1.0,
+            max_accel_mps2: f64::NAN,
+            max_turn_radps: 6.0,
+            max_turn_accel_radps2: 6.0,
+            step_s: 0.01,
+        };
+        let err = DriveOracle::new(&BodyShape::scout(), limits, 12.0).unwrap_err();
+        assert!(err.to_string().contains("oracle.max_accel_mps2"), "{err}");
     }
 }

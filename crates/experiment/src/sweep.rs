@@ -69,9 +69,15 @@ pub fn report_sweep() -> Vec<SweepPoint> {
 }
 
 impl SweepPoint {
-    /// `keeper` with this danger zone and arc radius (the rZone kept beyond the zone).
+    /// `keeper` with this danger zone and arc radius (the rZone kept beyond the
+    /// zone, `gk_far_goal` as far beyond the arc as it was beyond the keeper's own).
     #[must_use]
     pub fn apply(&self, mut keeper: GoalkeeperConfig) -> GoalkeeperConfig {
+        let far_beyond_arc_m = keeper.predicates.far_m - keeper.arc.radius_m;
+        keeper.predicates.far_m = keeper
+            .predicates
+            .far_m
+            .max(self.radius_m + far_beyond_arc_m);
         keeper.predicates.danger_zone.depth_m = self.depth_m;
         keeper.predicates.danger_zone.width_m = self.width_m;
         keeper.arc.radius_m = self.radius_m;
@@ -173,7 +179,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         config: scout(ours_report_tracker),
     });
     type Toggle = fn(&mut Improvements, bool);
-    let toggles: [(&str, Toggle); 8] = [
+    let toggles: [(&str, Toggle); 10] = [
         ("defending line at entry", |i, on| {
             i.defending_line_at_entry = on
         }),
@@ -185,9 +191,11 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         ("capture times", |i, on| i.capture_times = on),
         ("feasible intercept", |i, on| i.feasible_intercept = on),
         ("axis intercept", |i, on| i.axis_intercept = on),
+        ("planned intercept", |i, on| i.planned_intercept = on),
         ("hold for a tentative ball", |i, on| {
             i.hold_for_tentative = on
         }),
+        ("tentative shots", |i, on| i.tentative_shots = on),
     ];
     for (name, set) in toggles {
         let mut ours = GoalkeeperConfig::preset(Preset::Ours);
@@ -250,9 +258,9 @@ mod tests {
                 .validate()
                 .unwrap();
         }
-        // Five designs, eight toggles of ours, seven of the report keeper's
+        // Five designs, ten toggles of ours, nine of the report keeper's
         // (capture times need its missing latency compensation).
-        assert_eq!(comparison_variants(1).len(), 20);
+        assert_eq!(comparison_variants(1).len(), 24);
         let labels: Vec<String> = comparison_variants(1)
             .into_iter()
             .map(|v| v.label)

@@ -168,20 +168,36 @@ pub fn start_on_arc(shot: &Shot, radius_m: f64, alpha_star_rad: f64) -> Pose2<Go
 }
 
 /// Where every shot finds the keeper: on the arc of `radius_m` about the goal
-/// centre, heading `alpha_star_rad` off the radial direction ([`start_on_arc`]).
+/// centre, heading `alpha_star_rad` off the radial direction ([`start_on_arc`]),
+/// but never within `ball_gap_m` of the ball's kick point: a ball lying on or
+/// inside the arc has the keeper on its bearing just short of it (a keeper
+/// cannot stand on the ball; the sweep's 2 m arc put it there for balls kicked
+/// from 2 m).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ArcStart {
     /// Arc radius, m.
     pub radius_m: f64,
     /// Heading relative to the radial direction, rad.
     pub alpha_star_rad: f64,
+    /// The keeper's centre stays this far from the ball's kick point, m (0: on
+    /// the arc whatever the ball).
+    #[serde(default)]
+    pub ball_gap_m: f64,
 }
+
+/// The keeper is never started closer to the goal centre than this, m.
+const MIN_START_RADIUS_M: f64 = 0.3;
 
 impl ArcStart {
     /// The keeper's start for `shot`.
     #[must_use]
     pub fn for_shot(&self, shot: &Shot) -> Pose2<Goal> {
-        start_on_arc(shot, self.radius_m, self.alpha_star_rad)
+        let short_of_ball = shot.start.coords().norm() - self.ball_gap_m;
+        let radius = self
+            .radius_m
+            .min(short_of_ball)
+            .max(MIN_START_RADIUS_M.min(self.radius_m));
+        start_on_arc(shot, radius, self.alpha_star_rad)
     }
 }
 

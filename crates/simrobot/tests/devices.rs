@@ -18,6 +18,7 @@ fn arena() -> Arena {
         start: ArcStart {
             radius_m: 1.2,
             alpha_star_rad: 0.0,
+            ball_gap_m: 0.0,
         },
     }
 }

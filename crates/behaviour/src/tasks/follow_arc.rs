@@ -14,8 +14,14 @@ pub fn go_center(c: &TaskContext<'_>) -> Result<TaskOutput, ControlError> {
 }
 
 /// FOLLOW_ARC: stop on the arc at the ball's bearing (the report's radius, or
-/// `newRadius` when adapted), or at the coverage point when that improvement is on.
+/// `newRadius` when adapted), or at the coverage point when that improvement is
+/// on; a shot on target with `planned_intercept` is met as INTERCEPT meets it.
 pub fn follow_arc(c: &TaskContext<'_>, ball: Point2<Goal>) -> Result<TaskOutput, ControlError> {
+    if let Some(view) = c.ball
+        && let Some(out) = super::intercept::planned(c, view)
+    {
+        return Ok(out);
+    }
     let (psi, radius, point) = if c.config.improvements.coverage_positioning {
         let p = coverage_point(
             ball,

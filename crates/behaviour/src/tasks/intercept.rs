@@ -9,7 +9,8 @@ use messages::Predicate;
 
 use super::{TaskContext, TaskOutput};
 use crate::improvements::{
-    Meeting, axis_intercept, coverage_point, feasible_intercept, nearest_path_point,
+    Meeting, PlanInputs, axis_intercept, coverage_point, drive_model, feasible_intercept,
+    nearest_path_point, planned_meeting,
 };
 use crate::predicates::BallView;
 
@@ -32,6 +33,9 @@ pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, Cont
         c.laws.line.config().line_y_m
     };
     let shot = c.predicates.has(Predicate::BallMovingTowardsGoal);
+    if let Some(out) = planned(c, ball) {
+        return Ok(out);
+    }
     if let (true, Some((v, _))) = (shot, ball.velocity) {
         let meeting = Meeting {
             ball: ball.position,
@@ -81,6 +85,45 @@ pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, Cont
     }
     let x = c.laws.line.target_for_ball(ball.position, line_y)?;
     line_to(c, x, line_y)
+}
+
+/// With `planned_intercept`, on a shot on target that reaches the goal line
+/// within the planning horizon: the time-optimal meeting and the bang-bang
+/// command that carries it out. INTERCEPT and FOLLOW_ARC both run it, so a shot
+/// is met wherever it comes from; the danger zone still decides the behaviour.
+pub fn planned(c: &TaskContext<'_>, ball: BallView) -> Option<TaskOutput> {
+    let imp = c.config.improvements;
+    if !(imp.planned_intercept && c.predicates.has(Predicate::BallMovingTowardsGoal)) {
+        return None;
+    }
+    planned_meeting_output(c, ball)
+}
+
+/// The planned meeting of `ball` (which must have a velocity) and its command,
+/// whatever the predicates say (the caller has decided it is a shot).
+pub fn planned_meeting_output(c: &TaskContext<'_>, ball: BallView) -> Option<TaskOutput> {
+    let imp = c.config.improvements;
+    let (v, v_std) = ball.velocity?;
+    let meeting = Meeting {
+        ball: ball.position,
+        velocity: v,
+        friction_mps2: c.friction_mps2,
+        keeper: c.keeper,
+        keeper_speed_mps: c.keeper_twist.linear_mps,
+        body: &c.config.body,
+    };
+    let inputs = PlanInputs {
+        keeper_turn_radps: c.keeper_twist.angular_radps,
+        position_std_m: ball.position_std_m,
+        velocity_std_mps: v_std,
+        ball_radius_m: c.config.field.config().ball_radius_m,
+        margin_s: imp.plan_margin_s,
+        sigmas: imp.plan_sigmas,
+    };
+    let plan = planned_meeting(&meeting, &inputs)?;
+    let drive = drive_model(&c.config.body);
+    let twist = control::steer(&plan, c.keeper, c.keeper_twist, &drive, c.cycle_s);
+    Some(TaskOutput::motion(twist, Some(plan.target)))
 }
 
 /// Drives straight along the keeper's axis to `target` (on that axis), as fast

@@ -11,6 +11,8 @@ pub mod config;
 mod follow_arc;
 mod go_home;
 mod intercept;
+
+pub use intercept::planned_meeting_output;
 mod kick_ball;
 mod self_localize;
 
@@ -78,6 +80,8 @@ pub struct TaskContext<'a> {
     pub entry_line_y_m: f64,
     /// When SelfLocalize was entered, s.
     pub localize_since_s: f64,
+    /// The time between the last two cycles: how long this cycle's command is held, s.
+    pub cycle_s: f64,
 }
 
 impl TaskContext<'_> {

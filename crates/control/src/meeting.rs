@@ -1,0 +1,544 @@
+//! Time-optimal meeting of a rolling ball by a differential-drive keeper.
+//!
+//! A differential drive moves only along its heading, so a manoeuvre to a point
+//! is a turn, then a dash (forwards or backwards) — or a dash along the axis it
+//! already has, with no turn at all. Each phase is a bang-bang profile under a
+//! rate limit and an acceleration limit ([`time_to_reach`]). For each sample of
+//! the ball's predicted path the [`MeetingPlanner`] asks when each manoeuvre
+//! first has the keeper's body touching the ball there, with the body's real
+//! extent (long along the axis, narrow across it) shrunk by the ball's
+//! uncertainty, and keeps the earliest meeting it reaches with a time margin;
+//! failing that, the earliest it reaches with the margin on the path's mean
+//! (the uncertainty ignored: too uncertain to meet with margin, the best guess
+//! is still better than none); failing that, the one it misses by the least. [`steer`] turns the chosen
+//! plan into the command for one control period: set-points that still stop
+//! on the target when held for the period (docs/control.md "Meeting a shot").
+//!
+//! Allocation-free: the planner is fed the path one sample at a time.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use field::{Goal, Point2, Pose2, Vector2, angle_difference};
+use kinematics::Twist;
+
+/// What the keeper's drive can do, as far as planning is concerned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveModel {
+    /// Top linear speed, m/s.
+    pub max_speed_mps: f64,
+    /// Linear acceleration limit, m/s².
+    pub accel_mps2: f64,
+    /// Top turn rate, rad/s.
+    pub max_turn_radps: f64,
+    /// Angular acceleration limit, rad/s².
+    pub turn_accel_radps2: f64,
+    /// Motor lag, s: a turn comes to rest this much later than its profile.
+    pub lag_s: f64,
+}
+
+/// The keeper body's reach: a stadium (a segment along the driving axis
+/// thickened by a disc), plus the ball's radius.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyReach {
+    /// Half the body's extent along the driving axis, m.
+    pub half_length_m: f64,
+    /// Half its extent across, m.
+    pub half_width_m: f64,
+    /// The ball's radius, m.
+    pub ball_radius_m: f64,
+    /// The body centre is never planned closer to the goal line than this, m.
+    pub min_depth_m: f64,
+}
+
+impl BodyReach {
+    /// Contact distance across the axis (from the axis segment), m.
+    fn across_m(&self) -> f64 {
+        self.half_width_m + self.ball_radius_m
+    }
+
+    /// Half the axis segment the stadium is built on, m.
+    fn segment_m(&self) -> f64 {
+        (self.half_length_m - self.half_width_m).max(0.0)
+    }
+}
+
+/// Fewest seconds for a 1-D double integrator (|v| ≤ `vmax`, |v̇| ≤ `amax`) at
+/// position 0 with speed `v0` (positive: towards the target) to first reach
+/// `at`, on the time-optimal profile that comes to rest at `stop`
+/// (0 ≤ `at` ≤ `stop`). A start moving away brakes first; a start too fast to
+/// stop by `stop` brakes all the way (it overshoots, but reaches `at` first).
+#[must_use]
+pub fn time_to_reach(stop: f64, at: f64, v0: f64, vmax: f64, amax: f64) -> f64 {
+    let (stop, at) = (stop.max(0.0), at.clamp(0.0, stop.max(0.0)));
+    if at <= 0.0 {
+        return 0.0;
+    }
+    let v0 = v0.clamp(-vmax, vmax);
+    if v0 < 0.0 {
+        let (t, back) = (-v0 / amax, v0 * v0 / (2.0 * amax));
+        return t + time_to_reach(stop + back, at + back, 0.0, vmax, amax);
+    }
+    let braking = v0 * v0 / (2.0 * amax);
+    if braking >= stop {
+        let disc = (v0 * v0 - 2.0 * amax * at).max(0.0);
+        return (v0 - disc.sqrt()) / amax;
+    }
+    let peak = vmax.min((amax * stop + 0.5 * v0 * v0).sqrt());
+    let (t1, x1) = ((peak - v0) / amax, (peak * peak - v0 * v0) / (2.0 * amax));
+    let x2 = (stop - x1 - peak * peak / (2.0 * amax)).max(0.0);
+    if at <= x1 {
+        ((v0 * v0 + 2.0 * amax * at).sqrt() - v0) / amax
+    } else if at <= x1 + x2 {
+        t1 + (at - x1) / peak
+    } else {
+        let r = at - x1 - x2;
+        let disc = (peak * peak - 2.0 * amax * r).max(0.0);
+        t1 + x2 / peak + (peak - disc.sqrt()) / amax
+    }
+}
+
+/// The speed set-point to hold for the next `period_s` that gets soonest to
+/// `distance` (signed, ahead positive) while it can still stop there: the largest
+/// v₁ ∈ [−vmax, vmax] such that ramping from `v0` towards v₁ at `amax` for the
+/// period and braking after it ends at or before `distance`.
+#[must_use]
+pub fn stop_setpoint(distance: f64, v0: f64, vmax: f64, amax: f64, period_s: f64) -> f64 {
+    let ends_at = |v1: f64| {
+        let ramp = (v1 - v0).abs().min(amax * period_s) / amax;
+        let v_end = v0 + (v1 - v0).signum() * amax * ramp;
+        let held = 0.5 * (v0 + v_end) * ramp + v_end * (period_s - ramp);
+        held + v_end * v_end.abs() / (2.0 * amax)
+    };
+    if ends_at(vmax) <= distance {
+        return vmax;
+    }
+    if ends_at(-vmax) >= distance {
+        return -vmax;
+    }
+    let (mut lo, mut hi) = (-vmax, vmax);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if ends_at(mid) <= distance {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// A sample of the ball's predicted path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathSample {
+    /// The ball's centre, goal frame.
+    pub position: Point2<Goal>,
+    /// When, s from now.
+    pub time_s: f64,
+    /// Standard deviation of the ball's position across its path there, m.
+    pub lateral_std_m: f64,
+}
+
+/// How the keeper gets there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Manoeuvre {
+    /// Dash along the axis it has, no turn; `reverse` drives backwards.
+    Axis {
+        /// Backwards.
+        reverse: bool,
+    },
+    /// Turn to `heading_rad` (the driving direction), then dash; `reverse`
+    /// dashes backwards (the heading then points away from the target).
+    TurnDash {
+        /// The heading to turn to, rad.
+        heading_rad: f64,
+        /// Backwards.
+        reverse: bool,
+    },
+}
+
+/// A chosen meeting.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plan {
+    /// How.
+    pub manoeuvre: Manoeuvre,
+    /// Where the body centre is driven to, goal frame.
+    pub target: Point2<Goal>,
+    /// The ball sample it meets.
+    pub meet: PathSample,
+    /// When the body first touches the ball there, s from now.
+    pub reach_s: f64,
+}
+
+impl Plan {
+    /// Ball time minus reach time, s: > 0 when the keeper is early.
+    #[must_use]
+    pub fn slack_s(&self) -> f64 {
+        self.meet.time_s - self.reach_s
+    }
+}
+
+/// Finds the meeting, fed one path sample at a time ([`Self::offer`]).
+#[derive(Clone, Copy, Debug)]
+pub struct MeetingPlanner<'a> {
+    keeper: Pose2<Goal>,
+    twist: Twist,
+    drive: &'a DriveModel,
+    body: &'a BodyReach,
+    uncertainty_sigmas: f64,
+    margin_s: f64,
+    best_late: Option<Plan>,
+    first: Option<Plan>,
+    first_on_mean: Option<Plan>,
+}
+
+impl<'a> MeetingPlanner<'a> {
+    /// A planner for a keeper at `keeper` moving with `twist`; a meeting counts
+    /// when reached `margin_s` before the ball, with the body's reach shrunk by
+    /// `uncertainty_sigmas` lateral standard deviations.
+    #[must_use]
+    pub const fn new(
+        keeper: Pose2<Goal>,
+        twist: Twist,
+        drive: &'a DriveModel,
+        body: &'a BodyReach,
+        uncertainty_sigmas: f64,
+        margin_s: f64,
+    ) -> Self {
+        Self {
+            keeper,
+            twist,
+            drive,
+            body,
+            uncertainty_sigmas,
+            margin_s,
+            best_late: None,
+            first: None,
+            first_on_mean: None,
+        }
+    }
+
+    /// Considers one path sample (in time order); true once a meeting with the
+    /// margin is found (later samples cannot be earlier).
+    pub fn offer(&mut self, s: PathSample) -> bool {
+        if self.first.is_some() {
+            return true;
+        }
+        if !(s.position.is_finite() && s.time_s.is_finite()) {
+            return false;
+        }
+        let shrink = self.uncertainty_sigmas * s.lateral_std_m.max(0.0);
+        let on_time = |p: &Plan| p.slack_s() >= self.margin_s;
+        let earlier = |p: &Plan, q: Option<Plan>| q.is_none_or(|q| p.reach_s < q.reach_s);
+        for plan in [self.axis(s, shrink), self.turn_dash(s, shrink)]
+            .into_iter()
+            .flatten()
+        {
+            if on_time(&plan) && earlier(&plan, self.first) {
+                self.first = Some(plan);
+            }
+        }
+        if self.first.is_none() && self.first_on_mean.is_none() {
+            for plan in [self.axis(s, 0.0), self.turn_dash(s, 0.0)]
+                .into_iter()
+                .flatten()
+            {
+                if on_time(&plan) {
+                    if earlier(&plan, self.first_on_mean) {
+                        self.first_on_mean = Some(plan);
+                    }
+                } else if self
+                    .best_late
+                    .is_none_or(|b| plan.slack_s() > b.slack_s())
+                {
+                    self.best_late = Some(plan);
+                }
+            }
+        }
+        self.first.is_some()
+    }
+
+    /// The earliest meeting with the margin and the uncertainty, else the
+    /// earliest with the margin on the mean path, else the one missed by the least.
+    #[must_use]
+    pub fn finish(self) -> Option<Plan> {
+        self.first.or(self.first_on_mean).or(self.best_late)
+    }
+
+    /// Straight along the axis to where the body straddles the ball's sample.
+    fn axis(&self, s: PathSample, shrink: f64) -> Option<Plan> {
+        let k = self.keeper;
+        let axis = Vector2::<Goal>::from_angle(k.heading());
+        let d = s.position - k.position;
+        let (along, across) = (d.dot(axis), axis.x * d.y - axis.y * d.x);
+        let reach = self.body.across_m() - shrink;
+        if reach <= 0.0 || across.abs() > reach {
+            return None;
+        }
+        let target = k.position + axis * along;
+        if target.y < self.body.min_depth_m {
+            return None;
+        }
+        let cover = self.body.segment_m() + (reach * reach - across * across).sqrt();
+        let sign = along.signum();
+        let drive = self.drive;
+        let reach_s = time_to_reach(
+            along.abs(),
+            (along.abs() - cover).max(0.0),
+            sign * self.twist.linear_mps,
+            drive.max_speed_mps,
+            drive.accel_mps2,
+        );
+        Some(Plan {
+            manoeuvre: Manoeuvre::Axis {
+                reverse: sign < 0.0,
+            },
+            target,
+            meet: s,
+            reach_s,
+        })
+    }
+
+    /// Turn to face the sample (or put the back to it), then dash to it.
+    fn turn_dash(&self, s: PathSample, shrink: f64) -> Option<Plan> {
+        let (k, drive) = (self.keeper, self.drive);
+        // Braking the current speed while turning carries the keeper on a little.
+        let u = self.twist.linear_mps;
+        let drift = u * u.abs() / (2.0 * drive.accel_mps2);
+        let from = k.position + Vector2::from_angle(k.heading()) * drift;
+        let target = Point2::new(s.position.x, s.position.y.max(self.body.min_depth_m));
+        let d = target - from;
+        let dist = d.norm();
+        if dist < 1e-6 {
+            return None;
+        }
+        let ahead = angle_difference(d.angle(), k.heading());
+        let reverse = ahead.abs() > FRAC_PI_2;
+        let turn = if reverse {
+            angle_difference(d.angle() + PI, k.heading())
+        } else {
+            ahead
+        };
+        let turn_s = if turn.abs() < 1e-3 {
+            0.0
+        } else {
+            time_to_reach(
+                turn.abs(),
+                turn.abs(),
+                turn.signum() * self.twist.angular_radps,
+                drive.max_turn_radps,
+                drive.turn_accel_radps2,
+            ) + drive.lag_s
+        };
+        let brake_s = u.abs() / drive.accel_mps2;
+        let tip = self.body.half_length_m + self.body.ball_radius_m - shrink;
+        // What is left of the distance once the tip touches the ball's sample.
+        let lifted = target.distance(s.position);
+        let cover = (tip - lifted).max(0.0);
+        let dash_s = time_to_reach(
+            dist,
+            (dist - cover).max(0.0),
+            0.0,
+            drive.max_speed_mps,
+            drive.accel_mps2,
+        );
+        Some(Plan {
+            manoeuvre: Manoeuvre::TurnDash {
+                heading_rad: k.heading() + turn,
+                reverse,
+            },
+            target,
+            meet: s,
+            reach_s: turn_s.max(brake_s) + dash_s,
+        })
+    }
+}
+
+/// Below this heading error a turn-then-dash starts its dash, rad.
+const DASH_HEADING_RAD: f64 = 0.3;
+
+/// The command for the next `period_s` that carries out `plan` from `keeper`
+/// moving at `twist`: speed and turn set-points that still stop on the target
+/// (and on the heading) when held for the period ([`stop_setpoint`]).
+#[must_use]
+pub fn steer(
+    plan: &Plan,
+    keeper: Pose2<Goal>,
+    twist: Twist,
+    drive: &DriveModel,
+    period_s: f64,
+) -> Twist {
+    let d = plan.target - keeper.position;
+    let heading = keeper.heading();
+    let along = d.dot(Vector2::from_angle(heading));
+    let linear = |distance: f64| {
+        stop_setpoint(
+            distance,
+            twist.linear_mps,
+            drive.max_speed_mps,
+            drive.accel_mps2,
+            period_s,
+        )
+    };
+    match plan.manoeuvre {
+        Manoeuvre::Axis { .. } => Twist::new(linear(along), 0.0),
+        Manoeuvre::TurnDash { heading_rad, .. } => {
+            let e = angle_difference(heading_rad, heading);
+            let angular = stop_setpoint(
+                e.abs(),
+                e.signum() * twist.angular_radps,
+                drive.max_turn_radps,
+                drive.turn_accel_radps2,
+                period_s,
+            ) * e.signum();
+            let u = if e.abs() < DASH_HEADING_RAD {
+                linear(along)
+            } else {
+                linear(0.0)
+            };
+            Twist::new(u, angular)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+    use proptest::prelude::*;
+
+    #[test]
+    fn profiles_from_rest() {
+        // Rest to rest over 2 m at 1 m/s, 1 m/s²: 1 s up, 1 s cruise, 1 s down.
+        assert_abs_diff_eq!(time_to_reach(2.0, 2.0, 0.0, 1.0, 1.0), 3.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(time_to_reach(2.0, 0.5, 0.0, 1.0, 1.0), 1.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(time_to_reach(2.0, 1.5, 0.0, 1.0, 1.0), 2.0, epsilon = 1e-12);
+        // A triangle: 0.5 m, peak √0.5.
+        assert_abs_diff_eq!(
+            time_to_reach(0.5, 0.5, 0.0, 1.0, 1.0),
+            2.0 * 0.5f64.sqrt(),
+            epsilon = 1e-6
+        );
+        // Moving away at 0.5 m/s: 0.5 s to stop, 0.125 m back, then 0.125 m + 0.5 m
+        // on a triangle to rest at 0.5 m.
+        assert_abs_diff_eq!(
+            time_to_reach(0.5, 0.5, -0.5, 1.0, 1.0),
+            0.5 + 2.0 * 0.625f64.sqrt(),
+            epsilon = 1e-6
+        );
+        assert_eq!(time_to_reach(0.5, 0.0, -0.5, 1.0, 1.0), 0.0);
+    }
+
+    proptest! {
+        /// The profile's time agrees with a fine simulation of the same bang-bang
+        /// double integrator.
+        #[test]
+        fn profile_matches_integration(stop in 0.0f64..3.0, frac in 0.0f64..1.0, v0 in -1.0f64..1.0) {
+            let at = frac * stop;
+            let t = time_to_reach(stop, at, v0, 1.0, 1.0);
+            // Integrate: accelerate while the stopping distance allows, else brake.
+            let (mut x, mut v, mut time, dt) = (0.0f64, v0, 0.0f64, 1e-5);
+            while x < at - 1e-9 && time < 20.0 {
+                let braking = v * v.abs() / 2.0;
+                let a = if braking < stop - x && v < 1.0 { 1.0 } else if braking >= stop - x { -1.0 } else { 0.0 };
+                v = (v + a * dt).clamp(-1.0, 1.0);
+                x += v * dt;
+                time += dt;
+            }
+            prop_assert!((time - t).abs() < 2e-3, "profile {t}, integrated {time}");
+        }
+
+        /// Holding the set-point for the period and then braking never overshoots
+        /// the target, and far from it the set-point is the top speed.
+        #[test]
+        fn setpoint_stops_in_time(distance in -3.0f64..3.0, v0 in -1.0f64..1.0, period in 0.02f64..0.3) {
+            let v1 = stop_setpoint(distance, v0, 1.0, 1.0, period);
+            prop_assert!(v1.abs() <= 1.0 + 1e-12);
+            let (mut x, mut v, dt) = (0.0f64, v0, 1e-4);
+            let mut t = 0.0;
+            while t < period {
+                v += (v1 - v).clamp(-dt, dt);
+                x += v * dt;
+                t += dt;
+            }
+            let end = x + v * v.abs() / 2.0;
+            // Only full reverse may overshoot (nothing else could stop in time).
+            if v1 > -1.0 + 1e-9 {
+                prop_assert!(end <= distance + 0.01, "ends at {end} for {distance}");
+            }
+            if distance > 2.5 && v0 >= 0.0 {
+                prop_assert!((v1 - 1.0).abs() < 1e-9);
+            }
+        }
+    }
+
+    fn scout() -> (DriveModel, BodyReach) {
+        (
+            DriveModel {
+                max_speed_mps: 1.0,
+                accel_mps2: 1.0,
+                max_turn_radps: 3.0,
+                turn_accel_radps2: 6.0,
+                lag_s: 0.1,
+            },
+            BodyReach {
+                half_length_m: 0.3,
+                half_width_m: 0.21,
+                ball_radius_m: 0.11,
+                min_depth_m: 0.25,
+            },
+        )
+    }
+
+    /// A straight shot down x = `x` from y = 5 at `speed`, sampled every 20 ms.
+    fn plan_for(keeper: Pose2<Goal>, x: f64, speed: f64) -> Option<Plan> {
+        let (drive, body) = scout();
+        let mut p = MeetingPlanner::new(keeper, Twist::ZERO, &drive, &body, 0.0, 0.1);
+        for k in 0..300 {
+            let t = f64::from(k) * 0.02;
+            let y = 5.0 - speed * t;
+            if y < 0.0 || p.offer(PathSample {
+                position: Point2::new(x, y),
+                time_s: t,
+                lateral_std_m: 0.0,
+            }) {
+                break;
+            }
+        }
+        p.finish()
+    }
+
+    #[test]
+    fn a_shot_across_the_axis_is_met_along_it_without_a_turn() {
+        // Axis along +x at y = 1, ball 0.8 m to the right: no turn.
+        let plan = plan_for(Pose2::from_xy_heading(0.0, 1.0, 0.0), 0.8, 3.0).unwrap();
+        assert!(matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: false }), "{plan:?}");
+        assert!(plan.slack_s() >= 0.1);
+        // The same ball to the left: backwards.
+        let plan = plan_for(Pose2::from_xy_heading(0.0, 1.0, 0.0), -0.8, 3.0).unwrap();
+        assert!(matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: true }), "{plan:?}");
+    }
+
+    #[test]
+    fn a_shot_along_the_axis_needs_a_turn() {
+        // Axis along +y (pointing at the shooter), ball 0.8 m to the side: the
+        // axis dash cannot get there; turning then dashing can, given time.
+        let plan = plan_for(Pose2::from_xy_heading(0.0, 1.0, FRAC_PI_2), 0.8, 2.0).unwrap();
+        assert!(matches!(plan.manoeuvre, Manoeuvre::TurnDash { .. }), "{plan:?}");
+        assert!(plan.slack_s() >= 0.1, "{plan:?}");
+    }
+
+    #[test]
+    fn out_of_reach_the_least_late_meeting_is_kept() {
+        let plan = plan_for(Pose2::from_xy_heading(0.0, 1.0, 0.0), 2.5, 8.0).unwrap();
+        assert!(plan.slack_s() < 0.0, "{plan:?}");
+    }
+
+    #[test]
+    fn steering_an_axis_plan_runs_at_the_target_and_does_not_turn() {
+        let (drive, _) = scout();
+        let keeper = Pose2::from_xy_heading(0.0, 1.0, 0.0);
+        let plan = plan_for(keeper, 1.5, 2.0).unwrap();
+        let t = steer(&plan, keeper, Twist::ZERO, &drive, 0.2);
+        assert!(t.linear_mps > 0.5 && t.angular_radps == 0.0, "{t:?}");
+    }
+}
