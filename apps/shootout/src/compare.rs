@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use behaviour::GoalkeeperConfig;
 use clap::Args;
-use experiment::{ExperimentConfig, ModelKind, Row, Variant, comparison_variants, run_comparison};
+use experiment::{
+    ExperimentConfig, ModelKind, Row, SeriesConfig, Variant, comparison_variants, run_comparison,
+};
 use serde::Serialize;
 
 use crate::setup::{ShotSetChoice, progress, shot_set};
@@ -34,9 +36,24 @@ pub struct CompareArgs {
     #[arg(long, value_parser = args::non_negative)]
     pub latency_jitter_s: Option<f64>,
     /// The keepers watch the ball lying at the kick point this long before each
-    /// kick, s (0: they start blind at the kick).
-    #[arg(long, default_value_t = 1.0)]
+    /// kick, s (0: they start blind at the kick; with --series, before the first
+    /// shot of each series only).
+    #[arg(long, default_value_t = 1.0, value_parser = args::non_negative)]
     pub pre_kick_s: f64,
+    /// Play the shots as consecutive series: one keeper per series, no
+    /// restart, each ball kicked --gap-s after the last shot ended.
+    #[arg(long)]
+    pub series: bool,
+    /// Shots per series (with --series).
+    #[arg(long, default_value_t = 25)]
+    pub series_len: usize,
+    /// From one shot's end to the next kick, the next ball in view at its kick
+    /// point, s (with --series).
+    #[arg(long, default_value_t = 0.5, value_parser = args::non_negative)]
+    pub gap_s: f64,
+    /// Share of frames showing an orange ghost instead of the ball (with --series).
+    #[arg(long, default_value_t = 0.0, value_parser = args::non_negative)]
+    pub ghost_rate: f64,
     /// Also run the keeper of this behaviour TOML file (may name a `preset`) on
     /// the Scout model, labelled with the file name; repeatable.
     #[arg(long)]
@@ -87,8 +104,22 @@ pub fn run(a: &CompareArgs) -> Result<()> {
             v.config.camera.latency_jitter_s = jitter;
         }
     }
+    let series = a
+        .series
+        .then(|| {
+            SeriesConfig {
+                shots_per_series: a.series_len,
+                gap_s: a.gap_s,
+                ghost_rate: a.ghost_rate,
+            }
+            .validate()
+        })
+        .transpose()?;
+    if series.is_none() && (a.ghost_rate > 0.0 || a.series_len != 25 || a.gap_s != 0.5) {
+        anyhow::bail!("--series-len, --gap-s and --ghost-rate need --series");
+    }
     let bar = progress(shots.len() * variants.len(), "compare");
-    let rows = run_comparison(&variants, &shots, &|| bar.inc(1))?;
+    let rows = run_comparison(&variants, &shots, series.as_ref(), &|| bar.inc(1))?;
     bar.finish_and_clear();
     let width = rows.iter().map(|r| r.label.len()).max().unwrap_or(10);
     println!("{} shots per design", shots.len());

@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use experiment::{Experiment, Row, ShotRecord, Summary};
+use experiment::{Experiment, Row, ShotRecord, Summary, SweepPoint};
+use sim::Outcome;
 
 use crate::setup::{ModelArgs, ShotSetChoice, progress, shot_set};
 use crate::{args, plot, table};
@@ -23,6 +24,14 @@ pub struct ShotsArgs {
     pub speed_range: Option<[f64; 2]>,
     #[command(flatten)]
     pub model: ModelArgs,
+    /// One cell of the report's sweep, DEPTH,WIDTH,RADIUS (m): the keeper with
+    /// that danger zone and arc radius, as `sweep` runs it.
+    #[arg(long, value_parser = args::triple)]
+    pub cell: Option<[f64; 3]>,
+    /// Print the goals conceded broken down by start depth, aim and speed, and
+    /// whether each bound calls them savable.
+    #[arg(long)]
+    pub losses: bool,
     /// Per-shot CSV.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -33,7 +42,18 @@ pub struct ShotsArgs {
 
 /// Runs the command.
 pub fn run(a: &ShotsArgs) -> Result<()> {
-    let exp = Experiment::new(a.model.experiment()?)?;
+    let mut config = a.model.experiment()?;
+    if let Some([depth_m, width_m, radius_m]) = a.cell {
+        config.keeper = SweepPoint {
+            test: 0,
+            depth_m,
+            width_m,
+            radius_m,
+            report_rate: None,
+        }
+        .apply(config.keeper);
+    }
+    let exp = Experiment::new(config)?;
     let shots = shot_set(a.set, a.count, a.model.seed, a.speed_range)?;
     let bar = progress(shots.len(), "shots");
     let started = std::time::Instant::now();
@@ -58,6 +78,9 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
         "sensing: the keeper can know a shot {:.2} s after the kick at the earliest",
         exp.knowledge_s()
     );
+    if a.losses {
+        print_losses(&records);
+    }
     if let Some(path) = &a.csv {
         write_csv(path, &records).with_context(|| format!("cannot write {}", path.display()))?;
     }
@@ -67,6 +90,49 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
         println!("plot: {}", path.display());
     }
     Ok(())
+}
+
+/// The goals conceded, counted by start depth, aim and speed, and by the bounds'
+/// verdicts (savable by the sensor bound; by the drive bound too).
+fn print_losses(records: &[ShotRecord]) {
+    let goals: Vec<&ShotRecord> = records
+        .iter()
+        .filter(|r| r.result.outcome == Outcome::Goal)
+        .collect();
+    let savable = |f: fn(&ShotRecord) -> Option<bool>| goals.iter().filter(|r| f(r) == Some(true)).count();
+    println!(
+        "goals conceded: {} ({} the sensor bound saves, {} the drive bound saves)",
+        goals.len(),
+        savable(|r| r.oracle_sensor),
+        savable(|r| r.oracle_drive)
+    );
+    type Key = fn(&ShotRecord) -> f64;
+    let keys: [(&str, Key); 3] = [
+        ("start y [m]", |r| r.shot.start.y),
+        ("aim x [m]", |r| r.shot.aim_x_m),
+        ("speed [m/s]", |r| r.shot.speed_mps),
+    ];
+    for (name, key) in keys {
+        let mut bins: Vec<(f64, usize, usize)> = Vec::new();
+        for r in &goals {
+            // Bins of 0.1 (the grid's values fall on them).
+            let v = (key(r) * 10.0).round() / 10.0;
+            let drive = usize::from(r.oracle_drive == Some(true));
+            match bins.iter_mut().find(|(b, ..)| (*b - v).abs() < 1e-9) {
+                Some(bin) => {
+                    bin.1 += 1;
+                    bin.2 += drive;
+                }
+                None => bins.push((v, 1, drive)),
+            }
+        }
+        bins.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let cells: Vec<String> = bins
+            .iter()
+            .map(|(v, n, d)| format!("{v}: {n} ({d})"))
+            .collect();
+        println!("  by {name}: {}", cells.join(", "));
+    }
 }
 
 fn opt(v: Option<f64>) -> String {

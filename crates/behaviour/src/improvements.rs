@@ -313,15 +313,17 @@ pub fn axis_intercept(m: &Meeting<'_>, reach_m: f64) -> Option<PathPoint> {
     (m.reach_time_s(point.position, reach_m) <= point.time_s).then_some(point)
 }
 
-/// The drive the keeper plans with: its configured limits.
+/// The drive the keeper plans with: its configured limits, each command held
+/// for `period_s`.
 #[must_use]
-pub fn drive_model(body: &BodyConfig) -> DriveModel {
+pub fn drive_model(body: &BodyConfig, period_s: f64) -> DriveModel {
     DriveModel {
         max_speed_mps: body.max_speed_mps,
         accel_mps2: body.acceleration.linear_mps2,
         max_turn_radps: body.max_turn_radps,
         turn_accel_radps2: body.acceleration.angular_radps2,
         lag_s: body.motor_lag_s,
+        period_s,
     }
 }
 
@@ -340,6 +342,8 @@ pub struct PlanInputs {
     pub margin_s: f64,
     /// Reach shrunk by this many lateral standard deviations.
     pub sigmas: f64,
+    /// How long each command is held, s.
+    pub period_s: f64,
 }
 
 /// The time-optimal meeting (`control::meeting`) on the ball's predicted path,
@@ -351,7 +355,7 @@ pub fn planned_meeting(m: &Meeting<'_>, p: &PlanInputs) -> Option<Plan> {
     if goal_line_time_s(m.ball, m.velocity, m.friction_mps2)? > PATH_HORIZON_S {
         return None;
     }
-    let drive = drive_model(m.body);
+    let drive = drive_model(m.body, p.period_s);
     let reach = BodyReach {
         half_length_m: 0.5 * m.body.length_m,
         half_width_m: 0.5 * m.body.width_m,

@@ -1,9 +1,7 @@
 //! The control laws the tasks drive with, built once from the configuration.
 
-use std::f64::consts::{FRAC_PI_2, PI};
-
 use control::{ArcLaw, ControlError, FinalApproach, Interception, LineLaw, PostureLaw};
-use field::{Goal, Point2, Pose2, angle_difference};
+use field::{Goal, Point2, Pose2};
 use kinematics::Twist;
 
 use crate::BehaviourError;
@@ -66,23 +64,14 @@ impl Laws {
         })
     }
 
-    /// The posture law, driving backwards when the target lies behind the keeper:
-    /// a unicycle flipped by π with u negated moves identically, so the law runs
-    /// on the flipped pose and target and its u is negated.
+    /// The posture law, driving backwards when the target lies behind the keeper
+    /// (`control::PostureLaw::command_either_way`).
     pub fn posture_to(
         &self,
         keeper: Pose2<Goal>,
         target: Pose2<Goal>,
         u_max: f64,
     ) -> Result<Twist, ControlError> {
-        let d = target.position - keeper.position;
-        let behind =
-            d.norm() > 0.1 && angle_difference(d.angle(), keeper.heading()).abs() > FRAC_PI_2;
-        if !behind {
-            return self.posture.command(keeper, target, u_max);
-        }
-        let flip = |p: Pose2<Goal>| Pose2::new(p.position, p.heading() + PI);
-        let t = self.posture.command(flip(keeper), flip(target), u_max)?;
-        Ok(Twist::new(-t.linear_mps, t.angular_radps))
+        self.posture.command_either_way(keeper, target, u_max)
     }
 }

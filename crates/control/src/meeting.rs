@@ -34,6 +34,9 @@ pub struct DriveModel {
     pub turn_accel_radps2: f64,
     /// Motor lag, s: a turn comes to rest this much later than its profile.
     pub lag_s: f64,
+    /// How long each command is held, s: a dash after a turn starts on the first
+    /// command after the turn ends, half a period later on average.
+    pub period_s: f64,
 }
 
 /// The keeper body's reach: a stadium (a segment along the driving axis
@@ -328,6 +331,7 @@ impl<'a> MeetingPlanner<'a> {
                 drive.max_turn_radps,
                 drive.turn_accel_radps2,
             ) + drive.lag_s
+                + 0.5 * drive.period_s
         };
         let brake_s = u.abs() / drive.accel_mps2;
         let tip = self.body.half_length_m + self.body.ball_radius_m - shrink;
@@ -479,6 +483,7 @@ mod tests {
                 max_turn_radps: 3.0,
                 turn_accel_radps2: 6.0,
                 lag_s: 0.1,
+                period_s: 0.2,
             },
             BodyReach {
                 half_length_m: 0.3,

@@ -13,11 +13,16 @@
 //! ω = k α + c cos α sinc(α) (α + h θ) gives V̇ = −c e² cos²α − k α² ≤ 0
 //! for any c > 0, so saturating u by shrinking c keeps the proof.
 
-use field::{Frame, Pose2, normalize_angle};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use field::{Frame, Pose2, angle_difference, normalize_angle};
 use kinematics::Twist;
 use serde::{Deserialize, Serialize};
 
 use crate::{ControlError, finite, positive, sinc};
+
+/// A target closer than this is never driven to backwards, m.
+const REVERSE_BEYOND_M: f64 = 0.1;
 
 /// Parameters of the posture law.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -100,6 +105,29 @@ impl PostureLaw {
     #[must_use]
     pub const fn config(&self) -> &PostureLawConfig {
         &self.config
+    }
+
+    /// [`Self::command`], driving backwards when the target lies behind: a
+    /// unicycle flipped by π with u negated moves identically, so the law runs
+    /// on the flipped pose and target and its u is negated.
+    ///
+    /// # Errors
+    /// As [`Self::command`].
+    pub fn command_either_way<F: Frame>(
+        &self,
+        pose: Pose2<F>,
+        target: Pose2<F>,
+        u_max_mps: f64,
+    ) -> Result<Twist, ControlError> {
+        let d = target.position - pose.position;
+        let behind = d.norm() > REVERSE_BEYOND_M
+            && angle_difference(d.angle(), pose.heading()).abs() > FRAC_PI_2;
+        if !behind {
+            return self.command(pose, target, u_max_mps);
+        }
+        let flip = |p: Pose2<F>| Pose2::new(p.position, p.heading() + PI);
+        let t = self.command(flip(pose), flip(target), u_max_mps)?;
+        Ok(Twist::new(-t.linear_mps, t.angular_radps))
     }
 
     /// The command driving `pose` to `target`, with `u_max_mps` overriding the

@@ -6,11 +6,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{
     ArcStart, BodyShape, CameraConfig, ContactConfig, Outcome, PlantModel, ScoutDynamics, Sensing,
-    Sensor, Shot, ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
+    Shot, ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
 };
 
-use crate::oracle::frame_knowledge_s;
-use crate::{CycleBrain, DriveLimits, DriveOracle, ExperimentError, OracleKeeper};
+use crate::{Bounds, CycleBrain, ExperimentError};
 
 /// The keeper and world model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -115,11 +114,7 @@ pub struct ShotRecord {
 pub struct Experiment {
     config: ExperimentConfig,
     setup: SimSetup,
-    oracle: OracleKeeper,
-    drive: DriveOracle,
-    knowledge_s: f64,
-    /// Frames the keeper's tracker needs before it can know a shot.
-    frames: u32,
+    bounds: Bounds,
 }
 
 impl Experiment {
@@ -166,38 +161,11 @@ impl Experiment {
             config.dt_s,
         )?
         .with_contact(config.contact)?;
-        let oracle = match config.model {
-            // No acceleration limit in the report's model: the speed limit alone binds.
-            ModelKind::Seed => OracleKeeper {
-                radius_m: body.circumscribed_radius_m(),
-                max_speed_mps: keeper.arc.u_max_mps.max(keeper.line.u_max_mps),
-                max_accel_mps2: 1e3,
-            },
-            ModelKind::Scout => OracleKeeper {
-                radius_m: body.circumscribed_radius_m(),
-                max_speed_mps: config.dynamics.max_wheel_mps,
-                max_accel_mps2: config.dynamics.acceleration.linear_mps2,
-            },
-        };
-        let drive = DriveOracle::new(&body, drive_limits(&config), setup.max_time_s)?;
-        // A keeper that watched the ball lie still has its rest position: the
-        // first frame after the kick may be enough for a velocity, so the bound
-        // counts at most that frame and the one at the kick (measured: the
-        // report's tracker beat its blind 3-frame bound after a warm-up).
-        let frames = keeper.tracker.kind.frames_to_velocity();
-        let frames = if config.pre_kick_s > 0.0 {
-            frames.min(2)
-        } else {
-            frames
-        };
-        let knowledge_s = Sensor::earliest_knowledge_s(sensing, frames);
+        let bounds = Bounds::new(&config, &keeper, &body, &setup)?;
         Ok(Self {
             config: ExperimentConfig { keeper, ..config },
             setup,
-            oracle,
-            drive,
-            knowledge_s,
-            frames,
+            bounds,
         })
     }
 
@@ -224,7 +192,13 @@ impl Experiment {
     /// The earliest time the keeper's sensing can know a shot, s.
     #[must_use]
     pub const fn knowledge_s(&self) -> f64 {
-        self.knowledge_s
+        self.bounds.knowledge_s()
+    }
+
+    /// The three bounds of the model's keeper.
+    #[must_use]
+    pub const fn bounds(&self) -> &Bounds {
+        &self.bounds
     }
 
     /// Runs shot number `index` of a set (its random stream depends on the index only).
@@ -250,16 +224,14 @@ impl Experiment {
         }
         let seed = shot_seed(self.config.seed, index);
         let result = simulate_shot(&self.setup, &mut brain, shot, start, seed);
-        let (r, f) = (self.setup.ball.radius_m, self.setup.ball.friction_mps2);
-        let frames_s = frame_knowledge_s(self.setup.sensing, seed, self.frames, self.setup.dt_s);
+        let (oracle_body, oracle_sensor, oracle_drive) =
+            self.bounds.judge(&self.setup, shot, start, seed);
         Ok(ShotRecord {
             shot: *shot,
             result,
-            oracle_body: self.oracle.can_save(shot, r, f, start.position, 0.0),
-            oracle_sensor: self
-                .oracle
-                .can_save(shot, r, f, start.position, self.knowledge_s),
-            oracle_drive: self.drive.can_save(shot, r, f, start, frames_s),
+            oracle_body,
+            oracle_sensor,
+            oracle_drive,
         })
     }
 
@@ -290,30 +262,6 @@ fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
             name,
             reason: "must be positive",
         })
-    }
-}
-
-/// The drive limits of the model's plant: the Scout's wheels and acceleration
-/// limits, or the report's kinematic keeper, which turns at once.
-fn drive_limits(config: &ExperimentConfig) -> DriveLimits {
-    match config.model {
-        ModelKind::Seed => DriveLimits {
-            max_speed_mps: config.keeper.arc.u_max_mps.max(config.keeper.line.u_max_mps),
-            max_accel_mps2: 1e3,
-            max_turn_radps: 1e3,
-            max_turn_accel_radps2: 1e6,
-            step_s: config.dt_s,
-        },
-        ModelKind::Scout => {
-            let d = &config.dynamics;
-            DriveLimits {
-                max_speed_mps: d.max_wheel_mps,
-                max_accel_mps2: d.acceleration.linear_mps2,
-                max_turn_radps: 2.0 * d.max_wheel_mps / d.drive.track_width_m,
-                max_turn_accel_radps2: d.acceleration.angular_radps2,
-                step_s: config.dt_s,
-            }
-        }
     }
 }
 

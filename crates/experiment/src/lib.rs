@@ -5,6 +5,8 @@
 //!   [`oracle`] bounds next to every result;
 //! - [`sweep`]: the report's chapter-6 tests as data and the comparison of
 //!   keeper designs;
+//! - [`series`]: a set played as consecutive shots with the same keeper (no
+//!   restart, the keeper where the last shot left it, optional ghosts);
 //! - [`CycleBrain`]: the goalkeeper program's control cycle (`cycle::CycleCore`,
 //!   the same the robot binary runs) behind `sim::Brain`; each observation is
 //!   handed over as the simulated robot's devices would hand it.
@@ -15,6 +17,7 @@
 pub mod brain;
 pub mod experiment;
 pub mod oracle;
+pub mod series;
 pub mod sweep;
 
 pub use brain::CycleBrain;
@@ -22,7 +25,8 @@ pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
     wilson_95,
 };
-pub use oracle::{DriveLimits, DriveOracle, OracleKeeper, reach_time_s};
+pub use oracle::{Bounds, DriveLimits, DriveOracle, OracleKeeper, reach_time_s};
+pub use series::SeriesConfig;
 pub use sweep::{
     Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,
 };

@@ -13,7 +13,10 @@
 use field::{Goal, Point2, Pose2, angle_difference};
 use serde::{Deserialize, Serialize};
 
-use sim::{BodyShape, Sensing, Sensor, Shot};
+use behaviour::GoalkeeperConfig;
+use sim::{BodyShape, Sensing, Sensor, Shot, SimSetup};
+
+use crate::{ExperimentConfig, ExperimentError, ModelKind};
 
 /// The oracle's limits.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -370,6 +373,116 @@ impl DriveOracle {
             i += 1;
         }
         Some(false)
+    }
+}
+
+/// The three bounds next to every shot of an experiment: the disc with
+/// knowledge at the kick (body), the disc with knowledge after the sensing delay
+/// (sensor), and the body-shaped, drive-limited oracle with knowledge from the
+/// shot's own frames (drive).
+#[derive(Clone, Debug)]
+pub struct Bounds {
+    disc: OracleKeeper,
+    drive: DriveOracle,
+    knowledge_s: f64,
+    /// Frames the keeper's tracker needs before it can know a shot.
+    frames: u32,
+}
+
+impl Bounds {
+    /// The bounds of `config`'s model for `keeper` (validated) with footprint
+    /// `body`, on the physics `setup`.
+    ///
+    /// # Errors
+    /// A drive limit or body the drive oracle cannot use.
+    pub fn new(
+        config: &ExperimentConfig,
+        keeper: &GoalkeeperConfig,
+        body: &BodyShape,
+        setup: &SimSetup,
+    ) -> Result<Self, ExperimentError> {
+        let circumscribed = body.circumscribed_radius_m();
+        let (disc, limits) = match config.model {
+            // No acceleration limit in the report's model: the speed limit alone
+            // binds, and the keeper turns at once.
+            ModelKind::Seed => {
+                let v = keeper.arc.u_max_mps.max(keeper.line.u_max_mps);
+                (
+                    OracleKeeper {
+                        radius_m: circumscribed,
+                        max_speed_mps: v,
+                        max_accel_mps2: 1e3,
+                    },
+                    DriveLimits {
+                        max_speed_mps: v,
+                        max_accel_mps2: 1e3,
+                        max_turn_radps: 1e3,
+                        max_turn_accel_radps2: 1e6,
+                        step_s: config.dt_s,
+                    },
+                )
+            }
+            ModelKind::Scout => {
+                let d = &config.dynamics;
+                (
+                    OracleKeeper {
+                        radius_m: circumscribed,
+                        max_speed_mps: d.max_wheel_mps,
+                        max_accel_mps2: d.acceleration.linear_mps2,
+                    },
+                    DriveLimits {
+                        max_speed_mps: d.max_wheel_mps,
+                        max_accel_mps2: d.acceleration.linear_mps2,
+                        max_turn_radps: 2.0 * d.max_wheel_mps / d.drive.track_width_m,
+                        max_turn_accel_radps2: d.acceleration.angular_radps2,
+                        step_s: config.dt_s,
+                    },
+                )
+            }
+        };
+        // A keeper that watched the ball lie still has its rest position: the
+        // first frame after the kick may be enough for a velocity, so the bound
+        // counts at most that frame and the one at the kick (measured: the
+        // report's tracker beat its blind 3-frame bound after a warm-up).
+        let frames = keeper.tracker.kind.frames_to_velocity();
+        let frames = if config.pre_kick_s > 0.0 {
+            frames.min(2)
+        } else {
+            frames
+        };
+        Ok(Self {
+            disc,
+            drive: DriveOracle::new(body, limits, setup.max_time_s)?,
+            knowledge_s: Sensor::earliest_knowledge_s(setup.sensing, frames),
+            frames,
+        })
+    }
+
+    /// The earliest time the keeper's sensing can know a shot (a frame right at
+    /// the kick), s: the sensor bound's.
+    #[must_use]
+    pub const fn knowledge_s(&self) -> f64 {
+        self.knowledge_s
+    }
+
+    /// (body, sensor, drive) for `shot` against a keeper at rest at `start`,
+    /// the shot's frames drawn from `seed` as the simulator draws them; `None`:
+    /// no threat.
+    #[must_use]
+    pub fn judge(
+        &self,
+        setup: &SimSetup,
+        shot: &Shot,
+        start: Pose2<Goal>,
+        seed: u64,
+    ) -> (Option<bool>, Option<bool>, Option<bool>) {
+        let (r, f) = (setup.ball.radius_m, setup.ball.friction_mps2);
+        let frames_s = frame_knowledge_s(setup.sensing, seed, self.frames, setup.dt_s);
+        (
+            self.disc.can_save(shot, r, f, start.position, 0.0),
+            self.disc.can_save(shot, r, f, start.position, self.knowledge_s),
+            self.drive.can_save(shot, r, f, start, frames_s),
+        )
     }
 }
 

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use sim::Shot;
 
-use crate::{Experiment, ExperimentConfig, ExperimentError, ShotRecord, Summary};
+use crate::{Experiment, ExperimentConfig, ExperimentError, SeriesConfig, ShotRecord, Summary};
 
 /// One configuration of the danger zone and arc radius.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -212,6 +212,13 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
             config: scout(ours),
         });
     }
+    let mut no_kick = GoalkeeperConfig::preset(Preset::Ours);
+    no_kick.tracker.kalman.kick_from_rest = false;
+    v.push(Variant {
+        label: "ours without kick from rest".into(),
+        key: None,
+        config: scout(no_kick),
+    });
     // Capture times need latency compensation, which the report's keeper lacks.
     for (name, set) in toggles.into_iter().filter(|(n, _)| *n != "capture times") {
         let mut report = GoalkeeperConfig::preset(Preset::Report);
@@ -225,17 +232,22 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
     v
 }
 
-/// Runs every variant on the same shots.
+/// Runs every variant on the same shots, each shot alone or, with `series`,
+/// as consecutive shots ([`Experiment::run_series`]).
 pub fn run_comparison(
     variants: &[Variant],
     shots: &[Shot],
+    series: Option<&SeriesConfig>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Row<String>>, ExperimentError> {
     variants
         .iter()
         .map(|v| {
             let e = Experiment::new(v.config.clone())?;
-            let records: Vec<ShotRecord> = e.run_all(shots, progress)?;
+            let records: Vec<ShotRecord> = match series {
+                Some(s) => e.run_series(shots, s, progress)?,
+                None => e.run_all(shots, progress)?,
+            };
             Ok(Row {
                 label: v.label.clone(),
                 summary: Summary::of(&records),
@@ -258,9 +270,10 @@ mod tests {
                 .validate()
                 .unwrap();
         }
-        // Five designs, ten toggles of ours, nine of the report keeper's
-        // (capture times need its missing latency compensation).
-        assert_eq!(comparison_variants(1).len(), 24);
+        // Five designs, ten toggles of ours and its tracker's kick test, nine
+        // of the report keeper's (capture times need its missing latency
+        // compensation).
+        assert_eq!(comparison_variants(1).len(), 25);
         let labels: Vec<String> = comparison_variants(1)
             .into_iter()
             .map(|v| v.label)

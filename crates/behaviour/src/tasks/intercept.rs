@@ -119,9 +119,10 @@ pub fn planned_meeting_output(c: &TaskContext<'_>, ball: BallView) -> Option<Tas
         ball_radius_m: c.config.field.config().ball_radius_m,
         margin_s: imp.plan_margin_s,
         sigmas: imp.plan_sigmas,
+        period_s: c.cycle_s,
     };
     let plan = planned_meeting(&meeting, &inputs)?;
-    let drive = drive_model(&c.config.body);
+    let drive = drive_model(&c.config.body, c.cycle_s);
     let twist = control::steer(&plan, c.keeper, c.keeper_twist, &drive, c.cycle_s);
     Some(TaskOutput::motion(twist, Some(plan.target)))
 }
