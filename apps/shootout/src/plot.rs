@@ -246,7 +246,7 @@ struct SweepFigure<'a> {
 }
 
 /// Bar charts of a sweep, one panel per report test (Figs. 6.7–6.9): save rate with
-/// its 95 % Wilson interval, the two oracle bounds, and the report's figure.
+/// its 95 % Wilson interval, the three oracle bounds, and the report's figure.
 pub fn sweep(path: &Path, rows: &[Row<SweepPoint>]) -> Result<()> {
     save(path, &SweepFigure { rows })
 }
@@ -340,6 +340,11 @@ impl Figure for SweepFigure<'_> {
                     Box::new(|r: &Row<SweepPoint>| r.summary.oracle_sensor_rate),
                     RGBColor(0, 150, 0),
                     "oracle, after sensing delay",
+                ),
+                (
+                    Box::new(|r: &Row<SweepPoint>| r.summary.oracle_drive_rate),
+                    RGBColor(0, 90, 200),
+                    "body and drive, the shot's frames",
                 ),
             ] {
                 chart

@@ -99,7 +99,8 @@ fn print_losses(records: &[ShotRecord]) {
         .iter()
         .filter(|r| r.result.outcome == Outcome::Goal)
         .collect();
-    let savable = |f: fn(&ShotRecord) -> Option<bool>| goals.iter().filter(|r| f(r) == Some(true)).count();
+    let savable =
+        |f: fn(&ShotRecord) -> Option<bool>| goals.iter().filter(|r| f(r) == Some(true)).count();
     println!(
         "goals conceded: {} ({} the sensor bound saves, {} the drive bound saves)",
         goals.len(),

@@ -59,6 +59,21 @@ fn fmt(x: Option<f64>, digits: usize) -> String {
     x.map_or("—".into(), |x| format!("{x:.digits$}"))
 }
 
+/// Position error RMS of the confirmed estimate over the visible frames until
+/// the keeper first kicks (a kick redirects the ball: after it the error
+/// measures the keeper's play, not the tracker).
+fn position_rms(run: &Run) -> Option<f64> {
+    let (sum, n) = run
+        .frames
+        .iter()
+        .take_while(|f| f.output.kick != KickCommand::Kick)
+        .filter(|f| f.visible && f.output.trace.ball.is_valid())
+        .fold((0.0, 0usize), |(s, n), f| {
+            (s + f.output.trace.ball.position.distance(f.ball).powi(2), n + 1)
+        });
+    (n > 0).then(|| (sum / n as f64).sqrt())
+}
+
 /// RMS velocity error over frames with a velocity and a visible moving ball.
 fn velocity_rms(run: &Run, s: &Scenario) -> Option<f64> {
     let (sum, n) = run
@@ -137,7 +152,7 @@ fn main() {
     };
     for (name, kind) in kinds {
         let r = runs(kind, &s);
-        let pos = median(r.iter().filter_map(Run::rms_error_m).collect());
+        let pos = median(r.iter().filter_map(position_rms).collect());
         let vel = median(r.iter().filter_map(|x| velocity_rms(x, &s)).collect());
         let wrong: usize = r.iter().map(|x| wrong_sign(x, &s)).sum();
         println!("| {name} | {} | {} | {wrong} |", fmt(pos, 3), fmt(vel, 2));

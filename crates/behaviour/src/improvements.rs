@@ -384,7 +384,11 @@ pub fn planned_meeting(m: &Meeting<'_>, p: &PlanInputs) -> Option<Plan> {
 
 /// When a ball at `ball` rolling at `velocity` (decelerating at `friction_mps2`)
 /// reaches the goal line; `None` if it moves away or stops first.
-fn goal_line_time_s(ball: Point2<Goal>, velocity: Vector2<Goal>, friction_mps2: f64) -> Option<f64> {
+fn goal_line_time_s(
+    ball: Point2<Goal>,
+    velocity: Vector2<Goal>,
+    friction_mps2: f64,
+) -> Option<f64> {
     let speed = velocity.norm();
     if velocity.y >= 0.0 || speed <= 0.0 {
         return None;

@@ -11,10 +11,7 @@ use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
 /// returns the times at which the keeper (at its safe spot, goal frame (0, 0.6),
 /// axis along the goal line, never having seen a ball) drives anywhere but
 /// back to that spot.
-fn moving_cycles(
-    tentative_shots: bool,
-    ball: impl Fn(f64) -> Option<Point2<Goal>>,
-) -> Vec<f64> {
+fn moving_cycles(tentative_shots: bool, ball: impl Fn(f64) -> Option<Point2<Goal>>) -> Vec<f64> {
     let mut config = GoalkeeperConfig::ours();
     config.improvements.tentative_shots = tentative_shots;
     let field = Field::default();

@@ -307,10 +307,14 @@ fn configuration_loads_from_toml_with_presets_and_clear_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("predicates.far_m"), "{e}");
-    assert!(GoalkeeperConfig::from_toml_str("[arc]\nradius_m = 2.0\n[predicates]\nfar_m = 2.8").is_ok());
-    let e = GoalkeeperConfig::from_toml_str("[tasks]\nradius_adaptation = true\n[radius]\nr_max_m = 2.1")
-        .unwrap_err()
-        .to_string();
+    assert!(
+        GoalkeeperConfig::from_toml_str("[arc]\nradius_m = 2.0\n[predicates]\nfar_m = 2.8").is_ok()
+    );
+    let e = GoalkeeperConfig::from_toml_str(
+        "[tasks]\nradius_adaptation = true\n[radius]\nr_max_m = 2.1",
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("predicates.far_m"), "{e}");
     let e = GoalkeeperConfig::from_toml_str("preset = \"best\"")
         .unwrap_err()

@@ -192,6 +192,11 @@ pub struct MeetingPlanner<'a> {
     best_late: Option<Plan>,
     first: Option<Plan>,
     first_on_mean: Option<Plan>,
+    /// The driving axis (unit), the centre after braking the current speed
+    /// (turning on the spot carries it on a little), and that braking's time.
+    axis: Vector2<Goal>,
+    braked: Point2<Goal>,
+    brake_s: f64,
 }
 
 impl<'a> MeetingPlanner<'a> {
@@ -199,7 +204,7 @@ impl<'a> MeetingPlanner<'a> {
     /// when reached `margin_s` before the ball, with the body's reach shrunk by
     /// `uncertainty_sigmas` lateral standard deviations.
     #[must_use]
-    pub const fn new(
+    pub fn new(
         keeper: Pose2<Goal>,
         twist: Twist,
         drive: &'a DriveModel,
@@ -207,7 +212,12 @@ impl<'a> MeetingPlanner<'a> {
         uncertainty_sigmas: f64,
         margin_s: f64,
     ) -> Self {
+        let axis = Vector2::from_angle(keeper.heading());
+        let u = twist.linear_mps;
         Self {
+            axis,
+            braked: keeper.position + axis * (u * u.abs() / (2.0 * drive.accel_mps2)),
+            brake_s: u.abs() / drive.accel_mps2,
             keeper,
             twist,
             drive,
@@ -229,15 +239,27 @@ impl<'a> MeetingPlanner<'a> {
         if !(s.position.is_finite() && s.time_s.is_finite()) {
             return false;
         }
-        let shrink = self.uncertainty_sigmas * s.lateral_std_m.max(0.0);
+        // A bound on every manoeuvre's slack (the centre must come within the
+        // tip's reach, less the braking drift, at full acceleration from the
+        // current speed, no turn) rules samples out without evaluating them.
+        let bound = self.slack_bound(s);
+        let can_be_on_time = bound >= self.margin_s;
+        let can_be_least_late =
+            self.first_on_mean.is_none() && self.best_late.is_none_or(|b| bound > b.slack_s());
+        if !(can_be_on_time || can_be_least_late) {
+            return false;
+        }
         let on_time = |p: &Plan| p.slack_s() >= self.margin_s;
         let earlier = |p: &Plan, q: Option<Plan>| q.is_none_or(|q| p.reach_s < q.reach_s);
-        for plan in [self.axis(s, shrink), self.turn_dash(s, shrink)]
-            .into_iter()
-            .flatten()
-        {
-            if on_time(&plan) && earlier(&plan, self.first) {
-                self.first = Some(plan);
+        let shrink = self.uncertainty_sigmas * s.lateral_std_m.max(0.0);
+        if can_be_on_time && shrink > 0.0 {
+            for plan in [self.axis(s, shrink), self.turn_dash(s, shrink)]
+                .into_iter()
+                .flatten()
+            {
+                if on_time(&plan) && earlier(&plan, self.first) {
+                    self.first = Some(plan);
+                }
             }
         }
         if self.first.is_none() && self.first_on_mean.is_none() {
@@ -246,18 +268,36 @@ impl<'a> MeetingPlanner<'a> {
                 .flatten()
             {
                 if on_time(&plan) {
-                    if earlier(&plan, self.first_on_mean) {
+                    // Without uncertainty this is also the margin's meeting.
+                    if shrink <= 0.0 && earlier(&plan, self.first) {
+                        self.first = Some(plan);
+                    } else if earlier(&plan, self.first_on_mean) {
                         self.first_on_mean = Some(plan);
                     }
-                } else if self
-                    .best_late
-                    .is_none_or(|b| plan.slack_s() > b.slack_s())
-                {
+                } else if self.best_late.is_none_or(|b| plan.slack_s() > b.slack_s()) {
                     self.best_late = Some(plan);
                 }
             }
         }
         self.first.is_some()
+    }
+
+    /// The largest slack any manoeuvre could have for `s` (see [`Self::offer`]).
+    fn slack_bound(&self, s: PathSample) -> f64 {
+        let u = self.twist.linear_mps;
+        let drift = u * u / (2.0 * self.drive.accel_mps2);
+        let tip = self.body.half_length_m + self.body.ball_radius_m;
+        let needed = (s.position.distance(self.keeper.position) - tip - drift).max(0.0);
+        let (a, v) = (self.drive.accel_mps2, self.drive.max_speed_mps);
+        let u0 = u.abs().min(v);
+        // Full acceleration from |u| to the top speed, then cruising.
+        let ramp = (v * v - u0 * u0) / (2.0 * a);
+        let t = if needed <= ramp {
+            ((u0 * u0 + 2.0 * a * needed).sqrt() - u0) / a
+        } else {
+            (v - u0) / a + (needed - ramp) / v
+        };
+        s.time_s - t
     }
 
     /// The earliest meeting with the margin and the uncertainty, else the
@@ -269,8 +309,7 @@ impl<'a> MeetingPlanner<'a> {
 
     /// Straight along the axis to where the body straddles the ball's sample.
     fn axis(&self, s: PathSample, shrink: f64) -> Option<Plan> {
-        let k = self.keeper;
-        let axis = Vector2::<Goal>::from_angle(k.heading());
+        let (k, axis) = (self.keeper, self.axis);
         let d = s.position - k.position;
         let (along, across) = (d.dot(axis), axis.x * d.y - axis.y * d.x);
         let reach = self.body.across_m() - shrink;
@@ -303,21 +342,18 @@ impl<'a> MeetingPlanner<'a> {
 
     /// Turn to face the sample (or put the back to it), then dash to it.
     fn turn_dash(&self, s: PathSample, shrink: f64) -> Option<Plan> {
-        let (k, drive) = (self.keeper, self.drive);
-        // Braking the current speed while turning carries the keeper on a little.
-        let u = self.twist.linear_mps;
-        let drift = u * u.abs() / (2.0 * drive.accel_mps2);
-        let from = k.position + Vector2::from_angle(k.heading()) * drift;
+        let (k, drive, axis) = (self.keeper, self.drive, self.axis);
         let target = Point2::new(s.position.x, s.position.y.max(self.body.min_depth_m));
-        let d = target - from;
+        let d = target - self.braked;
         let dist = d.norm();
         if dist < 1e-6 {
             return None;
         }
-        let ahead = angle_difference(d.angle(), k.heading());
+        // The turn to face the target, or to put the back to it if smaller.
+        let ahead = (axis.x * d.y - axis.y * d.x).atan2(axis.dot(d));
         let reverse = ahead.abs() > FRAC_PI_2;
         let turn = if reverse {
-            angle_difference(d.angle() + PI, k.heading())
+            ahead - PI.copysign(ahead)
         } else {
             ahead
         };
@@ -333,7 +369,7 @@ impl<'a> MeetingPlanner<'a> {
             ) + drive.lag_s
                 + 0.5 * drive.period_s
         };
-        let brake_s = u.abs() / drive.accel_mps2;
+        let brake_s = self.brake_s;
         let tip = self.body.half_length_m + self.body.ball_radius_m - shrink;
         // What is left of the distance once the tip touches the ball's sample.
         let lifted = target.distance(s.position);
@@ -501,11 +537,13 @@ mod tests {
         for k in 0..300 {
             let t = f64::from(k) * 0.02;
             let y = 5.0 - speed * t;
-            if y < 0.0 || p.offer(PathSample {
-                position: Point2::new(x, y),
-                time_s: t,
-                lateral_std_m: 0.0,
-            }) {
+            if y < 0.0
+                || p.offer(PathSample {
+                    position: Point2::new(x, y),
+                    time_s: t,
+                    lateral_std_m: 0.0,
+                })
+            {
                 break;
             }
         }
@@ -516,11 +554,17 @@ mod tests {
     fn a_shot_across_the_axis_is_met_along_it_without_a_turn() {
         // Axis along +x at y = 1, ball 0.8 m to the right: no turn.
         let plan = plan_for(Pose2::from_xy_heading(0.0, 1.0, 0.0), 0.8, 3.0).unwrap();
-        assert!(matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: false }), "{plan:?}");
+        assert!(
+            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: false }),
+            "{plan:?}"
+        );
         assert!(plan.slack_s() >= 0.1);
         // The same ball to the left: backwards.
         let plan = plan_for(Pose2::from_xy_heading(0.0, 1.0, 0.0), -0.8, 3.0).unwrap();
-        assert!(matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: true }), "{plan:?}");
+        assert!(
+            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: true }),
+            "{plan:?}"
+        );
     }
 
     #[test]
@@ -528,7 +572,10 @@ mod tests {
         // Axis along +y (pointing at the shooter), ball 0.8 m to the side: the
         // axis dash cannot get there; turning then dashing can, given time.
         let plan = plan_for(Pose2::from_xy_heading(0.0, 1.0, FRAC_PI_2), 0.8, 2.0).unwrap();
-        assert!(matches!(plan.manoeuvre, Manoeuvre::TurnDash { .. }), "{plan:?}");
+        assert!(
+            matches!(plan.manoeuvre, Manoeuvre::TurnDash { .. }),
+            "{plan:?}"
+        );
         assert!(plan.slack_s() >= 0.1, "{plan:?}");
     }
 

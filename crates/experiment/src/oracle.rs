@@ -258,7 +258,12 @@ impl DriveOracle {
             .iter()
             .map(|&[x, y]| (x.hypot(y), y.atan2(x)))
             .collect();
+        let circumscribed = body.circumscribed_radius_m();
         let body_support = |psi: f64, turned: f64| {
+            if turned >= std::f64::consts::PI {
+                // Turned any way at all: every vertex can point anywhere.
+                return circumscribed;
+            }
             vertices
                 .iter()
                 .map(|&(rho, gamma)| {
@@ -282,7 +287,12 @@ impl DriveOracle {
                     let speed = step_speed(v, a, dt, s);
                     turned += step_speed(w, alpha, dt, s) * h;
                     for (d, off) in travelled.iter_mut().zip(off_axis) {
-                        *d += speed * (off - turned).max(0.0).cos() * h;
+                        let reach = if turned >= off {
+                            1.0
+                        } else {
+                            (off - turned).cos()
+                        };
+                        *d += speed * reach * h;
                     }
                 }
             }
@@ -300,8 +310,8 @@ impl DriveOracle {
             widest,
             directions,
             max_speed_mps: v,
-            circumscribed_m: body.circumscribed_radius_m(),
-            turn_sweep_mps: body.circumscribed_radius_m() * w,
+            circumscribed_m: circumscribed,
+            turn_sweep_mps: circumscribed * w,
         })
     }
 
@@ -480,7 +490,8 @@ impl Bounds {
         let frames_s = frame_knowledge_s(setup.sensing, seed, self.frames, setup.dt_s);
         (
             self.disc.can_save(shot, r, f, start.position, 0.0),
-            self.disc.can_save(shot, r, f, start.position, self.knowledge_s),
+            self.disc
+                .can_save(shot, r, f, start.position, self.knowledge_s),
             self.drive.can_save(shot, r, f, start, frames_s),
         )
     }

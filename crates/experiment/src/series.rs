@@ -154,7 +154,9 @@ impl Experiment {
         let chunks: Vec<Vec<ShotRecord>> = shots
             .par_chunks(series.shots_per_series)
             .enumerate()
-            .map(|(n, chunk)| self.play_series(chunk, n * series.shots_per_series, &series, progress))
+            .map(|(n, chunk)| {
+                self.play_series(chunk, n * series.shots_per_series, &series, progress)
+            })
             .collect::<Result<_, _>>()?;
         Ok(chunks.into_iter().flatten().collect())
     }
@@ -202,9 +204,8 @@ impl Experiment {
                 game.offset_s += gap.time_s(setup);
             }
             let mut run = ShotRun::new(setup, shot, pose, seed);
-            let result = play(setup, &mut run, &mut game, shot_steps + 1).ok_or_else(|| {
-                ExperimentError::Core("a shot of the series did not end".into())
-            })?;
+            let result = play(setup, &mut run, &mut game, shot_steps + 1)
+                .ok_or_else(|| ExperimentError::Core("a shot of the series did not end".into()))?;
             let (oracle_body, oracle_sensor, oracle_drive) =
                 self.bounds().judge(setup, shot, pose, seed);
             records.push(ShotRecord {

@@ -287,7 +287,6 @@ impl Starter {
         }
     }
 
-
     /// Forgets everything older than the pairing gap.
     fn expire(&mut self, time_s: f64, c: &KalmanConfig) {
         if self
@@ -333,7 +332,9 @@ fn kicked_from(anchor: RestAnchor, first: Stamped, second: Stamped, c: &KalmanCo
     let v = (second.position - first.position) * (1.0 / dt);
     let speed = v.norm();
     let sigma = c.measurement_std_m;
-    let slow = c.still_speed_mps.max(4.0 * sigma * std::f64::consts::SQRT_2 / dt);
+    let slow = c
+        .still_speed_mps
+        .max(4.0 * sigma * std::f64::consts::SQRT_2 / dt);
     if speed <= slow || speed > c.max_ball_speed_mps + 3.0 * sigma / dt {
         return false;
     }
@@ -552,7 +553,6 @@ impl KalmanTracker {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -613,12 +613,15 @@ mod tests {
     fn a_kick_from_rest_is_known_on_its_second_or_third_frame() {
         let on = known_by_frame(KalmanConfig::default());
         let off = known_by_frame(KalmanConfig {
-            kick_from_rest: true,
+            kick_from_rest: false,
             ..KalmanConfig::default()
         });
         // The second frame when the first already shows the ball gone from its
         // rest, mostly the third otherwise ([395, 484] of 500 when written).
-        assert!(on[0] >= 375 && on[1] >= 465, "{on:?} of 500 with the kick test");
+        assert!(
+            on[0] >= 375 && on[1] >= 465,
+            "{on:?} of 500 with the kick test"
+        );
         // Without it the still track swallows the frames and only sometimes
         // gets past 1 m/s by the second (122 of 500 when written).
         assert!(off[0] <= 150, "{off:?} of 500 without it");
@@ -641,7 +644,10 @@ mod tests {
                 moving += usize::from(e.velocity.is_some_and(|v| v.velocity_mps.norm() > 1.0));
             }
         }
-        assert_eq!(moving, 0, "frames believing a still ball moves faster than 1 m/s");
+        assert_eq!(
+            moving, 0,
+            "frames believing a still ball moves faster than 1 m/s"
+        );
     }
 
     #[test]
@@ -652,7 +658,10 @@ mod tests {
         for (now, cap) in [(1.4, 1.3), (1.6, 1.5)] {
             let e = t.update(now, Some(detection(REST, cap)));
             assert!(e.position.distance(REST) < 0.05, "{e:?}");
-            assert!(e.velocity.is_some_and(|v| v.velocity_mps.norm() < 0.5), "{e:?}");
+            assert!(
+                e.velocity.is_some_and(|v| v.velocity_mps.norm() < 0.5),
+                "{e:?}"
+            );
         }
     }
 }
