@@ -69,7 +69,10 @@ fn position_rms(run: &Run) -> Option<f64> {
         .take_while(|f| f.output.kick != KickCommand::Kick)
         .filter(|f| f.visible && f.output.trace.ball.is_valid())
         .fold((0.0, 0usize), |(s, n), f| {
-            (s + f.output.trace.ball.position.distance(f.ball).powi(2), n + 1)
+            (
+                s + f.output.trace.ball.position.distance(f.ball).powi(2),
+                n + 1,
+            )
         });
     (n > 0).then(|| (sum / n as f64).sqrt())
 }

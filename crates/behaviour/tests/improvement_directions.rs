@@ -273,7 +273,10 @@ fn planned_intercept_gets_the_body_closer_to_a_corner_shot() {
     };
     let on = closest(with(|i| i.planned_intercept = true));
     let off = closest(Improvements::NONE);
-    assert!(on < off - 0.05, "closest approach {on} m with, {off} m without");
+    assert!(
+        on < off - 0.05,
+        "closest approach {on} m with, {off} m without"
+    );
 }
 
 #[test]

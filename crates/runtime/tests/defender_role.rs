@@ -28,6 +28,7 @@ fn defender_robot(c: &Config, d: &DefenderConfig, script: Script) -> (SimRobot, 
         start: ArcStart {
             radius_m: d.pose().position.distance(Point2::new(0.0, 0.0)),
             alpha_star_rad: 0.0,
+            ball_gap_m: 0.0,
         },
     };
     backend::simulated_in(c, arena, script).unwrap()
