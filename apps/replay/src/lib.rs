@@ -5,7 +5,10 @@
 //! `frameset`, re-exported here as [`dataset`] and [`manifest`].
 
 pub use frameset::{dataset, manifest};
+pub mod calibration;
+pub mod classes;
 pub mod debug;
 pub mod region;
 pub mod report;
 pub mod testset;
+pub mod venue;

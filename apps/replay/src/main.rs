@@ -1,4 +1,4 @@
-//! `replay DIR [--out FILE.csv|.json] [--debug-images DIR] [--odometry-gate M] [--track]`:
+//! `replay DIR [--calibration FILE] [--out FILE.csv|.json] [--debug-images DIR] [--odometry-gate M] [--track]`:
 //! runs the self-localizer (or with `--track` the pose tracker) over a set of
 //! frames and prints a line per frame and a summary by region.
 
@@ -18,6 +18,10 @@ use selfloc::{LocalizerConfig, TrackerConfig};
 struct Args {
     /// Directory with calibration.toml, manifest.csv and the PNG frames.
     dir: PathBuf,
+    /// A camera file (`calibrate --out`) to use instead of the set's
+    /// calibration.toml: its geometry, and its [colours] when it has them.
+    #[arg(long)]
+    calibration: Option<PathBuf>,
     /// Write every row to this file (.csv or .json).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -34,6 +38,10 @@ struct Args {
     /// Do not print a line per frame.
     #[arg(long)]
     quiet: bool,
+    /// Instead of localizing: score the colour table against the renderer's
+    /// class of every pixel (a set rendered with `render-set --labels`).
+    #[arg(long)]
+    score_classes: bool,
 }
 
 fn write_rows(path: &PathBuf, rows: &[FrameRow]) -> Result<(), String> {
@@ -104,7 +112,14 @@ impl<'a> From<&'a FrameRow> for CsvRow<'a> {
 }
 
 fn run(args: &Args) -> Result<(), String> {
-    let set = Dataset::load(&args.dir).map_err(|e| e.to_string())?;
+    let set =
+        Dataset::load_with(&args.dir, args.calibration.as_deref()).map_err(|e| e.to_string())?;
+    if args.score_classes {
+        let table = omnivision::ColourTable::new(set.colours).map_err(|e| e.to_string())?;
+        let score = replay::classes::score(&set, &table)?;
+        let _ = write!(std::io::stdout(), "{}", replay::classes::table(&score));
+        return Ok(());
+    }
     let mut config = LocalizerConfig::default();
     if let Some(gate) = args.odometry_gate {
         config.odometry_gate_m = gate;

@@ -5,11 +5,13 @@
 use std::path::Path;
 
 use field::{Field, Goal, Point2, Pose2, World};
+use omnicalib::poses::{self, PoseRow, marked_spots};
 use omnirender::{CameraModel, Lighting, OBSTACLE_RADIUS_M, Renderer, Scene, SequenceSpec};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::manifest::{self, ManifestRow};
+use crate::venue::Venue;
 
 /// What to render.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,6 +36,21 @@ pub struct SetSpec {
     /// (`omnirender::sequence`: arc patrol, dashes, a 1.4 m kidnap, moving
     /// robots, slipping odometry); 0: still shots.
     pub sequence_s: f64,
+    /// The venue: how the stated calibration departs from the camera, and the
+    /// colours and light ([`Venue::NOMINAL`]: the exact calibration, nominal
+    /// colours).
+    pub venue: Venue,
+    /// Instead of random shots, this many calibration frames (3–5) at the
+    /// marked spots (`omnicalib::poses::marked_spots`), placed ±5 cm / ±5°
+    /// off, with `poses.csv`
+    /// listing the spots; 0: none.
+    pub spots: usize,
+    /// A ball on the carpet in every still frame (from its own random stream:
+    /// the same scenes otherwise).
+    pub ball: bool,
+    /// Write each frame's surfaces (the renderer's own class of every pixel,
+    /// `omnirender::Surface` numbers) as a grey PNG under `labels/`.
+    pub labels: bool,
 }
 
 /// A set that could not be written.
@@ -196,8 +213,56 @@ fn save_png(img: &image::RgbImage, path: &Path, best: bool) -> Result<(), Testse
     .map_err(|e| io(path, e))
 }
 
+/// Writes `img`'s surfaces as a grey PNG (`omnirender::Surface` numbers).
+fn save_labels(
+    renderer: &Renderer,
+    scene: &Scene,
+    dir: &Path,
+    file: &str,
+    index: usize,
+) -> Result<(), TestsetError> {
+    let labels = dir.join("labels");
+    std::fs::create_dir_all(&labels).map_err(|e| io(&labels, e))?;
+    let surfaces = renderer
+        .surfaces(scene)
+        .map_err(|e| TestsetError::Scene(index, e))?;
+    let (w, h) = (renderer.width_px(), renderer.height_px());
+    let bytes: Vec<u8> = surfaces.iter().map(|s| *s as u8).collect();
+    let img = image::GrayImage::from_raw(w, h, bytes)
+        .ok_or_else(|| io(&labels, "label image of the wrong size"))?;
+    let path = labels.join(file);
+    img.save(&path).map_err(|e| io(&path, e))
+}
+
+/// Where a ball lies in a random frame: on the carpet 0.5–3 m from the robot,
+/// clear of the robot and the other robots, from its own stream of `rng`.
+fn ball_for(
+    rng: &mut ChaCha8Rng,
+    robot: Pose2<World>,
+    obstacles: &[Point2<World>],
+) -> Option<Point2<World>> {
+    for _ in 0..20 {
+        let d: f64 = rng.random_range(0.5..3.0);
+        let a: f64 = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        let p = Point2::new(
+            robot.position.x + d * a.cos(),
+            robot.position.y + d * a.sin(),
+        );
+        if obstacles
+            .iter()
+            .all(|o| o.distance(p) > OBSTACLE_RADIUS_M + 0.15)
+        {
+            return Some(p);
+        }
+    }
+    None
+}
+
 /// Renders the set into `dir` (created if needed): frames, `manifest.csv`,
-/// `calibration.toml`. `progress` is called after each frame with (done, total).
+/// `calibration.toml` (as stated: with the venue's miscalibration), and with a
+/// venue other than nominal `venue.toml` and `true-calibration.toml` (the
+/// camera's exact geometry); with spots, `poses.csv`. `progress` is called
+/// after each frame with (done, total).
 pub fn generate(
     spec: &SetSpec,
     dir: &Path,
@@ -208,31 +273,59 @@ pub fn generate(
     let g2w = field.goal_to_world();
     let half_width = field.config().goal.width_m / 2.0;
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-    let calibration = spec.camera.calibration().map_err(|e| io(dir, e))?;
+    let venue = spec.venue;
+    let camera = spec
+        .camera
+        .with_centre_moved(venue.miscalibration.centre_offset_px);
+    let calibration = camera
+        .stated_calibration(&venue.miscalibration)
+        .map_err(|e| io(dir, e))?;
     let cal_path = dir.join("calibration.toml");
     let text = calibration.to_toml_string().map_err(|e| io(&cal_path, e))?;
     std::fs::write(&cal_path, text).map_err(|e| io(&cal_path, e))?;
-    let renderer = Renderer::new(spec.camera);
+    if venue != Venue::NOMINAL {
+        let truth = camera.calibration().map_err(|e| io(dir, e))?;
+        let path = dir.join("true-calibration.toml");
+        let text = truth.to_toml_string().map_err(|e| io(&path, e))?;
+        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+        let path = dir.join("venue.toml");
+        let text = toml::to_string(&venue).map_err(|e| io(&path, e))?;
+        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+    }
+    let renderer = Renderer::with_palette(camera, venue.palette);
     if spec.sequence_s > 0.0 {
         return generate_sequence(spec, dir, &renderer, &mut rng, progress);
     }
+    if spec.spots > 0 {
+        return generate_spots(spec, dir, &renderer, &mut rng, progress);
+    }
     let shots = shots(spec, &mut rng, half_width);
+    let mut ball_rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x6261_6c6c);
     let mut rows = Vec::with_capacity(shots.len());
     for (i, shot) in shots.iter().enumerate() {
         let truth: Pose2<World> = g2w.pose(shot.robot);
+        let obstacles: Vec<Point2<World>> = shot.obstacles.iter().map(|&p| g2w.point(p)).collect();
+        let ball = if spec.ball {
+            ball_for(&mut ball_rng, truth, &obstacles)
+        } else {
+            None
+        };
         let scene = Scene {
             field,
             robot: truth,
-            obstacles: shot.obstacles.iter().map(|&p| g2w.point(p)).collect(),
-            ball: None,
+            obstacles,
+            ball,
         };
-        let light = lighting(&mut rng, spec.max_noise);
+        let light = venue.lighting(lighting(&mut rng, spec.max_noise));
         let img = renderer
             .render(&scene, &light, spec.seed.wrapping_add(i as u64))
             .map_err(|e| TestsetError::Scene(i, e))?;
         let file = format!("frame_{i:05}.png");
         let path = dir.join(&file);
         save_png(&img, &path, true)?;
+        if spec.labels {
+            save_labels(&renderer, &scene, dir, &file, i)?;
+        }
         // Odometry a few centimetres and degrees off, trusted.
         let odom = spec.odometry.then(|| {
             Pose2::<World>::from_xy_heading(
@@ -256,6 +349,82 @@ pub fn generate(
         });
         progress(i + 1, shots.len());
     }
+    write_manifest(dir, &rows)
+}
+
+/// The calibration frames: the robot placed on each of the first `spec.spots`
+/// marked spots, off by up to ±5 cm and ±5°, a ball placed beside it (off by up
+/// to ±5 cm), no other robot. `poses.csv` lists where they were meant to be
+/// (the spots), the manifest where they are.
+fn generate_spots(
+    spec: &SetSpec,
+    dir: &Path,
+    renderer: &Renderer,
+    rng: &mut ChaCha8Rng,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<usize, TestsetError> {
+    let field = Field::default();
+    let spots = marked_spots(&field);
+    let count = spec.spots.min(spots.len());
+    let mut rows = Vec::with_capacity(count);
+    let mut placed = Vec::with_capacity(count);
+    for (i, spot) in spots.iter().take(count).enumerate() {
+        let (x, y, heading) = (
+            spot.pose.position.x,
+            spot.pose.position.y,
+            spot.pose.heading(),
+        );
+        let truth = Pose2::<World>::from_xy_heading(
+            x + rng.random_range(-0.05..0.05),
+            y + rng.random_range(-0.05..0.05),
+            heading + rng.random_range(-5.0f64..5.0).to_radians(),
+        );
+        let meant = spot.ball;
+        let ball = Point2::new(
+            meant.x + rng.random_range(-0.05..0.05),
+            meant.y + rng.random_range(-0.05..0.05),
+        );
+        let scene = Scene {
+            field,
+            robot: truth,
+            obstacles: vec![],
+            ball: Some(ball),
+        };
+        let light = spec.venue.lighting(lighting(rng, spec.max_noise));
+        let img = renderer
+            .render(&scene, &light, spec.seed.wrapping_add(i as u64))
+            .map_err(|e| TestsetError::Scene(i, e))?;
+        let file = format!("spot_{i}.png");
+        save_png(&img, &dir.join(&file), true)?;
+        if spec.labels {
+            save_labels(renderer, &scene, dir, &file, i)?;
+        }
+        rows.push(ManifestRow {
+            frame: i as u64,
+            time_s: i as f64,
+            file: file.clone(),
+            odom_x_m: None,
+            odom_y_m: None,
+            odom_heading_rad: None,
+            odom_trusted: None,
+            truth_x_m: Some(truth.position.x),
+            truth_y_m: Some(truth.position.y),
+            truth_heading_rad: Some(truth.heading()),
+            occluders: Some(0),
+        });
+        placed.push(PoseRow {
+            file,
+            x_m: x,
+            y_m: y,
+            heading_rad: heading,
+            ball_x_m: Some(meant.x),
+            ball_y_m: Some(meant.y),
+        });
+        progress(i + 1, count);
+    }
+    let path = dir.join("poses.csv");
+    let file = std::fs::File::create(&path).map_err(|e| io(&path, e))?;
+    poses::write(std::io::BufWriter::new(file), &placed).map_err(|e| io(&path, e))?;
     write_manifest(dir, &rows)
 }
 
@@ -285,7 +454,7 @@ fn generate_sequence(
             ..SequenceSpec::default()
         },
     );
-    let light = lighting(rng, spec.max_noise);
+    let light = spec.venue.lighting(lighting(rng, spec.max_noise));
     let mut rows = Vec::with_capacity(frames.len());
     let images = omnirender::render_sequence(renderer, field, &frames, &light, spec.seed);
     for (i, (f, img)) in frames.iter().zip(images).enumerate() {

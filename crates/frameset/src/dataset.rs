@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use field::{Field, FieldConfig};
 use image::{DynamicImage, RgbImage};
-use omnivision::{Calibration, CalibrationError, ColourThresholds};
+use omnivision::{Calibration, CalibrationError, CameraCalibration, ColourThresholds};
 
 use crate::manifest::{self, Entry, ManifestError};
 
@@ -43,6 +43,14 @@ pub enum DatasetError {
         line: Option<usize>,
         /// Why (boxed: the TOML error is large).
         source: Box<CalibrationError>,
+    },
+    /// Colours in both `calibration.toml`'s `[colours]` table and `colours.toml`.
+    #[error("{path}: colours are given twice, in its [colours] table and in {other}; keep one")]
+    ColoursTwice {
+        /// The calibration file.
+        path: PathBuf,
+        /// The colours file.
+        other: PathBuf,
     },
     /// The colour thresholds or field description are invalid.
     #[error("{path}: {message}")]
@@ -107,28 +115,48 @@ fn line_of(text: &str, name: &str) -> Option<usize> {
         .map(|i| i + 1)
 }
 
+/// Reads a camera file (geometry and optional `[colours]`), naming the file and
+/// the offending line.
+pub fn read_camera_file(path: &Path) -> Result<CameraCalibration, DatasetError> {
+    let text = read(path)?;
+    CameraCalibration::from_toml_str(&text).map_err(|source| {
+        let line = match &source {
+            CalibrationError::Invalid { name, .. } => line_of(&text, name),
+            CalibrationError::Colours(e) => line_of(&text, e.name),
+            // These name their line themselves.
+            CalibrationError::TableNotFinite { .. }
+            | CalibrationError::TableNotMonotonic { .. } => None,
+            CalibrationError::TableTooShort(_) => line_of(&text, "radial_table"),
+            CalibrationError::Toml(_) | CalibrationError::ColoursNotRead => None,
+        };
+        DatasetError::Calibration {
+            path: path.to_owned(),
+            line,
+            source: Box::new(source),
+        }
+    })
+}
+
 impl Dataset {
     /// Loads the set in `dir`.
     pub fn load(dir: &Path) -> Result<Self, DatasetError> {
+        Self::load_with(dir, None)
+    }
+
+    /// Loads the set in `dir` with the camera file `calibration` instead of
+    /// its own `calibration.toml` (when given): its geometry, and its
+    /// `[colours]` when it has them (else the set's colours).
+    pub fn load_with(dir: &Path, calibration: Option<&Path>) -> Result<Self, DatasetError> {
         let cal_path = dir.join("calibration.toml");
-        let cal_text = read(&cal_path)?;
-        let calibration = Calibration::from_toml_str(&cal_text).map_err(|source| {
-            let line = match &source {
-                CalibrationError::Invalid { name, .. } => line_of(&cal_text, name),
-                // These name their line themselves.
-                CalibrationError::TableNotFinite { .. }
-                | CalibrationError::TableNotMonotonic { .. } => None,
-                CalibrationError::TableTooShort(_) => line_of(&cal_text, "radial_table"),
-                CalibrationError::Toml(_) => None, // the parser's message names it
-            };
-            DatasetError::Calibration {
-                path: cal_path.clone(),
-                line,
-                source: Box::new(source),
-            }
-        })?;
+        let own = read_camera_file(&cal_path)?;
         let colours_path = dir.join("colours.toml");
         let colours = if colours_path.exists() {
+            if own.colours.is_some() {
+                return Err(DatasetError::ColoursTwice {
+                    path: cal_path,
+                    other: colours_path,
+                });
+            }
             let t: ColourThresholds =
                 toml::from_str(&read(&colours_path)?).map_err(|e| DatasetError::Config {
                     path: colours_path.clone(),
@@ -140,7 +168,15 @@ impl Dataset {
             })?;
             t
         } else {
-            ColourThresholds::default()
+            own.colours_or(ColourThresholds::default())
+        };
+        let (calibration, colours): (Calibration, ColourThresholds) = match calibration {
+            Some(path) => {
+                let given = read_camera_file(path)?;
+                let colours = given.colours_or(colours);
+                (given.geometry, colours)
+            }
+            None => (own.geometry, colours),
         };
         let field_path = dir.join("field.toml");
         let field = if field_path.exists() {

@@ -3,7 +3,9 @@
 //!
 //! A set is a directory holding (see docs/vision.md):
 //! - `calibration.toml`: the camera calibration ([`omnivision::CalibrationConfig`]);
-//! - `colours.toml` (optional): colour thresholds ([`omnivision::ColourThresholds`]);
+//! - `colours.toml` (optional): colour thresholds ([`omnivision::ColourThresholds`]),
+//!   unless `calibration.toml` has them as its `[colours]` table (a whole camera
+//!   file, [`omnivision::CameraCalibration`]);
 //! - `field.toml` (optional): the field ([`field::FieldConfig`]), else the 2002 field;
 //! - `manifest.csv`: one row per frame ([`manifest::ManifestRow`]);
 //! - the frames, 8-bit RGB PNG.
@@ -16,4 +18,4 @@ pub mod dataset;
 pub mod manifest;
 
 pub use camera::{Ending, SetCamera};
-pub use dataset::{Dataset, DatasetError, FrameError};
+pub use dataset::{Dataset, DatasetError, FrameError, read_camera_file};

@@ -138,7 +138,70 @@ impl CameraModel {
             body_radius_px: self.body_radius_px,
             rim_radius_px: self.rim_radius_px,
             radial_table,
+            image_rotation_deg: 0.0,
         })
+    }
+}
+
+/// How a camera's stated calibration departs from the truth, as a rough
+/// measurement at a venue leaves it: the mirror's centre is elsewhere and the
+/// floor distances are stated too long or too short.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Miscalibration {
+    /// The true optical centre minus the stated one, pixels (u, v).
+    pub centre_offset_px: [f64; 2],
+    /// Stated floor distance over the true one at every image radius.
+    pub table_scale: f64,
+}
+
+impl Miscalibration {
+    /// The stated calibration is the truth.
+    pub const EXACT: Self = Self {
+        centre_offset_px: [0.0, 0.0],
+        table_scale: 1.0,
+    };
+}
+
+impl Default for Miscalibration {
+    fn default() -> Self {
+        Self::EXACT
+    }
+}
+
+impl CameraModel {
+    /// What a calibration measured with `error` states for this (true) camera:
+    /// the centre moved by −`centre_offset_px`, every table distance times
+    /// `table_scale`, the body and rim radii as they are.
+    pub fn stated_calibration(
+        &self,
+        error: &Miscalibration,
+    ) -> Result<Calibration, CalibrationError> {
+        let exact = self.calibration()?;
+        let [du, dv] = error.centre_offset_px;
+        let k = error.table_scale;
+        if !(k.is_finite() && k > 0.0) {
+            return Err(CalibrationError::Invalid {
+                name: "table_scale",
+                value: k,
+                reason: "must be positive and finite",
+            });
+        }
+        let mut config = exact.config().clone();
+        config.centre_u_px -= du;
+        config.centre_v_px -= dv;
+        for e in &mut config.radial_table {
+            e[1] *= k;
+        }
+        Calibration::new(config)
+    }
+
+    /// This camera with its optical centre moved by `offset_px` (u, v).
+    #[must_use]
+    pub fn with_centre_moved(mut self, offset_px: [f64; 2]) -> Self {
+        self.centre_u_px += offset_px[0];
+        self.centre_v_px += offset_px[1];
+        self
     }
 }
 
@@ -174,5 +237,32 @@ mod tests {
             half_distance_m: -1.0,
         });
         assert!(bad.calibration().is_err());
+    }
+
+    #[test]
+    fn a_stated_calibration_departs_from_the_truth_as_asked() {
+        let truth = CameraModel::default_2002().with_centre_moved([4.0, -3.0]);
+        let error = Miscalibration {
+            centre_offset_px: [4.0, -3.0],
+            table_scale: 1.05,
+        };
+        let exact = truth.calibration().unwrap();
+        let stated = truth.stated_calibration(&error).unwrap();
+        assert_abs_diff_eq!(stated.centre().u, 319.5);
+        assert_abs_diff_eq!(stated.centre().v, 239.5);
+        let (a, b) = (
+            exact.distance_at_radius(120.0).unwrap(),
+            stated.distance_at_radius(120.0).unwrap(),
+        );
+        assert_abs_diff_eq!(b / a, 1.05, epsilon = 1e-12);
+        assert_eq!(
+            truth.stated_calibration(&Miscalibration::EXACT).unwrap(),
+            exact
+        );
+        let nan = Miscalibration {
+            table_scale: f64::NAN,
+            ..error
+        };
+        assert!(truth.stated_calibration(&nan).is_err());
     }
 }

@@ -22,7 +22,7 @@ mod palette;
 mod scene;
 mod sequence;
 
-pub use camera::{CameraModel, MirrorProfile, ProfileError};
-pub use palette::Palette;
+pub use camera::{CameraModel, MirrorProfile, Miscalibration, ProfileError};
+pub use palette::{Palette, Surface};
 pub use scene::{Lighting, OBSTACLE_HEIGHT_M, OBSTACLE_RADIUS_M, Renderer, Scene, SceneError};
 pub use sequence::{SequenceFrame, SequenceSpec, render_sequence, sequence};

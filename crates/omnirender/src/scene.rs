@@ -10,8 +10,10 @@ use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use omnivision::{Calibration, ImagePoint};
+
 use crate::camera::CameraModel;
-use crate::palette::Palette;
+use crate::palette::{Palette, Surface};
 
 /// Radius of another robot's cylinder, metres.
 pub const OBSTACLE_RADIUS_M: f64 = 0.25;
@@ -139,7 +141,7 @@ enum PixelRay {
     },
 }
 
-/// A vertical wall of zero thickness from `a` to `b`; `inner` is the colour seen
+/// A vertical wall of zero thickness from `a` to `b`; `inner` is the surface seen
 /// from the side its `inner_normal` points to.
 #[derive(Clone, Copy, Debug)]
 struct Wall {
@@ -147,8 +149,8 @@ struct Wall {
     b: Point2<World>,
     inner_normal: Vector2<World>,
     height_m: f64,
-    inner: [u8; 3],
-    outer: [u8; 3],
+    inner: Surface,
+    outer: Surface,
 }
 
 /// A vertical cylinder standing on the floor.
@@ -159,15 +161,18 @@ struct Cylinder {
     height_m: f64,
     /// Below this height the side is `low`, above it `high`.
     split_m: f64,
-    low: [u8; 3],
-    high: [u8; 3],
-    top: [u8; 3],
+    low: Surface,
+    high: Surface,
+    top: Surface,
 }
 
 /// A renderer for one camera: every pixel's ray precomputed.
 #[derive(Clone, Debug)]
 pub struct Renderer {
-    camera: CameraModel,
+    width_px: u32,
+    height_px: u32,
+    viewpoint_height_m: f64,
+    palette: Palette,
     rays: Vec<PixelRay>,
 }
 
@@ -188,9 +193,15 @@ struct Prepared<'a> {
 }
 
 impl Renderer {
-    /// Precomputes the rays of `camera`.
+    /// Precomputes the rays of `camera`; surfaces in the nominal colours.
     #[must_use]
     pub fn new(camera: CameraModel) -> Self {
+        Self::with_palette(camera, Palette::NOMINAL)
+    }
+
+    /// Precomputes the rays of `camera`; surfaces drawn in `palette`.
+    #[must_use]
+    pub fn with_palette(camera: CameraModel, palette: Palette) -> Self {
         let (w, h) = (camera.width_px, camera.height_px);
         let mut rays = Vec::with_capacity(w as usize * h as usize);
         for v in 0..h {
@@ -216,13 +227,87 @@ impl Renderer {
                 rays.push(ray);
             }
         }
-        Self { camera, rays }
+        Self {
+            width_px: w,
+            height_px: h,
+            viewpoint_height_m: camera.viewpoint_height_m,
+            palette,
+            rays,
+        }
     }
 
-    /// The camera rendered for.
+    /// What a camera would see if `calibration` were its exact geometry: every
+    /// pixel's ray from the calibration's centre, rotation, mirroring and radial
+    /// table (beyond the table: the horizon). Rendered through a fitted
+    /// calibration, [`Self::surfaces`] is what the fitted model predicts.
     #[must_use]
-    pub const fn camera(&self) -> &CameraModel {
-        &self.camera
+    pub fn through_calibration(calibration: &Calibration, palette: Palette) -> Self {
+        let (w, h) = (calibration.width_px(), calibration.height_px());
+        let rim = calibration.rim_radius_px();
+        let mut rays = Vec::with_capacity(w as usize * h as usize);
+        for v in 0..h {
+            for u in 0..w {
+                let (rho, bearing) = calibration.pixel_polar(ImagePoint {
+                    u: f64::from(u),
+                    v: f64::from(v),
+                });
+                let ray = if rho > rim {
+                    PixelRay::OutsideMirror
+                } else if rho < calibration.body_radius_px() {
+                    PixelRay::Body
+                } else {
+                    let (sin, cos) = bearing.sin_cos();
+                    PixelRay::Ray {
+                        cos,
+                        sin,
+                        floor_m: calibration.distance_at_radius(rho).unwrap_or(f64::INFINITY),
+                        rim_fraction: rho / rim,
+                    }
+                };
+                rays.push(ray);
+            }
+        }
+        Self {
+            width_px: w,
+            height_px: h,
+            viewpoint_height_m: calibration.viewpoint_height_m(),
+            palette,
+            rays,
+        }
+    }
+
+    /// Frame width, pixels.
+    #[must_use]
+    pub const fn width_px(&self) -> u32 {
+        self.width_px
+    }
+
+    /// Frame height, pixels.
+    #[must_use]
+    pub const fn height_px(&self) -> u32 {
+        self.height_px
+    }
+
+    /// The colours surfaces are drawn in.
+    #[must_use]
+    pub const fn palette(&self) -> &Palette {
+        &self.palette
+    }
+
+    /// What every pixel of `scene` shows, row-major: the renderer's own class
+    /// of each pixel, before lighting, blur and noise.
+    pub fn surfaces(&self, scene: &Scene) -> Result<Vec<Surface>, SceneError> {
+        let prepared = self.prepare(scene)?;
+        let w = self.width_px as usize;
+        let mut out = vec![Surface::OutsideMirror; self.rays.len()];
+        out.par_chunks_mut(w.max(1))
+            .zip(self.rays.par_chunks(w.max(1)))
+            .for_each(|(out_row, ray_row)| {
+                for (out, ray) in out_row.iter_mut().zip(ray_row) {
+                    *out = prepared.surface(*ray);
+                }
+            });
+        Ok(out)
     }
 
     /// Renders `scene` under `lighting`; `seed` drives the noise.
@@ -233,25 +318,20 @@ impl Renderer {
         seed: u64,
     ) -> Result<RgbImage, SceneError> {
         lighting.validate()?;
-        let prepared = self.prepare(scene)?;
-        let (w, h) = (self.camera.width_px, self.camera.height_px);
+        let surfaces = self.surfaces(scene)?;
+        let (w, h) = (self.width_px, self.height_px);
         let mut lit = vec![[0.0f32; 3]; self.rays.len()];
         lit.par_chunks_mut(w as usize)
             .zip(self.rays.par_chunks(w as usize))
-            .for_each(|(out_row, ray_row)| {
-                for (out, ray) in out_row.iter_mut().zip(ray_row) {
-                    let (base, vignette) = match *ray {
-                        PixelRay::Body => (Palette::OWN_BODY, 1.0),
-                        PixelRay::OutsideMirror => (Palette::OUTSIDE_MIRROR, 1.0),
-                        PixelRay::Ray {
-                            cos,
-                            sin,
-                            floor_m,
-                            rim_fraction,
-                        } => (
-                            prepared.trace(cos, sin, floor_m),
-                            1.0 - lighting.vignetting * rim_fraction * rim_fraction,
-                        ),
+            .zip(surfaces.par_chunks(w as usize))
+            .for_each(|((out_row, ray_row), surface_row)| {
+                for ((out, ray), surface) in out_row.iter_mut().zip(ray_row).zip(surface_row) {
+                    let base = self.palette.colour(*surface);
+                    let vignette = match *ray {
+                        PixelRay::Ray { rim_fraction, .. } => {
+                            1.0 - lighting.vignetting * rim_fraction * rim_fraction
+                        }
+                        PixelRay::Body | PixelRay::OutsideMirror => 1.0,
                     };
                     for c in 0..3 {
                         out[c] = (f64::from(base[c]) * lighting.gain * lighting.tint[c] * vignette)
@@ -314,14 +394,14 @@ impl Renderer {
             let [p0, p1] = field.posts(side);
             let back = Vector2::new(-inward * cfg.goal.depth_m, 0.0);
             let (b0, b1) = (p0 + back, p1 + back);
-            let inner = Palette::goal(colour);
+            let inner = Surface::goal(colour);
             let wall = |a, b, inner_normal| Wall {
                 a,
                 b,
                 inner_normal,
                 height_m: cfg.goal.height_m,
                 inner,
-                outer: Palette::WHITE,
+                outer: Surface::GoalOuter,
             };
             walls.push(wall(b0, b1, Vector2::new(inward, 0.0)));
             walls.push(wall(p0, b0, Vector2::new(0.0, 1.0)));
@@ -336,9 +416,9 @@ impl Renderer {
                 radius_m: pole.radius_m,
                 height_m: pole.height_m,
                 split_m: pole.black_height_m,
-                low: Palette::BLACK,
-                high: Palette::WHITE,
-                top: Palette::WHITE,
+                low: Surface::PoleBase,
+                high: Surface::PoleTop,
+                top: Surface::PoleTop,
             })
             .collect();
         for (i, &centre) in scene.obstacles.iter().enumerate() {
@@ -350,9 +430,9 @@ impl Renderer {
                 radius_m: OBSTACLE_RADIUS_M,
                 height_m: OBSTACLE_HEIGHT_M,
                 split_m: OBSTACLE_HEIGHT_M,
-                low: Palette::BLACK,
-                high: Palette::BLACK,
-                top: Palette::BLACK,
+                low: Surface::Robot,
+                high: Surface::Robot,
+                top: Surface::Robot,
             });
         }
         let mut bins = vec![Vec::new(); BINS];
@@ -380,15 +460,26 @@ impl Renderer {
             cylinders,
             bins,
             ball: scene.ball.map(|b| (b, cfg.ball_radius_m)),
-            h: self.camera.viewpoint_height_m,
+            h: self.viewpoint_height_m,
         })
     }
 }
 
 impl Prepared<'_> {
-    /// Colour seen along the robot-frame direction (cos, sin) of a ray landing on the
-    /// floor at `floor_m`.
-    fn trace(&self, cos: f64, sin: f64, floor_m: f64) -> [u8; 3] {
+    /// What a pixel's ray shows.
+    fn surface(&self, ray: PixelRay) -> Surface {
+        match ray {
+            PixelRay::Body => Surface::OwnBody,
+            PixelRay::OutsideMirror => Surface::OutsideMirror,
+            PixelRay::Ray {
+                cos, sin, floor_m, ..
+            } => self.trace(cos, sin, floor_m),
+        }
+    }
+
+    /// Surface seen along the robot-frame direction (cos, sin) of a ray landing on
+    /// the floor at `floor_m`.
+    fn trace(&self, cos: f64, sin: f64, floor_m: f64) -> Surface {
         let (hs, hc) = self.heading;
         let d = Vector2::<World>::new(hc * cos - hs * sin, hs * cos + hc * sin);
         let o = self.origin;
@@ -400,7 +491,7 @@ impl Prepared<'_> {
         };
         let z_at = |s: f64| self.h - slope * s;
         let mut best = floor_m;
-        let mut colour = None;
+        let mut colour: Option<Surface> = None;
         for w in &self.walls {
             let e = w.b - w.a;
             let denom = d.perp_dot(e);
@@ -457,30 +548,30 @@ impl Prepared<'_> {
             if disc >= 0.0 {
                 let s = (-bq - disc.sqrt()) / (2.0 * a);
                 if s > 0.0 && s < best {
-                    colour = Some(Palette::ORANGE);
+                    colour = Some(Surface::Ball);
                 }
             }
         }
         colour.unwrap_or_else(|| {
             if floor_m.is_finite() {
-                floor_colour(self.field, o + d * floor_m)
+                floor_surface(self.field, o + d * floor_m)
             } else {
-                Palette::GREY_FLOOR
+                Surface::GreyFloor
             }
         })
     }
 }
 
-/// The floor's colour at `p`: lines, carpet, or the grey floor beyond the carpet.
-fn floor_colour(field: &Field, p: Point2<World>) -> [u8; 3] {
+/// The floor at `p`: lines, carpet, or the grey floor beyond the carpet.
+fn floor_surface(field: &Field, p: Point2<World>) -> Surface {
     let c = field.config();
     let (hx, hy) = (field.half_length_m(), field.half_width_m());
     let (ax, ay) = (p.x.abs(), p.y.abs());
     if ax > hx + c.carpet_margin_m || ay > hy + c.carpet_margin_m {
-        return Palette::GREY_FLOOR;
+        return Surface::GreyFloor;
     }
     if ax > hx || ay > hy {
-        return Palette::GREEN;
+        return Surface::Carpet;
     }
     let bw = c.border_line_width_m;
     let iw = c.inner_line_width_m;
@@ -493,9 +584,9 @@ fn floor_colour(field: &Field, p: Point2<World>) -> [u8; 3] {
     let in_area = ay <= half_area && ax >= area_front - iw;
     let area = in_area && (ax <= area_front || ay >= half_area - iw);
     if border || halfway || circle || area {
-        Palette::WHITE
+        Surface::Line
     } else {
-        Palette::GREEN
+        Surface::Carpet
     }
 }
 
@@ -524,8 +615,8 @@ mod tests {
         }
     }
 
-    fn pixel_towards(r: &Renderer, bearing: f64, rho: f64) -> (u32, u32) {
-        let cal = r.camera().calibration().unwrap();
+    fn pixel_towards(bearing: f64, rho: f64) -> (u32, u32) {
+        let cal = small_camera().calibration().unwrap();
         let p = cal.polar_pixel(rho, bearing);
         (p.u.round() as u32, p.v.round() as u32)
     }
@@ -541,19 +632,19 @@ mod tests {
                 0,
             )
             .unwrap();
-        let (u, v) = pixel_towards(&r, 0.0, 56.0);
+        let (u, v) = pixel_towards(0.0, 56.0);
         assert_eq!(
             img.get_pixel(u, v).0,
-            Palette::BLUE,
+            Palette::NOMINAL.blue,
             "goal straight ahead, high up"
         );
-        let (u, v) = pixel_towards(&r, std::f64::consts::PI, 56.0);
-        assert_ne!(img.get_pixel(u, v).0, Palette::BLUE);
-        assert_eq!(img.get_pixel(79, 59).0, Palette::OWN_BODY);
-        assert_eq!(img.get_pixel(0, 0).0, Palette::OUTSIDE_MIRROR);
+        let (u, v) = pixel_towards(std::f64::consts::PI, 56.0);
+        assert_ne!(img.get_pixel(u, v).0, Palette::NOMINAL.blue);
+        assert_eq!(img.get_pixel(79, 59).0, Palette::NOMINAL.own_body);
+        assert_eq!(img.get_pixel(0, 0).0, Palette::NOMINAL.outside_mirror);
         // Just behind the robot, on the floor: carpet.
-        let (u, v) = pixel_towards(&r, std::f64::consts::PI, 20.0);
-        assert_eq!(img.get_pixel(u, v).0, Palette::GREEN);
+        let (u, v) = pixel_towards(std::f64::consts::PI, 20.0);
+        assert_eq!(img.get_pixel(u, v).0, Palette::NOMINAL.carpet);
     }
 
     #[test]
@@ -568,19 +659,47 @@ mod tests {
                 0,
             )
             .unwrap();
-        let (u, v) = pixel_towards(&r, 0.4, 50.0);
-        assert_eq!(img.get_pixel(u, v).0, Palette::WHITE);
+        let (u, v) = pixel_towards(0.4, 50.0);
+        assert_eq!(img.get_pixel(u, v).0, Palette::NOMINAL.white);
         let mut scene = scene_at(0.0, 0.0, 0.0);
         scene.obstacles.push(Point2::new(1.0, 0.0));
         let img = r.render(&scene, &Lighting::default(), 0).unwrap();
-        let rho = r.camera().profile.radius_at(0.9, r.camera().rim_radius_px);
-        let (u, v) = pixel_towards(&r, 0.0, rho);
-        assert_eq!(img.get_pixel(u, v).0, Palette::BLACK);
+        let cam = small_camera();
+        let rho = cam.profile.radius_at(0.9, cam.rim_radius_px);
+        let (u, v) = pixel_towards(0.0, rho);
+        assert_eq!(img.get_pixel(u, v).0, Palette::NOMINAL.black);
         scene.obstacles[0] = Point2::new(0.1, 0.0);
         assert!(matches!(
             r.render(&scene, &Lighting::default(), 0),
             Err(SceneError::CameraInsideObstacle(0))
         ));
+    }
+
+    #[test]
+    fn a_renderer_through_the_exact_calibration_sees_what_the_camera_sees() {
+        let cam = small_camera();
+        let exact = Renderer::new(cam);
+        let through = Renderer::through_calibration(&cam.calibration().unwrap(), Palette::NOMINAL);
+        let mut scene = scene_at(-4.2, 0.6, 2.5);
+        scene.obstacles.push(Point2::new(-3.0, 0.2));
+        scene.ball = Some(Point2::new(-3.6, 1.0));
+        let (a, b) = (
+            exact.surfaces(&scene).unwrap(),
+            through.surfaces(&scene).unwrap(),
+        );
+        // Inside the table's reach (one pixel short of the rim), only a pixel on an
+        // edge may differ: the table is sampled every pixel of radius.
+        let w = cam.width_px as usize;
+        let reach = |i: usize| {
+            let (du, dv) = (
+                (i % w) as f64 - cam.centre_u_px,
+                (i / w) as f64 - cam.centre_v_px,
+            );
+            du.hypot(dv) <= cam.rim_radius_px - 1.0
+        };
+        let differ = (0..a.len()).filter(|&i| reach(i) && a[i] != b[i]).count();
+        assert!(differ * 500 < a.len(), "{differ} of {} differ", a.len());
+        assert!(a.contains(&Surface::Ball) && a.contains(&Surface::Robot));
     }
 
     #[test]

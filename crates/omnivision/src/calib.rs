@@ -9,6 +9,10 @@
 //! height z < h_v images where its viewing ray meets the floor, at the equivalent
 //! distance D_eq = D·h_v/(h_v − z) (similar triangles between the viewpoint, the
 //! point and the floor); points at z ≥ h_v are never seen.
+//!
+//! A camera turned on its mount images the robot's axes turned: a pixel's
+//! robot-frame bearing is its bearing by the conventions above plus
+//! `image_rotation_deg` (0 unless a calibration fitted it).
 
 use field::{Point2, Robot};
 use serde::{Deserialize, Serialize};
@@ -45,6 +49,10 @@ pub struct CalibrationConfig {
     pub rim_radius_px: f64,
     /// (ρ px, D m) pairs, both strictly increasing, linearly interpolated.
     pub radial_table: Vec<[f64; 2]>,
+    /// Added to every pixel's bearing by the image conventions to give its
+    /// robot-frame bearing, degrees in (−180, 180]; 0 when absent.
+    #[serde(default)]
+    pub image_rotation_deg: f64,
 }
 
 /// A calibration that is not physical, or a file that does not parse.
@@ -74,6 +82,14 @@ pub enum CalibrationError {
         /// Line in the file, from 1, when parsed from text.
         line: Option<usize>,
     },
+    /// A `[colours]` table where only the geometry is read.
+    #[error(
+        "this calibration holds a [colours] table; read it as a whole camera calibration (omnivision::CameraCalibration)"
+    )]
+    ColoursNotRead,
+    /// The `[colours]` table of a camera file is out of range.
+    #[error("[colours] {0}")]
+    Colours(#[from] crate::colour::ThresholdError),
     /// A radial table entry does not increase strictly in both ρ and D.
     #[error("radial_table entry {index}{}: ρ and D must both increase strictly", line_suffix(*.line))]
     TableNotMonotonic {
@@ -102,6 +118,11 @@ struct SpannedConfig {
     body_radius_px: f64,
     rim_radius_px: f64,
     radial_table: Vec<toml::Spanned<[f64; 2]>>,
+    #[serde(default)]
+    image_rotation_deg: f64,
+    /// Only in a whole camera file ([`crate::CameraCalibration`]).
+    #[serde(default)]
+    colours: Option<crate::colour::ColourThresholds>,
 }
 
 /// A validated calibration. Construct with [`Calibration::new`] or
@@ -221,12 +242,32 @@ impl Calibration {
             c.rim_radius_px > c.body_radius_px,
             "must exceed body_radius_px",
         )?;
+        check(
+            "image_rotation_deg",
+            c.image_rotation_deg,
+            c.image_rotation_deg > -180.0 && c.image_rotation_deg <= 180.0,
+            "must lie in (-180, 180]",
+        )?;
         validate_table(&c.radial_table, lines)?;
         Ok(Self { config })
     }
 
-    /// Parses and validates a TOML calibration; errors name the line.
+    /// Parses and validates a TOML calibration; errors name the line. A
+    /// `[colours]` table is refused: a whole camera file is read with
+    /// [`crate::CameraCalibration::from_toml_str`].
     pub fn from_toml_str(text: &str) -> Result<Self, CalibrationError> {
+        let (calibration, colours) = Self::parse(text)?;
+        if colours.is_some() {
+            return Err(CalibrationError::ColoursNotRead);
+        }
+        Ok(calibration)
+    }
+
+    /// Parses the geometry and, when present, the `[colours]` table (not yet
+    /// validated).
+    pub(crate) fn parse(
+        text: &str,
+    ) -> Result<(Self, Option<crate::colour::ColourThresholds>), CalibrationError> {
         let raw: SpannedConfig = toml::from_str(text)?;
         let lines: Vec<usize> = raw
             .radial_table
@@ -251,8 +292,9 @@ impl Calibration {
                 .into_iter()
                 .map(toml::Spanned::into_inner)
                 .collect(),
+            image_rotation_deg: raw.image_rotation_deg,
         };
-        Self::validate(config, Some(&lines))
+        Ok((Self::validate(config, Some(&lines))?, raw.colours))
     }
 
     /// The calibration as a TOML document, one radial table entry per line (so a
@@ -269,6 +311,9 @@ impl Calibration {
         writeln!(s, "viewpoint_height_m = {:?}", c.viewpoint_height_m)?;
         writeln!(s, "body_radius_px = {:?}", c.body_radius_px)?;
         writeln!(s, "rim_radius_px = {:?}", c.rim_radius_px)?;
+        if c.image_rotation_deg != 0.0 {
+            writeln!(s, "image_rotation_deg = {:?}", c.image_rotation_deg)?;
+        }
         writeln!(
             s,
             "# [image radius px, floor distance m], both strictly increasing"
@@ -387,6 +432,12 @@ impl Calibration {
         Some(equivalent_m * (h - height_m) / h)
     }
 
+    /// The image rotation, radians.
+    #[must_use]
+    pub fn image_rotation_rad(&self) -> f64 {
+        self.config.image_rotation_deg.to_radians()
+    }
+
     /// Polar form of a pixel: (ρ px, bearing in the robot frame, radians).
     #[must_use]
     pub fn pixel_polar(&self, p: ImagePoint) -> (f64, f64) {
@@ -394,13 +445,20 @@ impl Calibration {
         let dv = p.v - self.config.centre_v_px;
         let x = -dv;
         let y = if self.config.mirrored { du } else { -du };
-        (du.hypot(dv), y.atan2(x))
+        let bearing = y.atan2(x);
+        if self.config.image_rotation_deg == 0.0 {
+            return (du.hypot(dv), bearing);
+        }
+        (
+            du.hypot(dv),
+            field::normalize_angle(bearing + self.image_rotation_rad()),
+        )
     }
 
     /// The pixel at radius ρ and robot-frame bearing.
     #[must_use]
     pub fn polar_pixel(&self, rho_px: f64, bearing_rad: f64) -> ImagePoint {
-        let (s, c) = bearing_rad.sin_cos();
+        let (s, c) = (bearing_rad - self.image_rotation_rad()).sin_cos();
         let side = if self.config.mirrored { 1.0 } else { -1.0 };
         ImagePoint {
             u: self.config.centre_u_px + side * rho_px * s,
@@ -496,6 +554,7 @@ mod tests {
             body_radius_px: 30.0,
             rim_radius_px: 235.0,
             radial_table: table,
+            image_rotation_deg: 0.0,
         }
     }
 
@@ -508,6 +567,27 @@ mod tests {
             let left = c.floor_to_pixel(Point2::new(0.0, 1.0)).unwrap();
             assert_eq!(left.u > 319.5, mirrored, "mirrored = {mirrored}");
         }
+    }
+
+    #[test]
+    fn image_rotation_turns_bearings_and_round_trips() {
+        for mirrored in [false, true] {
+            let mut cfg = test_config(mirrored);
+            cfg.image_rotation_deg = 10.0;
+            let turned = Calibration::new(cfg).unwrap();
+            let plain = Calibration::new(test_config(mirrored)).unwrap();
+            // The pixel that plainly sees bearing 0.3 sees 0.3 + 10° when turned.
+            let px = plain.polar_pixel(100.0, 0.3);
+            let (rho, bearing) = turned.pixel_polar(px);
+            assert_abs_diff_eq!(rho, 100.0, epsilon = 1e-9);
+            assert_abs_diff_eq!(bearing, 0.3 + 10f64.to_radians(), epsilon = 1e-12);
+            let back = turned.polar_pixel(rho, bearing);
+            assert_abs_diff_eq!(back.u, px.u, epsilon = 1e-9);
+            assert_abs_diff_eq!(back.v, px.v, epsilon = 1e-9);
+        }
+        let mut cfg = test_config(true);
+        cfg.image_rotation_deg = -180.0;
+        assert!(Calibration::new(cfg).is_err());
     }
 
     #[test]
@@ -584,8 +664,10 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
         #[test]
-        fn pixel_floor_pixel_round_trip(rho in 31.0f64..232.0, bearing in -3.0f64..3.0, mirrored: bool) {
-            let c = Calibration::new(test_config(mirrored)).unwrap();
+        fn pixel_floor_pixel_round_trip(rho in 31.0f64..232.0, bearing in -3.0f64..3.0, mirrored: bool, rotation_deg in -179.0f64..180.0) {
+            let mut cfg = test_config(mirrored);
+            cfg.image_rotation_deg = rotation_deg;
+            let c = Calibration::new(cfg).unwrap();
             let px = c.polar_pixel(rho, bearing);
             let floor = c.pixel_to_floor(px).unwrap();
             let back = c.floor_to_pixel(floor).unwrap();

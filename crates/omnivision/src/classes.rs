@@ -122,6 +122,7 @@ mod tests {
             body_radius_px: 5.0,
             rim_radius_px: 20.0,
             radial_table: vec![[5.0, 0.25], [20.0, 6.0]],
+            image_rotation_deg: 0.0,
         })
         .unwrap()
     }

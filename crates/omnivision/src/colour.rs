@@ -50,7 +50,9 @@ pub struct HueRange {
 }
 
 impl HueRange {
-    fn contains(&self, hue_deg: f64) -> bool {
+    /// True when `hue_deg` lies in the range.
+    #[must_use]
+    pub fn contains(&self, hue_deg: f64) -> bool {
         if self.from_deg <= self.to_deg {
             (self.from_deg..=self.to_deg).contains(&hue_deg)
         } else {
@@ -163,7 +165,12 @@ impl ColourThresholds {
     /// The class of one colour.
     #[must_use]
     pub fn classify(&self, rgb: [u8; 3]) -> ColourClass {
-        let (h, s, v) = hsv(rgb);
+        self.classify_hsv(hsv(rgb))
+    }
+
+    /// The class of a colour given as (hue degrees, saturation, value).
+    #[must_use]
+    pub fn classify_hsv(&self, (h, s, v): (f64, f64, f64)) -> ColourClass {
         if v < self.black_max_value {
             return ColourClass::Black;
         }
@@ -190,7 +197,8 @@ impl ColourThresholds {
 }
 
 /// Hue in degrees [0, 360), saturation and value in [0, 1].
-fn hsv([r, g, b]: [u8; 3]) -> (f64, f64, f64) {
+#[must_use]
+pub fn hsv([r, g, b]: [u8; 3]) -> (f64, f64, f64) {
     let (r, g, b) = (
         f64::from(r) / 255.0,
         f64::from(g) / 255.0,

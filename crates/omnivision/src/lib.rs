@@ -4,6 +4,8 @@
 //!   (image radius ρ ↔ floor distance D), the single viewpoint height h_v, and the
 //!   annulus between the robot's own body and the mirror rim. Conversions pixel ↔
 //!   robot-frame floor point, and the height model D_eq = D·h_v/(h_v − z).
+//! - [`CameraCalibration`]: one camera's whole calibration file, the geometry and
+//!   an optional `[colours]` table.
 //! - [`ColourTable`]: colour classes through a 32³ lookup table, built from thresholds
 //!   in HSV, which tolerate changes of brightness.
 //! - [`ClassMap`]: the class of every annulus pixel of a frame, classified once in
@@ -17,6 +19,7 @@
 mod ball;
 mod blob;
 mod calib;
+mod camera_file;
 mod classes;
 mod colour;
 mod robots;
@@ -24,7 +27,8 @@ mod view;
 
 pub use ball::{BallDetector, BallObservation};
 pub use calib::{Calibration, CalibrationConfig, CalibrationError, ImagePoint};
+pub use camera_file::CameraCalibration;
 pub use classes::ClassMap;
-pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, ThresholdError};
+pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, ThresholdError, hsv};
 pub use robots::{RobotConfigError, RobotDetector, RobotDetectorConfig, RobotObservation};
 pub use view::{RgbView, ViewError};

@@ -20,12 +20,14 @@ const RUNS_PER_COLUMN: usize = 2;
 /// The centre lines of the field's markings, world frame, as the renderer draws
 /// them (border lines inside the field, goal-area lines inside the area).
 #[derive(Clone, Debug)]
-pub(crate) struct FieldLines {
+pub struct FieldLines {
     segments: Vec<(Point2<World>, Point2<World>)>,
     circle_radius_m: f64,
 }
 
 impl FieldLines {
+    /// The line model of `field`.
+    #[must_use]
     pub fn new(field: &Field) -> Self {
         let c = field.config();
         let (hx, hy) = (field.half_length_m(), field.half_width_m());
@@ -55,6 +57,7 @@ impl FieldLines {
 
     /// Signed distance of `w` from the nearest line centre and its gradient with
     /// respect to `w`.
+    #[must_use]
     pub fn residual(&self, w: Point2<World>) -> (f64, Vector2<World>) {
         let Some((r, g, d2)) = segments::nearest(&self.segments, w) else {
             return (f64::INFINITY, Vector2::zeros());

@@ -63,6 +63,8 @@ mod track;
 
 pub use config::{ConfigError, LocalizerConfig};
 pub use error::{LocalizeError, Stage};
+pub use field_lines::FieldLines;
 pub use localizer::{Features, Localization, Localizer, Odometry, Trace};
 pub use posts::{Line, PostObservation};
+pub use solve::GoalModel;
 pub use track::{OdometryStep, TrackEstimate, TrackEvent, TrackStatus, Tracker, TrackerConfig};

@@ -24,7 +24,7 @@ pub(crate) struct LineObservations<'a> {
 /// The own goal's geometry in the world frame, posts in counter-clockwise order
 /// as seen from the field.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct GoalModel {
+pub struct GoalModel {
     /// The post at the clockwise end of the goal seen from the field.
     pub start_post: Point2<World>,
     /// The post at the counter-clockwise end.
@@ -34,6 +34,8 @@ pub(crate) struct GoalModel {
 }
 
 impl GoalModel {
+    /// The own goal of `field`.
+    #[must_use]
     pub fn own(field: &field::Field) -> Self {
         let [p0, p1] = field.posts(field::GoalSide::Own);
         let depth = field.config().goal.depth_m;
@@ -45,6 +47,13 @@ impl GoalModel {
             end_post: p0,
             segments: [(b0, b1), (p0, b0), (p1, b1)],
         }
+    }
+
+    /// Signed distance of world point `w` from the goal's U outline (inner
+    /// faces' feet) and its gradient with respect to `w`.
+    #[must_use]
+    pub fn residual(&self, w: Point2<World>) -> (f64, Vector2<World>) {
+        outline_residual(self, w)
     }
 }
 

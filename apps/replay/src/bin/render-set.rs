@@ -1,6 +1,7 @@
-//! `render-set OUT_DIR [--seed N] [--grid] [--random N] [--sequence [S]] [--max-noise S] [--profile P]`:
-//! renders a test set (frames, manifest.csv, calibration.toml) reproducibly from a
-//! seed.
+//! `render-set OUT_DIR [--seed N] [--grid] [--random N] [--sequence [S]] [--spots N]
+//! [--max-noise S] [--profile P] [--miscalibrate SEED] [--colour-shift SEED] [--ball]
+//! [--labels]`: renders a test set (frames, manifest.csv, calibration.toml)
+//! reproducibly from a seed.
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -10,6 +11,7 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use omnirender::{CameraModel, MirrorProfile};
 use replay::testset::{SetSpec, generate};
+use replay::venue::Venue;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Profile {
@@ -50,6 +52,26 @@ struct Args {
     /// Mirror profile.
     #[arg(long, value_enum, default_value_t = Profile::Exponential)]
     profile: Profile,
+    /// Instead of random shots, calibration frames at the first N (3–5) marked
+    /// spots, placed ±5 cm / ±5° off, a ball beside the robot; writes poses.csv.
+    #[arg(long, value_name = "N")]
+    spots: Option<usize>,
+    /// A miscalibrated camera drawn from SEED: the true mirror centre 3–6 px
+    /// from calibration.toml's, its radial table 3–7 % too long (the truth in
+    /// true-calibration.toml, what was drawn in venue.toml).
+    #[arg(long, value_name = "SEED")]
+    miscalibrate: Option<u64>,
+    /// Another shade of carpet and goals and a light gain of 0.5–1.4 drawn from
+    /// SEED (in venue.toml).
+    #[arg(long, value_name = "SEED")]
+    colour_shift: Option<u64>,
+    /// A ball on the carpet in every still frame.
+    #[arg(long)]
+    ball: bool,
+    /// Write each frame's surfaces (the renderer's own class of each pixel) to
+    /// labels/ (`replay --score-classes` reads them).
+    #[arg(long)]
+    labels: bool,
 }
 
 fn main() -> ExitCode {
@@ -69,7 +91,19 @@ fn main() -> ExitCode {
         odometry: args.odometry,
         camera,
         sequence_s: args.sequence.unwrap_or(0.0),
+        venue: {
+            let v = Venue::NOMINAL;
+            let v = args.miscalibrate.map_or(v, |seed| v.miscalibrated(seed));
+            args.colour_shift.map_or(v, |seed| v.colour_shifted(seed))
+        },
+        spots: args.spots.unwrap_or(0),
+        ball: args.ball,
+        labels: args.labels,
     };
+    if args.spots.is_some_and(|n| !(3..=5).contains(&n)) {
+        eprintln!("render-set: --spots must be 3–5");
+        return ExitCode::from(2);
+    }
     if !(spec.sequence_s.is_finite() && (0.0..=600.0).contains(&spec.sequence_s)) {
         eprintln!("render-set: --sequence must be 0–600 s");
         return ExitCode::from(2);

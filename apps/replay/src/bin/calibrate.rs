@@ -1,0 +1,117 @@
+//! `calibrate DIR --poses POSES.csv --out FILE [--truth TRUE.toml]`: fits the
+//! omni camera's centre, radial table, rotation and mirroring against the
+//! field model from 3–5 frames at roughly known spots, then its colour
+//! classes, and writes the whole camera calibration (geometry and `[colours]`).
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Parser;
+use omnicalib::{Step, calibrate};
+use replay::calibration::{Comparison, report};
+use replay::dataset::{Dataset, read_camera_file};
+use replay::manifest::Entry;
+
+/// Calibrate the omni camera from frames at marked spots.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// The frame set; its calibration.toml is the starting guess.
+    dir: PathBuf,
+    /// `file,x_m,y_m,heading_rad[,ball_x_m,ball_y_m]`: the frames taken at
+    /// marked spots (world frame, as the manifest) and where a ball lay.
+    #[arg(long)]
+    poses: PathBuf,
+    /// Where to write the camera calibration.
+    #[arg(long)]
+    out: PathBuf,
+    /// A rendered set's true calibration (`true-calibration.toml`): print how
+    /// far the fit is from it.
+    #[arg(long)]
+    truth: Option<PathBuf>,
+}
+
+fn run(args: &Args) -> Result<(), String> {
+    let started = Instant::now();
+    let set = Dataset::load(&args.dir).map_err(|e| e.to_string())?;
+    let start = read_camera_file(&args.dir.join("calibration.toml")).map_err(|e| e.to_string())?;
+    let text = std::fs::read_to_string(&args.poses)
+        .map_err(|e| format!("{}: {e}", args.poses.display()))?;
+    let spots = omnicalib::poses::read(text.as_bytes())
+        .map_err(|e| format!("{}: {e}", args.poses.display()))?;
+    let mut images = Vec::with_capacity(spots.len());
+    for s in &spots {
+        let entry = Entry {
+            line: s.line,
+            frame: s.line,
+            time_s: 0.0,
+            file: s.file.clone(),
+            odometry: None,
+            truth: None,
+            occluders: None,
+        };
+        let img = set
+            .load_frame(&entry)
+            .map_err(|e| format!("{} line {}: {e}", args.poses.display(), s.line))?;
+        images.push(img);
+    }
+    let shots: Vec<omnicalib::Shot<'_>> = spots
+        .iter()
+        .zip(&images)
+        .map(|(s, img)| omnicalib::Shot {
+            file: &s.file,
+            frame: img.into(),
+            placed: s.pose,
+            ball: s.ball,
+        })
+        .collect();
+    let mut progress = |step: Step| {
+        let what = match step {
+            Step::Observing { pass, n, of } => {
+                format!("pass {pass}: finding lines, goal and posts in frame {n} of {of}")
+            }
+            Step::Fitting { pass, mirrored } => format!(
+                "pass {pass}: fitting, image {}",
+                if mirrored { "mirrored" } else { "not mirrored" }
+            ),
+            Step::Colours => "fitting the colour classes".to_owned(),
+        };
+        eprintln!("[{:5.1} s] {what}", started.elapsed().as_secs_f64());
+    };
+    let (geometry, camera, colours) =
+        calibrate(&shots, &start, &set.field, &mut progress).map_err(|e| e.to_string())?;
+    let truth = match &args.truth {
+        Some(path) => Some(read_camera_file(path).map_err(|e| e.to_string())?),
+        None => None,
+    };
+    let comparison =
+        truth.map(|t| Comparison::of(&start.geometry, &geometry.calibration, &t.geometry));
+    let mut out = std::io::stdout();
+    let _ = write!(
+        out,
+        "{}",
+        report(&start.geometry, &geometry, &colours, comparison.as_ref())
+    );
+    let text = camera.to_toml_string().map_err(|e| e.to_string())?;
+    std::fs::write(&args.out, text).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let _ = writeln!(
+        out,
+        "wrote {} in {:.1} s",
+        args.out.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("calibrate: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,572 @@
+//! The whole calibration: geometry from the frames against the field model,
+//! then (in [`crate::colours`]) the colour classes from the pixels the fitted
+//! model predicts.
+
+use field::{Field, Point2, Pose2, World, normalize_angle};
+use omnirender::Surface;
+use omnivision::{Calibration, CalibrationConfig, CameraCalibration, ImagePoint, RgbView};
+
+use crate::features::{Annulus, Observations, observe};
+use crate::fit::{self, FrameData, Geometry, KNOTS, Kind, Model, Params, Solved};
+use crate::looks::Looks;
+use crate::model::FieldView;
+
+/// Fewest calibration frames.
+pub const MIN_FRAMES: usize = 3;
+/// Most calibration frames.
+pub const MAX_FRAMES: usize = 20;
+/// How far outside the field's border lines a spot may be, metres.
+const SPOT_MARGIN_M: f64 = 0.3;
+/// A refined pose this far from its spot means the robot was not there.
+const MAX_MOVE_M: f64 = 0.2;
+const MAX_TURN_RAD: f64 = 0.26;
+/// A frame fits when this share of its points lie within 3 σ.
+const MIN_INLIER_SHARE: f64 = 0.6;
+/// Fewest line points a frame must give.
+const MIN_LINE_POINTS: usize = 60;
+/// The coarse stage matches points out to this floor distance.
+const NEAR_M: f64 = 2.0;
+/// The other mirroring must cost this much more (in σ², a log-likelihood
+/// margin of 12.5) to be ruled out.
+const MIRROR_MARGIN: f64 = 25.0;
+
+/// One calibration frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Shot<'a> {
+    /// Its file, for messages.
+    pub file: &'a str,
+    /// The frame.
+    pub frame: RgbView<'a>,
+    /// Where the robot was placed.
+    pub placed: Pose2<World>,
+    /// Where a ball was placed, if one was.
+    pub ball: Option<Point2<World>>,
+}
+
+/// A calibration that cannot be made: each says why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrateError {
+    /// Fewer frames than a fit needs (or more than it takes).
+    #[error(
+        "{found} calibration frames given; {MIN_FRAMES} to {MAX_FRAMES} are needed (3–5 at marked spots)"
+    )]
+    TooFewFrames {
+        /// Frames given.
+        found: usize,
+    },
+    /// A spot outside the field.
+    #[error(
+        "{file}: the spot ({x:.2}, {y:.2}) m lies off the field (more than {SPOT_MARGIN_M} m outside its border lines)"
+    )]
+    PoseOffField {
+        /// The frame.
+        file: String,
+        /// World x, metres.
+        x: f64,
+        /// World y, metres.
+        y: f64,
+    },
+    /// A frame of another size than the calibration's.
+    #[error("{file}: {width}x{height} frame, the calibration says {want_w}x{want_h}")]
+    WrongSize {
+        /// The frame.
+        file: String,
+        /// Its width.
+        width: u32,
+        /// Its height.
+        height: u32,
+        /// The calibration's width.
+        want_w: u32,
+        /// The calibration's height.
+        want_h: u32,
+    },
+    /// A frame the field model does not explain.
+    #[error("{file}: the field model does not fit this frame: {reason}")]
+    ModelDoesNotFit {
+        /// The frame.
+        file: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Both mirrorings fit about as well.
+    #[error(
+        "the frames fit mirrored and unmirrored about as well (cost {mirrored:.1} vs {plain:.1}); take frames off the field's long axis, facing along it"
+    )]
+    MirroringUndetermined {
+        /// Cost with the image mirrored.
+        mirrored: f64,
+        /// Cost unmirrored.
+        plain: f64,
+    },
+    /// The fitted radial table does not increase, or the geometry is not
+    /// physical.
+    #[error("the fitted geometry is not a calibration: {0}")]
+    NotPhysical(String),
+}
+
+/// A fitted figure and its standard deviation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Figure {
+    /// Value.
+    pub value: f64,
+    /// Standard deviation (from the fit's normal matrix).
+    pub sigma: f64,
+}
+
+/// The fitted table at one floor distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TableFigure {
+    /// Floor distance, metres (by the fitted table).
+    pub distance_m: f64,
+    /// Image radius there, pixels.
+    pub radius_px: f64,
+    /// Fitted distance over the starting table's at that radius.
+    pub factor: Figure,
+}
+
+/// One frame after the fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameReport {
+    /// The frame.
+    pub file: String,
+    /// The refined pose.
+    pub pose: Pose2<World>,
+    /// Standard deviations of x, y (metres) and heading (radians).
+    pub pose_sigma: [f64; 3],
+    /// How far the refined pose is from the spot, metres and radians.
+    pub moved: (f64, f64),
+    /// Line points, goal feet, post edges found.
+    pub points: [usize; 3],
+    /// Of those, within 3 σ of the model.
+    pub inliers: usize,
+    /// RMS of the inliers' residuals, pixels.
+    pub rms_px: f64,
+}
+
+/// The fitted geometry with what it rests on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeometryFit {
+    /// The calibration.
+    pub calibration: Calibration,
+    /// Optical centre u and v.
+    pub centre: [Figure; 2],
+    /// Image rotation, degrees.
+    pub rotation_deg: Figure,
+    /// Whether mirrored, and how much more the other mirroring costs (σ²).
+    pub mirrored: (bool, f64),
+    /// The table's correction at round distances.
+    pub table: Vec<TableFigure>,
+    /// The residuals' robust scale, pixels.
+    pub noise_px: f64,
+    /// Per frame.
+    pub frames: Vec<FrameReport>,
+}
+
+/// Which stage the calibration is at, for a progress display.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    /// Finding points in frame `n` of `of` (`pass` 1 with the starting
+    /// calibration, 2 with the first fit).
+    Observing {
+        /// Pass.
+        pass: usize,
+        /// Frame, from 1.
+        n: usize,
+        /// Frames.
+        of: usize,
+    },
+    /// Fitting (`mirrored` or not, `pass` as above).
+    Fitting {
+        /// Pass.
+        pass: usize,
+        /// The mirroring tried.
+        mirrored: bool,
+    },
+    /// Fitting the colours.
+    Colours,
+}
+
+/// The own goal's surface.
+fn own_goal(field: &Field) -> Surface {
+    Surface::goal(field.config().own_goal_colour)
+}
+
+fn annulus(c: &Calibration) -> Annulus {
+    Annulus {
+        centre: c.centre(),
+        inner_px: c.body_radius_px(),
+        outer_px: c.rim_radius_px(),
+    }
+}
+
+/// `start` with its centre, rotation, mirroring and table replaced by `x`'s.
+fn calibration_of(
+    g: &Geometry<'_>,
+    x: &Params,
+    rim_px: f64,
+) -> Result<Calibration, CalibrateError> {
+    let start = g.start;
+    let c = x.centre();
+    let moved = (c.u - start.centre().u).hypot(c.v - start.centre().v);
+    let last = rim_px.floor().max(2.0) as u32;
+    let table: Vec<[f64; 2]> = (0..=last)
+        .filter_map(|r| {
+            let rho = f64::from(r);
+            let d = if r == 0 {
+                0.0
+            } else {
+                g.distance(x.knots(), rho)?.0
+            };
+            Some([rho, d])
+        })
+        .collect();
+    let config = CalibrationConfig {
+        centre_u_px: c.u,
+        centre_v_px: c.v,
+        mirrored: g.mirrored,
+        // The stated body stays excluded about the new centre.
+        body_radius_px: start.body_radius_px() + moved,
+        rim_radius_px: rim_px,
+        radial_table: table,
+        image_rotation_deg: normalize_angle(x.rotation_rad()).to_degrees(),
+        ..start.config().clone()
+    };
+    Calibration::new(config).map_err(|e| CalibrateError::NotPhysical(e.to_string()))
+}
+
+/// Observations of every shot through `calibration` at `poses`.
+fn observe_all(
+    shots: &[Shot<'_>],
+    calibration: &Calibration,
+    poses: &[Pose2<World>],
+    field: &Field,
+    pass: usize,
+    progress: &mut dyn FnMut(Step),
+) -> Result<Vec<Observations>, CalibrateError> {
+    let view = FieldView::new(calibration, *field);
+    shots
+        .iter()
+        .zip(poses)
+        .enumerate()
+        .map(|(i, (shot, pose))| {
+            progress(Step::Observing {
+                pass,
+                n: i + 1,
+                of: shots.len(),
+            });
+            let predicted = view.predict(*pose, None);
+            let looks =
+                Looks::of_frame(shot.frame, calibration, predicted.as_ref(), own_goal(field))
+                    .ok_or_else(|| CalibrateError::ModelDoesNotFit {
+                        file: shot.file.to_owned(),
+                        reason: "no carpet around the robot".into(),
+                    })?;
+            Ok(observe(shot.frame, annulus(calibration), &looks))
+        })
+        .collect()
+}
+
+/// The rim: where the image turns dark for good, the 10th percentile over
+/// 720 bearings of the outermost bright pixel (a robot near the rim darkens a
+/// few), less a pixel; at most `limit`.
+fn measured_rim(shots: &[Shot<'_>], centre: ImagePoint, limit: f64) -> f64 {
+    let mut radii = Vec::with_capacity(720);
+    for k in 0..720 {
+        let a = std::f64::consts::TAU * f64::from(k) / 720.0;
+        let (s, c) = a.sin_cos();
+        let mut outer: f64 = 0.0;
+        for shot in shots {
+            let mut r = limit + 8.0;
+            while r > 0.0 {
+                let (u, v) = ((centre.u + r * c).round(), (centre.v + r * s).round());
+                let lit = (u >= 0.0 && v >= 0.0)
+                    .then(|| shot.frame.pixel(u as u32, v as u32))
+                    .flatten()
+                    .is_some_and(|p| p.iter().map(|x| u32::from(*x)).sum::<u32>() > 60);
+                if lit {
+                    break;
+                }
+                r -= 0.5;
+            }
+            outer = outer.max(r);
+        }
+        radii.push(outer);
+    }
+    radii.sort_by(f64::total_cmp);
+    (radii[72] - 1.0).min(limit)
+}
+
+/// Fits the geometry, one mirroring: two rounds of observing and fitting.
+fn fit_mirroring(
+    shots: &[Shot<'_>],
+    start: &Calibration,
+    mirrored: bool,
+    field: &Field,
+    model: &Model,
+    progress: &mut dyn FnMut(Step),
+) -> Result<(Calibration, Vec<FrameData>, Solved), CalibrateError> {
+    let start = Calibration::new(CalibrationConfig {
+        mirrored,
+        ..start.config().clone()
+    })
+    .map_err(|e| CalibrateError::NotPhysical(e.to_string()))?;
+    let placed: Vec<Pose2<World>> = shots.iter().map(|s| s.placed).collect();
+    let obs = observe_all(shots, &start, &placed, field, 1, progress)?;
+    let frames: Vec<FrameData> = obs
+        .iter()
+        .zip(&placed)
+        .map(|(o, p)| FrameData::new(o, *p))
+        .collect();
+    let g = Geometry::new(&start, mirrored);
+    let prior = Params::start(&start, &frames);
+    progress(Step::Fitting { pass: 1, mirrored });
+    let coarse = fit::fit(&g, model, &frames, &prior, prior.clone(), Some(NEAR_M));
+    let first = fit::fit(&g, model, &frames, &prior, coarse.params, None);
+    // Observe again through the first fit (scans about the fitted centre, the
+    // goal where the fitted model puts it), then fit again from it.
+    let round = calibration_of(&g, &first.params, start.rim_radius_px())?;
+    let poses: Vec<Pose2<World>> = (0..frames.len()).map(|f| first.params.pose(f)).collect();
+    let obs = observe_all(shots, &round, &poses, field, 2, progress)?;
+    let frames: Vec<FrameData> = obs
+        .iter()
+        .zip(&placed)
+        .map(|(o, p)| FrameData::new(o, *p))
+        .collect();
+    progress(Step::Fitting { pass: 2, mirrored });
+    let solved = fit::fit(&g, model, &frames, &prior, first.params, None);
+
+    Ok((start, frames, solved))
+}
+
+/// Checks the shots before any fitting.
+fn check_shots(
+    shots: &[Shot<'_>],
+    start: &Calibration,
+    field: &Field,
+) -> Result<(), CalibrateError> {
+    if !(MIN_FRAMES..=MAX_FRAMES).contains(&shots.len()) {
+        return Err(CalibrateError::TooFewFrames { found: shots.len() });
+    }
+    for s in shots {
+        let p = s.placed.position;
+        if !s.placed.is_finite() || !field.within_margin(p, SPOT_MARGIN_M) {
+            return Err(CalibrateError::PoseOffField {
+                file: s.file.to_owned(),
+                x: p.x,
+                y: p.y,
+            });
+        }
+        if (s.frame.width(), s.frame.height()) != (start.width_px(), start.height_px()) {
+            return Err(CalibrateError::WrongSize {
+                file: s.file.to_owned(),
+                width: s.frame.width(),
+                height: s.frame.height(),
+                want_w: start.width_px(),
+                want_h: start.height_px(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Fits the geometry of `start`'s camera from `shots`.
+pub fn fit_geometry(
+    shots: &[Shot<'_>],
+    start: &Calibration,
+    field: &Field,
+    progress: &mut dyn FnMut(Step),
+) -> Result<GeometryFit, CalibrateError> {
+    check_shots(shots, start, field)?;
+    let model = Model::new(field);
+    let stated = start.config().mirrored;
+    let a = fit_mirroring(shots, start, stated, field, &model, progress);
+    let b = fit_mirroring(shots, start, !stated, field, &model, progress);
+    let ((start, frames, solved), margin) = match (a, b) {
+        (Ok(a), Ok(b)) => {
+            // Both scored on the points both found, at the better one's scale.
+            let all: Vec<FrameData> =
+                a.1.iter()
+                    .zip(&b.1)
+                    .map(|(fa, fb)| FrameData {
+                        points: fa.points.iter().chain(&fb.points).copied().collect(),
+                        placed: fa.placed,
+                    })
+                    .collect();
+            let noise = |h: &(Calibration, Vec<FrameData>, Solved)| {
+                let g = Geometry::new(&h.0, h.0.config().mirrored);
+                fit::robust_scale(
+                    fit::residuals_px(&g, &model, &h.1, &h.2.params)
+                        .iter()
+                        .flatten()
+                        .map(|r| r.0),
+                )
+            };
+            let sigma = noise(&a).min(noise(&b));
+            let score = |h: &(Calibration, Vec<FrameData>, Solved)| {
+                let g = Geometry::new(&h.0, h.0.config().mirrored);
+                let prior = Params::start(&h.0, &all);
+                fit::score(&g, &model, &all, &prior, &h.2.params, sigma)
+            };
+            let (sa, sb) = (score(&a), score(&b));
+            if sa <= sb {
+                (a, (sb - sa, sa, sb))
+            } else {
+                (b, (sa - sb, sa, sb))
+            }
+        }
+        (Ok(a), Err(_)) => (a, (f64::INFINITY, 0.0, f64::INFINITY)),
+        (Err(_), Ok(b)) => (b, (f64::INFINITY, f64::INFINITY, 0.0)),
+        (Err(e), Err(_)) => return Err(e),
+    };
+    let mirrored = start.config().mirrored;
+    let (margin, score_stated, score_other) = margin;
+    if margin < MIRROR_MARGIN {
+        let (m, p) = if stated {
+            (score_stated, score_other)
+        } else {
+            (score_other, score_stated)
+        };
+        return Err(CalibrateError::MirroringUndetermined {
+            mirrored: m,
+            plain: p,
+        });
+    }
+    let g = Geometry::new(&start, mirrored);
+    let x = &solved.params;
+    let rim = measured_rim(shots, x.centre(), start.rim_radius_px() + 10.0);
+    let calibration = calibration_of(&g, x, rim)?;
+    let res = fit::residuals_px(&g, &model, &frames, x);
+    let noise = fit::robust_scale(res.iter().flatten().map(|r| r.0));
+    let cov = &solved.covariance;
+    let sd = |i: usize| cov[(i, i)].max(0.0).sqrt();
+    let mut reports = Vec::with_capacity(frames.len());
+    for (f, (frame, shot)) in frames.iter().zip(shots).enumerate() {
+        let pose = x.pose(f);
+        let kinds = |k: Kind| frame.points.iter().filter(|p| p.1 == k).count();
+        let points = [kinds(Kind::Line), kinds(Kind::Foot), kinds(Kind::Edge)];
+        let inl: Vec<f64> = res[f]
+            .iter()
+            .map(|r| r.0)
+            .filter(|r| fit::inlier(r / noise))
+            .collect();
+        let rms = (inl.iter().map(|r| r * r).sum::<f64>() / inl.len().max(1) as f64).sqrt();
+        let moved = (
+            pose.position.distance(shot.placed.position),
+            normalize_angle(pose.heading() - shot.placed.heading()).abs(),
+        );
+        let i = Params::pose_index(f);
+        let report = FrameReport {
+            file: shot.file.to_owned(),
+            pose,
+            pose_sigma: [sd(i), sd(i + 1), sd(i + 2)],
+            moved,
+            points,
+            inliers: inl.len(),
+            rms_px: rms,
+        };
+        let total = frame.points.len().max(1);
+        let share = inl.len() as f64 / total as f64;
+        let bad = |reason: String| {
+            Err(CalibrateError::ModelDoesNotFit {
+                file: shot.file.to_owned(),
+                reason,
+            })
+        };
+        if points[0] < MIN_LINE_POINTS {
+            return bad(format!(
+                "{} line points found, at least {MIN_LINE_POINTS} are needed (is the carpet in view, the lines white?)",
+                points[0]
+            ));
+        }
+        if share < MIN_INLIER_SHARE {
+            return bad(format!(
+                "only {:.0} % of its {total} points lie within 3 σ of the model (robot elsewhere than its spot, or something on the field?)",
+                100.0 * share
+            ));
+        }
+        if moved.0 > MAX_MOVE_M || moved.1 > MAX_TURN_RAD {
+            return bad(format!(
+                "the fit puts the robot {:.2} m and {:.1}° from its spot: it was not placed there",
+                moved.0,
+                moved.1.to_degrees()
+            ));
+        }
+        reports.push(report);
+    }
+    let table = table_figures(&g, x, cov, &calibration);
+    Ok(GeometryFit {
+        centre: [
+            Figure {
+                value: x.0[0],
+                sigma: sd(0),
+            },
+            Figure {
+                value: x.0[1],
+                sigma: sd(1),
+            },
+        ],
+        rotation_deg: Figure {
+            value: normalize_angle(x.rotation_rad()).to_degrees(),
+            sigma: sd(2).to_degrees(),
+        },
+        mirrored: (mirrored, margin),
+        table,
+        noise_px: noise,
+        frames: reports,
+        calibration,
+    })
+}
+
+/// The fitted table's factor over the start at 0.5, 1, 2, 3, 4 and 5 m.
+fn table_figures(
+    g: &Geometry<'_>,
+    x: &Params,
+    cov: &nalgebra::DMatrix<f64>,
+    fitted: &Calibration,
+) -> Vec<TableFigure> {
+    [0.5, 1.0, 2.0, 3.0, 4.0, 5.0]
+        .iter()
+        .filter_map(|&d| {
+            let rho = fitted.radius_at_distance(d)?;
+            let (s, _, basis) = g.correction(x.knots(), rho);
+            let mut var = 0.0;
+            for a in 0..KNOTS {
+                for b in 0..KNOTS {
+                    var += basis[a] * basis[b] * cov[(3 + a, 3 + b)];
+                }
+            }
+            Some(TableFigure {
+                distance_m: d,
+                radius_px: rho,
+                factor: Figure {
+                    value: s.exp(),
+                    sigma: s.exp() * var.max(0.0).sqrt(),
+                },
+            })
+        })
+        .collect()
+}
+
+/// Fits the whole calibration: the geometry, then the colours.
+pub fn calibrate(
+    shots: &[Shot<'_>],
+    start: &CameraCalibration,
+    field: &Field,
+    progress: &mut dyn FnMut(Step),
+) -> Result<(GeometryFit, CameraCalibration, crate::colours::ColourFit), CalibrateError> {
+    let geometry = fit_geometry(shots, &start.geometry, field, progress)?;
+    progress(Step::Colours);
+    let poses: Vec<Pose2<World>> = geometry.frames.iter().map(|f| f.pose).collect();
+    let colours = crate::colours::fit_colours(
+        shots,
+        &geometry.calibration,
+        &poses,
+        field,
+        start.colours.unwrap_or_default(),
+    );
+    let camera = CameraCalibration {
+        geometry: geometry.calibration.clone(),
+        colours: Some(colours.thresholds),
+    };
+    Ok((geometry, camera, colours))
+}

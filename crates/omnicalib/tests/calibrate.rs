@@ -1,0 +1,300 @@
+//! The calibration on rendered frames: a camera whose stated calibration is
+//! off (centre 3–6 px, table 3–7 % too long) under another carpet and goal
+//! shade and light, three frames at the marked spots placed ±5 cm / ±5° off.
+
+use field::{Field, Point2, Pose2, World};
+use image::RgbImage;
+use omnicalib::poses::marked_spots;
+use omnicalib::{CalibrateError, Shot, calibrate, fit_geometry};
+use omnirender::{
+    CameraModel, Lighting, MirrorProfile, Miscalibration, Palette, Renderer, Scene, Surface,
+};
+use omnivision::{
+    Calibration, CameraCalibration, ColourClass, ColourTable, ColourThresholds, ImagePoint,
+};
+
+/// How each frame's robot stands off its spot: (x m, y m, heading °).
+const PLACING: [(f64, f64, f64); 5] = [
+    (0.04, -0.03, 4.0),
+    (-0.05, 0.02, -5.0),
+    (0.03, 0.05, 3.0),
+    (-0.02, -0.04, -4.0),
+    (0.05, 0.01, 5.0),
+];
+
+const ERROR: Miscalibration = Miscalibration {
+    centre_offset_px: [4.2, -2.9],
+    table_scale: 1.06,
+};
+
+/// A venue's shades: a bluish carpet, a darker blue goal, under a dim light.
+const SHADES: Palette = Palette {
+    carpet: [40, 120, 88],
+    blue: [30, 50, 140],
+    ..Palette::NOMINAL
+};
+
+struct Frames {
+    truth: Calibration,
+    stated: Calibration,
+    images: Vec<RgbImage>,
+    truths: Vec<Pose2<World>>,
+    spots: Vec<(Pose2<World>, Point2<World>)>,
+}
+
+fn lighting(gain: f64, k: usize) -> Lighting {
+    Lighting {
+        gain,
+        tint: [1.0 + 0.03 * k as f64, 1.0, 1.0 - 0.02 * k as f64],
+        vignetting: 0.1 * k as f64,
+        blur_sigma_px: 0.5,
+        noise_sigma: 3.0,
+    }
+}
+
+fn render(profile: MirrorProfile, palette: Palette, gain: f64, count: usize) -> Frames {
+    let field = Field::default();
+    let camera = CameraModel::with_profile(profile).with_centre_moved(ERROR.centre_offset_px);
+    let renderer = Renderer::with_palette(camera, palette);
+    let mut out = Frames {
+        truth: camera.calibration().unwrap(),
+        stated: camera.stated_calibration(&ERROR).unwrap(),
+        images: vec![],
+        truths: vec![],
+        spots: vec![],
+    };
+    for (k, spot) in marked_spots(&field).iter().take(count).enumerate() {
+        let (dx, dy, dh) = PLACING[k];
+        let p = spot.pose;
+        let truth = Pose2::from_xy_heading(
+            p.position.x + dx,
+            p.position.y + dy,
+            p.heading() + dh.to_radians(),
+        );
+        let ball = Point2::new(spot.ball.x - dy, spot.ball.y + dx);
+        let scene = Scene {
+            field,
+            robot: truth,
+            obstacles: vec![],
+            ball: Some(ball),
+        };
+        out.images.push(
+            renderer
+                .render(&scene, &lighting(gain, k), k as u64)
+                .unwrap(),
+        );
+        out.truths.push(truth);
+        out.spots.push((p, spot.ball));
+    }
+    out
+}
+
+fn shots<'a>(f: &'a Frames, names: &'a [String]) -> Vec<Shot<'a>> {
+    f.images
+        .iter()
+        .zip(&f.spots)
+        .zip(names)
+        .map(|((img, (pose, ball)), name)| Shot {
+            file: name,
+            frame: img.into(),
+            placed: *pose,
+            ball: Some(*ball),
+        })
+        .collect()
+}
+
+fn names(n: usize) -> Vec<String> {
+    (0..n).map(|k| format!("spot_{k}.png")).collect()
+}
+
+/// Largest relative floor-distance error over the pixels that see 0.3–4 m.
+fn distance_error(fit: &Calibration, truth: &Calibration) -> f64 {
+    let mut worst: f64 = 0.0;
+    for v in (0..480).step_by(3) {
+        for u in (0..640).step_by(3) {
+            let p = ImagePoint {
+                u: f64::from(u),
+                v: f64::from(v),
+            };
+            let Some(d) = truth.pixel_to_floor(p).map(|q| q.coords().norm()) else {
+                continue;
+            };
+            if (0.3..=4.0).contains(&d) {
+                let got = fit
+                    .distance_at_radius(fit.pixel_polar(p).0)
+                    .unwrap_or(f64::INFINITY);
+                worst = worst.max((got / d - 1.0).abs());
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn three_frames_recover_the_centre_and_the_floor_distances_on_both_mirrors() {
+    for profile in [
+        MirrorProfile::Exponential { scale_m: 1.8 },
+        MirrorProfile::Rational {
+            half_distance_m: 1.5,
+        },
+    ] {
+        let frames = render(profile, SHADES, 0.6, 3);
+        let names = names(3);
+        let start = CameraCalibration {
+            geometry: frames.stated.clone(),
+            colours: None,
+        };
+        let (g, camera, _) = calibrate(
+            &shots(&frames, &names),
+            &start,
+            &Field::default(),
+            &mut |_| {},
+        )
+        .unwrap();
+        let (c, t) = (g.calibration.centre(), frames.truth.centre());
+        let centre = (c.u - t.u).hypot(c.v - t.v);
+        let distance = distance_error(&g.calibration, &frames.truth);
+        let before = distance_error(&frames.stated, &frames.truth);
+        eprintln!(
+            "{profile:?}: centre {centre:.3} px off, distances within {:.2} % (start {:.1} %)",
+            100.0 * distance,
+            100.0 * before
+        );
+        assert!(centre < 0.5, "centre {centre} px off");
+        assert!(distance < 0.02, "distances {distance}");
+        assert!(before > 0.05, "the start was off");
+        assert!(g.mirrored.0, "mirrored as rendered");
+        for (f, truth) in g.frames.iter().zip(&frames.truths) {
+            assert!(f.pose.position.distance(truth.position) < 0.02, "{f:?}");
+        }
+        // What is written reads back.
+        let text = camera.to_toml_string().unwrap();
+        assert_eq!(CameraCalibration::from_toml_str(&text).unwrap(), camera);
+    }
+}
+
+/// Share of each class's pixels (by the renderer) that `table` gives it.
+fn recalls(frames: &[(RgbImage, Vec<Surface>)], table: &ColourTable) -> [f64; 4] {
+    let classes = [
+        ColourClass::Green,
+        ColourClass::White,
+        ColourClass::Blue,
+        ColourClass::Orange,
+    ];
+    let mut hit = [0u64; 4];
+    let mut all = [0u64; 4];
+    for (img, surfaces) in frames {
+        for (p, s) in img.pixels().zip(surfaces) {
+            for (k, c) in classes.iter().enumerate() {
+                if s.class() == *c {
+                    all[k] += 1;
+                    hit[k] += u64::from(table.class(p.0[0], p.0[1], p.0[2]) == *c);
+                }
+            }
+        }
+    }
+    std::array::from_fn(|k| hit[k] as f64 / all[k].max(1) as f64)
+}
+
+/// Fresh scenes (not the calibration's) with a ball, rendered in `palette`.
+fn held_out(palette: Palette, gain: f64) -> Vec<(RgbImage, Vec<Surface>)> {
+    let camera = CameraModel::default_2002();
+    let renderer = Renderer::with_palette(camera, palette);
+    [
+        (-3.8, 0.4, 2.8, (-3.0, 0.9)),
+        (-4.0, -1.2, 0.3, (-3.2, -0.7)),
+        (-2.6, 1.6, -2.2, (-3.4, 0.8)),
+    ]
+    .iter()
+    .enumerate()
+    .map(|(k, &(x, y, h, (bx, by)))| {
+        let scene = Scene {
+            field: Field::default(),
+            robot: Pose2::from_xy_heading(x, y, h),
+            obstacles: vec![Point2::new(x + 1.0, y - 0.6)],
+            ball: Some(Point2::new(bx, by)),
+        };
+        let light = lighting(gain, (k + 1) % 3);
+        (
+            renderer.render(&scene, &light, 9 + k as u64).unwrap(),
+            renderer.surfaces(&scene).unwrap(),
+        )
+    })
+    .collect()
+}
+
+#[test]
+fn fitted_colours_classify_a_venue_as_well_as_the_fixed_thresholds_classify_nominal_frames() {
+    let frames = render(MirrorProfile::Exponential { scale_m: 1.8 }, SHADES, 0.55, 3);
+    let names = names(3);
+    let start = CameraCalibration {
+        geometry: frames.stated.clone(),
+        colours: None,
+    };
+    let (_, camera, fit) = calibrate(
+        &shots(&frames, &names),
+        &start,
+        &Field::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let fitted = ColourTable::new(camera.colours.unwrap()).unwrap();
+    let fixed = ColourTable::new(ColourThresholds::default()).unwrap();
+    let at_venue = recalls(&held_out(SHADES, 0.55), &fitted);
+    let fixed_at_venue = recalls(&held_out(SHADES, 0.55), &fixed);
+    let nominal = recalls(&held_out(Palette::NOMINAL, 1.0), &fixed);
+    eprintln!(
+        "fitted at the venue {at_venue:.4?}, fixed at the venue {fixed_at_venue:.4?}, fixed on nominal frames {nominal:.4?}; {fit:?}"
+    );
+    for k in 0..4 {
+        assert!(
+            at_venue[k] >= nominal[k] - 0.005,
+            "class {k}: {} vs {}",
+            at_venue[k],
+            nominal[k]
+        );
+    }
+    // The fixed thresholds lose the dim lines: the fit is what finds them.
+    assert!(fixed_at_venue[1] < at_venue[1] - 0.2, "{fixed_at_venue:?}");
+}
+
+#[test]
+fn bad_input_gets_a_named_error() {
+    let frames = render(
+        MirrorProfile::Exponential { scale_m: 1.8 },
+        Palette::NOMINAL,
+        1.0,
+        3,
+    );
+    let names = names(3);
+    let field = Field::default();
+    let good = shots(&frames, &names);
+    let fit = |s: &[Shot<'_>]| fit_geometry(s, &frames.stated, &field, &mut |_| {});
+    assert!(matches!(
+        fit(&good[..2]),
+        Err(CalibrateError::TooFewFrames { found: 2 })
+    ));
+    let mut off = good.clone();
+    off[1].placed = Pose2::from_xy_heading(7.5, 0.0, 0.0);
+    assert!(
+        matches!(fit(&off), Err(CalibrateError::PoseOffField { .. })),
+        "{:?}",
+        fit(&off).err()
+    );
+    // The second frame was taken at another spot than POSES.csv says.
+    let mut elsewhere = good.clone();
+    elsewhere[1].placed = Pose2::from_xy_heading(-2.5, 0.8, 2.0);
+    let e = fit(&elsewhere).unwrap_err();
+    assert!(
+        matches!(&e, CalibrateError::ModelDoesNotFit { file, .. } if file == "spot_1.png"),
+        "{e}"
+    );
+    let blank = RgbImage::new(640, 480);
+    let mut dark = good.clone();
+    dark[2].frame = (&blank).into();
+    let e = fit(&dark).unwrap_err();
+    assert!(
+        matches!(&e, CalibrateError::ModelDoesNotFit { file, .. } if file == "spot_2.png"),
+        "{e}"
+    );
+}
