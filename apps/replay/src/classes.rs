@@ -119,7 +119,7 @@ pub fn table(score: &Score) -> String {
         );
     }
     // Where the mistakes are: each surface given another class than its own,
-    // when that is at least 0.1 % of the scored pixels.
+    // when that is at least 0.01 % of the scored pixels.
     let total: u64 = score.classes.iter().map(|c| c.truth).sum();
     let classes = [
         ColourClass::Unknown,
@@ -132,7 +132,7 @@ pub fn table(score: &Score) -> String {
     ];
     for (surface, row) in Surface::ALL.iter().zip(&score.confusion) {
         for (class, n) in classes.iter().zip(row) {
-            if *class != surface.class() && *n * 1000 >= total && *n > 0 {
+            if *class != surface.class() && *n * 10_000 >= total && *n > 0 {
                 let _ = writeln!(s, "  {surface:?} given {class:?}: {n} pixels");
             }
         }

@@ -13,7 +13,7 @@ const check = (name, ok, detail = "") => {
   return ok;
 };
 
-for (const u of [cfg.url, cfg.bad_url, cfg.live_url]) {
+for (const u of [cfg.url, cfg.bad_url, cfg.live_url, cfg.camera_url, cfg.camera_live_url]) {
   if (!/^http:\/\/127\.0\.0\.1:\d+\/$/.test(u)) throw new Error(`refusing a non-local URL ${u}`);
 }
 
@@ -149,6 +149,62 @@ try {
   await page.selectOption("#robot", String(r2.robot));
   s = await read();
   check("live: selecting robot 2 draws it", liveMatch(s, r2), JSON.stringify(s));
+
+  // The camera page: each frame through the set's calibration and the fitted
+  // one, drawn as the Rust side computed it (centre and annulus from the
+  // files, posts, line points and pose from its own localizer run).
+  await page.goto(cfg.camera_url);
+  await page.waitForSelector("body[data-loaded=true]", { timeout: 60000 });
+  const readCam = () => page.evaluate(() => {
+    const $ = (id) => document.getElementById(id);
+    const n = (el, a) => Number(el.getAttribute(a));
+    return {
+      frame: Number($("overlay").getAttribute("data-frame")),
+      calibration: $("overlay").getAttribute("data-calibration"),
+      centre: [n($("centre-v"), "x1"), n($("centre-h"), "y1")],
+      annulus: [n($("body"), "r"), n($("rim"), "r")],
+      posts: $("posts").children.length,
+      lines: $("lines").children.length,
+      posed: !$("pose").textContent.startsWith("none"),
+      classesWidth: $("classes").naturalWidth,
+      frameWidth: $("frame").naturalWidth,
+    };
+  });
+  const camMatch = (s, e) => {
+    if (s.frame !== e.frame || s.calibration !== e.calibration) return `shows frame ${s.frame} ${s.calibration}, expected ${e.frame} ${e.calibration}`;
+    if (!(near(s.centre[0], e.centre[0], 1e-6) && near(s.centre[1], e.centre[1], 1e-6))) return `centre drawn at ${s.centre}, calibration says ${e.centre}`;
+    if (!(near(s.annulus[0], e.annulus[0], 1e-6) && near(s.annulus[1], e.annulus[1], 1e-6))) return `annulus ${s.annulus}, calibration says ${e.annulus}`;
+    if (s.posts !== e.posts || s.lines !== e.lines || s.posed !== e.posed) return `posts ${s.posts} lines ${s.lines} posed ${s.posed}, localizer gives ${e.posts} ${e.lines} ${e.posed}`;
+    if (s.classesWidth !== s.frameWidth || s.frameWidth === 0) return `classes ${s.classesWidth} px wide, frame ${s.frameWidth}`;
+    return "";
+  };
+  const camWait = async (click) => {
+    await page.click(click);
+    await page.waitForSelector("body[data-loaded=true]", { timeout: 30000 });
+  };
+  const frames = Math.max(...cfg.camera.map((e) => e.frame)) + 1;
+  bad = "";
+  for (const [ci, cal] of ["set", "after"].entries()) {
+    await camWait(`#cal-${ci}`);
+    for (let f = 0; f < frames; f++) {
+      const e = cfg.camera.find((x) => x.frame === f && x.calibration === cal);
+      const s = await readCam();
+      const why = camMatch(s, e);
+      if (why) { bad = why; break; }
+      await camWait("#next");
+    }
+    if (bad) break;
+  }
+  check(`camera page: ${frames} frames through both calibrations, drawn as computed`, bad === "", bad);
+  const fitted = cfg.camera.filter((e) => e.calibration === "after" && e.posed).length;
+  check("camera page: the fitted calibration poses every frame", fitted === frames, `${fitted} of ${frames}`);
+  await camWait("#cal-1");
+  await page.screenshot({ path: cfg.camera_screenshot, fullPage: true });
+  await page.goto(cfg.camera_live_url);
+  await page.waitForSelector("body[data-loaded=true]", { timeout: 60000 });
+  const live = await readCam();
+  const where = await page.textContent("#position");
+  check("camera page, live: the newest frame and its overlay", where.startsWith("live") && live.frame >= 1 && live.classesWidth === live.frameWidth && live.frameWidth > 0, `${where} ${JSON.stringify(live)}`);
 } catch (e) {
   check("browser run", false, String(e && e.stack || e));
 } finally {

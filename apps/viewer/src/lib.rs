@@ -3,11 +3,14 @@
 //!
 //! - [`source`]: where frames come from — a recording read whole, or live
 //!   telemetry datagrams from one or more robots;
+//! - [`camera`]: the camera page's data: omni frames, their colour classes and
+//!   the features the vision finds, through each calibration given;
 //! - [`server`]: the page and its websocket, on plain threads;
 //! - the page itself (`src/page/`: HTML, SVG, JS, no build step) is embedded
 //!   with `include_str!`.
 //!
 //! Use on a real field and the wire protocol: `docs/viewer.md`.
 
+pub mod camera;
 pub mod server;
 pub mod source;

@@ -22,6 +22,8 @@ use crate::source::{LiveFrames, RecordedGame, Source};
 const INDEX_HTML: &str = include_str!("page/index.html");
 const VIEWER_JS: &str = include_str!("page/viewer.js");
 const VIEWER_CSS: &str = include_str!("page/viewer.css");
+const CAMERA_HTML: &str = include_str!("page/camera.html");
+const CAMERA_JS: &str = include_str!("page/camera.js");
 
 /// Frames per websocket message when sending a recording.
 const CHUNK_FRAMES: usize = 1000;
@@ -116,6 +118,17 @@ fn handle(req: Request, source: Source) -> std::io::Result<()> {
     let page = |body: &'static str, mime: &str| {
         with_header(Response::from_string(body), "Content-Type", mime)
     };
+    if let Source::Camera(camera) = &source {
+        return match path.as_str() {
+            "/" | "/camera" | "/camera.html" => {
+                req.respond(page(CAMERA_HTML, "text/html; charset=utf-8"))
+            }
+            "/camera.js" => req.respond(page(CAMERA_JS, "text/javascript; charset=utf-8")),
+            "/viewer.css" => req.respond(page(VIEWER_CSS, "text/css; charset=utf-8")),
+            p if p.starts_with("/camera/") => camera_request(req, camera),
+            _ => req.respond(Response::from_string("not found").with_status_code(StatusCode(404))),
+        };
+    }
     match path.as_str() {
         "/" | "/index.html" => req.respond(page(INDEX_HTML, "text/html; charset=utf-8")),
         "/viewer.js" => req.respond(page(VIEWER_JS, "text/javascript; charset=utf-8")),
@@ -150,6 +163,7 @@ fn upgrade(req: Request, source: Source) -> std::io::Result<()> {
             let result = match source {
                 Source::Recorded(game) => send_recording(ws, &game),
                 Source::Live(live) => send_live(ws, &live),
+                Source::Camera(_) => send_camera_only(ws),
             };
             // A browser that went away is the normal end of a connection.
             if let Err(e) = result
@@ -165,6 +179,81 @@ fn upgrade(req: Request, source: Source) -> std::io::Result<()> {
         });
     // No thread: the connection is dropped, the page says it closed.
     spawned.map(drop)
+}
+
+/// The camera page serves no game: a game page gets told so.
+fn send_camera_only<S: Read + Write>(mut ws: WebSocket<S>) -> Result<(), tungstenite::Error> {
+    send(
+        &mut ws,
+        &Msg::Error {
+            message: "this viewer shows a camera: open /camera",
+        },
+    )?;
+    loop {
+        ws.read()?;
+    }
+}
+
+/// The value of `key` in the request's query, parsed; `default` when absent.
+fn query<T: std::str::FromStr>(url: &str, key: &str, default: T) -> Result<T, String> {
+    let Some(q) = url.split_once('?').map(|(_, q)| q) else {
+        return Ok(default);
+    };
+    for pair in q.split('&') {
+        if let Some((k, v)) = pair.split_once('=')
+            && k == key
+        {
+            return v
+                .parse()
+                .map_err(|_| format!("{key}={v} is not a valid value"));
+        }
+    }
+    Ok(default)
+}
+
+/// `/camera/info`, `/camera/analysis?frame=N&cal=K`, `/camera/frame.png?frame=N`,
+/// `/camera/classes.png?frame=N&cal=K`.
+fn camera_request(req: Request, camera: &crate::camera::CameraPage) -> std::io::Result<()> {
+    let url = req.url().to_owned();
+    let path = url.split('?').next().unwrap_or_default();
+    let args = || -> Result<(u64, usize), String> {
+        Ok((query(&url, "frame", 0u64)?, query(&url, "cal", 0usize)?))
+    };
+    let json = |v: Result<String, String>| match v {
+        Ok(body) => with_header(
+            Response::from_string(body),
+            "Content-Type",
+            "application/json",
+        ),
+        Err(e) => Response::from_string(e).with_status_code(StatusCode(404)),
+    };
+    let image = |v: Result<Vec<u8>, String>| match v {
+        Ok(bytes) => with_header(Response::from_data(bytes), "Content-Type", "image/png"),
+        Err(e) => with_header(
+            Response::from_data(e.into_bytes()),
+            "Content-Type",
+            "text/plain",
+        )
+        .with_status_code(StatusCode(404)),
+    };
+    match path {
+        "/camera/info" => req.respond(json(to_json(&camera.info()))),
+        "/camera/analysis" => req.respond(json(
+            args()
+                .and_then(|(f, c)| camera.analysis(f, c))
+                .and_then(|a| to_json(&a)),
+        )),
+        "/camera/frame.png" => req.respond(image(args().and_then(|(f, _)| camera.frame_png(f)))),
+        "/camera/classes.png" => {
+            req.respond(image(args().and_then(|(f, c)| camera.classes_png(f, c))))
+        }
+        _ => req.respond(Response::from_string("not found").with_status_code(StatusCode(404))),
+    }
+}
+
+/// A camera answer as JSON text.
+fn to_json<T: Serialize>(v: &T) -> Result<String, String> {
+    serde_json::to_string(v).map_err(|e| e.to_string())
 }
 
 fn send<S: Read + Write>(ws: &mut WebSocket<S>, msg: &Msg<'_>) -> Result<(), tungstenite::Error> {

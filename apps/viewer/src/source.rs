@@ -137,6 +137,8 @@ pub enum Source {
     Recorded(Arc<RecordedGame>),
     /// Live telemetry.
     Live(Arc<LiveFrames>),
+    /// Omni frames through calibrations (the camera page).
+    Camera(Arc<crate::camera::CameraPage>),
 }
 
 #[cfg(test)]

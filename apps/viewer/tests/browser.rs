@@ -92,6 +92,142 @@ fn expected(rec: &Recording) -> Vec<serde_json::Value> {
         .collect()
 }
 
+/// A calibration set as a venue gives it: three frames at the marked spots of a
+/// camera whose stated calibration is off (centre 4.6 px, table 5 % too
+/// long), under another carpet shade; written with its stated
+/// `calibration.toml`, then calibrated (`after.toml`).
+fn camera_set(dir: &Path) -> (PathBuf, PathBuf) {
+    use omnirender::{CameraModel, Lighting, Miscalibration, Palette, Renderer, Scene};
+    let set = dir.join("venue");
+    std::fs::create_dir_all(&set).expect("set dir");
+    let field = field::Field::default();
+    let error = Miscalibration {
+        centre_offset_px: [3.5, -3.0],
+        table_scale: 1.05,
+    };
+    let camera = CameraModel::default_2002().with_centre_moved(error.centre_offset_px);
+    let stated = camera.stated_calibration(&error).expect("stated");
+    std::fs::write(
+        set.join("calibration.toml"),
+        stated.to_toml_string().expect("toml"),
+    )
+    .expect("calibration written");
+    let renderer = Renderer::with_palette(
+        camera,
+        Palette {
+            carpet: [50, 125, 80],
+            ..Palette::NOMINAL
+        },
+    );
+    let mut rows = Vec::new();
+    let mut images = Vec::new();
+    let spots = omnicalib::poses::marked_spots(&field);
+    for (k, spot) in spots.iter().take(3).enumerate() {
+        let p = spot.pose;
+        let truth = field::Pose2::from_xy_heading(
+            p.position.x + 0.03,
+            p.position.y - 0.02,
+            p.heading() + 0.05,
+        );
+        let scene = Scene {
+            field,
+            robot: truth,
+            obstacles: vec![],
+            ball: Some(spot.ball),
+        };
+        let lighting = Lighting {
+            gain: 0.8,
+            noise_sigma: 2.0,
+            blur_sigma_px: 0.5,
+            ..Lighting::default()
+        };
+        let img = renderer
+            .render(&scene, &lighting, k as u64)
+            .expect("render");
+        let file = format!("spot_{k}.png");
+        img.save(set.join(&file)).expect("png");
+        rows.push(frameset::manifest::ManifestRow {
+            frame: k as u64,
+            time_s: k as f64 * 0.1,
+            file,
+            odom_x_m: None,
+            odom_y_m: None,
+            odom_heading_rad: None,
+            odom_trusted: None,
+            truth_x_m: Some(truth.position.x),
+            truth_y_m: Some(truth.position.y),
+            truth_heading_rad: Some(truth.heading()),
+            occluders: Some(0),
+        });
+        images.push((img, p, spot.ball));
+    }
+    let manifest = std::fs::File::create(set.join("manifest.csv")).expect("manifest");
+    frameset::manifest::write(manifest, &rows).expect("manifest written");
+    let names: Vec<String> = rows.iter().map(|r| r.file.clone()).collect();
+    let shots: Vec<omnicalib::Shot<'_>> = images
+        .iter()
+        .zip(&names)
+        .map(|((img, placed, ball), file)| omnicalib::Shot {
+            file,
+            frame: img.into(),
+            placed: *placed,
+            ball: Some(*ball),
+        })
+        .collect();
+    let start = omnivision::CameraCalibration {
+        geometry: stated,
+        colours: None,
+    };
+    let (_, fitted, _) =
+        omnicalib::calibrate(&shots, &start, &field, &mut |_| {}).expect("calibrates");
+    let after = dir.join("after.toml");
+    std::fs::write(&after, fitted.to_toml_string().expect("toml")).expect("after written");
+    (set, after)
+}
+
+/// What the camera page must draw for each frame and calibration: the
+/// calibration's centre and annulus (from its file), and what the localizer
+/// finds through it (run here, not through the page's server).
+fn camera_expected(set: &Path, after: &Path) -> Vec<serde_json::Value> {
+    let data = frameset::Dataset::load(set).expect("set");
+    let mut out = Vec::new();
+    for (name, path) in [
+        ("set", set.join("calibration.toml")),
+        ("after", after.to_owned()),
+    ] {
+        let file = frameset::read_camera_file(&path).expect("camera file");
+        let cal = file.geometry.clone();
+        let table = omnivision::ColourTable::new(file.colours_or(data.colours)).expect("colours");
+        let mut loc = selfloc::Localizer::new(
+            cal.clone(),
+            data.field,
+            table,
+            selfloc::LocalizerConfig::default(),
+        )
+        .expect("localizer");
+        for entry in &data.entries {
+            let img = data.load_frame(entry).expect("frame");
+            let pose = loc.localize((&img).into(), None).ok().map(|l| l.pose);
+            let posts = loc.trace().posts().iter().flatten().count();
+            let lines = loc
+                .line_points_shown()
+                .filter(|p| cal.floor_to_pixel(*p).is_some())
+                .count();
+            let c = cal.centre();
+            out.push(json!({
+                "frame": entry.frame,
+                "calibration": name,
+                "centre": [c.u, c.v],
+                "annulus": [cal.body_radius_px(), cal.rim_radius_px()],
+                "posts": posts,
+                "lines": lines,
+                "posed": pose.is_some(),
+            }));
+        }
+    }
+    out
+}
+
 fn main() {
     let required = std::env::var("VIEWER_BROWSER_TEST").is_ok_and(|v| v == "required");
     let here = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -190,6 +326,26 @@ fn main() {
             })
         })
         .collect();
+    let (venue, after) = camera_set(dir.path());
+    let camera_expect = camera_expected(&venue, &after);
+    let frames_spec = format!("frames:{}", venue.display());
+    let play_spec = format!("play:{}", venue.display());
+    let (_camera_viewer, camera_url) = start_viewer(&[
+        "--camera".as_ref(),
+        std::ffi::OsStr::new(&frames_spec),
+        "--calibration".as_ref(),
+        after.as_os_str(),
+    ]);
+    let (_live_camera_viewer, camera_live_url) = start_viewer(&[
+        "--camera".as_ref(),
+        std::ffi::OsStr::new(&play_spec),
+        "--calibration".as_ref(),
+        after.as_os_str(),
+    ]);
+    let camera_shot: PathBuf = std::env::var_os("VIEWER_CAMERA_SCREENSHOT").map_or_else(
+        || Path::new(env!("CARGO_TARGET_TMPDIR")).join("camera.png"),
+        PathBuf::from,
+    );
     let shot: PathBuf = std::env::var_os("VIEWER_SCREENSHOT").map_or_else(
         || Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer.png"),
         PathBuf::from,
@@ -210,6 +366,10 @@ fn main() {
             "scrub_to": [n - 1, n / 3, 2 * n / 3, 5],
             "screenshot_cycle": screenshot_cycle,
             "screenshot": shot,
+            "camera_url": camera_url,
+            "camera_live_url": camera_live_url,
+            "camera": camera_expect,
+            "camera_screenshot": camera_shot,
         }))
         .expect("json"),
     )
@@ -220,6 +380,6 @@ fn main() {
         .current_dir(here.join("browser"))
         .status()
         .expect("node runs");
-    println!("screenshot: {}", shot.display());
+    println!("screenshots: {} {}", shot.display(), camera_shot.display());
     assert!(status.success(), "the browser checks failed (see above)");
 }

@@ -26,6 +26,11 @@ const MIN_INLIER_SHARE: f64 = 0.6;
 const MIN_LINE_POINTS: usize = 60;
 /// The coarse stage matches points out to this floor distance.
 const NEAR_M: f64 = 2.0;
+/// Reweighting passes of the first round's two stages (both mirrorings run
+/// them; the wrong one never settles, so this bounds its cost) ...
+const FIRST_PASSES: usize = 5;
+/// ... and of the second round (the chosen mirroring only).
+const FINAL_PASSES: usize = 12;
 /// The other mirroring must cost this much more (in σ², a log-likelihood
 /// margin of 12.5) to be ruled out.
 const MIRROR_MARGIN: f64 = 25.0;
@@ -203,6 +208,7 @@ fn annulus(c: &Calibration) -> Annulus {
 fn calibration_of(
     g: &Geometry<'_>,
     x: &Params,
+    body_px: Option<f64>,
     rim_px: f64,
 ) -> Result<Calibration, CalibrateError> {
     let start = g.start;
@@ -224,8 +230,9 @@ fn calibration_of(
         centre_u_px: c.u,
         centre_v_px: c.v,
         mirrored: g.mirrored,
-        // The stated body stays excluded about the new centre.
-        body_radius_px: start.body_radius_px() + moved,
+        // Without a measured body, the stated one stays excluded about the
+        // new centre.
+        body_radius_px: body_px.unwrap_or(start.body_radius_px() + moved),
         rim_radius_px: rim_px,
         radial_table: table,
         image_rotation_deg: normalize_angle(x.rotation_rad()).to_degrees(),
@@ -266,45 +273,108 @@ fn observe_all(
         .collect()
 }
 
-/// The rim: where the image turns dark for good, the 10th percentile over
-/// 720 bearings of the outermost bright pixel (a robot near the rim darkens a
-/// few), less a pixel; at most `limit`.
-fn measured_rim(shots: &[Shot<'_>], centre: ImagePoint, limit: f64) -> f64 {
-    let mut radii = Vec::with_capacity(720);
-    for k in 0..720 {
-        let a = std::f64::consts::TAU * f64::from(k) / 720.0;
-        let (s, c) = a.sin_cos();
-        let mut outer: f64 = 0.0;
-        for shot in shots {
-            let mut r = limit + 8.0;
-            while r > 0.0 {
-                let (u, v) = ((centre.u + r * c).round(), (centre.v + r * s).round());
-                let lit = (u >= 0.0 && v >= 0.0)
-                    .then(|| shot.frame.pixel(u as u32, v as u32))
-                    .flatten()
-                    .is_some_and(|p| p.iter().map(|x| u32::from(*x)).sum::<u32>() > 60);
-                if lit {
-                    break;
-                }
-                r -= 0.5;
-            }
-            outer = outer.max(r);
+/// How far out along bearing `a` (radians, image angle) from `centre`, at 0.5 px
+/// steps from `from` towards `to`, the first pixel meeting `hit` lies: the
+/// radius of that pixel's centre.
+fn march(
+    frame: RgbView<'_>,
+    centre: ImagePoint,
+    a: f64,
+    (from, to): (f64, f64),
+    hit: impl Fn([u8; 3]) -> bool,
+) -> Option<f64> {
+    let (s, c) = a.sin_cos();
+    let steps = ((to - from).abs() / 0.5) as usize;
+    let dir = (to - from).signum();
+    (0..=steps).find_map(|i| {
+        let r = from + dir * 0.5 * i as f64;
+        let (u, v) = ((centre.u + r * c).round(), (centre.v + r * s).round());
+        if u < 0.0 || v < 0.0 {
+            return None;
         }
-        radii.push(outer);
-    }
-    radii.sort_by(f64::total_cmp);
-    (radii[72] - 1.0).min(limit)
+        let p = frame.pixel(u as u32, v as u32)?;
+        hit(p).then(|| (u - centre.u).hypot(v - centre.v))
+    })
 }
 
-/// Fits the geometry, one mirroring: two rounds of observing and fitting.
-fn fit_mirroring(
+/// Quantile `q` of `v` (sorted in place); `None` when empty.
+fn quantile_of(v: &mut [f64], q: f64) -> Option<f64> {
+    v.sort_by(f64::total_cmp);
+    let i = ((q * (v.len().max(1) - 1) as f64).round() as usize).min(v.len().checked_sub(1)?);
+    Some(v[i])
+}
+
+/// The rim: per bearing (720) the outermost lit pixel over all frames (a robot
+/// or a pole base near the rim darkens a bearing in one frame, not in all),
+/// the median over bearings; at most `limit`.
+fn measured_rim(shots: &[Shot<'_>], centre: ImagePoint, limit: f64) -> f64 {
+    let lit = |p: [u8; 3]| p.iter().map(|x| u32::from(*x)).sum::<u32>() > 60;
+    let mut radii: Vec<f64> = (0..720)
+        .map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 720.0;
+            shots
+                .iter()
+                .filter_map(|s| march(s.frame, centre, a, (limit + 8.0, 0.0), lit))
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    quantile_of(&mut radii, 0.5).map_or(limit, |r| r.min(limit))
+}
+
+/// The own body: per bearing (720) the innermost pixel that looks like the
+/// carpet or a line in any frame (the robot stood on carpet somewhere), the 90th
+/// percentile over bearings (a bearing where every frame has a robot or the goal
+/// right beside the body counts little), plus a pixel. `None` when fewer than
+/// half the bearings find the floor before `limit`.
+fn measured_body(
+    shots: &[Shot<'_>],
+    looks: &[Looks],
+    centre: ImagePoint,
+    limit: f64,
+) -> Option<f64> {
+    let mut radii: Vec<f64> = (0..720)
+        .filter_map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 720.0;
+            shots
+                .iter()
+                .zip(looks)
+                .filter_map(|(s, l)| {
+                    march(s.frame, centre, a, (2.0, limit), |p| {
+                        let c = [f32::from(p[0]), f32::from(p[1]), f32::from(p[2])];
+                        l.is_carpet(c) || l.is_bright(c)
+                    })
+                })
+                .reduce(f64::min)
+        })
+        .collect();
+    if radii.len() < 360 {
+        return None;
+    }
+    quantile_of(&mut radii, 0.9).map(|r| r + 1.0)
+}
+
+/// One mirroring's fit: the start with that mirroring, the frames' points and
+/// the solution.
+type Hypothesis = (Calibration, Vec<FrameData>, Solved);
+
+/// The frames' points for the fit.
+fn frame_data(obs: &[Observations], placed: &[Pose2<World>]) -> Vec<FrameData> {
+    obs.iter()
+        .zip(placed)
+        .map(|(o, p)| FrameData::new(o, *p))
+        .collect()
+}
+
+/// The first round for one mirroring: points found through the start, fitted
+/// near (out to `NEAR_M`) then on all of them.
+fn first_round(
     shots: &[Shot<'_>],
     start: &Calibration,
     mirrored: bool,
     field: &Field,
     model: &Model,
     progress: &mut dyn FnMut(Step),
-) -> Result<(Calibration, Vec<FrameData>, Solved), CalibrateError> {
+) -> Result<Hypothesis, CalibrateError> {
     let start = Calibration::new(CalibrationConfig {
         mirrored,
         ..start.config().clone()
@@ -312,30 +382,95 @@ fn fit_mirroring(
     .map_err(|e| CalibrateError::NotPhysical(e.to_string()))?;
     let placed: Vec<Pose2<World>> = shots.iter().map(|s| s.placed).collect();
     let obs = observe_all(shots, &start, &placed, field, 1, progress)?;
-    let frames: Vec<FrameData> = obs
-        .iter()
-        .zip(&placed)
-        .map(|(o, p)| FrameData::new(o, *p))
-        .collect();
+    let frames = frame_data(&obs, &placed);
     let g = Geometry::new(&start, mirrored);
     let prior = Params::start(&start, &frames);
     progress(Step::Fitting { pass: 1, mirrored });
-    let coarse = fit::fit(&g, model, &frames, &prior, prior.clone(), Some(NEAR_M));
-    let first = fit::fit(&g, model, &frames, &prior, coarse.params, None);
-    // Observe again through the first fit (scans about the fitted centre, the
-    // goal where the fitted model puts it), then fit again from it.
-    let round = calibration_of(&g, &first.params, start.rim_radius_px())?;
-    let poses: Vec<Pose2<World>> = (0..frames.len()).map(|f| first.params.pose(f)).collect();
-    let obs = observe_all(shots, &round, &poses, field, 2, progress)?;
-    let frames: Vec<FrameData> = obs
-        .iter()
-        .zip(&placed)
-        .map(|(o, p)| FrameData::new(o, *p))
-        .collect();
-    progress(Step::Fitting { pass: 2, mirrored });
-    let solved = fit::fit(&g, model, &frames, &prior, first.params, None);
+    let coarse = fit::fit(
+        &g,
+        model,
+        &frames,
+        &prior,
+        prior.clone(),
+        Some(NEAR_M),
+        FIRST_PASSES,
+    );
+    let first = fit::fit(
+        &g,
+        model,
+        &frames,
+        &prior,
+        coarse.params,
+        None,
+        FIRST_PASSES,
+    );
+    Ok((start, frames, first))
+}
 
+/// The second round: the points found again through the first fit (scans
+/// about the fitted centre, the goal where the fitted model puts it), fitted
+/// from it.
+fn second_round(
+    shots: &[Shot<'_>],
+    first: Hypothesis,
+    field: &Field,
+    model: &Model,
+    progress: &mut dyn FnMut(Step),
+) -> Result<Hypothesis, CalibrateError> {
+    let (start, frames, solved) = first;
+    let mirrored = start.config().mirrored;
+    let g = Geometry::new(&start, mirrored);
+    let round = calibration_of(&g, &solved.params, None, start.rim_radius_px())?;
+    let poses: Vec<Pose2<World>> = (0..frames.len()).map(|f| solved.params.pose(f)).collect();
+    let placed: Vec<Pose2<World>> = frames.iter().map(|f| f.placed).collect();
+    let obs = observe_all(shots, &round, &poses, field, 2, progress)?;
+    let frames = frame_data(&obs, &placed);
+    let prior = Params::start(&start, &frames);
+    progress(Step::Fitting { pass: 2, mirrored });
+    let solved = fit::fit(
+        &g,
+        model,
+        &frames,
+        &prior,
+        solved.params,
+        None,
+        FINAL_PASSES,
+    );
     Ok((start, frames, solved))
+}
+
+/// Which mirroring: both scored on the points both found, at the better one's
+/// noise scale; the winner and its margin over the other (and both scores).
+fn choose(model: &Model, a: Hypothesis, b: Hypothesis) -> (Hypothesis, (f64, f64, f64)) {
+    let all: Vec<FrameData> =
+        a.1.iter()
+            .zip(&b.1)
+            .map(|(fa, fb)| FrameData {
+                points: fa.points.iter().chain(&fb.points).copied().collect(),
+                placed: fa.placed,
+            })
+            .collect();
+    let noise = |h: &Hypothesis| {
+        let g = Geometry::new(&h.0, h.0.config().mirrored);
+        fit::robust_scale(
+            fit::residuals_px(&g, model, &h.1, &h.2.params)
+                .iter()
+                .flatten()
+                .map(|r| r.0),
+        )
+    };
+    let sigma = noise(&a).min(noise(&b));
+    let score = |h: &Hypothesis| {
+        let g = Geometry::new(&h.0, h.0.config().mirrored);
+        let prior = Params::start(&h.0, &all);
+        fit::score(&g, model, &all, &prior, &h.2.params, sigma)
+    };
+    let (sa, sb) = (score(&a), score(&b));
+    if sa <= sb {
+        (a, (sb - sa, sa, sb))
+    } else {
+        (b, (sa - sb, sa, sb))
+    }
 }
 
 /// Checks the shots before any fitting.
@@ -369,73 +504,18 @@ fn check_shots(
     Ok(())
 }
 
-/// Fits the geometry of `start`'s camera from `shots`.
-pub fn fit_geometry(
+/// Each frame's report; a named error for the first frame the model does not
+/// fit (too few line points, too few inliers, or the robot not where it was
+/// placed). Also the residuals' robust scale.
+fn frame_reports(
+    g: &Geometry<'_>,
+    model: &Model,
+    frames: &[FrameData],
+    solved: &Solved,
     shots: &[Shot<'_>],
-    start: &Calibration,
-    field: &Field,
-    progress: &mut dyn FnMut(Step),
-) -> Result<GeometryFit, CalibrateError> {
-    check_shots(shots, start, field)?;
-    let model = Model::new(field);
-    let stated = start.config().mirrored;
-    let a = fit_mirroring(shots, start, stated, field, &model, progress);
-    let b = fit_mirroring(shots, start, !stated, field, &model, progress);
-    let ((start, frames, solved), margin) = match (a, b) {
-        (Ok(a), Ok(b)) => {
-            // Both scored on the points both found, at the better one's scale.
-            let all: Vec<FrameData> =
-                a.1.iter()
-                    .zip(&b.1)
-                    .map(|(fa, fb)| FrameData {
-                        points: fa.points.iter().chain(&fb.points).copied().collect(),
-                        placed: fa.placed,
-                    })
-                    .collect();
-            let noise = |h: &(Calibration, Vec<FrameData>, Solved)| {
-                let g = Geometry::new(&h.0, h.0.config().mirrored);
-                fit::robust_scale(
-                    fit::residuals_px(&g, &model, &h.1, &h.2.params)
-                        .iter()
-                        .flatten()
-                        .map(|r| r.0),
-                )
-            };
-            let sigma = noise(&a).min(noise(&b));
-            let score = |h: &(Calibration, Vec<FrameData>, Solved)| {
-                let g = Geometry::new(&h.0, h.0.config().mirrored);
-                let prior = Params::start(&h.0, &all);
-                fit::score(&g, &model, &all, &prior, &h.2.params, sigma)
-            };
-            let (sa, sb) = (score(&a), score(&b));
-            if sa <= sb {
-                (a, (sb - sa, sa, sb))
-            } else {
-                (b, (sa - sb, sa, sb))
-            }
-        }
-        (Ok(a), Err(_)) => (a, (f64::INFINITY, 0.0, f64::INFINITY)),
-        (Err(_), Ok(b)) => (b, (f64::INFINITY, f64::INFINITY, 0.0)),
-        (Err(e), Err(_)) => return Err(e),
-    };
-    let mirrored = start.config().mirrored;
-    let (margin, score_stated, score_other) = margin;
-    if margin < MIRROR_MARGIN {
-        let (m, p) = if stated {
-            (score_stated, score_other)
-        } else {
-            (score_other, score_stated)
-        };
-        return Err(CalibrateError::MirroringUndetermined {
-            mirrored: m,
-            plain: p,
-        });
-    }
-    let g = Geometry::new(&start, mirrored);
+) -> Result<(Vec<FrameReport>, f64), CalibrateError> {
     let x = &solved.params;
-    let rim = measured_rim(shots, x.centre(), start.rim_radius_px() + 10.0);
-    let calibration = calibration_of(&g, x, rim)?;
-    let res = fit::residuals_px(&g, &model, &frames, x);
+    let res = fit::residuals_px(g, model, frames, x);
     let noise = fit::robust_scale(res.iter().flatten().map(|r| r.0));
     let cov = &solved.covariance;
     let sd = |i: usize| cov[(i, i)].max(0.0).sqrt();
@@ -493,6 +573,71 @@ pub fn fit_geometry(
         }
         reports.push(report);
     }
+    Ok((reports, noise))
+}
+
+/// Fits the geometry of `start`'s camera from `shots`.
+pub fn fit_geometry(
+    shots: &[Shot<'_>],
+    start: &Calibration,
+    field: &Field,
+    progress: &mut dyn FnMut(Step),
+) -> Result<GeometryFit, CalibrateError> {
+    check_shots(shots, start, field)?;
+    let model = Model::new(field);
+    let stated = start.config().mirrored;
+    // Both mirrorings get a first round; the better goes on to the second.
+    let a = first_round(shots, start, stated, field, &model, progress);
+    let b = first_round(shots, start, !stated, field, &model, progress);
+    let (winner, margin) = match (a, b) {
+        (Ok(a), Ok(b)) => choose(&model, a, b),
+        (Ok(a), Err(_)) => (a, (f64::INFINITY, 0.0, f64::INFINITY)),
+        (Err(_), Ok(b)) => (b, (f64::INFINITY, f64::INFINITY, 0.0)),
+        (Err(e), Err(_)) => return Err(e),
+    };
+    {
+        let (start, frames, solved) = &winner;
+        let g = Geometry::new(start, start.config().mirrored);
+        frame_reports(&g, &model, frames, solved, shots)?;
+    }
+    let (start, frames, solved) = second_round(shots, winner, field, &model, progress)?;
+    let mirrored = start.config().mirrored;
+    let (margin, score_stated, score_other) = margin;
+    if margin < MIRROR_MARGIN {
+        let (m, p) = if stated {
+            (score_stated, score_other)
+        } else {
+            (score_other, score_stated)
+        };
+        return Err(CalibrateError::MirroringUndetermined {
+            mirrored: m,
+            plain: p,
+        });
+    }
+    let g = Geometry::new(&start, mirrored);
+    let x = &solved.params;
+    // A frame the model does not fit is named before its data can bend the
+    // table out of shape.
+    let (reports, noise) = frame_reports(&g, &model, &frames, &solved, shots)?;
+    let rim = measured_rim(shots, x.centre(), start.rim_radius_px() + 10.0);
+    let looks: Vec<Looks> = shots
+        .iter()
+        .filter_map(|s| Looks::of_frame(s.frame, &start, None, own_goal(field)))
+        .collect();
+    let moved = (x.centre().u - start.centre().u).hypot(x.centre().v - start.centre().v);
+    let body = (looks.len() == shots.len())
+        .then(|| {
+            measured_body(
+                shots,
+                &looks,
+                x.centre(),
+                start.body_radius_px() + moved + 10.0,
+            )
+        })
+        .flatten();
+    let calibration = calibration_of(&g, x, body, rim)?;
+    let cov = &solved.covariance;
+    let sd = |i: usize| cov[(i, i)].max(0.0).sqrt();
     let table = table_figures(&g, x, cov, &calibration);
     Ok(GeometryFit {
         centre: [

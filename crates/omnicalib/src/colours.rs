@@ -9,16 +9,22 @@
 //! on a line). The ball is where it was placed, give or take 5 cm: its pixels
 //! are the saturated ones near the predicted ball that are not carpet.
 //!
-//! The thresholds then follow from robust percentiles: each hue range spans
-//! its class's 0.5–99.5 % of hues and grows into the free hues beside it
-//! (halfway to a fitted neighbour, at most 30°: three to five frames show
-//! only a few tints of the light); white's saturation ceiling and the
-//! chromatic classes' floor sit between the classes' saturations; white
-//! starts at 0.65 of its darkest values (vignetting dims the rim), raised to
-//! halfway between white and the grey things the frames show far beyond the
-//! field where that is below 0.8 of white; black ends halfway (geometrically) between the pole
-//! bases' brightest values and the darkest of the other classes. A class not
-//! seen keeps its starting range, trimmed where a fitted one needs the hues.
+//! The thresholds then follow from robust percentiles, with room for what
+//! three to five frames do not show (other tints of the light, dimmer noisy
+//! pixels):
+//! - each hue range spans its class's 0.5–99.5 % of hues and grows 30° past
+//!   it, or halfway to a fitted neighbour, or up to a kept neighbour's
+//!   starting range (and at least 8° into it), when nearer;
+//! - white's saturation ceiling sits 0.04 above its samples', the chromatic
+//!   classes' floor a quarter of the way from it to their lowest;
+//! - white starts at 0.65 of its darkest values (vignetting dims the rim),
+//!   raised to halfway between white and the grey things the frames show far
+//!   beyond the field, where that is below 0.8 of white;
+//! - black ends halfway (geometrically) between the pole bases' brightest
+//!   values and the darkest of the other classes.
+//!
+//! A class not seen keeps its starting range, trimmed where a fitted one needs
+//! the hues.
 
 use field::{Field, Pose2, World};
 use omnirender::Surface;
@@ -31,10 +37,12 @@ use crate::model::FieldView;
 const MARGIN_PX: f32 = 3.0;
 /// Lines are thin: their pixels are sampled this far inside.
 const LINE_MARGIN_PX: f32 = 1.5;
-/// Hue ranges reach at most this far past their class's 0.5–99.5 % of hues ...
+/// Hue ranges reach this far past their class's 0.5–99.5 % of hues (or
+/// halfway to a fitted neighbour): three to five frames show a few tints of
+/// the light and a few levels of noise only.
 const HUE_REACH_DEG: f64 = 30.0;
-/// ... and at least this far into a range kept from the start.
-const HUE_MIN_REACH_DEG: f64 = 6.0;
+/// A fitted class's hues reach at least this far past its data.
+const HUE_MARGIN_DEG: f64 = 8.0;
 /// Floor this far outside the border lines is no carpet anywhere: what shows
 /// there must not be white (the venue's floor, walls, people).
 const BEYOND_M: f64 = 2.0;
@@ -339,11 +347,11 @@ fn gap(a: &Span, b: &Span) -> f64 {
     hue_diff(b.lo, a.hi)
 }
 
-/// The hue ranges: each fitted class grows past its data into the hues beside
-/// it, halfway to a fitted neighbour and all the way to a kept one, at most
-/// `HUE_REACH_DEG`, and at least `HUE_MIN_REACH_DEG` into a kept one (a kept
-/// range is the start's guess); two fitted ones that overlap meet halfway.
-/// Then every kept range gives way to the fitted ones.
+/// The hue ranges: each fitted class grows `HUE_REACH_DEG` past its data, or
+/// halfway to a fitted neighbour when that is nearer (two fitted ones that
+/// overlap meet halfway), or up to a kept neighbour's range (the start's
+/// guess) and at least `HUE_MARGIN_DEG` past its data into it; then every kept
+/// range gives way to the fitted ones.
 fn hue_ranges(spans: &[Span]) -> Vec<Span> {
     let mut order: Vec<Span> = spans.to_vec();
     order.sort_by(|a, b| a.lo.rem_euclid(360.0).total_cmp(&b.lo.rem_euclid(360.0)));
@@ -352,7 +360,10 @@ fn hue_ranges(spans: &[Span]) -> Vec<Span> {
         match (theirs.fitted, g < 0.0) {
             (true, true) => g / 2.0,
             (true, false) => HUE_REACH_DEG.min(g / 2.0),
-            (false, _) => HUE_REACH_DEG.min(g.max(HUE_MIN_REACH_DEG)),
+            // A kept range is the start's guess, as good as any where the
+            // data say nothing: a fitted class grows up to it, and
+            // `HUE_MARGIN_DEG` into it where its data come nearer.
+            (false, _) => HUE_REACH_DEG.min(g.max(HUE_MARGIN_DEG)),
         }
         .min(if mine.fitted { f64::INFINITY } else { 0.0 })
     };
@@ -472,9 +483,13 @@ pub fn fit_colours(
         .fold(f64::INFINITY, f64::min);
     if enough(ColourClass::White) {
         let white_high = sat(ColourClass::White, 0.995);
-        let mut achromatic = (white_high * 1.25 + 0.03).clamp(0.08, 0.5);
+        let mut achromatic = (white_high + 0.04).clamp(0.08, 0.5);
+        // The chromatic classes start a quarter of the way from white's
+        // ceiling to their lowest saturation: a tint or dim noisy pixels in
+        // other frames spread the carpet's saturation further down than three
+        // frames show, and an unknown carpet pixel breaks the line runs.
         let mut min_sat = if chroma_low.is_finite() {
-            (chroma_low * 0.8).clamp(0.1, 0.9)
+            (achromatic + 0.25 * (chroma_low - achromatic)).clamp(0.1, 0.9)
         } else {
             start.min_saturation
         };
@@ -514,7 +529,8 @@ pub fn fit_colours(
             .max(between.min(0.8 * white_low))
             .clamp(0.05, 0.95);
     } else if chroma_low.is_finite() {
-        t.min_saturation = (chroma_low * 0.8).clamp(t.achromatic_max_saturation, 0.9);
+        let a = t.achromatic_max_saturation;
+        t.min_saturation = (a + 0.25 * (chroma_low - a)).clamp(a, 0.9);
     }
     // Black: below the darkest of the other classes.
     let dark = CLASSES

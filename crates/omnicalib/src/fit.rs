@@ -511,13 +511,10 @@ pub fn inlier(r_sigma: f64) -> bool {
     r_sigma.is_finite() && r_sigma.abs() <= 3.0
 }
 
-/// Reweighting passes at most.
-const PASSES: usize = 12;
-
-/// Fits from `x`, priors about `prior`: reweighting passes until the unknowns
-/// settle. With `near_m`, only points whose floor distance (at the current
-/// unknowns) is within it count: the coarse stage, where far points are still
-/// too far off to be matched to the right line.
+/// Fits from `x`, priors about `prior`: reweighting passes (at most
+/// `passes`) until the unknowns settle. With `near_m`, only points whose floor
+/// distance (at the current unknowns) is within it count: the coarse stage,
+/// where far points are still too far off to be matched to the right line.
 #[must_use]
 pub fn fit(
     g: &Geometry<'_>,
@@ -526,10 +523,11 @@ pub fn fit(
     prior: &Params,
     x: Params,
     near_m: Option<f64>,
+    passes: usize,
 ) -> Solved {
     let mut x = x;
     let mut last = None;
-    for _ in 0..PASSES {
+    for _ in 0..passes.max(1) {
         let res = residuals_px(g, model, frames, &x);
         let counts = |f: usize, k: usize| {
             let Some(limit) = near_m else {

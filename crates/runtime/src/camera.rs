@@ -42,8 +42,8 @@ pub fn omni_vision(
 ) -> Result<Box<dyn Vision>> {
     match spec {
         CameraSpec::Frames(dir) => {
-            let set =
-                Dataset::load(dir).with_context(|| format!("camera frames:{}", dir.display()))?;
+            let set = Dataset::load_with(dir, c.robot.camera_calibration.as_deref())
+                .with_context(|| format!("camera frames:{}", dir.display()))?;
             let (calibration, colours) = (set.calibration.clone(), set.colours);
             let camera = SetCamera::new(set, CameraId::Omni, clock, Ending::Loop)?;
             vision_over(c, camera, calibration, colours)
@@ -56,17 +56,19 @@ pub fn omni_vision(
 fn v4l2(c: &Config, path: &Path, clock: Arc<dyn Clock>) -> Result<Box<dyn Vision>> {
     use std::time::Duration;
 
+    use v4l2camera::servo::Annulus;
     use v4l2camera::{CaptureCamera, PixelFormat, StreamFormat, V4l2Device};
     let Some(cal_path) = &c.robot.camera_calibration else {
         bail!(
-            "camera v4l:{}: set camera_calibration to the camera's calibration.toml",
+            "camera v4l:{}: set camera_calibration to the camera's calibration (calibrate --out)",
             path.display()
         );
     };
-    let text = std::fs::read_to_string(cal_path)
-        .with_context(|| format!("camera_calibration {}", cal_path.display()))?;
-    let calibration = Calibration::from_toml_str(&text)
-        .with_context(|| format!("camera_calibration {}", cal_path.display()))?;
+    let file = frameset::read_camera_file(cal_path).context("camera_calibration")?;
+    let (calibration, colours) = (
+        file.geometry.clone(),
+        file.colours_or(ColourThresholds::default()),
+    );
     let want = StreamFormat {
         format: PixelFormat::Yuyv,
         width: calibration.width_px(),
@@ -77,9 +79,24 @@ fn v4l2(c: &Config, path: &Path, clock: Arc<dyn Clock>) -> Result<Box<dyn Vision
         want,
         Duration::from_millis(c.robot.frame_timeout_ms),
     );
-    let camera = CaptureCamera::spawn(device, CameraId::Omni, clock, Duration::from_secs(1))
-        .context("starting the camera thread")?;
-    vision_over(c, camera, calibration, ColourThresholds::default())
+    // The field lines are sought in the calibrated annulus.
+    let c0 = calibration.centre();
+    let annulus = Annulus {
+        centre_u: c0.u,
+        centre_v: c0.v,
+        inner: calibration.body_radius_px(),
+        outer: calibration.rim_radius_px(),
+    };
+    let camera = CaptureCamera::spawn_with(
+        device,
+        CameraId::Omni,
+        clock,
+        Duration::from_secs(1),
+        c.robot.camera_settings.clone(),
+        Some(annulus),
+    )
+    .context("starting the camera thread")?;
+    vision_over(c, camera, calibration, colours)
 }
 
 #[cfg(not(feature = "v4l2"))]

@@ -207,9 +207,17 @@ pub struct RobotConfig {
     /// needs the `v4l2` build feature) or `frames:DIR` (a recorded or rendered
     /// set played at its pace); none: blind (no ball, no fix).
     pub camera: Option<String>,
-    /// Calibration of a `v4l:` camera (TOML, as a set's `calibration.toml`);
-    /// a `frames:` set brings its own.
+    /// The omni camera's whole calibration (`calibrate --out`: geometry and an
+    /// optional `[colours]` table; a set's `calibration.toml` is one too).
+    /// Needed for a `v4l:` camera; for a `frames:` set it replaces the set's
+    /// own (as `replay --calibration`). Without `[colours]`: the default
+    /// colour thresholds (`v4l:`) or the set's (`frames:`).
     pub camera_calibration: Option<PathBuf>,
+    /// Exposure, gain and white balance of a `v4l:` camera, and the optional
+    /// servo holding the field lines or the robot's marking at a level
+    /// (`[camera_settings]`, `[camera_settings.servo]`; docs/vision.md
+    /// "Calibrating at a venue"); empty: the device's own settings.
+    pub camera_settings: v4l2camera::CameraSettings,
     /// The referee box; none: play starts at once.
     pub refbox: Option<refbox::RefboxConfig>,
     /// The simulated robot's vision.
@@ -246,6 +254,7 @@ impl Default for RobotConfig {
             scout_frame_rate_hz: 30.0,
             camera: None,
             camera_calibration: None,
+            camera_settings: v4l2camera::CameraSettings::default(),
             refbox: None,
             sim_vision: SimVisionKind::Measured,
             sim: SimRobotConfig::default(),
@@ -455,6 +464,9 @@ impl RobotConfig {
             rb.validate()
                 .map_err(|e| invalid("refbox", &rb.address, e))?;
         }
+        self.camera_settings
+            .validate()
+            .map_err(|e| invalid(&format!("camera_settings.{}", e.name), e.value, e.reason))?;
         Ok(())
     }
 
@@ -615,6 +627,16 @@ mod tests {
         assert!(msg(load("watchdog_ms = 5", &[])).contains("watchdog_ms"));
         assert!(msg(load("wachdog_ms = 200", &[])).contains("wachdog_ms"));
         assert!(msg(load("", &["sim.camera.rate_hz=4"])).contains("sim.camera.rate_hz"));
+        assert!(
+            msg(load("", &["camera_settings.servo.target_level=300"]))
+                .contains("camera_settings.servo.target_level")
+        );
+        let with_servo = load(
+            "[camera_settings]\nexposure_100us = 120\n[camera_settings.servo]\nreference = { marking = [300, 250, 339, 258] }\n",
+            &[],
+        )
+        .unwrap();
+        assert_eq!(with_servo.robot.camera_settings.exposure_100us, Some(120));
         assert!(msg(load("", &["sim.odometry_slip_sd=-1"])).contains("sim.odometry_slip_sd"));
         assert!(msg(load("", &["scout.robot_timeout_s=0"])).contains("robot_timeout_s"));
         assert!(msg(load("[keeper]\narc = 3", &[])).contains("keeper"));

@@ -255,6 +255,16 @@ impl Localizer {
         Trace { localizer: self }
     }
 
+    /// The last frame's white line points (robot frame, metres), extracted now
+    /// when its posture did not need them: for a display that shows them on
+    /// every frame. Empty before any frame.
+    pub fn line_points_shown(&mut self) -> impl Iterator<Item = Point2<field::Robot>> + '_ {
+        if self.segmented && self.line_points.is_empty() {
+            self.extract_line_points();
+        }
+        self.line_points.iter().map(|f| Point2::new(f.x, f.y))
+    }
+
     /// Localizes from one frame. `odometry`, when trusted, gates the result.
     pub fn localize(
         &mut self,

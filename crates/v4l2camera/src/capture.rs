@@ -15,7 +15,9 @@ use hardware::{Camera, CameraFrame, CameraId, Clock, HardwareError, Timestamp};
 use image::RgbImage;
 use tracing::{info, warn};
 
+use crate::controls::{CameraSettings, Control, ControlRange};
 use crate::convert::{ConvertError, PixelFormat, to_rgb};
+use crate::servo::{Annulus, Knobs, Servo};
 
 /// What a device failure was.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -66,6 +68,24 @@ pub enum DeviceError {
         /// How long it waited.
         after: Duration,
     },
+    /// The device has no such control (or this backend sets none).
+    #[error("{path}: no control {control}")]
+    ControlUnsupported {
+        /// The device path.
+        path: String,
+        /// The control's name.
+        control: &'static str,
+    },
+    /// The device refused a control's value.
+    #[error("{path}: {control} refused: {why}")]
+    ControlRefused {
+        /// The device path.
+        path: String,
+        /// The control's name.
+        control: &'static str,
+        /// The OS error.
+        why: String,
+    },
     /// The device went away or failed while streaming.
     #[error("{path}: device gone: {why}")]
     Gone {
@@ -113,6 +133,28 @@ pub trait Device: Send + 'static {
     fn capture(&mut self, frame: &mut dyn FnMut(RawFrame<'_>)) -> Result<(), DeviceError>;
     /// Stops streaming and closes the device.
     fn close(&mut self);
+    /// A control's range and value now (the device must be open).
+    ///
+    /// # Errors
+    /// [`DeviceError::ControlUnsupported`] when the device has no such
+    /// control (the default: a device without controls).
+    fn control(&mut self, control: Control) -> Result<ControlRange, DeviceError> {
+        Err(DeviceError::ControlUnsupported {
+            path: String::new(),
+            control: control.name(),
+        })
+    }
+    /// Sets a control (the device must be open).
+    ///
+    /// # Errors
+    /// No such control, or the device refused the value.
+    fn set_control(&mut self, control: Control, value: i64) -> Result<(), DeviceError> {
+        let _ = value;
+        Err(DeviceError::ControlUnsupported {
+            path: String::new(),
+            control: control.name(),
+        })
+    }
 }
 
 struct Slot {
@@ -151,6 +193,30 @@ impl CaptureCamera {
         clock: Arc<dyn Clock>,
         reconnect: Duration,
     ) -> std::io::Result<Self> {
+        Self::spawn_with(
+            device,
+            id,
+            clock,
+            reconnect,
+            CameraSettings::default(),
+            None,
+        )
+    }
+
+    /// As [`Self::spawn`], setting `settings`' controls every time the device
+    /// opens and, with a servo, holding its white reference (the field lines
+    /// are sought in `annulus`).
+    ///
+    /// # Errors
+    /// The thread cannot start.
+    pub fn spawn_with(
+        device: impl Device,
+        id: CameraId,
+        clock: Arc<dyn Clock>,
+        reconnect: Duration,
+        settings: CameraSettings,
+        annulus: Option<Annulus>,
+    ) -> std::io::Result<Self> {
         let shared = Arc::new(Shared {
             slot: Mutex::new(Slot {
                 frame: None,
@@ -163,7 +229,10 @@ impl CaptureCamera {
             let shared = Arc::clone(&shared);
             std::thread::Builder::new()
                 .name(format!("camera-{id:?}").to_lowercase())
-                .spawn(move || capture_loop(device, id, &*clock, reconnect, &shared))?
+                .spawn(move || {
+                    let setup = Setup { settings, annulus };
+                    capture_loop(device, id, &*clock, reconnect, &setup, &shared);
+                })?
         };
         Ok(Self {
             id,
@@ -226,11 +295,53 @@ fn sleep_unless_stopped(shared: &Shared, d: Duration) {
 /// clock the driver does not share with us, and the frame is stamped on arrival.
 const MAX_DRIVER_AGE: Duration = Duration::from_millis(500);
 
+/// What to set when the device opens.
+struct Setup {
+    settings: CameraSettings,
+    annulus: Option<Annulus>,
+}
+
+/// Sets `setup`'s controls on the opened `device` (a control it does not have,
+/// or a value out of its range, is logged and left or clamped, never fatal)
+/// and returns the servo over the controls it has.
+fn apply(device: &mut impl Device, id: CameraId, setup: &Setup) -> Option<Servo> {
+    for (control, value) in setup.settings.controls() {
+        let result = device.control(control).and_then(|range| {
+            let v = range.clamp(value);
+            if v != value {
+                warn!(camera = ?id, "{} = {value} is outside {}–{}: set to {v}", control.name(), range.min, range.max);
+            }
+            device.set_control(control, v)
+        });
+        if let Err(e) = result {
+            warn!(camera = ?id, "cannot set {} = {value}: {e}", control.name());
+        }
+    }
+    let config = setup.settings.servo?;
+    // The servo owns exposure and white balance: the device's automatic modes off.
+    let _ = device.set_control(Control::AutoExposure, 1);
+    if config.white_balance {
+        let _ = device.set_control(Control::AutoWhiteBalance, 0);
+    }
+    let mut knob = |c: Control| device.control(c).ok();
+    let knobs = Knobs {
+        exposure: knob(Control::ExposureAbsolute),
+        gain: knob(Control::Gain),
+        red: knob(Control::RedBalance),
+        blue: knob(Control::BlueBalance),
+    };
+    if knobs.exposure.is_none() && knobs.gain.is_none() {
+        warn!(camera = ?id, "the servo has neither exposure nor gain to move: it only balances");
+    }
+    Some(Servo::new(config, setup.annulus, knobs))
+}
+
 fn capture_loop(
     mut device: impl Device,
     id: CameraId,
     clock: &dyn Clock,
     reconnect: Duration,
+    setup: &Setup,
     shared: &Shared,
 ) {
     let mut sequence = 0_u64;
@@ -256,6 +367,8 @@ fn capture_loop(
                 continue;
             }
         };
+        let mut servo = apply(&mut device, id, setup);
+        let mut refused = 0_u64;
         let mut bad_frames = 0_u64;
         while !shared.stop.load(Ordering::Relaxed) {
             let mut converted: Option<Result<(Timestamp, RgbImage), ConvertError>> = None;
@@ -283,6 +396,16 @@ fn capture_loop(
             });
             match (result, converted) {
                 (Ok(()), Some(Ok((captured_at, rgb)))) => {
+                    for (control, value) in
+                        servo.as_mut().map(|s| s.observe(&rgb)).unwrap_or_default()
+                    {
+                        if let Err(e) = device.set_control(control, value) {
+                            if refused == 0 {
+                                warn!(camera = ?id, "servo: cannot set {}: {e}", control.name());
+                            }
+                            refused += 1;
+                        }
+                    }
                     sequence += 1;
                     let frame = CameraFrame {
                         camera: id,

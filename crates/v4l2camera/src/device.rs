@@ -6,12 +6,14 @@ use std::time::Duration;
 use rustix::time::{ClockId, clock_gettime};
 use v4l::buffer::{Flags, Type};
 use v4l::capability::Flags as Caps;
+use v4l::control::Value;
 use v4l::io::mmap::Stream;
 use v4l::io::traits::CaptureStream;
 use v4l::video::Capture;
 use v4l::{Device as V4lDevice, Format, FourCC};
 
 use crate::capture::{Device, DeviceError, RawFrame, StreamFormat};
+use crate::controls::{Control, ControlRange};
 
 /// Buffers the driver fills in turn: enough to never wait on us, few enough
 /// that the newest frame is at most this many frames old.
@@ -23,6 +25,8 @@ pub struct V4l2Device {
     want: StreamFormat,
     timeout: Duration,
     stream: Option<Stream<'static>>,
+    /// The open device, for its controls.
+    device: Option<V4lDevice>,
 }
 
 impl V4l2Device {
@@ -34,6 +38,7 @@ impl V4l2Device {
             want,
             timeout,
             stream: None,
+            device: None,
         }
     }
 
@@ -53,6 +58,7 @@ fn fourcc_text(f: FourCC) -> String {
 impl Device for V4l2Device {
     fn open(&mut self) -> Result<StreamFormat, DeviceError> {
         self.stream = None;
+        self.device = None;
         let path = self.path.clone();
         let dev = V4lDevice::with_path(&path).map_err(|e| match e.kind() {
             ErrorKind::NotFound => DeviceError::NoSuchDevice { path: path.clone() },
@@ -97,6 +103,7 @@ impl Device for V4l2Device {
             Stream::with_buffers(&dev, Type::VideoCapture, BUFFERS).map_err(|e| self.gone(&e))?;
         stream.set_timeout(self.timeout);
         self.stream = Some(stream);
+        self.device = Some(dev);
         Ok(self.want)
     }
 
@@ -138,6 +145,58 @@ impl Device for V4l2Device {
 
     fn close(&mut self) {
         self.stream = None;
+        self.device = None;
+    }
+
+    fn control(&mut self, control: Control) -> Result<ControlRange, DeviceError> {
+        let unsupported = || DeviceError::ControlUnsupported {
+            path: self.path.clone(),
+            control: control.name(),
+        };
+        let dev = self.device.as_ref().ok_or_else(unsupported)?;
+        let id = control.v4l2_id();
+        let described = dev
+            .query_controls()
+            .map_err(|_| unsupported())?
+            .into_iter()
+            .find(|d| d.id == id)
+            .ok_or_else(unsupported)?;
+        let value = match dev.control(id).map_err(|_| unsupported())?.value {
+            Value::Integer(v) => v,
+            Value::Boolean(b) => i64::from(b),
+            _ => return Err(unsupported()),
+        };
+        Ok(ControlRange {
+            min: described.minimum,
+            max: described.maximum,
+            step: i64::try_from(described.step).unwrap_or(1).max(1),
+            value,
+        })
+    }
+
+    fn set_control(&mut self, control: Control, value: i64) -> Result<(), DeviceError> {
+        let path = self.path.clone();
+        let dev = self
+            .device
+            .as_ref()
+            .ok_or_else(|| DeviceError::ControlUnsupported {
+                path: path.clone(),
+                control: control.name(),
+            })?;
+        let id = control.v4l2_id();
+        // A boolean control takes a boolean; the rest (integers, menus) an integer.
+        let boolean = matches!(control, Control::AutoWhiteBalance);
+        let value = if boolean {
+            Value::Boolean(value != 0)
+        } else {
+            Value::Integer(value)
+        };
+        dev.set_control(v4l::control::Control { id, value })
+            .map_err(|e| DeviceError::ControlRefused {
+                path,
+                control: control.name(),
+                why: e.to_string(),
+            })
     }
 }
 

@@ -10,13 +10,20 @@
 //!   That crate generates its kernel bindings with bindgen at build time, so
 //!   the feature needs libclang; without it the workspace builds on a bare
 //!   toolchain. Why this crate: docs/robot.md, "Cameras".
+//! - [`controls`]: exposure, gain and white balance from the configuration
+//!   ([`CameraSettings`]), set whenever the device opens;
+//!   [`servo`]: holding a white reference (the robot's marking or the field
+//!   lines) at a level, every few frames.
 
 mod capture;
+pub mod controls;
 pub mod convert;
 #[cfg(feature = "v4l2")]
 mod device;
+pub mod servo;
 
 pub use capture::{CaptureCamera, Device, DeviceError, RawFrame, StreamFormat};
+pub use controls::{CameraSettings, Control, ControlRange, SettingsError};
 pub use convert::{ConvertError, PixelFormat};
 #[cfg(feature = "v4l2")]
 pub use device::V4l2Device;
