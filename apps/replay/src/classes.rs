@@ -50,7 +50,7 @@ pub struct Score {
     /// Counts, in the order of [`SCORED`].
     pub classes: [ClassCounts; 6],
     /// Pixels of each surface (by number) given each class (by number).
-    pub confusion: [[u64; 7]; 12],
+    pub confusion: [[u64; 7]; Surface::ALL.len()],
     /// Frames scored.
     pub frames: usize,
 }
@@ -76,7 +76,10 @@ pub fn score(set: &Dataset, table: &ColourTable) -> Result<Score, String> {
         for (p, l) in img.pixels().zip(labels.pixels()) {
             let surface = Surface::from_u8(l.0[0])
                 .ok_or_else(|| format!("{}: {} is no surface", path.display(), l.0[0]))?;
-            if matches!(surface, Surface::OwnBody | Surface::OutsideMirror) {
+            if matches!(
+                surface,
+                Surface::OwnBody | Surface::OutsideMirror | Surface::Kicker
+            ) {
                 continue;
             }
             let truth = surface.class();

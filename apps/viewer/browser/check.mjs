@@ -168,14 +168,27 @@ try {
       posed: !$("pose").textContent.startsWith("none"),
       classesWidth: $("classes").naturalWidth,
       frameWidth: $("frame").naturalWidth,
+      blind: [...$("blind").querySelectorAll("polygon")].map((p) =>
+        p.getAttribute("points").trim().split(/\s+/).map((xy) => xy.split(",").map(Number))),
     };
   });
+  // Even-odd ray test: is pixel p inside the polygon?
+  const insidePolygon = (p, poly) => {
+    let inside = false;
+    for (let i = 0, j = poly.length - 1; i < poly.length; j = i++) {
+      const [xi, yi] = poly[i], [xj, yj] = poly[j];
+      if ((yi > p[1]) !== (yj > p[1]) && p[0] < (xj - xi) * (p[1] - yi) / (yj - yi) + xi) inside = !inside;
+    }
+    return inside;
+  };
   const camMatch = (s, e) => {
     if (s.frame !== e.frame || s.calibration !== e.calibration) return `shows frame ${s.frame} ${s.calibration}, expected ${e.frame} ${e.calibration}`;
     if (!(near(s.centre[0], e.centre[0], 1e-6) && near(s.centre[1], e.centre[1], 1e-6))) return `centre drawn at ${s.centre}, calibration says ${e.centre}`;
     if (!(near(s.annulus[0], e.annulus[0], 1e-6) && near(s.annulus[1], e.annulus[1], 1e-6))) return `annulus ${s.annulus}, calibration says ${e.annulus}`;
     if (s.posts !== e.posts || s.lines !== e.lines || s.posed !== e.posed) return `posts ${s.posts} lines ${s.lines} posed ${s.posed}, localizer gives ${e.posts} ${e.lines} ${e.posed}`;
     if (s.classesWidth !== s.frameWidth || s.frameWidth === 0) return `classes ${s.classesWidth} px wide, frame ${s.frameWidth}`;
+    if (s.blind.length !== 1 || s.blind[0].length < 4 || !insidePolygon(e.blind_inside, s.blind[0]))
+      return `blind sector ${JSON.stringify(s.blind)} does not hold ${e.blind_inside}`;
     return "";
   };
   const camWait = async (click) => {
@@ -195,7 +208,7 @@ try {
     }
     if (bad) break;
   }
-  check(`camera page: ${frames} frames through both calibrations, drawn as computed`, bad === "", bad);
+  check(`camera page: ${frames} frames through both calibrations, drawn as computed (blind sector included)`, bad === "", bad);
   const fitted = cfg.camera.filter((e) => e.calibration === "after" && e.posed).length;
   check("camera page: the fitted calibration poses every frame", fitted === frames, `${fitted} of ${frames}`);
   await camWait("#cal-1");

@@ -9,7 +9,7 @@ use std::io::Cursor;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
-use field::{Field, Point2, Robot};
+use field::{BlindSector, Field, Point2, Robot};
 use frameset::Dataset;
 use hardware::Camera;
 use image::RgbImage;
@@ -61,8 +61,17 @@ impl Pipeline {
         camera: &CameraCalibration,
         fallback: ColourThresholds,
         field: Field,
+        blind: Option<BlindSector>,
     ) -> Result<Self, String> {
         let calibration = camera.geometry.clone();
+        let ball_r = field.config().ball_radius_m;
+        // The kicker's pixels are never classified, as on the robot.
+        let classes = match blind {
+            Some(sector) => ClassMap::masked(&calibration, |u, v| {
+                omnipercept::kicker_hides(&calibration, sector, ball_r, u, v)
+            }),
+            None => ClassMap::new(&calibration),
+        };
         let table = ColourTable::new(camera.colours_or(fallback)).map_err(|e| e.to_string())?;
         Ok(Self {
             ball: BallDetector::new(
@@ -72,7 +81,7 @@ impl Pipeline {
             ),
             robots: RobotDetector::new(calibration.clone(), RobotDetectorConfig::default())
                 .map_err(|e| e.to_string())?,
-            classes: ClassMap::new(&calibration),
+            classes,
             localizer: Localizer::new(
                 calibration.clone(),
                 field,
@@ -93,6 +102,8 @@ pub struct CameraPage {
     frames: Frames,
     names: Vec<String>,
     pipelines: Vec<Mutex<Pipeline>>,
+    blind: Option<BlindSector>,
+    ball_radius_m: f64,
 }
 
 impl std::fmt::Debug for CameraPage {
@@ -172,6 +183,9 @@ pub struct Analysis {
     /// Other robots (their centres; the pixel is where the centre's floor point
     /// images).
     pub robots: Vec<FloorMark>,
+    /// The kicker's blind sector as it images at a ball centre's height (an
+    /// outline, pixels), when the robot has one.
+    pub blind: Option<Vec<[f64; 2]>>,
     /// The single-frame pose (world x, y metres, heading degrees), when given.
     pub pose: Option<[f64; 3]>,
     /// Why there is no pose.
@@ -228,6 +242,7 @@ impl CameraPage {
         calibrations: Vec<(String, CameraCalibration)>,
         colours: ColourThresholds,
         field: Field,
+        blind: Option<BlindSector>,
     ) -> Result<Self, String> {
         let first = calibrations
             .first()
@@ -246,13 +261,15 @@ impl CameraPage {
                 ));
             }
             names.push(name.clone());
-            pipelines.push(Mutex::new(Pipeline::new(c, colours, field)?));
+            pipelines.push(Mutex::new(Pipeline::new(c, colours, field, blind)?));
         }
         Ok(Self {
             source,
             frames,
             names,
             pipelines,
+            blind,
+            ball_radius_m: field.config().ball_radius_m,
         })
     }
 
@@ -400,6 +417,7 @@ impl CameraPage {
             .collect();
         let feet = trace.foot_points().filter_map(pixel).collect();
         let lines = p.localizer.line_points_shown().filter_map(pixel).collect();
+        let blind = self.blind.map(|b| outline(b, &cal, self.ball_radius_m));
         let c = cal.centre();
         Ok(Analysis {
             frame,
@@ -415,8 +433,36 @@ impl CameraPage {
             lines,
             ball,
             robots,
+            blind,
             pose,
             failure,
         })
     }
+}
+
+/// The blind sector's outline at a ball centre's height, as pixels: along one
+/// side from the robot out to the range, round the range's arc, back along the
+/// other side (points inside the body or past the rim left out).
+fn outline(b: BlindSector, cal: &Calibration, ball_radius_m: f64) -> Vec<[f64; 2]> {
+    let (s, c) = b.bearing_rad.sin_cos();
+    let w = b.half_width_m.min(b.range_m);
+    let end = (b.range_m * b.range_m - w * w).max(0.0).sqrt();
+    let sector = |along: f64, across: f64| {
+        Point2::<Robot>::new(along * c - across * s, along * s + across * c)
+    };
+    let mut pts = Vec::new();
+    for k in 0..=8 {
+        pts.push(sector(end * f64::from(k) / 8.0, -w));
+    }
+    let half = (w / b.range_m).asin();
+    for k in 1..16 {
+        let a = -half + 2.0 * half * f64::from(k) / 16.0;
+        pts.push(sector(b.range_m * a.cos(), b.range_m * a.sin()));
+    }
+    for k in (0..=8).rev() {
+        pts.push(sector(end * f64::from(k) / 8.0, w));
+    }
+    pts.into_iter()
+        .filter_map(|p| cal.point_to_pixel(p, ball_radius_m).map(|q| [q.u, q.v]))
+        .collect()
 }

@@ -35,6 +35,11 @@ struct Cli {
     /// With --camera: a calibration to compare with, shown first.
     #[arg(long, value_name = "FILE")]
     before: Option<PathBuf>,
+    /// With --camera: the kicker hides a blind sector (its pixels are not
+    /// classified, as on the robot): RANGE_M,HALF_WIDTH_M,BEARING_DEG, or the
+    /// keeper's default (0.7 m, ±0.15 m, on its left) without a value.
+    #[arg(long, value_name = "R,W,B", num_args = 0..=1, default_missing_value = "0.7,0.15,90")]
+    blind_sector: Option<String>,
     /// Where the page is served (port 0: any free port).
     #[arg(long, default_value = "127.0.0.1:8080")]
     addr: String,
@@ -94,10 +99,30 @@ fn camera_source(cli: &Cli, spec: &str) -> Result<(Source, String)> {
     if let Some(c) = &cli.calibration {
         calibrations.push(("after".to_owned(), read(c)?));
     }
-    let page = CameraPage::new(spec.to_owned(), frames, calibrations, colours, field)
+    let blind = cli.blind_sector.as_deref().map(blind_sector).transpose()?;
+    let page = CameraPage::new(spec.to_owned(), frames, calibrations, colours, field, blind)
         .map_err(anyhow::Error::msg)?;
     let what = format!("the camera page of {spec}");
     Ok((Source::Camera(Arc::new(page)), what))
+}
+
+/// `RANGE_M,HALF_WIDTH_M,BEARING_DEG` as a validated blind sector.
+fn blind_sector(text: &str) -> Result<field::BlindSector> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--blind-sector {text}: three numbers, R,W,B"))?;
+    let [range_m, half_width_m, bearing_deg] = v[..] else {
+        bail!("--blind-sector {text}: three numbers, RANGE_M,HALF_WIDTH_M,BEARING_DEG");
+    };
+    field::BlindSector {
+        range_m,
+        half_width_m,
+        bearing_rad: bearing_deg.to_radians(),
+    }
+    .validate()
+    .map_err(anyhow::Error::from)
 }
 
 #[cfg(feature = "v4l2")]

@@ -214,7 +214,13 @@ fn camera_expected(set: &Path, after: &Path) -> Vec<serde_json::Value> {
                 .filter(|p| cal.floor_to_pixel(*p).is_some())
                 .count();
             let c = cal.centre();
+            // The middle of the kicker's default sector (0.45 m out on the left)
+            // at a ball centre's height: inside the outline the page draws.
+            let inside = cal
+                .point_to_pixel(field::Point2::new(0.0, 0.45), 0.11)
+                .map(|p| [p.u, p.v]);
             out.push(json!({
+                "blind_inside": inside,
                 "frame": entry.frame,
                 "calibration": name,
                 "centre": [c.u, c.v],
@@ -335,6 +341,7 @@ fn main() {
         std::ffi::OsStr::new(&frames_spec),
         "--calibration".as_ref(),
         after.as_os_str(),
+        "--blind-sector".as_ref(),
     ]);
     let (_live_camera_viewer, camera_live_url) = start_viewer(&[
         "--camera".as_ref(),

@@ -96,7 +96,11 @@ fn class_of(surface: Surface) -> Option<ColourClass> {
         Surface::YellowGoal => Some(ColourClass::Yellow),
         Surface::Ball => Some(ColourClass::Orange),
         Surface::PoleBase => Some(ColourClass::Black),
-        Surface::Robot | Surface::GreyFloor | Surface::OwnBody | Surface::OutsideMirror => None,
+        Surface::Robot
+        | Surface::GreyFloor
+        | Surface::OwnBody
+        | Surface::OutsideMirror
+        | Surface::Kicker => None,
     }
 }
 

@@ -33,11 +33,13 @@ pub enum Surface {
     PoleTop = 10,
     /// The grey floor beyond the carpet.
     GreyFloor = 11,
+    /// The own kicker in front of the mirror.
+    Kicker = 12,
 }
 
 impl Surface {
     /// Every surface, by its number.
-    pub const ALL: [Self; 12] = [
+    pub const ALL: [Self; 13] = [
         Self::OutsideMirror,
         Self::OwnBody,
         Self::Carpet,
@@ -50,6 +52,7 @@ impl Surface {
         Self::PoleBase,
         Self::PoleTop,
         Self::GreyFloor,
+        Self::Kicker,
     ];
 
     /// The surface numbered `n` (as written in a label image).
@@ -70,7 +73,9 @@ impl Surface {
             Self::YellowGoal => ColourClass::Yellow,
             Self::Ball => ColourClass::Orange,
             Self::Robot | Self::PoleBase => ColourClass::Black,
-            Self::OutsideMirror | Self::OwnBody | Self::GreyFloor => ColourClass::Unknown,
+            Self::OutsideMirror | Self::OwnBody | Self::GreyFloor | Self::Kicker => {
+                ColourClass::Unknown
+            }
         }
     }
 
@@ -102,6 +107,8 @@ pub struct Palette {
     pub black: [u8; 3],
     /// The camera's own robot body.
     pub own_body: [u8; 3],
+    /// The own kicker in front of the mirror (bare aluminium: no colour class).
+    pub kicker: [u8; 3],
     /// Outside the mirror.
     pub outside_mirror: [u8; 3],
     /// Floor beyond the carpet.
@@ -118,6 +125,7 @@ impl Palette {
         orange: [255, 110, 0],
         black: [20, 20, 20],
         own_body: [50, 50, 50],
+        kicker: [160, 160, 165],
         outside_mirror: [0, 0, 0],
         grey_floor: [110, 110, 110],
     };
@@ -128,6 +136,7 @@ impl Palette {
         match surface {
             Surface::OutsideMirror => self.outside_mirror,
             Surface::OwnBody => self.own_body,
+            Surface::Kicker => self.kicker,
             Surface::Carpet => self.carpet,
             Surface::Line | Surface::GoalOuter | Surface::PoleTop => self.white,
             Surface::BlueGoal => self.blue,
@@ -155,12 +164,15 @@ mod tests {
         for (i, s) in Surface::ALL.iter().enumerate() {
             assert_eq!(Surface::from_u8(i as u8), Some(*s));
             let [r, g, b] = Palette::NOMINAL.colour(*s);
-            // The own body and the black beyond the rim are never classified:
-            // they lie outside the annulus.
-            if !matches!(s, Surface::OwnBody | Surface::OutsideMirror) {
+            // The own body and the black beyond the rim are never classified
+            // (outside the annulus), nor the kicker (the vision masks it).
+            if !matches!(
+                s,
+                Surface::OwnBody | Surface::OutsideMirror | Surface::Kicker
+            ) {
                 assert_eq!(table.class(r, g, b), s.class(), "{s:?}");
             }
         }
-        assert_eq!(Surface::from_u8(12), None);
+        assert_eq!(Surface::from_u8(13), None);
     }
 }

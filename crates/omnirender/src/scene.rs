@@ -2,7 +2,7 @@
 
 use std::f64::consts::TAU;
 
-use field::{Field, GoalSide, Point2, Pose2, Vector2, World};
+use field::{BlindSector, Field, GoalSide, Point2, Pose2, Vector2, World};
 use image::{Rgb, RgbImage};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -130,6 +130,8 @@ impl Lighting {
 #[derive(Clone, Copy, Debug)]
 enum PixelRay {
     Body,
+    /// The own kicker covers the ray.
+    Kicker,
     OutsideMirror,
     /// Robot-frame horizontal direction, the floor distance where the ray lands,
     /// and ρ/ρ_max for vignetting.
@@ -236,6 +238,28 @@ impl Renderer {
         }
     }
 
+    /// The same camera with the robot's kicker in front of the mirror: every
+    /// pixel whose ray passes over `sector` at the height of a ball's centre
+    /// (`ball_radius_m`) sees the kicker instead of what lies behind
+    /// (`field::BlindSector`: a ball whose centre is in the sector is hidden).
+    #[must_use]
+    pub fn with_kicker(mut self, sector: BlindSector, ball_radius_m: f64) -> Self {
+        let h = self.viewpoint_height_m;
+        for ray in &mut self.rays {
+            if let PixelRay::Ray {
+                cos, sin, floor_m, ..
+            } = *ray
+            {
+                // Where the ray is at the ball centre's height.
+                let s = floor_m * (h - ball_radius_m) / h;
+                if s.is_finite() && sector.hides(Point2::new(s * cos, s * sin)) {
+                    *ray = PixelRay::Kicker;
+                }
+            }
+        }
+        self
+    }
+
     /// What a camera would see if `calibration` were its exact geometry: every
     /// pixel's ray from the calibration's centre, rotation, mirroring and radial
     /// table (beyond the table: the horizon). Rendered through a fitted
@@ -331,7 +355,7 @@ impl Renderer {
                         PixelRay::Ray { rim_fraction, .. } => {
                             1.0 - lighting.vignetting * rim_fraction * rim_fraction
                         }
-                        PixelRay::Body | PixelRay::OutsideMirror => 1.0,
+                        PixelRay::Body | PixelRay::Kicker | PixelRay::OutsideMirror => 1.0,
                     };
                     for c in 0..3 {
                         out[c] = (f64::from(base[c]) * lighting.gain * lighting.tint[c] * vignette)
@@ -470,6 +494,7 @@ impl Prepared<'_> {
     fn surface(&self, ray: PixelRay) -> Surface {
         match ray {
             PixelRay::Body => Surface::OwnBody,
+            PixelRay::Kicker => Surface::Kicker,
             PixelRay::OutsideMirror => Surface::OutsideMirror,
             PixelRay::Ray {
                 cos, sin, floor_m, ..

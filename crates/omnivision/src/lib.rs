@@ -12,6 +12,8 @@
 //!   one row-major pass and read by the detectors and the self-localizer.
 //! - [`BallDetector`]: the largest orange blob's centroid as a floor position.
 //! - [`RobotDetector`]: black blobs with a robot's width and height, their centres.
+//! - [`EmptySpotFinder`]: the report's `emptyspot` mode, the widest sector of free
+//!   field around the robot, its width and the nearest obstacle in it.
 //! - [`RgbView`]: a borrowed RGB frame (no copy).
 //!
 //! Pure: parsing takes strings handed in by the caller; no file or camera I/O here.
@@ -22,6 +24,7 @@ mod calib;
 mod camera_file;
 mod classes;
 mod colour;
+mod emptyspot;
 mod robots;
 mod view;
 
@@ -30,5 +33,6 @@ pub use calib::{Calibration, CalibrationConfig, CalibrationError, ImagePoint};
 pub use camera_file::CameraCalibration;
 pub use classes::ClassMap;
 pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, ThresholdError, hsv};
+pub use emptyspot::{EmptySpot, EmptySpotConfig, EmptySpotError, EmptySpotFinder};
 pub use robots::{RobotConfigError, RobotDetector, RobotDetectorConfig, RobotObservation};
 pub use view::{RgbView, ViewError};

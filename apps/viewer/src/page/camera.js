@@ -69,7 +69,14 @@
     $("lines-text").textContent = String(a.lines.length);
     $("ball-text").textContent = a.ball ? `(${fmt(a.ball.floor[0])}, ${fmt(a.ball.floor[1])}) m` : "none";
     $("robots-text").textContent = a.robots.length ? a.robots.map((r) => `(${fmt(r.floor[0])}, ${fmt(r.floor[1])}) m`).join(", ") : "none";
-    $("blind-text").textContent = "not configured";
+    const blind = $("blind");
+    blind.replaceChildren();
+    if (a.blind && a.blind.length > 2) {
+      const poly = document.createElementNS(NS, "polygon");
+      set(poly, { points: a.blind.map((p) => `${p[0]},${p[1]}`).join(" "), class: "blindmark" });
+      blind.appendChild(poly);
+    }
+    $("blind-text").textContent = a.blind ? "the kicker's (red): not classified" : "none";
     const total = a.class_pixels.reduce((s, n) => s + n, 0) || 1;
     const list = $("class-list");
     list.replaceChildren();
