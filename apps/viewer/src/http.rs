@@ -60,6 +60,8 @@ impl Refusal {
 pub struct Head {
     /// Path, without the query.
     pub path: String,
+    /// The query (after `?`), empty when none.
+    pub query: String,
     /// Headers, names lower-cased.
     pub headers: Vec<(String, String)>,
     /// Bytes that arrived after the head.
@@ -111,9 +113,14 @@ pub fn read_head(stream: &mut TcpStream, timeout: Duration) -> Result<Head, Refu
                 if req.method != Some("GET") {
                     return Err(Refusal::Method);
                 }
-                let path = req.path.unwrap_or("/");
+                let (path, query) = req
+                    .path
+                    .unwrap_or("/")
+                    .split_once('?')
+                    .map_or_else(|| (req.path.unwrap_or("/"), ""), |(p, q)| (p, q));
                 return Ok(Head {
-                    path: path.split('?').next().unwrap_or("/").to_owned(),
+                    path: path.to_owned(),
+                    query: query.to_owned(),
                     headers: req
                         .headers
                         .iter()

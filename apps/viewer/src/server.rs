@@ -31,6 +31,8 @@ use crate::websocket;
 const INDEX_HTML: &str = include_str!("page/index.html");
 const VIEWER_JS: &str = include_str!("page/viewer.js");
 const VIEWER_CSS: &str = include_str!("page/viewer.css");
+const CAMERA_HTML: &str = include_str!("page/camera.html");
+const CAMERA_JS: &str = include_str!("page/camera.js");
 
 /// How much the server takes from its clients.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -209,6 +211,10 @@ fn serve(mut stream: TcpStream, served: &Served, source: &Source, limits: &Limit
             return;
         }
     };
+    if let Source::Camera(camera) = source {
+        let _ = serve_camera(&mut stream, &head, camera);
+        return;
+    }
     let (body, mime) = match head.path.as_str() {
         "/" | "/index.html" => (INDEX_HTML, "text/html; charset=utf-8"),
         "/viewer.js" => (VIEWER_JS, "text/javascript; charset=utf-8"),
@@ -230,4 +236,92 @@ fn serve(mut stream: TcpStream, served: &Served, source: &Source, limits: &Limit
         }
     };
     let _ = http::respond(&mut stream, (200, "OK"), mime, body.as_bytes());
+}
+
+/// A camera answer as JSON text.
+fn to_json<T: serde::Serialize>(v: &T) -> Result<String, String> {
+    serde_json::to_string(v).map_err(|e| e.to_string())
+}
+
+/// The value of `key` in `query`, parsed; `default` when absent.
+fn query<T: std::str::FromStr>(query: &str, key: &str, default: T) -> Result<T, String> {
+    for pair in query.split('&') {
+        if let Some((k, v)) = pair.split_once('=')
+            && k == key
+        {
+            return v
+                .parse()
+                .map_err(|_| format!("{key}={v} is not a valid value"));
+        }
+    }
+    Ok(default)
+}
+
+/// The camera page: its page and script, and `/camera/info`,
+/// `/camera/analysis?frame=N&cal=K` (JSON), `/camera/frame.png?frame=N`,
+/// `/camera/classes.png?frame=N&cal=K`.
+fn serve_camera(
+    stream: &mut TcpStream,
+    head: &http::Head,
+    camera: &crate::camera::CameraPage,
+) -> std::io::Result<()> {
+    let args = || -> Result<(u64, usize), String> {
+        Ok((
+            query(&head.query, "frame", 0u64)?,
+            query(&head.query, "cal", 0usize)?,
+        ))
+    };
+    let json = |v: Result<String, String>| match v {
+        Ok(body) => (200, "OK", "application/json", body.into_bytes()),
+        Err(e) => (
+            404,
+            "Not Found",
+            "text/plain; charset=utf-8",
+            e.into_bytes(),
+        ),
+    };
+    let png = |v: Result<Vec<u8>, String>| match v {
+        Ok(bytes) => (200, "OK", "image/png", bytes),
+        Err(e) => (
+            404,
+            "Not Found",
+            "text/plain; charset=utf-8",
+            e.into_bytes(),
+        ),
+    };
+    let (code, reason, mime, body) = match head.path.as_str() {
+        "/" | "/camera" | "/camera.html" => (
+            200,
+            "OK",
+            "text/html; charset=utf-8",
+            CAMERA_HTML.as_bytes().to_vec(),
+        ),
+        "/camera.js" => (
+            200,
+            "OK",
+            "text/javascript; charset=utf-8",
+            CAMERA_JS.as_bytes().to_vec(),
+        ),
+        "/viewer.css" => (
+            200,
+            "OK",
+            "text/css; charset=utf-8",
+            VIEWER_CSS.as_bytes().to_vec(),
+        ),
+        "/camera/info" => json(to_json(&camera.info())),
+        "/camera/analysis" => json(
+            args()
+                .and_then(|(f, c)| camera.analysis(f, c))
+                .and_then(|a| to_json(&a)),
+        ),
+        "/camera/frame.png" => png(args().and_then(|(f, _)| camera.frame_png(f))),
+        "/camera/classes.png" => png(args().and_then(|(f, c)| camera.classes_png(f, c))),
+        _ => (
+            404,
+            "Not Found",
+            "text/plain; charset=utf-8",
+            b"not found".to_vec(),
+        ),
+    };
+    http::respond(stream, (code, reason), mime, &body)
 }
