@@ -1,4 +1,4 @@
-//! Each of the nine improvement flags, alone on the report's keeper
+//! Each of the improvement flags, alone on the report's keeper
 //! (`Improvements::NONE` plus the flag), moves what it is meant to move the
 //! way it is meant to: a test that only saw that a flag changes *something*
 //! would pass with a flag that made the keeper worse.
@@ -244,6 +244,43 @@ fn feasible_intercept_meets_the_shot_further_out() {
     let on = depth(with(|i| i.feasible_intercept = true));
     let off = depth(Improvements::NONE);
     assert!(on > off + 0.2, "target {on} m out with, {off} m without");
+}
+
+#[test]
+fn planned_intercept_gets_the_body_closer_to_a_corner_shot() {
+    // A 4 m/s shot from 5 m out to the corner (goal x = 0.8 m) past a keeper on
+    // its arc, axis along the goal line: the report's keeper drives for the
+    // crossing of its defending line and slows down as it gets there; the
+    // planned meeting dashes along the axis, bang-bang, and gets its body
+    // nearer the ball's path before the ball is past.
+    let field = Field::default();
+    let to_world = field.goal_to_world();
+    let s = Scenario {
+        name: "corner_shot",
+        duration_s: 2.0,
+        ball: BallPath::shot(
+            to_world.point(Point2::new(0.0, 5.0)),
+            to_world.point(Point2::new(0.8, 0.0)),
+            4.0,
+            0.3,
+        ),
+        keeper_start: to_world.pose(Pose2::from_xy_heading(0.0, 1.2, 0.0)),
+        ..scenarios::fast_approach(&field)
+    };
+    let closest = |imp| {
+        run(imp, &s)
+            .frames
+            .iter()
+            .filter(|f| to_goal(f.ball).y > 0.0)
+            .map(|f| f.ball.distance(f.keeper.position))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let on = closest(with(|i| i.planned_intercept = true));
+    let off = closest(Improvements::NONE);
+    assert!(
+        on < off - 0.05,
+        "closest approach {on} m with, {off} m without"
+    );
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! A configured experiment: one keeper design on one model, run over a shot set in
-//! parallel, with the two oracle bounds next to every result.
+//! parallel, with the three oracle bounds next to every result.
 
 use std::sync::Arc;
 
@@ -9,12 +9,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{
     ArcStart, BodyShape, CameraConfig, ContactConfig, Outcome, PlantModel, ScoutDynamics, Sensing,
-    Sensor, Shot, ShotResult, SimSetup,
+    Shot, ShotResult, SimSetup, shot_seed,
 };
 use simrobot::{LocalizationStandIn, Script, SimRobotConfig, SimWorld};
 
 use crate::play::{WarmUp, play, warm_up};
-use crate::{ExperimentError, OracleKeeper};
+use crate::{Bounds, ExperimentError};
 
 /// The keeper and world model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -148,6 +148,10 @@ pub struct ShotRecord {
     pub oracle_sensor: Option<bool>,
     /// Control cycles the keeper ran in the shot (after the kick).
     pub cycles: u32,
+    /// The body-shaped, drive-limited oracle with knowledge from this shot's
+    /// own frames ([`crate::oracle::frame_knowledge_s`]).
+    #[serde(default)]
+    pub oracle_drive: Option<bool>,
 }
 
 /// A validated, ready experiment.
@@ -157,8 +161,7 @@ pub struct Experiment {
     setup: Arc<SimSetup>,
     /// The simulated robot's device models (odometry, localization stand-in).
     robot: SimRobotConfig,
-    oracle: OracleKeeper,
-    knowledge_s: f64,
+    bounds: Bounds,
 }
 
 impl Experiment {
@@ -199,30 +202,7 @@ impl Experiment {
             config.dt_s,
         )?
         .with_contact(config.contact)?;
-        let oracle = match config.model {
-            // No acceleration limit in the report's model: the speed limit alone binds.
-            ModelKind::Seed => OracleKeeper {
-                radius_m: body.circumscribed_radius_m(),
-                max_speed_mps: keeper.arc.u_max_mps.max(keeper.line.u_max_mps),
-                max_accel_mps2: 1e3,
-            },
-            ModelKind::Scout => OracleKeeper {
-                radius_m: body.circumscribed_radius_m(),
-                max_speed_mps: config.dynamics.max_wheel_mps,
-                max_accel_mps2: config.dynamics.acceleration.linear_mps2,
-            },
-        };
-        // A keeper that watched the ball lie still has its rest position: the
-        // first frame after the kick may be enough for a velocity, so the bound
-        // counts at most that frame and the one at the kick (measured: the
-        // report's tracker beat its blind 3-frame bound after a warm-up).
-        let frames = keeper.tracker.kind.frames_to_velocity();
-        let frames = if config.pre_kick_s > 0.0 {
-            frames.min(2)
-        } else {
-            frames
-        };
-        let knowledge_s = Sensor::earliest_knowledge_s(sensing, frames);
+        let bounds = Bounds::new(&config, &keeper, &body, &setup)?;
         let robot = SimRobotConfig {
             dynamics: config.dynamics,
             camera: config.camera,
@@ -241,8 +221,7 @@ impl Experiment {
             config: ExperimentConfig { keeper, ..config },
             setup: Arc::new(setup),
             robot,
-            oracle,
-            knowledge_s,
+            bounds,
         })
     }
 
@@ -268,7 +247,13 @@ impl Experiment {
     /// The earliest time the keeper's sensing can know a shot, s.
     #[must_use]
     pub const fn knowledge_s(&self) -> f64 {
-        self.knowledge_s
+        self.bounds.knowledge_s()
+    }
+
+    /// The three bounds of the model's keeper.
+    #[must_use]
+    pub const fn bounds(&self) -> &Bounds {
+        &self.bounds
     }
 
     /// Runs shot number `index` of a set (its random streams depend on the
@@ -312,14 +297,15 @@ impl Experiment {
             .first()
             .map(|o| o.result)
             .ok_or(ExperimentError::Core("the shot did not end".into()))?;
-        let (r, f) = (self.setup.ball.radius_m, self.setup.ball.friction_mps2);
+        let seed = shot_seed(c.seed, index);
+        let (oracle_body, oracle_sensor, oracle_drive) =
+            self.bounds.judge(&self.setup, shot, start, seed);
         Ok(ShotRecord {
             shot: *shot,
             result,
-            oracle_body: self.oracle.can_save(shot, r, f, start.position, 0.0),
-            oracle_sensor: self
-                .oracle
-                .can_save(shot, r, f, start.position, self.knowledge_s),
+            oracle_body,
+            oracle_sensor,
+            oracle_drive,
             cycles,
         })
     }
@@ -354,14 +340,21 @@ fn core_config(c: &ExperimentConfig) -> CoreConfig {
     }
 }
 
-/// Where `keeper` starts each shot: on its arc, kicker outward.
+/// Where `keeper` starts each shot: on its arc, kicker outward, and clear of the
+/// ball by its body's half-length, the ball's radius and 5 cm.
 #[must_use]
 pub fn arc_start(keeper: &GoalkeeperConfig) -> ArcStart {
     ArcStart {
         radius_m: keeper.arc.radius_m,
         alpha_star_rad: -keeper.kicker.mount_rad(),
+        ball_gap_m: 0.5 * keeper.body.length_m.max(keeper.body.width_m)
+            + keeper.field.config().ball_radius_m
+            + START_CLEARANCE_M,
     }
 }
+
+/// Air between the keeper's body and a ball lying on its arc at the start, m.
+const START_CLEARANCE_M: f64 = 0.05;
 
 /// The Scout model's footprint for `keeper`: a stadium of its body length and width.
 #[must_use]
@@ -390,6 +383,9 @@ pub struct Summary {
     pub oracle_body_rate: f64,
     /// … and with knowledge only after the sensing delay.
     pub oracle_sensor_rate: f64,
+    /// Share the body-shaped, drive-limited oracle saves after the sensing delay.
+    #[serde(default)]
+    pub oracle_drive_rate: f64,
 }
 
 /// The 95 % Wilson score interval for `k` successes in `n` trials.
@@ -438,6 +434,7 @@ impl Summary {
             wilson_95: wilson_95(saves, on_target),
             oracle_body_rate: rate(|r| r.oracle_body),
             oracle_sensor_rate: rate(|r| r.oracle_sensor),
+            oracle_drive_rate: rate(|r| r.oracle_drive),
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Shot experiments: the goalkeeper's brain over `sim`'s shot physics.
 //!
 //! - [`Experiment`]: one keeper design on one model (the report's kinematic
-//!   model or the Scout's), run over a shot set in parallel, with the two
+//!   model or the Scout's), run over a shot set in parallel, with the three
 //!   [`oracle`] bounds next to every result;
 //! - [`sweep`]: the report's chapter-6 tests as data and the comparison of
 //!   keeper designs;
@@ -10,21 +10,30 @@
 //!   robot's world (`simrobot::SimWorld`), read as the robot loop reads the
 //!   simulated robot's devices: one driver of the shot physics for the
 //!   experiments and the simulated game.
+//! - [`series`]: a set played as consecutive shots with the same keeper (no
+//!   restart, the keeper where the last shot left it, optional ghosts), with
+//!   [`CycleBrain`] (the control cycle behind `sim::Brain`) stepping
+//!   `sim::ShotRun` itself: still a second driver of the physics, to be moved
+//!   onto `simrobot::SimWorld`.
 //!
 //! `sim` only moves bodies and measures; everything that needs the keeper's
 //! configuration or logic is here.
 
+pub mod brain;
 pub mod experiment;
 pub mod oracle;
 pub mod play;
+pub mod series;
 pub mod sweep;
 
+pub use brain::CycleBrain;
 pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
     wilson_95,
 };
-pub use oracle::{OracleKeeper, reach_time_s};
+pub use oracle::{Bounds, DriveLimits, DriveOracle, OracleKeeper, reach_time_s};
 pub use play::{WarmUp, play, warm_up};
+pub use series::SeriesConfig;
 pub use sweep::{
     Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,
 };

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use sim::Shot;
 
-use crate::{Experiment, ExperimentConfig, ExperimentError, ShotRecord, Summary};
+use crate::{Experiment, ExperimentConfig, ExperimentError, SeriesConfig, ShotRecord, Summary};
 
 /// One configuration of the danger zone and arc radius.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -69,9 +69,15 @@ pub fn report_sweep() -> Vec<SweepPoint> {
 }
 
 impl SweepPoint {
-    /// `keeper` with this danger zone and arc radius (the rZone kept beyond the zone).
+    /// `keeper` with this danger zone and arc radius (the rZone kept beyond the
+    /// zone, `gk_far_goal` as far beyond the arc as it was beyond the keeper's own).
     #[must_use]
     pub fn apply(&self, mut keeper: GoalkeeperConfig) -> GoalkeeperConfig {
+        let far_beyond_arc_m = keeper.predicates.far_m - keeper.arc.radius_m;
+        keeper.predicates.far_m = keeper
+            .predicates
+            .far_m
+            .max(self.radius_m + far_beyond_arc_m);
         keeper.predicates.danger_zone.depth_m = self.depth_m;
         keeper.predicates.danger_zone.width_m = self.width_m;
         keeper.arc.radius_m = self.radius_m;
@@ -173,7 +179,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         config: scout(ours_report_tracker),
     });
     type Toggle = fn(&mut Improvements, bool);
-    let toggles: [(&str, Toggle); 8] = [
+    let toggles: [(&str, Toggle); 10] = [
         ("defending line at entry", |i, on| {
             i.defending_line_at_entry = on
         }),
@@ -185,9 +191,11 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         ("capture times", |i, on| i.capture_times = on),
         ("feasible intercept", |i, on| i.feasible_intercept = on),
         ("axis intercept", |i, on| i.axis_intercept = on),
+        ("planned intercept", |i, on| i.planned_intercept = on),
         ("hold for a tentative ball", |i, on| {
             i.hold_for_tentative = on
         }),
+        ("tentative shots", |i, on| i.tentative_shots = on),
     ];
     for (name, set) in toggles {
         let mut ours = GoalkeeperConfig::preset(Preset::Ours);
@@ -204,6 +212,13 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
             config: scout(ours),
         });
     }
+    let mut no_kick = GoalkeeperConfig::preset(Preset::Ours);
+    no_kick.tracker.kalman.kick_from_rest = false;
+    v.push(Variant {
+        label: "ours without kick from rest".into(),
+        key: None,
+        config: scout(no_kick),
+    });
     // Capture times need latency compensation, which the report's keeper lacks.
     for (name, set) in toggles.into_iter().filter(|(n, _)| *n != "capture times") {
         let mut report = GoalkeeperConfig::preset(Preset::Report);
@@ -217,17 +232,22 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
     v
 }
 
-/// Runs every variant on the same shots.
+/// Runs every variant on the same shots, each shot alone or, with `series`,
+/// as consecutive shots ([`Experiment::run_series`]).
 pub fn run_comparison(
     variants: &[Variant],
     shots: &[Shot],
+    series: Option<&SeriesConfig>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Row<String>>, ExperimentError> {
     variants
         .iter()
         .map(|v| {
             let e = Experiment::new(v.config.clone())?;
-            let records: Vec<ShotRecord> = e.run_all(shots, progress)?;
+            let records: Vec<ShotRecord> = match series {
+                Some(s) => e.run_series(shots, s, progress)?,
+                None => e.run_all(shots, progress)?,
+            };
             Ok(Row {
                 label: v.label.clone(),
                 summary: Summary::of(&records),
@@ -250,9 +270,10 @@ mod tests {
                 .validate()
                 .unwrap();
         }
-        // Five designs, eight toggles of ours, seven of the report keeper's
-        // (capture times need its missing latency compensation).
-        assert_eq!(comparison_variants(1).len(), 20);
+        // Five designs, ten toggles of ours and its tracker's kick test, nine
+        // of the report keeper's (capture times need its missing latency
+        // compensation).
+        assert_eq!(comparison_variants(1).len(), 25);
         let labels: Vec<String> = comparison_variants(1)
             .into_iter()
             .map(|v| v.label)

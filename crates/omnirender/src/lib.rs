@@ -24,8 +24,8 @@ mod palette;
 mod scene;
 mod sequence;
 
-pub use camera::{CameraModel, MirrorProfile, ProfileError};
-pub use palette::Palette;
+pub use camera::{CameraModel, MirrorProfile, Miscalibration, ProfileError};
+pub use palette::{Palette, Surface};
 pub use scene::{
     Lighting, OBSTACLE_HEIGHT_M, OBSTACLE_RADIUS_M, Renderer, Scene, SceneError, frame_seed,
 };

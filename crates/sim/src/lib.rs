@@ -1,10 +1,12 @@
 //! The shot simulator's physics and sensing (report §6, made honest).
 //!
 //! Bodies move and sensors measure; nothing here decides. A shot is stepped one
-//! physics step at a time ([`ShotRun`]) by its one driver, the simulated
-//! robot's world (`simrobot::SimWorld`), with the keeper's command held over
-//! each step. The keeper's logic, the experiments over shot sets and the oracle
-//! bound are in the `experiment` crate.
+//! physics step at a time ([`ShotRun`]), with the keeper's command held over
+//! each step, by the simulated robot's world (`simrobot::SimWorld`: the
+//! experiments and the simulated game), or by [`simulate_shot`] with a
+//! [`Brain`] (test keepers, and still the consecutive-shot series of
+//! `experiment::series`). The keeper's logic, the experiments over shot sets
+//! and the oracle bound are in the `experiment` crate.
 
 pub mod ball;
 pub mod body;
@@ -23,7 +25,8 @@ pub use plant::{KeeperPlant, PlantModel, ScoutDynamics};
 pub use sensing::{CameraConfig, FrontCameraConfig, Measurement, Sensing, Sensor};
 pub use shots::{GridConfig, MonteCarloConfig, Shot};
 pub use simulate::{
-    ArcStart, MAX_SHOT_TIME_S, Outcome, ShotResult, ShotRun, SimSetup, shot_seed, start_on_arc,
+    ArcStart, Brain, MAX_SHOT_TIME_S, Observation, Outcome, ShotResult, ShotRun, SimSetup,
+    shot_seed, simulate_shot, start_on_arc,
 };
 
 /// A simulation setting that cannot be used.

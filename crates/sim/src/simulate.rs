@@ -11,6 +11,32 @@ use crate::{
     Measurement, PlantModel, Sensing, Sensor, Shot, SimError,
 };
 
+/// What a test keeper or the series mode's brain is told at a control cycle
+/// ([`simulate_shot`], [`ShotRun::observation`]). The experiments and the
+/// simulated game do not use it: they read `simrobot::SimWorld` as the robot
+/// reads its devices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// The ball measurement delivered at this cycle.
+    pub ball: Measurement,
+    /// The keeper's true pose (odometry is perfect over a single shot).
+    pub keeper_pose: Pose2<Goal>,
+    /// The keeper's actual twist.
+    pub keeper_twist: Twist,
+    /// The body touched the ball, a post or the boundary since the last
+    /// observation (what the bumpers felt).
+    pub bumped: bool,
+}
+
+/// A keeper's decisions handed in per control cycle by [`simulate_shot`] (test
+/// keepers; `experiment::series`); the simulator has no keeper logic of its own.
+pub trait Brain {
+    /// One control cycle; the command is held until the next cycle.
+    fn cycle(&mut self, observation: &Observation) -> Twist;
+}
+
 /// Everything that stays fixed over a set of shots.
 #[derive(Debug)]
 pub struct SimSetup {
@@ -141,20 +167,36 @@ pub fn start_on_arc(shot: &Shot, radius_m: f64, alpha_star_rad: f64) -> Pose2<Go
 }
 
 /// Where every shot finds the keeper: on the arc of `radius_m` about the goal
-/// centre, heading `alpha_star_rad` off the radial direction ([`start_on_arc`]).
+/// centre, heading `alpha_star_rad` off the radial direction ([`start_on_arc`]),
+/// but never within `ball_gap_m` of the ball's kick point: a ball lying on or
+/// inside the arc has the keeper on its bearing just short of it (a keeper
+/// cannot stand on the ball; the sweep's 2 m arc put it there for balls kicked
+/// from 2 m).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ArcStart {
     /// Arc radius, m.
     pub radius_m: f64,
     /// Heading relative to the radial direction, rad.
     pub alpha_star_rad: f64,
+    /// The keeper's centre stays this far from the ball's kick point, m (0: on
+    /// the arc whatever the ball).
+    #[serde(default)]
+    pub ball_gap_m: f64,
 }
+
+/// The keeper is never started closer to the goal centre than this, m.
+const MIN_START_RADIUS_M: f64 = 0.3;
 
 impl ArcStart {
     /// The keeper's start for `shot`.
     #[must_use]
     pub fn for_shot(&self, shot: &Shot) -> Pose2<Goal> {
-        start_on_arc(shot, self.radius_m, self.alpha_star_rad)
+        let short_of_ball = shot.start.coords().norm() - self.ball_gap_m;
+        let radius = self
+            .radius_m
+            .min(short_of_ball)
+            .max(MIN_START_RADIUS_M.min(self.radius_m));
+        start_on_arc(shot, radius, self.alpha_star_rad)
     }
 }
 
@@ -179,6 +221,8 @@ pub struct ShotRun {
     deflected: bool,
     /// Where the body touched the ball, a post or the boundary in the last step.
     bump: Option<Point2<Goal>>,
+    /// A bump since the last observation.
+    felt_bump: bool,
 }
 
 /// Contacts resolved within one physics step at most (more: the rest of the step
@@ -213,6 +257,7 @@ impl ShotRun {
             touched: None,
             deflected: false,
             bump: None,
+            felt_bump: false,
         }
     }
 
@@ -238,6 +283,7 @@ impl ShotRun {
             touched: None,
             deflected: false,
             bump: None,
+            felt_bump: false,
         }
     }
 
@@ -278,6 +324,18 @@ impl ShotRun {
             .poll(t, self.ball.position, self.ball.velocity, self.plant.pose)
     }
 
+    /// What the keeper is told with measurement `m` (clears the bump latch).
+    pub fn observation(&mut self, setup: &SimSetup, m: Measurement) -> Observation {
+        let bumped = std::mem::take(&mut self.felt_bump);
+        Observation {
+            bumped,
+            time_s: self.time_s(setup),
+            ball: m,
+            keeper_pose: self.plant.pose,
+            keeper_twist: self.plant.twist,
+        }
+    }
+
     /// Where the keeper's body touched the ball, a post or the field boundary in
     /// the last step (goal frame): what its bumpers feel.
     #[must_use]
@@ -294,6 +352,7 @@ impl ShotRun {
         let pose_before = self.plant.pose;
         let moved = self.plant.step(command, setup.dt_s);
         self.bump = self.stop_at_obstacles(setup);
+        self.felt_bump |= self.bump.is_some();
         if self.placed_ball {
             return None;
         }
@@ -355,6 +414,7 @@ impl ShotRun {
                     (n, Vector2::zeros(), setup.response.post_restitution)
                 }
             };
+            self.felt_bump |= self.bump.is_some();
             self.ball.velocity = reflect(self.ball.velocity, surface, normal, restitution);
             self.ball.position = self.ball.position + normal * SEPARATION_M;
         };
@@ -495,6 +555,36 @@ impl Hit {
         match self {
             Self::Keeper(c) => c.after_s,
             Self::Post(t, _) => *t,
+        }
+    }
+}
+
+/// Simulates `shot` with `brain` deciding, from `keeper_start`, with frame phase and
+/// noise drawn from `seed`: a test keeper's driver. Deterministic: the same
+/// arguments give the same result.
+pub fn simulate_shot(
+    setup: &SimSetup,
+    brain: &mut dyn Brain,
+    shot: &Shot,
+    keeper_start: Pose2<Goal>,
+    seed: u64,
+) -> ShotResult {
+    let mut run = ShotRun::new(setup, shot, keeper_start, seed);
+    let mut command = Twist::ZERO;
+    if run.steps == 0 {
+        return ShotResult {
+            outcome: Outcome::Timeout,
+            time_s: setup.max_time_s,
+            contact: None,
+            crossing_x_m: None,
+        };
+    }
+    loop {
+        if let Some(m) = run.poll(setup) {
+            command = brain.cycle(&run.observation(setup, m));
+        }
+        if let Some(result) = run.step(setup, command) {
+            return result;
         }
     }
 }
