@@ -33,6 +33,7 @@ fn input(t: f64, speed_mps: f64) -> CycleInput<'static> {
             suspect: false,
         },
         keeper_twist: None,
+        floor_still: None,
         localization: None,
         teammates: &[],
         team_balls: &[],

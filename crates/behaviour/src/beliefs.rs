@@ -16,6 +16,8 @@ pub struct WorldSnapshot<'a> {
     pub keeper: PoseEstimate,
     /// Measured body velocity, if known.
     pub keeper_twist: Option<kinematics::Twist>,
+    /// The floor mouse says the floor does not move under the keeper (`None`: no mouse).
+    pub floor_still: Option<bool>,
     /// The ball estimate (world frame).
     pub ball: BallEstimate,
     /// Result of a pending self-localization, if one arrived this cycle.

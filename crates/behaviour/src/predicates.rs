@@ -158,6 +158,8 @@ pub struct PredicateInputs {
     pub keeper: Pose2<Goal>,
     /// The keeper's body velocity (measured, or the last command).
     pub keeper_twist: kinematics::Twist,
+    /// The floor mouse says the floor does not move under the keeper (`None`: no mouse).
+    pub floor_still: Option<bool>,
     /// The behaviour's own success flag from the last cycle.
     pub success: bool,
     /// Cycles since the last self-localization (`countLocalize`).
@@ -283,10 +285,15 @@ pub fn gk_near_goal(keeper: Pose2<Goal>, c: &PredicateConfig) -> bool {
     keeper.position.coords().norm() < c.near_m
 }
 
-/// `gk_still` (ours): the body velocity is below both thresholds.
+/// `gk_still` (ours): the body velocity is below both thresholds. With a
+/// floor mouse (`floor`), the floor's word replaces the wheels' speed — wheels
+/// that spin in place are no motion, a push the wheels do not feel is — and
+/// the wheels still say whether the body turns (a mouse at the centre cannot).
 #[must_use]
-pub fn gk_still(twist: kinematics::Twist, c: &PredicateConfig) -> bool {
-    twist.linear_mps.abs() < c.still_speed_mps && twist.angular_radps.abs() < c.still_turn_radps
+pub fn gk_still(twist: kinematics::Twist, floor: Option<bool>, c: &PredicateConfig) -> bool {
+    let turning = twist.angular_radps.abs() >= c.still_turn_radps;
+    let moving = floor.map_or(twist.linear_mps.abs() >= c.still_speed_mps, |still| !still);
+    !moving && !turning
 }
 
 /// `localize_due` (ours): `countLocalize` has reached `goLocalize` (never when 0).
@@ -347,7 +354,7 @@ pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet
         )
         .with(GkNearGoal, known && gk_near_goal(i.keeper, c))
         .with(Success, i.success)
-        .with(GkStill, gk_still(i.keeper_twist, c))
+        .with(GkStill, gk_still(i.keeper_twist, i.floor_still, c))
         .with(LocalizeDue, localize_due(i.localize_count, c))
         .with(PoseDoubtful, pose_doubtful(i.pose_suspect, i.pose_age_s, c))
         .with(PoseLost, i.pose_lost)

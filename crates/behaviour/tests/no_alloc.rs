@@ -32,6 +32,7 @@ fn input<'a>(k: usize, opponents: &'a [Point2<field::World>]) -> CycleInput<'a> 
             suspect: k.is_multiple_of(50),
         },
         keeper_twist: None,
+        floor_still: None,
         localization: k.is_multiple_of(13).then_some(LocalizationFix {
             captured_s: t,
             report: LocalizationReport::Pose(Pose2::from_xy_heading(-4.0, 0.1, -1.5)),

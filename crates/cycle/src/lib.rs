@@ -51,6 +51,9 @@ pub struct Sensed {
     pub teammates: Vec<Point2<World>>,
     /// Teammates' ball beliefs from the blackboard (ages as of reading).
     pub team_balls: Vec<TeamBall>,
+    /// Halt's comparison of the floor mouse with the odometry, if the robot
+    /// has a mouse and it answered.
+    pub floor: Option<halt::HaltReport>,
 }
 
 /// The core's fixed parameters (recorded with a run, so replay rebuilds it).
@@ -268,6 +271,7 @@ impl CycleCore {
             ball,
             keeper,
             keeper_twist: wheels.and_then(|w| self.geometry.twist(w).ok()),
+            floor_still: s.floor.map(|f| f.still),
             localization: s
                 .frame
                 .localization

@@ -24,6 +24,7 @@ fn opponents_seen_in_the_robot_frame_are_handed_on_in_the_world_frame() {
     assert!(opponents.push(Point2::new(2.0, 1.0)));
     let now = Timestamp::from_duration(std::time::Duration::from_millis(100));
     let sensed = Sensed {
+        floor: None,
         now,
         restart: false,
         frame: VisionFrame {
@@ -51,6 +52,7 @@ fn opponents_seen_in_the_robot_frame_are_handed_on_in_the_world_frame() {
     assert!(p.distance(Point2::new(-5.0, 2.5)) < 1e-9, "{p:?}");
     // The next frame sees nobody: nobody is handed on.
     let empty = Sensed {
+        floor: None,
         frame: VisionFrame {
             opponents: OpponentsSeen::default(),
             ..sensed.frame

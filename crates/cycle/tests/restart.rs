@@ -20,6 +20,7 @@ fn at_ms(ms: u64) -> Timestamp {
 fn frame(sequence: u64, captured_ms: u64, now_ms: u64, restart: bool) -> Sensed {
     let now = at_ms(now_ms);
     Sensed {
+        floor: None,
         now,
         restart,
         frame: VisionFrame {

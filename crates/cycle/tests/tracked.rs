@@ -62,6 +62,7 @@ fn sensed(field: &Field, k: u64, ball: Point2<World>, status: Option<PoseTrackSt
     let captured = k.saturating_sub(LATENCY);
     let seen_from = truth(field, captured);
     Sensed {
+        floor: None,
         now: at(k),
         restart: k == 0,
         frame: VisionFrame {

@@ -200,6 +200,7 @@ mod tests {
     fn sensed(pose: Pose2<World>, ball: Option<Point2<field::Robot>>) -> Sensed {
         let now = Timestamp::from_duration(Duration::from_secs(2));
         Sensed {
+            floor: None,
             now,
             restart: false,
             frame: VisionFrame {

@@ -107,6 +107,17 @@ impl MouseConfig {
         let (s, c) = self.mount_rad.sin_cos();
         (front * c - left * s, front * s + left * c)
     }
+
+    /// The inverse of [`Self::to_robot_m`], not rounded: the counts (x, y) a
+    /// mouse of `cpi` counts per inch makes when the robot moves (dx, dy)
+    /// metres over the floor, robot frame (the simulated robot's mouse).
+    #[must_use]
+    pub fn to_counts(&self, dx_m: f64, dy_m: f64, cpi: f64) -> (f64, f64) {
+        let counts_per_m = cpi / INCH_M;
+        let (s, c) = self.mount_rad.sin_cos();
+        let (front, left) = (dx_m * c + dy_m * s, -dx_m * s + dy_m * c);
+        (-left * counts_per_m, -front * counts_per_m)
+    }
 }
 
 /// The CPI from a measured push: the robot pushed `pushed_m` along a straight

@@ -93,6 +93,7 @@ impl CycleBrain {
         let now = stamp(o.now_s);
         self.sequence += 1;
         let sensed = Sensed {
+            floor: None,
             now: Timestamp::from_duration(now),
             restart: false,
             frame: VisionFrame {

@@ -14,14 +14,17 @@
 //!   A robot whose wheels spin against an obstacle without the floor moving at
 //!   all looks the same to these two sensors; it is reported as lifted.
 //!
-//! The mouse measures the motion of its own point: with the sensor at (x, y) in
-//! the robot frame, a body twist (u, ω) moves it by (u − ω·y, ω·x) per second.
+//! The mouse measures the motion of its own point: with the sensor at `r` in the
+//! robot frame, an odometry step to the pose `s` (the later pose in the earlier
+//! one's robot frame) moves it by `s·r − r`. Both sides are compared as
+//! displacements over the same cycles, not as speeds sampled at the cycle: at
+//! 5 Hz the wheels' instantaneous speed says little about 0.2 s of floor.
 //! Pure: readings in, a verdict out.
 
 use std::collections::VecDeque;
 
+use field::{Point2, Pose2, Robot};
 use hardware::{FloorMotion, Timestamp};
-use kinematics::Twist;
 use serde::{Deserialize, Serialize};
 
 /// Thresholds of the comparison (table `[halt]`).
@@ -42,10 +45,6 @@ pub struct HaltConfig {
     /// Lift: the wheels turn (faster than `slip_wheels_mps`) and the mouse has
     /// reported nothing for this long, s. Default: 0.3.
     pub lift_after_s: f64,
-    /// Where the mouse sits, robot frame x, m. Default: 0.
-    pub mouse_x_m: f64,
-    /// The same, y, m. Default: 0.
-    pub mouse_y_m: f64,
 }
 
 impl Default for HaltConfig {
@@ -57,8 +56,6 @@ impl Default for HaltConfig {
             slip_ratio: 0.5,
             push_mps: 0.1,
             lift_after_s: 0.3,
-            mouse_x_m: 0.0,
-            mouse_y_m: 0.0,
         }
     }
 }
@@ -77,7 +74,7 @@ pub struct HaltConfigError {
 
 impl HaltConfig {
     /// Checks every threshold: times in (0, 10] s, speeds in (0, 10] m/s, the
-    /// ratio in (0, 1), the mouse within 0.5 m of the centre.
+    /// ratio in (0, 1).
     ///
     /// # Errors
     /// The first setting out of range.
@@ -112,9 +109,6 @@ impl HaltConfig {
             self.slip_ratio > 0.0 && self.slip_ratio < 1.0,
             "must be in (0, 1)",
         )?;
-        for (name, v) in [("mouse_x_m", self.mouse_x_m), ("mouse_y_m", self.mouse_y_m)] {
-            check(name, v, v.abs() <= 0.5, "must be in [-0.5, 0.5] m")?;
-        }
         Ok(self)
     }
 }
@@ -149,6 +143,8 @@ struct Step {
 #[derive(Clone, Debug)]
 pub struct Halt {
     config: HaltConfig,
+    /// Where the mouse sits, robot frame.
+    mouse: Point2<Robot>,
     steps: VecDeque<Step>,
     last: Option<Timestamp>,
     /// When the mouse last reported anything (`None`: never).
@@ -157,18 +153,36 @@ pub struct Halt {
 }
 
 impl Halt {
-    /// A comparison with `config` (validated).
+    /// A comparison with `config` (validated) for a mouse at `mouse` in the
+    /// robot frame (the mouse's own setting: `evdevmouse::MouseConfig`).
     ///
     /// # Errors
-    /// A threshold out of range.
-    pub fn new(config: HaltConfig) -> Result<Self, HaltConfigError> {
+    /// A threshold out of range, or a mouse that is not within 0.5 m of the
+    /// robot's centre.
+    pub fn new(config: HaltConfig, mouse: Point2<Robot>) -> Result<Self, HaltConfigError> {
+        for (name, value) in [("mouse.x_m", mouse.x), ("mouse.y_m", mouse.y)] {
+            if !(value.is_finite() && value.abs() <= 0.5) {
+                return Err(HaltConfigError {
+                    name,
+                    value,
+                    reason: "must be in [-0.5, 0.5] m",
+                });
+            }
+        }
         Ok(Self {
             config: config.validate()?,
+            mouse,
             steps: VecDeque::with_capacity(64),
             last: None,
             last_report: None,
             started: None,
         })
+    }
+
+    /// The comparison's window, s.
+    #[must_use]
+    pub const fn window_s(&self) -> f64 {
+        self.config.window_s
     }
 
     /// Forgets the past (a placement, a restart).
@@ -180,8 +194,16 @@ impl Halt {
     }
 
     /// One cycle at `now`: what the mouse reported since the last cycle and
-    /// the body twist the wheels measured. A non-finite reading counts as none.
-    pub fn update(&mut self, now: Timestamp, floor: FloorMotion, wheels: Twist) -> HaltReport {
+    /// the odometry's step since then (the later pose in the earlier one's
+    /// robot frame). `None` (the base did not answer, its odometry was
+    /// redefined): the wheels' motion is unknown, the comparison starts again.
+    /// A non-finite reading counts as none.
+    pub fn update(
+        &mut self,
+        now: Timestamp,
+        floor: FloorMotion,
+        wheels: Option<Pose2<Robot>>,
+    ) -> HaltReport {
         let c = self.config;
         self.started.get_or_insert(now);
         if floor.reports > 0 {
@@ -192,13 +214,16 @@ impl Halt {
             .map_or(0.0, |t| now.saturating_since(t).as_secs_f64());
         self.last = Some(now);
         let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
-        let (u, w) = (finite(wheels.linear_mps), finite(wheels.angular_radps));
-        let wheel_point = ((u - w * c.mouse_y_m) * dt_s, w * c.mouse_x_m * dt_s);
+        let Some(step) = wheels.filter(Pose2::is_finite) else {
+            self.steps.clear();
+            return HaltReport::default();
+        };
+        let moved = step.robot_to_frame().point(self.mouse) - self.mouse;
         self.steps.push_back(Step {
             at: now,
             dt_s,
             floor: (finite(floor.dx_m), finite(floor.dy_m)),
-            wheels: wheel_point,
+            wheels: (moved.x, moved.y),
         });
         while self
             .steps
@@ -241,12 +266,22 @@ impl Halt {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use kinematics::Twist;
     use std::time::Duration;
+
+    /// The odometry step of 20 ms driving at (u, ω).
+    fn step(u: f64, w: f64) -> Option<Pose2<Robot>> {
+        Some(kinematics::integrate_exact(
+            Pose2::from_xy_heading(0.0, 0.0, 0.0),
+            Twist::new(u, w),
+            0.02,
+        ))
+    }
 
     /// 3 s at 50 Hz: the wheels' twist and the floor's velocity (robot frame) per
     /// instant, the mouse reporting unless `silent`; the report at the end.
     fn run(wheels: Twist, floor_mps: (f64, f64), silent: bool) -> HaltReport {
-        let mut h = Halt::new(HaltConfig::default()).unwrap();
+        let mut h = Halt::new(HaltConfig::default(), Point2::new(0.0, 0.0)).unwrap();
         let mut last = HaltReport::default();
         for k in 0..150u64 {
             let at = Timestamp::from_duration(Duration::from_millis(20 * k));
@@ -256,7 +291,7 @@ mod tests {
                 reports: u32::from(!silent && (floor_mps.0 != 0.0 || floor_mps.1 != 0.0)),
                 last_at: at,
             };
-            last = h.update(at, motion, wheels);
+            last = h.update(at, motion, step(wheels.linear_mps, wheels.angular_radps));
         }
         last
     }
@@ -292,11 +327,7 @@ mod tests {
 
     #[test]
     fn a_turning_robot_moves_an_offset_mouse_and_that_is_no_push() {
-        let mut h = Halt::new(HaltConfig {
-            mouse_x_m: 0.1,
-            ..HaltConfig::default()
-        })
-        .unwrap();
+        let mut h = Halt::new(HaltConfig::default(), Point2::new(0.1, 0.0)).unwrap();
         let mut r = HaltReport::default();
         for k in 0..50u64 {
             let at = Timestamp::from_duration(Duration::from_millis(20 * k));
@@ -307,9 +338,23 @@ mod tests {
                 reports: 1,
                 last_at: at,
             };
-            r = h.update(at, m, Twist::new(0.0, 2.0));
+            r = h.update(at, m, step(0.0, 2.0));
         }
         assert!(!r.push && !r.slip && !r.still, "{r:?}");
+        // The same floor with the mouse taken for the centre: a push.
+        let mut h = Halt::new(HaltConfig::default(), Point2::new(0.0, 0.0)).unwrap();
+        for k in 0..50u64 {
+            let at = Timestamp::from_duration(Duration::from_millis(20 * k));
+            let m = FloorMotion {
+                dx_m: 0.0,
+                dy_m: 0.2 * 0.02,
+                reports: 1,
+                last_at: at,
+            };
+            r = h.update(at, m, step(0.0, 2.0));
+        }
+        assert!(r.push, "{r:?}");
+        assert!(Halt::new(HaltConfig::default(), Point2::new(0.6, 0.0)).is_err());
         assert!(
             HaltConfig {
                 slip_ratio: 1.5,

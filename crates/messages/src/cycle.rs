@@ -22,6 +22,9 @@ pub struct CycleInput<'a> {
     pub keeper: PoseEstimate,
     /// Measured (odometry) body velocity, if known; else the last command is assumed.
     pub keeper_twist: Option<Twist>,
+    /// The floor mouse's word (Halt): the floor does not move under the
+    /// keeper. `None`: no mouse; `gk_still` comes from `keeper_twist`.
+    pub floor_still: Option<bool>,
     /// Result of a pending self-localization, if one arrived this cycle.
     pub localization: Option<LocalizationFix>,
     /// Teammate positions, world frame.

@@ -160,6 +160,12 @@ impl FrameVision {
         self.empty.find(&self.classes)
     }
 
+    /// The robot is off the floor (the floor mouse): a kidnap may be under
+    /// way (see `selfloc::Tracker::suspect_kidnap`).
+    pub fn suspect_kidnap(&mut self) {
+        self.tracker.suspect_kidnap();
+    }
+
     /// The robot was put down at `pose`: the tracker starts from there.
     pub fn place(&mut self, pose: field::Pose2<field::World>) {
         self.tracker.place(pose);
@@ -255,6 +261,9 @@ pub struct OmniVision<C: Camera> {
     trail: PoseHistory,
     /// Capture time of the last frame processed.
     last_capture: Option<Timestamp>,
+    /// The floor mouse doubts the odometry over this time (the latest doubt,
+    /// extended while it goes on).
+    doubted: Option<(Timestamp, Timestamp)>,
 }
 
 impl<C: Camera> OmniVision<C> {
@@ -265,6 +274,7 @@ impl<C: Camera> OmniVision<C> {
             vision,
             trail: PoseHistory::new(TRAIL),
             last_capture: None,
+            doubted: None,
         }
     }
 
@@ -278,7 +288,9 @@ impl<C: Camera> OmniVision<C> {
             .trail
             .newest()
             .is_some_and(|t| captured.saturating_since(t) <= MAX_ODOMETRY_GAP);
-        Some(OdometryStep::between(from, to, near))
+        // A step over a time the floor mouse doubts is not the body's.
+        let doubted = self.doubted.is_some_and(|(a, b)| last < b && captured > a);
+        Some(OdometryStep::between(from, to, near && !doubted))
     }
 }
 
@@ -318,7 +330,17 @@ impl<C: Camera> Vision for OmniVision<C> {
                 self.trail.clear();
                 self.trail.push(at, pose, None);
                 self.last_capture = Some(at);
+                self.doubted = None;
                 self.vision.place(pose);
+            }
+            OdometryNews::Doubted { from, to, lifted } => {
+                self.doubted = Some(match self.doubted {
+                    Some((a, b)) if from <= b => (a.min(from), b.max(to)),
+                    _ => (from, to),
+                });
+                if lifted {
+                    self.vision.suspect_kidnap();
+                }
             }
         }
     }

@@ -51,6 +51,17 @@ pub enum OdometryNews {
         /// Where it stands, world frame.
         pose: Pose2<World>,
     },
+    /// The floor mouse says the odometry did not follow the body over
+    /// `[from, to]` (the wheels slipped, the robot was pushed or carried): a
+    /// step over that time is not to be trusted.
+    Doubted {
+        /// Start of the doubt, on the backend's clock.
+        from: Timestamp,
+        /// Its end.
+        to: Timestamp,
+        /// The robot is off the floor: a kidnap may be under way.
+        lifted: bool,
+    },
 }
 
 /// A source of vision frames: blocks until the next frame is processed.

@@ -21,7 +21,7 @@ use cycle::{CoreConfig, CoreError, CycleCore, Sensed};
 pub mod scene;
 pub use scene::{Scene, Snapshot, recording_views};
 
-const MAGIC: [u8; 8] = *b"GKREC\0\0\x03";
+const MAGIC: [u8; 8] = *b"GKREC\0\0\x04";
 
 /// What replay needs to rebuild the core.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

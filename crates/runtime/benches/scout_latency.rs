@@ -41,6 +41,7 @@ fn main() {
         base: Box::new(base),
         vision: Box::new(Blind::new(Arc::clone(&clock), 30.0)),
         kicker: None,
+        mouse: None,
         referee: None,
         clock,
         start_gate: None,

@@ -191,6 +191,8 @@ pub struct RobotConfig {
     pub start_pose: Option<StartPose>,
     /// The kicker (`[kicker]`: which one, its pulse, the GPIO valve's line).
     pub kicker: crate::kicker::KickerConfig,
+    /// The floor mouse (`[mouse]`: which one, its CPI and mounting, Halt's thresholds).
+    pub mouse: crate::mouse::MouseSettings,
     /// This robot on the team blackboard.
     pub robot_id: u8,
     /// Stop after this many control cycles (none: run until the game ends or Ctrl-C).
@@ -238,6 +240,7 @@ impl Default for RobotConfig {
             pose_rates: true,
             start_pose: None,
             kicker: crate::kicker::KickerConfig::default(),
+            mouse: crate::mouse::MouseSettings::default(),
             robot_id: 1,
             max_cycles: None,
             max_time_s: None,
@@ -461,6 +464,7 @@ impl RobotConfig {
             }
         }
         self.kicker.validate(self.backend == BackendKind::Sim)?;
+        self.mouse.validate(self.backend == BackendKind::Sim)?;
         if let Some(rb) = &self.refbox {
             rb.validate()
                 .map_err(|e| invalid("refbox", &rb.address, e))?;

@@ -108,6 +108,7 @@ pub mod blind;
 pub mod camera;
 pub mod config;
 pub mod kicker;
+pub mod mouse;
 pub mod program;
 pub mod refbox_board;
 pub mod run;

@@ -35,6 +35,8 @@ pub struct Devices {
     pub vision: Box<dyn Vision>,
     /// The kicker, if the backend has one.
     pub kicker: Option<Box<dyn Kicker>>,
+    /// The floor mouse and Halt's comparison, if the robot has one.
+    pub mouse: Option<crate::mouse::FloorMouse>,
     /// Game events, if any.
     pub referee: Option<Box<dyn Referee>>,
     /// The backend's clock.
@@ -42,6 +44,23 @@ pub struct Devices {
     /// The safe start's state, kept across runs on these devices (`None`
     /// before the first run builds it).
     pub start_gate: Option<StartGate>,
+}
+
+/// Cycles by Halt's verdict (a cycle may count under several).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FloorCounts {
+    /// Cycles compared (the mouse answered).
+    pub cycles: u64,
+    /// … the floor stood still under the keeper.
+    pub still: u64,
+    /// … the wheels slipped.
+    pub slip: u64,
+    /// … the keeper was pushed.
+    pub push: u64,
+    /// … the keeper was off the floor.
+    pub lift: u64,
+    /// Reads of the mouse that failed.
+    pub failures: u64,
 }
 
 /// Loop settings.
@@ -103,6 +122,8 @@ pub struct RunStats {
     /// Times the loop closed the kicker's valve (referee stops, watchdog
     /// stops, caught panics; the close at the loop's end is not counted).
     pub valve_closes: u64,
+    /// What Halt's comparison of the floor mouse with the odometry found.
+    pub floor: FloorCounts,
     /// Cycles whose ball detection was a teammate's (the keeper had none).
     pub team_ball_cycles: u64,
     /// Times the keeper entered SelfLocalize (stopped to look).

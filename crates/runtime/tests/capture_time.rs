@@ -46,6 +46,7 @@ fn spin(history: bool, vision: &str) -> (Vec<f64>, f64) {
             .next_frame(VisionMode::Up, Duration::from_millis(500))
             .unwrap();
         let sensed = Sensed {
+            floor: None,
             now: dev.clock.now(),
             restart: std::mem::take(&mut restart),
             frame,

@@ -157,6 +157,7 @@ fn play(then: Then, stop_at: Option<f64>, seconds: f64, line: &Line) -> (RunStat
     let clock = Arc::clone(&dev.clock);
     let mut dev = Devices {
         kicker: Some(Box::new(valve)),
+        mouse: None,
         referee: dev.referee.map(|inner| {
             Box::new(StopAt {
                 inner,

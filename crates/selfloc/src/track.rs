@@ -243,6 +243,8 @@ pub struct Tracker {
     /// The state is a pose (initialized or placed, dead-reckoned since), not
     /// the zeros of a fresh tracker.
     anchored: bool,
+    /// A kidnap may be under way ([`Tracker::suspect_kidnap`]).
+    suspect: bool,
 }
 
 impl Tracker {
@@ -269,6 +271,7 @@ impl Tracker {
             contradicted: 0,
             since_check: 0,
             anchored: false,
+            suspect: false,
         })
     }
 
@@ -284,6 +287,18 @@ impl Tracker {
         self.pending = None;
         self.contradicted = 0;
         self.anchored = false;
+        self.suspect = false;
+    }
+
+    /// A kidnap may be under way (the floor mouse lost the floor: the robot is
+    /// carried). Until a single-frame posture agrees with the track, every
+    /// frame runs the single-frame localizer without the odometry's gate, the
+    /// track is reported doubtful (not to be re-anchored on), and two postures
+    /// that agree with each other but not with the track re-initialize it —
+    /// without waiting for the frames to contradict the track first.
+    pub fn suspect_kidnap(&mut self) {
+        self.suspect = true;
+        self.pending = None;
     }
 
     /// The robot was put down at `pose` (a placement, the operator's start
@@ -307,6 +322,7 @@ impl Tracker {
         self.contradicted = 0;
         self.since_check = 0;
         self.anchored = true;
+        self.suspect = false;
     }
 
     /// The tracker's pose: tracked, or dead-reckoned since it was last tracked
@@ -400,10 +416,11 @@ impl Tracker {
         }
         // The single-frame localizer checks the track: gated by it while the
         // frames agree, free when they contradict it.
-        if event == TrackEvent::Contradicted || self.since_check >= self.config.check_every_frames {
+        let free = event == TrackEvent::Contradicted || self.suspect;
+        if free || self.since_check >= self.config.check_every_frames {
             self.since_check = 0;
             estimate.localizer_ran = true;
-            let gate = (event != TrackEvent::Contradicted).then(|| Odometry {
+            let gate = (!free).then(|| Odometry {
                 pose: self.pose(),
                 trusted: true,
             });
@@ -413,7 +430,10 @@ impl Tracker {
                         estimate.event = TrackEvent::Initialized;
                     }
                 }
-                Ok(_) => self.pending = None,
+                Ok(_) => {
+                    self.pending = None;
+                    self.suspect = false;
+                }
                 Err(_) => {}
             }
         }
@@ -439,6 +459,7 @@ impl Tracker {
         estimate.covariance = self.covariance;
         estimate.status = match (self.status, estimate.event) {
             (TrackStatus::Tracking, TrackEvent::Contradicted) => TrackStatus::Doubtful,
+            (TrackStatus::Tracking, _) if self.suspect => TrackStatus::Doubtful,
             (status, _) => status,
         };
         estimate
@@ -504,6 +525,7 @@ impl Tracker {
             self.pending = None;
             self.contradicted = 0;
             self.since_check = 0;
+            self.suspect = false;
             TrackEvent::Initialized
         } else {
             self.pending = Some(x);

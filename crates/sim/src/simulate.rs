@@ -296,6 +296,12 @@ impl ShotRun {
         &self.plant
     }
 
+    /// Moves the keeper's body to `pose` with its wheels turning on as they
+    /// did (a push, a slip, a robot carried): the motion no wheel made.
+    pub const fn move_keeper(&mut self, pose: Pose2<Goal>) {
+        self.plant.pose = pose;
+    }
+
     /// Moves the keeper to `pose` at rest (a robot lifted and put down elsewhere).
     pub fn teleport_keeper(&mut self, pose: Pose2<Goal>, setup: &SimSetup) {
         self.plant = KeeperPlant::at_rest(pose, setup.plant);

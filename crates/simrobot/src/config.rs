@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 use sim::{CameraConfig, ScoutDynamics};
 
 use crate::SimRobotError;
+use crate::mouse::MouseModel;
 
 /// How fast simulated time runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -101,6 +102,8 @@ pub struct SimRobotConfig {
     pub pace: Pace,
     /// An occluder hiding part of every shot from the keeper (none by default).
     pub occluder: Option<Occluder>,
+    /// The floor mouse's errors (the mouse is there once the program asks for it).
+    pub mouse: MouseModel,
 }
 
 impl Default for SimRobotConfig {
@@ -122,6 +125,7 @@ impl Default for SimRobotConfig {
             kicker_recharge_s: 1.0,
             pace: Pace::Fast,
             occluder: None,
+            mouse: MouseModel::default(),
         }
     }
 }
@@ -177,6 +181,7 @@ impl SimRobotConfig {
             nn(self.kicker_recharge_s) && self.kicker_recharge_s <= 3600.0,
             "must be in [0, 3600] s",
         )?;
+        self.mouse.validate()?;
         if let Some(o) = self.occluder {
             check(
                 "sim.occluder.fraction",

@@ -17,6 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use sim::{ArcStart, PlantModel, Sensing, Shot, ShotRun, SimSetup};
 
 use crate::clock::SimClock;
+use crate::mouse::{Disturbances, MouseState};
 use crate::noise::{opponents_seen, stand_in_fix};
 use crate::odometry::Odometry;
 use crate::ranges::{bumper_for, sonar_ranges};
@@ -66,6 +67,10 @@ pub(crate) struct Game {
     /// The current shot's occluder centre, goal frame.
     pub(crate) occluder_at: Option<Point2<Goal>>,
     pub(crate) spectators: Vec<Box<dyn Spectator>>,
+    /// Slips, pushes and carries scheduled on the body.
+    pub(crate) disturbances: Disturbances,
+    /// The floor mouse, once asked for.
+    pub(crate) mouse: Option<MouseState>,
 }
 
 /// Something else in the simulated world that watches the true ball every
@@ -149,6 +154,8 @@ impl Game {
             captured_scene: None,
             occluder_at: None,
             spectators: Vec::new(),
+            disturbances: Disturbances::default(),
+            mouse: None,
             config,
         };
         game.start_next();
@@ -390,6 +397,9 @@ impl Game {
         let command = if self.limp { Twist::ZERO } else { self.command };
         let before = run.plant().pose;
         let result = run.step(setup, command);
+        let lifted =
+            self.disturbances
+                .apply(run, before, self.clock.now_ts(), setup.dt_s, &self.to_goal);
         if let Some(p) = run.bump() {
             // Latched until the next read: a 10 ms touch between two frames is felt.
             self.bumpers.pressed |= bumper_for(before, p).pressed;
@@ -403,6 +413,9 @@ impl Game {
         );
         self.clock.advance();
         self.polled = false;
+        if let Some(m) = self.mouse.as_mut() {
+            m.step(before, run.plant().pose, lifted, self.clock.now_ts());
+        }
         if !self.spectators.is_empty() {
             let now = self.clock.now_ts();
             let b = run.ball();

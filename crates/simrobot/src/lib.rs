@@ -9,6 +9,7 @@
 //! |---|---|---|
 //! | [`SimBase`] | `DriveBase`, `RangeSensors` | `sim`'s Scout plant; odometry with seeded wheel slip; sonars to the field boundary; bumpers from contact with ball, posts and boundary (latched until read) |
 //! | [`SimVision`] | `perception::Vision` | `sim::Sensor` (rate, latency, noise, misses) in the robot frame; in `self` mode the **stand-in** localization: true pose + noise |
+//! | [`SimMouse`] | `MotionSensor` | the floor's true motion under the mouse in counts at the real CPI (`sim.mouse.cpi_error` off the configured one), with noise; nothing while carried. [`SimRobot::disturb`] slips, pushes or carries the body without its wheels |
 //! | [`SimKicker`] | `Kicker` | fires and recharges; the ball model has no kick, so a kick does not move the ball |
 //! | [`SimReferee`] | `perception::Referee` | a restart and a START per shot, the end after the last |
 //! | [`SimClock`] | `hardware::Clock` | simulated time: physics steps × step |
@@ -29,6 +30,7 @@ mod clock;
 mod config;
 mod devices;
 mod game;
+mod mouse;
 mod noise;
 mod odometry;
 mod ranges;
@@ -40,6 +42,7 @@ pub use clock::SimClock;
 pub use config::{LocalizationStandIn, Occluder, Pace, SimRobotConfig};
 pub use devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
 pub use game::Spectator;
+pub use mouse::{Disturbance, MouseModel, SimMouse};
 pub use robot::SimRobot;
 pub use script::{Arena, Script, ShotOutcome};
 

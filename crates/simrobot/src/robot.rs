@@ -9,6 +9,7 @@ use kinematics::Twist;
 use crate::clock::SimClock;
 use crate::devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
 use crate::game::{Game, Shared, Spectator, lock};
+use crate::mouse::{Disturbance, MouseState, Scheduled, SimMouse};
 use crate::script::{Arena, Script, ShotOutcome};
 use crate::{SimRobotConfig, SimRobotError};
 
@@ -62,6 +63,44 @@ impl SimRobot {
     #[must_use]
     pub fn camera(&self) -> SimCamera {
         SimCamera::new(Arc::clone(&self.world))
+    }
+
+    /// The floor mouse, read as `config` says (its CPI, mounting); the sensor
+    /// itself has `sim.mouse`'s errors. Asking again starts a fresh mouse.
+    ///
+    /// # Errors
+    /// A bad mouse setting, named.
+    pub fn mouse(&self, config: evdevmouse::MouseConfig) -> Result<SimMouse, SimRobotError> {
+        let config = config.validate().map_err(|e| SimRobotError::Config {
+            name: e.name,
+            reason: e.reason,
+        })?;
+        let mut w = lock(&self.world);
+        w.mouse = Some(MouseState::new(config, w.config.mouse));
+        Ok(SimMouse::new(Arc::clone(&self.world)))
+    }
+
+    /// Over `[from, until)` of simulated time, `what` moves the body without
+    /// its wheels (or the wheels without the body). Overlapping ones: the
+    /// first scheduled acts.
+    ///
+    /// # Errors
+    /// An empty stretch of time, or a disturbance out of range.
+    pub fn disturb(
+        &self,
+        from: Timestamp,
+        until: Timestamp,
+        what: Disturbance,
+    ) -> Result<(), SimRobotError> {
+        let s = Scheduled::new(from, until, what)?;
+        lock(&self.world).disturbances.scheduled.push(s);
+        Ok(())
+    }
+
+    /// The disturbance acting at `t` (the truth a test scores Halt against).
+    #[must_use]
+    pub fn disturbance_at(&self, t: Timestamp) -> Option<Disturbance> {
+        lock(&self.world).disturbances.at(t)
     }
 
     /// The kicker.

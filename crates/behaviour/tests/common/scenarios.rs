@@ -475,6 +475,7 @@ pub fn run(keeper: &mut Goalkeeper, scenario: &Scenario, noise: &mut impl Noise)
                 suspect: false,
             },
             keeper_twist: Some(twist),
+            floor_still: None,
             localization,
             teammates: &[],
             team_balls: &[],

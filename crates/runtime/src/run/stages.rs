@@ -9,7 +9,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use blackboard::{Blackboard, GlobalEntry, Health, LocalEntry, SensorHealth};
-use hardware::{HardwareError, Kicker, Timestamp};
+use field::{Pose2, World};
+use halt::HaltReport;
+use hardware::{HardwareError, Kicker, OdometrySample, Timestamp};
 use kinematics::Twist;
 use messages::{
     Behaviour, CycleOutput, GameEvent, KickCommand, PoseTrackStatus, TeamBall, VisionFrame,
@@ -58,6 +60,11 @@ struct LoopState {
     health: SensorHealth,
     /// The end of `max_time` on the backend's clock.
     deadline: Option<Timestamp>,
+    /// The odometry's pose at the last cycle, for Halt's step (`None` after a
+    /// placement or a redefinition: a jump no wheel made).
+    last_odometry: Option<Pose2<World>>,
+    /// The floor mouse's reads are failing (logged once per outage).
+    mouse_failing: bool,
 }
 
 impl LoopState {
@@ -146,6 +153,8 @@ impl Loop<'_> {
                 .config
                 .max_time
                 .map(|d| self.dev.clock.now().saturating_add(d)),
+            last_odometry: None,
+            mouse_failing: false,
         }
     }
 
@@ -201,6 +210,10 @@ impl Loop<'_> {
                         at: dev.clock.now(),
                         pose: placed_at,
                     });
+                    s.last_odometry = None;
+                    if let Some(m) = dev.mouse.as_mut() {
+                        m.halt.reset();
+                    }
                     s.restart = true;
                     s.mode = INITIAL_VISION_MODE;
                     s.stats.restarts += 1;
@@ -300,8 +313,11 @@ impl Loop<'_> {
                 None
             }
         };
+        let floor = self.floor(s, odometry.as_ref());
+        let dev = &mut *self.dev;
         self.board.teammates(&mut s.teammates);
         Sensed {
+            floor,
             now: dev.clock.now(),
             restart: std::mem::take(&mut s.restart),
             frame,
@@ -314,6 +330,59 @@ impl Loop<'_> {
                 .collect(),
             team_balls: s.teammates.iter().filter_map(team_ball).collect(),
         }
+    }
+
+    /// Stage 1b: Halt — the floor mouse against the odometry's step since the
+    /// last cycle. Slip, push and lift make the vision's tracker doubt the
+    /// odometry over Halt's window; lift also says a kidnap may be under way.
+    fn floor(
+        &mut self,
+        s: &mut LoopState,
+        odometry: Option<&OdometrySample>,
+    ) -> Option<HaltReport> {
+        let dev = &mut *self.dev;
+        let mouse = dev.mouse.as_mut()?;
+        let now = dev.clock.now();
+        let step = odometry.and_then(|o| {
+            s.last_odometry
+                .map(|p| p.robot_to_frame().inverse().pose(o.pose))
+        });
+        s.last_odometry = odometry.map(|o| o.pose);
+        let motion = match mouse.sensor.motion() {
+            Ok(m) => {
+                if std::mem::take(&mut s.mouse_failing) {
+                    info!(
+                        failures = s.stats.floor.failures,
+                        "floor mouse answers again"
+                    );
+                }
+                m
+            }
+            Err(e) => {
+                s.stats.floor.failures += 1;
+                if !std::mem::replace(&mut s.mouse_failing, true) {
+                    warn!("floor mouse failed, gk_still from the wheels until it answers: {e}");
+                }
+                mouse.halt.reset();
+                return None;
+            }
+        };
+        let r = mouse.halt.update(now, motion, step);
+        let c = &mut s.stats.floor;
+        c.cycles += 1;
+        c.still += u64::from(r.still);
+        c.slip += u64::from(r.slip);
+        c.push += u64::from(r.push);
+        c.lift += u64::from(r.lift);
+        if r.slip || r.push || r.lift {
+            let window = Duration::try_from_secs_f64(mouse.halt.window_s()).unwrap_or_default();
+            dev.vision.odometry(OdometryNews::Doubted {
+                from: Timestamp::from_duration(now.since_epoch().saturating_sub(window)),
+                to: now,
+                lifted: r.lift,
+            });
+        }
+        Some(r)
     }
 
     /// Stage 2: the brain's cycle, and the counters it moves. `None` when it
@@ -394,10 +463,13 @@ impl Loop<'_> {
         if let Some(p) = out.pose_correction {
             match dev.base.set_odometry(p) {
                 // The reset pose is the present of the odometry reading it came from.
-                Ok(()) => dev.vision.odometry(OdometryNews::Redefined {
-                    at: odometry_at.unwrap_or_else(|| dev.clock.now()),
-                    pose: p,
-                }),
+                Ok(()) => {
+                    dev.vision.odometry(OdometryNews::Redefined {
+                        at: odometry_at.unwrap_or_else(|| dev.clock.now()),
+                        pose: p,
+                    });
+                    s.last_odometry = None;
+                }
                 Err(e) => warn!("odometry reset to the self-localization fix failed: {e}"),
             }
         }
