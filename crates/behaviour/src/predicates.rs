@@ -359,3 +359,23 @@ pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet
         .with(PoseDoubtful, pose_doubtful(i.pose_suspect, i.pose_age_s, c))
         .with(PoseLost, i.pose_lost)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gk_still_from_the_floor_when_there_is_a_mouse() {
+        let c = PredicateConfig::default();
+        let driving = kinematics::Twist::new(0.5, 0.0);
+        let standing = kinematics::Twist::ZERO;
+        // No mouse: the wheels say.
+        assert!(!gk_still(driving, None, &c) && gk_still(standing, None, &c));
+        // Wheels spinning in place, the floor still: still.
+        assert!(gk_still(driving, Some(true), &c));
+        // Wheels standing, pushed: not still.
+        assert!(!gk_still(standing, Some(false), &c));
+        // Turning on the spot over a mouse at the centre: not still.
+        assert!(!gk_still(kinematics::Twist::new(0.0, 1.0), Some(true), &c));
+    }
+}

@@ -7,18 +7,21 @@
 //! - **still**: the floor does not move under the mouse (the keeper's `gk_still`
 //!   from the floor, not from wheels that may spin in place);
 //! - **slip**: the wheels turn, the floor moves much less;
-//! - **push**: the floor moves more than the wheels explain (another robot or a
-//!   hand pushes the keeper);
+//! - **push**: the floor moves more than the wheels explain, or across the way
+//!   they drive (another robot or a hand pushes the keeper; wheels slip only
+//!   along their own direction);
 //! - **lift**: the wheels turn and the mouse has reported nothing at all for a
 //!   while: no surface under it, the robot is carried (a kidnap may be under way).
 //!   A robot whose wheels spin against an obstacle without the floor moving at
 //!   all looks the same to these two sensors; it is reported as lifted.
 //!
-//! The mouse measures the motion of its own point: with the sensor at `r` in the
-//! robot frame, an odometry step to the pose `s` (the later pose in the earlier
-//! one's robot frame) moves it by `s·r − r`. Both sides are compared as
-//! displacements over the same cycles, not as speeds sampled at the cycle: at
-//! 5 Hz the wheels' instantaneous speed says little about 0.2 s of floor.
+//! The mouse measures the motion of its own point in its own, turning axes:
+//! with the sensor at (x, y) in the robot frame, an arc of length `s` that
+//! turns the body by `θ` sums to (s − θ·y, θ·x). Each odometry step (the later
+//! pose in the earlier one's robot frame) is taken as such an arc. Both sides
+//! are compared as displacements over the same cycles, not as speeds sampled
+//! at the cycle: at 5 Hz the wheels' instantaneous speed says little about
+//! 0.2 s of floor.
 //! Pure: readings in, a verdict out.
 
 use std::collections::VecDeque;
@@ -40,7 +43,8 @@ pub struct HaltConfig {
     /// … and the floor moves at most this fraction of it. Default: 0.5.
     pub slip_ratio: f64,
     /// Push: the floor moves this much faster than the wheels explain (the
-    /// difference of the two velocities), m/s. Default: 0.1.
+    /// difference of the two velocities), or this fast across the wheels'
+    /// direction, m/s. Default: 0.1.
     pub push_mps: f64,
     /// Lift: the wheels turn (faster than `slip_wheels_mps`) and the mouse has
     /// reported nothing for this long, s. Default: 0.3.
@@ -124,7 +128,7 @@ pub struct HaltReport {
     pub still: bool,
     /// The wheels turn, the floor moves much less.
     pub slip: bool,
-    /// The floor moves more than the wheels explain.
+    /// The floor moves more than the wheels explain, or across their direction.
     pub push: bool,
     /// The wheels turn and the mouse sees no surface: carried.
     pub lift: bool,
@@ -185,6 +189,26 @@ impl Halt {
         self.config.window_s
     }
 
+    /// What the mouse sums over an odometry step taken as one arc of constant
+    /// twist: a mouse reports in its own, turning axes, so its sum is the arc's
+    /// length ahead (less the turn times its offset) and the turn times its
+    /// offset to the side — not the chord in the step's first axes.
+    fn path_of_mouse(&self, step: Pose2<Robot>) -> (f64, f64) {
+        let turn = step.heading();
+        let chord = step
+            .position
+            .x
+            .hypot(step.position.y)
+            .copysign(step.position.x);
+        let half = turn / 2.0;
+        let arc = if half.abs() < 1e-6 {
+            chord
+        } else {
+            chord * half / half.sin()
+        };
+        (arc - turn * self.mouse.y, turn * self.mouse.x)
+    }
+
     /// Forgets the past (a placement, a restart).
     pub fn reset(&mut self) {
         self.steps.clear();
@@ -218,12 +242,11 @@ impl Halt {
             self.steps.clear();
             return HaltReport::default();
         };
-        let moved = step.robot_to_frame().point(self.mouse) - self.mouse;
         self.steps.push_back(Step {
             at: now,
             dt_s,
             floor: (finite(floor.dx_m), finite(floor.dy_m)),
-            wheels: (moved.x, moved.y),
+            wheels: self.path_of_mouse(step),
         });
         while self
             .steps
@@ -247,6 +270,14 @@ impl Halt {
         let floor_mps = fx.hypot(fy) / span;
         let wheels_mps = wx.hypot(wy) / span;
         let residual_mps = (fx - wx).hypot(fy - wy) / span;
+        // Wheels slip along the way they drive, never across it: floor motion
+        // across the wheels' is a push, whichever way the body goes.
+        let w_len = wx.hypot(wy);
+        let across_mps = if w_len > 0.0 {
+            (fx * wy - fy * wx).abs() / w_len / span
+        } else {
+            floor_mps
+        };
         let silent_s = now
             .saturating_since(self.last_report.or(self.started).unwrap_or(now))
             .as_secs_f64();
@@ -257,7 +288,8 @@ impl Halt {
             wheels_mps,
             still: !lift && floor_mps < c.still_mps,
             slip: !lift && turning && floor_mps <= c.slip_ratio * wheels_mps,
-            push: floor_mps > wheels_mps && residual_mps >= c.push_mps,
+            push: residual_mps >= c.push_mps
+                && (floor_mps > wheels_mps || across_mps >= c.push_mps),
             lift,
         }
     }
@@ -316,6 +348,10 @@ mod tests {
         // Driving forwards and shoved sideways: push.
         let r = run(Twist::new(0.5, 0.0), (0.5, 0.3), false);
         assert!(r.push && !r.slip, "{r:?}");
+        // Driving forwards, shoved back and sideways: the floor slower than
+        // the wheels, but across them — a push, not a slip's doing alone.
+        let r = run(Twist::new(0.5, 0.0), (0.2, 0.3), false);
+        assert!(r.push, "{r:?}");
         // Wheels turning, the mouse silent: lifted, and not taken for still.
         let r = run(Twist::new(0.6, 0.0), (0.0, 0.0), true);
         assert!(r.lift && !r.still && !r.slip, "{r:?}");
