@@ -82,6 +82,9 @@ pub fn serve(
     let result = match source {
         Source::Recorded(game) => send_recording(ws, game, limits),
         Source::Live(live) => send_live(ws, live, limits),
+        // The camera page has no websocket (the server answers its plain
+        // requests); a game page opened on it is told so and closed.
+        Source::Camera(_) => send_error(ws, "this viewer shows a camera: open /camera"),
     };
     match result {
         // A browser that went away is the normal end of a connection.
@@ -187,6 +190,12 @@ fn send_recording(
     let mut alive = Keepalive::new();
     while alive.tick(&mut ws, limits.ping_interval, limits)? {}
     Ok(())
+}
+
+/// Tells the page why there is nothing to play, and closes.
+fn send_error(mut ws: Ws, message: &str) -> Result<(), tungstenite::Error> {
+    send(&mut ws, &Msg::Error { message })?;
+    ws.close(None)
 }
 
 fn send_live(

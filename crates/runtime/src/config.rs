@@ -145,6 +145,39 @@ impl TeamConfig {
     }
 }
 
+/// What the keeper does when its referee fails (`[referee]`; the connection
+/// itself is `[refbox]`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RefereeConfig {
+    /// `stop`: hold still once the link has been lost for `loss_grace_s`, and
+    /// play again only on the next START; `play_on`: keep playing. Default: `stop`.
+    pub on_loss: crate::safe_start::OnLoss,
+    /// How long a lost link is tolerated before the keeper stops, s (a RefBox
+    /// restarting, a Wi-Fi hiccup), in [0, 10]. Default: 1.
+    pub loss_grace_s: f64,
+}
+
+impl Default for RefereeConfig {
+    fn default() -> Self {
+        Self {
+            on_loss: crate::safe_start::OnLoss::Stop,
+            loss_grace_s: 1.0,
+        }
+    }
+}
+
+impl RefereeConfig {
+    /// The safe start's rule (the grace checked by [`Config::validate`]).
+    #[must_use]
+    pub fn policy(&self) -> crate::safe_start::LossPolicy {
+        crate::safe_start::LossPolicy {
+            on_loss: self.on_loss,
+            grace: std::time::Duration::try_from_secs_f64(self.loss_grace_s).unwrap_or_default(),
+        }
+    }
+}
+
 /// Where the robot stands at start-up, world frame (the operator's word).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -209,11 +242,21 @@ pub struct RobotConfig {
     /// needs the `v4l2` build feature) or `frames:DIR` (a recorded or rendered
     /// set played at its pace); none: blind (no ball, no fix).
     pub camera: Option<String>,
-    /// Calibration of a `v4l:` camera (TOML, as a set's `calibration.toml`);
-    /// a `frames:` set brings its own.
+    /// The omni camera's whole calibration (`calibrate --out`: geometry and an
+    /// optional `[colours]` table; a set's `calibration.toml` is one too).
+    /// Needed for a `v4l:` camera; for a `frames:` set it replaces the set's
+    /// own (as `replay --calibration`). Without `[colours]`: the default
+    /// colour thresholds (`v4l:`) or the set's (`frames:`).
     pub camera_calibration: Option<PathBuf>,
+    /// Exposure, gain and white balance of a `v4l:` camera, and the optional
+    /// servo holding the field lines or the robot's marking at a level
+    /// (`[camera_settings]`, `[camera_settings.servo]`; docs/vision.md
+    /// "Calibrating at a venue"); empty: the device's own settings.
+    pub camera_settings: v4l2camera::CameraSettings,
     /// The referee box; none: play starts at once.
     pub refbox: Option<refbox::RefboxConfig>,
+    /// What the keeper does when the referee box's link is lost.
+    pub referee: RefereeConfig,
     /// The simulated robot's vision.
     pub sim_vision: SimVisionKind,
     /// The simulated robot.
@@ -249,7 +292,9 @@ impl Default for RobotConfig {
             scout_frame_rate_hz: 30.0,
             camera: None,
             camera_calibration: None,
+            camera_settings: v4l2camera::CameraSettings::default(),
             refbox: None,
+            referee: RefereeConfig::default(),
             sim_vision: SimVisionKind::Measured,
             sim: SimRobotConfig::default(),
             shots: ShotsConfig {
@@ -469,6 +514,17 @@ impl RobotConfig {
             rb.validate()
                 .map_err(|e| invalid("refbox", &rb.address, e))?;
         }
+        self.camera_settings
+            .validate()
+            .map_err(|e| invalid(&format!("camera_settings.{}", e.name), e.value, e.reason))?;
+        let grace = self.referee.loss_grace_s;
+        if !(grace.is_finite() && (0.0..=10.0).contains(&grace)) {
+            return Err(invalid(
+                "referee.loss_grace_s",
+                grace,
+                "must be in [0, 10] s (longer is playing on blind: say on_loss = \"play_on\")",
+            ));
+        }
         Ok(())
     }
 
@@ -626,6 +682,16 @@ mod tests {
         assert!(msg(load("watchdog_ms = 5", &[])).contains("watchdog_ms"));
         assert!(msg(load("wachdog_ms = 200", &[])).contains("wachdog_ms"));
         assert!(msg(load("", &["sim.camera.rate_hz=4"])).contains("sim.camera.rate_hz"));
+        assert!(
+            msg(load("", &["camera_settings.servo.target_level=300"]))
+                .contains("camera_settings.servo.target_level")
+        );
+        let with_servo = load(
+            "[camera_settings]\nexposure_100us = 120\n[camera_settings.servo]\nreference = { marking = [300, 250, 339, 258] }\n",
+            &[],
+        )
+        .unwrap();
+        assert_eq!(with_servo.robot.camera_settings.exposure_100us, Some(120));
         assert!(msg(load("", &["sim.odometry_slip_sd=-1"])).contains("sim.odometry_slip_sd"));
         assert!(msg(load("", &["scout.robot_timeout_s=0"])).contains("robot_timeout_s"));
         assert!(msg(load("[keeper]\narc = 3", &[])).contains("keeper"));
