@@ -55,6 +55,10 @@ pub struct ModelArgs {
     /// Seed of every random draw.
     #[arg(long, default_value_t = 2003)]
     pub seed: u64,
+    /// The keeper watches the ball lying at the kick point this long before each
+    /// kick, s (0: it starts blind at the kick).
+    #[arg(long, default_value_t = 1.0, value_parser = args::non_negative)]
+    pub pre_kick_s: f64,
     /// The scout model's omni camera does not see a ball close in front of the
     /// kicker (`field::BlindSector`'s defaults, on the keeper's kicker side).
     #[arg(long)]
@@ -99,6 +103,7 @@ impl ModelArgs {
             with_front_camera(&mut config);
         }
         config.seed = self.seed;
+        config.pre_kick_s = self.pre_kick_s;
         config.seed_keeper_radius_m = self.keeper_radius;
         if let Some(path) = &self.body {
             let text = std::fs::read_to_string(path)
