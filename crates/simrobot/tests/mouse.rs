@@ -20,6 +20,7 @@ fn robot(model: MouseModel) -> SimRobot {
         start: ArcStart {
             radius_m: 1.2,
             alpha_star_rad: 0.0,
+            ball_gap_m: 0.0,
         },
     };
     let ball = arena.field.goal_to_world().point(Point2::new(0.0, 4.0));
