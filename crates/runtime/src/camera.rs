@@ -25,8 +25,13 @@ pub fn vision_over<C: Camera + 'static>(
     calibration: Calibration,
     colours: ColourThresholds,
 ) -> Result<Box<dyn Vision>> {
-    let pipeline =
+    let mut pipeline =
         FrameVision::with_defaults(calibration, c.keeper.field, colours).context("omni vision")?;
+    let r = &c.robot;
+    let simulated = r.backend == crate::config::BackendKind::Sim;
+    if let Some(sector) = r.kicker.masked_sector(simulated, r.sim.camera.blind_sector) {
+        pipeline = pipeline.with_blind_sector(sector);
+    }
     Ok(Box::new(OmniVision::new(camera, pipeline)))
 }
 

@@ -7,6 +7,7 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
+use field::BlindSector;
 use gpiokicker::{ActiveLevel, GpioKickerConfig};
 use hardware::Kicker;
 use serde::{Deserialize, Serialize};
@@ -45,6 +46,14 @@ pub struct KickerConfig {
     pub line: u32,
     /// The level that opens the valve: `high` or `low`. Default: `high`.
     pub active: ActiveLevel,
+    /// What the kicker hides from the omni camera (report §4.3.3: "closer
+    /// than 0.7 m and right in front"). Default: `field::BlindSector`'s.
+    pub blind_sector: BlindSector,
+    /// The omni vision never looks into `blind_sector` (no ball, robot or
+    /// post found behind the kicker); absent: on a Scout, and on the simulated
+    /// robot when its camera has a kicker (`sim.camera.blind_sector`, masked as
+    /// that one). Default: absent.
+    pub mask_blind_sector: Option<bool>,
 }
 
 impl Default for KickerConfig {
@@ -57,6 +66,8 @@ impl Default for KickerConfig {
             chip: g.chip,
             line: g.line,
             active: g.active,
+            blind_sector: BlindSector::default(),
+            mask_blind_sector: None,
         }
     }
 }
@@ -81,6 +92,24 @@ impl KickerConfig {
         } else {
             KickerBackend::None
         })
+    }
+
+    /// The sector the robot's omni vision masks: on a Scout `blind_sector`
+    /// unless `mask_blind_sector = false`; on the simulated robot (`simulated`)
+    /// the simulated kicker's (`sim_kicker`) unless masking is turned off, or
+    /// `blind_sector` when it is turned on without a simulated kicker.
+    #[must_use]
+    pub fn masked_sector(
+        &self,
+        simulated: bool,
+        sim_kicker: Option<BlindSector>,
+    ) -> Option<BlindSector> {
+        match (self.mask_blind_sector, simulated) {
+            (Some(false), _) => None,
+            (None, true) => sim_kicker,
+            (Some(true), true) => Some(sim_kicker.unwrap_or(self.blind_sector)),
+            (_, false) => Some(self.blind_sector),
+        }
     }
 
     /// The pulse.
@@ -118,6 +147,9 @@ impl KickerConfig {
         if self.chip.as_os_str().is_empty() {
             return Err(invalid("chip", "\"\"", "must name a GPIO chip"));
         }
+        self.blind_sector
+            .validate()
+            .map_err(|e| invalid(&format!("blind_sector.{}", e.name), e.value, e.reason))?;
         Ok(())
     }
 
@@ -238,6 +270,23 @@ mod tests {
         assert!(err(bad(|c| c.chip = PathBuf::new()), true).contains("kicker.chip"));
         let g = bad(|c| c.recharge_s = 0.25).gpio();
         assert_eq!(g.recharge_ms, 250);
+        let narrow = bad(|c| c.blind_sector.range_m = -1.0);
+        assert!(err(narrow, true).contains("kicker.blind_sector.range_m"));
+        // The Scout masks the kicker by default; the simulated robot only the
+        // kicker its camera has.
+        let sector = BlindSector::default();
+        assert_eq!(c.masked_sector(false, None), Some(sector));
+        assert_eq!(c.masked_sector(true, None), None);
+        let drawn = BlindSector {
+            range_m: 0.6,
+            ..sector
+        };
+        assert_eq!(c.masked_sector(true, Some(drawn)), Some(drawn));
+        let off = bad(|c| c.mask_blind_sector = Some(false));
+        assert_eq!(off.masked_sector(false, None), None);
+        assert_eq!(off.masked_sector(true, Some(drawn)), None);
+        let on = bad(|c| c.mask_blind_sector = Some(true));
+        assert_eq!(on.masked_sector(true, None), Some(sector));
     }
 
     #[cfg(feature = "gpio")]

@@ -150,7 +150,7 @@ impl Game {
             last_kick: None,
             kicks: 0,
             wall_epoch: Instant::now(),
-            renderer: FrameRenderer::new(field, config.noise_seed),
+            renderer: FrameRenderer::new(field, config.noise_seed, config.camera.blind_sector),
             captured_scene: None,
             occluder_at: None,
             spectators: Vec::new(),

@@ -2,7 +2,7 @@
 //! `omnirender` (the 2002 default camera), for the [`SimCamera`](crate::SimCamera)
 //! that real vision (`omnipercept`) runs on.
 
-use field::{Field, Point2, Pose2, World};
+use field::{BlindSector, Field, Point2, Pose2, World};
 use image::RgbImage;
 use omnirender::{CameraModel, Lighting, Renderer, Scene};
 
@@ -13,16 +13,19 @@ pub(crate) struct FrameRenderer {
     lighting: Lighting,
     seed: u64,
     frames: u64,
+    /// The kicker, drawn over what it hides (`sim.camera.blind_sector`).
+    kicker: Option<BlindSector>,
 }
 
 impl FrameRenderer {
-    pub(crate) fn new(field: Field, seed: u64) -> Self {
+    pub(crate) fn new(field: Field, seed: u64, kicker: Option<BlindSector>) -> Self {
         Self {
             field,
             renderer: None,
             lighting: Lighting::default(),
             seed,
             frames: 0,
+            kicker,
         }
     }
 
@@ -36,9 +39,14 @@ impl FrameRenderer {
         ball: Option<Point2<World>>,
     ) -> Option<RgbImage> {
         self.frames += 1;
-        let renderer = self
-            .renderer
-            .get_or_insert_with(|| Renderer::new(CameraModel::default_2002()));
+        let (kicker, ball_radius_m) = (self.kicker, self.field.config().ball_radius_m);
+        let renderer = self.renderer.get_or_insert_with(|| {
+            let r = Renderer::new(CameraModel::default_2002());
+            match kicker {
+                Some(sector) => r.with_kicker(sector, ball_radius_m),
+                None => r,
+            }
+        });
         let scene = Scene {
             field: self.field,
             robot,
