@@ -140,18 +140,30 @@ fn a_panic_in_the_kickers_owner_closes_the_valve() {
 fn a_failing_line_blocks_kicks_is_reopened_and_kicks_again() {
     let record = Record::default();
     let mut k = kicker(&record, 0);
-    k.fire(Duration::from_millis(20)).unwrap();
+    // A pulse long enough that the line surely breaks before it ends, even on
+    // a loaded machine.
+    let pulse = Duration::from_millis(200);
+    let fired = Instant::now();
+    k.fire(pulse).unwrap();
     // The line breaks during the pulse: the close fails, is retried, the kicker
-    // says it is not ready and refuses to kick.
+    // says it is not ready (past the pulse: because the line fails) and
+    // refuses to kick.
     record.broken.store(true, Ordering::SeqCst);
+    assert!(fired.elapsed() < pulse, "the line broke after the pulse");
+    std::thread::sleep(pulse + Duration::from_millis(50));
     assert!(eventually(|| !k.ready()));
     let e = k.fire(Duration::from_millis(20)).unwrap_err();
-    assert!(matches!(e, HardwareError::Rejected { .. }), "{e}");
-    // The device comes back: within the reopen period the line is fresh and closed.
+    assert!(
+        matches!(&e, HardwareError::Rejected { reason, .. } if reason.contains("failing")),
+        "{e}"
+    );
+    assert!(record.is_open(), "no close got through the broken line");
+    // The device comes back: within the reopen period the line is fresh and
+    // closed, and then the kicker is ready.
     record.broken.store(false, Ordering::SeqCst);
     assert!(eventually(|| k.ready()));
     assert!(record.opened.load(Ordering::SeqCst) >= 1);
-    assert!(!record.is_open());
+    assert!(eventually(|| !record.is_open()));
     k.fire(Duration::from_millis(20)).unwrap();
     assert!(eventually(|| !record.is_open()));
 }
