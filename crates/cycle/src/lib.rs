@@ -53,11 +53,14 @@ pub struct Sensed {
     pub teammates: Vec<Point2<World>>,
     /// Teammates' ball beliefs from the blackboard (ages as of reading).
     pub team_balls: Vec<TeamBall>,
+    /// Halt's comparison of the floor mouse with the odometry, if the robot
+    /// has a mouse and it answered.
+    pub floor: Option<halt::HaltReport>,
 }
 
 impl Sensed {
     /// `frame`, read at `now` with the odometry of a robot standing at `pose`
-    /// (wheels still, measured now); no ranges, no teammates, no restart: what
+    /// (wheels still, measured now); no ranges, no floor mouse, no teammates, no restart: what
     /// a warm-up or a scripted test frame reads.
     #[must_use]
     pub const fn standing(now: Timestamp, frame: VisionFrame, pose: Pose2<World>) -> Self {
@@ -71,6 +74,7 @@ impl Sensed {
                 measured_at: now,
             }),
             ranges: None,
+            floor: None,
             teammates: Vec::new(),
             team_balls: Vec::new(),
         }
@@ -292,6 +296,7 @@ impl CycleCore {
             ball,
             keeper,
             keeper_twist: wheels.and_then(|w| self.geometry.twist(w).ok()),
+            floor_still: s.floor.map(|f| f.still),
             localization: s
                 .frame
                 .localization

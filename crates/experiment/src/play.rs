@@ -54,6 +54,8 @@ pub fn play(world: &mut SimWorld, core: &mut CycleCore, keep_on_restart: bool) -
             frame,
             odometry: Some(odometry),
             ranges: Some(ranges),
+            // No floor mouse: the program's default (`mouse.backend = "none"`).
+            floor: None,
             teammates: Vec::new(),
             team_balls: Vec::new(),
         };

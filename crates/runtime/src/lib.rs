@@ -110,6 +110,7 @@ pub mod camera;
 pub mod config;
 pub mod kicker;
 pub mod logging;
+pub mod mouse;
 pub mod program;
 pub mod refbox_board;
 pub mod run;

@@ -218,6 +218,8 @@ pub struct Tracker {
     /// The state is a pose (initialized or placed, dead-reckoned since), not
     /// the zeros of a fresh tracker.
     anchored: bool,
+    /// A kidnap may be under way ([`Tracker::suspect_kidnap`]).
+    suspect: bool,
 }
 
 impl Tracker {
@@ -247,6 +249,7 @@ impl Tracker {
             contradicted: 0,
             since_check: 0,
             anchored: false,
+            suspect: false,
         })
     }
 
@@ -262,6 +265,18 @@ impl Tracker {
         self.pending = None;
         self.contradicted = 0;
         self.anchored = false;
+        self.suspect = false;
+    }
+
+    /// A kidnap may be under way (the floor mouse lost the floor: the robot is
+    /// carried). Until a single-frame posture agrees with the track, every
+    /// frame runs the single-frame localizer without the odometry's gate, the
+    /// track is reported doubtful (not to be re-anchored on), and two postures
+    /// that agree with each other but not with the track re-initialize it —
+    /// without waiting for the frames to contradict the track first.
+    pub fn suspect_kidnap(&mut self) {
+        self.suspect = true;
+        self.pending = None;
     }
 
     /// The robot was put down at `pose` (a placement, the operator's start
@@ -285,6 +300,7 @@ impl Tracker {
         self.contradicted = 0;
         self.since_check = 0;
         self.anchored = true;
+        self.suspect = false;
     }
 
     /// The tracker's pose: tracked, or dead-reckoned since it was last tracked
@@ -378,10 +394,11 @@ impl Tracker {
         }
         // The single-frame localizer checks the track: gated by it while the
         // frames agree, free when they contradict it.
-        if event == TrackEvent::Contradicted || self.since_check >= self.config.check_every_frames {
+        let free = event == TrackEvent::Contradicted || self.suspect;
+        if free || self.since_check >= self.config.check_every_frames {
             self.since_check = 0;
             estimate.localizer_ran = true;
-            let gate = (event != TrackEvent::Contradicted).then(|| OdometryPose {
+            let gate = (!free).then(|| OdometryPose {
                 pose: self.pose(),
                 trusted: true,
             });
@@ -391,7 +408,10 @@ impl Tracker {
                         estimate.event = TrackEvent::Initialized;
                     }
                 }
-                Ok(_) => self.pending = None,
+                Ok(_) => {
+                    self.pending = None;
+                    self.suspect = false;
+                }
                 Err(_) => {}
             }
         }
@@ -417,6 +437,7 @@ impl Tracker {
         estimate.covariance = self.covariance;
         estimate.status = match (self.status, estimate.event) {
             (PoseTrackStatus::Tracking, TrackEvent::Contradicted) => PoseTrackStatus::Doubtful,
+            (PoseTrackStatus::Tracking, _) if self.suspect => PoseTrackStatus::Doubtful,
             (status, _) => status,
         };
         estimate
@@ -482,6 +503,7 @@ impl Tracker {
             self.pending = None;
             self.contradicted = 0;
             self.since_check = 0;
+            self.suspect = false;
             TrackEvent::Initialized
         } else {
             self.pending = Some(x);

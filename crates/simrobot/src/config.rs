@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 use sim::{CameraConfig, ScoutDynamics};
 
 use crate::SimRobotError;
+use crate::mouse::MouseModel;
 
 /// How fast simulated time runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -102,6 +103,8 @@ pub struct SimRobotConfig {
     pub pace: Pace,
     /// An occluder hiding part of every shot from the keeper (none by default).
     pub occluder: Option<Occluder>,
+    /// The floor mouse's errors (the mouse is there once the program asks for it).
+    pub mouse: MouseModel,
 }
 
 impl Default for SimRobotConfig {
@@ -123,6 +126,7 @@ impl Default for SimRobotConfig {
             kicker_recharge_s: 1.0,
             pace: Pace::Fast,
             occluder: None,
+            mouse: MouseModel::default(),
         }
     }
 }
@@ -140,6 +144,7 @@ impl SimRobotConfig {
         bounds::fields!(self, "sim.", positive: sonar_max_range_m)?;
         bounds::fields!(self, "sim.", non_negative: sonar_ring_radius_m)?;
         bounds::fields!(self, "sim.", finite_in(0.0..=3600.0): kicker_recharge_s)?;
+        self.mouse.validate()?;
         if let Some(o) = self.occluder {
             bounds::fields!(o, "sim.occluder.", finite_in(bounds::Interval::open(0.0, 1.0)): fraction)?;
             bounds::fields!(o, "sim.occluder.", finite_in(bounds::Interval::open(0.0, 5.0)): radius_m)?;

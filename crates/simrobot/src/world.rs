@@ -23,6 +23,7 @@ use rand_chacha::ChaCha8Rng;
 use sim::{ArcStart, PlantModel, Sensing, Shot, ShotRun, SimSetup, shot_seed};
 
 use crate::clock::SimClock;
+use crate::mouse::{Disturbances, MouseState};
 use crate::noise::{opponents_seen, stand_in_fix};
 use crate::odometry::Odometry;
 use crate::ranges::{bumper_for, sonar_ranges};
@@ -76,6 +77,10 @@ pub struct SimWorld {
     /// The current shot's occluder centre, goal frame.
     pub(crate) occluder_at: Option<Point2<Goal>>,
     pub(crate) spectators: Vec<Box<dyn Spectator>>,
+    /// Slips, pushes and carries scheduled on the body.
+    pub(crate) disturbances: Disturbances,
+    /// The floor mouse, once asked for.
+    pub(crate) mouse: Option<MouseState>,
 }
 
 /// Something else in the simulated world that watches the true ball every
@@ -185,10 +190,12 @@ impl SimWorld {
             last_kick: None,
             kicks: 0,
             wall_epoch: Instant::now(),
-            renderer: FrameRenderer::new(field, config.noise_seed),
+            renderer: FrameRenderer::new(field, config.noise_seed, config.camera.blind_sector),
             captured_scene: None,
             occluder_at: None,
             spectators: Vec::new(),
+            disturbances: Disturbances::default(),
+            mouse: None,
             config,
         };
         world.start_next();
@@ -460,6 +467,9 @@ impl SimWorld {
         let command = if self.limp { Twist::ZERO } else { self.command };
         let before = run.plant().pose;
         let result = run.step(setup, command);
+        let lifted =
+            self.disturbances
+                .apply(run, before, self.clock.now_ts(), setup.dt_s, &self.to_goal);
         if let Some(p) = run.bump() {
             // Latched until the next read: a 10 ms touch between two frames is felt.
             self.bumpers.pressed |= bumper_for(before, p).pressed;
@@ -473,6 +483,9 @@ impl SimWorld {
         );
         self.clock.advance();
         self.polled = false;
+        if let Some(m) = self.mouse.as_mut() {
+            m.step(before, run.plant().pose, lifted, self.clock.now_ts());
+        }
         if !self.spectators.is_empty() {
             let now = self.clock.now_ts();
             let b = run.ball();

@@ -528,6 +528,7 @@ pub fn run(keeper: GoalkeeperConfig, scenario: &Scenario, noise: &mut impl Noise
                 measured_at: now,
             }),
             ranges: None,
+            floor: None,
             teammates: Vec::new(),
             team_balls: Vec::new(),
         };
