@@ -23,6 +23,9 @@ pub enum BackendKind {
     Scout,
 }
 
+/// The most random shots a game plays (a million: 32 MB of shots, hours of play).
+pub const MAX_SHOTS: usize = 1_000_000;
+
 /// Which shots the simulated game plays.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -371,6 +374,21 @@ fn invalid(name: &str, value: impl ToString, reason: impl ToString) -> ConfigErr
     }
 }
 
+/// The leaves of `table` as (dotted key, value), under `prefix`.
+fn leaves(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
+    for (k, v) in table {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            toml::Value::Table(t) => leaves(&key, t, out),
+            v => out.push((key, v.clone())),
+        }
+    }
+}
+
 /// Sets `path` (dotted) in `table` to `value` (TOML syntax; bare words are strings).
 fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), ConfigError> {
     let (key, raw) = assignment
@@ -404,6 +422,29 @@ fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), Confi
 }
 
 impl Config {
+    /// Every setting as (dotted key, value), the keeper's under `keeper.`:
+    /// what `--set` takes, in the order of the tables. Absent optional
+    /// settings (`start_pose`, `refbox`, …) are not listed.
+    ///
+    /// # Errors
+    /// A value TOML cannot hold (none known).
+    pub fn settings(&self) -> Result<Vec<(String, toml::Value)>, ConfigError> {
+        let as_table = |what: &str, t: Result<toml::Table, toml::ser::Error>| {
+            t.map_err(|e| ConfigError::Parse {
+                context: what.into(),
+                message: e.to_string(),
+            })
+        };
+        let mut table = as_table("configuration", toml::Table::try_from(&self.robot))?;
+        table.insert(
+            "keeper".into(),
+            toml::Value::Table(as_table("[keeper]", toml::Table::try_from(self.keeper))?),
+        );
+        let mut out = Vec::new();
+        leaves("", &table, &mut out);
+        Ok(out)
+    }
+
     /// Defaults, then `file` (if any), then each `key.path=value` of `overrides`.
     ///
     /// # Errors
@@ -583,6 +624,13 @@ impl RobotConfig {
             .validate()
             .map_err(|e| invalid(&format!("scout.{}", e.field), &e.value, e.why))?;
         self.validate_team()?;
+        if self.shots.count > MAX_SHOTS {
+            return Err(invalid(
+                "shots.count",
+                self.shots.count,
+                format!("must be at most {MAX_SHOTS} (a game of a million shots)"),
+            ));
+        }
         if self.backend == BackendKind::Sim {
             let shots = self
                 .shots
@@ -689,6 +737,21 @@ mod tests {
         assert!(msg(load("", &quic)).contains("quic/127.0.0.1:1"));
         assert!(msg(load("", &["team.key=abc"])).contains("key"));
         assert!(msg(load("", &["max_time_s=1e300"])).contains("max_time_s"));
+        // The abort: 1e11 random shots allocated 3.2 TB.
+        let huge = ["shots.set=\"random\"", "shots.count=100000000000"];
+        assert!(msg(load("", &huge)).contains("shots.count"));
+        assert!(
+            load(
+                "",
+                &[
+                    "shots.set=\"random\"",
+                    "shots.count=1000000",
+                    "shots.limit=1"
+                ]
+            )
+            .is_ok()
+        );
+        assert!(msg(load("", &["scout.robot_timeout_s=255"])).contains("robot_timeout_s"));
         assert!(msg(load("", &["sim.kicker_recharge_s=1e300"])).contains("kicker_recharge_s"));
         assert!(msg(load("", &["sim.kicker_recharge_s=-1"])).contains("kicker_recharge_s"));
         assert!(msg(load("", &["sim.dt_s=1e300"])).contains("sim.dt_s"));

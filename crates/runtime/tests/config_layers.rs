@@ -5,31 +5,9 @@
 
 use runtime::config::Config;
 
-/// Every leaf of the configuration as (dotted key, value): the robot's
-/// tables and the keeper's under `keeper`.
+/// Every leaf of the configuration.
 fn leaves(config: &Config) -> Vec<(String, toml::Value)> {
-    let mut table = toml::Table::try_from(&config.robot).unwrap();
-    table.insert(
-        "keeper".into(),
-        toml::Value::Table(toml::Table::try_from(config.keeper).unwrap()),
-    );
-    let mut out = Vec::new();
-    walk("", &table, &mut out);
-    out
-}
-
-fn walk(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
-    for (k, v) in table {
-        let key = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
-        match v {
-            toml::Value::Table(t) => walk(&key, t, out),
-            v => out.push((key, v.clone())),
-        }
-    }
+    config.settings().unwrap()
 }
 
 fn load(assignment: &str) -> Result<Config, runtime::config::ConfigError> {

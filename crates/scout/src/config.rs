@@ -12,6 +12,14 @@ use crate::codec::Command;
 use crate::codec::command::{SONAR_ORDER_END, SONAR_ORDER_SLOTS};
 use crate::units::NCLIENT_TRACK_WIDTH_M;
 
+/// How far the robot may drive on at full speed after its host died, before
+/// its own command timeout (CONF_TM) stops it: `robot_timeout_s` ×
+/// `max_wheel_speed_mps` is at most this (2 s at the default 1 m/s; 255 s
+/// was accepted). Two metres keep a keeper whose host died in its own half:
+/// it stands within 1 m of its goal line and the half is 5 m deep (the
+/// 2003 field, 10 × 5 m). The Scout's braking adds its own distance.
+pub const MAX_BLIND_TRAVEL_M: f64 = 2.0;
+
 /// A setting that cannot work; names the field.
 #[derive(Debug, Error)]
 #[error("scout config: {field} = {value}: {why}")]
@@ -118,6 +126,13 @@ impl ScoutConfig {
                 "robot_timeout_s",
                 "0".into(),
                 "must be at least 1 s (0 would switch the robot's own stop off)",
+            );
+        }
+        if f64::from(self.robot_timeout_s) * self.max_wheel_speed_mps > MAX_BLIND_TRAVEL_M {
+            return bad(
+                "robot_timeout_s",
+                self.robot_timeout_s.to_string(),
+                "times max_wheel_speed_mps must be at most 2 m: how far the robot may drive on after its host died (docs/robot.md)",
             );
         }
         if !(1..=10_000).contains(&self.reply_timeout_ms) {
@@ -235,6 +250,16 @@ mod tests {
         assert_eq!(e.field, "track_width_m");
         let e = ScoutConfig::from_toml("robot_timeout_s = 0").unwrap_err();
         assert_eq!(e.field, "robot_timeout_s");
+        // 255 s was accepted: that long driving on after the host died.
+        for text in [
+            "robot_timeout_s = 3",
+            "robot_timeout_s = 255",
+            "robot_timeout_s = 1\nmax_wheel_speed_mps = 2.5",
+        ] {
+            let e = ScoutConfig::from_toml(text).unwrap_err();
+            assert_eq!(e.field, "robot_timeout_s", "{text}");
+        }
+        assert!(ScoutConfig::from_toml("robot_timeout_s = 2").is_ok());
         let e = ScoutConfig::from_toml("sonar_order = [1, 1]").unwrap_err();
         assert_eq!(e.field, "sonar_order");
         let e = ScoutConfig::from_toml("sonar_order = [16]").unwrap_err();

@@ -16,6 +16,6 @@ pub mod emulator;
 mod link;
 pub mod units;
 
-pub use config::{ConfigError, ScoutConfig};
+pub use config::{ConfigError, MAX_BLIND_TRAVEL_M, ScoutConfig};
 pub use link::{BAUD_RATE, Connector, LinkStats, ScoutLink, SerialConnector};
 pub use units::{ScoutState, WheelOrder};
