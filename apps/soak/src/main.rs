@@ -20,9 +20,13 @@
 //!   most 10 %).
 //!
 //! ```sh
-//! cargo build --release -p goalkeeper -p teamnet --features goalkeeper/team-zenoh,teamnet/zenoh --bins
-//! cargo run --release -p soak -- --seconds 60
+//! cargo build -p goalkeeper -p teamnet -p soak --features goalkeeper/team-zenoh,teamnet/zenoh --bins
+//! target/debug/soak --seconds 60
 //! ```
+//!
+//! Between a STOP and the next START the robot is put back where it started,
+//! so every START sends the keeper driving again and each STOP is tested on
+//! turning wheels.
 
 mod referee;
 
@@ -195,7 +199,6 @@ fn run(cli: &Cli) -> Result<bool> {
     let dir = tempfile::tempdir()?;
     let set = camera_set(dir.path())?;
     let port = dir.path().join("scout");
-    let emu = Arc::new(Emulator::start(EmulatorConfig::default(), &port)?);
     let refbox = TcpListener::bind("127.0.0.1:0")?;
     let refbox_addr = refbox.local_addr()?.to_string();
     let (keeper_port, forger_port) = (free_port()?, free_port()?);
@@ -266,13 +269,22 @@ fn run(cli: &Cli) -> Result<bool> {
         ))
     };
 
+    // The emulator's pty is opened after the children are spawned: a child
+    // that inherited its master would keep the pty alive through a pulled
+    // cable, and the keeper would see timeouts instead of a hang-up, for ever
+    // (the first soak found that). The keeper retries the port meanwhile.
+    let emu = Arc::new(Emulator::start(EmulatorConfig::default(), &port)?);
     let stop = Arc::new(AtomicBool::new(false));
     let sent: referee::Log = Arc::default();
     let outages: Outages = Arc::default();
     let threads = [
         {
             let (stop, sent, seed) = (Arc::clone(&stop), Arc::clone(&sent), cli.seed);
-            std::thread::spawn(move || referee::serve(&refbox, seed, &sent, &stop))
+            let (emu, home) = (Arc::clone(&emu), emu.with_robot(|r| r.pose()));
+            std::thread::spawn(move || {
+                let place = || emu.with_robot(|r| r.place(home));
+                referee::serve(&refbox, seed, &sent, &stop, &place);
+            })
         },
         {
             let (stop, outages, emu, seed) = (

@@ -4,7 +4,8 @@
 //! might send — random bytes, half a JSON message, NULs, a long run without a
 //! NUL — but never a lower-case `s`: garbage that said START would make "the
 //! keeper holds still after STOP" unmeasurable (every other letter it may
-//! hold is a command that stops play, or none).
+//! hold is a command that stops play, or none). Halfway between a STOP and
+//! the next START the robot is put back where it started.
 
 use std::io::Write;
 use std::net::{TcpListener, TcpStream};
@@ -59,8 +60,11 @@ fn garbage(rng: &mut ChaCha8Rng) -> Vec<u8> {
     g
 }
 
-/// Serves one keeper connection until `stop`, logging what it sent.
-pub fn serve(listener: &TcpListener, seed: u64, log: &Log, stop: &AtomicBool) {
+/// Serves one keeper connection until `stop`, logging what it sent. Before
+/// each START, `place` puts the robot back where it started (a referee's
+/// placement while play is stopped), so that every START sends the keeper
+/// driving to its spot again and the STOP after it finds the wheels turning.
+pub fn serve(listener: &TcpListener, seed: u64, log: &Log, stop: &AtomicBool, place: &dyn Fn()) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let Some(mut stream) = accept(listener, stop) else {
         return;
@@ -68,7 +72,14 @@ pub fn serve(listener: &TcpListener, seed: u64, log: &Log, stop: &AtomicBool) {
     let _ = stream.write_all(b"W1");
     let mut start = true;
     while !stop.load(Ordering::Relaxed) {
-        std::thread::sleep(Duration::from_millis(rng.random_range(500..1500)));
+        let wait = Duration::from_millis(rng.random_range(500..1500));
+        if start {
+            std::thread::sleep(wait / 2);
+            place();
+            std::thread::sleep(wait / 2);
+        } else {
+            std::thread::sleep(wait);
+        }
         let g = garbage(&mut rng);
         let command: &[u8] = if start { b"s" } else { b"S" };
         if stream

@@ -34,10 +34,14 @@ use crate::protocol::{Command, TeamColour};
 /// under 80 bytes; past this a frame breaks.
 pub const MAX_FRAME_BYTES: usize = 1024;
 
-/// The longest a frame may stay open: the RefBox writes each message at once,
-/// so a frame still open after this is half a message followed by silence.
-/// It bounds how late a STOP sent right after half a message is read.
-pub const FRAME_TIMEOUT: Duration = Duration::from_millis(40);
+/// The longest a frame may stay open: the RefBox writes each message at once
+/// (under 80 bytes: one TCP segment), so a frame still open after this is
+/// half a message followed by silence. It bounds how late a STOP sent right
+/// after half a message is read, and so is short: with 40 ms, a STOP behind
+/// `{"command": "STA` moved the wheels 108 ms after it in the soak (this, a
+/// camera frame, the serial round trip). A real message split this long is
+/// read as letters: a START lost, play stopped — the safe side.
+pub const FRAME_TIMEOUT: Duration = Duration::from_millis(20);
 
 /// What a [`Decoder`] has seen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

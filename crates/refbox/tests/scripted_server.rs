@@ -262,7 +262,7 @@ fn a_stop_behind_garbage_reaches_the_loop() {
         s.write_all(b"S").unwrap();
         late.push(stop_within(&mut referee, Duration::from_secs(2)).expect("STOP behind garbage"));
     }
-    // Half a message then silence breaks at FRAME_TIMEOUT (40 ms); allow a
+    // Half a message then silence breaks at FRAME_TIMEOUT (20 ms); allow a
     // loaded machine its scheduling.
     assert_eq!(referee.poll(), None, "one STOP each");
     assert!(
