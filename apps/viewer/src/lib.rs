@@ -3,6 +3,8 @@
 //!
 //! - [`source`]: where frames come from — a recording read whole, or live
 //!   telemetry datagrams from one or more robots;
+//! - [`camera`]: the camera page's data: omni frames, their colour classes and
+//!   the features the vision finds, through each calibration given;
 //! - [`server`]: the connections, on plain threads and within [`server::Limits`];
 //! - [`http`]: one request head read, its Host and Origin checked, one response;
 //! - [`websocket`]: the page's websocket, recorded or live, with pings;
@@ -11,6 +13,7 @@
 //!
 //! Use on a real field and the wire protocol: `docs/viewer.md`.
 
+pub mod camera;
 pub mod http;
 pub mod server;
 pub mod source;

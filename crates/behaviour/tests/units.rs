@@ -158,6 +158,7 @@ fn nonfinite_detections_count_as_none() {
 
 fn view(x: f64, y: f64, v: Option<(f64, f64, f64)>) -> BallView {
     BallView {
+        position_std_m: 0.0,
         position: Point2::new(x, y),
         velocity: v.map(|(vx, vy, s)| (Vector2::new(vx, vy), s)),
     }
@@ -300,6 +301,20 @@ fn configuration_loads_from_toml_with_presets_and_clear_errors() {
             "{key}"
         );
     }
+    // A keeper on its own arc must not count as far from the goal.
+    let e = GoalkeeperConfig::from_toml_str("[arc]\nradius_m = 2.0")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("predicates.far_m"), "{e}");
+    assert!(
+        GoalkeeperConfig::from_toml_str("[arc]\nradius_m = 2.0\n[predicates]\nfar_m = 2.8").is_ok()
+    );
+    let e = GoalkeeperConfig::from_toml_str(
+        "[tasks]\nradius_adaptation = true\n[radius]\nr_max_m = 2.1",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("predicates.far_m"), "{e}");
     let e = GoalkeeperConfig::from_toml_str("preset = \"best\"")
         .unwrap_err()
         .to_string();
