@@ -14,9 +14,18 @@ struct Run {
     tracked_within_spec: usize,
     tracked_off: usize,
     recovery_s: Option<f64>,
+    /// Per frame: the single-frame localizer checked the track.
+    localizer_ran: Vec<bool>,
 }
 
 fn drive(camera: CameraModel, seed: u64) -> Run {
+    drive_told(camera, seed, 0..0)
+}
+
+/// The same path; over the frames `told` the tracker is told, before each,
+/// that a kidnap may be under way (the floor mouse finds no floor while the
+/// robot is carried: `Tracker::suspect_kidnap`).
+fn drive_told(camera: CameraModel, seed: u64, told: std::ops::Range<usize>) -> Run {
     let field = Field::default();
     let path = sequence(
         &field,
@@ -40,6 +49,7 @@ fn drive(camera: CameraModel, seed: u64) -> Run {
         tracked_within_spec: 0,
         tracked_off: 0,
         recovery_s: None,
+        localizer_ran: Vec::new(),
     };
     let mut kidnap_at = None;
     for (i, f) in path.iter().enumerate() {
@@ -61,7 +71,11 @@ fn drive(camera: CameraModel, seed: u64) -> Run {
             ),
             None => (None, 0.0),
         };
+        if told.contains(&i) {
+            tracker.suspect_kidnap();
+        }
         let e = tracker.track(RgbView::from(&img), step, dt);
+        run.localizer_ran.push(e.localizer_ran);
         if f.kidnapped {
             kidnap_at = Some(f.time_s);
         }
@@ -144,4 +158,17 @@ fn bad_numbers_at_the_boundary_do_not_break_the_track() {
     let small = image::RgbImage::new(10, 10);
     let e = tracker.track(RgbView::from(&small), None, 1.0 / 30.0);
     assert_eq!(e.event, TrackEvent::Predicted);
+}
+
+#[test]
+fn told_a_kidnap_may_be_under_way_the_tracker_checks_every_frame() {
+    let camera = CameraModel::default_2002();
+    let told = 30..45;
+    let (plain, warned) = (drive(camera, 7), drive_told(camera, 7, told.clone()));
+    // Told, it still tracks the path and recovers from the kidnap as before …
+    check(&warned);
+    let checks = |r: &Run| r.localizer_ran[told.clone()].iter().filter(|&&x| x).count();
+    // … and checks the track on every frame it was told (ungated), not every few.
+    assert_eq!(checks(&warned), told.len());
+    assert!(checks(&plain) < told.len() / 2, "{}", checks(&plain));
 }
