@@ -363,32 +363,27 @@ mod tests {
 
     #[test]
     fn a_turning_robot_moves_an_offset_mouse_and_that_is_no_push() {
-        let mut h = Halt::new(HaltConfig::default(), Point2::new(0.1, 0.0)).unwrap();
-        let mut r = HaltReport::default();
-        for k in 0..50u64 {
-            let at = Timestamp::from_duration(Duration::from_millis(20 * k));
-            // Turning on the spot at 2 rad/s: the mouse moves 0.2 m/s along +y.
-            let m = FloorMotion {
-                dx_m: 0.0,
-                dy_m: 0.2 * 0.02,
-                reports: 1,
-                last_at: at,
-            };
-            r = h.update(at, m, step(0.0, 2.0));
-        }
+        // 1 s turning on the spot at 2 rad/s, the mouse 0.1 m ahead of the
+        // centre moving 0.2 m/s along +y; Halt told the mouse is at `mouse`.
+        let turning = |mouse| {
+            let mut h = Halt::new(HaltConfig::default(), mouse).unwrap();
+            let mut r = HaltReport::default();
+            for k in 0..50u64 {
+                let at = Timestamp::from_duration(Duration::from_millis(20 * k));
+                let m = FloorMotion {
+                    dx_m: 0.0,
+                    dy_m: 0.2 * 0.02,
+                    reports: 1,
+                    last_at: at,
+                };
+                r = h.update(at, m, step(0.0, 2.0));
+            }
+            r
+        };
+        let r = turning(Point2::new(0.1, 0.0));
         assert!(!r.push && !r.slip && !r.still, "{r:?}");
         // The same floor with the mouse taken for the centre: a push.
-        let mut h = Halt::new(HaltConfig::default(), Point2::new(0.0, 0.0)).unwrap();
-        for k in 0..50u64 {
-            let at = Timestamp::from_duration(Duration::from_millis(20 * k));
-            let m = FloorMotion {
-                dx_m: 0.0,
-                dy_m: 0.2 * 0.02,
-                reports: 1,
-                last_at: at,
-            };
-            r = h.update(at, m, step(0.0, 2.0));
-        }
+        let r = turning(Point2::new(0.0, 0.0));
         assert!(r.push, "{r:?}");
         assert!(Halt::new(HaltConfig::default(), Point2::new(0.6, 0.0)).is_err());
         assert!(

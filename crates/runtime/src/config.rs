@@ -375,7 +375,7 @@ pub enum ConfigError {
     },
 }
 
-fn invalid(name: &str, value: impl ToString, reason: impl ToString) -> ConfigError {
+pub(crate) fn invalid(name: &str, value: impl ToString, reason: impl ToString) -> ConfigError {
     ConfigError::Invalid {
         name: name.into(),
         value: value.to_string(),

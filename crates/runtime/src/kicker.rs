@@ -75,12 +75,9 @@ impl Default for KickerConfig {
 /// The longest recharge time, s.
 const MAX_RECHARGE_S: f64 = 60.0;
 
+/// A bad `kicker.NAME` setting.
 fn invalid(name: &str, value: impl ToString, reason: impl ToString) -> ConfigError {
-    ConfigError::Invalid {
-        name: format!("kicker.{name}"),
-        value: value.to_string(),
-        reason: reason.to_string(),
-    }
+    crate::config::invalid(&format!("kicker.{name}"), value, reason)
 }
 
 impl KickerConfig {

@@ -62,12 +62,9 @@ impl Default for MouseSettings {
     }
 }
 
+/// A bad `mouse.NAME` setting.
 fn invalid(name: &str, value: impl ToString, reason: impl ToString) -> ConfigError {
-    ConfigError::Invalid {
-        name: format!("mouse.{name}"),
-        value: value.to_string(),
-        reason: reason.to_string(),
-    }
+    crate::config::invalid(&format!("mouse.{name}"), value, reason)
 }
 
 impl MouseSettings {
