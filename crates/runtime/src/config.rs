@@ -378,7 +378,7 @@ pub enum ConfigError {
     },
 }
 
-fn invalid(name: &str, value: impl ToString, reason: impl ToString) -> ConfigError {
+pub(crate) fn invalid(name: &str, value: impl ToString, reason: impl ToString) -> ConfigError {
     ConfigError::Invalid {
         name: name.into(),
         value: value.to_string(),
