@@ -13,12 +13,12 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Venue {
-    /// How the stated calibration departs from the true camera.
+    /// How the stated calibration departs from the true camera. Required.
     pub miscalibration: Miscalibration,
-    /// The surfaces' colours.
+    /// The surfaces' colours. Required.
     pub palette: Palette,
     /// The light's gain on every frame (times ±5 % per frame); `None`: each
-    /// frame draws its own gain as a nominal set does.
+    /// frame draws its own gain as a nominal set does. Default: none.
     pub gain: Option<f64>,
 }
 

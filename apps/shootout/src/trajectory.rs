@@ -65,7 +65,7 @@ pub struct TrajectoryArgs {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct LawsConfig {
-    /// The side the kicker faces (default `left`), for both laws.
+    /// The side the kicker faces, for both laws. Default: `left`.
     kicker: KickerSide,
     arc: ArcLawConfig,
     line: LineLawConfig,

@@ -24,79 +24,79 @@ use crate::{BehaviourError, check_duration_s, check_non_negative, check_positive
 #[serde(deny_unknown_fields, default)]
 pub struct Improvements {
     /// InterceptBall defends the line through the keeper's position at entry
-    /// (report §7, Fig. 7.2) instead of the fixed line.
+    /// (report §7, Fig. 7.2) instead of the fixed line. Default: true.
     pub defending_line_at_entry: bool,
-    /// The entry line is clamped to [min, max] (goal frame y), m.
+    /// The entry line is clamped to [min, max] (goal frame y), m. Default: 0.3.
     pub entry_line_min_m: f64,
-    /// Upper clamp of the entry line, m.
+    /// Upper clamp of the entry line, m. Default: 1.5.
     pub entry_line_max_m: f64,
-    /// Intercept at the nearest point of the ball's path (§6.5), not on a line.
+    /// Intercept at the nearest point of the ball's path (§6.5), not on a line. Default: true.
     pub shortest_path_interception: bool,
     /// Position where the body hides most of the mouth from the ball
-    /// (angle bisector, depth from the keeper's width in its current orientation).
+    /// (angle bisector, depth from the keeper's width in its current orientation). Default: true.
     pub coverage_positioning: bool,
     /// Track the ball on its frames' capture times and predict it to now, then
     /// ball and keeper both forward by `lookahead_s`; off, every frame is taken
-    /// as seen now (the report's keeper).
+    /// as seen now (the report's keeper). Default: true.
     pub latency_compensation: bool,
     /// With latency compensation, track on the frames' capture times; off, each
     /// frame is stamped with its cycle's time and the look-ahead alone stands
     /// for its age (the loop before capture times: right only while the latency
-    /// is constant and equal to `lookahead_s`).
+    /// is constant and equal to `lookahead_s`). Default: true.
     pub capture_times: bool,
     /// Look-ahead past now, s: the command acts from now until the next cycle's
     /// (0.2 s at 5 Hz) and the wheels follow late, so the keeper acts on where
     /// it and the ball will be this long from now. The frame's own age is not
-    /// in it (the tracker compensates each frame's age).
+    /// in it (the tracker compensates each frame's age). Default: 0.1.
     pub lookahead_s: f64,
     /// Intercept at the first point of the predicted path the keeper can reach in
-    /// time under its speed and acceleration limits.
+    /// time under its speed and acceleration limits. Default: true.
     pub feasible_intercept: bool,
     /// The keeper must be there this long before the ball, s (0: the issue's
     /// "reach in time"; the shot simulator measured no significant change for
-    /// 0.1–0.3 s).
+    /// 0.1–0.3 s). Default: 0.0.
     pub feasible_margin_s: f64,
     /// On a shot, meet the ball where a time-optimal manoeuvre of the
     /// differential drive — a dash along the axis it has, or a turn then a dash
     /// forwards or backwards — first gets its body onto the ball with
     /// `plan_margin_s` to spare (`control::meeting`), driven with bang-bang
     /// set-points; takes precedence over the axis, feasible and shortest-path
-    /// choices.
+    /// choices. Default: true.
     pub planned_intercept: bool,
-    /// The planned meeting must be reached this long before the ball, s.
+    /// The planned meeting must be reached this long before the ball, s. Default: 0.2.
     pub plan_margin_s: f64,
     /// The planned meeting shrinks the body's reach by this many standard
-    /// deviations of the ball's predicted position across its path.
+    /// deviations of the ball's predicted position across its path. Default: 1.0.
     pub plan_sigmas: f64,
     /// On a shot, first try to meet the ball where its path crosses the keeper's
     /// driving axis, driving straight there without turning
     /// ([`crate::improvements::axis_intercept`]); the other choices apply when
-    /// that point cannot be reached in time.
+    /// that point cannot be reached in time. Default: false.
     pub axis_intercept: bool,
     /// A keeper that has never had a confirmed ball stands still while its
     /// tracker holds an unconfirmed one (a candidate detection or a tentative
     /// track) instead of running GO_CENTER or Wait4Ball's walk to the safe spot
     /// (our machine's start): the ball it is about to confirm is
     /// most likely where it already looks, and a turn started now has to be
-    /// undone when the track confirms (0.3–0.5 s lost at 5 Hz).
+    /// undone when the track confirms (0.3–0.5 s lost at 5 Hz). Default: true.
     pub hold_for_tentative: bool,
     /// With `hold_for_tentative` and `planned_intercept`: a tentative pair that
     /// is already a shot on target (the predicate `ball_moving_towards_goal` on
     /// its unconfirmed velocity) is met with the planned intercept instead of
     /// held — blind at a restart, a shot is met from its second frame, not its
     /// third; a ghost pair that happens to look like a shot moves the keeper
-    /// for a cycle, until the pair fails to confirm.
+    /// for a cycle, until the pair fails to confirm. Default: true.
     pub tentative_shots: bool,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
-    /// faster than 8 m/s confirms on its fourth frame, 0.6 s at 5 Hz).
+    /// faster than 8 m/s confirms on its fourth frame, 0.6 s at 5 Hz). Default: 0.8.
     pub hold_max_s: f64,
     /// With no ball of its own this cycle, use the freshest teammate ball that
-    /// passes the two gates below (docs/team.md).
+    /// passes the two gates below (docs/team.md). Default: true.
     pub team_ball: bool,
-    /// A teammate ball older than this is not used, s.
+    /// A teammate ball older than this is not used, s. Default: 0.3.
     pub team_ball_max_age_s: f64,
-    /// A teammate ball with a larger (or unknown) spread is not used, m.
+    /// A teammate ball with a larger (or unknown) spread is not used, m. Default: 0.15.
     pub team_ball_max_spread_m: f64,
 }
 
@@ -311,13 +311,13 @@ impl Preset {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GoalkeeperConfig {
-    /// Which behaviour machine runs (default `ours`).
+    /// Which behaviour machine runs (default `ours`). Default: `ours`.
     pub machine: MachineKind,
-    /// The side the kicker (and front camera) faces (default `left`): one
-    /// setting for the arc and line laws, `ball_in_front` and KICK_BALL.
+    /// The side the kicker (and front camera) faces: one setting for the arc
+    /// and line laws, `ball_in_front` and KICK_BALL. Default: `left`.
     pub kicker: KickerSide,
     /// Cycles a decided switch waits before it takes effect, the keeper standing
-    /// still meanwhile (the report's blackboard: 2 samples, 0.4 s at 5 Hz; ours: 0).
+    /// still meanwhile (the report's blackboard: 2 samples, 0.4 s at 5 Hz; ours: 0). Default: 0.
     pub switch_delay_cycles: u32,
     /// The field.
     pub field: Field,
@@ -327,7 +327,7 @@ pub struct GoalkeeperConfig {
     pub predicates: PredicateConfig,
     /// Primitive-task parameters.
     pub tasks: TaskConfig,
-    /// The improvements.
+    /// The improvements. Default: its type's, except `coverage_positioning = false`.
     pub improvements: Improvements,
     /// FollowBall's arc law.
     pub arc: ArcLawConfig,

@@ -26,23 +26,25 @@ use sim::{CameraConfig, Sensing, Sensor};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DefenderConfig {
-    /// Its robot id on the team blackboard.
+    /// Its robot id on the team blackboard. Default: 2.
     pub robot_id: u8,
-    /// Position, goal frame (origin at the own goal's centre, +y into the field), m.
+    /// Position, goal frame (origin at the own goal's centre, +y into the field), m. Default: 1.5.
     pub x_m: f64,
-    /// Position, goal frame, m.
+    /// Position, goal frame, m. Default: 2.0.
     pub y_m: f64,
-    /// Heading, goal frame, rad (its camera's axis; π/2 faces the field).
+    /// Heading, goal frame, rad (its camera's axis; π/2 faces the field). Default: 1.5708 (90°).
     pub heading_rad: f64,
-    /// Full field of view, rad (a front camera, not an omni one).
+    /// Full field of view, rad (a front camera, not an omni one). Default: 2.0944 (120°).
     pub fov_rad: f64,
-    /// Farthest ball it sees, m.
+    /// Farthest ball it sees, m. Default: 8.0.
     pub range_m: f64,
     /// Its camera: rate, delay (`latency_s`), noise, misses.
+    /// Default: its type's, except `latency_s = 0.05`, `miss_probability = 0.05`,
+    /// `noise_sd_m = 0.03`, `rate_hz = 30.0`.
     pub camera: CameraConfig,
-    /// A sighting older than this is not told, s.
+    /// A sighting older than this is not told, s. Default: 1.0.
     pub forget_s: f64,
-    /// Seed of its camera noise.
+    /// Seed of its camera noise. Default: 22.
     pub seed: u64,
 }
 

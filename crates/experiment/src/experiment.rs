@@ -26,35 +26,35 @@ pub enum ModelKind {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentConfig {
-    /// Which model.
+    /// Which model. Required.
     pub model: ModelKind,
-    /// The keeper's behaviour configuration.
+    /// The keeper's behaviour configuration. Required.
     pub keeper: GoalkeeperConfig,
-    /// Scout actuator model (scout model only).
+    /// Scout actuator model (scout model only). Required.
     pub dynamics: ScoutDynamics,
-    /// Camera (scout model only).
+    /// Camera (scout model only). Required.
     pub camera: CameraConfig,
     /// The scout model's footprint, any convex polygon; `None`: a stadium of the
-    /// behaviour's body length and width.
+    /// behaviour's body length and width. Default: none.
     pub body: Option<BodyShape>,
-    /// Control rate under perfect sensing (seed model), Hz.
+    /// Control rate under perfect sensing (seed model), Hz. Required.
     pub perfect_rate_hz: f64,
     /// Radius of the seed model's round keeper, m; `None`: half the body width
     /// (0.21 m). The report does not say what counted as a save; a small radius
-    /// models a point keeper.
+    /// models a point keeper. Default: none.
     pub seed_keeper_radius_m: Option<f64>,
-    /// Ball rolling deceleration, m/s².
+    /// Ball rolling deceleration, m/s². Required.
     pub friction_mps2: f64,
     /// Bounces off the keeper and the posts.
     #[serde(default)]
     pub contact: ContactConfig,
     /// The keeper watches the ball lying at the kick point this long before the
-    /// kick ([`CycleBrain::warm_up`]); 0: it starts blind at the kick, s.
+    /// kick ([`CycleBrain::warm_up`]); 0: it starts blind at the kick, s. Default: 0.0.
     #[serde(default)]
     pub pre_kick_s: f64,
-    /// Physics step, s.
+    /// Physics step, s. Required.
     pub dt_s: f64,
-    /// Seed of every random draw (frame phase, noise).
+    /// Seed of every random draw (frame phase, noise). Required.
     pub seed: u64,
 }
 

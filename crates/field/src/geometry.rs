@@ -41,11 +41,11 @@ pub enum GoalSide {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalConfig {
-    /// Clear width between the posts, metres.
+    /// Clear width between the posts, metres. Default: 2.0.
     pub width_m: f64,
-    /// Depth behind the goal line, metres.
+    /// Depth behind the goal line, metres. Default: 0.4.
     pub depth_m: f64,
-    /// Height of the crossbar, metres.
+    /// Height of the crossbar, metres. Default: 0.9.
     pub height_m: f64,
 }
 
@@ -53,9 +53,9 @@ pub struct GoalConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalAreaConfig {
-    /// Extent into the field from the goal line, metres.
+    /// Extent into the field from the goal line, metres. Default: 0.5.
     pub depth_m: f64,
-    /// Extent along the goal line, metres.
+    /// Extent along the goal line, metres. Default: 3.0.
     pub width_m: f64,
 }
 
@@ -63,15 +63,15 @@ pub struct GoalAreaConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoleConfig {
-    /// Distance of the pole line outside the border lines, metres.
+    /// Distance of the pole line outside the border lines, metres. Default: 1.0.
     pub distance_outside_m: f64,
-    /// Spacing along the pole line, metres.
+    /// Spacing along the pole line, metres. Default: 0.4.
     pub spacing_m: f64,
-    /// Pole radius, metres.
+    /// Pole radius, metres. Default: 0.05.
     pub radius_m: f64,
-    /// Pole height, metres.
+    /// Pole height, metres. Default: 0.5.
     pub height_m: f64,
-    /// Height of the black lower part; above it the pole is white, metres.
+    /// Height of the black lower part; above it the pole is white, metres. Default: 0.2.
     pub black_height_m: f64,
 }
 
@@ -80,27 +80,28 @@ pub struct PoleConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FieldConfig {
-    /// Length between the goal lines, metres.
+    /// Length between the goal lines, metres. Default: 10.0.
     pub length_m: f64,
-    /// Width between the side lines, metres.
+    /// Width between the side lines, metres. Default: 5.0.
     pub width_m: f64,
     /// Goal dimensions (both goals alike).
     pub goal: GoalConfig,
     /// Colour of the goal this keeper defends; the other goal has the other colour.
+    /// Default: `blue`.
     pub own_goal_colour: GoalColour,
-    /// Width of the border (side and goal) lines, metres.
+    /// Width of the border (side and goal) lines, metres. Default: 0.125.
     pub border_line_width_m: f64,
-    /// Width of the inner lines (halfway line, circle, goal areas), metres.
+    /// Width of the inner lines (halfway line, circle, goal areas), metres. Default: 0.05.
     pub inner_line_width_m: f64,
-    /// Radius of the centre circle, metres.
+    /// Radius of the centre circle, metres. Default: 1.0.
     pub centre_circle_radius_m: f64,
     /// Goal area in front of each goal.
     pub goal_area: GoalAreaConfig,
     /// Boundary poles.
     pub poles: PoleConfig,
-    /// How far the green carpet reaches past the border lines, metres.
+    /// How far the green carpet reaches past the border lines, metres. Default: 1.2.
     pub carpet_margin_m: f64,
-    /// Ball radius, metres.
+    /// Ball radius, metres. Default: 0.11.
     pub ball_radius_m: f64,
 }
 

@@ -16,7 +16,7 @@ use crate::{KinematicsError, Twist, finite, positive};
 #[serde(deny_unknown_fields)]
 pub struct DiffDriveConfig {
     /// Wheel radius, m. Scout default 0.0508 m (4 in diameter) is an ASSUMPTION:
-    /// calibrate it per robot.
+    /// calibrate it per robot. Default: 0.0508.
     pub wheel_radius_m: f64,
     /// Distance between the wheel contact points, m. Scout: about 0.34 m. Default: 0.34.
     pub track_width_m: f64,

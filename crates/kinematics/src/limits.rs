@@ -28,7 +28,7 @@ pub struct AccelerationLimits {
     /// |u̇| bound, m/s². Scout: about 1 m/s². Default: 1.0.
     pub linear_mps2: f64,
     /// |ω̇| bound, rad/s². Scout default 6 rad/s² is an ASSUMPTION (1 m/s² at each
-    /// wheel over a 0.34 m track gives at most 2/0.34 ≈ 5.9 rad/s²).
+    /// wheel over a 0.34 m track gives at most 2/0.34 ≈ 5.9 rad/s²). Default: 6.0.
     pub angular_radps2: f64,
 }
 

@@ -53,18 +53,18 @@ pub fn marked_spots(field: &field::Field) -> [MarkedSpot; 5] {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoseRow {
-    /// The frame's file, as in the set's manifest.
+    /// The frame's file, as in the set's manifest. Required.
     pub file: String,
-    /// Where the robot was placed, world x, metres.
+    /// Where the robot was placed, world x, metres. Required.
     pub x_m: f64,
-    /// World y, metres.
+    /// World y, metres. Required.
     pub y_m: f64,
-    /// Heading, radians.
+    /// Heading, radians. Required.
     pub heading_rad: f64,
-    /// Where a ball was placed, world x, metres (empty: no ball).
+    /// Where a ball was placed, world x, metres (empty: no ball). Default: none.
     #[serde(default)]
     pub ball_x_m: Option<f64>,
-    /// Ball world y, metres.
+    /// Ball world y, metres. Default: none.
     #[serde(default)]
     pub ball_y_m: Option<f64>,
 }

@@ -10,12 +10,12 @@ use serde::{Deserialize, Serialize};
 pub enum MirrorProfile {
     /// ρ = ρ_max·(1 − e^(−D/scale)).
     Exponential {
-        /// Length scale, metres.
+        /// Length scale, metres. Required.
         scale_m: f64,
     },
     /// ρ = ρ_max·D/(D + half), reaching half the rim radius at D = half.
     Rational {
-        /// Distance imaged at half the rim radius, metres.
+        /// Distance imaged at half the rim radius, metres. Required.
         half_distance_m: f64,
     },
 }
@@ -65,23 +65,23 @@ impl MirrorProfile {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraModel {
-    /// Image width, pixels.
+    /// Image width, pixels. Required.
     pub width_px: u32,
-    /// Image height, pixels.
+    /// Image height, pixels. Required.
     pub height_px: u32,
-    /// Optical centre, column.
+    /// Optical centre, column. Required.
     pub centre_u_px: f64,
-    /// Optical centre, row.
+    /// Optical centre, row. Required.
     pub centre_v_px: f64,
-    /// Mirrored left-right.
+    /// Mirrored left-right. Required.
     pub mirrored: bool,
-    /// Single viewpoint height, metres.
+    /// Single viewpoint height, metres. Required.
     pub viewpoint_height_m: f64,
-    /// Mirror rim radius, pixels.
+    /// Mirror rim radius, pixels. Required.
     pub rim_radius_px: f64,
-    /// Radius of the own body, pixels.
+    /// Radius of the own body, pixels. Required.
     pub body_radius_px: f64,
-    /// Radial profile.
+    /// Radial profile. Required.
     pub profile: MirrorProfile,
 }
 
@@ -149,9 +149,9 @@ impl CameraModel {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Miscalibration {
-    /// The true optical centre minus the stated one, pixels (u, v).
+    /// The true optical centre minus the stated one, pixels (u, v). Default: `[0.0,0.0]`.
     pub centre_offset_px: [f64; 2],
-    /// Stated floor distance over the true one at every image radius.
+    /// Stated floor distance over the true one at every image radius. Default: 1.0.
     pub table_scale: f64,
 }
 

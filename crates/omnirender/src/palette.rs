@@ -93,25 +93,26 @@ impl Surface {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Palette {
-    /// Carpet.
+    /// Carpet. Default: `[40,130,40]`.
     pub carpet: [u8; 3],
-    /// Lines, goal outer faces, pole tops.
+    /// Lines, goal outer faces, pole tops. Default: `[230,230,230]`.
     pub white: [u8; 3],
-    /// Blue goal inner faces.
+    /// Blue goal inner faces. Default: `[20,60,190]`.
     pub blue: [u8; 3],
-    /// Yellow goal inner faces.
+    /// Yellow goal inner faces. Default: `[230,200,20]`.
     pub yellow: [u8; 3],
-    /// Ball.
+    /// Ball. Default: `[255,110,0]`.
     pub orange: [u8; 3],
-    /// Robots and pole bases.
+    /// Robots and pole bases. Default: `[20,20,20]`.
     pub black: [u8; 3],
-    /// The camera's own robot body.
+    /// The camera's own robot body. Default: `[50,50,50]`.
     pub own_body: [u8; 3],
     /// The own kicker in front of the mirror (bare aluminium: no colour class).
+    /// Default: `[160,160,165]`.
     pub kicker: [u8; 3],
-    /// Outside the mirror.
+    /// Outside the mirror. Default: `[0,0,0]`.
     pub outside_mirror: [u8; 3],
-    /// Floor beyond the carpet.
+    /// Floor beyond the carpet. Default: `[110,110,110]`.
     pub grey_floor: [u8; 3],
 }
 

@@ -59,15 +59,15 @@ pub enum SceneError {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Lighting {
-    /// Global gain.
+    /// Global gain. Default: 1.0.
     pub gain: f64,
-    /// Per-channel multipliers (R, G, B).
+    /// Per-channel multipliers (R, G, B). Default: `[1.0,1.0,1.0]`.
     pub tint: [f64; 3],
-    /// Brightness loss at the rim: factor 1 − vignetting·(ρ/ρ_max)².
+    /// Brightness loss at the rim: factor 1 − vignetting·(ρ/ρ_max)². Default: 0.0.
     pub vignetting: f64,
-    /// Standard deviation of the Gaussian blur, pixels (0 = none).
+    /// Standard deviation of the Gaussian blur, pixels (0 = none). Default: 0.0.
     pub blur_sigma_px: f64,
-    /// Standard deviation of additive Gaussian noise per channel, grey levels.
+    /// Standard deviation of additive Gaussian noise per channel, grey levels. Default: 0.0.
     pub noise_sigma: f64,
 }
 

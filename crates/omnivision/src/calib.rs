@@ -31,26 +31,26 @@ pub struct ImagePoint {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CalibrationConfig {
-    /// Image width, pixels.
+    /// Image width, pixels. Required.
     pub width_px: u32,
-    /// Image height, pixels.
+    /// Image height, pixels. Required.
     pub height_px: u32,
-    /// Optical centre, column, pixels.
+    /// Optical centre, column, pixels. Required.
     pub centre_u_px: f64,
-    /// Optical centre, row, pixels.
+    /// Optical centre, row, pixels. Required.
     pub centre_v_px: f64,
-    /// True when the image is mirrored left-right (robot +y then images to the right).
+    /// True when the image is mirrored left-right (robot +y then images to the right). Required.
     pub mirrored: bool,
-    /// Height of the mirror's effective single viewpoint above the floor, metres.
+    /// Height of the mirror's effective single viewpoint above the floor, metres. Required.
     pub viewpoint_height_m: f64,
-    /// Radius inside which the robot's own body is seen, pixels.
+    /// Radius inside which the robot's own body is seen, pixels. Required.
     pub body_radius_px: f64,
-    /// Radius of the mirror rim; black outside, pixels.
+    /// Radius of the mirror rim; black outside, pixels. Required.
     pub rim_radius_px: f64,
-    /// (ρ px, D m) pairs, both strictly increasing, linearly interpolated.
+    /// (ρ px, D m) pairs, both strictly increasing, linearly interpolated. Required.
     pub radial_table: Vec<[f64; 2]>,
     /// Added to every pixel's bearing by the image conventions to give its
-    /// robot-frame bearing, degrees in (−180, 180]; 0 when absent.
+    /// robot-frame bearing, degrees in (−180, 180]; 0 when absent. Default: 0.0.
     #[serde(default)]
     pub image_rotation_deg: f64,
 }
@@ -109,18 +109,28 @@ fn line_suffix(line: Option<usize>) -> String {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SpannedConfig {
+    /// Required.
     width_px: u32,
+    /// Required.
     height_px: u32,
+    /// Required.
     centre_u_px: f64,
+    /// Required.
     centre_v_px: f64,
+    /// Required.
     mirrored: bool,
+    /// Required.
     viewpoint_height_m: f64,
+    /// Required.
     body_radius_px: f64,
+    /// Required.
     rim_radius_px: f64,
+    /// Required.
     radial_table: Vec<toml::Spanned<[f64; 2]>>,
+    /// Default: 0.0.
     #[serde(default)]
     image_rotation_deg: f64,
-    /// Only in a whole camera file ([`crate::CameraCalibration`]).
+    /// Only in a whole camera file ([`crate::CameraCalibration`]). Default: none.
     #[serde(default)]
     colours: Option<crate::colour::ColourThresholds>,
 }

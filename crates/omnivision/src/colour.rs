@@ -43,9 +43,9 @@ impl ColourClass {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HueRange {
-    /// Start, degrees in [0, 360).
+    /// Start, degrees in [0, 360). Required.
     pub from_deg: f64,
-    /// End, degrees in [0, 360).
+    /// End, degrees in [0, 360). Required.
     pub to_deg: f64,
 }
 
@@ -65,21 +65,21 @@ impl HueRange {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ColourThresholds {
-    /// Below this value a pixel is black, whatever its hue.
+    /// Below this value a pixel is black, whatever its hue. Default: 0.16.
     pub black_max_value: f64,
-    /// At or below this saturation a pixel is achromatic (white or unknown).
+    /// At or below this saturation a pixel is achromatic (white or unknown). Default: 0.25.
     pub achromatic_max_saturation: f64,
-    /// An achromatic pixel at least this bright is white.
+    /// An achromatic pixel at least this bright is white. Default: 0.6.
     pub white_min_value: f64,
-    /// A chromatic class needs at least this saturation.
+    /// A chromatic class needs at least this saturation. Default: 0.4.
     pub min_saturation: f64,
-    /// Hue of the carpet.
+    /// Hue of the carpet. Default: `from_deg = 80.0`, `to_deg = 170.0`.
     pub green: HueRange,
-    /// Hue of the blue goal.
+    /// Hue of the blue goal. Default: `from_deg = 190.0`, `to_deg = 265.0`.
     pub blue: HueRange,
-    /// Hue of the yellow goal.
+    /// Hue of the yellow goal. Default: `from_deg = 38.0`, `to_deg = 75.0`.
     pub yellow: HueRange,
-    /// Hue of the ball.
+    /// Hue of the ball. Default: `from_deg = 5.0`, `to_deg = 37.0`.
     pub orange: HueRange,
 }
 

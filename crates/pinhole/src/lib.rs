@@ -29,16 +29,16 @@ pub struct Pixel {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Mounting {
-    /// Optical centre, robot frame x, m.
+    /// Optical centre, robot frame x, m. Default: 0.0.
     pub x_m: f64,
-    /// Optical centre, robot frame y, m.
+    /// Optical centre, robot frame y, m. Default: 0.15.
     pub y_m: f64,
-    /// Optical centre above the floor, m.
+    /// Optical centre above the floor, m. Default: 0.3.
     pub height_m: f64,
     /// Bearing of the optical axis in the robot frame, rad (+π/2: the robot's
-    /// left, where the keeper's kicker faces).
+    /// left, where the keeper's kicker faces). Default: 1.5708 (90°).
     pub yaw_rad: f64,
-    /// Optical axis below the horizontal, rad.
+    /// Optical axis below the horizontal, rad. Default: 0.6109.
     pub tilt_rad: f64,
 }
 
@@ -47,20 +47,20 @@ pub struct Mounting {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PinholeConfig {
-    /// Image width, pixels.
+    /// Image width, pixels. Default: 640.
     pub width_px: u32,
-    /// Image height, pixels.
+    /// Image height, pixels. Default: 480.
     pub height_px: u32,
-    /// Focal length in pixel widths (f / pixel pitch).
+    /// Focal length in pixel widths (f / pixel pitch). Default: 535.7143.
     pub focal_u_px: f64,
-    /// Focal length in pixel heights.
+    /// Focal length in pixel heights. Default: 535.7143.
     pub focal_v_px: f64,
-    /// Optical centre, column, pixels.
+    /// Optical centre, column, pixels. Default: 319.5.
     pub centre_u_px: f64,
-    /// Optical centre, row, pixels.
+    /// Optical centre, row, pixels. Default: 239.5.
     pub centre_v_px: f64,
     /// Radial distortion: a normalized image point (x, y) at radius r is seen at
-    /// (x, y)·(1 + k1·r²) (negative: barrel, as short lenses show). 0: none.
+    /// (x, y)·(1 + k1·r²) (negative: barrel, as short lenses show). 0: none. Default: 0.0.
     pub k1: f64,
     /// The camera on the robot.
     pub mounting: Mounting,

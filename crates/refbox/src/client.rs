@@ -45,27 +45,27 @@ pub const LOG_LINES_PER_S: u32 = 10;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RefboxConfig {
-    /// `HOST:PORT` of the RefBox's base-station server.
+    /// `HOST:PORT` of the RefBox's base-station server. Default: `"127.0.0.1:28097"`.
     pub address: String,
-    /// Our colour (picks the team commands meant for us). Default cyan.
+    /// Our colour (picks the team commands meant for us). Default cyan. Default: `cyan`.
     #[serde(default = "default_team")]
     pub team: TeamColour,
     /// Our multicast address, as the newer RefBox names teams in its JSON
-    /// commands; unset: JSON team commands are taken as the other team's.
+    /// commands; unset: JSON team commands are taken as the other team's. Default: none.
     #[serde(default)]
     pub team_address: Option<String>,
-    /// Our team name in the worldstate. Default `SocRob`.
+    /// Our team name in the worldstate. Default `SocRob`. Default: `SocRob`.
     #[serde(default = "default_team_name")]
     pub team_name: String,
-    /// Period of the worldstate messages, ms (default 100: 10 Hz).
+    /// Period of the worldstate messages, ms (default 100: 10 Hz). Default: 100.
     #[serde(default = "default_worldstate_period_ms")]
     pub worldstate_period_ms: u64,
-    /// Wait between connection attempts, ms (default 1000).
+    /// Wait between connection attempts, ms (default 1000). Default: 1000.
     #[serde(default = "default_reconnect_period_ms")]
     pub reconnect_period_ms: u64,
     /// The link counts as lost when data we sent (the worldstate, 10 Hz) has
     /// gone unacknowledged this long, ms (`TCP_USER_TIMEOUT`, Linux only;
-    /// default 1000).
+    /// default 1000). Default: 1000.
     #[serde(default = "default_ack_timeout_ms")]
     pub ack_timeout_ms: u64,
 }

@@ -38,13 +38,13 @@ pub enum ShotSet {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ShotsConfig {
-    /// Grid or random.
+    /// Grid or random. Default: `grid`.
     pub set: ShotSet,
-    /// Play only the first `limit` shots of the set (all when absent).
+    /// Play only the first `limit` shots of the set (all when absent). Default: none.
     pub limit: Option<usize>,
-    /// Number of random shots.
+    /// Number of random shots. Default: 0.
     pub count: usize,
-    /// Seed of the random shots.
+    /// Seed of the random shots. Default: 0.
     pub seed: u64,
     /// The grid.
     pub grid: GridConfig,
@@ -97,21 +97,21 @@ pub enum TransportKind {
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TeamConfig {
-    /// In-process or zenoh.
+    /// In-process or zenoh. Default: `in_process`.
     pub transport: TransportKind,
-    /// The team's name: first chunk of its key expressions.
+    /// The team's name: first chunk of its key expressions. Default: `socrob`.
     pub name: String,
-    /// Endpoints to connect to, e.g. `tcp/192.168.1.12:7447`.
+    /// Endpoints to connect to, e.g. `tcp/192.168.1.12:7447`. Default: `[]`.
     pub connect: Vec<String>,
-    /// Endpoints to listen on, e.g. `tcp/0.0.0.0:7447`.
+    /// Endpoints to listen on, e.g. `tcp/0.0.0.0:7447`. Default: `[]`.
     pub listen: Vec<String>,
-    /// Find teammates by UDP multicast as well.
+    /// Find teammates by UDP multicast as well. Default: false.
     pub multicast_scouting: bool,
-    /// A teammate's entry older than this is ignored, ms.
+    /// A teammate's entry older than this is ignored, ms. Default: 500.
     pub stale_ms: u64,
-    /// File holding the team key.
+    /// File holding the team key. Default: none.
     pub key_file: Option<PathBuf>,
-    /// Environment variable holding the team key (when no `key_file`).
+    /// Environment variable holding the team key (when no `key_file`). Default: `SOCROB_TEAM_KEY`.
     pub key_env: String,
 }
 
@@ -182,11 +182,11 @@ impl RefereeConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartPose {
-    /// x, m.
+    /// x, m. Required.
     pub x_m: f64,
-    /// y, m.
+    /// y, m. Required.
     pub y_m: f64,
-    /// Heading, rad.
+    /// Heading, rad. Required.
     pub heading_rad: f64,
 }
 
@@ -203,71 +203,73 @@ impl StartPose {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RobotConfig {
-    /// Hardware backend.
+    /// Hardware backend. Default: `sim`.
     pub backend: BackendKind,
-    /// Serial device of the Scout.
+    /// Serial device of the Scout. Default: `"/dev/ttyS0"`.
     pub port: String,
-    /// Motors stop when no valid command reached the base for this long, ms.
+    /// Motors stop when no valid command reached the base for this long, ms. Default: 200.
     pub watchdog_ms: u64,
-    /// The loop gives up waiting for one frame after this long, ms.
+    /// The loop gives up waiting for one frame after this long, ms. Default: 100.
     pub frame_timeout_ms: u64,
-    /// Pose source.
+    /// Pose source. Default: `odometry`.
     pub pose_source: PoseSourceKind,
     /// Convert each frame with the pose at its capture time from the odometry
-    /// history (false: with the pose at delivery, the old shortcut; for measuring).
+    /// history (false: with the pose at delivery, the old shortcut; for measuring). Default: true.
     pub pose_history: bool,
     /// Interpolate that pose with the wheel speeds measured with each reading
-    /// (false: linearly between the poses, 5 points of saves lost at 5 Hz).
+    /// (false: linearly between the poses, 5 points of saves lost at 5 Hz). Default: true.
     pub pose_rates: bool,
     /// Where the robot stands at start-up; without it (and without a
-    /// self-localization fix) the keeper holds still.
+    /// self-localization fix) the keeper holds still. Default: none.
     pub start_pose: Option<StartPose>,
     /// The kicker (`[kicker]`: which one, its pulse, the GPIO valve's line).
     pub kicker: crate::kicker::KickerConfig,
     /// The floor mouse (`[mouse]`: which one, its CPI and mounting, Halt's thresholds).
     pub mouse: crate::mouse::MouseSettings,
-    /// This robot on the team blackboard.
+    /// This robot on the team blackboard. Default: 1.
     pub robot_id: u8,
     /// Stop after this many control cycles (none: run until the game ends or Ctrl-C).
+    /// Default: none.
     pub max_cycles: Option<u64>,
-    /// Stop after this long on the backend's clock, s.
+    /// Stop after this long on the backend's clock, s. Default: none.
     pub max_time_s: Option<f64>,
-    /// Record every cycle to this file.
+    /// Record every cycle to this file. Default: none.
     pub record: Option<PathBuf>,
     /// Send each cycle's telemetry to a viewer at this UDP address (`viewer --live`).
+    /// Default: none.
     pub view: Option<std::net::SocketAddr>,
-    /// Frame rate of the blind stand-in vision when no camera is given, Hz.
+    /// Frame rate of the blind stand-in vision when no camera is given, Hz. Default: 30.0.
     pub scout_frame_rate_hz: f64,
     /// The omni camera on the real robot: `v4l:/dev/video0` (a V4L2 device;
     /// needs the `v4l2` build feature) or `frames:DIR` (a recorded or rendered
-    /// set played at its pace); none: blind (no ball, no fix).
+    /// set played at its pace); none: blind (no ball, no fix). Default: none.
     pub camera: Option<String>,
     /// The omni camera's whole calibration (`calibrate --out`: geometry and an
     /// optional `[colours]` table; a set's `calibration.toml` is one too).
     /// Needed for a `v4l:` camera; for a `frames:` set it replaces the set's
     /// own (as `replay --calibration`). Without `[colours]`: the default
-    /// colour thresholds (`v4l:`) or the set's (`frames:`).
+    /// colour thresholds (`v4l:`) or the set's (`frames:`). Default: none.
     pub camera_calibration: Option<PathBuf>,
     /// Exposure, gain and white balance of a `v4l:` camera, and the optional
     /// servo holding the field lines or the robot's marking at a level
     /// (`[camera_settings]`, `[camera_settings.servo]`; docs/vision.md
     /// "Calibrating at a venue"); empty: the device's own settings.
     pub camera_settings: v4l2camera::CameraSettings,
-    /// The referee box; none: play starts at once.
+    /// The referee box; none: play starts at once. Default: none.
     pub refbox: Option<refbox::RefboxConfig>,
     /// What the keeper does when the referee box's link is lost.
     pub referee: RefereeConfig,
-    /// The simulated robot's vision.
+    /// The simulated robot's vision. Default: `measured`.
     pub sim_vision: SimVisionKind,
     /// The simulated robot.
     pub sim: SimRobotConfig,
-    /// The simulated game's shots.
+    /// The simulated game's shots. Default: its type's, except `count = 1000`, `seed = 2003`.
     pub shots: ShotsConfig,
     /// The Scout and its link.
     pub scout: ScoutConfig,
     /// The team blackboard.
     pub team: TeamConfig,
-    /// A simulated defender on the same team (simulated backend; none by default).
+    /// A simulated defender on the same team (simulated backend; none by default). Default: none.
     pub defender: Option<defender::DefenderConfig>,
 }
 

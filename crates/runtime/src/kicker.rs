@@ -31,7 +31,7 @@ pub enum KickerBackend {
 #[serde(deny_unknown_fields, default)]
 pub struct KickerConfig {
     /// Which kicker; absent: the backend's own (the simulated robot's on
-    /// `backend = "sim"`, none on a Scout). Default: absent.
+    /// `backend = "sim"`, none on a Scout). Default: none.
     pub backend: Option<KickerBackend>,
     /// How long a kick opens the valve, ms, in [1, 1000]. Default: 100.
     pub pulse_ms: u64,

@@ -28,29 +28,31 @@ pub struct ConfigError {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScoutConfig {
-    /// Distance between the wheels' contact points, metres (default: the
-    /// value `Nclient.h`'s `ROTATION_CONSTANT` implies).
+    /// Distance between the wheels' contact points, metres. Default: 0.3452
+    /// (what `Nclient.h`'s `ROTATION_CONSTANT` implies).
     pub track_width_m: f64,
     /// Which wheel VM's first argument (and the state's first velocity word) is.
+    /// Default: `right_left`.
     pub wheel_order: WheelOrder,
-    /// Wheel speed limit; faster commands are scaled down keeping the curvature.
+    /// Wheel speed limit; faster commands are scaled down keeping the curvature. Default: 1.0.
     pub max_wheel_speed_mps: f64,
     /// The robot's own command timeout (CONF_TM), whole seconds: with no command
-    /// for this long the Scout stops by itself.
+    /// for this long the Scout stops by itself. Default: 1.
     pub robot_timeout_s: u8,
-    /// How long to wait for one reply (Ndirect: 1 s).
+    /// How long to wait for one reply (Ndirect: 1 s). Default: 1000.
     pub reply_timeout_ms: u64,
     /// Resends of a query (GS, GET_*) after a timeout, a garbled reply or a
-    /// NAK. Motion and configuration commands are never resent.
+    /// NAK. Motion and configuration commands are never resent. Default: 0.
     pub query_retries: u32,
     /// Least time between two attempts to open the port and configure the
-    /// robot, so a dead or refusing robot is tried a few times a second at most.
+    /// robot, so a dead or refusing robot is tried a few times a second at most. Default: 500.
     pub reconnect_interval_ms: u64,
-    /// A state packet younger than this answers sensor reads without a new GS.
+    /// A state packet younger than this answers sensor reads without a new GS. Default: 20.
     pub state_max_age_ms: u64,
-    /// Sonar firing interval sent with CONF_SN at every connect, in 4 ms units.
+    /// Sonar firing interval sent with CONF_SN at every connect, in 4 ms units. Default: 15.
     pub sonar_rate_4ms: u8,
     /// Sonar firing order sent with CONF_SN (indices 0–15, each at most once).
+    /// Default: `[0,8,4,12,2,10,6,14,1,9,5,13,3,11,7,15]`.
     pub sonar_order: Vec<u8>,
 }
 

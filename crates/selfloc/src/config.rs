@@ -6,68 +6,68 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LocalizerConfig {
-    /// Polar columns around the centre (the Hough accumulator's angle bins).
+    /// Polar columns around the centre (the Hough accumulator's angle bins). Default: 720.
     pub angle_bins: usize,
-    /// Votes (contour cells) a histogram column needs to count as a line.
+    /// Votes (contour cells) a histogram column needs to count as a line. Default: 8.
     pub min_line_votes: u32,
-    /// Goal-colour cells a column needs to belong to the goal.
+    /// Goal-colour cells a column needs to belong to the goal. Default: 3.
     pub min_goal_cells: u32,
-    /// Black cells that make a column an occluder (a robot in front of the goal).
+    /// Black cells that make a column an occluder (a robot in front of the goal). Default: 6.
     pub min_occluder_cells: u32,
-    /// Largest unexplained gap, in columns, joined inside one goal.
+    /// Largest unexplained gap, in columns, joined inside one goal. Default: 2.
     pub max_gap_columns: usize,
-    /// White cells in a radial run that make a goal's outer wall (not a line).
+    /// White cells in a radial run that make a goal's outer wall (not a line). Default: 12.
     pub min_outer_wall_cells: usize,
     /// Post positions from the two columns next to a post may differ by this much,
-    /// metres; beyond it the post has no range (its bearing still counts).
+    /// metres; beyond it the post has no range (its bearing still counts). Default: 0.5.
     pub max_endpoint_spread_m: f64,
     /// With one post, the first and last foot points must lie this far apart,
-    /// metres (more than the goal's depth).
+    /// metres (more than the goal's depth). Default: 0.6.
     pub min_foot_extent_one_post_m: f64,
-    /// Bearing noise assumed for a post, radians.
+    /// Bearing noise assumed for a post, radians. Default: 0.005.
     pub bearing_sigma_rad: f64,
-    /// Radial noise assumed for a foot point, pixels.
+    /// Radial noise assumed for a foot point, pixels. Default: 0.6.
     pub foot_sigma_px: f64,
-    /// Foot points needed for a posture from two posts.
+    /// Foot points needed for a posture from two posts. Default: 10.
     pub min_foot_points: usize,
-    /// Foot points needed for a posture from one post (the other hidden).
+    /// Foot points needed for a posture from one post (the other hidden). Default: 20.
     pub min_foot_points_one_post: usize,
     /// Largest RMS of the inlying foot points' outline distances, each divided by
-    /// its radial uncertainty.
+    /// its radial uncertainty. Default: 2.5.
     pub max_rms_normalized: f64,
-    /// The same limit when only one own post is visible.
+    /// The same limit when only one own post is visible. Default: 2.0.
     pub max_rms_normalized_one_post: f64,
-    /// Largest post bearing residual, radians.
+    /// Largest post bearing residual, radians. Default: 0.03.
     pub max_bearing_residual_rad: f64,
     /// Smallest angle between the two posts' bearings, radians: a goal seen
-    /// edge-on gives no usable geometry.
+    /// edge-on gives no usable geometry. Default: 0.14.
     pub min_post_separation_rad: f64,
     /// A posture whose position standard deviation (from its covariance) exceeds
-    /// this along either axis is rejected, metres.
+    /// this along either axis is rejected, metres. Default: 0.1.
     pub max_position_sigma_m: f64,
-    /// A posture this far outside the field is rejected, metres.
+    /// A posture this far outside the field is rejected, metres. Default: 0.5.
     pub max_outside_field_m: f64,
-    /// A posture this far from a trusted odometry pose is rejected, metres.
+    /// A posture this far from a trusted odometry pose is rejected, metres. Default: 1.0.
     pub odometry_gate_m: f64,
     /// Fit white field-line points as well when the own goal alone gives no
-    /// posture (posts hidden, too few foot points, too uncertain).
+    /// posture (posts hidden, too few foot points, too uncertain). Default: true.
     pub use_field_lines: bool,
-    /// Line points farther than this are not extracted, metres.
+    /// Line points farther than this are not extracted, metres. Default: 4.0.
     pub max_line_distance_m: f64,
-    /// A white run longer than this along a column is not a line crossing, metres.
+    /// A white run longer than this along a column is not a line crossing, metres. Default: 0.5.
     pub max_line_width_m: f64,
-    /// Radial noise assumed for a line point, pixels.
+    /// Radial noise assumed for a line point, pixels. Default: 1.0.
     pub line_sigma_px: f64,
-    /// Line points that must fit the field's lines for a line-assisted posture.
+    /// Line points that must fit the field's lines for a line-assisted posture. Default: 20.
     pub min_line_points: usize,
-    /// Smallest share of the line points that must fit (the rest are outliers).
+    /// Smallest share of the line points that must fit (the rest are outliers). Default: 0.6.
     pub min_line_inlier_share: f64,
-    /// Largest normalized RMS of the inlying line points.
+    /// Largest normalized RMS of the inlying line points. Default: 2.5.
     pub max_rms_normalized_lines: f64,
     /// The posture's mirror image across the long axis, refined from the same
     /// observations, and every other candidate that converged to a distinct
     /// posture must cost at least this much more (in units of the winner's
-    /// residual variance: a log-likelihood-ratio margin), or the frame is refused.
+    /// residual variance: a log-likelihood-ratio margin), or the frame is refused. Default: 25.0.
     pub min_mirror_margin: f64,
 }
 

@@ -39,47 +39,47 @@ const ITERATIONS: usize = 4;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrackerConfig {
-    /// Translation slip, standard deviation per metre driven (along and across).
+    /// Translation slip, standard deviation per metre driven (along and across). Default: 0.1.
     pub slip_per_metre: f64,
-    /// Heading slip, standard deviation (radians) per radian turned.
+    /// Heading slip, standard deviation (radians) per radian turned. Default: 0.1.
     pub turn_slip_per_rad: f64,
-    /// Heading slip, standard deviation (radians) per metre driven.
+    /// Heading slip, standard deviation (radians) per metre driven. Default: 0.05.
     pub heading_slip_per_metre: f64,
-    /// Process noise per frame even when standing still, metres and radians.
+    /// Process noise per frame even when standing still, metres and radians. Default: 0.002.
     pub floor_sigma_m: f64,
-    /// See `floor_sigma_m`.
+    /// See `floor_sigma_m`. Default: 0.002.
     pub floor_sigma_rad: f64,
-    /// Without trusted odometry the keeper may have moved at this speed, m/s.
+    /// Without trusted odometry the keeper may have moved at this speed, m/s. Default: 3.0.
     pub max_speed_m_s: f64,
-    /// … and turned at this rate, rad/s.
+    /// … and turned at this rate, rad/s. Default: 6.0.
     pub max_turn_rate_rad_s: f64,
-    /// Bearing noise of a post for the tracker, radians.
+    /// Bearing noise of a post for the tracker, radians. Default: 0.01.
     pub bearing_sigma_rad: f64,
     /// Information of one foot or line point relative to an independent one:
     /// neighbouring columns see the same stretch of a line, so their errors
-    /// are correlated.
+    /// are correlated. Default: 0.25.
     pub point_weight: f64,
-    /// Inlying points (feet and line points) a frame needs to count as evidence.
+    /// Inlying points (feet and line points) a frame needs to count as evidence. Default: 15.
     pub min_evidence_points: usize,
-    /// Share of the points that must fit for the frame to agree with the track.
+    /// Share of the points that must fit for the frame to agree with the track. Default: 0.5.
     pub min_inlier_share: f64,
     /// Largest normalized innovation squared (χ², 3 degrees of freedom) of a
-    /// correction that agrees with the prediction.
+    /// correction that agrees with the prediction. Default: 16.3.
     pub innovation_gate: f64,
-    /// The single-frame localizer checks the track every this many frames.
+    /// The single-frame localizer checks the track every this many frames. Default: 15.
     pub check_every_frames: u32,
-    /// Frames in a row that contradict the track before it is declared lost.
+    /// Frames in a row that contradict the track before it is declared lost. Default: 10.
     pub lost_after_frames: u32,
-    /// A track whose position standard deviation exceeds this is lost, metres.
+    /// A track whose position standard deviation exceeds this is lost, metres. Default: 0.3.
     pub max_position_sigma_m: f64,
-    /// Two single-frame postures agree (through odometry) within this, metres …
+    /// Two single-frame postures agree (through odometry) within this, metres …. Default: 0.2.
     pub agree_m: f64,
-    /// … and this, radians.
+    /// … and this, radians. Default: 0.15.
     pub agree_rad: f64,
     /// Standard deviation of a placement ([`Tracker::place`]: where the robot
-    /// was put down), metres …
+    /// was put down), metres …. Default: 0.1.
     pub placed_sigma_m: f64,
-    /// … and radians.
+    /// … and radians. Default: 0.05.
     pub placed_sigma_rad: f64,
 }
 

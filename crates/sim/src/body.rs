@@ -9,7 +9,7 @@ use crate::SimError;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodyShape {
-    /// Vertices (x, y) in metres, robot frame.
+    /// Vertices (x, y) in metres, robot frame. Required.
     pub vertices_m: Vec<[f64; 2]>,
 }
 

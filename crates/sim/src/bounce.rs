@@ -13,15 +13,15 @@ use crate::{BallState, SimError};
 #[serde(deny_unknown_fields, default)]
 pub struct ContactConfig {
     /// Coefficient of restitution ball–keeper, normal direction (0.5 ASSUMED: a
-    /// rubber bumper; 0 = the ball keeps only the body's own speed along the normal).
+    /// rubber bumper; 0 = the ball keeps only the body's own speed along the normal). Default: 0.5.
     pub keeper_restitution: f64,
-    /// Coefficient of restitution ball–post (0.5 ASSUMED).
+    /// Coefficient of restitution ball–post (0.5 ASSUMED). Default: 0.5.
     pub post_restitution: f64,
     /// Radius of each goal post, m (0.05 ASSUMED); the posts stand on the goal line
-    /// just outside the mouth, their inner edges at ±mouth/2.
+    /// just outside the mouth, their inner edges at ±mouth/2. Default: 0.05.
     pub post_radius_m: f64,
     /// A deflected ball moving away from the goal farther than this from the goal
-    /// centre is cleared: the shot ends, m.
+    /// centre is cleared: the shot ends, m. Default: 3.0.
     pub clear_distance_m: f64,
 }
 

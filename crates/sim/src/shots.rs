@@ -32,13 +32,13 @@ impl Shot {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GridConfig {
-    /// Ball speeds, m/s.
+    /// Ball speeds, m/s. Default: `[2.0,2.5,3.0,3.5,4.0]`.
     pub speeds_mps: Vec<f64>,
-    /// Start x values, m.
+    /// Start x values, m. Default: `[-2.5,-1.25,0.0,1.25,2.5]`.
     pub start_x_m: Vec<f64>,
-    /// Start y values (the five horizontal lines), m.
+    /// Start y values (the five horizontal lines), m. Default: `[2.0,3.5,5.0,6.5,8.0]`.
     pub start_y_m: Vec<f64>,
-    /// Aim points inside the mouth, m.
+    /// Aim points inside the mouth, m. Default: `[-0.8,-0.4,0.0,0.4,0.8]`.
     pub aim_x_m: Vec<f64>,
 }
 
@@ -110,13 +110,13 @@ impl GridConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MonteCarloConfig {
-    /// Start x range, m.
+    /// Start x range, m. Default: `[-2.5,2.5]`.
     pub start_x_m: [f64; 2],
-    /// Start y range, m.
+    /// Start y range, m. Default: `[1.5,8.0]`.
     pub start_y_m: [f64; 2],
-    /// Aim x range, m (inside the mouth).
+    /// Aim x range, m (inside the mouth). Default: `[-0.89,0.89]`.
     pub aim_x_m: [f64; 2],
-    /// Speed range, m/s (2–4 like the report; 2–10 for today's kicks).
+    /// Speed range, m/s (2–4 like the report; 2–10 for today's kicks). Default: `[2.0,4.0]`.
     pub speed_mps: [f64; 2],
 }
 

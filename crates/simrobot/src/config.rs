@@ -55,9 +55,9 @@ impl Default for LocalizationStandIn {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Occluder {
-    /// Where along kick-off → goal centre, in (0, 1).
+    /// Where along kick-off → goal centre, in (0, 1). Default: 0.3.
     pub fraction: f64,
-    /// Radius, m (an MSL robot: 0.25 m).
+    /// Radius, m (an MSL robot: 0.25 m). Default: 0.25.
     pub radius_m: f64,
 }
 
@@ -76,7 +76,7 @@ impl Default for Occluder {
 pub struct SimRobotConfig {
     /// Scout actuator model (wheel saturation, motor lag, acceleration limits).
     pub dynamics: ScoutDynamics,
-    /// The ball camera: rate, latency, noise, misses.
+    /// The ball camera: rate, latency, noise, misses. Default: its type's, except `rate_hz = 30.0`.
     pub camera: CameraConfig,
     /// Ball rolling deceleration, m/s². Default: 0.3.
     pub friction_mps2: f64,
@@ -100,7 +100,7 @@ pub struct SimRobotConfig {
     pub kicker_recharge_s: f64,
     /// Simulated time pace. Default: `fast`.
     pub pace: Pace,
-    /// An occluder hiding part of every shot from the keeper (none by default).
+    /// An occluder hiding part of every shot from the keeper (none by default). Default: none.
     pub occluder: Option<Occluder>,
     /// The floor mouse's errors (the mouse is there once the program asks for it).
     pub mouse: MouseModel,

@@ -85,20 +85,20 @@ impl ControlRange {
 #[serde(deny_unknown_fields)]
 pub struct CameraSettings {
     /// Exposure time, in 100 µs (the device's automatic exposure is turned
-    /// off); none: the device's.
+    /// off); none: the device's. Default: none.
     pub exposure_100us: Option<i64>,
-    /// Gain, device units; none: the device's.
+    /// Gain, device units; none: the device's. Default: none.
     pub gain: Option<i64>,
     /// White balance as a colour temperature, kelvin (automatic white balance
-    /// is turned off); none: the device's.
+    /// is turned off); none: the device's. Default: none.
     pub white_balance_k: Option<i64>,
     /// Red balance, device units (automatic white balance off); none: the
-    /// device's.
+    /// device's. Default: none.
     pub red_balance: Option<i64>,
-    /// Blue balance, device units; none: the device's.
+    /// Blue balance, device units; none: the device's. Default: none.
     pub blue_balance: Option<i64>,
     /// Hold a white reference at a level by exposure, gain and the red and
-    /// blue balance; none: controls stay as set.
+    /// blue balance; none: controls stay as set. Default: none.
     pub servo: Option<ServoConfig>,
 }
 

@@ -36,17 +36,17 @@ pub enum Reference {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ServoConfig {
-    /// What white to hold.
+    /// What white to hold. Default: `lines`.
     pub reference: Reference,
-    /// The level to hold it at: the mean of its three channels, 1–254.
+    /// The level to hold it at: the mean of its three channels, 1–254. Default: 200.0.
     pub target_level: f64,
-    /// Frames between adjustments (a control takes a frame or two to act).
+    /// Frames between adjustments (a control takes a frame or two to act). Default: 3.
     pub every_frames: u32,
-    /// Share of the error (in the logarithm) corrected per adjustment, (0, 1].
+    /// Share of the error (in the logarithm) corrected per adjustment, (0, 1]. Default: 0.6.
     pub rate: f64,
-    /// Longest exposure the servo sets, 100 µs (longer smears a moving ball).
+    /// Longest exposure the servo sets, 100 µs (longer smears a moving ball). Default: 200.
     pub max_exposure_100us: i64,
-    /// Also hold the reference grey with the red and blue balance.
+    /// Also hold the reference grey with the red and blue balance. Default: true.
     pub white_balance: bool,
 }
 

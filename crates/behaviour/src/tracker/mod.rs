@@ -74,7 +74,7 @@ impl TrackerKind {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrackerConfig {
-    /// Which tracker runs.
+    /// Which tracker runs. Default: `kalman`.
     pub kind: TrackerKind,
     /// Parameters of the report's method.
     pub report: ReportTrackerConfig,

@@ -20,7 +20,7 @@ use messages::{BallEstimate, TrackStatus, VelocityEstimate};
 pub struct ReportTrackerConfig {
     /// `checkBallMovement` threshold: two detections closer than this are the
     /// ball, m. The report gives no value; 0.15 m is an ASSUMPTION (at 10 Hz it
-    /// accepts balls slower than 1.5 m/s).
+    /// accepts balls slower than 1.5 m/s). Default: 0.15.
     pub threshold_m: f64,
 }
 
