@@ -6,7 +6,8 @@
 //! TOML. Each field's doc comment holds one of
 //! - `Default: VALUE`: a number (as rounded in the text: `2.094` or `2π/3` for
 //!   120°), `true`/`false`, a word or a quoted string (an enum's or a string's
-//!   serde form), `[…]`, or `none` for an absent option; free text may follow;
+//!   serde form), `[…]`, or `none` (`absent`) for an absent option; free text
+//!   may follow;
 //! - `Required`: the key has no serde default (its table's default, if the
 //!   table has one, may be stated instead);
 //! - for a table whose default is not its type's own: `Default: its type's,
@@ -587,7 +588,7 @@ fn token(text: &str) -> String {
 fn matches(text: &str, value: &Value) -> bool {
     let text = text.trim_matches('`');
     match value {
-        Value::Null => text.eq_ignore_ascii_case("none"),
+        Value::Null => text.eq_ignore_ascii_case("none") || text == "absent",
         Value::Bool(b) => text == b.to_string(),
         Value::Number(n) => n.as_f64().is_some_and(|v| number_matches(text, v)),
         Value::String(s) => text.trim_matches('"') == s,
@@ -961,6 +962,8 @@ fn the_statement_reader_reads_what_the_docs_write() {
     assert!(matches("1e-3", &serde_json::json!(0.001)));
     assert!(matches("odometry", &serde_json::json!("odometry")));
     assert!(matches("none", &Value::Null));
+    assert!(matches("absent", &Value::Null));
+    assert!(!matches("absent", &serde_json::json!(0)));
     assert!(matches("[1, 2.5]", &serde_json::json!([1, 2.5])));
     assert!(!matches("true", &serde_json::json!(false)));
 }
