@@ -31,45 +31,45 @@ pub enum ModelKind {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentConfig {
-    /// Which model.
+    /// Which model. Required.
     pub model: ModelKind,
-    /// The keeper's behaviour configuration.
+    /// The keeper's behaviour configuration. Required.
     pub keeper: GoalkeeperConfig,
-    /// Scout actuator model (scout model only).
+    /// Scout actuator model (scout model only). Required.
     pub dynamics: ScoutDynamics,
-    /// Camera (scout model only).
+    /// Camera (scout model only). Required.
     pub camera: CameraConfig,
     /// The scout model's footprint, any convex polygon; `None`: a stadium of the
-    /// behaviour's body length and width.
+    /// behaviour's body length and width. Default: none.
     pub body: Option<BodyShape>,
-    /// Control rate under perfect sensing (seed model), Hz.
+    /// Control rate under perfect sensing (seed model), Hz. Required.
     pub perfect_rate_hz: f64,
     /// Radius of the seed model's round keeper, m; `None`: half the body width
     /// (0.21 m). The report does not say what counted as a save; a small radius
-    /// models a point keeper.
+    /// models a point keeper. Default: none.
     pub seed_keeper_radius_m: Option<f64>,
-    /// Ball rolling deceleration, m/s².
+    /// Ball rolling deceleration, m/s². Required.
     pub friction_mps2: f64,
     /// Bounces off the keeper and the posts.
     #[serde(default)]
     pub contact: ContactConfig,
     /// The keeper watches the ball lying at the kick point this long before the
-    /// kick ([`crate::warm_up`]); 0: it starts blind at the kick, s.
+    /// kick ([`crate::warm_up`]); 0: it starts blind at the kick, s. Default: 0.0.
     #[serde(default)]
     pub pre_kick_s: f64,
-    /// Physics step, s.
+    /// Physics step, s. Required.
     pub dt_s: f64,
-    /// Seed of the shots' random draws (frame phase, camera noise).
+    /// Seed of the shots' random draws (frame phase, camera noise). Required.
     pub seed: u64,
     /// Where the keeper's pose comes from: `truth` (default) trusts the
     /// simulated odometry as ground truth, exact without slip until a post or
     /// the boundary pushes the body; `odometry` re-anchors it on the stand-in
-    /// localization's fixes, as the robot does.
+    /// localization's fixes, as the robot does. Default: `truth`.
     #[serde(default = "ground_truth")]
     pub pose_source: PoseSourceKind,
     /// Odometry slip: each wheel's travel off by this fraction (standard
     /// deviation per physics step), as the simulated robot's
-    /// `sim.odometry_slip_sd`; 0 (default): perfect odometry.
+    /// `sim.odometry_slip_sd`; 0: perfect odometry. Default: 0.0.
     #[serde(default)]
     pub odometry_slip_sd: f64,
     /// The stand-in self-localization answering the keeper's `self` frames (off
@@ -77,7 +77,7 @@ pub struct ExperimentConfig {
     #[serde(default = "no_stand_in")]
     pub localization: LocalizationStandIn,
     /// Seed of the odometry and localization noise (per shot, as the simulated
-    /// robot's `sim.noise_seed`).
+    /// robot's `sim.noise_seed`). Default: 7.
     #[serde(default = "default_noise_seed")]
     pub noise_seed: u64,
 }
