@@ -1,11 +1,89 @@
-//! What `calibrate` prints: each fitted figure with its uncertainty, the
-//! residual per frame, the colour classes, and (for a rendered set) how far
-//! the start and the fit are from the truth.
+//! `calibrate` over a set's frames at marked spots, and what it prints: each
+//! fitted figure with its uncertainty, the residual per frame, the colour
+//! classes, and (for a rendered set) how far the start and the fit are from
+//! the truth.
 
 use std::fmt::Write as _;
+use std::path::Path;
 
-use omnicalib::{ColourFit, GeometryFit};
-use omnivision::{Calibration, ImagePoint};
+use omnicalib::{ColourFit, GeometryFit, Step};
+use omnivision::{Calibration, CameraCalibration, ColourThresholds, ImagePoint};
+
+use crate::dataset::{Dataset, read_camera_file, read_field};
+use crate::manifest::Entry;
+
+/// A calibration made from a set's frames.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Calibrated {
+    /// The set's `calibration.toml`: the starting guess.
+    pub start: CameraCalibration,
+    /// The fitted geometry with its figures and residuals.
+    pub geometry: GeometryFit,
+    /// The whole camera calibration (geometry and colours) to write.
+    pub camera: CameraCalibration,
+    /// The fitted colours with what they rest on.
+    pub colours: ColourFit,
+}
+
+/// Calibrates from the frames in `dir` that `poses` (a `POSES.csv`) lists,
+/// starting from `dir`'s `calibration.toml` (and its `field.toml`, else the
+/// 2002 field); a `manifest.csv` is not needed.
+///
+/// # Errors
+/// The set, the poses file or a listed frame that cannot be read (naming the
+/// file and line), or the calibration's own named error.
+pub fn calibrate_dir(
+    dir: &Path,
+    poses: &Path,
+    progress: &mut dyn FnMut(Step),
+) -> Result<Calibrated, String> {
+    let start = read_camera_file(&dir.join("calibration.toml")).map_err(|e| e.to_string())?;
+    // The frames POSES.csv names: no manifest is needed.
+    let set = Dataset {
+        dir: dir.to_owned(),
+        calibration: start.geometry.clone(),
+        colours: start.colours_or(ColourThresholds::default()),
+        field: read_field(dir).map_err(|e| e.to_string())?,
+        entries: Vec::new(),
+    };
+    let text = std::fs::read_to_string(poses).map_err(|e| format!("{}: {e}", poses.display()))?;
+    let spots =
+        omnicalib::poses::read(text.as_bytes()).map_err(|e| format!("{}: {e}", poses.display()))?;
+    let mut images = Vec::with_capacity(spots.len());
+    for s in &spots {
+        let entry = Entry {
+            line: s.line,
+            frame: s.line,
+            time_s: 0.0,
+            file: s.file.clone(),
+            odometry: None,
+            truth: None,
+            occluders: None,
+        };
+        let img = set
+            .load_frame(&entry)
+            .map_err(|e| format!("{} line {}: {e}", poses.display(), s.line))?;
+        images.push(img);
+    }
+    let shots: Vec<omnicalib::Shot<'_>> = spots
+        .iter()
+        .zip(&images)
+        .map(|(s, img)| omnicalib::Shot {
+            file: &s.file,
+            frame: img.into(),
+            placed: s.pose,
+            ball: s.ball,
+        })
+        .collect();
+    let (geometry, camera, colours) =
+        omnicalib::calibrate(&shots, &start, &set.field, progress).map_err(|e| e.to_string())?;
+    Ok(Calibrated {
+        start,
+        geometry,
+        camera,
+        colours,
+    })
+}
 
 /// A calibration against the truth.
 #[derive(Clone, Copy, Debug, PartialEq)]

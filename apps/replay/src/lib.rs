@@ -11,4 +11,5 @@ pub mod debug;
 pub mod region;
 pub mod report;
 pub mod testset;
+pub mod trial;
 pub mod venue;

@@ -6,12 +6,36 @@ use std::path::Path;
 
 use field::{Field, Goal, Point2, Pose2, World};
 use omnicalib::poses::{self, PoseRow, marked_spots};
-use omnirender::{CameraModel, Lighting, OBSTACLE_RADIUS_M, Renderer, Scene, SequenceSpec};
+use omnirender::{
+    CameraModel, Lighting, MirrorProfile, OBSTACLE_RADIUS_M, Renderer, Scene, SequenceSpec,
+};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::manifest::{self, ManifestRow};
 use crate::venue::Venue;
+
+/// The mirror profiles a set can be rendered with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Profile {
+    /// ρ = 235·(1 − e^(−D/1.8)) px (the shipped frames).
+    Exponential,
+    /// ρ = 235·D/(D + 1.5) px.
+    Rational,
+}
+
+impl Profile {
+    /// The camera with this mirror.
+    #[must_use]
+    pub fn camera(self) -> CameraModel {
+        match self {
+            Self::Exponential => CameraModel::default_2002(),
+            Self::Rational => CameraModel::with_profile(MirrorProfile::Rational {
+                half_distance_m: 1.5,
+            }),
+        }
+    }
+}
 
 /// What to render.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -89,6 +89,17 @@ fn a_venue_calibrates_and_bad_input_is_named() {
         "{text}"
     );
 
+    // At a venue there is no manifest: the frames POSES.csv names are enough.
+    std::fs::remove_file(dir.join("manifest.csv")).unwrap();
+    let again = dir.join("again.toml");
+    let (ok, stdout, stderr) = calibrate(&dir, &poses, &again);
+    assert!(ok, "without a manifest: {stdout}\n{stderr}");
+    assert_eq!(
+        replay::dataset::read_camera_file(&again).unwrap(),
+        file,
+        "the same calibration"
+    );
+
     let text = std::fs::read_to_string(&poses).unwrap();
     let mut lines: Vec<&str> = text.lines().collect();
     let bad = |name: &str, body: String| {

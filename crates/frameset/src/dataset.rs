@@ -115,6 +115,26 @@ fn line_of(text: &str, name: &str) -> Option<usize> {
         .map(|i| i + 1)
 }
 
+/// The set's field: its `field.toml` (a `field::FieldConfig`), else the 2002
+/// field.
+///
+/// # Errors
+/// A `field.toml` that cannot be read or is not a field.
+pub fn read_field(dir: &Path) -> Result<Field, DatasetError> {
+    let field_path = dir.join("field.toml");
+    if field_path.exists() {
+        Field::from_toml_str(&read(&field_path)?).map_err(|e| DatasetError::Config {
+            path: field_path.clone(),
+            message: e.to_string(),
+        })
+    } else {
+        Field::new(FieldConfig::msl_2002()).map_err(|e| DatasetError::Config {
+            path: field_path.clone(),
+            message: e.to_string(),
+        })
+    }
+}
+
 /// Reads a camera file (geometry and optional `[colours]`), naming the file and
 /// the offending line.
 pub fn read_camera_file(path: &Path) -> Result<CameraCalibration, DatasetError> {
@@ -178,18 +198,7 @@ impl Dataset {
             }
             None => (own.geometry, colours),
         };
-        let field_path = dir.join("field.toml");
-        let field = if field_path.exists() {
-            Field::from_toml_str(&read(&field_path)?).map_err(|e| DatasetError::Config {
-                path: field_path.clone(),
-                message: e.to_string(),
-            })?
-        } else {
-            Field::new(FieldConfig::msl_2002()).map_err(|e| DatasetError::Config {
-                path: field_path.clone(),
-                message: e.to_string(),
-            })?
-        };
+        let field = read_field(dir)?;
         let manifest_path = dir.join("manifest.csv");
         let entries = manifest::read(read(&manifest_path)?.as_bytes()).map_err(|source| {
             DatasetError::Manifest {

@@ -16,7 +16,9 @@
 //!   it, or halfway to a fitted neighbour, or up to a kept neighbour's
 //!   starting range (and at least 8° into it), when nearer;
 //! - white's saturation ceiling sits 0.04 above its samples', the chromatic
-//!   classes' floor a quarter of the way from it to their lowest;
+//!   classes' floor a quarter of the way from it to their lowest, raised to
+//!   0.08 above the saturation of the grey things far beyond the field (a
+//!   tinted light colours grey) up to halfway;
 //! - white starts at 0.65 of its darkest values (vignetting dims the rim),
 //!   raised to halfway between white and the grey things the frames show far
 //!   beyond the field, where that is below 0.8 of white;
@@ -497,6 +499,15 @@ pub fn fit_colours(
         } else {
             start.min_saturation
         };
+        // The floor far beyond the field is no class: the chromatic classes
+        // start 0.08 above its grey's saturation (a tinted light colours grey,
+        // and three frames show three tints only) where they can, up to
+        // halfway from white's ceiling to their lowest.
+        if chroma_low.is_finite() && beyond.len() >= MIN_SAMPLES {
+            let grey_sat = quantile(&sorted(beyond.iter().map(|x| x.1).collect()), 0.995);
+            let ceiling = achromatic + 0.5 * (chroma_low - achromatic);
+            min_sat = min_sat.max((grey_sat + 0.08).min(ceiling));
+        }
         if achromatic > min_sat {
             let mid = 0.5 * (white_high + chroma_low.min(1.0));
             achromatic = mid;

@@ -289,6 +289,26 @@ fn bad_input_gets_a_named_error() {
         matches!(&e, CalibrateError::ModelDoesNotFit { file, .. } if file == "spot_1.png"),
         "{e}"
     );
+    let small = RgbImage::new(320, 240);
+    let mut wrong_size = good.clone();
+    wrong_size[0].frame = (&small).into();
+    assert!(
+        matches!(
+            fit(&wrong_size),
+            Err(CalibrateError::WrongSize {
+                width: 320,
+                height: 240,
+                ..
+            })
+        ),
+        "{:?}",
+        fit(&wrong_size).err()
+    );
+    let many: Vec<Shot<'_>> = good.iter().cycle().take(21).copied().collect();
+    assert!(matches!(
+        fit(&many),
+        Err(CalibrateError::TooFewFrames { found: 21 })
+    ));
     let blank = RgbImage::new(640, 480);
     let mut dark = good.clone();
     dark[2].frame = (&blank).into();

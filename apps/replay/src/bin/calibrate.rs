@@ -9,10 +9,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Parser;
-use omnicalib::{Step, calibrate};
-use replay::calibration::{Comparison, report};
-use replay::dataset::{Dataset, read_camera_file};
-use replay::manifest::Entry;
+use omnicalib::Step;
+use replay::calibration::{Calibrated, Comparison, calibrate_dir, report};
+use replay::dataset::read_camera_file;
 
 /// Calibrate the omni camera from frames at marked spots.
 #[derive(Parser, Debug)]
@@ -35,38 +34,6 @@ struct Args {
 
 fn run(args: &Args) -> Result<(), String> {
     let started = Instant::now();
-    let set = Dataset::load(&args.dir).map_err(|e| e.to_string())?;
-    let start = read_camera_file(&args.dir.join("calibration.toml")).map_err(|e| e.to_string())?;
-    let text = std::fs::read_to_string(&args.poses)
-        .map_err(|e| format!("{}: {e}", args.poses.display()))?;
-    let spots = omnicalib::poses::read(text.as_bytes())
-        .map_err(|e| format!("{}: {e}", args.poses.display()))?;
-    let mut images = Vec::with_capacity(spots.len());
-    for s in &spots {
-        let entry = Entry {
-            line: s.line,
-            frame: s.line,
-            time_s: 0.0,
-            file: s.file.clone(),
-            odometry: None,
-            truth: None,
-            occluders: None,
-        };
-        let img = set
-            .load_frame(&entry)
-            .map_err(|e| format!("{} line {}: {e}", args.poses.display(), s.line))?;
-        images.push(img);
-    }
-    let shots: Vec<omnicalib::Shot<'_>> = spots
-        .iter()
-        .zip(&images)
-        .map(|(s, img)| omnicalib::Shot {
-            file: &s.file,
-            frame: img.into(),
-            placed: s.pose,
-            ball: s.ball,
-        })
-        .collect();
     let mut progress = |step: Step| {
         let what = match step {
             Step::Observing { pass, n, of } => {
@@ -80,8 +47,12 @@ fn run(args: &Args) -> Result<(), String> {
         };
         eprintln!("[{:5.1} s] {what}", started.elapsed().as_secs_f64());
     };
-    let (geometry, camera, colours) =
-        calibrate(&shots, &start, &set.field, &mut progress).map_err(|e| e.to_string())?;
+    let Calibrated {
+        start,
+        geometry,
+        camera,
+        colours,
+    } = calibrate_dir(&args.dir, &args.poses, &mut progress)?;
     let truth = match &args.truth {
         Some(path) => Some(read_camera_file(path).map_err(|e| e.to_string())?),
         None => None,

@@ -7,19 +7,10 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, ValueEnum};
+use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use omnirender::{CameraModel, MirrorProfile};
-use replay::testset::{SetSpec, generate};
+use replay::testset::{Profile, SetSpec, generate};
 use replay::venue::Venue;
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum Profile {
-    /// ρ = 235·(1 − e^(−D/1.8)) px (the shipped frames).
-    Exponential,
-    /// ρ = 235·D/(D + 1.5) px.
-    Rational,
-}
 
 /// Render a test set for the self-localizer.
 #[derive(Parser, Debug)]
@@ -76,12 +67,7 @@ struct Args {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let camera = match args.profile {
-        Profile::Exponential => CameraModel::default_2002(),
-        Profile::Rational => CameraModel::with_profile(MirrorProfile::Rational {
-            half_distance_m: 1.5,
-        }),
-    };
+    let camera = args.profile.camera();
     let spec = SetSpec {
         seed: args.seed,
         grid: args.grid,
