@@ -145,6 +145,8 @@ pub struct BallView {
     pub position: Point2<Goal>,
     /// Velocity and its standard deviation (0 when unknown), if known.
     pub velocity: Option<(Vector2<Goal>, f64)>,
+    /// Position standard deviation (the larger axis; 0 when unknown), m.
+    pub position_std_m: f64,
 }
 
 /// What the predicates are computed from.
@@ -158,6 +160,8 @@ pub struct PredicateInputs {
     pub keeper: Pose2<Goal>,
     /// The keeper's body velocity (measured, or the last command).
     pub keeper_twist: kinematics::Twist,
+    /// The floor mouse says the floor does not move under the keeper (`None`: no mouse).
+    pub floor_still: Option<bool>,
     /// The behaviour's own success flag from the last cycle.
     pub success: bool,
     /// Cycles since the last self-localization (`countLocalize`).
@@ -283,10 +287,15 @@ pub fn gk_near_goal(keeper: Pose2<Goal>, c: &PredicateConfig) -> bool {
     keeper.position.coords().norm() < c.near_m
 }
 
-/// `gk_still` (ours): the body velocity is below both thresholds.
+/// `gk_still` (ours): the body velocity is below both thresholds. With a
+/// floor mouse (`floor`), the floor's word replaces the wheels' speed — wheels
+/// that spin in place are no motion, a push the wheels do not feel is — and
+/// the wheels still say whether the body turns (a mouse at the centre cannot).
 #[must_use]
-pub fn gk_still(twist: kinematics::Twist, c: &PredicateConfig) -> bool {
-    twist.linear_mps.abs() < c.still_speed_mps && twist.angular_radps.abs() < c.still_turn_radps
+pub fn gk_still(twist: kinematics::Twist, floor: Option<bool>, c: &PredicateConfig) -> bool {
+    let turning = twist.angular_radps.abs() >= c.still_turn_radps;
+    let moving = floor.map_or(twist.linear_mps.abs() >= c.still_speed_mps, |still| !still);
+    !moving && !turning
 }
 
 /// `localize_due` (ours): `countLocalize` has reached `goLocalize` (never when 0).
@@ -347,8 +356,28 @@ pub fn evaluate(c: &PredicateConfig, i: &PredicateInputs, previous: PredicateSet
         )
         .with(GkNearGoal, known && gk_near_goal(i.keeper, c))
         .with(Success, i.success)
-        .with(GkStill, gk_still(i.keeper_twist, c))
+        .with(GkStill, gk_still(i.keeper_twist, i.floor_still, c))
         .with(LocalizeDue, localize_due(i.localize_count, c))
         .with(PoseDoubtful, pose_doubtful(i.pose_suspect, i.pose_age_s, c))
         .with(PoseLost, i.pose_lost)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gk_still_from_the_floor_when_there_is_a_mouse() {
+        let c = PredicateConfig::default();
+        let driving = kinematics::Twist::new(0.5, 0.0);
+        let standing = kinematics::Twist::ZERO;
+        // No mouse: the wheels say.
+        assert!(!gk_still(driving, None, &c) && gk_still(standing, None, &c));
+        // Wheels spinning in place, the floor still: still.
+        assert!(gk_still(driving, Some(true), &c));
+        // Wheels standing, pushed: not still.
+        assert!(!gk_still(standing, Some(false), &c));
+        // Turning on the spot over a mouse at the centre: not still.
+        assert!(!gk_still(kinematics::Twist::new(0.0, 1.0), Some(true), &c));
+    }
 }

@@ -1,15 +1,15 @@
 //! A configured experiment: one keeper design on one model, run over a shot set in
-//! parallel, with the two oracle bounds next to every result.
+//! parallel, with the three oracle bounds next to every result.
 
 use behaviour::{GoalkeeperConfig, Preset};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{
     ArcStart, BodyShape, CameraConfig, ContactConfig, Outcome, PlantModel, ScoutDynamics, Sensing,
-    Sensor, Shot, ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
+    Shot, ShotResult, SimError, SimSetup, shot_seed, simulate_shot,
 };
 
-use crate::{CycleBrain, ExperimentError, OracleKeeper};
+use crate::{Bounds, CycleBrain, ExperimentError};
 
 /// The keeper and world model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -103,6 +103,10 @@ pub struct ShotRecord {
     pub oracle_body: Option<bool>,
     /// The oracle with knowledge after the sensing delay.
     pub oracle_sensor: Option<bool>,
+    /// The body-shaped, drive-limited oracle with knowledge from this shot's
+    /// own frames ([`crate::oracle::frame_knowledge_s`]).
+    #[serde(default)]
+    pub oracle_drive: Option<bool>,
 }
 
 /// A validated, ready experiment.
@@ -110,8 +114,7 @@ pub struct ShotRecord {
 pub struct Experiment {
     config: ExperimentConfig,
     setup: SimSetup,
-    oracle: OracleKeeper,
-    knowledge_s: f64,
+    bounds: Bounds,
 }
 
 impl Experiment {
@@ -158,35 +161,11 @@ impl Experiment {
             config.dt_s,
         )?
         .with_contact(config.contact)?;
-        let oracle = match config.model {
-            // No acceleration limit in the report's model: the speed limit alone binds.
-            ModelKind::Seed => OracleKeeper {
-                radius_m: body.circumscribed_radius_m(),
-                max_speed_mps: keeper.arc.u_max_mps.max(keeper.line.u_max_mps),
-                max_accel_mps2: 1e3,
-            },
-            ModelKind::Scout => OracleKeeper {
-                radius_m: body.circumscribed_radius_m(),
-                max_speed_mps: config.dynamics.max_wheel_mps,
-                max_accel_mps2: config.dynamics.acceleration.linear_mps2,
-            },
-        };
-        // A keeper that watched the ball lie still has its rest position: the
-        // first frame after the kick may be enough for a velocity, so the bound
-        // counts at most that frame and the one at the kick (measured: the
-        // report's tracker beat its blind 3-frame bound after a warm-up).
-        let frames = keeper.tracker.kind.frames_to_velocity();
-        let frames = if config.pre_kick_s > 0.0 {
-            frames.min(2)
-        } else {
-            frames
-        };
-        let knowledge_s = Sensor::earliest_knowledge_s(sensing, frames);
+        let bounds = Bounds::new(&config, &keeper, &body, &setup)?;
         Ok(Self {
             config: ExperimentConfig { keeper, ..config },
             setup,
-            oracle,
-            knowledge_s,
+            bounds,
         })
     }
 
@@ -213,7 +192,13 @@ impl Experiment {
     /// The earliest time the keeper's sensing can know a shot, s.
     #[must_use]
     pub const fn knowledge_s(&self) -> f64 {
-        self.knowledge_s
+        self.bounds.knowledge_s()
+    }
+
+    /// The three bounds of the model's keeper.
+    #[must_use]
+    pub const fn bounds(&self) -> &Bounds {
+        &self.bounds
     }
 
     /// Runs shot number `index` of a set (its random stream depends on the index only).
@@ -237,21 +222,16 @@ impl Experiment {
                 latency_s,
             );
         }
-        let result = simulate_shot(
-            &self.setup,
-            &mut brain,
-            shot,
-            start,
-            shot_seed(self.config.seed, index),
-        );
-        let (r, f) = (self.setup.ball.radius_m, self.setup.ball.friction_mps2);
+        let seed = shot_seed(self.config.seed, index);
+        let result = simulate_shot(&self.setup, &mut brain, shot, start, seed);
+        let (oracle_body, oracle_sensor, oracle_drive) =
+            self.bounds.judge(&self.setup, shot, start, seed);
         Ok(ShotRecord {
             shot: *shot,
             result,
-            oracle_body: self.oracle.can_save(shot, r, f, start.position, 0.0),
-            oracle_sensor: self
-                .oracle
-                .can_save(shot, r, f, start.position, self.knowledge_s),
+            oracle_body,
+            oracle_sensor,
+            oracle_drive,
         })
     }
 
@@ -285,14 +265,21 @@ fn positive(name: &'static str, v: f64) -> Result<f64, SimError> {
     }
 }
 
-/// Where `keeper` starts each shot: on its arc, kicker outward.
+/// Where `keeper` starts each shot: on its arc, kicker outward, and clear of the
+/// ball by its body's half-length, the ball's radius and 5 cm.
 #[must_use]
 pub fn arc_start(keeper: &GoalkeeperConfig) -> ArcStart {
     ArcStart {
         radius_m: keeper.arc.radius_m,
         alpha_star_rad: -keeper.kicker.mount_rad(),
+        ball_gap_m: 0.5 * keeper.body.length_m.max(keeper.body.width_m)
+            + keeper.field.config().ball_radius_m
+            + START_CLEARANCE_M,
     }
 }
+
+/// Air between the keeper's body and a ball lying on its arc at the start, m.
+const START_CLEARANCE_M: f64 = 0.05;
 
 /// The Scout model's footprint for `keeper`: a stadium of its body length and width.
 #[must_use]
@@ -321,6 +308,9 @@ pub struct Summary {
     pub oracle_body_rate: f64,
     /// … and with knowledge only after the sensing delay.
     pub oracle_sensor_rate: f64,
+    /// Share the body-shaped, drive-limited oracle saves after the sensing delay.
+    #[serde(default)]
+    pub oracle_drive_rate: f64,
 }
 
 /// The 95 % Wilson score interval for `k` successes in `n` trials.
@@ -369,6 +359,7 @@ impl Summary {
             wilson_95: wilson_95(saves, on_target),
             oracle_body_rate: rate(|r| r.oracle_body),
             oracle_sensor_rate: rate(|r| r.oracle_sensor),
+            oracle_drive_rate: rate(|r| r.oracle_drive),
         }
     }
 }
