@@ -606,13 +606,19 @@ impl RobotConfig {
 
     /// A command per frame: the watchdog must outlast a frame period.
     fn validate_frame_rate(&self) -> Result<(), ConfigError> {
+        // Both rates are settings whichever backend runs: each in (0, 1000] Hz.
+        for (name, rate) in [
+            ("sim.camera.rate_hz", self.sim.camera.rate_hz),
+            ("scout_frame_rate_hz", self.scout_frame_rate_hz),
+        ] {
+            if !(rate.is_finite() && rate > 0.0 && rate <= 1000.0) {
+                return Err(invalid(name, rate, "must be in (0, 1000] Hz"));
+            }
+        }
         let (name, rate) = match self.backend {
             BackendKind::Sim => ("sim.camera.rate_hz", self.sim.camera.rate_hz),
             BackendKind::Scout => ("scout_frame_rate_hz", self.scout_frame_rate_hz),
         };
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(invalid(name, rate, "must be positive"));
-        }
         if 1000.0 / rate >= self.watchdog_ms as f64 {
             return Err(invalid(
                 name,
