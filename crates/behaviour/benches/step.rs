@@ -38,6 +38,7 @@ fn input(t: f64, speed_mps: f64) -> CycleInput<'static> {
         teammates: &[],
         team_balls: &[],
         opponents: &[],
+        free_sector: None,
     }
 }
 

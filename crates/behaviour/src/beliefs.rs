@@ -2,7 +2,7 @@
 //! keeper's view of the world (named beliefs, not "world", which is the frame).
 
 use field::{Point2, World};
-use messages::{BallEstimate, LocalizationFix, PoseEstimate};
+use messages::{BallEstimate, FreeSector, LocalizationFix, PoseEstimate};
 
 /// The keeper's beliefs for one cycle: the pose estimate, the tracker's ball
 /// estimate and the rest of the input. [`crate::Goalkeeper::step`] builds it from a
@@ -26,4 +26,6 @@ pub struct WorldSnapshot<'a> {
     pub teammates: &'a [Point2<World>],
     /// Opponent positions, world frame.
     pub opponents: &'a [Point2<World>],
+    /// The emptiest sector around the keeper (`emptyspot`), world frame.
+    pub free_sector: Option<FreeSector<World>>,
 }

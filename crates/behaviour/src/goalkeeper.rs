@@ -168,6 +168,10 @@ impl Goalkeeper {
             localization: input.localization,
             teammates: input.teammates,
             opponents: input.opponents,
+            // A non-finite sector is no sector.
+            free_sector: input
+                .free_sector
+                .filter(|f| f.direction.is_finite() && f.direction.norm() > 0.0),
         };
         let mut out = self.behave(&world, fault);
         out.trace.ball_source = source;

@@ -40,6 +40,7 @@ fn input<'a>(k: usize, opponents: &'a [Point2<field::World>]) -> CycleInput<'a> 
         teammates: &[],
         team_balls: &[],
         opponents,
+        free_sector: None,
     }
 }
 

@@ -45,6 +45,7 @@ proptest! {
                 teammates: &[],
                 team_balls: &[],
                 opponents: &opponents,
+                free_sector: None,
             });
             prop_assert!(out.twist.linear_mps.is_finite() && out.twist.angular_radps.is_finite(), "{out:?}");
             prop_assert!(out.trace.fault.is_none(), "{:?}", out.trace.fault);
@@ -76,6 +77,7 @@ proptest! {
                 teammates: &[],
                 team_balls: &[],
                 opponents: &[],
+                free_sector: None,
             });
             behaviours.push((out.trace.behaviour, out.trace.task));
         }

@@ -279,6 +279,7 @@ impl CycleCore {
             teammates: &s.teammates,
             team_balls: &s.team_balls,
             opponents: &self.opponents,
+            free_sector: s.frame.free_sector.map(|f| f.to_frame(&to_world)),
         };
         self.last_ball = ball.map(|b| b.position);
         let mut out = self.keeper.step(&input);

@@ -34,6 +34,7 @@ fn opponents_seen_in_the_robot_frame_are_handed_on_in_the_world_frame() {
             ball: None,
             localization: None,
             opponents,
+            free_sector: None,
             tracked: None,
         },
         odometry: Some(OdometrySample {

@@ -33,6 +33,7 @@ fn frame(sequence: u64, captured_ms: u64, now_ms: u64, restart: bool) -> Sensed 
             }),
             localization: None,
             opponents: OpponentsSeen::default(),
+            free_sector: None,
             tracked: None,
         },
         odometry: Some(OdometrySample {

@@ -75,6 +75,7 @@ fn sensed(field: &Field, k: u64, ball: Point2<World>, status: Option<PoseTrackSt
             }),
             localization: None,
             opponents: messages::OpponentsSeen::default(),
+            free_sector: None,
             tracked: status.map(|status| TrackedPose {
                 pose: seen_from,
                 covariance: [[1e-4, 0.0, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, 1e-4]],

@@ -214,6 +214,7 @@ mod tests {
                 localization: None,
                 tracked: None,
                 opponents: OpponentsSeen::default(),
+                free_sector: None,
             },
             odometry: Some(OdometrySample {
                 pose,

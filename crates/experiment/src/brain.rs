@@ -108,6 +108,7 @@ impl CycleBrain {
                 tracked: None,
                 // The shot simulator has no other robots.
                 opponents: OpponentsSeen::default(),
+                free_sector: None,
             },
             odometry: Some(OdometrySample {
                 pose: self.goal_to_world.pose(o.keeper),

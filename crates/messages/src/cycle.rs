@@ -5,8 +5,8 @@ use kinematics::Twist;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    BallDetection, BallEstimate, BallSource, Behaviour, Event, LocalizationFix, PoseEstimate,
-    PredicateSet, Task, TeamBall, VisionMode,
+    BallDetection, BallEstimate, BallSource, Behaviour, Event, FreeSector, LocalizationFix,
+    PoseEstimate, PredicateSet, Task, TeamBall, VisionMode,
 };
 
 /// Everything the keeper receives in one cycle. Borrowed slices keep the step
@@ -33,6 +33,8 @@ pub struct CycleInput<'a> {
     pub team_balls: &'a [TeamBall],
     /// Opponent positions, world frame.
     pub opponents: &'a [Point2<World>],
+    /// The emptiest sector around the keeper this frame (`emptyspot`), world frame.
+    pub free_sector: Option<FreeSector<World>>,
 }
 
 /// The kicker command.

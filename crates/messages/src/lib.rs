@@ -17,7 +17,7 @@
 //! | [`time`] | [`Timestamp`] |
 //! | [`ball`] | [`BallSeen`] (robot frame), [`BallDetection`] (world frame), the tracker's [`BallEstimate`], a teammate's [`TeamBall`], [`BallSource`] |
 //! | [`pose`] | [`PoseEstimate`], [`PoseSource`], [`LocalizationReport`], [`LocalizationFix`], vision's [`TrackedPose`] and its [`PoseTrackStatus`] |
-//! | [`vision`] | [`VisionMode`], [`VisionFrame`], [`OpponentsSeen`] |
+//! | [`vision`] | [`VisionMode`], [`VisionFrame`], [`OpponentsSeen`], [`FreeSector`] |
 //! | [`game`] | [`GameEvent`], [`StopCause`], [`SetPiece`] |
 //! | [`names`] | [`Behaviour`], [`Event`], [`Predicate`], [`PredicateSet`], [`Task`] |
 //! | [`cycle`] | [`CycleInput`], [`CycleOutput`], [`KickCommand`], [`Trace`], [`SwitchRecord`], [`InputFault`] |
@@ -41,4 +41,4 @@ pub use pose::{
     LocalizationFix, LocalizationReport, PoseEstimate, PoseSource, PoseTrackStatus, TrackedPose,
 };
 pub use time::Timestamp;
-pub use vision::{MAX_OPPONENTS, Opponents, OpponentsSeen, VisionFrame, VisionMode};
+pub use vision::{FreeSector, MAX_OPPONENTS, Opponents, OpponentsSeen, VisionFrame, VisionMode};

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use field::{Frame, Point2, Robot};
+use field::{Frame, Point2, Robot, Transform, Vector2};
 
 use crate::{BallSeen, LocalizationReport, Timestamp, TrackedPose};
 
@@ -40,6 +40,34 @@ pub struct VisionFrame {
     pub tracked: Option<TrackedPose>,
     /// Other robots seen in this frame (black blobs), robot frame.
     pub opponents: OpponentsSeen,
+    /// The emptiest sector around the robot (the report's `emptyspot`), or
+    /// `None` from a vision that does not look for it (the stand-in, a blind camera).
+    pub free_sector: Option<FreeSector<Robot>>,
+}
+
+/// The bearing sector around the robot with the most free green (the
+/// report's `emptyspot` mode), its middle direction in frame `F`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct FreeSector<F: Frame> {
+    /// The sector's middle direction, a unit vector.
+    pub direction: Vector2<F>,
+    /// Its width, rad.
+    pub width_rad: f64,
+    /// The nearest obstacle over its bearings, m (`None`: none in view).
+    pub nearest_obstacle_m: Option<f64>,
+}
+
+impl<F: Frame> FreeSector<F> {
+    /// The same sector seen in frame `To`.
+    #[must_use]
+    pub fn to_frame<To: Frame>(&self, t: &Transform<F, To>) -> FreeSector<To> {
+        FreeSector {
+            direction: t.vector(self.direction),
+            width_rad: self.width_rad,
+            nearest_obstacle_m: self.nearest_obstacle_m,
+        }
+    }
 }
 
 /// At most this many robots are reported per frame (an MSL field holds ten;
@@ -105,5 +133,20 @@ mod tests {
         assert_eq!(seen.len(), MAX_OPPONENTS);
         assert_eq!(seen.as_slice()[3], Point2::new(3.0, 0.0));
         assert!(seen.as_slice().iter().all(|p| p.x < 99.0));
+    }
+
+    #[test]
+    fn a_free_sector_turns_with_the_frame_and_keeps_its_width() {
+        let sector = FreeSector::<Robot> {
+            direction: Vector2::new(1.0, 0.0),
+            width_rad: 0.4,
+            nearest_obstacle_m: Some(1.5),
+        };
+        let to_world =
+            field::Pose2::<field::World>::from_xy_heading(3.0, -1.0, 0.5).robot_to_frame();
+        let seen = sector.to_frame(&to_world);
+        assert!((seen.direction.angle() - 0.5).abs() < 1e-12);
+        assert!((seen.direction.norm() - 1.0).abs() < 1e-12);
+        assert_eq!((seen.width_rad, seen.nearest_obstacle_m), (0.4, Some(1.5)));
     }
 }

@@ -15,11 +15,11 @@
 
 use std::time::Duration;
 
-use field::{BlindSector, Field};
+use field::{BlindSector, Field, Vector2};
 use hardware::{Camera, HardwareError, Timestamp};
 use image::RgbImage;
 use messages::{BallSeen, OpponentsSeen, PoseTrackStatus, TrackedPose, VisionFrame};
-use messages::{LocalizationReport, VisionMode};
+use messages::{FreeSector, LocalizationReport, VisionMode};
 use omnivision::{
     BallDetector, Calibration, ClassMap, ColourTable, ColourThresholds, EmptySpot, EmptySpotConfig,
     EmptySpotFinder, ImagePoint, RgbView, RobotDetector, RobotDetectorConfig,
@@ -316,6 +316,11 @@ impl<C: Camera> Vision for OmniVision<C> {
             localization: r.localization,
             opponents: r.opponents,
             tracked: Some(r.tracked),
+            free_sector: self.vision.empty_spot().map(|e| FreeSector {
+                direction: Vector2::from_angle(e.bearing_rad),
+                width_rad: e.width_rad,
+                nearest_obstacle_m: e.nearest_obstacle_m,
+            }),
         })
     }
 

@@ -58,6 +58,7 @@ impl Vision for Blind {
             localization: None,
             tracked: None,
             opponents: OpponentsSeen::default(),
+            free_sector: None,
         })
     }
 }

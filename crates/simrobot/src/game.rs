@@ -373,6 +373,7 @@ impl Game {
             localization,
             tracked: None,
             opponents,
+            free_sector: None,
         })
     }
 

@@ -480,6 +480,7 @@ pub fn run(keeper: &mut Goalkeeper, scenario: &Scenario, noise: &mut impl Noise)
             teammates: &[],
             team_balls: &[],
             opponents: &scenario.opponents,
+            free_sector: None,
         };
         let output = keeper.step(&input);
         pending_localization = output.vision == VisionMode::SelfLocalization;
