@@ -12,6 +12,14 @@ use crate::codec::Command;
 use crate::codec::command::{SONAR_ORDER_END, SONAR_ORDER_SLOTS};
 use crate::units::NCLIENT_TRACK_WIDTH_M;
 
+/// How far the robot may drive on at full speed after its host died, before
+/// its own command timeout (CONF_TM) stops it: `robot_timeout_s` ×
+/// `max_wheel_speed_mps` is at most this (2 s at the default 1 m/s; 255 s
+/// was accepted). Two metres keep a keeper whose host died in its own half:
+/// it stands within 1 m of its goal line and the half is 5 m deep (the
+/// 2003 field, 10 × 5 m). The Scout's braking adds its own distance.
+pub const MAX_BLIND_TRAVEL_M: f64 = 2.0;
+
 /// A setting that cannot work; names the field.
 #[derive(Debug, Error)]
 #[error("scout config: {field} = {value}: {why}")]
@@ -28,29 +36,31 @@ pub struct ConfigError {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScoutConfig {
-    /// Distance between the wheels' contact points, metres (default: the
-    /// value `Nclient.h`'s `ROTATION_CONSTANT` implies).
+    /// Distance between the wheels' contact points, metres. Default: 0.3452
+    /// (what `Nclient.h`'s `ROTATION_CONSTANT` implies).
     pub track_width_m: f64,
     /// Which wheel VM's first argument (and the state's first velocity word) is.
+    /// Default: `right_left`.
     pub wheel_order: WheelOrder,
-    /// Wheel speed limit; faster commands are scaled down keeping the curvature.
+    /// Wheel speed limit; faster commands are scaled down keeping the curvature. Default: 1.0.
     pub max_wheel_speed_mps: f64,
     /// The robot's own command timeout (CONF_TM), whole seconds: with no command
-    /// for this long the Scout stops by itself.
+    /// for this long the Scout stops by itself. Default: 1.
     pub robot_timeout_s: u8,
-    /// How long to wait for one reply (Ndirect: 1 s).
+    /// How long to wait for one reply (Ndirect: 1 s). Default: 1000.
     pub reply_timeout_ms: u64,
     /// Resends of a query (GS, GET_*) after a timeout, a garbled reply or a
-    /// NAK. Motion and configuration commands are never resent.
+    /// NAK. Motion and configuration commands are never resent. Default: 0.
     pub query_retries: u32,
     /// Least time between two attempts to open the port and configure the
-    /// robot, so a dead or refusing robot is tried a few times a second at most.
+    /// robot, so a dead or refusing robot is tried a few times a second at most. Default: 500.
     pub reconnect_interval_ms: u64,
-    /// A state packet younger than this answers sensor reads without a new GS.
+    /// A state packet younger than this answers sensor reads without a new GS. Default: 20.
     pub state_max_age_ms: u64,
-    /// Sonar firing interval sent with CONF_SN at every connect, in 4 ms units.
+    /// Sonar firing interval sent with CONF_SN at every connect, in 4 ms units. Default: 15.
     pub sonar_rate_4ms: u8,
     /// Sonar firing order sent with CONF_SN (indices 0–15, each at most once).
+    /// Default: `[0,8,4,12,2,10,6,14,1,9,5,13,3,11,7,15]`.
     pub sonar_order: Vec<u8>,
 }
 
@@ -118,6 +128,13 @@ impl ScoutConfig {
                 "robot_timeout_s",
                 "0".into(),
                 "must be at least 1 s (0 would switch the robot's own stop off)",
+            );
+        }
+        if f64::from(self.robot_timeout_s) * self.max_wheel_speed_mps > MAX_BLIND_TRAVEL_M {
+            return bad(
+                "robot_timeout_s",
+                self.robot_timeout_s.to_string(),
+                "times max_wheel_speed_mps must be at most 2 m: how far the robot may drive on after its host died (docs/robot.md)",
             );
         }
         if !(1..=10_000).contains(&self.reply_timeout_ms) {
@@ -235,6 +252,16 @@ mod tests {
         assert_eq!(e.field, "track_width_m");
         let e = ScoutConfig::from_toml("robot_timeout_s = 0").unwrap_err();
         assert_eq!(e.field, "robot_timeout_s");
+        // 255 s was accepted: that long driving on after the host died.
+        for text in [
+            "robot_timeout_s = 3",
+            "robot_timeout_s = 255",
+            "robot_timeout_s = 1\nmax_wheel_speed_mps = 2.5",
+        ] {
+            let e = ScoutConfig::from_toml(text).unwrap_err();
+            assert_eq!(e.field, "robot_timeout_s", "{text}");
+        }
+        assert!(ScoutConfig::from_toml("robot_timeout_s = 2").is_ok());
         let e = ScoutConfig::from_toml("sonar_order = [1, 1]").unwrap_err();
         assert_eq!(e.field, "sonar_order");
         let e = ScoutConfig::from_toml("sonar_order = [16]").unwrap_err();
