@@ -97,6 +97,7 @@ pub fn warm_up(
                 velocity_mps: None,
             }),
             localization: None,
+            free_sector: None,
             tracked: None,
             opponents: OpponentsSeen::default(),
         };

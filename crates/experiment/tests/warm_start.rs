@@ -56,6 +56,7 @@ fn first_command(warm: bool, hold: bool) -> Twist {
         localization: None,
         tracked: None,
         opponents: OpponentsSeen::default(),
+        free_sector: None,
     };
     let pose = keeper.field.goal_to_world().pose(start);
     core.step(&Sensed {

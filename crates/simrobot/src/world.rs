@@ -443,6 +443,7 @@ impl SimWorld {
             localization,
             tracked: None,
             opponents,
+            free_sector: None,
         })
     }
 

@@ -515,6 +515,7 @@ pub fn run(keeper: GoalkeeperConfig, scenario: &Scenario, noise: &mut impl Noise
                 // Asked for in the last cycle: the true pose.
                 localization: (mode == VisionMode::SelfLocalization)
                     .then_some(LocalizationReport::Pose(pose)),
+                free_sector: None,
                 tracked: track.map(|status| TrackedPose {
                     pose: estimate,
                     covariance: [[1e-4, 0.0, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, 1e-4]],
