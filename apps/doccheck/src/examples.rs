@@ -16,8 +16,6 @@ pub enum Loader {
     Calibration,
     /// Colour thresholds (`colours.toml`).
     Colours,
-    /// The floor mouse's `[mouse]` table.
-    Mouse,
 }
 
 impl Loader {
@@ -29,7 +27,6 @@ impl Loader {
             "keeper" => Some(Self::Keeper),
             "calibration" => Some(Self::Calibration),
             "colours" => Some(Self::Colours),
-            "mouse" => Some(Self::Mouse),
             _ => None,
         }
     }
@@ -54,20 +51,8 @@ impl Loader {
             Self::Colours => toml::from_str::<omnivision::ColourThresholds>(text)
                 .map_err(|e| e.to_string())
                 .and_then(|t| t.validate().map_err(|e| e.to_string())),
-            Self::Mouse => table::<evdevmouse::MouseConfig>(text, "mouse")
-                .and_then(|c| c.validate().map(|_| ()).map_err(|e| e.to_string())),
         }
     }
-}
-
-/// The one table `name` of an example (`[mouse]` …), read as `T`.
-fn table<T: serde::de::DeserializeOwned>(text: &str, name: &str) -> Result<T, String> {
-    let mut t: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
-    let inner = t.remove(name).ok_or_else(|| format!("no [{name}] table"))?;
-    if let Some(k) = t.keys().next() {
-        return Err(format!("`{k}` beside [{name}]"));
-    }
-    inner.try_into().map_err(|e: toml::de::Error| e.to_string())
 }
 
 /// Loads every TOML example of `doc`.
@@ -83,7 +68,7 @@ pub fn check(doc: &Doc) -> Vec<Finding> {
             out.push(Finding::at(
                 doc,
                 block.line,
-                "a TOML example names no loader: write ```toml goalkeeper, keeper, calibration, colours or mouse",
+                "a TOML example names no loader: write ```toml goalkeeper, keeper, calibration or colours",
             ));
             continue;
         };

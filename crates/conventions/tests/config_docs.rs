@@ -23,6 +23,10 @@
 //! configuration type with a `Default` that is no root. Apps' settings can
 //! only be stated: no crate depends on an app.
 
+mod common;
+
+use common::workspace_root;
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -169,14 +173,6 @@ struct Sources {
     imports: BTreeMap<PathBuf, BTreeMap<String, String>>,
     /// (crate, type) → the type it (de)serializes as (`#[serde(try_from/into)]`).
     proxies: BTreeMap<(String, String), String>,
-}
-
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .nth(2)
-        .unwrap()
-        .to_path_buf()
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {

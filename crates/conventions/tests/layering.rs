@@ -10,8 +10,12 @@
 //! dev-dependency would also make X's tests build everything above it. Read
 //! from `cargo metadata --no-deps`, so features and targets count alike.
 
+mod common;
+
+use common::workspace_root;
+
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 /// The internal crates in the order the root manifest lists them, with their
@@ -35,14 +39,6 @@ fn internal_list(root: &Path) -> Vec<(String, String)> {
             (name.trim().to_owned(), path.to_owned())
         })
         .collect()
-}
-
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .nth(2)
-        .unwrap()
-        .to_path_buf()
 }
 
 /// Workspace members: name → (manifest directory relative to the root, its
