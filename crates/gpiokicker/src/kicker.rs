@@ -80,12 +80,14 @@ pub type LineOpener = Box<dyn FnMut() -> Result<Box<dyn ValveLine>, KickerError>
 const RETRY: Duration = Duration::from_millis(100);
 /// A failed line is reopened at most this often.
 const REOPEN: Duration = Duration::from_secs(1);
-/// `fire` waits this long for the thread to say the valve is open.
+/// `fire` and `close` wait this long for the thread to say the line was
+/// driven (a GPIO write takes microseconds; the bound is for a starved thread).
 const ACK: Duration = Duration::from_millis(200);
 
 enum Command {
     Fire(Duration, Sender<Result<(), FireError>>),
-    Close,
+    /// Answered once the line was driven closed (or failed to be).
+    Close(Sender<Result<(), LineError>>),
 }
 
 /// The kicker valve on a line, driven by its own thread.
@@ -209,8 +211,19 @@ impl Kicker for GpioKicker {
         self.healthy.load(Ordering::Relaxed) && self.ready_at.is_none_or(|t| Instant::now() >= t)
     }
 
+    /// Returns once the thread drove the line closed, so a caller that stops
+    /// play knows the valve is shut, not only that it was asked to be.
     fn close(&mut self) -> Result<(), HardwareError> {
-        self.send(Command::Close)
+        let (ack, answer) = mpsc::channel();
+        self.send(Command::Close(ack))?;
+        match answer.recv_timeout(ACK) {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(e)) => Err(HardwareError::Disconnected { reason: e.0 }),
+            Err(_) => Err(HardwareError::Timeout {
+                operation: "close the valve",
+                after: ACK,
+            }),
+        }
     }
 }
 
@@ -259,7 +272,11 @@ fn run(
                 let _ = ack.send(r);
                 line
             }
-            Ok(Command::Close) => valve.close(),
+            Ok(Command::Close(ack)) => {
+                let r = valve.close();
+                let _ = ack.send(r.clone());
+                r
+            }
             Err(RecvTimeoutError::Timeout) => Ok(()),
             // The kicker was dropped: the valve closes as it goes.
             Err(RecvTimeoutError::Disconnected) => return,
