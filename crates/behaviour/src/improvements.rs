@@ -3,7 +3,7 @@
 //! Everything is in the own-goal frame and allocation-free except
 //! [`exposed_fraction`], which is for evaluation (tests, the simulator).
 
-use control::{BodyReach, DriveModel, MeetingPlanner, PathSample, Plan};
+use control::{BodyReach, DriveModel, MeetingPlanner, MeetingSetup, PathSample, Plan};
 use field::{ExposedGoal, Goal, Obstacle, Point2, Pose2, Vector2, angle_difference};
 use kinematics::Twist;
 
@@ -358,14 +358,14 @@ pub fn planned_meeting(m: &Meeting<'_>, p: &PlanInputs) -> Option<Plan> {
         // The body may not be planned into the goal line (it is a wall).
         min_depth_m: 0.5 * m.body.width_m + PLAN_DEPTH_CLEARANCE_M,
     };
-    let mut planner = MeetingPlanner::new(
-        m.keeper,
-        Twist::new(m.keeper_speed_mps, p.keeper_turn_radps),
-        &drive,
-        &reach,
-        p.sigmas,
-        p.margin_s,
-    );
+    let mut planner = MeetingPlanner::new(MeetingSetup {
+        keeper: m.keeper,
+        twist: Twist::new(m.keeper_speed_mps, p.keeper_turn_radps),
+        drive: &drive,
+        body: &reach,
+        uncertainty_sigmas: p.sigmas,
+        margin_s: p.margin_s,
+    });
     m.walk(0.04, |q| {
         let spread = p.velocity_std_mps * q.time_s;
         planner.offer(PathSample {

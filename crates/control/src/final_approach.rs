@@ -62,13 +62,13 @@ impl FinalApproach {
         })
     }
 
+    /// The path law's command `path` = (twist, path error e₁, target posture),
+    /// or the posture law's near the target (`along_m` from it) and off the path.
     fn choose(
         &self,
         pose: Pose2<Goal>,
-        path_twist: Twist,
-        e1_m: f64,
+        (path_twist, e1_m, target): (Twist, f64, Pose2<Goal>),
         along_m: f64,
-        target: Pose2<Goal>,
         u_max: f64,
     ) -> Result<(Twist, Tracking), ControlError> {
         let c = &self.config;
@@ -92,14 +92,9 @@ impl FinalApproach {
     ) -> Result<(Twist, Tracking, ArcOutput), ControlError> {
         let out = law.command(pose, psi_rad, radius_m)?;
         let along = radius_m * (out.psi_rad - out.theta_rad);
-        let (twist, tracking) = self.choose(
-            pose,
-            out.twist,
-            out.e1_m,
-            along,
-            out.target,
-            law.config().u_max_mps,
-        )?;
+        let u_max = law.config().u_max_mps;
+        let (twist, tracking) =
+            self.choose(pose, (out.twist, out.e1_m, out.target), along, u_max)?;
         Ok((twist, tracking, out))
     }
 
@@ -113,14 +108,9 @@ impl FinalApproach {
     ) -> Result<(Twist, Tracking, LineOutput), ControlError> {
         let out = law.command(pose, target_x_m, line_y_m)?;
         let along = out.target_x_m - pose.position.x;
-        let (twist, tracking) = self.choose(
-            pose,
-            out.twist,
-            out.e1_m,
-            along,
-            out.target,
-            law.config().u_max_mps,
-        )?;
+        let u_max = law.config().u_max_mps;
+        let (twist, tracking) =
+            self.choose(pose, (out.twist, out.e1_m, out.target), along, u_max)?;
         Ok((twist, tracking, out))
     }
 }

@@ -39,7 +39,9 @@ pub use final_approach::{FinalApproach, FinalApproachConfig, Tracking};
 pub use interception::{Interception, InterceptionConfig, ShotCrossing};
 pub use kicker_law::{KickerLaw, LawConfig};
 pub use line_law::{LineLaw, LineLawConfig, LineOutput};
-pub use meeting::{BodyReach, DriveModel, Manoeuvre, MeetingPlanner, PathSample, Plan, steer};
+pub use meeting::{
+    BodyReach, DriveModel, Manoeuvre, MeetingPlanner, MeetingSetup, PathSample, Plan, steer,
+};
 pub use posture_law::{PostureLaw, PostureLawConfig};
 pub use radius::{DangerZone, RadiusAdaptation};
 pub use sinc::sinc;

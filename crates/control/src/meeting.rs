@@ -180,15 +180,29 @@ impl Plan {
     }
 }
 
+/// What a meeting is planned for: the keeper now, its drive and body, and how
+/// sure a meeting must be.
+#[derive(Clone, Copy, Debug)]
+pub struct MeetingSetup<'a> {
+    /// The keeper's pose, goal frame.
+    pub keeper: Pose2<Goal>,
+    /// Its velocity now.
+    pub twist: Twist,
+    /// Its drive.
+    pub drive: &'a DriveModel,
+    /// Its body's reach.
+    pub body: &'a BodyReach,
+    /// A meeting counts with the body's reach shrunk by this many lateral
+    /// standard deviations of the ball's path.
+    pub uncertainty_sigmas: f64,
+    /// … and reached this long before the ball, s.
+    pub margin_s: f64,
+}
+
 /// Finds the meeting, fed one path sample at a time ([`Self::offer`]).
 #[derive(Clone, Copy, Debug)]
 pub struct MeetingPlanner<'a> {
-    keeper: Pose2<Goal>,
-    twist: Twist,
-    drive: &'a DriveModel,
-    body: &'a BodyReach,
-    uncertainty_sigmas: f64,
-    margin_s: f64,
+    setup: MeetingSetup<'a>,
     best_late: Option<Plan>,
     first: Option<Plan>,
     first_on_mean: Option<Plan>,
@@ -200,30 +214,18 @@ pub struct MeetingPlanner<'a> {
 }
 
 impl<'a> MeetingPlanner<'a> {
-    /// A planner for a keeper at `keeper` moving with `twist`; a meeting counts
-    /// when reached `margin_s` before the ball, with the body's reach shrunk by
-    /// `uncertainty_sigmas` lateral standard deviations.
+    /// A planner for `setup`.
     #[must_use]
-    pub fn new(
-        keeper: Pose2<Goal>,
-        twist: Twist,
-        drive: &'a DriveModel,
-        body: &'a BodyReach,
-        uncertainty_sigmas: f64,
-        margin_s: f64,
-    ) -> Self {
+    pub fn new(setup: MeetingSetup<'a>) -> Self {
+        let keeper = setup.keeper;
         let axis = Vector2::from_angle(keeper.heading());
-        let u = twist.linear_mps;
+        let u = setup.twist.linear_mps;
+        let accel = setup.drive.accel_mps2;
         Self {
             axis,
-            braked: keeper.position + axis * (u * u.abs() / (2.0 * drive.accel_mps2)),
-            brake_s: u.abs() / drive.accel_mps2,
-            keeper,
-            twist,
-            drive,
-            body,
-            uncertainty_sigmas,
-            margin_s,
+            braked: keeper.position + axis * (u * u.abs() / (2.0 * accel)),
+            brake_s: u.abs() / accel,
+            setup,
             best_late: None,
             first: None,
             first_on_mean: None,
@@ -243,15 +245,15 @@ impl<'a> MeetingPlanner<'a> {
         // tip's reach, less the braking drift, at full acceleration from the
         // current speed, no turn) rules samples out without evaluating them.
         let bound = self.slack_bound(s);
-        let can_be_on_time = bound >= self.margin_s;
+        let can_be_on_time = bound >= self.setup.margin_s;
         let can_be_least_late =
             self.first_on_mean.is_none() && self.best_late.is_none_or(|b| bound > b.slack_s());
         if !(can_be_on_time || can_be_least_late) {
             return false;
         }
-        let on_time = |p: &Plan| p.slack_s() >= self.margin_s;
+        let on_time = |p: &Plan| p.slack_s() >= self.setup.margin_s;
         let earlier = |p: &Plan, q: Option<Plan>| q.is_none_or(|q| p.reach_s < q.reach_s);
-        let shrink = self.uncertainty_sigmas * s.lateral_std_m.max(0.0);
+        let shrink = self.setup.uncertainty_sigmas * s.lateral_std_m.max(0.0);
         if can_be_on_time && shrink > 0.0 {
             for plan in [self.axis(s, shrink), self.turn_dash(s, shrink)]
                 .into_iter()
@@ -284,11 +286,11 @@ impl<'a> MeetingPlanner<'a> {
 
     /// The largest slack any manoeuvre could have for `s` (see [`Self::offer`]).
     fn slack_bound(&self, s: PathSample) -> f64 {
-        let u = self.twist.linear_mps;
-        let drift = u * u / (2.0 * self.drive.accel_mps2);
-        let tip = self.body.half_length_m + self.body.ball_radius_m;
-        let needed = (s.position.distance(self.keeper.position) - tip - drift).max(0.0);
-        let (a, v) = (self.drive.accel_mps2, self.drive.max_speed_mps);
+        let u = self.setup.twist.linear_mps;
+        let drift = u * u / (2.0 * self.setup.drive.accel_mps2);
+        let tip = self.setup.body.half_length_m + self.setup.body.ball_radius_m;
+        let needed = (s.position.distance(self.setup.keeper.position) - tip - drift).max(0.0);
+        let (a, v) = (self.setup.drive.accel_mps2, self.setup.drive.max_speed_mps);
         let u0 = u.abs().min(v);
         // Full acceleration from |u| to the top speed, then cruising.
         let ramp = (v * v - u0 * u0) / (2.0 * a);
@@ -309,24 +311,34 @@ impl<'a> MeetingPlanner<'a> {
 
     /// Straight along the axis to where the body straddles the ball's sample.
     fn axis(&self, s: PathSample, shrink: f64) -> Option<Plan> {
-        let (k, axis) = (self.keeper, self.axis);
+        let (k, axis) = (self.setup.keeper, self.axis);
         let d = s.position - k.position;
         let (along, across) = (d.dot(axis), axis.x * d.y - axis.y * d.x);
-        let reach = self.body.across_m() - shrink;
+        let reach = self.setup.body.across_m() - shrink;
         if reach <= 0.0 || across.abs() > reach {
             return None;
         }
-        let target = k.position + axis * along;
-        if target.y < self.body.min_depth_m {
+        let sign = along.signum();
+        // How far the centre may go this way before the minimum depth: the run
+        // stops there, short of straddling the ball, if the body's end still
+        // covers it (on a close arc the goal line is a body length away).
+        let down = -sign * axis.y;
+        let room = if down > 1e-9 {
+            ((k.position.y - self.setup.body.min_depth_m) / down).max(0.0)
+        } else {
+            f64::INFINITY
+        };
+        let cover = self.setup.body.segment_m() + (reach * reach - across * across).sqrt();
+        let (stop, need) = (along.abs().min(room), (along.abs() - cover).max(0.0));
+        if need > stop {
             return None;
         }
-        let cover = self.body.segment_m() + (reach * reach - across * across).sqrt();
-        let sign = along.signum();
-        let drive = self.drive;
+        let target = k.position + axis * (sign * stop);
+        let drive = self.setup.drive;
         let reach_s = time_to_reach(
-            along.abs(),
-            (along.abs() - cover).max(0.0),
-            sign * self.twist.linear_mps,
+            stop,
+            need,
+            sign * self.setup.twist.linear_mps,
             drive.max_speed_mps,
             drive.accel_mps2,
         );
@@ -342,8 +354,8 @@ impl<'a> MeetingPlanner<'a> {
 
     /// Turn to face the sample (or put the back to it), then dash to it.
     fn turn_dash(&self, s: PathSample, shrink: f64) -> Option<Plan> {
-        let (k, drive, axis) = (self.keeper, self.drive, self.axis);
-        let target = Point2::new(s.position.x, s.position.y.max(self.body.min_depth_m));
+        let (k, drive, axis) = (self.setup.keeper, self.setup.drive, self.axis);
+        let target = Point2::new(s.position.x, s.position.y.max(self.setup.body.min_depth_m));
         let d = target - self.braked;
         let dist = d.norm();
         if dist < 1e-6 {
@@ -363,14 +375,14 @@ impl<'a> MeetingPlanner<'a> {
             time_to_reach(
                 turn.abs(),
                 turn.abs(),
-                turn.signum() * self.twist.angular_radps,
+                turn.signum() * self.setup.twist.angular_radps,
                 drive.max_turn_radps,
                 drive.turn_accel_radps2,
             ) + drive.lag_s
                 + 0.5 * drive.period_s
         };
         let brake_s = self.brake_s;
-        let tip = self.body.half_length_m + self.body.ball_radius_m - shrink;
+        let tip = self.setup.body.half_length_m + self.setup.body.ball_radius_m - shrink;
         // What is left of the distance once the tip touches the ball's sample.
         let lifted = target.distance(s.position);
         let cover = (tip - lifted).max(0.0);
@@ -530,16 +542,24 @@ mod tests {
         )
     }
 
-    /// A straight shot down x = `x` from y = 5 at `speed`, sampled every 20 ms.
-    fn plan_for(keeper: Pose2<Goal>, x: f64, speed: f64) -> Option<Plan> {
+    /// The plan for a ball at `path(t)` (sampled every 20 ms until it crosses
+    /// the goal line), margin 0.1 s, no uncertainty.
+    fn plan_along(keeper: Pose2<Goal>, path: impl Fn(f64) -> Point2<Goal>) -> Option<Plan> {
         let (drive, body) = scout();
-        let mut p = MeetingPlanner::new(keeper, Twist::ZERO, &drive, &body, 0.0, 0.1);
+        let mut p = MeetingPlanner::new(MeetingSetup {
+            keeper,
+            twist: Twist::ZERO,
+            drive: &drive,
+            body: &body,
+            uncertainty_sigmas: 0.0,
+            margin_s: 0.1,
+        });
         for k in 0..300 {
             let t = f64::from(k) * 0.02;
-            let y = 5.0 - speed * t;
-            if y < 0.0
+            let position = path(t);
+            if position.y < 0.0
                 || p.offer(PathSample {
-                    position: Point2::new(x, y),
+                    position,
                     time_s: t,
                     lateral_std_m: 0.0,
                 })
@@ -548,6 +568,11 @@ mod tests {
             }
         }
         p.finish()
+    }
+
+    /// A straight shot down x = `x` from y = 5 at `speed`.
+    fn plan_for(keeper: Pose2<Goal>, x: f64, speed: f64) -> Option<Plan> {
+        plan_along(keeper, |t| Point2::new(x, 5.0 - speed * t))
     }
 
     #[test]
@@ -577,6 +602,26 @@ mod tests {
             "{plan:?}"
         );
         assert!(plan.slack_s() >= 0.1, "{plan:?}");
+    }
+
+    #[test]
+    fn near_the_goal_line_an_axis_dash_stops_at_the_depth_limit() {
+        // On a close arc, axis (0.62, 0.78): a ball crossing the axis 0.43 m
+        // behind the centre, 0.17 m from the goal line. Straddling it would put
+        // the centre behind the minimum depth, but reversing 2 cm lets the
+        // body's rear end touch it: an axis dash that stops short, no turn.
+        let keeper = Pose2::from_xy_heading(0.0, 0.5, 0.9);
+        let axis = Vector2::<Goal>::from_angle(0.9);
+        let cross = keeper.position + axis * -0.43;
+        let dir = Vector2::<Goal>::new(axis.y, -axis.x);
+        let plan = plan_along(keeper, |t| cross + dir * (2.5 * (t - 0.8))).unwrap();
+        let (_, body) = scout();
+        assert!(
+            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: true }),
+            "{plan:?}"
+        );
+        assert!(plan.slack_s() >= 0.1, "{plan:?}");
+        assert!(plan.target.y >= body.min_depth_m - 1e-9, "{plan:?}");
     }
 
     #[test]

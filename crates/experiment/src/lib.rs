@@ -31,7 +31,7 @@ pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
     wilson_95,
 };
-pub use oracle::{Bounds, DriveLimits, DriveOracle, OracleKeeper, reach_time_s};
+pub use oracle::{Bounds, DriveLimits, DriveOracle, OracleKeeper, ShotQuery, reach_time_s};
 pub use play::{WarmUp, play, warm_up};
 pub use series::SeriesConfig;
 pub use sweep::{

@@ -69,6 +69,38 @@ pub fn goal_line_time_s(shot: &Shot, friction_mps2: f64) -> Option<f64> {
     Rolling::new(friction_mps2).time_to_cover_s(shot.speed_mps, d)
 }
 
+/// What a bound is asked about a shot: the shot, the ball, and from when the
+/// keeper may know it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShotQuery<'a> {
+    /// The shot.
+    pub shot: &'a Shot,
+    /// The ball's radius, m.
+    pub ball_radius_m: f64,
+    /// Its rolling deceleration, m/s².
+    pub friction_mps2: f64,
+    /// The keeper knows the shot from this time on (after the kick), s.
+    pub knowledge_s: f64,
+}
+
+impl<'a> ShotQuery<'a> {
+    /// The query for `shot` with this ball, known from `knowledge_s`.
+    #[must_use]
+    pub const fn new(
+        shot: &'a Shot,
+        ball_radius_m: f64,
+        friction_mps2: f64,
+        knowledge_s: f64,
+    ) -> Self {
+        Self {
+            shot,
+            ball_radius_m,
+            friction_mps2,
+            knowledge_s,
+        }
+    }
+}
+
 /// Samples per shot of the gap function; the gap changes by at most
 /// (ball speed + keeper speed)·Δt between samples, so with ≥ 2000 samples the
 /// verdict can only differ from the exact one within about a millimetre of contact.
@@ -79,14 +111,13 @@ impl OracleKeeper {
     /// `knowledge_s` on, touch the ball before it crosses the goal line? A ball
     /// that never reaches the line is no threat: `None`.
     #[must_use]
-    pub fn can_save(
-        &self,
-        shot: &Shot,
-        ball_radius_m: f64,
-        friction_mps2: f64,
-        start: Point2<Goal>,
-        knowledge_s: f64,
-    ) -> Option<bool> {
+    pub fn can_save(&self, q: &ShotQuery<'_>, start: Point2<Goal>) -> Option<bool> {
+        let ShotQuery {
+            shot,
+            ball_radius_m,
+            friction_mps2,
+            knowledge_s,
+        } = *q;
         let t_end = goal_line_time_s(shot, friction_mps2)?;
         let touch = self.radius_m + ball_radius_m;
         // Samples that cannot pass are skipped: the gap shrinks by at most the
@@ -313,15 +344,10 @@ impl DriveOracle {
     /// ball's travel over one sample added, so a touch between samples is not
     /// missed either.
     #[must_use]
-    pub fn can_save(
-        &self,
-        shot: &Shot,
-        ball_radius_m: f64,
-        friction_mps2: f64,
-        start: Pose2<Goal>,
-        knowledge_s: f64,
-    ) -> Option<bool> {
-        let t_end = goal_line_time_s(shot, friction_mps2)?;
+    pub fn can_save(&self, q: &ShotQuery<'_>, start: Pose2<Goal>) -> Option<bool> {
+        let t_end = goal_line_time_s(q.shot, q.friction_mps2)?;
+        let (shot, friction_mps2, knowledge_s) = (q.shot, q.friction_mps2, q.knowledge_s);
+        let ball_radius_m = q.ball_radius_m;
         let dt = t_end / SAMPLES as f64;
         let slack = ball_radius_m + shot.speed_mps * dt;
         let (sin, cos) = start.heading().sin_cos();
@@ -481,10 +507,14 @@ impl Bounds {
         let (r, f) = (setup.ball.radius_m, setup.ball.friction_mps2);
         let frames_s = frame_knowledge_s(setup.sensing, seed, self.frames, setup.dt_s);
         (
-            self.disc.can_save(shot, r, f, start.position, 0.0),
             self.disc
-                .can_save(shot, r, f, start.position, self.knowledge_s),
-            self.drive.can_save(shot, r, f, start, frames_s),
+                .can_save(&ShotQuery::new(shot, r, f, 0.0), start.position),
+            self.disc.can_save(
+                &ShotQuery::new(shot, r, f, self.knowledge_s),
+                start.position,
+            ),
+            self.drive
+                .can_save(&ShotQuery::new(shot, r, f, frames_s), start),
         )
     }
 }
@@ -517,7 +547,10 @@ mod tests {
             speed_mps: 4.0,
         };
         assert_eq!(
-            oracle().can_save(&at_keeper, 0.11, 0.0, Point2::new(0.0, 1.0), 10.0),
+            oracle().can_save(
+                &ShotQuery::new(&at_keeper, 0.11, 0.0, 10.0),
+                Point2::new(0.0, 1.0)
+            ),
             Some(true)
         );
         // From 1.5 m at 10 m/s to the far post, keeper at the other post: 0.15 s is not
@@ -528,7 +561,10 @@ mod tests {
             speed_mps: 10.0,
         };
         assert_eq!(
-            oracle().can_save(&far, 0.11, 0.0, Point2::new(-0.9, 0.3), 0.0),
+            oracle().can_save(
+                &ShotQuery::new(&far, 0.11, 0.0, 0.0),
+                Point2::new(-0.9, 0.3)
+            ),
             Some(false)
         );
     }
@@ -542,12 +578,18 @@ mod tests {
             speed_mps: 2.0,
         };
         assert_eq!(
-            oracle().can_save(&shot, 0.11, 0.0, Point2::new(0.0, 1.0), 0.0),
+            oracle().can_save(
+                &ShotQuery::new(&shot, 0.11, 0.0, 0.0),
+                Point2::new(0.0, 1.0)
+            ),
             Some(true)
         );
         // With 2.4 s of sensing delay it is too late.
         assert_eq!(
-            oracle().can_save(&shot, 0.11, 0.0, Point2::new(0.0, 1.0), 2.4),
+            oracle().can_save(
+                &ShotQuery::new(&shot, 0.11, 0.0, 2.4),
+                Point2::new(0.0, 1.0)
+            ),
             Some(false)
         );
     }
@@ -560,7 +602,10 @@ mod tests {
             speed_mps: 2.0,
         };
         assert_eq!(
-            oracle().can_save(&slow, 0.11, 0.3, Point2::new(0.0, 1.0), 0.0),
+            oracle().can_save(
+                &ShotQuery::new(&slow, 0.11, 0.3, 0.0),
+                Point2::new(0.0, 1.0)
+            ),
             None
         );
     }
@@ -595,16 +640,19 @@ mod tests {
         let keeper = Pose2::<Goal>::from_xy_heading(0.0, 1.0, std::f64::consts::FRAC_PI_2);
         let knowledge = 0.75 - 0.2;
         assert_eq!(
-            oracle().can_save(&shot, 0.11, 0.0, keeper.position, knowledge),
+            oracle().can_save(
+                &ShotQuery::new(&shot, 0.11, 0.0, knowledge),
+                keeper.position
+            ),
             Some(true)
         );
         assert_eq!(
-            scout_drive().can_save(&shot, 0.11, 0.0, keeper, knowledge),
+            scout_drive().can_save(&ShotQuery::new(&shot, 0.11, 0.0, knowledge), keeper),
             Some(false)
         );
         // Given a second more it can turn and step across.
         assert_eq!(
-            scout_drive().can_save(&shot, 0.11, 0.0, keeper, knowledge - 1.0),
+            scout_drive().can_save(&ShotQuery::new(&shot, 0.11, 0.0, knowledge - 1.0), keeper),
             Some(true)
         );
     }
@@ -614,11 +662,17 @@ mod tests {
         // 0.38 m ahead on the driving axis: touched standing still.
         let keeper = Pose2::<Goal>::from_xy_heading(0.0, 1.0, 0.0);
         assert_eq!(
-            scout_drive().can_save(&straight_down(0.38), 0.11, 0.0, keeper, 10.0),
+            scout_drive().can_save(
+                &ShotQuery::new(&straight_down(0.38), 0.11, 0.0, 10.0),
+                keeper
+            ),
             Some(true)
         );
         assert_eq!(
-            scout_drive().can_save(&straight_down(0.45), 0.11, 0.0, keeper, 10.0),
+            scout_drive().can_save(
+                &ShotQuery::new(&straight_down(0.45), 0.11, 0.0, 10.0),
+                keeper
+            ),
             Some(false)
         );
     }
@@ -642,7 +696,7 @@ mod tests {
             let heading = if heading_sign { 0.0 } else { std::f64::consts::PI };
             let keeper = Pose2::<Goal>::from_xy_heading(start_x, 1.0, heading);
             proptest::prop_assert_eq!(
-                scout_drive().can_save(&shot, 0.11, 0.0, keeper, knowledge),
+                scout_drive().can_save(&ShotQuery::new(&shot, 0.11, 0.0, knowledge), keeper),
                 Some(true)
             );
         }

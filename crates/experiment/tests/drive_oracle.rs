@@ -5,7 +5,7 @@
 
 use std::f64::consts::PI;
 
-use experiment::{DriveLimits, DriveOracle};
+use experiment::{DriveLimits, DriveOracle, ShotQuery};
 use field::{Goal, Point2, Pose2, angle_difference};
 use kinematics::Twist;
 use rand::{RngExt, SeedableRng};
@@ -137,7 +137,7 @@ fn check(family: &str, make: impl Fn(&Shot, &mut ChaCha8Rng) -> Box<dyn Brain>) 
         let (shot, keeper) = random_case(&mut rng);
         let mut brain = make(&shot, &mut rng);
         let result = simulate_shot(&s, brain.as_mut(), &shot, keeper, i as u64);
-        let verdict = oracle.can_save(&shot, BALL_RADIUS_M, friction, keeper, 0.0);
+        let verdict = oracle.can_save(&ShotQuery::new(&shot, BALL_RADIUS_M, friction, 0.0), keeper);
         if verdict.is_none() {
             // Friction stops it before the line: no threat, nothing to bound.
             continue;
@@ -222,7 +222,10 @@ fn across_the_axis_the_bound_is_sound() {
         .expect("the keeper saves a late enough ball");
     let first_savable = times()
         .find(|&t| {
-            oracle.can_save(&shot_arriving(t), BALL_RADIUS_M, 0.0, keeper, 0.0) == Some(true)
+            oracle.can_save(
+                &ShotQuery::new(&shot_arriving(t), BALL_RADIUS_M, 0.0, 0.0),
+                keeper,
+            ) == Some(true)
         })
         .expect("the bound calls some ball savable");
     assert!(

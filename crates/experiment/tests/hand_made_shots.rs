@@ -2,7 +2,7 @@
 //! with test keepers that see the true state.
 
 use control::{PostureLaw, PostureLawConfig};
-use experiment::OracleKeeper;
+use experiment::{OracleKeeper, ShotQuery};
 use field::{Goal, Point2, Pose2};
 use kinematics::Twist;
 use proptest::prelude::*;
@@ -211,7 +211,7 @@ proptest! {
         let dist = if budget <= 1.0 { 0.5 * budget * budget } else { budget - 0.5 };
         let normal = field::Vector2::<Goal>::new(-shot.velocity().y, shot.velocity().x) * (side.signum() / speed);
         let start = meet + normal * (dist + 0.41);
-        prop_assert_eq!(oracle.can_save(&shot, 0.11, 0.0, start, 0.0), Some(true));
+        prop_assert_eq!(oracle.can_save(&ShotQuery::new(&shot, 0.11, 0.0, 0.0), start), Some(true));
     }
 }
 
@@ -251,7 +251,7 @@ fn oracle_never_misses_a_save_the_scout_makes() {
         if play(&s, &shot, start, dash).outcome == Outcome::Save {
             saves += 1;
             assert_eq!(
-                oracle.can_save(&shot, 0.11, 0.0, start.position, 0.0),
+                oracle.can_save(&ShotQuery::new(&shot, 0.11, 0.0, 0.0), start.position),
                 Some(true),
                 "{shot:?} from {start:?}"
             );

@@ -37,14 +37,7 @@ pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, Cont
         return Ok(out);
     }
     if let (true, Some((v, _))) = (shot, ball.velocity) {
-        let meeting = Meeting {
-            ball: ball.position,
-            velocity: v,
-            friction_mps2: c.friction_mps2,
-            keeper: c.keeper,
-            keeper_speed_mps: c.keeper_twist.linear_mps,
-            body: &c.config.body,
-        };
+        let meeting = meeting(c, ball, v);
         let on_axis = if imp.axis_intercept {
             axis_intercept(&meeting, 0.5 * c.config.body.length_m)
         } else {
@@ -104,14 +97,7 @@ pub fn planned(c: &TaskContext<'_>, ball: BallView) -> Option<TaskOutput> {
 pub fn planned_meeting_output(c: &TaskContext<'_>, ball: BallView) -> Option<TaskOutput> {
     let imp = c.config.improvements;
     let (v, v_std) = ball.velocity?;
-    let meeting = Meeting {
-        ball: ball.position,
-        velocity: v,
-        friction_mps2: c.friction_mps2,
-        keeper: c.keeper,
-        keeper_speed_mps: c.keeper_twist.linear_mps,
-        body: &c.config.body,
-    };
+    let meeting = meeting(c, ball, v);
     let inputs = PlanInputs {
         keeper_turn_radps: c.keeper_twist.angular_radps,
         position_std_m: ball.position_std_m,
@@ -125,6 +111,18 @@ pub fn planned_meeting_output(c: &TaskContext<'_>, ball: BallView) -> Option<Tas
     let drive = drive_model(&c.config.body, c.cycle_s);
     let twist = control::steer(&plan, c.keeper, c.keeper_twist, &drive, c.cycle_s);
     Some(TaskOutput::motion(twist, Some(plan.target)))
+}
+
+/// The shot `ball` (moving at `v`) and this keeper, as the intercept choices see them.
+fn meeting<'a>(c: &TaskContext<'a>, ball: BallView, v: field::Vector2<Goal>) -> Meeting<'a> {
+    Meeting {
+        ball: ball.position,
+        velocity: v,
+        friction_mps2: c.friction_mps2,
+        keeper: c.keeper,
+        keeper_speed_mps: c.keeper_twist.linear_mps,
+        body: &c.config.body,
+    }
 }
 
 /// Drives straight along the keeper's axis to `target` (on that axis), as fast

@@ -152,6 +152,37 @@ impl Track {
         }
     }
 
+    /// A kick from rest: the pair (`first`, `second`) on the line through the
+    /// rest position that fits them best (its direction from the two points'
+    /// offsets from the rest, the farther weighing more), positions projected
+    /// onto it. The rest is known to many frames, so the direction is better
+    /// than the pair's alone (at 5 Hz about half its error), the speed the same.
+    fn kicked(anchor: RestAnchor, first: Stamped, second: Stamped, sigma: f64) -> Self {
+        let (a, b) = (
+            first.position - anchor.position,
+            second.position - anchor.position,
+        );
+        // The principal axis of a aᵀ + b bᵀ: the line through the rest that
+        // minimises the two points' squared distances from it.
+        let (sxx, syy, sxy) = (
+            a.x * a.x + b.x * b.x,
+            a.y * a.y + b.y * b.y,
+            a.x * a.y + b.x * b.y,
+        );
+        let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+        let mut dir = Vector2::<World>::new(angle.cos(), angle.sin());
+        if dir.dot(b) < 0.0 {
+            dir = -dir;
+        }
+        let (along_a, along_b) = (a.dot(dir), b.dot(dir));
+        let mut track = Self::start(first, second, sigma, 2);
+        let dt = second.time_s - first.time_s;
+        let v = dir * ((along_b - along_a) / dt);
+        let p = anchor.position + dir * along_b;
+        track.x = Vector4::new(p.x, p.y, v.x, v.y);
+        track
+    }
+
     fn predict(&mut self, time_s: f64, c: &KalmanConfig) {
         let dt = time_s - self.time_s;
         if dt.is_nan() || dt <= 0.0 {
@@ -446,7 +477,7 @@ impl KalmanTracker {
             {
                 // A kick from rest: the pair, with the rest as its third point.
                 self.before_kick = self.main;
-                self.main = Some(Track::start(w.first, det, c.measurement_std_m, 2));
+                self.main = Some(Track::kicked(w.anchor, w.first, det, c.measurement_std_m));
                 self.starter = Starter::default();
                 accepted = true;
             } else {
@@ -619,6 +650,46 @@ mod tests {
         // Without it the still track swallows the frames and only sometimes
         // gets past 1 m/s by the second (122 of 500 when written).
         assert!(off[0] <= 150, "{off:?} of 500 without it");
+    }
+
+    #[test]
+    fn a_kick_track_takes_its_direction_from_the_rest_position() {
+        // 500 kicks along +x (2–4 m/s, random phase, σ = 5 cm): the direction
+        // of the velocity when the kick is known on its second frame, against
+        // the direction of the two detections alone.
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let noise = Normal::new(0.0, 0.05).unwrap();
+        let (mut tracked, mut pair, mut n) = (0.0, 0.0, 0);
+        for _ in 0..500 {
+            let mut t = warmed(KalmanConfig::default());
+            let phase = rng.random_range(0.01..0.2);
+            let speed = rng.random_range(2.0..4.0);
+            let mut seen = Vec::new();
+            for k in 0..2 {
+                let captured = 1.0 + phase + 0.2 * f64::from(k);
+                let z = Point2::new(
+                    REST.x + speed * (captured - 1.0) + noise.sample(&mut rng),
+                    REST.y + noise.sample(&mut rng),
+                );
+                seen.push(z);
+                let e = t.update(captured + 0.1, Some(detection(z, captured)));
+                if let (1, Some(v)) = (k, e.velocity.filter(|v| v.velocity_mps.x > 1.0)) {
+                    let d = seen[1] - seen[0];
+                    tracked += v.velocity_mps.y.atan2(v.velocity_mps.x).powi(2);
+                    pair += d.y.atan2(d.x).powi(2);
+                    n += 1;
+                }
+            }
+        }
+        let (tracked, pair) = (
+            (tracked / f64::from(n)).sqrt(),
+            (pair / f64::from(n)).sqrt(),
+        );
+        assert!(n >= 300, "{n} kicks known on the second frame");
+        assert!(
+            tracked < 0.75 * pair,
+            "direction error {tracked:.3} rad with the rest, {pair:.3} from the pair"
+        );
     }
 
     #[test]
