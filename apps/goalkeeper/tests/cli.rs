@@ -10,11 +10,7 @@ fn goalkeeper() -> Command {
 #[test]
 fn a_short_game_prints_a_line_per_shot_and_the_save_rate() {
     let out = goalkeeper().args(["--shots", "12"]).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    testsupport::assert_success(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     assert_eq!(
         text.lines().filter(|l| l.starts_with("shot ")).count(),
@@ -34,11 +30,7 @@ fn a_short_game_prints_a_line_per_shot_and_the_save_rate() {
 #[test]
 fn the_default_game_saves_at_least_ninety_nine_percent() {
     let out = goalkeeper().output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    testsupport::assert_success(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     let summary = text
         .lines()
@@ -92,13 +84,9 @@ fn a_recorded_run_replays_bit_for_bit_through_the_binary() {
         .arg(&file)
         .output()
         .unwrap();
-    assert!(out.status.success());
+    testsupport::assert_success(&out);
     let out = goalkeeper().arg("replay").arg(&file).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    testsupport::assert_success(&out);
     assert!(String::from_utf8_lossy(&out.stdout).contains("bit-for-bit equal"));
     std::fs::write(&file, b"garbage").unwrap();
     let out = goalkeeper().arg("replay").arg(&file).output().unwrap();
@@ -115,11 +103,7 @@ fn view_sends_the_games_telemetry_as_datagrams_with_the_score() {
         .args(["--shots", "5", "--view", &addr])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    testsupport::assert_success(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
         text.contains("telemetry: ") && text.contains(" sent"),

@@ -12,7 +12,7 @@ use std::process::{Child, Command};
 
 use messages::BallSource;
 use runtime::recording::{Recording, replay};
-use testsupport::{free_port, spawn_captured};
+use testsupport::{free_port, spawn_captured, wait_success};
 
 /// A goalkeeper on the team network with `key`, at wall-clock pace, stdout
 /// and stderr captured.
@@ -26,18 +26,6 @@ fn keeper(key: &str, sets: &[String], extra: &[&str]) -> Child {
     }
     c.args(extra).env("SOCROB_TEAM_KEY", key);
     spawn_captured(&mut c)
-}
-
-/// Its stdout, after checking it ended well.
-fn finish(c: Child) -> String {
-    let o = c.wait_with_output().unwrap();
-    let out = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    out
 }
 
 /// The `team network: accepted=… forged=…` line as numbers.
@@ -90,7 +78,7 @@ fn the_keeper_plays_on_the_defenders_ball_over_zenoh_and_ignores_a_wrong_key() {
         &outsider_sets,
         &["--shots", "3"],
     );
-    let (k, o) = (finish(k), finish(o));
+    let (k, o) = (wait_success(k), wait_success(o));
 
     // The keeper heard its defender and refused the outsider.
     let net = network(&k);

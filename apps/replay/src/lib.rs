@@ -13,3 +13,16 @@ pub mod report;
 pub mod testset;
 pub mod trial;
 pub mod venue;
+
+/// How a replay tool ends: success, or the error on stderr after the tool's
+/// name and exit code 2 (what every tool here exits with when it cannot run).
+#[must_use]
+pub fn exit_code(tool: &str, outcome: Result<(), String>) -> std::process::ExitCode {
+    match outcome {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{tool}: {e}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}

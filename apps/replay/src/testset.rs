@@ -290,12 +290,9 @@ fn ball_for(
 pub fn generate(
     spec: &SetSpec,
     dir: &Path,
-    mut progress: impl FnMut(usize, usize),
+    progress: impl FnMut(usize, usize),
 ) -> Result<usize, TestsetError> {
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
-    let field = Field::default();
-    let g2w = field.goal_to_world();
-    let half_width = field.config().goal.width_m / 2.0;
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let venue = spec.venue;
     let camera = spec
@@ -316,140 +313,197 @@ pub fn generate(
         let text = toml::to_string(&venue).map_err(|e| io(&path, e))?;
         std::fs::write(&path, text).map_err(|e| io(&path, e))?;
     }
-    let renderer = Renderer::with_palette(camera, venue.palette);
+    let writer = SetWriter {
+        spec,
+        dir,
+        renderer: Renderer::with_palette(camera, venue.palette),
+        field: Field::default(),
+    };
     if spec.sequence_s > 0.0 {
-        return generate_sequence(spec, dir, &renderer, &mut rng, progress);
+        writer.sequence(&mut rng, progress)
+    } else if spec.spots > 0 {
+        writer.spots(&mut rng, progress)
+    } else {
+        writer.stills(&mut rng, progress)
     }
-    if spec.spots > 0 {
-        return generate_spots(spec, dir, &renderer, &mut rng, progress);
-    }
-    let shots = shots(spec, &mut rng, half_width);
-    let mut ball_rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x6261_6c6c);
-    let mut rows = Vec::with_capacity(shots.len());
-    for (i, shot) in shots.iter().enumerate() {
-        let truth: Pose2<World> = g2w.pose(shot.robot);
-        let obstacles: Vec<Point2<World>> = shot.obstacles.iter().map(|&p| g2w.point(p)).collect();
-        let ball = if spec.ball {
-            ball_for(&mut ball_rng, truth, &obstacles)
-        } else {
-            None
-        };
-        let scene = Scene {
-            field,
-            robot: truth,
-            obstacles,
-            ball,
-        };
-        let light = venue.lighting(lighting(&mut rng, spec.max_noise));
-        let img = renderer
-            .render_frame(&scene, &light, spec.seed, i as u64)
-            .map_err(|e| TestsetError::Scene(i, e))?;
-        let file = format!("frame_{i:05}.png");
-        let path = dir.join(&file);
-        save_png(&img, &path, true)?;
-        if spec.labels {
-            save_labels(&renderer, &scene, dir, &file, i)?;
-        }
-        // Odometry a few centimetres and degrees off, trusted.
-        let odom = spec.odometry.then(|| {
-            Pose2::<World>::from_xy_heading(
-                truth.position.x + rng.random_range(-0.05..0.05),
-                truth.position.y + rng.random_range(-0.05..0.05),
-                truth.heading() + rng.random_range(-0.03..0.03),
-            )
-        });
-        rows.push(ManifestRow {
-            frame: i as u64,
-            time_s: i as f64 * 0.04,
-            file,
-            odom_x_m: odom.map(|o| o.position.x),
-            odom_y_m: odom.map(|o| o.position.y),
-            odom_heading_rad: odom.map(|o| o.heading()),
-            odom_trusted: odom.map(|_| true),
-            truth_x_m: Some(truth.position.x),
-            truth_y_m: Some(truth.position.y),
-            truth_heading_rad: Some(truth.heading()),
-            occluders: Some(shot.obstacles.len() as u32),
-        });
-        progress(i + 1, shots.len());
-    }
-    write_manifest(dir, &rows)
 }
 
-/// The calibration frames: the robot placed on each of the first `spec.spots`
-/// marked spots, off by up to ±5 cm and ±5°, a ball placed beside it (off by up
-/// to ±5 cm), no other robot. `poses.csv` lists where they were meant to be
-/// (the spots), the manifest where they are.
-fn generate_spots(
-    spec: &SetSpec,
-    dir: &Path,
-    renderer: &Renderer,
-    rng: &mut ChaCha8Rng,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<usize, TestsetError> {
-    let field = Field::default();
-    let spots = marked_spots(&field);
-    let count = spec.spots.min(spots.len());
-    let mut rows = Vec::with_capacity(count);
-    let mut placed = Vec::with_capacity(count);
-    for (i, spot) in spots.iter().take(count).enumerate() {
-        let (x, y, heading) = (
-            spot.pose.position.x,
-            spot.pose.position.y,
-            spot.pose.heading(),
-        );
-        let truth = Pose2::<World>::from_xy_heading(
-            x + rng.random_range(-0.05..0.05),
-            y + rng.random_range(-0.05..0.05),
-            heading + rng.random_range(-5.0f64..5.0).to_radians(),
-        );
-        let meant = spot.ball;
-        let ball = Point2::new(
-            meant.x + rng.random_range(-0.05..0.05),
-            meant.y + rng.random_range(-0.05..0.05),
-        );
-        let scene = Scene {
-            field,
-            robot: truth,
-            obstacles: vec![],
-            ball: Some(ball),
-        };
-        let light = spec.venue.lighting(lighting(rng, spec.max_noise));
-        let img = renderer
-            .render(&scene, &light, spec.seed.wrapping_add(i as u64))
-            .map_err(|e| TestsetError::Scene(i, e))?;
-        let file = format!("spot_{i}.png");
-        save_png(&img, &dir.join(&file), true)?;
-        if spec.labels {
-            save_labels(renderer, &scene, dir, &file, i)?;
+/// What every kind of set is written with: the spec, the directory, the
+/// renderer of the set's camera and venue, and the field.
+struct SetWriter<'a> {
+    spec: &'a SetSpec,
+    dir: &'a Path,
+    renderer: Renderer,
+    field: Field,
+}
+
+impl SetWriter<'_> {
+    /// Still shots: the grid and random frames of `spec`, each with its own
+    /// lighting, robots and (with `spec.ball`) a ball.
+    fn stills(
+        &self,
+        rng: &mut ChaCha8Rng,
+        mut progress: impl FnMut(usize, usize),
+    ) -> Result<usize, TestsetError> {
+        let (spec, dir, field) = (self.spec, self.dir, self.field);
+        let g2w = field.goal_to_world();
+        let shots = shots(spec, rng, field.config().goal.width_m / 2.0);
+        let mut ball_rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x6261_6c6c);
+        let mut rows = Vec::with_capacity(shots.len());
+        for (i, shot) in shots.iter().enumerate() {
+            let truth: Pose2<World> = g2w.pose(shot.robot);
+            let obstacles: Vec<Point2<World>> =
+                shot.obstacles.iter().map(|&p| g2w.point(p)).collect();
+            let ball = if spec.ball {
+                ball_for(&mut ball_rng, truth, &obstacles)
+            } else {
+                None
+            };
+            let scene = Scene {
+                field,
+                robot: truth,
+                obstacles,
+                ball,
+            };
+            let light = spec.venue.lighting(lighting(rng, spec.max_noise));
+            let img = self
+                .renderer
+                .render_frame(&scene, &light, spec.seed, i as u64)
+                .map_err(|e| TestsetError::Scene(i, e))?;
+            let file = format!("frame_{i:05}.png");
+            save_png(&img, &dir.join(&file), true)?;
+            if spec.labels {
+                save_labels(&self.renderer, &scene, dir, &file, i)?;
+            }
+            // Odometry a few centimetres and degrees off, trusted.
+            let odom = spec.odometry.then(|| {
+                let p = Pose2::<World>::from_xy_heading(
+                    truth.position.x + rng.random_range(-0.05..0.05),
+                    truth.position.y + rng.random_range(-0.05..0.05),
+                    truth.heading() + rng.random_range(-0.03..0.03),
+                );
+                (p, true)
+            });
+            let occluders = shot.obstacles.len() as u32;
+            rows.push(ManifestRow::rendered(
+                i as u64,
+                i as f64 * 0.04,
+                file,
+                truth,
+                odom,
+                occluders,
+            ));
+            progress(i + 1, shots.len());
         }
-        rows.push(ManifestRow {
-            frame: i as u64,
-            time_s: i as f64,
-            file: file.clone(),
-            odom_x_m: None,
-            odom_y_m: None,
-            odom_heading_rad: None,
-            odom_trusted: None,
-            truth_x_m: Some(truth.position.x),
-            truth_y_m: Some(truth.position.y),
-            truth_heading_rad: Some(truth.heading()),
-            occluders: Some(0),
-        });
-        placed.push(PoseRow {
-            file,
-            x_m: x,
-            y_m: y,
-            heading_rad: heading,
-            ball_x_m: Some(meant.x),
-            ball_y_m: Some(meant.y),
-        });
-        progress(i + 1, count);
+        write_manifest(dir, &rows)
     }
-    let path = dir.join("poses.csv");
-    let file = std::fs::File::create(&path).map_err(|e| io(&path, e))?;
-    poses::write(std::io::BufWriter::new(file), &placed).map_err(|e| io(&path, e))?;
-    write_manifest(dir, &rows)
+
+    /// The calibration frames: the robot placed on each of the first `spec.spots`
+    /// marked spots, off by up to ±5 cm and ±5°, a ball placed beside it (off by up
+    /// to ±5 cm), no other robot. `poses.csv` lists where they were meant to be
+    /// (the spots), the manifest where they are.
+    fn spots(
+        &self,
+        rng: &mut ChaCha8Rng,
+        mut progress: impl FnMut(usize, usize),
+    ) -> Result<usize, TestsetError> {
+        let (spec, dir, field, renderer) = (self.spec, self.dir, self.field, &self.renderer);
+        let spots = marked_spots(&field);
+        let count = spec.spots.min(spots.len());
+        let mut rows = Vec::with_capacity(count);
+        let mut placed = Vec::with_capacity(count);
+        for (i, spot) in spots.iter().take(count).enumerate() {
+            let (x, y, heading) = (
+                spot.pose.position.x,
+                spot.pose.position.y,
+                spot.pose.heading(),
+            );
+            let truth = Pose2::<World>::from_xy_heading(
+                x + rng.random_range(-0.05..0.05),
+                y + rng.random_range(-0.05..0.05),
+                heading + rng.random_range(-5.0f64..5.0).to_radians(),
+            );
+            let meant = spot.ball;
+            let ball = Point2::new(
+                meant.x + rng.random_range(-0.05..0.05),
+                meant.y + rng.random_range(-0.05..0.05),
+            );
+            let scene = Scene {
+                field,
+                robot: truth,
+                obstacles: vec![],
+                ball: Some(ball),
+            };
+            let light = spec.venue.lighting(lighting(rng, spec.max_noise));
+            let img = renderer
+                .render(&scene, &light, spec.seed.wrapping_add(i as u64))
+                .map_err(|e| TestsetError::Scene(i, e))?;
+            let file = format!("spot_{i}.png");
+            save_png(&img, &dir.join(&file), true)?;
+            if spec.labels {
+                save_labels(renderer, &scene, dir, &file, i)?;
+            }
+            rows.push(ManifestRow::rendered(
+                i as u64,
+                i as f64,
+                file.clone(),
+                truth,
+                None,
+                0,
+            ));
+            placed.push(PoseRow {
+                file,
+                x_m: x,
+                y_m: y,
+                heading_rad: heading,
+                ball_x_m: Some(meant.x),
+                ball_y_m: Some(meant.y),
+            });
+            progress(i + 1, count);
+        }
+        let path = dir.join("poses.csv");
+        let file = std::fs::File::create(&path).map_err(|e| io(&path, e))?;
+        poses::write(std::io::BufWriter::new(file), &placed).map_err(|e| io(&path, e))?;
+        write_manifest(dir, &rows)
+    }
+
+    /// A driven path: one lighting for the run (drawn like a still shot's), noise
+    /// seeded per frame; the odometry columns carry the slipping odometry.
+    fn sequence(
+        &self,
+        rng: &mut ChaCha8Rng,
+        mut progress: impl FnMut(usize, usize),
+    ) -> Result<usize, TestsetError> {
+        let spec = self.spec;
+        let frames = omnirender::sequence(
+            &self.field,
+            &SequenceSpec {
+                seed: spec.seed,
+                duration_s: spec.sequence_s,
+                max_occluders: spec.max_occluders,
+                ..SequenceSpec::default()
+            },
+        );
+        let light = spec.venue.lighting(lighting(rng, spec.max_noise));
+        let mut rows = Vec::with_capacity(frames.len());
+        let images =
+            omnirender::render_sequence(&self.renderer, self.field, &frames, &light, spec.seed);
+        for (i, (f, img)) in frames.iter().zip(images).enumerate() {
+            let img = img.map_err(|e| TestsetError::Scene(i, e))?;
+            let file = format!("frame_{i:05}.png");
+            save_png(&img, &self.dir.join(&file), false)?;
+            rows.push(ManifestRow::rendered(
+                i as u64,
+                f.time_s,
+                file,
+                f.truth,
+                Some((f.odometry, f.odometry_trusted)),
+                f.obstacles.len() as u32,
+            ));
+            progress(i + 1, frames.len());
+        }
+        write_manifest(self.dir, &rows)
+    }
 }
 
 fn write_manifest(dir: &Path, rows: &[ManifestRow]) -> Result<usize, TestsetError> {
@@ -457,48 +511,4 @@ fn write_manifest(dir: &Path, rows: &[ManifestRow]) -> Result<usize, TestsetErro
     let file = std::fs::File::create(&manifest_path).map_err(|e| io(&manifest_path, e))?;
     manifest::write(std::io::BufWriter::new(file), rows).map_err(|e| io(&manifest_path, e))?;
     Ok(rows.len())
-}
-
-/// A driven path: one lighting for the run (drawn like a still shot's), noise
-/// seeded per frame; the odometry columns carry the slipping odometry.
-fn generate_sequence(
-    spec: &SetSpec,
-    dir: &Path,
-    renderer: &Renderer,
-    rng: &mut ChaCha8Rng,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<usize, TestsetError> {
-    let field = Field::default();
-    let frames = omnirender::sequence(
-        &field,
-        &SequenceSpec {
-            seed: spec.seed,
-            duration_s: spec.sequence_s,
-            max_occluders: spec.max_occluders,
-            ..SequenceSpec::default()
-        },
-    );
-    let light = spec.venue.lighting(lighting(rng, spec.max_noise));
-    let mut rows = Vec::with_capacity(frames.len());
-    let images = omnirender::render_sequence(renderer, field, &frames, &light, spec.seed);
-    for (i, (f, img)) in frames.iter().zip(images).enumerate() {
-        let img = img.map_err(|e| TestsetError::Scene(i, e))?;
-        let file = format!("frame_{i:05}.png");
-        save_png(&img, &dir.join(&file), false)?;
-        rows.push(ManifestRow {
-            frame: i as u64,
-            time_s: f.time_s,
-            file,
-            odom_x_m: Some(f.odometry.position.x),
-            odom_y_m: Some(f.odometry.position.y),
-            odom_heading_rad: Some(f.odometry.heading()),
-            odom_trusted: Some(f.odometry_trusted),
-            truth_x_m: Some(f.truth.position.x),
-            truth_y_m: Some(f.truth.position.y),
-            truth_heading_rad: Some(f.truth.heading()),
-            occluders: Some(f.obstacles.len() as u32),
-        });
-        progress(i + 1, frames.len());
-    }
-    write_manifest(dir, &rows)
 }

@@ -21,11 +21,7 @@ fn trajectory_default_settles_and_writes_csv_and_plots() {
         "--plot",
         svg.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    testsupport::assert_success(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("settling time:"), "{stdout}");
     let text = std::fs::read_to_string(&csv).unwrap();
@@ -47,7 +43,7 @@ fn trajectory_default_settles_and_writes_csv_and_plots() {
         "--plot",
         png.to_str().unwrap(),
     ]);
-    assert!(out.status.success());
+    testsupport::assert_success(&out);
     assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
 }
 
@@ -96,11 +92,7 @@ fn sweep_writes_eighteen_rows_with_oracle_bounds() {
         "--plot",
         plot.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    testsupport::assert_success(&out);
     let rows: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = rows.as_array().unwrap();
@@ -163,11 +155,7 @@ fn shots_and_compare_on_random_sets() {
         "--plot",
         png.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    testsupport::assert_success(&out);
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().count(), 41);
     assert!(text.lines().skip(1).all(|l| {
@@ -203,11 +191,7 @@ fn shots_and_compare_on_random_sets() {
     // At 30 Hz our tracker knows a shot after one frame period plus the latency.
     let knowledge = keyed("ours")["knowledge_s"].as_f64().unwrap();
     assert!((knowledge - (1.0 / 30.0 + 0.1)).abs() < 1e-9, "{knowledge}");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    testsupport::assert_success(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("ours without latency compensation")
@@ -242,11 +226,7 @@ fn a_custom_body_polygon_is_used_and_a_concave_one_refused() {
         ];
         args.extend_from_slice(extra);
         let out = shootout(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        testsupport::assert_success(&out);
         let stdout = String::from_utf8_lossy(&out.stdout).to_string();
         let line = stdout.lines().nth(2).unwrap().to_string();
         line.split_whitespace()

@@ -91,10 +91,6 @@ fn beside_me(name: &str) -> Result<PathBuf> {
     Ok(me.with_file_name(name))
 }
 
-fn free_port() -> Result<u16> {
-    Ok(TcpListener::bind("127.0.0.1:0")?.local_addr()?.port())
-}
-
 /// A set of 30 copies of one committed frame 1/30 s apart: a 30 Hz camera
 /// that sees the keeper standing 1 m in front of its goal.
 fn camera_set(dir: &Path) -> Result<PathBuf> {
@@ -201,7 +197,7 @@ fn run(cli: &Cli) -> Result<bool> {
     let port = dir.path().join("scout");
     let refbox = TcpListener::bind("127.0.0.1:0")?;
     let refbox_addr = refbox.local_addr()?.to_string();
-    let (keeper_port, forger_port) = (free_port()?, free_port()?);
+    let (keeper_port, forger_port) = (loopback::free_port()?, loopback::free_port()?);
     let mut rng = ChaCha8Rng::seed_from_u64(cli.seed);
     let key = |rng: &mut ChaCha8Rng| -> String {
         (0..32)

@@ -146,19 +146,14 @@ fn camera_set(dir: &Path) -> (PathBuf, PathBuf) {
             .expect("render");
         let file = format!("spot_{k}.png");
         img.save(set.join(&file)).expect("png");
-        rows.push(frameset::manifest::ManifestRow {
-            frame: k as u64,
-            time_s: k as f64 * 0.1,
+        rows.push(frameset::manifest::ManifestRow::rendered(
+            k as u64,
+            k as f64 * 0.1,
             file,
-            odom_x_m: None,
-            odom_y_m: None,
-            odom_heading_rad: None,
-            odom_trusted: None,
-            truth_x_m: Some(truth.position.x),
-            truth_y_m: Some(truth.position.y),
-            truth_heading_rad: Some(truth.heading()),
-            occluders: Some(0),
-        });
+            truth,
+            None,
+            0,
+        ));
         images.push((img, p, spot.ball));
     }
     let manifest = std::fs::File::create(set.join("manifest.csv")).expect("manifest");

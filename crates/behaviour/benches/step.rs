@@ -32,13 +32,7 @@ fn input(t: f64, speed_mps: f64) -> CycleInput<'static> {
             age_s: 1.0,
             suspect: false,
         },
-        keeper_twist: None,
-        floor_still: None,
-        localization: None,
-        teammates: &[],
-        team_balls: &[],
-        opponents: &[],
-        free_sector: None,
+        ..CycleInput::default()
     }
 }
 

@@ -37,13 +37,8 @@ proptest! {
                     age_s: k as f64,
                     suspect: false,
                 },
-                keeper_twist: None,
-                floor_still: None,
-                localization: None,
-                teammates: &[],
-                team_balls: &[],
                 opponents: &opponents,
-                free_sector: None,
+                ..CycleInput::default()
             });
             prop_assert!(out.twist.linear_mps.is_finite() && out.twist.angular_radps.is_finite(), "{out:?}");
             prop_assert!(out.trace.fault.is_none(), "{:?}", out.trace.fault);
@@ -70,12 +65,7 @@ proptest! {
                 ball: Some(BallDetection::at(Point2::new(bx, by), k as f64 * 0.1)),
                 keeper: PoseEstimate { pose: keeper, source: PoseSource::Truth, age_s: 0.0, suspect: false },
                 keeper_twist: Some(kinematics::Twist::ZERO),
-                floor_still: None,
-                localization: None,
-                teammates: &[],
-                team_balls: &[],
-                opponents: &[],
-                free_sector: None,
+                ..CycleInput::default()
             });
             behaviours.push((out.trace.behaviour, out.trace.task));
         }

@@ -58,11 +58,7 @@ fn members(root: &Path) -> Members {
         .current_dir(root)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    testsupport::assert_success(&out);
     let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let root_str = root.to_str().unwrap();
     let packages = meta["packages"].as_array().unwrap();

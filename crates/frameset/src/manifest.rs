@@ -34,6 +34,36 @@ pub struct ManifestRow {
     pub occluders: Option<u32>,
 }
 
+impl ManifestRow {
+    /// The row of a rendered frame: its ground truth always known, its
+    /// odometry pose (and whether it is trusted) when one is written, and the
+    /// `occluders` other robots in its scene.
+    #[must_use]
+    pub fn rendered(
+        frame: u64,
+        time_s: f64,
+        file: String,
+        truth: Pose2<World>,
+        odometry: Option<(Pose2<World>, bool)>,
+        occluders: u32,
+    ) -> Self {
+        let odom = odometry.map(|(p, _)| p);
+        Self {
+            frame,
+            time_s,
+            file,
+            odom_x_m: odom.map(|p| p.position.x),
+            odom_y_m: odom.map(|p| p.position.y),
+            odom_heading_rad: odom.map(|p| p.heading()),
+            odom_trusted: odometry.map(|(_, trusted)| trusted),
+            truth_x_m: Some(truth.position.x),
+            truth_y_m: Some(truth.position.y),
+            truth_heading_rad: Some(truth.heading()),
+            occluders: Some(occluders),
+        }
+    }
+}
+
 /// A frame entry, checked.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Entry {

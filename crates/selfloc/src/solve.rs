@@ -310,23 +310,21 @@ pub(crate) fn refine(ev: &Evidence<'_>, start: State, max_iterations: usize) -> 
         cost,
         information_inverse: info,
         inliers,
-        rms_foot_m: if inliers > 0 {
-            (sum2 / inliers as f64).sqrt()
-        } else {
-            f64::INFINITY
-        },
-        rms_normalized: if inliers > 0 {
-            (sum2_normalized / inliers as f64).sqrt()
-        } else {
-            f64::INFINITY
-        },
+        rms_foot_m: rms(sum2, inliers),
+        rms_normalized: rms(sum2_normalized, inliers),
         max_bearing_residual_rad: max_bearing,
         line_inliers,
-        line_rms_normalized: if line_inliers > 0 {
-            (line_sum2 / line_inliers as f64).sqrt()
-        } else {
-            f64::INFINITY
-        },
+        line_rms_normalized: rms(line_sum2, line_inliers),
+    }
+}
+
+/// The root mean square of `count` residuals whose squares sum to `sum2`;
+/// infinite when there are none (no inlier explains nothing).
+fn rms(sum2: f64, count: usize) -> f64 {
+    if count > 0 {
+        (sum2 / count as f64).sqrt()
+    } else {
+        f64::INFINITY
     }
 }
 

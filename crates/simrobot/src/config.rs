@@ -135,7 +135,7 @@ impl SimRobotConfig {
     /// Checks the values `sim::SimSetup::new` does not check itself, naming the first bad one.
     ///
     /// # Errors
-    /// [`SimRobotError::Bound`] naming the setting.
+    /// [`SimRobotError::Sim`] ([`sim::SimError::Bound`]) naming the setting.
     pub fn validate(&self) -> Result<(), SimRobotError> {
         bounds::fields!(self, "sim.", finite_in(0.0..1.0): odometry_slip_sd)?;
         bounds::fields!(self.localization, "sim.localization.", non_negative: position_sd_m,

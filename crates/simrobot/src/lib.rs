@@ -53,21 +53,27 @@ pub use world::{SimWorld, Spectator};
 /// A simulated robot that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimRobotError {
-    /// A number out of its bound.
+    /// A simulation setting that cannot be used, named: refused by the shot
+    /// simulator or by the simulated robot's own checks (its devices, its
+    /// disturbances), which are of the same two kinds, a number out of its
+    /// bound or a rule.
     #[error(transparent)]
-    Bound(#[from] bounds::BoundError),
-    /// A setting that is not a number out of bounds (a rule, a device's own check).
-    #[error("{name}: {reason}")]
-    Config {
-        /// Dotted name of the setting.
-        name: &'static str,
-        /// What is wrong.
-        reason: &'static str,
-    },
+    Sim(#[from] sim::SimError),
     /// The odometry's wheel geometry is refused.
     #[error("sim.dynamics.drive: {0}")]
     Drive(#[from] kinematics::KinematicsError),
-    /// The shot simulator refused the setup.
-    #[error("simulator: {0}")]
-    Sim(#[from] sim::SimError),
+}
+
+impl From<bounds::BoundError> for SimRobotError {
+    fn from(e: bounds::BoundError) -> Self {
+        Self::Sim(e.into())
+    }
+}
+
+impl SimRobotError {
+    /// A setting that is not a number out of bounds (a rule, a device's own
+    /// check): `name` is its dotted name.
+    pub(crate) const fn config(name: &'static str, reason: &'static str) -> Self {
+        Self::Sim(sim::SimError::Config { name, reason })
+    }
 }

@@ -50,7 +50,7 @@ impl MouseModel {
     /// Checks the CPI error in (−0.5, 0.5) and the noise in [0, 100] counts.
     ///
     /// # Errors
-    /// [`SimRobotError::Bound`] naming the setting.
+    /// [`SimRobotError::Sim`] ([`sim::SimError::Bound`]) naming the setting.
     pub fn validate(&self) -> Result<(), SimRobotError> {
         bounds::fields!(self, "sim.mouse.", finite_in(bounds::Interval::open(-0.5, 0.5)): cpi_error)?;
         bounds::fields!(self, "sim.mouse.", finite_in(0.0..=100.0): noise_counts_sd)?;
@@ -94,10 +94,7 @@ impl Disturbance {
             }
             Self::Carry { to } => {
                 if !to.is_finite() {
-                    return Err(SimRobotError::Config {
-                        name: "carry.to",
-                        reason: "must be finite",
-                    });
+                    return Err(SimRobotError::config("carry.to", "must be finite"));
                 }
             }
         }
@@ -121,10 +118,10 @@ impl Scheduled {
     ) -> Result<Self, SimRobotError> {
         what.validate()?;
         if until <= from {
-            return Err(SimRobotError::Config {
-                name: "disturbance",
-                reason: "must end after it starts",
-            });
+            return Err(SimRobotError::config(
+                "disturbance",
+                "must end after it starts",
+            ));
         }
         Ok(Self { from, until, what })
     }

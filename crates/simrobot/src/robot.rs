@@ -71,10 +71,9 @@ impl SimRobot {
     /// # Errors
     /// A bad mouse setting, named.
     pub fn mouse(&self, config: evdevmouse::MouseConfig) -> Result<SimMouse, SimRobotError> {
-        let config = config.validate().map_err(|e| SimRobotError::Config {
-            name: e.name,
-            reason: e.reason,
-        })?;
+        let config = config
+            .validate()
+            .map_err(|e| SimRobotError::config(e.name, e.reason))?;
         let mut w = lock(&self.world);
         w.mouse = Some(MouseState::new(config, w.config.mouse));
         Ok(SimMouse::new(Arc::clone(&self.world)))

@@ -5,34 +5,13 @@ use std::time::Duration;
 use field::{Field, Point2, Pose2};
 use hardware::{Clock, DriveBase, Kicker, RangeSensors, SonarRange};
 use kinematics::Twist;
-use messages::{GameEvent, LocalizationReport, VisionMode};
+use messages::{LocalizationReport, VisionMode};
 use perception::{Referee, Vision};
-use sim::{ArcStart, BodyShape};
-use simrobot::{Arena, Script, SimRobot, SimRobotConfig};
+use simrobot::{SimRobot, SimRobotConfig};
 
-/// A Scout-sized keeper on the default field (a placed ball: the arc start is unused).
-fn arena() -> Arena {
-    Arena {
-        field: Field::default(),
-        footprint: BodyShape::stadium(0.6, 0.42, 13),
-        start: ArcStart {
-            radius_m: 1.2,
-            alpha_star_rad: 0.0,
-            ball_gap_m: 0.0,
-        },
-    }
-}
+mod common;
 
-fn robot(config: SimRobotConfig, keeper: Pose2<field::World>) -> SimRobot {
-    let a = arena();
-    let ball = a.field.goal_to_world().point(Point2::new(0.0, 4.0));
-    let r = SimRobot::new(config, a, Script::PlacedBall { ball, keeper }).unwrap();
-    // Play starts once the restart and its START are taken.
-    let mut referee = r.referee();
-    assert!(matches!(referee.poll(), Some(GameEvent::Restart { .. })));
-    assert_eq!(referee.poll(), Some(GameEvent::Start));
-    r
-}
+use common::placed as robot;
 
 fn drive(r: &SimRobot, seconds: f64) {
     let mut v = r.vision();

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::process::{Child, Command};
 
-use testsupport::{free_port, spawn_captured};
+use testsupport::{free_port, spawn_captured, wait_success};
 
 const KEY: &str = "a test key for the process tests only";
 const STALE_MS: f64 = 500.0;
@@ -28,13 +28,7 @@ fn peer(cmd: &str, own: u16, others: &[u16], key: &str, extra: &[&str]) -> Child
 
 /// The output lines as `kind → [fields]`, e.g. `heard` → `[{robot: 2, …}]`.
 fn finish(c: Child) -> BTreeMap<String, Vec<BTreeMap<String, String>>> {
-    let o = c.wait_with_output().unwrap();
-    let out = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let out = wait_success(c);
     let mut m: BTreeMap<String, Vec<BTreeMap<String, String>>> = BTreeMap::new();
     for line in out.lines() {
         let mut words = line.split_whitespace();

@@ -1,32 +1,19 @@
-//! Helpers shared by the workspace's tests and test tools: a free port, a
-//! captured child process, a share assertion. Dev-only: no library depends on it (teamnet's `teampeer`,
-//! the multi-process tests' peer, is the one tool that does, behind the
-//! `zenoh` feature that builds it).
+//! Helpers shared by the workspace's tests: a free port, a captured child
+//! process and its end, a share assertion. Dev-only: nothing depends on it but
+//! tests (a binary that needs a port takes it from `loopback`, as
+//! [`free_port`] does). Its helpers fail the test outright: they panic.
 //!
 //! Tests talk only to 127.0.0.1: every address handed out here is on it.
 
-use std::net::{Ipv4Addr, TcpListener};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command, Output, Stdio};
 
-/// A TCP port on 127.0.0.1 that was free a moment ago: the system's pick for a
-/// listener bound to port 0, released again. Hand it to a process that listens
-/// on it; another process may take it in between (rare: the system hands out
-/// ports in turn), which a test sees as a failed bind.
-///
-/// # Errors
-/// No port can be bound on 127.0.0.1.
-pub fn try_free_port() -> std::io::Result<u16> {
-    let listener = TcpListener::bind((Ipv4Addr::LOCALHOST, 0))?;
-    Ok(listener.local_addr()?.port())
-}
-
-/// [`try_free_port`] for a test, which fails outright without one.
+/// [`loopback::free_port`] for a test, which fails outright without one.
 ///
 /// # Panics
 /// No port can be bound on 127.0.0.1.
 #[must_use]
 pub fn free_port() -> u16 {
-    try_free_port().expect("a free TCP port on 127.0.0.1")
+    loopback::free_port().expect("a free TCP port on 127.0.0.1")
 }
 
 /// Starts `command` with its stdout and stderr captured (read them with
@@ -40,6 +27,34 @@ pub fn spawn_captured(command: &mut Command) -> Child {
         .stderr(Stdio::piped())
         .spawn()
         .expect("start the program under test")
+}
+
+/// Fails the test unless the program that gave `out` exited with 0, showing
+/// its exit status, stdout and stderr.
+///
+/// # Panics
+/// The program failed.
+pub fn assert_success(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Waits for `child` (started with [`spawn_captured`]), fails the test unless
+/// it exited with 0 ([`assert_success`]), and returns its stdout.
+///
+/// # Panics
+/// The program cannot be waited for, or failed.
+pub fn wait_success(child: Child) -> String {
+    let out = child
+        .wait_with_output()
+        .expect("wait for the program under test");
+    assert_success(&out);
+    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 /// Fails the test unless `count` is at least `share` of `total`, saying what
@@ -59,12 +74,27 @@ pub fn assert_share_at_least(count: usize, total: usize, share: f64, what: &str)
 mod tests {
     use super::*;
 
+    /// `sh -c SCRIPT`, captured.
+    fn sh(script: &str) -> Child {
+        spawn_captured(Command::new("sh").args(["-c", script]))
+    }
+
     #[test]
-    fn the_port_can_be_bound_on_loopback() {
-        let port = free_port();
-        assert_ne!(port, 0);
-        // Free again: a listener gets it (unless another process raced for it).
-        let l = TcpListener::bind((Ipv4Addr::LOCALHOST, port)).expect("bind the free port");
-        assert!(l.local_addr().expect("address").ip().is_loopback());
+    fn a_program_that_ends_well_gives_its_stdout() {
+        assert_eq!(wait_success(sh("echo out; echo err >&2")), "out\n");
+    }
+
+    #[test]
+    fn a_failing_program_fails_the_test_with_what_it_said() {
+        let failed =
+            std::panic::catch_unwind(|| wait_success(sh("echo said; echo why >&2; exit 3")))
+                .expect_err("exit 3 is a failure");
+        let message = failed
+            .downcast_ref::<String>()
+            .expect("the assertion's message");
+        assert!(
+            message.contains("3") && message.contains("said") && message.contains("why"),
+            "{message}"
+        );
     }
 }

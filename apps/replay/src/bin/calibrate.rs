@@ -77,12 +77,5 @@ fn run(args: &Args) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("calibrate: {e}");
-            ExitCode::from(2)
-        }
-    }
+    replay::exit_code("calibrate", run(&Args::parse()))
 }

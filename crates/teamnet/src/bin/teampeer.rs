@@ -271,7 +271,7 @@ fn inject(a: &Args) -> Result<(), String> {
 }
 
 fn free_port() -> Result<u16, String> {
-    testsupport::try_free_port().map_err(|e| format!("no free port on 127.0.0.1: {e}"))
+    loopback::free_port().map_err(|e| format!("no free port on 127.0.0.1: {e}"))
 }
 
 /// Two robots on 127.0.0.1 at `rate-hz` for `seconds`; prints their figures.
