@@ -9,16 +9,6 @@ use omnivision::{ColourClass, ColourTable};
 
 use crate::dataset::Dataset;
 
-/// The classes scored.
-pub const SCORED: [ColourClass; 6] = [
-    ColourClass::Green,
-    ColourClass::White,
-    ColourClass::Blue,
-    ColourClass::Yellow,
-    ColourClass::Orange,
-    ColourClass::Black,
-];
-
 /// Counts for one class.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ClassCounts {
@@ -47,10 +37,10 @@ impl ClassCounts {
 /// Per scored class, over the set's frames.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Score {
-    /// Counts, in the order of [`SCORED`].
-    pub classes: [ClassCounts; 6],
+    /// Counts, in the order of [`ColourClass::KNOWN`].
+    pub classes: [ClassCounts; ColourClass::KNOWN.len()],
     /// Pixels of each surface (by number) given each class (by number).
-    pub confusion: [[u64; 7]; Surface::ALL.len()],
+    pub confusion: [[u64; ColourClass::ALL.len()]; Surface::ALL.len()],
     /// Frames scored.
     pub frames: usize,
 }
@@ -85,7 +75,7 @@ pub fn score(set: &Dataset, table: &ColourTable) -> Result<Score, String> {
             let truth = surface.class();
             let given = table.class(p.0[0], p.0[1], p.0[2]);
             out.confusion[surface as usize][given as usize] += 1;
-            for (k, c) in SCORED.iter().enumerate() {
+            for (k, c) in ColourClass::KNOWN.iter().enumerate() {
                 let counts = &mut out.classes[k];
                 counts.truth += u64::from(truth == *c);
                 counts.given += u64::from(given == *c);
@@ -111,7 +101,7 @@ pub fn table(score: &Score) -> String {
         "{:<8} {:>10} {:>9} {:>10}",
         "class", "pixels", "recall%", "precision%"
     );
-    for (c, n) in SCORED.iter().zip(&score.classes) {
+    for (c, n) in ColourClass::KNOWN.iter().zip(&score.classes) {
         let _ = writeln!(
             s,
             "{:<8} {:>10} {:>9.2} {:>10.2}",
@@ -124,17 +114,8 @@ pub fn table(score: &Score) -> String {
     // Where the mistakes are: each surface given another class than its own,
     // when that is at least 0.01 % of the scored pixels.
     let total: u64 = score.classes.iter().map(|c| c.truth).sum();
-    let classes = [
-        ColourClass::Unknown,
-        ColourClass::Green,
-        ColourClass::White,
-        ColourClass::Blue,
-        ColourClass::Yellow,
-        ColourClass::Orange,
-        ColourClass::Black,
-    ];
     for (surface, row) in Surface::ALL.iter().zip(&score.confusion) {
-        for (class, n) in classes.iter().zip(row) {
+        for (class, n) in ColourClass::ALL.iter().zip(row) {
             if *class != surface.class() && *n * 10_000 >= total && *n > 0 {
                 let _ = writeln!(s, "  {surface:?} given {class:?}: {n} pixels");
             }

@@ -322,10 +322,13 @@ fn measured_rim(shots: &[Shot<'_>], centre: ImagePoint, limit: f64) -> f64 {
 }
 
 /// The own body: per bearing (720) the innermost pixel that looks like the
-/// carpet or a line in any frame (the robot stood on carpet somewhere), the 90th
-/// percentile over bearings (a bearing where every frame has a robot or the goal
-/// right beside the body counts little), plus a pixel. `None` when fewer than
-/// half the bearings find the floor before `limit`.
+/// carpet or a line in any frame (the robot stood on carpet somewhere), the
+/// median over bearings (a bearing where every frame has a robot or the goal
+/// right beside the body counts little), less half a pixel: the body's edge
+/// lies between that pixel's centre and its inner neighbour's, as the
+/// renderer's and the localizer's ρ_body (which samples from a pixel beyond
+/// it). `None` when fewer than half the bearings find the floor before
+/// `limit`.
 fn measured_body(
     shots: &[Shot<'_>],
     looks: &[Looks],
@@ -350,7 +353,7 @@ fn measured_body(
     if radii.len() < 360 {
         return None;
     }
-    quantile_of(&mut radii, 0.9).map(|r| r + 1.0)
+    quantile_of(&mut radii, 0.5).map(|r| r - 0.5)
 }
 
 /// One mirroring's fit: the start with that mirroring, the frames' points and

@@ -7,26 +7,35 @@
 //! and a small geometry error stay out. Within each class, pixels far from the
 //! class's median colour are dropped as occluders (a robot, a person, the ball
 //! on a line). The ball is where it was placed, give or take 5 cm: its pixels
-//! are the saturated ones near the predicted ball that are not carpet.
+//! are the saturated ones near the predicted ball that are not carpet, 2 px
+//! inside their blob (its rim mixes with the carpet into yellow hues).
 //!
 //! The thresholds then follow from robust percentiles, with room for what
 //! three to five frames do not show (other tints of the light, dimmer noisy
-//! pixels):
+//! pixels, vignetting):
 //! - each hue range spans its class's 0.5–99.5 % of hues and grows 30° past
-//!   it, or halfway to a fitted neighbour, or up to a kept neighbour's
-//!   starting range (and at least 8° into it), when nearer;
-//! - white's saturation ceiling sits 0.04 above its samples', the chromatic
-//!   classes' floor a quarter of the way from it to their lowest, raised to
-//!   0.08 above the saturation of the grey things far beyond the field (a
+//!   it; two fitted neighbours without that much room share the gap where
+//!   each is as many of its own hue spreads from its data (a dim carpet's hues
+//!   scatter far wider than a goal's); a fitted class grows up to a kept
+//!   neighbour's starting range, at least 8° and its 0.05–99.95 % into it;
+//! - white's saturation ceiling sits 0.04 above its samples' and no lower
+//!   than the start's (clipped lines show no saturation at all), giving way
+//!   down to halfway to the chromatic classes' lowest;
+//! - each chromatic class has its own saturation floor: halfway from white's
+//!   ceiling to its lowest (a quarter of the way for the carpet, the
+//!   background that mixes with everything and dims with the light), raised
+//!   to 0.08 above the saturation of the grey things far beyond the field (a
 //!   tinted light colours grey) up to halfway;
+//! - a goal or the ball clearly brighter than the carpet gets a value floor
+//!   between them (the carpet's dim pixels scatter in hue);
 //! - white starts at 0.65 of its darkest values (vignetting dims the rim),
-//!   raised to halfway between white and the grey things the frames show far
-//!   beyond the field, where that is below 0.8 of white;
+//!   raised to a tenth and two noise deviations above the grey things the
+//!   frames show far beyond the field, where that is below 0.8 of white;
 //! - black ends halfway (geometrically) between the pole bases' brightest
 //!   values and the darkest of the other classes.
 //!
-//! A class not seen keeps its starting range, trimmed where a fitted one needs
-//! the hues.
+//! A class not seen keeps its starting range and floor, trimmed where a
+//! fitted one needs the hues.
 
 use field::{Field, Pose2, World};
 use omnirender::Surface;
@@ -50,18 +59,25 @@ const HUE_MARGIN_DEG: f64 = 8.0;
 const BEYOND_M: f64 = 2.0;
 /// Fewest samples to fit a class.
 const MIN_SAMPLES: usize = 50;
+/// How far from white's saturation ceiling towards its lowest saturation a
+/// fitted object's (goal's, ball's) floor lies: halfway, the widest margin on
+/// both sides, because a false goal or ball pixel misleads the goal contour
+/// and the ball blob.
+const FLOOR_SHARE: f64 = 0.5;
+/// The same for the carpet: a quarter of the way, because the background
+/// mixes with every other surface at its edges and dims with the light, and
+/// a false carpet pixel (a tinted grey beyond the field) misleads nothing.
+const CARPET_FLOOR_SHARE: f64 = 0.25;
+/// Two standard deviations of a noisy frame's noise (4 grey levels), in value.
+const NOISE_ROOM: f64 = 0.03;
+/// The carpet's brightest in other frames, relative to the frames'.
+const CARPET_VALUE_ROOM: f64 = 1.2;
+/// An object's darkest in other frames, relative to the frames'.
+const OBJECT_VALUE_ROOM: f64 = 0.65;
+/// Ball pixels are sampled this far inside the blob of ball-like pixels.
+const BALL_CORE_PX: usize = 2;
 /// How far around the predicted ball its pixels are sought, pixels.
 const BALL_SEARCH_PX: f32 = 6.0;
-
-/// The classes fitted, in the order reported.
-pub const CLASSES: [ColourClass; 6] = [
-    ColourClass::Green,
-    ColourClass::White,
-    ColourClass::Blue,
-    ColourClass::Yellow,
-    ColourClass::Orange,
-    ColourClass::Black,
-];
 
 /// One class's samples and how the fitted thresholds treat them.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -107,7 +123,10 @@ fn class_of(surface: Surface) -> Option<ColourClass> {
 }
 
 fn index(class: ColourClass) -> usize {
-    CLASSES.iter().position(|c| *c == class).unwrap_or(0)
+    ColourClass::KNOWN
+        .iter()
+        .position(|c| *c == class)
+        .unwrap_or(0)
 }
 
 /// Signed difference a − b of two hues, degrees in (−180, 180].
@@ -194,7 +213,7 @@ fn collect(
 ) -> (Vec<Vec<Hsv>>, Vec<Hsv>) {
     let view = FieldView::new(calibration, *field);
     let (hx, hy) = (field.half_length_m(), field.half_width_m());
-    let mut out = vec![Vec::new(); CLASSES.len()];
+    let mut out = vec![Vec::new(); ColourClass::KNOWN.len()];
     let mut beyond = Vec::new();
     for (shot, pose) in shots.iter().zip(poses) {
         let Some(pred) = view.predict(*pose, shot.ball) else {
@@ -301,11 +320,14 @@ fn ball_samples(
             *c = Some(x);
         }
     }
-    // The blob's core: candidates whose eight neighbours are candidates too
-    // (its rim mixes with the carpet).
-    for y in 1..bh.saturating_sub(1) {
-        for x in 1..bw.saturating_sub(1) {
-            let all = (0..9).all(|n| candidate[(y + n / 3 - 1) * bw + x + n % 3 - 1].is_some());
+    // The blob's core: candidates with only candidates within `BALL_CORE_PX`
+    // (its rim mixes with the carpet and the lines through a blur of up to a
+    // pixel, and a mixed orange-green pixel has a yellow hue).
+    let r = BALL_CORE_PX;
+    for y in r..bh.saturating_sub(r) {
+        for x in r..bw.saturating_sub(r) {
+            let all = (y - r..=y + r)
+                .all(|yy| (x - r..=x + r).all(|xx| candidate[yy * bw + xx].is_some()));
             if let (true, Some(c)) = (all, candidate[y * bw + x]) {
                 out.push(c);
             }
@@ -313,19 +335,15 @@ fn ball_samples(
     }
 }
 
-/// A class's hue interval as (centre, low offset, high offset), degrees.
-fn hue_span(samples: &[Hsv]) -> (f64, f64, f64) {
+/// A class's hues as (centre, low and high offsets of its 0.5–99.5 %, and
+/// of its 0.05–99.95 %, and the spread: the 16–84 % half-width), degrees.
+fn hue_span(samples: &[Hsv]) -> (f64, [f64; 2], [f64; 2], f64) {
     let hues: Vec<f64> = samples.iter().map(|x| x.0).collect();
     let c = hue_median(&hues);
     let off = sorted(hues.iter().map(|h| hue_diff(*h, c)).collect());
-    (c, quantile(&off, 0.005), quantile(&off, 0.995))
-}
-
-fn range(from: f64, to: f64) -> HueRange {
-    HueRange {
-        from_deg: from.rem_euclid(360.0),
-        to_deg: to.rem_euclid(360.0),
-    }
+    let q = |p: f64| quantile(&off, p);
+    let spread = (0.5 * (q(0.84) - q(0.16))).max(0.5);
+    (c, [q(0.005), q(0.995)], [q(0.0005), q(0.9995)], spread)
 }
 
 /// The hue range `t` gives a chromatic class.
@@ -338,12 +356,49 @@ const fn range_of(t: &ColourThresholds, c: ColourClass) -> HueRange {
     }
 }
 
+/// The hue range (and floor) of a chromatic class in `t`.
+fn class_range(t: &mut ColourThresholds, c: ColourClass) -> &mut HueRange {
+    match c {
+        ColourClass::Green => &mut t.green,
+        ColourClass::Blue => &mut t.blue,
+        ColourClass::Yellow => &mut t.yellow,
+        _ => &mut t.orange,
+    }
+}
+
+/// A fitted chromatic class's saturation floor: `FLOOR_SHARE` (the carpet's
+/// `CARPET_FLOOR_SHARE`) of the way from
+/// white's ceiling `achromatic` to the class's lowest saturation `low` (a
+/// tint or dim noisy pixels in other frames spread a class's saturation
+/// further down than three frames show), raised to 0.08 above the grey
+/// things far beyond the field (`grey`: a tinted light colours grey, and
+/// three frames show three tints only) up to halfway. Each class has its own:
+/// a saturated ball or goal needs no floor as low as a dim carpet's, and a
+/// floor that low lets tinted grey in.
+fn class_floor(class: ColourClass, achromatic: f64, low: f64, grey: Option<f64>) -> f64 {
+    let share = if class == ColourClass::Green {
+        CARPET_FLOOR_SHARE
+    } else {
+        FLOOR_SHARE
+    };
+    let floor = achromatic + share * (low - achromatic);
+    let floor = grey.map_or(floor, |g| {
+        floor.max((g + 0.08).min(achromatic + 0.5 * (low - achromatic)))
+    });
+    floor.clamp(achromatic.max(0.1), 0.9)
+}
+
 /// A class's hues, degrees (`hi` may pass 360, `lo` go below 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Span {
     class: ColourClass,
     lo: f64,
     hi: f64,
+    /// How far below `lo` and above `hi` the class's 0.05 and 99.95 % lie
+    /// (0 for a kept range).
+    tails: [f64; 2],
+    /// The hues' spread, degrees (1 for a kept range).
+    spread: f64,
     fitted: bool,
 }
 
@@ -354,8 +409,9 @@ fn gap(a: &Span, b: &Span) -> f64 {
 }
 
 /// The hue ranges: each fitted class grows `HUE_REACH_DEG` past its data, or
-/// halfway to a fitted neighbour when that is nearer (two fitted ones that
-/// overlap meet halfway), or up to a kept neighbour's range (the start's
+/// towards a fitted neighbour up to where both are as many of their spreads
+/// from their data, when that is nearer (two fitted ones that overlap meet
+/// there too), or up to a kept neighbour's range (the start's
 /// guess) and at least `HUE_MARGIN_DEG` past its data into it; then every kept
 /// range gives way to the fitted ones.
 fn hue_ranges(spans: &[Span]) -> Vec<Span> {
@@ -363,15 +419,30 @@ fn hue_ranges(spans: &[Span]) -> Vec<Span> {
     order.sort_by(|a, b| a.lo.rem_euclid(360.0).total_cmp(&b.lo.rem_euclid(360.0)));
     let n = order.len();
     let reach = |mine: &Span, theirs: &Span, g: f64| -> f64 {
+        // Two fitted classes meet where each is as many of its own spreads
+        // from its data: a dim carpet's hues scatter far wider than a goal's.
+        let share = mine.spread / (mine.spread + theirs.spread);
         match (theirs.fitted, g < 0.0) {
-            (true, true) => g / 2.0,
-            (true, false) => HUE_REACH_DEG.min(g / 2.0),
+            (true, true) => g * share,
+            // Both grow `HUE_REACH_DEG` where there is room; where there is
+            // not, they share the gap, neither growing more than that.
+            (true, false) if g >= 2.0 * HUE_REACH_DEG => HUE_REACH_DEG,
+            (true, false) => (g * share).clamp(g - HUE_REACH_DEG, HUE_REACH_DEG),
             // A kept range is the start's guess, as good as any where the
             // data say nothing: a fitted class grows up to it, and
-            // `HUE_MARGIN_DEG` into it where its data come nearer.
+            // `HUE_MARGIN_DEG` into it where its data come nearer (its
+            // farthest tail, at least, where that is farther still: the
+            // carpet's thousandth part can outnumber a small goal).
             (false, _) => HUE_REACH_DEG.min(g.max(HUE_MARGIN_DEG)),
         }
         .min(if mine.fitted { f64::INFINITY } else { 0.0 })
+    };
+    let tail = |mine: &Span, theirs: &Span, side: usize| -> f64 {
+        if mine.fitted && !theirs.fitted {
+            mine.tails[side]
+        } else {
+            0.0
+        }
     };
     let mut out: Vec<Span> = (0..n)
         .map(|k| {
@@ -381,8 +452,8 @@ fn hue_ranges(spans: &[Span]) -> Vec<Span> {
             }
             let (prev, next) = (order[(k + n - 1) % n], order[(k + 1) % n]);
             Span {
-                lo: me.lo - reach(&me, &prev, gap(&prev, &me)),
-                hi: me.hi + reach(&me, &next, gap(&me, &next)),
+                lo: me.lo - reach(&me, &prev, gap(&prev, &me)).max(tail(&me, &prev, 0)),
+                hi: me.hi + reach(&me, &next, gap(&me, &next)).max(tail(&me, &next, 1)),
                 ..me
             }
         })
@@ -429,7 +500,7 @@ pub fn fit_colours(
 ) -> ColourFit {
     let (mut samples, beyond) = collect(shots, calibration, poses, field);
     let mut dropped = [0usize; 6];
-    for (k, class) in CLASSES.iter().enumerate() {
+    for (k, class) in ColourClass::KNOWN.iter().enumerate() {
         dropped[k] = drop_occluders(*class, &mut samples[k]);
     }
     let enough = |c: ColourClass| samples[index(c)].len() >= MIN_SAMPLES;
@@ -446,11 +517,13 @@ pub fn fit_colours(
         .iter()
         .map(|&c| {
             if enough(c) {
-                let (m, lo, hi) = hue_span(&samples[index(c)]);
+                let (m, [lo, hi], [far_lo, far_hi], spread) = hue_span(&samples[index(c)]);
                 Span {
                     class: c,
                     lo: m + lo,
                     hi: m + hi,
+                    tails: [lo - far_lo, far_hi - hi],
+                    spread,
                     fitted: true,
                 }
             } else {
@@ -464,57 +537,84 @@ pub fn fit_colours(
                     class: c,
                     lo: r.from_deg,
                     hi: to,
+                    tails: [0.0; 2],
+                    spread: 1.0,
                     fitted: false,
                 }
             }
         })
         .collect();
     for span in hue_ranges(&spans) {
-        let r = range(span.lo, span.hi);
-        match span.class {
-            ColourClass::Green => t.green = r,
-            ColourClass::Blue => t.blue = r,
-            ColourClass::Yellow => t.yellow = r,
-            _ => t.orange = r,
-        }
+        let r = class_range(&mut t, span.class);
+        r.from_deg = span.lo.rem_euclid(360.0);
+        r.to_deg = span.hi.rem_euclid(360.0);
     }
-    // Saturation: white below, the chromatic classes above.
+    // Saturation: white below, each chromatic class above its own floor.
     let sat = |c: ColourClass, q: f64| {
         quantile(&sorted(samples[index(c)].iter().map(|x| x.1).collect()), q)
     };
-    let chroma_low = chromatic
+    let lows: Vec<(ColourClass, f64)> = chromatic
         .iter()
         .filter(|c| enough(**c))
-        .map(|c| sat(*c, 0.005))
-        .fold(f64::INFINITY, f64::min);
+        .map(|c| (*c, sat(*c, 0.005)))
+        .collect();
+    let chroma_low = lows.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+    let grey_sat = (beyond.len() >= MIN_SAMPLES)
+        .then(|| quantile(&sorted(beyond.iter().map(|x| x.1).collect()), 0.995));
+    let mut achromatic = start.achromatic_max_saturation;
     if enough(ColourClass::White) {
+        // White's ceiling sits 0.04 above its samples', and no lower than the
+        // start's: lines clipped by a bright light show no saturation at all,
+        // which says nothing of the tints of other frames. It gives way to the
+        // chromatic classes, down to halfway between white's samples and
+        // their lowest.
         let white_high = sat(ColourClass::White, 0.995);
-        let mut achromatic = (white_high + 0.04).clamp(0.08, 0.5);
-        // The chromatic classes start a quarter of the way from white's
-        // ceiling to their lowest saturation: a tint or dim noisy pixels in
-        // other frames spread the carpet's saturation further down than three
-        // frames show, and an unknown carpet pixel breaks the line runs.
-        let mut min_sat = if chroma_low.is_finite() {
-            (achromatic + 0.25 * (chroma_low - achromatic)).clamp(0.1, 0.9)
+        let (own, half) = (white_high + 0.04, 0.5 * (white_high + chroma_low));
+        achromatic = if own > chroma_low {
+            half
         } else {
-            start.min_saturation
-        };
-        // The floor far beyond the field is no class: the chromatic classes
-        // start 0.08 above its grey's saturation (a tinted light colours grey,
-        // and three frames show three tints only) where they can, up to
-        // halfway from white's ceiling to their lowest.
-        if chroma_low.is_finite() && beyond.len() >= MIN_SAMPLES {
-            let grey_sat = quantile(&sorted(beyond.iter().map(|x| x.1).collect()), 0.995);
-            let ceiling = achromatic + 0.5 * (chroma_low - achromatic);
-            min_sat = min_sat.max((grey_sat + 0.08).min(ceiling));
+            own.max(start.achromatic_max_saturation.min(half))
         }
-        if achromatic > min_sat {
-            let mid = 0.5 * (white_high + chroma_low.min(1.0));
-            achromatic = mid;
-            min_sat = mid;
-        }
+        .clamp(0.08, 0.5);
         t.achromatic_max_saturation = achromatic;
-        t.min_saturation = min_sat;
+    }
+    for &(c, low) in &lows {
+        let floor = class_floor(c, achromatic, low, grey_sat);
+        class_range(&mut t, c).min_saturation = Some(floor);
+    }
+    // Value: a goal or the ball brighter than the carpet by more than light
+    // and vignetting change (a tint and the venue's gain raise the carpet's
+    // brightest by up to a fifth; vignetting the frames do not show dims an
+    // object by up to a third) gets a floor between the two, geometrically
+    // halfway: the carpet's dim pixels scatter in hue under tints the frames
+    // do not show, and reach the goals' and the ball's hues.
+    let value = |c: ColourClass, q: f64| {
+        quantile(&sorted(samples[index(c)].iter().map(|x| x.2).collect()), q)
+    };
+    if enough(ColourClass::Green) {
+        let dim = CARPET_VALUE_ROOM * value(ColourClass::Green, 0.95);
+        for c in [ColourClass::Blue, ColourClass::Yellow, ColourClass::Orange] {
+            if enough(c) {
+                let bright = OBJECT_VALUE_ROOM * value(c, 0.05);
+                class_range(&mut t, c).min_value = (dim < bright).then(|| (dim * bright).sqrt());
+            }
+        }
+    }
+    // A kept class keeps its starting floor.
+    for c in chromatic {
+        if !enough(c) {
+            class_range(&mut t, c).min_saturation = Some(
+                range_of(&start, c)
+                    .min_saturation
+                    .unwrap_or(start.min_saturation),
+            );
+        }
+    }
+    t.min_saturation = chromatic
+        .iter()
+        .filter_map(|c| range_of(&t, *c).min_saturation)
+        .fold(1.0, f64::min);
+    if enough(ColourClass::White) {
         let white_low = quantile(
             &sorted(
                 samples[index(ColourClass::White)]
@@ -527,8 +627,10 @@ pub fn fit_colours(
         // The samples come mostly from lines near the robot; farther out
         // vignetting and the light's fall-off dim white by up to a third. But
         // white must stay above the grey things beyond the field where it
-        // can: halfway between their 99.5th percentile of brightness and
-        // white's darkest, when that is below 0.8 of white.
+        // can: a tenth above their 99.5th percentile of brightness (a tint
+        // the frames do not show brightens grey's brightest channel by that
+        // much) and `NOISE_ROOM` more (a noisier frame), when that is below
+        // 0.8 of white's darkest.
         let grey: Vec<f64> = beyond
             .iter()
             .filter(|x| x.1 <= achromatic)
@@ -539,16 +641,12 @@ pub fn fit_colours(
         } else {
             0.0
         };
-        let between = 0.5 * (grey_high + white_low);
         t.white_min_value = (0.65 * white_low)
-            .max(between.min(0.8 * white_low))
+            .max((1.1 * grey_high + NOISE_ROOM).min(0.8 * white_low))
             .clamp(0.05, 0.95);
-    } else if chroma_low.is_finite() {
-        let a = t.achromatic_max_saturation;
-        t.min_saturation = (a + 0.25 * (chroma_low - a)).clamp(a, 0.9);
     }
     // Black: below the darkest of the other classes.
-    let dark = CLASSES
+    let dark = ColourClass::KNOWN
         .iter()
         .filter(|c| **c != ColourClass::Black && enough(**c))
         .map(|c| {
@@ -580,7 +678,7 @@ pub fn fit_colours(
         t.black_max_value = black.clamp(0.02, 0.5);
     }
     let thresholds = if t.validate().is_ok() { t } else { start };
-    let classes = CLASSES
+    let classes = ColourClass::KNOWN
         .iter()
         .enumerate()
         .map(|(k, &class)| {

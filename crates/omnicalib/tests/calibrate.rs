@@ -164,6 +164,11 @@ fn three_frames_recover_the_centre_and_the_floor_distances_on_both_mirrors() {
         assert!(distance < 0.02, "distances {distance}");
         assert!(before > 0.05, "the start was off");
         assert!(g.mirrored.0, "mirrored as rendered");
+        // The own body's edge as rendered (a body measured too large hides
+        // the floor next to the robot from the localizer: the goal line's
+        // foot when it stands on it).
+        let body = g.calibration.body_radius_px() - frames.truth.body_radius_px();
+        assert!(body.abs() < 0.5, "body radius {body:+.2} px off");
         for (f, truth) in g.frames.iter().zip(&frames.truths) {
             assert!(f.pose.position.distance(truth.position) < 0.02, "{f:?}");
         }
@@ -173,27 +178,41 @@ fn three_frames_recover_the_centre_and_the_floor_distances_on_both_mirrors() {
     }
 }
 
-/// Share of each class's pixels (by the renderer) that `table` gives it.
-fn recalls(frames: &[(RgbImage, Vec<Surface>)], table: &ColourTable) -> [f64; 4] {
-    let classes = [
-        ColourClass::Green,
-        ColourClass::White,
-        ColourClass::Blue,
-        ColourClass::Orange,
-    ];
-    let mut hit = [0u64; 4];
-    let mut all = [0u64; 4];
+/// The classes scored: carpet, lines, the own goal, the ball.
+const SCORED: [ColourClass; 4] = [
+    ColourClass::Green,
+    ColourClass::White,
+    ColourClass::Blue,
+    ColourClass::Orange,
+];
+
+/// Per scored class, the share of its pixels (by the renderer) that `table`
+/// gives it (recall) and the share of the pixels `table` gives it that are it
+/// (precision; every pixel of the annulus counts, the grey floor too).
+fn scores(frames: &[(RgbImage, Vec<Surface>)], table: &ColourTable) -> [[f64; 2]; 4] {
+    let (mut both, mut truth, mut given) = ([0u64; 4], [0u64; 4], [0u64; 4]);
     for (img, surfaces) in frames {
         for (p, s) in img.pixels().zip(surfaces) {
-            for (k, c) in classes.iter().enumerate() {
-                if s.class() == *c {
-                    all[k] += 1;
-                    hit[k] += u64::from(table.class(p.0[0], p.0[1], p.0[2]) == *c);
-                }
+            if matches!(
+                s,
+                Surface::OwnBody | Surface::OutsideMirror | Surface::Kicker
+            ) {
+                continue;
+            }
+            let got = table.class(p.0[0], p.0[1], p.0[2]);
+            for (k, c) in SCORED.iter().enumerate() {
+                truth[k] += u64::from(s.class() == *c);
+                given[k] += u64::from(got == *c);
+                both[k] += u64::from(s.class() == *c && got == *c);
             }
         }
     }
-    std::array::from_fn(|k| hit[k] as f64 / all[k].max(1) as f64)
+    std::array::from_fn(|k| {
+        [
+            both[k] as f64 / truth[k].max(1) as f64,
+            both[k] as f64 / given[k].max(1) as f64,
+        ]
+    })
 }
 
 /// Fresh scenes (not the calibration's) with a ball, rendered in `palette`.
@@ -240,22 +259,31 @@ fn fitted_colours_classify_a_venue_as_well_as_the_fixed_thresholds_classify_nomi
     .unwrap();
     let fitted = ColourTable::new(camera.colours.unwrap()).unwrap();
     let fixed = ColourTable::new(ColourThresholds::default()).unwrap();
-    let at_venue = recalls(&held_out(SHADES, 0.55), &fitted);
-    let fixed_at_venue = recalls(&held_out(SHADES, 0.55), &fixed);
-    let nominal = recalls(&held_out(Palette::NOMINAL, 1.0), &fixed);
+    let at_venue = scores(&held_out(SHADES, 0.55), &fitted);
+    let fixed_at_venue = scores(&held_out(SHADES, 0.55), &fixed);
+    let nominal = scores(&held_out(Palette::NOMINAL, 1.0), &fixed);
     eprintln!(
-        "fitted at the venue {at_venue:.4?}, fixed at the venue {fixed_at_venue:.4?}, fixed on nominal frames {nominal:.4?}; {fit:?}"
+        "recall, precision: fitted at the venue {at_venue:.4?}, fixed at the venue {fixed_at_venue:.4?}, fixed on nominal frames {nominal:.4?}; {fit:?}"
     );
+    // Recall within half a point; precision within a tenth (a tinted grey
+    // given the ball's colour costs it a fifth of a point here: the ball is
+    // small).
     for k in 0..4 {
-        assert!(
-            at_venue[k] >= nominal[k] - 0.005,
-            "class {k}: {} vs {}",
-            at_venue[k],
-            nominal[k]
-        );
+        for (m, (what, slack)) in [("recall", 0.005), ("precision", 0.001)].iter().enumerate() {
+            assert!(
+                at_venue[k][m] >= nominal[k][m] - slack,
+                "{:?} {what}: {} vs {}",
+                SCORED[k],
+                at_venue[k][m],
+                nominal[k][m]
+            );
+        }
     }
     // The fixed thresholds lose the dim lines: the fit is what finds them.
-    assert!(fixed_at_venue[1] < at_venue[1] - 0.2, "{fixed_at_venue:?}");
+    assert!(
+        fixed_at_venue[1][0] < at_venue[1][0] - 0.2,
+        "{fixed_at_venue:?}"
+    );
 }
 
 #[test]

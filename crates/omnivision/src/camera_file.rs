@@ -47,9 +47,14 @@ impl CameraCalibration {
                 ("yellow", c.yellow),
                 ("orange", c.orange),
             ] {
+                let floor = |name: &str, f: Option<f64>| {
+                    f.map_or(String::new(), |f| format!(", {name} = {f:?}"))
+                };
+                let floor =
+                    floor("min_saturation", h.min_saturation) + &floor("min_value", h.min_value);
                 writeln!(
                     s,
-                    "{name} = {{ from_deg = {:?}, to_deg = {:?} }}",
+                    "{name} = {{ from_deg = {:?}, to_deg = {:?}{floor} }}",
                     h.from_deg, h.to_deg
                 )?;
             }
@@ -90,13 +95,11 @@ mod tests {
     fn round_trips_with_and_without_colours() {
         let colours = ColourThresholds {
             white_min_value: 0.41,
-            green: HueRange {
-                from_deg: 95.5,
-                to_deg: 150.0,
-            },
+            green: HueRange::new(95.5, 150.0),
             orange: HueRange {
-                from_deg: 350.0,
-                to_deg: 30.0,
+                min_saturation: Some(0.55),
+                min_value: Some(0.3),
+                ..HueRange::new(350.0, 30.0)
             },
             ..ColourThresholds::default()
         };

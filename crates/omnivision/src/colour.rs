@@ -29,6 +29,29 @@ pub enum ColourClass {
 }
 
 impl ColourClass {
+    /// Every class, by its number (`Unknown` first).
+    pub const ALL: [Self; 7] = [
+        Self::Unknown,
+        Self::Green,
+        Self::White,
+        Self::Blue,
+        Self::Yellow,
+        Self::Orange,
+        Self::Black,
+    ];
+
+    /// The classes a table can give besides `Unknown`, in their numbers' order
+    /// (what a calibration fits and a score counts).
+    pub const KNOWN: [Self; 6] = {
+        let mut out = [Self::Unknown; 6];
+        let mut k = 0;
+        while k < out.len() {
+            out[k] = Self::ALL[k + 1];
+            k += 1;
+        }
+        out
+    };
+
     /// The class of a goal colour.
     #[must_use]
     pub const fn of_goal(colour: field::GoalColour) -> Self {
@@ -39,7 +62,11 @@ impl ColourClass {
     }
 }
 
-/// A hue interval in degrees, [from, to], wrapping through 0 when from > to.
+/// A chromatic class: a hue interval in degrees, [from, to], wrapping through 0
+/// when from > to, and optionally the class's own saturation and value floors
+/// (a goal or a ball is far more saturated and brighter than the carpet: a
+/// tinted grey that a dim carpet's floor lets in is no ball, and a dim carpet
+/// pixel that a tint turns yellow is no goal).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HueRange {
@@ -47,9 +74,28 @@ pub struct HueRange {
     pub from_deg: f64,
     /// End, degrees in [0, 360). Required.
     pub to_deg: f64,
+    /// The class needs at least this saturation; none: the thresholds'
+    /// `min_saturation`. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_saturation: Option<f64>,
+    /// The class needs at least this value (brightness); none: no floor but
+    /// `black_max_value`. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_value: Option<f64>,
 }
 
 impl HueRange {
+    /// Hues `from_deg`..`to_deg` with the thresholds' common saturation floor.
+    #[must_use]
+    pub const fn new(from_deg: f64, to_deg: f64) -> Self {
+        Self {
+            from_deg,
+            to_deg,
+            min_saturation: None,
+            min_value: None,
+        }
+    }
+
     /// True when `hue_deg` lies in the range.
     #[must_use]
     pub fn contains(&self, hue_deg: f64) -> bool {
@@ -71,7 +117,8 @@ pub struct ColourThresholds {
     pub achromatic_max_saturation: f64,
     /// An achromatic pixel at least this bright is white. Default: 0.6.
     pub white_min_value: f64,
-    /// A chromatic class needs at least this saturation. Default: 0.4.
+    /// A chromatic class needs at least this saturation, unless its hue range
+    /// sets its own floor. Default: 0.4.
     pub min_saturation: f64,
     /// Hue of the carpet. Default: `from_deg = 80.0`, `to_deg = 170.0`.
     pub green: HueRange,
@@ -92,22 +139,10 @@ impl Default for ColourThresholds {
             achromatic_max_saturation: 0.25,
             white_min_value: 0.6,
             min_saturation: 0.4,
-            green: HueRange {
-                from_deg: 80.0,
-                to_deg: 170.0,
-            },
-            blue: HueRange {
-                from_deg: 190.0,
-                to_deg: 265.0,
-            },
-            yellow: HueRange {
-                from_deg: 38.0,
-                to_deg: 75.0,
-            },
-            orange: HueRange {
-                from_deg: 5.0,
-                to_deg: 37.0,
-            },
+            green: HueRange::new(80.0, 170.0),
+            blue: HueRange::new(190.0, 265.0),
+            yellow: HueRange::new(38.0, 75.0),
+            orange: HueRange::new(5.0, 37.0),
         }
     }
 }
@@ -121,6 +156,33 @@ impl ColourThresholds {
         bounds::fields!(self.blue, "colours.blue.", finite_in(0.0..360.0): from_deg, to_deg)?;
         bounds::fields!(self.yellow, "colours.yellow.", finite_in(0.0..360.0): from_deg, to_deg)?;
         bounds::fields!(self.orange, "colours.orange.", finite_in(0.0..360.0): from_deg, to_deg)?;
+        for (names, range) in [
+            (
+                ["colours.green.min_saturation", "colours.green.min_value"],
+                self.green,
+            ),
+            (
+                ["colours.blue.min_saturation", "colours.blue.min_value"],
+                self.blue,
+            ),
+            (
+                ["colours.yellow.min_saturation", "colours.yellow.min_value"],
+                self.yellow,
+            ),
+            (
+                ["colours.orange.min_saturation", "colours.orange.min_value"],
+                self.orange,
+            ),
+        ] {
+            for (name, floor) in names
+                .into_iter()
+                .zip([range.min_saturation, range.min_value])
+            {
+                if let Some(f) = floor {
+                    bounds::probability(name, f)?;
+                }
+            }
+        }
         Ok(())
     }
 
@@ -143,9 +205,6 @@ impl ColourThresholds {
                 ColourClass::Unknown
             };
         }
-        if s < self.min_saturation {
-            return ColourClass::Unknown;
-        }
         [
             (self.orange, ColourClass::Orange),
             (self.yellow, ColourClass::Yellow),
@@ -154,6 +213,10 @@ impl ColourThresholds {
         ]
         .into_iter()
         .find(|(range, _)| range.contains(h))
+        .filter(|(range, _)| {
+            s >= range.min_saturation.unwrap_or(self.min_saturation)
+                && v >= range.min_value.unwrap_or(0.0)
+        })
         .map_or(ColourClass::Unknown, |(_, c)| c)
     }
 }
@@ -282,6 +345,49 @@ mod tests {
     }
 
     #[test]
+    fn a_class_floor_keeps_tinted_grey_out_of_that_class_only() {
+        // A dim tinted grey (S 0.32, hue 30°) and a dim carpet (S 0.36).
+        let (grey, carpet) = (30.0, 120.0);
+        let low = ColourThresholds {
+            min_saturation: 0.3,
+            ..ColourThresholds::default()
+        };
+        assert_eq!(low.classify_hsv((grey, 0.32, 0.2)), ColourClass::Orange);
+        assert_eq!(low.classify_hsv((carpet, 0.36, 0.2)), ColourClass::Green);
+        let floored = ColourThresholds {
+            orange: HueRange {
+                min_saturation: Some(0.6),
+                ..low.orange
+            },
+            ..low
+        };
+        assert_eq!(
+            floored.classify_hsv((grey, 0.32, 0.2)),
+            ColourClass::Unknown
+        );
+        assert_eq!(floored.classify_hsv((grey, 0.9, 0.8)), ColourClass::Orange);
+        assert_eq!(
+            floored.classify_hsv((carpet, 0.36, 0.2)),
+            ColourClass::Green
+        );
+        // A value floor keeps a dim pixel of the goal's hue out of the goal.
+        let bright = ColourThresholds {
+            yellow: HueRange {
+                min_value: Some(0.4),
+                ..low.yellow
+            },
+            ..low
+        };
+        assert_eq!(bright.classify_hsv((70.0, 0.6, 0.3)), ColourClass::Unknown);
+        assert_eq!(bright.classify_hsv((70.0, 0.6, 0.5)), ColourClass::Yellow);
+        // Every class once in KNOWN, Unknown only in ALL, ALL by number.
+        for (k, c) in ColourClass::ALL.iter().enumerate() {
+            assert_eq!(*c as usize, k);
+            assert_eq!(ColourClass::KNOWN.contains(c), *c != ColourClass::Unknown);
+        }
+    }
+
+    #[test]
     fn table_matches_direct_classification_at_cell_centres() {
         let t = ColourThresholds::default();
         let table = ColourTable::new(t).unwrap();
@@ -303,12 +409,20 @@ mod tests {
             "colours.min_saturation"
         );
         let t = ColourThresholds {
-            blue: HueRange {
-                from_deg: 190.0,
-                to_deg: 400.0,
-            },
+            blue: HueRange::new(190.0, 400.0),
             ..ColourThresholds::default()
         };
         assert!(ColourTable::new(t).is_err());
+        let t = ColourThresholds {
+            orange: HueRange {
+                min_saturation: Some(1.5),
+                ..HueRange::new(5.0, 37.0)
+            },
+            ..ColourThresholds::default()
+        };
+        assert_eq!(
+            ColourTable::new(t).unwrap_err().name,
+            "colours.orange.min_saturation"
+        );
     }
 }

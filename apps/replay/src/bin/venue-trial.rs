@@ -9,7 +9,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use replay::classes::{SCORED, Score};
+use omnivision::ColourClass;
+use replay::classes::Score;
 use replay::report::GroupStats;
 use replay::testset::Profile;
 use replay::trial::{Trial, TrialSpec, run};
@@ -101,7 +102,7 @@ fn print_summary(out: &mut impl std::io::Write, trials: &[Trial]) {
         out,
         "colours: recall / precision %, fitted table at the venues vs the fixed thresholds on the nominal scenes:"
     );
-    for (k, c) in SCORED.iter().enumerate() {
+    for (k, c) in ColourClass::KNOWN.iter().enumerate() {
         let (a, b) = (fitted.classes[k], nominal.classes[k]);
         if a.truth + b.truth == 0 {
             continue;
