@@ -3,9 +3,10 @@
 //! `start_pose` and `defender` — is set alone to NaN, ±inf, ±1e300, 0, −1 and
 //! u32::MAX. Each must give an error naming it at load, or the binary plays
 //! one shot and ends: never a panic, an abort, a hang (30 s) or an
-//! out-of-memory (the run is limited to 4 GiB of address space). And every
-//! number has a ceiling a robot could use: NaN, ±inf, ±1e300 and u32::MAX are
-//! refused (seeds excepted), but for the keys [`NO_CEILING_YET`] lists, exactly.
+//! out-of-memory (the run is limited to 4 GiB of address space). A refusal
+//! names the full dotted key (`keeper.arc.h`, not `h`). And every number has
+//! a ceiling a robot could use: NaN, ±inf, ±1e300 and u32::MAX are refused
+//! (seeds excepted), each by a message stating the range allowed.
 
 use std::process::{Command, Stdio};
 use std::sync::Mutex;
@@ -110,11 +111,7 @@ fn every_number_bad_alone_is_a_named_error_or_a_shot_that_ends() {
         match Config::load(None, &sets) {
             Ok(_) => runs.push(sets),
             Err(e) => {
-                let leaf = key.rsplit('.').next().unwrap_or(key);
-                let table = key.rsplit_once('.').map_or("", |(t, _)| t);
-                let named = e.to_string().contains(leaf)
-                    || (NAMED_BY_TABLE_ONLY.contains(&key.as_str())
-                        && e.to_string().contains(table));
+                let named = e.to_string().contains(key.as_str());
                 if !named {
                     failures.push(format!("{key}={value}: the error does not name it: {e}"));
                 }
@@ -153,139 +150,15 @@ fn every_number_bad_alone_is_a_named_error_or_a_shot_that_ends() {
     );
 }
 
-/// Keys that still take NaN, an infinity, ±1e300 or u32::MAX at load: the component crates'
-/// own checks (behaviour, control, field, sim, the defender, the kicker)
-/// only ask for positive or finite numbers there. The list is exact: a key
-/// bounded since fails the test until it is taken off (docs/robot.md).
-const NO_CEILING_YET: &[&str] = &[
-    "defender.camera.noise_sd_m",
-    "defender.camera.noise_sd_per_m",
-    "defender.camera.rate_hz",
-    "keeper.arc.gamma_per_s",
-    "keeper.arc.h",
-    "keeper.arc.kp_mps_per_rad",
-    "keeper.arc.min_turn_radius_m",
-    "keeper.arc.u_max_mps",
-    "keeper.body.acceleration.angular_radps2",
-    "keeper.body.acceleration.linear_mps2",
-    "keeper.body.length_m",
-    "keeper.body.max_speed_mps",
-    "keeper.body.max_turn_radps",
-    "keeper.body.width_m",
-    "keeper.field.border_line_width_m",
-    "keeper.field.carpet_margin_m",
-    "keeper.field.goal.depth_m",
-    "keeper.field.goal.height_m",
-    "keeper.field.inner_line_width_m",
-    "keeper.field.length_m",
-    "keeper.field.poles.distance_outside_m",
-    "keeper.field.poles.height_m",
-    "keeper.field.poles.radius_m",
-    "keeper.field.poles.spacing_m",
-    "keeper.field.width_m",
-    "keeper.final_approach.along_window_m",
-    "keeper.final_approach.path_error_m",
-    "keeper.final_approach.posture.arrival_m",
-    "keeper.final_approach.posture.h",
-    "keeper.final_approach.posture.speed_gain_per_s",
-    "keeper.final_approach.posture.turn_gain_per_s",
-    "keeper.final_approach.posture.u_max_mps",
-    "keeper.improvements.entry_line_max_m",
-    "keeper.improvements.team_ball_max_spread_m",
-    "keeper.interception.min_approach_speed_mps",
-    "keeper.line.gamma_per_s",
-    "keeper.line.h",
-    "keeper.line.kp_per_s",
-    "keeper.line.line_y_m",
-    "keeper.line.target_x_limit_m",
-    "keeper.line.u_max_mps",
-    "keeper.posture.arrival_m",
-    "keeper.posture.h",
-    "keeper.posture.speed_gain_per_s",
-    "keeper.posture.turn_gain_per_s",
-    "keeper.posture.u_max_mps",
-    "keeper.predicates.aim_margin_m",
-    "keeper.predicates.away_speed_mps",
-    "keeper.predicates.danger_hysteresis_m",
-    "keeper.predicates.danger_zone.width_m",
-    "keeper.predicates.far_m",
-    "keeper.predicates.front_distance_m",
-    "keeper.predicates.front_half_angle_rad",
-    "keeper.predicates.front_hysteresis_m",
-    "keeper.predicates.go_localize",
-    "keeper.predicates.still_speed_mps",
-    "keeper.predicates.still_turn_radps",
-    "keeper.predicates.towards_speed_mps",
-    "keeper.predicates.velocity_sigmas",
-    "keeper.radius.r_max_m",
-    "keeper.radius.rzone_depth_m",
-    "keeper.switch_delay_cycles",
-    "keeper.tasks.block_distance_m",
-    "keeper.tasks.block_reach_m",
-    "keeper.tasks.coverage_max_radius_m",
-    "keeper.tasks.coverage_min_ball_gap_m",
-    "keeper.tasks.coverage_min_depth_m",
-    "keeper.tasks.front_view_half_angle_rad",
-    "keeper.tasks.front_view_m",
-    "keeper.tasks.go2area_y_m",
-    "keeper.tasks.intercept_speed_mps",
-    "keeper.tasks.kick_clearance_rad",
-    "keeper.tasks.kick_direction_tolerance_rad",
-    "keeper.tasks.kick_facing_tolerance_rad",
-    "keeper.tasks.kick_max_angle_rad",
-    "keeper.tasks.kick_opponent_range_m",
-    "keeper.tasks.kick_orbit_speed_mps",
-    "keeper.tasks.kick_turn_gain_per_s",
-    "keeper.tasks.localize_field_margin_m",
-    "keeper.tasks.return_speed_mps",
-    "keeper.tasks.safe_spot_y_m",
-    "keeper.tracker.kalman.confirm_gate_chi2",
-    "keeper.tracker.kalman.fast_pair_speed_mps",
-    "keeper.tracker.kalman.gate_chi2",
-    "keeper.tracker.kalman.kick_gate_chi2",
-    "keeper.tracker.kalman.max_ball_speed_mps",
-    "keeper.tracker.kalman.max_innovation_m",
-    "keeper.tracker.kalman.measurement_std_m",
-    "keeper.tracker.kalman.process_noise_m2ps3",
-    "keeper.tracker.kalman.rolling_friction_mps2",
-    "keeper.tracker.kalman.still_speed_mps",
-    "keeper.tracker.report.threshold_m",
-    "kicker.blind_sector.bearing_rad",
-    "kicker.line",
-    "mouse.mount_rad",
-    "sim.camera.noise_sd_m",
-    "sim.camera.noise_sd_per_m",
-    "sim.dynamics.acceleration.angular_radps2",
-    "sim.dynamics.acceleration.linear_mps2",
-    "sim.dynamics.drive.track_width_m",
-    "sim.dynamics.drive.wheel_radius_m",
-    "sim.dynamics.max_wheel_mps",
-    "sim.dynamics.motor_lag_s",
-    "sim.friction_mps2",
-    "sim.localization.heading_sd_rad",
-    "sim.localization.position_sd_m",
-    "sim.sonar_max_range_m",
-    "sim.sonar_ring_radius_m",
-];
-
-/// Keys whose refusal names their table only (`sim.camera = : camera: noise
-/// must be finite and ≥ 0`): the simulator's camera check says "noise" for
-/// both noise settings. Exact, as [`NO_CEILING_YET`].
-const NAMED_BY_TABLE_ONLY: &[&str] = &[
-    "defender.camera.noise_sd_m",
-    "defender.camera.noise_sd_per_m",
-    "sim.camera.noise_sd_m",
-    "sim.camera.noise_sd_per_m",
-];
-
 /// Keys whose whole range is meaningful.
 fn any_value_is_meaningful(key: &str) -> bool {
     key.ends_with("seed")
 }
 
 #[test]
-fn every_number_has_a_ceiling() {
+fn every_number_has_a_ceiling_and_its_refusal_states_the_range() {
     let mut unbounded = std::collections::BTreeSet::new();
+    let mut rangeless = Vec::new();
     for (base, key) in numbers() {
         if any_value_is_meaningful(&key) {
             continue;
@@ -293,19 +166,46 @@ fn every_number_has_a_ceiling() {
         for value in ["nan", "inf", "-inf", "1e300", "-1e300", "4294967295"] {
             let mut sets = base.clone();
             sets.push(format!("{key}={value}"));
-            if Config::load(None, &sets).is_ok() {
-                unbounded.insert(key.clone());
+            match Config::load(None, &sets) {
+                Ok(_) => {
+                    unbounded.insert(key.clone());
+                }
+                Err(e) if !states_a_range(&e.to_string()) => {
+                    rangeless.push(format!("{key}={value}: {e}"));
+                }
+                Err(_) => {}
             }
         }
     }
-    let listed: std::collections::BTreeSet<String> =
-        NO_CEILING_YET.iter().map(|s| (*s).to_string()).collect();
-    let new: Vec<&String> = unbounded.difference(&listed).collect();
-    let fixed: Vec<&String> = listed.difference(&unbounded).collect();
     assert!(
-        new.is_empty() && fixed.is_empty(),
-        "{} keys without a ceiling not listed: {new:#?}\n{} listed keys bounded now: {fixed:#?}",
-        new.len(),
-        fixed.len()
+        unbounded.is_empty() && rangeless.is_empty(),
+        "{} keys without a ceiling: {unbounded:#?}\n{} refusals without a range: {rangeless:#?}",
+        unbounded.len(),
+        rangeless.len()
     );
+}
+
+/// True when `message` states an interval (`[0, 10]`, `(0, 100]`,
+/// `1..=10000`): a value out of every meaningful range must be told the
+/// range. A number of the wrong type for an integer setting (NaN for a count)
+/// is told the type instead (`expected u64`).
+fn states_a_range(message: &str) -> bool {
+    if ["u8", "u16", "u32", "u64", "usize"]
+        .iter()
+        .any(|t| message.contains(&format!("expected {t}\n")))
+    {
+        return true;
+    }
+    let interval = |open: char, close: char| {
+        message.split(open).skip(1).any(|rest| {
+            rest.split_once(close).is_some_and(|(inside, _)| {
+                inside.split(',').count() == 2 && inside.split(',').all(|n| !n.trim().is_empty())
+            })
+        })
+    };
+    interval('[', ']')
+        || interval('(', ']')
+        || interval('[', ')')
+        || interval('(', ')')
+        || message.contains("..=")
 }

@@ -22,7 +22,9 @@ use crate::laws::Laws;
 use crate::predicates::{self, BallView, PredicateInputs};
 use crate::switching::Switching;
 use crate::tasks::{self, TaskContext, TaskInputs, TaskOutput};
-use crate::tracker::{BallTracker, FUTURE_TOLERANCE_S, MAX_DETECTION_AGE_S};
+use crate::tracker::{
+    BallTracker, FUTURE_TOLERANCE_S, KalmanTracker, MAX_DETECTION_AGE_S, ReportTracker,
+};
 
 /// The cycle period assumed until two cycles have been seen, s (5 Hz, the report's camera).
 const INITIAL_CYCLE_S: f64 = 0.2;
@@ -62,23 +64,26 @@ struct View {
 }
 
 impl GoalkeeperConfig {
-    /// Checks every parameter, naming the first bad one: the plain parameters,
-    /// then every control law and the tracker, built once here and dropped.
-    /// (Defined here, with what it builds, so the configuration does not depend
-    /// on the laws built from it.)
+    /// Checks every parameter, naming the first bad one: every control law
+    /// and both trackers (built once here and dropped; the kind not chosen
+    /// too, so that switching `tracker.kind` cannot reveal a bad value), then
+    /// the plain parameters and the rules between tables (the laws first: a
+    /// rule about `arc.radius_m` must not hide that radius's own bound).
+    /// (Defined here, with what it builds, so the configuration does not
+    /// depend on the laws built from it.)
     pub fn validate(self) -> Result<Self, BehaviourError> {
-        let config = self.check_parameters()?;
-        Laws::new(&config)?;
-        BallTracker::new(&config.tracker)?;
-        Ok(config)
+        Laws::new(&self)?;
+        ReportTracker::new(self.tracker.report)?;
+        KalmanTracker::new(self.tracker.kalman)?;
+        self.check_parameters()
     }
 }
 
 impl Goalkeeper {
     /// Validates the configuration and builds the keeper in its initial state
-    /// (FollowBall, GO_CENTER). Every law and the tracker are built once.
+    /// (FollowBall, GO_CENTER), validated as [`GoalkeeperConfig::validate`].
     pub fn new(config: GoalkeeperConfig) -> Result<Self, BehaviourError> {
-        let config = config.check_parameters()?;
+        let config = config.validate()?;
         Ok(Self {
             tracker: BallTracker::new(&config.tracker)?,
             laws: Laws::new(&config)?,

@@ -4,8 +4,8 @@ use control::{ArcLaw, ControlError, FinalApproach, Interception, LineLaw, Postur
 use field::{Goal, Point2, Pose2};
 use kinematics::Twist;
 
-use crate::BehaviourError;
 use crate::config::GoalkeeperConfig;
+use crate::{BehaviourError, in_table};
 
 /// Every control law of the keeper, validated.
 #[derive(Clone, Debug)]
@@ -26,13 +26,19 @@ impl Laws {
     /// Builds (and so validates) every law of `config`; the final approach is
     /// validated even when `tasks.final_approach` leaves it unused.
     pub fn new(config: &GoalkeeperConfig) -> Result<Self, BehaviourError> {
-        let finish = FinalApproach::new(config.final_approach)?;
+        // The final approach's own posture law first, so that its errors name
+        // their table (`final_approach.posture.h`, not `final_approach.h`).
+        PostureLaw::new(config.final_approach.posture)
+            .map_err(in_table("final_approach.posture"))?;
+        let finish =
+            FinalApproach::new(config.final_approach).map_err(in_table("final_approach"))?;
         Ok(Self {
-            arc: ArcLaw::new(config.arc, config.kicker)?,
-            line: LineLaw::new(config.line, config.kicker)?,
-            posture: PostureLaw::new(config.posture)?,
+            arc: ArcLaw::new(config.arc, config.kicker).map_err(in_table("arc"))?,
+            line: LineLaw::new(config.line, config.kicker).map_err(in_table("line"))?,
+            posture: PostureLaw::new(config.posture).map_err(in_table("posture"))?,
             finish: config.tasks.final_approach.then_some(finish),
-            interception: Interception::new(config.interception)?,
+            interception: Interception::new(config.interception)
+                .map_err(in_table("interception"))?,
         })
     }
 

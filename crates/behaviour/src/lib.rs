@@ -44,12 +44,46 @@ pub enum BehaviourError {
     /// A control-law parameter is out of range.
     #[error("control law: {0}")]
     Control(#[from] control::ControlError),
+    /// A parameter of a control law's table out of its bound: the law names
+    /// its field, `table` (`arc`, `final_approach.posture`) where it sits.
+    #[error("{table}.{source}")]
+    Law {
+        /// The law's table in the keeper's configuration.
+        table: &'static str,
+        /// The law's error.
+        source: control::ControlError,
+    },
     /// The configuration text does not parse.
     #[error("behaviour configuration does not parse: {0}")]
     Toml(#[from] toml::de::Error),
     /// A preset could not be turned into TOML (a bug, reported rather than hidden).
     #[error("preset does not serialize: {0}")]
     Serialize(String),
+}
+
+impl BehaviourError {
+    /// A parameter out of its bound: the table it sits in (keeper-relative,
+    /// with its final dot: `arc.`; empty when the error names its table
+    /// itself) and the error. None for any other error.
+    #[must_use]
+    pub fn bound(&self) -> Option<(String, bounds::BoundError)> {
+        match self {
+            Self::Bound(b) | Self::Control(control::ControlError::Bound(b)) => {
+                Some((String::new(), *b))
+            }
+            Self::Law {
+                table,
+                source: control::ControlError::Bound(b),
+            } => Some((format!("{table}."), *b)),
+            _ => None,
+        }
+    }
+}
+
+/// A control law's error, named in the law's `table` of the keeper's
+/// configuration.
+pub(crate) fn in_table(table: &'static str) -> impl Fn(control::ControlError) -> BehaviourError {
+    move |source| BehaviourError::Law { table, source }
 }
 
 /// The longest duration any behaviour parameter may name, s: an hour, longer

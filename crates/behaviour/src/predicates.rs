@@ -18,6 +18,10 @@ use serde::{Deserialize, Serialize};
 use crate::{BehaviourError, MAX_DURATION_S};
 use messages::{BallEstimate, Predicate, PredicateSet};
 
+/// The most cycles between self-localizations: an hour at 30 Hz (0 turns
+/// them off; a longer gap is that).
+pub const MAX_GO_LOCALIZE: u32 = 108_000;
+
 /// Parameters of the predicates. Defaults are ours; [`PredicateConfig::report`]
 /// gives the report's.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -58,7 +62,7 @@ pub struct PredicateConfig {
     /// `gk_still`: |ω| below this, rad/s. Default: 0.1.
     pub still_turn_radps: f64,
     /// `localize_due`: cycles between self-localizations (report `goLocalize` = 25);
-    /// 0 disables self-localization. Default: 25.
+    /// 0 disables self-localization; at most [`MAX_GO_LOCALIZE`]. Default: 25.
     pub go_localize: u32,
     /// `pose_doubtful`: an odometry pose older than this since its last fix, s. Default: 30.0.
     pub max_pose_age_s: f64,
@@ -104,12 +108,27 @@ impl PredicateConfig {
 
     /// Validates every parameter.
     pub fn validate(self) -> Result<Self, BehaviourError> {
-        self.danger_zone.validate()?;
-        bounds::fields!(self, "predicates.", positive: front_distance_m, front_half_angle_rad,
-            towards_speed_mps, towards_release_mps, away_speed_mps, near_m, far_m,
-            still_speed_mps, still_turn_radps)?;
-        bounds::fields!(self, "predicates.", non_negative: danger_hysteresis_m,
-            front_hysteresis_m, velocity_sigmas, aim_margin_m, far_hysteresis_m)?;
+        use bounds::ceiling::{
+            BALL_SPEED_MPS, FIELD_M, HALF_TURN_RAD, ROBOT_SPEED_MPS, SIGMAS, TURN_RATE_RADPS,
+        };
+        self.danger_zone
+            .validate()
+            .map_err(crate::in_table("predicates"))?;
+        bounds::fields!(self, "predicates.", positive_at_most(FIELD_M): front_distance_m, near_m,
+            far_m)?;
+        bounds::fields!(self, "predicates.", positive_at_most(HALF_TURN_RAD): front_half_angle_rad)?;
+        bounds::fields!(self, "predicates.", positive_at_most(BALL_SPEED_MPS): towards_speed_mps,
+            towards_release_mps, away_speed_mps)?;
+        bounds::fields!(self, "predicates.", positive_at_most(ROBOT_SPEED_MPS): still_speed_mps)?;
+        bounds::fields!(self, "predicates.", positive_at_most(TURN_RATE_RADPS): still_turn_radps)?;
+        bounds::fields!(self, "predicates.", non_negative_at_most(FIELD_M): danger_hysteresis_m,
+            front_hysteresis_m, aim_margin_m, far_hysteresis_m)?;
+        bounds::fields!(self, "predicates.", non_negative_at_most(SIGMAS): velocity_sigmas)?;
+        bounds::count_in(
+            "predicates.go_localize",
+            u64::from(self.go_localize),
+            0..=u64::from(MAX_GO_LOCALIZE),
+        )?;
         bounds::fields!(self, "predicates.", positive_at_most(MAX_DURATION_S): max_pose_age_s)?;
         bounds::require(
             "predicates.towards_release_mps",

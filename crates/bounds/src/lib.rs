@@ -16,6 +16,8 @@
 //! # }
 //! ```
 
+pub mod ceiling;
+
 use std::fmt;
 use std::ops::{Range, RangeInclusive};
 
@@ -235,6 +237,24 @@ pub fn finite_in(
 /// Outside, NaN or an infinity.
 pub fn positive_at_most(name: &'static str, value: f64, hi: f64) -> Result<f64, BoundError> {
     finite_in(name, value, Interval::above(0.0, hi))
+}
+
+/// `value` when it is in [0, `hi`]: a quantity that may be 0 (a margin, a
+/// noise, a lag) with a ceiling.
+///
+/// # Errors
+/// Outside, NaN or an infinity.
+pub fn non_negative_at_most(name: &'static str, value: f64, hi: f64) -> Result<f64, BoundError> {
+    finite_in(name, value, 0.0..=hi)
+}
+
+/// `value` when it is a direction in [−`TURN_RAD`, `TURN_RAD`] (one turn
+/// either way, [`ceiling::TURN_RAD`]): a direction in degrees is refused.
+///
+/// # Errors
+/// Outside, NaN or an infinity.
+pub fn direction(name: &'static str, value: f64) -> Result<f64, BoundError> {
+    finite_in(name, value, -ceiling::TURN_RAD..=ceiling::TURN_RAD)
 }
 
 /// `value` when it is a probability, in [0, 1].

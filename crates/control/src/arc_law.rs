@@ -91,8 +91,11 @@ pub type ArcLaw = KickerLaw<ArcLawConfig>;
 
 impl LawConfig for ArcLawConfig {
     fn validated(self) -> Result<Self, ControlError> {
-        bounds::fields!(self, "", positive: h, gamma_per_s, kp_mps_per_rad, u_max_mps, radius_m,
-            min_turn_radius_m)?;
+        use bounds::ceiling::{FIELD_M, RATE_PER_S, ROBOT_SPEED_MPS, WEIGHT};
+        bounds::fields!(self, "", positive_at_most(WEIGHT): h)?;
+        bounds::fields!(self, "", positive_at_most(RATE_PER_S): gamma_per_s, kp_mps_per_rad)?;
+        bounds::fields!(self, "", positive_at_most(ROBOT_SPEED_MPS): u_max_mps)?;
+        bounds::fields!(self, "", positive_at_most(FIELD_M): radius_m, min_turn_radius_m)?;
         bounds::finite_in("psi_margin_rad", self.psi_margin_rad, 0.0..FRAC_PI_2)?;
         Ok(self)
     }

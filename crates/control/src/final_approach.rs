@@ -55,7 +55,8 @@ pub struct FinalApproach {
 impl FinalApproach {
     /// Validates the parameters.
     pub fn new(config: FinalApproachConfig) -> Result<Self, ControlError> {
-        bounds::fields!(config, "", positive: path_error_m, along_window_m)?;
+        bounds::fields!(config, "", positive_at_most(bounds::ceiling::FIELD_M): path_error_m,
+            along_window_m)?;
         Ok(Self {
             config,
             posture: PostureLaw::new(config.posture)?,

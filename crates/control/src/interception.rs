@@ -43,7 +43,11 @@ pub struct Interception {
 impl Interception {
     /// Validates the threshold.
     pub fn new(config: InterceptionConfig) -> Result<Self, ControlError> {
-        bounds::positive("min_approach_speed_mps", config.min_approach_speed_mps)?;
+        bounds::positive_at_most(
+            "min_approach_speed_mps",
+            config.min_approach_speed_mps,
+            bounds::ceiling::BALL_SPEED_MPS,
+        )?;
         Ok(Self { config })
     }
 

@@ -77,8 +77,11 @@ pub type LineLaw = KickerLaw<LineLawConfig>;
 
 impl LawConfig for LineLawConfig {
     fn validated(self) -> Result<Self, ControlError> {
-        bounds::fields!(self, "", positive: h, gamma_per_s, kp_per_s, u_max_mps, line_y_m,
-            target_x_limit_m)?;
+        use bounds::ceiling::{FIELD_M, RATE_PER_S, ROBOT_SPEED_MPS, WEIGHT};
+        bounds::fields!(self, "", positive_at_most(WEIGHT): h)?;
+        bounds::fields!(self, "", positive_at_most(RATE_PER_S): gamma_per_s, kp_per_s)?;
+        bounds::fields!(self, "", positive_at_most(ROBOT_SPEED_MPS): u_max_mps)?;
+        bounds::fields!(self, "", positive_at_most(FIELD_M): line_y_m, target_x_limit_m)?;
         Ok(self)
     }
 }

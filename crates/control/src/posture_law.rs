@@ -93,8 +93,12 @@ pub struct PostureLaw {
 impl PostureLaw {
     /// Validates the parameters.
     pub fn new(config: PostureLawConfig) -> Result<Self, ControlError> {
-        bounds::fields!(config, "", positive: speed_gain_per_s, turn_gain_per_s, h, u_max_mps,
-            arrival_m)?;
+        use bounds::ceiling::{FIELD_M, RATE_PER_S, ROBOT_SPEED_MPS, WEIGHT};
+        bounds::fields!(config, "", positive_at_most(RATE_PER_S): speed_gain_per_s,
+            turn_gain_per_s)?;
+        bounds::fields!(config, "", positive_at_most(WEIGHT): h)?;
+        bounds::fields!(config, "", positive_at_most(ROBOT_SPEED_MPS): u_max_mps)?;
+        bounds::fields!(config, "", positive_at_most(FIELD_M): arrival_m)?;
         Ok(Self { config })
     }
 

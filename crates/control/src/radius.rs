@@ -31,7 +31,8 @@ impl Default for DangerZone {
 impl DangerZone {
     /// Validates the sizes.
     pub fn validate(self) -> Result<Self, ControlError> {
-        bounds::fields!(self, "danger_zone.", positive: width_m, depth_m)?;
+        bounds::fields!(self, "danger_zone.", positive_at_most(bounds::ceiling::FIELD_M): width_m,
+            depth_m)?;
         Ok(self)
     }
 
@@ -68,7 +69,8 @@ impl Default for RadiusAdaptation {
 impl RadiusAdaptation {
     /// Validates: 0 < r_min ≤ r_max, rZone deeper than the danger zone.
     pub fn validate(self, zone: &DangerZone) -> Result<Self, ControlError> {
-        bounds::fields!(self, "", positive: r_min_m, r_max_m, rzone_depth_m)?;
+        bounds::fields!(self, "", positive_at_most(bounds::ceiling::FIELD_M): r_min_m, r_max_m,
+            rzone_depth_m)?;
         bounds::require(
             "r_max_m",
             self.r_max_m,

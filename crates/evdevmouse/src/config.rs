@@ -19,7 +19,8 @@ pub struct MouseConfig {
     /// Default: 800.
     pub cpi: f64,
     /// Direction of the mouse's front (away from its cable end) in the robot
-    /// frame, rad. Default: 0 (along the driving direction).
+    /// frame, rad, in [−2π, 2π] (one turn either way: an angle in degrees is
+    /// refused). Default: 0 (along the driving direction).
     pub mount_rad: f64,
     /// Where the sensor sits under the robot, robot frame x, m. Default: 0.
     pub x_m: f64,
@@ -69,7 +70,7 @@ fn check(
 }
 
 impl MouseConfig {
-    /// Checks: CPI in [50, 50 000], a finite mount angle, the sensor within
+    /// Checks: CPI in [50, 50 000], a mount angle within one turn either way, the sensor within
     /// 0.5 m of the robot centre.
     ///
     /// # Errors
@@ -81,7 +82,12 @@ impl MouseConfig {
             (50.0..=50_000.0).contains(&self.cpi),
             "must be in [50, 50000]",
         )?;
-        check("mount_rad", self.mount_rad, true, "must be finite")?;
+        check(
+            "mount_rad",
+            self.mount_rad,
+            self.mount_rad.abs() <= std::f64::consts::TAU,
+            "must be in [-2π, 2π] rad (one turn either way; degrees are refused)",
+        )?;
         check(
             "x_m",
             self.x_m,

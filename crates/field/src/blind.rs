@@ -26,7 +26,7 @@ pub struct BlindSector {
     /// a 0.3 m kicker, three quarters of the Scout's 0.41 m body). Default: 0.15.
     pub half_width_m: f64,
     /// The kicker's mounting direction in the robot frame, rad (+π/2: the
-    /// kicker on the robot's left, the keeper's default side). Default: π/2.
+    /// kicker on the robot's left, the keeper's default side), in [−2π, 2π]. Default: π/2.
     pub bearing_rad: f64,
 }
 
@@ -54,7 +54,7 @@ pub struct BlindSectorError {
 
 impl BlindSector {
     /// Checks every setting: range in (0, 5] m, half-width in (0, 2] m, a
-    /// finite bearing (normalized to (−π, π]).
+    /// bearing within one turn either way (normalized to (−π, π]).
     ///
     /// # Errors
     /// The first setting out of range, by name.
@@ -82,7 +82,12 @@ impl BlindSector {
             self.half_width_m > 0.0 && self.half_width_m <= 2.0,
             "must be in (0, 2] m",
         )?;
-        check("bearing_rad", self.bearing_rad, true, "must be finite")?;
+        check(
+            "bearing_rad",
+            self.bearing_rad,
+            self.bearing_rad.abs() <= std::f64::consts::TAU,
+            "must be in [-2π, 2π] rad (one turn either way; degrees are refused)",
+        )?;
         Ok(Self {
             bearing_rad: crate::normalize_angle(self.bearing_rad),
             ..self

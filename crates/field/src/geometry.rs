@@ -227,27 +227,49 @@ fn at_most(
 }
 
 impl Field {
-    /// Validates a description: every size positive and finite, goal narrower than
+    /// Validates a description: every size positive and at most its ceiling
+    /// (`bounds::ceiling`: a venue's 100 m for lengths, a robot's 2 m for
+    /// the goal's depth and height, lines, poles and ball), goal narrower than
     /// the field, goal area inside the field, poles' black part within their height.
     pub fn new(config: FieldConfig) -> Result<Self, FieldError> {
         let c = &config;
-        bounds::positive("field.length_m", c.length_m)?;
-        bounds::positive("field.width_m", c.width_m)?;
-        bounds::positive("field.goal.width_m", c.goal.width_m)?;
-        bounds::positive("field.goal.depth_m", c.goal.depth_m)?;
-        bounds::positive("field.goal.height_m", c.goal.height_m)?;
-        bounds::positive("field.border_line_width_m", c.border_line_width_m)?;
-        bounds::positive("field.inner_line_width_m", c.inner_line_width_m)?;
-        bounds::positive("field.centre_circle_radius_m", c.centre_circle_radius_m)?;
-        bounds::positive("field.goal_area.depth_m", c.goal_area.depth_m)?;
-        bounds::positive("field.goal_area.width_m", c.goal_area.width_m)?;
-        bounds::positive("field.poles.distance_outside_m", c.poles.distance_outside_m)?;
-        bounds::positive("field.poles.spacing_m", c.poles.spacing_m)?;
-        bounds::positive("field.poles.radius_m", c.poles.radius_m)?;
-        bounds::positive("field.poles.height_m", c.poles.height_m)?;
-        bounds::positive("field.poles.black_height_m", c.poles.black_height_m)?;
-        bounds::positive("field.carpet_margin_m", c.carpet_margin_m)?;
-        bounds::positive("field.ball_radius_m", c.ball_radius_m)?;
+        use bounds::ceiling::{FIELD_M, ROBOT_M};
+        // Lengths of the field and its areas: a venue at most; sizes of its
+        // parts near the robot's scale (goal depth and height, lines, poles,
+        // the ball): a robot's size at most.
+        for (name, value, ceiling) in [
+            ("field.length_m", c.length_m, FIELD_M),
+            ("field.width_m", c.width_m, FIELD_M),
+            ("field.goal.width_m", c.goal.width_m, FIELD_M),
+            ("field.goal.depth_m", c.goal.depth_m, ROBOT_M),
+            ("field.goal.height_m", c.goal.height_m, ROBOT_M),
+            ("field.border_line_width_m", c.border_line_width_m, ROBOT_M),
+            ("field.inner_line_width_m", c.inner_line_width_m, ROBOT_M),
+            (
+                "field.centre_circle_radius_m",
+                c.centre_circle_radius_m,
+                FIELD_M,
+            ),
+            ("field.goal_area.depth_m", c.goal_area.depth_m, FIELD_M),
+            ("field.goal_area.width_m", c.goal_area.width_m, FIELD_M),
+            (
+                "field.poles.distance_outside_m",
+                c.poles.distance_outside_m,
+                FIELD_M,
+            ),
+            ("field.poles.spacing_m", c.poles.spacing_m, FIELD_M),
+            ("field.poles.radius_m", c.poles.radius_m, ROBOT_M),
+            ("field.poles.height_m", c.poles.height_m, ROBOT_M),
+            (
+                "field.poles.black_height_m",
+                c.poles.black_height_m,
+                ROBOT_M,
+            ),
+            ("field.carpet_margin_m", c.carpet_margin_m, FIELD_M),
+            ("field.ball_radius_m", c.ball_radius_m, ROBOT_M),
+        ] {
+            bounds::positive_at_most(name, value, ceiling)?;
+        }
         at_most(
             "field.goal.width_m",
             c.goal.width_m,

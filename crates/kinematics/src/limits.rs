@@ -42,6 +42,25 @@ impl Default for AccelerationLimits {
 }
 
 impl AccelerationLimits {
+    /// Checks both limits against the workspace's ceilings
+    /// ([`bounds::ceiling::ACCELERATION_MPS2`],
+    /// [`bounds::ceiling::ANGULAR_ACCELERATION_RADPS2`]), naming them
+    /// `linear` and `angular` (their full keys in the configuration that
+    /// holds them).
+    ///
+    /// # Errors
+    /// The first limit that is not in its range.
+    pub fn validate_as(
+        self,
+        linear: &'static str,
+        angular: &'static str,
+    ) -> Result<Self, bounds::BoundError> {
+        use bounds::ceiling::{ACCELERATION_MPS2, ANGULAR_ACCELERATION_RADPS2};
+        bounds::positive_at_most(linear, self.linear_mps2, ACCELERATION_MPS2)?;
+        bounds::positive_at_most(angular, self.angular_radps2, ANGULAR_ACCELERATION_RADPS2)?;
+        Ok(self)
+    }
+
     /// The twist closest to `desired` reachable from `current` within `dt_s`,
     /// each component clamped independently.
     pub fn limit(

@@ -368,6 +368,15 @@ pub enum ConfigError {
     /// A `--set` override is not `key.path=value`.
     #[error("override `{0}` is not of the form key.path=value")]
     Override(String),
+    /// A number out of its bound, named by a crate that does not know the
+    /// table it sits in: `prefix` is that table (`keeper.arc.`, `sim.`).
+    #[error("{prefix}{bound}")]
+    Bound {
+        /// Dotted path of the table, with its final dot.
+        prefix: String,
+        /// The crate's error (the key within the table, value, range).
+        bound: bounds::BoundError,
+    },
     /// A value is out of range.
     #[error("{name} = {value}: {reason}")]
     Invalid {
@@ -385,6 +394,35 @@ pub(crate) fn invalid(name: &str, value: impl ToString, reason: impl ToString) -
         name: name.into(),
         value: value.to_string(),
         reason: reason.to_string(),
+    }
+}
+
+/// A bound error of a crate, under `prefix` (its table, with the final dot).
+fn bound_in(prefix: &str, bound: bounds::BoundError) -> ConfigError {
+    ConfigError::Bound {
+        prefix: prefix.into(),
+        bound,
+    }
+}
+
+/// A simulator error of the table at `prefix` (`sim.`, `defender.`).
+fn sim_in(prefix: &str, e: sim::SimError) -> ConfigError {
+    match e {
+        sim::SimError::Bound(b) => bound_in(prefix, b),
+        sim::SimError::Config { name, reason } => invalid(&format!("{prefix}{name}"), "", reason),
+    }
+}
+
+/// The keeper's error, its key under `keeper.`.
+fn keeper_error(e: behaviour::BehaviourError) -> ConfigError {
+    match e.bound() {
+        Some((table, b)) => bound_in(&format!("keeper.{table}"), b),
+        // A parse error's path (serde's `in `tasks.block``) is the keeper's:
+        // said in full.
+        None => ConfigError::Parse {
+            context: "[keeper]".into(),
+            message: e.to_string().replace("\nin `", "\nin `keeper."),
+        },
     }
 }
 
@@ -501,11 +539,7 @@ impl Config {
                 });
             }
         };
-        let keeper =
-            GoalkeeperConfig::from_toml_str(&keeper_text).map_err(|e| ConfigError::Parse {
-                context: "[keeper]".into(),
-                message: e.to_string(),
-            })?;
+        let keeper = GoalkeeperConfig::from_toml_str(&keeper_text).map_err(keeper_error)?;
         // Over the program's full defaults, so that a key changes that key
         // only (a table's own `Default` is not the program's: the simulated
         // camera's rate, the random shots' count and seed).
@@ -593,15 +627,10 @@ impl RobotConfig {
             return Err(invalid("max_time_s", t, "must be in (0, 1e9) s"));
         }
         if let Some(p) = self.start_pose {
-            for (name, v, bound) in [
-                ("start_pose.x_m", p.x_m, 100.0),
-                ("start_pose.y_m", p.y_m, 100.0),
-                ("start_pose.heading_rad", p.heading_rad, 100.0),
-            ] {
-                if !(v.is_finite() && v.abs() <= bound) {
-                    return Err(invalid(name, v, "must be finite and within ±100"));
-                }
-            }
+            let field = -bounds::ceiling::FIELD_M..=bounds::ceiling::FIELD_M;
+            bounds::fields!(p, "start_pose.", finite_in(field.clone()): x_m, y_m)
+                .and_then(|()| bounds::direction("start_pose.heading_rad", p.heading_rad))
+                .map_err(|b| bound_in("", b))?;
         }
         self.validate_frame_rate()
     }
@@ -637,13 +666,15 @@ impl RobotConfig {
 
     /// The simulated robot, the Scout, the team, the defender, the shots.
     fn validate_parts(&self) -> Result<(), ConfigError> {
+        self.sim.validate().map_err(|e| match e {
+            simrobot::SimRobotError::Bound(b) => bound_in("", b),
+            e => invalid("sim", "", e.to_string()),
+        })?;
         self.sim
+            .dynamics
             .validate()
-            .map_err(|e| invalid("sim", "", e.to_string()))?;
-        self.sim
-            .camera
-            .validate()
-            .map_err(|e| invalid("sim.camera", "", e.to_string()))?;
+            .map_err(|e| sim_in("sim.", e))?;
+        self.sim.camera.validate().map_err(|e| sim_in("sim.", e))?;
         self.scout
             .validate()
             .map_err(|e| invalid(&format!("scout.{}", e.field), &e.value, e.why))?;
@@ -652,7 +683,7 @@ impl RobotConfig {
             return Err(invalid(
                 "shots.count",
                 self.shots.count,
-                format!("must be at most {MAX_SHOTS} (a game of a million shots)"),
+                format!("must be in 0..={MAX_SHOTS} (a game of a million shots)"),
             ));
         }
         if self.backend == BackendKind::Sim {
@@ -677,6 +708,8 @@ impl RobotConfig {
             ));
         }
         if let Some(d) = &self.defender {
+            // Its camera first, named in full (`defender.camera.noise_sd_m`).
+            d.camera.validate().map_err(|e| sim_in("defender.", e))?;
             d.validate()
                 .map_err(|e| invalid("defender", "", e.to_string()))?;
             if d.robot_id == self.robot_id {

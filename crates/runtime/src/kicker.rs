@@ -42,7 +42,8 @@ pub struct KickerConfig {
     pub recharge_s: f64,
     /// The GPIO character device of the valve's line. Default: `/dev/gpiochip0`.
     pub chip: PathBuf,
-    /// The valve's line on that chip. Default: 0.
+    /// The valve's line on that chip, at most 1023 (a robot computer's GPIO
+    /// chip has tens of lines, a Raspberry Pi's 54; four digits is a typo). Default: 0.
     pub line: u32,
     /// The level that opens the valve: `high` or `low`. Default: `high`.
     pub active: ActiveLevel,
@@ -76,6 +77,9 @@ impl Default for KickerConfig {
 const MAX_RECHARGE_S: f64 = 60.0;
 
 /// A bad `kicker.NAME` setting.
+/// The highest GPIO line offset taken (see [`KickerConfig::line`]).
+const MAX_LINE: u32 = 1023;
+
 fn invalid(name: &str, value: impl ToString, reason: impl ToString) -> ConfigError {
     crate::config::invalid(&format!("kicker.{name}"), value, reason)
 }
@@ -140,6 +144,9 @@ impl KickerConfig {
                 "sim",
                 "a Scout has no simulated kicker: use \"gpio\" or \"none\"",
             ));
+        }
+        if self.line > MAX_LINE {
+            return Err(invalid("line", self.line, "must be in [0, 1023]"));
         }
         if self.chip.as_os_str().is_empty() {
             return Err(invalid("chip", "\"\"", "must name a GPIO chip"));

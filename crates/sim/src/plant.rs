@@ -18,7 +18,8 @@ pub struct ScoutDynamics {
     pub max_wheel_mps: f64,
     /// Acceleration limits (Scout: 1 m/s²; angular 6 rad/s² ASSUMED).
     pub acceleration: AccelerationLimits,
-    /// First-order motor lag time constant, s (0.1 s ASSUMED). Default: 0.1.
+    /// First-order motor lag time constant, s (0.1 s ASSUMED), at most
+    /// [`MAX_MOTOR_LAG_S`]. Default: 0.1.
     pub motor_lag_s: f64,
 }
 
@@ -47,17 +48,40 @@ pub enum PlantModel {
     },
 }
 
+/// The longest motor lag, s: a robot that needs more than three of them
+/// (6 s) to reach a commanded speed cannot play.
+pub const MAX_MOTOR_LAG_S: f64 = 2.0;
+
+impl ScoutDynamics {
+    /// Checks every setting against its ceiling, named `dynamics.…`: wheel
+    /// radius and track a robot's size at most (`bounds::ceiling::ROBOT_M`),
+    /// the shared speed and acceleration ceilings, the lag
+    /// [`MAX_MOTOR_LAG_S`].
+    ///
+    /// # Errors
+    /// The first setting out of its range.
+    pub fn validate(self) -> Result<Self, SimError> {
+        use bounds::ceiling::{ROBOT_M, ROBOT_SPEED_MPS};
+        bounds::fields!(self.drive, "dynamics.drive.", positive_at_most(ROBOT_M): wheel_radius_m,
+            track_width_m)?;
+        bounds::fields!(self, "dynamics.", positive_at_most(ROBOT_SPEED_MPS): max_wheel_mps)?;
+        bounds::fields!(self, "dynamics.", non_negative_at_most(MAX_MOTOR_LAG_S): motor_lag_s)?;
+        self.acceleration.validate_as(
+            "dynamics.acceleration.linear_mps2",
+            "dynamics.acceleration.angular_radps2",
+        )?;
+        Ok(self)
+    }
+}
+
 impl PlantModel {
     /// Validates a Scout model.
     pub fn scout(dynamics: ScoutDynamics) -> Result<Self, SimError> {
+        let dynamics = dynamics.validate()?;
         let drive = DiffDrive::try_from(dynamics.drive).map_err(|_| SimError::Config {
             name: "dynamics.drive",
             reason: "wheel radius and track must be positive",
         })?;
-        bounds::fields!(dynamics, "dynamics.", positive: max_wheel_mps)?;
-        bounds::fields!(dynamics, "dynamics.", non_negative: motor_lag_s)?;
-        bounds::fields!(dynamics.acceleration, "dynamics.acceleration.", positive: linear_mps2,
-            angular_radps2)?;
         Ok(Self::Scout { drive, dynamics })
     }
 }

@@ -35,11 +35,16 @@ impl Default for FrontCameraConfig {
     }
 }
 
+/// The fastest camera, Hz: a kilohertz, past any omni or front camera a
+/// robot carries (the report's ran at 5 Hz, ours at 30).
+pub const MAX_CAMERA_RATE_HZ: f64 = 1000.0;
+
 /// The camera as the robot has it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraConfig {
-    /// Frames per second (the report measured 5 Hz; 10 and 30 selectable). Default: 5.0.
+    /// Frames per second (the report measured 5 Hz; 10 and 30 selectable), at
+    /// most [`MAX_CAMERA_RATE_HZ`]. Default: 5.0.
     pub rate_hz: f64,
     /// From capture to the behaviour having the measurement, s (0.1 s ASSUMED). Default: 0.1.
     pub latency_s: f64,
@@ -49,7 +54,8 @@ pub struct CameraConfig {
     pub latency_jitter_s: f64,
     /// Position noise standard deviation at the robot, m. Default: 0.02.
     pub noise_sd_m: f64,
-    /// Extra standard deviation per metre of ball distance (catadioptric resolution drops with range). Default: 0.01.
+    /// Extra standard deviation per metre of ball distance (catadioptric
+    /// resolution drops with range), at most 1 (the whole distance). Default: 0.01.
     pub noise_sd_per_m: f64,
     /// Probability that a frame misses the ball. Default: 0.0.
     pub miss_probability: f64,
@@ -80,9 +86,12 @@ impl Default for CameraConfig {
 impl CameraConfig {
     /// Validates the settings.
     pub fn validate(self) -> Result<Self, SimError> {
-        bounds::fields!(self, "camera.", positive: rate_hz)?;
+        bounds::fields!(self, "camera.", positive_at_most(MAX_CAMERA_RATE_HZ): rate_hz)?;
         bounds::fields!(self, "camera.", finite_in(0.0..=10.0): latency_s, latency_jitter_s)?;
-        bounds::fields!(self, "camera.", non_negative: noise_sd_m, noise_sd_per_m)?;
+        bounds::fields!(self, "camera.", non_negative_at_most(bounds::ceiling::POSITION_SD_M):
+            noise_sd_m)?;
+        // A standard deviation of the whole distance: no measurement at all.
+        bounds::fields!(self, "camera.", non_negative_at_most(1.0): noise_sd_per_m)?;
         bounds::fields!(self, "camera.", probability: miss_probability)?;
         let blind_sector = match self.blind_sector.map(BlindSector::validate) {
             Some(Err(e)) => {

@@ -138,11 +138,17 @@ impl SimRobotConfig {
     /// [`SimRobotError::Bound`] naming the setting.
     pub fn validate(&self) -> Result<(), SimRobotError> {
         bounds::fields!(self, "sim.", finite_in(0.0..1.0): odometry_slip_sd)?;
-        bounds::fields!(self.localization, "sim.localization.", non_negative: position_sd_m,
-            heading_sd_rad)?;
+        use bounds::ceiling::{
+            BALL_DECELERATION_MPS2, FIELD_M, HALF_TURN_RAD, POSITION_SD_M, ROBOT_M,
+        };
+        bounds::fields!(self, "sim.", non_negative_at_most(BALL_DECELERATION_MPS2): friction_mps2)?;
+        bounds::fields!(self.localization, "sim.localization.",
+            non_negative_at_most(POSITION_SD_M): position_sd_m)?;
+        bounds::fields!(self.localization, "sim.localization.",
+            non_negative_at_most(HALF_TURN_RAD): heading_sd_rad)?;
         bounds::fields!(self.localization, "sim.localization.", probability: failure_probability)?;
-        bounds::fields!(self, "sim.", positive: sonar_max_range_m)?;
-        bounds::fields!(self, "sim.", non_negative: sonar_ring_radius_m)?;
+        bounds::fields!(self, "sim.", positive_at_most(FIELD_M): sonar_max_range_m)?;
+        bounds::fields!(self, "sim.", non_negative_at_most(ROBOT_M): sonar_ring_radius_m)?;
         bounds::fields!(self, "sim.", finite_in(0.0..=3600.0): kicker_recharge_s)?;
         self.mouse.validate()?;
         if let Some(o) = self.occluder {

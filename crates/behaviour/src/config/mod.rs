@@ -18,8 +18,13 @@ use serde::{Deserialize, Serialize};
 use crate::machine::MachineKind;
 use crate::predicates::PredicateConfig;
 use crate::tracker::{TrackerConfig, TrackerKind};
-use crate::{BehaviourError, MAX_DURATION_S};
+use crate::{BehaviourError, MAX_DURATION_S, in_table};
+use bounds::ceiling::{FIELD_M, ROBOT_M, ROBOT_SPEED_MPS, SIGMAS, TURN_RATE_RADPS};
 use tasks::TaskConfig;
+
+/// The longest switch delay, cycles: 20 s at the report's 5 Hz, a whole
+/// attack stood through at every switch.
+pub const MAX_SWITCH_DELAY_CYCLES: u32 = 100;
 
 /// The improvements the report asked for, each switchable so a simulator can
 /// measure it alone.
@@ -143,8 +148,8 @@ impl Improvements {
     };
 
     fn validate(self) -> Result<Self, BehaviourError> {
-        bounds::fields!(self, "improvements.", positive: entry_line_min_m, entry_line_max_m,
-            team_ball_max_spread_m)?;
+        bounds::fields!(self, "improvements.", positive_at_most(FIELD_M): entry_line_min_m,
+            entry_line_max_m, team_ball_max_spread_m)?;
         bounds::require(
             "improvements.entry_line_max_m",
             self.entry_line_max_m,
@@ -153,7 +158,7 @@ impl Improvements {
         )?;
         bounds::fields!(self, "improvements.", finite_in(0.0..=MAX_DURATION_S): lookahead_s,
             feasible_margin_s, hold_max_s, plan_margin_s)?;
-        bounds::fields!(self, "improvements.", finite_in(0.0..=10.0): plan_sigmas)?;
+        bounds::fields!(self, "improvements.", non_negative_at_most(SIGMAS): plan_sigmas)?;
         bounds::fields!(self, "improvements.", positive_at_most(MAX_DURATION_S):
             team_ball_max_age_s)?;
         Ok(self)
@@ -201,9 +206,13 @@ impl Default for BodyConfig {
 
 impl BodyConfig {
     fn validate(self) -> Result<Self, BehaviourError> {
-        bounds::fields!(self, "body.", positive: length_m, width_m, max_speed_mps, max_turn_radps)?;
-        bounds::fields!(self.acceleration, "body.acceleration.", positive: linear_mps2,
-            angular_radps2)?;
+        bounds::fields!(self, "body.", positive_at_most(ROBOT_M): length_m, width_m)?;
+        bounds::fields!(self, "body.", positive_at_most(ROBOT_SPEED_MPS): max_speed_mps)?;
+        bounds::fields!(self, "body.", positive_at_most(TURN_RATE_RADPS): max_turn_radps)?;
+        self.acceleration.validate_as(
+            "body.acceleration.linear_mps2",
+            "body.acceleration.angular_radps2",
+        )?;
         bounds::fields!(self, "body.", finite_in(0.0..=MAX_DURATION_S): motor_lag_s)?;
         Ok(self)
     }
@@ -290,7 +299,8 @@ pub struct GoalkeeperConfig {
     /// and line laws, `ball_in_front` and KICK_BALL. Default: `left`.
     pub kicker: KickerSide,
     /// Cycles a decided switch waits before it takes effect, the keeper standing
-    /// still meanwhile (the report's blackboard: 2 samples, 0.4 s at 5 Hz; ours: 0). Default: 0.
+    /// still meanwhile (the report's blackboard: 2 samples, 0.4 s at 5 Hz; ours: 0),
+    /// at most [`MAX_SWITCH_DELAY_CYCLES`]. Default: 0.
     pub switch_delay_cycles: u32,
     /// The field.
     pub field: Field,
@@ -370,19 +380,34 @@ impl GoalkeeperConfig {
         let base = toml::Table::try_from(preset.config())
             .map_err(|e| BehaviourError::Serialize(e.to_string()))?;
         let merged = merge(base, table);
+        // The field's sizes first, so that a bad one is a bound error naming
+        // it (`field.width_m`) rather than a parse error of the whole table.
+        if let Some(f) = merged.get("field") {
+            let sizes = field::FieldConfig::deserialize(f.clone())?;
+            if let Err(field::FieldError::Bound(b)) = Field::new(sizes) {
+                return Err(b.into());
+            }
+        }
         let config: Self = Self::deserialize(merged)?;
         config.validate()
     }
 
     /// Checks the parameters that are not a control law's or the tracker's
-    /// (those validate themselves when built: [`crate::Goalkeeper::new`] builds
-    /// them once; [`Self::validate`], defined with the keeper, checks all).
+    /// (those validate themselves when built), and the rules between tables;
+    /// [`Self::validate`], defined with the keeper, checks all.
     pub(crate) fn check_parameters(self) -> Result<Self, BehaviourError> {
+        bounds::count_in(
+            "switch_delay_cycles",
+            u64::from(self.switch_delay_cycles),
+            0..=u64::from(MAX_SWITCH_DELAY_CYCLES),
+        )?;
         self.predicates.validate()?;
         self.tasks.validate()?;
         self.improvements.validate()?;
         self.body.validate()?;
-        self.radius.validate(&self.predicates.danger_zone)?;
+        self.radius
+            .validate(&self.predicates.danger_zone)
+            .map_err(in_table("radius"))?;
         // A keeper standing on its own arc must not be "far from the goal", or
         // Go2Area would pull it off the arc at the first outward centimetre.
         let widest_arc = if self.tasks.radius_adaptation {

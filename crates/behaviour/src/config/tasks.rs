@@ -115,12 +115,17 @@ impl TaskConfig {
 
     /// Validates every parameter.
     pub fn validate(self) -> Result<Self, BehaviourError> {
-        bounds::fields!(self, "tasks.", positive: block_distance_m, safe_spot_y_m, go2area_y_m,
-            return_speed_mps, intercept_speed_mps, coverage_min_depth_m, coverage_max_radius_m,
-            block_reach_m, kick_facing_tolerance_rad, kick_direction_tolerance_rad,
-            kick_max_angle_rad, kick_orbit_speed_mps, kick_turn_gain_per_s,
-            kick_opponent_range_m, kick_clearance_rad, front_view_m, front_view_half_angle_rad)?;
-        bounds::fields!(self, "tasks.", non_negative: coverage_min_ball_gap_m,
+        use bounds::ceiling::{FIELD_M, HALF_TURN_RAD, RATE_PER_S, ROBOT_SPEED_MPS};
+        bounds::fields!(self, "tasks.", positive_at_most(FIELD_M): block_distance_m, safe_spot_y_m,
+            go2area_y_m, coverage_min_depth_m, coverage_max_radius_m, block_reach_m,
+            kick_opponent_range_m, front_view_m)?;
+        bounds::fields!(self, "tasks.", positive_at_most(ROBOT_SPEED_MPS): return_speed_mps,
+            intercept_speed_mps, kick_orbit_speed_mps)?;
+        bounds::fields!(self, "tasks.", positive_at_most(HALF_TURN_RAD): kick_facing_tolerance_rad,
+            kick_direction_tolerance_rad, kick_max_angle_rad, kick_clearance_rad,
+            front_view_half_angle_rad)?;
+        bounds::fields!(self, "tasks.", positive_at_most(RATE_PER_S): kick_turn_gain_per_s)?;
+        bounds::fields!(self, "tasks.", non_negative_at_most(FIELD_M): coverage_min_ball_gap_m,
             localize_field_margin_m)?;
         bounds::fields!(self, "tasks.", finite_in(0.0..=MAX_DURATION_S): find_ball_after_s)?;
         bounds::fields!(self, "tasks.", positive_at_most(MAX_DURATION_S): localize_timeout_s)?;

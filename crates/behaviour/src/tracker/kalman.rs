@@ -42,6 +42,11 @@ use kinematics::Rolling;
 use messages::BallDetection;
 use messages::{BallEstimate, TrackStatus, VelocityEstimate};
 
+/// The largest white-acceleration density, m²/s³: over a 0.2 s cycle it is
+/// a 70 m/s² (7 g) random acceleration, more than a kick gives a ball; past
+/// it the tracker follows nothing but the newest detection.
+pub const MAX_PROCESS_NOISE_M2PS3: f64 = 1000.0;
+
 /// Parameters of the Kalman tracker.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -49,7 +54,8 @@ pub struct KalmanConfig {
     /// Standard deviation of a detection, m (omni-vision on the 2002 Scout: an
     /// ASSUMPTION of 5 cm). Default: 0.05.
     pub measurement_std_m: f64,
-    /// White-acceleration spectral density, m²/s³ (bounces, bumps). Default: 0.5.
+    /// White-acceleration spectral density, m²/s³ (bounces, bumps), at most
+    /// [`MAX_PROCESS_NOISE_M2PS3`]. Default: 0.5.
     pub process_noise_m2ps3: f64,
     /// Mahalanobis gate on the innovation (χ², 2 dof; 11.8 ≈ 99.7 %). Default: 11.8.
     pub gate_chi2: f64,
@@ -378,11 +384,21 @@ impl KalmanTracker {
     /// Validates the parameters.
     pub fn new(config: KalmanConfig) -> Result<Self, BehaviourError> {
         let c = &config;
-        bounds::fields!(c, "tracker.kalman.", positive: measurement_std_m, gate_chi2,
-            confirm_gate_chi2, max_innovation_m, max_ball_speed_mps, fast_pair_speed_mps)?;
-        bounds::fields!(c, "tracker.kalman.", non_negative: process_noise_m2ps3,
-            rolling_friction_mps2, still_speed_mps)?;
-        bounds::fields!(c, "tracker.kalman.", positive: kick_gate_chi2)?;
+        use bounds::ceiling::{
+            BALL_DECELERATION_MPS2, BALL_SPEED_MPS, CHI2, FIELD_M, POSITION_SD_M,
+        };
+        bounds::fields!(c, "tracker.kalman.", positive_at_most(POSITION_SD_M): measurement_std_m)?;
+        bounds::fields!(c, "tracker.kalman.", positive_at_most(CHI2): gate_chi2, confirm_gate_chi2,
+            kick_gate_chi2)?;
+        bounds::fields!(c, "tracker.kalman.", positive_at_most(FIELD_M): max_innovation_m)?;
+        bounds::fields!(c, "tracker.kalman.", positive_at_most(BALL_SPEED_MPS): max_ball_speed_mps,
+            fast_pair_speed_mps)?;
+        bounds::fields!(c, "tracker.kalman.", non_negative_at_most(MAX_PROCESS_NOISE_M2PS3):
+            process_noise_m2ps3)?;
+        bounds::fields!(c, "tracker.kalman.", non_negative_at_most(BALL_DECELERATION_MPS2):
+            rolling_friction_mps2)?;
+        bounds::fields!(c, "tracker.kalman.", non_negative_at_most(BALL_SPEED_MPS):
+            still_speed_mps)?;
         bounds::fields!(c, "tracker.kalman.", positive_at_most(MAX_DURATION_S): max_pair_gap_s,
             lost_after_s)?;
         Ok(Self {

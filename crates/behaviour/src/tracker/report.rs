@@ -47,7 +47,11 @@ pub struct ReportTracker {
 impl ReportTracker {
     /// Validates the threshold.
     pub fn new(config: ReportTrackerConfig) -> Result<Self, BehaviourError> {
-        bounds::positive("tracker.report.threshold_m", config.threshold_m)?;
+        bounds::positive_at_most(
+            "tracker.report.threshold_m",
+            config.threshold_m,
+            bounds::ceiling::FIELD_M,
+        )?;
         Ok(Self {
             config,
             history: [None; 3],
