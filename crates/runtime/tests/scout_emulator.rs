@@ -402,6 +402,56 @@ fn when_the_robot_stops_answering_the_loop_keeps_its_pace_and_logs_once_per_outa
     assert!(text.lines().count() < 20, "{text}");
 }
 
+/// A line that stays open but goes silent (a wedged USB-serial adapter): the
+/// base thread's link closes it after `scout.silent_reopen_ms` and reopens it
+/// at a bounded rate; meanwhile the loop keeps its pace with its commands
+/// failing (the motors count as stopped), and the outage is logged once when
+/// the port is closed and once, with the count of reopens, when it ends.
+#[test]
+fn a_line_gone_silent_is_reopened_while_the_loop_keeps_its_pace() {
+    let mut sets = AT_CENTRE.to_vec();
+    sets.push("scout.silent_reopen_ms=600");
+    let r = rig(&sets);
+    let log = Captured::default();
+    let stop = Arc::new(AtomicBool::new(false));
+    let started = Instant::now();
+    let handle = spawn_loop_with(&r.config, &stop, None, None, Some(log.clone()));
+    assert!(r.emu.wait_until(WAIT, moving), "never drove");
+    let conf_tm = r.emu.with_robot(|s| s.received(CommandType::ConfTm));
+    r.emu.wedge_line().unwrap();
+    let vm = r.emu.with_robot(|s| s.received(CommandType::Vm));
+    // Nothing of the wedged line reaches the robot: the commands it gets
+    // again come through a reopened port (CONF_TM is sent at every connect).
+    assert!(
+        r.emu
+            .wait_until(WAIT, |s| s.received(CommandType::ConfTm) > conf_tm
+                && s.received(CommandType::Vm) > vm + 5
+                && moving(s)),
+        "did not resume"
+    );
+    stop.store(true, Ordering::Relaxed);
+    let stats = handle.join().unwrap();
+    let ran = started.elapsed().as_secs_f64();
+    let expected = ran * r.config.robot.scout_frame_rate_hz;
+    assert!(
+        stats.cycles as f64 > 0.6 * expected,
+        "{} cycles in {ran:.1} s",
+        stats.cycles
+    );
+    assert!(stats.command_failures > 0, "{stats:?}");
+    // The link's own lines: one when it closes the silent port, one with
+    // the count of reopens when it hears the robot again.
+    let text = log.text();
+    assert_eq!(log.lines_with("scout link: nothing heard"), 1, "{text}");
+    assert_eq!(
+        log.lines_with("heard again after a silent line"),
+        1,
+        "{text}"
+    );
+    assert!(text.contains("reopens=1"), "{text}");
+    assert!(text.lines().count() < 20, "{text}");
+}
+
 #[test]
 fn link_loss_stops_the_robot_within_its_timeout_then_the_loop_reconnects_and_resumes() {
     let r = rig(&AT_CENTRE);

@@ -55,6 +55,13 @@ pub struct ScoutConfig {
     /// Least time between two attempts to open the port and configure the
     /// robot, so a dead or refusing robot is tried a few times a second at most. Default: 500.
     pub reconnect_interval_ms: u64,
+    /// With the port open but nothing heard on it (no reply, no NAK, no stray
+    /// packet) for this long, ms, the port is closed and reopened (at most one
+    /// attempt per `reconnect_interval_ms`): a USB-serial adapter that wedged,
+    /// or a robot whose controller restarted, leaves a line that stays silent
+    /// while it is open. In [100, 60000]. Default: 3000 (three of Ndirect's
+    /// one-second reply waits).
+    pub silent_reopen_ms: u64,
     /// A state packet younger than this answers sensor reads without a new GS. Default: 20.
     pub state_max_age_ms: u64,
     /// Sonar firing interval sent with CONF_SN at every connect, in 4 ms units. Default: 15.
@@ -78,6 +85,7 @@ impl Default for ScoutConfig {
             reply_timeout_ms: 1000,
             query_retries: 0,
             reconnect_interval_ms: 500,
+            silent_reopen_ms: 3000,
             state_max_age_ms: 20,
             sonar_rate_4ms: 15,
             sonar_order: SONAR_ORDER.to_vec(),
@@ -148,7 +156,7 @@ impl ScoutConfig {
             return bad(
                 "query_retries",
                 self.query_retries.to_string(),
-                "at most 10",
+                "must be in 0..=10",
             );
         }
         if !(200..=60_000).contains(&self.reconnect_interval_ms) {
@@ -158,11 +166,18 @@ impl ScoutConfig {
                 "must be in 200..=60000 (at most 5 attempts a second)",
             );
         }
+        if !(100..=60_000).contains(&self.silent_reopen_ms) {
+            return bad(
+                "silent_reopen_ms",
+                self.silent_reopen_ms.to_string(),
+                "must be in 100..=60000",
+            );
+        }
         if self.state_max_age_ms > 10_000 {
             return bad(
                 "state_max_age_ms",
                 self.state_max_age_ms.to_string(),
-                "at most 10000",
+                "must be in 0..=10000",
             );
         }
         if self.sonar_rate_4ms == 0 {
@@ -209,6 +224,12 @@ impl ScoutConfig {
     /// For an invalid track width (as [`Self::validate`]).
     pub fn geometry(&self) -> Result<DiffDrive, HardwareError> {
         Ok(DiffDrive::new(self.track_width_m)?)
+    }
+
+    /// [`Self::silent_reopen_ms`] as a duration.
+    #[must_use]
+    pub const fn silent_reopen(&self) -> Duration {
+        Duration::from_millis(self.silent_reopen_ms)
     }
 
     /// [`Self::reply_timeout_ms`] as a duration.

@@ -3,7 +3,9 @@
 //! resent motion command; at every connect the sonars are switched on
 //! (CONF_SN) and the robot's own timeout set (CONF_TM), so the Scout stops by
 //! itself if the link dies. Failed connects are retried no faster than
-//! `reconnect_interval_ms`.
+//! `reconnect_interval_ms`. A port that stays open but silent (nothing heard
+//! for `silent_reopen_ms`: a wedged USB-serial adapter, a controller that
+//! restarted) is closed, and so reopened at that same bounded rate.
 
 use kinematics::{AccelerationLimits, DiffDrive, WheelSpeeds};
 use std::io::{ErrorKind, Read, Write};
@@ -79,6 +81,9 @@ pub struct LinkStats {
     pub stray_packets: u64,
     /// Bytes skipped by the decoder as garbage.
     pub skipped_bytes: u64,
+    /// Open ports closed because nothing was heard on them for
+    /// `silent_reopen_ms` (each is then reopened as after a lost link).
+    pub silent_closes: u64,
 }
 
 /// Why one exchange failed.
@@ -104,6 +109,11 @@ pub struct ScoutLink<C: Connector = SerialConnector> {
     last: Option<(ScoutState, Timestamp)>,
     last_attempt: Option<Instant>,
     last_failure: String,
+    /// When something was last heard on the open port (or it was opened).
+    last_heard: Instant,
+    /// A silent line closed and not heard again yet: since when, and the
+    /// reopen attempts made meanwhile (logged once when it ends).
+    silent: Option<(Instant, u64)>,
     stats: LinkStats,
 }
 
@@ -154,6 +164,8 @@ impl<C: Connector> ScoutLink<C> {
             last: None,
             last_attempt: None,
             last_failure: String::new(),
+            last_heard: Instant::now(),
+            silent: None,
             stats: LinkStats::default(),
         })
     }
@@ -205,11 +217,15 @@ impl<C: Connector> ScoutLink<C> {
         }
         self.last_attempt = Some(now);
         self.stats.connect_attempts += 1;
+        if let Some((_, reopens)) = &mut self.silent {
+            *reopens += 1;
+        }
         let port = match self.connector.connect() {
             Ok(port) => port,
             Err(e) => return Err(self.connect_failed(io_reason(&e))),
         };
         self.port = Some(port);
+        self.last_heard = Instant::now();
         self.decoder.clear();
         // The robot must know its timeout before it gets any motion command.
         let conf_tm = Command::ConfTm {
@@ -307,6 +323,28 @@ impl<C: Connector> ScoutLink<C> {
             Ok(reply) => Ok(reply),
             Err(Failure::Timeout) => {
                 self.stats.timeouts += 1;
+                let silent = self.last_heard.elapsed();
+                if self.port.is_some() && silent >= self.config.silent_reopen() {
+                    // Open but silent: only a fresh open can bring it back.
+                    self.port = None;
+                    self.stats.silent_closes += 1;
+                    if self.silent.is_none() {
+                        self.silent = Some((Instant::now(), 0));
+                        tracing::warn!(
+                            "scout link: nothing heard for {} ms: port closed, reopened at most every {} ms (logged once per outage)",
+                            silent.as_millis(),
+                            self.config.reconnect_interval_ms
+                        );
+                    }
+                    return Err(HardwareError::Disconnected {
+                        reason: format!(
+                            "nothing heard on the port for {} ms: closed, reopened at most every {} ms (silent closes so far: {})",
+                            silent.as_millis(),
+                            self.config.reconnect_interval_ms,
+                            self.stats.silent_closes
+                        ),
+                    });
+                }
                 Err(HardwareError::Timeout {
                     operation,
                     after: started.elapsed(),
@@ -367,6 +405,14 @@ impl<C: Connector> ScoutLink<C> {
                 Err(e) => return Err(Failure::Io(e)),
             }
             while let Some(packet) = self.decoder.next_packet() {
+                self.last_heard = Instant::now();
+                if let Some((since, reopens)) = self.silent.take() {
+                    tracing::info!(
+                        reopens,
+                        silent_s = since.elapsed().as_secs_f64(),
+                        "scout link heard again after a silent line"
+                    );
+                }
                 match Reply::from_packet(&packet) {
                     // One command is in flight and the input was flushed: a NAK
                     // is this command's (Ndirect reads nothing of its payload).

@@ -452,3 +452,87 @@ fn limp_powers_the_motors_down() {
     };
     assert_eq!(state.motor_status & scout::emulator::MOTORS_ON, 0);
 }
+
+/// Calls `stop` until one is answered or `within` has passed; the failures.
+fn stop_until_answered(link: &mut ScoutLink, within: Duration) -> Option<u32> {
+    let started = Instant::now();
+    let mut failures = 0;
+    while started.elapsed() < within {
+        if link.stop().is_ok() {
+            return Some(failures);
+        }
+        failures += 1;
+        // A caller at the loop's pace (the base thread polls every 20 ms).
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    None
+}
+
+#[test]
+fn a_line_gone_silent_is_closed_and_reopened_and_the_robot_answers_again() {
+    let cfg = ScoutConfig {
+        silent_reopen_ms: 500,
+        ..test_config()
+    };
+    let mut r = rig_with(EmulatorConfig::default(), cfg.clone());
+    r.link.stop().unwrap();
+    r.emu.wedge_line().unwrap();
+    let wedged = Instant::now();
+    let failures = stop_until_answered(&mut r.link, WAIT).expect("never answered again");
+    let took = wedged.elapsed();
+    let st = r.link.stats();
+    // Timeouts of 200 ms until 500 ms of silence, then one close and a reopen
+    // onto the line that answers.
+    assert_eq!(st.silent_closes, 1, "{st:?}");
+    assert_eq!(st.connects, 2, "{st:?}");
+    assert!(failures >= 3, "{failures} failures");
+    assert!(took >= Duration::from_millis(500), "{took:?}");
+    assert_eq!(r.emu.with_robot(|s| s.received(CommandType::ConfTm)), 2);
+
+    // The same wedge with the longest silence allowed: the open line is kept
+    // and nothing reaches the robot again within the wait.
+    let mut r = rig_with(
+        EmulatorConfig::default(),
+        ScoutConfig {
+            silent_reopen_ms: 60_000,
+            ..cfg
+        },
+    );
+    r.link.stop().unwrap();
+    r.emu.wedge_line().unwrap();
+    assert_eq!(
+        stop_until_answered(&mut r.link, Duration::from_secs(2)),
+        None
+    );
+    assert_eq!(r.link.stats().silent_closes, 0);
+}
+
+#[test]
+fn a_robot_silent_on_every_line_is_reopened_at_a_bounded_rate() {
+    let mut r = rig_with(
+        EmulatorConfig::default(),
+        ScoutConfig {
+            silent_reopen_ms: 300,
+            ..test_config()
+        },
+    );
+    r.link.stop().unwrap();
+    r.emu.set_answering(false);
+    r.emu.wedge_line().unwrap();
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_millis(2000) {
+        assert!(r.link.stop().is_err());
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let ran = started.elapsed();
+    let st = r.link.stats();
+    // One silent close; then reopens no more often than every 200 ms
+    // (reconnect_interval_ms), each failing on its CONF_SN's 200 ms wait.
+    assert_eq!(st.silent_closes, 1, "{st:?}");
+    let most = ran.as_millis() / 200 + 2;
+    assert!(
+        (2..=most as u64).contains(&st.connect_attempts),
+        "{} connect attempts in {ran:?}",
+        st.connect_attempts
+    );
+}

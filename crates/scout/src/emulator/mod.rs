@@ -47,6 +47,9 @@ struct Shared {
     answering: bool,
     want_plugged: Option<bool>,
     plugged: bool,
+    /// Wedges asked for by [`Emulator::wedge_line`], and done.
+    wedges_wanted: u64,
+    wedges_done: u64,
     stop: bool,
     error: Option<String>,
 }
@@ -79,6 +82,8 @@ impl Emulator {
                 answering: true,
                 want_plugged: None,
                 plugged: false,
+                wedges_wanted: 0,
+                wedges_done: 0,
                 stop: false,
                 error: None,
             }),
@@ -141,11 +146,36 @@ impl Emulator {
         self.set_plugged(true)
     }
 
+    /// The open line goes dead for good with the cable still in: the emulator
+    /// keeps its end open but never reads or answers it again, and points
+    /// the symlink at a fresh line to the same robot (a USB-serial adapter
+    /// that wedged and came back under its stable name). Only a link that
+    /// closes and reopens the port reaches the robot again. Returns once done.
+    ///
+    /// # Errors
+    /// When no pty could be opened or the thread did not respond in time.
+    pub fn wedge_line(&self) -> io::Result<()> {
+        let mut g = lock(&self.sync);
+        g.wedges_wanted += 1;
+        let want = g.wedges_wanted;
+        self.wait_for(g, |s| s.wedges_done >= want)
+    }
+
     fn set_plugged(&self, plugged: bool) -> io::Result<()> {
         let mut g = lock(&self.sync);
         g.want_plugged = Some(plugged);
+        self.wait_for(g, |s| s.plugged == plugged)
+    }
+
+    /// Waits (holding `g` between checks) until the thread has done what
+    /// `done` asks, at most [`CONTROL_TIMEOUT`].
+    fn wait_for(
+        &self,
+        mut g: MutexGuard<'_, Shared>,
+        done: impl Fn(&Shared) -> bool,
+    ) -> io::Result<()> {
         let deadline = Instant::now() + CONTROL_TIMEOUT;
-        while g.plugged != plugged {
+        while !done(&g) {
             if let Some(e) = g.error.take() {
                 return Err(io::Error::other(e));
             }
@@ -279,6 +309,8 @@ fn answer(shared: &mut Shared, packet: &Packet) -> Answer {
 
 fn serve(sync: &Sync, link_path: &Path) {
     let mut cable: Option<Cable> = None;
+    // A wedged line: open, never read again (only the last one is kept).
+    let mut _wedged: Option<Cable> = None;
     let mut decoder = Decoder::new();
     let mut last = Instant::now();
     let mut buf = [0u8; 256];
@@ -306,6 +338,17 @@ fn serve(sync: &Sync, link_path: &Path) {
                     g.plugged = false;
                 }
                 _ => {}
+            }
+            if g.wedges_done < g.wedges_wanted {
+                match plug(link_path) {
+                    Ok(c) => {
+                        _wedged = cable.replace(c);
+                        decoder = Decoder::new();
+                        g.plugged = true;
+                        g.wedges_done = g.wedges_wanted;
+                    }
+                    Err(e) => g.error = Some(e.to_string()),
+                }
             }
             sync.1.notify_all();
         }
