@@ -158,6 +158,27 @@ fn spawn_loop_with(
     })
 }
 
+/// Stops the loop started at `started`; its figures and how long it ran,
+/// once checked that it kept most of its pace (blind frames at 30 Hz)
+/// through whatever the test did to the link.
+fn finish_at_pace(
+    r: &Rig,
+    stop: &AtomicBool,
+    handle: std::thread::JoinHandle<RunStats>,
+    started: Instant,
+) -> (RunStats, f64) {
+    stop.store(true, Ordering::Relaxed);
+    let stats = handle.join().unwrap();
+    let ran = started.elapsed().as_secs_f64();
+    let expected = ran * r.config.robot.scout_frame_rate_hz;
+    assert!(
+        stats.cycles as f64 > 0.6 * expected,
+        "{} cycles in {ran:.1} s",
+        stats.cycles
+    );
+    (stats, ran)
+}
+
 fn moving(s: &scout::emulator::SimScout) -> bool {
     s.commanded() != WheelSpeeds::ZERO
 }
@@ -373,16 +394,7 @@ fn when_the_robot_stops_answering_the_loop_keeps_its_pace_and_logs_once_per_outa
             .wait_until(WAIT, |s| s.received(CommandType::Vm) > vm + 5 && moving(s)),
         "did not resume"
     );
-    stop.store(true, Ordering::Relaxed);
-    let stats = handle.join().unwrap();
-    let ran = started.elapsed().as_secs_f64();
-    // Blind frames at 30 Hz: the loop kept most of its pace through the outage.
-    let expected = ran * r.config.robot.scout_frame_rate_hz;
-    assert!(
-        stats.cycles as f64 > 0.6 * expected,
-        "{} cycles in {ran:.1} s",
-        stats.cycles
-    );
+    let (stats, ran) = finish_at_pace(&r, &stop, handle, started);
     // The failed stops were retried at a bounded rate, and logged once.
     assert!(stats.stop_failures >= 5, "{stats:?}");
     assert!(
@@ -429,15 +441,7 @@ fn a_line_gone_silent_is_reopened_while_the_loop_keeps_its_pace() {
                 && moving(s)),
         "did not resume"
     );
-    stop.store(true, Ordering::Relaxed);
-    let stats = handle.join().unwrap();
-    let ran = started.elapsed().as_secs_f64();
-    let expected = ran * r.config.robot.scout_frame_rate_hz;
-    assert!(
-        stats.cycles as f64 > 0.6 * expected,
-        "{} cycles in {ran:.1} s",
-        stats.cycles
-    );
+    let (stats, _) = finish_at_pace(&r, &stop, handle, started);
     assert!(stats.command_failures > 0, "{stats:?}");
     // The link's own lines: one when it closes the silent port, one with
     // the count of reopens when it hears the robot again.
