@@ -666,8 +666,9 @@ impl RobotConfig {
 
     /// The simulated robot, the Scout, the team, the defender, the shots.
     fn validate_parts(&self) -> Result<(), ConfigError> {
+        // Its own checks name their keys in full (`sim.odometry_slip_sd`).
         self.sim.validate().map_err(|e| match e {
-            simrobot::SimRobotError::Bound(b) => bound_in("", b),
+            simrobot::SimRobotError::Sim(e) => sim_in("", e),
             e => invalid("sim", "", e.to_string()),
         })?;
         self.sim
