@@ -7,6 +7,16 @@
 //! stops the keeper after the grace (or not, with `play_on`), and only the
 //! next START lets it play again.
 //!
+//! The timing asserts hold on a loaded machine (two cores, four busy loops,
+//! other builds): what the keeper decided is read from the wheel commands
+//! the robot received (its VM log), not from the wheel state at a sampled
+//! wall time (a loop stalled by the load lets the base thread's watchdog stop
+//! the wheels, which is not the keeper's decision). A playing keeper is one
+//! whose commands mostly move (under load a late frame makes a cycle hold
+//! still: 2 of 10 zero commands were seen); a still one sends none that
+//! moves; a stop is the start of a run of zero commands that lasts. Each
+//! wall-clock bound has a margin of seconds where the keeper's rule allows.
+//!
 //! One frame, with the operator's start pose where it was taken: the keeper
 //! then sees a scene that agrees with its pose (it moves only centimetres
 //! before STOP). The whole still set, a different pose every frame, is a camera
@@ -142,10 +152,6 @@ impl Rig {
         self.refbox = None;
     }
 
-    fn moving(&self) -> bool {
-        self.emu.with_robot(|s| moving(s))
-    }
-
     fn vms(&self) -> usize {
         self.emu.with_robot(|s| s.vm_log().len())
     }
@@ -160,16 +166,38 @@ impl Rig {
         })
     }
 
-    /// The fraction of samples every 10 ms for `d` in which the wheels turn.
-    fn moving_fraction(&self, d: Duration) -> f64 {
-        let until = Instant::now() + d;
-        let (mut n, mut m) = (0_u32, 0_u32);
+    /// The VM commands the robot receives over the next `d` that move the
+    /// wheels, of how many.
+    fn moving_vms_over(&self, d: Duration) -> (usize, usize) {
+        let from = self.vms();
+        std::thread::sleep(d);
+        self.moving_vms_since(from)
+    }
+
+    /// Waits (at most `within`) until the VMs from index `from` on end in
+    /// [`STILL_RUN`] zero ones: the index where that run starts, and how many
+    /// moving ones came before it.
+    fn stopped_since(&self, from: usize, within: Duration) -> Option<(usize, usize)> {
+        let until = Instant::now() + within;
+        let zero = scout::codec::Sm16::ZERO;
         while Instant::now() < until {
-            n += 1;
-            m += u32::from(self.moving());
-            std::thread::sleep(Duration::from_millis(10));
+            let found = self.emu.with_robot(|s| {
+                let log = &s.vm_log()[from..];
+                let still = log
+                    .iter()
+                    .rev()
+                    .take_while(|vm| vm[..2] == [zero, zero])
+                    .count();
+                let start = log.len() - still;
+                let moving = log[..start].iter().filter(|vm| vm[..2] != [zero, zero]);
+                (still >= STILL_RUN).then(|| (from + start, moving.count()))
+            });
+            if found.is_some() {
+                return found;
+            }
+            std::thread::sleep(Duration::from_millis(5));
         }
-        f64::from(m) / f64::from(n.max(1))
+        None
     }
 
     fn finish(mut self) -> RunStats {
@@ -202,16 +230,37 @@ fn collect_worldstates(stream: &TcpStream) -> Arc<Mutex<Vec<serde_json::Value>>>
     messages
 }
 
-/// START, and moving 500 ms later (the keeper, seeing no ball, drives to its
-/// safe spot); returns when START was sent.
+/// Zero wheel commands in a row that make a stop: 0.4 s at the 25 Hz frame
+/// rate, longer than the holds a loaded machine's late frames cause.
+const STILL_RUN: usize = 10;
+
+/// `moving` of `vms` commands are those of a playing keeper: enough of them,
+/// two thirds moving (a still one has none).
+fn playing(moving: usize, vms: usize) -> bool {
+    vms >= 3 && moving * 3 >= vms * 2
+}
+
+/// START, and still playing 500 ms later (the keeper, seeing no ball, drives
+/// to its safe spot); returns when START was sent.
 fn start_and_move(rig: &Rig, to_keeper: &mut TcpStream) -> Instant {
     to_keeper.write_all(b"s").unwrap();
     let started = Instant::now();
     assert!(rig.emu.wait_until(WAIT, moving), "did not move after START");
+    let from = rig.vms();
     std::thread::sleep(Duration::from_millis(500).saturating_sub(started.elapsed()));
-    assert!(rig.moving(), "stopped by itself");
+    let (moving_vms, vms) = rig.moving_vms_since(from);
+    assert!(
+        playing(moving_vms, vms),
+        "stopped by itself: {moving_vms} of {vms} commands moved"
+    );
     started
 }
+
+/// The most moving wheel commands the robot may still get after a STOP was
+/// sent: the cycle that was running, and one or two more while the RefBox
+/// thread (reading every 20 ms) and the loop share a loaded machine. A keeper
+/// deaf to STOP sends dozens (the issue's: 43 of 48).
+const LATE_AFTER_STOP: usize = 5;
 
 #[test]
 fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sent() {
@@ -227,32 +276,30 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
             .wait_until(WAIT, |s| s.received(CommandType::Vm) >= 10),
         "no commands"
     );
-    assert_eq!(
-        rig.moving_fraction(Duration::from_millis(800)),
-        0.0,
-        "moved before START"
-    );
+    let (moving_vms, vms) = rig.moving_vms_over(Duration::from_millis(800));
+    assert!(vms >= 5, "{vms} commands in 0.8 s");
+    assert_eq!(moving_vms, 0, "moved before START ({vms} commands)");
 
     let started = start_and_move(&rig, &mut to_keeper);
 
     // STOP: wheels at zero within about one cycle (a frame is 40 ms; the
-    // RefBox thread reads every 20 ms; the serial link adds its round trip).
+    // RefBox thread reads every 20 ms; the serial link adds its round trip):
+    // counted in the robot's commands, at most LATE_AFTER_STOP still moving.
+    let before_stop = rig.vms();
     to_keeper.write_all(b"S").unwrap();
     let sent = Instant::now();
     let stop_at = sent - started;
-    assert!(rig.emu.wait_until(WAIT, |s| !moving(s)), "did not stop");
-    let stopped_after = sent.elapsed();
-    eprintln!("STOP to zero wheel speed: {stopped_after:?}");
-    assert!(
-        stopped_after < Duration::from_millis(300),
-        "{stopped_after:?}"
+    let (still, late) = rig.stopped_since(before_stop, WAIT).expect("did not stop");
+    eprintln!(
+        "STOP to zero wheel speed: {:?}, {late} moving commands after it",
+        sent.elapsed()
     );
+    assert!(late <= LATE_AFTER_STOP, "{late} moving commands after STOP");
     let still_from = sent.elapsed();
-    assert_eq!(
-        rig.moving_fraction(Duration::from_millis(500)),
-        0.0,
-        "moved after STOP"
-    );
+    std::thread::sleep(Duration::from_millis(500));
+    let (moving_vms, vms) = rig.moving_vms_since(still);
+    assert!(vms >= 5, "{vms} commands in 0.5 s");
+    assert_eq!(moving_vms, 0, "moved after STOP ({vms} commands)");
     let stats = rig.finish();
     assert!(stats.cycles > 40, "{stats:?}");
     let got = messages.lock().unwrap().clone();
@@ -274,10 +321,10 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
     to_keeper.write_all(b"W1").unwrap();
     let started = start_and_move(&control, &mut to_keeper);
     std::thread::sleep((stop_at + still_from).saturating_sub(started.elapsed()));
-    let fraction = control.moving_fraction(Duration::from_millis(500));
+    let (moving_vms, vms) = control.moving_vms_over(Duration::from_millis(500));
     assert!(
-        fraction >= 0.9,
-        "the control run moved in {fraction} of the samples"
+        playing(moving_vms, vms),
+        "the control run moved in {moving_vms} of {vms} commands"
     );
     control.finish();
 }
@@ -288,31 +335,45 @@ fn the_keeper_waits_for_start_plays_and_holds_still_on_stop_with_worldstates_sen
 /// must say START again.
 #[test]
 fn a_lost_referee_stops_the_keeper_after_the_grace_until_the_next_start() {
-    let mut rig = Rig::start(&["referee.loss_grace_s=0.5"]);
+    let grace = Duration::from_secs(1);
+    let mut rig = Rig::start(&["referee.loss_grace_s=1.0"]);
     let mut to_keeper = rig.accept();
     to_keeper.write_all(b"W1").unwrap();
     let started = start_and_move(&rig, &mut to_keeper);
     std::thread::sleep(Duration::from_millis(1500).saturating_sub(started.elapsed()));
+    let at_loss = rig.vms();
     rig.vanish(to_keeper);
     let lost = Instant::now();
-    // Within the grace it plays on.
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(rig.moving(), "stopped within the grace");
-    // 0.5 s grace, then one cycle (40 ms) and the link's round trip.
-    std::thread::sleep(Duration::from_millis(700).saturating_sub(lost.elapsed()));
-    let from = rig.vms();
+    // Within the grace it plays on: the commands the robot got in the first
+    // 600 ms after the loss are a playing keeper's. (Decided before the grace
+    // ran out, unless this sleep overran by 400 ms: then the check cannot be
+    // made, and says so.)
+    std::thread::sleep(Duration::from_millis(600));
+    let (moving_vms, vms) = rig.moving_vms_since(at_loss);
+    let checked = lost.elapsed();
+    assert!(
+        checked < grace,
+        "the machine overran a 600 ms sleep: {checked:?}"
+    );
+    assert!(
+        playing(moving_vms, vms),
+        "stopped within the grace: {moving_vms} of {vms} commands moved"
+    );
+    // After the grace (1 s, then a cycle and the link's round trip; seconds of
+    // margin for a loaded machine) it stops, and stays still.
+    let (still, _) = rig
+        .stopped_since(at_loss, grace + Duration::from_secs(3))
+        .expect("still playing 4 s after the referee was lost");
     std::thread::sleep(Duration::from_millis(1000));
-    let (moving_vms, vms) = rig.moving_vms_since(from);
-    assert!(vms >= 15, "{vms} commands in 1 s");
+    let (moving_vms, vms) = rig.moving_vms_since(still);
+    assert!(vms >= 10, "{vms} commands in 1 s");
     assert_eq!(moving_vms, 0, "of {vms} commands after the grace");
     // The referee box comes back: still held until it says START.
     let mut to_keeper = rig.accept();
     to_keeper.write_all(b"W").unwrap();
-    assert_eq!(
-        rig.moving_fraction(Duration::from_millis(500)),
-        0.0,
-        "played without START"
-    );
+    let (moving_vms, vms) = rig.moving_vms_over(Duration::from_millis(500));
+    assert!(vms >= 5, "{vms} commands in 0.5 s");
+    assert_eq!(moving_vms, 0, "played without START ({vms} commands)");
     start_and_move(&rig, &mut to_keeper);
     rig.finish();
 }
@@ -326,10 +387,10 @@ fn with_play_on_a_lost_referee_changes_nothing() {
     std::thread::sleep(Duration::from_millis(1500).saturating_sub(started.elapsed()));
     rig.vanish(to_keeper);
     std::thread::sleep(Duration::from_millis(700));
-    let fraction = rig.moving_fraction(Duration::from_millis(500));
+    let (moving_vms, vms) = rig.moving_vms_over(Duration::from_millis(500));
     assert!(
-        fraction >= 0.9,
-        "moved in {fraction} of the samples after the loss"
+        playing(moving_vms, vms),
+        "moved in {moving_vms} of {vms} commands after the loss"
     );
     rig.finish();
 }
