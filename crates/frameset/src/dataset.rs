@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use field::{Field, FieldConfig};
 use image::{DynamicImage, RgbImage};
-use omnivision::{Calibration, CalibrationError, CameraCalibration, ColourThresholds};
+use omnivision::{Calibration, CalibrationError, CameraCalibration, ColourThresholds, RgbView};
 
 use crate::manifest::{self, Entry, ManifestError};
 
@@ -86,18 +86,12 @@ pub enum FrameError {
     #[error("frame {0} is not 8-bit RGB")]
     NotRgb8(String),
     /// Not the calibrated size.
-    #[error("frame {file} is {width}x{height}, calibration says {want_w}x{want_h}")]
+    #[error("frame {file}: {size}")]
     WrongSize {
         /// The file.
         file: String,
-        /// Its width.
-        width: u32,
-        /// Its height.
-        height: u32,
-        /// Calibrated width.
-        want_w: u32,
-        /// Calibrated height.
-        want_h: u32,
+        /// Its size and the calibration's.
+        size: omnivision::SizeMismatch,
     },
 }
 
@@ -235,16 +229,12 @@ impl Dataset {
             }
             _ => return Err(FrameError::NotRgb8(entry.file.clone())),
         };
-        let (w, h) = (self.calibration.width_px(), self.calibration.height_px());
-        if rgb.width() != w || rgb.height() != h {
-            return Err(FrameError::WrongSize {
+        self.calibration
+            .check_size(RgbView::from(&rgb).size())
+            .map_err(|size| FrameError::WrongSize {
                 file: entry.file.clone(),
-                width: rgb.width(),
-                height: rgb.height(),
-                want_w: w,
-                want_h: h,
-            });
-        }
+                size,
+            })?;
         Ok(rgb)
     }
 }

@@ -72,18 +72,12 @@ pub enum CalibrateError {
         y: f64,
     },
     /// A frame of another size than the calibration's.
-    #[error("{file}: {width}x{height} frame, the calibration says {want_w}x{want_h}")]
+    #[error("{file}: {size}")]
     WrongSize {
         /// The frame.
         file: String,
-        /// Its width.
-        width: u32,
-        /// Its height.
-        height: u32,
-        /// The calibration's width.
-        want_w: u32,
-        /// The calibration's height.
-        want_h: u32,
+        /// Its size and the calibration's.
+        size: omnivision::SizeMismatch,
     },
     /// A frame the field model does not explain.
     #[error("{file}: the field model does not fit this frame: {reason}")]
@@ -491,15 +485,12 @@ fn check_shots(
                 y: p.y,
             });
         }
-        if (s.frame.width(), s.frame.height()) != (start.width_px(), start.height_px()) {
-            return Err(CalibrateError::WrongSize {
+        start
+            .check_size(s.frame.size())
+            .map_err(|size| CalibrateError::WrongSize {
                 file: s.file.to_owned(),
-                width: s.frame.width(),
-                height: s.frame.height(),
-                want_w: start.width_px(),
-                want_h: start.height_px(),
-            });
-        }
+                size,
+            })?;
     }
     Ok(())
 }

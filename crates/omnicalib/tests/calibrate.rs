@@ -11,6 +11,7 @@ use omnirender::{
 };
 use omnivision::{
     Calibration, CameraCalibration, ColourClass, ColourTable, ColourThresholds, ImagePoint,
+    ImageSize, SizeMismatch,
 };
 
 /// How each frame's robot stands off its spot: (x m, y m, heading °).
@@ -296,8 +297,13 @@ fn bad_input_gets_a_named_error() {
         matches!(
             fit(&wrong_size),
             Err(CalibrateError::WrongSize {
-                width: 320,
-                height: 240,
+                size: SizeMismatch {
+                    got: ImageSize {
+                        width: 320,
+                        height: 240
+                    },
+                    ..
+                },
                 ..
             })
         ),

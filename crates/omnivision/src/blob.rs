@@ -41,7 +41,10 @@ impl BlobFinder {
         class: ColourClass,
         mut blob: impl FnMut(&[u32]),
     ) -> bool {
-        let (w, h) = (classes.width(), classes.height());
+        let crate::ImageSize {
+            width: w,
+            height: h,
+        } = classes.size();
         if (w, h) != (self.width, self.height) {
             return false;
         }

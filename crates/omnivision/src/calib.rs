@@ -17,6 +17,8 @@
 use field::{Point2, Robot};
 use serde::{Deserialize, Serialize};
 
+use crate::view::{ImageSize, SizeMismatch};
+
 /// A position in the image, pixels (u right, v down).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImagePoint {
@@ -293,6 +295,28 @@ impl Calibration {
     #[must_use]
     pub const fn width_px(&self) -> u32 {
         self.config.width_px
+    }
+
+    /// The size of the frames this calibration reads.
+    #[must_use]
+    pub const fn size(&self) -> ImageSize {
+        ImageSize {
+            width: self.config.width_px,
+            height: self.config.height_px,
+        }
+    }
+
+    /// Ok when a frame of size `got` is of this calibration's size.
+    ///
+    /// # Errors
+    /// Another size: both named.
+    pub fn check_size(&self, got: ImageSize) -> Result<(), SizeMismatch> {
+        let want = self.size();
+        if got == want {
+            Ok(())
+        } else {
+            Err(SizeMismatch { got, want })
+        }
     }
 
     /// Image height, pixels.

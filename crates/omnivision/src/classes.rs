@@ -8,13 +8,12 @@
 
 use crate::calib::Calibration;
 use crate::colour::{ColourClass, ColourTable};
-use crate::view::RgbView;
+use crate::view::{ImageSize, RgbView};
 
 /// The classes of one frame's annulus, in buffers reused from frame to frame.
 #[derive(Clone, Debug)]
 pub struct ClassMap {
-    width: u32,
-    height: u32,
+    size: ImageSize,
     /// Row-major, one class per pixel; `Unknown` outside the annulus.
     classes: Vec<ColourClass>,
     /// Pixel-index ranges [start, end) covering the annulus, in row-major order.
@@ -50,8 +49,7 @@ impl ClassMap {
             }
         }
         Self {
-            width: w,
-            height: h,
+            size: calibration.size(),
             classes: vec![ColourClass::Unknown; w as usize * h as usize],
             spans,
         }
@@ -60,7 +58,7 @@ impl ClassMap {
     /// Classifies the annulus of `frame` through `table`. A frame of another
     /// size leaves every pixel `Unknown` (nothing is seen) and returns `false`.
     pub fn classify(&mut self, frame: RgbView<'_>, table: &ColourTable) -> bool {
-        let fits = frame.width() == self.width && frame.height() == self.height;
+        let fits = frame.size() == self.size;
         let data = frame.data();
         for &(start, end) in &self.spans {
             let (a, b) = (start as usize, end as usize);
@@ -79,16 +77,10 @@ impl ClassMap {
         fits
     }
 
-    /// Width, pixels.
+    /// The frame size it classifies (its calibration's).
     #[must_use]
-    pub const fn width(&self) -> u32 {
-        self.width
-    }
-
-    /// Height, pixels.
-    #[must_use]
-    pub const fn height(&self) -> u32 {
-        self.height
+    pub const fn size(&self) -> ImageSize {
+        self.size
     }
 
     /// The class of pixel index `v·width + u` (`Unknown` outside the frame or

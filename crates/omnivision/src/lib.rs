@@ -35,4 +35,4 @@ pub use classes::ClassMap;
 pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, hsv};
 pub use emptyspot::{EmptySpot, EmptySpotConfig, EmptySpotFinder};
 pub use robots::{RobotDetector, RobotDetectorConfig, RobotObservation};
-pub use view::{RgbView, ViewError};
+pub use view::{ImageSize, RgbView, SizeMismatch, ViewError};

@@ -1,4 +1,32 @@
-//! A borrowed, packed RGB8 frame.
+//! A borrowed, packed RGB8 frame, and the size every reader of a frame checks.
+
+use std::fmt;
+
+/// The size of a frame, pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ImageSize {
+    /// Columns.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+}
+
+impl fmt::Display for ImageSize {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}x{}", self.width, self.height)
+    }
+}
+
+/// A frame of another size than the calibration it is read with
+/// ([`crate::Calibration::check_size`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{got} frame, the calibration says {want}")]
+pub struct SizeMismatch {
+    /// The frame's size.
+    pub got: ImageSize,
+    /// The calibration's.
+    pub want: ImageSize,
+}
 
 /// A frame that cannot be viewed as packed RGB8 of its stated size.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -54,6 +82,15 @@ impl<'a> RgbView<'a> {
     #[must_use]
     pub const fn height(&self) -> u32 {
         self.height
+    }
+
+    /// Width and height.
+    #[must_use]
+    pub const fn size(&self) -> ImageSize {
+        ImageSize {
+            width: self.width,
+            height: self.height,
+        }
     }
 
     /// The packed bytes.

@@ -78,6 +78,13 @@ fn median_f(v: &mut [f64]) -> f64 {
 
 fn main() {
     let c = Config::load(None, &["shots.limit=100".to_string()]).unwrap();
+    viewers(&c);
+    hand_off();
+}
+
+/// The loop's cost with no view and with a view to an absent, a stalled and a
+/// slow viewer.
+fn viewers(c: &Config) {
     // No viewer: a port that was just free (sends are refused on loopback).
     let absent = UdpSocket::bind("127.0.0.1:0")
         .unwrap()
@@ -102,10 +109,10 @@ fn main() {
         (Case::SlowViewer, Some(slow_addr)),
     ];
     let mut samples: Vec<Vec<Sample>> = cases.iter().map(|_| Vec::new()).collect();
-    let _ = game(&c, None); // warm-up
+    let _ = game(c, None); // warm-up
     for _ in 0..5 {
         for (i, (_, dest)) in cases.iter().enumerate() {
-            samples[i].push(game(&c, *dest));
+            samples[i].push(game(c, *dest));
         }
     }
     let base = {
@@ -131,9 +138,11 @@ fn main() {
             )),
         );
     }
+}
 
-    // The hand-off alone, with a consumer taking the slot as fast as it can;
-    // one offer every 2 us once the consumer runs.
+/// The hand-off alone, with a consumer taking the slot as fast as it can; one
+/// offer every 2 us once the consumer runs.
+fn hand_off() {
     let slot = Arc::new(Latest::new(vec![0u8; 400]));
     let done = Arc::new(AtomicBool::new(false));
     let running = Arc::new(AtomicBool::new(false));

@@ -11,7 +11,7 @@ mod common;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use field::{Vector2, World};
+use field::{Goal, Transform, Vector2, World};
 use hardware::{Clock, Timestamp};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -52,41 +52,20 @@ fn kind(d: &Disturbance) -> usize {
     }
 }
 
-/// A game of `shots` shots with a disturbance every 3–6 s (slip 60–90 %, a
-/// push of 0.3–0.6 m/s in any direction, or a 1 m carry), each 0.6–1.5 s long.
-fn game(shots: usize, seed: u64, sets: &[&str]) -> Score {
-    let limit = format!("shots.limit={shots}");
-    let mut all = vec!["mouse.backend=sim", limit.as_str()];
-    all.extend_from_slice(sets);
-    let c = common::config(&all);
-    let (robot, mut dev, mut core) = common::sim(&c, Script::Shots(c.robot.shots.shots().unwrap()));
+/// Disturbances from 2 s until `until_s`, every 3–6 s, each 0.6–1.5 s long,
+/// drawn from `seed` and scheduled on `robot`.
+fn schedule(
+    robot: &simrobot::SimRobot,
+    seed: u64,
+    until_s: f64,
+    to_world: &Transform<Goal, World>,
+) -> Vec<Event> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut events = Vec::new();
     let mut t = 2.0;
-    let to_world = c.keeper.field.goal_to_world();
-    while t < 40.0 * shots as f64 {
+    while t < until_s {
         let len = rng.random_range(0.6..1.5);
-        let what = match rng.random_range(0..3u8) {
-            0 => Disturbance::Slip {
-                fraction: rng.random_range(0.6..0.9),
-            },
-            1 => {
-                let (speed, dir) = (
-                    rng.random_range(0.3..0.6),
-                    rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
-                );
-                Disturbance::Push {
-                    velocity_mps: Vector2::<World>::new(speed * dir.cos(), speed * dir.sin()),
-                }
-            }
-            _ => Disturbance::Carry {
-                to: to_world.pose(field::Pose2::from_xy_heading(
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(0.5..1.5),
-                    rng.random_range(-1.5..1.5),
-                )),
-            },
-        };
+        let what = disturbance(&mut rng, to_world);
         robot.disturb(at(t), at(t + len), what).unwrap();
         events.push(Event {
             from: t,
@@ -97,6 +76,49 @@ fn game(shots: usize, seed: u64, sets: &[&str]) -> Score {
         });
         t += len + rng.random_range(3.0..6.0);
     }
+    events
+}
+
+/// A slip of 60–90 %, a push of 0.3–0.6 m/s in any direction, or a carry to
+/// a pose in front of the goal, equally likely.
+fn disturbance(rng: &mut ChaCha8Rng, to_world: &Transform<Goal, World>) -> Disturbance {
+    match rng.random_range(0..3u8) {
+        0 => Disturbance::Slip {
+            fraction: rng.random_range(0.6..0.9),
+        },
+        1 => {
+            let (speed, dir) = (
+                rng.random_range(0.3..0.6),
+                rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            );
+            Disturbance::Push {
+                velocity_mps: Vector2::<World>::new(speed * dir.cos(), speed * dir.sin()),
+            }
+        }
+        _ => Disturbance::Carry {
+            to: to_world.pose(field::Pose2::from_xy_heading(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(0.5..1.5),
+                rng.random_range(-1.5..1.5),
+            )),
+        },
+    }
+}
+
+/// A game of `shots` shots with a disturbance every 3–6 s (slip 60–90 %, a
+/// push of 0.3–0.6 m/s in any direction, or a 1 m carry), each 0.6–1.5 s long.
+fn game(shots: usize, seed: u64, sets: &[&str]) -> Score {
+    let limit = format!("shots.limit={shots}");
+    let mut all = vec!["mouse.backend=sim", limit.as_str()];
+    all.extend_from_slice(sets);
+    let c = common::config(&all);
+    let (robot, mut dev, mut core) = common::sim(&c, Script::Shots(c.robot.shots.shots().unwrap()));
+    let mut events = schedule(
+        &robot,
+        seed,
+        40.0 * shots as f64,
+        &c.keeper.field.goal_to_world(),
+    );
     let mut score = Score::default();
     let mut last_s = 0.0f64;
     let slip_wheels = c.robot.mouse.halt.slip_wheels_mps;

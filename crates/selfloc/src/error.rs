@@ -38,17 +38,8 @@ impl Stage {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LocalizeError {
     /// The frame does not have the calibrated size.
-    #[error("frame is {got_w}x{got_h}, calibration says {want_w}x{want_h}")]
-    FrameSize {
-        /// Frame width.
-        got_w: u32,
-        /// Frame height.
-        got_h: u32,
-        /// Calibrated width.
-        want_w: u32,
-        /// Calibrated height.
-        want_h: u32,
-    },
+    #[error(transparent)]
+    FrameSize(#[from] omnivision::SizeMismatch),
     /// No goal-colour contour in the frame.
     #[error("no goal contour in the frame")]
     NoContour,
@@ -114,7 +105,7 @@ impl LocalizeError {
     #[must_use]
     pub const fn stage(&self) -> Stage {
         match self {
-            Self::FrameSize { .. } => Stage::Frame,
+            Self::FrameSize(_) => Stage::Frame,
             Self::NoContour => Stage::Contour,
             Self::TooFewLines { .. } => Stage::Lines,
             Self::TooFewPosts(_) => Stage::Posts,

@@ -2,7 +2,7 @@
 
 use field::{Field, Point2, Pose2, World, angle_difference, normalize_angle};
 use nalgebra::Matrix3;
-use omnivision::{Calibration, ClassMap, ColourClass, ColourTable, RgbView};
+use omnivision::{Calibration, ClassMap, ColourClass, ColourTable, ImageSize, RgbView};
 
 use crate::config::LocalizerConfig;
 use crate::error::LocalizeError;
@@ -279,7 +279,7 @@ impl Localizer {
     /// localizer's own class map), reads the polar grid and votes the contour;
     /// the later stages (here or in the tracker) work on it.
     pub(crate) fn segment(&mut self, frame: RgbView<'_>) -> Result<(), LocalizeError> {
-        self.check_size(frame.width(), frame.height())?;
+        self.check_size(frame.size())?;
         self.own_classes.classify(frame, &self.table);
         let (goal_cells, contour_cells) = Self::polar(
             &self.grid,
@@ -295,28 +295,19 @@ impl Localizer {
     /// other detectors; it must have been classified with this localizer's
     /// colours to give the same answers as [`Self::segment`]).
     pub(crate) fn segment_classes(&mut self, classes: &ClassMap) -> Result<(), LocalizeError> {
-        self.check_size(classes.width(), classes.height())?;
+        self.check_size(classes.size())?;
         let (goal_cells, contour_cells) =
             Self::polar(&self.grid, &mut self.seg, classes, self.goal_class);
         (self.goal_cells, self.contour_cells, self.segmented) = (goal_cells, contour_cells, true);
         Ok(())
     }
 
-    /// Clears the last frame's results; an error when a frame of `width` ×
-    /// `height` is not the calibration's size.
-    fn check_size(&mut self, width: u32, height: u32) -> Result<(), LocalizeError> {
+    /// Clears the last frame's results; an error when a frame of `size` is
+    /// not the calibration's size.
+    fn check_size(&mut self, size: ImageSize) -> Result<(), LocalizeError> {
         self.clear();
         self.segmented = false;
-        let cal = &self.calibration;
-        if width != cal.width_px() || height != cal.height_px() {
-            return Err(LocalizeError::FrameSize {
-                got_w: width,
-                got_h: height,
-                want_w: cal.width_px(),
-                want_h: cal.height_px(),
-            });
-        }
-        Ok(())
+        Ok(self.calibration.check_size(size)?)
     }
 
     /// The polar grid's classes and the contour's votes: (goal cells, contour cells).

@@ -149,7 +149,10 @@ fn typed_failures_and_gates() {
     let small = image::RgbImage::new(320, 240);
     assert!(matches!(
         rig.localizer.localize(RgbView::from(&small), None),
-        Err(LocalizeError::FrameSize { got_w: 320, .. })
+        Err(LocalizeError::FrameSize(omnivision::SizeMismatch {
+            got: omnivision::ImageSize { width: 320, .. },
+            ..
+        }))
     ));
     // No goal in view: a plain green frame.
     let green = image::RgbImage::from_pixel(640, 480, image::Rgb([40, 130, 40]));
