@@ -11,7 +11,7 @@ use sim::{
     ArcStart, BodyShape, CameraConfig, ContactConfig, Outcome, PlantModel, ScoutDynamics, Sensing,
     Shot, ShotResult, SimSetup, shot_seed,
 };
-use simrobot::{LocalizationStandIn, Script, SimRobotConfig, SimWorld};
+use simrobot::{LocalizationStandIn, Script, ShotOutcome, SimRobotConfig, SimWorld};
 
 use crate::play::{WarmUp, play, warm_up};
 use crate::{Bounds, ExperimentError};
@@ -263,13 +263,33 @@ impl Experiment {
     /// # Errors
     /// None in practice: the settings were validated by [`Self::new`].
     pub fn run_shot(&self, shot: &Shot, index: u64) -> Result<ShotRecord, ExperimentError> {
-        let c = &self.config;
-        let start = self.keeper_start(shot);
-        let mut core = CycleCore::new(c.keeper, core_config(c))?;
         let script = Script::OneShot {
             shot: *shot,
             index: usize::try_from(index).unwrap_or(usize::MAX),
         };
+        let (mut world, mut core, warm) = self.prepare(script, shot)?;
+        let cycles = play(&mut world, &mut core, warm);
+        let outcome = world
+            .results()
+            .first()
+            .ok_or(ExperimentError::Core("the shot did not end".into()))?;
+        Ok(ShotRecord {
+            cycles,
+            ..self.record(outcome)
+        })
+    }
+
+    /// A fresh keeper core and the simulated robot's world playing `script`,
+    /// whose first shot is `opening`; the keeper watches `opening`'s ball
+    /// before its kick for the configured warm-up, if any (then true: the
+    /// restart keeps what it saw).
+    pub(crate) fn prepare(
+        &self,
+        script: Script,
+        opening: &Shot,
+    ) -> Result<(SimWorld, CycleCore, bool), ExperimentError> {
+        let c = &self.config;
+        let mut core = CycleCore::new(c.keeper, core_config(c))?;
         let mut world = SimWorld::with_physics(
             Arc::clone(&self.setup),
             self.robot,
@@ -288,26 +308,26 @@ impl Experiment {
                 period_s,
                 latency_s,
             };
-            let kick = warm_up(&mut core, shot.start, start, clip);
+            let kick = warm_up(&mut core, opening.start, self.keeper_start(opening), clip);
             world = world.starting_at(kick);
         }
-        let cycles = play(&mut world, &mut core, warm);
-        let result = world
-            .results()
-            .first()
-            .map(|o| o.result)
-            .ok_or(ExperimentError::Core("the shot did not end".into()))?;
-        let seed = shot_seed(c.seed, index);
+        Ok((world, core, warm))
+    }
+
+    /// A finished shot's record, with the bounds for a keeper at rest where it
+    /// stood at the kick; its cycles are the frames the camera delivered.
+    pub(crate) fn record(&self, o: &ShotOutcome) -> ShotRecord {
+        let seed = shot_seed(self.config.seed, o.index as u64);
         let (oracle_body, oracle_sensor, oracle_drive) =
-            self.bounds.judge(&self.setup, shot, start, seed);
-        Ok(ShotRecord {
-            shot: *shot,
-            result,
+            self.bounds.judge(&self.setup, &o.shot, o.kicked_from, seed);
+        ShotRecord {
+            shot: o.shot,
+            result: o.result,
             oracle_body,
             oracle_sensor,
             oracle_drive,
-            cycles,
-        })
+            cycles: o.frames,
+        }
     }
 
     /// Runs every shot on all cores; `progress` is called once per finished shot.

@@ -11,22 +11,18 @@
 //!   simulated robot's devices: one driver of the shot physics for the
 //!   experiments and the simulated game.
 //! - [`series`]: a set played as consecutive shots with the same keeper (no
-//!   restart, the keeper where the last shot left it, optional ghosts), with
-//!   [`CycleBrain`] (the control cycle behind `sim::Brain`) stepping
-//!   `sim::ShotRun` itself: still a second driver of the physics, to be moved
-//!   onto `simrobot::SimWorld`.
+//!   restart, the keeper where the last shot left it, optional ghosts): a
+//!   script of the same world, played by the same [`play`].
 //!
 //! `sim` only moves bodies and measures; everything that needs the keeper's
 //! configuration or logic is here.
 
-pub mod brain;
 pub mod experiment;
 pub mod oracle;
 pub mod play;
 pub mod series;
 pub mod sweep;
 
-pub use brain::CycleBrain;
 pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
     wilson_95,

@@ -10,26 +10,22 @@
 //! instead of the ball, seeded — to show that holding for unconfirmed balls
 //! cannot freeze a keeper that plays on.
 //!
-//! The series run on all cores, each on its own seeds, so the records are the
-//! same for any number of threads. The keeper's plant is stopped where it is at
-//! each kick and at each gap's start (the shot physics starts a body at rest),
-//! so the bounds next to each shot (computed for a keeper at rest at its pose at
-//! the kick) stay bounds.
-//!
-//! This runs its own stepping of `sim::ShotRun` (the shot, then the gap with a
-//! placed ball); it is to move onto the one shared shot driver (issue 20 item 2)
-//! as a script of consecutive shots when that lands.
+//! A series is a script of the simulated robot's world (`simrobot::Series`),
+//! played by [`crate::play`] as a single shot is: the same driver of the
+//! physics, so a series of one shot is that shot's experiment, bit for bit
+//! (`tests/series.rs`). The series run on all cores, each on its own seeds, so
+//! the records are the same for any number of threads. The keeper's plant is
+//! stopped where it is at each kick and at each gap's start (the shot physics
+//! starts a body at rest), so the bounds next to each shot (computed for a
+//! keeper at rest at its pose at the kick) stay bounds; its odometry runs on
+//! across the series.
 
-use kinematics::Twist;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use sim::{Brain, Observation, Shot, ShotResult, ShotRun, SimError, SimSetup, shot_seed};
+use sim::{Shot, SimError};
+use simrobot::{Script, Series};
 
-use field::{Goal, Point2, Pose2};
-
-use crate::{CycleBrain, Experiment, ExperimentError, ModelKind, ShotRecord};
+use crate::{Experiment, ExperimentError, ShotRecord, play};
 
 /// How a set is played as consecutive shots.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -84,66 +80,12 @@ impl SeriesConfig {
     }
 }
 
-/// The experiment's control cycle on one clock over a whole series, its frames
-/// replaced by ghosts at the configured rate.
-struct InGame {
-    brain: CycleBrain,
-    /// Time of the current run's start on the series' clock, s.
-    offset_s: f64,
-    ghost_rate: f64,
-    ghosts: ChaCha8Rng,
-    /// The own half, goal frame: x within ±half width, y in [0, half length].
-    half_width_m: f64,
-    half_length_m: f64,
-    /// Control cycles run so far.
-    cycles: u32,
-}
-
-impl Brain for InGame {
-    fn cycle(&mut self, o: &Observation) -> Twist {
-        let mut o = *o;
-        o.time_s += self.offset_s;
-        if self.ghost_rate > 0.0 && self.ghosts.random_range(0.0..1.0) < self.ghost_rate {
-            o.ball.position = Some(Point2::<Goal>::new(
-                self.ghosts
-                    .random_range(-self.half_width_m..self.half_width_m),
-                self.ghosts.random_range(0.0..self.half_length_m),
-            ));
-            o.ball.velocity = None;
-        }
-        self.cycles += 1;
-        self.brain.cycle(&o)
-    }
-}
-
-/// Steps `run` with `brain` deciding for at most `steps` physics steps; the
-/// result when the shot ends.
-fn play(
-    setup: &SimSetup,
-    run: &mut ShotRun,
-    brain: &mut dyn Brain,
-    steps: usize,
-) -> Option<ShotResult> {
-    let mut command = Twist::ZERO;
-    for _ in 0..steps {
-        if let Some(m) = run.poll(setup) {
-            command = brain.cycle(&run.observation(setup, m));
-        }
-        if let Some(result) = run.step(setup, command) {
-            return Some(result);
-        }
-    }
-    None
-}
-
-/// Distinguishes the gap's and the ghosts' random streams from the shot's.
-const GAP_SEED: u64 = 0x6761_7073;
-const GHOST_SEED: u64 = 0x6768_6f73;
-
 impl Experiment {
-    /// Plays `shots` as consecutive series ([`SeriesConfig`]); one record per
-    /// shot, in order, with the bounds for a keeper at rest at its pose at the
-    /// kick. `progress` is called once per finished shot.
+    /// Plays `shots` as consecutive series ([`SeriesConfig`]) in the simulated
+    /// robot's world (`simrobot::Series`), the one driver of the physics
+    /// ([`crate::play`]); one record per shot, in order, with the bounds for a
+    /// keeper at rest at its pose at the kick. `progress` is called once per
+    /// shot, as each series ends.
     ///
     /// # Errors
     /// A bad series setting; a keeper the control cycle refuses.
@@ -158,9 +100,11 @@ impl Experiment {
             .par_chunks(series.shots_per_series)
             .enumerate()
             .map(|(n, chunk)| {
-                self.play_series(chunk, n * series.shots_per_series, &series, progress)
+                let records = self.play_series(chunk, n * series.shots_per_series, &series)?;
+                records.iter().for_each(|_| progress());
+                Ok(records)
             })
-            .collect::<Result<_, _>>()?;
+            .collect::<Result<_, ExperimentError>>()?;
         Ok(chunks.into_iter().flatten().collect())
     }
 
@@ -170,62 +114,24 @@ impl Experiment {
         shots: &[Shot],
         first: usize,
         series: &SeriesConfig,
-        progress: &(dyn Fn() + Sync),
     ) -> Result<Vec<ShotRecord>, ExperimentError> {
-        let c = self.config();
-        let setup = self.setup();
-        let mut game = InGame {
-            brain: CycleBrain::new(c.keeper, c.dynamics.drive.track_width_m)?,
-            offset_s: 0.0,
-            ghost_rate: series.ghost_rate,
-            ghosts: ChaCha8Rng::seed_from_u64(shot_seed(c.seed ^ GHOST_SEED, first as u64)),
-            half_width_m: setup.ball.half_width_m,
-            half_length_m: 0.5 * setup.ball.length_m,
-            cycles: 0,
-        };
         let Some(opening) = shots.first() else {
             return Ok(Vec::new());
         };
-        let mut pose: Pose2<Goal> = self.keeper_start(opening);
-        if c.pre_kick_s > 0.0 {
-            let (period_s, latency_s) = match c.model {
-                ModelKind::Seed => (1.0 / c.perfect_rate_hz, 0.0),
-                ModelKind::Scout => (1.0 / c.camera.rate_hz, c.camera.latency_s),
-            };
-            game.brain
-                .warm_up(opening.start, pose, c.pre_kick_s, period_s, latency_s);
+        let script = Script::Series(Series {
+            shots: shots.to_vec(),
+            first_index: first,
+            gap_s: series.gap_s,
+            ghost_rate: series.ghost_rate,
+        });
+        let (mut world, mut core, warm) = self.prepare(script, opening)?;
+        play(&mut world, &mut core, warm);
+        if world.results().len() != shots.len() {
+            return Err(ExperimentError::Core(
+                "a shot of the series did not end".into(),
+            ));
         }
-        let gap_steps = (series.gap_s / setup.dt_s).round() as usize;
-        let shot_steps = (setup.max_time_s / setup.dt_s).ceil() as usize;
-        let mut records = Vec::with_capacity(shots.len());
-        for (k, shot) in shots.iter().enumerate() {
-            let index = (first + k) as u64;
-            let seed = shot_seed(c.seed, index);
-            if k > 0 && gap_steps > 0 {
-                let mut gap = ShotRun::placed_ball(setup, shot.start, pose, seed ^ GAP_SEED);
-                play(setup, &mut gap, &mut game, gap_steps);
-                pose = gap.plant().pose;
-                game.offset_s += gap.time_s(setup);
-            }
-            let mut run = ShotRun::new(setup, shot, pose, seed);
-            let cycles_before = game.cycles;
-            let result = play(setup, &mut run, &mut game, shot_steps + 1)
-                .ok_or_else(|| ExperimentError::Core("a shot of the series did not end".into()))?;
-            let (oracle_body, oracle_sensor, oracle_drive) =
-                self.bounds().judge(setup, shot, pose, seed);
-            records.push(ShotRecord {
-                shot: *shot,
-                result,
-                oracle_body,
-                oracle_sensor,
-                oracle_drive,
-                cycles: game.cycles - cycles_before,
-            });
-            pose = run.plant().pose;
-            game.offset_s += run.time_s(setup);
-            progress();
-        }
-        Ok(records)
+        Ok(world.results().iter().map(|o| self.record(o)).collect())
     }
 }
 

@@ -4,9 +4,9 @@
 //! physics step at a time ([`ShotRun`]), with the keeper's command held over
 //! each step, by the simulated robot's world (`simrobot::SimWorld`: the
 //! experiments and the simulated game), or by [`simulate_shot`] with a
-//! [`Brain`] (test keepers, and still the consecutive-shot series of
-//! `experiment::series`). The keeper's logic, the experiments over shot sets
-//! and the oracle bound are in the `experiment` crate.
+//! [`Brain`] (the test keepers of the oracle's checks). The keeper's logic,
+//! the experiments over shot sets and the oracle bound are in the
+//! `experiment` crate.
 
 pub mod ball;
 pub mod body;

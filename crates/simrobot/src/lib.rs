@@ -1,8 +1,9 @@
 //! The simulated robot: the [`hardware`] and [`perception`] traits over the
 //! shot simulator's physics, in simulated time.
 //!
-//! A [`SimWorld`] plays a [`Script`] (a series of shots, one shot of a set, or
-//! a ball lying still) in an [`Arena`]: it is the one driver of `sim`'s shot
+//! A [`SimWorld`] plays a [`Script`] (shots one after the other, one shot of a
+//! set, a [`Series`] of consecutive shots with one keeper, or a ball lying
+//! still) in an [`Arena`]: it is the one driver of `sim`'s shot
 //! physics. One [`SimRobot`] owns a world and hands out one device per trait,
 //! all sharing it; the shot experiments (`experiment::play`) own one world per
 //! shot and read it directly, in the order the robot loop reads the devices:
@@ -27,8 +28,8 @@
 //!
 //! Modules, imports pointing down: `robot` (the handle) → `devices` → `world`
 //! (scheduling, frame delivery, pacing, the physics step, the device
-//! readings) → `odometry`, `ranges`, `noise` (the stand-in localization, the
-//! opponents seen), `rendered`, `clock`; `script` and `config` are plain values.
+//! readings) → `series` (gaps, carried pose, ghosts), `odometry`, `ranges`,
+//! `noise` (the stand-in localization, the opponents seen), `rendered`, `clock`; `script` and `config` are plain values.
 
 mod clock;
 mod config;
@@ -40,6 +41,7 @@ mod ranges;
 mod rendered;
 mod robot;
 mod script;
+mod series;
 mod world;
 
 pub use clock::SimClock;
@@ -47,7 +49,7 @@ pub use config::{LocalizationStandIn, Occluder, Pace, SimRobotConfig};
 pub use devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
 pub use mouse::{Disturbance, MouseModel, SimMouse};
 pub use robot::SimRobot;
-pub use script::{Arena, Script, ShotOutcome};
+pub use script::{Arena, Script, Series, ShotOutcome};
 pub use world::{SimWorld, Spectator};
 
 /// A simulated robot that cannot be built.

@@ -1,6 +1,6 @@
 //! What the simulated game plays, where, and what came of it.
 
-use field::{Field, Point2, Pose2, World};
+use field::{Field, Goal, Point2, Pose2, World};
 use serde::{Deserialize, Serialize};
 use sim::{ArcStart, BodyShape, Shot, ShotResult};
 
@@ -19,6 +19,9 @@ pub enum Script {
         /// Its index in the set.
         index: usize,
     },
+    /// Shots of a set played in a row by one keeper, never placed again (an
+    /// in-game series, see [`Series`]).
+    Series(Series),
     /// A ball lying still at `ball`, the keeper placed at `keeper`; never ends.
     PlacedBall {
         /// Ball centre, world frame.
@@ -26,6 +29,27 @@ pub enum Script {
         /// The keeper's start, world frame.
         keeper: Pose2<World>,
     },
+}
+
+/// Consecutive shots with the same keeper: only the first shot places it (at
+/// the arena's start, with a restart); after each shot ends the next ball lies
+/// still at its kick point for `gap_s`, in view, while the keeper goes on from
+/// wherever the last shot left it, and then it is kicked. The keeper's body is
+/// stopped where it is at each kick and at each gap's start (the shot physics
+/// starts a body at rest); its odometry runs on, as on a robot nobody lifts.
+/// The shots are seeded as those of the set from `first_index` on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// The shots, in order.
+    pub shots: Vec<Shot>,
+    /// The set index of `shots[0]`.
+    pub first_index: usize,
+    /// From one shot's end to the next kick, s, in [0, 60].
+    pub gap_s: f64,
+    /// Share of omni frames that show an orange ghost (uniform over the own
+    /// half, seeded from the world's `seed` and `first_index`) instead of the
+    /// ball, in [0, 1].
+    pub ghost_rate: f64,
 }
 
 /// One finished shot.
@@ -37,6 +61,12 @@ pub struct ShotOutcome {
     pub shot: Shot,
     /// How it ended.
     pub result: ShotResult,
+    /// Where the keeper stood (at rest) at the kick: the arena's start for the
+    /// shot, or in a [`Series`] wherever the shot before left it.
+    pub kicked_from: Pose2<Goal>,
+    /// Frames the camera delivered during the shot (from the kick to its end):
+    /// the control cycles of a loop paced by the camera.
+    pub frames: u32,
 }
 
 /// The keeper as the simulated world needs it: the field it plays on, its

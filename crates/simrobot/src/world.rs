@@ -29,6 +29,7 @@ use crate::odometry::Odometry;
 use crate::ranges::{bumper_for, sonar_ranges};
 use crate::rendered::FrameRenderer;
 use crate::script::{Arena, Script, ShotOutcome};
+use crate::series::{GAP_SEED, InGame};
 use crate::{Pace, SimRobotConfig, SimRobotError};
 
 /// The simulated world of one script: the shot in play, the keeper's odometry,
@@ -46,6 +47,12 @@ pub struct SimWorld {
     /// The set index of `shots[0]` (its seeds are that shot's of the set).
     pub(crate) first_index: usize,
     pub(crate) placed: Option<(Point2<World>, Pose2<World>)>,
+    /// A series in play: later shots find the keeper where the last left it.
+    pub(crate) series: Option<InGame>,
+    /// Where the keeper stood at the current shot's kick.
+    pub(crate) kicked_from: Pose2<Goal>,
+    /// Frames delivered since the current shot's kick.
+    pub(crate) frames: u32,
     pub(crate) next_shot: usize,
     pub(crate) run: Option<(usize, ShotRun)>,
     /// The current step's sensor poll is done (a frame was delivered at it).
@@ -153,10 +160,14 @@ impl SimWorld {
         config.validate()?;
         let geometry = DiffDrive::new(config.dynamics.drive.track_width_m)?;
         let dt_ns = (physics.dt_s * 1e9).round() as u64;
-        let (shots, first_index, placed) = match script {
-            Script::Shots(s) => (s, 0, None),
-            Script::OneShot { shot, index } => (vec![shot], index, None),
-            Script::PlacedBall { ball, keeper } => (Vec::new(), 0, Some((ball, keeper))),
+        let (shots, first_index, placed, series) = match script {
+            Script::Shots(s) => (s, 0, None, None),
+            Script::OneShot { shot, index } => (vec![shot], index, None, None),
+            Script::Series(s) => {
+                let in_game = InGame::new(&s, &physics, config.seed)?;
+                (s.shots, s.first_index, None, Some(in_game))
+            }
+            Script::PlacedBall { ball, keeper } => (Vec::new(), 0, Some((ball, keeper)), None),
         };
         let mut world = Self {
             setup: physics,
@@ -168,6 +179,9 @@ impl SimWorld {
             shots,
             first_index,
             placed,
+            series,
+            kicked_from: Pose2::default(),
+            frames: 0,
             next_shot: 0,
             run: None,
             polled: false,
@@ -258,19 +272,40 @@ impl SimWorld {
             return;
         };
         let index = self.first_index + self.next_shot;
+        let seed = shot_seed(self.config.seed, index as u64);
+        self.occluder_at = self.occluder_for(shot.start);
+        // In a series every shot but the first finds the keeper where the last
+        // run left it, after the gap (the ball lying at the kick point).
+        let carried = self.series.as_mut().and_then(|g| g.keeper.map(|k| (g, k)));
+        if let Some((g, keeper)) = carried {
+            if g.begin_gap() {
+                let gap = ShotRun::placed_ball(&self.setup, shot.start, keeper, seed ^ GAP_SEED);
+                self.run = Some((index, gap));
+                return;
+            }
+            self.next_shot += 1;
+            self.noise = ChaCha8Rng::seed_from_u64(shot_seed(self.config.noise_seed, index as u64));
+            self.kick(
+                index,
+                ShotRun::new(&self.setup, &shot, keeper, seed),
+                keeper,
+            );
+            return;
+        }
         self.next_shot += 1;
         let start = self.start.for_shot(&shot);
-        self.occluder_at = self.occluder_for(shot.start);
-        let run = ShotRun::new(
-            &self.setup,
-            &shot,
-            start,
-            shot_seed(self.config.seed, index as u64),
-        );
+        let run = ShotRun::new(&self.setup, &shot, start, seed);
         // Its own noise stream (odometry slip, stand-in localization,
         // opponents), so a shot gives the same draws alone as in its set.
         self.noise = ChaCha8Rng::seed_from_u64(shot_seed(self.config.noise_seed, index as u64));
         self.begin(index, run, start);
+    }
+
+    /// Shot `index` (or the placed ball) is kicked with the keeper at `start`.
+    fn kick(&mut self, index: usize, run: ShotRun, start: Pose2<Goal>) {
+        self.run = Some((index, run));
+        self.kicked_from = start;
+        self.frames = 0;
     }
 
     /// Shot `index` of the set (or the placed ball, 0) begins with the keeper
@@ -279,7 +314,7 @@ impl SimWorld {
         // The robot is placed and its odometry defined at its placement.
         self.odom = Odometry::placed(start);
         self.bumpers = Bumpers::default();
-        self.run = Some((index, run));
+        self.kick(index, run, start);
         self.restarts += 1;
         self.events.push_back(GameEvent::Restart {
             placed_at: self.to_world.pose(start),
@@ -323,6 +358,7 @@ impl SimWorld {
             if !self.polled {
                 self.polled = true;
                 if let Some(frame) = self.poll_frame(mode) {
+                    self.frames += 1;
                     self.pace();
                     return Ok(frame);
                 }
@@ -388,6 +424,8 @@ impl SimWorld {
         let down = self.camera_down();
         let (_, run) = self.run.as_mut()?;
         let m = run.poll(&self.setup)?;
+        // Drawn per measurement, as the camera's own noise is.
+        let ghost = self.series.as_mut().and_then(InGame::ghost);
         self.sequence += 1;
         if down {
             return None;
@@ -407,9 +445,12 @@ impl SimWorld {
         };
         // The camera the last cycle asked for: the front camera's measurement
         // (no velocity) in `front` mode, else the omni camera's.
-        let seen = match mode {
-            VisionMode::Front => m.front.map(|p| (p, None)),
-            VisionMode::Up | VisionMode::SelfLocalization => m.position.map(|p| (p, m.velocity)),
+        let seen = match (mode, ghost) {
+            (VisionMode::Front, _) => m.front.map(|p| (p, None)),
+            (VisionMode::Up | VisionMode::SelfLocalization, Some(ghost)) => Some((ghost, None)),
+            (VisionMode::Up | VisionMode::SelfLocalization, None) => {
+                m.position.map(|p| (p, m.velocity))
+            }
         };
         let ball = seen.filter(|(p, _)| !hidden(*p)).map(|(p, v)| BallSeen {
             position: to_robot.point(p),
@@ -499,7 +540,15 @@ impl SimWorld {
                 s.watch(now, shot, Some(ball));
             }
         }
-        if let Some(result) = result {
+        let gap_over = self.series.as_mut().is_some_and(InGame::gap_stepped);
+        if (result.is_some() || gap_over)
+            && let Some(g) = self.series.as_mut()
+        {
+            g.keeper = Some(run.plant().pose);
+        }
+        if gap_over {
+            self.run = None;
+        } else if let Some(result) = result {
             let index = *index;
             if let Some(shot) = index
                 .checked_sub(self.first_index)
@@ -510,6 +559,8 @@ impl SimWorld {
                     index,
                     shot,
                     result,
+                    kicked_from: self.kicked_from,
+                    frames: self.frames,
                 });
             }
             self.run = None;

@@ -1,27 +1,16 @@
 //! The simulated robot's devices, each through its trait.
 
+mod common;
+
 use std::time::Duration;
 
+use common::arena;
 use field::{Field, Point2, Pose2};
 use hardware::{Clock, DriveBase, Kicker, RangeSensors, SonarRange};
 use kinematics::Twist;
 use messages::{GameEvent, LocalizationReport, VisionMode};
 use perception::{Referee, Vision};
-use sim::{ArcStart, BodyShape};
-use simrobot::{Arena, Script, SimRobot, SimRobotConfig};
-
-/// A Scout-sized keeper on the default field (a placed ball: the arc start is unused).
-fn arena() -> Arena {
-    Arena {
-        field: Field::default(),
-        footprint: BodyShape::stadium(0.6, 0.42, 13),
-        start: ArcStart {
-            radius_m: 1.2,
-            alpha_star_rad: 0.0,
-            ball_gap_m: 0.0,
-        },
-    }
-}
+use simrobot::{Script, SimRobot, SimRobotConfig};
 
 fn robot(config: SimRobotConfig, keeper: Pose2<field::World>) -> SimRobot {
     let a = arena();

@@ -1,28 +1,22 @@
 //! The simulated floor mouse and the disturbances that move the body without
 //! its wheels, through the traits and through Halt's comparison.
 
+mod common;
+
 use std::time::Duration;
 
+use common::arena;
 use evdevmouse::MouseConfig;
-use field::{Field, Point2, Pose2, Vector2, World};
+use field::{Point2, Pose2, Vector2, World};
 use halt::{Halt, HaltConfig, HaltReport};
 use hardware::{Clock, DriveBase, MotionSensor, Timestamp};
 use kinematics::Twist;
 use messages::{GameEvent, VisionMode};
 use perception::{Referee, Vision};
-use sim::{ArcStart, BodyShape};
-use simrobot::{Arena, Disturbance, MouseModel, Script, SimRobot, SimRobotConfig};
+use simrobot::{Disturbance, MouseModel, Script, SimRobot, SimRobotConfig};
 
 fn robot(model: MouseModel) -> SimRobot {
-    let arena = Arena {
-        field: Field::default(),
-        footprint: BodyShape::stadium(0.6, 0.42, 13),
-        start: ArcStart {
-            radius_m: 1.2,
-            alpha_star_rad: 0.0,
-            ball_gap_m: 0.0,
-        },
-    };
+    let arena = arena();
     let ball = arena.field.goal_to_world().point(Point2::new(0.0, 4.0));
     let keeper = Pose2::from_xy_heading(-2.0, 0.0, 0.0);
     let config = SimRobotConfig {

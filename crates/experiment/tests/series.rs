@@ -1,0 +1,100 @@
+//! Consecutive shots (`Experiment::run_series`) are played by the same driver
+//! as single shots: a series of one shot is that shot's experiment, bit for bit.
+
+use behaviour::{GoalkeeperConfig, Preset};
+use cycle::PoseSourceKind;
+use experiment::{Experiment, ExperimentConfig, SeriesConfig};
+use sim::{GridConfig, Shot};
+
+/// Every fifth shot of the grid: near and far, central and wide.
+fn shots() -> Vec<Shot> {
+    let all = GridConfig::default().shots().unwrap();
+    all.into_iter().step_by(5).collect()
+}
+
+/// Series of one shot each against the shots played alone, `==` per record
+/// (outcome, end time, first touch, crossing, the three bounds, cycles).
+fn assert_series_of_one_is_the_experiment(config: ExperimentConfig) {
+    let shots = shots();
+    let e = Experiment::new(config).unwrap();
+    let alone = e.run_all(&shots, &|| {}).unwrap();
+    for ghost_rate in [0.0, 0.3] {
+        // A gap comes before a series' second shot: a series of one has none,
+        // so its length does not matter. Ghosts do reach a series' frames
+        // (and a single shot has none): without them the bits must match, with
+        // them some shot must change.
+        let series = SeriesConfig {
+            shots_per_series: 1,
+            gap_s: 2.0,
+            ghost_rate,
+        };
+        let one_by_one = e.run_series(&shots, &series, &|| {}).unwrap();
+        assert_eq!(one_by_one.len(), alone.len());
+        let same = one_by_one
+            .iter()
+            .zip(&alone)
+            .filter(|(s, a)| s == a)
+            .count();
+        if ghost_rate == 0.0 {
+            for (i, (s, a)) in one_by_one.iter().zip(&alone).enumerate() {
+                assert_eq!(s, a, "shot {i}: series of one vs alone");
+            }
+        } else {
+            assert!(same < alone.len(), "ghosts changed no shot: {same}");
+        }
+    }
+}
+
+#[test]
+fn a_series_of_one_warm_shot_is_that_shot_played_alone() {
+    assert_series_of_one_is_the_experiment(ExperimentConfig::scout_model(
+        GoalkeeperConfig::preset(Preset::Ours),
+    ));
+}
+
+#[test]
+fn a_series_of_one_blind_shot_with_slip_and_the_stand_in_is_that_shot_played_alone() {
+    let mut keeper = GoalkeeperConfig::preset(Preset::Ours);
+    // A pose doubtful after 1 s: the keeper stops to look, the stand-in answers.
+    keeper.predicates.max_pose_age_s = 1.0;
+    let config = ExperimentConfig {
+        pre_kick_s: 0.0,
+        pose_source: PoseSourceKind::Odometry,
+        odometry_slip_sd: 0.02,
+        localization: simrobot::LocalizationStandIn::default(),
+        ..ExperimentConfig::scout_model(keeper)
+    };
+    assert_series_of_one_is_the_experiment(config);
+}
+
+/// In a series the keeper is carried from shot to shot: the same shots give
+/// other records than alone (the keeper is elsewhere at the kick), and every
+/// shot still ends.
+#[test]
+fn in_a_series_the_keeper_goes_on_from_where_the_last_shot_left_it() {
+    let shots = shots();
+    let e = Experiment::new(ExperimentConfig::scout_model(GoalkeeperConfig::preset(
+        Preset::Ours,
+    )))
+    .unwrap();
+    let alone = e.run_all(&shots, &|| {}).unwrap();
+    let series = SeriesConfig {
+        shots_per_series: 25,
+        gap_s: 0.5,
+        ghost_rate: 0.0,
+    };
+    let played = e.run_series(&shots, &series, &|| {}).unwrap();
+    assert_eq!(played.len(), shots.len());
+    for k in (0..shots.len()).step_by(25) {
+        assert_eq!(
+            played[k], alone[k],
+            "shot {k} opens a series: placed as alone"
+        );
+    }
+    let differ = played.iter().zip(&alone).filter(|(p, a)| p != a).count();
+    assert!(
+        differ > shots.len() / 2,
+        "only {differ} of {} shots differ from alone",
+        shots.len()
+    );
+}
