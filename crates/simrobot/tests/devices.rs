@@ -1,27 +1,17 @@
 //! The simulated robot's devices, each through its trait.
 
-mod common;
-
 use std::time::Duration;
 
-use common::arena;
 use field::{Field, Point2, Pose2};
 use hardware::{Clock, DriveBase, Kicker, RangeSensors, SonarRange};
 use kinematics::Twist;
-use messages::{GameEvent, LocalizationReport, VisionMode};
+use messages::{LocalizationReport, VisionMode};
 use perception::{Referee, Vision};
-use simrobot::{Script, SimRobot, SimRobotConfig};
+use simrobot::{SimRobot, SimRobotConfig};
 
-fn robot(config: SimRobotConfig, keeper: Pose2<field::World>) -> SimRobot {
-    let a = arena();
-    let ball = a.field.goal_to_world().point(Point2::new(0.0, 4.0));
-    let r = SimRobot::new(config, a, Script::PlacedBall { ball, keeper }).unwrap();
-    // Play starts once the restart and its START are taken.
-    let mut referee = r.referee();
-    assert!(matches!(referee.poll(), Some(GameEvent::Restart { .. })));
-    assert_eq!(referee.poll(), Some(GameEvent::Start));
-    r
-}
+mod common;
+
+use common::placed as robot;
 
 fn drive(r: &SimRobot, seconds: f64) {
     let mut v = r.vision();

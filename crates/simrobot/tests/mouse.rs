@@ -1,33 +1,25 @@
 //! The simulated floor mouse and the disturbances that move the body without
 //! its wheels, through the traits and through Halt's comparison.
 
-mod common;
-
 use std::time::Duration;
 
-use common::arena;
 use evdevmouse::MouseConfig;
 use field::{Point2, Pose2, Vector2, World};
 use halt::{Halt, HaltConfig, HaltReport};
 use hardware::{Clock, DriveBase, MotionSensor, Timestamp};
 use kinematics::Twist;
-use messages::{GameEvent, VisionMode};
-use perception::{Referee, Vision};
-use simrobot::{Disturbance, MouseModel, Script, SimRobot, SimRobotConfig};
+use messages::VisionMode;
+use perception::Vision;
+use simrobot::{Disturbance, MouseModel, SimRobot, SimRobotConfig};
+
+mod common;
 
 fn robot(model: MouseModel) -> SimRobot {
-    let arena = arena();
-    let ball = arena.field.goal_to_world().point(Point2::new(0.0, 4.0));
-    let keeper = Pose2::from_xy_heading(-2.0, 0.0, 0.0);
     let config = SimRobotConfig {
         mouse: model,
         ..SimRobotConfig::default()
     };
-    let r = SimRobot::new(config, arena, Script::PlacedBall { ball, keeper }).unwrap();
-    let mut referee = r.referee();
-    assert!(matches!(referee.poll(), Some(GameEvent::Restart { .. })));
-    assert_eq!(referee.poll(), Some(GameEvent::Start));
-    r
+    common::placed(config, Pose2::from_xy_heading(-2.0, 0.0, 0.0))
 }
 
 fn at(s: f64) -> Timestamp {
