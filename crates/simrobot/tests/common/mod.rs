@@ -1,5 +1,6 @@
 //! What the simulated robot's device tests share: a keeper placed on the
 //! default field, with the game started.
+#![allow(dead_code)]
 
 use field::{Field, Point2, Pose2, World};
 use messages::GameEvent;
@@ -7,8 +8,9 @@ use perception::Referee;
 use sim::{ArcStart, BodyShape};
 use simrobot::{Arena, Script, SimRobot, SimRobotConfig};
 
-/// A Scout-sized keeper on the default field (a placed ball: the arc start is unused).
-fn arena() -> Arena {
+/// A Scout-sized keeper on the default field, placed for each shot on a 1.2 m
+/// arc facing the ball (for a placed ball the arc start is unused).
+pub fn arena() -> Arena {
     Arena {
         field: Field::default(),
         footprint: BodyShape::stadium(0.6, 0.42, 13),
