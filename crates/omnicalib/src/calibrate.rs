@@ -72,18 +72,12 @@ pub enum CalibrateError {
         y: f64,
     },
     /// A frame of another size than the calibration's.
-    #[error("{file}: {width}x{height} frame, the calibration says {want_w}x{want_h}")]
+    #[error("{file}: {size}")]
     WrongSize {
         /// The frame.
         file: String,
-        /// Its width.
-        width: u32,
-        /// Its height.
-        height: u32,
-        /// The calibration's width.
-        want_w: u32,
-        /// The calibration's height.
-        want_h: u32,
+        /// Its size and the calibration's.
+        size: omnivision::SizeMismatch,
     },
     /// A frame the field model does not explain.
     #[error("{file}: the field model does not fit this frame: {reason}")]
@@ -322,10 +316,13 @@ fn measured_rim(shots: &[Shot<'_>], centre: ImagePoint, limit: f64) -> f64 {
 }
 
 /// The own body: per bearing (720) the innermost pixel that looks like the
-/// carpet or a line in any frame (the robot stood on carpet somewhere), the 90th
-/// percentile over bearings (a bearing where every frame has a robot or the goal
-/// right beside the body counts little), plus a pixel. `None` when fewer than
-/// half the bearings find the floor before `limit`.
+/// carpet or a line in any frame (the robot stood on carpet somewhere), the
+/// median over bearings (a bearing where every frame has a robot or the goal
+/// right beside the body counts little), less half a pixel: the body's edge
+/// lies between that pixel's centre and its inner neighbour's, as the
+/// renderer's and the localizer's ρ_body (which samples from a pixel beyond
+/// it). `None` when fewer than half the bearings find the floor before
+/// `limit`.
 fn measured_body(
     shots: &[Shot<'_>],
     looks: &[Looks],
@@ -350,7 +347,7 @@ fn measured_body(
     if radii.len() < 360 {
         return None;
     }
-    quantile_of(&mut radii, 0.9).map(|r| r + 1.0)
+    quantile_of(&mut radii, 0.5).map(|r| r - 0.5)
 }
 
 /// One mirroring's fit: the start with that mirroring, the frames' points and
@@ -491,15 +488,12 @@ fn check_shots(
                 y: p.y,
             });
         }
-        if (s.frame.width(), s.frame.height()) != (start.width_px(), start.height_px()) {
-            return Err(CalibrateError::WrongSize {
+        start
+            .check_size(s.frame.size())
+            .map_err(|size| CalibrateError::WrongSize {
                 file: s.file.to_owned(),
-                width: s.frame.width(),
-                height: s.frame.height(),
-                want_w: start.width_px(),
-                want_h: start.height_px(),
-            });
-        }
+                size,
+            })?;
     }
     Ok(())
 }
