@@ -16,15 +16,20 @@
 //! - [`Lighting`]: gain, per-channel tint, radial vignetting, slight Gaussian blur,
 //!   then seeded Gaussian noise (ChaCha8).
 //!
+//! [`FrontRenderer`] draws the same scene through the front camera's pinhole
+//! (`pinhole::Pinhole`, mounted on the robot; its conventions in its module).
+//!
 //! Every pixel's viewing ray is precomputed once per camera; a frame costs one pass
 //! over the pixels (parallel with rayon).
 
 mod camera;
+mod front;
 mod palette;
 mod scene;
 mod sequence;
 
 pub use camera::{CameraModel, MirrorProfile, Miscalibration, ProfileError};
+pub use front::FrontRenderer;
 pub use palette::{Palette, Surface};
 pub use scene::{
     Lighting, OBSTACLE_HEIGHT_M, OBSTACLE_RADIUS_M, Renderer, Scene, SceneError, frame_seed,

@@ -96,7 +96,7 @@ pub const fn frame_seed(seed: u64, index: u64) -> u64 {
 
 /// What a pixel sees.
 #[derive(Clone, Copy, Debug)]
-enum PixelRay {
+pub(crate) enum PixelRay {
     Body,
     /// The own kicker covers the ray.
     Kicker,
@@ -150,7 +150,7 @@ pub struct Renderer {
 const BINS: usize = 720;
 
 /// Per-frame scene geometry in the world frame.
-struct Prepared<'a> {
+pub(crate) struct Prepared<'a> {
     field: &'a Field,
     origin: Point2<World>,
     heading: (f64, f64),
@@ -289,17 +289,7 @@ impl Renderer {
     /// What every pixel of `scene` shows, row-major: the renderer's own class
     /// of each pixel, before lighting, blur and noise.
     pub fn surfaces(&self, scene: &Scene) -> Result<Vec<Surface>, SceneError> {
-        let prepared = self.prepare(scene)?;
-        let w = self.width_px as usize;
-        let mut out = vec![Surface::OutsideMirror; self.rays.len()];
-        out.par_chunks_mut(w.max(1))
-            .zip(self.rays.par_chunks(w.max(1)))
-            .for_each(|(out_row, ray_row)| {
-                for (out, ray) in out_row.iter_mut().zip(ray_row) {
-                    *out = prepared.surface(*ray);
-                }
-            });
-        Ok(out)
+        surfaces(self, scene)
     }
 
     /// Renders frame `index` of a series seeded `seed`: `scene` under
@@ -327,152 +317,232 @@ impl Renderer {
         lighting: &Lighting,
         seed: u64,
     ) -> Result<RgbImage, SceneError> {
-        lighting.validate()?;
-        let surfaces = self.surfaces(scene)?;
-        let (w, h) = (self.width_px, self.height_px);
-        let mut lit = vec![[0.0f32; 3]; self.rays.len()];
-        lit.par_chunks_mut(w as usize)
-            .zip(self.rays.par_chunks(w as usize))
-            .zip(surfaces.par_chunks(w as usize))
-            .for_each(|((out_row, ray_row), surface_row)| {
-                for ((out, ray), surface) in out_row.iter_mut().zip(ray_row).zip(surface_row) {
-                    let base = self.palette.colour(*surface);
-                    let vignette = match *ray {
-                        PixelRay::Ray { rim_fraction, .. } => {
-                            1.0 - lighting.vignetting * rim_fraction * rim_fraction
-                        }
-                        PixelRay::Body | PixelRay::Kicker | PixelRay::OutsideMirror => 1.0,
-                    };
-                    for c in 0..3 {
-                        out[c] = (f64::from(base[c]) * lighting.gain * lighting.tint[c] * vignette)
-                            as f32;
-                    }
-                }
-            });
-        let mut img = RgbImage::from_fn(w, h, |u, v| {
-            let p = lit[(v * w + u) as usize];
-            Rgb([
-                p[0].clamp(0.0, 255.0) as u8,
-                p[1].clamp(0.0, 255.0) as u8,
-                p[2].clamp(0.0, 255.0) as u8,
-            ])
-        });
-        if lighting.blur_sigma_px > 0.0 {
-            img = imageproc::filter::gaussian_blur_f32(&img, lighting.blur_sigma_px as f32);
-        }
-        if lighting.noise_sigma > 0.0 {
-            let normal =
-                Normal::new(0.0, lighting.noise_sigma).map_err(|_| bounds::BoundError {
-                    name: "lighting.noise_sigma",
-                    value: lighting.noise_sigma,
-                    bound: bounds::Bound::Rule("is not a valid standard deviation"),
-                })?;
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            for px in img.pixels_mut() {
-                for c in &mut px.0 {
-                    let n: f64 = normal.sample(&mut rng);
-                    *c = (f64::from(*c) + n).round().clamp(0.0, 255.0) as u8;
-                }
-            }
-        }
-        Ok(img)
+        render(self, scene, lighting, seed)
+    }
+}
+
+impl Rays for Renderer {
+    type Ray = PixelRay;
+
+    fn size(&self) -> (u32, u32) {
+        (self.width_px, self.height_px)
     }
 
-    fn prepare<'a>(&self, scene: &'a Scene) -> Result<Prepared<'a>, SceneError> {
-        if !scene.robot.is_finite() {
-            return Err(SceneError::NotFinite("robot pose"));
-        }
-        if scene.obstacles.iter().any(|o| !o.is_finite()) {
-            return Err(SceneError::NotFinite("obstacle"));
-        }
-        if scene.ball.is_some_and(|b| !b.is_finite()) {
-            return Err(SceneError::NotFinite("ball"));
-        }
-        let field = &scene.field;
-        let cfg = field.config();
-        let origin = scene.robot.position;
-        let mut walls = Vec::with_capacity(6);
-        for side in [GoalSide::Own, GoalSide::Opponent] {
-            let colour = match side {
-                GoalSide::Own => cfg.own_goal_colour,
-                GoalSide::Opponent => cfg.own_goal_colour.other(),
-            };
-            let inward = match side {
-                GoalSide::Own => 1.0, // towards +x, into the field
-                GoalSide::Opponent => -1.0,
-            };
-            let [p0, p1] = field.posts(side);
-            let back = Vector2::new(-inward * cfg.goal.depth_m, 0.0);
-            let (b0, b1) = (p0 + back, p1 + back);
-            let inner = Surface::goal(colour);
-            let wall = |a, b, inner_normal| Wall {
-                a,
-                b,
-                inner_normal,
-                height_m: cfg.goal.height_m,
-                inner,
-                outer: Surface::GoalOuter,
-            };
-            walls.push(wall(b0, b1, Vector2::new(inward, 0.0)));
-            walls.push(wall(p0, b0, Vector2::new(0.0, 1.0)));
-            walls.push(wall(p1, b1, Vector2::new(0.0, -1.0)));
-        }
-        let pole = &cfg.poles;
-        let mut cylinders: Vec<Cylinder> = field
-            .boundary_poles()
-            .into_iter()
-            .map(|centre| Cylinder {
-                centre,
-                radius_m: pole.radius_m,
-                height_m: pole.height_m,
-                split_m: pole.black_height_m,
-                low: Surface::PoleBase,
-                high: Surface::PoleTop,
-                top: Surface::PoleTop,
-            })
-            .collect();
-        for (i, &centre) in scene.obstacles.iter().enumerate() {
-            if centre.distance(origin) <= OBSTACLE_RADIUS_M {
-                return Err(SceneError::CameraInsideObstacle(i));
-            }
-            cylinders.push(Cylinder {
-                centre,
-                radius_m: OBSTACLE_RADIUS_M,
-                height_m: OBSTACLE_HEIGHT_M,
-                split_m: OBSTACLE_HEIGHT_M,
-                low: Surface::Robot,
-                high: Surface::Robot,
-                top: Surface::Robot,
-            });
-        }
-        let mut bins = vec![Vec::new(); BINS];
-        for (i, c) in cylinders.iter().enumerate() {
-            let to = c.centre - origin;
-            let dist = to.norm();
-            if dist <= c.radius_m {
-                continue; // the camera stands inside a pole's footprint: it cannot see it
-            }
-            let half = (c.radius_m / dist).asin();
-            let centre_bin = to.angle() / TAU * BINS as f64;
-            let spread = half / TAU * BINS as f64 + 1.0;
-            let lo = (centre_bin - spread).floor() as i64;
-            let hi = (centre_bin + spread).ceil() as i64;
-            for b in lo..=hi {
-                bins[b.rem_euclid(BINS as i64) as usize].push(i as u16);
-            }
-        }
-        Ok(Prepared {
-            field,
-            origin,
-            heading: scene.robot.heading().sin_cos(),
-            heading_rad: scene.robot.heading(),
-            walls,
-            cylinders,
-            bins,
-            ball: scene.ball.map(|b| (b, cfg.ball_radius_m)),
-            h: self.viewpoint_height_m,
-        })
+    fn rays(&self) -> &[PixelRay] {
+        &self.rays
     }
+
+    fn palette(&self) -> &Palette {
+        &self.palette
+    }
+
+    fn viewpoint(&self, scene: &Scene) -> (Point2<World>, f64) {
+        (scene.robot.position, self.viewpoint_height_m)
+    }
+
+    fn surface(prepared: &Prepared<'_>, ray: PixelRay) -> Surface {
+        prepared.surface(ray)
+    }
+
+    fn rim_fraction(ray: &PixelRay) -> f64 {
+        match *ray {
+            PixelRay::Ray { rim_fraction, .. } => rim_fraction,
+            PixelRay::Body | PixelRay::Kicker | PixelRay::OutsideMirror => 0.0,
+        }
+    }
+}
+
+/// A camera whose every pixel's ray is precomputed: what the omni and the
+/// front renderer share (the scene's geometry, the tracing, the shading).
+pub(crate) trait Rays: Sync {
+    /// One pixel's ray.
+    type Ray: Copy + Sync;
+    /// Frame width and height, pixels.
+    fn size(&self) -> (u32, u32);
+    /// Every pixel's ray, row-major.
+    fn rays(&self) -> &[Self::Ray];
+    /// The colours surfaces are drawn in.
+    fn palette(&self) -> &Palette;
+    /// The viewpoint for `scene`: where it stands (world frame) and how high.
+    fn viewpoint(&self, scene: &Scene) -> (Point2<World>, f64);
+    /// What `ray` shows in the prepared scene.
+    fn surface(prepared: &Prepared<'_>, ray: Self::Ray) -> Surface;
+    /// The ray's distance from the image centre, 0 there to 1 at the rim or corner.
+    fn rim_fraction(ray: &Self::Ray) -> f64;
+}
+
+/// What every pixel of `camera` shows in `scene`, row-major.
+pub(crate) fn surfaces<R: Rays>(camera: &R, scene: &Scene) -> Result<Vec<Surface>, SceneError> {
+    let (origin, h) = camera.viewpoint(scene);
+    let prepared = prepare(scene, origin, h)?;
+    let w = (camera.size().0 as usize).max(1);
+    let rays = camera.rays();
+    let mut out = vec![Surface::OutsideMirror; rays.len()];
+    out.par_chunks_mut(w)
+        .zip(rays.par_chunks(w))
+        .for_each(|(out_row, ray_row)| {
+            for (out, ray) in out_row.iter_mut().zip(ray_row) {
+                *out = R::surface(&prepared, *ray);
+            }
+        });
+    Ok(out)
+}
+
+/// `scene` through `camera` under `lighting`: gain × tint × (1 − vignetting·r²)
+/// with r the ray's rim fraction, then blur, then noise seeded `seed`.
+pub(crate) fn render<R: Rays>(
+    camera: &R,
+    scene: &Scene,
+    lighting: &Lighting,
+    seed: u64,
+) -> Result<RgbImage, SceneError> {
+    lighting.validate()?;
+    let surfaces = surfaces(camera, scene)?;
+    let (w, h) = camera.size();
+    let rays = camera.rays();
+    let mut lit = vec![[0.0f32; 3]; surfaces.len()];
+    let row = (w as usize).max(1);
+    lit.par_chunks_mut(row)
+        .zip(surfaces.par_chunks(row))
+        .zip(rays.par_chunks(row))
+        .for_each(|((out_row, surface_row), ray_row)| {
+            for ((out, surface), ray) in out_row.iter_mut().zip(surface_row).zip(ray_row) {
+                let base = camera.palette().colour(*surface);
+                let r = R::rim_fraction(ray);
+                let vignette = 1.0 - lighting.vignetting * r * r;
+                for c in 0..3 {
+                    out[c] =
+                        (f64::from(base[c]) * lighting.gain * lighting.tint[c] * vignette) as f32;
+                }
+            }
+        });
+    let mut img = RgbImage::from_fn(w, h, |u, v| {
+        let p = lit.get((v * w + u) as usize).copied().unwrap_or_default();
+        Rgb([
+            p[0].clamp(0.0, 255.0) as u8,
+            p[1].clamp(0.0, 255.0) as u8,
+            p[2].clamp(0.0, 255.0) as u8,
+        ])
+    });
+    if lighting.blur_sigma_px > 0.0 {
+        img = imageproc::filter::gaussian_blur_f32(&img, lighting.blur_sigma_px as f32);
+    }
+    if lighting.noise_sigma > 0.0 {
+        let normal = Normal::new(0.0, lighting.noise_sigma).map_err(|_| bounds::BoundError {
+            name: "lighting.noise_sigma",
+            value: lighting.noise_sigma,
+            bound: bounds::Bound::Rule("is not a valid standard deviation"),
+        })?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for px in img.pixels_mut() {
+            for c in &mut px.0 {
+                let n: f64 = normal.sample(&mut rng);
+                *c = (f64::from(*c) + n).round().clamp(0.0, 255.0) as u8;
+            }
+        }
+    }
+    Ok(img)
+}
+
+/// The scene's geometry, world frame, for a camera whose single viewpoint is
+/// `h` above `origin`.
+pub(crate) fn prepare(
+    scene: &Scene,
+    origin: Point2<World>,
+    h: f64,
+) -> Result<Prepared<'_>, SceneError> {
+    if !scene.robot.is_finite() {
+        return Err(SceneError::NotFinite("robot pose"));
+    }
+    if scene.obstacles.iter().any(|o| !o.is_finite()) {
+        return Err(SceneError::NotFinite("obstacle"));
+    }
+    if scene.ball.is_some_and(|b| !b.is_finite()) {
+        return Err(SceneError::NotFinite("ball"));
+    }
+    let field = &scene.field;
+    let cfg = field.config();
+    let mut walls = Vec::with_capacity(6);
+    for side in [GoalSide::Own, GoalSide::Opponent] {
+        let colour = match side {
+            GoalSide::Own => cfg.own_goal_colour,
+            GoalSide::Opponent => cfg.own_goal_colour.other(),
+        };
+        let inward = match side {
+            GoalSide::Own => 1.0, // towards +x, into the field
+            GoalSide::Opponent => -1.0,
+        };
+        let [p0, p1] = field.posts(side);
+        let back = Vector2::new(-inward * cfg.goal.depth_m, 0.0);
+        let (b0, b1) = (p0 + back, p1 + back);
+        let inner = Surface::goal(colour);
+        let wall = |a, b, inner_normal| Wall {
+            a,
+            b,
+            inner_normal,
+            height_m: cfg.goal.height_m,
+            inner,
+            outer: Surface::GoalOuter,
+        };
+        walls.push(wall(b0, b1, Vector2::new(inward, 0.0)));
+        walls.push(wall(p0, b0, Vector2::new(0.0, 1.0)));
+        walls.push(wall(p1, b1, Vector2::new(0.0, -1.0)));
+    }
+    let pole = &cfg.poles;
+    let mut cylinders: Vec<Cylinder> = field
+        .boundary_poles()
+        .into_iter()
+        .map(|centre| Cylinder {
+            centre,
+            radius_m: pole.radius_m,
+            height_m: pole.height_m,
+            split_m: pole.black_height_m,
+            low: Surface::PoleBase,
+            high: Surface::PoleTop,
+            top: Surface::PoleTop,
+        })
+        .collect();
+    for (i, &centre) in scene.obstacles.iter().enumerate() {
+        if centre.distance(scene.robot.position) <= OBSTACLE_RADIUS_M {
+            return Err(SceneError::CameraInsideObstacle(i));
+        }
+        cylinders.push(Cylinder {
+            centre,
+            radius_m: OBSTACLE_RADIUS_M,
+            height_m: OBSTACLE_HEIGHT_M,
+            split_m: OBSTACLE_HEIGHT_M,
+            low: Surface::Robot,
+            high: Surface::Robot,
+            top: Surface::Robot,
+        });
+    }
+    let mut bins = vec![Vec::new(); BINS];
+    for (i, c) in cylinders.iter().enumerate() {
+        let to = c.centre - origin;
+        let dist = to.norm();
+        if dist <= c.radius_m {
+            continue; // the camera stands inside a pole's footprint: it cannot see it
+        }
+        let half = (c.radius_m / dist).asin();
+        let centre_bin = to.angle() / TAU * BINS as f64;
+        let spread = half / TAU * BINS as f64 + 1.0;
+        let lo = (centre_bin - spread).floor() as i64;
+        let hi = (centre_bin + spread).ceil() as i64;
+        for b in lo..=hi {
+            bins[b.rem_euclid(BINS as i64) as usize].push(i as u16);
+        }
+    }
+    Ok(Prepared {
+        field,
+        origin,
+        heading: scene.robot.heading().sin_cos(),
+        heading_rad: scene.robot.heading(),
+        walls,
+        cylinders,
+        bins,
+        ball: scene.ball.map(|b| (b, cfg.ball_radius_m)),
+        h,
+    })
 }
 
 impl Prepared<'_> {
@@ -484,22 +554,25 @@ impl Prepared<'_> {
             PixelRay::OutsideMirror => Surface::OutsideMirror,
             PixelRay::Ray {
                 cos, sin, floor_m, ..
-            } => self.trace(cos, sin, floor_m),
+            } => {
+                // Height of the ray after horizontal distance s: h·(1 − s/floor).
+                let slope = if floor_m.is_finite() {
+                    self.h / floor_m
+                } else {
+                    0.0
+                };
+                self.trace(cos, sin, floor_m, slope)
+            }
         }
     }
 
-    /// Surface seen along the robot-frame direction (cos, sin) of a ray landing on
-    /// the floor at `floor_m`.
-    fn trace(&self, cos: f64, sin: f64, floor_m: f64) -> Surface {
+    /// Surface seen along the robot-frame direction (cos, sin) of a ray from
+    /// the viewpoint that drops `slope` metres per metre (negative: it rises)
+    /// and lands on the floor at `floor_m` (infinite: never).
+    pub(crate) fn trace(&self, cos: f64, sin: f64, floor_m: f64, slope: f64) -> Surface {
         let (hs, hc) = self.heading;
         let d = Vector2::<World>::new(hc * cos - hs * sin, hs * cos + hc * sin);
         let o = self.origin;
-        // Height of the ray after horizontal distance s: h·(1 − s/floor).
-        let slope = if floor_m.is_finite() {
-            self.h / floor_m
-        } else {
-            0.0
-        };
         let z_at = |s: f64| self.h - slope * s;
         let mut best = floor_m;
         let mut colour: Option<Surface> = None;

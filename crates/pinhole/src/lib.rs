@@ -337,11 +337,19 @@ impl Pinhole {
     /// plane or away from it) or for non-finite input.
     #[must_use]
     pub fn on_plane(&self, px: Pixel, height_m: f64) -> Option<Point2<Robot>> {
-        if !(px.u.is_finite() && px.v.is_finite() && height_m.is_finite()) {
+        if !(px.u.is_finite() && px.v.is_finite()) {
             return None;
         }
-        let d = self.ray(px);
-        if d[2].abs() < 1e-9 {
+        self.along_to_plane(self.ray(px), height_m)
+    }
+
+    /// Where the ray from the optical centre along `direction` (robot frame,
+    /// any length) meets the horizontal plane `height_m` above the floor;
+    /// `None` when it never does or for non-finite input.
+    #[must_use]
+    pub fn along_to_plane(&self, direction: [f64; 3], height_m: f64) -> Option<Point2<Robot>> {
+        let d = direction;
+        if !(d.iter().all(|x| x.is_finite()) && height_m.is_finite()) || d[2].abs() < 1e-9 {
             return None;
         }
         let t = (height_m - self.centre[2]) / d[2];
