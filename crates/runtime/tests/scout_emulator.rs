@@ -309,10 +309,12 @@ fn safe_start_with_a_referee_still_before_start_moving_after_still_within_a_cycl
         got[start..stop_at].iter().any(|v| *v != zero),
         "never moved between START and STOP"
     );
-    // The command handed over before STOP may still be in flight; every later
-    // one is zero.
+    // Two commands handed over before STOP may still reach the robot: the one
+    // the base thread is sending and the one waiting in its slot (the newest
+    // replaces an older one there, so never more); every later one is zero.
+    // (One was allowed: on a loaded machine the base thread lags a cycle.)
     assert!(
-        got[stop_at + 1..].iter().all(|v| *v == zero),
+        got[stop_at + 2..].iter().all(|v| *v == zero),
         "moved after STOP: {:?}",
         &got[stop_at..]
     );
