@@ -10,7 +10,7 @@
 //! them run the very same [`CycleCore::step`].
 
 use behaviour::{BehaviourError, Goalkeeper, GoalkeeperConfig};
-use field::{Point2, Pose2, Transform, Vector2, World};
+use field::{Odometry, Point2, Pose2, Transform, World};
 use hardware::{OdometrySample, RangeSample, Timestamp};
 use kinematics::{DiffDrive, WheelSpeeds};
 use messages::{
@@ -60,8 +60,8 @@ pub struct Sensed {
 
 impl Sensed {
     /// `frame`, read at `now` with the odometry of a robot standing at `pose`
-    /// (wheels still, measured now); no ranges, no floor mouse, no teammates, no restart: what
-    /// a warm-up or a scripted test frame reads.
+    /// (wheels still, measured now; its odometry defined on the world frame); no ranges, no
+    /// floor mouse, no teammates, no restart: what a warm-up or a scripted test frame reads.
     #[must_use]
     pub const fn standing(now: Timestamp, frame: VisionFrame, pose: Pose2<World>) -> Self {
         Self {
@@ -69,7 +69,7 @@ impl Sensed {
             restart: false,
             frame,
             odometry: Some(OdometrySample {
-                pose,
+                pose: Odometry::aligned(pose),
                 wheels: WheelSpeeds::ZERO,
                 measured_at: now,
             }),
@@ -109,11 +109,11 @@ pub struct CycleCore {
     /// Time origin of the keeper's clock: the last restart.
     epoch: Timestamp,
     /// The last odometry pose, used (flagged suspect) when the base does not answer.
-    last_pose: Option<Pose2<World>>,
-    /// Odometry frame → world, from vision's last tracked pose (identity until
+    last_pose: Option<Pose2<Odometry>>,
+    /// Odometry frame → world, from vision's last tracked pose (aligned until
     /// one arrives, and after an odometry reset): the base's odometry is not
     /// reset on every frame, the cycle re-anchors it here.
-    odometry_to_world: Transform<World, World>,
+    odometry_to_world: Transform<Odometry, World>,
     /// The last frame's tracker status (`None`: the vision has no tracker).
     track: Option<PoseTrackStatus>,
     /// When a tracked pose last re-anchored the odometry.
@@ -145,7 +145,7 @@ impl CycleCore {
             geometry,
             epoch: Timestamp::ZERO,
             last_pose: None,
-            odometry_to_world: identity(),
+            odometry_to_world: Transform::aligned(),
             track: None,
             last_track: None,
             last_fix: None,
@@ -202,7 +202,7 @@ impl CycleCore {
         self.last_track = None;
         // The odometry is redefined at a placement.
         self.history.clear();
-        self.odometry_to_world = identity();
+        self.odometry_to_world = Transform::aligned();
     }
 
     /// One control cycle.
@@ -311,17 +311,17 @@ impl CycleCore {
         if let Some(fix) = out.pose_correction {
             self.last_fix = Some(s.now);
             // The odometry is reset to the fix: it reads world poses again.
-            self.odometry_to_world = identity();
+            self.odometry_to_world = Transform::aligned();
             // The fix is the pose at capture: correct the history there and carry
             // the correction to the present pose the odometry is reset to.
             if self.config.pose_history
                 && let Some(delta) = self.history.correct(captured_at, fix)
             {
                 let present = delta.pose(raw);
-                self.last_pose = Some(present);
+                self.last_pose = Some(Odometry::aligned(present));
                 out.pose_correction = Some(present);
             } else {
-                self.last_pose = Some(fix);
+                self.last_pose = Some(Odometry::aligned(fix));
             }
         }
         out
@@ -331,11 +331,6 @@ impl CycleCore {
 /// A tracked pose the cycle re-anchors on: tracked (not doubtful or lost) and finite.
 fn usable(t: &TrackedPose) -> bool {
     t.status == PoseTrackStatus::Tracking && t.pose.is_finite()
-}
-
-/// The identity transform (odometry frame = world frame).
-fn identity() -> Transform<World, World> {
-    Transform::new(Vector2::zeros(), 0.0)
 }
 
 /// The vision mode a fresh keeper starts in.

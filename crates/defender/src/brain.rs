@@ -63,13 +63,14 @@ impl DefenderBrain {
     }
 
     /// The pose from this cycle's odometry, or the last one, suspect, when the
-    /// base did not answer.
+    /// base did not answer. Its odometry is defined on the world frame where it
+    /// is placed and never corrected: read as world poses, drift and all.
     fn update_pose(&mut self, s: &Sensed) {
         match s.odometry {
             Some(o) if o.pose.is_finite() => {
                 self.odometry_at = Some(o.measured_at);
                 self.estimate = Some(PoseEstimate {
-                    pose: o.pose,
+                    pose: Transform::aligned().pose(o.pose),
                     source: PoseSource::Odometry,
                     age_s: 0.0,
                     suspect: false,
@@ -216,7 +217,7 @@ mod tests {
                 free_sector: None,
             },
             odometry: Some(OdometrySample {
-                pose,
+                pose: field::Odometry::aligned(pose),
                 wheels: WheelSpeeds::default(),
                 measured_at: now,
             }),

@@ -27,6 +27,21 @@ pub struct Goal;
 /// Robot frame: +x is the driving direction, +y to the left.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Robot;
+/// Odometry frame: where the base's dead reckoning integrates its poses. Our
+/// code defines it on the world frame (the odometry set to the robot's world
+/// pose: a placement, the start pose, a self-localization fix); from then on
+/// the two drift apart by the odometry's error (wheel slip, bumps), which the
+/// correction `Transform<Odometry, World>` takes back out.
+///
+/// An odometry pose is not a world pose:
+///
+/// ```compile_fail
+/// use field::{Odometry, Pose2, World};
+/// let read: Pose2<Odometry> = Pose2::default();
+/// let pose: Pose2<World> = read; // the correction is missing
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Odometry;
 
 impl Frame for World {
     const NAME: &'static str = "world";
@@ -36,6 +51,30 @@ impl Frame for Goal {
 }
 impl Frame for Robot {
     const NAME: &'static str = "robot";
+}
+impl Frame for Odometry {
+    const NAME: &'static str = "odometry";
+}
+
+impl Odometry {
+    /// What an odometry defined on the world frame reads with the robot at
+    /// `pose` (world frame), before any drift: the same numbers, no arithmetic.
+    #[must_use]
+    pub const fn aligned(pose: Pose2<World>) -> Pose2<Self> {
+        Pose2 {
+            position: Point2::new(pose.position.x, pose.position.y),
+            heading_rad: pose.heading_rad,
+        }
+    }
+}
+
+impl Transform<Odometry, World> {
+    /// The correction of an odometry defined on the world frame, before any
+    /// drift: none (the identity).
+    #[must_use]
+    pub fn aligned() -> Self {
+        Self::new(Vector2::zeros(), 0.0)
+    }
 }
 
 /// A position in frame `F`, metres.

@@ -17,7 +17,7 @@ mod geometry;
 pub use angle::{angle_difference, normalize_angle};
 pub use blind::{BlindSector, BlindSectorError};
 pub use exposure::{ExposedGoal, MouthInterval, Obstacle};
-pub use frames::{Frame, Goal, Point2, Pose2, Robot, Transform, Vector2, World};
+pub use frames::{Frame, Goal, Odometry, Point2, Pose2, Robot, Transform, Vector2, World};
 pub use geometry::{
     Field, FieldConfig, FieldError, GoalAreaConfig, GoalColour, GoalConfig, GoalSide, PoleConfig,
     Segment,

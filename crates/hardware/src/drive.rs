@@ -1,6 +1,6 @@
 //! The differential-drive base: wheel or body velocity commands and odometry.
 
-use field::{Pose2, World};
+use field::{Odometry, Pose2, World};
 use kinematics::{AccelerationLimits, DiffDrive, Twist, WheelSpeeds};
 use serde::{Deserialize, Serialize};
 
@@ -8,16 +8,16 @@ use crate::{HardwareError, Timestamp};
 
 /// One odometry reading.
 ///
-/// The pose is in the **odometry frame**: the frame fixed by the last
-/// [`DriveBase::set_odometry`] (or the base's power-up origin). If that call was
-/// given the robot's world pose, the odometry frame coincides with [`World`] at
-/// that moment; afterwards the two drift apart by the accumulated odometry error
-/// (wheel slip, bumps), which is why self-localization re-anchors it. It is typed
-/// `Pose2<World>` for that reason, not because it is ground truth.
+/// The pose is in the [`Odometry`] frame: the frame fixed by the last
+/// [`DriveBase::set_odometry`] (or the base's power-up origin). That call is
+/// given the robot's world pose, so the odometry frame coincides with [`World`]
+/// at that moment ([`Odometry::aligned`]); afterwards the two drift apart by the
+/// accumulated odometry error (wheel slip, bumps), which is why
+/// self-localization re-anchors it (a `Transform<Odometry, World>`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OdometrySample {
     /// Integrated pose of the robot frame in the odometry frame.
-    pub pose: Pose2<World>,
+    pub pose: Pose2<Odometry>,
     /// Measured wheel speeds.
     pub wheels: WheelSpeeds,
     /// When the base measured it, on the backend's clock.
@@ -72,8 +72,8 @@ pub trait DriveBase: Send {
     /// Any device failure.
     fn odometry(&mut self) -> Result<OdometrySample, HardwareError>;
 
-    /// Defines the current pose of the robot in the odometry frame (see
-    /// [`OdometrySample`]).
+    /// Defines the odometry frame on the world frame: the robot, at `pose` in
+    /// the world, reads `pose` in odometry from now on (see [`OdometrySample`]).
     ///
     /// # Errors
     /// [`HardwareError::NonFinite`] for a non-finite pose; any device failure.

@@ -322,7 +322,7 @@ impl<C: Camera> Vision for OmniVision<C> {
             }
             OdometryNews::Placed { at, pose } => {
                 self.trail.clear();
-                self.trail.push(at, pose, None);
+                self.trail.push(at, field::Odometry::aligned(pose), None);
                 self.last_capture = Some(at);
                 self.doubted = None;
                 self.vision.place(pose);

@@ -35,12 +35,13 @@ pub mod pose_history;
 pub enum OdometryNews {
     /// A reading of the base.
     Reading(OdometrySample),
-    /// The odometry was reset to `pose` at `at` (a self-localization fix): the
-    /// readings after `at` continue from there. The robot did not move.
+    /// The odometry was redefined on the world frame at `at`, the robot at
+    /// `pose` (a self-localization fix): the readings after `at` continue from
+    /// there. The robot did not move.
     Redefined {
         /// When, on the backend's clock.
         at: Timestamp,
-        /// What the odometry reads from then on.
+        /// Where the robot was then, world frame: what the odometry read then.
         pose: Pose2<World>,
     },
     /// The robot was put down at `pose` and its odometry defined there (a

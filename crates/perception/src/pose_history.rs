@@ -10,7 +10,7 @@
 use std::collections::VecDeque;
 use std::time::Duration;
 
-use field::{Pose2, Transform, World, angle_difference};
+use field::{Odometry, Pose2, Transform, World, angle_difference};
 use hardware::Timestamp;
 use kinematics::Twist;
 
@@ -18,7 +18,7 @@ use kinematics::Twist;
 const CAPACITY: usize = 128;
 
 /// One odometry reading: the pose and, when measured, the base's twist then.
-type Reading = (Timestamp, Pose2<World>, Option<Twist>);
+type Reading = (Timestamp, Pose2<Odometry>, Option<Twist>);
 
 /// Odometry poses over the last `horizon`, oldest first.
 #[derive(Clone, Debug)]
@@ -51,7 +51,7 @@ impl PoseHistory {
 
     /// Adds a reading, with the twist measured with it if [`Self::at`] is to
     /// use it; one older than the newest (a clock step back) restarts the history.
-    pub fn push(&mut self, at: Timestamp, pose: Pose2<World>, twist: Option<Twist>) {
+    pub fn push(&mut self, at: Timestamp, pose: Pose2<Odometry>, twist: Option<Twist>) {
         if self.samples.back().is_some_and(|(t, _, _)| *t > at) {
             self.samples.clear();
         }
@@ -75,7 +75,7 @@ impl PoseHistory {
     /// within a few mm for an arc between 30 Hz readings, but several cm and
     /// 0.03 rad off between 5 Hz readings of a keeper that starts a dash).
     #[must_use]
-    pub fn at(&self, at: Timestamp) -> Option<Pose2<World>> {
+    pub fn at(&self, at: Timestamp) -> Option<Pose2<Odometry>> {
         let i = self.samples.partition_point(|(t, _, _)| *t <= at);
         if i == 0 {
             return self.samples.front().map(|(_, p, _)| *p);
@@ -113,12 +113,18 @@ impl PoseHistory {
 
     /// A fix says the robot was at `fix` at `at`: every reading is moved by the
     /// rigid correction that takes the history's pose at `at` onto the fix, and
-    /// the correction is returned (to move the present pose too). `None` when empty.
-    pub fn correct(&mut self, at: Timestamp, fix: Pose2<World>) -> Option<Transform<World, World>> {
+    /// the correction is returned (to move the present pose too). The history
+    /// then reads in the odometry redefined on the world frame (as the base's
+    /// does once it is reset to the corrected present pose). `None` when empty.
+    pub fn correct(
+        &mut self,
+        at: Timestamp,
+        fix: Pose2<World>,
+    ) -> Option<Transform<Odometry, World>> {
         let then = self.at(at)?;
         let delta = then.robot_to_frame().inverse().then(&fix.robot_to_frame());
         for (_, p, _) in &mut self.samples {
-            *p = delta.pose(*p);
+            *p = Odometry::aligned(delta.pose(*p));
         }
         Some(delta)
     }
@@ -192,7 +198,7 @@ mod tests {
     /// between readings is exact; linearly it is 5 mm and 0.03 rad off.
     #[test]
     fn the_twists_make_the_start_of_a_dash_exact_between_readings() {
-        let fill = |pose: &dyn Fn(f64) -> Pose2<World>, twist: &dyn Fn(f64) -> Twist| {
+        let fill = |pose: &dyn Fn(f64) -> Pose2<Odometry>, twist: &dyn Fn(f64) -> Twist| {
             let mut with = PoseHistory::new(Duration::from_secs(1));
             let mut without = PoseHistory::new(Duration::from_secs(1));
             for k in 0..=2u64 {

@@ -43,13 +43,14 @@
 //! use messages::{CycleOutput, KickCommand, PoseEstimate, PoseSource, Trace, VisionMode};
 //! use runtime::{backend, config::Config, run};
 //!
-//! /// Stands still; its pose is its odometry.
+//! /// Stands still; its pose is its odometry (defined on the world frame
+//! /// where it was placed, never corrected).
 //! struct Statue(Option<PoseEstimate>);
 //!
 //! impl RoleBrain for Statue {
 //!     fn step(&mut self, s: &Sensed) -> CycleOutput {
 //!         self.0 = s.odometry.map(|o| PoseEstimate {
-//!             pose: o.pose,
+//!             pose: field::Transform::aligned().pose(o.pose),
 //!             source: PoseSource::Odometry,
 //!             age_s: 0.0,
 //!             suspect: false,

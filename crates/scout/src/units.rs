@@ -4,7 +4,7 @@
 use kinematics::{DiffDrive, Twist, WheelSpeeds};
 use std::f64::consts::PI;
 
-use field::{Pose2, World};
+use field::{Odometry, Pose2};
 use hardware::{Bumpers, HardwareError, SonarRange};
 use serde::{Deserialize, Serialize};
 
@@ -163,7 +163,7 @@ pub fn vm_wheels(args: [Sm16; 3], order: WheelOrder) -> WheelSpeeds {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ScoutState {
     /// Odometry pose (see [`hardware::OdometrySample`] for the frame).
-    pub pose: Pose2<World>,
+    pub pose: Pose2<Odometry>,
     /// Body velocity (u, ω) derived from the wheel speeds and the geometry.
     pub velocity: Twist,
     /// Wheel speeds, as the robot reports them.

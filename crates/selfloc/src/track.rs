@@ -17,7 +17,7 @@
 //! with the track. Continuity resolves what one frame cannot: beside the goal on
 //! the goal line, and the field lines' half-turn symmetry.
 
-use field::{Point2, Pose2, Vector2, World, angle_difference, normalize_angle};
+use field::{Frame, Point2, Pose2, Vector2, World, angle_difference, normalize_angle};
 use nalgebra::{Matrix3, Vector3};
 use omnivision::{ClassMap, RgbView};
 use serde::{Deserialize, Serialize};
@@ -148,7 +148,7 @@ pub struct OdometryStep {
 impl OdometryStep {
     /// The step from odometry pose `from` to `to` (both in the odometry frame).
     #[must_use]
-    pub fn between(from: Pose2<World>, to: Pose2<World>, trusted: bool) -> Self {
+    pub fn between<F: Frame>(from: Pose2<F>, to: Pose2<F>, trusted: bool) -> Self {
         let d = to.position - from.position;
         let (s, c) = from.heading().sin_cos();
         Self {

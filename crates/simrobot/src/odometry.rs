@@ -10,14 +10,14 @@ use crate::noise::gauss;
 
 /// The odometry's pose (goal frame) and the wheel speeds it last measured.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Odometry {
+pub(crate) struct WheelOdometry {
     /// Integrated pose, goal frame.
     pub(crate) pose: Pose2<Goal>,
     /// Measured wheel speeds.
     pub(crate) wheels: WheelSpeeds,
 }
 
-impl Odometry {
+impl WheelOdometry {
     /// Defined at `pose`, wheels at rest (the robot placed).
     pub(crate) fn placed(pose: Pose2<Goal>) -> Self {
         Self {

@@ -11,7 +11,7 @@ use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
-use field::{Field, Goal, Point2, Pose2, Robot, Transform, Vector2, World};
+use field::{Field, Goal, Odometry, Point2, Pose2, Robot, Transform, Vector2, World};
 use hardware::{
     Bumpers, CameraFrame, CameraId, HardwareError, OdometrySample, RangeSample, SONAR_COUNT,
     SonarRange, Timestamp,
@@ -25,7 +25,7 @@ use sim::{ArcStart, PlantModel, Sensing, Shot, ShotRun, SimSetup, shot_seed};
 use crate::clock::SimClock;
 use crate::mouse::{Disturbances, MouseState};
 use crate::noise::{opponents_seen, stand_in_fix};
-use crate::odometry::Odometry;
+use crate::odometry::WheelOdometry;
 use crate::ranges::{bumper_for, sonar_ranges};
 use crate::rendered::FrameRenderer;
 use crate::script::{Arena, Script, ShotOutcome};
@@ -63,8 +63,8 @@ pub struct SimWorld {
     pub(crate) command: Twist,
     pub(crate) commands: u64,
     pub(crate) limp: bool,
-    /// The odometry, goal frame (see [`Odometry`]).
-    pub(crate) odom: Odometry,
+    /// The odometry, goal frame (see [`WheelOdometry`]).
+    pub(crate) odom: WheelOdometry,
     pub(crate) noise: ChaCha8Rng,
     pub(crate) clock: Arc<SimClock>,
     pub(crate) sequence: u64,
@@ -191,7 +191,7 @@ impl SimWorld {
             command: Twist::ZERO,
             commands: 0,
             limp: false,
-            odom: Odometry::default(),
+            odom: WheelOdometry::default(),
             noise: ChaCha8Rng::seed_from_u64(config.noise_seed),
             clock: Arc::new(SimClock::new(dt_ns)),
             sequence: 0,
@@ -312,7 +312,7 @@ impl SimWorld {
     /// at `start`.
     fn begin(&mut self, index: usize, run: ShotRun, start: Pose2<Goal>) {
         // The robot is placed and its odometry defined at its placement.
-        self.odom = Odometry::placed(start);
+        self.odom = WheelOdometry::placed(start);
         self.bumpers = Bumpers::default();
         self.kick(index, run, start);
         self.restarts += 1;
@@ -500,7 +500,7 @@ impl SimWorld {
     }
 
     /// One physics step with the held command; the odometry follows the body
-    /// ([`Odometry::advance`]).
+    /// ([`WheelOdometry::advance`]).
     fn step_physics(&mut self) {
         let Some((index, run)) = self.run.as_mut() else {
             return;
@@ -567,17 +567,19 @@ impl SimWorld {
         }
     }
 
-    /// The odometry reading now: its pose (world frame) and wheel speeds.
+    /// The odometry reading now: its pose and wheel speeds. The odometry is
+    /// defined on the world frame at each placement and reset, and drifts
+    /// from it with the slip and the pushes its wheels do not see.
     #[must_use]
     pub fn odometry(&self) -> OdometrySample {
         OdometrySample {
-            pose: self.to_world.pose(self.odom.pose),
+            pose: Odometry::aligned(self.to_world.pose(self.odom.pose)),
             wheels: self.odom.wheels,
             measured_at: self.now(),
         }
     }
 
-    /// Redefines the odometry at `pose` (world frame).
+    /// Defines the odometry on the world frame, the robot at `pose`.
     ///
     /// # Errors
     /// A non-finite pose.

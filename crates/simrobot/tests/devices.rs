@@ -72,7 +72,8 @@ fn odometry_is_exact_without_slip_drifts_with_it_and_ignores_a_kidnap() {
         base.set_velocity(Twist::new(0.5, 0.8)).unwrap();
         drive(&r, 2.0);
         let odo = base.odometry().unwrap().pose;
-        let truth = r.true_pose().unwrap();
+        // Placed on the world frame: without slip it reads the true pose.
+        let truth = field::Odometry::aligned(r.true_pose().unwrap());
         let err = odo.position.distance(truth.position);
         if exact_expected {
             assert!(err < 1e-9, "{err}");

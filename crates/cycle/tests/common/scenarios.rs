@@ -524,7 +524,7 @@ pub fn run(keeper: GoalkeeperConfig, scenario: &Scenario, noise: &mut impl Noise
                 opponents,
             },
             odometry: Some(OdometrySample {
-                pose: estimate,
+                pose: field::Odometry::aligned(estimate),
                 wheels: geometry.wheel_speeds(twist).unwrap_or(WheelSpeeds::ZERO),
                 measured_at: now,
             }),

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use blackboard::{Blackboard, GlobalEntry, Health, LocalEntry, SensorHealth};
-use field::{Pose2, World};
+use field::{Odometry, Pose2};
 use halt::HaltReport;
 use hardware::{HardwareError, Kicker, OdometrySample, Timestamp};
 use kinematics::Twist;
@@ -62,7 +62,7 @@ struct LoopState {
     deadline: Option<Timestamp>,
     /// The odometry's pose at the last cycle, for Halt's step (`None` after a
     /// placement or a redefinition: a jump no wheel made).
-    last_odometry: Option<Pose2<World>>,
+    last_odometry: Option<Pose2<Odometry>>,
     /// The floor mouse's reads are failing (logged once per outage).
     mouse_failing: bool,
 }
