@@ -41,8 +41,40 @@ pub struct Score {
     pub classes: [ClassCounts; ColourClass::KNOWN.len()],
     /// Pixels of each surface (by number) given each class (by number).
     pub confusion: [[u64; ColourClass::ALL.len()]; Surface::ALL.len()],
+    /// Of those, the pixels with another surface within `EDGE_PX` (blur and
+    /// the pixel's own area blend the two there), by that other surface (a
+    /// pixel beside two surfaces counts for both).
+    pub beside: Box<[[[u64; Surface::ALL.len()]; ColourClass::ALL.len()]; Surface::ALL.len()]>,
+    /// Of the pixels given another class than their own, those with any
+    /// other surface within `EDGE_PX`, by surface and class given.
+    pub at_edge: [[u64; ColourClass::ALL.len()]; Surface::ALL.len()],
     /// Frames scored.
     pub frames: usize,
+}
+
+/// How near another surface a pixel counts as at its edge, pixels (Chebyshev).
+pub const EDGE_PX: i64 = 2;
+
+/// The surfaces other than its own within `EDGE_PX` of pixel (u, v), as a
+/// set of surface numbers.
+fn neighbours(labels: &image::GrayImage, u: u32, v: u32) -> [bool; Surface::ALL.len()] {
+    let mut out = [false; Surface::ALL.len()];
+    let own = labels.get_pixel(u, v).0[0];
+    let (w, h) = (i64::from(labels.width()), i64::from(labels.height()));
+    for dv in -EDGE_PX..=EDGE_PX {
+        for du in -EDGE_PX..=EDGE_PX {
+            let (x, y) = (i64::from(u) + du, i64::from(v) + dv);
+            if (0..w).contains(&x) && (0..h).contains(&y) {
+                let l = labels.get_pixel(x as u32, y as u32).0[0];
+                if l != own
+                    && let Some(k) = out.get_mut(usize::from(l))
+                {
+                    *k = true;
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Scores `table` on `set`: every pixel that shows a classified surface (not
@@ -63,7 +95,8 @@ pub fn score(set: &Dataset, table: &ColourTable) -> Result<Score, String> {
         if labels.dimensions() != img.dimensions() {
             return Err(format!("{}: not the frame's size", path.display()));
         }
-        for (p, l) in img.pixels().zip(labels.pixels()) {
+        for (u, v, p) in img.enumerate_pixels() {
+            let l = labels.get_pixel(u, v);
             let surface = Surface::from_u8(l.0[0])
                 .ok_or_else(|| format!("{}: {} is no surface", path.display(), l.0[0]))?;
             if matches!(
@@ -75,6 +108,14 @@ pub fn score(set: &Dataset, table: &ColourTable) -> Result<Score, String> {
             let truth = surface.class();
             let given = table.class(p.0[0], p.0[1], p.0[2]);
             out.confusion[surface as usize][given as usize] += 1;
+            if given != truth {
+                let near = neighbours(&labels, u, v);
+                out.at_edge[surface as usize][given as usize] += u64::from(near.contains(&true));
+                let row = &mut out.beside[surface as usize][given as usize];
+                for (n, b) in row.iter_mut().zip(near) {
+                    *n += u64::from(b);
+                }
+            }
             for (k, c) in ColourClass::KNOWN.iter().enumerate() {
                 let counts = &mut out.classes[k];
                 counts.truth += u64::from(truth == *c);
@@ -112,14 +153,63 @@ pub fn table(score: &Score) -> String {
         );
     }
     // Where the mistakes are: each surface given another class than its own,
-    // when that is at least 0.01 % of the scored pixels.
+    // when that is at least 0.01 % of the scored pixels, or 1 % of the pixels
+    // given that class or of those that are the surface's class (a small
+    // class's precision and recall turn on a few hundred pixels).
     let total: u64 = score.classes.iter().map(|c| c.truth).sum();
+    let counts = |c: ColourClass| {
+        ColourClass::KNOWN
+            .iter()
+            .position(|k| *k == c)
+            .map(|k| score.classes[k])
+    };
     for (surface, row) in Surface::ALL.iter().zip(&score.confusion) {
         for (class, n) in ColourClass::ALL.iter().zip(row) {
-            if *class != surface.class() && *n * 10_000 >= total && *n > 0 {
-                let _ = writeln!(s, "  {surface:?} given {class:?}: {n} pixels");
+            let small = counts(*class).is_some_and(|c| *n * 100 >= c.given)
+                || counts(surface.class()).is_some_and(|c| *n * 100 >= c.truth);
+            if *class != surface.class() && (*n * 10_000 >= total || small) && *n > 0 {
+                let beside = &score.beside[*surface as usize][*class as usize];
+                let near: Vec<String> = Surface::ALL
+                    .iter()
+                    .zip(beside)
+                    .filter(|(_, b)| **b > 0)
+                    .map(|(o, b)| format!("{o:?} {b}"))
+                    .collect();
+                let _ = write!(s, "  {surface:?} given {class:?}: {n} pixels");
+                if !near.is_empty() {
+                    let _ = write!(
+                        s,
+                        ", {} at an edge (within {EDGE_PX} px of: {})",
+                        score.at_edge[*surface as usize][*class as usize],
+                        near.join(", ")
+                    );
+                }
+                let _ = writeln!(s);
             }
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_edge_pixel_knows_the_surfaces_beside_it() {
+        // Carpet with a ball pixel at (4, 4) and a line from column 8.
+        let mut labels = image::GrayImage::from_pixel(10, 10, image::Luma([Surface::Carpet as u8]));
+        labels.put_pixel(4, 4, image::Luma([Surface::Ball as u8]));
+        for v in 0..10 {
+            labels.put_pixel(8, v, image::Luma([Surface::Line as u8]));
+            labels.put_pixel(9, v, image::Luma([Surface::Line as u8]));
+        }
+        let near = neighbours(&labels, 6, 4);
+        assert!(near[Surface::Ball as usize] && near[Surface::Line as usize]);
+        assert!(!near[Surface::Carpet as usize]);
+        let near = neighbours(&labels, 1, 9);
+        assert!(!near.contains(&true), "{near:?}");
+        let near = neighbours(&labels, 4, 4);
+        assert!(near[Surface::Carpet as usize] && !near[Surface::Ball as usize]);
+    }
 }

@@ -65,6 +65,7 @@ fn roots() -> Vec<Root> {
         root::<omnirender::Lighting>(),
         root::<omnirender::Miscalibration>(),
         root::<omnirender::Palette>(),
+        root::<omnivision::ColourModels>(),
         root::<omnivision::ColourThresholds>(),
         root::<omnivision::EmptySpotConfig>(),
         root::<omnivision::RobotDetectorConfig>(),

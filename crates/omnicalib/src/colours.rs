@@ -39,7 +39,9 @@
 
 use field::{Field, Pose2, World};
 use omnirender::Surface;
-use omnivision::{Calibration, ColourClass, ColourThresholds, HueRange, hsv};
+use omnivision::{
+    Calibration, ClassModel, ColourClass, ColourModels, ColourThresholds, HueRange, hsv,
+};
 
 use crate::calibrate::Shot;
 use crate::model::FieldView;
@@ -169,10 +171,12 @@ fn hue_median(h: &[f64]) -> f64 {
 }
 
 /// Drops the samples far from the class's median colour; returns how many.
-fn drop_occluders(class: ColourClass, samples: &mut Vec<Hsv>) -> usize {
-    if samples.len() < MIN_SAMPLES {
+fn drop_occluders(class: ColourClass, colours: &mut Vec<[u8; 3]>) -> usize {
+    if colours.len() < MIN_SAMPLES {
         return 0;
     }
+    let samples: Vec<Hsv> = colours.iter().map(|c| hsv(*c)).collect();
+    let samples = &samples[..];
     let before = samples.len();
     let chromatic = !matches!(class, ColourClass::White | ColourClass::Black);
     let med = |f: fn(&Hsv) -> f64, s: &[Hsv]| quantile(&sorted(s.iter().map(f).collect()), 0.5);
@@ -194,13 +198,14 @@ fn drop_occluders(class: ColourClass, samples: &mut Vec<Hsv>) -> usize {
     };
     // Vignetting and the light's fall-off spread a surface's brightness: only
     // a factor beyond 1.65 (and five spreads) marks another object.
-    samples.retain(|x| {
+    let mut keep = samples.iter().map(|x| {
         let s_ok = (x.1 - ms).abs() <= (5.0 * sv).max(0.15);
         let v_ok = (x.2 / mv.max(1e-3)).ln().abs() <= (5.0 * vv).max(0.5);
         let h_ok = !chromatic || hue_diff(x.0, mh).abs() <= (5.0 * hv).max(10.0);
         s_ok && v_ok && h_ok
     });
-    before - samples.len()
+    colours.retain(|_| keep.next().unwrap_or(false));
+    before - colours.len()
 }
 
 /// The samples of every class over the shots, and of the floor far beyond the
@@ -210,7 +215,7 @@ fn collect(
     calibration: &Calibration,
     poses: &[Pose2<World>],
     field: &Field,
-) -> (Vec<Vec<Hsv>>, Vec<Hsv>) {
+) -> (Vec<Vec<[u8; 3]>>, Vec<[u8; 3]>) {
     let view = FieldView::new(calibration, *field);
     let (hx, hy) = (field.half_length_m(), field.half_width_m());
     let mut out = vec![Vec::new(); ColourClass::KNOWN.len()];
@@ -237,7 +242,7 @@ fn collect(
                     .floor_point(*pose, u, v)
                     .is_some_and(|p| p.x.abs() > hx + BEYOND_M || p.y.abs() > hy + BEYOND_M)
             {
-                beyond.push(hsv(rgb));
+                beyond.push(rgb);
                 continue;
             }
             let class = match surface {
@@ -263,7 +268,7 @@ fn collect(
                 }
                 _ => continue,
             };
-            out[index(class)].push(hsv(rgb));
+            out[index(class)].push(rgb);
         }
         if shot.ball.is_some() {
             let mut ball = std::mem::take(&mut out[index(ColourClass::Orange)]);
@@ -279,8 +284,8 @@ fn collect(
 fn ball_samples(
     shot: &Shot<'_>,
     pred: &crate::model::Prediction,
-    carpet: &[Hsv],
-    out: &mut Vec<Hsv>,
+    carpet: &[[u8; 3]],
+    out: &mut Vec<[u8; 3]>,
 ) {
     let w = pred.width as i64;
     let balls: Vec<usize> = pred
@@ -293,7 +298,7 @@ fn ball_samples(
     if balls.is_empty() {
         return;
     }
-    let carpet_hues = sorted(carpet.iter().map(|x| x.0).collect());
+    let carpet_hues = sorted(carpet.iter().map(|x| hsv(*x).0).collect());
     let (lo, hi) = (quantile(&carpet_hues, 0.01), quantile(&carpet_hues, 0.99));
     let r = BALL_SEARCH_PX as i64;
     let (mut u0, mut u1, mut v0, mut v1) = (i64::MAX, i64::MIN, i64::MAX, i64::MIN);
@@ -317,7 +322,7 @@ fn ball_samples(
         let x = hsv(rgb);
         let carpet_hue = carpet_hues.is_empty() || (x.0 >= lo - 5.0 && x.0 <= hi + 5.0);
         if x.1 > 0.45 && x.2 > 0.15 && !carpet_hue {
-            *c = Some(x);
+            *c = Some(rgb);
         }
     }
     // The blob's core: candidates with only candidates within `BALL_CORE_PX`
@@ -333,6 +338,48 @@ fn ball_samples(
             }
         }
     }
+}
+
+/// A class's colour model from its samples: the per-channel median colour,
+/// the spread across its ray (the 95th percentile of the samples' relative
+/// distances from it, as a per-axis standard deviation: a distance in a plane
+/// is Rayleigh-distributed, its 95th percentile 2.45 σ) and the 0.5–99.5 %
+/// range of their brightness along it; none from fewer than `MIN_SAMPLES`.
+fn model(samples: &[[u8; 3]]) -> Option<ClassModel> {
+    if samples.len() < MIN_SAMPLES {
+        return None;
+    }
+    let channel = |k: usize| {
+        quantile(
+            &sorted(samples.iter().map(|c| f64::from(c[k])).collect()),
+            0.5,
+        )
+    };
+    let rgb = [channel(0), channel(1), channel(2)];
+    let aa: f64 = rgb.iter().map(|x| x * x).sum();
+    if aa < 1.0 {
+        return None;
+    }
+    let (mut gains, mut offs) = (Vec::new(), Vec::new());
+    for c in samples {
+        let c = c.map(f64::from);
+        let g = (c[0] * rgb[0] + c[1] * rgb[1] + c[2] * rgb[2]) / aa;
+        if g <= 0.0 {
+            continue;
+        }
+        let r2: f64 = (0..3).map(|k| (c[k] - g * rgb[k]).powi(2)).sum();
+        gains.push(g);
+        offs.push(r2.sqrt() / (g * aa.sqrt()));
+    }
+    let (gains, offs) = (sorted(gains), sorted(offs));
+    Some(ClassModel {
+        rgb,
+        spread: (quantile(&offs, 0.95) / 2.45).clamp(1e-3, 1.0),
+        brightness: [
+            quantile(&gains, 0.005).clamp(1e-3, 10.0),
+            quantile(&gains, 0.995).clamp(1e-3, 10.0),
+        ],
+    })
 }
 
 /// A class's hues as (centre, low and high offsets of its 0.5–99.5 %, and
@@ -498,11 +545,16 @@ pub fn fit_colours(
     field: &Field,
     start: ColourThresholds,
 ) -> ColourFit {
-    let (mut samples, beyond) = collect(shots, calibration, poses, field);
+    let (mut colours, beyond_rgb) = collect(shots, calibration, poses, field);
     let mut dropped = [0usize; 6];
     for (k, class) in ColourClass::KNOWN.iter().enumerate() {
-        dropped[k] = drop_occluders(*class, &mut samples[k]);
+        dropped[k] = drop_occluders(*class, &mut colours[k]);
     }
+    let samples: Vec<Vec<Hsv>> = colours
+        .iter()
+        .map(|c| c.iter().map(|x| hsv(*x)).collect())
+        .collect();
+    let beyond: Vec<Hsv> = beyond_rgb.iter().map(|x| hsv(*x)).collect();
     let enough = |c: ColourClass| samples[index(c)].len() >= MIN_SAMPLES;
     let mut t = start;
     // Hues: the fitted classes' data intervals grow into the hues beside them,
@@ -677,15 +729,30 @@ pub fn fit_colours(
         };
         t.black_max_value = black.clamp(0.02, 0.5);
     }
-    let thresholds = if t.validate().is_ok() { t } else { start };
+    let mut t = if t.validate().is_ok() { t } else { start };
+    let fitted = ColourModels {
+        green: model(&colours[index(ColourClass::Green)]),
+        white: model(&colours[index(ColourClass::White)]),
+        blue: model(&colours[index(ColourClass::Blue)]),
+        yellow: model(&colours[index(ColourClass::Yellow)]),
+        orange: model(&colours[index(ColourClass::Orange)]),
+        black: model(&colours[index(ColourClass::Black)]),
+        other: model(&beyond_rgb),
+    };
+    t.fitted = Some(fitted);
+    let thresholds = if t.validate().is_ok() {
+        t
+    } else {
+        ColourThresholds { fitted: None, ..t }
+    };
     let classes = ColourClass::KNOWN
         .iter()
         .enumerate()
         .map(|(k, &class)| {
-            let s = &samples[k];
+            let s = &colours[k];
             let hits = s
                 .iter()
-                .filter(|x| thresholds.classify_hsv(**x) == class)
+                .filter(|x| thresholds.classify(**x) == class)
                 .count();
             ClassFit {
                 class,

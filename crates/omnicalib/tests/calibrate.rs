@@ -352,3 +352,66 @@ fn bad_input_gets_a_named_error() {
         "{e}"
     );
 }
+
+/// Pixels of the surfaces other than the yellow goal that `table` gives the
+/// yellow goal's class, and the yellow goal's own pixels it gives it.
+fn yellow_given(frames: &[(RgbImage, Vec<Surface>)], table: &ColourTable) -> (u64, u64) {
+    let (mut wrong, mut right) = (0, 0);
+    for (img, surfaces) in frames {
+        for (p, s) in img.pixels().zip(surfaces) {
+            if table.class(p.0[0], p.0[1], p.0[2]) == ColourClass::Yellow {
+                if *s == Surface::YellowGoal {
+                    right += 1;
+                } else if !matches!(s, Surface::OwnBody | Surface::OutsideMirror) {
+                    wrong += 1;
+                }
+            }
+        }
+    }
+    (wrong, right)
+}
+
+#[test]
+fn the_balls_rim_on_a_yellowish_carpet_is_no_yellow_goal() {
+    // A venue's yellowish-green carpet: blurred into the orange ball, its
+    // edge takes the yellow goal's hue at the carpet's brightness.
+    let venue = Palette {
+        carpet: [53, 103, 26],
+        yellow: [228, 182, 17],
+        ..Palette::NOMINAL
+    };
+    let frames = render(MirrorProfile::Exponential { scale_m: 1.8 }, venue, 1.2, 3);
+    let names = names(3);
+    let start = CameraCalibration {
+        geometry: frames.stated.clone(),
+        colours: None,
+    };
+    let (_, camera, _) = calibrate(
+        &shots(&frames, &names),
+        &start,
+        &Field::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let fitted = camera.colours.unwrap();
+    let models = fitted.fitted.expect("calibrate fits colour models");
+    // From three spots the far goal is a sliver at the rim: no model of its own.
+    assert!(!models.has(ColourClass::Yellow) && models.has(ColourClass::Orange));
+    let held = held_out(venue, 1.2);
+    let (wrong, right) = yellow_given(&held, &ColourTable::new(fitted).unwrap());
+    let thresholds_only = ColourThresholds {
+        fitted: None,
+        ..fitted
+    };
+    let (wrong_t, right_t) = yellow_given(&held, &ColourTable::new(thresholds_only).unwrap());
+    eprintln!(
+        "not the yellow goal given yellow: {wrong} (thresholds alone {wrong_t}); the goal's: {right} ({right_t})"
+    );
+    assert!(wrong_t >= 50, "{wrong_t}: the case does not arise");
+    assert!(4 * wrong <= wrong_t, "{wrong} vs {wrong_t}");
+    // The price: the goal's own pixels blended with the carpet at the rim
+    // look the same (223 of the thresholds' 283 stay the goal's here); the
+    // thresholds' class without a model of its own is not swallowed by the
+    // blends (without `KEPT_COST` a few per cent would stay).
+    assert!(4 * right >= 3 * right_t, "{right} vs {right_t}");
+}

@@ -58,6 +58,27 @@ impl CameraCalibration {
                     h.from_deg, h.to_deg
                 )?;
             }
+            if let Some(m) = &c.fitted {
+                writeln!(s)?;
+                writeln!(s, "[colours.fitted]")?;
+                for (name, model) in [
+                    ("green", m.green),
+                    ("white", m.white),
+                    ("blue", m.blue),
+                    ("yellow", m.yellow),
+                    ("orange", m.orange),
+                    ("black", m.black),
+                    ("other", m.other),
+                ] {
+                    if let Some(m) = model {
+                        writeln!(
+                            s,
+                            "{name} = {{ rgb = {:?}, spread = {:?}, brightness = {:?} }}",
+                            m.rgb, m.spread, m.brightness
+                        )?;
+                    }
+                }
+            }
         }
         Ok(s)
     }
@@ -94,6 +115,19 @@ mod tests {
     #[test]
     fn round_trips_with_and_without_colours() {
         let colours = ColourThresholds {
+            fitted: Some(crate::ColourModels {
+                green: Some(crate::ClassModel {
+                    rgb: [53.5, 103.25, 26.0],
+                    spread: 0.04,
+                    brightness: [0.7, 1.3],
+                }),
+                other: Some(crate::ClassModel {
+                    rgb: [110.0, 110.0, 110.0],
+                    spread: 0.02,
+                    brightness: [0.9, 1.1],
+                }),
+                ..crate::ColourModels::default()
+            }),
             white_min_value: 0.41,
             green: HueRange::new(95.5, 150.0),
             orange: HueRange {
@@ -132,6 +166,15 @@ mod tests {
             .to_string();
         assert!(e.contains("min_saturation"), "{e}");
         let typo = text.replace("[colours]", "[colors]");
+        assert!(CameraCalibration::from_toml_str(&typo).is_err());
+        let fitted = format!(
+            "{text}\n[colours.fitted]\ngreen = {{ rgb = [50.0, 100.0, 20.0], spread = 0.0, brightness = [0.5, 1.5] }}\n"
+        );
+        let e = CameraCalibration::from_toml_str(&fitted)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("colours.fitted.green.spread"), "{e}");
+        let typo = fitted.replace("spread", "sprad");
         assert!(CameraCalibration::from_toml_str(&typo).is_err());
         let turned = text.replace("image_rotation_deg = -1.5", "image_rotation_deg = 400.0");
         let e = CameraCalibration::from_toml_str(&turned)

@@ -7,6 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::colour_model::ColourModels;
+
 /// The colour classes of the field.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[repr(u8)]
@@ -128,6 +130,12 @@ pub struct ColourThresholds {
     pub yellow: HueRange,
     /// Hue of the ball. Default: `from_deg = 5.0`, `to_deg = 37.0`.
     pub orange: HueRange,
+    /// Colour models fitted at a venue (`calibrate` writes them): a class
+    /// with a model is decided by the models, blends of two surfaces at their
+    /// edges included; the thresholds decide the classes without one, where
+    /// no model explains the colour. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fitted: Option<ColourModels>,
 }
 
 impl Default for ColourThresholds {
@@ -143,6 +151,7 @@ impl Default for ColourThresholds {
             blue: HueRange::new(190.0, 265.0),
             yellow: HueRange::new(38.0, 75.0),
             orange: HueRange::new(5.0, 37.0),
+            fitted: None,
         }
     }
 }
@@ -183,16 +192,21 @@ impl ColourThresholds {
                 }
             }
         }
-        Ok(())
+        self.fitted.as_ref().map_or(Ok(()), ColourModels::validate)
     }
 
-    /// The class of one colour.
+    /// The class of one colour: the fitted models', else the thresholds' when
+    /// that class has no model.
     #[must_use]
     pub fn classify(&self, rgb: [u8; 3]) -> ColourClass {
-        self.classify_hsv(hsv(rgb))
+        let Some(models) = &self.fitted else {
+            return self.classify_hsv(hsv(rgb));
+        };
+        models.classify(rgb, self.classify_hsv(hsv(rgb)))
     }
 
-    /// The class of a colour given as (hue degrees, saturation, value).
+    /// The class of a colour given as (hue degrees, saturation, value) by the
+    /// thresholds alone.
     #[must_use]
     pub fn classify_hsv(&self, (h, s, v): (f64, f64, f64)) -> ColourClass {
         if v < self.black_max_value {

@@ -7,7 +7,8 @@
 //! - [`CameraCalibration`]: one camera's whole calibration file, the geometry and
 //!   an optional `[colours]` table.
 //! - [`ColourTable`]: colour classes through a 32³ lookup table, built from thresholds
-//!   in HSV, which tolerate changes of brightness.
+//!   in HSV, which tolerate changes of brightness, and from [`ColourModels`]
+//!   fitted at a venue.
 //! - [`ClassMap`]: the class of every annulus pixel of a frame, classified once in
 //!   one row-major pass and read by the detectors and the self-localizer.
 //! - [`BallDetector`]: the largest orange blob's centroid as a floor position.
@@ -24,6 +25,7 @@ mod calib;
 mod camera_file;
 mod classes;
 mod colour;
+mod colour_model;
 mod emptyspot;
 mod robots;
 mod view;
@@ -33,6 +35,7 @@ pub use calib::{Calibration, CalibrationConfig, CalibrationError, ImagePoint};
 pub use camera_file::CameraCalibration;
 pub use classes::ClassMap;
 pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, hsv};
+pub use colour_model::{ClassModel, ColourModels};
 pub use emptyspot::{EmptySpot, EmptySpotConfig, EmptySpotFinder};
 pub use robots::{RobotDetector, RobotDetectorConfig, RobotObservation};
 pub use view::{ImageSize, RgbView, SizeMismatch, ViewError};

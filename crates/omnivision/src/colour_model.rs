@@ -1,0 +1,450 @@
+//! Colour classes from models fitted at a venue (`calibrate` writes them): per
+//! class a mean colour, its spread across the surface and its range of
+//! brightness, and the pixels that blend two surfaces at their edges.
+//!
+//! A surface's colour under one light is its mean colour times a brightness
+//! (gain, vignetting), give or take its spread: a colour is scored by how far
+//! it lies from the class's ray through the origin in RGB (in the class's
+//! spreads) and how far its brightness lies outside the class's range. Blur
+//! and the pixel's own area blend two surfaces at their edges linearly in RGB:
+//! such a colour lies between two classes' rays, and is given the class that
+//! holds most of it. Without this, the orange ball's rim on a yellowish-green
+//! carpet, the carpet's colour in brightness and the goal's in hue, is taken
+//! for the yellow goal, and the carpet's edge along a line for nothing.
+//!
+//! The models are baked into the same 32³ lookup table as the thresholds
+//! ([`crate::ColourTable`]): classification costs the same.
+
+use serde::{Deserialize, Serialize};
+
+use crate::colour::ColourClass;
+
+/// Per-axis standard deviation, RGB levels, of what the lookup table's cells
+/// (8 levels wide: 2.3 levels) and a frame noisier than the calibration's add
+/// to a colour.
+const CELL_SIGMA: f64 = 3.0;
+/// Relative colour change, per axis across a class's ray, of a light whose
+/// colour differs from the few the calibration frames show: a tint of up to
+/// ±10 % per channel (the fixed thresholds' stated tolerance), a standard
+/// deviation of 0.058 per channel, about 0.05 across the ray.
+const TINT_SIGMA: f64 = 0.05;
+/// Log-brightness spread beyond a class's range: vignetting and a light the
+/// frames do not show move brightness by a fifth without changing the colour.
+const BRIGHTNESS_SIGMA: f64 = 0.2;
+/// A blend of two surfaces costs this much more than a surface alone: most
+/// pixels show one surface (−2 ln 0.05: one pixel in twenty a blend of a
+/// given two).
+const BLEND_COST: f64 = 6.0;
+/// A colour that costs more than this under every model is no class the
+/// models know (a squared distance: beyond 4 σ).
+const MAX_COST: f64 = 16.0;
+/// What the thresholds' class costs where it has no model (a class the
+/// calibration frames do not show): a flat density over the thresholds'
+/// region, which a blend's explanation beats only when it fits within 1 σ.
+/// Where a kept class's colours lie on the blend of two fitted ones (a far
+/// goal's yellow on the ball's rim on a yellowish carpet) this trades the
+/// kept class's recall against its precision: docs/vision.md.
+const KEPT_COST: f64 = BLEND_COST + 1.0;
+/// Two classes whose mean colours are this close in direction (the sine of
+/// their angle) have no blend of their own: white, grey and black differ in
+/// brightness only, which their ranges decide.
+const MIN_BLEND_SINE: f64 = 0.05;
+
+/// One class's colour at the venue.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassModel {
+    /// Mean colour, RGB levels 0–255 (not black: at least 1 level in
+    /// brightness). Required.
+    pub rgb: [f64; 3],
+    /// Relative spread of the colour across the class's pixels, per axis
+    /// across its ray (a standard deviation, in (0, 1]). Required.
+    pub spread: f64,
+    /// Range of brightness relative to `rgb`, [low, high] with
+    /// 0 < low ≤ high ≤ 10. Required.
+    pub brightness: [f64; 2],
+}
+
+/// The fitted models: a class without one is left to the thresholds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ColourModels {
+    /// Carpet. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub green: Option<ClassModel>,
+    /// Lines, goals' outer faces, pole tops. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub white: Option<ClassModel>,
+    /// Blue goal. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blue: Option<ClassModel>,
+    /// Yellow goal. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub yellow: Option<ClassModel>,
+    /// Ball. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orange: Option<ClassModel>,
+    /// Pole bases, robots. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub black: Option<ClassModel>,
+    /// What is no class but shows in the frames: the floor beyond the carpet.
+    /// Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub other: Option<ClassModel>,
+}
+
+/// The setting names of each model's fields, by class slot.
+const NAMES: [[&str; 3]; 7] = [
+    [
+        "colours.fitted.green.rgb",
+        "colours.fitted.green.spread",
+        "colours.fitted.green.brightness",
+    ],
+    [
+        "colours.fitted.white.rgb",
+        "colours.fitted.white.spread",
+        "colours.fitted.white.brightness",
+    ],
+    [
+        "colours.fitted.blue.rgb",
+        "colours.fitted.blue.spread",
+        "colours.fitted.blue.brightness",
+    ],
+    [
+        "colours.fitted.yellow.rgb",
+        "colours.fitted.yellow.spread",
+        "colours.fitted.yellow.brightness",
+    ],
+    [
+        "colours.fitted.orange.rgb",
+        "colours.fitted.orange.spread",
+        "colours.fitted.orange.brightness",
+    ],
+    [
+        "colours.fitted.black.rgb",
+        "colours.fitted.black.spread",
+        "colours.fitted.black.brightness",
+    ],
+    [
+        "colours.fitted.other.rgb",
+        "colours.fitted.other.spread",
+        "colours.fitted.other.brightness",
+    ],
+];
+
+/// Which classes (by slot: green, white, blue, yellow, orange, black, other)
+/// blend at edges, from the field's layout: every surface touches the carpet;
+/// the goals' inner faces meet their white outer faces and posts, the ball
+/// may lie on a line; robots and poles stand in front of anything; the grey
+/// floor lies behind the goals, the poles and the carpet's margin. Not the
+/// ball with a goal or the grey floor, nor the two goals: a blend of
+/// opposite hues passes through grey, and would take a tinted grey for one.
+const BLENDS: [[bool; 7]; 7] = {
+    let pairs: [(usize, usize); 16] = [
+        (0, 1),
+        (0, 2),
+        (0, 3),
+        (0, 4),
+        (0, 5),
+        (0, 6),
+        (1, 2),
+        (1, 3),
+        (1, 4),
+        (1, 5),
+        (1, 6),
+        (2, 5),
+        (2, 6),
+        (3, 5),
+        (3, 6),
+        (4, 5),
+    ];
+    let mut out = [[false; 7]; 7];
+    let mut k = 0;
+    while k < pairs.len() {
+        let (a, b) = pairs[k];
+        out[a][b] = true;
+        out[b][a] = true;
+        k += 1;
+    }
+    out
+};
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+impl ClassModel {
+    fn validate(
+        &self,
+        [rgb, spread, brightness]: [&'static str; 3],
+    ) -> Result<(), bounds::BoundError> {
+        for c in self.rgb {
+            bounds::finite_in(rgb, c, 0.0..=255.0)?;
+        }
+        bounds::require(
+            rgb,
+            dot(self.rgb, self.rgb).sqrt(),
+            dot(self.rgb, self.rgb) >= 1.0,
+            "must not be black (at least 1 level)",
+        )?;
+        bounds::positive_at_most(spread, self.spread, 1.0)?;
+        let [lo, hi] = self.brightness;
+        bounds::positive_at_most(brightness, lo, 10.0)?;
+        bounds::positive_at_most(brightness, hi, 10.0)?;
+        bounds::require(brightness, hi, lo <= hi, "low must not exceed high")
+    }
+
+    /// The cost of brightness `g` (relative to `rgb`) against `[lo, hi]`.
+    fn brightness_cost(g: f64, [lo, hi]: [f64; 2]) -> f64 {
+        let d = if g < lo {
+            (lo / g.max(1e-6)).ln()
+        } else if g > hi {
+            (g / hi).ln()
+        } else {
+            0.0
+        };
+        (d / BRIGHTNESS_SIGMA).powi(2)
+    }
+
+    /// Squared distance of `c` from this class alone.
+    fn cost(&self, c: [f64; 3]) -> f64 {
+        let aa = dot(self.rgb, self.rgb);
+        let g = dot(c, self.rgb) / aa;
+        if g <= 0.0 {
+            return f64::INFINITY;
+        }
+        let r = [
+            c[0] - g * self.rgb[0],
+            c[1] - g * self.rgb[1],
+            c[2] - g * self.rgb[2],
+        ];
+        let sigma2 = variance(self.spread, g * aa.sqrt());
+        dot(r, r) / sigma2 + Self::brightness_cost(g, self.brightness)
+    }
+}
+
+/// Per-axis variance of a colour of length `len` with relative spread `spread`.
+fn variance(spread: f64, len: f64) -> f64 {
+    (spread.powi(2) + TINT_SIGMA.powi(2)) * len.powi(2) + CELL_SIGMA.powi(2)
+}
+
+/// Squared distance of `c` from a blend of `a` and `b`, and the share of `a`
+/// in it; none when `c` is no blend of the two (a negative share) or the two
+/// differ in brightness only.
+fn blend_cost(a: &ClassModel, b: &ClassModel, c: [f64; 3]) -> Option<(f64, f64)> {
+    let (aa, bb, ab) = (dot(a.rgb, a.rgb), dot(b.rgb, b.rgb), dot(a.rgb, b.rgb));
+    let det = aa * bb - ab * ab;
+    if det <= (MIN_BLEND_SINE * MIN_BLEND_SINE) * aa * bb {
+        return None;
+    }
+    let (ca, cb) = (dot(c, a.rgb), dot(c, b.rgb));
+    let p = (bb * ca - ab * cb) / det;
+    let q = (aa * cb - ab * ca) / det;
+    if p <= 0.0 || q <= 0.0 {
+        return None;
+    }
+    let r = [
+        c[0] - p * a.rgb[0] - q * b.rgb[0],
+        c[1] - p * a.rgb[1] - q * b.rgb[1],
+        c[2] - p * a.rgb[2] - q * b.rgb[2],
+    ];
+    let share = p / (p + q);
+    let spread = share * a.spread + (1.0 - share) * b.spread;
+    let sigma2 = variance(spread, dot(c, c).sqrt());
+    let range = [
+        share * a.brightness[0] + (1.0 - share) * b.brightness[0],
+        share * a.brightness[1] + (1.0 - share) * b.brightness[1],
+    ];
+    Some((
+        dot(r, r) / sigma2 + ClassModel::brightness_cost(p + q, range) + BLEND_COST,
+        share,
+    ))
+}
+
+impl ColourModels {
+    /// The models with their classes (`Unknown` for `other`).
+    fn each(&self) -> impl Iterator<Item = (usize, ColourClass, &ClassModel)> {
+        [
+            (ColourClass::Green, &self.green),
+            (ColourClass::White, &self.white),
+            (ColourClass::Blue, &self.blue),
+            (ColourClass::Yellow, &self.yellow),
+            (ColourClass::Orange, &self.orange),
+            (ColourClass::Black, &self.black),
+            (ColourClass::Unknown, &self.other),
+        ]
+        .into_iter()
+        .enumerate()
+        .filter_map(|(k, (c, m))| m.as_ref().map(|m| (k, c, m)))
+    }
+
+    /// Whether `class` has a model.
+    #[must_use]
+    pub fn has(&self, class: ColourClass) -> bool {
+        self.each().any(|(_, c, _)| c == class)
+    }
+
+    /// Checks every model's values.
+    pub fn validate(&self) -> Result<(), bounds::BoundError> {
+        for (k, _, m) in self.each() {
+            m.validate(NAMES[k])?;
+        }
+        Ok(())
+    }
+
+    /// The class of `rgb`: the cheapest class alone or blend of two (the
+    /// class holding most of it), against `thresholds` (the thresholds'
+    /// class): that class at `KEPT_COST` when it has no model, else no class
+    /// (`Unknown`) when every model costs more than `MAX_COST`.
+    #[must_use]
+    pub fn classify(&self, rgb: [u8; 3], thresholds: ColourClass) -> ColourClass {
+        let c = rgb.map(f64::from);
+        let mut best = if thresholds == ColourClass::Unknown || self.has(thresholds) {
+            (MAX_COST, ColourClass::Unknown)
+        } else {
+            (KEPT_COST, thresholds)
+        };
+        let mut models = [None; 7];
+        for (k, class, m) in self.each() {
+            models[k] = Some((class, m));
+        }
+        for (i, (class, m)) in models
+            .iter()
+            .enumerate()
+            .filter_map(|(i, m)| Some((i, (*m)?)))
+        {
+            let cost = m.cost(c);
+            if cost < best.0 {
+                best = (cost, class);
+            }
+            for (j, (other, n)) in models
+                .iter()
+                .enumerate()
+                .skip(i + 1)
+                .filter_map(|(j, m)| Some((j, (*m)?)))
+            {
+                if !BLENDS[i][j] {
+                    continue;
+                }
+                if let Some((cost, share)) = blend_cost(m, n, c)
+                    && cost < best.0
+                {
+                    best = (cost, if share >= 0.5 { class } else { other });
+                }
+            }
+        }
+        best.1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(rgb: [f64; 3]) -> ClassModel {
+        ClassModel {
+            rgb,
+            spread: 0.03,
+            brightness: [0.8, 1.2],
+        }
+    }
+
+    #[test]
+    fn a_blend_goes_to_the_class_holding_most_of_it() {
+        let carpet = [53.0, 103.0, 26.0];
+        let ball = [255.0, 110.0, 0.0];
+        let models = ColourModels {
+            green: Some(model(carpet)),
+            orange: Some(model(ball)),
+            ..ColourModels::default()
+        };
+        let mix = |share: f64| {
+            [0, 1, 2].map(|k| (share * ball[k] + (1.0 - share) * carpet[k]).round() as u8)
+        };
+        let yellow = ColourClass::Yellow;
+        assert_eq!(models.classify(mix(0.0), yellow), ColourClass::Green);
+        assert_eq!(models.classify(mix(0.3), yellow), ColourClass::Green);
+        assert_eq!(models.classify(mix(0.7), yellow), ColourClass::Orange);
+        assert_eq!(models.classify(mix(1.0), yellow), ColourClass::Orange);
+        // Far from both and from their blends: no class.
+        assert_eq!(
+            models.classify([30, 60, 200], ColourClass::Unknown),
+            ColourClass::Unknown
+        );
+        // What the thresholds give a class without a model stays that class.
+        assert_eq!(
+            models.classify([30, 60, 200], ColourClass::Blue),
+            ColourClass::Blue
+        );
+        // Too dark for the carpet's range.
+        assert_eq!(
+            models.classify([13, 26, 6], ColourClass::Green),
+            ColourClass::Unknown
+        );
+    }
+
+    #[test]
+    fn brightness_decides_between_classes_of_one_colour() {
+        let models = ColourModels {
+            white: Some(model([230.0, 230.0, 230.0])),
+            other: Some(model([110.0, 110.0, 110.0])),
+            ..ColourModels::default()
+        };
+        let white = ColourClass::White;
+        assert_eq!(models.classify([220, 222, 219], white), ColourClass::White);
+        assert_eq!(
+            models.classify([120, 118, 121], white),
+            ColourClass::Unknown
+        );
+        assert!(models.has(ColourClass::White) && !models.has(ColourClass::Green));
+    }
+
+    #[test]
+    fn rejects_bad_models_by_name() {
+        let bad = |m: ClassModel| {
+            ColourModels {
+                yellow: Some(m),
+                ..ColourModels::default()
+            }
+            .validate()
+            .unwrap_err()
+            .name
+        };
+        let good = model([230.0, 200.0, 20.0]);
+        assert_eq!(
+            bad(ClassModel {
+                rgb: [0.0, 0.0, 0.2],
+                ..good
+            }),
+            "colours.fitted.yellow.rgb"
+        );
+        assert_eq!(
+            bad(ClassModel {
+                rgb: [300.0, 0.0, 0.0],
+                ..good
+            }),
+            "colours.fitted.yellow.rgb"
+        );
+        assert_eq!(
+            bad(ClassModel {
+                spread: f64::NAN,
+                ..good
+            }),
+            "colours.fitted.yellow.spread"
+        );
+        assert_eq!(
+            bad(ClassModel {
+                brightness: [1.2, 0.8],
+                ..good
+            }),
+            "colours.fitted.yellow.brightness"
+        );
+        assert_eq!(
+            bad(ClassModel {
+                brightness: [0.0, 0.8],
+                ..good
+            }),
+            "colours.fitted.yellow.brightness"
+        );
+    }
+}
