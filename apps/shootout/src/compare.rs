@@ -35,6 +35,10 @@ pub struct CompareArgs {
     /// in [0, this] (seeded), s (default 0: a constant 0.1 s).
     #[arg(long, value_parser = args::non_negative)]
     pub latency_jitter_s: Option<f64>,
+    /// The scout-model designs' camera noise SD,PER_M (see `shootout shots
+    /// --camera-noise`; default 0.02,0.01).
+    #[arg(long, value_parser = args::pair)]
+    pub camera_noise: Option<[f64; 2]>,
     /// The keepers watch the ball lying at the kick point this long before each
     /// kick, s (0: they start blind at the kick; with --series, before the first
     /// shot of each series only).
@@ -106,6 +110,10 @@ pub fn run(a: &CompareArgs) -> Result<()> {
     {
         if let Some(rate) = a.rate_hz {
             v.config.camera.rate_hz = rate;
+        }
+        if let Some([sd, per_m]) = a.camera_noise {
+            v.config.camera.noise_sd_m = sd;
+            v.config.camera.noise_sd_per_m = per_m;
         }
         if let Some(jitter) = a.latency_jitter_s {
             v.config.camera.latency_jitter_s = jitter;

@@ -45,6 +45,11 @@ pub struct ModelArgs {
     /// Camera frame rate of the scout model, Hz (the report measured 5).
     #[arg(long, value_parser = args::positive)]
     pub camera_rate: Option<f64>,
+    /// The scout model's camera noise SD,PER_M: the standard deviation of a
+    /// detection at the robot, m, and its growth per metre of range (the
+    /// default 0.02,0.01 is an assumption; another camera's differs).
+    #[arg(long, value_parser = args::pair)]
+    pub camera_noise: Option<[f64; 2]>,
     /// A TOML file with the scout model's footprint: `vertices_m = [[x, y], ...]`,
     /// convex, counter-clockwise, robot frame (+x driving direction).
     #[arg(long)]
@@ -95,6 +100,10 @@ impl ModelArgs {
         };
         if let Some(rate) = self.camera_rate {
             config.camera.rate_hz = rate;
+        }
+        if let Some([sd, per_m]) = self.camera_noise {
+            config.camera.noise_sd_m = sd;
+            config.camera.noise_sd_per_m = per_m;
         }
         if self.blind_sector {
             config.camera.blind_sector = Some(blind_sector(&config.keeper));

@@ -163,7 +163,9 @@ impl Goalkeeper {
         {
             fault = Some(InputFault::DetectionTime);
         }
-        let ball = self.tracker.update(time_s, detection);
+        // The camera sits on the keeper: its pose is the observer.
+        let observer = Some(input.keeper.pose.position);
+        let ball = self.tracker.update(time_s, detection, observer);
         let world = WorldSnapshot {
             time_s,
             keeper: input.keeper,

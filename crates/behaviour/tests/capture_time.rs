@@ -13,6 +13,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
+/// The camera: a keeper before its goal (world frame), for the range noise.
+const OBSERVER: Option<Point2<World>> = Some(Point2::new(-4.5, 0.0));
+
 /// A ball rolling from (3, 1) towards the own goal at 5 m/s (world frame).
 fn truth(t: f64) -> Point2<World> {
     Point2::new(3.0, 1.0) + Vector2::new(-5.0, -0.6) * t
@@ -52,7 +55,7 @@ fn mean_error_at_now(seed: u64, capture_time: bool) -> (f64, usize) {
         }
         newest = newest.max(captured);
         let stamp = if capture_time { captured } else { now };
-        let e = tracker.update(now, Some(BallDetection::at(seen, stamp)));
+        let e = tracker.update(now, Some(BallDetection::at(seen, stamp)), OBSERVER);
         if now < 0.3 || !e.is_valid() {
             continue;
         }
@@ -97,6 +100,7 @@ fn tracking() -> KalmanTracker {
         t.update(
             captured + 0.1,
             Some(BallDetection::at(truth(captured), captured)),
+            OBSERVER,
         );
     }
     t
@@ -106,28 +110,32 @@ fn tracking() -> KalmanTracker {
 fn out_of_sequence_duplicate_future_and_nonfinite_captures_are_refused() {
     let now = 1.1;
     let mut reference = tracking();
-    let expected = reference.update(now, None);
+    let expected = reference.update(now, None, OBSERVER);
     assert_eq!(expected.status, TrackStatus::Coasting);
     assert!(expected.position.distance(truth(now)) < 0.05);
     let ghost = Point2::new(2.0, -1.0);
     for captured in [0.5, 0.9, now + 0.5, f64::NAN, f64::INFINITY, now - 5.0] {
         let mut t = tracking();
-        let e = t.update(now, Some(BallDetection::at(ghost, captured)));
+        let e = t.update(now, Some(BallDetection::at(ghost, captured)), OBSERVER);
         assert!(!e.accepted_detection, "captured at {captured}");
         assert_eq!(e, expected, "captured at {captured}");
     }
     // An older frame that truly is the ball is refused too: the track never rewinds.
     let mut t = tracking();
-    let e = t.update(now, Some(BallDetection::at(truth(0.85), 0.85)));
+    let e = t.update(now, Some(BallDetection::at(truth(0.85), 0.85)), OBSERVER);
     assert_eq!(e, expected);
     // A frame later than the last one, however late it arrives, is taken at its capture.
     let mut t = tracking();
-    let e = t.update(now, Some(BallDetection::at(truth(0.95), 0.95)));
+    let e = t.update(now, Some(BallDetection::at(truth(0.95), 0.95)), OBSERVER);
     assert!(e.accepted_detection);
     assert!(e.position.distance(truth(now)) < 0.03, "{:?}", e.position);
     // Within the clock tolerance a capture just after now is taken as now.
     let mut t = tracking();
-    let e = t.update(now, Some(BallDetection::at(truth(now), now + 0.005)));
+    let e = t.update(
+        now,
+        Some(BallDetection::at(truth(now), now + 0.005)),
+        OBSERVER,
+    );
     assert!(e.accepted_detection);
     assert_eq!(e.age_s, 0.0);
 }

@@ -3,10 +3,13 @@
 
 use behaviour::TrackerKind;
 use behaviour::tracker::{BallTracker, KalmanConfig, TrackerConfig};
-use field::{Point2, Vector2};
+use field::{Point2, Vector2, World};
 use messages::{BallDetection, TrackStatus};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
+
+/// The camera: a keeper before its goal (world frame), for the range noise.
+const OBSERVER: Option<Point2<World>> = Some(Point2::new(-4.5, 0.0));
 
 /// Frames of a shot from (0, 1) towards the own goal (world −x) at `speed_mps`,
 /// seen at `rate_hz` with 3 cm noise over 10 m; returns the frame at which the track was
@@ -27,7 +30,7 @@ fn lock(speed_mps: f64, rate_hz: f64, kalman: KalmanConfig) -> Option<(usize, f6
         let t = k as f64 / rate_hz;
         let p = Point2::new(4.0, 1.0) + v * t;
         let seen = Point2::new(p.x + noise.sample(&mut rng), p.y + noise.sample(&mut rng));
-        let e = tracker.update(t, Some(BallDetection::at(seen, t)));
+        let e = tracker.update(t, Some(BallDetection::at(seen, t)), OBSERVER);
         if e.status == TrackStatus::Tracking {
             return Some((k, (e.velocity_or_zero() - v).norm()));
         }

@@ -22,12 +22,12 @@ fn det(t: f64, x: f64, y: f64) -> Option<BallDetection> {
 #[test]
 fn kalman_ignores_a_single_ghost_while_tracking() {
     let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
-    let mut est = t.update(0.0, det(0.0, 1.0, 1.0));
+    let mut est = t.update(0.0, det(0.0, 1.0, 1.0), None);
     for k in 1..10 {
-        est = t.update(k as f64 * 0.1, det(k as f64 * 0.1, 1.0, 1.0));
+        est = t.update(k as f64 * 0.1, det(k as f64 * 0.1, 1.0, 1.0), None);
     }
     assert_eq!(est.status, TrackStatus::Tracking);
-    let ghost = t.update(1.0, det(1.0, 3.0, 0.0));
+    let ghost = t.update(1.0, det(1.0, 3.0, 0.0), None);
     assert!(!ghost.accepted_detection);
     assert_eq!(ghost.status, TrackStatus::Coasting);
     assert!(
@@ -45,13 +45,14 @@ fn kalman_declares_a_vanished_ball_lost_after_the_timeout() {
         t.update(
             k as f64 * 0.1,
             det(k as f64 * 0.1, -1.0 + 0.1 * k as f64, 0.0),
+            None,
         );
     }
     let mut k = 10;
-    let mut last = t.update(1.0, None);
+    let mut last = t.update(1.0, None, None);
     while last.status == TrackStatus::Coasting {
         k += 1;
-        last = t.update(k as f64 * 0.1, None);
+        last = t.update(k as f64 * 0.1, None, None);
     }
     assert_eq!(last.status, TrackStatus::Lost);
     let lost_after = (k - 9) as f64 * 0.1;
@@ -65,10 +66,10 @@ fn kalman_declares_a_vanished_ball_lost_after_the_timeout() {
 fn kalman_velocity_converges_with_shrinking_uncertainty() {
     let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
     let mut stds = Vec::new();
-    let mut est = t.update(0.0, det(0.0, 2.0, 1.0));
+    let mut est = t.update(0.0, det(0.0, 2.0, 1.0), None);
     for k in 1..30 {
         let s = k as f64 * 0.1;
-        est = t.update(s, det(s, 2.0 - 3.0 * s, 1.0 - 0.5 * s));
+        est = t.update(s, det(s, 2.0 - 3.0 * s, 1.0 - 0.5 * s), None);
         if let Some(v) = est.velocity {
             stds.push(v.std_mps.unwrap());
         }
@@ -84,13 +85,13 @@ fn kalman_follows_a_deflection_through_the_challenger() {
     let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
     for k in 0..10 {
         let s = k as f64 * 0.1;
-        t.update(s, det(s, -1.0 - 2.0 * s, 0.0));
+        t.update(s, det(s, -1.0 - 2.0 * s, 0.0), None);
     }
     // At t = 1.0 s the ball at (−3, 0) bounces off a robot and rolls sideways at 2 m/s.
     let mut followed = None;
     for k in 10..20 {
         let s = k as f64 * 0.1;
-        let e = t.update(s, det(s, -3.0, 2.0 * (s - 0.95)));
+        let e = t.update(s, det(s, -3.0, 2.0 * (s - 0.95)), None);
         if e.accepted_detection && e.position.distance(Point2::new(-3.0, 2.0 * (s - 0.95))) < 0.1 {
             followed = Some(k - 10 + 1);
             break;
@@ -573,11 +574,12 @@ fn rolling_friction_in_the_filter_predicts_where_the_ball_stops() {
             ..KalmanConfig::default()
         })
         .unwrap();
-        let mut est = t.update(0.0, Some(BallDetection::at(truth(0.0), 0.0)));
+        let mut est = t.update(0.0, Some(BallDetection::at(truth(0.0), 0.0)), None);
         for k in 1..=10 {
             est = t.update(
                 k as f64 * 0.1,
                 Some(BallDetection::at(truth(k as f64 * 0.1), k as f64 * 0.1)),
+                None,
             );
         }
         assert!(est.is_valid());

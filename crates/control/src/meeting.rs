@@ -422,34 +422,85 @@ pub fn steer(
     let d = plan.target - keeper.position;
     let heading = keeper.heading();
     let along = d.dot(Vector2::from_angle(heading));
-    let linear = |distance: f64| {
-        stop_setpoint(
-            distance,
-            twist.linear_mps,
-            drive.max_speed_mps,
-            drive.accel_mps2,
-            period_s,
-        )
-    };
+    let linear = |distance: f64| dash_setpoint(distance, twist, drive, period_s);
     match plan.manoeuvre {
         Manoeuvre::Axis { .. } => Twist::new(linear(along), 0.0),
         Manoeuvre::TurnDash { heading_rad, .. } => {
             let e = angle_difference(heading_rad, heading);
-            let angular = stop_setpoint(
-                e.abs(),
-                e.signum() * twist.angular_radps,
-                drive.max_turn_radps,
-                drive.turn_accel_radps2,
-                period_s,
-            ) * e.signum();
             let u = if e.abs() < DASH_HEADING_RAD {
                 linear(along)
             } else {
                 linear(0.0)
             };
-            Twist::new(u, angular)
+            Twist::new(u, turn_setpoint(e, twist, drive, period_s))
         }
     }
+}
+
+/// The speed set-point to hold for `period_s` that gets soonest to `distance`
+/// (signed, along the axis) and can still stop there, from the current speed.
+fn dash_setpoint(distance: f64, twist: Twist, drive: &DriveModel, period_s: f64) -> f64 {
+    stop_setpoint(
+        distance,
+        twist.linear_mps,
+        drive.max_speed_mps,
+        drive.accel_mps2,
+        period_s,
+    )
+}
+
+/// The turn-rate set-point to hold for `period_s` that turns soonest through
+/// `error_rad` (signed) and can still stop there, from the current turn rate.
+fn turn_setpoint(error_rad: f64, twist: Twist, drive: &DriveModel, period_s: f64) -> f64 {
+    stop_setpoint(
+        error_rad.abs(),
+        error_rad.signum() * twist.angular_radps,
+        drive.max_turn_radps,
+        drive.turn_accel_radps2,
+        period_s,
+    ) * error_rad.signum()
+}
+
+/// The command for the next `period_s` that brings the keeper (at `keeper`,
+/// moving at `twist`) to the posture `target` the time-optimal way a
+/// differential drive can, with the same bang-bang set-points as [`steer`]:
+/// farther than `arrive_m` from it, turn to face it (or to put the back to it,
+/// whichever turn is smaller) and dash, forwards or backwards; within
+/// `arrive_m`, hold the place along the axis and turn to the target's heading.
+/// Each set-point can still stop on its target when held for the period, so a
+/// slow control loop on a drive with acceleration limits does not overshoot
+/// and spin, as a continuous-time posture law commanded at 5 Hz does.
+#[must_use]
+pub fn return_to(
+    target: Pose2<Goal>,
+    keeper: Pose2<Goal>,
+    twist: Twist,
+    drive: &DriveModel,
+    period_s: f64,
+    arrive_m: f64,
+) -> Twist {
+    let d = target.position - keeper.position;
+    let heading = keeper.heading();
+    let along = d.dot(Vector2::from_angle(heading));
+    let linear = |distance: f64| dash_setpoint(distance, twist, drive, period_s);
+    let far = d.norm() > arrive_m;
+    let e = if far {
+        // Face the target, or put the back to it if that turn is smaller.
+        let ahead = angle_difference(d.y.atan2(d.x), heading);
+        if ahead.abs() > FRAC_PI_2 {
+            ahead - PI.copysign(ahead)
+        } else {
+            ahead
+        }
+    } else {
+        angle_difference(target.heading(), heading)
+    };
+    let u = if !far || e.abs() < DASH_HEADING_RAD {
+        linear(along)
+    } else {
+        linear(0.0)
+    };
+    Twist::new(u, turn_setpoint(e, twist, drive, period_s))
 }
 
 #[cfg(test)]

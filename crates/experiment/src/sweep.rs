@@ -179,7 +179,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         config: scout(ours_report_tracker),
     });
     type Toggle = fn(&mut Improvements, bool);
-    let toggles: [(&str, Toggle); 10] = [
+    let toggles: [(&str, Toggle); 11] = [
         ("defending line at entry", |i, on| {
             i.defending_line_at_entry = on
         }),
@@ -196,6 +196,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
             i.hold_for_tentative = on
         }),
         ("tentative shots", |i, on| i.tentative_shots = on),
+        ("return to arc", |i, on| i.return_to_arc = on),
     ];
     for (name, set) in toggles {
         let mut ours = GoalkeeperConfig::preset(Preset::Ours);
@@ -218,6 +219,15 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         label: "ours without kick from rest".into(),
         key: None,
         config: scout(no_kick),
+    });
+    // The detection noise as assumed before it grew with range: 5 cm everywhere.
+    let mut constant_noise = GoalkeeperConfig::preset(Preset::Ours);
+    constant_noise.tracker.kalman.measurement_std_m = 0.05;
+    constant_noise.tracker.kalman.measurement_std_per_m = 0.0;
+    v.push(Variant {
+        label: "ours with constant detection noise (5 cm)".into(),
+        key: None,
+        config: scout(constant_noise),
     });
     // Capture times need latency compensation, which the report's keeper lacks.
     for (name, set) in toggles.into_iter().filter(|(n, _)| *n != "capture times") {
@@ -270,10 +280,10 @@ mod tests {
                 .validate()
                 .unwrap();
         }
-        // Five designs, ten toggles of ours and its tracker's kick test, nine
-        // of the report keeper's (capture times need its missing latency
-        // compensation).
-        assert_eq!(comparison_variants(1).len(), 25);
+        // Five designs, eleven toggles of ours, its tracker's kick test and
+        // constant noise, ten of the report keeper's (capture times need its
+        // missing latency compensation).
+        assert_eq!(comparison_variants(1).len(), 28);
         let labels: Vec<String> = comparison_variants(1)
             .into_iter()
             .map(|v| v.label)
@@ -284,6 +294,7 @@ mod tests {
         assert!(labels.contains(&"ours without feasible intercept".to_string()));
         assert!(labels.contains(&"ours without capture times".to_string()));
         assert!(labels.contains(&"ours without hold for a tentative ball".to_string()));
+        assert!(labels.contains(&"ours without return to arc".to_string()));
         assert!(!labels.contains(&"report keeper with capture times".to_string()));
     }
 }

@@ -95,6 +95,19 @@ pub struct Improvements {
     /// third; a ghost pair that happens to look like a shot moves the keeper
     /// for a cycle, until the pair fails to confirm. Default: true.
     pub tentative_shots: bool,
+    /// FOLLOW_ARC (and GO_CENTER) off the arc by more than `return_off_arc_m`
+    /// or turned from its heading there by more than `return_heading_rad` —
+    /// after a save, a rebound, a dash — goes back with the bang-bang
+    /// turn-then-dash of the planned intercept (`control::return_to`): turn to
+    /// face the arc point, dash, turn to the arc's heading; on the arc, the arc
+    /// law alone (no posture-law finish: at 5 Hz on the Scout's acceleration
+    /// limits it overshoots and spins the keeper in place). Default: true.
+    pub return_to_arc: bool,
+    /// Radial distance off the arc beyond which the keeper returns, m; it
+    /// arrives within half of it. Default: 0.1.
+    pub return_off_arc_m: f64,
+    /// Heading error on the arc beyond which the keeper returns, rad. Default: 0.3.
+    pub return_heading_rad: f64,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
     /// faster than 8 m/s confirms on its fourth frame, 0.6 s at 5 Hz). Default: 0.8.
@@ -127,6 +140,9 @@ impl Improvements {
         plan_sigmas: 1.0,
         hold_for_tentative: false,
         tentative_shots: false,
+        return_to_arc: false,
+        return_off_arc_m: 0.1,
+        return_heading_rad: 0.3,
         hold_max_s: 0.8,
         team_ball: false,
         team_ball_max_age_s: 0.3,
@@ -143,13 +159,16 @@ impl Improvements {
         planned_intercept: true,
         hold_for_tentative: true,
         tentative_shots: true,
+        return_to_arc: true,
         team_ball: true,
         ..Self::NONE
     };
 
     fn validate(self) -> Result<Self, BehaviourError> {
         bounds::fields!(self, "improvements.", positive_at_most(FIELD_M): entry_line_min_m,
-            entry_line_max_m, team_ball_max_spread_m)?;
+            entry_line_max_m, team_ball_max_spread_m, return_off_arc_m)?;
+        bounds::fields!(self, "improvements.", positive_at_most(std::f64::consts::PI):
+            return_heading_rad)?;
         bounds::require(
             "improvements.entry_line_max_m",
             self.entry_line_max_m,

@@ -6,7 +6,7 @@ use control::arc_law::front_bearing;
 use field::{Goal, Point2};
 
 use super::{TaskContext, TaskOutput};
-use crate::improvements::coverage_point;
+use crate::improvements::{coverage_point, drive_model};
 
 /// GO_CENTER: follow the arc as if the ball lay at the field centre.
 pub fn go_center(c: &TaskContext<'_>) -> Result<TaskOutput, ControlError> {
@@ -41,6 +41,31 @@ pub fn follow_arc(c: &TaskContext<'_>, ball: Point2<Goal>) -> Result<TaskOutput,
         };
         (c.laws.arc.psi_for_ball(ball)?, radius, None)
     };
+    let imp = c.config.improvements;
+    if imp.return_to_arc && point.is_none() {
+        return return_to_arc(c, psi, radius);
+    }
     let (twist, target) = c.laws.arc_to(c.keeper, psi, radius)?;
     Ok(TaskOutput::motion(twist, Some(point.unwrap_or(target))))
+}
+
+/// With `return_to_arc`: off the arc or turned, the bang-bang manoeuvre back
+/// to the arc law's target posture; on it, the arc law alone.
+fn return_to_arc(c: &TaskContext<'_>, psi: f64, radius: f64) -> Result<TaskOutput, ControlError> {
+    let imp = c.config.improvements;
+    let out = c.laws.arc.command(c.keeper, psi, radius)?;
+    let target = out.target;
+    if out.e1_m.abs() <= imp.return_off_arc_m && out.e2_rad.abs() <= imp.return_heading_rad {
+        return Ok(TaskOutput::motion(out.twist, Some(target.position)));
+    }
+    let drive = drive_model(&c.config.body, c.cycle_s);
+    let twist = control::return_to(
+        target,
+        c.keeper,
+        c.keeper_twist,
+        &drive,
+        c.cycle_s,
+        0.5 * imp.return_off_arc_m,
+    );
+    Ok(TaskOutput::motion(twist, Some(target.position)))
 }

@@ -28,6 +28,13 @@
 //! swallow the first kicked frame as a slow start, and a challenger needed
 //! three more).
 //!
+//! A detection's noise grows with its range from the camera (an omni mirror
+//! resolves the floor ever more coarsely outwards): σ = `measurement_std_m` +
+//! `measurement_std_per_m` × range, the range from the observer the keeper
+//! gives with each frame (its own position). Every gate, pairing slack and
+//! kick test uses the σ of the detections it compares, so a near ball is
+//! judged on centimetres and a far one is not refused for its noise.
+//!
 //! All of it runs on capture times (see [`super::CaptureClock`]): the track
 //! stays at its last detection's capture, and each estimate is a copy of it
 //! predicted to now.
@@ -36,7 +43,7 @@ use field::{Point2, Vector2, World};
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
 
-use super::{CaptureClock, Stamped};
+use super::CaptureClock;
 use crate::{BehaviourError, MAX_DURATION_S};
 use kinematics::Rolling;
 use messages::BallDetection;
@@ -51,9 +58,14 @@ pub const MAX_PROCESS_NOISE_M2PS3: f64 = 1000.0;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct KalmanConfig {
-    /// Standard deviation of a detection, m (omni-vision on the 2002 Scout: an
-    /// ASSUMPTION of 5 cm). Default: 0.05.
+    /// Standard deviation of a detection at range 0, m (omni-vision on the
+    /// 2002 Scout: an ASSUMPTION, see `measurement_std_per_m`). Default: 0.02.
     pub measurement_std_m: f64,
+    /// Growth of a detection's standard deviation with its range from the
+    /// observer, m per m (an ASSUMPTION: 2 cm + 1 cm/m is 5 cm at 3 m, the
+    /// constant 5 cm assumed before, and 10 cm at 8 m; 0 gives a constant σ).
+    /// Default: 0.01.
+    pub measurement_std_per_m: f64,
     /// White-acceleration spectral density, m²/s³ (bounces, bumps), at most
     /// [`MAX_PROCESS_NOISE_M2PS3`]. Default: 0.5.
     pub process_noise_m2ps3: f64,
@@ -93,7 +105,8 @@ pub struct KalmanConfig {
 impl Default for KalmanConfig {
     fn default() -> Self {
         Self {
-            measurement_std_m: 0.05,
+            measurement_std_m: 0.02,
+            measurement_std_per_m: 0.01,
             process_noise_m2ps3: 0.5,
             gate_chi2: 11.8,
             confirm_gate_chi2: 9.21,
@@ -114,6 +127,15 @@ impl Default for KalmanConfig {
 const CONFIRM_HITS: u32 = 3;
 /// Detections after which a track coasts for the full `lost_after_s`.
 const ESTABLISHED_HITS: u32 = 5;
+
+/// A detection as the filter takes it: when and where, and how noisy.
+#[derive(Clone, Copy, Debug)]
+struct Seen {
+    time_s: f64,
+    position: Point2<World>,
+    /// Its standard deviation (from its range), m.
+    sigma_m: f64,
+}
 
 #[derive(Clone, Copy, Debug)]
 struct Track {
@@ -140,11 +162,11 @@ fn per_axis(pos: f64, cross: f64, vel: f64) -> Matrix4<f64> {
 }
 
 impl Track {
-    fn start(first: Stamped, second: Stamped, sigma: f64, confirm_hits: u32) -> Self {
+    fn start(first: Seen, second: Seen, confirm_hits: u32) -> Self {
         let dt = second.time_s - first.time_s;
         let v = (second.position - first.position) * (1.0 / dt);
-        let s2 = sigma * sigma;
-        let vel_var = 2.0 * s2 / (dt * dt);
+        let (s1, s2) = (first.sigma_m.powi(2), second.sigma_m.powi(2));
+        let vel_var = (s1 + s2) / (dt * dt);
         let cov = s2 / dt;
         let p = per_axis(s2, cov, vel_var);
         Self {
@@ -163,7 +185,7 @@ impl Track {
     /// offsets from the rest, the farther weighing more), positions projected
     /// onto it. The rest is known to many frames, so the direction is better
     /// than the pair's alone (at 5 Hz about half its error), the speed the same.
-    fn kicked(anchor: RestAnchor, first: Stamped, second: Stamped, sigma: f64) -> Self {
+    fn kicked(anchor: RestAnchor, first: Seen, second: Seen) -> Self {
         let (a, b) = (
             first.position - anchor.position,
             second.position - anchor.position,
@@ -181,7 +203,7 @@ impl Track {
             dir = -dir;
         }
         let (along_a, along_b) = (a.dot(dir), b.dot(dir));
-        let mut track = Self::start(first, second, sigma, 2);
+        let mut track = Self::start(first, second, 2);
         let dt = second.time_s - first.time_s;
         let v = dir * ((along_b - along_a) / dt);
         let p = anchor.position + dir * along_b;
@@ -228,12 +250,12 @@ impl Track {
     /// the innovation and its inverse covariance; `None` beyond `max_innovation_m`.
     fn mahalanobis(
         &self,
-        z: Point2<World>,
+        z: Seen,
         c: &KalmanConfig,
     ) -> Option<(f64, nalgebra::Vector2<f64>, Matrix2<f64>)> {
         let h = Matrix2x4::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0);
-        let r = Matrix2::identity() * (c.measurement_std_m * c.measurement_std_m);
-        let innovation = nalgebra::Vector2::new(z.x - self.x[0], z.y - self.x[1]);
+        let r = Matrix2::identity() * (z.sigma_m * z.sigma_m);
+        let innovation = nalgebra::Vector2::new(z.position.x - self.x[0], z.position.y - self.x[1]);
         if innovation.norm() > c.max_innovation_m {
             return None;
         }
@@ -249,14 +271,14 @@ impl Track {
 
     /// Gates and applies a measurement; true when it was accepted. A tentative
     /// track uses the tighter confirmation gate.
-    fn correct(&mut self, z: Point2<World>, c: &KalmanConfig) -> bool {
+    fn correct(&mut self, z: Seen, c: &KalmanConfig) -> bool {
         let gate = if self.confirmed() {
             c.gate_chi2
         } else {
             c.confirm_gate_chi2
         };
         let h = Matrix2x4::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0);
-        let r = Matrix2::identity() * (c.measurement_std_m * c.measurement_std_m);
+        let r = Matrix2::identity() * (z.sigma_m * z.sigma_m);
         let Some((d2, innovation, s_inv)) = self.mahalanobis(z, c) else {
             return false;
         };
@@ -293,34 +315,34 @@ struct KickWatch {
     /// The rest before it.
     anchor: RestAnchor,
     /// The detection.
-    first: Stamped,
+    first: Seen,
 }
 
 /// A pair-then-confirm track starter (one candidate detection, one track).
 #[derive(Clone, Copy, Debug, Default)]
 struct Starter {
-    candidate: Option<Stamped>,
+    candidate: Option<Seen>,
     track: Option<Track>,
 }
 
 impl Starter {
     /// Offers a detection; the tentative track is predicted to `time_s` first.
-    fn offer(&mut self, det: Stamped, c: &KalmanConfig) {
+    fn offer(&mut self, det: Seen, c: &KalmanConfig) {
         if let Some(t) = self.track.as_mut() {
             t.predict(det.time_s, c);
-            if t.correct(det.position, c) {
+            if t.correct(det, c) {
                 return;
             }
             self.track = None;
         }
         if let Some(prev) = self.candidate.replace(det) {
             let dt = det.time_s - prev.time_s;
-            let slack = 3.0 * c.measurement_std_m;
+            let slack = 3.0 * prev.sigma_m.max(det.sigma_m);
             let gap = prev.position.distance(det.position);
             if dt > 0.0 && dt <= c.max_pair_gap_s && gap <= c.max_ball_speed_mps * dt + slack {
                 let fast = gap > c.fast_pair_speed_mps * dt + slack;
                 let hits = CONFIRM_HITS + u32::from(fast);
-                self.track = Some(Track::start(prev, det, c.measurement_std_m, hits));
+                self.track = Some(Track::start(prev, det, hits));
                 self.candidate = None;
             }
         }
@@ -363,14 +385,14 @@ impl Starter {
 /// gap), the ball moves away from it, and the kick time (first's time less the
 /// distance covered at the pair's speed) lies in [anchor seen − 3σ/speed,
 /// first's time].
-fn kicked_from(anchor: RestAnchor, first: Stamped, second: Stamped, c: &KalmanConfig) -> bool {
+fn kicked_from(anchor: RestAnchor, first: Seen, second: Seen, c: &KalmanConfig) -> bool {
     let dt = second.time_s - first.time_s;
     if !(dt > 0.0 && dt <= c.max_pair_gap_s) {
         return false;
     }
     let v = (second.position - first.position) * (1.0 / dt);
     let speed = v.norm();
-    let sigma = c.measurement_std_m;
+    let sigma = first.sigma_m.max(second.sigma_m);
     let slow = c
         .still_speed_mps
         .max(4.0 * sigma * std::f64::consts::SQRT_2 / dt);
@@ -419,6 +441,7 @@ impl KalmanTracker {
             BALL_DECELERATION_MPS2, BALL_SPEED_MPS, CHI2, FIELD_M, POSITION_SD_M,
         };
         bounds::fields!(c, "tracker.kalman.", positive_at_most(POSITION_SD_M): measurement_std_m)?;
+        bounds::fields!(c, "tracker.kalman.", non_negative_at_most(1.0): measurement_std_per_m)?;
         bounds::fields!(c, "tracker.kalman.", positive_at_most(CHI2): gate_chi2, confirm_gate_chi2,
             kick_gate_chi2)?;
         bounds::fields!(c, "tracker.kalman.", positive_at_most(FIELD_M): max_innovation_m)?;
@@ -453,13 +476,13 @@ impl KalmanTracker {
     /// Offers `det` to the confirmed track; true when taken. While that track is
     /// of a ball at rest (and `kick_from_rest`), `det` is watched as a possible
     /// kick's first frame, and a poor fit does not update the track.
-    fn accept_or_watch(&mut self, det: Stamped, c: &KalmanConfig) -> bool {
+    fn accept_or_watch(&mut self, det: Seen, c: &KalmanConfig) -> bool {
         let Some(t) = self.main.as_mut() else {
             return false;
         };
         t.predict(det.time_s, c);
         if !(c.kick_from_rest && t.at_rest(c)) {
-            return t.correct(det.position, c);
+            return t.correct(det, c);
         }
         self.kick = Some(KickWatch {
             anchor: RestAnchor {
@@ -469,23 +492,45 @@ impl KalmanTracker {
             first: det,
         });
         let fits = t
-            .mahalanobis(det.position, c)
+            .mahalanobis(det, c)
             .is_some_and(|(d2, ..)| d2 <= c.kick_gate_chi2);
-        fits && t.correct(det.position, c)
+        fits && t.correct(det, c)
     }
 
-    /// Feeds one frame at `now_s`: the track is updated at the detection's
-    /// capture time, the estimate predicted to now.
-    pub fn update(&mut self, now_s: f64, detection: Option<BallDetection>) -> BallEstimate {
+    /// A detection's standard deviation at `position` seen from `observer`
+    /// (unknown: at range 0), m.
+    fn sigma_m(&self, position: Point2<World>, observer: Option<Point2<World>>) -> f64 {
+        let c = &self.config;
+        let range = observer.map_or(0.0, |o| o.distance(position));
+        let sigma = c.measurement_std_m + c.measurement_std_per_m * range;
+        // A non-finite observer is no observer.
+        if sigma.is_finite() {
+            sigma.min(bounds::ceiling::POSITION_SD_M)
+        } else {
+            c.measurement_std_m
+        }
+    }
+
+    /// Feeds one frame at `now_s`, seen from `observer` (the camera's
+    /// position, world frame; `None`: unknown, every detection taken at range
+    /// 0): the track is updated at the detection's capture time, the estimate
+    /// predicted to now.
+    pub fn update(
+        &mut self,
+        now_s: f64,
+        detection: Option<BallDetection>,
+        observer: Option<Point2<World>>,
+    ) -> BallEstimate {
         let c = self.config;
         let frame = self.clock.admit(now_s, detection);
         let frame_s = frame.captured_s;
         let mut accepted = false;
         self.starter.expire(frame_s, &c);
         if let Some(d) = frame.detection {
-            let det = Stamped {
+            let det = Seen {
                 time_s: d.captured_s,
                 position: d.position,
+                sigma_m: self.sigma_m(d.position, observer),
             };
             let watch = self.kick.take();
             if let Some(w) = watch
@@ -493,7 +538,7 @@ impl KalmanTracker {
             {
                 // A kick from rest: the pair, with the rest as its third point.
                 self.before_kick = self.main;
-                self.main = Some(Track::kicked(w.anchor, w.first, det, c.measurement_std_m));
+                self.main = Some(Track::kicked(w.anchor, w.first, det));
                 self.starter = Starter::default();
                 accepted = true;
             } else {
@@ -502,7 +547,7 @@ impl KalmanTracker {
                     && !accepted
                 {
                     rest.predict(det.time_s, &c);
-                    if rest.correct(det.position, &c) {
+                    if rest.correct(det, &c) {
                         self.main = Some(rest);
                         accepted = true;
                     }
@@ -602,13 +647,16 @@ mod tests {
     use rand_distr::{Distribution, Normal};
 
     const REST: Point2<World> = Point2::new(1.0, 2.0);
+    /// The camera, 3 m from the rest: the default noise model's σ there is the
+    /// 5 cm the tests draw.
+    const OBSERVER: Option<Point2<World>> = Some(Point2::new(1.0, -1.0));
 
     /// A tracker that has watched a still ball for 1 s at 5 Hz (frames 0.1 s old).
     fn warmed(config: KalmanConfig) -> KalmanTracker {
         let mut t = KalmanTracker::new(config).unwrap();
         for k in 1..=5 {
             let now = f64::from(k) * 0.2;
-            t.update(now, Some(detection(REST, now - 0.1)));
+            t.update(now, Some(detection(REST, now - 0.1)), OBSERVER);
         }
         t
     }
@@ -639,7 +687,7 @@ mod tests {
                     REST.x + speed * (captured - 1.0) + noise.sample(&mut rng),
                     REST.y + noise.sample(&mut rng),
                 );
-                let e = t.update(captured + 0.1, Some(detection(z, captured)));
+                let e = t.update(captured + 0.1, Some(detection(z, captured)), OBSERVER);
                 if first.is_none() && e.velocity.is_some_and(|v| v.velocity_mps.x > 1.0) {
                     first = Some(k);
                 }
@@ -658,13 +706,13 @@ mod tests {
             ..KalmanConfig::default()
         });
         // The second frame when the first already shows the ball gone from its
-        // rest, mostly the third otherwise ([395, 484] of 500 when written).
+        // rest, mostly the third otherwise ([392, 487] of 500 when written, with the camera 3 m away).
         assert!(
             on[0] >= 375 && on[1] >= 465,
             "{on:?} of 500 with the kick test"
         );
         // Without it the still track swallows the frames and only sometimes
-        // gets past 1 m/s by the second (122 of 500 when written).
+        // gets past 1 m/s by the second (125 of 500 when written).
         assert!(off[0] <= 150, "{off:?} of 500 without it");
     }
 
@@ -688,7 +736,7 @@ mod tests {
                     REST.y + noise.sample(&mut rng),
                 );
                 seen.push(z);
-                let e = t.update(captured + 0.1, Some(detection(z, captured)));
+                let e = t.update(captured + 0.1, Some(detection(z, captured)), OBSERVER);
                 if let (1, Some(v)) = (k, e.velocity.filter(|v| v.velocity_mps.x > 1.0)) {
                     let d = seen[1] - seen[0];
                     tracked += v.velocity_mps.y.atan2(v.velocity_mps.x).powi(2);
@@ -721,7 +769,7 @@ mod tests {
                     REST.x + noise.sample(&mut rng),
                     REST.y + noise.sample(&mut rng),
                 );
-                let e = t.update(now, Some(detection(z, now - 0.1)));
+                let e = t.update(now, Some(detection(z, now - 0.1)), OBSERVER);
                 moving += usize::from(e.velocity.is_some_and(|v| v.velocity_mps.norm() > 1.0));
             }
         }
@@ -735,14 +783,58 @@ mod tests {
     fn a_ghost_beside_a_still_ball_does_not_move_it() {
         let mut t = warmed(KalmanConfig::default());
         // A ghost 1 m away, then the ball where it lay, twice.
-        t.update(1.2, Some(detection(Point2::new(2.0, 2.0), 1.1)));
+        t.update(1.2, Some(detection(Point2::new(2.0, 2.0), 1.1)), OBSERVER);
         for (now, cap) in [(1.4, 1.3), (1.6, 1.5)] {
-            let e = t.update(now, Some(detection(REST, cap)));
+            let e = t.update(now, Some(detection(REST, cap)), OBSERVER);
             assert!(e.position.distance(REST) < 0.05, "{e:?}");
             assert!(
                 e.velocity.is_some_and(|v| v.velocity_mps.norm() < 0.5),
                 "{e:?}"
             );
         }
+    }
+
+    /// Of 40 runs × 50 frames at 5 Hz of a still ball `range_m` from the
+    /// camera with the camera's noise there (2 cm + 1 cm/m, as the simulator
+    /// draws it), how many frames the tracker did not take (a break in the
+    /// track: a rejected detection, or a challenger starting over).
+    fn refused_frames(config: KalmanConfig, range_m: f64) -> usize {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let noise = Normal::new(0.0, 0.02 + 0.01 * range_m).unwrap();
+        let ball = Point2::<World>::new(range_m, 0.0);
+        let mut refused = 0;
+        for _ in 0..40 {
+            let mut t = KalmanTracker::new(config).unwrap();
+            for k in 1..=50 {
+                let now = f64::from(k) * 0.2;
+                let z = Point2::new(
+                    ball.x + noise.sample(&mut rng),
+                    ball.y + noise.sample(&mut rng),
+                );
+                let e = t.update(now, Some(detection(z, now - 0.1)), Some(Point2::origin()));
+                refused += usize::from(k > 3 && !e.accepted_detection);
+            }
+        }
+        refused
+    }
+
+    #[test]
+    fn a_far_ball_is_judged_on_its_own_noise() {
+        let constant = KalmanConfig {
+            measurement_std_m: 0.05,
+            measurement_std_per_m: 0.0,
+            ..KalmanConfig::default()
+        };
+        // 8 m out the camera's noise is 10 cm: a filter that assumes 5 cm
+        // refuses many of its frames, the range model few (58 against 457 of
+        // 1880 when written).
+        let (ranged, fixed) = (
+            refused_frames(KalmanConfig::default(), 8.0),
+            refused_frames(constant, 8.0),
+        );
+        assert!(
+            ranged * 4 < fixed,
+            "{ranged} frames refused with the range model, {fixed} at 5 cm"
+        );
     }
 }

@@ -105,15 +105,23 @@ impl BallTracker {
         })
     }
 
-    /// Feeds one frame (a detection or none) in the cycle at `time_s` (now);
-    /// returns the estimate at now. A detection with a non-finite coordinate
-    /// counts as no detection, as does one [`CaptureClock`] refuses.
-    pub fn update(&mut self, time_s: f64, detection: Option<BallDetection>) -> BallEstimate {
+    /// Feeds one frame (a detection or none) in the cycle at `time_s` (now),
+    /// seen from `observer` (the camera's position, world frame, for the
+    /// Kalman filter's range-dependent noise; `None` if unknown); returns the
+    /// estimate at now. A detection with a non-finite coordinate counts as no
+    /// detection, as does one [`CaptureClock`] refuses.
+    pub fn update(
+        &mut self,
+        time_s: f64,
+        detection: Option<BallDetection>,
+        observer: Option<Point2<World>>,
+    ) -> BallEstimate {
         let detection = detection
             .filter(|d| d.position.is_finite() && d.velocity_mps.is_none_or(|v| v.is_finite()));
+        let observer = observer.filter(|o| o.is_finite());
         match self {
             Self::Report(t) => t.update(time_s, detection),
-            Self::Kalman(t) => t.update(time_s, detection),
+            Self::Kalman(t) => t.update(time_s, detection, observer),
             Self::PassThrough(t) => t.update(time_s, detection),
         }
     }

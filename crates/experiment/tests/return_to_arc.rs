@@ -1,0 +1,105 @@
+//! `improvements.return_to_arc`: a keeper left off its arc and turned (after a
+//! save, in a game) gets back onto it, facing along it, on the Scout plant at
+//! 5 Hz; the posture-law finish it replaces spins the keeper in place there.
+
+use behaviour::{Goalkeeper, GoalkeeperConfig};
+use field::{Field, Goal, Point2, Pose2, angle_difference};
+use kinematics::Twist;
+use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
+use sim::{
+    BallModel, BodyShape, ContactConfig, ContactModel, PlantModel, ScoutDynamics, Sensing, ShotRun,
+    SimSetup,
+};
+
+/// The Scout plant (its default dynamics) on the default field, stepped every
+/// 10 ms, no friction.
+fn setup() -> SimSetup {
+    SimSetup::new(
+        &Field::default(),
+        &BodyShape::scout(),
+        PlantModel::scout(ScoutDynamics::default()).unwrap(),
+        Sensing::Perfect {
+            control_rate_hz: 5.0,
+        },
+        0.0,
+        0.01,
+    )
+    .unwrap()
+}
+
+/// Where the keeper (our design, `return_to_arc` as given) stands after
+/// `seconds` of a still ball at `ball` (goal frame), starting at rest at
+/// `start`, fed the true ball and pose every 0.2 s; and how far it turned in
+/// all, rad.
+fn after(
+    return_to_arc: bool,
+    start: Pose2<Goal>,
+    ball: Point2<Goal>,
+    seconds: f64,
+) -> (Pose2<Goal>, f64) {
+    let s = setup();
+    let mut config = GoalkeeperConfig::ours();
+    config.improvements.return_to_arc = return_to_arc;
+    let mut gk = Goalkeeper::new(config).unwrap();
+    let to_world = Field::default().goal_to_world();
+    let mut run = ShotRun::placed_ball(&s, ball, start, 1);
+    let mut twist = Twist::ZERO;
+    let mut turned = 0.0;
+    let steps = (seconds / s.dt_s).round() as usize;
+    for k in 0..steps {
+        let now = k as f64 * s.dt_s;
+        if k % 20 == 0 {
+            let out = gk.step(&CycleInput {
+                time_s: now,
+                ball: Some(BallDetection::at(to_world.point(ball), now)),
+                keeper: PoseEstimate {
+                    pose: to_world.pose(run.plant().pose),
+                    source: PoseSource::Truth,
+                    age_s: 0.0,
+                    suspect: false,
+                },
+                keeper_twist: Some(run.plant().twist),
+                ..CycleInput::default()
+            });
+            twist = out.twist;
+        }
+        let before = run.plant().pose.heading();
+        run.step(&s, twist);
+        turned += angle_difference(run.plant().pose.heading(), before).abs();
+    }
+    (run.plant().pose, turned)
+}
+
+#[test]
+fn a_keeper_left_off_its_arc_and_turned_goes_back_and_faces_along_it() {
+    // The ball lies at (−1.25, 5): on the 1.2 m arc at its bearing, with the
+    // kicker outward, the keeper heads along the arc. It starts 0.5 m outside
+    // the arc, 1.2 rad off that heading (as a save leaves it).
+    let ball = Point2::<Goal>::new(-1.25, 5.0);
+    let bearing = ball.y.atan2(ball.x);
+    let on_arc = Point2::<Goal>::new(1.2 * bearing.cos(), 1.2 * bearing.sin());
+    let heading = bearing - std::f64::consts::FRAC_PI_2;
+    let start = Pose2::new(
+        Point2::new(1.7 * bearing.cos() + 0.1, 1.7 * bearing.sin()),
+        heading + 1.2,
+    );
+    let (back, turned) = after(true, start, ball, 3.0);
+    let off_m = back.position.distance(on_arc);
+    let heading_error = angle_difference(back.heading(), heading).abs();
+    assert!(off_m < 0.1, "{off_m} m from the arc point: {back:?}");
+    assert!(
+        heading_error < 0.3,
+        "{heading_error} rad off the arc's heading"
+    );
+    // Turn to face the point, dash, turn back: little more than the two turns.
+    assert!(turned < 4.0, "turned {turned} rad in all");
+    // The posture-law finish (return_to_arc off) from the same start: after
+    // 3 s it is still off (when written: 0.16 m from the point, 1.0 rad off
+    // the heading, having turned 5.6 rad to and fro).
+    let (posture, spun) = after(false, start, ball, 3.0);
+    let posture_heading = angle_difference(posture.heading(), heading).abs();
+    assert!(
+        posture.position.distance(on_arc) > 0.1 || posture_heading > 0.3,
+        "posture finish: {posture:?} after turning {spun} rad"
+    );
+}
