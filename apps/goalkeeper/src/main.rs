@@ -35,6 +35,9 @@ struct Cli {
     /// The omni camera of a real robot: `v4l:/dev/video0` or `frames:DIR`.
     #[arg(long, value_name = "SPEC")]
     camera: Option<String>,
+    /// The front camera of a real robot: `v4l:/dev/video1` or `frames:DIR`.
+    #[arg(long, value_name = "SPEC")]
+    front_camera: Option<String>,
     /// The referee box's base-station server, `HOST:PORT`.
     #[arg(long, value_name = "HOST:PORT")]
     refbox: Option<String>,
@@ -119,6 +122,9 @@ fn config(cli: &Cli) -> Result<Config> {
     }
     if let Some(c) = &cli.camera {
         sets.push(format!("camera={c:?}"));
+    }
+    if let Some(c) = &cli.front_camera {
+        sets.push(format!("front_camera={c:?}"));
     }
     if let Some(r) = &cli.refbox {
         sets.push(format!("refbox.address={r:?}"));

@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use hardware::{Camera, CameraFrame, CameraId, Clock, HardwareError, Timestamp};
 
-use crate::dataset::Dataset;
+use crate::dataset::FrameSource;
 
 /// What happens after the last frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -16,12 +16,13 @@ pub enum Ending {
     Stop,
 }
 
-/// Plays a [`Dataset`] as a [`Camera`]: frame `i` is due `time_s[i] − time_s[0]`
+/// Plays a set of frames (an omni [`Dataset`](crate::Dataset), a
+/// [`FrontSet`](crate::FrontSet)) as a [`Camera`]: frame `i` is due `time_s[i] − time_s[0]`
 /// after the first call, on the backend's clock, and is stamped with that
 /// time. A caller that falls behind gets the newest due frame; the older ones
 /// are skipped (a gap in the sequence), never queued.
-pub struct SetCamera {
-    set: Dataset,
+pub struct SetCamera<S: FrameSource = crate::Dataset> {
+    set: S,
     id: CameraId,
     clock: Arc<dyn Clock>,
     ending: Ending,
@@ -31,14 +32,14 @@ pub struct SetCamera {
     next: u64,
 }
 
-impl SetCamera {
+impl<S: FrameSource> SetCamera<S> {
     /// Plays `set` as camera `id` on `clock`.
     ///
     /// # Errors
     /// [`HardwareError::Rejected`] for a set without frames, or whose times
     /// go back.
     pub fn new(
-        set: Dataset,
+        set: S,
         id: CameraId,
         clock: Arc<dyn Clock>,
         ending: Ending,
@@ -47,13 +48,13 @@ impl SetCamera {
             operation: "playing a frame set",
             reason,
         };
-        if set.entries.is_empty() {
-            return Err(reject(format!("{}: no frames", set.dir.display())));
+        if set.entries().is_empty() {
+            return Err(reject(format!("{}: no frames", set.dir().display())));
         }
-        if let Some(w) = set.entries.windows(2).find(|w| w[1].time_s < w[0].time_s) {
+        if let Some(w) = set.entries().windows(2).find(|w| w[1].time_s < w[0].time_s) {
             return Err(reject(format!(
                 "{}: manifest line {}: time_s goes back",
-                set.dir.display(),
+                set.dir().display(),
                 w[1].line
             )));
         }
@@ -69,17 +70,17 @@ impl SetCamera {
 
     /// The set being played.
     #[must_use]
-    pub const fn set(&self) -> &Dataset {
+    pub const fn set(&self) -> &S {
         &self.set
     }
 
     fn len(&self) -> u64 {
-        self.set.entries.len() as u64
+        self.set.entries().len() as u64
     }
 
     /// Length of one pass: the last frame's time plus one frame period.
     fn pass(&self) -> Duration {
-        let e = &self.set.entries;
+        let e = self.set.entries();
         let first = e[0].time_s;
         let last = e[e.len() - 1].time_s;
         let period = if e.len() > 1 {
@@ -95,7 +96,7 @@ impl SetCamera {
         let len = self.len();
         let pass = u32::try_from(n / len).unwrap_or(u32::MAX);
         let idx = (n % len) as usize;
-        let e = &self.set.entries;
+        let e = self.set.entries();
         epoch
             .saturating_add(self.pass().saturating_mul(pass))
             .saturating_add(secs(e[idx].time_s - e[0].time_s))
@@ -108,7 +109,7 @@ fn secs(s: f64) -> Duration {
     Duration::try_from_secs_f64(s).unwrap_or(Duration::ZERO)
 }
 
-impl Camera for SetCamera {
+impl<S: FrameSource> Camera for SetCamera<S> {
     fn id(&self) -> CameraId {
         self.id
     }
@@ -142,7 +143,7 @@ impl Camera for SetCamera {
         std::thread::sleep(wait);
         let n = self.next;
         self.next += 1;
-        let entry = &self.set.entries[(n % self.len()) as usize];
+        let entry = &self.set.entries()[(n % self.len()) as usize];
         let image = self
             .set
             .load_frame(entry)

@@ -4,7 +4,10 @@ use std::path::{Path, PathBuf};
 
 use field::{Field, FieldConfig};
 use image::{DynamicImage, RgbImage};
-use omnivision::{Calibration, CalibrationError, CameraCalibration, ColourThresholds, RgbView};
+use omnivision::{
+    Calibration, CalibrationError, CameraCalibration, ColourThresholds, ImageSize, RgbView,
+    SizeMismatch,
+};
 
 use crate::manifest::{self, Entry, ManifestError};
 
@@ -95,7 +98,7 @@ pub enum FrameError {
     },
 }
 
-fn read(path: &Path) -> Result<String, DatasetError> {
+pub(crate) fn read(path: &Path) -> Result<String, DatasetError> {
     std::fs::read_to_string(path).map_err(|source| DatasetError::Io {
         path: path.to_owned(),
         source,
@@ -127,6 +130,15 @@ pub fn read_field(dir: &Path) -> Result<Field, DatasetError> {
             message: e.to_string(),
         })
     }
+}
+
+/// Reads the manifest of the set in `dir`, naming the file.
+pub(crate) fn read_manifest(dir: &Path) -> Result<Vec<Entry>, DatasetError> {
+    let manifest_path = dir.join("manifest.csv");
+    manifest::read(read(&manifest_path)?.as_bytes()).map_err(|source| DatasetError::Manifest {
+        path: manifest_path.clone(),
+        source,
+    })
 }
 
 /// Reads a camera file (geometry and optional `[colours]`), naming the file and
@@ -196,13 +208,7 @@ impl Dataset {
             None => (own.geometry, colours),
         };
         let field = read_field(dir)?;
-        let manifest_path = dir.join("manifest.csv");
-        let entries = manifest::read(read(&manifest_path)?.as_bytes()).map_err(|source| {
-            DatasetError::Manifest {
-                path: manifest_path.clone(),
-                source,
-            }
-        })?;
+        let entries = read_manifest(dir)?;
         Ok(Self {
             dir: dir.to_owned(),
             calibration,
@@ -214,27 +220,65 @@ impl Dataset {
 
     /// Decodes one frame, checking it is 8-bit RGB of the calibrated size.
     pub fn load_frame(&self, entry: &Entry) -> Result<RgbImage, FrameError> {
-        let path = self.dir.join(&entry.file);
-        let bytes = std::fs::read(&path).map_err(|_| FrameError::Missing(entry.file.clone()))?;
-        let decoded = image::load_from_memory(&bytes)
-            .map_err(|e| FrameError::Corrupt(entry.file.clone(), e.to_string()))?;
-        let rgb = match decoded {
-            DynamicImage::ImageRgb8(img) => img,
-            DynamicImage::ImageRgba8(_) => decoded.to_rgb8(),
-            DynamicImage::ImageLuma8(_)
-            | DynamicImage::ImageLumaA8(_)
-            | DynamicImage::ImageLuma16(_)
-            | DynamicImage::ImageLumaA16(_) => {
-                return Err(FrameError::Greyscale(entry.file.clone()));
-            }
-            _ => return Err(FrameError::NotRgb8(entry.file.clone())),
-        };
-        self.calibration
-            .check_size(RgbView::from(&rgb).size())
-            .map_err(|size| FrameError::WrongSize {
-                file: entry.file.clone(),
-                size,
-            })?;
-        Ok(rgb)
+        decode_frame(&self.dir, entry, self.calibration.size())
     }
+}
+
+/// A set of frames a [`crate::SetCamera`] plays: its directory, its
+/// manifest's entries, and how one frame is decoded.
+pub trait FrameSource: Send {
+    /// The set's directory.
+    fn dir(&self) -> &Path;
+    /// Its frames, in manifest order.
+    fn entries(&self) -> &[Entry];
+    /// Decodes one frame.
+    ///
+    /// # Errors
+    /// The frame is missing, corrupt, not 8-bit RGB or of another size.
+    fn load_frame(&self, entry: &Entry) -> Result<RgbImage, FrameError>;
+}
+
+impl FrameSource for Dataset {
+    fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn entries(&self) -> &[Entry] {
+        &self.entries
+    }
+
+    fn load_frame(&self, entry: &Entry) -> Result<RgbImage, FrameError> {
+        Self::load_frame(self, entry)
+    }
+}
+
+/// Reads `entry`'s file in `dir`, checking it is 8-bit RGB of size `want`.
+pub(crate) fn decode_frame(
+    dir: &Path,
+    entry: &Entry,
+    want: ImageSize,
+) -> Result<RgbImage, FrameError> {
+    let path = dir.join(&entry.file);
+    let bytes = std::fs::read(&path).map_err(|_| FrameError::Missing(entry.file.clone()))?;
+    let decoded = image::load_from_memory(&bytes)
+        .map_err(|e| FrameError::Corrupt(entry.file.clone(), e.to_string()))?;
+    let rgb = match decoded {
+        DynamicImage::ImageRgb8(img) => img,
+        DynamicImage::ImageRgba8(_) => decoded.to_rgb8(),
+        DynamicImage::ImageLuma8(_)
+        | DynamicImage::ImageLumaA8(_)
+        | DynamicImage::ImageLuma16(_)
+        | DynamicImage::ImageLumaA16(_) => {
+            return Err(FrameError::Greyscale(entry.file.clone()));
+        }
+        _ => return Err(FrameError::NotRgb8(entry.file.clone())),
+    };
+    let got = RgbView::from(&rgb).size();
+    if got != want {
+        return Err(FrameError::WrongSize {
+            file: entry.file.clone(),
+            size: SizeMismatch { got, want },
+        });
+    }
+    Ok(rgb)
 }

@@ -10,12 +10,18 @@
 //! - `manifest.csv`: one row per frame ([`manifest::ManifestRow`]);
 //! - the frames, 8-bit RGB PNG.
 //!
+//! A front-camera set ([`FrontSet`]) has the same manifest and frames, and
+//! the front camera's calibration in `front.toml` (`pinhole::PinholeConfig`;
+//! optional: the Philips 740K by default).
+//!
 //! [`SetCamera`] plays a set as a [`hardware::Camera`] at the pace of the
 //! manifest's `time_s`, so a whole robot program can run on recorded frames.
 
 mod camera;
 pub mod dataset;
+mod front;
 pub mod manifest;
 
 pub use camera::{Ending, SetCamera};
-pub use dataset::{Dataset, DatasetError, FrameError, read_camera_file};
+pub use dataset::{Dataset, DatasetError, FrameError, FrameSource, read_camera_file};
+pub use front::FrontSet;

@@ -148,11 +148,15 @@ pub struct Pinhole {
     down: V3,
 }
 
+/// The widest and tallest image, pixels: past any camera a robot carries (a
+/// frame is rendered and classified per pixel; 4096² is already 50 MB of RGB).
+pub const MAX_SIDE_PX: u32 = 4096;
+
 /// Fixed-point steps that undo the radial distortion (converges for |k1·r²| < 0.5).
 const UNDISTORT_STEPS: usize = 20;
 
 impl Pinhole {
-    /// Validates `config`: sizes positive, focal lengths in (0, 10⁵] px, the
+    /// Validates `config`: sizes in [1, [`MAX_SIDE_PX`]], focal lengths in (0, 10⁵] px, the
     /// centre inside the image, |k1| ≤ 1, the camera 1 cm to 3 m high and within
     /// 1 m of the robot centre, a finite yaw, a tilt in (−90°, 90°).
     ///
@@ -173,8 +177,9 @@ impl Pinhole {
             }
         };
         let (w, h) = (f64::from(c.width_px), f64::from(c.height_px));
-        check("width_px", w, c.width_px > 0, "must be positive")?;
-        check("height_px", h, c.height_px > 0, "must be positive")?;
+        let side = |n: u32| n > 0 && n <= MAX_SIDE_PX;
+        check("width_px", w, side(c.width_px), "must be in [1, 4096] px")?;
+        check("height_px", h, side(c.height_px), "must be in [1, 4096] px")?;
         for (name, f) in [("focal_u_px", c.focal_u_px), ("focal_v_px", c.focal_v_px)] {
             check(name, f, f > 0.0 && f <= 1e5, "must be in (0, 100000] px")?;
         }
@@ -417,11 +422,14 @@ mod tests {
             ("focal_u_px", "focal_u_px"),
             ("height_m", "mounting.height_m"),
             ("tilt_rad", "mounting.tilt_rad"),
+            ("width_px", "width_px"),
         ] {
             let mut c = PinholeConfig::philips_740k();
             match edit {
                 "focal_u_px" => c.focal_u_px = -1.0,
                 "height_m" => c.mounting.height_m = 1e300,
+                // A frame of 4 billion columns is refused, not allocated.
+                "width_px" => c.width_px = u32::MAX,
                 _ => c.mounting.tilt_rad = 2.0,
             }
             match Pinhole::new(c) {

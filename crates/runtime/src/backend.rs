@@ -21,6 +21,7 @@ use cycle::{CoreConfig, CycleCore};
 use omnirender::CameraModel;
 use omnivision::ColourThresholds;
 use perception::{Referee, Vision};
+use pinhole::Pinhole;
 use refbox::WorldstateSink;
 
 /// The loop settings of a configuration.
@@ -110,7 +111,15 @@ pub fn simulated_in(c: &Config, arena: Arena, script: Script) -> Result<(SimRobo
             let calibration = CameraModel::default_2002()
                 .calibration()
                 .context("the simulated omni camera's calibration")?;
-            camera::vision_over(c, robot.camera(), calibration, ColourThresholds::default())?
+            let omni =
+                camera::vision_over(c, robot.camera(), calibration, ColourThresholds::default())?;
+            match (robot.front_camera(), c.robot.sim.camera.front) {
+                (Some(front), Some(f)) => {
+                    let pinhole = Pinhole::new(f.calibration).context("sim.camera.front")?;
+                    crate::front::with_front(c, omni, front, pinhole)?
+                }
+                _ => omni,
+            }
         }
     };
     let devices = Devices {
@@ -171,10 +180,14 @@ pub fn scout(c: &Config) -> Result<(Devices, Arc<dyn Clock>, Option<WorldstateSi
         Duration::from_millis(c.robot.watchdog_ms),
     )
     .context("starting the base thread")?;
-    let vision: Box<dyn Vision> = match &c.robot.camera {
+    let mut vision: Box<dyn Vision> = match &c.robot.camera {
         Some(spec) => camera::omni_vision(c, &CameraSpec::parse(spec)?, Arc::clone(&clock))?,
         None => Box::new(Blind::new(Arc::clone(&clock), c.robot.scout_frame_rate_hz)),
     };
+    if let Some(spec) = &c.robot.front_camera {
+        let spec = CameraSpec::parse_setting("front_camera", spec)?;
+        vision = crate::front::front_vision(c, &spec, vision, Arc::clone(&clock))?;
+    }
     let (referee, sink) = match &c.robot.refbox {
         Some(rb) => {
             let (referee, sink) = refbox::connect(rb.clone()).context("referee box")?;

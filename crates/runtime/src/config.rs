@@ -253,6 +253,19 @@ pub struct RobotConfig {
     /// own (as `replay --calibration`). Without `[colours]`: the default
     /// colour thresholds (`v4l:`) or the set's (`frames:`). Default: none.
     pub camera_calibration: Option<PathBuf>,
+    /// The front camera on the real robot (the kicker's side, report §4.3.3):
+    /// `v4l:/dev/video1` (a V4L2 device; needs the `v4l2` build feature) or
+    /// `frames:DIR` (a set of front frames, `manifest.csv` and PNGs, with an
+    /// optional `front.toml` calibration, played at its pace); it serves
+    /// `VisionMode::Front` (`keeper.tasks.front_camera`). None: no front
+    /// camera, the omni camera serves that mode. Default: none.
+    pub front_camera: Option<String>,
+    /// The front camera's calibration (a `pinhole::PinholeConfig` TOML file:
+    /// image size, focal lengths, centre, `k1`, `[mounting]`); for a
+    /// `frames:` set it replaces the set's own `front.toml`. None: the
+    /// report's Philips 740K as mounted in `pinhole::PinholeConfig::philips_740k`.
+    /// Default: none.
+    pub front_camera_calibration: Option<PathBuf>,
     /// Exposure, gain and white balance of a `v4l:` camera, and the optional
     /// servo holding the field lines or the robot's marking at a level
     /// (`[camera_settings]`, `[camera_settings.servo]`; docs/vision.md
@@ -297,6 +310,8 @@ impl Default for RobotConfig {
             scout_frame_rate_hz: 30.0,
             camera: None,
             camera_calibration: None,
+            front_camera: None,
+            front_camera_calibration: None,
             camera_settings: v4l2camera::CameraSettings::default(),
             refbox: None,
             referee: RefereeConfig::default(),
@@ -324,15 +339,23 @@ pub enum CameraSpec {
 }
 
 impl CameraSpec {
-    /// Parses `v4l:PATH` or `frames:DIR`.
+    /// Parses `v4l:PATH` or `frames:DIR` (the `camera` setting).
     ///
     /// # Errors
     /// Any other text.
     pub fn parse(s: &str) -> Result<Self, ConfigError> {
+        Self::parse_setting("camera", s)
+    }
+
+    /// Parses `v4l:PATH` or `frames:DIR` given as setting `name`.
+    ///
+    /// # Errors
+    /// Any other text, named `name`.
+    pub fn parse_setting(name: &str, s: &str) -> Result<Self, ConfigError> {
         match s.split_once(':') {
             Some(("v4l", p)) if !p.is_empty() => Ok(Self::V4l2(p.into())),
             Some(("frames", p)) if !p.is_empty() => Ok(Self::Frames(p.into())),
-            _ => Err(invalid("camera", s, "must be v4l:DEVICE or frames:DIR")),
+            _ => Err(invalid(name, s, "must be v4l:DEVICE or frames:DIR")),
         }
     }
 }
@@ -584,6 +607,26 @@ impl RobotConfig {
                     "the simulated robot has its own camera (sim_vision = \"rendered\"); use --backend scout",
                 ));
             }
+        }
+        if let Some(f) = &self.front_camera {
+            CameraSpec::parse_setting("front_camera", f)?;
+            if self.backend == BackendKind::Sim {
+                return Err(invalid(
+                    "front_camera",
+                    f,
+                    "the simulated robot has its own front camera (sim.camera.front, with sim_vision = \"rendered\"); use --backend scout",
+                ));
+            }
+        }
+        if self.front_camera_calibration.is_some() && self.front_camera.is_none() {
+            return Err(invalid(
+                "front_camera_calibration",
+                self.front_camera_calibration
+                    .as_deref()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default(),
+                "calibrates the front camera: set front_camera too",
+            ));
         }
         self.kicker.validate(self.backend == BackendKind::Sim)?;
         self.mouse.validate(self.backend == BackendKind::Sim)?;

@@ -109,6 +109,7 @@ pub mod backend;
 pub mod blind;
 pub mod camera;
 pub mod config;
+pub mod front;
 pub mod kicker;
 pub mod logging;
 pub mod mouse;

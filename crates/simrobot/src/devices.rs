@@ -126,6 +126,31 @@ impl Camera for SimCamera {
     }
 }
 
+/// The front camera (`sim.camera.front`): a frame rendered through its
+/// pinhole with each omni frame the [`SimCamera`] delivers, at the same
+/// capture; it never steps the world itself.
+pub struct SimFrontCamera {
+    world: Shared,
+}
+
+impl SimFrontCamera {
+    pub(crate) const fn new(world: Shared) -> Self {
+        Self { world }
+    }
+}
+
+impl Camera for SimFrontCamera {
+    fn id(&self) -> CameraId {
+        CameraId::Front
+    }
+
+    /// The frame taken with the last omni frame; a timeout when that one was
+    /// already returned.
+    fn next_frame(&mut self, _timeout: Duration) -> Result<CameraFrame, HardwareError> {
+        lock(&self.world).next_front_frame()
+    }
+}
+
 /// The kicker: fires, then needs `sim.kicker_recharge_s`.
 pub struct SimKicker {
     world: Shared,

@@ -13,6 +13,8 @@
 //! | [`SimBase`] | `DriveBase`, `RangeSensors` | `sim`'s Scout plant; odometry with seeded wheel slip; sonars to the field boundary; bumpers from contact with ball, posts and boundary (latched until read) |
 //! | [`SimVision`] | `perception::Vision` | `sim::Sensor` (rate, latency, noise, misses) in the robot frame; in `self` mode the **stand-in** localization: true pose + noise |
 //! | [`SimMouse`] | `MotionSensor` | the floor's true motion under the mouse in counts at the real CPI (`sim.mouse.cpi_error` off the configured one), with noise; nothing while carried. [`SimRobot::disturb`] slips, pushes or carries the body without its wheels |
+//! | [`SimCamera`] | `Camera` (omni) | the true scene rendered by `omnirender` at the camera's frame times (`sim_vision = "rendered"`) |
+//! | [`SimFrontCamera`] | `Camera` (front) | with `sim.camera.front`: the same scene through its pinhole (`omnirender::FrontRenderer`), one frame with each omni frame, same capture |
 //! | [`SimKicker`] | `Kicker` | fires and recharges; the ball model has no kick, so a kick does not move the ball |
 //! | [`SimReferee`] | `perception::Referee` | a restart and a START per shot, the end after the last |
 //! | [`SimClock`] | `hardware::Clock` | simulated time: physics steps × step |
@@ -46,7 +48,7 @@ mod world;
 
 pub use clock::SimClock;
 pub use config::{LocalizationStandIn, Occluder, Pace, SimRobotConfig};
-pub use devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
+pub use devices::{SimBase, SimCamera, SimFrontCamera, SimKicker, SimReferee, SimVision};
 pub use mouse::{Disturbance, MouseModel, SimMouse};
 pub use robot::SimRobot;
 pub use script::{Arena, Script, Series, ShotOutcome};

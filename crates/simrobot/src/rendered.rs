@@ -1,12 +1,19 @@
-//! Omni frames as the camera would take them: the true scene rendered by
-//! `omnirender` (the 2002 default camera), for the [`SimCamera`](crate::SimCamera)
-//! that real vision (`omnipercept`) runs on.
+//! Frames as the cameras would take them: the true scene rendered by
+//! `omnirender` — the omni camera (the 2002 default camera) for the
+//! [`SimCamera`](crate::SimCamera) that real vision (`omnipercept`) runs on,
+//! the front camera (`sim.camera.front`'s pinhole) for the
+//! [`SimFrontCamera`](crate::SimFrontCamera).
 
 use field::{BlindSector, Field, Point2, Pose2, World};
 use image::RgbImage;
-use omnirender::{CameraModel, Lighting, Renderer, Scene};
+use omnirender::{CameraModel, FrontRenderer, Lighting, Renderer, Scene};
+use pinhole::Pinhole;
 
-/// The renderer, built on the first frame (its per-pixel rays take a moment).
+/// Salt of the front camera's noise seeds (its frames' noise never shares
+/// the omni frames' draws).
+const FRONT_SALT: u64 = 0xf407_c4e7_a000_0001;
+
+/// The renderers, each built on its first frame (their per-pixel rays take a moment).
 pub(crate) struct FrameRenderer {
     field: Field,
     renderer: Option<Renderer>,
@@ -15,10 +22,18 @@ pub(crate) struct FrameRenderer {
     frames: u64,
     /// The kicker, drawn over what it hides (`sim.camera.blind_sector`).
     kicker: Option<BlindSector>,
+    /// The front camera and its renderer, once built.
+    front: Option<(Pinhole, Option<FrontRenderer>)>,
+    front_frames: u64,
 }
 
 impl FrameRenderer {
-    pub(crate) fn new(field: Field, seed: u64, kicker: Option<BlindSector>) -> Self {
+    pub(crate) fn new(
+        field: Field,
+        seed: u64,
+        kicker: Option<BlindSector>,
+        front: Option<Pinhole>,
+    ) -> Self {
         Self {
             field,
             renderer: None,
@@ -26,7 +41,41 @@ impl FrameRenderer {
             seed,
             frames: 0,
             kicker,
+            front: front.map(|p| (p, None)),
+            front_frames: 0,
         }
+    }
+
+    /// Whether there is a front camera to render for.
+    pub(crate) const fn has_front(&self) -> bool {
+        self.front.is_some()
+    }
+
+    /// What the front camera of the robot at `robot` sees (as [`Self::render`]);
+    /// `None` without a front camera or when the scene cannot be rendered.
+    pub(crate) fn render_front(
+        &mut self,
+        robot: Pose2<World>,
+        obstacles: Vec<Point2<World>>,
+        ball: Option<Point2<World>>,
+    ) -> Option<RgbImage> {
+        let (camera, renderer) = self.front.as_mut()?;
+        self.front_frames += 1;
+        let renderer = renderer.get_or_insert_with(|| FrontRenderer::new(*camera));
+        let scene = Scene {
+            field: self.field,
+            robot,
+            obstacles,
+            ball,
+        };
+        renderer
+            .render_frame(
+                &scene,
+                &self.lighting,
+                self.seed ^ FRONT_SALT,
+                self.front_frames,
+            )
+            .ok()
     }
 
     /// What the robot at `robot` sees, with other robots at `obstacles` and the

@@ -7,7 +7,7 @@ use hardware::Timestamp;
 use kinematics::Twist;
 
 use crate::clock::SimClock;
-use crate::devices::{SimBase, SimCamera, SimKicker, SimReferee, SimVision};
+use crate::devices::{SimBase, SimCamera, SimFrontCamera, SimKicker, SimReferee, SimVision};
 use crate::mouse::{Disturbance, MouseState, Scheduled, SimMouse};
 use crate::script::{Arena, Script, ShotOutcome};
 use crate::world::{Shared, SimWorld, Spectator, lock};
@@ -63,6 +63,16 @@ impl SimRobot {
     #[must_use]
     pub fn camera(&self) -> SimCamera {
         SimCamera::new(Arc::clone(&self.world))
+    }
+
+    /// The front camera of `sim.camera.front` (none without it): a frame
+    /// through its pinhole with each frame of [`Self::camera`].
+    #[must_use]
+    pub fn front_camera(&self) -> Option<SimFrontCamera> {
+        lock(&self.world)
+            .renderer
+            .has_front()
+            .then(|| SimFrontCamera::new(Arc::clone(&self.world)))
     }
 
     /// The floor mouse, read as `config` says (its CPI, mounting); the sensor

@@ -81,6 +81,8 @@ pub struct SimWorld {
     pub(crate) renderer: FrameRenderer,
     /// Keeper pose and ball centre when the last delivered frame was captured.
     pub(crate) captured_scene: Option<(Pose2<Goal>, Point2<Goal>)>,
+    /// The last omni frame's scene, for the front camera's frame taken with it.
+    pub(crate) front_due: Option<FrontScene>,
     /// The current shot's occluder centre, goal frame.
     pub(crate) occluder_at: Option<Point2<Goal>>,
     pub(crate) spectators: Vec<Box<dyn Spectator>>,
@@ -204,7 +206,16 @@ impl SimWorld {
             last_kick: None,
             kicks: 0,
             wall_epoch: Instant::now(),
-            renderer: FrameRenderer::new(field, config.noise_seed, config.camera.blind_sector),
+            renderer: FrameRenderer::new(
+                field,
+                config.noise_seed,
+                config.camera.blind_sector,
+                config
+                    .camera
+                    .front
+                    .and_then(|f| pinhole::Pinhole::new(f.calibration).ok()),
+            ),
+            front_due: None,
             captured_scene: None,
             occluder_at: None,
             spectators: Vec::new(),
@@ -406,6 +417,15 @@ impl SimWorld {
             .filter(|c| c.distance(robot.position) > omnirender::OBSTACLE_RADIUS_M)
             .into_iter()
             .collect();
+        if self.renderer.has_front() {
+            self.front_due = Some(FrontScene {
+                sequence: frame.sequence,
+                captured_at: frame.captured_at,
+                robot,
+                robots: robots.clone(),
+                ball: ball_then,
+            });
+        }
         let image = self.renderer.render(robot, robots, Some(ball_then)).ok_or(
             HardwareError::Disconnected {
                 reason: "simulated omni camera: the scene cannot be rendered".into(),
@@ -627,6 +647,45 @@ impl SimWorld {
             bumpers: std::mem::take(&mut self.bumpers),
             measured_at: self.now(),
         }
+    }
+}
+
+/// The scene of an omni frame, world frame, that the front camera's frame
+/// is taken of (one trigger for both cameras, as `sim::FrontCameraConfig` has it).
+pub(crate) struct FrontScene {
+    sequence: u64,
+    captured_at: Timestamp,
+    robot: Pose2<World>,
+    robots: Vec<Point2<World>>,
+    ball: Point2<World>,
+}
+
+impl SimWorld {
+    /// The front camera's frame taken with the last omni frame delivered
+    /// (same capture time and counter): the true scene then, through
+    /// `sim.camera.front`'s pinhole. Each omni frame gives one front frame.
+    ///
+    /// # Errors
+    /// [`HardwareError::Timeout`] when no omni frame has come since the last
+    /// front frame (or there is no front camera);
+    /// [`HardwareError::Disconnected`] when the scene cannot be rendered.
+    pub(crate) fn next_front_frame(&mut self) -> Result<CameraFrame, HardwareError> {
+        let due = self.front_due.take().ok_or(HardwareError::Timeout {
+            operation: "simulated front frame (taken with the omni camera's)",
+            after: Duration::ZERO,
+        })?;
+        let image = self
+            .renderer
+            .render_front(due.robot, due.robots, Some(due.ball))
+            .ok_or(HardwareError::Disconnected {
+                reason: "simulated front camera: the scene cannot be rendered".into(),
+            })?;
+        Ok(CameraFrame {
+            camera: CameraId::Front,
+            image: Arc::new(image),
+            captured_at: due.captured_at,
+            sequence: due.sequence,
+        })
     }
 }
 
