@@ -15,7 +15,6 @@ use omnirender::{CameraModel, Lighting, Renderer, Scene};
 use omnivision::ColourThresholds;
 use runtime::camera::vision_over;
 use runtime::config::Config;
-use simrobot::Script;
 
 /// The keeper in front of its goal, its kicker (on its left) facing the field.
 fn keeper() -> Pose2<World> {
@@ -75,25 +74,12 @@ fn the_scouts_omni_vision_masks_the_kicker_by_default() {
     assert!(seen.is_some_and(|p| p.distance(CLOSE) < 0.05), "{seen:?}");
 }
 
-/// The first frame the simulated robot's rendered vision delivers, the ball
-/// lying `CLOSE` in front of the kicker.
+/// What the simulated robot's first rendered frame finds of a ball lying
+/// `CLOSE` in front of the kicker.
 fn ball_seen_in_simulation(sets: &[&str]) -> Option<Point2<Robot>> {
     let mut all = vec!["sim_vision=rendered"];
     all.extend_from_slice(sets);
-    let c = common::config(&all);
-    let robot = keeper();
-    let script = Script::PlacedBall {
-        ball: robot.robot_to_frame().point(CLOSE),
-        keeper: robot,
-    };
-    let (sim, mut dev, _) = common::sim(&c, script);
-    let mut referee = sim.referee();
-    while perception::Referee::poll(&mut referee).is_some() {}
-    let f = dev
-        .vision
-        .next_frame(VisionMode::Up, Duration::from_millis(500))
-        .unwrap();
-    f.ball.map(|b| b.position)
+    common::first_ball_seen(&common::config(&all), keeper(), CLOSE, VisionMode::Up)
 }
 
 #[test]

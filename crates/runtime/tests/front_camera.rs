@@ -15,7 +15,6 @@ use omnirender::{FrontRenderer, Lighting, Scene};
 use perception::Vision;
 use pinhole::{Pinhole, PinholeConfig};
 use runtime::config::{CameraSpec, Config};
-use simrobot::Script;
 
 /// The keeper in front of its goal, its kicker (on its left) facing the field.
 fn keeper() -> Pose2<World> {
@@ -25,25 +24,12 @@ fn keeper() -> Pose2<World> {
 /// Half a metre ahead of the kicker: inside the blind sector, in the front view.
 const CLOSE: Point2<Robot> = Point2::new(0.0, 0.5);
 
-/// The first frame the simulated robot's vision delivers in `mode`, the ball
-/// lying `CLOSE` in front of the kicker.
+/// What the simulated robot's first frame in `mode` finds of a ball lying
+/// `CLOSE` in front of the kicker, its camera drawing the kicker.
 fn simulated(sets: &[&str], mode: VisionMode) -> Option<Point2<Robot>> {
     let mut all = vec!["sim_vision=rendered", "sim.camera.blind_sector.range_m=0.7"];
     all.extend_from_slice(sets);
-    let c = common::config(&all);
-    let robot = keeper();
-    let script = Script::PlacedBall {
-        ball: robot.robot_to_frame().point(CLOSE),
-        keeper: robot,
-    };
-    let (sim, mut dev, _) = common::sim(&c, script);
-    let mut referee = sim.referee();
-    while perception::Referee::poll(&mut referee).is_some() {}
-    let f = dev
-        .vision
-        .next_frame(mode, Duration::from_millis(500))
-        .unwrap();
-    f.ball.map(|b| b.position)
+    common::first_ball_seen(&common::config(&all), keeper(), CLOSE, mode)
 }
 
 #[test]
@@ -105,19 +91,7 @@ fn front_set(dir: &std::path::Path, truth: Pinhole, own_calibration: bool) {
         .unwrap()
         .save(dir.join("f0.png"))
         .unwrap();
-    let row = frameset::manifest::ManifestRow {
-        frame: 0,
-        time_s: 0.0,
-        file: "f0.png".into(),
-        odom_x_m: None,
-        odom_y_m: None,
-        odom_heading_rad: None,
-        odom_trusted: None,
-        truth_x_m: None,
-        truth_y_m: None,
-        truth_heading_rad: None,
-        occluders: None,
-    };
+    let row = frameset::manifest::ManifestRow::rendered(0, 0.0, "f0.png".into(), robot, None, 0);
     let file = std::fs::File::create(dir.join("manifest.csv")).unwrap();
     frameset::manifest::write(file, &[row]).unwrap();
     if own_calibration {

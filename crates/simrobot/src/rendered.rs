@@ -46,6 +46,20 @@ impl FrameRenderer {
         }
     }
 
+    const fn scene(
+        &self,
+        robot: Pose2<World>,
+        obstacles: Vec<Point2<World>>,
+        ball: Option<Point2<World>>,
+    ) -> Scene {
+        Scene {
+            field: self.field,
+            robot,
+            obstacles,
+            ball,
+        }
+    }
+
     /// Whether there is a front camera to render for.
     pub(crate) const fn has_front(&self) -> bool {
         self.front.is_some()
@@ -59,15 +73,10 @@ impl FrameRenderer {
         obstacles: Vec<Point2<World>>,
         ball: Option<Point2<World>>,
     ) -> Option<RgbImage> {
+        let scene = self.scene(robot, obstacles, ball);
         let (camera, renderer) = self.front.as_mut()?;
         self.front_frames += 1;
         let renderer = renderer.get_or_insert_with(|| FrontRenderer::new(*camera));
-        let scene = Scene {
-            field: self.field,
-            robot,
-            obstacles,
-            ball,
-        };
         renderer
             .render_frame(
                 &scene,
@@ -88,6 +97,7 @@ impl FrameRenderer {
         ball: Option<Point2<World>>,
     ) -> Option<RgbImage> {
         self.frames += 1;
+        let scene = self.scene(robot, obstacles, ball);
         let (kicker, ball_radius_m) = (self.kicker, self.field.config().ball_radius_m);
         let renderer = self.renderer.get_or_insert_with(|| {
             let r = Renderer::new(CameraModel::default_2002());
@@ -96,12 +106,6 @@ impl FrameRenderer {
                 None => r,
             }
         });
-        let scene = Scene {
-            field: self.field,
-            robot,
-            obstacles,
-            ball,
-        };
         renderer
             .render_frame(&scene, &self.lighting, self.seed, self.frames)
             .ok()
