@@ -6,10 +6,7 @@ use behaviour::{Goalkeeper, GoalkeeperConfig};
 use field::{Field, Goal, Point2, Pose2, angle_difference};
 use kinematics::Twist;
 use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
-use sim::{
-    BallModel, BodyShape, ContactConfig, ContactModel, PlantModel, ScoutDynamics, Sensing, ShotRun,
-    SimSetup,
-};
+use sim::{BodyShape, PlantModel, ScoutDynamics, Sensing, ShotRun, SimSetup};
 
 /// The Scout plant (its default dynamics) on the default field, stepped every
 /// 10 ms, no friction.
