@@ -81,7 +81,7 @@ struct Entry<'a> {
 
 /// Runs the command.
 pub fn run(a: &CompareArgs) -> Result<()> {
-    let shots = shot_set(a.set, a.count, a.seed, a.speed_range)?;
+    let shots = shot_set(a.set, a.count, a.seed, a.speed_range, None)?;
     let mut variants = comparison_variants(a.seed);
     for path in &a.keeper_config {
         let text = std::fs::read_to_string(path)

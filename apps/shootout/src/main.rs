@@ -3,6 +3,7 @@
 
 mod args;
 mod compare;
+mod lying;
 mod plot;
 mod setup;
 mod shots;
@@ -38,6 +39,9 @@ enum Command {
     /// Put keeper designs side by side on the same shots: the report's keeper on both
     /// models, ours, and ours with each improvement on and off.
     Compare(compare::CompareArgs),
+    /// Balls lying close in front of the keeper's kicker (where it hides them from
+    /// the omni camera): how many KICK_BALL clears.
+    Lying(lying::LyingArgs),
 }
 
 fn main() -> ExitCode {
@@ -64,6 +68,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => sweep::run(&a),
         Command::Shots(a) => shots::run(&a),
         Command::Compare(a) => compare::run(&a),
+        Command::Lying(a) => lying::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

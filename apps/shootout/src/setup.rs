@@ -7,7 +7,7 @@ use behaviour::{GoalkeeperConfig, Preset};
 use clap::{Args, ValueEnum};
 use experiment::{ExperimentConfig, ModelKind};
 use indicatif::{ProgressBar, ProgressStyle};
-use sim::{GridConfig, MonteCarloConfig, Shot};
+use sim::{ArcStart, GridConfig, KickerBallConfig, MonteCarloConfig, Shot};
 
 use crate::args;
 
@@ -166,16 +166,32 @@ pub enum ShotSetChoice {
     Seed2003,
     /// Seeded Monte Carlo over the attacking area.
     Random,
+    /// Slow balls (0.2-1.5 m/s) starting 0.5-0.7 m in front of the keeper's
+    /// kicker, where it hides them from the omni camera (`sim::KickerBallConfig`).
+    #[value(name = "kicker-balls")]
+    KickerBalls,
 }
 
-/// Builds a shot set.
+/// Builds a shot set; `keeper` starts each shot as `start` (needed by the
+/// kicker balls, which lie in front of its kicker).
 pub fn shot_set(
     set: ShotSetChoice,
     count: usize,
     seed: u64,
     speed: Option<[f64; 2]>,
+    start: Option<&ArcStart>,
 ) -> Result<Vec<Shot>> {
     Ok(match set {
+        ShotSetChoice::KickerBalls => {
+            let start = start.context(
+                "--set kicker-balls lies in front of one keeper's kicker: use `shootout shots`",
+            )?;
+            let mut kb = KickerBallConfig::default();
+            if let Some(s) = speed {
+                kb.speed_mps = s;
+            }
+            kb.shots(start, count, seed)?
+        }
         ShotSetChoice::Seed2003 => GridConfig::default().shots()?,
         ShotSetChoice::Random => {
             let mut mc = MonteCarloConfig::default();

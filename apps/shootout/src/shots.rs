@@ -16,7 +16,7 @@ pub struct ShotsArgs {
     /// Which shots.
     #[arg(long, value_enum, default_value = "seed-2003")]
     pub set: ShotSetChoice,
-    /// Number of random shots (with --set random).
+    /// Number of random shots (with --set random or kicker-balls).
     #[arg(long, default_value_t = 1000)]
     pub count: usize,
     /// Speed range LOW,HIGH of random shots, m/s (2,4 like the report; 2,10 for today's kicks).
@@ -54,7 +54,8 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
         .apply(config.keeper);
     }
     let exp = Experiment::new(config)?;
-    let shots = shot_set(a.set, a.count, a.model.seed, a.speed_range)?;
+    let start = experiment::arc_start(&exp.config().keeper);
+    let shots = shot_set(a.set, a.count, a.model.seed, a.speed_range, Some(&start))?;
     let bar = progress(shots.len(), "shots");
     let started = std::time::Instant::now();
     let records = exp.run_all(&shots, &|| bar.inc(1))?;

@@ -404,7 +404,7 @@ impl Goalkeeper {
         }
         self.switching.end_cycle();
         self.last_twist = out.twist;
-        let vision = self.vision_mode(task, ball, keeper, estimate.accepted_detection);
+        let vision = self.vision_mode(task, ball, keeper, &estimate);
         self.last_vision = vision;
         CycleOutput {
             twist: out.twist,
@@ -429,16 +429,22 @@ impl Goalkeeper {
 
     /// The camera for the next frame: the front camera in BLOCK and KICK_BALL
     /// while the ball is in its view (where the kicker hides it from the omni
-    /// camera), but the omni camera again for one frame after a front frame
-    /// that found no ball (it left the front camera's view); self-localization
-    /// in SELF_LOCALIZE; the omni camera otherwise.
+    /// camera), and while the ball is not known (GO_CENTER, FIND_BALL,
+    /// WAIT4BALL) every other frame while the tracker holds nothing at all,
+    /// and on while the front camera's sighting is being confirmed (it may lie
+    /// right in front of the kicker, the one place the omni camera cannot
+    /// see; a candidate the omni camera found is left to it); but the omni camera again for one
+    /// frame after a front frame that found no ball (it left the front
+    /// camera's view, or was not there); self-localization in SELF_LOCALIZE;
+    /// the omni camera otherwise.
     fn vision_mode(
         &self,
         task: Task,
         ball: Option<BallView>,
         keeper: Pose2<Goal>,
-        measured: bool,
+        estimate: &BallEstimate,
     ) -> VisionMode {
+        let measured = estimate.accepted_detection;
         let t = &self.config.tasks;
         let in_view = ball.is_some_and(|b| {
             let rel = b.position - keeper.position;
@@ -449,9 +455,17 @@ impl Goalkeeper {
             rel.norm() <= t.front_view_m && off.abs() <= t.front_view_half_angle_rad
         });
         let lost_in_front = self.last_vision == VisionMode::Front && !measured;
+        // The tracker holds nothing at all (no track, no candidate to pair).
+        let nothing = estimate.status == TrackStatus::Lost;
+        let found_in_front = self.last_vision == VisionMode::Front && !nothing;
         match task {
             Task::SelfLocalize => VisionMode::SelfLocalization,
             Task::Block | Task::KickBall if t.front_camera && in_view && !lost_in_front => {
+                VisionMode::Front
+            }
+            Task::GoCenter | Task::FindBall | Task::Wait4Ball
+                if t.front_camera && (found_in_front || nothing && !lost_in_front) =>
+            {
                 VisionMode::Front
             }
             _ => VisionMode::Up,

@@ -1,6 +1,7 @@
 //! The front camera's vision mode: BLOCK and KICK_BALL ask for it while the ball
-//! is in its view (where the kicker hides the ball from the omni camera), and
-//! go back to the omni camera for a frame when a front frame found no ball.
+//! is in its view (where the kicker hides the ball from the omni camera), a
+//! keeper that knows no ball every other frame, and both go back to the omni
+//! camera for a frame when a front frame found no ball.
 
 use behaviour::{Goalkeeper, GoalkeeperConfig};
 use field::{Point2, Pose2};
@@ -68,4 +69,35 @@ fn block_and_kick_ball_look_with_the_front_camera_at_a_ball_in_its_view() {
     assert_eq!(m[first_front].0, VisionMode::Front);
     assert_eq!(m[first_front + 1].0, VisionMode::Up, "{m:?}");
     assert_eq!(m[first_front + 3].0, VisionMode::Front, "{m:?}");
+}
+
+#[test]
+fn a_keeper_that_knows_no_ball_looks_in_front_of_its_kicker_every_other_frame() {
+    // Nothing seen: the omni camera and the front camera take turns (the ball
+    // may lie where the kicker hides it), the first look the front camera's.
+    let blind = modes(true, &[false; 8]);
+    let want: Vec<VisionMode> = (0..8)
+        .map(|k| {
+            if k % 2 == 0 {
+                VisionMode::Front
+            } else {
+                VisionMode::Up
+            }
+        })
+        .collect();
+    assert_eq!(
+        blind.iter().map(|(m, _)| *m).collect::<Vec<_>>(),
+        want,
+        "{blind:?}"
+    );
+    // The first front frame finds a ball: the keeper keeps looking there.
+    let mut found = [false; 8];
+    found[1] = true;
+    assert_eq!(modes(true, &found)[1].0, VisionMode::Front);
+    // Without a front camera, the omni camera only.
+    assert!(
+        modes(false, &[false; 8])
+            .iter()
+            .all(|(m, _)| *m == VisionMode::Up)
+    );
 }

@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use behaviour::{GoalkeeperConfig, Preset};
 use cycle::{CoreConfig, CycleCore, PoseSourceKind};
+use messages::VisionMode;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{
@@ -13,7 +14,7 @@ use sim::{
 };
 use simrobot::{LocalizationStandIn, Script, ShotOutcome, SimRobotConfig, SimWorld};
 
-use crate::play::{WarmUp, play, warm_up};
+use crate::play::{WarmUp, play, warm_up_seeing};
 use crate::{Bounds, ExperimentError};
 
 /// The keeper and world model.
@@ -158,9 +159,9 @@ pub struct ShotRecord {
 #[derive(Debug)]
 pub struct Experiment {
     config: ExperimentConfig,
-    setup: Arc<SimSetup>,
+    pub(crate) setup: Arc<SimSetup>,
     /// The simulated robot's device models (odometry, localization stand-in).
-    robot: SimRobotConfig,
+    pub(crate) robot: SimRobotConfig,
     bounds: Bounds,
 }
 
@@ -308,7 +309,20 @@ impl Experiment {
                 period_s,
                 latency_s,
             };
-            let kick = warm_up(&mut core, opening.start, self.keeper_start(opening), clip);
+            let keeper = self.keeper_start(opening);
+            let ball_radius_m = c.keeper.field.config().ball_radius_m;
+            // The Scout model's camera may not show the ball lying in front
+            // of the kicker; the seed model's knowledge is perfect.
+            let shows = |mode| {
+                c.model == ModelKind::Seed
+                    || c.camera.shows(
+                        opening.start,
+                        keeper,
+                        mode == VisionMode::Front,
+                        ball_radius_m,
+                    )
+            };
+            let kick = warm_up_seeing(&mut core, opening.start, keeper, clip, shows);
             world = world.starting_at(kick);
         }
         Ok((world, core, warm))
@@ -351,7 +365,7 @@ impl Experiment {
 
 /// The keeper's core in an experiment: each frame with the pose at its
 /// capture, interpolated with the wheel speeds, as the robot does.
-fn core_config(c: &ExperimentConfig) -> CoreConfig {
+pub(crate) fn core_config(c: &ExperimentConfig) -> CoreConfig {
     CoreConfig {
         pose_source: c.pose_source,
         pose_history: true,

@@ -14,10 +14,14 @@
 //!   restart, the keeper where the last shot left it, optional ghosts): a
 //!   script of the same world, played by the same [`play`].
 //!
+//! - [`lying`]: balls lying close in front of the kicker, for KICK_BALL to
+//!   clear (where the kicker hides them from the omni camera).
+//!
 //! `sim` only moves bodies and measures; everything that needs the keeper's
 //! configuration or logic is here.
 
 pub mod experiment;
+pub mod lying;
 pub mod oracle;
 pub mod play;
 pub mod series;
@@ -27,8 +31,9 @@ pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
     wilson_95,
 };
+pub use lying::{LyingBall, LyingBallConfig, LyingRecord};
 pub use oracle::{Bounds, DriveLimits, DriveOracle, OracleKeeper, ShotQuery, reach_time_s};
-pub use play::{WarmUp, play, warm_up};
+pub use play::{Cycler, WarmUp, cycle_once, play, warm_up, warm_up_seeing};
 pub use series::SeriesConfig;
 pub use sweep::{
     Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,

@@ -14,7 +14,7 @@ use std::time::Duration;
 use cycle::{CycleCore, INITIAL_VISION_MODE, Sensed};
 use field::{Goal, Point2, Pose2, Robot, Transform, World};
 use hardware::Timestamp;
-use messages::{BallSeen, GameEvent, OpponentsSeen, VisionFrame, VisionMode};
+use messages::{BallSeen, CycleOutput, GameEvent, OpponentsSeen, VisionFrame, VisionMode};
 use simrobot::SimWorld;
 
 /// Longest wait for a frame: longer than any shot (each ends within
@@ -26,48 +26,85 @@ const FRAME_WAIT: Duration = Duration::from_secs(60);
 /// robot loop does, unless `keep_on_restart` (a keeper that watched the ball
 /// before the kick keeps what it saw).
 pub fn play(world: &mut SimWorld, core: &mut CycleCore, keep_on_restart: bool) -> u32 {
-    let mut mode = INITIAL_VISION_MODE;
-    let mut restart = false;
+    let mut cycler = Cycler::new(keep_on_restart);
     let mut cycles = 0;
-    loop {
-        while let Some(event) = world.poll_event() {
-            match event {
-                GameEvent::Restart { .. } => {
-                    restart = !keep_on_restart;
-                    mode = INITIAL_VISION_MODE;
-                    // A placed robot stands (the loop stops the base).
-                    let _ = world.command(kinematics::Twist::ZERO);
-                }
-                GameEvent::End => return cycles,
-                GameEvent::Start | GameEvent::Stop(_) => {}
-            }
+    while !cycler.ended {
+        if cycle_once(world, core, &mut cycler).is_some() {
+            cycles += 1;
         }
-        // Between shots the world answers at once that play is stopped.
-        let Ok(frame) = world.next_frame(mode, FRAME_WAIT) else {
-            continue;
-        };
-        let odometry = world.odometry();
-        let ranges = world.ranges();
-        let sensed = Sensed {
-            now: world.now(),
-            restart: std::mem::take(&mut restart),
-            frame,
-            odometry: Some(odometry),
-            ranges: Some(ranges),
-            // No floor mouse: the program's default (`mouse.backend = "none"`).
-            floor: None,
-            teammates: Vec::new(),
-            team_balls: Vec::new(),
-        };
-        let out = core.step(&sensed);
-        // As the base: a non-finite command or pose is refused, not applied.
-        let _ = world.command(out.twist);
-        if let Some(pose) = out.pose_correction {
-            let _ = world.set_odometry(pose);
-        }
-        mode = out.vision;
-        cycles += 1;
     }
+    cycles
+}
+
+/// What [`cycle_once`] carries from one cycle to the next: the vision mode
+/// asked for, a restart not yet handed to the keeper, the referee's end.
+#[derive(Clone, Copy, Debug)]
+pub struct Cycler {
+    mode: VisionMode,
+    restart: bool,
+    keep_on_restart: bool,
+    /// The referee ended the game.
+    pub ended: bool,
+}
+
+impl Cycler {
+    /// Before the first cycle; `keep_on_restart` as [`play`]'s.
+    #[must_use]
+    pub const fn new(keep_on_restart: bool) -> Self {
+        Self {
+            mode: INITIAL_VISION_MODE,
+            restart: false,
+            keep_on_restart,
+            ended: false,
+        }
+    }
+}
+
+/// The referee's events, then one control cycle on `world`'s next frame, its
+/// commands applied; `None` when the game ended or play is stopped (no frame).
+pub fn cycle_once(
+    world: &mut SimWorld,
+    core: &mut CycleCore,
+    state: &mut Cycler,
+) -> Option<CycleOutput> {
+    while let Some(event) = world.poll_event() {
+        match event {
+            GameEvent::Restart { .. } => {
+                state.restart = !state.keep_on_restart;
+                state.mode = INITIAL_VISION_MODE;
+                // A placed robot stands (the loop stops the base).
+                let _ = world.command(kinematics::Twist::ZERO);
+            }
+            GameEvent::End => {
+                state.ended = true;
+                return None;
+            }
+            GameEvent::Start | GameEvent::Stop(_) => {}
+        }
+    }
+    // Between shots the world answers at once that play is stopped.
+    let frame = world.next_frame(state.mode, FRAME_WAIT).ok()?;
+    let odometry = world.odometry();
+    let ranges = world.ranges();
+    let sensed = Sensed {
+        now: world.now(),
+        restart: std::mem::take(&mut state.restart),
+        frame,
+        odometry: Some(odometry),
+        ranges: Some(ranges),
+        // No floor mouse: the program's default (`mouse.backend = "none"`).
+        floor: None,
+        teammates: Vec::new(),
+        team_balls: Vec::new(),
+    };
+    let out = core.step(&sensed);
+    // As the base: a non-finite command or pose is refused, not applied.
+    let _ = world.command(out.twist);
+    if let Some(pose) = out.pose_correction {
+        let _ = world.set_odometry(pose);
+    }
+    state.mode = out.vision;
+    Some(out)
 }
 
 /// The keeper watches the ball lying at `ball` before the kick, standing at
@@ -83,16 +120,31 @@ pub fn warm_up(
     keeper: Pose2<Goal>,
     clip: WarmUp,
 ) -> Timestamp {
+    warm_up_seeing(core, ball, keeper, clip, |_| true)
+}
+
+/// [`warm_up`] through a camera that may not show the ball: each frame is
+/// taken in the mode the keeper asked for last, and has the ball only when
+/// `shows(mode)` (the kicker hides a ball close in front of it from the omni
+/// camera; the front camera sees it there: `sim::CameraConfig::shows`).
+pub fn warm_up_seeing(
+    core: &mut CycleCore,
+    ball: Point2<Goal>,
+    keeper: Pose2<Goal>,
+    clip: WarmUp,
+    shows: impl Fn(VisionMode) -> bool,
+) -> Timestamp {
     let goal_to_world = core.keeper_config().field.goal_to_world();
     let to_robot: Transform<Goal, Robot> = keeper.robot_to_frame().inverse();
     let pose: Pose2<World> = goal_to_world.pose(keeper);
     let frames = (clip.duration_s / clip.period_s).floor().clamp(0.0, 1e4) as u32;
+    let mut mode = INITIAL_VISION_MODE;
     for k in 1..=frames {
         let frame = VisionFrame {
             sequence: u64::from(k),
             captured_at: stamp((f64::from(k) * clip.period_s - clip.latency_s).max(0.0)),
-            mode: VisionMode::Up,
-            ball: Some(BallSeen {
+            mode,
+            ball: shows(mode).then(|| BallSeen {
                 position: to_robot.point(ball),
                 velocity_mps: None,
             }),
@@ -101,11 +153,13 @@ pub fn warm_up(
             tracked: None,
             opponents: OpponentsSeen::default(),
         };
-        core.step(&Sensed::standing(
-            stamp(f64::from(k) * clip.period_s),
-            frame,
-            pose,
-        ));
+        mode = core
+            .step(&Sensed::standing(
+                stamp(f64::from(k) * clip.period_s),
+                frame,
+                pose,
+            ))
+            .vision;
     }
     stamp(f64::from(frames) * clip.period_s)
 }

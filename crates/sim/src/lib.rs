@@ -23,7 +23,7 @@ pub use bounce::ContactConfig;
 pub use contact::{Contact, ContactModel};
 pub use plant::{KeeperPlant, PlantModel, ScoutDynamics};
 pub use sensing::{CameraConfig, FrontCameraConfig, Measurement, Sensing, Sensor};
-pub use shots::{GridConfig, MonteCarloConfig, Shot};
+pub use shots::{GridConfig, KickerBallConfig, MonteCarloConfig, Shot};
 pub use simulate::{
     ArcStart, Brain, MAX_SHOT_TIME_S, Observation, Outcome, ShotResult, ShotRun, SimSetup,
     shot_seed, simulate_shot, start_on_arc,

@@ -123,6 +123,31 @@ impl CameraConfig {
     }
 }
 
+impl CameraConfig {
+    /// Whether a noise-free frame shows a ball centred at `ball` to a keeper
+    /// at `keeper`: with `front`, the front camera's (the centre in its image),
+    /// else the omni camera's (unless the kicker hides it). What a keeper
+    /// watching a ball lying still can see of it, misses and noise aside.
+    #[must_use]
+    pub fn shows(
+        &self,
+        ball: Point2<Goal>,
+        keeper: Pose2<Goal>,
+        front: bool,
+        ball_radius_m: f64,
+    ) -> bool {
+        let rel = robot_frame(keeper, ball);
+        if front {
+            self.front
+                .and_then(|f| Pinhole::new(f.calibration).ok())
+                .and_then(|camera| camera.project(rel, ball_radius_m))
+                .is_some()
+        } else {
+            !self.blind_sector.is_some_and(|b| b.hides(rel))
+        }
+    }
+}
+
 /// How the keeper learns where the ball is.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Sensing {
@@ -415,6 +440,28 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    #[test]
+    fn a_still_ball_is_shown_as_the_camera_would_show_it() {
+        let keeper = Pose2::from_xy_heading(0.0, 1.0, 0.0);
+        // 0.5 m in front of the kicker (the robot's left, goal-frame +y here).
+        let close = Point2::new(0.0, 1.5);
+        let far = Point2::new(0.0, 4.0);
+        let r = field::FieldConfig::default().ball_radius_m;
+        let open = CameraConfig::default();
+        let blind = CameraConfig {
+            blind_sector: Some(BlindSector::default()),
+            ..open
+        };
+        let front = CameraConfig {
+            front: Some(FrontCameraConfig::default()),
+            ..blind
+        };
+        assert!(open.shows(close, keeper, false, r));
+        assert!(!blind.shows(close, keeper, false, r) && blind.shows(far, keeper, false, r));
+        assert!(!blind.shows(close, keeper, true, r));
+        assert!(front.shows(close, keeper, true, r) && !front.shows(far, keeper, true, r));
     }
 
     #[test]

@@ -1,11 +1,12 @@
-//! Shot sets: the report's 625-shot grid (reconstructed) and seeded Monte Carlo.
+//! Shot sets: the report's 625-shot grid (reconstructed), seeded Monte Carlo,
+//! and slow balls close in front of the keeper's kicker (issue 22).
 
 use field::{Goal, Point2, Vector2};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use crate::{ArcStart, SimError};
 
 /// One shot: the ball leaves `start` at `speed_mps` towards (`aim_x_m`, 0).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -128,30 +129,18 @@ impl Default for MonteCarloConfig {
 impl MonteCarloConfig {
     /// `count` shots drawn from `seed` (ChaCha8): the same seed gives the same shots.
     pub fn shots(&self, count: usize, seed: u64) -> Result<Vec<Shot>, SimError> {
-        for (name, [lo, hi]) in [
+        for (name, range) in [
             ("monte_carlo.start_x_m", self.start_x_m),
             ("monte_carlo.start_y_m", self.start_y_m),
             ("monte_carlo.aim_x_m", self.aim_x_m),
             ("monte_carlo.speed_mps", self.speed_mps),
         ] {
-            bounds::finite(name, lo)?;
-            bounds::require(
-                name,
-                hi,
-                hi.is_finite() && lo <= hi,
-                "must be a finite range [low, high]",
-            )?;
+            finite_range(name, range)?;
         }
         bounds::positive("monte_carlo.start_y_m", self.start_y_m[0])?;
         bounds::positive("monte_carlo.speed_mps", self.speed_mps[0])?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut draw = |[lo, hi]: [f64; 2]| {
-            if hi > lo {
-                rng.random_range(lo..hi)
-            } else {
-                lo
-            }
-        };
+        let mut draw = |range| uniform(&mut rng, range);
         Ok((0..count)
             .map(|_| {
                 let start = Point2::new(draw(self.start_x_m), draw(self.start_y_m));
@@ -165,6 +154,117 @@ impl MonteCarloConfig {
     }
 }
 
+/// Slow balls starting close in front of the keeper's kicker, where the
+/// kicker hides them from the omni camera (issue 22; the report: "closer than
+/// 0.7 m and right in front of the goalkeeper"), rolling towards the goal.
+/// The shot sets above never start there: every shot a keeper meets crosses
+/// that region only in its last few tenths of a second.
+///
+/// Each ball lies on a bearing from the goal centre, `distance_m` beyond the
+/// keeper's start on that bearing (the experiments' [`ArcStart`], kicker
+/// outward: so right in front of the kicker), and rolls at `speed_mps`
+/// towards a point of the goal line. The slowest stop within centimetres:
+/// a ball lying in front of the kicker, for the keeper to reach or leave.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct KickerBallConfig {
+    /// Ball centre ahead of the keeper's centre, m: from the start's
+    /// `ball_gap_m` (closer, the keeper would be placed further back) up.
+    /// Default: `[0.5,0.7]`.
+    pub distance_m: [f64; 2],
+    /// Bearing from the goal centre, rad (π/2: straight out). Default: `[0.35,2.79]`.
+    pub bearing_rad: [f64; 2],
+    /// Aim x range, m (inside the mouth). Default: `[-0.89,0.89]`.
+    pub aim_x_m: [f64; 2],
+    /// Speed range, m/s. Default: `[0.2,1.5]`.
+    pub speed_mps: [f64; 2],
+}
+
+impl Default for KickerBallConfig {
+    fn default() -> Self {
+        Self {
+            distance_m: [0.5, 0.7],
+            bearing_rad: [0.35, 2.79],
+            aim_x_m: [-0.89, 0.89],
+            speed_mps: [0.2, 1.5],
+        }
+    }
+}
+
+impl KickerBallConfig {
+    /// `count` balls drawn from `seed` (ChaCha8) in front of the kicker of a
+    /// keeper started by `start`.
+    ///
+    /// # Errors
+    /// A range that is not finite and ordered, a distance closer than
+    /// `start.ball_gap_m` or past 2 m, a bearing outside (0, π), a speed
+    /// not positive or past `bounds::ceiling::BALL_SPEED_MPS`.
+    pub fn shots(&self, start: &ArcStart, count: usize, seed: u64) -> Result<Vec<Shot>, SimError> {
+        for (name, range) in [
+            ("kicker_balls.distance_m", self.distance_m),
+            ("kicker_balls.bearing_rad", self.bearing_rad),
+            ("kicker_balls.aim_x_m", self.aim_x_m),
+            ("kicker_balls.speed_mps", self.speed_mps),
+        ] {
+            finite_range(name, range)?;
+        }
+        let [near, far] = self.distance_m;
+        bounds::require(
+            "kicker_balls.distance_m",
+            near,
+            near >= start.ball_gap_m,
+            "must start at the keeper's start gap (the ball would push the keeper back)",
+        )?;
+        bounds::finite_in("kicker_balls.distance_m", far, 0.0..=2.0)?;
+        for b in self.bearing_rad {
+            bounds::require(
+                "kicker_balls.bearing_rad",
+                b,
+                b > 0.0 && b < std::f64::consts::PI,
+                "must be in (0, π): on the field side of the goal line",
+            )?;
+        }
+        for v in self.speed_mps {
+            bounds::positive_at_most("kicker_balls.speed_mps", v, bounds::ceiling::BALL_SPEED_MPS)?;
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut draw = |range| uniform(&mut rng, range);
+        Ok((0..count)
+            .map(|_| {
+                let (b, d) = (draw(self.bearing_rad), draw(self.distance_m));
+                let r = start.radius_m + d;
+                Shot {
+                    start: Point2::new(r * b.cos(), r * b.sin()),
+                    aim_x_m: draw(self.aim_x_m),
+                    speed_mps: draw(self.speed_mps),
+                }
+            })
+            .collect())
+    }
+}
+
+/// A uniform draw from `[low, high)` (`low` itself for an empty range): the
+/// one draw of every seeded set of balls.
+pub fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
+    if hi > lo {
+        rng.random_range(lo..hi)
+    } else {
+        lo
+    }
+}
+
+/// `range` is finite and `[low, high]` with low ≤ high.
+fn finite_range(name: &'static str, [lo, hi]: [f64; 2]) -> Result<(), SimError> {
+    bounds::finite(name, lo)?;
+    bounds::require(
+        name,
+        hi,
+        hi.is_finite() && lo <= hi,
+        "must be a finite range [low, high]",
+    )?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -174,6 +274,42 @@ mod tests {
         let shots = GridConfig::default().shots().unwrap();
         assert_eq!(shots.len(), 625);
         assert!(shots.iter().all(|s| s.aim_x_m.abs() < 1.0 && (s.velocity().norm() - s.speed_mps).abs() < 1e-12));
+    }
+
+    #[test]
+    fn kicker_balls_lie_in_front_of_the_kicker_of_the_keeper_the_start_places() {
+        let start = ArcStart {
+            radius_m: 0.8,
+            alpha_star_rad: -std::f64::consts::FRAC_PI_2,
+            ball_gap_m: 0.46,
+        };
+        let c = KickerBallConfig::default();
+        let shots = c.shots(&start, 200, 7).unwrap();
+        assert_eq!(shots, c.shots(&start, 200, 7).unwrap());
+        let sector = field::BlindSector::default();
+        for s in &shots {
+            let keeper = start.for_shot(s);
+            let to_robot: field::Transform<Goal, field::Robot> = keeper.robot_to_frame().inverse();
+            let p = to_robot.point(s.start);
+            // On the kicker's axis, 0.5-0.7 m out: inside the default sector.
+            assert!(
+                sector.hides(p) && p.x.abs() < 1e-9 && (0.5..0.7).contains(&p.y),
+                "{p:?}"
+            );
+            assert!((0.2..1.5).contains(&s.speed_mps) && s.aim_x_m.abs() < 0.89);
+        }
+        // A ball closer than the start's gap would move the keeper back.
+        let near = KickerBallConfig {
+            distance_m: [0.3, 0.7],
+            ..c
+        };
+        let e = near.shots(&start, 1, 0).unwrap_err().to_string();
+        assert!(e.contains("kicker_balls.distance_m"), "{e}");
+        let fast = KickerBallConfig {
+            speed_mps: [0.2, 1e300],
+            ..c
+        };
+        assert!(fast.shots(&start, 1, 0).is_err());
     }
 
     #[test]

@@ -247,6 +247,15 @@ impl SimWorld {
         &self.results
     }
 
+    /// The truth now, goal frame: the keeper's body and the ball's centre
+    /// (`None` between shots). For judging a scenario, never for the keeper.
+    #[must_use]
+    pub fn truth(&self) -> Option<(Pose2<Goal>, Point2<Goal>)> {
+        self.run
+            .as_ref()
+            .map(|(_, run)| (run.plant().pose, run.ball().position))
+    }
+
     /// The occluder's centre for a shot kicked off (or a ball placed) at `start`.
     fn occluder_for(&self, start: Point2<Goal>) -> Option<Point2<Goal>> {
         // The goal centre is the goal frame's origin.
