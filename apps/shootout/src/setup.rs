@@ -7,7 +7,7 @@ use behaviour::{GoalkeeperConfig, Preset};
 use clap::{Args, ValueEnum};
 use experiment::{ExperimentConfig, ModelKind};
 use indicatif::{ProgressBar, ProgressStyle};
-use sim::{GridConfig, MonteCarloConfig, Shot};
+use sim::{ArcStart, GridConfig, KickerBallConfig, MonteCarloConfig, Shot};
 
 use crate::args;
 
@@ -45,6 +45,11 @@ pub struct ModelArgs {
     /// Camera frame rate of the scout model, Hz (the report measured 5).
     #[arg(long, value_parser = args::positive)]
     pub camera_rate: Option<f64>,
+    /// The scout model's camera noise SD,PER_M: the standard deviation of a
+    /// detection at the robot, m, and its growth per metre of range (the
+    /// default 0.02,0.01 is an assumption; another camera's differs).
+    #[arg(long, value_parser = args::pair)]
+    pub camera_noise: Option<[f64; 2]>,
     /// A TOML file with the scout model's footprint: `vertices_m = [[x, y], ...]`,
     /// convex, counter-clockwise, robot frame (+x driving direction).
     #[arg(long)]
@@ -95,6 +100,10 @@ impl ModelArgs {
         };
         if let Some(rate) = self.camera_rate {
             config.camera.rate_hz = rate;
+        }
+        if let Some([sd, per_m]) = self.camera_noise {
+            config.camera.noise_sd_m = sd;
+            config.camera.noise_sd_per_m = per_m;
         }
         if self.blind_sector {
             config.camera.blind_sector = Some(blind_sector(&config.keeper));
@@ -166,16 +175,32 @@ pub enum ShotSetChoice {
     Seed2003,
     /// Seeded Monte Carlo over the attacking area.
     Random,
+    /// Slow balls (0.2-1.5 m/s) starting 0.5-0.7 m in front of the keeper's
+    /// kicker, where it hides them from the omni camera (`sim::KickerBallConfig`).
+    #[value(name = "kicker-balls")]
+    KickerBalls,
 }
 
-/// Builds a shot set.
+/// Builds a shot set; `keeper` starts each shot as `start` (needed by the
+/// kicker balls, which lie in front of its kicker).
 pub fn shot_set(
     set: ShotSetChoice,
     count: usize,
     seed: u64,
     speed: Option<[f64; 2]>,
+    start: Option<&ArcStart>,
 ) -> Result<Vec<Shot>> {
     Ok(match set {
+        ShotSetChoice::KickerBalls => {
+            let start = start.context(
+                "--set kicker-balls lies in front of one keeper's kicker: use `shootout shots`",
+            )?;
+            let mut kb = KickerBallConfig::default();
+            if let Some(s) = speed {
+                kb.speed_mps = s;
+            }
+            kb.shots(start, count, seed)?
+        }
         ShotSetChoice::Seed2003 => GridConfig::default().shots()?,
         ShotSetChoice::Random => {
             let mut mc = MonteCarloConfig::default();
