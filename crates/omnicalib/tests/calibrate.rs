@@ -243,9 +243,15 @@ fn held_out(palette: Palette, gain: f64) -> Vec<(RgbImage, Vec<Surface>)> {
     .collect()
 }
 
-#[test]
-fn fitted_colours_classify_a_venue_as_well_as_the_fixed_thresholds_classify_nominal_frames() {
-    let frames = render(MirrorProfile::Exponential { scale_m: 1.8 }, SHADES, 0.55, 3);
+/// The fitted colours of a venue in `palette` under `gain`, from three spots
+/// on the default mirror.
+fn venue_colours(palette: Palette, gain: f64) -> (ColourThresholds, omnicalib::ColourFit) {
+    let frames = render(
+        MirrorProfile::Exponential { scale_m: 1.8 },
+        palette,
+        gain,
+        3,
+    );
     let names = names(3);
     let start = CameraCalibration {
         geometry: frames.stated.clone(),
@@ -258,7 +264,13 @@ fn fitted_colours_classify_a_venue_as_well_as_the_fixed_thresholds_classify_nomi
         &mut |_| {},
     )
     .unwrap();
-    let fitted = ColourTable::new(camera.colours.unwrap()).unwrap();
+    (camera.colours.unwrap(), fit)
+}
+
+#[test]
+fn fitted_colours_classify_a_venue_as_well_as_the_fixed_thresholds_classify_nominal_frames() {
+    let (colours, fit) = venue_colours(SHADES, 0.55);
+    let fitted = ColourTable::new(colours).unwrap();
     let fixed = ColourTable::new(ColourThresholds::default()).unwrap();
     let at_venue = scores(&held_out(SHADES, 0.55), &fitted);
     let fixed_at_venue = scores(&held_out(SHADES, 0.55), &fixed);
@@ -380,20 +392,7 @@ fn the_balls_rim_on_a_yellowish_carpet_is_no_yellow_goal() {
         yellow: [228, 182, 17],
         ..Palette::NOMINAL
     };
-    let frames = render(MirrorProfile::Exponential { scale_m: 1.8 }, venue, 1.2, 3);
-    let names = names(3);
-    let start = CameraCalibration {
-        geometry: frames.stated.clone(),
-        colours: None,
-    };
-    let (_, camera, _) = calibrate(
-        &shots(&frames, &names),
-        &start,
-        &Field::default(),
-        &mut |_| {},
-    )
-    .unwrap();
-    let fitted = camera.colours.unwrap();
+    let (fitted, _) = venue_colours(venue, 1.2);
     let models = fitted.fitted.expect("calibrate fits colour models");
     // From three spots the far goal is a sliver at the rim: no model of its own.
     assert!(!models.has(ColourClass::Yellow) && models.has(ColourClass::Orange));
