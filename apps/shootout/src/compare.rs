@@ -55,6 +55,11 @@ pub struct CompareArgs {
     /// point, s (with --series).
     #[arg(long, default_value_t = 0.5, value_parser = args::non_negative)]
     pub gap_s: f64,
+    /// The next ball is rolled back to its kick point off at this speed, m/s,
+    /// in view, from where the last shot's ball ended, slowing uniformly to
+    /// rest there, before the gap (with --series; default: it appears there at once).
+    #[arg(long, value_parser = args::positive)]
+    pub ball_return_mps: Option<f64>,
     /// Share of frames showing an orange ghost instead of the ball (with --series).
     #[arg(long, default_value_t = 0.0, value_parser = args::non_negative)]
     pub ghost_rate: f64,
@@ -132,6 +137,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
                 shots_per_series: a.series_len,
                 gap_s: a.gap_s,
                 ghost_rate: a.ghost_rate,
+                ball_return_mps: a.ball_return_mps,
             }
             .validate()
         })

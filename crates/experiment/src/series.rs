@@ -40,6 +40,12 @@ pub struct SeriesConfig {
     /// Share of frames that show an orange ghost (uniform over the own half)
     /// instead of the ball. Default: 0.
     pub ghost_rate: f64,
+    /// The next ball is rolled back to its kick point off at this speed, m/s,
+    /// in view, from where the last shot's ball ended, decelerating uniformly
+    /// to rest there, before it lies there for `gap_s` (a pass to the shooter); `None`: it appears there when the
+    /// last shot ends (a teleport, the mode's figures before the option).
+    /// Default: none.
+    pub ball_return_mps: Option<f64>,
 }
 
 impl Default for SeriesConfig {
@@ -48,6 +54,7 @@ impl Default for SeriesConfig {
             shots_per_series: 25,
             gap_s: 0.5,
             ghost_rate: 0.0,
+            ball_return_mps: None,
         }
     }
 }
@@ -74,6 +81,15 @@ impl SeriesConfig {
             return Err(SimError::Config {
                 name: "series.ghost_rate",
                 reason: "must be in [0, 1]",
+            });
+        }
+        if self
+            .ball_return_mps
+            .is_some_and(|v| !(v.is_finite() && v > 0.0 && v <= 12.0))
+        {
+            return Err(SimError::Config {
+                name: "series.ball_return_mps",
+                reason: "must be in (0, 12] m/s",
             });
         }
         Ok(self)
@@ -123,6 +139,7 @@ impl Experiment {
             first_index: first,
             gap_s: series.gap_s,
             ghost_rate: series.ghost_rate,
+            ball_return_mps: series.ball_return_mps,
         });
         let (mut world, mut core, warm) = self.prepare(script, opening)?;
         play(&mut world, &mut core, warm);

@@ -27,6 +27,7 @@ fn assert_series_of_one_is_the_experiment(config: ExperimentConfig) {
             shots_per_series: 1,
             gap_s: 2.0,
             ghost_rate,
+            ball_return_mps: None,
         };
         let one_by_one = e.run_series(&shots, &series, &|| {}).unwrap();
         assert_eq!(one_by_one.len(), alone.len());
@@ -82,6 +83,7 @@ fn in_a_series_the_keeper_goes_on_from_where_the_last_shot_left_it() {
         shots_per_series: 25,
         gap_s: 0.5,
         ghost_rate: 0.0,
+        ball_return_mps: None,
     };
     let played = e.run_series(&shots, &series, &|| {}).unwrap();
     assert_eq!(played.len(), shots.len());

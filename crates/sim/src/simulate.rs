@@ -317,6 +317,15 @@ impl ShotRun {
         self.plant.pose = pose;
     }
 
+    /// Puts the ball of a placed-ball run (`Self::placed_ball`) at `position`,
+    /// moving at `velocity`: a ball its driver brings back into play between
+    /// shots (a shot's ball moves by its own physics; this does nothing there).
+    pub fn carry_ball(&mut self, position: Point2<Goal>, velocity: Vector2<Goal>) {
+        if self.placed_ball {
+            self.ball = BallState { position, velocity };
+        }
+    }
+
     /// Moves the keeper to `pose` at rest (a robot lifted and put down elsewhere).
     pub fn teleport_keeper(&mut self, pose: Pose2<Goal>, setup: &SimSetup) {
         self.plant = KeeperPlant::at_rest(pose, setup.plant);

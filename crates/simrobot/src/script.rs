@@ -34,7 +34,9 @@ pub enum Script {
 /// Consecutive shots with the same keeper: only the first shot places it (at
 /// the arena's start, with a restart); after each shot ends the next ball lies
 /// still at its kick point for `gap_s`, in view, while the keeper goes on from
-/// wherever the last shot left it, and then it is kicked. The keeper's body is
+/// wherever the last shot left it, and then it is kicked. The ball gets to its
+/// kick point at once (a teleport), or with `ball_return_mps` it rolls there
+/// in view first, in a straight line from where the last shot's ball ended. The keeper's body is
 /// stopped where it is at each kick and at each gap's start (the shot physics
 /// starts a body at rest); its odometry runs on, as on a robot nobody lifts.
 /// The shots are seeded as those of the set from `first_index` on.
@@ -50,6 +52,11 @@ pub struct Series {
     /// half, seeded from the world's `seed` and `first_index`) instead of the
     /// ball, in [0, 1].
     pub ghost_rate: f64,
+    /// The next ball is rolled to its kick point off at this speed, m/s, in
+    /// (0, 12], from where the last one ended, decelerating uniformly to rest
+    /// there, before it lies there for `gap_s`; `None`: it appears there when
+    /// the last shot ends.
+    pub ball_return_mps: Option<f64>,
 }
 
 /// One finished shot.

@@ -295,11 +295,12 @@ impl SimWorld {
         let seed = shot_seed(self.config.seed, index as u64);
         self.occluder_at = self.occluder_for(shot.start);
         // In a series every shot but the first finds the keeper where the last
-        // run left it, after the gap (the ball lying at the kick point).
+        // run left it, after the gap (the ball lying at the kick point, or
+        // rolling there first).
         let carried = self.series.as_mut().and_then(|g| g.keeper.map(|k| (g, k)));
         if let Some((g, keeper)) = carried {
-            if g.begin_gap() {
-                let gap = ShotRun::placed_ball(&self.setup, shot.start, keeper, seed ^ GAP_SEED);
+            if let Some(ball) = g.begin_gap(shot.start) {
+                let gap = ShotRun::placed_ball(&self.setup, ball, keeper, seed ^ GAP_SEED);
                 self.run = Some((index, gap));
                 return;
             }
@@ -569,11 +570,17 @@ impl SimWorld {
                 s.watch(now, shot, Some(ball));
             }
         }
+        if let Some((p, v)) = self.series.as_mut().and_then(InGame::roll_step) {
+            run.carry_ball(p, v);
+        }
         let gap_over = self.series.as_mut().is_some_and(InGame::gap_stepped);
         if (result.is_some() || gap_over)
             && let Some(g) = self.series.as_mut()
         {
             g.keeper = Some(run.plant().pose);
+            if result.is_some() {
+                g.ball_end = Some(run.ball().position);
+            }
         }
         if gap_over {
             self.run = None;

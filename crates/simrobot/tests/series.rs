@@ -29,6 +29,7 @@ fn series(gap_s: f64, ghost_rate: f64) -> Script {
         first_index: 0,
         gap_s,
         ghost_rate,
+        ball_return_mps: None,
     })
 }
 
