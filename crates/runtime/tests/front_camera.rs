@@ -193,3 +193,37 @@ fn bad_front_camera_settings_are_named() {
         );
     }
 }
+
+/// Whether the keeper program, on the simulated robot with rendered frames
+/// (its camera drawing the kicker when `blind`, its front camera when
+/// `front`), kicks a ball lying 0.4 m in front of its kicker within 2 s.
+fn kicks_the_lying_ball(blind: bool, front: bool) -> bool {
+    let mut sets = vec![
+        "sim_vision=rendered",
+        "sim.camera.rate_hz=30",
+        "max_time_s=2",
+        "keeper.tasks.front_camera=true",
+    ];
+    if blind {
+        sets.push("sim.camera.blind_sector.range_m=0.7");
+    }
+    if front {
+        sets.push("sim.camera.front.centroid_sd_px=1.0");
+    }
+    let c = common::config(&sets);
+    let robot = keeper();
+    let script = simrobot::Script::PlacedBall {
+        ball: robot.robot_to_frame().point(Point2::new(0.0, 0.4)),
+        keeper: robot,
+    };
+    let (sim, mut dev, mut core) = common::sim(&c, script);
+    common::run(&c, &mut dev, &mut core, None);
+    sim.kicks() > 0
+}
+
+#[test]
+fn on_rendered_frames_the_front_camera_finds_the_ball_the_kicker_hides_and_it_is_kicked() {
+    assert!(kicks_the_lying_ball(false, false), "seen all around");
+    assert!(!kicks_the_lying_ball(true, false), "hidden by the kicker");
+    assert!(kicks_the_lying_ball(true, true), "seen by the front camera");
+}
