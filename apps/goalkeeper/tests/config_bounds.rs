@@ -1,6 +1,6 @@
 //! Every numeric setting is bounded at load (issue 21 item 3). Each number of
 //! the program's default configuration — and of its optional tables
-//! `start_pose` and `defender` — is set alone to NaN, ±inf, ±1e300, 0, −1 and
+//! `start_pose`, `defender`, `sim.camera.blind_sector` and `sim.camera.front` — is set alone to NaN, ±inf, ±1e300, 0, −1 and
 //! u32::MAX. Each must give an error naming it at load, or the binary plays
 //! one shot and ends: never a panic, an abort, a hang (30 s) or an
 //! out-of-memory (the run is limited to 4 GiB of address space). A refusal
@@ -26,11 +26,20 @@ const BAD: [&str; 8] = [
     "4294967295",
 ];
 /// The optional tables, present (their other keys at their defaults).
-const OPTIONAL: [&str; 4] = [
+const OPTIONAL: [&str; 6] = [
     "start_pose.x_m=-4.0",
     "start_pose.y_m=0.0",
     "start_pose.heading_rad=0.0",
     "defender.robot_id=2",
+    "sim.camera.blind_sector.range_m=0.7",
+    "sim.camera.front.centroid_sd_px=1.0",
+];
+/// The keys of the optional tables.
+const OPTIONAL_TABLES: [&str; 4] = [
+    "start_pose.",
+    "defender.",
+    "sim.camera.blind_sector.",
+    "sim.camera.front.",
 ];
 /// A run that has not ended by then hangs.
 const HANG: Duration = Duration::from_secs(30);
@@ -45,7 +54,7 @@ fn numbers() -> Vec<(Vec<String>, String)> {
         .into_iter()
         .filter(|(_, v)| matches!(v, toml::Value::Integer(_) | toml::Value::Float(_)))
         .map(|(key, _)| {
-            let base = if key.starts_with("start_pose.") || key.starts_with("defender.") {
+            let base = if OPTIONAL_TABLES.iter().any(|t| key.starts_with(t)) {
                 optional.clone()
             } else {
                 Vec::new()

@@ -70,6 +70,7 @@ fn roots() -> Vec<Root> {
         root::<omnivision::EmptySpotConfig>(),
         root::<omnivision::RobotDetectorConfig>(),
         root::<pinhole::PinholeConfig>(),
+        root::<pinhole::Mounting>(),
         given::<refbox::RefboxConfig>("address = \"127.0.0.1:28097\""),
         root::<runtime::config::RefereeConfig>(),
         root::<runtime::config::RobotConfig>(),

@@ -27,7 +27,7 @@ pub struct Pixel {
 
 /// Where the camera sits on the robot and where it looks.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Mounting {
     /// Optical centre, robot frame x, m. Default: 0.0.
     pub x_m: f64,
@@ -43,9 +43,10 @@ pub struct Mounting {
 }
 
 /// A front-camera calibration as written in its TOML file (see docs/robot.md
-/// "The front camera"). Validate it with [`Pinhole::new`].
+/// "The front camera"); a key left out is the 740K's. Validate it with
+/// [`Pinhole::new`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct PinholeConfig {
     /// Image width, pixels. Default: 640.
     pub width_px: u32,
@@ -107,6 +108,12 @@ impl PinholeConfig {
     }
 }
 
+impl Default for Mounting {
+    fn default() -> Self {
+        PinholeConfig::philips_740k().mounting
+    }
+}
+
 impl Default for PinholeConfig {
     fn default() -> Self {
         Self::philips_740k()
@@ -119,16 +126,9 @@ pub enum PinholeError {
     /// The TOML text does not parse (the message names line and column).
     #[error("front camera calibration does not parse: {0}")]
     Toml(#[from] toml::de::Error),
-    /// A setting is out of range.
-    #[error("front camera calibration {name} = {value}: {reason}")]
-    Invalid {
-        /// Setting name, as in the file.
-        name: &'static str,
-        /// Value given.
-        value: f64,
-        /// What is wrong.
-        reason: &'static str,
-    },
+    /// A setting is out of its range (named as in the file: `mounting.tilt_rad`).
+    #[error("front camera calibration {0}")]
+    Bound(#[from] bounds::BoundError),
 }
 
 /// A 3-vector in the robot frame (x forward, y left, z up).
@@ -152,74 +152,44 @@ pub struct Pinhole {
 /// frame is rendered and classified per pixel; 4096² is already 50 MB of RGB).
 pub const MAX_SIDE_PX: u32 = 4096;
 
+/// The longest focal length, pixels: a telephoto lens past any robot camera.
+pub const MAX_FOCAL_PX: f64 = 1e5;
+
 /// Fixed-point steps that undo the radial distortion (converges for |k1·r²| < 0.5).
 const UNDISTORT_STEPS: usize = 20;
 
 impl Pinhole {
-    /// Validates `config`: sizes in [1, [`MAX_SIDE_PX`]], focal lengths in (0, 10⁵] px, the
-    /// centre inside the image, |k1| ≤ 1, the camera 1 cm to 3 m high and within
-    /// 1 m of the robot centre, a finite yaw, a tilt in (−90°, 90°).
+    /// Validates `config`: sizes in [1, [`MAX_SIDE_PX`]], focal lengths in (0,
+    /// [`MAX_FOCAL_PX`]], the centre inside the image, |k1| ≤ 1, the camera 1 cm
+    /// to 3 m high and within 1 m of the robot centre, a yaw within one turn
+    /// either way, a tilt in (−90°, 90°).
     ///
     /// # Errors
     /// The first setting out of range, by name.
     pub fn new(config: PinholeConfig) -> Result<Self, PinholeError> {
+        use bounds::Interval;
+        use std::f64::consts::{FRAC_PI_2, TAU};
         let c = &config;
         let m = &c.mounting;
-        let check = |name, value: f64, ok: bool, reason| {
-            if value.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(PinholeError::Invalid {
-                    name,
-                    value,
-                    reason,
-                })
-            }
-        };
+        let max_side = u64::from(MAX_SIDE_PX);
+        bounds::count_in("width_px", c.width_px.into(), 1..=max_side)?;
+        bounds::count_in("height_px", c.height_px.into(), 1..=max_side)?;
         let (w, h) = (f64::from(c.width_px), f64::from(c.height_px));
-        let side = |n: u32| n > 0 && n <= MAX_SIDE_PX;
-        check("width_px", w, side(c.width_px), "must be in [1, 4096] px")?;
-        check("height_px", h, side(c.height_px), "must be in [1, 4096] px")?;
-        for (name, f) in [("focal_u_px", c.focal_u_px), ("focal_v_px", c.focal_v_px)] {
-            check(name, f, f > 0.0 && f <= 1e5, "must be in (0, 100000] px")?;
-        }
-        check(
-            "centre_u_px",
-            c.centre_u_px,
-            (0.0..=w - 1.0).contains(&c.centre_u_px),
-            "must lie inside the image",
-        )?;
-        check(
-            "centre_v_px",
-            c.centre_v_px,
-            (0.0..=h - 1.0).contains(&c.centre_v_px),
-            "must lie inside the image",
-        )?;
-        check("k1", c.k1, c.k1.abs() <= 1.0, "must be in [-1, 1]")?;
-        check(
-            "mounting.height_m",
-            m.height_m,
-            (0.01..=3.0).contains(&m.height_m),
-            "must be in [0.01, 3] m",
-        )?;
-        check(
-            "mounting.x_m",
-            m.x_m,
-            m.x_m.abs() <= 1.0,
-            "must be in [-1, 1] m",
-        )?;
-        check(
-            "mounting.y_m",
-            m.y_m,
-            m.y_m.abs() <= 1.0,
-            "must be in [-1, 1] m",
-        )?;
-        check("mounting.yaw_rad", m.yaw_rad, true, "must be finite")?;
-        check(
+        bounds::positive_at_most("focal_u_px", c.focal_u_px, MAX_FOCAL_PX)?;
+        bounds::positive_at_most("focal_v_px", c.focal_v_px, MAX_FOCAL_PX)?;
+        // Inside the image.
+        bounds::finite_in("centre_u_px", c.centre_u_px, 0.0..=w - 1.0)?;
+        bounds::finite_in("centre_v_px", c.centre_v_px, 0.0..=h - 1.0)?;
+        bounds::finite_in("k1", c.k1, -1.0..=1.0)?;
+        bounds::finite_in("mounting.height_m", m.height_m, 0.01..=3.0)?;
+        bounds::finite_in("mounting.x_m", m.x_m, -1.0..=1.0)?;
+        bounds::finite_in("mounting.y_m", m.y_m, -1.0..=1.0)?;
+        // One turn either way, as every other mounting angle.
+        bounds::finite_in("mounting.yaw_rad", m.yaw_rad, -TAU..=TAU)?;
+        bounds::finite_in(
             "mounting.tilt_rad",
             m.tilt_rad,
-            m.tilt_rad.abs() < std::f64::consts::FRAC_PI_2,
-            "must be in (-π/2, π/2)",
+            Interval::open(-FRAC_PI_2, FRAC_PI_2),
         )?;
         let (sy, cy) = m.yaw_rad.sin_cos();
         let (st, ct) = m.tilt_rad.sin_cos();
@@ -433,7 +403,7 @@ mod tests {
                 _ => c.mounting.tilt_rad = 2.0,
             }
             match Pinhole::new(c) {
-                Err(PinholeError::Invalid { name: n, .. }) => assert_eq!(n, name),
+                Err(PinholeError::Bound(b)) => assert_eq!(b.name, name),
                 other => panic!("{other:?}"),
             }
         }

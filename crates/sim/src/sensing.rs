@@ -108,11 +108,20 @@ impl CameraConfig {
             None => None,
         };
         if let Some(f) = self.front {
-            if Pinhole::new(f.calibration).is_err() {
-                return Err(SimError::Config {
-                    name: "camera.front.calibration",
-                    reason: "not a valid pinhole calibration (pinhole::Pinhole::new names the setting)",
-                });
+            match Pinhole::new(f.calibration) {
+                Ok(_) => {}
+                Err(pinhole::PinholeError::Bound(b)) => {
+                    return Err(SimError::Bound(bounds::BoundError {
+                        name: front_calibration_key(b.name),
+                        ..b
+                    }));
+                }
+                Err(pinhole::PinholeError::Toml(_)) => {
+                    return Err(SimError::Config {
+                        name: "camera.front.calibration",
+                        reason: "not a valid pinhole calibration",
+                    });
+                }
             }
             bounds::fields!(f, "camera.front.", finite_in(0.0..=100.0): centroid_sd_px)?;
         }
@@ -145,6 +154,26 @@ impl CameraConfig {
         } else {
             !self.blind_sector.is_some_and(|b| b.hides(rel))
         }
+    }
+}
+
+/// The full key of the front camera's calibration setting `name` (as
+/// `pinhole::Pinhole::new` names it).
+fn front_calibration_key(name: &str) -> &'static str {
+    match name {
+        "width_px" => "camera.front.calibration.width_px",
+        "height_px" => "camera.front.calibration.height_px",
+        "focal_u_px" => "camera.front.calibration.focal_u_px",
+        "focal_v_px" => "camera.front.calibration.focal_v_px",
+        "centre_u_px" => "camera.front.calibration.centre_u_px",
+        "centre_v_px" => "camera.front.calibration.centre_v_px",
+        "k1" => "camera.front.calibration.k1",
+        "mounting.x_m" => "camera.front.calibration.mounting.x_m",
+        "mounting.y_m" => "camera.front.calibration.mounting.y_m",
+        "mounting.height_m" => "camera.front.calibration.mounting.height_m",
+        "mounting.yaw_rad" => "camera.front.calibration.mounting.yaw_rad",
+        "mounting.tilt_rad" => "camera.front.calibration.mounting.tilt_rad",
+        _ => "camera.front.calibration",
     }
 }
 
