@@ -26,14 +26,15 @@ fn kicked(blind: bool, front: bool, count: usize) -> f64 {
 
 #[test]
 fn the_front_camera_wins_back_the_balls_the_kicker_hides() {
-    let open = kicked(false, false, 40);
-    let hidden = kicked(true, false, 40);
-    let seen = kicked(true, true, 40);
+    let open = kicked(false, false, 200);
+    let hidden = kicked(true, false, 200);
+    let seen = kicked(true, true, 200);
     // Seen all around, the keeper clears nearly every ball; behind the
-    // kicker, it loses most; with the front camera it clears them again.
-    assert!(open >= 0.9, "{open}");
-    assert!(hidden <= open - 0.3, "{hidden} vs {open}");
-    assert!(seen >= open - 0.1, "{seen} vs {open}");
+    // kicker, it loses many (23 % of a thousand at 30 Hz, docs/robot.md);
+    // with the front camera it clears them again.
+    assert!(open >= 0.95, "{open}");
+    assert!(hidden <= open - 0.12, "{hidden} vs {open}");
+    assert!(seen >= open - 0.05, "{seen} vs {open}");
 }
 
 #[test]
