@@ -74,6 +74,10 @@ fn a_venue_calibrates_and_bad_input_is_named() {
     assert!(stdout.contains("against the truth, fitted"), "{stdout}");
     let file = replay::dataset::read_camera_file(&out).unwrap();
     assert!(file.colours.is_some(), "the file holds the colours");
+    // The colour models are written and printed with what they rest on.
+    let models = file.colours.and_then(|c| c.fitted).expect("colour models");
+    assert!(models.green.is_some() && models.white.is_some());
+    assert!(stdout.contains("  green   model RGB ("), "{stdout}");
     let replayed = Command::new(env!("CARGO_BIN_EXE_replay"))
         .arg(&dir)
         .args([
