@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 
 use omnirender::Surface;
-use omnivision::{ColourClass, ColourTable};
+use omnivision::{ClassMap, ColourClass, ColourTable, RgbView};
 
 use crate::dataset::Dataset;
 
@@ -77,7 +77,8 @@ fn neighbours(labels: &image::GrayImage, u: u32, v: u32) -> [bool; Surface::ALL.
     out
 }
 
-/// Scores `table` on `set`: every pixel that shows a classified surface (not
+/// Scores `table` on `set`, each frame classified as the vision does
+/// ([`ClassMap`], blends checked against their neighbours): every pixel that shows a classified surface (not
 /// the own body, beyond the rim or the grey floor) counts for its class; a
 /// pixel given a class counts for that class's precision whatever it shows
 /// (the grey floor included).
@@ -95,7 +96,12 @@ pub fn score(set: &Dataset, table: &ColourTable) -> Result<Score, String> {
         if labels.dimensions() != img.dimensions() {
             return Err(format!("{}: not the frame's size", path.display()));
         }
-        for (u, v, p) in img.enumerate_pixels() {
+        let mut map = ClassMap::whole(omnivision::ImageSize {
+            width: img.width(),
+            height: img.height(),
+        });
+        map.classify(RgbView::from(&img), table);
+        for ((u, v, _), given) in img.enumerate_pixels().zip((0..).map(|i| map.at(i))) {
             let l = labels.get_pixel(u, v);
             let surface = Surface::from_u8(l.0[0])
                 .ok_or_else(|| format!("{}: {} is no surface", path.display(), l.0[0]))?;
@@ -106,7 +112,6 @@ pub fn score(set: &Dataset, table: &ColourTable) -> Result<Score, String> {
                 continue;
             }
             let truth = surface.class();
-            let given = table.class(p.0[0], p.0[1], p.0[2]);
             out.confusion[surface as usize][given as usize] += 1;
             if given != truth {
                 let near = neighbours(&labels, u, v);

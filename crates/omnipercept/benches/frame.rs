@@ -8,10 +8,10 @@ use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use field::{Field, Point2, Pose2};
 use messages::VisionMode;
 use omnipercept::FrameVision;
-use omnirender::{CameraModel, Lighting, Renderer, Scene};
+use omnirender::{CameraModel, Lighting, Palette, Renderer, Scene};
 use omnivision::{
-    BallDetector, ClassMap, ColourTable, ColourThresholds, RgbView, RobotDetector,
-    RobotDetectorConfig,
+    BallDetector, ClassMap, ClassModel, ColourModels, ColourTable, ColourThresholds, RgbView,
+    RobotDetector, RobotDetectorConfig,
 };
 use selfloc::OdometryStep;
 
@@ -53,6 +53,7 @@ fn frame(c: &mut Criterion) {
     // `up` figure.
     let table = ColourTable::new(ColourThresholds::default()).expect("defaults are valid");
     let mut classes = ClassMap::new(&calibration);
+    let mut fitted_classes = ClassMap::new(&calibration);
     let mut ball = BallDetector::new(calibration.clone(), 0.11, 6);
     let mut robots = RobotDetector::new(calibration, RobotDetectorConfig::default())
         .expect("defaults are valid");
@@ -60,6 +61,16 @@ fn frame(c: &mut Criterion) {
     classes.classify(RgbView::from(&image), &table);
     c.bench_function("classify_annulus_640x480", |b| {
         b.iter(|| classes.classify(RgbView::from(black_box(&image)), &table))
+    });
+    // The same through a fitted table (models of the nominal palette): its
+    // blend pixels are checked against their neighbours.
+    let fitted = ColourTable::new(ColourThresholds {
+        fitted: Some(nominal_models()),
+        ..ColourThresholds::default()
+    })
+    .expect("nominal models are valid");
+    c.bench_function("classify_annulus_fitted_640x480", |b| {
+        b.iter(|| fitted_classes.classify(RgbView::from(black_box(&image)), &fitted))
     });
     c.bench_function("ball_detector_on_classes_640x480", |b| {
         b.iter(|| ball.detect(black_box(&classes)).is_some())
@@ -74,6 +85,28 @@ fn frame(c: &mut Criterion) {
         "vision_self_ball_robots_track_and_localization_640x480",
         |b| b.iter(|| vision.process(black_box(&image), VisionMode::SelfLocalization, still, dt_s)),
     );
+}
+
+/// Colour models of the renderer's nominal palette, as a calibration on
+/// nominal frames would fit them.
+fn nominal_models() -> ColourModels {
+    let p = Palette::NOMINAL;
+    let model = |rgb: [u8; 3]| {
+        Some(ClassModel {
+            rgb: rgb.map(f64::from),
+            spread: 0.05,
+            brightness: [0.6, 1.4],
+        })
+    };
+    ColourModels {
+        green: model(p.carpet),
+        white: model(p.white),
+        blue: model(p.blue),
+        yellow: model(p.yellow),
+        orange: model(p.orange),
+        black: model(p.black),
+        other: model(p.grey_floor),
+    }
 }
 
 criterion_group!(benches, frame);

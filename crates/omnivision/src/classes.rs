@@ -5,10 +5,25 @@
 //! memory order (a fresh camera frame is not in the cache; a polar or blob-wise
 //! walk over its RGB bytes waits on a cache miss at almost every pixel), and the
 //! byte per pixel it leaves is a third of the frame's size for the readers.
+//!
+//! A colour the fitted models take for a blend of two surfaces (the ball's
+//! rim on the carpet) is one only beside them: the pixels of such colours
+//! (the table's blend codes, a few per cent of the annulus at the edges) are
+//! checked after the pass for a pixel of each of the two surfaces (each
+//! classified as no blend) within `BLEND_REACH_PX`; where one is missing,
+//! the pixel gets the thresholds' class. A far goal at the mirror's rim,
+//! whose yellow lies on the ball's blend with a yellowish carpet, stays the
+//! goal where no ball is near (docs/vision.md).
 
 use crate::calib::Calibration;
 use crate::colour::{ColourClass, ColourTable};
 use crate::view::{ImageSize, RgbView};
+
+/// How near, pixels (Chebyshev), a blend's two surfaces must both show for
+/// the blend to stand: blur and the pixel's own area blend surfaces within
+/// about a pixel of their edge. Chosen on venue seeds 2412–2414
+/// (docs/vision.md).
+const BLEND_REACH_PX: i64 = 2;
 
 /// The classes of one frame's annulus, in buffers reused from frame to frame.
 #[derive(Clone, Debug)]
@@ -18,6 +33,9 @@ pub struct ClassMap {
     classes: Vec<ColourClass>,
     /// Pixel-index ranges [start, end) covering the annulus, in row-major order.
     spans: Vec<(u32, u32)>,
+    /// The pixels of blend colours of the last frame: index, table code,
+    /// class decided.
+    blends: Vec<(u32, u8, ColourClass)>,
 }
 
 impl ClassMap {
@@ -48,10 +66,26 @@ impl ClassMap {
                 }
             }
         }
+        Self::with_spans(calibration.size(), spans)
+    }
+
+    /// A map of every pixel of frames of `size` (for scoring a table against
+    /// a renderer's labels).
+    #[must_use]
+    pub fn whole(size: ImageSize) -> Self {
+        let w = size.width;
+        Self::with_spans(
+            size,
+            (0..size.height).map(|v| (v * w, (v + 1) * w)).collect(),
+        )
+    }
+
+    fn with_spans(size: ImageSize, spans: Vec<(u32, u32)>) -> Self {
         Self {
-            size: calibration.size(),
-            classes: vec![ColourClass::Unknown; w as usize * h as usize],
+            size,
+            classes: vec![ColourClass::Unknown; size.width as usize * size.height as usize],
             spans,
+            blends: Vec::new(),
         }
     }
 
@@ -60,21 +94,77 @@ impl ClassMap {
     pub fn classify(&mut self, frame: RgbView<'_>, table: &ColourTable) -> bool {
         let fits = frame.size() == self.size;
         let data = frame.data();
+        self.blends.clear();
         for &(start, end) in &self.spans {
             let (a, b) = (start as usize, end as usize);
             let Some(cells) = self.classes.get_mut(a..b) else {
                 continue;
             };
             match data.get(3 * a..3 * b).filter(|_| fits) {
-                Some(rgb) => {
+                // Without blends (no fitted models), the table's classes.
+                Some(rgb) if !table.has_blends() => {
                     for (cell, p) in cells.iter_mut().zip(rgb.chunks_exact(3)) {
                         *cell = table.class(p[0], p[1], p[2]);
+                    }
+                }
+                Some(rgb) => {
+                    for ((cell, p), i) in cells.iter_mut().zip(rgb.chunks_exact(3)).zip(start..) {
+                        let code = table.code(p[0], p[1], p[2]);
+                        // A blend is Unknown until checked: it confirms no other.
+                        *cell = ColourTable::class_of_code(code);
+                        if ColourTable::is_blend(code) {
+                            self.blends.push((i, code, ColourClass::Unknown));
+                        }
                     }
                 }
                 None => cells.fill(ColourClass::Unknown),
             }
         }
+        self.confirm_blends(table);
         fits
+    }
+
+    /// Gives every blend pixel its class: the blend's where both its
+    /// surfaces show within `BLEND_REACH_PX`, else the thresholds'.
+    fn confirm_blends(&mut self, table: &ColourTable) {
+        let mut blends = std::mem::take(&mut self.blends);
+        for (i, code, class) in &mut blends {
+            if let Some(blend) = table.blend_of_code(*code) {
+                let confirmed = blend.of.iter().all(|c| self.within_reach(*i, *c));
+                *class = if confirmed {
+                    blend.class
+                } else {
+                    blend.otherwise
+                };
+            }
+        }
+        for &(i, _, class) in &blends {
+            if let Some(cell) = self.classes.get_mut(i as usize) {
+                *cell = class;
+            }
+        }
+        self.blends = blends;
+    }
+
+    /// Whether a pixel of `class` lies within `BLEND_REACH_PX` of pixel
+    /// index `i` (blend pixels not yet decided count as none). The floor
+    /// beyond the field (`Unknown`) always counts as near: it is also what
+    /// lies outside the annulus.
+    fn within_reach(&self, i: u32, class: ColourClass) -> bool {
+        if class == ColourClass::Unknown {
+            return true;
+        }
+        let (w, h) = (i64::from(self.size.width), i64::from(self.size.height));
+        let (u, v) = (i64::from(i) % w, i64::from(i) / w);
+        (v - BLEND_REACH_PX..=v + BLEND_REACH_PX)
+            .filter(|y| (0..h).contains(y))
+            .any(|y| {
+                let row = y * w;
+                let (a, b) = ((u - BLEND_REACH_PX).max(0), (u + BLEND_REACH_PX).min(w - 1));
+                self.classes
+                    .get((row + a) as usize..=(row + b) as usize)
+                    .is_some_and(|cells| cells.contains(&class))
+            })
     }
 
     /// The frame size it classifies (its calibration's).
@@ -125,6 +215,64 @@ mod tests {
             image_rotation_deg: 0.0,
         })
         .unwrap()
+    }
+
+    #[test]
+    fn a_blend_colour_is_a_blend_only_beside_both_its_surfaces() {
+        use crate::colour::ColourThresholds;
+        use crate::colour_model::{ClassModel, ColourModels};
+        let (carpet, ball) = ([53.0, 103.0, 26.0], [255.0, 110.0, 0.0]);
+        let model = |rgb| ClassModel {
+            rgb,
+            spread: 0.03,
+            brightness: [0.8, 1.2],
+        };
+        // Carpet and ball fitted, the yellow goal left to the thresholds.
+        let table = ColourTable::new(ColourThresholds {
+            fitted: Some(ColourModels {
+                green: Some(model(carpet)),
+                orange: Some(model(ball)),
+                ..ColourModels::default()
+            }),
+            ..ColourThresholds::default()
+        })
+        .unwrap();
+        // Four tenths ball on carpet: the thresholds' yellow (hue 46°), by
+        // colour alone the carpet's blend with the ball.
+        let mix = [0, 1, 2].map(|k| (0.4 * ball[k] + 0.6 * carpet[k]).round() as u8);
+        assert_eq!(table.class(mix[0], mix[1], mix[2]), ColourClass::Green);
+        let mut frame = vec![carpet.map(|c| c as u8); 64 * 48];
+        let at = |u: usize, v: usize| v * 64 + u;
+        // A ball of 3 × 3 pixels at (40, 23) with a rim of the blend...
+        for v in 21..=25 {
+            for u in 38..=42 {
+                let core = (39..=41).contains(&u) && (22..=24).contains(&v);
+                frame[at(u, v)] = if core { ball.map(|c| c as u8) } else { mix };
+            }
+        }
+        // ...and a sliver of goal of the same colour with no ball near.
+        for u in 20..=24 {
+            frame[at(u, 10)] = mix;
+        }
+        let mut map = ClassMap::new(&calibration());
+        let data = frame.concat();
+        assert!(map.classify(RgbView::new(64, 48, &data).unwrap(), &table));
+        for u in 20..=24 {
+            assert_eq!(map.at(at(u, 10)), ColourClass::Yellow, "sliver at {u}");
+        }
+        for (u, v) in [(38, 21), (40, 21), (42, 23), (40, 25), (42, 25)] {
+            assert_eq!(map.at(at(u, v)), ColourClass::Green, "rim at ({u}, {v})");
+        }
+        assert_eq!(map.at(at(40, 23)), ColourClass::Orange);
+        // The whole frame classifies the same way.
+        let mut whole = ClassMap::whole(ImageSize {
+            width: 64,
+            height: 48,
+        });
+        assert!(whole.classify(RgbView::new(64, 48, &data).unwrap(), &table));
+        assert_eq!(whole.at(at(22, 10)), ColourClass::Yellow);
+        assert_eq!(whole.at(at(38, 21)), ColourClass::Green);
+        assert_eq!(whole.at(0), ColourClass::Green);
     }
 
     #[test]

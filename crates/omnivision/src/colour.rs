@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::colour_model::ColourModels;
+use crate::colour_model::{ColourModels, Explanation};
 
 /// The colour classes of the field.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -199,10 +199,21 @@ impl ColourThresholds {
     /// that class has no model.
     #[must_use]
     pub fn classify(&self, rgb: [u8; 3]) -> ColourClass {
-        let Some(models) = &self.fitted else {
-            return self.classify_hsv(hsv(rgb));
-        };
-        models.classify(rgb, self.classify_hsv(hsv(rgb)))
+        self.explain(rgb).class
+    }
+
+    /// The same, and whether the models take the colour for a blend of two
+    /// surfaces ([`ColourModels::explain`]; never without models).
+    #[must_use]
+    pub fn explain(&self, rgb: [u8; 3]) -> Explanation {
+        let thresholds = self.classify_hsv(hsv(rgb));
+        match &self.fitted {
+            Some(models) => models.explain(rgb, thresholds),
+            None => Explanation {
+                class: thresholds,
+                blend: None,
+            },
+        }
     }
 
     /// The class of a colour given as (hue degrees, saturation, value) by the
@@ -262,13 +273,45 @@ pub fn hsv([r, g, b]: [u8; 3]) -> (f64, f64, f64) {
 const BITS: u32 = 5;
 const LEVELS: usize = 1 << BITS;
 const CELLS: usize = LEVELS * LEVELS * LEVELS;
+/// A cell's code below this is its class's number; from it on, an entry of
+/// the table's blends.
+const FIRST_BLEND: usize = ColourClass::ALL.len();
+
+/// The class of each code: its class's for the first, `Unknown` for blends.
+const CLASS_OF_CODE: [ColourClass; 256] = {
+    let mut out = [ColourClass::Unknown; 256];
+    let mut k = 0;
+    while k < FIRST_BLEND {
+        out[k] = ColourClass::ALL[k];
+        k += 1;
+    }
+    out
+};
 
 /// A 32³ lookup table from quantized RGB to [`ColourClass`].
 #[derive(Clone, Debug)]
 pub struct ColourTable {
     /// A fixed-size array: the masked index needs no bounds check per pixel.
     classes: Box<[ColourClass; CELLS]>,
+    /// Per cell, its class's number, or `FIRST_BLEND` + its entry in
+    /// `blends` where the models take its colour for a blend whose class the
+    /// image must confirm ([`crate::ClassMap`]): one the thresholds give
+    /// another class (not `Unknown`).
+    codes: Box<[u8; CELLS]>,
+    /// The distinct blends of the cells (at most 16 pairs × 2 × 7 < 249).
+    blends: Vec<BlendCell>,
     thresholds: ColourThresholds,
+}
+
+/// A colour the fitted models take for a blend of two surfaces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct BlendCell {
+    /// Its class where both surfaces show nearby (the one holding most of it).
+    pub(crate) class: ColourClass,
+    /// The two surfaces' classes (`Unknown` for the floor beyond the carpet).
+    pub(crate) of: [ColourClass; 2],
+    /// Its class where one of them does not: the thresholds'.
+    pub(crate) otherwise: ColourClass,
 }
 
 impl ColourTable {
@@ -282,17 +325,87 @@ impl ColourTable {
         let step = 256 / LEVELS;
         let centre = |i: usize| (i * step + step / 2) as u8;
         let mut classes = Box::new([ColourClass::Unknown; CELLS]);
-        for (i, class) in classes.iter_mut().enumerate() {
-            *class = thresholds.classify([
+        let mut codes = Box::new([0u8; CELLS]);
+        let mut blends: Vec<BlendCell> = Vec::new();
+        for (i, (class, code)) in classes.iter_mut().zip(codes.iter_mut()).enumerate() {
+            let rgb = [
                 centre(i >> (2 * BITS)),
                 centre((i >> BITS) % LEVELS),
                 centre(i % LEVELS),
-            ]);
+            ];
+            let e = thresholds.explain(rgb);
+            *class = e.class;
+            *code = e.class as u8;
+            let otherwise = thresholds.classify_hsv(hsv(rgb));
+            // A blend the thresholds give its class too, or no class, needs
+            // no check: the check decides between two classes.
+            if let Some(of) = e
+                .blend
+                .filter(|_| otherwise != e.class && otherwise != ColourClass::Unknown)
+            {
+                let cell = BlendCell {
+                    class: e.class,
+                    of,
+                    otherwise,
+                };
+                let k = blends.iter().position(|b| *b == cell).unwrap_or_else(|| {
+                    blends.push(cell);
+                    blends.len() - 1
+                });
+                // Past a u8's codes (never, by the count above) the blend
+                // keeps its class unconfirmed.
+                if let Ok(c) = u8::try_from(FIRST_BLEND + k) {
+                    *code = c;
+                }
+            }
         }
         Self {
             classes,
+            codes,
+            blends,
             thresholds,
         }
+    }
+
+    /// The code of an RGB colour (see `codes`).
+    #[inline]
+    pub(crate) fn code(&self, r: u8, g: u8, b: u8) -> u8 {
+        self.codes[Self::index(r, g, b)]
+    }
+
+    /// The class a code stands for, `Unknown` for a blend's code.
+    #[inline]
+    pub(crate) const fn class_of_code(code: u8) -> ColourClass {
+        CLASS_OF_CODE[code as usize]
+    }
+
+    /// Whether a code stands for a blend.
+    #[inline]
+    pub(crate) const fn is_blend(code: u8) -> bool {
+        code as usize >= FIRST_BLEND
+    }
+
+    /// Whether any cell holds a blend (only a table with fitted models).
+    #[must_use]
+    pub(crate) const fn has_blends(&self) -> bool {
+        !self.blends.is_empty()
+    }
+
+    /// The blend a code stands for, none for a class's code.
+    pub(crate) fn blend_of_code(&self, code: u8) -> Option<BlendCell> {
+        self.blends
+            .get(usize::from(code).checked_sub(FIRST_BLEND)?)
+            .copied()
+    }
+
+    #[inline]
+    fn index(r: u8, g: u8, b: u8) -> usize {
+        let shift = 8 - BITS;
+        let i = (usize::from(r >> shift) << (2 * BITS))
+            | (usize::from(g >> shift) << BITS)
+            | usize::from(b >> shift);
+        // The index is below 2^15 = CELLS by construction; the mask says so.
+        i & (CELLS - 1)
     }
 
     /// The thresholds the table was built from.
@@ -301,16 +414,13 @@ impl ColourTable {
         &self.thresholds
     }
 
-    /// The class of an RGB colour.
+    /// The class of an RGB colour, by its colour alone: a blend of two
+    /// surfaces counts as a blend wherever it lies ([`crate::ClassMap`]
+    /// checks that its two surfaces are in sight).
     #[inline]
     #[must_use]
     pub fn class(&self, r: u8, g: u8, b: u8) -> ColourClass {
-        let shift = 8 - BITS;
-        let i = (usize::from(r >> shift) << (2 * BITS))
-            | (usize::from(g >> shift) << BITS)
-            | usize::from(b >> shift);
-        // The index is below 2^15 = CELLS by construction; the mask says so.
-        self.classes[i & (CELLS - 1)]
+        self.classes[Self::index(r, g, b)]
     }
 }
 

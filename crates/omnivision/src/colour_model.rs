@@ -13,7 +13,9 @@
 //! for the yellow goal, and the carpet's edge along a line for nothing.
 //!
 //! The models are baked into the same 32³ lookup table as the thresholds
-//! ([`crate::ColourTable`]): classification costs the same.
+//! ([`crate::ColourTable`]); the table marks the colours of blends the
+//! thresholds would class otherwise, which [`crate::ClassMap`] confirms
+//! against the pixels around them.
 
 use serde::{Deserialize, Serialize};
 
@@ -298,11 +300,19 @@ impl ColourModels {
     /// (`Unknown`) when every model costs more than `MAX_COST`.
     #[must_use]
     pub fn classify(&self, rgb: [u8; 3], thresholds: ColourClass) -> ColourClass {
+        self.explain(rgb, thresholds).class
+    }
+
+    /// The same, and when the cheapest explanation is a blend, which two
+    /// classes it blends: a blend lies at the edge between its two surfaces,
+    /// which the image can confirm ([`crate::ClassMap`]).
+    #[must_use]
+    pub fn explain(&self, rgb: [u8; 3], thresholds: ColourClass) -> Explanation {
         let c = rgb.map(f64::from);
         let mut best = if thresholds == ColourClass::Unknown || self.has(thresholds) {
-            (MAX_COST, ColourClass::Unknown)
+            (MAX_COST, ColourClass::Unknown, None)
         } else {
-            (KEPT_COST, thresholds)
+            (KEPT_COST, thresholds, None)
         };
         let mut models = [None; 7];
         for (k, class, m) in self.each() {
@@ -315,7 +325,7 @@ impl ColourModels {
         {
             let cost = m.cost(c);
             if cost < best.0 {
-                best = (cost, class);
+                best = (cost, class, None);
             }
             for (j, (other, n)) in models
                 .iter()
@@ -329,12 +339,26 @@ impl ColourModels {
                 if let Some((cost, share)) = blend_cost(m, n, c)
                     && cost < best.0
                 {
-                    best = (cost, if share >= 0.5 { class } else { other });
+                    let of = [class, other];
+                    best = (cost, of[usize::from(share < 0.5)], Some(of));
                 }
             }
         }
-        best.1
+        Explanation {
+            class: best.1,
+            blend: best.2,
+        }
     }
+}
+
+/// The cheapest explanation of a colour under the fitted models.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Explanation {
+    /// Its class (of a blend: the class holding most of it).
+    pub class: ColourClass,
+    /// When it is a blend of two surfaces: their classes (`Unknown` for
+    /// the floor beyond the carpet).
+    pub blend: Option<[ColourClass; 2]>,
 }
 
 #[cfg(test)]

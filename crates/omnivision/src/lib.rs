@@ -35,7 +35,7 @@ pub use calib::{Calibration, CalibrationConfig, CalibrationError, ImagePoint};
 pub use camera_file::CameraCalibration;
 pub use classes::ClassMap;
 pub use colour::{ColourClass, ColourTable, ColourThresholds, HueRange, hsv};
-pub use colour_model::{ClassModel, ColourModels};
+pub use colour_model::{ClassModel, ColourModels, Explanation};
 pub use emptyspot::{EmptySpot, EmptySpotConfig, EmptySpotFinder};
 pub use robots::{RobotDetector, RobotDetectorConfig, RobotObservation};
 pub use view::{ImageSize, RgbView, SizeMismatch, ViewError};
