@@ -240,22 +240,12 @@ pub fn report(
         let _ = writeln!(s, "  {name:<7} hue {:5.1}–{:5.1}°", r.from_deg, r.to_deg);
     }
     if let Some(m) = &t.fitted {
-        for (name, model) in [
-            ("green", m.green),
-            ("white", m.white),
-            ("blue", m.blue),
-            ("yellow", m.yellow),
-            ("orange", m.orange),
-            ("black", m.black),
-            ("other", m.other),
-        ] {
-            if let Some(m) = model {
-                let _ = writeln!(
-                    s,
-                    "  {name:<7} model RGB ({:.0}, {:.0}, {:.0}), spread {:.3}, brightness {:.2}–{:.2}",
-                    m.rgb[0], m.rgb[1], m.rgb[2], m.spread, m.brightness[0], m.brightness[1]
-                );
-            }
+        for (name, m) in m.named() {
+            let _ = writeln!(
+                s,
+                "  {name:<7} model RGB ({:.0}, {:.0}, {:.0}), spread {:.3}, brightness {:.2}–{:.2}",
+                m.rgb[0], m.rgb[1], m.rgb[2], m.spread, m.brightness[0], m.brightness[1]
+            );
         }
     }
     for c in &colours.classes {

@@ -61,22 +61,12 @@ impl CameraCalibration {
             if let Some(m) = &c.fitted {
                 writeln!(s)?;
                 writeln!(s, "[colours.fitted]")?;
-                for (name, model) in [
-                    ("green", m.green),
-                    ("white", m.white),
-                    ("blue", m.blue),
-                    ("yellow", m.yellow),
-                    ("orange", m.orange),
-                    ("black", m.black),
-                    ("other", m.other),
-                ] {
-                    if let Some(m) = model {
-                        writeln!(
-                            s,
-                            "{name} = {{ rgb = {:?}, spread = {:?}, brightness = {:?} }}",
-                            m.rgb, m.spread, m.brightness
-                        )?;
-                    }
+                for (name, m) in m.named() {
+                    writeln!(
+                        s,
+                        "{name} = {{ rgb = {:?}, spread = {:?}, brightness = {:?} }}",
+                        m.rgb, m.spread, m.brightness
+                    )?;
                 }
             }
         }

@@ -278,6 +278,14 @@ impl ColourModels {
         .filter_map(|(k, (c, m))| m.as_ref().map(|m| (k, c, m)))
     }
 
+    /// The models present, each with its key in `[colours.fitted]`.
+    pub fn named(&self) -> impl Iterator<Item = (&'static str, &ClassModel)> {
+        const KEYS: [&str; 7] = [
+            "green", "white", "blue", "yellow", "orange", "black", "other",
+        ];
+        self.each().map(|(k, _, m)| (KEYS[k], m))
+    }
+
     /// Whether `class` has a model.
     #[must_use]
     pub fn has(&self, class: ColourClass) -> bool {
