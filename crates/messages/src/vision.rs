@@ -45,6 +45,24 @@ pub struct VisionFrame {
     pub free_sector: Option<FreeSector<Robot>>,
 }
 
+impl VisionFrame {
+    /// A frame in which nothing was seen: no ball, no fix, no track, no
+    /// robots, no free sector (a blind camera, a stand-in).
+    #[must_use]
+    pub fn nothing_seen(sequence: u64, captured_at: Timestamp, mode: VisionMode) -> Self {
+        Self {
+            sequence,
+            captured_at,
+            mode,
+            ball: None,
+            localization: None,
+            tracked: None,
+            opponents: OpponentsSeen::default(),
+            free_sector: None,
+        }
+    }
+}
+
 /// The bearing sector around the robot with the most free green (the
 /// report's `emptyspot` mode), its middle direction in frame `F`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -6,8 +6,8 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use hardware::{Clock, HardwareError, Timestamp};
+use messages::VisionFrame;
 use messages::VisionMode;
-use messages::{OpponentsSeen, VisionFrame};
 use perception::Vision;
 
 /// Empty frames at a fixed rate.
@@ -50,15 +50,10 @@ impl Vision for Blind {
         std::thread::sleep(wait);
         self.next = Some(due.saturating_add(self.period));
         self.sequence += 1;
-        Ok(VisionFrame {
-            sequence: self.sequence,
-            captured_at: self.clock.now(),
+        Ok(VisionFrame::nothing_seen(
+            self.sequence,
+            self.clock.now(),
             mode,
-            ball: None,
-            localization: None,
-            tracked: None,
-            opponents: OpponentsSeen::default(),
-            free_sector: None,
-        })
+        ))
     }
 }

@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use field::{Point2, Pose2, Robot, World};
 use hardware::{Clock, HardwareError, Timestamp};
-use messages::{OpponentsSeen, VisionFrame, VisionMode};
+use messages::{VisionFrame, VisionMode};
 use omnirender::{FrontRenderer, Lighting, Scene};
 use perception::Vision;
 use pinhole::{Pinhole, PinholeConfig};
@@ -63,16 +63,7 @@ impl Vision for NoBall {
         mode: VisionMode,
         _timeout: Duration,
     ) -> Result<VisionFrame, HardwareError> {
-        Ok(VisionFrame {
-            sequence: 1,
-            captured_at: Still.now(),
-            mode,
-            ball: None,
-            localization: None,
-            tracked: None,
-            opponents: OpponentsSeen::default(),
-            free_sector: None,
-        })
+        Ok(VisionFrame::nothing_seen(1, Still.now(), mode))
     }
 }
 
