@@ -18,6 +18,8 @@ use crate::dataset::{Dataset, read_camera_file};
 use crate::report::{self, GroupStats};
 use crate::testset::{SetSpec, generate};
 use crate::venue::Venue;
+use v4l2camera::servo::{Knobs, Servo, ServoConfig};
+use v4l2camera::{Control, ControlRange};
 
 /// Added to a venue's seed for the scenes of its evaluation sets (the
 /// calibration frames use the venue's seed itself).
@@ -35,13 +37,18 @@ pub struct TrialSpec {
     pub frames: usize,
     /// The camera (mirror profile).
     pub camera: CameraModel,
+    /// Set the camera's exposure with the servo on the lines' white before
+    /// the calibration frames (the procedure's first step), and hold it.
+    pub servo: bool,
 }
 
 /// What a trial measured.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trial {
-    /// The venue drawn.
+    /// The venue drawn (with the exposure the servo set, 1 without).
     pub venue: Venue,
+    /// Calibration-frame renders the servo took to settle (0 without).
+    pub servo_rounds: usize,
     /// The start and the fit against the true calibration.
     pub geometry: calibration::Comparison,
     /// Largest distance of a refined calibration pose from the truth, metres.
@@ -98,6 +105,61 @@ fn scored(set: &Dataset) -> Result<Score, String> {
     )
 }
 
+/// The servo's exposure setting for the nominal exposure: 10 ms.
+const NOMINAL_EXPOSURE_100US: i64 = 100;
+/// Renders of the calibration frames the servo may take to settle (it
+/// corrects 60 % of the error in the logarithm per look: four or five do).
+const SERVO_ROUNDS: usize = 12;
+
+/// Renders the calibration frames into `spots` as `spec` says, with the
+/// camera's exposure set as the servo of `[camera_settings.servo]` (its
+/// defaults: the lines' white at 200) sets it while the robot stands on the
+/// first spot, re-rendering after every change: the renderer scales the light before it clips, as exposure
+/// does. Gain and white balance stay: the trial's camera has no such knobs
+/// (the light's tint is drawn anew every frame). Returns the venue with its
+/// exposure and the renders taken.
+fn settle_exposure(spec: &SetSpec, spots: &Path) -> Result<(Venue, usize), String> {
+    render(spec, spots)?;
+    let config = ServoConfig {
+        every_frames: 1,
+        ..ServoConfig::default()
+    };
+    let knobs = Knobs {
+        exposure: Some(ControlRange {
+            min: 1,
+            max: 100 * NOMINAL_EXPOSURE_100US,
+            step: 1,
+            value: NOMINAL_EXPOSURE_100US,
+        }),
+        ..Knobs::default()
+    };
+    // The whole frame: beyond the rim is black and the own body dark grey,
+    // neither among the brightest grey-white pixels the lines are.
+    let mut servo = Servo::new(config, None, knobs);
+    let mut venue = spec.venue;
+    for round in 1..=SERVO_ROUNDS {
+        if round > 1 {
+            render(&SetSpec { venue, ..*spec }, spots)?;
+        }
+        let path = spots.join("spot_0.png");
+        let frame = image::open(&path)
+            .map_err(|e| format!("{}: {e}", path.display()))?
+            .to_rgb8();
+        let set = servo
+            .observe(&frame)
+            .into_iter()
+            .find_map(|(c, v)| (c == Control::ExposureAbsolute).then_some(v));
+        match set {
+            Some(v) => venue.exposure = v as f64 / NOMINAL_EXPOSURE_100US as f64,
+            None => return Ok((venue, round)),
+        }
+    }
+    Err(format!(
+        "the exposure servo did not settle in {SERVO_ROUNDS} renders (exposure {:.3})",
+        venue.exposure
+    ))
+}
+
 /// Runs one trial in `work` (created; its sets are left there for a look:
 /// `spots/`, `venue/`, `exact/`, the fitted `camera.toml`).
 ///
@@ -108,17 +170,20 @@ pub fn run(t: &TrialSpec, work: &Path) -> Result<Trial, String> {
     let venue = Venue::NOMINAL.miscalibrated(t.seed).colour_shifted(t.seed);
     let dir = |name: &str| -> PathBuf { work.join(name) };
     let spots = dir("spots");
-    render(
-        &SetSpec {
-            seed: t.seed,
-            random: 0,
-            spots: t.spots,
-            ball: false,
-            labels: false,
-            ..set_spec(t, venue)
-        },
-        &spots,
-    )?;
+    let spots_spec = SetSpec {
+        seed: t.seed,
+        random: 0,
+        spots: t.spots,
+        ball: false,
+        labels: false,
+        ..set_spec(t, venue)
+    };
+    let (venue, servo_rounds) = if t.servo {
+        settle_exposure(&spots_spec, &spots)?
+    } else {
+        render(&spots_spec, &spots)?;
+        (venue, 0)
+    };
     let started = Instant::now();
     let Calibrated {
         start,
@@ -148,6 +213,7 @@ pub fn run(t: &TrialSpec, work: &Path) -> Result<Trial, String> {
     let (exact_set, exact) = replayed(&exact_dir, None)?;
     Ok(Trial {
         venue,
+        servo_rounds,
         geometry: calibration::Comparison::of(
             &start.geometry,
             &geometry.calibration,
@@ -161,4 +227,57 @@ pub fn run(t: &TrialSpec, work: &Path) -> Result<Trial, String> {
         colours_fitted: scored(&fitted_set)?,
         colours_nominal: scored(&exact_set)?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use v4l2camera::servo::{Reference, measure};
+
+    /// The lines' white in `dir`'s first spot frame.
+    fn lines(dir: &Path) -> v4l2camera::servo::Measured {
+        let frame = image::open(dir.join("spot_0.png")).unwrap().to_rgb8();
+        measure(&frame, Reference::Lines, None).unwrap()
+    }
+
+    #[test]
+    fn the_servo_brings_a_clipping_venue_down_and_a_dim_one_up() {
+        let work = std::env::temp_dir().join(format!("trial-servo-{}", std::process::id()));
+        let t = TrialSpec {
+            seed: 7,
+            spots: 3,
+            frames: 0,
+            camera: CameraModel::default_2002(),
+            servo: true,
+        };
+        for (gain, exposure) in [(1.35, 0.55..0.8), (0.6, 1.3..1.8)] {
+            let venue = Venue {
+                gain: Some(gain),
+                ..Venue::NOMINAL.colour_shifted(7)
+            };
+            let spec = SetSpec {
+                random: 0,
+                spots: 3,
+                ball: false,
+                labels: false,
+                ..set_spec(&t, venue)
+            };
+            let dir = work.join(format!("{gain}"));
+            // The nominal exposure: a bright venue clips the lines.
+            render(&spec, &dir).unwrap();
+            let before = lines(&dir);
+            let (set, rounds) = settle_exposure(&spec, &dir).unwrap();
+            let after = lines(&dir);
+            assert!(exposure.contains(&set.exposure), "{gain}: {set:?}");
+            assert!((2..=SERVO_ROUNDS).contains(&rounds), "{rounds}");
+            assert!(
+                (after.level() / 200.0 - 1.0).abs() < 0.1 && after.clipped < 0.05,
+                "{gain}: {before:?} → {after:?}"
+            );
+            if gain > 1.0 {
+                assert!(before.clipped > 0.5, "{before:?}");
+            }
+        }
+        let _ = std::fs::remove_dir_all(&work);
+    }
 }

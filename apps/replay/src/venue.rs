@@ -20,6 +20,15 @@ pub struct Venue {
     /// The light's gain on every frame (times ±5 % per frame); `None`: each
     /// frame draws its own gain as a nominal set does. Default: none.
     pub gain: Option<f64>,
+    /// The camera's exposure relative to the nominal camera's: it scales the
+    /// light before the sensor clips (`venue-trial --servo` sets it as the
+    /// servo of `[camera_settings.servo]` does). Default: 1.0.
+    #[serde(default = "unit_exposure")]
+    pub exposure: f64,
+}
+
+const fn unit_exposure() -> f64 {
+    1.0
 }
 
 impl Venue {
@@ -28,6 +37,7 @@ impl Venue {
         miscalibration: Miscalibration::EXACT,
         palette: Palette::NOMINAL,
         gain: None,
+        exposure: 1.0,
     };
 
     /// This venue with a miscalibrated camera drawn from `seed`: the true
@@ -76,16 +86,18 @@ impl Venue {
     }
 
     /// A frame's lighting at this venue: `drawn` as a nominal frame draws it,
-    /// its gain replaced by the venue's ±5 % when the venue sets one.
+    /// its gain replaced by the venue's ±5 % when the venue sets one, times
+    /// the camera's exposure.
     #[must_use]
     pub fn lighting(&self, drawn: Lighting) -> Lighting {
-        match self.gain {
+        let gain = match self.gain {
             // The nominal draw is uniform in 0.7–1.3: (g − 1)/6 is ±5 %.
-            Some(g) => Lighting {
-                gain: g * (1.0 + (drawn.gain - 1.0) / 6.0),
-                ..drawn
-            },
-            None => drawn,
+            Some(g) => g * (1.0 + (drawn.gain - 1.0) / 6.0),
+            None => drawn.gain,
+        };
+        Lighting {
+            gain: gain * self.exposure,
+            ..drawn
         }
     }
 }

@@ -38,6 +38,12 @@ struct Args {
     /// Keep each venue's sets.
     #[arg(long)]
     keep: bool,
+    /// Set the camera's exposure with the servo of `[camera_settings.servo]`
+    /// (the lines' white at 200) before the calibration frames, and hold it
+    /// for the evaluation frames: the procedure's first step. Without it the
+    /// camera keeps the nominal exposure, and a bright venue clips.
+    #[arg(long)]
+    servo: bool,
 }
 
 fn parse_range(s: &str) -> Result<std::ops::Range<u64>, String> {
@@ -163,6 +169,7 @@ fn main() -> ExitCode {
             spots: args.spots,
             frames: args.frames,
             camera: args.profile.camera(),
+            servo: args.servo,
         };
         let result = run(&spec, &dir);
         if !args.keep {
@@ -187,6 +194,15 @@ fn main() -> ExitCode {
                     t.exact.wrong,
                     t.stated.wrong
                 );
+                if args.servo {
+                    let _ = writeln!(
+                        out,
+                        "      exposure {:.2} (light gain {:.2}), settled in {} renders",
+                        t.venue.exposure,
+                        t.venue.gain.unwrap_or(1.0),
+                        t.servo_rounds
+                    );
+                }
                 trials.push(t);
             }
             Err(e) => {
