@@ -459,8 +459,9 @@ fn serve(
         if after.broken_frames > before.broken_frames && before.broken_frames == 0 {
             warn!("refbox sent a JSON frame that does not parse: its bytes read as commands");
         }
-        update_counts(shared, decoder);
+        // Delivered first: counters that say N commands mean N were queued.
         deliver(&mut commands, shared, log);
+        update_counts(shared, decoder);
         let now = Instant::now();
         if now >= next_worldstate {
             let bytes = match &*lock(&shared.worldstate) {
@@ -483,8 +484,8 @@ fn serve(
     };
     // What the RefBox sent before the end still counts.
     decoder.flush(&mut commands);
-    update_counts(shared, decoder);
     deliver(&mut commands, shared, log);
+    update_counts(shared, decoder);
     why
 }
 

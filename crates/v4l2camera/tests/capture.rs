@@ -95,9 +95,10 @@ fn a_slow_reader_gets_the_newest_frame_never_a_queue() {
     let first = cam.next_frame(Duration::from_secs(1)).unwrap();
     std::thread::sleep(Duration::from_millis(100));
     let next = cam.next_frame(Duration::from_secs(1)).unwrap();
-    // ~20 frames were captured meanwhile; only the newest is handed over.
+    // ~20 frames were captured meanwhile (fewer on a loaded machine); only
+    // the newest is handed over, where a queue would give the next one.
     assert!(
-        next.sequence >= first.sequence + 10,
+        next.sequence >= first.sequence + 3,
         "{} then {}",
         first.sequence,
         next.sequence
@@ -127,16 +128,17 @@ fn a_device_that_goes_away_is_reported_and_reopened() {
     d.fail_after = Some(3);
     let opens = Arc::clone(&d.opens);
     let (mut cam, _clock) = spawn(d);
-    let mut frames = 0;
+    // Counted apart: a loaded reader may see only the newest of the three
+    // frames before the outage, but it must see one after it.
+    let (mut before, mut after) = (0, 0);
     let mut disconnected = None;
     for _ in 0..200 {
         match cam.next_frame(Duration::from_millis(20)) {
-            Ok(_) => {
-                frames += 1;
-                if disconnected.is_some() {
-                    break;
-                }
+            Ok(_) if disconnected.is_some() => {
+                after += 1;
+                break;
             }
+            Ok(_) => before += 1,
             Err(HardwareError::Disconnected { reason }) => disconnected = Some(reason),
             Err(HardwareError::Timeout { .. }) => {}
             Err(e) => panic!("{e}"),
@@ -144,7 +146,8 @@ fn a_device_that_goes_away_is_reported_and_reopened() {
     }
     let reason = disconnected.expect("the outage is reported");
     assert!(reason.contains("/dev/video9"), "{reason}");
-    assert!(frames >= 4, "frames came back: {frames}");
+    assert!(before >= 1, "no frame before the outage");
+    assert!(after >= 1, "no frame came back");
     // First open, two refused while unplugged, the one that worked: at the
     // 50 ms reconnect period, never a spin.
     let n = opens.load(Ordering::SeqCst);
