@@ -35,6 +35,14 @@ pub struct ShotsArgs {
     /// Per-shot CSV.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Play only shot number N of the set and print its control cycles, one
+    /// line each, goal frame: the time after the kick (t_s), the keeper's
+    /// true pose (kx, ky, kphi) and the ball's true centre (bx, by) when the
+    /// cycle's command was applied, the behaviour and task, the track's
+    /// status, estimate (ex, ey) and velocity (evx, evy), the command (u, w),
+    /// the task's target (tx, ty), and KICK when the kicker fires.
+    #[arg(long, value_name = "N")]
+    pub trace: Option<usize>,
     /// Picture of the field with every shot coloured by outcome (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -56,6 +64,12 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
     let exp = Experiment::new(config)?;
     let start = experiment::arc_start(&exp.config().keeper);
     let shots = shot_set(a.set, a.count, a.model.seed, a.speed_range, Some(&start))?;
+    if let Some(n) = a.trace {
+        let shot = shots
+            .get(n)
+            .with_context(|| format!("--trace {n}: the set has {} shots", shots.len()))?;
+        return print_trace(&exp, shot, n);
+    }
     let bar = progress(shots.len(), "shots");
     let started = std::time::Instant::now();
     let records = exp.run_all(&shots, &|| bar.inc(1))?;
@@ -135,6 +149,75 @@ fn print_losses(records: &[ShotRecord]) {
             .collect();
         println!("  by {name}: {}", cells.join(", "));
     }
+}
+
+/// One shot's control cycles, one line each (`--trace`).
+fn print_trace(exp: &Experiment, shot: &sim::Shot, n: usize) -> Result<()> {
+    let (record, cycles) = exp.trace_shot(shot, n as u64)?;
+    let to_goal = exp.config().keeper.field.world_to_goal();
+    println!(
+        "shot {n}: ({:.2}, {:.2}) -> x = {:.2} at {:.2} m/s: {:?} at {:.3} s; sensor bound {}, drive bound {}",
+        shot.start.x,
+        shot.start.y,
+        shot.aim_x_m,
+        shot.speed_mps,
+        record.result.outcome,
+        record.result.time_s,
+        verdict(record.oracle_sensor),
+        verdict(record.oracle_drive)
+    );
+    println!(
+        "{:>6} {:>7} {:>7} {:>7} {:>7} {:>7}  {:<16} {:<12} {:<9} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>7} {:>7} kick",
+        "t_s",
+        "kx",
+        "ky",
+        "kphi",
+        "bx",
+        "by",
+        "behaviour",
+        "task",
+        "track",
+        "ex",
+        "ey",
+        "evx",
+        "evy",
+        "u",
+        "w",
+        "tx",
+        "ty"
+    );
+    for c in &cycles {
+        let t = &c.output.trace;
+        let e = to_goal.point(t.ball.position);
+        let v = t.ball.velocity.map(|v| to_goal.vector(v.velocity_mps));
+        let target = t.target.map(|p| to_goal.point(p));
+        println!(
+            "{:6.3} {:7.3} {:7.3} {:7.3} {:7.3} {:7.3}  {:<16} {:<12} {:<9} {:7.3} {:7.3} {:>6} {:>6} {:6.2} {:6.2} {:>7} {:>7} {}",
+            c.after_kick_s,
+            c.keeper.position.x,
+            c.keeper.position.y,
+            c.keeper.heading(),
+            c.ball.x,
+            c.ball.y,
+            t.behaviour.name(),
+            t.task.name(),
+            format!("{:?}", t.ball.status),
+            e.x,
+            e.y,
+            v.map_or_else(String::new, |v| format!("{:.2}", v.x)),
+            v.map_or_else(String::new, |v| format!("{:.2}", v.y)),
+            c.output.twist.linear_mps,
+            c.output.twist.angular_radps,
+            target.map_or_else(String::new, |p| format!("{:.3}", p.x)),
+            target.map_or_else(String::new, |p| format!("{:.3}", p.y)),
+            if c.output.kick == messages::KickCommand::Kick {
+                "KICK"
+            } else {
+                ""
+            }
+        );
+    }
+    Ok(())
 }
 
 fn opt(v: Option<f64>) -> String {

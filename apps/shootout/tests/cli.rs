@@ -244,3 +244,42 @@ fn a_custom_body_polygon_is_used_and_a_concave_one_refused() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("convex"));
 }
+
+#[test]
+fn a_traced_shot_ends_as_it_does_in_the_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("cell.csv");
+    let cell = ["shots", "--keeper", "ours", "--cell", "4.5,5,0.6"];
+    let out = shootout(&[&cell[..], &["--csv", csv.to_str().unwrap()]].concat());
+    testsupport::assert_success(&out);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    for n in ["125", "185", "300"] {
+        let row = text
+            .lines()
+            .find(|l| l.starts_with(&format!("{n},")))
+            .unwrap();
+        let outcome = row.split(',').nth(5).unwrap();
+        let out = shootout(&[&cell[..], &["--trace", n]].concat());
+        testsupport::assert_success(&out);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let mut lines = stdout.lines();
+        let head = lines.next().unwrap();
+        assert!(
+            head.starts_with(&format!("shot {n}:"))
+                && head.to_lowercase().contains(&format!(": {outcome} at")),
+            "{head} vs {row}"
+        );
+        // A header, then one line per control cycle, in time order.
+        let times: Vec<f64> = lines
+            .skip(1)
+            .map(|l| l.split_whitespace().next().unwrap().parse().unwrap())
+            .collect();
+        assert!(
+            times.len() > 2 && times.windows(2).all(|w| w[0] < w[1]),
+            "{stdout}"
+        );
+    }
+    let out = shootout(&[&cell[..], &["--trace", "625"]].concat());
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("625 shots"));
+}

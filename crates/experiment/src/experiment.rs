@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use behaviour::{GoalkeeperConfig, Preset};
 use cycle::{CoreConfig, CycleCore, PoseSourceKind};
-use messages::VisionMode;
+use messages::{CycleOutput, VisionMode};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{
@@ -14,7 +14,7 @@ use sim::{
 };
 use simrobot::{LocalizationStandIn, Script, ShotOutcome, SimRobotConfig, SimWorld};
 
-use crate::play::{WarmUp, play, warm_up_seeing};
+use crate::play::{Cycler, WarmUp, cycle_once, play, warm_up_seeing};
 use crate::{Bounds, ExperimentError};
 
 /// The keeper and world model.
@@ -155,6 +155,20 @@ pub struct ShotRecord {
     pub oracle_drive: Option<bool>,
 }
 
+/// One control cycle of a traced shot ([`Experiment::trace_shot`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TracedCycle {
+    /// When the cycle ran (its frame delivered), s after the kick.
+    pub after_kick_s: f64,
+    /// The keeper's true pose when the cycle's command was applied, goal frame.
+    pub keeper: field::Pose2<field::Goal>,
+    /// The ball's true centre then, goal frame.
+    pub ball: field::Point2<field::Goal>,
+    /// What the keeper's control cycle decided (its trace holds the tracker's
+    /// estimate, the behaviour and the task).
+    pub output: CycleOutput,
+}
+
 /// A validated, ready experiment.
 #[derive(Debug)]
 pub struct Experiment {
@@ -278,6 +292,46 @@ impl Experiment {
             cycles,
             ..self.record(outcome)
         })
+    }
+
+    /// [`Self::run_shot`], recording every control cycle: the truth when the
+    /// cycle ran and what the keeper decided (`shootout shots --trace N`).
+    ///
+    /// # Errors
+    /// As [`Self::run_shot`].
+    pub fn trace_shot(
+        &self,
+        shot: &Shot,
+        index: u64,
+    ) -> Result<(ShotRecord, Vec<TracedCycle>), ExperimentError> {
+        let script = Script::OneShot {
+            shot: *shot,
+            index: usize::try_from(index).unwrap_or(usize::MAX),
+        };
+        let (mut world, mut core, warm) = self.prepare(script, shot)?;
+        let mut cycler = Cycler::new(warm);
+        let kick = world.now();
+        let mut cycles = Vec::new();
+        while !cycler.ended {
+            let output = cycle_once(&mut world, &mut core, &mut cycler);
+            if let (Some(output), Some((keeper, ball))) = (output, world.truth()) {
+                cycles.push(TracedCycle {
+                    after_kick_s: world.now().saturating_since(kick).as_secs_f64(),
+                    keeper,
+                    ball,
+                    output,
+                });
+            }
+        }
+        let outcome = world
+            .results()
+            .first()
+            .ok_or(ExperimentError::Core("the shot did not end".into()))?;
+        let record = ShotRecord {
+            cycles: u32::try_from(cycles.len()).unwrap_or(u32::MAX),
+            ..self.record(outcome)
+        };
+        Ok((record, cycles))
     }
 
     /// A fresh keeper core and the simulated robot's world playing `script`,

@@ -28,8 +28,8 @@ pub mod series;
 pub mod sweep;
 
 pub use experiment::{
-    Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, arc_start, scout_footprint,
-    wilson_95,
+    Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, TracedCycle, arc_start,
+    scout_footprint, wilson_95,
 };
 pub use lying::{LyingBall, LyingBallConfig, LyingRecord};
 pub use oracle::{Bounds, DriveLimits, DriveOracle, OracleKeeper, ShotQuery, reach_time_s};

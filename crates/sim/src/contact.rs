@@ -6,10 +6,14 @@
 
 use field::{Goal, Point2, Pose2, Vector2};
 use parry2d_f64::math::{Isometry, Point, Vector};
-use parry2d_f64::query::{self, NonlinearRigidMotion};
+use parry2d_f64::query::{self, NonlinearRigidMotion, ShapeCastStatus};
 use parry2d_f64::shape::{Ball, ConvexPolygon};
 
 use crate::{BodyShape, SimError};
+
+/// How far apart a ball and the body still count as touching when a cast
+/// starts at contact, m (a bounced ball is set 1 µm off the surface).
+const TOUCH_TOLERANCE_M: f64 = 1e-4;
 
 /// A ball–keeper contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,6 +105,15 @@ impl ContactModel {
             true,
         )
         .ok()??;
+        if hit.status == ShapeCastStatus::PenetratingOrWithinTargetDist {
+            return self.touching(
+                ball,
+                ball_velocity,
+                keeper,
+                keeper_velocity,
+                keeper_omega_radps,
+            );
+        }
         let t = hit.time_of_impact;
         let centre = ball + ball_velocity * t;
         // The ball does not turn, so its local normal is the goal-frame one; it
@@ -115,6 +128,45 @@ impl ContactModel {
 }
 
 impl ContactModel {
+    /// A ball already touching or overlapping the body at the start of a step
+    /// (as after a bounce, set a micrometre off it): parry's cast then stops
+    /// at once without contact geometry (its normal a fixed axis, whose
+    /// "bounce" can turn the ball back into the body and through it). The
+    /// contact is taken from the shapes' overlap instead, and it is one only
+    /// if the ball moves into the body's surface there: a ball moving apart
+    /// is free (a touch later in the step is found at the next one).
+    fn touching(
+        &self,
+        ball: Point2<Goal>,
+        ball_velocity: Vector2<Goal>,
+        keeper: Pose2<Goal>,
+        keeper_velocity: Vector2<Goal>,
+        keeper_omega_radps: f64,
+    ) -> Option<Contact> {
+        let c = query::contact(
+            &Isometry::translation(ball.x, ball.y),
+            &self.ball,
+            &Isometry::new(
+                Vector::new(keeper.position.x, keeper.position.y),
+                keeper.heading(),
+            ),
+            &self.body,
+            TOUCH_TOLERANCE_M,
+        )
+        .ok()??;
+        let point = Point2::new(c.point1.x, c.point1.y);
+        let normal = Vector2::new(-c.normal1.x, -c.normal1.y);
+        let r = point - keeper.position;
+        let surface =
+            keeper_velocity + Vector2::new(-keeper_omega_radps * r.y, keeper_omega_radps * r.x);
+        ((ball_velocity - surface).dot(normal) < 0.0).then_some(Contact {
+            after_s: 0.0,
+            ball_centre: ball,
+            point,
+            normal,
+        })
+    }
+
     /// The body's deepest overlap with a disc of `radius_m` at `centre` (a goal
     /// post): the contact point and the unit normal from the disc into the body.
     #[must_use]
@@ -179,6 +231,62 @@ mod tests {
             let c = c.unwrap();
             prop_assert!(c.after_s > 0.0 && c.after_s < 0.1);
         }
+    }
+
+    /// A ball that starts a step touching or overlapping the body (a bounce
+    /// leaves it a micrometre off; a turning body sweeps into it) bounces off
+    /// the surface it touches: parry's cast reports such a start without
+    /// contact geometry, a fixed axis as its normal, whose "bounce" used to
+    /// turn the ball back into the body and let it slide through.
+    #[test]
+    fn a_ball_starting_at_contact_bounces_off_the_surface_it_touches() {
+        let m = ContactModel::new(&BodyShape::scout(), 0.11).unwrap();
+        let keeper = Pose2::<Goal>::from_xy_heading(0.0, 1.0, 0.0);
+        // On the flank (0.205 m from the axis), the ball's centre above it.
+        let touch = 1.0 + 0.205 + 0.11;
+        for (gap, what) in [(1e-6, "touching"), (-0.005, "5 mm into the body")] {
+            let ball = Point2::new(0.02, touch + gap);
+            let c = m
+                .first_contact(
+                    ball,
+                    Vector2::new(-0.3, -2.0),
+                    keeper,
+                    Vector2::zeros(),
+                    0.0,
+                    0.01,
+                )
+                .unwrap_or_else(|| panic!("{what}: moving in is a contact"));
+            assert!(c.after_s.abs() < 1e-6, "{what}: {c:?}");
+            assert!(c.normal.y > 0.99, "{what}: the flank's normal, got {c:?}");
+            assert!((c.point.y - (touch - 0.11)).abs() < 0.01, "{what}: {c:?}");
+            // Moving apart (or with a body that drives away faster) is free.
+            let away = m.first_contact(
+                ball,
+                Vector2::new(0.0, 1.0),
+                keeper,
+                Vector2::zeros(),
+                0.0,
+                0.01,
+            );
+            assert!(away.is_none(), "{what}: {away:?}");
+            let fleeing = m.first_contact(
+                ball,
+                Vector2::new(0.0, -0.5),
+                keeper,
+                Vector2::new(0.0, -1.0),
+                0.0,
+                0.01,
+            );
+            assert!(fleeing.is_none(), "{what}: {fleeing:?}");
+        }
+        // A body turning into a ball at rest on its flank near the front end:
+        // the surface there moves at ω × r into the ball (2 rad/s × 0.09 m);
+        // turning the other way it moves apart.
+        let ball = Point2::new(0.09, touch - 0.002);
+        let c = m.first_contact(ball, Vector2::zeros(), keeper, Vector2::zeros(), 2.0, 0.01);
+        assert!(c.is_some_and(|c| c.normal.y > 0.99), "{c:?}");
+        let c = m.first_contact(ball, Vector2::zeros(), keeper, Vector2::zeros(), -2.0, 0.01);
+        assert!(c.is_none(), "{c:?}");
     }
 
     #[test]
