@@ -15,6 +15,14 @@ use crate::{BodyShape, SimError};
 /// starts at contact, m (a bounced ball is set 1 µm off the surface).
 const TOUCH_TOLERANCE_M: f64 = 1e-4;
 
+/// The body's placement for parry at `keeper`.
+fn body_placement(keeper: Pose2<Goal>) -> Isometry<f64> {
+    Isometry::new(
+        Vector::new(keeper.position.x, keeper.position.y),
+        keeper.heading(),
+    )
+}
+
 /// A ball–keeper contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Contact {
@@ -87,10 +95,7 @@ impl ContactModel {
             0.0,
         );
         let keeper_motion = NonlinearRigidMotion::new(
-            Isometry::new(
-                Vector::new(keeper.position.x, keeper.position.y),
-                keeper.heading(),
-            ),
+            body_placement(keeper),
             Point::origin(),
             Vector::new(keeper_velocity.x, keeper_velocity.y),
             keeper_omega_radps,
@@ -106,13 +111,18 @@ impl ContactModel {
         )
         .ok()??;
         if hit.status == ShapeCastStatus::PenetratingOrWithinTargetDist {
-            return self.touching(
-                ball,
-                ball_velocity,
-                keeper,
-                keeper_velocity,
-                keeper_omega_radps,
-            );
+            // Already touching: a contact only if the ball moves into the
+            // body's surface where it touches (ω × r for a turning body).
+            let (point, normal) = self.touching(ball, keeper)?;
+            let r = point - keeper.position;
+            let surface =
+                keeper_velocity + Vector2::new(-keeper_omega_radps * r.y, keeper_omega_radps * r.x);
+            return ((ball_velocity - surface).dot(normal) < 0.0).then_some(Contact {
+                after_s: 0.0,
+                ball_centre: ball,
+                point,
+                normal,
+            });
         }
         let t = hit.time_of_impact;
         let centre = ball + ball_velocity * t;
@@ -128,43 +138,30 @@ impl ContactModel {
 }
 
 impl ContactModel {
-    /// A ball already touching or overlapping the body at the start of a step
-    /// (as after a bounce, set a micrometre off it): parry's cast then stops
-    /// at once without contact geometry (its normal a fixed axis, whose
-    /// "bounce" can turn the ball back into the body and through it). The
-    /// contact is taken from the shapes' overlap instead, and it is one only
-    /// if the ball moves into the body's surface there: a ball moving apart
-    /// is free (a touch later in the step is found at the next one).
+    /// Where a ball centred at `ball` touches or overlaps the body at
+    /// `keeper`: the point on the ball and the unit normal from the body into
+    /// it. For a cast that starts at contact (as after a bounce, the ball set
+    /// a micrometre off the body): parry's cast then stops at once without
+    /// contact geometry (its normal a fixed axis, whose "bounce" can turn the
+    /// ball back into the body and through it), so it is taken from the
+    /// shapes' overlap instead (a touch later in the step is found at the next).
     fn touching(
         &self,
         ball: Point2<Goal>,
-        ball_velocity: Vector2<Goal>,
         keeper: Pose2<Goal>,
-        keeper_velocity: Vector2<Goal>,
-        keeper_omega_radps: f64,
-    ) -> Option<Contact> {
+    ) -> Option<(Point2<Goal>, Vector2<Goal>)> {
         let c = query::contact(
             &Isometry::translation(ball.x, ball.y),
             &self.ball,
-            &Isometry::new(
-                Vector::new(keeper.position.x, keeper.position.y),
-                keeper.heading(),
-            ),
+            &body_placement(keeper),
             &self.body,
             TOUCH_TOLERANCE_M,
         )
         .ok()??;
-        let point = Point2::new(c.point1.x, c.point1.y);
-        let normal = Vector2::new(-c.normal1.x, -c.normal1.y);
-        let r = point - keeper.position;
-        let surface =
-            keeper_velocity + Vector2::new(-keeper_omega_radps * r.y, keeper_omega_radps * r.x);
-        ((ball_velocity - surface).dot(normal) < 0.0).then_some(Contact {
-            after_s: 0.0,
-            ball_centre: ball,
-            point,
-            normal,
-        })
+        Some((
+            Point2::new(c.point1.x, c.point1.y),
+            Vector2::new(-c.normal1.x, -c.normal1.y),
+        ))
     }
 
     /// The body's deepest overlap with a disc of `radius_m` at `centre` (a goal
@@ -179,10 +176,7 @@ impl ContactModel {
         if keeper.position.distance(centre) > self.reach_m - self.ball.radius + radius_m {
             return None;
         }
-        let body = Isometry::new(
-            Vector::new(keeper.position.x, keeper.position.y),
-            keeper.heading(),
-        );
+        let body = body_placement(keeper);
         let post = Isometry::translation(centre.x, centre.y);
         let c = query::contact(&post, &Ball::new(radius_m), &body, &self.body, 0.0).ok()??;
         (c.dist < 0.0).then(|| {
