@@ -11,7 +11,8 @@
 //! (the table's blend codes, a few per cent of the annulus at the edges) are
 //! checked after the pass for a pixel of each of the two surfaces (each
 //! classified as no blend) within `BLEND_REACH_PX`; where one is missing,
-//! the pixel gets the thresholds' class. A far goal at the mirror's rim,
+//! the pixel gets the thresholds' class (or a class without a model a
+//! degree or two beside its hue: `ColourThresholds::fallback`). A far goal at the mirror's rim,
 //! whose yellow lies on the ball's blend with a yellowish carpet, stays the
 //! goal where no ball is near (docs/vision.md).
 
@@ -125,7 +126,7 @@ impl ClassMap {
     }
 
     /// Gives every blend pixel its class: the blend's where both its
-    /// surfaces show within `BLEND_REACH_PX`, else the thresholds'.
+    /// surfaces show within `BLEND_REACH_PX`, else its fallback.
     fn confirm_blends(&mut self, table: &ColourTable) {
         let mut blends = std::mem::take(&mut self.blends);
         for (i, code, class) in &mut blends {
@@ -217,54 +218,74 @@ mod tests {
         .unwrap()
     }
 
-    #[test]
-    fn a_blend_colour_is_a_blend_only_beside_both_its_surfaces() {
+    const CARPET: [f64; 3] = [53.0, 103.0, 26.0];
+    const BALL: [f64; 3] = [255.0, 110.0, 0.0];
+
+    /// Carpet and ball fitted, the yellow goal left to the thresholds.
+    fn table() -> ColourTable {
         use crate::colour::ColourThresholds;
         use crate::colour_model::{ClassModel, ColourModels};
-        let (carpet, ball) = ([53.0, 103.0, 26.0], [255.0, 110.0, 0.0]);
         let model = |rgb| ClassModel {
             rgb,
             spread: 0.03,
             brightness: [0.8, 1.2],
         };
-        // Carpet and ball fitted, the yellow goal left to the thresholds.
-        let table = ColourTable::new(ColourThresholds {
+        ColourTable::new(ColourThresholds {
             fitted: Some(ColourModels {
-                green: Some(model(carpet)),
-                orange: Some(model(ball)),
+                green: Some(model(CARPET)),
+                orange: Some(model(BALL)),
                 ..ColourModels::default()
             }),
             ..ColourThresholds::default()
         })
-        .unwrap();
-        // Four tenths ball on carpet: the thresholds' yellow (hue 46°), by
-        // colour alone the carpet's blend with the ball.
-        let mix = [0, 1, 2].map(|k| (0.4 * ball[k] + 0.6 * carpet[k]).round() as u8);
-        assert_eq!(table.class(mix[0], mix[1], mix[2]), ColourClass::Green);
-        let mut frame = vec![carpet.map(|c| c as u8); 64 * 48];
-        let at = |u: usize, v: usize| v * 64 + u;
-        // A ball of 3 × 3 pixels at (40, 23) with a rim of the blend...
+        .unwrap()
+    }
+
+    fn at(u: usize, v: usize) -> usize {
+        v * 64 + u
+    }
+
+    /// `ball_and_sliver(rim)` classified through `table` over the annulus,
+    /// with the sliver's classes.
+    fn classified(rim: [u8; 3], table: &ColourTable) -> (ClassMap, Vec<ColourClass>) {
+        let data = ball_and_sliver(rim);
+        let mut map = ClassMap::new(&calibration());
+        assert!(map.classify(RgbView::new(64, 48, &data).unwrap(), table));
+        let sliver = (20..=24).map(|u| map.at(at(u, 10))).collect();
+        (map, sliver)
+    }
+
+    /// A carpet frame with a ball of 3 × 3 pixels at (40, 23) with a rim of
+    /// `rim`, and a sliver of the same colour at (20..=24, 10), no ball near.
+    fn ball_and_sliver(rim: [u8; 3]) -> Vec<u8> {
+        let mut frame = vec![CARPET.map(|c| c as u8); 64 * 48];
         for v in 21..=25 {
             for u in 38..=42 {
                 let core = (39..=41).contains(&u) && (22..=24).contains(&v);
-                frame[at(u, v)] = if core { ball.map(|c| c as u8) } else { mix };
+                frame[at(u, v)] = if core { BALL.map(|c| c as u8) } else { rim };
             }
         }
-        // ...and a sliver of goal of the same colour with no ball near.
         for u in 20..=24 {
-            frame[at(u, 10)] = mix;
+            frame[at(u, 10)] = rim;
         }
-        let mut map = ClassMap::new(&calibration());
-        let data = frame.concat();
-        assert!(map.classify(RgbView::new(64, 48, &data).unwrap(), &table));
-        for u in 20..=24 {
-            assert_eq!(map.at(at(u, 10)), ColourClass::Yellow, "sliver at {u}");
-        }
+        frame.concat()
+    }
+
+    #[test]
+    fn a_blend_colour_is_a_blend_only_beside_both_its_surfaces() {
+        let table = table();
+        // Four tenths ball on carpet: the thresholds' yellow (hue 46°), by
+        // colour alone the carpet's blend with the ball.
+        let mix = [0, 1, 2].map(|k| (0.4 * BALL[k] + 0.6 * CARPET[k]).round() as u8);
+        assert_eq!(table.class(mix[0], mix[1], mix[2]), ColourClass::Green);
+        let (map, sliver) = classified(mix, &table);
+        assert_eq!(sliver, [ColourClass::Yellow; 5]);
         for (u, v) in [(38, 21), (40, 21), (42, 23), (40, 25), (42, 25)] {
             assert_eq!(map.at(at(u, v)), ColourClass::Green, "rim at ({u}, {v})");
         }
         assert_eq!(map.at(at(40, 23)), ColourClass::Orange);
         // The whole frame classifies the same way.
+        let data = ball_and_sliver(mix);
         let mut whole = ClassMap::whole(ImageSize {
             width: 64,
             height: 48,
@@ -273,6 +294,83 @@ mod tests {
         assert_eq!(whole.at(at(22, 10)), ColourClass::Yellow);
         assert_eq!(whole.at(at(38, 21)), ColourClass::Green);
         assert_eq!(whole.at(0), ColourClass::Green);
+    }
+
+    #[test]
+    fn a_blend_with_no_ball_near_a_degree_below_the_kept_yellow_is_yellow() {
+        let table = table();
+        // Six tenths ball on carpet (a table cell's centre colour): hue
+        // 36.5°, the thresholds' orange a degree below their yellow, by
+        // colour alone the ball's blend with the carpet; a dim orange-yellow
+        // goal at the rim looks the same.
+        let rim = [196, 124, 12];
+        let hsv = crate::colour::hsv(rim);
+        assert!((36.0..37.0).contains(&hsv.0), "hue {}", hsv.0);
+        let thresholds = table.thresholds();
+        assert_eq!(thresholds.classify_hsv(hsv), ColourClass::Orange);
+        assert!(thresholds.explain(rim).blend.is_some());
+        assert_eq!(table.class(rim[0], rim[1], rim[2]), ColourClass::Orange);
+        let (map, sliver) = classified(rim, &table);
+        assert_eq!(sliver, [ColourClass::Yellow; 5]);
+        for (u, v) in [(38, 21), (40, 21), (42, 23), (40, 25), (42, 25), (40, 23)] {
+            assert_eq!(map.at(at(u, v)), ColourClass::Orange, "ball at ({u}, {v})");
+        }
+    }
+
+    #[test]
+    fn the_floors_colour_beside_a_line_and_the_carpet_is_their_blend() {
+        use crate::colour::ColourThresholds;
+        use crate::colour_model::{ClassModel, ColourModels};
+        // A dim venue (venue seed 2421): carpet, lines and the grey floor
+        // beyond the field as fitted there.
+        let model = |rgb, spread, brightness| ClassModel {
+            rgb,
+            spread,
+            brightness,
+        };
+        let (carpet, line, floor) = ([35u8, 69, 40], [117u8, 114, 115], [52u8, 51, 51]);
+        let table = ColourTable::new(ColourThresholds {
+            fitted: Some(ColourModels {
+                green: Some(model(carpet.map(f64::from), 0.039, [0.81, 1.14])),
+                white: Some(model(line.map(f64::from), 0.021, [0.82, 1.23])),
+                other: Some(model(floor.map(f64::from), 0.041, [0.82, 1.14])),
+                ..ColourModels::default()
+            }),
+            ..ColourThresholds::default()
+        })
+        .unwrap();
+        // Six tenths carpet, four tenths line: by colour the grey floor.
+        let mix = [62, 80, 65];
+        let e = table.thresholds().explain(mix);
+        assert_eq!(e.class, ColourClass::Unknown);
+        assert_eq!(e.blend, None);
+        // Carpet with a line at columns 30..=32, its edges (29, 33) of the
+        // blend; the grey floor from row 40 with a pixel of it at (10, 44).
+        let mut frame = vec![carpet; 64 * 48];
+        for v in 0..40 {
+            frame[at(29, v)] = mix;
+            frame[at(33, v)] = mix;
+            for u in 30..=32 {
+                frame[at(u, v)] = line;
+            }
+        }
+        for px in &mut frame[at(0, 40)..] {
+            *px = floor;
+        }
+        frame[at(10, 44)] = mix;
+        let data = frame.concat();
+        let mut map = ClassMap::whole(ImageSize {
+            width: 64,
+            height: 48,
+        });
+        assert!(map.classify(RgbView::new(64, 48, &data).unwrap(), &table));
+        for v in [0, 10, 30] {
+            assert_eq!(map.at(at(29, v)), ColourClass::Green, "edge at (29, {v})");
+            assert_eq!(map.at(at(33, v)), ColourClass::Green, "edge at (33, {v})");
+            assert_eq!(map.at(at(31, v)), ColourClass::White);
+        }
+        assert_eq!(map.at(at(10, 44)), ColourClass::Unknown);
+        assert_eq!(map.at(at(50, 44)), ColourClass::Unknown);
     }
 
     #[test]

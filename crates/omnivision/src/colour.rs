@@ -98,6 +98,19 @@ impl HueRange {
         }
     }
 
+    /// How far `hue_deg` lies outside the range, degrees (0 inside).
+    #[must_use]
+    pub fn distance_deg(&self, hue_deg: f64) -> f64 {
+        if self.contains(hue_deg) {
+            return 0.0;
+        }
+        let around = |a: f64, b: f64| {
+            let d = (a - b).rem_euclid(360.0);
+            d.min(360.0 - d)
+        };
+        around(hue_deg, self.from_deg).min(around(hue_deg, self.to_deg))
+    }
+
     /// True when `hue_deg` lies in the range.
     #[must_use]
     pub fn contains(&self, hue_deg: f64) -> bool {
@@ -212,8 +225,55 @@ impl ColourThresholds {
             None => Explanation {
                 class: thresholds,
                 blend: None,
+                edge: None,
             },
         }
+    }
+
+    /// Whether saturation `s` and value `v` meet `range`'s floors (the
+    /// common saturation floor where it sets none).
+    fn floors_met(&self, range: &HueRange, s: f64, v: f64) -> bool {
+        s >= range.min_saturation.unwrap_or(self.min_saturation)
+            && v >= range.min_value.unwrap_or(0.0)
+    }
+
+    /// The chromatic classes' hue ranges, in the order they are tried.
+    const fn hue_ranges(&self) -> [(HueRange, ColourClass); 4] {
+        [
+            (self.orange, ColourClass::Orange),
+            (self.yellow, ColourClass::Yellow),
+            (self.green, ColourClass::Green),
+            (self.blue, ColourClass::Blue),
+        ]
+    }
+
+    /// The class of a colour the models take for a blend where the image
+    /// shows none (one of its two surfaces is not in sight): the thresholds',
+    /// or where those give a class with a model (or none), a chromatic class
+    /// without one whose hue range lies within `KEPT_REACH_DEG` (its floors
+    /// met). A kept range is the start's guess, its edge no sharper than a
+    /// tint moves a hue: a dim orange-yellow goal at the rim, the carpet's
+    /// blend with the ball by colour alone, lies a degree or two below the
+    /// kept yellow range, where the ball's range ends.
+    pub(crate) fn fallback(&self, rgb: [u8; 3]) -> ColourClass {
+        let (h, s, v) = hsv(rgb);
+        let thresholds = self.classify_hsv((h, s, v));
+        let Some(models) = &self.fitted else {
+            return thresholds;
+        };
+        if thresholds != ColourClass::Unknown && !models.has(thresholds) {
+            return thresholds;
+        }
+        if v < self.black_max_value || s <= self.achromatic_max_saturation {
+            return thresholds;
+        }
+        self.hue_ranges()
+            .into_iter()
+            .filter(|(range, class)| !models.has(*class) && self.floors_met(range, s, v))
+            .map(|(range, class)| (range.distance_deg(h), class))
+            .filter(|(d, _)| *d <= KEPT_REACH_DEG)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map_or(thresholds, |(_, class)| class)
     }
 
     /// The class of a colour given as (hue degrees, saturation, value) by the
@@ -230,19 +290,11 @@ impl ColourThresholds {
                 ColourClass::Unknown
             };
         }
-        [
-            (self.orange, ColourClass::Orange),
-            (self.yellow, ColourClass::Yellow),
-            (self.green, ColourClass::Green),
-            (self.blue, ColourClass::Blue),
-        ]
-        .into_iter()
-        .find(|(range, _)| range.contains(h))
-        .filter(|(range, _)| {
-            s >= range.min_saturation.unwrap_or(self.min_saturation)
-                && v >= range.min_value.unwrap_or(0.0)
-        })
-        .map_or(ColourClass::Unknown, |(_, c)| c)
+        self.hue_ranges()
+            .into_iter()
+            .find(|(range, _)| range.contains(h))
+            .filter(|(range, _)| self.floors_met(range, s, v))
+            .map_or(ColourClass::Unknown, |(_, c)| c)
     }
 }
 
@@ -269,6 +321,13 @@ pub fn hsv([r, g, b]: [u8; 3]) -> (f64, f64, f64) {
     };
     (h, s, max)
 }
+
+/// How far in hue, degrees, a blend the image does not confirm may lie
+/// outside the range of a class without a model and still be given it
+/// (`ColourThresholds::fallback`): about what a tint of 5 % moves a
+/// saturated hue. Chosen on venue seeds 2412–2415 (docs/vision.md): at 2.5°
+/// and more the carpet's recall falls.
+const KEPT_REACH_DEG: f64 = 2.0;
 
 const BITS: u32 = 5;
 const LEVELS: usize = 1 << BITS;
@@ -298,7 +357,8 @@ pub struct ColourTable {
     /// image must confirm ([`crate::ClassMap`]): one the thresholds give
     /// another class (not `Unknown`).
     codes: Box<[u8; CELLS]>,
-    /// The distinct blends of the cells (at most 16 pairs × 2 × 7 < 249).
+    /// The distinct blends of the cells (at most 16 pairs × 2 classes × 7
+    /// fallbacks < 249).
     blends: Vec<BlendCell>,
     thresholds: ColourThresholds,
 }
@@ -310,7 +370,9 @@ pub(crate) struct BlendCell {
     pub(crate) class: ColourClass,
     /// The two surfaces' classes (`Unknown` for the floor beyond the carpet).
     pub(crate) of: [ColourClass; 2],
-    /// Its class where one of them does not: the thresholds'.
+    /// Its class where one of them does not: the thresholds', or a class
+    /// without a model within reach (`ColourThresholds::fallback`); none
+    /// for the floor's colour (`Explanation::edge`).
     pub(crate) otherwise: ColourClass,
 }
 
@@ -336,18 +398,25 @@ impl ColourTable {
             let e = thresholds.explain(rgb);
             *class = e.class;
             *code = e.class as u8;
-            let otherwise = thresholds.classify_hsv(hsv(rgb));
-            // A blend the thresholds give its class too, or no class, needs
-            // no check: the check decides between two classes.
-            if let Some(of) = e
+            let otherwise = thresholds.fallback(rgb);
+            // A blend whose fallback is its class too, or no class, needs
+            // no check: the check decides between two classes. The floor's
+            // colour that is also a blend (`Explanation::edge`) is checked
+            // too: the blend's class beside both its surfaces, else none.
+            let cell = e
                 .blend
                 .filter(|_| otherwise != e.class && otherwise != ColourClass::Unknown)
-            {
-                let cell = BlendCell {
+                .map(|of| BlendCell {
                     class: e.class,
                     of,
                     otherwise,
-                };
+                })
+                .or(e.edge.map(|(class, of)| BlendCell {
+                    class,
+                    of,
+                    otherwise: e.class,
+                }));
+            if let Some(cell) = cell {
                 let k = blends.iter().position(|b| *b == cell).unwrap_or_else(|| {
                     blends.push(cell);
                     blends.len() - 1

@@ -322,6 +322,7 @@ impl ColourModels {
         } else {
             (KEPT_COST, thresholds, None)
         };
+        let mut cheapest_blend = (f64::INFINITY, ColourClass::Unknown, None);
         let mut models = [None; 7];
         for (k, class, m) in self.each() {
             models[k] = Some((class, m));
@@ -344,17 +345,29 @@ impl ColourModels {
                 if !BLENDS[i][j] {
                     continue;
                 }
-                if let Some((cost, share)) = blend_cost(m, n, c)
-                    && cost < best.0
-                {
+                if let Some((cost, share)) = blend_cost(m, n, c) {
                     let of = [class, other];
-                    best = (cost, of[usize::from(share < 0.5)], Some(of));
+                    let blend = (cost, of[usize::from(share < 0.5)], Some(of));
+                    if cost < cheapest_blend.0 {
+                        cheapest_blend = blend;
+                    }
+                    if cost < best.0 {
+                        best = blend;
+                    }
                 }
             }
         }
+        // The floor beyond the field, by a margin smaller than a blend's
+        // prior: beside both its surfaces a blend needs none.
+        let other = best.2.is_none() && best.1 == ColourClass::Unknown && best.0 < MAX_COST;
+        let edge = cheapest_blend
+            .2
+            .filter(|_| other && cheapest_blend.0 <= best.0 + BLEND_COST)
+            .map(|of| (cheapest_blend.1, of));
         Explanation {
             class: best.1,
             blend: best.2,
+            edge,
         }
     }
 }
@@ -367,6 +380,12 @@ pub struct Explanation {
     /// When it is a blend of two surfaces: their classes (`Unknown` for
     /// the floor beyond the carpet).
     pub blend: Option<[ColourClass; 2]>,
+    /// When it is the floor beyond the field (`other`) and a blend of two
+    /// surfaces costs at most `BLEND_COST` more: that blend's class and its
+    /// two classes. Under a dim light the carpet's blend with a line has the
+    /// grey floor's colour; beside both its surfaces the blend needs no prior
+    /// ([`crate::ClassMap`] checks).
+    pub edge: Option<(ColourClass, [ColourClass; 2])>,
 }
 
 #[cfg(test)]
