@@ -6,10 +6,22 @@
 
 use field::{Goal, Point2, Pose2, Vector2};
 use parry2d_f64::math::{Isometry, Point, Vector};
-use parry2d_f64::query::{self, NonlinearRigidMotion};
+use parry2d_f64::query::{self, NonlinearRigidMotion, ShapeCastStatus};
 use parry2d_f64::shape::{Ball, ConvexPolygon};
 
 use crate::{BodyShape, SimError};
+
+/// How far apart a ball and the body still count as touching when a cast
+/// starts at contact, m (a bounced ball is set 1 µm off the surface).
+const TOUCH_TOLERANCE_M: f64 = 1e-4;
+
+/// The body's placement for parry at `keeper`.
+fn body_placement(keeper: Pose2<Goal>) -> Isometry<f64> {
+    Isometry::new(
+        Vector::new(keeper.position.x, keeper.position.y),
+        keeper.heading(),
+    )
+}
 
 /// A ball–keeper contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,10 +95,7 @@ impl ContactModel {
             0.0,
         );
         let keeper_motion = NonlinearRigidMotion::new(
-            Isometry::new(
-                Vector::new(keeper.position.x, keeper.position.y),
-                keeper.heading(),
-            ),
+            body_placement(keeper),
             Point::origin(),
             Vector::new(keeper_velocity.x, keeper_velocity.y),
             keeper_omega_radps,
@@ -101,6 +110,20 @@ impl ContactModel {
             true,
         )
         .ok()??;
+        if hit.status == ShapeCastStatus::PenetratingOrWithinTargetDist {
+            // Already touching: a contact only if the ball moves into the
+            // body's surface where it touches (ω × r for a turning body).
+            let (point, normal) = self.touching(ball, keeper)?;
+            let r = point - keeper.position;
+            let surface =
+                keeper_velocity + Vector2::new(-keeper_omega_radps * r.y, keeper_omega_radps * r.x);
+            return ((ball_velocity - surface).dot(normal) < 0.0).then_some(Contact {
+                after_s: 0.0,
+                ball_centre: ball,
+                point,
+                normal,
+            });
+        }
         let t = hit.time_of_impact;
         let centre = ball + ball_velocity * t;
         // The ball does not turn, so its local normal is the goal-frame one; it
@@ -115,6 +138,32 @@ impl ContactModel {
 }
 
 impl ContactModel {
+    /// Where a ball centred at `ball` touches or overlaps the body at
+    /// `keeper`: the point on the ball and the unit normal from the body into
+    /// it. For a cast that starts at contact (as after a bounce, the ball set
+    /// a micrometre off the body): parry's cast then stops at once without
+    /// contact geometry (its normal a fixed axis, whose "bounce" can turn the
+    /// ball back into the body and through it), so it is taken from the
+    /// shapes' overlap instead (a touch later in the step is found at the next).
+    fn touching(
+        &self,
+        ball: Point2<Goal>,
+        keeper: Pose2<Goal>,
+    ) -> Option<(Point2<Goal>, Vector2<Goal>)> {
+        let c = query::contact(
+            &Isometry::translation(ball.x, ball.y),
+            &self.ball,
+            &body_placement(keeper),
+            &self.body,
+            TOUCH_TOLERANCE_M,
+        )
+        .ok()??;
+        Some((
+            Point2::new(c.point1.x, c.point1.y),
+            Vector2::new(-c.normal1.x, -c.normal1.y),
+        ))
+    }
+
     /// The body's deepest overlap with a disc of `radius_m` at `centre` (a goal
     /// post): the contact point and the unit normal from the disc into the body.
     #[must_use]
@@ -127,10 +176,7 @@ impl ContactModel {
         if keeper.position.distance(centre) > self.reach_m - self.ball.radius + radius_m {
             return None;
         }
-        let body = Isometry::new(
-            Vector::new(keeper.position.x, keeper.position.y),
-            keeper.heading(),
-        );
+        let body = body_placement(keeper);
         let post = Isometry::translation(centre.x, centre.y);
         let c = query::contact(&post, &Ball::new(radius_m), &body, &self.body, 0.0).ok()??;
         (c.dist < 0.0).then(|| {
@@ -179,6 +225,62 @@ mod tests {
             let c = c.unwrap();
             prop_assert!(c.after_s > 0.0 && c.after_s < 0.1);
         }
+    }
+
+    /// A ball that starts a step touching or overlapping the body (a bounce
+    /// leaves it a micrometre off; a turning body sweeps into it) bounces off
+    /// the surface it touches: parry's cast reports such a start without
+    /// contact geometry, a fixed axis as its normal, whose "bounce" used to
+    /// turn the ball back into the body and let it slide through.
+    #[test]
+    fn a_ball_starting_at_contact_bounces_off_the_surface_it_touches() {
+        let m = ContactModel::new(&BodyShape::scout(), 0.11).unwrap();
+        let keeper = Pose2::<Goal>::from_xy_heading(0.0, 1.0, 0.0);
+        // On the flank (0.205 m from the axis), the ball's centre above it.
+        let touch = 1.0 + 0.205 + 0.11;
+        for (gap, what) in [(1e-6, "touching"), (-0.005, "5 mm into the body")] {
+            let ball = Point2::new(0.02, touch + gap);
+            let c = m
+                .first_contact(
+                    ball,
+                    Vector2::new(-0.3, -2.0),
+                    keeper,
+                    Vector2::zeros(),
+                    0.0,
+                    0.01,
+                )
+                .unwrap_or_else(|| panic!("{what}: moving in is a contact"));
+            assert!(c.after_s.abs() < 1e-6, "{what}: {c:?}");
+            assert!(c.normal.y > 0.99, "{what}: the flank's normal, got {c:?}");
+            assert!((c.point.y - (touch - 0.11)).abs() < 0.01, "{what}: {c:?}");
+            // Moving apart (or with a body that drives away faster) is free.
+            let away = m.first_contact(
+                ball,
+                Vector2::new(0.0, 1.0),
+                keeper,
+                Vector2::zeros(),
+                0.0,
+                0.01,
+            );
+            assert!(away.is_none(), "{what}: {away:?}");
+            let fleeing = m.first_contact(
+                ball,
+                Vector2::new(0.0, -0.5),
+                keeper,
+                Vector2::new(0.0, -1.0),
+                0.0,
+                0.01,
+            );
+            assert!(fleeing.is_none(), "{what}: {fleeing:?}");
+        }
+        // A body turning into a ball at rest on its flank near the front end:
+        // the surface there moves at ω × r into the ball (2 rad/s × 0.09 m);
+        // turning the other way it moves apart.
+        let ball = Point2::new(0.09, touch - 0.002);
+        let c = m.first_contact(ball, Vector2::zeros(), keeper, Vector2::zeros(), 2.0, 0.01);
+        assert!(c.is_some_and(|c| c.normal.y > 0.99), "{c:?}");
+        let c = m.first_contact(ball, Vector2::zeros(), keeper, Vector2::zeros(), -2.0, 0.01);
+        assert!(c.is_none(), "{c:?}");
     }
 
     #[test]
