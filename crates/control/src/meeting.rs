@@ -148,6 +148,10 @@ pub enum Manoeuvre {
     Axis {
         /// Backwards.
         reverse: bool,
+        /// The run stops at the minimum depth, short of straddling the ball:
+        /// the body's end takes it near the goal line, and the body turns on
+        /// the way towards lying along the goal line.
+        level: bool,
     },
     /// Turn to `heading_rad` (the driving direction), then dash; `reverse`
     /// dashes backwards (the heading then points away from the target).
@@ -345,6 +349,7 @@ impl<'a> MeetingPlanner<'a> {
         Some(Plan {
             manoeuvre: Manoeuvre::Axis {
                 reverse: sign < 0.0,
+                level: room < along.abs(),
             },
             target,
             meet: s,
@@ -424,7 +429,14 @@ pub fn steer(
     let along = d.dot(Vector2::from_angle(heading));
     let linear = |distance: f64| dash_setpoint(distance, twist, drive, period_s);
     match plan.manoeuvre {
-        Manoeuvre::Axis { .. } => Twist::new(linear(along), 0.0),
+        Manoeuvre::Axis { level: false, .. } => Twist::new(linear(along), 0.0),
+        Manoeuvre::Axis { level: true, .. } => {
+            // The nearest heading along the goal line lifts the end that
+            // points at it towards the ball coming in.
+            let level = if heading.abs() <= FRAC_PI_2 { 0.0 } else { PI };
+            let e = angle_difference(level, heading);
+            Twist::new(linear(along), turn_setpoint(e, twist, drive, period_s))
+        }
         Manoeuvre::TurnDash { heading_rad, .. } => {
             let e = angle_difference(heading_rad, heading);
             let u = if e.abs() < DASH_HEADING_RAD {
@@ -631,14 +643,14 @@ mod tests {
         // Axis along +x at y = 1, ball 0.8 m to the right: no turn.
         let plan = plan_for(Pose2::from_xy_heading(0.0, 1.0, 0.0), 0.8, 3.0).unwrap();
         assert!(
-            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: false }),
+            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: false, .. }),
             "{plan:?}"
         );
         assert!(plan.slack_s() >= 0.1);
         // The same ball to the left: backwards.
         let plan = plan_for(Pose2::from_xy_heading(0.0, 1.0, 0.0), -0.8, 3.0).unwrap();
         assert!(
-            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: true }),
+            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: true, .. }),
             "{plan:?}"
         );
     }
@@ -668,11 +680,32 @@ mod tests {
         let plan = plan_along(keeper, |t| cross + dir * (2.5 * (t - 0.8))).unwrap();
         let (_, body) = scout();
         assert!(
-            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: true }),
+            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: true, .. }),
             "{plan:?}"
         );
         assert!(plan.slack_s() >= 0.1, "{plan:?}");
         assert!(plan.target.y >= body.min_depth_m - 1e-9, "{plan:?}");
+        // The rear end takes the ball by the goal line, and its normal there
+        // points at the goal: on the way the body turns towards lying along
+        // the line (clockwise, heading 0.9 → 0), lifting that end towards the
+        // ball coming in.
+        assert!(
+            matches!(plan.manoeuvre, Manoeuvre::Axis { level: true, .. }),
+            "{plan:?}"
+        );
+        let (drive, _) = scout();
+        let t = steer(&plan, keeper, Twist::ZERO, &drive, 0.2);
+        assert!(t.linear_mps < 0.0 && t.angular_radps < -1.0, "{t:?}");
+        // Pointing the other way along the same axis, the front end takes it
+        // and the turn is the same way round.
+        let turned = Pose2::from_xy_heading(0.0, 0.5, 0.9 - PI);
+        let plan = plan_along(turned, |t| cross + dir * (2.5 * (t - 0.8))).unwrap();
+        assert!(
+            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: false, level: true }),
+            "{plan:?}"
+        );
+        let t = steer(&plan, turned, Twist::ZERO, &drive, 0.2);
+        assert!(t.linear_mps > 0.0 && t.angular_radps < -1.0, "{t:?}");
     }
 
     #[test]
@@ -686,6 +719,10 @@ mod tests {
         let (drive, _) = scout();
         let keeper = Pose2::from_xy_heading(0.0, 1.0, 0.0);
         let plan = plan_for(keeper, 1.5, 2.0).unwrap();
+        assert!(
+            matches!(plan.manoeuvre, Manoeuvre::Axis { level: false, .. }),
+            "{plan:?}"
+        );
         let t = steer(&plan, keeper, Twist::ZERO, &drive, 0.2);
         assert!(t.linear_mps > 0.5 && t.angular_radps == 0.0, "{t:?}");
     }
