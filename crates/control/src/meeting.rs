@@ -701,7 +701,13 @@ mod tests {
         let turned = Pose2::from_xy_heading(0.0, 0.5, 0.9 - PI);
         let plan = plan_along(turned, |t| cross + dir * (2.5 * (t - 0.8))).unwrap();
         assert!(
-            matches!(plan.manoeuvre, Manoeuvre::Axis { reverse: false, level: true }),
+            matches!(
+                plan.manoeuvre,
+                Manoeuvre::Axis {
+                    reverse: false,
+                    level: true
+                }
+            ),
             "{plan:?}"
         );
         let t = steer(&plan, turned, Twist::ZERO, &drive, 0.2);
