@@ -410,7 +410,7 @@ impl<'a> MeetingPlanner<'a> {
     }
 }
 
-/// Below this heading error a turn-then-dash starts its dash, rad.
+/// Below this heading error a return to a posture starts its dash, rad.
 const DASH_HEADING_RAD: f64 = 0.3;
 
 /// The command for the next `period_s` that carries out `plan` from `keeper`
@@ -438,13 +438,14 @@ pub fn steer(
             Twist::new(linear(along), turn_setpoint(e, twist, drive, period_s))
         }
         Manoeuvre::TurnDash { heading_rad, .. } => {
+            // Dash while turning: towards the target's foot on the axis as it
+            // is now (the nearest point of the axis to the target, so every
+            // step of it brings the body closer), which the turn swings onto
+            // the target; the turn is at most a right angle, so the foot lies
+            // on the driving side. Holding the place until the heading is
+            // near gave away the turn's time.
             let e = angle_difference(heading_rad, heading);
-            let u = if e.abs() < DASH_HEADING_RAD {
-                linear(along)
-            } else {
-                linear(0.0)
-            };
-            Twist::new(u, turn_setpoint(e, twist, drive, period_s))
+            Twist::new(linear(along), turn_setpoint(e, twist, drive, period_s))
         }
     }
 }
@@ -731,5 +732,24 @@ mod tests {
         );
         let t = steer(&plan, keeper, Twist::ZERO, &drive, 0.2);
         assert!(t.linear_mps > 0.5 && t.angular_radps == 0.0, "{t:?}");
+    }
+
+    #[test]
+    fn steering_a_turn_then_dash_dashes_while_it_turns() {
+        // Axis 69 deg from the goal line, ball down x = 0.8: the plan turns
+        // (its back towards the ball) by more than 0.5 rad, and from the first
+        // command drives towards the target's foot on the axis as it turns.
+        let (drive, _) = scout();
+        let keeper = Pose2::from_xy_heading(0.0, 1.0, 1.2);
+        let plan = plan_for(keeper, 0.8, 2.0).unwrap();
+        let Manoeuvre::TurnDash { heading_rad, .. } = plan.manoeuvre else {
+            panic!("{plan:?}");
+        };
+        let e = angle_difference(heading_rad, keeper.heading());
+        assert!(e.abs() > 0.5, "{plan:?}");
+        let along = (plan.target - keeper.position).dot(Vector2::from_angle(keeper.heading()));
+        let t = steer(&plan, keeper, Twist::ZERO, &drive, 0.2);
+        assert!(t.linear_mps * along.signum() > 0.1, "{t:?} {plan:?}");
+        assert!(t.angular_radps * e.signum() > 1.0, "{t:?}");
     }
 }
