@@ -427,27 +427,25 @@ pub fn steer(
     let d = plan.target - keeper.position;
     let heading = keeper.heading();
     let along = d.dot(Vector2::from_angle(heading));
-    let linear = |distance: f64| dash_setpoint(distance, twist, drive, period_s);
-    match plan.manoeuvre {
-        Manoeuvre::Axis { level: false, .. } => Twist::new(linear(along), 0.0),
+    // Every manoeuvre dashes towards the target's foot on the axis as it is
+    // now (the nearest point of the axis to the target, so every step brings
+    // the body closer); they differ in the heading they turn to on the way.
+    let turn_to = match plan.manoeuvre {
+        Manoeuvre::Axis { level: false, .. } => None,
+        // The nearest heading along the goal line lifts the end that points
+        // at it towards the ball coming in.
         Manoeuvre::Axis { level: true, .. } => {
-            // The nearest heading along the goal line lifts the end that
-            // points at it towards the ball coming in.
-            let level = if heading.abs() <= FRAC_PI_2 { 0.0 } else { PI };
-            let e = angle_difference(level, heading);
-            Twist::new(linear(along), turn_setpoint(e, twist, drive, period_s))
+            Some(if heading.abs() <= FRAC_PI_2 { 0.0 } else { PI })
         }
-        Manoeuvre::TurnDash { heading_rad, .. } => {
-            // Dash while turning: towards the target's foot on the axis as it
-            // is now (the nearest point of the axis to the target, so every
-            // step of it brings the body closer), which the turn swings onto
-            // the target; the turn is at most a right angle, so the foot lies
-            // on the driving side. Holding the place until the heading is
-            // near gave away the turn's time.
-            let e = angle_difference(heading_rad, heading);
-            Twist::new(linear(along), turn_setpoint(e, twist, drive, period_s))
-        }
-    }
+        // The turn (at most a right angle) swings the axis onto the target,
+        // so the foot lies on the driving side; holding the place until the
+        // heading was near gave away the turn's time.
+        Manoeuvre::TurnDash { heading_rad, .. } => Some(heading_rad),
+    };
+    let omega = turn_to.map_or(0.0, |h| {
+        turn_setpoint(angle_difference(h, heading), twist, drive, period_s)
+    });
+    Twist::new(dash_setpoint(along, twist, drive, period_s), omega)
 }
 
 /// The speed set-point to hold for `period_s` that gets soonest to `distance`
