@@ -4,11 +4,13 @@
 
 use experiment::{Experiment, ExperimentConfig, LyingBallConfig};
 
-/// The share of `count` lying balls kicked, at 30 Hz, with the blind sector
-/// and the front camera as given.
+/// The share of `count` lying balls kicked, at 5 Hz, with the blind sector
+/// and the front camera as given. (At 30 Hz the keeper that has never seen
+/// a ball finds most hidden ones by turning on its way to the safe spot, and
+/// the probe's share is within the noise of 200 balls: docs/robot.md.)
 fn kicked(blind: bool, front: bool, count: usize) -> f64 {
     let mut c = ExperimentConfig::scout_model(behaviour::GoalkeeperConfig::ours());
-    c.camera.rate_hz = 30.0;
+    c.camera.rate_hz = 5.0;
     if blind {
         c.camera.blind_sector = Some(field::BlindSector::default());
     }
@@ -30,7 +32,7 @@ fn the_front_camera_wins_back_the_balls_the_kicker_hides() {
     let hidden = kicked(true, false, 200);
     let seen = kicked(true, true, 200);
     // Seen all around, the keeper clears nearly every ball; behind the
-    // kicker, it loses many (23 % of a thousand at 30 Hz, docs/robot.md);
+    // kicker, it loses many (31 % of a thousand at 5 Hz, docs/robot.md);
     // with the front camera it clears them again.
     assert!(open >= 0.95, "{open}");
     assert!(hidden <= open - 0.12, "{hidden} vs {open}");

@@ -1,6 +1,7 @@
 //! `improvements.return_to_arc`: a keeper left off its arc and turned (after a
 //! save, in a game) gets back onto it, facing along it, on the Scout plant at
-//! 5 Hz; the posture-law finish it replaces spins the keeper in place there.
+//! 5 Hz, and a keeper waiting for the ball goes to its safe spot; the
+//! posture law they replace spins the keeper in place there.
 
 use behaviour::{Goalkeeper, GoalkeeperConfig};
 use field::{Field, Goal, Point2, Pose2, angle_difference};
@@ -34,6 +35,18 @@ fn after(
     ball: Point2<Goal>,
     seconds: f64,
 ) -> (Pose2<Goal>, f64) {
+    after_seen(return_to_arc, start, ball, seconds, f64::INFINITY)
+}
+
+/// [`after`], the ball seen only for the first `seen_s` seconds (then the
+/// camera shows none: the keeper loses it and waits for it, WAIT4BALL).
+fn after_seen(
+    return_to_arc: bool,
+    start: Pose2<Goal>,
+    ball: Point2<Goal>,
+    seconds: f64,
+    seen_s: f64,
+) -> (Pose2<Goal>, f64) {
     let s = setup();
     let mut config = GoalkeeperConfig::ours();
     config.improvements.return_to_arc = return_to_arc;
@@ -48,7 +61,7 @@ fn after(
         if k % 20 == 0 {
             let out = gk.step(&CycleInput {
                 time_s: now,
-                ball: Some(BallDetection::at(to_world.point(ball), now)),
+                ball: (now < seen_s).then(|| BallDetection::at(to_world.point(ball), now)),
                 keeper: PoseEstimate {
                     pose: to_world.pose(run.plant().pose),
                     source: PoseSource::Truth,
@@ -98,5 +111,29 @@ fn a_keeper_left_off_its_arc_and_turned_goes_back_and_faces_along_it() {
     assert!(
         posture.position.distance(on_arc) > 0.1 || posture_heading > 0.3,
         "posture finish: {posture:?} after turning {spun} rad"
+    );
+}
+
+#[test]
+fn a_keeper_waiting_for_the_ball_goes_to_its_safe_spot_without_spinning() {
+    // Turned 2 rad off the goal line and 0.3 m beside the safe spot (0, 0.6),
+    // as a save leaves it, the keeper sees the ball for 0.4 s, then loses it
+    // and waits for it (WAIT4BALL): it goes to the safe spot and faces along
+    // the goal line (heading 0, the line law's).
+    let ball = Point2::<Goal>::new(-1.25, 5.0);
+    let start = Pose2::from_xy_heading(0.3, 0.5, 2.0);
+    let spot = Point2::<Goal>::new(0.0, 0.6);
+    let (back, turned) = after_seen(true, start, ball, 4.0, 0.4);
+    let heading_error = angle_difference(back.heading(), 0.0).abs();
+    assert!(back.position.distance(spot) < 0.05, "{back:?}");
+    assert!(heading_error < 0.1, "{heading_error} rad off: {back:?}");
+    assert!(turned < 4.5, "turned {turned} rad in all");
+    // With the posture law (return_to_arc off) it spins to and fro there
+    // (when written: 1.2 rad off the heading after 4 s, having turned 9.4 rad).
+    let (posture, spun) = after_seen(false, start, ball, 4.0, 0.4);
+    let posture_heading = angle_difference(posture.heading(), 0.0).abs();
+    assert!(
+        posture_heading > 0.3 && spun > 6.0,
+        "posture law: {posture:?} after turning {spun} rad"
     );
 }

@@ -101,7 +101,10 @@ pub struct Improvements {
     /// turn-then-dash of the planned intercept (`control::return_to`): turn to
     /// face the arc point, dash, turn to the arc's heading; on the arc, the arc
     /// law alone (no posture-law finish: at 5 Hz on the Scout's acceleration
-    /// limits it overshoots and spins the keeper in place). Default: true.
+    /// limits it overshoots and spins the keeper in place). WAIT4BALL and
+    /// GO2AREA go to their spot with the same manoeuvre instead of the
+    /// posture law, for the same reason (a keeper waiting for the next ball
+    /// after a save). Default: true.
     pub return_to_arc: bool,
     /// Radial distance off the arc beyond which the keeper returns, m; it
     /// arrives within half of it. Default: 0.1.

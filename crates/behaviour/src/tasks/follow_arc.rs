@@ -6,7 +6,7 @@ use control::arc_law::front_bearing;
 use field::{Goal, Point2};
 
 use super::{TaskContext, TaskOutput};
-use crate::improvements::{coverage_point, drive_model};
+use crate::improvements::coverage_point;
 
 /// GO_CENTER: follow the arc as if the ball lay at the field centre.
 pub fn go_center(c: &TaskContext<'_>) -> Result<TaskOutput, ControlError> {
@@ -58,14 +58,8 @@ fn return_to_arc(c: &TaskContext<'_>, psi: f64, radius: f64) -> Result<TaskOutpu
     if out.e1_m.abs() <= imp.return_off_arc_m && out.e2_rad.abs() <= imp.return_heading_rad {
         return Ok(TaskOutput::motion(out.twist, Some(target.position)));
     }
-    let drive = drive_model(&c.config.body, c.cycle_s);
-    let twist = control::return_to(
-        target,
-        c.keeper,
-        c.keeper_twist,
-        &drive,
-        c.cycle_s,
-        0.5 * imp.return_off_arc_m,
-    );
-    Ok(TaskOutput::motion(twist, Some(target.position)))
+    Ok(TaskOutput::motion(
+        super::return_to(c, target),
+        Some(target.position),
+    ))
 }

@@ -132,6 +132,21 @@ impl TaskOutput {
     pub const STILL: Self = Self::motion(Twist::ZERO, None);
 }
 
+/// With `return_to_arc`: the bang-bang command back to the posture `target`
+/// on this keeper's drive (`control::return_to`), arriving within half of
+/// `return_off_arc_m`.
+fn return_to(c: &TaskContext<'_>, target: Pose2<Goal>) -> Twist {
+    let drive = crate::improvements::drive_model(&c.config.body, c.cycle_s);
+    control::return_to(
+        target,
+        c.keeper,
+        c.keeper_twist,
+        &drive,
+        c.cycle_s,
+        0.5 * c.config.improvements.return_off_arc_m,
+    )
+}
+
 /// Runs `task`. A task that needs the ball and has none stands still.
 ///
 /// # Errors
