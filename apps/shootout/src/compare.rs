@@ -5,12 +5,10 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use behaviour::GoalkeeperConfig;
 use clap::Args;
-use experiment::{
-    ExperimentConfig, ModelKind, Row, SeriesConfig, Variant, comparison_variants, run_comparison,
-};
+use experiment::{ExperimentConfig, ModelKind, Row, Variant, comparison_variants, run_comparison};
 use serde::Serialize;
 
-use crate::setup::{ShotSetChoice, progress, shot_set};
+use crate::setup::{SeriesArgs, ShotSetChoice, progress, shot_set};
 use crate::{args, table};
 
 /// Arguments of `shootout compare`.
@@ -44,25 +42,8 @@ pub struct CompareArgs {
     /// shot of each series only).
     #[arg(long, default_value_t = 1.0, value_parser = args::non_negative)]
     pub pre_kick_s: f64,
-    /// Play the shots as consecutive series: one keeper per series, no
-    /// restart, each ball kicked --gap-s after the last shot ended.
-    #[arg(long)]
-    pub series: bool,
-    /// Shots per series (with --series).
-    #[arg(long, default_value_t = 25)]
-    pub series_len: usize,
-    /// From one shot's end to the next kick, the next ball in view at its kick
-    /// point, s (with --series).
-    #[arg(long, default_value_t = 0.5, value_parser = args::non_negative)]
-    pub gap_s: f64,
-    /// The next ball is rolled back to its kick point off at this speed, m/s,
-    /// in view, from where the last shot's ball ended, slowing uniformly to
-    /// rest there, before the gap (with --series; default: it appears there at once).
-    #[arg(long, value_parser = args::positive)]
-    pub ball_return_mps: Option<f64>,
-    /// Share of frames showing an orange ghost instead of the ball (with --series).
-    #[arg(long, default_value_t = 0.0, value_parser = args::non_negative)]
-    pub ghost_rate: f64,
+    #[command(flatten)]
+    pub series: SeriesArgs,
     /// Also run the keeper of this behaviour TOML file (may name a `preset`) on
     /// the Scout model, labelled with the file name; repeatable.
     #[arg(long)]
@@ -130,21 +111,7 @@ pub fn run(a: &CompareArgs) -> Result<()> {
             crate::setup::with_front_camera(&mut v.config);
         }
     }
-    let series = a
-        .series
-        .then(|| {
-            SeriesConfig {
-                shots_per_series: a.series_len,
-                gap_s: a.gap_s,
-                ghost_rate: a.ghost_rate,
-                ball_return_mps: a.ball_return_mps,
-            }
-            .validate()
-        })
-        .transpose()?;
-    if series.is_none() && (a.ghost_rate > 0.0 || a.series_len != 25 || a.gap_s != 0.5) {
-        anyhow::bail!("--series-len, --gap-s and --ghost-rate need --series");
-    }
+    let series = a.series.config()?;
     let bar = progress(shots.len() * variants.len(), "compare");
     let rows = run_comparison(&variants, &shots, series.as_ref(), &|| bar.inc(1))?;
     bar.finish_and_clear();

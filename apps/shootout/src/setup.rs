@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use behaviour::{GoalkeeperConfig, Preset};
 use clap::{Args, ValueEnum};
-use experiment::{ExperimentConfig, ModelKind};
+use experiment::{ExperimentConfig, ModelKind, SeriesConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 use sim::{ArcStart, GridConfig, KickerBallConfig, MonteCarloConfig, Shot};
 
@@ -73,6 +73,60 @@ pub struct ModelArgs {
     /// KICK_BALL ask for it.
     #[arg(long)]
     pub front_camera: bool,
+}
+
+/// Consecutive-shot options (`compare --series`, `shots --series`).
+#[derive(Args, Debug, Clone)]
+pub struct SeriesArgs {
+    /// Play the shots as consecutive series: one keeper per series, no
+    /// restart, each ball kicked --gap-s after the last shot ended.
+    #[arg(long)]
+    pub series: bool,
+    /// Shots per series (with --series).
+    #[arg(long, default_value_t = 25)]
+    pub series_len: usize,
+    /// From one shot's end to the next kick, the next ball in view at its kick
+    /// point, s (with --series).
+    #[arg(long, default_value_t = 0.5, value_parser = args::non_negative)]
+    pub gap_s: f64,
+    /// The next ball is rolled back to its kick point off at this speed, m/s,
+    /// in view, from where the last shot's ball ended, slowing uniformly to
+    /// rest there, before the gap (with --series; default: it appears there at once).
+    #[arg(long, value_parser = args::positive)]
+    pub ball_return_mps: Option<f64>,
+    /// Share of frames showing an orange ghost instead of the ball (with --series).
+    #[arg(long, default_value_t = 0.0, value_parser = args::non_negative)]
+    pub ghost_rate: f64,
+}
+
+impl SeriesArgs {
+    /// The series these options ask for, if --series.
+    ///
+    /// # Errors
+    /// A bad setting, or a series setting without --series.
+    pub fn config(&self) -> Result<Option<SeriesConfig>> {
+        if !self.series {
+            if self.ghost_rate > 0.0
+                || self.series_len != 25
+                || self.gap_s != 0.5
+                || self.ball_return_mps.is_some()
+            {
+                anyhow::bail!(
+                    "--series-len, --gap-s, --ball-return-mps and --ghost-rate need --series"
+                );
+            }
+            return Ok(None);
+        }
+        Ok(Some(
+            SeriesConfig {
+                shots_per_series: self.series_len,
+                gap_s: self.gap_s,
+                ghost_rate: self.ghost_rate,
+                ball_return_mps: self.ball_return_mps,
+            }
+            .validate()?,
+        ))
+    }
 }
 
 impl ModelArgs {

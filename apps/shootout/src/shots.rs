@@ -4,10 +4,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use experiment::{Experiment, Row, ShotRecord, Summary, SweepPoint};
+use experiment::{Experiment, Row, SeriesConfig, ShotRecord, Summary, SweepPoint, TracedCycle};
 use sim::Outcome;
 
-use crate::setup::{ModelArgs, ShotSetChoice, progress, shot_set};
+use crate::setup::{ModelArgs, SeriesArgs, ShotSetChoice, progress, shot_set};
 use crate::{args, plot, table};
 
 /// Arguments of `shootout shots`.
@@ -41,8 +41,13 @@ pub struct ShotsArgs {
     /// cycle's command was applied, the behaviour and task, the track's
     /// status, estimate (ex, ey) and velocity (evx, evy), the command (u, w),
     /// the task's target (tx, ty), and KICK when the kicker fires.
+    /// With --series: the series that holds shot N, every cycle of it, each
+    /// line led by the set index of the shot in play (during a gap, the one
+    /// kicked next), t_s counted from the series' first kick.
     #[arg(long, value_name = "N")]
     pub trace: Option<usize>,
+    #[command(flatten)]
+    pub series: SeriesArgs,
     /// Picture of the field with every shot coloured by outcome (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -64,15 +69,22 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
     let exp = Experiment::new(config)?;
     let start = experiment::arc_start(&exp.config().keeper);
     let shots = shot_set(a.set, a.count, a.model.seed, a.speed_range, Some(&start))?;
+    let series = a.series.config()?;
     if let Some(n) = a.trace {
         let shot = shots
             .get(n)
             .with_context(|| format!("--trace {n}: the set has {} shots", shots.len()))?;
-        return print_trace(&exp, shot, n);
+        return match &series {
+            Some(series) => print_series_trace(&exp, &shots, series, n),
+            None => print_trace(&exp, shot, n),
+        };
     }
     let bar = progress(shots.len(), "shots");
     let started = std::time::Instant::now();
-    let records = exp.run_all(&shots, &|| bar.inc(1))?;
+    let records = match &series {
+        Some(series) => exp.run_series(&shots, series, &|| bar.inc(1))?,
+        None => exp.run_all(&shots, &|| bar.inc(1))?,
+    };
     bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
     let row = Row {
@@ -155,7 +167,39 @@ fn print_losses(records: &[ShotRecord]) {
 fn print_trace(exp: &Experiment, shot: &sim::Shot, n: usize) -> Result<()> {
     let (record, cycles) = exp.trace_shot(shot, n as u64)?;
     let to_goal = exp.config().keeper.field.world_to_goal();
-    println!(
+    println!("{}", shot_line(n, &record));
+    println!("{}", cycle_header());
+    for c in &cycles {
+        println!("{}", cycle_line(&to_goal, c));
+    }
+    Ok(())
+}
+
+/// The control cycles of the series that holds shot `n` (`--trace` with
+/// `--series`): its shots, then its cycles, each led by the shot in play.
+fn print_series_trace(
+    exp: &Experiment,
+    shots: &[sim::Shot],
+    series: &SeriesConfig,
+    n: usize,
+) -> Result<()> {
+    let trace = exp.trace_series(shots, series, n)?;
+    let to_goal = exp.config().keeper.field.world_to_goal();
+    let first = n - n % series.shots_per_series;
+    for (k, record) in trace.records.iter().enumerate() {
+        println!("{}", shot_line(first + k, record));
+    }
+    println!("{:>5} {}", "shot", cycle_header());
+    for (shot, c) in &trace.cycles {
+        println!("{shot:5} {}", cycle_line(&to_goal, c));
+    }
+    Ok(())
+}
+
+/// A traced shot: where it came from and went, its outcome, the bounds.
+fn shot_line(n: usize, record: &ShotRecord) -> String {
+    let shot = &record.shot;
+    format!(
         "shot {n}: ({:.2}, {:.2}) -> x = {:.2} at {:.2} m/s: {:?} at {:.3} s; sensor bound {}, drive bound {}",
         shot.start.x,
         shot.start.y,
@@ -165,8 +209,12 @@ fn print_trace(exp: &Experiment, shot: &sim::Shot, n: usize) -> Result<()> {
         record.result.time_s,
         verdict(record.oracle_sensor),
         verdict(record.oracle_drive)
-    );
-    println!(
+    )
+}
+
+/// The columns of [`cycle_line`].
+fn cycle_header() -> String {
+    format!(
         "{:>6} {:>7} {:>7} {:>7} {:>7} {:>7}  {:<16} {:<12} {:<9} {:>7} {:>7} {:>6} {:>6} {:>6} {:>6} {:>7} {:>7} kick",
         "t_s",
         "kx",
@@ -185,39 +233,40 @@ fn print_trace(exp: &Experiment, shot: &sim::Shot, n: usize) -> Result<()> {
         "w",
         "tx",
         "ty"
-    );
-    for c in &cycles {
-        let t = &c.output.trace;
-        let e = to_goal.point(t.ball.position);
-        let v = t.ball.velocity.map(|v| to_goal.vector(v.velocity_mps));
-        let target = t.target.map(|p| to_goal.point(p));
-        println!(
-            "{:6.3} {:7.3} {:7.3} {:7.3} {:7.3} {:7.3}  {:<16} {:<12} {:<9} {:7.3} {:7.3} {:>6} {:>6} {:6.2} {:6.2} {:>7} {:>7} {}",
-            c.after_kick_s,
-            c.keeper.position.x,
-            c.keeper.position.y,
-            c.keeper.heading(),
-            c.ball.x,
-            c.ball.y,
-            t.behaviour.name(),
-            t.task.name(),
-            format!("{:?}", t.ball.status),
-            e.x,
-            e.y,
-            v.map_or_else(String::new, |v| format!("{:.2}", v.x)),
-            v.map_or_else(String::new, |v| format!("{:.2}", v.y)),
-            c.output.twist.linear_mps,
-            c.output.twist.angular_radps,
-            target.map_or_else(String::new, |p| format!("{:.3}", p.x)),
-            target.map_or_else(String::new, |p| format!("{:.3}", p.y)),
-            if c.output.kick == messages::KickCommand::Kick {
-                "KICK"
-            } else {
-                ""
-            }
-        );
-    }
-    Ok(())
+    )
+}
+
+/// One traced control cycle, goal frame.
+fn cycle_line(to_goal: &field::Transform<field::World, field::Goal>, c: &TracedCycle) -> String {
+    let t = &c.output.trace;
+    let e = to_goal.point(t.ball.position);
+    let v = t.ball.velocity.map(|v| to_goal.vector(v.velocity_mps));
+    let target = t.target.map(|p| to_goal.point(p));
+    format!(
+        "{:6.3} {:7.3} {:7.3} {:7.3} {:7.3} {:7.3}  {:<16} {:<12} {:<9} {:7.3} {:7.3} {:>6} {:>6} {:6.2} {:6.2} {:>7} {:>7} {}",
+        c.after_kick_s,
+        c.keeper.position.x,
+        c.keeper.position.y,
+        c.keeper.heading(),
+        c.ball.x,
+        c.ball.y,
+        t.behaviour.name(),
+        t.task.name(),
+        format!("{:?}", t.ball.status),
+        e.x,
+        e.y,
+        v.map_or_else(String::new, |v| format!("{:.2}", v.x)),
+        v.map_or_else(String::new, |v| format!("{:.2}", v.y)),
+        c.output.twist.linear_mps,
+        c.output.twist.angular_radps,
+        target.map_or_else(String::new, |p| format!("{:.3}", p.x)),
+        target.map_or_else(String::new, |p| format!("{:.3}", p.y)),
+        if c.output.kick == messages::KickCommand::Kick {
+            "KICK"
+        } else {
+            ""
+        }
+    )
 }
 
 fn opt(v: Option<f64>) -> String {

@@ -169,6 +169,33 @@ pub struct TracedCycle {
     pub output: CycleOutput,
 }
 
+/// Plays `world` as [`play`] does, handing each control cycle to `traced`
+/// with the world after it; `after_kick_s` counts from the world's start (the
+/// first kick).
+pub(crate) fn play_traced(
+    world: &mut SimWorld,
+    core: &mut CycleCore,
+    keep_on_restart: bool,
+    mut traced: impl FnMut(&SimWorld, TracedCycle),
+) {
+    let mut cycler = Cycler::new(keep_on_restart);
+    let kick = world.now();
+    while !cycler.ended {
+        let output = cycle_once(world, core, &mut cycler);
+        if let (Some(output), Some((keeper, ball))) = (output, world.truth()) {
+            traced(
+                world,
+                TracedCycle {
+                    after_kick_s: world.now().saturating_since(kick).as_secs_f64(),
+                    keeper,
+                    ball,
+                    output,
+                },
+            );
+        }
+    }
+}
+
 /// A validated, ready experiment.
 #[derive(Debug)]
 pub struct Experiment {
@@ -309,20 +336,8 @@ impl Experiment {
             index: usize::try_from(index).unwrap_or(usize::MAX),
         };
         let (mut world, mut core, warm) = self.prepare(script, shot)?;
-        let mut cycler = Cycler::new(warm);
-        let kick = world.now();
         let mut cycles = Vec::new();
-        while !cycler.ended {
-            let output = cycle_once(&mut world, &mut core, &mut cycler);
-            if let (Some(output), Some((keeper, ball))) = (output, world.truth()) {
-                cycles.push(TracedCycle {
-                    after_kick_s: world.now().saturating_since(kick).as_secs_f64(),
-                    keeper,
-                    ball,
-                    output,
-                });
-            }
-        }
+        play_traced(&mut world, &mut core, warm, |_, c| cycles.push(c));
         let outcome = world
             .results()
             .first()

@@ -34,7 +34,7 @@ pub use experiment::{
 pub use lying::{LyingBall, LyingBallConfig, LyingRecord};
 pub use oracle::{Bounds, DriveLimits, DriveOracle, OracleKeeper, ShotQuery, reach_time_s};
 pub use play::{Cycler, WarmUp, cycle_once, play, warm_up, warm_up_seeing};
-pub use series::SeriesConfig;
+pub use series::{SeriesConfig, SeriesTrace};
 pub use sweep::{
     Row, SweepPoint, Variant, comparison_variants, report_sweep, run_comparison, run_sweep,
 };

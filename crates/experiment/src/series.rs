@@ -23,9 +23,10 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{Shot, SimError};
-use simrobot::{Script, Series};
+use simrobot::{Script, Series, SimWorld};
 
-use crate::{Experiment, ExperimentError, ShotRecord, play};
+use crate::experiment::play_traced;
+use crate::{Experiment, ExperimentError, ShotRecord, TracedCycle, play};
 
 /// How a set is played as consecutive shots.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -96,6 +97,15 @@ impl SeriesConfig {
     }
 }
 
+/// A series played cycle by cycle ([`Experiment::trace_series`]).
+#[derive(Clone, Debug)]
+pub struct SeriesTrace {
+    /// Its shots' records, in order.
+    pub records: Vec<ShotRecord>,
+    /// Every control cycle, with the set index of the shot in play.
+    pub cycles: Vec<(usize, TracedCycle)>,
+}
+
 impl Experiment {
     /// Plays `shots` as consecutive series ([`SeriesConfig`]) in the simulated
     /// robot's world (`simrobot::Series`), the one driver of the physics
@@ -124,6 +134,36 @@ impl Experiment {
         Ok(chunks.into_iter().flatten().collect())
     }
 
+    /// The series of `shots` ([`Self::run_series`]'s cut) that holds shot
+    /// number `n`, played cycle by cycle: its records, and every control cycle
+    /// with the set index of the shot in play (during a gap, the one kicked
+    /// next); a cycle's `after_kick_s` counts from the series' first kick.
+    ///
+    /// # Errors
+    /// A bad series setting, `n` outside the set; a keeper the control cycle
+    /// refuses.
+    pub fn trace_series(
+        &self,
+        shots: &[Shot],
+        series: &SeriesConfig,
+        n: usize,
+    ) -> Result<SeriesTrace, ExperimentError> {
+        let series = series.validate()?;
+        if n >= shots.len() {
+            return Err(ExperimentError::Core(format!(
+                "shot {n} is not in a set of {}",
+                shots.len()
+            )));
+        }
+        let first = n - n % series.shots_per_series;
+        let end = (first + series.shots_per_series).min(shots.len());
+        let mut cycles = Vec::new();
+        let records = self.play_series_with(&shots[first..end], first, &series, |world, c| {
+            cycles.push((first + world.results().len(), c));
+        })?;
+        Ok(SeriesTrace { records, cycles })
+    }
+
     /// One series: `shots` are the set's shots from index `first` on.
     fn play_series(
         &self,
@@ -134,22 +174,54 @@ impl Experiment {
         let Some(opening) = shots.first() else {
             return Ok(Vec::new());
         };
-        let script = Script::Series(Series {
-            shots: shots.to_vec(),
-            first_index: first,
-            gap_s: series.gap_s,
-            ghost_rate: series.ghost_rate,
-            ball_return_mps: series.ball_return_mps,
-        });
-        let (mut world, mut core, warm) = self.prepare(script, opening)?;
+        let (mut world, mut core, warm) =
+            self.prepare(series_script(shots, first, series), opening)?;
         play(&mut world, &mut core, warm);
-        if world.results().len() != shots.len() {
+        self.series_records(&world, shots.len())
+    }
+
+    /// [`Self::play_series`] one cycle at a time, each cycle handed to
+    /// `traced` with the world after it.
+    fn play_series_with(
+        &self,
+        shots: &[Shot],
+        first: usize,
+        series: &SeriesConfig,
+        traced: impl FnMut(&SimWorld, TracedCycle),
+    ) -> Result<Vec<ShotRecord>, ExperimentError> {
+        let Some(opening) = shots.first() else {
+            return Ok(Vec::new());
+        };
+        let (mut world, mut core, warm) =
+            self.prepare(series_script(shots, first, series), opening)?;
+        play_traced(&mut world, &mut core, warm, traced);
+        self.series_records(&world, shots.len())
+    }
+
+    /// The records of a series of `count` shots played in `world`.
+    fn series_records(
+        &self,
+        world: &SimWorld,
+        count: usize,
+    ) -> Result<Vec<ShotRecord>, ExperimentError> {
+        if world.results().len() != count {
             return Err(ExperimentError::Core(
                 "a shot of the series did not end".into(),
             ));
         }
         Ok(world.results().iter().map(|o| self.record(o)).collect())
     }
+}
+
+/// The world's script for `shots`, the set's shots from index `first` on.
+fn series_script(shots: &[Shot], first: usize, series: &SeriesConfig) -> Script {
+    Script::Series(Series {
+        shots: shots.to_vec(),
+        first_index: first,
+        gap_s: series.gap_s,
+        ghost_rate: series.ghost_rate,
+        ball_return_mps: series.ball_return_mps,
+    })
 }
 
 #[cfg(test)]

@@ -6,6 +6,14 @@ use cycle::PoseSourceKind;
 use experiment::{Experiment, ExperimentConfig, SeriesConfig};
 use sim::{GridConfig, Shot};
 
+/// Our keeper on the Scout model.
+fn ours() -> Experiment {
+    Experiment::new(ExperimentConfig::scout_model(GoalkeeperConfig::preset(
+        Preset::Ours,
+    )))
+    .unwrap()
+}
+
 /// Every fifth shot of the grid: near and far, central and wide.
 fn shots() -> Vec<Shot> {
     let all = GridConfig::default().shots().unwrap();
@@ -74,10 +82,7 @@ fn a_series_of_one_blind_shot_with_slip_and_the_stand_in_is_that_shot_played_alo
 #[test]
 fn in_a_series_the_keeper_goes_on_from_where_the_last_shot_left_it() {
     let shots = shots();
-    let e = Experiment::new(ExperimentConfig::scout_model(GoalkeeperConfig::preset(
-        Preset::Ours,
-    )))
-    .unwrap();
+    let e = ours();
     let alone = e.run_all(&shots, &|| {}).unwrap();
     let series = SeriesConfig {
         shots_per_series: 25,
@@ -99,4 +104,35 @@ fn in_a_series_the_keeper_goes_on_from_where_the_last_shot_left_it() {
         "only {differ} of {} shots differ from alone",
         shots.len()
     );
+}
+
+/// A traced series is the series `run_series` plays, cycle by cycle: the same
+/// records; its cycles run in time, through every shot of the series in
+/// order.
+#[test]
+fn a_traced_series_is_the_series_played() {
+    let shots = shots();
+    let e = ours();
+    let series = SeriesConfig {
+        shots_per_series: 10,
+        gap_s: 1.0,
+        ghost_rate: 0.0,
+        ball_return_mps: Some(3.0),
+    };
+    let played = e.run_series(&shots, &series, &|| {}).unwrap();
+    // Shot 23 is in the third series, shots 20..30.
+    let trace = e.trace_series(&shots, &series, 23).unwrap();
+    assert_eq!(trace.records, played[20..30]);
+    let indices: Vec<usize> = trace.cycles.iter().map(|(i, _)| *i).collect();
+    assert!(indices.windows(2).all(|w| w[0] <= w[1]), "{indices:?}");
+    assert!(
+        trace
+            .cycles
+            .windows(2)
+            .all(|w| w[0].1.after_kick_s < w[1].1.after_kick_s)
+    );
+    for shot in 20..30 {
+        assert!(indices.contains(&shot), "no cycle of shot {shot}");
+    }
+    assert!(e.trace_series(&shots, &series, shots.len()).is_err());
 }
