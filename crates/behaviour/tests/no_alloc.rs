@@ -16,8 +16,10 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 fn input<'a>(k: usize, opponents: &'a [Point2<field::World>]) -> CycleInput<'a> {
     let t = k as f64 * 0.1;
     // A shot from the halfway line, a ghost every 7th frame, a miss every 5th,
-    // and a localization answer now and then: every task gets its turn.
+    // the ball out of sight for 1.3 s before the next shot, and a localization
+    // answer now and then: every task gets its turn.
     let ball = match k % 35 {
+        n if n >= 22 => None,
         n if n % 7 == 6 => Some(BallDetection::at(Point2::new(-1.0, -2.0), t)),
         n if n % 5 == 4 => None,
         n => Some(BallDetection::at(Point2::new(-0.1 * n as f64, 0.3), t)),

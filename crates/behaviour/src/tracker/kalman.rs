@@ -16,6 +16,20 @@
 //! meanwhile (a deflection or a kick). A track with no update for `lost_after_s`
 //! is lost; a young one (fewer than five detections) after `max_pair_gap_s`.
 //!
+//! Re-acquiring a ball that reappears at rest (`reacquire_at_rest`): a ball is
+//! picked up and put down for the next kick, or uncovered by a robot, and lies
+//! still elsewhere. The challenger's third frame comes 0.4 s after its first
+//! at 5 Hz, and meanwhile the keeper acts on a track of a ball that is gone.
+//! So a challenger whose first two detections are a still pair (no farther
+//! apart than `still_speed_mps`·Δt + 3σ) is confirmed at its second when the
+//! last track — held, or dropped within `lost_after_s` — got no detection
+//! since the pair began and would now lie more than `max_innovation_m` from
+//! it. A track still being seen never yields early, nor does the first track
+//! (no track before it: a pair of ghosts at startup needs a third), nor a
+//! track the pair lies beside (its own ball, noisy). At 30 Hz the 3σ slack
+//! dominates Δt, so a ball rolling up to ~5 m/s 3 m out makes a still pair
+//! too: it is then confirmed after 33 ms, with its pair's velocity variance.
+//!
 //! A kick from rest (`kick_from_rest`): while the confirmed track is of a ball at
 //! rest, every detection may be a kick's first frame. One that fits the rest
 //! poorly (beyond `kick_gate_chi2`, though perhaps inside the gate) does not
@@ -100,6 +114,11 @@ pub struct KalmanConfig {
     /// velocity is uncertain enough at 5 Hz that a kicked frame 0.24 m off
     /// scores only 5.3 against the 11.8 gate). Default: 4.61.
     pub kick_gate_chi2: f64,
+    /// Re-acquire a ball that reappears at rest elsewhere (module docs): the
+    /// last track (held, or dropped within `lost_after_s`), unsupported since
+    /// a still pair beyond `max_innovation_m` of it began, yields to that pair
+    /// at its second detection, not its third. Default: `true`.
+    pub reacquire_at_rest: bool,
 }
 
 impl Default for KalmanConfig {
@@ -119,6 +138,7 @@ impl Default for KalmanConfig {
             kick_from_rest: true,
             still_speed_mps: 0.5,
             kick_gate_chi2: 4.61,
+            reacquire_at_rest: true,
         }
     }
 }
@@ -147,6 +167,9 @@ struct Track {
     hits: u32,
     /// Detections needed to confirm it.
     confirm_hits: u32,
+    /// Started by two detections no farther apart than a still ball's
+    /// (`still_speed_mps`·Δt + 3σ).
+    still_pair: bool,
 }
 
 /// A covariance of the state (x, y, vₓ, v_y) with the same 2 × 2 block
@@ -177,6 +200,7 @@ impl Track {
             started_s: first.time_s,
             hits: 2,
             confirm_hits,
+            still_pair: false,
         }
     }
 
@@ -342,7 +366,9 @@ impl Starter {
             if dt > 0.0 && dt <= c.max_pair_gap_s && gap <= c.max_ball_speed_mps * dt + slack {
                 let fast = gap > c.fast_pair_speed_mps * dt + slack;
                 let hits = CONFIRM_HITS + u32::from(fast);
-                self.track = Some(Track::start(prev, det, hits));
+                let mut track = Track::start(prev, det, hits);
+                track.still_pair = gap <= c.still_speed_mps * dt + slack;
+                self.track = Some(track);
                 self.candidate = None;
             }
         }
@@ -364,7 +390,16 @@ impl Starter {
         }
     }
 
-    fn take_confirmed(&mut self) -> Option<Track> {
+    /// The track if confirmed, or — with `early` — if it is a still pair at
+    /// its second detection (it is then confirmed as it stands).
+    fn take_confirmed(&mut self, early: bool) -> Option<Track> {
+        if let Some(t) = self.track.as_mut()
+            && early
+            && t.still_pair
+            && t.hits == 2
+        {
+            t.confirm_hits = 2;
+        }
         if self.track.is_some_and(|t| t.confirmed()) {
             self.candidate = None;
             self.track.take()
@@ -430,6 +465,8 @@ pub struct KalmanTracker {
     last_position: Point2<World>,
     /// Cycle time at which the last detection was accepted, s.
     last_accept_s: Option<f64>,
+    /// The last track that was dropped (timed out), as it was then.
+    dropped: Option<Track>,
     clock: CaptureClock,
 }
 
@@ -463,6 +500,7 @@ impl KalmanTracker {
             before_kick: None,
             last_position: Point2::origin(),
             last_accept_s: None,
+            dropped: None,
             clock: CaptureClock::default(),
         })
     }
@@ -495,6 +533,23 @@ impl KalmanTracker {
             .mahalanobis(det, c)
             .is_some_and(|(d2, ..)| d2 <= c.kick_gate_chi2);
         fits && t.correct(det, c)
+    }
+
+    /// Does the last track (held, or dropped) yield to the challenger `det`
+    /// just joined, should it be a still pair? Only if no detection supported
+    /// that track since the challenger began, it was supported within
+    /// `lost_after_s`, and `det` lies beyond `max_innovation_m` of where it
+    /// would be now: the ball is gone from there and lies elsewhere.
+    fn yields_at_once(&self, det: Seen, c: &KalmanConfig) -> bool {
+        let Some(challenger) = self.starter.track else {
+            return false;
+        };
+        self.main.or(self.dropped).is_some_and(|mut last| {
+            let unsupported = last.last_update_s < challenger.started_s
+                && det.time_s - last.last_update_s <= c.lost_after_s;
+            last.predict(det.time_s, c);
+            unsupported && last.position().distance(det.position) > c.max_innovation_m
+        })
     }
 
     /// A detection's standard deviation at `position` seen from `observer`
@@ -555,7 +610,8 @@ impl KalmanTracker {
             }
             if !accepted {
                 self.starter.offer(det, &c);
-                if let Some(new) = self.starter.take_confirmed() {
+                let early = c.reacquire_at_rest && self.yields_at_once(det, &c);
+                if let Some(new) = self.starter.take_confirmed(early) {
                     // A confirmed challenger wins over a track it has outlived.
                     let replace = self.main.is_none_or(|m| m.last_update_s < new.started_s);
                     if replace {
@@ -576,7 +632,7 @@ impl KalmanTracker {
             };
             frame_s - t.last_update_s > timeout
         }) {
-            self.main = None;
+            self.dropped = self.main.take();
         }
         if accepted {
             self.last_accept_s = Some(now_s);
@@ -696,6 +752,93 @@ mod tests {
             known[1] += usize::from(first.is_some());
         }
         known
+    }
+
+    /// Frames at 5 Hz (each 0.1 s old) of a ball lying at `at`, from cycle
+    /// `from` on, seen from the default observer; the estimates.
+    fn lying(
+        t: &mut KalmanTracker,
+        at: Point2<World>,
+        from: u32,
+        frames: u32,
+    ) -> Vec<BallEstimate> {
+        (from..from + frames)
+            .map(|k| {
+                let now = f64::from(k) * 0.2;
+                t.update(now, Some(detection(at, now - 0.1)), OBSERVER)
+            })
+            .collect()
+    }
+
+    /// Is `e` a confirmed track of a ball lying at `at`?
+    fn holds(e: &BallEstimate, at: Point2<World>) -> bool {
+        e.status == TrackStatus::Tracking && e.position.distance(at) < 0.05
+    }
+
+    #[test]
+    fn a_ball_that_reappears_at_rest_elsewhere_is_taken_on_its_second_frame() {
+        let next = Point2::new(3.0, 4.0);
+        let off = KalmanConfig {
+            reacquire_at_rest: false,
+            ..KalmanConfig::default()
+        };
+        // The still ball is picked up and put down 2.8 m away (frames 6-8).
+        let on_frames = lying(&mut warmed(KalmanConfig::default()), next, 6, 3);
+        let off_frames = lying(&mut warmed(off), next, 6, 3);
+        assert!(!holds(&on_frames[0], next), "{:?}", on_frames[0]);
+        assert!(holds(&on_frames[1], next), "{:?}", on_frames[1]);
+        // Before, the old track held the keeper for the challenger's third frame.
+        assert!(
+            !holds(&off_frames[1], next) && holds(&off_frames[2], next),
+            "{off_frames:?}"
+        );
+        // So does a track that was dropped: a shot's young track, into the goal
+        // (four frames at 4 m/s, then gone: dropped after a pairing gap), the
+        // next ball put down 0.4 s after its last frame.
+        let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
+        for k in 1..=4 {
+            let now = f64::from(k) * 0.2;
+            let z = Point2::new(1.0, 4.0 - 4.0 * (now - 0.1));
+            t.update(now, Some(detection(z, now - 0.1)), OBSERVER);
+        }
+        let e = t.update(1.0, None, OBSERVER);
+        assert_eq!(e.status, TrackStatus::Coasting, "{e:?}");
+        let frames = lying(&mut t, next, 6, 2);
+        assert!(holds(&frames[1], next), "{frames:?}");
+    }
+
+    #[test]
+    fn a_still_pair_never_replaces_a_track_early_unless_its_ball_is_gone() {
+        // With no track before it (a pair of ghosts at startup): a third frame.
+        let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
+        let frames = lying(&mut t, REST, 1, 3);
+        assert!(
+            !holds(&frames[1], REST) && holds(&frames[2], REST),
+            "{frames:?}"
+        );
+        // Beside the still ball (0.45 m: refused, but where its own ball may
+        // be): the track stays, and takes the ball's next frame.
+        let mut t = warmed(KalmanConfig::default());
+        let beside = Point2::new(REST.x + 0.45, REST.y);
+        let frames = lying(&mut t, beside, 6, 2);
+        assert!(
+            frames.iter().all(|e| e.position.distance(REST) < 0.05),
+            "{frames:?}"
+        );
+        assert!(holds(&lying(&mut t, REST, 8, 1)[0], REST));
+        // A track that is still being seen: a still pair elsewhere, each
+        // frame a second detection beside the ball's, never takes over.
+        let mut t = warmed(KalmanConfig::default());
+        for k in 6..=9 {
+            let now = f64::from(k) * 0.2;
+            t.update(
+                now,
+                Some(detection(Point2::new(3.0, 4.0), now - 0.15)),
+                OBSERVER,
+            );
+            let e = t.update(now + 0.01, Some(detection(REST, now - 0.1)), OBSERVER);
+            assert!(holds(&e, REST), "{e:?}");
+        }
     }
 
     #[test]
