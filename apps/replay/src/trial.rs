@@ -40,6 +40,11 @@ pub struct TrialSpec {
     /// Set the camera's exposure with the servo on the lines' white before
     /// the calibration frames (the procedure's first step), and hold it.
     pub servo: bool,
+    /// Keep the evaluation sets already in the work directory when they were
+    /// rendered from the same spec (`RENDERED_WITH`): a change of the colour
+    /// fit or the tables re-measured without re-rendering. The calibration
+    /// frames are rendered anew (the servo's included: a few frames).
+    pub reuse: bool,
 }
 
 /// What a trial measured.
@@ -90,6 +95,25 @@ fn render(spec: &SetSpec, dir: &Path) -> Result<(), String> {
     generate(spec, dir, |_, _| {})
         .map(|_| ())
         .map_err(|e| e.to_string())
+}
+
+/// The file in an evaluation set's directory that records the spec it was
+/// rendered from (its `Debug` text: every field, floats exactly).
+pub const RENDERED_WITH: &str = "rendered-with.txt";
+
+/// Renders an evaluation set, unless `reuse` and `dir` holds one rendered
+/// from the same spec (`RENDERED_WITH`, written last: a set cut short has
+/// none). Returns whether it rendered.
+fn render_or_reuse(spec: &SetSpec, dir: &Path, reuse: bool) -> Result<bool, String> {
+    let stamp = dir.join(RENDERED_WITH);
+    let text = format!("{spec:?}\n");
+    if reuse && std::fs::read_to_string(&stamp).is_ok_and(|s| s == text) {
+        return Ok(false);
+    }
+    let _ = std::fs::remove_file(&stamp);
+    render(spec, dir)?;
+    std::fs::write(&stamp, text).map_err(|e| format!("{}: {e}", stamp.display()))?;
+    Ok(true)
 }
 
 fn replayed(dir: &Path, calibration: Option<&Path>) -> Result<(Dataset, GroupStats), String> {
@@ -206,8 +230,8 @@ pub fn run(t: &TrialSpec, work: &Path) -> Result<Trial, String> {
     std::fs::write(&camera_file, text).map_err(|e| format!("{}: {e}", camera_file.display()))?;
 
     let (at_venue, exact_dir) = (dir("venue"), dir("exact"));
-    render(&set_spec(t, venue), &at_venue)?;
-    render(&set_spec(t, Venue::NOMINAL), &exact_dir)?;
+    render_or_reuse(&set_spec(t, venue), &at_venue, t.reuse)?;
+    render_or_reuse(&set_spec(t, Venue::NOMINAL), &exact_dir, t.reuse)?;
     let (fitted_set, fitted) = replayed(&at_venue, Some(&camera_file))?;
     let (_, stated) = replayed(&at_venue, None)?;
     let (exact_set, exact) = replayed(&exact_dir, None)?;
@@ -249,6 +273,7 @@ mod tests {
             frames: 0,
             camera: CameraModel::default_2002(),
             servo: true,
+            reuse: false,
         };
         for (gain, exposure) in [(1.35, 0.55..0.8), (0.6, 1.3..1.8)] {
             let venue = Venue {

@@ -344,8 +344,12 @@ fn ball_samples(
 /// the spread across its ray (the 95th percentile of the samples' relative
 /// distances from it, as a per-axis standard deviation: a distance in a plane
 /// is Rayleigh-distributed, its 95th percentile 2.45 σ) and the 0.5–99.5 %
-/// range of their brightness along it; none from fewer than `MIN_SAMPLES`.
-fn model(samples: &[[u8; 3]]) -> Option<ClassModel> {
+/// range of their brightness along it, its low end times `dim_room` (the
+/// goals and the ball: `OBJECT_VALUE_ROOM`, the room the thresholds' value
+/// floors leave them, since the frames show a far goal at one or two
+/// brightnesses and the game's frames at the rim's vignetting too); none
+/// from fewer than `MIN_SAMPLES`.
+fn model(samples: &[[u8; 3]], dim_room: f64) -> Option<ClassModel> {
     if samples.len() < MIN_SAMPLES {
         return None;
     }
@@ -376,7 +380,7 @@ fn model(samples: &[[u8; 3]]) -> Option<ClassModel> {
         rgb,
         spread: (quantile(&offs, 0.95) / 2.45).clamp(1e-3, 1.0),
         brightness: [
-            quantile(&gains, 0.005).clamp(1e-3, 10.0),
+            (dim_room * quantile(&gains, 0.005)).clamp(1e-3, 10.0),
             quantile(&gains, 0.995).clamp(1e-3, 10.0),
         ],
     })
@@ -731,13 +735,13 @@ pub fn fit_colours(
     }
     let mut t = if t.validate().is_ok() { t } else { start };
     let fitted = ColourModels {
-        green: model(&colours[index(ColourClass::Green)]),
-        white: model(&colours[index(ColourClass::White)]),
-        blue: model(&colours[index(ColourClass::Blue)]),
-        yellow: model(&colours[index(ColourClass::Yellow)]),
-        orange: model(&colours[index(ColourClass::Orange)]),
-        black: model(&colours[index(ColourClass::Black)]),
-        other: model(&beyond_rgb),
+        green: model(&colours[index(ColourClass::Green)], 1.0),
+        white: model(&colours[index(ColourClass::White)], 1.0),
+        blue: model(&colours[index(ColourClass::Blue)], OBJECT_VALUE_ROOM),
+        yellow: model(&colours[index(ColourClass::Yellow)], OBJECT_VALUE_ROOM),
+        orange: model(&colours[index(ColourClass::Orange)], OBJECT_VALUE_ROOM),
+        black: model(&colours[index(ColourClass::Black)], 1.0),
+        other: model(&beyond_rgb, 1.0),
     };
     t.fitted = Some(fitted);
     let thresholds = if t.validate().is_ok() {
@@ -770,5 +774,44 @@ pub fn fit_colours(
     ColourFit {
         thresholds,
         classes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_goal_seen_at_one_brightness_keeps_its_class_dimmer() {
+        // Venue 2632 from 5 spots: the far goal seen at one brightness in
+        // the frames (its range 0.995–1.006), then at the rim of the
+        // evaluation frames at 0.4–0.6 of it, vignetted and partly covered:
+        // without the room, 0.45 of it is the carpet's blend with the ball.
+        let yellow: Vec<[u8; 3]> = (0..200).map(|k| [185, 178, 19 + (k % 2)]).collect();
+        // The other classes as fitted there.
+        let fitted = |rgb, spread, brightness| {
+            Some(ClassModel {
+                rgb,
+                spread,
+                brightness,
+            })
+        };
+        let models = |room| ColourModels {
+            yellow: model(&yellow, room),
+            black: fitted([16.0, 15.0, 16.0], 0.118, [0.75, 1.42]),
+            green: fitted([51.0, 83.0, 42.0], 0.027, [0.87, 1.14]),
+            white: fitted([189.0, 187.0, 197.0], 0.028, [0.89, 1.14]),
+            blue: fitted([40.0, 85.0, 149.0], 0.021, [0.89, 1.15]),
+            orange: fitted([229.0, 92.0, 0.0], 0.023, [0.86, 1.06]),
+            other: fitted([87.0, 83.0, 88.0], 0.029, [0.92, 1.12]),
+        };
+        let dim = [83, 80, 9];
+        let with_room = models(OBJECT_VALUE_ROOM);
+        assert_eq!(
+            with_room.classify(dim, ColourClass::Unknown),
+            ColourClass::Yellow
+        );
+        let low = with_room.yellow.map(|m| m.brightness[0]);
+        assert!(low.is_some_and(|l| (l - 0.65).abs() < 0.01), "{low:?}");
     }
 }

@@ -121,17 +121,20 @@ impl ClassMap {
                 None => cells.fill(ColourClass::Unknown),
             }
         }
-        self.confirm_blends(table);
+        self.confirm_blends(table, data.get(..).filter(|_| fits).unwrap_or_default());
         fits
     }
 
     /// Gives every blend pixel its class: the blend's where both its
     /// surfaces show within `BLEND_REACH_PX`, else its fallback.
-    fn confirm_blends(&mut self, table: &ColourTable) {
+    fn confirm_blends(&mut self, table: &ColourTable, rgb: &[u8]) {
         let mut blends = std::mem::take(&mut self.blends);
         for (i, code, class) in &mut blends {
             if let Some(blend) = table.blend_of_code(*code) {
-                let confirmed = blend.of.iter().all(|c| self.within_reach(*i, *c));
+                let confirmed = blend
+                    .of
+                    .iter()
+                    .all(|c| self.within_reach(*i, *c, table, rgb));
                 *class = if confirmed {
                     blend.class
                 } else {
@@ -147,11 +150,12 @@ impl ClassMap {
         self.blends = blends;
     }
 
-    /// Whether a pixel of `class` lies within `BLEND_REACH_PX` of pixel
-    /// index `i` (blend pixels not yet decided count as none). The floor
-    /// beyond the field (`Unknown`) always counts as near: it is also what
-    /// lies outside the annulus.
-    fn within_reach(&self, i: u32, class: ColourClass) -> bool {
+    /// Whether a pixel of `class` whose colour is that surface alone
+    /// ([`ColourTable::alone`]) lies within `BLEND_REACH_PX` of pixel index
+    /// `i` in the frame `rgb` (blend pixels not yet decided count as none).
+    /// The floor beyond the field (`Unknown`) always counts as near: it is
+    /// also what lies outside the annulus.
+    fn within_reach(&self, i: u32, class: ColourClass, table: &ColourTable, rgb: &[u8]) -> bool {
         if class == ColourClass::Unknown {
             return true;
         }
@@ -162,9 +166,15 @@ impl ClassMap {
             .any(|y| {
                 let row = y * w;
                 let (a, b) = ((u - BLEND_REACH_PX).max(0), (u + BLEND_REACH_PX).min(w - 1));
-                self.classes
-                    .get((row + a) as usize..=(row + b) as usize)
-                    .is_some_and(|cells| cells.contains(&class))
+                let (a, b) = ((row + a) as usize, (row + b) as usize);
+                self.classes.get(a..=b).is_some_and(|cells| {
+                    cells.iter().zip(a..).any(|(c, j)| {
+                        *c == class
+                            && rgb
+                                .get(3 * j..3 * j + 3)
+                                .is_some_and(|p| table.alone(p[0], p[1], p[2]))
+                    })
+                })
             })
     }
 
@@ -223,6 +233,11 @@ mod tests {
 
     /// Carpet and ball fitted, the yellow goal left to the thresholds.
     fn table() -> ColourTable {
+        table_with(None)
+    }
+
+    /// Carpet, ball and, when given, the far goal fitted.
+    fn table_with(yellow: Option<[f64; 3]>) -> ColourTable {
         use crate::colour::ColourThresholds;
         use crate::colour_model::{ClassModel, ColourModels};
         let model = |rgb| ClassModel {
@@ -234,6 +249,7 @@ mod tests {
             fitted: Some(ColourModels {
                 green: Some(model(CARPET)),
                 orange: Some(model(BALL)),
+                yellow: yellow.map(model),
                 ..ColourModels::default()
             }),
             ..ColourThresholds::default()
@@ -253,6 +269,16 @@ mod tests {
         assert!(map.classify(RgbView::new(64, 48, &data).unwrap(), table));
         let sliver = (20..=24).map(|u| map.at(at(u, 10))).collect();
         (map, sliver)
+    }
+
+    /// Asserts that in `ball_and_sliver(rim)` the sliver is yellow and the
+    /// ball, rim and core, orange.
+    fn sliver_yellow_and_ball_orange(rim: [u8; 3], table: &ColourTable) {
+        let (map, sliver) = classified(rim, table);
+        assert_eq!(sliver, [ColourClass::Yellow; 5]);
+        for (u, v) in [(38, 21), (40, 21), (42, 23), (40, 25), (42, 25), (40, 23)] {
+            assert_eq!(map.at(at(u, v)), ColourClass::Orange, "ball at ({u}, {v})");
+        }
     }
 
     /// A carpet frame with a ball of 3 × 3 pixels at (40, 23) with a rim of
@@ -297,6 +323,84 @@ mod tests {
     }
 
     #[test]
+    fn a_blend_is_confirmed_by_a_surface_alone_not_by_another_blend() {
+        // The far goal fitted too (its yellow far from these blends): no
+        // class is kept but the blue goal.
+        let table = table_with(Some([230.0, 200.0, 20.0]));
+        let mix = |share: f64| {
+            [0, 1, 2].map(|k| (share * BALL[k] + (1.0 - share) * CARPET[k]).round() as u8)
+        };
+        // Four tenths ball: the carpet's by the models, the thresholds'
+        // yellow; six tenths dimmed by a fifth: the ball's blend with the
+        // carpet, hue about 35°, the ball's class by the models and the
+        // thresholds both (no check: no kept class near), but not the ball
+        // alone.
+        let (carpet_side, ball_side) = (
+            mix(0.4),
+            mix(0.62).map(|c| (0.8 * f64::from(c)).round() as u8),
+        );
+        let code = table.code(ball_side[0], ball_side[1], ball_side[2]);
+        assert_eq!(ColourTable::class_of_code(code), ColourClass::Orange);
+        assert!(!table.alone(ball_side[0], ball_side[1], ball_side[2]));
+        assert!(table.alone(BALL[0] as u8, BALL[1] as u8, BALL[2] as u8));
+        // A sliver of both colours, no ball near: its carpet-side pixels
+        // get the thresholds' yellow (with any pixel of the ball's class
+        // confirming the blend, they were the carpet's).
+        let mut data = ball_and_sliver(carpet_side);
+        for u in [21, 23] {
+            data[3 * at(u, 11)..3 * at(u, 11) + 3].copy_from_slice(&ball_side);
+        }
+        let mut map = ClassMap::new(&calibration());
+        assert!(map.classify(RgbView::new(64, 48, &data).unwrap(), &table));
+        let sliver: Vec<_> = (20..=24).map(|u| map.at(at(u, 10))).collect();
+        assert_eq!(sliver, [ColourClass::Yellow; 5]);
+        assert_eq!(map.at(at(21, 11)), ColourClass::Orange);
+        // Around the ball, whose core is the ball alone, the same colour is
+        // the carpet's.
+        assert_eq!(map.at(at(38, 21)), ColourClass::Green);
+    }
+
+    #[test]
+    fn the_balls_blend_with_no_ball_near_is_a_kept_class_within_a_tints_reach() {
+        let table = table();
+        // Six tenths ball on carpet, dimmed by a fifth: hue about 35°, 3°
+        // below the kept yellow range, by the models the ball's blend with
+        // the carpet; a far goal tinted towards red at the rim looks the
+        // same (venue 2714: its yellow at 35–38°).
+        let rim = [0, 1, 2].map(|k| (0.8 * (0.62 * BALL[k] + 0.38 * CARPET[k])).round() as u8);
+        let hue = crate::colour::hsv(rim).0;
+        assert!((33.0..36.0).contains(&hue), "hue {hue}");
+        let e = table.thresholds().explain(rim);
+        assert_eq!(
+            (e.class, e.blend),
+            (
+                ColourClass::Orange,
+                Some([ColourClass::Green, ColourClass::Orange])
+            )
+        );
+        sliver_yellow_and_ball_orange(rim, &table);
+    }
+
+    #[test]
+    fn the_kept_yellow_around_a_ball_is_its_rim_and_yellow_elsewhere() {
+        let table = table();
+        // Half ball on carpet, dimmed to six tenths: the thresholds' yellow
+        // and, with no yellow model, the kept yellow alone; the ball's blend
+        // with the carpet explains it nearly as well.
+        let rim = [0, 1, 2].map(|k| (0.6 * (0.5 * BALL[k] + 0.5 * CARPET[k])).round() as u8);
+        let e = table.thresholds().explain(rim);
+        assert_eq!((e.class, e.blend), (ColourClass::Yellow, None));
+        let (blend, of) = e.edge.expect("the ball's rim");
+        assert_eq!(of, [ColourClass::Green, ColourClass::Orange]);
+        assert_ne!(blend, ColourClass::Yellow);
+        let (map, sliver) = classified(rim, &table);
+        assert_eq!(sliver, [ColourClass::Yellow; 5]);
+        for (u, v) in [(38, 21), (40, 21), (42, 23), (40, 25), (42, 25)] {
+            assert_eq!(map.at(at(u, v)), blend, "rim at ({u}, {v})");
+        }
+    }
+
+    #[test]
     fn a_blend_with_no_ball_near_a_degree_below_the_kept_yellow_is_yellow() {
         let table = table();
         // Six tenths ball on carpet (a table cell's centre colour): hue
@@ -310,11 +414,7 @@ mod tests {
         assert_eq!(thresholds.classify_hsv(hsv), ColourClass::Orange);
         assert!(thresholds.explain(rim).blend.is_some());
         assert_eq!(table.class(rim[0], rim[1], rim[2]), ColourClass::Orange);
-        let (map, sliver) = classified(rim, &table);
-        assert_eq!(sliver, [ColourClass::Yellow; 5]);
-        for (u, v) in [(38, 21), (40, 21), (42, 23), (40, 25), (42, 25), (40, 23)] {
-            assert_eq!(map.at(at(u, v)), ColourClass::Orange, "ball at ({u}, {v})");
-        }
+        sliver_yellow_and_ball_orange(rim, &table);
     }
 
     #[test]

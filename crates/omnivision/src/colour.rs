@@ -256,6 +256,11 @@ impl ColourThresholds {
     /// blend with the ball by colour alone, lies a degree or two below the
     /// kept yellow range, where the ball's range ends.
     pub(crate) fn fallback(&self, rgb: [u8; 3]) -> ColourClass {
+        self.fallback_within(rgb, KEPT_REACH_DEG)
+    }
+
+    /// The same with a reach of `reach_deg`.
+    fn fallback_within(&self, rgb: [u8; 3], reach_deg: f64) -> ColourClass {
         let (h, s, v) = hsv(rgb);
         let thresholds = self.classify_hsv((h, s, v));
         let Some(models) = &self.fitted else {
@@ -271,7 +276,7 @@ impl ColourThresholds {
             .into_iter()
             .filter(|(range, class)| !models.has(*class) && self.floors_met(range, s, v))
             .map(|(range, class)| (range.distance_deg(h), class))
-            .filter(|(d, _)| *d <= KEPT_REACH_DEG)
+            .filter(|(d, _)| *d <= reach_deg)
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .map_or(thresholds, |(_, class)| class)
     }
@@ -329,6 +334,12 @@ pub fn hsv([r, g, b]: [u8; 3]) -> (f64, f64, f64) {
 /// and more the carpet's recall falls.
 const KEPT_REACH_DEG: f64 = 2.0;
 
+/// How far in hue the ball's blend the image does not confirm (no ball
+/// alone beside it) may lie outside the range of a class without a model
+/// and be given it: what a tint of ±10 % per channel (the thresholds'
+/// stated tolerance) moves a saturated yellow.
+const TINT_REACH_DEG: f64 = 10.0;
+
 const BITS: u32 = 5;
 const LEVELS: usize = 1 << BITS;
 const CELLS: usize = LEVELS * LEVELS * LEVELS;
@@ -357,6 +368,12 @@ pub struct ColourTable {
     /// image must confirm ([`crate::ClassMap`]): one the thresholds give
     /// another class (not `Unknown`).
     codes: Box<[u8; CELLS]>,
+    /// Per cell, one bit: whether the models take its colour for one surface
+    /// alone (no blend, though the ball's rim may be checked; every cell of a
+    /// table without models), which may confirm a blend beside it
+    /// ([`crate::ClassMap`]): a blend of the ball's class beside another
+    /// blend is no ball's rim.
+    alone: Box<[u64; CELLS / 64]>,
     /// The distinct blends of the cells (at most 16 pairs × 2 classes × 7
     /// fallbacks < 249).
     blends: Vec<BlendCell>,
@@ -389,6 +406,7 @@ impl ColourTable {
         let mut classes = Box::new([ColourClass::Unknown; CELLS]);
         let mut codes = Box::new([0u8; CELLS]);
         let mut blends: Vec<BlendCell> = Vec::new();
+        let mut alone = Box::new([0u64; CELLS / 64]);
         for (i, (class, code)) in classes.iter_mut().zip(codes.iter_mut()).enumerate() {
             let rgb = [
                 centre(i >> (2 * BITS)),
@@ -398,11 +416,24 @@ impl ColourTable {
             let e = thresholds.explain(rgb);
             *class = e.class;
             *code = e.class as u8;
-            let otherwise = thresholds.fallback(rgb);
+            if e.blend.is_none() {
+                alone[i / 64] |= 1 << (i % 64);
+            }
+            let mut otherwise = thresholds.fallback(rgb);
+            // The ball's rim with no ball beside it is no ball: a class
+            // without a model within a tint's reach, if any.
+            if e.class == ColourClass::Orange
+                && otherwise == ColourClass::Orange
+                && e.blend.is_some()
+            {
+                otherwise = thresholds.fallback_within(rgb, TINT_REACH_DEG);
+            }
             // A blend whose fallback is its class too, or no class, needs
             // no check: the check decides between two classes. The floor's
             // colour that is also a blend (`Explanation::edge`) is checked
-            // too: the blend's class beside both its surfaces, else none.
+            // too, and a class alone that the ball's blend explains nearly as
+            // well: the blend's class beside both its surfaces, else the
+            // cell's own.
             let cell = e
                 .blend
                 .filter(|_| otherwise != e.class && otherwise != ColourClass::Unknown)
@@ -431,9 +462,18 @@ impl ColourTable {
         Self {
             classes,
             codes,
+            alone,
             blends,
             thresholds,
         }
+    }
+
+    /// Whether the models take an RGB colour for one surface alone (see
+    /// `alone`).
+    #[inline]
+    pub(crate) fn alone(&self, r: u8, g: u8, b: u8) -> bool {
+        let i = Self::index(r, g, b);
+        self.alone[i / 64] & (1 << (i % 64)) != 0
     }
 
     /// The code of an RGB colour (see `codes`).

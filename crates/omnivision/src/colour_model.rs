@@ -357,12 +357,22 @@ impl ColourModels {
                 }
             }
         }
-        // The floor beyond the field, by a margin smaller than a blend's
-        // prior: beside both its surfaces a blend needs none.
-        let other = best.2.is_none() && best.1 == ColourClass::Unknown && best.0 < MAX_COST;
+        // The floor beyond the field, or a class alone where the ball's
+        // blend gives another, by a margin smaller than a blend's prior:
+        // beside both its surfaces a blend needs none. The ball is small
+        // and round, its rim much of it, and its rim on the carpet passes
+        // through the far goal's hues; other blends keep their prior (for
+        // every pair, the lines', goals' and carpet's recall fell: docs/vision.md).
+        let alone = best.2.is_none() && best.0 < MAX_COST;
+        let other = alone && best.1 == ColourClass::Unknown;
+        let ball_rim = alone
+            && cheapest_blend.1 != best.1
+            && cheapest_blend
+                .2
+                .is_some_and(|of| of.contains(&ColourClass::Orange));
         let edge = cheapest_blend
             .2
-            .filter(|_| other && cheapest_blend.0 <= best.0 + BLEND_COST)
+            .filter(|_| (other || ball_rim) && cheapest_blend.0 <= best.0 + BLEND_COST)
             .map(|of| (cheapest_blend.1, of));
         Explanation {
             class: best.1,
@@ -380,10 +390,12 @@ pub struct Explanation {
     /// When it is a blend of two surfaces: their classes (`Unknown` for
     /// the floor beyond the carpet).
     pub blend: Option<[ColourClass; 2]>,
-    /// When it is the floor beyond the field (`other`) and a blend of two
-    /// surfaces costs at most `BLEND_COST` more: that blend's class and its
-    /// two classes. Under a dim light the carpet's blend with a line has the
-    /// grey floor's colour; beside both its surfaces the blend needs no prior
+    /// When it is the floor beyond the field (`other`), or a class alone
+    /// where a blend with the ball gives another class, and that blend costs
+    /// at most `BLEND_COST` more: the blend's class and its two classes.
+    /// Under a dim light the carpet's blend with a line has the grey floor's
+    /// colour, and the ball's rim on a yellowish carpet the far goal's;
+    /// beside both its surfaces the blend needs no prior
     /// ([`crate::ClassMap`] checks).
     pub edge: Option<(ColourClass, [ColourClass; 2])>,
 }

@@ -1,4 +1,4 @@
-//! `venue-trial [--seeds A..B] [--spots N] [--frames N] [--profile P] [--work DIR]`:
+//! `venue-trial [--seeds A..B] [--spots N] [--frames N] [--profile P] [--work DIR] [--keep] [--servo] [--reuse]`:
 //! for each venue seed, a miscalibrated, colour-shifted camera calibrated from
 //! N frames at the marked spots, then the targets measured on fresh
 //! scenes: the geometry against the truth, the colour classes against the
@@ -44,6 +44,12 @@ struct Args {
     /// camera keeps the nominal exposure, and a bright venue clips.
     #[arg(long)]
     servo: bool,
+    /// With `--keep --work DIR`: the evaluation sets a run with the same
+    /// seeds, frames, profile and servo left in DIR are scored again instead
+    /// of rendered (the calibration frames are rendered anew): a change of
+    /// the colour fit re-measured in a fraction of the time.
+    #[arg(long, requires = "work")]
+    reuse: bool,
 }
 
 fn parse_range(s: &str) -> Result<std::ops::Range<u64>, String> {
@@ -170,6 +176,7 @@ fn main() -> ExitCode {
             frames: args.frames,
             camera: args.profile.camera(),
             servo: args.servo,
+            reuse: args.reuse,
         };
         let result = run(&spec, &dir);
         if !args.keep {
