@@ -230,6 +230,25 @@ pub fn finite_in(
     keep(name, value, i.contains(value), Bound::Within(i))
 }
 
+/// `range` when it is `[low, high]` with both ends finite and inside
+/// `within`, and low ≤ high: a setting drawn from or tested against a span
+/// (a shot speed, a brightness).
+///
+/// # Errors
+/// An end outside, NaN or an infinity; low above high.
+pub fn range_in(
+    name: &'static str,
+    range: [f64; 2],
+    within: impl Into<Interval>,
+) -> Result<[f64; 2], BoundError> {
+    let i = within.into();
+    let [lo, hi] = range;
+    finite_in(name, lo, i)?;
+    finite_in(name, hi, i)?;
+    require(name, hi, lo <= hi, "must be a range [low, high]")?;
+    Ok(range)
+}
+
 /// `value` when it is in (0, `hi`]: a positive quantity with a ceiling (a
 /// duration, a distance).
 ///
@@ -385,6 +404,18 @@ mod tests {
         assert!(count_in("n", 0, 1..=10).is_err());
         assert!(require("a", 1.0, false, "must not exceed b").is_err());
         assert!(require("a", 1.0, true, "must not exceed b").is_ok());
+    }
+
+    #[test]
+    fn a_range_has_both_ends_inside_and_in_order() {
+        assert_eq!(range_in("r", [0.5, 2.0], 0.0..=2.0), Ok([0.5, 2.0]));
+        assert_eq!(range_in("r", [1.0, 1.0], 0.0..=2.0), Ok([1.0, 1.0]));
+        let e = range_in("r", [2.0, 0.5], 0.0..=2.0).unwrap_err();
+        assert_eq!(e.to_string(), "r = 0.5: must be a range [low, high]");
+        assert!(range_in("r", [0.5, 2.5], 0.0..=2.0).is_err());
+        assert!(range_in("r", [-0.1, 1.0], 0.0..=2.0).is_err());
+        assert!(range_in("r", [f64::NAN, 1.0], f64::MIN..=f64::MAX).is_err());
+        assert!(range_in("r", [0.0, f64::INFINITY], f64::MIN..=f64::MAX).is_err());
     }
 
     #[test]

@@ -69,18 +69,12 @@ impl LyingBallConfig {
     /// # Errors
     /// A range not finite and ordered or out of its bound, by name.
     pub fn validate(self) -> Result<Self, ExperimentError> {
-        for (name, [lo, hi], bound) in [
-            ("lying.distance_m", self.distance_m, 0.0..=2.0),
-            (
-                "lying.bearing_rad",
-                self.bearing_rad,
-                0.0..=std::f64::consts::PI,
-            ),
-        ] {
-            bounds::finite_in(name, lo, bound.clone())?;
-            bounds::finite_in(name, hi, bound)?;
-            bounds::require(name, hi, lo <= hi, "must be a range [low, high]")?;
-        }
+        bounds::range_in("lying.distance_m", self.distance_m, 0.0..=2.0)?;
+        bounds::range_in(
+            "lying.bearing_rad",
+            self.bearing_rad,
+            0.0..=std::f64::consts::PI,
+        )?;
         bounds::positive_at_most("lying.duration_s", self.duration_s, 60.0)?;
         Ok(self)
     }

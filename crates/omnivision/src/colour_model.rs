@@ -190,10 +190,12 @@ impl ClassModel {
             "must not be black (at least 1 level)",
         )?;
         bounds::positive_at_most(spread, self.spread, 1.0)?;
-        let [lo, hi] = self.brightness;
-        bounds::positive_at_most(brightness, lo, 10.0)?;
-        bounds::positive_at_most(brightness, hi, 10.0)?;
-        bounds::require(brightness, hi, lo <= hi, "low must not exceed high")
+        bounds::range_in(
+            brightness,
+            self.brightness,
+            bounds::Interval::above(0.0, 10.0),
+        )
+        .map(|_| ())
     }
 
     /// The cost of brightness `g` (relative to `rgb`) against `[lo, hi]`.

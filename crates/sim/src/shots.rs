@@ -135,7 +135,7 @@ impl MonteCarloConfig {
             ("monte_carlo.aim_x_m", self.aim_x_m),
             ("monte_carlo.speed_mps", self.speed_mps),
         ] {
-            finite_range(name, range)?;
+            bounds::range_in(name, range, f64::MIN..=f64::MAX)?;
         }
         bounds::positive("monte_carlo.start_y_m", self.start_y_m[0])?;
         bounds::positive("monte_carlo.speed_mps", self.speed_mps[0])?;
@@ -206,7 +206,7 @@ impl KickerBallConfig {
             ("kicker_balls.aim_x_m", self.aim_x_m),
             ("kicker_balls.speed_mps", self.speed_mps),
         ] {
-            finite_range(name, range)?;
+            bounds::range_in(name, range, f64::MIN..=f64::MAX)?;
         }
         let [near, far] = self.distance_m;
         bounds::require(
@@ -251,18 +251,6 @@ pub fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
     } else {
         lo
     }
-}
-
-/// `range` is finite and `[low, high]` with low ≤ high.
-fn finite_range(name: &'static str, [lo, hi]: [f64; 2]) -> Result<(), SimError> {
-    bounds::finite(name, lo)?;
-    bounds::require(
-        name,
-        hi,
-        hi.is_finite() && lo <= hi,
-        "must be a finite range [low, high]",
-    )?;
-    Ok(())
 }
 
 #[cfg(test)]
