@@ -25,7 +25,9 @@ pub struct TaskConfig {
     pub safe_spot_y_m: f64,
     /// Go2Area's target: goal-frame y on the centre line (inside r_min), m. Default: 0.5.
     pub go2area_y_m: f64,
-    /// Speed limit of Wait4Ball and Go2Area, m/s. Default: 0.8.
+    /// Speed limit of Wait4Ball and Go2Area with `improvements.return_to_arc`
+    /// off (on, they drive the return manoeuvre on the body's limits), m/s.
+    /// Default: 0.8.
     pub return_speed_mps: f64,
     /// Speed limit when driving to an interception point, m/s. Default: 1.0.
     pub intercept_speed_mps: f64,

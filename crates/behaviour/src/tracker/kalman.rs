@@ -22,7 +22,8 @@
 //! at 5 Hz, and meanwhile the keeper acts on a track of a ball that is gone.
 //! So a challenger whose first two detections are a still pair (no farther
 //! apart than `still_speed_mps`·Δt + 3σ) is confirmed at its second when the
-//! last track — held, or dropped within `lost_after_s` — got no detection
+//! last track — held, or dropped, and last supported within `lost_after_s`
+//! (a dropped one is in practice a young track) — got no detection
 //! since the pair began and would now lie more than `max_innovation_m` from
 //! it. A track still being seen never yields early, nor does the first track
 //! (no track before it: a pair of ghosts at startup needs a third), nor a
@@ -115,9 +116,10 @@ pub struct KalmanConfig {
     /// scores only 5.3 against the 11.8 gate). Default: 4.61.
     pub kick_gate_chi2: f64,
     /// Re-acquire a ball that reappears at rest elsewhere (module docs): the
-    /// last track (held, or dropped within `lost_after_s`), unsupported since
-    /// a still pair beyond `max_innovation_m` of it began, yields to that pair
-    /// at its second detection, not its third. Default: `true`.
+    /// last track (held, or dropped, and last supported within
+    /// `lost_after_s`), unsupported since a still pair beyond
+    /// `max_innovation_m` of it began, yields to that pair at its second
+    /// detection, not its third. Default: `true`.
     pub reacquire_at_rest: bool,
 }
 
