@@ -20,6 +20,7 @@
 //! keeper at rest at its pose at the kick) stay bounds; its odometry runs on
 //! across the series.
 
+use cycle::CycleCore;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sim::{Shot, SimError};
@@ -171,13 +172,9 @@ impl Experiment {
         first: usize,
         series: &SeriesConfig,
     ) -> Result<Vec<ShotRecord>, ExperimentError> {
-        let Some(opening) = shots.first() else {
-            return Ok(Vec::new());
-        };
-        let (mut world, mut core, warm) =
-            self.prepare(series_script(shots, first, series), opening)?;
-        play(&mut world, &mut core, warm);
-        self.series_records(&world, shots.len())
+        self.play_series_by(shots, first, series, |world, core, warm| {
+            play(world, core, warm);
+        })
     }
 
     /// [`Self::play_series`] one cycle at a time, each cycle handed to
@@ -189,12 +186,27 @@ impl Experiment {
         series: &SeriesConfig,
         traced: impl FnMut(&SimWorld, TracedCycle),
     ) -> Result<Vec<ShotRecord>, ExperimentError> {
+        self.play_series_by(shots, first, series, |world, core, warm| {
+            play_traced(world, core, warm, traced);
+        })
+    }
+
+    /// A series of `shots` (the set's from index `first` on) prepared and
+    /// handed to `drive` (the world, its core, whether a restart keeps the
+    /// keeper), then its records.
+    fn play_series_by(
+        &self,
+        shots: &[Shot],
+        first: usize,
+        series: &SeriesConfig,
+        drive: impl FnOnce(&mut SimWorld, &mut CycleCore, bool),
+    ) -> Result<Vec<ShotRecord>, ExperimentError> {
         let Some(opening) = shots.first() else {
             return Ok(Vec::new());
         };
         let (mut world, mut core, warm) =
             self.prepare(series_script(shots, first, series), opening)?;
-        play_traced(&mut world, &mut core, warm, traced);
+        drive(&mut world, &mut core, warm);
         self.series_records(&world, shots.len())
     }
 

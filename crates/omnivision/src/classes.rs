@@ -121,7 +121,8 @@ impl ClassMap {
                 None => cells.fill(ColourClass::Unknown),
             }
         }
-        self.confirm_blends(table, data.get(..).filter(|_| fits).unwrap_or_default());
+        // A frame that does not fit left no blend to confirm.
+        self.confirm_blends(table, if fits { data } else { &[] });
         fits
     }
 
