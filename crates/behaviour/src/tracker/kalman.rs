@@ -149,6 +149,11 @@ impl Default for KalmanConfig {
 const CONFIRM_HITS: u32 = 3;
 /// Detections after which a track coasts for the full `lost_after_s`.
 const ESTABLISHED_HITS: u32 = 5;
+/// A pair is a still pair only if its still gate (`still_speed_mps`·Δt + 3σ)
+/// admits no ball faster than this, m/s: the slowest shot of the report's
+/// grid. At 30 Hz the 3σ slack admits a 5 m/s ball, which two frames cannot
+/// tell from a still one (and the third frame is 33 ms away).
+const STILL_PAIR_MAX_MPS: f64 = 2.0;
 
 /// A detection as the filter takes it: when and where, and how noisy.
 #[derive(Clone, Copy, Debug)]
@@ -369,7 +374,8 @@ impl Starter {
                 let fast = gap > c.fast_pair_speed_mps * dt + slack;
                 let hits = CONFIRM_HITS + u32::from(fast);
                 let mut track = Track::start(prev, det, hits);
-                track.still_pair = gap <= c.still_speed_mps * dt + slack;
+                let still_gate = c.still_speed_mps * dt + slack;
+                track.still_pair = gap <= still_gate && still_gate <= STILL_PAIR_MAX_MPS * dt;
                 self.track = Some(track);
                 self.candidate = None;
             }
@@ -393,14 +399,21 @@ impl Starter {
     }
 
     /// The track if confirmed, or — with `early` — if it is a still pair at
-    /// its second detection (it is then confirmed as it stands).
-    fn take_confirmed(&mut self, early: bool) -> Option<Track> {
+    /// its second detection: it is then confirmed as a ball at rest, its
+    /// velocity zero with a still ball's variance (`still_speed_mps`² per
+    /// axis). The pair's own velocity is noise there (σ√2/Δt: 0.7 m/s at 8 m
+    /// at 5 Hz), which would keep the track from counting as at rest, and so
+    /// the kick test from using its rest, on a kick right after.
+    fn take_confirmed(&mut self, early: bool, c: &KalmanConfig) -> Option<Track> {
         if let Some(t) = self.track.as_mut()
             && early
             && t.still_pair
             && t.hits == 2
         {
             t.confirm_hits = 2;
+            t.x[2] = 0.0;
+            t.x[3] = 0.0;
+            t.p = per_axis(t.p[(0, 0)], 0.0, c.still_speed_mps.powi(2));
         }
         if self.track.is_some_and(|t| t.confirmed()) {
             self.candidate = None;
@@ -613,7 +626,7 @@ impl KalmanTracker {
             if !accepted {
                 self.starter.offer(det, &c);
                 let early = c.reacquire_at_rest && self.yields_at_once(det, &c);
-                if let Some(new) = self.starter.take_confirmed(early) {
+                if let Some(new) = self.starter.take_confirmed(early, &c) {
                     // A confirmed challenger wins over a track it has outlived.
                     let replace = self.main.is_none_or(|m| m.last_update_s < new.started_s);
                     if replace {
@@ -807,6 +820,37 @@ mod tests {
         assert_eq!(e.status, TrackStatus::Coasting, "{e:?}");
         let frames = lying(&mut t, next, 6, 2);
         assert!(holds(&frames[1], next), "{frames:?}");
+    }
+
+    #[test]
+    fn a_ball_put_down_far_away_is_taken_at_rest() {
+        // A still ball 2 m from the camera for 1 s, then gone; the next one put
+        // down 6 m out (σ = 8 cm there), its two frames 0.15 m apart (noise: a
+        // pair's velocity of 0.75 m/s), kicked at 4 m/s right after them.
+        let camera = Some(Point2::<World>::origin());
+        let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
+        let mut frame = |t: &mut KalmanTracker, k: u32, at: Point2<World>| {
+            let now = f64::from(k) * 0.2;
+            t.update(now, Some(detection(at, now - 0.1)), camera)
+        };
+        for k in 1..=5 {
+            frame(&mut t, k, Point2::new(2.0, 0.0));
+        }
+        frame(&mut t, 6, Point2::new(6.0, 1.0));
+        let put = frame(&mut t, 7, Point2::new(6.15, 1.0));
+        assert_eq!(put.status, TrackStatus::Tracking, "{put:?}");
+        assert!(
+            put.velocity.is_some_and(|v| v.velocity_mps.norm() < 0.5),
+            "taken as a ball at rest: {put:?}"
+        );
+        // Kicked at capture time 1.35 s towards −x (frames at 1.5 and 1.7 s): the
+        // kick test has the rest (here the moving start's gate took it too).
+        frame(&mut t, 8, Point2::new(5.55, 1.0));
+        let e = frame(&mut t, 9, Point2::new(4.75, 1.0));
+        assert!(
+            e.velocity.is_some_and(|v| v.velocity_mps.x < -3.0),
+            "the kick known on its second frame: {e:?}"
+        );
     }
 
     #[test]
