@@ -121,6 +121,13 @@ pub struct KalmanConfig {
     /// `max_innovation_m` of it began, yields to that pair at its second
     /// detection, not its third. Default: `true`.
     pub reacquire_at_rest: bool,
+    /// Two detections make a still pair (for `reacquire_at_rest`) only if
+    /// their still gate (`still_speed_mps`·Δt + 3σ) admits no ball faster
+    /// than this, m/s: two frames that cannot tell a rolling ball from a
+    /// still one do not start a ball at rest. At 30 Hz the 3σ slack admits
+    /// a ball rolling at 5 m/s 3 m out (and the third frame is 33 ms away);
+    /// at 5 Hz the default admits pairs out to 8 m (σ = 10 cm). Default: 2.0.
+    pub still_pair_max_speed_mps: f64,
 }
 
 impl Default for KalmanConfig {
@@ -141,6 +148,7 @@ impl Default for KalmanConfig {
             still_speed_mps: 0.5,
             kick_gate_chi2: 4.61,
             reacquire_at_rest: true,
+            still_pair_max_speed_mps: 2.0,
         }
     }
 }
@@ -149,11 +157,6 @@ impl Default for KalmanConfig {
 const CONFIRM_HITS: u32 = 3;
 /// Detections after which a track coasts for the full `lost_after_s`.
 const ESTABLISHED_HITS: u32 = 5;
-/// A pair is a still pair only if its still gate (`still_speed_mps`·Δt + 3σ)
-/// admits no ball faster than this, m/s: the slowest shot of the report's
-/// grid. At 30 Hz the 3σ slack admits a 5 m/s ball, which two frames cannot
-/// tell from a still one (and the third frame is 33 ms away).
-const STILL_PAIR_MAX_MPS: f64 = 2.0;
 
 /// A detection as the filter takes it: when and where, and how noisy.
 #[derive(Clone, Copy, Debug)]
@@ -375,7 +378,7 @@ impl Starter {
                 let hits = CONFIRM_HITS + u32::from(fast);
                 let mut track = Track::start(prev, det, hits);
                 let still_gate = c.still_speed_mps * dt + slack;
-                track.still_pair = gap <= still_gate && still_gate <= STILL_PAIR_MAX_MPS * dt;
+                track.still_pair = gap <= still_gate && still_gate <= c.still_pair_max_speed_mps * dt;
                 self.track = Some(track);
                 self.candidate = None;
             }
@@ -498,7 +501,7 @@ impl KalmanTracker {
             kick_gate_chi2)?;
         bounds::fields!(c, "tracker.kalman.", positive_at_most(FIELD_M): max_innovation_m)?;
         bounds::fields!(c, "tracker.kalman.", positive_at_most(BALL_SPEED_MPS): max_ball_speed_mps,
-            fast_pair_speed_mps)?;
+            fast_pair_speed_mps, still_pair_max_speed_mps)?;
         bounds::fields!(c, "tracker.kalman.", non_negative_at_most(MAX_PROCESS_NOISE_M2PS3):
             process_noise_m2ps3)?;
         bounds::fields!(c, "tracker.kalman.", non_negative_at_most(BALL_DECELERATION_MPS2):
@@ -829,7 +832,7 @@ mod tests {
         // pair's velocity of 0.75 m/s), kicked at 4 m/s right after them.
         let camera = Some(Point2::<World>::origin());
         let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
-        let mut frame = |t: &mut KalmanTracker, k: u32, at: Point2<World>| {
+        let frame = |t: &mut KalmanTracker, k: u32, at: Point2<World>| {
             let now = f64::from(k) * 0.2;
             t.update(now, Some(detection(at, now - 0.1)), camera)
         };
@@ -851,6 +854,47 @@ mod tests {
             e.velocity.is_some_and(|v| v.velocity_mps.x < -3.0),
             "the kick known on its second frame: {e:?}"
         );
+    }
+
+    /// A ball watched at rest at 30 Hz (frames 0.1 s old) at (2, 0), gone;
+    /// then a ball rolling towards −x at 4 m/s from (3, 1) m, seen from the
+    /// origin (σ = 5 cm: its 13 cm frame gap is inside the still gate's
+    /// 17 cm). The estimates at the rolling ball's first three frames.
+    fn rolling_at_30_hz(config: KalmanConfig) -> Vec<BallEstimate> {
+        let camera = Some(Point2::<World>::origin());
+        let mut t = KalmanTracker::new(config).unwrap();
+        let dt = 1.0 / 30.0;
+        for k in 1..=30 {
+            let now = f64::from(k) * dt;
+            t.update(now, Some(detection(Point2::new(2.0, 0.0), now - 0.1)), camera);
+        }
+        (0..3)
+            .map(|k| {
+                let captured = 1.1 + f64::from(k) * dt;
+                let at = Point2::new(3.0 - 4.0 * (captured - 1.1), 1.0);
+                t.update(captured + 0.1, Some(detection(at, captured)), camera)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn two_frames_that_cannot_tell_a_rolling_ball_from_a_still_one_are_no_still_pair() {
+        let rolling = |e: &BallEstimate| {
+            e.status == TrackStatus::Tracking
+                && e.velocity.is_some_and(|v| (v.velocity_mps.x + 4.0).abs() < 1.0)
+        };
+        // Not taken early at rest: confirmed on its third frame, rolling.
+        let frames = rolling_at_30_hz(KalmanConfig::default());
+        assert!(frames[1].position.distance(Point2::new(2.0, 0.0)) < 0.1, "{frames:?}");
+        assert!(rolling(&frames[2]), "{frames:?}");
+        // Without the speed limit on a still pair's gate, the pair is taken
+        // as a ball at rest, and its third frame still does not show it moving.
+        let frames = rolling_at_30_hz(KalmanConfig {
+            still_pair_max_speed_mps: 12.0,
+            ..KalmanConfig::default()
+        });
+        assert!(holds(&frames[1], Point2::new(2.0 - 4.0 / 30.0 + 1.0, 1.0)), "{frames:?}");
+        assert!(!rolling(&frames[2]), "{frames:?}");
     }
 
     #[test]
