@@ -27,9 +27,26 @@
 //! since the pair began and would now lie more than `max_innovation_m` from
 //! it. A track still being seen never yields early, nor does the first track
 //! (no track before it: a pair of ghosts at startup needs a third), nor a
-//! track the pair lies beside (its own ball, noisy). At 30 Hz the 3σ slack
-//! dominates Δt, so a ball rolling up to ~5 m/s 3 m out makes a still pair
-//! too: it is then confirmed after 33 ms, with its pair's velocity variance.
+//! track the pair lies beside (its own ball, noisy). A pair taken so starts
+//! as a ball at rest: velocity zero, with the variance of what counts as at
+//! rest (`still_speed_mps`² per axis), not the pair's differenced velocity,
+//! which is noise there (σ√2/Δt: 0.7 m/s at 8 m at 5 Hz) and would keep the
+//! kick test from the rest on a kick right after. That needs two frames that
+//! can tell a still ball from a rolling one: a pair is a still pair only if
+//! its gate admits no ball faster than `still_pair_max_speed_mps` (at 30 Hz
+//! the 3σ slack dominates Δt, and a ball rolling at 5 m/s 3 m out would pass;
+//! there the third frame is 33 ms away anyway).
+//!
+//! A ball that slows down (`max_deceleration_mps2`): a pass is stopped by its
+//! receiver, a ball rolled back to a shooter comes to rest at the kick point.
+//! The constant-velocity prediction overshoots it, and its detections fall
+//! behind the gate: a tentative track is never confirmed, a confirmed one
+//! coasts past the ball. A detection that a moving track refuses but that
+//! lies behind it along its heading is offered once more to the track with
+//! the covariance of a constant deceleration since its last update (the one
+//! that would bring it there, at most `max_deceleration_mps2` and no more than
+//! stops it), which moves position and velocity together as such a
+//! deceleration would; it passes the same gate or is refused.
 //!
 //! A kick from rest (`kick_from_rest`): while the confirmed track is of a ball at
 //! rest, every detection may be a kick's first frame. One that fits the rest
@@ -106,6 +123,11 @@ pub struct KalmanConfig {
     pub lost_after_s: f64,
     /// Rolling deceleration in the prediction, m/s² (0: constant velocity). Default: 0.0.
     pub rolling_friction_mps2: f64,
+    /// Hardest deceleration along its heading by which a moving track may
+    /// explain a detection behind it, m/s² (module docs; 0: none): a ball at
+    /// 4 m/s stopped within 1 m (rolling on carpet is ~0.5), at most 1 g.
+    /// Default: 8.0.
+    pub max_deceleration_mps2: f64,
     /// Detect a kick of a still ball (module docs). Default: `true`.
     pub kick_from_rest: bool,
     /// A confirmed track slower than this counts as a ball at rest, m/s. Default: 0.5.
@@ -144,6 +166,7 @@ impl Default for KalmanConfig {
             max_pair_gap_s: 0.25,
             lost_after_s: 1.0,
             rolling_friction_mps2: 0.0,
+            max_deceleration_mps2: 8.0,
             kick_from_rest: true,
             still_speed_mps: 0.5,
             kick_gate_chi2: 4.61,
@@ -304,8 +327,52 @@ impl Track {
     }
 
     /// Gates and applies a measurement; true when it was accepted. A tentative
-    /// track uses the tighter confirmation gate.
+    /// track uses the tighter confirmation gate. A moving track that `z`
+    /// lies behind may take it as a deceleration ([`Self::slowed`]).
     fn correct(&mut self, z: Seen, c: &KalmanConfig) -> bool {
+        if self.correct_as_is(z, c) {
+            return true;
+        }
+        let Some(mut slowed) = self.slowed(z, c) else {
+            return false;
+        };
+        let taken = slowed.correct_as_is(z, c);
+        if taken {
+            *self = slowed;
+        }
+        taken
+    }
+
+    /// The (predicted) track with the covariance of a deceleration along its
+    /// heading since its last update, the one that would put it at `z` (at
+    /// most `max_deceleration_mps2`, and no more than stops it): `None` when
+    /// `z` is not behind it or it is not moving. A constant deceleration a
+    /// over Δt moves the ball a·Δt²/2 back and slows it by a·Δt, both along
+    /// the heading u: the covariance a² g gᵀ, g = (u Δt²/2, u Δt), lets the
+    /// filter weigh the two as such a deceleration would.
+    fn slowed(&self, z: Seen, c: &KalmanConfig) -> Option<Self> {
+        let dt = self.time_s - self.last_update_s;
+        let v = Vector2::<World>::new(self.x[2], self.x[3]);
+        let speed = v.norm();
+        if !(dt > 0.0 && speed > c.still_speed_mps && c.max_deceleration_mps2 > 0.0) {
+            return None;
+        }
+        let u = v * (1.0 / speed);
+        let behind = -(z.position - self.position()).dot(u);
+        if behind <= 0.0 {
+            return None;
+        }
+        let a = (2.0 * behind / (dt * dt))
+            .min(c.max_deceleration_mps2)
+            .min(speed / dt);
+        let g = Vector4::new(0.5 * dt * dt * u.x, 0.5 * dt * dt * u.y, dt * u.x, dt * u.y);
+        let mut slowed = *self;
+        slowed.p += g * g.transpose() * (a * a);
+        Some(slowed)
+    }
+
+    /// Gates and applies a measurement as the track stands.
+    fn correct_as_is(&mut self, z: Seen, c: &KalmanConfig) -> bool {
         let gate = if self.confirmed() {
             c.gate_chi2
         } else {
@@ -505,7 +572,7 @@ impl KalmanTracker {
         bounds::fields!(c, "tracker.kalman.", non_negative_at_most(MAX_PROCESS_NOISE_M2PS3):
             process_noise_m2ps3)?;
         bounds::fields!(c, "tracker.kalman.", non_negative_at_most(BALL_DECELERATION_MPS2):
-            rolling_friction_mps2)?;
+            rolling_friction_mps2, max_deceleration_mps2)?;
         bounds::fields!(c, "tracker.kalman.", non_negative_at_most(BALL_SPEED_MPS):
             still_speed_mps)?;
         bounds::fields!(c, "tracker.kalman.", positive_at_most(MAX_DURATION_S): max_pair_gap_s,
@@ -895,6 +962,47 @@ mod tests {
         });
         assert!(holds(&frames[1], Point2::new(2.0 - 4.0 / 30.0 + 1.0, 1.0)), "{frames:?}");
         assert!(!rolling(&frames[2]), "{frames:?}");
+    }
+
+    /// A ball passed at 5 m/s along +y from (1, 0) m, slowing at 7 m/s² to
+    /// rest at (1, 1.79) m (in 0.71 s), then lying there; frames at 5 Hz (0.1 s
+    /// old, the first captured 0.05 s after the pass), seen from the default
+    /// observer (σ ≈ 4 cm). The estimates of its first seven frames.
+    fn passed_to_rest(config: KalmanConfig) -> Vec<BallEstimate> {
+        let (speed, decel) = (5.0, 7.0);
+        let mut t = KalmanTracker::new(config).unwrap();
+        (0..7)
+            .map(|k| {
+                let captured = 0.05 + 0.2 * f64::from(k);
+                let s = captured.min(speed / decel);
+                let at = Point2::new(1.0, speed * s - 0.5 * decel * s * s);
+                t.update(captured + 0.1, Some(detection(at, captured)), OBSERVER)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_ball_that_decelerates_to_rest_is_followed_there() {
+        let frames = passed_to_rest(KalmanConfig::default());
+        // Confirmed on its third frame and never let go; at rest on the second
+        // frame after the stop, where a kick test can use the rest.
+        assert!(
+            frames[2..].iter().all(|e| e.status == TrackStatus::Tracking),
+            "{frames:?}"
+        );
+        let last = frames[5];
+        assert!(
+            last.position.distance(Point2::new(1.0, 25.0 / 14.0)) < 0.05
+                && last.velocity.is_some_and(|v| v.velocity_mps.norm() < 0.5),
+            "{last:?}"
+        );
+        // Constant velocity alone refuses the fourth frame (behind the
+        // prediction, beyond the gate): the track coasts past the ball.
+        let frames = passed_to_rest(KalmanConfig {
+            max_deceleration_mps2: 8.0,
+            ..KalmanConfig::default()
+        });
+        assert_eq!(frames[3].status, TrackStatus::Coasting, "{frames:?}");
     }
 
     #[test]
