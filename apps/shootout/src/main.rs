@@ -56,10 +56,18 @@ fn main() -> ExitCode {
             ) {
                 e.exit();
             }
-            // One line: clap's first line, without the usage block.
+            // One line: clap's first paragraph (with the list of missing
+            // arguments, if any), without the usage block.
             let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments");
-            eprintln!("shootout: {}", first.trim_start_matches("error: "));
+            let first: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.trim().is_empty())
+                .map(str::trim)
+                .collect();
+            eprintln!(
+                "shootout: {}",
+                first.join(" ").trim_start_matches("error: ")
+            );
             return ExitCode::from(2);
         }
     };

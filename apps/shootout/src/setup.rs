@@ -83,19 +83,19 @@ pub struct SeriesArgs {
     #[arg(long)]
     pub series: bool,
     /// Shots per series (with --series).
-    #[arg(long, default_value_t = 25)]
+    #[arg(long, requires = "series", default_value_t = 25)]
     pub series_len: usize,
     /// From one shot's end to the next kick, the next ball in view at its kick
     /// point, s (with --series).
-    #[arg(long, default_value_t = 0.5, value_parser = args::non_negative)]
+    #[arg(long, requires = "series", default_value_t = 0.5, value_parser = args::non_negative)]
     pub gap_s: f64,
     /// The next ball is rolled back to its kick point off at this speed, m/s,
     /// in view, from where the last shot's ball ended, slowing uniformly to
     /// rest there, before the gap (with --series; default: it appears there at once).
-    #[arg(long, value_parser = args::positive)]
+    #[arg(long, requires = "series", value_parser = args::positive)]
     pub ball_return_mps: Option<f64>,
     /// Share of frames showing an orange ghost instead of the ball (with --series).
-    #[arg(long, default_value_t = 0.0, value_parser = args::non_negative)]
+    #[arg(long, requires = "series", default_value_t = 0.0, value_parser = args::non_negative)]
     pub ghost_rate: f64,
 }
 
@@ -103,18 +103,10 @@ impl SeriesArgs {
     /// The series these options ask for, if --series.
     ///
     /// # Errors
-    /// A bad setting, or a series setting without --series.
+    /// A bad setting.
     pub fn config(&self) -> Result<Option<SeriesConfig>> {
+        // A series option without --series is refused by clap (`requires`).
         if !self.series {
-            if self.ghost_rate > 0.0
-                || self.series_len != 25
-                || self.gap_s != 0.5
-                || self.ball_return_mps.is_some()
-            {
-                anyhow::bail!(
-                    "--series-len, --gap-s, --ball-return-mps and --ghost-rate need --series"
-                );
-            }
             return Ok(None);
         }
         Ok(Some(

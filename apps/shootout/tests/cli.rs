@@ -64,6 +64,24 @@ fn bad_arguments_give_one_line_and_exit_code_2() {
 }
 
 #[test]
+fn a_series_option_without_series_is_refused_and_names_it() {
+    // The default's own value too: the option is meaningless without --series.
+    for opt in [
+        &["--gap-s", "0.5"][..],
+        &["--series-len", "10"],
+        &["--ghost-rate", "0.1"],
+        &["--ball-return-mps", "3"],
+    ] {
+        let args = [&["compare", "--set", "random", "--count", "1"][..], opt].concat();
+        let out = shootout(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains("--series"), "{args:?}: {err}");
+    }
+}
+
+#[test]
 fn bad_config_or_plot_path_is_reported() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("laws.toml");

@@ -131,6 +131,8 @@ pub enum Bound {
     AtLeast(f64),
     /// A rule relating settings, in words ("must not exceed towards_speed_mps").
     Rule(&'static str),
+    /// The high end of a `[low, high]` range, below its low end (this).
+    BelowLow(f64),
 }
 
 impl fmt::Display for Bound {
@@ -142,6 +144,11 @@ impl fmt::Display for Bound {
             Self::Within(i) => write!(f, "must be in {i}"),
             Self::AtLeast(lo) => write!(f, "must be at least {}", Shown(*lo)),
             Self::Rule(rule) => f.write_str(rule),
+            Self::BelowLow(lo) => write!(
+                f,
+                "a range's high end must be at least its low end, {}",
+                Shown(*lo)
+            ),
         }
     }
 }
@@ -245,7 +252,7 @@ pub fn range_in(
     let [lo, hi] = range;
     finite_in(name, lo, i)?;
     finite_in(name, hi, i)?;
-    require(name, hi, lo <= hi, "must be a range [low, high]")?;
+    keep(name, hi, lo <= hi, Bound::BelowLow(lo))?;
     Ok(range)
 }
 
@@ -411,7 +418,10 @@ mod tests {
         assert_eq!(range_in("r", [0.5, 2.0], 0.0..=2.0), Ok([0.5, 2.0]));
         assert_eq!(range_in("r", [1.0, 1.0], 0.0..=2.0), Ok([1.0, 1.0]));
         let e = range_in("r", [2.0, 0.5], 0.0..=2.0).unwrap_err();
-        assert_eq!(e.to_string(), "r = 0.5: must be a range [low, high]");
+        assert_eq!(
+            e.to_string(),
+            "r = 0.5: a range's high end must be at least its low end, 2"
+        );
         assert!(range_in("r", [0.5, 2.5], 0.0..=2.0).is_err());
         assert!(range_in("r", [-0.1, 1.0], 0.0..=2.0).is_err());
         assert!(range_in("r", [f64::NAN, 1.0], f64::MIN..=f64::MAX).is_err());

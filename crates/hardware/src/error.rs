@@ -115,7 +115,7 @@ impl From<kinematics::KinematicsError> for HardwareError {
                     min,
                     max: f64::INFINITY,
                 },
-                bounds::Bound::Rule(_) => Self::Backend(Box::new(b)),
+                bounds::Bound::Rule(_) | bounds::Bound::BelowLow(_) => Self::Backend(Box::new(b)),
             },
             K::AtOrigin { .. } => Self::Backend(Box::new(e)),
         }

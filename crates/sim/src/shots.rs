@@ -1,6 +1,7 @@
 //! Shot sets: the report's 625-shot grid (reconstructed), seeded Monte Carlo,
 //! and slow balls close in front of the keeper's kicker (issue 22).
 
+use bounds::{Interval, ceiling};
 use field::{Goal, Point2, Vector2};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -128,17 +129,25 @@ impl Default for MonteCarloConfig {
 
 impl MonteCarloConfig {
     /// `count` shots drawn from `seed` (ChaCha8): the same seed gives the same shots.
+    ///
+    /// # Errors
+    /// A range that is not ordered or has an end outside its bound: the
+    /// positions within `ceiling::FIELD_M` of the goal (a start ahead of the
+    /// goal line), the speed positive and at most `ceiling::BALL_SPEED_MPS`.
     pub fn shots(&self, count: usize, seed: u64) -> Result<Vec<Shot>, SimError> {
-        for (name, range) in [
-            ("monte_carlo.start_x_m", self.start_x_m),
-            ("monte_carlo.start_y_m", self.start_y_m),
-            ("monte_carlo.aim_x_m", self.aim_x_m),
-            ("monte_carlo.speed_mps", self.speed_mps),
-        ] {
-            bounds::range_in(name, range, f64::MIN..=f64::MAX)?;
-        }
-        bounds::positive("monte_carlo.start_y_m", self.start_y_m[0])?;
-        bounds::positive("monte_carlo.speed_mps", self.speed_mps[0])?;
+        let field = -ceiling::FIELD_M..=ceiling::FIELD_M;
+        bounds::range_in("monte_carlo.start_x_m", self.start_x_m, field.clone())?;
+        bounds::range_in(
+            "monte_carlo.start_y_m",
+            self.start_y_m,
+            Interval::above(0.0, ceiling::FIELD_M),
+        )?;
+        bounds::range_in("monte_carlo.aim_x_m", self.aim_x_m, field)?;
+        bounds::range_in(
+            "monte_carlo.speed_mps",
+            self.speed_mps,
+            Interval::above(0.0, ceiling::BALL_SPEED_MPS),
+        )?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut draw = |range| uniform(&mut rng, range);
         Ok((0..count)
@@ -197,36 +206,33 @@ impl KickerBallConfig {
     ///
     /// # Errors
     /// A range that is not finite and ordered, a distance closer than
-    /// `start.ball_gap_m` or past 2 m, a bearing outside (0, π), a speed
-    /// not positive or past `bounds::ceiling::BALL_SPEED_MPS`.
+    /// `start.ball_gap_m` or past 2 m, a bearing outside (0, π), an aim
+    /// past `ceiling::FIELD_M`, a speed not positive or past
+    /// `ceiling::BALL_SPEED_MPS`.
     pub fn shots(&self, start: &ArcStart, count: usize, seed: u64) -> Result<Vec<Shot>, SimError> {
-        for (name, range) in [
-            ("kicker_balls.distance_m", self.distance_m),
-            ("kicker_balls.bearing_rad", self.bearing_rad),
-            ("kicker_balls.aim_x_m", self.aim_x_m),
-            ("kicker_balls.speed_mps", self.speed_mps),
-        ] {
-            bounds::range_in(name, range, f64::MIN..=f64::MAX)?;
-        }
-        let [near, far] = self.distance_m;
+        let [near, _] = bounds::range_in("kicker_balls.distance_m", self.distance_m, 0.0..=2.0)?;
         bounds::require(
             "kicker_balls.distance_m",
             near,
             near >= start.ball_gap_m,
             "must start at the keeper's start gap (the ball would push the keeper back)",
         )?;
-        bounds::finite_in("kicker_balls.distance_m", far, 0.0..=2.0)?;
-        for b in self.bearing_rad {
-            bounds::require(
-                "kicker_balls.bearing_rad",
-                b,
-                b > 0.0 && b < std::f64::consts::PI,
-                "must be in (0, π): on the field side of the goal line",
-            )?;
-        }
-        for v in self.speed_mps {
-            bounds::positive_at_most("kicker_balls.speed_mps", v, bounds::ceiling::BALL_SPEED_MPS)?;
-        }
+        // (0, π): on the field side of the goal line.
+        bounds::range_in(
+            "kicker_balls.bearing_rad",
+            self.bearing_rad,
+            Interval::open(0.0, std::f64::consts::PI),
+        )?;
+        bounds::range_in(
+            "kicker_balls.aim_x_m",
+            self.aim_x_m,
+            -ceiling::FIELD_M..=ceiling::FIELD_M,
+        )?;
+        bounds::range_in(
+            "kicker_balls.speed_mps",
+            self.speed_mps,
+            Interval::above(0.0, ceiling::BALL_SPEED_MPS),
+        )?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut draw = |range| uniform(&mut rng, range);
         Ok((0..count)
@@ -315,5 +321,27 @@ mod tests {
             ..c
         };
         assert!(bad.shots(1, 0).is_err());
+        // Finite but off any field: refused with the setting's name.
+        for bad in [
+            MonteCarloConfig {
+                start_x_m: [-1e300, 2.5],
+                ..c
+            },
+            MonteCarloConfig {
+                aim_x_m: [-0.89, 1e6],
+                ..c
+            },
+            MonteCarloConfig {
+                start_y_m: [1.5, 1e300],
+                ..c
+            },
+            MonteCarloConfig {
+                speed_mps: [2.0, 1e300],
+                ..c
+            },
+        ] {
+            let e = bad.shots(1, 0).unwrap_err().to_string();
+            assert!(e.contains("monte_carlo."), "{e}");
+        }
     }
 }
