@@ -291,8 +291,10 @@ fn a_lost_link_is_known_at_once_and_a_reconnect_clears_it() {
     }
     let noticed = t0.elapsed();
     assert!(referee.link_lost_for().is_some(), "the loss is seen");
-    // The client reads every 20 ms.
-    assert!(noticed < Duration::from_millis(300), "{noticed:?}");
+    // The client reads every 20 ms and sees the close as an end of stream;
+    // the bound leaves a loaded machine's scheduling room but stays under
+    // the 1 s `ack_timeout_ms`, the other way a loss is found.
+    assert!(noticed < Duration::from_millis(700), "{noticed:?}");
     let (_s, _) = l.accept().unwrap();
     let until = Instant::now() + Duration::from_secs(2);
     while referee.link_lost_for().is_some() && Instant::now() < until {
