@@ -445,7 +445,8 @@ impl Starter {
                 let hits = CONFIRM_HITS + u32::from(fast);
                 let mut track = Track::start(prev, det, hits);
                 let still_gate = c.still_speed_mps * dt + slack;
-                track.still_pair = gap <= still_gate && still_gate <= c.still_pair_max_speed_mps * dt;
+                track.still_pair =
+                    gap <= still_gate && still_gate <= c.still_pair_max_speed_mps * dt;
                 self.track = Some(track);
                 self.candidate = None;
             }
@@ -933,7 +934,11 @@ mod tests {
         let dt = 1.0 / 30.0;
         for k in 1..=30 {
             let now = f64::from(k) * dt;
-            t.update(now, Some(detection(Point2::new(2.0, 0.0), now - 0.1)), camera);
+            t.update(
+                now,
+                Some(detection(Point2::new(2.0, 0.0), now - 0.1)),
+                camera,
+            );
         }
         (0..3)
             .map(|k| {
@@ -948,11 +953,15 @@ mod tests {
     fn two_frames_that_cannot_tell_a_rolling_ball_from_a_still_one_are_no_still_pair() {
         let rolling = |e: &BallEstimate| {
             e.status == TrackStatus::Tracking
-                && e.velocity.is_some_and(|v| (v.velocity_mps.x + 4.0).abs() < 1.0)
+                && e.velocity
+                    .is_some_and(|v| (v.velocity_mps.x + 4.0).abs() < 1.0)
         };
         // Not taken early at rest: confirmed on its third frame, rolling.
         let frames = rolling_at_30_hz(KalmanConfig::default());
-        assert!(frames[1].position.distance(Point2::new(2.0, 0.0)) < 0.1, "{frames:?}");
+        assert!(
+            frames[1].position.distance(Point2::new(2.0, 0.0)) < 0.1,
+            "{frames:?}"
+        );
         assert!(rolling(&frames[2]), "{frames:?}");
         // Without the speed limit on a still pair's gate, the pair is taken
         // as a ball at rest, and its third frame still does not show it moving.
@@ -960,7 +969,10 @@ mod tests {
             still_pair_max_speed_mps: 12.0,
             ..KalmanConfig::default()
         });
-        assert!(holds(&frames[1], Point2::new(2.0 - 4.0 / 30.0 + 1.0, 1.0)), "{frames:?}");
+        assert!(
+            holds(&frames[1], Point2::new(2.0 - 4.0 / 30.0 + 1.0, 1.0)),
+            "{frames:?}"
+        );
         assert!(!rolling(&frames[2]), "{frames:?}");
     }
 
@@ -987,7 +999,9 @@ mod tests {
         // Confirmed on its third frame and never let go; at rest on the second
         // frame after the stop, where a kick test can use the rest.
         assert!(
-            frames[2..].iter().all(|e| e.status == TrackStatus::Tracking),
+            frames[2..]
+                .iter()
+                .all(|e| e.status == TrackStatus::Tracking),
             "{frames:?}"
         );
         let last = frames[5];
@@ -999,7 +1013,7 @@ mod tests {
         // Constant velocity alone refuses the fourth frame (behind the
         // prediction, beyond the gate): the track coasts past the ball.
         let frames = passed_to_rest(KalmanConfig {
-            max_deceleration_mps2: 8.0,
+            max_deceleration_mps2: 0.0,
             ..KalmanConfig::default()
         });
         assert_eq!(frames[3].status, TrackStatus::Coasting, "{frames:?}");
