@@ -359,6 +359,24 @@ impl ColourModels {
                 }
             }
         }
+        // A goal's edge on the carpet (its foot, its rim at the mirror's
+        // edge) or on the floor beyond the field (its top and sides seen
+        // from afar) that the thresholds give the goal is the goal's: a blend
+        // near half and half is the goal at its centre about half the time;
+        // the goal, small beside the carpet, loses a larger share of itself
+        // by the call than the carpet gains, and the floor is no class. The
+        // thresholds' hue boundary between the two sets how far: no constant
+        // of ours. Not its edges at robots, lines or its white faces: tried
+        // on the tuning seeds, the robots' blends cost the own goal's
+        // precision many times what they gave its recall (docs/vision.md).
+        if matches!(thresholds, ColourClass::Blue | ColourClass::Yellow)
+            && best.2.is_some_and(|of| {
+                of.contains(&thresholds)
+                    && (of.contains(&ColourClass::Green) || of.contains(&ColourClass::Unknown))
+            })
+        {
+            best.1 = thresholds;
+        }
         // The floor beyond the field, or a class alone where the ball's
         // blend gives another, by a margin smaller than a blend's prior:
         // beside both its surfaces a blend needs none. The ball is small
@@ -387,7 +405,9 @@ impl ColourModels {
 /// The cheapest explanation of a colour under the fitted models.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Explanation {
-    /// Its class (of a blend: the class holding most of it).
+    /// Its class (of a blend: the class holding most of it; of a goal's
+    /// blend with the carpet or the floor beyond the field that the
+    /// thresholds give the goal: the goal).
     pub class: ColourClass,
     /// When it is a blend of two surfaces: their classes (`Unknown` for
     /// the floor beyond the carpet).
@@ -446,6 +466,60 @@ mod tests {
             models.classify([13, 26, 6], ColourClass::Green),
             ColourClass::Unknown
         );
+    }
+
+    #[test]
+    fn a_goals_blend_with_the_carpet_or_floor_is_the_goal_where_the_thresholds_say_so() {
+        let (carpet, goal, line) = (
+            [53.0, 103.0, 26.0],
+            [230.0, 200.0, 20.0],
+            [230.0, 230.0, 230.0],
+        );
+        let models = ColourModels {
+            green: Some(model(carpet)),
+            yellow: Some(model(goal)),
+            white: Some(model(line)),
+            ..ColourModels::default()
+        };
+        let thresholds = crate::colour::ColourThresholds::default();
+        let mix = |share: f64, other: [f64; 3]| {
+            [0, 1, 2].map(|k| (share * goal[k] + (1.0 - share) * other[k]).round() as u8)
+        };
+        let class_by = |models: &ColourModels, rgb| {
+            models.classify(rgb, thresholds.classify_hsv(crate::colour::hsv(rgb)))
+        };
+        let class = |rgb| class_by(&models, rgb);
+        // Four tenths goal: a blend mostly of the carpet, which the
+        // thresholds give the goal (hue 69°), and the goal's; a fifth goal
+        // is past the thresholds' yellow (hue 80°), the carpet's.
+        let foot = mix(0.4, carpet);
+        assert_eq!(
+            models.explain(foot, ColourClass::Green).blend,
+            Some([ColourClass::Green, ColourClass::Yellow])
+        );
+        assert_eq!(class(foot), ColourClass::Yellow);
+        assert_eq!(class(mix(0.2, carpet)), ColourClass::Green);
+        assert_eq!(class(mix(0.7, carpet)), ColourClass::Yellow);
+        // Its blend with the floor beyond the field likewise: four tenths
+        // goal, the thresholds' yellow.
+        let with_floor = ColourModels {
+            other: Some(model([110.0, 110.0, 110.0])),
+            ..models
+        };
+        let top = mix(0.4, [110.0, 110.0, 110.0]);
+        assert_eq!(
+            with_floor.explain(top, ColourClass::Unknown).blend,
+            Some([ColourClass::Yellow, ColourClass::Unknown])
+        );
+        assert_eq!(class_by(&with_floor, top), ColourClass::Yellow);
+        // Its blend with a line, saturated enough for the thresholds'
+        // yellow, stays the class holding most of it.
+        let edge = mix(0.47, line);
+        assert_eq!(
+            thresholds.classify_hsv(crate::colour::hsv(edge)),
+            ColourClass::Yellow
+        );
+        assert_eq!(class(edge), ColourClass::White);
     }
 
     #[test]
