@@ -370,12 +370,12 @@ impl Goalkeeper {
             localize_since_s: self.switching.localize_since_s,
             cycle_s: self.cycle_s,
         };
-        // Not turning away from a ball about to be confirmed (improvement).
+        // Not turning away from a ball about to be confirmed (improvement):
+        // at the start, and after the last ball was lost.
         self.tentative_since_s = (estimate.status == TrackStatus::Tentative)
             .then(|| self.tentative_since_s.unwrap_or(time_s));
         let imp = self.config.improvements;
         let hold = imp.hold_for_tentative
-            && !self.ball_seen_once
             && matches!(task, Task::GoCenter | Task::Wait4Ball)
             && self
                 .tentative_since_s

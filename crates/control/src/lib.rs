@@ -40,8 +40,8 @@ pub use interception::{Interception, InterceptionConfig, ShotCrossing};
 pub use kicker_law::{KickerLaw, LawConfig};
 pub use line_law::{LineLaw, LineLawConfig, LineOutput};
 pub use meeting::{
-    BodyReach, DriveModel, Manoeuvre, MeetingPlanner, MeetingSetup, PathSample, Plan, return_to,
-    steer,
+    Arrival, BodyReach, DriveModel, Manoeuvre, MeetingPlanner, MeetingSetup, PathSample, Plan,
+    return_to, steer,
 };
 pub use posture_law::{PostureLaw, PostureLawConfig};
 pub use radius::{DangerZone, RadiusAdaptation};

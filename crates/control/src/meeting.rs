@@ -472,12 +472,36 @@ fn turn_setpoint(error_rad: f64, twist: Twist, drive: &DriveModel, period_s: f64
     ) * error_rad.signum()
 }
 
+/// Where [`return_to`] counts the keeper as arrived at its posture.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arrival {
+    /// Within this distance of the target the keeper has arrived, m.
+    pub arrive_m: f64,
+    /// It stays arrived out to this distance while it is turned to within
+    /// `hold_heading_rad` of the target's heading, m: a hysteresis band, so
+    /// a pose that jitters by a few cm about `arrive_m` (a localizer's) does
+    /// not flip the turn from the target's heading to facing a point a few
+    /// cm away, anywhere round the keeper, from cycle to cycle.
+    pub hold_m: f64,
+    /// The heading error within which the band holds, rad.
+    pub hold_heading_rad: f64,
+}
+
+impl Arrival {
+    /// Whether a keeper `distance_m` from the target and `heading_error_rad`
+    /// off its heading has arrived.
+    fn arrived(&self, distance_m: f64, heading_error_rad: f64) -> bool {
+        distance_m <= self.arrive_m
+            || (distance_m <= self.hold_m && heading_error_rad.abs() <= self.hold_heading_rad)
+    }
+}
+
 /// The command for the next `period_s` that brings the keeper (at `keeper`,
 /// moving at `twist`) to the posture `target` the time-optimal way a
 /// differential drive can, with the same bang-bang set-points as [`steer`]:
-/// farther than `arrive_m` from it, turn to face it (or to put the back to it,
-/// whichever turn is smaller) and dash, forwards or backwards; within
-/// `arrive_m`, hold the place along the axis and turn to the target's heading.
+/// not yet arrived ([`Arrival`]), turn to face it (or to put the back to it,
+/// whichever turn is smaller) and dash, forwards or backwards; arrived, hold
+/// the place along the axis and turn to the target's heading.
 /// Each set-point can still stop on its target when held for the period, so a
 /// slow control loop on a drive with acceleration limits does not overshoot
 /// and spin, as a continuous-time posture law commanded at 5 Hz does.
@@ -488,13 +512,13 @@ pub fn return_to(
     twist: Twist,
     drive: &DriveModel,
     period_s: f64,
-    arrive_m: f64,
+    arrival: &Arrival,
 ) -> Twist {
     let d = target.position - keeper.position;
     let heading = keeper.heading();
     let along = d.dot(Vector2::from_angle(heading));
     let linear = |distance: f64| dash_setpoint(distance, twist, drive, period_s);
-    let far = d.norm() > arrive_m;
+    let far = !arrival.arrived(d.norm(), angle_difference(target.heading(), heading));
     let e = if far {
         // Face the target, or put the back to it if that turn is smaller.
         let ahead = angle_difference(d.y.atan2(d.x), heading);

@@ -7,6 +7,8 @@ use behaviour::{Goalkeeper, GoalkeeperConfig};
 use field::{Field, Goal, Point2, Pose2, angle_difference};
 use kinematics::Twist;
 use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use sim::{BodyShape, PlantModel, ScoutDynamics, Sensing, ShotRun, SimSetup};
 
 /// The Scout plant (its default dynamics) on the default field, stepped every
@@ -47,7 +49,22 @@ fn after_seen(
     seconds: f64,
     seen_s: f64,
 ) -> (Pose2<Goal>, f64) {
+    after_seen_jittered(return_to_arc, start, ball, seconds, seen_s, 0.0)
+}
+
+/// [`after_seen`], the keeper's pose reported with a localizer's jitter: the
+/// true position offset by up to `jitter_m` along each axis, uniformly and
+/// anew every cycle (seeded), as a vision pose tracker's estimate.
+fn after_seen_jittered(
+    return_to_arc: bool,
+    start: Pose2<Goal>,
+    ball: Point2<Goal>,
+    seconds: f64,
+    seen_s: f64,
+    jitter_m: f64,
+) -> (Pose2<Goal>, f64) {
     let s = setup();
+    let mut rng = ChaCha8Rng::seed_from_u64(2003);
     let mut config = GoalkeeperConfig::ours();
     config.improvements.return_to_arc = return_to_arc;
     let mut gk = Goalkeeper::new(config).unwrap();
@@ -59,12 +76,22 @@ fn after_seen(
     for k in 0..steps {
         let now = k as f64 * s.dt_s;
         if k % 20 == 0 {
+            let truth = run.plant().pose;
+            let mut jitter = || jitter_m * rng.random_range(-1.0..=1.0);
+            let reported = Pose2::new(
+                truth.position + field::Vector2::new(jitter(), jitter()),
+                truth.heading(),
+            );
             let out = gk.step(&CycleInput {
                 time_s: now,
                 ball: (now < seen_s).then(|| BallDetection::at(to_world.point(ball), now)),
                 keeper: PoseEstimate {
-                    pose: to_world.pose(run.plant().pose),
-                    source: PoseSource::Truth,
+                    pose: to_world.pose(reported),
+                    source: if jitter_m > 0.0 {
+                        PoseSource::Tracking
+                    } else {
+                        PoseSource::Truth
+                    },
                     age_s: 0.0,
                     suspect: false,
                 },
@@ -136,4 +163,23 @@ fn a_keeper_waiting_for_the_ball_goes_to_its_safe_spot_without_spinning() {
         posture_heading > 0.3 && spun > 6.0,
         "posture law: {posture:?} after turning {spun} rad"
     );
+}
+
+#[test]
+fn a_keeper_waiting_at_its_safe_spot_on_a_jittery_pose_does_not_turn_to_and_fro() {
+    // At the safe spot (0, 0.6), facing along the goal line, the keeper loses
+    // the ball and waits (WAIT4BALL) while its pose is reported up to 4 cm off
+    // along each axis, anew every cycle: a reading beyond the 5 cm arrival
+    // distance must not turn it to face the spot (a quarter turn either way
+    // from a point a few cm beside it), only one beyond the whole 10 cm band.
+    let ball = Point2::<Goal>::new(-1.25, 5.0);
+    let start = Pose2::from_xy_heading(0.0, 0.6, 0.0);
+    let spot = Point2::<Goal>::new(0.0, 0.6);
+    let (back, turned) = after_seen_jittered(true, start, ball, 6.0, 0.4, 0.04);
+    let heading_error = angle_difference(back.heading(), 0.0).abs();
+    assert!(back.position.distance(spot) < 0.1, "{back:?}");
+    assert!(heading_error < 0.1, "{heading_error} rad off: {back:?}");
+    // When written: not at all, 2 cm from the spot; without the band, where
+    // the arrival distance alone decided, 1.6 rad to and fro.
+    assert!(turned < 0.5, "turned {turned} rad in all: {back:?}");
 }

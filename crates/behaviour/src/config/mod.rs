@@ -81,18 +81,20 @@ pub struct Improvements {
     /// ([`crate::improvements::axis_intercept`]); the other choices apply when
     /// that point cannot be reached in time. Default: false.
     pub axis_intercept: bool,
-    /// A keeper that has never had a confirmed ball stands still while its
-    /// tracker holds an unconfirmed one (a candidate detection or a tentative
-    /// track) instead of running GO_CENTER or Wait4Ball's walk to the safe spot
-    /// (our machine's start): the ball it is about to confirm is
-    /// most likely where it already looks, and a turn started now has to be
-    /// undone when the track confirms (0.3–0.5 s lost at 5 Hz). Default: true.
+    /// A keeper waiting for a ball stands still while its tracker holds an
+    /// unconfirmed one (a candidate detection or a tentative track) instead
+    /// of running GO_CENTER or Wait4Ball's walk to the safe spot: at the
+    /// start (our machine's), and in a game after losing the last ball (a
+    /// save, a kick the track could not follow). The ball it is about to
+    /// confirm is most likely where it already looks, and a turn started now
+    /// has to be undone when the track confirms (0.3–0.5 s lost at 5 Hz).
+    /// Default: true.
     pub hold_for_tentative: bool,
     /// With `hold_for_tentative` and `planned_intercept`: a tentative pair that
     /// is already a shot on target (the predicate `ball_moving_towards_goal` on
     /// its unconfirmed velocity) is met with the planned intercept instead of
-    /// held — blind at a restart, a shot is met from its second frame, not its
-    /// third; a ghost pair that happens to look like a shot moves the keeper
+    /// held — blind at a restart, or the next shot after the last ball was
+    /// lost, is met from its second frame, not its third; a ghost pair that happens to look like a shot moves the keeper
     /// for a cycle, until the pair fails to confirm. Default: true.
     pub tentative_shots: bool,
     /// FOLLOW_ARC (and GO_CENTER) off the arc by more than `return_off_arc_m`

@@ -134,16 +134,23 @@ impl TaskOutput {
 
 /// With `return_to_arc`: the bang-bang command back to the posture `target`
 /// on this keeper's drive (`control::return_to`), arriving within half of
-/// `return_off_arc_m`.
+/// `return_off_arc_m` and staying arrived within the whole of it while turned
+/// by at most `return_heading_rad` (FOLLOW_ARC's band; WAIT4BALL and GO2AREA
+/// run it every cycle, on a pose that may jitter).
 fn return_to(c: &TaskContext<'_>, target: Pose2<Goal>) -> Twist {
     let drive = crate::improvements::drive_model(&c.config.body, c.cycle_s);
+    let imp = &c.config.improvements;
     control::return_to(
         target,
         c.keeper,
         c.keeper_twist,
         &drive,
         c.cycle_s,
-        0.5 * c.config.improvements.return_off_arc_m,
+        &control::Arrival {
+            arrive_m: 0.5 * imp.return_off_arc_m,
+            hold_m: imp.return_off_arc_m,
+            hold_heading_rad: imp.return_heading_rad,
+        },
     )
 }
 
