@@ -64,10 +64,14 @@ fn main() -> ExitCode {
                 .take_while(|l| !l.trim().is_empty())
                 .map(str::trim)
                 .collect();
-            eprintln!(
-                "shootout: {}",
-                first.join(" ").trim_start_matches("error: ")
-            );
+            let line = first.join(" ");
+            let line = line.trim_start_matches("error: ");
+            let line = if line.is_empty() {
+                "invalid arguments"
+            } else {
+                line
+            };
+            eprintln!("shootout: {line}");
             return ExitCode::from(2);
         }
     };

@@ -77,7 +77,11 @@ fn a_series_option_without_series_is_refused_and_names_it() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains("--series"), "{args:?}: {err}");
+        // clap names the missing argument itself, not the option given.
+        assert!(
+            err.contains("not provided") && err.split_whitespace().any(|w| w == "--series"),
+            "{args:?}: {err}"
+        );
     }
 }
 

@@ -291,6 +291,26 @@ fn configuration_loads_from_toml_with_presets_and_clear_errors() {
             "{key}"
         );
     }
+    // The tracker's pass and still-pair limits are bounded and named.
+    for (toml, key) in [
+        (
+            "[tracker.kalman]\nmax_deceleration_mps2 = 1e300",
+            "tracker.kalman.max_deceleration_mps2",
+        ),
+        (
+            "[tracker.kalman]\nstill_pair_max_speed_mps = 0.0",
+            "tracker.kalman.still_pair_max_speed_mps",
+        ),
+        (
+            "[tracker.kalman]\nstill_pair_max_speed_mps = 0.3",
+            "still_speed_mps",
+        ),
+    ] {
+        let e = GoalkeeperConfig::from_toml_str(toml)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{toml}: {e}");
+    }
     // A keeper on its own arc must not count as far from the goal.
     let e = GoalkeeperConfig::from_toml_str("[arc]\nradius_m = 2.0")
         .unwrap_err()

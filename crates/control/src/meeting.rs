@@ -483,7 +483,8 @@ pub struct Arrival {
     /// not flip the turn from the target's heading to facing a point a few
     /// cm away, anywhere round the keeper, from cycle to cycle.
     pub hold_m: f64,
-    /// The heading error within which the band holds, rad.
+    /// The heading error within which the band holds, rad. No state is kept:
+    /// the band holds because an arrived keeper turns to the target's heading.
     pub hold_heading_rad: f64,
 }
 
@@ -543,6 +544,20 @@ mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
     use proptest::prelude::*;
+
+    #[test]
+    fn arrival_holds_out_to_its_band_only_while_turned_to_the_heading() {
+        let a = Arrival {
+            arrive_m: 0.05,
+            hold_m: 0.1,
+            hold_heading_rad: 0.3,
+        };
+        assert!(a.arrived(0.04, 2.0), "within arrive_m, any heading");
+        assert!(a.arrived(0.07, 0.2), "in the band, turned to the heading");
+        assert!(a.arrived(0.07, -0.2));
+        assert!(!a.arrived(0.07, 1.0), "in the band, turned away");
+        assert!(!a.arrived(0.11, 0.0), "past the band");
+    }
 
     #[test]
     fn profiles_from_rest() {

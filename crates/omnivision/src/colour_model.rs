@@ -305,7 +305,8 @@ impl ColourModels {
     }
 
     /// The class of `rgb`: the cheapest class alone or blend of two (the
-    /// class holding most of it), against `thresholds` (the thresholds'
+    /// class holding most of it; a goal's blend with the carpet or the floor
+    /// that the thresholds give the goal: the goal), against `thresholds` (the thresholds'
     /// class): that class at `KEPT_COST` when it has no model, else no class
     /// (`Unknown`) when every model costs more than `MAX_COST`.
     #[must_use]

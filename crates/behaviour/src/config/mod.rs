@@ -109,9 +109,12 @@ pub struct Improvements {
     /// after a save). Default: true.
     pub return_to_arc: bool,
     /// Radial distance off the arc beyond which the keeper returns, m; it
-    /// arrives within half of it. Default: 0.1.
+    /// arrives within half of it and, turned to within `return_heading_rad`
+    /// of the target's heading, stays arrived within the whole of it
+    /// (`control::Arrival`; also WAIT4BALL's and GO2AREA's spot). Default: 0.1.
     pub return_off_arc_m: f64,
-    /// Heading error on the arc beyond which the keeper returns, rad. Default: 0.3.
+    /// Heading error on the arc beyond which the keeper returns, rad; also
+    /// the heading band of the arrival's hysteresis. Default: 0.3.
     pub return_heading_rad: f64,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot

@@ -576,6 +576,14 @@ impl KalmanTracker {
             rolling_friction_mps2, max_deceleration_mps2)?;
         bounds::fields!(c, "tracker.kalman.", non_negative_at_most(BALL_SPEED_MPS):
             still_speed_mps)?;
+        // Below the still speed no pair could be a still pair: that is
+        // `reacquire_at_rest = false`, said so, not a speed.
+        bounds::require(
+            "tracker.kalman.still_pair_max_speed_mps",
+            c.still_pair_max_speed_mps,
+            c.still_pair_max_speed_mps >= c.still_speed_mps,
+            "must be at least still_speed_mps",
+        )?;
         bounds::fields!(c, "tracker.kalman.", positive_at_most(MAX_DURATION_S): max_pair_gap_s,
             lost_after_s)?;
         Ok(Self {
