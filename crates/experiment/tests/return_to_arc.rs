@@ -2,11 +2,16 @@
 //! save, in a game) gets back onto it, facing along it, on the Scout plant at
 //! 5 Hz, and a keeper waiting for the ball goes to its safe spot; the
 //! posture law they replace spins the keeper in place there.
+//! `improvements.cover_from_arc`: while a rebound rolls in the danger zone
+//! the keeper covers from its arc, not from the defending line.
 
-use behaviour::{Goalkeeper, GoalkeeperConfig};
-use field::{Field, Goal, Point2, Pose2, angle_difference};
+use behaviour::{Goalkeeper, GoalkeeperConfig, WorldSnapshot};
+use field::{Field, Goal, Point2, Pose2, Vector2, angle_difference};
 use kinematics::Twist;
-use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
+use messages::{
+    BallDetection, BallEstimate, CycleInput, PoseEstimate, PoseSource, TrackStatus,
+    VelocityEstimate,
+};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sim::{BodyShape, PlantModel, ScoutDynamics, Sensing, ShotRun, SimSetup};
@@ -107,6 +112,23 @@ fn after_seen_jittered(
     (run.plant().pose, turned)
 }
 
+/// `pose` is within 0.1 m of the 1.2 m arc's point at `ball`'s bearing and
+/// within 0.3 rad of the arc's heading there (kicker outward), having turned
+/// less than 4 rad in all on the way.
+fn assert_back_on_arc(pose: Pose2<Goal>, ball: Point2<Goal>, turned: f64) {
+    let bearing = ball.y.atan2(ball.x);
+    let on_arc = Point2::<Goal>::new(1.2 * bearing.cos(), 1.2 * bearing.sin());
+    let heading = bearing - std::f64::consts::FRAC_PI_2;
+    let off_m = pose.position.distance(on_arc);
+    let heading_error = angle_difference(pose.heading(), heading).abs();
+    assert!(off_m < 0.1, "{off_m} m from the arc point: {pose:?}");
+    assert!(
+        heading_error < 0.3,
+        "{heading_error} rad off the arc's heading"
+    );
+    assert!(turned < 4.0, "turned {turned} rad in all");
+}
+
 #[test]
 fn a_keeper_left_off_its_arc_and_turned_goes_back_and_faces_along_it() {
     // The ball lies at (−1.25, 5): on the 1.2 m arc at its bearing, with the
@@ -121,15 +143,8 @@ fn a_keeper_left_off_its_arc_and_turned_goes_back_and_faces_along_it() {
         heading + 1.2,
     );
     let (back, turned) = after(true, start, ball, 3.0);
-    let off_m = back.position.distance(on_arc);
-    let heading_error = angle_difference(back.heading(), heading).abs();
-    assert!(off_m < 0.1, "{off_m} m from the arc point: {back:?}");
-    assert!(
-        heading_error < 0.3,
-        "{heading_error} rad off the arc's heading"
-    );
     // Turn to face the point, dash, turn back: little more than the two turns.
-    assert!(turned < 4.0, "turned {turned} rad in all");
+    assert_back_on_arc(back, ball, turned);
     // The posture-law finish (return_to_arc off) from the same start: after
     // 3 s it is still off (when written: 0.16 m from the point, 1.0 rad off
     // the heading, having turned 5.6 rad to and fro).
@@ -182,4 +197,92 @@ fn a_keeper_waiting_at_its_safe_spot_on_a_jittery_pose_does_not_turn_to_and_fro(
     // When written: not at all, 2 cm from the spot; without the band, where
     // the arrival distance alone decided, 1.6 rad to and fro.
     assert!(turned < 0.5, "turned {turned} rad in all: {back:?}");
+}
+
+/// Where the keeper (our design, `cover_from_arc` as given) stands after a
+/// shot seen for one cycle and then `seconds` of its rebound, on the Scout
+/// plant, starting at rest at `start`; the ball is given to the keeper as a
+/// tracked estimate (the tracker is not under test), `ball(t)` its position
+/// and velocity (goal frame) `t` s after the shot's cycle. And how far it turned.
+fn after_rebound(
+    cover_from_arc: bool,
+    start: Pose2<Goal>,
+    shot: (Point2<Goal>, Vector2<Goal>),
+    ball: impl Fn(f64) -> (Point2<Goal>, Vector2<Goal>),
+    seconds: f64,
+) -> (Pose2<Goal>, f64, Vec<messages::Behaviour>) {
+    let s = setup();
+    let mut config = GoalkeeperConfig::ours();
+    config.improvements.cover_from_arc = cover_from_arc;
+    let mut gk = Goalkeeper::new(config).unwrap();
+    let to_world = Field::default().goal_to_world();
+    let mut run = ShotRun::placed_ball(&s, shot.0, start, 1);
+    let (mut twist, mut turned, mut behaviours) = (Twist::ZERO, 0.0, Vec::new());
+    let steps = ((seconds + 0.2) / s.dt_s).round() as usize;
+    for k in 0..steps {
+        let now = k as f64 * s.dt_s;
+        if k % 20 == 0 {
+            let (p, v) = if k == 0 { shot } else { ball(now - 0.2) };
+            let out = gk.step_world(&WorldSnapshot {
+                time_s: now,
+                keeper: PoseEstimate {
+                    pose: to_world.pose(run.plant().pose),
+                    source: PoseSource::Truth,
+                    age_s: 0.0,
+                    suspect: false,
+                },
+                keeper_twist: Some(run.plant().twist),
+                ball: BallEstimate {
+                    status: TrackStatus::Tracking,
+                    position: to_world.point(p),
+                    position_std_m: Some(0.02),
+                    velocity: Some(VelocityEstimate {
+                        velocity_mps: to_world.vector(v),
+                        std_mps: Some(0.05),
+                    }),
+                    age_s: 0.0,
+                    accepted_detection: true,
+                },
+                ..WorldSnapshot::default()
+            });
+            twist = out.twist;
+            behaviours.push(out.trace.behaviour);
+        }
+        let before = run.plant().pose.heading();
+        run.step(&s, twist);
+        turned += angle_difference(run.plant().pose.heading(), before).abs();
+    }
+    (run.plant().pose, turned, behaviours)
+}
+
+#[test]
+fn a_keeper_covers_from_its_arc_while_the_rebound_rolls_in_the_danger_zone() {
+    // A save leaves the keeper 0.4 m inside its arc, turned 1.2 rad off the
+    // arc's heading; the shot (from (−1, 3) at the goal) is seen for one
+    // cycle, then the rebound rolls slowly across the danger zone (neither at
+    // the goal nor away from it: the keeper stays in InterceptBall).
+    let start = Pose2::from_xy_heading(-0.6, 0.5, 1.2);
+    let shot = (Point2::<Goal>::new(-1.0, 3.0), Vector2::new(0.3, -2.0));
+    let rebound = |t: f64| {
+        let v = Vector2::<Goal>::new(-0.15, 0.05);
+        (Point2::new(-1.2, 2.0) + v * t, v)
+    };
+    let (pose, turned, behaviours) = after_rebound(true, start, shot, rebound, 4.0);
+    assert!(
+        behaviours
+            .iter()
+            .all(|b| *b == messages::Behaviour::InterceptBall),
+        "{behaviours:?}"
+    );
+    assert_back_on_arc(pose, rebound(4.0).0, turned);
+    // (When written: 4 cm from the arc point, 0.02 rad off, 2.2 rad turned.)
+    // Without it, the line law holds the defending line through where the
+    // keeper entered InterceptBall (y = 0.5 m), off the arc (when written:
+    // 0.56 m inside it, at (−0.35, 0.54), having turned 8.5 rad to and fro).
+    let (line, spun, _) = after_rebound(false, start, shot, rebound, 4.0);
+    let radial_m = (line.position.coords().norm() - 1.2).abs();
+    assert!(
+        radial_m > 0.3,
+        "line law: {line:?} after turning {spun} rad"
+    );
 }

@@ -116,6 +116,17 @@ pub struct Improvements {
     /// Heading error on the arc beyond which the keeper returns, rad; also
     /// the heading band of the arrival's hysteresis. Default: 0.3.
     pub return_heading_rad: f64,
+    /// InterceptBall with no shot on target and the ball no threat — not even
+    /// its mean velocity brings it at the goal faster than
+    /// `predicates.towards_release_mps`: a rebound rolling across or away
+    /// after a save, a ball lying in the danger zone — covers the goal from
+    /// the arc as FOLLOW_ARC does (with `return_to_arc`, by its return
+    /// manoeuvre) instead of standing on the defending line by the line law:
+    /// traced in series, the line law's posture-law finish spun the keeper
+    /// through the rebound (5–6 rad/s asked for at 5 Hz), and the next shot
+    /// found it off its arc and turned. A ball coming on that is not (yet) a
+    /// shot keeps the line law. Default: true.
+    pub cover_from_arc: bool,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
     /// faster than 8 m/s confirms on its fourth frame, 0.6 s at 5 Hz). Default: 0.8.
@@ -151,6 +162,7 @@ impl Improvements {
         return_to_arc: false,
         return_off_arc_m: 0.1,
         return_heading_rad: 0.3,
+        cover_from_arc: false,
         hold_max_s: 0.8,
         team_ball: false,
         team_ball_max_age_s: 0.3,
@@ -168,6 +180,7 @@ impl Improvements {
         hold_for_tentative: true,
         tentative_shots: true,
         return_to_arc: true,
+        cover_from_arc: true,
         team_ball: true,
         ..Self::NONE
     };

@@ -24,7 +24,8 @@ pub fn block(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, ControlE
 
 /// INTERCEPT: on a shot, drive to the chosen point of the ball's path (feasible
 /// or nearest), else to where it crosses the defending line; without a shot,
-/// hold the coverage point or the line position facing the ball.
+/// cover from the arc when the ball is no threat (`cover_from_arc`), or hold
+/// the coverage point or the line position facing the ball.
 pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, ControlError> {
     let imp = c.config.improvements;
     let line_y = if imp.defending_line_at_entry {
@@ -65,6 +66,16 @@ pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, Cont
             None => c.laws.line.target_for_ball(ball.position, line_y)?,
         };
         return line_to(c, x, line_y);
+    }
+    // No threat: not even the mean velocity brings the ball at the goal as
+    // fast as a shot is released at (a rebound rolling across or away, a
+    // ball lying). A ball coming on but not (yet) a shot, on an uncertain
+    // velocity or aimed wide, keeps the line law's cover.
+    let no_threat = ball
+        .velocity
+        .is_none_or(|(v, _)| -v.y <= c.config.predicates.towards_release_mps);
+    if imp.cover_from_arc && no_threat {
+        return super::follow_arc::follow_arc(c, ball.position);
     }
     if imp.coverage_positioning {
         let p = coverage_point(
