@@ -6,8 +6,7 @@ use behaviour::tracker::{BallTracker, KalmanConfig, KalmanTracker, TrackerConfig
 use behaviour::{Goalkeeper, GoalkeeperConfig};
 use field::{Point2, Pose2, Vector2, World};
 use messages::{
-    BallDetection, BallSource, CycleInput, InputFault, PoseEstimate, PoseSource, TeamBall,
-    TrackStatus,
+    BallDetection, BallSource, CycleInput, InputFault, PoseEstimate, TeamBall, TrackStatus,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -148,12 +147,7 @@ fn keeper_input<'a>(
     CycleInput {
         time_s,
         ball,
-        keeper: PoseEstimate {
-            pose: Pose2::from_xy_heading(-4.0, 0.0, -1.5),
-            source: PoseSource::Truth,
-            age_s: 0.0,
-            suspect: false,
-        },
+        keeper: PoseEstimate::truth(Pose2::from_xy_heading(-4.0, 0.0, -1.5)),
         team_balls: team,
         ..CycleInput::default()
     }

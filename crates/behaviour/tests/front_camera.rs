@@ -5,7 +5,7 @@
 
 use behaviour::{Goalkeeper, GoalkeeperConfig};
 use field::{Point2, Pose2};
-use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource, Task, VisionMode};
+use messages::{BallDetection, CycleInput, PoseEstimate, Task, VisionMode};
 
 /// The keeper 0.5 m in front of its goal, kicker (on its left) facing the field;
 /// the ball rolling at it at 1.5 m/s from 1.3 m out. Per cycle at 30 Hz: whether
@@ -14,12 +14,11 @@ fn modes(front_camera: bool, seen: &[bool]) -> Vec<(VisionMode, Task)> {
     let mut config = GoalkeeperConfig::ours();
     config.tasks.front_camera = front_camera;
     let mut gk = Goalkeeper::new(config).unwrap();
-    let keeper = PoseEstimate {
-        pose: Pose2::from_xy_heading(-4.5, 0.0, -std::f64::consts::FRAC_PI_2),
-        source: PoseSource::Truth,
-        age_s: 0.0,
-        suspect: false,
-    };
+    let keeper = PoseEstimate::truth(Pose2::from_xy_heading(
+        -4.5,
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+    ));
     seen.iter()
         .enumerate()
         .map(|(k, &seen)| {

@@ -5,7 +5,7 @@
 
 use behaviour::{Goalkeeper, GoalkeeperConfig};
 use field::{Point2, Pose2};
-use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource, TrackStatus};
+use messages::{BallDetection, CycleInput, PoseEstimate, TrackStatus};
 
 /// Cycle times at which the keeper, away from its safe spot, moves while it
 /// sees, at 5 Hz for 2 s, detections that jump 6 m between frames (no ball
@@ -15,12 +15,7 @@ fn moving_cycles(hold: bool, hold_max_s: f64) -> Vec<f64> {
     config.improvements.hold_for_tentative = hold;
     config.improvements.hold_max_s = hold_max_s;
     let mut gk = Goalkeeper::new(config).unwrap();
-    let keeper = PoseEstimate {
-        pose: Pose2::from_xy_heading(-3.9, 0.6, 0.0),
-        source: PoseSource::Truth,
-        age_s: 0.0,
-        suspect: false,
-    };
+    let keeper = PoseEstimate::truth(Pose2::from_xy_heading(-3.9, 0.6, 0.0));
     let mut moving = Vec::new();
     for k in 0..10 {
         let now = f64::from(k) * 0.2;
@@ -66,12 +61,7 @@ fn after_a_confirmed_ball(
     config.improvements.hold_for_tentative = hold;
     let mut gk = Goalkeeper::new(config).unwrap();
     let to_world = field::Field::default().goal_to_world();
-    let keeper = PoseEstimate {
-        pose: to_world.pose(Pose2::from_xy_heading(0.0, 1.2, 0.0)),
-        source: PoseSource::Truth,
-        age_s: 0.0,
-        suspect: false,
-    };
+    let keeper = PoseEstimate::truth(to_world.pose(Pose2::from_xy_heading(0.0, 1.2, 0.0)));
     let mut cycles = Vec::new();
     let frames = ((seen_s + 2.0) / 0.2).round() as u32;
     for k in 0..frames {

@@ -5,7 +5,7 @@
 
 use behaviour::{Goalkeeper, GoalkeeperConfig};
 use field::{Field, Goal, Point2, Pose2};
-use messages::{BallDetection, CycleInput, PoseEstimate, PoseSource};
+use messages::{BallDetection, CycleInput, PoseEstimate};
 
 /// Frames at 5 Hz, 0.1 s old, of `ball(t)` (goal frame; `None`: no detection);
 /// returns the times at which the keeper (at its safe spot, goal frame (0, 0.6),
@@ -17,12 +17,7 @@ fn moving_cycles(tentative_shots: bool, ball: impl Fn(f64) -> Option<Point2<Goal
     let field = Field::default();
     let to_world = field.goal_to_world();
     let mut gk = Goalkeeper::new(config).unwrap();
-    let keeper = PoseEstimate {
-        pose: to_world.pose(Pose2::from_xy_heading(0.0, 0.6, 0.0)),
-        source: PoseSource::Truth,
-        age_s: 0.0,
-        suspect: false,
-    };
+    let keeper = PoseEstimate::truth(to_world.pose(Pose2::from_xy_heading(0.0, 0.6, 0.0)));
     let mut moving = Vec::new();
     for k in 1..=5 {
         let now = f64::from(k) * 0.2;

@@ -10,8 +10,8 @@ use behaviour::tracker::{KalmanConfig, KalmanTracker, ReportTracker, ReportTrack
 use behaviour::{Goalkeeper, GoalkeeperConfig, Preset};
 use field::{Goal, Point2, Pose2, Vector2, World};
 use messages::{
-    BallDetection, Behaviour, CycleInput, InputFault, PoseEstimate, PoseSource, Predicate,
-    PredicateSet, TrackStatus,
+    BallDetection, Behaviour, CycleInput, InputFault, PoseEstimate, Predicate, PredicateSet,
+    TrackStatus,
 };
 
 /// A detection at (x, y) captured at `t` (these tests feed it the same cycle).
@@ -480,12 +480,7 @@ fn input(t: f64, ball: Option<BallDetection>, pose: Pose2<World>) -> CycleInput<
     CycleInput {
         time_s: t,
         ball,
-        keeper: PoseEstimate {
-            pose,
-            source: PoseSource::Truth,
-            age_s: 0.0,
-            suspect: false,
-        },
+        keeper: PoseEstimate::truth(pose),
         ..CycleInput::default()
     }
 }
@@ -557,12 +552,11 @@ fn step_world_drives_the_behaviour_from_external_beliefs() {
     };
     let out = gk.step_world(&behaviour::WorldSnapshot {
         time_s: 0.0,
-        keeper: PoseEstimate {
-            pose: Pose2::from_xy_heading(-3.8, 0.0, -std::f64::consts::FRAC_PI_2),
-            source: PoseSource::Truth,
-            age_s: 0.0,
-            suspect: false,
-        },
+        keeper: PoseEstimate::truth(Pose2::from_xy_heading(
+            -3.8,
+            0.0,
+            -std::f64::consts::FRAC_PI_2,
+        )),
         ball,
         ..behaviour::WorldSnapshot::default()
     });
@@ -640,12 +634,7 @@ fn the_kicker_side_is_one_setting() {
         let out = gk.step(&CycleInput {
             time_s: t,
             ball: Some(BallDetection::at(right_of_keeper, t)),
-            keeper: PoseEstimate {
-                pose,
-                source: PoseSource::Truth,
-                age_s: 0.0,
-                suspect: false,
-            },
+            keeper: PoseEstimate::truth(pose),
             keeper_twist: Some(kinematics::Twist::ZERO),
             ..CycleInput::default()
         });

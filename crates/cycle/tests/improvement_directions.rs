@@ -9,8 +9,7 @@ use behaviour::{Goalkeeper, GoalkeeperConfig, Improvements};
 use field::{Field, Goal, GoalSide, Point2, Pose2, Vector2, World};
 use kinematics::Twist;
 use messages::{
-    BallDetection, BallSource, Behaviour, CycleInput, CycleOutput, PoseEstimate, PoseSource,
-    TeamBall,
+    BallDetection, BallSource, Behaviour, CycleInput, CycleOutput, PoseEstimate, TeamBall,
 };
 
 use common::scenarios::{self, BallPath, NoNoise, Run, Scenario, Visibility};
@@ -151,12 +150,7 @@ fn rolling_ball(
             let out = gk.step(&CycleInput {
                 time_s: t,
                 ball: Some(BallDetection::at(ball(captured), captured)),
-                keeper: PoseEstimate {
-                    pose,
-                    source: PoseSource::Truth,
-                    age_s: 0.0,
-                    suspect: false,
-                },
+                keeper: PoseEstimate::truth(pose),
                 keeper_twist: Some(Twist::ZERO),
                 ..CycleInput::default()
             });
@@ -346,12 +340,7 @@ fn team_ball_gives_a_keeper_that_sees_nothing_the_teammates_ball() {
             last = Some(gk.step(&CycleInput {
                 time_s: t,
                 ball: None,
-                keeper: PoseEstimate {
-                    pose,
-                    source: PoseSource::Truth,
-                    age_s: 0.0,
-                    suspect: false,
-                },
+                keeper: PoseEstimate::truth(pose),
                 team_balls: &team,
                 ..CycleInput::default()
             }));

@@ -37,6 +37,19 @@ pub struct PoseEstimate {
     pub suspect: bool,
 }
 
+impl PoseEstimate {
+    /// A pose known exactly (a simulation's, an external tracker's): fresh,
+    /// not suspect.
+    pub fn truth(pose: Pose2<World>) -> Self {
+        Self {
+            pose,
+            source: PoseSource::Truth,
+            age_s: 0.0,
+            suspect: false,
+        }
+    }
+}
+
 /// The outcome of a self-localization request, reported by vision in `self` mode.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum LocalizationReport {
