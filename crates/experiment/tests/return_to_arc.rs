@@ -225,12 +225,7 @@ fn after_rebound(
             let (p, v) = if k == 0 { shot } else { ball(now - 0.2) };
             let out = gk.step_world(&WorldSnapshot {
                 time_s: now,
-                keeper: PoseEstimate {
-                    pose: to_world.pose(run.plant().pose),
-                    source: PoseSource::Truth,
-                    age_s: 0.0,
-                    suspect: false,
-                },
+                keeper: PoseEstimate::truth(to_world.pose(run.plant().pose)),
                 keeper_twist: Some(run.plant().twist),
                 ball: BallEstimate {
                     status: TrackStatus::Tracking,
