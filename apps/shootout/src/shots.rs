@@ -48,6 +48,13 @@ pub struct ShotsArgs {
     pub trace: Option<usize>,
     #[command(flatten)]
     pub series: SeriesArgs,
+    /// With --series: where the keeper stood at each kick but a series'
+    /// first, against the arc pose a single shot starts it on (the arc point
+    /// for that ball, heading along the arc): its distance from that point
+    /// and its axis's turn from the arc's heading, by the task it ran in its
+    /// last cycle before the kick, with the goals among those kicks.
+    #[arg(long, requires = "series")]
+    pub at_kick: bool,
     /// Picture of the field with every shot coloured by outcome (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -78,6 +85,9 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
             Some(series) => print_series_trace(&exp, &shots, series, n),
             None => print_trace(&exp, shot, n),
         };
+    }
+    if let (true, Some(series)) = (a.at_kick, &series) {
+        return print_at_kick(&exp, &shots, series, &start);
     }
     let bar = progress(shots.len(), "shots");
     let started = std::time::Instant::now();
@@ -194,6 +204,91 @@ fn print_series_trace(
         println!("{shot:5} {}", cycle_line(&to_goal, c));
     }
     Ok(())
+}
+
+/// A kick of a series, as `--at-kick` counts it.
+struct AtKick {
+    task: messages::Task,
+    off_m: f64,
+    turn_rad: f64,
+    goal: bool,
+    drive_goal: bool,
+}
+
+/// `--at-kick`: every series traced ([`Experiment::trace_series`]); at each
+/// kick but a series' first, the keeper's true pose in its last cycle with
+/// the ball still lying at the kick point, against `start.for_shot`.
+fn print_at_kick(
+    exp: &Experiment,
+    shots: &[sim::Shot],
+    series: &SeriesConfig,
+    start: &sim::ArcStart,
+) -> Result<()> {
+    let mut kicks = Vec::new();
+    for first in (0..shots.len()).step_by(series.shots_per_series) {
+        let trace = exp.trace_series(shots, series, first)?;
+        for (k, record) in trace.records.iter().enumerate().skip(1) {
+            let n = first + k;
+            let lying = trace
+                .cycles
+                .iter()
+                .rev()
+                .find(|(i, c)| *i == n && c.ball.distance(shots[n].start) < 1e-3);
+            let Some((_, c)) = lying else { continue };
+            let arc = start.for_shot(&shots[n]);
+            let turn = field::angle_difference(c.keeper.heading(), arc.heading()).abs();
+            kicks.push(AtKick {
+                task: c.output.trace.task,
+                off_m: c.keeper.position.distance(arc.position),
+                turn_rad: turn.min(std::f64::consts::PI - turn),
+                goal: record.result.outcome == Outcome::Goal,
+                drive_goal: record.oracle_drive == Some(false),
+            });
+        }
+    }
+    println!(
+        "at the kick (every kick but a series' first): the keeper's distance from its arc point for that ball, and its axis's turn from the arc's heading (either way)"
+    );
+    println!(
+        "{:<12} {:>5} {:>5} {:>11} {:>10} {:>9} {:>11} {:>12}",
+        "task",
+        "kicks",
+        "goals",
+        "drive goals",
+        "off median",
+        "off > 0.1",
+        "turn median",
+        "turn > 0.3"
+    );
+    let mut tasks: Vec<messages::Task> = kicks.iter().map(|k| k.task).collect();
+    tasks.sort_by_key(|t| t.name());
+    tasks.dedup();
+    println!("{}", at_kick_line("all", &kicks.iter().collect::<Vec<_>>()));
+    for t in tasks {
+        let of: Vec<&AtKick> = kicks.iter().filter(|k| k.task == t).collect();
+        println!("{}", at_kick_line(t.name(), &of));
+    }
+    Ok(())
+}
+
+/// One line of `--at-kick`'s table: the kicks `of`, counted.
+fn at_kick_line(label: &str, of: &[&AtKick]) -> String {
+    let median = |f: &dyn Fn(&AtKick) -> f64| {
+        let mut v: Vec<f64> = of.iter().map(|k| f(k)).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let count = |f: &dyn Fn(&AtKick) -> bool| of.iter().filter(|k| f(k)).count();
+    format!(
+        "{label:<12} {:>5} {:>5} {:>11} {:>8.2} m {:>9} {:>7.2} rad {:>12}",
+        of.len(),
+        count(&|k| k.goal),
+        count(&|k| k.drive_goal),
+        median(&|k| k.off_m),
+        count(&|k| k.off_m > 0.1),
+        median(&|k| k.turn_rad),
+        count(&|k| k.turn_rad > 0.3)
+    )
 }
 
 /// A traced shot: where it came from and went, its outcome, the bounds.

@@ -305,3 +305,40 @@ fn a_traced_shot_ends_as_it_does_in_the_set() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("625 shots"));
 }
+
+#[test]
+fn at_kick_counts_every_kick_but_a_series_first() {
+    // Ten shots in series of five, 3 s apart: eight kicks find the keeper
+    // where the last shot left it, and in 3 s it is back on its arc.
+    let out = shootout(&[
+        "shots",
+        "--keeper",
+        "ours",
+        "--set",
+        "random",
+        "--count",
+        "10",
+        "--series",
+        "--series-len",
+        "5",
+        "--gap-s",
+        "3",
+        "--pre-kick-s",
+        "0",
+        "--at-kick",
+    ]);
+    testsupport::assert_success(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let all: Vec<&str> = stdout
+        .lines()
+        .find(|l| l.starts_with("all "))
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    assert_eq!(all[1], "8", "{stdout}");
+    let off_m: f64 = all[4].parse().unwrap();
+    assert!(off_m < 0.1, "median {off_m} m off the arc point: {stdout}");
+    // Without --series there is nothing to count.
+    let out = shootout(&["shots", "--set", "random", "--count", "1", "--at-kick"]);
+    assert_eq!(out.status.code(), Some(2));
+}
