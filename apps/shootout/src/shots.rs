@@ -52,8 +52,11 @@ pub struct ShotsArgs {
     /// first, against the arc pose a single shot starts it on (the arc point
     /// for that ball, heading along the arc): its distance from that point
     /// and its axis's turn from the arc's heading, by the task it ran in its
-    /// last cycle before the kick, with the goals among those kicks.
-    #[arg(long, requires = "series")]
+    /// last cycle before the kick, with the goals among those kicks and the
+    /// kicks the drive bound concedes too (from where the keeper stands).
+    /// Needs --series-len 2 or more; a kick with no cycle where its ball
+    /// lies at the kick point is counted apart.
+    #[arg(long, requires = "series", conflicts_with_all = ["trace", "csv", "plot", "losses"])]
     pub at_kick: bool,
     /// Picture of the field with every shot coloured by outcome (.svg or .png).
     #[arg(long)]
@@ -224,7 +227,12 @@ fn print_at_kick(
     series: &SeriesConfig,
     start: &sim::ArcStart,
 ) -> Result<()> {
+    anyhow::ensure!(
+        series.shots_per_series >= 2,
+        "--at-kick needs --series-len 2 or more: a series' first kick is not counted"
+    );
     let mut kicks = Vec::new();
+    let mut not_found = 0;
     for first in (0..shots.len()).step_by(series.shots_per_series) {
         let trace = exp.trace_series(shots, series, first)?;
         for (k, record) in trace.records.iter().enumerate().skip(1) {
@@ -234,7 +242,10 @@ fn print_at_kick(
                 .iter()
                 .rev()
                 .find(|(i, c)| *i == n && c.ball.distance(shots[n].start) < 1e-3);
-            let Some((_, c)) = lying else { continue };
+            let Some((_, c)) = lying else {
+                not_found += 1;
+                continue;
+            };
             let arc = start.for_shot(&shots[n]);
             let turn = field::angle_difference(c.keeper.heading(), arc.heading()).abs();
             kicks.push(AtKick {
@@ -248,6 +259,10 @@ fn print_at_kick(
     }
     println!(
         "at the kick (every kick but a series' first): the keeper's distance from its arc point for that ball, and its axis's turn from the arc's heading (either way)"
+    );
+    println!(
+        "{} kicks ({not_found} not found: no cycle with the ball at rest at its kick point)",
+        kicks.len() + not_found
     );
     println!(
         "{:<12} {:>5} {:>5} {:>11} {:>10} {:>9} {:>11} {:>12}",

@@ -309,8 +309,9 @@ fn a_traced_shot_ends_as_it_does_in_the_set() {
 #[test]
 fn at_kick_counts_every_kick_but_a_series_first() {
     // Ten shots in series of five, 3 s apart: eight kicks find the keeper
-    // where the last shot left it, and in 3 s it is back on its arc.
-    let out = shootout(&[
+    // where the last shot left it, and in 3 s it is back on its arc; with
+    // the ball rolled back to its kick point too, every kick is found.
+    let series = [
         "shots",
         "--keeper",
         "ours",
@@ -326,19 +327,37 @@ fn at_kick_counts_every_kick_but_a_series_first() {
         "--pre-kick-s",
         "0",
         "--at-kick",
-    ]);
-    testsupport::assert_success(&out);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let all: Vec<&str> = stdout
-        .lines()
-        .find(|l| l.starts_with("all "))
-        .unwrap()
-        .split_whitespace()
-        .collect();
-    assert_eq!(all[1], "8", "{stdout}");
-    let off_m: f64 = all[4].parse().unwrap();
-    assert!(off_m < 0.1, "median {off_m} m off the arc point: {stdout}");
-    // Without --series there is nothing to count.
+    ];
+    for rolled in [&[][..], &["--ball-return-mps", "3"]] {
+        let out = shootout(&[&series[..], rolled].concat());
+        testsupport::assert_success(&out);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains("\n8 kicks (0 not found:"), "{stdout}");
+        let all: Vec<&str> = stdout
+            .lines()
+            .find(|l| l.starts_with("all "))
+            .unwrap()
+            .split_whitespace()
+            .collect();
+        assert_eq!(all[1], "8", "{rolled:?}: {stdout}");
+        let off_m: f64 = all[4].parse().unwrap();
+        assert!(off_m < 0.1, "median {off_m} m off the arc point: {stdout}");
+    }
+    // A series of one shot has no kick to count: a named error, not a table of NaN.
+    let mut one = series.to_vec();
+    one[9] = "1";
+    let out = shootout(&one);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--series-len 2 or more"), "{stderr}");
+    // Without --series there is nothing to count; with a per-shot output it
+    // would be ignored: refused.
     let out = shootout(&["shots", "--set", "random", "--count", "1", "--at-kick"]);
     assert_eq!(out.status.code(), Some(2));
+    for other in [&["--trace", "3"][..], &["--losses"], &["--csv", "x.csv"]] {
+        let out = shootout(&[&series[..], other].concat());
+        assert_eq!(out.status.code(), Some(2), "{other:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("--at-kick"), "{other:?}: {stderr}");
+    }
 }

@@ -203,7 +203,8 @@ fn a_keeper_waiting_at_its_safe_spot_on_a_jittery_pose_does_not_turn_to_and_fro(
 /// shot seen for one cycle and then `seconds` of its rebound, on the Scout
 /// plant, starting at rest at `start`; the ball is given to the keeper as a
 /// tracked estimate (the tracker is not under test), `ball(t)` its position
-/// and velocity (goal frame) `t` s after the shot's cycle. And how far it turned.
+/// and velocity (goal frame) `t` s after the first rebound cycle (0.2 s after
+/// the shot's), so the last cycle sees `ball(seconds - 0.2)`. And how far it turned.
 fn after_rebound(
     cover_from_arc: bool,
     start: Pose2<Goal>,
@@ -269,7 +270,8 @@ fn a_keeper_covers_from_its_arc_while_the_rebound_rolls_in_the_danger_zone() {
             .all(|b| *b == messages::Behaviour::InterceptBall),
         "{behaviours:?}"
     );
-    assert_back_on_arc(pose, rebound(4.0).0, turned);
+    // The arc point for the ball the last cycle saw.
+    assert_back_on_arc(pose, rebound(4.0 - 0.2).0, turned);
     // (When written: 4 cm from the arc point, 0.02 rad off, 2.2 rad turned.)
     // Without it, the line law holds the defending line through where the
     // keeper entered InterceptBall (y = 0.5 m), off the arc (when written:

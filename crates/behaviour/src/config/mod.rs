@@ -125,7 +125,8 @@ pub struct Improvements {
     /// traced in series, the line law's posture-law finish spun the keeper
     /// through the rebound (5–6 rad/s asked for at 5 Hz), and the next shot
     /// found it off its arc and turned. A ball coming on that is not (yet) a
-    /// shot keeps the line law. Default: true.
+    /// shot keeps the line law, and so does a ball with no velocity estimate
+    /// yet (the report's tracker before its third frame). Default: true.
     pub cover_from_arc: bool,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot

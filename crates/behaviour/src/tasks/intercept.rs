@@ -70,10 +70,12 @@ pub fn intercept(c: &TaskContext<'_>, ball: BallView) -> Result<TaskOutput, Cont
     // No threat: not even the mean velocity brings the ball at the goal as
     // fast as a shot is released at (a rebound rolling across or away, a
     // ball lying). A ball coming on but not (yet) a shot, on an uncertain
-    // velocity or aimed wide, keeps the line law's cover.
+    // velocity or aimed wide, keeps the line law's cover, and so does a ball
+    // with no velocity estimate yet (the report's tracker before its third
+    // frame): nothing says it is no threat.
     let no_threat = ball
         .velocity
-        .is_none_or(|(v, _)| -v.y <= c.config.predicates.towards_release_mps);
+        .is_some_and(|(v, _)| -v.y <= c.config.predicates.towards_release_mps);
     if imp.cover_from_arc && no_threat {
         return super::follow_arc::follow_arc(c, ball.position);
     }
