@@ -475,6 +475,57 @@ mod tests {
     }
 
     #[test]
+    fn the_balls_rim_over_a_dark_blue_goal_is_the_goal_beside_both_and_the_floor_elsewhere() {
+        use crate::colour::ColourThresholds;
+        // Venue seed 2413's models; the goal above row 30, the grey floor
+        // below; a ball of 3 × 3 pixels at (40, 15) in front of the goal, its
+        // rim a fifth ball (frame 33 of that venue's set), and a sliver of
+        // the same colour on the floor at (20..=24, 40), no ball near.
+        let table = ColourTable::new(ColourThresholds {
+            fitted: Some(crate::colour_model::venue_2413()),
+            ..ColourThresholds::default()
+        })
+        .unwrap();
+        let (goal, floor, ball, rim) = (
+            [33u8, 73, 122],
+            [92u8, 93, 94],
+            [224u8, 106, 0],
+            [67u8, 79, 100],
+        );
+        let mut frame = vec![goal; 64 * 48];
+        for px in &mut frame[at(0, 30)..] {
+            *px = floor;
+        }
+        for v in 13..=17 {
+            for u in 38..=42 {
+                let core = (39..=41).contains(&u) && (14..=16).contains(&v);
+                frame[at(u, v)] = if core { ball } else { rim };
+            }
+        }
+        for u in 20..=24 {
+            frame[at(u, 40)] = rim;
+        }
+        let data = frame.concat();
+        let mut map = ClassMap::whole(ImageSize {
+            width: 64,
+            height: 48,
+        });
+        assert!(map.classify(RgbView::new(64, 48, &data).unwrap(), &table));
+        for (u, v) in [(38, 13), (40, 13), (42, 15), (40, 17), (38, 17)] {
+            assert_eq!(map.at(at(u, v)), ColourClass::Blue, "rim at ({u}, {v})");
+        }
+        assert_eq!(map.at(at(40, 15)), ColourClass::Orange);
+        assert_eq!(map.at(at(10, 10)), ColourClass::Blue);
+        for u in 20..=24 {
+            assert_eq!(
+                map.at(at(u, 40)),
+                ColourClass::Unknown,
+                "floor at ({u}, 40)"
+            );
+        }
+    }
+
+    #[test]
     fn classifies_the_annulus_only_and_nothing_for_a_frame_of_another_size() {
         let cal = calibration();
         let mut map = ClassMap::new(&cal);

@@ -171,6 +171,14 @@ const BLENDS: [[bool; 7]; 7] = {
     out
 };
 
+/// Blends (by class slot) of opposite hues, which pass through grey: the
+/// ball in front of the blue goal. By colour alone such a blend is the grey
+/// floor's (or the goal's blend with it), so it never explains a colour by
+/// itself; it is only the alternative to the floor that the image confirms
+/// beside both its surfaces ([`crate::ClassMap`]). Without it the ball's rim
+/// over the own goal is no class where the venue's goal is dark (docs/vision.md).
+const THROUGH_GREY: [(usize, usize); 1] = [(2, 4)];
+
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
@@ -326,6 +334,7 @@ impl ColourModels {
             (KEPT_COST, thresholds, None)
         };
         let mut cheapest_blend = (f64::INFINITY, ColourClass::Unknown, None);
+        let mut grey_blend = (f64::INFINITY, ColourClass::Unknown, None);
         let mut models = [None; 7];
         for (k, class, m) in self.each() {
             models[k] = Some((class, m));
@@ -345,12 +354,19 @@ impl ColourModels {
                 .skip(i + 1)
                 .filter_map(|(j, m)| Some((j, (*m)?)))
             {
-                if !BLENDS[i][j] {
+                let through_grey = THROUGH_GREY.contains(&(i, j));
+                if !BLENDS[i][j] && !through_grey {
                     continue;
                 }
                 if let Some((cost, share)) = blend_cost(m, n, c) {
                     let of = [class, other];
                     let blend = (cost, of[usize::from(share < 0.5)], Some(of));
+                    if through_grey {
+                        if cost < grey_blend.0 {
+                            grey_blend = blend;
+                        }
+                        continue;
+                    }
                     if cost < cheapest_blend.0 {
                         cheapest_blend = blend;
                     }
@@ -378,23 +394,31 @@ impl ColourModels {
         {
             best.1 = thresholds;
         }
-        // The floor beyond the field, or a class alone where the ball's
-        // blend gives another, by a margin smaller than a blend's prior:
-        // beside both its surfaces a blend needs none. The ball is small
-        // and round, its rim much of it, and its rim on the carpet passes
-        // through the far goal's hues; other blends keep their prior (for
-        // every pair, the lines', goals' and carpet's recall fell: docs/vision.md).
+        // The floor beyond the field (alone, or a blend it holds most of),
+        // or a class alone where the ball's blend gives another, by a margin
+        // smaller than a blend's prior: beside both its surfaces a blend
+        // needs none. The ball is small and round, its rim much of it, and
+        // its rim on the carpet passes through the far goal's hues; other
+        // blends keep their prior (for every pair, the lines', goals' and
+        // carpet's recall fell: docs/vision.md). Where the floor's other
+        // blends give no class either, the alternative is a blend through
+        // grey (`THROUGH_GREY`): the ball's rim over the own goal.
         let alone = best.2.is_none() && best.0 < MAX_COST;
-        let other = alone && best.1 == ColourClass::Unknown;
+        let floor = best.0 < MAX_COST && best.1 == ColourClass::Unknown;
         let ball_rim = alone
             && cheapest_blend.1 != best.1
             && cheapest_blend
                 .2
                 .is_some_and(|of| of.contains(&ColourClass::Orange));
-        let edge = cheapest_blend
+        let alternative = if floor && cheapest_blend.1 == ColourClass::Unknown {
+            grey_blend
+        } else {
+            cheapest_blend
+        };
+        let edge = alternative
             .2
-            .filter(|_| (other || ball_rim) && cheapest_blend.0 <= best.0 + BLEND_COST)
-            .map(|of| (cheapest_blend.1, of));
+            .filter(|_| (floor || ball_rim) && alternative.0 <= best.0 + BLEND_COST)
+            .map(|of| (alternative.1, of));
         Explanation {
             class: best.1,
             blend: best.2,
@@ -413,14 +437,37 @@ pub struct Explanation {
     /// When it is a blend of two surfaces: their classes (`Unknown` for
     /// the floor beyond the carpet).
     pub blend: Option<[ColourClass; 2]>,
-    /// When it is the floor beyond the field (`other`), or a class alone
-    /// where a blend with the ball gives another class, and that blend costs
-    /// at most `BLEND_COST` more: the blend's class and its two classes.
-    /// Under a dim light the carpet's blend with a line has the grey floor's
-    /// colour, and the ball's rim on a yellowish carpet the far goal's;
-    /// beside both its surfaces the blend needs no prior
+    /// When it is the floor beyond the field (`other`, alone or a blend it
+    /// holds most of), or a class alone where a blend with the ball gives
+    /// another class, and that blend costs at most `BLEND_COST` more: the
+    /// blend's class and its two classes. Under a dim light the carpet's
+    /// blend with a line has the grey floor's colour, the ball's rim over a
+    /// dark blue goal too, and the ball's rim on a yellowish carpet the far
+    /// goal's; beside both its surfaces the blend needs no prior
     /// ([`crate::ClassMap`] checks).
     pub edge: Option<(ColourClass, [ColourClass; 2])>,
+}
+
+/// The models fitted at venue seed 2413 (a dark blue goal), rounded: a
+/// test fixture.
+#[cfg(test)]
+pub(crate) fn venue_2413() -> ColourModels {
+    let m = |rgb, spread, brightness| {
+        Some(ClassModel {
+            rgb,
+            spread,
+            brightness,
+        })
+    };
+    ColourModels {
+        green: m([45.0, 88.0, 21.0], 0.023, [0.935, 1.134]),
+        white: m([200.0, 203.0, 202.0], 0.015, [0.944, 1.053]),
+        blue: m([33.0, 62.0, 121.0], 0.019, [0.628, 1.090]),
+        orange: m([225.0, 95.0, 0.0], 0.016, [0.629, 1.037]),
+        black: m([17.0, 17.0, 17.0], 0.075, [0.804, 1.196]),
+        other: m([92.0, 93.0, 94.0], 0.020, [0.957, 1.054]),
+        ..ColourModels::default()
+    }
 }
 
 #[cfg(test)]
@@ -521,6 +568,41 @@ mod tests {
             ColourClass::Yellow
         );
         assert_eq!(class(edge), ColourClass::White);
+    }
+
+    #[test]
+    fn the_balls_rim_over_the_blue_goal_is_an_edge_to_confirm_never_a_class_by_colour() {
+        let models = super::venue_2413();
+        // The ball's rim over the goal at that venue (frame 33 of its set,
+        // the goal's pixels (33, 73, 122), the ball's (224, 106, 0)): about a
+        // fifth ball, greyish; by colour the goal's blend with the floor,
+        // which the floor holds most of, and no hue threshold calls it blue.
+        let rim = [67, 79, 100];
+        let thresholds = crate::colour::ColourThresholds::default();
+        assert_ne!(
+            thresholds.classify_hsv(crate::colour::hsv(rim)),
+            ColourClass::Blue
+        );
+        let e = models.explain(rim, ColourClass::Unknown);
+        assert_eq!(
+            (e.class, e.blend),
+            (
+                ColourClass::Unknown,
+                Some([ColourClass::Blue, ColourClass::Unknown])
+            )
+        );
+        // Beside the ball and the goal both, the goal's.
+        assert_eq!(
+            e.edge,
+            Some((ColourClass::Blue, [ColourClass::Blue, ColourClass::Orange]))
+        );
+        // The ball with the goal is no blend by colour alone, half of each
+        // included.
+        let half = [129, 84, 61];
+        assert_ne!(
+            models.explain(half, ColourClass::Unknown).blend,
+            Some([ColourClass::Blue, ColourClass::Orange])
+        );
     }
 
     #[test]

@@ -112,21 +112,29 @@ fn print_summary(out: &mut impl std::io::Write, trials: &[Trial]) {
     }
     let _ = writeln!(
         out,
-        "colours: recall / precision %, fitted table at the venues vs the fixed thresholds on the nominal scenes:"
+        "colours: recall / precision %, fitted table at the venues vs the fixed thresholds on the nominal scenes (and the pixels missed and wrongly given):"
     );
     for (k, c) in ColourClass::KNOWN.iter().enumerate() {
         let (a, b) = (fitted.classes[k], nominal.classes[k]);
         if a.truth + b.truth == 0 {
             continue;
         }
+        // The pixels behind the rounded figures: a class of a million
+        // pixels moves its recall by 0.01 with a hundred of them.
         let _ = writeln!(
             out,
-            "  {:<7} {:6.2} / {:6.2}   vs {:6.2} / {:6.2}",
+            "  {:<7} {:6.2} / {:6.2}   vs {:6.2} / {:6.2}   missed / wrong px {} / {} of {} vs {} / {} of {}",
             format!("{c:?}"),
             100.0 * a.recall(),
             100.0 * a.precision(),
             100.0 * b.recall(),
-            100.0 * b.precision()
+            100.0 * b.precision(),
+            a.truth.saturating_sub(a.both),
+            a.given.saturating_sub(a.both),
+            a.truth,
+            b.truth.saturating_sub(b.both),
+            b.given.saturating_sub(b.both),
+            b.truth
         );
     }
     for (name, stats) in [
