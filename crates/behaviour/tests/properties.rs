@@ -63,7 +63,7 @@ proptest! {
             let out = gk.step(&CycleInput {
                 time_s: k as f64 * 0.1,
                 ball: Some(BallDetection::at(Point2::new(bx, by), k as f64 * 0.1)),
-                keeper: PoseEstimate { pose: keeper, source: PoseSource::Truth, age_s: 0.0, suspect: false },
+                keeper: PoseEstimate::truth(keeper),
                 keeper_twist: Some(kinematics::Twist::ZERO),
                 ..CycleInput::default()
             });
