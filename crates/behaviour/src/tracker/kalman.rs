@@ -58,7 +58,11 @@
 //! third point. So a kicked ball the keeper watched is acted on from its second
 //! frame after the kick, not its third or fourth (the still track used to
 //! swallow the first kicked frame as a slow start, and a challenger needed
-//! three more).
+//! three more). The rest is known only as well as the still track knows it —
+//! after two frames of a ball just put down, to the noise of one frame — so
+//! the test takes it where the track's last update left it (not predicted on
+//! with a still track's velocity, which is noise there) and allows the pair's
+//! line that track's variance.
 //!
 //! A detection's noise grows with its range from the camera (an omni mirror
 //! resolves the floor ever more coarsely outwards): σ = `measurement_std_m` +
@@ -196,6 +200,8 @@ struct Track {
     p: Matrix4<f64>,
     time_s: f64,
     last_update_s: f64,
+    /// Its position as the last update left it (at `last_update_s`).
+    updated_at: Point2<World>,
     started_s: f64,
     hits: u32,
     /// Detections needed to confirm it.
@@ -230,6 +236,7 @@ impl Track {
             p,
             time_s: second.time_s,
             last_update_s: second.time_s,
+            updated_at: second.position,
             started_s: first.time_s,
             hits: 2,
             confirm_hits,
@@ -265,6 +272,7 @@ impl Track {
         let v = dir * ((along_b - along_a) / dt);
         let p = anchor.position + dir * along_b;
         track.x = Vector4::new(p.x, p.y, v.x, v.y);
+        track.updated_at = p;
         track
     }
 
@@ -301,6 +309,11 @@ impl Track {
 
     fn position(&self) -> Point2<World> {
         Point2::new(self.x[0], self.x[1])
+    }
+
+    /// The position's variance per axis (the larger), m².
+    fn position_var(&self) -> f64 {
+        self.p[(0, 0)].max(self.p[(1, 1)])
     }
 
     /// The squared Mahalanobis distance of `z` from the (predicted) track, with
@@ -392,6 +405,7 @@ impl Track {
         let i_kh = Matrix4::identity() - k * h;
         self.p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
         self.last_update_s = self.time_s;
+        self.updated_at = self.position();
         self.hits = self.hits.saturating_add(1);
         true
     }
@@ -404,8 +418,13 @@ impl Track {
 /// Where a still ball lay before a suspected kick.
 #[derive(Clone, Copy, Debug)]
 struct RestAnchor {
-    /// The rest position, world frame.
+    /// The rest position, world frame: the still track's as its last update
+    /// left it.
     position: Point2<World>,
+    /// Its variance per axis (the larger) predicted to the watched
+    /// detection: where the ball lay when it was kicked (a still track's
+    /// velocity is uncertain up to about `still_speed_mps`), m².
+    var_m2: f64,
     /// The capture time of the last frame that showed it there, s.
     seen_s: f64,
 }
@@ -501,11 +520,11 @@ impl Starter {
 /// velocity noise (σ√2/Δt: at 5 Hz 1.4 m/s, at 30 Hz 8.5 m/s, so a slower kick
 /// takes the ordinary three frames there) and no faster than a ball, its first
 /// detection is more than 3σ from the rest position, its line passes the anchor within three standard
-/// deviations of the first detection and of the pair's direction carried back
-/// to the anchor (σ√(1 + 2(d/g)²), d the distance to the anchor, g the pair's
-/// gap), the ball moves away from it, and the kick time (first's time less the
-/// distance covered at the pair's speed) lies in [anchor seen − 3σ/speed,
-/// first's time].
+/// deviations of the first detection, of the pair's direction carried back
+/// to the anchor and of the anchor itself (√(σ²(1 + 2(d/g)²) + σₐ²), d the
+/// distance to the anchor, g the pair's gap), the ball moves away from it, and
+/// the kick time (first's time less the distance covered at the pair's speed)
+/// lies in [anchor seen − 3σ/speed, first's time].
 fn kicked_from(anchor: RestAnchor, first: Seen, second: Seen, c: &KalmanConfig) -> bool {
     let dt = second.time_s - first.time_s;
     if !(dt > 0.0 && dt <= c.max_pair_gap_s) {
@@ -531,8 +550,9 @@ fn kicked_from(anchor: RestAnchor, first: Seen, second: Seen, c: &KalmanConfig) 
     let across = (out.x * dir.y - out.y * dir.x).abs();
     let kick_s = first.time_s - along / speed;
     let carried = out.norm() / (speed * dt);
+    let across_var = sigma * sigma * (1.0 + 2.0 * carried * carried) + anchor.var_m2;
     along > -sigma
-        && across <= 3.0 * sigma * (1.0 + 2.0 * carried * carried).sqrt()
+        && across <= 3.0 * across_var.sqrt()
         && kick_s >= anchor.seen_s - 3.0 * sigma / speed
         && kick_s <= first.time_s
 }
@@ -618,7 +638,8 @@ impl KalmanTracker {
         }
         self.kick = Some(KickWatch {
             anchor: RestAnchor {
-                position: t.position(),
+                position: t.updated_at,
+                var_m2: t.position_var(),
                 seen_s: t.last_update_s,
             },
             first: det,
@@ -737,7 +758,7 @@ impl KalmanTracker {
                 // Predicted on a copy: the track itself stays at its last capture.
                 t.predict(now_s, &c);
                 self.last_position = t.position();
-                let pos_var = t.p[(0, 0)].max(t.p[(1, 1)]);
+                let pos_var = t.position_var();
                 let vel_var = t.p[(2, 2)].max(t.p[(3, 3)]);
                 BallEstimate {
                     status: if accepted {
@@ -763,7 +784,7 @@ impl KalmanTracker {
                     BallEstimate {
                         status: TrackStatus::Tentative,
                         position: t.position(),
-                        position_std_m: Some(t.p[(0, 0)].max(t.p[(1, 1)]).sqrt()),
+                        position_std_m: Some(t.position_var().sqrt()),
                         velocity: Some(VelocityEstimate {
                             velocity_mps: Vector2::new(t.x[2], t.x[3]),
                             std_mps: Some(t.p[(2, 2)].max(t.p[(3, 3)]).sqrt()),
@@ -1077,6 +1098,82 @@ mod tests {
         // Without it the still track swallows the frames and only sometimes
         // gets past 1 m/s by the second (125 of 500 when written).
         assert!(off[0] <= 150, "{off:?} of 500 without it");
+    }
+
+    /// Of 500 balls put down 6 m from the camera (σ = 8 cm there, drawn as
+    /// the camera's), seen at rest for `frames` frames at 5 Hz (taken at the
+    /// second, `reacquire_at_rest`) and kicked towards −x at 2–4 m/s at a
+    /// random phase: how many are known moving (faster than 1 m/s along −x)
+    /// by the second frame after the kick, and the RMS error of their
+    /// direction then, rad.
+    fn kicked_after_put_down(frames: u32) -> (usize, f64) {
+        let camera = Some(Point2::<World>::origin());
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let at = Point2::<World>::new(6.0, 1.0);
+        let noise = Normal::new(0.0, 0.02 + 0.01 * at.distance(Point2::origin())).unwrap();
+        let (mut known, mut sq) = (0, 0.0);
+        for _ in 0..500 {
+            let mut t = KalmanTracker::new(KalmanConfig::default()).unwrap();
+            let frame =
+                |t: &mut KalmanTracker, rng: &mut ChaCha8Rng, captured: f64, z: Point2<World>| {
+                    let z = Point2::new(z.x + noise.sample(rng), z.y + noise.sample(rng));
+                    t.update(captured + 0.1, Some(detection(z, captured)), camera)
+                };
+            // A ball watched 2 m out for 1 s, then gone (a shot's end).
+            for k in 1..=5 {
+                frame(
+                    &mut t,
+                    &mut rng,
+                    f64::from(k) * 0.2 - 0.1,
+                    Point2::new(2.0, 0.0),
+                );
+            }
+            for k in 0..frames {
+                frame(&mut t, &mut rng, 1.1 + 0.2 * f64::from(k), at);
+            }
+            let last_rest = 1.1 + 0.2 * f64::from(frames - 1);
+            let kick = last_rest + rng.random_range(0.01..0.2);
+            let speed = rng.random_range(2.0..4.0);
+            let mut e = None;
+            for k in 1..=2 {
+                let captured = last_rest + 0.2 * f64::from(k);
+                e = Some(frame(
+                    &mut t,
+                    &mut rng,
+                    captured,
+                    Point2::new(at.x - speed * (captured - kick), at.y),
+                ));
+            }
+            if let Some(v) = e
+                .and_then(|e| e.velocity)
+                .filter(|v| v.velocity_mps.x < -1.0)
+            {
+                known += 1;
+                sq += v.velocity_mps.y.atan2(-v.velocity_mps.x).powi(2);
+            }
+        }
+        (known, (sq / known.max(1) as f64).sqrt())
+    }
+
+    #[test]
+    fn a_kick_from_a_rest_known_from_few_frames_points_where_the_ball_goes() {
+        // The kick test's rest is where the still track's last update left
+        // it, not predicted on with that track's velocity (noise at rest),
+        // and the pair's line is allowed its variance.
+        // When written: RMS 0.134, 0.124, 0.115 rad after 3, 5, 8 frames at
+        // rest (303, 266, 296 kicks known), and 0.155, 0.150, 0.138 rad
+        // (311, 254, 283 known) before.
+        for (frames, most) in [(3, 0.145), (5, 0.14), (8, 0.13)] {
+            let (known, rms) = kicked_after_put_down(frames);
+            assert!(
+                known >= 250,
+                "{frames} frames at rest: {known} of 500 known"
+            );
+            assert!(
+                rms < most,
+                "{frames} frames at rest: direction RMS {rms:.3} rad"
+            );
+        }
     }
 
     #[test]
