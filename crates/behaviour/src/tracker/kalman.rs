@@ -202,6 +202,8 @@ struct Track {
     last_update_s: f64,
     /// Its position as the last update left it (at `last_update_s`).
     updated_at: Point2<World>,
+    /// That position's variance per axis (the larger), m².
+    updated_var_m2: f64,
     started_s: f64,
     hits: u32,
     /// Detections needed to confirm it.
@@ -237,6 +239,7 @@ impl Track {
             time_s: second.time_s,
             last_update_s: second.time_s,
             updated_at: second.position,
+            updated_var_m2: s2,
             started_s: first.time_s,
             hits: 2,
             confirm_hits,
@@ -406,6 +409,7 @@ impl Track {
         self.p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
         self.last_update_s = self.time_s;
         self.updated_at = self.position();
+        self.updated_var_m2 = self.position_var();
         self.hits = self.hits.saturating_add(1);
         true
     }
@@ -421,9 +425,10 @@ struct RestAnchor {
     /// The rest position, world frame: the still track's as its last update
     /// left it.
     position: Point2<World>,
-    /// Its variance per axis (the larger) predicted to the watched
-    /// detection: where the ball lay when it was kicked (a still track's
-    /// velocity is uncertain up to about `still_speed_mps`), m².
+    /// Its variance per axis (the larger) as that update left it, m²: not
+    /// predicted on, which would widen the kick line's slack with every
+    /// frame the ball is not seen (a ghost pair through a rest left long ago
+    /// would pass for a kick).
     var_m2: f64,
     /// The capture time of the last frame that showed it there, s.
     seen_s: f64,
@@ -639,7 +644,7 @@ impl KalmanTracker {
         self.kick = Some(KickWatch {
             anchor: RestAnchor {
                 position: t.updated_at,
-                var_m2: t.position_var(),
+                var_m2: t.updated_var_m2,
                 seen_s: t.last_update_s,
             },
             first: det,
@@ -1090,7 +1095,8 @@ mod tests {
             ..KalmanConfig::default()
         });
         // The second frame when the first already shows the ball gone from its
-        // rest, mostly the third otherwise ([392, 487] of 500 when written, with the camera 3 m away).
+        // rest, mostly the third otherwise ([393, 482] of 500 when written, with the camera 3 m away;
+        // [392, 487] with the kick test's rest predicted on and taken as exact).
         assert!(
             on[0] >= 375 && on[1] >= 465,
             "{on:?} of 500 with the kick test"
@@ -1160,8 +1166,8 @@ mod tests {
         // The kick test's rest is where the still track's last update left
         // it, not predicted on with that track's velocity (noise at rest),
         // and the pair's line is allowed its variance.
-        // When written: RMS 0.134, 0.124, 0.115 rad after 3, 5, 8 frames at
-        // rest (303, 266, 296 kicks known), and 0.155, 0.150, 0.138 rad
+        // When written: RMS 0.137, 0.124, 0.115 rad after 3, 5, 8 frames at
+        // rest (303, 260, 292 kicks known), and 0.155, 0.150, 0.138 rad
         // (311, 254, 283 known) before.
         for (frames, most) in [(3, 0.145), (5, 0.14), (8, 0.13)] {
             let (known, rms) = kicked_after_put_down(frames);
