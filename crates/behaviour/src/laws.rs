@@ -12,6 +12,10 @@ use crate::{BehaviourError, in_table};
 pub struct Laws {
     /// FollowBall's arc law.
     pub arc: ArcLaw,
+    /// The arc law for a keeper turned round on its arc: the same law with the
+    /// kicker on the other side, so its equilibrium heading is the arc's the
+    /// other way round (`improvements.return_either_way`).
+    pub arc_turned: ArcLaw,
     /// InterceptBall's line law.
     pub line: LineLaw,
     /// The posture law (Wait4Ball, Go2Area, interception points).
@@ -34,6 +38,8 @@ impl Laws {
             FinalApproach::new(config.final_approach).map_err(in_table("final_approach"))?;
         Ok(Self {
             arc: ArcLaw::new(config.arc, config.kicker).map_err(in_table("arc"))?,
+            arc_turned: ArcLaw::new(config.arc, config.kicker.other())
+                .map_err(in_table("arc"))?,
             line: LineLaw::new(config.line, config.kicker).map_err(in_table("line"))?,
             posture: PostureLaw::new(config.posture).map_err(in_table("posture"))?,
             finish: config.tasks.final_approach.then_some(finish),

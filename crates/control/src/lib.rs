@@ -69,6 +69,15 @@ impl KickerSide {
             Self::Right => -std::f64::consts::FRAC_PI_2,
         }
     }
+
+    /// The other side: the side the kicker faces when the robot is turned round.
+    #[must_use]
+    pub const fn other(self) -> Self {
+        match self {
+            Self::Left => Self::Right,
+            Self::Right => Self::Left,
+        }
+    }
 }
 
 /// A control input or parameter that cannot be used.

@@ -410,9 +410,6 @@ impl<'a> MeetingPlanner<'a> {
     }
 }
 
-/// Below this heading error a return to a posture starts its dash, rad.
-const DASH_HEADING_RAD: f64 = 0.3;
-
 /// The command for the next `period_s` that carries out `plan` from `keeper`
 /// moving at `twist`: speed and turn set-points that still stop on the target
 /// (and on the heading) when held for the period ([`stop_setpoint`]).
@@ -501,8 +498,11 @@ impl Arrival {
 /// moving at `twist`) to the posture `target` the time-optimal way a
 /// differential drive can, with the same bang-bang set-points as [`steer`]:
 /// not yet arrived ([`Arrival`]), turn to face it (or to put the back to it,
-/// whichever turn is smaller) and dash, forwards or backwards; arrived, hold
-/// the place along the axis and turn to the target's heading.
+/// whichever turn is smaller) and, once turned to within `dash_heading_rad`
+/// of that, dash forwards or backwards towards the target's foot on the axis
+/// as it turns (each step brings the body closer; the turn's time is not given
+/// away standing); arrived, hold the place along the axis and turn to the
+/// target's heading.
 /// Each set-point can still stop on its target when held for the period, so a
 /// slow control loop on a drive with acceleration limits does not overshoot
 /// and spin, as a continuous-time posture law commanded at 5 Hz does.
@@ -514,6 +514,7 @@ pub fn return_to(
     drive: &DriveModel,
     period_s: f64,
     arrival: &Arrival,
+    dash_heading_rad: f64,
 ) -> Twist {
     let d = target.position - keeper.position;
     let heading = keeper.heading();
@@ -531,7 +532,7 @@ pub fn return_to(
     } else {
         angle_difference(target.heading(), heading)
     };
-    let u = if !far || e.abs() < DASH_HEADING_RAD {
+    let u = if !far || e.abs() < dash_heading_rad {
         linear(along)
     } else {
         linear(0.0)

@@ -4,6 +4,9 @@
 //! posture law they replace spins the keeper in place there.
 //! `improvements.cover_from_arc`: while a rebound rolls in the danger zone
 //! the keeper covers from its arc, not from the defending line.
+//! `improvements.return_either_way` and `return_dash_heading_rad`: the
+//! return takes the arc's heading the nearer way round, and dashes while it
+//! turns.
 
 use behaviour::{Goalkeeper, GoalkeeperConfig, WorldSnapshot};
 use field::{Field, Goal, Point2, Pose2, Vector2, angle_difference};
@@ -68,10 +71,22 @@ fn after_seen_jittered(
     seen_s: f64,
     jitter_m: f64,
 ) -> (Pose2<Goal>, f64) {
-    let s = setup();
-    let mut rng = ChaCha8Rng::seed_from_u64(2003);
     let mut config = GoalkeeperConfig::ours();
     config.improvements.return_to_arc = return_to_arc;
+    after_configured(config, start, ball, seconds, seen_s, jitter_m)
+}
+
+/// [`after_seen_jittered`] for the keeper `config`.
+fn after_configured(
+    config: GoalkeeperConfig,
+    start: Pose2<Goal>,
+    ball: Point2<Goal>,
+    seconds: f64,
+    seen_s: f64,
+    jitter_m: f64,
+) -> (Pose2<Goal>, f64) {
+    let s = setup();
+    let mut rng = ChaCha8Rng::seed_from_u64(2003);
     let mut gk = Goalkeeper::new(config).unwrap();
     let to_world = Field::default().goal_to_world();
     let mut run = ShotRun::placed_ball(&s, ball, start, 1);
@@ -112,15 +127,22 @@ fn after_seen_jittered(
     (run.plant().pose, turned)
 }
 
+/// How far the axis at `heading` is turned from the line at `line`, either
+/// way round, rad.
+fn axis_error(heading: f64, line: f64) -> f64 {
+    let e = angle_difference(heading, line).abs();
+    e.min(std::f64::consts::PI - e)
+}
+
 /// `pose` is within 0.1 m of the 1.2 m arc's point at `ball`'s bearing and
-/// within 0.3 rad of the arc's heading there (kicker outward), having turned
-/// less than 4 rad in all on the way.
+/// its axis within 0.3 rad of the arc's there (either way round:
+/// `return_either_way`), having turned less than 4 rad in all on the way.
 fn assert_back_on_arc(pose: Pose2<Goal>, ball: Point2<Goal>, turned: f64) {
     let bearing = ball.y.atan2(ball.x);
     let on_arc = Point2::<Goal>::new(1.2 * bearing.cos(), 1.2 * bearing.sin());
     let heading = bearing - std::f64::consts::FRAC_PI_2;
     let off_m = pose.position.distance(on_arc);
-    let heading_error = angle_difference(pose.heading(), heading).abs();
+    let heading_error = axis_error(pose.heading(), heading);
     assert!(off_m < 0.1, "{off_m} m from the arc point: {pose:?}");
     assert!(
         heading_error < 0.3,
@@ -157,6 +179,64 @@ fn a_keeper_left_off_its_arc_and_turned_goes_back_and_faces_along_it() {
 }
 
 #[test]
+fn a_keeper_turned_the_long_way_round_on_its_arc_takes_the_arc_the_other_way() {
+    // On its arc point for the ball at (−1.25, 5), turned 2.2 rad from the
+    // arc's heading (kicker outward): facing along the arc the other way
+    // round is 0.94 rad away. With `return_either_way` it turns that way and
+    // stays (the arc law for the kicker on the other side); without it, it
+    // turns the long way round, through the heading that faces the shooter.
+    let ball = Point2::<Goal>::new(-1.25, 5.0);
+    let bearing = ball.y.atan2(ball.x);
+    let on_arc = Point2::<Goal>::new(1.2 * bearing.cos(), 1.2 * bearing.sin());
+    let heading = bearing - std::f64::consts::FRAC_PI_2;
+    let start = Pose2::new(on_arc, heading + 2.2);
+    let run = |either_way: bool| {
+        let mut config = GoalkeeperConfig::ours();
+        config.improvements.return_either_way = either_way;
+        after_configured(config, start, ball, 3.0, f64::INFINITY, 0.0)
+    };
+    let (back, turned) = run(true);
+    assert!(back.position.distance(on_arc) < 0.1, "{back:?}");
+    assert!(axis_error(back.heading(), heading) < 0.1, "{back:?}");
+    assert!(turned < 1.3, "turned {turned} rad in all: {back:?}");
+    let (long_way, turned) = run(false);
+    assert!(
+        angle_difference(long_way.heading(), heading).abs() < 0.3,
+        "{long_way:?}"
+    );
+    assert!(turned > 1.8, "turned {turned} rad in all: {long_way:?}");
+}
+
+#[test]
+fn a_keeper_off_its_arc_dashes_while_it_turns_to_face_its_point() {
+    // 0.35 m outside its arc point for the ball at (−1.25, 5), its axis
+    // 0.6 rad from the line to the point (as a save leaves it): within
+    // `return_dash_heading_rad` (45°) it dashes towards the point's foot on
+    // its axis from the first cycle, turning on as it goes; turning first and
+    // dashing only within 0.3 rad of facing the point (the return before)
+    // gives the turn's time away.
+    let ball = Point2::<Goal>::new(-1.25, 5.0);
+    let bearing = ball.y.atan2(ball.x);
+    let out = Vector2::<Goal>::from_angle(bearing);
+    let on_arc = Point2::<Goal>::origin() + out * 1.2;
+    let start = Pose2::new(on_arc + out * 0.35, bearing + std::f64::consts::PI + 0.6);
+    let run = |dash_heading_rad: f64, seconds: f64| {
+        let mut config = GoalkeeperConfig::ours();
+        config.improvements.return_dash_heading_rad = dash_heading_rad;
+        after_configured(config, start, ball, seconds, f64::INFINITY, 0.0)
+    };
+    let dash = std::f64::consts::FRAC_PI_4;
+    // When written, after 1.2 s: 0.11 m from the point against 0.27 m.
+    let (early, _) = run(dash, 1.2);
+    let (late, _) = run(0.3, 1.2);
+    let (e, l) = (early.position.distance(on_arc), late.position.distance(on_arc));
+    assert!(e < 0.15, "dashing while it turns: {e} m from the point: {early:?}");
+    assert!(l > 0.2, "turning first: {l} m from the point: {late:?}");
+    let (back, turned) = run(dash, 3.0);
+    assert_back_on_arc(back, ball, turned);
+}
+
+#[test]
 fn a_keeper_waiting_for_the_ball_goes_to_its_safe_spot_without_spinning() {
     // Turned 2 rad off the goal line and 0.3 m beside the safe spot (0, 0.6),
     // as a save leaves it, the keeper sees the ball for 0.4 s, then loses it
@@ -166,7 +246,8 @@ fn a_keeper_waiting_for_the_ball_goes_to_its_safe_spot_without_spinning() {
     let start = Pose2::from_xy_heading(0.3, 0.5, 2.0);
     let spot = Point2::<Goal>::new(0.0, 0.6);
     let (back, turned) = after_seen(true, start, ball, 4.0, 0.4);
-    let heading_error = angle_difference(back.heading(), 0.0).abs();
+    // Along the line either way round (`return_either_way`).
+    let heading_error = axis_error(back.heading(), 0.0);
     assert!(back.position.distance(spot) < 0.05, "{back:?}");
     assert!(heading_error < 0.1, "{heading_error} rad off: {back:?}");
     assert!(turned < 4.5, "turned {turned} rad in all");

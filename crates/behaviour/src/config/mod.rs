@@ -128,6 +128,21 @@ pub struct Improvements {
     /// shot keeps the line law, and so does a ball with no velocity estimate
     /// yet (the report's tracker before its third frame). Default: true.
     pub cover_from_arc: bool,
+    /// The return manoeuvre and FOLLOW_ARC take the arc's heading (and
+    /// WAIT4BALL's and GO2AREA's spot's) either way round, whichever is
+    /// nearer: the body covers and dashes along its axis forwards or
+    /// backwards alike, and a keeper turned more than a right angle from the
+    /// heading turned the long way round before (traced in series: turning
+    /// from 2.2 rad to 0.2 rad through the radial heading, it was kicked
+    /// facing the shooter). On its arc turned round it runs the arc law for
+    /// the kicker on the other side; KICK_BALL turns the kicker to the ball
+    /// as before. Default: true.
+    pub return_either_way: bool,
+    /// The return manoeuvre dashes towards the target's foot on its axis once
+    /// turned to within this of facing the target (or of putting its back to
+    /// it), rad, turning on as it goes; beyond it, it turns on the spot. At
+    /// 45° the foot is 71 % of the way. Default: 0.785.
+    pub return_dash_heading_rad: f64,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
     /// faster than 8 m/s confirms on its fourth frame, 0.6 s at 5 Hz). Default: 0.8.
@@ -164,6 +179,8 @@ impl Improvements {
         return_off_arc_m: 0.1,
         return_heading_rad: 0.3,
         cover_from_arc: false,
+        return_either_way: false,
+        return_dash_heading_rad: std::f64::consts::FRAC_PI_4,
         hold_max_s: 0.8,
         team_ball: false,
         team_ball_max_age_s: 0.3,
@@ -182,6 +199,7 @@ impl Improvements {
         tentative_shots: true,
         return_to_arc: true,
         cover_from_arc: true,
+        return_either_way: true,
         team_ball: true,
         ..Self::NONE
     };
@@ -190,7 +208,7 @@ impl Improvements {
         bounds::fields!(self, "improvements.", positive_at_most(FIELD_M): entry_line_min_m,
             entry_line_max_m, team_ball_max_spread_m, return_off_arc_m)?;
         bounds::fields!(self, "improvements.", positive_at_most(std::f64::consts::PI):
-            return_heading_rad)?;
+            return_heading_rad, return_dash_heading_rad)?;
         bounds::require(
             "improvements.entry_line_max_m",
             self.entry_line_max_m,

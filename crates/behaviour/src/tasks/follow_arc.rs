@@ -1,6 +1,8 @@
 //! GO_CENTER and FOLLOW_ARC: cover the goal from the arc, facing a ball (a
 //! virtual one at the field centre before any ball is seen).
 
+use std::f64::consts::FRAC_PI_2;
+
 use control::ControlError;
 use control::arc_law::front_bearing;
 use field::{Goal, Point2};
@@ -50,10 +52,16 @@ pub fn follow_arc(c: &TaskContext<'_>, ball: Point2<Goal>) -> Result<TaskOutput,
 }
 
 /// With `return_to_arc`: off the arc or turned, the bang-bang manoeuvre back
-/// to the arc law's target posture; on it, the arc law alone.
+/// to the arc law's target posture; on it, the arc law alone. With
+/// `return_either_way`, a keeper turned by more than a right angle from the
+/// arc's heading takes the arc the other way round (the law for the kicker on
+/// the other side): the body covers and dashes along the arc either way.
 fn return_to_arc(c: &TaskContext<'_>, psi: f64, radius: f64) -> Result<TaskOutput, ControlError> {
     let imp = c.config.improvements;
-    let out = c.laws.arc.command(c.keeper, psi, radius)?;
+    let mut out = c.laws.arc.command(c.keeper, psi, radius)?;
+    if imp.return_either_way && out.e2_rad.abs() > FRAC_PI_2 {
+        out = c.laws.arc_turned.command(c.keeper, psi, radius)?;
+    }
     let target = out.target;
     if out.e1_m.abs() <= imp.return_off_arc_m && out.e2_rad.abs() <= imp.return_heading_rad {
         return Ok(TaskOutput::motion(out.twist, Some(target.position)));

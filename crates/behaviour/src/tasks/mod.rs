@@ -15,7 +15,9 @@ pub use intercept::planned_meeting_output;
 mod kick_ball;
 mod self_localize;
 
-use field::{Goal, Point2, Pose2, Transform, World};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use field::{Goal, Point2, Pose2, Transform, World, angle_difference};
 use kinematics::Twist;
 use messages::{Behaviour, KickCommand, PredicateSet, Task};
 
@@ -136,10 +138,18 @@ impl TaskOutput {
 /// on this keeper's drive (`control::return_to`), arriving within half of
 /// `return_off_arc_m` and staying arrived within the whole of it while turned
 /// by at most `return_heading_rad` (FOLLOW_ARC's band; WAIT4BALL and GO2AREA
-/// run it every cycle, on a pose that may jitter).
+/// run it every cycle, on a pose that may jitter), dashing once turned to
+/// within `return_dash_heading_rad`. With `return_either_way` the target's
+/// heading is taken the nearer way round.
 fn return_to(c: &TaskContext<'_>, target: Pose2<Goal>) -> Twist {
     let drive = crate::improvements::drive_model(&c.config.body, c.cycle_s);
     let imp = &c.config.improvements;
+    let turned = angle_difference(target.heading(), c.keeper.heading()).abs() > FRAC_PI_2;
+    let target = if imp.return_either_way && turned {
+        Pose2::new(target.position, target.heading() + PI)
+    } else {
+        target
+    };
     control::return_to(
         target,
         c.keeper,
@@ -151,6 +161,7 @@ fn return_to(c: &TaskContext<'_>, target: Pose2<Goal>) -> Twist {
             hold_m: imp.return_off_arc_m,
             hold_heading_rad: imp.return_heading_rad,
         },
+        imp.return_dash_heading_rad,
     )
 }
 
