@@ -38,8 +38,7 @@ impl Laws {
             FinalApproach::new(config.final_approach).map_err(in_table("final_approach"))?;
         Ok(Self {
             arc: ArcLaw::new(config.arc, config.kicker).map_err(in_table("arc"))?,
-            arc_turned: ArcLaw::new(config.arc, config.kicker.other())
-                .map_err(in_table("arc"))?,
+            arc_turned: ArcLaw::new(config.arc, config.kicker.other()).map_err(in_table("arc"))?,
             line: LineLaw::new(config.line, config.kicker).map_err(in_table("line"))?,
             posture: PostureLaw::new(config.posture).map_err(in_table("posture"))?,
             finish: config.tasks.final_approach.then_some(finish),

@@ -229,8 +229,14 @@ fn a_keeper_off_its_arc_dashes_while_it_turns_to_face_its_point() {
     // When written, after 1.2 s: 0.11 m from the point against 0.27 m.
     let (early, _) = run(dash, 1.2);
     let (late, _) = run(0.3, 1.2);
-    let (e, l) = (early.position.distance(on_arc), late.position.distance(on_arc));
-    assert!(e < 0.15, "dashing while it turns: {e} m from the point: {early:?}");
+    let (e, l) = (
+        early.position.distance(on_arc),
+        late.position.distance(on_arc),
+    );
+    assert!(
+        e < 0.15,
+        "dashing while it turns: {e} m from the point: {early:?}"
+    );
     assert!(l > 0.2, "turning first: {l} m from the point: {late:?}");
     let (back, turned) = run(dash, 3.0);
     assert_back_on_arc(back, ball, turned);

@@ -140,8 +140,10 @@ pub struct Improvements {
     pub return_either_way: bool,
     /// The return manoeuvre dashes towards the target's foot on its axis once
     /// turned to within this of facing the target (or of putting its back to
-    /// it), rad, turning on as it goes; beyond it, it turns on the spot. At
-    /// 45° the foot is 71 % of the way. Default: 0.785.
+    /// it), rad, turning on as it goes; beyond it, it turns on the spot.
+    /// Wider (45°, 0.785: the foot is then 71 % of the way) wins in series
+    /// at short gaps and loses in the team-ball game (docs/simulation.md
+    /// In-game item 9). Default: 0.3.
     pub return_dash_heading_rad: f64,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
@@ -180,7 +182,7 @@ impl Improvements {
         return_heading_rad: 0.3,
         cover_from_arc: false,
         return_either_way: false,
-        return_dash_heading_rad: std::f64::consts::FRAC_PI_4,
+        return_dash_heading_rad: 0.3,
         hold_max_s: 0.8,
         team_ball: false,
         team_ball_max_age_s: 0.3,
