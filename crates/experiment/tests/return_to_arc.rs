@@ -57,26 +57,20 @@ fn after_seen(
     seconds: f64,
     seen_s: f64,
 ) -> (Pose2<Goal>, f64) {
-    after_seen_jittered(return_to_arc, start, ball, seconds, seen_s, 0.0)
+    after_configured(ours(return_to_arc), start, ball, seconds, seen_s, 0.0)
 }
 
-/// [`after_seen`], the keeper's pose reported with a localizer's jitter: the
-/// true position offset by up to `jitter_m` along each axis, uniformly and
-/// anew every cycle (seeded), as a vision pose tracker's estimate.
-fn after_seen_jittered(
-    return_to_arc: bool,
-    start: Pose2<Goal>,
-    ball: Point2<Goal>,
-    seconds: f64,
-    seen_s: f64,
-    jitter_m: f64,
-) -> (Pose2<Goal>, f64) {
+/// Our design with `return_to_arc` as given.
+fn ours(return_to_arc: bool) -> GoalkeeperConfig {
     let mut config = GoalkeeperConfig::ours();
     config.improvements.return_to_arc = return_to_arc;
-    after_configured(config, start, ball, seconds, seen_s, jitter_m)
+    config
 }
 
-/// [`after_seen_jittered`] for the keeper `config`.
+/// [`after_seen`] for the keeper `config`, its pose reported with a
+/// localizer's jitter: the true position offset by up to `jitter_m` along
+/// each axis, uniformly and anew every cycle (seeded), as a vision pose
+/// tracker's estimate.
 fn after_configured(
     config: GoalkeeperConfig,
     start: Pose2<Goal>,
@@ -127,6 +121,14 @@ fn after_configured(
     (run.plant().pose, turned)
 }
 
+/// The 1.2 m arc for `ball`: its bearing, the arc point there and the arc's
+/// heading (kicker outward).
+fn arc_for(ball: Point2<Goal>) -> (f64, Point2<Goal>, f64) {
+    let bearing = ball.y.atan2(ball.x);
+    let on_arc = Point2::<Goal>::new(1.2 * bearing.cos(), 1.2 * bearing.sin());
+    (bearing, on_arc, bearing - std::f64::consts::FRAC_PI_2)
+}
+
 /// How far the axis at `heading` is turned from the line at `line`, either
 /// way round, rad.
 fn axis_error(heading: f64, line: f64) -> f64 {
@@ -138,9 +140,7 @@ fn axis_error(heading: f64, line: f64) -> f64 {
 /// its axis within 0.3 rad of the arc's there (either way round:
 /// `return_either_way`), having turned less than 4 rad in all on the way.
 fn assert_back_on_arc(pose: Pose2<Goal>, ball: Point2<Goal>, turned: f64) {
-    let bearing = ball.y.atan2(ball.x);
-    let on_arc = Point2::<Goal>::new(1.2 * bearing.cos(), 1.2 * bearing.sin());
-    let heading = bearing - std::f64::consts::FRAC_PI_2;
+    let (_, on_arc, heading) = arc_for(ball);
     let off_m = pose.position.distance(on_arc);
     let heading_error = axis_error(pose.heading(), heading);
     assert!(off_m < 0.1, "{off_m} m from the arc point: {pose:?}");
@@ -157,9 +157,7 @@ fn a_keeper_left_off_its_arc_and_turned_goes_back_and_faces_along_it() {
     // kicker outward, the keeper heads along the arc. It starts 0.5 m outside
     // the arc, 1.2 rad off that heading (as a save leaves it).
     let ball = Point2::<Goal>::new(-1.25, 5.0);
-    let bearing = ball.y.atan2(ball.x);
-    let on_arc = Point2::<Goal>::new(1.2 * bearing.cos(), 1.2 * bearing.sin());
-    let heading = bearing - std::f64::consts::FRAC_PI_2;
+    let (bearing, on_arc, heading) = arc_for(ball);
     let start = Pose2::new(
         Point2::new(1.7 * bearing.cos() + 0.1, 1.7 * bearing.sin()),
         heading + 1.2,
@@ -186,9 +184,7 @@ fn a_keeper_turned_the_long_way_round_on_its_arc_takes_the_arc_the_other_way() {
     // stays (the arc law for the kicker on the other side); without it, it
     // turns the long way round, through the heading that faces the shooter.
     let ball = Point2::<Goal>::new(-1.25, 5.0);
-    let bearing = ball.y.atan2(ball.x);
-    let on_arc = Point2::<Goal>::new(1.2 * bearing.cos(), 1.2 * bearing.sin());
-    let heading = bearing - std::f64::consts::FRAC_PI_2;
+    let (_, on_arc, heading) = arc_for(ball);
     let start = Pose2::new(on_arc, heading + 2.2);
     let run = |either_way: bool| {
         let mut config = GoalkeeperConfig::ours();
@@ -277,7 +273,7 @@ fn a_keeper_waiting_at_its_safe_spot_on_a_jittery_pose_does_not_turn_to_and_fro(
     let ball = Point2::<Goal>::new(-1.25, 5.0);
     let start = Pose2::from_xy_heading(0.0, 0.6, 0.0);
     let spot = Point2::<Goal>::new(0.0, 0.6);
-    let (back, turned) = after_seen_jittered(true, start, ball, 6.0, 0.4, 0.04);
+    let (back, turned) = after_configured(ours(true), start, ball, 6.0, 0.4, 0.04);
     let heading_error = angle_difference(back.heading(), 0.0).abs();
     assert!(back.position.distance(spot) < 0.1, "{back:?}");
     assert!(heading_error < 0.1, "{heading_error} rad off: {back:?}");
