@@ -409,7 +409,7 @@ fn the_balls_rim_on_a_yellowish_carpet_is_no_yellow_goal() {
     assert!(wrong_t >= 50, "{wrong_t}: the case does not arise");
     assert!(4 * wrong <= wrong_t, "{wrong} vs {wrong_t}");
     // The price: the goal's own pixels blended with the carpet at the rim
-    // look the same (223 of the thresholds' 283 stay the goal's here); the
+    // look the same (228 of the thresholds' 283 stay the goal's here); the
     // thresholds' class without a model of its own is not swallowed by the
     // blends (without `KEPT_COST` a few per cent would stay).
     assert!(4 * right >= 3 * right_t, "{right} vs {right_t}");

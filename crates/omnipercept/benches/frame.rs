@@ -72,6 +72,19 @@ fn frame(c: &mut Criterion) {
     c.bench_function("classify_annulus_fitted_640x480", |b| {
         b.iter(|| fitted_classes.classify(RgbView::from(black_box(&image)), &fitted))
     });
+    // Building that table (once per camera file): every colour cell's
+    // eight sub-cells explained by the models.
+    let mut slow = c.benchmark_group("colour_table");
+    slow.sample_size(10);
+    slow.bench_function("fitted_build", |b| {
+        b.iter(|| {
+            ColourTable::new(ColourThresholds {
+                fitted: Some(nominal_models()),
+                ..ColourThresholds::default()
+            })
+        })
+    });
+    slow.finish();
     c.bench_function("ball_detector_on_classes_640x480", |b| {
         b.iter(|| ball.detect(black_box(&classes)).is_some())
     });

@@ -102,10 +102,11 @@ impl ClassMap {
                 continue;
             };
             match data.get(3 * a..3 * b).filter(|_| fits) {
-                // Without blends (no fitted models), the table's classes.
-                Some(rgb) if !table.has_blends() => {
+                // Without blends or refined cells (no fitted models), the
+                // table's classes.
+                Some(rgb) if !table.has_codes() => {
                     for (cell, p) in cells.iter_mut().zip(rgb.chunks_exact(3)) {
-                        *cell = table.class(p[0], p[1], p[2]);
+                        *cell = table.coarse_class(p[0], p[1], p[2]);
                     }
                 }
                 Some(rgb) => {

@@ -3,7 +3,12 @@
 //! Hue does not change with a global gain and changes little with a moderate tint,
 //! and the value/saturation tests are loose, so one table serves bright and dim
 //! frames. Each table cell covers 8 × 8 × 8 RGB levels and holds the class of the
-//! cell's centre colour.
+//! cell's centre colour. With fitted models a cell holds the class of its eight
+//! half-size sub-cells' centres (a 64³ table), stored once where they agree and
+//! per sub-cell where they do not: where the classes crowd (a dark goal beside
+//! black, a blend at a class's floor) a cell of 8 levels is as wide as the
+//! colour's distance from the next class, and the class of its centre is the
+//! wrong one for much of it (docs/vision.md).
 
 use serde::{Deserialize, Serialize};
 
@@ -221,7 +226,7 @@ impl ColourThresholds {
     pub fn explain(&self, rgb: [u8; 3]) -> Explanation {
         let thresholds = self.classify_hsv(hsv(rgb));
         match &self.fitted {
-            Some(models) => models.explain(rgb, thresholds),
+            Some(models) => models.explain_with_hue(rgb, thresholds, self.hue_class(hsv(rgb))),
             None => Explanation {
                 class: thresholds,
                 blend: None,
@@ -279,6 +284,22 @@ impl ColourThresholds {
             .filter(|(d, _)| *d <= reach_deg)
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .map_or(thresholds, |(_, class)| class)
+    }
+
+    /// The chromatic class whose hue range holds a colour's hue, given as
+    /// (hue degrees, saturation, value), when it is chromatic (saturation
+    /// above white's ceiling, not black), the classes' own floors not
+    /// applied: where a blend of a goal with a white surface turns from
+    /// white to the goal's colour. `Unknown` otherwise.
+    #[must_use]
+    pub fn hue_class(&self, (h, s, v): (f64, f64, f64)) -> ColourClass {
+        if v < self.black_max_value || s <= self.achromatic_max_saturation {
+            return ColourClass::Unknown;
+        }
+        self.hue_ranges()
+            .into_iter()
+            .find(|(range, _)| range.contains(h))
+            .map_or(ColourClass::Unknown, |(_, c)| c)
     }
 
     /// The class of a colour given as (hue degrees, saturation, value) by the
@@ -346,6 +367,9 @@ const CELLS: usize = LEVELS * LEVELS * LEVELS;
 /// A cell's code below this is its class's number; from it on, an entry of
 /// the table's blends.
 const FIRST_BLEND: usize = ColourClass::ALL.len();
+/// The code of a cell whose sub-cells differ: the colour's code is its
+/// sub-cell's (`ColourTable::fine`).
+const REFINED: u8 = u8::MAX;
 
 /// The class of each code: its class's for the first, `Unknown` for blends.
 const CLASS_OF_CODE: [ColourClass; 256] = {
@@ -374,10 +398,43 @@ pub struct ColourTable {
     /// ([`crate::ClassMap`]): a blend of the ball's class beside another
     /// blend is no ball's rim.
     alone: Box<[u64; CELLS / 64]>,
-    /// The distinct blends of the cells (at most 16 pairs × 2 classes × 7
-    /// fallbacks < 249).
+    /// The distinct blends of the cells (at most 17 pairs × 2 classes × 7
+    /// fallbacks < 248).
     blends: Vec<BlendCell>,
+    /// The cells coded `REFINED` (only with fitted models): each one's
+    /// eight sub-cells.
+    fine: Vec<FineCell>,
+    /// Per cell, its entry in `fine` (empty without refined cells).
+    fine_at: Vec<u16>,
     thresholds: ColourThresholds,
+}
+
+/// What the table holds for one colour: its class by colour alone, its code
+/// and whether it is one surface alone (see `ColourTable`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Entry {
+    class: ColourClass,
+    code: u8,
+    alone: bool,
+}
+
+/// A cell of 8 levels a side split into its eight sub-cells of 4 (index:
+/// the third bit of red, green and blue, in that order).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct FineCell {
+    classes: [ColourClass; 8],
+    codes: [u8; 8],
+    /// One bit per sub-cell.
+    alone: u8,
+}
+
+impl FineCell {
+    /// The sub-cell of an RGB colour.
+    #[inline]
+    const fn sub(r: u8, g: u8, b: u8) -> usize {
+        let bit = 7 - BITS;
+        ((((r >> bit) & 1) << 2) | (((g >> bit) & 1) << 1) | ((b >> bit) & 1)) as usize
+    }
 }
 
 /// A colour the fitted models take for a blend of two surfaces.
@@ -407,56 +464,50 @@ impl ColourTable {
         let mut codes = Box::new([0u8; CELLS]);
         let mut blends: Vec<BlendCell> = Vec::new();
         let mut alone = Box::new([0u64; CELLS / 64]);
-        for (i, (class, code)) in classes.iter_mut().zip(codes.iter_mut()).enumerate() {
-            let rgb = [
-                centre(i >> (2 * BITS)),
-                centre((i >> BITS) % LEVELS),
-                centre(i % LEVELS),
-            ];
-            let e = thresholds.explain(rgb);
-            *class = e.class;
-            *code = e.class as u8;
-            if e.blend.is_none() {
-                alone[i / 64] |= 1 << (i % 64);
-            }
-            let mut otherwise = thresholds.fallback(rgb);
-            // The ball's rim with no ball beside it is no ball: a class
-            // without a model within a tint's reach, if any.
-            if e.class == ColourClass::Orange
-                && otherwise == ColourClass::Orange
-                && e.blend.is_some()
-            {
-                otherwise = thresholds.fallback_within(rgb, TINT_REACH_DEG);
-            }
-            // A blend whose fallback is its class too, or no class, needs
-            // no check: the check decides between two classes. The floor's
-            // colour that is also a blend (`Explanation::edge`) is checked
-            // too, and a class alone that the ball's blend explains nearly as
-            // well: the blend's class beside both its surfaces, else the
-            // cell's own.
-            let cell = e
-                .blend
-                .filter(|_| otherwise != e.class && otherwise != ColourClass::Unknown)
-                .map(|of| BlendCell {
-                    class: e.class,
-                    of,
-                    otherwise,
-                })
-                .or(e.edge.map(|(class, of)| BlendCell {
-                    class,
-                    of,
-                    otherwise: e.class,
-                }));
-            if let Some(cell) = cell {
-                let k = blends.iter().position(|b| *b == cell).unwrap_or_else(|| {
-                    blends.push(cell);
-                    blends.len() - 1
+        let mut fine = Vec::new();
+        let mut fine_at = Vec::new();
+        let refine = thresholds.fitted.is_some();
+        if refine {
+            fine_at = vec![0u16; CELLS];
+        }
+        for i in 0..CELLS {
+            let channels = [i >> (2 * BITS), (i >> BITS) % LEVELS, i % LEVELS];
+            let entry = if refine {
+                // The sub-cells' centres, a quarter of a cell from its own.
+                let at =
+                    |k: usize, j: usize| (channels[k] * step + step / 4 + (j & 1) * step / 2) as u8;
+                let sub: [Entry; 8] = std::array::from_fn(|j| {
+                    let rgb = [at(0, j >> 2), at(1, j >> 1), at(2, j)];
+                    Self::entry(&thresholds, rgb, &mut blends)
                 });
-                // Past a u8's codes (never, by the count above) the blend
-                // keeps its class unconfirmed.
-                if let Ok(c) = u8::try_from(FIRST_BLEND + k) {
-                    *code = c;
+                if sub.iter().all(|e| *e == sub[0]) {
+                    sub[0]
+                } else if let (Ok(k), Some(at)) = (u16::try_from(fine.len()), fine_at.get_mut(i)) {
+                    *at = k;
+                    fine.push(FineCell {
+                        classes: sub.map(|e| e.class),
+                        codes: sub.map(|e| e.code),
+                        alone: sub
+                            .iter()
+                            .enumerate()
+                            .fold(0, |bits, (j, e)| bits | (u8::from(e.alone) << j)),
+                    });
+                    Entry {
+                        class: sub[0].class,
+                        code: REFINED,
+                        alone: false,
+                    }
+                } else {
+                    // Never: there are fewer cells than a u16 counts.
+                    sub[0]
                 }
+            } else {
+                Self::entry(&thresholds, channels.map(centre), &mut blends)
+            };
+            classes[i] = entry.class;
+            codes[i] = entry.code;
+            if entry.alone {
+                alone[i / 64] |= 1 << (i % 64);
             }
         }
         Self {
@@ -464,8 +515,66 @@ impl ColourTable {
             codes,
             alone,
             blends,
+            fine,
+            fine_at,
             thresholds,
         }
+    }
+
+    /// What the table holds for `rgb`, its blend added to `blends` when new.
+    fn entry(thresholds: &ColourThresholds, rgb: [u8; 3], blends: &mut Vec<BlendCell>) -> Entry {
+        let e = thresholds.explain(rgb);
+        let mut otherwise = thresholds.fallback(rgb);
+        // The ball's rim with no ball beside it is no ball: a class
+        // without a model within a tint's reach, if any.
+        if e.class == ColourClass::Orange && otherwise == ColourClass::Orange && e.blend.is_some() {
+            otherwise = thresholds.fallback_within(rgb, TINT_REACH_DEG);
+        }
+        // A blend whose fallback is its class too, or no class, needs
+        // no check: the check decides between two classes. The floor's
+        // colour that is also a blend (`Explanation::edge`) is checked
+        // too, and a class alone that the ball's blend explains nearly as
+        // well: the blend's class beside both its surfaces, else the
+        // cell's own.
+        let cell = e
+            .blend
+            .filter(|_| otherwise != e.class && otherwise != ColourClass::Unknown)
+            .map(|of| BlendCell {
+                class: e.class,
+                of,
+                otherwise,
+            })
+            .or(e.edge.map(|(class, of)| BlendCell {
+                class,
+                of,
+                otherwise: e.class,
+            }));
+        let mut code = e.class as u8;
+        if let Some(cell) = cell {
+            let k = blends.iter().position(|b| *b == cell).unwrap_or_else(|| {
+                blends.push(cell);
+                blends.len() - 1
+            });
+            // Past the blends' codes (never, by the count above) the blend
+            // keeps its class unconfirmed.
+            if let Some(c) = u8::try_from(FIRST_BLEND + k).ok().filter(|c| *c < REFINED) {
+                code = c;
+            }
+        }
+        Entry {
+            class: e.class,
+            code,
+            alone: e.blend.is_none(),
+        }
+    }
+
+    /// The sub-cells of cell `i` when it is refined.
+    #[inline]
+    fn fine_cell(&self, i: usize) -> Option<&FineCell> {
+        if self.codes[i] != REFINED {
+            return None;
+        }
+        self.fine.get(usize::from(*self.fine_at.get(i)?))
     }
 
     /// Whether the models take an RGB colour for one surface alone (see
@@ -473,13 +582,22 @@ impl ColourTable {
     #[inline]
     pub(crate) fn alone(&self, r: u8, g: u8, b: u8) -> bool {
         let i = Self::index(r, g, b);
-        self.alone[i / 64] & (1 << (i % 64)) != 0
+        match self.fine_cell(i) {
+            Some(f) => f.alone & (1 << FineCell::sub(r, g, b)) != 0,
+            None => self.alone[i / 64] & (1 << (i % 64)) != 0,
+        }
     }
 
-    /// The code of an RGB colour (see `codes`).
+    /// The code of an RGB colour (see `codes`; a refined cell's sub-cell's).
     #[inline]
     pub(crate) fn code(&self, r: u8, g: u8, b: u8) -> u8 {
-        self.codes[Self::index(r, g, b)]
+        let i = Self::index(r, g, b);
+        match self.codes[i] {
+            REFINED => self.fine_cell(i).map_or(ColourClass::Unknown as u8, |f| {
+                f.codes[FineCell::sub(r, g, b)]
+            }),
+            code => code,
+        }
     }
 
     /// The class a code stands for, `Unknown` for a blend's code.
@@ -494,10 +612,11 @@ impl ColourTable {
         code as usize >= FIRST_BLEND
     }
 
-    /// Whether any cell holds a blend (only a table with fitted models).
+    /// Whether any cell holds a blend or is refined (only a table with
+    /// fitted models): then [`Self::code`] decides, not the cells' classes.
     #[must_use]
-    pub(crate) const fn has_blends(&self) -> bool {
-        !self.blends.is_empty()
+    pub(crate) const fn has_codes(&self) -> bool {
+        !self.blends.is_empty() || !self.fine.is_empty()
     }
 
     /// The blend a code stands for, none for a class's code.
@@ -529,6 +648,18 @@ impl ColourTable {
     #[inline]
     #[must_use]
     pub fn class(&self, r: u8, g: u8, b: u8) -> ColourClass {
+        let i = Self::index(r, g, b);
+        if self.fine.is_empty() {
+            return self.classes[i];
+        }
+        self.fine_cell(i)
+            .map_or(self.classes[i], |f| f.classes[FineCell::sub(r, g, b)])
+    }
+
+    /// The class of an RGB colour by its cell alone: [`Self::class`] for a
+    /// table without fitted models.
+    #[inline]
+    pub(crate) fn coarse_class(&self, r: u8, g: u8, b: u8) -> ColourClass {
         self.classes[Self::index(r, g, b)]
     }
 }
@@ -629,6 +760,85 @@ mod tests {
         }
         assert!(ColourThresholds::default().validate().is_ok());
         assert_eq!(ColourTable::default().classes, table.classes);
+    }
+
+    /// The thresholds and models fitted at venue seed 2415 (a dark blue
+    /// goal, its black robots; default mirror, 3 spots, with the servo),
+    /// rounded.
+    fn venue_2415() -> ColourThresholds {
+        use crate::colour_model::{ClassModel, ColourModels};
+        let m = |rgb, spread, brightness| {
+            Some(ClassModel {
+                rgb,
+                spread,
+                brightness,
+            })
+        };
+        let floor = |from_deg, to_deg, s| HueRange {
+            min_saturation: Some(s),
+            ..HueRange::new(from_deg, to_deg)
+        };
+        ColourThresholds {
+            black_max_value: 0.191,
+            white_min_value: 0.479,
+            min_saturation: 0.301,
+            green: floor(75.4, 151.0, 0.301),
+            blue: floor(187.4, 258.0, 0.487),
+            orange: floor(355.0, 38.0, 0.609),
+            fitted: Some(ColourModels {
+                green: m([69.0, 129.0, 58.0], 0.022, [0.805, 1.121]),
+                white: m([183.0, 196.0, 195.0], 0.018, [0.824, 1.162]),
+                blue: m([29.0, 59.0, 123.0], 0.026, [0.525, 1.134]),
+                orange: m([217.0, 99.0, 0.0], 0.009, [0.590, 1.041]),
+                black: m([14.0, 15.0, 14.0], 0.102, [0.786, 1.373]),
+                other: m([81.0, 87.0, 88.0], 0.024, [0.874, 1.138]),
+                ..ColourModels::default()
+            }),
+            ..ColourThresholds::default()
+        }
+    }
+
+    #[test]
+    fn a_fitted_table_decides_by_half_size_cells_where_the_classes_crowd() {
+        let t = venue_2415();
+        let table = ColourTable::new(t).unwrap();
+        // The goal dimmed at the mirror's rim (frame 1 of that venue's
+        // set): the goal by its own colour; the centre of its 8-level cell,
+        // (20, 36, 52), the goal's blend with black, which black holds most
+        // of. A table of the cells' centres gave it black.
+        let rim = [18, 32, 50];
+        assert_eq!(t.classify(rim), ColourClass::Blue);
+        assert_eq!(t.classify([20, 36, 52]), ColourClass::Black);
+        assert_eq!(table.class(18, 32, 50), ColourClass::Blue);
+        assert_eq!(table.class(16, 27, 47), ColourClass::Blue);
+        // Every colour reads what the centre of its 4-level sub-cell holds:
+        // class, code (its blend) and whether it is a surface alone.
+        let sub = |c: u8| c / 4 * 4 + 2;
+        for r in (0..=255u8).step_by(9) {
+            for g in (0..=255u8).step_by(9) {
+                for b in (0..=255u8).step_by(9) {
+                    let mut blends = Vec::new();
+                    let e = ColourTable::entry(&t, [sub(r), sub(g), sub(b)], &mut blends);
+                    let at = format!("{:?}", [r, g, b]);
+                    assert_eq!(table.class(r, g, b), e.class, "{at}");
+                    assert_eq!(table.alone(r, g, b), e.alone, "{at}");
+                    let code = table.code(r, g, b);
+                    assert_eq!(
+                        ColourTable::class_of_code(code),
+                        ColourTable::class_of_code(e.code),
+                        "{at}"
+                    );
+                    let blend = usize::from(e.code)
+                        .checked_sub(FIRST_BLEND)
+                        .map(|k| blends[k]);
+                    assert_eq!(table.blend_of_code(code), blend, "{at}");
+                }
+            }
+        }
+        // A table of thresholds alone keeps its cells' centres.
+        let plain = ColourTable::default();
+        assert!(plain.fine.is_empty() && !plain.has_codes());
+        assert!(!table.fine.is_empty());
     }
 
     #[test]

@@ -324,9 +324,24 @@ impl ColourModels {
 
     /// The same, and when the cheapest explanation is a blend, which two
     /// classes it blends: a blend lies at the edge between its two surfaces,
-    /// which the image can confirm ([`crate::ClassMap`]).
+    /// which the image can confirm ([`crate::ClassMap`]). The thresholds'
+    /// class stands for the colour's hue class too ([`Self::explain_with_hue`]).
     #[must_use]
     pub fn explain(&self, rgb: [u8; 3], thresholds: ColourClass) -> Explanation {
+        self.explain_with_hue(rgb, thresholds, thresholds)
+    }
+
+    /// The same, given also the class whose hue range holds the colour
+    /// where it is chromatic (`hue`: [`crate::ColourThresholds::hue_class`]):
+    /// a goal's blend with a white surface (its outer faces, a pole's top,
+    /// a line) of the goal's hue and chromatic is the goal's.
+    #[must_use]
+    pub fn explain_with_hue(
+        &self,
+        rgb: [u8; 3],
+        thresholds: ColourClass,
+        hue: ColourClass,
+    ) -> Explanation {
         let c = rgb.map(f64::from);
         let mut best = if thresholds == ColourClass::Unknown || self.has(thresholds) {
             (MAX_COST, ColourClass::Unknown, None)
@@ -393,6 +408,19 @@ impl ColourModels {
             })
         {
             best.1 = thresholds;
+        }
+        // Likewise its edge on a white surface, its outer faces above all
+        // (the goal's sides seen edge-on at the rim are a pixel wide): where
+        // the colour is chromatic and of the goal's hue. White's saturation
+        // ceiling is where a blend with white turns from white to a colour;
+        // the goal's own saturation floor, set for tinted greys, would keep
+        // most of its edge out. No constant of ours.
+        if matches!(hue, ColourClass::Blue | ColourClass::Yellow)
+            && best
+                .2
+                .is_some_and(|of| of.contains(&hue) && of.contains(&ColourClass::White))
+        {
+            best.1 = hue;
         }
         // The floor beyond the field (alone, or a blend it holds most of),
         // or a class alone where the ball's blend gives another, by a margin
@@ -560,14 +588,68 @@ mod tests {
             Some([ColourClass::Yellow, ColourClass::Unknown])
         );
         assert_eq!(class_by(&with_floor, top), ColourClass::Yellow);
-        // Its blend with a line, saturated enough for the thresholds'
-        // yellow, stays the class holding most of it.
+        // Its blend with a line, which the line holds most of: the goal's
+        // where it is chromatic, the line's where it is not (a sixth goal,
+        // saturation 0.14).
         let edge = mix(0.47, line);
         assert_eq!(
-            thresholds.classify_hsv(crate::colour::hsv(edge)),
-            ColourClass::Yellow
+            models.explain(edge, ColourClass::Unknown).blend,
+            Some([ColourClass::White, ColourClass::Yellow])
         );
-        assert_eq!(class(edge), ColourClass::White);
+        assert_eq!(
+            models.explain(edge, ColourClass::Unknown).class,
+            ColourClass::White
+        );
+        assert_eq!(class(edge), ColourClass::Yellow);
+        let faint = mix(0.15, line);
+        assert_eq!(class(faint), ColourClass::White);
+    }
+
+    #[test]
+    fn a_goals_edge_on_its_white_face_is_the_goal_where_it_is_chromatic() {
+        use crate::colour::{ColourThresholds, HueRange};
+        // Venue seed 2433 (5 spots, with the servo) as fitted there,
+        // rounded: its goal's side seen edge-on at the rim, a pixel wide
+        // beside its white outer face (frame 32 of that venue's set), is
+        // the goal's blend with the face that the face holds most of, and
+        // below the goal's own saturation floor (0.39 against 0.49).
+        let m = |rgb, spread, brightness| {
+            Some(ClassModel {
+                rgb,
+                spread,
+                brightness,
+            })
+        };
+        let thresholds = ColourThresholds {
+            blue: HueRange {
+                min_saturation: Some(0.486),
+                ..HueRange::new(176.6, 248.1)
+            },
+            white_min_value: 0.471,
+            fitted: Some(ColourModels {
+                white: m([168.0, 167.0, 183.0], 0.029, [0.839, 1.203]),
+                blue: m([33.0, 91.0, 151.0], 0.027, [0.459, 1.044]),
+                other: m([73.0, 73.0, 80.0], 0.031, [0.889, 1.309]),
+                ..ColourModels::default()
+            }),
+            ..ColourThresholds::default()
+        };
+        let side = [82, 111, 135];
+        let hsv = crate::colour::hsv(side);
+        assert_eq!(thresholds.classify_hsv(hsv), ColourClass::Unknown);
+        assert_eq!(thresholds.hue_class(hsv), ColourClass::Blue);
+        let e = thresholds.explain(side);
+        assert_eq!(e.blend, Some([ColourClass::White, ColourClass::Blue]));
+        assert_eq!(e.class, ColourClass::Blue);
+        // Without the hue's class (the thresholds' alone) it is the face's.
+        let models = thresholds.fitted.unwrap_or_default();
+        assert_eq!(
+            models.classify(side, ColourClass::Unknown),
+            ColourClass::White
+        );
+        // The face itself, and a blend too faint to be chromatic, are white.
+        assert_eq!(thresholds.classify([168, 167, 183]), ColourClass::White);
+        assert_eq!(thresholds.classify([140, 148, 170]), ColourClass::White);
     }
 
     #[test]
