@@ -242,24 +242,176 @@ pub fn compare(check: &Check, doc: &Doc, output: &str) -> Vec<Finding> {
     out
 }
 
-/// The builds the checks' commands need, as `cargo build …` commands: each
-/// `cargo run OPTIONS -- …` of a command becomes `cargo build OPTIONS`, once.
-/// Run before the timed checks, so a limit times the command, not a build.
+/// A `cargo run` that doccheck builds with the others and runs as its binary:
+/// only `--release`, `-p P`, `--bin B` and `--example E` (no `--bin` nor
+/// `--example`: the binary named as the package).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CargoRun {
+    /// `--release`.
+    pub release: bool,
+    /// `-p`.
+    pub package: String,
+    /// The binary, or the example when `example`.
+    pub target: String,
+    /// `--example`.
+    pub example: bool,
+}
+
+impl CargoRun {
+    /// Parses the options between `cargo run` and ` -- `; `None` for any other option.
+    #[must_use]
+    pub fn parse(options: &str) -> Option<Self> {
+        let words = shlex::split(options)?;
+        let (mut release, mut package, mut bin, mut example) = (false, None, None, None);
+        let mut it = words.iter();
+        while let Some(w) = it.next() {
+            match w.as_str() {
+                "--release" => release = true,
+                "-p" | "--package" => package = Some(it.next()?.clone()),
+                "--bin" => bin = Some(it.next()?.clone()),
+                "--example" => example = Some(it.next()?.clone()),
+                _ => return None,
+            }
+        }
+        let package = package?;
+        match (bin, example) {
+            (Some(_), Some(_)) => None,
+            (None, Some(e)) => Some(Self {
+                release,
+                package,
+                target: e,
+                example: true,
+            }),
+            (b, None) => Some(Self {
+                release,
+                target: b.unwrap_or_else(|| package.clone()),
+                package,
+                example: false,
+            }),
+        }
+    }
+
+    /// Where cargo puts the binary under `target_dir`.
+    #[must_use]
+    pub fn exe(&self, target_dir: &Path) -> PathBuf {
+        let dir = target_dir.join(if self.release { "release" } else { "debug" });
+        if self.example {
+            dir.join("examples").join(&self.target)
+        } else {
+            dir.join(&self.target)
+        }
+    }
+}
+
+/// Each `cargo run` of a command: its options (up to ` -- ` or the next
+/// `&`, `;`, `|`), and the text span from `cargo run` to just after ` -- `
+/// (or to the options' end).
+fn cargo_runs(cmd: &str) -> Vec<(&str, std::ops::Range<usize>)> {
+    let mut out = Vec::new();
+    for (start, _) in cmd.match_indices("cargo run ") {
+        let rest = &cmd[start + "cargo run ".len()..];
+        let stop = rest.find(['&', ';', '|']).unwrap_or(rest.len());
+        let (options, len) = match rest[..stop].find(" -- ") {
+            Some(i) => (&rest[..i], i + " -- ".len()),
+            None => (rest[..stop].trim_end(), rest[..stop].trim_end().len()),
+        };
+        out.push((options.trim(), start..start + "cargo run ".len() + len));
+    }
+    out
+}
+
+/// The builds the checks' commands need, run once before the timed checks so a
+/// limit times the command, not a build. The `cargo run`s [`CargoRun`] parses
+/// are built in one `cargo build` per profile: one feature resolution for all
+/// of them, so the tree is compiled once (separate `cargo build -p` calls each
+/// resolve their own features and rebuild most of it); every other
+/// `cargo run OPTIONS` becomes its own `cargo build OPTIONS`, once.
 #[must_use]
 pub fn builds(checks: &[Check]) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
+    let mut shared: Vec<CargoRun> = Vec::new();
+    let mut own: Vec<String> = Vec::new();
     for c in checks {
-        let cmd = c.run.as_deref().unwrap_or(&c.command);
-        for part in cmd.split("cargo run ").skip(1) {
-            let options = part.split(" -- ").next().unwrap_or("");
-            let options = options.split(['&', ';', '|']).next().unwrap_or("").trim();
-            let build = format!("cargo build {options}");
-            if !out.contains(&build) {
-                out.push(build);
+        for (options, _) in cargo_runs(c.run.as_deref().unwrap_or(&c.command)) {
+            match CargoRun::parse(options) {
+                Some(r) if !shared.contains(&r) => shared.push(r),
+                Some(_) => {}
+                None => {
+                    let build = format!("cargo build {options}");
+                    if !own.contains(&build) {
+                        own.push(build);
+                    }
+                }
             }
         }
     }
+    let mut out = Vec::new();
+    for release in [true, false] {
+        let runs: Vec<&CargoRun> = shared.iter().filter(|r| r.release == release).collect();
+        if runs.is_empty() {
+            continue;
+        }
+        let mut words = vec!["cargo build".to_string()];
+        if release {
+            words.push("--release".into());
+        }
+        let mut packages: Vec<&str> = runs.iter().map(|r| r.package.as_str()).collect();
+        packages.sort_unstable();
+        packages.dedup();
+        words.extend(packages.iter().map(|p| format!("-p {p}")));
+        for r in &runs {
+            let kind = if r.example { "--example" } else { "--bin" };
+            words.push(format!("{kind} {}", r.target));
+        }
+        out.push(words.join(" "));
+    }
+    out.extend(own);
     out
+}
+
+/// The command a check runs, with each `cargo run` that [`CargoRun`] parses
+/// replaced by its binary under `target_dir`, built by [`builds`]: the same
+/// program on the same arguments, without cargo resolving its features again.
+#[must_use]
+pub fn direct(cmd: &str, target_dir: &Path) -> String {
+    let mut out = String::new();
+    let mut at = 0;
+    for (options, span) in cargo_runs(cmd) {
+        let Some(r) = CargoRun::parse(options) else {
+            continue;
+        };
+        let exe = r.exe(target_dir).display().to_string();
+        out.push_str(&cmd[at..span.start]);
+        out.push_str(&shlex::try_quote(&exe).map_or(exe.clone(), |q| q.into_owned()));
+        if span.end < cmd.len() && cmd[..span.end].ends_with(" -- ") {
+            out.push(' ');
+        }
+        at = span.end;
+    }
+    out.push_str(&cmd[at..]);
+    out
+}
+
+/// Cargo's target dir for the workspace at `root` (`cargo metadata`: it
+/// honours `CARGO_TARGET_DIR` and the config).
+///
+/// # Errors
+/// Cargo does not run or prints no target dir.
+pub fn target_dir(root: &Path) -> Result<PathBuf, String> {
+    let out = Command::new("cargo")
+        .args(["metadata", "--no-deps", "--format-version", "1"])
+        .current_dir(root)
+        .stderr(Stdio::inherit())
+        .output()
+        .map_err(|e| format!("cargo metadata does not start: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("cargo metadata failed ({})", out.status));
+    }
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("cargo metadata printed no JSON: {e}"))?;
+    meta.get("target_directory")
+        .and_then(serde_json::Value::as_str)
+        .map(PathBuf::from)
+        .ok_or_else(|| "cargo metadata names no target_directory".to_string())
 }
 
 /// A check that only runs `command` (a build), under the longest limit.
@@ -393,7 +545,7 @@ mod tests {
     }
 
     #[test]
-    fn each_cargo_run_is_built_once_before_the_timed_runs() {
+    fn the_cargo_runs_are_built_together_once_before_the_timed_runs() {
         let a = Check {
             run: Some("cargo run --release -p goalkeeper -- --record $X && stat $X".into()),
             ..check("x")
@@ -406,13 +558,52 @@ mod tests {
             command: "cargo run --release -p behaviour --example coverage".into(),
             ..check("x")
         };
+        let d = Check {
+            command:
+                "cargo run -p replay --bin venue-trial -- --frames 1; cargo run --features f -p x"
+                    .into(),
+            ..check("x")
+        };
         assert_eq!(
-            builds(&[a, b, c]),
+            builds(&[a, b, c, d]),
             vec![
-                "cargo build --release -p goalkeeper".to_string(),
-                "cargo build --release -p behaviour --example coverage".to_string()
+                "cargo build --release -p behaviour -p goalkeeper --bin goalkeeper --example coverage"
+                    .to_string(),
+                "cargo build -p replay --bin venue-trial".to_string(),
+                "cargo build --features f -p x".to_string(),
             ]
         );
+    }
+
+    #[test]
+    fn a_cargo_run_becomes_its_binary_and_any_other_option_stays_with_cargo() {
+        let t = Path::new("/t");
+        assert_eq!(
+            direct(
+                "cargo run --release -p goalkeeper -- --record $X && stat $X",
+                t
+            ),
+            "/t/release/goalkeeper --record $X && stat $X"
+        );
+        assert_eq!(
+            direct("cargo run --release -p goalkeeper", t),
+            "/t/release/goalkeeper"
+        );
+        assert_eq!(
+            direct("cargo run -p cycle --example tracker_compare | head", t),
+            "/t/debug/examples/tracker_compare | head"
+        );
+        let kept = "cargo run --features f -p x -- a";
+        assert_eq!(direct(kept, t), kept);
+        assert_eq!(
+            direct(
+                "cargo run --release -p replay --bin venue-trial -- --seeds 1..2",
+                Path::new("/a b")
+            ),
+            "'/a b/release/venue-trial' --seeds 1..2"
+        );
+        assert_eq!(CargoRun::parse("-p x --bin a --example b"), None);
+        assert_eq!(CargoRun::parse("--release"), None);
     }
 
     #[test]

@@ -49,23 +49,35 @@ fn check(cli: &Cli) -> Result<usize> {
     }
     let manifest =
         commands::read_manifest(&docs_dir.join("checks.toml")).map_err(anyhow::Error::msg)?;
-    if cli.run {
+    // With --run: the commands' builds first, then each `cargo run` as its binary.
+    let target_dir = if cli.run {
+        let dir = commands::target_dir(&cli.root).map_err(anyhow::Error::msg)?;
         for b in commands::builds(&manifest.checks) {
             eprintln!("building: {b}");
             if let Err(e) = commands::run(&commands::build_check(&b), &cli.root) {
                 anyhow::bail!("{e}");
             }
         }
-    }
+        Some(dir)
+    } else {
+        None
+    };
     let total = manifest.checks.len();
     for (i, c) in manifest.checks.iter().enumerate() {
         let doc = markdown::Doc::read(&docs_dir.join(&c.doc))
             .with_context(|| format!("reading {}", c.doc.display()))?;
         found.extend(commands::check_quotes(c, &doc));
-        if cli.run {
+        if let Some(dir) = &target_dir {
             let started = Instant::now();
             eprint!("[{}/{total}] {} … ", i + 1, c.command);
-            match commands::run(c, &cli.root) {
+            let direct = commands::Check {
+                run: Some(commands::direct(
+                    c.run.as_deref().unwrap_or(&c.command),
+                    dir,
+                )),
+                ..c.clone()
+            };
+            match commands::run(&direct, &cli.root) {
                 Ok(out) => found.extend(commands::compare(c, &doc, &out)),
                 Err(e) => found.push(Finding::at(&doc, 0, e)),
             }
