@@ -48,12 +48,20 @@ pub struct Score {
     /// Of the pixels given another class than their own, those with any
     /// other surface within `EDGE_PX`, by surface and class given.
     pub at_edge: [[u64; ColourClass::ALL.len()]; Surface::ALL.len()],
+    /// Of the pixels given another class than their own, those within
+    /// `RIM_PX` of the mirror's rim (the set's calibration), by surface and
+    /// class given: vignetting dims the rim most, and beyond it the image is
+    /// dark.
+    pub at_rim: [[u64; ColourClass::ALL.len()]; Surface::ALL.len()],
     /// Frames scored.
     pub frames: usize,
 }
 
 /// How near another surface a pixel counts as at its edge, pixels (Chebyshev).
 pub const EDGE_PX: i64 = 2;
+
+/// How near the rim (in radius) a pixel counts as at the rim, pixels.
+pub const RIM_PX: f64 = 2.0;
 
 /// The surfaces other than its own within `EDGE_PX` of pixel (u, v), as a
 /// set of surface numbers.
@@ -101,6 +109,7 @@ pub fn score(set: &Dataset, table: &ColourTable) -> Result<Score, String> {
             height: img.height(),
         });
         map.classify(RgbView::from(&img), table);
+        let (centre, rim) = (set.calibration.centre(), set.calibration.rim_radius_px());
         for ((u, v, _), given) in img.enumerate_pixels().zip((0..).map(|i| map.at(i))) {
             let l = labels.get_pixel(u, v);
             let surface = Surface::from_u8(l.0[0])
@@ -116,6 +125,8 @@ pub fn score(set: &Dataset, table: &ColourTable) -> Result<Score, String> {
             if given != truth {
                 let near = neighbours(&labels, u, v);
                 out.at_edge[surface as usize][given as usize] += u64::from(near.contains(&true));
+                let rho = (f64::from(u) - centre.u).hypot(f64::from(v) - centre.v);
+                out.at_rim[surface as usize][given as usize] += u64::from(rho > rim - RIM_PX);
                 let row = &mut out.beside[surface as usize][given as usize];
                 for (n, b) in row.iter_mut().zip(near) {
                     *n += u64::from(b);
@@ -193,12 +204,87 @@ pub fn table(score: &Score) -> String {
             }
         }
     }
+    // The goals' missed pixels, every one (a goal is small: its recall
+    // turns on tens of pixels), by the class given, how many of those lie
+    // at the rim, and the surfaces beside them.
+    for surface in [Surface::BlueGoal, Surface::YellowGoal] {
+        let (k, own) = (surface as usize, surface.class());
+        let given: Vec<String> = ColourClass::ALL
+            .iter()
+            .filter(|c| **c != own && score.confusion[k][**c as usize] > 0)
+            .map(|c| {
+                let (n, rim) = (
+                    score.confusion[k][*c as usize],
+                    score.at_rim[k][*c as usize],
+                );
+                format!("{c:?} {n} ({rim} at the rim)")
+            })
+            .collect();
+        if given.is_empty() {
+            continue;
+        }
+        let near: Vec<String> = Surface::ALL
+            .iter()
+            .map(|o| {
+                let n: u64 = ColourClass::ALL
+                    .iter()
+                    .filter(|c| **c != own)
+                    .map(|c| score.beside[k][*c as usize][*o as usize])
+                    .sum();
+                (o, n)
+            })
+            .filter(|(_, n)| *n > 0)
+            .map(|(o, n)| format!("{o:?} {n}"))
+            .collect();
+        let missed: u64 = ColourClass::ALL
+            .iter()
+            .filter(|c| **c != own)
+            .map(|c| score.confusion[k][*c as usize])
+            .sum();
+        let _ = writeln!(
+            s,
+            "  {surface:?} missed {missed}: given {}; within {EDGE_PX} px of: {}",
+            given.join(", "),
+            if near.is_empty() {
+                "none".to_owned()
+            } else {
+                near.join(", ")
+            }
+        );
+    }
     s
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_goals_missed_pixels_are_listed_with_the_rim_and_their_neighbours() {
+        let mut score = Score::default();
+        let (goal, black, unknown) = (
+            Surface::BlueGoal as usize,
+            ColourClass::Black as usize,
+            ColourClass::Unknown as usize,
+        );
+        score.classes[2].truth = 1000;
+        score.confusion[goal][ColourClass::Blue as usize] = 995;
+        score.confusion[goal][black] = 3;
+        score.confusion[goal][unknown] = 2;
+        score.at_rim[goal][black] = 2;
+        score.beside[goal][black][Surface::OutsideMirror as usize] = 2;
+        score.beside[goal][unknown][Surface::GoalOuter as usize] = 2;
+        score.beside[goal][black][Surface::Robot as usize] = 1;
+        let text = table(&score);
+        assert!(
+            text.contains(
+                "BlueGoal missed 5: given Unknown 2 (0 at the rim), Black 3 (2 at the rim); within 2 px of: OutsideMirror 2, GoalOuter 2, Robot 1"
+            ),
+            "{text}"
+        );
+        // A goal with none missed gets no line.
+        assert!(!text.contains("YellowGoal missed"), "{text}");
+    }
 
     #[test]
     fn an_edge_pixel_knows_the_surfaces_beside_it() {
