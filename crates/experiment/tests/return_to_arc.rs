@@ -212,9 +212,8 @@ fn a_keeper_off_its_arc_dashes_while_it_turns_to_face_its_point() {
     // dashing only within 0.3 rad of facing the point (the return before)
     // gives the turn's time away.
     let ball = Point2::<Goal>::new(-1.25, 5.0);
-    let bearing = ball.y.atan2(ball.x);
+    let (bearing, on_arc, _) = arc_for(ball);
     let out = Vector2::<Goal>::from_angle(bearing);
-    let on_arc = Point2::<Goal>::origin() + out * 1.2;
     let start = Pose2::new(on_arc + out * 0.35, bearing + std::f64::consts::PI + 0.6);
     let run = |dash_heading_rad: f64, seconds: f64| {
         let mut config = GoalkeeperConfig::ours();
