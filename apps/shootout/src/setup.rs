@@ -97,6 +97,10 @@ pub struct SeriesArgs {
     /// Share of frames showing an orange ghost instead of the ball (with --series).
     #[arg(long, requires = "series", default_value_t = 0.0, value_parser = args::non_negative)]
     pub ghost_rate: f64,
+    /// The keeper's body moves on through each gap's start and each kick at
+    /// the speeds it had, instead of being stopped there (with --series).
+    #[arg(long, requires = "series")]
+    pub carry_motion: bool,
 }
 
 impl SeriesArgs {
@@ -115,6 +119,7 @@ impl SeriesArgs {
                 gap_s: self.gap_s,
                 ghost_rate: self.ghost_rate,
                 ball_return_mps: self.ball_return_mps,
+                carry_motion: self.carry_motion,
             }
             .validate()?,
         ))

@@ -397,12 +397,14 @@ impl Experiment {
         Ok((world, core, warm))
     }
 
-    /// A finished shot's record, with the bounds for a keeper at rest where it
-    /// stood at the kick; its cycles are the frames the camera delivered.
+    /// A finished shot's record, with the bounds for a keeper where it stood
+    /// at the kick, as it moved then (at rest, or in a series that carries
+    /// its motion moving on); its cycles are the frames the camera delivered.
     pub(crate) fn record(&self, o: &ShotOutcome) -> ShotRecord {
         let seed = shot_seed(self.config.seed, o.index as u64);
         let (oracle_body, oracle_sensor, oracle_drive) =
-            self.bounds.judge(&self.setup, &o.shot, o.kicked_from, seed);
+            self.bounds
+                .judge(&self.setup, &o.shot, o.kicked_from, o.kicked_with, seed);
         ShotRecord {
             shot: o.shot,
             result: o.result,

@@ -20,6 +20,7 @@
 //! `sim` only moves bodies and measures; everything that needs the keeper's
 //! configuration or logic is here.
 
+pub mod body_start;
 pub mod experiment;
 pub mod lying;
 pub mod oracle;
@@ -27,6 +28,7 @@ pub mod play;
 pub mod series;
 pub mod sweep;
 
+pub use body_start::BodyStart;
 pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, TracedCycle, arc_start,
     scout_footprint, wilson_95,

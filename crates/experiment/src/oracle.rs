@@ -12,12 +12,13 @@
 //! Both proofs are in docs/simulation.md ("The oracles"). The ball rolls by the
 //! one rolling-ball model, `kinematics::Rolling`.
 use field::{Goal, Point2, Pose2, angle_difference};
-use kinematics::Rolling;
+use kinematics::{Rolling, Twist};
 use serde::{Deserialize, Serialize};
 
 use behaviour::GoalkeeperConfig;
 use sim::{BodyShape, Sensing, Sensor, Shot, SimSetup};
 
+use crate::body_start::{BodyStart, head_start_s};
 use crate::{ExperimentConfig, ExperimentError, ModelKind};
 
 /// The oracle's limits.
@@ -112,6 +113,14 @@ impl OracleKeeper {
     /// that never reaches the line is no threat: `None`.
     #[must_use]
     pub fn can_save(&self, q: &ShotQuery<'_>, start: Point2<Goal>) -> Option<bool> {
+        self.can_save_from(q, &BodyStart::at_rest(Pose2::new(start, 0.0)))
+    }
+
+    /// [`Self::can_save`] for a body that starts as `start` says: until it may
+    /// know the shot on its braked path, then from there with the head start
+    /// of the speeds it still has (the disc reaches with |u| in any direction).
+    #[must_use]
+    pub fn can_save_from(&self, q: &ShotQuery<'_>, start: &BodyStart) -> Option<bool> {
         let ShotQuery {
             shot,
             ball_radius_m,
@@ -120,30 +129,42 @@ impl OracleKeeper {
         } = *q;
         let t_end = goal_line_time_s(shot, friction_mps2)?;
         let touch = self.radius_m + ball_radius_m;
+        let (v, a) = (self.max_speed_mps, self.max_accel_mps2);
+        // The speed it has is the rest profile's t0 in; from there it covers
+        // reach(τ + t0) − reach(t0).
+        let t0 = start.residual().linear_mps.abs().min(v) / a;
+        let (acting_s, acting) = (start.acting_from_s(knowledge_s), start.acting_pose());
+        let sweep = start.step_sweep_m(0.0);
         // Samples that cannot pass are skipped: the gap shrinks by at most the
         // ball's travel and the reach grows by at most the top speed per sample,
         // so a sample short by m is followed by m / ((ball + keeper speed) Δt)
-        // that fail too (same verdicts as testing every sample, faster).
+        // that fail too (same verdicts as testing every sample, faster); a
+        // moving body's samples before it may act are all tested (the head
+        // start comes in after them).
         let dt = t_end / SAMPLES as f64;
-        let closing = (shot.speed_mps + self.max_speed_mps) * dt;
+        let closing = (shot.speed_mps + v) * dt;
         let mut i = 0;
         while i <= SAMPLES {
             let t = t_end * i as f64 / SAMPLES as f64;
-            let gap = ball_at(shot, friction_mps2, t).distance(start) - touch;
+            let ball = ball_at(shot, friction_mps2, t);
+            let acts = t > acting_s;
+            let centre = if acts { acting } else { start.pose_at(t) };
+            let gap = ball.distance(centre.position) - touch - sweep;
             if gap <= 0.0
-                || (t > knowledge_s
-                    && reach_time_s(gap, self.max_speed_mps, self.max_accel_mps2)
-                        <= t - knowledge_s)
+                || (acts && reach_time_s(gap + reach_m(t0, v, a), v, a) - t0 <= t - acting_s)
             {
                 return Some(true);
             }
-            let reach = reach_m(
-                (t - knowledge_s).max(0.0),
-                self.max_speed_mps,
-                self.max_accel_mps2,
-            );
+            let reach = if acts {
+                reach_m(t - acting_s + t0, v, a) - reach_m(t0, v, a)
+            } else {
+                0.0
+            };
             let short = gap - reach - 1e-9;
-            i += 1 + (short.max(0.0) / closing) as usize;
+            i += 1;
+            if acts || start.is_at_rest() {
+                i += (short.max(0.0) / closing) as usize;
+            }
         }
         Some(false)
     }
@@ -237,6 +258,10 @@ pub struct DriveOracle {
     /// The fastest the body's outline sweeps by turning: circumscribed radius ×
     /// top turn rate, m/s.
     turn_sweep_mps: f64,
+    /// The rates and step a moving start's head start is counted in.
+    max_accel_mps2: f64,
+    max_turn_accel_radps2: f64,
+    step_s: f64,
 }
 
 impl DriveOracle {
@@ -335,6 +360,9 @@ impl DriveOracle {
             max_speed_mps: v,
             circumscribed_m: circumscribed,
             turn_sweep_mps: circumscribed * w,
+            max_accel_mps2: a,
+            max_turn_accel_radps2: alpha,
+            step_s: dt,
         })
     }
 
@@ -345,12 +373,27 @@ impl DriveOracle {
     /// missed either.
     #[must_use]
     pub fn can_save(&self, q: &ShotQuery<'_>, start: Pose2<Goal>) -> Option<bool> {
+        self.can_save_from(q, &BodyStart::at_rest(start))
+    }
+
+    /// [`Self::can_save`] for a body that starts as `start` says: until it may
+    /// know the shot on its braked path with the body's own outline, then
+    /// from there with the head start of the speeds it still has.
+    #[must_use]
+    pub fn can_save_from(&self, q: &ShotQuery<'_>, start: &BodyStart) -> Option<bool> {
         let t_end = goal_line_time_s(q.shot, q.friction_mps2)?;
-        let (shot, friction_mps2, knowledge_s) = (q.shot, q.friction_mps2, q.knowledge_s);
+        let (shot, friction_mps2) = (q.shot, q.friction_mps2);
         let ball_radius_m = q.ball_radius_m;
         let dt = t_end / SAMPLES as f64;
-        let slack = ball_radius_m + shot.speed_mps * dt;
-        let (sin, cos) = start.heading().sin_cos();
+        let slack = ball_radius_m + shot.speed_mps * dt + start.step_sweep_m(self.circumscribed_m);
+        let (acting_s, acting) = (start.acting_from_s(q.knowledge_s), start.acting_pose());
+        let head_start = head_start_s(
+            start.residual(),
+            self.max_accel_mps2,
+            self.max_turn_accel_radps2,
+            self.step_s,
+        );
+        let (sin, cos) = acting.heading().sin_cos();
         let cos_half_step = (std::f64::consts::PI / DIRECTIONS as f64).cos();
         let rows = self.widest.len();
         // How much the prefilter's margin can shrink per sample: the ball's
@@ -363,9 +406,24 @@ impl DriveOracle {
         let mut i = 0;
         while i <= SAMPLES {
             let t = t_end * i as f64 / SAMPLES as f64;
-            let q = ball_at(shot, friction_mps2, t) - start.position;
+            let acts = t + dt - acting_s > 0.0;
+            // Before it may act a moving body is where its braking took it,
+            // its outline as it stands (the table's first row); every such
+            // sample is tested.
+            let (centre, (sin, cos), tau) = if acts {
+                (acting, (sin, cos), t + dt - acting_s + head_start)
+            } else {
+                let p = start.pose_at(t);
+                let sc = if start.is_at_rest() {
+                    (sin, cos)
+                } else {
+                    p.heading().sin_cos()
+                };
+                (p, sc, 0.0)
+            };
+            let skips = acts || start.is_at_rest();
+            let q = ball_at(shot, friction_mps2, t) - centre.position;
             let (qx, qy) = (q.x * cos + q.y * sin, -q.x * sin + q.y * cos);
-            let tau = (t + dt - knowledge_s).max(0.0);
             let k = (tau / TABLE_STEP_S).ceil() as usize;
             let norm = qx.hypot(qy);
             if k >= rows {
@@ -386,7 +444,10 @@ impl DriveOracle {
             if excess > 0.0 {
                 // The direction nearest the ball's already fails, and keeps
                 // failing for as many samples as the excess lasts.
-                i += 1 + ((excess - rounding).max(0.0) / closing) as usize;
+                i += 1;
+                if skips {
+                    i += ((excess - rounding).max(0.0) / closing) as usize;
+                }
                 continue;
             }
             let row = &self.reach[k * DIRECTIONS..(k + 1) * DIRECTIONS];
@@ -493,28 +554,32 @@ impl Bounds {
         self.knowledge_s
     }
 
-    /// (body, sensor, drive) for `shot` against a keeper at rest at `start`,
-    /// the shot's frames drawn from `seed` as the simulator draws them; `None`:
-    /// no threat.
+    /// (body, sensor, drive) for `shot` against a keeper at `start` at the
+    /// kick, at rest or moving at `twist` (then braking until it may know the
+    /// shot, [`BodyStart`]), the shot's frames drawn from `seed` as the
+    /// simulator draws them; `None`: no threat.
     #[must_use]
     pub fn judge(
         &self,
         setup: &SimSetup,
         shot: &Shot,
         start: Pose2<Goal>,
+        twist: Twist,
         seed: u64,
     ) -> (Option<bool>, Option<bool>, Option<bool>) {
         let (r, f) = (setup.ball.radius_m, setup.ball.friction_mps2);
         let frames_s = frame_knowledge_s(setup.sensing, seed, self.frames, setup.dt_s);
+        let body =
+            |knowledge_s| BodyStart::braking(start, twist, setup.plant, setup.dt_s, knowledge_s);
         (
             self.disc
-                .can_save(&ShotQuery::new(shot, r, f, 0.0), start.position),
-            self.disc.can_save(
+                .can_save_from(&ShotQuery::new(shot, r, f, 0.0), &body(0.0)),
+            self.disc.can_save_from(
                 &ShotQuery::new(shot, r, f, self.knowledge_s),
-                start.position,
+                &body(self.knowledge_s),
             ),
             self.drive
-                .can_save(&ShotQuery::new(shot, r, f, frames_s), start),
+                .can_save_from(&ShotQuery::new(shot, r, f, frames_s), &body(frames_s)),
         )
     }
 }
@@ -699,6 +764,77 @@ mod tests {
                 scout_drive().can_save(&ShotQuery::new(&shot, 0.11, 0.0, knowledge), keeper),
                 Some(true)
             );
+        }
+    }
+
+    fn scout_plant() -> sim::PlantModel {
+        sim::PlantModel::scout(sim::ScoutDynamics::default()).unwrap()
+    }
+
+    #[test]
+    fn a_body_moving_on_reaches_what_one_at_rest_cannot_and_one_moving_away_does_not() {
+        // Down x = 0.9 at 4 m/s from y = 4: past the keeper's line y = 1 at
+        // 0.75 s, known at 0.55 s. Standing at (0, 1), axis along x, the tip
+        // and ball reach 0.41 m: 0.49 m to go in 0.2 s from rest is too far;
+        // moving along the axis at 1 m/s it brakes 0.4 m on and still has
+        // 0.45 m/s. Moving away it is only farther.
+        let shot = straight_down(0.9);
+        let keeper = Pose2::<Goal>::from_xy_heading(0.0, 1.0, 0.0);
+        let q = ShotQuery::new(&shot, 0.11, 0.0, 0.55);
+        let moving = |u| BodyStart::braking(keeper, Twist::new(u, 0.0), scout_plant(), 0.01, 0.55);
+        let drive = scout_drive();
+        assert_eq!(drive.can_save(&q, keeper), Some(false));
+        assert_eq!(
+            drive.can_save_from(&q, &BodyStart::at_rest(keeper)),
+            Some(false)
+        );
+        assert_eq!(drive.can_save_from(&q, &moving(1.0)), Some(true));
+        assert_eq!(drive.can_save_from(&q, &moving(-1.0)), Some(false));
+        assert_eq!(oracle().can_save_from(&q, &moving(1.0)), Some(true));
+        assert_eq!(oracle().can_save_from(&q, &moving(-1.0)), Some(false));
+    }
+
+    proptest::proptest! {
+        /// The head start holds on the plant itself: from any speeds, any
+        /// commands move the Scout's body no farther in any of the table's
+        /// directions than its reach row at the time since the start plus
+        /// the head start (the body's outline included).
+        #[test]
+        fn a_moving_start_stays_within_the_head_started_reach(
+            u0 in -1.0f64..1.0, w0 in -5.0f64..5.0,
+            commands in proptest::collection::vec((-2.0f64..2.0, -8.0f64..8.0), 1..40),
+        ) {
+            let drive = scout_drive();
+            let body = BodyShape::stadium(0.6, 0.42, 13);
+            let twist = Twist::new(u0, w0);
+            let mut plant = sim::KeeperPlant::at_rest(Pose2::default(), scout_plant());
+            plant.twist = twist;
+            let head = head_start_s(twist, 1.0, 6.0, 0.01);
+            let mut steps = 0usize;
+            for (u, w) in commands {
+                // Each command held for 0.1 s, as a 10 Hz control would.
+                for _ in 0..10 {
+                    plant.step(Twist::new(u, w), 0.01);
+                    steps += 1;
+                }
+                let tau = steps as f64 * 0.01 + head;
+                let k = (tau / TABLE_STEP_S - 1e-9).ceil() as usize;
+                if k >= drive.widest.len() {
+                    break;
+                }
+                let (p, h) = (plant.pose.position, plant.pose.heading());
+                for (j, &(c, s)) in drive.directions.iter().enumerate() {
+                    let tip = body.vertices_m.iter().map(|&[x, y]| {
+                        let (vx, vy) = (x * h.cos() - y * h.sin(), x * h.sin() + y * h.cos());
+                        (p.x + vx) * c + (p.y + vy) * s
+                    }).fold(f64::NEG_INFINITY, f64::max);
+                    proptest::prop_assert!(
+                        tip <= drive.reach[k * DIRECTIONS + j] + 1e-9,
+                        "direction {j} after {steps} steps: {tip} > {}",
+                        drive.reach[k * DIRECTIONS + j]
+                    );
+                }
+            }
         }
     }
 

@@ -17,8 +17,9 @@
 //! the records are the same for any number of threads. The keeper's plant is
 //! stopped where it is at each kick and at each gap's start (the shot physics
 //! starts a body at rest), so the bounds next to each shot (computed for a
-//! keeper at rest at its pose at the kick) stay bounds; its odometry runs on
-//! across the series.
+//! keeper at rest at its pose at the kick) stay bounds; with `carry_motion`
+//! it moves on through both, and the bounds start it as it moved
+//! ([`crate::BodyStart`]). Its odometry runs on across the series.
 
 use cycle::CycleCore;
 use rayon::prelude::*;
@@ -48,6 +49,10 @@ pub struct SeriesConfig {
     /// last shot ends (a teleport, the mode's figures before the option).
     /// Default: none.
     pub ball_return_mps: Option<f64>,
+    /// The keeper's body moves on through each gap's start and each kick at
+    /// the speeds it had (`simrobot::Series::carry_motion`); `false`: it is
+    /// stopped there, the mode's figures before the option. Default: false.
+    pub carry_motion: bool,
 }
 
 impl Default for SeriesConfig {
@@ -57,6 +62,7 @@ impl Default for SeriesConfig {
             gap_s: 0.5,
             ghost_rate: 0.0,
             ball_return_mps: None,
+            carry_motion: false,
         }
     }
 }
@@ -111,7 +117,8 @@ impl Experiment {
     /// Plays `shots` as consecutive series ([`SeriesConfig`]) in the simulated
     /// robot's world (`simrobot::Series`), the one driver of the physics
     /// ([`crate::play`]); one record per shot, in order, with the bounds for a
-    /// keeper at rest at its pose at the kick. `progress` is called once per
+    /// keeper at its pose at the kick (at rest, or moving on with
+    /// `carry_motion`). `progress` is called once per
     /// shot, as each series ends.
     ///
     /// # Errors
@@ -233,6 +240,7 @@ fn series_script(shots: &[Shot], first: usize, series: &SeriesConfig) -> Script 
         gap_s: series.gap_s,
         ghost_rate: series.ghost_rate,
         ball_return_mps: series.ball_return_mps,
+        carry_motion: series.carry_motion,
     })
 }
 

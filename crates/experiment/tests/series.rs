@@ -36,6 +36,7 @@ fn assert_series_of_one_is_the_experiment(config: ExperimentConfig) {
             gap_s: 2.0,
             ghost_rate,
             ball_return_mps: None,
+            carry_motion: false,
         };
         let one_by_one = e.run_series(&shots, &series, &|| {}).unwrap();
         assert_eq!(one_by_one.len(), alone.len());
@@ -89,6 +90,7 @@ fn in_a_series_the_keeper_goes_on_from_where_the_last_shot_left_it() {
         gap_s: 0.5,
         ghost_rate: 0.0,
         ball_return_mps: None,
+        carry_motion: false,
     };
     let played = e.run_series(&shots, &series, &|| {}).unwrap();
     assert_eq!(played.len(), shots.len());
@@ -118,6 +120,7 @@ fn a_traced_series_is_the_series_played() {
         gap_s: 1.0,
         ghost_rate: 0.0,
         ball_return_mps: Some(3.0),
+        carry_motion: false,
     };
     let played = e.run_series(&shots, &series, &|| {}).unwrap();
     // Shot 23 is in the third series, shots 20..30.

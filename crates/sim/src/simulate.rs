@@ -326,6 +326,18 @@ impl ShotRun {
         }
     }
 
+    /// The keeper's body moving on at `twist` (its actual speeds, as a body
+    /// carried on from an earlier run moves), instead of at rest.
+    #[must_use]
+    pub fn with_keeper_twist(mut self, twist: Twist) -> Self {
+        self.plant.twist = if twist.validate().is_ok() {
+            twist
+        } else {
+            Twist::ZERO
+        };
+        self
+    }
+
     /// Moves the keeper to `pose` at rest (a robot lifted and put down elsewhere).
     pub fn teleport_keeper(&mut self, pose: Pose2<Goal>, setup: &SimSetup) {
         self.plant = KeeperPlant::at_rest(pose, setup.plant);

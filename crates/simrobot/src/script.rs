@@ -1,6 +1,7 @@
 //! What the simulated game plays, where, and what came of it.
 
 use field::{Field, Goal, Point2, Pose2, World};
+use kinematics::Twist;
 use serde::{Deserialize, Serialize};
 use sim::{ArcStart, BodyShape, Shot, ShotResult};
 
@@ -38,7 +39,8 @@ pub enum Script {
 /// kick point at once (a teleport), or with `ball_return_mps` it rolls there
 /// in view first, in a straight line from where the last shot's ball ended. The keeper's body is
 /// stopped where it is at each kick and at each gap's start (the shot physics
-/// starts a body at rest); its odometry runs on, as on a robot nobody lifts.
+/// starts a body at rest), or with `carry_motion` it moves on through both at
+/// the speeds it had; its odometry runs on, as on a robot nobody lifts.
 /// The shots are seeded as those of the set from `first_index` on.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Series {
@@ -57,6 +59,9 @@ pub struct Series {
     /// there, before it lies there for `gap_s`; `None`: it appears there when
     /// the last shot ends.
     pub ball_return_mps: Option<f64>,
+    /// The keeper's body keeps its speeds through each gap's start and each
+    /// kick (a robot nobody stops); `false`: it is stopped there.
+    pub carry_motion: bool,
 }
 
 /// One finished shot.
@@ -68,9 +73,13 @@ pub struct ShotOutcome {
     pub shot: Shot,
     /// How it ended.
     pub result: ShotResult,
-    /// Where the keeper stood (at rest) at the kick: the arena's start for the
+    /// Where the keeper stood at the kick: the arena's start for the
     /// shot, or in a [`Series`] wherever the shot before left it.
     pub kicked_from: Pose2<Goal>,
+    /// How the keeper's body moved at the kick: at rest but in a [`Series`]
+    /// that carries its motion.
+    #[serde(default)]
+    pub kicked_with: Twist,
     /// Frames the camera delivered during the shot (from the kick to its end):
     /// the control cycles of a loop paced by the camera.
     pub frames: u32,

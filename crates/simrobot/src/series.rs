@@ -2,6 +2,7 @@
 //! from one run to the next, the ghosts its camera sees.
 
 use field::{Goal, Point2, Pose2, Vector2};
+use kinematics::Twist;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sim::{SimSetup, shot_seed};
@@ -24,6 +25,9 @@ pub(crate) struct InGame {
     /// Where the keeper's body stood when the last run ended (`None` before
     /// the first shot: that one places it).
     pub(crate) keeper: Option<Pose2<Goal>>,
+    /// How the body moved then (at rest unless the series carries its motion).
+    pub(crate) keeper_twist: Twist,
+    pub(crate) carry_motion: bool,
     ghost_rate: f64,
     /// The next ball's speed back to its kick point, m/s (`None`: a teleport).
     return_mps: Option<f64>,
@@ -54,6 +58,8 @@ impl InGame {
             gap_steps: (gap_s / setup.dt_s).round() as u64,
             gap_left: None,
             keeper: None,
+            keeper_twist: Twist::ZERO,
+            carry_motion: series.carry_motion,
             ghost_rate,
             return_mps,
             ball_end: None,
@@ -66,6 +72,14 @@ impl InGame {
             half_width_m: setup.ball.half_width_m,
             half_length_m: 0.5 * setup.ball.length_m,
         })
+    }
+
+    /// The run that ended left the body at `pose` moving at `twist`.
+    pub(crate) fn keeper_left(&mut self, pose: Pose2<Goal>, twist: Twist) {
+        self.keeper = Some(pose);
+        if self.carry_motion {
+            self.keeper_twist = twist;
+        }
     }
 
     /// Whether the gap before the kick at `kick` is still to play: begins it

@@ -51,6 +51,8 @@ pub struct SimWorld {
     pub(crate) series: Option<InGame>,
     /// Where the keeper stood at the current shot's kick.
     pub(crate) kicked_from: Pose2<Goal>,
+    /// How its body moved then.
+    pub(crate) kicked_with: Twist,
     /// Frames delivered since the current shot's kick.
     pub(crate) frames: u32,
     pub(crate) next_shot: usize,
@@ -183,6 +185,7 @@ impl SimWorld {
             placed,
             series,
             kicked_from: Pose2::default(),
+            kicked_with: Twist::ZERO,
             frames: 0,
             next_shot: 0,
             run: None,
@@ -272,7 +275,14 @@ impl SimWorld {
     /// Starts the next shot (or the placed ball), queueing its restart; or the end.
     fn start_next(&mut self) {
         self.polled = false;
-        self.command = Twist::ZERO;
+        // A body that moves on through a series' kicks keeps its command too.
+        if !self
+            .series
+            .as_ref()
+            .is_some_and(|g| g.carry_motion && g.keeper.is_some())
+        {
+            self.command = Twist::ZERO;
+        }
         if let Some((ball, keeper)) = self.placed.take() {
             let start = self.to_goal.pose(keeper);
             let ball = self.to_goal.point(ball);
@@ -299,18 +309,17 @@ impl SimWorld {
         // rolling there first).
         let carried = self.series.as_mut().and_then(|g| g.keeper.map(|k| (g, k)));
         if let Some((g, keeper)) = carried {
+            let twist = g.keeper_twist;
             if let Some(ball) = g.begin_gap(shot.start) {
-                let gap = ShotRun::placed_ball(&self.setup, ball, keeper, seed ^ GAP_SEED);
+                let gap = ShotRun::placed_ball(&self.setup, ball, keeper, seed ^ GAP_SEED)
+                    .with_keeper_twist(twist);
                 self.run = Some((index, gap));
                 return;
             }
             self.next_shot += 1;
             self.noise = ChaCha8Rng::seed_from_u64(shot_seed(self.config.noise_seed, index as u64));
-            self.kick(
-                index,
-                ShotRun::new(&self.setup, &shot, keeper, seed),
-                keeper,
-            );
+            let run = ShotRun::new(&self.setup, &shot, keeper, seed).with_keeper_twist(twist);
+            self.kick(index, run, keeper);
             return;
         }
         self.next_shot += 1;
@@ -324,6 +333,7 @@ impl SimWorld {
 
     /// Shot `index` (or the placed ball) is kicked with the keeper at `start`.
     fn kick(&mut self, index: usize, run: ShotRun, start: Pose2<Goal>) {
+        self.kicked_with = run.plant().twist;
         self.run = Some((index, run));
         self.kicked_from = start;
         self.frames = 0;
@@ -577,7 +587,7 @@ impl SimWorld {
         if (result.is_some() || gap_over)
             && let Some(g) = self.series.as_mut()
         {
-            g.keeper = Some(run.plant().pose);
+            g.keeper_left(run.plant().pose, run.plant().twist);
             if result.is_some() {
                 g.ball_end = Some(run.ball().position);
             }
@@ -596,6 +606,7 @@ impl SimWorld {
                     shot,
                     result,
                     kicked_from: self.kicked_from,
+                    kicked_with: self.kicked_with,
                     frames: self.frames,
                 });
             }

@@ -24,12 +24,17 @@ fn shots() -> Vec<Shot> {
 }
 
 fn series(gap_s: f64, ghost_rate: f64) -> Script {
+    series_carrying(gap_s, ghost_rate, false)
+}
+
+fn series_carrying(gap_s: f64, ghost_rate: f64, carry_motion: bool) -> Script {
     Script::Series(Series {
         shots: shots(),
         first_index: 0,
         gap_s,
         ghost_rate,
         ball_return_mps: None,
+        carry_motion,
     })
 }
 
@@ -114,6 +119,32 @@ fn only_the_first_shot_places_the_keeper_and_a_gap_precedes_each_later_kick() {
         (least..=most).contains(&in_gaps),
         "{in_gaps} frames in the gaps, not in [{least}, {most}]"
     );
+}
+
+#[test]
+fn a_series_that_carries_the_motion_kicks_with_the_keeper_moving_on() {
+    // The keeper creeps on at (0.3 m/s, 0.4 rad/s) from its first frame on:
+    // stopped at each later kick unless the series carries its motion, then
+    // moving as it was (its command held through the kick, so at speed).
+    for carry in [false, true] {
+        let p = play(series_carrying(1.5, 0.0, carry));
+        let results = p.world.results();
+        assert_eq!(results.len(), 3);
+        assert_eq!(results[0].kicked_with, Twist::ZERO, "placed at rest");
+        for r in &results[1..] {
+            let (u, w) = (r.kicked_with.linear_mps, r.kicked_with.angular_radps);
+            if carry {
+                assert!(
+                    (u - 0.3).abs() < 0.01 && (w - 0.4).abs() < 0.01,
+                    "shot {}: {:?}",
+                    r.index,
+                    r.kicked_with
+                );
+            } else {
+                assert_eq!(r.kicked_with, Twist::ZERO, "shot {}", r.index);
+            }
+        }
+    }
 }
 
 #[test]
