@@ -238,6 +238,31 @@ fn a_keeper_off_its_arc_dashes_while_it_turns_to_face_its_point() {
 }
 
 #[test]
+fn a_keeper_waiting_for_the_ball_walks_to_its_spot_with_the_narrow_dash_whatever_the_option() {
+    // 0.5 m beside the safe spot (0, 0.6), its axis 0.6 rad from facing it,
+    // and no ball seen (an occluded kick: WAIT4BALL): within 45° of facing
+    // the spot, yet the walk turns on the spot first, as at 0.3 rad — there is
+    // no ball to hurry for, and a keeper placed for a ball it cannot see left
+    // its place sooner with the wider dash (docs/simulation.md In-game item 9).
+    let spot = Point2::<Goal>::new(0.0, 0.6);
+    let from = Point2::<Goal>::new(0.5, 0.6);
+    let start = Pose2::new(from, (spot - from).angle() + 0.6);
+    let ball = Point2::<Goal>::new(-1.25, 5.0);
+    let run = |dash_heading_rad: f64| {
+        let mut config = GoalkeeperConfig::ours();
+        config.improvements.return_dash_heading_rad = dash_heading_rad;
+        after_configured(config, start, ball, 0.4, 0.0, 0.0)
+    };
+    let (wide, _) = run(std::f64::consts::FRAC_PI_4);
+    let (narrow, _) = run(0.3);
+    assert!(
+        wide.position.distance(from) < 0.02,
+        "it drove off while turned: {wide:?}"
+    );
+    assert_eq!(wide, narrow);
+}
+
+#[test]
 fn a_keeper_waiting_for_the_ball_goes_to_its_safe_spot_without_spinning() {
     // Turned 2 rad off the goal line and 0.3 m beside the safe spot (0, 0.6),
     // as a save leaves it, the keeper sees the ball for 0.4 s, then loses it

@@ -138,11 +138,12 @@ pub struct Improvements {
     /// the kicker on the other side; KICK_BALL turns the kicker to the ball
     /// as before. Default: true.
     pub return_either_way: bool,
-    /// The return manoeuvre dashes towards the target's foot on its axis once
-    /// turned to within this of facing the target (or of putting its back to
-    /// it), rad, turning on as it goes; beyond it, it turns on the spot.
-    /// Wider (45°, 0.785: the foot is then 71 % of the way) wins in series
-    /// at short gaps and loses in the team-ball game (docs/simulation.md
+    /// FOLLOW_ARC's return manoeuvre dashes towards the target's foot on its
+    /// axis once turned to within this of facing the target (or of putting
+    /// its back to it), rad, turning on as it goes; beyond it, it turns on the
+    /// spot. WAIT4BALL's and GO2AREA's walk to their spot dashes within at
+    /// most 0.3 of it (no ball to hurry for). Wider (45°, 0.785: the foot is
+    /// then 71 % of the way) wins in series at short gaps (docs/simulation.md
     /// In-game item 9). Default: 0.3.
     pub return_dash_heading_rad: f64,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of

@@ -67,7 +67,7 @@ fn return_to_arc(c: &TaskContext<'_>, psi: f64, radius: f64) -> Result<TaskOutpu
         return Ok(TaskOutput::motion(out.twist, Some(target.position)));
     }
     Ok(TaskOutput::motion(
-        super::return_to(c, target),
+        super::return_to(c, target, c.config.improvements.return_dash_heading_rad),
         Some(target.position),
     ))
 }

@@ -139,9 +139,9 @@ impl TaskOutput {
 /// `return_off_arc_m` and staying arrived within the whole of it while turned
 /// by at most `return_heading_rad` (FOLLOW_ARC's band; WAIT4BALL and GO2AREA
 /// run it every cycle, on a pose that may jitter), dashing once turned to
-/// within `return_dash_heading_rad`. With `return_either_way` the target's
+/// within `dash_heading_rad`. With `return_either_way` the target's
 /// heading is taken the nearer way round.
-fn return_to(c: &TaskContext<'_>, target: Pose2<Goal>) -> Twist {
+fn return_to(c: &TaskContext<'_>, target: Pose2<Goal>, dash_heading_rad: f64) -> Twist {
     let drive = crate::improvements::drive_model(&c.config.body, c.cycle_s);
     let imp = &c.config.improvements;
     let turned = angle_difference(target.heading(), c.keeper.heading()).abs() > FRAC_PI_2;
@@ -161,7 +161,7 @@ fn return_to(c: &TaskContext<'_>, target: Pose2<Goal>) -> Twist {
             hold_m: imp.return_off_arc_m,
             hold_heading_rad: imp.return_heading_rad,
         },
-        imp.return_dash_heading_rad,
+        dash_heading_rad,
     )
 }
 
