@@ -86,7 +86,10 @@ fn neighbours(labels: &image::GrayImage, u: u32, v: u32) -> [bool; Surface::ALL.
 }
 
 /// Scores `table` on `set`, each frame classified as the vision does
-/// ([`ClassMap`], blends checked against their neighbours): every pixel that shows a classified surface (not
+/// ([`ClassMap`] over the annulus of the set's calibration, the fitted one
+/// with `--calibration`; blends checked against their neighbours): a pixel
+/// beyond that annulus is `Unknown`, as the vision never classifies it, and
+/// no blend is confirmed by the dark beyond the rim. Every pixel that shows a classified surface (not
 /// the own body, beyond the rim or the grey floor) counts for its class; a
 /// pixel given a class counts for that class's precision whatever it shows
 /// (the grey floor included).
@@ -104,11 +107,10 @@ pub fn score(set: &Dataset, table: &ColourTable) -> Result<Score, String> {
         if labels.dimensions() != img.dimensions() {
             return Err(format!("{}: not the frame's size", path.display()));
         }
-        let mut map = ClassMap::whole(omnivision::ImageSize {
-            width: img.width(),
-            height: img.height(),
-        });
-        map.classify(RgbView::from(&img), table);
+        let mut map = ClassMap::new(&set.calibration);
+        if !map.classify(RgbView::from(&img), table) {
+            return Err(format!("{}: not the calibration's size", entry.file));
+        }
         let (centre, rim) = (set.calibration.centre(), set.calibration.rim_radius_px());
         for ((u, v, _), given) in img.enumerate_pixels().zip((0..).map(|i| map.at(i))) {
             let l = labels.get_pixel(u, v);

@@ -298,21 +298,64 @@ fn quantile_of(v: &mut [f64], q: f64) -> Option<f64> {
     Some(v[i])
 }
 
-/// The rim: per bearing (720) the outermost lit pixel over all frames (a robot
-/// or a pole base near the rim darkens a bearing in one frame, not in all),
-/// the median over bearings; at most `limit`.
+/// The rim: per bearing (720) where the image falls to half its brightness
+/// just inside ([`rim_along`]), the outermost over all frames (a robot or a
+/// pole base near the rim darkens a bearing in one frame, not in all), the
+/// median over bearings; at most `limit`.
 fn measured_rim(shots: &[Shot<'_>], centre: ImagePoint, limit: f64) -> f64 {
-    let lit = |p: [u8; 3]| p.iter().map(|x| u32::from(*x)).sum::<u32>() > 60;
     let mut radii: Vec<f64> = (0..720)
-        .map(|k| {
+        .filter_map(|k| {
             let a = std::f64::consts::TAU * f64::from(k) / 720.0;
             shots
                 .iter()
-                .filter_map(|s| march(s.frame, centre, a, (limit + 8.0, 0.0), lit))
-                .fold(0.0, f64::max)
+                .filter_map(|s| rim_along(s.frame, centre, a, limit + 8.0))
+                .reduce(f64::max)
         })
         .collect();
     quantile_of(&mut radii, 0.5).map_or(limit, |r| r.min(limit))
+}
+
+/// How far inside the outermost lit pixel the level the rim halves is read, pixels.
+const RIM_LEVEL_DEPTH_PX: f64 = 3.0;
+
+/// Along bearing `a` (image angle) from `centre`, inwards from radius `from`:
+/// the radius where the brightness (channel sum) crosses half the level
+/// `RIM_LEVEL_DEPTH_PX` inside the outermost lit pixel, interpolated between
+/// the two pixels around the crossing. The rim is a step from the mirror's
+/// light to the dark beyond, blurred: its half level lies where the step
+/// does, whatever the light (the outermost lit pixel alone lay half a pixel
+/// inside on a dim venue and half a pixel beyond on a bright one, where the
+/// blur lights the first dark pixel; the vision classifies the pixels whose
+/// centre lies within the rim, and the mirror's last ring is where the far
+/// goal is a sliver). `None` when nothing is lit.
+fn rim_along(frame: RgbView<'_>, centre: ImagePoint, a: f64, from: f64) -> Option<f64> {
+    let (s, c) = a.sin_cos();
+    let mut samples: Vec<(f64, f64)> = Vec::new();
+    let mut last = None;
+    for i in 0..=((from / 0.5) as usize) {
+        let r = from - 0.5 * i as f64;
+        let (u, v) = ((centre.u + r * c).round(), (centre.v + r * s).round());
+        if u < 0.0 || v < 0.0 || last == Some((u, v)) {
+            continue;
+        }
+        last = Some((u, v));
+        if let Some(p) = frame.pixel(u as u32, v as u32) {
+            let b = p.iter().map(|x| f64::from(*x)).sum::<f64>();
+            samples.push(((u - centre.u).hypot(v - centre.v), b));
+        }
+    }
+    let lit = samples.iter().position(|&(_, b)| b > 60.0)?;
+    let edge = samples[lit].0;
+    let (_, level) = *samples[lit..]
+        .iter()
+        .find(|&&(r, _)| r <= edge - RIM_LEVEL_DEPTH_PX)?;
+    let half = level / 2.0;
+    let k = samples.iter().position(|&(_, b)| b >= half)?;
+    let (r1, b1) = samples[k];
+    Some(match k.checked_sub(1).map(|j| samples[j]) {
+        Some((r0, b0)) if b1 > b0 => r0 + (half - b0) / (b1 - b0) * (r1 - r0),
+        _ => r1,
+    })
 }
 
 /// The own body: per bearing (720) the innermost pixel that looks like the

@@ -170,6 +170,12 @@ fn three_frames_recover_the_centre_and_the_floor_distances_on_both_mirrors() {
         // foot when it stands on it).
         let body = g.calibration.body_radius_px() - frames.truth.body_radius_px();
         assert!(body.abs() < 0.5, "body radius {body:+.2} px off");
+        // And the rim, where the image halves its light (the outermost lit
+        // pixel alone lay 0.35 px inside here): a rim inside loses the vision,
+        // which classifies the pixels whose centre lies within it, the
+        // mirror's last ring, where the far goal is a sliver.
+        let rim = g.calibration.rim_radius_px() - frames.truth.rim_radius_px();
+        assert!(rim.abs() < 0.25, "rim radius {rim:+.2} px off");
         for (f, truth) in g.frames.iter().zip(&frames.truths) {
             assert!(f.pose.position.distance(truth.position) < 0.02, "{f:?}");
         }
