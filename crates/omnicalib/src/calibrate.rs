@@ -267,28 +267,41 @@ fn observe_all(
         .collect()
 }
 
-/// How far out along bearing `a` (radians, image angle) from `centre`, at 0.5 px
-/// steps from `from` towards `to`, the first pixel meeting `hit` lies: the
-/// radius of that pixel's centre.
+/// The pixels along bearing `a` (radians, image angle) from `centre`, at
+/// 0.5 px steps from radius `from` towards `to`, each once: the radius of its
+/// centre and its colour.
+fn ray_pixels<'a>(
+    frame: RgbView<'a>,
+    centre: ImagePoint,
+    a: f64,
+    (from, to): (f64, f64),
+) -> impl Iterator<Item = (f64, [u8; 3])> + 'a {
+    let (s, c) = a.sin_cos();
+    let steps = ((to - from).abs() / 0.5) as usize;
+    let dir = (to - from).signum();
+    let mut last = None;
+    (0..=steps).filter_map(move |i| {
+        let r = from + dir * 0.5 * i as f64;
+        let (u, v) = ((centre.u + r * c).round(), (centre.v + r * s).round());
+        if u < 0.0 || v < 0.0 || last == Some((u, v)) {
+            return None;
+        }
+        last = Some((u, v));
+        let p = frame.pixel(u as u32, v as u32)?;
+        Some(((u - centre.u).hypot(v - centre.v), p))
+    })
+}
+
+/// How far out along bearing `a` from `centre`, from `from` towards `to`, the
+/// first pixel meeting `hit` lies: the radius of that pixel's centre.
 fn march(
     frame: RgbView<'_>,
     centre: ImagePoint,
     a: f64,
-    (from, to): (f64, f64),
+    span: (f64, f64),
     hit: impl Fn([u8; 3]) -> bool,
 ) -> Option<f64> {
-    let (s, c) = a.sin_cos();
-    let steps = ((to - from).abs() / 0.5) as usize;
-    let dir = (to - from).signum();
-    (0..=steps).find_map(|i| {
-        let r = from + dir * 0.5 * i as f64;
-        let (u, v) = ((centre.u + r * c).round(), (centre.v + r * s).round());
-        if u < 0.0 || v < 0.0 {
-            return None;
-        }
-        let p = frame.pixel(u as u32, v as u32)?;
-        hit(p).then(|| (u - centre.u).hypot(v - centre.v))
-    })
+    ray_pixels(frame, centre, a, span).find_map(|(r, p)| hit(p).then_some(r))
 }
 
 /// Quantile `q` of `v` (sorted in place); `None` when empty.
@@ -329,21 +342,9 @@ const RIM_LEVEL_DEPTH_PX: f64 = 3.0;
 /// centre lies within the rim, and the mirror's last ring is where the far
 /// goal is a sliver). `None` when nothing is lit.
 fn rim_along(frame: RgbView<'_>, centre: ImagePoint, a: f64, from: f64) -> Option<f64> {
-    let (s, c) = a.sin_cos();
-    let mut samples: Vec<(f64, f64)> = Vec::new();
-    let mut last = None;
-    for i in 0..=((from / 0.5) as usize) {
-        let r = from - 0.5 * i as f64;
-        let (u, v) = ((centre.u + r * c).round(), (centre.v + r * s).round());
-        if u < 0.0 || v < 0.0 || last == Some((u, v)) {
-            continue;
-        }
-        last = Some((u, v));
-        if let Some(p) = frame.pixel(u as u32, v as u32) {
-            let b = p.iter().map(|x| f64::from(*x)).sum::<f64>();
-            samples.push(((u - centre.u).hypot(v - centre.v), b));
-        }
-    }
+    let samples: Vec<(f64, f64)> = ray_pixels(frame, centre, a, (from, 0.0))
+        .map(|(r, p)| (r, p.iter().map(|x| f64::from(*x)).sum()))
+        .collect();
     let lit = samples.iter().position(|&(_, b)| b > 60.0)?;
     let edge = samples[lit].0;
     let (_, level) = *samples[lit..]
