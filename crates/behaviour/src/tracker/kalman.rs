@@ -64,6 +64,17 @@
 //! with a still track's velocity, which is noise there) and allows the pair's
 //! line that track's variance.
 //!
+//! A kick from a frame the still track took (`kick_from_taken_frame`): a ball
+//! kicked just before a capture has moved less than the noise, and a still
+//! track at range (its gate widened by the noise of its velocity) takes even a
+//! frame a tenth of a second after the kick as rest. The kick test then puts
+//! the kick before the last rest frame and refuses the pair, and the refused
+//! frame starts a challenger that needs two more: the kick is known a frame
+//! later than by a keeper that never saw the ball lie. So the test also runs
+//! back to the rest as it stood before the frame the track took last, and a
+//! refused frame pairs with that taken one as a challenger's start (unless
+//! the two lie as close as a still ball's frames).
+//!
 //! A detection's noise grows with its range from the camera (an omni mirror
 //! resolves the floor ever more coarsely outwards): σ = `measurement_std_m` +
 //! `measurement_std_per_m` × range, the range from the observer the keeper
@@ -134,6 +145,10 @@ pub struct KalmanConfig {
     pub max_deceleration_mps2: f64,
     /// Detect a kick of a still ball (module docs). Default: `true`.
     pub kick_from_rest: bool,
+    /// A frame the still track took may have been a kick's first (module
+    /// docs): the kick test also runs back to the rest before it, and the next
+    /// frame it refuses pairs with it. Default: `false`.
+    pub kick_from_taken_frame: bool,
     /// A confirmed track slower than this counts as a ball at rest, m/s. Default: 0.5.
     pub still_speed_mps: f64,
     /// A detection this poorly fitting a track at rest (χ², 2 dof; 4.61 ≈ 90 %)
@@ -172,6 +187,7 @@ impl Default for KalmanConfig {
             rolling_friction_mps2: 0.0,
             max_deceleration_mps2: 8.0,
             kick_from_rest: true,
+            kick_from_taken_frame: false,
             still_speed_mps: 0.5,
             kick_gate_chi2: 4.61,
             reacquire_at_rest: true,
@@ -439,8 +455,25 @@ struct RestAnchor {
 struct KickWatch {
     /// The rest before it.
     anchor: RestAnchor,
+    /// The rest before the frame the still track took last, if it took the
+    /// one before `first`: a ball kicked just before a capture has moved less
+    /// than the noise, so that frame may have been the kick's first.
+    before: Option<RestAnchor>,
     /// The detection.
     first: Seen,
+    /// Whether the still track took `first` (it fitted the rest).
+    taken: bool,
+}
+
+impl KickWatch {
+    /// The rest `second` and `first` run back to as a kick
+    /// ([`kicked_from`]): the latest, or the one before a frame the still
+    /// track took.
+    fn kicked_by(&self, second: Seen, c: &KalmanConfig) -> Option<RestAnchor> {
+        std::iter::once(self.anchor)
+            .chain(self.before)
+            .find(|&a| kicked_from(a, self.first, second, c))
+    }
 }
 
 /// A pair-then-confirm track starter (one candidate detection, one track).
@@ -448,6 +481,9 @@ struct KickWatch {
 struct Starter {
     candidate: Option<Seen>,
     track: Option<Track>,
+    /// The candidate is a frame the still track took ([`Self::seed`]), for
+    /// the next offer only.
+    seeded: bool,
 }
 
 impl Starter {
@@ -460,6 +496,7 @@ impl Starter {
             }
             self.track = None;
         }
+        let seeded = std::mem::take(&mut self.seeded);
         if let Some(prev) = self.candidate.replace(det) {
             let dt = det.time_s - prev.time_s;
             let slack = 3.0 * prev.sigma_m.max(det.sigma_m);
@@ -471,9 +508,25 @@ impl Starter {
                 let still_gate = c.still_speed_mps * dt + slack;
                 track.still_pair =
                     gap <= still_gate && still_gate <= c.still_pair_max_speed_mps * dt;
+                if seeded && gap <= still_gate {
+                    // Two frames of the ball at rest, as the still track has
+                    // it: no kick (the noise of a still ball is no challenger).
+                    return;
+                }
                 self.track = Some(track);
                 self.candidate = None;
             }
+        }
+    }
+
+    /// A frame the still track took (it fitted the rest) before one it
+    /// refuses may have been a kicked ball's first: with no challenger under
+    /// way, it becomes the candidate the refused one pairs with, unless the
+    /// two lie as close as a still ball's frames.
+    fn seed(&mut self, taken: Option<Seen>) {
+        if self.candidate.is_none() && self.track.is_none() && taken.is_some() {
+            self.candidate = taken;
+            self.seeded = true;
         }
     }
 
@@ -633,7 +686,8 @@ impl KalmanTracker {
     /// Offers `det` to the confirmed track; true when taken. While that track is
     /// of a ball at rest (and `kick_from_rest`), `det` is watched as a possible
     /// kick's first frame, and a poor fit does not update the track.
-    fn accept_or_watch(&mut self, det: Seen, c: &KalmanConfig) -> bool {
+    /// `last` is the watch the previous detection left.
+    fn accept_or_watch(&mut self, det: Seen, last: Option<KickWatch>, c: &KalmanConfig) -> bool {
         let Some(t) = self.main.as_mut() else {
             return false;
         };
@@ -641,18 +695,24 @@ impl KalmanTracker {
         if !(c.kick_from_rest && t.at_rest(c)) {
             return t.correct(det, c);
         }
-        self.kick = Some(KickWatch {
-            anchor: RestAnchor {
-                position: t.updated_at,
-                var_m2: t.updated_var_m2,
-                seen_s: t.last_update_s,
-            },
-            first: det,
-        });
         let fits = t
             .mahalanobis(det, c)
             .is_some_and(|(d2, ..)| d2 <= c.kick_gate_chi2);
-        fits && t.correct(det, c)
+        let anchor = RestAnchor {
+            position: t.updated_at,
+            var_m2: t.updated_var_m2,
+            seen_s: t.last_update_s,
+        };
+        let taken = fits && t.correct(det, c);
+        self.kick = Some(KickWatch {
+            anchor,
+            before: last
+                .filter(|w| c.kick_from_taken_frame && w.taken)
+                .map(|w| w.anchor),
+            first: det,
+            taken,
+        });
+        taken
     }
 
     /// Does the last track (held, or dropped) yield to the challenger `det`
@@ -708,16 +768,14 @@ impl KalmanTracker {
                 sigma_m: self.sigma_m(d.position, observer),
             };
             let watch = self.kick.take();
-            if let Some(w) = watch
-                && kicked_from(w.anchor, w.first, det, &c)
-            {
+            if let Some((w, anchor)) = watch.and_then(|w| Some((w, w.kicked_by(det, &c)?))) {
                 // A kick from rest: the pair, with the rest as its third point.
                 self.before_kick = self.main;
-                self.main = Some(Track::kicked(w.anchor, w.first, det));
+                self.main = Some(Track::kicked(anchor, w.first, det));
                 self.starter = Starter::default();
                 accepted = true;
             } else {
-                accepted = self.accept_or_watch(det, &c);
+                accepted = self.accept_or_watch(det, watch, &c);
                 if let Some(mut rest) = self.before_kick.take()
                     && !accepted
                 {
@@ -729,11 +787,16 @@ impl KalmanTracker {
                 }
             }
             if !accepted {
+                self.starter.seed(
+                    watch
+                        .filter(|w| c.kick_from_taken_frame && w.taken)
+                        .map(|w| w.first),
+                );
                 self.starter.offer(det, &c);
                 let early = c.reacquire_at_rest && self.yields_at_once(det, &c);
                 if let Some(new) = self.starter.take_confirmed(early, &c) {
                     // A confirmed challenger wins over a track it has outlived.
-                    let replace = self.main.is_none_or(|m| m.last_update_s < new.started_s);
+                    let replace = self.main.is_none_or(|m| m.last_update_s <= new.started_s);
                     if replace {
                         self.main = Some(new);
                         accepted = true;
@@ -849,15 +912,27 @@ mod tests {
     /// assumes), how many have a velocity by the second and by the third frame
     /// after the kick.
     fn known_by_frame(config: KalmanConfig) -> [usize; 2] {
+        let [second, third, _] = kicks_known(config, 0.01..0.2, 2.0..4.0);
+        [second, third]
+    }
+
+    /// Of 500 kicks at 5 Hz (σ = 5 cm noise as the filter assumes), the first
+    /// frame captured `phase_s` after the kick, at `speed_mps` along +x: how
+    /// many have a velocity past 1 m/s by the second, third and fourth frame.
+    fn kicks_known(
+        config: KalmanConfig,
+        phase_s: std::ops::Range<f64>,
+        speed_mps: std::ops::Range<f64>,
+    ) -> [usize; 3] {
         let mut rng = ChaCha8Rng::seed_from_u64(24);
         let noise = Normal::new(0.0, 0.05).unwrap();
-        let mut known = [0, 0];
+        let mut known = [0; 3];
         for _ in 0..500 {
             let mut t = warmed(config);
-            let phase = rng.random_range(0.01..0.2);
-            let speed = rng.random_range(2.0..4.0);
+            let phase = rng.random_range(phase_s.clone());
+            let speed = rng.random_range(speed_mps.clone());
             let mut first = None;
-            for k in 0..3 {
+            for k in 0..4 {
                 let captured = 1.0 + phase + 0.2 * f64::from(k);
                 let z = Point2::new(
                     REST.x + speed * (captured - 1.0) + noise.sample(&mut rng),
@@ -868,8 +943,9 @@ mod tests {
                     first = Some(k);
                 }
             }
-            known[0] += usize::from(first.is_some_and(|k| k <= 1));
-            known[1] += usize::from(first.is_some());
+            for (by, n) in known.iter_mut().enumerate() {
+                *n += usize::from(first.is_some_and(|k: u32| k as usize <= by + 1));
+            }
         }
         known
     }
@@ -1088,6 +1164,33 @@ mod tests {
     }
 
     #[test]
+    fn a_kick_whose_first_frame_fits_the_rest_is_known_by_its_third() {
+        // Captured a few hundredths of a second after the kick the ball has
+        // moved less than the noise, and the still track takes that frame as
+        // rest: the kick test then runs back to the rest before it, and a kick
+        // too slow for the test pairs that frame with the next. Without
+        // `kick_from_taken_frame` (when written) 463 and 228 of 500 by the
+        // third frame, with it 498 and 391.
+        let on = KalmanConfig {
+            kick_from_taken_frame: true,
+            ..KalmanConfig::default()
+        };
+        let fast = kicks_known(on, 0.03..0.08, 2.0..3.0);
+        let slow = kicks_known(on, 0.01..0.04, 1.0..1.4);
+        assert!(fast[1] >= 490, "{fast:?} of 500 at 2–3 m/s");
+        assert!(slow[1] >= 380, "{slow:?} of 500 at 1–1.4 m/s");
+        let off = KalmanConfig::default();
+        let (fast_off, slow_off) = (
+            kicks_known(off, 0.03..0.08, 2.0..3.0),
+            kicks_known(off, 0.01..0.04, 1.0..1.4),
+        );
+        assert!(
+            fast_off[1] <= 470 && slow_off[1] <= 240,
+            "{fast_off:?} {slow_off:?} without it"
+        );
+    }
+
+    #[test]
     fn a_kick_from_rest_is_known_on_its_second_or_third_frame() {
         let on = known_by_frame(KalmanConfig::default());
         let off = known_by_frame(KalmanConfig {
@@ -1227,16 +1330,24 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let noise = Normal::new(0.0, 0.05).unwrap();
         let mut moving = 0;
-        for _ in 0..100 {
-            let mut t = warmed(KalmanConfig::default());
-            for k in 6..=55 {
-                let now = f64::from(k) * 0.2;
-                let z = Point2::new(
-                    REST.x + noise.sample(&mut rng),
-                    REST.y + noise.sample(&mut rng),
-                );
-                let e = t.update(now, Some(detection(z, now - 0.1)), OBSERVER);
-                moving += usize::from(e.velocity.is_some_and(|v| v.velocity_mps.norm() > 1.0));
+        for config in [
+            KalmanConfig::default(),
+            KalmanConfig {
+                kick_from_taken_frame: true,
+                ..KalmanConfig::default()
+            },
+        ] {
+            for _ in 0..100 {
+                let mut t = warmed(config);
+                for k in 6..=55 {
+                    let now = f64::from(k) * 0.2;
+                    let z = Point2::new(
+                        REST.x + noise.sample(&mut rng),
+                        REST.y + noise.sample(&mut rng),
+                    );
+                    let e = t.update(now, Some(detection(z, now - 0.1)), OBSERVER);
+                    moving += usize::from(e.velocity.is_some_and(|v| v.velocity_mps.norm() > 1.0));
+                }
             }
         }
         assert_eq!(
