@@ -1,6 +1,7 @@
 //! `shootout`: control-law trajectories, shot simulations and parameter sweeps for
 //! the SocRob goalkeeper. Every command is a thin layer over the library crates.
 
+mod against_single;
 mod args;
 mod compare;
 mod lying;

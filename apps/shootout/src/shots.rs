@@ -4,11 +4,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use experiment::{Experiment, Row, SeriesConfig, ShotRecord, Summary, SweepPoint, TracedCycle};
+use experiment::{
+    Experiment, Row, SeriesConfig, SeriesTrace, ShotRecord, Summary, SweepPoint, TracedCycle,
+};
 use sim::Outcome;
 
 use crate::setup::{ModelArgs, SeriesArgs, ShotSetChoice, progress, shot_set};
-use crate::{args, plot, table};
+use crate::{against_single, args, plot, table};
 
 /// Arguments of `shootout shots`.
 #[derive(Args, Debug)]
@@ -58,6 +60,17 @@ pub struct ShotsArgs {
     /// lies at the kick point is counted apart.
     #[arg(long, requires = "series", conflicts_with_all = ["trace", "csv", "plot", "losses"])]
     pub at_kick: bool,
+    /// With --series: each kick but a series' first against the same shot
+    /// played alone (the keeper on its arc, `--pre-kick-s` as given): the
+    /// shots lost only in series and only alone, those lost only in series
+    /// by where the keeper stood at the kick (off its arc point by more than
+    /// 0.1 m, turned by more than 0.3 rad, the drive bound's verdict from
+    /// there), the kicks whose ball the tracker confirmed moving (faster
+    /// than 1 m/s) on a later cycle after the kick than alone, and of the
+    /// kicks saved alone that the drive bound saves from the pose at the
+    /// kick, the goals with the keeper turned by at most 0.3 rad and more.
+    #[arg(long, requires = "series", conflicts_with_all = ["trace", "csv", "plot", "losses", "at_kick"])]
+    pub against_single: bool,
     /// Picture of the field with every shot coloured by outcome (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -91,6 +104,9 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
     }
     if let (true, Some(series)) = (a.at_kick, &series) {
         return print_at_kick(&exp, &shots, series, &start);
+    }
+    if let (true, Some(series)) = (a.against_single, &series) {
+        return against_single::print(&exp, &shots, series, &start);
     }
     let bar = progress(shots.len(), "shots");
     let started = std::time::Instant::now();
@@ -227,36 +243,17 @@ fn print_at_kick(
     series: &SeriesConfig,
     start: &sim::ArcStart,
 ) -> Result<()> {
-    anyhow::ensure!(
-        series.shots_per_series >= 2,
-        "--at-kick needs --series-len 2 or more: a series' first kick is not counted"
-    );
     let mut kicks = Vec::new();
-    let mut not_found = 0;
-    for first in (0..shots.len()).step_by(series.shots_per_series) {
-        let trace = exp.trace_series(shots, series, first)?;
-        for (k, record) in trace.records.iter().enumerate().skip(1) {
-            let n = first + k;
-            let lying = trace
-                .cycles
-                .iter()
-                .rev()
-                .find(|(i, c)| *i == n && c.ball.distance(shots[n].start) < 1e-3);
-            let Some((_, c)) = lying else {
-                not_found += 1;
-                continue;
-            };
-            let arc = start.for_shot(&shots[n]);
-            let turn = field::angle_difference(c.keeper.heading(), arc.heading()).abs();
-            kicks.push(AtKick {
-                task: c.output.trace.task,
-                off_m: c.keeper.position.distance(arc.position),
-                turn_rad: turn.min(std::f64::consts::PI - turn),
-                goal: record.result.outcome == Outcome::Goal,
-                drive_goal: record.oracle_drive == Some(false),
-            });
-        }
-    }
+    let not_found = each_kick(exp, shots, series, start, "--at-kick", |_, record, at| {
+        kicks.push(AtKick {
+            task: at.cycle.output.trace.task,
+            off_m: at.off_m,
+            turn_rad: at.turn_rad,
+            goal: record.result.outcome == Outcome::Goal,
+            drive_goal: record.oracle_drive == Some(false),
+        });
+        Ok(())
+    })?;
     println!(
         "at the kick (every kick but a series' first): the keeper's distance from its arc point for that ball, and its axis's turn from the arc's heading (either way)"
     );
@@ -284,6 +281,75 @@ fn print_at_kick(
         println!("{}", at_kick_line(t.name(), &of));
     }
     Ok(())
+}
+
+/// Where the keeper stood at a series' kick: its last cycle with the ball
+/// lying at the kick point.
+pub(crate) struct KickPose<'a> {
+    pub cycle: &'a TracedCycle,
+    /// The trace's cycles after it.
+    pub after: &'a [(usize, TracedCycle)],
+    /// Its distance from the arc point a single shot starts it on, m.
+    pub off_m: f64,
+    /// Its axis's turn from that start's heading, either way, rad.
+    pub turn_rad: f64,
+}
+
+/// Every series of `shots` traced; `each` is handed each kick but a series'
+/// first with its shot's index, record and [`KickPose`]. The kicks with no
+/// cycle where the ball lies at the kick point are counted, not handed on.
+///
+/// # Errors
+/// Series of one shot (`flag` names the option that needs more); what
+/// tracing or `each` returns.
+pub(crate) fn each_kick(
+    exp: &Experiment,
+    shots: &[sim::Shot],
+    series: &SeriesConfig,
+    start: &sim::ArcStart,
+    flag: &str,
+    mut each: impl FnMut(usize, &ShotRecord, KickPose<'_>) -> Result<()>,
+) -> Result<usize> {
+    anyhow::ensure!(
+        series.shots_per_series >= 2,
+        "{flag} needs --series-len 2 or more: a series' first kick is not counted"
+    );
+    let mut not_found = 0;
+    for first in (0..shots.len()).step_by(series.shots_per_series) {
+        let trace = exp.trace_series(shots, series, first)?;
+        for (k, record) in trace.records.iter().enumerate().skip(1) {
+            let n = first + k;
+            match kick_pose(&trace, shots, n, start) {
+                Some(at) => each(n, record, at)?,
+                None => not_found += 1,
+            }
+        }
+    }
+    Ok(not_found)
+}
+
+/// The keeper at the kick of shot `n` of `trace` against `start.for_shot`;
+/// `None` when no cycle has the ball lying at the kick point.
+fn kick_pose<'a>(
+    trace: &'a SeriesTrace,
+    shots: &[sim::Shot],
+    n: usize,
+    start: &sim::ArcStart,
+) -> Option<KickPose<'a>> {
+    let (index, (_, cycle)) = trace
+        .cycles
+        .iter()
+        .enumerate()
+        .rev()
+        .find(|(_, (i, c))| *i == n && c.ball.distance(shots[n].start) < 1e-3)?;
+    let arc = start.for_shot(&shots[n]);
+    let turn = field::angle_difference(cycle.keeper.heading(), arc.heading()).abs();
+    Some(KickPose {
+        cycle,
+        after: &trace.cycles[index + 1..],
+        off_m: cycle.keeper.position.distance(arc.position),
+        turn_rad: turn.min(std::f64::consts::PI - turn),
+    })
 }
 
 /// One line of `--at-kick`'s table: the kicks `of`, counted.

@@ -361,3 +361,72 @@ fn at_kick_counts_every_kick_but_a_series_first() {
         assert!(stderr.contains("--at-kick"), "{other:?}: {stderr}");
     }
 }
+
+#[test]
+fn against_single_pairs_the_series_records_with_the_single_shots() {
+    // The shots lost only in series and only alone, as `--against-single`
+    // counts them, are those the two runs' CSVs pair up, and its table of
+    // where the keeper stood splits the first count.
+    let dir = tempfile::tempdir().unwrap();
+    let (series_csv, single_csv) = (dir.path().join("series.csv"), dir.path().join("single.csv"));
+    let set: Vec<&str> =
+        "shots --keeper ours --set random --count 60 --speed-range 2,12 --pre-kick-s 0"
+            .split(' ')
+            .collect();
+    let series = ["--series", "--series-len", "10", "--gap-s", "1"];
+    let run = |extra: &[&str]| {
+        let out = shootout(&[&set[..], extra].concat());
+        testsupport::assert_success(&out);
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let table = run(&[&series[..], &["--against-single"]].concat());
+    run(&[&series[..], &["--csv", series_csv.to_str().unwrap()]].concat());
+    run(&["--csv", single_csv.to_str().unwrap()]);
+    let goals = |path: &std::path::Path| -> Vec<bool> {
+        let text = std::fs::read_to_string(path).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(5) == Some("goal"))
+            .collect()
+    };
+    let (in_series, alone) = (goals(&series_csv), goals(&single_csv));
+    assert_eq!(in_series.len(), 60);
+    // Each series' first shot starts the keeper on its arc, as alone: not counted.
+    let pairs = || {
+        in_series
+            .iter()
+            .zip(&alone)
+            .enumerate()
+            .filter(|(n, _)| n % 10 != 0)
+            .map(|(_, p)| p)
+    };
+    let only_series = pairs().filter(|&(s, a)| *s && !*a).count();
+    let only_alone = pairs().filter(|&(s, a)| !*s && *a).count();
+    assert!(only_series > 0, "no shot to count: {table}");
+    assert!(
+        table.starts_with("54 kicks but each series' first (0 not found"),
+        "{table}"
+    );
+    assert!(
+        table.contains(&format!(
+            "goals only in series {only_series}, only alone {only_alone}\n"
+        )),
+        "{only_series} / {only_alone}: {table}"
+    );
+    let cells: usize = table
+        .lines()
+        .filter(|l| {
+            ["in place", "off only", "turned only", "off and turned"]
+                .iter()
+                .any(|p| l.starts_with(p))
+        })
+        .flat_map(|l| {
+            l.split_whitespace()
+                .rev()
+                .take(2)
+                .map(|x| x.parse::<usize>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .sum();
+    assert_eq!(cells, only_series, "{table}");
+}
