@@ -238,6 +238,41 @@ fn a_keeper_off_its_arc_dashes_while_it_turns_to_face_its_point() {
 }
 
 #[test]
+fn a_keeper_near_its_arc_point_turns_to_the_arc_before_closing_the_last_of_it() {
+    // 0.13 m outside its arc point for the ball at (−1.25, 5), facing the
+    // point (as a return on its way leaves it), a right angle from the arc's
+    // heading: with `return_arc_arrive_m` at 0.15 it has arrived and turns to
+    // the arc's heading at once, dashing to the point's foot on its axis as it
+    // turns; at 0.05 (the default) it first dashes to within 5 cm, and a kick
+    // in the meantime finds it turned across the arc.
+    let ball = Point2::<Goal>::new(-1.25, 5.0);
+    let (bearing, on_arc, heading) = arc_for(ball);
+    let out = Vector2::<Goal>::from_angle(bearing);
+    let start = Pose2::new(on_arc + out * 0.13, bearing + std::f64::consts::PI);
+    let run = |arrive_m: f64, seconds: f64| {
+        let mut config = GoalkeeperConfig::ours();
+        config.improvements.return_arc_arrive_m = arrive_m;
+        after_configured(config, start, ball, seconds, f64::INFINITY, 0.0)
+    };
+    let (wide, _) = run(0.15, 1.4);
+    let (narrow, _) = run(0.05, 1.4);
+    let (w, n) = (
+        axis_error(wide.heading(), heading),
+        axis_error(narrow.heading(), heading),
+    );
+    // When written, after 1.4 s (the ball confirmed after 0.4 s, the
+    // dash to the point's foot on the axis under way in both): 0.16 rad off
+    // the arc's heading and 0.05 m from the point, against 0.62 rad and 0.01 m.
+    assert!(
+        w < 0.3,
+        "arrived wide: {w} rad off the arc's heading: {wide:?}"
+    );
+    assert!(n > 0.5, "arrived narrow: {n} rad off: {narrow:?}");
+    let off_m = wide.position.distance(on_arc);
+    assert!(off_m < 0.1, "{off_m} m from the arc point: {wide:?}");
+}
+
+#[test]
 fn a_keeper_waiting_for_the_ball_walks_to_its_spot_with_the_narrow_dash_whatever_the_option() {
     // 0.5 m beside the safe spot (0, 0.6), its axis 0.6 rad from facing it,
     // and no ball seen (an occluded kick: WAIT4BALL): within 45° of facing

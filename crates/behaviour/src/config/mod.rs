@@ -146,6 +146,15 @@ pub struct Improvements {
     /// then 71 % of the way) wins in series at short gaps (docs/simulation.md
     /// In-game item 9). Default: 0.3.
     pub return_dash_heading_rad: f64,
+    /// FOLLOW_ARC's return counts as arrived within this of its target, m:
+    /// it then turns to the arc's heading, dashing to the target's foot on
+    /// its axis as it turns, instead of facing the point to close the last
+    /// of the distance and turning after (a keeper kicked turned far from the
+    /// arc's heading on its way back concedes more than one kicked off its
+    /// point: docs/simulation.md In-game item 12). WAIT4BALL's and GO2AREA's
+    /// walk arrives within half of `return_off_arc_m`. Default: 0.05 (half of
+    /// `return_off_arc_m`'s default, as before the option).
+    pub return_arc_arrive_m: f64,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
     /// faster than 8 m/s confirms on its fourth frame, 0.6 s at 5 Hz). Default: 0.8.
@@ -184,6 +193,7 @@ impl Improvements {
         cover_from_arc: false,
         return_either_way: false,
         return_dash_heading_rad: 0.3,
+        return_arc_arrive_m: 0.05,
         hold_max_s: 0.8,
         team_ball: false,
         team_ball_max_age_s: 0.3,
@@ -209,7 +219,7 @@ impl Improvements {
 
     fn validate(self) -> Result<Self, BehaviourError> {
         bounds::fields!(self, "improvements.", positive_at_most(FIELD_M): entry_line_min_m,
-            entry_line_max_m, team_ball_max_spread_m, return_off_arc_m)?;
+            entry_line_max_m, team_ball_max_spread_m, return_off_arc_m, return_arc_arrive_m)?;
         bounds::fields!(self, "improvements.", positive_at_most(std::f64::consts::PI):
             return_heading_rad, return_dash_heading_rad)?;
         bounds::require(

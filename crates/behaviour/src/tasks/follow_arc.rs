@@ -67,7 +67,12 @@ fn return_to_arc(c: &TaskContext<'_>, psi: f64, radius: f64) -> Result<TaskOutpu
         return Ok(TaskOutput::motion(out.twist, Some(target.position)));
     }
     Ok(TaskOutput::motion(
-        super::return_to(c, target, c.config.improvements.return_dash_heading_rad),
+        super::return_to(
+            c,
+            target,
+            imp.return_dash_heading_rad,
+            imp.return_arc_arrive_m,
+        ),
         Some(target.position),
     ))
 }

@@ -36,6 +36,7 @@ fn home(c: &TaskContext<'_>, y_m: f64) -> Result<TaskOutput, ControlError> {
                 .improvements
                 .return_dash_heading_rad
                 .min(WALK_DASH_HEADING_RAD),
+            0.5 * c.config.improvements.return_off_arc_m,
         )
     } else {
         c.laws

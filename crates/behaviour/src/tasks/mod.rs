@@ -135,13 +135,18 @@ impl TaskOutput {
 }
 
 /// With `return_to_arc`: the bang-bang command back to the posture `target`
-/// on this keeper's drive (`control::return_to`), arriving within half of
-/// `return_off_arc_m` and staying arrived within the whole of it while turned
-/// by at most `return_heading_rad` (FOLLOW_ARC's band; WAIT4BALL and GO2AREA
-/// run it every cycle, on a pose that may jitter), dashing once turned to
-/// within `dash_heading_rad`. With `return_either_way` the target's
-/// heading is taken the nearer way round.
-fn return_to(c: &TaskContext<'_>, target: Pose2<Goal>, dash_heading_rad: f64) -> Twist {
+/// on this keeper's drive (`control::return_to`), arriving within
+/// `arrive_m` and staying arrived within `return_off_arc_m` (or `arrive_m`,
+/// the larger) while turned by at most `return_heading_rad` (FOLLOW_ARC's
+/// band; WAIT4BALL and GO2AREA run it every cycle, on a pose that may
+/// jitter), dashing once turned to within `dash_heading_rad`. With
+/// `return_either_way` the target's heading is taken the nearer way round.
+fn return_to(
+    c: &TaskContext<'_>,
+    target: Pose2<Goal>,
+    dash_heading_rad: f64,
+    arrive_m: f64,
+) -> Twist {
     let drive = crate::improvements::drive_model(&c.config.body, c.cycle_s);
     let imp = &c.config.improvements;
     let turned = angle_difference(target.heading(), c.keeper.heading()).abs() > FRAC_PI_2;
@@ -157,8 +162,8 @@ fn return_to(c: &TaskContext<'_>, target: Pose2<Goal>, dash_heading_rad: f64) ->
         &drive,
         c.cycle_s,
         &control::Arrival {
-            arrive_m: 0.5 * imp.return_off_arc_m,
-            hold_m: imp.return_off_arc_m,
+            arrive_m,
+            hold_m: imp.return_off_arc_m.max(arrive_m),
             hold_heading_rad: imp.return_heading_rad,
         },
         dash_heading_rad,
