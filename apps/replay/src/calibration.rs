@@ -183,11 +183,22 @@ pub fn report(
         "mirrored         {}  (the other way costs {:.0} more, in σ²)",
         g.mirrored.0, g.mirrored.1
     );
-    let _ = writeln!(
+    let _ = write!(
         s,
-        "annulus          body {:.1} px, rim {:.1} px",
+        "annulus          body {:.1} px, rim {:.2} px",
         g.calibration.body_radius_px(),
         g.calibration.rim_radius_px()
+    );
+    let _ = writeln!(
+        s,
+        "{}",
+        g.rim.map_or_else(
+            || "  (the rim not found: 10 px beyond the start's)".to_owned(),
+            |c| format!(
+                "  (the rim's circle: {:.2} px, its centre {:.2} px from the optical centre)",
+                c.radius_px, c.offset_px
+            )
+        )
     );
     let _ = writeln!(
         s,

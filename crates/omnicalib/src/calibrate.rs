@@ -159,6 +159,10 @@ pub struct GeometryFit {
     pub noise_px: f64,
     /// Per frame.
     pub frames: Vec<FrameReport>,
+    /// The mirror rim's circle (`None`: not found, the rim stays at its
+    /// limit, 10 px beyond the start's); the calibration's rim is the
+    /// radius about the fitted centre that holds it.
+    pub rim: Option<RimCircle>,
 }
 
 /// Which stage the calibration is at, for a progress display.
@@ -311,21 +315,82 @@ fn quantile_of(v: &mut [f64], q: f64) -> Option<f64> {
     Some(v[i])
 }
 
-/// The rim: per bearing (720) where the image falls to half its brightness
-/// just inside ([`rim_along`]), the outermost over all frames (a robot or a
-/// pole base near the rim darkens a bearing in one frame, not in all), the
-/// median over bearings; at most `limit`.
-fn measured_rim(shots: &[Shot<'_>], centre: ImagePoint, limit: f64) -> f64 {
-    let mut radii: Vec<f64> = (0..720)
+/// The mirror's rim as the vision needs it: the circle about the optical
+/// centre that holds every pixel the mirror lights. Per bearing (720) where
+/// the image falls to half its brightness just inside ([`rim_along`]), the
+/// outermost over all frames (a robot or a pole base near the rim darkens a
+/// bearing in one frame, not in all); those radii fitted as a circle seen
+/// from `centre` ([`RimCircle`]). The rim's own centre is the optical
+/// centre only as well as the fit found that (to a tenth of a pixel), and
+/// not at all on a mirror mounted off the camera's axis: the median radius
+/// about `centre` left the lit ring on the far side out of the vision's
+/// annulus (on the rational mirror most of the own goal's misses,
+/// docs/vision.md). `None` when fewer than half the bearings find the rim.
+fn measured_rim(shots: &[Shot<'_>], centre: ImagePoint, limit: f64) -> Option<RimCircle> {
+    let radii: Vec<(f64, f64)> = (0..720)
         .filter_map(|k| {
             let a = std::f64::consts::TAU * f64::from(k) / 720.0;
             shots
                 .iter()
                 .filter_map(|s| rim_along(s.frame, centre, a, limit + 8.0))
                 .reduce(f64::max)
+                .map(|r| (a, r))
         })
         .collect();
-    quantile_of(&mut radii, 0.5).map_or(limit, |r| r.min(limit))
+    if radii.len() < 360 {
+        return None;
+    }
+    RimCircle::fit(&radii)
+}
+
+/// The rim's circle as seen from the optical centre: at bearing θ its
+/// radius about that centre is close to `radius_px + offset_px·cos(θ − θ₀)`,
+/// θ₀ the bearing of the circle's own centre (the offset small beside the
+/// radius).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RimCircle {
+    /// Its radius, pixels.
+    pub radius_px: f64,
+    /// How far its centre lies from the optical centre, pixels.
+    pub offset_px: f64,
+}
+
+impl RimCircle {
+    /// Least squares of r = R + a·cos θ + b·sin θ over `(θ, r)`, refitted
+    /// once without the bearings more than 4 robust σ off (a bearing dark in
+    /// every frame); `None` when singular.
+    fn fit(radii: &[(f64, f64)]) -> Option<Self> {
+        let solve = |pts: &[&(f64, f64)]| {
+            let mut n = nalgebra::Matrix3::<f64>::zeros();
+            let mut y = nalgebra::Vector3::<f64>::zeros();
+            for &&(a, r) in pts {
+                let row = nalgebra::Vector3::new(1.0, a.cos(), a.sin());
+                n += row * row.transpose();
+                y += row * r;
+            }
+            n.lu().solve(&y)
+        };
+        let all: Vec<&(f64, f64)> = radii.iter().collect();
+        let x = solve(&all)?;
+        let off = |&(a, r): &(f64, f64)| (r - x[0] - x[1] * a.cos() - x[2] * a.sin()).abs();
+        let mut dev: Vec<f64> = radii.iter().map(off).collect();
+        let scale = 1.4826 * quantile_of(&mut dev, 0.5)?;
+        let kept: Vec<&(f64, f64)> = radii
+            .iter()
+            .filter(|p| off(p) <= 4.0 * scale.max(0.05))
+            .collect();
+        let x = solve(&kept)?;
+        Some(Self {
+            radius_px: x[0],
+            offset_px: x[1].hypot(x[2]),
+        })
+    }
+
+    /// The radius about the optical centre that holds the whole circle.
+    #[must_use]
+    pub fn enclosing_px(&self) -> f64 {
+        self.radius_px + self.offset_px
+    }
 }
 
 /// How far inside the outermost lit pixel the level the rim halves is read, pixels.
@@ -657,7 +722,9 @@ pub fn fit_geometry(
     // A frame the model does not fit is named before its data can bend the
     // table out of shape.
     let (reports, noise) = frame_reports(&g, &model, &frames, &solved, shots)?;
-    let rim = measured_rim(shots, x.centre(), start.rim_radius_px() + 10.0);
+    let rim_limit = start.rim_radius_px() + 10.0;
+    let rim_circle = measured_rim(shots, x.centre(), rim_limit);
+    let rim = rim_circle.map_or(rim_limit, |c| c.enclosing_px().min(rim_limit));
     let looks: Vec<Looks> = shots
         .iter()
         .filter_map(|s| Looks::of_frame(s.frame, &start, None, own_goal(field)))
@@ -696,6 +763,7 @@ pub fn fit_geometry(
         table,
         noise_px: noise,
         frames: reports,
+        rim: rim_circle,
         calibration,
     })
 }
@@ -752,4 +820,32 @@ pub fn calibrate(
         colours: Some(colours.thresholds),
     };
     Ok((geometry, camera, colours))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RimCircle;
+
+    #[test]
+    fn a_rim_off_the_optical_centre_is_held_whole() {
+        // A rim of 235 px whose centre lies 1.5 px from the optical centre,
+        // seen along 720 bearings, 20 of them dark in every frame.
+        let (radius, d, towards) = (235.0_f64, 1.5_f64, 2.0_f64);
+        let radii: Vec<(f64, f64)> = (0..720)
+            .map(|k| {
+                let a = std::f64::consts::TAU * f64::from(k) / 720.0;
+                let s = (a - towards).sin();
+                let r = d * (a - towards).cos() + (radius * radius - d * d * s * s).sqrt();
+                (a, if k % 36 == 0 { r - 30.0 } else { r })
+            })
+            .collect();
+        let c = RimCircle::fit(&radii).unwrap();
+        assert!((c.radius_px - radius).abs() < 0.01, "{c:?}");
+        assert!((c.offset_px - d).abs() < 0.01, "{c:?}");
+        let farthest = radii.iter().map(|p| p.1).fold(0.0, f64::max);
+        assert!(
+            c.enclosing_px() >= farthest - 0.01,
+            "{c:?} against {farthest}"
+        );
+    }
 }

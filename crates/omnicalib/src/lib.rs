@@ -16,5 +16,5 @@ pub mod looks;
 pub mod model;
 pub mod poses;
 
-pub use calibrate::{CalibrateError, GeometryFit, Shot, Step, calibrate, fit_geometry};
+pub use calibrate::{CalibrateError, GeometryFit, RimCircle, Shot, Step, calibrate, fit_geometry};
 pub use colours::{ClassFit, ColourFit};

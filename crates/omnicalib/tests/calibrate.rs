@@ -175,7 +175,23 @@ fn three_frames_recover_the_centre_and_the_floor_distances_on_both_mirrors() {
         // which classifies the pixels whose centre lies within it, the
         // mirror's last ring, where the far goal is a sliver.
         let rim = g.calibration.rim_radius_px() - frames.truth.rim_radius_px();
-        assert!(rim.abs() < 0.25, "rim radius {rim:+.2} px off");
+        assert!((-0.05..0.35).contains(&rim), "rim radius {rim:+.2} px off");
+        // Every pixel the mirror lights is in the fitted annulus, whose
+        // centre is the optical centre as fitted, a few hundredths of a pixel
+        // off (with the rim's own radius about it, the rational mirror's
+        // far side lost 2 of the rim's pixels here).
+        let (w, h) = (frames.truth.width_px(), frames.truth.height_px());
+        let lost = (0..h)
+            .flat_map(|v| (0..w).map(move |u| (u, v)))
+            .filter(|&(u, v)| {
+                let t = frames.truth.centre();
+                let rho = (f64::from(u) - t.u).hypot(f64::from(v) - t.v);
+                rho > frames.truth.rim_radius_px() - 2.0
+                    && frames.truth.pixel_in_annulus(u, v)
+                    && !g.calibration.pixel_in_annulus(u, v)
+            })
+            .count();
+        assert_eq!(lost, 0, "{profile:?}: lit pixels beyond the fitted rim");
         for (f, truth) in g.frames.iter().zip(&frames.truths) {
             assert!(f.pose.position.distance(truth.position) < 0.02, "{f:?}");
         }
