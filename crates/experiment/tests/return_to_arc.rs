@@ -241,9 +241,9 @@ fn a_keeper_off_its_arc_dashes_while_it_turns_to_face_its_point() {
 fn a_keeper_near_its_arc_point_turns_to_the_arc_before_closing_the_last_of_it() {
     // 0.13 m outside its arc point for the ball at (−1.25, 5), facing the
     // point (as a return on its way leaves it), a right angle from the arc's
-    // heading: with `return_arc_arrive_m` at 0.15 it has arrived and turns to
-    // the arc's heading at once, dashing to the point's foot on its axis as it
-    // turns; at 0.05 (the default) it first dashes to within 5 cm, and a kick
+    // heading: with `return_arc_arrive_m` at 0.15 (the default) it has arrived
+    // and turns to the arc's heading at once, dashing to the point's foot on its
+    // axis as it turns; at 0.05 (before the option) it first dashes to within 5 cm, and a kick
     // in the meantime finds it turned across the arc.
     let ball = Point2::<Goal>::new(-1.25, 5.0);
     let (bearing, on_arc, heading) = arc_for(ball);

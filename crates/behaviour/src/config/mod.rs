@@ -152,8 +152,8 @@ pub struct Improvements {
     /// of the distance and turning after (a keeper kicked turned far from the
     /// arc's heading on its way back concedes more than one kicked off its
     /// point: docs/simulation.md In-game item 12). WAIT4BALL's and GO2AREA's
-    /// walk arrives within half of `return_off_arc_m`. Default: 0.05 (half of
-    /// `return_off_arc_m`'s default, as before the option).
+    /// walk arrives within half of `return_off_arc_m`. Default: 0.15 (0.05,
+    /// half of `return_off_arc_m`'s default, is the return before the option).
     pub return_arc_arrive_m: f64,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
@@ -193,7 +193,7 @@ impl Improvements {
         cover_from_arc: false,
         return_either_way: false,
         return_dash_heading_rad: 0.3,
-        return_arc_arrive_m: 0.05,
+        return_arc_arrive_m: 0.15,
         hold_max_s: 0.8,
         team_ball: false,
         team_ball_max_age_s: 0.3,
