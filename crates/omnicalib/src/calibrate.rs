@@ -372,12 +372,11 @@ impl RimCircle {
         };
         let all: Vec<&(f64, f64)> = radii.iter().collect();
         let x = solve(&all)?;
-        let off = |&(a, r): &(f64, f64)| (r - x[0] - x[1] * a.cos() - x[2] * a.sin()).abs();
-        let mut dev: Vec<f64> = radii.iter().map(off).collect();
-        let scale = 1.4826 * quantile_of(&mut dev, 0.5)?;
+        let off = |&(a, r): &(f64, f64)| r - x[0] - x[1] * a.cos() - x[2] * a.sin();
+        let scale = fit::robust_scale(radii.iter().map(off));
         let kept: Vec<&(f64, f64)> = radii
             .iter()
-            .filter(|p| off(p) <= 4.0 * scale.max(0.05))
+            .filter(|p| off(p).abs() <= 4.0 * scale)
             .collect();
         let x = solve(&kept)?;
         Some(Self {
