@@ -155,6 +155,17 @@ pub struct Improvements {
     /// walk arrives within half of `return_off_arc_m`. Default: 0.15 (0.05,
     /// half of `return_off_arc_m`'s default, is the return before the option).
     pub return_arc_arrive_m: f64,
+    /// FOLLOW_ARC (and INTERCEPT's cover from the arc) with the ball leaving
+    /// the goal — moving away from the goal's centre faster than
+    /// `predicates.towards_release_mps` — drives no faster than the keeper
+    /// can stop in one cycle (its linear acceleration times the cycle period:
+    /// 0.2 m/s at 5 Hz on the Scout's 1 m/s²). Traced in series with the
+    /// keeper's motion carried through, it chased a rebound's bearing along
+    /// the arc at 0.8–1 m/s and needed most of a 1 s gap to shed that speed
+    /// before it could return for the next ball (docs/simulation.md In-game
+    /// item 14); a leaving ball is no shot until someone turns it, and a
+    /// keeper at rest then has nothing to undo. Default: false.
+    pub brake_for_leaving_ball: bool,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
     /// faster than 8 m/s confirms on its fourth frame, 0.6 s at 5 Hz). Default: 0.8.
@@ -194,6 +205,7 @@ impl Improvements {
         return_either_way: false,
         return_dash_heading_rad: 0.3,
         return_arc_arrive_m: 0.15,
+        brake_for_leaving_ball: false,
         hold_max_s: 0.8,
         team_ball: false,
         team_ball_max_age_s: 0.3,

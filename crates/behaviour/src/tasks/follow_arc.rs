@@ -6,6 +6,7 @@ use std::f64::consts::FRAC_PI_2;
 use control::ControlError;
 use control::arc_law::front_bearing;
 use field::{Goal, Point2};
+use kinematics::Twist;
 
 use super::{TaskContext, TaskOutput};
 use crate::improvements::coverage_point;
@@ -18,12 +19,43 @@ pub fn go_center(c: &TaskContext<'_>) -> Result<TaskOutput, ControlError> {
 /// FOLLOW_ARC: stop on the arc at the ball's bearing (the report's radius, or
 /// `newRadius` when adapted), or at the coverage point when that improvement is
 /// on; a shot on target with `planned_intercept` is met as INTERCEPT meets it.
+/// With `brake_for_leaving_ball`, a ball leaving the goal is followed no faster
+/// than the keeper can stop in one cycle.
 pub fn follow_arc(c: &TaskContext<'_>, ball: Point2<Goal>) -> Result<TaskOutput, ControlError> {
     if let Some(view) = c.ball
         && let Some(out) = super::intercept::planned(c, view)
     {
         return Ok(out);
     }
+    let mut out = arc_cover(c, ball)?;
+    if let Some(max_mps) = leaving_ball_speed_mps(c) {
+        let u = out.twist.linear_mps.clamp(-max_mps, max_mps);
+        out.twist = Twist::new(u, out.twist.angular_radps);
+    }
+    Ok(out)
+}
+
+/// With `brake_for_leaving_ball` and the ball moving away from the goal's
+/// centre faster than a shot is released at: the speed the keeper can shed
+/// in one cycle, m/s. A leaving ball is no shot until someone turns it;
+/// chasing its bearing at full speed (a rebound rolling across) leaves the
+/// keeper with a speed it needs most of a second to undo when that happens.
+fn leaving_ball_speed_mps(c: &TaskContext<'_>) -> Option<f64> {
+    if !c.config.improvements.brake_for_leaving_ball {
+        return None;
+    }
+    let view = c.ball?;
+    let (velocity, _) = view.velocity?;
+    let from_goal = view.position.coords();
+    let distance_m = from_goal.norm();
+    let away_mps = from_goal.dot(velocity) / distance_m;
+    // A ball on the goal's centre has no "away": NaN compares false.
+    (away_mps > c.config.predicates.towards_release_mps)
+        .then_some(c.config.body.acceleration.linear_mps2 * c.cycle_s)
+}
+
+/// The cover from the arc at `ball`'s bearing (or the coverage point).
+fn arc_cover(c: &TaskContext<'_>, ball: Point2<Goal>) -> Result<TaskOutput, ControlError> {
     let (psi, radius, point) = if c.config.improvements.coverage_positioning {
         let p = coverage_point(
             ball,
