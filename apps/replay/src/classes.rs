@@ -32,6 +32,33 @@ impl ClassCounts {
     pub fn precision(&self) -> f64 {
         self.both as f64 / self.given.max(1) as f64
     }
+
+    /// The class's pixels not given it plus the pixels wrongly given it.
+    #[must_use]
+    pub fn errors(&self) -> u64 {
+        self.truth.saturating_sub(self.both) + self.given.saturating_sub(self.both)
+    }
+
+    /// F1 (Dice): 2·both / (truth + given), both kinds of error at once, so a
+    /// table cannot win it by a bias that takes every doubtful pixel (recall
+    /// up, precision down) or refuses them all. `None` for a class neither
+    /// present nor given.
+    #[must_use]
+    pub fn f1(&self) -> Option<f64> {
+        let n = self.truth + self.given;
+        (n > 0).then(|| 2.0 * self.both as f64 / n as f64)
+    }
+
+    /// Whether these counts classify the class at least as well as `other`'s
+    /// by F1 (a class absent from both is no loss).
+    #[must_use]
+    pub fn at_least_as_well_as(&self, other: &Self) -> bool {
+        match (self.f1(), other.f1()) {
+            (Some(a), Some(b)) => a >= b,
+            (None, _) => true,
+            (Some(_), None) => self.given == 0,
+        }
+    }
 }
 
 /// Per scored class, over the set's frames.
@@ -260,6 +287,46 @@ pub fn table(score: &Score) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn f1_counts_both_kinds_of_error() {
+        // The fixed thresholds' kind of table: few missed, many wrongly given.
+        let biased = ClassCounts {
+            truth: 10_000,
+            given: 10_900,
+            both: 9_990,
+        };
+        // Four times the misses, a tenth of the wrongly given.
+        let fitted = ClassCounts {
+            truth: 10_000,
+            given: 10_051,
+            both: 9_960,
+        };
+        assert_eq!((biased.errors(), fitted.errors()), (920, 131));
+        assert!(fitted.recall() < biased.recall());
+        assert!(fitted.at_least_as_well_as(&biased));
+        assert!(!biased.at_least_as_well_as(&fitted));
+        // Worse both ways loses.
+        let worse = ClassCounts {
+            truth: 10_000,
+            given: 11_000,
+            both: 9_900,
+        };
+        assert!(!worse.at_least_as_well_as(&biased));
+        let f = biased.f1().unwrap_or(f64::NAN);
+        assert!((f - 2.0 * 9_990.0 / 20_900.0).abs() < 1e-12, "{f}");
+        // A class absent and never given is no loss; given where absent is.
+        let none = ClassCounts::default();
+        assert_eq!(none.f1(), None);
+        assert!(none.at_least_as_well_as(&biased));
+        assert!(none.at_least_as_well_as(&none));
+        let stray = ClassCounts {
+            truth: 0,
+            given: 5,
+            both: 0,
+        };
+        assert!(!stray.at_least_as_well_as(&none));
+    }
 
     #[test]
     fn the_goals_missed_pixels_are_listed_with_the_rim_and_their_neighbours() {

@@ -4,6 +4,7 @@
 mod against_single;
 mod args;
 mod compare;
+mod gap_bounds;
 mod lying;
 mod plot;
 mod setup;

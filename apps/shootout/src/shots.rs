@@ -10,7 +10,7 @@ use experiment::{
 use sim::Outcome;
 
 use crate::setup::{ModelArgs, SeriesArgs, ShotSetChoice, progress, shot_set};
-use crate::{against_single, args, plot, table};
+use crate::{against_single, args, gap_bounds, plot, table};
 
 /// Arguments of `shootout shots`.
 #[derive(Args, Debug)]
@@ -71,6 +71,15 @@ pub struct ShotsArgs {
     /// kick, the goals with the keeper turned by at most 0.3 rad and more.
     #[arg(long, requires = "series", conflicts_with_all = ["trace", "csv", "plot", "losses", "at_kick"])]
     pub against_single: bool,
+    /// With --series (the teleported ball): what the drive bound saves of
+    /// each kick but a series' first for a keeper at rest at other poses
+    /// told the next shot whole when its ball appears, --gap-s before the
+    /// kick: where ours stood then, on its arc for the ball in play then, at
+    /// the arc's middle, on its arc for the next ball; beside the series'
+    /// own drive bound (where ours stood at the kick). An upper bound for any
+    /// keeper that stood there when the ball appeared.
+    #[arg(long, requires = "series", conflicts_with_all = ["trace", "csv", "plot", "losses", "at_kick", "against_single"])]
+    pub gap_bounds: bool,
     /// Picture of the field with every shot coloured by outcome (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -107,6 +116,9 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
     }
     if let (true, Some(series)) = (a.against_single, &series) {
         return against_single::print(&exp, &shots, series, &start);
+    }
+    if let (true, Some(series)) = (a.gap_bounds, &series) {
+        return gap_bounds::print(&exp, &shots, series, &start);
     }
     let bar = progress(shots.len(), "shots");
     let started = std::time::Instant::now();
@@ -287,6 +299,8 @@ fn print_at_kick(
 /// lying at the kick point.
 pub(crate) struct KickPose<'a> {
     pub cycle: &'a TracedCycle,
+    /// The trace's cycles before it.
+    pub before: &'a [(usize, TracedCycle)],
     /// The trace's cycles after it.
     pub after: &'a [(usize, TracedCycle)],
     /// Its distance from the arc point a single shot starts it on, m.
@@ -346,6 +360,7 @@ fn kick_pose<'a>(
     let turn = field::angle_difference(cycle.keeper.heading(), arc.heading()).abs();
     Some(KickPose {
         cycle,
+        before: &trace.cycles[..index],
         after: &trace.cycles[index + 1..],
         off_m: cycle.keeper.position.distance(arc.position),
         turn_rad: turn.min(std::f64::consts::PI - turn),

@@ -430,3 +430,92 @@ fn against_single_pairs_the_series_records_with_the_single_shots() {
         .sum();
     assert_eq!(cells, only_series, "{table}");
 }
+
+#[test]
+fn gap_bounds_agree_with_the_runs_bounds_and_grow_when_told_earlier() {
+    // `--gap-bounds`: its first row is the series run's own drive bound over
+    // the kicks but each series' first, its last row told by the frames is
+    // the single shots' drive bound over the same kicks (a single shot starts
+    // on that arc pose at rest), and being told the shot when its ball
+    // appears never saves fewer.
+    let dir = tempfile::tempdir().unwrap();
+    let (series_csv, single_csv) = (dir.path().join("series.csv"), dir.path().join("single.csv"));
+    let set: Vec<&str> =
+        "shots --keeper ours --set random --count 60 --speed-range 2,12 --pre-kick-s 0"
+            .split(' ')
+            .collect();
+    let series = ["--series", "--series-len", "10", "--gap-s", "0.5"];
+    let run = |extra: &[&str]| {
+        let out = shootout(&[&set[..], extra].concat());
+        testsupport::assert_success(&out);
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let table = run(&[&series[..], &["--gap-bounds"]].concat());
+    run(&[&series[..], &["--csv", series_csv.to_str().unwrap()]].concat());
+    run(&["--csv", single_csv.to_str().unwrap()]);
+    // Saved and threatening kicks of a CSV's drive bound, series' firsts left out.
+    let drive = |path: &std::path::Path| -> (usize, usize) {
+        let text = std::fs::read_to_string(path).unwrap();
+        let verdicts: Vec<&str> = text
+            .lines()
+            .skip(1)
+            .enumerate()
+            .filter(|(n, _)| n % 10 != 0)
+            .filter_map(|(_, l)| l.split(',').nth(12))
+            .filter(|v| !v.is_empty() && *v != "no-threat")
+            .collect();
+        (
+            verdicts.iter().filter(|v| **v == "save").count(),
+            verdicts.len(),
+        )
+    };
+    // Each cell reads "S of T (P %)".
+    let cells = |label: &str| -> Vec<(usize, usize)> {
+        let line = table
+            .lines()
+            .find(|l| l.trim_start().starts_with(label))
+            .unwrap_or_else(|| panic!("no row {label}: {table}"));
+        let words: Vec<&str> = line.split_whitespace().collect();
+        words
+            .windows(3)
+            .filter(|w| w[1] == "of")
+            .map(|w| (w[0].parse().unwrap(), w[2].parse().unwrap()))
+            .collect()
+    };
+    let (series_saved, threats) = drive(&series_csv);
+    assert!(threats > 20, "{table}");
+    assert_eq!(
+        cells("ours at the kick"),
+        [(series_saved, threats)],
+        "{table}"
+    );
+    assert_eq!(
+        cells("on its arc for the next ball")[0],
+        drive(&single_csv),
+        "{table}"
+    );
+    for label in [
+        "where ours stood",
+        "on its arc for the ball in play",
+        "at the arc's middle",
+        "on its arc for the next ball",
+    ] {
+        let row = cells(label);
+        assert_eq!(row.len(), 2, "{label}: {table}");
+        assert!(
+            row[1].0 >= row[0].0 && row[0].1 == threats,
+            "{label}: {table}"
+        );
+    }
+    // The rolled-back ball is in view before it lies at its kick point; a
+    // body that carries its motion is not at rest where it stood.
+    for (extra, says) in [
+        (&["--ball-return-mps", "3"][..], "teleported ball"),
+        (&["--carry-motion"], "at rest"),
+    ] {
+        let out = shootout(&[&set[..], &series[..], &["--gap-bounds"], extra].concat());
+        assert_eq!(out.status.code(), Some(1), "{extra:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(says), "{stderr}");
+    }
+}

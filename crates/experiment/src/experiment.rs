@@ -397,6 +397,24 @@ impl Experiment {
         Ok((world, core, warm))
     }
 
+    /// [`Bounds::drive_knowing_earlier`] for shot `index` of a set (its frames
+    /// drawn as [`Self::record`] draws them) against a keeper at rest at `start`.
+    ///
+    /// # Errors
+    /// `earlier_s` not finite, negative or beyond the time limit.
+    pub fn drive_bound_knowing_earlier(
+        &self,
+        shot: &Shot,
+        index: usize,
+        start: field::Pose2<field::Goal>,
+        earlier_s: f64,
+    ) -> Result<Option<bool>, ExperimentError> {
+        let seed = shot_seed(self.config.seed, index as u64);
+        Ok(self
+            .bounds
+            .drive_knowing_earlier(&self.setup, shot, start, seed, earlier_s)?)
+    }
+
     /// A finished shot's record, with the bounds for a keeper where it stood
     /// at the kick, as it moved then (at rest, or in a series that carries
     /// its motion moving on); its cycles are the frames the camera delivered.

@@ -582,6 +582,33 @@ impl Bounds {
                 .can_save_from(&ShotQuery::new(shot, r, f, frames_s), &body(frames_s)),
         )
     }
+
+    /// The drive bound for `shot` against a keeper at rest at `start` that
+    /// knows the whole shot `earlier_s` sooner than the shot's frames (drawn
+    /// from `seed`) would show it: with `earlier_s` the time from a lying
+    /// ball's appearance to its kick, a keeper told at once where the ball it
+    /// has just seen appear will go, an upper bound for any keeper that stood
+    /// at `start` then. `None`: no threat.
+    ///
+    /// # Errors
+    /// `earlier_s` not finite or negative, or above the simulator's time limit.
+    pub fn drive_knowing_earlier(
+        &self,
+        setup: &SimSetup,
+        shot: &Shot,
+        start: Pose2<Goal>,
+        seed: u64,
+        earlier_s: f64,
+    ) -> Result<Option<bool>, bounds::BoundError> {
+        let earlier_s = bounds::non_negative_at_most("earlier_s", earlier_s, setup.max_time_s)?;
+        let (r, f) = (setup.ball.radius_m, setup.ball.friction_mps2);
+        let frames_s = frame_knowledge_s(setup.sensing, seed, self.frames, setup.dt_s);
+        let knowledge_s = frames_s - earlier_s;
+        Ok(self.drive.can_save_from(
+            &ShotQuery::new(shot, r, f, knowledge_s),
+            &BodyStart::at_rest(start),
+        ))
+    }
 }
 
 #[cfg(test)]

@@ -139,3 +139,45 @@ fn a_traced_series_is_the_series_played() {
     }
     assert!(e.trace_series(&shots, &series, shots.len()).is_err());
 }
+
+/// The gap's bound (`Experiment::drive_bound_knowing_earlier`): told nothing
+/// earlier it is the record's drive bound for a keeper at rest on its arc;
+/// told earlier it saves more (never less), from far off only if told early
+/// enough; a time that is no time is an error.
+#[test]
+fn a_keeper_told_the_shot_earlier_saves_more_never_less() {
+    let e = ours();
+    let shots = shots();
+    let records = e.run_all(&shots, &|| {}).unwrap();
+    let (mut more, mut threats) = (0, 0);
+    for (i, (shot, record)) in shots.iter().zip(&records).enumerate() {
+        let on_arc = e.keeper_start(shot);
+        let now = e.drive_bound_knowing_earlier(shot, i, on_arc, 0.0).unwrap();
+        assert_eq!(now, record.oracle_drive, "shot {i}");
+        // 1.5 m to the side of its arc point, facing the goal line.
+        let aside = field::Pose2::from_xy_heading(
+            on_arc.position.x + if on_arc.position.x > 0.0 { -1.5 } else { 1.5 },
+            on_arc.position.y,
+            -std::f64::consts::FRAC_PI_2,
+        );
+        let late = e.drive_bound_knowing_earlier(shot, i, aside, 0.0).unwrap();
+        let early = e.drive_bound_knowing_earlier(shot, i, aside, 2.0).unwrap();
+        assert_eq!(late.is_some(), early.is_some(), "shot {i}: threat or not");
+        if let (Some(l), Some(r)) = (late, early) {
+            threats += 1;
+            assert!(r || !l, "shot {i}: saved late, lost when told earlier");
+            more += usize::from(r && !l);
+        }
+    }
+    assert!(
+        threats > 50 && more > 10,
+        "{more} of {threats} saved only when told earlier"
+    );
+    for bad in [-0.1, f64::NAN, 1e300] {
+        assert!(
+            e.drive_bound_knowing_earlier(&shots[0], 0, e.keeper_start(&shots[0]), bad)
+                .is_err(),
+            "{bad}"
+        );
+    }
+}

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use omnivision::ColourClass;
-use replay::classes::Score;
+use replay::classes::{ClassCounts, Score};
 use replay::report::GroupStats;
 use replay::testset::Profile;
 use replay::trial::{Trial, TrialSpec, run};
@@ -112,18 +112,24 @@ fn print_summary(out: &mut impl std::io::Write, trials: &[Trial]) {
     }
     let _ = writeln!(
         out,
-        "colours: recall / precision %, fitted table at the venues vs the fixed thresholds on the nominal scenes (and the pixels missed and wrongly given):"
+        "colours: recall / precision %, fitted table at the venues vs the fixed thresholds on the nominal scenes (the pixels missed and wrongly given; F1 %, both at once):"
     );
+    let (mut scored, mut below) = (0, Vec::new());
     for (k, c) in ColourClass::KNOWN.iter().enumerate() {
         let (a, b) = (fitted.classes[k], nominal.classes[k]);
         if a.truth + b.truth == 0 {
             continue;
         }
+        let f1 = |x: &ClassCounts| 100.0 * x.f1().unwrap_or(0.0);
+        scored += 1;
+        if !a.at_least_as_well_as(&b) {
+            below.push(format!("{c:?} ({:.3} vs {:.3} %)", f1(&a), f1(&b)));
+        }
         // The pixels behind the rounded figures: a class of a million
         // pixels moves its recall by 0.01 with a hundred of them.
         let _ = writeln!(
             out,
-            "  {:<7} {:6.2} / {:6.2}   vs {:6.2} / {:6.2}   missed / wrong px {} / {} of {} vs {} / {} of {}",
+            "  {:<7} {:6.2} / {:6.2}   vs {:6.2} / {:6.2}   missed / wrong px {} / {} of {} vs {} / {} of {}   F1 {:.3} vs {:.3}",
             format!("{c:?}"),
             100.0 * a.recall(),
             100.0 * a.precision(),
@@ -134,9 +140,21 @@ fn print_summary(out: &mut impl std::io::Write, trials: &[Trial]) {
             a.truth,
             b.truth.saturating_sub(b.both),
             b.given.saturating_sub(b.both),
-            b.truth
+            b.truth,
+            f1(&a),
+            f1(&b),
         );
     }
+    let _ = writeln!(
+        out,
+        "colours by F1: the fitted table at least the fixed thresholds' on {} of {scored} classes{}",
+        scored - below.len(),
+        if below.is_empty() {
+            String::new()
+        } else {
+            format!("; below: {}", below.join(", "))
+        }
+    );
     for (name, stats) in [
         ("fitted", sum(trials.iter().map(|t| t.fitted.clone()))),
         ("exact", sum(trials.iter().map(|t| t.exact.clone()))),
