@@ -9,13 +9,18 @@ use field::{Goal, Point2, Pose2};
 
 use crate::shots::each_kick;
 
-/// Where the bound's keeper stands when the next ball appears.
+/// Where the bound's keeper stands when the next ball appears, before the
+/// poses of `--stand-at`.
 const STANDS: [&str; 4] = [
     "where ours stood",
     "on its arc for the ball in play (the middle if in the goal)",
     "at the arc's middle",
     "on its arc for the next ball (a single shot's start)",
 ];
+
+/// A `--stand-at` pose must lie in front of the goal line, within this many
+/// metres of the goal's axis and of the line.
+const STAND_AT_MAX_M: [f64; 2] = [4.0, 12.0];
 
 /// Saved and threatening kicks of one row.
 #[derive(Clone, Copy, Default)]
@@ -63,7 +68,16 @@ pub fn print(
     shots: &[sim::Shot],
     series: &SeriesConfig,
     start: &sim::ArcStart,
+    stand_at: &[[f64; 3]],
 ) -> Result<()> {
+    for &[x, y, _] in stand_at {
+        anyhow::ensure!(
+            x.abs() <= STAND_AT_MAX_M[0] && (0.0..=STAND_AT_MAX_M[1]).contains(&y),
+            "--stand-at {x},{y}: off the field (goal frame: |x| at most {} m, y from 0 to {} m)",
+            STAND_AT_MAX_M[0],
+            STAND_AT_MAX_M[1]
+        );
+    }
     anyhow::ensure!(
         series.ball_return_mps.is_none(),
         "--gap-bounds is for the teleported ball: with --ball-return-mps the ball is in view before it lies at its kick point"
@@ -72,10 +86,17 @@ pub fn print(
         !series.carry_motion,
         "--gap-bounds starts its keepers at rest, as the series' own bounds do without --carry-motion"
     );
-    let middle = arc_pose(start, Point2::new(0.0, 1.0));
+    // A ball far out on the goal's axis: one inside the arc would pull the
+    // start in short of it.
+    let middle = arc_pose(start, Point2::new(0.0, 5.0));
+    let fixed: Vec<Pose2<Goal>> = stand_at
+        .iter()
+        .map(|&[x, y, h]| Pose2::from_xy_heading(x, y, h))
+        .collect();
     // Per pose: told by the kick's own frames (standing there at the kick),
     // told the whole shot when its ball appeared.
-    let (mut at_kick, mut rows) = (Tally::default(), [[Tally::default(); 2]; STANDS.len()]);
+    let mut at_kick = Tally::default();
+    let mut rows = vec![[Tally::default(); 2]; STANDS.len() + fixed.len()];
     let not_found = each_kick(
         exp,
         shots,
@@ -98,7 +119,10 @@ pub fn print(
                 .filter(|b| b.y > 0.0)
                 .map_or(middle, |b| arc_pose(start, b));
             let next = start.for_shot(&shots[n]);
-            for (row, pose) in rows.iter_mut().zip([stood, in_play, middle, next]) {
+            let poses = [stood, in_play, middle, next]
+                .into_iter()
+                .chain(fixed.iter().copied());
+            for (row, pose) in rows.iter_mut().zip(poses) {
                 for (tally, earlier_s) in row.iter_mut().zip([0.0, series.gap_s]) {
                     tally.add(exp.drive_bound_knowing_earlier(&shots[n], n, pose, earlier_s)?);
                 }
@@ -120,7 +144,12 @@ pub fn print(
         "told by its frames",
         format!("told {} s earlier", series.gap_s)
     );
-    for ([frames, earlier], label) in rows.iter().zip(STANDS) {
+    let labels = STANDS.iter().map(|l| (*l).to_string()).chain(
+        stand_at
+            .iter()
+            .map(|[x, y, h]| format!("at ({x}, {y}) m heading {h} rad")),
+    );
+    for ([frames, earlier], label) in rows.iter().zip(labels) {
         println!("  {label:<60} {} {}", frames.cell(), earlier.cell());
     }
     Ok(())

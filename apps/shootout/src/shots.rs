@@ -80,6 +80,10 @@ pub struct ShotsArgs {
     /// keeper that stood there when the ball appeared.
     #[arg(long, requires = "series", conflicts_with_all = ["trace", "csv", "plot", "losses", "at_kick", "against_single"])]
     pub gap_bounds: bool,
+    /// With --gap-bounds: one more row for a keeper standing at this pose
+    /// when each ball appears, X,Y,HEADING (goal frame, m, rad); repeatable.
+    #[arg(long, requires = "gap_bounds", value_parser = args::triple, value_name = "X,Y,HEADING")]
+    pub stand_at: Vec<[f64; 3]>,
     /// Picture of the field with every shot coloured by outcome (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -118,7 +122,7 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
         return against_single::print(&exp, &shots, series, &start);
     }
     if let (true, Some(series)) = (a.gap_bounds, &series) {
-        return gap_bounds::print(&exp, &shots, series, &start);
+        return gap_bounds::print(&exp, &shots, series, &start, &a.stand_at);
     }
     let bar = progress(shots.len(), "shots");
     let started = std::time::Instant::now();

@@ -450,7 +450,7 @@ fn gap_bounds_agree_with_the_runs_bounds_and_grow_when_told_earlier() {
         testsupport::assert_success(&out);
         String::from_utf8_lossy(&out.stdout).into_owned()
     };
-    let table = run(&[&series[..], &["--gap-bounds"]].concat());
+    let table = run(&[&series[..], &["--gap-bounds", "--stand-at", "0,0.3,0"]].concat());
     run(&[&series[..], &["--csv", series_csv.to_str().unwrap()]].concat());
     run(&["--csv", single_csv.to_str().unwrap()]);
     // Saved and threatening kicks of a CSV's drive bound, series' firsts left out.
@@ -499,6 +499,7 @@ fn gap_bounds_agree_with_the_runs_bounds_and_grow_when_told_earlier() {
         "on its arc for the ball in play",
         "at the arc's middle",
         "on its arc for the next ball",
+        "at (0, 0.3) m heading 0 rad",
     ] {
         let row = cells(label);
         assert_eq!(row.len(), 2, "{label}: {table}");
@@ -512,6 +513,7 @@ fn gap_bounds_agree_with_the_runs_bounds_and_grow_when_told_earlier() {
     for (extra, says) in [
         (&["--ball-return-mps", "3"][..], "teleported ball"),
         (&["--carry-motion"], "at rest"),
+        (&["--stand-at", "0,-0.5,0"], "off the field"),
     ] {
         let out = shootout(&[&set[..], &series[..], &["--gap-bounds"], extra].concat());
         assert_eq!(out.status.code(), Some(1), "{extra:?}");
