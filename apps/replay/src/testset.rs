@@ -7,8 +7,10 @@ use std::path::Path;
 use field::{Field, Goal, Point2, Pose2, World};
 use omnicalib::poses::{self, PoseRow, marked_spots};
 use omnirender::{
-    CameraModel, Lighting, MirrorProfile, OBSTACLE_RADIUS_M, Renderer, Scene, SequenceSpec,
+    CameraModel, Lighting, MirrorProfile, Miscalibration, OBSTACLE_RADIUS_M, Renderer, Scene,
+    SequenceSpec,
 };
+use omnivision::Calibration;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -86,6 +88,11 @@ pub enum TestsetError {
     /// The renderer refused a scene.
     #[error("scene {0}: {1}")]
     Scene(usize, omnirender::SceneError),
+    /// A set rendered through a given calibration with a miscalibrated venue.
+    #[error(
+        "a set rendered through a calibration is exact for it: --miscalibrate has no camera to move"
+    )]
+    MiscalibratedThrough,
 }
 
 /// One frame to render, goal frame.
@@ -293,7 +300,6 @@ pub fn generate(
     progress: impl FnMut(usize, usize),
 ) -> Result<usize, TestsetError> {
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
-    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let venue = spec.venue;
     let camera = spec
         .camera
@@ -301,31 +307,55 @@ pub fn generate(
     let calibration = camera
         .stated_calibration(&venue.miscalibration)
         .map_err(|e| io(dir, e))?;
-    let cal_path = dir.join("calibration.toml");
-    let text = calibration.to_toml_string().map_err(|e| io(&cal_path, e))?;
-    std::fs::write(&cal_path, text).map_err(|e| io(&cal_path, e))?;
+    write_calibration(dir, "calibration.toml", &calibration)?;
     if venue != Venue::NOMINAL {
         let truth = camera.calibration().map_err(|e| io(dir, e))?;
-        let path = dir.join("true-calibration.toml");
-        let text = truth.to_toml_string().map_err(|e| io(&path, e))?;
-        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+        write_calibration(dir, "true-calibration.toml", &truth)?;
         let path = dir.join("venue.toml");
         let text = toml::to_string(&venue).map_err(|e| io(&path, e))?;
         std::fs::write(&path, text).map_err(|e| io(&path, e))?;
     }
-    let writer = SetWriter {
-        spec,
-        dir,
-        renderer: Renderer::with_palette(camera, venue.palette),
-        field: Field::default(),
-    };
-    if spec.sequence_s > 0.0 {
-        writer.sequence(&mut rng, progress)
-    } else if spec.spots > 0 {
-        writer.spots(&mut rng, progress)
-    } else {
-        writer.stills(&mut rng, progress)
+    let renderer = Renderer::with_palette(camera, venue.palette);
+    SetWriter::new(spec, dir, renderer).write(progress)
+}
+
+/// [`generate`] through the camera `calibration` describes (its centre,
+/// rotation, mirroring, radial table, body and rim: a camera calibrated at a
+/// venue) instead of `spec.camera`'s mirror profile; `calibration.toml` is
+/// that geometry, exact for the set. The venue's colours and light apply; a
+/// miscalibrated venue is refused (the calibration is the camera's truth).
+///
+/// # Errors
+/// A venue with a miscalibration; what [`generate`] returns.
+pub fn generate_through(
+    spec: &SetSpec,
+    calibration: &Calibration,
+    dir: &Path,
+    progress: impl FnMut(usize, usize),
+) -> Result<usize, TestsetError> {
+    if spec.venue.miscalibration != Miscalibration::EXACT {
+        return Err(TestsetError::MiscalibratedThrough);
     }
+    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+    write_calibration(dir, "calibration.toml", calibration)?;
+    if spec.venue != Venue::NOMINAL {
+        let path = dir.join("venue.toml");
+        let text = toml::to_string(&spec.venue).map_err(|e| io(&path, e))?;
+        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+    }
+    let renderer = Renderer::through_calibration(calibration, spec.venue.palette);
+    SetWriter::new(spec, dir, renderer).write(progress)
+}
+
+/// Writes `calibration` to `dir/name`.
+fn write_calibration(
+    dir: &Path,
+    name: &str,
+    calibration: &Calibration,
+) -> Result<(), TestsetError> {
+    let path = dir.join(name);
+    let text = calibration.to_toml_string().map_err(|e| io(&path, e))?;
+    std::fs::write(&path, text).map_err(|e| io(&path, e))
 }
 
 /// What every kind of set is written with: the spec, the directory, the
@@ -337,7 +367,28 @@ struct SetWriter<'a> {
     field: Field,
 }
 
-impl SetWriter<'_> {
+impl<'a> SetWriter<'a> {
+    fn new(spec: &'a SetSpec, dir: &'a Path, renderer: Renderer) -> Self {
+        Self {
+            spec,
+            dir,
+            renderer,
+            field: Field::default(),
+        }
+    }
+
+    /// Every frame of the set, of the kind `spec` asks for.
+    fn write(&self, progress: impl FnMut(usize, usize)) -> Result<usize, TestsetError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed);
+        if self.spec.sequence_s > 0.0 {
+            self.sequence(&mut rng, progress)
+        } else if self.spec.spots > 0 {
+            self.spots(&mut rng, progress)
+        } else {
+            self.stills(&mut rng, progress)
+        }
+    }
+
     /// Still shots: the grid and random frames of `spec`, each with its own
     /// lighting, robots and (with `spec.ball`) a ball.
     fn stills(

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use omnirender::CameraModel;
-use replay::testset::{SetSpec, generate};
+use replay::testset::{SetSpec, generate, generate_through};
 use replay::venue::Venue;
 
 fn scratch(name: &str) -> PathBuf {
@@ -136,5 +136,87 @@ fn a_venue_calibrates_and_bad_input_is_named() {
     lines[3] = &b;
     let e = bad("swapped.csv", lines.join("\n"));
     assert!(e.contains("does not fit"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `render-set --calibration FILE` renders through the camera a calibration
+/// file describes (here the venue's true one, centre 3–6 px off the stated):
+/// the set's calibration.toml is that geometry, `replay` poses its frames,
+/// and a bad file or a miscalibration on top is refused by name.
+#[test]
+fn a_set_renders_through_a_camera_file() {
+    let dir = scratch("through");
+    spots(&dir);
+    let file = dir.join("true-calibration.toml");
+    let set = dir.join("set");
+    let render = |extra: &[&std::ffi::OsStr]| {
+        Command::new(env!("CARGO_BIN_EXE_render-set"))
+            .arg(&set)
+            .args(["--seed", "3", "--random", "6", "--max-occluders", "0"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = render(&["--calibration".as_ref(), file.as_os_str()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let written = replay::dataset::read_camera_file(&set.join("calibration.toml")).unwrap();
+    let truth = replay::dataset::read_camera_file(&file).unwrap();
+    assert_eq!(written.geometry, truth.geometry);
+    let replayed = Command::new(env!("CARGO_BIN_EXE_replay"))
+        .arg(&set)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&replayed.stdout);
+    let all: Vec<&str> = text
+        .lines()
+        .find(|l| l.starts_with("all "))
+        .unwrap_or_else(|| panic!("{text}"))
+        .split_whitespace()
+        .collect();
+    assert_eq!(all[1], "6", "{text}");
+    let in_spec: f64 = all[2].parse().unwrap();
+    assert!(
+        in_spec >= 80.0,
+        "{in_spec} % posed in spec through the file: {text}"
+    );
+    // The stated mirror centre, not the true one: the frames do not fit it.
+    let stated = replay::dataset::read_camera_file(&dir.join("calibration.toml")).unwrap();
+    assert_ne!(stated.geometry, truth.geometry);
+
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "width_px = 640\n").unwrap();
+    let o = render(&["--calibration".as_ref(), bad.as_os_str()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.toml"));
+    let o = render(&[
+        "--calibration".as_ref(),
+        file.as_os_str(),
+        "--miscalibrate".as_ref(),
+        "1".as_ref(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--miscalibrate"));
+    // The library refuses it too: the file is the camera's truth.
+    let spec = SetSpec {
+        seed: 3,
+        grid: false,
+        random: 1,
+        max_occluders: 0,
+        max_noise: 3.0,
+        odometry: false,
+        camera: CameraModel::default_2002(),
+        sequence_s: 0.0,
+        venue: Venue::NOMINAL.miscalibrated(5),
+        spots: 0,
+        ball: false,
+        labels: false,
+    };
+    let e = generate_through(&spec, &truth.geometry, &dir.join("never"), |_, _| {});
+    assert!(
+        matches!(e, Err(replay::testset::TestsetError::MiscalibratedThrough)),
+        "{e:?}"
+    );
+    assert!(!dir.join("never").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

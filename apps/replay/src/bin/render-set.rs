@@ -1,6 +1,6 @@
 //! `render-set OUT_DIR [--seed N] [--grid] [--random N] [--sequence [S]] [--spots N]
-//! [--max-noise S] [--profile P] [--miscalibrate SEED] [--colour-shift SEED] [--ball]
-//! [--labels]`: renders a test set (frames, manifest.csv, calibration.toml)
+//! [--max-noise S] [--profile P | --calibration FILE] [--miscalibrate SEED]
+//! [--colour-shift SEED] [--ball] [--labels]`: renders a test set (frames, manifest.csv, calibration.toml)
 //! reproducibly from a seed.
 
 use std::io::Write as _;
@@ -9,7 +9,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use replay::testset::{Profile, SetSpec, generate};
+use replay::testset::{Profile, SetSpec, generate, generate_through};
 use replay::venue::Venue;
 
 /// Render a test set for the self-localizer.
@@ -56,6 +56,12 @@ struct Args {
     /// SEED (in venue.toml).
     #[arg(long, value_name = "SEED")]
     colour_shift: Option<u64>,
+    /// Render through the camera this file describes (a `calibration.toml`
+    /// or a `calibrate --out` file: its centre, rotation, mirroring, radial
+    /// table, body and rim; a `[colours]` table is not used) instead of
+    /// --profile's; the set's calibration.toml is that geometry.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["profile", "miscalibrate"])]
+    calibration: Option<PathBuf>,
     /// A ball on the carpet in every still frame.
     #[arg(long)]
     ball: bool,
@@ -99,10 +105,20 @@ fn main() -> ExitCode {
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let result = generate(&spec, &args.out, |done, total| {
+    let progress = |done: usize, total: usize| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
-    });
+    };
+    let result = match &args.calibration {
+        None => generate(&spec, &args.out, progress),
+        Some(path) => match frameset::read_camera_file(path) {
+            Ok(camera) => generate_through(&spec, &camera.geometry, &args.out, progress),
+            Err(e) => {
+                eprintln!("render-set: {e}");
+                return ExitCode::from(2);
+            }
+        },
+    };
     bar.finish_and_clear();
     match result {
         Ok(n) => {
