@@ -362,26 +362,56 @@ fn at_kick_counts_every_kick_but_a_series_first() {
     }
 }
 
+/// 60 random shots (2–12 m/s, blind) played in series of 10 at a gap, three
+/// ways: printing a table (`table_args`), to a CSV, and each shot alone to a CSV.
+struct SeriesAndAlone {
+    _dir: tempfile::TempDir,
+    gap_s: &'static str,
+    table: String,
+    series_csv: std::path::PathBuf,
+    single_csv: std::path::PathBuf,
+}
+
+impl SeriesAndAlone {
+    const SET: &'static str =
+        "shots --keeper ours --set random --count 60 --speed-range 2,12 --pre-kick-s 0";
+
+    fn play(gap_s: &'static str, table_args: &[&str]) -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let mut runs = Self {
+            series_csv: dir.path().join("series.csv"),
+            single_csv: dir.path().join("single.csv"),
+            _dir: dir,
+            gap_s,
+            table: String::new(),
+        };
+        let run = |args: &[&str]| {
+            let out = shootout(args);
+            testsupport::assert_success(&out);
+            String::from_utf8_lossy(&out.stdout).into_owned()
+        };
+        let (series, set) = (runs.series_args(), Self::SET.split(' ').collect::<Vec<_>>());
+        runs.table = run(&[&series[..], table_args].concat());
+        run(&[&series[..], &["--csv", runs.series_csv.to_str().unwrap()]].concat());
+        run(&[&set[..], &["--csv", runs.single_csv.to_str().unwrap()]].concat());
+        runs
+    }
+
+    /// The set's arguments with the series options.
+    fn series_args(&self) -> Vec<&'static str> {
+        let mut args: Vec<&str> = Self::SET.split(' ').collect();
+        args.extend(["--series", "--series-len", "10", "--gap-s", self.gap_s]);
+        args
+    }
+}
+
 #[test]
 fn against_single_pairs_the_series_records_with_the_single_shots() {
     // The shots lost only in series and only alone, as `--against-single`
     // counts them, are those the two runs' CSVs pair up, and its table of
     // where the keeper stood splits the first count.
-    let dir = tempfile::tempdir().unwrap();
-    let (series_csv, single_csv) = (dir.path().join("series.csv"), dir.path().join("single.csv"));
-    let set: Vec<&str> =
-        "shots --keeper ours --set random --count 60 --speed-range 2,12 --pre-kick-s 0"
-            .split(' ')
-            .collect();
-    let series = ["--series", "--series-len", "10", "--gap-s", "1"];
-    let run = |extra: &[&str]| {
-        let out = shootout(&[&set[..], extra].concat());
-        testsupport::assert_success(&out);
-        String::from_utf8_lossy(&out.stdout).into_owned()
-    };
-    let table = run(&[&series[..], &["--against-single"]].concat());
-    run(&[&series[..], &["--csv", series_csv.to_str().unwrap()]].concat());
-    run(&["--csv", single_csv.to_str().unwrap()]);
+    let runs = SeriesAndAlone::play("1", &["--against-single"]);
+    let (table, series_csv, single_csv) = (&runs.table, &runs.series_csv, &runs.single_csv);
     let goals = |path: &std::path::Path| -> Vec<bool> {
         let text = std::fs::read_to_string(path).unwrap();
         text.lines()
@@ -389,7 +419,7 @@ fn against_single_pairs_the_series_records_with_the_single_shots() {
             .map(|l| l.split(',').nth(5) == Some("goal"))
             .collect()
     };
-    let (in_series, alone) = (goals(&series_csv), goals(&single_csv));
+    let (in_series, alone) = (goals(series_csv), goals(single_csv));
     assert_eq!(in_series.len(), 60);
     // Each series' first shot starts the keeper on its arc, as alone: not counted.
     let pairs = || {
@@ -438,21 +468,8 @@ fn gap_bounds_agree_with_the_runs_bounds_and_grow_when_told_earlier() {
     // the single shots' drive bound over the same kicks (a single shot starts
     // on that arc pose at rest), and being told the shot when its ball
     // appears never saves fewer.
-    let dir = tempfile::tempdir().unwrap();
-    let (series_csv, single_csv) = (dir.path().join("series.csv"), dir.path().join("single.csv"));
-    let set: Vec<&str> =
-        "shots --keeper ours --set random --count 60 --speed-range 2,12 --pre-kick-s 0"
-            .split(' ')
-            .collect();
-    let series = ["--series", "--series-len", "10", "--gap-s", "0.5"];
-    let run = |extra: &[&str]| {
-        let out = shootout(&[&set[..], extra].concat());
-        testsupport::assert_success(&out);
-        String::from_utf8_lossy(&out.stdout).into_owned()
-    };
-    let table = run(&[&series[..], &["--gap-bounds", "--stand-at", "0,0.3,0"]].concat());
-    run(&[&series[..], &["--csv", series_csv.to_str().unwrap()]].concat());
-    run(&["--csv", single_csv.to_str().unwrap()]);
+    let runs = SeriesAndAlone::play("0.5", &["--gap-bounds", "--stand-at", "0,0.3,0"]);
+    let (table, series_csv, single_csv) = (&runs.table, &runs.series_csv, &runs.single_csv);
     // Saved and threatening kicks of a CSV's drive bound, series' firsts left out.
     let drive = |path: &std::path::Path| -> (usize, usize) {
         let text = std::fs::read_to_string(path).unwrap();
@@ -482,7 +499,7 @@ fn gap_bounds_agree_with_the_runs_bounds_and_grow_when_told_earlier() {
             .map(|w| (w[0].parse().unwrap(), w[2].parse().unwrap()))
             .collect()
     };
-    let (series_saved, threats) = drive(&series_csv);
+    let (series_saved, threats) = drive(series_csv);
     assert!(threats > 20, "{table}");
     assert_eq!(
         cells("ours at the kick"),
@@ -491,7 +508,7 @@ fn gap_bounds_agree_with_the_runs_bounds_and_grow_when_told_earlier() {
     );
     assert_eq!(
         cells("on its arc for the next ball")[0],
-        drive(&single_csv),
+        drive(single_csv),
         "{table}"
     );
     for label in [
@@ -515,7 +532,7 @@ fn gap_bounds_agree_with_the_runs_bounds_and_grow_when_told_earlier() {
         (&["--carry-motion"], "at rest"),
         (&["--stand-at", "0,-0.5,0"], "off the field"),
     ] {
-        let out = shootout(&[&set[..], &series[..], &["--gap-bounds"], extra].concat());
+        let out = shootout(&[&runs.series_args()[..], &["--gap-bounds"], extra].concat());
         assert_eq!(out.status.code(), Some(1), "{extra:?}");
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains(says), "{stderr}");
