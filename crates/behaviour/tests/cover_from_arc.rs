@@ -3,14 +3,13 @@
 //! keeps the line law's point on the defending line for a ball coming on and
 //! for one with no velocity estimate yet.
 
+mod common;
+
 use behaviour::GoalkeeperConfig;
-use behaviour::WorldSnapshot;
-use behaviour::laws::Laws;
 use behaviour::predicates::BallView;
-use behaviour::tasks::{TaskContext, run};
 use field::{Goal, Point2, Pose2, Vector2};
 use kinematics::Twist;
-use messages::{PredicateSet, Task};
+use messages::Task;
 
 /// The target of `task` for a keeper on its defending line, 0.6 m to the
 /// left of the goal's axis and facing up-field, with the ball at (1.5, 2) m,
@@ -18,30 +17,15 @@ use messages::{PredicateSet, Task};
 fn target(cover_from_arc: bool, task: Task, velocity: Option<Vector2<Goal>>) -> Point2<Goal> {
     let mut config = GoalkeeperConfig::ours();
     config.improvements.cover_from_arc = cover_from_arc;
-    let laws = Laws::new(&config).unwrap();
-    let to_goal = config.field.world_to_goal();
-    let world = WorldSnapshot::default();
-    let line_y_m = config.line.line_y_m;
     let ball = BallView {
         position: Point2::new(1.5, 2.0),
         velocity: velocity.map(|v| (v, 0.0)),
         position_std_m: 0.0,
     };
-    let c = TaskContext {
-        config: &config,
-        laws: &laws,
-        to_goal: &to_goal,
-        world: &world,
-        keeper: Pose2::from_xy_heading(-0.6, line_y_m, std::f64::consts::FRAC_PI_2),
-        keeper_twist: Twist::new(0.0, 0.0),
-        ball: Some(ball),
-        predicates: PredicateSet::default(),
-        friction_mps2: 0.4,
-        entry_line_y_m: line_y_m,
-        localize_since_s: 0.0,
-        cycle_s: 0.2,
-    };
-    run(task, &c).unwrap().target.expect("a target")
+    let keeper = Pose2::from_xy_heading(-0.6, config.line.line_y_m, std::f64::consts::FRAC_PI_2);
+    common::run_task(&config, task, keeper, Twist::new(0.0, 0.0), ball)
+        .target
+        .expect("a target")
 }
 
 #[test]

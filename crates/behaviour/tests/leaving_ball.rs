@@ -2,16 +2,14 @@
 //! from the arc) follows a ball leaving the goal no faster than the keeper can
 //! stop in one cycle, and a ball at rest or coming on as before.
 
+mod common;
+
 use behaviour::GoalkeeperConfig;
-use behaviour::WorldSnapshot;
-use behaviour::laws::Laws;
 use behaviour::predicates::BallView;
-use behaviour::tasks::{TaskContext, run};
+use common::CYCLE_S;
 use field::{Goal, Point2, Pose2, Vector2};
 use kinematics::Twist;
-use messages::{PredicateSet, Task};
-
-const CYCLE_S: f64 = 0.2;
+use messages::Task;
 
 /// The speed `task` asks of a keeper on the goal's axis 1.2 m out, facing
 /// along the goal line towards the ball's side and moving that way at
@@ -20,29 +18,16 @@ const CYCLE_S: f64 = 0.2;
 fn speed_mps(brake: bool, task: Task, velocity: Vector2<Goal>) -> f64 {
     let mut config = GoalkeeperConfig::ours();
     config.improvements.brake_for_leaving_ball = brake;
-    let laws = Laws::new(&config).unwrap();
-    let to_goal = config.field.world_to_goal();
-    let world = WorldSnapshot::default();
     let ball = BallView {
         position: Point2::new(-2.0, 1.5),
         velocity: Some((velocity, 0.0)),
         position_std_m: 0.0,
     };
-    let c = TaskContext {
-        config: &config,
-        laws: &laws,
-        to_goal: &to_goal,
-        world: &world,
-        keeper: Pose2::from_xy_heading(0.0, 1.2, std::f64::consts::PI),
-        keeper_twist: Twist::new(0.8, 0.0),
-        ball: Some(ball),
-        predicates: PredicateSet::default(),
-        friction_mps2: 0.4,
-        entry_line_y_m: config.line.line_y_m,
-        localize_since_s: 0.0,
-        cycle_s: CYCLE_S,
-    };
-    run(task, &c).unwrap().twist.linear_mps.abs()
+    let keeper = Pose2::from_xy_heading(0.0, 1.2, std::f64::consts::PI);
+    common::run_task(&config, task, keeper, Twist::new(0.8, 0.0), ball)
+        .twist
+        .linear_mps
+        .abs()
 }
 
 #[test]
