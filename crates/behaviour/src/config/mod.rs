@@ -164,7 +164,7 @@ pub struct Improvements {
     /// the arc at 0.8–1 m/s and needed most of a 1 s gap to shed that speed
     /// before it could return for the next ball (docs/simulation.md In-game
     /// item 14); a leaving ball is no shot until someone turns it, and a
-    /// keeper at rest then has nothing to undo. Default: false.
+    /// keeper at rest then has nothing to undo. Default: true.
     pub brake_for_leaving_ball: bool,
     /// The hold lasts at most this long per unconfirmed run, s: a stream of
     /// ghosts that never confirms cannot keep the keeper standing (a shot
@@ -225,6 +225,7 @@ impl Improvements {
         return_to_arc: true,
         cover_from_arc: true,
         return_either_way: true,
+        brake_for_leaving_ball: true,
         team_ball: true,
         ..Self::NONE
     };
