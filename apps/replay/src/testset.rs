@@ -311,9 +311,7 @@ pub fn generate(
     if venue != Venue::NOMINAL {
         let truth = camera.calibration().map_err(|e| io(dir, e))?;
         write_calibration(dir, "true-calibration.toml", &truth)?;
-        let path = dir.join("venue.toml");
-        let text = toml::to_string(&venue).map_err(|e| io(&path, e))?;
-        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+        write_venue(dir, &venue)?;
     }
     let renderer = Renderer::with_palette(camera, venue.palette);
     SetWriter::new(spec, dir, renderer).write(progress)
@@ -339,12 +337,17 @@ pub fn generate_through(
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     write_calibration(dir, "calibration.toml", calibration)?;
     if spec.venue != Venue::NOMINAL {
-        let path = dir.join("venue.toml");
-        let text = toml::to_string(&spec.venue).map_err(|e| io(&path, e))?;
-        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+        write_venue(dir, &spec.venue)?;
     }
     let renderer = Renderer::through_calibration(calibration, spec.venue.palette);
     SetWriter::new(spec, dir, renderer).write(progress)
+}
+
+/// Writes what was drawn for `venue` to `dir/venue.toml`.
+fn write_venue(dir: &Path, venue: &Venue) -> Result<(), TestsetError> {
+    let path = dir.join("venue.toml");
+    let text = toml::to_string(venue).map_err(|e| io(&path, e))?;
+    std::fs::write(&path, text).map_err(|e| io(&path, e))
 }
 
 /// Writes `calibration` to `dir/name`.
