@@ -29,7 +29,9 @@ struct Event {
     until: f64,
     what: Disturbance,
     /// Cycles inside it in which the wheels drove the mouse at Halt's slip
-    /// speed or faster (a slip of wheels that stand is no slip).
+    /// speed or faster (a slip of wheels that stand is no slip); for a carry
+    /// only from Halt's lift delay on: lift needs turning wheels after that
+    /// long a silence, and wheels that stop sooner show nothing.
     driving: u32,
     detected: bool,
 }
@@ -122,6 +124,7 @@ fn game(shots: usize, seed: u64, sets: &[&str]) -> Score {
     let mut score = Score::default();
     let mut last_s = 0.0f64;
     let slip_wheels = c.robot.mouse.halt.slip_wheels_mps;
+    let lift_after = c.robot.mouse.halt.lift_after_s;
     let mut on_event = |e: LoopEvent<'_>| {
         let LoopEvent::Cycle(cycle) = e else {
             return;
@@ -144,7 +147,12 @@ fn game(shots: usize, seed: u64, sets: &[&str]) -> Score {
                     Disturbance::Carry { .. } => r.lift,
                 };
                 ev.detected |= hit;
-                ev.driving += u32::from(now < ev.until && r.wheels_mps >= slip_wheels);
+                let from = match ev.what {
+                    Disturbance::Carry { .. } => ev.from + lift_after,
+                    _ => ev.from,
+                };
+                ev.driving +=
+                    u32::from(now >= from && now < ev.until && r.wheels_mps >= slip_wheels);
             }
             None if now > 1.0 => {
                 score.quiet_cycles += 1;
