@@ -179,7 +179,7 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         config: scout(ours_report_tracker),
     });
     type Toggle = fn(&mut Improvements, bool);
-    let toggles: [(&str, Toggle); 12] = [
+    let toggles: [(&str, Toggle); 13] = [
         ("defending line at entry", |i, on| {
             i.defending_line_at_entry = on
         }),
@@ -198,6 +198,9 @@ pub fn comparison_variants(seed: u64) -> Vec<Variant> {
         ("tentative shots", |i, on| i.tentative_shots = on),
         ("return to arc", |i, on| i.return_to_arc = on),
         ("cover from arc", |i, on| i.cover_from_arc = on),
+        ("brake for leaving ball", |i, on| {
+            i.brake_for_leaving_ball = on
+        }),
     ];
     for (name, set) in toggles {
         let mut ours = GoalkeeperConfig::preset(Preset::Ours);
@@ -281,10 +284,10 @@ mod tests {
                 .validate()
                 .unwrap();
         }
-        // Five designs, twelve toggles of ours, its tracker's kick test and
-        // constant noise, eleven of the report keeper's (capture times need its
+        // Five designs, thirteen toggles of ours, its tracker's kick test and
+        // constant noise, twelve of the report keeper's (capture times need its
         // missing latency compensation).
-        assert_eq!(comparison_variants(1).len(), 30);
+        assert_eq!(comparison_variants(1).len(), 32);
         let labels: Vec<String> = comparison_variants(1)
             .into_iter()
             .map(|v| v.label)
@@ -297,6 +300,7 @@ mod tests {
         assert!(labels.contains(&"ours without hold for a tentative ball".to_string()));
         assert!(labels.contains(&"ours without return to arc".to_string()));
         assert!(labels.contains(&"ours without cover from arc".to_string()));
+        assert!(labels.contains(&"ours without brake for leaving ball".to_string()));
         assert!(!labels.contains(&"report keeper with capture times".to_string()));
     }
 }
