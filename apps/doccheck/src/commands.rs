@@ -320,11 +320,50 @@ fn cargo_runs(cmd: &str) -> Vec<(&str, std::ops::Range<usize>)> {
     out
 }
 
+/// The command with `--release` taken out of each `cargo run`, `cargo test`
+/// and `cargo build` (their options, up to ` -- ` or the next `&`, `;`, `|`):
+/// `doccheck --run --dev` runs the docs' commands in the dev profile the test
+/// suite has built, not in a release build of the whole tree of its own (about
+/// five minutes from an empty target dir on two cores). Their figures do not
+/// depend on the profile: Rust neither reorders nor fuses float operations at
+/// any optimisation level, and a figure that differed would fail its check.
+#[must_use]
+pub fn in_dev_profile(cmd: &str) -> String {
+    let mut cut: Vec<std::ops::Range<usize>> = Vec::new();
+    for sub in ["cargo run ", "cargo test ", "cargo build "] {
+        for (start, _) in cmd.match_indices(sub) {
+            let from = start + sub.len() - 1;
+            let rest = &cmd[from..];
+            let stop = rest.find(['&', ';', '|']).unwrap_or(rest.len());
+            let options = rest[..stop]
+                .find(" -- ")
+                .map_or(&rest[..stop], |i| &rest[..i]);
+            for (i, _) in options.match_indices(" --release") {
+                let end = i + " --release".len();
+                if options[end..].is_empty() || options[end..].starts_with(' ') {
+                    cut.push(from + i..from + end);
+                }
+            }
+        }
+    }
+    cut.sort_by_key(|r| r.start);
+    let mut out = String::new();
+    let mut at = 0;
+    for r in cut {
+        out.push_str(&cmd[at..r.start]);
+        at = r.end;
+    }
+    out.push_str(&cmd[at..]);
+    out
+}
+
 /// The builds the checks' commands need, run once before the timed checks so a
 /// limit times the command, not a build. The `cargo run`s [`CargoRun`] parses
-/// are built in one `cargo build` per profile: one feature resolution for all
-/// of them, so the tree is compiled once (separate `cargo build -p` calls each
-/// resolve their own features and rebuild most of it); every other
+/// are built in one `cargo build` per profile — `--release` with their packages
+/// and targets, the dev profile as the workspace's bins and examples —: one
+/// feature resolution for all of them, so the tree is compiled once (separate
+/// `cargo build -p` calls each resolve their own features and rebuild most of
+/// it); every other
 /// `cargo run OPTIONS` becomes its own `cargo build OPTIONS`, once.
 #[must_use]
 pub fn builds(checks: &[Check]) -> Vec<String> {
@@ -350,10 +389,14 @@ pub fn builds(checks: &[Check]) -> Vec<String> {
         if runs.is_empty() {
             continue;
         }
-        let mut words = vec!["cargo build".to_string()];
-        if release {
-            words.push("--release".into());
+        if !release {
+            // The dev profile's: `cargo test --workspace`'s feature resolution,
+            // so after the tests it compiles nothing (the packages listed alone
+            // resolved their own features and recompiled 80 s of the tree).
+            out.push("cargo build --workspace --bins --examples".into());
+            continue;
         }
+        let mut words = vec!["cargo build --release".to_string()];
         let mut packages: Vec<&str> = runs.iter().map(|r| r.package.as_str()).collect();
         packages.sort_unstable();
         packages.dedup();
@@ -569,7 +612,7 @@ mod tests {
             vec![
                 "cargo build --release -p behaviour -p goalkeeper --bin goalkeeper --example coverage"
                     .to_string(),
-                "cargo build -p replay --bin venue-trial".to_string(),
+                "cargo build --workspace --bins --examples".to_string(),
                 "cargo build --features f -p x".to_string(),
             ]
         );
@@ -604,6 +647,29 @@ mod tests {
         );
         assert_eq!(CargoRun::parse("-p x --bin a --example b"), None);
         assert_eq!(CargoRun::parse("--release"), None);
+    }
+
+    #[test]
+    fn the_dev_profile_drops_release_from_cargo_s_options_only() {
+        assert_eq!(
+            in_dev_profile("cargo run --release -p goalkeeper -- --release x && stat x"),
+            "cargo run -p goalkeeper -- --release x && stat x"
+        );
+        assert_eq!(
+            in_dev_profile(
+                "cargo test --release -p frontvision --test rendered -- --nocapture; cargo build --release"
+            ),
+            "cargo test -p frontvision --test rendered -- --nocapture; cargo build"
+        );
+        let kept = "cargo run -p x --release-notes | grep --release";
+        assert_eq!(in_dev_profile(kept), kept);
+        assert_eq!(
+            direct(
+                &in_dev_profile("cargo run --release -p shootout -- sweep"),
+                Path::new("/t")
+            ),
+            "/t/debug/shootout sweep"
+        );
     }
 
     #[test]

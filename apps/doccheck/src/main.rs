@@ -20,6 +20,10 @@ struct Cli {
     /// Also re-run the commands of docs/checks.toml and compare their figures.
     #[arg(long)]
     run: bool,
+    /// With `--run`: the commands' `--release` builds in the dev profile, as the
+    /// test suite built them (CI: no second build of the tree; the same figures).
+    #[arg(long, requires = "run")]
+    dev: bool,
 }
 
 fn main() {
@@ -47,8 +51,15 @@ fn check(cli: &Cli) -> Result<usize> {
         found.extend(keys::check_spans(doc, &tree));
         found.extend(keys::check_commands(doc));
     }
-    let manifest =
+    let mut manifest =
         commands::read_manifest(&docs_dir.join("checks.toml")).map_err(anyhow::Error::msg)?;
+    if cli.dev {
+        for c in &mut manifest.checks {
+            c.run = Some(commands::in_dev_profile(
+                c.run.as_deref().unwrap_or(&c.command),
+            ));
+        }
+    }
     // With --run: the commands' builds first, then each `cargo run` as its binary.
     let target_dir = if cli.run {
         let dir = commands::target_dir(&cli.root).map_err(anyhow::Error::msg)?;
