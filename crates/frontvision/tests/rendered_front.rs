@@ -1,7 +1,7 @@
 //! The front detector on frames rendered through the same pinhole
 //! (`omnirender::FrontRenderer`): errors over distances and bearings, under
 //! the nominal picture and a degraded one. Prints its table with
-//! `cargo test --release -p frontvision --test rendered -- --nocapture --test-threads=1`
+//! `cargo test --release -p frontvision --test rendered_front -- --nocapture --test-threads=1`
 //! (docs/robot.md "The front camera's frames").
 
 use field::{Field, Point2, Pose2, Robot, World};
