@@ -5,6 +5,7 @@
 //! pattern with one group over the output, another over the doc (which must
 //! match exactly once), equal as text or, for numbers, to the doc's digits.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -303,21 +304,33 @@ impl CargoRun {
     }
 }
 
-/// Each `cargo run` of a command: its options (up to ` -- ` or the next
-/// `&`, `;`, `|`), and the text span from `cargo run` to just after ` -- `
-/// (or to the options' end).
-fn cargo_runs(cmd: &str) -> Vec<(&str, std::ops::Range<usize>)> {
+/// Each `cargo SUB` of a command (`sub` is `run`, `test`, …): where its
+/// options stand (up to ` -- ` or the next `&`, `;`, `|`, trimmed), and the
+/// text span from `cargo SUB` to just after ` -- ` (or to the options' end).
+fn cargo_calls(cmd: &str, sub: &str) -> Vec<(Range<usize>, Range<usize>)> {
+    let head = format!("cargo {sub} ");
     let mut out = Vec::new();
-    for (start, _) in cmd.match_indices("cargo run ") {
-        let rest = &cmd[start + "cargo run ".len()..];
+    for (start, _) in cmd.match_indices(&head) {
+        let from = start + head.len();
+        let rest = &cmd[from..];
         let stop = rest.find(['&', ';', '|']).unwrap_or(rest.len());
         let (options, len) = match rest[..stop].find(" -- ") {
             Some(i) => (&rest[..i], i + " -- ".len()),
             None => (rest[..stop].trim_end(), rest[..stop].trim_end().len()),
         };
-        out.push((options.trim(), start..start + "cargo run ".len() + len));
+        let lead = options.len() - options.trim_start().len();
+        let options = from + lead..from + options.trim_end().len();
+        out.push((options, start..from + len));
     }
     out
+}
+
+/// Each `cargo run` of a command: its options and its span ([`cargo_calls`]).
+fn cargo_runs(cmd: &str) -> Vec<(&str, Range<usize>)> {
+    cargo_calls(cmd, "run")
+        .into_iter()
+        .map(|(options, span)| (&cmd[options], span))
+        .collect()
 }
 
 /// The command with `--release` taken out of each `cargo run`, `cargo test`
@@ -329,20 +342,16 @@ fn cargo_runs(cmd: &str) -> Vec<(&str, std::ops::Range<usize>)> {
 /// any optimisation level, and a figure that differed would fail its check.
 #[must_use]
 pub fn in_dev_profile(cmd: &str) -> String {
-    let mut cut: Vec<std::ops::Range<usize>> = Vec::new();
-    for sub in ["cargo run ", "cargo test ", "cargo build "] {
-        for (start, _) in cmd.match_indices(sub) {
-            let from = start + sub.len() - 1;
-            let rest = &cmd[from..];
-            let stop = rest.find(['&', ';', '|']).unwrap_or(rest.len());
-            let options = rest[..stop]
-                .find(" -- ")
-                .map_or(&rest[..stop], |i| &rest[..i]);
-            for (i, _) in options.match_indices(" --release") {
-                let end = i + " --release".len();
-                if options[end..].is_empty() || options[end..].starts_with(' ') {
-                    cut.push(from + i..from + end);
+    let mut cut: Vec<Range<usize>> = Vec::new();
+    for sub in ["run", "test", "build"] {
+        for (options, _) in cargo_calls(cmd, sub) {
+            // Each `--release` word with the blank before it.
+            let mut at = options.start;
+            for word in cmd[options].split(' ') {
+                if word == "--release" {
+                    cut.push(at - 1..at + word.len());
                 }
+                at += word.len() + 1;
             }
         }
     }
