@@ -5,6 +5,7 @@ mod against_single;
 mod args;
 mod compare;
 mod gap_bounds;
+mod kick_point;
 mod lying;
 mod plot;
 mod setup;

@@ -10,7 +10,7 @@ use experiment::{
 use sim::Outcome;
 
 use crate::setup::{ModelArgs, SeriesArgs, ShotSetChoice, progress, shot_set};
-use crate::{against_single, args, gap_bounds, plot, table};
+use crate::{against_single, args, gap_bounds, kick_point, plot, table};
 
 /// Arguments of `shootout shots`.
 #[derive(Args, Debug)]
@@ -84,6 +84,17 @@ pub struct ShotsArgs {
     /// when each ball appears, X,Y,HEADING (goal frame, m, rad); repeatable.
     #[arg(long, requires = "gap_bounds", value_parser = args::triple, value_name = "X,Y,HEADING")]
     pub stand_at: Vec<[f64; 3]>,
+    /// With --series (the teleported ball): the most a keeper can save that
+    /// knows, when each ball appears, where it lies but not where it will be
+    /// kicked — at rest at a pose of a grid in front of the goal then, moving
+    /// in the gap as its drive allows, and meeting the shot as the drive bound
+    /// does — for the best pose of the grid (experiment::gap_knowledge).
+    #[arg(long, requires = "series", conflicts_with_all = ["trace", "csv", "plot", "losses", "at_kick", "against_single", "gap_bounds"])]
+    pub kick_point_bound: bool,
+    /// With --kick-point-bound: the count at the centres of the finest grid
+    /// only (a tighter estimate, not a bound between the centres).
+    #[arg(long, requires = "kick_point_bound")]
+    pub centres: bool,
     /// Picture of the field with every shot coloured by outcome (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -120,6 +131,9 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
     }
     if let (true, Some(series)) = (a.against_single, &series) {
         return against_single::print(&exp, &shots, series, &start);
+    }
+    if let (true, Some(series)) = (a.kick_point_bound, &series) {
+        return kick_point::print(&exp, &shots, series, a.centres);
     }
     if let (true, Some(series)) = (a.gap_bounds, &series) {
         return gap_bounds::print(&exp, &shots, series, &start, &a.stand_at);

@@ -298,6 +298,12 @@ impl Experiment {
         &self.bounds
     }
 
+    /// The field the shots roll on: half its width and its length, m.
+    #[must_use]
+    pub fn field_size_m(&self) -> [f64; 2] {
+        [self.setup.ball.half_width_m, self.setup.ball.length_m]
+    }
+
     /// Runs shot number `index` of a set (its random streams depend on the
     /// index only): the goalkeeper program's control cycle in the simulated
     /// robot's world, the one driver of the physics ([`crate::play`]).

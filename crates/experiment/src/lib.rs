@@ -22,6 +22,7 @@
 
 pub mod body_start;
 pub mod experiment;
+pub mod gap_knowledge;
 pub mod lying;
 pub mod oracle;
 pub mod play;
@@ -33,8 +34,11 @@ pub use experiment::{
     Experiment, ExperimentConfig, ModelKind, ShotRecord, Summary, TracedCycle, arc_start,
     scout_footprint, wilson_95,
 };
+pub use gap_knowledge::{KickPointBound, NestedBound, PoseBound, PoseGrid, gap_reach, gap_support};
 pub use lying::{LyingBall, LyingBallConfig, LyingRecord};
-pub use oracle::{Bounds, DriveLimits, DriveOracle, OracleKeeper, ShotQuery, reach_time_s};
+pub use oracle::{
+    Bounds, DriveLimits, DriveOracle, OracleKeeper, ShotQuery, StartSpread, reach_time_s,
+};
 pub use play::{Cycler, WarmUp, cycle_once, play, warm_up, warm_up_seeing};
 pub use series::{SeriesConfig, SeriesTrace};
 pub use sweep::{

@@ -220,6 +220,15 @@ pub struct DriveLimits {
     pub step_s: f64,
 }
 
+/// How far a [`DriveOracle::covering`]'s starts may lie from the one queried.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StartSpread {
+    /// Centre, m.
+    pub position_m: f64,
+    /// Heading, rad.
+    pub heading_rad: f64,
+}
+
 /// Directions (relative to the keeper's heading at the start) in which the
 /// reachable set is bounded; each one alone is a valid necessary condition.
 const DIRECTIONS: usize = 32;
@@ -276,7 +285,34 @@ impl DriveOracle {
         limits: DriveLimits,
         horizon_s: f64,
     ) -> Result<Self, sim::SimError> {
+        Self::covering(body, limits, horizon_s, StartSpread::default())
+    }
+
+    /// [`Self::new`] for every start within `spread` of the one it is asked
+    /// about: the heading may already be turned by up to the spread's angle
+    /// and the centre off by up to its distance, so one query bounds a whole
+    /// cell of starts.
+    ///
+    /// # Errors
+    /// As [`Self::new`]; a spread that is not finite and non-negative.
+    pub fn covering(
+        body: &BodyShape,
+        limits: DriveLimits,
+        horizon_s: f64,
+        spread: StartSpread,
+    ) -> Result<Self, sim::SimError> {
         body.validate()?;
+        for (name, v) in [
+            ("spread.position_m", spread.position_m),
+            ("spread.heading_rad", spread.heading_rad),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(sim::SimError::Config {
+                    name,
+                    reason: "must be finite and non-negative",
+                });
+            }
+        }
         for (name, v) in [
             ("oracle.max_speed_mps", limits.max_speed_mps),
             ("oracle.max_accel_mps2", limits.max_accel_mps2),
@@ -324,7 +360,7 @@ impl DriveOracle {
         let h = TABLE_STEP_S / SUB_STEPS as f64;
         let mut travelled = [0.0; DIRECTIONS];
         // How far the heading can have turned by the end of the current sub-step.
-        let mut turned = 0.0;
+        let mut turned = spread.heading_rad;
         let mut reach = Vec::with_capacity(rows * DIRECTIONS);
         let mut widest = Vec::with_capacity(rows);
         for k in 0..rows {
@@ -347,7 +383,7 @@ impl DriveOracle {
             let mut row_max: f64 = 0.0;
             for (j, d) in travelled.iter().enumerate() {
                 let psi = std::f64::consts::TAU * j as f64 / DIRECTIONS as f64;
-                let r = d + body_support(psi, turned);
+                let r = d + body_support(psi, turned) + spread.position_m;
                 row_max = row_max.max(r);
                 reach.push(r);
             }
@@ -473,6 +509,9 @@ impl DriveOracle {
 pub struct Bounds {
     disc: OracleKeeper,
     drive: DriveOracle,
+    /// What the drive oracle was built from, for [`Self::drive_covering`].
+    body: BodyShape,
+    limits: DriveLimits,
     knowledge_s: f64,
     /// Frames the keeper's tracker needs before it can know a shot.
     frames: u32,
@@ -542,9 +581,36 @@ impl Bounds {
         Ok(Self {
             disc,
             drive: DriveOracle::new(body, limits, setup.max_time_s)?,
+            body: body.clone(),
+            limits,
             knowledge_s: Sensor::earliest_knowledge_s(setup.sensing, frames),
             frames,
         })
+    }
+
+    /// The drive bound's oracle for every start within `spread` of the one
+    /// asked about ([`DriveOracle::covering`]), on `setup`'s time limit.
+    ///
+    /// # Errors
+    /// A spread that is not finite and non-negative.
+    pub fn drive_covering(
+        &self,
+        setup: &SimSetup,
+        spread: StartSpread,
+    ) -> Result<DriveOracle, sim::SimError> {
+        DriveOracle::covering(&self.body, self.limits, setup.max_time_s, spread)
+    }
+
+    /// The drive limits the drive bound reaches with.
+    #[must_use]
+    pub const fn drive_limits(&self) -> DriveLimits {
+        self.limits
+    }
+
+    /// When the drive bound knows `shot`'s ball (its frames drawn from `seed`), s after the kick.
+    #[must_use]
+    pub fn frames_knowledge_s(&self, setup: &SimSetup, seed: u64) -> f64 {
+        frame_knowledge_s(setup.sensing, seed, self.frames, setup.dt_s)
     }
 
     /// The earliest time the keeper's sensing can know a shot (a frame right at

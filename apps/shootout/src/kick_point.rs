@@ -1,0 +1,140 @@
+//! `shootout shots --series --kick-point-bound`: what a keeper that knows
+//! where the next ball lies, not where it will be kicked, can save with the
+//! teleported ball (`experiment::gap_knowledge`).
+
+use anyhow::Result;
+use experiment::{Experiment, KickPointBound, PoseGrid, SeriesConfig};
+
+use crate::setup::progress;
+
+fn share(saved: usize, threats: usize) -> String {
+    format!(
+        "{saved} of {threats} ({:.1} %)",
+        100.0 * saved as f64 / threats.max(1) as f64
+    )
+}
+
+fn describe(g: &PoseGrid) -> String {
+    format!(
+        "x {}..{} m, y {}..{} m, {} m cells, {} headings",
+        g.x_m[0], g.x_m[1], g.y_m[0], g.y_m[1], g.step_m, g.headings
+    )
+}
+
+fn pose(b: &experiment::PoseBound) -> String {
+    format!(
+        "({:.3}, {:.3}) m heading {:.3} rad",
+        b.pose.position.x,
+        b.pose.position.y,
+        b.pose.heading()
+    )
+}
+
+/// Computes and prints the bound over the field's nested grids
+/// ([`PoseGrid::levels`]), or with `centres` the estimate at the finest
+/// grid's centres.
+///
+/// # Errors
+/// A rolled-back ball or a carried motion (the bound is for a teleported ball
+/// and a body stopped at the kick).
+pub fn print(
+    exp: &Experiment,
+    shots: &[sim::Shot],
+    series: &SeriesConfig,
+    centres: bool,
+) -> Result<()> {
+    anyhow::ensure!(
+        series.ball_return_mps.is_none() && !series.carry_motion,
+        "--kick-point-bound is for the teleported ball (no --ball-return-mps: that ball is in view before it lies at its kick point) and a body stopped at each gap's start and kick (no --carry-motion)"
+    );
+    let field = exp.field_size_m();
+    let grids = PoseGrid::levels(field[0], field[1]);
+    let fine = grids[grids.len() - 1];
+    let positions = if centres {
+        exp.kick_point_work(fine, series, false)?
+    } else {
+        grids
+            .iter()
+            .map(|&g| exp.kick_point_work(g, series, true))
+            .sum::<Result<usize, _>>()?
+    };
+    let bar = progress(positions, "grid positions");
+    let (levels, saved, outside) = if centres {
+        let b = exp.kick_point_bound(shots, series, fine, false, &|| bar.inc(1))?;
+        let saved = b.best.first().map_or(0, |p| p.saved);
+        (vec![b], saved, Vec::new())
+    } else {
+        let n = exp.kick_point_bound_nested(shots, series, &grids, &|| bar.inc(1))?;
+        (n.levels, n.saved, n.outside_next)
+    };
+    bar.finish_and_clear();
+    let Some(first) = levels.first() else {
+        anyhow::bail!("no grid");
+    };
+    println!(
+        "knowing where the next ball lies, not its aim: {} shots after a gap, {} kick points, {} threats; gap {} s (a body at rest gets {:.3} m along its axis, {:.3} m across it, and turns {:.3} rad in it)",
+        first.gap_shots,
+        first.kick_points,
+        first.threats,
+        first.gap_s,
+        first.gap_reach_m,
+        experiment::gap_support(exp.bounds().drive_limits(), first.gap_s, 0.0)[8],
+        first.gap_turn_rad
+    );
+    let threats = first.threats;
+    for (k, level) in levels.iter().enumerate() {
+        let b: &KickPointBound = level;
+        println!(
+            "  grid {}: {}{}",
+            k + 1,
+            describe(&b.grid),
+            if b.covering {
+                ", every pose of its cells"
+            } else {
+                ", at the cells' centres only (an estimate, not a bound between them)"
+            }
+        );
+        if let Some(best) = b.best.first() {
+            println!(
+                "    best {}: at most {}; standing there through the gap {}",
+                pose(best),
+                share(best.saved, threats),
+                share(b.standing.saved, threats)
+            );
+        }
+        if let Some(Some((x, y, s))) = outside.get(k) {
+            println!(
+                "    best outside grid {}'s area: ({x:.2}, {y:.2}) m, at most {}",
+                k + 2,
+                share(*s, threats)
+            );
+        }
+    }
+    // Each series' first shot starts on its arc (a single shot's start).
+    let start = experiment::arc_start(&exp.config().keeper);
+    let (mut first_saved, mut first_threats) = (0, 0);
+    for n in (0..shots.len()).step_by(series.shots_per_series.max(1)) {
+        let shot = &shots[n];
+        if let Some(saved) = exp.drive_bound_knowing_earlier(shot, n, start.for_shot(shot), 0.0)? {
+            first_threats += 1;
+            first_saved += usize::from(saved);
+        }
+    }
+    let goals = (threats - saved) + (first_threats - first_saved);
+    println!(
+        "  each series' first shot (on its arc): the drive bound saves {}",
+        share(first_saved, first_threats)
+    );
+    println!(
+        "{}: at most {} of the gap shots saved, so at least {goals} goals of {} shots: a save rate of at most {:.2} % even if every shot reached the goal or the keeper",
+        if centres {
+            "estimate at the centres"
+        } else {
+            "bound for every pose on the field"
+        },
+        share(saved, threats),
+        shots.len(),
+        100.0 * (shots.len() - goals) as f64 / shots.len().max(1) as f64,
+    );
+    Ok(())
+}
