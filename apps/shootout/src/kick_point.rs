@@ -31,8 +31,8 @@ fn pose(b: &experiment::PoseBound) -> String {
 }
 
 /// Computes and prints the bound over the field's nested grids
-/// ([`PoseGrid::levels`]), or with `centres` the estimate at the finest
-/// grid's centres.
+/// ([`PoseGrid::levels`], the finest with `finest`'s cell side and headings),
+/// or with `centres` the estimate at the finest grid's centres.
 ///
 /// # Errors
 /// A rolled-back ball or a carried motion (the bound is for a teleported ball
@@ -41,6 +41,7 @@ pub fn print(
     exp: &Experiment,
     shots: &[sim::Shot],
     series: &SeriesConfig,
+    (finest_step_m, finest_headings): (f64, usize),
     centres: bool,
 ) -> Result<()> {
     anyhow::ensure!(
@@ -48,7 +49,11 @@ pub fn print(
         "--kick-point-bound is for the teleported ball (no --ball-return-mps: that ball is in view before it lies at its kick point) and a body stopped at each gap's start and kick (no --carry-motion)"
     );
     let field = exp.field_size_m();
-    let grids = PoseGrid::levels(field[0], field[1]);
+    let mut grids = PoseGrid::levels(field[0], field[1]);
+    if let Some(fine) = grids.last_mut() {
+        fine.step_m = finest_step_m;
+        fine.headings = finest_headings;
+    }
     let fine = grids[grids.len() - 1];
     let positions = if centres {
         exp.kick_point_work(fine, series, false)?

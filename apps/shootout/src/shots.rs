@@ -95,6 +95,13 @@ pub struct ShotsArgs {
     /// only (a tighter estimate, not a bound between the centres).
     #[arg(long, requires = "kick_point_bound")]
     pub centres: bool,
+    /// With --kick-point-bound: the finest grid's cell side, m (where the
+    /// keeper saves most: 0.4 m either side of the goal's axis, 0.2–0.6 m out).
+    #[arg(long, requires = "kick_point_bound", value_parser = args::positive, default_value_t = 0.025)]
+    pub finest_step_m: f64,
+    /// With --kick-point-bound: the finest grid's headings per turn.
+    #[arg(long, requires = "kick_point_bound", default_value_t = 64)]
+    pub finest_headings: usize,
     /// Picture of the field with every shot coloured by outcome (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -133,7 +140,8 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
         return against_single::print(&exp, &shots, series, &start);
     }
     if let (true, Some(series)) = (a.kick_point_bound, &series) {
-        return kick_point::print(&exp, &shots, series, a.centres);
+        let finest = (a.finest_step_m, a.finest_headings);
+        return kick_point::print(&exp, &shots, series, finest, a.centres);
     }
     if let (true, Some(series)) = (a.gap_bounds, &series) {
         return gap_bounds::print(&exp, &shots, series, &start, &a.stand_at);

@@ -358,16 +358,7 @@ impl Experiment {
         progress: &(dyn Fn() + Sync),
     ) -> Result<KickPointBound, ExperimentError> {
         let reach = Reach::new(self, grid, series, covering)?;
-        let Reach {
-            gap_s,
-            reach_m,
-            turn_rad,
-            spread,
-            near_m,
-            r,
-            dh,
-            support,
-        } = reach;
+        let (r, dh, spread) = (reach.r, reach.dh, reach.spread);
         let h_step = grid.heading_step_rad();
         let oracle = self.bounds().drive_covering(&self.setup, spread)?;
         // Per heading of the cell, the cells within the gap's reach: the
@@ -375,7 +366,7 @@ impl Experiment {
         // more than the support there.
         let disc: Vec<[isize; 2]> = (-r..=r)
             .flat_map(|i| (-r..=r).map(move |j| [i, j]))
-            .filter(|&[i, j]| grid.step_m * (i as f64).hypot(j as f64) <= near_m + 1e-9)
+            .filter(|&[i, j]| grid.step_m * (i as f64).hypot(j as f64) <= reach.near_m + 1e-9)
             .collect();
         let offsets: Vec<Vec<[isize; 2]>> = (0..grid.headings)
             .map(|h| {
@@ -384,7 +375,7 @@ impl Experiment {
                     .copied()
                     .filter(|&[i, j]| {
                         let (x, y) = (i as f64 * grid.step_m, j as f64 * grid.step_m);
-                        support.iter().enumerate().all(|(k, &d)| {
+                        reach.support.iter().enumerate().all(|(k, &d)| {
                             let psi =
                                 heading + std::f64::consts::TAU * k as f64 / DIRECTIONS as f64;
                             x * psi.cos() + y * psi.sin() <= d + 1e-9
@@ -516,9 +507,9 @@ impl Experiment {
         Ok(KickPointBound {
             grid,
             covering,
-            gap_s,
-            gap_reach_m: reach_m,
-            gap_turn_rad: turn_rad,
+            gap_s: reach.gap_s,
+            gap_reach_m: reach.reach_m,
+            gap_turn_rad: reach.turn_rad,
             gap_shots,
             threats,
             kick_points: g_count,

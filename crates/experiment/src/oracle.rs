@@ -220,6 +220,21 @@ pub struct DriveLimits {
     pub step_s: f64,
 }
 
+impl DriveLimits {
+    /// The Scout's: its wheels' top speed bounds |u| and, over its track,
+    /// |ω|; its acceleration limits bound the rates; `step_s` is the plant's step.
+    #[must_use]
+    pub fn scout(d: &sim::ScoutDynamics, step_s: f64) -> Self {
+        Self {
+            max_speed_mps: d.max_wheel_mps,
+            max_accel_mps2: d.acceleration.linear_mps2,
+            max_turn_radps: 2.0 * d.max_wheel_mps / d.drive.track_width_m,
+            max_turn_accel_radps2: d.acceleration.angular_radps2,
+            step_s,
+        }
+    }
+}
+
 /// How far a [`DriveOracle::covering`]'s starts may lie from the one queried.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StartSpread {
@@ -558,13 +573,7 @@ impl Bounds {
                         max_speed_mps: d.max_wheel_mps,
                         max_accel_mps2: d.acceleration.linear_mps2,
                     },
-                    DriveLimits {
-                        max_speed_mps: d.max_wheel_mps,
-                        max_accel_mps2: d.acceleration.linear_mps2,
-                        max_turn_radps: 2.0 * d.max_wheel_mps / d.drive.track_width_m,
-                        max_turn_accel_radps2: d.acceleration.angular_radps2,
-                        step_s: config.dt_s,
-                    },
+                    DriveLimits::scout(d, config.dt_s),
                 )
             }
         };

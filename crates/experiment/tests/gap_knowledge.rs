@@ -11,14 +11,7 @@ use proptest::prelude::*;
 use sim::{BodyShape, GridConfig, ScoutDynamics, Shot};
 
 fn limits() -> DriveLimits {
-    let d = ScoutDynamics::default();
-    DriveLimits {
-        max_speed_mps: d.max_wheel_mps,
-        max_accel_mps2: d.acceleration.linear_mps2,
-        max_turn_radps: 2.0 * d.max_wheel_mps / d.drive.track_width_m,
-        max_turn_accel_radps2: d.acceleration.angular_radps2,
-        step_s: 0.01,
-    }
+    DriveLimits::scout(&ScoutDynamics::default(), 0.01)
 }
 
 const SPREAD: StartSpread = StartSpread {
