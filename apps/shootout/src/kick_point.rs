@@ -2,6 +2,8 @@
 //! where the next ball lies, not where it will be kicked, can save with the
 //! teleported ball (`experiment::gap_knowledge`).
 
+use std::path::Path;
+
 use anyhow::Result;
 use experiment::{Experiment, KickPointBound, PoseGrid, SeriesConfig};
 
@@ -32,7 +34,8 @@ fn pose(b: &experiment::PoseBound) -> String {
 
 /// Computes and prints the bound over the field's nested grids
 /// ([`PoseGrid::levels`], the finest with `finest`'s cell side and headings),
-/// or with `centres` the estimate at the finest grid's centres.
+/// or with `centres` the estimate at the finest grid's centres; with `plot`,
+/// a map of the second grid's bound (with `centres`, the finest's).
 ///
 /// # Errors
 /// A rolled-back ball or a carried motion (the bound is for a teleported ball
@@ -43,6 +46,7 @@ pub fn print(
     series: &SeriesConfig,
     (finest_step_m, finest_headings): (f64, usize),
     centres: bool,
+    plot: Option<&Path>,
 ) -> Result<()> {
     anyhow::ensure!(
         series.ball_return_mps.is_none() && !series.carry_motion,
@@ -141,5 +145,12 @@ pub fn print(
         shots.len(),
         100.0 * (shots.len() - goals) as f64 / shots.len().max(1) as f64,
     );
+    if let Some(path) = plot {
+        let shown = levels.get(1).unwrap_or(first);
+        let keeper = &exp.config().keeper;
+        let half_mouth_m = keeper.field.config().goal.width_m / 2.0;
+        crate::plot::kick_point_map(path, shown, half_mouth_m, keeper.arc.radius_m)?;
+        println!("map: {}", path.display());
+    }
     Ok(())
 }

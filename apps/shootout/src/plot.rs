@@ -496,3 +496,105 @@ impl Figure for ShotsFigure<'_> {
         Ok(())
     }
 }
+
+/// [`kick_point_map`]'s figure.
+struct KickPointFigure<'a> {
+    bound: &'a experiment::KickPointBound,
+    half_mouth_m: f64,
+    arc_radius_m: f64,
+}
+
+/// The kick-point bound over a grid (`shootout shots --series
+/// --kick-point-bound --kick-point-plot`): each position coloured by the
+/// share of the threats after a gap that a keeper standing there when the
+/// next ball appears, at its best heading, can save at most; the goal mouth
+/// and the keeper's arc drawn over it.
+pub fn kick_point_map(
+    path: &Path,
+    bound: &experiment::KickPointBound,
+    half_mouth_m: f64,
+    arc_radius_m: f64,
+) -> Result<()> {
+    save(
+        path,
+        &KickPointFigure {
+            bound,
+            half_mouth_m,
+            arc_radius_m,
+        },
+    )
+}
+
+impl Figure for KickPointFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (900, 640)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        use plotters::style::colors::colormaps::ViridisRGB;
+        root.fill(&WHITE).map_err(err)?;
+        let b = self.bound;
+        let [[x0, x1], [y0, y1]] = b.grid.covered_m();
+        let threats = b.threats.max(1) as f64;
+        let share = |saved: usize| 100.0 * saved as f64 / threats;
+        let (lo, hi) = b
+            .map
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &(_, _, s)| {
+                (lo.min(share(s)), hi.max(share(s)))
+            });
+        let (lo, hi) = (lo.max(hi - 30.0), hi.max(lo + 1e-6));
+        let caption = format!(
+            "at most saved after a {} s gap, by where the keeper stands when the ball appears (dark {} % or less, bright {:.1} %)",
+            b.gap_s,
+            lo.round(),
+            hi
+        );
+        let mut chart = ChartBuilder::on(root)
+            .caption(caption, ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(x0..x1, 0.0..y1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m, goal frame)")
+            .y_desc("y (m)")
+            .disable_mesh()
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
+        let h = 0.5 * b.grid.step_m;
+        chart
+            .draw_series(b.map.iter().map(|&(x, y, s)| {
+                let colour = ViridisRGB::get_color_normalized(share(s).max(lo), lo, hi);
+                Rectangle::new([(x - h, y - h), (x + h, y + h)], colour.filled())
+            }))
+            .map_err(err)?;
+        let m = self.half_mouth_m;
+        chart
+            .draw_series(LineSeries::new(
+                [(-m, y0.min(0.02)), (m, y0.min(0.02))],
+                GOAL_BLUE.stroke_width(4),
+            ))
+            .map_err(err)?;
+        let r = self.arc_radius_m;
+        chart
+            .draw_series(LineSeries::new(
+                (0..=90).map(|i| {
+                    let a = PI * f64::from(i) / 90.0;
+                    (r * a.cos(), r * a.sin())
+                }),
+                WHITE.stroke_width(2),
+            ))
+            .map_err(err)?;
+        if let Some(best) = b.best.first() {
+            let p = best.pose.position;
+            chart
+                .draw_series(std::iter::once(Circle::new((p.x, p.y), 6, RED.filled())))
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+}

@@ -99,6 +99,11 @@ pub struct ShotsArgs {
     /// keeper saves most: 0.4 m either side of the goal's axis, 0.2–0.6 m out).
     #[arg(long, requires = "kick_point_bound", value_parser = args::positive, default_value_t = 0.025)]
     pub finest_step_m: f64,
+    /// With --kick-point-bound: a map (.svg or .png) of the bound over the
+    /// area in front of the goal (the second grid; with --centres the finest),
+    /// each position at its best heading.
+    #[arg(long, requires = "kick_point_bound")]
+    pub kick_point_plot: Option<PathBuf>,
     /// With --kick-point-bound: the finest grid's headings per turn.
     #[arg(long, requires = "kick_point_bound", default_value_t = 64)]
     pub finest_headings: usize,
@@ -141,7 +146,8 @@ pub fn run(a: &ShotsArgs) -> Result<()> {
     }
     if let (true, Some(series)) = (a.kick_point_bound, &series) {
         let finest = (a.finest_step_m, a.finest_headings);
-        return kick_point::print(&exp, &shots, series, finest, a.centres);
+        let plot = a.kick_point_plot.as_deref();
+        return kick_point::print(&exp, &shots, series, finest, a.centres, plot);
     }
     if let (true, Some(series)) = (a.gap_bounds, &series) {
         return gap_bounds::print(&exp, &shots, series, &start, &a.stand_at);
