@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use anyhow::Result;
-use experiment::{Experiment, KickPointBound, PoseGrid, SeriesConfig};
+use experiment::{Experiment, PoseGrid, SeriesConfig};
 
 use crate::setup::progress;
 
@@ -38,8 +38,9 @@ fn pose(b: &experiment::PoseBound) -> String {
 /// a map of the second grid's bound (with `centres`, the finest's).
 ///
 /// # Errors
-/// A rolled-back ball or a carried motion (the bound is for a teleported ball
-/// and a body stopped at the kick).
+/// As [`Experiment::kick_point_bound`]: among them a rolled-back ball or a
+/// carried motion (the bound is for a teleported ball and a body stopped at
+/// each gap's start and kick).
 pub fn print(
     exp: &Experiment,
     shots: &[sim::Shot],
@@ -48,10 +49,6 @@ pub fn print(
     centres: bool,
     plot: Option<&Path>,
 ) -> Result<()> {
-    anyhow::ensure!(
-        series.ball_return_mps.is_none() && !series.carry_motion,
-        "--kick-point-bound is for the teleported ball (no --ball-return-mps: that ball is in view before it lies at its kick point) and a body stopped at each gap's start and kick (no --carry-motion)"
-    );
     let field = exp.field_size_m();
     let mut grids = PoseGrid::levels(field[0], field[1]);
     if let Some(fine) = grids.last_mut() {
@@ -91,8 +88,7 @@ pub fn print(
         first.gap_turn_rad
     );
     let threats = first.threats;
-    for (k, level) in levels.iter().enumerate() {
-        let b: &KickPointBound = level;
+    for (k, b) in levels.iter().enumerate() {
         println!(
             "  grid {}: {}{}",
             k + 1,

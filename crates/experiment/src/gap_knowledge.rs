@@ -277,10 +277,17 @@ impl Reach {
     ) -> Result<Self, ExperimentError> {
         grid.validate()?;
         let series = series.validate()?;
-        if series.ball_return_mps.is_some() || series.carry_motion {
-            return Err(ExperimentError::Core(
-                "the kick-point bound is for the teleported ball and a body stopped at each gap's start and kick".into(),
-            ));
+        // The bound is for a ball that appears at its kick point and a body
+        // stopped at each gap's start and kick.
+        let refuse = |name| sim::SimError::Config {
+            name,
+            reason: "must be unset for the kick-point bound (a teleported ball, a body stopped at each gap's start and kick)",
+        };
+        if series.ball_return_mps.is_some() {
+            return Err(refuse("series.ball_return_mps").into());
+        }
+        if series.carry_motion {
+            return Err(refuse("series.carry_motion").into());
         }
         let gap_s = series.gap_s;
         let (reach_m, turn_rad) = gap_reach(exp.bounds().drive_limits(), gap_s);
@@ -342,13 +349,14 @@ impl Experiment {
         Ok(Reach::new(self, grid, series, covering)?.positions(grid))
     }
 
-    /// The bound described in [`crate::gap_knowledge`] for `shots` with a
-    /// `gap_s` gap, over `grid`; `covering` makes it hold for every pose in
-    /// the grid's area. `progress` is called once per position of the grid
-    /// and its margin.
+    /// The bound described in [`crate::gap_knowledge`] for `shots` played as
+    /// `series` (each series' first shot, after no gap, left out), over
+    /// `grid`; `covering` makes it hold for every pose in the grid's area.
+    /// `progress` is called once per position of the grid and its margin.
     ///
     /// # Errors
-    /// A bad grid or gap, a grid of more than two million cells.
+    /// A bad grid or series setting, a rolled-back ball or a carried motion,
+    /// a grid of more than two million cells with its margin.
     pub fn kick_point_bound(
         &self,
         shots: &[Shot],
@@ -490,9 +498,9 @@ impl Experiment {
         // Best first, ties in grid order.
         let mut order: Vec<usize> = (0..bounds_at.len()).collect();
         order.sort_by(|&a, &b| bounds_at[b].cmp(&bounds_at[a]));
-        let &top = order
-            .first()
-            .ok_or_else(|| ExperimentError::Core("the grid has no cell".into()))?;
+        // `counts` gives every grid a cell at least.
+        bounds::require("grid", 0.0, !order.is_empty(), "must have a cell")?;
+        let top = order[0];
         // The best cell's own count: standing there through the gap.
         let standing = {
             let (i, j, h) = pose_of(top);
@@ -568,11 +576,16 @@ impl Experiment {
             .windows(2)
             .map(|w| w[0].best_outside(w[1].grid.covered_m()))
             .collect();
+        bounds::require(
+            "grids",
+            grids.len() as f64,
+            !grids.is_empty(),
+            "must name a grid",
+        )?;
         let last = levels
             .last()
             .and_then(|l| l.best.first())
-            .map(|b| b.saved)
-            .ok_or_else(|| ExperimentError::Core("no grid to bound over".into()))?;
+            .map_or(0, |b| b.saved);
         let saved = outside_next
             .iter()
             .flatten()

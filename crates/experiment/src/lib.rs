@@ -51,8 +51,9 @@ pub enum ExperimentError {
     /// An experiment setting out of its bound.
     #[error(transparent)]
     Bound(#[from] bounds::BoundError),
-    /// The simulator refused a setting.
-    #[error("simulator: {0}")]
+    /// The simulator refused a setting (its message names the setting; with
+    /// a prefix here, `{:#}` printed the message twice, as this and as its source).
+    #[error(transparent)]
     Sim(#[from] sim::SimError),
     /// The keeper's behaviour configuration is invalid.
     #[error("keeper: {0}")]

@@ -616,7 +616,7 @@ impl Bounds {
         self.limits
     }
 
-    /// When the drive bound knows `shot`'s ball (its frames drawn from `seed`), s after the kick.
+    /// When the drive bound knows a shot whose frames are drawn from `seed`, s after the kick.
     #[must_use]
     pub fn frames_knowledge_s(&self, setup: &SimSetup, seed: u64) -> f64 {
         frame_knowledge_s(setup.sensing, seed, self.frames, setup.dt_s)
